@@ -1,0 +1,19 @@
+// Private bridge between cv::Mat and GreyImage (never installed, never in public headers).
+#pragma once
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "forcescape/imaging/image_io.hpp"
+
+namespace forcescape::imaging::detail {
+
+// 1-channel 8/16-bit Mat from a decoded image: colour -> channel or BGR2GRAY luminance.
+cv::Mat to_single_channel(const cv::Mat& m, Channel channel, const std::string& name);
+// Copies a 1-channel 8/16-bit Mat into a GreyImage.
+GreyImage to_grey_image(const cv::Mat& grey);
+// A non-owning Mat header over a GreyImage's pixels.
+cv::Mat view_of(const GreyImage& img);
+
+}  // namespace forcescape::imaging::detail
