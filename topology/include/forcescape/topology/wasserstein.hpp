@@ -1,0 +1,69 @@
+// Wasserstein and bottleneck distances between persistence diagrams.
+//
+// W_q(A, B) = ( min over partial matchings M of  sum_{(a,b) in M} d_inf(a,b)^q
+//               + sum_{a unmatched} ((b_a - d_a)/2)^q + sum_{b unmatched} (...)^q )^(1/q)
+// with the L-infinity ground metric; an unmatched point goes to its nearest diagonal
+// point at L-inf distance lifespan/2. q = infinity is the bottleneck distance (max in
+// place of the sum). This is the standard diagonal reduction (each diagram augmented by
+// the projections of the other, diagonal-to-diagonal cost 0), as in GUDHI/Hera/POT.
+//
+// Algorithm (exact mode): a transportation problem on identical points merged into
+// multiplicities, solved by successive shortest paths (Dijkstra with potentials) on a
+// sparse candidate graph (k nearest neighbours in L-inf plus the diagonal), then
+// certified optimal by checking the dual constraints u_a + v_b <= d_inf(a,b)^q against
+// ALL pairs with a kd-tree (branch and bound on max v per node); violated pairs are
+// added and the solve resumes from the current flow and prices. Bottleneck: bisection
+// over doubles with Hopcroft-Karp on the threshold graph (exact: the answer is one of
+// the computed candidate distances). Approximate mode stops as soon as the primal
+// cost of a feasible matching (upper bound) and a feasible dual (lower bound) are
+// within the requested relative error. See docs/distances.md.
+//
+// Determinism: results do not depend on the order of the points (they are merged and
+// sorted canonically first). The engine never does I/O and throws
+// std::invalid_argument on bad options or non-finite/inverted points.
+#pragma once
+#include <cstddef>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include "forcescape/topology/diagram.hpp"
+
+namespace forcescape::topology {
+
+struct WassersteinOptions {
+  double q = 2;                        // >= 1; std::numeric_limits<double>::infinity() = bottleneck
+  double rel_error = 0;                // 0 = exact; > 0 = guaranteed relative error
+  bool essentials_separately = false;  // match essential points only among themselves
+};
+
+// value: the distance reported. exact mode: value == lower == upper (the optimum).
+// approximate mode: lower <= exact <= upper, value = upper (the cost of an actual
+// matching) and upper <= (1 + rel_error) * lower.
+struct DistanceResult {
+  double value = 0, lower = 0, upper = 0;
+};
+
+// Points of dimension `dim` of a and b.
+DistanceResult wasserstein(const Diagram& a, const Diagram& b, int dim,
+                           const WassersteinOptions& opt = {});
+
+// All points of the spans, whatever their dim field. Points with birth == death are
+// ignored (they cost nothing and never help).
+DistanceResult wasserstein(std::span<const PersistencePoint> a,
+                           std::span<const PersistencePoint> b,
+                           const WassersteinOptions& opt = {});
+
+// Convenience: bottleneck distance (q = infinity), exact unless rel_error > 0.
+DistanceResult bottleneck(const Diagram& a, const Diagram& b, int dim, double rel_error = 0);
+
+// Solver statistics of the last call on this thread (benchmarks, tests, docs).
+struct WassersteinStats {
+  std::size_t points_a = 0, points_b = 0;  // after merging duplicates (distinct points)
+  std::size_t edges = 0;                   // candidate edges at the end
+  std::size_t rounds = 0;                  // certification rounds
+  std::size_t searches = 0;                // Dijkstra searches (augmentations)
+};
+WassersteinStats last_wasserstein_stats();
+
+}  // namespace forcescape::topology
