@@ -1,0 +1,105 @@
+// RunDescription: what one analysis run reads, computes and writes, as given by the user
+// in a run description file (docs/run-description.md; strict TOML subset). Parsing
+// checks everything it can without touching the inputs: unknown tables or keys, wrong
+// types, out-of-range values and references to series that nothing produces are errors
+// "<file>:<line>: <what>".
+#pragma once
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace forcescape::pipeline {
+
+struct FramesInput {         // [frames]: an image sequence
+  std::string source;        // folder of numbered frames or a glob (resolved path)
+  std::string channel = "luminance";
+  double rate = 1;           // frames per second; frame time = t0 + index / rate
+  double t0 = 0;
+  // preprocessing ([preprocess]); threshold < 0 = none
+  double threshold = 90;
+  std::string threshold_mode = "absolute";  // absolute | percentile
+  std::string rescale = "frame";            // frame | global | none
+  int close_radius = 2;
+  int connectivity = 8;      // 8: pixels are top cells; 4: pixels are vertices
+};
+
+struct DemInput {            // [dem]: a LAMMPS/LIGGGHTS dump pair
+  std::string atoms, contacts, columns;
+  std::string weight = "normal";
+  double rate = 1;           // output frames per second of simulated time (for lags)
+  double t0 = 0;
+};
+
+struct SignalInput {         // [signals.NAME]: a macroscopic signal from CSV
+  std::string name;
+  std::string file;          // resolved path
+  std::string time_column;   // empty: row k is at frame time k (same sampling as frames)
+  std::string value_column;
+  int line = 0;
+};
+
+struct CorrelationRequest {  // "x:y" -> r_xy(k), y leads x for k > 0
+  std::string x, y;
+  int line = 0;
+};
+
+struct RunDescription {
+  std::string file;          // where it was read from ("" for text)
+  std::string text;          // the exact text (stored in the run's store)
+  std::string name = "run";
+  std::string store;         // resolved path of the HDF5 store
+  std::string report;        // resolved path of the HTML report; empty = none
+  int chunk = 32;            // frames per flush to the store (resume granularity)
+
+  std::optional<FramesInput> frames;
+  std::optional<DemInput> dem;
+  std::int64_t first = 0, last = -1, stride = 1;  // frame selection; last inclusive, -1 = end
+
+  std::vector<SignalInput> signals;
+
+  // [compute]
+  std::vector<int> dims{0, 1};               // diagrams stored and per-frame measures
+  bool tp = true, counts = true, mean_lifespan = false;
+  std::vector<double> bands;                 // birth-band edges (× band_ref); empty = off
+  double band_ref = 1;
+  bool classical = false;                    // DEM classical measures
+  std::vector<int> w2_dims;                  // W_q to the frame w2_stride earlier
+  int w2_stride = 1;
+  double q = 2, rel_error = 0;
+  std::optional<std::pair<std::int64_t, std::int64_t>> heatmap;  // [first, count] (selected frames)
+  int heatmap_dim = 0;
+
+  // [correlate]
+  std::vector<CorrelationRequest> correlations;
+  int max_lag = 50;          // in frames
+  int surrogates = 0;        // phase-randomised surrogates for the peak's significance
+  std::uint64_t seed = 1;
+
+  // [events]
+  std::string events_velocity;               // signal name; empty = no events
+  std::optional<double> events_coarse;       // coarse threshold; default: mean velocity
+  int events_before = 20, events_after = 10;
+  std::vector<std::string> events_series;
+
+  // [report]
+  std::vector<std::int64_t> report_diagram_frames;  // selected-frame indices; empty: auto
+  std::optional<std::int64_t> report_frame;         // raw/processed frame shown
+
+  int line_of(const std::string& key) const;  // "table.key" -> line (0 if unknown)
+  std::map<std::string, int> lines;
+};
+
+// Parses the text of a run description; relative paths are resolved against base_dir.
+RunDescription parse_run_description(std::string_view text, const std::string& file,
+                                     const std::string& base_dir);
+// Reads and parses a file (paths relative to its folder).
+RunDescription load_run_description(const std::string& path);
+
+// The names of the per-frame series a description produces, in store order
+// (tp0, n0, life0, tp0_band0.., w2_0.., then the signals).
+std::vector<std::string> produced_series(const RunDescription& d);
+
+}  // namespace forcescape::pipeline

@@ -1,0 +1,450 @@
+// Run description: from the TOML subset to a checked RunDescription. Every key is
+// consumed exactly once; whatever is left over is an unknown key and an error, so a typo
+// never silently falls back to a default in a long run.
+#include "forcescape/pipeline/run_description.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <set>
+
+#include "forcescape/io/csv.hpp"
+#include "forcescape/io/error.hpp"
+#include "forcescape/pipeline/toml_subset.hpp"
+
+namespace forcescape::pipeline {
+
+namespace fs = std::filesystem;
+
+int RunDescription::line_of(const std::string& key) const {
+  auto it = lines.find(key);
+  return it == lines.end() ? 0 : it->second;
+}
+
+namespace {
+
+class Reader {
+ public:
+  Reader(TomlDocument& doc, RunDescription& d) : doc_(doc), d_(d) {}
+
+  [[noreturn]] void fail(int line, const std::string& what) const {
+    if (line > 0) throw io::InputError::at(doc_.file, line, what);
+    throw io::InputError::at(doc_.file, what);
+  }
+
+  bool has_table(const std::string& t) const { return doc_.tables.count(t) > 0; }
+  int table_line(const std::string& t) const {
+    auto it = doc_.tables.find(t);
+    return it == doc_.tables.end() ? 0 : it->second.line;
+  }
+  const TomlValue* take(const std::string& table, const std::string& key) {
+    auto t = doc_.tables.find(table);
+    if (t == doc_.tables.end()) return nullptr;
+    auto e = t->second.entries.find(key);
+    if (e == t->second.entries.end()) return nullptr;
+    used_.insert(table + "." + key);
+    d_.lines[table + "." + key] = e->second.line;
+    return &e->second;
+  }
+  std::string where(const std::string& table, const std::string& key) const {
+    return table.empty() ? key : table + "." + key;
+  }
+
+  bool str(const std::string& t, const std::string& k, std::string& out) {
+    const TomlValue* v = take(t, k);
+    if (!v) return false;
+    if (!v->is_string())
+      fail(v->line, where(t, k) + " must be a string, not a " + v->type_name());
+    out = std::get<std::string>(v->v);
+    return true;
+  }
+  bool num(const std::string& t, const std::string& k, double& out) {
+    const TomlValue* v = take(t, k);
+    if (!v) return false;
+    out = as_number(*v, where(t, k));
+    return true;
+  }
+  bool integer(const std::string& t, const std::string& k, std::int64_t& out) {
+    const TomlValue* v = take(t, k);
+    if (!v) return false;
+    out = as_int(*v, where(t, k));
+    return true;
+  }
+  bool small_int(const std::string& t, const std::string& k, int& out, int lo, int hi) {
+    std::int64_t x = 0;
+    if (!integer(t, k, x)) return false;
+    if (x < lo || x > hi)
+      fail(d_.line_of(t + "." + k), where(t, k) + " must be in " + std::to_string(lo) + ".." +
+                                       std::to_string(hi) + ", got " + std::to_string(x));
+    out = static_cast<int>(x);
+    return true;
+  }
+  bool boolean(const std::string& t, const std::string& k, bool& out) {
+    const TomlValue* v = take(t, k);
+    if (!v) return false;
+    if (!v->is_bool()) fail(v->line, where(t, k) + " must be true or false");
+    out = std::get<bool>(v->v);
+    return true;
+  }
+  const TomlValue::Array* array(const std::string& t, const std::string& k, int& line) {
+    const TomlValue* v = take(t, k);
+    if (!v) return nullptr;
+    if (!v->is_array()) fail(v->line, where(t, k) + " must be an array [..], not a " + v->type_name());
+    line = v->line;
+    return &std::get<TomlValue::Array>(v->v);
+  }
+  bool int_list(const std::string& t, const std::string& k, std::vector<std::int64_t>& out) {
+    int line = 0;
+    const auto* a = array(t, k, line);
+    if (!a) return false;
+    out.clear();
+    for (const auto& e : *a) out.push_back(as_int(e, where(t, k)));
+    return true;
+  }
+  bool num_list(const std::string& t, const std::string& k, std::vector<double>& out) {
+    int line = 0;
+    const auto* a = array(t, k, line);
+    if (!a) return false;
+    out.clear();
+    for (const auto& e : *a) out.push_back(as_number(e, where(t, k)));
+    return true;
+  }
+  bool str_list(const std::string& t, const std::string& k, std::vector<std::string>& out) {
+    int line = 0;
+    const auto* a = array(t, k, line);
+    if (!a) return false;
+    out.clear();
+    for (const auto& e : *a) {
+      if (!e.is_string()) fail(e.line, where(t, k) + " must hold strings");
+      out.push_back(std::get<std::string>(e.v));
+    }
+    return true;
+  }
+  bool dims(const std::string& t, const std::string& k, std::vector<int>& out) {
+    std::vector<std::int64_t> v;
+    if (!int_list(t, k, v)) return false;
+    out.clear();
+    for (auto x : v) {
+      if (x < 0 || x > 2)
+        fail(d_.line_of(t + "." + k), where(t, k) + ": dimensions are 0, 1 or 2, got " +
+                                          std::to_string(x));
+      if (std::find(out.begin(), out.end(), static_cast<int>(x)) != out.end())
+        fail(d_.line_of(t + "." + k), where(t, k) + ": dimension " + std::to_string(x) +
+                                          " listed twice");
+      out.push_back(static_cast<int>(x));
+    }
+    std::sort(out.begin(), out.end());
+    return true;
+  }
+
+  // Every table and key must have been consumed.
+  void reject_leftovers(const std::set<std::string>& known_tables) const {
+    for (const auto& [name, table] : doc_.tables) {
+      bool known = known_tables.count(name) > 0 || name.rfind("signals.", 0) == 0;
+      if (!known) {
+        fail(table.line, "unknown table [" + name +
+                             "] (tables: run, frames, dem, preprocess, signals.NAME, select, "
+                             "compute, correlate, events, report)");
+      }
+      for (const auto& [key, v] : table.entries) {
+        if (!used_.count(name + "." + key))
+          fail(v.line, "unknown key '" + key + "' in " +
+                           (name.empty() ? std::string("the top level") : "[" + name + "]"));
+      }
+    }
+  }
+
+ private:
+  double as_number(const TomlValue& v, const std::string& what) const {
+    if (v.is_int()) return static_cast<double>(std::get<std::int64_t>(v.v));
+    if (std::holds_alternative<double>(v.v)) return std::get<double>(v.v);
+    fail(v.line, what + " must be a number, not a " + v.type_name());
+  }
+  std::int64_t as_int(const TomlValue& v, const std::string& what) const {
+    if (!v.is_int()) fail(v.line, what + " must be an integer, not a " + v.type_name());
+    return std::get<std::int64_t>(v.v);
+  }
+
+  TomlDocument& doc_;
+  RunDescription& d_;
+  std::set<std::string> used_;
+};
+
+std::string resolve(const std::string& base, const std::string& p) {
+  if (p.empty()) return p;
+  fs::path path(p);
+  if (path.is_absolute() || base.empty()) return path.lexically_normal().string();
+  return (fs::path(base) / path).lexically_normal().string();
+}
+
+bool valid_name(const std::string& s) {
+  if (s.empty()) return false;
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+  return true;
+}
+
+}  // namespace
+
+std::vector<std::string> produced_series(const RunDescription& d) {
+  std::vector<std::string> out;
+  for (int dim : d.dims) {
+    std::string s = std::to_string(dim);
+    if (d.tp) out.push_back("tp" + s);
+    if (d.counts) out.push_back("n" + s);
+    if (d.mean_lifespan) out.push_back("life" + s);
+    for (std::size_t b = 0; b < d.bands.size(); ++b) {
+      out.push_back("tp" + s + "_band" + std::to_string(b));
+      out.push_back("n" + s + "_band" + std::to_string(b));
+    }
+  }
+  for (int dim : d.w2_dims) out.push_back("w2_" + std::to_string(dim));
+  for (const auto& sig : d.signals) out.push_back(sig.name);
+  return out;
+}
+
+RunDescription parse_run_description(std::string_view text, const std::string& file,
+                                     const std::string& base_dir) {
+  TomlDocument doc = parse_toml_subset(text, file);
+  RunDescription d;
+  d.file = file;
+  d.text = std::string(text);
+  Reader r(doc, d);
+
+  // [run]
+  r.str("run", "name", d.name);
+  std::string store, report;
+  if (!r.str("run", "store", store))
+    r.fail(r.table_line("run"), "[run] needs store = \"path/to/run.h5\"");
+  d.store = resolve(base_dir, store);
+  if (r.str("run", "report", report)) d.report = resolve(base_dir, report);
+  r.small_int("run", "chunk", d.chunk, 1, 1 << 20);
+
+  // inputs
+  if (r.has_table("frames") && r.has_table("dem"))
+    r.fail(r.table_line("dem"), "a run reads either [frames] or [dem], not both");
+  if (!r.has_table("frames") && !r.has_table("dem"))
+    r.fail(0, "no input: add a [frames] (image sequence) or [dem] (dump pair) table");
+  std::string sel = r.has_table("frames") ? "frames" : "dem";
+  if (sel == "frames") {
+    FramesInput f;
+    std::string src;
+    if (!r.str("frames", "source", src))
+      r.fail(r.table_line("frames"), "[frames] needs source = \"folder/\" or a glob");
+    f.source = resolve(base_dir, src);
+    r.str("frames", "channel", f.channel);
+    if (f.channel != "luminance" && f.channel != "red" && f.channel != "green" &&
+        f.channel != "blue")
+      r.fail(d.line_of("frames.channel"),
+             "frames.channel must be luminance, red, green or blue, got '" + f.channel + "'");
+    r.num("frames", "rate", f.rate);
+    r.num("frames", "t0", f.t0);
+    if (!(f.rate > 0) || !std::isfinite(f.rate))
+      r.fail(d.line_of("frames.rate"), "frames.rate must be a positive number of frames/s");
+    // [preprocess]
+    if (const TomlValue* th = r.take("preprocess", "threshold")) {
+      if (th->is_string()) {
+        const auto& s = std::get<std::string>(th->v);
+        if (s == "none") {
+          f.threshold = -1;
+        } else if (s.size() > 1 && s[0] == 'p') {
+          auto pv = io::parse_double(std::string_view(s).substr(1));
+          if (!pv || *pv < 0 || *pv > 100)
+            r.fail(th->line, "preprocess.threshold: a percentile is p0..p100, got '" + s + "'");
+          f.threshold = *pv;
+          f.threshold_mode = "percentile";
+        } else {
+          r.fail(th->line, "preprocess.threshold must be a grey level, \"none\" or \"pNN\"");
+        }
+      } else if (th->is_number()) {
+        f.threshold = th->is_int() ? static_cast<double>(std::get<std::int64_t>(th->v))
+                                   : std::get<double>(th->v);
+        if (f.threshold < 0 || f.threshold > 65535)
+          r.fail(th->line, "preprocess.threshold must be 0..65535");
+      } else {
+        r.fail(th->line, "preprocess.threshold must be a grey level, \"none\" or \"pNN\"");
+      }
+    }
+    r.str("preprocess", "rescale", f.rescale);
+    if (f.rescale != "frame" && f.rescale != "global" && f.rescale != "none")
+      r.fail(d.line_of("preprocess.rescale"), "preprocess.rescale must be frame, global or none");
+    r.small_int("preprocess", "close_radius", f.close_radius, 0, 100);
+    r.small_int("preprocess", "connectivity", f.connectivity, 4, 8);
+    if (f.connectivity != 4 && f.connectivity != 8)
+      r.fail(d.line_of("preprocess.connectivity"), "preprocess.connectivity must be 4 or 8");
+    d.frames = f;
+  } else {
+    if (r.has_table("preprocess"))
+      r.fail(r.table_line("preprocess"), "[preprocess] applies to [frames], not to [dem]");
+    DemInput m;
+    std::string a, c;
+    if (!r.str("dem", "atoms", a)) r.fail(r.table_line("dem"), "[dem] needs atoms = \"...\"");
+    if (!r.str("dem", "contacts", c)) r.fail(r.table_line("dem"), "[dem] needs contacts = \"...\"");
+    if (!r.str("dem", "columns", m.columns))
+      r.fail(r.table_line("dem"), "[dem] needs columns = \"id1=...,id2=...,fn=...\"");
+    m.atoms = resolve(base_dir, a);
+    m.contacts = resolve(base_dir, c);
+    r.str("dem", "weight", m.weight);
+    if (m.weight != "normal" && m.weight != "tangential" && m.weight != "total")
+      r.fail(d.line_of("dem.weight"), "dem.weight must be normal, tangential or total");
+    r.num("dem", "rate", m.rate);
+    r.num("dem", "t0", m.t0);
+    if (!(m.rate > 0)) r.fail(d.line_of("dem.rate"), "dem.rate must be positive");
+    d.dem = m;
+  }
+
+  // [select]
+  r.integer("select", "first", d.first);
+  r.integer("select", "last", d.last);
+  r.integer("select", "stride", d.stride);
+  if (d.first < 0) r.fail(d.line_of("select.first"), "select.first must be >= 0");
+  if (d.last < -1) r.fail(d.line_of("select.last"), "select.last must be >= 0, or -1 for the end");
+  if (d.last >= 0 && d.last < d.first)
+    r.fail(d.line_of("select.last"), "select.last is before select.first");
+  if (d.stride < 1) r.fail(d.line_of("select.stride"), "select.stride must be >= 1");
+
+  // [signals.NAME]
+  for (const auto& [tname, table] : doc.tables) {
+    if (tname.rfind("signals.", 0) != 0) continue;
+    SignalInput s;
+    s.name = tname.substr(8);
+    s.line = table.line;
+    if (!valid_name(s.name))
+      r.fail(table.line, "signal name '" + s.name + "' must be letters, digits and _");
+    std::string f;
+    if (!r.str(tname, "file", f)) r.fail(table.line, "[" + tname + "] needs file = \"...\"");
+    s.file = resolve(base_dir, f);
+    r.str(tname, "time", s.time_column);
+    if (!r.str(tname, "column", s.value_column))
+      r.fail(table.line, "[" + tname + "] needs column = \"<name of the value column>\"");
+    d.signals.push_back(s);
+  }
+  if (r.has_table("signals") )
+    r.fail(r.table_line("signals"), "signals are tables [signals.NAME] (e.g. [signals.force])");
+
+  // [compute]
+  r.dims("compute", "dims", d.dims);
+  std::vector<std::string> measures;
+  if (r.str_list("compute", "measures", measures)) {
+    d.tp = d.counts = d.mean_lifespan = false;
+    for (const auto& m : measures) {
+      if (m == "tp") d.tp = true;
+      else if (m == "count") d.counts = true;
+      else if (m == "mean_lifespan") d.mean_lifespan = true;
+      else
+        r.fail(d.line_of("compute.measures"),
+               "compute.measures: unknown measure '" + m + "' (tp, count, mean_lifespan)");
+    }
+  }
+  r.num_list("compute", "bands", d.bands);
+  for (std::size_t i = 1; i < d.bands.size(); ++i)
+    if (!(d.bands[i] > d.bands[i - 1]))
+      r.fail(d.line_of("compute.bands"), "compute.bands must be increasing");
+  r.num("compute", "band_ref", d.band_ref);
+  if (!(d.band_ref > 0)) r.fail(d.line_of("compute.band_ref"), "compute.band_ref must be > 0");
+  r.boolean("compute", "classical", d.classical);
+  if (d.classical && !d.dem)
+    r.fail(d.line_of("compute.classical"), "compute.classical needs a [dem] input");
+  r.dims("compute", "w2", d.w2_dims);
+  r.small_int("compute", "w2_stride", d.w2_stride, 1, 1 << 20);
+  if (const TomlValue* qv = r.take("compute", "q")) {
+    if (qv->is_string() && std::get<std::string>(qv->v) == "inf") {
+      d.q = std::numeric_limits<double>::infinity();
+    } else if (qv->is_number()) {
+      d.q = qv->is_int() ? static_cast<double>(std::get<std::int64_t>(qv->v))
+                         : std::get<double>(qv->v);
+    } else {
+      r.fail(qv->line, "compute.q must be a number >= 1 or \"inf\"");
+    }
+    if (!(d.q >= 1)) r.fail(qv->line, "compute.q must be >= 1 (or \"inf\")");
+  }
+  r.num("compute", "rel_error", d.rel_error);
+  if (!(d.rel_error >= 0)) r.fail(d.line_of("compute.rel_error"), "compute.rel_error must be >= 0");
+  std::vector<std::int64_t> hm;
+  if (r.int_list("compute", "heatmap", hm)) {
+    if (hm.size() != 2 || hm[0] < 0 || hm[1] < 2)
+      r.fail(d.line_of("compute.heatmap"),
+             "compute.heatmap is [first, count]: selected-frame index >= 0 and count >= 2");
+    d.heatmap = std::make_pair(hm[0], hm[1]);
+  }
+  r.small_int("compute", "heatmap_dim", d.heatmap_dim, 0, 2);
+  if (d.dims.empty() && d.w2_dims.empty() && !d.heatmap)
+    r.fail(d.line_of("compute.dims"), "nothing to compute: compute.dims, w2 and heatmap are all empty");
+
+  // Series references must name something this run produces.
+  auto series = produced_series(d);
+  auto check_series = [&](const std::string& name, int line, const std::string& what) {
+    if (std::find(series.begin(), series.end(), name) != series.end()) return;
+    std::string known;
+    for (const auto& s : series) known += (known.empty() ? "" : ", ") + s;
+    std::string hint;
+    if (name.size() >= 3 && (name.rfind("tp", 0) == 0 || name.rfind("n", 0) == 0 ||
+                             name.rfind("w2_", 0) == 0))
+      hint = " (add its dimension to compute.dims or compute.w2)";
+    r.fail(line, what + " '" + name + "' is not produced by this run" + hint +
+                     "; available: " + known);
+  };
+
+  // [correlate]
+  std::vector<std::string> pairs;
+  if (r.str_list("correlate", "pairs", pairs)) {
+    int line = d.line_of("correlate.pairs");
+    for (const auto& p : pairs) {
+      auto k = p.find(':');
+      if (k == std::string::npos || k == 0 || k + 1 == p.size())
+        r.fail(line, "correlate.pairs entries are \"x:y\" (e.g. \"force:tp0\"), got '" + p + "'");
+      CorrelationRequest c{p.substr(0, k), p.substr(k + 1), line};
+      check_series(c.x, line, "correlate.pairs: series");
+      check_series(c.y, line, "correlate.pairs: series");
+      d.correlations.push_back(c);
+    }
+  }
+  r.small_int("correlate", "max_lag", d.max_lag, 0, 1 << 24);
+  r.small_int("correlate", "surrogates", d.surrogates, 0, 100000);
+  std::int64_t seed = 1;
+  if (r.integer("correlate", "seed", seed)) d.seed = static_cast<std::uint64_t>(seed);
+
+  // [events]
+  if (r.str("events", "velocity", d.events_velocity)) {
+    bool is_signal = false;
+    for (const auto& s : d.signals) is_signal |= s.name == d.events_velocity;
+    if (!is_signal)
+      r.fail(d.line_of("events.velocity"),
+             "events.velocity must name a signal ([signals." + d.events_velocity + "])");
+  } else if (r.has_table("events")) {
+    r.fail(r.table_line("events"), "[events] needs velocity = \"<signal name>\"");
+  }
+  double coarse = 0;
+  if (r.num("events", "coarse", coarse)) d.events_coarse = coarse;
+  r.small_int("events", "before", d.events_before, 0, 1 << 20);
+  r.small_int("events", "after", d.events_after, 0, 1 << 20);
+  if (r.str_list("events", "series", d.events_series))
+    for (const auto& s : d.events_series)
+      check_series(s, d.line_of("events.series"), "events.series:");
+
+  // [report]
+  r.int_list("report", "diagram_frames", d.report_diagram_frames);
+  for (auto f : d.report_diagram_frames)
+    if (f < 0) r.fail(d.line_of("report.diagram_frames"), "report.diagram_frames must be >= 0");
+  std::int64_t rf = 0;
+  if (r.integer("report", "frame", rf)) {
+    if (rf < 0) r.fail(d.line_of("report.frame"), "report.frame must be >= 0");
+    d.report_frame = rf;
+  }
+  if (r.has_table("report") && d.report.empty())
+    r.fail(r.table_line("report"), "[report] given but [run] has no report = \"...\" path");
+
+  r.reject_leftovers({"", "run", "frames", "dem", "preprocess", "select", "compute", "correlate",
+                      "events", "report"});
+  return d;
+}
+
+RunDescription load_run_description(const std::string& path) {
+  std::string text = io::read_file(path);
+  std::string base = fs::path(path).parent_path().string();
+  return parse_run_description(text, path, base);
+}
+
+}  // namespace forcescape::pipeline

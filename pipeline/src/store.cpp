@@ -1,0 +1,480 @@
+// Store over the HDF5 C API. Every HDF5 handle is owned by a small RAII wrapper; HDF5's
+// own error printing is switched off and failures become exceptions naming the store
+// and the object.
+#include "forcescape/pipeline/store.hpp"
+
+#include <hdf5.h>
+
+#include <algorithm>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+#include <utility>
+
+#include "forcescape/io/error.hpp"
+
+namespace forcescape::pipeline {
+
+namespace {
+
+class Handle {
+ public:
+  Handle() = default;
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  ~Handle() { reset(); }
+  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, H5I_INVALID_HID)), close_(o.close_) {}
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) {
+      reset();
+      id_ = std::exchange(o.id_, H5I_INVALID_HID);
+      close_ = o.close_;
+    }
+    return *this;
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  hid_t get() const { return id_; }
+  explicit operator bool() const { return id_ >= 0; }
+  void reset() {
+    if (id_ >= 0 && close_) close_(id_);
+    id_ = H5I_INVALID_HID;
+  }
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+  herr_t (*close_)(hid_t) = nullptr;
+};
+
+struct Silence {  // switch off HDF5's stderr error stack printing once
+  Silence() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+};
+const Silence silence_once;
+
+template <class T>
+struct TypeOf;
+template <>
+struct TypeOf<double> {
+  static hid_t mem() { return H5T_NATIVE_DOUBLE; }
+  static hid_t file() { return H5T_IEEE_F64LE; }
+};
+template <>
+struct TypeOf<std::int64_t> {
+  static hid_t mem() { return H5T_NATIVE_INT64; }
+  static hid_t file() { return H5T_STD_I64LE; }
+};
+template <>
+struct TypeOf<std::uint32_t> {
+  static hid_t mem() { return H5T_NATIVE_UINT32; }
+  static hid_t file() { return H5T_STD_U32LE; }
+};
+template <>
+struct TypeOf<std::uint8_t> {
+  static hid_t mem() { return H5T_NATIVE_UINT8; }
+  static hid_t file() { return H5T_STD_U8LE; }
+};
+
+Handle string_type() {
+  Handle t(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(t.get(), H5T_VARIABLE);
+  H5Tset_cset(t.get(), H5T_CSET_UTF8);
+  return t;
+}
+
+std::string parent_of(const std::string& p) {
+  auto k = p.find_last_of('/');
+  if (k == std::string::npos || k == 0) return "/";
+  return p.substr(0, k);
+}
+
+}  // namespace
+
+struct Store::Impl {
+  std::string path;
+  Handle file;
+
+  [[noreturn]] void fail(const std::string& object, const std::string& what) const {
+    throw std::runtime_error(path + ": " + object + ": " + what);
+  }
+  void check(herr_t r, const std::string& object, const char* what) const {
+    if (r < 0) fail(object, what);
+  }
+  bool exists(const std::string& object) const {
+    if (object == "/" || object.empty()) return true;
+    // Check each prefix: H5Lexists fails on a missing intermediate group.
+    std::size_t pos = 1;
+    while (true) {
+      std::size_t k = object.find('/', pos);
+      std::string prefix = object.substr(0, k);
+      if (H5Lexists(file.get(), prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+      if (k == std::string::npos) return true;
+      pos = k + 1;
+    }
+  }
+  void ensure_group(const std::string& group) {
+    if (exists(group)) return;
+    Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
+    H5Pset_create_intermediate_group(lcpl.get(), 1);
+    Handle gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
+    H5Pset_obj_track_times(gcpl.get(), 0);
+    Handle g(H5Gcreate2(file.get(), group.c_str(), lcpl.get(), gcpl.get(), H5P_DEFAULT),
+             H5Gclose);
+    if (!g) fail(group, "cannot create group");
+  }
+  Handle open_dataset(const std::string& ds) const {
+    if (!exists(ds)) fail(ds, "no such dataset");
+    Handle d(H5Dopen2(file.get(), ds.c_str(), H5P_DEFAULT), H5Dclose);
+    if (!d) fail(ds, "cannot open dataset");
+    return d;
+  }
+  Handle open_object(const std::string& obj) const {
+    if (!exists(obj)) fail(obj, "no such object");
+    Handle o(H5Oopen(file.get(), obj.c_str(), H5P_DEFAULT), H5Oclose);
+    if (!o) fail(obj, "cannot open object");
+    return o;
+  }
+  void replace(const std::string& ds) {
+    if (exists(ds)) check(H5Ldelete(file.get(), ds.c_str(), H5P_DEFAULT), ds, "cannot replace");
+    ensure_group(parent_of(ds));
+  }
+  Handle dcpl_untimed() const {
+    Handle p(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    H5Pset_obj_track_times(p.get(), 0);
+    return p;
+  }
+  std::vector<hsize_t> dims(const std::string& ds) const {
+    Handle d = open_dataset(ds);
+    Handle sp(H5Dget_space(d.get()), H5Sclose);
+    int nd = H5Sget_simple_extent_ndims(sp.get());
+    if (nd < 0) fail(ds, "bad dataspace");
+    std::vector<hsize_t> out(static_cast<std::size_t>(nd));
+    if (nd > 0) H5Sget_simple_extent_dims(sp.get(), out.data(), nullptr);
+    return out;
+  }
+  Handle create_chunked(const std::string& ds, hid_t ftype, std::uint64_t chunk) {
+    replace(ds);
+    hsize_t zero = 0, unlimited = H5S_UNLIMITED;
+    Handle sp(H5Screate_simple(1, &zero, &unlimited), H5Sclose);
+    Handle p = dcpl_untimed();
+    hsize_t c = std::max<std::uint64_t>(chunk, 1);
+    H5Pset_chunk(p.get(), 1, &c);
+    if (H5Tis_variable_str(ftype) <= 0 && H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
+      H5Pset_shuffle(p.get());
+      H5Pset_deflate(p.get(), 1);
+    }
+    Handle d(H5Dcreate2(file.get(), ds.c_str(), ftype, sp.get(), H5P_DEFAULT, p.get(),
+                        H5P_DEFAULT),
+             H5Dclose);
+    if (!d) fail(ds, "cannot create dataset");
+    return d;
+  }
+  // Grows ds by n rows and returns (dataset, file space selecting the new rows, mem space).
+  struct Slab {
+    Handle d, fspace, mspace;
+  };
+  Slab grow(const std::string& ds, std::uint64_t n) {
+    Slab s;
+    s.d = open_dataset(ds);
+    Handle sp(H5Dget_space(s.d.get()), H5Sclose);
+    hsize_t cur = 0;
+    if (H5Sget_simple_extent_ndims(sp.get()) != 1) fail(ds, "not a 1D dataset");
+    H5Sget_simple_extent_dims(sp.get(), &cur, nullptr);
+    hsize_t next = cur + n;
+    check(H5Dset_extent(s.d.get(), &next), ds, "cannot extend");
+    s.fspace = Handle(H5Dget_space(s.d.get()), H5Sclose);
+    hsize_t start = cur, count = n;
+    H5Sselect_hyperslab(s.fspace.get(), H5S_SELECT_SET, &start, nullptr, &count, nullptr);
+    s.mspace = Handle(H5Screate_simple(1, &count, nullptr), H5Sclose);
+    return s;
+  }
+  Handle attr_for_write(const std::string& obj, const std::string& name, hid_t type) {
+    Handle o = open_object(obj);
+    if (H5Aexists(o.get(), name.c_str()) > 0) H5Adelete(o.get(), name.c_str());
+    Handle sp(H5Screate(H5S_SCALAR), H5Sclose);
+    Handle a(H5Acreate2(o.get(), name.c_str(), type, sp.get(), H5P_DEFAULT, H5P_DEFAULT),
+             H5Aclose);
+    if (!a) fail(obj, "cannot create attribute " + name);
+    return a;
+  }
+  Handle attr_for_read(const std::string& obj, const std::string& name) const {
+    Handle o = open_object(obj);
+    if (H5Aexists(o.get(), name.c_str()) <= 0) fail(obj, "no attribute " + name);
+    Handle a(H5Aopen(o.get(), name.c_str(), H5P_DEFAULT), H5Aclose);
+    if (!a) fail(obj, "cannot open attribute " + name);
+    return a;
+  }
+};
+
+Store::Store(const std::string& path, Mode mode) : impl_(std::make_unique<Impl>()) {
+  impl_->path = path;
+  if (mode == Mode::create) {
+    Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+    Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V110);
+    impl_->file = Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose);
+    if (!impl_->file) throw io::InputError::at(path, "cannot create the HDF5 store");
+    // The root group's own timestamps: HDF5 does not track them for the root by default.
+  } else {
+    if (!std::filesystem::exists(path)) throw io::InputError::at(path, "no such store");
+    if (H5Fis_hdf5(path.c_str()) <= 0)
+      throw io::InputError::at(path, "not an HDF5 file (or a store damaged by a crash)");
+    Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V110);
+    impl_->file = Handle(H5Fopen(path.c_str(), mode == Mode::read ? H5F_ACC_RDONLY : H5F_ACC_RDWR,
+                                 fapl.get()),
+                         H5Fclose);
+    if (!impl_->file) throw io::InputError::at(path, "cannot open the HDF5 store");
+  }
+}
+
+Store::~Store() = default;
+Store::Store(Store&&) noexcept = default;
+Store& Store::operator=(Store&&) noexcept = default;
+
+const std::string& Store::path() const { return impl_->path; }
+bool Store::exists(const std::string& object) const { return impl_->exists(object); }
+
+bool Store::is_group(const std::string& object) const {
+  if (!exists(object)) return false;
+  H5O_info_t info;
+  if (H5Oget_info_by_name2(impl_->file.get(), object.c_str(), &info, H5O_INFO_BASIC,
+                           H5P_DEFAULT) < 0)
+    return false;
+  return info.type == H5O_TYPE_GROUP;
+}
+
+std::vector<std::string> Store::list(const std::string& group) const {
+  std::vector<std::string> out;
+  if (!is_group(group)) return out;
+  Handle g(H5Gopen2(impl_->file.get(), group.c_str(), H5P_DEFAULT), H5Gclose);
+  H5G_info_t info;
+  H5Gget_info(g.get(), &info);
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    ssize_t n = H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0,
+                                   H5P_DEFAULT);
+    if (n < 0) continue;
+    std::string name(static_cast<std::size_t>(n), '\0');
+    H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(),
+                       static_cast<std::size_t>(n) + 1, H5P_DEFAULT);
+    out.push_back(name);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+void Store::remove(const std::string& object) {
+  if (exists(object))
+    impl_->check(H5Ldelete(impl_->file.get(), object.c_str(), H5P_DEFAULT), object,
+                 "cannot remove");
+}
+
+void Store::flush() { impl_->check(H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL), "/", "flush failed"); }
+
+template <class T>
+void Store::write(const std::string& ds, std::span<const T> values,
+                  std::vector<std::uint64_t> shape) {
+  if (shape.empty()) shape = {values.size()};
+  std::uint64_t total = 1;
+  for (auto s : shape) total *= s;
+  if (total != values.size()) impl_->fail(ds, "shape does not match the number of values");
+  impl_->replace(ds);
+  std::vector<hsize_t> dims(shape.begin(), shape.end());
+  Handle sp(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
+  Handle p = impl_->dcpl_untimed();
+  Handle d(H5Dcreate2(impl_->file.get(), ds.c_str(), TypeOf<T>::file(), sp.get(), H5P_DEFAULT,
+                      p.get(), H5P_DEFAULT),
+           H5Dclose);
+  if (!d) impl_->fail(ds, "cannot create dataset");
+  if (!values.empty())
+    impl_->check(H5Dwrite(d.get(), TypeOf<T>::mem(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+                 ds, "write failed");
+}
+
+template <class T>
+std::vector<T> Store::read(const std::string& ds) const {
+  auto dims = impl_->dims(ds);
+  std::uint64_t total = 1;
+  for (auto s : dims) total *= s;
+  std::vector<T> out(total);
+  Handle d = impl_->open_dataset(ds);
+  if (total > 0)
+    impl_->check(H5Dread(d.get(), TypeOf<T>::mem(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), ds,
+                 "read failed");
+  return out;
+}
+
+std::vector<std::uint64_t> Store::shape(const std::string& ds) const {
+  auto d = impl_->dims(ds);
+  return {d.begin(), d.end()};
+}
+
+void Store::write_string(const std::string& ds, const std::string& text) {
+  impl_->replace(ds);
+  Handle t = string_type();
+  Handle sp(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle p = impl_->dcpl_untimed();
+  Handle d(H5Dcreate2(impl_->file.get(), ds.c_str(), t.get(), sp.get(), H5P_DEFAULT, p.get(),
+                      H5P_DEFAULT),
+           H5Dclose);
+  if (!d) impl_->fail(ds, "cannot create dataset");
+  const char* c = text.c_str();
+  impl_->check(H5Dwrite(d.get(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &c), ds, "write failed");
+}
+
+std::string Store::read_string(const std::string& ds) const {
+  Handle d = impl_->open_dataset(ds);
+  Handle t = string_type();
+  char* c = nullptr;
+  impl_->check(H5Dread(d.get(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &c), ds, "read failed");
+  std::string out = c ? c : "";
+  if (c) H5free_memory(c);
+  return out;
+}
+
+void Store::write_strings(const std::string& ds, const std::vector<std::string>& values) {
+  impl_->replace(ds);
+  Handle t = string_type();
+  hsize_t n = values.size();
+  Handle sp(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  Handle p = impl_->dcpl_untimed();
+  Handle d(H5Dcreate2(impl_->file.get(), ds.c_str(), t.get(), sp.get(), H5P_DEFAULT, p.get(),
+                      H5P_DEFAULT),
+           H5Dclose);
+  if (!d) impl_->fail(ds, "cannot create dataset");
+  std::vector<const char*> ptrs;
+  for (const auto& s : values) ptrs.push_back(s.c_str());
+  if (n > 0)
+    impl_->check(H5Dwrite(d.get(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()), ds,
+                 "write failed");
+}
+
+std::vector<std::string> Store::read_strings(const std::string& ds) const {
+  auto dims = impl_->dims(ds);
+  if (dims.size() != 1) impl_->fail(ds, "not a 1D string dataset");
+  std::vector<char*> ptrs(dims[0], nullptr);
+  Handle d = impl_->open_dataset(ds);
+  Handle t = string_type();
+  if (!ptrs.empty())
+    impl_->check(H5Dread(d.get(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()), ds,
+                 "read failed");
+  std::vector<std::string> out;
+  for (char* c : ptrs) {
+    out.emplace_back(c ? c : "");
+    if (c) H5free_memory(c);
+  }
+  return out;
+}
+
+template <class T>
+void Store::create_extendable(const std::string& ds, std::uint64_t chunk) {
+  impl_->create_chunked(ds, TypeOf<T>::file(), chunk);
+}
+
+template <class T>
+void Store::append(const std::string& ds, std::span<const T> values) {
+  if (values.empty()) return;
+  auto s = impl_->grow(ds, values.size());
+  impl_->check(H5Dwrite(s.d.get(), TypeOf<T>::mem(), s.mspace.get(), s.fspace.get(), H5P_DEFAULT,
+                        values.data()),
+               ds, "append failed");
+}
+
+void Store::create_extendable_strings(const std::string& ds, std::uint64_t chunk) {
+  Handle t = string_type();
+  impl_->create_chunked(ds, t.get(), chunk);
+}
+
+void Store::append_strings(const std::string& ds, const std::vector<std::string>& values) {
+  if (values.empty()) return;
+  auto s = impl_->grow(ds, values.size());
+  std::vector<const char*> ptrs;
+  for (const auto& v : values) ptrs.push_back(v.c_str());
+  Handle t = string_type();
+  impl_->check(H5Dwrite(s.d.get(), t.get(), s.mspace.get(), s.fspace.get(), H5P_DEFAULT,
+                        ptrs.data()),
+               ds, "append failed");
+}
+
+std::uint64_t Store::length(const std::string& ds) const {
+  auto d = impl_->dims(ds);
+  return d.empty() ? 1 : d[0];
+}
+
+void Store::truncate(const std::string& ds, std::uint64_t n) {
+  Handle d = impl_->open_dataset(ds);
+  if (length(ds) < n) impl_->fail(ds, "cannot truncate to more rows than it has");
+  hsize_t size = n;
+  impl_->check(H5Dset_extent(d.get(), &size), ds, "cannot truncate");
+}
+
+template <class T>
+std::vector<T> Store::read_range(const std::string& ds, std::uint64_t first,
+                                 std::uint64_t count) const {
+  std::vector<T> out(count);
+  if (count == 0) return out;
+  if (first + count > length(ds)) impl_->fail(ds, "read past the end");
+  Handle d = impl_->open_dataset(ds);
+  Handle fs(H5Dget_space(d.get()), H5Sclose);
+  hsize_t start = first, n = count;
+  H5Sselect_hyperslab(fs.get(), H5S_SELECT_SET, &start, nullptr, &n, nullptr);
+  Handle ms(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  impl_->check(H5Dread(d.get(), TypeOf<T>::mem(), ms.get(), fs.get(), H5P_DEFAULT, out.data()), ds,
+               "read failed");
+  return out;
+}
+
+void Store::set_attr(const std::string& obj, const std::string& name, std::int64_t v) {
+  Handle a = impl_->attr_for_write(obj, name, H5T_STD_I64LE);
+  impl_->check(H5Awrite(a.get(), H5T_NATIVE_INT64, &v), obj, "attribute write failed");
+}
+void Store::set_attr(const std::string& obj, const std::string& name, double v) {
+  Handle a = impl_->attr_for_write(obj, name, H5T_IEEE_F64LE);
+  impl_->check(H5Awrite(a.get(), H5T_NATIVE_DOUBLE, &v), obj, "attribute write failed");
+}
+void Store::set_attr(const std::string& obj, const std::string& name, const std::string& v) {
+  Handle t = string_type();
+  Handle a = impl_->attr_for_write(obj, name, t.get());
+  const char* c = v.c_str();
+  impl_->check(H5Awrite(a.get(), t.get(), &c), obj, "attribute write failed");
+}
+bool Store::has_attr(const std::string& obj, const std::string& name) const {
+  if (!exists(obj)) return false;
+  Handle o = impl_->open_object(obj);
+  return H5Aexists(o.get(), name.c_str()) > 0;
+}
+std::int64_t Store::attr_int(const std::string& obj, const std::string& name) const {
+  Handle a = impl_->attr_for_read(obj, name);
+  std::int64_t v = 0;
+  impl_->check(H5Aread(a.get(), H5T_NATIVE_INT64, &v), obj, "attribute read failed");
+  return v;
+}
+double Store::attr_double(const std::string& obj, const std::string& name) const {
+  Handle a = impl_->attr_for_read(obj, name);
+  double v = 0;
+  impl_->check(H5Aread(a.get(), H5T_NATIVE_DOUBLE, &v), obj, "attribute read failed");
+  return v;
+}
+std::string Store::attr_string(const std::string& obj, const std::string& name) const {
+  Handle a = impl_->attr_for_read(obj, name);
+  Handle t = string_type();
+  char* c = nullptr;
+  impl_->check(H5Aread(a.get(), t.get(), &c), obj, "attribute read failed");
+  std::string out = c ? c : "";
+  if (c) H5free_memory(c);
+  return out;
+}
+
+#define FORCESCAPE_STORE_INSTANTIATE(T)                                                      \
+  template void Store::write<T>(const std::string&, std::span<const T>,                      \
+                                std::vector<std::uint64_t>);                                 \
+  template std::vector<T> Store::read<T>(const std::string&) const;                          \
+  template void Store::create_extendable<T>(const std::string&, std::uint64_t);              \
+  template void Store::append<T>(const std::string&, std::span<const T>);                    \
+  template std::vector<T> Store::read_range<T>(const std::string&, std::uint64_t,            \
+                                               std::uint64_t) const;
+FORCESCAPE_STORE_INSTANTIATE(double)
+FORCESCAPE_STORE_INSTANTIATE(std::int64_t)
+FORCESCAPE_STORE_INSTANTIATE(std::uint32_t)
+FORCESCAPE_STORE_INSTANTIATE(std::uint8_t)
+#undef FORCESCAPE_STORE_INSTANTIATE
+
+}  // namespace forcescape::pipeline
