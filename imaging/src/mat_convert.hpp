@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 
+#include "forcescape/imaging/frame_source.hpp"
 #include "forcescape/imaging/image_io.hpp"
 
 namespace forcescape::imaging::detail {
@@ -13,6 +14,8 @@ namespace forcescape::imaging::detail {
 cv::Mat to_single_channel(const cv::Mat& m, Channel channel, const std::string& name);
 // Copies a 1-channel 8/16-bit Mat into a GreyImage.
 GreyImage to_grey_image(const cv::Mat& grey);
+// A linear channel mix (or a single channel) of a decoded 8/16-bit image.
+cv::Mat mix_channels(const cv::Mat& m, const ChannelMix& mix, const std::string& name);
 // A non-owning Mat header over a GreyImage's pixels.
 cv::Mat view_of(const GreyImage& img);
 

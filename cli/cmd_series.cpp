@@ -1,0 +1,164 @@
+// forcescape series images|dem: per-frame total persistence (and W2) of an image sequence
+// (here; library imaging/image_series.hpp) or of a DEM run (cmd_series_dem.cpp).
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "forcescape/imaging/frame_source.hpp"
+#include "forcescape/imaging/image_series.hpp"
+#include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/io/log.hpp"
+
+namespace forcescape::cli {
+
+imaging::PreprocessOptions parse_preprocess_options(const Args& a);  // cmd_preprocess.cpp
+imaging::ChannelMix parse_channel_option(const Args& a);             // cmd_preprocess.cpp
+
+namespace {
+
+constexpr const char* kSeriesHelp = R"(usage: forcescape series images FRAMES --out F [options]
+       forcescape series dem --atoms A --contacts C --columns MAP --out F [options]
+
+`series dem --help` describes the DEM form.
+)";
+
+constexpr const char* kImagesHelp = R"(usage: forcescape series images FRAMES --out F [options]
+
+Streams every frame of a photoelastic sequence through the preprocessing of
+`forcescape preprocess` (same options and defaults) and superlevel cubical persistence,
+and writes one CSV row per frame, in frame order:
+  frame,file,tp0,tp1,n0,n1[,w2_0,w2_1],mean_lifespan0,mean_lifespan1,width,height[,time]
+tp = total persistence (sum of lifespans, essential classes included), n = number of
+generators, w2 = W2 distance (q = 2, L-inf ground metric, exact) to the previous frame
+(empty on the first row). Frames are never all held in memory.
+
+FRAMES: a folder of frames (ordered by the numbers in their names: f2 before f10), a
+quoted glob ("run3/img_*.tif"), a multi-page TIFF, or a video file.
+
+options:
+  --channel C          luminance (default) | red | green | blue | a mix like green-red/2
+  --threshold T        90 (default), pNN / NN% (percentile of each frame), or none
+  --rescale MODE       frame (default) | global (one range for the whole sequence: a first
+                       pass finds it, or give --rescale-range) | none
+  --rescale-range L,H  the grey range for --rescale global
+  --close-radius R     closing radius (default 2; 0 = none)
+  --roi X,Y,W,H        crop;   --mask FILE   keep non-zero pixels;   --downscale K
+  --gradient           use the squared-gradient field G^2 as the filtration
+  --dims 0,1           homology dimensions (default 0,1)
+  --connectivity 8|4   8 (default: pixels as top cells) or 4 (pixels as vertices)
+  --w2                 add W2 to the previous frame
+  --threads N          worker threads (default: all cores); output identical for any N
+  --skip-bad           warn about and skip unreadable or wrong-size frames (default: stop
+                       with an error naming the frame; rows before it are kept)
+  --previews N         save N evenly spaced frames, raw and processed, as PNG (default 3;
+                       0 = none) into --preview-dir (default: <F without .csv>_previews)
+  --rate HZ            add time = frame / HZ;   --timestamps FILE   add time from a file
+  --max-frames N       only the first N frames
+  --timings            print the time spent per stage on stderr
+)";
+
+int series_images(const Argv& argv) {
+  Args a(argv,
+         {"out", "channel", "threshold", "rescale", "rescale-range", "close-radius", "roi", "mask",
+          "downscale", "dims", "connectivity", "threads", "previews", "preview-dir", "rate",
+          "timestamps", "max-frames"},
+         {"w2", "skip-bad", "gradient", "timings"});
+  if (a.help()) {
+    std::fputs(kImagesHelp, stdout);
+    return 0;
+  }
+  if (a.positional().size() != 1) throw UsageError("expected one FRAMES argument (see --help)");
+  const auto out_path = a.get("out");
+  if (!out_path) throw UsageError("--out F is required");
+
+  imaging::ImageSeriesOptions o;
+  o.pre = parse_preprocess_options(a);
+  o.gradient_squared = a.flag("gradient");
+  o.cubical.dims = {};
+  for (int d : parse_int_list(a.get_or("dims", "0,1"), "--dims")) {
+    if (d < 0 || d > 1) throw UsageError("--dims: images have dims 0 and 1 only");
+    o.cubical.dims.add(d);
+  }
+  const std::string conn = a.get_or("connectivity", "8");
+  if (conn == "8") o.cubical.connectivity = topology::Connectivity::top_cells;
+  else if (conn == "4") o.cubical.connectivity = topology::Connectivity::vertices;
+  else throw UsageError("--connectivity must be 8 or 4");
+  o.w2 = a.flag("w2");
+  const long long threads = a.get_int("threads", 0);
+  if (threads < 0 || threads > 1024) throw UsageError("--threads must be in 0..1024");
+  o.threads = static_cast<int>(threads);
+  o.skip_bad = a.flag("skip-bad");
+  const long long previews = a.get_int("previews", 3);
+  if (previews < 0 || previews > 100000) throw UsageError("--previews must be >= 0");
+  o.previews = static_cast<int>(previews);
+  if (o.previews > 0) {
+    std::filesystem::path p(*out_path);
+    o.preview_dir = a.get_or("preview-dir",
+                             (p.parent_path() / (p.stem().string() + "_previews")).string());
+  }
+  if (a.has("rate") && a.has("timestamps"))
+    throw UsageError("give --rate or --timestamps, not both");
+  if (a.has("rate")) {
+    const double hz = a.get_double("rate", 0);
+    if (!(hz > 0)) throw UsageError("--rate must be > 0");
+    o.times = imaging::FrameTimes::from_rate(hz);
+  }
+  if (auto ts = a.get("timestamps")) o.times = imaging::FrameTimes::from_file(*ts);
+  o.max_frames = a.get_int("max-frames", -1);
+
+  auto src = imaging::open_frames(a.positional()[0], parse_channel_option(a));
+  std::ofstream out(*out_path, std::ios::binary);
+  if (!out) throw std::runtime_error(*out_path + ": cannot open for writing");
+  const bool with_time = o.times.has_value();
+  imaging::write_series_header(out, o.w2, with_time);
+  imaging::SeriesSummary s;
+  try {
+    s = imaging::run_image_series(*src, o, [&](const imaging::FrameRow& r) {
+      imaging::write_series_row(out, r, o.w2, with_time);
+    });
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  } catch (...) {
+    out.flush();  // the rows before a bad frame stay in the file
+    throw;
+  }
+  out.flush();
+  if (!out) throw std::runtime_error(*out_path + ": write failed");
+  const double fps = s.wall_seconds > 0 ? static_cast<double>(s.frames) / s.wall_seconds : 0;
+  char line[256];
+  std::snprintf(line, sizeof line, "%lld frames (%lld skipped) in %.2f s, %.1f frames/s, %d threads",
+                static_cast<long long>(s.frames), static_cast<long long>(s.skipped),
+                s.wall_seconds, fps, s.threads);
+  io::log_info(line);
+  if (a.flag("timings")) {
+    const double n = s.frames > 0 ? static_cast<double>(s.frames) : 1;
+    std::snprintf(line, sizeof line,
+                  "per frame (one thread's time): decode %.2f ms, preprocess %.2f ms, "
+                  "persistence %.2f ms, W2 %.2f ms",
+                  1e3 * s.stage.decode / n, 1e3 * s.stage.preprocess / n,
+                  1e3 * s.stage.persistence / n, 1e3 * s.stage.distance / n);
+    io::log_info(line);
+  }
+  if (o.previews > 0) io::log_info("previews in " + o.preview_dir);
+  return 0;
+}
+
+}  // namespace
+
+int cmd_series(const Argv& argv) {
+  if (argv.empty() || argv[0] == "--help" || argv[0] == "-h") {
+    std::fputs(kSeriesHelp, argv.empty() ? stderr : stdout);
+    return argv.empty() ? 2 : 0;
+  }
+  const Argv rest(argv.begin() + 1, argv.end());
+  if (argv[0] == "images") return series_images(rest);
+  if (argv[0] == "dem") return cmd_series_dem(rest);
+  throw UsageError("unknown series kind '" + argv[0] + "' (expected images or dem)");
+}
+
+}  // namespace forcescape::cli

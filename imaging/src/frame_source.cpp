@@ -1,0 +1,392 @@
+// Readers for frame sequences (folder, glob, multi-page TIFF, video) over OpenCV.
+#include "forcescape/imaging/frame_source.hpp"
+
+#include <glob.h>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <opencv2/videoio.hpp>
+#include <stdexcept>
+
+#include "forcescape/io/error.hpp"
+#include "mat_convert.hpp"
+
+namespace forcescape::imaging {
+
+namespace fs = std::filesystem;
+
+// ---- channel mixes --------------------------------------------------------------------
+
+ChannelMix ChannelMix::of(Channel c) {
+  ChannelMix m;
+  m.luminance = c == Channel::luminance;
+  if (c == Channel::red) m.red = 1;
+  if (c == Channel::green) m.green = 1;
+  if (c == Channel::blue) m.blue = 1;
+  return m;
+}
+
+std::optional<Channel> ChannelMix::single() const {
+  if (luminance) return Channel::luminance;
+  if (red == 1 && green == 0 && blue == 0) return Channel::red;
+  if (red == 0 && green == 1 && blue == 0) return Channel::green;
+  if (red == 0 && green == 0 && blue == 1) return Channel::blue;
+  return std::nullopt;
+}
+
+ChannelMix ChannelMix::parse(const std::string& text) {
+  std::string s;
+  for (char c : text)
+    if (!std::isspace(static_cast<unsigned char>(c))) s += static_cast<char>(std::tolower(c));
+  const auto bad = [&](const std::string& why) {
+    return std::invalid_argument("channel '" + text + "': " + why +
+                                 " (expected luminance, red, green, blue or a mix like green-red/2)");
+  };
+  if (s == "luminance" || s == "luma" || s == "grey" || s == "gray") return ChannelMix{};
+  ChannelMix m;
+  m.luminance = false;
+  std::size_t i = 0;
+  const auto number = [&](double& out) {
+    const char* b = s.data() + i;
+    auto [p, ec] = std::from_chars(b, s.data() + s.size(), out);
+    if (ec != std::errc() || !std::isfinite(out)) return false;
+    i += static_cast<std::size_t>(p - b);
+    return true;
+  };
+  if (s.empty()) throw bad("empty");
+  while (i < s.size()) {
+    double sign = 1;
+    if (s[i] == '+' || s[i] == '-') sign = s[i++] == '-' ? -1 : 1;
+    else if (i != 0) throw bad("expected + or - between terms");
+    double coef = 1;
+    if (i < s.size() && (std::isdigit(static_cast<unsigned char>(s[i])) || s[i] == '.')) {
+      if (!number(coef)) throw bad("bad number");
+      if (i < s.size() && s[i] == '*') ++i;
+    }
+    double* target = nullptr;
+    for (auto [name, ptr] : {std::pair<const char*, double*>{"green", &m.green}, {"red", &m.red},
+                             {"blue", &m.blue}, {"g", &m.green}, {"r", &m.red}, {"b", &m.blue}}) {
+      const std::size_t n = std::char_traits<char>::length(name);
+      if (s.compare(i, n, name) == 0) {
+        target = ptr;
+        i += n;
+        break;
+      }
+    }
+    if (!target) throw bad("unknown channel name");
+    if (i < s.size() && s[i] == '/') {
+      ++i;
+      double div = 0;
+      if (!number(div) || div == 0) throw bad("bad divisor");
+      coef /= div;
+    }
+    *target += sign * coef;
+  }
+  return m;
+}
+
+GreyImage read_grey_image(const std::string& path, const ChannelMix& mix) {
+  if (auto c = mix.single()) return read_grey_image(path, *c);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw io::InputError::at(path, "no such file");
+  cv::Mat m;
+  try {
+    m = cv::imread(path, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    throw io::InputError::at(path, std::string("cannot decode image: ") + e.what());
+  }
+  if (m.empty()) throw io::InputError::at(path, "not a readable image (or corrupt)");
+  return detail::to_grey_image(detail::mix_channels(m, mix, path));
+}
+
+namespace detail {
+
+cv::Mat mix_channels(const cv::Mat& m, const ChannelMix& mix, const std::string& name) {
+  if (auto c = mix.single()) return to_single_channel(m, *c, name);
+  if (m.depth() != CV_8U && m.depth() != CV_16U)
+    throw io::InputError::at(name, "unsupported pixel depth (only 8- and 16-bit unsigned)");
+  if (m.channels() == 1) return m;  // grey: every channel is the same grey
+  cv::Mat bgr = m;
+  if (m.channels() == 4) cv::cvtColor(m, bgr, cv::COLOR_BGRA2BGR);
+  if (bgr.channels() != 3) throw io::InputError::at(name, "unsupported channel count");
+  cv::Mat out;
+  const cv::Matx13f w(static_cast<float>(mix.blue), static_cast<float>(mix.green),
+                      static_cast<float>(mix.red));
+  cv::transform(bgr, out, w);  // saturate_cast rounding, as cv2.transform
+  return out;
+}
+
+}  // namespace detail
+
+// ---- ordering and listing ---------------------------------------------------------------
+
+bool natural_less(std::string_view a, std::string_view b) {
+  std::size_t i = 0, j = 0;
+  const auto digit = [](char c) { return c >= '0' && c <= '9'; };
+  while (i < a.size() && j < b.size()) {
+    if (digit(a[i]) && digit(b[j])) {
+      std::size_t i1 = i, j1 = j;
+      while (i1 < a.size() && digit(a[i1])) ++i1;
+      while (j1 < b.size() && digit(b[j1])) ++j1;
+      std::size_t ia = i, jb = j;  // skip leading zeros, compare by length then digits
+      while (ia + 1 < i1 && a[ia] == '0') ++ia;
+      while (jb + 1 < j1 && b[jb] == '0') ++jb;
+      const auto la = i1 - ia, lb = j1 - jb;
+      if (la != lb) return la < lb;
+      if (int c = a.substr(ia, la).compare(b.substr(jb, lb)); c != 0) return c < 0;
+      i = i1;
+      j = j1;
+    } else {
+      if (a[i] != b[j]) return static_cast<unsigned char>(a[i]) < static_cast<unsigned char>(b[j]);
+      ++i;
+      ++j;
+    }
+  }
+  if (a.size() - i != b.size() - j) return a.size() - i < b.size() - j;
+  return a < b;  // "f01" vs "f1": a total order all the same
+}
+
+namespace {
+
+bool image_extension(const fs::path& p) {
+  std::string e = p.extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  static const char* const kExt[] = {".png", ".tif", ".tiff", ".jpg", ".jpeg", ".bmp", ".pgm",
+                                     ".ppm", ".pnm", ".pbm", ".webp", ".jp2", ".sr", ".ras"};
+  return std::any_of(std::begin(kExt), std::end(kExt), [&](const char* x) { return e == x; });
+}
+
+void sort_naturally(std::vector<std::string>& v) {
+  std::sort(v.begin(), v.end(), [](const std::string& a, const std::string& b) {
+    return natural_less(a, b);
+  });
+}
+
+std::string base_name(const std::string& path) { return fs::path(path).filename().string(); }
+
+std::string frame_error(const std::string& file, std::int64_t i, const std::string& what) {
+  return file + ": frame " + std::to_string(i) + ": " + what;
+}
+
+}  // namespace
+
+bool is_glob(const std::string& spec) {
+  return spec.find_first_of("*?[") != std::string::npos;
+}
+
+std::vector<std::string> list_frame_folder(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) throw io::InputError::at(dir, "no such folder");
+  if (!fs::is_directory(dir, ec)) throw io::InputError::at(dir, "not a folder");
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || name[0] == '.') continue;
+    if (!e.is_regular_file(ec) || !image_extension(e.path())) continue;
+    files.push_back((fs::path(dir) / name).string());
+  }
+  if (ec) throw io::InputError::at(dir, "cannot list the folder: " + ec.message());
+  if (files.empty()) throw io::InputError::at(dir, "folder holds no image files");
+  std::sort(files.begin(), files.end(), [](const std::string& a, const std::string& b) {
+    return natural_less(base_name(a), base_name(b));
+  });
+  return files;
+}
+
+std::vector<std::string> expand_glob(const std::string& pattern) {
+  glob_t g{};
+  const int rc = ::glob(pattern.c_str(), 0, nullptr, &g);
+  std::vector<std::string> files;
+  if (rc == 0)
+    for (std::size_t i = 0; i < g.gl_pathc; ++i) {
+      std::error_code ec;
+      if (fs::is_regular_file(g.gl_pathv[i], ec)) files.emplace_back(g.gl_pathv[i]);
+    }
+  ::globfree(&g);
+  if (files.empty()) throw io::InputError::at(pattern, "no files match this pattern");
+  sort_naturally(files);
+  return files;
+}
+
+// ---- sources ----------------------------------------------------------------------------
+
+namespace {
+
+class FileListSource final : public FrameSource {
+ public:
+  FileListSource(std::vector<std::string> files, ChannelMix mix, std::string desc)
+      : files_(std::move(files)), mix_(mix), desc_(std::move(desc)) {}
+  std::int64_t size() const override { return static_cast<std::int64_t>(files_.size()); }
+  bool random_access() const override { return true; }
+  std::string name(std::int64_t i) const override { return base_name(files_.at(i)); }
+  std::optional<GreyImage> read(std::int64_t i) override {
+    if (i < 0 || i >= size()) return std::nullopt;
+    const std::string& f = files_[static_cast<std::size_t>(i)];
+    try {
+      return read_grey_image(f, mix_);
+    } catch (const io::InputError& e) {
+      // Re-label: "<file>: frame i: <what>".
+      std::string what = e.what();
+      const std::string prefix = f + ": ";
+      if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
+      throw io::InputError(frame_error(f, i, what));
+    }
+  }
+  std::string description() const override { return desc_; }
+
+ private:
+  std::vector<std::string> files_;
+  ChannelMix mix_;
+  std::string desc_;
+};
+
+class TiffStackSource final : public FrameSource {
+ public:
+  TiffStackSource(std::string path, ChannelMix mix) : path_(std::move(path)), mix_(mix) {
+    std::error_code ec;
+    if (!fs::exists(path_, ec)) throw io::InputError::at(path_, "no such file");
+    try {
+      pages_ = static_cast<std::int64_t>(cv::imcount(path_, cv::IMREAD_UNCHANGED));
+    } catch (const cv::Exception& e) {
+      throw io::InputError::at(path_, std::string("not a readable TIFF: ") + e.what());
+    }
+    if (pages_ <= 0) throw io::InputError::at(path_, "not a readable TIFF (no pages)");
+  }
+  std::int64_t size() const override { return pages_; }
+  bool random_access() const override { return true; }
+  std::string name(std::int64_t) const override { return base_name(path_); }
+  std::optional<GreyImage> read(std::int64_t i) override {
+    if (i < 0 || i >= pages_) return std::nullopt;
+    std::vector<cv::Mat> mats;
+    bool ok = false;
+    try {
+      ok = cv::imreadmulti(path_, mats, static_cast<int>(i), 1, cv::IMREAD_UNCHANGED);
+    } catch (const cv::Exception& e) {
+      throw io::InputError(frame_error(path_, i, std::string("cannot decode page: ") + e.what()));
+    }
+    if (!ok || mats.empty() || mats[0].empty())
+      throw io::InputError(frame_error(path_, i, "cannot decode page"));
+    return detail::to_grey_image(detail::mix_channels(mats[0], mix_, path_));
+  }
+  std::string description() const override { return "multi-page TIFF " + path_; }
+
+ private:
+  std::string path_;
+  ChannelMix mix_;
+  std::int64_t pages_ = 0;
+};
+
+class VideoSource final : public FrameSource {
+ public:
+  VideoSource(std::string path, ChannelMix mix) : path_(std::move(path)), mix_(mix) { open(); }
+  std::int64_t size() const override { return -1; }
+  bool random_access() const override { return false; }
+  std::string name(std::int64_t) const override { return base_name(path_); }
+  std::optional<GreyImage> read(std::int64_t i) override {
+    if (i != next_)
+      throw std::logic_error("video frames must be read in order (" + path_ + ")");
+    cv::Mat m;
+    if (!cap_.read(m) || m.empty()) return std::nullopt;
+    ++next_;
+    return detail::to_grey_image(detail::mix_channels(m, mix_, path_));
+  }
+  void rewind() override { open(); }
+  std::string description() const override { return "video " + path_; }
+  double frame_count_hint() const { return cap_.get(cv::CAP_PROP_FRAME_COUNT); }
+
+ private:
+  void open() {
+    cap_.release();
+    next_ = 0;
+    std::error_code ec;
+    if (!fs::exists(path_, ec)) throw io::InputError::at(path_, "no such file");
+    if (!cap_.open(path_) || !cap_.isOpened())
+      throw io::InputError::at(path_, "not an image folder, glob, TIFF or readable video");
+  }
+  std::string path_;
+  ChannelMix mix_;
+  cv::VideoCapture cap_;
+  std::int64_t next_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<FrameSource> open_file_list(std::vector<std::string> files, const ChannelMix& mix,
+                                            std::string description) {
+  return std::make_unique<FileListSource>(std::move(files), mix, std::move(description));
+}
+
+std::unique_ptr<FrameSource> open_tiff_stack(const std::string& path, const ChannelMix& mix) {
+  return std::make_unique<TiffStackSource>(path, mix);
+}
+
+std::unique_ptr<FrameSource> open_video(const std::string& path, const ChannelMix& mix) {
+  return std::make_unique<VideoSource>(path, mix);
+}
+
+std::unique_ptr<FrameSource> open_frames(const std::string& spec, const ChannelMix& mix) {
+  std::error_code ec;
+  if (fs::is_directory(spec, ec)) return open_file_list(list_frame_folder(spec), mix, "folder " + spec);
+  if (fs::is_regular_file(spec, ec)) {
+    std::string e = fs::path(spec).extension().string();
+    for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (e == ".tif" || e == ".tiff") return open_tiff_stack(spec, mix);
+    if (image_extension(spec)) return open_file_list({spec}, mix, "file " + spec);
+    return open_video(spec, mix);
+  }
+  if (is_glob(spec)) return open_file_list(expand_glob(spec), mix, "glob " + spec);
+  throw io::InputError::at(spec, "no such folder or file");
+}
+
+// ---- frame times ------------------------------------------------------------------------
+
+FrameTimes FrameTimes::from_rate(double hz) {
+  if (!(hz > 0) || !std::isfinite(hz)) throw std::invalid_argument("frame rate must be > 0");
+  FrameTimes t;
+  t.rate_ = hz;
+  return t;
+}
+
+FrameTimes FrameTimes::from_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw io::InputError::at(path, "cannot open timestamps file");
+  FrameTimes t;
+  t.file_ = path;
+  std::string line;
+  std::int64_t lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    std::size_t b = line.find_first_not_of(" \t\r");
+    if (b == std::string::npos || line[b] == '#') continue;
+    std::size_t e = line.find_first_of(", \t\r", b);
+    std::string tok = line.substr(b, e == std::string::npos ? std::string::npos : e - b);
+    double v = 0;
+    auto [p, err] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
+    if (err != std::errc() || p != tok.data() + tok.size() || !std::isfinite(v)) {
+      if (t.times_.empty() && lineno == 1) continue;  // a header
+      throw io::InputError::at(path, lineno, "'" + tok + "' is not a finite time");
+    }
+    t.times_.push_back(v);
+  }
+  if (t.times_.empty()) throw io::InputError::at(path, "no timestamps");
+  return t;
+}
+
+double FrameTimes::at(std::int64_t i) const {
+  if (rate_ > 0) return static_cast<double>(i) / rate_;
+  if (i < 0 || i >= static_cast<std::int64_t>(times_.size()))
+    throw io::InputError::at(file_, "has " + std::to_string(times_.size()) +
+                                        " timestamps, frame " + std::to_string(i) + " needs more");
+  return times_[static_cast<std::size_t>(i)];
+}
+
+std::int64_t FrameTimes::count() const {
+  return rate_ > 0 ? -1 : static_cast<std::int64_t>(times_.size());
+}
+
+}  // namespace forcescape::imaging

@@ -1,0 +1,508 @@
+// The streamed, threaded per-frame series (image_series.hpp). One pool of workers takes
+// two kinds of job: "fetch frame i" (decode, preprocess, persistence, measures) and
+// "W2 of two consecutive good frames". The calling thread resolves finished frames in
+// order (size check, which frame is the previous good one, W2 job), then emits rows in
+// order. At most `window_` frames are fetched but not yet emitted.
+#include "forcescape/imaging/image_series.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <ostream>
+#include <set>
+#include <stdexcept>
+#include <thread>
+
+#include <opencv2/core.hpp>
+
+#include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/io/error.hpp"
+#include "forcescape/io/log.hpp"
+#include "forcescape/topology/measures.hpp"
+#include "forcescape/topology/wasserstein.hpp"
+
+namespace forcescape::imaging {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+constexpr std::int64_t kNoEnd = std::numeric_limits<std::int64_t>::max();
+
+std::string frame_error(const FrameSource& src, std::int64_t i, const std::string& what) {
+  return src.name(i) + ": frame " + std::to_string(i) + ": " + what;
+}
+
+// Keeps OpenCV's own thread pool out of the way while our pool runs (so "1 thread" means
+// one core) and restores it afterwards.
+class OpenCvThreadsGuard {
+ public:
+  OpenCvThreadsGuard() : saved_(cv::getNumThreads()) { cv::setNumThreads(1); }
+  ~OpenCvThreadsGuard() { cv::setNumThreads(saved_); }
+  OpenCvThreadsGuard(const OpenCvThreadsGuard&) = delete;
+  OpenCvThreadsGuard& operator=(const OpenCvThreadsGuard&) = delete;
+
+ private:
+  int saved_;
+};
+
+int resolve_threads(int t) {
+  if (t > 0) return t;
+  const unsigned h = std::thread::hardware_concurrency();
+  return h == 0 ? 1 : static_cast<int>(h);
+}
+
+std::set<std::int64_t> preview_indices(std::int64_t n, int count) {
+  std::set<std::int64_t> out;
+  if (count <= 0) return out;
+  if (n < 0) {  // unknown length: the first frames
+    for (int k = 0; k < count; ++k) out.insert(k);
+    return out;
+  }
+  if (n == 0) return out;
+  if (count == 1 || n == 1) return {0};
+  for (int k = 0; k < count; ++k)
+    out.insert(static_cast<std::int64_t>(std::llround(static_cast<double>(k) *
+                                                      static_cast<double>(n - 1) /
+                                                      static_cast<double>(count - 1))));
+  return out;
+}
+
+// Everything one frame produces.
+struct FrameWork {
+  FrameRow row;
+  std::shared_ptr<const topology::Diagram> diagram;  // kept only for W2
+  StageTimes t;
+};
+
+class Runner {
+ public:
+  Runner(FrameSource& src, const ImageSeriesOptions& opt,
+         const std::function<void(const FrameRow&)>& sink)
+      : src_(src), opt_(opt), sink_(sink) {}
+
+  SeriesSummary run();
+
+ private:
+  struct Slot {
+    enum class State { pending, done, bad } state = State::pending;
+    FrameRow row;
+    std::shared_ptr<const topology::Diagram> diagram;
+    std::string error;
+    bool w2_pending = false;
+  };
+  struct PairJob {
+    std::int64_t target;
+    std::shared_ptr<const topology::Diagram> a, b;
+  };
+
+  void global_range_pass();
+  void worker();
+  FrameWork process(std::int64_t i, const GreyImage& img);
+  void stop_and_join();
+  bool fetchable() const {
+    return next_fetch_ < end_ && next_fetch_ < next_emit_ + window_ &&
+           (src_.random_access() || !reader_busy_);
+  }
+
+  FrameSource& src_;
+  ImageSeriesOptions opt_;
+  const std::function<void(const FrameRow&)>& sink_;
+  std::set<std::int64_t> previews_;
+
+  std::mutex mu_;
+  std::condition_variable work_cv_, main_cv_;
+  std::map<std::int64_t, Slot> slots_;
+  std::vector<PairJob> pairs_;
+  std::int64_t next_fetch_ = 0, end_ = kNoEnd, next_resolve_ = 0, next_emit_ = 0;
+  std::int64_t window_ = 4;
+  bool reader_busy_ = false, stop_ = false;
+  StageTimes stage_;
+  std::vector<std::thread> workers_;
+};
+
+void Runner::stop_and_join() {
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    stop_ = true;
+  }
+  work_cv_.notify_all();
+  for (auto& t : workers_)
+    if (t.joinable()) t.join();
+  workers_.clear();
+}
+
+FrameWork Runner::process(std::int64_t i, const GreyImage& img) {
+  FrameWork w;
+  w.row.frame = i;
+  w.row.file = src_.name(i);
+  auto t0 = Clock::now();
+  GreyImage processed = preprocess(img, opt_.pre);
+  FloatImage g2;
+  if (opt_.gradient_squared) g2 = gradient_squared(processed);
+  w.t.preprocess = seconds_since(t0);
+
+  if (previews_.count(i)) {
+    namespace fs = std::filesystem;
+    char stem[32];
+    std::snprintf(stem, sizeof stem, "frame_%06lld", static_cast<long long>(i));
+    try {
+      write_png((fs::path(opt_.preview_dir) / (std::string(stem) + "_raw.png")).string(), img);
+      write_png((fs::path(opt_.preview_dir) / (std::string(stem) + "_processed.png")).string(),
+                opt_.gradient_squared ? to_8bit_preview(g2) : processed);
+    } catch (const std::exception& e) {
+      io::log_warn(std::string("preview not written: ") + e.what());
+    }
+  }
+
+  t0 = Clock::now();
+  topology::Diagram d;
+  if (opt_.gradient_squared) {
+    d = topology::cubical_persistence(
+        topology::GridView<float>{g2.data.data(), g2.width, g2.height, 1}, opt_.cubical);
+    w.row.width = g2.width;
+    w.row.height = g2.height;
+  } else {
+    if (processed.bits == 8)
+      d = topology::cubical_persistence(
+          topology::GridView<std::uint8_t>{processed.u8.data(), processed.width, processed.height, 1},
+          opt_.cubical);
+    else
+      d = topology::cubical_persistence(
+          topology::GridView<std::uint16_t>{processed.u16.data(), processed.width,
+                                            processed.height, 1},
+          opt_.cubical);
+    w.row.width = processed.width;
+    w.row.height = processed.height;
+  }
+  for (int dim = 0; dim < 2; ++dim) {
+    if (!opt_.cubical.dims.has(dim)) continue;
+    w.row.has_dim[dim] = true;
+    w.row.tp[dim] = topology::total_persistence(d, dim);
+    w.row.n[dim] = static_cast<std::int64_t>(topology::generator_count(d, dim));
+    w.row.mean_lifespan[dim] = topology::mean_lifespan(d, dim);
+  }
+  w.t.persistence = seconds_since(t0);
+  if (opt_.times) w.row.time = opt_.times->at(i);
+  if (opt_.w2) w.diagram = std::make_shared<const topology::Diagram>(std::move(d));
+  return w;
+}
+
+void Runner::worker() {
+  std::unique_lock<std::mutex> lk(mu_);
+  for (;;) {
+    work_cv_.wait(lk, [&] { return stop_ || !pairs_.empty() || fetchable(); });
+    if (stop_) return;
+    if (!pairs_.empty()) {
+      PairJob job = std::move(pairs_.back());
+      pairs_.pop_back();
+      lk.unlock();
+      auto t0 = Clock::now();
+      std::array<double, 2> v{0, 0};
+      std::string err;
+      try {
+        topology::WassersteinOptions wo;
+        wo.q = 2;
+        for (int dim = 0; dim < 2; ++dim)
+          if (opt_.cubical.dims.has(dim)) v[dim] = topology::wasserstein(*job.a, *job.b, dim, wo).value;
+      } catch (const std::exception& e) {
+        err = e.what();
+      }
+      const double dt = seconds_since(t0);
+      lk.lock();
+      stage_.distance += dt;
+      Slot& s = slots_[job.target];
+      for (int dim = 0; dim < 2; ++dim)
+        if (opt_.cubical.dims.has(dim)) s.row.w2[dim] = v[dim];
+      if (!err.empty()) {
+        s.state = Slot::State::bad;
+        s.error = frame_error(src_, job.target, "W2: " + err);
+      }
+      s.w2_pending = false;
+      main_cv_.notify_one();
+      continue;
+    }
+    // Fetch the next frame.
+    const std::int64_t i = next_fetch_++;
+    slots_[i];
+    const bool sequential = !src_.random_access();
+    if (sequential) reader_busy_ = true;
+    lk.unlock();
+
+    std::optional<GreyImage> img;
+    std::string err;
+    auto t0 = Clock::now();
+    try {
+      img = src_.read(i);
+    } catch (const io::InputError& e) {
+      err = e.what();
+    } catch (const std::exception& e) {
+      err = frame_error(src_, i, e.what());
+    }
+    const double t_decode = seconds_since(t0);
+    if (sequential) {
+      lk.lock();
+      reader_busy_ = false;
+      lk.unlock();
+      work_cv_.notify_all();
+    }
+    if (err.empty() && !img) {  // past the end
+      lk.lock();
+      end_ = std::min(end_, i);
+      slots_.erase(i);
+      main_cv_.notify_one();
+      work_cv_.notify_all();
+      continue;
+    }
+    FrameWork w;
+    if (err.empty()) {
+      try {
+        w = process(i, *img);
+      } catch (const io::InputError& e) {
+        err = e.what();
+      } catch (const std::exception& e) {
+        err = frame_error(src_, i, e.what());
+      }
+    }
+    img.reset();
+    lk.lock();
+    stage_.decode += t_decode;
+    stage_.preprocess += w.t.preprocess;
+    stage_.persistence += w.t.persistence;
+    Slot& s = slots_[i];
+    if (err.empty()) {
+      s.state = Slot::State::done;
+      s.row = std::move(w.row);
+      s.diagram = std::move(w.diagram);
+    } else {
+      s.state = Slot::State::bad;
+      s.error = err;
+    }
+    main_cv_.notify_one();
+  }
+}
+
+void Runner::global_range_pass() {
+  // Pass 1: the range after threshold over every readable frame of the first frame's
+  // size. Unreadable frames are left for pass 2 to report in order.
+  struct Entry {
+    std::int64_t w = 0, h = 0;
+    Range r;
+  };
+  std::map<std::int64_t, Entry> seen;
+  std::mutex m;
+  std::int64_t next = 0;
+  const std::int64_t end = opt_.max_frames >= 0 && src_.size() >= 0
+                               ? std::min(src_.size(), opt_.max_frames)
+                               : (src_.size() >= 0 ? src_.size() : opt_.max_frames);
+  bool done = false;
+  auto body = [&] {
+    for (;;) {
+      std::optional<GreyImage> img;
+      std::int64_t i = 0;
+      {
+        std::unique_lock<std::mutex> lk(m, std::defer_lock);
+        lk.lock();
+        if (done || (end >= 0 && next >= end)) return;
+        i = next++;
+        if (!src_.random_access()) {  // read in order, under the lock
+          try {
+            img = src_.read(i);
+            if (!img) done = true;
+          } catch (const std::exception&) {
+          }
+          if (!img) continue;
+        }
+      }
+      try {
+        if (src_.random_access()) img = src_.read(i);
+        if (!img) continue;
+        Entry e{img->width, img->height, thresholded_range(*img, opt_.pre)};
+        std::lock_guard<std::mutex> lk(m);
+        seen[i] = e;
+      } catch (const std::exception&) {
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  const int n = src_.random_access() ? resolve_threads(opt_.threads) : 1;
+  for (int k = 1; k < n; ++k) pool.emplace_back(body);
+  body();
+  for (auto& t : pool) t.join();
+  Range r;
+  if (!seen.empty()) {
+    const Entry first = seen.begin()->second;
+    for (const auto& [i, e] : seen)
+      if (e.w == first.w && e.h == first.h) r.merge(e.r);
+  }
+  if (!r.valid) r = Range{0, 0, true};
+  opt_.pre.global_range = r;
+  src_.rewind();
+}
+
+SeriesSummary Runner::run() {
+  for (int dim = 0; dim < 32; ++dim)
+    if (opt_.cubical.dims.has(dim) && dim > 1)
+      throw std::invalid_argument("images are 2D: dims must be 0 and/or 1");
+  if (opt_.cubical.dims.empty()) throw std::invalid_argument("no dims asked for");
+  const auto t_start = Clock::now();
+  OpenCvThreadsGuard cv_threads;
+  SeriesSummary sum;
+  sum.threads = resolve_threads(opt_.threads);
+  window_ = 2 * sum.threads + 2;
+  if (src_.size() >= 0) end_ = src_.size();
+  if (opt_.max_frames >= 0) end_ = std::min(end_, opt_.max_frames);
+  if (opt_.previews > 0) {
+    std::filesystem::create_directories(opt_.preview_dir);
+    previews_ = preview_indices(end_ == kNoEnd ? -1 : end_, opt_.previews);
+  }
+  if (opt_.pre.rescale == Rescale::global && !opt_.pre.global_range) {
+    auto t0 = Clock::now();
+    global_range_pass();
+    io::log_info("global rescale range " + std::to_string(opt_.pre.global_range->lo) + ".." +
+                 std::to_string(opt_.pre.global_range->hi) + " (pass 1: " +
+                 io::format_double(seconds_since(t0)) + " s)");
+  }
+  sum.global_range = opt_.pre.global_range.value_or(Range{});
+
+  io::Progress progress("series", end_ == kNoEnd ? -1 : end_);
+  for (int k = 0; k < sum.threads; ++k) workers_.emplace_back([this] { worker(); });
+  struct JoinGuard {
+    Runner* r;
+    ~JoinGuard() { r->stop_and_join(); }
+  } guard{this};
+
+  std::shared_ptr<const topology::Diagram> prev_good;
+  std::int64_t first_w = -1, first_h = -1;
+  std::int64_t first_good = -1;
+  std::unique_lock<std::mutex> lk(mu_);
+  for (;;) {
+    // Resolve finished frames in order.
+    for (auto it = slots_.find(next_resolve_);
+         it != slots_.end() && it->second.state != Slot::State::pending;
+         it = slots_.find(next_resolve_)) {
+      Slot& s = it->second;
+      if (s.state == Slot::State::done) {
+        if (first_w < 0) {
+          first_w = s.row.width, first_h = s.row.height, first_good = next_resolve_;
+        } else if (s.row.width != first_w || s.row.height != first_h) {
+          s.state = Slot::State::bad;
+          s.error = frame_error(src_, next_resolve_,
+                                "size " + std::to_string(s.row.width) + "x" +
+                                    std::to_string(s.row.height) + " differs from frame " +
+                                    std::to_string(first_good) + "'s " + std::to_string(first_w) +
+                                    "x" + std::to_string(first_h));
+        }
+      }
+      if (s.state == Slot::State::done && opt_.w2) {
+        if (prev_good) {
+          pairs_.push_back({next_resolve_, prev_good, s.diagram});
+          s.w2_pending = true;
+          work_cv_.notify_one();
+        }
+        prev_good = std::move(s.diagram);
+      }
+      s.diagram.reset();
+      ++next_resolve_;
+    }
+    // Emit resolved frames in order.
+    while (next_emit_ < next_resolve_) {
+      auto it = slots_.find(next_emit_);
+      Slot& s = it->second;
+      if (s.w2_pending) break;
+      if (s.state == Slot::State::bad) {
+        if (!opt_.skip_bad) {
+          std::string msg = s.error;
+          lk.unlock();
+          progress.finish();
+          throw io::InputError(msg);
+        }
+        io::log_warn(s.error + " (skipped)");
+        ++sum.skipped;
+      } else {
+        FrameRow row = std::move(s.row);
+        lk.unlock();
+        sink_(row);
+        progress.tick();
+        lk.lock();
+        ++sum.frames;
+      }
+      slots_.erase(next_emit_);
+      ++next_emit_;
+      work_cv_.notify_all();
+    }
+    if (next_emit_ >= end_) break;
+    main_cv_.wait(lk);
+  }
+  sum.stage = stage_;
+  lk.unlock();
+  progress.finish();
+  if (sum.frames == 0 && sum.skipped > 0)
+    throw io::InputError(src_.description() + ": no readable frames (" +
+                         std::to_string(sum.skipped) + " skipped)");
+  sum.wall_seconds = seconds_since(t_start);
+  return sum;
+}
+
+void put_cell(std::ostream& out, double x) {
+  out << ',';
+  if (!std::isnan(x)) out << io::format_double(x);
+}
+
+void put_text(std::ostream& out, const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) {
+    out << s;
+    return;
+  }
+  out << '"';
+  for (char c : s) {
+    if (c == '"') out << '"';
+    out << c;
+  }
+  out << '"';
+}
+
+}  // namespace
+
+SeriesSummary run_image_series(FrameSource& src, const ImageSeriesOptions& opt,
+                               const std::function<void(const FrameRow&)>& sink) {
+  Runner r(src, opt, sink);
+  return r.run();
+}
+
+void write_series_header(std::ostream& out, bool w2, bool time) {
+  out << "frame,file,tp0,tp1,n0,n1";
+  if (w2) out << ",w2_0,w2_1";
+  out << ",mean_lifespan0,mean_lifespan1,width,height";
+  if (time) out << ",time";
+  out << '\n';
+}
+
+void write_series_row(std::ostream& out, const FrameRow& r, bool w2, bool time) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  out << r.frame << ',';
+  put_text(out, r.file);
+  for (int d = 0; d < 2; ++d) put_cell(out, r.has_dim[d] ? r.tp[d] : nan);
+  for (int d = 0; d < 2; ++d) {
+    out << ',';
+    if (r.has_dim[d]) out << r.n[d];
+  }
+  if (w2)
+    for (int d = 0; d < 2; ++d) put_cell(out, r.w2[d] ? *r.w2[d] : nan);
+  for (int d = 0; d < 2; ++d) put_cell(out, r.has_dim[d] ? r.mean_lifespan[d] : nan);
+  out << ',' << r.width << ',' << r.height;
+  if (time) put_cell(out, r.time ? *r.time : nan);
+  out << '\n';
+}
+
+}  // namespace forcescape::imaging

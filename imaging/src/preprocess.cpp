@@ -1,0 +1,320 @@
+// The thesis' preprocessing chain. Threshold and rescale are one histogram pass and one
+// look-up-table pass (exact integer rounding); closing, downscale and gradients are
+// OpenCV's, so those steps equal cv2.dilate / cv2.erode / cv2.resize / cv2.Sobel.
+#include "forcescape/imaging/preprocess.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "mat_convert.hpp"
+
+namespace forcescape::imaging {
+
+namespace {
+
+double parse_number(const std::string& s, const std::string& what) {
+  double x = 0;
+  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), x);
+  if (s.empty() || ec != std::errc() || p != s.data() + s.size() || !std::isfinite(x))
+    throw std::invalid_argument(what + ": '" + s + "' is not a number");
+  return x;
+}
+
+std::vector<std::int64_t> parse_ints(const std::string& s, const std::string& what) {
+  std::vector<std::int64_t> out;
+  std::size_t start = 0;
+  while (true) {
+    std::size_t end = s.find(',', start);
+    std::string tok = s.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    std::int64_t v = 0;
+    auto [p, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
+    if (tok.empty() || ec != std::errc() || p != tok.data() + tok.size())
+      throw std::invalid_argument(what + ": '" + s + "' is not a list of integers");
+    out.push_back(v);
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return out;
+}
+
+// A grey image restricted to the ROI, as a view (no copy when the ROI is the whole image).
+struct Region {
+  cv::Mat mat;                 // 1-channel 8U or 16U
+  cv::Mat mask;                // empty, or 8U same size (non-zero = keep)
+};
+
+Region region_of(const GreyImage& in, const PreprocessOptions& opt) {
+  if (in.empty()) throw std::invalid_argument("empty image");
+  cv::Mat all = detail::view_of(in);
+  cv::Rect r(0, 0, all.cols, all.rows);
+  if (!opt.roi.whole()) {
+    const Roi& q = opt.roi;
+    if (q.x < 0 || q.y < 0 || q.width < 0 || q.height < 0 || q.x + q.width > in.width ||
+        q.y + q.height > in.height)
+      throw std::invalid_argument("ROI " + std::to_string(q.x) + "," + std::to_string(q.y) + "," +
+                                  std::to_string(q.width) + "," + std::to_string(q.height) +
+                                  " is not inside the " + std::to_string(in.width) + "x" +
+                                  std::to_string(in.height) + " image");
+    r = cv::Rect(static_cast<int>(q.x), static_cast<int>(q.y), static_cast<int>(q.width),
+                 static_cast<int>(q.height));
+  }
+  Region reg;
+  reg.mat = all(r);
+  if (opt.mask) {
+    const GreyImage& m = *opt.mask;
+    cv::Mat mm = detail::view_of(m);
+    if (m.width == in.width && m.height == in.height) {
+      mm = mm(r);
+    } else if (m.width != r.width || m.height != r.height) {
+      throw std::invalid_argument("mask is " + std::to_string(m.width) + "x" +
+                                  std::to_string(m.height) + ", expected the frame (" +
+                                  std::to_string(in.width) + "x" + std::to_string(in.height) +
+                                  ") or the ROI size");
+    }
+    if (mm.depth() != CV_8U) {
+      cv::Mat m8;
+      cv::compare(mm, 0, m8, cv::CMP_NE);
+      reg.mask = m8;
+    } else {
+      reg.mask = mm;
+    }
+  }
+  return reg;
+}
+
+// Histogram of the unmasked pixels (bins = 256 or 65536).
+template <class T>
+std::vector<std::int64_t> histogram(const Region& reg) {
+  std::vector<std::int64_t> h(std::size_t(std::numeric_limits<T>::max()) + 1, 0);
+  for (int y = 0; y < reg.mat.rows; ++y) {
+    const T* row = reg.mat.ptr<T>(y);
+    if (reg.mask.empty()) {
+      for (int x = 0; x < reg.mat.cols; ++x) ++h[row[x]];
+    } else {
+      const std::uint8_t* mrow = reg.mask.ptr<std::uint8_t>(y);
+      for (int x = 0; x < reg.mat.cols; ++x)
+        if (mrow[x]) ++h[row[x]];
+    }
+  }
+  return h;
+}
+
+// The absolute cut: pixels with value < cut become 0.
+double resolve_threshold(const Threshold& t, const std::vector<std::int64_t>& hist) {
+  switch (t.kind) {
+    case Threshold::Kind::none: return -std::numeric_limits<double>::infinity();
+    case Threshold::Kind::absolute: return t.value;
+    case Threshold::Kind::percentile: {
+      // Smallest v with #(pixels <= v) >= p/100 * N (numpy's method='inverted_cdf').
+      std::int64_t n = 0;
+      for (auto c : hist) n += c;
+      if (n == 0) return 0;
+      const double need = t.value / 100.0 * static_cast<double>(n);
+      std::int64_t cum = 0;
+      for (std::size_t v = 0; v < hist.size(); ++v) {
+        cum += hist[v];
+        if (hist[v] > 0 && static_cast<double>(cum) >= need) return static_cast<double>(v);
+      }
+      return static_cast<double>(hist.size() - 1);
+    }
+  }
+  return 0;
+}
+
+Range range_after_threshold(const std::vector<std::int64_t>& hist, double cut) {
+  Range r;
+  bool dropped = false;
+  for (std::size_t v = 0; v < hist.size(); ++v) {
+    if (!hist[v]) continue;
+    const auto value = static_cast<std::int64_t>(v);
+    if (static_cast<double>(v) < cut) {
+      dropped = true;
+      continue;
+    }
+    if (!r.valid) r.lo = r.hi = value, r.valid = true;
+    r.lo = std::min(r.lo, value);
+    r.hi = std::max(r.hi, value);
+  }
+  if (dropped) {
+    if (!r.valid) r.hi = 0, r.valid = true;
+    r.lo = 0;
+  }
+  return r;
+}
+
+// Exact round-half-up of (x - lo) * 255 / (hi - lo), x clamped to [lo, hi]; hi <= lo
+// gives 0 (as cv2.normalize does for a constant image).
+std::uint8_t rescale_value(std::int64_t x, const Range& r) {
+  if (r.hi <= r.lo) return 0;
+  x = std::clamp(x, r.lo, r.hi);
+  const std::int64_t num = 2 * (x - r.lo) * 255 + (r.hi - r.lo);
+  return static_cast<std::uint8_t>(num / (2 * (r.hi - r.lo)));
+}
+
+template <class T>
+cv::Mat threshold_and_rescale(const Region& reg, const PreprocessOptions& opt,
+                              PreprocessInfo& info) {
+  const auto hist = histogram<T>(reg);
+  const double cut = resolve_threshold(opt.threshold, hist);
+  info.threshold = cut;
+  info.range = range_after_threshold(hist, cut);
+  const std::size_t nbins = hist.size();
+  Range use = info.range;
+  if (opt.rescale == Rescale::global) {
+    if (!opt.global_range || !opt.global_range->valid)
+      throw std::invalid_argument("global rescale needs the sequence's range");
+    use = *opt.global_range;
+  }
+  cv::Mat out;
+  if (opt.rescale == Rescale::none) {
+    std::vector<T> lut(nbins);
+    for (std::size_t v = 0; v < nbins; ++v)
+      lut[v] = static_cast<double>(v) < cut ? T(0) : static_cast<T>(v);
+    out.create(reg.mat.rows, reg.mat.cols, reg.mat.type());
+    for (int y = 0; y < reg.mat.rows; ++y) {
+      const T* in = reg.mat.ptr<T>(y);
+      T* o = out.ptr<T>(y);
+      for (int x = 0; x < reg.mat.cols; ++x) o[x] = lut[in[x]];
+    }
+  } else {
+    std::vector<std::uint8_t> lut(nbins);
+    for (std::size_t v = 0; v < nbins; ++v)
+      lut[v] = rescale_value(static_cast<double>(v) < cut ? 0 : static_cast<std::int64_t>(v), use);
+    out.create(reg.mat.rows, reg.mat.cols, CV_8UC1);
+    for (int y = 0; y < reg.mat.rows; ++y) {
+      const T* in = reg.mat.ptr<T>(y);
+      std::uint8_t* o = out.ptr<std::uint8_t>(y);
+      for (int x = 0; x < reg.mat.cols; ++x) o[x] = lut[in[x]];
+    }
+  }
+  if (!reg.mask.empty()) out.setTo(0, reg.mask == 0);
+  return out;
+}
+
+}  // namespace
+
+Threshold Threshold::parse(const std::string& text) {
+  Threshold t;
+  if (text == "none") {
+    t.kind = Kind::none;
+    return t;
+  }
+  std::string num = text;
+  bool pct = false;
+  if (!num.empty() && (num.front() == 'p' || num.front() == 'P')) num.erase(0, 1), pct = true;
+  else if (!num.empty() && num.back() == '%') num.pop_back(), pct = true;
+  t.value = parse_number(num, "threshold");
+  t.kind = pct ? Kind::percentile : Kind::absolute;
+  if (pct && (t.value < 0 || t.value > 100))
+    throw std::invalid_argument("threshold: percentile " + text + " is not in 0..100");
+  return t;
+}
+
+Rescale parse_rescale(const std::string& text) {
+  if (text == "frame") return Rescale::frame;
+  if (text == "global") return Rescale::global;
+  if (text == "none") return Rescale::none;
+  throw std::invalid_argument("rescale: '" + text + "' (expected frame, global or none)");
+}
+
+Roi Roi::parse(const std::string& text) {
+  auto v = parse_ints(text, "roi");
+  if (v.size() != 4 || v[0] < 0 || v[1] < 0 || v[2] <= 0 || v[3] <= 0)
+    throw std::invalid_argument("roi: '" + text + "' (expected x,y,width,height, width/height > 0)");
+  return Roi{v[0], v[1], v[2], v[3]};
+}
+
+void Range::merge(const Range& o) {
+  if (!o.valid) return;
+  if (!valid) {
+    *this = o;
+    return;
+  }
+  lo = std::min(lo, o.lo);
+  hi = std::max(hi, o.hi);
+}
+
+Range thresholded_range(const GreyImage& in, const PreprocessOptions& opt) {
+  Region reg = region_of(in, opt);
+  if (reg.mat.depth() == CV_8U) {
+    auto h = histogram<std::uint8_t>(reg);
+    return range_after_threshold(h, resolve_threshold(opt.threshold, h));
+  }
+  auto h = histogram<std::uint16_t>(reg);
+  return range_after_threshold(h, resolve_threshold(opt.threshold, h));
+}
+
+GreyImage preprocess(const GreyImage& in, const PreprocessOptions& opt, PreprocessInfo* info) {
+  if (opt.close_radius < 0) throw std::invalid_argument("close radius must be >= 0");
+  if (opt.downscale < 1) throw std::invalid_argument("downscale factor must be >= 1");
+  Region reg = region_of(in, opt);
+  PreprocessInfo local;
+  cv::Mat m = reg.mat.depth() == CV_8U ? threshold_and_rescale<std::uint8_t>(reg, opt, local)
+                                       : threshold_and_rescale<std::uint16_t>(reg, opt, local);
+  if (opt.close_radius > 0) {
+    const int k = 2 * opt.close_radius + 1;
+    const cv::Mat se = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k));
+    cv::Mat dil;
+    cv::dilate(m, dil, se);
+    cv::erode(dil, m, se);
+    if (!reg.mask.empty()) m.setTo(0, reg.mask == 0);
+  }
+  if (opt.downscale > 1) {
+    const int w = m.cols / opt.downscale, h = m.rows / opt.downscale;
+    if (w < 1 || h < 1) throw std::invalid_argument("downscale factor larger than the image");
+    cv::Mat small;
+    cv::resize(m, small, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+    m = small;
+  }
+  if (info) *info = local;
+  return detail::to_grey_image(m);
+}
+
+FloatImage gradient_squared(const GreyImage& in) {
+  cv::Mat src = detail::view_of(in), gx, gy;
+  cv::Sobel(src, gx, CV_32F, 1, 0, 3, 1.0 / 8.0);
+  cv::Sobel(src, gy, CV_32F, 0, 1, 3, 1.0 / 8.0);
+  cv::Mat g2 = gx.mul(gx) + gy.mul(gy);
+  FloatImage f;
+  f.width = in.width;
+  f.height = in.height;
+  f.data.resize(static_cast<std::size_t>(in.width * in.height));
+  for (int y = 0; y < g2.rows; ++y) {
+    const float* row = g2.ptr<float>(y);
+    std::copy(row, row + g2.cols, f.data.begin() + static_cast<std::ptrdiff_t>(y) * g2.cols);
+  }
+  return f;
+}
+
+GreyImage to_8bit(const GreyImage& in) {
+  if (in.bits == 8) return in;
+  GreyImage out;
+  out.width = in.width;
+  out.height = in.height;
+  out.bits = 8;
+  out.u8.resize(in.u16.size());
+  for (std::size_t i = 0; i < in.u16.size(); ++i)
+    out.u8[i] = static_cast<std::uint8_t>((std::uint32_t(in.u16[i]) * 255u * 2u + 65535u) /
+                                          (2u * 65535u));
+  return out;
+}
+
+GreyImage to_8bit_preview(const FloatImage& f) {
+  GreyImage out;
+  out.width = f.width;
+  out.height = f.height;
+  out.bits = 8;
+  out.u8.assign(f.data.size(), 0);
+  if (f.data.empty()) return out;
+  auto [lo, hi] = std::minmax_element(f.data.begin(), f.data.end());
+  const double a = *lo, b = *hi;
+  if (b <= a) return out;
+  for (std::size_t i = 0; i < f.data.size(); ++i)
+    out.u8[i] = static_cast<std::uint8_t>(std::lround((f.data[i] - a) * 255.0 / (b - a)));
+  return out;
+}
+
+}  // namespace forcescape::imaging
