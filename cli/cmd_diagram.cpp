@@ -1,0 +1,182 @@
+// forcescape diagram image|graph|dem: one persistence diagram, written as diagram CSV.
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "forcescape/imaging/image_io.hpp"
+#include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/io/edge_list_csv.hpp"
+#include "forcescape/io/error.hpp"
+#include "forcescape/io/log.hpp"
+#include "forcescape/topology/cubical_persistence.hpp"
+#include "forcescape/topology/flag_persistence.hpp"
+#include "forcescape/topology/measures.hpp"
+
+namespace forcescape::cli {
+namespace {
+
+constexpr const char* kHelp = R"(usage:
+  forcescape diagram image FILE [--dims 0,1] [--connectivity 8|4] [--floor 0] [--out F]
+  forcescape diagram graph FILE.csv [--dims 0,1] [--floor 0] [--out F]
+  forcescape diagram dem --atoms A --contacts C --frame K --columns MAP [...]   (see
+                         forcescape diagram dem --help)
+
+Superlevel persistence: bright pixels / strong contacts enter first. Each point of the
+diagram is a class (dim 0: a cluster; dim 1: a loop/hole; dim 2: a void) born at the level
+`birth` and gone at `death` (birth >= death). A class still alive when the filtration
+reaches the floor is essential: death = floor, essential = 1. Zero-lifespan points are
+left out.
+
+image: an 8- or 16-bit grey PNG/TIFF (colour: luminance, or --channel). Raw pixel values,
+  no preprocessing (use `forcescape preprocess` first for the thesis' pipeline).
+  --connectivity 8   pixels are squares; regions touching at a corner are one cluster
+                     (GUDHI's top_dimensional_cells). Default.
+  --connectivity 4   pixels are points joined to their 4 neighbours.
+  Extra columns: birth_x,birth_y,death_x,death_y (pixel where the class is born/dies).
+graph: an edge list u,v,weight (weights >= 0, e.g. normal forces). Flag complex:
+  particle = strongest contact, triangle/tetrahedron = weakest of its contacts.
+  --dims up to 2 (dim 2 needs tetrahedra). Extra columns: birth_u,birth_v,death_u,death_v
+  (the contact at which the class is born/dies).
+
+options:
+  --dims LIST     dimensions to compute, e.g. 0 or 0,1 (default 0,1). Only those are built.
+  --floor X       where the filtration stops (default 0).
+  --channel C     image colour channel: luminance|red|green|blue (default luminance).
+  --out F         write the CSV to F (default stdout).
+  --summary       print counts and total persistence per dimension on stderr.
+)";
+
+topology::DimSet parse_dims(const Args& a, int max_dim) {
+  topology::DimSet dims;
+  for (int d : parse_int_list(a.get_or("dims", "0,1"), "dims")) {
+    if (d < 0 || d > max_dim)
+      throw UsageError("--dims: dimension " + std::to_string(d) + " is not in 0.." +
+                       std::to_string(max_dim));
+    dims.add(d);
+  }
+  return dims;
+}
+
+void write_out(const Args& a, const topology::Diagram& d, const io::LocationColumns* loc) {
+  if (auto path = a.get("out")) {
+    std::ofstream f(*path, std::ios::binary);
+    if (!f) throw io::InputError::at(*path, "cannot open for writing");
+    io::write_diagram_csv(f, d, loc);
+  } else {
+    io::write_diagram_csv(std::cout, d, loc);
+  }
+}
+
+void summary(const topology::Diagram& d, topology::DimSet dims) {
+  for (int k = 0; k <= dims.max_dim(); ++k) {
+    if (!dims.has(k)) continue;
+    std::size_t ess = 0;
+    for (const auto& p : d.points) ess += (p.dim == k && p.essential);
+    std::fprintf(stderr, "dim %d: %zu points (%zu essential), total persistence %s\n", k,
+                 d.count(k), ess, io::format_double(topology::total_persistence(d, k)).c_str());
+  }
+}
+
+int diagram_image(const Argv& argv) {
+  Args a(argv, {"dims", "connectivity", "floor", "out", "channel"}, {"summary"});
+  if (a.help()) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  if (a.positional().size() != 1) throw UsageError("diagram image needs exactly one FILE");
+  const std::string path = a.positional()[0];
+  topology::CubicalOptions opt;
+  opt.dims = parse_dims(a, 1);
+  opt.floor = a.get_double("floor", 0);
+  const std::string conn = a.get_or("connectivity", "8");
+  if (conn == "8")
+    opt.connectivity = topology::Connectivity::top_cells;
+  else if (conn == "4")
+    opt.connectivity = topology::Connectivity::vertices;
+  else
+    throw UsageError("--connectivity must be 8 or 4");
+  imaging::Channel ch = imaging::Channel::luminance;
+  if (auto c = a.get("channel")) {
+    try {
+      ch = imaging::parse_channel(*c);
+    } catch (const std::invalid_argument&) {
+      throw UsageError("--channel must be luminance, red, green or blue");
+    }
+  }
+  const imaging::GreyImage img = imaging::read_grey_image(path, ch);
+  topology::Diagram d;
+  if (img.bits == 16)
+    d = topology::cubical_persistence(
+        topology::GridView<std::uint16_t>{img.u16.data(), img.width, img.height, 1}, opt);
+  else
+    d = topology::cubical_persistence(
+        topology::GridView<std::uint8_t>{img.u8.data(), img.width, img.height, 1}, opt);
+  if (img.empty()) throw io::InputError::at(path, "image has no pixels");
+  const io::LocationColumns loc = io::grid_location_columns(d);
+  write_out(a, d, &loc);
+  if (a.flag("summary")) {
+    std::fprintf(stderr, "%s: %lldx%lld, %d-bit\n", path.c_str(), static_cast<long long>(img.width),
+                 static_cast<long long>(img.height), img.bits);
+    summary(d, opt.dims);
+  }
+  return 0;
+}
+
+int diagram_graph(const Argv& argv) {
+  Args a(argv, {"dims", "floor", "out"}, {"summary"});
+  if (a.help()) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  if (a.positional().size() != 1) throw UsageError("diagram graph needs exactly one FILE.csv");
+  const std::string path = a.positional()[0];
+  topology::FlagOptions opt;
+  opt.dims = parse_dims(a, 2);
+  opt.floor = a.get_double("floor", 0);
+  const topology::WeightedGraph g = io::read_edge_list_csv(path);
+  topology::Diagram d;
+  try {
+    d = topology::flag_persistence(g, opt);
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError::at(path, e.what());
+  }
+  io::LocationColumns loc;
+  loc.header = {"birth_u", "birth_v", "death_u", "death_v"};
+  loc.cells = [&g](const topology::PersistencePoint& p, std::vector<std::string>& out) {
+    for (std::int64_t c : {p.birth_cell, p.death_cell}) {
+      if (c < 0) {
+        out.insert(out.end(), 2, std::string());
+      } else {
+        const auto& e = g.edges[static_cast<std::size_t>(c)];
+        out.push_back(std::to_string(std::min(e.u, e.v)));
+        out.push_back(std::to_string(std::max(e.u, e.v)));
+      }
+    }
+  };
+  write_out(a, d, &loc);
+  if (a.flag("summary")) {
+    std::fprintf(stderr, "%s: %zu edges\n", path.c_str(), g.edges.size());
+    summary(d, opt.dims);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int cmd_diagram(const Argv& argv) {
+  if (argv.empty() || argv[0] == "--help" || argv[0] == "-h") {
+    std::fputs(kHelp, argv.empty() ? stderr : stdout);
+    return argv.empty() ? 2 : 0;
+  }
+  const Argv rest(argv.begin() + 1, argv.end());
+  if (argv[0] == "image") return diagram_image(rest);
+  if (argv[0] == "graph") return diagram_graph(rest);
+  if (argv[0] == "dem") return cmd_diagram_dem(rest);
+  throw UsageError("unknown input kind '" + argv[0] + "' (image, graph or dem)");
+}
+
+}  // namespace forcescape::cli

@@ -1,0 +1,37 @@
+// Diagram CSV (CONTRACT.md): header "dim,birth,death,essential" and optional further
+// columns; one row per point, numbers written with %.17g so they round-trip.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "forcescape/topology/diagram.hpp"
+
+namespace forcescape::io {
+
+// Extra columns describing where a point is born and dies. `header` lists their names;
+// `cells(point, out)` appends exactly header.size() values for one point.
+struct LocationColumns {
+  std::vector<std::string> header;
+  std::function<void(const topology::PersistencePoint&, std::vector<std::string>&)> cells;
+};
+
+// Grid locations as birth_x,birth_y[,birth_z],death_x,death_y[,death_z] (empty cells for
+// an essential point's death). Uses d.shape.
+LocationColumns grid_location_columns(const topology::Diagram& d);
+
+// Writes d (canonical order) to out. Throws std::runtime_error on a write failure.
+void write_diagram_csv(std::ostream& out, const topology::Diagram& d,
+                       const LocationColumns* loc = nullptr);
+
+// Reads a diagram CSV. Requires the columns dim,birth,death (essential optional, default
+// 0) by header name; rejects non-finite values, birth < death, bad dims. Throws
+// InputError naming the file and line.
+topology::Diagram read_diagram_csv(const std::string& path);
+
+// Shared number formatting: shortest text that round-trips a double ("%.17g"-exact).
+std::string format_double(double x);
+
+}  // namespace forcescape::io

@@ -1,0 +1,157 @@
+// Diagram CSV writer and reader (CONTRACT.md, "Diagram CSV").
+#include "forcescape/io/diagram_csv.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <ostream>
+
+#include "forcescape/io/csv.hpp"
+#include "forcescape/io/error.hpp"
+
+namespace forcescape::io {
+
+std::string format_double(double x) {
+  char buf[64];
+  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, x);  // shortest round-trip form
+  (void)ec;
+  return std::string(buf, p);
+}
+
+namespace {
+void append_double(std::string& out, double x) {
+  char buf[64];
+  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, x);
+  (void)ec;
+  out.append(buf, p);
+}
+void append_int(std::string& out, std::int64_t x) {
+  char buf[32];
+  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, x);
+  (void)ec;
+  out.append(buf, p);
+}
+}  // namespace
+
+LocationColumns grid_location_columns(const topology::Diagram& d) {
+  const auto nx = d.shape[0], ny = d.shape[1];
+  const bool three_d = d.shape[2] > 1;
+  LocationColumns loc;
+  loc.header = three_d ? std::vector<std::string>{"birth_x", "birth_y", "birth_z", "death_x",
+                                                  "death_y", "death_z"}
+                       : std::vector<std::string>{"birth_x", "birth_y", "death_x", "death_y"};
+  loc.cells = [nx, ny, three_d](const topology::PersistencePoint& p,
+                                std::vector<std::string>& out) {
+    for (std::int64_t c : {p.birth_cell, p.death_cell}) {
+      if (c < 0) {
+        out.insert(out.end(), three_d ? 3 : 2, std::string());
+        continue;
+      }
+      out.push_back(std::to_string(c % nx));
+      out.push_back(std::to_string((c / nx) % ny));
+      if (three_d) out.push_back(std::to_string(c / (nx * ny)));
+    }
+  };
+  return loc;
+}
+
+void write_diagram_csv(std::ostream& out, const topology::Diagram& diagram,
+                       const LocationColumns* loc) {
+  topology::Diagram d = diagram;
+  d.canonicalize();
+  std::string buf = "dim,birth,death,essential";
+  if (loc)
+    for (const auto& h : loc->header) buf += "," + h;
+  buf += '\n';
+  std::vector<std::string> extra;
+  for (const auto& p : d.points) {
+    append_int(buf, p.dim);
+    buf += ',';
+    append_double(buf, p.birth);
+    buf += ',';
+    append_double(buf, p.death);
+    buf += p.essential ? ",1" : ",0";
+    if (loc) {
+      extra.clear();
+      loc->cells(p, extra);
+      for (const auto& e : extra) {
+        buf += ',';
+        buf += e;
+      }
+    }
+    buf += '\n';
+    if (buf.size() > (1u << 20)) {
+      out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
+      buf.clear();
+    }
+  }
+  out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
+  out.flush();
+  if (!out) throw std::runtime_error("write failed (disk full or closed output?)");
+}
+
+topology::Diagram read_diagram_csv(const std::string& path) {
+  const std::string text = read_file(path);
+  topology::Diagram d;
+  std::vector<std::string_view> f;
+  std::size_t pos = 0;
+  std::int64_t line_no = 0;
+  int c_dim = -1, c_birth = -1, c_death = -1, c_ess = -1;
+  std::size_t n_cols = 0;
+  bool have_header = false;
+  while (pos < text.size()) {
+    std::size_t nl = text.find('\n', pos);
+    if (nl == std::string::npos) nl = text.size();
+    std::string_view line(text.data() + pos, nl - pos);
+    pos = nl + 1;
+    ++line_no;
+    if (line.empty() || line == "\r") continue;
+    split_csv_line(line, f);
+    if (!have_header) {
+      for (std::size_t i = 0; i < f.size(); ++i) {
+        if (f[i] == "dim") c_dim = static_cast<int>(i);
+        if (f[i] == "birth") c_birth = static_cast<int>(i);
+        if (f[i] == "death") c_death = static_cast<int>(i);
+        if (f[i] == "essential") c_ess = static_cast<int>(i);
+      }
+      if (c_dim < 0 || c_birth < 0 || c_death < 0)
+        throw InputError::at(path, line_no,
+                             "header must name the columns dim,birth,death[,essential]");
+      n_cols = f.size();
+      have_header = true;
+      continue;
+    }
+    if (f.size() != n_cols)
+      throw InputError::at(path, line_no,
+                           "expected " + std::to_string(n_cols) + " fields, found " +
+                               std::to_string(f.size()));
+    auto dim = parse_int64(f[c_dim]);
+    if (!dim || *dim < 0 || *dim > 31)
+      throw InputError::at(path, line_no, "dim '" + std::string(f[c_dim]) + "' is not an integer in 0..31");
+    auto birth = parse_double(f[c_birth]);
+    auto death = parse_double(f[c_death]);
+    if (!birth || !std::isfinite(*birth))
+      throw InputError::at(path, line_no, "birth '" + std::string(f[c_birth]) + "' is not a finite number");
+    if (!death || !std::isfinite(*death))
+      throw InputError::at(path, line_no, "death '" + std::string(f[c_death]) + "' is not a finite number");
+    if (*birth < *death)
+      throw InputError::at(path, line_no, "birth < death (the superlevel convention needs birth >= death)");
+    bool essential = false;
+    if (c_ess >= 0) {
+      auto e = parse_int64(f[c_ess]);
+      if (!e || (*e != 0 && *e != 1))
+        throw InputError::at(path, line_no, "essential '" + std::string(f[c_ess]) + "' is not 0 or 1");
+      essential = *e == 1;
+    }
+    topology::PersistencePoint p;
+    p.dim = static_cast<std::int32_t>(*dim);
+    p.birth = *birth;
+    p.death = *death;
+    p.essential = essential;
+    d.points.push_back(p);
+  }
+  if (!have_header) throw InputError::at(path, "empty file (expected a header dim,birth,death,essential)");
+  d.canonicalize();
+  return d;
+}
+
+}  // namespace forcescape::io

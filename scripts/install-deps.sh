@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Every Debian 12 package forcescape needs to build, test and benchmark. Run as root.
+set -euo pipefail
+export DEBIAN_FRONTEND=noninteractive
+PKGS=(
+  # build
+  g++ cmake make ccache pkg-config
+  # module dependencies
+  libopencv-dev libeigen3-dev libhdf5-dev libcgal-dev libboost-dev zlib1g-dev
+  # tests and oracles
+  libgtest-dev libgudhi-dev libhera-dev python3-gudhi python3-pot python3-numpy
+  python3-opencv python3-h5py r-base-core liggghts lammps
+)
+apt-get update -qq
+apt-get install -y -q --no-install-recommends "${PKGS[@]}"

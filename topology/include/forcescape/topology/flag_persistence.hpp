@@ -1,0 +1,25 @@
+// Superlevel persistence of the flag (clique) complex of a weighted graph.
+//
+// Filtration (DESIGN.md): vertex = max weight of its edges, edge = its weight,
+// triangle / tetrahedron = min weight of its edges; strong contacts enter first.
+// dim 0 by union-find over edges (Kruskal order); dim 1 and 2 by reduction of the
+// coboundary-free boundary matrix with clearing (twist), compression of rows that
+// are negative one dimension down, and apparent pairs. Only what dims asks for is built.
+#pragma once
+#include "forcescape/topology/diagram.hpp"
+#include "forcescape/topology/dim_set.hpp"
+#include "forcescape/topology/weighted_graph.hpp"
+
+namespace forcescape::topology {
+
+struct FlagOptions {
+  DimSet dims{0, 1};  // up to 2
+  double floor = 0;   // edges lighter than the floor never enter
+};
+
+// Throws std::invalid_argument if find_defect(g) reports a defect or dims asks for > 2.
+// Birth/death cells are indices into g.edges. Ties are broken by (weight desc, min id,
+// max id), so results do not depend on the order of g.edges.
+Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt = {});
+
+}  // namespace forcescape::topology

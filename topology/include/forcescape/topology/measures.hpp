@@ -1,0 +1,47 @@
+// Measures on a persistence diagram (the thesis' Ch. 2-5): total persistence, TP and
+// generator counts by birth band, mean lifespan, Betti numbers at a threshold, and the
+// cluster size S_c. Sums are compensated (Neumaier) so 10^7-point diagrams keep their
+// digits.
+#pragma once
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include "forcescape/topology/diagram.hpp"
+
+namespace forcescape::topology {
+
+// Sum of lifespans (birth - death) of the dim-d points, essential points included.
+double total_persistence(const Diagram& d, int dim);
+// Number of dim-d points.
+std::size_t generator_count(const Diagram& d, int dim);
+// Mean lifespan of dim-d points; NaN when there are none.
+double mean_lifespan(const Diagram& d, int dim);
+
+// Bands by birth: band i holds births in [edges[i] * ref, edges[i+1] * ref), the last
+// band is [edges.back() * ref, inf). edges must be increasing. Births below
+// edges[0] * ref are counted in no band. The thesis' bands are edges {0, 1, 2.5} with
+// ref = the frame's mean normal force (weak, medium, strong).
+struct BandStats {
+  std::vector<double> tp;
+  std::vector<std::size_t> count;
+};
+BandStats by_birth_band(const Diagram& d, int dim, std::span<const double> edges,
+                        double ref = 1.0);
+
+// beta_d(theta): points alive at level theta, i.e. death < theta <= birth.
+std::size_t betti_at(const Diagram& d, int dim, double theta);
+// S_c(theta) = contacts above theta / beta_d(theta); NaN when beta is 0.
+double cluster_size(std::size_t contacts_above_theta, std::size_t betti);
+
+// Neumaier-compensated accumulator (exposed for other modules' sums).
+class CompensatedSum {
+ public:
+  void add(double x);
+  double value() const { return sum_ + comp_; }
+
+ private:
+  double sum_ = 0, comp_ = 0;
+};
+
+}  // namespace forcescape::topology

@@ -1,0 +1,318 @@
+// Superlevel cubical persistence of 2D/3D grids (see cubical_persistence.hpp).
+//
+// Outline:
+//   1. pad the grid by one sentinel cell on every side and sort the cells once:
+//      value descending, linear index ascending (counting sort for 8/16-bit input,
+//      LSD radix sort of order-preserving keys for float/double). rank[c] = position.
+//   2. dim 0: union-find over the cells in that order with the primal connectivity;
+//      a component's root is its oldest cell (elder rule), so the root is its birth.
+//   3. top dimension (1 in 2D, 2 in 3D): Alexander duality. A hole/void of the
+//      superlevel set is a bounded component of its complement under the dual
+//      connectivity (8<->4 in 2D, 26<->6 in 3D). Union-find in reverse order with all
+//      sentinels glued into one exterior component (oldest of all); a complement
+//      component born at m that merges at p is the superlevel class (birth v(p),
+//      death v(m)).
+//   4. dim 1 of 3D grids: a reduction over the cubical complex (cubical_h1_3d.cpp).
+//   5. the floor: computing on the full filtration and truncating at the floor gives
+//      the persistence of the truncated filtration: births below the floor vanish,
+//      deaths below it become essential with death = floor.
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <type_traits>
+#include <vector>
+
+#include "cubical_internal.hpp"
+#include "forcescape/topology/cubical_persistence.hpp"
+
+namespace forcescape::topology {
+namespace detail {
+
+PaddedLayout::PaddedLayout(std::int64_t nx_, std::int64_t ny_, std::int64_t nz_)
+    : nx(nx_), ny(ny_), nz(nz_), three_d(nz_ > 1) {
+  W = nx + 2;
+  H = ny + 2;
+  D = three_d ? nz + 2 : 1;
+  WH = W * H;
+  size = WH * D;
+}
+
+namespace {
+
+// Order-preserving unsigned keys, inverted so that ascending key = descending value.
+inline std::uint32_t desc_key(float x) {
+  std::uint32_t b;
+  x += 0.0f;  // -0 -> +0: equal values must get equal keys
+  std::memcpy(&b, &x, sizeof b);
+  b = (b & 0x80000000u) ? ~b : (b | 0x80000000u);  // ascending in value
+  return ~b;
+}
+inline std::uint64_t desc_key(double x) {
+  std::uint64_t b;
+  x += 0.0;
+  std::memcpy(&b, &x, sizeof b);
+  b = (b & 0x8000000000000000ull) ? ~b : (b | 0x8000000000000000ull);
+  return ~b;
+}
+
+template <class T, class F>
+void for_each_cell(const PaddedLayout& L, F&& f) {
+  // f(unpadded index, padded index), in ascending linear order.
+  std::int64_t u = 0;
+  for (std::int64_t z = 0; z < L.nz; ++z)
+    for (std::int64_t y = 0; y < L.ny; ++y) {
+      std::int64_t base = L.pad(0, y, z);
+      for (std::int64_t x = 0; x < L.nx; ++x, ++u) f(u, base + x);
+    }
+}
+
+// Counting sort for 8/16-bit values: one histogram pass, one placement pass.
+template <class T>
+void counting_order(const GridView<T>& g, const PaddedLayout& L, std::vector<std::uint32_t>& order) {
+  constexpr std::size_t K = std::size_t(1) << (8 * sizeof(T));
+  std::vector<std::uint32_t> start(K + 1, 0);
+  for (std::int64_t i = 0; i < g.size(); ++i) ++start[K - 1 - g.data[i]];
+  std::uint32_t acc = 0;
+  for (std::size_t k = 0; k < K; ++k) {
+    std::uint32_t c = start[k];
+    start[k] = acc;
+    acc += c;
+  }
+  order.resize(static_cast<std::size_t>(g.size()));
+  for_each_cell<T>(L, [&](std::int64_t u, std::int64_t p) {
+    order[start[K - 1 - g.data[u]]++] = static_cast<std::uint32_t>(p);
+  });
+}
+
+// LSD radix sort (16-bit digits) of (key, padded index); stable, so equal keys keep
+// ascending index order.
+template <class T>
+void radix_order(const GridView<T>& g, const PaddedLayout& L, std::vector<std::uint32_t>& order) {
+  using Key = std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>;
+  const std::size_t n = static_cast<std::size_t>(g.size());
+  std::vector<Key> keys(n), keys2(n);
+  std::vector<std::uint32_t> idx(n), idx2(n);
+  for_each_cell<T>(L, [&](std::int64_t u, std::int64_t p) {
+    keys[static_cast<std::size_t>(u)] = desc_key(g.data[u]);
+    idx[static_cast<std::size_t>(u)] = static_cast<std::uint32_t>(p);
+  });
+  constexpr int passes = sizeof(Key) / 2;
+  std::vector<std::uint32_t> count(65537);
+  for (int pass = 0; pass < passes; ++pass) {
+    const int shift = 16 * pass;
+    std::fill(count.begin(), count.end(), 0);
+    for (std::size_t i = 0; i < n; ++i) ++count[((keys[i] >> shift) & 0xFFFF) + 1];
+    if (count[1 + ((keys[0] >> shift) & 0xFFFF)] == n) continue;  // digit constant: skip
+    for (std::size_t k = 1; k <= 65536; ++k) count[k] += count[k - 1];
+    for (std::size_t i = 0; i < n; ++i) {
+      std::uint32_t dst = count[(keys[i] >> shift) & 0xFFFF]++;
+      keys2[dst] = keys[i];
+      idx2[dst] = idx[i];
+    }
+    keys.swap(keys2);
+    idx.swap(idx2);
+  }
+  order.swap(idx);
+}
+
+template <class T>
+void check_finite(const GridView<T>& g) {
+  if constexpr (std::is_floating_point_v<T>) {
+    for (std::int64_t i = 0; i < g.size(); ++i)
+      if (!std::isfinite(g.data[i]))
+        throw std::invalid_argument("non-finite value at cell " + std::to_string(i) + " (x=" +
+                                    std::to_string(i % g.nx) + ", y=" +
+                                    std::to_string((i / g.nx) % g.ny) + ")");
+  }
+}
+
+inline std::uint32_t find_root(std::uint32_t* parent, std::uint32_t x) {
+  while (parent[x] != x) {
+    parent[x] = parent[parent[x]];  // path halving
+    x = parent[x];
+  }
+  return x;
+}
+
+// Neighbour offsets in the padded layout.
+std::vector<std::int64_t> offsets(const PaddedLayout& L, bool full) {
+  std::vector<std::int64_t> off;
+  const int zr = L.three_d ? 1 : 0;
+  for (int dz = -zr; dz <= zr; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        int nonzero = (dx != 0) + (dy != 0) + (dz != 0);
+        if (nonzero == 0) continue;
+        if (!full && nonzero != 1) continue;
+        off.push_back(dx + dy * L.W + dz * L.WH);
+      }
+  return off;
+}
+
+template <class T>
+struct Engine {
+  const GridView<T>& g;
+  const PaddedLayout& L;
+  const std::vector<std::uint32_t>& order;  // padded indices, filtration order
+  const std::vector<std::uint32_t>& rank;   // rank[padded]; sentinels: UINT32_MAX
+  double floor;
+
+  double value(std::uint32_t p) const { return static_cast<double>(g.data[L.unpad(p)]) + 0.0; }
+
+  // dim 0: union-find in filtration order over cells with value >= floor.
+  void primal(const std::vector<std::int64_t>& off, std::vector<PersistencePoint>& out) const {
+    const std::size_t n = order.size();
+    std::size_t m = n;  // cells at or above the floor form a prefix of the order
+    while (m > 0 && value(order[m - 1]) < floor) --m;
+    std::vector<std::uint32_t> parent(static_cast<std::size_t>(L.size));
+    std::uint32_t* par = parent.data();
+    const std::uint32_t* rk = rank.data();
+    for (std::size_t i = 0; i < m; ++i) {
+      const std::uint32_t p = order[i];
+      const std::uint32_t rp = static_cast<std::uint32_t>(i);
+      par[p] = p;
+      std::uint32_t root = p;
+      for (std::int64_t o : off) {
+        const std::uint32_t q = static_cast<std::uint32_t>(p + o);
+        if (rk[q] >= rp) continue;  // not yet entered (or a sentinel)
+        std::uint32_t r = find_root(par, q);
+        if (r == root) continue;
+        // Elder rule: the younger root (larger rank) dies here.
+        std::uint32_t young = rk[r] < rk[root] ? root : r;
+        std::uint32_t old = young == r ? root : r;
+        double b = value(young), d = value(p);
+        if (b > d) out.push_back({b, d, L.unpad(young), L.unpad(p), 0, false});
+        par[young] = old;
+        root = old;
+      }
+    }
+    for (std::size_t i = 0; i < m; ++i) {
+      const std::uint32_t p = order[i];
+      if (par[p] != p) continue;
+      double b = value(p);
+      if (b > floor) out.push_back({b, floor, L.unpad(p), -1, 0, true});
+    }
+  }
+
+  // Top dimension by duality: reverse order, dual connectivity, exterior = sentinels.
+  void dual(const std::vector<std::int64_t>& off, int dim, std::vector<PersistencePoint>& out) const {
+    const std::size_t n = order.size();
+    constexpr std::uint32_t kExterior = 0;  // padded cell 0 is always a sentinel
+    std::vector<std::uint32_t> parent(static_cast<std::size_t>(L.size), kExterior);
+    std::uint32_t* par = parent.data();
+    const std::uint32_t* rk = rank.data();
+    for (std::size_t j = n; j-- > 0;) {
+      const std::uint32_t p = order[j];
+      const std::uint32_t rp = static_cast<std::uint32_t>(j);
+      par[p] = p;
+      std::uint32_t root = p;
+      for (std::int64_t o : off) {
+        const std::uint32_t q = static_cast<std::uint32_t>(p + o);
+        if (rk[q] <= rp) continue;  // not yet in the complement
+        std::uint32_t r = rk[q] == kSentinel ? kExterior : find_root(par, q);
+        if (r == root) continue;
+        // Complement elder rule: later in the superlevel order = older; exterior oldest.
+        auto older = [&](std::uint32_t a, std::uint32_t b) {
+          if (a == kExterior) return true;
+          if (b == kExterior) return false;
+          return rk[a] > rk[b];
+        };
+        std::uint32_t young = older(r, root) ? root : r;
+        std::uint32_t old = young == r ? root : r;
+        double b = value(p), d = value(young);
+        if (b > d && b >= floor) {
+          if (d >= floor)
+            out.push_back({b, d, L.unpad(p), L.unpad(young), dim, false});
+          else if (b > floor)
+            out.push_back({b, floor, L.unpad(p), -1, dim, true});
+        }
+        par[young] = old;
+        root = old;
+      }
+    }
+  }
+};
+
+template <class T>
+Diagram compute(const GridView<T>& g, const CubicalOptions& opt) {
+  if (g.nx < 0 || g.ny < 0 || g.nz < 0) throw std::invalid_argument("negative grid extent");
+  if (!std::isfinite(opt.floor)) throw std::invalid_argument("the floor must be finite");
+  Diagram dg;
+  dg.cell_kind = CellKind::grid;
+  dg.shape = {g.nx, g.ny, g.nz};
+  dg.floor = opt.floor;
+  const bool three_d = g.nz > 1;
+  const int top = three_d ? 3 : 2;
+  for (int d = 0; d < 32; ++d)
+    if (opt.dims.has(d) && d >= top)
+      throw std::invalid_argument("dimension " + std::to_string(d) + " is not below the grid's dimension " +
+                                  std::to_string(top));
+  if (g.size() == 0 || opt.dims.empty()) return dg;
+  check_finite(g);
+  PaddedLayout L(g.nx, g.ny, g.nz);
+  if (L.size >= static_cast<std::int64_t>(kSentinel))
+    throw std::invalid_argument("grid too large (more than 2^32 cells)");
+
+  std::vector<std::uint32_t> order;
+  if constexpr (std::is_integral_v<T>)
+    counting_order(g, L, order);
+  else
+    radix_order(g, L, order);
+  std::vector<std::uint32_t> rank(static_cast<std::size_t>(L.size), kSentinel);
+  for (std::size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<std::uint32_t>(i);
+
+  Engine<T> eng{g, L, order, rank, opt.floor};
+  const bool top_cells = opt.connectivity == Connectivity::top_cells;
+  const auto primal_off = offsets(L, top_cells);
+  const auto dual_off = offsets(L, !top_cells);
+  const int dual_dim = top - 1;
+
+  std::vector<PersistencePoint> p0, ptop, p1;
+  const bool want0 = opt.dims.has(0), want_top = opt.dims.has(dual_dim);
+  const bool want_mid = three_d && opt.dims.has(1);
+  const unsigned jobs = unsigned(want0) + unsigned(want_top) + unsigned(want_mid);
+  const bool parallel = opt.threads != 1 && jobs > 1 && g.size() >= (1 << 16);
+  std::vector<std::thread> workers;
+  auto run = [&](auto&& f) {
+    if (parallel)
+      workers.emplace_back(f);
+    else
+      f();
+  };
+  if (want0) run([&] { eng.primal(primal_off, p0); });
+  if (want_top) run([&] { eng.dual(dual_off, dual_dim, ptop); });
+  // The middle dimension of a 3D grid needs the cubical complex itself.
+  if (want_mid)
+    cubical_h1_3d(order, rank, L, [&](std::uint32_t p) { return eng.value(p); }, top_cells,
+                  opt.floor, p1);
+  for (auto& w : workers) w.join();
+  dg.points.reserve(p0.size() + ptop.size() + p1.size());
+  dg.points.insert(dg.points.end(), p0.begin(), p0.end());
+  dg.points.insert(dg.points.end(), p1.begin(), p1.end());
+  dg.points.insert(dg.points.end(), ptop.begin(), ptop.end());
+  dg.canonicalize();
+  return dg;
+}
+
+}  // namespace
+}  // namespace detail
+
+Diagram cubical_persistence(GridView<std::uint8_t> g, const CubicalOptions& o) {
+  return detail::compute(g, o);
+}
+Diagram cubical_persistence(GridView<std::uint16_t> g, const CubicalOptions& o) {
+  return detail::compute(g, o);
+}
+Diagram cubical_persistence(GridView<float> g, const CubicalOptions& o) {
+  return detail::compute(g, o);
+}
+Diagram cubical_persistence(GridView<double> g, const CubicalOptions& o) {
+  return detail::compute(g, o);
+}
+
+}  // namespace forcescape::topology
