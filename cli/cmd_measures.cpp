@@ -1,0 +1,220 @@
+// forcescape measures dem: the classical DEM measures, one CSV row per frame of a
+// LAMMPS/LIGGGHTS dump pair (CONTRACT.md). The first seven columns are the contract's;
+// the rest are the other measures of DESIGN.md (empty field = undefined).
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "forcescape/dem/classical_measures.hpp"
+#include "forcescape/dem/lammps_import.hpp"
+#include "forcescape/dem/source_options.hpp"
+#include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/io/error.hpp"
+#include "forcescape/io/log.hpp"
+
+namespace forcescape::cli {
+namespace {
+
+constexpr const char* kHelp = R"(usage:
+  forcescape measures dem --atoms A --contacts C --columns MAP [--mu MU] [--out F]
+
+Classical measures of every frame of a LAMMPS/LIGGGHTS dump pair: A a `dump custom` atom
+file (columns by name: id type x y z radius vx vy vz omegax omegay omegaz mass, any
+order), C a `dump local` contact file; plain or .gz; frames matched by timestep.
+
+--columns MAP says which contact column holds what (names as in ITEM: ENTRIES, or
+1-based positions): id1,id2 and fn (signed) or fnx,fny[,fnz], or the total force on id1
+fx,fy[,fz] (split along the centre line); optional ft or ftx,fty[,ftz], overlap, area.
+  LIGGGHTS pair/gran/local dumped from c_pgl[7]:
+    id1=1,id2=2,fnx=7,fny=8,fnz=9,ftx=10,fty=11,ftz=12,overlap=14
+  LAMMPS pair/local dist force fx fy fz p1 p2 p3 p4 after index patom1 patom2:
+    id1=2,id2=3,fn=5,fnx=6,fny=7,fnz=8,ftx=9,fty=10,ftz=11,ft=12
+
+Columns: timestep,n_particles,n_contacts,mean_fn,mean_ft,mean_ft_over_fn,coordination
+  (means of force magnitudes over contacts; Ft/Fn over contacts with Fn != 0;
+  coordination = 2 contacts / all atoms), then median_ft_over_fn, n_tensile (Fn < 0),
+  sliding_fraction (|Ft| >= mu |Fn| (1 - 1e-3); empty when mu = 0), mobile_ratio,
+  n_wall_contacts, z_grains ((2 M_gg + M_gw) / grains, with walls), n_rattlers, c_star,
+  ke_trans, ke_rot, pe_grav, pe_elastic, stress_xx..stress_yz (virial, contact part,
+  compressive positive), pressure, pressure_kinetic, volume_fraction, speed_mean,
+  speed_std, and against the next frame of the file: broken_ratio, mean_fn_broken,
+  percolation_lr, percolation_tb (largest threshold at which the differential force
+  network |fn(t+dt) - fn(t)| spans x faces / y faces). With --slabs N: per slab k
+  slab<k>_n_particles, slab<k>_n_contacts, slab<k>_mean_fn, slab<k>_coordination.
+
+options:
+  --mu MU               friction coefficient for sliding contacts (default 0: undefined)
+  --wall-types LIST     particle types that are walls, e.g. 3,4
+  --wall-ids LIST       particle ids that are walls
+  --density RHO         mass density when the dump has no mass column (default 1;
+                        2D: a sphere's mass, as LAMMPS gives disks)
+  --gravity GX,GY[,GZ]  for the gravitational potential energy (default none)
+  --kn K [--hertz]      elastic energy from overlaps, linear or Hertzian
+  --rattler-contacts K  a rattler has fewer than K contacts (default 2)
+  --dimension 2|3       default: 2 when every z is equal
+  --slabs N --slab-axis x|y|z   regional measures (default axis y)
+  --skip-unmatched      skip frames whose timestep the other file lacks
+  --out F               write the CSV to F (default stdout)
+)";
+
+std::string num(double x) { return std::isfinite(x) ? io::format_double(x) : std::string(); }
+
+class Out {
+ public:
+  explicit Out(const std::optional<std::string>& path) {
+    if (path) {
+      f_ = std::fopen(path->c_str(), "wb");
+      if (!f_) throw io::InputError::at(*path, "cannot open for writing");
+      own_ = true;
+    } else {
+      f_ = stdout;
+    }
+  }
+  ~Out() {
+    if (own_) std::fclose(f_);
+  }
+  void put(const std::string& s) {
+    if (std::fwrite(s.data(), 1, s.size(), f_) != s.size()) throw std::runtime_error("write failed");
+  }
+
+ private:
+  std::FILE* f_;
+  bool own_ = false;
+};
+
+}  // namespace
+
+int cmd_measures(const Argv& argv) {
+  if (argv.empty() || argv[0] == "--help" || argv[0] == "-h") {
+    std::fputs(kHelp, argv.empty() ? stderr : stdout);
+    return argv.empty() ? 2 : 0;
+  }
+  if (argv[0] != "dem") throw UsageError("unknown input kind '" + argv[0] + "' (dem)");
+  Args a(Argv(argv.begin() + 1, argv.end()),
+         {"atoms", "contacts", "columns", "mu", "out", "wall-types", "wall-ids", "density",
+          "gravity", "kn", "rattler-contacts", "dimension", "slabs", "slab-axis"},
+         {"hertz", "skip-unmatched"});
+  if (a.help()) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
+  const auto atoms = a.get("atoms"), contacts = a.get("contacts"), columns = a.get("columns");
+  if (!atoms) throw UsageError("--atoms is required");
+  if (!contacts) throw UsageError("--contacts is required");
+  if (!columns) throw UsageError("--columns is required");
+  dem::ImportOptions imp;
+  dem::MeasureOptions mo;
+  dem::ColumnMap map;
+  int slabs = 0, axis = 1;
+  try {
+    map = dem::ColumnMap::parse(*columns);
+    for (auto t : dem::parse_id_list(a.get_or("wall-types", ""), "wall-types"))
+      imp.walls.types.push_back(static_cast<int>(t));
+    imp.walls.ids = dem::parse_id_list(a.get_or("wall-ids", ""), "wall-ids");
+    if (auto g = a.get("gravity")) mo.gravity = dem::parse_vec3(*g, "gravity");
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  imp.dimension = static_cast<int>(a.get_int("dimension", 0));
+  if (imp.dimension != 0 && imp.dimension != 2 && imp.dimension != 3)
+    throw UsageError("--dimension must be 2 or 3");
+  imp.skip_unmatched = a.flag("skip-unmatched");
+  mo.mu = a.get_double("mu", 0);
+  if (!(mo.mu >= 0)) throw UsageError("--mu must be >= 0");
+  mo.density = a.get_double("density", 1);
+  mo.kn = a.get_double("kn", 0);
+  mo.hertz = a.flag("hertz");
+  mo.rattler_contacts = static_cast<int>(a.get_int("rattler-contacts", 2));
+  slabs = static_cast<int>(a.get_int("slabs", 0));
+  if (slabs < 0 || slabs > 10000) throw UsageError("--slabs must be in 0..10000");
+  const std::string ax = a.get_or("slab-axis", "y");
+  if (ax == "x") axis = 0;
+  else if (ax == "y") axis = 1;
+  else if (ax == "z") axis = 2;
+  else throw UsageError("--slab-axis must be x, y or z");
+
+  dem::DumpPairReader reader(*atoms, *contacts, map, imp);
+  Out out(a.get("out"));
+  std::string head =
+      "timestep,n_particles,n_contacts,mean_fn,mean_ft,mean_ft_over_fn,coordination,"
+      "median_ft_over_fn,n_tensile,sliding_fraction,mobile_ratio,n_wall_contacts,z_grains,"
+      "n_rattlers,c_star,ke_trans,ke_rot,pe_grav,pe_elastic,stress_xx,stress_yy,stress_zz,"
+      "stress_xy,stress_xz,stress_yz,pressure,pressure_kinetic,volume_fraction,speed_mean,"
+      "speed_std,broken_ratio,mean_fn_broken,percolation_lr,percolation_tb";
+  for (int k = 0; k < slabs; ++k) {
+    const std::string s = ",slab" + std::to_string(k) + "_";
+    head += s + "n_particles" + s + "n_contacts" + s + "mean_fn" + s + "coordination";
+  }
+  out.put(head + "\n");
+
+  auto cur = std::make_unique<dem::ContactNetwork>();
+  auto nxt = std::make_unique<dem::ContactNetwork>();
+  io::Progress progress("measures dem", -1);
+  bool have = reader.next(*cur);
+  std::string row;
+  while (have) {
+    const bool more = reader.next(*nxt);
+    const dem::StaticMeasures m = dem::static_measures(*cur, mo);
+    dem::DynamicMeasures d;
+    if (more) d = dem::dynamic_measures(*cur, *nxt);
+    row.clear();
+    auto add = [&row](const std::string& s) {
+      row += ',';
+      row += s;
+    };
+    row += std::to_string(cur->timestep);
+    add(std::to_string(m.n_particles));
+    add(std::to_string(m.n_contacts));
+    add(num(m.mean_fn));
+    add(num(m.mean_ft));
+    add(num(m.mean_ft_over_fn));
+    add(num(m.coordination));
+    add(num(m.median_ft_over_fn));
+    add(std::to_string(m.n_tensile));
+    add(num(m.sliding_fraction));
+    add(num(m.mobile_ratio));
+    add(std::to_string(m.n_wall_contacts));
+    add(num(m.z_grains));
+    add(std::to_string(m.n_rattlers));
+    add(num(m.c_star));
+    add(num(m.ke_trans));
+    add(num(m.ke_rot));
+    add(num(m.pe_grav));
+    add(num(m.pe_elastic));
+    for (double s : m.stress) add(num(s));
+    add(num(m.pressure));
+    add(num(m.pressure_kinetic));
+    add(num(m.volume_fraction));
+    add(num(m.speed_mean));
+    add(num(m.speed_std));
+    add(num(d.broken_ratio));
+    add(num(d.mean_fn_broken));
+    add(num(d.percolation_lr));
+    add(num(d.percolation_tb));
+    if (slabs > 0) {
+      const dem::SlabMeasures s = dem::slab_measures(*cur, axis, slabs);
+      for (int k = 0; k < slabs; ++k) {
+        const auto b = static_cast<std::size_t>(k);
+        add(std::to_string(s.n_particles[b]));
+        add(std::to_string(s.n_contacts[b]));
+        add(num(s.mean_fn[b]));
+        add(num(s.coordination[b]));
+      }
+    }
+    row += '\n';
+    out.put(row);
+    progress.tick();
+    std::swap(cur, nxt);
+    have = more;
+  }
+  progress.finish();
+  if (reader.frames() == 0) throw io::InputError::at(*atoms, "no frames");
+  return 0;
+}
+
+}  // namespace forcescape::cli

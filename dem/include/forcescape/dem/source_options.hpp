@@ -1,0 +1,16 @@
+// Text forms of the import options shared by the `dem` subcommands and run files:
+// wall lists ("3,4"), vectors ("0,-9.81,0"). Throw std::invalid_argument with a message
+// that names the option.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "forcescape/dem/vec3.hpp"
+
+namespace forcescape::dem {
+
+std::vector<std::int64_t> parse_id_list(const std::string& s, const std::string& option);
+Vec3 parse_vec3(const std::string& s, const std::string& option);
+
+}  // namespace forcescape::dem

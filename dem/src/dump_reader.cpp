@@ -1,0 +1,283 @@
+// Streaming LAMMPS/LIGGGHTS text dump reader (see dump_reader.hpp). The hot path is a
+// buffered line splitter over zlib (which reads plain files transparently) and
+// std::from_chars on whitespace-separated tokens; no iostreams, no per-frame allocation
+// once the buffers have grown to the frame size.
+#include "forcescape/dem/dump_reader.hpp"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "forcescape/io/error.hpp"
+
+namespace forcescape::dem {
+
+int DumpFrame::find(std::string_view name) const {
+  for (std::size_t k = 0; k < columns.size(); ++k)
+    if (columns[k] == name) return static_cast<int>(k);
+  return -1;
+}
+
+class LineSource {
+ public:
+  explicit LineSource(const std::string& path) : path_(path) {
+    gz_ = gzopen(path.c_str(), "rb");
+    if (!gz_) throw io::InputError::at(path, "cannot open file");
+    gzbuffer(gz_, 1 << 18);
+    buf_.resize(1 << 20);
+  }
+  ~LineSource() {
+    if (gz_) gzclose(gz_);
+  }
+  LineSource(const LineSource&) = delete;
+  LineSource& operator=(const LineSource&) = delete;
+
+  // Next line without its terminator (and without a trailing \r); false at EOF.
+  bool next(std::string_view& line) {
+    for (;;) {
+      const char* b = buf_.data() + pos_;
+      const char* e = buf_.data() + end_;
+      const void* nl = std::memchr(b, '\n', static_cast<std::size_t>(e - b));
+      if (nl) {
+        const char* p = static_cast<const char*>(nl);
+        std::size_t len = static_cast<std::size_t>(p - b);
+        if (len > 0 && b[len - 1] == '\r') --len;
+        line = std::string_view(b, len);
+        pos_ = static_cast<std::size_t>(p - buf_.data()) + 1;
+        ++line_no_;
+        return true;
+      }
+      if (eof_) {
+        if (pos_ == end_) return false;
+        std::size_t len = end_ - pos_;
+        if (len > 0 && b[len - 1] == '\r') --len;
+        line = std::string_view(b, len);
+        pos_ = end_;
+        ++line_no_;
+        return true;
+      }
+      fill();
+    }
+  }
+  std::int64_t line_no() const { return line_no_; }
+
+ private:
+  void fill() {
+    // Keep the unfinished line, grow if one line fills the whole buffer.
+    std::size_t rest = end_ - pos_;
+    if (pos_ > 0) std::memmove(buf_.data(), buf_.data() + pos_, rest);
+    pos_ = 0;
+    end_ = rest;
+    if (end_ == buf_.size()) buf_.resize(buf_.size() * 2);
+    const auto want = static_cast<unsigned>(std::min<std::size_t>(buf_.size() - end_, 1u << 30));
+    const int got = gzread(gz_, buf_.data() + end_, want);
+    if (got < 0) {
+      int err = 0;
+      const char* msg = gzerror(gz_, &err);
+      throw io::InputError::at(path_, std::string("read error: ") + (msg ? msg : "?"));
+    }
+    if (got == 0) {
+      // gzread returns 0 at EOF; a truncated .gz also ends here (gzerror says so).
+      int err = 0;
+      gzerror(gz_, &err);
+      if (err != Z_OK && err != Z_BUF_ERROR)
+        throw io::InputError::at(path_, "corrupt or truncated gzip stream");
+      eof_ = true;
+    }
+    end_ += static_cast<std::size_t>(got);
+  }
+
+  std::string path_;
+  gzFile gz_ = nullptr;
+  std::vector<char> buf_;
+  std::size_t pos_ = 0, end_ = 0;
+  bool eof_ = false;
+  std::int64_t line_no_ = 0;
+};
+
+namespace {
+
+inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+bool starts_with(std::string_view s, std::string_view p) { return s.substr(0, p.size()) == p; }
+
+void split_ws(std::string_view s, std::vector<std::string_view>& out) {
+  out.clear();
+  std::size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && is_space(s[i])) ++i;
+    std::size_t j = i;
+    while (j < s.size() && !is_space(s[j])) ++j;
+    if (j > i) out.push_back(s.substr(i, j - i));
+    i = j;
+  }
+}
+
+bool parse_num(std::string_view t, double& v) {
+  const char* b = t.data();
+  const char* e = b + t.size();
+  if (b != e && *b == '+') ++b;
+  auto r = std::from_chars(b, e, v);
+  return r.ec == std::errc() && r.ptr == e;
+}
+
+bool parse_i64(std::string_view t, std::int64_t& v) {
+  t = trim(t);
+  auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+  return r.ec == std::errc() && r.ptr == t.data() + t.size();
+}
+
+}  // namespace
+
+DumpReader::DumpReader(std::string path)
+    : path_(std::move(path)), src_(std::make_unique<LineSource>(path_)) {}
+DumpReader::~DumpReader() = default;
+DumpReader::DumpReader(DumpReader&&) noexcept = default;
+DumpReader& DumpReader::operator=(DumpReader&&) noexcept = default;
+
+bool DumpReader::next(DumpFrame& f) {
+  std::string_view line;
+  // Skip blank lines between frames.
+  for (;;) {
+    if (!src_->next(line)) return false;
+    if (!trim(line).empty()) break;
+  }
+  const auto fail_line = [&](const std::string& what) {
+    return io::InputError::at(path_, src_->line_no(), what);
+  };
+  if (trim(line) != "ITEM: TIMESTEP")
+    throw fail_line("expected 'ITEM: TIMESTEP', found '" + std::string(trim(line).substr(0, 60)) +
+                    "' (not a LAMMPS/LIGGGHTS text dump, or a frame has more rows than declared)");
+  f.header_line = src_->line_no();
+  if (!src_->next(line) || !parse_i64(line, f.timestep))
+    throw fail_line("expected a timestep after 'ITEM: TIMESTEP'");
+  const std::string ts = "timestep " + std::to_string(f.timestep);
+  const auto fail_ts = [&](const std::string& what) {
+    return io::InputError::at(path_, ts + " (line " + std::to_string(src_->line_no()) + "): " + what);
+  };
+
+  if (!src_->next(line)) throw fail_ts("truncated frame: file ends in the header");
+  line = trim(line);
+  if (line == "ITEM: NUMBER OF ATOMS") f.kind = DumpKind::atoms;
+  else if (line == "ITEM: NUMBER OF ENTRIES") f.kind = DumpKind::local;
+  else throw fail_ts("expected 'ITEM: NUMBER OF ATOMS' or 'ITEM: NUMBER OF ENTRIES'");
+  std::int64_t declared = 0;
+  if (!src_->next(line) || !parse_i64(line, declared) || declared < 0)
+    throw fail_ts("expected a non-negative row count");
+
+  if (!src_->next(line)) throw fail_ts("truncated frame: file ends in the header");
+  line = trim(line);
+  if (!starts_with(line, "ITEM: BOX BOUNDS")) throw fail_ts("expected 'ITEM: BOX BOUNDS'");
+  std::vector<std::string_view> tok;
+  split_ws(line.substr(16), tok);
+  bool triclinic = false;
+  for (auto t : tok)
+    if (t == "xy" || t == "xz" || t == "yz") triclinic = true;
+  if (triclinic)
+    throw fail_ts("triclinic box (BOX BOUNDS xy xz yz) is not supported; only orthogonal boxes");
+  for (int k = 0; k < 3; ++k)
+    f.box.periodic[k] = (k < static_cast<int>(tok.size()) && tok[static_cast<std::size_t>(k)] == "pp");
+  for (int k = 0; k < 3; ++k) {
+    if (!src_->next(line)) throw fail_ts("truncated frame: file ends in the box bounds");
+    split_ws(line, tok);
+    double lo = 0, hi = 0;
+    if (tok.size() != 2 || !parse_num(tok[0], lo) || !parse_num(tok[1], hi))
+      throw fail_ts(tok.size() == 3 ? "triclinic box (three numbers per bound) is not supported"
+                                    : "expected '<lo> <hi>' box bounds");
+    if (!std::isfinite(lo) || !std::isfinite(hi) || hi < lo) throw fail_ts("bad box bounds");
+    f.box.lo[k] = lo;
+    f.box.hi[k] = hi;
+  }
+
+  if (!src_->next(line)) throw fail_ts("truncated frame: file ends in the header");
+  line = trim(line);
+  const std::string_view want_item = f.kind == DumpKind::atoms ? "ITEM: ATOMS" : "ITEM: ENTRIES";
+  if (!starts_with(line, want_item))
+    throw fail_ts("expected '" + std::string(want_item) + " <column names>'");
+  split_ws(line.substr(want_item.size()), tok);
+  bool same = tok.size() == f.columns.size();
+  for (std::size_t k = 0; same && k < tok.size(); ++k) same = tok[k] == f.columns[k];
+  if (!same) {
+    f.columns.assign(tok.begin(), tok.end());
+  }
+  if (f.columns.empty() && declared > 0) throw fail_ts("no column names");
+  if (!same || mask_names_ != f.columns) {
+    mask_names_ = f.columns;
+    mask_ = selector_ ? selector_(f.columns) : std::vector<bool>(f.columns.size(), true);
+    id_mask_ = id_selector_ ? id_selector_(f.columns) : std::vector<bool>(f.columns.size(), false);
+    mask_.resize(f.columns.size(), false);
+    id_mask_.resize(f.columns.size(), false);
+  }
+  const std::size_t nc = f.columns.size();
+
+  // Rows: grow with the data actually present, never by the declared count alone (a
+  // header claiming 10^12 rows must not allocate them).
+  f.rows = 0;
+  f.first_row_line = src_->line_no() + 1;
+  const std::size_t cap_hint = static_cast<std::size_t>(std::min<std::int64_t>(declared, 1 << 20));
+  if (f.values.size() < cap_hint * nc) f.values.resize(cap_hint * nc);
+  for (std::int64_t r = 0; r < declared; ++r) {
+    if (!src_->next(line))
+      throw fail_ts("truncated frame: " + std::to_string(declared) + " rows declared, " +
+                    std::to_string(r) + " present");
+    if ((f.rows + 1) * nc > f.values.size()) f.values.resize(std::max<std::size_t>(64, f.values.size() * 2));
+    double* out = f.values.data() + f.rows * nc;
+    const char* p = line.data();
+    const char* e = p + line.size();
+    std::size_t c = 0;
+    for (;;) {
+      while (p < e && is_space(*p)) ++p;
+      if (p == e) break;
+      const char* q = p;
+      while (q < e && !is_space(*q)) ++q;
+      if (c >= nc) {
+        c = nc + 1;
+        break;
+      }
+      if (mask_[c]) {
+        double v = 0;
+        const char* b = (*p == '+') ? p + 1 : p;
+        auto res = std::from_chars(b, q, v);
+        if (res.ec != std::errc() || res.ptr != q) {
+          if (starts_with(std::string_view(p, static_cast<std::size_t>(q - p)), "ITEM:"))
+            throw fail_ts("truncated frame: " + std::to_string(declared) + " rows declared, " +
+                          std::to_string(r) + " present");
+          throw fail_ts("column '" + f.columns[c] + "': not a number: '" +
+                        std::string(p, static_cast<std::size_t>(std::min<std::ptrdiff_t>(q - p, 40))) + "'");
+        }
+        if (id_mask_[c] && std::fabs(v) >= 999999.5 && std::find_if(p, q, [](char ch) {
+                                                         return ch == 'e' || ch == 'E';
+                                                       }) != q)
+          throw fail_ts("column '" + f.columns[c] + "': id written in %g exponent form ('" +
+                        std::string(p, static_cast<std::size_t>(q - p)) +
+                        "'): ids beyond 999999 lose digits; dump the ids with an integer format");
+        out[c] = v;
+      } else {
+        out[c] = 0;
+      }
+      ++c;
+      p = q;
+    }
+    if (c != nc) {
+      if (c > 0 && starts_with(trim(line), "ITEM:"))
+        throw fail_ts("truncated frame: " + std::to_string(declared) + " rows declared, " +
+                      std::to_string(r) + " present");
+      throw fail_ts("row has " + std::string(c > nc ? "more" : std::to_string(c)) +
+                    " fields, the header names " + std::to_string(nc) + " columns");
+    }
+    ++f.rows;
+  }
+  return true;
+}
+
+}  // namespace forcescape::dem
