@@ -57,6 +57,12 @@ DistanceResult wasserstein(std::span<const PersistencePoint> a,
 // Convenience: bottleneck distance (q = infinity), exact unless rel_error > 0.
 DistanceResult bottleneck(const Diagram& a, const Diagram& b, int dim, double rel_error = 0);
 
+// Upper bound on W_q (q = inf: bottleneck) from the generator-identity matching: points
+// with the same (birth_cell, death_cell) >= 0 in a and b are matched (or both sent to the
+// diagonal if that is cheaper), all others go to the diagonal. Linear time after a sort;
+// useful for consecutive frames, which share most generators.
+double identity_matching_distance(const Diagram& a, const Diagram& b, int dim, double q = 2);
+
 // Solver statistics of the last call on this thread (benchmarks, tests, docs).
 struct WassersteinStats {
   std::size_t points_a = 0, points_b = 0;  // after merging duplicates (distinct points)

@@ -1,0 +1,303 @@
+// Wasserstein / bottleneck distances: differential tests against POT (through
+// gudhi.wasserstein) and GUDHI's exact bottleneck, against Hera, closed forms, metric
+// properties, approximate bounds, invariance under point order, and the edge cases of
+// issue 3 (empty, on/near the diagonal, multiplicity, one point, 1e-12..1e12, q=1,2,3,inf).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "distance_test_util.hpp"
+#include "forcescape/topology/distance_series.hpp"
+#include "forcescape/topology/wasserstein.hpp"
+
+#include "hera_oracle.hpp"
+
+namespace ft = forcescape::topology;
+using fstest::Diagram;
+using fstest::pt;
+using fstest::rel_diff;
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double exact(const Diagram& a, const Diagram& b, double q, int dim = 0) {
+  ft::WassersteinOptions o;
+  o.q = q;
+  const auto r = ft::wasserstein(a, b, dim, o);
+  EXPECT_EQ(r.lower, r.value);
+  EXPECT_EQ(r.upper, r.value);
+  return r.value;
+}
+
+fstest::HeraPoints hera_pts(const Diagram& d, int dim = 0) {
+  fstest::HeraPoints v;
+  for (const auto& p : d.points)
+    if (p.dim == dim) v.emplace_back(p.birth, p.death);
+  return v;
+}
+
+double hera_w(const Diagram& a, const Diagram& b, double q, double delta) {
+  return fstest::hera_wasserstein(hera_pts(a), hera_pts(b), q, delta);
+}
+
+// Cases of issue 3 for the POT/GUDHI comparison.
+void add_cases(fstest::OracleBatch& batch) {
+  std::mt19937_64 rng(20261213);
+  const double qs[] = {1, 2, 3, 1.5, kInf};
+  for (double q : qs) {
+    for (std::size_t n : {1, 2, 5, 20, 80, 200}) {
+      auto a = fstest::random_diagram(rng, n);
+      auto b = fstest::random_diagram(rng, n + n / 3);
+      batch.add(a, b, 0, q);
+      batch.add(a, fstest::next_frame(rng, a, 0.01, 0.05), 0, q);
+    }
+    // empty vs non-empty, both empty
+    batch.add(Diagram{}, fstest::random_diagram(rng, 7), 0, q);
+    batch.add(fstest::random_diagram(rng, 7), Diagram{}, 0, q);
+    // duplicates
+    batch.add(fstest::integer_diagram(rng, 150, 6), fstest::integer_diagram(rng, 130, 6), 0, q);
+    batch.add(fstest::integer_diagram(rng, 300, 3), fstest::integer_diagram(rng, 200, 4), 0, q);
+    // near the diagonal
+    {
+      Diagram a, b;
+      for (int i = 0; i < 60; ++i) {
+        a.points.push_back(pt(0.5 + 0.01 * i + 1e-9, 0.5 + 0.01 * i));
+        b.points.push_back(pt(0.503 + 0.01 * i + 2e-9 * i, 0.503 + 0.01 * i));
+      }
+      a.points.push_back(pt(1, 0));
+      batch.add(a, b, 0, q);
+    }
+    // magnitudes
+    for (double s : {1e-12, 1e-6, 1e6, 1e12}) {
+      auto a = fstest::random_diagram(rng, 60);
+      batch.add(fstest::scaled(a, s), fstest::scaled(fstest::next_frame(rng, a, 0.02, 0.1), s), 0, q);
+    }
+    // mixed magnitudes in one diagram
+    {
+      auto a = fstest::random_diagram(rng, 40);
+      auto b = fstest::next_frame(rng, a, 0.05, 0.1);
+      for (double s : {1e-12, 1e12}) {
+        auto x = fstest::scaled(fstest::random_diagram(rng, 20), s);
+        auto y = fstest::scaled(fstest::random_diagram(rng, 20), s);
+        a.points.insert(a.points.end(), x.points.begin(), x.points.end());
+        b.points.insert(b.points.end(), y.points.begin(), y.points.end());
+      }
+      batch.add(a, b, 0, q);
+    }
+  }
+}
+
+}  // namespace
+
+TEST(Wasserstein, AgreesWithPotExactAndGudhiBottleneck) {
+  fstest::OracleBatch batch;
+  add_cases(batch);
+  std::vector<double> ref;
+  std::string why;
+  if (!batch.run(ref, why)) GTEST_SKIP() << why;
+  double worst = 0;
+  for (std::size_t i = 0; i < batch.cases.size(); ++i) {
+    const auto& c = batch.cases[i];
+    const double v = exact(c.a, c.b, c.q, c.dim);
+    const double tolerance = std::isinf(c.q) ? 1e-12 : 1e-9;
+    EXPECT_LE(rel_diff(v, ref[i]), tolerance)
+        << "case " << i << " q=" << c.q << " |A|=" << c.a.size() << " |B|=" << c.b.size()
+        << " ours=" << v << " oracle=" << ref[i];
+    worst = std::max(worst, rel_diff(v, ref[i]));
+  }
+  std::printf("[          ] %zu pairs vs POT/GUDHI, worst relative difference %.3g\n",
+              batch.cases.size(), worst);
+}
+
+TEST(Wasserstein, BottleneckAgreesWithHeraExact) {
+  std::mt19937_64 rng(7);
+  for (int rep = 0; rep < 40; ++rep) {
+    const std::size_t n = 1 + rng() % 300;
+    auto a = fstest::random_diagram(rng, n);
+    auto b = rep % 2 ? fstest::next_frame(rng, a, 0.01, 0.05) : fstest::random_diagram(rng, n / 2 + 1);
+    const double h = fstest::hera_bottleneck_exact(hera_pts(a), hera_pts(b));
+    EXPECT_LE(rel_diff(exact(a, b, kInf), h), 1e-12) << "rep " << rep;
+  }
+}
+
+TEST(Wasserstein, ExactLiesWithinHeraBounds) {
+  std::mt19937_64 rng(11);
+  for (double q : {1.0, 2.0, 3.0}) {
+    for (int rep = 0; rep < 10; ++rep) {
+      const std::size_t n = 5 + rng() % 400;
+      auto a = fstest::random_diagram(rng, n);
+      auto b = rep % 2 ? fstest::next_frame(rng, a, 0.02, 0.05) : fstest::random_diagram(rng, n);
+      const double delta = 1e-3;
+      const double h = hera_w(a, b, q, delta);
+      const double e = exact(a, b, q);
+      // Hera: its value is a matching's cost with relative error <= delta.
+      EXPECT_LE(e, h * (1 + 1e-12)) << "q=" << q << " rep " << rep;
+      EXPECT_GE(e * (1 + delta) * (1 + 1e-12), h) << "q=" << q << " rep " << rep;
+    }
+  }
+}
+
+TEST(Wasserstein, ApproximateBoundsContainExact) {
+  std::mt19937_64 rng(12);
+  for (double q : {1.0, 2.0, 3.0, kInf}) {
+    for (double eps : {0.5, 0.1, 0.01, 1e-4}) {
+      for (int rep = 0; rep < 8; ++rep) {
+        const std::size_t n = 1 + rng() % 500;
+        auto a = rep % 3 == 2 ? fstest::integer_diagram(rng, n, 8) : fstest::random_diagram(rng, n);
+        auto b = rep % 2 ? fstest::next_frame(rng, a, 0.02, 0.05) : fstest::random_diagram(rng, n);
+        const double e = exact(a, b, q);
+        ft::WassersteinOptions o;
+        o.q = q;
+        o.rel_error = eps;
+        const auto r = ft::wasserstein(a, b, 0, o);
+        EXPECT_LE(r.lower, e * (1 + 1e-12)) << q << " " << eps << " " << rep;
+        EXPECT_GE(r.upper, e * (1 - 1e-12)) << q << " " << eps << " " << rep;
+        EXPECT_LE(r.upper, (1 + eps) * r.lower * (1 + 1e-12)) << q << " " << eps << " " << rep;
+        EXPECT_EQ(r.value, r.upper);
+      }
+    }
+  }
+}
+
+TEST(Wasserstein, MetricProperties) {
+  std::mt19937_64 rng(13);
+  for (double q : {1.0, 2.0, 3.0, kInf}) {
+    for (int rep = 0; rep < 15; ++rep) {
+      const std::size_t n = 1 + rng() % 120;
+      auto a = fstest::random_diagram(rng, n);
+      auto b = fstest::next_frame(rng, a, 0.05, 0.2);
+      auto c = rep % 2 ? fstest::random_diagram(rng, n / 2 + 1) : fstest::next_frame(rng, b, 0.05, 0.2);
+      const double ab = exact(a, b, q), ba = exact(b, a, q), bc = exact(b, c, q),
+                   ac = exact(a, c, q);
+      EXPECT_LE(rel_diff(ab, ba), 1e-12);
+      EXPECT_EQ(exact(a, a, q), 0.0);
+      EXPECT_LE(ac, (ab + bc) * (1 + 1e-12));
+      EXPECT_LE(ab, (ac + bc) * (1 + 1e-12));
+      EXPECT_GT(ab, 0.0);
+    }
+  }
+}
+
+TEST(Wasserstein, IndependentOfPointOrder) {
+  std::mt19937_64 rng(14);
+  for (double q : {1.0, 2.0, kInf}) {
+    auto a = fstest::integer_diagram(rng, 300, 12);
+    auto b = fstest::random_diagram(rng, 250, 12);
+    const double v = exact(a, b, q);
+    for (int rep = 0; rep < 5; ++rep) {
+      std::shuffle(a.points.begin(), a.points.end(), rng);
+      std::shuffle(b.points.begin(), b.points.end(), rng);
+      EXPECT_EQ(exact(a, b, q), v);  // bit-identical
+    }
+  }
+}
+
+TEST(Wasserstein, EdgeCasesClosedForm) {
+  Diagram empty;
+  EXPECT_EQ(exact(empty, empty, 2), 0.0);
+  EXPECT_EQ(exact(empty, empty, kInf), 0.0);
+  Diagram one;
+  one.points.push_back(pt(3, 1));
+  EXPECT_DOUBLE_EQ(exact(one, empty, 2), 1.0);
+  EXPECT_DOUBLE_EQ(exact(empty, one, 1), 1.0);
+  EXPECT_DOUBLE_EQ(exact(one, empty, kInf), 1.0);
+  Diagram two;
+  two.points.push_back(pt(3.5, 1));
+  EXPECT_DOUBLE_EQ(exact(one, two, 2), 0.5);
+  EXPECT_DOUBLE_EQ(exact(one, two, kInf), 0.5);
+  // Points on the diagonal are ignored: no cost, no hang.
+  Diagram diag;
+  for (int i = 0; i < 20000; ++i) diag.points.push_back(pt(0.25 * (i % 7), 0.25 * (i % 7)));
+  EXPECT_EQ(exact(diag, empty, 2), 0.0);
+  EXPECT_DOUBLE_EQ(exact(diag, one, 2), 1.0);
+  EXPECT_DOUBLE_EQ(exact(diag, one, kInf), 1.0);
+  // Other dimensions are not looked at.
+  Diagram d1 = one;
+  d1.points.push_back(pt(100, 0, 1));
+  EXPECT_DOUBLE_EQ(exact(d1, one, 2, 0), 0.0);
+  EXPECT_DOUBLE_EQ(exact(d1, one, 2, 1), 50.0);
+}
+
+TEST(Wasserstein, HighMultiplicityClosedFormNoHang) {
+  // N copies of p against M copies of p': each pair costs min(d^q, c + c'), the rest go
+  // to the diagonal. Hera hangs on inputs like this.
+  const auto t0 = std::chrono::steady_clock::now();
+  for (double q : {1.0, 2.0, 3.0}) {
+    for (auto [N, M, dx] : {std::tuple{50000, 40000, 0.1}, std::tuple{3000, 7000, 5.0}}) {
+      Diagram a, b;
+      for (int i = 0; i < N; ++i) a.points.push_back(pt(10, 2));
+      for (int i = 0; i < M; ++i) b.points.push_back(pt(10 + dx, 2));
+      const double c = std::pow(4.0, q), cp = std::pow(0.5 * (8 + dx), q), d = std::pow(dx, q);
+      const int m = std::min(N, M);
+      const double cost = m * std::min(d, c + cp) + (N - m) * c + (M - m) * cp;
+      EXPECT_LE(rel_diff(exact(a, b, q), std::pow(cost, 1 / q)), 1e-12) << q << " " << N;
+    }
+  }
+  {
+    Diagram a, b;
+    for (int i = 0; i < 30000; ++i) a.points.push_back(pt(10, 2));
+    for (int i = 0; i < 20000; ++i) b.points.push_back(pt(10.5, 2));
+    EXPECT_DOUBLE_EQ(exact(a, b, kInf), 4.0);
+  }
+  const double secs =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(secs, 10.0);
+}
+
+TEST(Wasserstein, EssentialsSeparately) {
+  Diagram a, b;
+  a.points.push_back(pt(10, 0, 0, true));
+  a.points.push_back(pt(9, 8));
+  b.points.push_back(pt(9, 0));       // finite, near a's essential
+  b.points.push_back(pt(9, 8.5));
+  ft::WassersteinOptions o;
+  o.q = 1;
+  // together: (10,0)-(9,0) costs 1, (9,8)-(9,8.5) costs 0.5
+  EXPECT_DOUBLE_EQ(ft::wasserstein(a, b, 0, o).value, 1.5);
+  o.essentials_separately = true;
+  // separately: a's essential alone goes to the diagonal (5); b's (9,0) competes with
+  // (9,8) only: min(9, 4.5 + 0.5) -> both to the diagonal 5, or (9,8)-(9,8.5) 0.5 + 4.5.
+  EXPECT_DOUBLE_EQ(ft::wasserstein(a, b, 0, o).value, 5 + 0.5 + 4.5);
+}
+
+TEST(Wasserstein, RejectsBadInput) {
+  Diagram a, b;
+  a.points.push_back(pt(1, 2));
+  EXPECT_THROW(ft::wasserstein(a, b, 0), std::invalid_argument);
+  Diagram n;
+  n.points.push_back(pt(std::nan(""), 0));
+  EXPECT_THROW(ft::wasserstein(n, b, 0), std::invalid_argument);
+  ft::WassersteinOptions o;
+  o.q = 0.5;
+  EXPECT_THROW(ft::wasserstein(b, b, 0, o), std::invalid_argument);
+  o.q = 2;
+  o.rel_error = -1;
+  EXPECT_THROW(ft::wasserstein(b, b, 0, o), std::invalid_argument);
+}
+
+TEST(Wasserstein, LargeConsecutiveFramesCertifiedAndFast) {
+  std::mt19937_64 rng(15);
+  auto a = fstest::random_diagram(rng, 20000);
+  auto b = fstest::next_frame(rng, a, 0.002, 0.02);
+  const auto t0 = std::chrono::steady_clock::now();
+  const double e = exact(a, b, 2);
+  const double secs =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto st = ft::last_wasserstein_stats();
+  std::printf("[          ] 20k consecutive: W2=%.17g in %.3f s, %zu edges, %zu rounds\n", e,
+              secs, st.edges, st.rounds);
+  // The identity matching is an upper bound; the exact optimum cannot exceed it.
+  const double id = ft::identity_matching_distance(a, b, 0, 2);
+  EXPECT_LE(e, id * (1 + 1e-12));
+  ft::WassersteinOptions o;
+  o.rel_error = 0.01;
+  const auto r = ft::wasserstein(a, b, 0, o);
+  EXPECT_LE(r.lower, e * (1 + 1e-12));
+  EXPECT_GE(r.upper, e * (1 - 1e-12));
+}

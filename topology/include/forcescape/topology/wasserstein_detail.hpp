@@ -1,0 +1,86 @@
+// Internals of the distance solvers shared by wasserstein.cpp, bottleneck and the
+// series (distance_series.cpp). Not part of the public API.
+#pragma once
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "forcescape/topology/diagram.hpp"
+#include "forcescape/topology/wasserstein.hpp"
+
+namespace forcescape::topology::detail {
+
+// Static 2D kd-tree over points (x = birth, y = death), leaves of <= 8 points.
+// Queries use the L-infinity metric.
+class KdTree {
+ public:
+  struct Node {
+    double x0, x1, y0, y1;      // bounding box
+    std::int32_t begin, end;    // range in perm()
+    std::int32_t left, right;   // children (-1 for a leaf)
+  };
+  KdTree() = default;
+  KdTree(std::span<const double> x, std::span<const double> y);
+  const std::vector<Node>& nodes() const { return nodes_; }
+  const std::vector<std::int32_t>& perm() const { return perm_; }
+  bool empty() const { return nodes_.empty(); }
+  // The k nearest points to (qx, qy) in L-inf (ties by index), appended to out.
+  void knn(double qx, double qy, std::size_t k, std::span<const double> x,
+           std::span<const double> y, std::vector<std::int32_t>& out) const;
+  static double box_dist(const Node& n, double qx, double qy) {
+    double dx = qx < n.x0 ? n.x0 - qx : (qx > n.x1 ? qx - n.x1 : 0.0);
+    double dy = qy < n.y0 ? n.y0 - qy : (qy > n.y1 ? qy - n.y1 : 0.0);
+    return dx > dy ? dx : dy;
+  }
+
+ private:
+  std::int32_t build(std::span<const double> x, std::span<const double> y, std::int32_t b,
+                     std::int32_t e, int depth);
+  std::vector<Node> nodes_;
+  std::vector<std::int32_t> perm_;
+};
+
+// One side of a distance problem: distinct points with multiplicities, canonical order
+// (birth desc, death desc), plus a kd-tree over them.
+struct PreparedPoints {
+  std::vector<double> x, y;         // birth, death
+  std::vector<std::int64_t> w;      // multiplicity
+  KdTree tree;
+  std::int64_t total = 0;
+};
+
+// Filters (dim < 0: all points; ess: -1 all, 0 finite only, 1 essential only), validates
+// (throws std::invalid_argument), drops zero-lifespan points, merges duplicates.
+PreparedPoints prepare(std::span<const PersistencePoint> pts, int dim, int ess);
+
+// Sum of costs (d^q summed; for q = inf the max) with lower/upper bounds on that sum.
+struct CostBounds {
+  double value = 0, lower = 0, upper = 0;
+};
+CostBounds wasserstein_cost(const PreparedPoints& a, const PreparedPoints& b, double q,
+                            double rel_error);
+CostBounds bottleneck_cost(const PreparedPoints& a, const PreparedPoints& b,
+                           double rel_error);
+
+// Cost (q-th power summed; q = inf: max) of the generator-identity matching: points of
+// `dim` with the same (birth_cell, death_cell) >= 0 matched, the rest to the diagonal.
+// A certified upper bound on the optimal cost.
+double identity_matching_cost(std::span<const PersistencePoint> a,
+                              std::span<const PersistencePoint> b, int dim, double q);
+
+// A diagram's points of one dim, prepared once (series and matrices reuse it).
+struct PreparedFrame {
+  PreparedPoints all, fin, ess;  // fin/ess only with essentials_separately
+  std::vector<PersistencePoint> raw;  // the dim's points (identity matching)
+};
+PreparedFrame prepare_frame(std::span<const PersistencePoint> pts, int dim, bool separately);
+DistanceResult distance(const PreparedFrame& a, const PreparedFrame& b,
+                        const WassersteinOptions& opt);
+void check_options(const WassersteinOptions& opt);
+
+// Statistics of the last solve on this thread (see last_wasserstein_stats).
+void reset_stats(std::size_t na, std::size_t nb);
+void add_stats(std::size_t rounds, std::size_t searches, std::size_t edges);
+WassersteinStats stats_now();
+
+}  // namespace forcescape::topology::detail

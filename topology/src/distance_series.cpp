@@ -1,0 +1,102 @@
+// Distance series (frame t vs t + stride) and symmetric pairwise matrices over a window.
+// Each frame is prepared once (points of the dim merged into multiplicities, kd-tree);
+// matrices compute every unordered pair once, split statically over threads so the
+// output does not depend on the thread count.
+#include "forcescape/topology/distance_series.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <thread>
+
+#include "forcescape/topology/wasserstein_detail.hpp"
+
+namespace forcescape::topology {
+
+namespace {
+DistanceResult normalised(DistanceResult r, double na, double nb) {
+  if (na <= 0 && nb <= 0) return r;
+  const double n = 0.5 * (na + nb);
+  r.value /= n;
+  r.lower /= n;
+  r.upper /= n;
+  return r;
+}
+}  // namespace
+
+struct DistanceSeries::Impl {
+  SeriesOptions opt;
+  std::deque<std::pair<detail::PreparedFrame, double>> recent;
+};
+
+DistanceSeries::DistanceSeries(const SeriesOptions& opt) : impl_(std::make_unique<Impl>()) {
+  if (opt.stride < 1) throw std::invalid_argument("distance series: stride must be >= 1");
+  detail::check_options(opt.distance);
+  impl_->opt = opt;
+}
+DistanceSeries::~DistanceSeries() = default;
+DistanceSeries::DistanceSeries(DistanceSeries&&) noexcept = default;
+DistanceSeries& DistanceSeries::operator=(DistanceSeries&&) noexcept = default;
+
+std::optional<DistanceResult> DistanceSeries::push(const Diagram& frame, double particles) {
+  auto& s = *impl_;
+  auto f = detail::prepare_frame(frame.points, s.opt.dim, s.opt.distance.essentials_separately);
+  std::optional<DistanceResult> out;
+  if (s.recent.size() == static_cast<std::size_t>(s.opt.stride)) {
+    const auto& [prev, np] = s.recent.front();
+    out = normalised(detail::distance(prev, f, s.opt.distance), particles > 0 ? np : 0,
+                     particles);
+    s.recent.pop_front();
+  }
+  s.recent.emplace_back(std::move(f), particles);
+  return out;
+}
+
+std::vector<DistanceResult> distance_series(std::span<const Diagram> frames,
+                                            const SeriesOptions& opt,
+                                            std::span<const double> particles) {
+  if (!particles.empty() && particles.size() != frames.size())
+    throw std::invalid_argument("distance series: one particle count per frame expected");
+  DistanceSeries series(opt);
+  std::vector<DistanceResult> out;
+  for (std::size_t t = 0; t < frames.size(); ++t)
+    if (auto r = series.push(frames[t], particles.empty() ? 0.0 : particles[t])) out.push_back(*r);
+  return out;
+}
+
+DistanceMatrix distance_matrix(std::span<const Diagram> frames, int dim,
+                               const WassersteinOptions& opt, std::span<const double> particles,
+                               unsigned threads) {
+  detail::check_options(opt);
+  if (!particles.empty() && particles.size() != frames.size())
+    throw std::invalid_argument("distance matrix: one particle count per frame expected");
+  const std::size_t n = frames.size();
+  std::vector<detail::PreparedFrame> prep(n);
+  for (std::size_t i = 0; i < n; ++i)
+    prep[i] = detail::prepare_frame(frames[i].points, dim, opt.essentials_separately);
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) pairs.emplace_back(i, j);
+  DistanceMatrix m;
+  m.n = n;
+  m.values.assign(n * n, DistanceResult{});
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(1, pairs.size())));
+  auto work = [&](unsigned w) {
+    for (std::size_t k = w; k < pairs.size(); k += threads) {
+      const auto [i, j] = pairs[k];
+      auto r = detail::distance(prep[i], prep[j], opt);
+      if (!particles.empty()) r = normalised(r, particles[i], particles[j]);
+      m.values[i * n + j] = m.values[j * n + i] = r;
+    }
+  };
+  if (threads == 1) {
+    work(0);
+  } else {
+    std::vector<std::thread> pool;
+    for (unsigned w = 0; w < threads; ++w) pool.emplace_back(work, w);
+    for (auto& t : pool) t.join();
+  }
+  return m;
+}
+
+}  // namespace forcescape::topology

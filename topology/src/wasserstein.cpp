@@ -1,0 +1,713 @@
+// Exact and approximate Wasserstein distances between persistence diagrams.
+//
+// The problem (diagonal reduction, Edelsbrunner-Harer; Kerber-Morozov-Nigmetov) as a
+// transportation LP on distinct points a (multiplicity w_a) and b (w_b):
+//   min  sum C_ab x_ab + sum c_a x_a0 + sum c_b x_0b
+//   s.t. sum_b x_ab + x_a0 = w_a,  sum_a x_ab + x_0b = w_b,  x >= 0,
+// C_ab = d_inf(a,b)^q, c = (lifespan/2)^q. The diagonal has unlimited capacity, so the
+// x_a0, x_0b are slacks and the dual is
+//   max  sum w_a u_a + sum w_b v_b   s.t. u_a <= c_a, v_b <= c_b, u_a + v_b <= C_ab.
+// We keep a dual-feasible (u, v) and a partial flow satisfying complementary slackness,
+// and run successive shortest paths (Dijkstra on reduced costs, early exit at the first
+// terminal) from unsaturated points of either side. A path ends where the unit can go:
+// to the diagonal, at a point whose unit currently sits on the diagonal, or at an
+// unsaturated point of the other side. When everything is saturated the flow is optimal
+// on the candidate graph; it is optimal for the full problem iff (u, v) is feasible for
+// ALL pairs, which a kd-tree with max-v per node checks in near-linear time. Violating
+// pairs are added, the offending v_b lowered (keeping feasibility) and the flows that lose
+// complementary slackness cancelled; the solve resumes from there.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+#include <queue>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "forcescape/topology/wasserstein.hpp"
+#include "forcescape/topology/wasserstein_detail.hpp"
+
+namespace forcescape::topology {
+namespace detail {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+thread_local WassersteinStats g_stats;
+
+// d^q for the common degrees without pow's rounding.
+struct Power {
+  double q;
+  int kind;  // 1, 2, 3, 0 = general
+  explicit Power(double qq) : q(qq), kind(qq == 1 ? 1 : qq == 2 ? 2 : qq == 3 ? 3 : 0) {}
+  double operator()(double d) const {
+    switch (kind) {
+      case 1: return d;
+      case 2: return d * d;
+      case 3: return d * d * d;
+      default: return std::pow(d, q);
+    }
+  }
+  double root(double s) const {
+    if (s <= 0) return 0;
+    switch (kind) {
+      case 1: return s;
+      case 2: return std::sqrt(s);
+      case 3: return std::cbrt(s);
+      default: return std::pow(s, 1.0 / q);
+    }
+  }
+};
+
+inline double linf(double ax, double ay, double bx, double by) {
+  double dx = std::fabs(ax - bx), dy = std::fabs(ay - by);
+  return dx > dy ? dx : dy;
+}
+}  // namespace
+
+// ---------------------------------------------------------------- kd-tree
+KdTree::KdTree(std::span<const double> x, std::span<const double> y) {
+  const auto n = static_cast<std::int32_t>(x.size());
+  perm_.resize(x.size());
+  std::iota(perm_.begin(), perm_.end(), 0);
+  if (n > 0) {
+    nodes_.reserve(2 * x.size() / 4 + 2);
+    build(x, y, 0, n, 0);
+  }
+}
+
+std::int32_t KdTree::build(std::span<const double> x, std::span<const double> y,
+                           std::int32_t b, std::int32_t e, int depth) {
+  Node nd{kInf, -kInf, kInf, -kInf, b, e, -1, -1};
+  for (std::int32_t i = b; i < e; ++i) {
+    const auto p = perm_[i];
+    nd.x0 = std::min(nd.x0, x[p]);
+    nd.x1 = std::max(nd.x1, x[p]);
+    nd.y0 = std::min(nd.y0, y[p]);
+    nd.y1 = std::max(nd.y1, y[p]);
+  }
+  const auto id = static_cast<std::int32_t>(nodes_.size());
+  nodes_.push_back(nd);
+  if (e - b > 8) {
+    const bool by_x = (nd.x1 - nd.x0) >= (nd.y1 - nd.y0);
+    (void)depth;
+    const std::int32_t m = b + (e - b) / 2;
+    std::nth_element(perm_.begin() + b, perm_.begin() + m, perm_.begin() + e,
+                     [&](std::int32_t i, std::int32_t j) {
+                       const double vi = by_x ? x[i] : y[i], vj = by_x ? x[j] : y[j];
+                       return vi < vj || (vi == vj && i < j);
+                     });
+    const auto l = build(x, y, b, m, depth + 1);
+    const auto r = build(x, y, m, e, depth + 1);
+    nodes_[id].left = l;
+    nodes_[id].right = r;
+  }
+  return id;
+}
+
+void KdTree::knn(double qx, double qy, std::size_t k, std::span<const double> x,
+                 std::span<const double> y, std::vector<std::int32_t>& out) const {
+  if (nodes_.empty() || k == 0) return;
+  // max-heap of (dist, index): the current k best
+  std::vector<std::pair<double, std::int32_t>> best;
+  best.reserve(k + 1);
+  auto worst = [&] { return best.size() < k ? kInf : best.front().first; };
+  // explicit stack of (node, bound)
+  std::vector<std::pair<std::int32_t, double>> stack{{0, box_dist(nodes_[0], qx, qy)}};
+  while (!stack.empty()) {
+    auto [ni, bd] = stack.back();
+    stack.pop_back();
+    if (bd > worst()) continue;
+    const Node& nd = nodes_[ni];
+    if (nd.left < 0) {
+      for (std::int32_t i = nd.begin; i < nd.end; ++i) {
+        const auto p = perm_[i];
+        const double d = linf(qx, qy, x[p], y[p]);
+        std::pair<double, std::int32_t> c{d, p};
+        if (best.size() < k) {
+          best.push_back(c);
+          std::push_heap(best.begin(), best.end());
+        } else if (c < best.front()) {
+          std::pop_heap(best.begin(), best.end());
+          best.back() = c;
+          std::push_heap(best.begin(), best.end());
+        }
+      }
+      continue;
+    }
+    const double dl = box_dist(nodes_[nd.left], qx, qy);
+    const double dr = box_dist(nodes_[nd.right], qx, qy);
+    if (dl <= dr) {
+      stack.push_back({nd.right, dr});
+      stack.push_back({nd.left, dl});
+    } else {
+      stack.push_back({nd.left, dl});
+      stack.push_back({nd.right, dr});
+    }
+  }
+  for (const auto& [d, p] : best) out.push_back(p);
+}
+
+// ---------------------------------------------------------------- preparation
+PreparedPoints prepare(std::span<const PersistencePoint> pts, int dim, int ess) {
+  std::vector<std::pair<double, double>> v;
+  v.reserve(pts.size());
+  for (const auto& p : pts) {
+    if (dim >= 0 && p.dim != dim) continue;
+    if (ess == 0 && p.essential) continue;
+    if (ess == 1 && !p.essential) continue;
+    if (!std::isfinite(p.birth) || !std::isfinite(p.death))
+      throw std::invalid_argument("wasserstein: non-finite point in a diagram");
+    if (p.birth < p.death)
+      throw std::invalid_argument("wasserstein: point with birth < death (superlevel diagrams)");
+    if (p.birth == p.death) continue;
+    v.emplace_back(p.birth, p.death);
+  }
+  std::sort(v.begin(), v.end(), [](const auto& l, const auto& r) {
+    return l.first > r.first || (l.first == r.first && l.second > r.second);
+  });
+  PreparedPoints out;
+  for (std::size_t i = 0; i < v.size();) {
+    std::size_t j = i;
+    while (j < v.size() && v[j] == v[i]) ++j;
+    out.x.push_back(v[i].first);
+    out.y.push_back(v[i].second);
+    out.w.push_back(static_cast<std::int64_t>(j - i));
+    i = j;
+  }
+  out.total = static_cast<std::int64_t>(v.size());
+  out.tree = KdTree(out.x, out.y);
+  return out;
+}
+
+// ---------------------------------------------------------------- the solver
+namespace {
+
+class Transport {
+ public:
+  Transport(const PreparedPoints& a, const PreparedPoints& b, double q)
+      : P_{&a, &b}, pw_(q) {
+    for (int s = 0; s < 2; ++s) {
+      const auto n = P_[s]->x.size();
+      n_[s] = n;
+      c_[s].resize(n);
+      for (std::size_t i = 0; i < n; ++i) c_[s][i] = pw_(0.5 * (P_[s]->x[i] - P_[s]->y[i]));
+      pot_[s].assign(n, 0.0);
+      diag_[s].assign(n, 0);
+      resid_[s] = P_[s]->w;
+      dist_[s].assign(n, kInf);
+      pred_[s].assign(n, -1);
+      done_[s].assign(n, 0);
+    }
+  }
+
+  CostBounds solve(double rel_error) {
+    initial_edges(6);
+    initialise();
+    const double target = rel_error > 0 ? std::pow(1 + rel_error, pw_.q) : 1.0;
+    CostBounds r;
+    for (std::size_t round = 1;; ++round) {
+      augment_all();
+      ++g_stats.rounds;
+      const double ub = primal();
+      std::vector<std::pair<std::int32_t, std::int32_t>> viol;
+      const double lb = std::min(ub, certify(viol));
+      r = {ub, lb, ub};
+      if (viol.empty()) {
+        r.lower = ub;  // certified optimal
+        break;
+      }
+      if (rel_error > 0 && ub <= target * lb) break;
+      repair(viol);
+      (void)round;
+    }
+    g_stats.edges = ea_.size();
+    return r;
+  }
+
+ private:
+  // Node on side s of edge e, and the other end.
+  std::int32_t end(int s, std::size_t e) const { return s == 0 ? ea_[e] : eb_[e]; }
+  double pt_cost(std::int32_t a, std::int32_t b) const {
+    return pw_(linf(P_[0]->x[a], P_[0]->y[a], P_[1]->x[b], P_[1]->y[b]));
+  }
+
+  void add_edge(std::int32_t a, std::int32_t b) {
+    ea_.push_back(a);
+    eb_.push_back(b);
+    cost_.push_back(pt_cost(a, b));
+    flow_.push_back(0);
+  }
+
+  // k nearest neighbours both ways, kept only when C_ab < c_a + c_b (otherwise sending
+  // both to the diagonal is never worse, so the edge is never needed).
+  void initial_edges(std::size_t k) {
+    std::vector<std::pair<std::int32_t, std::int32_t>> cand;
+    std::vector<std::int32_t> nb;
+    for (int s = 0; s < 2; ++s) {
+      const int t = 1 - s;
+      for (std::size_t i = 0; i < n_[s]; ++i) {
+        nb.clear();
+        P_[t]->tree.knn(P_[s]->x[i], P_[s]->y[i], k, P_[t]->x, P_[t]->y, nb);
+        for (auto j : nb) {
+          const auto a = s == 0 ? static_cast<std::int32_t>(i) : j;
+          const auto b = s == 0 ? j : static_cast<std::int32_t>(i);
+          if (pt_cost(a, b) < c_[0][a] + c_[1][b]) cand.emplace_back(a, b);
+        }
+      }
+    }
+    std::sort(cand.begin(), cand.end());
+    cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+    for (auto [a, b] : cand) add_edge(a, b);
+    rebuild_adjacency();
+  }
+
+  void rebuild_adjacency() {
+    for (int s = 0; s < 2; ++s) {
+      off_[s].assign(n_[s] + 1, 0);
+      for (std::size_t e = 0; e < ea_.size(); ++e) ++off_[s][end(s, e) + 1];
+      for (std::size_t i = 0; i < n_[s]; ++i) off_[s][i + 1] += off_[s][i];
+      adj_[s].resize(ea_.size());
+      std::vector<std::int32_t> fill(off_[s].begin(), off_[s].end() - 1);
+      for (std::size_t e = 0; e < ea_.size(); ++e)
+        adj_[s][fill[end(s, e)]++] = static_cast<std::int32_t>(e);
+    }
+  }
+
+  // A feasible dual and a greedy complementary-slack flow: v_b = min(c_b, min_a C_ab/2),
+  // u_a = min(c_a, min_b C_ab - v_b); tight edges and tight diagonals are then filled.
+  void initialise() {
+    for (std::size_t b = 0; b < n_[1]; ++b) {
+      double v = c_[1][b];
+      for (auto k = off_[1][b]; k < off_[1][b + 1]; ++k) v = std::min(v, 0.5 * cost_[adj_[1][k]]);
+      pot_[1][b] = v;
+    }
+    for (std::size_t a = 0; a < n_[0]; ++a) {
+      double u = c_[0][a];
+      for (auto k = off_[0][a]; k < off_[0][a + 1]; ++k) {
+        const auto e = adj_[0][k];
+        u = std::min(u, cost_[e] - pot_[1][eb_[e]]);
+      }
+      pot_[0][a] = u;
+      for (auto k = off_[0][a]; k < off_[0][a + 1] && resid_[0][a] > 0; ++k) {
+        const auto e = adj_[0][k];
+        const auto b = eb_[e];
+        if (resid_[1][b] > 0 && cost_[e] - pot_[1][b] == u) {
+          const auto f = std::min(resid_[0][a], resid_[1][b]);
+          flow_[e] += f;
+          resid_[0][a] -= f;
+          resid_[1][b] -= f;
+        }
+      }
+      if (resid_[0][a] > 0 && u == c_[0][a]) {
+        diag_[0][a] += resid_[0][a];
+        resid_[0][a] = 0;
+      }
+    }
+    for (std::size_t b = 0; b < n_[1]; ++b)
+      if (resid_[1][b] > 0 && pot_[1][b] == c_[1][b]) {
+        diag_[1][b] += resid_[1][b];
+        resid_[1][b] = 0;
+      }
+  }
+
+  void augment_all() {
+    for (int s = 0; s < 2; ++s)
+      for (std::size_t i = 0; i < n_[s]; ++i)
+        while (resid_[s][i] > 0) search(s, static_cast<std::int32_t>(i));
+  }
+
+  struct HeapItem {
+    double d;
+    std::int32_t side, i;
+    bool operator>(const HeapItem& o) const {
+      return d > o.d || (d == o.d && (side > o.side || (side == o.side && i > o.i)));
+    }
+  };
+
+  // One shortest augmenting path from the unsaturated node r on side s.
+  void search(int s, std::int32_t r) {
+    ++g_stats.searches;
+    const int t = 1 - s;
+    std::priority_queue<HeapItem, std::vector<HeapItem>, std::greater<>> heap;
+    touched_.clear();
+    settled_.clear();
+    auto reach = [&](int side, std::int32_t i, double d, std::int32_t e) {
+      if (d < dist_[side][i]) {
+        if (dist_[side][i] == kInf) touched_.emplace_back(side, i);
+        dist_[side][i] = d;
+        pred_[side][i] = e;
+        heap.push({d, side, i});
+      }
+    };
+    reach(s, r, 0.0, -1);
+    double best = kInf;
+    int term_side = -1;  // s: node term goes to the diagonal; t: node term absorbs
+    std::int32_t term = -1;
+    while (!heap.empty()) {
+      const HeapItem h = heap.top();
+      heap.pop();
+      if (h.d >= best) break;
+      if (h.d > dist_[h.side][h.i] || done_[h.side][h.i]) continue;
+      done_[h.side][h.i] = 1;
+      settled_.emplace_back(h.side, h.i);
+      if (h.side == s) {
+        const double td = h.d + std::max(0.0, c_[s][h.i] - pot_[s][h.i]);
+        if (td < best) {
+          best = td;
+          term_side = s;
+          term = h.i;
+        }
+        for (auto k = off_[s][h.i]; k < off_[s][h.i + 1]; ++k) {
+          const auto e = adj_[s][k];
+          const auto j = end(t, e);
+          if (done_[t][j]) continue;
+          const double nd = h.d + std::max(0.0, cost_[e] - pot_[s][h.i] - pot_[t][j]);
+          if (nd < dist_[t][j]) {
+            reach(t, j, nd, e);
+            if ((resid_[t][j] > 0 || diag_[t][j] > 0) && nd < best) {
+              best = nd;
+              term_side = t;
+              term = j;
+            }
+          }
+        }
+      } else {
+        for (auto k = off_[t][h.i]; k < off_[t][h.i + 1]; ++k) {
+          const auto e = adj_[t][k];
+          if (flow_[e] <= 0) continue;
+          const auto j = end(s, e);
+          if (!done_[s][j]) reach(s, j, h.d, e);
+        }
+      }
+    }
+    // Dual update on settled nodes: keeps feasibility, makes the path tight.
+    for (auto [side, i] : settled_) {
+      const double d = dist_[side][i];
+      if (d < best) pot_[side][i] += (side == s ? 1.0 : -1.0) * (best - d);
+    }
+    // Bottleneck amount along the path.
+    std::int64_t delta = resid_[s][r];
+    if (term_side == t) delta = std::min(delta, resid_[t][term] > 0 ? resid_[t][term] : diag_[t][term]);
+    {
+      int side = term_side;
+      std::int32_t i = term;
+      while (!(side == s && i == r)) {
+        const auto e = pred_[side][i];
+        if (side == s) delta = std::min(delta, flow_[e]);
+        i = end(1 - side, e);
+        side = 1 - side;
+      }
+    }
+    // Apply.
+    if (term_side == s) {
+      diag_[s][term] += delta;
+      pot_[s][term] = c_[s][term];  // exact tightness of the diagonal (rounding)
+    } else if (resid_[t][term] > 0) {
+      resid_[t][term] -= delta;
+    } else {
+      diag_[t][term] -= delta;
+    }
+    {
+      int side = term_side;
+      std::int32_t i = term;
+      while (!(side == s && i == r)) {
+        const auto e = pred_[side][i];
+        flow_[e] += side == t ? delta : -delta;
+        i = end(1 - side, e);
+        side = 1 - side;
+      }
+    }
+    resid_[s][r] -= delta;
+    for (auto [side, i] : touched_) {
+      dist_[side][i] = kInf;
+      pred_[side][i] = -1;
+      done_[side][i] = 0;
+    }
+  }
+
+  double primal() const {
+    double sum = 0;
+    for (std::size_t e = 0; e < ea_.size(); ++e)
+      if (flow_[e] > 0) sum += static_cast<double>(flow_[e]) * cost_[e];
+    for (int s = 0; s < 2; ++s)
+      for (std::size_t i = 0; i < n_[s]; ++i)
+        if (diag_[s][i] > 0) sum += static_cast<double>(diag_[s][i]) * c_[s][i];
+    return sum;
+  }
+
+  // Checks u_a + v_b <= C_ab for all pairs; collects violators (pairs not yet edges) and
+  // returns the dual objective of (u', v) with u'_a = min(u_a, min_b C_ab - v_b), which
+  // is feasible for the whole problem: a lower bound on the optimum.
+  double certify(std::vector<std::pair<std::int32_t, std::int32_t>>& viol) {
+    const KdTree& tr = P_[1]->tree;
+    double lb = 0;
+    for (std::size_t b = 0; b < n_[1]; ++b) lb += static_cast<double>(P_[1]->w[b]) * pot_[1][b];
+    if (tr.empty()) {
+      for (std::size_t a = 0; a < n_[0]; ++a) lb += static_cast<double>(P_[0]->w[a]) * pot_[0][a];
+      return lb;
+    }
+    // max v per kd-node (children come after parents in node order)
+    const auto& nodes = tr.nodes();
+    maxv_.assign(nodes.size(), -kInf);
+    for (std::size_t k = nodes.size(); k-- > 0;) {
+      const auto& nd = nodes[k];
+      if (nd.left < 0) {
+        for (auto i = nd.begin; i < nd.end; ++i)
+          maxv_[k] = std::max(maxv_[k], pot_[1][tr.perm()[i]]);
+      } else {
+        maxv_[k] = std::max(maxv_[nd.left], maxv_[nd.right]);
+      }
+    }
+    std::vector<std::int32_t> stack;
+    std::vector<std::int32_t> mine;
+    for (std::size_t a = 0; a < n_[0]; ++a) {
+      const double ax = P_[0]->x[a], ay = P_[0]->y[a], u = pot_[0][a];
+      double ua = u;
+      stack.assign(1, 0);
+      mine.clear();
+      while (!stack.empty()) {
+        const auto k = stack.back();
+        stack.pop_back();
+        const auto& nd = nodes[k];
+        const double bound = pw_(KdTree::box_dist(nd, ax, ay)) - maxv_[k];
+        if (!(bound < u - tol(u, maxv_[k]))) continue;
+        if (nd.left >= 0) {
+          stack.push_back(nd.left);
+          stack.push_back(nd.right);
+          continue;
+        }
+        for (auto i = nd.begin; i < nd.end; ++i) {
+          const auto b = tr.perm()[i];
+          const double slack = pt_cost(static_cast<std::int32_t>(a), b) - pot_[1][b];
+          if (slack < u - tol(u, pot_[1][b])) {
+            mine.push_back(b);
+            ua = std::min(ua, slack);
+          }
+        }
+      }
+      lb += static_cast<double>(P_[0]->w[a]) * ua;
+      for (auto b : mine) {
+        // Existing edges are feasible up to rounding; only new pairs count.
+        bool exists = false;
+        for (auto k2 = off_[0][a]; k2 < off_[0][a + 1]; ++k2)
+          if (eb_[adj_[0][k2]] == b) exists = true;
+        if (!exists) viol.emplace_back(static_cast<std::int32_t>(a), b);
+      }
+    }
+    return lb;
+  }
+
+  static double tol(double u, double v) { return 1e-13 * (std::fabs(u) + std::fabs(v)); }
+
+  // Adds the violating pairs, lowers v_b to make them feasible and cancels b's flows,
+  // which are no longer complementary-slack.
+  void repair(const std::vector<std::pair<std::int32_t, std::int32_t>>& viol) {
+    std::vector<double> newv(n_[1], kInf);
+    for (auto [a, b] : viol) {
+      add_edge(a, b);
+      newv[b] = std::min(newv[b], cost_.back() - pot_[0][a]);
+    }
+    rebuild_adjacency();
+    for (std::size_t b = 0; b < n_[1]; ++b) {
+      if (!(newv[b] < pot_[1][b])) continue;
+      pot_[1][b] = newv[b];
+      for (auto k = off_[1][b]; k < off_[1][b + 1]; ++k) {
+        const auto e = adj_[1][k];
+        if (flow_[e] > 0) {
+          resid_[0][ea_[e]] += flow_[e];
+          resid_[1][b] += flow_[e];
+          flow_[e] = 0;
+        }
+      }
+      resid_[1][b] += diag_[1][b];
+      diag_[1][b] = 0;
+    }
+  }
+
+  const PreparedPoints* P_[2];
+  Power pw_;
+  std::size_t n_[2]{};
+  std::vector<double> c_[2], pot_[2], dist_[2];
+  std::vector<std::int64_t> diag_[2], resid_[2];
+  std::vector<std::int32_t> pred_[2];
+  std::vector<char> done_[2];
+  std::vector<std::int32_t> ea_, eb_;
+  std::vector<double> cost_;
+  std::vector<std::int64_t> flow_;
+  std::vector<std::int32_t> off_[2], adj_[2];
+  std::vector<std::pair<int, std::int32_t>> touched_, settled_;
+  std::vector<double> maxv_;
+};
+
+}  // namespace
+
+void check_options(const WassersteinOptions& opt) {
+  if (!(opt.q >= 1)) throw std::invalid_argument("wasserstein: q must be >= 1 (or inf)");
+  if (!(opt.rel_error >= 0) || !std::isfinite(opt.rel_error))
+    throw std::invalid_argument("wasserstein: rel_error must be finite and >= 0");
+}
+
+void reset_stats(std::size_t na, std::size_t nb);
+WassersteinStats stats_now();
+
+CostBounds wasserstein_cost(const PreparedPoints& a, const PreparedPoints& b, double q,
+                            double rel_error) {
+  if (std::isinf(q)) return bottleneck_cost(a, b, rel_error);
+  reset_stats(a.x.size(), b.x.size());
+  Transport tp(a, b, q);
+  return tp.solve(rel_error);
+}
+
+double identity_matching_cost(std::span<const PersistencePoint> a,
+                              std::span<const PersistencePoint> b, int dim, double q) {
+  const bool inf = std::isinf(q);
+  const Power pw(inf ? 1.0 : q);
+  using Key = std::pair<std::int64_t, std::int64_t>;
+  std::vector<std::pair<Key, std::pair<double, double>>> ka, kb;
+  double sum = 0;
+  auto diag = [&](const PersistencePoint& p) {
+    const double c = 0.5 * (p.birth - p.death);
+    sum = inf ? std::max(sum, c) : sum + pw(c);
+  };
+  auto split = [&](std::span<const PersistencePoint> pts, auto& keyed) {
+    for (const auto& p : pts) {
+      if (p.dim != dim || p.birth == p.death) continue;
+      if (p.birth_cell >= 0 && p.death_cell >= 0)
+        keyed.push_back({{p.birth_cell, p.death_cell}, {p.birth, p.death}});
+      else
+        diag(p);
+    }
+    std::sort(keyed.begin(), keyed.end());
+  };
+  split(a, ka);
+  split(b, kb);
+  std::size_t i = 0, j = 0;
+  while (i < ka.size() || j < kb.size()) {
+    if (j == kb.size() || (i < ka.size() && ka[i].first < kb[j].first)) {
+      diag({ka[i].second.first, ka[i].second.second});
+      ++i;
+    } else if (i == ka.size() || kb[j].first < ka[i].first) {
+      diag({kb[j].second.first, kb[j].second.second});
+      ++j;
+    } else {
+      const auto& p = ka[i].second;
+      const auto& o = kb[j].second;
+      const double d = linf(p.first, p.second, o.first, o.second);
+      const double alt = inf ? std::max(0.5 * (p.first - p.second), 0.5 * (o.first - o.second))
+                             : pw(0.5 * (p.first - p.second)) + pw(0.5 * (o.first - o.second));
+      const double m = inf ? d : pw(d);
+      if (m <= alt) {
+        sum = inf ? std::max(sum, m) : sum + m;
+      } else {
+        diag({p.first, p.second});
+        diag({o.first, o.second});
+      }
+      ++i;
+      ++j;
+    }
+  }
+  return sum;
+}
+
+WassersteinStats stats_now() { return g_stats; }
+void reset_stats(std::size_t na, std::size_t nb) {
+  g_stats = {};
+  g_stats.points_a = na;
+  g_stats.points_b = nb;
+}
+void add_stats(std::size_t rounds, std::size_t searches, std::size_t edges) {
+  g_stats.rounds += rounds;
+  g_stats.searches += searches;
+  g_stats.edges += edges;
+}
+
+}  // namespace detail
+
+namespace {
+DistanceResult finish(const detail::CostBounds& fin, const detail::CostBounds& ess, double q,
+                      bool exact) {
+  DistanceResult r;
+  if (std::isinf(q)) {
+    r.value = std::max(fin.value, ess.value);
+    r.lower = std::max(fin.lower, ess.lower);
+    r.upper = std::max(fin.upper, ess.upper);
+  } else {
+    auto root = [&](double s) { return s <= 0 ? 0.0 : (q == 1 ? s : q == 2 ? std::sqrt(s) : std::pow(s, 1 / q)); };
+    r.value = root(fin.value + ess.value);
+    r.lower = root(fin.lower + ess.lower);
+    r.upper = root(fin.upper + ess.upper);
+  }
+  if (exact) r.lower = r.upper = r.value;
+  r.lower = std::min(r.lower, r.value);
+  return r;
+}
+
+}  // namespace
+
+namespace detail {
+PreparedFrame prepare_frame(std::span<const PersistencePoint> pts, int dim, bool separately) {
+  PreparedFrame f;
+  if (separately) {
+    f.fin = prepare(pts, dim, 0);
+    f.ess = prepare(pts, dim, 1);
+  } else {
+    f.all = prepare(pts, dim, -1);
+  }
+  for (const auto& p : pts)
+    if (dim < 0 || p.dim == dim) f.raw.push_back(p);
+  return f;
+}
+
+DistanceResult distance(const PreparedFrame& a, const PreparedFrame& b,
+                        const WassersteinOptions& opt) {
+  check_options(opt);
+  const bool exact = opt.rel_error == 0;
+  if (!opt.essentials_separately)
+    return finish(wasserstein_cost(a.all, b.all, opt.q, opt.rel_error), {}, opt.q, exact);
+  const auto fin = wasserstein_cost(a.fin, b.fin, opt.q, opt.rel_error);
+  const auto st = stats_now();
+  const auto ess = wasserstein_cost(a.ess, b.ess, opt.q, opt.rel_error);
+  add_stats(st.rounds, st.searches, st.edges);
+  return finish(fin, ess, opt.q, exact);
+}
+}  // namespace detail
+
+namespace {
+DistanceResult compute(std::span<const PersistencePoint> a, std::span<const PersistencePoint> b,
+                       int dim, const WassersteinOptions& opt) {
+  detail::check_options(opt);
+  const auto pa = detail::prepare_frame(a, dim, opt.essentials_separately);
+  const auto pb = detail::prepare_frame(b, dim, opt.essentials_separately);
+  return detail::distance(pa, pb, opt);
+}
+}  // namespace
+
+DistanceResult wasserstein(const Diagram& a, const Diagram& b, int dim,
+                           const WassersteinOptions& opt) {
+  return compute(a.points, b.points, dim, opt);
+}
+
+DistanceResult wasserstein(std::span<const PersistencePoint> a,
+                           std::span<const PersistencePoint> b, const WassersteinOptions& opt) {
+  return compute(a, b, -1, opt);
+}
+
+DistanceResult bottleneck(const Diagram& a, const Diagram& b, int dim, double rel_error) {
+  WassersteinOptions opt;
+  opt.q = std::numeric_limits<double>::infinity();
+  opt.rel_error = rel_error;
+  return wasserstein(a, b, dim, opt);
+}
+
+double identity_matching_distance(const Diagram& a, const Diagram& b, int dim, double q) {
+  const double s = detail::identity_matching_cost(a.points, b.points, dim, q);
+  if (std::isinf(q)) return s;
+  return s <= 0 ? 0.0 : (q == 1 ? s : q == 2 ? std::sqrt(s) : std::pow(s, 1 / q));
+}
+
+WassersteinStats last_wasserstein_stats() { return detail::stats_now(); }
+
+}  // namespace forcescape::topology
