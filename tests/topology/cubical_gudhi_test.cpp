@@ -1,0 +1,248 @@
+// Differential tests: the engine's superlevel cubical persistence against GUDHI 3.7.1
+// (gudhi_oracle.hpp) on seeded random grids. Exact multiset equality of
+// (dim, birth, death, essential): values are copies of input values, so no tolerance.
+// Inputs: heavy ties (1-4 grey levels), continuous values, constants, 1x1, 1xN, Nx1,
+// uint8/uint16/float/double, pixels as top cells and as vertices, 3D grids, dims
+// subsets and floors (default 0, at a grey level, between levels, negative, above all).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "forcescape/synthetic/packing.hpp"
+#include "forcescape/synthetic/photoelastic.hpp"
+#include "forcescape/topology/cubical_persistence.hpp"
+#include "gudhi_oracle.hpp"
+#include "test_inputs.hpp"
+
+namespace fo = forcescape::oracle;
+namespace ft = forcescape::topology;
+namespace ti = forcescape::testinputs;
+using ft::Connectivity;
+using ft::DimSet;
+
+namespace {
+
+enum class Type { u8, u16, f32, f64 };
+const char* type_name(Type t) {
+  switch (t) {
+    case Type::u8: return "uint8";
+    case Type::u16: return "uint16";
+    case Type::f32: return "float";
+    default: return "double";
+  }
+}
+
+template <class T>
+ft::Diagram run_as(const std::vector<double>& f, std::array<std::int64_t, 3> n,
+                   const ft::CubicalOptions& opt) {
+  std::vector<T> v(f.size());
+  for (std::size_t i = 0; i < f.size(); ++i) v[i] = static_cast<T>(f[i]);
+  return ft::cubical_persistence(ft::GridView<T>{v.data(), n[0], n[1], n[2]}, opt);
+}
+
+ft::Diagram run(Type t, const std::vector<double>& f, std::array<std::int64_t, 3> n,
+                const ft::CubicalOptions& opt) {
+  switch (t) {
+    case Type::u8: return run_as<std::uint8_t>(f, n, opt);
+    case Type::u16: return run_as<std::uint16_t>(f, n, opt);
+    case Type::f32: return run_as<float>(f, n, opt);
+    default: return run_as<double>(f, n, opt);
+  }
+}
+
+// Grey levels representable exactly in type t.
+std::vector<double> levels_for(ti::Rand& r, Type t, int count) {
+  switch (t) {
+    case Type::u8: return ti::level_set(r, count, 0, 256, true);
+    case Type::u16: return ti::level_set(r, count, 0, 65536, true);
+    case Type::f32: {
+      auto l = ti::level_set(r, count, -50, 300, false);
+      for (double& v : l) v = static_cast<double>(static_cast<float>(v));
+      std::sort(l.begin(), l.end());
+      l.erase(std::unique(l.begin(), l.end()), l.end());
+      return l;
+    }
+    default: return ti::level_set(r, count, -1e3, 1e3, false);
+  }
+}
+
+double pick_floor(ti::Rand& r, Type t, const std::vector<double>& levels, int trial) {
+  switch (trial % 5) {
+    case 0: return 0;                                  // the default
+    case 1: return levels[r.below(levels.size())];     // ties with a grey level
+    case 2: {                                          // between two levels
+      if (levels.size() < 2) return levels[0] - 1;
+      const std::size_t i = r.below(levels.size() - 1);
+      return (levels[i] + levels[i + 1]) / 2;
+    }
+    case 3: return (t == Type::u8 || t == Type::u16) ? 0.0 : -1e4;  // below everything
+    default: return trial % 10 == 4 ? levels.back() + 1 : levels.front();  // above all / at min
+  }
+}
+
+std::vector<unsigned> shape_of(std::array<std::int64_t, 3> n, bool three) {
+  std::vector<unsigned> s{static_cast<unsigned>(n[0]), static_cast<unsigned>(n[1])};
+  if (three) s.push_back(static_cast<unsigned>(n[2]));
+  return s;
+}
+
+fo::Points oracle(const std::vector<double>& f, std::array<std::int64_t, 3> n, bool three,
+                  const ft::CubicalOptions& opt) {
+  const auto shape = shape_of(n, three);
+  return opt.connectivity == Connectivity::top_cells
+             ? fo::cubical_top_cells(f, shape, opt.dims, opt.floor)
+             : fo::cubical_vertices(f, shape, opt.dims, opt.floor);
+}
+
+std::array<std::int64_t, 3> random_shape_2d(ti::Rand& r, int trial) {
+  switch (trial % 8) {
+    case 0: return {1, 1, 1};
+    case 1: return {1, r.range(2, 40), 1};
+    case 2: return {r.range(2, 40), 1, 1};
+    case 3: return {r.range(2, 5), r.range(2, 5), 1};
+    default: return {r.range(2, 28), r.range(2, 28), 1};
+  }
+}
+
+// One randomized differential trial; returns a description of the input on failure.
+void check_trial(ti::Rand& r, int trial, bool three, Connectivity conn, DimSet dims) {
+  const Type t = static_cast<Type>(trial % 4);
+  const int n_levels = (trial % 7 == 6) ? 200 : static_cast<int>(r.range(1, 4));
+  const auto levels = levels_for(r, t, n_levels);
+  const auto n = three ? std::array<std::int64_t, 3>{r.range(1, 7), r.range(1, 7), r.range(2, 7)}
+                       : random_shape_2d(r, trial);
+  const auto f = ti::random_grid(r, n[0], n[1], n[2], levels);
+  ft::CubicalOptions opt;
+  opt.dims = dims;
+  opt.connectivity = conn;
+  opt.floor = pick_floor(r, t, levels, trial);
+  const ft::Diagram d = run(t, f, n, opt);
+  const auto want = oracle(f, n, three, opt);
+  ASSERT_EQ(fo::diff(fo::from_diagram(d), want), "")
+      << "trial " << trial << ": " << type_name(t) << " " << n[0] << "x" << n[1] << "x" << n[2]
+      << ", " << levels.size() << " levels, floor " << opt.floor << ", dims mask " << dims.mask()
+      << (conn == Connectivity::top_cells ? ", top cells" : ", vertices");
+  for (const auto& p : d.points) {
+    ASSERT_GT(p.birth, p.death) << "zero-lifespan or inverted point, trial " << trial;
+    ASSERT_GE(p.death, opt.floor);
+    ASSERT_EQ(p.essential, p.death_cell < 0) << "essential points have no death cell";
+  }
+}
+
+}  // namespace
+
+TEST(CubicalVsGudhi, TopCells2D) {
+  ti::Rand r(101);
+  for (int trial = 0; trial < 240; ++trial) check_trial(r, trial, false, Connectivity::top_cells, {0, 1});
+}
+
+TEST(CubicalVsGudhi, TopCells2DDimSubsets) {
+  ti::Rand r(102);
+  for (int trial = 0; trial < 80; ++trial)
+    check_trial(r, trial, false, Connectivity::top_cells, trial % 2 ? DimSet{0} : DimSet{1});
+}
+
+TEST(CubicalVsGudhi, Vertices2D) {
+  ti::Rand r(103);
+  for (int trial = 0; trial < 200; ++trial) check_trial(r, trial, false, Connectivity::vertices, {0, 1});
+}
+
+TEST(CubicalVsGudhi, Vertices2DDimSubsets) {
+  ti::Rand r(104);
+  for (int trial = 0; trial < 60; ++trial)
+    check_trial(r, trial, false, Connectivity::vertices, trial % 2 ? DimSet{0} : DimSet{1});
+}
+
+TEST(CubicalVsGudhi, TopCells3DDims0And2) {
+  ti::Rand r(105);
+  for (int trial = 0; trial < 60; ++trial)
+    check_trial(r, trial, true, Connectivity::top_cells, trial % 3 == 0 ? DimSet{2} : DimSet{0, 2});
+}
+
+TEST(CubicalVsGudhi, TopCells3DAllDims) {
+  ti::Rand r(106);
+  for (int trial = 0; trial < 60; ++trial)
+    check_trial(r, trial, true, Connectivity::top_cells, trial % 4 == 0 ? DimSet{1} : DimSet{0, 1, 2});
+}
+
+TEST(CubicalVsGudhi, Vertices3DDims0And2) {
+  ti::Rand r(107);
+  for (int trial = 0; trial < 40; ++trial)
+    check_trial(r, trial, true, Connectivity::vertices, trial % 3 == 0 ? DimSet{2} : DimSet{0, 2});
+}
+
+TEST(CubicalVsGudhi, Vertices3DAllDims) {
+  ti::Rand r(108);
+  for (int trial = 0; trial < 40; ++trial)
+    check_trial(r, trial, true, Connectivity::vertices, trial % 4 == 0 ? DimSet{1} : DimSet{0, 1, 2});
+}
+
+static void check_constant(std::array<std::int64_t, 3> n) {
+  {
+    for (Connectivity conn : {Connectivity::top_cells, Connectivity::vertices}) {
+      const bool three = n[2] > 1;
+      std::vector<double> f(static_cast<std::size_t>(n[0] * n[1] * n[2]), 42.0);
+      ft::CubicalOptions opt;
+      opt.dims = three ? DimSet{0, 1, 2} : DimSet{0, 1};
+      opt.connectivity = conn;
+      const auto d = run(Type::u8, f, n, opt);
+      const fo::Points want{{0, 42, 0, true}};
+      ASSERT_EQ(fo::diff(fo::from_diagram(d), want), "") << n[0] << "x" << n[1] << "x" << n[2];
+      ASSERT_EQ(fo::diff(fo::from_diagram(d), oracle(f, n, three, opt)), "");
+      opt.floor = 42;  // the whole grid enters at the floor: nothing lives
+      EXPECT_TRUE(run(Type::u8, f, n, opt).points.empty());
+    }
+  }
+}
+
+TEST(CubicalVsGudhi, ConstantGrids2D) {
+  for (auto n : {std::array<std::int64_t, 3>{1, 1, 1}, {1, 9, 1}, {9, 1, 1}, {6, 5, 1}}) check_constant(n);
+}
+
+TEST(CubicalVsGudhi, ConstantGrids3D) {
+  for (auto n : {std::array<std::int64_t, 3>{1, 1, 3}, {3, 4, 2}}) check_constant(n);
+}
+
+TEST(CubicalVsGudhi, EmptyGridGivesEmptyDiagram) {
+  std::vector<std::uint8_t> none;
+  EXPECT_TRUE(ft::cubical_persistence(ft::GridView<std::uint8_t>{none.data(), 0, 0, 1}).points.empty());
+  EXPECT_TRUE(ft::cubical_persistence(ft::GridView<std::uint8_t>{none.data(), 5, 0, 1}).points.empty());
+}
+
+TEST(CubicalVsGudhi, NonFiniteValuesThrow) {
+  for (double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                     -std::numeric_limits<double>::infinity()}) {
+    std::vector<double> f{1, 2, bad, 4};
+    EXPECT_THROW(ft::cubical_persistence(ft::GridView<double>{f.data(), 2, 2, 1}), std::invalid_argument);
+    std::vector<float> g{1, 2, static_cast<float>(bad), 4};
+    EXPECT_THROW(ft::cubical_persistence(ft::GridView<float>{g.data(), 4, 1, 1}), std::invalid_argument);
+  }
+}
+
+// Realistic input: photoelastic-like frames of synthetic packings (many long-lived
+// bright disks, fringes, noise), both connectivities.
+TEST(CubicalVsGudhi, PhotoelasticFrames) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    forcescape::synthetic::PackingOptions po;
+    po.n_particles = 150;
+    po.seed = seed;
+    const auto p = forcescape::synthetic::disk_packing_2d(po);
+    forcescape::synthetic::PhotoelasticOptions ro;
+    ro.width = 150 + 17 * static_cast<std::int64_t>(seed);
+    ro.height = 120;
+    ro.seed = seed;
+    const auto frame = forcescape::synthetic::render_photoelastic(p, ro);
+    std::vector<double> f(frame.pixels.begin(), frame.pixels.end());
+    const std::array<std::int64_t, 3> n{frame.width, frame.height, 1};
+    for (Connectivity conn : {Connectivity::top_cells, Connectivity::vertices}) {
+      ft::CubicalOptions opt;
+      opt.connectivity = conn;
+      opt.floor = seed == 3 ? 90 : 0;  // the thesis' threshold as a floor
+      const auto d = run(Type::u8, f, n, opt);
+      ASSERT_EQ(fo::diff(fo::from_diagram(d), oracle(f, n, false, opt)), "") << "seed " << seed;
+      ASSERT_GT(d.count(1), 10u) << "the frame should have loops";
+    }
+  }
+}
