@@ -1,8 +1,73 @@
-// Placeholder: this subcommand is not built yet; it says so and fails.
+// forcescape distance A.csv B.csv --dim D [--q 2] [--rel-error 0]: the degree-q
+// Wasserstein (q = inf: bottleneck) distance between the dim-D points of two diagram
+// CSVs, printed alone on stdout (CONTRACT.md). Library: topology/wasserstein.hpp.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
 #include <stdexcept>
+#include <string>
 
+#include "args.hpp"
 #include "commands.hpp"
+#include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/topology/wasserstein.hpp"
 
 namespace forcescape::cli {
-int cmd_distance(const Argv&) { throw std::runtime_error("not implemented yet"); }
+
+namespace {
+
+constexpr const char* kHelp = R"(usage: forcescape distance A.csv B.csv --dim D [options]
+
+Degree-q Wasserstein distance between the dim-D points of two diagram CSVs, with the
+L-infinity ground metric; a point left unmatched goes to the diagonal at cost
+(birth - death)/2. Essential points (death = floor) count as ordinary points. Prints the
+distance alone on stdout, with enough digits to round-trip.
+
+options:
+  --dim D                   homology dimension (required)
+  --q Q                     degree, Q >= 1 (default 2); inf = bottleneck distance
+  --rel-error E             0 (default) = exact; E > 0 = guaranteed relative error E
+  --essentials-separately   match essential points only with essential points
+  --bounds                  print "value,lower,upper" (the exact value lies in between)
+)";
+
+double parse_q(const std::string& s) {
+  if (s == "inf" || s == "infinity" || s == "Inf") return std::numeric_limits<double>::infinity();
+  char* end = nullptr;
+  const double q = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0' || !(q >= 1) || !std::isfinite(q))
+    throw UsageError("--q: '" + s + "' is not a number >= 1 or inf");
+  return q;
+}
+
+}  // namespace
+
+int cmd_distance(const Argv& argv) {
+  const Args a(argv, {"dim", "q", "rel-error"}, {"essentials-separately", "bounds"});
+  if (a.help()) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  if (a.positional().size() != 2) throw UsageError("expected two diagram files A.csv B.csv");
+  if (!a.has("dim")) throw UsageError("--dim D is required");
+  const long long dim = a.get_int("dim", 0);
+  if (dim < 0 || dim > 31) throw UsageError("--dim: expected 0..31");
+  topology::WassersteinOptions opt;
+  opt.q = parse_q(a.get_or("q", "2"));
+  opt.rel_error = a.get_double("rel-error", 0);
+  if (opt.rel_error < 0) throw UsageError("--rel-error must be >= 0");
+  opt.essentials_separately = a.flag("essentials-separately");
+
+  const auto da = io::read_diagram_csv(a.positional()[0]);
+  const auto db = io::read_diagram_csv(a.positional()[1]);
+  const auto r = topology::wasserstein(da, db, static_cast<int>(dim), opt);
+  if (a.flag("bounds"))
+    std::printf("%s,%s,%s\n", io::format_double(r.value).c_str(),
+                io::format_double(r.lower).c_str(), io::format_double(r.upper).c_str());
+  else
+    std::printf("%s\n", io::format_double(r.value).c_str());
+  return 0;
+}
+
 }  // namespace forcescape::cli
