@@ -1,8 +1,136 @@
-// Placeholder: this subcommand is not built yet; it says so and fails.
+// forcescape diagram dem: the flag-complex persistence diagram of one frame of a
+// LAMMPS/LIGGGHTS dump pair (CONTRACT.md). Every contact is an edge, weight = magnitude
+// of the chosen force; vertices = particles at their strongest contact.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
 #include <stdexcept>
 
+#include "args.hpp"
 #include "commands.hpp"
+#include "forcescape/dem/graph_view.hpp"
+#include "forcescape/dem/lammps_import.hpp"
+#include "forcescape/dem/source_options.hpp"
+#include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/io/error.hpp"
+#include "forcescape/topology/flag_persistence.hpp"
+#include "forcescape/topology/measures.hpp"
 
 namespace forcescape::cli {
-int cmd_diagram_dem(const Argv&) { throw std::runtime_error("not implemented yet"); }
+namespace {
+
+constexpr const char* kHelp = R"(usage:
+  forcescape diagram dem --atoms A --contacts C --frame K --columns MAP
+                         [--weight normal|tangential|total|COLUMN] [--dims 0,1] [--out F]
+
+Superlevel flag-complex persistence of frame K (0-based, in file order) of a dump pair:
+A a `dump custom` atom file, C a `dump local` contact file (plain or .gz), frames
+matched by timestep. Every contact is an edge weighted by the magnitude of the chosen
+force (default normal); a particle enters at its strongest contact, a triangle
+(tetrahedron) at its weakest edge. Strong contacts enter first; classes alive at the
+floor (0) are essential.
+
+--columns MAP: which contact column holds what (see forcescape measures dem --help),
+  e.g. LIGGGHTS from c_pgl[7]: id1=1,id2=2,fnx=7,fny=8,fnz=9,ftx=10,fty=11,ftz=12
+
+options:
+  --weight W         normal (default), tangential, total, or a contact column (name as in
+                     ITEM: ENTRIES or 1-based position; its absolute value)
+  --dims LIST        dimensions, up to 2 (default 0,1)
+  --wall-types LIST, --wall-ids LIST   mark wall particles (by type / id)
+  --exclude-walls    leave out contacts touching a wall particle
+  --cutoff X         leave out contacts with weight below X
+  --floor X          where the filtration stops (default 0)
+  --skip-unmatched   skip frames whose timestep the other file lacks
+  --out F            write the CSV to F (default stdout)
+Extra columns: birth_u,birth_v,death_u,death_v = particle ids of the contact at which
+the class is born / dies (empty for an essential class's death).
+)";
+
+}  // namespace
+
+int cmd_diagram_dem(const Argv& argv) {
+  Args a(argv,
+         {"atoms", "contacts", "frame", "columns", "weight", "dims", "out", "wall-types",
+          "wall-ids", "cutoff", "floor", "dimension"},
+         {"exclude-walls", "skip-unmatched", "summary"});
+  if (a.help()) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
+  for (const char* req : {"atoms", "contacts", "frame", "columns"})
+    if (!a.has(req)) throw UsageError(std::string("--") + req + " is required");
+  const long long frame = a.get_int("frame", 0);
+  if (frame < 0) throw UsageError("--frame must be >= 0");
+  dem::ImportOptions imp;
+  dem::ColumnMap map;
+  dem::GraphViewOptions gv = dem::weight_from_string(a.get_or("weight", "normal"));
+  topology::FlagOptions fo;
+  try {
+    map = dem::ColumnMap::parse(*a.get("columns"));
+    for (auto t : dem::parse_id_list(a.get_or("wall-types", ""), "wall-types"))
+      imp.walls.types.push_back(static_cast<int>(t));
+    imp.walls.ids = dem::parse_id_list(a.get_or("wall-ids", ""), "wall-ids");
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  if (gv.weight == dem::WeightKind::column) imp.keep_columns = {gv.column};
+  gv.exclude_walls = a.flag("exclude-walls");
+  gv.cutoff = a.get_double("cutoff", 0);
+  imp.dimension = static_cast<int>(a.get_int("dimension", 0));
+  imp.skip_unmatched = a.flag("skip-unmatched");
+  fo.floor = a.get_double("floor", 0);
+  fo.dims = {};
+  for (int d : parse_int_list(a.get_or("dims", "0,1"), "dims")) {
+    if (d < 0 || d > 2) throw UsageError("--dims: dimension " + std::to_string(d) + " is not in 0..2");
+    fo.dims.add(d);
+  }
+
+  const std::string atoms = *a.get("atoms"), contacts = *a.get("contacts");
+  dem::DumpPairReader reader(atoms, contacts, map, imp);
+  dem::ContactNetwork net;
+  for (long long k = 0; k <= frame; ++k)
+    if (!reader.next(net))
+      throw io::InputError::at(atoms, "frame " + std::to_string(frame) + ": the dump pair has only " +
+                                          std::to_string(k) + " frames");
+  topology::WeightedGraph g;
+  try {
+    dem::graph_view(net, gv, g);
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError::at(contacts, "timestep " + std::to_string(net.timestep) + ": " + e.what());
+  }
+  const topology::Diagram d = topology::flag_persistence(g, fo);
+  io::LocationColumns loc;
+  loc.header = {"birth_u", "birth_v", "death_u", "death_v"};
+  loc.cells = [&g](const topology::PersistencePoint& p, std::vector<std::string>& out) {
+    for (std::int64_t c : {p.birth_cell, p.death_cell}) {
+      if (c < 0) {
+        out.insert(out.end(), 2, std::string());
+      } else {
+        const auto& e = g.edges[static_cast<std::size_t>(c)];
+        out.push_back(std::to_string(e.u));
+        out.push_back(std::to_string(e.v));
+      }
+    }
+  };
+  if (auto path = a.get("out")) {
+    std::ofstream f(*path, std::ios::binary);
+    if (!f) throw io::InputError::at(*path, "cannot open for writing");
+    io::write_diagram_csv(f, d, &loc);
+  } else {
+    io::write_diagram_csv(std::cout, d, &loc);
+  }
+  if (a.flag("summary")) {
+    std::fprintf(stderr, "timestep %lld: %zu particles, %zu contacts, %zu edges\n",
+                 static_cast<long long>(net.timestep), net.particles.size(), net.contacts.size(),
+                 g.edges.size());
+    for (int k = 0; k <= fo.dims.max_dim(); ++k)
+      if (fo.dims.has(k))
+        std::fprintf(stderr, "dim %d: %zu points, total persistence %s\n", k, d.count(k),
+                     io::format_double(topology::total_persistence(d, k)).c_str());
+  }
+  return 0;
+}
+
 }  // namespace forcescape::cli

@@ -1,8 +1,128 @@
-// Placeholder: this subcommand is not built yet; it says so and fails.
+// forcescape series dem: per-frame total persistence and point counts (and the W2
+// distance to the previous frame) for every frame of a LAMMPS/LIGGGHTS dump pair
+// (CONTRACT.md): timestep,tp0,tp1,n0,n1[,w2_0,w2_1]. Streams: two diagrams in memory.
+#include <cstdio>
 #include <stdexcept>
 
+#include "args.hpp"
 #include "commands.hpp"
+#include "forcescape/dem/graph_view.hpp"
+#include "forcescape/dem/lammps_import.hpp"
+#include "forcescape/dem/source_options.hpp"
+#include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/io/error.hpp"
+#include "forcescape/io/log.hpp"
+#include "forcescape/topology/flag_persistence.hpp"
+#include "forcescape/topology/measures.hpp"
+#include "forcescape/topology/wasserstein.hpp"
 
 namespace forcescape::cli {
-int cmd_series_dem(const Argv&) { throw std::runtime_error("not implemented yet"); }
+namespace {
+
+constexpr const char* kHelp = R"(usage:
+  forcescape series dem --atoms A --contacts C --columns MAP [--weight normal]
+                        [--dims 0,1] [--w2] --out F
+
+For every frame of a LAMMPS/LIGGGHTS dump pair (frames matched by timestep), the
+flag-complex persistence diagram of the contact network (weights as in
+`forcescape diagram dem`), summarised as one CSV row:
+  timestep, tp<d> (total persistence = sum of lifespans, essential classes included, per
+  dimension d of --dims), n<d> (number of points), and with --w2 the W2 distance
+  (Wasserstein q = 2, L-infinity ground metric) of each dimension's diagram to the
+  previous frame's, w2_<d> (empty on the first row).
+
+options: --weight, --dims, --wall-types, --wall-ids, --exclude-walls, --cutoff, --floor,
+  --skip-unmatched as in `forcescape diagram dem`; --out F (required; - for stdout).
+)";
+
+std::string num(double x) { return std::isfinite(x) ? io::format_double(x) : std::string(); }
+
+}  // namespace
+
+int cmd_series_dem(const Argv& argv) {
+  Args a(argv,
+         {"atoms", "contacts", "columns", "weight", "dims", "out", "wall-types", "wall-ids",
+          "cutoff", "floor", "dimension"},
+         {"exclude-walls", "skip-unmatched", "w2"});
+  if (a.help()) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
+  for (const char* req : {"atoms", "contacts", "columns", "out"})
+    if (!a.has(req)) throw UsageError(std::string("--") + req + " is required");
+  dem::ImportOptions imp;
+  dem::ColumnMap map;
+  dem::GraphViewOptions gv = dem::weight_from_string(a.get_or("weight", "normal"));
+  topology::FlagOptions fo;
+  try {
+    map = dem::ColumnMap::parse(*a.get("columns"));
+    for (auto t : dem::parse_id_list(a.get_or("wall-types", ""), "wall-types"))
+      imp.walls.types.push_back(static_cast<int>(t));
+    imp.walls.ids = dem::parse_id_list(a.get_or("wall-ids", ""), "wall-ids");
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  if (gv.weight == dem::WeightKind::column) imp.keep_columns = {gv.column};
+  gv.exclude_walls = a.flag("exclude-walls");
+  gv.cutoff = a.get_double("cutoff", 0);
+  imp.dimension = static_cast<int>(a.get_int("dimension", 0));
+  imp.skip_unmatched = a.flag("skip-unmatched");
+  fo.floor = a.get_double("floor", 0);
+  fo.dims = {};
+  std::vector<int> dims;
+  for (int d : parse_int_list(a.get_or("dims", "0,1"), "dims")) {
+    if (d < 0 || d > 2) throw UsageError("--dims: dimension " + std::to_string(d) + " is not in 0..2");
+    if (!fo.dims.has(d)) dims.push_back(d);
+    fo.dims.add(d);
+  }
+  const bool w2 = a.flag("w2");
+
+  const std::string atoms = *a.get("atoms"), contacts = *a.get("contacts"), outp = *a.get("out");
+  dem::DumpPairReader reader(atoms, contacts, map, imp);
+  std::FILE* out = outp == "-" ? stdout : std::fopen(outp.c_str(), "wb");
+  if (!out) throw io::InputError::at(outp, "cannot open for writing");
+  struct Closer {
+    std::FILE* f;
+    ~Closer() {
+      if (f != stdout) std::fclose(f);
+    }
+  } closer{out};
+  std::string line = "timestep";
+  for (int d : dims) line += ",tp" + std::to_string(d);
+  for (int d : dims) line += ",n" + std::to_string(d);
+  if (w2)
+    for (int d : dims) line += ",w2_" + std::to_string(d);
+  line += '\n';
+  std::fputs(line.c_str(), out);
+
+  dem::ContactNetwork net;
+  topology::WeightedGraph g;
+  topology::Diagram prev, cur;
+  io::Progress progress("series dem", -1);
+  while (reader.next(net)) {
+    try {
+      dem::graph_view(net, gv, g);
+    } catch (const std::invalid_argument& e) {
+      throw io::InputError::at(contacts, "timestep " + std::to_string(net.timestep) + ": " + e.what());
+    }
+    cur = topology::flag_persistence(g, fo);
+    line = std::to_string(net.timestep);
+    for (int d : dims) line += "," + num(topology::total_persistence(cur, d));
+    for (int d : dims) line += "," + std::to_string(topology::generator_count(cur, d));
+    if (w2)
+      for (int d : dims) {
+        line += ',';
+        if (reader.frames() > 1) line += num(topology::wasserstein(prev, cur, d, {}).value);
+      }
+    line += '\n';
+    if (std::fputs(line.c_str(), out) < 0) throw std::runtime_error("write failed: " + outp);
+    std::swap(prev, cur);
+    progress.tick();
+  }
+  progress.finish();
+  if (reader.frames() == 0) throw io::InputError::at(atoms, "no frames");
+  return 0;
+}
+
 }  // namespace forcescape::cli
