@@ -1,0 +1,38 @@
+// Reading time series from text: the one place where correlate/ touches files.
+// Accepts what labs and simulations actually write: comma-separated CSV (fields may be
+// quoted, as test-machine exports are) or whitespace-separated columns (LAMMPS-style
+// text with a "# name name ..." comment header). Blank lines are skipped. The first
+// non-comment line is a header when it is not numeric; a second non-numeric line right
+// after it is taken as units ("(s),(mm),(N)"). Empty fields, NaN and NA are missing
+// values (NaN); anything else that is not a finite number is an error.
+#pragma once
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace forcescape::correlate {
+
+struct SeriesTable {
+  std::string path;
+  std::vector<std::string> names;  // header names, or "1", "2", ... without a header
+  std::vector<std::string> units;  // empty unless the file has a units line
+  std::vector<std::vector<double>> columns;
+  std::vector<std::int64_t> line;  // 1-based file line of each row
+
+  std::size_t rows() const { return line.size(); }
+  // Column by header name or 1-based position; throws InputError listing the names.
+  std::size_t index_of(const std::string& name_or_position) const;
+  std::span<const double> column(const std::string& name_or_position) const {
+    return columns[index_of(name_or_position)];
+  }
+};
+
+// Throws forcescape::io::InputError "<file>:<line>: <what>" on malformed input.
+SeriesTable read_series_table(const std::string& path);
+
+// The single column of a one-column file, or the named one; an error names the file
+// when the choice is ambiguous.
+std::vector<double> read_series_column(const std::string& path, const std::string& column = "");
+
+}  // namespace forcescape::correlate

@@ -1,0 +1,178 @@
+// Text reader for time series (see series_table.hpp).
+#include "forcescape/correlate/series_table.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <optional>
+#include <string_view>
+
+#include "forcescape/io/error.hpp"
+
+namespace forcescape::correlate {
+
+namespace {
+
+using io::InputError;
+
+InputError error_at(const std::string& file, std::int64_t line, const std::string& what) {
+  return InputError(file + ":" + std::to_string(line) + ": " + what);
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+std::string_view unquote(std::string_view s) {
+  s = trim(s);
+  if (s.size() >= 2 && ((s.front() == '"' && s.back() == '"') || (s.front() == '\'' && s.back() == '\'')))
+    s = trim(s.substr(1, s.size() - 2));
+  return s;
+}
+
+std::vector<std::string_view> split(std::string_view line, bool comma) {
+  std::vector<std::string_view> out;
+  if (comma) {
+    std::size_t start = 0;
+    while (true) {
+      const std::size_t end = line.find(',', start);
+      out.push_back(unquote(line.substr(start, end == std::string_view::npos ? line.npos : end - start)));
+      if (end == std::string_view::npos) break;
+      start = end + 1;
+    }
+  } else {
+    std::size_t i = 0;
+    while (i < line.size()) {
+      while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+      if (i >= line.size()) break;
+      std::size_t j = i;
+      while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
+      out.push_back(unquote(line.substr(i, j - i)));
+      i = j;
+    }
+  }
+  return out;
+}
+
+bool is_missing(std::string_view f) {
+  return f.empty() || f == "NA" || f == "NaN" || f == "nan" || f == "NAN" || f == "na";
+}
+
+// A finite number, NaN for a missing marker, nullopt for anything else (including inf).
+std::optional<double> parse_field(std::string_view f) {
+  if (is_missing(f)) return std::numeric_limits<double>::quiet_NaN();
+  if (!f.empty() && f.front() == '+') f.remove_prefix(1);
+  double x = 0;
+  auto [p, ec] = std::from_chars(f.data(), f.data() + f.size(), x);
+  if (ec != std::errc() || p != f.data() + f.size() || !std::isfinite(x)) return std::nullopt;
+  return x;
+}
+
+bool all_non_numeric(const std::vector<std::string_view>& fields) {
+  for (auto f : fields)
+    if (parse_field(f)) return false;
+  return true;
+}
+
+bool any_non_numeric(const std::vector<std::string_view>& fields) {
+  for (auto f : fields)
+    if (!parse_field(f)) return true;
+  return false;
+}
+
+}  // namespace
+
+std::size_t SeriesTable::index_of(const std::string& key) const {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == key) return i;
+  std::size_t pos = 0;
+  auto [p, ec] = std::from_chars(key.data(), key.data() + key.size(), pos);
+  if (ec == std::errc() && p == key.data() + key.size() && pos >= 1 && pos <= names.size())
+    return pos - 1;
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  throw InputError(path + ": no column '" + key + "' (columns: " + list + ")");
+}
+
+SeriesTable read_series_table(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open file");
+  SeriesTable t;
+  t.path = path;
+  std::string raw;
+  std::int64_t lineno = 0;
+  std::optional<bool> comma;  // delimiter, decided on the first non-comment line
+  std::vector<std::string> last_comment;
+  bool header_done = false, units_possible = false;
+  std::size_t ncol = 0;
+  while (std::getline(in, raw)) {
+    ++lineno;
+    std::string_view line = trim(raw);
+    if (lineno == 1 && line.size() >= 3 && static_cast<unsigned char>(line[0]) == 0xEF)
+      line.remove_prefix(3);  // UTF-8 byte-order mark
+    if (line.empty()) continue;
+    if (line.front() == '#') {
+      if (!header_done) {
+        last_comment.clear();
+        for (auto f : split(line.substr(1), false)) last_comment.emplace_back(f);
+      }
+      continue;
+    }
+    if (!comma) comma = line.find(',') != std::string_view::npos;
+    auto fields = split(line, *comma);
+    if (!header_done) {
+      header_done = true;
+      ncol = fields.size();
+      if (any_non_numeric(fields)) {
+        for (auto f : fields) t.names.emplace_back(f);
+        units_possible = true;
+        t.columns.resize(ncol);
+        continue;
+      }
+      if (last_comment.size() == ncol) {
+        t.names = last_comment;
+      } else {
+        for (std::size_t i = 0; i < ncol; ++i) t.names.push_back(std::to_string(i + 1));
+      }
+      t.columns.resize(ncol);
+    }
+    if (fields.size() != ncol)
+      throw error_at(path, lineno, "expected " + std::to_string(ncol) + " fields, found " +
+                                       std::to_string(fields.size()));
+    if (units_possible) {
+      units_possible = false;
+      if (t.rows() == 0 && all_non_numeric(fields) && !std::all_of(fields.begin(), fields.end(), is_missing)) {
+        for (auto f : fields) t.units.emplace_back(f);
+        continue;
+      }
+    }
+    for (std::size_t c = 0; c < ncol; ++c) {
+      auto v = parse_field(fields[c]);
+      if (!v)
+        throw error_at(path, lineno, "'" + std::string(fields[c]) + "' in column '" + t.names[c] +
+                                         "' is not a finite number");
+      t.columns[c].push_back(*v);
+    }
+    t.line.push_back(lineno);
+  }
+  if (in.bad()) throw InputError(path + ": read error");
+  if (t.rows() == 0) throw InputError(path + ": no data rows");
+  return t;
+}
+
+std::vector<double> read_series_column(const std::string& path, const std::string& column) {
+  SeriesTable t = read_series_table(path);
+  if (column.empty()) {
+    if (t.columns.size() != 1)
+      throw InputError(path + ": has " + std::to_string(t.columns.size()) +
+                       " columns; choose one by name or 1-based position");
+    return std::move(t.columns[0]);
+  }
+  return std::move(t.columns[t.index_of(column)]);
+}
+
+}  // namespace forcescape::correlate
