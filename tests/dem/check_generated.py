@@ -1,0 +1,64 @@
+"""Runs a small LAMMPS or LIGGGHTS input script (tests/dem/inputs/) to make a fresh dump
+pair, then checks `forcescape measures dem` on it: n_contacts and mean_fn against an
+independent reading of the raw text (dem_raw.py), coordination, and the virial pressure
+against the engine's own pair-virial pressure (fix print of compute pressure ... virial).
+usage: check_generated.py lammps|liggghts ENGINE_BINARY INPUTS_DIR FORCESCAPE WORK_DIR
+exit 77 = skipped (engine binary missing)."""
+import csv
+import os
+import shutil
+import subprocess
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import dem_raw  # noqa: E402
+
+engine, binary, inputs, exe, work = sys.argv[1:6]
+if not binary or binary.endswith("NOTFOUND") or not shutil.which(binary):
+    print("SKIP: %s binary not found (%r); install the Debian package" % (engine, binary))
+    sys.exit(77)
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+script = os.path.join(inputs, "in.lammps_2d" if engine == "lammps" else "in.liggghts_3d")
+r = subprocess.run([binary, "-in", script, "-log", "log.txt"], cwd=work, capture_output=True, text=True, timeout=240)
+if r.returncode != 0:
+    print(r.stdout[-2000:], r.stderr[-2000:])
+    sys.exit(1)
+if engine == "lammps":
+    cmap, id1, id2, fn_cols = "id1=2,id2=3,fn=5,fnx=6,fny=7,fnz=8,ftx=9,fty=10,ftz=11,ft=12", 1, 2, [4]
+else:
+    cmap, id1, id2, fn_cols = "id1=1,id2=2,fnx=7,fny=8,fnz=9,ftx=10,fty=11,ftz=12,overlap=14", 0, 1, [6, 7, 8]
+atoms, contacts = os.path.join(work, "particles.dump"), os.path.join(work, "contacts.dump")
+out = os.path.join(work, "measures.csv")
+r = subprocess.run([exe, "measures", "dem", "--atoms", atoms, "--contacts", contacts, "--columns", cmap,
+                    "--out", out], capture_output=True, text=True)
+if r.returncode != 0:
+    print(r.stderr)
+    sys.exit(1)
+rows = list(csv.DictReader(open(out)))
+raw = dem_raw.contact_stats(contacts, id1, id2, fn_cols)
+natoms = [len(x[2]) for x in dem_raw.frames(atoms)]
+press = {}
+for line in open(os.path.join(work, "thermo.txt")):
+    if line.strip() and not line.startswith("#"):
+        s, p = line.split()
+        press[int(s)] = float(p)
+failures = 0
+compared = 0
+if len(rows) != len(raw) or len(rows) < 4:
+    print("FAIL: %d rows for %d frames" % (len(rows), len(raw)))
+    failures += 1
+for row, (ts, n, mean_fn), na in zip(rows, raw, natoms):
+    ok = int(row["timestep"]) == ts and int(row["n_contacts"]) == n and n > 0
+    ok = ok and dem_raw.close(float(row["mean_fn"]), mean_fn, 1e-12)
+    ok = ok and dem_raw.close(float(row["coordination"]), 2.0 * n / na, 1e-12)
+    if ts in press:
+        compared += 1
+        ok = ok and dem_raw.close(float(row["pressure"]), press[ts], 1e-4)
+    print("%s timestep %d: n_contacts %s/%d mean_fn %s/%r pressure %s/%s %s" % (
+        engine, ts, row["n_contacts"], n, row["mean_fn"], mean_fn, row["pressure"], press.get(ts), "ok" if ok else "FAIL"))
+    failures += not ok
+if compared < 4:
+    print("FAIL: only %d frames with a thermo pressure" % compared)
+    failures += 1
+sys.exit(1 if failures else 0)

@@ -1,0 +1,254 @@
+// Importer behaviour on small hand-written dumps: column map, any column order, minimum
+// image, swapped and doubled pairs, gzip, walls, total-force split, dynamic measures;
+// and bad input: every error is one InputError naming the file and the timestep.
+#include <zlib.h>
+
+#include <cmath>
+#include <string>
+
+#include "dem_test_util.hpp"
+#include "forcescape/dem/classical_measures.hpp"
+#include "forcescape/dem/graph_view.hpp"
+#include "forcescape/dem/lammps_import.hpp"
+#include "forcescape/io/error.hpp"
+
+namespace forcescape::dem {
+namespace {
+
+using test::write_text;
+
+std::string atoms_frame(long ts, const std::string& rows, int n, const std::string& cols = "id type x y z radius",
+                        const std::string& box = "pp pp pp", const std::string& bounds = "0 10\n0 10\n0 10\n") {
+  return "ITEM: TIMESTEP\n" + std::to_string(ts) + "\nITEM: NUMBER OF ATOMS\n" + std::to_string(n) +
+         "\nITEM: BOX BOUNDS " + box + "\n" + bounds + "ITEM: ATOMS " + cols + " \n" + rows;
+}
+std::string local_frame(long ts, const std::string& rows, int n, const std::string& cols = "c_p[1] c_p[2] c_p[3] c_p[4] c_p[5] c_p[6]") {
+  return "ITEM: TIMESTEP\n" + std::to_string(ts) + "\nITEM: NUMBER OF ENTRIES\n" + std::to_string(n) +
+         "\nITEM: BOX BOUNDS pp pp pp\n0 10\n0 10\n0 10\nITEM: ENTRIES " + cols + " \n" + rows;
+}
+
+// Three spheres of radius 0.6 on the x axis: 1 at 0.5, 2 at 9.5 (periodic neighbour of 1
+// at distance 1), 3 at 1.5.
+const std::string kAtoms = "2 1 9.5 5 5 0.6 \n1 1 0.5 5 5 0.6 \n3 2 1.5 5 5 0.6 \n";
+const std::string kMap = "id1=c_p[1],id2=c_p[2],fnx=c_p[3],fny=c_p[4],fnz=c_p[5],ft=c_p[6]";
+
+ContactNetwork one(const std::string& a, const std::string& c, const std::string& map = kMap,
+                   ImportOptions opt = {}) {
+  DumpPairReader r(write_text("a.dump", a), write_text("c.dump", c), ColumnMap::parse(map), opt);
+  ContactNetwork net;
+  EXPECT_TRUE(r.next(net));
+  return net;
+}
+
+std::string error_of(const std::string& a, const std::string& c, const std::string& map = kMap) {
+  try {
+    DumpPairReader r(write_text("a.dump", a), write_text("c.dump", c), ColumnMap::parse(map));
+    ContactNetwork net;
+    while (r.next(net)) {
+    }
+  } catch (const io::InputError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.find('\n'), std::string::npos) << "one line: " << m;
+    return m;
+  }
+  return "";
+}
+
+TEST(DemImport, MinimumImageSwapAndOrder) {
+  // Row "1 2": force on 1 is +x (pushed away from its periodic neighbour 2 at -x).
+  // Row "3 1": listed with id1 > id2; force on 3 is +x.
+  const auto net = one(atoms_frame(5, kAtoms, 3),
+                       local_frame(5, "3 1 2 0 0 0.5 \n1 2 1 0 0 0.25 \n", 2));
+  ASSERT_EQ(net.contacts.size(), 2u);
+  EXPECT_EQ(net.dimension, 2);  // all z equal
+  const Contact& a = net.contacts[0];  // 1-2
+  EXPECT_EQ(a.id1, 1);
+  EXPECT_EQ(a.id2, 2);
+  EXPECT_NEAR(a.branch.x, 1.0, 1e-12);  // minimum image: 0.5 - 9.5 + 10
+  EXPECT_EQ(a.fn.x, 1);
+  EXPECT_GT(a.fn_signed, 0);
+  EXPECT_NEAR(a.overlap, 0.2, 1e-12);
+  const Contact& b = net.contacts[1];  // 1-3, swapped: force on 1 is -x
+  EXPECT_EQ(b.id1, 1);
+  EXPECT_EQ(b.id2, 3);
+  EXPECT_EQ(b.fn.x, -2);
+  EXPECT_NEAR(b.branch.x, -1.0, 1e-12);
+  EXPECT_GT(b.fn_signed, 0);
+  EXPECT_EQ(b.ft_mag, 0.5);
+}
+
+TEST(DemImport, AtomColumnsInAnyOrderAndScaled) {
+  const std::string rows = "0.6 0.95 2 0.5 0.5 \n0.6 0.05 1 0.5 0.5 \n";
+  const auto net = one(atoms_frame(1, rows, 2, "radius xs id ys zs"), local_frame(1, "2 1 -1 0 0 0 \n", 1));
+  ASSERT_EQ(net.contacts.size(), 1u);
+  EXPECT_EQ(net.dimension, 2);
+  EXPECT_NEAR(net.contacts[0].branch.x, 1.0, 1e-12);
+  EXPECT_EQ(net.contacts[0].fn.x, 1);  // negated with the swap
+}
+
+TEST(DemImport, PairsListedTwiceAreMergedAndCountedOnce) {
+  const auto net = one(atoms_frame(1, kAtoms, 3), local_frame(1, "1 3 -2 0 0 0 \n3 1 2 0 0 0 \n1 2 1 0 0 0 \n", 3));
+  EXPECT_EQ(net.contacts.size(), 2u);
+  EXPECT_EQ(net.duplicate_rows, 1u);
+  EXPECT_DOUBLE_EQ(static_measures(net).coordination, 4.0 / 3.0);
+}
+
+TEST(DemImport, TotalForceSplitAlongCentreLine) {
+  const std::string atoms = "1 1 1 1 0 0.6 \n2 1 2 2 0 0.6 \n";
+  // Total force on 1 = (-1, -3, 0): normal part along (1,1)/sqrt2 is -2 sqrt2 ... the
+  // branch from 2 to 1 is (-1,-1), so F.n = (1 + 3)/sqrt2 > 0 (repulsive).
+  const auto net = one(atoms_frame(1, atoms, 2), local_frame(1, "1 2 -1 -3 0 0 \n", 1),
+                       "id1=c_p[1],id2=c_p[2],fx=c_p[3],fy=c_p[4],fz=c_p[5]");
+  const Contact& c = net.contacts[0];
+  EXPECT_NEAR(c.fn_signed, 4 / std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(c.fn.x, -2, 1e-12);
+  EXPECT_NEAR(c.fn.y, -2, 1e-12);
+  EXPECT_NEAR(c.ft.x, 1, 1e-12);
+  EXPECT_NEAR(c.ft.y, -1, 1e-12);
+  EXPECT_NEAR(c.ft_mag, std::sqrt(2.0), 1e-12);
+}
+
+TEST(DemImport, GzipDumpsReadLikePlain) {
+  const std::string a = atoms_frame(7, kAtoms, 3), c = local_frame(7, "1 2 1 0 0 0.25 \n", 1);
+  const std::string ap = test::temp_path("a.dump.gz");
+  gzFile f = gzopen(ap.c_str(), "wb");
+  gzwrite(f, a.data(), static_cast<unsigned>(a.size()));
+  gzclose(f);
+  DumpPairReader r(ap, write_text("c.dump", c), ColumnMap::parse(kMap));
+  ContactNetwork net;
+  ASSERT_TRUE(r.next(net));
+  EXPECT_EQ(net.timestep, 7);
+  EXPECT_EQ(net.contacts.size(), 1u);
+  EXPECT_FALSE(r.next(net));
+}
+
+TEST(DemImport, WallsByTypeAndIdKeptApart) {
+  ImportOptions opt;
+  opt.walls.types = {2};
+  const auto net = one(atoms_frame(1, kAtoms, 3), local_frame(1, "1 3 -2 0 0 0 \n1 2 1 0 0 0 \n", 2), kMap, opt);
+  EXPECT_FALSE(net.contacts[0].wall);
+  EXPECT_TRUE(net.contacts[1].wall);  // 1-3, 3 is type 2
+  topology::WeightedGraph g;
+  GraphViewOptions gv;
+  gv.exclude_walls = true;
+  graph_view(net, gv, g);
+  ASSERT_EQ(g.edges.size(), 1u);
+  EXPECT_EQ(g.edges[0].v, 2);
+  const auto m = static_measures(net);
+  EXPECT_EQ(m.n_wall_contacts, 1u);
+  EXPECT_DOUBLE_EQ(m.z_grains, 3.0 / 2.0);  // (2*1 + 1) / 2 grains
+  opt.walls = {};
+  opt.walls.ids = {2};
+  const auto net2 = one(atoms_frame(1, kAtoms, 3), local_frame(1, "1 2 1 0 0 0 \n", 1), kMap, opt);
+  EXPECT_TRUE(net2.contacts[0].wall);
+}
+
+TEST(DemImport, BrokenContactsAndPercolationOfTheDifferentialNetwork) {
+  // A chain 1-2-3-4 across x in a non-periodic box; frame 2 loses 3-4 and changes 1-2.
+  const std::string atoms = "1 1 0.5 5 5 0.5 \n2 1 1.5 5 5 0.5 \n3 1 2.5 5 5 0.5 \n4 1 3.5 5 5 0.5 \n";
+  const std::string box = "ff ff ff", bounds = "0 4\n0 10\n0 10\n";
+  const std::string a = atoms_frame(1, atoms, 4, "id type x y z radius", box, bounds) +
+                        atoms_frame(2, atoms, 4, "id type x y z radius", box, bounds);
+  const std::string c = local_frame(1, "1 2 -1 0 0 0 \n2 3 -2 0 0 0 \n3 4 -3 0 0 0 \n", 3) +
+                        local_frame(2, "1 2 -5 0 0 0 \n2 3 -2 0 0 0 \n", 2);
+  DumpPairReader r(write_text("a.dump", a), write_text("c.dump", c), ColumnMap::parse(kMap));
+  ContactNetwork t0, t1;
+  ASSERT_TRUE(r.next(t0));
+  ASSERT_TRUE(r.next(t1));
+  const DynamicMeasures d = dynamic_measures(t0, t1, 1.0);
+  EXPECT_DOUBLE_EQ(d.broken_ratio, 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(d.mean_fn_broken, 3.0);
+  // |df| = 4 (1-2), 0 (2-3), 3 (3-4): the faces (x <= 1 and x >= 3) join at 0.
+  EXPECT_DOUBLE_EQ(d.percolation_lr, 0.0);
+  EXPECT_TRUE(std::isnan(d.percolation_tb));
+}
+
+TEST(DemImport, VirialPressureOfTwoDisks) {
+  // 2D box 10 x 10, one repulsive contact f = 2 along branch length 1: p = f l / (2 A).
+  const auto net = one(atoms_frame(1, "1 1 1 5 0 0.6 \n2 1 2 5 0 0.6 \n", 2, "id type x y z radius", "ff ff pp"),
+                       local_frame(1, "2 1 -2 0 0 0 \n", 1));
+  const auto m = static_measures(net);
+  EXPECT_DOUBLE_EQ(m.pressure, 2.0 * 1.0 / (2 * 100.0));
+  EXPECT_DOUBLE_EQ(m.stress[0], 2.0 / 100.0);
+  EXPECT_DOUBLE_EQ(m.stress[1], 0.0);
+}
+
+// ---- bad input ---------------------------------------------------------------------
+
+TEST(DemBadInput, TruncatedFrameNamesFileAndTimestep) {
+  const std::string m = error_of(atoms_frame(12, kAtoms, 3), local_frame(12, "1 2 1 0 0 0 \n", 2));
+  EXPECT_NE(m.find("c.dump"), std::string::npos) << m;
+  EXPECT_NE(m.find("timestep 12"), std::string::npos) << m;
+  EXPECT_NE(m.find("truncated"), std::string::npos) << m;
+  // Truncation followed by the next frame's header.
+  const std::string m2 = error_of(atoms_frame(12, "1 1 0.5 5 5 0.6 \n", 3) + atoms_frame(13, kAtoms, 3),
+                                  local_frame(12, "", 0));
+  EXPECT_NE(m2.find("a.dump"), std::string::npos) << m2;
+  EXPECT_NE(m2.find("timestep 12"), std::string::npos) << m2;
+  EXPECT_NE(m2.find("truncated"), std::string::npos) << m2;
+}
+
+TEST(DemBadInput, HugeDeclaredCountDoesNotAllocate) {
+  const std::string m = error_of(std::string("ITEM: TIMESTEP\n3\nITEM: NUMBER OF ATOMS\n1000000000000\n"
+                                     "ITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\nITEM: ATOMS id x y z\n1 0 0 0\n"),
+                                 local_frame(3, "", 0));
+  EXPECT_NE(m.find("timestep 3"), std::string::npos) << m;
+  EXPECT_NE(m.find("1000000000000 rows declared, 1 present"), std::string::npos) << m;
+}
+
+TEST(DemBadInput, MissingColumns) {
+  std::string m = error_of(atoms_frame(4, "1 0.5 5 5\n", 1, "id x y z"),
+                           local_frame(4, "1 1 0 0 0 0 \n", 1), "id1=c_p[1],id2=c_p[2],fn=c_q[9]");
+  EXPECT_NE(m.find("c.dump"), std::string::npos) << m;
+  EXPECT_NE(m.find("timestep 4"), std::string::npos) << m;
+  EXPECT_NE(m.find("c_q[9]"), std::string::npos) << m;
+  m = error_of(atoms_frame(4, "1 0.5 5\n", 1, "type x y"), local_frame(4, "", 0));
+  EXPECT_NE(m.find("a.dump: timestep 4: missing atom column 'id'"), std::string::npos) << m;
+  m = error_of(atoms_frame(4, "1 0.5 5\n", 1, "id x y z"), local_frame(4, "", 0));
+  EXPECT_NE(m.find("timestep 4"), std::string::npos) << m;
+  EXPECT_NE(m.find("fields"), std::string::npos) << m;
+}
+
+TEST(DemBadInput, NaNPosition) {
+  const std::string m = error_of(atoms_frame(8, "1 1 nan 5 5 0.6 \n2 1 1 5 5 0.6 \n", 2), local_frame(8, "", 0));
+  EXPECT_NE(m.find("a.dump: timestep 8: atom id 1: non-finite position"), std::string::npos) << m;
+}
+
+TEST(DemBadInput, UnknownAtomIdInContact) {
+  const std::string m = error_of(atoms_frame(9, kAtoms, 3), local_frame(9, "1 77 1 0 0 0 \n", 1));
+  EXPECT_NE(m.find("c.dump"), std::string::npos) << m;
+  EXPECT_NE(m.find("timestep 9"), std::string::npos) << m;
+  EXPECT_NE(m.find("unknown atom id 77"), std::string::npos) << m;
+}
+
+TEST(DemBadInput, MismatchedTimesteps) {
+  const std::string m = error_of(atoms_frame(10, kAtoms, 3), local_frame(11, "", 0));
+  EXPECT_NE(m.find("timestep 11"), std::string::npos) << m;
+  EXPECT_NE(m.find("mismatched timesteps"), std::string::npos) << m;
+  EXPECT_NE(m.find("timestep 10"), std::string::npos) << m;
+  // One file has a frame more than the other.
+  const std::string m2 = error_of(atoms_frame(10, kAtoms, 3) + atoms_frame(20, kAtoms, 3), local_frame(10, "", 0));
+  EXPECT_NE(m2.find("timestep 20: no contact frame"), std::string::npos) << m2;
+}
+
+TEST(DemBadInput, TriclinicBoxRejected) {
+  const std::string m = error_of(atoms_frame(2, kAtoms, 3, "id type x y z radius", "xy xz yz pp pp pp",
+                                             "0 10 0\n0 10 0\n0 10 0\n"),
+                                 local_frame(2, "", 0));
+  EXPECT_NE(m.find("timestep 2"), std::string::npos) << m;
+  EXPECT_NE(m.find("triclinic"), std::string::npos) << m;
+}
+
+TEST(DemBadInput, ExponentIdsAndNotADump) {
+  std::string m = error_of(atoms_frame(2, kAtoms, 3), local_frame(2, "1.23457e+06 2 1 0 0 0 \n", 1));
+  EXPECT_NE(m.find("exponent form"), std::string::npos) << m;
+  m = error_of("hello\n", local_frame(2, "", 0));
+  EXPECT_NE(m.find("a.dump:1:"), std::string::npos) << m;
+  EXPECT_THROW(ColumnMap::parse("id1=1,id2=2,fnx=3"), std::invalid_argument);
+  EXPECT_THROW(ColumnMap::parse("id1=1,id2=2,fn=3,fx=4,fy=5"), std::invalid_argument);
+  EXPECT_THROW(ColumnMap::parse("id1=1,id2=2,fn=3,colour=4"), std::invalid_argument);
+  EXPECT_THROW(ColumnMap::parse("id1=1,fn=3"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace forcescape::dem
