@@ -27,6 +27,12 @@ struct PaddedLayout {
   }
 };
 
+// 2D fast path (cubical_2d.cpp): dims 0 and 1 of a 2D grid, appended to p0 / p1.
+template <class T>
+void cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top_cells,
+                     bool want0, bool want1, double floor, bool parallel,
+                     std::vector<PersistencePoint>& p0, std::vector<PersistencePoint>& p1);
+
 // dim-1 pairs of a 3D grid (pixels as top cells or as vertices) from the filtration order
 // of its voxels (order[i] = padded voxel index, rank = inverse, sentinels kSentinel).
 // value(padded voxel) gives the voxel's value; points are appended to out (floor applied).

@@ -254,6 +254,18 @@ Diagram compute(const GridView<T>& g, const CubicalOptions& opt) {
                                   std::to_string(top));
   if (g.size() == 0 || opt.dims.empty()) return dg;
   check_finite(g);
+  if (!three_d && !opt.reference_algorithm) {
+    if (g.size() >= static_cast<std::int64_t>(kSentinel))
+      throw std::invalid_argument("grid too large (more than 2^32 - 1 pixels)");
+    std::vector<PersistencePoint> q0, q1;
+    cubical_2d_fast(g.data, g.nx, g.ny, opt.connectivity == Connectivity::top_cells,
+                    opt.dims.has(0), opt.dims.has(1), opt.floor,
+                    opt.threads != 1 && g.size() >= (1 << 16), q0, q1);
+    dg.points = std::move(q0);
+    dg.points.insert(dg.points.end(), q1.begin(), q1.end());
+    dg.canonicalize();
+    return dg;
+  }
   PaddedLayout L(g.nx, g.ny, g.nz);
   if (L.size >= static_cast<std::int64_t>(kSentinel))
     throw std::invalid_argument("grid too large (more than 2^32 cells)");

@@ -29,6 +29,9 @@ struct CubicalOptions {
   // Worker threads for one grid (0 = up to 2: the dim-0 pass and the dual pass run side
   // by side). Results are identical for any value.
   unsigned threads = 0;
+  // Testing aid: use the plain union-find over all sorted cells instead of the 2D
+  // raster-scan fast path. Both give identical diagrams.
+  bool reference_algorithm = false;
 };
 
 // A read-only view of a grid, x fastest: value(x,y,z) = data[x + nx*(y + ny*z)].
