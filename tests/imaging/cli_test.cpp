@@ -1,0 +1,130 @@
+// The command-line contract of `forcescape preprocess` and `forcescape series images`
+// (../shared/CONTRACT.md): outputs, headers, exit codes and one-line errors.
+#include <gtest/gtest.h>
+
+#include "forcescape/imaging/image_io.hpp"
+#include "forcescape/imaging/preprocess.hpp"
+#include "test_support.hpp"
+
+using namespace forcescape::imaging;
+
+namespace {
+
+const std::string kExe = FORCESCAPE_EXE;
+
+std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+fs::path folder(const std::string& name, int n) {
+  auto dir = scratch_dir(name);
+  for (int k = 0; k < n; ++k)
+    cv::imwrite((dir / ("img_" + std::to_string(k) + ".png")).string(),
+                synthetic_frame(90, 70, 300 + static_cast<unsigned>(k), CV_8U, 3));
+  return dir;
+}
+
+int lines_of(const std::string& s) {
+  return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
+}
+
+}  // namespace
+
+TEST(CliPreprocess, WritesThe8BitPngOfTheLibrary) {
+  auto dir = scratch_dir("pre");
+  cv::Mat m = synthetic_frame(120, 90, 1, CV_16U);
+  cv::imwrite((dir / "in.png").string(), m);
+  std::string log;
+  ASSERT_EQ(run_shell(kExe + " preprocess " + q(dir / "in.png") + " " + q(dir / "out.png") +
+                          " --threshold 20000 --close-radius 3", &log), 0) << log;
+  cv::Mat out = cv::imread((dir / "out.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(out.depth(), CV_8U);
+  PreprocessOptions o;
+  o.threshold = Threshold::parse("20000");
+  o.close_radius = 3;
+  auto expect = preprocess(read_grey_image((dir / "in.png").string()), o);
+  EXPECT_EQ(max_abs_diff(out, as_mat(expect)), 0);
+  // defaults: threshold 90, frame rescale, R = 2, luminance of a colour frame
+  cv::imwrite((dir / "c.png").string(), synthetic_frame(64, 64, 2, CV_8U, 3));
+  ASSERT_EQ(run_shell(kExe + " preprocess " + q(dir / "c.png") + " " + q(dir / "c_out.png")), 0);
+  auto def = preprocess(read_grey_image((dir / "c.png").string()), PreprocessOptions{});
+  EXPECT_EQ(max_abs_diff(cv::imread((dir / "c_out.png").string(), cv::IMREAD_UNCHANGED), as_mat(def)), 0);
+}
+
+TEST(CliPreprocess, RealFrameEqualsOpenCvPython) {
+  if (!have_step09()) GTEST_SKIP() << "real frames not found under " << step09_dir();
+  if (!python_has("cv2, numpy")) GTEST_SKIP() << "python lacks cv2/numpy";
+  auto dir = scratch_dir("real");
+  const std::string in = step09_dir() + "/Step09-0002.jpg";
+  ASSERT_EQ(run_shell(std::string(FORCESCAPE_PYTHON) + " '" + FORCESCAPE_IMAGING_ORACLE +
+                      "' --channel green --threshold 90 --radius 2 --outdir " + q(dir) + " '" + in + "'"),
+            0);
+  ASSERT_EQ(run_shell(kExe + " preprocess '" + in + "' " + q(dir / "ours.png") + " --channel green"), 0);
+  cv::Mat ours = cv::imread((dir / "ours.png").string(), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(max_abs_diff(ours, cv::imread((dir / "0_exact.png").string(), cv::IMREAD_UNCHANGED)), 0);
+  EXPECT_LE(max_abs_diff(ours, cv::imread((dir / "0_cvnorm.png").string(), cv::IMREAD_UNCHANGED)), 1);
+}
+
+TEST(CliPreprocess, BadInputOneLineNamingTheFile) {
+  auto dir = scratch_dir("prebad");
+  std::string log;
+  EXPECT_EQ(run_shell(kExe + " preprocess " + q(dir / "missing.png") + " " + q(dir / "o.png"), &log), 1);
+  EXPECT_NE(log.find("missing.png"), std::string::npos) << log;
+  EXPECT_EQ(lines_of(log), 1) << log;
+  std::ofstream(dir / "junk.png") << "junk";
+  EXPECT_EQ(run_shell(kExe + " preprocess " + q(dir / "junk.png") + " " + q(dir / "o.png"), &log), 1);
+  EXPECT_NE(log.find("junk.png"), std::string::npos) << log;
+  EXPECT_EQ(run_shell(kExe + " preprocess a.png b.png --bogus 1", &log), 2);
+  EXPECT_EQ(run_shell(kExe + " preprocess a.png", &log), 2);
+  EXPECT_EQ(run_shell(kExe + " preprocess a.png b.png --threshold lots", &log), 2);
+  EXPECT_EQ(run_shell(kExe + " preprocess --help", &log), 0);
+}
+
+TEST(CliSeries, ContractColumnsThreadsAndGlob) {
+  auto dir = folder("series", 8);
+  std::string log;
+  ASSERT_EQ(run_shell(kExe + " series images " + q(dir) + " --out " + q(dir / "a.csv") +
+                          " --threads 1 --previews 0", &log), 0) << log;
+  const std::string a = read_text(dir / "a.csv");
+  EXPECT_EQ(a.substr(0, a.find('\n')), "frame,file,tp0,tp1,n0,n1,mean_lifespan0,mean_lifespan1,width,height");
+  EXPECT_EQ(lines_of(a), 9);
+  EXPECT_NE(a.find("\n0,img_0.png,"), std::string::npos);
+  EXPECT_NE(a.find("\n7,img_7.png,"), std::string::npos);
+  ASSERT_EQ(run_shell(kExe + " series images " + q(dir) + " --out " + q(dir / "b.csv") +
+                          " --threads 2 --w2 --channel green --threshold p80 --rescale global", &log), 0)
+      << log;
+  const std::string b = read_text(dir / "b.csv");
+  EXPECT_EQ(b.substr(0, b.find('\n')),
+            "frame,file,tp0,tp1,n0,n1,w2_0,w2_1,mean_lifespan0,mean_lifespan1,width,height");
+  EXPECT_TRUE(fs::exists(dir / "b_previews" / "frame_000000_processed.png"));
+  ASSERT_EQ(run_shell(kExe + " series images " + q(dir / "img_*.png") + " --out " + q(dir / "c.csv") +
+                          " --threads 1 --w2 --channel green --threshold p80 --rescale global --previews 0",
+                      &log), 0) << log;
+  EXPECT_EQ(read_text(dir / "c.csv"), b);
+  ASSERT_EQ(run_shell(kExe + " series images " + q(dir) + " --out " + q(dir / "d.csv") +
+                          " --dims 0 --threshold none --rate 120 --previews 0", &log), 0) << log;
+  const std::string d = read_text(dir / "d.csv");
+  EXPECT_NE(d.find(",time\n"), std::string::npos);
+  EXPECT_NE(d.find("\n1,img_1.png,"), std::string::npos);
+}
+
+TEST(CliSeries, BadInput) {
+  auto dir = folder("seriesbad", 6);
+  std::string log;
+  EXPECT_EQ(run_shell(kExe + " series images " + q(dir / "nope") + " --out " + q(dir / "x.csv"), &log), 1);
+  EXPECT_NE(log.find("nope"), std::string::npos);
+  EXPECT_EQ(lines_of(log), 1) << log;
+  auto empty = scratch_dir("empty");
+  EXPECT_EQ(run_shell(kExe + " series images " + q(empty) + " --out " + q(dir / "x.csv"), &log), 1);
+  EXPECT_NE(log.find("no image files"), std::string::npos) << log;
+  std::ofstream(dir / "img_3.png", std::ios::trunc) << "corrupt";
+  EXPECT_EQ(run_shell(kExe + " series images " + q(dir) + " --out " + q(dir / "x.csv") + " --previews 0",
+                      &log), 1);
+  EXPECT_NE(log.find("img_3.png: frame 3:"), std::string::npos) << log;
+  EXPECT_EQ(lines_of(read_text(dir / "x.csv")), 4);  // header + frames 0..2 kept
+  EXPECT_EQ(run_shell(kExe + " series images " + q(dir) + " --out " + q(dir / "y.csv") +
+                          " --skip-bad --previews 0", &log), 0) << log;
+  EXPECT_NE(log.find("warning"), std::string::npos) << log;
+  EXPECT_EQ(lines_of(read_text(dir / "y.csv")), 6);
+  EXPECT_EQ(run_shell(kExe + " series images " + q(dir) + " --out " + q(dir / "z.csv") + " --dims 2", &log), 2);
+  EXPECT_EQ(run_shell(kExe + " series images " + q(dir), &log), 2);  // no --out
+  EXPECT_EQ(run_shell(kExe + " series pictures x --out y", &log), 2);
+}

@@ -1,0 +1,225 @@
+// The preprocessing steps one at a time, against hand-computed values and against the
+// OpenCV calls the thesis' pipeline names (dilate/erode with MORPH_ELLIPSE, INTER_AREA).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "forcescape/imaging/preprocess.hpp"
+#include "test_support.hpp"
+
+using namespace forcescape::imaging;
+
+namespace {
+
+GreyImage from_mat(const cv::Mat& m) {
+  GreyImage g;
+  g.width = m.cols;
+  g.height = m.rows;
+  g.bits = m.depth() == CV_16U ? 16 : 8;
+  cv::Mat c = m.clone();
+  if (g.bits == 8) g.u8.assign(c.datastart, c.dataend);
+  else g.u16.assign(reinterpret_cast<const std::uint16_t*>(c.datastart),
+                    reinterpret_cast<const std::uint16_t*>(c.dataend));
+  return g;
+}
+
+GreyImage row(std::vector<std::uint8_t> v) {
+  GreyImage g;
+  g.width = static_cast<std::int64_t>(v.size());
+  g.height = 1;
+  g.u8 = std::move(v);
+  return g;
+}
+
+PreprocessOptions no_close() {
+  PreprocessOptions o;
+  o.close_radius = 0;
+  return o;
+}
+
+// Exact round-half-up of (x - lo) * 255 / (hi - lo).
+int exact_rescale(int x, int lo, int hi) {
+  return static_cast<int>(std::floor((x - lo) * 255.0 / (hi - lo) + 0.5));
+}
+
+}  // namespace
+
+TEST(Threshold, BelowIsZeroAtOrAboveKept) {
+  auto o = no_close();
+  o.rescale = Rescale::none;
+  auto out = preprocess(row({0, 89, 90, 91, 200, 255}), o);
+  EXPECT_EQ(out.u8, (std::vector<std::uint8_t>{0, 0, 90, 91, 200, 255}));
+  o.threshold = Threshold::parse("none");
+  EXPECT_EQ(preprocess(row({0, 89, 90}), o).u8, (std::vector<std::uint8_t>{0, 89, 90}));
+  o.threshold = Threshold::parse("90.5");
+  EXPECT_EQ(preprocess(row({90, 91}), o).u8, (std::vector<std::uint8_t>{0, 91}));
+}
+
+TEST(Threshold, Percentile) {
+  // 100 pixels valued 0..99: p90 -> smallest v with #(<= v) >= 90, i.e. 89: keeps 89..99
+  std::vector<std::uint8_t> v(100);
+  for (int i = 0; i < 100; ++i) v[i] = static_cast<std::uint8_t>(i);
+  auto o = no_close();
+  o.rescale = Rescale::none;
+  o.threshold = Threshold::parse("p90");
+  PreprocessInfo info;
+  auto out = preprocess(row(v), o, &info);
+  EXPECT_EQ(info.threshold, 89);
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(out.u8[i], i < 89 ? 0 : i);
+  o.threshold = Threshold::parse("100%");
+  preprocess(row(v), o, &info);
+  EXPECT_EQ(info.threshold, 99);
+  o.threshold = Threshold::parse("p0");
+  preprocess(row(v), o, &info);
+  EXPECT_EQ(info.threshold, 0);
+  EXPECT_THROW(Threshold::parse("p101"), std::invalid_argument);
+  EXPECT_THROW(Threshold::parse("ninety"), std::invalid_argument);
+}
+
+TEST(Rescale, ExactRoundHalfUpMinMax) {
+  auto o = no_close();
+  // after threshold 90: {0, 0, 90, 91, 200}: lo = 0, hi = 200
+  auto out = preprocess(row({5, 89, 90, 91, 200}), o);
+  EXPECT_EQ(out.u8, (std::vector<std::uint8_t>{0, 0, static_cast<std::uint8_t>(exact_rescale(90, 0, 200)),
+                                               static_cast<std::uint8_t>(exact_rescale(91, 0, 200)),
+                                               255}));
+  // nothing dropped: lo = min of the frame
+  o.threshold = Threshold::parse("none");
+  out = preprocess(row({100, 101, 102, 110}), o);
+  EXPECT_EQ(out.u8, (std::vector<std::uint8_t>{0, 26, 51, 255}));  // 25.5 -> 26, 51 exactly
+  // constant frame -> 0 (as cv2.normalize)
+  EXPECT_EQ(preprocess(row({7, 7, 7}), o).u8, (std::vector<std::uint8_t>{0, 0, 0}));
+  // every 16-bit value against the formula
+  cv::Mat m16 = synthetic_frame(64, 50, 5, CV_16U);
+  auto g16 = from_mat(m16);
+  PreprocessInfo info;
+  auto r16 = preprocess(g16, o, &info);
+  EXPECT_EQ(r16.bits, 8);
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(m16, &lo, &hi);
+  EXPECT_EQ(info.range.lo, static_cast<std::int64_t>(lo));
+  EXPECT_EQ(info.range.hi, static_cast<std::int64_t>(hi));
+  for (std::size_t i = 0; i < g16.u16.size(); ++i)
+    ASSERT_EQ(r16.u8[i], exact_rescale(g16.u16[i], static_cast<int>(lo), static_cast<int>(hi)));
+}
+
+TEST(Rescale, GlobalRangeClampsAndIsRequired) {
+  auto o = no_close();
+  o.threshold = Threshold::parse("none");
+  o.rescale = Rescale::global;
+  EXPECT_THROW(preprocess(row({1, 2}), o), std::invalid_argument);
+  o.global_range = Range{10, 20, true};
+  EXPECT_EQ(preprocess(row({5, 10, 15, 20, 30}), o).u8,
+            (std::vector<std::uint8_t>{0, 0, 128, 255, 255}));
+  Range a{3, 9, true}, b{1, 5, true}, none;
+  a.merge(b);
+  a.merge(none);
+  EXPECT_EQ(a.lo, 1);
+  EXPECT_EQ(a.hi, 9);
+}
+
+TEST(Rescale, NoneKeeps16Bit) {
+  auto o = no_close();
+  o.rescale = Rescale::none;
+  o.threshold = Threshold::parse("1000");
+  cv::Mat m16 = synthetic_frame(20, 10, 6, CV_16U);
+  auto g = from_mat(m16);
+  auto out = preprocess(g, o);
+  ASSERT_EQ(out.bits, 16);
+  for (std::size_t i = 0; i < g.u16.size(); ++i)
+    ASSERT_EQ(out.u16[i], g.u16[i] < 1000 ? 0 : g.u16[i]);
+  auto e = to_8bit(out);
+  for (std::size_t i = 0; i < g.u16.size(); ++i)
+    ASSERT_EQ(e.u8[i], static_cast<int>(std::floor(out.u16[i] * 255.0 / 65535.0 + 0.5)));
+}
+
+TEST(Closing, EqualsOpenCvDilateThenErodeWithEllipse) {
+  cv::Mat m = synthetic_frame(73, 61, 7, CV_8U);
+  for (int r : {1, 2, 3, 5}) {
+    PreprocessOptions o;
+    o.threshold = Threshold::parse("none");
+    o.rescale = Rescale::none;
+    o.close_radius = r;
+    const cv::Mat se = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
+    cv::Mat d, expect;
+    cv::dilate(m, d, se);
+    cv::erode(d, expect, se);
+    EXPECT_EQ(max_abs_diff(as_mat(preprocess(from_mat(m), o)), expect), 0) << "R=" << r;
+  }
+  // a one-pixel dark gap inside a bright region is closed
+  cv::Mat g(9, 9, CV_8U, cv::Scalar(200));
+  g.at<std::uint8_t>(4, 4) = 0;
+  PreprocessOptions o;
+  o.threshold = Threshold::parse("none");
+  o.rescale = Rescale::none;
+  o.close_radius = 1;
+  EXPECT_EQ(preprocess(from_mat(g), o).u8[4 + 9 * 4], 200);
+}
+
+TEST(RoiMaskDownscale, CropMaskAndAreaMean) {
+  cv::Mat m = synthetic_frame(80, 60, 8, CV_8U);
+  PreprocessOptions o;
+  o.threshold = Threshold::parse("none");
+  o.rescale = Rescale::none;
+  o.close_radius = 0;
+  o.roi = Roi::parse("10,5,40,30");
+  auto c = preprocess(from_mat(m), o);
+  EXPECT_EQ(c.width, 40);
+  EXPECT_EQ(c.height, 30);
+  EXPECT_EQ(max_abs_diff(as_mat(c), m(cv::Rect(10, 5, 40, 30))), 0);
+  o.roi = Roi::parse("50,5,40,30");
+  EXPECT_THROW(preprocess(from_mat(m), o), std::invalid_argument);
+  EXPECT_THROW(Roi::parse("1,2,3"), std::invalid_argument);
+
+  // mask: a bright masked-out pixel does not set the max, and stays 0
+  cv::Mat g(4, 4, CV_8U, cv::Scalar(100));
+  g.at<std::uint8_t>(0, 0) = 250;
+  g.at<std::uint8_t>(3, 3) = 150;
+  cv::Mat mask(4, 4, CV_8U, cv::Scalar(255));
+  mask.at<std::uint8_t>(0, 0) = 0;
+  PreprocessOptions q;
+  q.close_radius = 0;
+  q.threshold = Threshold::parse("none");
+  q.mask = std::make_shared<GreyImage>(from_mat(mask));
+  auto r = preprocess(from_mat(g), q);
+  EXPECT_EQ(r.u8[0], 0);
+  EXPECT_EQ(r.u8[15], 255);  // 150 is the max of the kept pixels
+  EXPECT_EQ(r.u8[1], 0);     // 100 the min
+  q.mask = std::make_shared<GreyImage>(from_mat(cv::Mat(3, 3, CV_8U, cv::Scalar(1))));
+  EXPECT_THROW(preprocess(from_mat(g), q), std::invalid_argument);
+
+  // downscale = cv::resize INTER_AREA
+  PreprocessOptions s;
+  s.threshold = Threshold::parse("none");
+  s.rescale = Rescale::none;
+  s.close_radius = 0;
+  s.downscale = 3;
+  cv::Mat expect;
+  cv::resize(m, expect, cv::Size(80 / 3, 60 / 3), 0, 0, cv::INTER_AREA);
+  auto d = preprocess(from_mat(m), s);
+  EXPECT_EQ(d.width, 26);
+  EXPECT_EQ(max_abs_diff(as_mat(d), expect), 0);
+}
+
+TEST(GradientSquared, UnitRampIsOne) {
+  cv::Mat ramp(10, 12, CV_8U);
+  for (int y = 0; y < 10; ++y)
+    for (int x = 0; x < 12; ++x) ramp.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(3 * x);
+  auto f = gradient_squared(from_mat(ramp));
+  for (int y = 1; y < 9; ++y)
+    for (int x = 1; x < 11; ++x) EXPECT_FLOAT_EQ(f.data[x + 12 * y], 9.0f);
+  auto p = to_8bit_preview(f);
+  EXPECT_EQ(p.width, 12);
+}
+
+TEST(Options, ParseErrors) {
+  EXPECT_THROW(parse_rescale("sometimes"), std::invalid_argument);
+  EXPECT_EQ(parse_rescale("global"), Rescale::global);
+  PreprocessOptions o;
+  o.close_radius = -1;
+  EXPECT_THROW(preprocess(row({1}), o), std::invalid_argument);
+  o.close_radius = 0;
+  o.downscale = 0;
+  EXPECT_THROW(preprocess(row({1}), o), std::invalid_argument);
+  EXPECT_THROW(preprocess(GreyImage{}, PreprocessOptions{}), std::invalid_argument);
+}

@@ -1,0 +1,237 @@
+// Readers on files the tests write themselves with OpenCV: numbered folders (natural
+// order), globs, 8/16-bit grey and colour (channels, luminance, mixes), multi-page TIFF,
+// a short MJPEG video, frame times, and bad input.
+#include <gtest/gtest.h>
+
+#include <opencv2/videoio.hpp>
+
+#include "forcescape/imaging/frame_source.hpp"
+#include "forcescape/imaging/image_io.hpp"
+#include "forcescape/io/error.hpp"
+#include "test_support.hpp"
+
+using namespace forcescape::imaging;
+using forcescape::io::InputError;
+
+namespace {
+
+cv::Mat constant(int w, int h, int type, double v) { return cv::Mat(h, w, type, cv::Scalar::all(v)); }
+
+template <class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "<no InputError>";
+}
+
+}  // namespace
+
+TEST(NaturalOrder, NumbersCompareAsNumbers) {
+  EXPECT_TRUE(natural_less("f2.png", "f10.png"));
+  EXPECT_FALSE(natural_less("f10.png", "f2.png"));
+  EXPECT_TRUE(natural_less("Step09-0002.jpg", "Step09-0010.jpg"));
+  EXPECT_TRUE(natural_less("a9", "b1"));
+  EXPECT_TRUE(natural_less("img_1_7", "img_1_12"));
+  EXPECT_TRUE(natural_less("f01", "f1") != natural_less("f1", "f01"));  // total order
+  EXPECT_FALSE(natural_less("same", "same"));
+}
+
+TEST(FolderReader, OrdersByNumberAndSkipsNonImages) {
+  auto dir = scratch_dir("folder");
+  const int numbers[] = {10, 2, 1, 9, 100};
+  for (int n : numbers)
+    cv::imwrite((dir / ("f" + std::to_string(n) + ".png")).string(), constant(8, 6, CV_8UC1, n));
+  std::ofstream(dir / "notes.txt") << "not a frame\n";
+  cv::imwrite((dir / ".hidden.png").string(), constant(8, 6, CV_8UC1, 7));
+  auto files = list_frame_folder(dir.string());
+  ASSERT_EQ(files.size(), 5u);
+  auto src = open_frames(dir.string(), ChannelMix{});
+  ASSERT_EQ(src->size(), 5);
+  const int expect[] = {1, 2, 9, 10, 100};
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(src->name(i), "f" + std::to_string(expect[i]) + ".png");
+    auto img = src->read(i);
+    ASSERT_TRUE(img);
+    EXPECT_EQ(img->u8[0], expect[i]);
+  }
+  EXPECT_FALSE(src->read(5));
+}
+
+TEST(GlobReader, QuotedGlobInNumberOrder) {
+  auto dir = scratch_dir("glob");
+  for (int n : {3, 20, 1})
+    cv::imwrite((dir / ("cam_" + std::to_string(n) + ".png")).string(), constant(4, 4, CV_8UC1, n));
+  cv::imwrite((dir / "other_5.png").string(), constant(4, 4, CV_8UC1, 5));
+  auto src = open_frames((dir / "cam_*.png").string(), ChannelMix{});
+  ASSERT_EQ(src->size(), 3);
+  EXPECT_EQ(src->read(0)->u8[0], 1);
+  EXPECT_EQ(src->read(1)->u8[0], 3);
+  EXPECT_EQ(src->read(2)->u8[0], 20);
+  EXPECT_NE(error_of([&] { open_frames((dir / "nothing_*.png").string(), ChannelMix{}); })
+                .find("no files match"),
+            std::string::npos);
+}
+
+TEST(ImageIo, GreyRoundTrip8And16Bit) {
+  auto dir = scratch_dir("io");
+  cv::Mat g8 = synthetic_frame(37, 23, 1, CV_8U), g16 = synthetic_frame(37, 23, 2, CV_16U);
+  for (const char* ext : {".png", ".tif"}) {
+    cv::imwrite((dir / (std::string("g8") + ext)).string(), g8);
+    cv::imwrite((dir / (std::string("g16") + ext)).string(), g16);
+    auto a = read_grey_image((dir / (std::string("g8") + ext)).string());
+    auto b = read_grey_image((dir / (std::string("g16") + ext)).string(), Channel::green);
+    EXPECT_EQ(a.bits, 8);
+    EXPECT_EQ(b.bits, 16);
+    EXPECT_EQ(a.width, 37);
+    EXPECT_EQ(a.height, 23);
+    EXPECT_TRUE(a.u16.empty());
+    EXPECT_TRUE(b.u8.empty());
+    EXPECT_EQ(max_abs_diff(as_mat(a), g8), 0);
+    EXPECT_EQ(max_abs_diff(as_mat(b), g16), 0);
+  }
+  // write_png and back
+  auto a = read_grey_image((dir / "g16.png").string());
+  write_png((dir / "w16.png").string(), a);
+  EXPECT_EQ(max_abs_diff(cv::imread((dir / "w16.png").string(), cv::IMREAD_UNCHANGED), g16), 0);
+  EXPECT_EQ(cv::imread((dir / "w16.png").string(), cv::IMREAD_UNCHANGED).depth(), CV_16U);
+}
+
+TEST(ImageIo, ColourChannelsLuminanceAndMixes) {
+  auto dir = scratch_dir("colour");
+  for (int depth : {CV_8U, CV_16U}) {
+    cv::Mat bgr = synthetic_frame(41, 29, 3, depth, 3);
+    // make the channels independent
+    std::vector<cv::Mat> ch;
+    cv::split(bgr, ch);
+    cv::randu(ch[0], 0, depth == CV_8U ? 255 : 65535);
+    cv::merge(ch, bgr);
+    const std::string f = (dir / (depth == CV_8U ? "c8.png" : "c16.png")).string();
+    cv::imwrite(f, bgr);
+    cv::Mat lum, mix;
+    cv::cvtColor(bgr, lum, cv::COLOR_BGR2GRAY);
+    cv::transform(bgr, mix, cv::Matx13f(0.f, 1.f, -0.5f));
+    EXPECT_EQ(max_abs_diff(as_mat(read_grey_image(f)), lum), 0);
+    EXPECT_EQ(max_abs_diff(as_mat(read_grey_image(f, Channel::blue)), ch[0]), 0);
+    EXPECT_EQ(max_abs_diff(as_mat(read_grey_image(f, Channel::green)), ch[1]), 0);
+    EXPECT_EQ(max_abs_diff(as_mat(read_grey_image(f, Channel::red)), ch[2]), 0);
+    EXPECT_EQ(max_abs_diff(as_mat(read_grey_image(f, ChannelMix::parse("green-red/2"))), mix), 0);
+    EXPECT_EQ(max_abs_diff(as_mat(read_grey_image(f, ChannelMix::parse("g - 0.5*r"))), mix), 0);
+  }
+  // a 4-channel (BGRA) PNG
+  cv::Mat bgra(10, 12, CV_8UC4, cv::Scalar(10, 200, 30, 128));
+  cv::imwrite((dir / "a.png").string(), bgra);
+  EXPECT_EQ(read_grey_image((dir / "a.png").string(), Channel::green).u8[0], 200);
+}
+
+TEST(ChannelMixParse, AcceptsMixesRejectsNonsense) {
+  auto m = ChannelMix::parse("green-red/2");
+  EXPECT_FALSE(m.luminance);
+  EXPECT_DOUBLE_EQ(m.green, 1);
+  EXPECT_DOUBLE_EQ(m.red, -0.5);
+  EXPECT_DOUBLE_EQ(m.blue, 0);
+  auto w = ChannelMix::parse("0.7*green + 0.3 * Blue");
+  EXPECT_DOUBLE_EQ(w.green, 0.7);
+  EXPECT_DOUBLE_EQ(w.blue, 0.3);
+  EXPECT_TRUE(ChannelMix::parse("luminance").luminance);
+  EXPECT_EQ(ChannelMix::parse("red").single(), Channel::red);
+  for (const char* bad : {"", "purple", "green-", "green red", "green/0", "2*"})
+    EXPECT_THROW(ChannelMix::parse(bad), std::invalid_argument) << bad;
+}
+
+TEST(TiffStack, EveryPageInOrder) {
+  auto dir = scratch_dir("tiff");
+  std::vector<cv::Mat> pages;
+  for (int k = 0; k < 4; ++k) pages.push_back(synthetic_frame(30, 20, 10 + k, CV_16U));
+  const std::string f = (dir / "stack.tif").string();
+  ASSERT_TRUE(cv::imwritemulti(f, pages));
+  auto src = open_frames(f, ChannelMix{});
+  ASSERT_EQ(src->size(), 4);
+  for (int k = 0; k < 4; ++k) {
+    auto img = src->read(k);
+    ASSERT_TRUE(img);
+    EXPECT_EQ(img->bits, 16);
+    EXPECT_EQ(max_abs_diff(as_mat(*img), pages[k]), 0) << "page " << k;
+    EXPECT_EQ(src->name(k), "stack.tif");
+  }
+  EXPECT_FALSE(src->read(4));
+}
+
+TEST(VideoReader, ShortMjpegVideoInOrderAndRewind) {
+  auto dir = scratch_dir("video");
+  const std::string f = (dir / "clip.avi").string();
+  {
+    cv::VideoWriter vw(f, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, cv::Size(64, 48), true);
+    ASSERT_TRUE(vw.isOpened());
+    for (int k = 0; k < 6; ++k) vw.write(constant(64, 48, CV_8UC3, 30 + 30 * k));
+  }
+  auto src = open_frames(f, ChannelMix::of(Channel::green));
+  EXPECT_FALSE(src->random_access());
+  for (int pass = 0; pass < 2; ++pass) {
+    int k = 0;
+    while (auto img = src->read(k)) {
+      EXPECT_EQ(img->width, 64);
+      EXPECT_EQ(img->height, 48);
+      EXPECT_NEAR(img->u8[64 * 24 + 32], 30 + 30 * k, 4) << "frame " << k;  // MJPEG is lossy
+      ++k;
+    }
+    EXPECT_EQ(k, 6);
+    src->rewind();
+  }
+}
+
+TEST(FrameTimesTest, RateAndFile) {
+  auto r = FrameTimes::from_rate(120);
+  EXPECT_DOUBLE_EQ(r.at(240), 2.0);
+  auto dir = scratch_dir("times");
+  std::ofstream(dir / "t.csv") << "time_s,other\n0.0,1\n0.5,2\n\n# comment\n1.25,3\n";
+  auto t = FrameTimes::from_file((dir / "t.csv").string());
+  EXPECT_EQ(t.count(), 3);
+  EXPECT_DOUBLE_EQ(t.at(2), 1.25);
+  EXPECT_NE(error_of([&] { t.at(3); }).find("t.csv"), std::string::npos);
+  std::ofstream(dir / "bad.txt") << "0\n1\nx\n";
+  EXPECT_NE(error_of([&] { FrameTimes::from_file((dir / "bad.txt").string()); }).find(":3:"),
+            std::string::npos);
+}
+
+TEST(BadInput, MissingCorruptAndEmpty) {
+  auto dir = scratch_dir("bad");
+  const std::string missing = (dir / "nope.png").string();
+  EXPECT_NE(error_of([&] { read_grey_image(missing); }).find(missing), std::string::npos);
+  EXPECT_NE(error_of([&] { read_grey_image(dir.string()); }).find("directory"), std::string::npos);
+  std::ofstream(dir / "text.png") << "this is not a PNG\n";
+  EXPECT_NE(error_of([&] { read_grey_image((dir / "text.png").string()); }).find("text.png"),
+            std::string::npos);
+  // truncated PNG
+  std::vector<uchar> buf;
+  cv::imencode(".png", synthetic_frame(64, 64, 3), buf);
+  {
+    std::ofstream o(dir / "trunc.png", std::ios::binary);
+    o.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size() / 2));
+  }
+  EXPECT_NE(error_of([&] { read_grey_image((dir / "trunc.png").string()); }).find("trunc.png"),
+            std::string::npos);
+  // float TIFF: unsupported depth
+  cv::imwrite((dir / "f.tif").string(), cv::Mat(4, 4, CV_32F, cv::Scalar(0.5)));
+  EXPECT_NE(error_of([&] { read_grey_image((dir / "f.tif").string()); }).find("depth"),
+            std::string::npos);
+  // folders
+  auto empty = scratch_dir("empty");
+  EXPECT_NE(error_of([&] { open_frames(empty.string(), ChannelMix{}); }).find("no image files"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { open_frames((dir / "no_such_dir").string(), ChannelMix{}); })
+                .find("no such"),
+            std::string::npos);
+  // a frame that fails names the file and the frame index
+  cv::imwrite((dir / "a1.png").string(), constant(4, 4, CV_8UC1, 1));
+  std::ofstream(dir / "a2.png") << "garbage";
+  auto src = open_frames((dir / "a*.png").string(), ChannelMix{});
+  EXPECT_TRUE(src->read(0));
+  const std::string e = error_of([&] { src->read(1); });
+  EXPECT_NE(e.find("a2.png: frame 1:"), std::string::npos) << e;
+  // a file that is neither image nor video
+  std::ofstream(dir / "data.bin") << "xyz";
+  EXPECT_THROW(open_frames((dir / "data.bin").string(), ChannelMix{}), InputError);
+}

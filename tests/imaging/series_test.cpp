@@ -1,0 +1,240 @@
+// The streamed series on synthetic frames: rows equal a frame-by-frame computation, the
+// same bytes at 1, 2 and 3 threads (folder, TIFF stack, video), W2 to the previous good
+// frame, global rescale, previews, frame times, and bad frames (error naming the frame
+// with the rows before it delivered, or skipped with --skip-bad).
+#include <gtest/gtest.h>
+
+#include <opencv2/videoio.hpp>
+#include <sstream>
+
+#include "forcescape/imaging/image_series.hpp"
+#include "forcescape/io/error.hpp"
+#include "forcescape/topology/measures.hpp"
+#include "forcescape/topology/wasserstein.hpp"
+#include "test_support.hpp"
+
+using namespace forcescape;
+using namespace forcescape::imaging;
+
+namespace {
+
+fs::path make_folder(const std::string& name, int n, int w = 96, int h = 80, int channels = 1) {
+  auto dir = scratch_dir(name);
+  for (int k = 0; k < n; ++k)
+    cv::imwrite((dir / ("frame" + std::to_string(k) + ".png")).string(),
+                synthetic_frame(w, h, 100 + static_cast<unsigned>(k), CV_8U, channels));
+  return dir;
+}
+
+ImageSeriesOptions base_options() {
+  ImageSeriesOptions o;
+  o.pre.threshold = Threshold::parse("p70");
+  o.w2 = true;
+  o.progress = false;
+  return o;
+}
+
+struct SeriesRun {
+  std::vector<FrameRow> rows;
+  std::string csv;
+  SeriesSummary sum;
+};
+
+SeriesRun run_series(FrameSource& src, ImageSeriesOptions o, int threads) {
+  o.threads = threads;
+  SeriesRun r;
+  std::ostringstream csv;
+  write_series_header(csv, o.w2, o.times.has_value());
+  r.sum = run_image_series(src, o, [&](const FrameRow& row) {
+    r.rows.push_back(row);
+    write_series_row(csv, row, o.w2, o.times.has_value());
+  });
+  r.csv = csv.str();
+  return r;
+}
+
+topology::Diagram direct_diagram(const GreyImage& raw, const ImageSeriesOptions& o) {
+  GreyImage p = preprocess(raw, o.pre);
+  return topology::cubical_persistence(
+      topology::GridView<std::uint8_t>{p.u8.data(), p.width, p.height, 1}, o.cubical);
+}
+
+}  // namespace
+
+TEST(ImageSeries, RowsEqualFrameByFrameComputation) {
+  auto dir = make_folder("direct", 7);
+  auto src = open_frames(dir.string(), ChannelMix{});
+  auto o = base_options();
+  SeriesRun r = run_series(*src, o, 2);
+  ASSERT_EQ(r.rows.size(), 7u);
+  topology::Diagram prev;
+  for (int k = 0; k < 7; ++k) {
+    const FrameRow& row = r.rows[k];
+    EXPECT_EQ(row.frame, k);
+    EXPECT_EQ(row.file, "frame" + std::to_string(k) + ".png");
+    auto raw = read_grey_image((dir / row.file).string());
+    auto d = direct_diagram(raw, o);
+    for (int dim = 0; dim < 2; ++dim) {
+      EXPECT_EQ(row.tp[dim], topology::total_persistence(d, dim));
+      EXPECT_EQ(row.n[dim], static_cast<std::int64_t>(topology::generator_count(d, dim)));
+      if (k == 0) {
+        EXPECT_FALSE(row.w2[dim]);
+      } else {
+        ASSERT_TRUE(row.w2[dim]);
+        EXPECT_EQ(*row.w2[dim], topology::wasserstein(prev, d, dim, {}).value);
+      }
+    }
+    EXPECT_GT(row.n[0], 0);
+    prev = std::move(d);
+  }
+  EXPECT_EQ(r.sum.frames, 7);
+  EXPECT_EQ(r.csv.substr(0, r.csv.find('\n')),
+            "frame,file,tp0,tp1,n0,n1,w2_0,w2_1,mean_lifespan0,mean_lifespan1,width,height");
+  // first data row: empty W2 cells
+  const std::string first = r.csv.substr(r.csv.find('\n') + 1);
+  EXPECT_NE(first.find(",,,"), std::string::npos);
+}
+
+TEST(ImageSeries, SameBytesAtAnyThreadCount) {
+  auto dir = make_folder("threads", 15);
+  auto src = open_frames(dir.string(), ChannelMix{});
+  auto o = base_options();
+  const std::string one = run_series(*src, o, 1).csv;
+  for (int t : {2, 3, 8}) EXPECT_EQ(run_series(*src, o, t).csv, one) << t << " threads";
+  o.cubical.connectivity = topology::Connectivity::vertices;
+  o.pre.close_radius = 1;
+  const std::string four = run_series(*src, o, 1).csv;
+  EXPECT_NE(four, one);
+  EXPECT_EQ(run_series(*src, o, 2).csv, four);
+}
+
+TEST(ImageSeries, TiffStackAndVideoSourcesStreamInOrder) {
+  auto dir = scratch_dir("sources");
+  std::vector<cv::Mat> pages;
+  for (int k = 0; k < 6; ++k) pages.push_back(synthetic_frame(64, 48, 200 + k, CV_8U, 3));
+  const std::string tif = (dir / "stack.tiff").string();
+  ASSERT_TRUE(cv::imwritemulti(tif, pages));
+  const std::string avi = (dir / "clip.avi").string();
+  {
+    cv::VideoWriter vw(avi, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25, cv::Size(64, 48), true);
+    ASSERT_TRUE(vw.isOpened());
+    for (auto& p : pages) vw.write(p);
+  }
+  auto o = base_options();
+  for (const std::string& f : {tif, avi}) {
+    auto src = open_frames(f, ChannelMix::of(Channel::green));
+    SeriesRun a = run_series(*src, o, 1);
+    src->rewind();
+    SeriesRun b = run_series(*src, o, 2);
+    EXPECT_EQ(a.rows.size(), 6u) << f;
+    EXPECT_EQ(a.csv, b.csv) << f;
+  }
+  // a global rescale on the (sequential) video: pass 1 reads it once, pass 2 again
+  o.pre.rescale = Rescale::global;
+  auto src = open_frames(avi, ChannelMix::of(Channel::green));
+  SeriesRun g = run_series(*src, o, 2);
+  EXPECT_EQ(g.rows.size(), 6u);
+  EXPECT_TRUE(g.sum.global_range.valid);
+}
+
+TEST(ImageSeries, GlobalRescaleUsesOneRange) {
+  auto dir = make_folder("global", 5);
+  auto src = open_frames(dir.string(), ChannelMix{});
+  auto o = base_options();
+  o.pre.rescale = Rescale::global;
+  SeriesRun r = run_series(*src, o, 2);
+  Range expect;
+  for (int k = 0; k < 5; ++k) expect.merge(thresholded_range(*src->read(k), o.pre));
+  EXPECT_EQ(r.sum.global_range.lo, expect.lo);
+  EXPECT_EQ(r.sum.global_range.hi, expect.hi);
+  auto fixed = o;
+  fixed.pre.global_range = expect;
+  for (int k = 0; k < 5; ++k) {
+    auto d = direct_diagram(*src->read(k), fixed);
+    EXPECT_EQ(r.rows[k].tp[0], topology::total_persistence(d, 0));
+  }
+  EXPECT_EQ(run_series(*src, o, 1).csv, r.csv);
+}
+
+TEST(ImageSeries, PreviewsTimesAndMaxFrames) {
+  auto dir = make_folder("previews", 9);
+  auto src = open_frames(dir.string(), ChannelMix{});
+  auto o = base_options();
+  o.previews = 3;
+  o.preview_dir = (dir / "prev").string();
+  o.times = FrameTimes::from_rate(4);
+  SeriesRun r = run_series(*src, o, 2);
+  for (int k : {0, 4, 8}) {
+    char stem[64];
+    std::snprintf(stem, sizeof stem, "frame_%06d_processed.png", k);
+    auto p = read_grey_image((dir / "prev" / stem).string());
+    auto expect = preprocess(*src->read(k), o.pre);
+    EXPECT_EQ(p.u8, expect.u8) << stem;
+  }
+  EXPECT_FALSE(fs::exists(dir / "prev" / "frame_000001_processed.png"));
+  EXPECT_DOUBLE_EQ(*r.rows[6].time, 1.5);
+  EXPECT_NE(r.csv.find(",time\n"), std::string::npos);
+  o.max_frames = 4;
+  o.previews = 0;
+  EXPECT_EQ(run_series(*src, o, 2).rows.size(), 4u);
+}
+
+TEST(ImageSeries, CorruptFrameStopsNamingItRowsBeforeKept) {
+  auto dir = make_folder("corrupt", 10);
+  std::ofstream(dir / "frame6.png", std::ios::trunc) << "truncated garbage";
+  auto src = open_frames(dir.string(), ChannelMix{});
+  auto o = base_options();
+  for (int threads : {1, 2}) {
+    std::vector<std::int64_t> seen;
+    o.threads = threads;
+    try {
+      run_image_series(*src, o, [&](const FrameRow& row) { seen.push_back(row.frame); });
+      ADD_FAILURE() << "no error";
+    } catch (const io::InputError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("frame6.png"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("frame 6"), std::string::npos) << msg;
+    }
+    EXPECT_EQ(seen, (std::vector<std::int64_t>{0, 1, 2, 3, 4, 5}));
+  }
+  // --skip-bad: 9 rows, frame 7's W2 is to frame 5
+  o.skip_bad = true;
+  SeriesRun r = run_series(*src, o, 2);
+  ASSERT_EQ(r.rows.size(), 9u);
+  EXPECT_EQ(r.sum.skipped, 1);
+  EXPECT_EQ(r.rows[6].frame, 7);
+  auto d5 = direct_diagram(*src->read(5), o), d7 = direct_diagram(*src->read(7), o);
+  EXPECT_EQ(*r.rows[6].w2[0], topology::wasserstein(d5, d7, 0, {}).value);
+  EXPECT_EQ(run_series(*src, o, 1).csv, r.csv);
+}
+
+TEST(ImageSeries, FrameOfDifferentSize) {
+  auto dir = make_folder("sizes", 6);
+  cv::imwrite((dir / "frame3.png").string(), synthetic_frame(50, 40, 3));
+  auto src = open_frames(dir.string(), ChannelMix{});
+  auto o = base_options();
+  std::vector<std::int64_t> seen;
+  try {
+    o.threads = 2;
+    run_image_series(*src, o, [&](const FrameRow& row) { seen.push_back(row.frame); });
+    ADD_FAILURE() << "no error";
+  } catch (const io::InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("frame3.png: frame 3: size 50x40 differs"), std::string::npos) << msg;
+  }
+  EXPECT_EQ(seen.size(), 3u);
+  o.skip_bad = true;
+  EXPECT_EQ(run_series(*src, o, 2).rows.size(), 5u);
+}
+
+TEST(ImageSeries, AllBadAndBadOptions) {
+  auto dir = scratch_dir("allbad");
+  std::ofstream(dir / "a1.png") << "x";
+  std::ofstream(dir / "a2.png") << "y";
+  auto src = open_frames(dir.string(), ChannelMix{});
+  auto o = base_options();
+  o.skip_bad = true;
+  EXPECT_THROW(run_series(*src, o, 2), io::InputError);
+  o.cubical.dims = {0, 2};
+  EXPECT_THROW(run_series(*src, o, 1), std::invalid_argument);
+}
