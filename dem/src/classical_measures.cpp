@@ -121,6 +121,8 @@ StaticMeasures static_measures(const ContactNetwork& net, const MeasureOptions& 
   topology::CompensatedSum ke_t, ke_r, pe_g, speed, speed2, vol;
   Eigen::Matrix3d kin = Eigen::Matrix3d::Zero();
   bool radii = true;
+  MeasureOptions as_area = opt;  // volume fraction: disks count their area in 2D
+  as_area.mass_2d_as_sphere = false;
   for (const auto& p : net.particles) {
     const double mass = particle_mass(p, dim, opt);
     const double v2 = dot(p.v, p.v);
@@ -134,7 +136,7 @@ StaticMeasures static_measures(const ContactNetwork& net, const MeasureOptions& 
     speed.add(s);
     speed2.add(s * s);
     if (!std::isfinite(p.radius)) radii = false;
-    else vol.add(particle_volume(p, dim, {.mass_2d_as_sphere = false}));
+    else vol.add(particle_volume(p, dim, as_area));
   }
   m.ke_trans = ke_t.value();
   m.ke_rot = ke_r.value();

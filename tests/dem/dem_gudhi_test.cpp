@@ -3,6 +3,8 @@
 // flag complex (dim 2 for beta0/beta1, dim 3 for beta2), Persistent_cohomology over Z/2;
 // (b, d) maps back to (-b, -d), an infinite death becomes an essential point with
 // death = floor 0. Exact multisets of (dim, birth, death) must agree.
+#include <iostream>  // GUDHI 3.7 headers use std::cout without including it
+
 #include <gudhi/Persistent_cohomology.h>
 #include <gudhi/Simplex_tree.h>
 
@@ -41,7 +43,9 @@ std::vector<Point> gudhi_points(const topology::WeightedGraph& g, int max_dim) {
   for (const auto& e : g.edges) st.insert_simplex({dense[e.u], dense[e.v]}, -e.weight);
   st.expansion(max_dim + 1);
   st.initialize_filtration();
-  Gudhi::persistent_cohomology::Persistent_cohomology<ST, Gudhi::persistent_cohomology::Field_Zp> pc(st);
+  // persistence_dim_max = true: without it GUDHI ignores the top dimension of the
+  // complex, so the loops of a triangle-free network (dilute frames) would vanish.
+  Gudhi::persistent_cohomology::Persistent_cohomology<ST, Gudhi::persistent_cohomology::Field_Zp> pc(st, true);
   pc.init_coefficients(2);
   pc.compute_persistent_cohomology(0.0);
   std::vector<Point> out;
@@ -136,7 +140,11 @@ TEST(DemGudhi, TiedWeightsWithCutoff) {
   for (int rep = 0; rep < 20; ++rep) {
     ContactNetwork net;
     const int n = 40 + rep * 3;
-    for (int k = 0; k < n; ++k) net.particles.push_back({.id = 10 * k + 1});
+    for (int k = 0; k < n; ++k) {
+      Particle p;
+      p.id = 10 * k + 1;
+      net.particles.push_back(p);
+    }
     std::uniform_int_distribution<int> pick(0, n - 1), w(0, 6);
     for (int e = 0; e < 3 * n; ++e) {
       int a = pick(rng), b = pick(rng);

@@ -166,7 +166,7 @@ TEST(DemImport, BrokenContactsAndPercolationOfTheDifferentialNetwork) {
 TEST(DemImport, VirialPressureOfTwoDisks) {
   // 2D box 10 x 10, one repulsive contact f = 2 along branch length 1: p = f l / (2 A).
   const auto net = one(atoms_frame(1, "1 1 1 5 0 0.6 \n2 1 2 5 0 0.6 \n", 2, "id type x y z radius", "ff ff pp"),
-                       local_frame(1, "2 1 -2 0 0 0 \n", 1));
+                       local_frame(1, "2 1 2 0 0 0 \n", 1));
   const auto m = static_measures(net);
   EXPECT_DOUBLE_EQ(m.pressure, 2.0 * 1.0 / (2 * 100.0));
   EXPECT_DOUBLE_EQ(m.stress[0], 2.0 / 100.0);

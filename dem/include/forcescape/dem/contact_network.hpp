@@ -48,10 +48,12 @@ struct Contact {
   bool wall = false;              // one side is a wall particle or an external wall
 
   double total_mag() const { return std::sqrt(fn_mag * fn_mag + ft_mag * ft_mag); }
-  friend bool pair_less(const Contact& a, const Contact& b) {
-    return a.id1 != b.id1 ? a.id1 < b.id1 : a.id2 < b.id2;
-  }
 };
+
+// Canonical pair order (id1, id2), the order of ContactNetwork::contacts.
+inline bool pair_less(const Contact& a, const Contact& b) {
+  return a.id1 != b.id1 ? a.id1 < b.id1 : a.id2 < b.id2;
+}
 
 struct ContactNetwork {
   std::int64_t timestep = 0;

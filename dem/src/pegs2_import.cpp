@@ -1,0 +1,136 @@
+// PeGS2 force solutions -> ContactNetwork (see pegs2_import.hpp).
+#include "forcescape/dem/pegs2_import.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "forcescape/io/csv.hpp"
+#include "forcescape/io/error.hpp"
+
+namespace forcescape::dem {
+
+namespace {
+
+// Rows of numbers, each with its 1-based line number; blank lines skipped.
+template <class F>
+void for_rows(const std::string& path, std::size_t ncols, F&& f) {
+  const std::string text = io::read_file(path);
+  std::vector<std::string_view> fields;
+  std::vector<double> v(ncols);
+  std::size_t pos = 0;
+  std::int64_t line_no = 0;
+  while (pos < text.size()) {
+    std::size_t e = text.find('\n', pos);
+    if (e == std::string::npos) e = text.size();
+    std::string_view line(text.data() + pos, e - pos);
+    pos = e + 1;
+    ++line_no;
+    if (line.find_first_not_of(" \t\r") == std::string_view::npos) continue;
+    io::split_csv_line(line, fields);
+    if (fields.size() != ncols)
+      throw io::InputError::at(path, line_no, "expected " + std::to_string(ncols) + " fields, found " +
+                                                  std::to_string(fields.size()));
+    for (std::size_t k = 0; k < ncols; ++k) {
+      auto x = io::parse_double(fields[k]);
+      if (!x || !std::isfinite(*x))
+        throw io::InputError::at(path, line_no, "field " + std::to_string(k + 1) + " is not a finite number");
+      v[k] = *x;
+    }
+    f(v, line_no);
+  }
+}
+
+std::int64_t as_int(double x, const std::string& path, std::int64_t line) {
+  if (x != std::floor(x)) throw io::InputError::at(path, line, "frame/id is not an integer");
+  return static_cast<std::int64_t>(x);
+}
+
+}  // namespace
+
+std::vector<ContactNetwork> read_pegs2(const std::string& positions, const std::string& adjacency) {
+  std::map<std::int64_t, ContactNetwork> frames;
+  for_rows(positions, 6, [&](const std::vector<double>& v, std::int64_t line) {
+    ContactNetwork& net = frames[as_int(v[0], positions, line)];
+    Particle p;
+    p.id = as_int(v[1], positions, line);
+    p.x = {v[2], v[3], 0};
+    p.radius = v[4];
+    if (!(p.radius > 0)) throw io::InputError::at(positions, line, "radius must be > 0");
+    net.particles.push_back(p);
+  });
+  struct Acc {
+    double fn = 0, ft = 0, ft_signed = 0;
+    int n = 0;
+  };
+  std::map<std::int64_t, std::map<std::pair<std::int64_t, std::int64_t>, Acc>> acc;
+  for_rows(adjacency, 5, [&](const std::vector<double>& v, std::int64_t line) {
+    const std::int64_t f = as_int(v[0], adjacency, line);
+    std::int64_t a = as_int(v[1], adjacency, line), b = as_int(v[2], adjacency, line);
+    auto it = frames.find(f);
+    auto known = [&](std::int64_t id) {
+      if (it == frames.end()) return false;
+      const auto& ps = it->second.particles;
+      return std::any_of(ps.begin(), ps.end(), [id](const Particle& p) { return p.id == id; });
+    };
+    if (!known(a) || (b != -1 && !known(b)))
+      throw io::InputError::at(adjacency, line, "frame " + std::to_string(f) + ": unknown particle id " +
+                                                    std::to_string(known(a) ? b : a));
+    if (a == b) throw io::InputError::at(adjacency, line, "self-contact");
+    const bool swap = b != -1 && a > b;
+    if (swap) std::swap(a, b);
+    Acc& s = acc[f][{a, b}];
+    s.fn += v[4];
+    s.ft += std::fabs(v[3]);
+    s.ft_signed += swap ? -v[3] : v[3];
+    ++s.n;
+  });
+  std::vector<ContactNetwork> out;
+  for (auto& [f, net] : frames) {
+    net.timestep = f;
+    net.dimension = 2;
+    std::sort(net.particles.begin(), net.particles.end(),
+              [](const Particle& x, const Particle& y) { return x.id < y.id; });
+    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (const auto& p : net.particles)
+      for (int k = 0; k < 2; ++k) lo[k] = std::min(lo[k], p.x[k] - p.radius), hi[k] = std::max(hi[k], p.x[k] + p.radius);
+    net.box.lo = {lo[0], lo[1], 0};
+    net.box.hi = {hi[0], hi[1], 0};
+    auto index = [&](std::int64_t id) {
+      auto it = std::lower_bound(net.particles.begin(), net.particles.end(), id,
+                                 [](const Particle& p, std::int64_t x) { return p.id < x; });
+      return static_cast<std::int32_t>(it - net.particles.begin());
+    };
+    for (const auto& [key, s] : acc[f]) {
+      Contact c;
+      c.id1 = key.first;
+      c.id2 = key.second;
+      c.i = index(c.id1);
+      c.wall = c.id2 == -1;
+      c.fn_signed = s.fn / s.n;
+      c.fn_mag = std::fabs(c.fn_signed);
+      c.ft_mag = s.ft / s.n;
+      if (!c.wall) {
+        c.j = index(c.id2);
+        const auto& pi = net.particles[static_cast<std::size_t>(c.i)];
+        const auto& pj = net.particles[static_cast<std::size_t>(c.j)];
+        c.branch = pi.x - pj.x;
+        const double l = norm(c.branch);
+        if (l > 0) {
+          const Vec3 n = (1 / l) * c.branch, t{-n.y, n.x, 0};
+          c.fn = c.fn_signed * n;
+          c.ft = (s.ft_signed / s.n) * t;
+        }
+        c.overlap = pi.radius + pj.radius - l;
+      }
+      if (s.n > 1) net.duplicate_rows += static_cast<std::size_t>(s.n - 1);
+      net.contacts.push_back(c);
+    }
+    // Canonical (id1, id2) order; a wall contact (id1, -1) comes first among id1's.
+    std::sort(net.contacts.begin(), net.contacts.end(), pair_less);
+    out.push_back(std::move(net));
+  }
+  return out;
+}
+
+}  // namespace forcescape::dem
