@@ -3,6 +3,8 @@
 // when Rscript is not installed.
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include "forcescape/correlate/lag_correlation.hpp"
 #include "forcescape/correlate/series_table.hpp"
 #include "test_util.hpp"
@@ -31,16 +33,15 @@ void compare_with_r(const Case& c, const std::string& name) {
     for (std::size_t t = 3; t < c.n; t += 97) (t % 2 ? x : y)[t] = std::nan("");
   fc_test::write_column(dir / "x.txt", x);
   fc_test::write_column(dir / "y.txt", y);
-  const std::string program =
-      "x <- scan('" + (dir / "x.txt").string() + "', quiet = TRUE, na.strings = 'NA')\n" +
-      "y <- scan('" + (dir / "y.txt").string() + "', quiet = TRUE, na.strings = 'NA')\n" +
-      "r <- ccf(x, y, lag.max = " + std::to_string(c.max_lag) + ", plot = FALSE" +
-      (c.gaps ? ", na.action = na.pass" : "") + ")\n" +
-      "stopifnot(all(r$lag[, 1, 1] == -" + std::to_string(c.max_lag) + ":" +
-      std::to_string(c.max_lag) + "))\n" + "writeLines(sprintf('%.17g', r$acf[, 1, 1]), '" +
-      (dir / "r.txt").string() + "')\n";
+  std::ostringstream program;  // (a stream: GCC 12 warns falsely on long string + chains)
+  program << "x <- scan('" << (dir / "x.txt").string() << "', quiet = TRUE, na.strings = 'NA')\n"
+          << "y <- scan('" << (dir / "y.txt").string() << "', quiet = TRUE, na.strings = 'NA')\n"
+          << "r <- ccf(x, y, lag.max = " << c.max_lag << ", plot = FALSE"
+          << (c.gaps ? ", na.action = na.pass" : "") << ")\n"
+          << "stopifnot(all(r$lag[, 1, 1] == -" << c.max_lag << ":" << c.max_lag << "))\n"
+          << "writeLines(sprintf('%.17g', r$acf[, 1, 1]), '" << (dir / "r.txt").string() << "')\n";
   std::string why;
-  ASSERT_TRUE(fc_test::run_r(dir, program, why)) << why;
+  ASSERT_TRUE(fc_test::run_r(dir, program.str(), why)) << why;
   const auto ref = fc_test::read_numbers(dir / "r.txt");
   ASSERT_EQ(ref.size(), static_cast<std::size_t>(2 * c.max_lag + 1));
   for (auto m : {CorrelationMethod::direct, CorrelationMethod::fft}) {
@@ -78,13 +79,13 @@ TEST(ROracle, RealForceRecordDisplacementVsForce) {
   const SeriesTable t = read_series_table(file);
   const auto force = t.column("Force"), disp = t.column("Displacement");
   // The record is a ramp; correlate the increments, which carry the sensor noise.
-  const std::string program =
-      "d <- read.csv('" + file + "', skip = 1, header = TRUE)[-1, ]\n" +
-      "f <- diff(as.numeric(d$Force)); s <- diff(as.numeric(d$Displacement))\n" +
-      "r <- ccf(f, s, lag.max = 300, plot = FALSE)\n" +
-      "writeLines(sprintf('%.17g', c(length(f), r$acf[, 1, 1])), '" + (dir / "r.txt").string() + "')\n";
+  std::ostringstream program;
+  program << "d <- read.csv('" << file << "', skip = 1, header = TRUE)[-1, ]\n"
+          << "f <- diff(as.numeric(d$Force)); s <- diff(as.numeric(d$Displacement))\n"
+          << "r <- ccf(f, s, lag.max = 300, plot = FALSE)\n"
+          << "writeLines(sprintf('%.17g', c(length(f), r$acf[, 1, 1])), '" << (dir / "r.txt").string() << "')\n";
   std::string why;
-  ASSERT_TRUE(fc_test::run_r(dir, program, why)) << why;
+  ASSERT_TRUE(fc_test::run_r(dir, program.str(), why)) << why;
   const auto ref = fc_test::read_numbers(dir / "r.txt");
   std::vector<double> df, ds;
   for (std::size_t i = 1; i < force.size(); ++i) {

@@ -83,9 +83,10 @@ inline std::string rscript() {
 inline bool run_r(const std::filesystem::path& dir, const std::string& program, std::string& why) {
   const auto script = dir / "oracle.R";
   std::ofstream(script) << program;
-  const std::string cmd = "'" + rscript() + "' --vanilla '" + script.string() + "' > '" +
-                          (dir / "r.log").string() + "' 2>&1";
-  if (std::system(cmd.c_str()) != 0) {
+  std::ostringstream cmd;  // (a stream: GCC 12 warns falsely on "lit" + std::string chains)
+  cmd << "'" << rscript() << "' --vanilla '" << script.string() << "' > '" << (dir / "r.log").string()
+      << "' 2>&1";
+  if (std::system(cmd.str().c_str()) != 0) {
     std::ifstream log(dir / "r.log");
     std::stringstream ss;
     ss << log.rdbuf();

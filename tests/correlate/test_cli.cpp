@@ -1,0 +1,183 @@
+// The time-series subcommands end to end: the xcorr contract (header, lags, values,
+// errors), R's ccf through the CLI, and events -> epoch on the real sheared-wall record.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <sstream>
+
+#include "forcescape/correlate/lag_correlation.hpp"
+#include "forcescape/correlate/series_table.hpp"
+#include "test_util.hpp"
+
+using namespace forcescape::correlate;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int status = 0;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Run run(const fs::path& dir, const std::string& args) {
+  const std::string cmd = std::string("'") + FORCESCAPE_CLI + "' " + args + " > '" + (dir / "stdout").string() +
+                          "' 2> '" + (dir / "stderr").string() + "'";
+  const int s = std::system(cmd.c_str());
+  return {WIFEXITED(s) ? WEXITSTATUS(s) : -1, slurp(dir / "stdout"), slurp(dir / "stderr")};
+}
+
+std::vector<std::string> lines(const std::string& s) {
+  std::vector<std::string> v;
+  std::stringstream ss(s);
+  std::string l;
+  while (std::getline(ss, l)) v.push_back(l);
+  return v;
+}
+
+std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+}  // namespace
+
+TEST(CliXcorr, ContractHeaderLagsAndValues) {
+  const auto dir = fc_test::temp_dir("cli_xcorr");
+  const auto x = fc_test::ar1(500, 0.8, 1), y = fc_test::ar1(500, 0.8, 2);
+  fc_test::write_column(dir / "x.csv", x, "x");
+  fc_test::write_column(dir / "y.csv", y);  // no header
+  const Run r = run(dir, "xcorr " + q(dir / "x.csv") + " " + q(dir / "y.csv") + " --max-lag 12 --rate 120");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto l = lines(r.out);
+  ASSERT_EQ(l.size(), 26u);
+  EXPECT_EQ(l[0], "lag,lag_seconds,r");
+  const auto ref = lag_correlation(x, y, {12, CorrelationMethod::direct, NanPolicy::refuse});
+  for (int k = -12; k <= 12; ++k) {
+    std::stringstream ss(l[static_cast<std::size_t>(k + 13)]);
+    std::string a, b, c;
+    std::getline(ss, a, ',');
+    std::getline(ss, b, ',');
+    std::getline(ss, c, ',');
+    EXPECT_EQ(std::stoi(a), k);
+    EXPECT_EQ(std::stod(b), k / 120.0);
+    EXPECT_NEAR(std::stod(c), ref.at(k), 1e-15);  // round-trip digits, either path
+  }
+  // --out writes the same bytes; the peak goes to stderr and to --peak.
+  const Run r2 = run(dir, "xcorr " + q(dir / "x.csv") + " " + q(dir / "y.csv") + " --max-lag 12 --rate 120 --out " +
+                              q(dir / "o.csv") + " --peak " + q(dir / "p.csv"));
+  ASSERT_EQ(r2.status, 0) << r2.err;
+  EXPECT_EQ(slurp(dir / "o.csv"), r.out);
+  EXPECT_NE(r2.err.find("peak r ="), std::string::npos);
+  EXPECT_EQ(lines(slurp(dir / "p.csv")).size(), 2u);
+  fs::remove_all(dir);
+}
+
+TEST(CliXcorr, BadInputIsOneLineAndNonZero) {
+  const auto dir = fc_test::temp_dir("cli_xcorr_bad");
+  const auto x = fc_test::ar1(100, 0.8, 1);
+  fc_test::write_column(dir / "x.csv", x);
+  fc_test::write_column(dir / "c.csv", std::vector<double>(100, 4.0));
+  fc_test::write_column(dir / "short.csv", std::vector<double>(x.begin(), x.begin() + 99));
+  auto gap = x;
+  gap[41] = std::nan("");
+  fc_test::write_column(dir / "gap.csv", gap, "v");
+  auto check = [&](const std::string& args, const std::string& needle) {
+    const Run r = run(dir, args);
+    EXPECT_NE(r.status, 0) << args;
+    EXPECT_EQ(lines(r.err).size(), 1u) << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty());
+  };
+  check("xcorr " + q(dir / "x.csv") + " " + q(dir / "c.csv") + " --max-lag 3", "c.csv: correlation undefined");
+  check("xcorr " + q(dir / "x.csv") + " " + q(dir / "short.csv") + " --max-lag 3", "unequal lengths");
+  check("xcorr " + q(dir / "gap.csv") + " " + q(dir / "x.csv") + " --max-lag 3", "gap.csv:43: missing value");
+  check("xcorr " + q(dir / "x.csv") + " " + q(dir / "nope.csv") + " --max-lag 3", "nope.csv");
+  check("xcorr " + q(dir / "x.csv") + " " + q(dir / "x.csv"), "--max-lag");
+  // Gaps skipped on request.
+  const Run ok = run(dir, "xcorr " + q(dir / "gap.csv") + " " + q(dir / "x.csv") + " --max-lag 3 --nan skip");
+  EXPECT_EQ(ok.status, 0) << ok.err;
+  fs::remove_all(dir);
+}
+
+TEST(CliXcorr, EqualsRsCcf) {
+  if (fc_test::rscript().empty()) GTEST_SKIP() << "Rscript not found: R ccf oracle not run";
+  const auto dir = fc_test::temp_dir("cli_r");
+  auto x = fc_test::ar1(30000, 0.95, 3), y = fc_test::ar1(30000, 0.9, 4);
+  for (std::size_t t = 20; t < y.size(); ++t) y[t] += x[t - 20];
+  fc_test::write_column(dir / "x.csv", x);
+  fc_test::write_column(dir / "y.csv", y);
+  std::string why;
+  ASSERT_TRUE(fc_test::run_r(dir,
+                             "x <- scan('" + (dir / "x.csv").string() + "', quiet = TRUE)\n" +
+                                 "y <- scan('" + (dir / "y.csv").string() + "', quiet = TRUE)\n" +
+                                 "writeLines(sprintf('%.17g', ccf(x, y, lag.max = 3000, plot = FALSE)$acf), '" +
+                                 (dir / "r.txt").string() + "')\n",
+                             why))
+      << why;
+  const auto ref = fc_test::read_numbers(dir / "r.txt");
+  for (const std::string m : {"direct", "fft"}) {
+    const Run r = run(dir, "xcorr " + q(dir / "x.csv") + " " + q(dir / "y.csv") + " --max-lag 3000 --method " + m +
+                               " --out " + q(dir / "o.csv"));
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto t = read_series_table((dir / "o.csv").string());
+    const auto rr = t.column("r");
+    ASSERT_EQ(rr.size(), ref.size());
+    double err = 0;
+    for (std::size_t i = 0; i < ref.size(); ++i) err = std::max(err, std::abs(rr[i] - ref[i]));
+    EXPECT_LT(err, 1e-12) << m;
+    // The planted 20-sample lead of x shows as a peak at lag -20.
+    EXPECT_NE(r.err.find("at lag -20 "), std::string::npos) << r.err;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(CliMovcorr, MissingWindowsAreReported) {
+  const auto dir = fc_test::temp_dir("cli_mov");
+  const auto x = fc_test::ar1(50, 0.5, 1), y = fc_test::ar1(50, 0.5, 2);
+  fc_test::write_column(dir / "x.csv", x);
+  fc_test::write_column(dir / "y.csv", y);
+  const Run r = run(dir, "movcorr " + q(dir / "x.csv") + " " + q(dir / "y.csv") + " --window 10 --step 5");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto l = lines(r.out);
+  ASSERT_EQ(l.size(), 11u);
+  EXPECT_EQ(l[0], "center,center_seconds,first,last,r,status");
+  EXPECT_EQ(l[1], "0,0,-5,4,,off_series");
+  EXPECT_EQ(l[10].substr(l[10].size() - 10), "off_series");  // centre 45: samples 40..49 fit
+  EXPECT_NE(r.err.find("off_series"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(CliEventsEpoch, RealShearedWallRecord) {
+  const std::string wall = fc_test::shared_data("dem/B_shear/B_shear_wall.txt");
+  if (wall.empty()) GTEST_SKIP() << "shared data absent: " << FORCESCAPE_SHARED_DATA;
+  const auto dir = fc_test::temp_dir("cli_events");
+  const Run e = run(dir, "events '" + wall + "' --column vx_wall --time-column time --position-column x_wall --out " +
+                             q(dir / "events.csv") + " --stats " + q(dir / "stats.csv"));
+  ASSERT_EQ(e.status, 0) << e.err;
+  EXPECT_NE(e.err.find("start threshold"), std::string::npos);
+  const auto ev = read_series_table((dir / "events.csv").string());
+  ASSERT_GE(ev.rows(), 1u);
+  EXPECT_EQ(ev.names, (std::vector<std::string>{"event", "start", "end", "peak", "start_time", "end_time",
+                                                "duration", "size", "peak_velocity", "truncated"}));
+  const Run p = run(dir, "epoch '" + wall + "' --column F_spring --events " + q(dir / "events.csv") +
+                             " --before 100 --after 50 --rate 50 --excluded " + q(dir / "ex.csv") +
+                             " --out " + q(dir / "epoch.csv"));
+  ASSERT_EQ(p.status, 0) << p.err;
+  const auto ep = read_series_table((dir / "epoch.csv").string());
+  EXPECT_EQ(ep.rows(), 151u);
+  // The spring force before the main slip: averaged over the events that fit.
+  const auto n = ep.column("n");
+  const auto ex = read_series_table((dir / "ex.csv").string());
+  EXPECT_EQ(static_cast<std::size_t>(n[0]) + (ex.rows()), ev.rows());
+  // Derivative and AUC run too.
+  const Run d = run(dir, "epoch '" + wall + "' --column F_spring --events " + q(dir / "events.csv") +
+                             " --before 100 --after 50 --rate 50 --derivative --auc-horizon 20 --auc-out " +
+                             q(dir / "auc.csv"));
+  ASSERT_EQ(d.status, 0) << d.err;
+  EXPECT_EQ(lines(slurp(dir / "auc.csv")).size(), 2u);
+  fs::remove_all(dir);
+}
