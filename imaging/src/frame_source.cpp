@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/videoio.hpp>
 #include <stdexcept>
 
@@ -224,6 +225,7 @@ class FileListSource final : public FrameSource {
   std::int64_t size() const override { return static_cast<std::int64_t>(files_.size()); }
   bool random_access() const override { return true; }
   std::string name(std::int64_t i) const override { return base_name(files_.at(i)); }
+  std::string path(std::int64_t i) const override { return files_.at(i); }
   std::optional<GreyImage> read(std::int64_t i) override {
     if (i < 0 || i >= size()) return std::nullopt;
     const std::string& f = files_[static_cast<std::size_t>(i)];
@@ -260,6 +262,7 @@ class TiffStackSource final : public FrameSource {
   std::int64_t size() const override { return pages_; }
   bool random_access() const override { return true; }
   std::string name(std::int64_t) const override { return base_name(path_); }
+  std::string path(std::int64_t) const override { return path_; }
   std::optional<GreyImage> read(std::int64_t i) override {
     if (i < 0 || i >= pages_) return std::nullopt;
     std::vector<cv::Mat> mats;
@@ -287,6 +290,7 @@ class VideoSource final : public FrameSource {
   std::int64_t size() const override { return -1; }
   bool random_access() const override { return false; }
   std::string name(std::int64_t) const override { return base_name(path_); }
+  std::string path(std::int64_t) const override { return path_; }
   std::optional<GreyImage> read(std::int64_t i) override {
     if (i != next_)
       throw std::logic_error("video frames must be read in order (" + path_ + ")");
@@ -305,7 +309,12 @@ class VideoSource final : public FrameSource {
     next_ = 0;
     std::error_code ec;
     if (!fs::exists(path_, ec)) throw io::InputError::at(path_, "no such file");
-    if (!cap_.open(path_) || !cap_.isOpened())
+    // OpenCV logs every backend it tries on failure; one clear error is ours to give.
+    const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+    bool ok = cap_.open(path_, cv::CAP_FFMPEG) && cap_.isOpened();
+    if (!ok) ok = cap_.open(path_, cv::CAP_ANY) && cap_.isOpened();
+    cv::utils::logging::setLogLevel(level);
+    if (!ok)
       throw io::InputError::at(path_, "not an image folder, glob, TIFF or readable video");
   }
   std::string path_;

@@ -20,6 +20,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include <time.h>
+
 #include <opencv2/core.hpp>
 
 #include "forcescape/io/diagram_csv.hpp"
@@ -37,10 +39,18 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// Stage times are this thread's CPU time, so they say where the work goes even when
+// other processes share the cores (wall time is reported separately).
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 constexpr std::int64_t kNoEnd = std::numeric_limits<std::int64_t>::max();
 
 std::string frame_error(const FrameSource& src, std::int64_t i, const std::string& what) {
-  return src.name(i) + ": frame " + std::to_string(i) + ": " + what;
+  return src.path(i) + ": frame " + std::to_string(i) + ": " + what;
 }
 
 // Keeps OpenCV's own thread pool out of the way while our pool runs (so "1 thread" means
@@ -146,11 +156,11 @@ FrameWork Runner::process(std::int64_t i, const GreyImage& img) {
   FrameWork w;
   w.row.frame = i;
   w.row.file = src_.name(i);
-  auto t0 = Clock::now();
+  double t0 = thread_cpu_seconds();
   GreyImage processed = preprocess(img, opt_.pre);
   FloatImage g2;
   if (opt_.gradient_squared) g2 = gradient_squared(processed);
-  w.t.preprocess = seconds_since(t0);
+  w.t.preprocess = thread_cpu_seconds() - t0;
 
   if (previews_.count(i)) {
     namespace fs = std::filesystem;
@@ -165,7 +175,7 @@ FrameWork Runner::process(std::int64_t i, const GreyImage& img) {
     }
   }
 
-  t0 = Clock::now();
+  t0 = thread_cpu_seconds();
   topology::Diagram d;
   if (opt_.gradient_squared) {
     d = topology::cubical_persistence(
@@ -192,7 +202,7 @@ FrameWork Runner::process(std::int64_t i, const GreyImage& img) {
     w.row.n[dim] = static_cast<std::int64_t>(topology::generator_count(d, dim));
     w.row.mean_lifespan[dim] = topology::mean_lifespan(d, dim);
   }
-  w.t.persistence = seconds_since(t0);
+  w.t.persistence = thread_cpu_seconds() - t0;
   if (opt_.times) w.row.time = opt_.times->at(i);
   if (opt_.w2) w.diagram = std::make_shared<const topology::Diagram>(std::move(d));
   return w;
@@ -207,7 +217,7 @@ void Runner::worker() {
       PairJob job = std::move(pairs_.back());
       pairs_.pop_back();
       lk.unlock();
-      auto t0 = Clock::now();
+      const double t0 = thread_cpu_seconds();
       std::array<double, 2> v{0, 0};
       std::string err;
       try {
@@ -218,7 +228,7 @@ void Runner::worker() {
       } catch (const std::exception& e) {
         err = e.what();
       }
-      const double dt = seconds_since(t0);
+      const double dt = thread_cpu_seconds() - t0;
       lk.lock();
       stage_.distance += dt;
       Slot& s = slots_[job.target];
@@ -241,7 +251,7 @@ void Runner::worker() {
 
     std::optional<GreyImage> img;
     std::string err;
-    auto t0 = Clock::now();
+    const double t0 = thread_cpu_seconds();
     try {
       img = src_.read(i);
     } catch (const io::InputError& e) {
@@ -249,7 +259,7 @@ void Runner::worker() {
     } catch (const std::exception& e) {
       err = frame_error(src_, i, e.what());
     }
-    const double t_decode = seconds_since(t0);
+    const double t_decode = thread_cpu_seconds() - t0;
     if (sequential) {
       lk.lock();
       reader_busy_ = false;

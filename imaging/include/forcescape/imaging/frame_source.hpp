@@ -48,6 +48,8 @@ class FrameSource {
   virtual bool random_access() const = 0;
   // The file column of frame i (the frame's file name, or the container's).
   virtual std::string name(std::int64_t i) const = 0;
+  // The file frame i comes from, as given (for error messages).
+  virtual std::string path(std::int64_t i) const { return name(i); }
   // Frame i; std::nullopt past the end. Throws io::InputError "<file>: frame i: <what>"
   // on a frame that cannot be decoded.
   virtual std::optional<GreyImage> read(std::int64_t i) = 0;

@@ -49,7 +49,7 @@ struct FrameRow {
   std::optional<double> time;
 };
 
-// Seconds summed over all frames (over all threads) per stage, and the wall time.
+// CPU seconds (each thread's own) summed over all frames per stage, and the wall time.
 struct StageTimes {
   double decode = 0, preprocess = 0, persistence = 0, distance = 0;
 };
