@@ -1,8 +1,75 @@
-// Placeholder: this subcommand is not built yet; it says so and fails.
-#include <stdexcept>
+// forcescape run FILE [--dry-run]: the main job, as described in a run description file.
+#include <cstdio>
+#include <iostream>
 
+#include "args.hpp"
 #include "commands.hpp"
+#include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/io/log.hpp"
+#include "forcescape/pipeline/interrupt.hpp"
+#include "forcescape/pipeline/plan.hpp"
+#include "forcescape/pipeline/run.hpp"
+#include "forcescape/pipeline/run_description.hpp"
 
 namespace forcescape::cli {
-int cmd_run(const Argv&) { throw std::runtime_error("not implemented yet"); }
+namespace {
+
+constexpr const char* kHelp = R"(usage: forcescape run FILE [--dry-run] [--threads N] [--restart] [--quiet]
+
+Runs the analysis described in FILE (a small TOML file; docs/run-description.md): reads
+the frames, computes what the requested outputs need and nothing more, and writes one
+HDF5 store (docs/store.md) and, if asked, an HTML report. The plan is printed first.
+
+Interrupting (Ctrl-C or kill) stores the frames in flight; running the same command again
+resumes from the first frame not stored, after checking that the run description and the
+input files are unchanged (stored frames are re-read and checksummed, never recomputed).
+
+options:
+  --dry-run     print the plan on stdout and stop (reads file names, no frame).
+  --threads N   worker threads (default: all cores). Results are identical at any N.
+  --restart     overwrite an existing store instead of resuming it.
+  --quiet       no progress line or log messages.
+)";
+
+}  // namespace
+
+int cmd_run(const Argv& argv) {
+  Args a(argv, {"threads"}, {"dry-run", "restart", "quiet"});
+  if (a.help()) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  if (a.positional().size() != 1) throw UsageError("expected one run description FILE (see --help)");
+  if (a.flag("quiet")) io::set_log_level(io::LogLevel::warn);
+  const auto d = pipeline::load_run_description(a.positional()[0]);
+  const auto plan = pipeline::make_plan(d);
+  if (a.flag("dry-run")) {
+    std::fputs(pipeline::format_plan(plan, d).c_str(), stdout);
+    return 0;
+  }
+  if (!a.flag("quiet")) std::fputs(pipeline::format_plan(plan, d).c_str(), stderr);
+  pipeline::RunOptions opt;
+  const long long threads = a.get_int("threads", 0);
+  if (threads < 0 || threads > 1024) throw UsageError("--threads must be 0..1024");
+  opt.threads = static_cast<int>(threads);
+  opt.restart = a.flag("restart");
+  opt.progress = !a.flag("quiet");
+  opt.stop = pipeline::install_interrupt_handler();
+  const auto sum = pipeline::execute_run(d, plan, opt);
+  if (sum.interrupted) {
+    std::fprintf(stderr,
+                 "forcescape run: interrupted with %lld of %lld frames stored in %s; run the same "
+                 "command again to resume\n",
+                 static_cast<long long>(sum.frames_resumed + sum.frames_computed),
+                 static_cast<long long>(sum.frames_total), d.store.c_str());
+    return 130;
+  }
+  io::log_info("run: " + std::to_string(sum.frames_computed) + " frames computed, " +
+               std::to_string(sum.frames_resumed) + " found in the store, " +
+               io::format_double(sum.seconds) + " s on " + std::to_string(sum.threads) + " threads");
+  std::printf("store: %s\n", d.store.c_str());
+  if (!d.report.empty()) std::printf("report: %s\n", d.report.c_str());
+  return 0;
+}
+
 }  // namespace forcescape::cli

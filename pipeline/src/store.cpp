@@ -267,6 +267,8 @@ void Store::remove(const std::string& object) {
                  "cannot remove");
 }
 
+void Store::create_group(const std::string& group) { impl_->ensure_group(group); }
+
 void Store::flush() { impl_->check(H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL), "/", "flush failed"); }
 
 template <class T>

@@ -211,7 +211,10 @@ TomlDocument parse_toml_subset(std::string_view text, const std::string& file) {
     if (p.eat('[')) {
       if (p.peek() == '[') p.fail("arrays of tables ([[...]]) are not supported");
       std::string name = p.key();
-      while (p.eat('.')) name += "." + p.key();
+      while (p.eat('.')) {
+        name += '.';
+        name += p.key();
+      }
       if (!p.eat(']')) p.fail("expected ']' to close the table header");
       if (!p.at_end_or_comment()) p.fail("unexpected text after the table header");
       if (doc.tables.count(name)) {

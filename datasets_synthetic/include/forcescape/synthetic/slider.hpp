@@ -29,7 +29,7 @@ struct SliderOptions {
   std::int64_t samples = 600;    // number of samples (= camera frames)
   double rate = 30;              // samples per second
   double stiffness = 1;          // k, force per unit of displacement
-  double drive_speed = 0.02;     // driver speed (force units per second when k = 1)
+  double drive_speed = 0.25;     // driver speed (force units per second when k = 1)
   double static_force = 1;       // mean force at which a slip starts
   double static_spread = 0.2;    // relative spread of the slip threshold
   double drop_min = 0.25, drop_max = 0.5;  // relative force drop of a slip

@@ -28,6 +28,7 @@ class Store {
   std::vector<std::string> list(const std::string& group) const;  // sorted member names
   bool is_group(const std::string& object) const;
   void remove(const std::string& object);
+  void create_group(const std::string& group);  // with its parents; no-op if it exists
   void flush();
 
   // Fixed datasets (replace an existing one of the same name). shape = {} means 1D of

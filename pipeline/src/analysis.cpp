@@ -1,0 +1,161 @@
+// The analysis stage (analysis.hpp).
+#include "analysis.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "forcescape/correlate/epoch_average.hpp"
+#include "forcescape/correlate/lag_correlation.hpp"
+#include "forcescape/correlate/slip_events.hpp"
+#include "forcescape/correlate/surrogates.hpp"
+#include "forcescape/io/error.hpp"
+#include "forcescape/io/log.hpp"
+#include "forcescape/pipeline/store_layout.hpp"
+#include "forcescape/topology/distance_series.hpp"
+
+namespace forcescape::pipeline {
+
+std::string correlation_group(const std::string& x, const std::string& y) {
+  return "/correlation/" + x + "__" + y;
+}
+
+namespace {
+
+void heatmap(Store& s, const RunDescription& d, const Plan& p, int threads) {
+  std::vector<topology::Diagram> frames;
+  const int dims[1] = {d.heatmap_dim};
+  for (std::int64_t j = p.heatmap_first; j < p.heatmap_first + p.heatmap_count; ++j)
+    frames.push_back(read_frame_diagram(s, j, dims));
+  topology::WassersteinOptions w;
+  w.q = d.q;
+  w.rel_error = d.rel_error;
+  auto m = topology::distance_matrix(frames, d.heatmap_dim, w, {}, static_cast<unsigned>(threads));
+  std::vector<double> v;
+  for (const auto& r : m.values) v.push_back(r.value);
+  const std::string ds = "/distances/heatmap_dim" + std::to_string(d.heatmap_dim);
+  s.write<double>(ds, v, {m.n, m.n});
+  s.set_attr(ds, "first", p.heatmap_first);
+  s.set_attr(ds, "count", p.heatmap_count);
+  s.set_attr(ds, "dim", std::int64_t{d.heatmap_dim});
+  s.set_attr(ds, "q", d.q);
+  s.set_attr(ds, "rel_error", d.rel_error);
+}
+
+void correlations(Store& s, const RunDescription& d, const Plan& p) {
+  for (const auto& c : d.correlations) {
+    auto x = read_series(s, c.x), y = read_series(s, c.y);
+    // Leading undefined values (W2 of the first frames) are trimmed from both.
+    std::size_t start = 0;
+    while (start < x.size() && (!std::isfinite(x[start]) || !std::isfinite(y[start]))) ++start;
+    std::vector<double> xs(x.begin() + static_cast<std::ptrdiff_t>(start), x.end());
+    std::vector<double> ys(y.begin() + static_cast<std::ptrdiff_t>(start), y.end());
+    bool gaps = false;
+    for (std::size_t i = 0; i < xs.size(); ++i) gaps |= !std::isfinite(xs[i]) || !std::isfinite(ys[i]);
+    correlate::LagCorrelationOptions lo;
+    lo.max_lag = d.max_lag;
+    lo.nan = gaps ? correlate::NanPolicy::skip : correlate::NanPolicy::refuse;
+    correlate::LagCorrelation r;
+    try {
+      r = correlate::lag_correlation(xs, ys, lo);
+    } catch (const io::InputError& e) {
+      throw io::InputError::at(d.file, c.line, "correlate " + c.x + ":" + c.y + ": " + e.what());
+    }
+    const auto peak = correlate::correlation_peak(r);
+    const std::string g = correlation_group(c.x, c.y);
+    std::vector<std::int64_t> lags;
+    std::vector<double> secs;
+    for (std::size_t i = 0; i < r.r.size(); ++i) {
+      lags.push_back(r.lag(i));
+      secs.push_back(static_cast<double>(r.lag(i)) * p.frame_spacing);
+    }
+    s.write<std::int64_t>(g + "/lag", lags);
+    s.write<double>(g + "/lag_seconds", secs);
+    s.write<double>(g + "/r", r.r);
+    s.set_attr(g, "x", c.x);
+    s.set_attr(g, "y", c.y);
+    s.set_attr(g, "n", static_cast<std::int64_t>(r.n));
+    s.set_attr(g, "first_frame", static_cast<std::int64_t>(start));
+    s.set_attr(g, "peak_lag", static_cast<std::int64_t>(peak.lag));
+    s.set_attr(g, "peak_lag_seconds", static_cast<double>(peak.lag) * p.frame_spacing);
+    s.set_attr(g, "peak_r", peak.r);
+    s.set_attr(g, "white_band", correlate::white_noise_band(r.n));
+    s.set_attr(g, "white_band_all_lags", correlate::white_noise_band_all_lags(r.n, r.max_lag));
+    if (d.surrogates > 0 && !gaps) {
+      correlate::SurrogateOptions so;
+      so.count = static_cast<std::size_t>(d.surrogates);
+      so.seed = d.seed;
+      auto t = correlate::surrogate_test(xs, ys, lo, so);
+      s.set_attr(g, "surrogate_band", t.band);
+      s.set_attr(g, "surrogate_p", t.p_value);
+      s.set_attr(g, "surrogates", static_cast<std::int64_t>(t.count));
+    }
+  }
+}
+
+void events(Store& s, const RunDescription& d, const Plan& p) {
+  auto v = read_series(s, d.events_velocity);
+  auto t = s.read<double>("/frames/time");
+  correlate::SlipEventOptions eo;
+  eo.coarse_threshold = d.events_coarse;
+  auto det = correlate::detect_slip_events(v, eo, t);
+  std::vector<std::int64_t> start, end, peak;
+  std::vector<double> start_time, duration, size, peak_v;
+  std::vector<std::uint8_t> trunc;
+  std::vector<correlate::EventSpan> spans;
+  for (const auto& e : det.events) {
+    start.push_back(static_cast<std::int64_t>(e.start));
+    end.push_back(static_cast<std::int64_t>(e.end));
+    peak.push_back(static_cast<std::int64_t>(e.peak));
+    start_time.push_back(t[e.start]);
+    duration.push_back(e.duration);
+    size.push_back(e.size);
+    peak_v.push_back(e.peak_velocity);
+    trunc.push_back(e.truncated ? 1 : 0);
+    spans.push_back({e.start, e.end});
+  }
+  s.write<std::int64_t>("/events/start", start);
+  s.write<std::int64_t>("/events/end", end);
+  s.write<std::int64_t>("/events/peak", peak);
+  s.write<double>("/events/start_time", start_time);
+  s.write<double>("/events/duration", duration);
+  s.write<double>("/events/size", size);
+  s.write<double>("/events/peak_velocity", peak_v);
+  s.write<std::uint8_t>("/events/truncated", trunc);
+  s.set_attr("/events", "velocity", d.events_velocity);
+  s.set_attr("/events", "coarse_threshold", det.coarse_threshold);
+  s.set_attr("/events", "start_threshold", det.start_threshold);
+  s.set_attr("/events", "stick_mean", det.stick_mean);
+  s.set_attr("/events", "stick_std", det.stick_std);
+  s.set_attr("/events", "count", static_cast<std::int64_t>(det.events.size()));
+  for (const auto& name : d.events_series) {
+    auto series = read_series(s, name);
+    correlate::EpochOptions po;
+    po.before = static_cast<std::size_t>(d.events_before);
+    po.after = static_cast<std::size_t>(d.events_after);
+    auto avg = correlate::epoch_average(series, spans, po);
+    const std::string g = "/events/aligned/" + name;
+    std::vector<std::int64_t> off;
+    std::vector<double> off_s;
+    for (std::size_t i = 0; i < avg.mean.size(); ++i) {
+      off.push_back(avg.first_offset + static_cast<std::int64_t>(i));
+      off_s.push_back(static_cast<double>(off.back()) * p.frame_spacing);
+    }
+    s.write<std::int64_t>(g + "/offset", off);
+    s.write<double>(g + "/offset_seconds", off_s);
+    s.write<double>(g + "/mean", avg.mean);
+    s.write<double>(g + "/std", avg.std);
+    s.write<double>(g + "/sem", avg.sem);
+    s.set_attr(g, "used", static_cast<std::int64_t>(avg.events_used));
+    s.set_attr(g, "excluded", static_cast<std::int64_t>(avg.excluded.size()));
+  }
+}
+
+}  // namespace
+
+void run_analysis(Store& s, const RunDescription& d, const Plan& p, int threads) {
+  if (p.heatmap) heatmap(s, d, p, threads);
+  correlations(s, d, p);
+  if (!d.events_velocity.empty()) events(s, d, p);
+}
+
+}  // namespace forcescape::pipeline

@@ -1,0 +1,190 @@
+// CSV export of a store (export.hpp).
+#include "forcescape/pipeline/export.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/io/error.hpp"
+#include "forcescape/pipeline/store.hpp"
+#include "forcescape/pipeline/store_layout.hpp"
+
+namespace forcescape::pipeline {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string num(double v) { return std::isfinite(v) || std::isinf(v) ? io::format_double(v) : ""; }
+
+class CsvFile {
+ public:
+  CsvFile(const fs::path& dir, const std::string& name, std::vector<std::string>& written)
+      : path_((dir / name).string()), out_(path_, std::ios::binary) {
+    if (!out_) throw std::runtime_error(path_ + ": cannot write");
+    written.push_back(path_);
+  }
+  ~CsvFile() noexcept(false) {
+    out_.flush();
+    if (!out_ && std::uncaught_exceptions() == 0) throw std::runtime_error(path_ + ": write failed");
+  }
+  std::ofstream& out() { return out_; }
+
+ private:
+  std::string path_;
+  std::ofstream out_;
+};
+
+std::string safe(const std::string& s) {  // file-name safe
+  std::string o;
+  for (char c : s) o += (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-') ? c : '_';
+  return o;
+}
+
+}  // namespace
+
+std::vector<std::string> export_store_csv(const std::string& store_path, const std::string& out_dir) {
+  Store s(store_path, Store::Mode::read);
+  if (!s.has_attr("/", "format") || s.attr_string("/", "format") != kStoreFormat)
+    throw io::InputError::at(store_path, "not a forcescape store");
+  fs::create_directories(out_dir);
+  const fs::path dir(out_dir);
+  std::vector<std::string> written;
+  const std::int64_t n = frames_done(s);
+  const auto un = static_cast<std::uint64_t>(n);
+
+  {  // series.csv
+    CsvFile f(dir, "series.csv", written);
+    auto index = s.read_range<std::int64_t>("/frames/index", 0, un);
+    auto time = s.read_range<double>("/frames/time", 0, un);
+    auto files = s.read_strings("/frames/file");
+    std::vector<std::string> names = series_names(s);
+    for (const auto& g : signal_names(s)) names.push_back(g);
+    std::vector<std::vector<double>> cols;
+    for (const auto& name : names) cols.push_back(read_series(s, name));
+    auto& o = f.out();
+    o << "frame,index,time,file";
+    for (const auto& name : names) o << ',' << name;
+    o << '\n';
+    for (std::int64_t k = 0; k < n; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      o << k << ',' << index[i] << ',' << num(time[i]) << ',' << fs::path(files[i]).filename().string();
+      for (const auto& c : cols) o << ',' << (i < c.size() ? num(c[i]) : "");
+      o << '\n';
+    }
+  }
+  if (!stored_diagram_dims(s).empty()) {  // diagrams.csv
+    CsvFile f(dir, "diagrams.csv", written);
+    auto& o = f.out();
+    o << "dim,birth,death,essential,frame,birth_cell,death_cell\n";
+    for (int dim : stored_diagram_dims(s)) {
+      const std::string g = diagram_group(dim);
+      auto off = s.read_range<std::int64_t>(g + "/offsets", 0, un + 1);
+      const auto total = static_cast<std::uint64_t>(off.back());
+      auto b = s.read_range<double>(g + "/birth", 0, total);
+      auto d = s.read_range<double>(g + "/death", 0, total);
+      auto e = s.read_range<std::uint8_t>(g + "/essential", 0, total);
+      auto bc = s.read_range<std::int64_t>(g + "/birth_cell", 0, total);
+      auto dc = s.read_range<std::int64_t>(g + "/death_cell", 0, total);
+      for (std::int64_t k = 0; k < n; ++k)
+        for (auto i = static_cast<std::size_t>(off[static_cast<std::size_t>(k)]);
+             i < static_cast<std::size_t>(off[static_cast<std::size_t>(k) + 1]); ++i)
+          o << dim << ',' << num(b[i]) << ',' << num(d[i]) << ',' << int{e[i]} << ',' << k << ','
+            << bc[i] << ',' << dc[i] << '\n';
+    }
+  }
+  for (int dim = 0; dim <= 2; ++dim) {  // heat maps
+    const std::string ds = "/distances/heatmap_dim" + std::to_string(dim);
+    if (!s.exists(ds)) continue;
+    CsvFile f(dir, "heatmap_dim" + std::to_string(dim) + ".csv", written);
+    auto& o = f.out();
+    auto v = s.read<double>(ds);
+    const auto m = static_cast<std::int64_t>(s.shape(ds)[0]);
+    const auto first = s.attr_int(ds, "first");
+    o << "frame";
+    for (std::int64_t j = 0; j < m; ++j) o << ',' << first + j;
+    o << '\n';
+    for (std::int64_t i = 0; i < m; ++i) {
+      o << first + i;
+      for (std::int64_t j = 0; j < m; ++j) o << ',' << num(v[static_cast<std::size_t>(i * m + j)]);
+      o << '\n';
+    }
+  }
+  if (!s.list("/correlation").empty()) {  // correlations
+    CsvFile summary(dir, "correlations.csv", written);
+    summary.out() << "x,y,n,peak_lag,peak_lag_seconds,peak_r,white_band,surrogate_band,surrogate_p\n";
+    for (const auto& name : s.list("/correlation")) {
+      const std::string g = "/correlation/" + name;
+      auto lag = s.read<std::int64_t>(g + "/lag");
+      auto sec = s.read<double>(g + "/lag_seconds");
+      auto r = s.read<double>(g + "/r");
+      CsvFile f(dir, "correlation_" + safe(name) + ".csv", written);
+      f.out() << "lag,lag_seconds,r\n";
+      for (std::size_t i = 0; i < lag.size(); ++i) f.out() << lag[i] << ',' << num(sec[i]) << ',' << num(r[i]) << '\n';
+      const bool sur = s.has_attr(g, "surrogate_band");
+      summary.out() << s.attr_string(g, "x") << ',' << s.attr_string(g, "y") << ',' << s.attr_int(g, "n") << ','
+                    << s.attr_int(g, "peak_lag") << ',' << num(s.attr_double(g, "peak_lag_seconds")) << ','
+                    << num(s.attr_double(g, "peak_r")) << ',' << num(s.attr_double(g, "white_band")) << ','
+                    << (sur ? num(s.attr_double(g, "surrogate_band")) : "") << ','
+                    << (sur ? num(s.attr_double(g, "surrogate_p")) : "") << '\n';
+    }
+  }
+  if (s.exists("/events/start")) {  // events
+    CsvFile f(dir, "events.csv", written);
+    auto& o = f.out();
+    auto st = s.read<std::int64_t>("/events/start"), en = s.read<std::int64_t>("/events/end"),
+         pk = s.read<std::int64_t>("/events/peak");
+    auto t = s.read<double>("/events/start_time"), du = s.read<double>("/events/duration"),
+         sz = s.read<double>("/events/size"), pv = s.read<double>("/events/peak_velocity");
+    auto tr = s.read<std::uint8_t>("/events/truncated");
+    o << "event,start,end,peak,start_time,duration,size,peak_velocity,truncated\n";
+    for (std::size_t i = 0; i < st.size(); ++i)
+      o << i << ',' << st[i] << ',' << en[i] << ',' << pk[i] << ',' << num(t[i]) << ',' << num(du[i])
+        << ',' << num(sz[i]) << ',' << num(pv[i]) << ',' << int{tr[i]} << '\n';
+    for (const auto& name : s.list("/events/aligned")) {
+      const std::string g = "/events/aligned/" + name;
+      CsvFile a(dir, "aligned_" + safe(name) + ".csv", written);
+      auto off = s.read<std::int64_t>(g + "/offset");
+      auto os = s.read<double>(g + "/offset_seconds"), mean = s.read<double>(g + "/mean"),
+           sd = s.read<double>(g + "/std"), sem = s.read<double>(g + "/sem");
+      a.out() << "offset,offset_seconds,mean,std,sem\n";
+      for (std::size_t i = 0; i < off.size(); ++i)
+        a.out() << off[i] << ',' << num(os[i]) << ',' << num(mean[i]) << ',' << num(sd[i]) << ','
+                << num(sem[i]) << '\n';
+    }
+  }
+  {  // inputs.csv
+    CsvFile f(dir, "inputs.csv", written);
+    auto& o = f.out();
+    o << "kind,name,file,crc32,bytes\n";
+    auto files = s.read_strings("/frames/file");
+    auto crc = s.read_range<std::uint32_t>("/frames/crc32", 0, un);
+    auto bytes = s.read_range<std::int64_t>("/frames/bytes", 0, un);
+    char hex[16];
+    for (std::int64_t k = 0; k < n; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      std::snprintf(hex, sizeof hex, "%08x", crc[i]);
+      o << "frame," << k << ',' << files[i] << ',' << hex << ',' << bytes[i] << '\n';
+    }
+    for (const auto& sig : s.list("/inputs/signals")) {
+      const std::string g = "/inputs/signals/" + sig;
+      std::snprintf(hex, sizeof hex, "%08llx", static_cast<unsigned long long>(s.attr_int(g, "crc32")));
+      o << "signal," << sig << ',' << s.attr_string(g, "file") << ',' << hex << ',' << s.attr_int(g, "bytes") << '\n';
+    }
+  }
+  {
+    CsvFile f(dir, "run.toml", written);
+    f.out() << s.read_string("/run/description");
+  }
+  {
+    CsvFile f(dir, "plan.txt", written);
+    f.out() << s.read_string("/run/plan");
+  }
+  std::sort(written.begin(), written.end());
+  return written;
+}
+
+}  // namespace forcescape::pipeline

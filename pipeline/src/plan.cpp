@@ -1,0 +1,160 @@
+// The planner (plan.hpp).
+#include "forcescape/pipeline/plan.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "forcescape/imaging/frame_source.hpp"
+#include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/io/error.hpp"
+
+namespace forcescape::pipeline {
+
+namespace {
+
+std::string dims_text(const std::vector<int>& dims) {
+  if (dims.empty()) return "none";
+  std::string s;
+  for (int d : dims) {
+    if (!s.empty()) s += ',';
+    s += std::to_string(d);
+  }
+  return s;
+}
+
+}  // namespace
+
+Plan make_plan(const RunDescription& d) {
+  Plan p;
+  if (d.frames) {
+    p.input = "frames";
+    p.source = d.frames->source;
+    p.files = imaging::is_glob(d.frames->source) ? imaging::expand_glob(d.frames->source)
+                                                 : imaging::list_frame_folder(d.frames->source);
+    p.sequence_frames = static_cast<std::int64_t>(p.files.size());
+  } else {
+    throw io::InputError::at(d.file, d.line_of("dem.atoms"),
+                             "[dem] runs need the dem/ importers, which this build does not "
+                             "have yet; use [frames] or `forcescape series dem`");
+  }
+
+  const std::int64_t last = d.last < 0 ? p.sequence_frames - 1 : d.last;
+  if (d.first >= p.sequence_frames)
+    throw io::InputError::at(d.file, d.line_of("select.first"),
+                             "select.first = " + std::to_string(d.first) + " but the input has " +
+                                 std::to_string(p.sequence_frames) + " frames");
+  if (last >= p.sequence_frames)
+    throw io::InputError::at(d.file, d.line_of("select.last"),
+                             "select.last = " + std::to_string(last) + " but the input has " +
+                                 std::to_string(p.sequence_frames) + " frames");
+  const double rate = d.frames ? d.frames->rate : d.dem->rate;
+  const double t0 = d.frames ? d.frames->t0 : d.dem->t0;
+  for (std::int64_t i = d.first; i <= last; i += d.stride) {
+    p.frames.push_back(i);
+    p.times.push_back(t0 + static_cast<double>(i) / rate);
+  }
+  p.frame_spacing = static_cast<double>(d.stride) / rate;
+  if (p.frames.size() < 2 && (!d.w2_dims.empty() || !d.correlations.empty()))
+    throw io::InputError::at(d.file, "the selection holds " + std::to_string(p.frames.size()) +
+                                         " frame(s): distances and correlations need >= 2");
+
+  p.stored_dims = d.dims;
+  p.w2_dims = d.w2_dims;
+  std::vector<int> engine = d.dims;
+  for (int dim : d.w2_dims) engine.push_back(dim);
+  if (d.heatmap) {
+    const auto n = static_cast<std::int64_t>(p.frames.size());
+    if (d.heatmap->first >= n)
+      throw io::InputError::at(d.file, d.line_of("compute.heatmap"),
+                               "compute.heatmap starts at selected frame " +
+                                   std::to_string(d.heatmap->first) + " but only " +
+                                   std::to_string(n) + " frames are selected");
+    p.heatmap = true;
+    p.heatmap_first = d.heatmap->first;
+    p.heatmap_count = std::min(d.heatmap->second, n - d.heatmap->first);
+    if (p.heatmap_count < 2)
+      throw io::InputError::at(d.file, d.line_of("compute.heatmap"),
+                               "compute.heatmap window holds fewer than 2 selected frames");
+    if (p.heatmap_count < d.heatmap->second)
+      p.notes.push_back("heat map window clipped to " + std::to_string(p.heatmap_count) +
+                        " frames (the selection ends)");
+    engine.push_back(d.heatmap_dim);
+    // The heat map reads its frames' diagrams back from the store: they must be kept.
+    if (std::find(p.stored_dims.begin(), p.stored_dims.end(), d.heatmap_dim) == p.stored_dims.end())
+      p.stored_dims.push_back(d.heatmap_dim);
+  }
+  for (int dim : d.w2_dims)  // W2 to the previous frame reads it back on resume
+    if (std::find(p.stored_dims.begin(), p.stored_dims.end(), dim) == p.stored_dims.end())
+      p.stored_dims.push_back(dim);
+  std::sort(p.stored_dims.begin(), p.stored_dims.end());
+  for (int dim : engine) p.engine_dims.add(dim);
+
+  if (!p.engine_dims.has(1))
+    p.notes.push_back("dim 1 not computed: no beta1 output asked for (no dual pass)");
+  if (d.w2_dims.empty() && !d.heatmap) p.notes.push_back("no distances: none asked for");
+  if (d.frames && d.frames->rescale == "global") p.global_range_pass = true;
+  if (d.stride > 1 || d.first > 0 || last < p.sequence_frames - 1)
+    p.notes.push_back(std::to_string(p.sequence_frames - static_cast<std::int64_t>(p.frames.size())) +
+                      " of " + std::to_string(p.sequence_frames) +
+                      " frames outside the selection are never read");
+  p.classical = d.classical;
+  p.series = produced_series(d);
+  return p;
+}
+
+std::string format_plan(const Plan& p, const RunDescription& d) {
+  std::ostringstream s;
+  s << "plan for run '" << d.name << "' (" << (d.file.empty() ? "<text>" : d.file) << ")\n";
+  s << "  input       " << p.input << " " << p.source << ": " << p.sequence_frames << " frames\n";
+  s << "  selection   " << p.frames.size() << " frames (first " << d.first << ", last "
+    << (d.last < 0 ? p.sequence_frames - 1 : d.last) << ", stride " << d.stride << "), "
+    << io::format_double(p.frame_spacing) << " s apart\n";
+  if (d.frames) {
+    const auto& f = *d.frames;
+    s << "  preprocess  channel " << f.channel << ", threshold "
+      << (f.threshold < 0 ? std::string("none")
+                          : (f.threshold_mode == "percentile" ? "p" : "") + io::format_double(f.threshold))
+      << ", rescale " << f.rescale << (p.global_range_pass ? " (one range pass over the selection)" : "")
+      << ", closing radius " << f.close_radius << ", " << f.connectivity << "-connectivity\n";
+  }
+  std::vector<int> eng;
+  for (int dim = 0; dim <= 2; ++dim)
+    if (p.engine_dims.has(dim)) eng.push_back(dim);
+  s << "  persistence dims " << dims_text(eng) << " per frame; diagrams stored for dims "
+    << dims_text(p.stored_dims) << "\n";
+  std::string measures;
+  if (d.tp) measures += " tp";
+  if (d.counts) measures += " count";
+  if (d.mean_lifespan) measures += " mean_lifespan";
+  if (!d.bands.empty()) measures += " bands(" + std::to_string(d.bands.size()) + ")";
+  s << "  measures   " << (measures.empty() ? " none" : measures) << " in dims " << dims_text(d.dims)
+    << "\n";
+  if (!p.w2_dims.empty())
+    s << "  distances   W" << (std::isinf(d.q) ? std::string("inf") : io::format_double(d.q))
+      << " to the frame " << d.w2_stride << " earlier, dims " << dims_text(p.w2_dims)
+      << (d.rel_error > 0 ? ", rel. error " + io::format_double(d.rel_error) : ", exact") << "\n";
+  if (p.heatmap)
+    s << "  heat map    dim " << d.heatmap_dim << ", selected frames " << p.heatmap_first << ".."
+      << p.heatmap_first + p.heatmap_count - 1 << " (" << p.heatmap_count * (p.heatmap_count - 1) / 2
+      << " pairs)\n";
+  for (const auto& sig : d.signals)
+    s << "  signal      " << sig.name << " = " << sig.file << " column '" << sig.value_column << "'"
+      << (sig.time_column.empty() ? " (one row per frame)" : " at times '" + sig.time_column + "'")
+      << "\n";
+  for (const auto& c : d.correlations)
+    s << "  correlate   r(" << c.x << ", " << c.y << ") at lags -" << d.max_lag << ".." << d.max_lag
+      << (d.surrogates > 0 ? ", " + std::to_string(d.surrogates) + " surrogates" : "") << "\n";
+  if (!d.events_velocity.empty()) {
+    s << "  events      slips from '" << d.events_velocity << "', averages over [-"
+      << d.events_before << ", " << d.events_after << "] frames of";
+    for (const auto& e : d.events_series) s << " " << e;
+    s << "\n";
+  }
+  s << "  store       " << d.store << " (flushed every " << d.chunk << " frames; resumable)\n";
+  if (!d.report.empty()) s << "  report      " << d.report << "\n";
+  for (const auto& n : p.notes) s << "  skipped     " << n << "\n";
+  return s.str();
+}
+
+}  // namespace forcescape::pipeline

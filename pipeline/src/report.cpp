@@ -1,0 +1,363 @@
+// The HTML report (report.hpp). Plots are chosen from what the store holds, so the same
+// code reports a beta0-only run and a full one.
+#include "forcescape/pipeline/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/pipeline/png.hpp"
+#include "forcescape/pipeline/run_description.hpp"
+#include "forcescape/pipeline/store_layout.hpp"
+#include "forcescape/pipeline/svg_plot.hpp"
+
+namespace forcescape::pipeline {
+
+namespace {
+
+constexpr const char* kColors[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e",
+                                   "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+
+constexpr const char* kStyle = R"(
+body { font-family: -apple-system, 'Segoe UI', Helvetica, Arial, sans-serif; margin: 24px 32px;
+       color: #222; background: #fafafa; }
+h1 { font-size: 24px; margin-bottom: 4px; }
+h2 { font-size: 18px; margin-top: 28px; border-bottom: 1px solid #ccc; padding-bottom: 4px; }
+.sub { color: #666; font-size: 13px; }
+.row { display: flex; flex-wrap: wrap; gap: 14px; align-items: flex-start; }
+.card { background: white; border: 1px solid #ddd; border-radius: 4px; padding: 8px; }
+.card p { margin: 4px 0 0 0; font-size: 12px; color: #555; max-width: 640px; }
+table { border-collapse: collapse; font-size: 13px; background: white; }
+td, th { border: 1px solid #ddd; padding: 4px 8px; text-align: right; }
+th { background: #f0f0f0; }
+td.l, th.l { text-align: left; }
+pre { background: white; border: 1px solid #ddd; padding: 8px; font-size: 12px; overflow-x: auto; }
+img.frame { width: 420px; height: auto; image-rendering: pixelated; border: 1px solid #ccc; }
+)";
+
+std::string fmt(double v, int digits = 4) {
+  if (!std::isfinite(v)) return "–";
+  std::ostringstream s;
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
+std::string card(const std::string& inner, const std::string& caption = "") {
+  return "<div class='card'>" + inner + (caption.empty() ? "" : "<p>" + caption + "</p>") + "</div>\n";
+}
+
+std::string png_img(const Store& s, const std::string& ds, const std::string& alt) {
+  auto shape = s.shape(ds);
+  auto px = s.read<std::uint8_t>(ds);
+  auto png = encode_png(px, static_cast<std::int64_t>(shape[1]), static_cast<std::int64_t>(shape[0]), 1);
+  return "<img class='frame' alt='" + xml_escape(alt) + "' src='data:image/png;base64," + base64(png) + "'/>";
+}
+
+std::string frames_section(const Store& s) {
+  if (!s.exists("/previews/raw")) return "";
+  std::string out = "<h2>Frames</h2>\n<div class='row'>\n";
+  const auto frame = s.attr_int("/previews", "frame");
+  const std::string file = s.attr_string("/previews", "file");
+  const std::string name = std::filesystem::path(file).filename().string();
+  out += card(png_img(s, "/previews/raw", "raw frame"),
+              "Raw frame " + std::to_string(frame) + " (" + xml_escape(name) + ")");
+  out += card(png_img(s, "/previews/processed", "processed frame"),
+              "The same frame after preprocessing: the filtration the engine sees.");
+  return out + "</div>\n";
+}
+
+std::vector<std::int64_t> chosen_frames(const Store& s, const RunDescription* d) {
+  const std::int64_t n = frames_done(s);
+  std::vector<std::int64_t> out;
+  if (d && !d->report_diagram_frames.empty()) {
+    for (auto f : d->report_diagram_frames)
+      if (f < n) out.push_back(f);
+  } else if (n > 0) {
+    out = {0, n / 2};
+    // The frame of the largest change, when distances were computed.
+    for (const auto& name : series_names(s))
+      if (name.rfind("w2_", 0) == 0) {
+        auto w = read_series(s, name);
+        std::int64_t best = -1;
+        for (std::size_t i = 0; i < w.size(); ++i)
+          if (std::isfinite(w[i]) && (best < 0 || w[i] > w[static_cast<std::size_t>(best)]))
+            best = static_cast<std::int64_t>(i);
+        if (best >= 0) out.push_back(best);
+        break;
+      }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::string diagrams_section(const Store& s, const RunDescription* d) {
+  auto dims = stored_diagram_dims(s);
+  if (dims.empty() || frames_done(s) == 0) return "";
+  auto times = s.read<double>("/frames/time");
+  std::string out = "<h2>Persistence diagrams</h2>\n<div class='row'>\n";
+  for (auto f : chosen_frames(s, d)) {
+    auto dg = read_frame_diagram(s, f);
+    Plot p;
+    p.id = "pd" + std::to_string(f);
+    p.width = 400;
+    p.height = 380;
+    p.equal_axes = true;
+    p.title = "frame " + std::to_string(f) + " (t = " + fmt(times[static_cast<std::size_t>(f)]) + " s)";
+    p.xlabel = "death";
+    p.ylabel = "birth";
+    std::string caption;
+    for (int dim : dims) {
+      PlotLine l;
+      l.markers = true;
+      l.color = kColors[dim];
+      std::size_t ess = 0;
+      for (const auto& pt : dg.points) {
+        if (pt.dim != dim) continue;
+        l.x.push_back(pt.death);
+        l.y.push_back(pt.birth);
+        ess += pt.essential;
+      }
+      l.label = "dim " + std::to_string(dim) + " (" + std::to_string(l.x.size()) + ")";
+      caption += "dim " + std::to_string(dim) + ": " + std::to_string(l.x.size()) + " points (" +
+                 std::to_string(ess) + " essential). ";
+      p.lines.push_back(std::move(l));
+    }
+    out += card(render_svg(p), caption + "Superlevel: birth >= death; distance to the diagonal is persistence.");
+  }
+  return out + "</div>\n";
+}
+
+std::vector<double> event_times(const Store& s) {
+  if (!s.exists("/events/start_time")) return {};
+  return s.read<double>("/events/start_time");
+}
+
+std::string series_section(const Store& s) {
+  auto times = s.read<double>("/frames/time");
+  times.resize(static_cast<std::size_t>(frames_done(s)));
+  std::vector<std::string> panels;
+  for (const auto& sig : signal_names(s)) panels.push_back(sig);
+  for (const auto& n : series_names(s))
+    if (n.rfind("tp", 0) == 0 && n.find("_band") == std::string::npos) panels.push_back(n);
+  for (const auto& n : series_names(s))
+    if (n.rfind("w2_", 0) == 0) panels.push_back(n);
+  if (panels.empty()) return "";
+  auto ev = event_times(s);
+  std::string out = "<h2>Series against the macroscopic signal</h2>\n<div class='row'>\n";
+  int k = 0;
+  for (const auto& name : panels) {
+    Plot p;
+    p.id = "series-" + name;
+    p.width = 1300;
+    p.height = 170;
+    if (!times.empty()) {
+      p.xmin = times.front();
+      p.xmax = times.back();
+    }
+    p.title = name;
+    p.xlabel = "time (s)";
+    p.ylabel = name;
+    p.legend = false;
+    PlotLine l;
+    l.x = times;
+    l.y = read_series(s, name);
+    l.y.resize(l.x.size(), std::numeric_limits<double>::quiet_NaN());
+    l.color = kColors[k++ % 8];
+    l.width = 1.3;
+    p.lines.push_back(std::move(l));
+    for (double t : ev) p.refs.push_back({t, true, "#bbb", true, ""});
+    out += card(render_svg(p));
+  }
+  std::string caption = ev.empty() ? "" : "Dashed grey lines: slip starts (" + std::to_string(ev.size()) + " events).";
+  return out + "</div>\n" + (caption.empty() ? "" : "<p class='sub'>" + caption + "</p>\n");
+}
+
+std::string heatmap_section(const Store& s) {
+  std::string out;
+  for (int dim = 0; dim <= 2; ++dim) {
+    const std::string ds = "/distances/heatmap_dim" + std::to_string(dim);
+    if (!s.exists(ds)) continue;
+    auto shape = s.shape(ds);
+    auto v = s.read<double>(ds);
+    const auto n = static_cast<std::int64_t>(shape[0]);
+    double hi = 0;
+    for (double x : v)
+      if (std::isfinite(x)) hi = std::max(hi, x);
+    std::vector<std::uint8_t> rgb(static_cast<std::size_t>(n * n * 3));
+    for (std::size_t i = 0; i < v.size(); ++i) viridis(hi > 0 ? v[i] / hi : 0, &rgb[3 * i]);
+    auto png = encode_png(rgb, n, n, 3);
+    const auto first = s.attr_int(ds, "first");
+    auto times = s.read<double>("/frames/time");
+    ImagePlot p;
+    p.title = "W" + fmt(s.attr_double(ds, "q")) + " heat map, dim " + std::to_string(dim);
+    p.xlabel = "time (s)";
+    p.ylabel = "time (s)";
+    p.png_base64 = base64(png);
+    const double t0 = times[static_cast<std::size_t>(first)];
+    const double t1 = times[static_cast<std::size_t>(first + n - 1)];
+    p.x0 = p.y0 = t0;
+    p.x1 = p.y1 = t1;
+    p.lo = 0;
+    p.hi = hi;
+    p.colorbar_label = "W" + fmt(s.attr_double(ds, "q"));
+    out += card(render_svg(p), "Pairwise distances between the diagrams of frames " +
+                                   std::to_string(first) + ".." + std::to_string(first + n - 1) +
+                                   " (each pair computed once).");
+  }
+  return out.empty() ? "" : "<h2>Distance heat map</h2>\n<div class='row'>\n" + out + "</div>\n";
+}
+
+std::string correlation_section(const Store& s) {
+  auto groups = s.list("/correlation");
+  if (groups.empty()) return "";
+  std::string table =
+      "<table><tr><th class='l'>x</th><th class='l'>y</th><th>peak lag (frames)</th><th>peak lag "
+      "(s)</th><th>peak r</th><th>white-noise band</th><th>surrogate band</th><th>surrogate p</th></tr>\n";
+  std::string plots;
+  for (const auto& name : groups) {
+    const std::string g = "/correlation/" + name;
+    const double band = s.attr_double(g, "white_band");
+    const bool sur = s.has_attr(g, "surrogate_band");
+    table += "<tr><td class='l'>" + xml_escape(s.attr_string(g, "x")) + "</td><td class='l'>" +
+             xml_escape(s.attr_string(g, "y")) + "</td><td>" + std::to_string(s.attr_int(g, "peak_lag")) +
+             "</td><td>" + fmt(s.attr_double(g, "peak_lag_seconds")) + "</td><td>" +
+             fmt(s.attr_double(g, "peak_r")) + "</td><td>±" + fmt(band, 3) + "</td><td>" +
+             (sur ? "±" + fmt(s.attr_double(g, "surrogate_band"), 3) : "–") + "</td><td>" +
+             (sur ? fmt(s.attr_double(g, "surrogate_p"), 3) : "–") + "</td></tr>\n";
+    Plot p;
+    p.id = "xc-" + name;
+    p.width = 600;
+    p.height = 280;
+    p.title = "r(" + s.attr_string(g, "x") + ", " + s.attr_string(g, "y") + ")";
+    p.xlabel = "lag (s); > 0: " + s.attr_string(g, "y") + " leads";
+    p.ylabel = "r";
+    PlotLine l;
+    l.x = s.read<double>(g + "/lag_seconds");
+    l.y = s.read<double>(g + "/r");
+    l.stems = true;
+    l.color = "#1f77b4";
+    l.width = 1.2;
+    l.label = "";
+    p.lines.push_back(l);
+    PlotBand b;
+    b.x = {l.x.front(), l.x.back()};
+    b.lo = {-band, -band};
+    b.hi = {band, band};
+    b.color = "#888";
+    b.label = "95% white noise";
+    p.bands.push_back(b);
+    if (sur) {
+      const double sb = s.attr_double(g, "surrogate_band");
+      p.refs.push_back({sb, false, "#d62728", true, "95% surrogates"});
+      p.refs.push_back({-sb, false, "#d62728", true, ""});
+    }
+    p.refs.push_back({s.attr_double(g, "peak_lag_seconds"), true, "#2ca02c", true, "peak"});
+    p.refs.push_back({0, false, "#444", false, ""});
+    plots += card(render_svg(p));
+  }
+  table += "</table>\n";
+  return "<h2>Cross-correlation against lag</h2>\n" + table + "<div class='row'>\n" + plots +
+         "</div>\n<p class='sub'>r<sub>xy</sub>(k) as R's ccf(x, y): at k > 0, x is paired with earlier "
+         "y. Grey band: ±1.96/√n; red dashed: 95% quantile of the peak |r| of phase-randomised "
+         "surrogates of y (they keep its autocorrelation).</p>\n";
+}
+
+std::string events_section(const Store& s) {
+  if (!s.exists("/events")) return "";
+  std::string out = "<h2>Slip events and event-aligned averages</h2>\n";
+  const auto count = s.attr_int("/events", "count");
+  out += "<p class='sub'>" + std::to_string(count) + " slip events from '" +
+         xml_escape(s.attr_string("/events", "velocity")) + "' (coarse threshold " +
+         fmt(s.attr_double("/events", "coarse_threshold")) + ", start threshold mean + std of stick = " +
+         fmt(s.attr_double("/events", "start_threshold")) + ").</p>\n<div class='row'>\n";
+  int k = 0;
+  for (const auto& name : s.list("/events/aligned")) {
+    const std::string g = "/events/aligned/" + name;
+    Plot p;
+    p.id = "ev-" + name;
+    p.width = 420;
+    p.height = 260;
+    p.title = name + " around slip starts";
+    p.xlabel = "time from slip start (s)";
+    p.ylabel = name;
+    PlotLine l;
+    l.x = s.read<double>(g + "/offset_seconds");
+    l.y = s.read<double>(g + "/mean");
+    auto sd = s.read<double>(g + "/std");
+    l.color = kColors[k++ % 8];
+    l.label = "mean of " + std::to_string(s.attr_int(g, "used"));
+    PlotBand b;
+    b.x = l.x;
+    for (std::size_t i = 0; i < l.y.size(); ++i) {
+      const double e = std::isfinite(sd[i]) ? sd[i] : 0;
+      b.lo.push_back(l.y[i] - e);
+      b.hi.push_back(l.y[i] + e);
+    }
+    b.color = l.color;
+    b.label = "± std";
+    p.bands.push_back(b);
+    p.lines.push_back(l);
+    p.refs.push_back({0, true, "#444", true, ""});
+    out += card(render_svg(p), std::to_string(s.attr_int(g, "used")) + " events averaged, " +
+                                   std::to_string(s.attr_int(g, "excluded")) + " excluded (window off the record or into the previous slip).");
+  }
+  return out + "</div>\n";
+}
+
+std::string provenance_section(const Store& s) {
+  std::string out = "<h2>Run description, plan and provenance</h2>\n";
+  out += "<div class='row'><div class='card'><b>run description</b><pre>" +
+         xml_escape(s.read_string("/run/description")) + "</pre></div>";
+  out += "<div class='card'><b>plan</b><pre>" + xml_escape(s.read_string("/run/plan")) + "</pre>";
+  out += "<b>inputs</b><pre>" + std::to_string(frames_done(s)) +
+         " frames, each with its crc32 in /frames/crc32\n";
+  for (const auto& sig : s.list("/inputs/signals")) {
+    const std::string g = "/inputs/signals/" + sig;
+    char crc[16];
+    std::snprintf(crc, sizeof crc, "%08llx", static_cast<unsigned long long>(s.attr_int(g, "crc32")));
+    out += "signal " + xml_escape(sig) + ": " + xml_escape(s.attr_string(g, "file")) + " crc32 " + crc + "\n";
+  }
+  out += "</pre></div></div>\n";
+  return out;
+}
+
+}  // namespace
+
+std::string render_report(const Store& s) {
+  std::unique_ptr<RunDescription> d;
+  try {
+    d = std::make_unique<RunDescription>(
+        parse_run_description(s.read_string("/run/description"), "<store>", ""));
+  } catch (const std::exception&) {
+    d.reset();  // an older or edited description: report with defaults
+  }
+  const std::string name = s.has_attr("/run", "name") ? s.attr_string("/run", "name") : "run";
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'>\n<title>forcescape report: "
+    << xml_escape(name) << "</title>\n<style>" << kStyle << "</style></head><body>\n";
+  h << "<h1>forcescape report: " << xml_escape(name) << "</h1>\n";
+  h << "<div class='sub'>forcescape " << xml_escape(s.attr_string("/", "forcescape_version")) << " · "
+    << frames_done(s) << " of " << s.attr_int("/frames", "frames_total") << " frames · store "
+    << xml_escape(std::filesystem::path(s.path()).filename().string())
+    << (s.attr_int("/", "complete") == 1 ? "" : " · <b>incomplete run</b>") << "</div>\n";
+  h << frames_section(s) << series_section(s) << correlation_section(s) << diagrams_section(s, d.get())
+    << heatmap_section(s) << events_section(s) << provenance_section(s);
+  h << "</body></html>\n";
+  return h.str();
+}
+
+void write_report(const Store& s, const std::string& html_path) {
+  std::filesystem::path p(html_path);
+  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
+  std::ofstream out(html_path, std::ios::binary);
+  out << render_report(s);
+  if (!out) throw std::runtime_error(html_path + ": cannot write the report");
+}
+
+}  // namespace forcescape::pipeline

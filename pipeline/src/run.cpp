@@ -1,0 +1,597 @@
+// Streamed, threaded, resumable execution of a plan (run.hpp).
+#include "forcescape/pipeline/run.hpp"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <optional>
+#include <thread>
+
+#include "analysis.hpp"
+#include "forcescape/correlate/resample.hpp"
+#include "forcescape/correlate/series_table.hpp"
+#include "forcescape/imaging/frame_source.hpp"
+#include "forcescape/imaging/image_io.hpp"
+#include "forcescape/imaging/preprocess.hpp"
+#include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/io/error.hpp"
+#include "forcescape/io/log.hpp"
+#include "forcescape/pipeline/report.hpp"
+#include "forcescape/pipeline/store.hpp"
+#include "forcescape/pipeline/store_layout.hpp"
+#include "forcescape/topology/cubical_persistence.hpp"
+#include "forcescape/topology/measures.hpp"
+#include "forcescape/topology/wasserstein.hpp"
+#include "forcescape/version.hpp"
+
+namespace forcescape::pipeline {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+std::vector<std::uint8_t> read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw io::InputError::at(path, "cannot open");
+  in.seekg(0, std::ios::end);
+  const auto size = static_cast<std::size_t>(in.tellg());
+  in.seekg(0);
+  std::vector<std::uint8_t> out(size);
+  if (size > 0 && !in.read(reinterpret_cast<char*>(out.data()), static_cast<std::streamsize>(size)))
+    throw io::InputError::at(path, "read failed");
+  return out;
+}
+
+std::uint32_t crc_of(const std::vector<std::uint8_t>& b) {
+  uLong c = crc32(0L, Z_NULL, 0);
+  std::size_t pos = 0;
+  while (pos < b.size()) {  // zlib takes uInt lengths
+    const std::size_t n = std::min<std::size_t>(b.size() - pos, 1u << 30);
+    c = crc32(c, b.data() + pos, static_cast<uInt>(n));
+    pos += n;
+  }
+  return static_cast<std::uint32_t>(c);
+}
+
+// Runs fn(0..n-1) on `threads` threads (the caller is one of them).
+void parallel_for(std::size_t n, int threads, const std::function<void(std::size_t)>& fn) {
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t i; (i = next.fetch_add(1)) < n;) fn(i);
+  };
+  std::vector<std::thread> pool;
+  const auto extra = static_cast<std::size_t>(std::max(threads, 1) - 1);
+  for (std::size_t t = 0; t < std::min(extra, n > 0 ? n - 1 : 0); ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+}
+
+// The per-frame measures of produced_series() that come from one frame's diagram, in
+// that order (w2_* and signals excluded).
+std::vector<std::string> frame_measure_names(const RunDescription& d) {
+  std::vector<std::string> out;
+  for (const auto& s : produced_series(d)) {
+    if (s.rfind("w2_", 0) == 0) continue;
+    bool signal = false;
+    for (const auto& g : d.signals) signal |= g.name == s;
+    if (!signal) out.push_back(s);
+  }
+  return out;
+}
+
+std::vector<double> frame_measures(const RunDescription& d, const topology::Diagram& dg) {
+  std::vector<double> out;
+  for (int dim : d.dims) {
+    if (d.tp) out.push_back(topology::total_persistence(dg, dim));
+    if (d.counts) out.push_back(static_cast<double>(topology::generator_count(dg, dim)));
+    if (d.mean_lifespan) out.push_back(topology::mean_lifespan(dg, dim));
+    if (!d.bands.empty()) {
+      auto b = topology::by_birth_band(dg, dim, d.bands, d.band_ref);
+      for (std::size_t i = 0; i < d.bands.size(); ++i) {
+        out.push_back(b.tp[i]);
+        out.push_back(static_cast<double>(b.count[i]));
+      }
+    }
+  }
+  return out;
+}
+
+struct FrameWork {
+  std::uint32_t crc = 0;
+  std::int64_t bytes = 0;
+  std::int64_t width = 0, height = 0;
+  topology::Diagram diagram;
+  std::vector<double> measures;
+  std::vector<double> w2;  // one per plan.w2_dims
+  std::optional<imaging::GreyImage> raw, processed;  // the report's preview frame only
+  StageSeconds t;
+  std::exception_ptr error;
+};
+
+imaging::GreyImage as_8bit(const imaging::GreyImage& g) {
+  return g.bits == 8 ? g : imaging::to_8bit(g);
+}
+
+class Runner {
+ public:
+  Runner(const RunDescription& d, const Plan& p, const RunOptions& o)
+      : d_(d), p_(p), o_(o), measure_names_(frame_measure_names(d)) {
+    threads_ = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const auto& f = *d.frames;
+    mix_ = imaging::ChannelMix::parse(f.channel);
+    if (f.threshold < 0) {
+      pre_.threshold.kind = imaging::Threshold::Kind::none;
+    } else {
+      pre_.threshold.kind = f.threshold_mode == "percentile" ? imaging::Threshold::Kind::percentile
+                                                             : imaging::Threshold::Kind::absolute;
+      pre_.threshold.value = f.threshold;
+    }
+    pre_.rescale = imaging::parse_rescale(f.rescale);
+    pre_.close_radius = f.close_radius;
+    cub_.dims = p.engine_dims;
+    cub_.connectivity = f.connectivity == 8 ? topology::Connectivity::top_cells
+                                            : topology::Connectivity::vertices;
+    wopt_.q = d.q;
+    wopt_.rel_error = d.rel_error;
+    preview_ = std::min<std::int64_t>(d.report_frame.value_or(p.work_frames() / 2), p.work_frames() - 1);
+  }
+
+  RunSummary run() {
+    const auto start = Clock::now();
+    RunSummary sum;
+    sum.threads = threads_;
+    sum.frames_total = p_.work_frames();
+    fs::path sp(d_.store);
+    if (sp.has_parent_path()) fs::create_directories(sp.parent_path());
+
+    const bool resume = fs::exists(d_.store) && !o_.restart;
+    Store store = resume ? open_for_resume() : create_store();
+    done_ = frames_done(store);
+    sum.frames_resumed = done_;
+    if (store.has_attr("/frames", "width")) {
+      frame_w_ = store.attr_int("/frames", "width");
+      frame_h_ = store.attr_int("/frames", "height");
+    }
+    if (p_.global_range_pass) {
+      pre_.global_range = imaging::Range{store.attr_int("/run", "global_lo"),
+                                         store.attr_int("/run", "global_hi"), true};
+    }
+    if (resume)
+      io::log_info("resuming " + d_.store + ": " + std::to_string(done_) + " of " +
+                   std::to_string(p_.work_frames()) + " frames already stored");
+    if (done_ < p_.work_frames()) {
+      load_history(store);
+      std::optional<io::Progress> progress;
+      if (o_.progress) progress.emplace("frames", p_.work_frames() - done_);
+      while (done_ < p_.work_frames()) {
+        if (o_.stop && o_.stop->load()) {
+          sum.interrupted = true;
+          break;
+        }
+        if (o_.stop_after_frames >= 0 && done_ >= o_.stop_after_frames) {
+          sum.interrupted = true;
+          break;
+        }
+        const std::int64_t n = std::min<std::int64_t>(d_.chunk, p_.work_frames() - done_);
+        sum.frames_computed += process_chunk(store, done_, n, progress, sum.stage);
+      }
+      if (progress) progress->finish();
+    }
+    if (!sum.interrupted) {
+      auto t = Clock::now();
+      sum.analysis_resumed = store.has_attr("/", "complete") && store.attr_int("/", "complete") == 1;
+      if (!sum.analysis_resumed) {
+        run_analysis(store, d_, p_, threads_);
+        store.set_attr("/", "complete", std::int64_t{1});
+        store.flush();
+      }
+      sum.stage.analysis = seconds_since(t);
+      sum.complete = true;
+      if (!d_.report.empty()) {
+        t = Clock::now();
+        write_report(store, d_.report);
+        sum.stage.report = seconds_since(t);
+      }
+    }
+    sum.seconds = seconds_since(start);
+    return sum;
+  }
+
+ private:
+  std::string file_of(std::int64_t j) const {
+    return p_.files[static_cast<std::size_t>(p_.frames[static_cast<std::size_t>(j)])];
+  }
+
+  Store create_store() {
+    if (fs::exists(d_.store)) fs::remove(d_.store);
+    Store s(d_.store, Store::Mode::create);
+    s.set_attr("/", "format", kStoreFormat);
+    s.set_attr("/", "format_version", kStoreFormatVersion);
+    s.set_attr("/", "forcescape_version", forcescape::version);
+    s.set_attr("/", "complete", std::int64_t{0});
+    s.write_string("/run/description", d_.text);
+    s.write_string("/run/plan", format_plan(p_, d_));
+    s.set_attr("/run", "name", d_.name);
+    s.set_attr("/run", "description_file", d_.file);
+    s.set_attr("/run", "input", p_.input);
+    s.set_attr("/run", "source", p_.source);
+    s.set_attr("/run", "sequence_frames", p_.sequence_frames);
+    s.set_attr("/run", "frame_spacing", p_.frame_spacing);
+    std::vector<std::int64_t> eng;
+    for (int dim = 0; dim <= 2; ++dim)
+      if (p_.engine_dims.has(dim)) eng.push_back(dim);
+    s.write<std::int64_t>("/run/engine_dims", eng);
+
+    const auto chunk = static_cast<std::uint64_t>(std::max(d_.chunk, 64));
+    s.create_extendable<std::int64_t>("/frames/index", chunk);
+    s.create_extendable<double>("/frames/time", chunk);
+    s.create_extendable_strings("/frames/file", chunk);
+    s.create_extendable<std::uint32_t>("/frames/crc32", chunk);
+    s.create_extendable<std::int64_t>("/frames/bytes", chunk);
+    s.set_attr("/frames", "frames_done", std::int64_t{0});
+    s.set_attr("/frames", "frames_total", p_.work_frames());
+    for (int dim : p_.stored_dims) {
+      const std::string g = diagram_group(dim);
+      s.create_extendable<double>(g + "/birth");
+      s.create_extendable<double>(g + "/death");
+      s.create_extendable<std::uint8_t>(g + "/essential");
+      s.create_extendable<std::int64_t>(g + "/birth_cell");
+      s.create_extendable<std::int64_t>(g + "/death_cell");
+      s.create_extendable<std::int64_t>(g + "/offsets", chunk);
+      const std::int64_t zero = 0;
+      s.append<std::int64_t>(g + "/offsets", std::span(&zero, 1));
+    }
+    for (const auto& m : measure_names_) s.create_extendable<double>("/series/" + m, chunk);
+    for (int dim : p_.w2_dims) {
+      s.create_extendable<double>("/series/w2_" + std::to_string(dim), chunk);
+      s.set_attr("/series/w2_" + std::to_string(dim), "stride", std::int64_t{d_.w2_stride});
+      s.set_attr("/series/w2_" + std::to_string(dim), "q", d_.q);
+    }
+    write_signals(s);
+    if (p_.global_range_pass) global_range_pass(s);
+    s.flush();
+    return s;
+  }
+
+  void write_signals(Store& s) {
+    for (const auto& sig : d_.signals) {
+      auto table = correlate::read_series_table(sig.file);
+      auto values = table.column(sig.value_column);
+      std::vector<double> v;
+      if (sig.time_column.empty()) {
+        for (std::int64_t k : p_.frames) {
+          if (k >= static_cast<std::int64_t>(values.size()))
+            throw io::InputError::at(sig.file, "signal '" + sig.name + "' has " +
+                                                   std::to_string(values.size()) +
+                                                   " rows but frame " + std::to_string(k) +
+                                                   " is selected (one row per frame expected)");
+          v.push_back(values[static_cast<std::size_t>(k)]);
+        }
+      } else {
+        auto t = table.column(sig.time_column);
+        auto r = correlate::resample(t, values, p_.times);
+        if (r.overlap.dropped_before || r.overlap.dropped_after)
+          throw io::InputError::at(
+              sig.file, "signal '" + sig.name + "' covers t = " + io::format_double(t.front()) +
+                            ".." + io::format_double(t.back()) + " s but the selected frames span " +
+                            io::format_double(p_.times.front()) + ".." +
+                            io::format_double(p_.times.back()) + " s (no extrapolation)");
+        v = r.v;
+      }
+      s.write<double>("/signals/" + sig.name, v);
+      s.set_attr("/signals/" + sig.name, "column", sig.value_column);
+      s.set_attr("/signals/" + sig.name, "time_column", sig.time_column);
+      const std::string in = "/inputs/signals/" + sig.name;
+      auto bytes = read_bytes(sig.file);
+      s.create_group(in);
+      s.set_attr(in, "file", sig.file);
+      s.set_attr(in, "crc32", static_cast<std::int64_t>(crc_of(bytes)));
+      s.set_attr(in, "bytes", static_cast<std::int64_t>(bytes.size()));
+    }
+  }
+
+  void global_range_pass(Store& s) {
+    std::vector<imaging::Range> ranges(p_.frames.size());
+    std::vector<std::exception_ptr> errors(p_.frames.size());
+    parallel_for(p_.frames.size(), threads_, [&](std::size_t j) {
+      try {
+        auto img = imaging::read_grey_image(file_of(static_cast<std::int64_t>(j)), mix_);
+        ranges[j] = imaging::thresholded_range(img, pre_);
+      } catch (...) {
+        errors[j] = std::current_exception();
+      }
+    });
+    imaging::Range all;
+    for (std::size_t j = 0; j < ranges.size(); ++j) {
+      if (errors[j]) std::rethrow_exception(errors[j]);
+      all.merge(ranges[j]);
+    }
+    s.set_attr("/run", "global_lo", all.lo);
+    s.set_attr("/run", "global_hi", all.hi);
+  }
+
+  Store open_for_resume() {
+    Store s(d_.store, Store::Mode::write);
+    auto refuse = [&](const std::string& why) {
+      throw io::InputError::at(d_.store, why + "; run with --restart to overwrite it, or choose "
+                                               "another store path");
+    };
+    if (!s.has_attr("/", "format") || s.attr_string("/", "format") != kStoreFormat)
+      refuse("not a forcescape store");
+    if (s.attr_string("/", "forcescape_version") != forcescape::version)
+      refuse("written by forcescape " + s.attr_string("/", "forcescape_version") + ", this is " +
+             forcescape::version);
+    if (!s.exists("/run/description") || s.read_string("/run/description") != d_.text)
+      refuse("the store was written from a different run description");
+    if (s.attr_int("/frames", "frames_total") != p_.work_frames())
+      refuse("the store has " + std::to_string(s.attr_int("/frames", "frames_total")) +
+             " frames selected, the inputs now give " + std::to_string(p_.work_frames()));
+    for (const auto& sig : d_.signals) {
+      const std::string in = "/inputs/signals/" + sig.name;
+      if (!s.exists(in)) refuse("signal '" + sig.name + "' is not in the store");
+      if (s.attr_int(in, "crc32") != static_cast<std::int64_t>(crc_of(read_bytes(sig.file))))
+        refuse("signal file " + sig.file + " changed since the store was written (crc32 differs)");
+    }
+    // Cut every per-frame dataset back to the marker (a chunk cut off mid-write).
+    const std::int64_t done = frames_done(s);
+    const auto n = static_cast<std::uint64_t>(done);
+    for (const char* name : {"index", "time", "file", "crc32", "bytes"})
+      s.truncate(std::string("/frames/") + name, n);
+    for (const auto& m : s.list("/series")) s.truncate("/series/" + m, n);
+    for (int dim : stored_diagram_dims(s)) {
+      const std::string g = diagram_group(dim);
+      s.truncate(g + "/offsets", n + 1);
+      auto last = s.read_range<std::int64_t>(g + "/offsets", n, 1);
+      for (const char* c : {"birth", "death", "essential", "birth_cell", "death_cell"})
+        s.truncate(g + "/" + c, static_cast<std::uint64_t>(last[0]));
+    }
+    // Stored frames must be the same files with the same bytes.
+    auto files = s.read_strings("/frames/file");
+    auto crcs = s.read<std::uint32_t>("/frames/crc32");
+    std::vector<std::string> mismatch(static_cast<std::size_t>(done));
+    parallel_for(static_cast<std::size_t>(done), threads_, [&](std::size_t j) {
+      const std::string f = file_of(static_cast<std::int64_t>(j));
+      if (fs::path(f).filename() != fs::path(files[j]).filename())
+        mismatch[j] = "stored frame " + std::to_string(j) + " is " + files[j] + ", the input now has " + f;
+      else if (crc_of(read_bytes(f)) != crcs[j])
+        mismatch[j] = "frame file " + f + " changed since it was stored (crc32 differs)";
+    });
+    for (const auto& m : mismatch)
+      if (!m.empty()) refuse(m);
+    s.flush();
+    return s;
+  }
+
+  // Diagrams of the frames that distances of the next chunk look back to.
+  void load_history(const Store& s) {
+    if (p_.w2_dims.empty()) return;
+    for (std::int64_t j = std::max<std::int64_t>(0, done_ - d_.w2_stride); j < done_; ++j)
+      history_[j] = read_frame_diagram(s, j, p_.w2_dims);
+  }
+
+  void compute_frame(std::int64_t j, FrameWork& w) {
+    const std::string path = file_of(j);
+    auto t = Clock::now();
+    auto bytes = read_bytes(path);
+    w.crc = crc_of(bytes);
+    w.bytes = static_cast<std::int64_t>(bytes.size());
+    w.t.read += seconds_since(t);
+    t = Clock::now();
+    auto single = mix_.single();
+    imaging::GreyImage raw = single ? imaging::decode_grey_image(bytes, path, *single)
+                                    : imaging::read_grey_image(path, mix_);
+    w.t.decode += seconds_since(t);
+    t = Clock::now();
+    imaging::GreyImage proc;
+    try {
+      proc = imaging::preprocess(raw, pre_);
+    } catch (const std::invalid_argument& e) {
+      throw io::InputError::at(path, std::string("frame ") + std::to_string(p_.frames[static_cast<std::size_t>(j)]) + ": " + e.what());
+    }
+    w.t.preprocess += seconds_since(t);
+    w.width = proc.width;
+    w.height = proc.height;
+    t = Clock::now();
+    if (proc.bits == 8)
+      w.diagram = topology::cubical_persistence(
+          topology::GridView<std::uint8_t>{proc.u8.data(), proc.width, proc.height, 1}, cub_);
+    else
+      w.diagram = topology::cubical_persistence(
+          topology::GridView<std::uint16_t>{proc.u16.data(), proc.width, proc.height, 1}, cub_);
+    w.diagram.canonicalize();
+    w.measures = frame_measures(d_, w.diagram);
+    w.t.persistence += seconds_since(t);
+    if (j == preview_) {
+      w.raw = as_8bit(raw);
+      w.processed = as_8bit(proc);
+    }
+  }
+
+  std::int64_t process_chunk(Store& s, std::int64_t j0, std::int64_t n, std::optional<io::Progress>& progress,
+                             StageSeconds& stage) {
+    std::vector<FrameWork> work(static_cast<std::size_t>(n));
+    parallel_for(work.size(), threads_, [&](std::size_t i) {
+      try {
+        compute_frame(j0 + static_cast<std::int64_t>(i), work[i]);
+      } catch (...) {
+        work[i].error = std::current_exception();
+      }
+    });
+    // Frames before the first bad one are kept (stored), then the error is raised.
+    std::int64_t good = n;
+    for (std::int64_t i = 0; i < n; ++i)
+      if (work[static_cast<std::size_t>(i)].error) {
+        good = i;
+        break;
+      }
+    for (std::int64_t i = 0; i < good; ++i) {
+      auto& w = work[static_cast<std::size_t>(i)];
+      if (frame_w_ < 0) {
+        frame_w_ = w.width;
+        frame_h_ = w.height;
+        s.set_attr("/frames", "width", frame_w_);
+        s.set_attr("/frames", "height", frame_h_);
+      }
+      if (w.width == frame_w_ && w.height == frame_h_) continue;
+      const auto j = static_cast<std::size_t>(j0 + i);
+      w.error = std::make_exception_ptr(io::InputError::at(
+          file_of(j0 + i), "frame " + std::to_string(p_.frames[j]) + " is " + std::to_string(w.width) +
+                               "x" + std::to_string(w.height) + ", earlier frames are " +
+                               std::to_string(frame_w_) + "x" + std::to_string(frame_h_)));
+      good = i;
+      break;
+    }
+
+    // Distances to earlier frames (this chunk's or the history's).
+    if (!p_.w2_dims.empty()) {
+      const std::size_t nd = p_.w2_dims.size();
+      std::vector<std::pair<std::int64_t, std::size_t>> tasks;
+      for (std::int64_t i = 0; i < good; ++i) {
+        work[static_cast<std::size_t>(i)].w2.assign(nd, std::numeric_limits<double>::quiet_NaN());
+        if (j0 + i - d_.w2_stride >= 0)
+          for (std::size_t k = 0; k < nd; ++k) tasks.emplace_back(i, k);
+      }
+      parallel_for(tasks.size(), threads_, [&](std::size_t t) {
+        const auto [i, k] = tasks[t];
+        const std::int64_t prev = j0 + i - d_.w2_stride;
+        const topology::Diagram& b = prev >= j0 ? work[static_cast<std::size_t>(prev - j0)].diagram : history_.at(prev);
+        auto start = Clock::now();
+        auto& w = work[static_cast<std::size_t>(i)];
+        w.w2[k] = topology::wasserstein(b, w.diagram, p_.w2_dims[k], wopt_).value;
+        w.t.distance += seconds_since(start);
+      });
+    }
+
+    auto t = Clock::now();
+    append(s, j0, good, work);
+    s.set_attr("/frames", "frames_done", j0 + good);
+    s.flush();
+    stage.store += seconds_since(t);
+    for (std::int64_t i = 0; i < good; ++i) {
+      const auto& w = work[static_cast<std::size_t>(i)].t;
+      stage.read += w.read;
+      stage.decode += w.decode;
+      stage.preprocess += w.preprocess;
+      stage.persistence += w.persistence;
+      stage.distance += w.distance;
+    }
+    if (progress) progress->tick(good);
+    done_ = j0 + good;
+    if (good < n) std::rethrow_exception(work[static_cast<std::size_t>(good)].error);
+
+    // Keep what the next chunk's distances look back to.
+    if (!p_.w2_dims.empty()) {
+      std::map<std::int64_t, topology::Diagram> keep;
+      for (std::int64_t j = std::max<std::int64_t>(0, done_ - d_.w2_stride); j < done_; ++j)
+        keep[j] = j >= j0 ? std::move(work[static_cast<std::size_t>(j - j0)].diagram) : history_.at(j);
+      history_ = std::move(keep);
+    }
+    return good;
+  }
+
+  void append(Store& s, std::int64_t j0, std::int64_t n, std::vector<FrameWork>& work) {
+    if (n == 0) return;
+    std::vector<std::int64_t> index, bytes;
+    std::vector<double> time;
+    std::vector<std::string> files;
+    std::vector<std::uint32_t> crc;
+    for (std::int64_t i = 0; i < n; ++i) {
+      const auto j = static_cast<std::size_t>(j0 + i);
+      index.push_back(p_.frames[j]);
+      time.push_back(p_.times[j]);
+      files.push_back(file_of(j0 + i));
+      crc.push_back(work[static_cast<std::size_t>(i)].crc);
+      bytes.push_back(work[static_cast<std::size_t>(i)].bytes);
+    }
+    s.append<std::int64_t>("/frames/index", index);
+    s.append<double>("/frames/time", time);
+    s.append_strings("/frames/file", files);
+    s.append<std::uint32_t>("/frames/crc32", crc);
+    s.append<std::int64_t>("/frames/bytes", bytes);
+
+    for (int dim : p_.stored_dims) {
+      const std::string g = diagram_group(dim);
+      auto last = s.read_range<std::int64_t>(g + "/offsets", s.length(g + "/offsets") - 1, 1)[0];
+      std::vector<double> birth, death;
+      std::vector<std::uint8_t> ess;
+      std::vector<std::int64_t> bc, dc, off;
+      for (std::int64_t i = 0; i < n; ++i) {
+        for (const auto& pt : work[static_cast<std::size_t>(i)].diagram.points) {
+          if (pt.dim != dim) continue;
+          birth.push_back(pt.birth);
+          death.push_back(pt.death);
+          ess.push_back(pt.essential ? 1 : 0);
+          bc.push_back(pt.birth_cell);
+          dc.push_back(pt.death_cell);
+        }
+        off.push_back(last + static_cast<std::int64_t>(birth.size()));
+      }
+      s.append<double>(g + "/birth", birth);
+      s.append<double>(g + "/death", death);
+      s.append<std::uint8_t>(g + "/essential", ess);
+      s.append<std::int64_t>(g + "/birth_cell", bc);
+      s.append<std::int64_t>(g + "/death_cell", dc);
+      s.append<std::int64_t>(g + "/offsets", off);
+    }
+    for (std::size_t m = 0; m < measure_names_.size(); ++m) {
+      std::vector<double> v;
+      for (std::int64_t i = 0; i < n; ++i) v.push_back(work[static_cast<std::size_t>(i)].measures[m]);
+      s.append<double>("/series/" + measure_names_[m], v);
+    }
+    for (std::size_t k = 0; k < p_.w2_dims.size(); ++k) {
+      std::vector<double> v;
+      for (std::int64_t i = 0; i < n; ++i) v.push_back(work[static_cast<std::size_t>(i)].w2[k]);
+      s.append<double>("/series/w2_" + std::to_string(p_.w2_dims[k]), v);
+    }
+    for (std::int64_t i = 0; i < n; ++i) {
+      auto& w = work[static_cast<std::size_t>(i)];
+      if (!w.raw) continue;
+      s.write<std::uint8_t>("/previews/raw", w.raw->u8,
+                            {static_cast<std::uint64_t>(w.raw->height), static_cast<std::uint64_t>(w.raw->width)});
+      s.write<std::uint8_t>("/previews/processed", w.processed->u8,
+                            {static_cast<std::uint64_t>(w.processed->height),
+                             static_cast<std::uint64_t>(w.processed->width)});
+      s.set_attr("/previews", "frame", j0 + i);
+      s.set_attr("/previews", "file", file_of(j0 + i));
+    }
+  }
+
+  const RunDescription& d_;
+  const Plan& p_;
+  const RunOptions& o_;
+  std::vector<std::string> measure_names_;
+  int threads_ = 1;
+  imaging::ChannelMix mix_;
+  imaging::PreprocessOptions pre_;
+  topology::CubicalOptions cub_;
+  topology::WassersteinOptions wopt_;
+  std::int64_t preview_ = 0;
+  std::int64_t done_ = 0;
+  std::int64_t frame_w_ = -1, frame_h_ = -1;
+  std::map<std::int64_t, topology::Diagram> history_;
+};
+
+}  // namespace
+
+std::uint32_t file_crc32(const std::string& path) { return crc_of(read_bytes(path)); }
+
+RunSummary execute_run(const RunDescription& d, const Plan& p, const RunOptions& opt) {
+  if (!d.frames) throw io::InputError::at(d.file, "only [frames] runs are supported by this build");
+  Runner r(d, p, opt);
+  return r.run();
+}
+
+}  // namespace forcescape::pipeline
