@@ -10,6 +10,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "forcescape/dem/classical_measures.hpp"
+#include "forcescape/dem/contact_detection.hpp"
 #include "forcescape/dem/lammps_import.hpp"
 #include "forcescape/dem/source_options.hpp"
 #include "forcescape/io/diagram_csv.hpp"
@@ -58,6 +59,10 @@ options:
   --dimension 2|3       default: 2 when every z is equal
   --slabs N --slab-axis x|y|z   regional measures (default axis y)
   --skip-unmatched      skip frames whose timestep the other file lacks
+  --detect-contacts     no contact file: contacts from positions and radii (CGAL
+                        kd-tree, periodic-aware), normal forces from overlaps:
+  --force-model linear|hertz  --kn K  --gamma-n G   (DESIGN.md, Force models; from one
+                        snapshot there is no tangential history, so Ft = 0)
   --out F               write the CSV to F (default stdout)
 )";
 
@@ -96,8 +101,9 @@ int cmd_measures(const Argv& argv) {
   if (argv[0] != "dem") throw UsageError("unknown input kind '" + argv[0] + "' (dem)");
   Args a(Argv(argv.begin() + 1, argv.end()),
          {"atoms", "contacts", "columns", "mu", "out", "wall-types", "wall-ids", "density",
-          "gravity", "kn", "rattler-contacts", "dimension", "slabs", "slab-axis"},
-         {"hertz", "skip-unmatched"});
+          "gravity", "kn", "rattler-contacts", "dimension", "slabs", "slab-axis", "force-model",
+          "gamma-n"},
+         {"hertz", "skip-unmatched", "detect-contacts"});
   if (a.help()) {
     std::fputs(kHelp, stdout);
     return 0;
@@ -105,14 +111,28 @@ int cmd_measures(const Argv& argv) {
   if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
   const auto atoms = a.get("atoms"), contacts = a.get("contacts"), columns = a.get("columns");
   if (!atoms) throw UsageError("--atoms is required");
-  if (!contacts) throw UsageError("--contacts is required");
-  if (!columns) throw UsageError("--columns is required");
+  const bool detect = a.flag("detect-contacts");
+  if (!contacts && !detect) throw UsageError("--contacts is required (or --detect-contacts)");
+  if (contacts && detect) throw UsageError("--detect-contacts replaces --contacts; give one");
+  if (!columns && !detect) throw UsageError("--columns is required");
+  dem::DetectOptions det;
+  if (detect) {
+    const std::string fm = a.get_or("force-model", "linear");
+    if (fm == "linear") det.model = dem::ForceModel::linear;
+    else if (fm == "hertz") det.model = dem::ForceModel::hertz;
+    else throw UsageError("--force-model must be linear or hertz");
+    det.kn = a.get_double("kn", 1);
+    det.gamma_n = a.get_double("gamma-n", 0);
+    det.density = a.get_double("density", 1);
+    io::log_warn("measures dem: contacts detected from geometry; normal forces from overlaps "
+                 "(tangential forces need the contact history and are 0)");
+  }
   dem::ImportOptions imp;
   dem::MeasureOptions mo;
   dem::ColumnMap map;
   int slabs = 0, axis = 1;
   try {
-    map = dem::ColumnMap::parse(*columns);
+    map = dem::ColumnMap::parse(columns ? *columns : std::string("id1=1,id2=2,fn=3"));
     for (auto t : dem::parse_id_list(a.get_or("wall-types", ""), "wall-types"))
       imp.walls.types.push_back(static_cast<int>(t));
     imp.walls.ids = dem::parse_id_list(a.get_or("wall-ids", ""), "wall-ids");
@@ -127,7 +147,7 @@ int cmd_measures(const Argv& argv) {
   mo.mu = a.get_double("mu", 0);
   if (!(mo.mu >= 0)) throw UsageError("--mu must be >= 0");
   mo.density = a.get_double("density", 1);
-  mo.kn = a.get_double("kn", 0);
+  mo.kn = detect ? 0 : a.get_double("kn", 0);
   mo.hertz = a.flag("hertz");
   mo.rattler_contacts = static_cast<int>(a.get_int("rattler-contacts", 2));
   slabs = static_cast<int>(a.get_int("slabs", 0));
@@ -138,7 +158,7 @@ int cmd_measures(const Argv& argv) {
   else if (ax == "z") axis = 2;
   else throw UsageError("--slab-axis must be x, y or z");
 
-  dem::DumpPairReader reader(*atoms, *contacts, map, imp);
+  dem::DumpPairReader reader(*atoms, contacts ? *contacts : std::string(), map, imp);
   Out out(a.get("out"));
   std::string head =
       "timestep,n_particles,n_contacts,mean_fn,mean_ft,mean_ft_over_fn,coordination,"
@@ -155,10 +175,21 @@ int cmd_measures(const Argv& argv) {
   auto cur = std::make_unique<dem::ContactNetwork>();
   auto nxt = std::make_unique<dem::ContactNetwork>();
   io::Progress progress("measures dem", -1);
-  bool have = reader.next(*cur);
+  auto next = [&](dem::ContactNetwork& net) {
+    if (!reader.next(net)) return false;
+    if (detect) {
+      try {
+        dem::detect_contacts(net, det);
+      } catch (const std::invalid_argument& e) {
+        throw io::InputError::at(*atoms, "timestep " + std::to_string(net.timestep) + ": " + e.what());
+      }
+    }
+    return true;
+  };
+  bool have = next(*cur);
   std::string row;
   while (have) {
-    const bool more = reader.next(*nxt);
+    const bool more = next(*nxt);
     const dem::StaticMeasures m = dem::static_measures(*cur, mo);
     dem::DynamicMeasures d;
     if (more) d = dem::dynamic_measures(*cur, *nxt);

@@ -17,12 +17,23 @@
 #include "forcescape/topology/flag_persistence.hpp"
 
 namespace fs = forcescape;
-using Clock = std::chrono::steady_clock;
+#include <ctime>
 
 namespace {
 
-double seconds(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
+// Thread CPU time: the machine this runs on is shared (other builds on the same cores),
+// so wall time measures the neighbours too. Wall time is printed alongside.
+struct Clock {
+  using time_point = double;
+  static double now() {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  }
+};
+double seconds(double a, double b) { return b - a; }
+double wall() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 // Writes `frames` frames; frame k is packing (k % distinct) so every frame is parsed
@@ -107,6 +118,7 @@ void run(const char* label, int dim, std::int64_t n, int frames, const std::stri
 
   // 2. The whole per-frame pipeline, timed by stage.
   double t_import = 0, t_measures = 0, t_graph = 0, t_pers = 0;
+  const double w0 = wall();
   std::size_t contacts_total = 0, points = 0;
   int done = 0;
   {
@@ -138,10 +150,12 @@ void run(const char* label, int dim, std::int64_t n, int frames, const std::stri
     if (sink == 12345.678) std::printf("-");
   }
   const double total = t_import + t_measures + t_graph + t_pers;
+  const double wall_total = wall() - w0;
   std::printf("%s: %d frames, %lld particles, %.0f contacts/frame, %.1f MB text, %.0f points/frame\n", label,
               done, static_cast<long long>(n), static_cast<double>(contacts_total) / done, bytes / 1e6,
               static_cast<double>(points) / done);
-  std::printf("  total %.3f s = %.1f frames/s  (%.2f ms/frame)\n", total, done / total, 1e3 * total / done);
+  std::printf("  total %.3f s CPU = %.1f frames/s  (%.2f ms/frame); wall %.3f s = %.1f frames/s\n", total,
+              done / total, 1e3 * total / done, wall_total, done / wall_total);
   std::printf("  import %.2f ms/frame (of which parse %.2f ms = %.0f%% of the total, %.0f MB/s),\n",
               1e3 * t_import / done, 1e3 * t_parse / done, 100 * t_parse / total, bytes / 1e6 / t_parse);
   std::printf("  network build %.2f, static measures %.2f, graph view %.2f, persistence dims 0,1 %.2f ms/frame\n",

@@ -4,6 +4,7 @@
 #include <zlib.h>
 
 #include <cmath>
+#include <random>
 #include <string>
 
 #include "dem_test_util.hpp"
@@ -248,6 +249,68 @@ TEST(DemBadInput, ExponentIdsAndNotADump) {
   EXPECT_THROW(ColumnMap::parse("id1=1,id2=2,fn=3,fx=4,fy=5"), std::invalid_argument);
   EXPECT_THROW(ColumnMap::parse("id1=1,id2=2,fn=3,colour=4"), std::invalid_argument);
   EXPECT_THROW(ColumnMap::parse("id1=1,fn=3"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace forcescape::dem
+
+// ---- contacts from geometry --------------------------------------------------------
+#include "forcescape/dem/contact_detection.hpp"
+
+namespace forcescape::dem {
+namespace {
+
+TEST(DemDetect, KdTreeEqualsBruteForceWithPeriodicImages) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0, 10), r(0.3, 0.6);
+  for (int rep = 0; rep < 5; ++rep) {
+    ContactNetwork net;
+    net.box.hi = {10, 10, 10};
+    net.box.periodic = {true, rep % 2 == 0, true};
+    for (int k = 0; k < 400; ++k) {
+      Particle p;
+      p.id = 1000 - k;
+      p.x = {u(rng), u(rng), u(rng)};
+      p.radius = r(rng);
+      net.particles.push_back(p);
+    }
+    DetectOptions o;
+    o.kn = 100;
+    detect_contacts(net, o);
+    std::size_t brute = 0;
+    for (std::size_t i = 0; i < net.particles.size(); ++i)
+      for (std::size_t j = i + 1; j < net.particles.size(); ++j) {
+        const auto& a = net.particles[i];
+        const auto& b = net.particles[j];
+        if (norm(net.box.minimum_image(a.x - b.x)) < a.radius + b.radius) ++brute;
+      }
+    EXPECT_EQ(net.contacts.size(), brute) << rep;
+    EXPECT_GT(brute, 50u);
+    for (const auto& c : net.contacts) {
+      ASSERT_LT(c.id1, c.id2);
+      EXPECT_NEAR(c.fn_mag, 100 * c.overlap, 1e-12);
+      EXPECT_GT(dot(c.fn, c.branch), 0);  // repulsive on id1
+      EXPECT_LT(norm(c.branch), 1.2);     // minimum image
+    }
+  }
+}
+
+TEST(DemDetect, HertzianForceOfOnePair) {
+  ContactNetwork net;
+  net.box.hi = {10, 10, 10};
+  Particle a, b;
+  a.id = 1, b.id = 2;
+  a.x = {5, 5, 5}, b.x = {5.9, 5, 5};
+  a.radius = b.radius = 0.5;
+  net.particles = {a, b};
+  DetectOptions o;
+  o.model = ForceModel::hertz;
+  o.kn = 10;
+  detect_contacts(net, o);
+  ASSERT_EQ(net.contacts.size(), 1u);
+  // x = 0.1, sqrt(d d / 2d) = sqrt(0.5): F = 10 * 0.1 * sqrt(0.5) * sqrt(0.1).
+  EXPECT_NEAR(net.contacts[0].fn_signed, 1.0 * std::sqrt(0.5) * std::sqrt(0.1), 1e-12);
+  EXPECT_NEAR(net.contacts[0].fn.x, -net.contacts[0].fn_signed, 1e-12);
 }
 
 }  // namespace
