@@ -89,10 +89,13 @@ int cmd_series_dem(const Argv& argv) {
     }
   } closer{out};
   std::string line = "timestep";
-  for (int d : dims) line += ",tp" + std::to_string(d);
-  for (int d : dims) line += ",n" + std::to_string(d);
-  if (w2)
-    for (int d : dims) line += ",w2_" + std::to_string(d);
+  for (const char* name : {",tp", ",n", ",w2_"}) {
+    if (name[1] == 'w' && !w2) continue;
+    for (int d : dims) {
+      line += name;
+      line += std::to_string(d);
+    }
+  }
   line += '\n';
   std::fputs(line.c_str(), out);
 
@@ -108,8 +111,14 @@ int cmd_series_dem(const Argv& argv) {
     }
     cur = topology::flag_persistence(g, fo);
     line = std::to_string(net.timestep);
-    for (int d : dims) line += "," + num(topology::total_persistence(cur, d));
-    for (int d : dims) line += "," + std::to_string(topology::generator_count(cur, d));
+    for (int d : dims) {
+      line += ',';
+      line += num(topology::total_persistence(cur, d));
+    }
+    for (int d : dims) {
+      line += ',';
+      line += std::to_string(topology::generator_count(cur, d));
+    }
     if (w2)
       for (int d : dims) {
         line += ',';
