@@ -93,16 +93,8 @@ ChannelMix ChannelMix::parse(const std::string& text) {
 
 GreyImage read_grey_image(const std::string& path, const ChannelMix& mix) {
   if (auto c = mix.single()) return read_grey_image(path, *c);
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw io::InputError::at(path, "no such file");
-  cv::Mat m;
-  try {
-    m = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw io::InputError::at(path, std::string("cannot decode image: ") + e.what());
-  }
-  if (m.empty()) throw io::InputError::at(path, "not a readable image (or corrupt)");
-  return detail::to_grey_image(detail::mix_channels(m, mix, path));
+  return detail::to_grey_image(
+      detail::mix_channels(detail::decode_mat(detail::read_bytes(path), path), mix, path));
 }
 
 namespace detail {

@@ -2,6 +2,8 @@
 // decoded cv::Mat becomes a GreyImage.
 #include "forcescape/imaging/image_io.hpp"
 
+#include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -83,24 +85,74 @@ cv::Mat view_of(const GreyImage& img) {
 
 }  // namespace detail
 
-GreyImage read_grey_image(const std::string& path, Channel channel) {
+namespace detail {
+
+std::vector<std::uint8_t> read_bytes(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw io::InputError::at(path, "no such file");
   if (std::filesystem::is_directory(path, ec))
     throw io::InputError::at(path, "is a directory, not an image");
-  cv::Mat m;
-  try {
-    m = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw io::InputError::at(path, std::string("cannot decode image: ") + e.what());
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw io::InputError::at(path, "cannot open: " + std::string(std::strerror(errno)));
+  std::vector<std::uint8_t> bytes;
+  std::uint8_t buf[1 << 16];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) bytes.insert(bytes.end(), buf, buf + n);
+  const bool failed = std::ferror(f) != 0;
+  std::fclose(f);
+  if (failed) throw io::InputError::at(path, "read error");
+  return bytes;
+}
+
+// Walks the chunk structure of a PNG (not the CRCs): a truncated or cut file is caught
+// here with a clear message, instead of libpng printing its own line on stderr.
+void check_png_structure(const std::vector<std::uint8_t>& b, const std::string& name) {
+  static const std::uint8_t kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (b.size() < 8 || std::memcmp(b.data(), kSig, 8) != 0) return;  // not a PNG
+  std::size_t pos = 8;
+  bool idat = false;
+  while (pos + 12 <= b.size()) {
+    const std::uint32_t len = (std::uint32_t(b[pos]) << 24) | (std::uint32_t(b[pos + 1]) << 16) |
+                              (std::uint32_t(b[pos + 2]) << 8) | std::uint32_t(b[pos + 3]);
+    const std::string type(reinterpret_cast<const char*>(&b[pos + 4]), 4);
+    if (len > 0x7fffffffu || pos + 12 + std::size_t(len) > b.size())
+      throw io::InputError::at(name, "truncated PNG (chunk " + type + " runs past the end of the file)");
+    if (type == "IDAT") idat = true;
+    if (type == "IEND") {
+      if (!idat) throw io::InputError::at(name, "corrupt PNG (no image data)");
+      return;
+    }
+    pos += 12 + std::size_t(len);
   }
-  if (m.empty()) throw io::InputError::at(path, "not a readable image (or corrupt)");
-  return detail::to_grey_image(detail::to_single_channel(m, channel, path));
+  throw io::InputError::at(name, "truncated PNG (no IEND chunk)");
+}
+
+// A JPEG cut short (no end-of-image marker near the end) decodes to a partly grey frame
+// with only a libjpeg warning: for measurements that is a corrupt frame.
+void check_jpeg_end(const std::vector<std::uint8_t>& b, const std::string& name) {
+  if (b.size() < 4 || b[0] != 0xFF || b[1] != 0xD8) return;  // not a JPEG
+  const std::size_t from = b.size() > 1024 ? b.size() - 1024 : 2;
+  for (std::size_t i = b.size() - 1; i > from; --i)
+    if (b[i - 1] == 0xFF && b[i] == 0xD9) return;
+  throw io::InputError::at(name, "truncated JPEG (no end-of-image marker)");
+}
+
+}  // namespace detail
+
+GreyImage read_grey_image(const std::string& path, Channel channel) {
+  return decode_grey_image(detail::read_bytes(path), path, channel);
 }
 
 GreyImage decode_grey_image(const std::vector<std::uint8_t>& bytes, const std::string& name,
                             Channel channel) {
+  return detail::to_grey_image(detail::to_single_channel(detail::decode_mat(bytes, name), channel, name));
+}
+
+namespace detail {
+cv::Mat decode_mat(const std::vector<std::uint8_t>& bytes, const std::string& name) {
   if (bytes.empty()) throw io::InputError::at(name, "empty file");
+  check_png_structure(bytes, name);
+  check_jpeg_end(bytes, name);
   cv::Mat m;
   try {
     m = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1,
@@ -110,8 +162,9 @@ GreyImage decode_grey_image(const std::vector<std::uint8_t>& bytes, const std::s
     throw io::InputError::at(name, std::string("cannot decode image: ") + e.what());
   }
   if (m.empty()) throw io::InputError::at(name, "not a readable image (or corrupt)");
-  return detail::to_grey_image(detail::to_single_channel(m, channel, name));
+  return m;
 }
+}  // namespace detail
 
 void write_png(const std::string& path, const GreyImage& img) {
   if (img.bits != 8 && img.bits != 16) throw std::runtime_error(path + ": bits must be 8 or 16");

@@ -115,10 +115,14 @@ TEST(CliSeries, BadInput) {
   auto empty = scratch_dir("empty");
   EXPECT_EQ(run_shell(kExe + " series images " + q(empty) + " --out " + q(dir / "x.csv"), &log), 1);
   EXPECT_NE(log.find("no image files"), std::string::npos) << log;
-  std::ofstream(dir / "img_3.png", std::ios::trunc) << "corrupt";
+  {  // frame 3 cut short, as by an interrupted copy
+    const std::string bytes = read_text(dir / "img_3.png");
+    std::ofstream(dir / "img_3.png", std::ios::trunc | std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  }
   EXPECT_EQ(run_shell(kExe + " series images " + q(dir) + " --out " + q(dir / "x.csv") + " --previews 0",
                       &log), 1);
-  EXPECT_NE(log.find("img_3.png: frame 3:"), std::string::npos) << log;
+  EXPECT_NE(log.find("img_3.png: frame 3: truncated PNG"), std::string::npos) << log;
+  EXPECT_EQ(lines_of(log), 1) << log;
   EXPECT_EQ(lines_of(read_text(dir / "x.csv")), 4);  // header + frames 0..2 kept
   EXPECT_EQ(run_shell(kExe + " series images " + q(dir) + " --out " + q(dir / "y.csv") +
                           " --skip-bad --previews 0", &log), 0) << log;

@@ -211,8 +211,22 @@ TEST(BadInput, MissingCorruptAndEmpty) {
     std::ofstream o(dir / "trunc.png", std::ios::binary);
     o.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size() / 2));
   }
-  EXPECT_NE(error_of([&] { read_grey_image((dir / "trunc.png").string()); }).find("trunc.png"),
+  EXPECT_NE(error_of([&] { read_grey_image((dir / "trunc.png").string()); }).find("trunc.png: truncated PNG"),
             std::string::npos);
+  // truncated JPEG
+  cv::imencode(".jpg", synthetic_frame(64, 64, 3), buf);
+  {
+    std::ofstream o(dir / "trunc.jpg", std::ios::binary);
+    o.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size() * 2 / 3));
+  }
+  EXPECT_NE(error_of([&] { read_grey_image((dir / "trunc.jpg").string()); }).find("trunc.jpg: truncated JPEG"),
+            std::string::npos);
+  // a whole JPEG reads
+  {
+    std::ofstream o(dir / "ok.jpg", std::ios::binary);
+    o.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size()));
+  }
+  EXPECT_EQ(read_grey_image((dir / "ok.jpg").string()).width, 64);
   // float TIFF: unsupported depth
   cv::imwrite((dir / "f.tif").string(), cv::Mat(4, 4, CV_32F, cv::Scalar(0.5)));
   EXPECT_NE(error_of([&] { read_grey_image((dir / "f.tif").string()); }).find("depth"),
