@@ -315,3 +315,43 @@ TEST(DemDetect, HertzianForceOfOnePair) {
 
 }  // namespace
 }  // namespace forcescape::dem
+
+// ---- generic CSV -------------------------------------------------------------------
+#include "forcescape/dem/csv_import.hpp"
+
+namespace forcescape::dem {
+namespace {
+
+TEST(DemCsv, FramesByColumnRenamedParticleColumnsAndErrors) {
+  const std::string parts = test::write_text(
+      "p.csv", "step,pid,px,py,r\n0,1,0,0,0.55\n0,2,1,0,0.55\n0,3,2,0,0.55\n5,1,0,0,0.55\n5,2,1,0,0.55\n5,3,2,0,0.55\n");
+  const std::string cons = test::write_text("c.csv", "step,a,b,normal\n0,1,2,3\n0,3,2,1\n5,2,1,2\n");
+  CsvOptions o;
+  o.frame_column = "step";
+  o.particle_names = {{"id", "pid"}, {"x", "px"}, {"y", "py"}, {"radius", "r"}};
+  CsvPairReader r(parts, cons, ColumnMap::parse("id1=a,id2=b,fn=normal"), o);
+  ContactNetwork net;
+  ASSERT_TRUE(r.next(net));
+  EXPECT_EQ(net.timestep, 0);
+  EXPECT_EQ(net.particles.size(), 3u);
+  ASSERT_EQ(net.contacts.size(), 2u);
+  EXPECT_EQ(net.contacts[1].id1, 2);  // 3-2 canonicalised
+  EXPECT_NEAR(net.contacts[0].overlap, 0.1, 1e-12);
+  EXPECT_DOUBLE_EQ(static_measures(net).mean_fn, 2.0);
+  ASSERT_TRUE(r.next(net));
+  EXPECT_EQ(net.timestep, 5);
+  EXPECT_EQ(net.contacts.size(), 1u);
+  EXPECT_FALSE(r.next(net));
+
+  const std::string bad = test::write_text("c2.csv", "step,a,b,normal\n0,1,2,3\n0,1,9,1\n");
+  CsvPairReader r2(parts, bad, ColumnMap::parse("id1=a,id2=b,fn=normal"), o);
+  try {
+    r2.next(net);
+    FAIL() << "no error";
+  } catch (const io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("c2.csv:3: timestep 0: unknown atom id 9"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace forcescape::dem
