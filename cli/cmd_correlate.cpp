@@ -245,10 +245,10 @@ int cmd_xcorr(const Argv& argv) {
   } else {
     peak_row += ",,,,";
   }
-  write_output(a, out);
   if (auto f = a.get("peak"))
     write_file(*f, "peak_lag,peak_lag_seconds,peak_r,n,level,white_noise_band,white_noise_band_all_lags,"
                    "surrogate,surrogates,surrogate_band,surrogate_p\n" + peak_row + "\n");
+  write_output(a, out);
   io::log_info(summary);
   return 0;
 }
@@ -399,10 +399,10 @@ int cmd_events(const Argv& argv) {
       durations.push_back(e.duration);
     }
   }
-  write_output(a, out);
   if (auto f = a.get("stats"))
     write_file(*f, "quantity,count,mean,std,min,median,max\n" + stats_row("size", sizes) +
                        stats_row("duration", durations));
+  write_output(a, out);
   io::log_info("events: " + std::to_string(d.events.size()) + " slip events; coarse threshold " +
                format_double(d.coarse_threshold) + ", stick mean " + format_double(d.stick_mean) +
                " std " + format_double(d.stick_std) + " over " + std::to_string(d.stick_samples) +
@@ -421,8 +421,8 @@ columns start and end are used; size for --size-groups/--size-edges); sample ind
 refer to the data rows of SERIES.csv, so both must come from the same record or grid.
 An event is left out when its window runs off the series, runs back into the previous
 slip, or holds a missing value; each one left out is counted on stderr and listed with
---excluded F. Writes CSV group,offset,offset_seconds,n,mean,std,sem (group "all", and
-g1, g2, ... by slip size when split; std is the sample std over events).
+--excluded F. Writes CSV group,offset,offset_seconds,n,mean,std,sem (group 0: all
+events; 1, 2, ... the slip-size groups when split; std is the sample std over events).
 
 options:
   --events F           events CSV (required)
@@ -516,7 +516,7 @@ int cmd_epoch(const Argv& argv) {
 
   const auto all = naming(sf + ", " + ef, [&] { return fc::epoch_average(x, ev, o); });
   std::string out = "group,offset,offset_seconds,n,mean,std,sem\n";
-  append_epoch(out, "all", all, rate);
+  append_epoch(out, "0", all, rate);
   std::string excluded = "event,start,reason\n";
   std::map<std::string, std::size_t> reasons;
   for (const auto& e : all.excluded) {
@@ -534,8 +534,8 @@ int cmd_epoch(const Argv& argv) {
       std::vector<std::size_t> sel;
       for (std::size_t i = 0; i < g.size(); ++i)
         if (g[i] == static_cast<int>(k)) sel.push_back(i);
-      const std::string name = "g" + std::to_string(k + 1);
-      edge_text += " " + name + " [" + format_double(edges[k]) + ", " + format_double(edges[k + 1]) +
+      const std::string name = std::to_string(k + 1);
+      edge_text += " group " + name + " [" + format_double(edges[k]) + ", " + format_double(edges[k + 1]) +
                    (k + 2 == edges.size() ? "]" : ")") + ": " + std::to_string(sel.size()) + " events;";
       if (sel.empty()) continue;
       append_epoch(out, name, fc::epoch_average(x, ev, o, sel), rate);
@@ -563,12 +563,12 @@ int cmd_epoch(const Argv& argv) {
     }
   }
 
-  write_output(a, out);
   if (auto f = a.get("excluded")) write_file(*f, excluded);
   if (!auc.empty()) {
     if (auto f = a.get("auc-out")) write_file(*f, auc);
     else std::fputs(auc.c_str(), stderr);
   }
+  write_output(a, out);
   std::string r;
   for (const auto& [k, v] : reasons) r += (r.empty() ? "" : ", ") + k + " " + std::to_string(v);
   io::log_info("epoch: " + std::to_string(all.events_used) + " of " + std::to_string(ev.size()) +

@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
+struct CliRun {
   int status = 0;
   std::string out, err;
 };
@@ -26,10 +26,11 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-Run run(const fs::path& dir, const std::string& args) {
-  const std::string cmd = std::string("'") + FORCESCAPE_CLI + "' " + args + " > '" + (dir / "stdout").string() +
-                          "' 2> '" + (dir / "stderr").string() + "'";
-  const int s = std::system(cmd.c_str());
+CliRun run(const fs::path& dir, const std::string& args) {
+  std::ostringstream cmd;  // (a stream: GCC 12 warns falsely on "lit" + std::string chains)
+  cmd << "'" << FORCESCAPE_CLI << "' " << args << " > '" << (dir / "stdout").string() << "' 2> '"
+      << (dir / "stderr").string() << "'";
+  const int s = std::system(cmd.str().c_str());
   return {WIFEXITED(s) ? WEXITSTATUS(s) : -1, slurp(dir / "stdout"), slurp(dir / "stderr")};
 }
 
@@ -41,7 +42,12 @@ std::vector<std::string> lines(const std::string& s) {
   return v;
 }
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+std::string q(const fs::path& p) {
+  std::string s(1, '\'');
+  s += p.string();
+  s += '\'';
+  return s;
+}
 
 }  // namespace
 
@@ -50,7 +56,7 @@ TEST(CliXcorr, ContractHeaderLagsAndValues) {
   const auto x = fc_test::ar1(500, 0.8, 1), y = fc_test::ar1(500, 0.8, 2);
   fc_test::write_column(dir / "x.csv", x, "x");
   fc_test::write_column(dir / "y.csv", y);  // no header
-  const Run r = run(dir, "xcorr " + q(dir / "x.csv") + " " + q(dir / "y.csv") + " --max-lag 12 --rate 120");
+  const CliRun r = run(dir, "xcorr " + q(dir / "x.csv") + " " + q(dir / "y.csv") + " --max-lag 12 --rate 120");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto l = lines(r.out);
   ASSERT_EQ(l.size(), 26u);
@@ -67,7 +73,7 @@ TEST(CliXcorr, ContractHeaderLagsAndValues) {
     EXPECT_NEAR(std::stod(c), ref.at(k), 1e-15);  // round-trip digits, either path
   }
   // --out writes the same bytes; the peak goes to stderr and to --peak.
-  const Run r2 = run(dir, "xcorr " + q(dir / "x.csv") + " " + q(dir / "y.csv") + " --max-lag 12 --rate 120 --out " +
+  const CliRun r2 = run(dir, "xcorr " + q(dir / "x.csv") + " " + q(dir / "y.csv") + " --max-lag 12 --rate 120 --out " +
                               q(dir / "o.csv") + " --peak " + q(dir / "p.csv"));
   ASSERT_EQ(r2.status, 0) << r2.err;
   EXPECT_EQ(slurp(dir / "o.csv"), r.out);
@@ -86,7 +92,7 @@ TEST(CliXcorr, BadInputIsOneLineAndNonZero) {
   gap[41] = std::nan("");
   fc_test::write_column(dir / "gap.csv", gap, "v");
   auto check = [&](const std::string& args, const std::string& needle) {
-    const Run r = run(dir, args);
+    const CliRun r = run(dir, args);
     EXPECT_NE(r.status, 0) << args;
     EXPECT_EQ(lines(r.err).size(), 1u) << r.err;
     EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
@@ -98,7 +104,7 @@ TEST(CliXcorr, BadInputIsOneLineAndNonZero) {
   check("xcorr " + q(dir / "x.csv") + " " + q(dir / "nope.csv") + " --max-lag 3", "nope.csv");
   check("xcorr " + q(dir / "x.csv") + " " + q(dir / "x.csv"), "--max-lag");
   // Gaps skipped on request.
-  const Run ok = run(dir, "xcorr " + q(dir / "gap.csv") + " " + q(dir / "x.csv") + " --max-lag 3 --nan skip");
+  const CliRun ok = run(dir, "xcorr " + q(dir / "gap.csv") + " " + q(dir / "x.csv") + " --max-lag 3 --nan skip");
   EXPECT_EQ(ok.status, 0) << ok.err;
   fs::remove_all(dir);
 }
@@ -120,7 +126,7 @@ TEST(CliXcorr, EqualsRsCcf) {
       << why;
   const auto ref = fc_test::read_numbers(dir / "r.txt");
   for (const std::string m : {"direct", "fft"}) {
-    const Run r = run(dir, "xcorr " + q(dir / "x.csv") + " " + q(dir / "y.csv") + " --max-lag 3000 --method " + m +
+    const CliRun r = run(dir, "xcorr " + q(dir / "x.csv") + " " + q(dir / "y.csv") + " --max-lag 3000 --method " + m +
                                " --out " + q(dir / "o.csv"));
     ASSERT_EQ(r.status, 0) << r.err;
     const auto t = read_series_table((dir / "o.csv").string());
@@ -140,13 +146,14 @@ TEST(CliMovcorr, MissingWindowsAreReported) {
   const auto x = fc_test::ar1(50, 0.5, 1), y = fc_test::ar1(50, 0.5, 2);
   fc_test::write_column(dir / "x.csv", x);
   fc_test::write_column(dir / "y.csv", y);
-  const Run r = run(dir, "movcorr " + q(dir / "x.csv") + " " + q(dir / "y.csv") + " --window 10 --step 5");
+  const CliRun r = run(dir, "movcorr " + q(dir / "x.csv") + " " + q(dir / "y.csv") + " --window 10 --step 5");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto l = lines(r.out);
   ASSERT_EQ(l.size(), 11u);
   EXPECT_EQ(l[0], "center,center_seconds,first,last,r,status");
   EXPECT_EQ(l[1], "0,0,-5,4,,off_series");
-  EXPECT_EQ(l[10].substr(l[10].size() - 10), "off_series");  // centre 45: samples 40..49 fit
+  EXPECT_EQ(l[2].substr(0, 8), "5,5,0,9,");                 // centre 5: samples 0..9 fit
+  EXPECT_EQ(l[10].substr(l[10].size() - 3), ",ok");         // centre 45: samples 40..49 fit
   EXPECT_NE(r.err.find("off_series"), std::string::npos);
   fs::remove_all(dir);
 }
@@ -155,7 +162,7 @@ TEST(CliEventsEpoch, RealShearedWallRecord) {
   const std::string wall = fc_test::shared_data("dem/B_shear/B_shear_wall.txt");
   if (wall.empty()) GTEST_SKIP() << "shared data absent: " << FORCESCAPE_SHARED_DATA;
   const auto dir = fc_test::temp_dir("cli_events");
-  const Run e = run(dir, "events '" + wall + "' --column vx_wall --time-column time --position-column x_wall --out " +
+  const CliRun e = run(dir, "events '" + wall + "' --column vx_wall --time-column time --position-column x_wall --out " +
                              q(dir / "events.csv") + " --stats " + q(dir / "stats.csv"));
   ASSERT_EQ(e.status, 0) << e.err;
   EXPECT_NE(e.err.find("start threshold"), std::string::npos);
@@ -163,7 +170,7 @@ TEST(CliEventsEpoch, RealShearedWallRecord) {
   ASSERT_GE(ev.rows(), 1u);
   EXPECT_EQ(ev.names, (std::vector<std::string>{"event", "start", "end", "peak", "start_time", "end_time",
                                                 "duration", "size", "peak_velocity", "truncated"}));
-  const Run p = run(dir, "epoch '" + wall + "' --column F_spring --events " + q(dir / "events.csv") +
+  const CliRun p = run(dir, "epoch '" + wall + "' --column F_spring --events " + q(dir / "events.csv") +
                              " --before 100 --after 50 --rate 50 --excluded " + q(dir / "ex.csv") +
                              " --out " + q(dir / "epoch.csv"));
   ASSERT_EQ(p.status, 0) << p.err;
@@ -171,10 +178,13 @@ TEST(CliEventsEpoch, RealShearedWallRecord) {
   EXPECT_EQ(ep.rows(), 151u);
   // The spring force before the main slip: averaged over the events that fit.
   const auto n = ep.column("n");
-  const auto ex = read_series_table((dir / "ex.csv").string());
-  EXPECT_EQ(static_cast<std::size_t>(n[0]) + (ex.rows()), ev.rows());
+  const auto ex = lines(slurp(dir / "ex.csv"));
+  ASSERT_GE(ex.size(), 1u);
+  EXPECT_EQ(ex[0], "event,start,reason");
+  EXPECT_EQ(static_cast<std::size_t>(n[0]) + ex.size() - 1, ev.rows());
+  EXPECT_NE(p.err.find("events averaged"), std::string::npos);
   // Derivative and AUC run too.
-  const Run d = run(dir, "epoch '" + wall + "' --column F_spring --events " + q(dir / "events.csv") +
+  const CliRun d = run(dir, "epoch '" + wall + "' --column F_spring --events " + q(dir / "events.csv") +
                              " --before 100 --after 50 --rate 50 --derivative --auc-horizon 20 --auc-out " +
                              q(dir / "auc.csv"));
   ASSERT_EQ(d.status, 0) << d.err;
