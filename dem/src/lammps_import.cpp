@@ -153,6 +153,11 @@ void build_network(const DumpFrame& fa, const std::string& apath, const DumpFram
     else if (p.x.z != z0) flat = false;
   }
   net.dimension = opt.dimension ? opt.dimension : ((a.x[2] < 0 || flat) ? 2 : 3);
+  // Atom rows come in an order that changes from frame to frame (gotcha 7): sort by id
+  // so every sum over particles, and so every output, is independent of it.
+  const auto by_id = [](const Particle& x, const Particle& y) { return x.id < y.id; };
+  if (!std::is_sorted(net.particles.begin(), net.particles.end(), by_id))
+    std::sort(net.particles.begin(), net.particles.end(), by_id);
   if (!s.index.build(net.particles)) {
     std::vector<std::int64_t> ids;
     for (const auto& p : net.particles) ids.push_back(p.id);

@@ -7,8 +7,8 @@
 // merged; when a row is swapped its vectors are negated, because dump vectors act on the
 // first-listed particle). Vectors are the force ON particle id1. branch = x_id1 - x_id2
 // (minimum image in periodic directions). fn_signed > 0 is repulsive. Contacts are sorted
-// by (id1, id2), so frames can be matched by a merge. A contact with an external wall
-// (PeGS2 id -1) has j = -1 and no branch vector.
+// by (id1, id2), so frames can be matched by a merge; particles are sorted by id. A
+// contact with an external wall (PeGS2 id -1) has j = -1 and no branch vector.
 #pragma once
 #include <cmath>
 #include <cstdint>
