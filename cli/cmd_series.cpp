@@ -138,7 +138,7 @@ int series_images(const Argv& argv) {
   if (a.flag("timings")) {
     const double n = s.frames > 0 ? static_cast<double>(s.frames) : 1;
     std::snprintf(line, sizeof line,
-                  "per frame (one thread's time): decode %.2f ms, preprocess %.2f ms, "
+                  "CPU time per frame: decode %.2f ms, preprocess %.2f ms, "
                   "persistence %.2f ms, W2 %.2f ms",
                   1e3 * s.stage.decode / n, 1e3 * s.stage.preprocess / n,
                   1e3 * s.stage.persistence / n, 1e3 * s.stage.distance / n);
