@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -30,13 +31,20 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+double g_cpu = 0;  // CPU time of the best run (the machine may be shared: wall > CPU)
+
 template <class F>
 double best_of(int reps, F&& f) {
   double best = 1e300;
   for (int i = 0; i < reps; ++i) {
+    const std::clock_t c0 = std::clock();
     const auto t0 = std::chrono::steady_clock::now();
     f();
-    best = std::min(best, seconds_since(t0));
+    const double wall = seconds_since(t0);
+    if (wall < best) {
+      best = wall;
+      g_cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+    }
   }
   return best;
 }
@@ -82,12 +90,12 @@ int main(int argc, char** argv) {
   std::printf("lag cross-correlation: n = %zu, lags %td..%td (%td lags), single thread\n", n, -K, K, 2 * K + 1);
   fc::LagCorrelation fft, direct;
   const double t_fft = best_of(5, [&] { fft = fc::lag_correlation(x, y, {K, fc::CorrelationMethod::fft, fc::NanPolicy::refuse}); });
-  std::printf("  fft      %9.4f s  (best of 5)\n", t_fft);
+  std::printf("  fft      %9.4f s wall, %.4f s CPU  (best of 5)\n", t_fft, g_cpu);
   const double t_auto = best_of(3, [&] { (void)fc::lag_correlation(x, y, {K, fc::CorrelationMethod::automatic, fc::NanPolicy::refuse}); });
-  std::printf("  auto     %9.4f s  (picks %s)\n", t_auto,
+  std::printf("  auto     %9.4f s wall, %.4f s CPU  (picks %s)\n", t_auto, g_cpu,
               fc::choose_method(n, K) == fc::CorrelationMethod::fft ? "fft" : "direct");
   const double t_direct = best_of(1, [&] { direct = fc::lag_correlation(x, y, {K, fc::CorrelationMethod::direct, fc::NanPolicy::refuse}); });
-  std::printf("  direct   %9.4f s  (ratio direct/fft %.1f)\n", t_direct, t_direct / t_fft);
+  std::printf("  direct   %9.4f s wall, %.4f s CPU  (ratio direct/fft %.1f)\n", t_direct, g_cpu, t_direct / t_fft);
   std::printf("  max |r_fft - r_direct| = %.3g\n", max_diff(fft.r, direct.r));
   std::printf("  peak: lag %td, r = %.6f\n", fc::correlation_peak(fft).lag, fc::correlation_peak(fft).r);
 
@@ -126,7 +134,7 @@ int main(int argc, char** argv) {
 
   std::printf("moving window: w = 1000, step 10\n");
   const double t_mov = best_of(3, [&] { (void)fc::moving_correlation(x, y, {1000, 10, 0, 0}); });
-  std::printf("  %9.4f s\n", t_mov);
+  std::printf("  %9.4f s wall, %.4f s CPU\n", t_mov, g_cpu);
   std::vector<double> v(n);
   for (std::size_t i = 0; i < n; ++i) v[i] = 0.02 + 0.005 * std::sin(0.37 * static_cast<double>(i)) + ((i % 3000) < 60 ? 1.0 : 0.0);
   fc::SlipDetection d;

@@ -191,3 +191,25 @@ TEST(CliEventsEpoch, RealShearedWallRecord) {
   EXPECT_EQ(lines(slurp(dir / "auc.csv")).size(), 2u);
   fs::remove_all(dir);
 }
+
+// The real 50 Hz force record has irregular stamps: --x-time/--y-time put both columns
+// on a uniform grid over their overlap before correlating, and say so.
+TEST(CliXcorr, AlignsOnTimeColumnsOfTheRealRecord) {
+  const std::string file =
+      fc_test::shared_data("photoelastic/force_timeseries_adaptive_force_chains/random1_1.csv");
+  if (file.empty()) GTEST_SKIP() << "shared data absent: " << FORCESCAPE_SHARED_DATA;
+  const auto dir = fc_test::temp_dir("cli_align");
+  const CliRun r = run(dir, "xcorr '" + file + "' '" + file +
+                                "' --x-column Force --y-column Displacement --x-time Time --y-time Time"
+                                " --rate 50 --max-lag 100");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto l = lines(r.out);
+  ASSERT_EQ(l.size(), 202u);
+  EXPECT_EQ(l[1].substr(0, 10), "-100,-2,0.");  // a ramp against a ramp: strongly positive
+  EXPECT_NE(r.err.find("aligned onto 8378 samples at 50 Hz over the overlap [0, 167.54]"), std::string::npos)
+      << r.err;
+  // Without the time columns the raw rows are used as they are.
+  const CliRun raw = run(dir, "xcorr '" + file + "' '" + file + "' --x-column Force --y-column Displacement --max-lag 1");
+  EXPECT_EQ(raw.status, 0) << raw.err;
+  fs::remove_all(dir);
+}

@@ -119,6 +119,13 @@ TEST(SlipEvents, RealShearedWallRecord) {
   EXPECT_GT(f[ev.start] - f[ev.end], 100.0);
   EXPECT_NEAR(ev.size, x[ev.end] - x[ev.start], 1e-12);
   EXPECT_GT(ev.size, 0.7);
+  // Golden values, cross-checked independently with awk on the raw file (mean of
+  // vx_wall, stick samples <= it, mean + sd(n-1), first run above that reaching the mean):
+  // 358 stick samples, v_s = 0.062168813485036493, event on data rows 131..304.
+  EXPECT_EQ(d.stick_samples, 358u);
+  EXPECT_NEAR(d.start_threshold, 0.062168813485036493, 1e-15);
+  EXPECT_EQ(ev.start, 131u);  // step 1393100: the wall speeds up well before the force drop
+  EXPECT_EQ(ev.end, 304u);    // step 1410400
   RecordProperty("b_shear_start_step", std::to_string(step[ev.start]));
   RecordProperty("b_shear_end_step", std::to_string(step[ev.end]));
 }
