@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Fuzz smoke run (CI): builds the libFuzzer harnesses of fuzz/ with clang
+# (-fsanitize=fuzzer,address,undefined) in their own build dir and runs each for a short
+# time on its seed corpus (fuzz/corpus/<reader>/) plus its regression inputs
+# (fuzz/regressions/<reader>/, every past finding). Fails if any harness finds a crash,
+# a sanitizer report, a hang (> FUZZ_TIMEOUT s on one input) or an allocation above
+# FUZZ_MALLOC_MB, and prints where the reproducer was written.
+#
+# Usage: bash scripts/fuzz-smoke.sh [seconds-per-fuzzer]        (default 30)
+# Env:   FUZZ_BUILD (build-fuzz), FUZZ_JOBS (2), FUZZ_ONLY="dump pegs2" (a subset),
+#        FUZZ_TIMEOUT (10), FUZZ_RSS_MB (2048), FUZZ_MALLOC_MB (512), CXX/CC (clang).
+# Needs clang >= 16 with its runtime (Debian 12: apt-get install clang-16 libclang-rt-16-dev;
+# clang-14 cannot compile the project: it lacks C++20 lambda captures of structured bindings).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT="$PWD"
+SECONDS_PER="${1:-30}"
+BUILD="${FUZZ_BUILD:-build-fuzz}"
+JOBS="${FUZZ_JOBS:-2}"
+TIMEOUT="${FUZZ_TIMEOUT:-10}"
+RSS_MB="${FUZZ_RSS_MB:-2048}"
+MALLOC_MB="${FUZZ_MALLOC_MB:-512}"
+ALL=(image edge_list diagram_csv dump dump_pair pegs2 series_table run_description options)
+read -r -a FUZZERS <<< "${FUZZ_ONLY:-${ALL[*]}}"
+
+if [[ -z "${CXX:-}" ]]; then
+  for v in 18 17 16 15; do
+    if command -v "clang++-$v" >/dev/null; then CXX="clang++-$v"; CC="clang-$v"; break; fi
+  done
+  if [[ -z "${CXX:-}" ]] && command -v clang++ >/dev/null; then CXX=clang++; CC=clang; fi
+fi
+if [[ -z "${CXX:-}" ]]; then
+  echo "fuzz-smoke: no clang found (apt-get install clang-16 libclang-rt-16-dev)" >&2
+  exit 2
+fi
+export CC CXX
+
+cmake -S fuzz -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+targets=()
+for f in "${FUZZERS[@]}"; do targets+=("forcescape_fuzz_$f"); done
+cmake --build "$BUILD" -j"$JOBS" --target "${targets[@]}"
+
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:allocator_may_return_null=0}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
+failed=()
+for f in "${FUZZERS[@]}"; do
+  exe="$ROOT/$BUILD/forcescape_fuzz_$f"
+  work="$ROOT/$BUILD/work/$f"         # new inputs found in this run (not committed)
+  art="$ROOT/$BUILD/artifacts/$f/"    # crash-*, timeout-*, oom-*, leak-* reproducers
+  mkdir -p "$work" "$art"
+  dirs=("$work" "$ROOT/fuzz/corpus/$f")
+  [[ -d "$ROOT/fuzz/regressions/$f" ]] && dirs+=("$ROOT/fuzz/regressions/$f")
+  echo "== fuzz $f: ${SECONDS_PER}s"
+  log="$ROOT/$BUILD/fuzz-$f.log"
+  if "$exe" "${dirs[@]}" -max_total_time="$SECONDS_PER" -timeout="$TIMEOUT" \
+       -rss_limit_mb="$RSS_MB" -malloc_limit_mb="$MALLOC_MB" -artifact_prefix="$art" \
+       -print_final_stats=1 >"$log" 2>&1; then
+    grep -E "^stat::number_of_executed_units|^#[0-9]+ *DONE" "$log" | tr '\n' ' '; echo
+  else
+    echo "FAIL: $f (log $log, reproducers in $art):"
+    grep -E "ERROR:|FINDING:|SUMMARY:|Test unit written|==[0-9]+== *(WARNING|ERROR)|runtime error" "$log" | head -12
+    failed+=("$f")
+  fi
+done
+if ((${#failed[@]})); then
+  echo "fuzz-smoke: findings in: ${failed[*]}" >&2
+  exit 1
+fi
+echo "fuzz-smoke: ${#FUZZERS[@]} fuzzers, no findings"
