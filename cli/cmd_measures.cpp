@@ -11,6 +11,9 @@
 #include "commands.hpp"
 #include "forcescape/dem/classical_measures.hpp"
 #include "forcescape/dem/contact_detection.hpp"
+#include "forcescape/dem/graph_view.hpp"
+#include "forcescape/topology/flag_persistence.hpp"
+#include "forcescape/topology/measures.hpp"
 #include "forcescape/dem/lammps_import.hpp"
 #include "forcescape/dem/source_options.hpp"
 #include "forcescape/io/diagram_csv.hpp"
@@ -45,7 +48,9 @@ Columns: timestep,n_particles,n_contacts,mean_fn,mean_ft,mean_ft_over_fn,coordin
   speed_std, and against the next frame of the file: broken_ratio, mean_fn_broken,
   percolation_lr, percolation_tb (largest threshold at which the differential force
   network |fn(t+dt) - fn(t)| spans x faces / y faces). With --slabs N: per slab k
-  slab<k>_n_particles, slab<k>_n_contacts, slab<k>_mean_fn, slab<k>_coordination.
+  slab<k>_n_particles, slab<k>_n_contacts, slab<k>_mean_fn, slab<k>_coordination, and
+  with --slab-tp slab<k>_tp0, slab<k>_tp1 (total persistence of the slab's contact
+  network, weight = normal force) divided by the slab's particle count.
 
 options:
   --mu MU               friction coefficient for sliding contacts (default 0: undefined)
@@ -103,7 +108,7 @@ int cmd_measures(const Argv& argv) {
          {"atoms", "contacts", "columns", "mu", "out", "wall-types", "wall-ids", "density",
           "gravity", "kn", "rattler-contacts", "dimension", "slabs", "slab-axis", "force-model",
           "gamma-n"},
-         {"hertz", "skip-unmatched", "detect-contacts"});
+         {"hertz", "skip-unmatched", "detect-contacts", "slab-tp"});
   if (a.help()) {
     std::fputs(kHelp, stdout);
     return 0;
@@ -160,6 +165,9 @@ int cmd_measures(const Argv& argv) {
 
   dem::DumpPairReader reader(*atoms, contacts ? *contacts : std::string(), map, imp);
   Out out(a.get("out"));
+  const bool slab_tp = a.flag("slab-tp");
+  if (slab_tp && slabs == 0) throw UsageError("--slab-tp needs --slabs N");
+  topology::WeightedGraph slab_graph;
   std::string head =
       "timestep,n_particles,n_contacts,mean_fn,mean_ft,mean_ft_over_fn,coordination,"
       "median_ft_over_fn,n_tensile,sliding_fraction,mobile_ratio,n_wall_contacts,z_grains,"
@@ -169,6 +177,7 @@ int cmd_measures(const Argv& argv) {
   for (int k = 0; k < slabs; ++k) {
     const std::string s = ",slab" + std::to_string(k) + "_";
     head += s + "n_particles" + s + "n_contacts" + s + "mean_fn" + s + "coordination";
+    if (slab_tp) head += s + "tp0" + s + "tp1";
   }
   out.put(head + "\n");
 
@@ -235,6 +244,13 @@ int cmd_measures(const Argv& argv) {
         add(std::to_string(s.n_contacts[b]));
         add(num(s.mean_fn[b]));
         add(num(s.coordination[b]));
+        if (slab_tp) {
+          dem::graph_view(*cur, {}, s.contacts[b], slab_graph);
+          const topology::Diagram dg = topology::flag_persistence(slab_graph);
+          const double np = static_cast<double>(s.n_particles[b]);
+          add(num(s.n_particles[b] ? topology::total_persistence(dg, 0) / np : dem::kNaN));
+          add(num(s.n_particles[b] ? topology::total_persistence(dg, 1) / np : dem::kNaN));
+        }
       }
     }
     row += '\n';

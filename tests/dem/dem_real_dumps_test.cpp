@@ -232,3 +232,35 @@ TEST(RealDumps, PairsCanonicalAndVectorsOnId1) {
 
 }  // namespace
 }  // namespace forcescape::dem
+
+#include "forcescape/dem/graph_view.hpp"
+#include "forcescape/topology/flag_persistence.hpp"
+#include "forcescape/topology/measures.hpp"
+
+namespace forcescape::dem {
+namespace {
+
+// Regional variants: slabs partition the particles and the contacts; one slab is the
+// whole frame (the same counts, mean force and total persistence).
+TEST(RealDumps, SlabsPartitionTheFrame) {
+  FORCESCAPE_REQUIRE_SHARED();
+  for (const auto& net : load(kB)) {
+    for (int axis : {0, 1}) {
+      const SlabMeasures s = slab_measures(net, axis, 5);
+      std::size_t np = 0, nc = 0;
+      for (int k = 0; k < 5; ++k) np += s.n_particles[static_cast<std::size_t>(k)], nc += s.n_contacts[static_cast<std::size_t>(k)];
+      EXPECT_EQ(np, net.particles.size());
+      EXPECT_EQ(nc, net.contacts.size());
+    }
+    const SlabMeasures one = slab_measures(net, 1, 1);
+    EXPECT_NEAR(one.mean_fn[0], static_measures(net).mean_fn, 1e-12 * one.mean_fn[0]);
+    topology::WeightedGraph all, sub;
+    graph_view(net, {}, all);
+    graph_view(net, {}, one.contacts[0], sub);
+    const auto da = topology::flag_persistence(all), ds = topology::flag_persistence(sub);
+    EXPECT_EQ(topology::total_persistence(da, 1), topology::total_persistence(ds, 1));
+  }
+}
+
+}  // namespace
+}  // namespace forcescape::dem

@@ -4,6 +4,7 @@
 // contacts below a cutoff. Vertex ids are particle ids.
 #pragma once
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -29,5 +30,10 @@ GraphViewOptions weight_from_string(const std::string& s);
 // Throws std::invalid_argument if the column is not kept or a weight is not finite.
 void graph_view(const ContactNetwork& net, const GraphViewOptions& opt, topology::WeightedGraph& g,
                 std::vector<std::uint32_t>* edge_contact = nullptr);
+
+// The same view restricted to a subset of contacts (indices into net.contacts), e.g.
+// the contacts of one slab (SlabMeasures::contacts) for regional persistence.
+void graph_view(const ContactNetwork& net, const GraphViewOptions& opt,
+                std::span<const std::uint32_t> contacts, topology::WeightedGraph& g);
 
 }  // namespace forcescape::dem
