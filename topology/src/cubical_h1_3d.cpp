@@ -11,9 +11,10 @@
 //   2. Union-find over cubes (plus the exterior) with the squares in reverse order --
 //      the reduction of the coboundary, whose pairs equal the boundary's: squares that
 //      merge are positive (paired with cubes in dim 2) and are cleared.
-//   3. The remaining squares are exactly the negative ones; their compressed boundary
-//      columns are reduced left to right. A column whose pivot is free on arrival (the
-//      common, "apparent" case) is stored as nothing but its square id.
+//   3. Persistent cohomology with both facts: the coboundary columns of the positive
+//      edges (cleared: negative edges are skipped), compressed to the negative squares,
+//      reduced from the latest edge to the earliest. A column whose pivot is free on
+//      arrival (the common, "apparent" case) is stored as nothing but its edge id.
 #include <algorithm>
 #include <cstdint>
 #include <functional>
@@ -154,8 +155,6 @@ void cubical_h1_3d(const std::vector<std::uint32_t>& order, const std::vector<st
   std::vector<std::uint32_t> edge_entry, square_entry;
   const std::vector<std::uint32_t> edges = sorted_cells(cells, 1, n_vox, edge_entry);
   const std::vector<std::uint32_t> squares = sorted_cells(cells, 2, n_vox, square_entry);
-  std::vector<std::uint32_t> edge_pos(static_cast<std::size_t>(K.size), kNoCell);
-  for (std::size_t t = 0; t < edges.size(); ++t) edge_pos[edges[t]] = static_cast<std::uint32_t>(t);
 
   // 1. Kruskal: negative edges.
   std::vector<bool> positive_edge(edges.size(), true);
@@ -201,65 +200,76 @@ void cubical_h1_3d(const std::vector<std::uint32_t>& order, const std::vector<st
     }
   }
 
-  // 3. Reduce the negative squares' boundaries over the positive edges.
-  auto boundary = [&](std::uint32_t s, std::vector<std::uint32_t>& col) {
+  // 3. Cohomology: reduce the coboundaries of the positive edges, latest edge first,
+  //    over the negative squares. The pivot of a column is its earliest square. Pairs
+  //    equal those of the boundary reduction; the coboundary columns stay short where
+  //    the boundary ones grow (measured: 1.1M additions and 13k-entry columns on a
+  //    smoothed 128^3 grid with homology, far fewer with cohomology).
+  std::vector<std::uint32_t> square_pos(static_cast<std::size_t>(K.size), kNoCell);
+  for (std::size_t t = 0; t < squares.size(); ++t)
+    if (!positive_square[t]) square_pos[squares[t]] = static_cast<std::uint32_t>(t);
+  const std::int64_t steps[3] = {1, K.kx, K.kxy};
+  const std::int64_t extents[3] = {K.kx, K.ky, K.kz};
+  auto coboundary = [&](std::uint32_t e, std::vector<std::uint32_t>& col) {
     col.clear();
-    std::int64_t i, j, k;
-    cells.coords(s, i, j, k);
-    const std::int64_t steps[3] = {1, K.kx, K.kxy};
-    const bool odd[3] = {(i & 1) != 0, (j & 1) != 0, (k & 1) != 0};
+    std::int64_t c[3];
+    cells.coords(e, c[0], c[1], c[2]);
     for (int ax = 0; ax < 3; ++ax) {
-      if (!odd[ax]) continue;
+      if (c[ax] & 1) continue;  // the edge's own axis is odd; cofaces step along the others
       for (std::int64_t sgn : {-1, 1}) {
-        std::uint32_t pos = edge_pos[static_cast<std::size_t>(s + sgn * steps[ax])];
-        if (positive_edge[pos]) col.push_back(pos);
+        const std::int64_t t = c[ax] + sgn;
+        if (t < 0 || t >= extents[ax]) continue;
+        const std::uint32_t pos = square_pos[static_cast<std::size_t>(e + sgn * steps[ax])];
+        if (pos != kNoCell) col.push_back(pos);
       }
     }
-    std::sort(col.begin(), col.end());
+    std::sort(col.begin(), col.end(), std::greater<>());  // pivot (earliest) at the back
   };
-  std::vector<std::uint32_t> pivot_owner(edges.size(), kNoCell);  // edge pos -> square pos
+  std::vector<std::uint32_t> pivot_owner(squares.size(), kNoCell);  // square pos -> edge pos
   std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> stored;  // modified columns
   std::vector<std::uint32_t> col, other, tmp;
-  for (std::size_t t = 0; t < squares.size(); ++t) {
-    if (positive_square[t]) continue;
-    boundary(squares[t], col);
+  auto emit = [&](std::uint32_t e_pos, std::uint32_t s_pos) {
+    if (edge_entry[e_pos] == square_entry[s_pos]) return;  // zero lifespan
+    const double b = value(order[edge_entry[e_pos]]);
+    const double d = value(order[square_entry[s_pos]]);
+    if (b > d && b >= floor) {
+      const std::int64_t bc = L.unpad(order[edge_entry[e_pos]]);
+      if (d >= floor)
+        out.push_back({b, d, bc, L.unpad(order[square_entry[s_pos]]), 1, false});
+      else if (b > floor)
+        out.push_back({b, floor, bc, -1, 1, true});
+    }
+  };
+  for (std::size_t t = edges.size(); t-- > 0;) {
+    if (!positive_edge[t]) continue;
+    coboundary(edges[t], col);
     bool modified = false;
     while (!col.empty()) {
       const std::uint32_t low = col.back();
       const std::uint32_t owner = pivot_owner[low];
       if (owner == kNoCell) break;
       auto it = stored.find(owner);
-      if (it != stored.end()) {
+      if (it != stored.end())
         other = it->second;
-      } else {
-        boundary(squares[owner], other);
-      }
+      else
+        coboundary(edges[owner], other);
       tmp.clear();
       std::set_symmetric_difference(col.begin(), col.end(), other.begin(), other.end(),
-                                    std::back_inserter(tmp));
+                                    std::back_inserter(tmp), std::greater<>());
       col.swap(tmp);
       modified = true;
     }
-    if (col.empty()) continue;  // cannot happen for a negative square; kept for safety
+    if (col.empty()) {
+      // A cocycle that never dies: essential (none for a full box, which is
+      // contractible, but the floor may still cut it).
+      const double b = value(order[edge_entry[t]]);
+      if (b > floor) out.push_back({b, floor, L.unpad(order[edge_entry[t]]), -1, 1, true});
+      continue;
+    }
     const std::uint32_t low = col.back();
     pivot_owner[low] = static_cast<std::uint32_t>(t);
     if (modified) stored.emplace(static_cast<std::uint32_t>(t), col);
-    const double b = value(order[edge_entry[low]]);
-    const double d = value(order[square_entry[t]]);
-    if (b > d && b >= floor) {
-      const std::int64_t bc = L.unpad(order[edge_entry[low]]);
-      if (d >= floor)
-        out.push_back({b, d, bc, L.unpad(order[square_entry[t]]), 1, false});
-      else if (b > floor)
-        out.push_back({b, floor, bc, -1, 1, true});
-    }
-  }
-  // Positive edges never claimed: essential classes of the whole grid (none for a full
-  // box, which is contractible; kept for completeness).
-  for (std::size_t t = 0; t < edges.size(); ++t) {
-    if (!positive_edge[t] || pivot_owner[t] != kNoCell) continue;
-    const double b = value(order[edge_entry[t]]);
-    if (b > floor) out.push_back({b, floor, L.unpad(order[edge_entry[t]]), -1, 1, true});
+    emit(static_cast<std::uint32_t>(t), low);
   }
 }
 
