@@ -10,6 +10,7 @@
 
 #include "forcescape/io/error.hpp"
 #include "mat_convert.hpp"
+#include "png_fast.hpp"
 
 namespace forcescape::imaging {
 
@@ -154,6 +155,7 @@ cv::Mat decode_mat(const std::vector<std::uint8_t>& bytes, const std::string& na
   check_png_structure(bytes, name);
   check_jpeg_end(bytes, name);
   cv::Mat m;
+  if (decode_png_fast(bytes, name, m)) return m;
   try {
     m = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1,
                              const_cast<std::uint8_t*>(bytes.data())),

@@ -249,3 +249,63 @@ TEST(BadInput, MissingCorruptAndEmpty) {
   std::ofstream(dir / "data.bin") << "xyz";
   EXPECT_THROW(open_frames((dir / "data.bin").string(), ChannelMix{}), InputError);
 }
+
+// The PNG fast path (libdeflate, when built with it) must give cv::imdecode's pixels for
+// every encoding OpenCV writes: all filters (adaptive per row), all compression levels
+// and strategies, 8/16-bit, grey/BGR/BGRA, odd sizes.
+TEST(PngDecode, EqualsOpenCvOnManyEncodings) {
+  const int strategies[] = {cv::IMWRITE_PNG_STRATEGY_DEFAULT, cv::IMWRITE_PNG_STRATEGY_FILTERED,
+                            cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY, cv::IMWRITE_PNG_STRATEGY_RLE,
+                            cv::IMWRITE_PNG_STRATEGY_FIXED};
+  const cv::Size sizes[] = {{1, 1}, {3, 2}, {17, 13}, {64, 48}, {257, 129}};
+  int checked = 0;
+  unsigned seed = 1;
+  for (cv::Size sz : sizes)
+    for (int depth : {CV_8U, CV_16U})
+      for (int ch : {1, 3, 4})
+        for (int level : {0, 1, 6, 9})
+          for (int strategy : strategies) {
+            cv::Mat m = synthetic_frame(sz.width, sz.height, ++seed, depth, ch == 1 ? 1 : 3);
+            if (ch == 4) cv::cvtColor(m, m, cv::COLOR_BGR2BGRA);
+            if (seed % 2) {  // half of them noisy, so every filter type gets used
+              cv::Mat noise(m.size(), m.type());
+              cv::randu(noise, 0, depth == CV_8U ? 40 : 10000);
+              m += noise;
+            }
+            std::vector<uchar> buf;
+            ASSERT_TRUE(cv::imencode(".png", m, buf,
+                                     {cv::IMWRITE_PNG_COMPRESSION, level, cv::IMWRITE_PNG_STRATEGY, strategy}));
+            const cv::Mat ref = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
+            const std::vector<std::uint8_t> bytes(buf.begin(), buf.end());
+            std::vector<cv::Mat> planes;
+            cv::split(ref, planes);
+            if (ch == 1) {
+              ASSERT_EQ(max_abs_diff(as_mat(decode_grey_image(bytes, "t.png")), ref), 0);
+            } else {
+              cv::Mat lum;
+              cv::cvtColor(ref, lum, ch == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
+              ASSERT_EQ(max_abs_diff(as_mat(decode_grey_image(bytes, "t.png")), lum), 0);
+              ASSERT_EQ(max_abs_diff(as_mat(decode_grey_image(bytes, "t.png", Channel::blue)), planes[0]), 0);
+              ASSERT_EQ(max_abs_diff(as_mat(decode_grey_image(bytes, "t.png", Channel::green)), planes[1]), 0);
+              ASSERT_EQ(max_abs_diff(as_mat(decode_grey_image(bytes, "t.png", Channel::red)), planes[2]), 0)
+                  << sz << " depth " << depth << " level " << level << " strategy " << strategy;
+            }
+            ++checked;
+          }
+  EXPECT_EQ(checked, 5 * 2 * 3 * 4 * 5);
+}
+
+TEST(PngDecode, DamagedImageDataIsAClearError) {
+  std::vector<uchar> buf;
+  cv::imencode(".png", synthetic_frame(80, 60, 9), buf);
+  std::vector<std::uint8_t> bytes(buf.begin(), buf.end());
+  // find the first IDAT and flip a byte inside its data
+  for (std::size_t i = 8; i + 8 < bytes.size(); ++i)
+    if (std::memcmp(&bytes[i], "IDAT", 4) == 0) {
+      bytes[i + 20] ^= 0x5a;
+      break;
+    }
+  const std::string e = error_of([&] { decode_grey_image(bytes, "damaged.png"); });
+  EXPECT_NE(e.find("damaged.png: "), std::string::npos) << e;
+  EXPECT_NE(e.find("corrupt"), std::string::npos) << e;
+}
