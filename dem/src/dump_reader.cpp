@@ -147,7 +147,7 @@ bool DumpReader::next(DumpFrame& f) {
   // header claiming 10^12 rows must not allocate them).
   f.rows = 0;
   f.first_row_line = src_->line_no() + 1;
-  const std::size_t cap_hint = static_cast<std::size_t>(std::min<std::int64_t>(declared, 1 << 20));
+  const std::size_t cap_hint = static_cast<std::size_t>(std::min<std::int64_t>(declared, 1 << 16));
   if (f.values.size() < cap_hint * nc) f.values.resize(cap_hint * nc);
   for (std::int64_t r = 0; r < declared; ++r) {
     if (!src_->next(line))

@@ -93,6 +93,24 @@ check(int(ser[2]["n0"]) == n0, "series n0 = diagram n0 at frame 2")
 tp0 = sum(float(p["birth"]) - float(p["death"]) for p in pts if p["dim"] == "0")
 check(dem_raw.close(float(ser[2]["tp0"]), tp0, 1e-9), "series tp0 = diagram tp0")
 
+# gzip-compressed copies give the same bytes; a named column as the weight.
+import gzip
+gzA, gzC = os.path.join(work, "B_p.dump.gz"), os.path.join(work, "B_c.dump.gz")
+for src, dst in [(B + "_particles.dump", gzA), (B + "_contacts.dump", gzC)]:
+    with open(src, "rb") as f, gzip.open(dst, "wb") as g:
+        g.write(f.read())
+plain = run(["measures", "dem", "--atoms", B + "_particles.dump", "--contacts", B + "_contacts.dump", "--columns", MAP_B])
+gz = run(["measures", "dem", "--atoms", gzA, "--contacts", gzC, "--columns", MAP_B])
+check(plain.returncode == 0 and plain.stdout == gz.stdout and len(plain.stdout) > 100, "gzip input gives identical output")
+r = run(["diagram", "dem", "--atoms", B + "_particles.dump", "--contacts", B + "_contacts.dump", "--frame", "0",
+         "--columns", MAP_B, "--weight", "c_cpl[9]", "--dims", "0"])
+_, _, rows0 = next(dem_raw.frames(B + "_contacts.dump"))
+births = [float(l.split(",")[1]) for l in r.stdout.strip().split("\n")[1:]]
+check(r.returncode == 0 and max(births) == max(abs(x[11]) for x in rows0), "--weight c_cpl[9]: max birth = max |ft|")
+r = run(["diagram", "dem", "--atoms", B + "_particles.dump", "--contacts", B + "_contacts.dump", "--frame", "8",
+         "--columns", MAP_B])
+check(r.returncode != 0 and "frame 8" in r.stderr and len(r.stderr.strip().splitlines()) == 1, "frame beyond the end")
+
 # Bad input through the CLI.
 def write(name, text):
     p = os.path.join(work, name)
