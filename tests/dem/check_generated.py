@@ -58,6 +58,14 @@ for row, (ts, n, mean_fn), na in zip(rows, raw, natoms):
     print("%s timestep %d: n_contacts %s/%d mean_fn %s/%r pressure %s/%s %s" % (
         engine, ts, row["n_contacts"], n, row["mean_fn"], mean_fn, row["pressure"], press.get(ts), "ok" if ok else "FAIL"))
     failures += not ok
+if engine == "lammps":
+    # LAMMPS' own gzip dumps (dump custom/gz, local/gz) must give the same CSV bytes.
+    outz = os.path.join(work, "measures_gz.csv")
+    r = subprocess.run([exe, "measures", "dem", "--atoms", atoms + ".gz", "--contacts", contacts + ".gz",
+                        "--columns", cmap, "--out", outz], capture_output=True, text=True)
+    same = r.returncode == 0 and open(out).read() == open(outz).read()
+    print("lammps gzip dumps: %s" % ("identical measures" if same else "FAIL " + r.stderr))
+    failures += not same
 if compared < 4:
     print("FAIL: only %d frames with a thermo pressure" % compared)
     failures += 1
