@@ -41,8 +41,11 @@ std::vector<double> nice_ticks(double lo, double hi, int target) {
     step = m * mag;
     if (step >= raw) break;
   }
-  const double first = std::ceil(lo / step - 1e-9) * step;
-  for (double v = first; v <= hi + step * 1e-9; v += step) out.push_back(std::abs(v) < step * 1e-9 ? 0 : v);
+  // Ticks as integer multiples of the step (no accumulated rounding); 1, 2.5 or 5 times
+  // a power of ten are written with few digits by tick_label.
+  const auto k0 = static_cast<long long>(std::ceil(lo / step - 1e-9));
+  const auto k1 = static_cast<long long>(std::floor(hi / step + 1e-9));
+  for (long long k = k0; k <= k1; ++k) out.push_back(static_cast<double>(k) * step);
   return out;
 }
 
@@ -217,6 +220,13 @@ std::string render_svg(const Plot& p) {
   s << "</g>\n";
   if (p.legend) {
     double y = f.top + 14;
+    if (p.equal_axes) {  // persistence diagrams: the corner below the diagonal is empty
+      int entries = 0;
+      for (const auto& l : p.lines) entries += !l.label.empty();
+      for (const auto& b : p.bands) entries += !b.label.empty();
+      for (const auto& r : p.refs) entries += !r.label.empty();
+      y = f.top + f.h - 15.0 * entries + 6;
+    }
     const double x = f.left + f.w - 8;
     for (const auto& l : p.lines) {
       if (l.label.empty()) continue;

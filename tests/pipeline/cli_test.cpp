@@ -1,0 +1,250 @@
+// The command-line front end of the main job: `forcescape demo` (the README's first
+// command), `forcescape run` (plan, dry run, errors, kill and resume), `forcescape
+// export`, the store read with h5py as docs/store.md shows, and the report rendered by
+// headless Chromium (the screenshot must show plots, not a blank page).
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <regex>
+#include <thread>
+
+#include "forcescape/imaging/image_io.hpp"
+#include "forcescape/pipeline/store.hpp"
+#include "forcescape/pipeline/store_layout.hpp"
+#include "support.hpp"
+
+namespace {
+
+const std::string kExe = FORCESCAPE_EXE;
+
+// The demo once for the suite (small, to keep the tests quick).
+const fs::path& demo_dir() {
+  static const fs::path dir = [] {
+    fs::path d = fs::temp_directory_path() / "forcescape_pipeline_tests" / "cli_demo";
+    fs::remove_all(d);
+    return d;
+  }();
+  return dir;
+}
+
+std::string demo_output() {
+  static std::string out;
+  static int rc = -2;
+  if (rc == -2) rc = run_shell(kExe + " demo --out '" + demo_dir().string() + "' --frames 120 --size 128", &out);
+  EXPECT_EQ(rc, 0) << out;
+  return out;
+}
+
+}  // namespace
+
+TEST(CliDemo, WritesStoreAndReportAndPrintsThePeak) {
+  const auto out = demo_output();
+  EXPECT_TRUE(fs::exists(demo_dir() / "demo.h5"));
+  EXPECT_TRUE(fs::exists(demo_dir() / "report.html"));
+  EXPECT_NE(out.find("store:  " + (demo_dir() / "demo.h5").string()), std::string::npos) << out;
+  EXPECT_NE(out.find("report: " + (demo_dir() / "report.html").string()), std::string::npos);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(out, m, std::regex("spring force vs TP0: r = ([-0-9.]+) at lag (-?[0-9]+) frames")))
+      << out;
+  // TP follows the spring force in the synthetic frames: strong, near lag 0.
+  EXPECT_GT(std::stod(m[1]), 0.5);
+  EXPECT_LE(std::abs(std::stoi(m[2])), 3);
+  // The printed peak is the stored one.
+  forcescape::pipeline::Store s((demo_dir() / "demo.h5").string(), forcescape::pipeline::Store::Mode::read);
+  EXPECT_EQ(s.attr_int("/correlation/force__tp0", "peak_lag"), std::stoi(m[2]));
+}
+
+TEST(CliDemo, DefaultOutputFolder) {
+  const auto dir = scratch_dir();
+  std::string out;
+  ASSERT_EQ(run_shell("cd '" + dir.string() + "' && " + kExe + " demo --frames 60 --size 64 --quiet", &out), 0) << out;
+  EXPECT_TRUE(fs::exists(dir / "forcescape-demo" / "demo.h5"));
+  EXPECT_TRUE(fs::exists(dir / "forcescape-demo" / "report.html"));
+}
+
+TEST(CliRun, DryRunPrintsThePlanOnly) {
+  demo_output();
+  const auto dir = scratch_dir();
+  auto text = read_text(demo_dir() / "demo.toml");
+  text.replace(text.find("store = \"demo.h5\""), 17, "store = \"" + (dir / "dry.h5").string() + "\"");
+  text.replace(text.find("source = \"frames/\""), 18, "source = \"" + (demo_dir() / "frames").string() + "/\"");
+  text.replace(text.find("file = \"slider.csv\""), 19, "file = \"" + (demo_dir() / "slider.csv").string() + "\"");
+  text.replace(text.find("file = \"slider.csv\""), 19, "file = \"" + (demo_dir() / "slider.csv").string() + "\"");
+  write_text(dir / "dry.toml", text);
+  std::string out;
+  ASSERT_EQ(run_shell(kExe + " run '" + (dir / "dry.toml").string() + "' --dry-run", &out), 0) << out;
+  EXPECT_NE(out.find("persistence dims 0,1"), std::string::npos) << out;
+  EXPECT_NE(out.find("heat map"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "dry.h5"));
+}
+
+TEST(CliRun, BadDescriptionIsOneLineWithFileAndLine) {
+  const auto dir = scratch_dir();
+  write_text(dir / "bad.toml", "[run]\nstore = \"x.h5\"\n[frames]\nsource = \"f/\"\nrate = \"fast\"\n");
+  std::string out;
+  EXPECT_EQ(run_shell(kExe + " run '" + (dir / "bad.toml").string() + "'", &out), 1);
+  EXPECT_NE(out.find("bad.toml:5: frames.rate must be a number"), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  write_text(dir / "nofr.toml", "[run]\nstore = \"x.h5\"\n[frames]\nsource = \"missing/\"\n");
+  EXPECT_EQ(run_shell(kExe + " run '" + (dir / "nofr.toml").string() + "'", &out), 1);
+  EXPECT_NE(out.find("missing"), std::string::npos) << out;
+  EXPECT_EQ(run_shell(kExe + " run", &out), 2);
+  EXPECT_EQ(run_shell(kExe + " run a.toml --bogus", &out), 2);
+}
+
+TEST(CliRun, KilledHalfwayAndResumedGivesTheSameStore) {
+  const auto dir = scratch_dir();
+  // A demo big enough to be killed in the middle; then the same run uninterrupted.
+  std::string out;
+  ASSERT_EQ(run_shell(kExe + " demo --out '" + (dir / "a").string() + "' --frames 200 --size 128 --quiet", &out), 0) << out;
+  auto text = read_text(dir / "a" / "demo.toml");
+  const std::string desc = (dir / "a" / "demo.toml").string();
+
+  fs::remove(dir / "a" / "demo.h5");  // the demo's own complete store must not be polled
+  // Polling the store while the run writes it: HDF5 would refuse to open a file another
+  // process holds for writing (its file lock); the run flushes after every chunk, so the
+  // frames_done marker read here is one the run has written.
+  setenv("HDF5_USE_FILE_LOCKING", "FALSE", 1);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl(kExe.c_str(), kExe.c_str(), "run", desc.c_str(), "--restart", "--quiet", "--threads", "1",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait until some frames are stored, then SIGTERM.
+  bool killed = false;
+  for (int i = 0; i < 600; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) break;  // finished before we could kill it
+    try {
+      forcescape::pipeline::Store s((dir / "a" / "demo.h5").string(), forcescape::pipeline::Store::Mode::read);
+      const auto done = forcescape::pipeline::frames_done(s);
+      if (done >= 48 && done < 200) {
+        kill(pid, SIGTERM);
+        killed = true;
+        break;
+      }
+    } catch (...) {
+    }
+  }
+  int status = 0;
+  if (killed) waitpid(pid, &status, 0);
+  unsetenv("HDF5_USE_FILE_LOCKING");
+  ASSERT_TRUE(killed) << "the run finished before it could be interrupted";
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  std::int64_t stored = 0;
+  {
+    forcescape::pipeline::Store s((dir / "a" / "demo.h5").string(), forcescape::pipeline::Store::Mode::read);
+    stored = forcescape::pipeline::frames_done(s);
+    EXPECT_EQ(s.attr_int("/", "complete"), 0);
+  }
+  EXPECT_GT(stored, 0);
+  EXPECT_LT(stored, 200);
+  ASSERT_EQ(run_shell(kExe + " run '" + desc + "'", &out), 0) << out;
+  EXPECT_NE(out.find("resuming"), std::string::npos) << out;
+  EXPECT_NE(out.find("run: " + std::to_string(200 - stored) + " frames computed, " + std::to_string(stored) +
+                     " found in the store"),
+            std::string::npos)
+      << out;
+
+  // The uninterrupted run of the same description in another folder.
+  fs::create_directories(dir / "b");
+  fs::copy(dir / "a" / "frames", dir / "b" / "frames");
+  fs::copy_file(dir / "a" / "slider.csv", dir / "b" / "slider.csv");
+  write_text(dir / "b" / "demo.toml", text);
+  ASSERT_EQ(run_shell(kExe + " run '" + (dir / "b" / "demo.toml").string() + "' --quiet", &out), 0) << out;
+  auto ea = export_contents(dir / "a" / "demo.h5", dir / "ea");
+  auto eb = export_contents(dir / "b" / "demo.h5", dir / "eb");
+  ea.erase("inputs.csv");  // names the two folders' files; their checksums are compared below
+  eb.erase("inputs.csv");
+  expect_same_exports(ea, eb);
+  forcescape::pipeline::Store sa((dir / "a" / "demo.h5").string(), forcescape::pipeline::Store::Mode::read);
+  forcescape::pipeline::Store sb((dir / "b" / "demo.h5").string(), forcescape::pipeline::Store::Mode::read);
+  EXPECT_EQ(sa.read<std::uint32_t>("/frames/crc32"), sb.read<std::uint32_t>("/frames/crc32"));
+  EXPECT_EQ(sa.read_string("/run/description"), sb.read_string("/run/description"));
+}
+
+TEST(CliExport, WritesCsvThatReadsBack) {
+  demo_output();
+  const auto dir = scratch_dir();
+  std::string out;
+  ASSERT_EQ(run_shell(kExe + " export '" + (demo_dir() / "demo.h5").string() + "' --out '" + dir.string() + "'", &out), 0) << out;
+  for (const char* f : {"series.csv", "diagrams.csv", "heatmap_dim0.csv", "correlations.csv",
+                        "correlation_force__tp0.csv", "events.csv", "aligned_tp0.csv", "inputs.csv", "run.toml"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  const auto series = read_text(dir / "series.csv");
+  EXPECT_EQ(series.rfind("frame,index,time,file,life0,life1,n0,n1,tp0,tp1,w2_0,w2_1,force,velocity\n", 0), 0u)
+      << series.substr(0, 200);
+  EXPECT_EQ(std::count(series.begin(), series.end(), '\n'), 121);
+  // The diagram CSV is the contract's format: `forcescape distance` reads it.
+  ASSERT_EQ(run_shell(kExe + " distance '" + (dir / "diagrams.csv").string() + "' '" +
+                          (dir / "diagrams.csv").string() + "' --dim 0", &out), 0) << out;
+  EXPECT_EQ(std::stod(out), 0.0);
+  EXPECT_EQ(run_shell(kExe + " export /nonexistent.h5 --out '" + dir.string() + "'", &out), 1);
+  EXPECT_NE(out.find("/nonexistent.h5: no such store"), std::string::npos) << out;
+}
+
+TEST(CliExport, StoreReadsWithH5pyAsDocumented) {
+  demo_output();
+  std::string out;
+  const std::string cmd = std::string(FORCESCAPE_PYTHON) + " -c 'import h5py' 2>/dev/null";
+  if (run_shell(cmd) != 0) GTEST_SKIP() << "python3-h5py not installed for " << FORCESCAPE_PYTHON;
+  ASSERT_EQ(run_shell(std::string(FORCESCAPE_PYTHON) + " '" + FORCESCAPE_READ_STORE_PY + "' '" +
+                          (demo_dir() / "demo.h5").string() + "'", &out), 0) << out;
+  forcescape::pipeline::Store s((demo_dir() / "demo.h5").string(), forcescape::pipeline::Store::Mode::read);
+  auto off = s.read<std::int64_t>("/diagrams/dim1/offsets");
+  // The script prints the number of dim-1 points of frame 10 and the peak lag.
+  EXPECT_NE(out.find("frame 10 has " + std::to_string(off[11] - off[10]) + " dim-1 points"), std::string::npos) << out;
+  EXPECT_NE(out.find("peak r(force, tp0) at lag " + std::to_string(s.attr_int("/correlation/force__tp0", "peak_lag"))),
+            std::string::npos)
+      << out;
+}
+
+TEST(Report, SelfContainedAndRendersWithPlotsInChromium) {
+  demo_output();
+  const auto html = read_text(demo_dir() / "report.html");
+  // Self-contained: no script, no stylesheet link, nothing fetched.
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_EQ(html.find("<link"), std::string::npos);
+  EXPECT_EQ(std::regex_search(html, std::regex("(src|href)=['\"]https?:")), false);
+  int svgs = 0;
+  for (std::size_t p = html.find("<svg "); p != std::string::npos; p = html.find("<svg ", p + 1)) ++svgs;
+  EXPECT_GE(svgs, 12);  // series, correlations, diagrams, heat map, event averages
+  EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
+
+  std::string which;
+  if (run_shell("command -v chromium", &which) != 0) GTEST_SKIP() << "chromium not installed (apt-get install chromium)";
+  const auto dir = scratch_dir();
+  const auto shot = dir / "report.png";
+  std::string out;
+  const int rc = run_shell("timeout 120 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+                           "--disable-background-networking --disable-component-update --disable-sync "
+                           "--user-data-dir='" + (dir / "profile").string() + "' --screenshot='" + shot.string() +
+                               "' --window-size=1400,3000 'file://" + (demo_dir() / "report.html").string() + "'",
+                           &out);
+  ASSERT_EQ(rc, 0) << out;
+  ASSERT_TRUE(fs::exists(shot)) << out;
+  auto img = forcescape::imaging::read_grey_image(shot.string());
+  ASSERT_EQ(img.width, 1400);
+  ASSERT_EQ(img.height, 3000);
+  // Every 500-pixel band of the page holds drawing (plots, images, text), not just the
+  // page background; and the page as a whole has many grey levels (images, colours).
+  std::vector<int> levels(256, 0);
+  for (std::int64_t band = 0; band < 6; ++band) {
+    std::int64_t ink = 0;
+    for (std::int64_t y = band * 500; y < (band + 1) * 500; ++y)
+      for (std::int64_t x = 0; x < img.width; ++x) {
+        const auto v = img.u8[static_cast<std::size_t>(x + img.width * y)];
+        ++levels[v];
+        ink += v < 200;
+      }
+    EXPECT_GT(static_cast<double>(ink) / (500.0 * 1400.0), 0.01) << "band " << band << " is blank";
+  }
+  EXPECT_GT(std::count_if(levels.begin(), levels.end(), [](int c) { return c > 50; }), 100);
+}

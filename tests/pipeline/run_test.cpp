@@ -1,0 +1,226 @@
+// The run end to end on small synthetic slider inputs: thread-count independence, the
+// planner's savings, interruption and resume (identical content, nothing recomputed),
+// the refusal to resume a different run, bad frames, and the store's layout.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "forcescape/io/error.hpp"
+#include "forcescape/pipeline/demo.hpp"
+#include "forcescape/pipeline/plan.hpp"
+#include "forcescape/pipeline/run.hpp"
+#include "forcescape/pipeline/run_description.hpp"
+#include "forcescape/pipeline/store.hpp"
+#include "forcescape/pipeline/store_layout.hpp"
+#include "support.hpp"
+
+using namespace forcescape::pipeline;
+using forcescape::io::InputError;
+
+namespace {
+
+// One set of inputs for the whole suite: 96 frames of 80x80, 3.2 s of slider record.
+const DemoInputs& inputs() {
+  static const DemoInputs in = [] {
+    const fs::path dir = fs::temp_directory_path() / "forcescape_pipeline_tests" / "inputs";
+    fs::remove_all(dir);
+    DemoOptions o;
+    o.frames = 96;
+    o.size = 80;
+    o.particles = 60;
+    o.seed = 3;
+    return write_demo_inputs(dir.string(), o);
+  }();
+  return in;
+}
+
+std::string description(const std::string& store, const std::string& compute,
+                        const std::string& extra = "") {
+  const auto& in = inputs();
+  return "[run]\nstore = \"" + store + "\"\nchunk = 16\n[frames]\nsource = \"" + in.frames_dir +
+         "\"\nrate = 30.0\n[preprocess]\nthreshold = 40\nrescale = \"none\"\nclose_radius = 1\n"
+         "[signals.force]\nfile = \"" + in.signals_csv + "\"\ntime = \"time\"\ncolumn = \"force\"\n"
+         "[signals.velocity]\nfile = \"" + in.signals_csv + "\"\ntime = \"time\"\ncolumn = \"velocity\"\n"
+         "[compute]\n" + compute + extra;
+}
+
+const std::string kFull =
+    "dims = [0, 1]\nw2 = [0, 1]\nheatmap = [0, 30]\n"
+    "[correlate]\npairs = [\"force:tp0\", \"velocity:w2_0\"]\nmax_lag = 10\nsurrogates = 19\n"
+    "[events]\nvelocity = \"velocity\"\nbefore = 6\nafter = 3\nseries = [\"tp0\", \"w2_0\"]\n";
+
+RunSummary run(const RunDescription& d, RunOptions o = {}) {
+  o.progress = false;
+  return execute_run(d, make_plan(d), o);
+}
+
+RunDescription parse(const std::string& text) { return parse_run_description(text, "test.toml", ""); }
+
+}  // namespace
+
+TEST(Run, SameStoreContentAtOneAndTwoThreads) {
+  const auto dir = scratch_dir();
+  auto d1 = parse(description((dir / "t1.h5").string(), kFull));
+  auto d2 = parse(description((dir / "t2.h5").string(), kFull));
+  RunOptions o1, o2;
+  o1.threads = 1;
+  o2.threads = 2;
+  auto s1 = run(d1, o1);
+  auto s2 = run(d2, o2);
+  EXPECT_TRUE(s1.complete && s2.complete);
+  EXPECT_EQ(s1.frames_computed, 96);
+  auto e1 = export_contents(dir / "t1.h5", dir / "e1");
+  auto e2 = export_contents(dir / "t2.h5", dir / "e2");
+  expect_same_exports(e1, e2);
+  EXPECT_TRUE(e1.count("heatmap_dim0.csv") && e1.count("events.csv") && e1.count("diagrams.csv"));
+}
+
+TEST(Run, InterruptedAndResumedEqualsUninterrupted) {
+  const auto dir = scratch_dir();
+  auto whole = parse(description((dir / "whole.h5").string(), kFull));
+  auto cut = parse(description((dir / "cut.h5").string(), kFull));
+  run(whole);
+  RunOptions stop;
+  stop.stop_after_frames = 40;  // stops after the chunk that passes 40: 48 frames stored
+  auto first = run(cut, stop);
+  EXPECT_TRUE(first.interrupted);
+  EXPECT_FALSE(first.complete);
+  EXPECT_EQ(first.frames_computed, 48);
+  {
+    Store s((dir / "cut.h5").string(), Store::Mode::read);
+    EXPECT_EQ(frames_done(s), 48);
+    EXPECT_EQ(s.attr_int("/", "complete"), 0);
+    EXPECT_FALSE(s.exists("/correlation"));
+  }
+  auto second = run(cut);
+  EXPECT_TRUE(second.complete);
+  EXPECT_EQ(second.frames_resumed, 48);
+  EXPECT_EQ(second.frames_computed, 96 - 48);  // nothing stored was recomputed
+  expect_same_exports(export_contents(dir / "whole.h5", dir / "ew"),
+                      export_contents(dir / "cut.h5", dir / "ec"));
+  // A third run finds everything stored: no frame and no analysis is recomputed.
+  auto third = run(cut);
+  EXPECT_EQ(third.frames_computed, 0);
+  EXPECT_TRUE(third.analysis_resumed);
+}
+
+TEST(Run, ResumeRefusesAnotherDescriptionOrChangedInputs) {
+  const auto dir = scratch_dir();
+  const auto store = (dir / "r.h5").string();
+  RunOptions stop;
+  stop.stop_after_frames = 1;
+  run(parse(description(store, "dims = [0]\n")), stop);
+  try {
+    run(parse(description(store, "dims = [0, 1]\n")));
+    FAIL() << "resumed a store written from another description";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("different run description"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--restart"), std::string::npos);
+  }
+  RunOptions restart;
+  restart.restart = true;
+  EXPECT_TRUE(run(parse(description(store, "dims = [0, 1]\n")), restart).complete);
+
+  // A stored frame whose bytes changed is found by its checksum.
+  const auto frames = dir / "frames";
+  fs::copy(inputs().frames_dir, frames);
+  auto text = description(store, "dims = [0]\n");
+  text.replace(text.find(inputs().frames_dir), inputs().frames_dir.size(), frames.string());
+  run(parse(text), [&] { RunOptions o; o.restart = true; o.stop_after_frames = 16; return o; }());
+  fs::copy_file(frames / "frame_0001.png", frames / "frame_0000.png", fs::copy_options::overwrite_existing);
+  try {
+    run(parse(text));
+    FAIL() << "resumed over a changed frame";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("frame_0000.png changed"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Run, PlannerComputesOnlyWhatIsAsked) {
+  const auto dir = scratch_dir();
+  auto beta0 = parse(description((dir / "b0.h5").string(), "dims = [0]\nw2 = [0]\n"));
+  auto plan0 = make_plan(beta0);
+  EXPECT_FALSE(plan0.engine_dims.has(1));
+  EXPECT_FALSE(plan0.heatmap);
+  EXPECT_NE(format_plan(plan0, beta0).find("dim 1 not computed"), std::string::npos);
+  run(beta0);
+  Store s((dir / "b0.h5").string(), Store::Mode::read);
+  EXPECT_FALSE(s.exists("/diagrams/dim1"));
+  EXPECT_FALSE(s.exists("/series/tp1"));
+  EXPECT_FALSE(s.exists("/series/w2_1"));
+  EXPECT_FALSE(s.exists("/distances"));
+  EXPECT_EQ(s.read<std::int64_t>("/run/engine_dims"), (std::vector<std::int64_t>{0}));
+
+  // No distances when none are asked for.
+  auto none = parse(description((dir / "n.h5").string(), "dims = [0, 1]\n"));
+  EXPECT_NE(format_plan(make_plan(none), none).find("no distances"), std::string::npos);
+
+  // Frames outside the selection are never read: a corrupt one there does not matter.
+  const auto frames = dir / "frames";
+  fs::copy(inputs().frames_dir, frames);
+  write_text(frames / "frame_0002.png", "not a png");
+  auto text = description((dir / "sel.h5").string(), "dims = [0]\n", "[select]\nfirst = 10\nlast = 50\nstride = 4\n");
+  text.replace(text.find(inputs().frames_dir), inputs().frames_dir.size(), frames.string());
+  auto sel = parse(text);
+  auto plan = make_plan(sel);
+  EXPECT_EQ(plan.frames.size(), 11u);
+  EXPECT_DOUBLE_EQ(plan.frame_spacing, 4.0 / 30);
+  EXPECT_TRUE(run(sel).complete);
+  Store ss((dir / "sel.h5").string(), Store::Mode::read);
+  auto index = ss.read<std::int64_t>("/frames/index");
+  EXPECT_EQ(index.front(), 10);
+  EXPECT_EQ(index.back(), 50);
+  EXPECT_EQ(index[1], 14);
+}
+
+TEST(Run, BadFrameNamesItsFileAndKeepsTheFramesBefore) {
+  const auto dir = scratch_dir();
+  const auto frames = dir / "frames";
+  fs::copy(inputs().frames_dir, frames);
+  write_text(frames / "frame_0021.png", "garbage");
+  auto text = description((dir / "bad.h5").string(), "dims = [0]\nw2 = [0]\n");
+  text.replace(text.find(inputs().frames_dir), inputs().frames_dir.size(), frames.string());
+  try {
+    run(parse(text));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("frame_0021.png"), std::string::npos) << e.what();
+  }
+  Store s((dir / "bad.h5").string(), Store::Mode::read);
+  EXPECT_EQ(frames_done(s), 21);  // frames 0..20 are stored; fixing 21 resumes there
+}
+
+TEST(Run, StoreLayoutIsConsistent) {
+  const auto dir = scratch_dir();
+  auto d = parse(description((dir / "l.h5").string(), kFull));
+  run(d);
+  Store s((dir / "l.h5").string(), Store::Mode::read);
+  EXPECT_EQ(s.attr_string("/", "format"), "forcescape-store");
+  EXPECT_EQ(s.attr_int("/", "complete"), 1);
+  EXPECT_EQ(s.read_string("/run/description"), d.text);
+  EXPECT_EQ(s.read<std::uint32_t>("/frames/crc32")[5], file_crc32(inputs().frames_dir + "/frame_0005.png"));
+  const auto tp0 = s.read<double>("/series/tp0");
+  const auto n1 = s.read<double>("/series/n1");
+  ASSERT_EQ(tp0.size(), 96u);
+  for (std::int64_t k : {0, 17, 95}) {
+    auto dg = read_frame_diagram(s, k);
+    double tp = 0;
+    std::size_t c1 = 0;
+    for (const auto& p : dg.points) {
+      if (p.dim == 0) tp += p.birth - p.death;
+      c1 += p.dim == 1;
+    }
+    EXPECT_NEAR(tp, tp0[static_cast<std::size_t>(k)], 1e-9 * std::abs(tp));
+    EXPECT_EQ(static_cast<double>(c1), n1[static_cast<std::size_t>(k)]);
+  }
+  auto w2 = s.read<double>("/series/w2_0");
+  EXPECT_TRUE(std::isnan(w2[0]));
+  EXPECT_GT(w2[1], 0);
+  auto hm = s.read<double>("/distances/heatmap_dim0");
+  ASSERT_EQ(hm.size(), 30u * 30u);
+  EXPECT_EQ(hm[0], 0);
+  EXPECT_DOUBLE_EQ(hm[1], w2[1]);        // W2(frame 0, frame 1) is the series' first value
+  EXPECT_EQ(hm[3 * 30 + 7], hm[7 * 30 + 3]);
+  EXPECT_GT(s.attr_int("/events", "count"), 0);
+  EXPECT_TRUE(s.exists("/previews/raw"));
+}

@@ -1,0 +1,185 @@
+// The TOML subset and the run description: what is accepted, and that every mistake is
+// an InputError naming the file and line.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "forcescape/io/error.hpp"
+#include "forcescape/pipeline/run_description.hpp"
+#include "forcescape/pipeline/toml_subset.hpp"
+
+using namespace forcescape::pipeline;
+using forcescape::io::InputError;
+
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_run_description(text, "run.toml", "/base");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+const std::string kMinimal = R"(
+[run]
+store = "out/run.h5"
+[frames]
+source = "frames/"
+)";
+
+}  // namespace
+
+TEST(TomlSubset, ValuesTablesAndComments) {
+  auto doc = parse_toml_subset(R"(# comment
+top = 1
+[a]
+s = "x \"q\" \\ \n"   # trailing comment
+lit = 'C:\path'
+i = -42
+f = 2.5e-1
+big = 1_000
+b = true
+arr = [1, 2.5, "s", [3, 4],]
+empty = []
+inf = -inf
+[a.b]
+k = false
+)", "t.toml");
+  const auto& a = doc.tables.at("a").entries;
+  EXPECT_EQ(std::get<std::string>(a.at("s").v), "x \"q\" \\ \n");
+  EXPECT_EQ(std::get<std::string>(a.at("lit").v), "C:\\path");
+  EXPECT_EQ(std::get<std::int64_t>(a.at("i").v), -42);
+  EXPECT_DOUBLE_EQ(std::get<double>(a.at("f").v), 0.25);
+  EXPECT_EQ(std::get<std::int64_t>(a.at("big").v), 1000);
+  EXPECT_TRUE(std::get<bool>(a.at("b").v));
+  const auto& arr = std::get<TomlValue::Array>(a.at("arr").v);
+  ASSERT_EQ(arr.size(), 4u);
+  EXPECT_EQ(std::get<TomlValue::Array>(arr[3].v).size(), 2u);
+  EXPECT_TRUE(std::get<TomlValue::Array>(a.at("empty").v).empty());
+  EXPECT_TRUE(std::isinf(std::get<double>(a.at("inf").v)));
+  EXPECT_EQ(a.at("i").line, 6);
+  EXPECT_FALSE(std::get<bool>(doc.tables.at("a.b").entries.at("k").v));
+  EXPECT_EQ(std::get<std::int64_t>(doc.tables.at("").entries.at("top").v), 1);
+}
+
+TEST(TomlSubset, SyntaxErrorsNameFileAndLine) {
+  struct Case {
+    const char* text;
+    const char* expect;
+  };
+  const Case cases[] = {
+      {"a = 1\nb = \n", "t.toml:2:"},
+      {"a = \"open\n", "t.toml:1: unterminated string"},
+      {"a = [1, 2\n", "t.toml:1: unterminated array"},
+      {"a = {x = 1}\n", "inline tables are not supported"},
+      {"[[t]]\n", "arrays of tables"},
+      {"a.b = 1\n", "dotted keys"},
+      {"a = 1\na = 2\n", "t.toml:2: key 'a' set twice (first at line 1)"},
+      {"[t]\n[t]\n", "t.toml:2: table [t] defined twice"},
+      {"a = bare\n", "strings need quotes"},
+      {"a = 1 2\n", "unexpected text after the value"},
+      {"a = \"\"\"x\"\"\"\n", "multi-line strings"},
+      {"a = 99999999999999999999\n", "integer out of range"},
+      {"a = \"\\q\"\n", "unsupported escape"},
+  };
+  for (const auto& c : cases) {
+    try {
+      parse_toml_subset(c.text, "t.toml");
+      ADD_FAILURE() << "accepted: " << c.text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.expect), std::string::npos) << c.text << " -> " << e.what();
+    }
+  }
+}
+
+TEST(RunDescription, DefaultsAndResolvedPaths) {
+  auto d = parse_run_description(kMinimal, "run.toml", "/base");
+  EXPECT_EQ(d.store, "/base/out/run.h5");
+  ASSERT_TRUE(d.frames);
+  EXPECT_EQ(d.frames->source, "/base/frames/");
+  EXPECT_EQ(d.frames->threshold, 90);
+  EXPECT_EQ(d.frames->rescale, "frame");
+  EXPECT_EQ(d.dims, (std::vector<int>{0, 1}));
+  EXPECT_TRUE(d.w2_dims.empty());
+  EXPECT_EQ(d.text, kMinimal);
+  EXPECT_EQ(produced_series(d), (std::vector<std::string>{"tp0", "n0", "tp1", "n1"}));
+}
+
+TEST(RunDescription, FullDescription) {
+  auto d = parse_run_description(kMinimal + R"(
+[preprocess]
+threshold = "p75"
+rescale = "global"
+close_radius = 0
+connectivity = 4
+[select]
+first = 10
+last = 99
+stride = 3
+[signals.force]
+file = "/abs/force.csv"
+time = "t"
+column = "F"
+[compute]
+dims = [1, 0]
+measures = ["tp", "mean_lifespan"]
+bands = [0, 1, 2.5]
+w2 = [0]
+q = "inf"
+heatmap = [5, 20]
+[correlate]
+pairs = ["force:tp1", "w2_0:force"]
+max_lag = 12
+[events]
+velocity = "force"
+series = ["tp0_band2"]
+)", "run.toml", "/base");
+  EXPECT_EQ(d.frames->threshold_mode, "percentile");
+  EXPECT_EQ(d.frames->threshold, 75);
+  EXPECT_EQ(d.frames->connectivity, 4);
+  EXPECT_EQ(d.first, 10);
+  EXPECT_EQ(d.last, 99);
+  EXPECT_EQ(d.stride, 3);
+  ASSERT_EQ(d.signals.size(), 1u);
+  EXPECT_EQ(d.signals[0].file, "/abs/force.csv");
+  EXPECT_EQ(d.dims, (std::vector<int>{0, 1}));
+  EXPECT_FALSE(d.counts);
+  EXPECT_TRUE(std::isinf(d.q));
+  ASSERT_TRUE(d.heatmap);
+  EXPECT_EQ(d.heatmap->second, 20);
+  ASSERT_EQ(d.correlations.size(), 2u);
+  EXPECT_EQ(d.correlations[1].x, "w2_0");
+  EXPECT_EQ(d.max_lag, 12);
+}
+
+TEST(RunDescription, MistakesNameFileAndLine) {
+  struct Case {
+    std::string text;
+    const char* expect;
+  };
+  const Case cases[] = {
+      {kMinimal + "[compute]\ndimz = [0]\n", "run.toml:7: unknown key 'dimz' in [compute]"},
+      {kMinimal + "[computer]\n", "run.toml:6: unknown table [computer]"},
+      {kMinimal + "[compute]\ndims = [0, 3]\n", "run.toml:7: compute.dims: dimensions are 0, 1 or 2"},
+      {kMinimal + "[compute]\ndims = \"0\"\n", "run.toml:7: compute.dims must be an array"},
+      {kMinimal + "[select]\nstride = 0\n", "run.toml:7: select.stride must be >= 1"},
+      {kMinimal + "[compute]\ndims = [0]\n[correlate]\npairs = [\"tp0:tp1\"]\n",
+       "run.toml:9: correlate.pairs: series 'tp1' is not produced by this run (add its dimension"},
+      {kMinimal + "[correlate]\npairs = [\"tp0\"]\n", "run.toml:7: correlate.pairs entries are \"x:y\""},
+      {kMinimal + "[events]\nvelocity = \"v\"\n", "run.toml:7: events.velocity must name a signal"},
+      {kMinimal + "[preprocess]\nrescale = \"per-frame\"\n", "run.toml:7: preprocess.rescale must be"},
+      {kMinimal + "[frames]\n", "table [frames] defined twice"},
+      {"[run]\nstore = \"x.h5\"\n", "run.toml: no input"},
+      {kMinimal + "[compute]\nheatmap = [0, 1]\n", "run.toml:7: compute.heatmap is [first, count]"},
+      {kMinimal + "[report]\nframe = 3\n", "run.toml:6: [report] given but [run] has no report"},
+      {kMinimal + "[compute]\nq = 0.5\n", "run.toml:7: compute.q must be >= 1"},
+  };
+  for (const auto& c : cases) {
+    const std::string e = error_of(c.text);
+    EXPECT_NE(e.find(c.expect), std::string::npos) << c.text << "\n -> " << e;
+  }
+  // A missing [run] store has no line of its own: the message says what to add.
+  EXPECT_NE(error_of("[frames]\nsource = \"f\"\n").find("[run] needs store"), std::string::npos);
+}
