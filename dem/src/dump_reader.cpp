@@ -136,10 +136,13 @@ bool DumpReader::next(DumpFrame& f) {
   if (f.columns.empty() && declared > 0) throw fail_ts("no column names");
   if (!same || mask_names_ != f.columns) {
     mask_names_ = f.columns;
-    mask_ = selector_ ? selector_(f.columns) : std::vector<bool>(f.columns.size(), true);
-    id_mask_ = id_selector_ ? id_selector_(f.columns) : std::vector<bool>(f.columns.size(), false);
-    mask_.resize(f.columns.size(), false);
-    id_mask_.resize(f.columns.size(), false);
+    std::vector<bool> want = selector_ ? selector_(f.columns) : std::vector<bool>(f.columns.size(), true);
+    std::vector<bool> ids = id_selector_ ? id_selector_(f.columns) : std::vector<bool>(f.columns.size(), false);
+    want.resize(f.columns.size(), false);
+    ids.resize(f.columns.size(), false);
+    mask_.assign(f.columns.size(), 0);
+    for (std::size_t k = 0; k < mask_.size(); ++k)
+      mask_[k] = static_cast<std::uint8_t>((want[k] || ids[k] ? 1 : 0) | (ids[k] ? 2 : 0));
   }
   const std::size_t nc = f.columns.size();
 
@@ -167,7 +170,7 @@ bool DumpReader::next(DumpFrame& f) {
         c = nc + 1;
         break;
       }
-      if (mask_[c]) {
+      if (mask_[c] & 1) {
         double v = 0;
         const char* b = (*p == '+') ? p + 1 : p;
         auto res = std::from_chars(b, q, v);
@@ -178,7 +181,7 @@ bool DumpReader::next(DumpFrame& f) {
           throw fail_ts("column '" + f.columns[c] + "': not a number: '" +
                         std::string(p, static_cast<std::size_t>(std::min<std::ptrdiff_t>(q - p, 40))) + "'");
         }
-        if (id_mask_[c] && std::fabs(v) >= 999999.5 && std::find_if(p, q, [](char ch) {
+        if ((mask_[c] & 2) && std::fabs(v) >= 999999.5 && std::find_if(p, q, [](char ch) {
                                                          return ch == 'e' || ch == 'E';
                                                        }) != q)
           throw fail_ts("column '" + f.columns[c] + "': id written in %g exponent form ('" +

@@ -68,7 +68,7 @@ class DumpReader {
   std::unique_ptr<LineSource> src_;
   Selector selector_, id_selector_;
   std::vector<std::string> mask_names_;
-  std::vector<bool> mask_, id_mask_;
+  std::vector<std::uint8_t> mask_;  // bit 0: parse, bit 1: id column
 };
 
 }  // namespace forcescape::dem
