@@ -30,7 +30,7 @@ h2 { font-size: 18px; margin-top: 28px; border-bottom: 1px solid #ccc; padding-b
 .sub { color: #666; font-size: 13px; }
 .row { display: flex; flex-wrap: wrap; gap: 14px; align-items: flex-start; }
 .card { background: white; border: 1px solid #ddd; border-radius: 4px; padding: 8px; }
-.card p { margin: 4px 0 0 0; font-size: 12px; color: #555; max-width: 640px; }
+.card p { margin: 4px 0 0 0; font-size: 12px; color: #555; max-width: 400px; }
 table { border-collapse: collapse; font-size: 13px; background: white; }
 td, th { border: 1px solid #ddd; padding: 4px 8px; text-align: right; }
 th { background: #f0f0f0; }

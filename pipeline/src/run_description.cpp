@@ -10,6 +10,7 @@
 #include <limits>
 #include <set>
 
+#include "forcescape/imaging/frame_source.hpp"
 #include "forcescape/io/csv.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/pipeline/toml_subset.hpp"
@@ -235,10 +236,12 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
       r.fail(r.table_line("frames"), "[frames] needs source = \"folder/\" or a glob");
     f.source = resolve(base_dir, src);
     r.str("frames", "channel", f.channel);
-    if (f.channel != "luminance" && f.channel != "red" && f.channel != "green" &&
-        f.channel != "blue")
-      r.fail(d.line_of("frames.channel"),
-             "frames.channel must be luminance, red, green or blue, got '" + f.channel + "'");
+    try {
+      imaging::ChannelMix::parse(f.channel);
+    } catch (const std::invalid_argument& e) {
+      r.fail(d.line_of("frames.channel"), "frames.channel: " + std::string(e.what()) +
+                                              " (luminance, red, green, blue or a mix like \"green-red/2\")");
+    }
     r.num("frames", "rate", f.rate);
     r.num("frames", "t0", f.t0);
     if (!(f.rate > 0) || !std::isfinite(f.rate))
