@@ -290,8 +290,8 @@ TEST(Wasserstein, LargeConsecutiveFramesCertifiedAndFast) {
   const double secs =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto st = ft::last_wasserstein_stats();
-  std::printf("[          ] 20k consecutive: W2=%.17g in %.3f s, %zu edges, %zu rounds\n", e,
-              secs, st.edges, st.rounds);
+  std::printf("[          ] 20k consecutive: W2=%.17g in %.3f s, %zu edges, %zu rounds, %zu searches, %zu settled\n", e,
+              secs, st.edges, st.rounds, st.searches, st.settled);
   // The identity matching is an upper bound; the exact optimum cannot exceed it.
   const double id = ft::identity_matching_distance(a, b, 0, 2);
   EXPECT_LE(e, id * (1 + 1e-12));

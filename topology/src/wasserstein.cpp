@@ -200,11 +200,12 @@ class Transport {
       dist_[s].assign(n, kInf);
       pred_[s].assign(n, -1);
       done_[s].assign(n, 0);
+      fl_[s].resize(n);
     }
   }
 
   CostBounds solve(double rel_error) {
-    initial_edges(6);
+    initial_edges(kNeighbours);
     initialise();
     const double target = rel_error > 0 ? std::pow(1 + rel_error, pw_.q) : 1.0;
     CostBounds r;
@@ -232,6 +233,23 @@ class Transport {
   std::int32_t end(int s, std::size_t e) const { return s == 0 ? ea_[e] : eb_[e]; }
   double pt_cost(std::int32_t a, std::int32_t b) const {
     return pw_(linf(P_[0]->x[a], P_[0]->y[a], P_[1]->x[b], P_[1]->y[b]));
+  }
+
+  // Changes the flow of edge e, keeping the per-node lists of positive-flow edges.
+  void set_flow(std::int32_t e, std::int64_t f) {
+    const std::int64_t old = flow_[e];
+    flow_[e] = f;
+    if ((old > 0) == (f > 0)) return;
+    for (int s = 0; s < 2; ++s) {
+      auto& l = fl_[s][end(s, e)];
+      if (f > 0) {
+        l.push_back(e);
+      } else {
+        auto it = std::find(l.begin(), l.end(), e);
+        *it = l.back();
+        l.pop_back();
+      }
+    }
   }
 
   void add_edge(std::int32_t a, std::int32_t b) {
@@ -296,7 +314,7 @@ class Transport {
         const auto b = eb_[e];
         if (resid_[1][b] > 0 && cost_[e] - pot_[1][b] == u) {
           const auto f = std::min(resid_[0][a], resid_[1][b]);
-          flow_[e] += f;
+          set_flow(e, flow_[e] + f);
           resid_[0][a] -= f;
           resid_[1][b] -= f;
         }
@@ -306,11 +324,71 @@ class Transport {
         resid_[0][a] = 0;
       }
     }
+    augmenting_row_reduction();
     for (std::size_t b = 0; b < n_[1]; ++b)
       if (resid_[1][b] > 0 && pot_[1][b] == c_[1][b]) {
         diag_[1][b] += resid_[1][b];
         resid_[1][b] = 0;
       }
+  }
+
+  // Jonker-Volgenant's augmenting row reduction (an auction with zero increment), for
+  // single points of A still unassigned: bid for the best b (or the diagonal), raise u_a
+  // to the second best and lower v_b accordingly, displacing b's previous partner. Keeps
+  // dual feasibility and complementary slackness; bounded number of bids.
+  void augmenting_row_reduction() {
+    std::vector<std::int32_t> queue;
+    for (std::size_t a = 0; a < n_[0]; ++a)
+      if (resid_[0][a] == 1 && P_[0]->w[a] == 1) queue.push_back(static_cast<std::int32_t>(a));
+    std::size_t budget = 5 * queue.size() + 16;
+    for (std::size_t qi = 0; qi < queue.size() && budget > 0; ++qi, --budget) {
+      const auto a = queue[qi];
+      if (resid_[0][a] != 1) continue;
+      double best = c_[0][a], second = kInf;
+      std::int32_t e1 = -1;
+      for (auto k = off_[0][a]; k < off_[0][a + 1]; ++k) {
+        const auto e = adj_[0][k];
+        const double r = cost_[e] - pot_[1][eb_[e]];
+        if (r < best) {
+          second = best;
+          best = r;
+          e1 = e;
+        } else if (r < second) {
+          second = r;
+        }
+      }
+      if (e1 < 0) {  // the diagonal is best
+        pot_[0][a] = c_[0][a];
+        diag_[0][a] += 1;
+        resid_[0][a] = 0;
+        continue;
+      }
+      const auto b = eb_[e1];
+      if (resid_[1][b] > 0) {  // b has room: plain assignment
+        pot_[0][a] = best;
+      } else {
+        if (P_[1]->w[b] != 1) {
+          pot_[0][a] = best;  // leave multiplicities to the shortest paths
+          continue;
+        }
+        pot_[0][a] = second;
+        pot_[1][b] = std::min(pot_[1][b], cost_[e1] - second);
+        if (!fl_[1][b].empty()) {
+          const auto e2 = fl_[1][b].back();
+          const auto a2 = ea_[e2];
+          set_flow(e2, 0);
+          resid_[0][a2] += 1;
+          resid_[1][b] += 1;
+          if (P_[0]->w[a2] == 1) queue.push_back(a2);
+        } else {
+          diag_[1][b] -= 1;
+          resid_[1][b] += 1;
+        }
+      }
+      set_flow(e1, flow_[e1] + 1);
+      resid_[0][a] = 0;
+      resid_[1][b] -= 1;
+    }
   }
 
   void augment_all() {
@@ -375,14 +453,13 @@ class Transport {
           }
         }
       } else {
-        for (auto k = off_[t][h.i]; k < off_[t][h.i + 1]; ++k) {
-          const auto e = adj_[t][k];
-          if (flow_[e] <= 0) continue;
+        for (const auto e : fl_[t][h.i]) {
           const auto j = end(s, e);
           if (!done_[s][j]) reach(s, j, h.d, e);
         }
       }
     }
+    g_stats.settled += settled_.size();
     // Dual update on settled nodes: keeps feasibility, makes the path tight.
     for (auto [side, i] : settled_) {
       const double d = dist_[side][i];
@@ -415,7 +492,7 @@ class Transport {
       std::int32_t i = term;
       while (!(side == s && i == r)) {
         const auto e = pred_[side][i];
-        flow_[e] += side == t ? delta : -delta;
+        set_flow(e, flow_[e] + (side == t ? delta : -delta));
         i = end(1 - side, e);
         side = 1 - side;
       }
@@ -489,6 +566,18 @@ class Transport {
         }
       }
       lb += static_cast<double>(P_[0]->w[a]) * ua;
+      if (mine.size() > kMaxAddPerPoint) {
+        // the most violated first (ties by index): bounded growth per round
+        auto key = [&](std::int32_t b) {
+          return pt_cost(static_cast<std::int32_t>(a), b) - pot_[1][b];
+        };
+        std::partial_sort(mine.begin(), mine.begin() + kMaxAddPerPoint, mine.end(),
+                          [&](std::int32_t l, std::int32_t r) {
+                            const double kl = key(l), kr = key(r);
+                            return kl < kr || (kl == kr && l < r);
+                          });
+        mine.resize(kMaxAddPerPoint);
+      }
       for (auto b : mine) {
         // Existing edges are feasible up to rounding; only new pairs count.
         bool exists = false;
@@ -500,6 +589,8 @@ class Transport {
     return lb;
   }
 
+  static constexpr std::size_t kMaxAddPerPoint = 4;
+  static constexpr std::size_t kNeighbours = 10;  // initial k-NN in each direction
   static double tol(double u, double v) { return 1e-13 * (std::fabs(u) + std::fabs(v)); }
 
   // Adds the violating pairs, lowers v_b to make them feasible and cancels b's flows,
@@ -514,13 +605,11 @@ class Transport {
     for (std::size_t b = 0; b < n_[1]; ++b) {
       if (!(newv[b] < pot_[1][b])) continue;
       pot_[1][b] = newv[b];
-      for (auto k = off_[1][b]; k < off_[1][b + 1]; ++k) {
-        const auto e = adj_[1][k];
-        if (flow_[e] > 0) {
-          resid_[0][ea_[e]] += flow_[e];
-          resid_[1][b] += flow_[e];
-          flow_[e] = 0;
-        }
+      while (!fl_[1][b].empty()) {
+        const auto e = fl_[1][b].back();
+        resid_[0][ea_[e]] += flow_[e];
+        resid_[1][b] += flow_[e];
+        set_flow(e, 0);
       }
       resid_[1][b] += diag_[1][b];
       diag_[1][b] = 0;
@@ -538,6 +627,7 @@ class Transport {
   std::vector<double> cost_;
   std::vector<std::int64_t> flow_;
   std::vector<std::int32_t> off_[2], adj_[2];
+  std::vector<std::vector<std::int32_t>> fl_[2];  // per node: edges with positive flow
   std::vector<std::pair<int, std::int32_t>> touched_, settled_;
   std::vector<double> maxv_;
 };

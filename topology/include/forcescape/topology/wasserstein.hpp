@@ -69,6 +69,7 @@ struct WassersteinStats {
   std::size_t edges = 0;                   // candidate edges at the end
   std::size_t rounds = 0;                  // certification rounds
   std::size_t searches = 0;                // Dijkstra searches (augmentations)
+  std::size_t settled = 0;                 // nodes settled by all searches
 };
 WassersteinStats last_wasserstein_stats();
 
