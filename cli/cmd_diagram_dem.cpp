@@ -8,6 +8,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "forcescape/dem/contact_detection.hpp"
 #include "forcescape/dem/graph_view.hpp"
 #include "forcescape/dem/lammps_import.hpp"
 #include "forcescape/dem/source_options.hpp"
@@ -42,6 +43,9 @@ options:
   --cutoff X         leave out contacts with weight below X
   --floor X          where the filtration stops (default 0)
   --skip-unmatched   skip frames whose timestep the other file lacks
+  --detect-contacts  no contact file: contacts from positions and radii (CGAL kd-tree,
+                     periodic-aware), normal force from overlaps by --force-model
+                     linear|hertz with --kn K [--gamma-n G --density RHO]; Ft = 0
   --out F            write the CSV to F (default stdout)
 Extra columns: birth_u,birth_v,death_u,death_v = particle ids of the contact at which
 the class is born / dies (empty for an essential class's death).
@@ -52,15 +56,29 @@ the class is born / dies (empty for an essential class's death).
 int cmd_diagram_dem(const Argv& argv) {
   Args a(argv,
          {"atoms", "contacts", "frame", "columns", "weight", "dims", "out", "wall-types",
-          "wall-ids", "cutoff", "floor", "dimension"},
-         {"exclude-walls", "skip-unmatched", "summary"});
+          "wall-ids", "cutoff", "floor", "dimension", "force-model", "kn", "gamma-n", "density"},
+         {"exclude-walls", "skip-unmatched", "summary", "detect-contacts"});
   if (a.help()) {
     std::fputs(kHelp, stdout);
     return 0;
   }
   if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
-  for (const char* req : {"atoms", "contacts", "frame", "columns"})
+  const bool detect = a.flag("detect-contacts");
+  for (const char* req : {"atoms", "frame"})
     if (!a.has(req)) throw UsageError(std::string("--") + req + " is required");
+  if (!detect && !a.has("contacts")) throw UsageError("--contacts is required (or --detect-contacts)");
+  if (!detect && !a.has("columns")) throw UsageError("--columns is required");
+  if (detect && a.has("contacts")) throw UsageError("--detect-contacts replaces --contacts; give one");
+  dem::DetectOptions det;
+  if (detect) {
+    const std::string fm = a.get_or("force-model", "linear");
+    if (fm == "linear") det.model = dem::ForceModel::linear;
+    else if (fm == "hertz") det.model = dem::ForceModel::hertz;
+    else throw UsageError("--force-model must be linear or hertz");
+    det.kn = a.get_double("kn", 1);
+    det.gamma_n = a.get_double("gamma-n", 0);
+    det.density = a.get_double("density", 1);
+  }
   const long long frame = a.get_int("frame", 0);
   if (frame < 0) throw UsageError("--frame must be >= 0");
   dem::ImportOptions imp;
@@ -68,7 +86,7 @@ int cmd_diagram_dem(const Argv& argv) {
   dem::GraphViewOptions gv = dem::weight_from_string(a.get_or("weight", "normal"));
   topology::FlagOptions fo;
   try {
-    map = dem::ColumnMap::parse(*a.get("columns"));
+    map = dem::ColumnMap::parse(a.get_or("columns", "id1=1,id2=2,fn=3"));
     for (auto t : dem::parse_id_list(a.get_or("wall-types", ""), "wall-types"))
       imp.walls.types.push_back(static_cast<int>(t));
     imp.walls.ids = dem::parse_id_list(a.get_or("wall-ids", ""), "wall-ids");
@@ -87,13 +105,20 @@ int cmd_diagram_dem(const Argv& argv) {
     fo.dims.add(d);
   }
 
-  const std::string atoms = *a.get("atoms"), contacts = *a.get("contacts");
+  const std::string atoms = *a.get("atoms"), contacts = a.get_or("contacts", "");
   dem::DumpPairReader reader(atoms, contacts, map, imp);
   dem::ContactNetwork net;
   for (long long k = 0; k <= frame; ++k)
     if (!reader.next(net))
       throw io::InputError::at(atoms, "frame " + std::to_string(frame) + ": the dump pair has only " +
                                           std::to_string(k) + " frames");
+  if (detect) {
+    try {
+      dem::detect_contacts(net, det);
+    } catch (const std::invalid_argument& e) {
+      throw io::InputError::at(atoms, "timestep " + std::to_string(net.timestep) + ": " + e.what());
+    }
+  }
   topology::WeightedGraph g;
   try {
     dem::graph_view(net, gv, g);

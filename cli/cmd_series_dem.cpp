@@ -6,6 +6,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "forcescape/dem/contact_detection.hpp"
 #include "forcescape/dem/graph_view.hpp"
 #include "forcescape/dem/lammps_import.hpp"
 #include "forcescape/dem/source_options.hpp"
@@ -32,7 +33,7 @@ flag-complex persistence diagram of the contact network (weights as in
   previous frame's, w2_<d> (empty on the first row).
 
 options: --weight, --dims, --wall-types, --wall-ids, --exclude-walls, --cutoff, --floor,
-  --skip-unmatched as in `forcescape diagram dem`; --out F (required; - for stdout).
+  --skip-unmatched, --detect-contacts as in `forcescape diagram dem`; --out F (required; - for stdout).
 )";
 
 std::string num(double x) { return std::isfinite(x) ? io::format_double(x) : std::string(); }
@@ -42,21 +43,35 @@ std::string num(double x) { return std::isfinite(x) ? io::format_double(x) : std
 int cmd_series_dem(const Argv& argv) {
   Args a(argv,
          {"atoms", "contacts", "columns", "weight", "dims", "out", "wall-types", "wall-ids",
-          "cutoff", "floor", "dimension"},
-         {"exclude-walls", "skip-unmatched", "w2"});
+          "cutoff", "floor", "dimension", "force-model", "kn", "gamma-n", "density"},
+         {"exclude-walls", "skip-unmatched", "w2", "detect-contacts"});
   if (a.help()) {
     std::fputs(kHelp, stdout);
     return 0;
   }
   if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
-  for (const char* req : {"atoms", "contacts", "columns", "out"})
+  const bool detect = a.flag("detect-contacts");
+  for (const char* req : {"atoms", "out"})
     if (!a.has(req)) throw UsageError(std::string("--") + req + " is required");
+  if (!detect && !a.has("contacts")) throw UsageError("--contacts is required (or --detect-contacts)");
+  if (!detect && !a.has("columns")) throw UsageError("--columns is required");
+  if (detect && a.has("contacts")) throw UsageError("--detect-contacts replaces --contacts; give one");
+  dem::DetectOptions det;
+  if (detect) {
+    const std::string fm = a.get_or("force-model", "linear");
+    if (fm == "linear") det.model = dem::ForceModel::linear;
+    else if (fm == "hertz") det.model = dem::ForceModel::hertz;
+    else throw UsageError("--force-model must be linear or hertz");
+    det.kn = a.get_double("kn", 1);
+    det.gamma_n = a.get_double("gamma-n", 0);
+    det.density = a.get_double("density", 1);
+  }
   dem::ImportOptions imp;
   dem::ColumnMap map;
   dem::GraphViewOptions gv = dem::weight_from_string(a.get_or("weight", "normal"));
   topology::FlagOptions fo;
   try {
-    map = dem::ColumnMap::parse(*a.get("columns"));
+    map = dem::ColumnMap::parse(a.get_or("columns", "id1=1,id2=2,fn=3"));
     for (auto t : dem::parse_id_list(a.get_or("wall-types", ""), "wall-types"))
       imp.walls.types.push_back(static_cast<int>(t));
     imp.walls.ids = dem::parse_id_list(a.get_or("wall-ids", ""), "wall-ids");
@@ -78,7 +93,7 @@ int cmd_series_dem(const Argv& argv) {
   }
   const bool w2 = a.flag("w2");
 
-  const std::string atoms = *a.get("atoms"), contacts = *a.get("contacts"), outp = *a.get("out");
+  const std::string atoms = *a.get("atoms"), contacts = a.get_or("contacts", ""), outp = *a.get("out");
   dem::DumpPairReader reader(atoms, contacts, map, imp);
   std::FILE* out = outp == "-" ? stdout : std::fopen(outp.c_str(), "wb");
   if (!out) throw io::InputError::at(outp, "cannot open for writing");
@@ -104,6 +119,13 @@ int cmd_series_dem(const Argv& argv) {
   topology::Diagram prev, cur;
   io::Progress progress("series dem", -1);
   while (reader.next(net)) {
+    if (detect) {
+      try {
+        dem::detect_contacts(net, det);
+      } catch (const std::invalid_argument& e) {
+        throw io::InputError::at(atoms, "timestep " + std::to_string(net.timestep) + ": " + e.what());
+      }
+    }
     try {
       dem::graph_view(net, gv, g);
     } catch (const std::invalid_argument& e) {
