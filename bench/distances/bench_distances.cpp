@@ -4,7 +4,7 @@
 // own process (this binary re-invoked with "one ...") so that peak memory is its own.
 //
 //   bench_distances [--sizes 100,1000,10000,50000] [--q 2] [--eps 0.01] [--kinds frames,random]
-//                   [--pot-max 10000] [--hera-max 50000] [--seed 1]
+//                   [--pot-max 10000] [--hera-max 50000] [--seed 1] [--timeout 1800]
 //
 // Pair kinds: "frames" = dim-0 superlevel cubical diagrams of two consecutive synthetic
 // frames (a smoothed random field and the same field after a small change: most
@@ -33,37 +33,6 @@ using fstest::Diagram;
 
 namespace {
 
-// Smoothed white noise (two box blurs of radius r), side x side.
-std::vector<float> field(std::mt19937_64& rng, int side, const std::vector<float>* base,
-                         double change, std::vector<float>* noise_out) {
-  std::normal_distribution<float> g(0, 1);
-  const auto n = static_cast<std::size_t>(side) * static_cast<std::size_t>(side);
-  std::vector<float> noise(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const float fresh = g(rng);
-    noise[i] = base ? static_cast<float>((*base)[i] * std::sqrt(1 - change * change) + change * fresh) : fresh;
-  }
-  if (noise_out) *noise_out = noise;
-  const int r = 2;
-  std::vector<float> tmp(n);
-  for (int pass = 0; pass < 2; ++pass) {
-    for (int y = 0; y < side; ++y)
-      for (int x = 0; x < side; ++x) {
-        float s = 0;
-        for (int k = -r; k <= r; ++k) s += noise[static_cast<std::size_t>(y) * side + std::clamp(x + k, 0, side - 1)];
-        tmp[static_cast<std::size_t>(y) * side + x] = s / (2 * r + 1);
-      }
-    for (int y = 0; y < side; ++y)
-      for (int x = 0; x < side; ++x) {
-        float s = 0;
-        for (int k = -r; k <= r; ++k) s += tmp[static_cast<std::size_t>(std::clamp(y + k, 0, side - 1)) * side + x];
-        noise[static_cast<std::size_t>(y) * side + x] = s / (2 * r + 1);
-      }
-  }
-  for (auto& v : noise) v += 10.0f;  // above the floor 0
-  return noise;
-}
-
 std::pair<Diagram, Diagram> make_pair_of(const std::string& kind, std::size_t n, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   if (kind == "random") return {fstest::random_diagram(rng, n), fstest::random_diagram(rng, n)};
@@ -73,9 +42,7 @@ std::pair<Diagram, Diagram> make_pair_of(const std::string& kind, std::size_t n,
   }
   // frames: side chosen so that dim 0 has about n points (about side^2 / 57 maxima)
   const int side = std::max(8, static_cast<int>(std::lround(std::sqrt(57.0 * static_cast<double>(n)))));
-  std::vector<float> noise;
-  const auto f0 = field(rng, side, nullptr, 0, &noise);
-  const auto f1 = field(rng, side, &noise, 0.05, nullptr);
+  const auto [f0, f1] = fstest::frame_pair(rng, side, 0.05);
   ft::CubicalOptions o;
   o.dims = ft::DimSet{0};
   auto d0 = ft::cubical_persistence(ft::GridView<float>{f0.data(), side, side, 1}, o);
@@ -146,6 +113,8 @@ int one(int argc, char** argv) {
   return 0;
 }
 
+long g_timeout = 1800;  // seconds of wall time per measurement
+
 struct Meas {
   bool ok = false;
   double t = 0, v = 0, lo = 0, hi = 0;
@@ -155,7 +124,8 @@ struct Meas {
 
 Meas run_self(const char* self, const std::string& args) {
   Meas m;
-  const std::string cmd = std::string(self) + " one " + args;
+  // a measurement that takes longer than this (wall) is reported as "-"
+  const std::string cmd = "timeout " + std::to_string(g_timeout) + " " + std::string(self) + " one " + args;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return m;
   char line[512] = {0};
@@ -167,7 +137,8 @@ Meas run_self(const char* self, const std::string& args) {
 
 Meas run_pot(const std::string& file) {
   Meas m;
-  const std::string cmd = std::string(FORCESCAPE_PYTHON) + " " + FORCESCAPE_POT_SCRIPT + " " + file;
+  const std::string cmd = "timeout " + std::to_string(g_timeout) + " " + std::string(FORCESCAPE_PYTHON) +
+                          " " + FORCESCAPE_POT_SCRIPT + " " + file;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return m;
   char line[512] = {0};
@@ -203,6 +174,7 @@ int main(int argc, char** argv) {
     else if (k == "--pot-max") pot_max = std::strtoull(v.c_str(), nullptr, 10);
     else if (k == "--hera-max") hera_max = std::strtoull(v.c_str(), nullptr, 10);
     else if (k == "--seed") seed = std::strtoull(v.c_str(), nullptr, 10);
+    else if (k == "--timeout") g_timeout = std::strtol(v.c_str(), nullptr, 10);
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -239,10 +211,10 @@ int main(int argc, char** argv) {
       };
       const double exv = ex.v;
       std::printf("| %s | %zu/%zu | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", kind.c_str(),
-                  ex.na, ex.nb, cell(po.ok, po.t, "%.3f").c_str(), cell(po.ok, po.kb / 1024.0, "%.0f").c_str(),
-                  cell(ex.ok, ex.t, "%.4f").c_str(), cell(ex.ok, ex.kb / 1024.0, "%.0f").c_str(),
+                  ex.na, ex.nb, cell(po.ok, po.t, "%.3f").c_str(), cell(po.ok, static_cast<double>(po.kb) / 1024.0, "%.0f").c_str(),
+                  cell(ex.ok, ex.t, "%.4f").c_str(), cell(ex.ok, static_cast<double>(ex.kb) / 1024.0, "%.0f").c_str(),
                   cell(po.ok && ex.ok, po.t / ex.t, "%.0fx").c_str(), cell(he.ok, he.t, "%.3f").c_str(),
-                  cell(he.ok, he.kb / 1024.0, "%.0f").c_str(), cell(ap.ok, ap.t, "%.4f").c_str(),
+                  cell(he.ok, static_cast<double>(he.kb) / 1024.0, "%.0f").c_str(), cell(ap.ok, ap.t, "%.4f").c_str(),
                   cell(he.ok && ap.ok, he.t / ap.t, "%.0fx").c_str(),
                   cell(ap.ok && ex.ok, exv > 0 ? ap.v / exv - 1 : 0, "%.2e").c_str(),
                   cell(he.ok && ex.ok, exv > 0 ? he.v / exv - 1 : 0, "%.2e").c_str(),

@@ -25,7 +25,7 @@ wa = np.ones(na + 1); wa[-1] = nb
 wb = np.ones(nb + 1); wb[-1] = na
 with warnings.catch_warnings(record=True) as w:
     warnings.simplefilter("always")
-    cost = ot.emd2(wa, wb, M, numItermax=10**10)
+    cost = ot.emd2(wa, wb, M, numItermax=2**31 - 1)
     converged = not any("numItermax" in str(x.message) for x in w)
 t = time.process_time() - t0
 print("%.6f %.17g %d %d" % (t, s * cost ** (1.0 / q), resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,

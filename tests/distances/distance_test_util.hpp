@@ -89,6 +89,47 @@ inline Diagram scaled(const Diagram& d, double s) {
   return o;
 }
 
+// Smoothed white noise (two box blurs of radius r), side x side.
+inline std::vector<float> smooth_field(std::mt19937_64& rng, int side, const std::vector<float>* base,
+                         double change, std::vector<float>* noise_out) {
+  std::normal_distribution<float> g(0, 1);
+  const auto n = static_cast<std::size_t>(side) * static_cast<std::size_t>(side);
+  std::vector<float> noise(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float fresh = g(rng);
+    noise[i] = base ? static_cast<float>((*base)[i] * std::sqrt(1 - change * change) + change * fresh) : fresh;
+  }
+  if (noise_out) *noise_out = noise;
+  const int r = 2;
+  std::vector<float> tmp(n);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int y = 0; y < side; ++y)
+      for (int x = 0; x < side; ++x) {
+        float s = 0;
+        for (int k = -r; k <= r; ++k) s += noise[static_cast<std::size_t>(y) * side + std::clamp(x + k, 0, side - 1)];
+        tmp[static_cast<std::size_t>(y) * side + x] = s / (2 * r + 1);
+      }
+    for (int y = 0; y < side; ++y)
+      for (int x = 0; x < side; ++x) {
+        float s = 0;
+        for (int k = -r; k <= r; ++k) s += tmp[static_cast<std::size_t>(std::clamp(y + k, 0, side - 1)) * side + x];
+        noise[static_cast<std::size_t>(y) * side + x] = s / (2 * r + 1);
+      }
+  }
+  for (auto& v : noise) v += 10.0f;  // above the floor 0
+  return noise;
+}
+
+// Two consecutive synthetic frames: smoothed noise, and the same noise changed by
+// `change` (correlation sqrt(1 - change^2)) before smoothing. Values are >= 0.
+inline std::pair<std::vector<float>, std::vector<float>> frame_pair(std::mt19937_64& rng, int side,
+                                                                    double change) {
+  std::vector<float> noise;
+  auto f0 = smooth_field(rng, side, nullptr, 0, &noise);
+  auto f1 = smooth_field(rng, side, &noise, change, nullptr);
+  return {std::move(f0), std::move(f1)};
+}
+
 // Batch of oracle queries, evaluated by one run of oracle_gudhi.py.
 struct OracleBatch {
   struct Case {

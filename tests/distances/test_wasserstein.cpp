@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "distance_test_util.hpp"
+#include "forcescape/topology/cubical_persistence.hpp"
 #include "forcescape/topology/distance_series.hpp"
 #include "forcescape/topology/wasserstein.hpp"
 
@@ -93,7 +94,53 @@ void add_cases(fstest::OracleBatch& batch) {
   }
 }
 
+// Real diagrams: the engine's superlevel cubical persistence of consecutive synthetic
+// frames (dims 0 and 1, essential points included), float and 8-bit (many duplicates).
+std::vector<std::pair<Diagram, Diagram>> engine_pairs() {
+  std::mt19937_64 rng(99);
+  std::vector<std::pair<Diagram, Diagram>> out;
+  for (int side : {12, 40, 90}) {
+    auto [f0, f1] = fstest::frame_pair(rng, side, 0.1);
+    ft::GridView<float> g0{f0.data(), side, side, 1}, g1{f1.data(), side, side, 1};
+    out.emplace_back(ft::cubical_persistence(g0), ft::cubical_persistence(g1));
+    std::vector<std::uint8_t> u0(f0.size()), u1(f1.size());
+    for (std::size_t i = 0; i < f0.size(); ++i) {
+      u0[i] = static_cast<std::uint8_t>(std::clamp((f0[i] - 9.0f) * 120.0f, 0.0f, 255.0f));
+      u1[i] = static_cast<std::uint8_t>(std::clamp((f1[i] - 9.0f) * 120.0f, 0.0f, 255.0f));
+    }
+    ft::GridView<std::uint8_t> h0{u0.data(), side, side, 1}, h1{u1.data(), side, side, 1};
+    out.emplace_back(ft::cubical_persistence(h0), ft::cubical_persistence(h1));
+  }
+  return out;
+}
+
 }  // namespace
+
+TEST(Wasserstein, EngineDiagramsAgreeWithPot) {
+  fstest::OracleBatch batch;
+  const auto pairs = engine_pairs();
+  for (const auto& [a, b] : pairs)
+    for (int dim : {0, 1})
+      for (double q : {1.0, 2.0, 3.0, kInf}) batch.add(a, b, dim, q);
+  std::vector<double> ref;
+  std::string why;
+  if (!batch.run(ref, why)) GTEST_SKIP() << why;
+  std::size_t essentials = 0, points = 0;
+  for (const auto& [a, b] : pairs)
+    for (const auto& p : a.points) essentials += p.essential, ++points;
+  EXPECT_GT(essentials, 0u);
+  EXPECT_GT(points, 500u);
+  for (std::size_t i = 0; i < batch.cases.size(); ++i) {
+    const auto& c = batch.cases[i];
+    const double v = exact(c.a, c.b, c.q, c.dim);
+    EXPECT_LE(rel_diff(v, ref[i]), std::isinf(c.q) ? 1e-12 : 1e-9)
+        << "case " << i << " dim " << c.dim << " q=" << c.q << " ours=" << v << " oracle=" << ref[i];
+    if (!std::isinf(c.q)) {
+      // the generator-identity matching is a certified upper bound
+      EXPECT_LE(v, ft::identity_matching_distance(c.a, c.b, c.dim, c.q) * (1 + 1e-12));
+    }
+  }
+}
 
 TEST(Wasserstein, AgreesWithPotExactAndGudhiBottleneck) {
   fstest::OracleBatch batch;
