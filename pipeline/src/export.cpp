@@ -60,18 +60,24 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
     CsvFile f(dir, "series.csv", written);
     auto index = s.read_range<std::int64_t>("/frames/index", 0, un);
     auto time = s.read_range<double>("/frames/time", 0, un);
-    auto files = s.read_strings("/frames/file");
+    const bool images = s.exists("/frames/file");
+    std::vector<std::string> files;
+    std::vector<std::int64_t> steps;
+    if (images) files = s.read_strings("/frames/file");
+    else steps = s.read_range<std::int64_t>("/frames/timestep", 0, un);
     std::vector<std::string> names = series_names(s);
     for (const auto& g : signal_names(s)) names.push_back(g);
     std::vector<std::vector<double>> cols;
     for (const auto& name : names) cols.push_back(read_series(s, name));
     auto& o = f.out();
-    o << "frame,index,time,file";
+    o << "frame,index,time," << (images ? "file" : "timestep");
     for (const auto& name : names) o << ',' << name;
     o << '\n';
     for (std::int64_t k = 0; k < n; ++k) {
       const auto i = static_cast<std::size_t>(k);
-      o << k << ',' << index[i] << ',' << num(time[i]) << ',' << fs::path(files[i]).filename().string();
+      o << k << ',' << index[i] << ',' << num(time[i]) << ',';
+      if (images) o << fs::path(files[i]).filename().string();
+      else o << steps[i];
       for (const auto& c : cols) o << ',' << (i < c.size() ? num(c[i]) : "");
       o << '\n';
     }
@@ -160,11 +166,23 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
     CsvFile f(dir, "inputs.csv", written);
     auto& o = f.out();
     o << "kind,name,file,crc32,bytes\n";
-    auto files = s.read_strings("/frames/file");
-    auto crc = s.read_range<std::uint32_t>("/frames/crc32", 0, un);
-    auto bytes = s.read_range<std::int64_t>("/frames/bytes", 0, un);
+    const bool images = s.exists("/frames/file");
+    std::vector<std::string> files;
+    std::vector<std::uint32_t> crc;
+    std::vector<std::int64_t> bytes;
+    if (images) {
+      files = s.read_strings("/frames/file");
+      crc = s.read_range<std::uint32_t>("/frames/crc32", 0, un);
+      bytes = s.read_range<std::int64_t>("/frames/bytes", 0, un);
+    }
     char hex[16];
-    for (std::int64_t k = 0; k < n; ++k) {
+    for (const char* key : {"atoms", "contacts"}) {
+      const std::string g = std::string("/inputs/dem/") + key;
+      if (!s.exists(g)) continue;
+      std::snprintf(hex, sizeof hex, "%08llx", static_cast<unsigned long long>(s.attr_int(g, "crc32")));
+      o << "dem," << key << ',' << s.attr_string(g, "file") << ',' << hex << ',' << s.attr_int(g, "bytes") << '\n';
+    }
+    for (std::int64_t k = 0; images && k < n; ++k) {
       const auto i = static_cast<std::size_t>(k);
       std::snprintf(hex, sizeof hex, "%08x", crc[i]);
       o << "frame," << k << ',' << files[i] << ',' << hex << ',' << bytes[i] << '\n';

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "forcescape/dem/dump_reader.hpp"
 #include "forcescape/imaging/frame_source.hpp"
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/error.hpp"
@@ -33,10 +34,20 @@ Plan make_plan(const RunDescription& d) {
     p.files = imaging::is_glob(d.frames->source) ? imaging::expand_glob(d.frames->source)
                                                  : imaging::list_frame_folder(d.frames->source);
     p.sequence_frames = static_cast<std::int64_t>(p.files.size());
+    for (int dim : d.dims)
+      if (dim > 1)
+        throw io::InputError::at(d.file, d.line_of("compute.dims"),
+                                 "compute.dims: image frames have dims 0 and 1 only");
   } else {
-    throw io::InputError::at(d.file, d.line_of("dem.atoms"),
-                             "[dem] runs need the dem/ importers, which this build does not "
-                             "have yet; use [frames] or `forcescape series dem`");
+    p.input = "dem";
+    p.source = d.dem->atoms + " + " + d.dem->contacts;
+    // One pass over the atom file that parses no column: the frame count and timesteps.
+    dem::DumpReader r(d.dem->atoms);
+    r.set_selector([](const std::vector<std::string>& cols) { return std::vector<bool>(cols.size(), false); });
+    dem::DumpFrame f;
+    while (r.next(f)) p.timesteps.push_back(f.timestep);
+    p.sequence_frames = static_cast<std::int64_t>(p.timesteps.size());
+    if (p.sequence_frames == 0) throw io::InputError::at(d.dem->atoms, "no frames");
   }
 
   const std::int64_t last = d.last < 0 ? p.sequence_frames - 1 : d.last;
@@ -50,11 +61,13 @@ Plan make_plan(const RunDescription& d) {
                                  std::to_string(p.sequence_frames) + " frames");
   const double rate = d.frames ? d.frames->rate : d.dem->rate;
   const double t0 = d.frames ? d.frames->t0 : d.dem->t0;
+  const double dt = d.dem ? d.dem->dt : 0;
   for (std::int64_t i = d.first; i <= last; i += d.stride) {
     p.frames.push_back(i);
-    p.times.push_back(t0 + static_cast<double>(i) / rate);
+    p.times.push_back(dt > 0 ? static_cast<double>(p.timesteps[static_cast<std::size_t>(i)]) * dt
+                             : t0 + static_cast<double>(i) / rate);
   }
-  p.frame_spacing = static_cast<double>(d.stride) / rate;
+  p.frame_spacing = p.frames.size() > 1 ? (p.times[1] - p.times[0]) : static_cast<double>(d.stride) / rate;
   if (p.frames.size() < 2 && (!d.w2_dims.empty() || !d.correlations.empty()))
     throw io::InputError::at(d.file, "the selection holds " + std::to_string(p.frames.size()) +
                                          " frame(s): distances and correlations need >= 2");
@@ -91,8 +104,10 @@ Plan make_plan(const RunDescription& d) {
   for (int dim : engine) p.engine_dims.add(dim);
 
   if (!p.engine_dims.has(1))
-    p.notes.push_back("dim 1 not computed: no beta1 output asked for (no dual pass)");
+    p.notes.push_back(d.dem ? "dim 1 not computed: no beta1 output asked for (no triangles)"
+                            : "dim 1 not computed: no beta1 output asked for (no dual pass)");
   if (d.w2_dims.empty() && !d.heatmap) p.notes.push_back("no distances: none asked for");
+  if (d.dem && !d.classical) p.notes.push_back("no classical measures: compute.classical = false");
   if (d.frames && d.frames->rescale == "global") p.global_range_pass = true;
   if (d.stride > 1 || d.first > 0 || last < p.sequence_frames - 1)
     p.notes.push_back(std::to_string(p.sequence_frames - static_cast<std::int64_t>(p.frames.size())) +
@@ -107,6 +122,13 @@ std::string format_plan(const Plan& p, const RunDescription& d) {
   std::ostringstream s;
   s << "plan for run '" << d.name << "' (" << (d.file.empty() ? "<text>" : d.file) << ")\n";
   s << "  input       " << p.input << " " << p.source << ": " << p.sequence_frames << " frames\n";
+  if (d.dem) {
+    s << "  network     weight " << d.dem->weight << ", columns " << d.dem->columns
+      << (d.dem->exclude_walls ? ", wall contacts excluded" : "")
+      << (d.dem->cutoff > 0 ? ", contacts below " + io::format_double(d.dem->cutoff) + " dropped" : "") << "\n";
+    if (d.classical) s << "  classical   " << classical_series(d).size() << " static measures per frame (mu = "
+                       << io::format_double(d.dem->mu) << ")\n";
+  }
   s << "  selection   " << p.frames.size() << " frames (first " << d.first << ", last "
     << (d.last < 0 ? p.sequence_frames - 1 : d.last) << ", stride " << d.stride << "), "
     << io::format_double(p.frame_spacing) << " s apart\n";

@@ -147,9 +147,12 @@ std::string series_section(const Store& s) {
     if (n.rfind("tp", 0) == 0 && n.find("_band") == std::string::npos) panels.push_back(n);
   for (const auto& n : series_names(s))
     if (n.rfind("w2_", 0) == 0) panels.push_back(n);
+  for (const char* classical : {"mean_fn", "coordination", "pressure"})  // DEM runs
+    if (s.exists(std::string("/series/") + classical)) panels.push_back(classical);
   if (panels.empty()) return "";
   auto ev = event_times(s);
-  std::string out = "<h2>Series against the macroscopic signal</h2>\n<div class='row'>\n";
+  std::string out = std::string("<h2>") + (signal_names(s).empty() ? "Per-frame series" : "Series against the macroscopic signal") +
+                    "</h2>\n<div class='row'>\n";
   int k = 0;
   for (const auto& name : panels) {
     Plot p;
@@ -316,7 +319,14 @@ std::string provenance_section(const Store& s) {
          xml_escape(s.read_string("/run/description")) + "</pre></div>";
   out += "<div class='card'><b>plan</b><pre>" + xml_escape(s.read_string("/run/plan")) + "</pre>";
   out += "<b>inputs</b><pre>" + std::to_string(frames_done(s)) +
-         " frames, each with its crc32 in /frames/crc32\n";
+         (s.exists("/frames/crc32") ? " frames, each with its crc32 in /frames/crc32\n" : " frames\n");
+  for (const char* key : {"atoms", "contacts"}) {
+    const std::string g = std::string("/inputs/dem/") + key;
+    if (!s.exists(g)) continue;
+    char crc[16];
+    std::snprintf(crc, sizeof crc, "%08llx", static_cast<unsigned long long>(s.attr_int(g, "crc32")));
+    out += std::string(key) + ": " + xml_escape(s.attr_string(g, "file")) + " crc32 " + crc + "\n";
+  }
   for (const auto& sig : s.list("/inputs/signals")) {
     const std::string g = "/inputs/signals/" + sig;
     char crc[16];

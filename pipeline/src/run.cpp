@@ -16,6 +16,9 @@
 #include <thread>
 
 #include "analysis.hpp"
+#include "forcescape/dem/classical_measures.hpp"
+#include "forcescape/dem/graph_view.hpp"
+#include "forcescape/dem/lammps_import.hpp"
 #include "forcescape/correlate/resample.hpp"
 #include "forcescape/correlate/series_table.hpp"
 #include "forcescape/imaging/frame_source.hpp"
@@ -28,6 +31,7 @@
 #include "forcescape/pipeline/store.hpp"
 #include "forcescape/pipeline/store_layout.hpp"
 #include "forcescape/topology/cubical_persistence.hpp"
+#include "forcescape/topology/flag_persistence.hpp"
 #include "forcescape/topology/measures.hpp"
 #include "forcescape/topology/wasserstein.hpp"
 #include "forcescape/version.hpp"
@@ -116,6 +120,9 @@ struct FrameWork {
   topology::Diagram diagram;
   std::vector<double> measures;
   std::vector<double> w2;  // one per plan.w2_dims
+  topology::WeightedGraph graph;      // dem input: the frame's force network
+  std::vector<double> classical;      // dem input: classical_series() values
+  std::int64_t timestep = 0;
   std::optional<imaging::GreyImage> raw, processed;  // the report's preview frame only
   StageSeconds t;
   std::exception_ptr error;
@@ -130,6 +137,20 @@ class Runner {
   Runner(const RunDescription& d, const Plan& p, const RunOptions& o)
       : d_(d), p_(p), o_(o), measure_names_(frame_measure_names(d)) {
     threads_ = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    wopt_.q = d.q;
+    wopt_.rel_error = d.rel_error;
+    preview_ = std::min<std::int64_t>(d.report_frame.value_or(p.work_frames() / 2), p.work_frames() - 1);
+    if (d.dem) {
+      flag_.dims = p.engine_dims;
+      dem::ImportOptions imp;
+      imp.walls.types = d.dem->wall_types;
+      reader_.emplace(d.dem->atoms, d.dem->contacts, dem::ColumnMap::parse(d.dem->columns), imp);
+      gv_ = dem::weight_from_string(d.dem->weight);
+      gv_.exclude_walls = d.dem->exclude_walls;
+      gv_.cutoff = d.dem->cutoff;
+      mopt_.mu = d.dem->mu;
+      return;
+    }
     const auto& f = *d.frames;
     mix_ = imaging::ChannelMix::parse(f.channel);
     if (f.threshold < 0) {
@@ -144,9 +165,6 @@ class Runner {
     cub_.dims = p.engine_dims;
     cub_.connectivity = f.connectivity == 8 ? topology::Connectivity::top_cells
                                             : topology::Connectivity::vertices;
-    wopt_.q = d.q;
-    wopt_.rel_error = d.rel_error;
-    preview_ = std::min<std::int64_t>(d.report_frame.value_or(p.work_frames() / 2), p.work_frames() - 1);
   }
 
   RunSummary run() {
@@ -238,9 +256,22 @@ class Runner {
     const auto chunk = static_cast<std::uint64_t>(std::max(d_.chunk, 64));
     s.create_extendable<std::int64_t>("/frames/index", chunk);
     s.create_extendable<double>("/frames/time", chunk);
-    s.create_extendable_strings("/frames/file", chunk);
-    s.create_extendable<std::uint32_t>("/frames/crc32", chunk);
-    s.create_extendable<std::int64_t>("/frames/bytes", chunk);
+    if (d_.dem) {
+      s.create_extendable<std::int64_t>("/frames/timestep", chunk);
+      for (const auto& [key, file] : {std::pair{"atoms", d_.dem->atoms}, std::pair{"contacts", d_.dem->contacts}}) {
+        const std::string g = std::string("/inputs/dem/") + key;
+        s.create_group(g);
+        s.set_attr(g, "file", file);
+        s.set_attr(g, "crc32", static_cast<std::int64_t>(file_crc32(file)));
+        s.set_attr(g, "bytes", static_cast<std::int64_t>(fs::file_size(file)));
+      }
+      s.set_attr("/inputs/dem", "columns", d_.dem->columns);
+      s.set_attr("/inputs/dem", "weight", d_.dem->weight);
+    } else {
+      s.create_extendable_strings("/frames/file", chunk);
+      s.create_extendable<std::uint32_t>("/frames/crc32", chunk);
+      s.create_extendable<std::int64_t>("/frames/bytes", chunk);
+    }
     s.set_attr("/frames", "frames_done", std::int64_t{0});
     s.set_attr("/frames", "frames_total", p_.work_frames());
     for (int dim : p_.stored_dims) {
@@ -348,8 +379,8 @@ class Runner {
     // Cut every per-frame dataset back to the marker (a chunk cut off mid-write).
     const std::int64_t done = frames_done(s);
     const auto n = static_cast<std::uint64_t>(done);
-    for (const char* name : {"index", "time", "file", "crc32", "bytes"})
-      s.truncate(std::string("/frames/") + name, n);
+    for (const char* name : {"index", "time", "file", "crc32", "bytes", "timestep"})
+      if (s.exists(std::string("/frames/") + name)) s.truncate(std::string("/frames/") + name, n);
     for (const auto& m : s.list("/series")) s.truncate("/series/" + m, n);
     for (int dim : stored_diagram_dims(s)) {
       const std::string g = diagram_group(dim);
@@ -357,6 +388,15 @@ class Runner {
       auto last = s.read_range<std::int64_t>(g + "/offsets", n, 1);
       for (const char* c : {"birth", "death", "essential", "birth_cell", "death_cell"})
         s.truncate(g + "/" + c, static_cast<std::uint64_t>(last[0]));
+    }
+    if (d_.dem) {
+      for (const auto& [key, file] : {std::pair{"atoms", d_.dem->atoms}, std::pair{"contacts", d_.dem->contacts}}) {
+        const std::string g = std::string("/inputs/dem/") + key;
+        if (!s.exists(g) || s.attr_int(g, "crc32") != static_cast<std::int64_t>(file_crc32(file)))
+          refuse("dump file " + file + " changed since the store was written (crc32 differs)");
+      }
+      s.flush();
+      return s;
     }
     // Stored frames must be the same files with the same bytes.
     auto files = s.read_strings("/frames/file");
@@ -420,12 +460,65 @@ class Runner {
     }
   }
 
+  // dem input: the dump pair is a stream, read in order on this thread; frames outside
+  // the selection (or already stored, on resume) are read past, never computed.
+  void read_networks(std::int64_t j0, std::vector<FrameWork>& work) {
+    for (std::size_t i = 0; i < work.size(); ++i) {
+      auto& w = work[i];
+      try {
+        const std::int64_t want = p_.frames[static_cast<std::size_t>(j0) + i];
+        auto t = Clock::now();
+        while (seq_next_ <= want) {
+          if (!reader_->next(net_))
+            throw io::InputError::at(d_.dem->atoms, "the dump pair ends at frame " + std::to_string(seq_next_) +
+                                                        ", frame " + std::to_string(want) + " was expected");
+          ++seq_next_;
+        }
+        w.t.read += seconds_since(t);
+        w.timestep = net_.timestep;
+        dem::graph_view(net_, gv_, w.graph);
+        if (d_.classical) {
+          const auto m = dem::static_measures(net_, mopt_);
+          w.classical = {static_cast<double>(m.n_particles), static_cast<double>(m.n_contacts), m.mean_fn,
+                         m.mean_ft, m.mean_ft_over_fn, m.coordination, static_cast<double>(m.n_rattlers),
+                         m.c_star, m.pressure, m.volume_fraction, m.ke_trans, m.ke_rot, m.speed_mean,
+                         m.speed_std};
+          if (d_.dem->mu > 0) {
+            w.classical.push_back(m.sliding_fraction);
+            w.classical.push_back(m.mobile_ratio);
+          }
+        }
+        w.t.preprocess += seconds_since(t);
+      } catch (...) {
+        w.error = std::current_exception();
+        for (std::size_t k = i + 1; k < work.size(); ++k)  // the stream cannot go on
+          work[k].error = w.error;
+        return;
+      }
+    }
+  }
+
+  void compute_network(FrameWork& w) {
+    auto t = Clock::now();
+    w.diagram = topology::flag_persistence(w.graph, flag_);
+    w.diagram.canonicalize();
+    w.measures = frame_measures(d_, w.diagram);
+    w.measures.insert(w.measures.end(), w.classical.begin(), w.classical.end());
+    w.graph = {};
+    w.t.persistence += seconds_since(t);
+  }
+
   std::int64_t process_chunk(Store& s, std::int64_t j0, std::int64_t n, std::optional<io::Progress>& progress,
                              StageSeconds& stage) {
     std::vector<FrameWork> work(static_cast<std::size_t>(n));
+    if (d_.dem) read_networks(j0, work);
     parallel_for(work.size(), threads_, [&](std::size_t i) {
+      if (work[i].error) return;
       try {
-        compute_frame(j0 + static_cast<std::int64_t>(i), work[i]);
+        if (d_.dem)
+          compute_network(work[i]);
+        else
+          compute_frame(j0 + static_cast<std::int64_t>(i), work[i]);
       } catch (...) {
         work[i].error = std::current_exception();
       }
@@ -512,15 +605,21 @@ class Runner {
       const auto j = static_cast<std::size_t>(j0 + i);
       index.push_back(p_.frames[j]);
       time.push_back(p_.times[j]);
-      files.push_back(file_of(j0 + i));
+      if (!d_.dem) files.push_back(file_of(j0 + i));
       crc.push_back(work[static_cast<std::size_t>(i)].crc);
       bytes.push_back(work[static_cast<std::size_t>(i)].bytes);
     }
     s.append<std::int64_t>("/frames/index", index);
     s.append<double>("/frames/time", time);
-    s.append_strings("/frames/file", files);
-    s.append<std::uint32_t>("/frames/crc32", crc);
-    s.append<std::int64_t>("/frames/bytes", bytes);
+    if (d_.dem) {
+      std::vector<std::int64_t> ts;
+      for (std::int64_t i = 0; i < n; ++i) ts.push_back(work[static_cast<std::size_t>(i)].timestep);
+      s.append<std::int64_t>("/frames/timestep", ts);
+    } else {
+      s.append_strings("/frames/file", files);
+      s.append<std::uint32_t>("/frames/crc32", crc);
+      s.append<std::int64_t>("/frames/bytes", bytes);
+    }
 
     for (int dim : p_.stored_dims) {
       const std::string g = diagram_group(dim);
@@ -582,6 +681,13 @@ class Runner {
   std::int64_t done_ = 0;
   std::int64_t frame_w_ = -1, frame_h_ = -1;
   std::map<std::int64_t, topology::Diagram> history_;
+  // dem input
+  std::optional<dem::DumpPairReader> reader_;
+  std::int64_t seq_next_ = 0;  // sequence index of the next frame the reader returns
+  dem::ContactNetwork net_;
+  dem::GraphViewOptions gv_;
+  dem::MeasureOptions mopt_;
+  topology::FlagOptions flag_;
 };
 
 }  // namespace
@@ -589,7 +695,6 @@ class Runner {
 std::uint32_t file_crc32(const std::string& path) { return crc_of(read_bytes(path)); }
 
 RunSummary execute_run(const RunDescription& d, const Plan& p, const RunOptions& opt) {
-  if (!d.frames) throw io::InputError::at(d.file, "only [frames] runs are supported by this build");
   Runner r(d, p, opt);
   return r.run();
 }

@@ -10,6 +10,7 @@
 #include <limits>
 #include <set>
 
+#include "forcescape/dem/column_map.hpp"
 #include "forcescape/imaging/frame_source.hpp"
 #include "forcescape/io/csv.hpp"
 #include "forcescape/io/error.hpp"
@@ -189,6 +190,18 @@ bool valid_name(const std::string& s) {
 
 }  // namespace
 
+std::vector<std::string> classical_series(const RunDescription& d) {
+  if (!d.classical) return {};
+  std::vector<std::string> out = {"n_particles", "n_contacts", "mean_fn", "mean_ft", "mean_ft_over_fn",
+                                  "coordination", "n_rattlers", "c_star", "pressure", "volume_fraction",
+                                  "ke_trans", "ke_rot", "speed_mean", "speed_std"};
+  if (d.dem && d.dem->mu > 0) {
+    out.push_back("sliding_fraction");
+    out.push_back("mobile_ratio");
+  }
+  return out;
+}
+
 std::vector<std::string> produced_series(const RunDescription& d) {
   std::vector<std::string> out;
   for (int dim : d.dims) {
@@ -201,6 +214,7 @@ std::vector<std::string> produced_series(const RunDescription& d) {
       out.push_back("n" + s + "_band" + std::to_string(b));
     }
   }
+  for (const auto& c : classical_series(d)) out.push_back(c);
   for (int dim : d.w2_dims) out.push_back("w2_" + std::to_string(dim));
   for (const auto& sig : d.signals) out.push_back(sig.name);
   return out;
@@ -287,6 +301,11 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     if (!r.str("dem", "contacts", c)) r.fail(r.table_line("dem"), "[dem] needs contacts = \"...\"");
     if (!r.str("dem", "columns", m.columns))
       r.fail(r.table_line("dem"), "[dem] needs columns = \"id1=...,id2=...,fn=...\"");
+    try {
+      dem::ColumnMap::parse(m.columns);
+    } catch (const std::invalid_argument& e) {
+      r.fail(d.line_of("dem.columns"), "dem.columns: " + std::string(e.what()));
+    }
     m.atoms = resolve(base_dir, a);
     m.contacts = resolve(base_dir, c);
     r.str("dem", "weight", m.weight);
@@ -295,6 +314,16 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     r.num("dem", "rate", m.rate);
     r.num("dem", "t0", m.t0);
     if (!(m.rate > 0)) r.fail(d.line_of("dem.rate"), "dem.rate must be positive");
+    r.num("dem", "dt", m.dt);
+    if (!(m.dt >= 0)) r.fail(d.line_of("dem.dt"), "dem.dt must be >= 0 (0: times from rate)");
+    r.num("dem", "mu", m.mu);
+    if (!(m.mu >= 0)) r.fail(d.line_of("dem.mu"), "dem.mu must be >= 0");
+    std::vector<std::int64_t> wt;
+    if (r.int_list("dem", "wall_types", wt))
+      for (auto t : wt) m.wall_types.push_back(static_cast<int>(t));
+    r.boolean("dem", "exclude_walls", m.exclude_walls);
+    r.num("dem", "cutoff", m.cutoff);
+    if (!(m.cutoff >= 0)) r.fail(d.line_of("dem.cutoff"), "dem.cutoff must be >= 0");
     d.dem = m;
   }
 

@@ -27,7 +27,7 @@ topology::Diagram read_frame_diagram(const Store& s, std::int64_t frame, std::sp
     dims = all;
   }
   topology::Diagram out;
-  out.cell_kind = topology::CellKind::grid;
+  out.cell_kind = s.exists("/frames/timestep") ? topology::CellKind::graph_edge : topology::CellKind::grid;
   if (s.has_attr("/frames", "width")) {
     out.shape = {s.attr_int("/frames", "width"), s.attr_int("/frames", "height"), 1};
   }

@@ -224,3 +224,38 @@ TEST(Run, StoreLayoutIsConsistent) {
   EXPECT_GT(s.attr_int("/events", "count"), 0);
   EXPECT_TRUE(s.exists("/previews/raw"));
 }
+
+// A DEM run on the real LAMMPS shear sample: classical measures beside the topology,
+// and interrupt + resume over a streamed dump pair (frames read past, not recomputed).
+TEST(DemRun, RealShearSampleResumesToTheSameContent) {
+  const fs::path data = fs::path(FORCESCAPE_SHARED_DATA) / "dem" / "B_shear";
+  if (!fs::exists(data / "B_shear_particles.dump")) GTEST_SKIP() << "no shared DEM data at " << data;
+  const auto dir = scratch_dir();
+  auto text = [&](const std::string& store) {
+    return "[run]\nstore = \"" + store + "\"\nchunk = 2\n[dem]\natoms = \"" +
+           (data / "B_shear_particles.dump").string() + "\"\ncontacts = \"" +
+           (data / "B_shear_contacts.dump").string() +
+           "\"\ncolumns = \"id1=2,id2=3,fn=5,fnx=6,fny=7,fnz=8,ftx=9,fty=10,ftz=11,ft=12\"\n"
+           "wall_types = [3, 4]\nmu = 0.5\n[compute]\ndims = [0, 1]\nclassical = true\nw2 = [0]\n";
+  };
+  auto whole = parse(text((dir / "w.h5").string()));
+  auto plan = make_plan(whole);
+  EXPECT_EQ(plan.sequence_frames, 8);
+  EXPECT_EQ(plan.timesteps.front(), 290000);
+  run(whole);
+  auto cut = parse(text((dir / "c.h5").string()));
+  RunOptions stop;
+  stop.stop_after_frames = 3;
+  EXPECT_EQ(run(cut, stop).frames_computed, 4);
+  auto rest = run(cut);
+  EXPECT_EQ(rest.frames_resumed, 4);
+  EXPECT_EQ(rest.frames_computed, 4);
+  expect_same_exports(export_contents(dir / "w.h5", dir / "ew"), export_contents(dir / "c.h5", dir / "ec"));
+  Store s((dir / "w.h5").string(), Store::Mode::read);
+  // n_contacts of the first frame: the README's 487 rows, all between particles.
+  EXPECT_EQ(s.read<double>("/series/n_contacts")[0], 487);
+  EXPECT_EQ(s.read<std::int64_t>("/frames/timestep")[7], 1420000);
+  auto coord = s.read<double>("/series/coordination");
+  EXPECT_DOUBLE_EQ(coord[0], 2.0 * 487 / 532);
+  EXPECT_TRUE(s.exists("/inputs/dem/atoms"));
+}

@@ -22,6 +22,7 @@ struct Plan {
   std::string input;                   // "frames" or "dem"
   std::string source;                  // what is read (folder, glob, dump pair)
   std::vector<std::string> files;      // frames input: every frame file of the sequence
+  std::vector<std::int64_t> timesteps; // dem input: every frame's timestep
   std::int64_t sequence_frames = 0;    // frames in the sequence (before selection)
   std::vector<std::int64_t> frames;    // selected sequence indices, in order
   std::vector<double> times;           // seconds, one per selected frame

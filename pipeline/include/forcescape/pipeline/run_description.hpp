@@ -31,6 +31,11 @@ struct DemInput {            // [dem]: a LAMMPS/LIGGGHTS dump pair
   std::string weight = "normal";
   double rate = 1;           // output frames per second of simulated time (for lags)
   double t0 = 0;
+  double dt = 0;             // > 0: frame time = timestep * dt (else t0 + index / rate)
+  double mu = 0;             // friction coefficient for the sliding fraction (0: not computed)
+  std::vector<int> wall_types;  // particle types that are walls
+  bool exclude_walls = false;   // leave wall contacts out of the force network
+  double cutoff = 0;            // leave contacts lighter than this out
 };
 
 struct SignalInput {         // [signals.NAME]: a macroscopic signal from CSV
@@ -99,7 +104,9 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
 RunDescription load_run_description(const std::string& path);
 
 // The names of the per-frame series a description produces, in store order
-// (tp0, n0, life0, tp0_band0.., w2_0.., then the signals).
+// (tp0, n0, life0, tp0_band0.., the classical DEM measures, w2_0.., then the signals).
 std::vector<std::string> produced_series(const RunDescription& d);
+// The classical DEM measures stored per frame when compute.classical = true.
+std::vector<std::string> classical_series(const RunDescription& d);
 
 }  // namespace forcescape::pipeline
