@@ -3,7 +3,9 @@
 // the rest are the other measures of DESIGN.md (empty field = undefined).
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <memory>
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -11,6 +13,8 @@
 #include "commands.hpp"
 #include "forcescape/dem/classical_measures.hpp"
 #include "forcescape/dem/contact_detection.hpp"
+#include "forcescape/dem/csv_import.hpp"
+#include "forcescape/dem/pegs2_import.hpp"
 #include "forcescape/dem/graph_view.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
 #include "forcescape/topology/measures.hpp"
@@ -25,6 +29,9 @@ namespace {
 
 constexpr const char* kHelp = R"(usage:
   forcescape measures dem --atoms A --contacts C --columns MAP [--mu MU] [--out F]
+  forcescape measures csv --particles P --contacts C --columns MAP [--particle-columns M]
+                          [--frame-column frame] [--mu MU] [--out F]
+  forcescape measures pegs2 --positions particle_positions.txt --adjacency Adjacency_list.txt
 
 Classical measures of every frame of a LAMMPS/LIGGGHTS dump pair: A a `dump custom` atom
 file (columns by name: id type x y z radius vx vy vz omegax omegay omegaz mass, any
@@ -69,6 +76,13 @@ options:
   --force-model linear|hertz  --kn K  --gamma-n G   (DESIGN.md, Force models; from one
                         snapshot there is no tangential history, so Ft = 0)
   --out F               write the CSV to F (default stdout)
+
+csv: in-house codes' tables (header line; plain or .gz). Rows with the same value in the
+  --frame-column (default "frame") form a frame; without it the file is one frame.
+  Particle columns by the standard names above; --particle-columns id=pid,x=px,... maps
+  them to other header names. The box is the particles' bounding box (not periodic).
+pegs2: PeGS2 force solutions; each disk-disk contact (listed from both sides) is merged
+  (mean normal, mean |tangential|); wall contacts (id2 = -1) count as wall contacts.
 )";
 
 std::string num(double x) { return std::isfinite(x) ? io::format_double(x) : std::string(); }
@@ -103,23 +117,38 @@ int cmd_measures(const Argv& argv) {
     std::fputs(kHelp, argv.empty() ? stderr : stdout);
     return argv.empty() ? 2 : 0;
   }
-  if (argv[0] != "dem") throw UsageError("unknown input kind '" + argv[0] + "' (dem)");
-  Args a(Argv(argv.begin() + 1, argv.end()),
-         {"atoms", "contacts", "columns", "mu", "out", "wall-types", "wall-ids", "density",
-          "gravity", "kn", "rattler-contacts", "dimension", "slabs", "slab-axis", "force-model",
-          "gamma-n"},
-         {"hertz", "skip-unmatched", "detect-contacts", "slab-tp"});
+  const std::string kind = argv[0];
+  if (kind != "dem" && kind != "csv" && kind != "pegs2")
+    throw UsageError("unknown input kind '" + kind + "' (dem, csv or pegs2)");
+  std::set<std::string> valued = {"contacts", "columns", "mu", "out", "wall-types", "wall-ids",
+                                  "density", "gravity", "kn", "rattler-contacts", "dimension",
+                                  "slabs", "slab-axis"};
+  std::set<std::string> flags = {"hertz", "slab-tp"};
+  if (kind == "dem") {
+    valued.insert({"atoms", "force-model", "gamma-n"});
+    flags.insert({"skip-unmatched", "detect-contacts"});
+  } else if (kind == "csv") {
+    valued.insert({"particles", "particle-columns", "frame-column"});
+  } else {
+    valued = {"positions", "adjacency", "mu", "out", "rattler-contacts", "slabs", "slab-axis"};
+    flags = {"slab-tp"};
+  }
+  Args a(Argv(argv.begin() + 1, argv.end()), valued, flags);
   if (a.help()) {
     std::fputs(kHelp, stdout);
     return 0;
   }
   if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
-  const auto atoms = a.get("atoms"), contacts = a.get("contacts"), columns = a.get("columns");
-  if (!atoms) throw UsageError("--atoms is required");
+  const auto atoms = a.get(kind == "dem" ? "atoms" : kind == "csv" ? "particles" : "positions");
+  const auto contacts = a.get(kind == "pegs2" ? "adjacency" : "contacts"), columns = a.get("columns");
+  if (!atoms)
+    throw UsageError(kind == "dem" ? "--atoms is required" : kind == "csv" ? "--particles is required"
+                                                                           : "--positions is required");
   const bool detect = a.flag("detect-contacts");
+  if (kind == "pegs2" && !contacts) throw UsageError("--adjacency is required");
   if (!contacts && !detect) throw UsageError("--contacts is required (or --detect-contacts)");
   if (contacts && detect) throw UsageError("--detect-contacts replaces --contacts; give one");
-  if (!columns && !detect) throw UsageError("--columns is required");
+  if (!columns && !detect && kind != "pegs2") throw UsageError("--columns is required");
   dem::DetectOptions det;
   if (detect) {
     const std::string fm = a.get_or("force-model", "linear");
@@ -163,7 +192,45 @@ int cmd_measures(const Argv& argv) {
   else if (ax == "z") axis = 2;
   else throw UsageError("--slab-axis must be x, y or z");
 
-  dem::DumpPairReader reader(*atoms, contacts ? *contacts : std::string(), map, imp);
+  // The frames, one network at a time, whatever the input kind.
+  std::function<bool(dem::ContactNetwork&)> source;
+  std::unique_ptr<dem::DumpPairReader> dump;
+  std::unique_ptr<dem::CsvPairReader> csv;
+  std::vector<dem::ContactNetwork> pegs2;
+  std::size_t pegs2_next = 0;
+  if (kind == "dem") {
+    dump = std::make_unique<dem::DumpPairReader>(*atoms, contacts ? *contacts : std::string(), map, imp);
+    source = [&](dem::ContactNetwork& net) { return dump->next(net); };
+  } else if (kind == "csv") {
+    dem::CsvOptions co;
+    co.import = imp;
+    co.frame_column = a.get_or("frame-column", "frame");
+    try {
+      const std::string pc = a.get_or("particle-columns", "");
+      std::size_t b = 0;
+      while (b < pc.size()) {
+        std::size_t e = pc.find(',', b);
+        if (e == std::string::npos) e = pc.size();
+        const std::string item = pc.substr(b, e - b);
+        const auto eq = item.find('=');
+        if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
+          throw std::invalid_argument("--particle-columns: '" + item + "' is not name=header");
+        co.particle_names.emplace_back(item.substr(0, eq), item.substr(eq + 1));
+        b = e + 1;
+      }
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
+    csv = std::make_unique<dem::CsvPairReader>(*atoms, *contacts, map, co);
+    source = [&](dem::ContactNetwork& net) { return csv->next(net); };
+  } else {
+    pegs2 = dem::read_pegs2(*atoms, *contacts);
+    source = [&](dem::ContactNetwork& net) {
+      if (pegs2_next == pegs2.size()) return false;
+      net = std::move(pegs2[pegs2_next++]);
+      return true;
+    };
+  }
   Out out(a.get("out"));
   const bool slab_tp = a.flag("slab-tp");
   if (slab_tp && slabs == 0) throw UsageError("--slab-tp needs --slabs N");
@@ -184,8 +251,10 @@ int cmd_measures(const Argv& argv) {
   auto cur = std::make_unique<dem::ContactNetwork>();
   auto nxt = std::make_unique<dem::ContactNetwork>();
   io::Progress progress("measures dem", -1);
+  std::int64_t frames = 0;
   auto next = [&](dem::ContactNetwork& net) {
-    if (!reader.next(net)) return false;
+    if (!source(net)) return false;
+    ++frames;
     if (detect) {
       try {
         dem::detect_contacts(net, det);
@@ -260,7 +329,7 @@ int cmd_measures(const Argv& argv) {
     have = more;
   }
   progress.finish();
-  if (reader.frames() == 0) throw io::InputError::at(*atoms, "no frames");
+  if (frames == 0) throw io::InputError::at(*atoms, "no frames");
   return 0;
 }
 

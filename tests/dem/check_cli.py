@@ -111,6 +111,18 @@ r = run(["diagram", "dem", "--atoms", B + "_particles.dump", "--contacts", B + "
          "--columns", MAP_B])
 check(r.returncode != 0 and "frame 8" in r.stderr and len(r.stderr.strip().splitlines()) == 1, "frame beyond the end")
 
+# PeGS2: n_contacts = distinct disk pairs + wall rows, per frame, from the raw text.
+P = os.path.join(os.path.dirname(data), "photoelastic", "pegs2_step09", "pegs2_solution_luedkej")
+if os.path.exists(os.path.join(P, "Adjacency_list.txt")):
+    want = {}
+    for line in open(os.path.join(P, "Adjacency_list.txt")):
+        f, a, b = [int(float(x)) for x in line.split(",")[:3]]
+        want.setdefault(f, set()).add((min(a, b), max(a, b)) if b != -1 else (a, -1))
+    r = run(["measures", "pegs2", "--positions", os.path.join(P, "particle_positions.txt"),
+             "--adjacency", os.path.join(P, "Adjacency_list.txt")])
+    got = {int(x["timestep"]): int(x["n_contacts"]) for x in csv.DictReader(r.stdout.splitlines())}
+    check(r.returncode == 0 and got == {f: len(v) for f, v in want.items()}, "pegs2 n_contacts %r" % got)
+
 # Bad input through the CLI.
 def write(name, text):
     p = os.path.join(work, name)
