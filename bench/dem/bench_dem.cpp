@@ -3,6 +3,7 @@
 // `dump custom` / `dump local` formats (the B_shear layout, %.6g numbers as the engines
 // print them) written from synthetic bidisperse packings: 2,500 disks (2D) and 5,000
 // spheres (3D). Prints the time of each stage, so the parse's share is named.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -83,16 +84,17 @@ void write_dumps(int dim, std::int64_t n, int frames, const std::string& atoms, 
   std::fclose(fc);
 }
 
-void run(const char* label, int dim, std::int64_t n, int frames, const std::string& dir) {
+void run(const char* label, int dim, std::int64_t n, int frames, const std::string& dir, int repeats) {
   const std::string atoms = dir + "/bench_" + std::to_string(dim) + "d_particles.dump";
   const std::string contacts = dir + "/bench_" + std::to_string(dim) + "d_contacts.dump";
   write_dumps(dim, n, frames, atoms, contacts);
   const auto map = fs::dem::ColumnMap::parse("id1=2,id2=3,fn=5,fnx=6,fny=7,fnz=8,ftx=9,fty=10,ftz=11,ft=12");
   double bytes = static_cast<double>(std::filesystem::file_size(atoms) + std::filesystem::file_size(contacts));
 
-  // 1. Parse only (the same columns the importer asks for).
-  double t_parse = 0;
-  {
+  // 1. Parse only (the same columns the importer asks for). Best of `repeats` passes:
+  // the machine is shared, the minimum is the least disturbed measurement.
+  double t_parse = 1e300;
+  for (int rep = 0; rep < repeats; ++rep) {
     fs::dem::DumpReader ra(atoms), rc(contacts);
     fs::dem::DumpPairReader probe(atoms, contacts, map);  // unused; keeps files warm
     (void)probe;
@@ -113,15 +115,19 @@ void run(const char* label, int dim, std::int64_t n, int frames, const std::stri
     const auto t0 = Clock::now();
     while (ra.next(fa) && rc.next(fc)) {
     }
-    t_parse = seconds(t0, Clock::now());
+    t_parse = std::min(t_parse, seconds(t0, Clock::now()));
   }
 
-  // 2. The whole per-frame pipeline, timed by stage.
-  double t_import = 0, t_measures = 0, t_graph = 0, t_pers = 0;
-  const double w0 = wall();
+  // 2. The whole per-frame pipeline, timed by stage; best of `repeats` passes.
+  double t_import = 0, t_measures = 0, t_graph = 0, t_pers = 0, best = 1e300, wall_total = 0;
+  std::vector<double> totals;
   std::size_t contacts_total = 0, points = 0;
   int done = 0;
-  {
+  for (int rep = 0; rep < repeats; ++rep) {
+    double ti = 0, tm = 0, tg = 0, tp = 0;
+    const double w0 = wall();
+    contacts_total = points = 0;
+    done = 0;
     fs::dem::DumpPairReader r(atoms, contacts, map);
     fs::dem::ContactNetwork net;
     fs::topology::WeightedGraph g;
@@ -141,21 +147,28 @@ void run(const char* label, int dim, std::int64_t n, int frames, const std::stri
       auto t3 = Clock::now();
       const auto d = fs::topology::flag_persistence(g, fo);
       auto t4 = Clock::now();
-      t_import += seconds(t0, t1), t_measures += seconds(t1, t2), t_graph += seconds(t2, t3),
-          t_pers += seconds(t3, t4);
+      ti += seconds(t0, t1), tm += seconds(t1, t2), tg += seconds(t2, t3), tp += seconds(t3, t4);
       contacts_total += net.contacts.size();
       points += d.size();
       ++done;
     }
     if (sink == 12345.678) std::printf("-");
+    const double tot = ti + tm + tg + tp;
+    totals.push_back(tot);
+    if (tot < best) {
+      best = tot;
+      t_import = ti, t_measures = tm, t_graph = tg, t_pers = tp;
+      wall_total = wall() - w0;
+    }
   }
-  const double total = t_import + t_measures + t_graph + t_pers;
-  const double wall_total = wall() - w0;
+  std::sort(totals.begin(), totals.end());
+  const double total = best;
   std::printf("%s: %d frames, %lld particles, %.0f contacts/frame, %.1f MB text, %.0f points/frame\n", label,
               done, static_cast<long long>(n), static_cast<double>(contacts_total) / done, bytes / 1e6,
               static_cast<double>(points) / done);
-  std::printf("  total %.3f s CPU = %.1f frames/s  (%.2f ms/frame); wall %.3f s = %.1f frames/s\n", total,
-              done / total, 1e3 * total / done, wall_total, done / wall_total);
+  std::printf("  best of %d: %.3f s CPU = %.1f frames/s  (%.2f ms/frame; median pass %.1f frames/s); wall %.3f s = %.1f frames/s\n",
+              repeats, total, done / total, 1e3 * total / done, done / totals[totals.size() / 2], wall_total,
+              done / wall_total);
   std::printf("  import %.2f ms/frame (of which parse %.2f ms = %.0f%% of the total, %.0f MB/s),\n",
               1e3 * t_import / done, 1e3 * t_parse / done, 100 * t_parse / total, bytes / 1e6 / t_parse);
   std::printf("  network build %.2f, static measures %.2f, graph view %.2f, persistence dims 0,1 %.2f ms/frame\n",
@@ -169,7 +182,8 @@ int main(int argc, char** argv) {
   const int f2 = argc > 1 ? std::atoi(argv[1]) : 100;
   const int f3 = argc > 2 ? std::atoi(argv[2]) : 30;
   const std::string dir = argc > 3 ? argv[3] : std::filesystem::temp_directory_path().string();
-  run("2D 2,500 disks", 2, 2500, f2, dir);
-  run("3D 5,000 spheres", 3, 5000, f3, dir);
+  const int repeats = argc > 4 ? std::max(1, std::atoi(argv[4])) : 5;
+  run("2D 2,500 disks", 2, 2500, f2, dir, repeats);
+  run("3D 5,000 spheres", 3, 5000, f3, dir, repeats);
   return 0;
 }
