@@ -42,6 +42,12 @@ std::vector<std::string> lines(const std::string& s) {
   return v;
 }
 
+std::string forcescape_test_fmt(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  return buf;
+}
+
 std::string q(const fs::path& p) {
   std::string s(1, '\'');
   s += p.string();
@@ -211,5 +217,46 @@ TEST(CliXcorr, AlignsOnTimeColumnsOfTheRealRecord) {
   // Without the time columns the raw rows are used as they are.
   const CliRun raw = run(dir, "xcorr '" + file + "' '" + file + "' --x-column Force --y-column Displacement --max-lag 1");
   EXPECT_EQ(raw.status, 0) << raw.err;
+  fs::remove_all(dir);
+}
+
+// events -> epoch on a synthetic record with planted slips of two sizes: every slip is
+// found, the size split puts the small and the large ones apart, and a measure that
+// rises before each slip is averaged back exactly.
+TEST(CliEventsEpoch, PlantedSlipsAndSizeGroups) {
+  const auto dir = fc_test::temp_dir("cli_planted");
+  const std::size_t n = 12000;
+  fc_test::Normal z(77);
+  std::vector<double> v(n), m(n, 0.0);
+  for (auto& x : v) x = 0.02 + 0.002 * z();
+  std::vector<std::size_t> onset;
+  for (std::size_t s = 500, i = 0; s + 300 < n; s += 1000, ++i) {
+    onset.push_back(s);
+    const std::size_t len = i % 2 ? 80 : 20;  // large and small slips alternate
+    for (std::size_t k = 0; k < len; ++k) v[s + k] += 1.0;
+    v[s - 1] = 0.019;  // below v_s: the start is then exactly the onset (no noise run-in)
+    for (std::size_t k = 1; k <= 30; ++k) m[s - k] = 30.0 - static_cast<double>(k);  // precursor
+  }
+  std::ostringstream csv;
+  csv << "v,m\n";
+  for (std::size_t i = 0; i < n; ++i) csv << forcescape_test_fmt(v[i]) << "," << forcescape_test_fmt(m[i]) << "\n";
+  std::ofstream(dir / "rec.csv") << csv.str();
+  const CliRun e = run(dir, "events " + q(dir / "rec.csv") + " --column v --rate 100 --out " + q(dir / "ev.csv"));
+  ASSERT_EQ(e.status, 0) << e.err;
+  const auto ev = read_series_table((dir / "ev.csv").string());
+  ASSERT_EQ(ev.rows(), onset.size());
+  for (std::size_t i = 0; i < onset.size(); ++i) EXPECT_EQ(ev.column("start")[i], static_cast<double>(onset[i]));
+  const CliRun p = run(dir, "epoch " + q(dir / "rec.csv") + " --column m --events " + q(dir / "ev.csv") +
+                                " --before 40 --after 10 --size-groups 2 --out " + q(dir / "ep.csv"));
+  ASSERT_EQ(p.status, 0) << p.err;
+  const auto ep = read_series_table((dir / "ep.csv").string());
+  ASSERT_EQ(ep.rows(), 3u * 51u);  // group 0 (all), 1 (small), 2 (large)
+  const auto g = ep.column("group"), off = ep.column("offset"), cnt = ep.column("n"), mean = ep.column("mean");
+  for (std::size_t r = 0; r < ep.rows(); ++r) {
+    const double k = -off[r];
+    EXPECT_DOUBLE_EQ(mean[r], k >= 1 && k <= 30 ? 30.0 - k : 0.0);
+    EXPECT_EQ(cnt[r], g[r] == 0 ? static_cast<double>(onset.size()) : static_cast<double>(onset.size()) / 2);
+  }
+  EXPECT_NE(p.err.find("group 1"), std::string::npos) << p.err;
   fs::remove_all(dir);
 }
