@@ -246,3 +246,68 @@ TEST(CubicalVsGudhi, PhotoelasticFrames) {
     }
   }
 }
+
+// Medium 3D grids: enough columns for the dim-1 reduction (clearing, compression) to
+// matter, with heavy ties and with continuous values.
+TEST(CubicalVsGudhi, Medium3DGrids) {
+  ti::Rand r(109);
+  for (int trial = 0; trial < 8; ++trial) {
+    const std::array<std::int64_t, 3> n{r.range(10, 18), r.range(10, 18), r.range(6, 14)};
+    const Type t = trial % 2 ? Type::u8 : Type::f64;
+    const auto levels = levels_for(r, t, trial % 4 < 2 ? 3 : 300);
+    const auto f = ti::random_grid(r, n[0], n[1], n[2], levels);
+    for (Connectivity conn : {Connectivity::top_cells, Connectivity::vertices}) {
+      ft::CubicalOptions opt;
+      opt.dims = {0, 1, 2};
+      opt.connectivity = conn;
+      opt.floor = t == Type::u8 ? 0.0 : -2e3;
+      const auto d = run(t, f, n, opt);
+      ASSERT_EQ(fo::diff(fo::from_diagram(d), oracle(f, n, true, opt)), "")
+          << "trial " << trial << " " << n[0] << "x" << n[1] << "x" << n[2];
+    }
+  }
+}
+
+// Large enough for the engine's threaded and raster-scan paths (>= 2^16 cells): serial,
+// threaded and the reference algorithm must give the same points, cells included, and
+// GUDHI's diagram.
+TEST(CubicalVsGudhi, SerialThreadedReferenceAgree) {
+  forcescape::synthetic::PackingOptions po;
+  po.n_particles = 400;
+  po.seed = 21;
+  const auto p = forcescape::synthetic::disk_packing_2d(po);
+  forcescape::synthetic::PhotoelasticOptions ro;
+  ro.width = 320;
+  ro.height = 240;
+  const auto frame = forcescape::synthetic::render_photoelastic(p, ro);
+  const std::vector<double> f(frame.pixels.begin(), frame.pixels.end());
+  ti::Rand r(110);
+  const auto g3 = ti::random_grid(r, 42, 40, 40, levels_for(r, Type::u8, 4));
+  struct Input {
+    const std::vector<double>* f;
+    std::array<std::int64_t, 3> n;
+    DimSet dims;
+  };
+  for (const Input& in : {Input{&f, {320, 240, 1}, {0, 1}}, Input{&g3, {42, 40, 40}, {0, 1, 2}}}) {
+    const bool three = in.n[2] > 1;
+    for (Connectivity conn : {Connectivity::top_cells, Connectivity::vertices}) {
+      ft::CubicalOptions opt;
+      opt.dims = in.dims;
+      opt.connectivity = conn;
+      opt.threads = 1;
+      const auto serial = run(Type::u8, *in.f, in.n, opt);
+      opt.threads = 2;
+      const auto threaded = run(Type::u8, *in.f, in.n, opt);
+      opt.threads = 1;
+      opt.reference_algorithm = true;
+      const auto reference = run(Type::u8, *in.f, in.n, opt);
+      EXPECT_EQ(serial.points, threaded.points) << (three ? "3D" : "2D");
+      EXPECT_EQ(serial.points, reference.points) << (three ? "3D" : "2D");
+      // (the Simplex_tree oracle of a 70k-voxel vertex grid is too slow for the suite;
+      // Vertices3D* and Medium3DGrids cover that construction)
+      if (three && conn == Connectivity::vertices) continue;
+      ASSERT_EQ(fo::diff(fo::from_diagram(serial), oracle(*in.f, in.n, three, opt)), "")
+          << (three ? "3D" : "2D") << (conn == Connectivity::top_cells ? " top cells" : " vertices");
+    }
+  }
+}

@@ -4,6 +4,7 @@
 // seed names the same input everywhere.
 #pragma once
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <numeric>
 #include <random>
@@ -34,7 +35,10 @@ class Rand {
 };
 
 // Grey levels to draw from: a few (heavy ties) or many.
+// Integral levels are capped at the number of integers in [lo, hi) (no endless draw).
 inline std::vector<double> level_set(Rand& r, int n_levels, double lo, double hi, bool integral) {
+  if (integral)
+    n_levels = static_cast<int>(std::min<double>(n_levels, std::max(1.0, std::floor(hi) - std::ceil(lo))));
   std::set<double> s;
   while (static_cast<int>(s.size()) < n_levels) {
     double v = lo + (hi - lo) * r.uniform();

@@ -1,0 +1,220 @@
+// Diagram CSV and edge-list CSV (CONTRACT.md): a write/read round trip that keeps every
+// double bit for bit, and bad input rejected with an InputError whose one-line message
+// names the file and the 1-based line ("<file>:<line>: <what>").
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <set>
+#include <string>
+#include <tuple>
+
+#include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/io/edge_list_csv.hpp"
+#include "forcescape/io/error.hpp"
+
+namespace fio = forcescape::io;
+namespace ft = forcescape::topology;
+namespace fsys = std::filesystem;
+
+namespace {
+
+class TempDir {
+ public:
+  TempDir() {
+    path_ = fsys::temp_directory_path() /
+            ("forcescape_io_test_" + std::to_string(::getpid()) + "_" +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fsys::create_directories(path_);
+  }
+  ~TempDir() { fsys::remove_all(path_); }
+  std::string write(const std::string& name, const std::string& text) const {
+    const auto p = (path_ / name).string();
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+  std::string path(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  fsys::path path_;
+};
+
+ft::PersistencePoint pt(int dim, double birth, double death, bool essential) {
+  ft::PersistencePoint p;
+  p.dim = dim;
+  p.birth = birth;
+  p.death = death;
+  p.essential = essential;
+  return p;
+}
+
+// The message of the InputError thrown by f, or "" (and a test failure) if none.
+template <class F>
+std::string input_error(F&& f) {
+  try {
+    f();
+  } catch (const fio::InputError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "expected InputError, got: " << e.what();
+    return "";
+  }
+  ADD_FAILURE() << "expected InputError, nothing thrown";
+  return "";
+}
+
+void expect_one_line_naming(const std::string& msg, const std::string& file, const std::string& where) {
+  EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+  EXPECT_NE(msg.find(file + where), std::string::npos) << "message '" << msg << "' should contain '"
+                                                        << file + where << "'";
+}
+
+}  // namespace
+
+TEST(DiagramCsv, RoundTripIsExact) {
+  TempDir dir;
+  ft::Diagram d;
+  const double tiny = std::numeric_limits<double>::denorm_min();
+  d.points = {pt(0, 255, 0, true),         pt(0, 0.1 + 0.2, 0.1, false), pt(1, 1.0 / 3.0, 1e-300, false),
+              pt(1, 1e300, -1e300, false), pt(0, 7, tiny, false),        pt(2, -0.5, -2.75, false),
+              pt(1, 12345678.901234567, 12345678.901234565, false)};
+  std::ostringstream os;
+  fio::write_diagram_csv(os, d);
+  const std::string text = os.str();
+  EXPECT_EQ(text.substr(0, text.find('\n')), "dim,birth,death,essential");
+  const auto path = dir.write("d.csv", text);
+  const ft::Diagram back = fio::read_diagram_csv(path);
+  auto key = [](const ft::Diagram& x) {
+    std::vector<std::tuple<int, double, double, bool>> k;
+    for (const auto& p : x.points) k.emplace_back(p.dim, p.birth, p.death, p.essential);
+    std::sort(k.begin(), k.end());
+    return k;
+  };
+  EXPECT_EQ(key(back), key(d));
+  // Written in canonical order: rewriting what was read gives the same bytes.
+  std::ostringstream again;
+  fio::write_diagram_csv(again, back);
+  EXPECT_EQ(again.str(), text);
+}
+
+TEST(DiagramCsv, ReadsByHeaderNameWithExtraColumns) {
+  TempDir dir;
+  const auto path = dir.write("d.csv",
+                              "birth_x,essential,death,dim,birth\n"
+                              "3,0,93,0,200\n"
+                              "1,1,0,0,255\r\n"
+                              "\n"
+                              "4,0,120,1,180\n");
+  const ft::Diagram d = fio::read_diagram_csv(path);
+  ASSERT_EQ(d.points.size(), 3u);
+  std::multiset<std::tuple<int, double, double, bool>> got;
+  for (const auto& p : d.points) got.emplace(p.dim, p.birth, p.death, p.essential);
+  EXPECT_EQ(got, (std::multiset<std::tuple<int, double, double, bool>>{
+                     {0, 255, 0, true}, {0, 200, 93, false}, {1, 180, 120, false}}));
+  // essential is optional (default 0)
+  const auto q = fio::read_diagram_csv(dir.write("e.csv", "dim,birth,death\n1,2,1\n"));
+  ASSERT_EQ(q.points.size(), 1u);
+  EXPECT_FALSE(q.points[0].essential);
+}
+
+TEST(DiagramCsv, FormatDoubleRoundTrips) {
+  for (double x : {0.1, 1.0 / 3.0, 1e-320, -0.0, 255.0, 1e22, 2.5e-8, 9007199254740993.0}) {
+    const std::string s = fio::format_double(x);
+    EXPECT_EQ(std::strtod(s.c_str(), nullptr), x) << s;
+    EXPECT_EQ(std::signbit(std::strtod(s.c_str(), nullptr)), std::signbit(x)) << s;
+  }
+  EXPECT_EQ(fio::format_double(255), "255");
+}
+
+TEST(DiagramCsv, BadInputNamesFileAndLine) {
+  TempDir dir;
+  struct Case {
+    const char* text;
+    const char* where;  // ":<line>:" or ":" for file-level errors
+  };
+  const Case cases[] = {
+      {"dim,birth,death,essential\n0,nan,0,1\n", ":2:"},
+      {"dim,birth,death,essential\n0,5,0,0\n0,inf,0,0\n", ":3:"},
+      {"dim,birth,death,essential\n0,5,-inf,0\n", ":2:"},
+      {"dim,birth,death,essential\n0,5,6,0\n", ":2:"},          // birth < death
+      {"dim,birth,death,essential\n-1,5,0,0\n", ":2:"},         // bad dim
+      {"dim,birth,death,essential\nx,5,0,0\n", ":2:"},
+      {"dim,birth,death,essential\n0,5,0,2\n", ":2:"},          // essential not 0/1
+      {"dim,birth,death,essential\n0,5,0\n", ":2:"},            // missing field
+      {"dim,birth,essential\n0,5,1\n", ":1:"},                  // no death column
+      {"u,v,weight\n0,1,2\n", ":1:"},                           // not a diagram
+      {"", ":"},                                                 // empty file
+      {"\n\n", ":"},                                             // blank lines only
+  };
+  int k = 0;
+  for (const Case& c : cases) {
+    const auto path = dir.write("bad" + std::to_string(k++) + ".csv", c.text);
+    expect_one_line_naming(input_error([&] { fio::read_diagram_csv(path); }), path, c.where);
+  }
+  const auto missing = dir.path("missing.csv");
+  expect_one_line_naming(input_error([&] { fio::read_diagram_csv(missing); }), missing, ":");
+}
+
+TEST(EdgeListCsv, ReadsGoodFiles) {
+  TempDir dir;
+  const auto g = fio::read_edge_list_csv(
+      dir.write("g.csv", "u,v,weight\n0,1,3.5\n7,2,0\r\n\n1000000000000,1,1e-3\n"));
+  ASSERT_EQ(g.edges.size(), 3u);
+  EXPECT_EQ(g.edges[0].u, 0);
+  EXPECT_EQ(g.edges[0].v, 1);
+  EXPECT_EQ(g.edges[0].weight, 3.5);
+  EXPECT_EQ(g.edges[1].weight, 0.0);  // zero weight is allowed
+  EXPECT_EQ(g.edges[2].u, 1000000000000);
+  EXPECT_EQ(g.edges[2].weight, 1e-3);
+  // columns by header name, extra columns ignored
+  const auto h = fio::read_edge_list_csv(dir.write("h.csv", "weight,tangential,v,u\n2,9,5,4\n"));
+  ASSERT_EQ(h.edges.size(), 1u);
+  EXPECT_EQ(h.edges[0].u, 4);
+  EXPECT_EQ(h.edges[0].v, 5);
+  EXPECT_EQ(h.edges[0].weight, 2);
+  // a header and no edges is an empty graph, not an error
+  EXPECT_TRUE(fio::read_edge_list_csv(dir.write("e.csv", "u,v,weight\n")).edges.empty());
+}
+
+TEST(EdgeListCsv, BadInputNamesFileAndLine) {
+  TempDir dir;
+  struct Case {
+    const char* text;
+    const char* where;
+  };
+  const Case cases[] = {
+      {"u,v,weight\n0,1,nan\n", ":2:"},
+      {"u,v,weight\n0,1,1\n1,2,inf\n", ":3:"},
+      {"u,v,weight\n0,1,-inf\n", ":2:"},
+      {"u,v,weight\n0,1,1\n1,2,-0.5\n", ":3:"},                 // negative weight
+      {"u,v,weight\n0,1,1\n\n3,3,1\n", ":4:"},                  // self-loop (blank line counted)
+      {"u,v,weight\n0,1,1\n1,2,1\n0,1,2\n", ":4:"},             // duplicate
+      {"u,v,weight\n0,1,1\n1,0,1\n", ":3:"},                    // duplicate, reversed
+      {"u,v,weight\n-1,1,1\n", ":2:"},                          // negative id
+      {"u,v,weight\n0.5,1,1\n", ":2:"},                         // non-integer id
+      {"u,v,weight\n0,1\n", ":2:"},                             // missing field
+      {"u,v,weight\n0,1,abc\n", ":2:"},
+      {"u,weight\n0,1\n", ":1:"},                               // no v column
+      {"a,b,c\n0,1,1\n", ":1:"},                                // no header
+      {"", ":"},                                                 // empty file
+  };
+  int k = 0;
+  for (const Case& c : cases) {
+    const auto path = dir.write("bad" + std::to_string(k++) + ".csv", c.text);
+    expect_one_line_naming(input_error([&] { fio::read_edge_list_csv(path); }), path, c.where);
+  }
+  // a PNG handed over as an edge list
+  const std::string png("\x89PNG\r\n\x1a\n\0\0\0\rIHDR\0\0\1\0", 20);
+  const auto bin = dir.write("frame.csv", png);
+  expect_one_line_naming(input_error([&] { fio::read_edge_list_csv(bin); }), bin, ":");
+  const auto missing = dir.path("missing.csv");
+  expect_one_line_naming(input_error([&] { fio::read_edge_list_csv(missing); }), missing, ":");
+  expect_one_line_naming(input_error([&] { fio::read_edge_list_csv(dir.path("")); }), dir.path(""), ":");
+}
