@@ -38,7 +38,7 @@ SliderRecord slider_stick_slip(const SliderOptions& o) {
   while (k < n) {
     double f = o.stiffness * (driver - x);
     if (f < threshold) {  // stick
-      r.time[k] = static_cast<double>(k) * dt;
+      r.time[k] = static_cast<double>(k) / o.rate;
       r.force[k] = f;
       r.position[k] = x;
       driver += o.drive_speed * dt;
@@ -61,7 +61,7 @@ SliderRecord slider_stick_slip(const SliderOptions& o) {
       r.velocity[k] = travel * std::numbers::pi / (2 * static_cast<double>(m) * dt) *
                       std::sin(std::numbers::pi * mid);
       driver += o.drive_speed * dt;
-      r.time[k] = static_cast<double>(k) * dt;
+      r.time[k] = static_cast<double>(k) / o.rate;
       r.force[k] = o.stiffness * (driver - x);
       r.position[k] = x;
     }

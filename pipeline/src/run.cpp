@@ -313,7 +313,17 @@ class Runner {
         }
       } else {
         auto t = table.column(sig.time_column);
-        auto r = correlate::resample(t, values, p_.times);
+        // Frame times that miss the signal's ends by rounding only (k / rate written
+        // as k * (1 / rate)) are put on them; anything further out is refused.
+        std::vector<double> at = p_.times;
+        if (!t.empty()) {
+          const double eps = 1e-9 * (std::abs(t.front()) + std::abs(t.back()) + (t.back() - t.front()));
+          for (double& x : at) {
+            if (x < t.front() && x >= t.front() - eps) x = t.front();
+            if (x > t.back() && x <= t.back() + eps) x = t.back();
+          }
+        }
+        auto r = correlate::resample(t, values, at);
         if (r.overlap.dropped_before || r.overlap.dropped_after)
           throw io::InputError::at(
               sig.file, "signal '" + sig.name + "' covers t = " + io::format_double(t.front()) +
