@@ -1,6 +1,8 @@
 // forcescape series images|dem: per-frame total persistence (and W2) of an image sequence
 // (here; library imaging/image_series.hpp) or of a DEM run (cmd_series_dem.cpp).
+#include <algorithm>
 #include <cstdio>
+#include <memory>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -38,7 +40,8 @@ generators, w2 = W2 distance (q = 2, L-inf ground metric, exact) to the previous
 (empty on the first row). Frames are never all held in memory.
 
 FRAMES: a folder of frames (ordered by the numbers in their names: f2 before f10), a
-quoted glob ("run3/img_*.tif"), a multi-page TIFF, or a video file.
+quoted glob ("run3/img_*.tif"), a multi-page TIFF, or a video file. Several file names
+(an unquoted glob the shell expanded) are ordered the same way.
 
 options:
   --channel C          luminance (default) | red | green | blue | a mix like green-red/2
@@ -72,7 +75,7 @@ int series_images(const Argv& argv) {
     std::fputs(kImagesHelp, stdout);
     return 0;
   }
-  if (a.positional().size() != 1) throw UsageError("expected one FRAMES argument (see --help)");
+  if (a.positional().empty()) throw UsageError("expected FRAMES (see --help)");
   const auto out_path = a.get("out");
   if (!out_path) throw UsageError("--out F is required");
 
@@ -111,7 +114,17 @@ int series_images(const Argv& argv) {
   if (auto ts = a.get("timestamps")) o.times = imaging::FrameTimes::from_file(*ts);
   o.max_frames = a.get_int("max-frames", -1);
 
-  auto src = imaging::open_frames(a.positional()[0], parse_channel_option(a));
+  // Several positionals: a glob the shell expanded (unquoted); ordered by number as well.
+  std::unique_ptr<imaging::FrameSource> src;
+  if (a.positional().size() == 1) {
+    src = imaging::open_frames(a.positional()[0], parse_channel_option(a));
+  } else {
+    std::vector<std::string> files = a.positional();
+    std::sort(files.begin(), files.end(), [](const std::string& x, const std::string& y) {
+      return imaging::natural_less(x, y);
+    });
+    src = imaging::open_file_list(std::move(files), parse_channel_option(a), "file list");
+  }
   std::ofstream out(*out_path, std::ios::binary);
   if (!out) throw std::runtime_error(*out_path + ": cannot open for writing");
   const bool with_time = o.times.has_value();

@@ -40,7 +40,7 @@ std::vector<long> parse_list(const std::string& s) {
 // n frames of size s x s in dir (distinct renders cycled; file contents still decoded).
 void make_frames(const fs::path& dir, long s, long n, long distinct) {
   fs::create_directories(dir);
-  if (fs::exists(dir / ("f" + std::to_string(n - 1) + ".png"))) return;
+  if (fs::exists(dir / (std::string("f") + std::to_string(n - 1) + ".png"))) return;
   synthetic::PackingOptions po;
   po.n_particles = 400 * (s / 1024) * (s / 1024) + 100;
   po.force_model = synthetic::ForceModel::exponential;
@@ -56,13 +56,13 @@ void make_frames(const fs::path& dir, long s, long n, long distinct) {
     g.width = f.width;
     g.height = f.height;
     g.u8 = f.pixels;
-    const std::string p = (dir / ("f" + std::to_string(k) + ".png")).string();
+    const std::string p = (dir / (std::string("f") + std::to_string(k) + ".png")).string();
     imaging::write_png(p, g);
     rendered.push_back(p);
   }
   for (long k = static_cast<long>(rendered.size()); k < n; ++k)
     fs::copy_file(rendered[static_cast<std::size_t>(k) % rendered.size()],
-                  dir / ("f" + std::to_string(k) + ".png"), fs::copy_options::overwrite_existing);
+                  dir / (std::string("f") + std::to_string(k) + ".png"), fs::copy_options::overwrite_existing);
 }
 
 }  // namespace

@@ -137,6 +137,9 @@ class Runner {
   std::int64_t next_fetch_ = 0, end_ = kNoEnd, next_resolve_ = 0, next_emit_ = 0;
   std::int64_t window_ = 4;
   bool reader_busy_ = false, stop_ = false;
+  // Bumped (under mu_) by every worker event; the main loop waits for it to change, so an
+  // event that happens while it is writing a row (mu_ released) is never missed.
+  std::uint64_t events_ = 0;
   StageTimes stage_;
   std::vector<std::thread> workers_;
 };
@@ -239,6 +242,7 @@ void Runner::worker() {
         s.error = frame_error(src_, job.target, "W2: " + err);
       }
       s.w2_pending = false;
+      ++events_;
       main_cv_.notify_one();
       continue;
     }
@@ -270,6 +274,7 @@ void Runner::worker() {
       lk.lock();
       end_ = std::min(end_, i);
       slots_.erase(i);
+      ++events_;
       main_cv_.notify_one();
       work_cv_.notify_all();
       continue;
@@ -298,6 +303,7 @@ void Runner::worker() {
       s.state = Slot::State::bad;
       s.error = err;
     }
+    ++events_;
     main_cv_.notify_one();
   }
 }
@@ -385,7 +391,8 @@ SeriesSummary Runner::run() {
   }
   sum.global_range = opt_.pre.global_range.value_or(Range{});
 
-  io::Progress progress("series", end_ == kNoEnd ? -1 : end_);
+  std::optional<io::Progress> progress;
+  if (opt_.progress) progress.emplace("series", end_ == kNoEnd ? -1 : end_);
   for (int k = 0; k < sum.threads; ++k) workers_.emplace_back([this] { worker(); });
   struct JoinGuard {
     Runner* r;
@@ -397,6 +404,7 @@ SeriesSummary Runner::run() {
   std::int64_t first_good = -1;
   std::unique_lock<std::mutex> lk(mu_);
   for (;;) {
+    const std::uint64_t seen = events_;
     // Resolve finished frames in order.
     for (auto it = slots_.find(next_resolve_);
          it != slots_.end() && it->second.state != Slot::State::pending;
@@ -434,7 +442,7 @@ SeriesSummary Runner::run() {
         if (!opt_.skip_bad) {
           std::string msg = s.error;
           lk.unlock();
-          progress.finish();
+          if (progress) progress->finish();
           throw io::InputError(msg);
         }
         io::log_warn(s.error + " (skipped)");
@@ -443,7 +451,7 @@ SeriesSummary Runner::run() {
         FrameRow row = std::move(s.row);
         lk.unlock();
         sink_(row);
-        progress.tick();
+        if (progress) progress->tick();
         lk.lock();
         ++sum.frames;
       }
@@ -452,11 +460,11 @@ SeriesSummary Runner::run() {
       work_cv_.notify_all();
     }
     if (next_emit_ >= end_) break;
-    main_cv_.wait(lk);
+    main_cv_.wait(lk, [&] { return events_ != seen; });
   }
   sum.stage = stage_;
   lk.unlock();
-  progress.finish();
+  if (progress) progress->finish();
   if (sum.frames == 0 && sum.skipped > 0)
     throw io::InputError(src_.description() + ": no readable frames (" +
                          std::to_string(sum.skipped) + " skipped)");

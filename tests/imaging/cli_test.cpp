@@ -12,8 +12,9 @@ namespace {
 
 const std::string kExe = FORCESCAPE_EXE;
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+std::string q(const fs::path& p) { return std::string("'") + p.string() + "'"; }
 
+// n frames img_0.png .. img_{n-1}.png (n > 10 puts img_10 lexically before img_2).
 fs::path folder(const std::string& name, int n) {
   auto dir = scratch_dir(name);
   for (int k = 0; k < n; ++k)
@@ -79,15 +80,16 @@ TEST(CliPreprocess, BadInputOneLineNamingTheFile) {
 }
 
 TEST(CliSeries, ContractColumnsThreadsAndGlob) {
-  auto dir = folder("series", 8);
+  auto dir = folder("series", 12);
   std::string log;
   ASSERT_EQ(run_shell(kExe + " series images " + q(dir) + " --out " + q(dir / "a.csv") +
                           " --threads 1 --previews 0", &log), 0) << log;
   const std::string a = read_text(dir / "a.csv");
   EXPECT_EQ(a.substr(0, a.find('\n')), "frame,file,tp0,tp1,n0,n1,mean_lifespan0,mean_lifespan1,width,height");
-  EXPECT_EQ(lines_of(a), 9);
+  EXPECT_EQ(lines_of(a), 13);
   EXPECT_NE(a.find("\n0,img_0.png,"), std::string::npos);
-  EXPECT_NE(a.find("\n7,img_7.png,"), std::string::npos);
+  EXPECT_NE(a.find("\n2,img_2.png,"), std::string::npos);
+  EXPECT_NE(a.find("\n11,img_11.png,"), std::string::npos);
   ASSERT_EQ(run_shell(kExe + " series images " + q(dir) + " --out " + q(dir / "b.csv") +
                           " --threads 2 --w2 --channel green --threshold p80 --rescale global", &log), 0)
       << log;
@@ -99,6 +101,11 @@ TEST(CliSeries, ContractColumnsThreadsAndGlob) {
                           " --threads 1 --w2 --channel green --threshold p80 --rescale global --previews 0",
                       &log), 0) << log;
   EXPECT_EQ(read_text(dir / "c.csv"), b);
+  // unquoted: the shell expands the glob (lexically: img_10 would precede img_2); the
+  // command orders the files by number all the same
+  ASSERT_EQ(run_shell(kExe + " series images " + dir.string() + "/img_*.png --out " + q(dir / "e.csv") +
+                          " --w2 --channel green --threshold p80 --rescale global --previews 0", &log), 0) << log;
+  EXPECT_EQ(read_text(dir / "e.csv"), b);
   ASSERT_EQ(run_shell(kExe + " series images " + q(dir) + " --out " + q(dir / "d.csv") +
                           " --dims 0 --threshold none --rate 120 --previews 0", &log), 0) << log;
   const std::string d = read_text(dir / "d.csv");

@@ -43,7 +43,7 @@ TEST(FolderReader, OrdersByNumberAndSkipsNonImages) {
   auto dir = scratch_dir("folder");
   const int numbers[] = {10, 2, 1, 9, 100};
   for (int n : numbers)
-    cv::imwrite((dir / ("f" + std::to_string(n) + ".png")).string(), constant(8, 6, CV_8UC1, n));
+    cv::imwrite((dir / (std::string("f") + std::to_string(n) + ".png")).string(), constant(8, 6, CV_8UC1, n));
   std::ofstream(dir / "notes.txt") << "not a frame\n";
   cv::imwrite((dir / ".hidden.png").string(), constant(8, 6, CV_8UC1, 7));
   auto files = list_frame_folder(dir.string());

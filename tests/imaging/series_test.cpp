@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/videoio.hpp>
+#include <chrono>
 #include <sstream>
+#include <thread>
 
 #include "forcescape/imaging/image_series.hpp"
 #include "forcescape/io/error.hpp"
@@ -237,4 +239,28 @@ TEST(ImageSeries, AllBadAndBadOptions) {
   EXPECT_THROW(run_series(*src, o, 2), io::InputError);
   o.cubical.dims = {0, 2};
   EXPECT_THROW(run_series(*src, o, 1), std::invalid_argument);
+}
+
+// Regression: the main loop once missed a worker's "frame done" that arrived while it was
+// writing a row (its lock released), and waited forever. A slow sink makes that window
+// wide; many short runs at several thread counts must all finish with the same rows.
+TEST(ImageSeries, SlowSinkNeverLosesAWakeup) {
+  auto dir = scratch_dir("slowsink");
+  for (int k = 0; k < 24; ++k)
+    cv::imwrite((dir / (std::string("s") + std::to_string(k) + ".png")).string(),
+                synthetic_frame(24, 20, 500 + static_cast<unsigned>(k)));
+  auto src = open_frames(dir.string(), ChannelMix{});
+  auto o = base_options();
+  const std::string ref = run_series(*src, o, 1).csv;
+  for (int rep = 0; rep < 6; ++rep)
+    for (int t : {2, 3, 4}) {
+      o.threads = t;
+      std::ostringstream csv;
+      write_series_header(csv, true, false);
+      run_image_series(*src, o, [&](const FrameRow& row) {
+        if ((row.frame + rep) % 3 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        write_series_row(csv, row, true, false);
+      });
+      ASSERT_EQ(csv.str(), ref) << t << " threads, rep " << rep;
+    }
 }
