@@ -42,7 +42,7 @@ inline std::vector<double> level_set(Rand& r, int n_levels, double lo, double hi
   std::set<double> s;
   while (static_cast<int>(s.size()) < n_levels) {
     double v = lo + (hi - lo) * r.uniform();
-    if (integral) v = static_cast<double>(static_cast<std::int64_t>(v));
+    if (integral) v = std::floor(v);
     s.insert(v);
   }
   return {s.begin(), s.end()};
