@@ -152,7 +152,10 @@ void build_network(const DumpFrame& fa, const std::string& apath, const DumpFram
     if (r == 0) z0 = p.x.z;
     else if (p.x.z != z0) flat = false;
   }
-  net.dimension = opt.dimension ? opt.dimension : ((a.x[2] < 0 || flat) ? 2 : 3);
+  // 2D when there is no z column or every z is equal (LAMMPS writes z = 0); a frame of
+  // fewer than two atoms says nothing, so it keeps the z column's 3D.
+  const bool two_d = a.x[2] < 0 || (flat && fa.rows >= 2);
+  net.dimension = opt.dimension ? opt.dimension : (two_d ? 2 : 3);
   // Atom rows come in an order that changes from frame to frame (gotcha 7): sort by id
   // so every sum over particles, and so every output, is independent of it.
   const auto by_id = [](const Particle& x, const Particle& y) { return x.id < y.id; };

@@ -77,8 +77,10 @@ class LineSource {
       // gzread returns 0 at EOF; a truncated .gz also ends here (gzerror says so).
       int err = 0;
       gzerror(gz_, &err);
-      if (err != Z_OK && err != Z_BUF_ERROR)
-        throw io::InputError::at(path_, "corrupt or truncated gzip stream");
+      // zlib reports a gzip file cut short as Z_BUF_ERROR ("unexpected end of file").
+      if (err != Z_OK)
+        throw io::InputError::at(path_, "corrupt or truncated gzip stream (after line " +
+                                            std::to_string(line_no_) + ")");
       eof_ = true;
     }
     end_ += static_cast<std::size_t>(got);

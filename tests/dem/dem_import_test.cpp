@@ -355,3 +355,34 @@ TEST(DemCsv, FramesByColumnRenamedParticleColumnsAndErrors) {
 
 }  // namespace
 }  // namespace forcescape::dem
+
+namespace forcescape::dem {
+namespace {
+
+TEST(DemBadInput, TruncatedGzipStream) {
+  std::string text;
+  for (int f = 0; f < 50; ++f) text += atoms_frame(f, kAtoms, 3);
+  const std::string ap = test::temp_path("trunc.dump.gz");
+  gzFile g = gzopen(ap.c_str(), "wb");
+  gzwrite(g, text.data(), static_cast<unsigned>(text.size()));
+  gzclose(g);
+  std::filesystem::resize_file(ap, std::filesystem::file_size(ap) / 2);
+  try {
+    DumpReader r(ap);
+    DumpFrame f;
+    while (r.next(f)) {
+    }
+    FAIL() << "no error";
+  } catch (const io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("trunc.dump.gz: corrupt or truncated gzip stream"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(DemImport, DuplicateAtomIdIsAnError) {
+  const std::string m = error_of(atoms_frame(6, "1 1 1 1 1 0.5\n1 1 2 1 1 0.5\n", 2), local_frame(6, "", 0));
+  EXPECT_NE(m.find("a.dump: timestep 6: duplicate atom id 1"), std::string::npos) << m;
+}
+
+}  // namespace
+}  // namespace forcescape::dem
