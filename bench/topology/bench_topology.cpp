@@ -1,0 +1,503 @@
+// bench_topology: forcescape's persistence engine against GUDHI 3.7.1 (Debian), on the
+// same inputs in the same run, with the same GUDHI constructions as the differential
+// tests (tests/topology/gudhi_oracle.hpp): Bitmap_cubical_complex from top cells, and
+// Simplex_tree insert + expansion, both with Persistent_cohomology over Z/2.
+//
+// Every (case, engine) runs in its own forked child, so the peak resident memory
+// (getrusage ru_maxrss) is that computation's own, and a slow GUDHI case cannot
+// disturb the next one. Children return times and a hash of the truncated diagram;
+// the parent checks that the two engines agree and prints a Markdown table.
+//
+//   bench_topology [--skip-gudhi-large] [--only SUBSTRING] [--reps 3]
+//                  [--cli WORKDIR --forcescape EXE --python /usr/bin/python3 --script gudhi_diagram.py]
+//
+// --skip-gudhi-large leaves GUDHI out of the 2048^2 frame and the 128^3 grid (about a
+// minute each); those rows then show forcescape only. forcescape runs single-threaded
+// (CubicalOptions::threads = 1) unless --threads N. --cli times the whole commands
+// (`forcescape diagram image|graph`: read, compute, write) against the equivalent
+// python3-gudhi script, on files written to WORKDIR.
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <spawn.h>
+#include <string>
+#include <vector>
+
+#include "forcescape/imaging/image_io.hpp"
+#include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/synthetic/packing.hpp"
+#include "forcescape/synthetic/photoelastic.hpp"
+#include "forcescape/topology/cubical_persistence.hpp"
+#include "forcescape/topology/flag_persistence.hpp"
+#include "gudhi_oracle.hpp"
+
+extern char** environ;
+
+namespace fo = forcescape::oracle;
+namespace ft = forcescape::topology;
+namespace fs = forcescape::synthetic;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// Resident memory now (the input, before a computation starts).
+double current_mb() {
+  long pages = 0, resident = 0;
+  if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+double peak_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+std::uint64_t hash_points(const fo::Points& p) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* data, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  };
+  for (const auto& q : p) {
+    mix(&q.dim, sizeof q.dim);
+    mix(&q.birth, sizeof q.birth);
+    mix(&q.death, sizeof q.death);
+    const char e = q.essential;
+    mix(&e, 1);
+  }
+  return h;
+}
+
+// ---- inputs -----------------------------------------------------------------------
+
+struct Grid {
+  std::vector<std::uint8_t> v;
+  std::array<std::int64_t, 3> n{0, 0, 1};
+};
+
+// A photoelastic-like frame of a packing with about one disk per 500 pixels.
+Grid frame(std::int64_t size) {
+  fs::PackingOptions po;
+  po.n_particles = size * size / 500;
+  po.seed = static_cast<std::uint64_t>(size);
+  const auto p = fs::disk_packing_2d(po);
+  fs::PhotoelasticOptions ro;
+  ro.width = ro.height = size;
+  ro.seed = static_cast<std::uint64_t>(size);
+  auto f = fs::render_photoelastic(p, ro);
+  return {std::move(f.pixels), {size, size, 1}};
+}
+
+// A 3D analogue: voxelised sphere packing, brightness rising near loaded contacts (the
+// same stress proxy as the 2D renderer), 8-bit with noise.
+Grid volume(std::int64_t side) {
+  fs::PackingOptions po;
+  po.n_particles = 5000;
+  po.seed = 3;
+  const auto p = fs::sphere_packing_3d(po);
+  double mean = 0;
+  for (const auto& c : p.contacts) mean += c.force;
+  mean /= static_cast<double>(p.contacts.size());
+  std::vector<std::vector<std::array<double, 4>>> at(p.particles.size());
+  for (const auto& c : p.contacts) {
+    const auto &a = p.particles[static_cast<std::size_t>(c.i)], &b = p.particles[static_cast<std::size_t>(c.j)];
+    const std::array<double, 4> cp{(a.x + b.x) / 2, (a.y + b.y) / 2, (a.z + b.z) / 2, c.force / mean};
+    at[static_cast<std::size_t>(c.i)].push_back(cp);
+    at[static_cast<std::size_t>(c.j)].push_back(cp);
+  }
+  Grid g;
+  g.n = {side, side, side};
+  g.v.assign(static_cast<std::size_t>(side * side * side), 4);
+  const double scale = static_cast<double>(side) / std::max({p.box[0], p.box[1], p.box[2]});
+  std::uint64_t s = 12345;
+  for (std::size_t i = 0; i < p.particles.size(); ++i) {
+    const auto& q = p.particles[i];
+    const double r = q.radius * scale, cx = q.x * scale, cy = q.y * scale, cz = q.z * scale;
+    for (auto z = std::max<std::int64_t>(0, static_cast<std::int64_t>(cz - r));
+         z <= std::min<std::int64_t>(side - 1, static_cast<std::int64_t>(cz + r)); ++z)
+      for (auto y = std::max<std::int64_t>(0, static_cast<std::int64_t>(cy - r));
+           y <= std::min<std::int64_t>(side - 1, static_cast<std::int64_t>(cy + r)); ++y)
+        for (auto x = std::max<std::int64_t>(0, static_cast<std::int64_t>(cx - r));
+             x <= std::min<std::int64_t>(side - 1, static_cast<std::int64_t>(cx + r)); ++x) {
+          const double px = static_cast<double>(x) + 0.5, py = static_cast<double>(y) + 0.5,
+                       pz = static_cast<double>(z) + 0.5;
+          if ((px - cx) * (px - cx) + (py - cy) * (py - cy) + (pz - cz) * (pz - cz) > r * r) continue;
+          double sigma = 0;
+          for (const auto& c : at[i]) {
+            const double d = std::sqrt((px - c[0] * scale) * (px - c[0] * scale) +
+                                       (py - c[1] * scale) * (py - c[1] * scale) +
+                                       (pz - c[2] * scale) * (pz - c[2] * scale));
+            sigma += c[3] * 0.15 / (d / r + 0.15);
+          }
+          const double sn = std::sin(0.63 * sigma);
+          s = s * 6364136223846793005ull + 1442695040888963407ull;
+          const double noise = static_cast<double>((s >> 33) % 7) - 3.0;
+          g.v[static_cast<std::size_t>(x + side * (y + side * z))] =
+              static_cast<std::uint8_t>(std::clamp(22 + 233 * sn * sn + noise, 0.0, 255.0));
+        }
+  }
+  return g;
+}
+
+ft::WeightedGraph packing_graph(int dim, std::int64_t n) {
+  fs::PackingOptions po;
+  po.n_particles = n;
+  po.seed = static_cast<std::uint64_t>(n) + static_cast<std::uint64_t>(dim);
+  return fs::contact_graph(dim == 2 ? fs::disk_packing_2d(po) : fs::sphere_packing_3d(po));
+}
+
+// ---- one measured run (inside a child) -------------------------------------------
+
+struct Measure {
+  double build = 0, compute = 0, total = 0, input_mb = 0, peak_mb = 0;
+  std::uint64_t hash = 0;
+  std::uint64_t points = 0;
+  int ok = 0;
+};
+
+struct Case {
+  std::string name;
+  bool large = false;  // GUDHI skippable
+  std::function<Measure(const std::string& engine, int reps, unsigned threads)> run;
+};
+
+Measure gudhi_grid(const Grid& g, ft::DimSet dims) {
+  Measure m;
+  m.input_mb = current_mb();
+  const auto t0 = Clock::now();
+  std::vector<double> neg(g.v.size());
+  for (std::size_t i = 0; i < g.v.size(); ++i) neg[i] = -static_cast<double>(g.v[i]);
+  std::vector<unsigned> shape{static_cast<unsigned>(g.n[0]), static_cast<unsigned>(g.n[1])};
+  if (g.n[2] > 1) shape.push_back(static_cast<unsigned>(g.n[2]));
+  fo::Bitmap b(shape, neg);
+  std::vector<double>().swap(neg);
+  m.build = seconds_since(t0);
+  const auto t1 = Clock::now();
+  Gudhi::persistent_cohomology::Persistent_cohomology<fo::Bitmap, fo::Field> pcoh(b, true);
+  pcoh.init_coefficients(2);
+  pcoh.compute_persistent_cohomology(0);
+  m.compute = seconds_since(t1);
+  m.total = seconds_since(t0);
+  m.peak_mb = peak_mb();
+  const auto pts = fo::superlevel_points(pcoh, static_cast<int>(shape.size()), dims, 0);
+  m.hash = hash_points(pts);
+  m.points = pts.size();
+  m.ok = 1;
+  return m;
+}
+
+Measure engine_grid(const Grid& g, ft::DimSet dims, int reps, unsigned threads) {
+  Measure m;
+  m.input_mb = current_mb();
+  ft::CubicalOptions opt;
+  opt.dims = dims;
+  opt.threads = threads;
+  m.total = 1e300;
+  ft::Diagram d;
+  for (int r = 0; r < reps; ++r) {
+    const auto t0 = Clock::now();
+    d = ft::cubical_persistence(ft::GridView<std::uint8_t>{g.v.data(), g.n[0], g.n[1], g.n[2]}, opt);
+    m.total = std::min(m.total, seconds_since(t0));
+  }
+  m.compute = m.total;
+  m.peak_mb = peak_mb();
+  const auto pts = fo::from_diagram(d);
+  m.hash = hash_points(pts);
+  m.points = pts.size();
+  m.ok = 1;
+  return m;
+}
+
+Measure gudhi_graph(const ft::WeightedGraph& g, ft::DimSet dims) {
+  Measure m;
+  m.input_mb = current_mb();
+  const auto t0 = Clock::now();
+  fo::SimplexTree st;
+  fo::build_flag_simplex_tree(st, g, dims.max_dim());
+  m.build = seconds_since(t0);
+  const auto t1 = Clock::now();
+  Gudhi::persistent_cohomology::Persistent_cohomology<fo::SimplexTree, fo::Field> pcoh(st, true);
+  pcoh.init_coefficients(2);
+  pcoh.compute_persistent_cohomology(0);
+  m.compute = seconds_since(t1);
+  m.total = seconds_since(t0);
+  m.peak_mb = peak_mb();
+  const auto pts = fo::superlevel_points(pcoh, st.dimension(), dims, 0);
+  m.hash = hash_points(pts);
+  m.points = pts.size();
+  m.ok = 1;
+  return m;
+}
+
+Measure engine_graph(const ft::WeightedGraph& g, ft::DimSet dims, int reps) {
+  Measure m;
+  m.input_mb = current_mb();
+  ft::FlagOptions opt;
+  opt.dims = dims;
+  m.total = 1e300;
+  ft::Diagram d;
+  for (int r = 0; r < reps; ++r) {
+    const auto t0 = Clock::now();
+    d = ft::flag_persistence(g, opt);
+    m.total = std::min(m.total, seconds_since(t0));
+  }
+  m.compute = m.total;
+  m.peak_mb = peak_mb();
+  const auto pts = fo::from_diagram(d);
+  m.hash = hash_points(pts);
+  m.points = pts.size();
+  m.ok = 1;
+  return m;
+}
+
+// Runs f in a forked child and returns what it measured (ok = 0 if the child failed).
+Measure in_child(const std::function<Measure()>& f) {
+  int fd[2];
+  if (pipe(fd) != 0) return {};
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fd[0]);
+    Measure m{};
+    try {
+      m = f();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "  child failed: %s\n", e.what());
+    }
+    const ssize_t w = write(fd[1], &m, sizeof m);
+    _exit(w == static_cast<ssize_t>(sizeof m) ? 0 : 1);
+  }
+  close(fd[1]);
+  Measure m{};
+  const ssize_t got = read(fd[0], &m, sizeof m);
+  close(fd[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (got != static_cast<ssize_t>(sizeof m)) m = Measure{};
+  return m;
+}
+
+// ---- whole commands ------------------------------------------------------------------
+
+struct ProcessResult {
+  double seconds = 0, peak_mb = 0;
+  int status = -1;
+};
+
+ProcessResult run_process(const std::vector<std::string>& argv) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  ProcessResult r;
+  const auto t0 = Clock::now();
+  pid_t pid;
+  if (posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), environ) != 0) return r;
+  int status = 0;
+  rusage u{};
+  wait4(pid, &status, 0, &u);
+  r.seconds = seconds_since(t0);
+  r.peak_mb = static_cast<double>(u.ru_maxrss) / 1024.0;
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+void write_edge_list(const std::string& path, const ft::WeightedGraph& g) {
+  std::ofstream f(path);
+  f << "u,v,weight\n";
+  for (const auto& e : g.edges) f << e.u << ',' << e.v << ',' << forcescape::io::format_double(e.weight) << '\n';
+}
+
+struct Args {
+  bool skip_gudhi_large = false;
+  std::string only;
+  int reps = 3;
+  unsigned threads = 1;
+  std::string cli_dir, exe, python = "/usr/bin/python3", script;
+};
+
+void cli_benchmarks(const Args& a) {
+  namespace fsys = std::filesystem;
+  fsys::create_directories(a.cli_dir);
+  struct Job {
+    std::string name, kind, file, dims;
+  };
+  std::vector<Job> jobs;
+  for (std::int64_t size : {512, 1024, 2048}) {
+    const std::string name = "frame " + std::to_string(size) + "^2";
+    if (!a.only.empty() && name.find(a.only) == std::string::npos) continue;
+    const auto file = a.cli_dir + "/frame_" + std::to_string(size) + ".png";
+    const Grid g = frame(size);
+    forcescape::imaging::GreyImage img;
+    img.width = img.height = size;
+    img.u8 = g.v;
+    forcescape::imaging::write_png(file, img);
+    jobs.push_back({name, "image", file, "0,1"});
+  }
+  for (auto [dim, n] : {std::pair<int, std::int64_t>{2, 2500}, {2, 50000}, {3, 5000}, {3, 20000}}) {
+    const std::string name = std::to_string(dim) + "D packing " + std::to_string(n);
+    if (!a.only.empty() && name.find(a.only) == std::string::npos) continue;
+    const auto file = a.cli_dir + "/packing" + std::to_string(dim) + "d_" + std::to_string(n) + ".csv";
+    write_edge_list(file, packing_graph(dim, n));
+    jobs.push_back({name, "graph", file, dim == 2 ? "0,1" : "0,1,2"});
+  }
+  std::printf("\n| whole command | input | forcescape s | forcescape MB | GUDHI python s | GUDHI python MB | ratio | agree |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|---|\n");
+  for (const Job& j : jobs) {
+    const auto out_fs = a.cli_dir + "/fs.csv", out_py = a.cli_dir + "/py.csv";
+    ProcessResult best{1e300, 0, -1};
+    for (int r = 0; r < a.reps; ++r) {
+      auto p = run_process({a.exe, "diagram", j.kind, j.file, "--dims", j.dims, "--out", out_fs});
+      if (p.seconds < best.seconds) best = p;
+    }
+    const bool skip_py = a.skip_gudhi_large && j.name == "frame 2048^2";
+    ProcessResult py;
+    if (!skip_py) py = run_process({a.python, a.script, j.kind, j.file, out_py, "--dims", j.dims});
+    std::string agree = "n/a";
+    if (!skip_py && best.status == 0 && py.status == 0) {
+      agree = fo::from_diagram(forcescape::io::read_diagram_csv(out_fs)) ==
+                      fo::from_diagram(forcescape::io::read_diagram_csv(out_py))
+                  ? "yes"
+                  : "NO";
+    }
+    if (skip_py)
+      std::printf("| `diagram %s --dims %s` | %s | %.3f | %.0f | skipped | | | |\n", j.kind.c_str(),
+                  j.dims.c_str(), j.name.c_str(), best.seconds, best.peak_mb);
+    else
+      std::printf("| `diagram %s --dims %s` | %s | %.3f | %.0f | %.2f | %.0f | %.1fx | %s |\n",
+                  j.kind.c_str(), j.dims.c_str(), j.name.c_str(), best.seconds, best.peak_mb,
+                  py.seconds, py.peak_mb, py.seconds / best.seconds, agree.c_str());
+    std::fflush(stdout);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "%s needs a value\n", s.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (s == "--skip-gudhi-large") a.skip_gudhi_large = true;
+    else if (s == "--only") a.only = next();
+    else if (s == "--reps") a.reps = std::max(1, std::atoi(next().c_str()));
+    else if (s == "--threads") a.threads = static_cast<unsigned>(std::atoi(next().c_str()));
+    else if (s == "--cli") a.cli_dir = next();
+    else if (s == "--forcescape") a.exe = next();
+    else if (s == "--python") a.python = next();
+    else if (s == "--script") a.script = next();
+    else {
+      std::fprintf(stderr,
+                   "usage: bench_topology [--skip-gudhi-large] [--only S] [--reps 3] [--threads 1]\n"
+                   "       [--cli WORKDIR --forcescape EXE --script gudhi_diagram.py [--python P]]\n");
+      return 2;
+    }
+  }
+
+  std::vector<Case> cases;
+  for (std::int64_t size : {512, 1024, 2048}) {
+    cases.push_back({"frame " + std::to_string(size) + "^2, dims 0,1", size >= 2048,
+                     [size](const std::string& e, int reps, unsigned th) {
+                       const Grid g = frame(size);
+                       return in_child([&] { return e == "gudhi" ? gudhi_grid(g, {0, 1}) : engine_grid(g, {0, 1}, reps, th); });
+                     }});
+    cases.push_back({"frame " + std::to_string(size) + "^2, dims 0", false,
+                     [size](const std::string& e, int reps, unsigned th) {
+                       const Grid g = frame(size);
+                       return in_child([&] { return e == "gudhi" ? Measure{} : engine_grid(g, {0}, reps, th); });
+                     }});
+  }
+  // Memory targets of the issue (forcescape only: GUDHI would need several GB).
+  cases.push_back({"frame 4096^2, dims 0,1 (forcescape only)", true,
+                   [](const std::string& e, int reps, unsigned th) {
+                     const Grid g = frame(4096);
+                     return in_child([&] { return e == "gudhi" ? Measure{} : engine_grid(g, {0, 1}, reps, th); });
+                   }});
+  cases.push_back({"grid 256^3, dims 0,1,2 (forcescape only)", true,
+                   [](const std::string& e, int reps, unsigned th) {
+                     const Grid g = volume(256);
+                     return in_child([&] { return e == "gudhi" ? Measure{} : engine_grid(g, {0, 1, 2}, reps, th); });
+                   }});
+  cases.push_back({"grid 128^3, dims 0,1,2", true, [](const std::string& e, int reps, unsigned th) {
+                     const Grid g = volume(128);
+                     return in_child([&] { return e == "gudhi" ? gudhi_grid(g, {0, 1, 2}) : engine_grid(g, {0, 1, 2}, reps, th); });
+                   }});
+  for (auto [dim, n] : {std::pair<int, std::int64_t>{2, 2500}, {2, 50000}, {3, 5000}, {3, 20000}}) {
+    const ft::DimSet dims = dim == 2 ? ft::DimSet{0, 1} : ft::DimSet{0, 1, 2};
+    const std::string ds = dim == 2 ? "0,1" : "0,1,2";
+    cases.push_back({std::to_string(dim) + "D packing " + std::to_string(n) + ", dims " + ds, false,
+                     [dim, n, dims](const std::string& e, int reps, unsigned) {
+                       const auto g = packing_graph(dim, n);
+                       return in_child([&] { return e == "gudhi" ? gudhi_graph(g, dims) : engine_graph(g, dims, reps); });
+                     }});
+    cases.push_back({std::to_string(dim) + "D packing " + std::to_string(n) + ", dims 0", false,
+                     [dim, n](const std::string& e, int reps, unsigned) {
+                       const auto g = packing_graph(dim, n);
+                       return in_child([&] { return e == "gudhi" ? Measure{} : engine_graph(g, {0}, reps); });
+                     }});
+  }
+
+  {
+    // Memory bandwidth of this machine (one thread, summing a 512 MiB buffer): the
+    // floor under any computation that must touch its input.
+    std::vector<std::uint64_t> buf(std::size_t{64} << 20, 1);
+    std::uint64_t sum = 0;
+    double best = 1e300;
+    for (int r = 0; r < 3; ++r) {
+      const auto t0 = Clock::now();
+      for (std::uint64_t x : buf) sum += x;
+      best = std::min(best, seconds_since(t0));
+    }
+    const double gbs = static_cast<double>(buf.size() * 8) / best / 1e9;
+    std::printf("memory bandwidth (1 thread, sequential read): %.1f GB/s (checksum %llu); reading a "
+                "2048^2 8-bit frame once: %.2f ms, its 4-byte-per-pixel sort keys once: %.2f ms\n\n",
+                gbs, static_cast<unsigned long long>(sum), 2048.0 * 2048 / gbs / 1e6,
+                4 * 2048.0 * 2048 / gbs / 1e6);
+  }
+  std::printf("| case | GUDHI build s | GUDHI persistence s | GUDHI total s | GUDHI peak MB | "
+              "forcescape s | forcescape peak MB | input MB | speed-up | points | agree |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+  for (const Case& c : cases) {
+    if (!a.only.empty() && c.name.find(a.only) == std::string::npos) continue;
+    const bool dims0 = c.name.ends_with("dims 0") || c.name.ends_with("(forcescape only)");
+    const Measure e = in_child([&] { return c.run("forcescape", a.reps, a.threads); });
+    Measure g{};
+    const bool skip = dims0 || (c.large && a.skip_gudhi_large);
+    if (!skip) g = in_child([&] { return c.run("gudhi", 1, 1); });
+    if (skip || !g.ok) {
+      std::printf("| %s | %s | | | | %.4f | %.0f | %.0f | | %llu | |\n", c.name.c_str(),
+                  dims0 ? "(forcescape only)" : (g.ok || skip ? "skipped" : "failed"), e.total, e.peak_mb,
+                  e.input_mb, static_cast<unsigned long long>(e.points));
+    } else {
+      std::printf("| %s | %.3f | %.3f | %.3f | %.0f | %.4f | %.0f | %.0f | %.0fx | %llu | %s |\n",
+                  c.name.c_str(), g.build, g.compute, g.total, g.peak_mb, e.total, e.peak_mb,
+                  e.input_mb, g.total / e.total,
+                  static_cast<unsigned long long>(e.points),
+                  e.ok && g.hash == e.hash && g.points == e.points ? "yes" : "NO");
+    }
+    std::fflush(stdout);
+  }
+  if (!a.cli_dir.empty()) cli_benchmarks(a);
+  return 0;
+}
