@@ -92,7 +92,7 @@ fc::NanPolicy nan_policy(const Args& a) {
 
 // Missing values are refused here, where the file and line are known.
 void refuse_missing(const fc::SeriesTable& t, std::size_t column) {
-  const auto& v = t.columns[column];
+  const auto v = t.series(column);
   for (std::size_t i = 0; i < v.size(); ++i)
     if (std::isnan(v[i]))
       throw InputError(t.path + ":" + std::to_string(t.line[i]) + ": missing value in column '" +
@@ -102,11 +102,12 @@ void refuse_missing(const fc::SeriesTable& t, std::size_t column) {
 // The one column to use from a file: --x-column/--y-column when given, else the file
 // must have exactly one.
 std::size_t pick_column(const fc::SeriesTable& t, const std::optional<std::string>& name) {
-  if (name) return t.index_of(*name);
-  if (t.columns.size() != 1)
+  if (!name && t.columns.size() != 1)
     throw InputError(t.path + ": has " + std::to_string(t.columns.size()) +
                      " columns; choose one with the column option (name or 1-based position)");
-  return 0;
+  const std::size_t i = name ? t.index_of(*name) : 0;
+  t.series(i);  // a text column is an error here, naming its first non-number
+  return i;
 }
 
 // Rethrows a library error with the input files named, so the CLI's line says where.
@@ -371,12 +372,12 @@ int cmd_events(const Argv& argv) {
   refuse_missing(t, vc);
   std::span<const double> time, pos;
   if (auto c = a.get("time-column")) {
-    const std::size_t tc = t.index_of(*c);
+    const std::size_t tc = pick_column(t, c);
     refuse_missing(t, tc);
     time = t.columns[tc];
   }
   if (auto c = a.get("position-column")) {
-    const std::size_t pc = t.index_of(*c);
+    const std::size_t pc = pick_column(t, c);
     refuse_missing(t, pc);
     pos = t.columns[pc];
   }

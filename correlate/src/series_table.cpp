@@ -72,16 +72,11 @@ std::optional<double> parse_field(std::string_view f) {
   return x;
 }
 
-bool all_non_numeric(const std::vector<std::string_view>& fields) {
+// No field is a number (missing markers are not numbers here): a header or units line.
+bool no_numbers(const std::vector<std::string_view>& fields) {
   for (auto f : fields)
-    if (parse_field(f)) return false;
+    if (!is_missing(f) && parse_field(f)) return false;
   return true;
-}
-
-bool any_non_numeric(const std::vector<std::string_view>& fields) {
-  for (auto f : fields)
-    if (!parse_field(f)) return true;
-  return false;
 }
 
 }  // namespace
@@ -96,6 +91,14 @@ std::size_t SeriesTable::index_of(const std::string& key) const {
   std::string list;
   for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
   throw InputError(path + ": no column '" + key + "' (columns: " + list + ")");
+}
+
+std::span<const double> SeriesTable::series(std::size_t i) const {
+  if (i >= columns.size()) throw InputError(path + ": no column " + std::to_string(i + 1));
+  if (first_text[i].line != 0)
+    throw error_at(path, first_text[i].line,
+                   "'" + first_text[i].text + "' in column '" + names[i] + "' is not a finite number");
+  return columns[i];
 }
 
 SeriesTable read_series_table(const std::string& path) {
@@ -127,10 +130,11 @@ SeriesTable read_series_table(const std::string& path) {
     if (!header_done) {
       header_done = true;
       ncol = fields.size();
-      if (any_non_numeric(fields)) {
+      if (no_numbers(fields)) {
         for (auto f : fields) t.names.emplace_back(f);
         units_possible = true;
         t.columns.resize(ncol);
+        t.first_text.resize(ncol);
         continue;
       }
       if (last_comment.size() == ncol) {
@@ -139,23 +143,22 @@ SeriesTable read_series_table(const std::string& path) {
         for (std::size_t i = 0; i < ncol; ++i) t.names.push_back(std::to_string(i + 1));
       }
       t.columns.resize(ncol);
+      t.first_text.resize(ncol);
     }
     if (fields.size() != ncol)
       throw error_at(path, lineno, "expected " + std::to_string(ncol) + " fields, found " +
                                        std::to_string(fields.size()));
     if (units_possible) {
       units_possible = false;
-      if (t.rows() == 0 && all_non_numeric(fields) && !std::all_of(fields.begin(), fields.end(), is_missing)) {
+      if (t.rows() == 0 && no_numbers(fields) && !std::all_of(fields.begin(), fields.end(), is_missing)) {
         for (auto f : fields) t.units.emplace_back(f);
         continue;
       }
     }
     for (std::size_t c = 0; c < ncol; ++c) {
       auto v = parse_field(fields[c]);
-      if (!v)
-        throw error_at(path, lineno, "'" + std::string(fields[c]) + "' in column '" + t.names[c] +
-                                         "' is not a finite number");
-      t.columns[c].push_back(*v);
+      if (!v && t.first_text[c].line == 0) t.first_text[c] = {lineno, std::string(fields[c])};
+      t.columns[c].push_back(v ? *v : std::numeric_limits<double>::quiet_NaN());
     }
     t.line.push_back(lineno);
   }
@@ -170,9 +173,12 @@ std::vector<double> read_series_column(const std::string& path, const std::strin
     if (t.columns.size() != 1)
       throw InputError(path + ": has " + std::to_string(t.columns.size()) +
                        " columns; choose one by name or 1-based position");
+    t.series(0);
     return std::move(t.columns[0]);
   }
-  return std::move(t.columns[t.index_of(column)]);
+  const std::size_t i = t.index_of(column);
+  t.series(i);
+  return std::move(t.columns[i]);
 }
 
 }  // namespace forcescape::correlate

@@ -260,3 +260,27 @@ TEST(CliEventsEpoch, PlantedSlipsAndSizeGroups) {
   EXPECT_NE(p.err.find("group 1"), std::string::npos) << p.err;
   fs::remove_all(dir);
 }
+
+// Surrogate significance through the CLI: the --peak row carries the p-value, and the
+// same seed gives the same bytes.
+TEST(CliXcorr, SurrogatePeakRowIsDeterministic) {
+  const auto dir = fc_test::temp_dir("cli_surr");
+  const auto x = fc_test::ar1(800, 0.9, 31);
+  auto y = fc_test::ar1(800, 0.9, 32);
+  for (std::size_t t = 3; t < y.size(); ++t) y[t] += 2.0 * x[t - 3];
+  fc_test::write_column(dir / "x.csv", x);
+  fc_test::write_column(dir / "y.csv", y);
+  const std::string args = "xcorr " + q(dir / "x.csv") + " " + q(dir / "y.csv") +
+                           " --max-lag 20 --surrogates 19 --surrogate block --block 40 --seed 5 --out " +
+                           q(dir / "o.csv") + " --peak ";
+  const CliRun a = run(dir, args + q(dir / "p1.csv"));
+  const CliRun b = run(dir, args + q(dir / "p2.csv"));
+  ASSERT_EQ(a.status, 0) << a.err;
+  ASSERT_EQ(b.status, 0) << b.err;
+  EXPECT_EQ(slurp(dir / "p1.csv"), slurp(dir / "p2.csv"));
+  const auto p = read_series_table((dir / "p1.csv").string());
+  EXPECT_EQ(p.column("peak_lag")[0], -3.0);
+  EXPECT_DOUBLE_EQ(p.column("surrogate_p")[0], 0.05);  // 1 / (19 + 1): beats every surrogate
+  EXPECT_EQ(p.column("surrogates")[0], 19.0);
+  fs::remove_all(dir);
+}

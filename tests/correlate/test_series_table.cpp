@@ -17,7 +17,8 @@ std::string write(const std::string& name, const std::string& text) {
 }
 std::string error_of(const std::string& path) {
   try {
-    read_series_table(path);
+    const auto t = read_series_table(path);
+    for (std::size_t i = 0; i < t.columns.size(); ++i) t.series(i);
   } catch (const InputError& e) {
     return e.what();
   }
@@ -52,6 +53,21 @@ TEST(SeriesTable, HeaderlessSingleColumn) {
   EXPECT_THROW(read_series_column(q), InputError);
   EXPECT_EQ(read_series_column(q, "y"), (std::vector<double>{2}));
   EXPECT_THROW(read_series_column(q, "z"), InputError);
+}
+
+TEST(SeriesTable, TextColumnsAreKeptButAreNotSeries) {
+  // As `forcescape series images` writes it: frame,file,tp0,...
+  const auto p = write("t.csv", "frame,file,tp0\n0,f_0001.png,1.5\n1,f_0002.png,2\n");
+  const auto t = read_series_table(p);
+  EXPECT_EQ(t.names, (std::vector<std::string>{"frame", "file", "tp0"}));
+  EXPECT_TRUE(t.units.empty());
+  EXPECT_EQ(t.column("tp0")[1], 2.0);
+  try {
+    t.column("file");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), p + ":2: 'f_0001.png' in column 'file' is not a finite number");
+  }
 }
 
 TEST(SeriesTable, ErrorsNameFileAndLine) {
