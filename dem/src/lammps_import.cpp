@@ -111,16 +111,13 @@ struct Scratch {
 
 }  // namespace
 
-void build_network(const DumpFrame& fa, const std::string& apath, const DumpFrame* fc,
-                   const std::string& cpath, const ColumnMap& map, const ImportOptions& opt,
-                   ContactNetwork& net) {
-  thread_local Scratch s;
+namespace {
+
+// Particles of an atom frame, sorted by id, with the id -> index table in s.index.
+void read_particles(const DumpFrame& fa, const std::string& apath, const ImportOptions& opt,
+                    ContactNetwork& net, Scratch& s) {
   const std::string ats = "timestep " + std::to_string(fa.timestep);
   auto afail = [&](const std::string& what) { return io::InputError::at(apath, ats + ": " + what); };
-
-  net.timestep = fa.timestep;
-  net.box = fa.box;
-  net.duplicate_rows = 0;
   const AtomCols a = atom_columns(fa.columns);
   if (a.id < 0) throw afail("missing atom column 'id'");
   if (a.x[0] < 0 || a.x[1] < 0) throw afail("missing atom position columns 'x' and 'y'");
@@ -168,12 +165,12 @@ void build_network(const DumpFrame& fa, const std::string& apath, const DumpFram
     auto d = std::adjacent_find(ids.begin(), ids.end());
     throw afail("duplicate atom id " + std::to_string(d == ids.end() ? -1 : *d));
   }
+}
 
-  net.contacts.clear();
-  net.extra_values.clear();
-  net.extra_names = opt.keep_columns;
-  if (!fc) return;
-
+// Contact rows in file order: ids resolved, forces split, vectors on id1 < id2.
+void read_contacts(const DumpFrame& fa, const std::string& apath, const DumpFrame* fc,
+                   const std::string& cpath, const ColumnMap& map, const ImportOptions& opt,
+                   ContactNetwork& net, Scratch& s) {
   const std::string cts = "timestep " + std::to_string(fc->timestep);
   auto cfail = [&](std::size_t row, const std::string& what) {
     return io::InputError::at(cpath, fc->first_row_line + static_cast<std::int64_t>(row),
@@ -264,8 +261,11 @@ void build_network(const DumpFrame& fa, const std::string& apath, const DumpFram
     c.wall = pi.wall || pj.wall;
     for (std::size_t k = 0; k < ne; ++k) net.extra_values[r * ne + k] = row[extra_cols[k]];
   }
+}
 
-  // Canonical order (id1, id2); a pair listed twice keeps its first row.
+// Canonical order (id1, id2); a pair listed twice keeps its first row.
+void canonicalize(ContactNetwork& net, Scratch& s) {
+  const std::size_t ne = net.extra_names.size();
   const std::size_t m = net.contacts.size();
   s.order.resize(m);
   std::iota(s.order.begin(), s.order.end(), 0u);
@@ -288,6 +288,24 @@ void build_network(const DumpFrame& fa, const std::string& apath, const DumpFram
   }
   net.contacts.swap(s.sorted);
   net.extra_values.swap(s.extra_sorted);
+}
+
+}  // namespace
+
+void build_network(const DumpFrame& fa, const std::string& apath, const DumpFrame* fc,
+                   const std::string& cpath, const ColumnMap& map, const ImportOptions& opt,
+                   ContactNetwork& net) {
+  thread_local Scratch s;
+  net.timestep = fa.timestep;
+  net.box = fa.box;
+  net.duplicate_rows = 0;
+  read_particles(fa, apath, opt, net, s);
+  net.contacts.clear();
+  net.extra_values.clear();
+  net.extra_names = opt.keep_columns;
+  if (!fc) return;
+  read_contacts(fa, apath, fc, cpath, map, opt, net, s);
+  canonicalize(net, s);
 }
 
 DumpPairReader::DumpPairReader(std::string atoms_path, std::string contacts_path, ColumnMap map,
