@@ -72,7 +72,7 @@ int cmd_demo(const Argv& argv) {
                  inputs.description.c_str());
     return 130;
   }
-  io::log_info("demo: stages (s, summed over threads): read " + std::to_string(sum.stage.read) +
+  io::log_info("demo: stages (CPU s, summed over threads): read " + std::to_string(sum.stage.read) +
                ", decode " + std::to_string(sum.stage.decode) + ", preprocess " +
                std::to_string(sum.stage.preprocess) + ", persistence " + std::to_string(sum.stage.persistence) +
                ", distance " + std::to_string(sum.stage.distance) + "; wall: store " +

@@ -67,6 +67,12 @@ int cmd_run(const Argv& argv) {
   io::log_info("run: " + std::to_string(sum.frames_computed) + " frames computed, " +
                std::to_string(sum.frames_resumed) + " found in the store, " +
                io::format_double(sum.seconds) + " s on " + std::to_string(sum.threads) + " threads");
+  const auto& st = sum.stage;
+  io::log_info("run: stages (CPU s, summed over threads): read " + io::format_double(st.read) + ", decode " +
+               io::format_double(st.decode) + ", preprocess " + io::format_double(st.preprocess) +
+               ", persistence " + io::format_double(st.persistence) + ", distance " +
+               io::format_double(st.distance) + "; wall: store " + io::format_double(st.store) +
+               ", analysis " + io::format_double(st.analysis) + ", report " + io::format_double(st.report));
   std::printf("store: %s\n", d.store.c_str());
   if (!d.report.empty()) std::printf("report: %s\n", d.report.c_str());
   return 0;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <exception>
 #include <filesystem>
@@ -46,6 +47,15 @@ namespace {
 double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
+
+// Per-stage times are the worker thread's CPU time, so they stay meaningful on a busy
+// machine (wall time per stage would count the time the thread waited for a core).
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+double cpu_since(double t0) { return thread_cpu_seconds() - t0; }
 
 std::vector<std::uint8_t> read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -434,27 +444,27 @@ class Runner {
 
   void compute_frame(std::int64_t j, FrameWork& w) {
     const std::string path = file_of(j);
-    auto t = Clock::now();
+    double t = thread_cpu_seconds();
     auto bytes = read_bytes(path);
     w.crc = crc_of(bytes);
     w.bytes = static_cast<std::int64_t>(bytes.size());
-    w.t.read += seconds_since(t);
-    t = Clock::now();
+    w.t.read += cpu_since(t);
+    t = thread_cpu_seconds();
     auto single = mix_.single();
     imaging::GreyImage raw = single ? imaging::decode_grey_image(bytes, path, *single)
                                     : imaging::read_grey_image(path, mix_);
-    w.t.decode += seconds_since(t);
-    t = Clock::now();
+    w.t.decode += cpu_since(t);
+    t = thread_cpu_seconds();
     imaging::GreyImage proc;
     try {
       proc = imaging::preprocess(raw, pre_);
     } catch (const std::invalid_argument& e) {
       throw io::InputError::at(path, std::string("frame ") + std::to_string(p_.frames[static_cast<std::size_t>(j)]) + ": " + e.what());
     }
-    w.t.preprocess += seconds_since(t);
+    w.t.preprocess += cpu_since(t);
     w.width = proc.width;
     w.height = proc.height;
-    t = Clock::now();
+    t = thread_cpu_seconds();
     if (proc.bits == 8)
       w.diagram = topology::cubical_persistence(
           topology::GridView<std::uint8_t>{proc.u8.data(), proc.width, proc.height, 1}, cub_);
@@ -463,7 +473,7 @@ class Runner {
           topology::GridView<std::uint16_t>{proc.u16.data(), proc.width, proc.height, 1}, cub_);
     w.diagram.canonicalize();
     w.measures = frame_measures(d_, w.diagram);
-    w.t.persistence += seconds_since(t);
+    w.t.persistence += cpu_since(t);
     if (j == preview_) {
       w.raw = as_8bit(raw);
       w.processed = as_8bit(proc);
@@ -477,14 +487,14 @@ class Runner {
       auto& w = work[i];
       try {
         const std::int64_t want = p_.frames[static_cast<std::size_t>(j0) + i];
-        auto t = Clock::now();
+        double t = thread_cpu_seconds();
         while (seq_next_ <= want) {
           if (!reader_->next(net_))
             throw io::InputError::at(d_.dem->atoms, "the dump pair ends at frame " + std::to_string(seq_next_) +
                                                         ", frame " + std::to_string(want) + " was expected");
           ++seq_next_;
         }
-        w.t.read += seconds_since(t);
+        w.t.read += cpu_since(t);
         w.timestep = net_.timestep;
         dem::graph_view(net_, gv_, w.graph);
         if (d_.classical) {
@@ -498,7 +508,7 @@ class Runner {
             w.classical.push_back(m.mobile_ratio);
           }
         }
-        w.t.preprocess += seconds_since(t);
+        w.t.preprocess += cpu_since(t);
       } catch (...) {
         w.error = std::current_exception();
         for (std::size_t k = i + 1; k < work.size(); ++k)  // the stream cannot go on
@@ -509,13 +519,13 @@ class Runner {
   }
 
   void compute_network(FrameWork& w) {
-    auto t = Clock::now();
+    double t = thread_cpu_seconds();
     w.diagram = topology::flag_persistence(w.graph, flag_);
     w.diagram.canonicalize();
     w.measures = frame_measures(d_, w.diagram);
     w.measures.insert(w.measures.end(), w.classical.begin(), w.classical.end());
     w.graph = {};
-    w.t.persistence += seconds_since(t);
+    w.t.persistence += cpu_since(t);
   }
 
   std::int64_t process_chunk(Store& s, std::int64_t j0, std::int64_t n, std::optional<io::Progress>& progress,
@@ -571,10 +581,10 @@ class Runner {
         const auto [i, k] = tasks[t];
         const std::int64_t prev = j0 + i - d_.w2_stride;
         const topology::Diagram& b = prev >= j0 ? work[static_cast<std::size_t>(prev - j0)].diagram : history_.at(prev);
-        auto start = Clock::now();
+        auto start = thread_cpu_seconds();
         auto& w = work[static_cast<std::size_t>(i)];
         w.w2[k] = topology::wasserstein(b, w.diagram, p_.w2_dims[k], wopt_).value;
-        w.t.distance += seconds_since(start);
+        w.t.distance += cpu_since(start);
       });
     }
 

@@ -222,7 +222,11 @@ Store::Store(const std::string& path, Mode mode) : impl_(std::make_unique<Impl>(
     impl_->file = Handle(H5Fopen(path.c_str(), mode == Mode::read ? H5F_ACC_RDONLY : H5F_ACC_RDWR,
                                  fapl.get()),
                          H5Fclose);
-    if (!impl_->file) throw io::InputError::at(path, "cannot open the HDF5 store");
+    if (!impl_->file)
+      throw io::InputError::at(path, std::string("cannot open the HDF5 store") +
+                                         (mode == Mode::write ? " for writing (is it open in another program? "
+                                                                "HDF5 locks a file while it is written)"
+                                                              : ""));
   }
 }
 

@@ -31,7 +31,7 @@ struct RunOptions {
   const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT): stop after the chunk
 };
 
-struct StageSeconds {  // summed over worker threads
+struct StageSeconds {  // CPU seconds summed over worker threads (read..distance)
   double read = 0, decode = 0, preprocess = 0, persistence = 0, distance = 0;
   double store = 0, analysis = 0, report = 0;  // wall time (main thread)
 };
