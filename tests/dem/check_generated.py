@@ -66,6 +66,51 @@ if engine == "lammps":
     same = r.returncode == 0 and open(out).read() == open(outz).read()
     print("lammps gzip dumps: %s" % ("identical measures" if same else "FAIL " + r.stderr))
     failures += not same
+# The last frame's diagram (dims 0..2) against GUDHI on the same graph, built here
+# from the raw text: Simplex_tree at -weight, vertices at -max incident weight, flag
+# expansion to dim 3, Z/2 cohomology with persistence_dim_max; exact multisets.
+try:
+    import gudhi
+except ImportError:
+    gudhi = None
+if gudhi is None:
+    print("note: python3-gudhi missing, diagram check skipped")
+else:
+    import math
+    frames_c = list(dem_raw.frames(contacts))
+    last = len(frames_c) - 1
+    _, _, rws = frames_c[last]
+    edges = {}
+    for x in rws:
+        a, b = int(x[id1]), int(x[id2])
+        key = (min(a, b), max(a, b))
+        if key in edges:
+            continue
+        edges[key] = abs(x[fn_cols[0]]) if len(fn_cols) == 1 else math.sqrt(sum(x[c] ** 2 for c in fn_cols))
+    st = gudhi.SimplexTree()
+    vmax = {}
+    for (a, b), w in edges.items():
+        vmax[a] = max(vmax.get(a, 0.0), w)
+        vmax[b] = max(vmax.get(b, 0.0), w)
+    for v, w in vmax.items():
+        st.insert([v], -w)
+    for (a, b), w in edges.items():
+        st.insert([a, b], -w)
+    st.expansion(3)
+    gd = []
+    for dim, (b, d) in st.persistence(homology_coeff_field=2, min_persistence=0, persistence_dim_max=True):
+        if dim > 2:
+            continue
+        birth, death = -b, (0.0 if math.isinf(d) else -d)
+        if birth != death:
+            gd.append((dim, birth, death))
+    r = subprocess.run([exe, "diagram", "dem", "--atoms", atoms, "--contacts", contacts, "--columns", cmap,
+                        "--frame", str(last), "--dims", "0,1,2"], capture_output=True, text=True)
+    eng = [(int(x["dim"]), float(x["birth"]), float(x["death"])) for x in csv.DictReader(r.stdout.splitlines())]
+    same = r.returncode == 0 and sorted(eng) == sorted(gd)
+    print("%s frame %d diagram vs GUDHI: %d points per dim %s: %s" % (
+        engine, last, len(eng), [sum(1 for p in eng if p[0] == k) for k in range(3)], "identical" if same else "FAIL"))
+    failures += not same
 if compared < 4:
     print("FAIL: only %d frames with a thermo pressure" % compared)
     failures += 1
