@@ -40,7 +40,7 @@ struct Complex {
   std::vector<Rank> adj_e;
 };
 
-Complex build(const WeightedGraph& g, double floor) {
+Complex build(const WeightedGraph& g, double floor, bool with_adjacency) {
   Complex c;
   std::vector<std::int64_t> ids;
   std::vector<std::size_t> kept;
@@ -73,6 +73,12 @@ Complex build(const WeightedGraph& g, double floor) {
     c.w[r] = g.edges[kept[r]].weight + 0.0;
     c.ends[r] = ends[kept[r]];
   }
+  if (!with_adjacency) return c;
+  // CSR adjacency, each list ascending: filling in lexicographic edge order puts, for
+  // every vertex, its smaller neighbours first (ascending), then its larger ones.
+  std::vector<Rank> by_ends(m);
+  std::iota(by_ends.begin(), by_ends.end(), Rank{0});
+  std::sort(by_ends.begin(), by_ends.end(), [&](Rank x, Rank y) { return c.ends[x] < c.ends[y]; });
   c.adj_start.assign(c.n_vertices + 1, 0);
   for (const auto& e : c.ends) {
     ++c.adj_start[e[0] + 1];
@@ -82,22 +88,12 @@ Complex build(const WeightedGraph& g, double floor) {
   c.adj_v.resize(2 * m);
   c.adj_e.resize(2 * m);
   std::vector<std::size_t> fill(c.adj_start.begin(), c.adj_start.end() - 1);
-  for (std::size_t r = 0; r < m; ++r) {
+  for (Rank r : by_ends) {
     auto [a, b] = c.ends[r];
     c.adj_v[fill[a]] = b;
-    c.adj_e[fill[a]++] = static_cast<Rank>(r);
+    c.adj_e[fill[a]++] = r;
     c.adj_v[fill[b]] = a;
-    c.adj_e[fill[b]++] = static_cast<Rank>(r);
-  }
-  for (std::size_t v = 0; v < c.n_vertices; ++v) {
-    std::vector<std::pair<std::uint32_t, Rank>> tmp;
-    for (std::size_t k = c.adj_start[v]; k < c.adj_start[v + 1]; ++k)
-      tmp.push_back({c.adj_v[k], c.adj_e[k]});
-    std::sort(tmp.begin(), tmp.end());
-    for (std::size_t k = 0; k < tmp.size(); ++k) {
-      c.adj_v[c.adj_start[v] + k] = tmp[k].first;
-      c.adj_e[c.adj_start[v] + k] = tmp[k].second;
-    }
+    c.adj_e[fill[b]++] = r;
   }
   return c;
 }
@@ -218,7 +214,7 @@ Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
   dg.cell_kind = CellKind::graph_edge;
   dg.floor = opt.floor;
   if (opt.dims.empty()) return dg;
-  const Complex c = build(g, opt.floor);
+  const Complex c = build(g, opt.floor, opt.dims.has(1) || opt.dims.has(2));
   const std::size_t m = c.w.size();
   auto& out = dg.points;
 
