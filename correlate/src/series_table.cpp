@@ -34,8 +34,9 @@ std::string_view unquote(std::string_view s) {
   return s;
 }
 
-std::vector<std::string_view> split(std::string_view line, bool comma) {
-  std::vector<std::string_view> out;
+// Fields of one line into `out` (reused between lines: no allocation per row).
+void split(std::string_view line, bool comma, std::vector<std::string_view>& out) {
+  out.clear();
   if (comma) {
     std::size_t start = 0;
     while (true) {
@@ -55,7 +56,6 @@ std::vector<std::string_view> split(std::string_view line, bool comma) {
       i = j;
     }
   }
-  return out;
 }
 
 bool is_missing(std::string_view f) {
@@ -110,6 +110,7 @@ SeriesTable read_series_table(const std::string& path) {
   std::int64_t lineno = 0;
   std::optional<bool> comma;  // delimiter, decided on the first non-comment line
   std::vector<std::string> last_comment;
+  std::vector<std::string_view> fields;
   bool header_done = false, units_possible = false;
   std::size_t ncol = 0;
   while (std::getline(in, raw)) {
@@ -121,12 +122,13 @@ SeriesTable read_series_table(const std::string& path) {
     if (line.front() == '#') {
       if (!header_done) {
         last_comment.clear();
-        for (auto f : split(line.substr(1), false)) last_comment.emplace_back(f);
+        split(line.substr(1), false, fields);
+        for (auto f : fields) last_comment.emplace_back(f);
       }
       continue;
     }
     if (!comma) comma = line.find(',') != std::string_view::npos;
-    auto fields = split(line, *comma);
+    split(line, *comma, fields);
     if (!header_done) {
       header_done = true;
       ncol = fields.size();
