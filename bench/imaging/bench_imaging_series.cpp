@@ -7,6 +7,8 @@
 //
 // usage: bench_imaging_series [--sizes 1024,2048] [--frames 200,50] [--threads 1,2]
 //                             [--distinct 12] [--dir DIR] [--threshold 90]
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -24,6 +26,13 @@ namespace fs = std::filesystem;
 using namespace forcescape;
 
 namespace {
+
+double process_cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 std::vector<long> parse_list(const std::string& s) {
   std::vector<long> v;
@@ -86,10 +95,12 @@ int main(int argc, char** argv) {
     }
   }
   io::set_log_level(io::LogLevel::warn);
-  std::printf("%-6s %-7s %-4s %9s %9s %11s %12s %8s\n", "size", "threads", "w2", "frames/s",
-              "decode", "preprocess", "persistence", "W2");
-  std::printf("%-6s %-7s %-4s %9s %9s %11s %12s %8s\n", "", "", "", "(wall)", "ms/frame",
-              "ms/frame", "ms/frame", "ms/frame");
+  // cores: CPU time the process got / wall time (how much of the machine it had);
+  // free-core rate: threads / (CPU time per frame), the rate with the cores to itself.
+  std::printf("%-6s %-7s %-4s %9s %6s %10s %9s %11s %12s %8s\n", "size", "threads", "w2",
+              "frames/s", "cores", "free-core", "decode", "preprocess", "persistence", "W2");
+  std::printf("%-6s %-7s %-4s %9s %6s %10s %9s %11s %12s %8s\n", "", "", "", "(wall)", "got",
+              "frames/s", "ms/frame", "ms/frame", "ms/frame", "ms/frame");
   for (std::size_t si = 0; si < sizes.size(); ++si) {
     const long s = sizes[si];
     const long n = frames[std::min(si, frames.size() - 1)];
@@ -105,11 +116,15 @@ int main(int argc, char** argv) {
         o.progress = false;
         o.max_frames = n;
         std::int64_t rows = 0;
+        const double cpu0 = process_cpu_seconds();
         const auto sum = imaging::run_image_series(*src, o, [&](const imaging::FrameRow&) { ++rows; });
+        const double cpu = process_cpu_seconds() - cpu0;
         const double f = static_cast<double>(sum.frames);
-        std::printf("%-6ld %-7ld %-4s %9.1f %9.2f %11.2f %12.2f %8.2f\n", s, t, w2 ? "yes" : "no",
-                    f / sum.wall_seconds, 1e3 * sum.stage.decode / f, 1e3 * sum.stage.preprocess / f,
-                    1e3 * sum.stage.persistence / f, 1e3 * sum.stage.distance / f);
+        std::printf("%-6ld %-7ld %-4s %9.1f %6.2f %10.1f %9.2f %11.2f %12.2f %8.2f\n", s, t,
+                    w2 ? "yes" : "no", f / sum.wall_seconds, cpu / sum.wall_seconds,
+                    static_cast<double>(t) * f / cpu, 1e3 * sum.stage.decode / f,
+                    1e3 * sum.stage.preprocess / f, 1e3 * sum.stage.persistence / f,
+                    1e3 * sum.stage.distance / f);
         std::fflush(stdout);
       }
   }

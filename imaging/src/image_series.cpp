@@ -375,6 +375,9 @@ SeriesSummary Runner::run() {
   OpenCvThreadsGuard cv_threads;
   SeriesSummary sum;
   sum.threads = resolve_threads(opt_.threads);
+  // Frames are the unit of parallelism here: the engine runs one thread per grid, so
+  // --threads N uses N cores (and its own CPU time is the worker's, as measured).
+  opt_.cubical.threads = 1;
   window_ = 2 * sum.threads + 2;
   if (src_.size() >= 0) end_ = src_.size();
   if (opt_.max_frames >= 0) end_ = std::min(end_, opt_.max_frames);
