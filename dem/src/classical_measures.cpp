@@ -189,11 +189,19 @@ struct UnionFind {
 double percolation_threshold(const ContactNetwork& net, int axis, double band,
                              const std::vector<std::pair<double, std::pair<std::int32_t, std::int32_t>>>& edges_desc) {
   std::vector<std::uint8_t> f(net.particles.size(), 0);
-  const double lo = net.box.lo[axis], hi = net.box.hi[axis];
+  // Faces of the packing, not of the box: a LAMMPS box with fixed boundaries is often
+  // much taller than the packing (B_shear: the top wall sits far below the box top).
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& p : net.particles) {
+    const double r = std::isfinite(p.radius) ? p.radius : 0.0;
+    lo = std::min(lo, p.x[axis] - r);
+    hi = std::max(hi, p.x[axis] + r);
+  }
   for (std::size_t k = 0; k < net.particles.size(); ++k) {
     const double x = net.particles[k].x[axis];
-    if (x - lo <= band) f[k] |= 1;
-    if (hi - x <= band) f[k] |= 2;
+    const double r = std::isfinite(net.particles[k].radius) ? net.particles[k].radius : 0.0;
+    if (x - r - lo <= band) f[k] |= 1;
+    if (hi - x - r <= band) f[k] |= 2;
     if (f[k] == 3) return kNaN;  // box thinner than two bands: undefined
   }
   UnionFind uf(net.particles.size(), std::move(f));

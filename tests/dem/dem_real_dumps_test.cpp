@@ -306,3 +306,27 @@ TEST(RealDumps, DetectedContactsEqualTheEnginesOnPeriodicFrames) {
 
 }  // namespace
 }  // namespace forcescape::dem
+
+namespace forcescape::dem {
+namespace {
+
+// The differential network of the sheared layer spans bottom to top wall (y, fixed
+// boundaries, box much taller than the packing) and the periodic x direction without
+// using boundary-crossing contacts; the threshold is one of the |dfn| values, at most
+// the largest.
+TEST(RealDumps, DifferentialNetworkPercolatesBetweenTheWalls) {
+  FORCESCAPE_REQUIRE_SHARED();
+  const auto nets = load(kB);
+  for (std::size_t k = 0; k + 1 < nets.size(); ++k) {
+    const DynamicMeasures d = dynamic_measures(nets[k], nets[k + 1]);
+    EXPECT_TRUE(std::isfinite(d.percolation_tb)) << nets[k].timestep;
+    EXPECT_GE(d.percolation_tb, 0);
+    double maxd = 0;
+    for (const auto& c : nets[k].contacts) maxd = std::max(maxd, c.fn_mag);
+    for (const auto& c : nets[k + 1].contacts) maxd = std::max(maxd, c.fn_mag);
+    EXPECT_LE(d.percolation_tb, 2 * maxd);
+  }
+}
+
+}  // namespace
+}  // namespace forcescape::dem

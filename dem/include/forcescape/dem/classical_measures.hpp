@@ -61,7 +61,8 @@ struct DynamicMeasures {
   double percolation_tb = kNaN;  // y faces (z faces in 3D are not reported)
 };
 
-// Faces: particles within `face_band` (default: the largest diameter) of the box face.
+// Faces: particles whose surface is within `face_band` (default: the largest diameter)
+// of the packing's extent along the axis (min / max of x -+ r over the particles).
 // In a periodic direction contacts crossing the boundary are left out (they would join
 // the two faces trivially).
 DynamicMeasures dynamic_measures(const ContactNetwork& t, const ContactNetwork& next,
