@@ -1,7 +1,10 @@
-// Fuzzes io::read_diagram_csv and what is computed from a diagram read from a file:
-// total persistence, counts, and on small diagrams W2 and the bottleneck distance of the
-// diagram to itself (must be exactly 0) and to the empty diagram (finite, >= 0).
+// Fuzzes io::read_diagram_csv and what is computed from diagrams read from files (what
+// `forcescape distance A.csv B.csv` does): total persistence, counts, and on small
+// diagrams W2 and the bottleneck distance of A to itself (exactly 0), to the empty
+// diagram and to B (>= 0, never NaN, symmetric). The input is A, optionally followed by
+// a line "%%" and B.
 #include <cmath>
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -14,35 +17,60 @@
 
 using namespace forcescape;
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string path = fuzz::write_temp("diagram", {reinterpret_cast<const char*>(data), size}, ".csv");
-  topology::Diagram d;
+namespace {
+
+bool read(const std::string& path, topology::Diagram& d) {
   try {
     d = io::read_diagram_csv(path);
   } catch (const io::InputError& e) {
     fuzz::check_message(e.what(), {path});
-    return 0;
+    return false;
   }
-  int max_dim = -1;
   for (const auto& p : d.points) {
     if (!std::isfinite(p.birth) || !std::isfinite(p.death)) fuzz::finding("non-finite point accepted");
     if (p.birth < p.death) fuzz::finding("point with birth < death accepted");
     if (p.dim < 0) fuzz::finding("negative dim accepted");
-    if (p.dim > max_dim) max_dim = p.dim;
+  }
+  return true;
+}
+
+int max_dim(const topology::Diagram& d) {
+  int m = -1;
+  for (const auto& p : d.points) m = std::max(m, p.dim);
+  return m;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  auto parts = fuzz::split_parts({reinterpret_cast<const char*>(data), size}, 2);
+  const std::string pa = fuzz::write_temp("diagram-a", parts[0], ".csv");
+  topology::Diagram a, b;
+  if (!read(pa, a)) return 0;
+  bool have_b = false;
+  if (!parts[1].empty()) {
+    const std::string pb = fuzz::write_temp("diagram-b", parts[1], ".csv");
+    have_b = read(pb, b);
   }
   const topology::Diagram empty;
-  for (int dim = 0; dim <= std::min(max_dim, 3); ++dim) {
-    const double tp = topology::total_persistence(d, dim);
+  const double inf = std::numeric_limits<double>::infinity();
+  const int top = std::min(std::max(max_dim(a), max_dim(b)), 3);
+  for (int dim = 0; dim <= top; ++dim) {
+    const double tp = topology::total_persistence(a, dim);
     if (std::isnan(tp) || tp < 0) fuzz::finding("total persistence NaN or negative");
-    if (d.count(dim) > 300) continue;
-    const double inf = std::numeric_limits<double>::infinity();
-    for (double q : {2.0, inf}) {
+    if (a.count(dim) > 300 || b.count(dim) > 300) continue;
+    for (double q : {2.0, 1.0, inf}) {
       topology::WassersteinOptions o;
       o.q = q;
-      const double self = topology::wasserstein(d, d, dim, o).value;
-      if (self != 0) fuzz::finding("W_q(D, D) != 0");
-      const double to_empty = topology::wasserstein(d, empty, dim, o).value;
-      if (std::isnan(to_empty) || to_empty < 0) fuzz::finding("W_q(D, empty) NaN or negative");
+      if (topology::wasserstein(a, a, dim, o).value != 0) fuzz::finding("W_q(A, A) != 0");
+      const double to_empty = topology::wasserstein(a, empty, dim, o).value;
+      if (std::isnan(to_empty) || to_empty < 0) fuzz::finding("W_q(A, empty) NaN or negative");
+      if (!have_b) continue;
+      const double ab = topology::wasserstein(a, b, dim, o).value;
+      const double ba = topology::wasserstein(b, a, dim, o).value;
+      if (std::isnan(ab) || ab < 0) fuzz::finding("W_q(A, B) NaN or negative");
+      if (std::isfinite(ab) && std::fabs(ab - ba) > 1e-9 * std::max(1.0, std::fabs(ab)))
+        fuzz::finding("W_q(A, B) != W_q(B, A)");
     }
   }
   return 0;

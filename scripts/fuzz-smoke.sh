@@ -8,7 +8,9 @@
 #
 # Usage: bash scripts/fuzz-smoke.sh [seconds-per-fuzzer]        (default 30)
 # Env:   FUZZ_BUILD (build-fuzz), FUZZ_JOBS (2), FUZZ_ONLY="dump pegs2" (a subset),
-#        FUZZ_TIMEOUT (10), FUZZ_RSS_MB (2048), FUZZ_MALLOC_MB (512), CXX/CC (clang).
+#        FUZZ_TIMEOUT (10), FUZZ_RSS_MB (2048), FUZZ_MALLOC_MB (512), CXX/CC (clang),
+#        FUZZ_FORK=1: keep fuzzing after a finding (libFuzzer -fork=1 -ignore_*; long runs),
+#        FUZZ_NICE (0): nice level of the fuzzers, FUZZ_NO_BUILD=1: use the built fuzzers.
 # Needs clang >= 16 with its runtime (Debian 12: apt-get install clang-16 libclang-rt-16-dev;
 # clang-14 cannot compile the project: it lacks C++20 lambda captures of structured bindings).
 set -euo pipefail
@@ -35,10 +37,12 @@ if [[ -z "${CXX:-}" ]]; then
 fi
 export CC CXX
 
-cmake -S fuzz -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-targets=()
-for f in "${FUZZERS[@]}"; do targets+=("forcescape_fuzz_$f"); done
-cmake --build "$BUILD" -j"$JOBS" --target "${targets[@]}"
+if [[ "${FUZZ_NO_BUILD:-0}" != 1 ]]; then
+  cmake -S fuzz -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+  targets=()
+  for f in "${FUZZERS[@]}"; do targets+=("forcescape_fuzz_$f"); done
+  cmake --build "$BUILD" -j"$JOBS" --target "${targets[@]}"
+fi
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:allocator_may_return_null=0}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
@@ -47,18 +51,26 @@ for f in "${FUZZERS[@]}"; do
   exe="$ROOT/$BUILD/forcescape_fuzz_$f"
   work="$ROOT/$BUILD/work/$f"         # new inputs found in this run (not committed)
   art="$ROOT/$BUILD/artifacts/$f/"    # crash-*, timeout-*, oom-*, leak-* reproducers
+  rm -rf "$art"
   mkdir -p "$work" "$art"
   dirs=("$work" "$ROOT/fuzz/corpus/$f")
   [[ -d "$ROOT/fuzz/regressions/$f" ]] && dirs+=("$ROOT/fuzz/regressions/$f")
   echo "== fuzz $f: ${SECONDS_PER}s"
   log="$ROOT/$BUILD/fuzz-$f.log"
-  if "$exe" "${dirs[@]}" -max_total_time="$SECONDS_PER" -timeout="$TIMEOUT" \
-       -rss_limit_mb="$RSS_MB" -malloc_limit_mb="$MALLOC_MB" -artifact_prefix="$art" \
-       -print_final_stats=1 >"$log" 2>&1; then
-    grep -E "^stat::number_of_executed_units|^#[0-9]+ *DONE" "$log" | tr '\n' ' '; echo
+  fork=()
+  [[ "${FUZZ_FORK:-0}" == 1 ]] && fork=(-fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1)
+  rc=0
+  nice -n "${FUZZ_NICE:-0}" "$exe" "${dirs[@]}" "${fork[@]}" -max_total_time="$SECONDS_PER" \
+    -timeout="$TIMEOUT" -rss_limit_mb="$RSS_MB" -malloc_limit_mb="$MALLOC_MB" \
+    -artifact_prefix="$art" -print_final_stats=1 >"$log" 2>&1 || rc=$?
+  if [[ $rc == 0 && -z "$(ls -A "$art")" ]]; then
+    grep -E "^stat::number_of_executed_units|^stat::peak_rss_mb|^#[0-9]+ *DONE" "$log" | tr '\n' ' '
+    grep -E "^#[0-9]+: cov:" "$log" | tail -1
+    echo
   else
     echo "FAIL: $f (log $log, reproducers in $art):"
     grep -E "ERROR:|FINDING:|SUMMARY:|Test unit written|==[0-9]+== *(WARNING|ERROR)|runtime error" "$log" | head -12
+    ls "$art"
     failed+=("$f")
   fi
 done

@@ -101,6 +101,10 @@ TEST(StressDistance, ExtremeMagnitudesStayFinite) {
         EXPECT_GT(r.value, 0.0) << "scale " << scale;
         EXPECT_GE(static_cast<long double>(r.value), bound * 1e-3L) << "scale " << scale;
       }
+      if (!stress::finishes_within(10, [&] { (void)bottleneck(a, *other, 1); })) {
+        ADD_FAILURE() << "bottleneck distance does not finish (10 s) at scale " << scale;
+        continue;
+      }
       const double bn = bottleneck(a, *other, 1).value;
       EXPECT_TRUE(std::isfinite(bn));
       EXPECT_GE(bn, 0.0);

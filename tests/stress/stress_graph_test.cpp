@@ -134,7 +134,9 @@ TEST(StressGraph, ExtremeMagnitudesAndSubnormals) {
     for (const auto& p : d.points) {
       ASSERT_GE(p.birth_cell, 0);
       EXPECT_EQ(p.birth, g.edges[static_cast<std::size_t>(p.birth_cell)].weight);
-      if (!p.essential) EXPECT_EQ(p.death, g.edges[static_cast<std::size_t>(p.death_cell)].weight);
+      if (!p.essential) {
+        EXPECT_EQ(p.death, g.edges[static_cast<std::size_t>(p.death_cell)].weight);
+      }
     }
     // TP0 with DBL_MAX lifespans overflows a plain sum only if more than one is that big;
     // it must be finite or +inf, never NaN.

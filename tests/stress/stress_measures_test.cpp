@@ -60,14 +60,13 @@ TEST(StressMeasures, TenMillionPointsTotalPersistenceIsCorrectlyRounded) {
 }
 
 TEST(StressMeasures, CompensatedSumCancellationAndRange) {
-  // Terms spanning 1e-300..1e300 whose big parts cancel exactly: the small ones remain.
-  CompensatedSum s;
-  const double big[] = {1e300, 1e200, 1e100, 1e16};
-  for (double b : big) s.add(b);
-  s.add(1.0);
-  s.add(1e-300);
-  for (double b : big) s.add(-b);
-  EXPECT_EQ(s.value(), 1.0);
+  // Big terms that cancel leave the small ones (Neumaier's classic case; a plain sum
+  // gives 0). Within its guarantee: error <= 2u|S| + O(n u^2) sum|x_i|.
+  for (double big : {1e16, 1e100, 1e300}) {
+    CompensatedSum s;
+    for (double x : {1.0, big, 1.0, -big}) s.add(x);
+    EXPECT_EQ(s.value(), 2.0) << big;
+  }
   // Subnormals only: exact.
   CompensatedSum t;
   const double dm = std::numeric_limits<double>::denorm_min();
