@@ -96,8 +96,6 @@ void run(const char* label, int dim, std::int64_t n, int frames, const std::stri
   double t_parse = 1e300;
   for (int rep = 0; rep < repeats; ++rep) {
     fs::dem::DumpReader ra(atoms), rc(contacts);
-    fs::dem::DumpPairReader probe(atoms, contacts, map);  // unused; keeps files warm
-    (void)probe;
     ra.set_selector([](const std::vector<std::string>& c) {
       std::vector<bool> m(c.size(), false);
       for (std::size_t k = 0; k < c.size(); ++k)

@@ -280,16 +280,16 @@ TEST(RealDumps, DetectedContactsEqualTheEnginesOnPeriodicFrames) {
   for (const auto& dumped : load(kA01)) {
     ContactNetwork det = dumped;
     detect_contacts(det);
-    std::size_t ia = 0, ib = 0, only_dump = 0, only_det = 0, both = 0;
+    std::size_t ia = 0, ib = 0, both = 0;
     const auto& a = dumped.contacts;
     const auto& b = det.contacts;
     while (ia < a.size() || ib < b.size()) {
       if (ib == b.size() || (ia < a.size() && pair_less(a[ia], b[ib]))) {
         EXPECT_LT(a[ia].overlap, 2e-7) << "missed contact " << a[ia].id1 << "-" << a[ia].id2;
-        ++only_dump, ++ia;
+        ++ia;
       } else if (ia == a.size() || pair_less(b[ib], a[ia])) {
         EXPECT_LT(b[ib].overlap, 2e-7) << "extra contact " << b[ib].id1 << "-" << b[ib].id2;
-        ++only_det, ++ib;
+        ++ib;
       } else {
         EXPECT_NEAR(a[ia].overlap, b[ib].overlap, 2e-7);
         EXPECT_NEAR(norm(a[ia].branch - b[ib].branch), 0, 1e-12);
@@ -298,7 +298,6 @@ TEST(RealDumps, DetectedContactsEqualTheEnginesOnPeriodicFrames) {
     }
     // Every contact with an overlap beyond the precision is found (checked above).
     EXPECT_GT(both, 0u) << dumped.timestep;
-    (void)only_dump, (void)only_det;
     ++frames;
   }
   EXPECT_EQ(frames, 8);
