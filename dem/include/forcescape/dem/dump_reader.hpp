@@ -39,7 +39,7 @@ struct DumpFrame {
   int find(std::string_view name) const;
 };
 
-class LineSource;  // gz/plain buffered line reader (dump_reader.cpp)
+class LineSource;  // gz/plain buffered line reader (src/line_source.hpp, private)
 
 class DumpReader {
  public:
