@@ -32,7 +32,6 @@ struct Clock {
     return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
   }
 };
-double seconds(double a, double b) { return b - a; }
 double wall() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -91,42 +90,37 @@ void run(const char* label, int dim, std::int64_t n, int frames, const std::stri
   const auto map = fs::dem::ColumnMap::parse("id1=2,id2=3,fn=5,fnx=6,fny=7,fnz=8,ftx=9,fty=10,ftz=11,ft=12");
   double bytes = static_cast<double>(std::filesystem::file_size(atoms) + std::filesystem::file_size(contacts));
 
-  // 1. Parse only (the same columns the importer asks for). Best of `repeats` passes:
-  // the machine is shared, the minimum is the least disturbed measurement.
-  double t_parse = 1e300;
-  for (int rep = 0; rep < repeats; ++rep) {
-    fs::dem::DumpReader ra(atoms), rc(contacts);
-    ra.set_selector([](const std::vector<std::string>& c) {
-      std::vector<bool> m(c.size(), false);
-      for (std::size_t k = 0; k < c.size(); ++k)
-        m[k] = c[k] == "id" || c[k] == "type" || c[k] == "x" || c[k] == "y" || c[k] == "z" ||
-               c[k] == "vx" || c[k] == "vy" || c[k] == "vz" || c[k] == "radius" || c[k] == "omegaz";
-      return m;
-    });
-    rc.set_selector([](const std::vector<std::string>& c) {
-      std::vector<bool> m(c.size(), true);
-      m[0] = false;  // index
-      m[3] = false;  // dist
-      return m;
-    });
-    fs::dem::DumpFrame fa, fc;
-    const auto t0 = Clock::now();
-    while (ra.next(fa) && rc.next(fc)) {
-    }
-    t_parse = std::min(t_parse, seconds(t0, Clock::now()));
-  }
-
-  // 2. The whole per-frame pipeline, timed by stage; best of `repeats` passes.
-  double t_import = 0, t_measures = 0, t_graph = 0, t_pers = 0, best = 1e300, wall_total = 0;
+  // The per-frame pipeline, each stage timed in the same pass: parse (DumpReader, the
+  // columns the importer asks for), network (build_network), static measures, graph
+  // view, persistence. This is what DumpPairReader::next + the CLI do per frame. Best of
+  // `repeats` passes: the machine is shared, the minimum is the least disturbed one.
+  auto atom_cols = [](const std::vector<std::string>& c) {
+    std::vector<bool> m(c.size(), false);
+    for (std::size_t k = 0; k < c.size(); ++k)
+      m[k] = c[k] == "id" || c[k] == "type" || c[k] == "x" || c[k] == "y" || c[k] == "z" || c[k] == "vx" ||
+             c[k] == "vy" || c[k] == "vz" || c[k] == "radius" || c[k] == "omegaz";
+    return m;
+  };
+  auto contact_cols = [&map](const std::vector<std::string>& c) {
+    std::vector<bool> m(c.size(), false);
+    for (int k : map.resolve(c))
+      if (k >= 0) m[static_cast<std::size_t>(k)] = true;
+    return m;
+  };
+  double best = 1e300, wall_best = 0;
+  double st[5] = {0, 0, 0, 0, 0};  // parse, network, measures, graph, persistence
   std::vector<double> totals;
   std::size_t contacts_total = 0, points = 0;
   int done = 0;
   for (int rep = 0; rep < repeats; ++rep) {
-    double ti = 0, tm = 0, tg = 0, tp = 0;
+    double t[5] = {0, 0, 0, 0, 0};
     const double w0 = wall();
     contacts_total = points = 0;
     done = 0;
-    fs::dem::DumpPairReader r(atoms, contacts, map);
+    fs::dem::DumpReader ra(atoms), rc(contacts);
+    ra.set_selector(atom_cols);
+    rc.set_selector(contact_cols);
+    fs::dem::DumpFrame fa, fc;
     fs::dem::ContactNetwork net;
     fs::topology::WeightedGraph g;
     fs::topology::FlagOptions fo;
@@ -135,43 +129,43 @@ void run(const char* label, int dim, std::int64_t n, int frames, const std::stri
     mo.mu = 0.5;
     double sink = 0;
     for (;;) {
-      auto t0 = Clock::now();
-      if (!r.next(net)) break;
-      auto t1 = Clock::now();
-      const auto m = fs::dem::static_measures(net, mo);
-      sink += m.pressure;
-      auto t2 = Clock::now();
+      const double c0 = Clock::now();
+      if (!ra.next(fa) || !rc.next(fc)) break;
+      const double c1 = Clock::now();
+      fs::dem::build_network(fa, atoms, &fc, contacts, map, {}, net);
+      const double c2 = Clock::now();
+      sink += fs::dem::static_measures(net, mo).pressure;
+      const double c3 = Clock::now();
       fs::dem::graph_view(net, {}, g);
-      auto t3 = Clock::now();
+      const double c4 = Clock::now();
       const auto d = fs::topology::flag_persistence(g, fo);
-      auto t4 = Clock::now();
-      ti += seconds(t0, t1), tm += seconds(t1, t2), tg += seconds(t2, t3), tp += seconds(t3, t4);
+      const double c5 = Clock::now();
+      t[0] += c1 - c0, t[1] += c2 - c1, t[2] += c3 - c2, t[3] += c4 - c3, t[4] += c5 - c4;
       contacts_total += net.contacts.size();
       points += d.size();
       ++done;
     }
     if (sink == 12345.678) std::printf("-");
-    const double tot = ti + tm + tg + tp;
+    const double tot = t[0] + t[1] + t[2] + t[3] + t[4];
     totals.push_back(tot);
     if (tot < best) {
       best = tot;
-      t_import = ti, t_measures = tm, t_graph = tg, t_pers = tp;
-      wall_total = wall() - w0;
+      std::copy(t, t + 5, st);
+      wall_best = wall() - w0;
     }
   }
   std::sort(totals.begin(), totals.end());
-  const double total = best;
+  const double ms = 1e3 / done;
   std::printf("%s: %d frames, %lld particles, %.0f contacts/frame, %.1f MB text, %.0f points/frame\n", label,
               done, static_cast<long long>(n), static_cast<double>(contacts_total) / done, bytes / 1e6,
               static_cast<double>(points) / done);
-  std::printf("  best of %d: %.3f s CPU = %.1f frames/s  (%.2f ms/frame; median pass %.1f frames/s); wall %.3f s = %.1f frames/s\n",
-              repeats, total, done / total, 1e3 * total / done, done / totals[totals.size() / 2], wall_total,
-              done / wall_total);
-  std::printf("  import %.2f ms/frame (of which parse %.2f ms = %.0f%% of the total, %.0f MB/s),\n",
-              1e3 * t_import / done, 1e3 * t_parse / done, 100 * t_parse / total, bytes / 1e6 / t_parse);
-  std::printf("  network build %.2f, static measures %.2f, graph view %.2f, persistence dims 0,1 %.2f ms/frame\n",
-              1e3 * (t_import - t_parse) / done, 1e3 * t_measures / done, 1e3 * t_graph / done,
-              1e3 * t_pers / done);
+  std::printf("  best of %d: %.3f s CPU = %.1f frames/s (%.2f ms/frame; median pass %.1f frames/s); "
+              "wall %.3f s = %.1f frames/s\n",
+              repeats, best, done / best, best * ms, done / totals[totals.size() / 2], wall_best, done / wall_best);
+  std::printf("  parse %.2f ms/frame = %.0f%% of the time (%.0f MB/s); network %.2f, static measures %.2f, "
+              "graph view %.2f, persistence dims 0,1 %.2f ms/frame (%.0f%%)\n",
+              st[0] * ms, 100 * st[0] / best, bytes / 1e6 / st[0], st[1] * ms, st[2] * ms, st[3] * ms, st[4] * ms,
+              100 * st[4] / best);
 }
 
 }  // namespace
