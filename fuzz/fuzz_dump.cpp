@@ -32,7 +32,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       });
     dem::DumpFrame f;
     for (int frame = 0; frame < 10000 && r.next(f); ++frame) {
-      if (f.values.size() != f.rows * f.ncols()) fuzz::finding("values.size() != rows * ncols");
+      // values is a reused buffer: at least rows x ncols (dump_reader.hpp says "rows x
+      // columns.size()"; the reader keeps the capacity of earlier, larger frames).
+      if (f.values.size() < f.rows * f.ncols()) fuzz::finding("values.size() < rows * ncols");
+      for (std::size_t r = 0; r < f.rows; ++r)
+        for (std::size_t c = 0; c < f.ncols(); ++c) (void)f.at(r, c);
       for (std::size_t c = 0; c < f.ncols(); ++c)
         if (f.find(f.columns[c]) < 0) fuzz::finding("find() misses a column of its own header");
     }

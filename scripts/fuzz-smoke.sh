@@ -65,7 +65,7 @@ for f in "${FUZZERS[@]}"; do
     -artifact_prefix="$art" -print_final_stats=1 >"$log" 2>&1 || rc=$?
   if [[ $rc == 0 && -z "$(ls -A "$art")" ]]; then
     grep -E "^stat::number_of_executed_units|^stat::peak_rss_mb|^#[0-9]+ *DONE" "$log" | tr '\n' ' '
-    grep -E "^#[0-9]+: cov:" "$log" | tail -1
+    grep -E "^#[0-9]+: cov:" "$log" | tail -1 || true
     echo
   else
     echo "FAIL: $f (log $log, reproducers in $art):"
