@@ -5,6 +5,7 @@
 // Skipped visibly when the data or the python modules are missing.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <sstream>
 
 #include "forcescape/imaging/frame_source.hpp"
@@ -47,6 +48,9 @@ struct Case {
   const char* threshold;
   int radius;
 };
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.channel << " threshold " << c.threshold << " R " << c.radius;
+}
 
 }  // namespace
 
@@ -82,7 +86,15 @@ TEST_P(OracleOnStep09, PreprocessEqualsOpenCvPython) {
 INSTANTIATE_TEST_SUITE_P(Cases, OracleOnStep09,
                          ::testing::Values(Case{"green", "90", 2}, Case{"green", "p90", 2},
                                            Case{"luminance", "90", 2}, Case{"red", "p75", 3},
-                                           Case{"green", "none", 0}, Case{"green-red/2", "p95", 1}));
+                                           Case{"green", "none", 0}, Case{"green-red/2", "p95", 1}),
+                         [](const ::testing::TestParamInfo<Case>& p) {
+                           std::string n = std::string(p.param.channel) + "_t" +
+                                           p.param.threshold + "_R" +
+                                           std::to_string(p.param.radius);
+                           for (char& c : n)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return n;
+                         });
 
 TEST(OracleOnStep09Series, TpAndCountsEqualGudhiOnOpenCvPythonFrames) {
   require_oracle();
