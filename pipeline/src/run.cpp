@@ -243,9 +243,12 @@ class Runner {
     return p_.files[static_cast<std::size_t>(p_.frames[static_cast<std::size_t>(j)])];
   }
 
-  Store create_store() {
-    if (fs::exists(d_.store)) fs::remove(d_.store);
-    Store s(d_.store, Store::Mode::create);
+  Store create_store() { return create_store(d_.store, nullptr); }
+
+  // old: the store being resumed (its global range is reused, not recomputed).
+  Store create_store(const std::string& path, const Store* old) {
+    if (fs::exists(path)) fs::remove(path);
+    Store s(path, Store::Mode::create);
     s.set_attr("/", "format", kStoreFormat);
     s.set_attr("/", "format_version", kStoreFormatVersion);
     s.set_attr("/", "forcescape_version", forcescape::version);
@@ -302,7 +305,14 @@ class Runner {
       s.set_attr("/series/w2_" + std::to_string(dim), "q", d_.q);
     }
     write_signals(s);
-    if (p_.global_range_pass) global_range_pass(s);
+    if (p_.global_range_pass) {
+      if (old) {
+        s.set_attr("/run", "global_lo", old->attr_int("/run", "global_lo"));
+        s.set_attr("/run", "global_hi", old->attr_int("/run", "global_hi"));
+      } else {
+        global_range_pass(s);
+      }
+    }
     s.flush();
     return s;
   }
@@ -374,8 +384,40 @@ class Runner {
     s.set_attr("/run", "global_hi", all.hi);
   }
 
+  // Resume: verify the old store read-only, then write a new one by replaying its
+  // stored frames chunk by chunk through the same store calls an uninterrupted run
+  // makes (no frame recomputed), and swap it in. So a resumed run's file is
+  // byte-identical to an uninterrupted run's, and a chunk cut off mid-write is dropped.
   Store open_for_resume() {
-    Store s(d_.store, Store::Mode::write);
+    std::optional<Store> s;
+    {
+      Store old(d_.store, Store::Mode::read);
+      verify_for_resume(old);
+      const std::int64_t done = frames_done(old);
+      // Everything stored, the analysis too: nothing to write (the report is redone).
+      if (done == p_.work_frames() && old.attr_int("/", "complete") == 1) return old;
+      s.emplace(create_store(d_.store + ".resume", &old));
+      {
+        for (std::int64_t j0 = 0; j0 < done; j0 += d_.chunk) {
+          const std::int64_t n = std::min<std::int64_t>(d_.chunk, done - j0);
+          auto work = load_stored_chunk(old, j0, n);
+          if (j0 == 0 && old.has_attr("/frames", "width")) {
+            s->set_attr("/frames", "width", old.attr_int("/frames", "width"));
+            s->set_attr("/frames", "height", old.attr_int("/frames", "height"));
+          }
+          append(*s, j0, n, work);
+          s->set_attr("/frames", "frames_done", j0 + n);
+          s->flush();
+        }
+      }
+    }
+    // The new file stays open (closing and reopening would change where HDF5 puts what
+    // comes next) and takes the old one's name.
+    s->rename_file(d_.store);
+    return std::move(*s);
+  }
+
+  void verify_for_resume(const Store& s) {
     auto refuse = [&](const std::string& why) {
       throw io::InputError::at(d_.store, why + "; run with --restart to overwrite it, or choose "
                                                "another store path");
@@ -396,31 +438,20 @@ class Runner {
       if (s.attr_int(in, "crc32") != static_cast<std::int64_t>(crc_of(read_bytes(sig.file))))
         refuse("signal file " + sig.file + " changed since the store was written (crc32 differs)");
     }
-    // Cut every per-frame dataset back to the marker (a chunk cut off mid-write).
     const std::int64_t done = frames_done(s);
-    const auto n = static_cast<std::uint64_t>(done);
-    for (const char* name : {"index", "time", "file", "crc32", "bytes", "timestep"})
-      if (s.exists(std::string("/frames/") + name)) s.truncate(std::string("/frames/") + name, n);
-    for (const auto& m : s.list("/series")) s.truncate("/series/" + m, n);
-    for (int dim : stored_diagram_dims(s)) {
-      const std::string g = diagram_group(dim);
-      s.truncate(g + "/offsets", n + 1);
-      auto last = s.read_range<std::int64_t>(g + "/offsets", n, 1);
-      for (const char* c : {"birth", "death", "essential", "birth_cell", "death_cell"})
-        s.truncate(g + "/" + c, static_cast<std::uint64_t>(last[0]));
-    }
     if (d_.dem) {
       for (const auto& [key, file] : {std::pair{"atoms", d_.dem->atoms}, std::pair{"contacts", d_.dem->contacts}}) {
         const std::string g = std::string("/inputs/dem/") + key;
         if (!s.exists(g) || s.attr_int(g, "crc32") != static_cast<std::int64_t>(file_crc32(file)))
           refuse("dump file " + file + " changed since the store was written (crc32 differs)");
       }
-      s.flush();
-      return s;
+      return;
     }
     // Stored frames must be the same files with the same bytes.
     auto files = s.read_strings("/frames/file");
     auto crcs = s.read<std::uint32_t>("/frames/crc32");
+    if (static_cast<std::int64_t>(files.size()) < done || static_cast<std::int64_t>(crcs.size()) < done)
+      refuse("the store is damaged: fewer frame records than frames_done");
     std::vector<std::string> mismatch(static_cast<std::size_t>(done));
     parallel_for(static_cast<std::size_t>(done), threads_, [&](std::size_t j) {
       const std::string f = file_of(static_cast<std::int64_t>(j));
@@ -431,8 +462,50 @@ class Runner {
     });
     for (const auto& m : mismatch)
       if (!m.empty()) refuse(m);
-    s.flush();
-    return s;
+  }
+
+  // Stored frames j0..j0+n-1 as the FrameWork the run computed for them.
+  std::vector<FrameWork> load_stored_chunk(const Store& old, std::int64_t j0, std::int64_t n) {
+    std::vector<FrameWork> work(static_cast<std::size_t>(n));
+    const auto first = static_cast<std::uint64_t>(j0), count = static_cast<std::uint64_t>(n);
+    std::vector<std::uint32_t> crc;
+    std::vector<std::int64_t> bytes, steps;
+    if (d_.dem) {
+      steps = old.read_range<std::int64_t>("/frames/timestep", first, count);
+    } else {
+      crc = old.read_range<std::uint32_t>("/frames/crc32", first, count);
+      bytes = old.read_range<std::int64_t>("/frames/bytes", first, count);
+    }
+    std::vector<std::vector<double>> measures, w2;
+    for (const auto& m : measure_names_) measures.push_back(old.read_range<double>("/series/" + m, first, count));
+    for (int dim : p_.w2_dims)
+      w2.push_back(old.read_range<double>("/series/w2_" + std::to_string(dim), first, count));
+    const std::int64_t preview = old.exists("/previews") ? old.attr_int("/previews", "frame") : -1;
+    for (std::int64_t i = 0; i < n; ++i) {
+      auto& w = work[static_cast<std::size_t>(i)];
+      const auto k = static_cast<std::size_t>(i);
+      if (d_.dem) {
+        w.timestep = steps[k];
+      } else {
+        w.crc = crc[k];
+        w.bytes = bytes[k];
+      }
+      w.diagram = read_frame_diagram(old, j0 + i, p_.stored_dims);
+      for (const auto& m : measures) w.measures.push_back(m[k]);
+      for (const auto& v : w2) w.w2.push_back(v[k]);
+      if (j0 + i == preview) {
+        for (auto [name, img] : {std::pair{"raw", &w.raw}, std::pair{"processed", &w.processed}}) {
+          const std::string ds = std::string("/previews/") + name;
+          const auto shape = old.shape(ds);
+          imaging::GreyImage g;
+          g.height = static_cast<std::int64_t>(shape[0]);
+          g.width = static_cast<std::int64_t>(shape[1]);
+          g.u8 = old.read<std::uint8_t>(ds);
+          *img = std::move(g);
+        }
+      }
+    }
+    return work;
   }
 
   // Diagrams of the frames that distances of the next chunk look back to.

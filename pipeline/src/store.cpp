@@ -110,14 +110,16 @@ struct Store::Impl {
       pos = k + 1;
     }
   }
+  // Each missing level is created here (not as an HDF5 "intermediate group", which would
+  // take the default, time-stamped creation properties): no object carries a timestamp,
+  // so the same run writes the same bytes.
   void ensure_group(const std::string& group) {
     if (exists(group)) return;
-    Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
-    H5Pset_create_intermediate_group(lcpl.get(), 1);
+    const std::string parent = parent_of(group);
+    if (parent != "/") ensure_group(parent);
     Handle gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
     H5Pset_obj_track_times(gcpl.get(), 0);
-    Handle g(H5Gcreate2(file.get(), group.c_str(), lcpl.get(), gcpl.get(), H5P_DEFAULT),
-             H5Gclose);
+    Handle g(H5Gcreate2(file.get(), group.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose);
     if (!g) fail(group, "cannot create group");
   }
   Handle open_dataset(const std::string& ds) const {
@@ -208,11 +210,11 @@ Store::Store(const std::string& path, Mode mode) : impl_(std::make_unique<Impl>(
   impl_->path = path;
   if (mode == Mode::create) {
     Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+    H5Pset_obj_track_times(fcpl.get(), 0);  // the root group: no timestamps either
     Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
     H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V110);
     impl_->file = Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose);
     if (!impl_->file) throw io::InputError::at(path, "cannot create the HDF5 store");
-    // The root group's own timestamps: HDF5 does not track them for the root by default.
   } else {
     if (!std::filesystem::exists(path)) throw io::InputError::at(path, "no such store");
     if (H5Fis_hdf5(path.c_str()) <= 0)
@@ -272,6 +274,11 @@ void Store::remove(const std::string& object) {
 }
 
 void Store::create_group(const std::string& group) { impl_->ensure_group(group); }
+
+void Store::rename_file(const std::string& new_path) {
+  std::filesystem::rename(impl_->path, new_path);
+  impl_->path = new_path;
+}
 
 void Store::flush() { impl_->check(H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL), "/", "flush failed"); }
 

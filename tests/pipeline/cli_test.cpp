@@ -168,6 +168,11 @@ TEST(CliRun, KilledHalfwayAndResumedGivesTheSameStore) {
   forcescape::pipeline::Store sb((dir / "b" / "demo.h5").string(), forcescape::pipeline::Store::Mode::read);
   EXPECT_EQ(sa.read<std::uint32_t>("/frames/crc32"), sb.read<std::uint32_t>("/frames/crc32"));
   EXPECT_EQ(sa.read_string("/run/description"), sb.read_string("/run/description"));
+
+  // At the same path the killed-and-resumed store is the uninterrupted one, byte for byte.
+  const auto resumed = read_text(dir / "a" / "demo.h5");
+  ASSERT_EQ(run_shell(kExe + " run '" + desc + "' --restart --quiet", &out), 0) << out;
+  EXPECT_TRUE(read_text(dir / "a" / "demo.h5") == resumed) << "resumed store differs from an uninterrupted run";
 }
 
 TEST(CliExport, WritesCsvThatReadsBack) {

@@ -73,6 +73,13 @@ TEST(Run, SameStoreContentAtOneAndTwoThreads) {
   auto e2 = export_contents(dir / "t2.h5", dir / "e2");
   expect_same_exports(e1, e2);
   EXPECT_TRUE(e1.count("heatmap_dim0.csv") && e1.count("events.csv") && e1.count("diagrams.csv"));
+  // The same description at 1 and at 2 threads: the same file, byte for byte.
+  fs::rename(dir / "t1.h5", dir / "t1_first.h5");
+  RunOptions again;
+  again.threads = 2;
+  again.restart = true;
+  run(d1, again);
+  EXPECT_TRUE(read_text(dir / "t1.h5") == read_text(dir / "t1_first.h5"));
 }
 
 TEST(Run, InterruptedAndResumedEqualsUninterrupted) {
@@ -102,6 +109,21 @@ TEST(Run, InterruptedAndResumedEqualsUninterrupted) {
   auto third = run(cut);
   EXPECT_EQ(third.frames_computed, 0);
   EXPECT_TRUE(third.analysis_resumed);
+
+  // Byte for byte: the uninterrupted run's file, then the same description interrupted
+  // twice (once mid-selection, once at the last chunk) and resumed at the same path.
+  fs::rename(dir / "whole.h5", dir / "whole_first.h5");
+  RunOptions fresh;
+  fresh.restart = true;
+  fresh.stop_after_frames = 20;
+  EXPECT_TRUE(run(whole, fresh).interrupted);
+  RunOptions later;
+  later.stop_after_frames = 70;  // stops after 80 of 96
+  EXPECT_TRUE(run(whole, later).interrupted);
+  EXPECT_TRUE(run(whole).complete);
+  EXPECT_TRUE(read_text(dir / "whole.h5") == read_text(dir / "whole_first.h5"))
+      << "a resumed store differs from the uninterrupted one";
+  EXPECT_FALSE(fs::exists(dir / "whole.h5.resume"));
 }
 
 TEST(Run, ResumeRefusesAnotherDescriptionOrChangedInputs) {

@@ -6,9 +6,11 @@
 //
 // Resume: when the store already exists, its run description, forcescape version,
 // frame list and input checksums (signals, and every stored frame re-read and
-// checksummed) must match; per-frame datasets are cut back to `frames_done` (a chunk
-// cut off mid-write is dropped), the diagrams distances need are read back, and the run
-// continues with the first frame not stored. Nothing stored is recomputed.
+// checksummed) must match; a new file is written by replaying the stored frames (up to
+// `frames_done`: a chunk cut off mid-write is dropped) through the same store calls,
+// the diagrams distances need are read back, and the run continues with the first frame
+// not stored. Nothing stored is recomputed, and the file is byte-identical to an
+// uninterrupted run's.
 //
 // After the last frame: the analysis stage (heat map, correlations, slip events,
 // event-aligned averages), computed from the store, then the report.
