@@ -151,6 +151,25 @@ std::string series_section(const Store& s) {
     if (s.exists(std::string("/series/") + classical)) panels.push_back(classical);
   if (panels.empty()) return "";
   auto ev = event_times(s);
+  // The first signal, drawn faintly (rescaled to each panel's range) behind every
+  // measure's panel, so each measure is seen against the macroscopic signal directly.
+  const auto signals = signal_names(s);
+  std::vector<double> ref;
+  std::string ref_name;
+  if (!signals.empty()) {
+    ref_name = signals.front();
+    ref = read_series(s, ref_name);
+  }
+  auto finite_range = [](const std::vector<double>& v, double& lo, double& hi) {
+    lo = std::numeric_limits<double>::infinity();
+    hi = -lo;
+    for (double x : v)
+      if (std::isfinite(x)) {
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+      }
+    return std::isfinite(lo) && hi > lo;
+  };
   std::string out = std::string("<h2>") + (signal_names(s).empty() ? "Per-frame series" : "Series against the macroscopic signal") +
                     "</h2>\n<div class='row'>\n";
   int k = 0;
@@ -173,6 +192,20 @@ std::string series_section(const Store& s) {
     l.y.resize(l.x.size(), std::numeric_limits<double>::quiet_NaN());
     l.color = kColors[k++ % 8];
     l.width = 1.3;
+    double lo = 0, hi = 0, rlo = 0, rhi = 0;
+    const bool is_signal = std::find(signals.begin(), signals.end(), name) != signals.end();
+    if (!ref.empty() && !is_signal && finite_range(l.y, lo, hi) && finite_range(ref, rlo, rhi)) {
+      PlotLine r;
+      r.x = times;
+      for (std::size_t i = 0; i < times.size() && i < ref.size(); ++i)
+        r.y.push_back(lo + (ref[i] - rlo) / (rhi - rlo) * (hi - lo));
+      r.color = "#999";
+      r.width = 1;
+      r.dashed = true;
+      r.label = ref_name + " (rescaled)";
+      p.lines.push_back(std::move(r));
+      p.legend = true;
+    }
     p.lines.push_back(std::move(l));
     for (double t : ev) p.refs.push_back({t, true, "#bbb", true, ""});
     out += card(render_svg(p));
