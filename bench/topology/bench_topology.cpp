@@ -10,6 +10,7 @@
 //
 //   bench_topology [--skip-gudhi-large] [--only SUBSTRING] [--reps 3]
 //                  [--cli WORKDIR --forcescape EXE --python /usr/bin/python3 --script gudhi_diagram.py]
+//                  [--cli-only]
 //
 // --skip-gudhi-large leaves GUDHI out of the 2048^2 frame and the 128^3 grid (about a
 // minute each); those rows then show forcescape only. forcescape runs single-threaded
@@ -25,6 +26,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -48,9 +50,21 @@ namespace fs = forcescape::synthetic;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
+// Times are CPU seconds of this process (user + system): the machine is shared, and
+// wall time under load measures the neighbours. Children are single-threaded (GUDHI
+// without TBB; forcescape with threads = 1), so CPU time is the compute time.
+struct CpuClock {
+  using time_point = double;
+  static double now() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  }
+};
+using Clock = CpuClock;
+double seconds_since(double t) { return Clock::now() - t; }
+double wall_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 // Resident memory now (the input, before a computation starts).
@@ -296,7 +310,7 @@ Measure in_child(const std::function<Measure()>& f) {
 // ---- whole commands ------------------------------------------------------------------
 
 struct ProcessResult {
-  double seconds = 0, peak_mb = 0;
+  double seconds = 0, wall = 0, peak_mb = 0;  // seconds: CPU (user + system) of the child
   int status = -1;
 };
 
@@ -305,13 +319,15 @@ ProcessResult run_process(const std::vector<std::string>& argv) {
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   ProcessResult r;
-  const auto t0 = Clock::now();
+  const double t0 = wall_now();
   pid_t pid;
   if (posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), environ) != 0) return r;
   int status = 0;
   rusage u{};
   wait4(pid, &status, 0, &u);
-  r.seconds = seconds_since(t0);
+  r.wall = wall_now() - t0;
+  r.seconds = static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+              1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
   r.peak_mb = static_cast<double>(u.ru_maxrss) / 1024.0;
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
@@ -325,6 +341,7 @@ void write_edge_list(const std::string& path, const ft::WeightedGraph& g) {
 
 struct Args {
   bool skip_gudhi_large = false;
+  bool cli_only = false;
   std::string only;
   int reps = 3;
   unsigned threads = 1;
@@ -356,11 +373,11 @@ void cli_benchmarks(const Args& a) {
     write_edge_list(file, packing_graph(dim, n));
     jobs.push_back({name, "graph", file, dim == 2 ? "0,1" : "0,1,2"});
   }
-  std::printf("\n| whole command | input | forcescape s | forcescape MB | GUDHI python s | GUDHI python MB | ratio | agree |\n");
+  std::printf("\n| whole command (CPU s) | input | forcescape s | forcescape MB | GUDHI python s | GUDHI python MB | ratio | agree |\n");
   std::printf("|---|---|---:|---:|---:|---:|---:|---|\n");
   for (const Job& j : jobs) {
     const auto out_fs = a.cli_dir + "/fs.csv", out_py = a.cli_dir + "/py.csv";
-    ProcessResult best{1e300, 0, -1};
+    ProcessResult best{1e300, 0, 0, -1};
     for (int r = 0; r < a.reps; ++r) {
       auto p = run_process({a.exe, "diagram", j.kind, j.file, "--dims", j.dims, "--out", out_fs});
       if (p.seconds < best.seconds) best = p;
@@ -404,13 +421,14 @@ int main(int argc, char** argv) {
     else if (s == "--reps") a.reps = std::max(1, std::atoi(next().c_str()));
     else if (s == "--threads") a.threads = static_cast<unsigned>(std::atoi(next().c_str()));
     else if (s == "--cli") a.cli_dir = next();
+    else if (s == "--cli-only") a.cli_only = true;
     else if (s == "--forcescape") a.exe = next();
     else if (s == "--python") a.python = next();
     else if (s == "--script") a.script = next();
     else {
       std::fprintf(stderr,
                    "usage: bench_topology [--skip-gudhi-large] [--only S] [--reps 3] [--threads 1]\n"
-                   "       [--cli WORKDIR --forcescape EXE --script gudhi_diagram.py [--python P]]\n");
+                   "       [--cli WORKDIR --forcescape EXE --script gudhi_diagram.py [--python P] [--cli-only]]\n");
       return 2;
     }
   }
@@ -458,23 +476,36 @@ int main(int argc, char** argv) {
                      }});
   }
 
-  {
+  if (!a.cli_only) {
     // Memory bandwidth of this machine (one thread, summing a 512 MiB buffer): the
-    // floor under any computation that must touch its input.
-    std::vector<std::uint64_t> buf(std::size_t{64} << 20, 1);
-    std::uint64_t sum = 0;
-    double best = 1e300;
-    for (int r = 0; r < 3; ++r) {
-      const auto t0 = Clock::now();
-      for (std::uint64_t x : buf) sum += x;
-      best = std::min(best, seconds_since(t0));
-    }
-    const double gbs = static_cast<double>(buf.size() * 8) / best / 1e9;
+    // floor under any computation that must touch its input. In a child, so the
+    // buffer does not count in the peak memory of the processes spawned later.
+    const Measure bw = in_child([] {
+      std::vector<std::uint64_t> buf(std::size_t{64} << 20, 1);
+      std::uint64_t sum = 0;
+      double best = 1e300;
+      for (int r = 0; r < 3; ++r) {
+        const auto t0 = Clock::now();
+        for (std::uint64_t x : buf) sum += x;
+        best = std::min(best, seconds_since(t0));
+      }
+      Measure m;
+      m.total = static_cast<double>(buf.size() * 8) / best / 1e9;
+      m.hash = sum;
+      m.ok = 1;
+      return m;
+    });
+    const double gbs = bw.total;
     std::printf("memory bandwidth (1 thread, sequential read): %.1f GB/s (checksum %llu); reading a "
                 "2048^2 8-bit frame once: %.2f ms, its 4-byte-per-pixel sort keys once: %.2f ms\n\n",
-                gbs, static_cast<unsigned long long>(sum), 2048.0 * 2048 / gbs / 1e6,
+                gbs, static_cast<unsigned long long>(bw.hash), 2048.0 * 2048 / gbs / 1e6,
                 4 * 2048.0 * 2048 / gbs / 1e6);
   }
+  if (a.cli_only) {
+    cli_benchmarks(a);
+    return 0;
+  }
+  std::printf("CPU seconds (user + system) per computation; peak = ru_maxrss of its process\n\n");
   std::printf("| case | GUDHI build s | GUDHI persistence s | GUDHI total s | GUDHI peak MB | "
               "forcescape s | forcescape peak MB | input MB | speed-up | points | agree |\n");
   std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");

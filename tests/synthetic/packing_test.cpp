@@ -64,7 +64,9 @@ void check_contacts(const fs::Packing& p, const fs::PackingOptions& o) {
     EXPECT_LE(q.x, p.box[0]);
     EXPECT_GE(q.y, 0);
     EXPECT_LE(q.y, p.box[1]);
-    if (p.dim == 2) EXPECT_EQ(q.z, 0);
+    if (p.dim == 2) {
+      EXPECT_EQ(q.z, 0);
+    }
   }
 }
 

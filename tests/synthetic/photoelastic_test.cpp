@@ -53,9 +53,13 @@ TEST(Photoelastic, DarkWhereUnloaded) {
     double sum = 0;
     int n = 0;
     for (std::int64_t y = 0; y < f.height; ++y)
-      for (std::int64_t x = 0; x < f.width; ++x)
-        if ((x + 0.5 - cx) * (x + 0.5 - cx) + (y + 0.5 - cy) * (y + 0.5 - cy) < r * r)
-          sum += f.pixels[static_cast<std::size_t>(x + f.width * y)], ++n;
+      for (std::int64_t x = 0; x < f.width; ++x) {
+        const double px = static_cast<double>(x) + 0.5, py = static_cast<double>(y) + 0.5;
+        if ((px - cx) * (px - cx) + (py - cy) * (py - cy) < r * r) {
+          sum += f.pixels[static_cast<std::size_t>(x + f.width * y)];
+          ++n;
+        }
+      }
     return sum / n;
   };
   std::size_t k = 0;  // a well-loaded particle
