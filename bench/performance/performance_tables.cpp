@@ -86,6 +86,19 @@ std::vector<Input> frames(const std::string& data) {
   return out;
 }
 
+// Consecutive frames of one sequence (real frames with real, synthetic with synthetic).
+std::vector<std::pair<std::size_t, std::size_t>> pairs(const std::vector<Input>& in, std::size_t per_group) {
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  std::size_t real = 0, syn = 0;
+  for (std::size_t k = 0; k + 1 < in.size(); ++k) {
+    const bool a = in[k].name.rfind("synthetic", 0) == 0, b = in[k + 1].name.rfind("synthetic", 0) == 0;
+    if (a != b) continue;
+    std::size_t& n = a ? syn : real;
+    if (n++ < per_group) out.emplace_back(k, k + 1);
+  }
+  return out;
+}
+
 double w2(const topology::Diagram& a, const topology::Diagram& b, int dim, double rel_error = 0) {
   topology::WassersteinOptions o;
   o.rel_error = rel_error;
@@ -152,36 +165,37 @@ void cutoff_table(const std::vector<Input>& in) {
               "of the dropped lifespans, <= eps * dropped; matching every dropped point to the diagonal\n"
               "gives W_q(D, D_eps) <= (sum (L_i/2)^q)^(1/q) <= (eps/2) * dropped^(1/q); for a pair of\n"
               "frames |W_q(A_eps, B_eps) - W_q(A, B)| <= W_q(A, A_eps) + W_q(B, B_eps) (triangle\n"
-              "inequality). Time: W2 (dim 1) between consecutive frames, exact.\n\n");
-  std::printf("| input | eps (grey levels) | points kept | dTP1 / bound | W2(D, D_eps) / bound | W2 pair time (ms) | W2 pair rel. error | bounds hold |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
+              "inequality). Time: exact W2 between consecutive frames (A, B) after the cutoff.\n\n");
+  std::printf("| input | dim | eps (grey levels) | points kept (A) | dTP (A) / bound | W2(A, A_eps) / bound | W2 pair time (ms) | W2 pair rel. error | bounds hold |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
   std::vector<topology::Diagram> ds;
   std::vector<std::string> names;
   for (const auto& f : in) {
     ds.push_back(cubical(imaging::preprocess(f.img, {})));
     names.push_back(f.name);
   }
-  for (std::size_t k = 0; k + 1 < ds.size() && k < 2; ++k) {
+  for (auto [k, k1] : pairs(in, 1))
+  for (int dim : {0, 1}) {
     const auto& A = ds[k];
-    const auto& B = ds[k + 1];
-    const double exact = w2(A, B, 1);
+    const auto& B = ds[k1];
+    const double exact = w2(A, B, dim);
     for (double eps : {0.0, 1.0, 2.0, 5.0, 10.0, 20.0}) {
       auto Ae = drop_below(A, eps), Be = drop_below(B, eps);
       std::size_t dropped = 0;
       double sq = 0;
       for (const auto& p : A.points)
-        if (p.dim == 1 && p.lifespan() < eps) ++dropped, sq += (p.lifespan() / 2) * (p.lifespan() / 2);
-      const double dtp = std::fabs(topology::total_persistence(A, 1) - topology::total_persistence(Ae, 1));
+        if (p.dim == dim && p.lifespan() < eps) ++dropped, sq += (p.lifespan() / 2) * (p.lifespan() / 2);
+      const double dtp = std::fabs(topology::total_persistence(A, dim) - topology::total_persistence(Ae, dim));
       const double tp_bound = eps * static_cast<double>(dropped);
-      const double wa = w2(A, Ae, 1), wb = w2(B, Be, 1);
+      const double wa = w2(A, Ae, dim), wb = w2(B, Be, dim);
       const double w_bound = std::sqrt(sq);
       double approx = 0;
-      const double ms = time_ms([&] { approx = w2(Ae, Be, 1); });
+      const double ms = time_ms([&] { approx = w2(Ae, Be, dim); });
       const bool ok = dtp <= tp_bound * (1 + 1e-12) + 1e-9 && wa <= w_bound * (1 + 1e-9) + 1e-12 &&
                       w_bound <= eps / 2 * std::sqrt(static_cast<double>(dropped)) + 1e-12 &&
                       std::fabs(approx - exact) <= (wa + wb) * (1 + 1e-9) + 1e-9;
-      std::printf("| %s -> %s | %g | %zu of %zu | %.4g / %.4g | %.4g / %.4g | %.1f | %.3g | %s |\n",
-                  names[k].c_str(), names[k + 1].c_str(), eps, Ae.count(1), A.count(1), dtp, tp_bound, wa,
+      std::printf("| %s -> %s | %d | %g | %zu of %zu | %.4g / %.4g | %.4g / %.4g | %.2f | %.3g | %s |\n",
+                  names[k].c_str(), names[k1].c_str(), dim, eps, Ae.count(dim), A.count(dim), dtp, tp_bound, wa,
                   w_bound, ms, rel(approx, exact), ok ? "yes" : "**NO**");
     }
   }
@@ -194,15 +208,15 @@ void approx_table(const std::vector<Input>& in) {
               "guarantee is value <= (1 + rel_error) * exact.\n\n");
   std::printf("| input | dim | points | rel_error | time (ms) | actual rel. error | guarantee holds |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
-  for (std::size_t k = 0; k + 1 < in.size(); k += 3) {
-    auto A = cubical(imaging::preprocess(in[k].img, {})), B = cubical(imaging::preprocess(in[k + 1].img, {}));
+  for (auto [k, k1] : pairs(in, 2)) {
+    auto A = cubical(imaging::preprocess(in[k].img, {})), B = cubical(imaging::preprocess(in[k1].img, {}));
     for (int dim : {0, 1}) {
       const double exact = w2(A, B, dim);
       for (double e : {0.0, 1e-4, 1e-3, 1e-2, 1e-1}) {
         double v = 0;
         const double ms = time_ms([&] { v = w2(A, B, dim, e); });
-        std::printf("| %s -> %s | %d | %zu + %zu | %g | %.1f | %.3g | %s |\n", in[k].name.c_str(),
-                    in[k + 1].name.c_str(), dim, A.count(dim), B.count(dim), e, ms, (v - exact) / exact,
+        std::printf("| %s -> %s | %d | %zu + %zu | %g | %.2f | %.3g | %s |\n", in[k].name.c_str(),
+                    in[k1].name.c_str(), dim, A.count(dim), B.count(dim), e, ms, (v - exact) / exact,
                     v <= (1 + e) * exact * (1 + 1e-12) && v >= exact * (1 - 1e-12) ? "yes" : "**NO**");
       }
     }
