@@ -124,7 +124,8 @@ TEST(CliRun, KilledHalfwayAndResumedGivesTheSameStore) {
     try {
       forcescape::pipeline::Store s((dir / "a" / "demo.h5").string(), forcescape::pipeline::Store::Mode::read);
       const auto done = forcescape::pipeline::frames_done(s);
-      if (done >= 48 && done < 200) {
+      // Killed while frames are computed or, on a fast machine, in the analysis after them.
+      if (done >= 48 && s.attr_int("/", "complete") == 0) {
         kill(pid, SIGTERM);
         killed = true;
         break;
@@ -145,7 +146,7 @@ TEST(CliRun, KilledHalfwayAndResumedGivesTheSameStore) {
     EXPECT_EQ(s.attr_int("/", "complete"), 0);
   }
   EXPECT_GT(stored, 0);
-  EXPECT_LT(stored, 200);
+  EXPECT_LE(stored, 200);
   ASSERT_EQ(run_shell(kExe + " run '" + desc + "'", &out), 0) << out;
   EXPECT_NE(out.find("resuming"), std::string::npos) << out;
   EXPECT_NE(out.find("run: " + std::to_string(200 - stored) + " frames computed, " + std::to_string(stored) +
