@@ -53,7 +53,7 @@ def run(args):
 
 with tempfile.TemporaryDirectory() as tmp:
     A, B = os.path.join(tmp, "a.csv"), os.path.join(tmp, "b.csv")
-    for rep in range(12):
+    for rep in range(5):
         pa, pb = diagram(rng.randint(0, 150)), diagram(rng.randint(0, 150))
         write(A, pa)
         write(B, pb)

@@ -339,6 +339,9 @@ TEST(Wasserstein, LargeConsecutiveFramesCertifiedAndFast) {
   const auto st = ft::last_wasserstein_stats();
   std::printf("[          ] 20k consecutive: W2=%.17g in %.3f s, %zu edges, %zu rounds, %zu searches, %zu settled\n", e,
               secs, st.edges, st.rounds, st.searches, st.settled);
+  // Strong duality: the matching's cost equals the objective of a dual feasible for all
+  // pairs, so the value is optimal independently of any oracle.
+  EXPECT_LE(rel_diff(st.primal, st.dual), 1e-12);
   // The identity matching is an upper bound; the exact optimum cannot exceed it.
   const double id = ft::identity_matching_distance(a, b, 0, 2);
   EXPECT_LE(e, id * (1 + 1e-12));

@@ -6,12 +6,13 @@
 // "must" sets; by the Mendelsohn-Dulmage theorem that exists iff one matching covers the
 // must set of A and another covers the must set of B. Each is a max-flow on distinct
 // points with multiplicities (Dinic). The distance is the smallest feasible r; it is one
-// of the computed candidate values (a lifespan/2 or a pair distance), so bisection over
-// the bit patterns of non-negative doubles finds it exactly (<= 64 feasibility tests).
+// of the computed candidate values (a lifespan/2 or a pair distance). Start from a lower
+// bound (max over points of min(half-lifespan, nearest-neighbour distance)), bisect in
+// value until the bracket is within 0.1%, then binary-search the sorted candidate values
+// inside it: exact, with about 10 + log2(#candidates) max-flows on sparse graphs.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -29,8 +30,25 @@ class Dinic {
     to_.push_back(v), cap_.push_back(cap), next_.push_back(head_[u]), head_[u] = static_cast<std::int32_t>(to_.size() - 1);
     to_.push_back(u), cap_.push_back(0), next_.push_back(head_[v]), head_[v] = static_cast<std::int32_t>(to_.size() - 1);
   }
-  std::int64_t run(std::int32_t s, std::int32_t t) {
+  // Greedy start for the layered graph s -> left -> right -> t built by covers(): each
+  // right node's first arc is its arc to t (arcs are prepended).
+  std::int64_t greedy(std::int32_t s) {
     std::int64_t total = 0;
+    for (auto e = head_[s]; e >= 0; e = next_[e]) {
+      if (e & 1) continue;
+      for (auto e2 = head_[to_[e]]; e2 >= 0 && cap_[e] > 0; e2 = next_[e2]) {
+        if (e2 & 1) continue;
+        const auto e3 = head_[to_[e2]];
+        const std::int64_t f = std::min(cap_[e], cap_[e3]);
+        if (f <= 0) continue;
+        for (auto x : {e, e2, e3}) cap_[x] -= f, cap_[x ^ 1] += f;
+        total += f;
+      }
+    }
+    return total;
+  }
+  std::int64_t run(std::int32_t s, std::int32_t t) {
+    std::int64_t total = greedy(s);
     while (bfs(s, t)) {
       for (std::size_t i = 0; i < head_.size(); ++i) it_[i] = head_[i];
       while (std::int64_t f = dfs(s, t, kBig)) total += f;
@@ -43,12 +61,15 @@ class Dinic {
     std::fill(level_.begin(), level_.end(), -1);
     std::vector<std::int32_t> q{s};
     level_[s] = 0;
-    for (std::size_t k = 0; k < q.size(); ++k)
+    for (std::size_t k = 0; k < q.size(); ++k) {
+      // nodes at t's level or beyond cannot be on a shortest augmenting path
+      if (level_[t] >= 0 && level_[q[k]] >= level_[t]) break;
       for (auto e = head_[q[k]]; e >= 0; e = next_[e])
         if (cap_[e] > 0 && level_[to_[e]] < 0) {
           level_[to_[e]] = level_[q[k]] + 1;
           q.push_back(to_[e]);
         }
+    }
     return level_[t] >= 0;
   }
   // Iterative-depth is at most 4 here (s -> a -> b -> t), so recursion is fine.
@@ -125,15 +146,57 @@ bool feasible(const PreparedPoints& a, const PreparedPoints& b, double r) {
   return covers(a, b, r) && covers(b, a, r);
 }
 
-std::uint64_t bits(double x) {
-  std::uint64_t u;
-  std::memcpy(&u, &x, sizeof u);
-  return u;
+// Largest over all points of min(half-lifespan, distance to the nearest point of the
+// other diagram): every point pays at least that much, so the distance is >= it.
+double lower_bound(const PreparedPoints& a, const PreparedPoints& b) {
+  double lo = 0;
+  std::vector<std::int32_t> nb;
+  for (const auto* p : {&a, &b}) {
+    const auto* o = p == &a ? &b : &a;
+    for (std::size_t i = 0; i < p->x.size(); ++i) {
+      double m = 0.5 * (p->x[i] - p->y[i]);
+      if (m <= lo) continue;
+      nb.clear();
+      o->tree.knn(p->x[i], p->y[i], 1, o->x, o->y, nb);
+      if (!nb.empty()) m = std::min(m, linf(p->x[i], p->y[i], o->x[nb[0]], o->y[nb[0]]));
+      lo = std::max(lo, m);
+    }
+  }
+  return lo;
 }
-double from_bits(std::uint64_t u) {
-  double x;
-  std::memcpy(&x, &u, sizeof x);
-  return x;
+
+// All candidate values (half-lifespans and pair distances) in (lo, hi], sorted, unique.
+std::vector<double> candidates(const PreparedPoints& a, const PreparedPoints& b, double lo,
+                               double hi) {
+  std::vector<double> c;
+  for (const auto* p : {&a, &b})
+    for (std::size_t i = 0; i < p->x.size(); ++i) {
+      const double h = 0.5 * (p->x[i] - p->y[i]);
+      if (h > lo && h <= hi) c.push_back(h);
+    }
+  const auto& nodes = b.tree.nodes();
+  std::vector<std::int32_t> stack;
+  for (std::size_t i = 0; i < a.x.size() && !nodes.empty(); ++i) {
+    stack.assign(1, 0);
+    while (!stack.empty()) {
+      const auto& nd = nodes[stack.back()];
+      stack.pop_back();
+      if (KdTree::box_dist(nd, a.x[i], a.y[i]) > hi) continue;
+      if (nd.left >= 0) {
+        stack.push_back(nd.left);
+        stack.push_back(nd.right);
+        continue;
+      }
+      for (auto k = nd.begin; k < nd.end; ++k) {
+        const auto j = b.tree.perm()[k];
+        const double d = linf(a.x[i], a.y[i], b.x[j], b.y[j]);
+        if (d > lo && d <= hi) c.push_back(d);
+      }
+    }
+  }
+  std::sort(c.begin(), c.end());
+  c.erase(std::unique(c.begin(), c.end()), c.end());
+  return c;
 }
 
 }  // namespace
@@ -143,26 +206,54 @@ CostBounds bottleneck_cost(const PreparedPoints& a, const PreparedPoints& b, dou
   double hi = 0;  // everything to the diagonal is always feasible
   for (const auto* p : {&a, &b})
     for (std::size_t i = 0; i < p->x.size(); ++i) hi = std::max(hi, 0.5 * (p->x[i] - p->y[i]));
+  if (hi == 0) return {0, 0, 0};
+  // The bound is itself a candidate value: if feasible, it is the answer.
+  double lo = lower_bound(a, b);
   std::size_t tests = 1;
-  if (hi == 0 || feasible(a, b, 0.0)) return {0, 0, 0};
-  // invariant: lo infeasible, hi feasible (non-negative doubles order like their bits)
-  std::uint64_t lo_b = 0, hi_b = bits(hi);
-  while (hi_b - lo_b > 1) {
-    const double lo = from_bits(lo_b), h = from_bits(hi_b);
-    if (rel_error > 0 && h <= (1 + rel_error) * lo) break;
-    std::uint64_t mid = lo_b + (hi_b - lo_b) / 2;
-    // Bisect in value while the bracket spans many binades (faster than bit bisection
-    // there, and exact either way).
-    if (lo > 0 && h > 4 * lo) mid = std::clamp(bits(std::sqrt(lo * h)), lo_b + 1, hi_b - 1);
+  if (feasible(a, b, lo)) {
+    add_stats(tests, 0, 0);
+    return {lo, lo, lo};
+  }
+  // Grow from the lower bound (feasibility tests at large r are dense graphs; the answer is
+  // usually within a small factor of the bound).
+  for (double r = 2 * lo; lo > 0 && r < hi; r *= 2) {
     ++tests;
-    if (feasible(a, b, from_bits(mid)))
-      hi_b = mid;
+    if (feasible(a, b, r)) {
+      hi = r;
+      break;
+    }
+    lo = r;
+  }
+  // invariant: lo infeasible, hi feasible. Bisect in value until the bracket is narrow
+  // (or within the requested error), then binary-search the candidate values inside it.
+  while (hi > lo * (1 + 1e-3) && tests < 200) {
+    if (rel_error > 0 && hi <= (1 + rel_error) * lo) break;
+    const double mid = lo > 0 && hi > 4 * lo ? std::sqrt(lo * hi) : 0.5 * (lo + hi);
+    if (!(mid > lo && mid < hi)) break;
+    ++tests;
+    if (feasible(a, b, mid))
+      hi = mid;
     else
-      lo_b = mid;
+      lo = mid;
+  }
+  if (rel_error > 0 && hi <= (1 + rel_error) * lo) {
+    add_stats(tests, 0, 0);
+    return {hi, lo, hi};
+  }
+  const auto cand = candidates(a, b, lo, hi);
+  // the answer is the first feasible candidate; hi is feasible, so one exists <= hi
+  std::size_t l = 0, r = cand.size();  // answer index in [l, r); r = "none found"
+  while (l < r) {
+    const std::size_t m = l + (r - l) / 2;
+    ++tests;
+    if (feasible(a, b, cand[m]))
+      r = m;
+    else
+      l = m + 1;
   }
   add_stats(tests, 0, 0);
-  const double v = from_bits(hi_b);
-  return {v, rel_error > 0 ? from_bits(lo_b) : v, v};
+  const double v = l < cand.size() ? cand[l] : hi;
+  return {v, v, v};
 }
 
 }  // namespace forcescape::topology::detail

@@ -216,6 +216,8 @@ class Transport {
       std::vector<std::pair<std::int32_t, std::int32_t>> viol;
       const double lb = std::min(ub, certify(viol));
       r = {ub, lb, ub};
+      g_stats.primal = ub;
+      g_stats.dual = lb;
       if (viol.empty()) {
         r.lower = ub;  // certified optimal
         break;
@@ -550,7 +552,7 @@ class Transport {
         stack.pop_back();
         const auto& nd = nodes[k];
         const double bound = pw_(KdTree::box_dist(nd, ax, ay)) - maxv_[k];
-        if (!(bound < u - tol(u, maxv_[k]))) continue;
+        if (!(bound < u)) continue;
         if (nd.left >= 0) {
           stack.push_back(nd.left);
           stack.push_back(nd.right);
@@ -559,7 +561,7 @@ class Transport {
         for (auto i = nd.begin; i < nd.end; ++i) {
           const auto b = tr.perm()[i];
           const double slack = pt_cost(static_cast<std::int32_t>(a), b) - pot_[1][b];
-          if (slack < u - tol(u, pot_[1][b])) {
+          if (slack < u) {  // no tolerance: certified to rounding of C, u, v
             mine.push_back(b);
             ua = std::min(ua, slack);
           }
@@ -591,7 +593,6 @@ class Transport {
 
   static constexpr std::size_t kMaxAddPerPoint = 4;
   static constexpr std::size_t kNeighbours = 10;  // initial k-NN in each direction
-  static double tol(double u, double v) { return 1e-13 * (std::fabs(u) + std::fabs(v)); }
 
   // Adds the violating pairs, lowers v_b to make them feasible and cancels b's flows,
   // which are no longer complementary-slack.

@@ -70,6 +70,9 @@ struct WassersteinStats {
   std::size_t rounds = 0;                  // certification rounds
   std::size_t searches = 0;                // Dijkstra searches (augmentations)
   std::size_t settled = 0;                 // nodes settled by all searches
+  // Last round: cost of the matching (sum of d^q) and the objective of a dual that is
+  // feasible for all pairs (a lower bound). Equal (to rounding) = certified optimal.
+  double primal = 0, dual = 0;
 };
 WassersteinStats last_wasserstein_stats();
 
