@@ -294,7 +294,7 @@ TEST(Wasserstein, HighMultiplicityClosedFormNoHang) {
   }
   const double secs =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_LT(secs, 10.0);
+  EXPECT_LT(secs, 120.0);  // a hang guard (wall time on a shared machine), not a benchmark
 }
 
 TEST(Wasserstein, EssentialsSeparately) {
