@@ -314,22 +314,34 @@ struct ProcessResult {
   int status = -1;
 };
 
-ProcessResult run_process(const std::vector<std::string>& argv) {
+// Runs argv through GNU time (/usr/bin/time) so the reported peak is the command's own:
+// a child spawned straight from this (large) process inherits its high-water mark in
+// ru_maxrss at exec.
+ProcessResult run_process(const std::vector<std::string>& argv, const std::string& stats_file) {
+  std::vector<std::string> full{"/usr/bin/time", "-f", "%M %U %S", "-o", stats_file};
+  full.insert(full.end(), argv.begin(), argv.end());
   std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  for (const auto& a : full) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   ProcessResult r;
   const double t0 = wall_now();
   pid_t pid;
   if (posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), environ) != 0) return r;
   int status = 0;
-  rusage u{};
-  wait4(pid, &status, 0, &u);
+  waitpid(pid, &status, 0);
   r.wall = wall_now() - t0;
-  r.seconds = static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-              1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-  r.peak_mb = static_cast<double>(u.ru_maxrss) / 1024.0;
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  double kb = 0, user = 0, sys = 0;
+  std::ifstream in(stats_file);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;  // "Command exited with non-zero status" may come first
+  if (std::sscanf(last.c_str(), "%lf %lf %lf", &kb, &user, &sys) == 3) {
+    r.seconds = user + sys;
+    r.peak_mb = kb / 1024.0;
+  } else {
+    r.status = -1;
+  }
   return r;
 }
 
@@ -379,12 +391,14 @@ void cli_benchmarks(const Args& a) {
     const auto out_fs = a.cli_dir + "/fs.csv", out_py = a.cli_dir + "/py.csv";
     ProcessResult best{1e300, 0, 0, -1};
     for (int r = 0; r < a.reps; ++r) {
-      auto p = run_process({a.exe, "diagram", j.kind, j.file, "--dims", j.dims, "--out", out_fs});
+      auto p = run_process({a.exe, "diagram", j.kind, j.file, "--dims", j.dims, "--out", out_fs},
+                           a.cli_dir + "/time.txt");
       if (p.seconds < best.seconds) best = p;
     }
     const bool skip_py = a.skip_gudhi_large && j.name == "frame 2048^2";
     ProcessResult py;
-    if (!skip_py) py = run_process({a.python, a.script, j.kind, j.file, out_py, "--dims", j.dims});
+    if (!skip_py)
+      py = run_process({a.python, a.script, j.kind, j.file, out_py, "--dims", j.dims}, a.cli_dir + "/time.txt");
     std::string agree = "n/a";
     if (!skip_py && best.status == 0 && py.status == 0) {
       agree = fo::from_diagram(forcescape::io::read_diagram_csv(out_fs)) ==
