@@ -100,7 +100,11 @@ TEST(CliRun, KilledHalfwayAndResumedGivesTheSameStore) {
   // A demo big enough to be killed in the middle; then the same run uninterrupted.
   std::string out;
   ASSERT_EQ(run_shell(kExe + " demo --out '" + (dir / "a").string() + "' --frames 200 --size 128 --quiet", &out), 0) << out;
+  // A smaller analysis than the demo's keeps the four runs below quick.
   auto text = read_text(dir / "a" / "demo.toml");
+  text.replace(text.find("heatmap = [0, 90]"), 17, "heatmap = [0, 30]");
+  text.replace(text.find("surrogates = 99"), 15, "surrogates = 19");
+  write_text(dir / "a" / "demo.toml", text);
   const std::string desc = (dir / "a" / "demo.toml").string();
 
   fs::remove(dir / "a" / "demo.h5");  // the demo's own complete store must not be polled
