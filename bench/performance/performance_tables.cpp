@@ -16,6 +16,9 @@
 #include <string>
 #include <vector>
 
+#include "forcescape/dem/column_map.hpp"
+#include "forcescape/dem/graph_view.hpp"
+#include "forcescape/dem/lammps_import.hpp"
 #include "forcescape/imaging/image_io.hpp"
 #include "forcescape/imaging/preprocess.hpp"
 #include "forcescape/synthetic/packing.hpp"
@@ -224,45 +227,65 @@ void approx_table(const std::vector<Input>& in) {
   std::printf("\n");
 }
 
-void force_cutoff_table() {
+// One force-cutoff block: rows for c = 0 (the exact reference) and the cutoffs.
+void force_cutoff_rows(const std::string& name, const topology::WeightedGraph& g) {
+  double mean = 0;
+  for (const auto& e : g.edges) mean += e.weight;
+  mean /= static_cast<double>(g.edges.size());
+  topology::FlagOptions fo;
+  fo.dims = {0, 1};
+  topology::Diagram full;
+  for (double c : {0.0, 0.1, 0.25, 0.5, 1.0}) {
+    topology::WeightedGraph h;
+    for (const auto& e : g.edges)
+      if (e.weight >= c * mean) h.edges.push_back(e);
+    topology::FlagOptions o = fo;
+    o.floor = c * mean;
+    topology::Diagram d;
+    const double ms = time_ms([&] { d = topology::flag_persistence(h, o); });
+    if (c == 0) full = d;
+    const double cut = c * mean;
+    const double d0 = std::fabs(topology::total_persistence(d, 0) - topology::total_persistence(full, 0));
+    const double d1 = std::fabs(topology::total_persistence(d, 1) - topology::total_persistence(full, 1));
+    const double bn = topology::bottleneck(full, d, 1).value;
+    const bool ok = d0 <= cut * static_cast<double>(full.count(0)) * (1 + 1e-9) + 1e-300 &&
+                    d1 <= cut * static_cast<double>(full.count(1)) * (1 + 1e-9) + 1e-300 &&
+                    bn <= cut * (1 + 1e-9) + 1e-300;
+    std::printf("| %s | 0,1 | %g | %zu of %zu | %.1f | %.3g | %.3g | %.3g | %s |\n", name.c_str(), c,
+                h.edges.size(), g.edges.size(), ms,
+                rel(topology::total_persistence(d, 0), topology::total_persistence(full, 0)),
+                rel(topology::total_persistence(d, 1), topology::total_persistence(full, 1)),
+                c > 0 ? bn / cut : 0.0, ok ? "yes" : "**NO**");
+  }
+}
+
+void force_cutoff_table(const std::string& data) {
   std::printf("## Force cutoff on contacts\n\n");
-  std::printf("Seeded 2D bidisperse packings (datasets_synthetic, 2500 disks) as contact graphs; contacts\n"
-              "with force < c * mean force are dropped (the floor of the filtration is then c * mean).\n"
-              "Each point (b, d) becomes (b, max(d, c)) or vanishes when b < c, so |dTP_d| <= c * n_d\n"
-              "and the bottleneck distance to the full diagram is <= c (checked).\n\n");
-  std::printf("| packing | dims | c (x mean force) | contacts kept | time (ms) | TP0 rel. error | TP1 rel. error | bottleneck_1 / c | bounds hold |\n");
+  std::printf("Contact graphs weighted by the normal force: the first frame of the real LIGGGHTS dump\n"
+              "pair A_mu0 (../shared/data/dem, 3D, when present) and seeded 2D bidisperse packings\n"
+              "(datasets_synthetic, 2500 disks). Contacts with force < c * mean force are dropped (the\n"
+              "floor of the filtration is then c * mean). Each point (b, d) becomes (b, max(d, c)) or\n"
+              "vanishes when b < c, so |dTP_d| <= c * n_d and the bottleneck distance to the full\n"
+              "diagram is <= c (checked on every row).\n\n");
+  std::printf("| input | dims | c (x mean force) | contacts kept | time (ms) | TP0 rel. error | TP1 rel. error | bottleneck_1 / c | bounds hold |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  const fs::path a = fs::path(data) / "dem" / "A_mu0" / "A_mu0_particles.dump";
+  const fs::path c = fs::path(data) / "dem" / "A_mu0" / "A_mu0_contacts.dump";
+  if (fs::exists(a) && fs::exists(c)) {
+    dem::DumpPairReader r(a.string(), c.string(),
+                          dem::ColumnMap::parse("id1=1,id2=2,fnx=7,fny=8,fnz=9,ftx=10,fty=11,ftz=12"));
+    dem::ContactNetwork net;
+    if (r.next(net)) {
+      topology::WeightedGraph g;
+      dem::graph_view(net, {}, g);
+      force_cutoff_rows("A_mu0 timestep " + std::to_string(net.timestep), g);
+    }
+  }
   for (std::uint64_t seed : {1, 2}) {
     synthetic::PackingOptions po;
     po.seed = seed;
-    auto g = synthetic::contact_graph(synthetic::disk_packing_2d(po));
-    double mean = 0;
-    for (const auto& e : g.edges) mean += e.weight;
-    mean /= static_cast<double>(g.edges.size());
-    topology::FlagOptions fo;
-    fo.dims = {0, 1};
-    topology::Diagram full;
-    for (double c : {0.0, 0.1, 0.25, 0.5, 1.0}) {
-      topology::WeightedGraph h;
-      for (const auto& e : g.edges)
-        if (e.weight >= c * mean) h.edges.push_back(e);
-      topology::FlagOptions o = fo;
-      o.floor = c * mean;
-      topology::Diagram d;
-      const double ms = time_ms([&] { d = topology::flag_persistence(h, o); });
-      if (c == 0) full = d;
-      const double cut = c * mean;
-      const double d0 = std::fabs(topology::total_persistence(d, 0) - topology::total_persistence(full, 0));
-      const double d1 = std::fabs(topology::total_persistence(d, 1) - topology::total_persistence(full, 1));
-      const double bn = topology::bottleneck(full, d, 1).value;
-      const bool ok = d0 <= cut * static_cast<double>(full.count(0)) * (1 + 1e-9) + 1e-9 &&
-                      d1 <= cut * static_cast<double>(full.count(1)) * (1 + 1e-9) + 1e-9 && bn <= cut * (1 + 1e-9) + 1e-12;
-      std::printf("| seed %llu | 0,1 | %g | %zu of %zu | %.1f | %.3g | %.3g | %.3g | %s |\n",
-                  static_cast<unsigned long long>(seed), c, h.edges.size(), g.edges.size(), ms,
-                  rel(topology::total_persistence(d, 0), topology::total_persistence(full, 0)),
-                  rel(topology::total_persistence(d, 1), topology::total_persistence(full, 1)),
-                  c > 0 ? bn / cut : 0.0, ok ? "yes" : "**NO**");
-    }
+    force_cutoff_rows("synthetic 2D seed " + std::to_string(seed),
+                      synthetic::contact_graph(synthetic::disk_packing_2d(po)));
   }
   std::printf("\n");
 }
@@ -305,7 +328,7 @@ int main(int argc, char** argv) {
   downscale_table(in);
   cutoff_table(in);
   approx_table(in);
-  force_cutoff_table();
+  force_cutoff_table(data);
   float_table(in);
   return 0;
 }
