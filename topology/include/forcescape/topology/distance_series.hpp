@@ -3,9 +3,9 @@
 //
 // Consecutive frames share most generators. DistanceSeries prepares each frame once
 // (merging duplicates, spatial index) and keeps the last `stride` prepared frames, so
-// every frame is prepared once however it is used; the generator-identity matching
-// (points with the same birth and death cells) gives a certified upper bound that is
-// reported and, in approximate mode, can end the computation early (docs/distances.md).
+// every frame is prepared once however it is used. identity_matching_distance()
+// (wasserstein.hpp) gives the certified upper bound of the generator-identity matching in
+// linear time (docs/distances.md).
 #pragma once
 #include <cstddef>
 #include <deque>

@@ -12,10 +12,12 @@
 // sparse candidate graph (k nearest neighbours in L-inf plus the diagonal), then
 // certified optimal by checking the dual constraints u_a + v_b <= d_inf(a,b)^q against
 // ALL pairs with a kd-tree (branch and bound on max v per node); violated pairs are
-// added and the solve resumes from the current flow and prices. Bottleneck: bisection
-// over doubles with Hopcroft-Karp on the threshold graph (exact: the answer is one of
-// the computed candidate distances). Approximate mode stops as soon as the primal
-// cost of a feasible matching (upper bound) and a feasible dual (lower bound) are
+// added and the solve resumes from the current flow and prices. Bottleneck: max-flow
+// feasibility tests on the threshold graph (Dinic, kd-tree range queries), bracketed
+// from a nearest-neighbour lower bound and finished by binary search over the candidate
+// values (exact: the answer is one of the computed distances). Approximate mode stops as
+// soon as the primal cost of a feasible matching (upper bound) and a feasible dual
+// (lower bound) are
 // within the requested relative error. See docs/distances.md.
 //
 // Determinism: results do not depend on the order of the points (they are merged and
