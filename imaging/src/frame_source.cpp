@@ -303,8 +303,11 @@ class VideoSource final : public FrameSource {
     if (!fs::exists(path_, ec)) throw io::InputError::at(path_, "no such file");
     // OpenCV logs every backend it tries on failure; one clear error is ours to give.
     const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
-    bool ok = cap_.open(path_, cv::CAP_FFMPEG) && cap_.isOpened();
-    if (!ok) ok = cap_.open(path_, cv::CAP_ANY) && cap_.isOpened();
+    // Only the file backends: CAP_ANY would also probe cameras (libusb) and image-sequence
+    // patterns for a file that is not a video.
+    bool ok = false;
+    for (int api : {cv::CAP_FFMPEG, cv::CAP_OPENCV_MJPEG})
+      if (!ok) ok = cap_.open(path_, api) && cap_.isOpened();
     cv::utils::logging::setLogLevel(level);
     if (!ok)
       throw io::InputError::at(path_, "not an image folder, glob, TIFF or readable video");
