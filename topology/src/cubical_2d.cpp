@@ -36,6 +36,9 @@ constexpr int kDy[8] = {-1, -1, 0, 1, 1, 1, 0, -1};
 struct RingClass {
   std::uint8_t count = 0;
   std::array<std::uint8_t, 4> rep{};
+  // A member of the first component already visited by the raster scan (N, NE, W, NW),
+  // or 255: the scan can then copy that pixel's pointer and keep chains short.
+  std::uint8_t rep_prev = 255;
 };
 
 // adjacency8: ring neighbours i, j are adjacent if they are 8-adjacent pixels
@@ -48,10 +51,11 @@ std::array<RingClass, 256> make_table(bool adjacency8) {
     int label[8];
     for (int& l : label) l = -1;
     RingClass rc;
+    int n_labels = 0;
     for (int s = 0; s < 8; ++s) {
       if (!((mask >> s) & 1) || label[s] >= 0) continue;
-      // Flood the component of s.
-      int stack[8], top = 0, comp = rc.count;
+      // Flood the component of s (labels count every component, touching or not).
+      int stack[8], top = 0, comp = n_labels++;
       bool touches = false;
       int rep = -1;
       stack[top++] = s;
@@ -77,7 +81,15 @@ std::array<RingClass, 256> make_table(bool adjacency8) {
         touches = true;
         if (rep < 0) rep = s;
       }
-      if (touches) rc.rep[rc.count++] = static_cast<std::uint8_t>(rep);
+      if (touches) {
+        if (rc.count == 0)
+          for (int j : {0, 1, 6, 7})
+            if (label[j] == comp) {
+              rc.rep_prev = static_cast<std::uint8_t>(j);
+              break;
+            }
+        rc.rep[rc.count++] = static_cast<std::uint8_t>(rep);
+      }
     }
     table[static_cast<std::size_t>(mask)] = rc;
   }
@@ -200,7 +212,14 @@ void scan(const Grid2D<T>& g, bool dual, const std::array<RingClass, 256>& table
         continue;
       }
       const int r = rc.rep[0];
-      par[p] = ((outside >> r) & 1) ? exterior : static_cast<std::uint32_t>(g.neighbour(x, y, r));
+      const int rp = rc.rep_prev;
+      // Pointer jumping at scan time: a neighbour the scan has already visited passes on
+      // its own pointer (earlier still in the filtration), so ascending chains through
+      // plateaus and slopes stay short and find() rarely misses the cache.
+      if (rp != 255 && !((outside >> rp) & 1))
+        par[p] = par[g.neighbour(x, y, rp)];
+      else
+        par[p] = ((outside >> r) & 1) ? exterior : static_cast<std::uint32_t>(g.neighbour(x, y, r));
       if (rc.count >= 2) out.saddles.push_back(p);
     }
   }
