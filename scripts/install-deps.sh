@@ -6,7 +6,7 @@ PKGS=(
   # build
   g++ cmake make ccache pkg-config
   # module dependencies
-  libopencv-dev libeigen3-dev libhdf5-dev libcgal-dev libboost-dev zlib1g-dev
+  libopencv-dev libeigen3-dev libhdf5-dev libcgal-dev libboost-dev zlib1g-dev libdeflate-dev
   # tests and oracles
   libgtest-dev libgudhi-dev libhera-dev python3-gudhi python3-pot python3-numpy
   python3-opencv python3-h5py r-base-core liggghts lammps
