@@ -8,7 +8,7 @@ PKGS=(
   # module dependencies
   libopencv-dev libeigen3-dev libhdf5-dev libcgal-dev libboost-dev zlib1g-dev libdeflate-dev
   # tests and oracles
-  libgtest-dev libgudhi-dev libhera-dev python3-gudhi python3-pot python3-numpy
+  libgtest-dev libgudhi-dev libhera-dev python3-gudhi python3-pot python3-numpy python3-scipy
   python3-opencv python3-h5py r-base-core liggghts lammps
   # fuzzing (libFuzzer) and the report's headless-browser check
   clang-14 libclang-rt-14-dev chromium
