@@ -8,13 +8,45 @@
 namespace forcescape::topology {
 
 void CompensatedSum::add(double x) {
-  // Neumaier's variant of Kahan summation: also exact when |x| > |sum|.
-  double t = sum_ + x;
-  if (std::fabs(sum_) >= std::fabs(x))
-    comp_ += (sum_ - t) + x;
-  else
-    comp_ += (x - t) + sum_;
-  sum_ = t;
+  if (!std::isfinite(x)) {
+    special_ += x;
+    has_special_ = true;
+    return;
+  }
+  std::size_t i = 0;
+  for (double y : partials_) {
+    if (std::fabs(x) < std::fabs(y)) std::swap(x, y);
+    const double hi = x + y;
+    if (!std::isfinite(hi)) {  // the true sum left the double range
+      special_ += hi;
+      has_special_ = true;
+      return;
+    }
+    const double lo = y - (hi - x);
+    if (lo != 0.0) partials_[i++] = lo;
+    x = hi;
+  }
+  partials_.resize(i);
+  partials_.push_back(x);
+}
+
+double CompensatedSum::value() const {
+  if (has_special_) return special_;
+  std::size_t n = partials_.size();
+  if (n == 0) return 0.0;
+  double hi = partials_[--n], lo = 0.0;
+  while (n > 0) {
+    const double x = hi, y = partials_[--n];
+    hi = x + y;
+    lo = y - (hi - x);
+    if (lo != 0.0) break;
+  }
+  // Round half-even correctly when the remaining partials push lo past a half ulp.
+  if (n > 0 && ((lo < 0 && partials_[n - 1] < 0) || (lo > 0 && partials_[n - 1] > 0))) {
+    const double y = lo * 2, x = hi + y;
+    if (y == x - hi) hi = x;
+  }
+  return hi;
 }
 
 double total_persistence(const Diagram& d, int dim) {

@@ -1,6 +1,6 @@
 // Measures on a persistence diagram (the thesis' Ch. 2-5): total persistence, TP and
 // generator counts by birth band, mean lifespan, Betti numbers at a threshold, and the
-// cluster size S_c. Sums are compensated (Neumaier) so 10^7-point diagrams keep their
+// cluster size S_c. Sums are exact (rounded once), so 10^7-point diagrams keep their
 // digits.
 #pragma once
 #include <cstddef>
@@ -34,14 +34,19 @@ std::size_t betti_at(const Diagram& d, int dim, double theta);
 // S_c(theta) = contacts above theta / beta_d(theta); NaN when beta is 0.
 double cluster_size(std::size_t contacts_above_theta, std::size_t betti);
 
-// Neumaier-compensated accumulator (exposed for other modules' sums).
+// Exact accumulator (Shewchuk's non-overlapping partials, as Python's math.fsum): the
+// result is the exact sum rounded once, whatever the magnitudes and cancellations
+// (1e300 + 1 - 1e300 = 1). A non-finite term, or a true sum beyond the double range,
+// gives +-inf or NaN as IEEE arithmetic would. Exposed for other modules' sums.
 class CompensatedSum {
  public:
   void add(double x);
-  double value() const { return sum_ + comp_; }
+  double value() const;
 
  private:
-  double sum_ = 0, comp_ = 0;
+  std::vector<double> partials_;  // increasing magnitude, non-overlapping
+  double special_ = 0;            // sum of non-finite terms / overflow
+  bool has_special_ = false;
 };
 
 }  // namespace forcescape::topology
