@@ -26,10 +26,16 @@ struct Centered {
 
 Centered center(std::span<const double> x, const char* name) {
   Centered c;
+  // Correlation is scale-invariant: scale by a power of two (exact) so that the largest
+  // magnitude is about 1 and products cannot overflow (series of 1e300 gave NaN).
+  double maxabs = 0;
+  for (double v : x)
+    if (!std::isnan(v)) maxabs = std::max(maxabs, std::fabs(v));
+  const int shift = maxabs > 0 && std::isfinite(maxabs) ? -std::ilogb(maxabs) : 0;
   long double sum = 0;
   for (double v : x)
     if (!std::isnan(v)) {
-      sum += v;
+      sum += std::ldexp(v, shift);
       ++c.present;
     }
   if (c.present < 2)
@@ -41,7 +47,7 @@ Centered center(std::span<const double> x, const char* name) {
   long double ss = 0;
   for (std::size_t i = 0; i < x.size(); ++i) {
     if (std::isnan(x[i])) continue;
-    c.v[i] = x[i] - mean;
+    c.v[i] = std::ldexp(x[i], shift) - mean;
     ss += static_cast<long double>(c.v[i]) * c.v[i];
     if (gaps) c.mask[i] = 1.0;
   }
