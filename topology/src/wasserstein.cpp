@@ -770,6 +770,32 @@ namespace {
 DistanceResult compute(std::span<const PersistencePoint> a, std::span<const PersistencePoint> b,
                        int dim, const WassersteinOptions& opt) {
   detail::check_options(opt);
+  // W_q is homogeneous of degree 1. Far from 1 the q-th powers of the costs over- or
+  // underflow (1e200 squared is inf, 1e-200 squared is 0), so rescale by a power of two
+  // (exact) to magnitude ~1, solve, and scale the result back.
+  double maxabs = 0;
+  for (auto pts : {a, b})
+    for (const auto& p : pts)
+      if (dim < 0 || p.dim == dim) maxabs = std::max({maxabs, std::fabs(p.birth), std::fabs(p.death)});
+  if (maxabs > 0 && std::isfinite(maxabs)) {
+    const int e = std::ilogb(maxabs);
+    if (e > 60 || e < -60) {
+      auto scaled = [&](std::span<const PersistencePoint> pts) {
+        std::vector<PersistencePoint> out(pts.begin(), pts.end());
+        for (auto& p : out) {
+          p.birth = std::ldexp(p.birth, -e);
+          p.death = std::ldexp(p.death, -e);
+        }
+        return out;
+      };
+      const auto sa = scaled(a), sb = scaled(b);
+      DistanceResult r = compute(sa, sb, dim, opt);
+      r.value = std::ldexp(r.value, e);
+      r.lower = std::ldexp(r.lower, e);
+      r.upper = std::ldexp(r.upper, e);
+      return r;
+    }
+  }
   const auto pa = detail::prepare_frame(a, dim, opt.essentials_separately);
   const auto pb = detail::prepare_frame(b, dim, opt.essentials_separately);
   return detail::distance(pa, pb, opt);
