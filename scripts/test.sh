@@ -5,4 +5,4 @@ cd "$(dirname "$0")/.."
 BUILD="${1:-build}"
 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release
 cmake --build "$BUILD" -j"$(nproc)"
-ctest --test-dir "$BUILD" --output-on-failure -j"$(nproc)"
+ctest --test-dir "$BUILD" --output-on-failure --timeout 900 -j"$(nproc)"
