@@ -11,7 +11,7 @@ PKGS=(
   libgtest-dev libgudhi-dev libhera-dev python3-gudhi python3-pot python3-numpy python3-scipy
   python3-opencv python3-h5py r-base-core liggghts lammps
   # fuzzing (libFuzzer) and the report's headless-browser check
-  clang-14 libclang-rt-14-dev chromium
+  clang-16 libclang-rt-16-dev chromium
 )
 apt-get update -qq
 apt-get install -y -q --no-install-recommends "${PKGS[@]}"
