@@ -43,6 +43,8 @@ void for_rows(const std::string& path, std::size_t ncols, F&& f) {
 
 std::int64_t as_int(double x, const std::string& path, std::int64_t line) {
   if (x != std::floor(x)) throw io::InputError::at(path, line, "frame/id is not an integer");
+  // Casting a double outside the int64 range is undefined behaviour (fuzz finding F4).
+  if (!(std::fabs(x) < 9.0e18)) throw io::InputError::at(path, line, "frame/id out of range");
   return static_cast<std::int64_t>(x);
 }
 

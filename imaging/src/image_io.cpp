@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -151,6 +152,14 @@ GreyImage decode_grey_image(const std::vector<std::uint8_t>& bytes, const std::s
 
 namespace detail {
 cv::Mat decode_mat(const std::vector<std::uint8_t>& bytes, const std::string& name) {
+  // OpenCV's own limit (2^30 pixels) lets a 151-byte BMP header allocate 800 MB before
+  // any pixel is read (fuzz finding F1). 2^26 pixels (8192^2) is above any camera frame;
+  // set before OpenCV first reads it, and an explicit environment setting wins.
+  static const bool capped = [] {
+    ::setenv("OPENCV_IO_MAX_IMAGE_PIXELS", "67108864", 0);
+    return true;
+  }();
+  (void)capped;
   if (bytes.empty()) throw io::InputError::at(name, "empty file");
   check_png_structure(bytes, name);
   check_jpeg_end(bytes, name);

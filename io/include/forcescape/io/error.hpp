@@ -8,9 +8,33 @@
 
 namespace forcescape::io {
 
+namespace detail {
+// The CLI promises one line per error: a message quoting a file's bytes or a
+// library's multi-line text (OpenCV's exceptions) is folded onto one printable line
+// (fuzz findings F2, F3).
+inline std::string one_line(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (unsigned char c : s) {
+    if (c == '\n' || c == '\r' || c == '\t') {
+      if (!out.empty() && out.back() != ' ') out += ' ';
+    } else if (c < 0x20 || c == 0x7f) {
+      static const char* hex = "0123456789abcdef";
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  while (!out.empty() && out.back() == ' ') out.pop_back();
+  return out;
+}
+}  // namespace detail
+
 class InputError : public std::runtime_error {
  public:
-  explicit InputError(const std::string& msg) : std::runtime_error(msg) {}
+  explicit InputError(const std::string& msg) : std::runtime_error(detail::one_line(msg)) {}
   // "<file>: <what>"
   static InputError at(const std::string& file, const std::string& what);
   // "<file>:<line>: <what>"  (line is 1-based)
