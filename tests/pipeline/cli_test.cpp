@@ -23,7 +23,10 @@ const std::string kExe = FORCESCAPE_EXE;
 // The demo once for the suite (small, to keep the tests quick).
 const fs::path& demo_dir() {
   static const fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / "forcescape_pipeline_tests" / "cli_demo";
+    // One directory per process: ctest runs each TEST in its own process, in parallel,
+    // and a shared directory was removed by one test while another read it.
+    fs::path d = fs::temp_directory_path() / "forcescape_pipeline_tests" /
+                 ("cli_demo_" + std::to_string(::getpid()));
     fs::remove_all(d);
     return d;
   }();

@@ -17,12 +17,16 @@
 using namespace forcescape::pipeline;
 using forcescape::io::InputError;
 
+#include <unistd.h>
+
 namespace {
 
 // One set of inputs for the whole suite: 96 frames of 80x80, 3.2 s of slider record.
 const DemoInputs& inputs() {
   static const DemoInputs in = [] {
-    const fs::path dir = fs::temp_directory_path() / "forcescape_pipeline_tests" / "inputs";
+    // Per process: ctest runs the TESTs of this file in parallel processes.
+    const fs::path dir = fs::temp_directory_path() / "forcescape_pipeline_tests" /
+                         ("inputs_" + std::to_string(::getpid()));
     fs::remove_all(dir);
     DemoOptions o;
     o.frames = 96;
