@@ -1,6 +1,7 @@
 // Shared helpers of the dem tests: where the real dumps are, reading a reference CSV,
 // writing small dump files.
 #pragma once
+#include <unistd.h>
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -48,7 +49,10 @@ inline std::vector<std::map<std::string, std::string>> read_csv(const std::strin
 }
 
 inline std::string temp_path(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() / "forcescape_dem_test";
+  // Per process: ctest runs each TEST in its own process, in parallel, and tests reuse
+  // file names ("a.dump"), so a shared folder let one test overwrite another's input.
+  auto dir = std::filesystem::temp_directory_path() /
+             ("forcescape_dem_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return (dir / name).string();
 }
