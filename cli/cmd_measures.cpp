@@ -11,6 +11,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "dem_options.hpp"
 #include "forcescape/dem/classical_measures.hpp"
 #include "forcescape/dem/contact_detection.hpp"
 #include "forcescape/dem/csv_import.hpp"
@@ -151,13 +152,7 @@ int cmd_measures(const Argv& argv) {
   if (!columns && !detect && kind != "pegs2") throw UsageError("--columns is required");
   dem::DetectOptions det;
   if (detect) {
-    const std::string fm = a.get_or("force-model", "linear");
-    if (fm == "linear") det.model = dem::ForceModel::linear;
-    else if (fm == "hertz") det.model = dem::ForceModel::hertz;
-    else throw UsageError("--force-model must be linear or hertz");
-    det.kn = a.get_double("kn", 1);
-    det.gamma_n = a.get_double("gamma-n", 0);
-    det.density = a.get_double("density", 1);
+    det = parse_detect_options(a);
     io::log_warn("measures dem: contacts detected from geometry; normal forces from overlaps "
                  "(tangential forces need the contact history and are 0)");
   }

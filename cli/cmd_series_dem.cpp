@@ -6,6 +6,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "dem_options.hpp"
 #include "forcescape/dem/contact_detection.hpp"
 #include "forcescape/dem/graph_view.hpp"
 #include "forcescape/dem/lammps_import.hpp"
@@ -58,13 +59,7 @@ int cmd_series_dem(const Argv& argv) {
   if (detect && a.has("contacts")) throw UsageError("--detect-contacts replaces --contacts; give one");
   dem::DetectOptions det;
   if (detect) {
-    const std::string fm = a.get_or("force-model", "linear");
-    if (fm == "linear") det.model = dem::ForceModel::linear;
-    else if (fm == "hertz") det.model = dem::ForceModel::hertz;
-    else throw UsageError("--force-model must be linear or hertz");
-    det.kn = a.get_double("kn", 1);
-    det.gamma_n = a.get_double("gamma-n", 0);
-    det.density = a.get_double("density", 1);
+    det = parse_detect_options(a);
   }
   dem::ImportOptions imp;
   dem::ColumnMap map;

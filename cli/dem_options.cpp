@@ -1,0 +1,19 @@
+#include "dem_options.hpp"
+
+#include <string>
+
+namespace forcescape::cli {
+
+dem::DetectOptions parse_detect_options(const Args& a) {
+  dem::DetectOptions det;
+  const std::string fm = a.get_or("force-model", "linear");
+  if (fm == "linear") det.model = dem::ForceModel::linear;
+  else if (fm == "hertz") det.model = dem::ForceModel::hertz;
+  else throw UsageError("--force-model must be linear or hertz");
+  det.kn = a.get_double("kn", 1);
+  det.gamma_n = a.get_double("gamma-n", 0);
+  det.density = a.get_double("density", 1);
+  return det;
+}
+
+}  // namespace forcescape::cli
