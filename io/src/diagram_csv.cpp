@@ -93,18 +93,10 @@ topology::Diagram read_diagram_csv(const std::string& path) {
   const std::string text = read_file(path);
   topology::Diagram d;
   std::vector<std::string_view> f;
-  std::size_t pos = 0;
-  std::int64_t line_no = 0;
   int c_dim = -1, c_birth = -1, c_death = -1, c_ess = -1;
   std::size_t n_cols = 0;
   bool have_header = false;
-  while (pos < text.size()) {
-    std::size_t nl = text.find('\n', pos);
-    if (nl == std::string::npos) nl = text.size();
-    std::string_view line(text.data() + pos, nl - pos);
-    pos = nl + 1;
-    ++line_no;
-    if (line.empty() || line == "\r") continue;
+  for_each_line(text, [&](std::int64_t line_no, std::string_view line) {
     split_csv_line(line, f);
     if (!have_header) {
       for (std::size_t i = 0; i < f.size(); ++i) {
@@ -118,7 +110,7 @@ topology::Diagram read_diagram_csv(const std::string& path) {
                              "header must name the columns dim,birth,death[,essential]");
       n_cols = f.size();
       have_header = true;
-      continue;
+      return;
     }
     if (f.size() != n_cols)
       throw InputError::at(path, line_no,
@@ -148,7 +140,7 @@ topology::Diagram read_diagram_csv(const std::string& path) {
     p.death = *death;
     p.essential = essential;
     d.points.push_back(p);
-  }
+  });
   if (!have_header) throw InputError::at(path, "empty file (expected a header dim,birth,death,essential)");
   d.canonicalize();
   return d;

@@ -26,18 +26,10 @@ topology::WeightedGraph read_edge_list_csv(const std::string& path) {
   std::vector<std::string_view> f;
   std::unordered_set<std::pair<std::int64_t, std::int64_t>, PairHash> seen;
   std::vector<std::int64_t> first_line;
-  std::size_t pos = 0;
-  std::int64_t line_no = 0;
   int cu = -1, cv = -1, cw = -1;
   std::size_t n_cols = 0;
   bool have_header = false;
-  while (pos < text.size()) {
-    std::size_t nl = text.find('\n', pos);
-    if (nl == std::string::npos) nl = text.size();
-    std::string_view line(text.data() + pos, nl - pos);
-    pos = nl + 1;
-    ++line_no;
-    if (line.empty() || line == "\r") continue;
+  for_each_line(text, [&](std::int64_t line_no, std::string_view line) {
     if (line.find('\0') != std::string_view::npos)
       throw InputError::at(path, line_no, "binary data (not a CSV text file)");
     split_csv_line(line, f);
@@ -51,7 +43,7 @@ topology::WeightedGraph read_edge_list_csv(const std::string& path) {
         throw InputError::at(path, line_no, "header must name the columns u,v,weight");
       n_cols = f.size();
       have_header = true;
-      continue;
+      return;
     }
     if (f.size() != n_cols)
       throw InputError::at(path, line_no, "expected " + std::to_string(n_cols) +
@@ -73,7 +65,7 @@ topology::WeightedGraph read_edge_list_csv(const std::string& path) {
       throw InputError::at(path, line_no, "duplicate edge " + std::to_string(key.first) + "-" +
                                               std::to_string(key.second));
     g.edges.push_back({*u, *v, *w});
-  }
+  });
   if (!have_header) throw InputError::at(path, "empty file (expected a header u,v,weight)");
   return g;
 }

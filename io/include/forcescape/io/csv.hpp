@@ -14,6 +14,22 @@ namespace forcescape::io {
 void split_csv_line(std::string_view line, std::vector<std::string_view>& fields);
 std::optional<double> parse_double(std::string_view s);     // finite or not; caller checks
 std::optional<std::int64_t> parse_int64(std::string_view s);
+// Calls f(line_no, line) for every non-blank line of text (1-based numbers, the line
+// without its '\n'; a trailing '\r' is left to split_csv_line).
+template <class F>
+void for_each_line(std::string_view text, F&& f) {
+  std::size_t pos = 0;
+  std::int64_t line_no = 0;
+  while (pos < text.size()) {
+    std::size_t nl = text.find('\n', pos);
+    if (nl == std::string_view::npos) nl = text.size();
+    std::string_view line = text.substr(pos, nl - pos);
+    pos = nl + 1;
+    ++line_no;
+    if (line.empty() || line == "\r") continue;
+    f(line_no, line);
+  }
+}
 // Whole file into memory, throwing InputError if it cannot be opened.
 std::string read_file(const std::string& path);
 
