@@ -156,7 +156,8 @@ bool DumpReader::next(DumpFrame& f) {
     if (!src_->next(line))
       throw fail_ts("truncated frame: " + std::to_string(declared) + " rows declared, " +
                     std::to_string(r) + " present");
-    if ((f.rows + 1) * nc > f.values.size()) f.values.resize(std::max<std::size_t>(64, f.values.size() * 2));
+    if ((f.rows + 1) * nc > f.values.size())
+      f.values.resize(std::max<std::size_t>({64, (f.rows + 1) * nc, f.values.size() * 2}));
     double* out = f.values.data() + f.rows * nc;
     const char* p = line.data();
     const char* e = p + line.size();
@@ -203,6 +204,9 @@ bool DumpReader::next(DumpFrame& f) {
     }
     ++f.rows;
   }
+  // Exactly rows x columns (dump_reader.hpp), not the larger size an earlier frame left in
+  // the reused buffer; shrinking keeps the capacity, so no reallocation (fuzz finding F5).
+  f.values.resize(f.rows * nc);
   return true;
 }
 

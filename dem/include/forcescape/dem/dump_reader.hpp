@@ -28,7 +28,8 @@ struct DumpFrame {
   Box box;
   std::vector<std::string> columns;  // names from the ATOMS / ENTRIES line
   std::size_t rows = 0;
-  // rows x columns.size(), row-major. Columns not wanted by the reader hold 0.
+  // Exactly rows x columns.size() after each next(), row-major. Columns not wanted by the
+  // reader hold 0. Reusing one DumpFrame across next() calls reuses the buffer's capacity.
   std::vector<double> values;
   std::int64_t header_line = 0;  // 1-based line of "ITEM: TIMESTEP"
   std::int64_t first_row_line = 0;
