@@ -88,7 +88,11 @@ std::vector<ContactNetwork> read_pegs2(const std::string& positions, const std::
     ++s.n;
   });
   std::vector<ContactNetwork> out;
-  for (auto& [f, net] : frames) {
+  for (auto& entry : frames) {
+    // Not a structured binding: lambdas below capture `net`, which clang < 16 refuses for
+    // structured bindings (C++20 P1091; finding F6).
+    const auto f = entry.first;
+    auto& net = entry.second;
     net.timestep = f;
     net.dimension = 2;
     std::sort(net.particles.begin(), net.particles.end(),
