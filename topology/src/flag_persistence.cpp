@@ -1,24 +1,36 @@
 // Superlevel flag-complex persistence of a weighted graph (see flag_persistence.hpp).
 //
-// Outline (low to high dimension, each step using the one below):
-//   1. edges sorted into the filtration order: weight desc, then (min id, max id) asc.
-//      Every simplex takes its value from an edge: a vertex from its first edge, a
-//      triangle / tetrahedron from its last edge. Triangles are ordered by their edge
-//      ranks (last, middle, first), tetrahedra likewise by their six.
+// The filtration is indexed by edge rank: edges sorted by weight desc, then (min id,
+// max id) asc, and every simplex enters with its last edge (vertex: its first edge;
+// triangle / tetrahedron: the highest-ranked of its edges). The diagram, cells included,
+// is that of this rank-indexed filtration, so the order among simplices entering with
+// the same edge is free; we take triangles by (last edge, apex vertex) and tetrahedra by
+// last edge, which makes them come out of one pass over the edges already sorted.
+//
+//   1. validation (per-edge checks; duplicates by an (a, b) counting sort, which is
+//      also the tie order) and one stable LSD radix sort of the weights' bits. Vertex
+//      ids are used as they are when they are small (typically 0..N-1), else compacted.
 //   2. dim 0: Kruskal union-find with the elder rule. Edges that merge are negative.
-//   3. dim 1: column reduction of the triangle boundaries, compressed to the positive
-//      (cycle-creating) edges (Bauer-Kerber-Reininghaus "clear and compress": rows of
-//      negative simplices never carry a pivot). A column whose first pivot is free is
-//      an apparent pair and costs nothing more.
-//   4. dim 2: the same for tetrahedra over the triangles that reduced to zero.
+//   3. one pass over the edges in rank order. For edge r = (a, b), the common earlier
+//      neighbours c of a and b (merge of two sorted adjacency lists) are the apexes of
+//      the triangles whose last edge is r, and pairs of them joined by an earlier edge
+//      the tetrahedra. The last edge of a triangle always closes a cycle (its other two
+//      edges join its ends earlier), so it is positive and the first triangle of r
+//      claims row r at once (an apparent, zero-persistence pair); only the others are
+//      reduced. dim 1 columns hold the positive edges only and dim 2 columns the
+//      triangles that reduced to zero only (Bauer-Kerber-Reininghaus "clear and
+//      compress": rows of negative simplices never carry a pivot). The triangles of r
+//      are reduced before its tetrahedra, so their signs are known when needed.
+//      Reduced columns live in one pool indexed by their pivot row (no per-column heap).
 //   Unpaired positive simplices are essential (death = floor).
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "forcescape/topology/flag_persistence.hpp"
@@ -29,73 +41,109 @@ namespace {
 using Rank = std::uint32_t;
 constexpr Rank kNone = 0xFFFFFFFFu;
 
-struct Complex {
-  std::vector<std::size_t> edge_index;  // rank -> index into g.edges
-  std::vector<double> w;                // rank -> weight
-  std::vector<std::array<std::uint32_t, 2>> ends;  // rank -> dense vertices (a < b)
-  std::size_t n_vertices = 0;
-  // CSR adjacency: neighbours of a (dense, ascending) with the rank of the edge.
-  std::vector<std::size_t> adj_start;
-  std::vector<std::uint32_t> adj_v;
-  std::vector<Rank> adj_e;
+struct Nbr {
+  std::uint32_t v;  // neighbour (dense id)
+  Rank r;           // rank of the edge to it
 };
 
-Complex build(const WeightedGraph& g, double floor, bool with_adjacency) {
-  Complex c;
-  std::vector<std::int64_t> ids;
-  std::vector<std::size_t> kept;
-  for (std::size_t i = 0; i < g.edges.size(); ++i) {
-    if (g.edges[i].weight < floor) continue;
-    kept.push_back(i);
-    ids.push_back(g.edges[i].u);
-    ids.push_back(g.edges[i].v);
-  }
-  std::sort(ids.begin(), ids.end());
-  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-  c.n_vertices = ids.size();
-  auto dense = [&](std::int64_t id) {
-    return static_cast<std::uint32_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
+// Everything a computation allocates, kept per thread so that a series of frames (or
+// benchmark repetitions) reuses the memory instead of faulting it in again.
+struct Workspace {
+  std::vector<std::uint32_t> ea, eb;        // input order: dense ends, ea < eb
+  std::vector<std::uint32_t> count;         // counting-sort buckets (n_vertices + 1)
+  std::vector<std::uint32_t> ord, ord2;     // edge indices in (a, b) order
+  std::vector<std::uint64_t> key, key2;     // radix sort keys
+  std::vector<std::uint32_t> val, val2;     // radix sort payloads
+  std::vector<std::int64_t> ids;            // id compaction (large ids only)
+  // rank order
+  std::vector<double> w;
+  std::vector<std::uint32_t> ra, rb, index;
+  std::vector<bool> negative;
+  std::vector<std::uint32_t> parent;
+  std::vector<Rank> birth;
+  // adjacency (CSR, neighbours ascending)
+  std::vector<std::uint32_t> adj_start;
+  std::vector<Nbr> adj;
+  // reduction
+  std::vector<std::uint32_t> pool;            // reduced columns, ascending entries
+  std::vector<std::uint32_t> col1, len1;      // dim 1: row (edge rank) -> column in pool
+  std::vector<Rank> death1;                   // edge rank -> rank of the killing triangle's edge
+  std::vector<std::uint32_t> tri_start;       // edge rank -> first triangle id (dims 2)
+  std::vector<std::uint32_t> tri_apex;        // triangle id -> apex vertex
+  std::vector<std::uint8_t> tri_zero;         // triangle id -> reduced to zero (positive)
+  std::vector<std::uint32_t> col2, len2;      // dim 2: row (triangle id) -> column in pool
+  std::vector<Rank> death2;                   // triangle id -> rank of the killing tet's edge
+  std::vector<std::uint32_t> work, tmp;
+  struct Apex {
+    std::uint32_t c;
+    Rank ra, rb;
   };
-  std::vector<std::array<std::uint32_t, 2>> ends(g.edges.size());
-  for (std::size_t i : kept) {
-    std::uint32_t a = dense(g.edges[i].u), b = dense(g.edges[i].v);
-    ends[i] = {std::min(a, b), std::max(a, b)};
+  std::vector<Apex> apexes;
+};
+
+Workspace& workspace() {
+  thread_local Workspace ws;
+  return ws;
+}
+
+template <class T>
+void fit(std::vector<T>& v, std::size_t n) {
+  if (v.size() < n) v.resize(n);
+}
+
+// Order-preserving key, ascending key = descending weight (weights are finite, >= 0,
+// and -0 already folded into +0).
+inline std::uint64_t desc_key(double x) {
+  std::uint64_t b;
+  std::memcpy(&b, &x, sizeof b);
+  return ~b;
+}
+
+// Stable LSD radix sort of (key, val) pairs on 8-bit digits, skipping digits on which
+// all keys agree. Result in key/val.
+void radix_sort(std::vector<std::uint64_t>& key, std::vector<std::uint32_t>& val,
+                std::vector<std::uint64_t>& key2, std::vector<std::uint32_t>& val2, std::size_t n) {
+  if (n < 2) return;
+  std::array<std::array<std::uint32_t, 256>, 8> hist{};
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint64_t k = key[i];
+    for (int d = 0; d < 8; ++d) ++hist[static_cast<std::size_t>(d)][(k >> (8 * d)) & 0xFF];
   }
-  std::sort(kept.begin(), kept.end(), [&](std::size_t x, std::size_t y) {
-    if (g.edges[x].weight != g.edges[y].weight) return g.edges[x].weight > g.edges[y].weight;
-    return ends[x] < ends[y];  // dense order = id order
-  });
-  const std::size_t m = kept.size();
-  c.edge_index = kept;
-  c.w.resize(m);
-  c.ends.resize(m);
-  for (std::size_t r = 0; r < m; ++r) {
-    c.w[r] = g.edges[kept[r]].weight + 0.0;
-    c.ends[r] = ends[kept[r]];
+  fit(key2, n);
+  fit(val2, n);
+  for (int d = 0; d < 8; ++d) {
+    auto& h = hist[static_cast<std::size_t>(d)];
+    if (h[(key[0] >> (8 * d)) & 0xFF] == n) continue;
+    std::uint32_t sum = 0;
+    for (auto& x : h) {
+      const std::uint32_t c = x;
+      x = sum;
+      sum += c;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t at = h[(key[i] >> (8 * d)) & 0xFF]++;
+      key2[at] = key[i];
+      val2[at] = val[i];
+    }
+    key.swap(key2);
+    val.swap(val2);
   }
-  if (!with_adjacency) return c;
-  // CSR adjacency, each list ascending: filling in lexicographic edge order puts, for
-  // every vertex, its smaller neighbours first (ascending), then its larger ones.
-  std::vector<Rank> by_ends(m);
-  std::iota(by_ends.begin(), by_ends.end(), Rank{0});
-  std::sort(by_ends.begin(), by_ends.end(), [&](Rank x, Rank y) { return c.ends[x] < c.ends[y]; });
-  c.adj_start.assign(c.n_vertices + 1, 0);
-  for (const auto& e : c.ends) {
-    ++c.adj_start[e[0] + 1];
-    ++c.adj_start[e[1] + 1];
-  }
-  for (std::size_t v = 0; v < c.n_vertices; ++v) c.adj_start[v + 1] += c.adj_start[v];
-  c.adj_v.resize(2 * m);
-  c.adj_e.resize(2 * m);
-  std::vector<std::size_t> fill(c.adj_start.begin(), c.adj_start.end() - 1);
-  for (Rank r : by_ends) {
-    auto [a, b] = c.ends[r];
-    c.adj_v[fill[a]] = b;
-    c.adj_e[fill[a]++] = r;
-    c.adj_v[fill[b]] = a;
-    c.adj_e[fill[b]++] = r;
-  }
-  return c;
+}
+
+// Stable counting sort of src (edge indices) by by[src[i]] into dst.
+void counting_sort(const std::vector<std::uint32_t>& src, std::vector<std::uint32_t>& dst,
+                   const std::vector<std::uint32_t>& by, std::vector<std::uint32_t>& count,
+                   std::size_t m, std::size_t n_buckets) {
+  count.assign(n_buckets + 1, 0);
+  for (std::size_t i = 0; i < m; ++i) ++count[by[src[i]] + 1];
+  for (std::size_t v = 0; v < n_buckets; ++v) count[v + 1] += count[v];
+  for (std::size_t i = 0; i < m; ++i) dst[count[by[src[i]]]++] = src[i];
+}
+
+[[noreturn]] void throw_defect(const WeightedGraph& g) {
+  auto defect = find_defect(g);
+  if (!defect) throw std::logic_error("flag_persistence: defect detection disagrees with find_defect");
+  throw std::invalid_argument("edge " + std::to_string(defect->edge) + ": " + defect->what);
 }
 
 std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
@@ -106,213 +154,325 @@ std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
   return x;
 }
 
-// dim 0 by Kruskal. Marks negative edges; appends dim-0 points.
-void dim0(const Complex& c, double floor, bool emit, std::vector<bool>& negative,
-          std::vector<PersistencePoint>& out) {
-  const std::size_t m = c.w.size();
-  std::vector<std::uint32_t> parent(c.n_vertices);
-  std::iota(parent.begin(), parent.end(), 0u);
-  std::vector<Rank> birth(c.n_vertices, kNone);  // rank of the edge a vertex entered with
-  negative.assign(m, false);
-  for (Rank r = 0; r < m; ++r) {
-    auto [a, b] = c.ends[r];
-    if (birth[a] == kNone) birth[a] = r;
-    if (birth[b] == kNone) birth[b] = r;
-    std::uint32_t ra = find_root(parent, a), rb = find_root(parent, b);
-    if (ra == rb) continue;
-    negative[r] = true;
-    // Roots carry their component's birth edge; the younger (later) one dies.
-    std::uint32_t young = birth[ra] > birth[rb] || (birth[ra] == birth[rb] && ra > rb) ? ra : rb;
-    std::uint32_t old = young == ra ? rb : ra;
-    if (emit && c.w[birth[young]] > c.w[r])
-      out.push_back({c.w[birth[young]], c.w[r], static_cast<std::int64_t>(c.edge_index[birth[young]]),
-                     static_cast<std::int64_t>(c.edge_index[r]), 0, false});
-    parent[young] = old;
+// Symmetric difference of the ascending column `work` with pool[off, off + len).
+void add_column(std::vector<std::uint32_t>& work, const std::uint32_t* other, std::uint32_t len,
+                std::vector<std::uint32_t>& tmp) {
+  tmp.resize(work.size() + len);
+  std::uint32_t* out = tmp.data();
+  const std::uint32_t *p = work.data(), *pe = p + work.size(), *q = other, *qe = other + len;
+  while (p != pe && q != qe) {
+    if (*p < *q) *out++ = *p++;
+    else if (*q < *p) *out++ = *q++;
+    else ++p, ++q;
   }
-  if (!emit) return;
-  for (std::uint32_t v = 0; v < c.n_vertices; ++v)
-    if (parent[v] == v && c.w[birth[v]] > floor)
-      out.push_back({c.w[birth[v]], floor, static_cast<std::int64_t>(c.edge_index[birth[v]]), -1, 0,
-                     true});
+  while (p != pe) *out++ = *p++;
+  while (q != qe) *out++ = *q++;
+  tmp.resize(static_cast<std::size_t>(out - tmp.data()));
+  work.swap(tmp);
 }
 
-// Symmetric difference of two ascending columns.
-void add_column(std::vector<Rank>& col, const std::vector<Rank>& other, std::vector<Rank>& tmp) {
-  tmp.clear();
-  std::set_symmetric_difference(col.begin(), col.end(), other.begin(), other.end(),
-                                std::back_inserter(tmp));
-  col.swap(tmp);
-}
-
-// Reduces columns (each: ascending row ranks; rows with keep_row false already removed)
-// in order. Returns pivot_of_row: the column that claimed each row, or kNone.
-// zero_col[j] is set for columns that reduce to zero.
-std::vector<Rank> reduce(std::vector<std::vector<Rank>>& cols, std::size_t n_rows,
-                         std::vector<bool>& zero_col) {
-  std::vector<Rank> pivot_of_row(n_rows, kNone);
-  zero_col.assign(cols.size(), false);
-  std::vector<Rank> tmp;
-  for (std::size_t j = 0; j < cols.size(); ++j) {
-    auto& col = cols[j];
-    while (!col.empty()) {
-      Rank low = col.back();
-      Rank k = pivot_of_row[low];
-      if (k == kNone) {
-        pivot_of_row[low] = static_cast<Rank>(j);
-        break;
-      }
-      add_column(col, cols[k], tmp);
+// Reduces `work` (ascending) against the stored pivot columns col/len (indexed by pivot
+// row). Returns the pivot row it claims (and stores it), or kNone if it reduced to zero.
+Rank reduce_column(Workspace& ws, std::vector<std::uint32_t>& col, std::vector<std::uint32_t>& len) {
+  auto& work = ws.work;
+  while (!work.empty()) {
+    const Rank low = work.back();
+    if (len[low] == 0) {
+      col[low] = static_cast<std::uint32_t>(ws.pool.size());
+      len[low] = static_cast<std::uint32_t>(work.size());
+      ws.pool.insert(ws.pool.end(), work.begin(), work.end());
+      return low;
     }
-    if (col.empty()) zero_col[j] = true;
+    add_column(work, ws.pool.data() + col[low], len[low], ws.tmp);
   }
-  return pivot_of_row;
-}
-
-struct Triangle {
-  std::array<Rank, 3> e;  // edge ranks, descending (e[0] = last edge = the value)
-  std::array<std::uint32_t, 3> v;  // dense vertices ascending
-};
-
-std::vector<Triangle> triangles(const Complex& c) {
-  std::vector<Triangle> tris;
-  for (std::uint32_t a = 0; a < c.n_vertices; ++a) {
-    for (std::size_t i = c.adj_start[a]; i < c.adj_start[a + 1]; ++i) {
-      std::uint32_t b = c.adj_v[i];
-      if (b <= a) continue;
-      // Common neighbours c > b of a and b, by merging the two sorted lists.
-      std::size_t p = i + 1, q = c.adj_start[b];
-      const std::size_t pe = c.adj_start[a + 1], qe = c.adj_start[b + 1];
-      while (q < qe && c.adj_v[q] <= b) ++q;
-      while (p < pe && q < qe) {
-        if (c.adj_v[p] < c.adj_v[q]) {
-          ++p;
-        } else if (c.adj_v[p] > c.adj_v[q]) {
-          ++q;
-        } else {
-          std::array<Rank, 3> e{c.adj_e[i], c.adj_e[p], c.adj_e[q]};
-          std::sort(e.begin(), e.end(), std::greater<>());
-          tris.push_back({e, {a, b, c.adj_v[p]}});
-          ++p;
-          ++q;
-        }
-      }
-    }
-  }
-  std::sort(tris.begin(), tris.end(), [](const Triangle& x, const Triangle& y) { return x.e < y.e; });
-  return tris;
+  return kNone;
 }
 
 }  // namespace
 
 Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
-  if (auto defect = find_defect(g))
-    throw std::invalid_argument("edge " + std::to_string(defect->edge) + ": " + defect->what);
+  const std::size_t m_all = g.edges.size();
+  if (m_all >= kNone) throw std::length_error("flag persistence: too many edges");
+  // ---- validation: per-edge checks, the largest id ----
+  std::int64_t max_id = -1;
+  {
+    bool bad = false;
+    for (const WeightedEdge& e : g.edges) {
+      // false for NaN, +-inf and negative weights (-0 passes, as in find_defect)
+      bad |= !(e.weight >= 0 && e.weight <= std::numeric_limits<double>::max());
+      bad |= (e.u < 0) | (e.v < 0) | (e.u == e.v);
+      max_id = std::max(max_id, std::max(e.u, e.v));
+    }
+    if (bad) throw_defect(g);
+  }
   if (opt.dims.max_dim() > 2)
     throw std::invalid_argument("flag persistence is computed up to dimension 2");
   if (!std::isfinite(opt.floor)) throw std::invalid_argument("the floor must be finite");
   Diagram dg;
   dg.cell_kind = CellKind::graph_edge;
   dg.floor = opt.floor;
-  if (opt.dims.empty()) return dg;
-  const Complex c = build(g, opt.floor, opt.dims.has(1) || opt.dims.has(2));
-  const std::size_t m = c.w.size();
-  auto& out = dg.points;
 
-  std::vector<bool> negative_edge;
-  dim0(c, opt.floor, opt.dims.has(0), negative_edge, out);
+  Workspace& ws = workspace();
+  // ---- dense vertex ids, order-preserving: the ids themselves when small ----
+  std::size_t n_vert = 0;
+  fit(ws.ea, m_all);
+  fit(ws.eb, m_all);
+  if (max_id < static_cast<std::int64_t>(4 * m_all + 1024)) {
+    n_vert = static_cast<std::size_t>(max_id + 1);
+    for (std::size_t i = 0; i < m_all; ++i) {
+      const auto u = static_cast<std::uint32_t>(g.edges[i].u), v = static_cast<std::uint32_t>(g.edges[i].v);
+      ws.ea[i] = std::min(u, v);
+      ws.eb[i] = std::max(u, v);
+    }
+  } else {
+    auto& ids = ws.ids;
+    ids.clear();
+    for (const WeightedEdge& e : g.edges) {
+      ids.push_back(e.u);
+      ids.push_back(e.v);
+    }
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    if (ids.size() >= kNone) throw std::length_error("flag persistence: too many vertices");
+    n_vert = ids.size();
+    auto dense = [&](std::int64_t id) {
+      return static_cast<std::uint32_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
+    };
+    for (std::size_t i = 0; i < m_all; ++i) {
+      const std::uint32_t u = dense(g.edges[i].u), v = dense(g.edges[i].v);
+      ws.ea[i] = std::min(u, v);
+      ws.eb[i] = std::max(u, v);
+    }
+  }
+
+  // ---- (a, b) order of all edges by two stable counting sorts; duplicates ----
+  fit(ws.ord, m_all);
+  fit(ws.ord2, m_all);
+  std::iota(ws.ord2.begin(), ws.ord2.begin() + static_cast<std::ptrdiff_t>(m_all), 0u);
+  counting_sort(ws.ord2, ws.ord, ws.eb, ws.count, m_all, n_vert);
+  counting_sort(ws.ord, ws.ord2, ws.ea, ws.count, m_all, n_vert);
+  const std::vector<std::uint32_t>& ab = ws.ord2;
+  for (std::size_t i = 1; i < m_all; ++i)
+    if (ws.ea[ab[i]] == ws.ea[ab[i - 1]] && ws.eb[ab[i]] == ws.eb[ab[i - 1]]) throw_defect(g);
+  if (opt.dims.empty()) return dg;
+
+  // ---- filtration order: stable radix sort of the kept edges by weight desc ----
+  fit(ws.key, m_all);
+  fit(ws.val, m_all);
+  std::size_t m = 0;
+  for (std::size_t i = 0; i < m_all; ++i) {
+    const std::uint32_t e = ab[i];
+    const double x = g.edges[e].weight + 0.0;
+    if (x < opt.floor) continue;
+    ws.key[m] = desc_key(x);
+    ws.val[m] = e;
+    ++m;
+  }
+  radix_sort(ws.key, ws.val, ws.key2, ws.val2, m);
+  fit(ws.w, m);
+  fit(ws.ra, m);
+  fit(ws.rb, m);
+  fit(ws.index, m);
+  for (std::size_t r = 0; r < m; ++r) {
+    const std::uint32_t e = ws.val[r];
+    ws.w[r] = g.edges[e].weight + 0.0;
+    ws.ra[r] = ws.ea[e];
+    ws.rb[r] = ws.eb[e];
+    ws.index[r] = e;
+  }
+  const double* w = ws.w.data();
+  const std::uint32_t* ra = ws.ra.data();
+  const std::uint32_t* rb = ws.rb.data();
+  const std::uint32_t* index = ws.index.data();
+  auto& out = dg.points;
+  const double floor = opt.floor;
+
+  // ---- dim 0: Kruskal with the elder rule ----
+  {
+    auto& parent = ws.parent;
+    auto& birth = ws.birth;
+    parent.resize(n_vert);
+    std::iota(parent.begin(), parent.end(), 0u);
+    birth.assign(n_vert, kNone);
+    ws.negative.assign(m, false);
+    const bool emit = opt.dims.has(0);
+    for (Rank r = 0; r < m; ++r) {
+      const std::uint32_t a = ra[r], b = rb[r];
+      if (birth[a] == kNone) birth[a] = r;
+      if (birth[b] == kNone) birth[b] = r;
+      const std::uint32_t xa = find_root(parent, a), xb = find_root(parent, b);
+      if (xa == xb) continue;
+      ws.negative[r] = true;
+      // Roots carry their component's birth edge; the younger (later) one dies.
+      const std::uint32_t young = birth[xa] > birth[xb] || (birth[xa] == birth[xb] && xa > xb) ? xa : xb;
+      const std::uint32_t old = young == xa ? xb : xa;
+      if (emit && w[birth[young]] > w[r])
+        out.push_back({w[birth[young]], w[r], static_cast<std::int64_t>(index[birth[young]]),
+                       static_cast<std::int64_t>(index[r]), 0, false});
+      parent[young] = old;
+    }
+    if (emit)
+      for (std::uint32_t v = 0; v < n_vert; ++v)
+        if (parent[v] == v && birth[v] != kNone && w[birth[v]] > floor)
+          out.push_back({w[birth[v]], floor, static_cast<std::int64_t>(index[birth[v]]), -1, 0, true});
+  }
   if (!opt.dims.has(1) && !opt.dims.has(2)) {
     dg.canonicalize();
     return dg;
   }
+  const bool want2 = opt.dims.has(2);
 
-  // dim 1: triangle columns over positive edges.
-  const std::vector<Triangle> tris = triangles(c);
-  std::vector<std::vector<Rank>> cols(tris.size());
-  for (std::size_t t = 0; t < tris.size(); ++t) {
-    for (int k = 2; k >= 0; --k)
-      if (!negative_edge[tris[t].e[k]]) cols[t].push_back(tris[t].e[k]);
+  // ---- adjacency over the kept edges, each list ascending: filling in (a, b) order
+  // puts, for every vertex, its smaller neighbours first (ascending), then its larger.
+  // rank_of[e] for the kept edges comes from the radix sort's payload.
+  auto& rank_of = ws.ord;  // reuse: input index -> rank
+  for (Rank r = 0; r < m; ++r) rank_of[index[r]] = r;
+  auto& start = ws.adj_start;
+  start.assign(n_vert + 1, 0);
+  for (Rank r = 0; r < m; ++r) {
+    ++start[ra[r] + 1];
+    ++start[rb[r] + 1];
   }
-  std::vector<bool> zero_tri;
-  const std::vector<Rank> tri_of_edge = reduce(cols, m, zero_tri);
+  for (std::size_t v = 0; v < n_vert; ++v) start[v + 1] += start[v];
+  fit(ws.adj, 2 * m);
+  {
+    auto& fill = ws.count;
+    fill.assign(start.begin(), start.end());
+    const double fl = floor;
+    for (std::size_t i = 0; i < m_all; ++i) {
+      const std::uint32_t e = ab[i];
+      if (g.edges[e].weight + 0.0 < fl) continue;
+      const Rank r = rank_of[e];
+      const std::uint32_t a = ws.ea[e], b = ws.eb[e];
+      ws.adj[fill[a]++] = {b, r};
+      ws.adj[fill[b]++] = {a, r};
+    }
+  }
+  const Nbr* adj = ws.adj.data();
+  const std::uint32_t* st = start.data();
+
+  // ---- one pass: triangles (dim 1) and tetrahedra (dim 2) by their last edge ----
+  ws.pool.clear();
+  ws.col1.resize(m);
+  ws.len1.assign(m, 0);
+  ws.death1.resize(m);
+  if (want2) {
+    ws.tri_start.resize(m + 1);
+    ws.tri_apex.clear();
+    ws.tri_zero.clear();
+    ws.col2.clear();
+    ws.len2.clear();
+    ws.death2.clear();
+  }
+  auto& work = ws.work;
+  auto& apexes = ws.apexes;
+  const std::vector<bool>& negative = ws.negative;
+  std::uint32_t n_tri = 0;
+  // triangle id of (last edge, apex), for a triangle known to exist
+  auto tri_id = [&](Rank last, std::uint32_t apex) {
+    const auto first = ws.tri_apex.begin() + ws.tri_start[last];
+    const auto lastp = ws.tri_apex.begin() + ws.tri_start[last + 1];
+    return static_cast<std::uint32_t>(std::lower_bound(first, lastp, apex) - ws.tri_apex.begin());
+  };
+  for (Rank r = 0; r < m; ++r) {
+    if (want2) ws.tri_start[r] = n_tri;
+    const std::uint32_t a = ra[r], b = rb[r];
+    // common neighbours c of a and b with both edges earlier than r
+    apexes.clear();
+    {
+      const Nbr *p = adj + st[a], *pe = adj + st[a + 1], *q = adj + st[b], *qe = adj + st[b + 1];
+      while (p != pe && q != qe) {
+        if (p->v < q->v) {
+          ++p;
+        } else if (q->v < p->v) {
+          ++q;
+        } else {
+          if (p->r < r && q->r < r) apexes.push_back({p->v, p->r, q->r});
+          ++p;
+          ++q;
+        }
+      }
+    }
+    if (apexes.empty()) continue;
+    // dim 1: columns over the positive edges; r itself is positive.
+    for (const auto& t : apexes) {
+      work.clear();
+      const bool pa = !negative[t.ra], pb = !negative[t.rb];
+      if (pa && pb) {
+        work.push_back(std::min(t.ra, t.rb));
+        work.push_back(std::max(t.ra, t.rb));
+      } else if (pa) {
+        work.push_back(t.ra);
+      } else if (pb) {
+        work.push_back(t.rb);
+      }
+      work.push_back(r);
+      const Rank low = reduce_column(ws, ws.col1, ws.len1);
+      if (low != kNone) ws.death1[low] = r;
+      if (want2) {
+        ws.tri_apex.push_back(t.c);
+        ws.tri_zero.push_back(low == kNone);
+        ws.col2.push_back(0);
+        ws.len2.push_back(0);
+        ws.death2.push_back(kNone);
+      }
+    }
+    const std::uint32_t first_tri = n_tri;
+    n_tri += static_cast<std::uint32_t>(apexes.size());
+    if (!want2 || apexes.size() < 2) continue;
+    // dim 2: tetrahedra {a, b, zi, zj} with the edge zi-zj earlier than r.
+    for (std::size_t i = 0; i + 1 < apexes.size(); ++i) {
+      const std::uint32_t zi = apexes[i].c;
+      const Nbr *p = adj + st[zi], *pe = adj + st[zi + 1];
+      for (std::size_t j = i + 1; j < apexes.size(); ++j) {
+        const std::uint32_t zj = apexes[j].c;
+        while (p != pe && p->v < zj) ++p;
+        if (p == pe) break;
+        if (p->v != zj || p->r >= r) continue;
+        const Rank rz = p->r;
+        // faces {a, zi, zj} and {b, zi, zj}: last edge and apex
+        auto face = [&](Rank ri, Rank rj, std::uint32_t x) {
+          if (ri > rj && ri > rz) return tri_id(ri, zj);  // edge x-zi is last
+          if (rj > rz) return tri_id(rj, zi);              // edge x-zj is last
+          return tri_id(rz, x);                            // edge zi-zj is last
+        };
+        const std::uint32_t f3 = face(apexes[i].ra, apexes[j].ra, a);
+        const std::uint32_t f4 = face(apexes[i].rb, apexes[j].rb, b);
+        const std::uint32_t f1 = first_tri + static_cast<std::uint32_t>(i);
+        const std::uint32_t f2 = first_tri + static_cast<std::uint32_t>(j);
+        work.clear();
+        for (std::uint32_t f : {std::min(f3, f4), std::max(f3, f4), f1, f2})
+          if (ws.tri_zero[f]) work.push_back(f);
+        const Rank low = reduce_column(ws, ws.col2, ws.len2);
+        if (low != kNone) ws.death2[low] = r;
+      }
+    }
+  }
+  if (want2) ws.tri_start[m] = n_tri;
+
   if (opt.dims.has(1)) {
     for (Rank r = 0; r < m; ++r) {
-      if (negative_edge[r]) continue;
-      const Rank t = tri_of_edge[r];
-      const auto ei = static_cast<std::int64_t>(c.edge_index[r]);
-      if (t == kNone) {
-        if (c.w[r] > opt.floor) out.push_back({c.w[r], opt.floor, ei, -1, 1, true});
+      if (negative[r]) continue;
+      const auto ei = static_cast<std::int64_t>(index[r]);
+      if (ws.len1[r] == 0) {
+        if (w[r] > floor) out.push_back({w[r], floor, ei, -1, 1, true});
       } else {
-        const Rank last = tris[t].e[0];
-        if (c.w[r] > c.w[last])
-          out.push_back({c.w[r], c.w[last], ei, static_cast<std::int64_t>(c.edge_index[last]), 1, false});
+        const Rank last = ws.death1[r];
+        if (w[r] > w[last]) out.push_back({w[r], w[last], ei, static_cast<std::int64_t>(index[last]), 1, false});
       }
     }
   }
-
-  if (opt.dims.has(2)) {
-    // Triangle lookup by vertex triple; tetrahedra from common neighbours of a triangle.
-    struct Hash {
-      std::size_t operator()(const std::array<std::uint32_t, 3>& v) const {
-        std::uint64_t h = v[0];
-        h = h * 0x9E3779B97F4A7C15ull ^ v[1];
-        h = h * 0x9E3779B97F4A7C15ull ^ v[2];
-        return static_cast<std::size_t>(h ^ (h >> 29));
-      }
-    };
-    std::unordered_map<std::array<std::uint32_t, 3>, Rank, Hash> tri_rank;
-    tri_rank.reserve(tris.size() * 2);
-    for (std::size_t t = 0; t < tris.size(); ++t) tri_rank[tris[t].v] = static_cast<Rank>(t);
-    auto edge_rank = [&](std::uint32_t a, std::uint32_t b) {
-      auto first = c.adj_v.begin() + static_cast<std::ptrdiff_t>(c.adj_start[a]);
-      auto last = c.adj_v.begin() + static_cast<std::ptrdiff_t>(c.adj_start[a + 1]);
-      auto it = std::lower_bound(first, last, b);
-      return c.adj_e[static_cast<std::size_t>(it - c.adj_v.begin())];
-    };
-    struct Tet {
-      std::array<Rank, 6> e;  // descending edge ranks
-      std::array<Rank, 4> faces;
-    };
-    std::vector<Tet> tets;
-    for (const Triangle& t : tris) {
-      auto [a, b, d] = t.v;
-      // Fourth vertices x > d adjacent to a, b and d.
-      for (std::size_t i = c.adj_start[d]; i < c.adj_start[d + 1]; ++i) {
-        std::uint32_t x = c.adj_v[i];
-        if (x <= d) continue;
-        auto ia = tri_rank.find({a, b, x});
-        if (ia == tri_rank.end()) continue;
-        auto ib = tri_rank.find({a, d, x});
-        if (ib == tri_rank.end()) continue;
-        auto ic = tri_rank.find({b, d, x});
-        if (ic == tri_rank.end()) continue;
-        Tet tet;
-        tet.e = {edge_rank(a, b), edge_rank(a, d), edge_rank(a, x),
-                 edge_rank(b, d), edge_rank(b, x), edge_rank(d, x)};
-        std::sort(tet.e.begin(), tet.e.end(), std::greater<>());
-        tet.faces = {tri_rank[{a, b, d}], ia->second, ib->second, ic->second};
-        std::sort(tet.faces.begin(), tet.faces.end());
-        tets.push_back(tet);
-      }
-    }
-    std::sort(tets.begin(), tets.end(), [](const Tet& x, const Tet& y) { return x.e < y.e; });
-    std::vector<std::vector<Rank>> tcols(tets.size());
-    for (std::size_t k = 0; k < tets.size(); ++k)
-      for (Rank f : tets[k].faces)
-        if (zero_tri[f]) tcols[k].push_back(f);  // only positive triangles carry pivots
-    std::vector<bool> zero_tet;
-    const std::vector<Rank> tet_of_tri = reduce(tcols, tris.size(), zero_tet);
-    for (Rank t = 0; t < tris.size(); ++t) {
-      if (!zero_tri[t]) continue;
-      const Rank last_e = tris[t].e[0];
-      const double b = c.w[last_e];
-      const auto bi = static_cast<std::int64_t>(c.edge_index[last_e]);
-      const Rank k = tet_of_tri[t];
-      if (k == kNone) {
-        if (b > opt.floor) out.push_back({b, opt.floor, bi, -1, 2, true});
-      } else {
-        const Rank d_e = tets[k].e[0];
-        if (b > c.w[d_e])
-          out.push_back({b, c.w[d_e], bi, static_cast<std::int64_t>(c.edge_index[d_e]), 2, false});
+  if (want2) {
+    for (Rank r = 0; r < m; ++r) {
+      for (std::uint32_t t = ws.tri_start[r]; t < ws.tri_start[r + 1]; ++t) {
+        if (!ws.tri_zero[t]) continue;
+        const auto bi = static_cast<std::int64_t>(index[r]);
+        if (ws.len2[t] == 0) {
+          if (w[r] > floor) out.push_back({w[r], floor, bi, -1, 2, true});
+        } else {
+          const Rank d = ws.death2[t];
+          if (w[r] > w[d]) out.push_back({w[r], w[d], bi, static_cast<std::int64_t>(index[d]), 2, false});
+        }
       }
     }
   }
