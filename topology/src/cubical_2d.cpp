@@ -19,11 +19,16 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <cstdlib>
+#include <new>
+#include <stdexcept>
 #include <thread>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "cubical_internal.hpp"
+#include "huge_pages.hpp"
 
 namespace forcescape::topology::detail {
 namespace {
@@ -105,14 +110,6 @@ const std::array<RingClass, 256>& table4() {
   return t;
 }
 
-inline std::uint32_t find_root(std::uint32_t* parent, std::uint32_t x) {
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];
-    x = parent[x];
-  }
-  return x;
-}
-
 template <class T>
 class Grid2D {
  public:
@@ -165,39 +162,110 @@ class Grid2D {
   std::int64_t nx_, ny_;
 };
 
-// Saddles sorted into filtration order (value desc, index asc). They are collected in
-// index order, so a stable bucket sort by value suffices for 8/16-bit input.
+// Labels of the scan forest. After the scan every pixel holds either the index of an
+// earlier pixel on its ascending chain, or kTag | id: it is (on the chain of) root `id`,
+// a local extremum numbered in index order. Pixel indices stay below 2^31.
+constexpr std::uint32_t kTag = 0x80000000u;
+constexpr std::uint32_t kNoLabel = 0xFFFFFFFFu;
+
+// A buffer that is written before it is read: no zero fill, and on Linux transparent
+// huge pages when the kernel offers them (a 4096^2 frame's labels are 64 MB: 16k page
+// faults with 4 KB pages, 32 with 2 MB pages).
+class LabelBuffer {
+ public:
+  explicit LabelBuffer(std::size_t n) : n_(n) {
+    constexpr std::size_t kHuge = std::size_t(2) << 20;
+    const std::size_t bytes = std::max<std::size_t>(n * sizeof(std::uint32_t), 1);
+    if (bytes >= kHuge) {
+      const std::size_t rounded = (bytes + kHuge - 1) / kHuge * kHuge;
+      data_ = static_cast<std::uint32_t*>(std::aligned_alloc(kHuge, rounded));
+      advise_huge_pages(data_, rounded);
+    } else {
+      data_ = static_cast<std::uint32_t*>(std::malloc(bytes));
+    }
+    if (!data_) throw std::bad_alloc();
+  }
+  LabelBuffer(const LabelBuffer&) = delete;
+  LabelBuffer& operator=(const LabelBuffer&) = delete;
+  ~LabelBuffer() { std::free(data_); }
+  std::uint32_t* data() { return data_; }
+  std::size_t size() const { return n_; }
+
+ private:
+  std::uint32_t* data_ = nullptr;
+  std::size_t n_ = 0;
+};
+
+// A saddle candidate that touches at least two different roots of the scan forest:
+// its pixel and the distinct root ids of its local components (kNoLabel-padded).
+struct SaddleRecord {
+  std::uint32_t p;
+  std::uint32_t lab[4];
+};
+
+// Records sorted into filtration order (value desc, index asc), and their values in
+// that order (the union-find then never reads the image at random). Records are
+// collected in index order, so a stable bucket sort by value suffices for 8/16-bit input.
 template <class T>
-void sort_saddles(const T* v, std::vector<std::uint32_t>& s) {
+void sort_records(const T* v, std::vector<SaddleRecord>& s, std::vector<T>& values) {
+  std::vector<SaddleRecord> out;
+  reserve_huge(out, s.size());
+  out.resize(s.size());
+  values.resize(s.size());
   if constexpr (std::is_integral_v<T>) {
     constexpr std::size_t K = std::size_t(1) << (8 * sizeof(T));
     std::vector<std::uint32_t> start(K + 1, 0);
-    for (std::uint32_t p : s) ++start[K - v[p]];
+    for (const SaddleRecord& r : s) ++start[K - v[r.p]];
     for (std::size_t k = 1; k <= K; ++k) start[k] += start[k - 1];
-    std::vector<std::uint32_t> out(s.size());
-    for (std::uint32_t p : s) out[start[K - 1 - v[p]]++] = p;
-    s.swap(out);
+    for (const SaddleRecord& r : s) {
+      const T x = v[r.p];
+      const std::uint32_t at = start[K - 1 - x]++;
+      out[at] = r;
+      values[at] = x;
+    }
   } else {
-    std::sort(s.begin(), s.end(), [v](std::uint32_t a, std::uint32_t b) {
-      return v[a] > v[b] || (v[a] == v[b] && a < b);
-    });
+    std::vector<std::pair<T, std::uint32_t>> key(s.size());
+    for (std::size_t i = 0; i < s.size(); ++i) key[i] = {v[s[i].p], static_cast<std::uint32_t>(i)};
+    std::stable_sort(key.begin(), key.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      out[i] = s[key[i].second];
+      values[i] = key[i].first;
+    }
   }
+  s.swap(out);
 }
 
-struct Pass {
-  std::vector<std::uint32_t> parent;
-  std::vector<std::uint32_t> saddles;
+// The result of one pass over the grid: the saddle records in filtration order and the
+// roots of the scan forest (pixel of each root id; in the dual pass id 0 is the exterior).
+template <class T>
+struct Forest {
+  std::vector<SaddleRecord> records;
+  std::vector<T> value;  // value[i] = the image at records[i].p
+  std::vector<std::uint32_t> root_pixel;
 };
 
-// One raster scan: parent pointers (roots for local extrema) and the saddle queue for
-// either the primal (dual = false) or the dual pass.
+// One pass, in three sequential sweeps:
+//   1. raster scan: every pixel gets a pointer to an earlier pixel of its first local
+//      component (or that pixel's own pointer, when the scan has visited it: pointer
+//      jumping), local extrema get a fresh root id, saddle candidates are queued;
+//   2. flatten, in index order: every pixel's chain is followed to its root id and
+//      compressed. Chains run uphill inside one blob, so this stays in cache;
+//   3. records: each candidate reads the root ids of its local components; candidates
+//      whose components all hang from one root cannot merge anything and are dropped.
+// The union-find then runs over root ids only (a few per cent of the pixels, in cache)
+// and never touches the pixel array again: this replaces the random-access find() over
+// the whole frame, which was the bottleneck on noisy frames.
 template <class T>
-void scan(const Grid2D<T>& g, bool dual, const std::array<RingClass, 256>& table,
-          std::uint32_t exterior, Pass& out) {
+void build_forest(const Grid2D<T>& g, bool dual, const std::array<RingClass, 256>& table,
+                  LabelBuffer& buf, Forest<T>& out) {
   const std::int64_t nx = g.nx(), ny = g.ny();
-  out.parent.resize(static_cast<std::size_t>(nx * ny) + (dual ? 1 : 0));
-  if (dual) out.parent[exterior] = exterior;
-  std::uint32_t* par = out.parent.data();
+  const auto n = static_cast<std::uint32_t>(nx * ny);
+  std::uint32_t* par = buf.data();
+  std::vector<std::uint32_t> candidates;
+  reserve_huge(candidates, n / 8);
+  out.root_pixel.clear();
+  if (dual) out.root_pixel.push_back(n);  // id 0: the exterior
+  const std::uint32_t exterior_label = kTag | 0u;
   for (std::int64_t y = 0; y < ny; ++y) {
     for (std::int64_t x = 0; x < nx; ++x) {
       std::uint8_t em, outside;
@@ -208,21 +276,63 @@ void scan(const Grid2D<T>& g, bool dual, const std::array<RingClass, 256>& table
       const RingClass& rc = table[mask];
       const auto p = static_cast<std::uint32_t>(x + nx * y);
       if (rc.count == 0) {
-        par[p] = p;
+        par[p] = kTag | static_cast<std::uint32_t>(out.root_pixel.size());
+        out.root_pixel.push_back(p);
         continue;
       }
       const int r = rc.rep[0];
       const int rp = rc.rep_prev;
-      // Pointer jumping at scan time: a neighbour the scan has already visited passes on
-      // its own pointer (earlier still in the filtration), so ascending chains through
-      // plateaus and slopes stay short and find() rarely misses the cache.
       if (rp != 255 && !((outside >> rp) & 1))
         par[p] = par[g.neighbour(x, y, rp)];
       else
-        par[p] = ((outside >> r) & 1) ? exterior : static_cast<std::uint32_t>(g.neighbour(x, y, r));
-      if (rc.count >= 2) out.saddles.push_back(p);
+        par[p] = ((outside >> r) & 1) ? exterior_label : static_cast<std::uint32_t>(g.neighbour(x, y, r));
+      if (rc.count >= 2) candidates.push_back(p);
     }
   }
+  for (std::uint32_t p = 0; p < n; ++p) {
+    std::uint32_t q = par[p];
+    if (q & kTag) continue;
+    while (!(par[q] & kTag)) q = par[q];
+    const std::uint32_t label = par[q];
+    for (std::uint32_t s = p; !(par[s] & kTag);) {
+      const std::uint32_t next = par[s];
+      par[s] = label;
+      s = next;
+    }
+  }
+  out.records.clear();
+  reserve_huge(out.records, candidates.size());
+  for (std::uint32_t p : candidates) {
+    const std::int64_t x = p % nx, y = p / nx;
+    std::uint8_t em, outside;
+    g.masks(x, y, em, outside);
+    const RingClass& rc = table[dual ? static_cast<std::uint8_t>(~em) : em];
+    std::uint32_t lab[4] = {kNoLabel, kNoLabel, kNoLabel, kNoLabel};
+    int k = 0;
+    for (int i = 0; i < rc.count; ++i) {
+      const int r = rc.rep[i];
+      const std::uint32_t label =
+          ((outside >> r) & 1) ? 0u : (par[g.neighbour(x, y, r)] & ~kTag);
+      bool seen = false;
+      for (int j = 0; j < k; ++j) seen |= lab[j] == label;
+      if (!seen) lab[k++] = label;
+    }
+    if (k >= 2) {
+      SaddleRecord& rec = out.records.emplace_back();
+      rec.p = p;
+      for (int j = 0; j < 4; ++j) rec.lab[j] = lab[j];
+    }
+  }
+  sort_records(g.data(), out.records, out.value);
+}
+
+// Union-find over root ids, with path halving.
+inline std::uint32_t find_id(std::uint32_t* uf, std::uint32_t x) {
+  while (uf[x] != x) {
+    uf[x] = uf[uf[x]];
+    x = uf[x];
+  }
+  return x;
 }
 
 }  // namespace
@@ -232,28 +342,35 @@ void cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
                      bool want0, bool want1, double floor, bool parallel,
                      std::vector<PersistencePoint>& p0, std::vector<PersistencePoint>& p1) {
   const Grid2D<T> g(values, nx, ny);
-  const auto n = static_cast<std::uint32_t>(nx * ny);
-  const std::uint32_t exterior = n;
+  const auto n = static_cast<std::size_t>(nx * ny);
+  if (n >= kTag) throw std::invalid_argument("grid too large for the 2D path (2^31 pixels or more)");
   // Primal adjacency: 8 for pixels as top cells, 4 for pixels as vertices; dual: the other.
   const auto& primal_table = top_cells ? table8() : table4();
   const auto& dual_table = top_cells ? table4() : table8();
 
-  auto primal = [&] {
-    Pass ps;
-    scan(g, false, primal_table, exterior, ps);
-    sort_saddles(values, ps.saddles);
-    std::uint32_t* par = ps.parent.data();
-    for (std::uint32_t p : ps.saddles) {
-      const double vp = g.value(p);
-      if (vp < floor) break;  // saddles are sorted by value: the rest never enter
-      std::uint8_t em, outside;
-      const std::int64_t x = p % nx, y = p / nx;
-      g.masks(x, y, em, outside);
-      const RingClass& rc = primal_table[em];
+  auto primal = [&](LabelBuffer& buf) {
+    Forest<T> f;
+    build_forest(g, false, primal_table, buf, f);
+    const std::size_t R = f.root_pixel.size();
+    std::vector<std::uint32_t> uf(R);
+    std::vector<T> birth(R);
+    for (std::uint32_t i = 0; i < R; ++i) {
+      uf[i] = i;
+      birth[i] = values[f.root_pixel[i]];
+    }
+    // Elder rule: roots are numbered in index order, so ties go to the smaller id.
+    auto earlier = [&](std::uint32_t a, std::uint32_t b) {
+      return birth[a] > birth[b] || (birth[a] == birth[b] && a < b);
+    };
+    reserve_huge(p0, p0.size() + R);
+    for (std::size_t ri = 0; ri < f.records.size(); ++ri) {
+      const SaddleRecord& rec = f.records[ri];
+      const double vp = static_cast<double>(f.value[ri]) + 0.0;
+      if (vp < floor) break;  // records are sorted by value: the rest never enter
       std::uint32_t roots[4];
       int k = 0;
-      for (int i = 0; i < rc.count; ++i) {
-        std::uint32_t r = find_root(par, static_cast<std::uint32_t>(g.neighbour(x, y, rc.rep[i])));
+      for (int i = 0; i < 4 && rec.lab[i] != kNoLabel; ++i) {
+        const std::uint32_t r = find_id(uf.data(), rec.lab[i]);
         bool seen = false;
         for (int j = 0; j < k; ++j) seen |= roots[j] == r;
         if (!seen) roots[k++] = r;
@@ -261,79 +378,83 @@ void cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
       if (k < 2) continue;
       std::uint32_t oldest = roots[0];
       for (int j = 1; j < k; ++j)
-        if (g.earlier(roots[j], oldest)) oldest = roots[j];
+        if (earlier(roots[j], oldest)) oldest = roots[j];
       for (int j = 0; j < k; ++j) {
         const std::uint32_t young = roots[j];
         if (young == oldest) continue;
-        const double b = g.value(young);
-        if (b > vp) p0.push_back({b, vp, young, p, 0, false});
-        par[young] = oldest;
+        const double b = static_cast<double>(birth[young]) + 0.0;
+        if (b > vp) p0.push_back({b, vp, f.root_pixel[young], rec.p, 0, false});
+        uf[young] = oldest;
       }
-      par[p] = oldest;
     }
-    for (std::uint32_t p = 0; p < n; ++p) {
-      if (par[p] != p) continue;
-      const double b = g.value(p);
-      if (b > floor) p0.push_back({b, floor, p, -1, 0, true});
+    for (std::uint32_t i = 0; i < R; ++i) {
+      if (uf[i] != i) continue;
+      const double b = static_cast<double>(birth[i]) + 0.0;
+      if (b > floor) p0.push_back({b, floor, f.root_pixel[i], -1, 0, true});
     }
   };
 
-  auto dual = [&] {
-    Pass ps;
-    scan(g, true, dual_table, exterior, ps);
-    sort_saddles(values, ps.saddles);
-    std::uint32_t* par = ps.parent.data();
-    // Complement order: the reverse of the primal one; the exterior is oldest.
+  auto dual = [&](LabelBuffer& buf) {
+    Forest<T> f;
+    build_forest(g, true, dual_table, buf, f);
+    const std::size_t R = f.root_pixel.size();
+    std::vector<std::uint32_t> uf(R);
+    std::vector<T> death(R);  // the value at which the complement component is born
+    for (std::uint32_t i = 0; i < R; ++i) {
+      uf[i] = i;
+      death[i] = i == 0 ? T{} : values[f.root_pixel[i]];
+    }
+    // Complement order: the reverse of the primal one; the exterior (id 0) is oldest.
     auto older = [&](std::uint32_t a, std::uint32_t b) {
-      if (a == exterior) return true;
-      if (b == exterior) return false;
-      return g.earlier(b, a);
+      if (a == 0) return true;
+      if (b == 0) return false;
+      return death[a] < death[b] || (death[a] == death[b] && a > b);
     };
-    for (auto it = ps.saddles.rbegin(); it != ps.saddles.rend(); ++it) {
-      const std::uint32_t p = *it;
-      std::uint8_t em, outside;
-      const std::int64_t x = p % nx, y = p / nx;
-      g.masks(x, y, em, outside);
-      const RingClass& rc = dual_table[static_cast<std::uint8_t>(~em)];
+    reserve_huge(p1, p1.size() + R);
+    for (std::size_t ri = f.records.size(); ri-- > 0;) {
+      const SaddleRecord& rec = f.records[ri];
       std::uint32_t roots[4];
       int k = 0;
-      for (int i = 0; i < rc.count; ++i) {
-        const int r = rc.rep[i];
-        const std::uint32_t q = ((outside >> r) & 1) ? exterior
-                                                     : static_cast<std::uint32_t>(g.neighbour(x, y, r));
-        const std::uint32_t root = find_root(par, q);
+      for (int i = 0; i < 4 && rec.lab[i] != kNoLabel; ++i) {
+        const std::uint32_t r = find_id(uf.data(), rec.lab[i]);
         bool seen = false;
-        for (int j = 0; j < k; ++j) seen |= roots[j] == root;
-        if (!seen) roots[k++] = root;
+        for (int j = 0; j < k; ++j) seen |= roots[j] == r;
+        if (!seen) roots[k++] = r;
       }
       if (k < 2) continue;
       std::uint32_t oldest = roots[0];
       for (int j = 1; j < k; ++j)
         if (older(roots[j], oldest)) oldest = roots[j];
-      const double b = g.value(p);
+      const double b = static_cast<double>(f.value[ri]) + 0.0;
       for (int j = 0; j < k; ++j) {
         const std::uint32_t young = roots[j];
         if (young == oldest) continue;
-        const double d = g.value(young);
+        const double d = static_cast<double>(death[young]) + 0.0;
         if (b > d && b >= floor) {
           if (d >= floor)
-            p1.push_back({b, d, p, young, 1, false});
+            p1.push_back({b, d, rec.p, f.root_pixel[young], 1, false});
           else if (b > floor)
-            p1.push_back({b, floor, p, -1, 1, true});
+            p1.push_back({b, floor, rec.p, -1, 1, true});
         }
-        par[young] = oldest;
+        uf[young] = oldest;
       }
-      par[p] = oldest;
     }
   };
 
   if (want0 && want1 && parallel) {
-    std::thread t(primal);
-    dual();
+    std::thread t([&] {
+      LabelBuffer buf(n);
+      primal(buf);
+    });
+    {
+      LabelBuffer buf(n);
+      dual(buf);
+    }
     t.join();
-  } else {
-    if (want0) primal();
-    if (want1) dual();
+  } else if (want0 || want1) {
+    LabelBuffer buf(n);  // one buffer serves both passes
+    if (want0) primal(buf);
+    if (want1) dual(buf);
   }
 }
 

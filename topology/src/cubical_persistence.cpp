@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "cubical_internal.hpp"
+#include "huge_pages.hpp"
 #include "forcescape/topology/cubical_persistence.hpp"
 
 namespace forcescape::topology {
@@ -254,14 +255,14 @@ Diagram compute(const GridView<T>& g, const CubicalOptions& opt) {
                                   std::to_string(top));
   if (g.size() == 0 || opt.dims.empty()) return dg;
   check_finite(g);
-  if (!three_d && !opt.reference_algorithm) {
-    if (g.size() >= static_cast<std::int64_t>(kSentinel))
-      throw std::invalid_argument("grid too large (more than 2^32 - 1 pixels)");
-    std::vector<PersistencePoint> q0, q1;
+  // The 2D path labels pixels with 31-bit ids; larger frames (46k x 46k) take the
+  // reference path, which addresses 2^32 cells.
+  if (!three_d && !opt.reference_algorithm && g.size() < (std::int64_t{1} << 31)) {
+    std::vector<PersistencePoint> q1;
     cubical_2d_fast(g.data, g.nx, g.ny, opt.connectivity == Connectivity::top_cells,
                     opt.dims.has(0), opt.dims.has(1), opt.floor,
-                    opt.threads != 1 && g.size() >= (1 << 16), q0, q1);
-    dg.points = std::move(q0);
+                    opt.threads != 1 && g.size() >= (1 << 16), dg.points, q1);
+    reserve_huge(dg.points, dg.points.size() + q1.size());
     dg.points.insert(dg.points.end(), q1.begin(), q1.end());
     dg.canonicalize();
     return dg;

@@ -1,6 +1,12 @@
 #include "forcescape/topology/diagram.hpp"
 
+#include "huge_pages.hpp"
+
 #include <algorithm>
+#include <array>
+#include <cstdint>
+#include <cstring>
+#include <vector>
 
 namespace forcescape::topology {
 
@@ -17,11 +23,76 @@ inline bool less_inline(const PersistencePoint& a, const PersistencePoint& b) {
 
 bool canonical_less(const PersistencePoint& a, const PersistencePoint& b) { return less_inline(a, b); }
 
-// A lambda, not a function pointer, so the comparison inlines into the sort (2-3x on
-// the half-million-point diagrams of noisy megapixel frames).
+// Ascending key = descending value; -0 and +0 get the same key (values are finite).
+inline std::uint64_t desc_key(double x) {
+  x += 0.0;
+  std::uint64_t b;
+  std::memcpy(&b, &x, sizeof b);
+  b = (b & 0x8000000000000000ull) ? ~b : (b | 0x8000000000000000ull);
+  return ~b;
+}
+
+// Canonical order without a comparison sort of the 40-byte points: an LSD radix sort of
+// (dim, birth, death) keys that skips every byte on which all points agree (8/16-bit
+// frames vary in two or three bytes of each value), one gather, then the short runs of
+// equal (dim, birth, death) sorted by their cells. 4x faster than std::sort on the
+// half-million-point diagrams of noisy megapixel frames, where the comparison sort was a
+// third of the engine's time.
 void Diagram::canonicalize() {
-  std::sort(points.begin(), points.end(),
-            [](const PersistencePoint& a, const PersistencePoint& b) { return less_inline(a, b); });
+  const std::size_t n = points.size();
+  auto cmp = [](const PersistencePoint& a, const PersistencePoint& b) { return less_inline(a, b); };
+  if (n < 512 || n >= 0xFFFFFFFFu) {
+    std::sort(points.begin(), points.end(), cmp);
+    return;
+  }
+  struct Key {
+    std::uint64_t birth, death;
+    std::uint32_t dim, index;
+  };
+  std::vector<Key> a, tmp;
+  detail::reserve_huge(a, n);
+  detail::reserve_huge(tmp, n);
+  a.resize(n);
+  tmp.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const PersistencePoint& p = points[i];
+    a[i] = {desc_key(p.birth), desc_key(p.death),
+            static_cast<std::uint32_t>(p.dim) ^ 0x80000000u, static_cast<std::uint32_t>(i)};
+  }
+  // Byte j of the 20-byte key, least significant first: death, birth, dim.
+  auto byte_of = [](const Key& k, int j) -> unsigned {
+    if (j < 8) return static_cast<unsigned>(k.death >> (8 * j)) & 0xFFu;
+    if (j < 16) return static_cast<unsigned>(k.birth >> (8 * (j - 8))) & 0xFFu;
+    return (k.dim >> (8 * (j - 16))) & 0xFFu;
+  };
+  constexpr int kBytes = 20;
+  std::vector<std::array<std::uint32_t, 256>> hist(kBytes);
+  for (auto& h : hist) h.fill(0);
+  for (const Key& k : a)
+    for (int j = 0; j < kBytes; ++j) ++hist[static_cast<std::size_t>(j)][byte_of(k, j)];
+  for (int j = 0; j < kBytes; ++j) {
+    auto& h = hist[static_cast<std::size_t>(j)];
+    if (h[byte_of(a[0], j)] == n) continue;  // every point has this byte: nothing to do
+    std::uint32_t sum = 0;
+    for (auto& c : h) {
+      const std::uint32_t c0 = c;
+      c = sum;
+      sum += c0;
+    }
+    for (const Key& k : a) tmp[h[byte_of(k, j)]++] = k;
+    a.swap(tmp);
+  }
+  std::vector<PersistencePoint> out;
+  detail::reserve_huge(out, n);
+  for (std::size_t i = 0; i < n; ++i) out.push_back(points[a[i].index]);
+  for (std::size_t i = 0; i < n;) {
+    std::size_t j = i + 1;
+    while (j < n && a[j].birth == a[i].birth && a[j].death == a[i].death && a[j].dim == a[i].dim) ++j;
+    if (j - i > 1)
+      std::sort(out.begin() + static_cast<std::ptrdiff_t>(i), out.begin() + static_cast<std::ptrdiff_t>(j), cmp);
+    i = j;
+  }
+  points.swap(out);
 }
 
 std::size_t Diagram::count(int dim) const {
