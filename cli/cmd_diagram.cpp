@@ -1,25 +1,24 @@
-// forcescape diagram image|graph|dem: one persistence diagram, written as diagram CSV.
-#include <chrono>
+// forcescape diagram graph (and the help of `diagram`): one persistence diagram of an edge
+// list, written as diagram CSV. `diagram image` is in cmd_diagram_image.cpp (it needs
+// OpenCV, so only the full binary has it), `diagram dem` in cmd_diagram_dem.cpp; main.cpp
+// dispatches on the input kind.
 #include <cstdio>
 #include <fstream>
 #include <iostream>
-#include <sstream>
 
 #include "args.hpp"
 #include "commands.hpp"
-#include "forcescape/imaging/image_io.hpp"
+#include "diagram_common.hpp"
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/edge_list_csv.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/io/log.hpp"
-#include "forcescape/topology/cubical_persistence.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
 #include "forcescape/topology/measures.hpp"
 
 namespace forcescape::cli {
-namespace {
 
-constexpr const char* kHelp = R"(usage:
+const char* const kDiagramHelp = R"(usage:
   forcescape diagram image FILE [--dims 0,1] [--connectivity 8|4] [--floor 0] [--out F]
   forcescape diagram graph FILE.csv [--dims 0,1] [--floor 0] [--out F]
   forcescape diagram dem --atoms A --contacts C --frame K --columns MAP [...]   (see
@@ -50,7 +49,7 @@ options:
   --summary       print counts and total persistence per dimension on stderr.
 )";
 
-topology::DimSet parse_dims(const Args& a, int max_dim) {
+topology::DimSet parse_diagram_dims(const Args& a, int max_dim) {
   topology::DimSet dims;
   for (int d : parse_int_list(a.get_or("dims", "0,1"), "dims")) {
     if (d < 0 || d > max_dim)
@@ -61,7 +60,7 @@ topology::DimSet parse_dims(const Args& a, int max_dim) {
   return dims;
 }
 
-void write_out(const Args& a, const topology::Diagram& d, const io::LocationColumns* loc) {
+void write_diagram_out(const Args& a, const topology::Diagram& d, const io::LocationColumns* loc) {
   if (auto path = a.get("out")) {
     std::ofstream f(*path, std::ios::binary);
     if (!f) throw io::InputError::at(*path, "cannot open for writing");
@@ -71,7 +70,7 @@ void write_out(const Args& a, const topology::Diagram& d, const io::LocationColu
   }
 }
 
-void summary(const topology::Diagram& d, topology::DimSet dims) {
+void print_diagram_summary(const topology::Diagram& d, topology::DimSet dims) {
   for (int k = 0; k <= dims.max_dim(); ++k) {
     if (!dims.has(k)) continue;
     std::size_t ess = 0;
@@ -81,61 +80,16 @@ void summary(const topology::Diagram& d, topology::DimSet dims) {
   }
 }
 
-int diagram_image(const Argv& argv) {
-  Args a(argv, {"dims", "connectivity", "floor", "out", "channel"}, {"summary"});
-  if (a.help()) {
-    std::fputs(kHelp, stdout);
-    return 0;
-  }
-  if (a.positional().size() != 1) throw UsageError("diagram image needs exactly one FILE");
-  const std::string path = a.positional()[0];
-  topology::CubicalOptions opt;
-  opt.dims = parse_dims(a, 1);
-  opt.floor = a.get_double("floor", 0);
-  const std::string conn = a.get_or("connectivity", "8");
-  if (conn == "8")
-    opt.connectivity = topology::Connectivity::top_cells;
-  else if (conn == "4")
-    opt.connectivity = topology::Connectivity::vertices;
-  else
-    throw UsageError("--connectivity must be 8 or 4");
-  imaging::Channel ch = imaging::Channel::luminance;
-  if (auto c = a.get("channel")) {
-    try {
-      ch = imaging::parse_channel(*c);
-    } catch (const std::invalid_argument&) {
-      throw UsageError("--channel must be luminance, red, green or blue");
-    }
-  }
-  const imaging::GreyImage img = imaging::read_grey_image(path, ch);
-  topology::Diagram d;
-  if (img.bits == 16)
-    d = topology::cubical_persistence(
-        topology::GridView<std::uint16_t>{img.u16.data(), img.width, img.height, 1}, opt);
-  else
-    d = topology::cubical_persistence(
-        topology::GridView<std::uint8_t>{img.u8.data(), img.width, img.height, 1}, opt);
-  if (img.empty()) throw io::InputError::at(path, "image has no pixels");
-  const io::LocationColumns loc = io::grid_location_columns(d);
-  write_out(a, d, &loc);
-  if (a.flag("summary")) {
-    std::fprintf(stderr, "%s: %lldx%lld, %d-bit\n", path.c_str(), static_cast<long long>(img.width),
-                 static_cast<long long>(img.height), img.bits);
-    summary(d, opt.dims);
-  }
-  return 0;
-}
-
-int diagram_graph(const Argv& argv) {
+int cmd_diagram_graph(const Argv& argv) {
   Args a(argv, {"dims", "floor", "out"}, {"summary"});
   if (a.help()) {
-    std::fputs(kHelp, stdout);
+    std::fputs(kDiagramHelp, stdout);
     return 0;
   }
   if (a.positional().size() != 1) throw UsageError("diagram graph needs exactly one FILE.csv");
   const std::string path = a.positional()[0];
   topology::FlagOptions opt;
-  opt.dims = parse_dims(a, 2);
+  opt.dims = parse_diagram_dims(a, 2);
   opt.floor = a.get_double("floor", 0);
   const topology::WeightedGraph g = io::read_edge_list_csv(path);
   topology::Diagram d;
@@ -157,25 +111,20 @@ int diagram_graph(const Argv& argv) {
       }
     }
   };
-  write_out(a, d, &loc);
+  write_diagram_out(a, d, &loc);
   if (a.flag("summary")) {
     std::fprintf(stderr, "%s: %zu edges\n", path.c_str(), g.edges.size());
-    summary(d, opt.dims);
+    print_diagram_summary(d, opt.dims);
   }
   return 0;
 }
 
-}  // namespace
-
+// `diagram` alone, `diagram --help`, or an input kind main.cpp does not know.
 int cmd_diagram(const Argv& argv) {
   if (argv.empty() || argv[0] == "--help" || argv[0] == "-h") {
-    std::fputs(kHelp, argv.empty() ? stderr : stdout);
+    std::fputs(kDiagramHelp, argv.empty() ? stderr : stdout);
     return argv.empty() ? 2 : 0;
   }
-  const Argv rest(argv.begin() + 1, argv.end());
-  if (argv[0] == "image") return diagram_image(rest);
-  if (argv[0] == "graph") return diagram_graph(rest);
-  if (argv[0] == "dem") return cmd_diagram_dem(rest);
   throw UsageError("unknown input kind '" + argv[0] + "' (image, graph or dem)");
 }
 

@@ -1,5 +1,6 @@
-// forcescape series images|dem: per-frame total persistence (and W2) of an image sequence
-// (here; library imaging/image_series.hpp) or of a DEM run (cmd_series_dem.cpp).
+// forcescape series images: per-frame total persistence (and W2) of an image sequence
+// (library imaging/image_series.hpp). Needs OpenCV: in the full binary (forcescape-cv)
+// only; `series` alone and `series dem` are in cmd_series.cpp / cmd_series_dem.cpp.
 #include <algorithm>
 #include <cstdio>
 #include <memory>
@@ -22,12 +23,6 @@ imaging::PreprocessOptions parse_preprocess_options(const Args& a);  // cmd_prep
 imaging::ChannelMix parse_channel_option(const Args& a);             // cmd_preprocess.cpp
 
 namespace {
-
-constexpr const char* kSeriesHelp = R"(usage: forcescape series images FRAMES --out F [options]
-       forcescape series dem --atoms A --contacts C --columns MAP --out F [options]
-
-`series dem --help` describes the DEM form.
-)";
 
 constexpr const char* kImagesHelp = R"(usage: forcescape series images FRAMES --out F [options]
 
@@ -65,7 +60,9 @@ options:
   --timings            print the time spent per stage on stderr
 )";
 
-int series_images(const Argv& argv) {
+}  // namespace
+
+int cmd_series_images(const Argv& argv) {
   Args a(argv,
          {"out", "channel", "threshold", "rescale", "rescale-range", "close-radius", "roi", "mask",
           "downscale", "dims", "connectivity", "threads", "previews", "preview-dir", "rate",
@@ -159,19 +156,6 @@ int series_images(const Argv& argv) {
   }
   if (o.previews > 0) io::log_info("previews in " + o.preview_dir);
   return 0;
-}
-
-}  // namespace
-
-int cmd_series(const Argv& argv) {
-  if (argv.empty() || argv[0] == "--help" || argv[0] == "-h") {
-    std::fputs(kSeriesHelp, argv.empty() ? stderr : stdout);
-    return argv.empty() ? 2 : 0;
-  }
-  const Argv rest(argv.begin() + 1, argv.end());
-  if (argv[0] == "images") return series_images(rest);
-  if (argv[0] == "dem") return cmd_series_dem(rest);
-  throw UsageError("unknown series kind '" + argv[0] + "' (expected images or dem)");
 }
 
 }  // namespace forcescape::cli

@@ -1,9 +1,22 @@
 // forcescape: the command-line front end. Dispatches to one short function per
 // subcommand; every error becomes one line on stderr and exit code 1 (usage: 2).
+//
+// Compiled twice (cli/CMakeLists.txt, docs/cli.md): into the light `forcescape`, which
+// links neither OpenCV nor HDF5 and so starts in milliseconds, and with
+// FORCESCAPE_CLI_FULL into the full `forcescape-cv`. The one table below says which
+// commands need the full binary; the light one execv()s forcescape-cv (found next to
+// /proc/self/exe) with the same argv for those, so output, exit codes and messages are
+// the full binary's.
+#include <cerrno>
+#include <climits>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include "args.hpp"
 #include "commands.hpp"
@@ -33,19 +46,82 @@ commands:
   --version     print the version
 )";
 
+namespace cli = forcescape::cli;
+
+#ifndef FORCESCAPE_FULL_EXE_NAME
+#define FORCESCAPE_FULL_EXE_NAME "forcescape-cv"
+#endif
+#ifdef FORCESCAPE_CLI_FULL
+#define FORCESCAPE_FULL_ONLY(fn) fn
+#else
+#define FORCESCAPE_FULL_ONLY(fn) nullptr  // not linked into the light binary
+#endif
+
 struct Command {
   const char* name;
-  int (*run)(const forcescape::cli::Argv&);
+  const char* kind;  // second word (diagram image, series dem), or nullptr: any / none
+  bool needs_full;   // needs imaging (OpenCV) or pipeline (HDF5): forcescape-cv only
+  int (*run)(const cli::Argv&);
 };
 
+// First match wins: an entry with a kind before the catch-all of the same name (help,
+// unknown kind). Errors are prefixed with the name alone ("forcescape diagram: ...").
 constexpr Command kCommands[] = {
-    {"demo", forcescape::cli::cmd_demo},         {"diagram", forcescape::cli::cmd_diagram},
-    {"distance", forcescape::cli::cmd_distance}, {"preprocess", forcescape::cli::cmd_preprocess},
-    {"series", forcescape::cli::cmd_series},     {"measures", forcescape::cli::cmd_measures},
-    {"xcorr", forcescape::cli::cmd_xcorr},       {"movcorr", forcescape::cli::cmd_movcorr},
-    {"events", forcescape::cli::cmd_events},     {"epoch", forcescape::cli::cmd_epoch},
-    {"run", forcescape::cli::cmd_run},           {"export", forcescape::cli::cmd_export},
+    {"demo", nullptr, true, FORCESCAPE_FULL_ONLY(cli::cmd_demo)},
+    {"diagram", "image", true, FORCESCAPE_FULL_ONLY(cli::cmd_diagram_image)},
+    {"diagram", "graph", false, cli::cmd_diagram_graph},
+    {"diagram", "dem", false, cli::cmd_diagram_dem},
+    {"diagram", nullptr, false, cli::cmd_diagram},
+    {"distance", nullptr, false, cli::cmd_distance},
+    {"preprocess", nullptr, true, FORCESCAPE_FULL_ONLY(cli::cmd_preprocess)},
+    {"series", "images", true, FORCESCAPE_FULL_ONLY(cli::cmd_series_images)},
+    {"series", "dem", false, cli::cmd_series_dem},
+    {"series", nullptr, false, cli::cmd_series},
+    {"measures", nullptr, false, cli::cmd_measures},
+    {"xcorr", nullptr, false, cli::cmd_xcorr},
+    {"movcorr", nullptr, false, cli::cmd_movcorr},
+    {"events", nullptr, false, cli::cmd_events},
+    {"epoch", nullptr, false, cli::cmd_epoch},
+    {"run", nullptr, true, FORCESCAPE_FULL_ONLY(cli::cmd_run)},
+    {"export", nullptr, true, FORCESCAPE_FULL_ONLY(cli::cmd_export)},
 };
+
+// Light binary: exactly the needs_full entries are missing. Full binary: none is.
+constexpr bool table_is_consistent() {
+  for (const Command& c : kCommands) {
+#ifdef FORCESCAPE_CLI_FULL
+    if (c.run == nullptr) return false;
+#else
+    if ((c.run == nullptr) != c.needs_full) return false;
+#endif
+  }
+  return true;
+}
+static_assert(table_is_consistent(), "kCommands: a needs_full entry without FORCESCAPE_FULL_ONLY");
+
+#ifndef FORCESCAPE_CLI_FULL
+// Replaces this process by forcescape-cv from the directory of this executable, with
+// the same argv; returns only on failure, after one line on stderr.
+int exec_full_binary(const char* command, char** argv) {
+  std::string path;
+  char self[PATH_MAX];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  if (n > 0) {
+    self[n] = '\0';
+    std::string dir(self);
+    dir.erase(dir.rfind('/') + 1);  // readlink gives an absolute path
+    path = dir + FORCESCAPE_FULL_EXE_NAME;
+    execv(path.c_str(), argv);
+  }
+  const int err = n > 0 ? errno : ENOENT;
+  if (path.empty()) path = FORCESCAPE_FULL_EXE_NAME " (cannot read /proc/self/exe)";
+  std::fprintf(stderr,
+               "forcescape %s: this command needs the full front end %s (with OpenCV and HDF5), "
+               "which cannot be started: %s\n",
+               command, path.c_str(), std::strerror(err));
+  return err == ENOENT ? 127 : 126;
+}
+#endif
 
 }  // namespace
 
@@ -59,12 +135,16 @@ int main(int argc, char** argv) {
     std::printf("forcescape %s\n", forcescape::version);
     return 0;
   }
-  forcescape::cli::Argv rest(argv + 2, argv + argc);
   for (const Command& c : kCommands) {
     if (name != c.name) continue;
+    if (c.kind != nullptr && (argc < 3 || std::strcmp(argv[2], c.kind) != 0)) continue;
+#ifndef FORCESCAPE_CLI_FULL
+    if (c.needs_full) return exec_full_binary(c.name, argv);
+#endif
+    const cli::Argv rest(argv + (c.kind ? 3 : 2), argv + argc);
     try {
       return c.run(rest);
-    } catch (const forcescape::cli::UsageError& e) {
+    } catch (const cli::UsageError& e) {
       std::fprintf(stderr, "forcescape %s: %s\n", c.name, e.what());
       return 2;
     } catch (const forcescape::io::InputError& e) {

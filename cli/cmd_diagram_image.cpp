@@ -1,0 +1,63 @@
+// forcescape diagram image: superlevel cubical persistence of one grey image. Reads the
+// image through imaging/ (OpenCV), so this TU is in the full binary (forcescape-cv) only;
+// the light forcescape hands `diagram image` over to it (main.cpp).
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "diagram_common.hpp"
+#include "forcescape/imaging/image_io.hpp"
+#include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/io/error.hpp"
+#include "forcescape/topology/cubical_persistence.hpp"
+
+namespace forcescape::cli {
+
+int cmd_diagram_image(const Argv& argv) {
+  Args a(argv, {"dims", "connectivity", "floor", "out", "channel"}, {"summary"});
+  if (a.help()) {
+    std::fputs(kDiagramHelp, stdout);
+    return 0;
+  }
+  if (a.positional().size() != 1) throw UsageError("diagram image needs exactly one FILE");
+  const std::string path = a.positional()[0];
+  topology::CubicalOptions opt;
+  opt.dims = parse_diagram_dims(a, 1);
+  opt.floor = a.get_double("floor", 0);
+  const std::string conn = a.get_or("connectivity", "8");
+  if (conn == "8")
+    opt.connectivity = topology::Connectivity::top_cells;
+  else if (conn == "4")
+    opt.connectivity = topology::Connectivity::vertices;
+  else
+    throw UsageError("--connectivity must be 8 or 4");
+  imaging::Channel ch = imaging::Channel::luminance;
+  if (auto c = a.get("channel")) {
+    try {
+      ch = imaging::parse_channel(*c);
+    } catch (const std::invalid_argument&) {
+      throw UsageError("--channel must be luminance, red, green or blue");
+    }
+  }
+  const imaging::GreyImage img = imaging::read_grey_image(path, ch);
+  topology::Diagram d;
+  if (img.bits == 16)
+    d = topology::cubical_persistence(
+        topology::GridView<std::uint16_t>{img.u16.data(), img.width, img.height, 1}, opt);
+  else
+    d = topology::cubical_persistence(
+        topology::GridView<std::uint8_t>{img.u8.data(), img.width, img.height, 1}, opt);
+  if (img.empty()) throw io::InputError::at(path, "image has no pixels");
+  const io::LocationColumns loc = io::grid_location_columns(d);
+  write_diagram_out(a, d, &loc);
+  if (a.flag("summary")) {
+    std::fprintf(stderr, "%s: %lldx%lld, %d-bit\n", path.c_str(), static_cast<long long>(img.width),
+                 static_cast<long long>(img.height), img.bits);
+    print_diagram_summary(d, opt.dims);
+  }
+  return 0;
+}
+
+}  // namespace forcescape::cli
