@@ -79,6 +79,12 @@ struct Workspace {
     Rank ra, rb;
   };
   std::vector<Apex> apexes;
+  struct Mark {
+    std::uint32_t stamp, r;
+  };
+  std::vector<Mark> mark, amark;
+  std::vector<Rank> death0;
+  std::vector<std::pair<Rank, Rank>> raw;
 };
 
 Workspace& workspace() {
@@ -284,10 +290,15 @@ Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
   const std::uint32_t* ra = ws.ra.data();
   const std::uint32_t* rb = ws.rb.data();
   const std::uint32_t* index = ws.index.data();
-  auto& out = dg.points;
   const double floor = opt.floor;
+  // Points as (birth rank, death rank or kEssential), per dim in canonical order up to
+  // ties of equal weight (see emit()).
+  constexpr Rank kNoPoint = kNone, kEssential = kNone - 1;
 
   // ---- dim 0: Kruskal with the elder rule ----
+  // A component is born with the edge that created it and no two share that edge, so
+  // the points of dim 0 are indexed by their birth rank: death0[birth] (kNoPoint if none).
+  auto& death0 = ws.death0;
   {
     auto& parent = ws.parent;
     auto& birth = ws.birth;
@@ -296,6 +307,7 @@ Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
     birth.assign(n_vert, kNone);
     ws.negative.assign(m, false);
     const bool emit = opt.dims.has(0);
+    if (emit) death0.assign(m, kNoPoint);
     for (Rank r = 0; r < m; ++r) {
       const std::uint32_t a = ra[r], b = rb[r];
       if (birth[a] == kNone) birth[a] = r;
@@ -306,177 +318,203 @@ Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
       // Roots carry their component's birth edge; the younger (later) one dies.
       const std::uint32_t young = birth[xa] > birth[xb] || (birth[xa] == birth[xb] && xa > xb) ? xa : xb;
       const std::uint32_t old = young == xa ? xb : xa;
-      if (emit && w[birth[young]] > w[r])
-        out.push_back({w[birth[young]], w[r], static_cast<std::int64_t>(index[birth[young]]),
-                       static_cast<std::int64_t>(index[r]), 0, false});
+      if (emit && w[birth[young]] > w[r]) death0[birth[young]] = r;
       parent[young] = old;
     }
     if (emit)
       for (std::uint32_t v = 0; v < n_vert; ++v)
-        if (parent[v] == v && birth[v] != kNone && w[birth[v]] > floor)
-          out.push_back({w[birth[v]], floor, static_cast<std::int64_t>(index[birth[v]]), -1, 0, true});
+        if (parent[v] == v && birth[v] != kNone && w[birth[v]] > floor) death0[birth[v]] = kEssential;
   }
-  if (!opt.dims.has(1) && !opt.dims.has(2)) {
-    dg.canonicalize();
-    return dg;
-  }
-  const bool want2 = opt.dims.has(2);
+  auto& raw = ws.raw;  // (birth rank, death rank) of the points, dim by dim
+  raw.clear();
+  std::array<std::size_t, 4> dim_end{};
+  if (opt.dims.has(0))
+    for (Rank r = 0; r < m; ++r)
+      if (death0[r] != kNoPoint) raw.push_back({r, death0[r]});
+  dim_end[0] = raw.size();
 
-  // ---- adjacency over the kept edges, each list ascending: filling in (a, b) order
-  // puts, for every vertex, its smaller neighbours first (ascending), then its larger.
-  // rank_of[e] for the kept edges comes from the radix sort's payload.
-  auto& rank_of = ws.ord;  // reuse: input index -> rank
-  for (Rank r = 0; r < m; ++r) rank_of[index[r]] = r;
-  auto& start = ws.adj_start;
-  start.assign(n_vert + 1, 0);
-  for (Rank r = 0; r < m; ++r) {
-    ++start[ra[r] + 1];
-    ++start[rb[r] + 1];
-  }
-  for (std::size_t v = 0; v < n_vert; ++v) start[v + 1] += start[v];
-  fit(ws.adj, 2 * m);
-  {
+  if (opt.dims.has(1) || opt.dims.has(2)) {
+    const bool want2 = opt.dims.has(2);
+    // ---- adjacency, filled online in rank order: when edge r is reached, the list of
+    // each vertex holds exactly its edges earlier than r, ascending by rank.
+    auto& start = ws.adj_start;
+    start.assign(n_vert + 1, 0);
+    for (Rank r = 0; r < m; ++r) {
+      ++start[ra[r] + 1];
+      ++start[rb[r] + 1];
+    }
+    for (std::size_t v = 0; v < n_vert; ++v) start[v + 1] += start[v];
     auto& fill = ws.count;
-    fill.assign(start.begin(), start.end());
-    const double fl = floor;
-    for (std::size_t i = 0; i < m_all; ++i) {
-      const std::uint32_t e = ab[i];
-      if (g.edges[e].weight + 0.0 < fl) continue;
-      const Rank r = rank_of[e];
-      const std::uint32_t a = ws.ea[e], b = ws.eb[e];
-      ws.adj[fill[a]++] = {b, r};
-      ws.adj[fill[b]++] = {a, r};
-    }
-  }
-  const Nbr* adj = ws.adj.data();
-  const std::uint32_t* st = start.data();
+    fill.assign(start.begin(), start.end() - 1);
+    fit(ws.adj, 2 * m);
+    Nbr* adj = ws.adj.data();
+    const std::uint32_t* st = start.data();
+    std::uint32_t* fl = fill.data();
+    auto& mark = ws.mark;  // vertex -> (stamp r + 1, rank of its edge to a / index in apexes)
+    mark.assign(n_vert, {0, 0});
+    auto& amark = ws.amark;  // vertex -> (stamp r + 1, index in apexes)
+    if (want2) amark.assign(n_vert, {0, 0});
 
-  // ---- one pass: triangles (dim 1) and tetrahedra (dim 2) by their last edge ----
-  ws.pool.clear();
-  ws.col1.resize(m);
-  ws.len1.assign(m, 0);
-  ws.death1.resize(m);
-  if (want2) {
-    ws.tri_start.resize(m + 1);
-    ws.tri_apex.clear();
-    ws.tri_zero.clear();
-    ws.col2.clear();
-    ws.len2.clear();
-    ws.death2.clear();
-  }
-  auto& work = ws.work;
-  auto& apexes = ws.apexes;
-  const std::vector<bool>& negative = ws.negative;
-  std::uint32_t n_tri = 0;
-  // triangle id of (last edge, apex), for a triangle known to exist
-  auto tri_id = [&](Rank last, std::uint32_t apex) {
-    const auto first = ws.tri_apex.begin() + ws.tri_start[last];
-    const auto lastp = ws.tri_apex.begin() + ws.tri_start[last + 1];
-    return static_cast<std::uint32_t>(std::lower_bound(first, lastp, apex) - ws.tri_apex.begin());
-  };
-  for (Rank r = 0; r < m; ++r) {
-    if (want2) ws.tri_start[r] = n_tri;
-    const std::uint32_t a = ra[r], b = rb[r];
-    // common neighbours c of a and b with both edges earlier than r
-    apexes.clear();
-    {
-      const Nbr *p = adj + st[a], *pe = adj + st[a + 1], *q = adj + st[b], *qe = adj + st[b + 1];
-      while (p != pe && q != qe) {
-        if (p->v < q->v) {
-          ++p;
-        } else if (q->v < p->v) {
-          ++q;
+    // ---- one pass: triangles (dim 1) and tetrahedra (dim 2) by their last edge ----
+    ws.pool.clear();
+    ws.len1.assign(m, 0);
+    fit(ws.col1, m);
+    fit(ws.death1, m);
+    if (want2) {
+      ws.tri_start.resize(m + 1);
+      ws.tri_apex.clear();
+      ws.tri_zero.clear();
+      ws.col2.clear();
+      ws.len2.clear();
+      ws.death2.clear();
+    }
+    auto& work = ws.work;
+    auto& apexes = ws.apexes;
+    const std::vector<bool>& negative = ws.negative;
+    std::uint32_t n_tri = 0;
+    // triangle id of (last edge, apex), for a triangle known to exist
+    auto tri_id = [&](Rank last, std::uint32_t apex) {
+      const auto first = ws.tri_apex.begin() + ws.tri_start[last];
+      const auto lastp = ws.tri_apex.begin() + ws.tri_start[last + 1];
+      return static_cast<std::uint32_t>(std::lower_bound(first, lastp, apex) - ws.tri_apex.begin());
+    };
+    for (Rank r = 0; r < m; ++r) {
+      if (want2) ws.tri_start[r] = n_tri;
+      const std::uint32_t a = ra[r], b = rb[r];
+      const std::uint32_t stamp = r + 1;
+      // common earlier neighbours c of a and b: mark those of a, scan those of b
+      apexes.clear();
+      for (const Nbr *p = adj + st[a], *pe = adj + fl[a]; p != pe; ++p) mark[p->v] = {stamp, p->r};
+      for (const Nbr *q = adj + st[b], *qe = adj + fl[b]; q != qe; ++q)
+        if (mark[q->v].stamp == stamp) apexes.push_back({q->v, mark[q->v].r, q->r});
+      adj[fl[a]++] = {b, r};
+      adj[fl[b]++] = {a, r};
+      if (apexes.empty()) continue;
+      if (apexes.size() > 1) {
+        auto by_apex = [](const Workspace::Apex& x, const Workspace::Apex& y) { return x.c < y.c; };
+        if (apexes.size() <= 16) {
+          for (std::size_t i = 1; i < apexes.size(); ++i)
+            for (std::size_t k = i; k > 0 && by_apex(apexes[k], apexes[k - 1]); --k) std::swap(apexes[k], apexes[k - 1]);
         } else {
-          if (p->r < r && q->r < r) apexes.push_back({p->v, p->r, q->r});
-          ++p;
-          ++q;
+          std::sort(apexes.begin(), apexes.end(), by_apex);
         }
       }
-    }
-    if (apexes.empty()) continue;
-    // dim 1: columns over the positive edges; r itself is positive.
-    for (const auto& t : apexes) {
-      work.clear();
-      const bool pa = !negative[t.ra], pb = !negative[t.rb];
-      if (pa && pb) {
-        work.push_back(std::min(t.ra, t.rb));
-        work.push_back(std::max(t.ra, t.rb));
-      } else if (pa) {
-        work.push_back(t.ra);
-      } else if (pb) {
-        work.push_back(t.rb);
-      }
-      work.push_back(r);
-      const Rank low = reduce_column(ws, ws.col1, ws.len1);
-      if (low != kNone) ws.death1[low] = r;
-      if (want2) {
-        ws.tri_apex.push_back(t.c);
-        ws.tri_zero.push_back(low == kNone);
-        ws.col2.push_back(0);
-        ws.len2.push_back(0);
-        ws.death2.push_back(kNone);
-      }
-    }
-    const std::uint32_t first_tri = n_tri;
-    n_tri += static_cast<std::uint32_t>(apexes.size());
-    if (!want2 || apexes.size() < 2) continue;
-    // dim 2: tetrahedra {a, b, zi, zj} with the edge zi-zj earlier than r.
-    for (std::size_t i = 0; i + 1 < apexes.size(); ++i) {
-      const std::uint32_t zi = apexes[i].c;
-      const Nbr *p = adj + st[zi], *pe = adj + st[zi + 1];
-      for (std::size_t j = i + 1; j < apexes.size(); ++j) {
-        const std::uint32_t zj = apexes[j].c;
-        while (p != pe && p->v < zj) ++p;
-        if (p == pe) break;
-        if (p->v != zj || p->r >= r) continue;
-        const Rank rz = p->r;
-        // faces {a, zi, zj} and {b, zi, zj}: last edge and apex
-        auto face = [&](Rank ri, Rank rj, std::uint32_t x) {
-          if (ri > rj && ri > rz) return tri_id(ri, zj);  // edge x-zi is last
-          if (rj > rz) return tri_id(rj, zi);              // edge x-zj is last
-          return tri_id(rz, x);                            // edge zi-zj is last
-        };
-        const std::uint32_t f3 = face(apexes[i].ra, apexes[j].ra, a);
-        const std::uint32_t f4 = face(apexes[i].rb, apexes[j].rb, b);
-        const std::uint32_t f1 = first_tri + static_cast<std::uint32_t>(i);
-        const std::uint32_t f2 = first_tri + static_cast<std::uint32_t>(j);
+      // dim 1: columns over the positive edges; r itself is positive.
+      for (const auto& t : apexes) {
         work.clear();
-        for (std::uint32_t f : {std::min(f3, f4), std::max(f3, f4), f1, f2})
-          if (ws.tri_zero[f]) work.push_back(f);
-        const Rank low = reduce_column(ws, ws.col2, ws.len2);
-        if (low != kNone) ws.death2[low] = r;
+        const bool pa = !negative[t.ra], pb = !negative[t.rb];
+        if (pa && pb) {
+          work.push_back(std::min(t.ra, t.rb));
+          work.push_back(std::max(t.ra, t.rb));
+        } else if (pa) {
+          work.push_back(t.ra);
+        } else if (pb) {
+          work.push_back(t.rb);
+        }
+        work.push_back(r);
+        const Rank low = reduce_column(ws, ws.col1, ws.len1);
+        if (low != kNone) ws.death1[low] = r;
+        if (want2) {
+          ws.tri_apex.push_back(t.c);
+          ws.tri_zero.push_back(low == kNone);
+          ws.col2.push_back(0);
+          ws.len2.push_back(0);
+          ws.death2.push_back(kNone);
+        }
       }
-    }
-  }
-  if (want2) ws.tri_start[m] = n_tri;
-
-  if (opt.dims.has(1)) {
-    for (Rank r = 0; r < m; ++r) {
-      if (negative[r]) continue;
-      const auto ei = static_cast<std::int64_t>(index[r]);
-      if (ws.len1[r] == 0) {
-        if (w[r] > floor) out.push_back({w[r], floor, ei, -1, 1, true});
-      } else {
-        const Rank last = ws.death1[r];
-        if (w[r] > w[last]) out.push_back({w[r], w[last], ei, static_cast<std::int64_t>(index[last]), 1, false});
-      }
-    }
-  }
-  if (want2) {
-    for (Rank r = 0; r < m; ++r) {
-      for (std::uint32_t t = ws.tri_start[r]; t < ws.tri_start[r + 1]; ++t) {
-        if (!ws.tri_zero[t]) continue;
-        const auto bi = static_cast<std::int64_t>(index[r]);
-        if (ws.len2[t] == 0) {
-          if (w[r] > floor) out.push_back({w[r], floor, bi, -1, 2, true});
-        } else {
-          const Rank d = ws.death2[t];
-          if (w[r] > w[d]) out.push_back({w[r], w[d], bi, static_cast<std::int64_t>(index[d]), 2, false});
+      const std::uint32_t first_tri = n_tri;
+      n_tri += static_cast<std::uint32_t>(apexes.size());
+      if (!want2 || apexes.size() < 2) continue;
+      // dim 2: tetrahedra {a, b, zi, zj} with the edge zi-zj earlier than r.
+      for (std::size_t i = 0; i < apexes.size(); ++i) amark[apexes[i].c] = {stamp, static_cast<std::uint32_t>(i)};
+      for (std::size_t i = 0; i < apexes.size(); ++i) {
+        const std::uint32_t zi = apexes[i].c;
+        for (const Nbr *p = adj + st[zi], *pe = adj + fl[zi]; p != pe; ++p) {
+          const Workspace::Mark mk = amark[p->v];
+          if (mk.stamp != stamp || mk.r <= i) continue;
+          const std::size_t j = mk.r;
+          const std::uint32_t zj = p->v;
+          const Rank rz = p->r;
+          // faces {a, zi, zj} and {b, zi, zj}: last edge and apex
+          auto face = [&](Rank ri, Rank rj, std::uint32_t x) {
+            if (ri > rj && ri > rz) return tri_id(ri, zj);  // edge x-zi is last
+            if (rj > rz) return tri_id(rj, zi);              // edge x-zj is last
+            return tri_id(rz, x);                            // edge zi-zj is last
+          };
+          const std::uint32_t f3 = face(apexes[i].ra, apexes[j].ra, a);
+          const std::uint32_t f4 = face(apexes[i].rb, apexes[j].rb, b);
+          const std::uint32_t f1 = first_tri + static_cast<std::uint32_t>(i);
+          const std::uint32_t f2 = first_tri + static_cast<std::uint32_t>(j);
+          work.clear();
+          for (std::uint32_t f : {std::min(f3, f4), std::max(f3, f4), f1, f2})
+            if (ws.tri_zero[f]) work.push_back(f);
+          const Rank low = reduce_column(ws, ws.col2, ws.len2);
+          if (low != kNone) ws.death2[low] = r;
         }
       }
     }
+    if (want2) ws.tri_start[m] = n_tri;
+
+    if (opt.dims.has(1))
+      for (Rank r = 0; r < m; ++r) {
+        if (negative[r]) continue;
+        if (ws.len1[r] == 0) {
+          if (w[r] > floor) raw.push_back({r, kEssential});
+        } else if (w[r] > w[ws.death1[r]]) {
+          raw.push_back({r, ws.death1[r]});
+        }
+      }
+    dim_end[1] = raw.size();
+    if (want2)
+      for (Rank r = 0; r < m; ++r) {
+        const std::size_t from = raw.size();
+        for (std::uint32_t t = ws.tri_start[r]; t < ws.tri_start[r + 1]; ++t) {
+          if (!ws.tri_zero[t]) continue;
+          if (ws.len2[t] == 0) {
+            if (w[r] > floor) raw.push_back({r, kEssential});
+          } else if (w[r] > w[ws.death2[t]]) {
+            raw.push_back({r, ws.death2[t]});
+          }
+        }
+        std::sort(raw.begin() + static_cast<std::ptrdiff_t>(from), raw.end());
+      }
+    dim_end[2] = raw.size();
+  } else {
+    dim_end[1] = dim_end[2] = raw.size();
   }
-  dg.canonicalize();
+
+  // ---- the diagram in canonical order (Diagram::canonicalize's, without its sort) ----
+  // raw is ordered by (dim, birth rank, death rank with essential last): that is the
+  // canonical order except among points of equal weight but different ranks, which are
+  // put in order run by run (runs of equal birth value).
+  auto& pts = dg.points;
+  pts.resize(raw.size());
+  for (std::size_t k = 0, d = 0; k < raw.size(); ++k) {
+    while (k >= dim_end[d]) ++d;
+    const auto [br, dr] = raw[k];
+    PersistencePoint& p = pts[k];
+    p.birth = w[br];
+    p.birth_cell = static_cast<std::int64_t>(index[br]);
+    p.dim = static_cast<std::int32_t>(d);
+    if (dr == kEssential) {
+      p.death = floor;
+      p.death_cell = -1;
+      p.essential = true;
+    } else {
+      p.death = w[dr];
+      p.death_cell = static_cast<std::int64_t>(index[dr]);
+      p.essential = false;
+    }
+  }
+  for (std::size_t k = 0; k < pts.size();) {
+    std::size_t e = k + 1;
+    while (e < pts.size() && pts[e].dim == pts[k].dim && pts[e].birth == pts[k].birth) ++e;
+    if (e - k > 1 && !std::is_sorted(pts.begin() + static_cast<std::ptrdiff_t>(k),
+                                     pts.begin() + static_cast<std::ptrdiff_t>(e), canonical_less))
+      std::sort(pts.begin() + static_cast<std::ptrdiff_t>(k), pts.begin() + static_cast<std::ptrdiff_t>(e),
+                canonical_less);
+    k = e;
+  }
   return dg;
 }
 
