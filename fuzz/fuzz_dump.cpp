@@ -32,9 +32,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       });
     dem::DumpFrame f;
     for (int frame = 0; frame < 10000 && r.next(f); ++frame) {
-      // values is a reused buffer: at least rows x ncols (dump_reader.hpp says "rows x
-      // columns.size()"; the reader keeps the capacity of earlier, larger frames).
-      if (f.values.size() < f.rows * f.ncols()) fuzz::finding("values.size() < rows * ncols");
+      // values is exactly rows x ncols after every frame (dump_reader.hpp), also after a
+      // larger frame in the same reused DumpFrame (finding F5).
+      if (f.values.size() != f.rows * f.ncols()) fuzz::finding("values.size() != rows * ncols");
       for (std::size_t r = 0; r < f.rows; ++r)
         for (std::size_t c = 0; c < f.ncols(); ++c) (void)f.at(r, c);
       for (std::size_t c = 0; c < f.ncols(); ++c)

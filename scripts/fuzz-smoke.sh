@@ -2,7 +2,8 @@
 # Fuzz smoke run (CI): builds the libFuzzer harnesses of fuzz/ with clang
 # (-fsanitize=fuzzer,address,undefined) in their own build dir and runs each for a short
 # time on its seed corpus (fuzz/corpus/<reader>/) plus its regression inputs
-# (fuzz/regressions/<reader>/, every past finding). Fails if any harness finds a crash,
+# (fuzz/regressions/<reader>/, every past finding, which are also replayed one by one
+# before fuzzing starts). Fails if any harness finds a crash,
 # a sanitizer report, a hang (> FUZZ_TIMEOUT s on one input) or an allocation above
 # FUZZ_MALLOC_MB, and prints where the reproducer was written.
 #
@@ -54,9 +55,26 @@ for f in "${FUZZERS[@]}"; do
   rm -rf "$art"
   mkdir -p "$work" "$art"
   dirs=("$work" "$ROOT/fuzz/corpus/$f")
-  [[ -d "$ROOT/fuzz/regressions/$f" ]] && dirs+=("$ROOT/fuzz/regressions/$f")
-  echo "== fuzz $f: ${SECONDS_PER}s"
   log="$ROOT/$BUILD/fuzz-$f.log"
+  # Every past finding first, each input run once on its own: a finding that came back
+  # fails here with its file name, whatever the fuzzing below does.
+  if [[ -d "$ROOT/fuzz/regressions/$f" ]]; then
+    dirs+=("$ROOT/fuzz/regressions/$f")
+    mapfile -t regs < <(find "$ROOT/fuzz/regressions/$f" -type f | sort)
+    if ((${#regs[@]})); then
+      rc=0
+      "$exe" -timeout="$TIMEOUT" -rss_limit_mb="$RSS_MB" -malloc_limit_mb="$MALLOC_MB" \
+        -artifact_prefix="$art" "${regs[@]}" >"$ROOT/$BUILD/replay-$f.log" 2>&1 || rc=$?
+      if [[ $rc != 0 ]]; then
+        echo "FAIL: $f: a regression input fails again (log $ROOT/$BUILD/replay-$f.log):"
+        grep -E "Running:|ERROR:|SUMMARY:|runtime error" "$ROOT/$BUILD/replay-$f.log" | tail -6
+        failed+=("$f")
+        continue
+      fi
+      echo "== $f: ${#regs[@]} regression inputs replayed, no finding"
+    fi
+  fi
+  echo "== fuzz $f: ${SECONDS_PER}s"
   fork=()
   [[ "${FUZZ_FORK:-0}" == 1 ]] && fork=(-fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1)
   rc=0
@@ -64,7 +82,8 @@ for f in "${FUZZERS[@]}"; do
     -timeout="$TIMEOUT" -rss_limit_mb="$RSS_MB" -malloc_limit_mb="$MALLOC_MB" \
     -artifact_prefix="$art" -print_final_stats=1 >"$log" 2>&1 || rc=$?
   if [[ $rc == 0 && -z "$(ls -A "$art")" ]]; then
-    grep -E "^stat::number_of_executed_units|^stat::peak_rss_mb|^#[0-9]+ *DONE" "$log" | tr '\n' ' '
+    # (fork mode prints no stat:: lines; its last "#N: cov:" line is the summary)
+    { grep -E "^stat::number_of_executed_units|^stat::peak_rss_mb|^#[0-9]+ *DONE" "$log" || true; } | tr '\n' ' '
     grep -E "^#[0-9]+: cov:" "$log" | tail -1 || true
     echo
   else
