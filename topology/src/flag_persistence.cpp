@@ -211,19 +211,20 @@ Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
     }
     if (bad) throw_defect(g);
   }
-  if (opt.dims.max_dim() > 2)
-    throw std::invalid_argument("flag persistence is computed up to dimension 2");
-  if (!std::isfinite(opt.floor)) throw std::invalid_argument("the floor must be finite");
-  Diagram dg;
-  dg.cell_kind = CellKind::graph_edge;
-  dg.floor = opt.floor;
-
   Workspace& ws = workspace();
+  // A very large graph does not leave its buffers behind in the thread.
+  struct Release {
+    Workspace& ws;
+    std::size_t m;
+    ~Release() {
+      if (m > (std::size_t{1} << 21)) ws = Workspace{};
+    }
+  } release{ws, m_all};
   // ---- dense vertex ids, order-preserving: the ids themselves when small ----
   std::size_t n_vert = 0;
   fit(ws.ea, m_all);
   fit(ws.eb, m_all);
-  if (max_id < static_cast<std::int64_t>(4 * m_all + 1024)) {
+  if (max_id < static_cast<std::int64_t>(std::min<std::size_t>(4 * m_all + 1024, kNone))) {
     n_vert = static_cast<std::size_t>(max_id + 1);
     for (std::size_t i = 0; i < m_all; ++i) {
       const auto u = static_cast<std::uint32_t>(g.edges[i].u), v = static_cast<std::uint32_t>(g.edges[i].v);
@@ -260,6 +261,12 @@ Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
   const std::vector<std::uint32_t>& ab = ws.ord2;
   for (std::size_t i = 1; i < m_all; ++i)
     if (ws.ea[ab[i]] == ws.ea[ab[i - 1]] && ws.eb[ab[i]] == ws.eb[ab[i - 1]]) throw_defect(g);
+  if (opt.dims.max_dim() > 2)
+    throw std::invalid_argument("flag persistence is computed up to dimension 2");
+  if (!std::isfinite(opt.floor)) throw std::invalid_argument("the floor must be finite");
+  Diagram dg;
+  dg.cell_kind = CellKind::graph_edge;
+  dg.floor = opt.floor;
   if (opt.dims.empty()) return dg;
 
   // ---- filtration order: stable radix sort of the kept edges by weight desc ----
@@ -291,8 +298,7 @@ Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
   const std::uint32_t* rb = ws.rb.data();
   const std::uint32_t* index = ws.index.data();
   const double floor = opt.floor;
-  // Points as (birth rank, death rank or kEssential), per dim in canonical order up to
-  // ties of equal weight (see emit()).
+  // Points are gathered as (birth rank, death rank or kEssential), dim by dim.
   constexpr Rank kNoPoint = kNone, kEssential = kNone - 1;
 
   // ---- dim 0: Kruskal with the elder rule ----
