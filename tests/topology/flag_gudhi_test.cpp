@@ -8,7 +8,9 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <thread>
 
+#include "flag_reference.hpp"
 #include "forcescape/synthetic/packing.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
 #include "gudhi_oracle.hpp"
@@ -30,6 +32,9 @@ void expect_same(const ft::WeightedGraph& g, DimSet dims, double floor, const st
   ASSERT_EQ(fo::diff(fo::from_diagram(d), fo::flag(g, dims, floor)), "")
       << what << " (" << g.edges.size() << " edges, dims mask " << dims.mask() << ", floor "
       << floor << ")";
+  ft::Diagram sorted = d;  // returned in canonical order
+  sorted.canonicalize();
+  ASSERT_TRUE(sorted.points == d.points) << what;
   for (const auto& p : d.points) {
     ASSERT_GT(p.birth, p.death) << what;
     ASSERT_GE(p.birth_cell, 0) << what;
@@ -44,6 +49,44 @@ void expect_same(const ft::WeightedGraph& g, DimSet dims, double floor, const st
 }
 
 const DimSet kDimSets[] = {{0, 1}, {0}, {1}, {0, 1, 2}, {2}, {0, 2}, {1, 2}};
+
+// The engine's diagram equals the reference algorithm's (flag_reference.hpp) point by
+// point: values, birth/death cells and order.
+void expect_same_cells(const ft::WeightedGraph& g, DimSet dims, double floor, const std::string& what) {
+  ft::FlagOptions opt;
+  opt.dims = dims;
+  opt.floor = floor;
+  const ft::Diagram d = ft::flag_persistence(g, opt);
+  const ft::Diagram ref = forcescape::flagref::flag_persistence(g, opt);
+  ASSERT_EQ(d.points.size(), ref.points.size()) << what << ", dims mask " << dims.mask();
+  for (std::size_t i = 0; i < d.points.size(); ++i)
+    ASSERT_TRUE(d.points[i] == ref.points[i]) << what << ", dims mask " << dims.mask() << ", point " << i;
+  EXPECT_EQ(d.cell_kind, ref.cell_kind);
+  EXPECT_EQ(d.floor, ref.floor);
+}
+
+// Random geometric graph: n points in the unit square (dim 2) or cube (dim 3), an edge
+// between points closer than `radius` (dense: many triangles sharing their last edge,
+// K4s and K5s); weights from `levels` (ties) or continuous when levels is empty. Ids
+// dense (0..n-1) or huge and sparse; edges shuffled, random orientation.
+ft::WeightedGraph geometric_graph(ti::Rand& r, int n, int dim, double radius,
+                                  const std::vector<double>& levels, bool huge_ids) {
+  std::vector<std::array<double, 3>> x(static_cast<std::size_t>(n));
+  for (auto& p : x) p = {r.uniform(), r.uniform(), dim == 3 ? r.uniform() : 0.0};
+  auto id = [&](int i) { return huge_ids ? std::int64_t{1000003} * i + 12345 : std::int64_t{i}; };
+  ft::WeightedGraph g;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      const auto &p = x[static_cast<std::size_t>(i)], &q = x[static_cast<std::size_t>(j)];
+      const double d2 = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
+      if (d2 >= radius * radius) continue;
+      const double w = levels.empty() ? 10 * r.uniform() : levels[r.below(levels.size())];
+      if (r.coin(0.5)) g.edges.push_back({id(i), id(j), w});
+      else g.edges.push_back({id(j), id(i), w});
+    }
+  r.shuffle(g.edges);
+  return g;
+}
 
 fs::Packing small_packing(int dim, std::int64_t n, std::uint64_t seed, fs::ForceModel model,
                           int levels) {
@@ -135,6 +178,93 @@ TEST(FlagVsGudhi, SpherePacking3DThesisSize) {
   expect_same(fs::contact_graph(p), {0, 1, 2}, 0, "5,000 spheres");
 }
 
+TEST(FlagVsGudhi, GeometricGraphsWithTiesAndTetrahedra) {
+  // Triangles and tetrahedra entering with the same edge (the engine reduces all but the
+  // first of an edge's triangles), equal weights everywhere, floors on a level.
+  ti::Rand r(203);
+  for (int trial = 0; trial < 120; ++trial) {
+    const int dim = trial % 3 == 0 ? 2 : 3;
+    const int n = static_cast<int>(r.range(8, 45));
+    const double radius = (dim == 2 ? 0.25 : 0.38) + 0.2 * r.uniform();
+    const int kind = trial % 4;  // 1, 2, 3 levels or continuous
+    const auto levels = kind == 3 ? std::vector<double>{} : ti::level_set(r, kind + 1, 0, 5, trial % 2 == 0);
+    const auto g = geometric_graph(r, n, dim, radius, levels, trial % 5 == 0);
+    if (g.edges.empty()) continue;
+    const DimSet dims = kDimSets[static_cast<std::size_t>(trial) % 7];
+    const double floor = trial % 3 == 1 && !levels.empty() ? levels[r.below(levels.size())] : 0;
+    expect_same(g, dims, floor, "geometric trial " + std::to_string(trial));
+  }
+}
+
+TEST(FlagVsGudhi, HugeIdsAndNegativeZero) {
+  // Ids far beyond the edge count (compacted, not used as they are) and -0 weights
+  // (equal to +0, reported as +0).
+  ti::Rand r(204);
+  for (int trial = 0; trial < 60; ++trial) {
+    const auto levels = ti::level_set(r, static_cast<int>(r.range(1, 4)), 0, 4, true);
+    auto g = ti::random_graph(r, static_cast<int>(r.range(1, 4)), 14, levels, 0.7);
+    for (auto& e : g.edges) {
+      e.u = e.u * 7919 + (std::int64_t{1} << 40);
+      e.v = e.v * 7919 + (std::int64_t{1} << 40);
+      if (e.weight == 0 && r.coin(0.5)) e.weight = -0.0;
+    }
+    expect_same(g, kDimSets[static_cast<std::size_t>(trial) % 7], 0, "trial " + std::to_string(trial));
+  }
+}
+
+TEST(FlagCells, SameAsReferenceAlgorithm) {
+  // GUDHI checks values; the cells (which edges) and the order are checked here against
+  // the straightforward reduction, on every kind of input above.
+  ti::Rand r(205);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n_levels = trial % 5 == 4 ? 1000 : static_cast<int>(r.range(1, 4));
+    const auto levels = ti::level_set(r, n_levels, 0, 10, n_levels < 10 && trial % 2 == 0);
+    const auto g = ti::random_graph(r, static_cast<int>(r.range(1, 5)), 30, levels, 0.3 + 0.7 * r.uniform());
+    const double floor = trial % 3 == 1 ? levels[r.below(levels.size())] : trial % 3 == 2 ? 10 * r.uniform() : 0;
+    for (DimSet dims : kDimSets) expect_same_cells(g, dims, floor, "random trial " + std::to_string(trial));
+    const int dim = trial % 2 ? 2 : 3;
+    const auto lv = trial % 4 == 3 ? std::vector<double>{} : ti::level_set(r, trial % 4 + 1, 0, 5, true);
+    const auto h = geometric_graph(r, static_cast<int>(r.range(8, 60)), dim, dim == 2 ? 0.25 : 0.35, lv, trial % 7 == 0);
+    expect_same_cells(h, {0, 1, 2}, 0, "geometric trial " + std::to_string(trial));
+    expect_same_cells(h, {0, 2}, lv.empty() ? 2.5 : lv[0], "geometric trial " + std::to_string(trial));
+  }
+  int k = 0;
+  for (auto model : {fs::ForceModel::overlap, fs::ForceModel::exponential})
+    for (int levels : {0, 2, 12})
+      for (int dim : {2, 3}) {
+        const auto g = fs::contact_graph(small_packing(dim, dim == 2 ? 1500 : 800, 500 + static_cast<std::uint64_t>(k++), model, levels));
+        for (DimSet dims : kDimSets) expect_same_cells(g, dims, 0, "packing " + std::to_string(k));
+        expect_same_cells(g, {0, 1, 2}, levels ? 1.0 : 0.4, "packing with floor " + std::to_string(k));
+      }
+}
+
+TEST(FlagCells, ReusedBuffersAndThreads) {
+  // The engine keeps its buffers per thread: results must not depend on what ran before
+  // in the thread, nor on another thread running at the same time.
+  const auto big = fs::contact_graph(small_packing(3, 3000, 21, fs::ForceModel::overlap, 0));
+  const auto small = fs::contact_graph(small_packing(2, 200, 22, fs::ForceModel::exponential, 3));
+  ft::FlagOptions all;
+  all.dims = {0, 1, 2};
+  const ft::Diagram b1 = ft::flag_persistence(big, all);
+  const ft::Diagram s1 = ft::flag_persistence(small, all);
+  const ft::Diagram b0 = ft::flag_persistence(big, {});
+  EXPECT_TRUE(ft::flag_persistence(big, all).points == b1.points);
+  EXPECT_TRUE(ft::flag_persistence(small, all).points == s1.points);
+  EXPECT_THROW(ft::flag_persistence(ft::WeightedGraph{{{0, 1, 1}, {1, 0, 2}}}, all), std::invalid_argument);
+  EXPECT_TRUE(ft::flag_persistence(big, {}).points == b0.points);
+  bool ok_a = true, ok_b = true;
+  std::thread ta([&] {
+    for (int i = 0; i < 20; ++i) ok_a = ok_a && ft::flag_persistence(big, all).points == b1.points;
+  });
+  std::thread tb([&] {
+    for (int i = 0; i < 20; ++i) ok_b = ok_b && ft::flag_persistence(small, all).points == s1.points;
+  });
+  ta.join();
+  tb.join();
+  EXPECT_TRUE(ok_a);
+  EXPECT_TRUE(ok_b);
+}
+
 TEST(FlagVsGudhi, DefectsThrow) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
@@ -146,10 +276,25 @@ TEST(FlagVsGudhi, DefectsThrow) {
       {{{0, 1, 1}, {0, 1, 2}}},     // duplicate
       {{{0, 1, 1}, {1, 0, 1}}},     // duplicate, other orientation
       {{{-1, 1, 1}}},               // negative id
+      {{{5, 6, 1}, {6, 5, 2}, {1, 2, 3}, {2, 1, 1}, {3, 3, 1}}},  // self-loop reported before duplicates
+      {{{5, 6, 1}, {6, 5, 2}, {1, 2, 3}, {4, 9, 1}, {2, 1, 1}}},  // the smallest duplicate pair
+      {{{1LL << 50, 3, 1}, {3, 1LL << 50, 1}}},                  // duplicate among huge ids
+      {{{0, 1, 1}, {1, 2, -0.0}, {2, 3, nan}, {3, 4, -1}}},       // the first defect wins
   };
   for (const auto& g : bad) {
-    EXPECT_TRUE(ft::find_defect(g).has_value());
-    EXPECT_THROW(ft::flag_persistence(g, {}), std::invalid_argument);
+    const auto defect = ft::find_defect(g);
+    ASSERT_TRUE(defect.has_value());
+    // flag_persistence reports exactly find_defect's defect, whatever the dims
+    for (DimSet dims : {DimSet{}, DimSet{0}, DimSet{0, 1, 2}, DimSet{0, 3}}) {
+      ft::FlagOptions opt;
+      opt.dims = dims;
+      try {
+        (void)ft::flag_persistence(g, opt);
+        ADD_FAILURE() << "no exception for " << defect->what;
+      } catch (const std::invalid_argument& e) {
+        EXPECT_EQ(std::string(e.what()), "edge " + std::to_string(defect->edge) + ": " + defect->what);
+      }
+    }
   }
   ft::FlagOptions three;
   three.dims = {0, 3};
