@@ -1,6 +1,7 @@
 // Diagram CSV writer and reader (CONTRACT.md, "Diagram CSV").
 #include "forcescape/io/diagram_csv.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <ostream>
@@ -56,8 +57,14 @@ LocationColumns grid_location_columns(const topology::Diagram& d) {
 
 void write_diagram_csv(std::ostream& out, const topology::Diagram& diagram,
                        const LocationColumns* loc) {
-  topology::Diagram d = diagram;
-  d.canonicalize();
+  // Engines return canonical diagrams: only a diagram built by hand pays for a sorted copy.
+  const bool canonical = std::is_sorted(diagram.points.begin(), diagram.points.end(), topology::canonical_less);
+  topology::Diagram sorted;
+  if (!canonical) {
+    sorted = diagram;
+    sorted.canonicalize();
+  }
+  const topology::Diagram& d = canonical ? diagram : sorted;
   std::string buf = "dim,birth,death,essential";
   if (loc)
     for (const auto& h : loc->header) buf += "," + h;

@@ -16,6 +16,7 @@
 //      reduced from the latest edge to the earliest. A column whose pivot is free on
 //      arrival (the common, "apparent" case) is stored as nothing but its edge id.
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <stdexcept>
@@ -29,11 +30,6 @@ namespace {
 
 constexpr std::uint32_t kNoCell = 0xFFFFFFFFu;
 
-struct Khalimsky {
-  std::int64_t kx, ky, kz, kxy, size;
-  bool top;  // pixels as top cells
-};
-
 inline std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
   while (parent[x] != x) {
     parent[x] = parent[parent[x]];
@@ -42,54 +38,108 @@ inline std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t
   return x;
 }
 
-class Cells {
+// A bit per Khalimsky cell (135M cells of a 256^3 grid: 17 MB).
+class CellBits {
  public:
-  Cells(const std::vector<std::uint32_t>& rank, const PaddedLayout& L, bool top)
-      : rank_(rank), L_(L) {
-    K_.top = top;
-    K_.kx = top ? 2 * L.nx + 1 : 2 * L.nx - 1;
-    K_.ky = top ? 2 * L.ny + 1 : 2 * L.ny - 1;
-    K_.kz = top ? 2 * L.nz + 1 : 2 * L.nz - 1;
-    K_.kxy = K_.kx * K_.ky;
-    K_.size = K_.kxy * K_.kz;
-  }
-  const Khalimsky& K() const { return K_; }
+  explicit CellBits(std::int64_t n) : w_(static_cast<std::size_t>((n + 63) / 64), 0) {}
+  void set(std::uint32_t c) { w_[c >> 6] |= std::uint64_t(1) << (c & 63); }
+  bool test(std::uint32_t c) const { return (w_[c >> 6] >> (c & 63)) & 1; }
 
-  void coords(std::int64_t c, std::int64_t& i, std::int64_t& j, std::int64_t& k) const {
-    i = c % K_.kx;
-    j = (c / K_.kx) % K_.ky;
-    k = c / K_.kxy;
+ private:
+  std::vector<std::uint64_t> w_;
+};
+
+// The cubical complex, never materialised: cells are generated voxel by voxel in
+// filtration order, and arrays exist only for the cells one step needs (vertices for
+// Kruskal, cubes for the coboundary union-find, squares for the pivots).
+class Complex {
+ public:
+  Complex(const std::vector<std::uint32_t>& order, const std::vector<std::uint32_t>& rank,
+          const PaddedLayout& L, bool top)
+      : order_(order), rank_(rank), L_(L), top_(top) {
+    k_[0] = top ? 2 * L.nx + 1 : 2 * L.nx - 1;
+    k_[1] = top ? 2 * L.ny + 1 : 2 * L.ny - 1;
+    k_[2] = top ? 2 * L.nz + 1 : 2 * L.nz - 1;
+    kxy_ = k_[0] * k_[1];
+    size_ = kxy_ * k_[2];
+    for (int a = 0; a < 3; ++a) {
+      count_[a][0] = (k_[a] + 1) / 2;  // even coordinates
+      count_[a][1] = k_[a] / 2;        // odd coordinates
+    }
+    steps_ = {1, k_[0], kxy_};
+    make_offsets();
   }
-  int dim(std::int64_t c) const {
-    std::int64_t i, j, k;
-    coords(c, i, j, k);
-    return int(i & 1) + int(j & 1) + int(k & 1);
+  std::int64_t size() const { return size_; }
+  std::int64_t extent(int axis) const { return k_[axis]; }
+  std::int64_t step(int axis) const { return steps_[static_cast<std::size_t>(axis)]; }
+  bool empty() const { return k_[0] <= 0 || k_[1] <= 0 || k_[2] <= 0; }
+
+  void coords(std::int64_t c, std::int64_t out[3]) const {
+    out[0] = c % k_[0];
+    out[1] = (c / k_[0]) % k_[1];
+    out[2] = c / kxy_;
+  }
+  // Index of a cell among the cells of its parity pattern (x fastest).
+  std::int64_t dense_in_pattern(std::int64_t c) const {
+    std::int64_t q[3];
+    coords(c, q);
+    return (q[0] >> 1) + count_[0][q[0] & 1] * ((q[1] >> 1) + count_[1][q[1] & 1] * (q[2] >> 1));
+  }
+  std::int64_t pattern_count(int px, int py, int pz) const {
+    return count_[0][px] * count_[1][py] * count_[2][pz];
   }
 
-  // Entry rank of a cell: the position, in the voxel order, of the voxel it enters with.
+  // Entry rank of a cell: the position, in the voxel order, of the voxel it enters with
+  // (top cells: its earliest adjacent voxel; vertices: its latest vertex).
   std::uint32_t entry(std::int64_t c) const {
-    std::int64_t i, j, k;
-    coords(c, i, j, k);
+    std::int64_t q[3];
+    coords(c, q);
     std::int64_t xs[2], ys[2], zs[2];
-    int nxs = span(i, xs), nys = span(j, ys), nzs = span(k, zs);
-    std::uint32_t best = K_.top ? kSentinel : 0;
+    const int nxs = span(q[0], xs), nys = span(q[1], ys), nzs = span(q[2], zs);
+    std::uint32_t best = top_ ? kSentinel : 0;
     for (int a = 0; a < nxs; ++a)
       for (int b = 0; b < nys; ++b)
         for (int d = 0; d < nzs; ++d) {
-          std::uint32_t r = rank_[static_cast<std::size_t>(L_.pad(xs[a], ys[b], zs[d]))];
-          if (K_.top) {
-            best = std::min(best, r);  // sentinels are kSentinel: never the min
-          } else {
-            best = std::max(best, r);
-          }
+          const std::uint32_t r = rank_[static_cast<std::size_t>(L_.pad(xs[a], ys[b], zs[d]))];
+          best = top_ ? std::min(best, r) : std::max(best, r);  // sentinels never the min
         }
     return best;
   }
 
+  // The cells of dimension `dim` that enter with the voxel of rank r, ascending index
+  // (the filtration orders cells by entry rank, then dimension, then index). One look at
+  // the voxel's 26 neighbours decides all of them: a cell around the voxel enters with it
+  // unless one of the voxels it touches comes earlier (top cells) or later (vertices).
+  void entering(std::uint32_t r, int dim, std::vector<std::uint32_t>& out) const {
+    out.clear();
+    const std::int64_t p = order_[r];
+    const std::int64_t x = p % L_.W - 1, y = (p / L_.W) % L_.H - 1, z = p / L_.WH - 1;
+    std::uint32_t blocking = 0;  // bit o: neighbour o (offsets in {-1,0,1}^3) blocks
+    for (int o = 0; o < 27; ++o) {
+      if (o == 13) continue;
+      const std::uint32_t q = rank_[static_cast<std::size_t>(p + neighbour_[o])];
+      if (top_ ? q < r : (q > r && q != kSentinel)) blocking |= 1u << o;
+    }
+    const std::int64_t b[3] = {top_ ? 2 * x + 1 : 2 * x, top_ ? 2 * y + 1 : 2 * y, top_ ? 2 * z + 1 : 2 * z};
+    const std::int64_t base = b[0] + k_[0] * b[1] + kxy_ * b[2];
+    const bool interior = top_ || (x > 0 && y > 0 && z > 0 && b[0] + 1 < k_[0] && b[1] + 1 < k_[1] &&
+                                   b[2] + 1 < k_[2]);
+    for (const Offset& off : offsets_[static_cast<std::size_t>(dim)]) {
+      if (blocking & off.touches) continue;
+      if (!interior) {
+        const std::int64_t i = b[0] + off.d[0], j = b[1] + off.d[1], k = b[2] + off.d[2];
+        if (i < 0 || j < 0 || k < 0 || i >= k_[0] || j >= k_[1] || k >= k_[2]) continue;
+      }
+      out.push_back(static_cast<std::uint32_t>(base + off.d[0] + k_[0] * off.d[1] + kxy_ * off.d[2]));
+    }
+  }
+
+  std::uint32_t voxel_count() const { return static_cast<std::uint32_t>(order_.size()); }
+
  private:
   // Voxel coordinates adjacent to Khalimsky coordinate t along one axis.
   int span(std::int64_t t, std::int64_t out[2]) const {
-    if (K_.top) {
+    if (top_) {
       if (t & 1) {
         out[0] = t / 2;
         return 1;
@@ -107,169 +157,209 @@ class Cells {
     return 1;
   }
 
+  // A cell around the voxel, as its offset d in {-1,0,1}^3 from the voxel's own
+  // Khalimsky cell, and the neighbour voxels it touches besides the voxel itself.
+  struct Offset {
+    std::int64_t d[3];
+    std::uint32_t touches;
+  };
+  void make_offsets() {
+    for (int o = 0; o < 27; ++o) {
+      const int ox = o % 3 - 1, oy = (o / 3) % 3 - 1, oz = o / 9 - 1;
+      neighbour_[o] = ox + L_.W * (oy + L_.H * oz);
+    }
+    // Ascending Khalimsky index: dz outermost, dx innermost.
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int d[3] = {dx, dy, dz};
+          const int nonzero = (dx != 0) + (dy != 0) + (dz != 0);
+          // Top cells: the voxel is the cube; a zero offset keeps an odd coordinate.
+          // Vertices: the voxel is the vertex; a non-zero offset makes it odd.
+          const int dim = top_ ? 3 - nonzero : nonzero;
+          std::uint32_t touches = 0;
+          // The voxels a cell touches: per axis, offset 0 -> the voxel's own coordinate;
+          // offset +-1 -> the own one or the neighbour on that side.
+          for (int o = 0; o < 27; ++o) {
+            const int od[3] = {o % 3 - 1, (o / 3) % 3 - 1, o / 9 - 1};
+            bool in = o != 13;
+            for (int a = 0; a < 3 && in; ++a) in = od[a] == 0 || od[a] == d[a];
+            if (in) touches |= 1u << o;
+          }
+          offsets_[static_cast<std::size_t>(dim)].push_back({{dx, dy, dz}, touches});
+        }
+  }
+
+  const std::vector<std::uint32_t>& order_;
   const std::vector<std::uint32_t>& rank_;
   const PaddedLayout& L_;
-  Khalimsky K_;
+  bool top_;
+  std::int64_t neighbour_[27];
+  std::array<std::vector<Offset>, 4> offsets_;
+  std::int64_t k_[3], kxy_, size_;
+  std::int64_t count_[3][2];
+  std::array<std::int64_t, 3> steps_;
 };
 
-// Cells of one dimension in filtration order (entry rank, then index), by counting sort.
-std::vector<std::uint32_t> sorted_cells(const Cells& cells, int dim, std::size_t n_voxels,
-                                        std::vector<std::uint32_t>& entry_out) {
-  const Khalimsky& K = cells.K();
-  std::vector<std::uint32_t> ids;
-  for (std::int64_t k = 0; k < K.kz; ++k)
-    for (std::int64_t j = 0; j < K.ky; ++j)
-      for (std::int64_t i = 0; i < K.kx; ++i)
-        if (int(i & 1) + int(j & 1) + int(k & 1) == dim)
-          ids.push_back(static_cast<std::uint32_t>(i + K.kx * (j + K.ky * k)));
-  entry_out.resize(ids.size());
-  std::vector<std::uint32_t> start(n_voxels + 1, 0);
-  for (std::size_t t = 0; t < ids.size(); ++t) {
-    entry_out[t] = cells.entry(ids[t]);
-    ++start[entry_out[t] + 1];
+// Squares, densely: the three parity patterns with two odd coordinates, one after the other.
+class SquareIndex {
+ public:
+  explicit SquareIndex(const Complex& C) : C_(C) {
+    // Pattern bits: 1 = x odd, 2 = y odd, 4 = z odd.
+    offset_[0b110] = 0;
+    offset_[0b101] = C.pattern_count(0, 1, 1);
+    offset_[0b011] = offset_[0b101] + C.pattern_count(1, 0, 1);
+    total_ = offset_[0b011] + C.pattern_count(1, 1, 0);
   }
-  for (std::size_t r = 1; r <= n_voxels; ++r) start[r] += start[r - 1];
-  std::vector<std::uint32_t> out(ids.size()), out_entry(ids.size());
-  for (std::size_t t = 0; t < ids.size(); ++t) {
-    std::uint32_t pos = start[entry_out[t]]++;
-    out[pos] = ids[t];
-    out_entry[pos] = entry_out[t];
+  std::int64_t total() const { return total_; }
+  std::size_t operator()(std::int64_t s) const {
+    std::int64_t q[3];
+    C_.coords(s, q);
+    const int pat = int((q[0] & 1) << 0) | int((q[1] & 1) << 1) | int((q[2] & 1) << 2);
+    return static_cast<std::size_t>(offset_[pat] + C_.dense_in_pattern(s));
   }
-  entry_out.swap(out_entry);
-  return out;
-}
+
+ private:
+  const Complex& C_;
+  std::int64_t offset_[8] = {};
+  std::int64_t total_ = 0;
+};
 
 }  // namespace
 
 void cubical_h1_3d(const std::vector<std::uint32_t>& order, const std::vector<std::uint32_t>& rank,
                    const PaddedLayout& L, const std::function<double(std::uint32_t)>& value,
                    bool top_cells, double floor, std::vector<PersistencePoint>& out) {
-  const Cells cells(rank, L, top_cells);
-  const Khalimsky& K = cells.K();
-  if (K.kx <= 0 || K.ky <= 0 || K.kz <= 0) return;
-  if (K.size >= static_cast<std::int64_t>(kNoCell))
+  const Complex C(order, rank, L, top_cells);
+  if (C.empty()) return;
+  if (C.size() >= static_cast<std::int64_t>(kNoCell))
     throw std::invalid_argument("3D grid too large for dimension 1 (more than 2^32 cells)");
-  const std::size_t n_vox = order.size();
+  const std::uint32_t n_vox = C.voxel_count();
+  std::vector<std::uint32_t> cells;
 
-  // Filtration position of a cell among cells of its own dimension (for pivots).
-  std::vector<std::uint32_t> edge_entry, square_entry;
-  const std::vector<std::uint32_t> edges = sorted_cells(cells, 1, n_vox, edge_entry);
-  const std::vector<std::uint32_t> squares = sorted_cells(cells, 2, n_vox, square_entry);
-
-  // 1. Kruskal: negative edges.
-  std::vector<bool> positive_edge(edges.size(), true);
+  // 1. Kruskal over the vertices, edges in filtration order: edges that merge are
+  //    negative (paired in dim 0).
+  CellBits negative_edge(C.size());
   {
-    std::vector<std::uint32_t> parent(static_cast<std::size_t>(K.size));
-    for (std::size_t c = 0; c < parent.size(); ++c) parent[c] = static_cast<std::uint32_t>(c);
-    for (std::size_t t = 0; t < edges.size(); ++t) {
-      std::int64_t i, j, k;
-      const std::int64_t e = edges[t];
-      cells.coords(e, i, j, k);
-      std::int64_t step = (i & 1) ? 1 : (j & 1) ? K.kx : K.kxy;
-      std::uint32_t a = find_root(parent, static_cast<std::uint32_t>(e - step));
-      std::uint32_t b = find_root(parent, static_cast<std::uint32_t>(e + step));
-      if (a == b) continue;
-      positive_edge[t] = false;
-      parent[std::max(a, b)] = std::min(a, b);
+    std::vector<std::uint32_t> parent(static_cast<std::size_t>(C.pattern_count(0, 0, 0)));
+    for (std::size_t v = 0; v < parent.size(); ++v) parent[v] = static_cast<std::uint32_t>(v);
+    std::int64_t q[3];
+    for (std::uint32_t r = 0; r < n_vox; ++r) {
+      C.entering(r, 1, cells);
+      for (std::uint32_t e : cells) {
+        C.coords(e, q);
+        const std::int64_t step = (q[0] & 1) ? C.step(0) : (q[1] & 1) ? C.step(1) : C.step(2);
+        const std::uint32_t a = find_root(parent, static_cast<std::uint32_t>(C.dense_in_pattern(e - step)));
+        const std::uint32_t b = find_root(parent, static_cast<std::uint32_t>(C.dense_in_pattern(e + step)));
+        if (a == b) continue;
+        negative_edge.set(e);
+        parent[std::max(a, b)] = std::min(a, b);
+      }
     }
   }
 
-  // 2. Coboundary union-find over cubes + exterior, squares in reverse: positive squares.
-  std::vector<bool> positive_square(squares.size(), false);
+  // 2. Union-find over the cubes plus the exterior, squares in reverse filtration order
+  //    (the reduction of the coboundary): squares that merge are positive (paired with
+  //    cubes in dim 2) and are cleared from the columns below.
+  CellBits positive_square(C.size());
   {
-    const auto exterior = static_cast<std::uint32_t>(K.size);
-    std::vector<std::uint32_t> parent(static_cast<std::size_t>(K.size) + 1);
+    const auto exterior = static_cast<std::uint32_t>(C.pattern_count(1, 1, 1));
+    std::vector<std::uint32_t> parent(static_cast<std::size_t>(exterior) + 1);
     for (std::size_t c = 0; c < parent.size(); ++c) parent[c] = static_cast<std::uint32_t>(c);
-    for (std::size_t t = squares.size(); t-- > 0;) {
-      std::int64_t i, j, k;
-      const std::int64_t s = squares[t];
-      cells.coords(s, i, j, k);
-      // The even coordinate is the axis across the square.
-      std::int64_t coord = !(i & 1) ? i : !(j & 1) ? j : k;
-      std::int64_t extent = !(i & 1) ? K.kx : !(j & 1) ? K.ky : K.kz;
-      std::int64_t step = !(i & 1) ? 1 : !(j & 1) ? K.kx : K.kxy;
-      std::uint32_t a = coord - 1 >= 0 ? find_root(parent, static_cast<std::uint32_t>(s - step))
-                                       : find_root(parent, exterior);
-      std::uint32_t b = coord + 1 < extent ? find_root(parent, static_cast<std::uint32_t>(s + step))
-                                           : find_root(parent, exterior);
-      if (a == b) continue;
-      positive_square[t] = true;
-      // Which root survives does not change which squares merge.
-      if (b == exterior || (a != exterior && a > b)) std::swap(a, b);
-      parent[a] = b;
+    std::int64_t q[3];
+    for (std::uint32_t r = n_vox; r-- > 0;) {
+      C.entering(r, 2, cells);
+      for (std::size_t t = cells.size(); t-- > 0;) {
+        const std::uint32_t s = cells[t];
+        C.coords(s, q);
+        const int ax = !(q[0] & 1) ? 0 : !(q[1] & 1) ? 1 : 2;  // the axis across the square
+        const std::int64_t step = C.step(ax);
+        std::uint32_t a = q[ax] - 1 >= 0
+                              ? find_root(parent, static_cast<std::uint32_t>(C.dense_in_pattern(s - step)))
+                              : find_root(parent, exterior);
+        std::uint32_t b = q[ax] + 1 < C.extent(ax)
+                              ? find_root(parent, static_cast<std::uint32_t>(C.dense_in_pattern(s + step)))
+                              : find_root(parent, exterior);
+        if (a == b) continue;
+        positive_square.set(s);
+        // Which root survives does not change which squares merge.
+        if (b == exterior || (a != exterior && a > b)) std::swap(a, b);
+        parent[a] = b;
+      }
     }
   }
 
   // 3. Cohomology: reduce the coboundaries of the positive edges, latest edge first,
-  //    over the negative squares. The pivot of a column is its earliest square. Pairs
-  //    equal those of the boundary reduction; the coboundary columns stay short where
-  //    the boundary ones grow (measured: 1.1M additions and 13k-entry columns on a
-  //    smoothed 128^3 grid with homology, far fewer with cohomology).
-  std::vector<std::uint32_t> square_pos(static_cast<std::size_t>(K.size), kNoCell);
-  for (std::size_t t = 0; t < squares.size(); ++t)
-    if (!positive_square[t]) square_pos[squares[t]] = static_cast<std::uint32_t>(t);
-  const std::int64_t steps[3] = {1, K.kx, K.kxy};
-  const std::int64_t extents[3] = {K.kx, K.ky, K.kz};
-  auto coboundary = [&](std::uint32_t e, std::vector<std::uint32_t>& col) {
+  //    over the negative squares. A column holds keys (entry rank << 32 | square), so
+  //    its pivot, the earliest square, is the smallest key. Pairs equal those of the
+  //    boundary reduction; the coboundary columns stay short where the boundary ones
+  //    grow (measured: 1.1M additions and 13k-entry columns on a smoothed 128^3 grid
+  //    with homology, far fewer with cohomology). Columns are stored only when modified.
+  const SquareIndex square_index(C);
+  std::vector<std::uint32_t> pivot_owner(static_cast<std::size_t>(square_index.total()), kNoCell);
+  std::unordered_map<std::uint32_t, std::vector<std::uint64_t>> stored;
+  auto coboundary = [&](std::uint32_t e, std::vector<std::uint64_t>& col) {
     col.clear();
-    std::int64_t c[3];
-    cells.coords(e, c[0], c[1], c[2]);
+    std::int64_t q[3];
+    C.coords(e, q);
     for (int ax = 0; ax < 3; ++ax) {
-      if (c[ax] & 1) continue;  // the edge's own axis is odd; cofaces step along the others
+      if (q[ax] & 1) continue;  // the edge's own axis is odd; cofaces step along the others
       for (std::int64_t sgn : {-1, 1}) {
-        const std::int64_t t = c[ax] + sgn;
-        if (t < 0 || t >= extents[ax]) continue;
-        const std::uint32_t pos = square_pos[static_cast<std::size_t>(e + sgn * steps[ax])];
-        if (pos != kNoCell) col.push_back(pos);
+        const std::int64_t t = q[ax] + sgn;
+        if (t < 0 || t >= C.extent(ax)) continue;
+        const auto s = static_cast<std::uint32_t>(e + sgn * C.step(ax));
+        if (!positive_square.test(s)) col.push_back((std::uint64_t(C.entry(s)) << 32) | s);
       }
     }
     std::sort(col.begin(), col.end(), std::greater<>());  // pivot (earliest) at the back
   };
-  std::vector<std::uint32_t> pivot_owner(squares.size(), kNoCell);  // square pos -> edge pos
-  std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> stored;  // modified columns
-  std::vector<std::uint32_t> col, other, tmp;
-  auto emit = [&](std::uint32_t e_pos, std::uint32_t s_pos) {
-    if (edge_entry[e_pos] == square_entry[s_pos]) return;  // zero lifespan
-    const double b = value(order[edge_entry[e_pos]]);
-    const double d = value(order[square_entry[s_pos]]);
+  auto emit = [&](std::uint32_t re, std::uint32_t rs) {
+    if (re == rs) return;  // zero lifespan
+    const double b = value(order[re]);
+    const double d = value(order[rs]);
     if (b > d && b >= floor) {
-      const std::int64_t bc = L.unpad(order[edge_entry[e_pos]]);
+      const std::int64_t bc = L.unpad(order[re]);
       if (d >= floor)
-        out.push_back({b, d, bc, L.unpad(order[square_entry[s_pos]]), 1, false});
+        out.push_back({b, d, bc, L.unpad(order[rs]), 1, false});
       else if (b > floor)
         out.push_back({b, floor, bc, -1, 1, true});
     }
   };
-  for (std::size_t t = edges.size(); t-- > 0;) {
-    if (!positive_edge[t]) continue;
-    coboundary(edges[t], col);
-    bool modified = false;
-    while (!col.empty()) {
-      const std::uint32_t low = col.back();
-      const std::uint32_t owner = pivot_owner[low];
-      if (owner == kNoCell) break;
-      auto it = stored.find(owner);
-      if (it != stored.end())
-        other = it->second;
-      else
-        coboundary(edges[owner], other);
-      tmp.clear();
-      std::set_symmetric_difference(col.begin(), col.end(), other.begin(), other.end(),
-                                    std::back_inserter(tmp), std::greater<>());
-      col.swap(tmp);
-      modified = true;
+  std::vector<std::uint64_t> col, other, tmp;
+  for (std::uint32_t r = n_vox; r-- > 0;) {
+    C.entering(r, 1, cells);
+    for (std::size_t t = cells.size(); t-- > 0;) {
+      const std::uint32_t e = cells[t];
+      if (negative_edge.test(e)) continue;
+      coboundary(e, col);
+      bool modified = false;
+      while (!col.empty()) {
+        const auto low = static_cast<std::uint32_t>(col.back() & 0xFFFFFFFFu);
+        const std::uint32_t owner = pivot_owner[square_index(low)];
+        if (owner == kNoCell) break;
+        auto it = stored.find(owner);
+        if (it != stored.end())
+          other = it->second;
+        else
+          coboundary(owner, other);
+        tmp.clear();
+        std::set_symmetric_difference(col.begin(), col.end(), other.begin(), other.end(),
+                                      std::back_inserter(tmp), std::greater<>());
+        col.swap(tmp);
+        modified = true;
+      }
+      if (col.empty()) {
+        // A cocycle that never dies: essential (none for a full box, which is
+        // contractible, but the floor may still cut it).
+        const double b = value(order[r]);
+        if (b > floor) out.push_back({b, floor, L.unpad(order[r]), -1, 1, true});
+        continue;
+      }
+      const std::uint64_t low = col.back();
+      pivot_owner[square_index(static_cast<std::int64_t>(low & 0xFFFFFFFFu))] = e;
+      if (modified) stored.emplace(e, col);
+      emit(r, static_cast<std::uint32_t>(low >> 32));
     }
-    if (col.empty()) {
-      // A cocycle that never dies: essential (none for a full box, which is
-      // contractible, but the floor may still cut it).
-      const double b = value(order[edge_entry[t]]);
-      if (b > floor) out.push_back({b, floor, L.unpad(order[edge_entry[t]]), -1, 1, true});
-      continue;
-    }
-    const std::uint32_t low = col.back();
-    pivot_owner[low] = static_cast<std::uint32_t>(t);
-    if (modified) stored.emplace(static_cast<std::uint32_t>(t), col);
-    emit(static_cast<std::uint32_t>(t), low);
   }
 }
 
