@@ -41,8 +41,9 @@ constexpr int kDy[8] = {-1, -1, 0, 1, 1, 1, 0, -1};
 struct RingClass {
   std::uint8_t count = 0;
   std::array<std::uint8_t, 4> rep{};
-  // A member of the first component already visited by the raster scan (N, NE, W, NW),
-  // or 255: the scan can then copy that pixel's pointer and keep chains short.
+  // A member of the first component already visited by the raster scan (N, NE, W, NW
+  // scanning forward; S, SW, E, SE scanning backward), or 255: the scan can then copy
+  // that pixel's pointer and keep chains short.
   std::uint8_t rep_prev = 255;
 };
 
@@ -50,7 +51,7 @@ struct RingClass {
 // (consecutive on the ring, or two edge neighbours around a corner); otherwise
 // 4-adjacent (consecutive only). A component under 4-adjacency that holds no edge
 // neighbour does not touch the centre pixel and is not counted.
-std::array<RingClass, 256> make_table(bool adjacency8) {
+std::array<RingClass, 256> make_table(bool adjacency8, bool backward) {
   std::array<RingClass, 256> table{};
   for (int mask = 0; mask < 256; ++mask) {
     int label[8];
@@ -88,7 +89,7 @@ std::array<RingClass, 256> make_table(bool adjacency8) {
       }
       if (touches) {
         if (rc.count == 0)
-          for (int j : {0, 1, 6, 7})
+          for (int j : backward ? std::array<int, 4>{4, 5, 2, 3} : std::array<int, 4>{0, 1, 6, 7})
             if (label[j] == comp) {
               rc.rep_prev = static_cast<std::uint8_t>(j);
               break;
@@ -101,13 +102,10 @@ std::array<RingClass, 256> make_table(bool adjacency8) {
   return table;
 }
 
-const std::array<RingClass, 256>& table8() {
-  static const auto t = make_table(true);
-  return t;
-}
-const std::array<RingClass, 256>& table4() {
-  static const auto t = make_table(false);
-  return t;
+const std::array<RingClass, 256>& table(bool adjacency8, bool backward) {
+  static const std::array<std::array<RingClass, 256>, 4> t = {
+      make_table(false, false), make_table(false, true), make_table(true, false), make_table(true, true)};
+  return t[std::size_t(adjacency8) * 2 + std::size_t(backward)];
 }
 
 template <class T>
@@ -170,10 +168,16 @@ constexpr std::uint32_t kNoLabel = 0xFFFFFFFFu;
 
 // A buffer that is written before it is read: no zero fill, and on Linux transparent
 // huge pages when the kernel offers them (a 4096^2 frame's labels are 64 MB: 16k page
-// faults with 4 KB pages, 32 with 2 MB pages).
+// faults with 4 KB pages, 32 with 2 MB pages). Grows, never shrinks until released.
 class LabelBuffer {
  public:
-  explicit LabelBuffer(std::size_t n) : n_(n) {
+  LabelBuffer() = default;
+  LabelBuffer(const LabelBuffer&) = delete;
+  LabelBuffer& operator=(const LabelBuffer&) = delete;
+  ~LabelBuffer() { release(); }
+  std::uint32_t* ensure(std::size_t n) {
+    if (n <= capacity_ && data_) return data_;
+    release();
     constexpr std::size_t kHuge = std::size_t(2) << 20;
     const std::size_t bytes = std::max<std::size_t>(n * sizeof(std::uint32_t), 1);
     if (bytes >= kHuge) {
@@ -184,16 +188,18 @@ class LabelBuffer {
       data_ = static_cast<std::uint32_t*>(std::malloc(bytes));
     }
     if (!data_) throw std::bad_alloc();
+    capacity_ = n;
+    return data_;
   }
-  LabelBuffer(const LabelBuffer&) = delete;
-  LabelBuffer& operator=(const LabelBuffer&) = delete;
-  ~LabelBuffer() { std::free(data_); }
-  std::uint32_t* data() { return data_; }
-  std::size_t size() const { return n_; }
+  void release() {
+    std::free(data_);
+    data_ = nullptr;
+    capacity_ = 0;
+  }
 
  private:
   std::uint32_t* data_ = nullptr;
-  std::size_t n_ = 0;
+  std::size_t capacity_ = 0;
 };
 
 // A saddle candidate that touches at least two different roots of the scan forest:
@@ -207,26 +213,30 @@ struct SaddleRecord {
 // that order (the union-find then never reads the image at random). Records are
 // collected in index order, so a stable bucket sort by value suffices for 8/16-bit input.
 template <class T>
-void sort_records(const T* v, std::vector<SaddleRecord>& s, std::vector<T>& values) {
-  std::vector<SaddleRecord> out;
+void sort_records(const T* v, bool ascending, std::vector<SaddleRecord>& s, std::vector<T>& values,
+                  std::vector<SaddleRecord>& out) {
   reserve_huge(out, s.size());
   out.resize(s.size());
   values.resize(s.size());
   if constexpr (std::is_integral_v<T>) {
     constexpr std::size_t K = std::size_t(1) << (8 * sizeof(T));
     std::vector<std::uint32_t> start(K + 1, 0);
-    for (const SaddleRecord& r : s) ++start[K - v[r.p]];
+    // Bucket of a value: descending (primal) or ascending (dual).
+    auto bucket = [&](T x) { return ascending ? std::size_t(x) : K - 1 - std::size_t(x); };
+    for (const SaddleRecord& r : s) ++start[bucket(v[r.p]) + 1];
     for (std::size_t k = 1; k <= K; ++k) start[k] += start[k - 1];
     for (const SaddleRecord& r : s) {
       const T x = v[r.p];
-      const std::uint32_t at = start[K - 1 - x]++;
+      const std::uint32_t at = start[bucket(x)]++;
       out[at] = r;
       values[at] = x;
     }
   } else {
     std::vector<std::pair<T, std::uint32_t>> key(s.size());
     for (std::size_t i = 0; i < s.size(); ++i) key[i] = {v[s[i].p], static_cast<std::uint32_t>(i)};
-    std::stable_sort(key.begin(), key.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::stable_sort(key.begin(), key.end(), [ascending](const auto& a, const auto& b) {
+      return ascending ? a.first < b.first : a.first > b.first;
+    });
     for (std::size_t i = 0; i < s.size(); ++i) {
       out[i] = s[key[i].second];
       values[i] = key[i].first;
@@ -242,7 +252,37 @@ struct Forest {
   std::vector<SaddleRecord> records;
   std::vector<T> value;  // value[i] = the image at records[i].p
   std::vector<std::uint32_t> root_pixel;
+  void swap_into(Forest& other) {
+    records.swap(other.records);
+    value.swap(other.value);
+    root_pixel.swap(other.root_pixel);
+  }
 };
+
+// Per-thread scratch, kept between calls: a sequence of frames reuses the same memory
+// instead of faulting in ~40 MB of fresh pages per 1024^2 frame (which cost as much as
+// the computation). Released after frames above 2^24 pixels, so that one huge frame
+// does not pin its buffers.
+struct Scratch {
+  LabelBuffer labels;
+  std::vector<std::uint32_t> candidates;
+  std::vector<SaddleRecord> sorted;
+  void release() {
+    labels.release();
+    std::vector<std::uint32_t>().swap(candidates);
+    std::vector<SaddleRecord>().swap(sorted);
+  }
+};
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+template <class T>
+Forest<T>& forest_scratch() {
+  thread_local Forest<T> f;
+  return f;
+}
+constexpr std::size_t kKeepScratchPixels = std::size_t(1) << 24;
 
 // One pass, in three sequential sweeps:
 //   1. raster scan: every pixel gets a pointer to an earlier pixel of its first local
@@ -257,41 +297,52 @@ struct Forest {
 // the whole frame, which was the bottleneck on noisy frames.
 template <class T>
 void build_forest(const Grid2D<T>& g, bool dual, const std::array<RingClass, 256>& table,
-                  LabelBuffer& buf, Forest<T>& out) {
+                  Forest<T>& out) {
   const std::int64_t nx = g.nx(), ny = g.ny();
   const auto n = static_cast<std::uint32_t>(nx * ny);
-  std::uint32_t* par = buf.data();
-  std::vector<std::uint32_t> candidates;
+  Scratch& sc = scratch();
+  std::uint32_t* par = sc.labels.ensure(n);
+  std::vector<std::uint32_t>& candidates = sc.candidates;
+  candidates.clear();
   reserve_huge(candidates, n / 8);
   out.root_pixel.clear();
   if (dual) out.root_pixel.push_back(n);  // id 0: the exterior
   const std::uint32_t exterior_label = kTag | 0u;
-  for (std::int64_t y = 0; y < ny; ++y) {
-    for (std::int64_t x = 0; x < nx; ++x) {
-      std::uint8_t em, outside;
-      g.masks(x, y, em, outside);
-      // Dual: a neighbour entered the complement before p iff it is later in the primal
-      // order; pixels outside the image are the exterior, always present.
-      const std::uint8_t mask = dual ? static_cast<std::uint8_t>(~em) : em;
-      const RingClass& rc = table[mask];
-      const auto p = static_cast<std::uint32_t>(x + nx * y);
-      if (rc.count == 0) {
-        par[p] = kTag | static_cast<std::uint32_t>(out.root_pixel.size());
-        out.root_pixel.push_back(p);
-        continue;
-      }
-      const int r = rc.rep[0];
-      const int rp = rc.rep_prev;
-      if (rp != 255 && !((outside >> rp) & 1))
-        par[p] = par[g.neighbour(x, y, rp)];
-      else
-        par[p] = ((outside >> r) & 1) ? exterior_label : static_cast<std::uint32_t>(g.neighbour(x, y, r));
-      if (rc.count >= 2) candidates.push_back(p);
+  auto visit = [&](std::int64_t x, std::int64_t y) {
+    std::uint8_t em, outside;
+    g.masks(x, y, em, outside);
+    // Dual: a neighbour entered the complement before p iff it is later in the primal
+    // order; pixels outside the image are the exterior, always present.
+    const std::uint8_t mask = dual ? static_cast<std::uint8_t>(~em) : em;
+    const RingClass& rc = table[mask];
+    const auto p = static_cast<std::uint32_t>(x + nx * y);
+    if (rc.count == 0) {
+      par[p] = kTag | static_cast<std::uint32_t>(out.root_pixel.size());
+      out.root_pixel.push_back(p);
+      return;
     }
+    const int r = rc.rep[0];
+    const int rp = rc.rep_prev;
+    if (rp != 255 && !((outside >> rp) & 1))
+      par[p] = par[g.neighbour(x, y, rp)];
+    else
+      par[p] = ((outside >> r) & 1) ? exterior_label : static_cast<std::uint32_t>(g.neighbour(x, y, r));
+    if (rc.count >= 2) candidates.push_back(p);
+  };
+  // The dual pass scans backward: on the plateaus of a thresholded frame, the pixels
+  // that come first in the complement order are the later ones in index order, so a
+  // backward scan has already visited them and copies their pointers (a forward scan
+  // would chain every plateau pixel to the next one).
+  if (!dual) {
+    for (std::int64_t y = 0; y < ny; ++y)
+      for (std::int64_t x = 0; x < nx; ++x) visit(x, y);
+  } else {
+    for (std::int64_t y = ny; y-- > 0;)
+      for (std::int64_t x = nx; x-- > 0;) visit(x, y);
   }
-  for (std::uint32_t p = 0; p < n; ++p) {
+  auto flatten = [&](std::uint32_t p) {
     std::uint32_t q = par[p];
-    if (q & kTag) continue;
+    if (q & kTag) return;
     while (!(par[q] & kTag)) q = par[q];
     const std::uint32_t label = par[q];
     for (std::uint32_t s = p; !(par[s] & kTag);) {
@@ -299,6 +350,11 @@ void build_forest(const Grid2D<T>& g, bool dual, const std::array<RingClass, 256
       par[s] = label;
       s = next;
     }
+  };
+  if (!dual) {
+    for (std::uint32_t p = 0; p < n; ++p) flatten(p);
+  } else {
+    for (std::uint32_t p = n; p-- > 0;) flatten(p);
   }
   out.records.clear();
   reserve_huge(out.records, candidates.size());
@@ -323,7 +379,9 @@ void build_forest(const Grid2D<T>& g, bool dual, const std::array<RingClass, 256
       for (int j = 0; j < 4; ++j) rec.lab[j] = lab[j];
     }
   }
-  sort_records(g.data(), out.records, out.value);
+  // Primal: filtration order (value desc, index asc). Dual: candidates were collected
+  // backward, so a stable ascending sort gives the complement order (value asc, index desc).
+  sort_records(g.data(), dual, out.records, out.value, sc.sorted);
 }
 
 // Union-find over root ids, with path halving.
@@ -345,12 +403,12 @@ void cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
   const auto n = static_cast<std::size_t>(nx * ny);
   if (n >= kTag) throw std::invalid_argument("grid too large for the 2D path (2^31 pixels or more)");
   // Primal adjacency: 8 for pixels as top cells, 4 for pixels as vertices; dual: the other.
-  const auto& primal_table = top_cells ? table8() : table4();
-  const auto& dual_table = top_cells ? table4() : table8();
+  const auto& primal_table = table(top_cells, false);
+  const auto& dual_table = table(!top_cells, true);
 
-  auto primal = [&](LabelBuffer& buf) {
-    Forest<T> f;
-    build_forest(g, false, primal_table, buf, f);
+  auto primal = [&] {
+    Forest<T>& f = forest_scratch<T>();
+    build_forest(g, false, primal_table, f);
     const std::size_t R = f.root_pixel.size();
     std::vector<std::uint32_t> uf(R);
     std::vector<T> birth(R);
@@ -394,9 +452,9 @@ void cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
     }
   };
 
-  auto dual = [&](LabelBuffer& buf) {
-    Forest<T> f;
-    build_forest(g, true, dual_table, buf, f);
+  auto dual = [&] {
+    Forest<T>& f = forest_scratch<T>();
+    build_forest(g, true, dual_table, f);
     const std::size_t R = f.root_pixel.size();
     std::vector<std::uint32_t> uf(R);
     std::vector<T> death(R);  // the value at which the complement component is born
@@ -405,13 +463,15 @@ void cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
       death[i] = i == 0 ? T{} : values[f.root_pixel[i]];
     }
     // Complement order: the reverse of the primal one; the exterior (id 0) is oldest.
+    // Ids were given scanning backward: on equal values the smaller id is the larger
+    // pixel index, which comes first in the complement.
     auto older = [&](std::uint32_t a, std::uint32_t b) {
       if (a == 0) return true;
       if (b == 0) return false;
-      return death[a] < death[b] || (death[a] == death[b] && a > b);
+      return death[a] < death[b] || (death[a] == death[b] && a < b);
     };
     reserve_huge(p1, p1.size() + R);
-    for (std::size_t ri = f.records.size(); ri-- > 0;) {
+    for (std::size_t ri = 0; ri < f.records.size(); ++ri) {
       const SaddleRecord& rec = f.records[ri];
       std::uint32_t roots[4];
       int k = 0;
@@ -441,20 +501,21 @@ void cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
     }
   };
 
-  if (want0 && want1 && parallel) {
-    std::thread t([&] {
-      LabelBuffer buf(n);
-      primal(buf);
-    });
-    {
-      LabelBuffer buf(n);
-      dual(buf);
+  auto release = [n] {
+    if (n > kKeepScratchPixels) {
+      scratch().release();
+      Forest<T>().swap_into(forest_scratch<T>());
     }
+  };
+  if (want0 && want1 && parallel) {
+    std::thread t(primal);  // its thread-local scratch goes with the thread
+    dual();
+    release();
     t.join();
-  } else if (want0 || want1) {
-    LabelBuffer buf(n);  // one buffer serves both passes
-    if (want0) primal(buf);
-    if (want1) dual(buf);
+  } else {
+    if (want0) primal();
+    if (want1) dual();
+    release();
   }
 }
 
