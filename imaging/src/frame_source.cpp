@@ -260,7 +260,10 @@ class TiffStackSource final : public FrameSource {
     std::vector<cv::Mat> mats;
     bool ok = false;
     try {
+      detail::DecodeCap cap;  // a page declaring a huge image must not allocate it (F1)
       ok = cv::imreadmulti(path_, mats, static_cast<int>(i), 1, cv::IMREAD_UNCHANGED);
+    } catch (const detail::ImageTooLarge& e) {
+      throw io::InputError(frame_error(path_, i, e.message()));
     } catch (const cv::Exception& e) {
       throw io::InputError(frame_error(path_, i, std::string("cannot decode page: ") + e.what()));
     }

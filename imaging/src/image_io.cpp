@@ -2,6 +2,7 @@
 // decoded cv::Mat becomes a GreyImage.
 #include "forcescape/imaging/image_io.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -151,24 +152,78 @@ GreyImage decode_grey_image(const std::vector<std::uint8_t>& bytes, const std::s
 }
 
 namespace detail {
+
+namespace {
+thread_local int decode_cap_depth = 0;
+
+// The process's default cv::Mat allocator, wrapped: outside a DecodeCap it only forwards
+// to OpenCV's standard allocator. Memory it hands out is owned by the standard allocator
+// (UMatData::currAllocator), so freeing never comes back here. A per-Mat allocator
+// would not do: cv::Mat::create falls back to the default allocator when a Mat's own
+// allocator throws.
+class CappedDecodeAllocator final : public cv::MatAllocator {
+ public:
+  explicit CappedDecodeAllocator(cv::MatAllocator* base) : base_(base) {}
+  cv::UMatData* allocate(int dims, const int* sizes, int type, void* data, size_t* step,
+                         cv::AccessFlag flags, cv::UMatUsageFlags usage) const override {
+    if (decode_cap_depth > 0 && data == nullptr && dims >= 1) {
+      std::uint64_t pixels = 1;
+      for (int i = 0; i < dims && pixels <= kMaxDecodedPixels; ++i)
+        pixels *= static_cast<std::uint64_t>(std::max(sizes[i], 0));
+      const std::uint64_t bytes = pixels * static_cast<std::uint64_t>(CV_ELEM_SIZE(type));
+      if (pixels > kMaxDecodedPixels || bytes > kMaxDecodedBytes) {
+        ImageTooLarge e;
+        e.rows = static_cast<std::uint64_t>(std::max(sizes[0], 0));
+        e.cols = dims >= 2 ? static_cast<std::uint64_t>(std::max(sizes[1], 0)) : 1;
+        e.bytes = pixels > kMaxDecodedPixels ? 0 : bytes;
+        throw e;
+      }
+    }
+    return base_->allocate(dims, sizes, type, data, step, flags, usage);
+  }
+  bool allocate(cv::UMatData* u, cv::AccessFlag access, cv::UMatUsageFlags usage) const override {
+    return base_->allocate(u, access, usage);
+  }
+  void deallocate(cv::UMatData* u) const override { base_->deallocate(u); }
+
+ private:
+  cv::MatAllocator* base_;
+};
+
+// Installed once, while the process is still single-threaded (static initialisation of
+// this library, after libopencv_core's), never removed: Mats may outlive any scope.
+const bool decode_allocator_installed = [] {
+  static CappedDecodeAllocator a(cv::Mat::getStdAllocator());
+  cv::Mat::setDefaultAllocator(&a);
+  return true;
+}();
+}  // namespace
+
+DecodeCap::DecodeCap() {
+  (void)decode_allocator_installed;
+  ++decode_cap_depth;
+}
+DecodeCap::~DecodeCap() { --decode_cap_depth; }
+
+std::string ImageTooLarge::message() const {
+  std::string m = "image too large: declares " + std::to_string(cols) + " x " + std::to_string(rows) + " pixels";
+  if (bytes) m += " (" + std::to_string(bytes >> 20) + " MiB decoded)";
+  return m + "; the limit is 2^26 pixels and 512 MiB per image";
+}
+
 cv::Mat decode_mat(const std::vector<std::uint8_t>& bytes, const std::string& name) {
-  // OpenCV's own limit (2^30 pixels) lets a 151-byte BMP header allocate 800 MB before
-  // any pixel is read (fuzz finding F1). 2^26 pixels (8192^2) is above any camera frame;
-  // set before OpenCV first reads it, and an explicit environment setting wins.
-  static const bool capped = [] {
-    ::setenv("OPENCV_IO_MAX_IMAGE_PIXELS", "67108864", 0);
-    return true;
-  }();
-  (void)capped;
   if (bytes.empty()) throw io::InputError::at(name, "empty file");
   check_png_structure(bytes, name);
   check_jpeg_end(bytes, name);
   cv::Mat m;
   if (decode_png_fast(bytes, name, m)) return m;
   try {
+    DecodeCap cap;  // a header declaring a huge image must not allocate it (finding F1)
     m = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1,
                              const_cast<std::uint8_t*>(bytes.data())),
                      cv::IMREAD_UNCHANGED);
+  } catch (const ImageTooLarge& e) {
+    throw io::InputError::at(name, e.message());
   } catch (const cv::Exception& e) {
     throw io::InputError::at(name, std::string("cannot decode image: ") + e.what());
   }

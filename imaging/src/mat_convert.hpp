@@ -3,6 +3,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -23,5 +24,26 @@ std::vector<std::uint8_t> read_bytes(const std::string& path);
 cv::Mat decode_mat(const std::vector<std::uint8_t>& bytes, const std::string& name);
 // A non-owning Mat header over a GreyImage's pixels.
 cv::Mat view_of(const GreyImage& img);
+
+// Size cap on images an OpenCV decoder may allocate (fuzz finding F1: a 151-byte BMP
+// header made imdecode allocate 800 MB before reading a pixel; OpenCV's own cap,
+// OPENCV_IO_MAX_IMAGE_PIXELS = 2^30, is read once when libopencv_imgcodecs loads, so it
+// cannot be lowered from inside the process). While a DecodeCap lives on a thread, a
+// cv::Mat allocation above kMaxDecodedPixels pixels or kMaxDecodedBytes bytes on that
+// thread throws ImageTooLarge before any memory is taken. Other threads and code
+// outside decoding are not affected.
+inline constexpr std::uint64_t kMaxDecodedPixels = std::uint64_t{1} << 26;  // 8192 x 8192
+inline constexpr std::uint64_t kMaxDecodedBytes = std::uint64_t{1} << 29;   // 512 MiB
+struct ImageTooLarge {
+  std::uint64_t rows = 0, cols = 0, bytes = 0;
+  std::string message() const;  // "image too large: declares R x C pixels (...)"
+};
+class DecodeCap {
+ public:
+  DecodeCap();
+  ~DecodeCap();
+  DecodeCap(const DecodeCap&) = delete;
+  DecodeCap& operator=(const DecodeCap&) = delete;
+};
 
 }  // namespace forcescape::imaging::detail

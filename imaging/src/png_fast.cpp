@@ -6,10 +6,13 @@
 // encodings. Anything else returns false and goes to OpenCV.
 #include "png_fast.hpp"
 
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <string>
 
 #include "forcescape/io/error.hpp"
+#include "mat_convert.hpp"
 
 #ifdef FORCESCAPE_HAVE_LIBDEFLATE
 #include <libdeflate.h>
@@ -98,6 +101,16 @@ bool decode_png_fast(const std::vector<std::uint8_t>& b, const std::string& name
   if (channels == 0) return false;  // palette or grey+alpha: OpenCV
   const std::size_t bpp = static_cast<std::size_t>(channels) * (depth / 8);
   const std::size_t rowbytes = std::size_t(w) * bpp;
+  // The IHDR alone must not size the buffer (fuzz finding F9: a 69-byte PNG declaring
+  // 65536 x 65536 RGBA16 allocated 32 GiB here): the same cap as OpenCV decoding, and
+  // no more than deflate can expand the compressed data to (at most ~1032:1).
+  const std::string dims = std::to_string(w) + " x " + std::to_string(h) + " pixels";
+  if (std::uint64_t(w) * h > kMaxDecodedPixels || std::uint64_t(w) * h * bpp > kMaxDecodedBytes)
+    throw io::InputError::at(name, "image too large: declares " + dims +
+                                       "; the limit is 2^26 pixels and 512 MiB per image");
+  if (std::uint64_t(h) * (rowbytes + 1) > 1032 * std::uint64_t(z.size()) + 1024)
+    throw io::InputError::at(name, "corrupt PNG (declares " + dims + ", more than its " +
+                                       std::to_string(z.size()) + " bytes of image data can hold)");
   std::vector<std::uint8_t> raw(std::size_t(h) * (rowbytes + 1));
   static thread_local Decompressor dec;
   std::size_t got = 0;
