@@ -3,17 +3,21 @@
 // The filtration is indexed by edge rank: edges sorted by weight desc, then (min id,
 // max id) asc, and every simplex enters with its last edge (vertex: its first edge;
 // triangle / tetrahedron: the highest-ranked of its edges). The diagram, cells included,
-// is that of this rank-indexed filtration, so the order among simplices entering with
-// the same edge is free; we take triangles by (last edge, apex vertex) and tetrahedra by
-// last edge, which makes them come out of one pass over the edges already sorted.
+// is that of this rank-indexed filtration: which rank pairs with which is fixed by the
+// ranks of the boundary submatrices over whole rank blocks, so the order among simplices
+// entering with the same edge is free. We take triangles by (last edge, apex vertex) and
+// tetrahedra by last edge, which makes them come out of one pass over the sorted edges.
 //
 //   1. validation (per-edge checks; duplicates by an (a, b) counting sort, which is
 //      also the tie order) and one stable LSD radix sort of the weights' bits. Vertex
 //      ids are used as they are when they are small (typically 0..N-1), else compacted.
+//      With an invalid graph, find_defect() names the defect (same message as ever).
 //   2. dim 0: Kruskal union-find with the elder rule. Edges that merge are negative.
-//   3. one pass over the edges in rank order. For edge r = (a, b), the common earlier
-//      neighbours c of a and b (merge of two sorted adjacency lists) are the apexes of
-//      the triangles whose last edge is r, and pairs of them joined by an earlier edge
+//      Only dims 1 and 2 need what follows.
+//   3. one pass over the edges in rank order, the adjacency lists filled as it goes (so
+//      they hold the earlier edges only). For edge r = (a, b), the common earlier
+//      neighbours c of a and b (a's marked, b's scanned) are the apexes of the
+//      triangles whose last edge is r, and pairs of them joined by an earlier edge give
 //      the tetrahedra. The last edge of a triangle always closes a cycle (its other two
 //      edges join its ends earlier), so it is positive and the first triangle of r
 //      claims row r at once (an apparent, zero-persistence pair); only the others are
@@ -22,7 +26,10 @@
 //      compress": rows of negative simplices never carry a pivot). The triangles of r
 //      are reduced before its tetrahedra, so their signs are known when needed.
 //      Reduced columns live in one pool indexed by their pivot row (no per-column heap).
-//   Unpaired positive simplices are essential (death = floor).
+//   4. unpaired positive simplices are essential (death = floor). Points come out per
+//      dim in (birth rank, death rank) order, which is the canonical order up to equal
+//      weights; runs of equal birth values are then sorted (no full sort).
+//   Buffers are kept per thread and reused by the next call (a series of frames).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -41,6 +48,12 @@ namespace {
 using Rank = std::uint32_t;
 constexpr Rank kNone = 0xFFFFFFFFu;
 
+// An edge on its way to the filtration order: weight key, dense ends (a < b), index.
+struct Rec {
+  std::uint64_t key;
+  std::uint32_t a, b, e;
+};
+
 struct Nbr {
   std::uint32_t v;  // neighbour (dense id)
   Rank r;           // rank of the edge to it
@@ -49,11 +62,11 @@ struct Nbr {
 // Everything a computation allocates, kept per thread so that a series of frames (or
 // benchmark repetitions) reuses the memory instead of faulting it in again.
 struct Workspace {
-  std::vector<std::uint32_t> ea, eb;        // input order: dense ends, ea < eb
+  std::vector<Rec> rec, rec2;               // the edges, input order then (a, b) order
   std::vector<std::uint32_t> count;         // counting-sort buckets (n_vertices + 1)
-  std::vector<std::uint32_t> ord, ord2;     // edge indices in (a, b) order
   std::vector<std::uint64_t> key, key2;     // radix sort keys
   std::vector<std::uint32_t> val, val2;     // radix sort payloads
+  std::vector<std::uint32_t> hist;          // radix sort histograms
   std::vector<std::int64_t> ids;            // id compaction (large ids only)
   // rank order
   std::vector<double> w;
@@ -105,45 +118,58 @@ inline std::uint64_t desc_key(double x) {
   return ~b;
 }
 
-// Stable LSD radix sort of (key, val) pairs on 8-bit digits, skipping digits on which
-// all keys agree. Result in key/val.
-void radix_sort(std::vector<std::uint64_t>& key, std::vector<std::uint32_t>& val,
-                std::vector<std::uint64_t>& key2, std::vector<std::uint32_t>& val2, std::size_t n) {
-  if (n < 2) return;
-  std::array<std::array<std::uint32_t, 256>, 8> hist{};
+inline double weight_of(std::uint64_t key) {
+  const std::uint64_t b = ~key;
+  double x;
+  std::memcpy(&x, &b, sizeof x);
+  return x;
+}
+
+// Stable LSD radix sort of (key, val) pairs, skipping digits on which all keys agree.
+// Result in key/val. 8-bit digits for short inputs, 11-bit (6 passes) for long ones.
+template <int kBits>
+void radix_sort_bits(std::vector<std::uint64_t>& key, std::vector<std::uint32_t>& val,
+                     std::vector<std::uint64_t>& key2, std::vector<std::uint32_t>& val2,
+                     std::vector<std::uint32_t>& hist, std::size_t n) {
+  constexpr int kPasses = (64 + kBits - 1) / kBits;
+  constexpr std::size_t kBuckets = std::size_t{1} << kBits;
+  constexpr std::uint64_t kMask = kBuckets - 1;
+  hist.assign(kPasses * kBuckets, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint64_t k = key[i];
-    for (int d = 0; d < 8; ++d) ++hist[static_cast<std::size_t>(d)][(k >> (8 * d)) & 0xFF];
+    for (int d = 0; d < kPasses; ++d) ++hist[static_cast<std::size_t>(d) * kBuckets + ((k >> (kBits * d)) & kMask)];
   }
   fit(key2, n);
   fit(val2, n);
-  for (int d = 0; d < 8; ++d) {
-    auto& h = hist[static_cast<std::size_t>(d)];
-    if (h[(key[0] >> (8 * d)) & 0xFF] == n) continue;
+  for (int d = 0; d < kPasses; ++d) {
+    std::uint32_t* h = hist.data() + static_cast<std::size_t>(d) * kBuckets;
+    if (h[(key[0] >> (kBits * d)) & kMask] == n) continue;
     std::uint32_t sum = 0;
-    for (auto& x : h) {
-      const std::uint32_t c = x;
-      x = sum;
+    for (std::size_t b = 0; b < kBuckets; ++b) {
+      const std::uint32_t c = h[b];
+      h[b] = sum;
       sum += c;
     }
+    const std::uint64_t* k = key.data();
+    const std::uint32_t* v = val.data();
+    std::uint64_t* k2 = key2.data();
+    std::uint32_t* v2 = val2.data();
     for (std::size_t i = 0; i < n; ++i) {
-      const std::uint32_t at = h[(key[i] >> (8 * d)) & 0xFF]++;
-      key2[at] = key[i];
-      val2[at] = val[i];
+      const std::uint32_t at = h[(k[i] >> (kBits * d)) & kMask]++;
+      k2[at] = k[i];
+      v2[at] = v[i];
     }
     key.swap(key2);
     val.swap(val2);
   }
 }
 
-// Stable counting sort of src (edge indices) by by[src[i]] into dst.
-void counting_sort(const std::vector<std::uint32_t>& src, std::vector<std::uint32_t>& dst,
-                   const std::vector<std::uint32_t>& by, std::vector<std::uint32_t>& count,
-                   std::size_t m, std::size_t n_buckets) {
-  count.assign(n_buckets + 1, 0);
-  for (std::size_t i = 0; i < m; ++i) ++count[by[src[i]] + 1];
-  for (std::size_t v = 0; v < n_buckets; ++v) count[v + 1] += count[v];
-  for (std::size_t i = 0; i < m; ++i) dst[count[by[src[i]]]++] = src[i];
+void radix_sort(std::vector<std::uint64_t>& key, std::vector<std::uint32_t>& val,
+                std::vector<std::uint64_t>& key2, std::vector<std::uint32_t>& val2,
+                std::vector<std::uint32_t>& hist, std::size_t n) {
+  if (n < 2) return;
+  if (n < 8192) radix_sort_bits<8>(key, val, key2, val2, hist, n);
+  else radix_sort_bits<11>(key, val, key2, val2, hist, n);
 }
 
 [[noreturn]] void throw_defect(const WeightedGraph& g) {
@@ -222,15 +248,16 @@ Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
   } release{ws, m_all};
   // ---- dense vertex ids, order-preserving: the ids themselves when small ----
   std::size_t n_vert = 0;
-  fit(ws.ea, m_all);
-  fit(ws.eb, m_all);
+  fit(ws.rec, m_all);
+  fit(ws.rec2, m_all);
+  Rec* in = ws.rec.data();
+  auto record = [&](std::size_t i, std::uint32_t u, std::uint32_t v) {
+    in[i] = {desc_key(g.edges[i].weight + 0.0), std::min(u, v), std::max(u, v), static_cast<std::uint32_t>(i)};
+  };
   if (max_id < static_cast<std::int64_t>(std::min<std::size_t>(4 * m_all + 1024, kNone))) {
     n_vert = static_cast<std::size_t>(max_id + 1);
-    for (std::size_t i = 0; i < m_all; ++i) {
-      const auto u = static_cast<std::uint32_t>(g.edges[i].u), v = static_cast<std::uint32_t>(g.edges[i].v);
-      ws.ea[i] = std::min(u, v);
-      ws.eb[i] = std::max(u, v);
-    }
+    for (std::size_t i = 0; i < m_all; ++i)
+      record(i, static_cast<std::uint32_t>(g.edges[i].u), static_cast<std::uint32_t>(g.edges[i].v));
   } else {
     auto& ids = ws.ids;
     ids.clear();
@@ -245,22 +272,25 @@ Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
     auto dense = [&](std::int64_t id) {
       return static_cast<std::uint32_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
     };
-    for (std::size_t i = 0; i < m_all; ++i) {
-      const std::uint32_t u = dense(g.edges[i].u), v = dense(g.edges[i].v);
-      ws.ea[i] = std::min(u, v);
-      ws.eb[i] = std::max(u, v);
-    }
+    for (std::size_t i = 0; i < m_all; ++i) record(i, dense(g.edges[i].u), dense(g.edges[i].v));
   }
 
   // ---- (a, b) order of all edges by two stable counting sorts; duplicates ----
-  fit(ws.ord, m_all);
-  fit(ws.ord2, m_all);
-  std::iota(ws.ord2.begin(), ws.ord2.begin() + static_cast<std::ptrdiff_t>(m_all), 0u);
-  counting_sort(ws.ord2, ws.ord, ws.eb, ws.count, m_all, n_vert);
-  counting_sort(ws.ord, ws.ord2, ws.ea, ws.count, m_all, n_vert);
-  const std::vector<std::uint32_t>& ab = ws.ord2;
+  {
+    Rec* tmp = ws.rec2.data();
+    auto& count = ws.count;
+    count.assign(n_vert + 1, 0);
+    for (std::size_t i = 0; i < m_all; ++i) ++count[in[i].b + 1];
+    for (std::size_t v = 0; v < n_vert; ++v) count[v + 1] += count[v];
+    for (std::size_t i = 0; i < m_all; ++i) tmp[count[in[i].b]++] = in[i];
+    count.assign(n_vert + 1, 0);
+    for (std::size_t i = 0; i < m_all; ++i) ++count[tmp[i].a + 1];
+    for (std::size_t v = 0; v < n_vert; ++v) count[v + 1] += count[v];
+    for (std::size_t i = 0; i < m_all; ++i) in[count[tmp[i].a]++] = tmp[i];
+  }
+  const Rec* ab = in;
   for (std::size_t i = 1; i < m_all; ++i)
-    if (ws.ea[ab[i]] == ws.ea[ab[i - 1]] && ws.eb[ab[i]] == ws.eb[ab[i - 1]]) throw_defect(g);
+    if (ab[i].a == ab[i - 1].a && ab[i].b == ab[i - 1].b) throw_defect(g);
   if (opt.dims.max_dim() > 2)
     throw std::invalid_argument("flag persistence is computed up to dimension 2");
   if (!std::isfinite(opt.floor)) throw std::invalid_argument("the floor must be finite");
@@ -274,24 +304,22 @@ Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
   fit(ws.val, m_all);
   std::size_t m = 0;
   for (std::size_t i = 0; i < m_all; ++i) {
-    const std::uint32_t e = ab[i];
-    const double x = g.edges[e].weight + 0.0;
-    if (x < opt.floor) continue;
-    ws.key[m] = desc_key(x);
-    ws.val[m] = e;
+    if (weight_of(ab[i].key) < opt.floor) continue;
+    ws.key[m] = ab[i].key;
+    ws.val[m] = static_cast<std::uint32_t>(i);
     ++m;
   }
-  radix_sort(ws.key, ws.val, ws.key2, ws.val2, m);
+  radix_sort(ws.key, ws.val, ws.key2, ws.val2, ws.hist, m);
   fit(ws.w, m);
   fit(ws.ra, m);
   fit(ws.rb, m);
   fit(ws.index, m);
   for (std::size_t r = 0; r < m; ++r) {
-    const std::uint32_t e = ws.val[r];
-    ws.w[r] = g.edges[e].weight + 0.0;
-    ws.ra[r] = ws.ea[e];
-    ws.rb[r] = ws.eb[e];
-    ws.index[r] = e;
+    const Rec& e = ab[ws.val[r]];
+    ws.w[r] = weight_of(e.key);
+    ws.ra[r] = e.a;
+    ws.rb[r] = e.b;
+    ws.index[r] = e.e;
   }
   const double* w = ws.w.data();
   const std::uint32_t* ra = ws.ra.data();
@@ -396,7 +424,7 @@ Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
       adj[fl[a]++] = {b, r};
       adj[fl[b]++] = {a, r};
       if (apexes.empty()) continue;
-      if (apexes.size() > 1) {
+      if (want2 && apexes.size() > 1) {  // triangle ids by apex, for tri_id()
         auto by_apex = [](const Workspace::Apex& x, const Workspace::Apex& y) { return x.c < y.c; };
         if (apexes.size() <= 16) {
           for (std::size_t i = 1; i < apexes.size(); ++i)
