@@ -3,8 +3,11 @@
 // Filtration (DESIGN.md): vertex = max weight of its edges, edge = its weight,
 // triangle / tetrahedron = min weight of its edges; strong contacts enter first.
 // dim 0 by union-find over edges (Kruskal order); dim 1 and 2 by reduction of the
-// coboundary-free boundary matrix with clearing (twist), compression of rows that
-// are negative one dimension down, and apparent pairs. Only what dims asks for is built.
+// boundary matrix with compression of rows that are negative one dimension down and
+// apparent pairs, triangles and tetrahedra listed by their last edge in one pass over
+// the sorted edges. Only what dims asks for is built (dims 0: no adjacency, no
+// triangles). Thread-safe; each thread keeps its working buffers for the next call
+// (about 100 bytes per edge; graphs over 2M edges release them).
 #pragma once
 #include "forcescape/topology/diagram.hpp"
 #include "forcescape/topology/dim_set.hpp"
