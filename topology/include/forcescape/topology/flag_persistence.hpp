@@ -7,7 +7,7 @@
 // apparent pairs, triangles and tetrahedra listed by their last edge in one pass over
 // the sorted edges. Only what dims asks for is built (dims 0: no adjacency, no
 // triangles). Thread-safe; each thread keeps its working buffers for the next call
-// (about 100 bytes per edge; graphs over 2M edges release them).
+// (roughly 150-250 bytes per edge; graphs over 2M edges release them).
 #pragma once
 #include "forcescape/topology/diagram.hpp"
 #include "forcescape/topology/dim_set.hpp"
