@@ -42,11 +42,78 @@
 
 #include "forcescape/topology/flag_persistence.hpp"
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 namespace forcescape::topology {
 namespace {
 
 using Rank = std::uint32_t;
 constexpr Rank kNone = 0xFFFFFFFFu;
+
+// Allocator for the engine's buffers. (1) Trivial elements are left uninitialised on
+// resize: every buffer is written before it is read. (2) Large blocks are mapped with
+// MAP_POPULATE: on the virtual machines this runs on a page fault costs ~12 us, a
+// populated page under 1 us, and a one-shot run (the CLI) touches every page once, so
+// first-touch faults were most of its flag-complex time (50,000 disks: 49 ms cold
+// against 7 ms warm). Buffers are kept per thread, so later calls fault nothing.
+constexpr std::size_t kMapBytes = std::size_t{1} << 16;
+
+template <class T>
+struct NoInit {
+  using value_type = T;
+  NoInit() = default;
+  template <class U>
+  NoInit(const NoInit<U>&) noexcept {}
+  T* allocate(std::size_t n) {
+    if (n > std::numeric_limits<std::size_t>::max() / sizeof(T)) throw std::bad_array_new_length();
+#if defined(__linux__) && defined(MAP_POPULATE)
+    if (n * sizeof(T) >= kMapBytes) {
+      void* p = ::mmap(nullptr, n * sizeof(T), PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
+      if (p == MAP_FAILED) throw std::bad_alloc();
+      return static_cast<T*>(p);
+    }
+#endif
+    return std::allocator<T>{}.allocate(n);
+  }
+  void deallocate(T* p, std::size_t n) noexcept {
+#if defined(__linux__) && defined(MAP_POPULATE)
+    if (n * sizeof(T) >= kMapBytes) {
+      ::munmap(p, n * sizeof(T));
+      return;
+    }
+#endif
+    std::allocator<T>{}.deallocate(p, n);
+  }
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... A>
+  void construct(U* p, A&&... a) {
+    ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+  }
+  friend bool operator==(const NoInit&, const NoInit&) { return true; }
+};
+template <class T>
+using Buf = std::vector<T, NoInit<T>>;
+
+// Faults in the pages of [p, p + bytes) at once (the returned diagram's fresh storage:
+// 40 bytes a point). Advice only: nothing happens where MADV_POPULATE_WRITE is unknown.
+void populate(void* p, std::size_t bytes) {
+#if defined(__linux__)
+  constexpr int kPopulateWrite = 23;  // MADV_POPULATE_WRITE, Linux 5.14
+  constexpr std::uintptr_t kPage = 4096;
+  if (p == nullptr || bytes < kMapBytes) return;
+  const auto a = reinterpret_cast<std::uintptr_t>(p);
+  const std::uintptr_t lo = (a + kPage - 1) & ~(kPage - 1), hi = (a + bytes) & ~(kPage - 1);
+  if (hi > lo) (void)::madvise(reinterpret_cast<void*>(lo), hi - lo, kPopulateWrite);
+#else
+  (void)p;
+  (void)bytes;
+#endif
+}
 
 // An edge on its way to the filtration order: weight key, dense ends (a < b), index.
 struct Rec {
@@ -62,42 +129,42 @@ struct Nbr {
 // Everything a computation allocates, kept per thread so that a series of frames (or
 // benchmark repetitions) reuses the memory instead of faulting it in again.
 struct Workspace {
-  std::vector<Rec> rec, rec2;               // the edges, input order then (a, b) order
-  std::vector<std::uint32_t> count;         // counting-sort buckets (n_vertices + 1)
-  std::vector<std::uint64_t> key, key2;     // radix sort keys
-  std::vector<std::uint32_t> val, val2;     // radix sort payloads
-  std::vector<std::uint32_t> hist;          // radix sort histograms
-  std::vector<std::int64_t> ids;            // id compaction (large ids only)
+  Buf<Rec> rec, rec2;                // the edges, input order then (a, b) order
+  Buf<std::uint32_t> count;          // counting-sort buckets (n_vertices + 1)
+  Buf<std::uint64_t> key, key2;      // radix sort keys
+  Buf<std::uint32_t> val, val2;      // radix sort payloads
+  std::vector<std::uint32_t> hist;   // radix sort histograms
+  Buf<std::int64_t> ids;             // id compaction (large ids only)
   // rank order
-  std::vector<double> w;
-  std::vector<std::uint32_t> ra, rb, index;
-  std::vector<bool> negative;
-  std::vector<std::uint32_t> parent;
-  std::vector<Rank> birth;
+  Buf<double> w;
+  Buf<std::uint32_t> ra, rb, index;
+  Buf<std::uint8_t> negative;
+  Buf<std::uint32_t> parent;
+  Buf<Rank> birth;
   // adjacency (CSR, neighbours ascending)
-  std::vector<std::uint32_t> adj_start;
-  std::vector<Nbr> adj;
+  Buf<std::uint32_t> adj_start;
+  Buf<Nbr> adj;
   // reduction
-  std::vector<std::uint32_t> pool;            // reduced columns, ascending entries
-  std::vector<std::uint32_t> col1, len1;      // dim 1: row (edge rank) -> column in pool
-  std::vector<Rank> death1;                   // edge rank -> rank of the killing triangle's edge
-  std::vector<std::uint32_t> tri_start;       // edge rank -> first triangle id (dims 2)
-  std::vector<std::uint32_t> tri_apex;        // triangle id -> apex vertex
-  std::vector<std::uint8_t> tri_zero;         // triangle id -> reduced to zero (positive)
-  std::vector<std::uint32_t> col2, len2;      // dim 2: row (triangle id) -> column in pool
-  std::vector<Rank> death2;                   // triangle id -> rank of the killing tet's edge
-  std::vector<std::uint32_t> work, tmp;
+  Buf<std::uint32_t> pool;           // reduced columns, ascending entries
+  Buf<std::uint32_t> col1, len1;     // dim 1: row (edge rank) -> column in pool
+  Buf<Rank> death1;                  // edge rank -> rank of the killing triangle's edge
+  Buf<std::uint32_t> tri_start;      // edge rank -> first triangle id (dims 2)
+  Buf<std::uint32_t> tri_apex;       // triangle id -> apex vertex
+  Buf<std::uint8_t> tri_zero;        // triangle id -> reduced to zero (positive)
+  Buf<std::uint32_t> col2, len2;     // dim 2: row (triangle id) -> column in pool
+  Buf<Rank> death2;                  // triangle id -> rank of the killing tet's edge
+  Buf<std::uint32_t> work, tmp;
   struct Apex {
     std::uint32_t c;
     Rank ra, rb;
   };
-  std::vector<Apex> apexes;
+  Buf<Apex> apexes;
   struct Mark {
     std::uint32_t stamp, r;
   };
-  std::vector<Mark> mark, amark;
-  std::vector<Rank> death0;
-  std::vector<std::pair<Rank, Rank>> raw;
+  Buf<Mark> mark, amark;
+  Buf<Rank> death0;
+  Buf<std::pair<Rank, Rank>> raw;
 };
 
 Workspace& workspace() {
@@ -105,8 +172,8 @@ Workspace& workspace() {
   return ws;
 }
 
-template <class T>
-void fit(std::vector<T>& v, std::size_t n) {
+template <class V>
+void fit(V& v, std::size_t n) {
   if (v.size() < n) v.resize(n);
 }
 
@@ -128,8 +195,8 @@ inline double weight_of(std::uint64_t key) {
 // Stable LSD radix sort of (key, val) pairs, skipping digits on which all keys agree.
 // Result in key/val. 8-bit digits for short inputs, 11-bit (6 passes) for long ones.
 template <int kBits>
-void radix_sort_bits(std::vector<std::uint64_t>& key, std::vector<std::uint32_t>& val,
-                     std::vector<std::uint64_t>& key2, std::vector<std::uint32_t>& val2,
+void radix_sort_bits(Buf<std::uint64_t>& key, Buf<std::uint32_t>& val, Buf<std::uint64_t>& key2,
+                     Buf<std::uint32_t>& val2,
                      std::vector<std::uint32_t>& hist, std::size_t n) {
   constexpr int kPasses = (64 + kBits - 1) / kBits;
   constexpr std::size_t kBuckets = std::size_t{1} << kBits;
@@ -164,8 +231,8 @@ void radix_sort_bits(std::vector<std::uint64_t>& key, std::vector<std::uint32_t>
   }
 }
 
-void radix_sort(std::vector<std::uint64_t>& key, std::vector<std::uint32_t>& val,
-                std::vector<std::uint64_t>& key2, std::vector<std::uint32_t>& val2,
+void radix_sort(Buf<std::uint64_t>& key, Buf<std::uint32_t>& val, Buf<std::uint64_t>& key2,
+                Buf<std::uint32_t>& val2,
                 std::vector<std::uint32_t>& hist, std::size_t n) {
   if (n < 2) return;
   if (n < 8192) radix_sort_bits<8>(key, val, key2, val2, hist, n);
@@ -178,7 +245,7 @@ void radix_sort(std::vector<std::uint64_t>& key, std::vector<std::uint32_t>& val
   throw std::invalid_argument("edge " + std::to_string(defect->edge) + ": " + defect->what);
 }
 
-std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
+std::uint32_t find_root(Buf<std::uint32_t>& parent, std::uint32_t x) {
   while (parent[x] != x) {
     parent[x] = parent[parent[x]];
     x = parent[x];
@@ -187,8 +254,8 @@ std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
 }
 
 // Symmetric difference of the ascending column `work` with pool[off, off + len).
-void add_column(std::vector<std::uint32_t>& work, const std::uint32_t* other, std::uint32_t len,
-                std::vector<std::uint32_t>& tmp) {
+void add_column(Buf<std::uint32_t>& work, const std::uint32_t* other, std::uint32_t len,
+                Buf<std::uint32_t>& tmp) {
   tmp.resize(work.size() + len);
   std::uint32_t* out = tmp.data();
   const std::uint32_t *p = work.data(), *pe = p + work.size(), *q = other, *qe = other + len;
@@ -205,7 +272,8 @@ void add_column(std::vector<std::uint32_t>& work, const std::uint32_t* other, st
 
 // Reduces `work` (ascending) against the stored pivot columns col/len (indexed by pivot
 // row). Returns the pivot row it claims (and stores it), or kNone if it reduced to zero.
-Rank reduce_column(Workspace& ws, std::vector<std::uint32_t>& col, std::vector<std::uint32_t>& len) {
+template <class V>
+Rank reduce_column(Workspace& ws, V& col, V& len) {
   auto& work = ws.work;
   while (!work.empty()) {
     const Rank low = work.back();
@@ -339,7 +407,7 @@ Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
     parent.resize(n_vert);
     std::iota(parent.begin(), parent.end(), 0u);
     birth.assign(n_vert, kNone);
-    ws.negative.assign(m, false);
+    ws.negative.assign(m, 0);
     const bool emit = opt.dims.has(0);
     if (emit) death0.assign(m, kNoPoint);
     for (Rank r = 0; r < m; ++r) {
@@ -348,7 +416,7 @@ Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
       if (birth[b] == kNone) birth[b] = r;
       const std::uint32_t xa = find_root(parent, a), xb = find_root(parent, b);
       if (xa == xb) continue;
-      ws.negative[r] = true;
+      ws.negative[r] = 1;
       // Roots carry their component's birth edge; the younger (later) one dies.
       const std::uint32_t young = birth[xa] > birth[xb] || (birth[xa] == birth[xb] && xa > xb) ? xa : xb;
       const std::uint32_t old = young == xa ? xb : xa;
@@ -404,7 +472,7 @@ Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
     }
     auto& work = ws.work;
     auto& apexes = ws.apexes;
-    const std::vector<bool>& negative = ws.negative;
+    const std::uint8_t* negative = ws.negative.data();
     std::uint32_t n_tri = 0;
     // triangle id of (last edge, apex), for a triangle known to exist
     auto tri_id = [&](Rank last, std::uint32_t apex) {
@@ -522,23 +590,14 @@ Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
   // canonical order except among points of equal weight but different ranks, which are
   // put in order run by run (runs of equal birth value).
   auto& pts = dg.points;
-  pts.resize(raw.size());
+  pts.reserve(raw.size());
+  populate(pts.data(), pts.capacity() * sizeof(PersistencePoint));
   for (std::size_t k = 0, d = 0; k < raw.size(); ++k) {
     while (k >= dim_end[d]) ++d;
     const auto [br, dr] = raw[k];
-    PersistencePoint& p = pts[k];
-    p.birth = w[br];
-    p.birth_cell = static_cast<std::int64_t>(index[br]);
-    p.dim = static_cast<std::int32_t>(d);
-    if (dr == kEssential) {
-      p.death = floor;
-      p.death_cell = -1;
-      p.essential = true;
-    } else {
-      p.death = w[dr];
-      p.death_cell = static_cast<std::int64_t>(index[dr]);
-      p.essential = false;
-    }
+    const bool ess = dr == kEssential;
+    pts.push_back({w[br], ess ? floor : w[dr], static_cast<std::int64_t>(index[br]),
+                   ess ? std::int64_t{-1} : static_cast<std::int64_t>(index[dr]), static_cast<std::int32_t>(d), ess});
   }
   for (std::size_t k = 0; k < pts.size();) {
     std::size_t e = k + 1;
