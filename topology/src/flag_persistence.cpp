@@ -70,7 +70,10 @@ struct NoInit {
     if (n > std::numeric_limits<std::size_t>::max() / sizeof(T)) throw std::bad_array_new_length();
 #if defined(__linux__) && defined(MAP_POPULATE)
     if (n * sizeof(T) >= kMapBytes) {
-      void* p = ::mmap(nullptr, n * sizeof(T), PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
+      // (a huge block is left to fault lazily: populating a vector's spare capacity
+      // would count in the resident size)
+      const int populate = n * sizeof(T) <= (std::size_t{256} << 20) ? MAP_POPULATE : 0;
+      void* p = ::mmap(nullptr, n * sizeof(T), PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | populate, -1, 0);
       if (p == MAP_FAILED) throw std::bad_alloc();
       return static_cast<T*>(p);
     }
