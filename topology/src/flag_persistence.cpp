@@ -58,7 +58,22 @@ constexpr Rank kNone = 0xFFFFFFFFu;
 // populated page under 1 us, and a one-shot run (the CLI) touches every page once, so
 // first-touch faults were most of its flag-complex time (50,000 disks: 49 ms cold
 // against 7 ms warm). Buffers are kept per thread, so later calls fault nothing.
+// Under AddressSanitizer every block goes through the ordinary allocator, so that
+// overflows of these buffers are still caught.
 constexpr std::size_t kMapBytes = std::size_t{1} << 16;
+#if defined(__SANITIZE_ADDRESS__)
+#define FORCESCAPE_FLAG_MMAP 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer)
+#define FORCESCAPE_FLAG_MMAP 0
+#endif
+#endif
+#if !defined(FORCESCAPE_FLAG_MMAP) && defined(__linux__) && defined(MAP_POPULATE)
+#define FORCESCAPE_FLAG_MMAP 1
+#endif
+#ifndef FORCESCAPE_FLAG_MMAP
+#define FORCESCAPE_FLAG_MMAP 0
+#endif
 
 template <class T>
 struct NoInit {
@@ -68,7 +83,7 @@ struct NoInit {
   NoInit(const NoInit<U>&) noexcept {}
   T* allocate(std::size_t n) {
     if (n > std::numeric_limits<std::size_t>::max() / sizeof(T)) throw std::bad_array_new_length();
-#if defined(__linux__) && defined(MAP_POPULATE)
+#if FORCESCAPE_FLAG_MMAP
     if (n * sizeof(T) >= kMapBytes) {
       // (a huge block is left to fault lazily: populating a vector's spare capacity
       // would count in the resident size)
@@ -81,7 +96,7 @@ struct NoInit {
     return std::allocator<T>{}.allocate(n);
   }
   void deallocate(T* p, std::size_t n) noexcept {
-#if defined(__linux__) && defined(MAP_POPULATE)
+#if FORCESCAPE_FLAG_MMAP
     if (n * sizeof(T) >= kMapBytes) {
       ::munmap(p, n * sizeof(T));
       return;
