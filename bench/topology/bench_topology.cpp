@@ -531,11 +531,11 @@ int main(int argc, char** argv) {
     const bool skip = dims0 || (c.large && a.skip_gudhi_large);
     if (!skip) g = in_child([&] { return c.run("gudhi", 1, 1); });
     if (skip || !g.ok) {
-      std::printf("| %s | %s | | | | %.4f | %.0f | %.0f | | %llu | |\n", c.name.c_str(),
+      std::printf("| %s | %s | | | | %.5f | %.0f | %.0f | | %llu | |\n", c.name.c_str(),
                   dims0 ? "(forcescape only)" : (g.ok || skip ? "skipped" : "failed"), e.total, e.peak_mb,
                   e.input_mb, static_cast<unsigned long long>(e.points));
     } else {
-      std::printf("| %s | %.3f | %.3f | %.3f | %.0f | %.4f | %.0f | %.0f | %.0fx | %llu | %s |\n",
+      std::printf("| %s | %.3f | %.3f | %.3f | %.0f | %.5f | %.0f | %.0f | %.0fx | %llu | %s |\n",
                   c.name.c_str(), g.build, g.compute, g.total, g.peak_mb, e.total, e.peak_mb,
                   e.input_mb, g.total / e.total,
                   static_cast<unsigned long long>(e.points),
