@@ -1,9 +1,16 @@
 #include "forcescape/io/csv.hpp"
 
-#include <charconv>
-#include <cstdio>
-#include <memory>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cstring>
+#include <utility>
+
+#include "file_text.hpp"
 #include "forcescape/io/error.hpp"
 
 namespace forcescape::io {
@@ -50,15 +57,74 @@ std::optional<std::int64_t> parse_int64(std::string_view s) {
   return x;
 }
 
-std::string read_file(const std::string& path) {
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
-  if (!f) throw InputError::at(path, "cannot open file");
-  std::string data;
-  char buf[1 << 16];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f.get())) > 0) data.append(buf, n);
-  if (std::ferror(f.get())) throw InputError::at(path, "read error (is it a directory?)");
-  return data;
+namespace {
+
+// Reads all of `path` into buf (data()/size()/grow(bytes, keep) as BigBuffer; size()
+// starts at 0), returns the length. One read of the size fstat gives for a regular file
+// (no growing, no stdio buffer), then one more read to see the end (the file may have
+// grown meanwhile); pipes, /proc files and the like (size 0 or not regular) are read in
+// doubling chunks. The two messages are those of the former fopen/fread version: a
+// directory opens and fails on read (EISDIR).
+template <class Buf>
+std::size_t read_all(const std::string& path, Buf& buf) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw InputError::at(path, "cannot open file");
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0)
+    buf.grow(static_cast<std::size_t>(st.st_size), 0);
+  const auto read_into = [&](char* p, std::size_t n) -> std::size_t {
+    while (true) {
+      const ssize_t r = ::read(fd, p, n);
+      if (r >= 0) return static_cast<std::size_t>(r);
+      if (errno != EINTR) throw InputError::at(path, "read error (is it a directory?)");
+    }
+  };
+  std::size_t len = 0;
+  while (true) {
+    if (len == buf.size()) {
+      // Full (or nothing known): probe for more before growing, so that a regular file
+      // read in one go costs no copy.
+      char probe[1 << 12];
+      const std::size_t n = read_into(probe, sizeof probe);
+      if (n == 0) break;
+      buf.grow(std::max<std::size_t>(2 * buf.size(), len + (std::size_t{1} << 16)), len);
+      std::memcpy(buf.data() + len, probe, n);
+      len += n;
+      continue;
+    }
+    const std::size_t n = read_into(buf.data() + len, buf.size() - len);
+    if (n == 0) break;
+    len += n;
+  }
+  return len;
 }
+
+struct StringBuf {
+  std::string s;
+  char* data() { return s.data(); }
+  std::size_t size() const { return s.size(); }
+  void grow(std::size_t bytes, std::size_t /*keep: resize keeps everything*/) { s.resize(bytes); }
+};
+
+}  // namespace
+
+std::string read_file(const std::string& path) {
+  StringBuf b;
+  const std::size_t len = read_all(path, b);
+  b.s.resize(len);
+  return std::move(b.s);
+}
+
+namespace detail {
+FileText read_file_text(const std::string& path) {
+  FileText t;
+  t.len = read_all(path, t.buf);
+  return t;
+}
+}  // namespace detail
 
 }  // namespace forcescape::io

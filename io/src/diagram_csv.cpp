@@ -6,6 +6,7 @@
 #include <cmath>
 #include <ostream>
 
+#include "file_text.hpp"
 #include "forcescape/io/csv.hpp"
 #include "forcescape/io/error.hpp"
 
@@ -65,7 +66,12 @@ void write_diagram_csv(std::ostream& out, const topology::Diagram& diagram,
     sorted.canonicalize();
   }
   const topology::Diagram& d = canonical ? diagram : sorted;
-  std::string buf = "dim,birth,death,essential";
+  // Written out in 64 KB pieces: a buffer that stays in cache and is allocated once
+  // (growing one string to 1 MB cost its copies and ~250 first-touch page faults).
+  constexpr std::size_t kChunk = std::size_t{1} << 16;
+  std::string buf;
+  buf.reserve(kChunk + 4096);
+  buf = "dim,birth,death,essential";
   if (loc)
     for (const auto& h : loc->header) buf += "," + h;
   buf += '\n';
@@ -86,7 +92,7 @@ void write_diagram_csv(std::ostream& out, const topology::Diagram& diagram,
       }
     }
     buf += '\n';
-    if (buf.size() > (1u << 20)) {
+    if (buf.size() >= kChunk) {
       out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
       buf.clear();
     }
@@ -97,7 +103,8 @@ void write_diagram_csv(std::ostream& out, const topology::Diagram& diagram,
 }
 
 topology::Diagram read_diagram_csv(const std::string& path) {
-  const std::string text = read_file(path);
+  const detail::FileText file = detail::read_file_text(path);
+  const std::string_view text = file.view();
   topology::Diagram d;
   std::vector<std::string_view> f;
   int c_dim = -1, c_birth = -1, c_death = -1, c_ess = -1;
