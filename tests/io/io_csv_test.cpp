@@ -3,6 +3,7 @@
 // names the file and the 1-based line ("<file>:<line>: <what>").
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -14,7 +15,10 @@
 #include <sstream>
 #include <set>
 #include <string>
+#include <thread>
 #include <tuple>
+#include <utility>
+#include <vector>
 
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/edge_list_csv.hpp"
@@ -217,4 +221,83 @@ TEST(EdgeListCsv, BadInputNamesFileAndLine) {
   const auto missing = dir.path("missing.csv");
   expect_one_line_naming(input_error([&] { fio::read_edge_list_csv(missing); }), missing, ":");
   expect_one_line_naming(input_error([&] { fio::read_edge_list_csv(dir.path("")); }), dir.path(""), ":");
+}
+
+// The duplicate check runs after parsing (a sort, not a set filled row by row): the
+// message must still be that of the first bad row in file order, a duplicate at its
+// second occurrence, with its exact wording.
+TEST(EdgeListCsv, FirstBadRowInFileOrder) {
+  using namespace std::string_literals;
+  TempDir dir;
+  const std::pair<std::string, std::string> cases[] = {
+      {"u,v,weight\n0,1,1\n1,2,1\n1,0,3\n5,x,1\n"s, ":4: duplicate edge 0-1"},
+      {"u,v,weight\n0,1,1\n5,x,1\n1,0,3\n"s, ":3: v 'x' is not a non-negative integer id"},
+      {"u,v,weight\n0,1,1\n2,3,1\n3,2,1\n0,1,1\n"s, ":4: duplicate edge 2-3"},
+      {"u,v,weight\n0,1,1\n2,3,1\n1,0,1\n3,2,1\n"s, ":4: duplicate edge 0-1"},
+      {"u,v,weight\n0,1,1\n0,1,1\n0,1,1\n"s, ":3: duplicate edge 0-1"},
+      {"u,v,weight\n0,1,1\n\n\r\n1,0,1\n3,3,1\n"s, ":5: duplicate edge 0-1"},  // blank lines count
+      {"u,v,weight\n0,1,1\n1,0,1\n2,2,1\n"s, ":3: duplicate edge 0-1"},        // before a self-loop
+      {"u,v,weight\n0,1,1\n1,0,1\n\0\n"s, ":3: duplicate edge 0-1"},           // before binary data
+      {"u,v,weight\n0,1,1\n1,2,1\n\0\n1,0,1\n"s, ":4: binary data (not a CSV text file)"},
+      {"\n\nu,v,weight\n0,1,1\n0,1,2\n"s, ":5: duplicate edge 0-1"},
+      {"x,v,weight,u\n,1,1,0\n,0,1,1\n"s, ":3: duplicate edge 0-1"},
+      // ids too large to pack into one sort key: the comparison-sort path
+      {"u,v,weight\n9223372036854775807,0,1\n5,6,1\n0,9223372036854775807,2\n"s,
+       ":4: duplicate edge 0-9223372036854775807"},
+      {"u,v,weight\n4294967296,1,1\n1,4294967296,1\n"s, ":3: duplicate edge 1-4294967296"},
+  };
+  int k = 0;
+  for (const auto& [text, where] : cases) {
+    const auto path = dir.write("order" + std::to_string(k++) + ".csv", text);
+    const std::string msg = input_error([&] { fio::read_edge_list_csv(path); });
+    EXPECT_EQ(msg, path + where);
+  }
+}
+
+// Many rows: the radix sort's passes and a duplicate far from its first occurrence, in
+// rows that are not in any sorted order; the first repeat in file order wins even when
+// another pair repeats with a smaller key.
+TEST(EdgeListCsv, LargeFileDuplicateFoundAtItsLine) {
+  TempDir dir;
+  std::string text = "u,v,weight\n";
+  std::vector<std::pair<long, long>> rows;
+  std::uint64_t x = 12345;
+  std::set<std::pair<long, long>> seen;
+  while (rows.size() < 120000) {
+    x = x * 6364136223846793005ull + 1442695040888963407ull;
+    const long u = static_cast<long>((x >> 20) % 3000000), v = static_cast<long>((x >> 42) % 3000000);
+    if (u == v || !seen.insert(std::minmax(u, v)).second) continue;
+    rows.emplace_back(u, v);
+  }
+  for (const auto& [u, v] : rows) text += std::to_string(u) + "," + std::to_string(v) + ",0.5\n";
+  const auto good = dir.write("good.csv", text);
+  const auto g = fio::read_edge_list_csv(good);
+  ASSERT_EQ(g.edges.size(), rows.size());
+  EXPECT_EQ(g.edges[123456].u, rows[123456].first);
+  EXPECT_EQ(g.edges[123456].v, rows[123456].second);
+  // rows[90000] repeated (reversed) as row 100001 (line 100003), rows[10] after it
+  std::vector<std::pair<long, long>> bad = rows;
+  bad.insert(bad.begin() + 100001, {rows[90000].second, rows[90000].first});
+  bad.insert(bad.begin() + 110000, rows[10]);
+  std::string t2 = "u,v,weight\n";
+  for (const auto& [u, v] : bad) t2 += std::to_string(u) + "," + std::to_string(v) + ",1\n";
+  const auto dup = dir.write("dup.csv", t2);
+  const auto lo = std::min(rows[90000].first, rows[90000].second);
+  const auto hi = std::max(rows[90000].first, rows[90000].second);
+  EXPECT_EQ(input_error([&] { fio::read_edge_list_csv(dup); }),
+            dup + ":100003: duplicate edge " + std::to_string(lo) + "-" + std::to_string(hi));
+}
+
+// read_file and the big-file reader read what is not a regular file (a pipe) in pieces.
+TEST(EdgeListCsv, ReadsFromAPipe) {
+  TempDir dir;
+  const auto fifo = dir.path("edges.fifo");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::string text = "u,v,weight\n";
+  for (int i = 0; i < 30000; ++i) text += std::to_string(i) + "," + std::to_string(i + 1) + ",1\n";
+  std::thread writer([&] { std::ofstream(fifo, std::ios::binary) << text; });
+  const auto g = fio::read_edge_list_csv(fifo);
+  writer.join();
+  ASSERT_EQ(g.edges.size(), 30000u);
+  EXPECT_EQ(g.edges.back().v, 30000);
 }
