@@ -379,6 +379,30 @@ TEST(DemBadInput, TruncatedGzipStream) {
   }
 }
 
+// DumpFrame::values is exactly rows x columns after each frame, also when a smaller frame
+// follows a larger one in the same reused DumpFrame (fuzz finding F5).
+TEST(DemImport, ReusedFrameValuesHoldExactlyRowsTimesColumns) {
+  const std::string text = atoms_frame(0, kAtoms, 3) + atoms_frame(1, "7 1 2 3 4 0.5\n", 1) +
+                           atoms_frame(2, "", 0) + atoms_frame(3, "8 1 2 3 4 0.5 9\n", 1, "id type x y z radius vx");
+  DumpReader r(write_text("shrink.dump", text));
+  DumpFrame f;
+  const std::size_t want_rows[] = {3, 1, 0, 1};
+  const std::size_t want_cols[] = {6, 6, 6, 7};
+  for (int k = 0; k < 4; ++k) {
+    ASSERT_TRUE(r.next(f)) << k;
+    EXPECT_EQ(f.rows, want_rows[k]) << k;
+    EXPECT_EQ(f.ncols(), want_cols[k]) << k;
+    EXPECT_EQ(f.values.size(), f.rows * f.ncols()) << k;
+    if (k == 1) {
+      EXPECT_EQ(f.at(0, 0), 7.0);
+    }
+    if (k == 3) {
+      EXPECT_EQ(f.at(0, 6), 9.0);
+    }
+  }
+  EXPECT_FALSE(r.next(f));
+}
+
 TEST(DemImport, DuplicateAtomIdIsAnError) {
   const std::string m = error_of(atoms_frame(6, "1 1 1 1 1 0.5\n1 1 2 1 1 0.5\n", 2), local_frame(6, "", 0));
   EXPECT_NE(m.find("a.dump: timestep 6: duplicate atom id 1"), std::string::npos) << m;

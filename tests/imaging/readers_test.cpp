@@ -309,3 +309,42 @@ TEST(PngDecode, DamagedImageDataIsAClearError) {
   EXPECT_NE(e.find("damaged.png: "), std::string::npos) << e;
   EXPECT_NE(e.find("corrupt"), std::string::npos) << e;
 }
+
+namespace {
+void put32(std::vector<std::uint8_t>& b, std::size_t at, std::uint32_t v, bool big_endian) {
+  for (int k = 0; k < 4; ++k) b[at + k] = static_cast<std::uint8_t>(v >> (big_endian ? 24 - 8 * k : 8 * k));
+}
+}  // namespace
+
+// A header declaring a huge image must be refused before anything of that size is
+// allocated (fuzz findings F1: BMP through OpenCV, F9: the PNG fast path), with one line.
+TEST(BadInput, HugeDeclaredImagesAreRefusedWithoutAllocating) {
+  // BMP, 24-bit, 262144 x 1024 declared, a few bytes of pixels (805 MB if allocated).
+  std::vector<std::uint8_t> bmp(54 + 96, 0);
+  bmp[0] = 'B', bmp[1] = 'M';
+  put32(bmp, 2, static_cast<std::uint32_t>(bmp.size()), false);
+  put32(bmp, 10, 54, false);
+  put32(bmp, 14, 40, false);
+  put32(bmp, 18, 262144, false);
+  put32(bmp, 22, 1024, false);
+  bmp[26] = 1, bmp[28] = 24;
+  const std::string eb = error_of([&] { decode_grey_image(bmp, "huge.bmp"); });
+  EXPECT_EQ(eb.rfind("huge.bmp: ", 0), 0u) << eb;
+  EXPECT_NE(eb.find("image too large: declares 262144 x 1024 pixels"), std::string::npos) << eb;
+
+  // PNG (fast path), a real 8x8 RGBA16 frame whose IHDR is rewritten: 65536 x 65536
+  // (32 GiB) is over the cap; 4096 x 4096 is within it but far more than its data holds.
+  std::vector<uchar> buf;
+  cv::imencode(".png", cv::Mat(8, 8, CV_16UC4, cv::Scalar::all(1000)), buf);
+  for (std::uint32_t side : {65536u, 4096u}) {
+    std::vector<std::uint8_t> png(buf.begin(), buf.end());
+    put32(png, 16, side, true);  // IHDR width, height (their CRC is not checked)
+    put32(png, 20, side, true);
+    const std::string e = error_of([&] { decode_grey_image(png, "huge.png"); });
+    EXPECT_EQ(e.rfind("huge.png: ", 0), 0u) << e;
+    EXPECT_NE(e.find(side == 65536u ? "image too large: declares 65536 x 65536 pixels"
+                                    : "corrupt PNG (declares 4096 x 4096 pixels, more than its"),
+              std::string::npos)
+        << e;
+  }
+}
