@@ -2,6 +2,7 @@
 // photoelastic-like frames (bright blobs), and a shell runner.
 #pragma once
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -20,8 +21,10 @@ namespace fs = std::filesystem;
 
 inline fs::path scratch_dir(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  // The pid too: two build trees' suites may run the same test at the same time.
   fs::path p = fs::temp_directory_path() / "forcescape_imaging_tests" /
-               (std::string(info->test_suite_name()) + "." + info->name() + "." + name);
+               (std::string(info->test_suite_name()) + "." + info->name() + "." + name + "." +
+                std::to_string(::getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
   return p;

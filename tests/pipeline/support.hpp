@@ -18,8 +18,11 @@ namespace fs = std::filesystem;
 
 inline fs::path scratch_dir(const std::string& name = "") {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  // The pid too: two build trees' suites (Release and sanitized, or two engineers) may run
+  // the same test at the same time, and one removed the other's folder.
   fs::path p = fs::temp_directory_path() / "forcescape_pipeline_tests" /
-               (std::string(info->test_suite_name()) + "." + info->name() + (name.empty() ? "" : "." + name));
+               (std::string(info->test_suite_name()) + "." + info->name() + (name.empty() ? "" : "." + name) +
+                "." + std::to_string(::getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
   return p;
