@@ -513,7 +513,7 @@ void approx_table(const std::vector<Input>& in) {
   for (std::size_t i = 0; i < P.size(); ++i)
     if (P[i].a.count(P[i].dim) + P[i].b.count(P[i].dim) > 10000)
       std::printf("- %s: %s.\n", P[i].name.c_str(), best[i].c_str());
-  std::printf("\nThe actual error stays at most %.2g of the requested rel_error (the certified bound, the\n"
+  std::printf("\nThe actual error is at most %.2g times the requested rel_error (the certified bound, the\n"
               "column before the rounds, is what is guaranteed). The saving is the skipped certification\n"
               "rounds and their shortest-path searches (\"searches\": a count of work, free of the machine's\n"
               "noise), at most %.0f%% of the exact time on the large pairs here: most of the time is the\n"
@@ -712,7 +712,13 @@ int main(int argc, char** argv) {
               "threads = 1, OpenCV set to one thread, GUDHI without TBB, Hera, POT's network simplex).\n"
               "The anchors' times exclude their start-up (Python import, building the input lists).\n"
               "Inputs: %zu real frames (PeGS Step09, ../shared/data) and %zu synthetic ones, the real\n"
-              "LIGGGHTS dump A_mu0, synthetic packings and noise fields.\n\n",
+              "LIGGGHTS dump A_mu0, synthetic packings and noise fields.\n\n"
+              "Which rows have an anchor: downscale, force cutoff and float vs double, GUDHI on every row\n"
+              "(with a point-for-point check of its diagram); the persistence cutoff, POT's exact W2 on\n"
+              "every row; the approximate distance, POT on the exact rows of the pairs up to 3,000\n"
+              "points and Hera at delta = rel_error on the approximate rows of the pairs up to 14,000\n"
+              "points, none on the 76k- and 100k-point pairs (Hera and POT do not finish there in\n"
+              "reasonable time or memory).\n\n",
               real, in.size() - real);
   if (want("downscale")) downscale_table(in);
   if (want("cutoff")) cutoff_table(in);
