@@ -4,8 +4,8 @@
 # POT) timed on the same inputs in the same run (bench/performance/). Release build in its
 # own build dir; real inputs from ../shared/data when present, seeded synthetic ones always.
 # Needs libgudhi-dev, libhera-dev, libboost-dev, python3-pot and python3-gudhi (Debian's
-# /usr/bin/python3). Takes about 3 minutes of CPU (6-8 minutes of wall time on the shared
-# 2-core machine), plus the first build.
+# /usr/bin/python3). Takes about 2.5 minutes of CPU (3.5-6.5 minutes of wall time on the
+# shared, loaded 2-core machine; half of it Hera), plus the first build (~1 min).
 #
 # Usage: bash scripts/performance.sh [build-dir]         (default build-perf)
 # Env:   PERF_JOBS (2), FORCESCAPE_SHARED_DATA (../shared/data).

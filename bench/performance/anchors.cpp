@@ -13,7 +13,6 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
-#include <cstdlib>
 #include <random>
 
 #include "gudhi_oracle.hpp"  // tests/topology: GUDHI's constructions, superlevel convention
