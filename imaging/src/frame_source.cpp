@@ -1,4 +1,5 @@
-// Readers for frame sequences (folder, glob, multi-page TIFF, video) over OpenCV.
+// Readers for frame sequences (folder, glob, multi-page TIFF, video) over OpenCV (TIFF
+// stacks and videos through the codecs plugin: codecs.hpp).
 #include "forcescape/imaging/frame_source.hpp"
 
 #include <glob.h>
@@ -14,6 +15,7 @@
 #include <opencv2/videoio.hpp>
 #include <stdexcept>
 
+#include "codecs.hpp"
 #include "forcescape/io/error.hpp"
 #include "mat_convert.hpp"
 
@@ -244,8 +246,9 @@ class TiffStackSource final : public FrameSource {
   TiffStackSource(std::string path, ChannelMix mix) : path_(std::move(path)), mix_(mix) {
     std::error_code ec;
     if (!fs::exists(path_, ec)) throw io::InputError::at(path_, "no such file");
+    const detail::CodecsV1& codec = detail::codecs(path_);
     try {
-      pages_ = static_cast<std::int64_t>(cv::imcount(path_, cv::IMREAD_UNCHANGED));
+      pages_ = static_cast<std::int64_t>(codec.imcount(path_, cv::IMREAD_UNCHANGED));
     } catch (const cv::Exception& e) {
       throw io::InputError::at(path_, std::string("not a readable TIFF: ") + e.what());
     }
@@ -261,7 +264,7 @@ class TiffStackSource final : public FrameSource {
     bool ok = false;
     try {
       detail::DecodeCap cap;  // a page declaring a huge image must not allocate it (F1)
-      ok = cv::imreadmulti(path_, mats, static_cast<int>(i), 1, cv::IMREAD_UNCHANGED);
+      ok = detail::codecs(path_).imreadmulti(path_, mats, static_cast<int>(i), 1, cv::IMREAD_UNCHANGED);
     } catch (const detail::ImageTooLarge& e) {
       throw io::InputError(frame_error(path_, i, e.message()));
     } catch (const cv::Exception& e) {
@@ -290,34 +293,50 @@ class VideoSource final : public FrameSource {
     if (i != next_)
       throw std::logic_error("video frames must be read in order (" + path_ + ")");
     cv::Mat m;
-    if (!cap_.read(m) || m.empty()) return std::nullopt;
+    if (!cap_.codec->video_read(cap_.cap, m) || m.empty()) return std::nullopt;
     ++next_;
     return detail::to_grey_image(detail::mix_channels(m, mix_, path_));
   }
   void rewind() override { open(); }
   std::string description() const override { return "video " + path_; }
-  double frame_count_hint() const { return cap_.get(cv::CAP_PROP_FRAME_COUNT); }
+  double frame_count_hint() const { return cap_.codec->video_get(cap_.cap, cv::CAP_PROP_FRAME_COUNT); }
 
  private:
   void open() {
-    cap_.release();
+    if (cap_.cap) cap_.codec->video_release(cap_.cap);
     next_ = 0;
     std::error_code ec;
     if (!fs::exists(path_, ec)) throw io::InputError::at(path_, "no such file");
+    if (!cap_.cap) {
+      cap_.codec = &detail::codecs(path_);
+      cap_.cap = cap_.codec->video_new();
+    }
     // OpenCV logs every backend it tries on failure; one clear error is ours to give.
     const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
     // Only the file backends: CAP_ANY would also probe cameras (libusb) and image-sequence
     // patterns for a file that is not a video.
     bool ok = false;
     for (int api : {cv::CAP_FFMPEG, cv::CAP_OPENCV_MJPEG})
-      if (!ok) ok = cap_.open(path_, api) && cap_.isOpened();
+      if (!ok) ok = cap_.codec->video_open(cap_.cap, path_, api);
     cv::utils::logging::setLogLevel(level);
     if (!ok)
       throw io::InputError::at(path_, "not an image folder, glob, TIFF or readable video");
   }
+  // A cv::VideoCapture in the plugin, deleted with the source (also when open() throws
+  // from the constructor).
+  struct Capture {
+    const detail::CodecsV1* codec = nullptr;
+    void* cap = nullptr;
+    Capture() = default;
+    Capture(const Capture&) = delete;
+    Capture& operator=(const Capture&) = delete;
+    ~Capture() {
+      if (cap) codec->video_delete(cap);
+    }
+  };
   std::string path_;
   ChannelMix mix_;
-  cv::VideoCapture cap_;
+  Capture cap_;
   std::int64_t next_ = 0;
 };
 

@@ -1,5 +1,6 @@
-// Single-image reading/writing through OpenCV (imgcodecs): the only place where a
-// decoded cv::Mat becomes a GreyImage.
+// Single-image reading/writing through OpenCV (imgcodecs, in the codecs plugin: codecs.hpp;
+// most PNGs take the libdeflate fast path instead): the only place where a decoded cv::Mat
+// becomes a GreyImage.
 #include "forcescape/imaging/image_io.hpp"
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "codecs.hpp"
 #include "forcescape/io/error.hpp"
 #include "mat_convert.hpp"
 #include "png_fast.hpp"
@@ -97,10 +99,26 @@ std::vector<std::uint8_t> read_bytes(const std::string& path) {
     throw io::InputError::at(path, "is a directory, not an image");
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw io::InputError::at(path, "cannot open: " + std::string(std::strerror(errno)));
+  // Sized from the file's size and read in place (a 2.5 MB frame grown in 64 KB inserts
+  // cost its reallocations' copies and page faults); one more small read sees the end.
   std::vector<std::uint8_t> bytes;
-  std::uint8_t buf[1 << 16];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) bytes.insert(bytes.end(), buf, buf + n);
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > 0 && size < (std::uintmax_t{1} << 40)) bytes.resize(static_cast<std::size_t>(size));
+  std::size_t len = 0;
+  while (true) {
+    if (len == bytes.size()) {
+      std::uint8_t probe[1 << 12];
+      const std::size_t n = std::fread(probe, 1, sizeof probe, f);
+      if (n == 0) break;
+      bytes.insert(bytes.end(), probe, probe + n);
+      len += n;
+      continue;
+    }
+    const std::size_t n = std::fread(bytes.data() + len, 1, bytes.size() - len, f);
+    if (n == 0) break;
+    len += n;
+  }
+  bytes.resize(len);
   const bool failed = std::ferror(f) != 0;
   std::fclose(f);
   if (failed) throw io::InputError::at(path, "read error");
@@ -217,11 +235,12 @@ cv::Mat decode_mat(const std::vector<std::uint8_t>& bytes, const std::string& na
   check_jpeg_end(bytes, name);
   cv::Mat m;
   if (decode_png_fast(bytes, name, m)) return m;
+  const CodecsV1& codec = codecs(name);
   try {
     DecodeCap cap;  // a header declaring a huge image must not allocate it (finding F1)
-    m = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1,
-                             const_cast<std::uint8_t*>(bytes.data())),
-                     cv::IMREAD_UNCHANGED);
+    m = codec.imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1,
+                               const_cast<std::uint8_t*>(bytes.data())),
+                       cv::IMREAD_UNCHANGED);
   } catch (const ImageTooLarge& e) {
     throw io::InputError::at(name, e.message());
   } catch (const cv::Exception& e) {
@@ -239,7 +258,7 @@ void write_png(const std::string& path, const GreyImage& img) {
     throw std::runtime_error(path + ": image buffer does not match its size");
   bool ok = false;
   try {
-    ok = cv::imwrite(path, detail::view_of(img));
+    ok = detail::codecs(path, true).imwrite(path, detail::view_of(img));
   } catch (const cv::Exception& e) {
     throw std::runtime_error(path + ": cannot write PNG: " + e.what());
   }
