@@ -337,9 +337,12 @@ std::string Store::read_string(const std::string& ds) const {
   Handle d = impl_->open_dataset(ds);
   Handle t = string_type();
   char* c = nullptr;
-  impl_->check(H5Dread(d.get(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &c), ds, "read failed");
-  std::string out = c ? c : "";
+  // HDF5 allocates the string; freed before the status is checked, so a failed read
+  // (which may still have allocated) leaks nothing either.
+  const herr_t r = H5Dread(d.get(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &c);
+  std::string out = r >= 0 && c ? c : "";
   if (c) H5free_memory(c);
+  impl_->check(r, ds, "read failed");
   return out;
 }
 
@@ -366,14 +369,13 @@ std::vector<std::string> Store::read_strings(const std::string& ds) const {
   std::vector<char*> ptrs(dims[0], nullptr);
   Handle d = impl_->open_dataset(ds);
   Handle t = string_type();
-  if (!ptrs.empty())
-    impl_->check(H5Dread(d.get(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()), ds,
-                 "read failed");
+  const herr_t r = ptrs.empty() ? 0 : H5Dread(d.get(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data());
   std::vector<std::string> out;
-  for (char* c : ptrs) {
-    out.emplace_back(c ? c : "");
+  for (char* c : ptrs) {  // freed also after a failed read (as read_string)
+    if (r >= 0) out.emplace_back(c ? c : "");
     if (c) H5free_memory(c);
   }
+  impl_->check(r, ds, "read failed");
   return out;
 }
 
@@ -470,9 +472,10 @@ std::string Store::attr_string(const std::string& obj, const std::string& name) 
   Handle a = impl_->attr_for_read(obj, name);
   Handle t = string_type();
   char* c = nullptr;
-  impl_->check(H5Aread(a.get(), t.get(), &c), obj, "attribute read failed");
-  std::string out = c ? c : "";
+  const herr_t r = H5Aread(a.get(), t.get(), &c);  // freed before the check (as read_string)
+  std::string out = r >= 0 && c ? c : "";
   if (c) H5free_memory(c);
+  impl_->check(r, obj, "attribute read failed");
   return out;
 }
 
