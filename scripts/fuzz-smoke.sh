@@ -42,7 +42,9 @@ if [[ "${FUZZ_NO_BUILD:-0}" != 1 ]]; then
   cmake -S fuzz -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
   targets=()
   for f in "${FUZZERS[@]}"; do targets+=("forcescape_fuzz_$f"); done
+  t0=$(date +%s)
   cmake --build "$BUILD" -j"$JOBS" --target "${targets[@]}"
+  echo "fuzz-smoke: build $(( $(date +%s) - t0 )) s"
 fi
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:allocator_may_return_null=0}"

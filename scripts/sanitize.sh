@@ -1,32 +1,79 @@
 #!/usr/bin/env bash
-# Sanitizer run (CI): the whole test suite built with AddressSanitizer (+ LeakSanitizer)
-# and UndefinedBehaviorSanitizer, in its own build dir. Any report stops the test that
-# triggered it (halt_on_error) and fails the run.
+# Sanitizer run (CI, gating): the whole test suite built with AddressSanitizer
+# (+ LeakSanitizer) and UndefinedBehaviorSanitizer (plus float-cast-overflow, which GCC's
+# -fsanitize=undefined leaves out), in its own build dir. Any report stops the process
+# that triggered it (halt_on_error) and fails the run, also when the test that ran it
+# expected a non-zero exit: every report is written to $BUILD/sanitizer-reports/ and the
+# run fails if that folder is not empty at the end.
 #
 # Usage: bash scripts/sanitize.sh [build-dir]        (default build-asan)
-# Env:   SANITIZE_JOBS (2), SANITIZE_CTEST_ARGS (extra ctest arguments, e.g. "-R stress"),
-#        SANITIZE_TIMEOUT (per-test timeout in s, default 1800: sanitized code is ~3x slower).
+# Env:   SANITIZE_JOBS (nproc), SANITIZE_CTEST_ARGS (extra ctest arguments, e.g. "-R stress"),
+#        SANITIZE_TIMEOUT (per-test timeout in s, default 900),
+#        SANITIZE_OPT (optimisation flags, default "-O1 -g1": a third less build time than
+#        -O2 -g, line tables are enough for symbolised reports),
+#        SANITIZE_EXCLUDE (ctest -E regex of tests not run sanitized, default below),
+#        SANITIZE_NICE (0): nice level of the build and the tests.
+# What is left out and why: docs/fuzzing.md, "Sanitizer suite".
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD="${1:-build-asan}"
-JOBS="${SANITIZE_JOBS:-2}"
+JOBS="${SANITIZE_JOBS:-$(nproc)}"
+OPT="${SANITIZE_OPT:--O1 -g1}"
+NICE=(nice -n "${SANITIZE_NICE:-0}")
+# Left out: oracle-speed comparisons only (timing of our code against GUDHI/Hera under
+# ASan measures the sanitizer, not us). Every reader, engine, DEM, pipeline and CLI
+# test runs.
+EXCLUDE="${SANITIZE_EXCLUDE:-LargeConsecutiveFramesCertifiedAndFast}"
 
-cmake -S . -B "$BUILD" -DFORCESCAPE_SANITIZE=address,undefined \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFORCESCAPE_BUILD_BENCH=OFF -DFORCESCAPE_BUILD_TESTS=ON
-cmake --build "$BUILD" -j"$JOBS"
+t0=$(date +%s)
+cmake -S . -B "$BUILD" -DFORCESCAPE_SANITIZE=address,undefined,float-cast-overflow \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$OPT -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="$OPT -DNDEBUG" \
+  -DFORCESCAPE_BUILD_BENCH=OFF -DFORCESCAPE_BUILD_TESTS=ON >/dev/null
+"${NICE[@]}" cmake --build "$BUILD" -j"$JOBS"
+t1=$(date +%s)
+echo "sanitize: build $((t1 - t0)) s; CPU time of the shell and of its children (user, system):"
+times
 
-# Leaks inside system libraries we do not own (their one-time caches) are not ours to fix;
-# anything else is a finding.
+# Suppressions: only for system libraries we do not own, each with why; anything in
+# forcescape code is a finding.
 SUPP="$PWD/$BUILD/lsan.supp"
 cat > "$SUPP" <<'SUPP_EOF'
-leak:libfontconfig
-leak:libpython3
-leak:libhdf5
+# HDF5 1.10.8 (Debian's libhdf5-103): one block of its free lists (H5FL, 104 bytes) not
+# released by H5_term_library at exit, seen once in six sanitized runs of
+# CliRun.KilledHalfwayAndResumedGivesTheSameStore, the test that polls a store while
+# another process writes it (HDF5 does not support that without SWMR; the test catches
+# the failed reads). The stack ends inside libhdf5 (built without frame pointers), so
+# only the library can be named. The one kind of HDF5 memory that is ours to free
+# (variable-length strings read back) is freed on every path in pipeline/src/store.cpp,
+# also when a read fails; ids left open are closed by H5_term_library before the check.
+leak:libhdf5_serial.so
 SUPP_EOF
-export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:abort_on_error=0:detect_stack_use_after_return=1:strict_string_checks=1:check_initialization_order=1"
-export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+REPORTS="$PWD/$BUILD/sanitizer-reports"
+rm -rf "$REPORTS"
+mkdir -p "$REPORTS"
+export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:abort_on_error=0:detect_stack_use_after_return=1:strict_string_checks=1:check_initialization_order=1:log_path=$REPORTS/asan:log_exe_name=1"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$REPORTS/ubsan:log_exe_name=1"
 export LSAN_OPTIONS="suppressions=$SUPP:print_suppressions=0"
 # Python oracles (python3-gudhi, cv2, ...) are not sanitized: they must not inherit the
 # ASan runtime through LD_PRELOAD; the tests run our sanitized executables themselves.
 read -r -a extra <<< "${SANITIZE_CTEST_ARGS:-}"
-ctest --test-dir "$BUILD" --output-on-failure -j"$JOBS" --timeout "${SANITIZE_TIMEOUT:-1800}" "${extra[@]}"
+rc=0
+"${NICE[@]}" ctest --test-dir "$BUILD" --output-on-failure -j"$JOBS" --timeout "${SANITIZE_TIMEOUT:-900}" \
+  -E "$EXCLUDE" "${extra[@]}" || rc=$?
+t2=$(date +%s)
+echo "sanitize: tests $((t2 - t1)) s (excluded: $EXCLUDE); CPU time so far:"
+times
+if [[ -n "$(ls -A "$REPORTS")" ]]; then
+  echo "sanitize: sanitizer reports (also from processes whose test expected a failure):"
+  for f in "$REPORTS"/*; do
+    echo "---- $f"
+    head -60 "$f"
+  done
+  rc=1
+fi
+if ((rc)); then
+  echo "sanitize: FAILED" >&2
+  exit "$rc"
+fi
+echo "sanitize: green (build $((t1 - t0)) s, tests $((t2 - t1)) s)"
