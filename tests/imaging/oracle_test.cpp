@@ -58,6 +58,7 @@ class OracleOnStep09 : public ::testing::TestWithParam<Case> {};
 
 TEST_P(OracleOnStep09, PreprocessEqualsOpenCvPython) {
   require_oracle();
+  if (IsSkipped()) return;  // GTEST_SKIP in a helper only leaves the helper
   const Case c = GetParam();
   auto out = scratch_dir("oracle");
   oracle(out, c.channel, c.threshold, c.radius, false);
@@ -98,6 +99,7 @@ INSTANTIATE_TEST_SUITE_P(Cases, OracleOnStep09,
 
 TEST(OracleOnStep09Series, TpAndCountsEqualGudhiOnOpenCvPythonFrames) {
   require_oracle();
+  if (IsSkipped()) return;  // GTEST_SKIP in a helper only leaves the helper
   if (!python_has("gudhi")) GTEST_SKIP() << FORCESCAPE_PYTHON << " lacks gudhi";
   auto out = scratch_dir("series");
   std::istringstream lines(oracle(out, "green", "p90", 2, true));
