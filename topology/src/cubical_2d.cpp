@@ -393,6 +393,19 @@ inline std::uint32_t find_id(std::uint32_t* uf, std::uint32_t x) {
   return x;
 }
 
+// The distinct current roots of a record's components (their ids may have merged since
+// the record was made); returns how many.
+inline int current_roots(std::uint32_t* uf, const SaddleRecord& rec, std::uint32_t roots[4]) {
+  int k = 0;
+  for (int i = 0; i < 4 && rec.lab[i] != kNoLabel; ++i) {
+    const std::uint32_t r = find_id(uf, rec.lab[i]);
+    bool seen = false;
+    for (int j = 0; j < k; ++j) seen |= roots[j] == r;
+    if (!seen) roots[k++] = r;
+  }
+  return k;
+}
+
 }  // namespace
 
 template <class T>
@@ -426,13 +439,7 @@ void cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
       const double vp = static_cast<double>(f.value[ri]) + 0.0;
       if (vp < floor) break;  // records are sorted by value: the rest never enter
       std::uint32_t roots[4];
-      int k = 0;
-      for (int i = 0; i < 4 && rec.lab[i] != kNoLabel; ++i) {
-        const std::uint32_t r = find_id(uf.data(), rec.lab[i]);
-        bool seen = false;
-        for (int j = 0; j < k; ++j) seen |= roots[j] == r;
-        if (!seen) roots[k++] = r;
-      }
+      const int k = current_roots(uf.data(), rec, roots);
       if (k < 2) continue;
       std::uint32_t oldest = roots[0];
       for (int j = 1; j < k; ++j)
@@ -474,13 +481,7 @@ void cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
     for (std::size_t ri = 0; ri < f.records.size(); ++ri) {
       const SaddleRecord& rec = f.records[ri];
       std::uint32_t roots[4];
-      int k = 0;
-      for (int i = 0; i < 4 && rec.lab[i] != kNoLabel; ++i) {
-        const std::uint32_t r = find_id(uf.data(), rec.lab[i]);
-        bool seen = false;
-        for (int j = 0; j < k; ++j) seen |= roots[j] == r;
-        if (!seen) roots[k++] = r;
-      }
+      const int k = current_roots(uf.data(), rec, roots);
       if (k < 2) continue;
       std::uint32_t oldest = roots[0];
       for (int j = 1; j < k; ++j)
