@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Sanitizer run (CI, gating): the whole test suite built with AddressSanitizer
 # (+ LeakSanitizer) and UndefinedBehaviorSanitizer (plus float-cast-overflow, which GCC's
-# -fsanitize=undefined leaves out), in its own build dir. Any report stops the process
-# that triggered it (halt_on_error) and fails the run, also when the test that ran it
-# expected a non-zero exit: every report is written to $BUILD/sanitizer-reports/ and the
-# run fails if that folder is not empty at the end.
+# -fsanitize=undefined would leave out), with clang, in its own build dir. Any report
+# stops the process that triggered it (halt_on_error) and fails the run, also when the
+# test that ran it expected a non-zero exit: every report is written to
+# $BUILD/sanitizer-reports/ and the run fails if that folder is not empty at the end.
 #
 # Usage: bash scripts/sanitize.sh [build-dir]        (default build-asan)
 # Env:   SANITIZE_JOBS (nproc), SANITIZE_CTEST_ARGS (extra ctest arguments, e.g. "-R stress"),
@@ -12,7 +12,8 @@
 #        SANITIZE_OPT (optimisation flags, default "-O1 -g1": a third less build time than
 #        -O2 -g, line tables are enough for symbolised reports),
 #        SANITIZE_EXCLUDE (ctest -E regex of tests not run sanitized, default below),
-#        SANITIZE_NICE (0): nice level of the build and the tests.
+#        SANITIZE_NICE (0): nice level of the build and the tests,
+#        SANITIZE_CXX / SANITIZE_CC (default: the newest clang-18..15 found, else c++/cc).
 # What is left out and why: docs/fuzzing.md, "Sanitizer suite".
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,6 +25,23 @@ NICE=(nice -n "${SANITIZE_NICE:-0}")
 # ASan measures the sanitizer, not us). Every reader, engine, DEM, pipeline and CLI
 # test runs.
 EXCLUDE="${SANITIZE_EXCLUDE:-LargeConsecutiveFramesCertifiedAndFast}"
+
+# Compiler: clang (the fuzzers' compiler too) when there is one. GCC's -fsanitize=null
+# (part of undefined) implies -fno-delete-null-pointer-checks, under which a function's
+# address is no longer a constant expression: cli/main.cpp's static_assert over its
+# command table (`c.run == nullptr`) does not compile with it.
+if [[ -z "${SANITIZE_CXX:-}" ]]; then
+  for v in 18 17 16 15; do
+    if command -v "clang++-$v" >/dev/null; then SANITIZE_CXX="clang++-$v"; SANITIZE_CC="clang-$v"; break; fi
+  done
+fi
+export CXX="${SANITIZE_CXX:-c++}" CC="${SANITIZE_CC:-cc}"
+# A build dir configured with another compiler cannot be reconfigured in place.
+if [[ -f "$BUILD/CMakeCache.txt" ]] &&
+   ! grep -qx "CMAKE_CXX_COMPILER:[A-Z]*=$(command -v "$CXX")" "$BUILD/CMakeCache.txt"; then
+  echo "sanitize: $BUILD was configured with another compiler; starting it afresh"
+  rm -rf "$BUILD"
+fi
 
 t0=$(date +%s)
 cmake -S . -B "$BUILD" -DFORCESCAPE_SANITIZE=address,undefined,float-cast-overflow \
