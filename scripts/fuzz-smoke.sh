@@ -80,7 +80,9 @@ for f in "${FUZZERS[@]}"; do
   fork=()
   [[ "${FUZZ_FORK:-0}" == 1 ]] && fork=(-fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1)
   rc=0
-  nice -n "${FUZZ_NICE:-0}" "$exe" "${dirs[@]}" "${fork[@]}" -max_total_time="$SECONDS_PER" \
+  # A fixed seed (FUZZ_SEED, default 1): the same binary and corpus mutate the same way on
+  # every machine, so a CI finding reproduces locally with the same command.
+  nice -n "${FUZZ_NICE:-0}" "$exe" "${dirs[@]}" "${fork[@]}" -seed="${FUZZ_SEED:-1}" -max_total_time="$SECONDS_PER" \
     -timeout="$TIMEOUT" -rss_limit_mb="$RSS_MB" -malloc_limit_mb="$MALLOC_MB" \
     -artifact_prefix="$art" -print_final_stats=1 >"$log" 2>&1 || rc=$?
   if [[ $rc == 0 && -z "$(ls -A "$art")" ]]; then
