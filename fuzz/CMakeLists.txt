@@ -2,7 +2,7 @@
 #
 # Two ways in:
 #  * standalone (what scripts/fuzz-smoke.sh does):
-#      CC=clang-14 CXX=clang++-14 cmake -S fuzz -B build-fuzz && cmake --build build-fuzz
+#      CC=clang-16 CXX=clang++-16 cmake -S fuzz -B build-fuzz && cmake --build build-fuzz
 #    builds the whole library with -fsanitize=fuzzer-no-link,address,undefined and one
 #    executable per reader, tests and benchmarks off;
 #  * from the root CMakeLists.txt with `add_subdirectory(fuzz)`: nothing happens unless
@@ -18,7 +18,7 @@ if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   # Standalone: a fuzzing build of the whole project.
   project(forcescape_fuzz LANGUAGES C CXX)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    message(FATAL_ERROR "fuzz/: libFuzzer needs clang (CXX=clang++-14 cmake -S fuzz ...)")
+    message(FATAL_ERROR "fuzz/: libFuzzer needs clang >= 16 (CXX=clang++-16 cmake -S fuzz ...)")
   endif()
   set(FORCESCAPE_BUILD_FUZZERS ON CACHE BOOL "Build the libFuzzer harnesses" FORCE)
   set(FORCESCAPE_BUILD_TESTS OFF CACHE BOOL "" FORCE)
