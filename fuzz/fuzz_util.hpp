@@ -8,6 +8,7 @@
 #pragma once
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -25,9 +26,24 @@ inline std::string temp_path(const std::string& tag, const std::string& suffix =
   return d + "/forcescape-fuzz-" + std::to_string(::getpid()) + "-" + tag + suffix;
 }
 
+// The temp files of this process, removed at a normal exit (fork mode starts a process per
+// job; each left its files in /dev/shm). Reachable through a static: not a leak.
+inline std::vector<std::string>& temp_files() {
+  static auto* files = [] {
+    auto* v = new std::vector<std::string>;
+    std::atexit([] {
+      for (const auto& p : temp_files()) std::remove(p.c_str());
+    });
+    return v;
+  }();
+  return *files;
+}
+
 inline std::string write_temp(const std::string& tag, std::string_view bytes,
                               const std::string& suffix = "") {
   std::string path = temp_path(tag, suffix);
+  auto& files = temp_files();
+  if (std::find(files.begin(), files.end(), path) == files.end()) files.push_back(path);
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) std::abort();  // the harness's own failure, not the reader's
   if (!bytes.empty() && std::fwrite(bytes.data(), 1, bytes.size(), f) != bytes.size()) std::abort();
