@@ -1,12 +1,11 @@
-// Graceful interruption of a long run: the first SIGINT (Ctrl-C) or SIGTERM (kill) sets
-// a flag that the run checks between chunks, so the chunk in flight is stored and
-// flushed and the run can be resumed; a second signal ends the process at once.
+// Graceful interruption of a long run: the first SIGINT/SIGTERM sets a flag that the run
+// checks between chunks; a second one ends the process at once. The handler lives in
+// io/ (forcescape/io/interrupt.hpp), shared with the light binary's frame loops.
 #pragma once
-#include <atomic>
+#include "forcescape/io/interrupt.hpp"
 
 namespace forcescape::pipeline {
 
-// Installs the handlers (idempotent) and returns the flag they set.
-const std::atomic<bool>* install_interrupt_handler();
+inline const std::atomic<bool>* install_interrupt_handler() { return io::install_interrupt_handler(); }
 
 }  // namespace forcescape::pipeline

@@ -1,9 +1,9 @@
-// SIGINT/SIGTERM -> a flag checked between chunks (interrupt.hpp).
-#include "forcescape/pipeline/interrupt.hpp"
+// SIGINT/SIGTERM -> a flag checked per frame or chunk (interrupt.hpp).
+#include "forcescape/io/interrupt.hpp"
 
 #include <csignal>
 
-namespace forcescape::pipeline {
+namespace forcescape::io {
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -23,4 +23,4 @@ const std::atomic<bool>* install_interrupt_handler() {
   return &g_stop;
 }
 
-}  // namespace forcescape::pipeline
+}  // namespace forcescape::io
