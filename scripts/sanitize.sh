@@ -7,7 +7,9 @@
 # $BUILD/sanitizer-reports/ and the run fails if that folder is not empty at the end.
 #
 # Usage: bash scripts/sanitize.sh [build-dir]        (default build-asan)
-# Env:   SANITIZE_JOBS (nproc), SANITIZE_CTEST_ARGS (extra ctest arguments, e.g. "-R stress"),
+# Env:   FORCESCAPE_REQUIRE_ORACLES, FORCESCAPE_REQUIRE_DATA (default 1: a missing oracle or
+#        ../shared/data file fails its test, tests/support/require.hpp),
+#        SANITIZE_JOBS (nproc), SANITIZE_CTEST_ARGS (extra ctest arguments, e.g. "-R stress"),
 #        SANITIZE_TIMEOUT (per-test timeout in s, default 900),
 #        SANITIZE_OPT (optimisation flags, default "-O1 -g1": a third less build time than
 #        -O2 -g, line tables are enough for symbolised reports),
@@ -75,6 +77,10 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$REPORTS/ubsan
 export LSAN_OPTIONS="suppressions=$SUPP:print_suppressions=0"
 # Python oracles (python3-gudhi, cv2, ...) are not sanitized: they must not inherit the
 # ASan runtime through LD_PRELOAD; the tests run our sanitized executables themselves.
+# A missing oracle or ../shared/data file is a failure here too, as in CI (.ci/run);
+# FORCESCAPE_REQUIRE_ORACLES=0 / FORCESCAPE_REQUIRE_DATA=0 let those tests skip instead.
+export FORCESCAPE_REQUIRE_ORACLES="${FORCESCAPE_REQUIRE_ORACLES:-1}"
+export FORCESCAPE_REQUIRE_DATA="${FORCESCAPE_REQUIRE_DATA:-1}"
 read -r -a extra <<< "${SANITIZE_CTEST_ARGS:-}"
 rc=0
 "${NICE[@]}" ctest --test-dir "$BUILD" --output-on-failure -j"$JOBS" --timeout "${SANITIZE_TIMEOUT:-900}" \

@@ -116,7 +116,7 @@ TEST(CliXcorr, BadInputIsOneLineAndNonZero) {
 }
 
 TEST(CliXcorr, EqualsRsCcf) {
-  if (fc_test::rscript().empty()) GTEST_SKIP() << "Rscript not found: R ccf oracle not run";
+  if (fc_test::rscript().empty()) FORCESCAPE_MISSING_ORACLE() << "Rscript (r-base-core) not found: R ccf oracle not run";
   const auto dir = fc_test::temp_dir("cli_r");
   auto x = fc_test::ar1(30000, 0.95, 3), y = fc_test::ar1(30000, 0.9, 4);
   for (std::size_t t = 20; t < y.size(); ++t) y[t] += x[t - 20];
@@ -166,7 +166,7 @@ TEST(CliMovcorr, MissingWindowsAreReported) {
 
 TEST(CliEventsEpoch, RealShearedWallRecord) {
   const std::string wall = fc_test::shared_data("dem/B_shear/B_shear_wall.txt");
-  if (wall.empty()) GTEST_SKIP() << "shared data absent: " << FORCESCAPE_SHARED_DATA;
+  if (wall.empty()) FORCESCAPE_MISSING_DATA() << FORCESCAPE_SHARED_DATA << "/dem/B_shear/B_shear_wall.txt";
   const auto dir = fc_test::temp_dir("cli_events");
   const CliRun e = run(dir, "events '" + wall + "' --column vx_wall --time-column time --position-column x_wall --out " +
                              q(dir / "events.csv") + " --stats " + q(dir / "stats.csv"));
@@ -203,7 +203,7 @@ TEST(CliEventsEpoch, RealShearedWallRecord) {
 TEST(CliXcorr, AlignsOnTimeColumnsOfTheRealRecord) {
   const std::string file =
       fc_test::shared_data("photoelastic/force_timeseries_adaptive_force_chains/random1_1.csv");
-  if (file.empty()) GTEST_SKIP() << "shared data absent: " << FORCESCAPE_SHARED_DATA;
+  if (file.empty()) FORCESCAPE_MISSING_DATA() << FORCESCAPE_SHARED_DATA << "/photoelastic/force_timeseries_adaptive_force_chains/random1_1.csv";
   const auto dir = fc_test::temp_dir("cli_align");
   const CliRun r = run(dir, "xcorr '" + file + "' '" + file +
                                 "' --x-column Force --y-column Displacement --x-time Time --y-time Time"

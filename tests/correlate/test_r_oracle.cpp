@@ -14,7 +14,7 @@ using namespace forcescape::correlate;
 namespace {
 
 #define REQUIRE_R()                                                        \
-  if (fc_test::rscript().empty()) GTEST_SKIP() << "Rscript not found: R ccf oracle not run"
+  if (fc_test::rscript().empty()) FORCESCAPE_MISSING_ORACLE() << "Rscript (r-base-core) not found: R ccf oracle not run"
 
 struct Case {
   std::size_t n;
@@ -74,7 +74,7 @@ TEST(ROracle, RealForceRecordDisplacementVsForce) {
   REQUIRE_R();
   const std::string file =
       fc_test::shared_data("photoelastic/force_timeseries_adaptive_force_chains/random1_1.csv");
-  if (file.empty()) GTEST_SKIP() << "shared data absent: " << FORCESCAPE_SHARED_DATA;
+  if (file.empty()) FORCESCAPE_MISSING_DATA() << FORCESCAPE_SHARED_DATA << "/photoelastic/force_timeseries_adaptive_force_chains/random1_1.csv";
   const auto dir = fc_test::temp_dir("real");
   const SeriesTable t = read_series_table(file);
   const auto force = t.column("Force"), disp = t.column("Displacement");

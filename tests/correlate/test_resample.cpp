@@ -71,7 +71,7 @@ TEST(Align, CameraOntoGaugeWithOffsetReportsOverlap) {
 TEST(Align, RealForceRecordOntoUniformGrid) {
   const std::string file =
       fc_test::shared_data("photoelastic/force_timeseries_adaptive_force_chains/random1_1.csv");
-  if (file.empty()) GTEST_SKIP() << "shared data absent: " << FORCESCAPE_SHARED_DATA;
+  if (file.empty()) FORCESCAPE_MISSING_DATA() << FORCESCAPE_SHARED_DATA << "/photoelastic/force_timeseries_adaptive_force_chains/random1_1.csv";
   const auto tab = read_series_table(file);
   const auto t = tab.column("Time"), f = tab.column("Force"), d = tab.column("Displacement");
   AlignOptions o;

@@ -85,7 +85,7 @@ TEST(SeriesTable, RealFiles) {
   const std::string a =
       fc_test::shared_data("photoelastic/force_timeseries_adaptive_force_chains/random1_1.csv");
   const std::string b = fc_test::shared_data("dem/B_shear/B_shear_wall.txt");
-  if (a.empty() || b.empty()) GTEST_SKIP() << "shared data absent: " << FORCESCAPE_SHARED_DATA;
+  if (a.empty() || b.empty()) FORCESCAPE_MISSING_DATA() << FORCESCAPE_SHARED_DATA << "/photoelastic/force_timeseries_adaptive_force_chains/random1_1.csv or /dem/B_shear/B_shear_wall.txt";
   const auto t = read_series_table(a);
   EXPECT_EQ(t.names, (std::vector<std::string>{"Time", "Displacement", "Force"}));
   EXPECT_EQ(t.rows(), 8381u);

@@ -102,7 +102,7 @@ TEST(SlipEvents, TruncatedAtTheEndAndErrors) {
 // force drops 269 -> 140 between steps 1399100 and 1410500 (dataset README).
 TEST(SlipEvents, RealShearedWallRecord) {
   const std::string file = fc_test::shared_data("dem/B_shear/B_shear_wall.txt");
-  if (file.empty()) GTEST_SKIP() << "shared data absent: " << FORCESCAPE_SHARED_DATA;
+  if (file.empty()) FORCESCAPE_MISSING_DATA() << FORCESCAPE_SHARED_DATA << "/dem/B_shear/B_shear_wall.txt";
   const auto tab = read_series_table(file);
   ASSERT_EQ(tab.rows(), 501u);
   const auto step = tab.column("step"), time = tab.column("time"), v = tab.column("vx_wall"),

@@ -2,6 +2,8 @@
 #pragma once
 #include <gtest/gtest.h>
 
+#include "../support/require.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>

@@ -1,7 +1,8 @@
 """forcescape measures/diagram/series dem on the real dumps, checked against an
 independent computation from the raw text (dem_raw.py) and the reference CSVs; and the
 CLI on bad input: non-zero exit and one line on stderr naming the file and timestep.
-usage: check_cli.py FORCESCAPE DEM_DATA_DIR WORK_DIR   (exit 77 = skipped)"""
+usage: check_cli.py FORCESCAPE DEM_DATA_DIR WORK_DIR   (exit 77 = skipped; a failure with
+FORCESCAPE_REQUIRE_DATA=1, tests/support/require.py)"""
 import csv
 import os
 import subprocess
@@ -9,6 +10,9 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import dem_raw  # noqa: E402
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from require import missing_data  # noqa: E402
 
 exe, data, work = sys.argv[1:4]
 os.makedirs(work, exist_ok=True)
@@ -35,8 +39,7 @@ def bad(args, must_contain, what):
 
 
 if not os.path.exists(os.path.join(data, "README.md")):
-    print("SKIP: real DEM dumps not found at", data)
-    sys.exit(77)
+    missing_data("real DEM dumps not found at %s" % data)
 
 A = os.path.join(data, "A_mu0p1", "A_mu0p1")
 B = os.path.join(data, "B_shear", "B_shear")

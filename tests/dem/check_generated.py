@@ -3,7 +3,8 @@ pair, then checks `forcescape measures dem` on it: n_contacts and mean_fn agains
 independent reading of the raw text (dem_raw.py), coordination, and the virial pressure
 against the engine's own pair-virial pressure (fix print of compute pressure ... virial).
 usage: check_generated.py lammps|liggghts ENGINE_BINARY INPUTS_DIR FORCESCAPE WORK_DIR
-exit 77 = skipped (engine binary missing)."""
+exit 77 = skipped (engine binary missing); with FORCESCAPE_REQUIRE_ORACLES=1 a missing
+engine or python3-gudhi is a failure (tests/support/require.py)."""
 import csv
 import os
 import shutil
@@ -13,10 +14,12 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import dem_raw  # noqa: E402
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from require import missing_oracle  # noqa: E402
+
 engine, binary, inputs, exe, work = sys.argv[1:6]
 if not binary or binary.endswith("NOTFOUND") or not shutil.which(binary):
-    print("SKIP: %s binary not found (%r); install the Debian package" % (engine, binary))
-    sys.exit(77)
+    missing_oracle("%s binary not found (%r); install the Debian package (lammps, liggghts)" % (engine, binary))
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
 script = os.path.join(inputs, "in.lammps_2d" if engine == "lammps" else "in.liggghts_3d")
@@ -74,7 +77,9 @@ try:
 except ImportError:
     gudhi = None
 if gudhi is None:
-    print("note: python3-gudhi missing, diagram check skipped")
+    if os.environ.get("FORCESCAPE_REQUIRE_ORACLES", "") not in ("", "0"):
+        missing_oracle("python3-gudhi (import gudhi) for the diagram check")
+    print("note: python3-gudhi missing, diagram check skipped (FORCESCAPE_REQUIRE_ORACLES=1 makes this a failure)")
 else:
     import math
     frames_c = list(dem_raw.frames(contacts))

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "dem_test_util.hpp"
+#include "dem_test_util.hpp"  // also tests/support/require.hpp
 #include "forcescape/dem/classical_measures.hpp"
 #include "forcescape/dem/graph_view.hpp"
 #include "forcescape/dem/pegs2_import.hpp"
@@ -20,7 +20,7 @@ std::string pegs2_dir() {
 
 TEST(Pegs2, FramesPairsAndWalls) {
   if (!std::filesystem::exists(pegs2_dir() + "/Adjacency_list.txt"))
-    GTEST_SKIP() << "PeGS2 sample not found at " << pegs2_dir();
+    FORCESCAPE_MISSING_DATA() << "PeGS2 sample not found at " << pegs2_dir();
   const auto nets = read_pegs2(pegs2_dir() + "/particle_positions.txt", pegs2_dir() + "/Adjacency_list.txt");
   ASSERT_EQ(nets.size(), 4u);
   const std::size_t pairs[4] = {25, 26, 23, 25}, walls[4] = {8, 8, 9, 9};

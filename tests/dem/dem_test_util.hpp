@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "../support/require.hpp"
+
 namespace forcescape::dem::test {
 
 inline std::string shared_dem() { return std::string(FORCESCAPE_SHARED_DATA) + "/dem"; }
@@ -20,7 +22,7 @@ inline bool have_shared() { return std::filesystem::exists(shared_dem() + "/READ
 #define FORCESCAPE_REQUIRE_SHARED()                                                    \
   do {                                                                                 \
     if (!::forcescape::dem::test::have_shared())                                       \
-      GTEST_SKIP() << "real DEM dumps not found at " << ::forcescape::dem::test::shared_dem(); \
+      FORCESCAPE_MISSING_DATA() << "real DEM dumps not found at " << ::forcescape::dem::test::shared_dem(); \
   } while (0)
 
 // Rows of a CSV with a header, as name -> text.

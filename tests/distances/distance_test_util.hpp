@@ -1,6 +1,8 @@
 // Shared helpers for the distance tests and benchmarks: seeded diagram generators and
 // the python oracle (GUDHI / POT through /usr/bin/python3).
 #pragma once
+#include <sys/wait.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -140,8 +142,10 @@ struct OracleBatch {
   std::vector<Case> cases;
   void add(const Diagram& a, const Diagram& b, int dim, double q) { cases.push_back({a, b, dim, q}); }
 
-  // Returns false (with why set) when the oracle cannot run.
-  bool run(std::vector<double>& out, std::string& why) const {
+  // Returns false (with why set) when the oracle cannot run; `missing` is then true when
+  // it could not start for want of its python modules (exit 77), false when it failed.
+  bool run(std::vector<double>& out, std::string& why, bool* missing = nullptr) const {
+    if (missing) *missing = false;
     namespace fs = std::filesystem;
     const auto dir = fs::temp_directory_path() /
                      ("fs_dist_oracle_" + std::to_string(std::random_device{}()));
@@ -174,8 +178,10 @@ struct OracleBatch {
                             " " + in.string() + " " + res.string();
     const int rc = std::system(cmd.c_str());
     if (rc != 0) {
+      const bool absent = rc != -1 && WIFEXITED(rc) && WEXITSTATUS(rc) == 77;
+      if (missing) *missing = absent;
       why = "oracle (" + cmd + ") exited with " + std::to_string(rc) +
-            " (python3-gudhi / python3-pot missing?)";
+            (absent ? " (python3-gudhi / python3-pot / python3-numpy missing)" : "");
       fs::remove_all(dir);
       return false;
     }

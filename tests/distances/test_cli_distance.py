@@ -2,12 +2,16 @@
 """`forcescape distance` (CONTRACT.md) against POT (via gudhi.wasserstein) and GUDHI's
 exact bottleneck: random diagram CSVs with essential rows and other dims, q = 1, 2, 3, inf,
 approximate mode bounds, and bad input (one line on stderr, non-zero exit).
-Usage: test_cli_distance.py /path/to/forcescape. Exit 77 (skip) without gudhi/POT."""
+Usage: test_cli_distance.py /path/to/forcescape. Exit 77 (skip) without gudhi/POT, a
+failure instead with FORCESCAPE_REQUIRE_ORACLES=1 (tests/support/require.py)."""
 import os
 import random
 import subprocess
 import sys
 import tempfile
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from require import missing_oracle  # noqa: E402
 
 try:
     import numpy as np
@@ -15,8 +19,7 @@ try:
     import gudhi
     from gudhi.wasserstein import wasserstein_distance
 except ImportError as e:
-    print(f"skip: missing python module: {e}")
-    sys.exit(77)
+    missing_oracle(f"python3-gudhi / python3-pot / python3-numpy ({e})")
 
 exe = sys.argv[1]
 rng = random.Random(42)

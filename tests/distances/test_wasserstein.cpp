@@ -11,6 +11,7 @@
 #include <random>
 #include <vector>
 
+#include "../support/require.hpp"
 #include "distance_test_util.hpp"
 #include "forcescape/topology/cubical_persistence.hpp"
 #include "forcescape/topology/distance_series.hpp"
@@ -124,7 +125,11 @@ TEST(Wasserstein, EngineDiagramsAgreeWithPot) {
       for (double q : {1.0, 2.0, 3.0, kInf}) batch.add(a, b, dim, q);
   std::vector<double> ref;
   std::string why;
-  if (!batch.run(ref, why)) GTEST_SKIP() << why;
+  bool missing = false;
+  if (!batch.run(ref, why, &missing)) {
+    if (missing) FORCESCAPE_MISSING_ORACLE() << why;
+    FAIL() << why;
+  }
   std::size_t essentials = 0, points = 0;
   for (const auto& [a, b] : pairs)
     for (const auto& p : a.points) essentials += p.essential, ++points;
@@ -147,7 +152,11 @@ TEST(Wasserstein, AgreesWithPotExactAndGudhiBottleneck) {
   add_cases(batch);
   std::vector<double> ref;
   std::string why;
-  if (!batch.run(ref, why)) GTEST_SKIP() << why;
+  bool missing = false;
+  if (!batch.run(ref, why, &missing)) {
+    if (missing) FORCESCAPE_MISSING_ORACLE() << why;
+    FAIL() << why;
+  }
   double worst = 0;
   for (std::size_t i = 0; i < batch.cases.size(); ++i) {
     const auto& c = batch.cases[i];

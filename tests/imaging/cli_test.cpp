@@ -51,8 +51,9 @@ TEST(CliPreprocess, WritesThe8BitPngOfTheLibrary) {
 }
 
 TEST(CliPreprocess, RealFrameEqualsOpenCvPython) {
-  if (!have_step09()) GTEST_SKIP() << "real frames not found under " << step09_dir();
-  if (!python_has("cv2, numpy")) GTEST_SKIP() << "python lacks cv2/numpy";
+  if (!have_step09()) FORCESCAPE_MISSING_DATA() << "real frames not found under " << step09_dir();
+  if (!python_has("cv2, numpy"))
+    FORCESCAPE_MISSING_ORACLE() << FORCESCAPE_PYTHON << " lacks cv2/numpy (python3-opencv, python3-numpy)";
   auto dir = scratch_dir("real");
   const std::string in = step09_dir() + "/Step09-0002.jpg";
   ASSERT_EQ(run_shell(std::string(FORCESCAPE_PYTHON) + " '" + FORCESCAPE_IMAGING_ORACLE +

@@ -18,8 +18,9 @@ using namespace forcescape::imaging;
 namespace {
 
 void require_oracle() {
-  if (!have_step09()) GTEST_SKIP() << "real frames not found under " << step09_dir();
-  if (!python_has("cv2, numpy")) GTEST_SKIP() << FORCESCAPE_PYTHON << " lacks cv2/numpy";
+  if (!have_step09()) FORCESCAPE_MISSING_DATA() << "real frames not found under " << step09_dir();
+  if (!python_has("cv2, numpy"))
+    FORCESCAPE_MISSING_ORACLE() << FORCESCAPE_PYTHON << " lacks cv2/numpy (python3-opencv, python3-numpy)";
 }
 
 std::vector<std::string> step09_files() {
@@ -36,10 +37,12 @@ std::string oracle(const fs::path& out, const std::string& channel, const std::s
                     std::to_string(radius) + " --outdir '" + out.string() + "'" +
                     (gudhi ? " --gudhi" : "");
   for (auto& f : step09_files()) cmd += " '" + f + "'";
+  // The oracle's own exit status: its stdout goes to the log by a redirection, not
+  // through a pipe (`cmd | tee log` gave tee's status, 0 even when the oracle failed).
   std::string text;
   const fs::path log = out / "oracle_stdout.txt";
-  const int rc = run_shell(cmd + " 2>/dev/null | tee '" + log.string() + "'", &text);
-  EXPECT_EQ(rc, 0) << text;
+  const int rc = run_shell("{ " + cmd + " > '" + log.string() + "'; }", &text);
+  EXPECT_EQ(rc, 0) << "oracle failed (exit " << rc << "): " << cmd << "\n" << text;
   return read_text(log);
 }
 
@@ -58,7 +61,7 @@ class OracleOnStep09 : public ::testing::TestWithParam<Case> {};
 
 TEST_P(OracleOnStep09, PreprocessEqualsOpenCvPython) {
   require_oracle();
-  if (IsSkipped()) return;  // GTEST_SKIP in a helper only leaves the helper
+  if (IsSkipped() || HasFatalFailure()) return;  // a skip or failure in a helper only leaves the helper
   const Case c = GetParam();
   auto out = scratch_dir("oracle");
   oracle(out, c.channel, c.threshold, c.radius, false);
@@ -99,8 +102,8 @@ INSTANTIATE_TEST_SUITE_P(Cases, OracleOnStep09,
 
 TEST(OracleOnStep09Series, TpAndCountsEqualGudhiOnOpenCvPythonFrames) {
   require_oracle();
-  if (IsSkipped()) return;  // GTEST_SKIP in a helper only leaves the helper
-  if (!python_has("gudhi")) GTEST_SKIP() << FORCESCAPE_PYTHON << " lacks gudhi";
+  if (IsSkipped() || HasFatalFailure()) return;  // a skip or failure in a helper only leaves the helper
+  if (!python_has("gudhi")) FORCESCAPE_MISSING_ORACLE() << FORCESCAPE_PYTHON << " lacks gudhi (python3-gudhi)";
   auto out = scratch_dir("series");
   std::istringstream lines(oracle(out, "green", "p90", 2, true));
   ImageSeriesOptions o;

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <string>
 
+#include "../support/require.hpp"
 #include "forcescape/imaging/image_io.hpp"
 
 namespace fs = std::filesystem;
