@@ -40,6 +40,7 @@ add_library(forcescape_version INTERFACE)
 target_include_directories(forcescape_version INTERFACE ${CMAKE_BINARY_DIR}/generated)
 
 # ---- Modules ------------------------------------------------------------------
+add_subdirectory(common)             # internal, header-only: thread pool, out-of-memory error
 add_subdirectory(topology)           # the persistence engine: std only
 add_subdirectory(io)                 # text formats, errors, logging
 add_subdirectory(correlate)          # time series: lag correlation, events

@@ -22,12 +22,12 @@
 #include <cstdlib>
 #include <new>
 #include <stdexcept>
-#include <thread>
 #include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "cubical_internal.hpp"
+#include "forcescape/common/parallel.hpp"
 #include "huge_pages.hpp"
 
 namespace forcescape::topology::detail {
@@ -509,10 +509,10 @@ void cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
     }
   };
   if (want0 && want1 && parallel) {
-    std::thread t(primal);  // its thread-local scratch goes with the thread
-    dual();
+    // A helper thread's thread-local scratch goes with the thread; the caller's is
+    // released below. A failure in either pass (bad_alloc) reaches the caller.
+    common::parallel_invoke(2u, primal, dual);
     release();
-    t.join();
   } else {
     if (want0) primal();
     if (want1) dual();

@@ -23,12 +23,14 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
-#include <thread>
+#include <functional>
 #include <type_traits>
 #include <vector>
 
 #include "cubical_internal.hpp"
 #include "huge_pages.hpp"
+#include "forcescape/common/out_of_memory.hpp"
+#include "forcescape/common/parallel.hpp"
 #include "forcescape/topology/cubical_persistence.hpp"
 
 namespace forcescape::topology {
@@ -295,20 +297,17 @@ Diagram compute(const GridView<T>& g, const CubicalOptions& opt) {
   const bool want_mid = three_d && opt.dims.has(1);
   const unsigned jobs = unsigned(want0) + unsigned(want_top) + unsigned(want_mid);
   const bool parallel = opt.threads != 1 && jobs > 1 && g.size() >= (1 << 16);
-  std::vector<std::thread> workers;
-  auto run = [&](auto&& f) {
-    if (parallel)
-      workers.emplace_back(f);
-    else
-      f();
-  };
-  if (want0) run([&] { eng.primal(primal_off, p0); });
-  if (want_top) run([&] { eng.dual(dual_off, dual_dim, ptop); });
-  // The middle dimension of a 3D grid needs the cubical complex itself.
-  if (want_mid)
-    cubical_h1_3d(order, rank, L, [&](std::uint32_t p) { return eng.value(p); }, top_cells,
-                  opt.floor, p1);
-  for (auto& w : workers) w.join();
+  // Tasks longest first (3D dim 1 is the reduction), so that two threads balance.
+  std::vector<std::function<void()>> tasks;
+  if (want_mid)  // the middle dimension of a 3D grid needs the cubical complex itself
+    tasks.emplace_back([&] {
+      cubical_h1_3d(order, rank, L, [&](std::uint32_t p) { return eng.value(p); }, top_cells,
+                    opt.floor, p1);
+    });
+  if (want0) tasks.emplace_back([&] { eng.primal(primal_off, p0); });
+  if (want_top) tasks.emplace_back([&] { eng.dual(dual_off, dual_dim, ptop); });
+  common::parallel_for(tasks.size(), !parallel ? 1u : opt.threads == 0 ? jobs : opt.threads,
+                       [&](std::size_t i) { tasks[i](); });
   dg.points.reserve(p0.size() + ptop.size() + p1.size());
   dg.points.insert(dg.points.end(), p0.begin(), p0.end());
   dg.points.insert(dg.points.end(), p1.begin(), p1.end());
@@ -317,20 +316,50 @@ Diagram compute(const GridView<T>& g, const CubicalOptions& opt) {
   return dg;
 }
 
+// Rough peak of compute() in bytes, from the measured peaks (docs/benchmarks-topology.md:
+// 2048^2 frame, dims 0,1: ~36 B/pixel, dims 0: ~21; 128^3 and 256^3, dims 0,1,2:
+// ~33 B/voxel): the 2D path ~20 B/pixel per pass (labels, candidates, saddle records,
+// points); the reference/3D path 8 B/cell (order, rank) + 4 per union-find pass +
+// ~20 for the 3D dim-1 reduction.
+template <class T>
+double estimate_bytes(const GridView<T>& g, const CubicalOptions& opt) {
+  const double n = static_cast<double>(g.nx) * static_cast<double>(g.ny) * static_cast<double>(g.nz);
+  const bool three_d = g.nz > 1;
+  const int top = three_d ? 3 : 2;
+  const int passes = int(opt.dims.has(0)) + int(opt.dims.has(top - 1));
+  if (!three_d && !opt.reference_algorithm) return n * 20.0 * passes;
+  const double cells = static_cast<double>(g.nx + 2) * static_cast<double>(g.ny + 2) *
+                       (three_d ? static_cast<double>(g.nz + 2) : 1.0);
+  return cells * (8.0 + 4.0 * passes + (three_d && opt.dims.has(1) ? 20.0 : 0.0));
+}
+
+// compute(), with an out-of-memory failure (in any pass, on any thread) said as one line:
+// what was being built and about how much it needs.
+template <class T>
+Diagram compute_reporting(const GridView<T>& g, const CubicalOptions& opt) {
+  try {
+    return compute(g, opt);
+  } catch (const std::bad_alloc& e) {
+    std::string what = "the cubical complex of " + std::to_string(g.nx) + "x" + std::to_string(g.ny);
+    what += g.nz > 1 ? "x" + std::to_string(g.nz) + " voxels" : " pixels";
+    common::rethrow_out_of_memory(e, what, estimate_bytes(g, opt));
+  }
+}
+
 }  // namespace
 }  // namespace detail
 
 Diagram cubical_persistence(GridView<std::uint8_t> g, const CubicalOptions& o) {
-  return detail::compute(g, o);
+  return detail::compute_reporting(g, o);
 }
 Diagram cubical_persistence(GridView<std::uint16_t> g, const CubicalOptions& o) {
-  return detail::compute(g, o);
+  return detail::compute_reporting(g, o);
 }
 Diagram cubical_persistence(GridView<float> g, const CubicalOptions& o) {
-  return detail::compute(g, o);
+  return detail::compute_reporting(g, o);
 }
 Diagram cubical_persistence(GridView<double> g, const CubicalOptions& o) {
-  return detail::compute(g, o);
+  return detail::compute_reporting(g, o);
 }
 
 }  // namespace forcescape::topology

@@ -1,13 +1,13 @@
 // Distance series (frame t vs t + stride) and symmetric pairwise matrices over a window.
 // Each frame is prepared once (points of the dim merged into multiplicities, kd-tree);
-// matrices compute every unordered pair once, split statically over threads so the
-// output does not depend on the thread count.
+// matrices compute every unordered pair once (common::parallel_for; each pair writes its
+// own cells, so the output does not depend on the thread count).
 #include "forcescape/topology/distance_series.hpp"
 
 #include <algorithm>
 #include <stdexcept>
-#include <thread>
 
+#include "forcescape/common/parallel.hpp"
 #include "forcescape/topology/wasserstein_detail.hpp"
 
 namespace forcescape::topology {
@@ -79,23 +79,12 @@ DistanceMatrix distance_matrix(std::span<const Diagram> frames, int dim,
   DistanceMatrix m;
   m.n = n;
   m.values.assign(n * n, DistanceResult{});
-  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(1, pairs.size())));
-  auto work = [&](unsigned w) {
-    for (std::size_t k = w; k < pairs.size(); k += threads) {
-      const auto [i, j] = pairs[k];
-      auto r = detail::distance(prep[i], prep[j], opt);
-      if (!particles.empty()) r = normalised(r, particles[i], particles[j]);
-      m.values[i * n + j] = m.values[j * n + i] = r;
-    }
-  };
-  if (threads == 1) {
-    work(0);
-  } else {
-    std::vector<std::thread> pool;
-    for (unsigned w = 0; w < threads; ++w) pool.emplace_back(work, w);
-    for (auto& t : pool) t.join();
-  }
+  common::parallel_for(pairs.size(), threads, [&](std::size_t k) {
+    const auto [i, j] = pairs[k];
+    auto r = detail::distance(prep[i], prep[j], opt);
+    if (!particles.empty()) r = normalised(r, particles[i], particles[j]);
+    m.values[i * n + j] = m.values[j * n + i] = r;
+  });
   return m;
 }
 

@@ -40,6 +40,7 @@
 #include <string>
 #include <vector>
 
+#include "forcescape/common/out_of_memory.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
 
 #if defined(__linux__)
@@ -308,7 +309,7 @@ Rank reduce_column(Workspace& ws, V& col, V& len) {
 
 }  // namespace
 
-Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
+static Diagram flag_persistence_unreported(const WeightedGraph& g, const FlagOptions& opt) {
   const std::size_t m_all = g.edges.size();
   if (m_all >= kNone) throw std::length_error("flag persistence: too many edges");
   // ---- validation: per-edge checks, the largest id ----
@@ -627,6 +628,20 @@ Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
     k = e;
   }
   return dg;
+}
+
+// An out-of-memory failure said as one line: what was being built (the number of
+// triangles and tetrahedra is not known before they are enumerated: no estimate).
+Diagram flag_persistence(const WeightedGraph& g, const FlagOptions& opt) {
+  try {
+    return flag_persistence_unreported(g, opt);
+  } catch (const std::bad_alloc& e) {
+    std::string dims;
+    for (int d = 0; d < 32; ++d)
+      if (opt.dims.has(d)) dims += (dims.empty() ? "" : ",") + std::to_string(d);
+    common::rethrow_out_of_memory(
+        e, "the flag complex of " + std::to_string(g.edges.size()) + " edges (dims " + dims + ")", 0);
+  }
 }
 
 }  // namespace forcescape::topology

@@ -26,8 +26,9 @@ struct CubicalOptions {
   DimSet dims{0, 1};
   Connectivity connectivity = Connectivity::top_cells;
   double floor = 0;  // values below the floor never enter; classes alive at it are essential
-  // Worker threads for one grid (0 = up to 2: the dim-0 pass and the dual pass run side
-  // by side). Results are identical for any value.
+  // Worker threads for one grid (0 = one per pass: the dim-0 pass, the dual pass and, in
+  // 3D, the dim-1 reduction run side by side; grids under 2^16 cells run serially).
+  // Results are identical for any value; a pass's exception reaches the caller.
   unsigned threads = 0;
   // Testing aid: use the plain union-find over all sorted cells instead of the 2D
   // raster-scan fast path. Both give identical diagrams.
