@@ -16,10 +16,12 @@
 #include <string>
 #include <vector>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "forcescape/common/out_of_memory.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/version.hpp"
 
@@ -150,8 +152,19 @@ int main(int argc, char** argv) {
     } catch (const forcescape::io::InputError& e) {
       std::fprintf(stderr, "forcescape %s: %s\n", c.name, e.what());
       return 1;
-    } catch (const std::bad_alloc&) {
-      std::fprintf(stderr, "forcescape %s: out of memory\n", c.name);
+    } catch (const std::bad_alloc& e) {
+      // One line: the input (the first argument naming a file, not --out's), and what
+      // was being built when the engine says so (forcescape::common::OutOfMemory).
+      const char* input = nullptr;
+      for (std::size_t i = 0; i < rest.size() && !input; ++i) {
+        struct stat st {};
+        if (rest[i].rfind("-", 0) != 0 && (i == 0 || rest[i - 1] != "--out") &&
+            stat(rest[i].c_str(), &st) == 0 && S_ISREG(st.st_mode))
+          input = rest[i].c_str();
+      }
+      const bool said = dynamic_cast<const forcescape::common::OutOfMemory*>(&e) != nullptr;
+      std::fprintf(stderr, "forcescape %s: %s%s%s\n", c.name, input ? input : "", input ? ": " : "",
+                   said ? e.what() : "out of memory");
       return 1;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "forcescape %s: %s\n", c.name, e.what());
