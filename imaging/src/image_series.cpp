@@ -18,12 +18,13 @@
 #include <ostream>
 #include <set>
 #include <stdexcept>
-#include <thread>
 
 #include <time.h>
 
 #include <opencv2/core.hpp>
 
+#include "forcescape/common/out_of_memory.hpp"
+#include "forcescape/common/parallel.hpp"
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/io/log.hpp"
@@ -66,10 +67,13 @@ class OpenCvThreadsGuard {
   int saved_;
 };
 
-int resolve_threads(int t) {
-  if (t > 0) return t;
-  const unsigned h = std::thread::hardware_concurrency();
-  return h == 0 ? 1 : static_cast<int>(h);
+int resolve_threads(int t) { return static_cast<int>(common::thread_count(t)); }
+
+// What a frame's failure says: an OutOfMemory says what it was building.
+std::string error_text(const std::exception& e) {
+  if (dynamic_cast<const std::bad_alloc*>(&e) && !dynamic_cast<const common::OutOfMemory*>(&e))
+    return "out of memory";
+  return e.what();
 }
 
 std::set<std::int64_t> preview_indices(std::int64_t n, int count) {
@@ -119,6 +123,7 @@ class Runner {
   void global_range_pass();
   void worker();
   FrameWork process(std::int64_t i, const GreyImage& img);
+  void stop_workers();
   void stop_and_join();
   bool fetchable() const {
     return next_fetch_ < end_ && next_fetch_ < next_emit_ + window_ &&
@@ -141,18 +146,24 @@ class Runner {
   // event that happens while it is writing a row (mu_ released) is never missed.
   std::uint64_t events_ = 0;
   StageTimes stage_;
-  std::vector<std::thread> workers_;
+  // Set (under mu_) when an exception escaped a worker's own handling (out of memory in
+  // the bookkeeping): the main loop stops and workers_.join() rethrows it.
+  bool worker_failed_ = false;
+  common::ThreadGroup workers_;
 };
 
-void Runner::stop_and_join() {
+void Runner::stop_workers() {
   {
     std::lock_guard<std::mutex> lk(mu_);
     stop_ = true;
   }
   work_cv_.notify_all();
-  for (auto& t : workers_)
-    if (t.joinable()) t.join();
-  workers_.clear();
+}
+
+// Joins the workers and rethrows the exception of the lowest one that failed.
+void Runner::stop_and_join() {
+  stop_workers();
+  workers_.join();
 }
 
 FrameWork Runner::process(std::int64_t i, const GreyImage& img) {
@@ -229,7 +240,7 @@ void Runner::worker() {
         for (int dim = 0; dim < 2; ++dim)
           if (opt_.cubical.dims.has(dim)) v[dim] = topology::wasserstein(*job.a, *job.b, dim, wo).value;
       } catch (const std::exception& e) {
-        err = e.what();
+        err = error_text(e);
       }
       const double dt = thread_cpu_seconds() - t0;
       lk.lock();
@@ -261,7 +272,7 @@ void Runner::worker() {
     } catch (const io::InputError& e) {
       err = e.what();
     } catch (const std::exception& e) {
-      err = frame_error(src_, i, e.what());
+      err = frame_error(src_, i, error_text(e));
     }
     const double t_decode = thread_cpu_seconds() - t0;
     if (sequential) {
@@ -286,7 +297,7 @@ void Runner::worker() {
       } catch (const io::InputError& e) {
         err = e.what();
       } catch (const std::exception& e) {
-        err = frame_error(src_, i, e.what());
+        err = frame_error(src_, i, error_text(e));
       }
     }
     img.reset();
@@ -350,11 +361,9 @@ void Runner::global_range_pass() {
       }
     }
   };
-  std::vector<std::thread> pool;
+  // n workers, each running body() until the frames run out (the caller is one).
   const int n = src_.random_access() ? resolve_threads(opt_.threads) : 1;
-  for (int k = 1; k < n; ++k) pool.emplace_back(body);
-  body();
-  for (auto& t : pool) t.join();
+  common::parallel_for(static_cast<std::size_t>(n), n, [&](std::size_t) { body(); });
   Range r;
   if (!seen.empty()) {
     const Entry first = seen.begin()->second;
@@ -396,17 +405,43 @@ SeriesSummary Runner::run() {
 
   std::optional<io::Progress> progress;
   if (opt_.progress) progress.emplace("series", end_ == kNoEnd ? -1 : end_);
-  for (int k = 0; k < sum.threads; ++k) workers_.emplace_back([this] { worker(); });
-  struct JoinGuard {
+  struct JoinGuard {  // on any exit: stop and join (a worker's error is then not news)
     Runner* r;
-    ~JoinGuard() { r->stop_and_join(); }
+    ~JoinGuard() {
+      r->stop_workers();
+      try {
+        r->workers_.join();
+      } catch (...) {
+      }
+    }
   } guard{this};
+  workers_.start(static_cast<unsigned>(sum.threads), [this](unsigned) {
+    try {
+      worker();
+    } catch (...) {
+      {
+        std::lock_guard<std::mutex> lk(mu_);
+        worker_failed_ = true;
+        stop_ = true;
+        ++events_;
+      }
+      main_cv_.notify_all();
+      work_cv_.notify_all();
+      throw;  // kept by workers_, rethrown by its join()
+    }
+  });
 
   std::shared_ptr<const topology::Diagram> prev_good;
   std::int64_t first_w = -1, first_h = -1;
   std::int64_t first_good = -1;
   std::unique_lock<std::mutex> lk(mu_);
   for (;;) {
+    if (worker_failed_) {
+      lk.unlock();
+      if (progress) progress->finish();
+      stop_and_join();  // rethrows the worker's exception
+      throw std::logic_error("series: a worker failed without an exception");
+    }
     const std::uint64_t seen = events_;
     // Resolve finished frames in order.
     for (auto it = slots_.find(next_resolve_);

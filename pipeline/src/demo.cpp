@@ -4,13 +4,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <atomic>
-#include <exception>
-#include <mutex>
-#include <thread>
+#include <algorithm>
 
+#include "forcescape/common/parallel.hpp"
 #include "forcescape/imaging/image_io.hpp"
 #include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/io/output_file.hpp"
 #include "forcescape/synthetic/packing.hpp"
 #include "forcescape/synthetic/photoelastic.hpp"
 #include "forcescape/synthetic/slider.hpp"
@@ -103,47 +102,33 @@ DemoInputs write_demo_inputs(const std::string& dir, const DemoOptions& o) {
     if (e.path().extension() == ".png" && e.path().filename().string().rfind("frame_", 0) == 0)
       fs::remove(e.path());
 
-  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  std::atomic<std::int64_t> next{0};
-  std::exception_ptr error;
-  std::mutex m;
-  auto work = [&] {
-    for (std::int64_t t; (t = next.fetch_add(1)) < o.frames;) {
-      try {
-        auto f = synthetic::slider_frame(packing, rec, t, fo);
-        imaging::GreyImage g;
-        g.width = f.width;
-        g.height = f.height;
-        g.bits = 8;
-        g.u8 = std::move(f.pixels);
-        char name[32];
-        std::snprintf(name, sizeof name, "frame_%04lld.png", static_cast<long long>(t));
-        imaging::write_png((fs::path(out.frames_dir) / name).string(), g);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(m);
-        if (!error) error = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int i = 1; i < threads; ++i) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  common::parallel_for(static_cast<std::size_t>(std::max<std::int64_t>(o.frames, 0)), o.threads,
+                       [&](std::size_t t) {
+                         auto f = synthetic::slider_frame(packing, rec, static_cast<std::int64_t>(t), fo);
+                         imaging::GreyImage g;
+                         g.width = f.width;
+                         g.height = f.height;
+                         g.bits = 8;
+                         g.u8 = std::move(f.pixels);
+                         char name[32];
+                         std::snprintf(name, sizeof name, "frame_%04lld.png", static_cast<long long>(t));
+                         imaging::write_png((fs::path(out.frames_dir) / name).string(), g);
+                       });
 
   {
-    std::ofstream csv(out.signals_csv, std::ios::binary);
+    io::OutputFile f(out.signals_csv);
+    auto& csv = f.stream();
     csv << "time,force,velocity,position,activity\n";
     for (std::size_t k = 0; k < rec.time.size(); ++k)
       csv << io::format_double(rec.time[k]) << ',' << io::format_double(rec.force[k]) << ','
           << io::format_double(rec.velocity[k]) << ',' << io::format_double(rec.position[k]) << ','
           << io::format_double(rec.activity[k]) << '\n';
-    if (!csv) throw std::runtime_error(out.signals_csv + ": cannot write");
+    f.commit();
   }
   {
-    std::ofstream toml(out.description, std::ios::binary);
-    toml << kDescription;
-    if (!toml) throw std::runtime_error(out.description + ": cannot write");
+    io::OutputFile toml(out.description);
+    toml.write(kDescription);
+    toml.commit();
   }
   return out;
 }
