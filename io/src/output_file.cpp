@@ -36,26 +36,28 @@ mode_t process_umask() {
 
 }  // namespace
 
-// A 64 KB buffer in front of write(2); remembers the errno of the first failed write.
+// A 64 KB buffer in front of write(2). A failed write throws OutputError from here: the
+// stream rethrows it (badbit is in its exceptions()), so a writer on std::ostream stops
+// at the first failed write with the file and the reason, whatever it checks itself.
 class OutputFile::Buf : public std::streambuf {
  public:
-  std::string target;  // where the bytes end up (a symlink resolved)
-  std::string temp;    // the temporary beside it; empty: written in place
-  int fd = -1;
-  bool own_fd = true;  // false for stdout
-  int err = 0;
+  std::string name;         // for messages: the path as given, or "standard output"
+  std::string target;       // where the bytes end up (a symlink resolved)
+  std::string temp;         // the temporary beside it; empty: written in place
+  int fd = -1;              // -1 after commit: a later write fails (EBADF)
+  bool own_fd = true;       // false for stdout
 
-  Buf() { setp(buf_, buf_ + kSize); }
+  explicit Buf(const std::string& n) : name(n) { setp(buf_, buf_ + kSize); }
 
-  bool drain() {
-    const bool ok = write_all(pbase(), static_cast<std::size_t>(pptr() - pbase()));
+  void drain() {
+    const auto n = static_cast<std::size_t>(pptr() - pbase());
     setp(buf_, buf_ + kSize);
-    return ok;
+    write_all(buf_, n);
   }
 
  protected:
   int_type overflow(int_type c) override {
-    if (!drain()) return traits_type::eof();
+    drain();
     if (!traits_type::eq_int_type(c, traits_type::eof())) {
       *pptr() = traits_type::to_char_type(c);
       pbump(1);
@@ -64,36 +66,36 @@ class OutputFile::Buf : public std::streambuf {
   }
   std::streamsize xsputn(const char* s, std::streamsize n) override {
     if (n > epptr() - pptr()) {
-      if (!drain()) return 0;
-      if (n >= static_cast<std::streamsize>(kSize))  // big pieces go straight through
-        return write_all(s, static_cast<std::size_t>(n)) ? n : 0;
+      drain();
+      if (n >= static_cast<std::streamsize>(kSize)) {  // big pieces go straight through
+        write_all(s, static_cast<std::size_t>(n));
+        return n;
+      }
     }
     std::memcpy(pptr(), s, static_cast<std::size_t>(n));
     pbump(static_cast<int>(n));
     return n;
   }
-  int sync() override { return drain() ? 0 : -1; }
+  int sync() override {
+    drain();
+    return 0;
+  }
 
  private:
   static constexpr std::size_t kSize = 1 << 16;
-  bool write_all(const char* p, std::size_t n) {
-    if (err != 0) return false;
+  void write_all(const char* p, std::size_t n) {
     while (n > 0) {
       const ssize_t k = ::write(fd, p, n);
       if (k < 0 && errno == EINTR) continue;
-      if (k <= 0) {
-        err = k < 0 ? errno : EIO;
-        return false;
-      }
+      if (k <= 0) throw OutputError::at(name, "write failed", k < 0 ? errno : EIO);
       p += k;
       n -= static_cast<std::size_t>(k);
     }
-    return true;
   }
   char buf_[kSize];
 };
 
-OutputFile::OutputFile(std::string path) : path_(std::move(path)), buf_(std::make_unique<Buf>()) {
+OutputFile::OutputFile(std::string path) : path_(std::move(path)), buf_(std::make_unique<Buf>(path_ == "-" ? "standard output" : path_)) {
   Buf& b = *buf_;
   if (path_ == "-") {
     std::fflush(stdout);  // what was printf'd before comes first
@@ -126,6 +128,7 @@ OutputFile::OutputFile(std::string path) : path_(std::move(path)), buf_(std::mak
     }
   }
   stream_ = std::make_unique<std::ostream>(buf_.get());
+  stream_->exceptions(std::ios::badbit);
 }
 
 OutputFile::~OutputFile() {
@@ -136,27 +139,18 @@ OutputFile::~OutputFile() {
 
 std::ostream& OutputFile::stream() { return *stream_; }
 
-void OutputFile::write(std::string_view bytes) {
-  buf_->sputn(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  check();
-}
-
-void OutputFile::check() const {
-  if (buf_->err != 0 || !*stream_) throw OutputError::at(path_, "write failed", buf_->err);
-}
+void OutputFile::write(std::string_view bytes) { stream_->write(bytes.data(), static_cast<std::streamsize>(bytes.size())); }
 
 void OutputFile::commit() {
   Buf& b = *buf_;
   if (b.fd < 0) return;  // committed already
-  check();
-  if (!b.drain()) throw OutputError::at(path_, "write failed", b.err);
+  b.drain();
   // fsync before the rename: after a power cut the name holds either the old or the
   // whole new content, never a file whose blocks were not written yet.
-  if (!b.temp.empty() && ::fsync(b.fd) != 0) throw OutputError::at(path_, "cannot sync to disk", errno);
+  if (!b.temp.empty() && ::fsync(b.fd) != 0) throw OutputError::at(b.name, "cannot sync to disk", errno);
   const int fd = b.fd;
-  b.fd = -1;
-  b.err = EBADF;  // nothing more can be written
-  if (b.own_fd && ::close(fd) != 0) throw OutputError::at(path_, "cannot close", errno);
+  b.fd = -1;  // nothing more can be written
+  if (b.own_fd && ::close(fd) != 0) throw OutputError::at(b.name, "cannot close", errno);
   if (!b.temp.empty()) {
     if (::rename(b.temp.c_str(), b.target.c_str()) != 0)
       throw OutputError::at(path_, "cannot replace it with the new file", errno);

@@ -41,10 +41,9 @@ class OutputFile {
 
   // Writes now or buffers (64 KB); throws OutputError at the first failed write.
   void write(std::string_view bytes);
-  // For writers on std::ostream; a failed write sets badbit and is thrown by the next
-  // write(), check() or commit().
+  // For writers on std::ostream: the same buffer, the same OutputError at the first
+  // failed write (rethrown by the stream).
   std::ostream& stream();
-  void check() const;
   // Flush, fsync, close and rename over the target (in-place outputs: flush and close;
   // stdout is flushed only). Throws OutputError; afterwards nothing more can be written.
   void commit();
