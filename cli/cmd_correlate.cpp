@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <optional>
 #include <span>
@@ -26,6 +25,7 @@
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/io/log.hpp"
+#include "forcescape/io/output_file.hpp"
 
 namespace forcescape::cli {
 
@@ -37,26 +37,16 @@ using io::InputError;
 
 // ---- shared pieces -------------------------------------------------------------------
 
-// Results go to --out F, or stdout. Written in one piece at the end, so a failed run
-// leaves no half-written file behind.
-void write_output(const Args& a, const std::string& text) {
-  if (auto f = a.get("out")) {
-    std::ofstream o(*f, std::ios::binary);
-    if (!o) throw InputError(*f + ": cannot open for writing");
-    o << text;
-    if (!o.flush()) throw InputError(*f + ": write failed");
-  } else {
-    std::fwrite(text.data(), 1, text.size(), stdout);
-    if (std::fflush(stdout) != 0) throw std::runtime_error("write to stdout failed");
-  }
+// Written in one piece at the end (aside, then renamed: io/output_file.hpp), so a failed
+// run leaves the previous file, or none.
+void write_file(const std::string& path, const std::string& text) {
+  io::OutputFile o(path);
+  o.write(text);
+  o.commit();
 }
 
-void write_file(const std::string& path, const std::string& text) {
-  std::ofstream o(path, std::ios::binary);
-  if (!o) throw InputError(path + ": cannot open for writing");
-  o << text;
-  if (!o.flush()) throw InputError(path + ": write failed");
-}
+// Results go to --out F, or stdout.
+void write_output(const Args& a, const std::string& text) { write_file(a.get_or("out", "-"), text); }
 
 std::string num(double x) { return std::isnan(x) ? std::string() : format_double(x); }
 

@@ -3,8 +3,6 @@
 // OpenCV, so only the full binary has it), `diagram dem` in cmd_diagram_dem.cpp; main.cpp
 // dispatches on the input kind.
 #include <cstdio>
-#include <fstream>
-#include <iostream>
 
 #include "args.hpp"
 #include "commands.hpp"
@@ -12,6 +10,7 @@
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/edge_list_csv.hpp"
 #include "forcescape/io/error.hpp"
+#include "forcescape/io/output_file.hpp"
 #include "forcescape/io/log.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
 #include "forcescape/topology/measures.hpp"
@@ -61,13 +60,9 @@ topology::DimSet parse_diagram_dims(const Args& a, int max_dim) {
 }
 
 void write_diagram_out(const Args& a, const topology::Diagram& d, const io::LocationColumns* loc) {
-  if (auto path = a.get("out")) {
-    std::ofstream f(*path, std::ios::binary);
-    if (!f) throw io::InputError::at(*path, "cannot open for writing");
-    io::write_diagram_csv(f, d, loc);
-  } else {
-    io::write_diagram_csv(std::cout, d, loc);
-  }
+  io::OutputFile f(a.get_or("out", "-"));
+  io::write_diagram_csv(f.stream(), d, loc);
+  f.commit();
 }
 
 void print_diagram_summary(const topology::Diagram& d, topology::DimSet dims) {

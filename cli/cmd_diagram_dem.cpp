@@ -2,8 +2,6 @@
 // LAMMPS/LIGGGHTS dump pair (CONTRACT.md). Every contact is an edge, weight = magnitude
 // of the chosen force; vertices = particles at their strongest contact.
 #include <cstdio>
-#include <fstream>
-#include <iostream>
 #include <stdexcept>
 
 #include "args.hpp"
@@ -15,6 +13,7 @@
 #include "forcescape/dem/source_options.hpp"
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/error.hpp"
+#include "forcescape/io/output_file.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
 #include "forcescape/topology/measures.hpp"
 
@@ -134,13 +133,9 @@ int cmd_diagram_dem(const Argv& argv) {
       }
     }
   };
-  if (auto path = a.get("out")) {
-    std::ofstream f(*path, std::ios::binary);
-    if (!f) throw io::InputError::at(*path, "cannot open for writing");
-    io::write_diagram_csv(f, d, &loc);
-  } else {
-    io::write_diagram_csv(std::cout, d, &loc);
-  }
+  io::OutputFile f(a.get_or("out", "-"));
+  io::write_diagram_csv(f.stream(), d, &loc);
+  f.commit();
   if (a.flag("summary")) {
     std::fprintf(stderr, "timestep %lld: %zu particles, %zu contacts, %zu edges\n",
                  static_cast<long long>(net.timestep), net.particles.size(), net.contacts.size(),

@@ -12,6 +12,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "dem_options.hpp"
+#include "frame_loop.hpp"
 #include "forcescape/dem/classical_measures.hpp"
 #include "forcescape/dem/contact_detection.hpp"
 #include "forcescape/dem/csv_import.hpp"
@@ -23,6 +24,8 @@
 #include "forcescape/dem/source_options.hpp"
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/error.hpp"
+#include "forcescape/io/interrupt.hpp"
+#include "forcescape/io/output_file.hpp"
 #include "forcescape/io/log.hpp"
 
 namespace forcescape::cli {
@@ -87,29 +90,6 @@ pegs2: PeGS2 force solutions; each disk-disk contact (listed from both sides) is
 )";
 
 std::string num(double x) { return std::isfinite(x) ? io::format_double(x) : std::string(); }
-
-class Out {
- public:
-  explicit Out(const std::optional<std::string>& path) {
-    if (path) {
-      f_ = std::fopen(path->c_str(), "wb");
-      if (!f_) throw io::InputError::at(*path, "cannot open for writing");
-      own_ = true;
-    } else {
-      f_ = stdout;
-    }
-  }
-  ~Out() {
-    if (own_) std::fclose(f_);
-  }
-  void put(const std::string& s) {
-    if (std::fwrite(s.data(), 1, s.size(), f_) != s.size()) throw std::runtime_error("write failed");
-  }
-
- private:
-  std::FILE* f_;
-  bool own_ = false;
-};
 
 }  // namespace
 
@@ -226,7 +206,7 @@ int cmd_measures(const Argv& argv) {
       return true;
     };
   }
-  Out out(a.get("out"));
+  io::OutputFile out(a.get_or("out", "-"));
   const bool slab_tp = a.flag("slab-tp");
   if (slab_tp && slabs == 0) throw UsageError("--slab-tp needs --slabs N");
   topology::WeightedGraph slab_graph;
@@ -241,7 +221,7 @@ int cmd_measures(const Argv& argv) {
     head += s + "n_particles" + s + "n_contacts" + s + "mean_fn" + s + "coordination";
     if (slab_tp) head += s + "tp0" + s + "tp1";
   }
-  out.put(head + "\n");
+  out.write(head + "\n");
 
   auto cur = std::make_unique<dem::ContactNetwork>();
   auto nxt = std::make_unique<dem::ContactNetwork>();
@@ -259,71 +239,78 @@ int cmd_measures(const Argv& argv) {
     }
     return true;
   };
-  bool have = next(*cur);
+  const std::atomic<bool>* stop = io::install_interrupt_handler();
+  std::int64_t rows = 0;
   std::string row;
-  while (have) {
-    const bool more = next(*nxt);
-    const dem::StaticMeasures m = dem::static_measures(*cur, mo);
-    dem::DynamicMeasures d;
-    if (more) d = dem::dynamic_measures(*cur, *nxt);
-    row.clear();
-    auto add = [&row](const std::string& s) {
-      row += ',';
-      row += s;
-    };
-    row += std::to_string(cur->timestep);
-    add(std::to_string(m.n_particles));
-    add(std::to_string(m.n_contacts));
-    add(num(m.mean_fn));
-    add(num(m.mean_ft));
-    add(num(m.mean_ft_over_fn));
-    add(num(m.coordination));
-    add(num(m.median_ft_over_fn));
-    add(std::to_string(m.n_tensile));
-    add(num(m.sliding_fraction));
-    add(num(m.mobile_ratio));
-    add(std::to_string(m.n_wall_contacts));
-    add(num(m.z_grains));
-    add(std::to_string(m.n_rattlers));
-    add(num(m.c_star));
-    add(num(m.ke_trans));
-    add(num(m.ke_rot));
-    add(num(m.pe_grav));
-    add(num(m.pe_elastic));
-    for (double s : m.stress) add(num(s));
-    add(num(m.pressure));
-    add(num(m.pressure_kinetic));
-    add(num(m.volume_fraction));
-    add(num(m.speed_mean));
-    add(num(m.speed_std));
-    add(num(d.broken_ratio));
-    add(num(d.mean_fn_broken));
-    add(num(d.percolation_lr));
-    add(num(d.percolation_tb));
-    if (slabs > 0) {
-      const dem::SlabMeasures s = dem::slab_measures(*cur, axis, slabs);
-      for (int k = 0; k < slabs; ++k) {
-        const auto b = static_cast<std::size_t>(k);
-        add(std::to_string(s.n_particles[b]));
-        add(std::to_string(s.n_contacts[b]));
-        add(num(s.mean_fn[b]));
-        add(num(s.coordination[b]));
-        if (slab_tp) {
-          dem::graph_view(*cur, {}, s.contacts[b], slab_graph);
-          const topology::Diagram dg = topology::flag_persistence(slab_graph);
-          const double np = static_cast<double>(s.n_particles[b]);
-          add(num(s.n_particles[b] ? topology::total_persistence(dg, 0) / np : dem::kNaN));
-          add(num(s.n_particles[b] ? topology::total_persistence(dg, 1) / np : dem::kNaN));
+  keep_rows_on_error(out, [&] {
+    bool have = next(*cur);
+    while (have && !*stop) {
+      const bool more = next(*nxt);
+      const dem::StaticMeasures m = dem::static_measures(*cur, mo);
+      dem::DynamicMeasures d;
+      if (more) d = dem::dynamic_measures(*cur, *nxt);
+      row.clear();
+      auto add = [&row](const std::string& s) {
+        row += ',';
+        row += s;
+      };
+      row += std::to_string(cur->timestep);
+      add(std::to_string(m.n_particles));
+      add(std::to_string(m.n_contacts));
+      add(num(m.mean_fn));
+      add(num(m.mean_ft));
+      add(num(m.mean_ft_over_fn));
+      add(num(m.coordination));
+      add(num(m.median_ft_over_fn));
+      add(std::to_string(m.n_tensile));
+      add(num(m.sliding_fraction));
+      add(num(m.mobile_ratio));
+      add(std::to_string(m.n_wall_contacts));
+      add(num(m.z_grains));
+      add(std::to_string(m.n_rattlers));
+      add(num(m.c_star));
+      add(num(m.ke_trans));
+      add(num(m.ke_rot));
+      add(num(m.pe_grav));
+      add(num(m.pe_elastic));
+      for (double s : m.stress) add(num(s));
+      add(num(m.pressure));
+      add(num(m.pressure_kinetic));
+      add(num(m.volume_fraction));
+      add(num(m.speed_mean));
+      add(num(m.speed_std));
+      add(num(d.broken_ratio));
+      add(num(d.mean_fn_broken));
+      add(num(d.percolation_lr));
+      add(num(d.percolation_tb));
+      if (slabs > 0) {
+        const dem::SlabMeasures s = dem::slab_measures(*cur, axis, slabs);
+        for (int k = 0; k < slabs; ++k) {
+          const auto b = static_cast<std::size_t>(k);
+          add(std::to_string(s.n_particles[b]));
+          add(std::to_string(s.n_contacts[b]));
+          add(num(s.mean_fn[b]));
+          add(num(s.coordination[b]));
+          if (slab_tp) {
+            dem::graph_view(*cur, {}, s.contacts[b], slab_graph);
+            const topology::Diagram dg = topology::flag_persistence(slab_graph);
+            const double np = static_cast<double>(s.n_particles[b]);
+            add(num(s.n_particles[b] ? topology::total_persistence(dg, 0) / np : dem::kNaN));
+            add(num(s.n_particles[b] ? topology::total_persistence(dg, 1) / np : dem::kNaN));
+          }
         }
       }
+      row += '\n';
+      out.write(row);
+      ++rows;
+      progress.tick();
+      std::swap(cur, nxt);
+      have = more;
     }
-    row += '\n';
-    out.put(row);
-    progress.tick();
-    std::swap(cur, nxt);
-    have = more;
-  }
+  });
   progress.finish();
+  out.commit();
+  if (*stop) return report_interrupt("measures", rows, out);
   if (frames == 0) throw io::InputError::at(*atoms, "no frames");
   return 0;
 }

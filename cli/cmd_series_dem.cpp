@@ -7,6 +7,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "dem_options.hpp"
+#include "frame_loop.hpp"
 #include "forcescape/dem/contact_detection.hpp"
 #include "forcescape/dem/graph_view.hpp"
 #include "forcescape/dem/lammps_import.hpp"
@@ -90,14 +91,7 @@ int cmd_series_dem(const Argv& argv) {
 
   const std::string atoms = *a.get("atoms"), contacts = a.get_or("contacts", ""), outp = *a.get("out");
   dem::DumpPairReader reader(atoms, contacts, map, imp);
-  std::FILE* out = outp == "-" ? stdout : std::fopen(outp.c_str(), "wb");
-  if (!out) throw io::InputError::at(outp, "cannot open for writing");
-  struct Closer {
-    std::FILE* f;
-    ~Closer() {
-      if (f != stdout) std::fclose(f);
-    }
-  } closer{out};
+  io::OutputFile out(outp);
   std::string line = "timestep";
   for (const char* name : {",tp", ",n", ",w2_"}) {
     if (name[1] == 'w' && !w2) continue;
@@ -107,46 +101,53 @@ int cmd_series_dem(const Argv& argv) {
     }
   }
   line += '\n';
-  std::fputs(line.c_str(), out);
+  out.write(line);
 
   dem::ContactNetwork net;
   topology::WeightedGraph g;
   topology::Diagram prev, cur;
   io::Progress progress("series dem", -1);
-  while (reader.next(net)) {
-    if (detect) {
-      try {
-        dem::detect_contacts(net, det);
-      } catch (const std::invalid_argument& e) {
-        throw io::InputError::at(atoms, "timestep " + std::to_string(net.timestep) + ": " + e.what());
+  const std::atomic<bool>* stop = io::install_interrupt_handler();
+  std::int64_t rows = 0;
+  keep_rows_on_error(out, [&] {
+    while (!*stop && reader.next(net)) {
+      if (detect) {
+        try {
+          dem::detect_contacts(net, det);
+        } catch (const std::invalid_argument& e) {
+          throw io::InputError::at(atoms, "timestep " + std::to_string(net.timestep) + ": " + e.what());
+        }
       }
-    }
-    try {
-      dem::graph_view(net, gv, g);
-    } catch (const std::invalid_argument& e) {
-      throw io::InputError::at(contacts, "timestep " + std::to_string(net.timestep) + ": " + e.what());
-    }
-    cur = topology::flag_persistence(g, fo);
-    line = std::to_string(net.timestep);
-    for (int d : dims) {
-      line += ',';
-      line += num(topology::total_persistence(cur, d));
-    }
-    for (int d : dims) {
-      line += ',';
-      line += std::to_string(topology::generator_count(cur, d));
-    }
-    if (w2)
+      try {
+        dem::graph_view(net, gv, g);
+      } catch (const std::invalid_argument& e) {
+        throw io::InputError::at(contacts, "timestep " + std::to_string(net.timestep) + ": " + e.what());
+      }
+      cur = topology::flag_persistence(g, fo);
+      line = std::to_string(net.timestep);
       for (int d : dims) {
         line += ',';
-        if (reader.frames() > 1) line += num(topology::wasserstein(prev, cur, d, {}).value);
+        line += num(topology::total_persistence(cur, d));
       }
-    line += '\n';
-    if (std::fputs(line.c_str(), out) < 0) throw std::runtime_error("write failed: " + outp);
-    std::swap(prev, cur);
-    progress.tick();
-  }
+      for (int d : dims) {
+        line += ',';
+        line += std::to_string(topology::generator_count(cur, d));
+      }
+      if (w2)
+        for (int d : dims) {
+          line += ',';
+          if (reader.frames() > 1) line += num(topology::wasserstein(prev, cur, d, {}).value);
+        }
+      line += '\n';
+      out.write(line);
+      ++rows;
+      std::swap(prev, cur);
+      progress.tick();
+    }
+  });
   progress.finish();
+  out.commit();
+  if (*stop) return report_interrupt("series", rows, out);
   if (reader.frames() == 0) throw io::InputError::at(atoms, "no frames");
   return 0;
 }

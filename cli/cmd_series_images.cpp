@@ -5,13 +5,12 @@
 #include <cstdio>
 #include <memory>
 #include <filesystem>
-#include <fstream>
-#include <iostream>
 #include <stdexcept>
 #include <string>
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "frame_loop.hpp"
 #include "forcescape/imaging/frame_source.hpp"
 #include "forcescape/imaging/image_series.hpp"
 #include "forcescape/io/diagram_csv.hpp"
@@ -122,23 +121,32 @@ int cmd_series_images(const Argv& argv) {
     });
     src = imaging::open_file_list(std::move(files), parse_channel_option(a), "file list");
   }
-  std::ofstream out(*out_path, std::ios::binary);
-  if (!out) throw std::runtime_error(*out_path + ": cannot open for writing");
+  io::OutputFile out(*out_path);
   const bool with_time = o.times.has_value();
-  imaging::write_series_header(out, o.w2, with_time);
+  imaging::write_series_header(out.stream(), o.w2, with_time);
   imaging::SeriesSummary s;
+  // The flag is checked as each row arrives (once per frame): throwing from the sink
+  // stops the series (its workers finish the frames in flight and are joined).
+  struct Interrupted {};
+  const std::atomic<bool>* stop = io::install_interrupt_handler();
+  std::int64_t rows = 0;
   try {
-    s = imaging::run_image_series(*src, o, [&](const imaging::FrameRow& r) {
-      imaging::write_series_row(out, r, o.w2, with_time);
+    keep_rows_on_error(out, [&] {
+      try {
+        s = imaging::run_image_series(*src, o, [&](const imaging::FrameRow& r) {
+          if (*stop) throw Interrupted{};
+          imaging::write_series_row(out.stream(), r, o.w2, with_time);
+          ++rows;
+        });
+      } catch (const std::invalid_argument& e) {
+        throw UsageError(e.what());
+      }
     });
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  } catch (...) {
-    out.flush();  // the rows before a bad frame stay in the file
-    throw;
+  } catch (const Interrupted&) {
+    out.commit();
+    return report_interrupt("series", rows, out);
   }
-  out.flush();
-  if (!out) throw std::runtime_error(*out_path + ": write failed");
+  out.commit();
   const double fps = s.wall_seconds > 0 ? static_cast<double>(s.frames) / s.wall_seconds : 0;
   char line[256];
   std::snprintf(line, sizeof line, "%lld frames (%lld skipped) in %.2f s, %.1f frames/s, %d threads",

@@ -9,6 +9,7 @@
 // the full binary's.
 #include <cerrno>
 #include <climits>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -125,9 +126,24 @@ int exec_full_binary(const char* command, char** argv) {
 }
 #endif
 
-}  // namespace
+// Results printed on stdout count only once they are delivered: a full disk, /dev/full
+// or a closed file would otherwise lose them with exit 0. One line, exit 1 (unless the
+// command failed already and said so).
+int finish_stdout(int rc) {
+  errno = 0;
+  bool failed = std::fflush(stdout) != 0 || std::ferror(stdout) != 0;
+  int err = errno;
+  if (std::fclose(stdout) != 0 && !failed) {
+    failed = true;
+    err = errno;
+  }
+  if (!failed || rc != 0) return rc;
+  std::fprintf(stderr, "forcescape: cannot write to standard output: %s\n",
+               std::strerror(err != 0 ? err : EIO));
+  return 1;
+}
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
     std::fputs(kUsage, argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;
@@ -174,4 +190,13 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "forcescape: unknown command '%s' (forcescape --help lists them)\n",
                name.c_str());
   return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Past `ulimit -f` a write fails with EFBIG, reported like any full disk, instead of
+  // the default SIGXFSZ killing the process with the output half written.
+  std::signal(SIGXFSZ, SIG_IGN);
+  return finish_stdout(run(argc, argv));
 }
