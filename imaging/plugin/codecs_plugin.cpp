@@ -12,7 +12,9 @@ namespace {
 using forcescape::imaging::detail::CodecsV1;
 
 cv::Mat imdecode(const cv::Mat& buf, int flags) { return cv::imdecode(buf, flags); }
-bool imwrite(const std::string& path, const cv::Mat& img) { return cv::imwrite(path, img); }
+bool imencode(const std::string& ext, const cv::Mat& img, std::vector<std::uint8_t>& out) {
+  return cv::imencode(ext, img, out);
+}
 std::size_t imcount(const std::string& path, int flags) { return cv::imcount(path, flags); }
 bool imreadmulti(const std::string& path, std::vector<cv::Mat>& mats, int start, int count, int flags) {
   return cv::imreadmulti(path, mats, start, count, flags);
@@ -31,7 +33,7 @@ const CodecsV1 kTable = {
     sizeof(CodecsV1),
     CV_VERSION,
     imdecode,
-    imwrite,
+    imencode,
     imcount,
     imreadmulti,
     video_new,

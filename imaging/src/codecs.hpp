@@ -29,7 +29,7 @@
 
 namespace forcescape::imaging::detail {
 
-inline constexpr std::uint32_t kCodecsAbi = 1;
+inline constexpr std::uint32_t kCodecsAbi = 2;  // 2: imencode replaced imwrite
 inline constexpr const char* kCodecsPluginName = "libforcescape_codecs.so";
 inline constexpr const char* kCodecsEntryPoint = "forcescape_codecs_v1";
 
@@ -40,8 +40,9 @@ struct CodecsV1 {
   const char* opencv_version; // CV_VERSION the plugin was built against
   // cv::imdecode(*buf, flags)
   cv::Mat (*imdecode)(const cv::Mat& buf, int flags);
-  // cv::imwrite(path, img)
-  bool (*imwrite)(const std::string& path, const cv::Mat& img);
+  // cv::imencode(ext, img, out): the file itself is written by io::OutputFile (aside,
+  // checked, renamed), which cv::imwrite could not do.
+  bool (*imencode)(const std::string& ext, const cv::Mat& img, std::vector<std::uint8_t>& out);
   // cv::imcount(path, flags)
   std::size_t (*imcount)(const std::string& path, int flags);
   // cv::imreadmulti(path, mats, start, count, flags)

@@ -13,6 +13,7 @@
 
 #include "codecs.hpp"
 #include "forcescape/io/error.hpp"
+#include "forcescape/io/output_file.hpp"
 #include "mat_convert.hpp"
 #include "png_fast.hpp"
 
@@ -257,12 +258,16 @@ void write_png(const std::string& path, const GreyImage& img) {
   if ((img.bits == 8 ? img.u8.size() : img.u16.size()) != n)
     throw std::runtime_error(path + ": image buffer does not match its size");
   bool ok = false;
+  std::vector<std::uint8_t> png;
   try {
-    ok = detail::codecs(path, true).imwrite(path, detail::view_of(img));
+    ok = detail::codecs(path, true).imencode(".png", detail::view_of(img), png);
   } catch (const cv::Exception& e) {
-    throw std::runtime_error(path + ": cannot write PNG: " + e.what());
+    throw std::runtime_error(path + ": cannot encode PNG: " + e.what());
   }
-  if (!ok) throw std::runtime_error(path + ": cannot write PNG");
+  if (!ok) throw std::runtime_error(path + ": cannot encode PNG");
+  io::OutputFile f(path);
+  f.write({reinterpret_cast<const char*>(png.data()), png.size()});
+  f.commit();
 }
 
 }  // namespace forcescape::imaging
