@@ -5,10 +5,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/error.hpp"
+#include "forcescape/io/output_file.hpp"
 #include "forcescape/pipeline/store.hpp"
 #include "forcescape/pipeline/store_layout.hpp"
 
@@ -20,22 +20,22 @@ namespace {
 
 std::string num(double v) { return std::isfinite(v) || std::isinf(v) ? io::format_double(v) : ""; }
 
+// One exported file: written aside (io::OutputFile) and committed, then listed in
+// `written`, by close() at the end of its block; an error on the way leaves the previous
+// file of that name.
 class CsvFile {
  public:
   CsvFile(const fs::path& dir, const std::string& name, std::vector<std::string>& written)
-      : path_((dir / name).string()), out_(path_, std::ios::binary) {
-    if (!out_) throw std::runtime_error(path_ + ": cannot write");
-    written.push_back(path_);
+      : file_((dir / name).string()), written_(written) {}
+  std::ostream& out() { return file_.stream(); }
+  void close() {
+    file_.commit();
+    written_.push_back(file_.path());
   }
-  ~CsvFile() noexcept(false) {
-    out_.flush();
-    if (!out_ && std::uncaught_exceptions() == 0) throw std::runtime_error(path_ + ": write failed");
-  }
-  std::ofstream& out() { return out_; }
 
  private:
-  std::string path_;
-  std::ofstream out_;
+  io::OutputFile file_;
+  std::vector<std::string>& written_;
 };
 
 std::string safe(const std::string& s) {  // file-name safe
@@ -81,6 +81,7 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
       for (const auto& c : cols) o << ',' << (i < c.size() ? num(c[i]) : "");
       o << '\n';
     }
+    f.close();
   }
   if (!stored_diagram_dims(s).empty()) {  // diagrams.csv
     CsvFile f(dir, "diagrams.csv", written);
@@ -101,6 +102,7 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
           o << dim << ',' << num(b[i]) << ',' << num(d[i]) << ',' << int{e[i]} << ',' << k << ','
             << bc[i] << ',' << dc[i] << '\n';
     }
+    f.close();
   }
   for (int dim = 0; dim <= 2; ++dim) {  // heat maps
     const std::string ds = "/distances/heatmap_dim" + std::to_string(dim);
@@ -118,6 +120,7 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
       for (std::int64_t j = 0; j < m; ++j) o << ',' << num(v[static_cast<std::size_t>(i * m + j)]);
       o << '\n';
     }
+    f.close();
   }
   if (!s.list("/correlation").empty()) {  // correlations
     CsvFile summary(dir, "correlations.csv", written);
@@ -136,7 +139,9 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
                     << num(s.attr_double(g, "peak_r")) << ',' << num(s.attr_double(g, "white_band")) << ','
                     << (sur ? num(s.attr_double(g, "surrogate_band")) : "") << ','
                     << (sur ? num(s.attr_double(g, "surrogate_p")) : "") << '\n';
+      f.close();
     }
+    summary.close();
   }
   if (s.exists("/events/start")) {  // events
     CsvFile f(dir, "events.csv", written);
@@ -160,7 +165,9 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
       for (std::size_t i = 0; i < off.size(); ++i)
         a.out() << off[i] << ',' << num(os[i]) << ',' << num(mean[i]) << ',' << num(sd[i]) << ','
                 << num(sem[i]) << '\n';
+      a.close();
     }
+    f.close();
   }
   {  // inputs.csv
     CsvFile f(dir, "inputs.csv", written);
@@ -192,14 +199,17 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
       std::snprintf(hex, sizeof hex, "%08llx", static_cast<unsigned long long>(s.attr_int(g, "crc32")));
       o << "signal," << sig << ',' << s.attr_string(g, "file") << ',' << hex << ',' << s.attr_int(g, "bytes") << '\n';
     }
+    f.close();
   }
   {
     CsvFile f(dir, "run.toml", written);
     f.out() << s.read_string("/run/description");
+    f.close();
   }
   {
     CsvFile f(dir, "plan.txt", written);
     f.out() << s.read_string("/run/plan");
+    f.close();
   }
   std::sort(written.begin(), written.end());
   return written;

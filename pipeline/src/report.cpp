@@ -5,11 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <sstream>
 
 #include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/io/output_file.hpp"
 #include "forcescape/pipeline/png.hpp"
 #include "forcescape/pipeline/run_description.hpp"
 #include "forcescape/pipeline/store_layout.hpp"
@@ -398,9 +398,9 @@ std::string render_report(const Store& s) {
 void write_report(const Store& s, const std::string& html_path) {
   std::filesystem::path p(html_path);
   if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
-  std::ofstream out(html_path, std::ios::binary);
-  out << render_report(s);
-  if (!out) throw std::runtime_error(html_path + ": cannot write the report");
+  io::OutputFile out(html_path);  // aside, then renamed: the previous report stays on failure
+  out.write(render_report(s));
+  out.commit();
 }
 
 }  // namespace forcescape::pipeline
