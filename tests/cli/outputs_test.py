@@ -102,6 +102,25 @@ for what, args in [("measures dem", MEASURES), ("series dem", SERIES), ("diagram
     r = run(args + ["--out", "/dev/full"])
     one_line_error(r, what + " --out /dev/full", ["/dev/full", FULL])
 
+# The image commands (forcescape-cv, through the light binary) and the PNG writer.
+small = path("small_frames")
+os.makedirs(small)
+for i in range(3):
+    os.link(frame_png, os.path.join(small, "f%d.png" % i))
+for what, args in [("diagram image", ["diagram", "image", frame_png, "--out", "/dev/full"]),
+                   ("series images", ["series", "images", small, "--previews", "0", "--out", "/dev/full"]),
+                   ("preprocess", ["preprocess", frame_png, "/dev/full"])]:
+    one_line_error(run(args), what + " to /dev/full", ["/dev/full", FULL])
+target = path("clean.png")
+with open(target, "w") as f:
+    f.write("previous\n")
+r = subprocess.run(["bash", "-c", "ulimit -f 1; '%s' preprocess '%s' '%s' --threshold none" % (exe, frame_png, target)],
+                   capture_output=True, text=True)
+one_line_error(r, "preprocess under ulimit -f 1", [target, "File too large"])
+check(open(target).read() == "previous\n", "preprocess under ulimit -f 1: the previous file is intact")
+r = run(["preprocess", frame_png, target, "--threshold", "none"])
+check(r.returncode == 0 and open(target, "rb").read(8) == b"\x89PNG\r\n\x1a\n", "preprocess: a PNG replaces it")
+
 for what, args in [("distance", ["distance", path("a.csv"), path("b.csv"), "--dim", "0"]),
                    ("measures dem (stdout)", MEASURES), ("series dem --out -", SERIES + ["--out", "-"]),
                    ("xcorr (stdout)", ["xcorr", path("x.csv"), path("x.csv"), "--max-lag", "5"]),
