@@ -140,6 +140,7 @@ struct OracleBatch {
     double q;
   };
   std::vector<Case> cases;
+  std::string solver = "emd";  // q > 3: "emd" = POT's ot.emd2, "lsa" = scipy's exact assignment
   void add(const Diagram& a, const Diagram& b, int dim, double q) { cases.push_back({a, b, dim, q}); }
 
   // Returns false (with why set) when the oracle cannot run; `missing` is then true when
@@ -175,7 +176,7 @@ struct OracleBatch {
       }
     }
     const std::string cmd = std::string(FORCESCAPE_PYTHON) + " " + FORCESCAPE_ORACLE_SCRIPT +
-                            " " + in.string() + " " + res.string();
+                            " " + in.string() + " " + res.string() + " " + solver;
     const int rc = std::system(cmd.c_str());
     if (rc != 0) {
       const bool absent = rc != -1 && WIFEXITED(rc) && WEXITSTATUS(rc) == 77;

@@ -76,6 +76,45 @@ with tempfile.TemporaryDirectory() as tmp:
         if not (lo <= ref * (1 + 1e-12) and ref <= hi * (1 + 1e-12) and hi <= 1.01 * lo * (1 + 1e-12)):
             failures += 1
             print(f"FAIL bounds: {lo} {v} {hi} vs {ref}")
+    # every q (issue 14): one point (200,93) against an empty diagram is 53.5 and (2,1) is
+    # 0.5 at any degree (printed inf and 0 at q = 300 and 1100 before the scaled form);
+    # the matched pair (10,0)-(10.5,0.25) is 0.5 (0.5^1100 = 0 unscaled); --q inf is the
+    # bottleneck distance (GUDHI's, exact)
+    E = os.path.join(tmp, "empty.csv")
+    write(E, [])
+    for pts, want in (([(0, 200.0, 93.0, 0)], "53.5"), ([(0, 2.0, 1.0, 0)], "0.5")):
+        write(A, pts)
+        for q in ("1", "2", "3.5", "50", "300", "1100", "inf"):
+            for x, y in ((A, E), (E, A)):
+                r = run([x, y, "--dim", "0", "--q", q])
+                if r.returncode != 0 or r.stdout != want + "\n":
+                    failures += 1
+                    print(f"FAIL q={q} {pts} vs empty: {r.stdout!r} {r.stderr!r}, want {want}")
+    write(A, [(0, 10.0, 0.0, 0)])
+    write(B, [(0, 10.5, 0.25, 0)])
+    for q in ("300", "1100", "inf"):
+        r = run([A, B, "--dim", "0", "--q", q])
+        if r.returncode != 0 or r.stdout != "0.5\n":
+            failures += 1
+            print(f"FAIL q={q} matched pair: {r.stdout!r} {r.stderr!r}, want 0.5")
+    pa, pb = diagram(60), diagram(70)
+    write(A, pa)
+    write(B, pb)
+    r = run([A, B, "--dim", "0", "--q", "inf"])
+    ref = oracle(pa, pb, 0, float("inf"))
+    if r.returncode != 0 or abs(float(r.stdout) - ref) > 1e-12 * max(ref, 1e-300):
+        failures += 1
+        print(f"FAIL --q inf is not the bottleneck distance: {r.stdout!r} vs GUDHI {ref!r}")
+    # --essentials-separately: finite and essential points matched only among themselves
+    # (2,0) finite vs (2,0) essential: 0 together, 1 and 1 to the diagonal apart (W2 = sqrt 2)
+    write(A, [(0, 2.0, 0.0, 0)])
+    write(B, [(0, 2.0, 0.0, 1)])
+    together = run([A, B, "--dim", "0"])
+    apart = run([A, B, "--dim", "0", "--essentials-separately"])
+    if together.stdout != "0\n" or apart.returncode != 0 or abs(float(apart.stdout) - 2 ** 0.5) > 1e-15:
+        failures += 1
+        print(f"FAIL --essentials-separately: together {together.stdout!r}, apart {apart.stdout!r} {apart.stderr!r}")
+
     # bad input: one line on stderr naming the file, non-zero exit
     with open(B, "w") as f:
         f.write("dim,birth,death,essential\n0,1,2,0\n")

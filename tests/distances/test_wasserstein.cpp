@@ -360,3 +360,162 @@ TEST(Wasserstein, LargeConsecutiveFramesCertifiedAndFast) {
   EXPECT_LE(r.lower, e * (1 + 1e-12));
   EXPECT_GE(r.upper, e * (1 - 1e-12));
 }
+
+// Issue 14, item 3: numbers right at every q. d^q over- or underflows for large q in any
+// unscaled form (53.5^300 = inf, 0.5^1100 = 0: the CLI printed inf and 0); the solver works
+// in units of a lower bound on W_q. Values worked out by hand.
+namespace {
+const double kDegrees[] = {1, 2, 3.5, 50, 300, 1100, kInf};
+
+// (x^q + y^q)^(1/q) for x >= y > 0, written so that it neither over- nor underflows.
+double two_term(double x, double y, double q) {
+  return std::isinf(q) ? x : x * std::exp(std::log1p(std::pow(y / x, q)) / q);
+}
+
+Diagram diagram(std::initializer_list<std::pair<double, double>> pts) {
+  Diagram d;
+  for (auto [b, de] : pts) d.points.push_back(pt(b, de));
+  return d;
+}
+}  // namespace
+
+TEST(Wasserstein, HandComputedAtEveryDegree) {
+  const Diagram empty;
+  for (double q : kDegrees) {
+    SCOPED_TRACE("q = " + std::to_string(q));
+    // one point against nothing: half its lifespan, at every q (the issue's reproducers)
+    EXPECT_DOUBLE_EQ(exact(diagram({{200, 93}}), empty, q), 53.5);
+    EXPECT_DOUBLE_EQ(exact(empty, diagram({{200, 93}}), q), 53.5);
+    EXPECT_DOUBLE_EQ(exact(diagram({{2, 1}}), empty, q), 0.5);
+    // both empty, identical (also with multiplicities), identical up to order
+    EXPECT_EQ(exact(empty, empty, q), 0.0);
+    const auto same = diagram({{5, 1}, {5, 1}, {3, 2}, {1e6, 0}, {0.25, 0.125}});
+    EXPECT_EQ(exact(same, same, q), 0.0);
+    EXPECT_EQ(exact(same, diagram({{0.25, 0.125}, {5, 1}, {1e6, 0}, {3, 2}, {5, 1}}), q), 0.0);
+    // a twin of lower multiplicity: one copy goes to the diagonal (lifespan/2 = 1)
+    EXPECT_DOUBLE_EQ(exact(diagram({{2, 0}, {2, 0}}), diagram({{2, 0}}), q), 1.0);
+    // two points to the diagonal: (2^q + 1)^(1/q)
+    EXPECT_DOUBLE_EQ(exact(diagram({{4, 0}, {2, 0}}), empty, q), two_term(2, 1, q));
+    // equal small terms: 0.1 * 2^(1/q) (0.1^1100 underflows unscaled)
+    EXPECT_DOUBLE_EQ(exact(diagram({{0.2, 0}, {0.6, 0.4}}), empty, q), two_term(0.1, 0.1, q));
+    // a matched pair far from the diagonal: d_inf = 0.5 (0.5^1100 = 0 unscaled)
+    EXPECT_DOUBLE_EQ(exact(diagram({{10, 0}}), diagram({{10.5, 0.25}}), q), 0.5);
+    // large points matched at distance 1: the diagonal costs (5e5)^q = inf unscaled
+    EXPECT_DOUBLE_EQ(exact(diagram({{1e6, 0}}), diagram({{1e6 + 1, 0}}), q), 1.0);
+    // matched pair + a small point to the diagonal: (0.5^q + 0.25^q)^(1/q)
+    EXPECT_DOUBLE_EQ(exact(diagram({{10, 0}, {0.5, 0}}), diagram({{10.5, 0.25}}), q),
+                     two_term(0.5, 0.25, q));
+    // essentials split off: (1^q + 2^q)^(1/q) both ways (two solves, two scales)
+    Diagram ess;
+    ess.points = {pt(2, 0), pt(4, 0, 0, true)};
+    ft::WassersteinOptions o;
+    o.q = q;
+    o.essentials_separately = true;
+    EXPECT_DOUBLE_EQ(ft::wasserstein(ess, empty, 0, o).value, two_term(2, 1, q));
+    o.essentials_separately = false;
+    EXPECT_DOUBLE_EQ(ft::wasserstein(ess, empty, 0, o).value, two_term(2, 1, q));
+    // approximate mode: certified bounds around the exact value
+    o.rel_error = 0.01;
+    const auto a = diagram({{10, 0}, {0.5, 0}, {7, 3}}), b = diagram({{10.5, 0.25}, {6.5, 3.2}});
+    const double e = exact(a, b, q);
+    const auto r = ft::wasserstein(a, b, 0, o);
+    EXPECT_TRUE(std::isfinite(r.value) && r.value > 0) << r.value;
+    EXPECT_LE(r.lower, e * (1 + 1e-12));
+    EXPECT_GE(r.upper, e * (1 - 1e-12));
+    EXPECT_LE(r.upper, r.lower * 1.01 * (1 + 1e-12));
+    // q = inf is the bottleneck distance
+    if (std::isinf(q)) EXPECT_EQ(e, ft::bottleneck(a, b, 0).value);
+  }
+}
+
+TEST(Wasserstein, HighDegreesMonotoneTowardsTheBottleneck) {
+  // W_q decreases in q towards W_inf (for a fixed matching the q-norm does; the minimum of
+  // decreasing functions decreases): finite everywhere, never below the bottleneck.
+  std::mt19937_64 rng(31);
+  for (int k = 0; k < 6; ++k) {
+    const auto a = fstest::random_diagram(rng, 40 + 10 * k, k % 2 ? 1e-3 : 1e3);
+    const auto b = fstest::next_frame(rng, a, 0.02, 0.1);
+    const double w_inf = exact(a, b, kInf);
+    double prev = kInf;
+    for (double q : {1.0, 2.0, 3.5, 10.0, 50.0, 300.0, 1100.0, 1e5}) {
+      const double w = exact(a, b, q);
+      ASSERT_TRUE(std::isfinite(w) && w > 0) << "q=" << q << " W=" << w;
+      EXPECT_LE(w, prev * (1 + 1e-12)) << "q=" << q;
+      EXPECT_GE(w, w_inf * (1 - 1e-12)) << "q=" << q;
+      prev = w;
+    }
+    EXPECT_LE(prev, w_inf * (1 + 1e-3));  // q = 1e5: (n)^(1/q) - 1 < 1e-4
+  }
+}
+
+// q = 3.5 .. 1100 against the oracle's scaled problem (oracle_gudhi.py, in units of the
+// exact bottleneck distance) solved by POT's ot.emd2 and by scipy's exact assignment.
+// POT's network simplex stops short of the optimum on two of these pairs (2e-8 relative at
+// q = 50, above ours: ours is the Hungarian value to the last bit), so against POT ours
+// must be within 1e-7 and never above it; against the exact assignment within 1e-12.
+void high_degree_cases(fstest::OracleBatch& batch) {
+  std::mt19937_64 rng(14);
+  for (double q : {3.5, 50.0, 300.0, 1100.0}) {
+    for (std::size_t n : {1, 5, 20, 80}) {
+      auto a = fstest::random_diagram(rng, n);
+      batch.add(a, fstest::random_diagram(rng, n + n / 3), 0, q);
+      batch.add(a, fstest::next_frame(rng, a, 0.01, 0.05), 0, q);
+    }
+    batch.add(Diagram{}, fstest::random_diagram(rng, 7), 0, q);
+    batch.add(Diagram{}, Diagram{}, 0, q);
+    const auto same = fstest::random_diagram(rng, 30);
+    batch.add(same, same, 0, q);
+    batch.add(fstest::integer_diagram(rng, 150, 6), fstest::integer_diagram(rng, 130, 6), 0, q);
+    for (double s : {1e-6, 1e6}) {
+      auto a = fstest::random_diagram(rng, 60);
+      batch.add(fstest::scaled(a, s), fstest::scaled(fstest::next_frame(rng, a, 0.02, 0.1), s), 0, q);
+    }
+    batch.add(diagram({{200, 93}}), Diagram{}, 0, q);
+    batch.add(diagram({{10, 0}, {0.5, 0}}), diagram({{10.5, 0.25}}), 0, q);
+  }
+}
+
+TEST(Wasserstein, HighDegreesAgreeWithScaledPotAndExactAssignment) {
+  for (const char* solver : {"emd", "lsa"}) {
+    SCOPED_TRACE(solver);
+    fstest::OracleBatch batch;
+    batch.solver = solver;
+    high_degree_cases(batch);
+    std::vector<double> ref;
+    std::string why;
+    bool missing = false;
+    if (!batch.run(ref, why, &missing)) {
+      if (missing) FORCESCAPE_MISSING_ORACLE() << why;
+      FAIL() << why;
+    }
+    const bool pot = std::string(solver) == "emd";
+    double worst = 0;
+    for (std::size_t i = 0; i < batch.cases.size(); ++i) {
+      const auto& c = batch.cases[i];
+      const double v = exact(c.a, c.b, c.q, c.dim);
+      EXPECT_TRUE(std::isfinite(v)) << "case " << i;
+      EXPECT_LE(rel_diff(v, ref[i]), pot ? 1e-7 : 1e-12)
+          << "case " << i << " q=" << c.q << " |A|=" << c.a.size() << " |B|=" << c.b.size()
+          << " ours=" << v << " oracle=" << ref[i];
+      if (pot) EXPECT_LE(v, ref[i] * (1 + 1e-12)) << "case " << i << ": above POT's value";
+      worst = std::max(worst, rel_diff(v, ref[i]));
+    }
+    std::printf("[          ] %zu pairs at q = 3.5..1100 vs scaled %s, worst relative difference %.3g\n",
+                batch.cases.size(), pot ? "ot.emd2" : "linear_sum_assignment", worst);
+  }
+}
+
+TEST(Wasserstein, IdentityBoundScaledAtHighDegrees) {
+  // The generator-identity bound in scaled form: 0.5 (matched twins at distance 0.5,
+  // 0.5^1100 = 0 unscaled) and the points without a twin to the diagonal.
+  Diagram a, b;
+  a.points = {pt(10, 0), pt(3, 1)};
+  b.points = {pt(10.5, 0.25)};
+  a.points[0].birth_cell = b.points[0].birth_cell = 7;
+  a.points[0].death_cell = b.points[0].death_cell = 9;
+  for (double q : kDegrees) {
+    const double id = ft::identity_matching_distance(a, b, 0, q);
+    EXPECT_DOUBLE_EQ(id, two_term(1, 0.5, q)) << "q=" << q;
+    EXPECT_LE(exact(a, b, q), id * (1 + 1e-12)) << "q=" << q;
+  }
+}

@@ -16,6 +16,14 @@
 // ALL pairs, which a kd-tree with max-v per node checks in near-linear time. Violating
 // pairs are added, the offending v_b lowered (keeping feasibility) and the flows that lose
 // complementary slackness cancelled; the solve resumes from there.
+//
+// Scaled form: d^q over- and underflows for large q (53.5^300 = inf, 0.5^1100 = 0), so
+// every cost is (d / s)^q with s a lower bound on W_q itself (max over points of
+// min(lifespan/2, distance to the nearest point of the other diagram that can take it),
+// rounded down to a power of two: exact, and bit-identical results at q = 1, 2): the
+// optimum of the scaled problem is then >= 1, and the few costs that would overflow are
+// capped at a value far above it (a matching using one cannot be optimal; if it is, the
+// scale is raised and the problem solved again). W_q = s * (scaled optimum)^(1/q).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -38,28 +46,47 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 thread_local WassersteinStats g_stats;
 
 // d^q for the common degrees without pow's rounding.
+inline double raw_power(double d, double q, int kind) {
+  switch (kind) {
+    case 1: return d;
+    case 2: return d * d;
+    case 3: return d * d * d;
+    default: return std::pow(d, q);
+  }
+}
+inline int power_kind(double q) { return q == 1 ? 1 : q == 2 ? 2 : q == 3 ? 3 : 0; }
+
+// The q-th root (W from a sum of q-th powers), as the results have always been rounded.
+inline double root_q(double s, double q) {
+  return s <= 0 ? 0.0 : (q == 1 ? s : q == 2 ? std::sqrt(s) : std::pow(s, 1 / q));
+}
+
+// The scaled cost min((d / scale)^q, cap) (see the file comment).
 struct Power {
   double q;
   int kind;  // 1, 2, 3, 0 = general
-  explicit Power(double qq) : q(qq), kind(qq == 1 ? 1 : qq == 2 ? 2 : qq == 3 ? 3 : 0) {}
+  double inv = 1, cap = kInf;
+  explicit Power(double qq, double scale = 1, double cp = kInf)
+      : q(qq), kind(power_kind(qq)), inv(1 / scale), cap(cp) {}
   double operator()(double d) const {
-    switch (kind) {
-      case 1: return d;
-      case 2: return d * d;
-      case 3: return d * d * d;
-      default: return std::pow(d, q);
-    }
-  }
-  double root(double s) const {
-    if (s <= 0) return 0;
-    switch (kind) {
-      case 1: return s;
-      case 2: return std::sqrt(s);
-      case 3: return std::cbrt(s);
-      default: return std::pow(s, 1.0 / q);
-    }
+    const double v = raw_power(d * inv, q, kind);
+    return v < cap ? v : cap;
   }
 };
+
+// W = m * (sum_i (t_i / m)^q)^(1/q), m = max t_i: a sum of q-th powers that neither
+// overflows nor loses its largest terms (used where the terms are known, not solved for).
+inline double scaled_norm(const std::vector<double>& terms, double q) {
+  double m = 0;
+  for (double t : terms) m = std::max(m, t);
+  if (!(m > 0)) return 0;
+  if (std::isinf(q)) return m;
+  const int kind = power_kind(q);
+  double sum = 0;
+  for (double t : terms)
+    if (t > 0) sum += raw_power(t / m, q, kind);
+  return m * root_q(sum, q);
+}
 
 inline double linf(double ax, double ay, double bx, double by) {
   double dx = std::fabs(ax - bx), dy = std::fabs(ay - by);
@@ -189,11 +216,13 @@ class Transport {
  public:
   Transport(const PreparedPoints& a, const PreparedPoints& b, double q)
       : P_{&a, &b}, pw_(q) {
+    // Far above any optimum that matters (the scaled optimum is a few times the number of
+    // points at most when the scale is right), far below overflow of sums of such costs.
+    cap_ = 1e300 / (4.0 * (static_cast<double>(a.total) + static_cast<double>(b.total) + 1));
     for (int s = 0; s < 2; ++s) {
       const auto n = P_[s]->x.size();
       n_[s] = n;
       c_[s].resize(n);
-      for (std::size_t i = 0; i < n; ++i) c_[s][i] = pw_(0.5 * (P_[s]->x[i] - P_[s]->y[i]));
       pot_[s].assign(n, 0.0);
       diag_[s].assign(n, 0);
       resid_[s] = P_[s]->w;
@@ -204,25 +233,42 @@ class Transport {
     }
   }
 
-  CostBounds solve(double rel_error) {
-    initial_edges(kNeighbours);
+  double cap() const { return cap_; }
+
+  // scale > 0: the scale to use; 0: derived from the nearest neighbours (the usual case).
+  // The bounds returned are of the scaled sum: sum of d^q = scale^q * value.
+  CostBounds solve(double rel_error, double scale) {
+    std::vector<std::pair<std::int32_t, std::int32_t>> cand;
+    const double s0 = neighbours(kNeighbours, cand);
+    if (scale == 0) {
+      // s0 = 0: every point has a twin of at least its multiplicity in the other
+      // diagram both ways, i.e. the diagrams are equal (W = 0, nothing to solve).
+      if (!(s0 > 0)) return CostBounds{0, 0, 0, 0};
+      scale = std::ldexp(1.0, std::clamp(std::ilogb(s0), -1000, 1000));
+    }
+    pw_ = Power(pw_.q, scale, cap_);
+    for (int s = 0; s < 2; ++s)
+      for (std::size_t i = 0; i < n_[s]; ++i) c_[s][i] = pw_(0.5 * (P_[s]->x[i] - P_[s]->y[i]));
+    initial_edges(cand);
     initialise();
     const double target = rel_error > 0 ? std::pow(1 + rel_error, pw_.q) : 1.0;
     CostBounds r;
+    r.scale = scale;
     for (std::size_t round = 1;; ++round) {
       augment_all();
       ++g_stats.rounds;
       const double ub = primal();
       std::vector<std::pair<std::int32_t, std::int32_t>> viol;
       const double lb = std::min(ub, certify(viol));
-      r = {ub, lb, ub};
+      r = {ub, lb, ub, scale};
       g_stats.primal = ub;
       g_stats.dual = lb;
       if (viol.empty()) {
         r.lower = ub;  // certified optimal
         break;
       }
-      if (rel_error > 0 && ub <= target * lb) break;
+      // (a capped cost in the matching: not the cost of a real matching, keep going)
+      if (rel_error > 0 && ub < cap_ && ub <= target * lb) break;
       repair(viol);
       (void)round;
     }
@@ -261,23 +307,42 @@ class Transport {
     flow_.push_back(0);
   }
 
-  // k nearest neighbours both ways, kept only when C_ab < c_a + c_b (otherwise sending
-  // both to the diagonal is never worse, so the edge is never needed).
-  void initial_edges(std::size_t k) {
-    std::vector<std::pair<std::int32_t, std::int32_t>> cand;
+  // k nearest neighbours both ways, as candidate pairs (a, b). Returns a lower bound on
+  // the bottleneck distance, hence on W_q: every unit of a point x goes to the diagonal
+  // (lifespan/2) or to a point of the other diagram; if x's twin there (distance 0) has a
+  // smaller multiplicity, one unit of x goes further than the twin.
+  double neighbours(std::size_t k, std::vector<std::pair<std::int32_t, std::int32_t>>& cand) {
     std::vector<std::int32_t> nb;
+    double s0 = 0;
     for (int s = 0; s < 2; ++s) {
       const int t = 1 - s;
       for (std::size_t i = 0; i < n_[s]; ++i) {
         nb.clear();
-        P_[t]->tree.knn(P_[s]->x[i], P_[s]->y[i], k, P_[t]->x, P_[t]->y, nb);
+        const double x = P_[s]->x[i], y = P_[s]->y[i];
+        P_[t]->tree.knn(x, y, k, P_[t]->x, P_[t]->y, nb);
+        double near = kInf;
         for (auto j : nb) {
           const auto a = s == 0 ? static_cast<std::int32_t>(i) : j;
           const auto b = s == 0 ? j : static_cast<std::int32_t>(i);
-          if (pt_cost(a, b) < c_[0][a] + c_[1][b]) cand.emplace_back(a, b);
+          cand.emplace_back(a, b);
+          const double d = linf(x, y, P_[t]->x[j], P_[t]->y[j]);
+          if (d > 0 || P_[t]->w[j] >= P_[s]->w[i]) near = std::min(near, d);
         }
+        s0 = std::max(s0, std::min(0.5 * (x - y), near));
       }
     }
+    return s0;
+  }
+
+  // The candidate pairs kept only when C_ab < c_a + c_b (otherwise sending both to the
+  // diagonal is never worse, so the edge is never needed).
+  void initial_edges(std::vector<std::pair<std::int32_t, std::int32_t>>& cand) {
+    cand.erase(std::remove_if(cand.begin(), cand.end(),
+                              [&](const auto& e) {
+                                return !(pt_cost(e.first, e.second) <
+                                         c_[0][e.first] + c_[1][e.second]);
+                              }),
+               cand.end());
     std::sort(cand.begin(), cand.end());
     cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
     for (auto [a, b] : cand) add_edge(a, b);
@@ -619,6 +684,7 @@ class Transport {
 
   const PreparedPoints* P_[2];
   Power pw_;
+  double cap_ = kInf;
   std::size_t n_[2]{};
   std::vector<double> c_[2], pot_[2], dist_[2];
   std::vector<std::int64_t> diag_[2], resid_[2];
@@ -647,22 +713,36 @@ WassersteinStats stats_now();
 CostBounds wasserstein_cost(const PreparedPoints& a, const PreparedPoints& b, double q,
                             double rel_error) {
   if (std::isinf(q)) return bottleneck_cost(a, b, rel_error);
-  reset_stats(a.x.size(), b.x.size());
-  Transport tp(a, b, q);
-  return tp.solve(rel_error);
+  double scale = 0;  // derived from the nearest neighbours
+  for (int attempt = 0;; ++attempt) {
+    reset_stats(a.x.size(), b.x.size());
+    Transport tp(a, b, q);
+    const CostBounds r = tp.solve(rel_error, scale);
+    // Below the cap, no capped cost is in the matching: its cost is its true cost, and
+    // the bounds hold for the true problem. At or above it the nearest-neighbour scale
+    // was too small for this pair (W_q / s)^q overflowing: very large q, or a bottleneck
+    // far above the nearest-neighbour bound. Then the scale is the bottleneck distance B
+    // itself: B <= W_q <= n^(1/q) B, so the scaled optimum lies in [1, n], far below the
+    // cap, and the next solve is final.
+    if (r.scale == 0 || r.upper < tp.cap() || attempt == 2) return r;
+    if (attempt == 0) {
+      scale = bottleneck_cost(a, b, 0).value;
+    } else {
+      if (!(r.lower > 1)) return r;
+      scale = r.scale * std::pow(r.lower, 1 / q);
+    }
+    if (!(scale > 0) || !std::isfinite(scale)) return r;
+  }
 }
 
-double identity_matching_cost(std::span<const PersistencePoint> a,
-                              std::span<const PersistencePoint> b, int dim, double q) {
+double identity_matching_value(std::span<const PersistencePoint> a,
+                               std::span<const PersistencePoint> b, int dim, double q) {
   const bool inf = std::isinf(q);
-  const Power pw(inf ? 1.0 : q);
+  const int kind = inf ? 1 : power_kind(q);
   using Key = std::pair<std::int64_t, std::int64_t>;
   std::vector<std::pair<Key, std::pair<double, double>>> ka, kb;
-  double sum = 0;
-  auto diag = [&](const PersistencePoint& p) {
-    const double c = 0.5 * (p.birth - p.death);
-    sum = inf ? std::max(sum, c) : sum + pw(c);
-  };
+  std::vector<double> terms;  // the matching's distances (the sum of q-th powers is scaled)
+  auto diag = [&](const PersistencePoint& p) { terms.push_back(0.5 * (p.birth - p.death)); };
   auto split = [&](std::span<const PersistencePoint> pts, auto& keyed) {
     for (const auto& p : pts) {
       if (p.dim != dim || p.birth == p.death) continue;
@@ -687,11 +767,14 @@ double identity_matching_cost(std::span<const PersistencePoint> a,
       const auto& p = ka[i].second;
       const auto& o = kb[j].second;
       const double d = linf(p.first, p.second, o.first, o.second);
-      const double alt = inf ? std::max(0.5 * (p.first - p.second), 0.5 * (o.first - o.second))
-                             : pw(0.5 * (p.first - p.second)) + pw(0.5 * (o.first - o.second));
-      const double m = inf ? d : pw(d);
-      if (m <= alt) {
-        sum = inf ? std::max(sum, m) : sum + m;
+      const double cp = 0.5 * (p.first - p.second), co = 0.5 * (o.first - o.second);
+      // d^q <= cp^q + co^q, compared in units of the largest of the three
+      const double m = std::max({d, cp, co});
+      const bool match = inf ? d <= std::max(cp, co)
+                             : m == 0 || raw_power(d / m, q, kind) <=
+                                             raw_power(cp / m, q, kind) + raw_power(co / m, q, kind);
+      if (match) {
+        terms.push_back(d);
       } else {
         diag({p.first, p.second});
         diag({o.first, o.second});
@@ -700,7 +783,7 @@ double identity_matching_cost(std::span<const PersistencePoint> a,
       ++j;
     }
   }
-  return sum;
+  return scaled_norm(terms, q);
 }
 
 WassersteinStats stats_now() { return g_stats; }
@@ -726,10 +809,19 @@ DistanceResult finish(const detail::CostBounds& fin, const detail::CostBounds& e
     r.lower = std::max(fin.lower, ess.lower);
     r.upper = std::max(fin.upper, ess.upper);
   } else {
-    auto root = [&](double s) { return s <= 0 ? 0.0 : (q == 1 ? s : q == 2 ? std::sqrt(s) : std::pow(s, 1 / q)); };
-    r.value = root(fin.value + ess.value);
-    r.lower = root(fin.lower + ess.lower);
-    r.upper = root(fin.upper + ess.upper);
+    // sum = fin.scale^q fin.x + ess.scale^q ess.x, in units of the larger scale m:
+    // W = m (fin.x (fin.scale/m)^q + ess.x (ess.scale/m)^q)^(1/q).
+    const double m = std::max(fin.scale, ess.scale);
+    auto root = [&](double f, double e) {
+      if (!(m > 0)) return 0.0;
+      double s = 0;
+      for (auto [x, sc] : {std::pair{f, fin.scale}, std::pair{e, ess.scale}})
+        if (x > 0 && sc > 0) s += sc == m ? x : x * std::pow(sc / m, q);
+      return m * detail::root_q(s, q);
+    };
+    r.value = root(fin.value, ess.value);
+    r.lower = root(fin.lower, ess.lower);
+    r.upper = root(fin.upper, ess.upper);
   }
   if (exact) r.lower = r.upper = r.value;
   r.lower = std::min(r.lower, r.value);
@@ -820,9 +912,7 @@ DistanceResult bottleneck(const Diagram& a, const Diagram& b, int dim, double re
 }
 
 double identity_matching_distance(const Diagram& a, const Diagram& b, int dim, double q) {
-  const double s = detail::identity_matching_cost(a.points, b.points, dim, q);
-  if (std::isinf(q)) return s;
-  return s <= 0 ? 0.0 : (q == 1 ? s : q == 2 ? std::sqrt(s) : std::pow(s, 1 / q));
+  return detail::identity_matching_value(a.points, b.points, dim, q);
 }
 
 WassersteinStats last_wasserstein_stats() { return detail::stats_now(); }

@@ -53,20 +53,23 @@ struct PreparedPoints {
 // (throws std::invalid_argument), drops zero-lifespan points, merges duplicates.
 PreparedPoints prepare(std::span<const PersistencePoint> pts, int dim, int ess);
 
-// Sum of costs (d^q summed; for q = inf the max) with lower/upper bounds on that sum.
+// Sum of costs with lower/upper bounds on that sum, in scaled form: for finite q the sum
+// of d^q is scale^q * value (scale 0: the sum is 0); for q = inf, value is the max (the
+// bottleneck distance) and scale is unused.
 struct CostBounds {
   double value = 0, lower = 0, upper = 0;
+  double scale = 0;
 };
 CostBounds wasserstein_cost(const PreparedPoints& a, const PreparedPoints& b, double q,
                             double rel_error);
 CostBounds bottleneck_cost(const PreparedPoints& a, const PreparedPoints& b,
                            double rel_error);
 
-// Cost (q-th power summed; q = inf: max) of the generator-identity matching: points of
-// `dim` with the same (birth_cell, death_cell) >= 0 matched, the rest to the diagonal.
-// A certified upper bound on the optimal cost.
-double identity_matching_cost(std::span<const PersistencePoint> a,
-                              std::span<const PersistencePoint> b, int dim, double q);
+// The distance (q-th root of the sum of q-th powers, in scaled form; q = inf: max) of the
+// generator-identity matching: points of `dim` with the same (birth_cell, death_cell) >= 0
+// matched, the rest to the diagonal. A certified upper bound on W_q.
+double identity_matching_value(std::span<const PersistencePoint> a,
+                               std::span<const PersistencePoint> b, int dim, double q);
 
 // A diagram's points of one dim, prepared once (series and matrices reuse it).
 struct PreparedFrame {
