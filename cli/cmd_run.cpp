@@ -20,14 +20,18 @@ Runs the analysis described in FILE (a small TOML file; docs/run-description.md)
 the frames, computes what the requested outputs need and nothing more, and writes one
 HDF5 store (docs/store.md) and, if asked, an HTML report. The plan is printed first.
 
-Interrupting (Ctrl-C or kill) stores the frames in flight; running the same command again
-resumes from the first frame not stored, after checking that the run description and the
-input files are unchanged (stored frames are re-read and checksummed, never recomputed).
+Every computed chunk of frames is on disk (STORE.journal, checksummed and synced) before
+the run goes on, so an interrupt (Ctrl-C, kill, even kill -9 or a power cut) loses at
+most the frames in flight: running the same command again resumes from the first frame
+not stored, after checking that the run description and the input files are unchanged.
+STORE itself appears only when the run is complete (until then STORE.partial holds what
+is stored so far); an existing STORE is replaced only then. One run per store at a time.
 
 options:
   --dry-run     print the plan on stdout and stop (reads file names, no frame).
   --threads N   worker threads (default: all cores). Results are identical at any N.
-  --restart     overwrite an existing store instead of resuming it.
+  --restart     discard an unfinished run (its journal) and start afresh; an existing
+                complete store is replaced when the new run completes.
   --quiet       no progress line or log messages.
 )";
 
@@ -58,10 +62,10 @@ int cmd_run(const Argv& argv) {
   const auto sum = pipeline::execute_run(d, plan, opt);
   if (sum.interrupted) {
     std::fprintf(stderr,
-                 "forcescape run: interrupted with %lld of %lld frames stored in %s; run the same "
-                 "command again to resume\n",
+                 "forcescape run: interrupted with %lld of %lld frames stored in %s.journal (readable "
+                 "so far: %s.partial); run the same command again to resume\n",
                  static_cast<long long>(sum.frames_resumed + sum.frames_computed),
-                 static_cast<long long>(sum.frames_total), d.store.c_str());
+                 static_cast<long long>(sum.frames_total), d.store.c_str(), d.store.c_str());
     return 130;
   }
   io::log_info("run: " + std::to_string(sum.frames_computed) + " frames computed, " +

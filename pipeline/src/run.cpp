@@ -16,6 +16,8 @@
 #include <optional>
 #include <thread>
 
+#include <unistd.h>
+
 #include "analysis.hpp"
 #include "forcescape/dem/classical_measures.hpp"
 #include "forcescape/dem/graph_view.hpp"
@@ -36,6 +38,8 @@
 #include "forcescape/topology/measures.hpp"
 #include "forcescape/topology/wasserstein.hpp"
 #include "forcescape/version.hpp"
+#include "journal.hpp"
+#include "store_guard.hpp"
 
 namespace forcescape::pipeline {
 
@@ -123,24 +127,29 @@ std::vector<double> frame_measures(const RunDescription& d, const topology::Diag
   return out;
 }
 
-struct FrameWork {
-  std::uint32_t crc = 0;
-  std::int64_t bytes = 0;
-  std::int64_t width = 0, height = 0;
-  topology::Diagram diagram;
-  std::vector<double> measures;
-  std::vector<double> w2;  // one per plan.w2_dims
+struct FrameWork : journal::FrameResult {
   topology::WeightedGraph graph;      // dem input: the frame's force network
   std::vector<double> classical;      // dem input: classical_series() values
-  std::int64_t timestep = 0;
-  std::optional<imaging::GreyImage> raw, processed;  // the report's preview frame only
   StageSeconds t;
   std::exception_ptr error;
+  bool skipped = false;               // not computed: the run was told to stop
 };
 
-imaging::GreyImage as_8bit(const imaging::GreyImage& g) {
-  return g.bits == 8 ? g : imaging::to_8bit(g);
+
+journal::Preview preview_of(const imaging::GreyImage& g) {
+  journal::Preview p;
+  p.width = g.width;
+  p.height = g.height;
+  p.pixels = g.bits == 8 ? g.u8 : imaging::to_8bit(g).u8;
+  return p;
 }
+
+// What a store and a journal record as the writer's version: a journal is resumed, and a
+// complete store reused, only by the same one.
+std::string version_text() { return forcescape::version; }
+
+std::string journal_path(const std::string& store) { return store + ".journal"; }
+std::string partial_path(const std::string& store) { return store + ".partial"; }
 
 class Runner {
  public:
@@ -182,76 +191,310 @@ class Runner {
     RunSummary sum;
     sum.threads = threads_;
     sum.frames_total = p_.work_frames();
+    check_paths();  // before anything is read or written
     fs::path sp(d_.store);
     if (sp.has_parent_path()) fs::create_directories(sp.parent_path());
-
-    const bool resume = fs::exists(d_.store) && !o_.restart;
-    Store store = resume ? open_for_resume() : create_store();
-    done_ = frames_done(store);
-    sum.frames_resumed = done_;
-    if (store.has_attr("/frames", "width")) {
-      frame_w_ = store.attr_int("/frames", "width");
-      frame_h_ = store.attr_int("/frames", "height");
+    StoreLock lock(d_.store);
+    const std::string jpath = journal_path(d_.store), ppath = partial_path(d_.store);
+    if (o_.restart) {
+      fs::remove(jpath);
+      fs::remove(ppath);
     }
-    if (p_.global_range_pass) {
-      pre_.global_range = imaging::Range{store.attr_int("/run", "global_lo"),
-                                         store.attr_int("/run", "global_hi"), true};
-    }
-    if (resume)
-      io::log_info("resuming " + d_.store + ": " + std::to_string(done_) + " of " +
-                   std::to_string(p_.work_frames()) + " frames already stored");
-    if (done_ < p_.work_frames()) {
-      load_history(store);
-      std::optional<io::Progress> progress;
-      if (o_.progress) progress.emplace("frames", p_.work_frames() - done_);
-      while (done_ < p_.work_frames()) {
-        if (o_.stop && o_.stop->load()) {
-          sum.interrupted = true;
-          break;
-        }
-        if (o_.stop_after_frames >= 0 && done_ >= o_.stop_after_frames) {
-          sum.interrupted = true;
-          break;
-        }
-        const std::int64_t n = std::min<std::int64_t>(d_.chunk, p_.work_frames() - done_);
-        sum.frames_computed += process_chunk(store, done_, n, progress, sum.stage);
+    std::optional<journal::Header> header;
+    if (fs::exists(jpath)) {
+      header = journal::read_header(jpath);
+      if (!header) {  // only a header can be cut short this way: no frame was ever stored
+        io::log_warn(jpath + ": not a complete journal (the run stopped before its first frame); starting afresh");
+        fs::remove(jpath);
       }
-      if (progress) progress->finish();
     }
-    if (!sum.interrupted) {
-      auto t = Clock::now();
-      sum.analysis_resumed = store.has_attr("/", "complete") && store.attr_int("/", "complete") == 1;
-      if (!sum.analysis_resumed) {
-        run_analysis(store, d_, p_, threads_);
-        store.set_attr("/", "complete", std::int64_t{1});
-        store.flush();
-      }
-      sum.stage.analysis = seconds_since(t);
+    // A complete store of this very run: nothing to compute, the report is redone. (A
+    // journal beside it was left by a stop between the store's rename and its removal.)
+    if (!o_.restart && fs::exists(d_.store) && existing_store_is_this_run(header.has_value())) {
+      if (header) fs::remove(jpath);
+      sum.frames_resumed = p_.work_frames();
+      sum.analysis_resumed = true;
       sum.complete = true;
       if (!d_.report.empty()) {
-        t = Clock::now();
-        write_report(store, d_.report);
+        Store s(d_.store, Store::Mode::read);
+        auto t = Clock::now();
+        write_report(s, d_.report);
         sum.stage.report = seconds_since(t);
       }
+      sum.seconds = seconds_since(start);
+      return sum;
+    }
+    // Every check of the inputs runs before the journal exists: a run that fails them
+    // leaves nothing behind.
+    signals_ = compute_signals();
+    const bool resume = header.has_value();
+    if (resume)
+      verify_header(*header);
+    else
+      header = fresh_header();
+    if (header->global_range)
+      pre_.global_range = imaging::Range{header->global_range->first, header->global_range->second, true};
+
+    std::optional<journal::Writer> jw;
+    if (!resume) jw.emplace(journal::Writer::create(jpath, *header));
+    // The HDF5 store is derived from the journal: written afresh, by replaying it.
+    fs::remove(ppath);
+    std::optional<Store> store;
+    store.emplace(create_store(ppath, *header));
+    if (resume) {
+      const auto rep = journal::replay(jpath, [&](std::int64_t j0, std::vector<journal::FrameResult>& frames) {
+        replay_chunk(*store, j0, frames);
+      });
+      done_ = rep.frames;
+      if (!rep.damage.empty())
+        io::log_warn(jpath + ": " + rep.damage + " at byte " + std::to_string(rep.valid_bytes) + "; frames " +
+                     std::to_string(done_) + ".." + std::to_string(p_.work_frames() - 1) +
+                     " are computed again");
+      jw.emplace(journal::Writer::reopen(jpath, rep.valid_bytes));
+      io::log_info("resuming " + d_.store + ": " + std::to_string(done_) + " of " +
+                   std::to_string(p_.work_frames()) + " frames already stored");
+    }
+    sum.frames_resumed = done_;
+    try {
+      if (done_ < p_.work_frames()) {
+        std::optional<io::Progress> progress;
+        if (o_.progress) progress.emplace("frames", p_.work_frames() - done_);
+        while (done_ < p_.work_frames()) {
+          if (stopping() || (o_.stop_after_frames >= 0 && done_ >= o_.stop_after_frames)) {
+            sum.interrupted = true;
+            break;
+          }
+          // Chunks start at multiples of `chunk`, also after a stop inside one.
+          const std::int64_t n = std::min<std::int64_t>(d_.chunk - done_ % d_.chunk, p_.work_frames() - done_);
+          const auto got = process_chunk(*store, *jw, done_, n, progress, sum.stage);
+          sum.frames_computed += got;
+          if (got < n) {  // stopped inside the chunk
+            sum.interrupted = true;
+            break;
+          }
+        }
+        if (progress) progress->finish();
+      }
+    } catch (...) {
+      if (done_ == 0) {  // failed before its first frame: no store, no journal
+        store.reset();
+        jw.reset();
+        fs::remove(ppath);
+        fs::remove(jpath);
+      } else {
+        flush_pending(*store, true);  // the live view shows every frame the journal holds
+      }
+      throw;
+    }
+    if (sum.interrupted) {
+      flush_pending(*store, true);
+      store->flush();
+      store->close();
+      jw->close();
+      sum.seconds = seconds_since(start);
+      return sum;
+    }
+    flush_pending(*store, true);
+    // The analysis cannot be cut short between two of its writes, so an interrupt here
+    // ends the process at once: every frame is in the journal, and the next run redoes
+    // the analysis (the half-written .partial file is never read).
+    AnalysisWatch watch(o_.stop, ppath, p_.work_frames(), jpath);
+    auto t = Clock::now();
+    run_analysis(*store, d_, p_, threads_);
+    journal::crash_point("store: analysis written");
+    store->set_attr("/", "complete", std::int64_t{1});
+    store->flush();
+    store->close();
+    store.reset();
+    journal::crash_point("store: closed");
+    journal::sync_path(ppath, false);
+    journal::crash_point("store: synced");
+    fs::rename(ppath, d_.store);
+    journal::sync_path(sp.has_parent_path() ? sp.parent_path().string() : ".", true);
+    journal::crash_point("store: renamed");
+    jw->close();
+    fs::remove(jpath);
+    journal::crash_point("journal: removed");
+    sum.stage.analysis = seconds_since(t);
+    sum.complete = true;
+    if (!d_.report.empty()) {
+      Store s(d_.store, Store::Mode::read);
+      t = Clock::now();
+      write_report(s, d_.report);
+      sum.stage.report = seconds_since(t);
     }
     sum.seconds = seconds_since(start);
     return sum;
   }
 
  private:
+  // Ends the process (exit 130) when the stop flag is set while it lives.
+  class AnalysisWatch {
+   public:
+    AnalysisWatch(const std::atomic<bool>* stop, std::string partial, std::int64_t frames, std::string journal)
+        : stop_(stop) {
+      if (!stop_) return;
+      thread_ = std::thread([this, partial = std::move(partial), frames, journal = std::move(journal)] {
+        while (!done_.load()) {
+          if (stop_->load()) {
+            ::unlink(partial.c_str());
+            std::fprintf(stderr,
+                         "forcescape run: interrupted in the analysis; all %lld frames are kept in %s; run "
+                         "the same command again to finish\n",
+                         static_cast<long long>(frames), journal.c_str());
+            std::fflush(stderr);
+            ::_exit(130);
+          }
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+      });
+    }
+    ~AnalysisWatch() {
+      done_ = true;
+      if (thread_.joinable()) thread_.join();
+    }
+    AnalysisWatch(const AnalysisWatch&) = delete;
+    AnalysisWatch& operator=(const AnalysisWatch&) = delete;
+
+   private:
+    const std::atomic<bool>* stop_;
+    std::atomic<bool> done_{false};
+    std::thread thread_;
+  };
+
+  bool stopping() const { return o_.stop && o_.stop->load(); }
+
   std::string file_of(std::int64_t j) const {
     return p_.files[static_cast<std::size_t>(p_.frames[static_cast<std::size_t>(j)])];
   }
 
-  Store create_store() { return create_store(d_.store, nullptr); }
+  // No output may be an input, nor two outputs one file.
+  void check_paths() const {
+    std::vector<RolePath> in, out;
+    if (!d_.file.empty()) in.push_back({"the run description", d_.file});
+    for (const auto& f : p_.files) in.push_back({"a frame", f});
+    for (const auto& s : d_.signals) in.push_back({"signal '" + s.name + "'", s.file});
+    if (d_.dem) {
+      in.push_back({"the atoms dump", d_.dem->atoms});
+      in.push_back({"the contacts dump", d_.dem->contacts});
+    }
+    out.push_back({"the store", d_.store});
+    out.push_back({"the store's journal", journal_path(d_.store)});
+    out.push_back({"the store being written", partial_path(d_.store)});
+    out.push_back({"the store's lock", d_.store + ".lock"});
+    if (!d_.report.empty()) out.push_back({"the report", d_.report});
+    check_outputs(in, out);
+  }
 
-  // old: the store being resumed (its global range is reused, not recomputed).
-  Store create_store(const std::string& path, const Store* old) {
-    if (fs::exists(path)) fs::remove(path);
+  journal::Header fresh_header() {
+    journal::Header h;
+    h.forcescape_version = version_text();
+    h.description = d_.text;
+    h.frames_total = p_.work_frames();
+    h.chunk = d_.chunk;
+    for (const auto& s : signals_) h.inputs.push_back({"signal '" + s.name + "'", s.file, s.crc, s.bytes});
+    if (d_.dem)
+      for (const auto& [role, file] : dem_inputs())
+        h.inputs.push_back({role, file, file_crc32(file), static_cast<std::int64_t>(fs::file_size(file))});
+    if (p_.global_range_pass) h.global_range = global_range();
+    return h;
+  }
+
+  std::vector<std::pair<std::string, std::string>> dem_inputs() const {
+    return {{"atoms", d_.dem->atoms}, {"contacts", d_.dem->contacts}};
+  }
+
+  [[noreturn]] void refuse(const std::string& why) const {
+    throw io::InputError::at(d_.store, why + "; run with --restart to discard it, or choose another store path");
+  }
+
+  // The journal must be this run's: the same description, forcescape and inputs.
+  void verify_header(const journal::Header& h) {
+    const std::string jpath = journal_path(d_.store);
+    if (h.forcescape_version != version_text())
+      refuse("the unfinished run in " + jpath + " was written by forcescape " + h.forcescape_version +
+             ", this is " + version_text());
+    if (h.description != d_.text) refuse("the unfinished run in " + jpath + " was written from a different run description");
+    if (h.frames_total != p_.work_frames())
+      refuse("the unfinished run selected " + std::to_string(h.frames_total) + " frames, the inputs now give " +
+             std::to_string(p_.work_frames()));
+    for (const auto& in : h.inputs) {
+      std::uint32_t crc = 0;
+      bool found = false;
+      for (const auto& s : signals_)
+        if ("signal '" + s.name + "'" == in.role) found = true, crc = s.crc;
+      if (d_.dem)
+        for (const auto& [role, file] : dem_inputs())
+          if (role == in.role) found = true, crc = file_crc32(file);
+      if (!found) refuse("the unfinished run read " + in.role + ", which this description does not");
+      if (crc != in.crc) refuse(in.role + " (" + in.file + ") changed since the run started (crc32 differs)");
+    }
+  }
+
+  // One journal record: its frames go to the store and to the distances' history.
+  void replay_chunk(Store& s, std::int64_t j0, std::vector<journal::FrameResult>& frames) {
+    const auto n = static_cast<std::int64_t>(frames.size());
+    if (j0 + n > p_.work_frames()) refuse("the journal holds more frames than the run selects");
+    if (!d_.dem) {  // stored frames must be the same files with the same bytes
+      std::vector<std::string> mismatch(frames.size());
+      parallel_for(frames.size(), threads_, [&](std::size_t i) {
+        const std::string f = file_of(j0 + static_cast<std::int64_t>(i));
+        std::error_code ec;
+        if (crc_of(read_bytes(f)) != frames[i].crc)
+          mismatch[i] = "frame file " + f + " changed since it was stored (crc32 differs)";
+      });
+      for (const auto& m : mismatch)
+        if (!m.empty()) refuse(m);
+    }
+    std::vector<FrameWork> work(frames.size());
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      static_cast<journal::FrameResult&>(work[i]) = std::move(frames[i]);
+      if (frame_w_ < 0) {
+        frame_w_ = work[i].width;
+        frame_h_ = work[i].height;
+      }
+    }
+    keep_history(j0, work);
+    done_ = j0 + n;
+    to_store(s, std::move(work));
+  }
+
+  // Diagrams that distances of later frames look back to.
+  void keep_history(std::int64_t j0, const std::vector<FrameWork>& work) {
+    if (p_.w2_dims.empty()) return;
+    const std::int64_t end = j0 + static_cast<std::int64_t>(work.size());
+    for (std::int64_t j = std::max(j0, end - d_.w2_stride); j < end; ++j)
+      history_[j] = work[static_cast<std::size_t>(j - j0)].diagram;
+    while (!history_.empty() && history_.begin()->first < end - d_.w2_stride) history_.erase(history_.begin());
+  }
+
+  // Frames reach the HDF5 file in whole chunks of `chunk` frames (the last one may be
+  // short), whatever the journal's records were: the same calls give the same bytes.
+  void to_store(Store& s, std::vector<FrameWork>&& frames) {
+    for (auto& f : frames) pending_.push_back(std::move(f));
+    flush_pending(s, false);
+  }
+  void flush_pending(Store& s, bool all) {
+    while (!pending_.empty() && (all || static_cast<std::int64_t>(pending_.size()) >= d_.chunk)) {
+      const std::int64_t n = std::min<std::int64_t>(d_.chunk, static_cast<std::int64_t>(pending_.size()));
+      if (h5_done_ == 0) {
+        s.set_attr("/frames", "width", pending_[0].width);
+        s.set_attr("/frames", "height", pending_[0].height);
+      }
+      append(s, h5_done_, n, pending_);
+      s.set_attr("/frames", "frames_done", h5_done_ + n);
+      s.flush();
+      journal::crash_point("store: chunk flushed");
+      pending_.erase(pending_.begin(), pending_.begin() + n);
+      h5_done_ += n;
+    }
+  }
+
+  Store create_store(const std::string& path, const journal::Header& h) {
     Store s(path, Store::Mode::create);
     s.set_attr("/", "format", kStoreFormat);
     s.set_attr("/", "format_version", kStoreFormatVersion);
-    s.set_attr("/", "forcescape_version", forcescape::version);
+    s.set_attr("/", "forcescape_version", version_text());
     s.set_attr("/", "complete", std::int64_t{0});
     s.write_string("/run/description", d_.text);
     s.write_string("/run/plan", format_plan(p_, d_));
@@ -271,12 +514,13 @@ class Runner {
     s.create_extendable<double>("/frames/time", chunk);
     if (d_.dem) {
       s.create_extendable<std::int64_t>("/frames/timestep", chunk);
-      for (const auto& [key, file] : {std::pair{"atoms", d_.dem->atoms}, std::pair{"contacts", d_.dem->contacts}}) {
-        const std::string g = std::string("/inputs/dem/") + key;
+      for (const auto& in : h.inputs) {
+        if (in.role != "atoms" && in.role != "contacts") continue;
+        const std::string g = "/inputs/dem/" + in.role;
         s.create_group(g);
-        s.set_attr(g, "file", file);
-        s.set_attr(g, "crc32", static_cast<std::int64_t>(file_crc32(file)));
-        s.set_attr(g, "bytes", static_cast<std::int64_t>(fs::file_size(file)));
+        s.set_attr(g, "file", in.file);
+        s.set_attr(g, "crc32", static_cast<std::int64_t>(in.crc));
+        s.set_attr(g, "bytes", in.bytes);
       }
       s.set_attr("/inputs/dem", "columns", d_.dem->columns);
       s.set_attr("/inputs/dem", "weight", d_.dem->weight);
@@ -304,20 +548,34 @@ class Runner {
       s.set_attr("/series/w2_" + std::to_string(dim), "stride", std::int64_t{d_.w2_stride});
       s.set_attr("/series/w2_" + std::to_string(dim), "q", d_.q);
     }
-    write_signals(s);
-    if (p_.global_range_pass) {
-      if (old) {
-        s.set_attr("/run", "global_lo", old->attr_int("/run", "global_lo"));
-        s.set_attr("/run", "global_hi", old->attr_int("/run", "global_hi"));
-      } else {
-        global_range_pass(s);
-      }
+    for (const auto& sig : signals_) {
+      s.write<double>("/signals/" + sig.name, sig.values);
+      s.set_attr("/signals/" + sig.name, "column", sig.column);
+      s.set_attr("/signals/" + sig.name, "time_column", sig.time_column);
+      const std::string in = "/inputs/signals/" + sig.name;
+      s.create_group(in);
+      s.set_attr(in, "file", sig.file);
+      s.set_attr(in, "crc32", static_cast<std::int64_t>(sig.crc));
+      s.set_attr(in, "bytes", sig.bytes);
+    }
+    if (h.global_range) {
+      s.set_attr("/run", "global_lo", h.global_range->first);
+      s.set_attr("/run", "global_hi", h.global_range->second);
     }
     s.flush();
     return s;
   }
 
-  void write_signals(Store& s) {
+  struct Signal {
+    std::string name, file, column, time_column;
+    std::vector<double> values;  // on the frame times
+    std::uint32_t crc = 0;
+    std::int64_t bytes = 0;
+  };
+
+  // Reads and resamples every signal (the checks a run must pass before it starts).
+  std::vector<Signal> compute_signals() const {
+    std::vector<Signal> out;
     for (const auto& sig : d_.signals) {
       auto table = correlate::read_series_table(sig.file);
       auto values = table.column(sig.value_column);
@@ -352,19 +610,22 @@ class Runner {
                             io::format_double(p_.times.back()) + " s (no extrapolation)");
         v = r.v;
       }
-      s.write<double>("/signals/" + sig.name, v);
-      s.set_attr("/signals/" + sig.name, "column", sig.value_column);
-      s.set_attr("/signals/" + sig.name, "time_column", sig.time_column);
-      const std::string in = "/inputs/signals/" + sig.name;
-      auto bytes = read_bytes(sig.file);
-      s.create_group(in);
-      s.set_attr(in, "file", sig.file);
-      s.set_attr(in, "crc32", static_cast<std::int64_t>(crc_of(bytes)));
-      s.set_attr(in, "bytes", static_cast<std::int64_t>(bytes.size()));
+      Signal g;
+      g.name = sig.name;
+      g.file = sig.file;
+      g.column = sig.value_column;
+      g.time_column = sig.time_column;
+      g.values = std::move(v);
+      const auto bytes = read_bytes(sig.file);
+      g.crc = crc_of(bytes);
+      g.bytes = static_cast<std::int64_t>(bytes.size());
+      out.push_back(std::move(g));
     }
+    return out;
   }
 
-  void global_range_pass(Store& s) {
+  // rescale = "global": the range over every selected frame, before the first is computed.
+  std::pair<std::int64_t, std::int64_t> global_range() {
     std::vector<imaging::Range> ranges(p_.frames.size());
     std::vector<std::exception_ptr> errors(p_.frames.size());
     parallel_for(p_.frames.size(), threads_, [&](std::size_t j) {
@@ -380,53 +641,31 @@ class Runner {
       if (errors[j]) std::rethrow_exception(errors[j]);
       all.merge(ranges[j]);
     }
-    s.set_attr("/run", "global_lo", all.lo);
-    s.set_attr("/run", "global_hi", all.hi);
+    return {all.lo, all.hi};
   }
 
-  // Resume: verify the old store read-only, then write a new one by replaying its
-  // stored frames chunk by chunk through the same store calls an uninterrupted run
-  // makes (no frame recomputed), and swap it in. So a resumed run's file is
-  // byte-identical to an uninterrupted run's, and a chunk cut off mid-write is dropped.
-  Store open_for_resume() {
-    std::optional<Store> s;
-    {
-      Store old(d_.store, Store::Mode::read);
-      verify_for_resume(old);
-      const std::int64_t done = frames_done(old);
-      // Everything stored, the analysis too: nothing to write (the report is redone).
-      if (done == p_.work_frames() && old.attr_int("/", "complete") == 1) return old;
-      s.emplace(create_store(d_.store + ".resume", &old));
-      {
-        for (std::int64_t j0 = 0; j0 < done; j0 += d_.chunk) {
-          const std::int64_t n = std::min<std::int64_t>(d_.chunk, done - j0);
-          auto work = load_stored_chunk(old, j0, n);
-          if (j0 == 0 && old.has_attr("/frames", "width")) {
-            s->set_attr("/frames", "width", old.attr_int("/frames", "width"));
-            s->set_attr("/frames", "height", old.attr_int("/frames", "height"));
-          }
-          append(*s, j0, n, work);
-          s->set_attr("/frames", "frames_done", j0 + n);
-          s->flush();
-        }
-      }
+  // An existing store at the store path, with no journal of this run beside it (or one
+  // left by a stop after the rename): is it this run's complete result? It is refused
+  // when it belongs to another run (unless --restart).
+  bool existing_store_is_this_run(bool have_journal) {
+    Store old(d_.store, Store::Mode::read);
+    const bool complete = old.has_attr("/", "complete") && old.attr_int("/", "complete") == 1;
+    if (have_journal) {  // a journal of another run wins; the store is replaced at its end
+      return complete && old.has_attr("/", "format") && old.attr_string("/", "format") == kStoreFormat &&
+             old.attr_string("/", "forcescape_version") == version_text() && old.exists("/run/description") &&
+             old.read_string("/run/description") == d_.text && frames_done(old) == p_.work_frames();
     }
-    // The new file stays open (closing and reopening would change where HDF5 puts what
-    // comes next) and takes the old one's name.
-    s->rename_file(d_.store);
-    return std::move(*s);
+    if (!complete) refuse("an unfinished store without its journal (written by an earlier forcescape)");
+    verify_complete(old);
+    return true;
   }
 
-  void verify_for_resume(const Store& s) {
-    auto refuse = [&](const std::string& why) {
-      throw io::InputError::at(d_.store, why + "; run with --restart to overwrite it, or choose "
-                                               "another store path");
-    };
+  void verify_complete(const Store& s) {
     if (!s.has_attr("/", "format") || s.attr_string("/", "format") != kStoreFormat)
       refuse("not a forcescape store");
-    if (s.attr_string("/", "forcescape_version") != forcescape::version)
+    if (s.attr_string("/", "forcescape_version") != version_text())
       refuse("written by forcescape " + s.attr_string("/", "forcescape_version") + ", this is " +
-             forcescape::version);
+             version_text());
     if (!s.exists("/run/description") || s.read_string("/run/description") != d_.text)
       refuse("the store was written from a different run description");
     if (s.attr_int("/frames", "frames_total") != p_.work_frames())
@@ -439,6 +678,8 @@ class Runner {
         refuse("signal file " + sig.file + " changed since the store was written (crc32 differs)");
     }
     const std::int64_t done = frames_done(s);
+    if (done != p_.work_frames()) refuse("the store holds " + std::to_string(done) + " of " +
+                                         std::to_string(p_.work_frames()) + " frames");
     if (d_.dem) {
       for (const auto& [key, file] : {std::pair{"atoms", d_.dem->atoms}, std::pair{"contacts", d_.dem->contacts}}) {
         const std::string g = std::string("/inputs/dem/") + key;
@@ -462,57 +703,6 @@ class Runner {
     });
     for (const auto& m : mismatch)
       if (!m.empty()) refuse(m);
-  }
-
-  // Stored frames j0..j0+n-1 as the FrameWork the run computed for them.
-  std::vector<FrameWork> load_stored_chunk(const Store& old, std::int64_t j0, std::int64_t n) {
-    std::vector<FrameWork> work(static_cast<std::size_t>(n));
-    const auto first = static_cast<std::uint64_t>(j0), count = static_cast<std::uint64_t>(n);
-    std::vector<std::uint32_t> crc;
-    std::vector<std::int64_t> bytes, steps;
-    if (d_.dem) {
-      steps = old.read_range<std::int64_t>("/frames/timestep", first, count);
-    } else {
-      crc = old.read_range<std::uint32_t>("/frames/crc32", first, count);
-      bytes = old.read_range<std::int64_t>("/frames/bytes", first, count);
-    }
-    std::vector<std::vector<double>> measures, w2;
-    for (const auto& m : measure_names_) measures.push_back(old.read_range<double>("/series/" + m, first, count));
-    for (int dim : p_.w2_dims)
-      w2.push_back(old.read_range<double>("/series/w2_" + std::to_string(dim), first, count));
-    const std::int64_t preview = old.exists("/previews") ? old.attr_int("/previews", "frame") : -1;
-    for (std::int64_t i = 0; i < n; ++i) {
-      auto& w = work[static_cast<std::size_t>(i)];
-      const auto k = static_cast<std::size_t>(i);
-      if (d_.dem) {
-        w.timestep = steps[k];
-      } else {
-        w.crc = crc[k];
-        w.bytes = bytes[k];
-      }
-      w.diagram = read_frame_diagram(old, j0 + i, p_.stored_dims);
-      for (const auto& m : measures) w.measures.push_back(m[k]);
-      for (const auto& v : w2) w.w2.push_back(v[k]);
-      if (j0 + i == preview) {
-        for (auto [name, img] : {std::pair{"raw", &w.raw}, std::pair{"processed", &w.processed}}) {
-          const std::string ds = std::string("/previews/") + name;
-          const auto shape = old.shape(ds);
-          imaging::GreyImage g;
-          g.height = static_cast<std::int64_t>(shape[0]);
-          g.width = static_cast<std::int64_t>(shape[1]);
-          g.u8 = old.read<std::uint8_t>(ds);
-          *img = std::move(g);
-        }
-      }
-    }
-    return work;
-  }
-
-  // Diagrams of the frames that distances of the next chunk look back to.
-  void load_history(const Store& s) {
-    if (p_.w2_dims.empty()) return;
-    for (std::int64_t j = std::max<std::int64_t>(0, done_ - d_.w2_stride); j < done_; ++j)
-      history_[j] = read_frame_diagram(s, j, p_.w2_dims);
   }
 
   void compute_frame(std::int64_t j, FrameWork& w) {
@@ -548,8 +738,8 @@ class Runner {
     w.measures = frame_measures(d_, w.diagram);
     w.t.persistence += cpu_since(t);
     if (j == preview_) {
-      w.raw = as_8bit(raw);
-      w.processed = as_8bit(proc);
+      w.raw = preview_of(raw);
+      w.processed = preview_of(proc);
     }
   }
 
@@ -558,6 +748,10 @@ class Runner {
   void read_networks(std::int64_t j0, std::vector<FrameWork>& work) {
     for (std::size_t i = 0; i < work.size(); ++i) {
       auto& w = work[i];
+      if (stopping()) {
+        for (std::size_t k = i; k < work.size(); ++k) work[k].skipped = true;
+        return;
+      }
       try {
         const std::int64_t want = p_.frames[static_cast<std::size_t>(j0) + i];
         double t = thread_cpu_seconds();
@@ -601,12 +795,16 @@ class Runner {
     w.t.persistence += cpu_since(t);
   }
 
-  std::int64_t process_chunk(Store& s, std::int64_t j0, std::int64_t n, std::optional<io::Progress>& progress,
-                             StageSeconds& stage) {
+  std::int64_t process_chunk(Store& s, journal::Writer& jw, std::int64_t j0, std::int64_t n,
+                             std::optional<io::Progress>& progress, StageSeconds& stage) {
     std::vector<FrameWork> work(static_cast<std::size_t>(n));
     if (d_.dem) read_networks(j0, work);
     parallel_for(work.size(), threads_, [&](std::size_t i) {
-      if (work[i].error) return;
+      if (work[i].error || work[i].skipped) return;
+      if (stopping()) {  // a stop is honoured frame by frame, not chunk by chunk
+        work[i].skipped = true;
+        return;
+      }
       try {
         if (d_.dem)
           compute_network(work[i]);
@@ -616,20 +814,20 @@ class Runner {
         work[i].error = std::current_exception();
       }
     });
-    // Frames before the first bad one are kept (stored), then the error is raised.
+    // Frames before the first bad (or skipped) one are kept (stored), then the error is raised.
     std::int64_t good = n;
-    for (std::int64_t i = 0; i < n; ++i)
-      if (work[static_cast<std::size_t>(i)].error) {
+    for (std::int64_t i = 0; i < n; ++i) {
+      const auto& w = work[static_cast<std::size_t>(i)];
+      if (w.error || w.skipped) {
         good = i;
         break;
       }
+    }
     for (std::int64_t i = 0; i < good; ++i) {
       auto& w = work[static_cast<std::size_t>(i)];
       if (frame_w_ < 0) {
         frame_w_ = w.width;
         frame_h_ = w.height;
-        s.set_attr("/frames", "width", frame_w_);
-        s.set_attr("/frames", "height", frame_h_);
       }
       if (w.width == frame_w_ && w.height == frame_h_) continue;
       const auto j = static_cast<std::size_t>(j0 + i);
@@ -662,29 +860,32 @@ class Runner {
     }
 
     auto t = Clock::now();
-    append(s, j0, good, work);
-    s.set_attr("/frames", "frames_done", j0 + good);
-    s.flush();
-    stage.store += seconds_since(t);
+    std::vector<FrameWork> kept(std::make_move_iterator(work.begin()),
+                                std::make_move_iterator(work.begin() + good));
+    std::vector<const journal::FrameResult*> rec;
+    for (auto& w : kept) {
+      // Only the stored dims are kept (the engine may compute more for the measures).
+      std::erase_if(w.diagram.points, [&](const topology::PersistencePoint& pt) {
+        return std::find(p_.stored_dims.begin(), p_.stored_dims.end(), pt.dim) == p_.stored_dims.end();
+      });
+      rec.push_back(&w);
+    }
+    jw.append(j0, rec);  // on disk from here on
     for (std::int64_t i = 0; i < good; ++i) {
-      const auto& w = work[static_cast<std::size_t>(i)].t;
+      const auto& w = kept[static_cast<std::size_t>(i)].t;
       stage.read += w.read;
       stage.decode += w.decode;
       stage.preprocess += w.preprocess;
       stage.persistence += w.persistence;
       stage.distance += w.distance;
     }
-    if (progress) progress->tick(good);
+    keep_history(j0, kept);
     done_ = j0 + good;
-    if (good < n) std::rethrow_exception(work[static_cast<std::size_t>(good)].error);
-
-    // Keep what the next chunk's distances look back to.
-    if (!p_.w2_dims.empty()) {
-      std::map<std::int64_t, topology::Diagram> keep;
-      for (std::int64_t j = std::max<std::int64_t>(0, done_ - d_.w2_stride); j < done_; ++j)
-        keep[j] = j >= j0 ? std::move(work[static_cast<std::size_t>(j - j0)].diagram) : history_.at(j);
-      history_ = std::move(keep);
-    }
+    to_store(s, std::move(kept));
+    stage.store += seconds_since(t);
+    if (progress) progress->tick(good);
+    if (good < n && work[static_cast<std::size_t>(good)].error)
+      std::rethrow_exception(work[static_cast<std::size_t>(good)].error);
     return good;
   }
 
@@ -751,9 +952,9 @@ class Runner {
     for (std::int64_t i = 0; i < n; ++i) {
       auto& w = work[static_cast<std::size_t>(i)];
       if (!w.raw) continue;
-      s.write<std::uint8_t>("/previews/raw", w.raw->u8,
+      s.write<std::uint8_t>("/previews/raw", w.raw->pixels,
                             {static_cast<std::uint64_t>(w.raw->height), static_cast<std::uint64_t>(w.raw->width)});
-      s.write<std::uint8_t>("/previews/processed", w.processed->u8,
+      s.write<std::uint8_t>("/previews/processed", w.processed->pixels,
                             {static_cast<std::uint64_t>(w.processed->height),
                              static_cast<std::uint64_t>(w.processed->width)});
       s.set_attr("/previews", "frame", j0 + i);
@@ -774,6 +975,9 @@ class Runner {
   std::int64_t done_ = 0;
   std::int64_t frame_w_ = -1, frame_h_ = -1;
   std::map<std::int64_t, topology::Diagram> history_;
+  std::vector<Signal> signals_;
+  std::vector<FrameWork> pending_;  // journaled, not yet in the HDF5 file (less than a chunk)
+  std::int64_t h5_done_ = 0;        // frames in the HDF5 file
   // dem input
   std::optional<dem::DumpPairReader> reader_;
   std::int64_t seq_next_ = 0;  // sequence index of the next frame the reader returns

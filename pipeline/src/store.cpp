@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "forcescape/io/error.hpp"
+#include "journal.hpp"
 
 namespace forcescape::pipeline {
 
@@ -39,6 +40,7 @@ class Handle {
     if (id_ >= 0 && close_) close_(id_);
     id_ = H5I_INVALID_HID;
   }
+  void release() { id_ = H5I_INVALID_HID; }  // the caller closes it
 
  private:
   hid_t id_ = H5I_INVALID_HID;
@@ -275,12 +277,17 @@ void Store::remove(const std::string& object) {
 
 void Store::create_group(const std::string& group) { impl_->ensure_group(group); }
 
-void Store::rename_file(const std::string& new_path) {
-  std::filesystem::rename(impl_->path, new_path);
-  impl_->path = new_path;
+void Store::close() {
+  if (!impl_->file) return;
+  const hid_t id = impl_->file.get();
+  impl_->file.release();
+  if (H5Fclose(id) < 0) impl_->fail("/", "close failed (the disk may be full)");
 }
 
-void Store::flush() { impl_->check(H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL), "/", "flush failed"); }
+void Store::flush() {
+  journal::crash_point("store: flush");
+  impl_->check(H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL), "/", "flush failed");
+}
 
 template <class T>
 void Store::write(const std::string& ds, std::span<const T> values,
@@ -321,6 +328,7 @@ std::vector<std::uint64_t> Store::shape(const std::string& ds) const {
 }
 
 void Store::write_string(const std::string& ds, const std::string& text) {
+  journal::crash_point("store: write string");
   impl_->replace(ds);
   Handle t = string_type();
   Handle sp(H5Screate(H5S_SCALAR), H5Sclose);
@@ -386,6 +394,7 @@ void Store::create_extendable(const std::string& ds, std::uint64_t chunk) {
 
 template <class T>
 void Store::append(const std::string& ds, std::span<const T> values) {
+  journal::crash_point("store: append");
   if (values.empty()) return;
   auto s = impl_->grow(ds, values.size());
   impl_->check(H5Dwrite(s.d.get(), TypeOf<T>::mem(), s.mspace.get(), s.fspace.get(), H5P_DEFAULT,
@@ -399,6 +408,7 @@ void Store::create_extendable_strings(const std::string& ds, std::uint64_t chunk
 }
 
 void Store::append_strings(const std::string& ds, const std::vector<std::string>& values) {
+  journal::crash_point("store: append strings");
   if (values.empty()) return;
   auto s = impl_->grow(ds, values.size());
   std::vector<const char*> ptrs;
@@ -438,14 +448,17 @@ std::vector<T> Store::read_range(const std::string& ds, std::uint64_t first,
 }
 
 void Store::set_attr(const std::string& obj, const std::string& name, std::int64_t v) {
+  journal::crash_point("store: set attribute");
   Handle a = impl_->attr_for_write(obj, name, H5T_STD_I64LE);
   impl_->check(H5Awrite(a.get(), H5T_NATIVE_INT64, &v), obj, "attribute write failed");
 }
 void Store::set_attr(const std::string& obj, const std::string& name, double v) {
+  journal::crash_point("store: set attribute");
   Handle a = impl_->attr_for_write(obj, name, H5T_IEEE_F64LE);
   impl_->check(H5Awrite(a.get(), H5T_NATIVE_DOUBLE, &v), obj, "attribute write failed");
 }
 void Store::set_attr(const std::string& obj, const std::string& name, const std::string& v) {
+  journal::crash_point("store: set attribute");
   Handle t = string_type();
   Handle a = impl_->attr_for_write(obj, name, t.get());
   const char* c = v.c_str();

@@ -111,9 +111,10 @@ TEST(CliRun, KilledHalfwayAndResumedGivesTheSameStore) {
   const std::string desc = (dir / "a" / "demo.toml").string();
 
   fs::remove(dir / "a" / "demo.h5");  // the demo's own complete store must not be polled
-  // Polling the store while the run writes it: HDF5 would refuse to open a file another
-  // process holds for writing (its file lock); the run flushes after every chunk, so the
-  // frames_done marker read here is one the run has written.
+  // Polling the store being written (demo.h5.partial: demo.h5 appears only when the run is
+  // complete): HDF5 would refuse to open a file another process holds for writing (its
+  // file lock); the run flushes after every chunk, so the frames_done marker read here is
+  // one the run has written.
   setenv("HDF5_USE_FILE_LOCKING", "FALSE", 1);
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
@@ -129,7 +130,7 @@ TEST(CliRun, KilledHalfwayAndResumedGivesTheSameStore) {
     int status = 0;
     if (waitpid(pid, &status, WNOHANG) == pid) break;  // finished before we could kill it
     try {
-      forcescape::pipeline::Store s((dir / "a" / "demo.h5").string(), forcescape::pipeline::Store::Mode::read);
+      forcescape::pipeline::Store s((dir / "a" / "demo.h5.partial").string(), forcescape::pipeline::Store::Mode::read);
       const auto done = forcescape::pipeline::frames_done(s);
       // Killed while frames are computed or, on a fast machine, in the analysis after them.
       if (done >= 48 && s.attr_int("/", "complete") == 0) {
@@ -147,8 +148,9 @@ TEST(CliRun, KilledHalfwayAndResumedGivesTheSameStore) {
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 130);
   std::int64_t stored = 0;
+  EXPECT_FALSE(fs::exists(dir / "a" / "demo.h5"));
   {
-    forcescape::pipeline::Store s((dir / "a" / "demo.h5").string(), forcescape::pipeline::Store::Mode::read);
+    forcescape::pipeline::Store s((dir / "a" / "demo.h5.partial").string(), forcescape::pipeline::Store::Mode::read);
     stored = forcescape::pipeline::frames_done(s);
     EXPECT_EQ(s.attr_int("/", "complete"), 0);
   }

@@ -3,7 +3,11 @@
 // the refusal to resume a different run, bad frames, and the store's layout.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <thread>
 
 #include "forcescape/io/error.hpp"
 #include "forcescape/pipeline/demo.hpp"
@@ -97,8 +101,12 @@ TEST(Run, InterruptedAndResumedEqualsUninterrupted) {
   EXPECT_TRUE(first.interrupted);
   EXPECT_FALSE(first.complete);
   EXPECT_EQ(first.frames_computed, 48);
+  // The store appears only when complete; until then the journal holds the frames and
+  // STORE.partial shows them.
+  EXPECT_FALSE(fs::exists(dir / "cut.h5"));
+  EXPECT_TRUE(fs::exists(dir / "cut.h5.journal"));
   {
-    Store s((dir / "cut.h5").string(), Store::Mode::read);
+    Store s((dir / "cut.h5.partial").string(), Store::Mode::read);
     EXPECT_EQ(frames_done(s), 48);
     EXPECT_EQ(s.attr_int("/", "complete"), 0);
     EXPECT_FALSE(s.exists("/correlation"));
@@ -127,7 +135,8 @@ TEST(Run, InterruptedAndResumedEqualsUninterrupted) {
   EXPECT_TRUE(run(whole).complete);
   EXPECT_TRUE(read_text(dir / "whole.h5") == read_text(dir / "whole_first.h5"))
       << "a resumed store differs from the uninterrupted one";
-  EXPECT_FALSE(fs::exists(dir / "whole.h5.resume"));
+  for (const char* left : {".journal", ".partial", ".lock", ".journal.tmp"})
+    EXPECT_FALSE(fs::exists(dir / ("whole.h5" + std::string(left)))) << left << " left behind";
 }
 
 TEST(Run, ResumeRefusesAnotherDescriptionOrChangedInputs) {
@@ -212,7 +221,8 @@ TEST(Run, BadFrameNamesItsFileAndKeepsTheFramesBefore) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("frame_0021.png"), std::string::npos) << e.what();
   }
-  Store s((dir / "bad.h5").string(), Store::Mode::read);
+  EXPECT_FALSE(fs::exists(dir / "bad.h5"));
+  Store s((dir / "bad.h5.partial").string(), Store::Mode::read);
   EXPECT_EQ(frames_done(s), 21);  // frames 0..20 are stored; fixing 21 resumes there
 }
 
@@ -284,4 +294,151 @@ TEST(DemRun, RealShearSampleResumesToTheSameContent) {
   auto coord = s.read<double>("/series/coordination");
   EXPECT_DOUBLE_EQ(coord[0], 2.0 * 487 / 532);
   EXPECT_TRUE(s.exists("/inputs/dem/atoms"));
+}
+
+// ---- Nothing lost (issue 12): one writer, no output over an input, no store on a failed start
+
+#include <fcntl.h>
+#include <sys/file.h>
+
+namespace {
+std::string error_of(const RunDescription& d, RunOptions o = {}) {
+  try {
+    run(d, o);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(RunSafety, SecondWriterIsRefusedNamingTheHolder) {
+  const auto dir = scratch_dir();
+  const auto store = (dir / "l.h5").string();
+  // Another run holds the lock (flock conflicts between two open files, even in one process).
+  const int fd = ::open((store + ".lock").c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  ASSERT_EQ(::write(fd, "4242\n", 5), 5);
+  for (bool restart : {false, true}) {
+    RunOptions o;
+    o.restart = restart;
+    const auto msg = error_of(parse(description(store, "dims = [0]\n")), o);
+    EXPECT_NE(msg.find("process 4242"), std::string::npos) << msg;
+    EXPECT_FALSE(fs::exists(store + ".journal"));
+  }
+  ::close(fd);
+  EXPECT_TRUE(run(parse(description(store, "dims = [0]\n"))).complete);
+  EXPECT_FALSE(fs::exists(store + ".lock"));  // removed at the end of the run
+}
+
+TEST(RunSafety, NoOutputIsAnInputOrAnotherOutput) {
+  const auto dir = scratch_dir();
+  const auto& in = inputs();
+  // A copy of the signal file, so that a failure of the check cannot damage the suite's.
+  const auto sig = dir / "sig.csv";
+  fs::copy_file(in.signals_csv, sig);
+  auto with_signal = [&](std::string text) {
+    for (std::size_t k; (k = text.find(in.signals_csv)) != std::string::npos;)
+      text.replace(k, in.signals_csv.size(), sig.string());
+    return text;
+  };
+  const std::string before = read_text(sig);
+  // report = the run's own signal file
+  auto d = parse(with_signal(description((dir / "a.h5").string(), "dims = [0]\n")));
+  d.report = sig.string();
+  auto msg = error_of(d);
+  EXPECT_NE(msg.find("would overwrite an input of the run (signal 'force'"), std::string::npos) << msg;
+  EXPECT_EQ(read_text(sig), before);
+  // store = the run description, with --restart; through a symlink too
+  const auto desc = dir / "a2.toml";
+  write_text(desc, with_signal(description(desc.string(), "dims = [0]\n")));
+  RunOptions restart;
+  restart.restart = true;
+  msg = error_of(load_run_description(desc.string()), restart);
+  EXPECT_NE(msg.find("the store would overwrite an input of the run (the run description"), std::string::npos) << msg;
+  fs::create_symlink(sig, dir / "link.h5");
+  msg = error_of(parse(with_signal(description((dir / "link.h5").string(), "dims = [0]\n"))), restart);
+  EXPECT_NE(msg.find("would overwrite an input"), std::string::npos) << msg;
+  EXPECT_EQ(read_text(sig), before);
+  // report = store
+  d = parse(with_signal(description((dir / "b.h5").string(), "dims = [0]\n")));
+  d.report = (dir / "b.h5").string();
+  msg = error_of(d);
+  EXPECT_NE(msg.find("the report and the store are the same path"), std::string::npos) << msg;
+  // an output over a frame
+  d = parse(with_signal(description((dir / "c.h5").string(), "dims = [0]\n")));
+  d.report = (fs::path(in.frames_dir) / "frame_0003.png").string();
+  msg = error_of(d);
+  EXPECT_NE(msg.find("would overwrite an input of the run (a frame"), std::string::npos) << msg;
+  for (const char* name : {"a.h5", "b.h5", "c.h5", "a.h5.journal", "b.h5.journal", "c.h5.journal"})
+    EXPECT_FALSE(fs::exists(dir / name)) << name;
+}
+
+TEST(RunSafety, AFailedStartLeavesNoStoreAndBlocksNothing) {
+  const auto dir = scratch_dir();
+  const auto store = (dir / "f.h5").string();
+  auto text = description(store, "dims = [0]\n");
+  auto bad = text;
+  bad.replace(bad.find("column = \"force\""), 16, "column = \"forse\"");
+  const auto msg = error_of(parse(bad));
+  EXPECT_NE(msg.find("forse"), std::string::npos) << msg;
+  for (const char* left : {"", ".journal", ".partial", ".lock", ".journal.tmp"})
+    EXPECT_FALSE(fs::exists(store + left)) << left << " left behind";
+  // A first frame that cannot be read: nothing is kept either.
+  const auto frames = dir / "frames";
+  fs::copy(inputs().frames_dir, frames);
+  write_text(frames / "frame_0000.png", "garbage");
+  auto t2 = text;
+  t2.replace(t2.find(inputs().frames_dir), inputs().frames_dir.size(), frames.string());
+  EXPECT_NE(error_of(parse(t2)).find("frame_0000.png"), std::string::npos);
+  for (const char* left : {"", ".journal", ".partial", ".lock"})
+    EXPECT_FALSE(fs::exists(store + left)) << left << " left behind";
+  // The corrected description runs at once (no --restart needed).
+  EXPECT_TRUE(run(parse(text)).complete);
+}
+
+TEST(RunSafety, StopInsideAChunkKeepsEveryFrameAndResumesIdentically) {
+  const auto dir = scratch_dir();
+  auto whole = parse(description((dir / "w.h5").string(), kFull));
+  run(whole);
+  fs::rename(dir / "w.h5", dir / "w0.h5");
+  // A stop flag raised while frames compute: the run stops frame by frame, not at the end
+  // of its chunk, and keeps every frame it finished.
+  std::atomic<bool> stop{false};
+  RunOptions o;
+  o.stop = &stop;
+  o.threads = 1;
+  std::thread raiser([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(40));
+    stop = true;
+  });
+  auto first = run(whole, o);
+  raiser.join();
+  ASSERT_TRUE(first.interrupted) << "the run finished in 40 ms";
+  std::printf("stopped after %lld frames (chunk 16)\n", static_cast<long long>(first.frames_computed));
+  auto rest = run(whole);
+  EXPECT_TRUE(rest.complete);
+  EXPECT_EQ(rest.frames_resumed, first.frames_computed);
+  // Same bytes: the HDF5 file is written in whole chunks whatever the journal's records.
+  EXPECT_TRUE(read_text(dir / "w.h5") == read_text(dir / "w0.h5"))
+      << "a store stopped inside a chunk and resumed differs from the uninterrupted one";
+
+  // Deterministically inside a chunk: a bad frame 21 (chunk 16) stops the run with frames
+  // 0..20 journaled; once the frame is repaired the same command resumes at 21.
+  const auto frames = dir / "frames";
+  fs::copy(inputs().frames_dir, frames);
+  auto text = description((dir / "x.h5").string(), kFull);
+  text.replace(text.find(inputs().frames_dir), inputs().frames_dir.size(), frames.string());
+  auto x = parse(text);
+  run(x);
+  fs::rename(dir / "x.h5", dir / "x0.h5");
+  const auto good = read_text(frames / "frame_0021.png");
+  write_text(frames / "frame_0021.png", "garbage");
+  EXPECT_NE(error_of(x).find("frame_0021.png"), std::string::npos);
+  write_text(frames / "frame_0021.png", good);
+  auto resumed = run(x);
+  EXPECT_EQ(resumed.frames_resumed, 21);
+  EXPECT_TRUE(read_text(dir / "x.h5") == read_text(dir / "x0.h5"))
+      << "a store resumed from a journal record that ends inside a chunk differs";
 }

@@ -30,8 +30,8 @@ class Store {
   void remove(const std::string& object);
   void create_group(const std::string& group);  // with its parents; no-op if it exists
   void flush();
-  // Renames the file on disk (it stays open) and the path used in messages.
-  void rename_file(const std::string& new_path);
+  // Closes the file, checked (the destructor closes unchecked); nothing may follow.
+  void close();
 
   // Fixed datasets (replace an existing one of the same name). shape = {} means 1D of
   // values.size(); {rows, cols} for a row-major matrix.

@@ -1,0 +1,220 @@
+"""Kills `forcescape run` at random moments (kill -9), at every crash point it passes
+(FORCESCAPE_CRASH_POINT, docs/store.md), and damages its journal (cut at random lengths,
+random bytes flipped); after each, the same command again must finish with a store
+byte-identical to an uninterrupted run's. Never a wrong value, never an unresumable store.
+
+usage: crash_test.py FORCESCAPE WORK_DIR SHARED_DATA [--kills N] [--points every|K] [--seed S]
+Cases: a synthetic photoelastic image run (`forcescape demo` inputs) at chunk 1, 4 and 32,
+and a DEM run on the real LAMMPS B_shear dumps (../shared/data, repeated to 40 frames) at
+chunk 1 and 4. Without the shared data the DEM cases are skipped visibly, or fail with
+FORCESCAPE_REQUIRE_DATA=1 (as in CI)."""
+import argparse
+import os
+import random
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+ap = argparse.ArgumentParser()
+ap.add_argument("exe")
+ap.add_argument("work")
+ap.add_argument("shared")
+ap.add_argument("--kills", type=int, default=200)
+ap.add_argument("--points", default="every", help="'every' crash point, or every K-th")
+ap.add_argument("--damage", type=int, default=40, help="journal cuts and byte flips")
+ap.add_argument("--seed", type=int, default=1)
+args = ap.parse_args()
+rng = random.Random(args.seed)
+failures = []
+
+
+def fail(msg):
+    failures.append(msg)
+    print("FAIL: " + msg, flush=True)
+
+
+def run(desc, env=None, timeout=120):
+    e = dict(os.environ)
+    e.pop("FORCESCAPE_CRASH_POINT", None)
+    if env:
+        e.update(env)
+    return subprocess.run([args.exe, "run", desc, "--quiet", "--threads", "2"], capture_output=True, text=True,
+                          env=e, timeout=timeout)
+
+
+def clean(store):
+    for suffix in ("", ".journal", ".partial", ".lock", ".journal.tmp"):
+        if os.path.exists(store + suffix):
+            os.remove(store + suffix)
+
+
+def read(path):
+    with open(path, "rb") as f:
+        return f.read()
+
+
+def finish(case, what):
+    """Runs the case's command until it completes (at most twice: resume) and compares."""
+    r = run(case["desc"])
+    if r.returncode != 0:
+        fail("%s: %s: the resumed run failed (exit %d): %s" % (case["name"], what, r.returncode, r.stderr.strip()))
+        return
+    if "terminate" in r.stderr or "Abort" in r.stderr:
+        fail("%s: %s: %s" % (case["name"], what, r.stderr.strip()))
+    for leftover in (".journal", ".partial", ".journal.tmp"):
+        if os.path.exists(case["store"] + leftover):
+            fail("%s: %s: %s left behind after completion" % (case["name"], what, leftover))
+    if read(case["store"]) != case["ref"]:
+        fail("%s: %s: resumed store differs from the uninterrupted run's" % (case["name"], what))
+
+
+# ---- the cases --------------------------------------------------------------------------
+def image_cases():
+    d = os.path.join(args.work, "img")
+    shutil.rmtree(d, ignore_errors=True)
+    r = subprocess.run([args.exe, "demo", "--out", d, "--frames", "60", "--size", "48", "--quiet"],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit("demo failed: " + r.stderr)
+    text = read(os.path.join(d, "demo.toml")).decode()
+    text = text.replace('heatmap = [0, 90]', 'heatmap = [0, 20]').replace("surrogates = 99", "surrogates = 9")
+    out = []
+    for chunk in (1, 4, 32):
+        t = re.sub(r'store = "demo.h5"', 'store = "img_c%d.h5"' % chunk, text)
+        t = re.sub(r'report = "report.html"\n', "", t)
+        t = re.sub(r"chunk = 32", "chunk = %d" % chunk, t)
+        desc = os.path.join(d, "c%d.toml" % chunk)
+        with open(desc, "w") as f:
+            f.write(t)
+        out.append({"name": "images chunk %d" % chunk, "desc": desc, "store": os.path.join(d, "img_c%d.h5" % chunk)})
+    return out
+
+
+def dem_cases():
+    src = os.path.join(args.shared, "dem", "B_shear")
+    if not os.path.isdir(src):
+        msg = "shared data not found: %s (DEM crash cases)" % src
+        if os.environ.get("FORCESCAPE_REQUIRE_DATA") == "1":
+            fail(msg)
+        else:
+            print("SKIPPED: " + msg)
+        return []
+    d = os.path.join(args.work, "dem")
+    shutil.rmtree(d, ignore_errors=True)
+    os.makedirs(d)
+
+    def repeat(name, times):  # the real frames five times over, timesteps renumbered
+        frames = re.split(r"(?=ITEM: TIMESTEP\n)", read(os.path.join(src, name)).decode())
+        frames = [f for f in frames if f]
+        out = []
+        for k in range(times):
+            for i, f in enumerate(frames):
+                lines = f.split("\n")
+                lines[1] = str(1000 * (k * len(frames) + i))
+                out.append("\n".join(lines))
+        with open(os.path.join(d, name), "w") as f:
+            f.write("".join(out))
+
+    repeat("B_shear_particles.dump", 5)
+    repeat("B_shear_contacts.dump", 5)
+    out = []
+    for chunk in (1, 4):
+        desc = os.path.join(d, "c%d.toml" % chunk)
+        with open(desc, "w") as f:
+            f.write('[run]\nstore = "dem_c%d.h5"\nchunk = %d\n[dem]\natoms = "B_shear_particles.dump"\n'
+                    'contacts = "B_shear_contacts.dump"\n'
+                    'columns = "id1=2,id2=3,fn=5,fnx=6,fny=7,fnz=8,ftx=9,fty=10,ftz=11,ft=12"\n'
+                    'wall_types = [3, 4]\nexclude_walls = true\nmu = 0.5\nrate = 10.0\n'
+                    '[compute]\ndims = [0, 1]\nmeasures = ["tp", "count"]\nclassical = true\nw2 = [0, 1]\n'
+                    'heatmap = [0, 20]\n' % (chunk, chunk))
+        out.append({"name": "dem chunk %d" % chunk, "desc": desc, "store": os.path.join(d, "dem_c%d.h5" % chunk)})
+    return out
+
+
+cases = image_cases() + dem_cases()
+for c in cases:  # the uninterrupted run: reference bytes and wall time
+    clean(c["store"])
+    t = time.monotonic()
+    r = run(c["desc"])
+    c["seconds"] = time.monotonic() - t
+    if r.returncode != 0:
+        sys.exit("%s: the uninterrupted run failed: %s" % (c["name"], r.stderr))
+    c["ref"] = read(c["store"])
+    clean(c["store"])
+    r = run(c["desc"], env={"FORCESCAPE_CRASH_POINT": "list"})
+    c["points"] = len(re.findall(r"^crash point \d+:", r.stderr, re.M))
+    if read(c["store"]) != c["ref"]:
+        fail("%s: the same run twice gave different stores" % c["name"])
+    print("%s: %.2f s uninterrupted, %d crash points" % (c["name"], c["seconds"], c["points"]), flush=True)
+
+# ---- 1. kill -9 at random moments ---------------------------------------------------------
+t0 = time.monotonic()
+kills_landed = 0
+for k in range(args.kills):
+    c = cases[k % len(cases)]
+    clean(c["store"])
+    # One or two kills per run, each at a random moment of what is left.
+    for attempt in range(rng.choice((1, 1, 2))):
+        e = dict(os.environ)
+        e.pop("FORCESCAPE_CRASH_POINT", None)
+        p = subprocess.Popen([args.exe, "run", c["desc"], "--quiet", "--threads", "2"], stdout=subprocess.DEVNULL,
+                             stderr=subprocess.PIPE, env=e)
+        time.sleep(rng.uniform(0, c["seconds"] * 1.1))
+        if p.poll() is None:
+            p.send_signal(signal.SIGKILL)
+            kills_landed += 1
+        _, err = p.communicate()
+        if p.returncode not in (0, -signal.SIGKILL):
+            fail("%s: kill %d: the run failed on its own (exit %d): %s" % (c["name"], k, p.returncode, err.decode()))
+    finish(c, "kill %d" % k)
+print("random kills: %d runs, %d kills landed mid-run, %.1f s" % (args.kills, kills_landed, time.monotonic() - t0),
+      flush=True)
+
+# ---- 2. every crash point (between every two writes; inside a record) ------------------------
+t0 = time.monotonic()
+step = 1 if args.points == "every" else int(args.points)
+tried = 0
+for c in cases:
+    for point in range(1, c["points"] + 1, step):
+        clean(c["store"])
+        r = run(c["desc"], env={"FORCESCAPE_CRASH_POINT": str(point)})
+        if r.returncode != -signal.SIGKILL:
+            fail("%s: crash point %d was not reached (exit %d)" % (c["name"], point, r.returncode))
+            continue
+        tried += 1
+        finish(c, "crash point %d" % point)
+print("crash points: %d tried, %.1f s" % (tried, time.monotonic() - t0), flush=True)
+
+# ---- 3. a damaged journal: cut at random lengths, bytes flipped -------------------------------
+t0 = time.monotonic()
+for k in range(args.damage):
+    c = cases[k % len(cases)]
+    clean(c["store"])
+    # Stop just before the store is renamed: the journal holds every frame.
+    r = run(c["desc"], env={"FORCESCAPE_CRASH_POINT": str(c["points"] - 3)})
+    j = c["store"] + ".journal"
+    if not os.path.exists(j):
+        fail("%s: no journal after a crash before completion" % c["name"])
+        continue
+    data = bytearray(read(j))
+    if k % 2 == 0:
+        data = data[:rng.randrange(0, len(data))]
+        what = "journal cut to %d bytes" % len(data)
+    else:
+        at = rng.randrange(0, len(data))
+        data[at] ^= 1 << rng.randrange(8)
+        what = "journal byte %d flipped" % at
+    with open(j, "wb") as f:
+        f.write(data)
+    if os.path.exists(c["store"] + ".partial"):
+        os.remove(c["store"] + ".partial")
+    finish(c, what)
+print("damaged journals: %d, %.1f s" % (args.damage, time.monotonic() - t0), flush=True)
+
+if failures:
+    print("%d failures" % len(failures))
+    sys.exit(1)
+print("all resumed stores byte-identical to the uninterrupted runs")
