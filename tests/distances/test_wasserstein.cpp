@@ -519,3 +519,19 @@ TEST(Wasserstein, IdentityBoundScaledAtHighDegrees) {
     EXPECT_LE(exact(a, b, q), id * (1 + 1e-12)) << "q=" << q;
   }
 }
+
+TEST(Wasserstein, LargeRandomPairHighDegreeWithinBottleneckBounds) {
+  // B <= W_q <= (n_A + n_B)^(1/q) B (the bottleneck matching has at most n_A + n_B terms,
+  // each <= B). On the benchmark's random 10^4-point pair (bench_distances one exact random
+  // 10000 1 50 0) the nearest-neighbour scale gave W_50 = 0.1227 (0.1191 unscaled, before)
+  // against B = 0.0208 (bound 0.0254): potentials of 1e70 next to costs of 1e-100. The
+  // bottleneck scale above q = 8 bounds the range of costs (now 0.02147).
+  std::mt19937_64 rng(1);
+  const auto a = fstest::random_diagram(rng, 10000), b = fstest::random_diagram(rng, 10000);
+  const double B = exact(a, b, kInf);
+  for (double q : {20.0, 50.0}) {
+    const double w = exact(a, b, q);
+    EXPECT_GE(w, B * (1 - 1e-12)) << "q=" << q;
+    EXPECT_LE(w, std::pow(20000.0, 1 / q) * B * (1 + 1e-12)) << "q=" << q << " W=" << w << " B=" << B;
+  }
+}

@@ -65,11 +65,13 @@ inline double root_q(double s, double q) {
 struct Power {
   double q;
   int kind;  // 1, 2, 3, 0 = general
-  double inv = 1, cap = kInf;
-  explicit Power(double qq, double scale = 1, double cp = kInf)
-      : q(qq), kind(power_kind(qq)), inv(1 / scale), cap(cp) {}
+  double scale = 1, inv = 1, cap = kInf;
+  bool pow2 = true;  // scale a power of two: d * inv is exact; else d / scale (rounded once)
+  explicit Power(double qq, double sc = 1, double cp = kInf)
+      : q(qq), kind(power_kind(qq)), scale(sc), inv(1 / sc), cap(cp),
+        pow2(std::ldexp(1.0, std::ilogb(sc)) == sc) {}
   double operator()(double d) const {
-    const double v = raw_power(d * inv, q, kind);
+    const double v = raw_power(pow2 ? d * inv : d / scale, q, kind);
     return v < cap ? v : cap;
   }
 };
@@ -236,8 +238,14 @@ class Transport {
   double cap() const { return cap_; }
 
   // scale > 0: the scale to use; 0: derived from the nearest neighbours (the usual case).
+  // bottleneck_scale: scale is the bottleneck distance B, so the scaled optimum is at most
+  // the number of points n (B's matching: at most n terms, each <= 1) and every cost can be
+  // capped at 4 (n + 1): no cost range wider than that, hence no potentials of 1e70 next
+  // to costs of 1e-100 (their cancellation lost the optimum at q = 20, 50 on 10^4 points).
   // The bounds returned are of the scaled sum: sum of d^q = scale^q * value.
-  CostBounds solve(double rel_error, double scale) {
+  CostBounds solve(double rel_error, double scale, bool bottleneck_scale = false) {
+    if (bottleneck_scale)
+      cap_ = 4.0 * (static_cast<double>(P_[0]->total) + static_cast<double>(P_[1]->total) + 1);
     std::vector<std::pair<std::int32_t, std::int32_t>> cand;
     const double s0 = neighbours(kNeighbours, cand);
     if (scale == 0) {
@@ -710,14 +718,25 @@ void check_options(const WassersteinOptions& opt) {
 void reset_stats(std::size_t na, std::size_t nb);
 WassersteinStats stats_now();
 
+// Up to this q the nearest-neighbour lower bound is the scale (cheap); above it, the exact
+// bottleneck distance (one more solve, but a bounded range of costs).
+constexpr double kNearestNeighbourScaleMaxQ = 8;
+
 CostBounds wasserstein_cost(const PreparedPoints& a, const PreparedPoints& b, double q,
                             double rel_error) {
   if (std::isinf(q)) return bottleneck_cost(a, b, rel_error);
   double scale = 0;  // derived from the nearest neighbours
+  // Large q: the range of (d/s)^q over the candidate pairs is too wide for the potentials
+  // (1e-150 .. 1e70 at q = 50); the bottleneck distance as the scale bounds it.
+  bool by_bottleneck = q > kNearestNeighbourScaleMaxQ;
+  if (by_bottleneck) {
+    scale = bottleneck_cost(a, b, 0).value;
+    if (!(scale > 0)) return CostBounds{0, 0, 0, 0};
+  }
   for (int attempt = 0;; ++attempt) {
     reset_stats(a.x.size(), b.x.size());
     Transport tp(a, b, q);
-    const CostBounds r = tp.solve(rel_error, scale);
+    const CostBounds r = tp.solve(rel_error, scale, by_bottleneck);
     // Below the cap, no capped cost is in the matching: its cost is its true cost, and
     // the bounds hold for the true problem. At or above it the nearest-neighbour scale
     // was too small for this pair (W_q / s)^q overflowing: very large q, or a bottleneck
@@ -725,8 +744,9 @@ CostBounds wasserstein_cost(const PreparedPoints& a, const PreparedPoints& b, do
     // itself: B <= W_q <= n^(1/q) B, so the scaled optimum lies in [1, n], far below the
     // cap, and the next solve is final.
     if (r.scale == 0 || r.upper < tp.cap() || attempt == 2) return r;
-    if (attempt == 0) {
+    if (!by_bottleneck) {
       scale = bottleneck_cost(a, b, 0).value;
+      by_bottleneck = true;
     } else {
       if (!(r.lower > 1)) return r;
       scale = r.scale * std::pow(r.lower, 1 / q);
