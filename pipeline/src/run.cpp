@@ -7,6 +7,7 @@
 #include <chrono>
 #include <ctime>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -338,6 +339,7 @@ class Runner {
         while (!done_.load()) {
           if (stop_->load()) {
             ::unlink(partial.c_str());
+            ::unlink((partial.substr(0, partial.size() - std::strlen(".partial")) + ".lock").c_str());
             std::fprintf(stderr,
                          "forcescape run: interrupted in the analysis; all %lld frames are kept in %s; run "
                          "the same command again to finish\n",

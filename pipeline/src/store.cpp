@@ -6,6 +6,7 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -48,7 +49,13 @@ class Handle {
 };
 
 struct Silence {  // switch off HDF5's stderr error stack printing once
-  Silence() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+  Silence() {
+    // No library shutdown at exit: after a failed write (a full disk) HDF5 1.10's atexit
+    // handler retries closing the damaged file and crashes (SIGSEGV). Every store is
+    // closed by its owner; the journal, not the HDF5 file, is what a resume trusts.
+    H5dont_atexit();
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
 };
 const Silence silence_once;
 
@@ -95,7 +102,10 @@ struct Store::Impl {
   Handle file;
 
   [[noreturn]] void fail(const std::string& object, const std::string& what) const {
-    throw std::runtime_error(path + ": " + object + ": " + what);
+    // HDF5's own messages are off; the system's reason for a failed write is kept.
+    const int e = errno;
+    const bool io = e == ENOSPC || e == EFBIG || e == EDQUOT || e == EIO || e == EROFS || e == EACCES;
+    throw std::runtime_error(path + ": " + object + ": " + what + (io ? std::string(": ") + std::strerror(e) : ""));
   }
   void check(herr_t r, const std::string& object, const char* what) const {
     if (r < 0) fail(object, what);

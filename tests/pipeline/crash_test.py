@@ -214,6 +214,77 @@ for k in range(args.damage):
     finish(c, what)
 print("damaged journals: %d, %.1f s" % (args.damage, time.monotonic() - t0), flush=True)
 
+# ---- 4. a full disk (ulimit -f: writes past the limit fail with EFBIG) --------------------------
+t0 = time.monotonic()
+for k in range(args.damage // 2):
+    c = cases[k % len(cases)]
+    clean(c["store"])
+    limit_kb = max(1, int(rng.uniform(0.05, 1.0) * len(c["ref"]) / 1024))
+    r = subprocess.run(["bash", "-c", 'ulimit -f %d; exec "$0" run "$1" --quiet --threads 2' % limit_kb, args.exe,
+                        c["desc"]], capture_output=True, text=True)
+    if r.returncode == 0:
+        if read(c["store"]) != c["ref"]:
+            fail("%s: a run under ulimit -f %d exited 0 with a different store" % (c["name"], limit_kb))
+        continue
+    lines = [x for x in r.stderr.splitlines() if x.strip()]
+    if r.returncode < 0 or len(lines) != 1 or "File too large" not in lines[0] or ".h5" not in lines[0]:
+        fail("%s: ulimit -f %d: want one line naming the file and the reason, exit 1; got exit %d: %r" %
+             (c["name"], limit_kb, r.returncode, r.stderr))
+    if os.path.exists(c["store"]):
+        fail("%s: ulimit -f %d: a store appeared although the run failed" % (c["name"], limit_kb))
+    finish(c, "full disk at %d KB" % limit_kb)
+print("full disks: %d, %.1f s" % (args.damage // 2, time.monotonic() - t0), flush=True)
+
+# ---- 5. Ctrl-C at any stage: exit 130 within a second, and the same command finishes -----------
+t0 = time.monotonic()
+worst = 0.0
+for k in range(args.damage // 2):
+    c = cases[k % len(cases)]
+    clean(c["store"])
+    e = dict(os.environ)
+    e.pop("FORCESCAPE_CRASH_POINT", None)
+    p = subprocess.Popen([args.exe, "run", c["desc"], "--quiet", "--threads", "2"], stdout=subprocess.DEVNULL,
+                         stderr=subprocess.PIPE, env=e)
+    time.sleep(rng.uniform(0, c["seconds"]))
+    sent = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate()
+    took = time.monotonic() - sent
+    worst = max(worst, took)
+    # Killed by the signal itself (-2) only before the handler exists, when nothing is written.
+    if p.returncode not in (0, 130, -signal.SIGINT):
+        fail("%s: SIGINT: exit %d: %s" % (c["name"], p.returncode, err.decode()))
+    if took > 1.0:
+        fail("%s: SIGINT: the run took %.2f s to stop" % (c["name"], took))
+    finish(c, "SIGINT")
+# ... and in a long analysis (20,000 surrogates): the interrupt ends it at once.
+img32 = next(c for c in cases if c["name"] == "images chunk 32")
+heavy = {"name": "images, long analysis", "store": img32["store"].replace(".h5", "_heavy.h5"),
+         "desc": img32["desc"].replace(".toml", "_heavy.toml")}
+with open(heavy["desc"], "w") as f:
+    f.write(read(img32["desc"]).decode().replace("surrogates = 9", "surrogates = 20000")
+            .replace(os.path.basename(img32["store"]), os.path.basename(heavy["store"])))
+clean(heavy["store"])
+t = time.monotonic()
+if run(heavy["desc"]).returncode != 0:
+    fail("the long-analysis run failed")
+heavy["seconds"] = time.monotonic() - t
+heavy["ref"] = read(heavy["store"])
+for k in range(5):
+    clean(heavy["store"])
+    p = subprocess.Popen([args.exe, "run", heavy["desc"], "--quiet", "--threads", "2"], stdout=subprocess.DEVNULL,
+                         stderr=subprocess.PIPE)
+    time.sleep(rng.uniform(0.5, 0.9) * heavy["seconds"])
+    sent = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate()
+    took = time.monotonic() - sent
+    worst = max(worst, took)
+    if p.returncode != 130 or took > 1.0:
+        fail("%s: SIGINT: exit %d after %.2f s: %s" % (heavy["name"], p.returncode, took, err.decode()))
+    finish(heavy, "SIGINT in the analysis")
+print("interrupts: %d, slowest stop %.3f s, %.1f s" % (args.damage // 2 + 5, worst, time.monotonic() - t0), flush=True)
+
 if failures:
     print("%d failures" % len(failures))
     sys.exit(1)
