@@ -20,6 +20,7 @@
 #include <unistd.h>
 
 #include "analysis.hpp"
+#include "forcescape/common/parallel.hpp"
 #include "forcescape/dem/classical_measures.hpp"
 #include "forcescape/dem/graph_view.hpp"
 #include "forcescape/dem/lammps_import.hpp"
@@ -85,18 +86,9 @@ std::uint32_t crc_of(const std::vector<std::uint8_t>& b) {
   return static_cast<std::uint32_t>(c);
 }
 
-// Runs fn(0..n-1) on `threads` threads (the caller is one of them).
-void parallel_for(std::size_t n, int threads, const std::function<void(std::size_t)>& fn) {
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t i; (i = next.fetch_add(1)) < n;) fn(i);
-  };
-  std::vector<std::thread> pool;
-  const auto extra = static_cast<std::size_t>(std::max(threads, 1) - 1);
-  for (std::size_t t = 0; t < std::min(extra, n > 0 ? n - 1 : 0); ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-}
+// Every parallel loop of the run: a task's exception reaches the caller (the lowest
+// index's), never std::terminate.
+using common::parallel_for;
 
 // The per-frame measures of produced_series() that come from one frame's diagram, in
 // that order (w2_* and signals excluded).
