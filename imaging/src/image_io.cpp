@@ -4,6 +4,7 @@
 #include "forcescape/imaging/image_io.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -257,14 +258,21 @@ void write_png(const std::string& path, const GreyImage& img) {
   const std::size_t n = static_cast<std::size_t>(img.width * img.height);
   if ((img.bits == 8 ? img.u8.size() : img.u16.size()) != n)
     throw std::runtime_error(path + ": image buffer does not match its size");
+  // The format follows the name, lossless only: a JPEG would change the pixels the
+  // persistence is computed from.
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".png" && ext != ".tif" && ext != ".tiff")
+    throw io::InputError::at(path, "cannot write '" + (ext.empty() ? std::string("(no extension)") : ext) +
+                                       "' images: the output must be lossless, .png, .tif or .tiff");
   bool ok = false;
   std::vector<std::uint8_t> png;
   try {
-    ok = detail::codecs(path, true).imencode(".png", detail::view_of(img), png);
+    ok = detail::codecs(path, true).imencode(ext, detail::view_of(img), png);
   } catch (const cv::Exception& e) {
-    throw std::runtime_error(path + ": cannot encode PNG: " + e.what());
+    throw std::runtime_error(path + ": cannot encode the image: " + e.what());
   }
-  if (!ok) throw std::runtime_error(path + ": cannot encode PNG");
+  if (!ok) throw std::runtime_error(path + ": cannot encode the image");
   io::OutputFile f(path);
   f.write({reinterpret_cast<const char*>(png.data()), png.size()});
   f.commit();
