@@ -1,4 +1,4 @@
-// The time-series subcommands: xcorr (lag cross-correlation, CONTRACT.md), movcorr
+// The time-series subcommands: xcorr (lag cross-correlation, docs/cli.md contract), movcorr
 // (moving-window correlation), events (slip events) and epoch (event-aligned averages
 // and predictive power). Each parses, reads CSV through correlate's reader, calls the
 // library and writes CSV; summaries go to stderr. Library: correlate/*.hpp.

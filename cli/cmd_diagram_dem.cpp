@@ -1,5 +1,5 @@
 // forcescape diagram dem: the flag-complex persistence diagram of one frame of a
-// LAMMPS/LIGGGHTS dump pair (CONTRACT.md). Every contact is an edge, weight = magnitude
+// LAMMPS/LIGGGHTS dump pair (docs/cli.md, "The command contract"). Every contact is an edge, weight = magnitude
 // of the chosen force; vertices = particles at their strongest contact.
 #include <cstdio>
 #include <stdexcept>

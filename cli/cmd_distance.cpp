@@ -1,6 +1,6 @@
 // forcescape distance A.csv B.csv --dim D [--q 2] [--rel-error 0]: the degree-q
 // Wasserstein (q = inf: bottleneck) distance between the dim-D points of two diagram
-// CSVs, printed alone on stdout (CONTRACT.md). Library: topology/wasserstein.hpp.
+// CSVs, printed alone on stdout (docs/cli.md, "The command contract"). Library: topology/wasserstein.hpp.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>

@@ -1,6 +1,6 @@
 // forcescape measures dem: the classical DEM measures, one CSV row per frame of a
-// LAMMPS/LIGGGHTS dump pair (CONTRACT.md). The first seven columns are the contract's;
-// the rest are the other measures of DESIGN.md (empty field = undefined).
+// LAMMPS/LIGGGHTS dump pair (docs/cli.md, "The command contract"). The first seven columns are the contract's;
+// the rest are the other measures of docs/dem.md (empty field = undefined).
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -77,7 +77,7 @@ options:
   --skip-unmatched      skip frames whose timestep the other file lacks
   --detect-contacts     no contact file: contacts from positions and radii (CGAL
                         kd-tree, periodic-aware), normal forces from overlaps:
-  --force-model linear|hertz  --kn K  --gamma-n G   (DESIGN.md, Force models; from one
+  --force-model linear|hertz  --kn K  --gamma-n G   (docs/dem.md, Force models; from one
                         snapshot there is no tangential history, so Ft = 0)
   --out F               write the CSV to F (default stdout)
 

@@ -1,5 +1,5 @@
 // forcescape preprocess IN OUT: the thesis' photoelastic pipeline on one image, written
-// as an 8-bit PNG (CONTRACT.md). Library: imaging/preprocess.hpp.
+// as an 8-bit PNG (docs/cli.md, "The command contract"). Library: imaging/preprocess.hpp.
 #include <cstdio>
 #include <memory>
 #include <stdexcept>

@@ -1,6 +1,6 @@
 // forcescape series dem: per-frame total persistence and point counts (and the W2
 // distance to the previous frame) for every frame of a LAMMPS/LIGGGHTS dump pair
-// (CONTRACT.md): timestep,tp0,tp1,n0,n1[,w2_0,w2_1]. Streams: two diagrams in memory.
+// (docs/cli.md, "The command contract"): timestep,tp0,tp1,n0,n1[,w2_0,w2_1]. Streams: two diagrams in memory.
 #include <cstdio>
 #include <stdexcept>
 

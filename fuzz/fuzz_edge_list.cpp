@@ -1,4 +1,4 @@
-// Fuzzes io::read_edge_list_csv (CONTRACT.md edge-list CSV) and, on small graphs, the
+// Fuzzes io::read_edge_list_csv (docs/architecture.md, edge-list CSV) and, on small graphs, the
 // flag-complex engine. The reader must reject what the contract calls errors: a graph it
 // returns must have no defect (find_defect) and persistence must accept it.
 #include <cstdint>

@@ -1,6 +1,6 @@
 // Shared pieces of the libFuzzer harnesses: fuzz input -> temp file (the readers take
 // paths), splitting one input into several files, and the error-message contract every
-// reader must keep (CONTRACT.md: one clear line naming the file).
+// reader must keep (docs/cli.md, "The command contract": one clear line naming the file).
 //
 // A harness catches only the exceptions its reader documents. Anything else -- an
 // uncaught std::out_of_range, std::bad_alloc, a crash, a sanitizer report, a hang or an
@@ -67,7 +67,7 @@ inline std::vector<std::string_view> split_parts(std::string_view in, std::size_
   return parts;
 }
 
-// CONTRACT.md: bad input gives one clear line naming the file. An empty message, a
+// docs/cli.md, "The command contract": bad input gives one clear line naming the file. An empty message, a
 // message spanning several lines, or one that does not name any of the files is a finding.
 inline void check_message(const char* what, const std::vector<std::string>& files) {
   std::string_view m(what ? what : "");

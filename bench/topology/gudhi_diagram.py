@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """The GUDHI (python3-gudhi 3.7.1) counterpart of `forcescape diagram image|graph`:
-read, compute superlevel persistence, write the diagram CSV of CONTRACT.md. Used by
+read, compute superlevel persistence, write the diagram CSV of docs/architecture.md. Used by
 bench_topology to time the whole command against GUDHI's Python interface.
 
 usage: gudhi_diagram.py image FILE.png OUT.csv [--dims 0,1] [--floor 0]

@@ -1,4 +1,4 @@
-// Classical DEM measures (see classical_measures.hpp; DESIGN.md, DEM classical measures).
+// Classical DEM measures (see classical_measures.hpp; docs/dem.md, "Measures").
 #include "forcescape/dem/classical_measures.hpp"
 
 #include <Eigen/Dense>

@@ -1,4 +1,4 @@
-// ColumnMap parsing and resolution (CONTRACT.md, --columns MAP).
+// ColumnMap parsing and resolution (docs/cli.md, diagram dem --columns MAP).
 #include "forcescape/dem/column_map.hpp"
 
 #include <charconv>

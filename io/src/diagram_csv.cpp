@@ -1,4 +1,4 @@
-// Diagram CSV writer and reader (CONTRACT.md, "Diagram CSV").
+// Diagram CSV writer and reader (docs/architecture.md, "File formats").
 #include "forcescape/io/diagram_csv.hpp"
 
 #include <algorithm>
@@ -113,15 +113,13 @@ topology::Diagram read_diagram_csv(const std::string& path) {
   for_each_line(text, [&](std::int64_t line_no, std::string_view line) {
     split_csv_line(line, f);
     if (!have_header) {
-      for (std::size_t i = 0; i < f.size(); ++i) {
-        if (f[i] == "dim") c_dim = static_cast<int>(i);
-        if (f[i] == "birth") c_birth = static_cast<int>(i);
-        if (f[i] == "death") c_death = static_cast<int>(i);
-        if (f[i] == "essential") c_ess = static_cast<int>(i);
-      }
+      c_dim = unique_column(f, "dim", path, line_no);
+      c_birth = unique_column(f, "birth", path, line_no);
+      c_death = unique_column(f, "death", path, line_no);
+      c_ess = unique_column(f, "essential", path, line_no);
       if (c_dim < 0 || c_birth < 0 || c_death < 0)
         throw InputError::at(path, line_no,
-                             "header must name the columns dim,birth,death[,essential]");
+                             "header must name the columns dim,birth,death[,essential] (found " + quote(line) + ")");
       n_cols = f.size();
       have_header = true;
       return;
@@ -132,20 +130,20 @@ topology::Diagram read_diagram_csv(const std::string& path) {
                                std::to_string(f.size()));
     auto dim = parse_int64(f[c_dim]);
     if (!dim || *dim < 0 || *dim > 31)
-      throw InputError::at(path, line_no, "dim '" + std::string(f[c_dim]) + "' is not an integer in 0..31");
+      throw InputError::at(path, line_no, "dim " + quote(f[c_dim]) + " is not an integer in 0..31");
     auto birth = parse_double(f[c_birth]);
     auto death = parse_double(f[c_death]);
     if (!birth || !std::isfinite(*birth))
-      throw InputError::at(path, line_no, "birth '" + std::string(f[c_birth]) + "' is not a finite number");
+      throw InputError::at(path, line_no, "birth " + quote(f[c_birth]) + " " + number_problem(f[c_birth]));
     if (!death || !std::isfinite(*death))
-      throw InputError::at(path, line_no, "death '" + std::string(f[c_death]) + "' is not a finite number");
+      throw InputError::at(path, line_no, "death " + quote(f[c_death]) + " " + number_problem(f[c_death]));
     if (*birth < *death)
       throw InputError::at(path, line_no, "birth < death (the superlevel convention needs birth >= death)");
     bool essential = false;
     if (c_ess >= 0) {
       auto e = parse_int64(f[c_ess]);
       if (!e || (*e != 0 && *e != 1))
-        throw InputError::at(path, line_no, "essential '" + std::string(f[c_ess]) + "' is not 0 or 1");
+        throw InputError::at(path, line_no, "essential " + quote(f[c_ess]) + " is not 0 or 1");
       essential = *e == 1;
     }
     topology::PersistencePoint p;

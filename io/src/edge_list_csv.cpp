@@ -1,4 +1,4 @@
-// Edge-list CSV reader (CONTRACT.md): u,v,weight with strict validation, errors by line.
+// Edge-list CSV reader (docs/architecture.md, "File formats"): u,v,weight with strict validation, errors by line.
 //
 // The first bad row in file order is reported; a duplicate edge is reported at its second
 // occurrence. The duplicate check runs after the rows are parsed, by sorting: the edges
@@ -138,13 +138,12 @@ topology::WeightedGraph read_edge_list_csv(const std::string& path) {
         throw InputError::at(path, line_no, "binary data (not a CSV text file)");
       split_csv_line(line, f);
       if (!have_header) {
-        for (std::size_t i = 0; i < f.size(); ++i) {
-          if (f[i] == "u") cu = static_cast<int>(i);
-          if (f[i] == "v") cv = static_cast<int>(i);
-          if (f[i] == "weight") cw = static_cast<int>(i);
-        }
+        cu = unique_column(f, "u", path, line_no);
+        cv = unique_column(f, "v", path, line_no);
+        cw = unique_column(f, "weight", path, line_no);
         if (cu < 0 || cv < 0 || cw < 0)
-          throw InputError::at(path, line_no, "header must name the columns u,v,weight");
+          throw InputError::at(path, line_no, "header must name the columns u,v,weight (found " +
+                                                  quote(line) + ")");
         n_cols = f.size();
         have_header = true;
         return;
@@ -155,13 +154,13 @@ topology::WeightedGraph read_edge_list_csv(const std::string& path) {
       auto u = parse_int64(f[cu]);
       auto v = parse_int64(f[cv]);
       if (!u || *u < 0)
-        throw InputError::at(path, line_no, "u '" + std::string(f[cu]) + "' is not a non-negative integer id");
+        throw InputError::at(path, line_no, "u " + quote(f[cu]) + " is not a non-negative integer id");
       if (!v || *v < 0)
-        throw InputError::at(path, line_no, "v '" + std::string(f[cv]) + "' is not a non-negative integer id");
+        throw InputError::at(path, line_no, "v " + quote(f[cv]) + " is not a non-negative integer id");
       auto w = parse_double(f[cw]);
       if (!w || !std::isfinite(*w))
-        throw InputError::at(path, line_no, "weight '" + std::string(f[cw]) + "' is not a finite number");
-      if (*w < 0) throw InputError::at(path, line_no, "negative weight " + std::string(f[cw]));
+        throw InputError::at(path, line_no, "weight " + quote(f[cw]) + " " + number_problem(f[cw]));
+      if (*w < 0) throw InputError::at(path, line_no, "negative weight " + quote(f[cw]));
       if (*u == *v)
         throw InputError::at(path, line_no, "self-loop on vertex " + std::to_string(*u));
       g.edges.push_back({*u, *v, *w});

@@ -1,4 +1,4 @@
-// `forcescape diagram image|graph` end to end (CONTRACT.md): good inputs give the
+// `forcescape diagram image|graph` end to end (docs/cli.md, "The command contract"): good inputs give the
 // contract's CSV, equal to GUDHI's diagram of the same data; bad inputs give a non-zero
 // exit and exactly one stderr line naming the file (and the line, for CSV rows).
 #include <gtest/gtest.h>

@@ -13,7 +13,7 @@ using forcescape::io::InputError;
 
 namespace {
 
-// The definition, written out with no shortcut (DESIGN.md, Eq. 3.1-3.2).
+// The definition, written out with no shortcut (docs/correlate.md; the thesis' Eq. 3.1-3.2).
 double reference_r(const std::vector<double>& x, const std::vector<double>& y, std::ptrdiff_t k) {
   const auto n = static_cast<std::ptrdiff_t>(x.size());
   long double mx = 0, my = 0;

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""`forcescape distance` (CONTRACT.md) against POT (via gudhi.wasserstein) and GUDHI's
+"""`forcescape distance` (docs/cli.md, "The command contract") against POT (via gudhi.wasserstein) and GUDHI's
 exact bottleneck: random diagram CSVs with essential rows and other dims, q = 1, 2, 3, inf,
 approximate mode bounds, and bad input (one line on stderr, non-zero exit).
 Usage: test_cli_distance.py /path/to/forcescape. Exit 77 (skip) without gudhi/POT, a

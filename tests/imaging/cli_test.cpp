@@ -1,5 +1,5 @@
 // The command-line contract of `forcescape preprocess` and `forcescape series images`
-// (../shared/CONTRACT.md): outputs, headers, exit codes and one-line errors.
+// (docs/cli.md, "The command contract"): outputs, headers, exit codes and one-line errors.
 #include <gtest/gtest.h>
 
 #include "forcescape/imaging/image_io.hpp"

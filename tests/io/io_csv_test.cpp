@@ -1,4 +1,4 @@
-// Diagram CSV and edge-list CSV (CONTRACT.md): a write/read round trip that keeps every
+// Diagram CSV and edge-list CSV (docs/architecture.md, "File formats"): a write/read round trip that keeps every
 // double bit for bit, and bad input rejected with an InputError whose one-line message
 // names the file and the 1-based line ("<file>:<line>: <what>").
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // The classical (non-topological) measures of a DEM frame: the thesis' Ch. 2, 4, 5 as
-// listed in DESIGN.md. Static measures need one frame; dynamic ones a frame and the next
+// listed in docs/dem.md. Static measures need one frame; dynamic ones a frame and the next
 // frame of the series (frame t to t + dt).
 //
 // Conventions: all contacts count (wall contacts included) unless stated; force

@@ -1,4 +1,4 @@
-// ColumnMap: which `dump local` column holds what (CONTRACT.md, --columns MAP). A
+// ColumnMap: which `dump local` column holds what (docs/cli.md, diagram dem --columns MAP). A
 // `dump local` header names compute references (c_pgl[13]), not meanings, so the
 // meaning comes from the user: "field=column,...", column = a name exactly as in the
 // ITEM: ENTRIES line or a 1-based position.

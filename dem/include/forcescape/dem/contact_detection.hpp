@@ -1,7 +1,7 @@
 // Contacts from geometry, for dumps with positions and radii but no contact list:
 // neighbour search with a CGAL kd-tree (periodic-aware: ghost images near periodic
 // faces, minimum image for branch vectors), forces from overlaps with the thesis' linear
-// or Hertzian model (DESIGN.md, Force models; Appendix A):
+// or Hertzian model (docs/dem.md, "Force models"; the thesis' Appendix A):
 //   x = r_i + r_j - |r_ij|, n = unit vector from j to i, m = m_i m_j / (m_i + m_j),
 //   linear  F_n = (k_n x - gamma_n m v_n) n,  v_n = (v_i - v_j) . n
 //   Hertz   both terms times sqrt(d_i d_j / (d_i + d_j)) sqrt(x).

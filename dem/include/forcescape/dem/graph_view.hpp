@@ -1,5 +1,5 @@
-// Weighted-graph views of a ContactNetwork for the persistence engine (DESIGN.md, Force
-// networks): one edge per contact between two particles, weight = |normal| (default),
+// Weighted-graph views of a ContactNetwork for the persistence engine (docs/architecture.md,
+// "Conventions"): one edge per contact between two particles, weight = |normal| (default),
 // |tangential|, |total| or |a kept column|; optional exclusion of wall contacts and of
 // contacts below a cutoff. Vertex ids are particle ids.
 #pragma once

@@ -1,4 +1,4 @@
-// Diagram CSV (CONTRACT.md): header "dim,birth,death,essential" and optional further
+// Diagram CSV (docs/architecture.md, "File formats"): header "dim,birth,death,essential" and optional further
 // columns; one row per point, numbers written with %.17g so they round-trip.
 #pragma once
 #include <cstdint>

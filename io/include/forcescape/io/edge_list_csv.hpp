@@ -1,4 +1,4 @@
-// Edge-list CSV (CONTRACT.md): header "u,v,weight"; u, v non-negative integer ids,
+// Edge-list CSV (docs/architecture.md, "File formats"): header "u,v,weight"; u, v non-negative integer ids,
 // weight finite >= 0; self-loops and duplicate edges are errors.
 #pragma once
 #include <string>

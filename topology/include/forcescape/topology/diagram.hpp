@@ -1,7 +1,7 @@
 // Diagram: a superlevel persistence diagram as a multiset of points (dim, birth, death),
 // with birth >= death, plus where each point is born and dies.
 //
-// Conventions (DESIGN.md): the filtration runs from +inf down to a floor; a class alive
+// Conventions (docs/architecture.md): the filtration runs from +inf down to a floor; a class alive
 // at the floor is essential and gets death = floor; zero-lifespan points are dropped.
 // Locations: for grids, the linear index (x fastest) of the pixel/voxel whose value is
 // the birth (resp. death); for graphs, the index into WeightedGraph::edges of the edge

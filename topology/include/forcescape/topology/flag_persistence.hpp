@@ -1,6 +1,6 @@
 // Superlevel persistence of the flag (clique) complex of a weighted graph.
 //
-// Filtration (DESIGN.md): vertex = max weight of its edges, edge = its weight,
+// Filtration (docs/architecture.md): vertex = max weight of its edges, edge = its weight,
 // triangle / tetrahedron = min weight of its edges; strong contacts enter first.
 // dim 0 by union-find over edges (Kruskal order); dim 1 and 2 by reduction of the
 // boundary matrix with compression of rows that are negative one dimension down and
