@@ -11,6 +11,8 @@
 #include <utility>
 
 #include "file_text.hpp"
+#include "forcescape/common/split.hpp"
+#include "forcescape/io/budget.hpp"
 #include "forcescape/io/error.hpp"
 
 namespace forcescape::io {
@@ -25,18 +27,9 @@ std::string_view trim(std::string_view s) {
 }  // namespace
 
 void split_csv_line(std::string_view line, std::vector<std::string_view>& fields) {
-  fields.clear();
   if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-  std::size_t start = 0;
-  while (true) {
-    std::size_t comma = line.find(',', start);
-    if (comma == std::string_view::npos) {
-      fields.push_back(trim(line.substr(start)));
-      return;
-    }
-    fields.push_back(trim(line.substr(start, comma - start)));
-    start = comma + 1;
-  }
+  common::split_fields(line, ',', fields);
+  for (auto& f : fields) f = trim(f);
 }
 
 std::optional<double> parse_double(std::string_view s) {
@@ -57,6 +50,36 @@ std::optional<std::int64_t> parse_int64(std::string_view s) {
   return x;
 }
 
+std::string number_problem(std::string_view s) {
+  std::string_view t = s;
+  if (!t.empty() && t.front() == '+') t.remove_prefix(1);
+  double x = 0;
+  auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), x);
+  if (ec == std::errc::result_out_of_range && p == t.data() + t.size()) {
+    // from_chars leaves x alone out of range: the exponent's sign tells which way.
+    const std::size_t e = t.find_first_of("eE");
+    const bool tiny = e != std::string_view::npos && e + 1 < t.size() && t[e + 1] == '-';
+    return tiny ? "underflows: its magnitude is below the smallest double (4.9e-324); write 0 if 0 is meant"
+                : "overflows: its magnitude is above the largest double (1.8e308)";
+  }
+  if (ec == std::errc() && p == t.data() + t.size()) return "is not a finite number";
+  return "is not a number";
+}
+
+int unique_column(const std::vector<std::string_view>& header, std::string_view name, const std::string& path,
+                  std::int64_t line) {
+  int found = -1;
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (header[i] != name) continue;
+    if (found >= 0)
+      throw InputError::at(path, line, "column '" + std::string(name) + "' is named twice: columns " +
+                                           std::to_string(found + 1) + " and " + std::to_string(i + 1) +
+                                           " (which one is meant?)");
+    found = static_cast<int>(i);
+  }
+  return found;
+}
+
 namespace {
 
 // Reads all of `path` into buf (data()/size()/grow(bytes, keep) as BigBuffer; size()
@@ -74,8 +97,11 @@ std::size_t read_all(const std::string& path, Buf& buf) {
     ~Closer() { ::close(fd); }
   } closer{fd};
   struct stat st {};
-  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0)
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+    check_memory_budget(path, "reading the whole file (" + format_bytes(static_cast<double>(st.st_size)) + ")",
+                        static_cast<double>(st.st_size));
     buf.grow(static_cast<std::size_t>(st.st_size), 0);
+  }
   const auto read_into = [&](char* p, std::size_t n) -> std::size_t {
     while (true) {
       const ssize_t r = ::read(fd, p, n);
@@ -91,7 +117,10 @@ std::size_t read_all(const std::string& path, Buf& buf) {
       char probe[1 << 12];
       const std::size_t n = read_into(probe, sizeof probe);
       if (n == 0) break;
-      buf.grow(std::max<std::size_t>(2 * buf.size(), len + (std::size_t{1} << 16)), len);
+      const std::size_t want = std::max<std::size_t>(2 * buf.size(), len + (std::size_t{1} << 16));
+      check_memory_budget(path, "reading the whole stream (more than " + format_bytes(static_cast<double>(len)) + ")",
+                          static_cast<double>(want));
+      buf.grow(want, len);
       std::memcpy(buf.data() + len, probe, n);
       len += n;
       continue;

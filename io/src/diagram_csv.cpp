@@ -12,26 +12,9 @@
 
 namespace forcescape::io {
 
-std::string format_double(double x) {
-  char buf[64];
-  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, x);  // shortest round-trip form
-  (void)ec;
-  return std::string(buf, p);
-}
-
 namespace {
-void append_double(std::string& out, double x) {
-  char buf[64];
-  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, x);
-  (void)ec;
-  out.append(buf, p);
-}
-void append_int(std::string& out, std::int64_t x) {
-  char buf[32];
-  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, x);
-  (void)ec;
-  out.append(buf, p);
-}
+using common::append_double;
+using common::append_int;
 }  // namespace
 
 LocationColumns grid_location_columns(const topology::Diagram& d) {

@@ -301,3 +301,51 @@ TEST(EdgeListCsv, ReadsFromAPipe) {
   ASSERT_EQ(g.edges.size(), 30000u);
   EXPECT_EQ(g.edges.back().v, 30000);
 }
+
+// Issue 14: hostile inputs that were accepted silently or gave misleading messages.
+TEST(HostileCsv, DuplicatedHeaderColumnIsRefused) {
+  TempDir dir;
+  const auto p = dir.write("dup.csv", "u,v,weight,weight\n0,1,1,5\n");
+  const std::string msg = input_error([&] { fio::read_edge_list_csv(p); });
+  expect_one_line_naming(msg, p, ":1:");
+  EXPECT_NE(msg.find("column 'weight' is named twice: columns 3 and 4"), std::string::npos) << msg;
+  const auto d = dir.write("dupd.csv", "dim,birth,death,death\n0,2,1,0\n");
+  EXPECT_NE(input_error([&] { fio::read_diagram_csv(d); }).find("'death' is named twice"), std::string::npos);
+}
+
+TEST(HostileCsv, ByteOrderMarkIsAcceptedOnPurpose) {
+  TempDir dir;
+  const auto p = dir.write("bom.csv", "\xEF\xBB\xBFu,v,weight\n0,1,1.5\n");
+  const auto g = fio::read_edge_list_csv(p);
+  ASSERT_EQ(g.edges.size(), 1u);
+  EXPECT_EQ(g.edges[0].weight, 1.5);
+  const auto d = dir.write("bomd.csv", "\xEF\xBB\xBF" "dim,birth,death\n0,2,1\n");
+  EXPECT_EQ(fio::read_diagram_csv(d).points.size(), 1u);
+}
+
+TEST(HostileCsv, UnderflowAndOverflowAreNamed) {
+  TempDir dir;
+  const auto p = dir.write("tiny.csv", "u,v,weight\n0,1,1e-400\n");
+  const std::string msg = input_error([&] { fio::read_edge_list_csv(p); });
+  expect_one_line_naming(msg, p, ":2:");
+  EXPECT_NE(msg.find("weight '1e-400' underflows"), std::string::npos) << msg;
+  const auto q = dir.write("huge.csv", "u,v,weight\n0,1,1e400\n");
+  EXPECT_NE(input_error([&] { fio::read_edge_list_csv(q); }).find("overflows"), std::string::npos);
+  const auto r = dir.write("nan.csv", "u,v,weight\n0,1,nan\n");
+  EXPECT_NE(input_error([&] { fio::read_edge_list_csv(r); }).find("'nan' is not a finite number"), std::string::npos);
+  const auto d = dir.write("d.csv", "dim,birth,death\n0,1e-999,0\n");
+  EXPECT_NE(input_error([&] { fio::read_diagram_csv(d); }).find("birth '1e-999' underflows"), std::string::npos);
+}
+
+TEST(HostileCsv, HugeFieldIsQuotedCutAt80) {
+  TempDir dir;
+  const std::string big(1'000'000, '7');
+  const auto p = dir.write("big.csv", "u,v,weight\n0,1,x" + big + "\n");
+  const std::string msg = input_error([&] { fio::read_edge_list_csv(p); });
+  expect_one_line_naming(msg, p, ":2:");
+  EXPECT_LT(msg.size(), p.size() + 200) << msg.substr(0, 300);
+  EXPECT_NE(msg.find("...' (1000001 bytes)"), std::string::npos) << msg.substr(0, 300);
+  EXPECT_EQ(fio::quote("a\tb"), "'a\\tb'");
+  EXPECT_EQ(fio::quote(std::string(100, 'x')), "'" + std::string(80, 'x') + "...' (100 bytes)");
+  EXPECT_EQ(fio::format_number(4.319999999999999), "4.32");
+}

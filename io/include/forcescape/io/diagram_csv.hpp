@@ -1,5 +1,5 @@
-// Diagram CSV (docs/architecture.md, "File formats"): header "dim,birth,death,essential" and optional further
-// columns; one row per point, numbers written with %.17g so they round-trip.
+// Diagram CSV (docs/architecture.md, "File formats"): header "dim,birth,death,essential"
+// and optional further columns; one row per point, numbers written so they round-trip.
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "forcescape/common/number_format.hpp"
 #include "forcescape/topology/diagram.hpp"
 
 namespace forcescape::io {
@@ -31,7 +32,10 @@ void write_diagram_csv(std::ostream& out, const topology::Diagram& d,
 // InputError naming the file and line.
 topology::Diagram read_diagram_csv(const std::string& path);
 
-// Shared number formatting: shortest text that round-trips a double ("%.17g"-exact).
-std::string format_double(double x);
+// Number formatting (shortest text that round-trips a double) is common's:
+// common/include/forcescape/common/number_format.hpp.
+using common::format_double;
+using common::format_or_empty;
+using common::format_finite_or_empty;
 
 }  // namespace forcescape::io

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace forcescape::io {
 
@@ -31,6 +32,13 @@ inline std::string one_line(const std::string& s) {
   return out;
 }
 }  // namespace detail
+
+// An input's bytes as a message quotes them: '...' on one line (one_line), cut at
+// `max` bytes with "... (N bytes)" after the cut, so a 100 MB field is not echoed whole.
+std::string quote(std::string_view text, std::size_t max = 80);
+// A number at the precision a message needs: `digits` significant digits, no float noise
+// (4.319999999999999 -> "4.32").
+std::string format_number(double x, int digits = 6);
 
 class InputError : public std::runtime_error {
  public:

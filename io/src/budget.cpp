@@ -1,0 +1,143 @@
+// The resource budget (budget.hpp).
+#include "forcescape/io/budget.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <vector>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <stdexcept>
+
+namespace forcescape::io {
+
+namespace {
+std::atomic<std::uint64_t> g_budget{0};
+
+constexpr const char* kHowToRaise =
+    "raise it with --memory-budget SIZE (any command) or FORCESCAPE_MEMORY_BUDGET=SIZE, e.g. 16G";
+}  // namespace
+
+std::uint64_t machine_memory_bytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES);
+  const long page = ::sysconf(_SC_PAGESIZE);
+  std::uint64_t bytes = pages > 0 && page > 0 ? static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page)
+                                              : (std::uint64_t{4} << 30);
+  // A container's limit (cgroup v2, then v1) when it is smaller.
+  for (const char* f : {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
+    std::ifstream in(f);
+    unsigned long long v = 0;
+    if (in >> v && v > 0 && v < bytes) bytes = v;
+  }
+  return bytes;
+}
+
+std::uint64_t parse_memory_size(std::string_view text) {
+  std::string s(text);
+  while (!s.empty() && (s.back() == 'B' || s.back() == 'b')) s.pop_back();  // "2GB", "512MiB" -> "2G"
+  if (s.size() >= 2 && (s.back() == 'i' || s.back() == 'I')) s.pop_back();
+  double mult = 1;
+  if (!s.empty()) {
+    switch (s.back()) {
+      case 'k': case 'K': mult = 1024.0; break;
+      case 'm': case 'M': mult = 1024.0 * 1024; break;
+      case 'g': case 'G': mult = 1024.0 * 1024 * 1024; break;
+      case 't': case 'T': mult = 1024.0 * 1024 * 1024 * 1024; break;
+      default: break;
+    }
+    if (mult != 1) s.pop_back();
+  }
+  char* end = nullptr;
+  const double v = s.empty() ? -1 : std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v) || v <= 0 || v * mult >= 1.8e19)
+    throw std::invalid_argument("memory size " + quote(text) +
+                                " is not a positive size in bytes with an optional K, M, G or T suffix (e.g. 8G)");
+  return static_cast<std::uint64_t>(v * mult);
+}
+
+std::string format_bytes(double b) {
+  const char* units[] = {"bytes", "KB", "MB", "GB", "TB", "PB", "EB"};
+  int u = 0;
+  while (b >= 1024 && u < 6) b /= 1024, ++u;
+  char buf[64];
+  if (u == 0) std::snprintf(buf, sizeof buf, "%.0f bytes", b);
+  else std::snprintf(buf, sizeof buf, b < 10 ? "%.1f %s" : "%.0f %s", b, units[u]);
+  return buf;
+}
+
+void set_memory_budget(std::uint64_t bytes) { g_budget.store(bytes); }
+
+std::uint64_t memory_budget() {
+  if (const std::uint64_t b = g_budget.load()) return b;
+  if (const char* env = std::getenv("FORCESCAPE_MEMORY_BUDGET"); env && *env) {
+    try {
+      return parse_memory_size(env);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("FORCESCAPE_MEMORY_BUDGET: ") + e.what());
+    }
+  }
+  return machine_memory_bytes() / 4;
+}
+
+void check_memory_budget(const std::string& file, const std::string& what, double estimate) {
+  const std::uint64_t budget = memory_budget();
+  if (!(estimate > static_cast<double>(budget))) return;
+  std::string msg = file.empty() ? std::string() : file + ": ";
+  msg += what + " needs about " + format_bytes(estimate) + " (estimate), above the memory budget of " +
+         format_bytes(static_cast<double>(budget)) + "; " + kHowToRaise;
+  throw BudgetError(msg);
+}
+
+std::uint64_t max_line_bytes() {
+  return std::clamp<std::uint64_t>(memory_budget() / 256, std::uint64_t{1} << 20, memory_budget());
+}
+
+BudgetError line_too_long(const std::string& file, std::int64_t line, std::uint64_t bytes) {
+  std::string msg = file + ":" + std::to_string(line) + ": line longer than " +
+                    format_bytes(static_cast<double>(bytes)) +
+                    " (1/256 of the memory budget of " + format_bytes(static_cast<double>(memory_budget())) +
+                    "; not a text table or dump?); " + kHowToRaise;
+  return BudgetError(msg);
+}
+
+// Calibrated with `diagram image` peak RSS on 2048^2 and 4096^2 checkerboards and noise
+// (docs/engine.md "Resource budget"): bytes per pixel with dim 0 only and with dim 1 (the
+// dual pass), output diagram included.
+double estimate_cubical_bytes(std::uint64_t pixels, bool dim1) {
+  return static_cast<double>(pixels) * (dim1 ? 80.0 : 48.0) + 16.0 * 1024 * 1024;
+}
+
+FlagBounds flag_bounds(const topology::WeightedGraph& g) {
+  FlagBounds b;
+  std::vector<std::int64_t> ids;
+  ids.reserve(2 * g.edges.size());
+  for (const auto& e : g.edges) ids.push_back(e.u), ids.push_back(e.v);
+  std::sort(ids.begin(), ids.end());
+  std::vector<std::int64_t> uniq = ids;
+  uniq.erase(std::unique(uniq.begin(), uniq.end()), uniq.end());
+  const auto degree = [&](std::int64_t id) {
+    return static_cast<double>(std::upper_bound(ids.begin(), ids.end(), id) -
+                               std::lower_bound(ids.begin(), ids.end(), id));
+  };
+  b.vertices = static_cast<double>(uniq.size());
+  b.edges = static_cast<double>(g.edges.size());
+  for (const auto& e : g.edges) {
+    const double m = std::min(degree(e.u), degree(e.v)) - 1.0;
+    if (m > 0) b.triangles += m / 3, b.tetrahedra += m * (m - 1) / 12;
+  }
+  return b;
+}
+
+double estimate_flag_bytes(const FlagBounds& b, int max_dim) {
+  // Simplices the engine keeps: vertices and edges always, triangles for dim >= 1 (the
+  // deaths of 1-cycles), tetrahedra for dim 2.
+  double simplices = b.vertices + b.edges;
+  if (max_dim >= 1) simplices += b.triangles;
+  if (max_dim >= 2) simplices += b.tetrahedra;
+  return simplices * 64.0 + 16.0 * 1024 * 1024;
+}
+
+}  // namespace forcescape::io
