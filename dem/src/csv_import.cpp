@@ -38,6 +38,16 @@ class CsvFrameReader {
     f.kind = kind_;
     f.columns = columns_;
     f.timestep = frame_col_ >= 0 ? frame_of(row_) : 0;
+    // A frame's rows are contiguous and frame numbers increase: a number seen before
+    // (rows of frame 0 again after frame 5) would make two frames of one.
+    if (frames_read_ > 0 && f.timestep <= last_frame_)
+      throw io::InputError::at(path_, pending_line_,
+                               "frame " + std::to_string(f.timestep) + " after frame " + std::to_string(last_frame_) +
+                                   " (which began at line " + std::to_string(last_frame_line_) +
+                                   "): the rows of a frame must be contiguous and frame numbers strictly increasing");
+    last_frame_ = f.timestep;
+    last_frame_line_ = pending_line_;
+    ++frames_read_;
     f.header_line = f.first_row_line = pending_line_;
     f.rows = 0;
     f.values.clear();
@@ -72,7 +82,9 @@ class CsvFrameReader {
     row_.resize(columns_.size());
     for (std::size_t k = 0; k < fields_.size(); ++k) {
       auto v = io::parse_double(fields_[k]);
-      if (!v) throw io::InputError::at(path_, pending_line_, "column '" + columns_[k] + "': not a number");
+      if (!v)
+        throw io::InputError::at(path_, pending_line_, "column '" + columns_[k] + "': " + io::quote(fields_[k]) +
+                                                           " " + io::number_problem(fields_[k]));
       row_[k] = *v;
     }
     return true;
@@ -87,6 +99,7 @@ class CsvFrameReader {
   int frame_col_ = -1;
   bool have_pending_ = false;
   std::int64_t pending_line_ = 0;
+  std::int64_t frames_read_ = 0, last_frame_ = 0, last_frame_line_ = 0;
 };
 
 CsvPairReader::CsvPairReader(std::string particles, std::string contacts, ColumnMap map, CsvOptions opt)

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <string>
 
+#include "forcescape/io/budget.hpp"
 #include "forcescape/io/error.hpp"
 #include "line_source.hpp"
 
@@ -79,12 +80,22 @@ bool DumpReader::next(DumpFrame& f) {
     return io::InputError::at(path_, src_->line_no(), what);
   };
   if (trim(line) != "ITEM: TIMESTEP")
-    throw fail_line("expected 'ITEM: TIMESTEP', found '" + std::string(trim(line).substr(0, 60)) +
-                    "' (not a LAMMPS/LIGGGHTS text dump, or a frame has more rows than declared)");
+    throw fail_line("expected 'ITEM: TIMESTEP', found " + io::quote(trim(line)) +
+                    " (not a LAMMPS/LIGGGHTS text dump, or a frame has more rows than declared)");
   f.header_line = src_->line_no();
   if (!src_->next(line) || !parse_i64(line, f.timestep))
     throw fail_line("expected a timestep after 'ITEM: TIMESTEP'");
   const std::string ts = "timestep " + std::to_string(f.timestep);
+  // Timesteps strictly increase in a dump (a restart that repeats steps, or two runs
+  // concatenated, would pair and difference the wrong frames).
+  if (frames_read_ > 0 && f.timestep <= last_timestep_)
+    throw fail_line("timestep " + std::to_string(f.timestep) +
+                    (f.timestep == last_timestep_ ? " again" : " after timestep " + std::to_string(last_timestep_)) +
+                    " (frame at line " + std::to_string(last_header_line_) +
+                    "): timesteps must be strictly increasing in a dump; remove the repeated frames");
+  last_timestep_ = f.timestep;
+  last_header_line_ = f.header_line;
+  ++frames_read_;
   const auto fail_ts = [&](const std::string& what) {
     return io::InputError::at(path_, ts + " (line " + std::to_string(src_->line_no()) + "): " + what);
   };
@@ -152,10 +163,20 @@ bool DumpReader::next(DumpFrame& f) {
   f.first_row_line = src_->line_no() + 1;
   const std::size_t cap_hint = static_cast<std::size_t>(std::min<std::int64_t>(declared, 1 << 16));
   if (f.values.size() < cap_hint * nc) f.values.resize(cap_hint * nc);
+  const double frame_budget = static_cast<double>(io::memory_budget());
   for (std::int64_t r = 0; r < declared; ++r) {
     if (!src_->next(line))
       throw fail_ts("truncated frame: " + std::to_string(declared) + " rows declared, " +
                     std::to_string(r) + " present");
+    // The next frame's header where a row should be (a column not parsed would otherwise
+    // meet 'TIMESTEP' first: "not a number").
+    if (const auto t = trim(line); starts_with(t, "ITEM:"))
+      throw fail_ts("truncated frame: " + std::to_string(declared) + " rows declared, " +
+                    std::to_string(r) + " present");
+    if (static_cast<double>((f.rows + 1) * nc) * sizeof(double) > frame_budget)
+      io::check_memory_budget(path_, ts + ": a frame of " + std::to_string(declared) + " rows x " +
+                                         std::to_string(nc) + " columns",
+                              static_cast<double>(declared) * static_cast<double>(nc) * sizeof(double));
     if ((f.rows + 1) * nc > f.values.size())
       f.values.resize(std::max<std::size_t>({64, (f.rows + 1) * nc, f.values.size() * 2}));
     double* out = f.values.data() + f.rows * nc;
@@ -179,15 +200,15 @@ bool DumpReader::next(DumpFrame& f) {
           if (starts_with(std::string_view(p, static_cast<std::size_t>(q - p)), "ITEM:"))
             throw fail_ts("truncated frame: " + std::to_string(declared) + " rows declared, " +
                           std::to_string(r) + " present");
-          throw fail_ts("column '" + f.columns[c] + "': not a number: '" +
-                        std::string(p, static_cast<std::size_t>(std::min<std::ptrdiff_t>(q - p, 40))) + "'");
+          throw fail_ts("column '" + f.columns[c] + "': not a number: " +
+                        io::quote(std::string_view(p, static_cast<std::size_t>(q - p))));
         }
         if ((mask_[c] & 2) && std::fabs(v) >= 999999.5 && std::find_if(p, q, [](char ch) {
                                                          return ch == 'e' || ch == 'E';
                                                        }) != q)
-          throw fail_ts("column '" + f.columns[c] + "': id written in %g exponent form ('" +
-                        std::string(p, static_cast<std::size_t>(q - p)) +
-                        "'): ids beyond 999999 lose digits; dump the ids with an integer format");
+          throw fail_ts("column '" + f.columns[c] + "': id written in %g exponent form (" +
+                        io::quote(std::string_view(p, static_cast<std::size_t>(q - p))) +
+                        "): ids beyond 999999 lose digits; dump the ids with an integer format");
         out[c] = v;
       } else {
         out[c] = 0;

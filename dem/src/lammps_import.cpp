@@ -129,6 +129,9 @@ void read_particles(const DumpFrame& fa, const std::string& apath, const ImportO
     const double* row = fa.values.data() + r * fa.ncols();
     Particle& p = net.particles[r];
     if (!as_id(row[a.id], p.id)) throw afail("atom row " + std::to_string(r + 1) + ": bad id");
+    if (p.id < 0)
+      throw afail("atom row " + std::to_string(r + 1) + ": atom id " + std::to_string(p.id) +
+                  " is negative (LAMMPS/LIGGGHTS ids are positive integers)");
     p.type = a.type >= 0 ? static_cast<int>(row[a.type]) : 1;
     for (int k = 0; k < 3; ++k) {
       double x = a.x[k] >= 0 ? row[a.x[k]] : 0.0;
@@ -312,6 +315,12 @@ DumpPairReader::DumpPairReader(std::string atoms_path, std::string contacts_path
                                ImportOptions opt)
     : atoms_(std::move(atoms_path)), map_(std::move(map)), opt_(std::move(opt)) {
   atoms_.set_selector(atom_mask);
+  // Atom ids in %g exponent form lose digits like contact ids (docs/dem.md).
+  atoms_.set_id_columns([](const std::vector<std::string>& c) {
+    std::vector<bool> mask(c.size(), false);
+    for (std::size_t k = 0; k < c.size(); ++k) mask[k] = c[k] == "id";
+    return mask;
+  });
   if (!contacts_path.empty()) {
     contacts_.emplace(std::move(contacts_path));
     const ColumnMap* m = &map_;

@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "forcescape/io/budget.hpp"
 #include "forcescape/io/error.hpp"
 
 namespace forcescape::dem {
@@ -22,6 +23,7 @@ class LineSource {
     if (!gz_) throw io::InputError::at(path, "cannot open file");
     gzbuffer(gz_, 1 << 18);
     buf_.resize(1 << 20);
+    max_line_ = io::max_line_bytes();
   }
   ~LineSource() {
     if (gz_) gzclose(gz_);
@@ -65,7 +67,12 @@ class LineSource {
     if (pos_ > 0) std::memmove(buf_.data(), buf_.data() + pos_, rest);
     pos_ = 0;
     end_ = rest;
-    if (end_ == buf_.size()) buf_.resize(buf_.size() * 2);
+    if (end_ == buf_.size()) {
+      // One line fills the buffer: grow, up to the budget's line bound (a 2 MB .gz of
+      // spaces is 2 GB on one line).
+      if (end_ >= max_line_) throw io::line_too_long(path_, line_no_ + 1, max_line_);
+      buf_.resize(std::min<std::size_t>(buf_.size() * 2, max_line_ + 1));
+    }
     const auto want = static_cast<unsigned>(std::min<std::size_t>(buf_.size() - end_, 1u << 30));
     const int got = gzread(gz_, buf_.data() + end_, want);
     if (got < 0) {
@@ -92,6 +99,7 @@ class LineSource {
   std::size_t pos_ = 0, end_ = 0;
   bool eof_ = false;
   std::int64_t line_no_ = 0;
+  std::size_t max_line_ = 0;
 };
 
 }  // namespace forcescape::dem

@@ -4,18 +4,14 @@
 #include <charconv>
 #include <stdexcept>
 
+#include "forcescape/common/split.hpp"
+
 namespace forcescape::dem {
 
 namespace {
 std::vector<std::string> split_commas(const std::string& s) {
   std::vector<std::string> out;
-  std::size_t b = 0;
-  for (;;) {
-    const std::size_t e = s.find(',', b);
-    out.push_back(s.substr(b, e == std::string::npos ? std::string::npos : e - b));
-    if (e == std::string::npos) break;
-    b = e + 1;
-  }
+  for (auto f : common::split_fields(s, ',')) out.emplace_back(f);
   return out;
 }
 }  // namespace

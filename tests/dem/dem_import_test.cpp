@@ -410,3 +410,113 @@ TEST(DemImport, DuplicateAtomIdIsAnError) {
 
 }  // namespace
 }  // namespace forcescape::dem
+
+// ---- issue 14: hostile dumps --------------------------------------------------------
+#include "forcescape/io/budget.hpp"
+
+namespace forcescape::dem {
+namespace {
+
+TEST(DemHostile, AtomIdInExponentFormIsRefused) {
+  const std::string m = error_of(atoms_frame(2, "1.23457e+06 1 0.5 5 5 0.6 \n2 1 1.5 5 5 0.6 \n", 2),
+                                 local_frame(2, "", 0));
+  EXPECT_NE(m.find("a.dump: timestep 2"), std::string::npos) << m;
+  EXPECT_NE(m.find("column 'id': id written in %g exponent form ('1.23457e+06')"), std::string::npos) << m;
+}
+
+TEST(DemHostile, NegativeAtomIdIsRefused) {
+  const std::string m = error_of(atoms_frame(2, "-4 1 0.5 5 5 0.6 \n2 1 1.5 5 5 0.6 \n", 2), local_frame(2, "", 0));
+  EXPECT_NE(m.find("a.dump: timestep 2"), std::string::npos) << m;
+  EXPECT_NE(m.find("atom id -4 is negative"), std::string::npos) << m;
+}
+
+TEST(DemHostile, RepeatedTimestepInAFileIsRefused) {
+  const std::string a = atoms_frame(2, kAtoms, 3) + atoms_frame(2, kAtoms, 3);
+  const std::string c = local_frame(2, "", 0) + local_frame(2, "", 0);
+  const std::string m = error_of(a, c);
+  EXPECT_NE(m.find("a.dump:"), std::string::npos) << m;
+  EXPECT_NE(m.find("timestep 2 again"), std::string::npos) << m;
+  EXPECT_NE(m.find("strictly increasing"), std::string::npos) << m;
+}
+
+TEST(DemHostile, OverDeclaredFrameSaysSoNotNotANumber) {
+  // c_p[1] is not asked for by this map: the next frame's 'ITEM: TIMESTEP' used to be
+  // parsed from its second token ("not a number: 'TIMESTEP'").
+  const std::string map = "id1=c_p[2],id2=c_p[3],fn=c_p[4]";
+  const std::string c = local_frame(2, "0 1 2 1 0 0 \n", 2) + local_frame(3, "", 0);
+  const std::string a = atoms_frame(2, kAtoms, 3) + atoms_frame(3, kAtoms, 3);
+  const std::string m = error_of(a, c, map);
+  EXPECT_NE(m.find("truncated frame: 2 rows declared, 1 present"), std::string::npos) << m;
+}
+
+TEST(DemHostile, TabInTheHeaderIsShown) {
+  const std::string m = error_of("ITEM:\tTIMESTEP\n2\n", local_frame(2, "", 0));
+  EXPECT_NE(m.find("found 'ITEM:\\tTIMESTEP'"), std::string::npos) << m;
+}
+
+TEST(DemHostile, LongLineIsRefusedAtTheBudget) {
+  // A gzip of spaces and no newline: ~64 MB decompressed, under a 64 MB budget (line
+  // bound 1 MB). Used to grow one line buffer to the whole stream (6.3 GB for 2 MB).
+  const std::string ap = test::temp_path("spaces.dump.gz");
+  gzFile g = gzopen(ap.c_str(), "wb9");
+  const std::string chunk(1 << 20, ' ');
+  for (int i = 0; i < 64; ++i) gzwrite(g, chunk.data(), static_cast<unsigned>(chunk.size()));
+  gzclose(g);
+  io::set_memory_budget(std::uint64_t{64} << 20);
+  try {
+    DumpReader r(ap);
+    DumpFrame f;
+    while (r.next(f)) {
+    }
+    FAIL() << "no error";
+  } catch (const io::BudgetError& e) {
+    EXPECT_NE(std::string(e.what()).find("spaces.dump.gz:1: line longer than 1.0 MB"), std::string::npos)
+        << e.what();
+  }
+  io::set_memory_budget(0);
+}
+
+// zlib stops at the end of the last gzip member and ignores bytes after it that are not
+// another member (gzip -d warns "trailing garbage ignored" and keeps the data): accepted
+// on purpose, docs/dem.md.
+TEST(DemHostile, GzipTrailingGarbageIsAcceptedOnPurpose) {
+  const std::string text = atoms_frame(2, kAtoms, 3);
+  const std::string ap = test::temp_path("trail.dump.gz");
+  gzFile g = gzopen(ap.c_str(), "wb");
+  gzwrite(g, text.data(), static_cast<unsigned>(text.size()));
+  gzclose(g);
+  std::ofstream(ap, std::ios::app | std::ios::binary) << "garbage after the member\n";
+  DumpReader r(ap);
+  DumpFrame f;
+  ASSERT_TRUE(r.next(f));
+  EXPECT_EQ(f.rows, 3u);
+  EXPECT_FALSE(r.next(f));
+}
+
+}  // namespace
+}  // namespace forcescape::dem
+
+namespace forcescape::dem {
+namespace {
+
+TEST(DemHostile, CsvSameNumberedFrameTwiceIsRefused) {
+  const std::string parts = test::write_text(
+      "p3.csv", "step,pid,px,py,r\n0,1,0,0,0.55\n0,2,1,0,0.55\n5,1,0,0,0.55\n5,2,1,0,0.55\n0,1,0,0,0.55\n0,2,1,0,0.55\n");
+  const std::string cons = test::write_text("c3.csv", "step,a,b,normal\n0,1,2,3\n5,2,1,2\n0,1,2,3\n");
+  CsvOptions o;
+  o.frame_column = "step";
+  o.particle_names = {{"id", "pid"}, {"x", "px"}, {"y", "py"}, {"radius", "r"}};
+  CsvPairReader r(parts, cons, ColumnMap::parse("id1=a,id2=b,fn=normal"), o);
+  ContactNetwork net;
+  try {
+    while (r.next(net)) {
+    }
+    FAIL() << "no error";
+  } catch (const io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("p3.csv:6: frame 0 after frame 5 (which began at line 4)"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace forcescape::dem

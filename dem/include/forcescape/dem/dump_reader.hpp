@@ -59,7 +59,10 @@ class DumpReader {
   // wrong id. Same calling convention as the selector.
   void set_id_columns(Selector s) { id_selector_ = std::move(s); }
 
-  // Reads the next frame. Returns false at a clean end of file.
+  // Reads the next frame. Returns false at a clean end of file. Timesteps must increase
+  // strictly from frame to frame (a repeated one is an InputError naming both lines);
+  // a line above io::max_line_bytes() or a frame above io::memory_budget() is an
+  // io::BudgetError.
   bool next(DumpFrame& f);
 
   const std::string& path() const { return path_; }
@@ -70,6 +73,7 @@ class DumpReader {
   Selector selector_, id_selector_;
   std::vector<std::string> mask_names_;
   std::vector<std::uint8_t> mask_;  // bit 0: parse, bit 1: id column
+  std::int64_t frames_read_ = 0, last_timestep_ = 0, last_header_line_ = 0;
 };
 
 }  // namespace forcescape::dem
