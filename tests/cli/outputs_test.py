@@ -107,10 +107,14 @@ small = path("small_frames")
 os.makedirs(small)
 for i in range(3):
     os.link(frame_png, os.path.join(small, "f%d.png" % i))
-for what, args in [("diagram image", ["diagram", "image", frame_png, "--out", "/dev/full"]),
-                   ("series images", ["series", "images", small, "--previews", "0", "--out", "/dev/full"]),
-                   ("preprocess", ["preprocess", frame_png, "/dev/full"])]:
-    one_line_error(run(args), what + " to /dev/full", ["/dev/full", FULL])
+full_png = path("full.png")  # the image's format follows the name: /dev/full through a link
+os.symlink("/dev/full", full_png)
+for what, args, named in [("diagram image", ["diagram", "image", frame_png, "--out", "/dev/full"], "/dev/full"),
+                          ("series images", ["series", "images", small, "--previews", "0", "--out", "/dev/full"],
+                           "/dev/full"),
+                          ("preprocess", ["preprocess", frame_png, full_png], full_png)]:
+    one_line_error(run(args), what + " to /dev/full", [named, FULL])
+check(os.path.islink(full_png), "preprocess to a link to /dev/full: the link stays")
 target = path("clean.png")
 with open(target, "w") as f:
     f.write("previous\n")
