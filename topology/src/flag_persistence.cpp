@@ -40,12 +40,9 @@
 #include <string>
 #include <vector>
 
+#include "forcescape/common/huge_pages.hpp"
 #include "forcescape/common/out_of_memory.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
-
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
 
 namespace forcescape::topology {
 namespace {
@@ -88,9 +85,8 @@ struct NoInit {
     if (n * sizeof(T) >= kMapBytes) {
       // (a huge block is left to fault lazily: populating a vector's spare capacity
       // would count in the resident size)
-      const int populate = n * sizeof(T) <= (std::size_t{256} << 20) ? MAP_POPULATE : 0;
-      void* p = ::mmap(nullptr, n * sizeof(T), PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | populate, -1, 0);
-      if (p == MAP_FAILED) throw std::bad_alloc();
+      void* p = common::map_pages(n * sizeof(T), n * sizeof(T) <= (std::size_t{256} << 20));
+      if (p == nullptr) throw std::bad_alloc();
       return static_cast<T*>(p);
     }
 #endif
@@ -99,7 +95,7 @@ struct NoInit {
   void deallocate(T* p, std::size_t n) noexcept {
 #if FORCESCAPE_FLAG_MMAP
     if (n * sizeof(T) >= kMapBytes) {
-      ::munmap(p, n * sizeof(T));
+      common::unmap_pages(p, n * sizeof(T));
       return;
     }
 #endif
@@ -117,22 +113,6 @@ struct NoInit {
 };
 template <class T>
 using Buf = std::vector<T, NoInit<T>>;
-
-// Faults in the pages of [p, p + bytes) at once (the returned diagram's fresh storage:
-// 40 bytes a point). Advice only: nothing happens where MADV_POPULATE_WRITE is unknown.
-void populate(void* p, std::size_t bytes) {
-#if defined(__linux__)
-  constexpr int kPopulateWrite = 23;  // MADV_POPULATE_WRITE, Linux 5.14
-  constexpr std::uintptr_t kPage = 4096;
-  if (p == nullptr || bytes < kMapBytes) return;
-  const auto a = reinterpret_cast<std::uintptr_t>(p);
-  const std::uintptr_t lo = (a + kPage - 1) & ~(kPage - 1), hi = (a + bytes) & ~(kPage - 1);
-  if (hi > lo) (void)::madvise(reinterpret_cast<void*>(lo), hi - lo, kPopulateWrite);
-#else
-  (void)p;
-  (void)bytes;
-#endif
-}
 
 // An edge on its way to the filtration order: weight key, dense ends (a < b), index.
 struct Rec {
@@ -610,7 +590,8 @@ static Diagram flag_persistence_unreported(const WeightedGraph& g, const FlagOpt
   // put in order run by run (runs of equal birth value).
   auto& pts = dg.points;
   pts.reserve(raw.size());
-  populate(pts.data(), pts.capacity() * sizeof(PersistencePoint));
+  // Fault the returned diagram's fresh storage (40 bytes a point) in at once.
+  common::populate_pages(pts.data(), pts.capacity() * sizeof(PersistencePoint), kMapBytes);
   for (std::size_t k = 0, d = 0; k < raw.size(); ++k) {
     while (k >= dim_end[d]) ++d;
     const auto [br, dr] = raw[k];
