@@ -44,6 +44,7 @@ add_subdirectory(common)             # internal, header-only: thread pool, out-o
 add_subdirectory(topology)           # the persistence engine: std only
 add_subdirectory(io)                 # text formats, errors, logging
 add_subdirectory(correlate)          # time series: lag correlation, events
+add_subdirectory(plot)               # SVG charts (report, benchmarks): std only
 add_subdirectory(imaging)            # OpenCV photoelastic pipeline
 add_subdirectory(dem)                # DEM dumps -> contact networks (CGAL, Eigen)
 add_subdirectory(datasets_synthetic) # inputs with known ground truth

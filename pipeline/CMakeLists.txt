@@ -9,6 +9,6 @@ target_include_directories(forcescape_pipeline PUBLIC include)
 target_include_directories(forcescape_pipeline SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(forcescape_pipeline PRIVATE ${HDF5_DEFINITIONS})
 target_link_libraries(forcescape_pipeline
-  PUBLIC forcescape_topology forcescape_io Threads::Threads
+  PUBLIC forcescape_topology forcescape_io forcescape_plot Threads::Threads
   PRIVATE forcescape_imaging forcescape_dem forcescape_correlate forcescape_synthetic forcescape_version
           ${HDF5_C_LIBRARIES} ZLIB::ZLIB forcescape_warnings)

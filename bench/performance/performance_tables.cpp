@@ -36,7 +36,7 @@
 #include "forcescape/topology/flag_persistence.hpp"
 #include "forcescape/topology/measures.hpp"
 #include "forcescape/topology/wasserstein.hpp"
-#include "svg_chart.hpp"
+#include "forcescape/plot/svg_chart.hpp"
 
 using namespace forcescape;
 using perf::time_ms;
@@ -91,9 +91,9 @@ struct Ratios {
 };
 
 // Writes the chart and the Markdown image link with its caption.
-void figure(const perf::Chart& c, const std::string& name, const std::string& caption) {
+void figure(const plot::Chart& c, const std::string& name, const std::string& caption) {
   double floor = 0;
-  perf::write_svg(c, g_fig_dir + "/" + name + ".svg", &floor);
+  plot::write_svg(c, g_fig_dir + "/" + name + ".svg", &floor);
   std::printf("![%s](%s%s.svg)\n\n", c.title.c_str(), g_fig_link.c_str(), name.c_str());
   std::printf("*Figure: %s", caption.c_str());
   if (floor > 0)
@@ -174,7 +174,7 @@ void downscale_table(const std::vector<Input>& in) {
               "is the column before it); \"agrees\" = the same diagram, point for point, on every frame.\n\n");
   std::printf("| input | factor | size | time / frame (ms) | of it persistence (ms) | TP0 rel. error | TP1 rel. error | W2_1 series rel. error | anchor | anchor time / frame (ms) | anchor / forcescape persistence | anchor agrees |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  perf::Chart ch;
+  plot::Chart ch;
   ch.title = "Spatial downscale: time per frame against error";
   ch.xlabel = "CPU time per frame, preprocessing + persistence (ms)";
   ch.ylabel = "relative error vs full resolution";
@@ -187,8 +187,8 @@ void downscale_table(const std::vector<Input>& in) {
       if (i.real == real) seq.push_back(&i);
     if (seq.size() < 2) continue;
     const std::string label = real ? "PeGS Step09" : "synthetic 640x640";
-    perf::Series s0{label + ": TP0", perf::palette(colour)}, s1{label + ": TP1", perf::palette(colour)},
-        sw{label + ": W2_1 series", perf::palette(colour)};
+    plot::Series s0{label + ": TP0", plot::palette(colour)}, s1{label + ": TP1", plot::palette(colour)},
+        sw{label + ": W2_1 series", plot::palette(colour)};
     s0.marker = 'o', s1.marker = 's', sw.marker = '^';
     s1.dashed = true;
     std::vector<topology::Diagram> full;
@@ -234,7 +234,7 @@ void downscale_table(const std::vector<Input>& in) {
       sw.y.push_back(ew / (n - 1));
       if (factor == 1)
         ch.vlines.push_back({ms_gudhi / n, "GUDHI persistence alone at full resolution, " + label,
-                             perf::palette(colour)});
+                             plot::palette(colour)});
     }
     ch.series.insert(ch.series.end(), {s0, s1, sw});
     ++colour;
@@ -298,7 +298,7 @@ void cutoff_table(const std::vector<Input>& in) {
       }
     }
   pot.run();
-  perf::Chart ch;
+  plot::Chart ch;
   ch.title = "Persistence cutoff: W2 pair time against error";
   ch.xlabel = "CPU time of the exact W2 of the cut pair (ms)";
   ch.ylabel = "W2 pair relative error vs no cutoff";
@@ -315,7 +315,7 @@ void cutoff_table(const std::vector<Input>& in) {
     const std::string key = r.name + ", dim " + std::to_string(r.dim);
     if (!series.count(key)) {
       series[key] = ch.series.size();
-      perf::Series s{key, perf::palette(ch.series.size())};
+      plot::Series s{key, plot::palette(ch.series.size())};
       s.marker = r.dim == 0 ? 'o' : 's';
       s.dashed = r.dim == 1;
       ch.series.push_back(s);
@@ -407,7 +407,7 @@ void approx_table(const std::vector<Input>& in) {
               max_hera);
   std::printf("| input | dim | points (A + B) | rel_error | time (ms) | time / exact time | actual rel. error | certified (upper / lower - 1) | rounds | searches | guarantee holds | anchor | anchor time (ms) | anchor / forcescape | anchor rel. error vs exact |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  perf::Chart ch;
+  plot::Chart ch;
   ch.title = "Approximate W2: time against actual error, forcescape and Hera";
   ch.xlabel = "CPU time of one W2 (ms)";
   ch.ylabel = "actual relative error (value / exact - 1)";
@@ -446,10 +446,10 @@ void approx_table(const std::vector<Input>& in) {
     if (p.a.count(p.dim) + p.b.count(p.dim) <= 3000) pot_idx[i] = static_cast<std::ptrdiff_t>(pot.add(p.a, p.b, p.dim));
   }
   pot.run();
-  std::vector<perf::Series> ours(P.size()), hera(P.size());
+  std::vector<plot::Series> ours(P.size()), hera(P.size());
   for (std::size_t i = 0; i < P.size(); ++i) {
-    ours[i] = {"forcescape: " + P[i].name + " (dim " + std::to_string(P[i].dim) + ")", perf::palette(i)};
-    hera[i] = {"Hera: same pair", perf::palette(i)};
+    ours[i] = {"forcescape: " + P[i].name + " (dim " + std::to_string(P[i].dim) + ")", plot::palette(i)};
+    hera[i] = {"Hera: same pair", plot::palette(i)};
     hera[i].dashed = true;
     hera[i].marker = '^';
   }
@@ -615,13 +615,13 @@ void force_cutoff_table(const std::string& data) {
               "%s.\n\n",
               g_force_ratios.range().c_str(),
               g_force_ratios.disagree ? "**not** all identical to forcescape's" : "identical to forcescape's on every row");
-  perf::Chart ch;
+  plot::Chart ch;
   ch.title = "Force cutoff: time against error";
   ch.xlabel = "CPU time of the flag persistence of the cut graph (ms)";
   ch.ylabel = "relative error of TP vs no cutoff";
   ch.logx = true;
   for (std::size_t i = 0; i < cuts.size(); ++i) {
-    perf::Series s0{cuts[i].name + ": TP0", perf::palette(i)}, s1{cuts[i].name + ": TP1", perf::palette(i)};
+    plot::Series s0{cuts[i].name + ": TP0", plot::palette(i)}, s1{cuts[i].name + ": TP1", plot::palette(i)};
     s0.x = s1.x = cuts[i].ms;
     s0.y = cuts[i].e0;
     s1.y = cuts[i].e1;
@@ -646,7 +646,7 @@ void float_table(const std::vector<Input>& in) {
               "diagram point for point.\n\n");
   std::printf("| input | size | time double (ms) | time float (ms) | TP0 rel. error | TP1 rel. error | W2_1(float, double) / TP1 | anchor | anchor time (ms) | anchor / forcescape double | anchor agrees |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
-  perf::Chart ch;
+  plot::Chart ch;
   ch.title = "Float against double input: time against error";
   ch.xlabel = "CPU time of the cubical persistence (ms)";
   ch.ylabel = "W2_1(float, double) / TP1(double)";
@@ -671,7 +671,7 @@ void float_table(const std::vector<Input>& in) {
                 ratio_cell(a.ms / td).c_str(), a.agrees ? "yes" : "**NO**");
     ratios.add(a.ms / td);
     ratios.disagree += !a.agrees;
-    perf::Series s{in[k].name, perf::palette(k / 2)};
+    plot::Series s{in[k].name, plot::palette(k / 2)};
     s.x = {td, tf};
     s.y = {0, ew};
     ch.series.push_back(s);

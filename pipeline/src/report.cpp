@@ -13,9 +13,11 @@
 #include "forcescape/pipeline/png.hpp"
 #include "forcescape/pipeline/run_description.hpp"
 #include "forcescape/pipeline/store_layout.hpp"
-#include "forcescape/pipeline/svg_plot.hpp"
+#include "forcescape/plot/svg_plot.hpp"
 
 namespace forcescape::pipeline {
+
+using namespace forcescape::plot;  // the report's charts
 
 namespace {
 

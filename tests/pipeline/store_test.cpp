@@ -8,10 +8,11 @@
 #include "forcescape/io/error.hpp"
 #include "forcescape/pipeline/png.hpp"
 #include "forcescape/pipeline/store.hpp"
-#include "forcescape/pipeline/svg_plot.hpp"
+#include "forcescape/plot/svg_plot.hpp"
 #include "support.hpp"
 
 using namespace forcescape::pipeline;
+using namespace forcescape::plot;
 
 TEST(Store, RoundTripsDatasetsStringsAndAttributes) {
   const auto path = (scratch_dir() / "s.h5").string();

@@ -1,5 +1,5 @@
 // Inline-SVG plotting for the report (svg_plot.hpp).
-#include "forcescape/pipeline/svg_plot.hpp"
+#include "forcescape/plot/svg_plot.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <limits>
 #include <sstream>
 
-namespace forcescape::pipeline {
+namespace forcescape::plot {
 
 std::string xml_escape(const std::string& s) {
   std::string out;
@@ -316,4 +316,4 @@ std::string render_svg(const ImagePlot& p) {
   return s.str();
 }
 
-}  // namespace forcescape::pipeline
+}  // namespace forcescape::plot

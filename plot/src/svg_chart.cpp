@@ -1,5 +1,5 @@
 // Minimal SVG charts for docs/performance (svg_chart.hpp).
-#include "svg_chart.hpp"
+#include "forcescape/plot/svg_chart.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,22 +9,12 @@
 #include <limits>
 #include <sstream>
 
-namespace forcescape::perf {
+#include "forcescape/plot/svg_plot.hpp"
+
+namespace forcescape::plot {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '&') o += "&amp;";
-    else if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '"') o += "&quot;";
-    else o += c;
-  }
-  return o;
-}
 
 std::string f2(double v) {
   char b[32];
@@ -62,13 +52,6 @@ Axis make_axis(bool log, double lo, double hi) {
   return a;
 }
 
-std::string plain_label(double v) {
-  if (std::fabs(v) < 1e-300) v = 0;
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
-
 // Ticks and their labels (SVG text content).
 std::vector<std::pair<double, std::string>> ticks(const Axis& a) {
   std::vector<std::pair<double, std::string>> out;
@@ -79,7 +62,7 @@ std::vector<std::pair<double, std::string>> ticks(const Axis& a) {
     for (int k = l; k <= h; k += step) {
       const double v = std::pow(10.0, k);
       std::string s;
-      if (k >= -2 && k <= 3) s = plain_label(v);
+      if (k >= -2 && k <= 3) s = tick_label(v);
       else s = "10<tspan dy='-5' font-size='9'>" + std::to_string(k) + "</tspan>";
       out.emplace_back(v, s);
     }
@@ -87,7 +70,7 @@ std::vector<std::pair<double, std::string>> ticks(const Axis& a) {
       for (int k = l - 1; k <= h; ++k)
         for (double m : {2.0, 5.0}) {
           const double v = m * std::pow(10.0, k);
-          if (v >= a.lo && v <= a.hi) out.emplace_back(v, plain_label(v));
+          if (v >= a.lo && v <= a.hi) out.emplace_back(v, tick_label(v));
         }
     return out;
   }
@@ -96,8 +79,8 @@ std::vector<std::pair<double, std::string>> ticks(const Axis& a) {
   double step = mag;
   for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
     if ((step = m * mag) >= raw) break;
-  for (auto k = static_cast<long long>(std::ceil(a.lo / step)); k * step <= a.hi; ++k)
-    out.emplace_back(static_cast<double>(k) * step, plain_label(static_cast<double>(k) * step));
+  for (auto k = static_cast<long long>(std::ceil(a.lo / step)); static_cast<double>(k) * step <= a.hi; ++k)
+    out.emplace_back(static_cast<double>(k) * step, tick_label(static_cast<double>(k) * step));
   return out;
 }
 
@@ -131,7 +114,7 @@ const char* palette(std::size_t i) {
   return k[i % (sizeof k / sizeof k[0])];
 }
 
-std::string render(const Chart& c, double* floor_used) {
+std::string render_svg(const Chart& c, double* floor_used) {
   const double left = 74, top = 34, bottom = 52, legend_w = 250;
   const double w = c.width - left - legend_w - 14, h = c.height - top - bottom;
   // Data ranges; zero floor for log y.
@@ -167,7 +150,7 @@ std::string render(const Chart& c, double* floor_used) {
     << "' viewBox='0 0 " << c.width << ' ' << c.height << "' font-family='sans-serif' font-size='11'>\n";
   s << "<rect width='100%' height='100%' fill='white'/>\n";
   s << "<text x='" << f2(left + w / 2) << "' y='20' font-size='13' font-weight='bold' text-anchor='middle'>"
-    << esc(c.title) << "</text>\n";
+    << xml_escape(c.title) << "</text>\n";
   s << "<rect x='" << f2(left) << "' y='" << f2(top) << "' width='" << f2(w) << "' height='" << f2(h)
     << "' fill='white' stroke='#444'/>\n";
   for (const auto& [v, lab] : ticks(ax)) {
@@ -183,16 +166,16 @@ std::string render(const Chart& c, double* floor_used) {
       << "' text-anchor='end'>" << lab << "</text>\n";
   }
   s << "<text x='" << f2(left + w / 2) << "' y='" << c.height - 12 << "' font-size='12' text-anchor='middle'>"
-    << esc(c.xlabel) << (c.logx ? " (log scale)" : "") << "</text>\n";
+    << xml_escape(c.xlabel) << (c.logx ? " (log scale)" : "") << "</text>\n";
   s << "<text x='16' y='" << f2(top + h / 2) << "' font-size='12' text-anchor='middle' transform='rotate(-90 16 "
-    << f2(top + h / 2) << ")'>" << esc(c.ylabel) << (c.logy ? " (log scale)" : "") << "</text>\n";
+    << f2(top + h / 2) << ")'>" << xml_escape(c.ylabel) << (c.logy ? " (log scale)" : "") << "</text>\n";
   s << "<clipPath id='plotarea'><rect x='" << f2(left - 6) << "' y='" << f2(top - 6) << "' width='"
     << f2(w + 12) << "' height='" << f2(h + 12) << "'/></clipPath>\n<g clip-path='url(#plotarea)'>\n";
   if (floor > 0) {
     const double y = py(floor);
     s << "<line x1='" << f2(left) << "' y1='" << f2(y) << "' x2='" << f2(left + w) << "' y2='" << f2(y)
       << "' stroke='#999' stroke-dasharray='2,3'/><text x='" << f2(left + 4) << "' y='" << f2(y - 4)
-      << "' fill='#666' font-size='10'>error 0 (drawn hollow at " << plain_label(floor) << ")</text>\n";
+      << "' fill='#666' font-size='10'>error 0 (drawn hollow at " << tick_label(floor) << ")</text>\n";
   }
   for (const auto& v : c.vlines) {
     if (!std::isfinite(v.x) || (c.logx && v.x <= 0)) continue;
@@ -234,7 +217,7 @@ std::string render(const Chart& c, double* floor_used) {
         cut = rest.rfind(' ', 34);
         if (cut == std::string::npos || cut == 0) cut = 34;
       }
-      s << "<text x='" << f2(lx + 28) << "' y='" << f2(ly + 4) << "'>" << esc(rest.substr(0, cut)) << "</text>\n";
+      s << "<text x='" << f2(lx + 28) << "' y='" << f2(ly + 4) << "'>" << xml_escape(rest.substr(0, cut)) << "</text>\n";
       rest = rest.substr(std::min(rest.size(), cut + (cut < rest.size() && rest[cut] == ' ' ? 1 : 0)));
       ly += 14;
       first = false;
@@ -264,8 +247,8 @@ bool write_svg(const Chart& c, const std::string& path, double* floor_used) {
   std::error_code ec;
   if (!dir.empty()) std::filesystem::create_directories(dir, ec);
   std::ofstream f(path);
-  f << render(c, floor_used);
+  f << render_svg(c, floor_used);
   return static_cast<bool>(f);
 }
 
-}  // namespace forcescape::perf
+}  // namespace forcescape::plot

@@ -1,14 +1,13 @@
 // A minimal SVG scatter/line chart for docs/performance/*.svg: log or linear axes, one
 // series per input, hollow markers for values that had to be moved to a floor (zero
-// errors on a log axis), vertical reference lines (an anchor's time). No dependencies.
-//
-// pipeline/svg_plot.hpp (the report's plots) has no log axes and lives in the HDF5-linked
-// forcescape_pipeline library, so the benchmark carries this small writer instead.
+// errors on a log axis), vertical reference lines (an anchor's time). Drawn with the
+// primitives of svg_plot.hpp (tick labels, escaping); forcescape_plot links nothing but
+// the standard library, so the benchmarks use it without HDF5.
 #pragma once
 #include <string>
 #include <vector>
 
-namespace forcescape::perf {
+namespace forcescape::plot {
 
 struct Series {
   std::string label;
@@ -37,12 +36,12 @@ struct Chart {
 
 // Renders the chart; returns the SVG document. The floor actually used is stored in
 // *floor_used (0 when no value needed it).
-std::string render(const Chart& c, double* floor_used = nullptr);
+std::string render_svg(const Chart& c, double* floor_used = nullptr);
 
-// Writes render(c) to path (creating the directory); returns false on I/O failure.
+// Writes render_svg(c) to path (creating the directory); returns false on I/O failure.
 bool write_svg(const Chart& c, const std::string& path, double* floor_used = nullptr);
 
 // A colour of a fixed qualitative palette (index modulo its size).
 const char* palette(std::size_t i);
 
-}  // namespace forcescape::perf
+}  // namespace forcescape::plot

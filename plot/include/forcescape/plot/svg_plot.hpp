@@ -1,12 +1,15 @@
-// Small inline-SVG plots for the report: line plots (NaN breaks a line), scatter plots,
-// shaded bands, reference lines, and an image with axes (heat maps). No JavaScript, no
-// external resources: every plot is one self-contained <svg> element.
+// Small inline-SVG plots for the HTML report: line plots (NaN breaks a line), scatter
+// plots, shaded bands, reference lines, and an image with axes (heat maps). No
+// JavaScript, no external resources: every plot is one self-contained <svg> element.
+// The SVG primitives here (ticks, tick labels, escaping, colour maps) are the ones every
+// chart of the project uses; svg_chart.hpp (log-scale charts of docs/performance) is
+// drawn with them.
 #pragma once
 #include <optional>
 #include <string>
 #include <vector>
 
-namespace forcescape::pipeline {
+namespace forcescape::plot {
 
 struct PlotLine {
   std::vector<double> x, y;
@@ -68,4 +71,4 @@ std::string tick_label(double v);
 // Escapes & < > " for HTML/SVG text.
 std::string xml_escape(const std::string& s);
 
-}  // namespace forcescape::pipeline
+}  // namespace forcescape::plot
