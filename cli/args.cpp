@@ -3,6 +3,8 @@
 #include <charconv>
 #include <cmath>
 
+#include "forcescape/common/split.hpp"
+
 namespace forcescape::cli {
 
 Args::Args(const std::vector<std::string>& argv, const std::set<std::string>& valued,
@@ -72,17 +74,12 @@ long long Args::get_int(const std::string& name, long long fallback) const {
 
 std::vector<int> parse_int_list(const std::string& s, const std::string& option) {
   std::vector<int> out;
-  std::size_t start = 0;
-  while (start <= s.size()) {
-    std::size_t end = s.find(',', start);
-    if (end == std::string::npos) end = s.size();
-    std::string tok = s.substr(start, end - start);
+  for (const auto tok : common::split_fields(s, ',')) {
     int x = 0;
     auto [p, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), x);
     if (tok.empty() || ec != std::errc() || p != tok.data() + tok.size())
       throw UsageError("option --" + option + ": '" + s + "' is not a comma-separated list of integers");
     out.push_back(x);
-    start = end + 1;
   }
   return out;
 }

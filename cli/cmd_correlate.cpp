@@ -48,7 +48,6 @@ void write_file(const std::string& path, const std::string& text) {
 // Results go to --out F, or stdout.
 void write_output(const Args& a, const std::string& text) { write_file(a.get_or("out", "-"), text); }
 
-std::string num(double x) { return std::isnan(x) ? std::string() : format_double(x); }
 
 double positive_option(const Args& a, const std::string& name, double fallback) {
   const double v = a.get_double(name, fallback);
@@ -203,7 +202,7 @@ int cmd_xcorr(const Argv& argv) {
   std::string out = "lag,lag_seconds,r\n";
   for (std::size_t i = 0; i < c.r.size(); ++i) {
     const auto k = c.lag(i);
-    out += std::to_string(k) + "," + format_double(static_cast<double>(k) / rate) + "," + num(c.r[i]) + "\n";
+    out += std::to_string(k) + "," + format_double(static_cast<double>(k) / rate) + "," + io::format_or_empty(c.r[i]) + "\n";
   }
 
   const fc::CorrelationPeak peak = naming(xf + ", " + yf, [&] { return fc::correlation_peak(c); });
@@ -294,7 +293,7 @@ int cmd_movcorr(const Argv& argv) {
   std::map<std::string, std::size_t> missing;
   for (const auto& c : w) {
     out += std::to_string(c.center) + "," + format_double(static_cast<double>(c.center) / rate) + "," +
-           std::to_string(c.begin) + "," + std::to_string(c.end - 1) + "," + num(c.r) + "," +
+           std::to_string(c.begin) + "," + std::to_string(c.end - 1) + "," + io::format_or_empty(c.r) + "," +
            fc::to_string(c.status) + "\n";
     if (c.status != fc::WindowStatus::ok) ++missing[fc::to_string(c.status)];
   }
@@ -343,8 +342,8 @@ std::string stats_row(const std::string& name, std::vector<double> v) {
   const double sd = v.size() > 1 ? std::sqrt(q / static_cast<double>(v.size() - 1)) : NAN;
   const std::size_t h = v.size() / 2;
   const double med = v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
-  return name + "," + std::to_string(v.size()) + "," + num(m) + "," + num(sd) + "," + num(v.front()) +
-         "," + num(med) + "," + num(v.back()) + "\n";
+  return name + "," + std::to_string(v.size()) + "," + io::format_or_empty(m) + "," + io::format_or_empty(sd) + "," + io::format_or_empty(v.front()) +
+         "," + io::format_or_empty(med) + "," + io::format_or_empty(v.back()) + "\n";
 }
 }  // namespace
 
@@ -456,7 +455,7 @@ void append_epoch(std::string& out, const std::string& group, const fc::EpochAve
   for (std::size_t j = 0; j < e.mean.size(); ++j) {
     const auto off = e.first_offset + static_cast<std::ptrdiff_t>(j);
     out += group + "," + std::to_string(off) + "," + format_double(static_cast<double>(off) / rate) + "," +
-           std::to_string(e.events_used) + "," + num(e.mean[j]) + "," + num(e.std[j]) + "," + num(e.sem[j]) +
+           std::to_string(e.events_used) + "," + io::format_or_empty(e.mean[j]) + "," + io::format_or_empty(e.std[j]) + "," + io::format_or_empty(e.sem[j]) +
            "\n";
   }
 }
@@ -548,7 +547,7 @@ int cmd_epoch(const Argv& argv) {
       const auto p = naming(sf + ", " + ef, [&] { return fc::slip_predictive_power(x, ev, po); });
       auc += std::to_string(po.horizon) + "," + format_double(h / rate) + "," + format_double(p.roc.auc) + "," +
              format_double(p.roc.std_error) + "," + format_double(p.roc.ci_low) + "," +
-             format_double(p.roc.ci_high) + "," + num(p.boot_low) + "," + num(p.boot_high) + "," +
+             format_double(p.roc.ci_high) + "," + io::format_or_empty(p.boot_low) + "," + io::format_or_empty(p.boot_high) + "," +
              std::to_string(p.roc.positives) + "," + std::to_string(p.roc.negatives) + "," +
              std::to_string(p.samples) + "\n";
     }

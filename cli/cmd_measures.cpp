@@ -89,7 +89,6 @@ pegs2: PeGS2 force solutions; each disk-disk contact (listed from both sides) is
   (mean normal, mean |tangential|); wall contacts (id2 = -1) count as wall contacts.
 )";
 
-std::string num(double x) { return std::isfinite(x) ? io::format_double(x) : std::string(); }
 
 }  // namespace
 
@@ -257,46 +256,46 @@ int cmd_measures(const Argv& argv) {
       row += std::to_string(cur->timestep);
       add(std::to_string(m.n_particles));
       add(std::to_string(m.n_contacts));
-      add(num(m.mean_fn));
-      add(num(m.mean_ft));
-      add(num(m.mean_ft_over_fn));
-      add(num(m.coordination));
-      add(num(m.median_ft_over_fn));
+      add(io::format_finite_or_empty(m.mean_fn));
+      add(io::format_finite_or_empty(m.mean_ft));
+      add(io::format_finite_or_empty(m.mean_ft_over_fn));
+      add(io::format_finite_or_empty(m.coordination));
+      add(io::format_finite_or_empty(m.median_ft_over_fn));
       add(std::to_string(m.n_tensile));
-      add(num(m.sliding_fraction));
-      add(num(m.mobile_ratio));
+      add(io::format_finite_or_empty(m.sliding_fraction));
+      add(io::format_finite_or_empty(m.mobile_ratio));
       add(std::to_string(m.n_wall_contacts));
-      add(num(m.z_grains));
+      add(io::format_finite_or_empty(m.z_grains));
       add(std::to_string(m.n_rattlers));
-      add(num(m.c_star));
-      add(num(m.ke_trans));
-      add(num(m.ke_rot));
-      add(num(m.pe_grav));
-      add(num(m.pe_elastic));
-      for (double s : m.stress) add(num(s));
-      add(num(m.pressure));
-      add(num(m.pressure_kinetic));
-      add(num(m.volume_fraction));
-      add(num(m.speed_mean));
-      add(num(m.speed_std));
-      add(num(d.broken_ratio));
-      add(num(d.mean_fn_broken));
-      add(num(d.percolation_lr));
-      add(num(d.percolation_tb));
+      add(io::format_finite_or_empty(m.c_star));
+      add(io::format_finite_or_empty(m.ke_trans));
+      add(io::format_finite_or_empty(m.ke_rot));
+      add(io::format_finite_or_empty(m.pe_grav));
+      add(io::format_finite_or_empty(m.pe_elastic));
+      for (double s : m.stress) add(io::format_finite_or_empty(s));
+      add(io::format_finite_or_empty(m.pressure));
+      add(io::format_finite_or_empty(m.pressure_kinetic));
+      add(io::format_finite_or_empty(m.volume_fraction));
+      add(io::format_finite_or_empty(m.speed_mean));
+      add(io::format_finite_or_empty(m.speed_std));
+      add(io::format_finite_or_empty(d.broken_ratio));
+      add(io::format_finite_or_empty(d.mean_fn_broken));
+      add(io::format_finite_or_empty(d.percolation_lr));
+      add(io::format_finite_or_empty(d.percolation_tb));
       if (slabs > 0) {
         const dem::SlabMeasures s = dem::slab_measures(*cur, axis, slabs);
         for (int k = 0; k < slabs; ++k) {
           const auto b = static_cast<std::size_t>(k);
           add(std::to_string(s.n_particles[b]));
           add(std::to_string(s.n_contacts[b]));
-          add(num(s.mean_fn[b]));
-          add(num(s.coordination[b]));
+          add(io::format_finite_or_empty(s.mean_fn[b]));
+          add(io::format_finite_or_empty(s.coordination[b]));
           if (slab_tp) {
             dem::graph_view(*cur, {}, s.contacts[b], slab_graph);
             const topology::Diagram dg = topology::flag_persistence(slab_graph);
             const double np = static_cast<double>(s.n_particles[b]);
-            add(num(s.n_particles[b] ? topology::total_persistence(dg, 0) / np : dem::kNaN));
-            add(num(s.n_particles[b] ? topology::total_persistence(dg, 1) / np : dem::kNaN));
+            add(io::format_finite_or_empty(s.n_particles[b] ? topology::total_persistence(dg, 0) / np : dem::kNaN));
+            add(io::format_finite_or_empty(s.n_particles[b] ? topology::total_persistence(dg, 1) / np : dem::kNaN));
           }
         }
       }

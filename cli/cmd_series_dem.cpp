@@ -38,7 +38,6 @@ options: --weight, --dims, --wall-types, --wall-ids, --exclude-walls, --cutoff, 
   --skip-unmatched, --detect-contacts as in `forcescape diagram dem`; --out F (required; - for stdout).
 )";
 
-std::string num(double x) { return std::isfinite(x) ? io::format_double(x) : std::string(); }
 
 }  // namespace
 
@@ -127,7 +126,7 @@ int cmd_series_dem(const Argv& argv) {
       line = std::to_string(net.timestep);
       for (int d : dims) {
         line += ',';
-        line += num(topology::total_persistence(cur, d));
+        line += io::format_finite_or_empty(topology::total_persistence(cur, d));
       }
       for (int d : dims) {
         line += ',';
@@ -136,7 +135,7 @@ int cmd_series_dem(const Argv& argv) {
       if (w2)
         for (int d : dims) {
           line += ',';
-          if (reader.frames() > 1) line += num(topology::wasserstein(prev, cur, d, {}).value);
+          if (reader.frames() > 1) line += io::format_finite_or_empty(topology::wasserstein(prev, cur, d, {}).value);
         }
       line += '\n';
       out.write(line);

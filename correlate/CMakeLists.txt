@@ -9,4 +9,4 @@ add_library(forcescape_correlate
   src/predictive_power.cpp src/series_table.cpp)
 target_include_directories(forcescape_correlate PUBLIC include
   $<TARGET_PROPERTY:forcescape_io,INTERFACE_INCLUDE_DIRECTORIES>)
-target_link_libraries(forcescape_correlate PRIVATE forcescape_warnings)
+target_link_libraries(forcescape_correlate PRIVATE forcescape_common forcescape_warnings)

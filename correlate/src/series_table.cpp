@@ -9,6 +9,8 @@
 #include <optional>
 #include <string_view>
 
+#include "forcescape/common/split.hpp"
+#include "forcescape/io/budget.hpp"
 #include "forcescape/io/error.hpp"
 
 namespace forcescape::correlate {
@@ -38,13 +40,8 @@ std::string_view unquote(std::string_view s) {
 void split(std::string_view line, bool comma, std::vector<std::string_view>& out) {
   out.clear();
   if (comma) {
-    std::size_t start = 0;
-    while (true) {
-      const std::size_t end = line.find(',', start);
-      out.push_back(unquote(line.substr(start, end == std::string_view::npos ? line.npos : end - start)));
-      if (end == std::string_view::npos) break;
-      start = end + 1;
-    }
+    common::split_fields(line, ',', out);
+    for (auto& f : out) f = unquote(f);
   } else {
     std::size_t i = 0;
     while (i < line.size()) {
@@ -113,8 +110,12 @@ SeriesTable read_series_table(const std::string& path) {
   std::vector<std::string_view> fields;
   bool header_done = false, units_possible = false;
   std::size_t ncol = 0;
+  const std::uint64_t max_line = io::max_line_bytes();
   while (std::getline(in, raw)) {
     ++lineno;
+    // A 100 MB header was 50 M columns, 5.6 GB of names and vectors: lines are bounded
+    // by the memory budget (io/budget.hpp).
+    if (raw.size() > max_line) throw io::line_too_long(path, lineno, max_line);
     std::string_view line = trim(raw);
     if (lineno == 1 && line.size() >= 3 && static_cast<unsigned char>(line[0]) == 0xEF)
       line.remove_prefix(3);  // UTF-8 byte-order mark

@@ -512,7 +512,7 @@ SeriesSummary Runner::run() {
 
 void put_cell(std::ostream& out, double x) {
   out << ',';
-  if (!std::isnan(x)) out << io::format_double(x);
+  out << io::format_or_empty(x);
 }
 
 void put_text(std::ostream& out, const std::string& s) {

@@ -9,6 +9,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "forcescape/common/split.hpp"
 #include "mat_convert.hpp"
 
 namespace forcescape::imaging {
@@ -25,17 +26,12 @@ double parse_number(const std::string& s, const std::string& what) {
 
 std::vector<std::int64_t> parse_ints(const std::string& s, const std::string& what) {
   std::vector<std::int64_t> out;
-  std::size_t start = 0;
-  while (true) {
-    std::size_t end = s.find(',', start);
-    std::string tok = s.substr(start, end == std::string::npos ? std::string::npos : end - start);
+  for (const auto tok : common::split_fields(s, ',')) {
     std::int64_t v = 0;
     auto [p, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
     if (tok.empty() || ec != std::errc() || p != tok.data() + tok.size())
       throw std::invalid_argument(what + ": '" + s + "' is not a list of integers");
     out.push_back(v);
-    if (end == std::string::npos) break;
-    start = end + 1;
   }
   return out;
 }

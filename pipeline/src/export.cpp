@@ -18,7 +18,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string num(double v) { return std::isfinite(v) || std::isinf(v) ? io::format_double(v) : ""; }
 
 // One exported file: written aside (io::OutputFile) and committed, then listed in
 // `written`, by close() at the end of its block; an error on the way leaves the previous
@@ -75,10 +74,10 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
     o << '\n';
     for (std::int64_t k = 0; k < n; ++k) {
       const auto i = static_cast<std::size_t>(k);
-      o << k << ',' << index[i] << ',' << num(time[i]) << ',';
+      o << k << ',' << index[i] << ',' << io::format_or_empty(time[i]) << ',';
       if (images) o << fs::path(files[i]).filename().string();
       else o << steps[i];
-      for (const auto& c : cols) o << ',' << (i < c.size() ? num(c[i]) : "");
+      for (const auto& c : cols) o << ',' << (i < c.size() ? io::format_or_empty(c[i]) : "");
       o << '\n';
     }
     f.close();
@@ -99,7 +98,7 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
       for (std::int64_t k = 0; k < n; ++k)
         for (auto i = static_cast<std::size_t>(off[static_cast<std::size_t>(k)]);
              i < static_cast<std::size_t>(off[static_cast<std::size_t>(k) + 1]); ++i)
-          o << dim << ',' << num(b[i]) << ',' << num(d[i]) << ',' << int{e[i]} << ',' << k << ','
+          o << dim << ',' << io::format_or_empty(b[i]) << ',' << io::format_or_empty(d[i]) << ',' << int{e[i]} << ',' << k << ','
             << bc[i] << ',' << dc[i] << '\n';
     }
     f.close();
@@ -117,7 +116,7 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
     o << '\n';
     for (std::int64_t i = 0; i < m; ++i) {
       o << first + i;
-      for (std::int64_t j = 0; j < m; ++j) o << ',' << num(v[static_cast<std::size_t>(i * m + j)]);
+      for (std::int64_t j = 0; j < m; ++j) o << ',' << io::format_or_empty(v[static_cast<std::size_t>(i * m + j)]);
       o << '\n';
     }
     f.close();
@@ -132,13 +131,13 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
       auto r = s.read<double>(g + "/r");
       CsvFile f(dir, "correlation_" + safe(name) + ".csv", written);
       f.out() << "lag,lag_seconds,r\n";
-      for (std::size_t i = 0; i < lag.size(); ++i) f.out() << lag[i] << ',' << num(sec[i]) << ',' << num(r[i]) << '\n';
+      for (std::size_t i = 0; i < lag.size(); ++i) f.out() << lag[i] << ',' << io::format_or_empty(sec[i]) << ',' << io::format_or_empty(r[i]) << '\n';
       const bool sur = s.has_attr(g, "surrogate_band");
       summary.out() << s.attr_string(g, "x") << ',' << s.attr_string(g, "y") << ',' << s.attr_int(g, "n") << ','
-                    << s.attr_int(g, "peak_lag") << ',' << num(s.attr_double(g, "peak_lag_seconds")) << ','
-                    << num(s.attr_double(g, "peak_r")) << ',' << num(s.attr_double(g, "white_band")) << ','
-                    << (sur ? num(s.attr_double(g, "surrogate_band")) : "") << ','
-                    << (sur ? num(s.attr_double(g, "surrogate_p")) : "") << '\n';
+                    << s.attr_int(g, "peak_lag") << ',' << io::format_or_empty(s.attr_double(g, "peak_lag_seconds")) << ','
+                    << io::format_or_empty(s.attr_double(g, "peak_r")) << ',' << io::format_or_empty(s.attr_double(g, "white_band")) << ','
+                    << (sur ? io::format_or_empty(s.attr_double(g, "surrogate_band")) : "") << ','
+                    << (sur ? io::format_or_empty(s.attr_double(g, "surrogate_p")) : "") << '\n';
       f.close();
     }
     summary.close();
@@ -153,8 +152,8 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
     auto tr = s.read<std::uint8_t>("/events/truncated");
     o << "event,start,end,peak,start_time,duration,size,peak_velocity,truncated\n";
     for (std::size_t i = 0; i < st.size(); ++i)
-      o << i << ',' << st[i] << ',' << en[i] << ',' << pk[i] << ',' << num(t[i]) << ',' << num(du[i])
-        << ',' << num(sz[i]) << ',' << num(pv[i]) << ',' << int{tr[i]} << '\n';
+      o << i << ',' << st[i] << ',' << en[i] << ',' << pk[i] << ',' << io::format_or_empty(t[i]) << ',' << io::format_or_empty(du[i])
+        << ',' << io::format_or_empty(sz[i]) << ',' << io::format_or_empty(pv[i]) << ',' << int{tr[i]} << '\n';
     for (const auto& name : s.list("/events/aligned")) {
       const std::string g = "/events/aligned/" + name;
       CsvFile a(dir, "aligned_" + safe(name) + ".csv", written);
@@ -163,8 +162,8 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
            sd = s.read<double>(g + "/std"), sem = s.read<double>(g + "/sem");
       a.out() << "offset,offset_seconds,mean,std,sem\n";
       for (std::size_t i = 0; i < off.size(); ++i)
-        a.out() << off[i] << ',' << num(os[i]) << ',' << num(mean[i]) << ',' << num(sd[i]) << ','
-                << num(sem[i]) << '\n';
+        a.out() << off[i] << ',' << io::format_or_empty(os[i]) << ',' << io::format_or_empty(mean[i]) << ',' << io::format_or_empty(sd[i]) << ','
+                << io::format_or_empty(sem[i]) << '\n';
       a.close();
     }
     f.close();
