@@ -133,7 +133,9 @@ int finish_stdout(int rc) {
   errno = 0;
   bool failed = std::fflush(stdout) != 0 || std::ferror(stdout) != 0;
   int err = errno;
-  if (std::fclose(stdout) != 0 && !failed) {
+  // close(2) of a duplicate reports what closing stdout would (a file on NFS), while
+  // stdout itself stays open for what runs after main (atexit handlers: HDF5's).
+  if (const int fd = failed ? -1 : ::dup(STDOUT_FILENO); fd >= 0 && ::close(fd) != 0) {
     failed = true;
     err = errno;
   }
