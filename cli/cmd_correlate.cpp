@@ -88,6 +88,18 @@ void refuse_missing(const fc::SeriesTable& t, std::size_t column) {
                        t.names[column] + "' (use --nan skip to skip gaps)");
 }
 
+// A time column must increase strictly: name the file, line and column where it does not
+// (events gave negative durations on a decreasing one; align said only "source").
+void require_increasing(const fc::SeriesTable& t, std::size_t column) {
+  refuse_missing(t, column);
+  const auto v = t.series(column);
+  for (std::size_t i = 1; i < v.size(); ++i)
+    if (!(v[i] > v[i - 1]))
+      throw InputError(t.path + ":" + std::to_string(t.line[i]) + ": time column '" + t.names[column] + "': " +
+                       io::format_number(v[i], 10) + " after " + io::format_number(v[i - 1], 10) + " (line " +
+                       std::to_string(t.line[i - 1]) + "): times must be strictly increasing");
+}
+
 // The one column to use from a file: --x-column/--y-column when given, else the file
 // must have exactly one.
 std::size_t pick_column(const fc::SeriesTable& t, const std::optional<std::string>& name) {
@@ -181,6 +193,8 @@ int cmd_xcorr(const Argv& argv) {
   }
   std::vector<double> x = tx.columns[cx], y = ty.columns[cy];
   if (a.has("x-time")) {
+    require_increasing(tx, tx.index_of(*a.get("x-time")));
+    require_increasing(ty, ty.index_of(*a.get("y-time")));
     fc::AlignOptions al;
     al.rate = rate;
     const auto aligned = naming(xf + ", " + yf, [&] {
@@ -362,7 +376,7 @@ int cmd_events(const Argv& argv) {
   std::span<const double> time, pos;
   if (auto c = a.get("time-column")) {
     const std::size_t tc = pick_column(t, c);
-    refuse_missing(t, tc);
+    require_increasing(t, tc);
     time = t.columns[tc];
   }
   if (auto c = a.get("position-column")) {

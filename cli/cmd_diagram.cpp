@@ -7,6 +7,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "diagram_common.hpp"
+#include "forcescape/io/budget.hpp"
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/edge_list_csv.hpp"
 #include "forcescape/io/error.hpp"
@@ -87,6 +88,7 @@ int cmd_diagram_graph(const Argv& argv) {
   opt.dims = parse_diagram_dims(a, 2);
   opt.floor = a.get_double("floor", 0);
   const topology::WeightedGraph g = io::read_edge_list_csv(path);
+  io::check_flag_budget(path, g, opt.dims.max_dim());
   topology::Diagram d;
   try {
     d = topology::flag_persistence(g, opt);

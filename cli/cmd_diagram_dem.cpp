@@ -11,6 +11,7 @@
 #include "forcescape/dem/graph_view.hpp"
 #include "forcescape/dem/lammps_import.hpp"
 #include "forcescape/dem/source_options.hpp"
+#include "forcescape/io/budget.hpp"
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/io/output_file.hpp"
@@ -69,6 +70,7 @@ int cmd_diagram_dem(const Argv& argv) {
   if (!detect && !a.has("contacts")) throw UsageError("--contacts is required (or --detect-contacts)");
   if (!detect && !a.has("columns")) throw UsageError("--columns is required");
   if (detect && a.has("contacts")) throw UsageError("--detect-contacts replaces --contacts; give one");
+  refuse_without_detect(a, detect, {"force-model", "kn", "gamma-n", "density"});
   dem::DetectOptions det;
   if (detect) {
     det = parse_detect_options(a);
@@ -119,6 +121,7 @@ int cmd_diagram_dem(const Argv& argv) {
   } catch (const std::invalid_argument& e) {
     throw io::InputError::at(contacts, "timestep " + std::to_string(net.timestep) + ": " + e.what());
   }
+  io::check_flag_budget(detect ? atoms : contacts, g, fo.dims.max_dim());
   const topology::Diagram d = topology::flag_persistence(g, fo);
   io::LocationColumns loc;
   loc.header = {"birth_u", "birth_v", "death_u", "death_v"};

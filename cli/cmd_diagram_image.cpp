@@ -10,6 +10,7 @@
 #include "diagram_common.hpp"
 #include "forcescape/imaging/image_io.hpp"
 #include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/io/budget.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/topology/cubical_persistence.hpp"
 
@@ -42,6 +43,12 @@ int cmd_diagram_image(const Argv& argv) {
     }
   }
   const imaging::GreyImage img = imaging::read_grey_image(path, ch);
+  io::check_memory_budget(path,
+                          "the cubical complex of " + std::to_string(img.width) + " x " + std::to_string(img.height) +
+                              " pixels" + (opt.dims.has(1) ? " with dim 1" : ""),
+                          io::estimate_cubical_bytes(static_cast<std::uint64_t>(img.width) *
+                                                         static_cast<std::uint64_t>(img.height),
+                                                     opt.dims.has(1)));
   topology::Diagram d;
   if (img.bits == 16)
     d = topology::cubical_persistence(

@@ -129,6 +129,8 @@ int cmd_measures(const Argv& argv) {
   if (!contacts && !detect) throw UsageError("--contacts is required (or --detect-contacts)");
   if (contacts && detect) throw UsageError("--detect-contacts replaces --contacts; give one");
   if (!columns && !detect && kind != "pegs2") throw UsageError("--columns is required");
+  // --kn and --density mean something without detection too (elastic energy, mass).
+  refuse_without_detect(a, detect, {"force-model", "gamma-n"});
   dem::DetectOptions det;
   if (detect) {
     det = parse_detect_options(a);
@@ -155,8 +157,10 @@ int cmd_measures(const Argv& argv) {
   mo.mu = a.get_double("mu", 0);
   if (!(mo.mu >= 0)) throw UsageError("--mu must be >= 0");
   mo.density = a.get_double("density", 1);
-  mo.kn = detect ? 0 : a.get_double("kn", 0);
-  mo.hertz = a.flag("hertz");
+  // With detection the elastic energy uses the detection's own stiffness and model
+  // (it used to drop --kn: no elastic energy at all).
+  mo.kn = a.get_double("kn", 0);
+  mo.hertz = a.flag("hertz") || (detect && det.model == dem::ForceModel::hertz);
   mo.rattler_contacts = static_cast<int>(a.get_int("rattler-contacts", 2));
   slabs = static_cast<int>(a.get_int("slabs", 0));
   if (slabs < 0 || slabs > 10000) throw UsageError("--slabs must be in 0..10000");

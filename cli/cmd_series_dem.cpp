@@ -58,6 +58,7 @@ int cmd_series_dem(const Argv& argv) {
   if (!detect && !a.has("columns")) throw UsageError("--columns is required");
   if (detect && a.has("contacts")) throw UsageError("--detect-contacts replaces --contacts; give one");
   dem::DetectOptions det;
+  refuse_without_detect(a, detect, {"force-model", "kn", "gamma-n", "density"});
   if (detect) {
     det = parse_detect_options(a);
   }

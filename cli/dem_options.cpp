@@ -16,4 +16,13 @@ dem::DetectOptions parse_detect_options(const Args& a) {
   return det;
 }
 
+void refuse_without_detect(const Args& a, bool detect, std::initializer_list<const char*> names) {
+  if (detect) return;
+  for (const char* n : names)
+    if (a.has(n))
+      throw UsageError(std::string("--") + n +
+                       " sets the force model of --detect-contacts, which is not given: the forces come from "
+                       "the contact file; drop --" + n + " or add --detect-contacts (and drop --contacts)");
+}
+
 }  // namespace forcescape::cli

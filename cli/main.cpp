@@ -23,6 +23,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "forcescape/common/out_of_memory.hpp"
+#include "forcescape/io/budget.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/version.hpp"
 
@@ -47,6 +48,10 @@ commands:
   epoch         event-aligned (superposed-epoch) averages of a series
 
   --version     print the version
+
+every command also takes --memory-budget SIZE (e.g. 8G; default a quarter of this
+machine's memory, or FORCESCAPE_MEMORY_BUDGET): a complex, frame or line estimated
+above it is refused with one line before it is built (io/budget.hpp)
 )";
 
 namespace cli = forcescape::cli;
@@ -145,6 +150,32 @@ int finish_stdout(int rc) {
   return 1;
 }
 
+// --memory-budget SIZE / --memory-budget=SIZE, taken out of the command's arguments
+// (every command has it, so it is not in each command's option list).
+void take_memory_budget(cli::Argv& rest) {
+  for (std::size_t i = 0; i < rest.size(); ++i) {
+    std::string value;
+    std::size_t n = 0;
+    if (rest[i] == "--memory-budget") {
+      if (i + 1 >= rest.size()) throw cli::UsageError("option --memory-budget needs a value (e.g. 8G)");
+      value = rest[i + 1];
+      n = 2;
+    } else if (rest[i].rfind("--memory-budget=", 0) == 0) {
+      value = rest[i].substr(16);
+      n = 1;
+    } else {
+      continue;
+    }
+    try {
+      forcescape::io::set_memory_budget(forcescape::io::parse_memory_size(value));
+    } catch (const std::invalid_argument& e) {
+      throw cli::UsageError(std::string("--memory-budget: ") + e.what());
+    }
+    rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(i), rest.begin() + static_cast<std::ptrdiff_t>(i + n));
+    --i;
+  }
+}
+
 int run(int argc, char** argv) {
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
     std::fputs(kUsage, argc < 2 ? stderr : stdout);
@@ -161,8 +192,9 @@ int run(int argc, char** argv) {
 #ifndef FORCESCAPE_CLI_FULL
     if (c.needs_full) return exec_full_binary(c.name, argv);
 #endif
-    const cli::Argv rest(argv + (c.kind ? 3 : 2), argv + argc);
+    cli::Argv rest(argv + (c.kind ? 3 : 2), argv + argc);
     try {
+      take_memory_budget(rest);
       return c.run(rest);
     } catch (const cli::UsageError& e) {
       std::fprintf(stderr, "forcescape %s: %s\n", c.name, e.what());

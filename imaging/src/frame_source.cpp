@@ -62,6 +62,11 @@ ChannelMix ChannelMix::parse(const std::string& text) {
     return true;
   };
   if (s.empty()) throw bad("empty");
+  // A lone word that is no channel name ("grn") would otherwise be read as g, then
+  // "expected + or - between terms".
+  if (std::all_of(s.begin(), s.end(), [](char c) { return std::isalpha(static_cast<unsigned char>(c)) != 0; }) &&
+      s != "red" && s != "green" && s != "blue" && s != "r" && s != "g" && s != "b")
+    throw bad("unknown channel name");
   while (i < s.size()) {
     double sign = 1;
     if (s[i] == '+' || s[i] == '-') sign = s[i++] == '-' ? -1 : 1;

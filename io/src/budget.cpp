@@ -140,4 +140,19 @@ double estimate_flag_bytes(const FlagBounds& b, int max_dim) {
   return simplices * 64.0 + 16.0 * 1024 * 1024;
 }
 
+void check_flag_budget(const std::string& file, const topology::WeightedGraph& g, int max_dim) {
+  // Cheap first: with no more than a few million edges even the bound is small.
+  const double floor_estimate = static_cast<double>(g.edges.size()) * 3 * 64;
+  if (max_dim < 1 && floor_estimate < static_cast<double>(memory_budget()) / 4) return;
+  const FlagBounds b = flag_bounds(g);
+  const double est = estimate_flag_bytes(b, max_dim);
+  std::string what = "the flag complex of " + format_number(b.vertices, 12) + " vertices, " +
+                     format_number(b.edges, 12) + " edges";
+  if (max_dim == 1) what += ", up to " + format_number(b.triangles, 3) + " triangles";
+  if (max_dim >= 2)
+    what += ", up to " + format_number(b.triangles, 3) + " triangles and " + format_number(b.tetrahedra, 3) +
+            " tetrahedra";
+  check_memory_budget(file, what, est);
+}
+
 }  // namespace forcescape::io

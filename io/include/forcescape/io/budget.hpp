@@ -59,5 +59,8 @@ struct FlagBounds {
 };
 FlagBounds flag_bounds(const topology::WeightedGraph& g);
 double estimate_flag_bytes(const FlagBounds& b, int max_dim);
+// check_memory_budget for the flag complex of g up to dimension max_dim + 1 (dims up to
+// max_dim): "<file>: the flag complex of N vertices, M edges, up to T triangles needs ...".
+void check_flag_budget(const std::string& file, const topology::WeightedGraph& g, int max_dim);
 
 }  // namespace forcescape::io
