@@ -47,8 +47,7 @@ std::string safe(const std::string& s) {  // file-name safe
 
 std::vector<std::string> export_store_csv(const std::string& store_path, const std::string& out_dir) {
   Store s(store_path, Store::Mode::read);
-  if (!s.has_attr("/", "format") || s.attr_string("/", "format") != kStoreFormat)
-    throw io::InputError::at(store_path, "not a forcescape store");
+  check_store_format(s);
   fs::create_directories(out_dir);
   const fs::path dir(out_dir);
   std::vector<std::string> written;

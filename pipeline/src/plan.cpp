@@ -72,6 +72,19 @@ Plan make_plan(const RunDescription& d) {
     throw io::InputError::at(d.file, "the selection holds " + std::to_string(p.frames.size()) +
                                          " frame(s): distances and correlations need >= 2");
 
+  // Report frames are selected-frame indices: out of range is an error, not clamped
+  // (report.frame) or dropped (report.diagram_frames).
+  const auto n_sel = static_cast<std::int64_t>(p.frames.size());
+  if (d.report_frame && *d.report_frame >= n_sel)
+    throw io::InputError::at(d.file, d.line_of("report.frame"),
+                             "report.frame = " + std::to_string(*d.report_frame) + " but the selection holds " +
+                                 std::to_string(n_sel) + " frames (valid: 0.." + std::to_string(n_sel - 1) + ")");
+  for (auto f : d.report_diagram_frames)
+    if (f >= n_sel)
+      throw io::InputError::at(d.file, d.line_of("report.diagram_frames"),
+                               "report.diagram_frames: frame " + std::to_string(f) + " but the selection holds " +
+                                   std::to_string(n_sel) + " frames (valid: 0.." + std::to_string(n_sel - 1) + ")");
+
   p.stored_dims = d.dims;
   p.w2_dims = d.w2_dims;
   std::vector<int> engine = d.dims;

@@ -375,6 +375,7 @@ std::string provenance_section(const Store& s) {
 }  // namespace
 
 std::string render_report(const Store& s) {
+  check_store_format(s);
   std::unique_ptr<RunDescription> d;
   try {
     d = std::make_unique<RunDescription>(

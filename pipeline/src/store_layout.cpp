@@ -3,9 +3,23 @@
 
 #include <stdexcept>
 
+#include "forcescape/io/error.hpp"
+#include "forcescape/version.hpp"
+
 namespace forcescape::pipeline {
 
 std::string diagram_group(int dim) { return "/diagrams/dim" + std::to_string(dim); }
+
+void check_store_format(const Store& s) {
+  if (!s.has_attr("/", "format") || s.attr_string("/", "format") != kStoreFormat)
+    throw io::InputError::at(s.path(), "not a forcescape store (no format = \"forcescape-store\" attribute)");
+  const std::int64_t v = s.has_attr("/", "format_version") ? s.attr_int("/", "format_version") : -1;
+  if (v != kStoreFormatVersion)
+    throw io::InputError::at(s.path(), (v < 0 ? std::string("no format_version") : "format_version " + std::to_string(v)) +
+                                           ": this forcescape " + std::string(forcescape::version) +
+                                           " reads store format_version " + std::to_string(kStoreFormatVersion) +
+                                           " only; use the forcescape that wrote it, or run again");
+}
 
 std::vector<int> stored_diagram_dims(const Store& s) {
   std::vector<int> out;

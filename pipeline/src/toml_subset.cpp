@@ -126,6 +126,9 @@ class LineParser {
           case 't': out += '\t'; break;
           default: fail(std::string("unsupported escape \\") + e + " in string");
         }
+      } else if ((static_cast<unsigned char>(c) < 0x20 && c != '\t') || c == 0x7f) {
+        fail("control character " + io::quote(std::string_view(&c, 1)) +
+             " in a string (TOML allows none but tab; write \\n or \\t)");
       } else {
         out += c;
       }
@@ -138,6 +141,9 @@ class LineParser {
     std::size_t end = s_.find('\'', pos_);
     if (end == std::string_view::npos) fail("unterminated string");
     std::string out(s_.substr(pos_, end - pos_));
+    for (char c : out)
+      if ((static_cast<unsigned char>(c) < 0x20 && c != '\t') || c == 0x7f)
+        fail("control character " + io::quote(std::string_view(&c, 1)) + " in a string (TOML allows none but tab)");
     pos_ = end + 1;
     return out;
   }
@@ -151,9 +157,17 @@ class LineParser {
     if (tok.empty()) fail("expected a value");
     if (tok == "true") return true;
     if (tok == "false") return false;
-    std::string t;  // TOML allows '_' between digits
-    for (char ch : tok)
-      if (ch != '_') t += ch;
+    std::string t;  // TOML allows '_' between digits, only there (1_000, not 1__0 or _1)
+    for (std::size_t k = 0; k < tok.size(); ++k) {
+      if (tok[k] != '_') {
+        t += tok[k];
+        continue;
+      }
+      const bool ok = k > 0 && k + 1 < tok.size() && std::isdigit(static_cast<unsigned char>(tok[k - 1])) &&
+                      std::isdigit(static_cast<unsigned char>(tok[k + 1]));
+      if (!ok)
+        fail("number " + io::quote(tok) + ": an underscore must stand between two digits (e.g. 1_000)");
+    }
     std::string_view body = t;
     bool neg = false;
     if (!body.empty() && (body[0] == '+' || body[0] == '-')) {

@@ -442,3 +442,23 @@ TEST(RunSafety, StopInsideAChunkKeepsEveryFrameAndResumesIdentically) {
   EXPECT_TRUE(read_text(dir / "x.h5") == read_text(dir / "x0.h5"))
       << "a store resumed from a journal record that ends inside a chunk differs";
 }
+
+// issue 14: a report frame out of the selection was clamped (report.frame) or dropped
+// (report.diagram_frames) without a word; now the planner refuses it, naming the line.
+TEST(Run, ReportFrameOutOfTheSelectionIsRefused) {
+  const auto dir = scratch_dir();
+  for (const std::string& report : {std::string("[report]\nframe = 500\n"), std::string("[report]\ndiagram_frames = [1, 96]\n")}) {
+    auto text = description((dir / "rf.h5").string(), "dims = [0]\n");
+    text.replace(text.find("chunk = 16\n"), 11, "chunk = 16\nreport = \"" + (dir / "r.html").string() + "\"\n");
+    const auto d = parse(text + report);
+    try {
+      make_plan(d);
+      ADD_FAILURE() << "accepted " << report;
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("but the selection holds 96 frames (valid: 0..95)"), std::string::npos) << m;
+      EXPECT_NE(m.find(report.find("diagram") != std::string::npos ? "report.diagram_frames: frame 96" : "report.frame = 500"),
+                std::string::npos) << m;
+    }
+  }
+}

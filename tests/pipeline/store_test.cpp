@@ -7,7 +7,10 @@
 #include "forcescape/imaging/image_io.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/pipeline/png.hpp"
+#include "forcescape/pipeline/export.hpp"
+#include "forcescape/pipeline/report.hpp"
 #include "forcescape/pipeline/store.hpp"
+#include "forcescape/pipeline/store_layout.hpp"
 #include "forcescape/plot/svg_plot.hpp"
 #include "support.hpp"
 
@@ -80,6 +83,28 @@ TEST(Store, MissingOrForeignFilesAreInputErrors) {
     FAIL();
   } catch (const forcescape::io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("not an HDF5 file"), std::string::npos);
+  }
+}
+
+// issue 14: a store of an unknown format_version was exported and reported as if known.
+TEST(Store, ReadersRefuseAnUnknownFormatVersion) {
+  const auto dir = scratch_dir();
+  const auto path = (dir / "v99.h5").string();
+  {
+    Store s(path, Store::Mode::create);
+    s.set_attr("/", "format", kStoreFormat);
+    s.set_attr("/", "format_version", std::int64_t{99});
+  }
+  for (int k = 0; k < 2; ++k) {
+    try {
+      if (k == 0) export_store_csv(path, (dir / "v99_out").string());
+      else render_report(Store(path, Store::Mode::read));
+      ADD_FAILURE() << "accepted format_version 99";
+    } catch (const forcescape::io::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(path + ": format_version 99: this forcescape"), std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find("reads store format_version 1 only"), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -83,6 +83,12 @@ TEST(TomlSubset, SyntaxErrorsNameFileAndLine) {
       {"a = \"\"\"x\"\"\"\n", "multi-line strings"},
       {"a = 99999999999999999999\n", "integer out of range"},
       {"a = \"\\q\"\n", "unsupported escape"},
+      // issue 14: accepted silently before
+      {"a = 1__0\n", "t.toml:1: number '1__0': an underscore must stand between two digits"},
+      {"a = _1\n", "an underscore must stand between two digits"},
+      {"a = 1_\n", "an underscore must stand between two digits"},
+      {"a = \"x\x01y\"\n", "t.toml:1: control character '\\x01' in a string"},
+      {"a = 'x\x7fy'\n", "control character '\\x7f' in a string"},
   };
   for (const auto& c : cases) {
     try {
@@ -92,6 +98,17 @@ TEST(TomlSubset, SyntaxErrorsNameFileAndLine) {
       EXPECT_NE(std::string(e.what()).find(c.expect), std::string::npos) << c.text << " -> " << e.what();
     }
   }
+}
+
+TEST(TomlSubset, NulInAStringIsRefused) {
+  try {
+    parse_toml_subset(std::string("a = \"x\0y\"\n", 11), "t.toml");
+    ADD_FAILURE() << "accepted a NUL";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("t.toml:1: control character '\\x00' in a string"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(std::get<std::int64_t>(parse_toml_subset("a = 1_000\n", "t.toml").tables.at("").entries.at("a").v), 1000);
 }
 
 TEST(RunDescription, DefaultsAndResolvedPaths) {

@@ -33,6 +33,10 @@ inline constexpr std::int64_t kStoreFormatVersion = 1;
 
 std::string diagram_group(int dim);  // "/diagrams/dim<D>"
 
+// Readers (export, report) refuse a file that is not a forcescape store, or one of a
+// format_version this build does not know, with one io::InputError line naming it.
+void check_store_format(const Store& s);
+
 // Stored dims (those with a /diagrams/dimD group), ascending.
 std::vector<int> stored_diagram_dims(const Store& s);
 // Frames stored so far (the frames_done marker).
