@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -176,6 +177,130 @@ std::optional<Preview> get_preview(In& in) {
   return p;
 }
 
+// ---- points, column by column, in the smallest of a few plain forms --------------------
+// A diagram of an 8- or 16-bit image has integer births and deaths below 2^16, sorted by
+// dim and birth; cells are pixel or contact indices below 2^32. So: dims as runs; each
+// value column as runs of uint16, or uint16, or raw doubles (whichever is smallest and
+// exact); cells + 1 as uint32 when they fit; the essential points by index. About 10
+// bytes a point instead of 37, with no compression pass (cheap next to the engine).
+enum : std::uint8_t { kF64 = 0, kU16 = 1, kU16Runs = 2, kI64 = 3, kU32 = 4 };
+
+template <class Get>
+void put_values(Out& o, std::size_t n, Get get) {
+  bool small = true;
+  std::size_t runs = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = get(i);
+    if (!(v >= 0 && v <= 65535 && v == std::floor(v)) || std::signbit(v)) small = false;
+    if (i == 0 || v != get(i - 1)) ++runs;
+  }
+  if (!small) {
+    o.put<std::uint8_t>(kF64);
+    for (std::size_t i = 0; i < n; ++i) o.put<double>(get(i));
+  } else if (runs * 6 < n * 2) {
+    o.put<std::uint8_t>(kU16Runs);
+    o.put<std::uint64_t>(runs);
+    for (std::size_t i = 0; i < n;) {
+      std::size_t j = i + 1;
+      while (j < n && get(j) == get(i)) ++j;
+      o.put<std::uint16_t>(static_cast<std::uint16_t>(get(i)));
+      o.put<std::uint32_t>(static_cast<std::uint32_t>(j - i));
+      i = j;
+    }
+  } else {
+    o.put<std::uint8_t>(kU16);
+    for (std::size_t i = 0; i < n; ++i) o.put<std::uint16_t>(static_cast<std::uint16_t>(get(i)));
+  }
+}
+
+template <class Set>
+void get_values(In& in, std::size_t n, Set set) {
+  const auto kind = in.get<std::uint8_t>();
+  if (kind == kF64) {
+    for (std::size_t i = 0; i < n; ++i) set(i, in.get<double>());
+  } else if (kind == kU16) {
+    for (std::size_t i = 0; i < n; ++i) set(i, in.get<std::uint16_t>());
+  } else if (kind == kU16Runs) {
+    const auto runs = in.count(6);
+    std::size_t i = 0;
+    for (std::uint64_t r = 0; r < runs; ++r) {
+      const double v = in.get<std::uint16_t>();
+      const auto len = in.get<std::uint32_t>();
+      if (len > n - i) throw Damaged("a run past the diagram's end");
+      for (std::uint32_t k = 0; k < len; ++k) set(i++, v);
+    }
+    if (i != n) throw Damaged("runs shorter than the diagram");
+  } else {
+    throw Damaged("value column of unknown kind");
+  }
+}
+
+template <class Get>
+void put_cells(Out& o, std::size_t n, Get get) {
+  bool small = true;
+  for (std::size_t i = 0; i < n && small; ++i) small = get(i) >= -1 && get(i) < 0xffffffffLL;
+  o.put<std::uint8_t>(small ? kU32 : kI64);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (small)
+      o.put<std::uint32_t>(static_cast<std::uint32_t>(get(i) + 1));
+    else
+      o.put<std::int64_t>(get(i));
+  }
+}
+
+template <class Set>
+void get_cells(In& in, std::size_t n, Set set) {
+  const auto kind = in.get<std::uint8_t>();
+  if (kind != kU32 && kind != kI64) throw Damaged("cell column of unknown kind");
+  for (std::size_t i = 0; i < n; ++i)
+    set(i, kind == kU32 ? static_cast<std::int64_t>(in.get<std::uint32_t>()) - 1 : in.get<std::int64_t>());
+}
+
+void put_points(Out& o, const std::vector<topology::PersistencePoint>& pts) {
+  const std::size_t n = pts.size();
+  o.put<std::uint64_t>(n);
+  std::vector<std::pair<std::int32_t, std::uint64_t>> dims;
+  std::vector<std::uint32_t> essential;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (dims.empty() || dims.back().first != pts[i].dim) dims.emplace_back(pts[i].dim, 0);
+    ++dims.back().second;
+    if (pts[i].essential) essential.push_back(static_cast<std::uint32_t>(i));
+  }
+  o.put<std::uint64_t>(dims.size());
+  for (auto [dim, count] : dims) {
+    o.put<std::int32_t>(dim);
+    o.put<std::uint64_t>(count);
+  }
+  o.put_vector(essential);
+  put_values(o, n, [&](std::size_t i) { return pts[i].birth; });
+  put_values(o, n, [&](std::size_t i) { return pts[i].death; });
+  put_cells(o, n, [&](std::size_t i) { return pts[i].birth_cell; });
+  put_cells(o, n, [&](std::size_t i) { return pts[i].death_cell; });
+}
+
+std::vector<topology::PersistencePoint> get_points(In& in) {
+  const auto n = in.count(2 + 2 + 4 + 4);  // at least this many bytes a point
+  std::vector<topology::PersistencePoint> pts(static_cast<std::size_t>(n));
+  const auto runs = in.count(12);
+  std::size_t i = 0;
+  for (std::uint64_t r = 0; r < runs; ++r) {
+    const auto dim = in.get<std::int32_t>();
+    const auto count = in.get<std::uint64_t>();
+    if (count > n - i) throw Damaged("dims past the diagram's end");
+    for (std::uint64_t k = 0; k < count; ++k) pts[i++].dim = dim;
+  }
+  if (i != n) throw Damaged("dims shorter than the diagram");
+  for (auto k : in.get_vector<std::uint32_t>()) {
+    if (k >= n) throw Damaged("an essential point past the diagram's end");
+    pts[k].essential = true;
+  }
+  get_values(in, pts.size(), [&](std::size_t k, double v) { pts[k].birth = v; });
+  get_values(in, pts.size(), [&](std::size_t k, double v) { pts[k].death = v; });
+  get_cells(in, pts.size(), [&](std::size_t k, std::int64_t v) { pts[k].birth_cell = v; });
+  get_cells(in, pts.size(), [&](std::size_t k, std::int64_t v) { pts[k].death_cell = v; });
+  return pts;
+}
+
 std::string encode_chunk(std::int64_t j0, const std::vector<const FrameResult*>& frames) {
   Out o;
   o.put<std::int64_t>(j0);
@@ -190,15 +315,7 @@ std::string encode_chunk(std::int64_t j0, const std::vector<const FrameResult*>&
     o.put<std::uint8_t>(static_cast<std::uint8_t>(d.cell_kind));
     for (auto s : d.shape) o.put<std::int64_t>(s);
     o.put<double>(d.floor);
-    o.put<std::uint64_t>(d.points.size());
-    for (const auto& p : d.points) {  // field by field: no padding bytes on disk
-      o.put<double>(p.birth);
-      o.put<double>(p.death);
-      o.put<std::int64_t>(p.birth_cell);
-      o.put<std::int64_t>(p.death_cell);
-      o.put<std::int32_t>(p.dim);
-      o.put<std::uint8_t>(p.essential ? 1 : 0);
-    }
+    put_points(o, d.points);
     o.put_vector(f->measures);
     o.put_vector(f->w2);
     put_preview(o, f->raw);
@@ -223,16 +340,7 @@ std::vector<FrameResult> decode_chunk(In& in, std::int64_t& j0) {
     d.cell_kind = static_cast<topology::CellKind>(kind);
     for (auto& s : d.shape) s = in.get<std::int64_t>();
     d.floor = in.get<double>();
-    const auto np = in.count(8 + 8 + 8 + 8 + 4 + 1);
-    d.points.resize(static_cast<std::size_t>(np));
-    for (auto& p : d.points) {
-      p.birth = in.get<double>();
-      p.death = in.get<double>();
-      p.birth_cell = in.get<std::int64_t>();
-      p.death_cell = in.get<std::int64_t>();
-      p.dim = in.get<std::int32_t>();
-      p.essential = in.get<std::uint8_t>() != 0;
-    }
+    d.points = get_points(in);
     f.measures = in.get_vector<double>();
     f.w2 = in.get_vector<double>();
     f.raw = get_preview(in);

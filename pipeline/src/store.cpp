@@ -100,10 +100,19 @@ std::string parent_of(const std::string& p) {
 struct Store::Impl {
   std::string path;
   Handle file;
+  // Set by the first failure: HDF5 1.10 can crash (SIGSEGV) closing a file whose writes
+  // failed (a full disk), so such a file is left to the process's end, never closed. A
+  // store being written is only ever derived from the run's journal, so nothing is lost.
+  mutable bool broken = false;
+  bool writable = false;
+  ~Impl() {
+    if (broken) file.release();
+  }
 
   [[noreturn]] void fail(const std::string& object, const std::string& what) const {
     // HDF5's own messages are off; the system's reason for a failed write is kept.
     const int e = errno;
+    broken = writable;
     const bool io = e == ENOSPC || e == EFBIG || e == EDQUOT || e == EIO || e == EROFS || e == EACCES;
     throw std::runtime_error(path + ": " + object + ": " + what + (io ? std::string(": ") + std::strerror(e) : ""));
   }
@@ -220,6 +229,7 @@ struct Store::Impl {
 
 Store::Store(const std::string& path, Mode mode) : impl_(std::make_unique<Impl>()) {
   impl_->path = path;
+  impl_->writable = mode != Mode::read;
   if (mode == Mode::create) {
     Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
     H5Pset_obj_track_times(fcpl.get(), 0);  // the root group: no timestamps either
@@ -289,6 +299,7 @@ void Store::create_group(const std::string& group) { impl_->ensure_group(group);
 
 void Store::close() {
   if (!impl_->file) return;
+  if (impl_->broken) impl_->fail("/", "not closed after a failed write");
   const hid_t id = impl_->file.get();
   impl_->file.release();
   if (H5Fclose(id) < 0) impl_->fail("/", "close failed (the disk may be full)");
