@@ -15,6 +15,7 @@
 #include "forcescape/pipeline/store.hpp"
 #include "forcescape/pipeline/store_layout.hpp"
 #include "support.hpp"
+#include "../support/require.hpp"
 
 namespace {
 
@@ -209,7 +210,7 @@ TEST(CliExport, StoreReadsWithH5pyAsDocumented) {
   demo_output();
   std::string out;
   const std::string cmd = std::string(FORCESCAPE_PYTHON) + " -c 'import h5py' 2>/dev/null";
-  if (run_shell(cmd) != 0) GTEST_SKIP() << "python3-h5py not installed for " << FORCESCAPE_PYTHON;
+  if (run_shell(cmd) != 0) FORCESCAPE_MISSING_ORACLE() << "python3-h5py not installed for " << FORCESCAPE_PYTHON;
   ASSERT_EQ(run_shell(std::string(FORCESCAPE_PYTHON) + " '" + FORCESCAPE_READ_STORE_PY + "' '" +
                           (demo_dir() / "demo.h5").string() + "'", &out), 0) << out;
   forcescape::pipeline::Store s((demo_dir() / "demo.h5").string(), forcescape::pipeline::Store::Mode::read);
@@ -234,7 +235,7 @@ TEST(Report, SelfContainedAndRendersWithPlotsInChromium) {
   EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
 
   std::string which;
-  if (run_shell("command -v chromium", &which) != 0) GTEST_SKIP() << "chromium not installed (apt-get install chromium)";
+  if (run_shell("command -v chromium", &which) != 0) FORCESCAPE_MISSING_ORACLE() << "chromium not installed (apt-get install chromium)";
   const auto dir = scratch_dir();
   const auto shot = dir / "report.png";
   std::string out;

@@ -17,6 +17,7 @@
 #include "forcescape/pipeline/store.hpp"
 #include "forcescape/pipeline/store_layout.hpp"
 #include "support.hpp"
+#include "../support/require.hpp"
 
 using namespace forcescape::pipeline;
 using forcescape::io::InputError;
@@ -265,7 +266,7 @@ TEST(Run, StoreLayoutIsConsistent) {
 // and interrupt + resume over a streamed dump pair (frames read past, not recomputed).
 TEST(DemRun, RealShearSampleResumesToTheSameContent) {
   const fs::path data = fs::path(FORCESCAPE_SHARED_DATA) / "dem" / "B_shear";
-  if (!fs::exists(data / "B_shear_particles.dump")) GTEST_SKIP() << "no shared DEM data at " << data;
+  if (!fs::exists(data / "B_shear_particles.dump")) FORCESCAPE_MISSING_DATA() << "no shared DEM data at " << data;
   const auto dir = scratch_dir();
   auto text = [&](const std::string& store) {
     return "[run]\nstore = \"" + store + "\"\nchunk = 2\n[dem]\natoms = \"" +
