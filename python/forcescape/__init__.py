@@ -1,0 +1,20 @@
+"""forcescape: topology of granular force networks, from numpy.
+
+Persistence diagrams of photoelastic brightness fields (cubical persistence of 2D images
+and 3D volumes) and of weighted contact networks (flag-complex persistence), distances
+between diagrams, the photoelastic preprocessing, frame and DEM readers, and the time-series
+tools (lag correlation, moving correlation, slip events, epoch averages, predictive power).
+
+Everything is superlevel by default: bright pixels and strong contacts enter first, a
+class is born at a high value and dies at a lower one (birth >= death). See docs/python.md.
+"""
+from . import _core
+from ._topology import (Diagram, cubical_persistence, flag_persistence, wasserstein,
+                        bottleneck, distance_series, distance_matrix)
+from ._core import InputError
+
+__version__ = _core.__version__
+
+__all__ = ["Diagram", "cubical_persistence", "flag_persistence", "wasserstein", "bottleneck",
+           "distance_series", "distance_matrix", "InputError", "__version__"]
+
