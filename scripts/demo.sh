@@ -5,5 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
-cmake --build build -j"$(nproc)" --target forcescape
+cmake --build build -j"$(nproc)" --target forcescape forcescape_python
+# The Python package for Debian's /usr/bin/python3 (docs/python.md): import forcescape
+cmake --install build --component python
 ./build/cli/forcescape demo --out "${1:-forcescape-demo}"

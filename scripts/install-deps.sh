@@ -7,6 +7,8 @@ PKGS=(
   g++ cmake make ccache pkg-config
   # module dependencies
   libopencv-dev libeigen3-dev libhdf5-dev libcgal-dev libboost-dev zlib1g-dev libdeflate-dev
+  # the Python package (python/) and its tests and docs example
+  pybind11-dev python3-dev python3-pytest python3-matplotlib
   # tests and oracles
   libgtest-dev libgudhi-dev libhera-dev python3-gudhi python3-pot python3-numpy python3-scipy
   python3-opencv python3-h5py r-base-core liggghts lammps
