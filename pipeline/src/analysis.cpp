@@ -55,13 +55,22 @@ void correlations(Store& s, const RunDescription& d, const Plan& p) {
     lo.max_lag = d.max_lag;
     lo.nan = gaps ? correlate::NanPolicy::skip : correlate::NanPolicy::refuse;
     correlate::LagCorrelation r;
+    const std::string g = correlation_group(c.x, c.y);
     try {
       r = correlate::lag_correlation(xs, ys, lo);
     } catch (const io::InputError& e) {
-      throw io::InputError::at(d.file, c.line, "correlate " + c.x + ":" + c.y + ": " + e.what());
+      // One failed pair (a constant series) is said and stored; the rest of the analysis
+      // and the report still come.
+      const std::string why = "correlate " + c.x + ":" + c.y + ": " + e.what();
+      io::log_warn((d.file.empty() ? "" : d.file + ":" + std::to_string(c.line) + ": ") + why +
+                   "; the other analyses go on");
+      s.create_group(g);
+      s.set_attr(g, "x", c.x);
+      s.set_attr(g, "y", c.y);
+      s.set_attr(g, "error", std::string(e.what()));
+      continue;
     }
     const auto peak = correlate::correlation_peak(r);
-    const std::string g = correlation_group(c.x, c.y);
     std::vector<std::int64_t> lags;
     std::vector<double> secs;
     for (std::size_t i = 0; i < r.r.size(); ++i) {

@@ -122,9 +122,15 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
   }
   if (!s.list("/correlation").empty()) {  // correlations
     CsvFile summary(dir, "correlations.csv", written);
-    summary.out() << "x,y,n,peak_lag,peak_lag_seconds,peak_r,white_band,surrogate_band,surrogate_p\n";
+    summary.out() << "x,y,n,peak_lag,peak_lag_seconds,peak_r,white_band,surrogate_band,surrogate_p,error\n";
     for (const auto& name : s.list("/correlation")) {
       const std::string g = "/correlation/" + name;
+      if (s.has_attr(g, "error")) {  // not computed: the reason, quoted, in the last column
+        std::string why = s.attr_string(g, "error");
+        for (std::size_t k = 0; (k = why.find('"', k)) != std::string::npos; k += 2) why.insert(k, 1, '"');
+        summary.out() << s.attr_string(g, "x") << ',' << s.attr_string(g, "y") << ",,,,,,,,\"" << why << "\"\n";
+        continue;
+      }
       auto lag = s.read<std::int64_t>(g + "/lag");
       auto sec = s.read<double>(g + "/lag_seconds");
       auto r = s.read<double>(g + "/r");
@@ -136,7 +142,7 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
                     << s.attr_int(g, "peak_lag") << ',' << io::format_or_empty(s.attr_double(g, "peak_lag_seconds")) << ','
                     << io::format_or_empty(s.attr_double(g, "peak_r")) << ',' << io::format_or_empty(s.attr_double(g, "white_band")) << ','
                     << (sur ? io::format_or_empty(s.attr_double(g, "surrogate_band")) : "") << ','
-                    << (sur ? io::format_or_empty(s.attr_double(g, "surrogate_p")) : "") << '\n';
+                    << (sur ? io::format_or_empty(s.attr_double(g, "surrogate_p")) : "") << ",\n";
       f.close();
     }
     summary.close();

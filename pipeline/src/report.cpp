@@ -260,6 +260,12 @@ std::string correlation_section(const Store& s) {
   std::string plots;
   for (const auto& name : groups) {
     const std::string g = "/correlation/" + name;
+    if (s.has_attr(g, "error")) {  // a pair the analysis could not correlate
+      table += "<tr><td class='l'>" + xml_escape(s.attr_string(g, "x")) + "</td><td class='l'>" +
+               xml_escape(s.attr_string(g, "y")) + "</td><td class='l' colspan='6'>not computed: " +
+               xml_escape(s.attr_string(g, "error")) + "</td></tr>\n";
+      continue;
+    }
     const double band = s.attr_double(g, "white_band");
     const bool sur = s.has_attr(g, "surrogate_band");
     table += "<tr><td class='l'>" + xml_escape(s.attr_string(g, "x")) + "</td><td class='l'>" +

@@ -144,6 +144,51 @@ std::string version_text() { return forcescape::version; }
 std::string journal_path(const std::string& store) { return store + ".journal"; }
 std::string partial_path(const std::string& store) { return store + ".partial"; }
 
+// The part of a run description that the per-frame results depend on: the text without
+// comments, blank lines and the tables (and [run] keys) that only the analysis and the
+// report read. Two descriptions with the same fingerprint give the same frames, so a
+// finished or unfinished run's frames are reused when only the analysis changed.
+std::string frame_fingerprint(const std::string& text) {
+  std::string out, table;
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(pos, end - pos);
+    pos = end + 1;
+    char quote = 0;  // cut a comment that is not inside a string
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      const char c = line[i];
+      if (quote) {
+        if (c == '\\' && quote == '"') ++i;
+        else if (c == quote) quote = 0;
+      } else if (c == '"' || c == '\'') {
+        quote = c;
+      } else if (c == '#') {
+        line.resize(i);
+        break;
+      }
+    }
+    while (!line.empty() && (line.back() == ' ' || line.back() == '\t' || line.back() == '\r')) line.pop_back();
+    std::size_t lead = line.find_first_not_of(" \t");
+    if (lead == std::string::npos) continue;
+    line.erase(0, lead);
+    if (line.front() == '[') {
+      table = line;
+      if (table == "[correlate]" || table == "[events]" || table == "[report]") continue;
+    } else {
+      const std::string key = line.substr(0, line.find_first_of(" \t="));
+      if (table == "[correlate]" || table == "[events]") continue;
+      if (table == "[report]" && key != "frame") continue;  // the preview frame is computed per frame
+      if (table == "[run]" && (key == "name" || key == "report")) continue;
+      if (table == "[report]") out += "[report]\n";
+    }
+    out += line;
+    out += '\n';
+  }
+  return out;
+}
+
 class Runner {
  public:
   Runner(const RunDescription& d, const Plan& p, const RunOptions& o)
@@ -203,7 +248,10 @@ class Runner {
     }
     // A complete store of this very run: nothing to compute, the report is redone. (A
     // journal beside it was left by a stop between the store's rename and its removal.)
-    if (!o_.restart && fs::exists(d_.store) && existing_store_is_this_run(header.has_value())) {
+    const Existing existing =
+        !o_.restart && fs::exists(d_.store) ? existing_store(header.has_value()) : Existing::none;
+    if (existing == Existing::reanalyse) return reanalyse(start);
+    if (existing == Existing::same) {
       if (header) fs::remove(jpath);
       sum.frames_resumed = p_.work_frames();
       sum.analysis_resumed = true;
@@ -381,6 +429,12 @@ class Runner {
   }
 
   journal::Header fresh_header() {
+    journal::Header h = fresh_header_inputs();
+    if (p_.global_range_pass) h.global_range = global_range();
+    return h;
+  }
+
+  journal::Header fresh_header_inputs() {
     journal::Header h;
     h.forcescape_version = version_text();
     h.description = d_.text;
@@ -390,7 +444,6 @@ class Runner {
     if (d_.dem)
       for (const auto& [role, file] : dem_inputs())
         h.inputs.push_back({role, file, file_crc32(file), static_cast<std::int64_t>(fs::file_size(file))});
-    if (p_.global_range_pass) h.global_range = global_range();
     return h;
   }
 
@@ -408,7 +461,12 @@ class Runner {
     if (h.forcescape_version != version_text())
       refuse("the unfinished run in " + jpath + " was written by forcescape " + h.forcescape_version +
              ", this is " + version_text());
-    if (h.description != d_.text) refuse("the unfinished run in " + jpath + " was written from a different run description");
+    // Only the analysis may differ: the frames it holds are those this description gives.
+    if (frame_fingerprint(h.description) != frame_fingerprint(d_.text))
+      refuse("the unfinished run in " + jpath + " was written from a different run description (its frames "
+             "differ, not only the analysis)");
+    if (h.description != d_.text)
+      io::log_info(jpath + ": only the analysis of the unfinished run changed; its frames are kept");
     if (h.frames_total != p_.work_frames())
       refuse("the unfinished run selected " + std::to_string(h.frames_total) + " frames, the inputs now give " +
              std::to_string(p_.work_frames()));
@@ -638,33 +696,140 @@ class Runner {
     return {all.lo, all.hi};
   }
 
-  // An existing store at the store path, with no journal of this run beside it (or one
-  // left by a stop after the rename): is it this run's complete result? It is refused
-  // when it belongs to another run (unless --restart).
-  bool existing_store_is_this_run(bool have_journal) {
+  // What an existing store at the store path is to this run. With a journal beside it: the
+  // same run's complete result (a stop between the rename and the journal's removal), or
+  // nothing (the journal's run replaces it when it completes). Without one: the same run,
+  // the same frames under another analysis (reanalyse: no frame is recomputed), or
+  // another run (refused unless --restart).
+  enum class Existing { none, same, reanalyse };
+  Existing existing_store(bool have_journal) {
     Store old(d_.store, Store::Mode::read);
     const bool complete = old.has_attr("/", "complete") && old.attr_int("/", "complete") == 1;
-    if (have_journal) {  // a journal of another run wins; the store is replaced at its end
-      return complete && old.has_attr("/", "format") && old.attr_string("/", "format") == kStoreFormat &&
-             old.attr_string("/", "forcescape_version") == version_text() && old.exists("/run/description") &&
-             old.read_string("/run/description") == d_.text && frames_done(old) == p_.work_frames();
+    if (have_journal) {
+      const bool same = complete && old.has_attr("/", "format") && old.attr_string("/", "format") == kStoreFormat &&
+                        old.attr_string("/", "forcescape_version") == version_text() &&
+                        old.exists("/run/description") && old.read_string("/run/description") == d_.text &&
+                        frames_done(old) == p_.work_frames();
+      return same ? Existing::same : Existing::none;
     }
     if (!complete) refuse("an unfinished store without its journal (written by an earlier forcescape)");
-    verify_complete(old);
-    return true;
+    return verify_complete(old) ? Existing::same : Existing::reanalyse;
   }
 
-  void verify_complete(const Store& s) {
+  // Only the analysis changed: a new store from the old one's frames (read back, never
+  // recomputed), the new description's signals and analysis, swapped in when complete.
+  // The old store stays until then, so a stop here loses nothing.
+  RunSummary reanalyse(Clock::time_point start) {
+    io::log_info(d_.store + ": only the analysis changed; its " + std::to_string(p_.work_frames()) +
+                 " frames are reused, the analysis is computed again");
+    signals_ = compute_signals();
+    const std::string ppath = partial_path(d_.store);
+    RunSummary sum;
+    sum.threads = threads_;
+    sum.frames_total = sum.frames_resumed = p_.work_frames();
+    {
+      Store old(d_.store, Store::Mode::read);
+      journal::Header h = fresh_header_inputs();
+      if (p_.global_range_pass)
+        h.global_range = std::pair{old.attr_int("/run", "global_lo"), old.attr_int("/run", "global_hi")};
+      fs::remove(ppath);
+      std::optional<Store> store;
+      store.emplace(create_store(ppath, h));
+      for (std::int64_t j0 = 0; j0 < p_.work_frames(); j0 += d_.chunk) {
+        const std::int64_t n = std::min<std::int64_t>(d_.chunk, p_.work_frames() - j0);
+        to_store(*store, load_stored_chunk(old, j0, n));
+      }
+      flush_pending(*store, true);
+      AnalysisWatch watch(o_.stop, ppath, p_.work_frames(), d_.store);
+      auto t = Clock::now();
+      run_analysis(*store, d_, p_, threads_);
+      store->set_attr("/", "complete", std::int64_t{1});
+      store->flush();
+      store->close();
+      store.reset();
+      journal::sync_path(ppath, false);
+      sum.stage.analysis = seconds_since(t);
+    }
+    const fs::path sp(d_.store);
+    fs::rename(ppath, d_.store);
+    journal::sync_path(sp.has_parent_path() ? sp.parent_path().string() : ".", true);
+    sum.complete = true;
+    if (!d_.report.empty()) {
+      Store s(d_.store, Store::Mode::read);
+      auto t = Clock::now();
+      write_report(s, d_.report);
+      sum.stage.report = seconds_since(t);
+    }
+    sum.seconds = seconds_since(start);
+    return sum;
+  }
+
+  // Stored frames j0..j0+n-1 of a complete store, as the run computed them.
+  std::vector<FrameWork> load_stored_chunk(const Store& old, std::int64_t j0, std::int64_t n) {
+    std::vector<FrameWork> work(static_cast<std::size_t>(n));
+    const auto first = static_cast<std::uint64_t>(j0), count = static_cast<std::uint64_t>(n);
+    std::vector<std::uint32_t> crc;
+    std::vector<std::int64_t> bytes, steps;
+    if (d_.dem) {
+      steps = old.read_range<std::int64_t>("/frames/timestep", first, count);
+    } else {
+      crc = old.read_range<std::uint32_t>("/frames/crc32", first, count);
+      bytes = old.read_range<std::int64_t>("/frames/bytes", first, count);
+    }
+    std::vector<std::vector<double>> measures, w2;
+    for (const auto& m : measure_names_) measures.push_back(old.read_range<double>("/series/" + m, first, count));
+    for (int dim : p_.w2_dims)
+      w2.push_back(old.read_range<double>("/series/w2_" + std::to_string(dim), first, count));
+    const std::int64_t width = old.has_attr("/frames", "width") ? old.attr_int("/frames", "width") : 0;
+    const std::int64_t height = old.has_attr("/frames", "height") ? old.attr_int("/frames", "height") : 0;
+    const std::int64_t preview = old.exists("/previews") ? old.attr_int("/previews", "frame") : -1;
+    for (std::int64_t i = 0; i < n; ++i) {
+      auto& w = work[static_cast<std::size_t>(i)];
+      const auto k = static_cast<std::size_t>(i);
+      if (d_.dem) {
+        w.timestep = steps[k];
+      } else {
+        w.crc = crc[k];
+        w.bytes = bytes[k];
+      }
+      w.width = width;
+      w.height = height;
+      w.diagram = read_frame_diagram(old, j0 + i, p_.stored_dims);
+      for (const auto& m : measures) w.measures.push_back(m[k]);
+      for (const auto& v : w2) w.w2.push_back(v[k]);
+      if (j0 + i == preview) {
+        for (auto [name, img] : {std::pair{"raw", &w.raw}, std::pair{"processed", &w.processed}}) {
+          const std::string ds = std::string("/previews/") + name;
+          const auto shape = old.shape(ds);
+          journal::Preview g;
+          g.height = static_cast<std::int64_t>(shape[0]);
+          g.width = static_cast<std::int64_t>(shape[1]);
+          g.pixels = old.read<std::uint8_t>(ds);
+          *img = std::move(g);
+        }
+      }
+    }
+    return work;
+  }
+
+  // A complete store of this run (true), or of the same frames under another analysis
+  // (false: its frames are checked by name and size only, and its signals not at all, so
+  // a second look at a long run takes seconds); anything else is refused.
+  bool verify_complete(const Store& s) {
     if (!s.has_attr("/", "format") || s.attr_string("/", "format") != kStoreFormat)
       refuse("not a forcescape store");
     if (s.attr_string("/", "forcescape_version") != version_text())
       refuse("written by forcescape " + s.attr_string("/", "forcescape_version") + ", this is " +
              version_text());
-    if (!s.exists("/run/description") || s.read_string("/run/description") != d_.text)
-      refuse("the store was written from a different run description");
+    if (!s.exists("/run/description")) refuse("the store has no run description");
+    const std::string text = s.read_string("/run/description");
+    if (text != d_.text && frame_fingerprint(text) != frame_fingerprint(d_.text))
+      refuse("the store was written from a different run description (its frames differ, not only the analysis)");
+    const bool same = text == d_.text;
     if (s.attr_int("/frames", "frames_total") != p_.work_frames())
       refuse("the store has " + std::to_string(s.attr_int("/frames", "frames_total")) +
              " frames selected, the inputs now give " + std::to_string(p_.work_frames()));
+    if (!same) return quick_check_frames(s);
     for (const auto& sig : d_.signals) {
       const std::string in = "/inputs/signals/" + sig.name;
       if (!s.exists(in)) refuse("signal '" + sig.name + "' is not in the store");
@@ -680,7 +845,7 @@ class Runner {
         if (!s.exists(g) || s.attr_int(g, "crc32") != static_cast<std::int64_t>(file_crc32(file)))
           refuse("dump file " + file + " changed since the store was written (crc32 differs)");
       }
-      return;
+      return true;
     }
     // Stored frames must be the same files with the same bytes.
     auto files = s.read_strings("/frames/file");
@@ -697,6 +862,33 @@ class Runner {
     });
     for (const auto& m : mismatch)
       if (!m.empty()) refuse(m);
+    return true;
+  }
+
+  // The frames of a store to reanalyse: the same files (names) of the same sizes, the same
+  // dump files by size; nothing is re-read.
+  bool quick_check_frames(const Store& s) {
+    if (frames_done(s) != p_.work_frames()) refuse("the store does not hold every frame");
+    if (d_.dem) {
+      for (const auto& [key, file] : dem_inputs()) {
+        const std::string g = "/inputs/dem/" + key;
+        if (!s.exists(g) || s.attr_int(g, "bytes") != static_cast<std::int64_t>(fs::file_size(file)))
+          refuse("dump file " + file + " changed since the store was written (its size differs)");
+      }
+      return false;
+    }
+    const auto files = s.read_strings("/frames/file");
+    const auto bytes = s.read<std::int64_t>("/frames/bytes");
+    for (std::int64_t j = 0; j < p_.work_frames(); ++j) {
+      const auto k = static_cast<std::size_t>(j);
+      const std::string f = file_of(j);
+      if (k >= files.size() || fs::path(f).filename() != fs::path(files[k]).filename())
+        refuse("stored frame " + std::to_string(j) + " is not " + f);
+      std::error_code ec;
+      if (k >= bytes.size() || static_cast<std::int64_t>(fs::file_size(f, ec)) != bytes[k])
+        refuse("frame file " + f + " changed since it was stored (its size differs)");
+    }
+    return false;
   }
 
   void compute_frame(std::int64_t j, FrameWork& w) {

@@ -463,3 +463,70 @@ TEST(Run, ReportFrameOutOfTheSelectionIsRefused) {
     }
   }
 }
+
+// Issue 16, item 5: changing only the analysis never recomputes the frames.
+TEST(RunReanalyse, EditingTheAnalysisReusesEveryFrame) {
+  const auto dir = scratch_dir();
+  const auto store = (dir / "a.h5").string();
+  run(parse(description(store, kFull)));
+  std::string edited = kFull;
+  edited.replace(edited.find("max_lag = 10"), 12, "max_lag = 7");
+  edited.replace(edited.find("before = 6"), 10, "before = 5");
+  edited.replace(edited.find("surrogates = 19"), 15, "surrogates = 9  # fewer");
+  auto text2 = description(store, "# a comment\n" + edited);
+  text2.replace(text2.find("[run]\n"), 6, "[run]\nname = \"a second look\"\n");
+  auto d2 = parse(text2);
+  auto again = run(d2);
+  EXPECT_TRUE(again.complete);
+  EXPECT_EQ(again.frames_computed, 0);
+  EXPECT_EQ(again.frames_resumed, 96);
+  {
+    Store s(store, Store::Mode::read);
+    EXPECT_EQ(s.read_string("/run/description"), d2.text);
+    EXPECT_EQ(s.read<std::int64_t>("/correlation/force__tp0/lag").size(), 15u);  // 2 * 7 + 1
+  }
+  // The same bytes as a fresh run of the edited description.
+  fs::rename(store, dir / "reanalysed.h5");
+  RunOptions restart;
+  restart.restart = true;
+  EXPECT_EQ(run(d2, restart).frames_computed, 96);
+  EXPECT_TRUE(read_text(store) == read_text(dir / "reanalysed.h5"))
+      << "a reanalysed store differs from a fresh run of the same description";
+  // A change that alters the frames is refused (no silent reuse).
+  const auto msg = error_of(parse(description(store, "dims = [0]\n")));
+  EXPECT_NE(msg.find("different run description (its frames differ"), std::string::npos) << msg;
+  // An unfinished run whose analysis is then edited resumes with its frames.
+  const auto store2 = (dir / "b.h5").string();
+  RunOptions stop;
+  stop.stop_after_frames = 40;
+  EXPECT_TRUE(run(parse(description(store2, kFull)), stop).interrupted);
+  auto rest = run(parse(description(store2, edited)));
+  EXPECT_TRUE(rest.complete);
+  EXPECT_EQ(rest.frames_resumed, 48);
+  EXPECT_EQ(rest.frames_computed, 48);
+}
+
+// Issue 16, item 5: a failed correlation is reported, the rest of the analysis is kept.
+TEST(RunReanalyse, AConstantSeriesFailsItsCorrelationOnly) {
+  const auto dir = scratch_dir();
+  const auto flat = dir / "flat.csv";
+  {
+    std::string csv = "time,level\n";
+    for (int k = 0; k < 200; ++k) csv += std::to_string(k * 0.02) + ",5\n";
+    write_text(flat, csv);
+  }
+  auto text = description((dir / "c.h5").string(), "dims = [0]\n",
+                          "[correlate]\npairs = [\"flat:tp0\", \"force:tp0\"]\nmax_lag = 5\n"
+                          "[signals.flat]\nfile = \"" + flat.string() + "\"\ntime = \"time\"\ncolumn = \"level\"\n");
+  text.replace(text.find("[run]\n"), 6, "[run]\nreport = \"" + (dir / "c.html").string() + "\"\n");
+  auto sum = run(parse(text));
+  EXPECT_TRUE(sum.complete);
+  Store s((dir / "c.h5").string(), Store::Mode::read);
+  ASSERT_TRUE(s.has_attr("/correlation/flat__tp0", "error"));
+  EXPECT_FALSE(s.exists("/correlation/flat__tp0/r"));
+  EXPECT_TRUE(s.exists("/correlation/force__tp0/r"));
+  const auto html = read_text(dir / "c.html");
+  EXPECT_NE(html.find("not computed: "), std::string::npos);
+  auto ex = export_contents(dir / "c.h5", dir / "ex");
+  EXPECT_NE(ex["correlations.csv"].find("flat,tp0,,,,,,,,\""), std::string::npos) << ex["correlations.csv"];
+}
