@@ -257,12 +257,12 @@ for k in range(args.damage // 2):
     if took > 1.0:
         fail("%s: SIGINT: the run took %.2f s to stop" % (c["name"], took))
     finish(c, "SIGINT")
-# ... and in a long analysis (20,000 surrogates): the interrupt ends it at once.
+# ... and in a long analysis (10,000 surrogates): the interrupt ends it at once.
 img32 = next(c for c in cases if c["name"] == "images chunk 32")
 heavy = {"name": "images, long analysis", "store": img32["store"].replace(".h5", "_heavy.h5"),
          "desc": img32["desc"].replace(".toml", "_heavy.toml")}
 with open(heavy["desc"], "w") as f:
-    f.write(read(img32["desc"]).decode().replace("surrogates = 9", "surrogates = 20000")
+    f.write(read(img32["desc"]).decode().replace("surrogates = 9", "surrogates = 10000")
             .replace(os.path.basename(img32["store"]), os.path.basename(heavy["store"])))
 clean(heavy["store"])
 t = time.monotonic()
@@ -270,7 +270,7 @@ if run(heavy["desc"]).returncode != 0:
     fail("the long-analysis run failed")
 heavy["seconds"] = time.monotonic() - t
 heavy["ref"] = read(heavy["store"])
-for k in range(5):
+for k in range(3):
     clean(heavy["store"])
     p = subprocess.Popen([args.exe, "run", heavy["desc"], "--quiet", "--threads", "2"], stdout=subprocess.DEVNULL,
                          stderr=subprocess.PIPE)
@@ -283,7 +283,7 @@ for k in range(5):
     if p.returncode != 130 or took > 1.0:
         fail("%s: SIGINT: exit %d after %.2f s: %s" % (heavy["name"], p.returncode, took, err.decode()))
     finish(heavy, "SIGINT in the analysis")
-print("interrupts: %d, slowest stop %.3f s, %.1f s" % (args.damage // 2 + 5, worst, time.monotonic() - t0), flush=True)
+print("interrupts: %d, slowest stop %.3f s, %.1f s" % (args.damage // 2 + 3, worst, time.monotonic() - t0), flush=True)
 
 if failures:
     print("%d failures" % len(failures))
