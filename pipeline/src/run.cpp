@@ -29,6 +29,7 @@
 #include "forcescape/imaging/frame_source.hpp"
 #include "forcescape/imaging/image_io.hpp"
 #include "forcescape/imaging/preprocess.hpp"
+#include "forcescape/io/budget.hpp"
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/io/log.hpp"
@@ -913,6 +914,13 @@ class Runner {
     w.t.preprocess += cpu_since(t);
     w.width = proc.width;
     w.height = proc.height;
+    // Every worker may hold a complex at once: the budget is for all of them.
+    io::check_memory_budget(path, "the cubical complexes of " + std::to_string(proc.width) + "x" +
+                                      std::to_string(proc.height) + " pixels on " + std::to_string(threads_) +
+                                      " threads",
+                            io::estimate_cubical_bytes(static_cast<std::uint64_t>(proc.width * proc.height),
+                                                       p_.engine_dims.has(1)) *
+                                threads_);
     t = thread_cpu_seconds();
     if (proc.bits == 8)
       w.diagram = topology::cubical_persistence(
@@ -972,6 +980,7 @@ class Runner {
   }
 
   void compute_network(FrameWork& w) {
+    io::check_flag_budget(d_.dem->contacts, w.graph, p_.engine_dims.has(2) ? 2 : p_.engine_dims.has(1) ? 1 : 0);
     double t = thread_cpu_seconds();
     w.diagram = topology::flag_persistence(w.graph, flag_);
     w.diagram.canonicalize();

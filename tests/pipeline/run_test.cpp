@@ -530,3 +530,16 @@ TEST(RunReanalyse, AConstantSeriesFailsItsCorrelationOnly) {
   auto ex = export_contents(dir / "c.h5", dir / "ex");
   EXPECT_NE(ex["correlations.csv"].find("flat,tp0,,,,,,,,\""), std::string::npos) << ex["correlations.csv"];
 }
+
+// Issue 14, item 2: the run checks each frame's complex against the memory budget.
+#include "forcescape/io/budget.hpp"
+TEST(RunSafety, AFrameAboveTheMemoryBudgetIsRefusedBeforeItIsBuilt) {
+  const auto dir = scratch_dir();
+  const auto store = (dir / "m.h5").string();
+  forcescape::io::set_memory_budget(64 * 1024);  // 80x80 frames need about 0.5 MB
+  const auto msg = error_of(parse(description(store, "dims = [0, 1]\n")));
+  forcescape::io::set_memory_budget(0);
+  EXPECT_NE(msg.find("frame_0000.png: the cubical complexes of 80x80 pixels"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("--memory-budget"), std::string::npos) << msg;
+  for (const char* left : {"", ".journal", ".partial", ".lock"}) EXPECT_FALSE(fs::exists(store + left)) << left;
+}
