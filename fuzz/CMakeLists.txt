@@ -52,6 +52,7 @@ set(FORCESCAPE_FUZZERS
   series_table   # correlate::read_series_table (CSV / whitespace time series)
   run_description  # pipeline::parse_toml_subset + parse_run_description
   options        # the small text parsers: --columns MAP, channel mixes, ROI, threshold, ...
+  journal        # pipeline journal::read_header + replay (what a resume reads after a crash)
 )
 
 foreach(name ${FORCESCAPE_FUZZERS})
@@ -71,3 +72,5 @@ target_link_libraries(forcescape_fuzz_pegs2 PRIVATE forcescape_dem forcescape_io
 target_link_libraries(forcescape_fuzz_series_table PRIVATE forcescape_correlate)
 target_link_libraries(forcescape_fuzz_run_description PRIVATE forcescape_pipeline forcescape_io)
 target_link_libraries(forcescape_fuzz_options PRIVATE forcescape_dem forcescape_imaging forcescape_io)
+target_link_libraries(forcescape_fuzz_journal PRIVATE forcescape_pipeline forcescape_io)
+target_include_directories(forcescape_fuzz_journal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../pipeline/src)

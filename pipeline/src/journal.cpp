@@ -172,7 +172,8 @@ std::optional<Preview> get_preview(In& in) {
   p.width = in.get<std::int64_t>();
   p.height = in.get<std::int64_t>();
   p.pixels = in.get_vector<std::uint8_t>();
-  if (p.width < 0 || p.height < 0 || static_cast<std::uint64_t>(p.width) * static_cast<std::uint64_t>(p.height) != p.pixels.size())
+  if (p.width < 0 || p.height < 0 || p.width > (std::int64_t{1} << 31) || p.height > (std::int64_t{1} << 31) ||
+      static_cast<std::uint64_t>(p.width) * static_cast<std::uint64_t>(p.height) != p.pixels.size())
     throw Damaged("preview size");
   return p;
 }
@@ -403,6 +404,15 @@ std::optional<Record> read_record(std::FILE* f) {
   std::memcpy(&crc, head + 16, 4);
   if (magic != kMagic) throw Damaged("no record starts here");
   if (size > kMaxPayload) throw Damaged("a record claims " + std::to_string(size) + " bytes");
+  // Never allocate for bytes the file does not have (a damaged length).
+  const long here = std::ftell(f);
+  if (here >= 0 && std::fseek(f, 0, SEEK_END) == 0) {
+    const long end = std::ftell(f);
+    std::fseek(f, here, SEEK_SET);
+    if (end >= here && size > static_cast<std::uint64_t>(end - here))
+      throw Damaged("a record cut off (" + std::to_string(size) + " bytes declared, " +
+                    std::to_string(end - here) + " in the file)");
+  }
   Record r;
   r.type = type;
   r.payload.resize(static_cast<std::size_t>(size));

@@ -499,6 +499,12 @@ class Runner {
       for (const auto& m : mismatch)
         if (!m.empty()) refuse(m);
     }
+    for (const auto& f : frames) {  // a record of this run has exactly this run's columns
+      bool ok = f.measures.size() == measure_names_.size() && f.w2.size() == p_.w2_dims.size();
+      for (const auto& pt : f.diagram.points)
+        ok = ok && std::find(p_.stored_dims.begin(), p_.stored_dims.end(), pt.dim) != p_.stored_dims.end();
+      if (!ok) refuse("the journal's frame " + std::to_string(j0) + " does not have this run's measures and dims");
+    }
     std::vector<FrameWork> work(frames.size());
     for (std::size_t i = 0; i < frames.size(); ++i) {
       static_cast<journal::FrameResult&>(work[i]) = std::move(frames[i]);
