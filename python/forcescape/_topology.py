@@ -33,9 +33,9 @@ class Diagram:
     """
 
     __slots__ = ("dim", "birth", "death", "essential", "birth_cell", "death_cell", "floor",
-                 "shape", "superlevel", "cell_kind", "dims", "copied", "compute_seconds")
+                 "shape", "superlevel", "cell_kind", "dims", "copied", "compute_interval")
 
-    def __init__(self, columns, dims, copied=False, compute_seconds=float("nan")):
+    def __init__(self, columns, dims, copied=False, compute_interval=(float("nan"), float("nan"))):
         self.dim = columns["dim"]
         self.birth = columns["birth"]
         self.death = columns["death"]
@@ -50,8 +50,13 @@ class Diagram:
         self.dims = tuple(sorted(set(int(d) for d in dims)))
         #: True when the input had to be copied (strided layout, sublevel, bool) before the engine read it
         self.copied = bool(copied)
-        #: seconds spent in the C++ engine alone (no conversion, no Python)
-        self.compute_seconds = compute_seconds
+        #: (start, end) of the C++ engine's computation, on time.monotonic()'s clock
+        self.compute_interval = tuple(compute_interval)
+
+    @property
+    def compute_seconds(self):
+        """Seconds spent in the C++ engine alone (without the conversions and Python)."""
+        return self.compute_interval[1] - self.compute_interval[0]
 
     # ---- basic access -------------------------------------------------------------------
     def __len__(self):
@@ -240,13 +245,13 @@ def cubical_persistence(array, dims=(0, 1), superlevel=True, connectivity=None, 
             raise ValueError(f"floor must be a number, got {floor!r}")
     d = _dims_arg(dims)
     try:
-        cols, copied, seconds = _core.cubical(array, d, bool(superlevel), int(connectivity), floor,
+        cols, copied, interval = _core.cubical(array, d, bool(superlevel), int(connectivity), floor,
                                               threads, bool(copy))
     except ValueError as e:
         if "non-finite value" in str(e):
             raise ValueError(_nonfinite_message(array)) from None
         raise
-    return Diagram(cols, d, copied, seconds)
+    return Diagram(cols, d, copied, interval)
 
 
 def flag_persistence(u, v, weight, dims=(0, 1), floor=0.0):
@@ -271,8 +276,8 @@ def flag_persistence(u, v, weight, dims=(0, 1), floor=0.0):
     u, v, weight = np.asarray(u), np.asarray(v), np.asarray(weight)
     if weight.dtype.kind not in "fiub":
         raise ValueError(f"weight must be numeric, got {weight.dtype}")
-    cols, copied, seconds = _core.flag(u, v, weight, d, floor)
-    return Diagram(cols, d, copied, seconds)
+    cols, copied, interval = _core.flag(u, v, weight, d, floor)
+    return Diagram(cols, d, copied, interval)
 
 
 def _points(x, dim, name):

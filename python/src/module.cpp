@@ -15,6 +15,9 @@ PYBIND11_MODULE(_core, m) {
   // io::InputError (a file's content is wrong: "<file>:<line>: <what>") -> InputError,
   // a ValueError. Files that cannot be opened are OSErrors raised before the C++ call.
   static py::exception<forcescape::io::InputError> input_error(m, "InputError", PyExc_ValueError);
+  input_error.attr("__doc__") =
+      "A file's content is wrong (a reader's error: '<file>:<line>: <what>'). A ValueError; "
+      "files that cannot be opened raise OSError naming the file.";
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);

@@ -21,6 +21,11 @@ namespace forcescape::python {
 namespace {
 
 using topology::Diagram;
+
+// CLOCK_MONOTONIC in seconds: the clock of Python's time.monotonic().
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 using topology::DimSet;
 
 DimSet dims_of(const std::vector<int>& dims, int max_allowed, const char* what) {
@@ -226,17 +231,17 @@ py::tuple cubical(py::array a, std::vector<int> dims, bool superlevel, int conne
   opt.floor = floor;
 
   Diagram dg;
-  double seconds = 0;
+  double t0 = 0, t1 = 0;
   {
     py::gil_scoped_release release;
-    const auto t0 = std::chrono::steady_clock::now();
+    t0 = now_seconds();
     switch (type) {
       case U8: dg = run_cubical<std::uint8_t>(L, opt); break;
       case U16: dg = run_cubical<std::uint16_t>(L, opt); break;
       case F32: dg = run_cubical<float>(L, opt); break;
       case F64: dg = run_cubical<double>(L, opt); break;
     }
-    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    t1 = now_seconds();
   }
   if (!L.c_order)
     for (auto& p : dg.points) {
@@ -254,7 +259,7 @@ py::tuple cubical(py::array a, std::vector<int> dims, bool superlevel, int conne
   out["floor"] = superlevel ? dg.floor : top - dg.floor;
   out["shape"] = a.attr("shape");
   out["superlevel"] = superlevel;
-  return py::make_tuple(out, copied, seconds);
+  return py::make_tuple(out, copied, py::make_tuple(t0, t1));
 }
 
 topology::WeightedGraph graph_of(py::array u_in, py::array v_in, py::array w_in) {
@@ -290,18 +295,18 @@ py::tuple flag(py::array u, py::array v, py::array w, std::vector<int> dims, dou
   opt.floor = floor;
   topology::WeightedGraph g = graph_of(u, v, w);
   Diagram dg;
-  double seconds = 0;
+  double t0 = 0, t1 = 0;
   {
     py::gil_scoped_release release;
-    const auto t0 = std::chrono::steady_clock::now();
+    t0 = now_seconds();
     dg = topology::flag_persistence(g, opt);
-    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    t1 = now_seconds();
   }
   py::dict out = diagram_to_dict(dg);
   out["floor"] = dg.floor;
   out["shape"] = py::none();
   out["superlevel"] = true;
-  return py::make_tuple(out, false, seconds);
+  return py::make_tuple(out, false, py::make_tuple(t0, t1));
 }
 
 std::vector<topology::PersistencePoint> points_of(py::array b_in, py::array d_in, py::object ess_in) {
