@@ -53,6 +53,8 @@ imaging::PreprocessOptions parse_preprocess_options(const Args& a) {
       if (v.size() != 2 || v[0] < 0 || v[1] <= v[0])
         throw UsageError("--rescale-range: expected LO,HI with 0 <= LO < HI");
       p.global_range = imaging::Range{v[0], v[1], true};
+      if (p.rescale != imaging::Rescale::global)
+        throw UsageError("--rescale-range needs --rescale global (frame and none ignore it)");
     }
     if (auto roi = a.get("roi")) p.roi = imaging::Roi::parse(*roi);
   } catch (const std::invalid_argument& e) {

@@ -109,6 +109,7 @@ int cmd_series_images(const Argv& argv) {
   }
   if (auto ts = a.get("timestamps")) o.times = imaging::FrameTimes::from_file(*ts);
   o.max_frames = a.get_int("max-frames", -1);
+  if (a.has("max-frames") && o.max_frames < 0) throw UsageError("--max-frames must be >= 0");
 
   // Several positionals: a glob the shell expanded (unquoted); ordered by number as well.
   std::unique_ptr<imaging::FrameSource> src;

@@ -324,6 +324,10 @@ for lo, hi, thr in ((40, 160, None), (0, 255, None), (100, 130, 90)):
               "preprocess --rescale-range %d,%d: clamp to the range, map to 0..255 (oracle)" % (lo, hi))
 refused(run(["preprocess", F0, path("x.png"), "--rescale", "global", "--rescale-range", "9,3"]),
         "preprocess --rescale-range 9,3", "--rescale-range")
+# without --rescale global the range would do nothing: refused (issue 14: every option used or refused)
+for mode in ([], ["--rescale", "frame"], ["--rescale", "none"]):
+    refused(run(["preprocess", F0, path("x.png"), "--rescale-range", "40,160"] + mode),
+            "preprocess --rescale-range 40,160 %s" % " ".join(mode), "--rescale global")
 
 # ---- preprocess --downscale ----------------------------------------------------------------
 base = path("ds1.png")
@@ -396,6 +400,13 @@ for k in (3, 1, 60, 100):
     if rows is not None and allrows is not None:
         check(len(rows) == min(k, 60) and rows == allrows[:min(k, 60)],
               "series images --max-frames %d: the first %d rows of the whole run (%d)" % (k, min(k, 60), len(rows)))
+
+rows, _ = series(FR, ["--max-frames", "0", "--previews", "0"], "s_max0")
+check(rows == [], "series images --max-frames 0: the header only")
+refused(run(["series", "images", FR, "--out", path("s_neg.csv"), "--max-frames", "-1"]),
+        "series images --max-frames -1 (was: every frame)", "--max-frames")
+refused(run(["series", "images", FR, "--out", path("s_rr.csv"), "--rescale-range", "30,140"]),
+        "series images --rescale-range without --rescale global", "--rescale global")
 
 # ---- series images --gradient --------------------------------------------------------------
 PD = path("grad_previews")
