@@ -91,6 +91,8 @@ int cmd_diagram_dem(const Argv& argv) {
   }
   if (gv.weight == dem::WeightKind::column) imp.keep_columns = {gv.column};
   gv.exclude_walls = a.flag("exclude-walls");
+  if (gv.exclude_walls && imp.walls.empty())
+    throw UsageError("--exclude-walls needs --wall-types or --wall-ids (no particle is a wall)");
   gv.cutoff = a.get_double("cutoff", 0);
   imp.dimension = static_cast<int>(a.get_int("dimension", 0));
   imp.skip_unmatched = a.flag("skip-unmatched");

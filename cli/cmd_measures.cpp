@@ -169,6 +169,9 @@ int cmd_measures(const Argv& argv) {
   else if (ax == "y") axis = 1;
   else if (ax == "z") axis = 2;
   else throw UsageError("--slab-axis must be x, y or z");
+  if (a.has("slab-axis") && slabs == 0) throw UsageError("--slab-axis needs --slabs N");
+  if (a.flag("hertz") && !a.has("kn")) throw UsageError("--hertz needs --kn K (elastic energy)");
+  if (mo.rattler_contacts < 1) throw UsageError("--rattler-contacts must be >= 1");
 
   // The frames, one network at a time, whatever the input kind.
   std::function<bool(dem::ContactNetwork&)> source;

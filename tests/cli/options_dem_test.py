@@ -191,6 +191,12 @@ if out and "--wall-types 3,4 --exclude-walls" in outs:
     check(open(out).read() == open(outs["--wall-types 3,4 --exclude-walls"]).read(),
           "diagram dem --wall-ids of the 226 wall disks = --wall-types 3,4")
 
+# --exclude-walls with no wall marked would leave out nothing: refused (issue 14: every option used or refused)
+for cmd, extra in ((["diagram", "dem"], ["--frame", "0"]), (["series", "dem"], ["--out", path("s_x.csv")])):
+    r = run(cmd + DEM_B + extra + ["--exclude-walls"])
+    check(r.returncode == 2 and "--wall-types" in r.stderr and len(r.stderr.strip().splitlines()) == 1,
+          "%s --exclude-walls without --wall-types/--wall-ids refused (%r)" % (" ".join(cmd), r.stderr[:200]))
+
 # --skip-unmatched: a contact file without timestep 1395000 (frame 2)
 drop = BC[2][0]
 text = open(B + "_contacts.dump").read()
@@ -413,6 +419,23 @@ r = run(["measures", "dem"] + MB + ["--slab-tp"])
 check(r.returncode == 2 and "--slabs" in r.stderr, "measures --slab-tp without --slabs refused")
 r = run(["measures", "dem"] + MB + ["--slabs", "2", "--slab-axis", "w"])
 check(r.returncode == 2 and "--slab-axis" in r.stderr, "measures --slab-axis w refused")
+
+for extra, must in ((["--slab-axis", "x"], "--slabs"), (["--hertz"], "--kn"), (["--rattler-contacts", "0"], "--rattler-contacts"),
+                    (["--rattler-contacts", "-3"], "--rattler-contacts")):
+    r = run(["measures", "dem"] + MB + extra)
+    check(r.returncode == 2 and must in r.stderr and len(r.stderr.strip().splitlines()) == 1,
+          "measures %s refused (did nothing), naming %s (%r)" % (" ".join(extra), must, r.stderr[:200]))
+r1 = measures(MB, ["--rattler-contacts", "1"], "m_r1")
+if r1:
+    bad = []
+    for k, x in enumerate(r1):
+        deg = {i: 0 for i in atoms_b[k]}
+        for i, j, _ in b_contacts(k):
+            deg[i] += 1
+            deg[j] += 1
+        if int(x["n_rattlers"]) != sum(1 for d in deg.values() if d < 1):
+            bad.append(k)
+    check(not bad, "measures --rattler-contacts 1: the particles without contacts (bad %s)" % bad)
 
 # --skip-unmatched
 r = run(["measures", "dem", "--atoms", B + "_particles.dump", "--contacts", C7, "--columns", MAP_B])
