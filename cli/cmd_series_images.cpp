@@ -95,6 +95,7 @@ int cmd_series_images(const Argv& argv) {
   const long long previews = a.get_int("previews", 3);
   if (previews < 0 || previews > 100000) throw UsageError("--previews must be >= 0");
   o.previews = static_cast<int>(previews);
+  if (o.previews == 0 && a.has("preview-dir")) throw UsageError("--preview-dir with --previews 0: no previews");
   if (o.previews > 0) {
     std::filesystem::path p(*out_path);
     o.preview_dir = a.get_or("preview-dir",

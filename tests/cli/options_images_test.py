@@ -453,6 +453,9 @@ if ok(r, "series images --preview-dir"):
             bad.append(("processed", i))
     check(not bad, "series images --preview-dir: raw = the frame, processed = preprocess of it (bad %s)" % bad)
 
+refused(run(["series", "images", FR, "--out", path("pv0.csv"), "--previews", "0", "--preview-dir", PD]),
+        "series images --preview-dir with --previews 0 (wrote nothing)", "--previews 0")
+
 # ---- series images --timestamps ------------------------------------------------------------
 times = [0.25 * i * i + 0.125 for i in range(60)]
 TS = path("times.txt")
