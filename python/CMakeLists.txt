@@ -26,17 +26,19 @@ endif()
 # code in everything it links. Only these targets, only when the package is built
 # (measured: bench/topology is not slower, docs/python.md "Cost of -fPIC").
 set(FORCESCAPE_PYTHON_LINKED forcescape_topology forcescape_io forcescape_correlate
-    forcescape_imaging forcescape_dem forcescape_dem_geometry)
+    forcescape_imaging forcescape_dem forcescape_dem_geometry forcescape_pipeline
+    forcescape_plot forcescape_synthetic)
 set_target_properties(${FORCESCAPE_PYTHON_LINKED} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 set(FORCESCAPE_PYTHON_PKG ${CMAKE_BINARY_DIR}/python/forcescape)
 pybind11_add_module(forcescape_python MODULE
-  src/module.cpp src/topology.cpp src/imaging.cpp src/correlate.cpp src/dem.cpp)
+  src/module.cpp src/topology.cpp src/imaging.cpp src/correlate.cpp src/dem.cpp src/pipeline.cpp)
 set_target_properties(forcescape_python PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${FORCESCAPE_PYTHON_PKG})
 target_include_directories(forcescape_python PRIVATE src)
 target_link_libraries(forcescape_python PRIVATE forcescape_topology forcescape_io
-  forcescape_correlate forcescape_imaging forcescape_dem forcescape_version forcescape_warnings)
+  forcescape_correlate forcescape_imaging forcescape_dem forcescape_pipeline forcescape_version
+  forcescape_warnings)
 
 # The .py files next to the extension (copied at build time, so edits are picked up).
 file(GLOB FORCESCAPE_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/forcescape/*.py)

@@ -41,5 +41,6 @@ void bind_topology(py::module_& m);
 void bind_imaging(py::module_& m);
 void bind_correlate(py::module_& m);
 void bind_dem(py::module_& m);
+void bind_pipeline(py::module_& m);
 
 }  // namespace forcescape::python

@@ -31,4 +31,5 @@ PYBIND11_MODULE(_core, m) {
   forcescape::python::bind_imaging(m);
   forcescape::python::bind_correlate(m);
   forcescape::python::bind_dem(m);
+  forcescape::python::bind_pipeline(m);
 }
