@@ -85,7 +85,8 @@ void write_diagram_csv(std::ostream& out, const topology::Diagram& diagram,
   if (!out) throw std::runtime_error("write failed (disk full or closed output?)");
 }
 
-topology::Diagram read_diagram_csv(const std::string& path) {
+namespace {
+topology::Diagram read_diagram(const std::string& path, bool canonical) {
   const detail::FileText file = detail::read_file_text(path);
   const std::string_view text = file.view();
   topology::Diagram d;
@@ -137,8 +138,15 @@ topology::Diagram read_diagram_csv(const std::string& path) {
     d.points.push_back(p);
   });
   if (!have_header) throw InputError::at(path, "empty file (expected a header dim,birth,death,essential)");
-  d.canonicalize();
+  if (canonical) d.canonicalize();
   return d;
+}
+}  // namespace
+
+topology::Diagram read_diagram_csv(const std::string& path) { return read_diagram(path, true); }
+
+topology::Diagram read_diagram_csv_file_order(const std::string& path) {
+  return read_diagram(path, false);
 }
 
 }  // namespace forcescape::io

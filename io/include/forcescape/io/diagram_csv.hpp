@@ -31,6 +31,9 @@ void write_diagram_csv(std::ostream& out, const topology::Diagram& d,
 // 0) by header name; rejects non-finite values, birth < death, bad dims. Throws
 // InputError naming the file and line.
 topology::Diagram read_diagram_csv(const std::string& path);
+// The same, the points left in file order (not canonicalised): for outputs that name
+// points by their row, e.g. `forcescape distance --matching`.
+topology::Diagram read_diagram_csv_file_order(const std::string& path);
 
 // Number formatting (shortest text that round-trips a double) is common's:
 // common/include/forcescape/common/number_format.hpp.

@@ -25,6 +25,7 @@
 // std::invalid_argument on bad options or non-finite/inverted points.
 #pragma once
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <span>
 #include <vector>
@@ -58,6 +59,38 @@ DistanceResult wasserstein(std::span<const PersistencePoint> a,
 
 // Convenience: bottleneck distance (q = infinity), exact unless rel_error > 0.
 DistanceResult bottleneck(const Diagram& a, const Diagram& b, int dim, double rel_error = 0);
+
+// One pair of an optimal matching. a, b: indices of the points of the dimension asked
+// for (all points for the span overload) in the order given, counting every point of
+// that dimension (zero-lifespan ones included); -1 = the diagonal.
+// cost = d_inf(a, b)^q for a matched pair, ((birth - death) / 2)^q for a point paired
+// with the diagonal, computed from the points as given.
+struct MatchedPair {
+  std::int64_t a = -1, b = -1;
+  double cost = 0;
+};
+
+// An optimal matching and its distance. Every point of A and of B appears in exactly one
+// pair; pairs are sorted by a (diagonal-to-b pairs last, by b). total_cost = the sum of
+// the costs = W_q^q up to rounding (distance.value^q; the tests require 1e-12 relative).
+struct WassersteinMatching {
+  DistanceResult distance;         // the same bits as wasserstein() on the same input
+  std::vector<MatchedPair> pairs;
+  double total_cost = 0;
+};
+
+// The optimal matching behind W_q (the distance's own solve; the distance functions above
+// never build it, so they cost nothing more). Identical points are interchangeable; the
+// tie between them is broken by index: the copies of a merged point take their partners
+// in ascending index, matched partners (ascending index of the other side's distinct
+// point, in canonical order birth desc, death desc) before the diagonal. Deterministic.
+// With essentials_separately, essential points are matched only among themselves.
+// Exact mode only: throws std::invalid_argument for rel_error > 0 and for q = inf.
+WassersteinMatching wasserstein_matching(const Diagram& a, const Diagram& b, int dim,
+                                         const WassersteinOptions& opt = {});
+WassersteinMatching wasserstein_matching(std::span<const PersistencePoint> a,
+                                         std::span<const PersistencePoint> b,
+                                         const WassersteinOptions& opt = {});
 
 // Upper bound on W_q (q = inf: bottleneck) from the generator-identity matching: points
 // with the same (birth_cell, death_cell) >= 0 in a and b are matched (or both sent to the

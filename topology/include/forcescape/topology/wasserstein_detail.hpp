@@ -60,8 +60,16 @@ struct CostBounds {
   double value = 0, lower = 0, upper = 0;
   double scale = 0;
 };
+// One entry of an optimal transport plan on distinct points: `amount` units of a's
+// point `a` go to b's point `b`; -1 on either side = the diagonal.
+struct PlanEntry {
+  std::int32_t a = -1, b = -1;
+  std::int64_t amount = 0;
+};
+// plan != nullptr (exact mode only): replaced by the flow of the final solve. Null: no
+// work at all beyond the distance.
 CostBounds wasserstein_cost(const PreparedPoints& a, const PreparedPoints& b, double q,
-                            double rel_error);
+                            double rel_error, std::vector<PlanEntry>* plan = nullptr);
 CostBounds bottleneck_cost(const PreparedPoints& a, const PreparedPoints& b,
                            double rel_error);
 
