@@ -67,7 +67,7 @@ imaging::PreprocessOptions parse_preprocess_options(const Args& a) {
   if (k < 1 || k > 1000) throw UsageError("--downscale must be an integer >= 1");
   p.downscale = static_cast<int>(k);
   if (auto m = a.get("mask"))
-    p.mask = std::make_shared<imaging::GreyImage>(imaging::read_grey_image(*m));
+    p.mask = imaging::read_mask(*m);
   return p;
 }
 

@@ -10,6 +10,8 @@
 #include <stdexcept>
 
 #include "forcescape/common/split.hpp"
+#include "forcescape/imaging/image_io.hpp"
+#include "forcescape/io/log.hpp"
 #include "mat_convert.hpp"
 
 namespace forcescape::imaging {
@@ -311,6 +313,22 @@ GreyImage to_8bit_preview(const FloatImage& f) {
   for (std::size_t i = 0; i < f.data.size(); ++i)
     out.u8[i] = static_cast<std::uint8_t>(std::lround((f.data[i] - a) * 255.0 / (b - a)));
   return out;
+}
+
+std::shared_ptr<const GreyImage> read_mask(const std::string& file) {
+  auto g = to_8bit(read_grey_image(file));
+  std::uint8_t hi = 0;
+  for (auto v : g.u8) hi = std::max(hi, v);
+  std::size_t between = 0;
+  for (auto v : g.u8) between += v != 0 && v != hi;
+  if (between > 0) {
+    const int cut = (hi + 1) / 2;
+    io::log_warn(file + ": the mask is not two-valued (" + std::to_string(between) + " of " +
+                 std::to_string(g.u8.size()) + " pixels between 0 and " + std::to_string(hi) +
+                 ", as in a JPEG); pixels >= " + std::to_string(cut) + " are kept");
+    for (auto& v : g.u8) v = v >= cut ? 255 : 0;
+  }
+  return std::make_shared<GreyImage>(std::move(g));
 }
 
 }  // namespace forcescape::imaging

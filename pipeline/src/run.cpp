@@ -220,6 +220,9 @@ class Runner {
     }
     pre_.rescale = imaging::parse_rescale(f.rescale);
     pre_.close_radius = f.close_radius;
+    if (!f.roi.empty()) pre_.roi = imaging::Roi::parse(f.roi);
+    pre_.downscale = f.downscale;
+    if (!f.mask.empty()) pre_.mask = imaging::read_mask(f.mask);  // read once
     cub_.dims = p.engine_dims;
     cub_.connectivity = f.connectivity == 8 ? topology::Connectivity::top_cells
                                             : topology::Connectivity::vertices;
@@ -417,6 +420,7 @@ class Runner {
     if (!d_.file.empty()) in.push_back({"the run description", d_.file});
     for (const auto& f : p_.files) in.push_back({"a frame", f});
     for (const auto& s : d_.signals) in.push_back({"signal '" + s.name + "'", s.file});
+    if (d_.frames && !d_.frames->mask.empty()) in.push_back({"the mask", d_.frames->mask});
     if (d_.dem) {
       in.push_back({"the atoms dump", d_.dem->atoms});
       in.push_back({"the contacts dump", d_.dem->contacts});
@@ -445,6 +449,9 @@ class Runner {
     if (d_.dem)
       for (const auto& [role, file] : dem_inputs())
         h.inputs.push_back({role, file, file_crc32(file), static_cast<std::int64_t>(fs::file_size(file))});
+    if (d_.frames && !d_.frames->mask.empty())
+      h.inputs.push_back({"the mask", d_.frames->mask, file_crc32(d_.frames->mask),
+                          static_cast<std::int64_t>(fs::file_size(d_.frames->mask))});
     return h;
   }
 
@@ -479,6 +486,8 @@ class Runner {
       if (d_.dem)
         for (const auto& [role, file] : dem_inputs())
           if (role == in.role) found = true, crc = file_crc32(file);
+      if (in.role == "the mask" && d_.frames && !d_.frames->mask.empty())
+        found = true, crc = file_crc32(d_.frames->mask);
       if (!found) refuse("the unfinished run read " + in.role + ", which this description does not");
       if (crc != in.crc) refuse(in.role + " (" + in.file + ") changed since the run started (crc32 differs)");
     }

@@ -12,6 +12,7 @@
 
 #include "forcescape/dem/column_map.hpp"
 #include "forcescape/imaging/frame_source.hpp"
+#include "forcescape/imaging/preprocess.hpp"
 #include "forcescape/io/csv.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/pipeline/toml_subset.hpp"
@@ -289,6 +290,17 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
       r.fail(d.line_of("preprocess.rescale"), "preprocess.rescale must be frame, global or none");
     r.small_int("preprocess", "close_radius", f.close_radius, 0, 100);
     r.small_int("preprocess", "connectivity", f.connectivity, 4, 8);
+    // The apparatus options of `series images`: the region, the mask, the downscale.
+    if (r.str("preprocess", "roi", f.roi)) {
+      try {
+        (void)imaging::Roi::parse(f.roi);
+      } catch (const std::exception& e) {
+        r.fail(d.line_of("preprocess.roi"), std::string("preprocess.roi: ") + e.what());
+      }
+    }
+    std::string mask;
+    if (r.str("preprocess", "mask", mask)) f.mask = resolve(base_dir, mask);
+    r.small_int("preprocess", "downscale", f.downscale, 1, 64);
     if (f.connectivity != 4 && f.connectivity != 8)
       r.fail(d.line_of("preprocess.connectivity"), "preprocess.connectivity must be 4 or 8");
     d.frames = f;

@@ -53,6 +53,11 @@ struct PreprocessOptions {
   int downscale = 1;  // integer factor >= 1 (cv::INTER_AREA: block means)
 };
 
+// A mask file as a mask (8-bit, non-zero = kept). One that is not two-valued (a JPEG's
+// ringing at the edges) is cut at half its range and said once on stderr, instead of
+// keeping every faintly non-zero pixel. Throws io::InputError when it cannot be read.
+std::shared_ptr<const GreyImage> read_mask(const std::string& file);
+
 // What preprocess() resolved, for logs and the global-range pass.
 struct PreprocessInfo {
   double threshold = 0;  // the absolute value used (-inf when none)

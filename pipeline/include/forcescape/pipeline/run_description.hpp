@@ -24,6 +24,9 @@ struct FramesInput {         // [frames]: an image sequence
   std::string rescale = "frame";            // frame | global | none
   int close_radius = 2;
   int connectivity = 8;      // 8: pixels are top cells; 4: pixels are vertices
+  std::string roi;           // "x,y,w,h" in input pixels; empty = the whole frame
+  std::string mask;          // mask image (resolved path; non-zero pixels kept); empty = none
+  int downscale = 1;         // integer block-mean factor >= 1
 };
 
 struct DemInput {            // [dem]: a LAMMPS/LIGGGHTS dump pair

@@ -1,0 +1,94 @@
+"""The apparatus options of `series images` as run-description keys (issue 16, item 4):
+[preprocess] roi, mask, downscale reach the store, and the stored per-frame series equal
+what `series images` gives with the same options on the same frames (two front ends, one
+answer). A JPEG mask (not two-valued) is cut at half range with one warning, in both.
+A mask that is an output, or missing, is refused before anything is written.
+usage: preprocess_keys_test.py FORCESCAPE WORK_DIR"""
+import csv
+import os
+import shutil
+import struct
+import subprocess
+import sys
+import zlib
+
+exe, work = sys.argv[1:3]
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+fails = []
+
+
+def check(ok, msg):
+    if not ok:
+        fails.append(msg)
+        print("FAIL: " + msg)
+
+
+def png(path, w, h, pixel):  # an 8-bit grey PNG, no dependencies
+    raw = b"".join(b"\0" + bytes(pixel(x, y) for x in range(w)) for y in range(h))
+    chunk = lambda t, d: struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d))
+    with open(path, "wb") as f:
+        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 0, 0, 0, 0)) +
+                chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+
+
+r = subprocess.run([exe, "demo", "--out", work + "/d", "--frames", "60", "--size", "96", "--quiet"],
+                   capture_output=True, text=True)
+check(r.returncode == 0, "demo: " + r.stderr)
+png(work + "/mask.png", 96, 96, lambda x, y: 255 if (x - 50) ** 2 + (y - 44) ** 2 < 36 ** 2 else 0)
+# A "JPEG-like" mask: the same disc with a ring of faint values around it.
+png(work + "/soft.png", 96, 96,
+    lambda x, y: 255 if (x - 50) ** 2 + (y - 44) ** 2 < 36 ** 2 else (9 if (x - 50) ** 2 + (y - 44) ** 2 < 40 ** 2 else 0))
+
+opts = {"roi": "6,8,80,76", "downscale": 2}
+for mask in ("mask.png", "soft.png"):
+    toml = ('[run]\nstore = "s_%s.h5"\nchunk = 8\n[frames]\nsource = "d/frames/"\nrate = 30.0\n'
+            '[preprocess]\nthreshold = 40\nrescale = "none"\nclose_radius = 1\nroi = "%s"\nmask = "%s"\n'
+            'downscale = %d\n[compute]\ndims = [0, 1]\nmeasures = ["tp", "count"]\n'
+            % (mask, opts["roi"], mask, opts["downscale"]))
+    desc = "%s/run_%s.toml" % (work, mask)
+    with open(desc, "w") as f:
+        f.write(toml)
+    r = subprocess.run([exe, "run", desc, "--quiet"], capture_output=True, text=True)
+    check(r.returncode == 0, "run with %s: %s" % (mask, r.stderr))
+    warned = "not two-valued" in r.stderr
+    check(warned == (mask == "soft.png"), "run: mask warning for %s: %r" % (mask, r.stderr))
+    out = "%s/series_%s.csv" % (work, mask)
+    r = subprocess.run([exe, "series", "images", work + "/d/frames", "--threshold", "40", "--rescale", "none",
+                        "--close-radius", "1", "--roi", opts["roi"], "--mask", work + "/" + mask,
+                        "--downscale", str(opts["downscale"]), "--out", out], capture_output=True, text=True)
+    check(r.returncode == 0, "series images: " + r.stderr)
+    check(("not two-valued" in r.stderr) == (mask == "soft.png"), "series images: mask warning for " + mask)
+    rows = list(csv.DictReader(open(out)))
+    dump = subprocess.run(["/usr/bin/python3", "-c", """
+import h5py, sys
+with h5py.File(sys.argv[1], "r") as f:
+    print(f["frames"].attrs["width"], f["frames"].attrs["height"])
+    for k in ("tp0", "tp1", "n0", "n1"):
+        print(" ".join(repr(float(v)) for v in f["series/" + k][:]))
+""", "%s/s_%s.h5" % (work, mask)], capture_output=True, text=True)
+    if dump.returncode != 0:
+        check(False, "h5py: " + dump.stderr)
+        continue
+    lines = dump.stdout.split("\n")
+    check(lines[0] == "40 38", "stored frame size %r, want 40 38 (ROI 80x76 / 2)" % lines[0])
+    for i, k in enumerate(("tp0", "tp1", "n0", "n1")):
+        stored = [float(v) for v in lines[1 + i].split()]
+        cli = [float(row[k]) for row in rows]
+        check(stored == cli, "%s with %s: the store differs from series images" % (k, mask))
+
+# A missing mask, and a mask that is the store: one line, nothing written.
+for mask, want in (("nope.png", "nope.png"), ("s_x.h5", "would overwrite an input")):
+    desc = work + "/bad.toml"
+    with open(desc, "w") as f:
+        f.write('[run]\nstore = "s_x.h5"\n[frames]\nsource = "d/frames/"\n[preprocess]\nmask = "%s"\n' % mask)
+    if mask == "s_x.h5":
+        png(work + "/s_x.h5", 96, 96, lambda x, y: 255)
+    r = subprocess.run([exe, "run", desc, "--quiet"], capture_output=True, text=True)
+    lines = [x for x in r.stderr.splitlines() if x.strip()]
+    check(r.returncode != 0 and len(lines) == 1 and want in lines[0], "mask %s: %r" % (mask, r.stderr))
+    check(not os.path.exists(work + "/s_x.h5.journal"), "mask %s: a journal was left" % mask)
+
+if fails:
+    sys.exit("%d failures" % len(fails))
+print("[preprocess] roi, mask, downscale: the store equals series images")
