@@ -49,6 +49,14 @@ void correlations(Store& s, const RunDescription& d, const Plan& p) {
     while (start < x.size() && (!std::isfinite(x[start]) || !std::isfinite(y[start]))) ++start;
     std::vector<double> xs(x.begin() + static_cast<std::ptrdiff_t>(start), x.end());
     std::vector<double> ys(y.begin() + static_cast<std::ptrdiff_t>(start), y.end());
+    // Differences (the thesis' d2P against d2TP1): x'[k] = x[k+1] - x[k], once or twice;
+    // value k of the result belongs to frame start + k + difference.
+    for (int k = 0; k < d.difference; ++k) {
+      for (auto* v : {&xs, &ys}) {
+        for (std::size_t i = 0; i + 1 < v->size(); ++i) (*v)[i] = (*v)[i + 1] - (*v)[i];
+        if (!v->empty()) v->pop_back();
+      }
+    }
     bool gaps = false;
     for (std::size_t i = 0; i < xs.size(); ++i) gaps |= !std::isfinite(xs[i]) || !std::isfinite(ys[i]);
     correlate::LagCorrelationOptions lo;
@@ -83,7 +91,8 @@ void correlations(Store& s, const RunDescription& d, const Plan& p) {
     s.set_attr(g, "x", c.x);
     s.set_attr(g, "y", c.y);
     s.set_attr(g, "n", static_cast<std::int64_t>(r.n));
-    s.set_attr(g, "first_frame", static_cast<std::int64_t>(start));
+    s.set_attr(g, "first_frame", static_cast<std::int64_t>(start) + d.difference);
+    s.set_attr(g, "difference", std::int64_t{d.difference});
     s.set_attr(g, "peak_lag", static_cast<std::int64_t>(peak.lag));
     s.set_attr(g, "peak_lag_seconds", static_cast<double>(peak.lag) * p.frame_spacing);
     s.set_attr(g, "peak_r", peak.r);

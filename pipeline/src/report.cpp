@@ -278,7 +278,9 @@ std::string correlation_section(const Store& s) {
     p.id = "xc-" + name;
     p.width = 600;
     p.height = 280;
-    p.title = "r(" + s.attr_string(g, "x") + ", " + s.attr_string(g, "y") + ")";
+    const std::int64_t diff = s.has_attr(g, "difference") ? s.attr_int(g, "difference") : 0;
+    const std::string dop = diff == 0 ? "" : diff == 1 ? "Δ" : "Δ²";
+    p.title = "r(" + dop + s.attr_string(g, "x") + ", " + dop + s.attr_string(g, "y") + ")";
     p.xlabel = "lag (s); > 0: " + s.attr_string(g, "y") + " leads";
     p.ylabel = "r";
     PlotLine l;

@@ -447,6 +447,7 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
   }
   r.small_int("correlate", "max_lag", d.max_lag, 0, 1 << 24);
   r.small_int("correlate", "surrogates", d.surrogates, 0, 100000);
+  r.small_int("correlate", "difference", d.difference, 0, 2);
   std::int64_t seed = 1;
   if (r.integer("correlate", "seed", seed)) d.seed = static_cast<std::uint64_t>(seed);
 

@@ -543,3 +543,25 @@ TEST(RunSafety, AFrameAboveTheMemoryBudgetIsRefusedBeforeItIsBuilt) {
   EXPECT_NE(msg.find("--memory-budget"), std::string::npos) << msg;
   for (const char* left : {"", ".journal", ".partial", ".lock"}) EXPECT_FALSE(fs::exists(store + left)) << left;
 }
+
+// Issue 16, item 4: correlating differences (the thesis' d2P against d2TP1).
+#include "forcescape/correlate/lag_correlation.hpp"
+TEST(RunReanalyse, SecondDifferencesAreCorrelatedWhenAsked) {
+  const auto dir = scratch_dir();
+  const auto store = (dir / "d.h5").string();
+  run(parse(description(store, "dims = [0, 1]\n", "[correlate]\npairs = [\"force:tp1\"]\nmax_lag = 6\ndifference = 2\n")));
+  Store s(store, Store::Mode::read);
+  auto x = read_series(s, "force"), y = read_series(s, "tp1");
+  for (int k = 0; k < 2; ++k)
+    for (auto* v : {&x, &y}) {
+      for (std::size_t i = 0; i + 1 < v->size(); ++i) (*v)[i] = (*v)[i + 1] - (*v)[i];
+      v->pop_back();
+    }
+  forcescape::correlate::LagCorrelationOptions lo;
+  lo.max_lag = 6;
+  const auto want = forcescape::correlate::lag_correlation(x, y, lo);
+  EXPECT_EQ(s.read<double>("/correlation/force__tp1/r"), want.r);
+  EXPECT_EQ(s.attr_int("/correlation/force__tp1", "difference"), 2);
+  EXPECT_EQ(s.attr_int("/correlation/force__tp1", "first_frame"), 2);
+  EXPECT_EQ(s.attr_int("/correlation/force__tp1", "n"), 94);
+}

@@ -84,6 +84,7 @@ struct RunDescription {
   std::vector<CorrelationRequest> correlations;
   int max_lag = 50;          // in frames
   int surrogates = 0;        // phase-randomised surrogates for the peak's significance
+  int difference = 0;        // 0: the series as stored; 1, 2: their first / second differences
   std::uint64_t seed = 1;
 
   // [events]
