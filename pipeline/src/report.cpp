@@ -151,6 +151,21 @@ std::string series_section(const Store& s) {
     if (n.rfind("w2_", 0) == 0) panels.push_back(n);
   for (const char* classical : {"mean_fn", "coordination", "pressure"})  // DEM runs
     if (s.exists(std::string("/series/") + classical)) panels.push_back(classical);
+  // Every series the analysis correlated or averaged around slips is shown too (n0, n1,
+  // a classical measure...): a correlation is read next to the curves it came from.
+  auto add = [&](const std::string& n) {
+    if (std::find(panels.begin(), panels.end(), n) == panels.end() &&
+        (s.exists("/series/" + n) || s.exists("/signals/" + n)))
+      panels.push_back(n);
+  };
+  if (s.exists("/correlation"))
+    for (const auto& name : s.list("/correlation")) {
+      const std::string g = "/correlation/" + name;
+      if (s.has_attr(g, "x")) add(s.attr_string(g, "x"));
+      if (s.has_attr(g, "y")) add(s.attr_string(g, "y"));
+    }
+  if (s.exists("/events/aligned"))
+    for (const auto& name : s.list("/events/aligned")) add(name);
   if (panels.empty()) return "";
   auto ev = event_times(s);
   // The first signal, drawn faintly (rescaled to each panel's range) behind every

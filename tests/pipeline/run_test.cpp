@@ -565,3 +565,15 @@ TEST(RunReanalyse, SecondDifferencesAreCorrelatedWhenAsked) {
   EXPECT_EQ(s.attr_int("/correlation/force__tp1", "first_frame"), 2);
   EXPECT_EQ(s.attr_int("/correlation/force__tp1", "n"), 94);
 }
+
+// Issue 16, item 4: the report plots every series it correlates (n0 was missing).
+TEST(RunReanalyse, TheReportPlotsEverySeriesItCorrelates) {
+  const auto dir = scratch_dir();
+  auto text = description((dir / "r.h5").string(), "dims = [0, 1]\n",
+                          "[correlate]\npairs = [\"force:n0\", \"velocity:n1\"]\nmax_lag = 4\n");
+  text.replace(text.find("[run]\n"), 6, "[run]\nreport = \"" + (dir / "r.html").string() + "\"\n");
+  run(parse(text));
+  const auto html = read_text(dir / "r.html");
+  EXPECT_NE(html.find("series-n0"), std::string::npos);
+  EXPECT_NE(html.find("series-n1"), std::string::npos);
+}
