@@ -29,6 +29,14 @@ set(FORCESCAPE_PYTHON_LINKED forcescape_topology forcescape_io forcescape_correl
     forcescape_imaging forcescape_dem forcescape_dem_geometry forcescape_pipeline
     forcescape_plot forcescape_synthetic)
 set_target_properties(${FORCESCAPE_PYTHON_LINKED} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# -fPIC alone makes every global function interposable (calls through the PLT, no
+# inlining across functions of the same library); the libraries are linked statically,
+# nothing interposes them. Without this flag bench_topology's 2048^2 frame was 2-3% slower.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  foreach(t ${FORCESCAPE_PYTHON_LINKED})
+    target_compile_options(${t} PRIVATE -fno-semantic-interposition)
+  endforeach()
+endif()
 
 set(FORCESCAPE_PYTHON_PKG ${CMAKE_BINARY_DIR}/python/forcescape)
 pybind11_add_module(forcescape_python MODULE

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "common.hpp"
+#include "interruptible.hpp"
 #include "forcescape/topology/cubical_persistence.hpp"
 #include "forcescape/topology/distance_series.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
@@ -39,6 +40,11 @@ DimSet dims_of(const std::vector<int>& dims, int max_allowed, const char* what) 
   }
   return s;
 }
+
+struct Result {
+  Diagram dg;
+  double t0 = 0, t1 = 0;
+};
 
 // How a numpy array's memory maps onto the engine's x-fastest grid.
 struct Layout {
@@ -230,19 +236,23 @@ py::tuple cubical(py::array a, std::vector<int> dims, bool superlevel, int conne
   }
   opt.floor = floor;
 
-  Diagram dg;
-  double t0 = 0, t1 = 0;
-  {
-    py::gil_scoped_release release;
-    t0 = now_seconds();
-    switch (type) {
-      case U8: dg = run_cubical<std::uint8_t>(L, opt); break;
-      case U16: dg = run_cubical<std::uint16_t>(L, opt); break;
-      case F32: dg = run_cubical<float>(L, opt); break;
-      case F64: dg = run_cubical<double>(L, opt); break;
-    }
-    t1 = now_seconds();
-  }
+  // The task owns copies of everything it reads (it may outlive this call after Ctrl-C);
+  // `a` (the array L points into) is kept alive by run_interruptible.
+  auto res = std::make_shared<Result>();
+  run_interruptible(
+      [L, opt, type, res] {
+        res->t0 = now_seconds();
+        switch (type) {
+          case U8: res->dg = run_cubical<std::uint8_t>(L, opt); break;
+          case U16: res->dg = run_cubical<std::uint16_t>(L, opt); break;
+          case F32: res->dg = run_cubical<float>(L, opt); break;
+          case F64: res->dg = run_cubical<double>(L, opt); break;
+        }
+        res->t1 = now_seconds();
+      },
+      a);
+  Diagram dg = std::move(res->dg);
+  const double t0 = res->t0, t1 = res->t1;
   if (!L.c_order)
     for (auto& p : dg.points) {
       p.birth_cell = caller_index(L, p.birth_cell);
@@ -294,14 +304,17 @@ py::tuple flag(py::array u, py::array v, py::array w, std::vector<int> dims, dou
   if (!std::isfinite(floor)) throw py::value_error("floor must be finite");
   opt.floor = floor;
   topology::WeightedGraph g = graph_of(u, v, w);
-  Diagram dg;
-  double t0 = 0, t1 = 0;
-  {
-    py::gil_scoped_release release;
-    t0 = now_seconds();
-    dg = topology::flag_persistence(g, opt);
-    t1 = now_seconds();
-  }
+  auto res = std::make_shared<Result>();
+  auto graph = std::make_shared<topology::WeightedGraph>(std::move(g));
+  run_interruptible(
+      [graph, opt, res] {
+        res->t0 = now_seconds();
+        res->dg = topology::flag_persistence(*graph, opt);
+        res->t1 = now_seconds();
+      },
+      py::none());
+  Diagram dg = std::move(res->dg);
+  const double t0 = res->t0, t1 = res->t1;
   py::dict out = diagram_to_dict(dg);
   out["floor"] = dg.floor;
   out["shape"] = py::none();

@@ -116,3 +116,36 @@ def test_two_threads_compute_at_once():
           f"speed-up {ratio:.2f} (load average {load:.1f}, {os.cpu_count()} cores)")
     if (os.cpu_count() or 1) >= 2 and load < 0.5:
         assert ratio > 1.5, (seq, par)
+
+
+def test_ctrl_c_stops_a_long_computation_within_a_second():
+    """SIGINT during a multi-second 3D computation: KeyboardInterrupt within a second; the
+    abandoned computation finishes in the background and the next call works."""
+    import signal
+    import subprocess
+    import sys
+    code = (
+        "import os, signal, threading, time, numpy as np, forcescape as fs\n"
+        "a = np.random.default_rng(0).integers(0, 255, (160, 160, 160), dtype=np.uint8)\n"
+        "t = fs.cubical_persistence(a[:40, :40, :40], dims=(0, 1, 2))\n"  # warm up
+        "threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()\n"
+        "t0 = time.monotonic()\n"
+        "try:\n"
+        "    fs.cubical_persistence(a, dims=(0, 1, 2), threads=1)\n"
+        "    print('finished', time.monotonic() - t0)\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted after', time.monotonic() - t0)\n"
+        "d = fs.cubical_persistence(a[:30, :30, :30], dims=(0, 1, 2))\n"
+        "print('next call', len(d))\n"
+        "import multiprocessing as mp\n"
+        "with mp.get_context('fork').Pool(1) as p:\n"
+        "    print('forked child', p.apply(len, (fs.cubical_persistence(a[:20, :20, :20]),)),\n"
+        "          p.apply(fs.cubical_persistence, (a[:20, :20, :20],)).count(0))\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    if lines[0].startswith("finished"):
+        pytest.skip(f"the computation ended before the signal: {lines[0]}")
+    assert lines[0].startswith("interrupted after"), r.stdout
+    assert float(lines[0].split()[-1]) < 0.5 + 1.0, r.stdout
+    assert lines[1].startswith("next call") and lines[2].startswith("forked child"), r.stdout
