@@ -6,8 +6,12 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <optional>
+#include <sstream>
 #include <string_view>
+
+#include <zlib.h>
 
 #include "forcescape/common/split.hpp"
 #include "forcescape/io/budget.hpp"
@@ -98,9 +102,46 @@ std::span<const double> SeriesTable::series(std::size_t i) const {
   return columns[i];
 }
 
+namespace {
+// A gzipped file (magic 1f 8b: signal exports are often gzipped like the dumps) is read
+// through zlib, whole, within the memory budget; anything else as it is.
+std::unique_ptr<std::istream> open_table(const std::string& path) {
+  auto file = std::make_unique<std::ifstream>(path, std::ios::binary);
+  if (!*file) throw InputError(path + ": cannot open file");
+  unsigned char magic[2] = {0, 0};
+  file->read(reinterpret_cast<char*>(magic), 2);
+  if (file->gcount() < 2 || magic[0] != 0x1f || magic[1] != 0x8b) {
+    file->clear();
+    file->seekg(0);
+    return file;
+  }
+  gzFile gz = gzopen(path.c_str(), "rb");
+  if (!gz) throw InputError(path + ": cannot open gzip file");
+  std::string data;
+  std::vector<char> buf(1 << 16);
+  int n = 0;
+  const std::uint64_t budget = io::memory_budget();
+  while ((n = gzread(gz, buf.data(), static_cast<unsigned>(buf.size()))) > 0) {
+    data.append(buf.data(), static_cast<std::size_t>(n));
+    if (data.size() > budget) {
+      gzclose(gz);
+      throw io::InputError::at(path, "decompresses to more than the memory budget of " + io::format_bytes(static_cast<double>(budget)) +
+                                         "; raise it with --memory-budget SIZE or FORCESCAPE_MEMORY_BUDGET=SIZE");
+    }
+  }
+  int err = Z_OK;
+  const char* msg = gzerror(gz, &err);
+  const std::string why = msg ? msg : "";
+  gzclose(gz);
+  if (n < 0 || (err != Z_OK && err != Z_STREAM_END))
+    throw io::InputError::at(path, "corrupt or truncated gzip stream (" + why + ")");
+  return std::make_unique<std::istringstream>(std::move(data));
+}
+}  // namespace
+
 SeriesTable read_series_table(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open file");
+  auto stream = open_table(path);
+  std::istream& in = *stream;
   SeriesTable t;
   t.path = path;
   std::string raw;

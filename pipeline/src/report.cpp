@@ -202,6 +202,8 @@ std::string series_section(const Store& s) {
     p.title = name;
     p.xlabel = "time (s)";
     p.ylabel = name;
+    if (s.exists("/signals/" + name) && s.has_attr("/signals/" + name, "units"))  // the export's units row
+      p.ylabel += " " + s.attr_string("/signals/" + name, "units");
     p.legend = false;
     PlotLine l;
     l.x = times;

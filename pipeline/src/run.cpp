@@ -620,6 +620,7 @@ class Runner {
       s.write<double>("/signals/" + sig.name, sig.values);
       s.set_attr("/signals/" + sig.name, "column", sig.column);
       s.set_attr("/signals/" + sig.name, "time_column", sig.time_column);
+      if (!sig.units.empty()) s.set_attr("/signals/" + sig.name, "units", sig.units);
       const std::string in = "/inputs/signals/" + sig.name;
       s.create_group(in);
       s.set_attr(in, "file", sig.file);
@@ -636,6 +637,7 @@ class Runner {
 
   struct Signal {
     std::string name, file, column, time_column;
+    std::string units;           // the file's units row for the column (test-machine exports), or empty
     std::vector<double> values;  // on the frame times
     std::uint32_t crc = 0;
     std::int64_t bytes = 0;
@@ -679,6 +681,7 @@ class Runner {
         v = r.v;
       }
       Signal g;
+      if (!table.units.empty()) g.units = table.units[table.index_of(sig.value_column)];
       g.name = sig.name;
       g.file = sig.file;
       g.column = sig.value_column;

@@ -577,3 +577,33 @@ TEST(RunReanalyse, TheReportPlotsEverySeriesItCorrelates) {
   EXPECT_NE(html.find("series-n0"), std::string::npos);
   EXPECT_NE(html.find("series-n1"), std::string::npos);
 }
+
+// Issue 16, item 4: signal files gzipped like the dumps, and a units row kept as units.
+#include <zlib.h>
+TEST(RunReanalyse, GzippedSignalWithUnitsRowIsReadAndItsUnitsKept) {
+  const auto dir = scratch_dir();
+  std::string csv = "time,force\n(s),(N)\n";
+  for (int k = 0; k < 200; ++k) csv += std::to_string(k * 0.02) + "," + std::to_string(3 + (k % 7)) + "\n";
+  write_text(dir / "plain.csv", csv);
+  {
+    gzFile gz = gzopen((dir / "sig.csv.gz").c_str(), "wb");
+    ASSERT_NE(gz, nullptr);
+    ASSERT_EQ(gzwrite(gz, csv.data(), static_cast<unsigned>(csv.size())), static_cast<int>(csv.size()));
+    gzclose(gz);
+  }
+  auto with = [&](const fs::path& store, const fs::path& file) {
+    return "[run]\nstore = \"" + store.string() + "\"\n[frames]\nsource = \"" + inputs().frames_dir +
+           "\"\nrate = 30.0\n[signals.load]\nfile = \"" + file.string() +
+           "\"\ntime = \"time\"\ncolumn = \"force\"\n[compute]\ndims = [0]\n";
+  };
+  run(parse(with(dir / "p.h5", dir / "plain.csv")));
+  run(parse(with(dir / "g.h5", dir / "sig.csv.gz")));
+  Store p((dir / "p.h5").string(), Store::Mode::read), g((dir / "g.h5").string(), Store::Mode::read);
+  EXPECT_EQ(p.read<double>("/signals/load"), g.read<double>("/signals/load"));
+  EXPECT_EQ(g.attr_string("/signals/load", "units"), "(N)");
+  // Cut short: one line naming the file.
+  const auto bytes = read_text(dir / "sig.csv.gz");
+  write_text(dir / "cut.csv.gz", bytes.substr(0, bytes.size() / 2));
+  const auto msg = error_of(parse(with(dir / "c.h5", dir / "cut.csv.gz")));
+  EXPECT_NE(msg.find("cut.csv.gz: corrupt or truncated gzip stream"), std::string::npos) << msg;
+}
