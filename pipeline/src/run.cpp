@@ -260,14 +260,7 @@ class Runner {
       sum.frames_resumed = p_.work_frames();
       sum.analysis_resumed = true;
       sum.complete = true;
-      if (!d_.report.empty()) {
-        Store s(d_.store, Store::Mode::read);
-        auto t = Clock::now();
-        write_report(s, d_.report);
-        sum.stage.report = seconds_since(t);
-      }
-      sum.seconds = seconds_since(start);
-      return sum;
+      return with_report(sum, start);
     }
     // Every check of the inputs runs before the journal exists: a run that fails them
     // leaves nothing behind.
@@ -345,31 +338,13 @@ class Runner {
     // the analysis (the half-written .partial file is never read).
     AnalysisWatch watch(o_.stop, ppath, p_.work_frames(), jpath);
     auto t = Clock::now();
-    run_analysis(*store, d_, p_, threads_);
-    journal::crash_point("store: analysis written");
-    store->set_attr("/", "complete", std::int64_t{1});
-    store->flush();
-    store->close();
-    store.reset();
-    journal::crash_point("store: closed");
-    journal::sync_path(ppath, false);
-    journal::crash_point("store: synced");
-    fs::rename(ppath, d_.store);
-    journal::sync_path(sp.has_parent_path() ? sp.parent_path().string() : ".", true);
-    journal::crash_point("store: renamed");
+    analyse_and_swap_in(store);
     jw->close();
     fs::remove(jpath);
     journal::crash_point("journal: removed");
     sum.stage.analysis = seconds_since(t);
     sum.complete = true;
-    if (!d_.report.empty()) {
-      Store s(d_.store, Store::Mode::read);
-      t = Clock::now();
-      write_report(s, d_.report);
-      sum.stage.report = seconds_since(t);
-    }
-    sum.seconds = seconds_since(start);
-    return sum;
+    return with_report(sum, start);
   }
 
  private:
@@ -760,22 +735,38 @@ class Runner {
       }
       flush_pending(*store, true);
       AnalysisWatch watch(o_.stop, ppath, p_.work_frames(), d_.store);
+      old.close();  // before the rename replaces it
       auto t = Clock::now();
-      run_analysis(*store, d_, p_, threads_);
-      store->set_attr("/", "complete", std::int64_t{1});
-      store->flush();
-      store->close();
-      store.reset();
-      journal::sync_path(ppath, false);
+      analyse_and_swap_in(store);
       sum.stage.analysis = seconds_since(t);
     }
-    const fs::path sp(d_.store);
-    fs::rename(ppath, d_.store);
-    journal::sync_path(sp.has_parent_path() ? sp.parent_path().string() : ".", true);
     sum.complete = true;
+    return with_report(sum, start);
+  }
+
+  // The analysis into the finished STORE.partial, then complete = 1, closed (checked),
+  // synced and renamed to STORE, the folder synced: STORE exists only complete.
+  void analyse_and_swap_in(std::optional<Store>& store) {
+    const std::string ppath = partial_path(d_.store);
+    run_analysis(*store, d_, p_, threads_);
+    journal::crash_point("store: analysis written");
+    store->set_attr("/", "complete", std::int64_t{1});
+    store->flush();
+    store->close();
+    store.reset();
+    journal::crash_point("store: closed");
+    journal::sync_path(ppath, false);
+    journal::crash_point("store: synced");
+    fs::rename(ppath, d_.store);
+    const fs::path sp(d_.store);
+    journal::sync_path(sp.has_parent_path() ? sp.parent_path().string() : ".", true);
+    journal::crash_point("store: renamed");
+  }
+
+  RunSummary with_report(RunSummary sum, Clock::time_point start) {
     if (!d_.report.empty()) {
       Store s(d_.store, Store::Mode::read);
-      auto t = Clock::now();
+      const auto t = Clock::now();
       write_report(s, d_.report);
       sum.stage.report = seconds_since(t);
     }
