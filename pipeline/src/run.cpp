@@ -104,7 +104,17 @@ std::vector<std::string> frame_measure_names(const RunDescription& d) {
   return out;
 }
 
-std::vector<double> frame_measures(const RunDescription& d, const topology::Diagram& dg) {
+std::vector<double> frame_measures(const RunDescription& d, const topology::Diagram& whole) {
+  // [compute] min_lifespan / essentials: the measures see only the points kept (a copy,
+  // made only when asked for).
+  std::optional<topology::Diagram> kept;
+  if (d.min_lifespan > 0 || !d.measure_essentials) {
+    kept = whole;
+    std::erase_if(kept->points, [&](const topology::PersistencePoint& p) {
+      return (!d.measure_essentials && p.essential) || !(p.birth - p.death > d.min_lifespan);
+    });
+  }
+  const topology::Diagram& dg = kept ? *kept : whole;
   std::vector<double> out;
   for (int dim : d.dims) {
     if (d.tp) out.push_back(topology::total_persistence(dg, dim));

@@ -388,6 +388,10 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
       r.fail(d.line_of("compute.bands"), "compute.bands must be increasing");
   r.num("compute", "band_ref", d.band_ref);
   if (!(d.band_ref > 0)) r.fail(d.line_of("compute.band_ref"), "compute.band_ref must be > 0");
+  r.num("compute", "min_lifespan", d.min_lifespan);
+  if (!(d.min_lifespan >= 0) || !std::isfinite(d.min_lifespan))
+    r.fail(d.line_of("compute.min_lifespan"), "compute.min_lifespan must be a finite number >= 0");
+  r.boolean("compute", "essentials", d.measure_essentials);
   r.boolean("compute", "classical", d.classical);
   if (d.classical && !d.dem)
     r.fail(d.line_of("compute.classical"), "compute.classical needs a [dem] input");

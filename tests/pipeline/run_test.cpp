@@ -607,3 +607,36 @@ TEST(RunReanalyse, GzippedSignalWithUnitsRowIsReadAndItsUnitsKept) {
   const auto msg = error_of(parse(with(dir / "c.h5", dir / "cut.csv.gz")));
   EXPECT_NE(msg.find("cut.csv.gz: corrupt or truncated gzip stream"), std::string::npos) << msg;
 }
+
+// Issue 16, item 4: measures over the points living longer than min_lifespan, with or
+// without the essential classes; the stored diagrams stay whole.
+TEST(RunReanalyse, MinLifespanAndEssentialsFilterTheMeasuresOnly) {
+  const auto dir = scratch_dir();
+  const auto store = (dir / "f.h5").string();
+  run(parse(description(store, "dims = [0, 1]\nmeasures = [\"tp\", \"count\"]\nmin_lifespan = 2.5\nessentials = false\n")));
+  Store s(store, Store::Mode::read);
+  const auto tp0 = s.read<double>("/series/tp0"), n0 = s.read<double>("/series/n0"), n1 = s.read<double>("/series/n1");
+  bool some_dropped = false;
+  for (std::int64_t k = 0; k < 96; k += 7) {
+    const auto dg = read_frame_diagram(s, k);
+    double tp = 0;
+    std::size_t n0k = 0, n1k = 0, all0 = 0;
+    for (const auto& p : dg.points) {
+      all0 += p.dim == 0;
+      if (p.essential || !(p.birth - p.death > 2.5)) continue;
+      if (p.dim == 0) tp += p.birth - p.death, ++n0k;
+      if (p.dim == 1) ++n1k;
+    }
+    EXPECT_DOUBLE_EQ(tp0[static_cast<std::size_t>(k)], tp) << k;
+    EXPECT_EQ(n0[static_cast<std::size_t>(k)], static_cast<double>(n0k)) << k;
+    EXPECT_EQ(n1[static_cast<std::size_t>(k)], static_cast<double>(n1k)) << k;
+    some_dropped |= n0k < all0;
+  }
+  EXPECT_TRUE(some_dropped) << "the filter dropped nothing: the test checks nothing";
+  try {
+    parse(description((dir / "g.h5").string(), "dims = [0]\nmin_lifespan = -1\n"));
+    ADD_FAILURE() << "min_lifespan = -1 accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("compute.min_lifespan must be"), std::string::npos) << e.what();
+  }
+}

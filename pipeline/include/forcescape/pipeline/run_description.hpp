@@ -73,6 +73,11 @@ struct RunDescription {
   bool tp = true, counts = true, mean_lifespan = false;
   std::vector<double> bands;                 // birth-band edges (× band_ref); empty = off
   double band_ref = 1;
+  // The measures (TP, counts, mean lifespan, bands) over the points that live longer
+  // than min_lifespan only, and with or without the essential classes. The stored
+  // diagrams are always whole. (On real frames most dim-0 points live one grey level.)
+  double min_lifespan = 0;
+  bool measure_essentials = true;
   bool classical = false;                    // DEM classical measures
   std::vector<int> w2_dims;                  // W_q to the frame w2_stride earlier
   int w2_stride = 1;
