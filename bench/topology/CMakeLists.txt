@@ -14,3 +14,9 @@ target_include_directories(bench_topology SYSTEM PRIVATE ${GUDHI_BENCH_INCLUDE_D
 target_include_directories(bench_topology PRIVATE ${PROJECT_SOURCE_DIR}/tests/topology)
 target_link_libraries(bench_topology PRIVATE forcescape_topology forcescape_synthetic
   forcescape_imaging forcescape_io Boost::headers forcescape_warnings)
+
+# Dense and sparse graphs against the Debian ripser binary (issue 13, item 5): run by
+# hand, command and table in docs/benchmarks-topology.md.
+add_executable(bench_dense bench_dense.cpp)
+target_link_libraries(bench_dense PRIVATE forcescape_topology forcescape_synthetic forcescape_io
+  forcescape_warnings)

@@ -1,6 +1,8 @@
 // The resource budget (budget.hpp).
 #include "forcescape/io/budget.hpp"
 
+#include "forcescape/topology/flag_persistence.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -112,32 +114,47 @@ double estimate_cubical_bytes(std::uint64_t pixels, bool dim1) {
 
 FlagBounds flag_bounds(const topology::WeightedGraph& g) {
   FlagBounds b;
+  b.edges = static_cast<double>(g.edges.size());
+  // Degrees by counting when the ids are small and non-negative (particle ids: O(edges),
+  // no sort; this ran for 30% of a 50,000-disk `diagram graph`), else by sorting.
+  std::int64_t lo = 0, hi = -1;
+  for (const auto& e : g.edges) lo = std::min({lo, e.u, e.v}), hi = std::max({hi, e.u, e.v});
+  const auto add = [&](double du, double dv) {
+    const double m = std::min(du, dv) - 1.0;
+    if (m > 0) b.triangles += m / 3, b.tetrahedra += m * (m - 1) / 12;
+  };
+  if (lo >= 0 && hi < static_cast<std::int64_t>(4 * g.edges.size() + 1024)) {
+    std::vector<std::uint32_t> deg(static_cast<std::size_t>(hi + 1), 0);
+    for (const auto& e : g.edges) ++deg[static_cast<std::size_t>(e.u)], ++deg[static_cast<std::size_t>(e.v)];
+    for (std::uint32_t d : deg) b.vertices += d > 0;
+    for (const auto& e : g.edges) add(deg[static_cast<std::size_t>(e.u)], deg[static_cast<std::size_t>(e.v)]);
+    return b;
+  }
   std::vector<std::int64_t> ids;
   ids.reserve(2 * g.edges.size());
   for (const auto& e : g.edges) ids.push_back(e.u), ids.push_back(e.v);
   std::sort(ids.begin(), ids.end());
-  std::vector<std::int64_t> uniq = ids;
-  uniq.erase(std::unique(uniq.begin(), uniq.end()), uniq.end());
   const auto degree = [&](std::int64_t id) {
     return static_cast<double>(std::upper_bound(ids.begin(), ids.end(), id) -
                                std::lower_bound(ids.begin(), ids.end(), id));
   };
-  b.vertices = static_cast<double>(uniq.size());
-  b.edges = static_cast<double>(g.edges.size());
-  for (const auto& e : g.edges) {
-    const double m = std::min(degree(e.u), degree(e.v)) - 1.0;
-    if (m > 0) b.triangles += m / 3, b.tetrahedra += m * (m - 1) / 12;
-  }
+  for (std::size_t i = 0; i < ids.size(); ++i) b.vertices += i == 0 || ids[i] != ids[i - 1];
+  for (const auto& e : g.edges) add(degree(e.u), degree(e.v));
   return b;
 }
 
 double estimate_flag_bytes(const FlagBounds& b, int max_dim) {
   // Simplices the engine keeps: vertices and edges always, triangles for dim >= 1 (the
-  // deaths of 1-cycles), tetrahedra for dim 2.
+  // deaths of 1-cycles), tetrahedra for dim 2. A dense graph up to dim 1 goes through
+  // the cohomology path (flag_persistence.hpp), which keeps no triangle: its edge
+  // buffers, two neighbour lists and at most 128 bytes an edge of rank matrix.
+  // (Under a few dozen vertices the triangle bound can be the smaller: the smaller.)
   double simplices = b.vertices + b.edges;
+  const double cohomology = simplices * 64.0 + b.edges * 192.0 + 16.0 * 1024 * 1024;
   if (max_dim >= 1) simplices += b.triangles;
   if (max_dim >= 2) simplices += b.tetrahedra;
-  return simplices * 64.0 + 16.0 * 1024 * 1024;
+  const double boundary = simplices * 64.0 + 16.0 * 1024 * 1024;
+  return max_dim == 1 && topology::flag_is_dense(b.edges, b.vertices) ? std::min(cohomology, boundary) : boundary;
 }
 
 void check_flag_budget(const std::string& file, const topology::WeightedGraph& g, int max_dim) {

@@ -26,6 +26,8 @@
 //      compress": rows of negative simplices never carry a pivot). The triangles of r
 //      are reduced before its tetrahedra, so their signs are known when needed.
 //      Reduced columns live in one pool indexed by their pivot row (no per-column heap).
+//   3'. dense graphs without dim 2 (flag_is_dense): dim 1 by cohomology instead, with
+//      implicit coboundaries and no triangle list (dim1_by_cohomology, below).
 //   4. unpaired positive simplices are essential (death = floor). Points come out per
 //      dim in (birth rank, death rank) order, which is the canonical order up to equal
 //      weights; runs of equal birth values are then sorted (no full sort).
@@ -34,6 +36,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -125,6 +128,15 @@ struct Nbr {
   Rank r;           // rank of the edge to it
 };
 
+// A walk along one edge's coboundary in key order (dim1_by_cohomology).
+struct Cursor {
+  std::uint64_t key;  // current entry
+  Rank f;             // the edge whose coboundary this walks
+  std::uint32_t i, j; // phase 0: positions in the id-sorted lists of f's ends;
+                      // phase 1: positions in their rank-sorted lists
+  std::uint32_t phase;
+};
+
 // Everything a computation allocates, kept per thread so that a series of frames (or
 // benchmark repetitions) reuses the memory instead of faulting it in again.
 struct Workspace {
@@ -164,6 +176,18 @@ struct Workspace {
   Buf<Mark> mark, amark;
   Buf<Rank> death0;
   Buf<std::pair<Rank, Rank>> raw;
+  // dim 1 by cohomology (dense graphs)
+  Buf<Rank> rank_ab;                 // (a, b) position -> rank (kNone below the floor)
+  Buf<std::uint32_t> cstart;         // CSR by neighbour id: vertex -> first entry
+  Buf<Nbr> cadj;                     // neighbours ascending by id, with the edge's rank
+  Buf<std::uint32_t> min_apex;       // edge rank -> smallest apex of its own triangles
+  Buf<Rank> rank_mat;                // n x n edge ranks (small n only)
+  Buf<Rank> vwork;                   // working reduction column (edge ranks)
+  Buf<Cursor> cursors, same;         // working coboundary: a heap of cursors
+  Buf<Rank> vpool;                   // stored reduction columns
+  Buf<std::uint64_t> pkey;           // pivot table: triangle key (kNoKey: empty)
+  Buf<std::uint32_t> pval;           // pivot table: column's offset in vpool
+  Buf<std::uint32_t> plen;           // pivot table: column's length
 };
 
 Workspace& workspace() {
@@ -285,6 +309,268 @@ Rank reduce_column(Workspace& ws, V& col, V& len) {
     add_column(work, ws.pool.data() + col[low], len[low], ws.tmp);
   }
   return kNone;
+}
+
+// ---- dim 1 by cohomology, for dense graphs ----
+// Why: on a dense graph the triangles outnumber the edges by a factor of the degree and
+// the boundary columns fill in (K200: 16.6 s), while the coboundaries of the few edges
+// that are not paired at once reduce in a handful of steps (the duality of de Silva,
+// Morozov and Vejdemo-Johansson: same pairs; ideas of Bauer's Ripser, written anew).
+// A triangle is never stored: its key is (rank of its last edge) * n + apex (the vertex
+// off that edge), which is its position in the filtration order (last edge, apex) that
+// the boundary pass uses too. The columns are the positive edges (negative ones are
+// cleared by dim 0), latest first. The smallest coboundary entry of an edge r is its
+// own triangle with the smallest apex if it has one: an apparent pair of zero
+// persistence, no work, and recognised from the triangle alone (min_apex[last] ==
+// apex), so it needs no table. The other edges (those closing a cycle that bounds no
+// triangle yet) are reduced; a column whose pivot is free on arrival is an emergent
+// pair. Only the reduction matrix is kept (which edges were added), and a coboundary is
+// never listed: each added edge is a cursor that yields its cofacets in key order
+// (below), the working column a heap of cursors, so only the entries up to the pivot
+// are ever generated.
+
+void dim1_by_cohomology(Workspace& ws, std::size_t n_vert, const Rec* ab, std::size_t m_all, std::size_t m,
+                        const std::uint32_t* ra, const std::uint32_t* rb, const std::uint8_t* negative) {
+  // kept edges' ranks in (a, b) order; neighbour lists by id (ascending by construction:
+  // (a, b) order gives a's smaller neighbours before its larger ones) and by rank
+  auto& rank_ab = ws.rank_ab;
+  rank_ab.assign(m_all, kNone);
+  for (Rank r = 0; r < m; ++r) rank_ab[ws.val[r]] = r;
+  auto& st = ws.cstart;
+  st.assign(n_vert + 1, 0);
+  for (Rank r = 0; r < m; ++r) {
+    ++st[ra[r] + 1];
+    ++st[rb[r] + 1];
+  }
+  for (std::size_t v = 0; v < n_vert; ++v) st[v + 1] += st[v];
+  auto& fill = ws.count;
+  fill.assign(st.begin(), st.end() - 1);
+  fit(ws.cadj, 2 * m);
+  Nbr* adj = ws.cadj.data();
+  for (std::size_t i = 0; i < m_all; ++i) {
+    const Rank r = rank_ab[i];
+    if (r == kNone) continue;
+    adj[fill[ab[i].a]++] = {ab[i].b, r};
+    adj[fill[ab[i].b]++] = {ab[i].a, r};
+  }
+  fill.assign(st.begin(), st.end() - 1);
+  fit(ws.adj, 2 * m);
+  Nbr* radj = ws.adj.data();
+  for (Rank r = 0; r < m; ++r) {
+    radj[fill[ra[r]]++] = {rb[r], r};
+    radj[fill[rb[r]]++] = {ra[r], r};
+  }
+  // rank of the edge u-c (kNone if none): a rank matrix when it is small against the
+  // edges (n^2 <= 32 m: at most 128 bytes an edge), else a binary search by id
+  const std::uint64_t n = n_vert;
+  const bool matrix = n * n <= 32 * static_cast<std::uint64_t>(m) + 4096;
+  auto& mat = ws.rank_mat;
+  if (matrix) {
+    mat.assign(n * n, kNone);
+    for (Rank r = 0; r < m; ++r) mat[ra[r] * n + rb[r]] = mat[rb[r] * n + ra[r]] = r;
+  }
+  auto edge_rank = [&](std::uint32_t u, std::uint32_t c) -> Rank {
+    if (matrix) return mat[u * n + c];
+    const Nbr *lo = adj + st[u], *hi = adj + st[u + 1];
+    const Nbr* p = std::lower_bound(lo, hi, c, [](const Nbr& x, std::uint32_t v) { return x.v < v; });
+    return p != hi && p->v == c ? p->r : kNone;
+  };
+  // apparent pairs: the smallest apex among the triangles whose last edge is r
+  auto& min_apex = ws.min_apex;
+  fit(min_apex, m);
+  std::size_t n_cols = 0;
+  for (Rank r = 0; r < m; ++r) {
+    std::uint32_t found = kNone;
+    if (!negative[r]) {
+      const Nbr *p = adj + st[ra[r]], *pe = adj + st[ra[r] + 1];
+      const Nbr *q = adj + st[rb[r]], *qe = adj + st[rb[r] + 1];
+      while (p != pe && q != qe) {
+        if (p->v < q->v) {
+          ++p;
+        } else if (q->v < p->v) {
+          ++q;
+        } else {
+          if (p->r < r && q->r < r) {
+            found = p->v;
+            break;
+          }
+          ++p, ++q;
+        }
+      }
+      n_cols += found == kNone;
+    }
+    min_apex[r] = found;
+  }
+  constexpr std::uint64_t kEnd = ~std::uint64_t{0};
+  // The coboundary of f = (a, b) in key order. Phase 0: its own triangles (both other
+  // edges earlier), key f * n + c by apex c, from the id-sorted lists. Phase 1: the
+  // triangles whose last edge is a-c (rank x > f, with b-c earlier than x: key x n + b)
+  // or b-c (rank y > f, a-c earlier: key y n + a); walking a's and b's rank-sorted
+  // lists from the first rank above f yields them in key order (x != y), each c
+  // accepted from exactly one side.
+  auto next_a = [&](Cursor& k) {  // a's side: first accepted position >= k.i
+    const std::uint32_t a = ra[k.f], b = rb[k.f];
+    for (const std::uint32_t e = st[a + 1]; k.i < e; ++k.i)
+      if (edge_rank(b, radj[k.i].v) < radj[k.i].r) return;
+  };
+  auto next_b = [&](Cursor& k) {
+    const std::uint32_t a = ra[k.f], b = rb[k.f];
+    for (const std::uint32_t e = st[b + 1]; k.j < e; ++k.j)
+      if (edge_rank(a, radj[k.j].v) < radj[k.j].r) return;
+  };
+  auto phase1_key = [&](Cursor& k) {
+    const std::uint32_t a = ra[k.f], b = rb[k.f];
+    const std::uint64_t x = k.i < st[a + 1] ? radj[k.i].r * n + b : kEnd;
+    const std::uint64_t y = k.j < st[b + 1] ? radj[k.j].r * n + a : kEnd;
+    k.key = std::min(x, y);
+  };
+  auto start_phase1 = [&](Cursor& k) {
+    const std::uint32_t a = ra[k.f], b = rb[k.f];
+    auto above = [&](std::uint32_t v) {  // first position in v's rank list with rank > f
+      const Nbr* p = std::upper_bound(radj + st[v], radj + st[v + 1], k.f,
+                                      [](Rank r, const Nbr& x) { return r < x.r; });
+      return static_cast<std::uint32_t>(p - radj);
+    };
+    k.phase = 1;
+    k.i = above(a);
+    k.j = above(b);
+    next_a(k);
+    next_b(k);
+    phase1_key(k);
+  };
+  auto next0 = [&](Cursor& k) {  // phase 0: the next common earlier neighbour from (i, j)
+    const Nbr *p = adj + k.i, *pe = adj + st[ra[k.f] + 1];
+    const Nbr *q = adj + k.j, *qe = adj + st[rb[k.f] + 1];
+    while (p != pe && q != qe) {
+      if (p->v < q->v) {
+        ++p;
+      } else if (q->v < p->v) {
+        ++q;
+      } else {
+        if (p->r < k.f && q->r < k.f) {
+          k.i = static_cast<std::uint32_t>(p - adj);
+          k.j = static_cast<std::uint32_t>(q - adj);
+          k.key = k.f * n + p->v;
+          return;
+        }
+        ++p, ++q;
+      }
+    }
+    start_phase1(k);
+  };
+  auto start = [&](Rank f) {
+    Cursor k{0, f, st[ra[f]], st[rb[f]], 0};
+    if (min_apex[f] == kNone) start_phase1(k);
+    else next0(k);
+    return k;
+  };
+  auto advance = [&](Cursor& k) {
+    if (k.phase == 0) {
+      ++k.i, ++k.j;  // past the common neighbour just yielded
+      next0(k);
+    } else if (k.i < st[ra[k.f] + 1] && k.key == radj[k.i].r * n + rb[k.f]) {
+      ++k.i;
+      next_a(k);
+      phase1_key(k);
+    } else {
+      ++k.j;
+      next_b(k);
+      phase1_key(k);
+    }
+  };
+  // pivot table: triangle key -> stored reduction column (open addressing)
+  constexpr std::uint64_t kNoKey = ~std::uint64_t{0};
+  std::size_t cap = 16;
+  while (cap < 2 * n_cols + 16) cap *= 2;
+  ws.pkey.assign(cap, kNoKey);
+  fit(ws.pval, cap);
+  fit(ws.plen, cap);
+  const std::uint64_t mask = cap - 1;
+  auto slot = [&](std::uint64_t k) {
+    std::uint64_t h = (k * 0x9E3779B97F4A7C15ull) >> 20;
+    while (ws.pkey[h & mask] != k && ws.pkey[h & mask] != kNoKey) ++h;
+    return static_cast<std::size_t>(h & mask);
+  };
+  ws.vpool.clear();
+  auto& heap = ws.cursors;  // the working column: a min-heap of cursors by key
+  auto& same = ws.same;
+  auto& V = ws.vwork;
+  const auto later = [](const Cursor& x, const Cursor& y) { return x.key > y.key; };
+  auto push = [&](const Cursor& k) {
+    if (k.key == kEnd) return;
+    heap.push_back(k);
+    std::push_heap(heap.begin(), heap.end(), later);
+  };
+  // the smallest key held by an odd number of cursors (Z/2), or kNoKey; the cursors
+  // holding smaller keys or an even number of this one are advanced past it, and one
+  // cursor is left on the pivot
+  auto pivot = [&]() {
+    while (!heap.empty()) {
+      const std::uint64_t key = heap.front().key;
+      same.clear();
+      while (!heap.empty() && heap.front().key == key) {
+        std::pop_heap(heap.begin(), heap.end(), later);
+        same.push_back(heap.back());
+        heap.pop_back();
+      }
+      const bool odd = same.size() % 2 == 1;
+      for (std::size_t s = odd ? 1 : 0; s < same.size(); ++s) {
+        advance(same[s]);
+        push(same[s]);
+      }
+      if (odd) {
+        push(same[0]);
+        return key;
+      }
+    }
+    return kNoKey;
+  };
+  for (Rank r = static_cast<Rank>(m); r-- > 0;) {
+    if (negative[r]) continue;
+    if (min_apex[r] != kNone) {  // apparent pair (r, its own triangle): zero persistence
+      ws.len1[r] = 1;
+      ws.death1[r] = r;
+      continue;
+    }
+    heap.clear();
+    push(start(r));
+    V.clear();
+    V.push_back(r);
+    ws.len1[r] = 0;  // essential unless a pivot is found
+    for (std::uint64_t piv; (piv = pivot()) != kNoKey;) {
+      const Rank last = static_cast<Rank>(piv / n);
+      const std::uint32_t apex = static_cast<std::uint32_t>(piv % n);
+      if (apex == min_apex[last]) {  // claimed by the apparent column of edge `last`
+        push(start(last));
+        V.push_back(last);
+        continue;
+      }
+      const std::size_t s = slot(piv);
+      if (ws.pkey[s] == kNoKey) {  // free: (r, piv) is a pair
+        std::sort(V.begin(), V.end());
+        std::size_t o = 0;  // Z/2: pairs cancel
+        for (std::size_t i = 0; i < V.size();) {
+          if (i + 1 < V.size() && V[i] == V[i + 1]) i += 2;
+          else V[o++] = V[i++];
+        }
+        V.resize(o);
+        if (ws.vpool.size() + V.size() >= kNone) throw std::length_error("flag persistence: reduction too large");
+        ws.pkey[s] = piv;
+        ws.pval[s] = static_cast<std::uint32_t>(ws.vpool.size());
+        ws.plen[s] = static_cast<std::uint32_t>(V.size());
+        ws.vpool.insert(ws.vpool.end(), V.begin(), V.end());
+        ws.len1[r] = 1;
+        ws.death1[r] = last;
+        break;
+      }
+      const std::uint32_t off = ws.pval[s], len = ws.plen[s];
+      for (std::uint32_t i = 0; i < len; ++i) {
+        const Rank f = ws.vpool[off + i];
+        push(start(f));
+        V.push_back(f);
+      }
+    }
+  }
 }
 
 }  // namespace
@@ -434,7 +720,36 @@ static Diagram flag_persistence_unreported(const WeightedGraph& g, const FlagOpt
       if (death0[r] != kNoPoint) raw.push_back({r, death0[r]});
   dim_end[0] = raw.size();
 
-  if (opt.dims.has(1) || opt.dims.has(2)) {
+  // Dense graphs, no dim 2: dim 1 by cohomology (see dim1_by_cohomology for why).
+  bool dense = false;
+  if (opt.algorithm == FlagAlgorithm::automatic && opt.dims.has(1) && !opt.dims.has(2)) {
+    std::size_t with_edge = 0;  // vertices that have an edge (ab is in (a, b) order)
+    auto& seen = ws.count;
+    seen.assign(n_vert, 0);
+    for (std::size_t i = 0; i < m_all; ++i) seen[ab[i].a] = seen[ab[i].b] = 1;
+    for (std::size_t v = 0; v < n_vert; ++v) with_edge += seen[v];
+    dense = flag_is_dense(static_cast<double>(m_all), static_cast<double>(with_edge));
+  }
+  const bool cohomology = opt.dims.has(1) && !opt.dims.has(2) &&
+                          (opt.algorithm == FlagAlgorithm::cohomology ||
+                           (opt.algorithm == FlagAlgorithm::automatic && dense));
+  if (cohomology) {
+    ws.len1.assign(m, 0);
+    fit(ws.death1, m);
+    dim1_by_cohomology(ws, n_vert, ab, m_all, m, ra, rb, ws.negative.data());
+    const std::uint8_t* negative = ws.negative.data();
+    for (Rank r = 0; r < m; ++r) {
+      if (negative[r]) continue;
+      if (ws.len1[r] == 0) {
+        if (w[r] > floor) raw.push_back({r, kEssential});
+      } else if (w[r] > w[ws.death1[r]]) {
+        raw.push_back({r, ws.death1[r]});
+      }
+    }
+    dim_end[1] = dim_end[2] = raw.size();
+  } else if (opt.dims.has(1) || opt.dims.has(2)) {
+    // Sparse graphs and every dim 2: the boundary pass (few triangles an edge, and a loop
+    // that never dies costs nothing here, while its coboundary column runs to the end).
     const bool want2 = opt.dims.has(2);
     // ---- adjacency, filled online in rank order: when edge r is reached, the list of
     // each vertex holds exactly its edges earlier than r, ascending by rank.
