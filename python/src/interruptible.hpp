@@ -44,13 +44,11 @@ class Worker {
   // Abandon: the thread finishes its task, then exits and frees this object itself.
   static void abandon(std::unique_ptr<Worker> w) {
     Worker* raw = w.release();
-    {
-      std::lock_guard<std::mutex> lk(raw->m_);
-      raw->quit_ = true;
-      raw->self_delete_ = true;
-    }
-    raw->cv_.notify_all();
-    raw->th_.detach();
+    raw->th_.detach();  // first: once self_delete_ is seen, the thread may delete raw
+    std::lock_guard<std::mutex> lk(raw->m_);
+    raw->quit_ = true;
+    raw->self_delete_ = true;
+    raw->cv_.notify_all();  // under the lock: raw is not touched after the unlock
   }
   // Runs fn on the worker; returns false if a signal arrived first (PyErr is set).
   // Call with the GIL held.

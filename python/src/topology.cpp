@@ -173,6 +173,12 @@ py::tuple cubical(py::array a, std::vector<int> dims, bool superlevel, int conne
   }
   opt.reference_algorithm = reference_algorithm;
 
+  bool swapped = false;
+  if (a.itemsize() > 1 && !a.dtype().attr("isnative").cast<bool>()) {
+    // Big-endian data (e.g. from a FITS or HDF5 file): the engine reads native values.
+    a = a.attr("astype")(a.dtype().attr("newbyteorder")("="));
+    swapped = true;
+  }
   const char kind = a.dtype().kind();
   const auto item = a.itemsize();
   enum { U8, U16, F32, F64 } type;
@@ -207,7 +213,7 @@ py::tuple cubical(py::array a, std::vector<int> dims, bool superlevel, int conne
   if (std::isnan(floor)) throw py::value_error("floor is NaN");
   if (std::isinf(floor)) throw py::value_error("floor must be finite (values below it never enter; use the data's minimum for the full filtration)");
 
-  bool copied = !superlevel;
+  bool copied = !superlevel || swapped;
   Layout L;
   if (!zero_copy_layout(a, L)) {
     if (!allow_copy)
@@ -219,7 +225,8 @@ py::tuple cubical(py::array a, std::vector<int> dims, bool superlevel, int conne
     copied = true;
     zero_copy_layout(a, L);
   } else if (!allow_copy && copied) {
-    throw py::value_error("copy=False: superlevel=False needs a reflected copy of the array");
+    throw py::value_error(swapped ? "copy=False: the array is not in native byte order (a copy converts it)"
+                                  : "copy=False: superlevel=False needs a reflected copy of the array");
   }
 
   if (!superlevel && floor == std::numeric_limits<double>::lowest()) {

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import forcescape as fs
-from conftest import gudhi_cubical, multiset
+from conftest import gudhi_cubical, multiset, need_module
 
 DTYPES = [np.uint8, np.uint16, np.float32, np.float64]
 
@@ -162,7 +162,7 @@ def test_measures():
         assert b0 == int(np.sum((d.in_dim(0)[:, 1] < theta) & (theta <= d.in_dim(0)[:, 0])))
         assert b1 == d.betti(theta, dim=1)
     # Betti numbers at theta = the components / holes of the superlevel set {a >= theta}
-    cv2 = pytest.importorskip("cv2")
+    cv2 = need_module("cv2", "python3-opencv")
     for theta in (60, 128, 200):
         n, _ = cv2.connectedComponents((a >= theta).astype(np.uint8), connectivity=8)
         assert d.betti(theta, dim=0) == n - 1
@@ -178,3 +178,19 @@ def test_threads_do_not_change_the_result():
     d2 = fs.cubical_persistence(a, threads=2)
     for name in ("dim", "birth", "death", "essential", "birth_cell", "death_cell"):
         np.testing.assert_array_equal(getattr(d1, name), getattr(d2, name))
+
+
+def test_byte_order_and_sublevel_ceiling(gudhi):
+    rng = np.random.default_rng(12)
+    a = rng.random((30, 20))
+    big = a.astype(">f8")
+    d = fs.cubical_persistence(big, floor=0.0)
+    assert d.copied
+    np.testing.assert_array_equal(d.birth, fs.cubical_persistence(a, floor=0.0).birth)
+    with pytest.raises(ValueError, match="byte order"):
+        fs.cubical_persistence(big, copy=False)
+    u = rng.integers(0, 1000, (25, 25)).astype(">u2")
+    assert multiset(fs.cubical_persistence(u).persistence()) == multiset(gudhi_cubical(gudhi, u.astype(np.uint16)).persistence())
+    # sublevel with a ceiling: values above it never enter, essential features die at it
+    s = fs.cubical_persistence(a, superlevel=False, floor=0.5)
+    assert s.floor == 0.5 and (s.birth < 0.5).all() and (s.death[s.essential] == 0.5).all()

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import forcescape as fs
-from conftest import multiset
+from conftest import multiset, need_module
 
 
 def random_graph(rng, n=40, p=0.25, ties=False):
@@ -70,8 +70,7 @@ def diagram_pair(rng, n, m):
 @pytest.mark.parametrize("q", [1, 2, 3.5])
 @pytest.mark.parametrize("seed", range(5))
 def test_wasserstein_equals_pot(gudhi, q, seed):
-    need = pytest.importorskip  # POT is imported by gudhi.wasserstein
-    wmod = need("gudhi.wasserstein")
+    wmod = need_module("gudhi.wasserstein", "python3-gudhi + python3-pot")
     rng = np.random.default_rng(seed)
     a, b = diagram_pair(rng, 30 + seed * 20, 25 + seed * 15)
     want = wmod.wasserstein_distance(a[:, ::-1], b[:, ::-1], order=q, internal_p=np.inf)  # GUDHI: birth <= death
@@ -92,7 +91,7 @@ def test_bottleneck_equals_gudhi(gudhi, seed):
 
 
 def test_distances_of_engine_diagrams(gudhi):
-    wmod = pytest.importorskip("gudhi.wasserstein")
+    wmod = need_module("gudhi.wasserstein", "python3-gudhi + python3-pot")
     rng = np.random.default_rng(9)
     f1 = rng.integers(0, 256, (64, 64), dtype=np.uint8)
     f2 = np.clip(f1.astype(int) + rng.integers(-10, 11, f1.shape), 0, 255).astype(np.uint8)
