@@ -17,14 +17,23 @@ def _series(x, name):
     return a
 
 
-def xcorr(x, y, max_lag, method="auto", nan="refuse", level=0.95, rate=None):
+def xcorr(x, y, max_lag, method="auto", nan="refuse", level=0.95, rate=None, surrogates=0,
+          surrogate="phase", block=0, seed=1):
     """Lag cross-correlation r_xy(k), k = -max_lag..max_lag, exactly R's ccf(x, y):
     a peak at k > 0 means y leads x by k samples. nan="skip" skips missing values as R's
     na.action = na.pass. rate (Hz) adds lag_seconds.
 
     Returns a namespace with lag, r (arrays), n, peak_lag, peak_r, white_band (the
-    white-noise band at `level`), white_band_all_lags (Bonferroni over all lags), method."""
-    d = _core.xcorr(_series(x, "x"), _series(y, "y"), int(max_lag), str(method), str(nan), float(level))
+    white-noise band at `level`), white_band_all_lags (Bonferroni over all lags), method.
+
+    surrogates=M > 0 adds the honest test for autocorrelated signals (slider force, TP):
+    surrogate_p (M surrogates of y, "phase" randomised or "block" shuffled with blocks of
+    `block` samples, keep y's autocorrelation) and surrogate_band (the `level` quantile of
+    their max |r|)."""
+    if int(surrogates) < 0:
+        raise ValueError("surrogates must be >= 0")
+    d = _core.xcorr(_series(x, "x"), _series(y, "y"), int(max_lag), str(method), str(nan), float(level),
+                    int(surrogates), str(surrogate), int(block), int(seed))
     if rate is not None:
         d["lag_seconds"] = d["lag"] / float(rate)
         d["peak_lag_seconds"] = d["peak_lag"] / float(rate)

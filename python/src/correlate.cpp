@@ -7,6 +7,7 @@
 #include "forcescape/correlate/moving_correlation.hpp"
 #include "forcescape/correlate/predictive_power.hpp"
 #include "forcescape/correlate/slip_events.hpp"
+#include "forcescape/correlate/surrogates.hpp"
 
 namespace forcescape::python {
 namespace {
@@ -34,7 +35,8 @@ std::vector<cr::EventSpan> spans(py::object starts, py::object ends) {
 }
 
 py::dict xcorr(py::object x, py::object y, std::ptrdiff_t max_lag, const std::string& method,
-               const std::string& nan, double level) {
+               const std::string& nan, double level, std::size_t surrogates, const std::string& kind,
+               std::size_t block, std::uint64_t seed) {
   auto xs = vec(x), ys = vec(y);
   cr::LagCorrelationOptions o;
   if (max_lag < 0) throw py::value_error("max_lag must be >= 0");
@@ -65,6 +67,24 @@ py::dict xcorr(py::object x, py::object y, std::ptrdiff_t max_lag, const std::st
   out["method"] = c.method_used == cr::CorrelationMethod::fft ? "fft" : "direct";
   out["lag"] = to_numpy(std::move(lags));
   out["r"] = to_numpy(std::move(c.r));
+  if (surrogates > 0) {
+    cr::SurrogateOptions so;
+    if (kind == "phase") so.kind = cr::SurrogateKind::phase;
+    else if (kind == "block") so.kind = cr::SurrogateKind::block;
+    else throw py::value_error("surrogate must be 'phase' or 'block', got '" + kind + "'");
+    so.count = surrogates;
+    so.block = block;
+    so.seed = seed;
+    so.level = level;
+    cr::SurrogateTest t;
+    {
+      py::gil_scoped_release release;
+      t = cr::surrogate_test(xs, ys, o, so);
+    }
+    out["surrogate_p"] = t.p_value;
+    out["surrogate_band"] = t.band;
+    out["surrogates"] = t.count;
+  }
   return out;
 }
 

@@ -120,6 +120,13 @@ def test_xcorr_is_rs_ccf_and_finds_the_delay():
     assert c.white_band == pytest.approx(1.959963984540054 / np.sqrt(len(x)))
     with pytest.raises(ValueError, match="method"):
         fs.xcorr(x, y, 5, method="magic")
+    s = fs.xcorr(x, y, 60, surrogates=19, surrogate="block", block=50)
+    assert s.surrogates == 19 and s.surrogate_p == pytest.approx(1 / 20)  # the planted delay is real
+    rng2 = np.random.default_rng(5)
+    indep = fs.xcorr(x, np.cumsum(rng2.standard_normal(len(x))), 60, surrogates=19)
+    assert indep.surrogate_p > 1 / 20 and indep.surrogate_band > 0
+    with pytest.raises(ValueError, match="surrogate must be"):
+        fs.xcorr(x, y, 5, surrogates=3, surrogate="magic")
     with pytest.raises(ValueError):
         fs.xcorr(x, y[:-1], 5)
     xn = x.copy()
