@@ -20,6 +20,16 @@ class DemFrame(SimpleNamespace):
         the contact arrays each edge comes from."""
         return self._net.graph(str(weight), bool(exclude_walls), float(cutoff))
 
+    def measures(self, mu=0.0, rattler_contacts=2, density=1.0, kn=0.0, hertz=False,
+                 gravity=(0.0, 0.0, 0.0)):
+        """The classical DEM measures of this frame (docs/dem.md), as a dict: n_particles,
+        n_contacts, mean_fn, mean_ft, mean_ft_over_fn, coordination (2M/N), n_rattlers
+        (fewer than `rattler_contacts` contacts), c_star, sliding_fraction and mobile_ratio
+        (with a friction coefficient mu > 0), kinetic / potential / elastic (kn > 0) energies,
+        the contact stress tensor (xx yy zz xy xz yz) and pressure, volume_fraction, speeds."""
+        return self._net.measures(float(mu), int(rattler_contacts), float(density), float(kn),
+                                  bool(hertz), [float(g) for g in gravity])
+
 
 def read_dem(atoms, contacts=None, columns="id1=1,id2=2,fn=3", wall_types="", wall_ids="",
              dimension=0, skip_unmatched=False, keep_columns=(), progress=None):

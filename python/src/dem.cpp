@@ -2,6 +2,7 @@
 #include <memory>
 
 #include "common.hpp"
+#include "forcescape/dem/classical_measures.hpp"
 #include "forcescape/dem/column_map.hpp"
 #include "forcescape/dem/graph_view.hpp"
 #include "forcescape/dem/lammps_import.hpp"
@@ -94,12 +95,55 @@ py::tuple graph(const dem::ContactNetwork& net, const std::string& weight, bool 
                         to_numpy(std::move(idx)));
 }
 
+py::dict measures(const dem::ContactNetwork& net, double mu, int rattler_contacts, double density, double kn,
+                  bool hertz, std::array<double, 3> gravity) {
+  if (!(mu >= 0)) throw py::value_error("mu must be >= 0 (0: sliding not defined)");
+  if (rattler_contacts < 1) throw py::value_error("rattler_contacts must be >= 1");
+  if (!(density > 0)) throw py::value_error("density must be > 0");
+  if (!(kn >= 0)) throw py::value_error("kn must be >= 0 (0: no elastic energy)");
+  dem::MeasureOptions o;
+  o.mu = mu;
+  o.rattler_contacts = rattler_contacts;
+  o.density = density;
+  o.kn = kn;
+  o.hertz = hertz;
+  o.gravity = {gravity[0], gravity[1], gravity[2]};
+  const auto m = dem::static_measures(net, o);
+  py::dict d;
+  d["n_particles"] = m.n_particles;
+  d["n_contacts"] = m.n_contacts;
+  d["n_wall_contacts"] = m.n_wall_contacts;
+  d["mean_fn"] = m.mean_fn;
+  d["mean_ft"] = m.mean_ft;
+  d["mean_ft_over_fn"] = m.mean_ft_over_fn;
+  d["median_ft_over_fn"] = m.median_ft_over_fn;
+  d["n_tensile"] = m.n_tensile;
+  d["sliding_fraction"] = m.sliding_fraction;
+  d["mobile_ratio"] = m.mobile_ratio;
+  d["coordination"] = m.coordination;
+  d["z_grains"] = m.z_grains;
+  d["n_rattlers"] = m.n_rattlers;
+  d["c_star"] = m.c_star;
+  d["ke_trans"] = m.ke_trans;
+  d["ke_rot"] = m.ke_rot;
+  d["pe_grav"] = m.pe_grav;
+  d["pe_elastic"] = m.pe_elastic;
+  d["stress"] = py::make_tuple(m.stress[0], m.stress[1], m.stress[2], m.stress[3], m.stress[4], m.stress[5]);
+  d["pressure"] = m.pressure;
+  d["pressure_kinetic"] = m.pressure_kinetic;
+  d["volume_fraction"] = m.volume_fraction;
+  d["speed_mean"] = m.speed_mean;
+  d["speed_std"] = m.speed_std;
+  return d;
+}
+
 }  // namespace
 
 void bind_dem(py::module_& m) {
   py::class_<dem::ContactNetwork>(m, "ContactNetwork")
       .def("as_dict", &frame_dict)
-      .def("graph", &graph, py::arg("weight"), py::arg("exclude_walls"), py::arg("cutoff"));
+      .def("graph", &graph, py::arg("weight"), py::arg("exclude_walls"), py::arg("cutoff"))
+      .def("measures", &measures);
   py::class_<Reader>(m, "DumpPairReader")
       .def(py::init([](const std::string& atoms, const std::string& contacts, const std::string& columns,
                        const std::string& wall_types, const std::string& wall_ids, int dimension,

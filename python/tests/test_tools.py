@@ -204,6 +204,18 @@ def test_dem_frames_and_persistence():
     ref = fs.flag_persistence(u, v, w)
     np.testing.assert_array_equal(d.birth, ref.birth)
     np.testing.assert_array_equal(first.fn[d.birth_cell], d.birth)
+    import csv
+    with open(folder / "A_mu0_measures_ref.csv") as f:
+        ref_rows = {int(r["timestep"]): r for r in csv.DictReader(f)}
+    m = first.measures()
+    r = ref_rows[first.timestep]
+    assert m["n_particles"] == int(r["n_particles"]) and m["n_contacts"] == int(r["n_contacts"])
+    assert m["mean_fn"] == pytest.approx(float(r["mean_fn"]), rel=1e-8)
+    assert m["coordination"] == pytest.approx(float(r["coordination"]), rel=1e-12)
+    assert m["n_rattlers"] == int(r["n_rattlers_lt2"])
+    assert first.measures(rattler_contacts=4)["n_rattlers"] == int(r["n_rattlers_lt4"])
+    with pytest.raises(ValueError, match="mu"):
+        first.measures(mu=-1)
     rest = list(frames)
     assert all(f.timestep > first.timestep for f in rest)
     with pytest.raises(fs.InputError):
