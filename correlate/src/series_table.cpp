@@ -16,6 +16,7 @@
 #include "forcescape/common/split.hpp"
 #include "forcescape/io/budget.hpp"
 #include "forcescape/io/error.hpp"
+#include "forcescape/io/inputs.hpp"
 
 namespace forcescape::correlate {
 
@@ -108,6 +109,7 @@ namespace {
 std::unique_ptr<std::istream> open_table(const std::string& path) {
   auto file = std::make_unique<std::ifstream>(path, std::ios::binary);
   if (!*file) throw InputError(path + ": cannot open file");
+  io::note_input(path);
   unsigned char magic[2] = {0, 0};
   file->read(reinterpret_cast<char*>(magic), 2);
   if (file->gcount() < 2 || magic[0] != 0x1f || magic[1] != 0x8b) {

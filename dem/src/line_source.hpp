@@ -13,6 +13,7 @@
 
 #include "forcescape/io/budget.hpp"
 #include "forcescape/io/error.hpp"
+#include "forcescape/io/inputs.hpp"
 
 namespace forcescape::dem {
 
@@ -20,6 +21,7 @@ class LineSource {
  public:
   explicit LineSource(const std::string& path) : path_(path) {
     gz_ = gzopen(path.c_str(), "rb");
+    if (gz_) io::note_input(path);
     if (!gz_) throw io::InputError::at(path, "cannot open file");
     gzbuffer(gz_, 1 << 18);
     buf_.resize(1 << 20);

@@ -14,6 +14,7 @@
 
 #include "codecs.hpp"
 #include "forcescape/io/error.hpp"
+#include "forcescape/io/inputs.hpp"
 #include "forcescape/io/output_file.hpp"
 #include "mat_convert.hpp"
 #include "png_fast.hpp"
@@ -100,6 +101,7 @@ std::vector<std::uint8_t> read_bytes(const std::string& path) {
   if (std::filesystem::is_directory(path, ec))
     throw io::InputError::at(path, "is a directory, not an image");
   std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f) io::note_input(path);
   if (!f) throw io::InputError::at(path, "cannot open: " + std::string(std::strerror(errno)));
   // Sized from the file's size and read in place (a 2.5 MB frame grown in 64 KB inserts
   // cost its reallocations' copies and page faults); one more small read sees the end.

@@ -1,4 +1,5 @@
 #include "forcescape/io/csv.hpp"
+#include "forcescape/io/inputs.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -92,6 +93,7 @@ template <class Buf>
 std::size_t read_all(const std::string& path, Buf& buf) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw InputError::at(path, "cannot open file");
+  note_input(path);
   struct Closer {
     int fd;
     ~Closer() { ::close(fd); }

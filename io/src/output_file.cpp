@@ -1,6 +1,8 @@
 // Outputs written aside and renamed, every write checked (output_file.hpp).
 #include "forcescape/io/output_file.hpp"
 
+#include "forcescape/io/inputs.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -110,6 +112,9 @@ OutputFile::OutputFile(std::string path) : path_(std::move(path)), buf_(std::mak
       if (!ec) b.target = real.string();
     }
     const bool exists = ::stat(b.target.c_str(), &st) == 0;
+    if (exists)
+      if (auto in = noted_input(b.target))
+        throw OutputError(path_ + ": is an input of this command (" + *in + "); choose another output path");
     if (exists && !S_ISREG(st.st_mode)) {  // a device, a FIFO (a folder: EISDIR)
       b.fd = ::open(b.target.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
       if (b.fd < 0) throw OutputError::at(path_, "cannot open for writing", errno);
@@ -144,6 +149,10 @@ void OutputFile::write(std::string_view bytes) { stream_->write(bytes.data(), st
 void OutputFile::commit() {
   Buf& b = *buf_;
   if (b.fd < 0) return;  // committed already
+  // Checked here, not only when opened: a streamed command reads its inputs while it writes.
+  if (!b.temp.empty())
+    if (auto in = noted_input(b.target))
+      throw OutputError(path_ + ": is an input of this command (" + *in + "); choose another output path");
   b.drain();
   // fsync before the rename: after a power cut the name holds either the old or the
   // whole new content, never a file whose blocks were not written yet.
