@@ -26,7 +26,11 @@ NICE=(nice -n "${SANITIZE_NICE:-0}")
 # Left out: oracle-speed comparisons only (timing of our code against GUDHI/Hera under
 # ASan measures the sanitizer, not us). Every reader, engine, DEM, pipeline and CLI
 # test runs.
-EXCLUDE="${SANITIZE_EXCLUDE:-LargeConsecutiveFramesCertifiedAndFast}"
+# Left out: the 10^4-point distance test (minutes under ASan), and the tests that cap the
+# address space (RLIMIT_AS / ulimit -v) to provoke out-of-memory: ASan reserves terabytes of
+# shadow memory at start, so under a cap it cannot even start (every report of the first
+# run at 062fd18 was of that kind).
+EXCLUDE="${SANITIZE_EXCLUDE:-LargeConsecutiveFramesCertifiedAndFast|^OutOfMemory\.|^cli_hostile_inputs\$}"
 
 # Compiler: clang (the fuzzers' compiler too) when there is one. GCC's -fsanitize=null
 # (part of undefined) implies -fno-delete-null-pointer-checks, under which a function's
