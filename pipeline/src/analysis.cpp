@@ -6,6 +6,8 @@
 
 #include "forcescape/correlate/epoch_average.hpp"
 #include "forcescape/correlate/lag_correlation.hpp"
+#include "forcescape/correlate/moving_correlation.hpp"
+#include "forcescape/correlate/predictive_power.hpp"
 #include "forcescape/correlate/slip_events.hpp"
 #include "forcescape/correlate/surrogates.hpp"
 #include "forcescape/io/error.hpp"
@@ -98,6 +100,26 @@ void correlations(Store& s, const RunDescription& d, const Plan& p) {
     s.set_attr(g, "peak_r", peak.r);
     s.set_attr(g, "white_band", correlate::white_noise_band(r.n));
     s.set_attr(g, "white_band_all_lags", correlate::white_noise_band_all_lags(r.n, r.max_lag));
+    if (d.window > 0) {  // the thesis' moving-window correlation, on the same (differenced) series
+      correlate::MovingWindowOptions mo;
+      mo.window = static_cast<std::size_t>(d.window);
+      mo.step = static_cast<std::size_t>(d.window_step);
+      mo.lag = d.window_lag;
+      std::vector<std::int64_t> centre;
+      std::vector<double> centre_s, wr;
+      for (const auto& w : correlate::moving_correlation(xs, ys, mo)) {
+        const auto frame = static_cast<std::int64_t>(w.center + start) + d.difference;
+        centre.push_back(frame);
+        centre_s.push_back(p.times[static_cast<std::size_t>(frame)]);
+        wr.push_back(w.r);
+      }
+      s.write<std::int64_t>(g + "/window/centre", centre);
+      s.write<double>(g + "/window/centre_time", centre_s);
+      s.write<double>(g + "/window/r", wr);
+      s.set_attr(g + "/window", "window", std::int64_t{d.window});
+      s.set_attr(g + "/window", "step", std::int64_t{d.window_step});
+      s.set_attr(g + "/window", "lag", std::int64_t{d.window_lag});
+    }
     if (d.surrogates > 0 && !gaps) {
       correlate::SurrogateOptions so;
       so.count = static_cast<std::size_t>(d.surrogates);
@@ -165,6 +187,36 @@ void events(Store& s, const RunDescription& d, const Plan& p) {
     s.write<double>(g + "/sem", avg.sem);
     s.set_attr(g, "used", static_cast<std::int64_t>(avg.events_used));
     s.set_attr(g, "excluded", static_cast<std::int64_t>(avg.excluded.size()));
+  }
+  // Predictive power: how well each measure announces the slip to come (ROC AUC over the
+  // stick frames, label = a slip starts within the horizon; DeLong's interval, and the
+  // block bootstrap's when asked, which is the honest one for autocorrelated series).
+  for (const auto& name : d.predict_series) {
+    auto series = read_series(s, name);
+    correlate::PredictionOptions po;
+    po.horizon = static_cast<std::size_t>(d.predict_horizon);
+    po.bootstrap = static_cast<std::size_t>(d.predict_bootstrap);
+    po.seed = d.seed;
+    const std::string g = "/events/predict/" + name;
+    s.create_group(g);
+    try {
+      const auto r = correlate::slip_predictive_power(series, spans, po);
+      s.set_attr(g, "auc", r.roc.auc);
+      s.set_attr(g, "std_error", r.roc.std_error);
+      s.set_attr(g, "ci_low", r.roc.ci_low);
+      s.set_attr(g, "ci_high", r.roc.ci_high);
+      s.set_attr(g, "positives", static_cast<std::int64_t>(r.roc.positives));
+      s.set_attr(g, "negatives", static_cast<std::int64_t>(r.roc.negatives));
+      s.set_attr(g, "samples", static_cast<std::int64_t>(r.samples));
+      if (d.predict_bootstrap > 0) {
+        s.set_attr(g, "boot_low", r.boot_low);
+        s.set_attr(g, "boot_high", r.boot_high);
+      }
+    } catch (const io::InputError& e) {  // e.g. no slip, or no stick frame: said, kept, not fatal
+      io::log_warn((d.file.empty() ? "" : d.file + ": ") + "events.predict " + name + ": " + e.what());
+      s.set_attr(g, "error", std::string(e.what()));
+    }
+    s.set_attr(g, "horizon", std::int64_t{d.predict_horizon});
   }
 }
 

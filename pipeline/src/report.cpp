@@ -323,6 +323,25 @@ std::string correlation_section(const Store& s) {
     p.refs.push_back({s.attr_double(g, "peak_lag_seconds"), true, "#2ca02c", true, "peak"});
     p.refs.push_back({0, false, "#444", false, ""});
     plots += card(render_svg(p));
+    if (s.exists(g + "/window/r")) {  // the moving-window correlation over the record
+      Plot w;
+      w.id = "mw-" + name;
+      w.width = 600;
+      w.height = 220;
+      w.title = "moving r(" + dop + s.attr_string(g, "x") + ", " + dop + s.attr_string(g, "y") + "), window " +
+                std::to_string(s.attr_int(g + "/window", "window")) + " frames, lag " +
+                std::to_string(s.attr_int(g + "/window", "lag"));
+      w.xlabel = "window centre (s)";
+      w.ylabel = "r";
+      PlotLine m;
+      m.x = s.read<double>(g + "/window/centre_time");
+      m.y = s.read<double>(g + "/window/r");
+      m.color = "#9467bd";
+      m.width = 1.3;
+      w.lines.push_back(m);
+      w.refs.push_back({0, false, "#444", false, ""});
+      plots += card(render_svg(w));
+    }
   }
   table += "</table>\n";
   return "<h2>Cross-correlation against lag</h2>\n" + table + "<div class='row'>\n" + plots +
@@ -370,7 +389,29 @@ std::string events_section(const Store& s) {
     out += card(render_svg(p), std::to_string(s.attr_int(g, "used")) + " events averaged, " +
                                    std::to_string(s.attr_int(g, "excluded")) + " excluded (window off the record or into the previous slip).");
   }
-  return out + "</div>\n";
+  out += "</div>\n";
+  if (s.exists("/events/predict")) {  // predictive power of each measure for the coming slip
+    out += "<h3>Predictive power for the coming slip (ROC AUC)</h3>\n<table><tr><th class='l'>measure</th>"
+           "<th>horizon (frames)</th><th>AUC</th><th>DeLong 95%</th><th>block bootstrap</th><th>frames before / "
+           "not before a slip</th></tr>\n";
+    for (const auto& name : s.list("/events/predict")) {
+      const std::string g = "/events/predict/" + name;
+      out += "<tr><td class='l'>" + xml_escape(name) + "</td><td>" + std::to_string(s.attr_int(g, "horizon")) + "</td>";
+      if (s.has_attr(g, "error")) {
+        out += "<td class='l' colspan='4'>not computed: " + xml_escape(s.attr_string(g, "error")) + "</td></tr>\n";
+        continue;
+      }
+      const bool boot = s.has_attr(g, "boot_low");
+      out += "<td>" + fmt(s.attr_double(g, "auc"), 3) + "</td><td>" + fmt(s.attr_double(g, "ci_low"), 3) + "–" +
+             fmt(s.attr_double(g, "ci_high"), 3) + "</td><td>" +
+             (boot ? fmt(s.attr_double(g, "boot_low"), 3) + "–" + fmt(s.attr_double(g, "boot_high"), 3) : "–") +
+             "</td><td>" + std::to_string(s.attr_int(g, "positives")) + " / " +
+             std::to_string(s.attr_int(g, "negatives")) + "</td></tr>\n";
+    }
+    out += "</table>\n<p>AUC 0.5: no better than chance. DeLong's interval assumes independent frames and is "
+           "optimistic for autocorrelated measures; the block bootstrap's is the honest one.</p>\n";
+  }
+  return out;
 }
 
 std::string provenance_section(const Store& s) {

@@ -454,6 +454,12 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
   r.small_int("correlate", "difference", d.difference, 0, 2);
   std::int64_t seed = 1;
   if (r.integer("correlate", "seed", seed)) d.seed = static_cast<std::uint64_t>(seed);
+  r.small_int("correlate", "window", d.window, 2, 1 << 24);
+  r.small_int("correlate", "window_step", d.window_step, 1, 1 << 24);
+  r.small_int("correlate", "window_lag", d.window_lag, -(1 << 24), 1 << 24);
+  for (const char* k : {"correlate.window_step", "correlate.window_lag"})
+    if (d.window == 0 && d.line_of(k) > 0)
+      r.fail(d.line_of(k), std::string(k) + " needs correlate.window = <frames> (the moving window)");
 
   // [events]
   if (r.str("events", "velocity", d.events_velocity)) {
@@ -472,6 +478,11 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
   if (r.str_list("events", "series", d.events_series))
     for (const auto& s : d.events_series)
       check_series(s, d.line_of("events.series"), "events.series:");
+  if (r.str_list("events", "predict", d.predict_series))
+    for (const auto& s : d.predict_series)
+      check_series(s, d.line_of("events.predict"), "events.predict:");
+  r.small_int("events", "horizon", d.predict_horizon, 1, 1 << 24);
+  r.small_int("events", "bootstrap", d.predict_bootstrap, 0, 100000);
 
   // [report]
   r.int_list("report", "diagram_frames", d.report_diagram_frames);

@@ -640,3 +640,47 @@ TEST(RunReanalyse, MinLifespanAndEssentialsFilterTheMeasuresOnly) {
     EXPECT_NE(std::string(e.what()).find("compute.min_lifespan must be"), std::string::npos) << e.what();
   }
 }
+
+// Issue 16, item 2: moving-window correlation and predictive power in a run description.
+#include "forcescape/correlate/moving_correlation.hpp"
+#include "forcescape/correlate/predictive_power.hpp"
+TEST(RunReanalyse, MovingWindowAndPredictivePowerAreRunKeys) {
+  const auto dir = scratch_dir();
+  auto text = description((dir / "w.h5").string(), "dims = [0]\nw2 = [0]\n",
+                          "[correlate]\npairs = [\"force:tp0\"]\nmax_lag = 4\nwindow = 20\nwindow_step = 5\n"
+                          "window_lag = 2\n[events]\nvelocity = \"velocity\"\npredict = [\"tp0\", \"w2_0\"]\n"
+                          "horizon = 6\nbootstrap = 50\n");
+  text.replace(text.find("[run]\n"), 6, "[run]\nreport = \"" + (dir / "w.html").string() + "\"\n");
+  run(parse(text));
+  Store s((dir / "w.h5").string(), Store::Mode::read);
+  // The window r equals the library's on the stored series.
+  const auto x = read_series(s, "force"), y = read_series(s, "tp0");
+  forcescape::correlate::MovingWindowOptions mo;
+  mo.window = 20;
+  mo.step = 5;
+  mo.lag = 2;
+  const auto want = forcescape::correlate::moving_correlation(x, y, mo);
+  const auto r = s.read<double>("/correlation/force__tp0/window/r");
+  const auto centre = s.read<std::int64_t>("/correlation/force__tp0/window/centre");
+  ASSERT_EQ(r.size(), want.size());
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    EXPECT_EQ(centre[i], static_cast<std::int64_t>(want[i].center));
+    if (std::isnan(want[i].r)) EXPECT_TRUE(std::isnan(r[i])); else EXPECT_EQ(r[i], want[i].r);
+  }
+  // The AUC equals the library's for the stored events.
+  const auto st = s.read<std::int64_t>("/events/start"), en = s.read<std::int64_t>("/events/end");
+  ASSERT_FALSE(st.empty()) << "the synthetic slider has no slip: the test checks nothing";
+  std::vector<forcescape::correlate::EventSpan> spans;
+  for (std::size_t i = 0; i < st.size(); ++i)
+    spans.push_back({static_cast<std::size_t>(st[i]), static_cast<std::size_t>(en[i])});
+  forcescape::correlate::PredictionOptions po;
+  po.horizon = 6;
+  po.bootstrap = 50;
+  const auto pp = forcescape::correlate::slip_predictive_power(y, spans, po);
+  EXPECT_EQ(s.attr_double("/events/predict/tp0", "auc"), pp.roc.auc);
+  EXPECT_EQ(s.attr_double("/events/predict/tp0", "boot_low"), pp.boot_low);
+  EXPECT_TRUE(s.exists("/events/predict/w2_0"));
+  const auto html = read_text(dir / "w.html");
+  EXPECT_NE(html.find("Predictive power for the coming slip"), std::string::npos);
+  EXPECT_NE(html.find("mw-force__tp0"), std::string::npos);
+}

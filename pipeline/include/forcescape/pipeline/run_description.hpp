@@ -90,6 +90,8 @@ struct RunDescription {
   int max_lag = 50;          // in frames
   int surrogates = 0;        // phase-randomised surrogates for the peak's significance
   int difference = 0;        // 0: the series as stored; 1, 2: their first / second differences
+  int window = 0;            // > 0: moving-window correlation of every pair, window of this many frames
+  int window_step = 1, window_lag = 0;
   std::uint64_t seed = 1;
 
   // [events]
@@ -97,6 +99,9 @@ struct RunDescription {
   std::optional<double> events_coarse;       // coarse threshold; default: mean velocity
   int events_before = 20, events_after = 10;
   std::vector<std::string> events_series;
+  std::vector<std::string> predict_series;   // ROC AUC of each for the coming slips
+  int predict_horizon = 10;                  // frames: a slip within (t, t + h] is "coming"
+  int predict_bootstrap = 0;                 // block-bootstrap replicates for an honest interval
 
   // [report]
   std::vector<std::int64_t> report_diagram_frames;  // selected-frame indices; empty: auto
