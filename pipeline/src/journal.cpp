@@ -319,6 +319,15 @@ std::string encode_chunk(std::int64_t j0, const std::vector<const FrameResult*>&
     put_points(o, d.points);
     o.put_vector(f->measures);
     o.put_vector(f->w2);
+    o.put<std::uint64_t>(f->changes.size());
+    for (const auto& c : f->changes) {
+      o.put_vector(c.x);
+      o.put_vector(c.y);
+      o.put_vector(c.cost);
+      o.put<std::int64_t>(c.nx);
+      o.put<std::int64_t>(c.ny);
+      o.put_vector(c.raster);
+    }
     put_preview(o, f->raw);
     put_preview(o, f->processed);
   }
@@ -344,6 +353,20 @@ std::vector<FrameResult> decode_chunk(In& in, std::int64_t& j0) {
     d.points = get_points(in);
     f.measures = in.get_vector<double>();
     f.w2 = in.get_vector<double>();
+    const auto nc = in.count(8 * 6);
+    f.changes.resize(static_cast<std::size_t>(nc));
+    for (auto& c : f.changes) {
+      c.x = in.get_vector<std::int64_t>();
+      c.y = in.get_vector<std::int64_t>();
+      c.cost = in.get_vector<double>();
+      c.nx = in.get<std::int64_t>();
+      c.ny = in.get<std::int64_t>();
+      c.raster = in.get_vector<double>();
+      if (c.x.size() != c.cost.size() || c.y.size() != c.cost.size() || c.nx < 0 || c.ny < 0 ||
+          c.nx > (std::int64_t{1} << 31) || c.ny > (std::int64_t{1} << 31) ||
+          static_cast<std::uint64_t>(c.nx) * static_cast<std::uint64_t>(c.ny) != c.raster.size())
+        throw Damaged("a change map whose columns do not match");
+    }
     f.raw = get_preview(in);
     f.processed = get_preview(in);
   }

@@ -32,6 +32,14 @@ struct Preview {  // an 8-bit frame for the report
   std::vector<std::uint8_t> pixels;
 };
 
+// Where W_q to the earlier frame lies (images): the sparse map and its block raster.
+struct ChangeMap {
+  std::vector<std::int64_t> x, y;
+  std::vector<double> cost;
+  std::int64_t nx = 0, ny = 0;
+  std::vector<double> raster;  // nx * ny block sums (NaN where there is no earlier frame)
+};
+
 // What the store keeps of one computed frame.
 struct FrameResult {
   std::uint32_t crc = 0;           // images: CRC-32 of the frame file
@@ -41,6 +49,7 @@ struct FrameResult {
   topology::Diagram diagram;       // the stored dims only
   std::vector<double> measures;    // frame_measure_names() order
   std::vector<double> w2;          // one per plan.w2_dims
+  std::vector<ChangeMap> changes;  // one per plan.w2_dims with change maps, else none
   std::optional<Preview> raw, processed;  // the report's preview frame only
 };
 

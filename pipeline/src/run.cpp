@@ -39,6 +39,7 @@
 #include "forcescape/topology/cubical_persistence.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
 #include "forcescape/topology/measures.hpp"
+#include "forcescape/topology/change_map.hpp"
 #include "forcescape/topology/wasserstein.hpp"
 #include "forcescape/version.hpp"
 #include "journal.hpp"
@@ -494,7 +495,8 @@ class Runner {
         if (!m.empty()) refuse(m);
     }
     for (const auto& f : frames) {  // a record of this run has exactly this run's columns
-      bool ok = f.measures.size() == measure_names_.size() && f.w2.size() == p_.w2_dims.size();
+      bool ok = f.measures.size() == measure_names_.size() && f.w2.size() == p_.w2_dims.size() &&
+                f.changes.size() == (d_.change_maps ? p_.w2_dims.size() : 0);
       for (const auto& pt : f.diagram.points)
         ok = ok && std::find(p_.stored_dims.begin(), p_.stored_dims.end(), pt.dim) != p_.stored_dims.end();
       if (!ok) refuse("the journal's frame " + std::to_string(j0) + " does not have this run's measures and dims");
@@ -533,6 +535,11 @@ class Runner {
       if (h5_done_ == 0) {
         s.set_attr("/frames", "width", pending_[0].width);
         s.set_attr("/frames", "height", pending_[0].height);
+        for (std::size_t k = 0; k < pending_[0].changes.size(); ++k) {
+          const std::string g = "/changes/dim" + std::to_string(p_.w2_dims[k]);
+          s.set_attr(g, "nx", pending_[0].changes[k].nx);
+          s.set_attr(g, "ny", pending_[0].changes[k].ny);
+        }
       }
       append(s, h5_done_, n, pending_);
       s.set_attr("/frames", "frames_done", h5_done_ + n);
@@ -601,6 +608,19 @@ class Runner {
       s.set_attr("/series/w2_" + std::to_string(dim), "stride", std::int64_t{d_.w2_stride});
       s.set_attr("/series/w2_" + std::to_string(dim), "q", d_.q);
     }
+    if (d_.change_maps)
+      for (int dim : p_.w2_dims) {
+        const std::string g = "/changes/dim" + std::to_string(dim);
+        s.create_extendable<std::int64_t>(g + "/x");
+        s.create_extendable<std::int64_t>(g + "/y");
+        s.create_extendable<double>(g + "/cost");
+        s.create_extendable<std::int64_t>(g + "/offsets", chunk);
+        const std::int64_t zero = 0;
+        s.append<std::int64_t>(g + "/offsets", std::span(&zero, 1));
+        s.create_extendable<double>(g + "/raster");
+        s.set_attr(g, "block", std::int64_t{d_.change_block});
+        s.set_attr(g, "q", d_.q);
+      }
     for (const auto& sig : signals_) {
       s.write<double>("/signals/" + sig.name, sig.values);
       s.set_attr("/signals/" + sig.name, "column", sig.column);
@@ -817,6 +837,21 @@ class Runner {
       w.diagram = read_frame_diagram(old, j0 + i, p_.stored_dims);
       for (const auto& m : measures) w.measures.push_back(m[k]);
       for (const auto& v : w2) w.w2.push_back(v[k]);
+      if (d_.change_maps)
+        for (int dim : p_.w2_dims) {
+          const std::string g = "/changes/dim" + std::to_string(dim);
+          journal::ChangeMap c;
+          const auto off = old.read_range<std::int64_t>(g + "/offsets", static_cast<std::uint64_t>(j0 + i), 2);
+          const auto a = static_cast<std::uint64_t>(off[0]), cnt = static_cast<std::uint64_t>(off[1] - off[0]);
+          c.x = old.read_range<std::int64_t>(g + "/x", a, cnt);
+          c.y = old.read_range<std::int64_t>(g + "/y", a, cnt);
+          c.cost = old.read_range<double>(g + "/cost", a, cnt);
+          c.nx = old.attr_int(g, "nx");
+          c.ny = old.attr_int(g, "ny");
+          const auto cells = static_cast<std::uint64_t>(c.nx * c.ny);
+          c.raster = old.read_range<double>(g + "/raster", static_cast<std::uint64_t>(j0 + i) * cells, cells);
+          w.changes.push_back(std::move(c));
+        }
       if (j0 + i == preview) {
         for (auto [name, img] : {std::pair{"raw", &w.raw}, std::pair{"processed", &w.processed}}) {
           const std::string ds = std::string("/previews/") + name;
@@ -1058,7 +1093,18 @@ class Runner {
       const std::size_t nd = p_.w2_dims.size();
       std::vector<std::pair<std::int64_t, std::size_t>> tasks;
       for (std::int64_t i = 0; i < good; ++i) {
-        work[static_cast<std::size_t>(i)].w2.assign(nd, std::numeric_limits<double>::quiet_NaN());
+        auto& w = work[static_cast<std::size_t>(i)];
+        w.w2.assign(nd, std::numeric_limits<double>::quiet_NaN());
+        if (d_.change_maps) {  // no earlier frame: an empty map, a raster of NaN
+          const std::int64_t nx = (w.width + d_.change_block - 1) / d_.change_block;
+          const std::int64_t ny = (w.height + d_.change_block - 1) / d_.change_block;
+          w.changes.assign(nd, {});
+          for (auto& c : w.changes) {
+            c.nx = nx;
+            c.ny = ny;
+            c.raster.assign(static_cast<std::size_t>(nx * ny), std::numeric_limits<double>::quiet_NaN());
+          }
+        }
         if (j0 + i - d_.w2_stride >= 0)
           for (std::size_t k = 0; k < nd; ++k) tasks.emplace_back(i, k);
       }
@@ -1068,7 +1114,10 @@ class Runner {
         const topology::Diagram& b = prev >= j0 ? work[static_cast<std::size_t>(prev - j0)].diagram : history_.at(prev);
         auto start = thread_cpu_seconds();
         auto& w = work[static_cast<std::size_t>(i)];
-        w.w2[k] = topology::wasserstein(b, w.diagram, p_.w2_dims[k], wopt_).value;
+        if (d_.change_maps)
+          change_map(b, w, k);
+        else
+          w.w2[k] = topology::wasserstein(b, w.diagram, p_.w2_dims[k], wopt_).value;
         w.t.distance += cpu_since(start);
       });
     }
@@ -1101,6 +1150,33 @@ class Runner {
     if (good < n && work[static_cast<std::size_t>(good)].error)
       std::rethrow_exception(work[static_cast<std::size_t>(good)].error);
     return good;
+  }
+
+  // W_q and where it lies: the optimal matching's costs on the pixels where its points are
+  // born and die (topology/change_map.hpp), in full and by blocks. The distance is the same
+  // number as without the map (the same solve), and the map's mass is checked against it.
+  void change_map(const topology::Diagram& before, FrameWork& w, std::size_t k) {
+    const int dim = p_.w2_dims[k];
+    const auto m = topology::wasserstein_matching(before, w.diagram, dim, wopt_);
+    w.w2[k] = m.distance.value;
+    const auto map = topology::image_change_map(before, w.diagram, dim, m);
+    if (!(std::abs(map.mass() - m.total_cost) <= 1e-9 * std::max(1.0, std::abs(m.total_cost))))
+      throw std::logic_error("change map of dim " + std::to_string(dim) + ": its mass " +
+                             io::format_double(map.mass()) + " is not the matching's cost " +
+                             io::format_double(m.total_cost));
+    const auto ras = topology::coarse_raster(map, d_.change_block);
+    auto& c = w.changes[k];
+    c.x.clear();
+    c.y.clear();
+    c.cost.clear();
+    for (const auto& px : map.pixels) {
+      c.x.push_back(px.x);
+      c.y.push_back(px.y);
+      c.cost.push_back(px.cost);
+    }
+    c.nx = ras.nx;
+    c.ny = ras.ny;
+    c.raster = ras.cost;
   }
 
   void append(Store& s, std::int64_t j0, std::int64_t n, std::vector<FrameWork>& work) {
@@ -1163,6 +1239,26 @@ class Runner {
       for (std::int64_t i = 0; i < n; ++i) v.push_back(work[static_cast<std::size_t>(i)].w2[k]);
       s.append<double>("/series/w2_" + std::to_string(p_.w2_dims[k]), v);
     }
+    if (d_.change_maps)
+      for (std::size_t k = 0; k < p_.w2_dims.size(); ++k) {
+        const std::string g = "/changes/dim" + std::to_string(p_.w2_dims[k]);
+        std::vector<std::int64_t> x, y, off;
+        std::vector<double> cost, raster;
+        auto last = s.read_range<std::int64_t>(g + "/offsets", s.length(g + "/offsets") - 1, 1)[0];
+        for (std::int64_t i = 0; i < n; ++i) {
+          const auto& c = work[static_cast<std::size_t>(i)].changes[k];
+          x.insert(x.end(), c.x.begin(), c.x.end());
+          y.insert(y.end(), c.y.begin(), c.y.end());
+          cost.insert(cost.end(), c.cost.begin(), c.cost.end());
+          raster.insert(raster.end(), c.raster.begin(), c.raster.end());
+          off.push_back(last + static_cast<std::int64_t>(cost.size()));
+        }
+        s.append<std::int64_t>(g + "/x", x);
+        s.append<std::int64_t>(g + "/y", y);
+        s.append<double>(g + "/cost", cost);
+        s.append<std::int64_t>(g + "/offsets", off);
+        s.append<double>(g + "/raster", raster);
+      }
     for (std::int64_t i = 0; i < n; ++i) {
       auto& w = work[static_cast<std::size_t>(i)];
       if (!w.raw) continue;

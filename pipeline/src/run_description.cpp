@@ -410,6 +410,15 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
   }
   r.num("compute", "rel_error", d.rel_error);
   if (!(d.rel_error >= 0)) r.fail(d.line_of("compute.rel_error"), "compute.rel_error must be >= 0");
+  r.boolean("compute", "change_maps", d.change_maps);
+  r.small_int("compute", "change_block", d.change_block, 1, 1 << 16);
+  if (d.change_maps) {
+    const int line = d.line_of("compute.change_maps");
+    if (d.w2_dims.empty()) r.fail(line, "compute.change_maps needs the distances they come from: w2 = [dims]");
+    if (d.rel_error > 0) r.fail(line, "compute.change_maps needs exact distances (rel_error = 0): the map is the optimal matching's");
+    if (!std::isfinite(d.q)) r.fail(line, "compute.change_maps needs a finite q (the bottleneck has no transport plan)");
+    if (d.dem) r.fail(line, "compute.change_maps: DEM runs give no map yet (per-contact costs: forcescape distance --matching); images only");
+  }
   std::vector<std::int64_t> hm;
   if (r.int_list("compute", "heatmap", hm)) {
     if (hm.size() != 2 || hm[0] < 0 || hm[1] < 2)

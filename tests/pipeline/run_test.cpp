@@ -684,3 +684,92 @@ TEST(RunReanalyse, MovingWindowAndPredictivePowerAreRunKeys) {
   EXPECT_NE(html.find("Predictive power for the coming slip"), std::string::npos);
   EXPECT_NE(html.find("mw-force__tp0"), std::string::npos);
 }
+
+// Issue 17, item 1: change maps. Frames 0-4 are one frame, frames 5-9 the same with a
+// known region R darkened: every map is empty but the one of the pair (4, 5), whose mass
+// is W_1 and lies mostly in R, and the store resumes to the same bytes.
+#include "forcescape/imaging/image_io.hpp"
+TEST(RunChangeMaps, TheMassOfAChangeLiesWhereTheFrameChanged) {
+  const auto dir = scratch_dir();
+  const auto frames = dir / "frames";
+  fs::create_directories(frames);
+  const auto base = forcescape::imaging::read_grey_image((fs::path(inputs().frames_dir) / "frame_0010.png").string());
+  ASSERT_EQ(base.bits, 8);
+  const std::int64_t rx0 = 40, ry0 = 10, rx1 = 70, ry1 = 45;  // R: x in [40, 70), y in [10, 45)
+  for (int k = 0; k < 10; ++k) {
+    auto g = base;
+    if (k >= 5)
+      for (std::int64_t y = ry0; y < ry1; ++y)
+        for (std::int64_t x = rx0; x < rx1; ++x) g.u8[static_cast<std::size_t>(y * g.width + x)] /= 2;
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d.png", k);
+    forcescape::imaging::write_png((frames / name).string(), g);
+  }
+  const auto text = "[run]\nstore = \"" + (dir / "c.h5").string() + "\"\nchunk = 4\n[frames]\nsource = \"" +
+                    frames.string() + "\"\n[preprocess]\nthreshold = \"none\"\nrescale = \"none\"\nclose_radius = 0\n"
+                    "[compute]\ndims = [0, 1]\nw2 = [0, 1]\nq = 1\nchange_maps = true\nchange_block = 8\n";
+  run(parse(text));
+  Store s((dir / "c.h5").string(), Store::Mode::read);
+  for (int dim : {0, 1}) {
+    const std::string g = "/changes/dim" + std::to_string(dim);
+    const auto off = s.read<std::int64_t>(g + "/offsets");
+    const auto x = s.read<std::int64_t>(g + "/x"), y = s.read<std::int64_t>(g + "/y");
+    const auto cost = s.read<double>(g + "/cost"), raster = s.read<double>(g + "/raster");
+    const auto w = s.read<double>("/series/w2_" + std::to_string(dim));
+    const auto nx = s.attr_int(g, "nx"), ny = s.attr_int(g, "ny");
+    EXPECT_EQ(nx, 10);  // 80 / 8
+    ASSERT_EQ(off.size(), 11u);
+    for (std::size_t k = 1; k < 10; ++k) {
+      double mass = 0, inside = 0, near = 0, ras = 0;
+      for (auto i = off[k]; i < off[k + 1]; ++i) {
+        mass += cost[static_cast<std::size_t>(i)];
+        const auto xi = x[static_cast<std::size_t>(i)], yi = y[static_cast<std::size_t>(i)];
+        if (xi >= rx0 && xi < rx1 && yi >= ry0 && yi < ry1) inside += cost[static_cast<std::size_t>(i)];
+        if (xi >= rx0 - 3 && xi < rx1 + 3 && yi >= ry0 - 3 && yi < ry1 + 3) near += cost[static_cast<std::size_t>(i)];
+      }
+      for (std::int64_t c = 0; c < nx * ny; ++c) ras += raster[static_cast<std::size_t>(k) * static_cast<std::size_t>(nx * ny) + static_cast<std::size_t>(c)];
+      EXPECT_NEAR(mass, w[k], 1e-9 * std::max(1.0, w[k])) << "dim " << dim << " pair " << k;  // q = 1: mass = W_1
+      EXPECT_NEAR(ras, mass, 1e-9 * std::max(1.0, mass));
+      if (k != 5) {
+        EXPECT_EQ(mass, 0) << "dim " << dim << " pair " << k << ": nothing changed there";
+      } else {
+        ASSERT_GT(mass, 0);
+        const double area = static_cast<double>((rx1 - rx0) * (ry1 - ry0)) / (80.0 * 80.0);
+        std::printf("dim %d: W_1 = %g, %.1f%% of the map in the changed region R (%.1f%% of the frame), "
+                    "%.1f%% within 3 pixels of it\n", dim, mass, 100 * inside / mass, 100 * area, 100 * near / mass);
+        // A darkened region moves the births inside it and the saddles where its clusters
+        // meet the unchanged frame, some a disk radius away: the mass is in R or near it,
+        // not spread over the frame. Measured (q = 1): dims 0/1 68/70% in R (16% of the
+        // frame: 4.1-4.2x its share), 86/88% within 3 pixels of R. Required with margin:
+        // 3x the share in R, 80% within 3 pixels.
+        EXPECT_GE(inside / mass, 3 * area) << "dim " << dim;
+        EXPECT_GE(near / mass, 0.8) << "dim " << dim;
+      }
+    }
+    EXPECT_TRUE(std::isnan(raster[0]));  // frame 0 has no earlier frame
+  }
+  // Resumed after a stop: the same bytes (the maps travel in the journal).
+  fs::rename(dir / "c.h5", dir / "c0.h5");
+  RunOptions stop;
+  stop.restart = true;
+  stop.stop_after_frames = 5;
+  EXPECT_TRUE(run(parse(text), stop).interrupted);
+  run(parse(text));
+  EXPECT_TRUE(read_text(dir / "c.h5") == read_text(dir / "c0.h5"));
+  // A second look (only the analysis changed) keeps the maps: the same bytes as a fresh run.
+  const auto text2 = text + "[correlate]\npairs = [\"w2_0:tp0\"]\nmax_lag = 2\n";
+  EXPECT_EQ(run(parse(text2)).frames_computed, 0);
+  fs::rename(dir / "c.h5", dir / "c2.h5");
+  RunOptions restart;
+  restart.restart = true;
+  run(parse(text2), restart);
+  EXPECT_TRUE(read_text(dir / "c.h5") == read_text(dir / "c2.h5")) << "a reanalysed store lost or changed its maps";
+  // Asked for where they cannot be made: one line, before any frame.
+  try {
+    parse("[run]\nstore = \"x.h5\"\n[frames]\nsource = \"" + frames.string() +
+          "\"\n[compute]\ndims = [0]\nchange_maps = true\n");
+    ADD_FAILURE() << "change maps without distances accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("change_maps needs the distances"), std::string::npos) << e.what();
+  }
+}

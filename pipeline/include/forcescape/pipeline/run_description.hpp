@@ -82,6 +82,10 @@ struct RunDescription {
   std::vector<int> w2_dims;                  // W_q to the frame w2_stride earlier
   int w2_stride = 1;
   double q = 2, rel_error = 0;
+  // Change maps (where the W_q cost between consecutive frames lies): images only, exact
+  // distances; one sparse map and one raster of change_block-pixel blocks per frame.
+  bool change_maps = false;
+  int change_block = 16;
   std::optional<std::pair<std::int64_t, std::int64_t>> heatmap;  // [first, count] (selected frames)
   int heatmap_dim = 0;
 
