@@ -86,6 +86,8 @@ def image_cases():
         t = re.sub(r'store = "demo.h5"', 'store = "img_c%d.h5"' % chunk, text)
         t = re.sub(r'report = "report.html"\n', "", t)
         t = re.sub(r"chunk = 32", "chunk = %d" % chunk, t)
+        if chunk == 4:  # the change maps travel in the journal too
+            t = t.replace("[compute]\n", "[compute]\nchange_maps = true\nchange_block = 8\n", 1)
         desc = os.path.join(d, "c%d.toml" % chunk)
         with open(desc, "w") as f:
             f.write(t)
