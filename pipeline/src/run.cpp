@@ -331,7 +331,10 @@ class Runner {
         fs::remove(ppath);
         fs::remove(jpath);
       } else {
-        flush_pending(*store, true);  // the live view shows every frame the journal holds
+        try {  // the live view shows every frame the journal holds; the first error is the one said
+          flush_pending(*store, true);
+        } catch (...) {
+        }
       }
       throw;
     }
