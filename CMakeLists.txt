@@ -39,6 +39,12 @@ find_package(Threads REQUIRED)
 configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/forcescape/version.hpp @ONLY)
 add_library(forcescape_version INTERFACE)
 target_include_directories(forcescape_version INTERFACE ${CMAKE_BINARY_DIR}/generated)
+# The git commit, refreshed at every build (only pipeline/, which records it, depends on it).
+add_custom_target(forcescape_commit
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_BINARY_DIR}/generated/forcescape/commit.hpp -P ${PROJECT_SOURCE_DIR}/cmake/commit.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/forcescape/commit.hpp
+  COMMENT "forcescape: git commit for the store's provenance" VERBATIM)
 
 # ---- Modules ------------------------------------------------------------------
 add_subdirectory(common)             # internal, header-only: thread pool, out-of-memory error

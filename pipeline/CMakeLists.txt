@@ -12,3 +12,4 @@ target_link_libraries(forcescape_pipeline
   PUBLIC forcescape_topology forcescape_io forcescape_plot Threads::Threads
   PRIVATE forcescape_imaging forcescape_dem forcescape_correlate forcescape_synthetic forcescape_version
           ${HDF5_C_LIBRARIES} ZLIB::ZLIB forcescape_warnings)
+add_dependencies(forcescape_pipeline forcescape_commit)

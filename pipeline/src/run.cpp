@@ -41,6 +41,7 @@
 #include "forcescape/topology/measures.hpp"
 #include "forcescape/topology/change_map.hpp"
 #include "forcescape/topology/wasserstein.hpp"
+#include "forcescape/commit.hpp"
 #include "forcescape/version.hpp"
 #include "journal.hpp"
 #include "store_guard.hpp"
@@ -149,9 +150,10 @@ journal::Preview preview_of(const imaging::GreyImage& g) {
   return p;
 }
 
-// What a store and a journal record as the writer's version: a journal is resumed, and a
-// complete store reused, only by the same one.
-std::string version_text() { return forcescape::version; }
+// What a store and a journal record as the writer: the version and the git commit it was
+// built from (cmake/commit.cmake). A journal is resumed, and a complete store reused, only
+// by the same build; another is refused with both named.
+std::string version_text() { return std::string(forcescape::version) + " (commit " + forcescape::commit + ")"; }
 
 std::string journal_path(const std::string& store) { return store + ".journal"; }
 std::string partial_path(const std::string& store) { return store + ".partial"; }

@@ -773,3 +773,22 @@ TEST(RunChangeMaps, TheMassOfAChangeLiesWhereTheFrameChanged) {
     EXPECT_NE(std::string(e.what()).find("change_maps needs the distances"), std::string::npos) << e.what();
   }
 }
+
+// Issue 14, item 6: the store records the build that wrote it (version and commit), and a
+// store of another build is not reused.
+#include "forcescape/commit.hpp"
+#include "forcescape/version.hpp"
+TEST(RunSafety, AStoreOfAnotherBuildIsRefusedNamingBoth) {
+  const auto dir = scratch_dir();
+  const auto store = (dir / "v.h5").string();
+  run(parse(description(store, "dims = [0]\n")));
+  std::string mine;
+  {
+    Store s(store, Store::Mode::write);
+    mine = s.attr_string("/", "forcescape_version");
+    s.set_attr("/", "forcescape_version", "0.1.0 (commit 0123456789ab)");
+  }
+  EXPECT_EQ(mine, std::string(forcescape::version) + " (commit " + forcescape::commit + ")");
+  const auto msg = error_of(parse(description(store, "dims = [0]\n")));
+  EXPECT_NE(msg.find("written by forcescape 0.1.0 (commit 0123456789ab), this is " + mine), std::string::npos) << msg;
+}
