@@ -258,8 +258,13 @@ class Runner {
     std::optional<journal::Header> header;
     if (fs::exists(jpath)) {
       header = journal::read_header(jpath);
-      if (!header) {  // only a header can be cut short this way: no frame was ever stored
-        io::log_warn(jpath + ": not a complete journal (the run stopped before its first frame); starting afresh");
+      if (!header) {
+        // The header is synced before it gets its name, so this is a header damaged on disk:
+        // nothing in the file can be trusted, every frame is computed again.
+        std::error_code ec;
+        const auto bytes = fs::file_size(jpath, ec);
+        io::log_warn(jpath + ": its header is damaged (" + std::to_string(ec ? 0 : bytes) +
+                     " bytes not trusted); the run starts afresh");
         fs::remove(jpath);
       }
     }
