@@ -149,7 +149,7 @@ std::string series_section(const Store& s) {
     if (n.rfind("tp", 0) == 0 && n.find("_band") == std::string::npos) panels.push_back(n);
   for (const auto& n : series_names(s))
     if (n.rfind("w2_", 0) == 0) panels.push_back(n);
-  for (const char* classical : {"mean_fn", "coordination", "pressure"})  // DEM runs
+  for (const char* classical : {"mean_fn", "coordination", "pressure", "mean_g2"})  // DEM runs; G^2 of images
     if (s.exists(std::string("/series/") + classical)) panels.push_back(classical);
   // Every series the analysis correlated or averaged around slips is shown too (n0, n1,
   // a classical measure...): a correlation is read next to the curves it came from.

@@ -956,6 +956,39 @@ class Runner {
     return false;
   }
 
+  // The measures photoelastic labs already trust, beside the topology: the mean brightness
+  // and the mean G^2 = |grad I|^2 of the frame as read (the channel mix, before threshold,
+  // rescale and closing, which would change the gradient), over the ROI and the mask.
+  // Stencil: 3x3 Sobel divided by 8 (a unit ramp gives G^2 = 1; imaging::gradient_squared,
+  // as `series images --gradient`): it averages across each derivative, so camera noise
+  // weighs less than with two-point differences, and it is the stencil of OpenCV-based
+  // lab pipelines. G^2 is taken on the whole frame, then averaged over the region.
+  std::pair<double, double> image_measures(const imaging::GreyImage& raw, const std::string& path, std::int64_t frame) const {
+    const auto g2 = imaging::gradient_squared(raw);
+    const auto& roi = pre_.roi;
+    const std::int64_t x0 = roi.whole() ? 0 : roi.x, y0 = roi.whole() ? 0 : roi.y;
+    const std::int64_t w = roi.whole() ? raw.width : roi.width, h = roi.whole() ? raw.height : roi.height;
+    if (x0 < 0 || y0 < 0 || x0 + w > raw.width || y0 + h > raw.height)
+      throw io::InputError::at(path, "frame " + std::to_string(frame) + ": the ROI lies off the frame");
+    const imaging::GreyImage* mask = pre_.mask.get();
+    const bool mask_whole = mask && mask->width == raw.width && mask->height == raw.height;
+    double sum_i = 0, sum_g = 0;
+    std::int64_t n = 0;
+    for (std::int64_t y = y0; y < y0 + h; ++y)
+      for (std::int64_t x = x0; x < x0 + w; ++x) {
+        if (mask) {
+          const std::int64_t mi = mask_whole ? x + raw.width * y : (x - x0) + w * (y - y0);
+          if (mi >= static_cast<std::int64_t>(mask->u8.size()) || mask->u8[static_cast<std::size_t>(mi)] == 0) continue;
+        }
+        const auto k = static_cast<std::size_t>(x + raw.width * y);
+        sum_i += raw.bits == 8 ? raw.u8[k] : raw.u16[k];
+        sum_g += g2.data[k];
+        ++n;
+      }
+    if (n == 0) return {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+    return {sum_i / static_cast<double>(n), sum_g / static_cast<double>(n)};
+  }
+
   void compute_frame(std::int64_t j, FrameWork& w) {
     const std::string path = file_of(j);
     double t = thread_cpu_seconds();
@@ -994,6 +1027,11 @@ class Runner {
           topology::GridView<std::uint16_t>{proc.u16.data(), proc.width, proc.height, 1}, cub_);
     w.diagram.canonicalize();
     w.measures = frame_measures(d_, w.diagram);
+    if (d_.image_measures) {
+      const auto [brightness, g2] = image_measures(raw, path, p_.frames[static_cast<std::size_t>(j)]);
+      w.measures.push_back(brightness);
+      w.measures.push_back(g2);
+    }
     w.t.persistence += cpu_since(t);
     if (j == preview_) {
       w.raw = preview_of(raw);

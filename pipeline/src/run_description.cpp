@@ -216,6 +216,10 @@ std::vector<std::string> produced_series(const RunDescription& d) {
     }
   }
   for (const auto& c : classical_series(d)) out.push_back(c);
+  if (d.image_measures) {  // the photoelastic field's own force proxies
+    out.push_back("mean_brightness");
+    out.push_back("mean_g2");
+  }
   for (int dim : d.w2_dims) out.push_back("w2_" + std::to_string(dim));
   for (const auto& sig : d.signals) out.push_back(sig.name);
   return out;
@@ -395,6 +399,9 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
   r.boolean("compute", "classical", d.classical);
   if (d.classical && !d.dem)
     r.fail(d.line_of("compute.classical"), "compute.classical needs a [dem] input");
+  r.boolean("compute", "image_measures", d.image_measures);
+  if (d.image_measures && !d.frames)
+    r.fail(d.line_of("compute.image_measures"), "compute.image_measures needs a [frames] input");
   r.dims("compute", "w2", d.w2_dims);
   r.small_int("compute", "w2_stride", d.w2_stride, 1, 1 << 20);
   if (const TomlValue* qv = r.take("compute", "q")) {

@@ -792,3 +792,43 @@ TEST(RunSafety, AStoreOfAnotherBuildIsRefusedNamingBoth) {
   const auto msg = error_of(parse(description(store, "dims = [0]\n")));
   EXPECT_NE(msg.find("written by forcescape 0.1.0 (commit 0123456789ab), this is " + mine), std::string::npos) << msg;
 }
+
+#include "forcescape/imaging/frame_source.hpp"
+// Issue 16, item 1: mean brightness and mean G^2 beside the topology, over the ROI, from
+// the frame as read. The oracle: a Sobel 3x3 / 8 written here (border reflect-101).
+TEST(RunReanalyse, ImageMeasuresAreMeanBrightnessAndSobelG2OverTheRoi) {
+  const auto dir = scratch_dir();
+  auto text = description((dir / "g.h5").string(), "dims = [0]\nimage_measures = true\n");
+  text.replace(text.find("close_radius = 1\n"), 17, "close_radius = 1\nroi = \"10,5,60,50\"\n");
+  run(parse(text));
+  Store s((dir / "g.h5").string(), Store::Mode::read);
+  const auto mb = s.read<double>("/series/mean_brightness"), mg = s.read<double>("/series/mean_g2");
+  for (std::int64_t k : {0, 37, 95}) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04lld.png", static_cast<long long>(k));
+    const auto g = forcescape::imaging::read_grey_image((fs::path(inputs().frames_dir) / name).string(),
+                                                        forcescape::imaging::ChannelMix::parse("luminance"));
+    auto at = [&](std::int64_t x, std::int64_t y) {  // reflect-101
+      if (x < 0) x = -x;
+      if (y < 0) y = -y;
+      if (x >= g.width) x = 2 * g.width - 2 - x;
+      if (y >= g.height) y = 2 * g.height - 2 - y;
+      return static_cast<double>(g.u8[static_cast<std::size_t>(x + g.width * y)]);
+    };
+    double si = 0, sg = 0;
+    int n = 0;
+    for (std::int64_t y = 5; y < 55; ++y)
+      for (std::int64_t x = 10; x < 70; ++x) {
+        const double gx = (at(x + 1, y - 1) + 2 * at(x + 1, y) + at(x + 1, y + 1) - at(x - 1, y - 1) -
+                           2 * at(x - 1, y) - at(x - 1, y + 1)) / 8;
+        const double gy = (at(x - 1, y + 1) + 2 * at(x, y + 1) + at(x + 1, y + 1) - at(x - 1, y - 1) -
+                           2 * at(x, y - 1) - at(x + 1, y - 1)) / 8;
+        si += at(x, y);
+        sg += gx * gx + gy * gy;
+        ++n;
+      }
+    EXPECT_DOUBLE_EQ(mb[static_cast<std::size_t>(k)], si / n) << k;
+    EXPECT_NEAR(mg[static_cast<std::size_t>(k)], sg / n, 1e-5 * (sg / n)) << k;
+    EXPECT_GT(sg, 0) << "a flat frame: the test checks nothing";
+  }
+}

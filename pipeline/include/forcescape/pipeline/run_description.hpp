@@ -79,6 +79,7 @@ struct RunDescription {
   double min_lifespan = 0;
   bool measure_essentials = true;
   bool classical = false;                    // DEM classical measures
+  bool image_measures = false;               // images: mean brightness and mean G^2 per frame
   std::vector<int> w2_dims;                  // W_q to the frame w2_stride earlier
   int w2_stride = 1;
   double q = 2, rel_error = 0;
