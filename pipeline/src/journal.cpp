@@ -280,7 +280,9 @@ void put_points(Out& o, const std::vector<topology::PersistencePoint>& pts) {
 }
 
 std::vector<topology::PersistencePoint> get_points(In& in) {
-  const auto n = in.count(2 + 2 + 4 + 4);  // at least this many bytes a point
+  // At least the two uint32 cell columns are there for every point (births and deaths as
+  // runs may take no bytes a point), so 8 bytes a point bounds the count.
+  const auto n = in.count(4 + 4);
   std::vector<topology::PersistencePoint> pts(static_cast<std::size_t>(n));
   const auto runs = in.count(12);
   std::size_t i = 0;
