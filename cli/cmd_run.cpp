@@ -60,6 +60,11 @@ int cmd_run(const Argv& argv) {
   opt.progress = !a.flag("quiet");
   opt.stop = pipeline::install_interrupt_handler();
   const auto sum = pipeline::execute_run(d, plan, opt);
+  if (sum.interrupted && sum.complete) {
+    std::fprintf(stderr, "forcescape run: interrupted before the report; %s is complete; run the same command "
+                         "again to write the report\n", d.store.c_str());
+    return 130;
+  }
   if (sum.interrupted) {
     std::fprintf(stderr,
                  "forcescape run: interrupted with %lld of %lld frames stored in %s.journal (readable "

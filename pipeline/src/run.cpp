@@ -357,9 +357,11 @@ class Runner {
     // The analysis cannot be cut short between two of its writes, so an interrupt here
     // ends the process at once: every frame is in the journal, and the next run redoes
     // the analysis (the half-written .partial file is never read).
-    AnalysisWatch watch(o_.stop, ppath, p_.work_frames(), jpath);
     auto t = Clock::now();
-    analyse_and_swap_in(store);
+    {
+      AnalysisWatch watch(o_.stop, ppath, p_.work_frames(), jpath);
+      analyse_and_swap_in(store);
+    }
     jw->close();
     fs::remove(jpath);
     journal::crash_point("journal: removed");
@@ -804,7 +806,9 @@ class Runner {
   }
 
   RunSummary with_report(RunSummary sum, Clock::time_point start) {
-    if (!d_.report.empty()) {
+    if (!d_.report.empty() && stopping()) {  // the store is complete; the report is left for the next run
+      sum.interrupted = true;
+    } else if (!d_.report.empty()) {
       Store s(d_.store, Store::Mode::read);
       const auto t = Clock::now();
       write_report(s, d_.report);
