@@ -34,17 +34,6 @@ constexpr std::uint64_t kMaxPayload = std::uint64_t{1} << 36;
 
 std::string errno_text(int e) { return std::strerror(e); }
 
-std::uint32_t crc_of(const void* data, std::size_t n, std::uint32_t c) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  while (n > 0) {  // zlib takes uInt lengths
-    const auto k = static_cast<uInt>(std::min<std::size_t>(n, 1u << 30));
-    c = static_cast<std::uint32_t>(crc32(c, p, k));
-    p += k;
-    n -= k;
-  }
-  return c;
-}
-
 // ---- encoding: native little-endian fields, lengths before sequences -------------------
 class Out {
  public:
@@ -382,8 +371,8 @@ std::string frame_record(std::uint32_t type, const std::string& payload) {
   std::memcpy(r.data(), &kMagic, 4);
   std::memcpy(r.data() + 4, &type, 4);
   std::memcpy(r.data() + 8, &size, 8);
-  std::uint32_t c = crc_of(r.data() + 4, 12, 0);
-  c = crc_of(payload.data(), payload.size(), c);
+  std::uint32_t c = crc32_of(r.data() + 4, 12, 0);
+  c = crc32_of(payload.data(), payload.size(), c);
   std::memcpy(r.data() + 16, &c, 4);
   r += payload;
   return r;
@@ -443,8 +432,8 @@ std::optional<Record> read_record(std::FILE* f) {
   r.payload.resize(static_cast<std::size_t>(size));
   if (size > 0 && std::fread(r.payload.data(), 1, r.payload.size(), f) != r.payload.size())
     throw Damaged("a record cut off (" + std::to_string(size) + " bytes declared)");
-  std::uint32_t c = crc_of(head + 4, 12, 0);
-  c = crc_of(r.payload.data(), r.payload.size(), c);
+  std::uint32_t c = crc32_of(head + 4, 12, 0);
+  c = crc32_of(r.payload.data(), r.payload.size(), c);
   if (c != crc) throw Damaged("a record's checksum differs (damaged on disk)");
   return r;
 }
@@ -454,6 +443,17 @@ struct FileCloser {
 };
 
 }  // namespace
+
+std::uint32_t crc32_of(const void* data, std::size_t n, std::uint32_t c) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  while (n > 0) {  // zlib takes uInt lengths
+    const auto k = static_cast<uInt>(std::min<std::size_t>(n, 1u << 30));
+    c = static_cast<std::uint32_t>(crc32(c, p, k));
+    p += k;
+    n -= k;
+  }
+  return c;
+}
 
 void crash_point(const char* where) {
   static const long target = [] {

@@ -116,6 +116,10 @@ Replayed replay(const std::string& path,
 // a record's write. FORCESCAPE_CRASH_POINT=list prints each point's name on stderr.
 void crash_point(const char* where);
 
+// CRC-32 (zlib's, = Python's zlib.crc32) of n bytes, continuing from `seed`: the one
+// checksum of the run (journal records, frame and input files).
+std::uint32_t crc32_of(const void* data, std::size_t n, std::uint32_t seed = 0);
+
 // fsync of a file or folder by path; throws io::InputError naming it.
 void sync_path(const std::string& path, bool directory);
 

@@ -1,17 +1,13 @@
 // Streamed, threaded, resumable execution of a plan (run.hpp).
 #include "forcescape/pipeline/run.hpp"
 
-#include <zlib.h>
-
 #include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <cmath>
-#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <limits>
 #include <map>
 #include <optional>
@@ -78,16 +74,7 @@ std::vector<std::uint8_t> read_bytes(const std::string& path) {
   return out;
 }
 
-std::uint32_t crc_of(const std::vector<std::uint8_t>& b) {
-  uLong c = crc32(0L, Z_NULL, 0);
-  std::size_t pos = 0;
-  while (pos < b.size()) {  // zlib takes uInt lengths
-    const std::size_t n = std::min<std::size_t>(b.size() - pos, 1u << 30);
-    c = crc32(c, b.data() + pos, static_cast<uInt>(n));
-    pos += n;
-  }
-  return static_cast<std::uint32_t>(c);
-}
+std::uint32_t crc_of(const std::vector<std::uint8_t>& b) { return journal::crc32_of(b.data(), b.size()); }
 
 // Every parallel loop of the run: a task's exception reaches the caller (the lowest
 // index's), never std::terminate.
@@ -156,6 +143,7 @@ journal::Preview preview_of(const imaging::GreyImage& g) {
 std::string version_text() { return std::string(forcescape::version) + " (commit " + forcescape::commit + ")"; }
 
 std::string journal_path(const std::string& store) { return store + ".journal"; }
+std::string change_group(int dim) { return "/changes/dim" + std::to_string(dim); }  // docs/store.md
 std::string partial_path(const std::string& store) { return store + ".partial"; }
 
 // The part of a run description that the per-frame results depend on: the text without
@@ -359,7 +347,7 @@ class Runner {
     // the analysis (the half-written .partial file is never read).
     auto t = Clock::now();
     {
-      AnalysisWatch watch(o_.stop, ppath, p_.work_frames(), jpath);
+      AnalysisWatch watch(o_.stop, d_.store, p_.work_frames(), jpath);
       analyse_and_swap_in(store);
     }
     jw->close();
@@ -374,14 +362,16 @@ class Runner {
   // Ends the process (exit 130) when the stop flag is set while it lives.
   class AnalysisWatch {
    public:
-    AnalysisWatch(const std::atomic<bool>* stop, std::string partial, std::int64_t frames, std::string journal)
+    // `kept`: where the frames are kept for the next run (the journal, or the old store).
+    AnalysisWatch(const std::atomic<bool>* stop, const std::string& store, std::int64_t frames, std::string kept)
         : stop_(stop) {
       if (!stop_) return;
-      thread_ = std::thread([this, partial = std::move(partial), frames, journal = std::move(journal)] {
+      thread_ = std::thread([this, partial = partial_path(store), lock = lock_path(store), frames,
+                             journal = std::move(kept)] {
         while (!done_.load()) {
           if (stop_->load()) {
             ::unlink(partial.c_str());
-            ::unlink((partial.substr(0, partial.size() - std::strlen(".partial")) + ".lock").c_str());
+            ::unlink(lock.c_str());
             std::fprintf(stderr,
                          "forcescape run: interrupted in the analysis; all %lld frames are kept in %s; run "
                          "the same command again to finish\n",
@@ -426,7 +416,7 @@ class Runner {
     out.push_back({"the store", d_.store});
     out.push_back({"the store's journal", journal_path(d_.store)});
     out.push_back({"the store being written", partial_path(d_.store)});
-    out.push_back({"the store's lock", d_.store + ".lock"});
+    out.push_back({"the store's lock", lock_path(d_.store)});
     if (!d_.report.empty()) out.push_back({"the report", d_.report});
     check_outputs(in, out);
   }
@@ -476,18 +466,11 @@ class Runner {
     if (h.frames_total != p_.work_frames())
       refuse("the unfinished run selected " + std::to_string(h.frames_total) + " frames, the inputs now give " +
              std::to_string(p_.work_frames()));
+    const auto now = fresh_header_inputs().inputs;  // the same list, checksummed again
     for (const auto& in : h.inputs) {
-      std::uint32_t crc = 0;
-      bool found = false;
-      for (const auto& s : signals_)
-        if ("signal '" + s.name + "'" == in.role) found = true, crc = s.crc;
-      if (d_.dem)
-        for (const auto& [role, file] : dem_inputs())
-          if (role == in.role) found = true, crc = file_crc32(file);
-      if (in.role == "the mask" && d_.frames && !d_.frames->mask.empty())
-        found = true, crc = file_crc32(d_.frames->mask);
-      if (!found) refuse("the unfinished run read " + in.role + ", which this description does not");
-      if (crc != in.crc) refuse(in.role + " (" + in.file + ") changed since the run started (crc32 differs)");
+      const auto it = std::find_if(now.begin(), now.end(), [&](const journal::InputCheck& c) { return c.role == in.role; });
+      if (it == now.end()) refuse("the unfinished run read " + in.role + ", which this description does not");
+      if (it->crc != in.crc) refuse(in.role + " (" + in.file + ") changed since the run started (crc32 differs)");
     }
   }
 
@@ -499,8 +482,7 @@ class Runner {
       std::vector<std::string> mismatch(frames.size());
       parallel_for(frames.size(), threads_, [&](std::size_t i) {
         const std::string f = file_of(j0 + static_cast<std::int64_t>(i));
-        std::error_code ec;
-        if (crc_of(read_bytes(f)) != frames[i].crc)
+        if (file_crc32(f) != frames[i].crc)
           mismatch[i] = "frame file " + f + " changed since it was stored (crc32 differs)";
       });
       for (const auto& m : mismatch)
@@ -548,7 +530,7 @@ class Runner {
         s.set_attr("/frames", "width", pending_[0].width);
         s.set_attr("/frames", "height", pending_[0].height);
         for (std::size_t k = 0; k < pending_[0].changes.size(); ++k) {
-          const std::string g = "/changes/dim" + std::to_string(p_.w2_dims[k]);
+          const std::string g = change_group(p_.w2_dims[k]);
           s.set_attr(g, "nx", pending_[0].changes[k].nx);
           s.set_attr(g, "ny", pending_[0].changes[k].ny);
         }
@@ -622,7 +604,7 @@ class Runner {
     }
     if (d_.change_maps)
       for (int dim : p_.w2_dims) {
-        const std::string g = "/changes/dim" + std::to_string(dim);
+        const std::string g = change_group(dim);
         s.create_extendable<std::int64_t>(g + "/x");
         s.create_extendable<std::int64_t>(g + "/y");
         s.create_extendable<double>(g + "/cost");
@@ -776,7 +758,7 @@ class Runner {
         to_store(*store, load_stored_chunk(old, j0, n));
       }
       flush_pending(*store, true);
-      AnalysisWatch watch(o_.stop, ppath, p_.work_frames(), d_.store);
+      AnalysisWatch watch(o_.stop, d_.store, p_.work_frames(), d_.store);
       old.close();  // before the rename replaces it
       auto t = Clock::now();
       analyse_and_swap_in(store);
@@ -853,7 +835,7 @@ class Runner {
       for (const auto& v : w2) w.w2.push_back(v[k]);
       if (d_.change_maps)
         for (int dim : p_.w2_dims) {
-          const std::string g = "/changes/dim" + std::to_string(dim);
+          const std::string g = change_group(dim);
           journal::ChangeMap c;
           const auto off = old.read_range<std::int64_t>(g + "/offsets", static_cast<std::uint64_t>(j0 + i), 2);
           const auto a = static_cast<std::uint64_t>(off[0]), cnt = static_cast<std::uint64_t>(off[1] - off[0]);
@@ -902,7 +884,7 @@ class Runner {
     for (const auto& sig : d_.signals) {
       const std::string in = "/inputs/signals/" + sig.name;
       if (!s.exists(in)) refuse("signal '" + sig.name + "' is not in the store");
-      if (s.attr_int(in, "crc32") != static_cast<std::int64_t>(crc_of(read_bytes(sig.file))))
+      if (s.attr_int(in, "crc32") != static_cast<std::int64_t>(file_crc32(sig.file)))
         refuse("signal file " + sig.file + " changed since the store was written (crc32 differs)");
     }
     const std::int64_t done = frames_done(s);
@@ -926,7 +908,7 @@ class Runner {
       const std::string f = file_of(static_cast<std::int64_t>(j));
       if (fs::path(f).filename() != fs::path(files[j]).filename())
         mismatch[j] = "stored frame " + std::to_string(j) + " is " + files[j] + ", the input now has " + f;
-      else if (crc_of(read_bytes(f)) != crcs[j])
+      else if (file_crc32(f) != crcs[j])
         mismatch[j] = "frame file " + f + " changed since it was stored (crc32 differs)";
     });
     for (const auto& m : mismatch)
@@ -1031,12 +1013,14 @@ class Runner {
           topology::GridView<std::uint16_t>{proc.u16.data(), proc.width, proc.height, 1}, cub_);
     w.diagram.canonicalize();
     w.measures = frame_measures(d_, w.diagram);
-    if (d_.image_measures) {
+    w.t.persistence += cpu_since(t);
+    if (d_.image_measures) {  // image work: timed with the preprocessing
+      t = thread_cpu_seconds();
       const auto [brightness, g2] = image_measures(raw, path, p_.frames[static_cast<std::size_t>(j)]);
       w.measures.push_back(brightness);
       w.measures.push_back(g2);
+      w.t.preprocess += cpu_since(t);
     }
-    w.t.persistence += cpu_since(t);
     if (j == preview_) {
       w.raw = preview_of(raw);
       w.processed = preview_of(proc);
@@ -1293,7 +1277,7 @@ class Runner {
     }
     if (d_.change_maps)
       for (std::size_t k = 0; k < p_.w2_dims.size(); ++k) {
-        const std::string g = "/changes/dim" + std::to_string(p_.w2_dims[k]);
+        const std::string g = change_group(p_.w2_dims[k]);
         std::vector<std::int64_t> x, y, off;
         std::vector<double> cost, raster;
         auto last = s.read_range<std::int64_t>(g + "/offsets", s.length(g + "/offsets") - 1, 1)[0];

@@ -18,7 +18,7 @@ namespace forcescape::pipeline {
 
 namespace fs = std::filesystem;
 
-StoreLock::StoreLock(const std::string& store) : path_(store + ".lock") {
+StoreLock::StoreLock(const std::string& store) : path_(lock_path(store)) {
   for (int attempt = 0; attempt < 100; ++attempt) {
     const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd < 0) throw io::InputError::at(path_, std::string("cannot create the store's lock file: ") + std::strerror(errno));

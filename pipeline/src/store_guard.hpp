@@ -7,6 +7,9 @@
 
 namespace forcescape::pipeline {
 
+// STORE.lock: the lock file of a store.
+inline std::string lock_path(const std::string& store) { return store + ".lock"; }
+
 // flock() on STORE.lock, which holds the owner's process id. A second run on the same
 // store is refused (io::InputError naming the holder's pid). Released, and the lock
 // file removed, by the destructor; a killed run's lock is released by the kernel.
