@@ -329,6 +329,19 @@ Rank reduce_column(Workspace& ws, V& col, V& len) {
 // (below), the working column a heap of cursors, so only the entries up to the pivot
 // are ever generated.
 
+// Offsets of the per-vertex neighbour lists of edges 0..m-1 (CSR: start[v] .. start[v+1]),
+// and `fill` set to each list's first free slot, for the two adjacency builds below.
+void csr_offsets(const std::uint32_t* ra, const std::uint32_t* rb, std::size_t m, std::size_t n_vert,
+                 Buf<std::uint32_t>& start, Buf<std::uint32_t>& fill) {
+  start.assign(n_vert + 1, 0);
+  for (std::size_t r = 0; r < m; ++r) {
+    ++start[ra[r] + 1];
+    ++start[rb[r] + 1];
+  }
+  for (std::size_t v = 0; v < n_vert; ++v) start[v + 1] += start[v];
+  fill.assign(start.begin(), start.end() - 1);
+}
+
 void dim1_by_cohomology(Workspace& ws, std::size_t n_vert, const Rec* ab, std::size_t m_all, std::size_t m,
                         const std::uint32_t* ra, const std::uint32_t* rb, const std::uint8_t* negative) {
   // kept edges' ranks in (a, b) order; neighbour lists by id (ascending by construction:
@@ -337,14 +350,8 @@ void dim1_by_cohomology(Workspace& ws, std::size_t n_vert, const Rec* ab, std::s
   rank_ab.assign(m_all, kNone);
   for (Rank r = 0; r < m; ++r) rank_ab[ws.val[r]] = r;
   auto& st = ws.cstart;
-  st.assign(n_vert + 1, 0);
-  for (Rank r = 0; r < m; ++r) {
-    ++st[ra[r] + 1];
-    ++st[rb[r] + 1];
-  }
-  for (std::size_t v = 0; v < n_vert; ++v) st[v + 1] += st[v];
   auto& fill = ws.count;
-  fill.assign(st.begin(), st.end() - 1);
+  csr_offsets(ra, rb, m, n_vert, st, fill);
   fit(ws.cadj, 2 * m);
   Nbr* adj = ws.cadj.data();
   for (std::size_t i = 0; i < m_all; ++i) {
@@ -754,14 +761,8 @@ static Diagram flag_persistence_unreported(const WeightedGraph& g, const FlagOpt
     // ---- adjacency, filled online in rank order: when edge r is reached, the list of
     // each vertex holds exactly its edges earlier than r, ascending by rank.
     auto& start = ws.adj_start;
-    start.assign(n_vert + 1, 0);
-    for (Rank r = 0; r < m; ++r) {
-      ++start[ra[r] + 1];
-      ++start[rb[r] + 1];
-    }
-    for (std::size_t v = 0; v < n_vert; ++v) start[v + 1] += start[v];
     auto& fill = ws.count;
-    fill.assign(start.begin(), start.end() - 1);
+    csr_offsets(ra, rb, m, n_vert, start, fill);
     fit(ws.adj, 2 * m);
     Nbr* adj = ws.adj.data();
     const std::uint32_t* st = start.data();
