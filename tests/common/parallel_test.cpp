@@ -231,3 +231,49 @@ TEST(EngineThreads, DistanceMatrixSameBytesAtOneAndTwoThreads) {
 }
 
 }  // namespace
+
+namespace {
+namespace fc = forcescape::common;
+
+TEST(Cancel, NoScopeNeverThrows) {
+  EXPECT_FALSE(fc::cancel_requested());
+  EXPECT_NO_THROW(fc::poll_cancel());
+}
+
+TEST(Cancel, ScopeFlagThrowsAndScopesNest) {
+  std::atomic<bool> stop{false};
+  std::atomic<bool> other{true};
+  {
+    fc::CancelScope scope(&stop);
+    EXPECT_NO_THROW(fc::poll_cancel());
+    stop = true;
+    EXPECT_THROW(fc::poll_cancel(), fc::Cancelled);
+    {
+      std::atomic<bool> inner{false};
+      fc::CancelScope nested(&inner);
+      EXPECT_NO_THROW(fc::poll_cancel());
+    }
+    EXPECT_THROW(fc::poll_cancel(), fc::Cancelled);
+    fc::CancelScope none(nullptr);
+    EXPECT_NO_THROW(fc::poll_cancel());
+  }
+  EXPECT_EQ(fc::current_cancel_flag(), nullptr);
+  (void)other;
+}
+
+TEST(Cancel, WorkersSeeTheCallersFlagAndTheErrorReachesTheCaller) {
+  std::atomic<bool> stop{false};
+  std::atomic<int> ran{0};
+  fc::CancelScope scope(&stop);
+  EXPECT_THROW(fc::parallel_for(1000, 4u,
+                                [&](std::size_t i) {
+                                  if (i == 10) stop = true;
+                                  ++ran;
+                                  EXPECT_NE(fc::current_cancel_flag(), nullptr);
+                                  fc::poll_cancel();
+                                }),
+               fc::Cancelled);
+  EXPECT_LT(ran.load(), 1000);
+}
+
+}  // namespace

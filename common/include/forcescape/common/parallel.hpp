@@ -18,7 +18,12 @@
 // noise next to the work it is given (callers only go parallel above 2^16 cells). If
 // the system refuses a thread (address space or thread limit), the call goes on with
 // the threads it has -- at worst the caller alone -- and gives the same result.
+//
+// Cancellation (cancel.hpp): every worker runs under the starting thread's CancelScope
+// flag, so common::poll_cancel() in a task sees the caller's scope.
 #pragma once
+#include "forcescape/common/cancel.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
@@ -63,8 +68,10 @@ class ThreadGroup {
     unsigned started = 0;
     for (unsigned k = 0; k < count; ++k) {
       const std::size_t w = threads_.size();
+      const std::atomic<bool>* flag = current_cancel_flag();
       try {
-        threads_.emplace_back([this, w, fn]() mutable {
+        threads_.emplace_back([this, w, fn, flag]() mutable {
+          CancelScope scope(flag);
           try {
             fn(static_cast<unsigned>(w));
           } catch (...) {
