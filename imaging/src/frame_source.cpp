@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <mutex>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/videoio.hpp>
@@ -173,6 +174,47 @@ std::string frame_error(const std::string& file, std::int64_t i, const std::stri
   return file + ": frame " + std::to_string(i) + ": " + what;
 }
 
+// One bit depth per series (issue 14.1). An 8-bit and a 16-bit frame of one recording
+// have no common scale we could know (x257, >>8 and a 12-bit sensor in 16-bit words are
+// all in use): a threshold of 90 or a total persistence would mean different things on
+// the two. So a frame whose depth differs from the series' is refused, naming both. The
+// series' depth is that of its first readable frame, found once (frames are read in
+// parallel and in any order: whichever thread comes first probes frames 0, 1, ... until
+// one decodes), so the answer does not depend on the order of reads.
+class DepthCheck {
+ public:
+  template <class Decode>
+  void check(std::int64_t i, int bits, std::int64_t size, const Decode& decode,
+             const std::string& file, const std::function<std::string(std::int64_t)>& name) {
+    std::call_once(once_, [&] {
+      for (std::int64_t j = 0; j < size && j <= i; ++j) {
+        if (j == i) {
+          ref_ = j, bits_ = bits;
+          return;
+        }
+        try {
+          bits_ = decode(j).bits;
+          ref_ = j;
+          return;
+        } catch (const std::exception&) {
+        }
+      }
+    });
+    if (bits_ == 0 || bits == bits_ || i == ref_) return;
+    const std::string ref_name = name(ref_);
+    throw io::InputError(frame_error(
+        file, i,
+        std::to_string(bits) + "-bit, but the series is " + std::to_string(bits_) + "-bit (frame " +
+            std::to_string(ref_) + (ref_name == base_name(file) ? "" : ", " + ref_name) +
+            "): mixed bit depths in one series are refused; convert the frames to one depth first"));
+  }
+
+ private:
+  std::once_flag once_;
+  std::int64_t ref_ = -1;
+  int bits_ = 0;
+};
+
 }  // namespace
 
 bool is_glob(const std::string& spec) {
@@ -228,6 +270,16 @@ class FileListSource final : public FrameSource {
   std::optional<GreyImage> read(std::int64_t i) override {
     if (i < 0 || i >= size()) return std::nullopt;
     const std::string& f = files_[static_cast<std::size_t>(i)];
+    GreyImage img = decode(i);
+    depth_.check(i, img.bits, size(), [this](std::int64_t j) { return decode(j); }, f,
+                 [this](std::int64_t j) { return name(j); });
+    return img;
+  }
+  std::string description() const override { return desc_; }
+
+ private:
+  GreyImage decode(std::int64_t i) const {
+    const std::string& f = files_[static_cast<std::size_t>(i)];
     try {
       return read_grey_image(f, mix_);
     } catch (const io::InputError& e) {
@@ -238,12 +290,10 @@ class FileListSource final : public FrameSource {
       throw io::InputError(frame_error(f, i, what));
     }
   }
-  std::string description() const override { return desc_; }
-
- private:
   std::vector<std::string> files_;
   ChannelMix mix_;
   std::string desc_;
+  DepthCheck depth_;
 };
 
 class TiffStackSource final : public FrameSource {
@@ -265,6 +315,15 @@ class TiffStackSource final : public FrameSource {
   std::string path(std::int64_t) const override { return path_; }
   std::optional<GreyImage> read(std::int64_t i) override {
     if (i < 0 || i >= pages_) return std::nullopt;
+    GreyImage img = decode(i);
+    depth_.check(i, img.bits, pages_, [this](std::int64_t j) { return decode(j); }, path_,
+                 [this](std::int64_t j) { return name(j); });
+    return img;
+  }
+  std::string description() const override { return "multi-page TIFF " + path_; }
+
+ private:
+  GreyImage decode(std::int64_t i) const {
     std::vector<cv::Mat> mats;
     bool ok = false;
     try {
@@ -279,12 +338,10 @@ class TiffStackSource final : public FrameSource {
       throw io::InputError(frame_error(path_, i, "cannot decode page"));
     return detail::to_grey_image(detail::mix_channels(mats[0], mix_, path_));
   }
-  std::string description() const override { return "multi-page TIFF " + path_; }
-
- private:
   std::string path_;
   ChannelMix mix_;
   std::int64_t pages_ = 0;
+  DepthCheck depth_;
 };
 
 class VideoSource final : public FrameSource {

@@ -348,3 +348,40 @@ TEST(BadInput, HugeDeclaredImagesAreRefusedWithoutAllocating) {
         << e;
   }
 }
+
+// Issue 14.1: an 8-bit frame in a 16-bit series (folder, glob, multi-page TIFF) was read
+// as is, so a threshold and the diagrams meant different things frame to frame. Refused,
+// naming the first frame whose depth differs and both depths, whatever the read order.
+TEST(MixedBitDepths, RefusedNamingTheFrameAndBothDepths) {
+  auto dir = scratch_dir("mixed");
+  for (int k = 0; k < 4; ++k)
+    cv::imwrite((dir / ("f" + std::to_string(k) + ".png")).string(),
+                synthetic_frame(12, 10, 40 + k, k == 2 ? CV_8U : CV_16U));
+  for (const std::string spec : {dir.string(), (dir / "f*.png").string()}) {
+    auto src = open_frames(spec, ChannelMix{});
+    // frame 3 read first: the reference is still frame 0's depth
+    EXPECT_EQ(src->read(3)->bits, 16);
+    const std::string e = error_of([&] { src->read(2); });
+    EXPECT_EQ(e, (dir / "f2.png").string() +
+                     ": frame 2: 8-bit, but the series is 16-bit (frame 0, f0.png): mixed bit depths in "
+                     "one series are refused; convert the frames to one depth first")
+        << spec;
+    EXPECT_EQ(src->read(0)->bits, 16);
+    EXPECT_EQ(src->read(1)->bits, 16);
+  }
+  // a first frame that cannot be read: the reference is the first readable one
+  std::ofstream(dir / "f0.png") << "not a png";
+  auto src = open_frames(dir.string(), ChannelMix{});
+  EXPECT_NE(error_of([&] { src->read(2); }).find("8-bit, but the series is 16-bit (frame 1, f1.png)"),
+            std::string::npos);
+
+  std::vector<cv::Mat> pages{synthetic_frame(12, 10, 1, CV_8U), synthetic_frame(12, 10, 2, CV_8U),
+                             synthetic_frame(12, 10, 3, CV_16U)};
+  const std::string f = (dir / "stack.tif").string();
+  ASSERT_TRUE(cv::imwritemulti(f, pages));
+  auto tif = open_frames(f, ChannelMix{});
+  EXPECT_EQ(error_of([&] { tif->read(2); }),
+            f + ": frame 2: 16-bit, but the series is 8-bit (frame 0): mixed bit depths in one series "
+                "are refused; convert the frames to one depth first");
+  EXPECT_EQ(tif->read(1)->bits, 8);
+}
