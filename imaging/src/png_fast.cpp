@@ -1,5 +1,5 @@
 // A fast path for the common PNG frames (8/16-bit grey, RGB or RGBA, not interlaced, no
-// palette or transparency chunk): libdeflate for the inflate (about 2.5x zlib) and a
+// palette or transparency chunk; palette PNGs only have their indices checked here): libdeflate for the inflate (about 2.5x zlib) and a
 // plain row unfilter. At 1024^2 it decodes in ~3.4 ms where cv::imdecode takes ~8.7 ms,
 // and decode is the largest stage of a series. Output equals cv::imdecode(IMREAD_UNCHANGED)
 // (BGR order, host-endian 16-bit); tests/imaging/readers_test.cpp checks that on many
@@ -61,6 +61,62 @@ void unfilter_row(int filter, const std::uint8_t* src, const std::uint8_t* prev,
   }
 }
 
+// Adam7: the origin and step of each pass (x0, y0, dx, dy).
+constexpr int kAdam7[7][4] = {{0, 0, 8, 8}, {4, 0, 8, 8}, {0, 4, 4, 8}, {2, 0, 4, 4},
+                              {0, 2, 2, 4}, {1, 0, 2, 2}, {0, 1, 1, 2}};
+
+// A palette PNG whose pixels use an index past its PLTE entries: libpng pads the palette
+// with black and decodes them as black pixels without a word (issue 14.2), so a frame
+// would silently gain dark regions. Inflated and unfiltered here (interlaced or not),
+// every index checked; the first bad one is named. OpenCV then decodes the file.
+void check_palette_indices(const std::vector<std::uint8_t>& z, std::uint32_t w, std::uint32_t h,
+                           int depth, bool interlaced, std::size_t entries, const std::string& name) {
+  if (depth != 1 && depth != 2 && depth != 4 && depth != 8) return;  // OpenCV refuses those
+  struct Pass {
+    std::uint32_t x0, y0, dx, dy, w, h;
+  };
+  std::vector<Pass> passes;
+  if (!interlaced) {
+    passes.push_back({0, 0, 1, 1, w, h});
+  } else {
+    for (const auto& a : kAdam7) {
+      const std::uint32_t pw = w > std::uint32_t(a[0]) ? (w - a[0] + a[2] - 1) / a[2] : 0;
+      const std::uint32_t ph = h > std::uint32_t(a[1]) ? (h - a[1] + a[3] - 1) / a[3] : 0;
+      if (pw && ph) passes.push_back({std::uint32_t(a[0]), std::uint32_t(a[1]), std::uint32_t(a[2]),
+                                      std::uint32_t(a[3]), pw, ph});
+    }
+  }
+  std::uint64_t total = 0;
+  for (const Pass& p : passes) total += std::uint64_t(p.h) * ((std::uint64_t(p.w) * depth + 7) / 8 + 1);
+  if (total > 1032 * std::uint64_t(z.size()) + 1024) return;  // OpenCV reports the damage
+  std::vector<std::uint8_t> raw(static_cast<std::size_t>(total));
+  Decompressor dec;
+  std::size_t got = 0;
+  if (libdeflate_zlib_decompress(dec.d, z.data(), z.size(), raw.data(), raw.size(), &got) !=
+          LIBDEFLATE_SUCCESS ||
+      got != raw.size())
+    throw io::InputError::at(name, "corrupt PNG (bad compressed image data)");
+  std::size_t off = 0;
+  for (const Pass& p : passes) {
+    const std::size_t rowbytes = (std::size_t(p.w) * depth + 7) / 8;
+    std::vector<std::uint8_t> prev(rowbytes, 0), cur(rowbytes);
+    for (std::uint32_t y = 0; y < p.h; ++y) {
+      unfilter_row(raw[off], &raw[off + 1], prev.data(), cur.data(), rowbytes, 1, name);
+      off += rowbytes + 1;
+      for (std::uint32_t x = 0; x < p.w; ++x) {
+        const std::size_t bit = std::size_t(x) * depth;
+        const unsigned idx = (cur[bit / 8] >> (8 - depth - bit % 8)) & ((1u << depth) - 1);
+        if (idx >= entries)
+          throw io::InputError::at(
+              name, "corrupt PNG (palette index " + std::to_string(idx) + " at pixel (" +
+                        std::to_string(p.x0 + x * p.dx) + "," + std::to_string(p.y0 + y * p.dy) +
+                        ") is past the palette's " + std::to_string(entries) + " entries)");
+      }
+      std::swap(prev, cur);
+    }
+  }
+}
+
 }  // namespace
 
 bool decode_png_fast(const std::vector<std::uint8_t>& b, const std::string& name, cv::Mat& out) {
@@ -68,6 +124,8 @@ bool decode_png_fast(const std::vector<std::uint8_t>& b, const std::string& name
   if (b.size() < 8 || std::memcmp(b.data(), kSig, 8) != 0) return false;
   std::uint32_t w = 0, h = 0;
   int depth = 0, colour = -1;
+  bool interlaced = false, palette = false, trns = false;
+  std::size_t entries = 0;
   std::vector<std::uint8_t> z;
   std::size_t pos = 8;
   bool end = false;
@@ -83,19 +141,29 @@ bool decode_png_fast(const std::vector<std::uint8_t>& b, const std::string& name
       h = be32(data + 4);
       depth = data[8];
       colour = data[9];
-      if (data[10] != 0 || data[11] != 0 || data[12] != 0) return false;  // interlaced etc.
+      if (data[10] != 0 || data[11] != 0 || data[12] > 1) return false;  // unknown methods
+      interlaced = data[12] == 1;
     } else if (std::memcmp(type, "IDAT", 4) == 0) {
       if (libdeflate_crc32(libdeflate_crc32(0, type, 4), data, len) != crc)
         throw io::InputError::at(name, "corrupt PNG (bad CRC in an IDAT chunk)");
       z.insert(z.end(), data, data + len);
     } else if (std::memcmp(type, "IEND", 4) == 0) {
       end = true;
-    } else if (std::memcmp(type, "PLTE", 4) == 0 || std::memcmp(type, "tRNS", 4) == 0) {
-      return false;
+    } else if (std::memcmp(type, "PLTE", 4) == 0) {
+      palette = true;
+      entries = len / 3;
+    } else if (std::memcmp(type, "tRNS", 4) == 0) {
+      trns = true;
     }
     pos += 12 + std::size_t(len);
   }
   if (!end || w == 0 || h == 0 || w > 1u << 20 || h > 1u << 20) return false;
+  if (colour == 3) {
+    if (palette && std::uint64_t(w) * h <= kMaxDecodedPixels)
+      check_palette_indices(z, w, h, depth, interlaced, entries, name);
+    return false;  // OpenCV expands the palette
+  }
+  if (interlaced || palette || trns) return false;
   if (depth != 8 && depth != 16) return false;
   const int channels = colour == 0 ? 1 : colour == 2 ? 3 : colour == 6 ? 4 : 0;
   if (channels == 0) return false;  // palette or grey+alpha: OpenCV

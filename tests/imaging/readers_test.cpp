@@ -357,7 +357,7 @@ TEST(MixedBitDepths, RefusedNamingTheFrameAndBothDepths) {
   for (int k = 0; k < 4; ++k)
     cv::imwrite((dir / ("f" + std::to_string(k) + ".png")).string(),
                 synthetic_frame(12, 10, 40 + k, k == 2 ? CV_8U : CV_16U));
-  for (const std::string spec : {dir.string(), (dir / "f*.png").string()}) {
+  for (const std::string& spec : {dir.string(), (dir / "f*.png").string()}) {
     auto src = open_frames(spec, ChannelMix{});
     // frame 3 read first: the reference is still frame 0's depth
     EXPECT_EQ(src->read(3)->bits, 16);
@@ -384,4 +384,95 @@ TEST(MixedBitDepths, RefusedNamingTheFrameAndBothDepths) {
             f + ": frame 2: 16-bit, but the series is 8-bit (frame 0): mixed bit depths in one series "
                 "are refused; convert the frames to one depth first");
   EXPECT_EQ(tif->read(1)->bits, 8);
+}
+
+namespace {
+
+std::uint32_t crc32_of(const std::string& s) {
+  std::uint32_t c = 0xffffffffu;
+  for (unsigned char b : s) {
+    c ^= b;
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+  }
+  return ~c;
+}
+
+std::string be32(std::uint32_t v) {
+  return {char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
+}
+
+std::string png_chunk(const std::string& type, const std::string& data) {
+  return be32(static_cast<std::uint32_t>(data.size())) + type + data + be32(crc32_of(type + data));
+}
+
+// zlib stream of stored (uncompressed) deflate blocks: no zlib needed to write a PNG.
+std::string zlib_stored(const std::string& raw) {
+  std::string z = "\x78\x01";
+  std::size_t pos = 0;
+  do {
+    const std::size_t n = std::min<std::size_t>(65535, raw.size() - pos);
+    z += char(pos + n == raw.size() ? 1 : 0);
+    z += char(n & 0xff);
+    z += char(n >> 8);
+    z += char(~n & 0xff);
+    z += char((~n >> 8) & 0xff);
+    z += raw.substr(pos, n);
+    pos += n;
+  } while (pos < raw.size());
+  std::uint32_t a = 1, b = 0;
+  for (unsigned char c : raw) a = (a + c) % 65521, b = (b + a) % 65521;
+  return z + be32((b << 16) | a);
+}
+
+// A palette PNG: `rows` are the filtered scanlines (filter byte first) of all passes.
+std::string palette_png(std::uint32_t w, std::uint32_t h, int depth, bool interlaced,
+                        const std::string& plte, const std::string& rows) {
+  std::string ihdr = be32(w) + be32(h);
+  ihdr += char(depth);
+  ihdr += char(3);
+  ihdr += char(0);
+  ihdr += char(0);
+  ihdr += char(interlaced ? 1 : 0);
+  return std::string("\x89PNG\r\n\x1a\n", 8) + png_chunk("IHDR", ihdr) + png_chunk("PLTE", plte) +
+         png_chunk("IDAT", zlib_stored(rows)) + png_chunk("IEND", "");
+}
+
+void write_file(const fs::path& p, const std::string& bytes) {
+  std::ofstream(p, std::ios::binary) << bytes;
+}
+
+}  // namespace
+
+// Issue 14.2: libpng pads a palette with black, so an index past the PLTE entries
+// decoded as a black pixel with exit 0. Refused naming the file and the first such pixel,
+// for plain and interlaced palettes; a good palette PNG still decodes as OpenCV does.
+TEST(PalettePng, IndexPastThePaletteIsAnError) {
+  auto dir = scratch_dir("palette");
+  const std::string plte = std::string("\xc8\x64\x32\x0a\x14\x1e", 6);  // 2 entries
+  // rows: a filter byte (0), then one index a pixel
+  write_file(dir / "good.png", palette_png(4, 2, 8, false, plte, std::string("\0\0\1\1\0" "\0\1\1\0\1", 10)));
+  auto g = read_grey_image((dir / "good.png").string(), Channel::red);
+  cv::Mat ref = cv::imread((dir / "good.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(ref.channels(), 3);
+  cv::Mat red;
+  cv::extractChannel(ref, red, 2);
+  EXPECT_EQ(max_abs_diff(as_mat(g), red), 0);
+
+  write_file(dir / "bad.png", palette_png(4, 2, 8, false, plte, std::string("\0\0\1\1\0" "\0\1\1\5\1", 10)));
+  EXPECT_EQ(error_of([&] { read_grey_image((dir / "bad.png").string()); }),
+            (dir / "bad.png").string() +
+                ": corrupt PNG (palette index 5 at pixel (2,1) is past the palette's 2 entries)");
+  // 4-bit, Adam7 interlaced, 3x3: passes 1 (0,0), 2 none (x0=4), 3 none (y0=4),
+  // 4 (2,0), 5 (0,2),(2,2), 6 (1,0),(1,2), 7 row 1: (0,1),(1,1),(2,1). Index 3 at (1,1).
+  const std::string rows = std::string("\0\x10", 2) + std::string("\0\x10", 2) +
+                           std::string("\0\x11", 2) + std::string("\0\x10", 2) + std::string("\0\x10", 2) +
+                           std::string("\0\x13\x10", 3);
+  write_file(dir / "adam7.png", palette_png(3, 3, 4, true, plte, rows));
+  EXPECT_EQ(error_of([&] { read_grey_image((dir / "adam7.png").string()); }),
+            (dir / "adam7.png").string() +
+                ": corrupt PNG (palette index 3 at pixel (1,1) is past the palette's 2 entries)");
+  cv::Mat a7 = cv::imread((dir / "adam7.png").string(), cv::IMREAD_UNCHANGED);  // libpng's reading
+  ASSERT_FALSE(a7.empty());
+  EXPECT_EQ(a7.at<cv::Vec3b>(1, 1), cv::Vec3b(0, 0, 0));  // the silent black pixel
+  EXPECT_EQ(a7.at<cv::Vec3b>(1, 0), cv::Vec3b(0x1e, 0x14, 0x0a));
 }
