@@ -390,14 +390,11 @@ int cmd_events(const Argv& argv) {
   o.min_samples = count_option(a, "min-samples", 1, 1);
   const auto d = naming(vf, [&] { return fc::detect_slip_events(t.columns[vc], o, time, rate, pos); });
   auto t_of = [&](std::size_t i) { return time.empty() ? static_cast<double>(i) / rate : time[i]; };
-  std::string out = "event,start,end,peak,start_time,end_time,duration,size,peak_velocity,truncated\n";
+  std::string out = std::string(fc::slip_event_header()) + "\n";
   std::vector<double> sizes, durations;
   for (std::size_t i = 0; i < d.events.size(); ++i) {
     const auto& e = d.events[i];
-    out += std::to_string(i) + "," + std::to_string(e.start) + "," + std::to_string(e.end) + "," +
-           std::to_string(e.peak) + "," + format_double(t_of(e.start)) + "," + format_double(t_of(e.end)) +
-           "," + format_double(e.duration) + "," + format_double(e.size) + "," +
-           format_double(e.peak_velocity) + "," + (e.truncated ? "1" : "0") + "\n";
+    fc::append_slip_event_row(out, i, e, t_of(e.start), t_of(e.end));
     if (!e.truncated) {
       sizes.push_back(e.size);
       durations.push_back(e.duration);

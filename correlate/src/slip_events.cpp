@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "forcescape/common/number_format.hpp"
 #include "forcescape/io/error.hpp"
 
 namespace forcescape::correlate {
@@ -75,6 +76,32 @@ SlipDetection detect_slip_events(std::span<const double> v, const SlipEventOptio
     d.events.push_back(e);
   }
   return d;
+}
+
+const char* slip_event_header() noexcept {
+  return "event,start,end,peak,start_time,end_time,duration,size,peak_velocity,truncated";
+}
+
+void append_slip_event_row(std::string& out, std::size_t index, const SlipEvent& e, double start_time,
+                           double end_time) {
+  auto num = [&out](double x) {
+    out += common::format_or_empty(x);
+    out += ',';
+  };
+  auto count = [&out](std::size_t x) {
+    common::append_int(out, static_cast<std::int64_t>(x));
+    out += ',';
+  };
+  count(index);
+  count(e.start);
+  count(e.end);
+  count(e.peak);
+  num(start_time);
+  num(end_time);
+  num(e.duration);
+  num(e.size);
+  num(e.peak_velocity);
+  out += e.truncated ? "1\n" : "0\n";
 }
 
 }  // namespace forcescape::correlate

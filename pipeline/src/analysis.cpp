@@ -139,7 +139,7 @@ void events(Store& s, const RunDescription& d, const Plan& p) {
   eo.coarse_threshold = d.events_coarse;
   auto det = correlate::detect_slip_events(v, eo, t);
   std::vector<std::int64_t> start, end, peak;
-  std::vector<double> start_time, duration, size, peak_v;
+  std::vector<double> start_time, end_time, duration, size, peak_v;
   std::vector<std::uint8_t> trunc;
   std::vector<correlate::EventSpan> spans;
   for (const auto& e : det.events) {
@@ -147,6 +147,7 @@ void events(Store& s, const RunDescription& d, const Plan& p) {
     end.push_back(static_cast<std::int64_t>(e.end));
     peak.push_back(static_cast<std::int64_t>(e.peak));
     start_time.push_back(t[e.start]);
+    end_time.push_back(t[e.end]);
     duration.push_back(e.duration);
     size.push_back(e.size);
     peak_v.push_back(e.peak_velocity);
@@ -157,6 +158,7 @@ void events(Store& s, const RunDescription& d, const Plan& p) {
   s.write<std::int64_t>("/events/end", end);
   s.write<std::int64_t>("/events/peak", peak);
   s.write<double>("/events/start_time", start_time);
+  s.write<double>("/events/end_time", end_time);
   s.write<double>("/events/duration", duration);
   s.write<double>("/events/size", size);
   s.write<double>("/events/peak_velocity", peak_v);

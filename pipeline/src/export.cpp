@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "forcescape/correlate/slip_events.hpp"
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/io/output_file.hpp"
@@ -152,13 +153,25 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
     auto& o = f.out();
     auto st = s.read<std::int64_t>("/events/start"), en = s.read<std::int64_t>("/events/end"),
          pk = s.read<std::int64_t>("/events/peak");
-    auto t = s.read<double>("/events/start_time"), du = s.read<double>("/events/duration"),
-         sz = s.read<double>("/events/size"), pv = s.read<double>("/events/peak_velocity");
+    auto t = s.read<double>("/events/start_time"), te = s.read<double>("/events/end_time"),
+         du = s.read<double>("/events/duration"), sz = s.read<double>("/events/size"),
+         pv = s.read<double>("/events/peak_velocity");
     auto tr = s.read<std::uint8_t>("/events/truncated");
-    o << "event,start,end,peak,start_time,duration,size,peak_velocity,truncated\n";
-    for (std::size_t i = 0; i < st.size(); ++i)
-      o << i << ',' << st[i] << ',' << en[i] << ',' << pk[i] << ',' << io::format_or_empty(t[i]) << ',' << io::format_or_empty(du[i])
-        << ',' << io::format_or_empty(sz[i]) << ',' << io::format_or_empty(pv[i]) << ',' << int{tr[i]} << '\n';
+    o << correlate::slip_event_header() << '\n';
+    std::string row;
+    for (std::size_t i = 0; i < st.size(); ++i) {
+      correlate::SlipEvent e;
+      e.start = static_cast<std::size_t>(st[i]);
+      e.end = static_cast<std::size_t>(en[i]);
+      e.peak = static_cast<std::size_t>(pk[i]);
+      e.duration = du[i];
+      e.size = sz[i];
+      e.peak_velocity = pv[i];
+      e.truncated = tr[i] != 0;
+      row.clear();
+      correlate::append_slip_event_row(row, i, e, t[i], te[i]);
+      o << row;
+    }
     for (const auto& name : s.list("/events/aligned")) {
       const std::string g = "/events/aligned/" + name;
       CsvFile a(dir, "aligned_" + safe(name) + ".csv", written);

@@ -206,6 +206,23 @@ TEST(CliExport, WritesCsvThatReadsBack) {
   EXPECT_NE(out.find("/nonexistent.h5: no such store"), std::string::npos) << out;
 }
 
+// One table, every path (issue 15): the run's stored events, exported, are the rows
+// `forcescape events` writes for the same velocity and time columns.
+TEST(CliExport, EventsTableIsTheEventsCommandsTable) {
+  demo_output();
+  const auto dir = scratch_dir();
+  std::string out;
+  ASSERT_EQ(run_shell(kExe + " export '" + (demo_dir() / "demo.h5").string() + "' --out '" + dir.string() + "'", &out), 0) << out;
+  ASSERT_EQ(run_shell(kExe + " events '" + (dir / "series.csv").string() +
+                          "' --column velocity --time-column time --out '" + (dir / "cli_events.csv").string() +
+                          "' 2>/dev/null", &out), 0) << out;
+  const auto stored = read_text(dir / "events.csv"), cli = read_text(dir / "cli_events.csv");
+  EXPECT_EQ(stored.rfind("event,start,end,peak,start_time,end_time,duration,size,peak_velocity,truncated\n", 0), 0u)
+      << stored.substr(0, 200);
+  EXPECT_GT(std::count(stored.begin(), stored.end(), '\n'), 1) << "the demo has slip events";
+  EXPECT_EQ(stored, cli);
+}
+
 TEST(CliExport, StoreReadsWithH5pyAsDocumented) {
   demo_output();
   std::string out;

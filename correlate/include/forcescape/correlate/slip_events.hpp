@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace forcescape::correlate {
@@ -44,5 +45,14 @@ struct SlipDetection {
 SlipDetection detect_slip_events(std::span<const double> velocity, const SlipEventOptions& options,
                                  std::span<const double> time = {}, double rate = 1.0,
                                  std::span<const double> position = {});
+
+// The slip-event table, declared once (issue 15: one owner per output table): the CSV
+// header (no newline) and one row per event, written alike by `forcescape events`, the
+// run's store (/events/<column>, one dataset per column but `event`) and
+// `forcescape export`'s events.csv. Times are those of the event's start and end
+// samples; NaN gives an empty field.
+const char* slip_event_header() noexcept;
+void append_slip_event_row(std::string& out, std::size_t index, const SlipEvent& e, double start_time,
+                           double end_time);
 
 }  // namespace forcescape::correlate
