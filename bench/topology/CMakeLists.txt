@@ -20,3 +20,25 @@ target_link_libraries(bench_topology PRIVATE forcescape_topology forcescape_synt
 add_executable(bench_dense bench_dense.cpp)
 target_link_libraries(bench_dense PRIVATE forcescape_topology forcescape_synthetic forcescape_io
   forcescape_warnings)
+
+# The 3D cubical engine against today's engine (commit a4f1e1a) and GUDHI 3.7.1 (issue 13,
+# items 2 and 6): run by hand, command and table in docs/benchmarks-3d.md. The baseline
+# runner is this file built against that commit's worktree and library
+# (FORCESCAPE_BASELINE_DIR, default /work/baseline-a4f1e1a when it is there).
+add_executable(bench_grid3d bench_grid3d.cpp)
+target_include_directories(bench_grid3d SYSTEM PRIVATE ${GUDHI_BENCH_INCLUDE_DIR})
+target_include_directories(bench_grid3d PRIVATE ${PROJECT_SOURCE_DIR}/tests/topology)
+target_link_libraries(bench_grid3d PRIVATE forcescape_topology forcescape_synthetic Boost::headers
+  forcescape_warnings)
+set(FORCESCAPE_BASELINE_DIR "/work/baseline-a4f1e1a" CACHE PATH
+  "worktree of commit a4f1e1a, built in its build/, for bench_grid3d_baseline")
+set(_baseline_lib ${FORCESCAPE_BASELINE_DIR}/build/topology/libforcescape_topology.a)
+if(EXISTS ${_baseline_lib})
+  add_executable(bench_grid3d_baseline bench_grid3d.cpp)
+  target_compile_definitions(bench_grid3d_baseline PRIVATE BENCH_GRID3D_BASELINE)
+  target_include_directories(bench_grid3d_baseline PRIVATE ${FORCESCAPE_BASELINE_DIR}/topology/include
+    ${FORCESCAPE_BASELINE_DIR}/common/include)
+  target_link_libraries(bench_grid3d_baseline PRIVATE ${_baseline_lib} Threads::Threads forcescape_warnings)
+else()
+  message(STATUS "bench/topology: ${_baseline_lib} not found, bench_grid3d_baseline not built")
+endif()

@@ -1,0 +1,508 @@
+// bench_grid3d: the 3D cubical engine (dims 0,1,2, one thread, compute only) against
+// today's engine at commit a4f1e1a (bench_grid3d_baseline: this file built against that
+// worktree's library) and GUDHI 3.7.1 (Debian; 128^3 and below, it is slow), on the same
+// inputs in the same run (issue 13, items 2 and 6).
+//
+// Every (case, engine) is its own process, `bench_grid3d --child ENGINE KIND SIDE REPS`,
+// run under /usr/bin/time: the peak resident memory is that process's own (field
+// included: it is printed apart). Times are CPU seconds (user + system) of the compute
+// call alone, the best of REPS. The parent checks that the diagrams agree (a hash of the
+// sorted point multiset) and prints a Markdown table with ratios.
+//
+//   bench_grid3d [--sides 128,256] [--kinds smooth,noisy,packing] [--reps 3]
+//                [--gudhi-max 128] [--no-baseline]
+//   bench_grid3d --write-npy DIR [--sides ..] [--kinds ..]   fields for CubicalRipser
+//   bench_grid3d --check-cr KIND SIDE FILE.csv               its diagram against ours
+//
+// Fields (float32, deterministic): smooth = white noise blurred by three box passes of
+// radius 3 per axis, in [1, 2); noisy = the same plus uniform noise of 0.02 (about the
+// field's own standard deviation); packing = the 8-bit voxelised sphere packing of
+// bench_topology (its `grid` cases). --write-npy writes minus the field as float64 .npy:
+// CubicalRipser's T-construction (tcubicalripser) of -f is the sublevel filtration whose
+// pairs are ours negated (a voxel is a top cell; a lower cell enters with its earliest
+// voxel in our superlevel order, with its smallest -f value there).
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <map>
+#include <spawn.h>
+#include <sstream>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "forcescape/topology/cubical_persistence.hpp"
+#ifndef BENCH_GRID3D_BASELINE
+#include "forcescape/synthetic/packing.hpp"
+#include "gudhi_oracle.hpp"
+#endif
+
+extern char** environ;
+
+namespace ft = forcescape::topology;
+
+namespace {
+
+double cpu_now() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+double current_mb() {
+  long pages = 0, resident = 0;
+  if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+// ---- fields ------------------------------------------------------------------------
+
+struct Field {
+  std::vector<float> f;        // smooth / noisy
+  std::vector<std::uint8_t> u;  // packing
+  std::int64_t n = 0;
+};
+
+std::uint64_t splitmix(std::uint64_t& s) {
+  std::uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+double uniform(std::uint64_t& s) { return static_cast<double>(splitmix(s) >> 11) * 0x1.0p-53; }
+
+// In-place box blur of radius r along one axis (stride, count), clamped at the ends.
+void box_axis(std::vector<float>& v, std::int64_t n, std::int64_t stride, int r) {
+  std::vector<double> line(static_cast<std::size_t>(n));
+  // Lines: every (i, j) of the two other axes.
+  for (std::int64_t a = 0; a < n; ++a)
+    for (std::int64_t b = 0; b < n; ++b) {
+      std::int64_t base;
+      if (stride == 1) base = n * (a + n * b);
+      else if (stride == n) base = a + n * n * b;
+      else base = a + n * b;
+      for (std::int64_t i = 0; i < n; ++i) line[static_cast<std::size_t>(i)] = v[static_cast<std::size_t>(base + i * stride)];
+      double acc = 0;
+      auto at = [&](std::int64_t i) { return line[static_cast<std::size_t>(std::clamp<std::int64_t>(i, 0, n - 1))]; };
+      for (std::int64_t i = -r; i <= r; ++i) acc += at(i);
+      for (std::int64_t i = 0; i < n; ++i) {
+        v[static_cast<std::size_t>(base + i * stride)] = static_cast<float>(acc / (2 * r + 1));
+        acc += at(i + r + 1) - at(i - r);
+      }
+    }
+}
+
+Field make_field(const std::string& kind, std::int64_t n);
+
+#ifndef BENCH_GRID3D_BASELINE
+namespace fs = forcescape::synthetic;
+// The 3D case of bench_topology: voxelised sphere packing, brightness rising near loaded
+// contacts, 8-bit with noise (the same generator, so the rows can be set side by side).
+std::vector<std::uint8_t> packing_volume(std::int64_t side) {
+  fs::PackingOptions po;
+  po.n_particles = 5000;
+  po.seed = 3;
+  const auto p = fs::sphere_packing_3d(po);
+  double mean = 0;
+  for (const auto& c : p.contacts) mean += c.force;
+  mean /= static_cast<double>(p.contacts.size());
+  std::vector<std::vector<std::array<double, 4>>> at(p.particles.size());
+  for (const auto& c : p.contacts) {
+    const auto &a = p.particles[static_cast<std::size_t>(c.i)], &b = p.particles[static_cast<std::size_t>(c.j)];
+    const std::array<double, 4> cp{(a.x + b.x) / 2, (a.y + b.y) / 2, (a.z + b.z) / 2, c.force / mean};
+    at[static_cast<std::size_t>(c.i)].push_back(cp);
+    at[static_cast<std::size_t>(c.j)].push_back(cp);
+  }
+  std::vector<std::uint8_t> v(static_cast<std::size_t>(side * side * side), 4);
+  const double scale = static_cast<double>(side) / std::max({p.box[0], p.box[1], p.box[2]});
+  std::uint64_t s = 12345;
+  for (std::size_t i = 0; i < p.particles.size(); ++i) {
+    const auto& q = p.particles[i];
+    const double r = q.radius * scale, cx = q.x * scale, cy = q.y * scale, cz = q.z * scale;
+    for (auto z = std::max<std::int64_t>(0, static_cast<std::int64_t>(cz - r));
+         z <= std::min<std::int64_t>(side - 1, static_cast<std::int64_t>(cz + r)); ++z)
+      for (auto y = std::max<std::int64_t>(0, static_cast<std::int64_t>(cy - r));
+           y <= std::min<std::int64_t>(side - 1, static_cast<std::int64_t>(cy + r)); ++y)
+        for (auto x = std::max<std::int64_t>(0, static_cast<std::int64_t>(cx - r));
+             x <= std::min<std::int64_t>(side - 1, static_cast<std::int64_t>(cx + r)); ++x) {
+          const double px = static_cast<double>(x) + 0.5, py = static_cast<double>(y) + 0.5,
+                       pz = static_cast<double>(z) + 0.5;
+          if ((px - cx) * (px - cx) + (py - cy) * (py - cy) + (pz - cz) * (pz - cz) > r * r) continue;
+          double sigma = 0;
+          for (const auto& c : at[i]) {
+            const double d = std::sqrt((px - c[0] * scale) * (px - c[0] * scale) +
+                                       (py - c[1] * scale) * (py - c[1] * scale) +
+                                       (pz - c[2] * scale) * (pz - c[2] * scale));
+            sigma += c[3] * 0.15 / (d / r + 0.15);
+          }
+          const double sn = std::sin(0.63 * sigma);
+          s = s * 6364136223846793005ull + 1442695040888963407ull;
+          const double noise = static_cast<double>((s >> 33) % 7) - 3.0;
+          v[static_cast<std::size_t>(x + side * (y + side * z))] =
+              static_cast<std::uint8_t>(std::clamp(22 + 233 * sn * sn + noise, 0.0, 255.0));
+        }
+  }
+  return v;
+}
+#endif
+
+Field make_field(const std::string& kind, std::int64_t n) {
+  Field F;
+  F.n = n;
+  if (kind == "packing") {
+#ifndef BENCH_GRID3D_BASELINE
+    F.u = packing_volume(n);
+    return F;
+#else
+    std::fprintf(stderr, "packing: not built into the baseline runner\n");
+    std::exit(2);
+#endif
+  }
+  if (kind != "smooth" && kind != "noisy") {
+    std::fprintf(stderr, "unknown field kind %s\n", kind.c_str());
+    std::exit(2);
+  }
+  const auto N = static_cast<std::size_t>(n * n * n);
+  F.f.resize(N);
+  std::uint64_t s = 0x5EED0000ull + static_cast<std::uint64_t>(n);
+  for (auto& x : F.f) x = static_cast<float>(uniform(s));
+  for (int pass = 0; pass < 3; ++pass)
+    for (std::int64_t stride : {std::int64_t{1}, n, n * n}) box_axis(F.f, n, stride, 3);
+  // Stretch to [1, 2): the blurred field has a small spread around 0.5.
+  float lo = F.f[0], hi = F.f[0];
+  for (float x : F.f) lo = std::min(lo, x), hi = std::max(hi, x);
+  for (auto& x : F.f) x = 1.0f + (x - lo) / (hi - lo) * 0.999f;
+  if (kind == "noisy") {
+    std::uint64_t t = 0xA015Eull + static_cast<std::uint64_t>(n);
+    for (auto& x : F.f) x += static_cast<float>(0.02 * uniform(t));
+  }
+  return F;
+}
+
+// ---- diagrams ----------------------------------------------------------------------
+
+struct Pt {
+  int dim;
+  double b, d;
+  bool essential;
+  bool operator<(const Pt& o) const {
+    return std::tie(dim, b, d, essential) < std::tie(o.dim, o.b, o.d, o.essential);
+  }
+  bool operator==(const Pt& o) const {
+    return dim == o.dim && b == o.b && d == o.d && essential == o.essential;
+  }
+};
+
+std::vector<Pt> points_of(const ft::Diagram& dg) {
+  std::vector<Pt> p;
+  p.reserve(dg.points.size());
+  for (const auto& q : dg.points) p.push_back({q.dim, q.birth, q.essential ? 0.0 : q.death, q.essential});
+  std::sort(p.begin(), p.end());
+  return p;
+}
+
+std::uint64_t hash_of(const std::vector<Pt>& p) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* data, std::size_t k) {
+    const auto* c = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < k; ++i) h = (h ^ c[i]) * 1099511628211ull;
+  };
+  for (const auto& q : p) {
+    mix(&q.dim, sizeof q.dim);
+    mix(&q.b, sizeof q.b);
+    mix(&q.d, sizeof q.d);
+    const char e = q.essential;
+    mix(&e, 1);
+  }
+  return h;
+}
+
+ft::Diagram run_engine(const Field& F, unsigned threads) {
+  ft::CubicalOptions opt;
+  opt.dims = {0, 1, 2};
+  opt.threads = threads;
+  if (!F.u.empty()) return ft::cubical_persistence(ft::GridView<std::uint8_t>{F.u.data(), F.n, F.n, F.n}, opt);
+  return ft::cubical_persistence(ft::GridView<float>{F.f.data(), F.n, F.n, F.n}, opt);
+}
+
+// One engine on one case, in this process: prints "cpu_seconds points hash input_mb".
+int child(const std::string& engine, const std::string& kind, std::int64_t n, int reps) {
+  Field F = make_field(kind, n);
+  const double input_mb = current_mb();
+  double best = 1e300;
+  std::vector<Pt> pts;
+  if (engine == "forcescape" || engine == "baseline") {
+    for (int r = 0; r < reps; ++r) {
+      const double t0 = cpu_now();
+      ft::Diagram d = run_engine(F, 1);
+      best = std::min(best, cpu_now() - t0);
+      if (r + 1 == reps) pts = points_of(d);
+    }
+  } else if (engine == "gudhi") {
+#ifndef BENCH_GRID3D_BASELINE
+    namespace fo = forcescape::oracle;
+    const double t0 = cpu_now();
+    std::vector<double> neg(static_cast<std::size_t>(n * n * n));
+    for (std::size_t i = 0; i < neg.size(); ++i)
+      neg[i] = F.u.empty() ? -static_cast<double>(F.f[i]) : -static_cast<double>(F.u[i]);
+    std::vector<unsigned> shape(3, static_cast<unsigned>(n));
+    fo::Bitmap b(shape, neg);
+    std::vector<double>().swap(neg);
+    Gudhi::persistent_cohomology::Persistent_cohomology<fo::Bitmap, fo::Field> pcoh(b, true);
+    pcoh.init_coefficients(2);
+    pcoh.compute_persistent_cohomology(0);
+    best = cpu_now() - t0;
+    for (const auto& q : fo::superlevel_points(pcoh, 3, {0, 1, 2}, 0))
+      pts.push_back({q.dim, q.birth, q.essential ? 0.0 : q.death, q.essential});
+    std::sort(pts.begin(), pts.end());
+#else
+    return 2;
+#endif
+  } else {
+    return 2;
+  }
+  std::printf("%.6f %zu %llu %.1f\n", best, pts.size(), static_cast<unsigned long long>(hash_of(pts)),
+              input_mb);
+  return 0;
+}
+
+// ---- the parent ----------------------------------------------------------------------
+#ifndef BENCH_GRID3D_BASELINE
+
+struct Result {
+  bool ok = false;
+  double seconds = 0, peak_mb = 0, input_mb = 0;
+  std::size_t points = 0;
+  unsigned long long hash = 0;
+};
+
+Result spawn_child(const std::string& exe, const std::string& engine, const std::string& kind,
+                   std::int64_t n, int reps, const std::string& tmp) {
+  const std::string out = tmp + "/child.out", stats = tmp + "/child.time";
+  std::vector<std::string> argv{"/usr/bin/time", "-f", "%M", "-o", stats, exe, "--child", engine,
+                                kind, std::to_string(n), std::to_string(reps)};
+  std::vector<char*> args;
+  for (auto& a : argv) args.push_back(a.data());
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = 0;
+  Result r;
+  if (posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ) != 0) return r;
+  posix_spawn_file_actions_destroy(&fa);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return r;
+  std::ifstream o(out), t(stats);
+  double kb = 0;
+  if (!(o >> r.seconds >> r.points >> r.hash >> r.input_mb) || !(t >> kb)) return r;
+  r.peak_mb = kb / 1024.0;
+  r.ok = true;
+  return r;
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> v;
+  std::stringstream ss(s);
+  std::string x;
+  while (std::getline(ss, x, ',')) v.push_back(x);
+  return v;
+}
+
+double load_average() {
+  double l = -1;
+  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf", &l) != 1) l = -1;
+    std::fclose(f);
+  }
+  return l;
+}
+
+void write_npy(const std::string& path, const Field& F) {
+  std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': (" + std::to_string(F.n) + ", " +
+                       std::to_string(F.n) + ", " + std::to_string(F.n) + "), }";
+  while ((10 + header.size() + 1) % 64 != 0) header += ' ';
+  header += '\n';
+  std::ofstream o(path, std::ios::binary);
+  o.write("\x93NUMPY\x01\x00", 8);
+  const auto len = static_cast<std::uint16_t>(header.size());
+  o.put(static_cast<char>(len & 0xFF));
+  o.put(static_cast<char>(len >> 8));
+  o << header;
+  const std::size_t N = static_cast<std::size_t>(F.n * F.n * F.n);
+  std::vector<double> buf(std::size_t{1} << 20);
+  for (std::size_t i = 0; i < N; i += buf.size()) {
+    const std::size_t k = std::min(buf.size(), N - i);
+    for (std::size_t j = 0; j < k; ++j)
+      buf[j] = F.u.empty() ? -static_cast<double>(F.f[i + j]) : -static_cast<double>(F.u[i + j]);
+    o.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(k * sizeof(double)));
+  }
+}
+
+// CubicalRipser's CSV (dim,birth,death per line; essential: death = its threshold, huge)
+// negated onto our convention, against our diagram of the same field.
+int check_cr(const std::string& kind, std::int64_t n, const std::string& file) {
+  const Field F = make_field(kind, n);
+  const auto ours = points_of(run_engine(F, 1));
+  std::ifstream in(file);
+  if (!in) {
+    std::fprintf(stderr, "%s: cannot open\n", file.c_str());
+    return 2;
+  }
+  std::vector<Pt> cr;
+  std::string line;
+  std::size_t lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    int dim = 0;
+    double b = 0, d = 0;
+    if (std::sscanf(line.c_str(), "%d,%lf,%lf", &dim, &b, &d) != 3) {
+      std::fprintf(stderr, "%s:%zu: not dim,birth,death\n", file.c_str(), lineno);
+      return 2;
+    }
+    if (b == d) continue;
+    const bool essential = !std::isfinite(d) || std::fabs(d) > 1e300;
+    cr.push_back({dim, -b, essential ? 0.0 : -d, essential});
+  }
+  std::sort(cr.begin(), cr.end());
+  std::map<int, std::array<std::size_t, 2>> per_dim;
+  for (const auto& p : ours) per_dim[p.dim][0]++;
+  for (const auto& p : cr) per_dim[p.dim][1]++;
+  for (const auto& [d, c] : per_dim) std::printf("dim %d: forcescape %zu points, CubicalRipser %zu\n", d, c[0], c[1]);
+  // CubicalRipser prints %g-like text (6 digits): compare with that rounding.
+  auto round6 = [](double x) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.6g", x);
+    return std::strtod(b, nullptr);
+  };
+  std::vector<Pt> ours6;
+  for (auto p : ours) ours6.push_back({p.dim, round6(p.b), round6(p.d), p.essential});
+  std::vector<Pt> cr6;
+  for (auto p : cr) cr6.push_back({p.dim, round6(p.b), round6(p.d), p.essential});
+  std::sort(ours6.begin(), ours6.end());
+  std::sort(cr6.begin(), cr6.end());
+  const bool same = ours6 == cr6;
+  std::printf("%s %lld^3: diagrams %s (%zu points, compared at CubicalRipser's 6 printed digits)\n",
+              kind.c_str(), static_cast<long long>(n), same ? "identical" : "DIFFER", ours6.size());
+  return same ? 0 : 1;
+}
+#endif
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc >= 6 && std::string(argv[1]) == "--child")
+    return child(argv[2], argv[3], std::atoll(argv[4]), std::max(1, std::atoi(argv[5])));
+#ifdef BENCH_GRID3D_BASELINE
+  std::fprintf(stderr, "bench_grid3d_baseline: only --child ENGINE KIND SIDE REPS\n");
+  return 2;
+#else
+  std::vector<std::string> sides{"128", "256"}, kinds{"smooth", "noisy", "packing"};
+  int reps = 3;
+  std::int64_t gudhi_max = 128;
+  bool baseline = true;
+  std::string npy_dir;
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "%s needs a value\n", s.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (s == "--sides") sides = split(next());
+    else if (s == "--kinds") kinds = split(next());
+    else if (s == "--reps") reps = std::max(1, std::atoi(next().c_str()));
+    else if (s == "--gudhi-max") gudhi_max = std::atoll(next().c_str());
+    else if (s == "--no-baseline") baseline = false;
+    else if (s == "--write-npy") npy_dir = next();
+    else if (s == "--check-cr" && i + 3 < argc) {
+      const std::string kind = argv[i + 1];
+      return check_cr(kind, std::atoll(argv[i + 2]), argv[i + 3]);
+    } else {
+      std::fprintf(stderr,
+                   "usage: bench_grid3d [--sides 128,256] [--kinds smooth,noisy,packing] [--reps 3]\n"
+                   "                    [--gudhi-max 128] [--no-baseline]\n"
+                   "       bench_grid3d --write-npy DIR [--sides ..] [--kinds ..]\n"
+                   "       bench_grid3d --check-cr KIND SIDE CUBICALRIPSER.csv\n");
+      return 2;
+    }
+  }
+  if (!npy_dir.empty()) {
+    for (const auto& side : sides)
+      for (const auto& kind : kinds) {
+        const auto path = npy_dir + "/" + kind + "_" + side + ".npy";
+        write_npy(path, make_field(kind, std::atoll(side.c_str())));
+        std::printf("%s\n", path.c_str());
+      }
+    return 0;
+  }
+  const std::string self = argv[0];
+  const std::string dir = self.substr(0, self.find_last_of('/') + 1);
+  const std::string base_exe = dir + "bench_grid3d_baseline";
+  if (baseline && access(base_exe.c_str(), X_OK) != 0) {
+    std::fprintf(stderr, "%s not built (configure with FORCESCAPE_BASELINE_DIR), or --no-baseline\n",
+                 base_exe.c_str());
+    return 2;
+  }
+  char tmpl[] = "/tmp/bench_grid3d.XXXXXX";
+  const char* tmp = mkdtemp(tmpl);
+  if (!tmp) return 2;
+  std::printf("one thread, compute only, CPU s (user+sys), best of %d; peak = max RSS of the process, "
+              "field included (input column); load average at start %.2f\n\n",
+              reps, load_average());
+  std::printf("| field | forcescape s | MB (input) | a4f1e1a s | MB | speed-up | GUDHI 3.7.1 s | MB | ratio | "
+              "points | agree |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+  int bad = 0;
+  for (const auto& side : sides)
+    for (const auto& kind : kinds) {
+      const std::int64_t n = std::atoll(side.c_str());
+      const Result ours = spawn_child(self, "forcescape", kind, n, reps, tmp);
+      Result base, gudhi;
+      if (baseline) base = spawn_child(base_exe, "baseline", kind, n, kind == "packing" ? 1 : reps, tmp);
+      if (n <= gudhi_max) gudhi = spawn_child(self, "gudhi", kind, n, 1, tmp);
+      bool agree = ours.ok;
+      if (base.ok) agree = agree && base.hash == ours.hash;
+      if (gudhi.ok) agree = agree && gudhi.hash == ours.hash;
+      if (!agree) ++bad;
+      auto cell = [](const Result& r) {
+        char b[64];
+        if (!r.ok) return std::string("| - | - ");
+        std::snprintf(b, sizeof b, "| %.2f | %.0f ", r.seconds, r.peak_mb);
+        return std::string(b);
+      };
+      auto ratio = [&](const Result& r) {
+        char b[32];
+        if (!r.ok || !ours.ok) return std::string("| - ");
+        std::snprintf(b, sizeof b, "| %.2fx ", r.seconds / ours.seconds);
+        return std::string(b);
+      };
+      char head[160];
+      std::snprintf(head, sizeof head, "| %s %s^3 | %.2f | %.0f (%.0f) ", kind.c_str(), side.c_str(),
+                    ours.seconds, ours.peak_mb, ours.input_mb);
+      std::printf("%s%s%s%s%s| %zu | %s |\n", head, cell(base).c_str(), ratio(base).c_str(), cell(gudhi).c_str(),
+                  ratio(gudhi).c_str(), ours.points, agree ? "yes" : "NO");
+      std::fflush(stdout);
+    }
+  std::printf("\nload average at end %.2f\n", load_average());
+  std::string cmd = std::string("rm -rf ") + tmp;
+  if (std::system(cmd.c_str()) != 0) return 2;
+  return bad == 0 ? 0 : 1;
+#endif
+}
