@@ -17,3 +17,11 @@ foreach(t oracle_selfcheck cubical_gudhi flag_gudhi flag_dense properties measur
     gtest_discover_tests(topology_${t}_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS topology)
   endif()
 endforeach()
+
+# representative cycles (topology/representatives.hpp): a real frame is read through imaging/
+add_executable(topology_representatives_test representatives_test.cpp)
+target_link_libraries(topology_representatives_test PRIVATE forcescape_topology forcescape_imaging
+  GTest::gtest_main forcescape_warnings)
+target_compile_definitions(topology_representatives_test PRIVATE
+  FORCESCAPE_SHARED_DATA="${FORCESCAPE_SHARED_DATA}")
+gtest_discover_tests(topology_representatives_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS topology)
