@@ -18,6 +18,7 @@
 #include "forcescape/dem/csv_import.hpp"
 #include "forcescape/dem/pegs2_import.hpp"
 #include "forcescape/dem/graph_view.hpp"
+#include "forcescape/dem/measure_table.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
 #include "forcescape/topology/measures.hpp"
 #include "forcescape/dem/lammps_import.hpp"
@@ -216,12 +217,11 @@ int cmd_measures(const Argv& argv) {
   const bool slab_tp = a.flag("slab-tp");
   if (slab_tp && slabs == 0) throw UsageError("--slab-tp needs --slabs N");
   topology::WeightedGraph slab_graph;
-  std::string head =
-      "timestep,n_particles,n_contacts,mean_fn,mean_ft,mean_ft_over_fn,coordination,"
-      "median_ft_over_fn,n_tensile,sliding_fraction,mobile_ratio,n_wall_contacts,z_grains,"
-      "n_rattlers,c_star,ke_trans,ke_rot,pe_grav,pe_elastic,stress_xx,stress_yy,stress_zz,"
-      "stress_xy,stress_xz,stress_yz,pressure,pressure_kinetic,volume_fraction,speed_mean,"
-      "speed_std,broken_ratio,mean_fn_broken,percolation_lr,percolation_tb";
+  std::string head = "timestep";
+  for (const auto& c : dem::measure_columns()) {
+    head += ',';
+    head += c.name;
+  }
   for (int k = 0; k < slabs; ++k) {
     const std::string s = ",slab" + std::to_string(k) + "_";
     head += s + "n_particles" + s + "n_contacts" + s + "mean_fn" + s + "coordination";
@@ -261,34 +261,10 @@ int cmd_measures(const Argv& argv) {
         row += s;
       };
       row += std::to_string(cur->timestep);
-      add(std::to_string(m.n_particles));
-      add(std::to_string(m.n_contacts));
-      add(io::format_finite_or_empty(m.mean_fn));
-      add(io::format_finite_or_empty(m.mean_ft));
-      add(io::format_finite_or_empty(m.mean_ft_over_fn));
-      add(io::format_finite_or_empty(m.coordination));
-      add(io::format_finite_or_empty(m.median_ft_over_fn));
-      add(std::to_string(m.n_tensile));
-      add(io::format_finite_or_empty(m.sliding_fraction));
-      add(io::format_finite_or_empty(m.mobile_ratio));
-      add(std::to_string(m.n_wall_contacts));
-      add(io::format_finite_or_empty(m.z_grains));
-      add(std::to_string(m.n_rattlers));
-      add(io::format_finite_or_empty(m.c_star));
-      add(io::format_finite_or_empty(m.ke_trans));
-      add(io::format_finite_or_empty(m.ke_rot));
-      add(io::format_finite_or_empty(m.pe_grav));
-      add(io::format_finite_or_empty(m.pe_elastic));
-      for (double s : m.stress) add(io::format_finite_or_empty(s));
-      add(io::format_finite_or_empty(m.pressure));
-      add(io::format_finite_or_empty(m.pressure_kinetic));
-      add(io::format_finite_or_empty(m.volume_fraction));
-      add(io::format_finite_or_empty(m.speed_mean));
-      add(io::format_finite_or_empty(m.speed_std));
-      add(io::format_finite_or_empty(d.broken_ratio));
-      add(io::format_finite_or_empty(d.mean_fn_broken));
-      add(io::format_finite_or_empty(d.percolation_lr));
-      add(io::format_finite_or_empty(d.percolation_tb));
+      for (const auto& c : dem::measure_columns()) {
+        row += ',';
+        dem::append_measure_field(row, c, c.value(m, d));
+      }
       if (slabs > 0) {
         const dem::SlabMeasures s = dem::slab_measures(*cur, axis, slabs);
         for (int k = 0; k < slabs; ++k) {

@@ -18,6 +18,7 @@
 #include "analysis.hpp"
 #include "forcescape/common/parallel.hpp"
 #include "forcescape/dem/classical_measures.hpp"
+#include "forcescape/dem/measure_table.hpp"
 #include "forcescape/dem/graph_view.hpp"
 #include "forcescape/dem/lammps_import.hpp"
 #include "forcescape/correlate/resample.hpp"
@@ -208,6 +209,7 @@ class Runner {
       gv_.exclude_walls = d.dem->exclude_walls;
       gv_.cutoff = d.dem->cutoff;
       mopt_.mu = d.dem->mu;
+      for (const auto& name : classical_series(d)) classical_columns_.push_back(&dem::measure_column(name));
       return;
     }
     const auto& f = *d.frames;
@@ -1050,14 +1052,8 @@ class Runner {
         dem::graph_view(net_, gv_, w.graph);
         if (d_.classical) {
           const auto m = dem::static_measures(net_, mopt_);
-          w.classical = {static_cast<double>(m.n_particles), static_cast<double>(m.n_contacts), m.mean_fn,
-                         m.mean_ft, m.mean_ft_over_fn, m.coordination, static_cast<double>(m.n_rattlers),
-                         m.c_star, m.pressure, m.volume_fraction, m.ke_trans, m.ke_rot, m.speed_mean,
-                         m.speed_std};
-          if (d_.dem->mu > 0) {
-            w.classical.push_back(m.sliding_fraction);
-            w.classical.push_back(m.mobile_ratio);
-          }
+          w.classical.clear();
+          for (const dem::MeasureColumn* c : classical_columns_) w.classical.push_back(c->value(m, {}));
         }
         w.t.preprocess += cpu_since(t);
       } catch (...) {
@@ -1330,6 +1326,7 @@ class Runner {
   dem::ContactNetwork net_;
   dem::GraphViewOptions gv_;
   dem::MeasureOptions mopt_;
+  std::vector<const dem::MeasureColumn*> classical_columns_;  // classical_series(), resolved once
   topology::FlagOptions flag_;
 };
 
