@@ -102,6 +102,7 @@ int cmd_preprocess(const Argv& argv) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(in + ": " + e.what());
   }
+  imaging::report_preprocess_warnings(in);  // an emptied or constant frame (issue 14.3)
   if (a.flag("gradient"))
     res = imaging::to_8bit_preview(imaging::gradient_squared(res));
   imaging::write_png(out, imaging::to_8bit(res));

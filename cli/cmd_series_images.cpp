@@ -149,6 +149,7 @@ int cmd_series_images(const Argv& argv) {
     return report_interrupt("series", rows, out);
   }
   out.commit();
+  imaging::report_preprocess_warnings(src->description());  // once per run (issue 14.3)
   const double fps = s.wall_seconds > 0 ? static_cast<double>(s.frames) / s.wall_seconds : 0;
   char line[256];
   std::snprintf(line, sizeof line, "%lld frames (%lld skipped) in %.2f s, %.1f frames/s, %d threads",

@@ -7,10 +7,12 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
 
 #include "forcescape/common/split.hpp"
 #include "forcescape/imaging/image_io.hpp"
+#include "forcescape/io/error.hpp"
 #include "forcescape/io/log.hpp"
 #include "mat_convert.hpp"
 
@@ -152,11 +154,71 @@ std::uint8_t rescale_value(std::int64_t x, const Range& r) {
   return static_cast<std::uint8_t>(num / (2 * (r.hi - r.lo)));
 }
 
+// The run's tally behind report_preprocess_warnings(): sums, minima and maxima only, so
+// it is the same whatever order the frames came in.
+struct Tally {
+  std::mutex mu;
+  std::int64_t frames = 0;
+  std::int64_t emptied = 0, thin = 0, constant = 0;
+  std::int64_t emptied_max_lo = 0, emptied_max_hi = 0;  // the emptied frames' maxima
+  double thin_least = 1;                                // the smallest fraction kept
+  double cut_lo = 0, cut_hi = 0;                         // the cuts that emptied
+  bool any_cut = false;
+  std::int64_t constant_lo = 0, constant_hi = 0;         // the constant frames' levels
+  std::string threshold;                                 // as the option was given
+};
+Tally& tally() {
+  static Tally t;
+  return t;
+}
+
+std::string threshold_text(const Threshold& t) {
+  if (t.kind == Threshold::Kind::percentile) return "p" + io::format_number(t.value);
+  return io::format_number(t.value);
+}
+
+void count_frame(const std::vector<std::int64_t>& hist, double cut, const Threshold& th) {
+  std::int64_t n = 0, kept = 0, lo = -1, hi = -1;
+  for (std::size_t v = 0; v < hist.size(); ++v) {
+    if (!hist[v]) continue;
+    n += hist[v];
+    if (static_cast<double>(v) >= cut) kept += hist[v];
+    if (lo < 0) lo = static_cast<std::int64_t>(v);
+    hi = static_cast<std::int64_t>(v);
+  }
+  Tally& t = tally();
+  std::lock_guard<std::mutex> lk(t.mu);
+  ++t.frames;
+  if (n == 0) return;  // everything masked: nothing to say about its pixels
+  if (lo == hi) {
+    t.constant_lo = t.constant ? std::min(t.constant_lo, lo) : lo;
+    t.constant_hi = t.constant ? std::max(t.constant_hi, hi) : hi;
+    ++t.constant;
+  }
+  if (th.kind == Threshold::Kind::none) return;
+  const double frac = static_cast<double>(kept) / static_cast<double>(n);
+  if (kept == 0 || frac < 1e-3) {
+    t.threshold = threshold_text(th);
+    t.cut_lo = t.any_cut ? std::min(t.cut_lo, cut) : cut;
+    t.cut_hi = t.any_cut ? std::max(t.cut_hi, cut) : cut;
+    t.any_cut = true;
+  }
+  if (kept == 0) {
+    t.emptied_max_lo = t.emptied ? std::min(t.emptied_max_lo, hi) : hi;
+    t.emptied_max_hi = t.emptied ? std::max(t.emptied_max_hi, hi) : hi;
+    ++t.emptied;
+  } else if (frac < 1e-3) {
+    t.thin_least = std::min(t.thin_least, frac);
+    ++t.thin;
+  }
+}
+
 template <class T>
 cv::Mat threshold_and_rescale(const Region& reg, const PreprocessOptions& opt,
                               PreprocessInfo& info) {
   const auto hist = histogram<T>(reg);
   const double cut = resolve_threshold(opt.threshold, hist);
+  count_frame(hist, cut, opt.threshold);
   info.threshold = cut;
   info.range = range_after_threshold(hist, cut);
   const std::size_t nbins = hist.size();
@@ -313,6 +375,44 @@ GreyImage to_8bit_preview(const FloatImage& f) {
   for (std::size_t i = 0; i < f.data.size(); ++i)
     out.u8[i] = static_cast<std::uint8_t>(std::lround((f.data[i] - a) * 255.0 / (b - a)));
   return out;
+}
+
+std::vector<std::string> report_preprocess_warnings(const std::string& what) {
+  Tally& t = tally();
+  std::vector<std::string> lines;
+  {
+    std::lock_guard<std::mutex> lk(t.mu);
+    const auto range = [](auto lo, auto hi) {
+      return lo == hi ? io::format_number(static_cast<double>(lo))
+                      : io::format_number(static_cast<double>(lo)) + ".." + io::format_number(static_cast<double>(hi));
+    };
+    const std::string of = " of " + std::to_string(t.frames) + " frame" + (t.frames == 1 ? "" : "s");
+    const std::string cut = t.threshold.find('p') == 0 ? " (cut at " + range(t.cut_lo, t.cut_hi) + ")" : "";
+    if (t.frames == 1 && t.emptied == 1)
+      lines.push_back(what + ": the threshold " + t.threshold + cut + " keeps no pixel: the frame's maximum is " +
+                      range(t.emptied_max_lo, t.emptied_max_hi) + "; the output is all black");
+    else if (t.emptied > 0)
+      lines.push_back(what + ": the threshold " + t.threshold + cut + " keeps no pixel in " +
+                      std::to_string(t.emptied) + of + " (their maxima: " +
+                      range(t.emptied_max_lo, t.emptied_max_hi) + "); those frames are all black");
+    if (t.thin > 0)
+      lines.push_back(what + ": the threshold " + t.threshold + cut + " keeps under 0.1% of the pixels in " +
+                      std::to_string(t.thin) + of + " (as few as " +
+                      io::format_number(100 * t.thin_least, 2) + "%)");
+    if (t.constant > 0 && t.constant == t.frames && t.frames > 1)
+      lines.push_back(what + ": the series is constant: every one of its " + std::to_string(t.frames) +
+                      " frames has a single grey level (" + range(t.constant_lo, t.constant_hi) +
+                      "), so it has no topology");
+    else if (t.constant > 0)
+      lines.push_back(what + ": " + (t.frames == 1 ? std::string("the frame is") : std::to_string(t.constant) + of + " are") +
+                      " constant (a single grey level: " + range(t.constant_lo, t.constant_hi) +
+                      "), with no topology");
+    t.frames = t.emptied = t.thin = t.constant = 0;
+    t.thin_least = 1;
+    t.any_cut = false;
+  }
+  for (const auto& l : lines) io::log_warn(l);
+  return lines;
 }
 
 std::shared_ptr<const GreyImage> read_mask(const std::string& file) {

@@ -320,6 +320,7 @@ class Runner {
           }
         }
         if (progress) progress->finish();
+        if (!d_.dem) imaging::report_preprocess_warnings(d_.frames->source);  // once per run (issue 14.3)
       }
     } catch (...) {
       if (done_ == 0) {  // failed before its first frame: no store, no journal

@@ -140,3 +140,84 @@ TEST(CliSeries, BadInput) {
   EXPECT_EQ(run_shell(kExe + " series images " + q(dir), &log), 2);  // no --out
   EXPECT_EQ(run_shell(kExe + " series pictures x --out y", &log), 2);
 }
+
+namespace {
+
+// Runs a command; its stderr alone in *err (stdout thrown away).
+int run_stderr(const std::string& cmd, std::string* err) {
+  const fs::path log = fs::temp_directory_path() /
+                       ("forcescape_imaging_err_" + std::to_string(::getpid()) + ".log");
+  const int rc = run_shell("{ " + cmd + " 2> '" + log.string() + "' > /dev/null; }");
+  *err = read_text(log);
+  fs::remove(log);
+  return rc;
+}
+
+std::vector<std::string> warnings_in(const std::string& err) {
+  std::vector<std::string> out;
+  std::istringstream in(err);
+  for (std::string l; std::getline(in, l);)
+    if (l.find("warning: ") != std::string::npos) out.push_back(l);
+  return out;
+}
+
+cv::Mat scaled_frame(unsigned seed, double max_value) {
+  cv::Mat f = synthetic_frame(60, 40, seed), g;
+  double mx = 0;
+  cv::minMaxLoc(f, nullptr, &mx);
+  f.convertTo(g, CV_8U, max_value / mx);
+  return g;
+}
+
+}  // namespace
+
+// Issue 14.3: a threshold that empties a frame (an underexposed frame, max 82, against the
+// default 90) wrote an all-black image and a row of zeros without a word. Now one warning
+// a run (not a frame) on stderr, with the frames' maxima and the count; the same for a
+// constant series. preprocess, series images and run.
+TEST(CliWarnings, EmptiedAndConstantFramesSaidOncePerRun) {
+  auto dir = scratch_dir("warn");
+  cv::imwrite((dir / "under.png").string(), scaled_frame(1, 82));
+  std::string err;
+  ASSERT_EQ(run_stderr(kExe + " preprocess " + q(dir / "under.png") + " " + q(dir / "o.png"), &err), 0) << err;
+  EXPECT_EQ(err, "forcescape: warning: " + (dir / "under.png").string() +
+                     ": the threshold 90 keeps no pixel: the frame's maximum is 82; the output is all black\n");
+  ASSERT_EQ(run_stderr(kExe + " preprocess " + q(dir / "under.png") + " " + q(dir / "o.png") + " --threshold 80", &err), 0);
+  EXPECT_EQ(err, "");
+
+  fs::create_directories(dir / "series");
+  for (int k = 0; k < 6; ++k)  // frames 1, 3, 5 underexposed (maxima 61, 71, 81)
+    cv::imwrite((dir / "series" / ("f" + std::to_string(k) + ".png")).string(),
+                scaled_frame(10 + k, k % 2 ? 51 + 5 * k : 200));
+  for (const char* threads : {"1", "2"}) {
+    ASSERT_EQ(run_stderr(kExe + " series images " + q(dir / "series") + " --out " + q(dir / "s.csv") +
+                             " --threads " + threads, &err),
+              0)
+        << err;
+    EXPECT_EQ(warnings_in(err), std::vector<std::string>{
+                                    "forcescape: warning: folder " + (dir / "series").string() +
+                                    ": the threshold 90 keeps no pixel in 3 of 6 frames (their maxima: "
+                                    "56..76); those frames are all black"})
+        << err;
+  }
+  fs::create_directories(dir / "flat");
+  for (int k = 0; k < 3; ++k)
+    cv::imwrite((dir / "flat" / ("f" + std::to_string(k) + ".png")).string(), cv::Mat(20, 30, CV_8UC1, cv::Scalar(120)));
+  ASSERT_EQ(run_stderr(kExe + " series images " + q(dir / "flat") + " --out " + q(dir / "s.csv"), &err), 0) << err;
+  EXPECT_EQ(warnings_in(err), std::vector<std::string>{
+                                  "forcescape: warning: folder " + (dir / "flat").string() +
+                                  ": the series is constant: every one of its 3 frames has a single grey "
+                                  "level (120), so it has no topology"})
+      << err;
+
+  // the run (pipeline/src/run.cpp): the same line, once
+  std::ofstream(dir / "run.toml") << "[run]\nstore = \"" << (dir / "run.h5").string()
+                                  << "\"\n[frames]\nsource = \"" << (dir / "series").string()
+                                  << "\"\nrate = 10\n[compute]\ndims = [0]\n";
+  ASSERT_EQ(run_stderr(kExe + " run " + q(dir / "run.toml"), &err), 0) << err;
+  EXPECT_EQ(warnings_in(err), std::vector<std::string>{
+                                  "forcescape: warning: " + (dir / "series").string() +
+                                  ": the threshold 90 keeps no pixel in 3 of 6 frames (their maxima: "
+                                  "56..76); those frames are all black"})
+      << err;
+}

@@ -70,6 +70,16 @@ struct PreprocessInfo {
 GreyImage preprocess(const GreyImage& in, const PreprocessOptions& opt,
                      PreprocessInfo* info = nullptr);
 
+// Warnings said once per run, not once per frame (issue 14.3). Every preprocess() call
+// adds its frame to a process-wide tally (one short lock a frame): frames the threshold
+// emptied (no pixel kept) or nearly emptied (under 0.1 % of the unmasked pixels kept),
+// with their maxima, and constant frames (one grey level). report_preprocess_warnings()
+// writes one warning line per kind on stderr, prefixed by `what` (the input), and clears
+// the tally; it returns the lines (empty when there is nothing to say). The counts do
+// not depend on the order frames were processed in. A mask that is not two-valued is
+// said by read_mask(), once.
+std::vector<std::string> report_preprocess_warnings(const std::string& what);
+
 // Only the statistics step: the range after ROI/mask/threshold (pass 1 of a global rescale).
 Range thresholded_range(const GreyImage& in, const PreprocessOptions& opt);
 
