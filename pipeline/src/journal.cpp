@@ -319,6 +319,8 @@ std::string encode_chunk(std::int64_t j0, const std::vector<const FrameResult*>&
       o.put<std::int64_t>(c.ny);
       o.put_vector(c.raster);
     }
+    o.put<std::uint64_t>(f->previous.size());
+    for (const auto& v : f->previous) o.put_vector(v);
     put_preview(o, f->raw);
     put_preview(o, f->processed);
   }
@@ -358,6 +360,8 @@ std::vector<FrameResult> decode_chunk(In& in, std::int64_t& j0) {
           static_cast<std::uint64_t>(c.nx) * static_cast<std::uint64_t>(c.ny) != c.raster.size())
         throw Damaged("a change map whose columns do not match");
     }
+    f.previous.resize(static_cast<std::size_t>(in.count(8)));
+    for (auto& v : f.previous) v = in.get_vector<std::int64_t>();
     f.raw = get_preview(in);
     f.processed = get_preview(in);
   }

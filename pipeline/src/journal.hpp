@@ -50,6 +50,9 @@ struct FrameResult {
   std::vector<double> measures;    // frame_measure_names() order
   std::vector<double> w2;          // one per plan.w2_dims
   std::vector<ChangeMap> changes;  // one per plan.w2_dims with change maps, else none
+  // [compute] tracks: per plan.w2_dims, each dim-D point's matched point in the frame
+  // before (its index among that frame's dim-D points; -1: the diagonal, or frame 0).
+  std::vector<std::vector<std::int64_t>> previous;
   std::optional<Preview> raw, processed;  // the report's preview frame only
 };
 

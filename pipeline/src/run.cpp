@@ -37,6 +37,7 @@
 #include "forcescape/topology/flag_persistence.hpp"
 #include "forcescape/topology/measures.hpp"
 #include "forcescape/topology/change_map.hpp"
+#include "forcescape/topology/tracks.hpp"
 #include "forcescape/topology/wasserstein.hpp"
 #include "forcescape/commit.hpp"
 #include "forcescape/version.hpp"
@@ -145,6 +146,7 @@ std::string version_text() { return std::string(forcescape::version) + " (commit
 
 std::string journal_path(const std::string& store) { return store + ".journal"; }
 std::string change_group(int dim) { return "/changes/dim" + std::to_string(dim); }  // docs/store.md
+std::string track_group(int dim) { return "/tracks/dim" + std::to_string(dim); }     // docs/tracks.md
 std::string partial_path(const std::string& store) { return store + ".partial"; }
 
 // The part of a run description that the per-frame results depend on: the text without
@@ -493,7 +495,10 @@ class Runner {
     }
     for (const auto& f : frames) {  // a record of this run has exactly this run's columns
       bool ok = f.measures.size() == measure_names_.size() && f.w2.size() == p_.w2_dims.size() &&
-                f.changes.size() == (d_.change_maps ? p_.w2_dims.size() : 0);
+                f.changes.size() == (d_.change_maps ? p_.w2_dims.size() : 0) &&
+                f.previous.size() == (d_.tracks ? p_.w2_dims.size() : 0);
+      for (std::size_t k = 0; ok && k < f.previous.size(); ++k)
+        ok = f.previous[k].size() == f.diagram.count(p_.w2_dims[k]);
       for (const auto& pt : f.diagram.points)
         ok = ok && std::find(p_.stored_dims.begin(), p_.stored_dims.end(), pt.dim) != p_.stored_dims.end();
       if (!ok) refuse("the journal's frame " + std::to_string(j0) + " does not have this run's measures and dims");
@@ -617,6 +622,18 @@ class Runner {
         s.create_extendable<double>(g + "/raster");
         s.set_attr(g, "block", std::int64_t{d_.change_block});
         s.set_attr(g, "q", d_.q);
+      }
+    chains_.clear();
+    if (d_.tracks)
+      for (int dim : p_.w2_dims) {
+        const std::string g = track_group(dim);
+        for (const char* c : {"/previous", "/track", "/id", "/first", "/last", "/peak_frame", "/peak_birth_cell",
+                              "/peak_death_cell"})
+          s.create_extendable<std::int64_t>(g + c);
+        s.create_extendable<double>(g + "/peak_birth");
+        s.create_extendable<double>(g + "/peak_death");
+        s.set_attr(g, "q", d_.q);
+        chains_.emplace_back(dim);
       }
     for (const auto& sig : signals_) {
       s.write<double>("/signals/" + sig.name, sig.values);
@@ -775,6 +792,8 @@ class Runner {
   // synced and renamed to STORE, the folder synced: STORE exists only complete.
   void analyse_and_swap_in(std::optional<Store>& store) {
     const std::string ppath = partial_path(d_.store);
+    for (std::size_t k = 0; k < chains_.size(); ++k)  // every frame is stored: the live tracks end
+      append_tracks(*store, p_.w2_dims[k], chains_[k].finish());
     run_analysis(*store, d_, p_, threads_);
     journal::crash_point("store: analysis written");
     store->set_attr("/", "complete", std::int64_t{1});
@@ -850,6 +869,12 @@ class Runner {
           const auto cells = static_cast<std::uint64_t>(c.nx * c.ny);
           c.raster = old.read_range<double>(g + "/raster", static_cast<std::uint64_t>(j0 + i) * cells, cells);
           w.changes.push_back(std::move(c));
+        }
+      if (d_.tracks)
+        for (int dim : p_.w2_dims) {
+          const auto off = old.read_range<std::int64_t>(diagram_group(dim) + "/offsets", static_cast<std::uint64_t>(j0 + i), 2);
+          w.previous.push_back(old.read_range<std::int64_t>(track_group(dim) + "/previous", static_cast<std::uint64_t>(off[0]),
+                                                            static_cast<std::uint64_t>(off[1] - off[0])));
         }
       if (j0 + i == preview) {
         for (auto [name, img] : {std::pair{"raw", &w.raw}, std::pair{"processed", &w.processed}}) {
@@ -1128,6 +1153,10 @@ class Runner {
       for (std::int64_t i = 0; i < good; ++i) {
         auto& w = work[static_cast<std::size_t>(i)];
         w.w2.assign(nd, std::numeric_limits<double>::quiet_NaN());
+        if (d_.tracks) {  // no earlier frame: every point starts a track
+          w.previous.clear();
+          for (int dim : p_.w2_dims) w.previous.emplace_back(w.diagram.count(dim), -1);
+        }
         if (d_.change_maps) {  // no earlier frame: an empty map, a raster of NaN
           const std::int64_t nx = (w.width + d_.change_block - 1) / d_.change_block;
           const std::int64_t ny = (w.height + d_.change_block - 1) / d_.change_block;
@@ -1147,8 +1176,8 @@ class Runner {
         const topology::Diagram& b = prev >= j0 ? work[static_cast<std::size_t>(prev - j0)].diagram : history_.at(prev);
         auto start = thread_cpu_seconds();
         auto& w = work[static_cast<std::size_t>(i)];
-        if (d_.change_maps)
-          change_map(b, w, k);
+        if (d_.change_maps || d_.tracks)
+          matched(b, w, k);
         else
           w.w2[k] = topology::wasserstein(b, w.diagram, p_.w2_dims[k], wopt_).value;
         w.t.distance += cpu_since(start);
@@ -1188,10 +1217,13 @@ class Runner {
   // W_q and where it lies: the optimal matching's costs on the pixels where its points are
   // born and die (topology/change_map.hpp), in full and by blocks. The distance is the same
   // number as without the map (the same solve), and the map's mass is checked against it.
-  void change_map(const topology::Diagram& before, FrameWork& w, std::size_t k) {
+  // Tracks: each point's matched point in the frame before (topology/tracks.hpp).
+  void matched(const topology::Diagram& before, FrameWork& w, std::size_t k) {
     const int dim = p_.w2_dims[k];
     const auto m = topology::wasserstein_matching(before, w.diagram, dim, wopt_);
     w.w2[k] = m.distance.value;
+    if (d_.tracks) w.previous[k] = topology::matched_predecessors(m, w.diagram.count(dim));
+    if (!d_.change_maps) return;
     const auto map = topology::image_change_map(before, w.diagram, dim, m);
     if (!(std::abs(map.mass() - m.total_cost) <= 1e-9 * std::max(1.0, std::abs(m.total_cost))))
       throw std::logic_error("change map of dim " + std::to_string(dim) + ": its mass " +
@@ -1210,6 +1242,31 @@ class Runner {
     c.nx = ras.nx;
     c.ny = ras.ny;
     c.raster = ras.cost;
+  }
+
+  // Track summaries, in the order they end (docs/tracks.md).
+  void append_tracks(Store& s, int dim, const std::vector<topology::TrackSummary>& ts) {
+    const std::string g = track_group(dim);
+    std::vector<std::int64_t> id, first, last, pf, pbc, pdc;
+    std::vector<double> pb, pd;
+    for (const auto& t : ts) {
+      id.push_back(t.id);
+      first.push_back(t.first);
+      last.push_back(t.last);
+      pf.push_back(t.peak_frame);
+      pb.push_back(t.peak_birth);
+      pd.push_back(t.peak_death);
+      pbc.push_back(t.peak_birth_cell);
+      pdc.push_back(t.peak_death_cell);
+    }
+    s.append<std::int64_t>(g + "/id", id);
+    s.append<std::int64_t>(g + "/first", first);
+    s.append<std::int64_t>(g + "/last", last);
+    s.append<std::int64_t>(g + "/peak_frame", pf);
+    s.append<double>(g + "/peak_birth", pb);
+    s.append<double>(g + "/peak_death", pd);
+    s.append<std::int64_t>(g + "/peak_birth_cell", pbc);
+    s.append<std::int64_t>(g + "/peak_death_cell", pdc);
   }
 
   void append(Store& s, std::int64_t j0, std::int64_t n, std::vector<FrameWork>& work) {
@@ -1292,6 +1349,22 @@ class Runner {
         s.append<std::int64_t>(g + "/offsets", off);
         s.append<double>(g + "/raster", raster);
       }
+    for (std::size_t k = 0; k < chains_.size(); ++k) {  // in frame order: ids are a sequential scan
+      const int dim = p_.w2_dims[k];
+      std::vector<std::int64_t> prev, ids;
+      std::vector<topology::TrackSummary> ended;
+      for (std::int64_t i = 0; i < n; ++i) {
+        const auto& w = work[static_cast<std::size_t>(i)];
+        const auto pts = w.diagram.of_dim(dim);
+        const auto got = chains_[k].step(j0 + i, pts, w.previous[k]);
+        ids.insert(ids.end(), got.begin(), got.end());
+        prev.insert(prev.end(), w.previous[k].begin(), w.previous[k].end());
+        for (auto& t : chains_[k].take_ended()) ended.push_back(t);
+      }
+      s.append<std::int64_t>(track_group(dim) + "/previous", prev);
+      s.append<std::int64_t>(track_group(dim) + "/track", ids);
+      append_tracks(s, dim, ended);
+    }
     for (std::int64_t i = 0; i < n; ++i) {
       auto& w = work[static_cast<std::size_t>(i)];
       if (!w.raw) continue;
@@ -1318,6 +1391,7 @@ class Runner {
   std::int64_t done_ = 0;
   std::int64_t frame_w_ = -1, frame_h_ = -1;
   std::map<std::int64_t, topology::Diagram> history_;
+  std::vector<topology::TrackChain> chains_;  // [compute] tracks: one per w2 dim, fed in frame order
   std::vector<Signal> signals_;
   std::vector<FrameWork> pending_;  // journaled, not yet in the HDF5 file (less than a chunk)
   std::int64_t h5_done_ = 0;        // frames in the HDF5 file

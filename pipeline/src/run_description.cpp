@@ -426,6 +426,14 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     if (!std::isfinite(d.q)) r.fail(line, "compute.change_maps needs a finite q (the bottleneck has no transport plan)");
     if (d.dem) r.fail(line, "compute.change_maps: DEM runs give no map yet (per-contact costs: forcescape distance --matching); images only");
   }
+  r.boolean("compute", "tracks", d.tracks);
+  if (d.tracks) {
+    const int line = d.line_of("compute.tracks");
+    if (d.w2_dims.empty()) r.fail(line, "compute.tracks needs the matchings they chain: w2 = [dims]");
+    if (d.rel_error > 0) r.fail(line, "compute.tracks needs exact distances (rel_error = 0): tracks chain the optimal matchings");
+    if (!std::isfinite(d.q)) r.fail(line, "compute.tracks needs a finite q (the bottleneck has no transport plan)");
+    if (d.w2_stride != 1) r.fail(line, "compute.tracks chains consecutive frames: w2_stride must be 1");
+  }
   std::vector<std::int64_t> hm;
   if (r.int_list("compute", "heatmap", hm)) {
     if (hm.size() != 2 || hm[0] < 0 || hm[1] < 2)

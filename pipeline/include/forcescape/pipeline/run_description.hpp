@@ -87,6 +87,9 @@ struct RunDescription {
   // distances; one sparse map and one raster of change_block-pixel blocks per frame.
   bool change_maps = false;
   int change_block = 16;
+  // Tracked generators (topology/tracks.hpp): each w2 dim's matchings of consecutive
+  // frames chained into tracks; exact distances, finite q, w2_stride = 1.
+  bool tracks = false;
   std::optional<std::pair<std::int64_t, std::int64_t>> heatmap;  // [first, count] (selected frames)
   int heatmap_dim = 0;
 
