@@ -2,6 +2,7 @@
 // image through imaging/ (OpenCV), so this TU is in the full binary (forcescape-cv) only;
 // the light forcescape hands `diagram image` over to it (main.cpp).
 #include <cstdio>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -17,7 +18,8 @@
 namespace forcescape::cli {
 
 int cmd_diagram_image(const Argv& argv) {
-  Args a(argv, {"dims", "connectivity", "floor", "out", "channel"}, {"summary"});
+  Args a(argv, {"dims", "connectivity", "floor", "out", "channel", "cycles", "cycles-top", "cycles-dims"},
+         {"summary"});
   if (a.help()) {
     std::fputs(kDiagramHelp, stdout);
     return 0;
@@ -34,6 +36,7 @@ int cmd_diagram_image(const Argv& argv) {
     opt.connectivity = topology::Connectivity::vertices;
   else
     throw UsageError("--connectivity must be 8 or 4");
+  const CyclesRequest cycles = parse_cycles_request(a, opt.dims);
   imaging::Channel ch = imaging::Channel::luminance;
   if (auto c = a.get("channel")) {
     try {
@@ -58,7 +61,18 @@ int cmd_diagram_image(const Argv& argv) {
         topology::GridView<std::uint8_t>{img.u8.data(), img.width, img.height, 1}, opt);
   if (img.empty()) throw io::InputError::at(path, "image has no pixels");
   const io::LocationColumns loc = io::grid_location_columns(d);
+  std::optional<io::OutputFile> cf;
+  std::vector<topology::ImageRepresentative> reps;
+  if (cycles.on()) {
+    cf.emplace(cycles.path);
+    const auto pts = cycle_points(d, cycles);
+    reps = img.bits == 16 ? topology::image_representatives(
+                                topology::GridView<std::uint16_t>{img.u16.data(), img.width, img.height, 1}, d, opt, pts)
+                          : topology::image_representatives(
+                                topology::GridView<std::uint8_t>{img.u8.data(), img.width, img.height, 1}, d, opt, pts);
+  }
   write_diagram_out(a, d, &loc);
+  if (cf) write_image_cycles(*cf, d, reps);
   if (a.flag("summary")) {
     std::fprintf(stderr, "%s: %lldx%lld, %d-bit\n", path.c_str(), static_cast<long long>(img.width),
                  static_cast<long long>(img.height), img.bits);
