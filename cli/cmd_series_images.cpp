@@ -1,6 +1,8 @@
 // forcescape series images: per-frame total persistence (and W2) of an image sequence
 // (library imaging/image_series.hpp). Needs OpenCV: in the full binary (forcescape-cv)
 // only; `series` alone and `series dem` are in cmd_series.cpp / cmd_series_dem.cpp.
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <memory>
@@ -157,12 +159,30 @@ int cmd_series_images(const Argv& argv) {
                 s.wall_seconds, fps, s.threads);
   io::log_info(line);
   if (a.flag("timings")) {
+    // Where the time went: each stage's CPU time per frame (the thread's own), what of
+    // the process's CPU during the run is outside them (the calling thread's
+    // bookkeeping, locks, the allocator), the workers' waiting, and the whole command's
+    // CPU (start-up and the output's fsync included).
     const double n = s.frames > 0 ? static_cast<double>(s.frames) : 1;
+    const auto& t = s.stage;
+    const double staged = t.decode + t.preprocess + t.persistence + t.distance + t.previews + t.write;
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    const double process_cpu = static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+                               1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
     std::snprintf(line, sizeof line,
-                  "CPU time per frame: decode %.2f ms, preprocess %.2f ms, "
-                  "persistence %.2f ms, W2 %.2f ms",
-                  1e3 * s.stage.decode / n, 1e3 * s.stage.preprocess / n,
-                  1e3 * s.stage.persistence / n, 1e3 * s.stage.distance / n);
+                  "CPU time per frame: decode %.2f ms, preprocess %.2f ms, persistence %.2f ms, "
+                  "W2 %.2f ms, previews %.2f ms, write %.3f ms, other %.2f ms; total %.2f ms",
+                  1e3 * t.decode / n, 1e3 * t.preprocess / n, 1e3 * t.persistence / n,
+                  1e3 * t.distance / n, 1e3 * t.previews / n, 1e3 * t.write / n,
+                  1e3 * std::max(0.0, s.cpu_seconds - staged) / n, 1e3 * s.cpu_seconds / n);
+    io::log_info(line);
+    const double worker_wall = s.wall_seconds * static_cast<double>(s.threads);
+    std::snprintf(line, sizeof line,
+                  "waiting: workers idle %.0f ms of %.0f ms (%.1f%%); the run used %.2f cores; "
+                  "the whole command %.0f ms CPU",
+                  1e3 * t.idle, 1e3 * worker_wall, worker_wall > 0 ? 100 * t.idle / worker_wall : 0.0,
+                  s.wall_seconds > 0 ? s.cpu_seconds / s.wall_seconds : 0.0, 1e3 * process_cpu);
     io::log_info(line);
   }
   if (o.previews > 0) io::log_info("previews in " + o.preview_dir);

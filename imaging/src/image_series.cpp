@@ -2,7 +2,11 @@
 // two kinds of job: "fetch frame i" (decode, preprocess, persistence, measures) and
 // "W2 of two consecutive good frames". The calling thread resolves finished frames in
 // order (size check, which frame is the previous good one, W2 job), then emits rows in
-// order. At most `window_` frames are fetched but not yet emitted.
+// order. At most `window_` frames are fetched but not yet emitted. Every frame's complex
+// is checked against the memory budget (io/budget.hpp) before it is built. Previews are
+// written as PNGs by a small libdeflate encoder here (when the build has libdeflate),
+// so that a series of PNG frames never loads the OpenCV codecs plugin: loading it and
+// cv::imencode cost ~0.2 s of CPU, a quarter of a 40-frame 1 MP series.
 #include "forcescape/imaging/image_series.hpp"
 
 #include <algorithm>
@@ -19,15 +23,22 @@
 #include <set>
 #include <stdexcept>
 
+#include <sys/resource.h>
 #include <time.h>
 
 #include <opencv2/core.hpp>
 
+#ifdef FORCESCAPE_HAVE_LIBDEFLATE
+#include <libdeflate.h>
+#endif
+
 #include "forcescape/common/out_of_memory.hpp"
 #include "forcescape/common/parallel.hpp"
+#include "forcescape/io/budget.hpp"
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/io/log.hpp"
+#include "forcescape/io/output_file.hpp"
 #include "forcescape/topology/measures.hpp"
 #include "forcescape/topology/wasserstein.hpp"
 
@@ -46,6 +57,72 @@ double thread_cpu_seconds() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+double process_cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// A preview PNG (8- or 16-bit grey, filter None, zlib by libdeflate at level 1, CRCs by
+// libdeflate_crc32), through io::OutputFile as write_png writes. Without libdeflate,
+// write_png (cv::imencode in the codecs plugin). Either reads back to the same pixels.
+void write_preview(const std::string& path, const GreyImage& img) {
+#ifdef FORCESCAPE_HAVE_LIBDEFLATE
+  if ((img.bits == 8 || img.bits == 16) && !img.empty() &&
+      (img.bits == 8 ? img.u8.size() : img.u16.size()) == static_cast<std::size_t>(img.size())) {
+    const std::size_t w = static_cast<std::size_t>(img.width), h = static_cast<std::size_t>(img.height);
+    const std::size_t stride = w * (img.bits / 8) + 1;
+    std::vector<std::uint8_t> raw(stride * h);
+    for (std::size_t y = 0; y < h; ++y) {
+      std::uint8_t* row = raw.data() + y * stride;
+      row[0] = 0;  // filter None
+      if (img.bits == 8) {
+        std::copy_n(img.u8.data() + y * w, w, row + 1);
+      } else {
+        for (std::size_t x = 0; x < w; ++x) {  // PNG samples are big-endian
+          const std::uint16_t v = img.u16[y * w + x];
+          row[1 + 2 * x] = static_cast<std::uint8_t>(v >> 8);
+          row[2 + 2 * x] = static_cast<std::uint8_t>(v & 0xff);
+        }
+      }
+    }
+    libdeflate_compressor* c = libdeflate_alloc_compressor(1);
+    if (!c) throw std::bad_alloc();
+    std::vector<std::uint8_t> z(libdeflate_zlib_compress_bound(c, raw.size()));
+    const std::size_t zn = libdeflate_zlib_compress(c, raw.data(), raw.size(), z.data(), z.size());
+    libdeflate_free_compressor(c);
+    if (zn == 0) throw std::runtime_error(path + ": cannot encode the preview");
+    std::string png("\x89PNG\r\n\x1a\n", 8);
+    auto put32 = [](std::string& o, std::uint32_t v) {
+      for (int k = 3; k >= 0; --k) o.push_back(static_cast<char>((v >> (8 * k)) & 0xff));
+    };
+    auto chunk = [&](const char* type, const std::uint8_t* data, std::size_t n) {
+      put32(png, static_cast<std::uint32_t>(n));
+      const std::size_t at = png.size();
+      png.append(type, 4);
+      png.append(reinterpret_cast<const char*>(data), n);
+      put32(png, libdeflate_crc32(0, png.data() + at, n + 4));
+    };
+    std::uint8_t ihdr[13] = {0};
+    for (int k = 0; k < 4; ++k) {
+      ihdr[k] = static_cast<std::uint8_t>((w >> (8 * (3 - k))) & 0xff);
+      ihdr[4 + k] = static_cast<std::uint8_t>((h >> (8 * (3 - k))) & 0xff);
+    }
+    ihdr[8] = static_cast<std::uint8_t>(img.bits);  // depth; colour type 0 (grey), rest 0
+    chunk("IHDR", ihdr, sizeof ihdr);
+    constexpr std::size_t kChunk = std::size_t{1} << 30;  // PNG chunks hold < 2^31 bytes
+    for (std::size_t at = 0; at < zn; at += kChunk) chunk("IDAT", z.data() + at, std::min(kChunk, zn - at));
+    chunk("IEND", nullptr, 0);
+    io::OutputFile f(path);
+    f.write(png);
+    f.commit();
+    return;
+  }
+#endif
+  write_png(path, img);
 }
 
 constexpr std::int64_t kNoEnd = std::numeric_limits<std::int64_t>::max();
@@ -113,6 +190,7 @@ class Runner {
     FrameRow row;
     std::shared_ptr<const topology::Diagram> diagram;
     std::string error;
+    bool fatal = false;  // stops the run even with skip_bad (over the memory budget)
     bool w2_pending = false;
   };
   struct PairJob {
@@ -142,6 +220,7 @@ class Runner {
   std::int64_t next_fetch_ = 0, end_ = kNoEnd, next_resolve_ = 0, next_emit_ = 0;
   std::int64_t window_ = 4;
   bool reader_busy_ = false, stop_ = false;
+  std::uint64_t budget_ = 0;  // io::memory_budget(), read once per run
   // Bumped (under mu_) by every worker event; the main loop waits for it to change, so an
   // event that happens while it is writing a row (mu_ released) is never missed.
   std::uint64_t events_ = 0;
@@ -177,16 +256,32 @@ FrameWork Runner::process(std::int64_t i, const GreyImage& img) {
   w.t.preprocess = thread_cpu_seconds() - t0;
 
   if (previews_.count(i)) {
+    const double tp = thread_cpu_seconds();
     namespace fs = std::filesystem;
     char stem[32];
     std::snprintf(stem, sizeof stem, "frame_%06lld", static_cast<long long>(i));
     try {
-      write_png((fs::path(opt_.preview_dir) / (std::string(stem) + "_raw.png")).string(), img);
-      write_png((fs::path(opt_.preview_dir) / (std::string(stem) + "_processed.png")).string(),
-                opt_.gradient_squared ? to_8bit_preview(g2) : processed);
+      write_preview((fs::path(opt_.preview_dir) / (std::string(stem) + "_raw.png")).string(), img);
+      write_preview((fs::path(opt_.preview_dir) / (std::string(stem) + "_processed.png")).string(),
+                    opt_.gradient_squared ? to_8bit_preview(g2) : processed);
     } catch (const std::exception& e) {
       io::log_warn(std::string("preview not written: ") + e.what());
     }
+    w.t.previews = thread_cpu_seconds() - tp;
+  }
+
+  // The memory budget, before the complex is built (as `diagram image` checks it).
+  {
+    const std::int64_t fw = opt_.gradient_squared ? g2.width : processed.width;
+    const std::int64_t fh = opt_.gradient_squared ? g2.height : processed.height;
+    const bool dim1 = opt_.cubical.dims.has(1);
+    const double need = io::estimate_cubical_bytes(
+        static_cast<std::uint64_t>(fw) * static_cast<std::uint64_t>(fh), dim1);
+    if (need > static_cast<double>(budget_))
+      io::check_memory_budget(src_.path(i) + ": frame " + std::to_string(i),
+                              "the cubical complex of " + std::to_string(fw) + " x " + std::to_string(fh) +
+                                  " pixels" + (dim1 ? " with dim 1" : ""),
+                              need);
   }
 
   t0 = thread_cpu_seconds();
@@ -225,7 +320,11 @@ FrameWork Runner::process(std::int64_t i, const GreyImage& img) {
 void Runner::worker() {
   std::unique_lock<std::mutex> lk(mu_);
   for (;;) {
-    work_cv_.wait(lk, [&] { return stop_ || !pairs_.empty() || fetchable(); });
+    if (!(stop_ || !pairs_.empty() || fetchable())) {
+      const auto t_wait = Clock::now();
+      work_cv_.wait(lk, [&] { return stop_ || !pairs_.empty() || fetchable(); });
+      stage_.idle += seconds_since(t_wait);
+    }
     if (stop_) return;
     if (!pairs_.empty()) {
       PairJob job = std::move(pairs_.back());
@@ -291,9 +390,13 @@ void Runner::worker() {
       continue;
     }
     FrameWork w;
+    bool fatal = false;
     if (err.empty()) {
       try {
         w = process(i, *img);
+      } catch (const io::BudgetError& e) {
+        err = e.what();
+        fatal = true;
       } catch (const io::InputError& e) {
         err = e.what();
       } catch (const std::exception& e) {
@@ -305,6 +408,7 @@ void Runner::worker() {
     stage_.decode += t_decode;
     stage_.preprocess += w.t.preprocess;
     stage_.persistence += w.t.persistence;
+    stage_.previews += w.t.previews;
     Slot& s = slots_[i];
     if (err.empty()) {
       s.state = Slot::State::done;
@@ -313,6 +417,7 @@ void Runner::worker() {
     } else {
       s.state = Slot::State::bad;
       s.error = err;
+      s.fatal = fatal;
     }
     ++events_;
     main_cv_.notify_one();
@@ -381,6 +486,8 @@ SeriesSummary Runner::run() {
       throw std::invalid_argument("images are 2D: dims must be 0 and/or 1");
   if (opt_.cubical.dims.empty()) throw std::invalid_argument("no dims asked for");
   const auto t_start = Clock::now();
+  const double cpu_start = process_cpu_seconds();
+  budget_ = io::memory_budget();
   OpenCvThreadsGuard cv_threads;
   SeriesSummary sum;
   sum.threads = resolve_threads(opt_.threads);
@@ -477,10 +584,12 @@ SeriesSummary Runner::run() {
       Slot& s = it->second;
       if (s.w2_pending) break;
       if (s.state == Slot::State::bad) {
-        if (!opt_.skip_bad) {
+        if (!opt_.skip_bad || s.fatal) {
           std::string msg = s.error;
+          const bool fatal = s.fatal;
           lk.unlock();
           if (progress) progress->finish();
+          if (fatal) throw io::BudgetError(msg);
           throw io::InputError(msg);
         }
         io::log_warn(s.error + " (skipped)");
@@ -488,9 +597,12 @@ SeriesSummary Runner::run() {
       } else {
         FrameRow row = std::move(s.row);
         lk.unlock();
+        const double tw = thread_cpu_seconds();
         sink_(row);
         if (progress) progress->tick();
+        const double dw = thread_cpu_seconds() - tw;
         lk.lock();
+        stage_.write += dw;
         ++sum.frames;
       }
       slots_.erase(next_emit_);
@@ -507,6 +619,7 @@ SeriesSummary Runner::run() {
     throw io::InputError(src_.description() + ": no readable frames (" +
                          std::to_string(sum.skipped) + " skipped)");
   sum.wall_seconds = seconds_since(t_start);
+  sum.cpu_seconds = process_cpu_seconds() - cpu_start;
   return sum;
 }
 

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "forcescape/imaging/image_series.hpp"
+#include "forcescape/io/budget.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/topology/measures.hpp"
 #include "forcescape/topology/wasserstein.hpp"
@@ -239,6 +240,90 @@ TEST(ImageSeries, AllBadAndBadOptions) {
   EXPECT_THROW(run_series(*src, o, 2), io::InputError);
   o.cubical.dims = {0, 2};
   EXPECT_THROW(run_series(*src, o, 1), std::invalid_argument);
+}
+
+// Previews are written by the series' own PNG encoder (no codecs plugin): raw and
+// processed previews read back (through OpenCV and the fast path alike) to the frame as
+// read and to what the engine saw, at 8 and 16 bits, odd sizes included.
+TEST(ImageSeries, PreviewsReadBackToTheSamePixels) {
+  for (int depth : {CV_8U, CV_16U}) {
+    auto dir = scratch_dir(depth == CV_8U ? "prev8" : "prev16");
+    for (int k = 0; k < 4; ++k)
+      cv::imwrite((dir / ("p" + std::to_string(k) + ".png")).string(),
+                  synthetic_frame(37, 23, 700 + static_cast<unsigned>(k), depth));
+    auto src = open_frames(dir.string(), ChannelMix{});
+    auto o = base_options();
+    o.pre.rescale = Rescale::none;  // 16-bit input stays 16-bit
+    o.previews = 4;
+    o.preview_dir = (dir / "prev").string();
+    run_series(*src, o, 2);
+    for (int k = 0; k < 4; ++k) {
+      char stem[64];
+      std::snprintf(stem, sizeof stem, "frame_%06d", k);
+      const auto raw_path = (dir / "prev" / (std::string(stem) + "_raw.png")).string();
+      const auto pro_path = (dir / "prev" / (std::string(stem) + "_processed.png")).string();
+      const auto frame = *src->read(k);
+      const auto expect = preprocess(frame, o.pre);
+      for (const auto& [path, want] : {std::pair{raw_path, frame}, std::pair{pro_path, expect}}) {
+        const GreyImage got = read_grey_image(path);
+        EXPECT_EQ(got.bits, want.bits) << path;
+        EXPECT_EQ(got.width, want.width) << path;
+        EXPECT_EQ(got.u8, want.u8) << path;
+        EXPECT_EQ(got.u16, want.u16) << path;
+        const cv::Mat cvm = cv::imread(path, cv::IMREAD_UNCHANGED);  // libpng agrees
+        ASSERT_EQ(cvm.cols, want.width) << path;
+        ASSERT_EQ(cvm.rows, want.height) << path;
+        for (int y = 0; y < cvm.rows; ++y)
+          for (int x = 0; x < cvm.cols; ++x) {
+            const std::size_t i = static_cast<std::size_t>(x + cvm.cols * y);
+            const int v = want.bits == 8 ? want.u8[i] : want.u16[i];
+            const int c = want.bits == 8 ? cvm.at<std::uint8_t>(y, x) : cvm.at<std::uint16_t>(y, x);
+            ASSERT_EQ(c, v) << path << " at " << x << "," << y;
+          }
+      }
+    }
+  }
+}
+
+// The memory budget is checked before a frame's complex is built: one line naming the
+// file, the frame and the estimate, the rows before it delivered; a budget refusal is not
+// a bad frame, so --skip-bad does not skip it. A budget that fits changes nothing.
+TEST(ImageSeries, MemoryBudgetRefusesNamingTheFrame) {
+  auto dir = make_folder("budget", 4);
+  auto src = open_frames(dir.string(), ChannelMix{});
+  auto o = base_options();
+  const std::string ref = run_series(*src, o, 2).csv;
+  struct Restore {
+    ~Restore() { io::set_memory_budget(0); }
+  } restore;
+  const double need = io::estimate_cubical_bytes(96 * 80, true);
+  io::set_memory_budget(static_cast<std::uint64_t>(need));  // exactly enough
+  EXPECT_EQ(run_series(*src, o, 2).csv, ref);
+  io::set_memory_budget(static_cast<std::uint64_t>(need) - 1);
+  for (bool skip : {false, true})
+    for (int threads : {1, 3}) {
+      o.skip_bad = skip;
+      o.threads = threads;
+      std::int64_t rows = 0;
+      try {
+        run_image_series(*src, o, [&](const FrameRow&) { ++rows; });
+        ADD_FAILURE() << "no error";
+      } catch (const io::BudgetError& e) {
+        const std::string msg = e.what();
+        EXPECT_EQ(msg.find((dir / "frame0.png").string() +
+                           ": frame 0: the cubical complex of 96 x 80 pixels with dim 1 needs about "),
+                  0u)
+            << msg;
+        EXPECT_NE(msg.find("above the memory budget of"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("--memory-budget"), std::string::npos) << msg;
+        EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+      }
+      EXPECT_EQ(rows, 0);
+    }
+  // dim 0 only needs less: the same budget lets it through
+  o.cubical.dims = {0};
+  o.skip_bad = false;
+  EXPECT_EQ(run_series(*src, o, 2).rows.size(), 4u);
 }
 
 // Regression: the main loop once missed a worker's "frame done" that arrived while it was

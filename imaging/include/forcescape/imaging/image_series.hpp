@@ -49,13 +49,18 @@ struct FrameRow {
   std::optional<double> time;
 };
 
-// CPU seconds (each thread's own) summed over all frames per stage, and the wall time.
+// CPU seconds (each thread's own) summed over all frames per stage: decode (reading the
+// file included), preprocess, persistence (with the measures), distance (W2), previews
+// (encoding and writing them), write (the sink, on the calling thread). `idle` is wall
+// time: the workers' time spent waiting for a job, summed over workers.
 struct StageTimes {
   double decode = 0, preprocess = 0, persistence = 0, distance = 0;
+  double previews = 0, write = 0, idle = 0;
 };
 struct SeriesSummary {
   std::int64_t frames = 0, skipped = 0;
   double wall_seconds = 0;
+  double cpu_seconds = 0;  // the process's CPU time (user + system) during the run
   StageTimes stage;
   Range global_range;  // the range used by a global rescale
   int threads = 1;
@@ -63,7 +68,10 @@ struct SeriesSummary {
 
 // Runs the series. Rows reach `sink` in frame order, from the calling thread. Throws
 // io::InputError naming the file and frame at the first bad frame (rows before it were
-// delivered), unless skip_bad. Throws std::invalid_argument on bad options.
+// delivered), unless skip_bad. Before a frame's complex is built its estimated size is
+// checked against the memory budget (io/budget.hpp): above it, io::BudgetError
+// "<path>: frame K: the cubical complex of W x H pixels with dim 1 needs about ..."
+// stops the run even with skip_bad. Throws std::invalid_argument on bad options.
 SeriesSummary run_image_series(FrameSource& src, const ImageSeriesOptions& opt,
                                const std::function<void(const FrameRow&)>& sink);
 
