@@ -18,6 +18,7 @@
 
 #include "codecs.hpp"
 #include "forcescape/io/error.hpp"
+#include "forcescape/io/inputs.hpp"
 #include "mat_convert.hpp"
 
 namespace forcescape::imaging {
@@ -223,14 +224,21 @@ bool is_glob(const std::string& spec) {
 
 std::vector<std::string> list_frame_folder(const std::string& dir) {
   std::error_code ec;
-  if (!fs::exists(dir, ec)) throw io::InputError::at(dir, "no such folder");
+  if (!fs::exists(dir, ec)) throw io::InputError::at(dir, io::cannot_open_reason(dir, "no such folder"));
   if (!fs::is_directory(dir, ec)) throw io::InputError::at(dir, "not a folder");
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
     if (name.empty() || name[0] == '.') continue;
-    if (!e.is_regular_file(ec) || !image_extension(e.path())) continue;
-    files.push_back((fs::path(dir) / name).string());
+    if (!image_extension(e.path())) continue;
+    const std::string path = (fs::path(dir) / name).string();
+    // A frame's link to a file that is gone is a missing frame, not a file to skip (and
+    // its failed stat used to end the listing as "cannot list the folder").
+    if (io::is_dangling_symlink(path))
+      throw io::InputError::at(path, io::cannot_open_reason(path, "") + "; the folder's frames would be renumbered");
+    std::error_code fe;
+    if (!e.is_regular_file(fe)) continue;
+    files.push_back(path);
   }
   if (ec) throw io::InputError::at(dir, "cannot list the folder: " + ec.message());
   if (files.empty()) throw io::InputError::at(dir, "folder holds no image files");
@@ -247,6 +255,11 @@ std::vector<std::string> expand_glob(const std::string& pattern) {
   if (rc == 0)
     for (std::size_t i = 0; i < g.gl_pathc; ++i) {
       std::error_code ec;
+      if (io::is_dangling_symlink(g.gl_pathv[i])) {
+        const std::string path = g.gl_pathv[i];
+        ::globfree(&g);
+        throw io::InputError::at(path, io::cannot_open_reason(path, "") + "; the frames would be renumbered");
+      }
       if (fs::is_regular_file(g.gl_pathv[i], ec)) files.emplace_back(g.gl_pathv[i]);
     }
   ::globfree(&g);
@@ -300,7 +313,7 @@ class TiffStackSource final : public FrameSource {
  public:
   TiffStackSource(std::string path, ChannelMix mix) : path_(std::move(path)), mix_(mix) {
     std::error_code ec;
-    if (!fs::exists(path_, ec)) throw io::InputError::at(path_, "no such file");
+    if (!fs::exists(path_, ec)) throw io::InputError::at(path_, io::cannot_open_reason(path_, "no such file"));
     const detail::CodecsV1& codec = detail::codecs(path_);
     try {
       pages_ = static_cast<std::int64_t>(codec.imcount(path_, cv::IMREAD_UNCHANGED));
@@ -368,7 +381,7 @@ class VideoSource final : public FrameSource {
     if (cap_.cap) cap_.codec->video_release(cap_.cap);
     next_ = 0;
     std::error_code ec;
-    if (!fs::exists(path_, ec)) throw io::InputError::at(path_, "no such file");
+    if (!fs::exists(path_, ec)) throw io::InputError::at(path_, io::cannot_open_reason(path_, "no such file"));
     if (!cap_.cap) {
       cap_.codec = &detail::codecs(path_);
       cap_.cap = cap_.codec->video_new();
@@ -427,8 +440,8 @@ std::unique_ptr<FrameSource> open_frames(const std::string& spec, const ChannelM
     if (image_extension(spec)) return open_file_list({spec}, mix, "file " + spec);
     return open_video(spec, mix);
   }
-  if (is_glob(spec)) return open_file_list(expand_glob(spec), mix, "glob " + spec);
-  throw io::InputError::at(spec, "no such folder or file");
+  if (is_glob(spec) && !io::is_dangling_symlink(spec)) return open_file_list(expand_glob(spec), mix, "glob " + spec);
+  throw io::InputError::at(spec, io::cannot_open_reason(spec, "no such folder or file"));
 }
 
 // ---- frame times ------------------------------------------------------------------------
@@ -442,7 +455,7 @@ FrameTimes FrameTimes::from_rate(double hz) {
 
 FrameTimes FrameTimes::from_file(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw io::InputError::at(path, "cannot open timestamps file");
+  if (!in) throw io::InputError::at(path, io::cannot_open_reason(path, "cannot open timestamps file"));
   FrameTimes t;
   t.file_ = path;
   std::string line;

@@ -97,7 +97,7 @@ namespace detail {
 
 std::vector<std::uint8_t> read_bytes(const std::string& path) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw io::InputError::at(path, "no such file");
+  if (!std::filesystem::exists(path, ec)) throw io::InputError::at(path, io::cannot_open_reason(path, "no such file"));
   if (std::filesystem::is_directory(path, ec))
     throw io::InputError::at(path, "is a directory, not an image");
   std::FILE* f = std::fopen(path.c_str(), "rb");

@@ -92,7 +92,7 @@ namespace {
 template <class Buf>
 std::size_t read_all(const std::string& path, Buf& buf) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw InputError::at(path, "cannot open file");
+  if (fd < 0) throw InputError::at(path, cannot_open_reason(path, "cannot open file"));
   note_input(path);
   struct Closer {
     int fd;

@@ -3,6 +3,9 @@
 
 #include <sys/stat.h>
 
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <utility>
@@ -31,6 +34,22 @@ std::optional<std::string> noted_input(const std::string& path) {
   const auto it = noted().find({st.st_dev, st.st_ino});
   if (it == noted().end()) return std::nullopt;
   return it->second;
+}
+
+bool is_dangling_symlink(const std::string& path) {
+  std::error_code ec;
+  const auto st = std::filesystem::symlink_status(path, ec);
+  if (ec || st.type() != std::filesystem::file_type::symlink) return false;
+  return !std::filesystem::exists(path, ec) && (!ec || ec == std::errc::no_such_file_or_directory);
+}
+
+std::string cannot_open_reason(const std::string& path, const std::string& fallback) {
+  if (is_dangling_symlink(path)) {
+    std::error_code ec;
+    const std::string target = std::filesystem::read_symlink(path, ec).string();
+    return "is a dangling symbolic link (to '" + (ec ? std::string("?") : target) + "', which does not exist)";
+  }
+  return fallback;
 }
 
 }  // namespace forcescape::io

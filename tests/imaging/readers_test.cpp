@@ -476,3 +476,27 @@ TEST(PalettePng, IndexPastThePaletteIsAnError) {
   EXPECT_EQ(a7.at<cv::Vec3b>(1, 1), cv::Vec3b(0, 0, 0));  // the silent black pixel
   EXPECT_EQ(a7.at<cv::Vec3b>(1, 0), cv::Vec3b(0x1e, 0x14, 0x0a));
 }
+
+// Issue 14.4: a dangling symlink among a folder's frames ended the listing with "cannot
+// list the folder: No such file or directory"; in a glob it was dropped (the frames
+// renumbered); as the input file it said "no such file". Now each names the link.
+TEST(DanglingSymlink, FolderGlobAndFileNameTheLink) {
+  auto dir = scratch_dir("dangling");
+  for (int k : {0, 2}) cv::imwrite((dir / ("f" + std::to_string(k) + ".png")).string(), constant(4, 4, CV_8UC1, k));
+  fs::create_symlink(dir / "gone.png", dir / "f1.png");
+  const std::string link = (dir / "f1.png").string();
+  const std::string said = link + ": is a dangling symbolic link (to '" + (dir / "gone.png").string() +
+                           "', which does not exist)";
+  EXPECT_EQ(error_of([&] { open_frames(dir.string(), ChannelMix{}); }), said + "; the folder's frames would be renumbered");
+  EXPECT_EQ(error_of([&] { open_frames((dir / "f*.png").string(), ChannelMix{}); }), said + "; the frames would be renumbered");
+  EXPECT_EQ(error_of([&] { read_grey_image(link); }), said);
+  EXPECT_EQ(error_of([&] { open_frames(link, ChannelMix{}); }), said);
+  fs::create_symlink(dir / "nowhere", dir / "folder");
+  EXPECT_EQ(error_of([&] { open_frames((dir / "folder").string(), ChannelMix{}); }),
+            (dir / "folder").string() + ": is a dangling symbolic link (to '" + (dir / "nowhere").string() +
+                "', which does not exist)");
+  // a dangling link that is no image is not a frame: skipped, as other files are
+  fs::remove(dir / "f1.png");
+  fs::create_symlink(dir / "gone.txt", dir / "notes.txt");
+  EXPECT_EQ(open_frames(dir.string(), ChannelMix{})->size(), 2);
+}

@@ -20,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "forcescape/io/csv.hpp"
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/edge_list_csv.hpp"
 #include "forcescape/io/error.hpp"
@@ -348,4 +349,16 @@ TEST(HostileCsv, HugeFieldIsQuotedCutAt80) {
   EXPECT_EQ(fio::quote("a\tb"), "'a\\tb'");
   EXPECT_EQ(fio::quote(std::string(100, 'x')), "'" + std::string(80, 'x') + "...' (100 bytes)");
   EXPECT_EQ(fio::format_number(4.319999999999999), "4.32");
+}
+
+// Issue 14.4: a CSV given through a symlink whose target is gone said "cannot open file".
+TEST(DanglingSymlink, CsvInputSaysTheLinkIsDangling) {
+  TempDir d;
+  const std::string link = d.path("edges.csv");
+  fsys::create_symlink(d.path("moved-away.csv"), link);
+  EXPECT_EQ(input_error([&] { fio::read_file(link); }),
+            link + ": is a dangling symbolic link (to '" + d.path("moved-away.csv") + "', which does not exist)");
+  EXPECT_EQ(input_error([&] { fio::read_edge_list_csv(link); }),
+            link + ": is a dangling symbolic link (to '" + d.path("moved-away.csv") + "', which does not exist)");
+  EXPECT_EQ(input_error([&] { fio::read_file(d.path("absent.csv")); }), d.path("absent.csv") + ": cannot open file");
 }

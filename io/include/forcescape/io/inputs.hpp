@@ -14,4 +14,12 @@ void note_input(const std::string& path);
 // The path under which the file at `path` was noted as an input, if it was.
 std::optional<std::string> noted_input(const std::string& path);
 
+// Why `path` cannot be opened, for "<path>: <why>": "is a dangling symbolic link (to
+// 'target', which does not exist)" for a link whose target is missing (issue 14.4: it
+// read "cannot list the folder" or "no such file", which sends one looking for the link
+// itself), otherwise `fallback` (e.g. "no such file", "cannot open file").
+std::string cannot_open_reason(const std::string& path, const std::string& fallback);
+// True when `path` is a symbolic link whose target does not exist.
+bool is_dangling_symlink(const std::string& path);
+
 }  // namespace forcescape::io
