@@ -64,38 +64,20 @@ int cmd_diagram_dem(const Argv& argv) {
     return 0;
   }
   if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
-  const bool detect = a.flag("detect-contacts");
-  for (const char* req : {"atoms", "frame"})
-    if (!a.has(req)) throw UsageError(std::string("--") + req + " is required");
-  if (!detect && !a.has("contacts")) throw UsageError("--contacts is required (or --detect-contacts)");
-  if (!detect && !a.has("columns")) throw UsageError("--columns is required");
-  if (detect && a.has("contacts")) throw UsageError("--detect-contacts replaces --contacts; give one");
+  if (!a.has("atoms")) throw UsageError("--atoms is required");
+  if (!a.has("frame")) throw UsageError("--frame is required");
+  dem::SourceSpec spec = parse_source_spec(a, dem::SourceKind::dump);
+  const bool detect = spec.detect.has_value();
   refuse_without_detect(a, detect, {"force-model", "kn", "gamma-n", "density"});
-  dem::DetectOptions det;
-  if (detect) {
-    det = parse_detect_options(a);
-  }
   const long long frame = a.get_int("frame", 0);
   if (frame < 0) throw UsageError("--frame must be >= 0");
-  dem::ImportOptions imp;
-  dem::ColumnMap map;
   dem::GraphViewOptions gv = dem::weight_from_string(a.get_or("weight", "normal"));
   topology::FlagOptions fo;
-  try {
-    map = dem::ColumnMap::parse(a.get_or("columns", "id1=1,id2=2,fn=3"));
-    for (auto t : dem::parse_id_list(a.get_or("wall-types", ""), "wall-types"))
-      imp.walls.types.push_back(static_cast<int>(t));
-    imp.walls.ids = dem::parse_id_list(a.get_or("wall-ids", ""), "wall-ids");
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
-  if (gv.weight == dem::WeightKind::column) imp.keep_columns = {gv.column};
+  if (gv.weight == dem::WeightKind::column) spec.import.keep_columns = {gv.column};
   gv.exclude_walls = a.flag("exclude-walls");
-  if (gv.exclude_walls && imp.walls.empty())
+  if (gv.exclude_walls && spec.import.walls.empty())
     throw UsageError("--exclude-walls needs --wall-types or --wall-ids (no particle is a wall)");
   gv.cutoff = a.get_double("cutoff", 0);
-  imp.dimension = static_cast<int>(a.get_int("dimension", 0));
-  imp.skip_unmatched = a.flag("skip-unmatched");
   fo.floor = a.get_double("floor", 0);
   fo.dims = {};
   for (int d : parse_int_list(a.get_or("dims", "0,1"), "dims")) {
@@ -103,27 +85,21 @@ int cmd_diagram_dem(const Argv& argv) {
     fo.dims.add(d);
   }
 
-  const std::string atoms = *a.get("atoms"), contacts = a.get_or("contacts", "");
-  dem::DumpPairReader reader(atoms, contacts, map, imp);
+  dem::FrameSource reader(std::move(spec));
+  const std::string& atoms = reader.spec().particles;
+  const std::string& contacts = reader.network_file();
   dem::ContactNetwork net;
   for (long long k = 0; k <= frame; ++k)
-    if (!reader.next(net))
+    if (!(k < frame ? reader.skip(net) : reader.next(net)))
       throw io::InputError::at(atoms, "frame " + std::to_string(frame) + ": the dump pair has only " +
                                           std::to_string(k) + " frames");
-  if (detect) {
-    try {
-      dem::detect_contacts(net, det);
-    } catch (const std::invalid_argument& e) {
-      throw io::InputError::at(atoms, "timestep " + std::to_string(net.timestep) + ": " + e.what());
-    }
-  }
   topology::WeightedGraph g;
   try {
     dem::graph_view(net, gv, g);
   } catch (const std::invalid_argument& e) {
     throw io::InputError::at(contacts, "timestep " + std::to_string(net.timestep) + ": " + e.what());
   }
-  io::check_flag_budget(detect ? atoms : contacts, g, fo.dims.max_dim());
+  io::check_flag_budget(contacts, g, fo.dims.max_dim());
   const topology::Diagram d = topology::flag_persistence(g, fo);
   io::LocationColumns loc;
   loc.header = {"birth_u", "birth_v", "death_u", "death_v"};

@@ -120,48 +120,29 @@ int cmd_measures(const Argv& argv) {
     return 0;
   }
   if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
-  const auto atoms = a.get(kind == "dem" ? "atoms" : kind == "csv" ? "particles" : "positions");
-  const auto contacts = a.get(kind == "pegs2" ? "adjacency" : "contacts"), columns = a.get("columns");
-  if (!atoms)
-    throw UsageError(kind == "dem" ? "--atoms is required" : kind == "csv" ? "--particles is required"
-                                                                           : "--positions is required");
+  const dem::SourceKind source_kind =
+      kind == "dem" ? dem::SourceKind::dump : kind == "csv" ? dem::SourceKind::csv : dem::SourceKind::pegs2;
   const bool detect = a.flag("detect-contacts");
-  if (kind == "pegs2" && !contacts) throw UsageError("--adjacency is required");
-  if (!contacts && !detect) throw UsageError("--contacts is required (or --detect-contacts)");
-  if (contacts && detect) throw UsageError("--detect-contacts replaces --contacts; give one");
-  if (!columns && !detect && kind != "pegs2") throw UsageError("--columns is required");
+  dem::SourceSpec spec = parse_source_spec(a, source_kind);
   // --kn and --density mean something without detection too (elastic energy, mass).
   refuse_without_detect(a, detect, {"force-model", "gamma-n"});
-  dem::DetectOptions det;
-  if (detect) {
-    det = parse_detect_options(a);
+  if (detect)
     io::log_warn("measures dem: contacts detected from geometry; normal forces from overlaps "
                  "(tangential forces need the contact history and are 0)");
-  }
-  dem::ImportOptions imp;
   dem::MeasureOptions mo;
-  dem::ColumnMap map;
   int slabs = 0, axis = 1;
   try {
-    map = dem::ColumnMap::parse(columns ? *columns : std::string("id1=1,id2=2,fn=3"));
-    for (auto t : dem::parse_id_list(a.get_or("wall-types", ""), "wall-types"))
-      imp.walls.types.push_back(static_cast<int>(t));
-    imp.walls.ids = dem::parse_id_list(a.get_or("wall-ids", ""), "wall-ids");
     if (auto g = a.get("gravity")) mo.gravity = dem::parse_vec3(*g, "gravity");
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
-  imp.dimension = static_cast<int>(a.get_int("dimension", 0));
-  if (imp.dimension != 0 && imp.dimension != 2 && imp.dimension != 3)
-    throw UsageError("--dimension must be 2 or 3");
-  imp.skip_unmatched = a.flag("skip-unmatched");
   mo.mu = a.get_double("mu", 0);
   if (!(mo.mu >= 0)) throw UsageError("--mu must be >= 0");
   mo.density = a.get_double("density", 1);
   // With detection the elastic energy uses the detection's own stiffness and model
   // (it used to drop --kn: no elastic energy at all).
   mo.kn = a.get_double("kn", 0);
-  mo.hertz = a.flag("hertz") || (detect && det.model == dem::ForceModel::hertz);
+  mo.hertz = a.flag("hertz") || (spec.detect && spec.detect->model == dem::ForceModel::hertz);
   mo.rattler_contacts = static_cast<int>(a.get_int("rattler-contacts", 2));
   slabs = static_cast<int>(a.get_int("slabs", 0));
   if (slabs < 0 || slabs > 10000) throw UsageError("--slabs must be in 0..10000");
@@ -175,44 +156,7 @@ int cmd_measures(const Argv& argv) {
   if (mo.rattler_contacts < 1) throw UsageError("--rattler-contacts must be >= 1");
 
   // The frames, one network at a time, whatever the input kind.
-  std::function<bool(dem::ContactNetwork&)> source;
-  std::unique_ptr<dem::DumpPairReader> dump;
-  std::unique_ptr<dem::CsvPairReader> csv;
-  std::vector<dem::ContactNetwork> pegs2;
-  std::size_t pegs2_next = 0;
-  if (kind == "dem") {
-    dump = std::make_unique<dem::DumpPairReader>(*atoms, contacts ? *contacts : std::string(), map, imp);
-    source = [&](dem::ContactNetwork& net) { return dump->next(net); };
-  } else if (kind == "csv") {
-    dem::CsvOptions co;
-    co.import = imp;
-    co.frame_column = a.get_or("frame-column", "frame");
-    try {
-      const std::string pc = a.get_or("particle-columns", "");
-      std::size_t b = 0;
-      while (b < pc.size()) {
-        std::size_t e = pc.find(',', b);
-        if (e == std::string::npos) e = pc.size();
-        const std::string item = pc.substr(b, e - b);
-        const auto eq = item.find('=');
-        if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
-          throw std::invalid_argument("--particle-columns: '" + item + "' is not name=header");
-        co.particle_names.emplace_back(item.substr(0, eq), item.substr(eq + 1));
-        b = e + 1;
-      }
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(e.what());
-    }
-    csv = std::make_unique<dem::CsvPairReader>(*atoms, *contacts, map, co);
-    source = [&](dem::ContactNetwork& net) { return csv->next(net); };
-  } else {
-    pegs2 = dem::read_pegs2(*atoms, *contacts);
-    source = [&](dem::ContactNetwork& net) {
-      if (pegs2_next == pegs2.size()) return false;
-      net = std::move(pegs2[pegs2_next++]);
-      return true;
-    };
-  }
+  dem::FrameSource source(std::move(spec));
   io::OutputFile out(a.get_or("out", "-"));
   const bool slab_tp = a.flag("slab-tp");
   if (slab_tp && slabs == 0) throw UsageError("--slab-tp needs --slabs N");
@@ -232,19 +176,7 @@ int cmd_measures(const Argv& argv) {
   auto cur = std::make_unique<dem::ContactNetwork>();
   auto nxt = std::make_unique<dem::ContactNetwork>();
   io::Progress progress("measures dem", -1);
-  std::int64_t frames = 0;
-  auto next = [&](dem::ContactNetwork& net) {
-    if (!source(net)) return false;
-    ++frames;
-    if (detect) {
-      try {
-        dem::detect_contacts(net, det);
-      } catch (const std::invalid_argument& e) {
-        throw io::InputError::at(*atoms, "timestep " + std::to_string(net.timestep) + ": " + e.what());
-      }
-    }
-    return true;
-  };
+  auto next = [&](dem::ContactNetwork& net) { return source.next(net); };
   const std::atomic<bool>* stop = io::install_interrupt_handler();
   std::int64_t rows = 0;
   std::string row;
@@ -293,7 +225,7 @@ int cmd_measures(const Argv& argv) {
   progress.finish();
   out.commit();
   if (*stop) return report_interrupt("measures", rows, out);
-  if (frames == 0) throw io::InputError::at(*atoms, "no frames");
+  if (source.frames() == 0) throw io::InputError::at(source.spec().particles, "no frames");
   return 0;
 }
 

@@ -51,36 +51,17 @@ int cmd_series_dem(const Argv& argv) {
     return 0;
   }
   if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
-  const bool detect = a.flag("detect-contacts");
-  for (const char* req : {"atoms", "out"})
-    if (!a.has(req)) throw UsageError(std::string("--") + req + " is required");
-  if (!detect && !a.has("contacts")) throw UsageError("--contacts is required (or --detect-contacts)");
-  if (!detect && !a.has("columns")) throw UsageError("--columns is required");
-  if (detect && a.has("contacts")) throw UsageError("--detect-contacts replaces --contacts; give one");
-  dem::DetectOptions det;
-  refuse_without_detect(a, detect, {"force-model", "kn", "gamma-n", "density"});
-  if (detect) {
-    det = parse_detect_options(a);
-  }
-  dem::ImportOptions imp;
-  dem::ColumnMap map;
+  if (!a.has("atoms")) throw UsageError("--atoms is required");
+  if (!a.has("out")) throw UsageError("--out is required");
+  dem::SourceSpec spec = parse_source_spec(a, dem::SourceKind::dump);
+  refuse_without_detect(a, spec.detect.has_value(), {"force-model", "kn", "gamma-n", "density"});
   dem::GraphViewOptions gv = dem::weight_from_string(a.get_or("weight", "normal"));
   topology::FlagOptions fo;
-  try {
-    map = dem::ColumnMap::parse(a.get_or("columns", "id1=1,id2=2,fn=3"));
-    for (auto t : dem::parse_id_list(a.get_or("wall-types", ""), "wall-types"))
-      imp.walls.types.push_back(static_cast<int>(t));
-    imp.walls.ids = dem::parse_id_list(a.get_or("wall-ids", ""), "wall-ids");
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
-  if (gv.weight == dem::WeightKind::column) imp.keep_columns = {gv.column};
+  if (gv.weight == dem::WeightKind::column) spec.import.keep_columns = {gv.column};
   gv.exclude_walls = a.flag("exclude-walls");
-  if (gv.exclude_walls && imp.walls.empty())
+  if (gv.exclude_walls && spec.import.walls.empty())
     throw UsageError("--exclude-walls needs --wall-types or --wall-ids (no particle is a wall)");
   gv.cutoff = a.get_double("cutoff", 0);
-  imp.dimension = static_cast<int>(a.get_int("dimension", 0));
-  imp.skip_unmatched = a.flag("skip-unmatched");
   fo.floor = a.get_double("floor", 0);
   fo.dims = {};
   std::vector<int> dims;
@@ -90,9 +71,9 @@ int cmd_series_dem(const Argv& argv) {
     fo.dims.add(d);
   }
   const bool w2 = a.flag("w2");
-
-  const std::string atoms = *a.get("atoms"), contacts = a.get_or("contacts", ""), outp = *a.get("out");
-  dem::DumpPairReader reader(atoms, contacts, map, imp);
+  const std::string outp = *a.get("out");
+  dem::FrameSource reader(std::move(spec));
+  const std::string& contacts = reader.network_file();
   io::OutputFile out(outp);
   std::string line = "timestep";
   for (const char* name : {",tp", ",n", ",w2_"}) {
@@ -113,13 +94,6 @@ int cmd_series_dem(const Argv& argv) {
   std::int64_t rows = 0;
   keep_rows_on_error(out, [&] {
     while (!*stop && reader.next(net)) {
-      if (detect) {
-        try {
-          dem::detect_contacts(net, det);
-        } catch (const std::invalid_argument& e) {
-          throw io::InputError::at(atoms, "timestep " + std::to_string(net.timestep) + ": " + e.what());
-        }
-      }
       try {
         dem::graph_view(net, gv, g);
       } catch (const std::invalid_argument& e) {
@@ -150,7 +124,7 @@ int cmd_series_dem(const Argv& argv) {
   progress.finish();
   out.commit();
   if (*stop) return report_interrupt("series", rows, out);
-  if (reader.frames() == 0) throw io::InputError::at(atoms, "no frames");
+  if (reader.frames() == 0) throw io::InputError::at(reader.spec().particles, "no frames");
   return 0;
 }
 

@@ -1,6 +1,10 @@
 #include "dem_options.hpp"
 
+#include <stdexcept>
 #include <string>
+
+#include "forcescape/common/split.hpp"
+#include "forcescape/dem/source_options.hpp"
 
 namespace forcescape::cli {
 
@@ -23,6 +27,48 @@ void refuse_without_detect(const Args& a, bool detect, std::initializer_list<con
       throw UsageError(std::string("--") + n +
                        " sets the force model of --detect-contacts, which is not given: the forces come from "
                        "the contact file; drop --" + n + " or add --detect-contacts (and drop --contacts)");
+}
+
+dem::SourceSpec parse_source_spec(const Args& a, dem::SourceKind kind) {
+  dem::SourceSpec s;
+  s.kind = kind;
+  const bool dump = kind == dem::SourceKind::dump, csv = kind == dem::SourceKind::csv;
+  const char* particles = dump ? "atoms" : csv ? "particles" : "positions";
+  const char* contacts = kind == dem::SourceKind::pegs2 ? "adjacency" : "contacts";
+  if (!a.has(particles)) throw UsageError(std::string("--") + particles + " is required");
+  const bool detect = a.flag("detect-contacts");
+  if (!detect && !a.has(contacts))
+    throw UsageError(dump ? std::string("--contacts is required (or --detect-contacts)")
+                          : std::string("--") + contacts + " is required");
+  if (detect && a.has(contacts)) throw UsageError("--detect-contacts replaces --contacts; give one");
+  if (!detect && kind != dem::SourceKind::pegs2 && !a.has("columns")) throw UsageError("--columns is required");
+  s.particles = *a.get(particles);
+  s.contacts = a.get_or(contacts, "");
+  if (detect) s.detect = parse_detect_options(a);
+  try {
+    s.columns = dem::ColumnMap::parse(a.get_or("columns", "id1=1,id2=2,fn=3"));
+    for (auto t : dem::parse_id_list(a.get_or("wall-types", ""), "wall-types"))
+      s.import.walls.types.push_back(static_cast<int>(t));
+    s.import.walls.ids = dem::parse_id_list(a.get_or("wall-ids", ""), "wall-ids");
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  s.import.dimension = static_cast<int>(a.get_int("dimension", 0));
+  if (s.import.dimension != 0 && s.import.dimension != 2 && s.import.dimension != 3)
+    throw UsageError("--dimension must be 2 or 3");
+  s.import.skip_unmatched = a.flag("skip-unmatched");
+  if (csv) {
+    s.csv.frame_column = a.get_or("frame-column", "frame");
+    const std::string pc = a.get_or("particle-columns", "");
+    if (!pc.empty())
+      for (const std::string_view item : common::split_fields(pc, ',')) {
+        const auto eq = item.find('=');
+        if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
+          throw UsageError("--particle-columns: '" + std::string(item) + "' is not name=header");
+        s.csv.particle_names.emplace_back(std::string(item.substr(0, eq)), std::string(item.substr(eq + 1)));
+      }
+  }
+  return s;
 }
 
 }  // namespace forcescape::cli

@@ -4,6 +4,7 @@
 
 #include "args.hpp"
 #include "forcescape/dem/contact_detection.hpp"
+#include "forcescape/dem/frame_source.hpp"
 
 namespace forcescape::cli {
 
@@ -12,5 +13,14 @@ dem::DetectOptions parse_detect_options(const Args& a);
 // Without --detect-contacts the contact file gives the forces: an option of the force
 // model among `names` would do nothing, so it is a UsageError naming it (issue 14).
 void refuse_without_detect(const Args& a, bool detect, std::initializer_list<const char*> names);
+
+// The frame source a DEM command's options describe (the one parser of them):
+//   dump   --atoms A  --contacts C | --detect-contacts [model options]  --columns MAP
+//   csv    --particles P  --contacts C  --columns MAP  [--particle-columns M] [--frame-column F]
+//   pegs2  --positions P  --adjacency J
+// and for all: --wall-types, --wall-ids, --dimension 2|3, --skip-unmatched. Options the
+// command does not declare are simply absent. UsageError on a missing or contradictory
+// option, naming it.
+dem::SourceSpec parse_source_spec(const Args& a, dem::SourceKind kind);
 
 }  // namespace forcescape::cli
