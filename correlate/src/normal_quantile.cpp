@@ -1,4 +1,7 @@
-// Standard normal CDF and quantile. The quantile is Acklam's rational approximation
+// Standard normal CDF and quantile. Kept by hand (issue 15): against R's qnorm/pnorm on the
+// test's points, Boost.Math 1.74 gives the quantile to 6.3e-16 relative like this one,
+// but its CDF to 1.7e-13 in the lower tail (the rounding of z / sqrt 2 below), this one to
+// 4.7e-16. The quantile is Acklam's rational approximation
 // (relative error 1.15e-9) polished by two Halley steps on erfc, which brings it to
 // the double rounding level.
 #include "forcescape/correlate/normal_quantile.hpp"
@@ -9,7 +12,18 @@
 
 namespace forcescape::correlate {
 
-double normal_cdf(double z) { return 0.5 * std::erfc(-z / std::numbers::sqrt2); }
+// Phi(z) = erfc(-z / sqrt 2) / 2, with the argument carried as x + x_lo: the rounding of
+// z / sqrt 2 alone, times erfc's log-derivative (~2x), cost up to 1e-13 relative in the
+// lower tail (z = -37; R's pnorm as the oracle, tests/correlate/test_r_oracle.cpp); one
+// first-order step on the low part, erfc(x + d) = erfc(x) - 2/sqrt(pi) e^(-x^2) d, puts it
+// back at erfc's own accuracy.
+double normal_cdf(double z) {
+  constexpr double inv_sqrt2_hi = 0.7071067811865476, inv_sqrt2_lo = -4.833646656726457e-17;
+  constexpr double two_over_sqrt_pi = 1.1283791670955126;
+  const double x = -z * inv_sqrt2_hi;
+  const double x_lo = std::fma(-z, inv_sqrt2_hi, -x) - z * inv_sqrt2_lo;
+  return 0.5 * (std::erfc(x) - two_over_sqrt_pi * std::exp(-x * x) * x_lo);
+}
 
 double normal_quantile(double p) {
   if (!(p > 0 && p < 1)) throw std::invalid_argument("normal_quantile: p must be in (0, 1)");

@@ -104,3 +104,41 @@ TEST(ROracle, RealForceRecordDisplacementVsForce) {
   }
   std::filesystem::remove_all(dir);
 }
+
+#include "forcescape/correlate/normal_quantile.hpp"
+
+namespace {
+
+// qnorm / pnorm over the centre and both far tails: agree with R to a few ulps.
+TEST(ROracle, NormalQuantileAndCdfEqualRsQnormPnorm) {
+  REQUIRE_R();
+  const auto dir = fc_test::temp_dir("qnorm");
+  std::vector<double> p;
+  for (double e = -300; e <= -1; e += 7.5) p.push_back(std::pow(10.0, e));
+  for (int k = 1; k < 200; ++k) p.push_back(k / 200.0);
+  for (double e = -16; e <= -1; e += 0.5) p.push_back(1 - std::pow(10.0, e));
+  fc_test::write_column(dir / "p.txt", p);
+  std::ostringstream program;
+  program << "p <- scan('" << (dir / "p.txt").string() << "', quiet = TRUE)\n"
+          << "writeLines(sprintf('%.17g', qnorm(p)), '" << (dir / "q.txt").string() << "')\n"
+          << "z <- seq(-37, 8, by = 0.25)\n"
+          << "writeLines(sprintf('%.17g', pnorm(z)), '" << (dir / "c.txt").string() << "')\n";
+  std::string why;
+  ASSERT_TRUE(fc_test::run_r(dir, program.str(), why)) << why;
+  const auto q = fc_test::read_numbers(dir / "q.txt"), c = fc_test::read_numbers(dir / "c.txt");
+  ASSERT_EQ(q.size(), p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double got = normal_quantile(p[i]);
+    EXPECT_LE(std::abs(got - q[i]), 4e-15 * std::max(1.0, std::abs(q[i]))) << "p = " << p[i];
+  }
+  std::size_t i = 0;
+  for (double z = -37; z <= 8; z += 0.25, ++i) {
+    ASSERT_LT(i, c.size());
+    EXPECT_LE(std::abs(normal_cdf(z) - c[i]), 4e-15 * c[i]) << "z = " << z;
+  }
+  EXPECT_THROW(normal_quantile(0), std::invalid_argument);
+  EXPECT_THROW(normal_quantile(1), std::invalid_argument);
+  EXPECT_THROW(normal_quantile(std::nan("")), std::invalid_argument);
+}
+
+}  // namespace
