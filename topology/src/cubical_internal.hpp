@@ -27,11 +27,13 @@ struct PaddedLayout {
   }
 };
 
-// 2D fast path (cubical_2d.cpp): dims 0 and 1 of a 2D grid, appended to p0 / p1.
+// 2D fast path (cubical_2d.cpp): dims 0 and 1 of a 2D grid, appended to `out` (dim 0
+// first), on min(threads, ny) horizontal strips (same bytes for any count). Returns true
+// if the points are in canonical order (integral values), false if they need sorting.
 template <class T>
-void cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top_cells,
-                     bool want0, bool want1, double floor, bool parallel,
-                     std::vector<PersistencePoint>& p0, std::vector<PersistencePoint>& p1);
+bool cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top_cells,
+                     bool want0, bool want1, double floor, unsigned threads,
+                     std::vector<PersistencePoint>& out);
 
 // dim-1 pairs of a 3D grid (pixels as top cells or as vertices) from the filtration order
 // of its voxels (order[i] = padded voxel index, rank = inverse, sentinels kSentinel).

@@ -260,18 +260,13 @@ Diagram compute(const GridView<T>& g, const CubicalOptions& opt) {
   // The 2D path labels pixels with 31-bit ids; larger frames (46k x 46k) take the
   // reference path, which addresses 2^32 cells.
   if (!three_d && !opt.reference_algorithm && g.size() < (std::int64_t{1} << 31)) {
-    // Run serially, both passes append to the diagram itself; threaded, the dual pass
-    // has its own vector.
-    const bool parallel = opt.threads != 1 && g.size() >= (1 << 16);
-    std::vector<PersistencePoint> q1;
-    cubical_2d_fast(g.data, g.nx, g.ny, opt.connectivity == Connectivity::top_cells,
-                    opt.dims.has(0), opt.dims.has(1), opt.floor, parallel, dg.points,
-                    parallel ? q1 : dg.points);
-    if (!q1.empty()) {
-      reserve_huge(dg.points, dg.points.size() + q1.size());
-      dg.points.insert(dg.points.end(), q1.begin(), q1.end());
-    }
-    dg.canonicalize();
+    // threads = 0: every core on frames of 2^16 pixels or more; an explicit count
+    // always splits (min(threads, rows) strips), so that small grids test the cuts.
+    const unsigned threads = opt.threads != 0 ? opt.threads
+                             : g.size() >= (1 << 16) ? common::thread_count(0u) : 1u;
+    const bool sorted = cubical_2d_fast(g.data, g.nx, g.ny, opt.connectivity == Connectivity::top_cells,
+                                        opt.dims.has(0), opt.dims.has(1), opt.floor, threads, dg.points);
+    if (!sorted) dg.canonicalize();
     return dg;
   }
   PaddedLayout L(g.nx, g.ny, g.nz);
