@@ -1,4 +1,6 @@
-// Radix-2 FFT and Bluestein's algorithm (see fft.hpp).
+// Radix-2 FFT and Bluestein's algorithm (see fft.hpp). Kept by hand (issue 15): Debian 12's
+// kissfft (libkissfft-dev 131.1.0) is built for float only (libkissfft-float.so, ~1e-7),
+// and the correlations are held to 1e-12 of R's ccf. FFTW3 (double) is not measured yet.
 #include "forcescape/correlate/fft.hpp"
 
 #include <cmath>
