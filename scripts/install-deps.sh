@@ -7,6 +7,7 @@ PKGS=(
   g++ cmake make ccache pkg-config
   # module dependencies
   libopencv-dev libeigen3-dev libhdf5-dev libcgal-dev libboost-dev zlib1g-dev libdeflate-dev
+  libtomlplusplus-dev
   # the Python package (python/) and its tests and docs example
   pybind11-dev python3-dev python3-pytest python3-matplotlib
   # tests and oracles
