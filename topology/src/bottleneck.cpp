@@ -16,7 +16,7 @@
 #include <limits>
 #include <vector>
 
-#include "forcescape/topology/wasserstein_detail.hpp"
+#include "wasserstein_detail.hpp"
 
 namespace forcescape::topology::detail {
 namespace {

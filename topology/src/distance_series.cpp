@@ -8,7 +8,7 @@
 #include <stdexcept>
 
 #include "forcescape/common/parallel.hpp"
-#include "forcescape/topology/wasserstein_detail.hpp"
+#include "wasserstein_detail.hpp"
 
 namespace forcescape::topology {
 

@@ -1,7 +1,13 @@
-// Internals of the distance solvers shared by wasserstein.cpp, bottleneck and the
-// series (distance_series.cpp). Not part of the public API.
+// Internals of the distance solvers, private to topology/src: the cost arithmetic, the
+// kd-tree (wasserstein_kdtree.cpp), prepared diagrams (wasserstein_prepare.cpp), the
+// transport solver (wasserstein_transport.cpp), the bottleneck (bottleneck.cpp), the
+// identity shortcut (wasserstein_identity.cpp), the optimal matching
+// (wasserstein_matching.cpp), the public entry points (wasserstein.cpp) and the series
+// (distance_series.cpp). Nothing outside topology/src includes it.
 #pragma once
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -9,6 +15,59 @@
 #include "forcescape/topology/wasserstein.hpp"
 
 namespace forcescape::topology::detail {
+
+// ---------------------------------------------------------------- cost arithmetic
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// d^q for the common degrees without pow's rounding.
+inline double raw_power(double d, double q, int kind) {
+  switch (kind) {
+    case 1: return d;
+    case 2: return d * d;
+    case 3: return d * d * d;
+    default: return std::pow(d, q);
+  }
+}
+inline int power_kind(double q) { return q == 1 ? 1 : q == 2 ? 2 : q == 3 ? 3 : 0; }
+
+// The q-th root (W from a sum of q-th powers), as the results have always been rounded.
+inline double root_q(double s, double q) {
+  return s <= 0 ? 0.0 : (q == 1 ? s : q == 2 ? std::sqrt(s) : std::pow(s, 1 / q));
+}
+
+// The scaled cost min((d / scale)^q, cap) (wasserstein_transport.cpp: "Scaled form").
+struct Power {
+  double q;
+  int kind;  // 1, 2, 3, 0 = general
+  double scale = 1, inv = 1, cap = kInf;
+  bool pow2 = true;  // scale a power of two: d * inv is exact; else d / scale (rounded once)
+  explicit Power(double qq, double sc = 1, double cp = kInf)
+      : q(qq), kind(power_kind(qq)), scale(sc), inv(1 / sc), cap(cp),
+        pow2(std::ldexp(1.0, std::ilogb(sc)) == sc) {}
+  double operator()(double d) const {
+    const double v = raw_power(pow2 ? d * inv : d / scale, q, kind);
+    return v < cap ? v : cap;
+  }
+};
+
+// W = m * (sum_i (t_i / m)^q)^(1/q), m = max t_i: a sum of q-th powers that neither
+// overflows nor loses its largest terms (used where the terms are known, not solved for).
+inline double scaled_norm(const std::vector<double>& terms, double q) {
+  double m = 0;
+  for (double t : terms) m = std::max(m, t);
+  if (!(m > 0)) return 0;
+  if (std::isinf(q)) return m;
+  const int kind = power_kind(q);
+  double sum = 0;
+  for (double t : terms)
+    if (t > 0) sum += raw_power(t / m, q, kind);
+  return m * root_q(sum, q);
+}
+
+inline double linf(double ax, double ay, double bx, double by) {
+  double dx = std::fabs(ax - bx), dy = std::fabs(ay - by);
+  return dx > dy ? dx : dy;
+}
 
 // Static 2D kd-tree over points (x = birth, y = death), leaves of <= 8 points.
 // Queries use the L-infinity metric.
@@ -88,6 +147,9 @@ PreparedFrame prepare_frame(std::span<const PersistencePoint> pts, int dim, bool
 DistanceResult distance(const PreparedFrame& a, const PreparedFrame& b,
                         const WassersteinOptions& opt);
 void check_options(const WassersteinOptions& opt);
+// The distance from the finite and essential parts' scaled cost sums (ess = {} when not
+// split); exact: lower = upper = value.
+DistanceResult finish(const CostBounds& fin, const CostBounds& ess, double q, bool exact);
 
 // Statistics of the last solve on this thread (see last_wasserstein_stats).
 void reset_stats(std::size_t na, std::size_t nb);
