@@ -11,6 +11,7 @@
 // generators shared, a few born or gone), "perturbed" = a random diagram and a copy with
 // every point moved by <= 1e-3 and 2% replaced, "random" = two independent diagrams.
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <ctime>
 #include <cmath>
@@ -24,7 +25,11 @@
 #include <vector>
 
 #include "distance_test_util.hpp"
+#include "forcescape/dem/contact_network.hpp"
+#include "forcescape/dem/graph_view.hpp"
+#include "forcescape/dem/lammps_import.hpp"
 #include "forcescape/topology/cubical_persistence.hpp"
+#include "forcescape/topology/flag_persistence.hpp"
 #include "forcescape/topology/wasserstein.hpp"
 #include "hera_oracle.hpp"
 
@@ -159,8 +164,197 @@ std::vector<std::string> split(const std::string& s) {
 
 }  // namespace
 
+// ---------------------------------------------------------------- heat map
+// The 100-frame dim-1 W2 heat map of a LIGGGHTS run like A_mu0p1 (issue 13.4). The
+// sample in DATA has 8 frames of the run; frames 1..6 (the jammed ones: 384-613 dim-1
+// points) are the bases, and frame t = 0..F-1 is base 1 + 6t/F with every contact force
+// multiplied by exp(sigma (t - t_k) g_e), g_e ~ N(0, 1) fixed per contact (seed 1),
+// sigma = 0.02, t_k the middle of base k's block: each block drifts smoothly, and the
+// blocks differ as the run's stages do. (The real run has gas and unjammed frames too,
+// whose diagrams are empty or tiny: this input is the hard part of it.)
+std::vector<Diagram> heatmap_frames(const std::string& data, int nframes, int dim) {
+  const std::string base = data + "/A_mu0p1/A_mu0p1";
+  namespace fd = forcescape::dem;
+  fd::DumpPairReader reader(base + "_particles.dump", base + "_contacts.dump",
+                            fd::ColumnMap::parse("id1=1,id2=2,fnx=7,fny=8,fnz=9,ftx=10,fty=11,ftz=12"));
+  std::vector<ft::WeightedGraph> graphs;
+  fd::ContactNetwork net;
+  while (reader.next(net)) {
+    ft::WeightedGraph g;
+    fd::graph_view(net, fd::GraphViewOptions{}, g);
+    graphs.push_back(std::move(g));
+  }
+  if (graphs.size() < 7) throw std::runtime_error(base + ": fewer than 7 frames");
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> gauss;
+  std::vector<std::vector<double>> g(graphs.size());
+  for (std::size_t k = 0; k < graphs.size(); ++k)
+    for (std::size_t e = 0; e < graphs[k].edges.size(); ++e) g[k].push_back(gauss(rng));
+  std::vector<Diagram> out;
+  ft::FlagOptions fo;
+  fo.dims = ft::DimSet{dim};
+  for (int t = 0; t < nframes; ++t) {
+    const int k = 1 + (6 * t) / nframes;
+    const double tk = (static_cast<double>(k - 1) + 0.5) * nframes / 6.0;
+    ft::WeightedGraph w = graphs[static_cast<std::size_t>(k)];
+    for (std::size_t e = 0; e < w.edges.size(); ++e)
+      w.edges[e].weight *= std::exp(0.02 * (t - tk) * g[static_cast<std::size_t>(k)][e]);
+    out.push_back(ft::flag_persistence(w, fo));
+  }
+  return out;
+}
+
+double wall_now() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+struct HeatRun {
+  bool ok = false;
+  double cpu = 0, wall = 0;
+  std::vector<double> v;  // n*n*3
+};
+
+HeatRun run_heat(const std::string& exe, const std::string& frames, int dim, double q, double eps,
+                 int threads, const std::string& out) {
+  HeatRun h;
+  char args[64];
+  std::snprintf(args, sizeof args, " %d %.17g %.17g %d ", dim, q, eps, threads);
+  const std::string cmd = exe + " " + frames + args + out;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return h;
+  char line[256] = {0};
+  std::size_t pairs = 0;
+  if (std::fgets(line, sizeof line, p)) h.ok = std::sscanf(line, "%lf %lf %zu", &h.cpu, &h.wall, &pairs) == 3;
+  pclose(p);
+  std::ifstream f(out, std::ios::binary);
+  f.seekg(0, std::ios::end);
+  h.v.resize(static_cast<std::size_t>(f.tellg()) / sizeof(double));
+  f.seekg(0);
+  f.read(reinterpret_cast<char*>(h.v.data()), static_cast<std::streamsize>(h.v.size() * sizeof(double)));
+  return h;
+}
+
+int heatmap_main(int argc, char** argv) {
+  std::string data = "/work/shared/data/dem", self_dir = std::filesystem::path(argv[0]).parent_path().string();
+  int nframes = 100, dim = 1, threads = 2, hera_every = 99, reps = 1;
+  double q = 2, eps = 0.01;
+  for (int i = 2; i + 1 < argc; i += 2) {
+    const std::string k = argv[i], v = argv[i + 1];
+    if (k == "--data") data = v;
+    else if (k == "--frames") nframes = std::atoi(v.c_str());
+    else if (k == "--dim") dim = std::atoi(v.c_str());
+    else if (k == "--threads") threads = std::atoi(v.c_str());
+    else if (k == "--q") q = std::strtod(v.c_str(), nullptr);
+    else if (k == "--eps") eps = std::strtod(v.c_str(), nullptr);
+    else if (k == "--hera-every") hera_every = std::atoi(v.c_str());
+    else if (k == "--repeat") reps = std::atoi(v.c_str());
+    else {
+      std::fprintf(stderr, "unknown option %s\n", k.c_str());
+      return 2;
+    }
+  }
+  const auto frames = heatmap_frames(data, nframes, dim);
+  const auto tmp = std::filesystem::temp_directory_path() / ("fs_bench_heat_" + std::to_string(getpid()));
+  std::filesystem::create_directories(tmp);
+  const std::string ff = (tmp / "frames.txt").string();
+  {
+    std::ofstream f(ff);
+    f << frames.size() << '\n';
+    char buf[80];
+    std::size_t lo = ~std::size_t{0}, hi = 0;
+    for (const auto& d : frames) {
+      f << d.count(dim) << '\n';
+      lo = std::min(lo, d.count(dim));
+      hi = std::max(hi, d.count(dim));
+      for (const auto& p : d.points)
+        if (p.dim == dim) {
+          std::snprintf(buf, sizeof buf, "%d %.17g %.17g\n", p.dim, p.birth, p.death);
+          f << buf;
+        }
+    }
+    std::printf("heat map: %d frames (A_mu0p1 bases 1..6, drift law in bench_distances.cpp), dim %d, "
+                "%zu..%zu points per frame, q = %g, %d threads\n",
+                nframes, dim, lo, hi, q, threads);
+  }
+  const std::string run = self_dir + "/bench_heatmap_run", anchor = self_dir + "/bench_heatmap_anchor";
+  const bool have_anchor = std::filesystem::exists(anchor);
+  const std::size_t n = frames.size();
+  for (int rep = 0; rep < reps; ++rep) {
+    const auto ex = run_heat(run, ff, dim, q, 0, threads, (tmp / "ex.bin").string());
+    const auto ex1 = run_heat(run, ff, dim, q, 0, 1, (tmp / "ex1.bin").string());
+    const auto ap = run_heat(run, ff, dim, q, eps, threads, (tmp / "ap.bin").string());
+    HeatRun bx, ba;
+    if (have_anchor) {
+      bx = run_heat(anchor, ff, dim, q, 0, threads, (tmp / "bx.bin").string());
+      ba = run_heat(anchor, ff, dim, q, eps, threads, (tmp / "ba.bin").string());
+    }
+    double worst_ap = 0, worst_lo = 0, worst_bx = 0;
+    bool cert = ap.ok && ex.ok, same1 = ex.ok && ex1.ok && ex.v == ex1.v;
+    for (std::size_t k = 0; ex.ok && k < n * n; ++k) {
+      const double e = ex.v[3 * k];
+      if (ap.ok) {
+        const double v = ap.v[3 * k], lo = ap.v[3 * k + 1], hi = ap.v[3 * k + 2];
+        if (!(lo <= e * (1 + 1e-12) && e <= hi * (1 + 1e-12) && hi <= (1 + eps) * lo * (1 + 1e-12))) cert = false;
+        if (e > 0) worst_ap = std::max(worst_ap, v / e - 1), worst_lo = std::max(worst_lo, 1 - lo / e);
+      }
+      if (bx.ok && e > 0) worst_bx = std::max(worst_bx, std::abs(bx.v[3 * k] / e - 1));
+    }
+    // Hera at eps on every hera_every-th pair (all of them: hours), scaled to all pairs.
+    double hera_cpu = 0, hera_worst = 0;
+    std::size_t hera_pairs = 0, idx = 0;
+    for (std::size_t i = 0; i < n && hera_every > 0; ++i)
+      for (std::size_t j = i + 1; j < n; ++j, ++idx) {
+        if (idx % static_cast<std::size_t>(hera_every) != 0) continue;
+        fstest::HeraPoints A, B;
+        for (const auto& p : frames[i].points)
+          if (p.dim == dim) A.emplace_back(p.birth, p.death);
+        for (const auto& p : frames[j].points)
+          if (p.dim == dim) B.emplace_back(p.birth, p.death);
+        const double t0 = now();
+        const double hv = fstest::hera_wasserstein(A, B, q, eps);
+        hera_cpu += now() - t0;
+        ++hera_pairs;
+        if (ex.ok && ex.v[3 * (i * n + j)] > 0) hera_worst = std::max(hera_worst, std::abs(hv / ex.v[3 * (i * n + j)] - 1));
+      }
+    const double all = static_cast<double>(n * (n - 1) / 2);
+    auto cell = [](bool ok, double x, const char* f) {
+      char b[64];
+      if (!ok) return std::string("-");
+      std::snprintf(b, sizeof b, f, x);
+      return std::string(b);
+    };
+    std::printf("| run | CPU s | wall s | vs exact (CPU) | vs a4f1e1a exact (CPU / wall) | worst error |\n|---|---|---|---|---|---|\n");
+    std::printf("| a4f1e1a exact, %d threads | %s | %s | - | 1x | - |\n", threads, cell(bx.ok, bx.cpu, "%.2f").c_str(),
+                cell(bx.ok, bx.wall, "%.2f").c_str());
+    std::printf("| a4f1e1a %g, %d threads | %s | %s | - | %s / %s | - |\n", eps, threads, cell(ba.ok, ba.cpu, "%.2f").c_str(),
+                cell(ba.ok, ba.wall, "%.2f").c_str(), cell(ba.ok && bx.ok, bx.cpu / ba.cpu, "%.2fx").c_str(),
+                cell(ba.ok && bx.ok, bx.wall / ba.wall, "%.2fx").c_str());
+    std::printf("| exact, 1 thread | %s | %s | - | %s / %s | bit-identical to %d threads: %s |\n", cell(ex1.ok, ex1.cpu, "%.2f").c_str(),
+                cell(ex1.ok, ex1.wall, "%.2f").c_str(), cell(ex1.ok && bx.ok, bx.cpu / ex1.cpu, "%.2fx").c_str(),
+                cell(ex1.ok && bx.ok, bx.wall / ex1.wall, "%.2fx").c_str(), threads, same1 ? "yes" : "NO");
+    std::printf("| exact, %d threads | %s | %s | 1x | %s / %s | vs a4f1e1a %.1e |\n", threads, cell(ex.ok, ex.cpu, "%.2f").c_str(),
+                cell(ex.ok, ex.wall, "%.2f").c_str(), cell(ex.ok && bx.ok, bx.cpu / ex.cpu, "%.2fx").c_str(),
+                cell(ex.ok && bx.ok, bx.wall / ex.wall, "%.2fx").c_str(), worst_bx);
+    std::printf("| rel_error %g, %d threads | %s | %s | %s | %s / %s | value %.2e over, lower %.2e under; certified: %s |\n", eps,
+                threads, cell(ap.ok, ap.cpu, "%.2f").c_str(), cell(ap.ok, ap.wall, "%.2f").c_str(),
+                cell(ap.ok && ex.ok, ex.cpu / ap.cpu, "%.1fx").c_str(), cell(ap.ok && bx.ok, bx.cpu / ap.cpu, "%.1fx").c_str(),
+                cell(ap.ok && bx.ok, bx.wall / ap.wall, "%.1fx").c_str(), worst_ap, worst_lo, cert ? "yes" : "NO");
+    std::printf("| Hera %g, 1 thread, %zu of %.0f pairs, scaled | %.2f | - | %s | %s | %.2e |\n", eps, hera_pairs, all,
+                hera_pairs ? hera_cpu * all / static_cast<double>(hera_pairs) : 0.0,
+                cell(hera_pairs && ex.ok, ex.cpu / (hera_cpu * all / static_cast<double>(hera_pairs)), "fs exact %.1fx faster").c_str(),
+                cell(hera_pairs && ap.ok, hera_cpu * all / static_cast<double>(hera_pairs) / ap.cpu, "fs approx %.1fx faster").c_str(),
+                hera_worst);
+    std::fflush(stdout);
+  }
+  std::filesystem::remove_all(tmp);
+  return 0;
+}
+
 int main(int argc, char** argv) {
   if (argc > 1 && std::string(argv[1]) == "one") return one(argc, argv);
+  if (argc > 1 && std::string(argv[1]) == "heatmap") return heatmap_main(argc, argv);
   std::string sizes = "100,1000,10000,50000", kinds = "frames,perturbed,random";
   double q = 2, eps = 0.01;
   std::size_t pot_max = 10000, hera_max = 50000;
