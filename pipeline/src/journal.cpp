@@ -321,6 +321,12 @@ std::string encode_chunk(std::int64_t j0, const std::vector<const FrameResult*>&
     }
     o.put<std::uint64_t>(f->previous.size());
     for (const auto& v : f->previous) o.put_vector(v);
+    o.put<std::uint64_t>(f->cycles.size());
+    for (const auto& c : f->cycles) {
+      o.put<std::int32_t>(c.dim);
+      o.put<std::int64_t>(c.point);
+      o.put_vector(c.cells);
+    }
     put_preview(o, f->raw);
     put_preview(o, f->processed);
   }
@@ -362,6 +368,14 @@ std::vector<FrameResult> decode_chunk(In& in, std::int64_t& j0) {
     }
     f.previous.resize(static_cast<std::size_t>(in.count(8)));
     for (auto& v : f.previous) v = in.get_vector<std::int64_t>();
+    f.cycles.resize(static_cast<std::size_t>(in.count(4 + 8 + 8)));
+    for (auto& c : f.cycles) {
+      c.dim = in.get<std::int32_t>();
+      c.point = in.get<std::int64_t>();
+      c.cells = in.get_vector<std::int64_t>();
+      if (c.dim < 0 || c.dim > 1 || c.point < 0 || c.point >= static_cast<std::int64_t>(d.count(c.dim)))
+        throw Damaged("a cycle of a point the frame does not have");
+    }
     f.raw = get_preview(in);
     f.processed = get_preview(in);
   }

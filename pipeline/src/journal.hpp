@@ -40,6 +40,16 @@ struct ChangeMap {
   std::vector<double> raster;  // nx * ny block sums (NaN where there is no earlier frame)
 };
 
+// [compute] cycles: one class's representative cycle (docs/representatives.md). point:
+// its index among the frame's dim-`dim` points; cells, flat: images (x, y, axis) triples
+// (axis -1: a pixel of the cluster; 0/1: an edge of the cycle along x/y), graphs (u, v)
+// pairs (a contact; v = -1: a particle).
+struct Cycle {
+  std::int32_t dim = 0;
+  std::int64_t point = 0;
+  std::vector<std::int64_t> cells;
+};
+
 // What the store keeps of one computed frame.
 struct FrameResult {
   std::uint32_t crc = 0;           // images: CRC-32 of the frame file
@@ -53,6 +63,7 @@ struct FrameResult {
   // [compute] tracks: per plan.w2_dims, each dim-D point's matched point in the frame
   // before (its index among that frame's dim-D points; -1: the diagonal, or frame 0).
   std::vector<std::vector<std::int64_t>> previous;
+  std::vector<Cycle> cycles;  // [compute] cycles: by dim, then point
   std::optional<Preview> raw, processed;  // the report's preview frame only
 };
 

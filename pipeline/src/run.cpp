@@ -35,6 +35,7 @@
 #include "forcescape/pipeline/store_layout.hpp"
 #include "forcescape/topology/cubical_persistence.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
+#include "forcescape/topology/representatives.hpp"
 #include "forcescape/topology/measures.hpp"
 #include "forcescape/topology/change_map.hpp"
 #include "forcescape/topology/tracks.hpp"
@@ -147,6 +148,50 @@ std::string version_text() { return std::string(forcescape::version) + " (commit
 std::string journal_path(const std::string& store) { return store + ".journal"; }
 std::string change_group(int dim) { return "/changes/dim" + std::to_string(dim); }  // docs/store.md
 std::string track_group(int dim) { return "/tracks/dim" + std::to_string(dim); }     // docs/tracks.md
+std::string cycle_group(int dim) { return "/cycles/dim" + std::to_string(dim); }     // docs/representatives.md
+
+// [compute] cycles (docs/representatives.md): the k most persistent classes of each stored
+// dim 0 and 1, indices into the canonical diagram, ascending (so by dim, then point).
+std::vector<std::size_t> cycle_selection(const topology::Diagram& d, const std::vector<int>& stored, int k) {
+  std::vector<std::size_t> out;
+  for (int dim : {0, 1})
+    if (std::find(stored.begin(), stored.end(), dim) != stored.end())
+      for (std::size_t i : topology::most_persistent(d, dim, static_cast<std::size_t>(k))) out.push_back(i);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+std::int64_t index_in_dim(const topology::Diagram& d, std::size_t i) {
+  std::int64_t n = 0;
+  for (std::size_t j = 0; j < i; ++j) n += d.points[j].dim == d.points[i].dim;
+  return n;
+}
+// The store's columns of /cycles/dimD, one row per cell: the class's point, then the cell.
+std::vector<std::string> cycle_columns(bool dem) {
+  return dem ? std::vector<std::string>{"point", "u", "v"} : std::vector<std::string>{"point", "x", "y", "axis"};
+}
+journal::Cycle image_cycle(const topology::Diagram& d, const topology::ImageRepresentative& r) {
+  journal::Cycle c;
+  c.dim = d.points[r.point].dim;
+  c.point = index_in_dim(d, r.point);
+  const std::int64_t nx = d.shape[0];
+  for (std::int64_t q : r.pixels)
+    if (c.dim == 0) c.cells.insert(c.cells.end(), {q % nx, q / nx, -1});
+  for (const auto& e : r.edges) c.cells.insert(c.cells.end(), {e.x, e.y, std::int64_t{e.axis}});
+  return c;
+}
+journal::Cycle graph_cycle(const topology::WeightedGraph& g, const topology::Diagram& d,
+                           const topology::GraphRepresentative& r) {
+  journal::Cycle c;
+  c.dim = d.points[r.point].dim;
+  c.point = index_in_dim(d, r.point);
+  std::vector<std::pair<std::int64_t, std::int64_t>> pairs;
+  for (std::size_t e : r.contacts)
+    pairs.emplace_back(std::min(g.edges[e].u, g.edges[e].v), std::max(g.edges[e].u, g.edges[e].v));
+  std::sort(pairs.begin(), pairs.end());
+  for (const auto& [u, v] : pairs) c.cells.insert(c.cells.end(), {u, v});
+  for (std::int64_t u : r.particles) c.cells.insert(c.cells.end(), {u, std::int64_t{-1}});
+  return c;
+}
 std::string partial_path(const std::string& store) { return store + ".partial"; }
 
 // The part of a run description that the per-frame results depend on: the text without
@@ -499,6 +544,9 @@ class Runner {
                 f.previous.size() == (d_.tracks ? p_.w2_dims.size() : 0);
       for (std::size_t k = 0; ok && k < f.previous.size(); ++k)
         ok = f.previous[k].size() == f.diagram.count(p_.w2_dims[k]);
+      for (const auto& c : f.cycles)
+        ok = ok && d_.cycles > 0 && c.cells.size() % (d_.dem ? 2 : 3) == 0 &&
+             std::find(p_.stored_dims.begin(), p_.stored_dims.end(), c.dim) != p_.stored_dims.end();
       for (const auto& pt : f.diagram.points)
         ok = ok && std::find(p_.stored_dims.begin(), p_.stored_dims.end(), pt.dim) != p_.stored_dims.end();
       if (!ok) refuse("the journal's frame " + std::to_string(j0) + " does not have this run's measures and dims");
@@ -634,6 +682,16 @@ class Runner {
         s.create_extendable<double>(g + "/peak_death");
         s.set_attr(g, "q", d_.q);
         chains_.emplace_back(dim);
+      }
+    if (d_.cycles > 0)
+      for (int dim : p_.stored_dims) {
+        if (dim > 1) continue;
+        const std::string g = cycle_group(dim);
+        for (const auto& c : cycle_columns(d_.dem.has_value())) s.create_extendable<std::int64_t>(g + "/" + c);
+        s.create_extendable<std::int64_t>(g + "/offsets", chunk);
+        const std::int64_t zero = 0;
+        s.append<std::int64_t>(g + "/offsets", std::span(&zero, 1));
+        s.set_attr(g, "classes", std::int64_t{d_.cycles});
       }
     for (const auto& sig : signals_) {
       s.write<double>("/signals/" + sig.name, sig.values);
@@ -870,6 +928,20 @@ class Runner {
           c.raster = old.read_range<double>(g + "/raster", static_cast<std::uint64_t>(j0 + i) * cells, cells);
           w.changes.push_back(std::move(c));
         }
+      if (d_.cycles > 0)
+        for (int dim : p_.stored_dims) {
+          if (dim > 1) continue;
+          const std::string g = cycle_group(dim);
+          const auto names = cycle_columns(d_.dem.has_value());
+          const auto off = old.read_range<std::int64_t>(g + "/offsets", static_cast<std::uint64_t>(j0 + i), 2);
+          const auto a = static_cast<std::uint64_t>(off[0]), cnt = static_cast<std::uint64_t>(off[1] - off[0]);
+          std::vector<std::vector<std::int64_t>> cols;
+          for (const auto& c : names) cols.push_back(old.read_range<std::int64_t>(g + "/" + c, a, cnt));
+          for (std::size_t r = 0; r < cnt; ++r) {
+            if (r == 0 || cols[0][r] != cols[0][r - 1]) w.cycles.push_back(journal::Cycle{dim, cols[0][r], {}});
+            for (std::size_t m = 1; m < names.size(); ++m) w.cycles.back().cells.push_back(cols[m][r]);
+          }
+        }
       if (d_.tracks)
         for (int dim : p_.w2_dims) {
           const auto off = old.read_range<std::int64_t>(diagram_group(dim) + "/offsets", static_cast<std::uint64_t>(j0 + i), 2);
@@ -1041,6 +1113,16 @@ class Runner {
           topology::GridView<std::uint16_t>{proc.u16.data(), proc.width, proc.height, 1}, cub_);
     w.diagram.canonicalize();
     w.measures = frame_measures(d_, w.diagram);
+    if (d_.cycles > 0) {
+      const auto pts = cycle_selection(w.diagram, p_.stored_dims, d_.cycles);
+      const auto reps =
+          proc.bits == 8
+              ? topology::image_representatives(topology::GridView<std::uint8_t>{proc.u8.data(), proc.width, proc.height, 1},
+                                                w.diagram, cub_, pts)
+              : topology::image_representatives(
+                    topology::GridView<std::uint16_t>{proc.u16.data(), proc.width, proc.height, 1}, w.diagram, cub_, pts);
+      for (const auto& r : reps) w.cycles.push_back(image_cycle(w.diagram, r));
+    }
     w.t.persistence += cpu_since(t);
     if (d_.image_measures) {  // image work: timed with the preprocessing
       t = thread_cpu_seconds();
@@ -1098,6 +1180,11 @@ class Runner {
     w.diagram.canonicalize();
     w.measures = frame_measures(d_, w.diagram);
     w.measures.insert(w.measures.end(), w.classical.begin(), w.classical.end());
+    if (d_.cycles > 0) {
+      const auto reps = topology::graph_representatives(w.graph, w.diagram, flag_,
+                                                        cycle_selection(w.diagram, p_.stored_dims, d_.cycles));
+      for (const auto& r : reps) w.cycles.push_back(graph_cycle(w.graph, w.diagram, r));
+    }
     w.graph = {};
     w.t.persistence += cpu_since(t);
   }
@@ -1329,6 +1416,28 @@ class Runner {
       for (std::int64_t i = 0; i < n; ++i) v.push_back(work[static_cast<std::size_t>(i)].w2[k]);
       s.append<double>("/series/w2_" + std::to_string(p_.w2_dims[k]), v);
     }
+    if (d_.cycles > 0)  // one row per cell: the class's point, then the cell's columns
+      for (int dim : p_.stored_dims) {
+        if (dim > 1) continue;
+        const std::string g = cycle_group(dim);
+        const auto names = cycle_columns(d_.dem.has_value());
+        const std::size_t stride = names.size() - 1;
+        std::vector<std::vector<std::int64_t>> cols(names.size());
+        std::vector<std::int64_t> off;
+        const auto last = s.read_range<std::int64_t>(g + "/offsets", s.length(g + "/offsets") - 1, 1)[0];
+        for (std::int64_t i = 0; i < n; ++i) {
+          for (const auto& c : work[static_cast<std::size_t>(i)].cycles) {
+            if (c.dim != dim) continue;
+            for (std::size_t k = 0; k + stride <= c.cells.size(); k += stride) {
+              cols[0].push_back(c.point);
+              for (std::size_t m = 0; m < stride; ++m) cols[m + 1].push_back(c.cells[k + m]);
+            }
+          }
+          off.push_back(last + static_cast<std::int64_t>(cols[0].size()));
+        }
+        for (std::size_t m = 0; m < names.size(); ++m) s.append<std::int64_t>(g + "/" + names[m], cols[m]);
+        s.append<std::int64_t>(g + "/offsets", off);
+      }
     if (d_.change_maps)
       for (std::size_t k = 0; k < p_.w2_dims.size(); ++k) {
         const std::string g = change_group(p_.w2_dims[k]);

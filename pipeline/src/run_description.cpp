@@ -434,6 +434,9 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     if (!std::isfinite(d.q)) r.fail(line, "compute.tracks needs a finite q (the bottleneck has no transport plan)");
     if (d.w2_stride != 1) r.fail(line, "compute.tracks chains consecutive frames: w2_stride must be 1");
   }
+  r.small_int("compute", "cycles", d.cycles, 0, 1 << 20);
+  if (d.cycles > 0 && std::none_of(d.dims.begin(), d.dims.end(), [](int k) { return k == 0 || k == 1; }))
+    r.fail(d.line_of("compute.cycles"), "compute.cycles: none of the stored dims (compute.dims) has representative cycles (dims 0 and 1)");
   std::vector<std::int64_t> hm;
   if (r.int_list("compute", "heatmap", hm)) {
     if (hm.size() != 2 || hm[0] < 0 || hm[1] < 2)

@@ -90,6 +90,9 @@ struct RunDescription {
   // Tracked generators (topology/tracks.hpp): each w2 dim's matchings of consecutive
   // frames chained into tracks; exact distances, finite q, w2_stride = 1.
   bool tracks = false;
+  // Representative cycles (docs/representatives.md): the `cycles` most persistent classes
+  // of each stored dim 0 and 1 per frame, their cells in the store; 0 = off.
+  int cycles = 0;
   std::optional<std::pair<std::int64_t, std::int64_t>> heatmap;  // [first, count] (selected frames)
   int heatmap_dim = 0;
 
