@@ -136,6 +136,25 @@ TEST(RunTracks, TheStoredTracksAreTheLibrarysChainingOfTheStoredDiagrams) {
   EXPECT_TRUE(read_text(dir / "t.h5") == read_text(dir / "t2.h5")) << "a second look lost or changed the tracks";
 }
 
+// The report draws the maps over the frame, the hot spots over time, the lifetimes, the
+// longest tracks and the longest-lived classes on the preview frame.
+TEST(RunTracks, TheReportShowsWhereAndWhich) {
+  const auto dir = scratch_dir();
+  const auto frames = write_frames(dir);
+  auto text = text_of(dir / "r.h5", frames, "dims = [0]\nw2 = [0]\nq = 1\nchange_maps = true\ntracks = true\n");
+  text.insert(text.find("chunk = 4\n"), "report = \"" + (dir / "r.html").string() + "\"\n");
+  text += "[report]\nframe = 14\n";
+  run(parse(text));
+  const auto html = read_text(dir / "r.html");
+  for (const char* want : {"Where and which: change maps and tracks", "Change maps, dim 0", "hot spot x, dim 0",
+                           "hot spot y, dim 0", "share of the costliest block", "track lifetimes, dim 0 (5 tracks)",
+                           "The longest-lived tracks", "longest-lived dim-0 classes alive on frame 14",
+                           "Frame 14 (t = "})
+    EXPECT_NE(html.find(want), std::string::npos) << want;
+  // The fading-out peak's track is listed with its birth pixel at its peak frame (0).
+  EXPECT_NE(html.find("<td class='l'>(280, 200)</td>"), std::string::npos);
+}
+
 TEST(RunTracks, TracksWhereTheyCannotBeMadeAreOneLineAtPlanning) {
   const auto dir = scratch_dir();
   const fs::path frames = dir / "none";
