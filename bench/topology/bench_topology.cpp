@@ -8,12 +8,19 @@
 // disturb the next one. Children return times and a hash of the truncated diagram;
 // the parent checks that the two engines agree and prints a Markdown table.
 //
-//   bench_topology [--skip-gudhi-large] [--only SUBSTRING] [--reps 3]
+//   bench_topology [--skip-gudhi-large] [--only SUBSTRING] [--reps 3] [--threads 1]
+//                  [--baseline OLD_BENCH_TOPOLOGY] [--write-inputs DIR] [--data ../shared/data]
 //                  [--cli WORKDIR --forcescape EXE --python /usr/bin/python3 --script gudhi_diagram.py]
 //                  [--cli-only]
 //
-// --skip-gudhi-large leaves GUDHI out of the 2048^2 frame and the 128^3 grid (about a
-// minute each); those rows then show forcescape only. forcescape runs single-threaded
+// --skip-gudhi-large leaves GUDHI out of the 2048^2 frames and the 128^3 grid (about a
+// minute each); those rows then show forcescape only. --baseline runs another build of
+// this benchmark (today's engine at commit a4f1e1a, built beside) on every case it also
+// has, in the same run, and prints its time, peak memory and our speed-up over it.
+// --write-inputs DIR writes each frame as DIR/<case>.raw (8-bit, row-major) and our
+// diagram as DIR/<case>.fs.txt ("dim birth death" per point, sorted), for timing
+// drivers of other codes (GUDHI master) on the very same input. The real frame is the
+// green channel of ../shared/data/photoelastic/pegs2_step09/Step09-0001.jpg (--data). forcescape runs single-threaded
 // (CubicalOptions::threads = 1) unless --threads N. --cli times the whole commands
 // (`forcescape diagram image|graph`: read, compute, write) against the equivalent
 // python3-gudhi script, on files written to WORKDIR.
@@ -21,6 +28,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -31,6 +41,7 @@
 #include <fstream>
 #include <functional>
 #include <spawn.h>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -106,8 +117,10 @@ struct Grid {
   std::array<std::int64_t, 3> n{0, 0, 1};
 };
 
-// A photoelastic-like frame of a packing with about one disk per 500 pixels.
-Grid frame(std::int64_t size) {
+// A photoelastic-like frame of a packing with about one disk per 500 pixels; `noise`
+// is the std of the sensor noise in grey levels (2.5, about 1% of full scale, by
+// default; 0: the smooth frame).
+Grid frame(std::int64_t size, double noise = 2.5) {
   fs::PackingOptions po;
   po.n_particles = size * size / 500;
   po.seed = static_cast<std::uint64_t>(size);
@@ -115,8 +128,16 @@ Grid frame(std::int64_t size) {
   fs::PhotoelasticOptions ro;
   ro.width = ro.height = size;
   ro.seed = static_cast<std::uint64_t>(size);
+  ro.noise = noise;
   auto f = fs::render_photoelastic(p, ro);
   return {std::move(f.pixels), {size, size, 1}};
+}
+
+// A real frame: one channel of an image file, 8-bit.
+Grid real_frame(const std::string& path) {
+  const auto img = forcescape::imaging::read_grey_image(path, forcescape::imaging::Channel::green);
+  if (img.u8.empty()) throw std::runtime_error(path + ": not an 8-bit image");
+  return {img.u8, {img.width, img.height, 1}};
 }
 
 // A 3D analogue: voxelised sphere packing, brightness rising near loaded contacts (the
@@ -180,7 +201,7 @@ ft::WeightedGraph packing_graph(int dim, std::int64_t n) {
 // ---- one measured run (inside a child) -------------------------------------------
 
 struct Measure {
-  double build = 0, compute = 0, total = 0, input_mb = 0, peak_mb = 0;
+  double build = 0, compute = 0, total = 0, input_mb = 0, peak_mb = 0, wall = 0;
   std::uint64_t hash = 0;
   std::uint64_t points = 0;
   int ok = 0;
@@ -217,19 +238,53 @@ Measure gudhi_grid(const Grid& g, ft::DimSet dims) {
   return m;
 }
 
-Measure engine_grid(const Grid& g, ft::DimSet dims, int reps, unsigned threads) {
+std::string g_write_dir;  // --write-inputs
+
+// Case name -> file stem: "frame 2048^2, dims 0,1" -> "frame_2048_dims_0_1".
+std::string slug(const std::string& name) {
+  std::string s;
+  for (char c : name) {
+    if (std::isalnum(static_cast<unsigned char>(c))) s += c;
+    else if (!s.empty() && s.back() != '_') s += '_';
+  }
+  while (!s.empty() && s.back() == '_') s.pop_back();
+  return s;
+}
+
+// The frame and our diagram, for an outside driver on the same input (2D 8-bit only).
+void write_inputs(const std::string& name, const Grid& g, const ft::Diagram& d) {
+  if (g_write_dir.empty() || g.n[2] != 1) return;
+  std::filesystem::create_directories(g_write_dir);
+  const std::string stem = g_write_dir + "/" + slug(name);
+  std::ofstream raw(stem + ".raw", std::ios::binary);
+  raw.write(reinterpret_cast<const char*>(g.v.data()), static_cast<std::streamsize>(g.v.size()));
+  std::vector<std::array<long, 3>> pts;
+  for (const auto& p : d.points)
+    pts.push_back({static_cast<long>(p.dim), std::lround(p.birth), std::lround(p.death)});
+  std::sort(pts.begin(), pts.end());
+  std::ofstream txt(stem + ".fs.txt");
+  for (const auto& p : pts) txt << p[0] << ' ' << p[1] << ' ' << p[2] << '\n';
+  std::printf("wrote %s.raw (%lldx%lld) and %s.fs.txt (%zu points)\n", stem.c_str(),
+              static_cast<long long>(g.n[0]), static_cast<long long>(g.n[1]), stem.c_str(), pts.size());
+}
+
+Measure engine_grid(const Grid& g, ft::DimSet dims, int reps, unsigned threads, const std::string& name = {}) {
   Measure m;
   m.input_mb = current_mb();
   ft::CubicalOptions opt;
   opt.dims = dims;
   opt.threads = threads;
   m.total = 1e300;
+  m.wall = 1e300;
   ft::Diagram d;
   for (int r = 0; r < reps; ++r) {
     const auto t0 = Clock::now();
+    const double w0 = wall_now();
     d = ft::cubical_persistence(ft::GridView<std::uint8_t>{g.v.data(), g.n[0], g.n[1], g.n[2]}, opt);
     m.total = std::min(m.total, seconds_since(t0));
+    m.wall = std::min(m.wall, wall_now() - w0);
   }
+  if (!name.empty()) write_inputs(name, g, d);
   m.compute = m.total;
   m.peak_mb = peak_mb();
   const auto pts = fo::from_diagram(d);
@@ -358,7 +413,48 @@ struct Args {
   int reps = 3;
   unsigned threads = 1;
   std::string cli_dir, exe, python = "/usr/bin/python3", script;
+  std::string baseline, data = "../shared/data";
 };
+
+// What another build of this benchmark (--baseline) measured for one case: its row of the
+// table, read from its output. ok = false if it has no such case or failed.
+struct BaselineRow {
+  bool ok = false;
+  double seconds = 0, peak_mb = 0;
+  unsigned long long points = 0;
+};
+BaselineRow run_baseline(const Args& a, const std::string& name) {
+  BaselineRow b;
+  std::string quoted = "'";
+  for (char c : name) {
+    if (c == '\'') quoted.append("'\\''");
+    else quoted.push_back(c);
+  }
+  quoted += "'";
+  const std::string cmd = a.baseline + " --skip-gudhi-large --reps " + std::to_string(a.reps) + " --threads " +
+                          std::to_string(a.threads) + " --only " + quoted + " 2>/dev/null";
+  std::FILE* f = popen(cmd.c_str(), "r");
+  if (!f) return b;
+  char buf[4096];
+  const std::string want = "| " + name + " |";
+  while (std::fgets(buf, sizeof buf, f)) {
+    const std::string line = buf;
+    if (line.rfind(want, 0) != 0) continue;
+    std::vector<std::string> cells;
+    std::size_t at = 1;
+    for (std::size_t bar; (bar = line.find('|', at)) != std::string::npos; at = bar + 1)
+      cells.push_back(line.substr(at, bar - at));
+    // | case | GUDHI build | persistence | total | peak | forcescape s | forcescape MB | input | speed-up | points | agree |
+    if (cells.size() >= 10) {
+      b.seconds = std::atof(cells[5].c_str());
+      b.peak_mb = std::atof(cells[6].c_str());
+      b.points = std::strtoull(cells[9].c_str(), nullptr, 10);
+      b.ok = b.seconds > 0;
+    }
+  }
+  pclose(f);
+  return b;
+}
 
 void cli_benchmarks(const Args& a) {
   namespace fsys = std::filesystem;
@@ -439,9 +535,13 @@ int main(int argc, char** argv) {
     else if (s == "--forcescape") a.exe = next();
     else if (s == "--python") a.python = next();
     else if (s == "--script") a.script = next();
+    else if (s == "--baseline") a.baseline = next();
+    else if (s == "--write-inputs") g_write_dir = next();
+    else if (s == "--data") a.data = next();
     else {
       std::fprintf(stderr,
                    "usage: bench_topology [--skip-gudhi-large] [--only S] [--reps 3] [--threads 1]\n"
+                   "       [--baseline OLD_BENCH_TOPOLOGY] [--write-inputs DIR] [--data ../shared/data]\n"
                    "       [--cli WORKDIR --forcescape EXE --script gudhi_diagram.py [--python P] [--cli-only]]\n");
       return 2;
     }
@@ -449,16 +549,32 @@ int main(int argc, char** argv) {
 
   std::vector<Case> cases;
   for (std::int64_t size : {512, 1024, 2048}) {
-    cases.push_back({"frame " + std::to_string(size) + "^2, dims 0,1", size >= 2048,
-                     [size](const std::string& e, int reps, unsigned th) {
+    const std::string name = "frame " + std::to_string(size) + "^2, dims 0,1";
+    cases.push_back({name, size >= 2048, [size, name](const std::string& e, int reps, unsigned th) {
                        const Grid g = frame(size);
-                       return in_child([&] { return e == "gudhi" ? gudhi_grid(g, {0, 1}) : engine_grid(g, {0, 1}, reps, th); });
+                       return in_child([&] { return e == "gudhi" ? gudhi_grid(g, {0, 1}) : engine_grid(g, {0, 1}, reps, th, name); });
                      }});
     cases.push_back({"frame " + std::to_string(size) + "^2, dims 0", false,
                      [size](const std::string& e, int reps, unsigned th) {
                        const Grid g = frame(size);
                        return in_child([&] { return e == "gudhi" ? Measure{} : engine_grid(g, {0}, reps, th); });
                      }});
+  }
+  {
+    const std::string name = "smooth frame 2048^2, dims 0,1";
+    cases.push_back({name, true, [name](const std::string& e, int reps, unsigned th) {
+                       const Grid g = frame(2048, 0.0);
+                       return in_child([&] { return e == "gudhi" ? gudhi_grid(g, {0, 1}) : engine_grid(g, {0, 1}, reps, th, name); });
+                     }});
+    const std::string real = "real frame pegs2 Step09-0001 green 900x840, dims 0,1";
+    const std::string path = a.data + "/photoelastic/pegs2_step09/Step09-0001.jpg";
+    if (std::filesystem::exists(path))
+      cases.push_back({real, false, [real, path](const std::string& e, int reps, unsigned th) {
+                         const Grid g = real_frame(path);
+                         return in_child([&] { return e == "gudhi" ? gudhi_grid(g, {0, 1}) : engine_grid(g, {0, 1}, reps, th, real); });
+                       }});
+    else
+      std::fprintf(stderr, "no %s: the real-frame case is left out (--data DIR)\n", path.c_str());
   }
   // Memory targets of the issue (forcescape only: GUDHI would need several GB).
   cases.push_back({"frame 4096^2, dims 0,1 (forcescape only)", true,
@@ -520,9 +636,24 @@ int main(int argc, char** argv) {
     return 0;
   }
   std::printf("CPU seconds (user + system) per computation; peak = ru_maxrss of its process\n\n");
+  const bool with_base = !a.baseline.empty();
   std::printf("| case | GUDHI build s | GUDHI persistence s | GUDHI total s | GUDHI peak MB | "
-              "forcescape s | forcescape peak MB | input MB | speed-up | points | agree |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+              "forcescape s | forcescape peak MB | input MB | speed-up | points | agree |%s\n",
+              with_base ? " forcescape wall s | a4f1e1a s | a4f1e1a peak MB | vs a4f1e1a | same points |" : "");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|%s\n",
+              with_base ? "---:|---:|---:|---:|---|" : "");
+  // The baseline's columns of one row (its binary runs the same case in a child of its own).
+  auto base_cells = [&](const Case& c, const Measure& e) {
+    if (!with_base) return std::string();
+    const BaselineRow b = run_baseline(a, c.name);
+    char buf[256];
+    if (!b.ok)
+      std::snprintf(buf, sizeof buf, " %.5f | (no such case) | | | |", e.wall);
+    else
+      std::snprintf(buf, sizeof buf, " %.5f | %.5f | %.0f | %.2fx | %s |", e.wall, b.seconds, b.peak_mb,
+                    b.seconds / e.total, b.points == e.points ? "yes" : "NO");
+    return std::string(buf);
+  };
   for (const Case& c : cases) {
     if (!a.only.empty() && c.name.find(a.only) == std::string::npos) continue;
     const bool dims0 = c.name.ends_with("dims 0") || c.name.ends_with("(forcescape only)");
@@ -530,16 +661,17 @@ int main(int argc, char** argv) {
     Measure g{};
     const bool skip = dims0 || (c.large && a.skip_gudhi_large);
     if (!skip) g = in_child([&] { return c.run("gudhi", 1, 1); });
+    const std::string base = base_cells(c, e);
     if (skip || !g.ok) {
-      std::printf("| %s | %s | | | | %.5f | %.0f | %.0f | | %llu | |\n", c.name.c_str(),
+      std::printf("| %s | %s | | | | %.5f | %.0f | %.0f | | %llu | |%s\n", c.name.c_str(),
                   dims0 ? "(forcescape only)" : (g.ok || skip ? "skipped" : "failed"), e.total, e.peak_mb,
-                  e.input_mb, static_cast<unsigned long long>(e.points));
+                  e.input_mb, static_cast<unsigned long long>(e.points), base.c_str());
     } else {
-      std::printf("| %s | %.3f | %.3f | %.3f | %.0f | %.5f | %.0f | %.0f | %.0fx | %llu | %s |\n",
+      std::printf("| %s | %.3f | %.3f | %.3f | %.0f | %.5f | %.0f | %.0f | %.0fx | %llu | %s |%s\n",
                   c.name.c_str(), g.build, g.compute, g.total, g.peak_mb, e.total, e.peak_mb,
                   e.input_mb, g.total / e.total,
                   static_cast<unsigned long long>(e.points),
-                  e.ok && g.hash == e.hash && g.points == e.points ? "yes" : "NO");
+                  e.ok && g.hash == e.hash && g.points == e.points ? "yes" : "NO", base.c_str());
     }
     std::fflush(stdout);
   }
