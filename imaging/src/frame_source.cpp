@@ -19,6 +19,7 @@
 #include "codecs.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/io/inputs.hpp"
+#include "forcescape/io/stderr_capture.hpp"
 #include "mat_convert.hpp"
 
 namespace forcescape::imaging {
@@ -315,12 +316,21 @@ class TiffStackSource final : public FrameSource {
     std::error_code ec;
     if (!fs::exists(path_, ec)) throw io::InputError::at(path_, io::cannot_open_reason(path_, "no such file"));
     const detail::CodecsV1& codec = detail::codecs(path_);
+    std::string chatter;
     try {
-      pages_ = static_cast<std::int64_t>(codec.imcount(path_, cv::IMREAD_UNCHANGED));
+      io::StderrCapture capture;  // libtiff's warnings: folded into our line
+      try {
+        pages_ = static_cast<std::int64_t>(codec.imcount(path_, cv::IMREAD_UNCHANGED));
+      } catch (...) {
+        chatter = capture.text();
+        throw;
+      }
+      chatter = capture.text();
     } catch (const cv::Exception& e) {
-      throw io::InputError::at(path_, std::string("not a readable TIFF: ") + e.what());
+      throw io::InputError::at(path_, detail::with_chatter("not a readable TIFF: " + detail::opencv_reason(e), chatter));
     }
-    if (pages_ <= 0) throw io::InputError::at(path_, "not a readable TIFF (no pages)");
+    if (pages_ <= 0) throw io::InputError::at(path_, detail::with_chatter("not a readable TIFF (no pages)", chatter));
+    detail::warn_chatter(path_, chatter);
   }
   std::int64_t size() const override { return pages_; }
   bool random_access() const override { return true; }
@@ -339,16 +349,27 @@ class TiffStackSource final : public FrameSource {
   GreyImage decode(std::int64_t i) const {
     std::vector<cv::Mat> mats;
     bool ok = false;
+    std::string chatter;
     try {
-      detail::DecodeCap cap;  // a page declaring a huge image must not allocate it (F1)
-      ok = detail::codecs(path_).imreadmulti(path_, mats, static_cast<int>(i), 1, cv::IMREAD_UNCHANGED);
+      io::StderrCapture capture;
+      try {
+        detail::DecodeCap cap;  // a page declaring a huge image must not allocate it (F1)
+        ok = detail::codecs(path_).imreadmulti(path_, mats, static_cast<int>(i), 1, cv::IMREAD_UNCHANGED);
+      } catch (...) {
+        chatter = capture.text();
+        throw;
+      }
+      chatter = capture.text();
     } catch (const detail::ImageTooLarge& e) {
       throw io::InputError(frame_error(path_, i, e.message()));
     } catch (const cv::Exception& e) {
-      throw io::InputError(frame_error(path_, i, std::string("cannot decode page: ") + e.what()));
+      const std::string r = detail::opencv_reason(e);
+      throw io::InputError(frame_error(
+          path_, i, detail::with_chatter(r.rfind("image too large", 0) == 0 ? r : "cannot decode page: " + r, chatter)));
     }
     if (!ok || mats.empty() || mats[0].empty())
-      throw io::InputError(frame_error(path_, i, "cannot decode page"));
+      throw io::InputError(frame_error(path_, i, detail::with_chatter("cannot decode page", chatter)));
+    detail::warn_chatter(path_ + ": frame " + std::to_string(i), chatter);
     return detail::to_grey_image(detail::mix_channels(mats[0], mix_, path_));
   }
   std::string path_;
@@ -368,7 +389,19 @@ class VideoSource final : public FrameSource {
     if (i != next_)
       throw std::logic_error("video frames must be read in order (" + path_ + ")");
     cv::Mat m;
-    if (!cap_.codec->video_read(cap_.cap, m) || m.empty()) return std::nullopt;
+    std::string chatter;
+    bool got = false;
+    {
+      io::StderrCapture capture;  // ffmpeg's decoder errors: one line of ours
+      got = cap_.codec->video_read(cap_.cap, m) && !m.empty();
+      chatter = capture.text();
+    }
+    if (!got) {
+      if (!chatter.empty())
+        throw io::InputError(frame_error(path_, i, "cannot decode the frame (" + chatter + ")"));
+      return std::nullopt;
+    }
+    detail::warn_chatter(path_ + ": frame " + std::to_string(i), chatter);
     ++next_;
     return detail::to_grey_image(detail::mix_channels(m, mix_, path_));
   }
@@ -391,8 +424,11 @@ class VideoSource final : public FrameSource {
     // Only the file backends: CAP_ANY would also probe cameras (libusb) and image-sequence
     // patterns for a file that is not a video.
     bool ok = false;
-    for (int api : {cv::CAP_FFMPEG, cv::CAP_OPENCV_MJPEG})
-      if (!ok) ok = cap_.codec->video_open(cap_.cap, path_, api);
+    {
+      io::StderrCapture capture;  // ffmpeg's probing lines: ours is the one error below
+      for (int api : {cv::CAP_FFMPEG, cv::CAP_OPENCV_MJPEG})
+        if (!ok) ok = cap_.codec->video_open(cap_.cap, path_, api);
+    }
     cv::utils::logging::setLogLevel(level);
     if (!ok)
       throw io::InputError::at(path_, "not an image folder, glob, TIFF or readable video");

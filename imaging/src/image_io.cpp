@@ -15,7 +15,9 @@
 #include "codecs.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/io/inputs.hpp"
+#include "forcescape/io/log.hpp"
 #include "forcescape/io/output_file.hpp"
+#include "forcescape/io/stderr_capture.hpp"
 #include "mat_convert.hpp"
 #include "png_fast.hpp"
 
@@ -233,6 +235,22 @@ std::string ImageTooLarge::message() const {
   return m + "; the limit is 2^26 pixels and 512 MiB per image";
 }
 
+std::string opencv_reason(const cv::Exception& e) {
+  if (e.func == "validateInputImageSize")
+    return "image too large: its header declares more pixels than OpenCV decodes (2^30)";
+  std::string r = "OpenCV: " + (e.err.empty() ? std::string("error ") + std::to_string(e.code) : e.err);
+  if (!e.func.empty()) r += " in " + e.func;
+  return r;
+}
+
+std::string with_chatter(const std::string& what, const std::string& chatter) {
+  return chatter.empty() ? what : what + " (" + chatter + ")";
+}
+
+void warn_chatter(const std::string& name, const std::string& chatter) {
+  if (!chatter.empty()) io::log_warn(name + ": decoded, but " + chatter);
+}
+
 cv::Mat decode_mat(const std::vector<std::uint8_t>& bytes, const std::string& name) {
   if (bytes.empty()) throw io::InputError::at(name, "empty file");
   check_png_structure(bytes, name);
@@ -240,17 +258,27 @@ cv::Mat decode_mat(const std::vector<std::uint8_t>& bytes, const std::string& na
   cv::Mat m;
   if (decode_png_fast(bytes, name, m)) return m;
   const CodecsV1& codec = codecs(name);
+  std::string chatter;
   try {
-    DecodeCap cap;  // a header declaring a huge image must not allocate it (finding F1)
-    m = codec.imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1,
-                               const_cast<std::uint8_t*>(bytes.data())),
-                       cv::IMREAD_UNCHANGED);
+    io::StderrCapture capture;  // libpng/libjpeg/libtiff warnings: folded into our line
+    try {
+      DecodeCap cap;  // a header declaring a huge image must not allocate it (finding F1)
+      m = codec.imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1,
+                                 const_cast<std::uint8_t*>(bytes.data())),
+                         cv::IMREAD_UNCHANGED);
+    } catch (...) {
+      chatter = capture.text();
+      throw;
+    }
+    chatter = capture.text();
   } catch (const ImageTooLarge& e) {
     throw io::InputError::at(name, e.message());
   } catch (const cv::Exception& e) {
-    throw io::InputError::at(name, std::string("cannot decode image: ") + e.what());
+    const std::string r = opencv_reason(e);
+    throw io::InputError::at(name, with_chatter(r.rfind("image too large", 0) == 0 ? r : "cannot decode image: " + r, chatter));
   }
-  if (m.empty()) throw io::InputError::at(name, "not a readable image (or corrupt)");
+  if (m.empty()) throw io::InputError::at(name, with_chatter("not a readable image (or corrupt)", chatter));
+  warn_chatter(name, chatter);
   return m;
 }
 }  // namespace detail

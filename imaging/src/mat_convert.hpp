@@ -22,6 +22,14 @@ cv::Mat mix_channels(const cv::Mat& m, const ChannelMix& mix, const std::string&
 std::vector<std::uint8_t> read_bytes(const std::string& path);
 // Decodes file bytes (IMREAD_UNCHANGED) after a structural PNG check; io::InputError.
 cv::Mat decode_mat(const std::vector<std::uint8_t>& bytes, const std::string& name);
+// What an OpenCV exception says, short: its condition and function, not the source path
+// and the version banner of what() (issue 14.5); a header over OpenCV's pixel limit
+// becomes "image too large".
+std::string opencv_reason(const cv::Exception& e);
+// A message with the libraries' captured stderr folded in: "what (libpng: ...)".
+std::string with_chatter(const std::string& what, const std::string& chatter);
+// A decode that succeeded but made a library talk: one warning line naming the file.
+void warn_chatter(const std::string& name, const std::string& chatter);
 // A non-owning Mat header over a GreyImage's pixels.
 cv::Mat view_of(const GreyImage& img);
 

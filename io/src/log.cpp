@@ -5,15 +5,30 @@
 #include <atomic>
 #include <cstdio>
 #include <mutex>
+#include <string>
+
+#include "forcescape/io/stderr_capture.hpp"
 
 namespace forcescape::io {
 namespace {
 std::atomic<int> g_level{static_cast<int>(LogLevel::info)};
 std::mutex g_mutex;
 
+// Our lines go to the real stderr also while a StderrCapture redirects fd 2.
+void put(const std::string& text) {
+  std::fflush(stderr);
+  const int fd = log_fd();
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n <= 0) break;
+    done += static_cast<std::size_t>(n);
+  }
+}
+
 void emit(const char* tag, const std::string& msg) {
   std::lock_guard<std::mutex> lock(g_mutex);
-  std::fprintf(stderr, "forcescape: %s%s\n", tag, msg.c_str());
+  put(std::string("forcescape: ") + tag + msg + "\n");
 }
 }  // namespace
 
@@ -61,14 +76,15 @@ void Progress::draw(bool final_line) {
   char eta[64] = "";
   if (total_ > 0 && rate > 0 && done_ < total_)
     std::snprintf(eta, sizeof eta, ", ETA %.0f s", static_cast<double>(total_ - done_) / rate);
+  char line[512];
   if (total_ > 0)
-    std::fprintf(stderr, "\r%s: %lld/%lld frames, %.1f frames/s%s\033[K", label_.c_str(),
-                 static_cast<long long>(done_), static_cast<long long>(total_), rate, eta);
+    std::snprintf(line, sizeof line, "\r%s: %lld/%lld frames, %.1f frames/s%s\033[K%s", label_.c_str(),
+                  static_cast<long long>(done_), static_cast<long long>(total_), rate, eta,
+                  final_line ? "\n" : "");
   else
-    std::fprintf(stderr, "\r%s: %lld frames, %.1f frames/s\033[K", label_.c_str(),
-                 static_cast<long long>(done_), rate);
-  if (final_line) std::fputc('\n', stderr);
-  std::fflush(stderr);
+    std::snprintf(line, sizeof line, "\r%s: %lld frames, %.1f frames/s\033[K%s", label_.c_str(),
+                  static_cast<long long>(done_), rate, final_line ? "\n" : "");
+  put(line);
 }
 
 }  // namespace forcescape::io

@@ -221,3 +221,99 @@ TEST(CliWarnings, EmptiedAndConstantFramesSaidOncePerRun) {
                                   "56..76); those frames are all black"})
       << err;
 }
+
+namespace {
+
+std::uint32_t crc32_bytes(const std::string& s) {
+  std::uint32_t c = 0xffffffffu;
+  for (unsigned char b : s) {
+    c ^= b;
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+  }
+  return ~c;
+}
+std::string be32s(std::uint32_t v) { return {char(v >> 24), char(v >> 16), char(v >> 8), char(v)}; }
+std::string chunk_of(const std::string& type, const std::string& data, bool bad_crc = false) {
+  return be32s(static_cast<std::uint32_t>(data.size())) + type + data +
+         be32s(crc32_bytes(type + data) ^ (bad_crc ? 1u : 0u));
+}
+// A 16x8 grey+alpha PNG (OpenCV decodes it, not the fast path) with `extra` chunks
+// before its image data (one stored deflate block).
+std::string grey_alpha_png(const std::string& extra) {
+  std::string raw;
+  for (int y = 0; y < 8; ++y) {
+    raw += '\0';
+    for (int x = 0; x < 16; ++x) raw += std::string{char(x * 8 + y), char(255)};
+  }
+  std::string z = "\x78\x01";
+  z += char(1);
+  z += char(raw.size() & 0xff);
+  z += char(raw.size() >> 8);
+  z += char(~raw.size() & 0xff);
+  z += char((~raw.size() >> 8) & 0xff);
+  z += raw;
+  std::uint32_t a = 1, b = 0;
+  for (unsigned char c : raw) a = (a + c) % 65521, b = (b + a) % 65521;
+  z += be32s((b << 16) | a);
+  std::string ihdr = be32s(16) + be32s(8) + std::string("\x08\x04\x00\x00\x00", 5);
+  return std::string("\x89PNG\r\n\x1a\n", 8) + chunk_of("IHDR", ihdr) + extra + chunk_of("IDAT", z) +
+         chunk_of("IEND", "");
+}
+
+// A TIFF of OpenCV's whose IFD is made to declare 60000 x 60000 pixels.
+void huge_tiff(const fs::path& p) {
+  ASSERT_TRUE(cv::imwrite(p.string(), cv::Mat(8, 8, CV_8UC1, cv::Scalar(7))));
+  std::string b = read_text(p);
+  ASSERT_EQ(b.substr(0, 2), "II");
+  const auto u16 = [&](std::size_t o) { return unsigned(std::uint8_t(b[o])) | unsigned(std::uint8_t(b[o + 1])) << 8; };
+  const std::size_t ifd = u16(4) | std::size_t(u16(6)) << 16;
+  for (unsigned k = 0; k < u16(ifd); ++k) {
+    const std::size_t e = ifd + 2 + 12 * k;
+    if (u16(e) != 256 && u16(e) != 257) continue;
+    b[e + 8] = char(60000 & 0xff);
+    b[e + 9] = char(60000 >> 8);
+    if (u16(e + 2) == 4) b[e + 10] = b[e + 11] = 0;
+  }
+  std::ofstream(p, std::ios::binary) << b;
+}
+
+}  // namespace
+
+// Issue 14.5: libpng's own lines ("libpng warning: iCCP: too short") reached stderr next
+// to ours, and OpenCV's assertion text ("OpenCV(4.6.0) ./modules/imgcodecs/src/
+// loadsave.cpp:77: error: (-215:Assertion failed) pixels <= CV_IO_MAX_IMAGE_PIXELS ...")
+// was the message for an oversized TIFF. Now stderr is exactly one line of ours.
+TEST(CliChatter, LibraryLinesFoldedIntoOneLine) {
+  auto dir = scratch_dir("chatter");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"crc.png", chunk_of("tEXt", std::string("Comment\0hi", 10), true)},
+      {"iccp.png", chunk_of("iCCP", std::string("x\0\0junk", 7))},
+      {"srgb.png", chunk_of("sRGB", "\x07")}};
+  std::string err;
+  for (const auto& [name, extra] : cases) {
+    std::ofstream(dir / name, std::ios::binary) << grey_alpha_png(extra);
+    ASSERT_EQ(run_stderr(kExe + " diagram image " + q(dir / name) + " --out " + q(dir / "d.csv"), &err), 0) << err;
+    EXPECT_EQ(lines_of(err), 1) << err;
+    EXPECT_EQ(err.rfind("forcescape: warning: " + (dir / name).string() + ": decoded, but libpng warning: ", 0), 0u) << err;
+    // the series says it once for its frame, in one line too
+    fs::create_directories(dir / ("s_" + name));
+    fs::copy_file(dir / name, dir / ("s_" + name) / "f0.png");
+    ASSERT_EQ(run_stderr(kExe + " series images " + q(dir / ("s_" + name)) + " --out " + q(dir / "s.csv") + " --threshold 0", &err), 0) << err;
+    EXPECT_EQ(warnings_in(err).size(), 1u) << err;
+    EXPECT_EQ(err.find("libpng warning", err.find("libpng warning") + 1), std::string::npos) << err;
+  }
+  huge_tiff(dir / "huge.tif");
+  for (const std::string cmd : {" diagram image " + q(dir / "huge.tif") + " --out " + q(dir / "d.csv"),
+                                " preprocess " + q(dir / "huge.tif") + " " + q(dir / "o.png")}) {
+    EXPECT_EQ(run_stderr(kExe + cmd, &err), 1) << err;
+    EXPECT_EQ(lines_of(err), 1) << err;
+    EXPECT_NE(err.find((dir / "huge.tif").string() + ": image too large: its header declares more pixels than OpenCV decodes (2^30)"),
+              std::string::npos) << err;
+    EXPECT_EQ(err.find("Assertion"), std::string::npos) << err;
+    EXPECT_EQ(err.find(".cpp"), std::string::npos) << err;
+  }
+  // as a multi-page TIFF (imcount / imreadmulti)
+  EXPECT_NE(run_stderr(kExe + " series images " + q(dir / "huge.tif") + " --out " + q(dir / "s.csv"), &err), 0);
+  EXPECT_EQ(lines_of(err), 1) << err;
+  EXPECT_EQ(err.find("Assertion"), std::string::npos) << err;
+}
