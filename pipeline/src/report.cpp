@@ -14,6 +14,7 @@
 #include "forcescape/pipeline/run_description.hpp"
 #include "forcescape/pipeline/store_layout.hpp"
 #include "forcescape/plot/svg_plot.hpp"
+#include "report_cycles.hpp"
 #include "report_where.hpp"
 
 namespace forcescape::pipeline {
@@ -460,7 +461,7 @@ std::string render_report(const Store& s) {
     << xml_escape(std::filesystem::path(s.path()).filename().string())
     << (s.attr_int("/", "complete") == 1 ? "" : " · <b>incomplete run</b>") << "</div>\n";
   h << frames_section(s) << series_section(s) << correlation_section(s) << diagrams_section(s, d.get())
-    << where_section(s, chosen_frames(s, d.get())) << heatmap_section(s) << events_section(s) << provenance_section(s);
+    << where_section(s, chosen_frames(s, d.get())) << cycles_section(s, d.get()) << heatmap_section(s) << events_section(s) << provenance_section(s);
   h << "</body></html>\n";
   return h.str();
 }
