@@ -344,3 +344,82 @@ TEST(CubicalFastPath, EqualsReferenceWithCells) {
                                        << " levels " << levels.size() << " floor " << opt.floor;
   }
 }
+
+// The 2D path on strips (threads = strips, min(threads, rows)): each strip builds its
+// own forest and the cuts are merged by cross records. Inputs made to stress the cuts:
+// plateaus that cross them (few levels, vertical bands, constant rows), strips of one
+// row (ny up to 9 with up to 9 threads), more threads than rows, both connectivities,
+// every value type and floors at and between the levels. Points, cells and order must
+// equal the reference path's, for every thread count; a few are checked against GUDHI.
+TEST(CubicalStrips, CutsMergeExactlyAtEveryThreadCount) {
+  ti::Rand r(20261217);
+  const Type types[] = {Type::u8, Type::u16, Type::f32, Type::f64};
+  for (int trial = 0; trial < 240; ++trial) {
+    const Type t = types[trial % 4];
+    const std::int64_t nx = 1 + static_cast<std::int64_t>(r.below(trial % 6 == 0 ? 2 : 24));
+    const std::int64_t ny = 1 + static_cast<std::int64_t>(r.below(9));
+    const auto levels = levels_for(r, t, 1 + static_cast<int>(r.below(trial % 3 == 0 ? 3 : 40)));
+    std::vector<double> f = ti::random_grid(r, nx, ny, 1, levels);
+    switch (trial % 5) {
+      case 1:  // vertical bands: every plateau crosses every cut
+        for (std::int64_t y = 0; y < ny; ++y)
+          for (std::int64_t x = 0; x < nx; ++x)
+            f[static_cast<std::size_t>(x + nx * y)] = levels[static_cast<std::size_t>(x / 2) % levels.size()];
+        break;
+      case 2:  // constant rows alternating with noise
+        for (std::int64_t y = 0; y < ny; y += 2)
+          for (std::int64_t x = 0; x < nx; ++x) f[static_cast<std::size_t>(x + nx * y)] = levels.back();
+        break;
+      case 3:  // one plateau over the whole grid but a few pixels
+        for (double& v : f)
+          if (!r.coin(0.1)) v = levels.front();
+        break;
+      default: break;
+    }
+    ft::CubicalOptions opt;
+    opt.connectivity = r.coin(0.5) ? Connectivity::top_cells : Connectivity::vertices;
+    opt.dims = trial % 7 == 0 ? DimSet{0} : trial % 7 == 1 ? DimSet{1} : DimSet{0, 1};
+    opt.floor = r.coin(0.7) ? levels.front() - 1 : levels[r.below(levels.size())] + (r.coin(0.5) ? 0.0 : 0.5);
+    opt.reference_algorithm = true;
+    opt.threads = 1;
+    const auto ref = run(t, f, {nx, ny, 1}, opt);
+    opt.reference_algorithm = false;
+    for (unsigned threads : {1u, 2u, 3u, 4u, 5u, 9u, 16u}) {
+      opt.threads = threads;
+      const auto fast = run(t, f, {nx, ny, 1}, opt);
+      ASSERT_EQ(fast.points, ref.points) << "trial " << trial << " " << type_name(t) << " " << nx << "x" << ny
+                                         << " threads " << threads << " floor " << opt.floor;
+    }
+    if (trial % 8 == 0) {
+      opt.threads = 4;
+      ASSERT_EQ(fo::diff(fo::from_diagram(run(t, f, {nx, ny, 1}, opt)), oracle(f, {nx, ny, 1}, false, opt)), "")
+          << "trial " << trial;
+    }
+  }
+}
+
+// A frame large enough for the vectorised interior scan on every strip, cut into 1-7
+// strips, both connectivities: the same points and cells as the reference.
+TEST(CubicalStrips, PhotoelasticFrameAtOneToSevenStrips) {
+  forcescape::synthetic::PackingOptions po;
+  po.n_particles = 300;
+  po.seed = 5;
+  const auto p = forcescape::synthetic::disk_packing_2d(po);
+  forcescape::synthetic::PhotoelasticOptions ro;
+  ro.width = 257;
+  ro.height = 203;
+  const auto frame = forcescape::synthetic::render_photoelastic(p, ro);
+  const std::vector<double> f(frame.pixels.begin(), frame.pixels.end());
+  for (Connectivity conn : {Connectivity::top_cells, Connectivity::vertices}) {
+    ft::CubicalOptions opt;
+    opt.connectivity = conn;
+    opt.reference_algorithm = true;
+    const auto ref = run(Type::u8, f, {257, 203, 1}, opt);
+    opt.reference_algorithm = false;
+    for (unsigned threads = 1; threads <= 7; ++threads) {
+      opt.threads = threads;
+      ASSERT_EQ(run(Type::u8, f, {257, 203, 1}, opt).points, ref.points) << threads << " strips";
+      ASSERT_EQ(run(Type::f32, f, {257, 203, 1}, opt).points, ref.points) << threads << " strips, float";
+    }
+  }
+}

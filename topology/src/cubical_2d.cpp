@@ -828,11 +828,12 @@ bool cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
       base += static_cast<std::uint32_t>(w.n_roots);
     }
     common::parallel_for(S, S, [&](std::size_t s) { ps.records(strips, s); });
-    sort_records(values, dual, strips, recs[pass], recv[pass]);
   }
 
+  // Each pass sorts its records and runs its union-find; the two passes side by side.
   auto primal = [&] {
     if (!want0) return;
+    sort_records(values, false, sc.strips[0], recs[0], recv[0]);
     const std::vector<std::uint32_t>& rp = root_pixel[0];
     const std::vector<SaddleRecord>& rec = recs[0];
     const std::vector<T>& val = recv[0];
@@ -884,6 +885,7 @@ bool cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
   };
   auto dual = [&] {
     if (!want1) return;
+    sort_records(values, true, sc.strips[1], recs[1], recv[1]);
     const std::vector<std::uint32_t>& rp = root_pixel[1];
     const std::vector<SaddleRecord>& rec = recs[1];
     const std::vector<T>& val = recv[1];
