@@ -44,7 +44,7 @@ b = true
 arr = [1, 2.5, "s", [3, 4],]
 empty = []
 inf = -inf
-[a.b]
+[a.c]
 k = false
 )", "t.toml");
   const auto& a = doc.tables.at("a").entries;
@@ -60,35 +60,60 @@ k = false
   EXPECT_TRUE(std::get<TomlValue::Array>(a.at("empty").v).empty());
   EXPECT_TRUE(std::isinf(std::get<double>(a.at("inf").v)));
   EXPECT_EQ(a.at("i").line, 6);
-  EXPECT_FALSE(std::get<bool>(doc.tables.at("a.b").entries.at("k").v));
+  EXPECT_FALSE(std::get<bool>(doc.tables.at("a.c").entries.at("k").v));
   EXPECT_EQ(std::get<std::int64_t>(doc.tables.at("").entries.at("top").v), 1);
 }
 
-TEST(TomlSubset, SyntaxErrorsNameFileAndLine) {
+// Full TOML 1.0 (toml++): what the old subset refused now reads as the standard says.
+TEST(Toml, FullSyntaxReadsIntoTheDocumentModel) {
+  auto doc = parse_toml_subset(R"(frames = {source = "f", channel = "green"}
+compute.dims = [0, 1]
+[run]
+note = """two
+lines"""
+[preprocess]
+threshold = 0x10
+arr = [
+  1,  # a comment inside an array
+  2,
+]
+)", "t.toml");
+  EXPECT_EQ(std::get<std::string>(doc.tables.at("frames").entries.at("source").v), "f");
+  EXPECT_EQ(std::get<TomlValue::Array>(doc.tables.at("compute").entries.at("dims").v).size(), 2u);
+  EXPECT_EQ(std::get<std::string>(doc.tables.at("run").entries.at("note").v), "two\nlines");
+  EXPECT_EQ(std::get<std::int64_t>(doc.tables.at("preprocess").entries.at("threshold").v), 16);
+  EXPECT_EQ(std::get<TomlValue::Array>(doc.tables.at("preprocess").entries.at("arr").v).size(), 2u);
+  EXPECT_EQ(doc.tables.at("preprocess").entries.at("threshold").line, 7);
+  EXPECT_EQ(doc.tables.at("run").line, 3);
+}
+
+TEST(Toml, SyntaxErrorsNameFileLineAndColumn) {
   struct Case {
     const char* text;
     const char* expect;
   };
   const Case cases[] = {
       {"a = 1\nb = \n", "t.toml:2:"},
-      {"a = \"open\n", "t.toml:1: unterminated string"},
-      {"a = [1, 2\n", "t.toml:1: unterminated array"},
-      {"a = {x = 1}\n", "inline tables are not supported"},
-      {"[[t]]\n", "arrays of tables"},
-      {"a.b = 1\n", "dotted keys"},
-      {"a = 1\na = 2\n", "t.toml:2: key 'a' set twice (first at line 1)"},
-      {"[t]\n[t]\n", "t.toml:2: table [t] defined twice"},
-      {"a = bare\n", "strings need quotes"},
-      {"a = 1 2\n", "unexpected text after the value"},
-      {"a = \"\"\"x\"\"\"\n", "multi-line strings"},
-      {"a = 99999999999999999999\n", "integer out of range"},
-      {"a = \"\\q\"\n", "unsupported escape"},
-      // issue 14: accepted silently before
-      {"a = 1__0\n", "t.toml:1: number '1__0': an underscore must stand between two digits"},
-      {"a = _1\n", "an underscore must stand between two digits"},
-      {"a = 1_\n", "an underscore must stand between two digits"},
-      {"a = \"x\x01y\"\n", "t.toml:1: control character '\\x01' in a string"},
-      {"a = 'x\x7fy'\n", "control character '\\x7f' in a string"},
+      {"a = \"open\n", "t.toml:1:"},
+      {"a = [1, 2\n", "t.toml:1:11: Error while parsing array"},
+      {"a = 1\na = 2\n", "t.toml:2:5: Error while parsing key-value pair: cannot redefine existing integer 'a'"},
+      {"[t]\n[t]\n", "t.toml:2:1: Error while parsing table header: cannot redefine existing table 't'"},
+      {"a = bare\n", "t.toml:1:5: Error while parsing value"},
+      {"a = 1 2\n", "t.toml:1:7:"},
+      {"a = 99999999999999999999\n", "is not representable in 64 bits"},
+      {"a = \"\\q\"\n", "unknown escape sequence '\\q'"},
+      // issue 14: accepted silently once
+      {"a = 1__0\n", "t.toml:1:7: Error while parsing decimal integer: underscores may only follow digits"},
+      {"a = _1\n", "values may not begin with underscores"},
+      {"a = 1_\n", "t.toml:1:"},
+      {"a = \"x\x01y\"\n", "t.toml:1:7: Error while parsing string: unescaped control characters"},
+      {"a = 'x\x7fy'\n", "control characters other than TAB"},
+      // valid TOML that run descriptions never use: refused with the place
+      {"[[t]]\nx = 1\n", "t.toml:1:1: 't': arrays of tables ([[...]]) are not used in run descriptions"},
+      {"a = [{x = 1}]\n", "t.toml:1:5: 'a': arrays of tables ([[...]]) are not used in run descriptions"},
+      {"a = [1, {x = 1}]\n", "t.toml:1:9: 'a': tables inside arrays are not used in run descriptions"},
+      {"a = 1979-05-27\n", "t.toml:1:5: 'a': dates and times are not used in run descriptions"},
+      {"[a]\nb = true\n[a.b]\nk = 1\n", "t.toml:3:1: Error while parsing table header: cannot redefine existing boolean"},
   };
   for (const auto& c : cases) {
     try {
@@ -100,12 +125,13 @@ TEST(TomlSubset, SyntaxErrorsNameFileAndLine) {
   }
 }
 
-TEST(TomlSubset, NulInAStringIsRefused) {
+TEST(Toml, NulInAStringIsRefused) {
   try {
     parse_toml_subset(std::string("a = \"x\0y\"\n", 11), "t.toml");
     ADD_FAILURE() << "accepted a NUL";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("t.toml:1: control character '\\x00' in a string"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("t.toml:1:7: Error while parsing string: unescaped control characters"),
+              std::string::npos)
         << e.what();
   }
   EXPECT_EQ(std::get<std::int64_t>(parse_toml_subset("a = 1_000\n", "t.toml").tables.at("").entries.at("a").v), 1000);
@@ -187,7 +213,7 @@ TEST(RunDescription, MistakesNameFileAndLine) {
       {kMinimal + "[correlate]\npairs = [\"tp0\"]\n", "run.toml:7: correlate.pairs entries are \"x:y\""},
       {kMinimal + "[events]\nvelocity = \"v\"\n", "run.toml:7: events.velocity must name a signal"},
       {kMinimal + "[preprocess]\nrescale = \"per-frame\"\n", "run.toml:7: preprocess.rescale must be"},
-      {kMinimal + "[frames]\n", "table [frames] defined twice"},
+      {kMinimal + "[frames]\n", "run.toml:6:1: Error while parsing table header: cannot redefine existing table 'frames'"},
       {"[run]\nstore = \"x.h5\"\n", "run.toml: no input"},
       {kMinimal + "[compute]\nheatmap = [0, 1]\n", "run.toml:7: compute.heatmap is [first, count]"},
       {kMinimal + "[report]\nframe = 3\n", "run.toml:6: [report] given but [run] has no report"},

@@ -1,13 +1,11 @@
-// A strict parser for the small TOML subset run descriptions use (docs/run-description.md).
+// Run descriptions as a small document model (docs/run-description.md): read as TOML 1.0
+// with toml++ (toml_subset.cpp), then tables by dotted name ("signals.force") holding
+// values that are strings, integers, floats, booleans or arrays of them. Dates and times,
+// arrays of tables and tables inside arrays are refused with their place (valid TOML that
+// no run description uses). Duplicate tables or keys are errors, as TOML says.
 //
-// Supported: comments (#), blank lines, table headers [name] and [a.b], and
-// `key = value` with value one of: a basic string "..." (escapes \" \\ \n \t),
-// a literal string '...', an integer, a float (1.5, 1e-3, inf, nan), true/false,
-// and a one-line array [v, v, ...] of those (arrays may nest: [[0, 10], [20, 30]]).
-// Not supported (an error, never silently misread): inline tables, arrays of tables,
-// multi-line strings and arrays, dotted keys, dates. Duplicate tables or keys are errors.
-//
-// Every value remembers its line so the layer above can report "<file>:<line>: ...".
+// Every value remembers its line so the layer above can report "<file>:<line>: ...";
+// syntax errors are "<file>:<line>:<column>: ...".
 #pragma once
 #include <cstdint>
 #include <map>
@@ -41,7 +39,7 @@ struct TomlDocument {
   std::map<std::string, TomlTable> tables;   // "" is the root table
 };
 
-// Throws io::InputError "<file>:<line>: <what>" on the first syntax error.
+// Throws io::InputError "<file>:<line>:<column>: <what>" on the first syntax error.
 TomlDocument parse_toml_subset(std::string_view text, const std::string& file);
 
 }  // namespace forcescape::pipeline
