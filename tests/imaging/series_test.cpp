@@ -9,6 +9,7 @@
 #include <sstream>
 #include <thread>
 
+#include "forcescape/common/cancel.hpp"
 #include "forcescape/imaging/image_series.hpp"
 #include "forcescape/io/budget.hpp"
 #include "forcescape/io/error.hpp"
@@ -324,6 +325,59 @@ TEST(ImageSeries, MemoryBudgetRefusesNamingTheFrame) {
   o.cubical.dims = {0};
   o.skip_bad = false;
   EXPECT_EQ(run_series(*src, o, 2).rows.size(), 4u);
+}
+
+// The preview writer thread (previews overlap the frames): every frame a preview, the
+// same CSV and the same preview bytes at 1, 2, 3 and 8 threads, and as many files.
+TEST(ImageSeries, PreviewWriterSameBytesAtAnyThreadCount) {
+  auto dir = make_folder("prevthreads", 10);
+  auto src = open_frames(dir.string(), ChannelMix{});
+  auto o = base_options();
+  o.previews = 10;
+  auto snapshot = [&](int threads) {
+    o.preview_dir = (dir / ("prev" + std::to_string(threads))).string();
+    std::string all = run_series(*src, o, threads).csv;
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(o.preview_dir)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    EXPECT_EQ(names.size(), 20u) << threads;
+    for (const auto& n : names) {
+      std::ifstream in(fs::path(o.preview_dir) / n, std::ios::binary);
+      all += n + ":" + std::string(std::istreambuf_iterator<char>(in), {});
+    }
+    return all;
+  };
+  const std::string one = snapshot(1);
+  for (int t : {2, 3, 8}) EXPECT_EQ(snapshot(t), one) << t << " threads";
+}
+
+// A cancellation (common/cancel.hpp) is not a bad frame: the run stops with
+// common::Cancelled, --skip-bad or not, at any thread count, with the previews queued so
+// far written and no thread left behind; the rows before the flag was set were delivered.
+TEST(ImageSeries, CancelledStopsTheRunNotSkippedAsABadFrame) {
+  auto dir = make_folder("cancel", 12);
+  auto src = open_frames(dir.string(), ChannelMix{});
+  auto o = base_options();
+  o.previews = 12;
+  o.preview_dir = (dir / "prev").string();
+  for (bool skip : {false, true})
+    for (int threads : {1, 2, 3}) {
+      o.skip_bad = skip;
+      o.threads = threads;
+      std::atomic<bool> stop{false};
+      common::CancelScope scope(&stop);
+      std::int64_t rows = 0;
+      try {
+        run_image_series(*src, o, [&](const FrameRow&) {
+          if (++rows == 3) stop = true;
+        });
+        ADD_FAILURE() << "not cancelled";
+      } catch (const common::Cancelled&) {
+      }
+      EXPECT_GE(rows, 3);
+      EXPECT_LT(rows, 12) << threads << " threads";
+      EXPECT_TRUE(fs::exists(dir / "prev" / "frame_000000_processed.png"));
+    }
 }
 
 // Regression: the main loop once missed a worker's "frame done" that arrived while it was
