@@ -103,6 +103,36 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
     }
     f.close();
   }
+  for (int dim = 0; dim <= 2; ++dim) {  // tracks (docs/tracks.md): the summaries, and each point's track
+    const std::string g = "/tracks/dim" + std::to_string(dim);
+    if (!s.exists(g + "/id")) continue;
+    {
+      CsvFile f(dir, "tracks_dim" + std::to_string(dim) + ".csv", written);
+      auto& o = f.out();
+      const auto t = s.length(g + "/id");
+      auto id = s.read_range<std::int64_t>(g + "/id", 0, t), first = s.read_range<std::int64_t>(g + "/first", 0, t),
+           last = s.read_range<std::int64_t>(g + "/last", 0, t), pf = s.read_range<std::int64_t>(g + "/peak_frame", 0, t),
+           pbc = s.read_range<std::int64_t>(g + "/peak_birth_cell", 0, t),
+           pdc = s.read_range<std::int64_t>(g + "/peak_death_cell", 0, t);
+      auto pb = s.read_range<double>(g + "/peak_birth", 0, t), pd = s.read_range<double>(g + "/peak_death", 0, t);
+      o << "track,first,last,frames,peak_frame,peak_birth,peak_death,peak_birth_cell,peak_death_cell\n";
+      for (std::size_t i = 0; i < t; ++i)
+        o << id[i] << ',' << first[i] << ',' << last[i] << ',' << last[i] - first[i] + 1 << ',' << pf[i] << ','
+          << io::format_or_empty(pb[i]) << ',' << io::format_or_empty(pd[i]) << ',' << pbc[i] << ',' << pdc[i] << '\n';
+      f.close();
+    }
+    CsvFile f(dir, "track_points_dim" + std::to_string(dim) + ".csv", written);
+    auto& o = f.out();
+    auto off = s.read_range<std::int64_t>(diagram_group(dim) + "/offsets", 0, un + 1);
+    const auto total = static_cast<std::uint64_t>(off.back());
+    auto tr = s.read_range<std::int64_t>(g + "/track", 0, total), pv = s.read_range<std::int64_t>(g + "/previous", 0, total);
+    o << "frame,point,track,previous\n";  // point: row of the frame's dim-D points in diagrams.csv order
+    for (std::int64_t k = 0; k < n; ++k)
+      for (auto i = off[static_cast<std::size_t>(k)]; i < off[static_cast<std::size_t>(k) + 1]; ++i)
+        o << k << ',' << i - off[static_cast<std::size_t>(k)] << ',' << tr[static_cast<std::size_t>(i)] << ','
+          << pv[static_cast<std::size_t>(i)] << '\n';
+    f.close();
+  }
   for (int dim = 0; dim <= 2; ++dim) {  // heat maps
     const std::string ds = "/distances/heatmap_dim" + std::to_string(dim);
     if (!s.exists(ds)) continue;

@@ -12,6 +12,7 @@
 
 #include "forcescape/imaging/image_io.hpp"
 #include "forcescape/io/error.hpp"
+#include "forcescape/pipeline/export.hpp"
 #include "forcescape/pipeline/plan.hpp"
 #include "forcescape/pipeline/run.hpp"
 #include "forcescape/pipeline/run_description.hpp"
@@ -151,6 +152,13 @@ TEST(RunTracks, TheReportShowsWhereAndWhich) {
                            "The longest-lived tracks", "longest-lived dim-0 classes alive on frame 14",
                            "Frame 14 (t = "})
     EXPECT_NE(html.find(want), std::string::npos) << want;
+  // The export: the summaries in store order, every point's track.
+  const auto ex = export_contents(dir / "r.h5", dir / "ex");
+  ASSERT_TRUE(ex.count("tracks_dim0.csv") && ex.count("track_points_dim0.csv"));
+  const auto& summ = ex.at("tracks_dim0.csv");
+  EXPECT_EQ(summ.rfind("track,first,last,frames,peak_frame,peak_birth,peak_death,peak_birth_cell,peak_death_cell\n", 0), 0u);
+  EXPECT_EQ(std::count(summ.begin(), summ.end(), '\n'), 6);
+  EXPECT_NE(summ.find("\n3,0,14,15,0,80,20,"), std::string::npos) << summ;  // the fading-out peak ends first
   // The fading-out peak's track is listed with its birth pixel at its peak frame (0).
   EXPECT_NE(html.find("<td class='l'>(280, 200)</td>"), std::string::npos);
 }
