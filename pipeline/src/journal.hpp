@@ -41,9 +41,9 @@ struct ChangeMap {
 };
 
 // [compute] cycles: one class's representative cycle (docs/representatives.md). point:
-// its index among the frame's dim-`dim` points; cells, flat: images (x, y, axis) triples
-// (axis -1: a pixel of the cluster; 0/1: an edge of the cycle along x/y), graphs (u, v)
-// pairs (a contact; v = -1: a particle).
+// its index among the frame's dim-`dim` points; cells, flat: images dim 0 (x, y, length)
+// runs of the cluster's pixels along x, dim 1 (x, y, axis) edges of the cycle along x (0)
+// or y (1); graphs (u, v) pairs (a contact; v = -1: a particle).
 struct Cycle {
   std::int32_t dim = 0;
   std::int64_t point = 0;

@@ -70,8 +70,9 @@ std::string cycles_section(const Store& s, const RunDescription* d) {
   for (int dim : {0, 1}) {
     const std::string g = "/cycles/dim" + std::to_string(dim);
     if (!s.exists(g)) continue;
-    const std::vector<std::string> names = dem ? std::vector<std::string>{"point", "u", "v"}
-                                               : std::vector<std::string>{"point", "x", "y", "axis"};
+    const std::vector<std::string> names = dem        ? std::vector<std::string>{"point", "u", "v"}
+                                           : dim == 0 ? std::vector<std::string>{"point", "x", "y", "length"}
+                                                      : std::vector<std::string>{"point", "x", "y", "axis"};
     const Rows r = frame_rows(s, g, names, frame);
     const auto pts = dg.of_dim(dim);
     for (std::size_t a = 0; a < r.cols[0].size();) {
@@ -84,7 +85,8 @@ std::string cycles_section(const Store& s, const RunDescription* d) {
         for (std::size_t k = a; k < b; ++k) (r.cols[2][k] < 0 ? particles : contacts) += 1;
       } else if (dim == 0) {
         std::vector<std::pair<std::int64_t, std::int64_t>> px;
-        for (std::size_t k = a; k < b; ++k) px.emplace_back(r.cols[1][k], r.cols[2][k]);
+        for (std::size_t k = a; k < b; ++k)
+          for (std::int64_t i = 0; i < r.cols[3][k]; ++i) px.emplace_back(r.cols[1][k] + i, r.cols[2][k]);
         svg << "<path d='" << outline(px) << "' stroke='" << c << "' stroke-width='0.6' fill='none'/>";
       } else {
         svg << "<path d='";
@@ -100,7 +102,11 @@ std::string cycles_section(const Store& s, const RunDescription* d) {
       if (dem)
         table << contacts << "</td><td>" << particles;
       else
-        table << (b - a) << (dim == 0 ? " pixels" : " edges");
+      {
+        std::int64_t cells = 0;
+        for (std::size_t k = a; k < b; ++k) cells += dim == 0 ? r.cols[3][k] : 1;
+        table << cells << (dim == 0 ? " pixels" : " edges");
+      }
       table << "</td><td style='background:" << c << "'></td></tr>";
       a = b;
     }

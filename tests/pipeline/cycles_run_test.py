@@ -73,7 +73,8 @@ def check_image_store(path, k, label):
     n_classes = Counter()
     for dim in (0, 1):
         g = f["cycles/dim%d" % dim]
-        off, point, x, y, axis = (g[c][:] for c in ("offsets", "point", "x", "y", "axis"))
+        last = "length" if dim == 0 else "axis"  # dim 0: runs of pixels along x
+        off, point, x, y, axis = (g[c][:] for c in ("offsets", "point", "x", "y", last))
         check(len(off) == frames + 1, f"{label}: dim {dim}: {len(off)} offsets for {frames} frames")
         for j in range(frames):
             a, b = off[j], off[j + 1]
@@ -89,8 +90,10 @@ def check_image_store(path, k, label):
                 bcell, dcell, ess = pts[c][2], pts[c][3], pts[c][4]
                 bx, by = bcell % width, bcell // width
                 if dim == 0:
-                    px = set(zip(cx.tolist(), cy.tolist()))
-                    check(bool((ca == -1).all()), f"{label}: frame {j} class {c}: dim-0 rows are not pixels")
+                    check(bool((ca >= 1).all()), f"{label}: frame {j} class {c}: a run of no pixels")
+                    px = {(u + i, v) for u, v, w in zip(cx.tolist(), cy.tolist(), ca.tolist()) for i in range(w)}
+                    check(len(px) == int(ca.sum()), f"{label}: frame {j} class {c}: runs overlap")
+                    check(all(u + w <= width for u, w in zip(cx.tolist(), ca.tolist())), f"{label}: frame {j} class {c}: a run past the frame")
                     check((bx, by) in px, f"{label}: frame {j} class {c}: birth pixel not in the cluster")
                     if not ess:
                         check((dcell % width, dcell // width) not in px, f"{label}: frame {j} class {c}: death pixel in the cluster")
@@ -163,7 +166,7 @@ check(r.returncode == 0, "images: second look failed: " + r.stderr.strip())
 open(os.path.join(d, "ref.h5"), "wb").write(ref)
 with h5py.File(store, "r") as a, h5py.File(os.path.join(d, "ref.h5"), "r") as b:
     for dim in (0, 1):
-        for c in ("offsets", "point", "x", "y", "axis"):
+        for c in ("offsets", "point", "x", "y", "length" if dim == 0 else "axis"):
             key = "cycles/dim%d/%s" % (dim, c)
             check(np.array_equal(a[key][:], b[key][:]), f"images: second look changed {key}")
 
