@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <sstream>
+#include <system_error>
 
 #include "forcescape/dem/dump_reader.hpp"
 #include "forcescape/imaging/frame_source.hpp"
@@ -22,6 +24,71 @@ std::string dims_text(const std::vector<int>& dims) {
     s += std::to_string(d);
   }
   return s;
+}
+
+std::uintmax_t size_of(const std::string& path) {
+  std::error_code ec;
+  const auto n = std::filesystem::file_size(path, ec);
+  return ec ? 0 : n;
+}
+
+std::string seconds_text(double s) {
+  if (s < 1) return "< 1 s";
+  std::ostringstream o;
+  o.precision(s < 100 ? 2 : 3);
+  o << "~" << s << " s";
+  return o.str();
+}
+
+// Each stage's estimated CPU cost, from what the plan knows without decoding a frame
+// (file sizes, counts) and rates measured on the development machine (2 cores, loaded):
+// DEM dumps are read and their flag persistence computed at about 20 MB/s of contact
+// dump; image frames at about 20 frames/s per MB of frame file (issue 13: 19.7 frames/s,
+// 1 MP PNG); a W2 pair of dim-1 DEM diagrams of n points costs about
+// 9 ms (n / 550)^2 CPU exact (bench_distances heatmap, docs/distances.md), and a dim-0
+// or image pair about the same per point. Estimates, to see which stage dominates;
+// the run's --timings give the real ones.
+std::string cost_lines(const Plan& p, const RunDescription& d) {
+  std::ostringstream s;
+  const double frames = static_cast<double>(p.frames.size());
+  const double share = p.sequence_frames > 0 ? frames / static_cast<double>(p.sequence_frames) : 0;
+  double frame_s = 0, points = 0;
+  std::string what;
+  if (d.dem) {
+    const double bytes = static_cast<double>(size_of(d.dem->contacts)) * share;
+    frame_s = bytes / 20e6;
+    // about 90 bytes a contact row; the dim-1 diagram of a 3D packing holds about 0.4
+    // points per contact (A_mu0p1: 1,560 contacts, 613 points)
+    points = p.sequence_frames > 0 ? 0.4 * static_cast<double>(size_of(d.dem->contacts)) /
+                                         (90.0 * static_cast<double>(p.sequence_frames))
+                                   : 0;
+    what = io::format_double(std::round(bytes / 1e5) / 10) + " MB of contacts";
+  } else {
+    double bytes = 0;
+    for (auto j : p.frames) bytes += static_cast<double>(size_of(p.files[static_cast<std::size_t>(j)]));
+    frame_s = bytes / 1e6 / 20.0;
+    what = io::format_double(std::round(bytes / 1e5) / 10) + " MB of frame files";
+  }
+  s << "  cost        frames: " << p.frames.size() << " (" << what << "), " << seconds_text(frame_s) << "\n";
+  const double pair_s = points > 0 ? 0.009 * (points / 550) * (points / 550) : 0;
+  auto pairs_line = [&](const char* label, double pairs) {
+    s << "  cost        " << label << ": " << static_cast<std::int64_t>(pairs) << " pairs";
+    if (pair_s > 0) s << " of ~" << static_cast<std::int64_t>(points) << " points, " << seconds_text(pairs * pair_s) << " CPU";
+    s << "\n";
+  };
+  if (!p.w2_dims.empty())
+    pairs_line("distances", std::max(0.0, frames - d.w2_stride) * static_cast<double>(p.w2_dims.size()));
+  if (p.heatmap)
+    pairs_line("heat map", static_cast<double>(p.heatmap_count * (p.heatmap_count - 1) / 2));
+  if (!d.correlations.empty()) {
+    const double ops = static_cast<double>(d.correlations.size()) * (2.0 * d.max_lag + 1) * frames *
+                       (1.0 + d.surrogates);
+    s << "  cost        correlation: " << d.correlations.size() << " pairs x " << 2 * d.max_lag + 1
+      << " lags" << (d.surrogates > 0 ? " x " + std::to_string(d.surrogates + 1) + " series" : "") << ", "
+      << seconds_text(ops / 2e8) << "\n";
+  }
+  if (!d.report.empty()) s << "  cost        report: " << seconds_text(0.02 * static_cast<double>(p.series.size())) << "\n";
+  return s.str();
 }
 
 }  // namespace
@@ -189,6 +256,7 @@ std::string format_plan(const Plan& p, const RunDescription& d) {
   s << "  store       " << d.store << " (flushed every " << d.chunk << " frames; resumable)\n";
   if (!d.report.empty()) s << "  report      " << d.report << "\n";
   for (const auto& n : p.notes) s << "  skipped     " << n << "\n";
+  s << cost_lines(p, d);
   return s.str();
 }
 
