@@ -176,6 +176,37 @@ void take_memory_budget(cli::Argv& rest) {
   }
 }
 
+// The input a message should name when the engine's does not (issue 14.6: "out of
+// memory", "wasserstein: point with birth < death", "cannot create std::vector larger
+// than max_size()" named no file). Candidates are the arguments that exist on disk (not
+// the value of an --out-like option), the first of them is the one named; a message that
+// already names one of them (in full or by its file name) is left as it is.
+std::string input_prefix(const cli::Argv& rest, const std::string& message) {
+  // A message that starts with a file ("<path>: ..." or "<path>:<line>: ..."): named.
+  if (const auto colon = message.find(':'); colon != std::string::npos && colon > 0) {
+    struct stat st {};
+    if (lstat(message.substr(0, colon).c_str(), &st) == 0) return "";
+  }
+  std::vector<std::string> inputs;
+  for (std::size_t i = 0; i < rest.size(); ++i) {
+    const std::string& a = rest[i];
+    if (a.empty() || a[0] == '-') continue;
+    // Any argument the message names (an output, a missing file): it says where already.
+    const auto slash = a.find_last_of('/');
+    const std::string base = slash == std::string::npos ? a : a.substr(slash + 1);
+    if (a.size() > 2 && (message.find(a) != std::string::npos ||
+                         (base.size() > 2 && message.find(base) != std::string::npos)))
+      return "";
+    if (i > 0 && (rest[i - 1] == "--out" || rest[i - 1] == "--matching" || rest[i - 1] == "--report" ||
+                  rest[i - 1] == "--preview-dir"))
+      continue;
+    struct stat st {};
+    if (stat(a.c_str(), &st) == 0 && (S_ISREG(st.st_mode) || S_ISDIR(st.st_mode))) inputs.push_back(a);
+  }
+  if (inputs.empty()) return "";
+  return inputs.front() + ": ";
+}
+
 int run(int argc, char** argv) {
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
     std::fputs(kUsage, argc < 2 ? stderr : stdout);
@@ -200,24 +231,22 @@ int run(int argc, char** argv) {
       std::fprintf(stderr, "forcescape %s: %s\n", c.name, e.what());
       return 2;
     } catch (const forcescape::io::InputError& e) {
-      std::fprintf(stderr, "forcescape %s: %s\n", c.name, e.what());
+      std::fprintf(stderr, "forcescape %s: %s%s\n", c.name, input_prefix(rest, e.what()).c_str(), e.what());
       return 1;
     } catch (const std::bad_alloc& e) {
-      // One line: the input (the first argument naming a file, not --out's), and what
-      // was being built when the engine says so (forcescape::common::OutOfMemory).
-      const char* input = nullptr;
-      for (std::size_t i = 0; i < rest.size() && !input; ++i) {
-        struct stat st {};
-        if (rest[i].rfind("-", 0) != 0 && (i == 0 || rest[i - 1] != "--out") &&
-            stat(rest[i].c_str(), &st) == 0 && S_ISREG(st.st_mode))
-          input = rest[i].c_str();
-      }
+      // One line: the input, and what was being built when the engine says so
+      // (forcescape::common::OutOfMemory).
       const bool said = dynamic_cast<const forcescape::common::OutOfMemory*>(&e) != nullptr;
-      std::fprintf(stderr, "forcescape %s: %s%s%s\n", c.name, input ? input : "", input ? ": " : "",
-                   said ? e.what() : "out of memory");
+      const std::string what = said ? e.what() : "out of memory";
+      std::fprintf(stderr, "forcescape %s: %s%s\n", c.name, input_prefix(rest, what).c_str(), what.c_str());
+      return 1;
+    } catch (const std::length_error& e) {
+      // "cannot create std::vector larger than max_size()": a size from the input.
+      std::fprintf(stderr, "forcescape %s: %sout of memory (a size from the input is too large: %s)\n", c.name,
+                   input_prefix(rest, "").c_str(), e.what());
       return 1;
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "forcescape %s: %s\n", c.name, e.what());
+      std::fprintf(stderr, "forcescape %s: %s%s\n", c.name, input_prefix(rest, e.what()).c_str(), e.what());
       return 1;
     }
   }

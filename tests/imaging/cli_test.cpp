@@ -317,3 +317,31 @@ TEST(CliChatter, LibraryLinesFoldedIntoOneLine) {
   EXPECT_EQ(lines_of(err), 1) << err;
   EXPECT_EQ(err.find("Assertion"), std::string::npos) << err;
 }
+
+// Issue 14.6: engine messages that name no file. A run's signal with a time column that
+// goes back said "source: times not strictly increasing at sample 3"; now the signal's
+// file and column. Numbers in messages without float noise (5 / 3 s, not
+// 1.6666666666666667 s).
+TEST(CliMessages, EngineErrorsNameTheInputAndRoundNumbers) {
+  auto dir = scratch_dir("msg");
+  for (int k = 0; k < 6; ++k)
+    cv::imwrite((dir / ("f" + std::to_string(k) + ".png")).string(), synthetic_frame(30, 20, 70 + k));
+  const auto run_with = [&](const std::string& signal) {
+    std::ofstream(dir / "sig.csv") << signal;
+    std::ofstream(dir / "run.toml") << "[run]\nstore = \"" << (dir / "run.h5").string() << "\"\n[frames]\nsource = \""
+                                    << dir.string() << "\"\nrate = 3\n[signals.force]\nfile = \""
+                                    << (dir / "sig.csv").string()
+                                    << "\"\ntime = \"time\"\ncolumn = \"force\"\n[compute]\ndims = [0]\n";
+    std::string err;
+    EXPECT_EQ(run_stderr(kExe + " run " + q(dir / "run.toml") + " --restart", &err), 1) << err;
+    // the plan goes to stderr first; the error is the last line, and one line
+    const auto cut = err.rfind('\n', err.size() >= 2 ? err.size() - 2 : 0);
+    return cut == std::string::npos ? err : err.substr(cut + 1);
+  };
+  EXPECT_EQ(run_with("time,force\n0,1\n1,2\n2,3\n1.5,4\n3,5\n"),
+            "forcescape run: " + (dir / "sig.csv").string() +
+                ": signal 'force', time column 'time': times not strictly increasing at sample 3\n");
+  EXPECT_EQ(run_with("time,force\n0,1\n0.5,2\n1,3\n"),
+            "forcescape run: " + (dir / "sig.csv").string() +
+                ": signal 'force' covers t = 0..1 s but the selected frames span 0..1.66667 s (no extrapolation)\n");
+}
