@@ -165,17 +165,25 @@ std::int64_t index_in_dim(const topology::Diagram& d, std::size_t i) {
   for (std::size_t j = 0; j < i; ++j) n += d.points[j].dim == d.points[i].dim;
   return n;
 }
-// The store's columns of /cycles/dimD, one row per cell: the class's point, then the cell.
-std::vector<std::string> cycle_columns(bool dem) {
-  return dem ? std::vector<std::string>{"point", "u", "v"} : std::vector<std::string>{"point", "x", "y", "axis"};
+// The store's columns of /cycles/dimD, one row per cell: the class's point, then the cell
+// (images dim 0: a run of `length` pixels from (x, y) along x; dim 1: an edge).
+std::vector<std::string> cycle_columns(bool dem, int dim) {
+  if (dem) return {"point", "u", "v"};
+  if (dim == 0) return {"point", "x", "y", "length"};
+  return {"point", "x", "y", "axis"};
 }
 journal::Cycle image_cycle(const topology::Diagram& d, const topology::ImageRepresentative& r) {
   journal::Cycle c;
   c.dim = d.points[r.point].dim;
   c.point = index_in_dim(d, r.point);
   const std::int64_t nx = d.shape[0];
-  for (std::int64_t q : r.pixels)
-    if (c.dim == 0) c.cells.insert(c.cells.end(), {q % nx, q / nx, -1});
+  if (c.dim == 0)  // the cluster as runs along x: (x, y, length), a blob costs its height, not its area
+    for (std::size_t k = 0; k < r.pixels.size();) {
+      std::size_t e = k + 1;
+      while (e < r.pixels.size() && r.pixels[e] == r.pixels[e - 1] + 1 && r.pixels[e] % nx != 0) ++e;
+      c.cells.insert(c.cells.end(), {r.pixels[k] % nx, r.pixels[k] / nx, static_cast<std::int64_t>(e - k)});
+      k = e;
+    }
   for (const auto& e : r.edges) c.cells.insert(c.cells.end(), {e.x, e.y, std::int64_t{e.axis}});
   return c;
 }
@@ -687,7 +695,7 @@ class Runner {
       for (int dim : p_.stored_dims) {
         if (dim > 1) continue;
         const std::string g = cycle_group(dim);
-        for (const auto& c : cycle_columns(d_.dem.has_value())) s.create_extendable<std::int64_t>(g + "/" + c);
+        for (const auto& c : cycle_columns(d_.dem.has_value(), dim)) s.create_extendable<std::int64_t>(g + "/" + c);
         s.create_extendable<std::int64_t>(g + "/offsets", chunk);
         const std::int64_t zero = 0;
         s.append<std::int64_t>(g + "/offsets", std::span(&zero, 1));
@@ -942,7 +950,7 @@ class Runner {
         for (int dim : p_.stored_dims) {
           if (dim > 1) continue;
           const std::string g = cycle_group(dim);
-          const auto names = cycle_columns(d_.dem.has_value());
+          const auto names = cycle_columns(d_.dem.has_value(), dim);
           const auto off = old.read_range<std::int64_t>(g + "/offsets", static_cast<std::uint64_t>(j0 + i), 2);
           const auto a = static_cast<std::uint64_t>(off[0]), cnt = static_cast<std::uint64_t>(off[1] - off[0]);
           std::vector<std::vector<std::int64_t>> cols;
@@ -1430,7 +1438,7 @@ class Runner {
       for (int dim : p_.stored_dims) {
         if (dim > 1) continue;
         const std::string g = cycle_group(dim);
-        const auto names = cycle_columns(d_.dem.has_value());
+        const auto names = cycle_columns(d_.dem.has_value(), dim);
         const std::size_t stride = names.size() - 1;
         std::vector<std::vector<std::int64_t>> cols(names.size());
         std::vector<std::int64_t> off;
