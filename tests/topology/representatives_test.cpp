@@ -373,6 +373,72 @@ TEST(Representatives, RealPhotoelasticFrame) {
   }
 }
 
+TEST(Representatives, Random3DClustersWithTies) {
+  // dim 0 of 3D grids: the cluster is the whole 26- (6-) connected component of the birth
+  // voxel among the voxels before the death voxel, the birth voxel its earliest, and at
+  // the death voxel it joins an older one (union-find written here)
+  std::mt19937 rng(333);
+  for (int it = 0; it < 150; ++it) {
+    const std::int64_t nx = 1 + rng() % 5, ny = 1 + rng() % 5, nz = 2 + rng() % 3, n = nx * ny * nz;
+    std::vector<std::uint8_t> v(static_cast<std::size_t>(n));
+    for (auto& x : v) x = static_cast<std::uint8_t>(rng() % 4);
+    CubicalOptions opt;
+    opt.dims = DimSet{0};
+    opt.connectivity = it % 2 ? Connectivity::vertices : Connectivity::top_cells;
+    opt.floor = it % 3 == 0 ? 1.5 : 0;
+    const bool full = opt.connectivity == Connectivity::top_cells;
+    const GridView<std::uint8_t> g{v.data(), nx, ny, nz};
+    const Diagram d = cubical_persistence(g, opt);
+    const auto reps = image_representatives(g, d, opt, all_points(d));
+    auto earlier = [&](std::int64_t p, std::int64_t q) { return v[p] > v[q] || (v[p] == v[q] && p < q); };
+    auto components = [&](const std::vector<char>& in) {
+      UnionFind uf(v.size());
+      for (std::int64_t p = 0; p < n; ++p)
+        for (std::int64_t q = p + 1; q < n; ++q) {
+          if (!in[p] || !in[q]) continue;
+          const std::int64_t dx = std::abs(p % nx - q % nx), dy = std::abs((p / nx) % ny - (q / nx) % ny),
+                             dz = std::abs(p / (nx * ny) - q / (nx * ny));
+          if (dx > 1 || dy > 1 || dz > 1) continue;
+          if (!full && dx + dy + dz != 1) continue;
+          uf.unite(static_cast<std::size_t>(p), static_cast<std::size_t>(q));
+        }
+      return uf;
+    };
+    for (const auto& r : reps) {
+      const auto& p = d.points[r.point];
+      SCOPED_TRACE("case " + std::to_string(it) + " point " + std::to_string(r.point));
+      std::vector<char> before(v.size());
+      for (std::int64_t q = 0; q < n; ++q) before[q] = v[q] >= opt.floor && (p.essential || earlier(q, p.death_cell));
+      UnionFind uf = components(before);
+      std::vector<std::int64_t> comp;
+      for (std::int64_t q = 0; q < n; ++q)
+        if (before[q] && uf.find(q) == uf.find(p.birth_cell)) comp.push_back(q);
+      EXPECT_EQ(r.pixels, comp);
+      for (std::int64_t q : comp) EXPECT_FALSE(earlier(q, p.birth_cell));
+      if (!p.essential) {
+        before[p.death_cell] = 1;
+        UnionFind uf2 = components(before);
+        bool older = false;
+        for (std::int64_t q = 0; q < n; ++q)
+          older = older || (before[q] && uf2.find(q) == uf2.find(p.birth_cell) && earlier(q, p.birth_cell));
+        EXPECT_TRUE(older);
+      }
+    }
+  }
+  // dims 1 and 2 of 3D grids are refused, one line
+  std::vector<std::uint8_t> v(27, 5);
+  v[13] = 1;
+  const GridView<std::uint8_t> g{v.data(), 3, 3, 3};
+  CubicalOptions opt;
+  opt.dims = DimSet{0, 1, 2};
+  const Diagram d = cubical_persistence(g, opt);
+  std::vector<std::size_t> hi;
+  for (std::size_t i = 0; i < d.size(); ++i)
+    if (d.points[i].dim > 0) hi.push_back(i);
+  ASSERT_FALSE(hi.empty());
+  EXPECT_THROW(image_representatives(g, d, opt, hi), std::invalid_argument);
+}
+
 // ---- graphs
 struct GraphCase {
   WeightedGraph g;

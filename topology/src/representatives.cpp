@@ -30,14 +30,14 @@ template <class T>
 class GridReps {
  public:
   GridReps(GridView<T> g, const Diagram& d, const CubicalOptions& opt)
-      : g_(g), d_(d), nx_(g.nx), ny_(g.ny), n_(g.size()), floor_(opt.floor),
+      : g_(g), d_(d), nx_(g.nx), ny_(g.ny), nz_(g.nz), n_(g.size()), floor_(opt.floor),
         top_(opt.connectivity == Connectivity::top_cells), mark_(static_cast<std::size_t>(n_), 0) {}
 
   ImageRepresentative make(std::size_t i) {
     const PersistencePoint& p = d_.points[i];
     if (p.birth_cell < 0 || p.birth_cell >= n_ || (!p.essential && (p.death_cell < 0 || p.death_cell >= n_)))
-      bad(point_name(i, p) + ": its cells are not pixels of this " + std::to_string(nx_) + "x" +
-          std::to_string(ny_) + " grid");
+      bad(point_name(i, p) + ": its cells are not cells of this " + std::to_string(nx_) + "x" +
+          std::to_string(ny_) + (nz_ > 1 ? "x" + std::to_string(nz_) : std::string()) + " grid");
     if (static_cast<double>(g_.data[p.birth_cell]) != p.birth ||
         (!p.essential && static_cast<double>(g_.data[p.death_cell]) != p.death))
       bad(point_name(i, p) + ": the values at its cells are not its birth and death: the diagram is not this grid's");
@@ -46,8 +46,10 @@ class GridReps {
     r.dim = p.dim;
     if (p.dim == 0)
       cluster(i, p, r);
-    else if (p.dim == 1)
+    else if (p.dim == 1 && nz_ == 1)
       hole(i, p, r);
+    else if (nz_ > 1)
+      bad(point_name(i, p) + ": representatives of 3D grids are for dim 0 only so far");
     else
       bad(point_name(i, p) + ": a 2D grid has no such dimension");
     return r;
@@ -59,20 +61,25 @@ class GridReps {
     const T a = g_.data[p], b = g_.data[q];
     return a > b || (!(a < b) && p < q);
   }
-  bool on_border(std::int64_t p) const {
+  bool on_border(std::int64_t p) const {  // 2D only (holes)
     const std::int64_t x = p % nx_, y = p / nx_;
     return x == 0 || y == 0 || x == nx_ - 1 || y == ny_ - 1;
   }
+  // The 8 (4) neighbours in 2D, the 26 (6) in 3D: `eight` = every cell sharing a corner,
+  // else those sharing a side.
   template <class F>
   void for_neighbours(std::int64_t p, bool eight, F&& f) const {
-    const std::int64_t x = p % nx_, y = p / nx_;
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        if ((dx == 0 && dy == 0) || (!eight && dx != 0 && dy != 0)) continue;
-        const std::int64_t qx = x + dx, qy = y + dy;
-        if (qx < 0 || qy < 0 || qx >= nx_ || qy >= ny_) continue;
-        f(qx + nx_ * qy);
-      }
+    const std::int64_t x = p % nx_, y = (p / nx_) % ny_, z = p / (nx_ * ny_);
+    const int zr = nz_ > 1 ? 1 : 0;
+    for (int dz = -zr; dz <= zr; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int moved = (dx != 0) + (dy != 0) + (dz != 0);
+          if (moved == 0 || (!eight && moved > 1)) continue;
+          const std::int64_t qx = x + dx, qy = y + dy, qz = z + dz;
+          if (qx < 0 || qy < 0 || qz < 0 || qx >= nx_ || qy >= ny_ || qz >= nz_) continue;
+          f(qx + nx_ * (qy + ny_ * qz));
+        }
   }
   // The component of `start` in {p : in(p)}; marks stay set (clear_marks).
   template <class In>
@@ -216,7 +223,7 @@ class GridReps {
 
   GridView<T> g_;
   const Diagram& d_;
-  std::int64_t nx_, ny_, n_;
+  std::int64_t nx_, ny_, nz_, n_;
   double floor_;
   bool top_;
   std::vector<std::uint8_t> mark_;
@@ -225,9 +232,10 @@ class GridReps {
 template <class T>
 std::vector<ImageRepresentative> image_reps(GridView<T> grid, const Diagram& d, const CubicalOptions& opt,
                                             const std::vector<std::size_t>& points) {
-  if (grid.nz != 1) bad("3D grids are not supported yet (2D only)");
-  if (d.cell_kind != CellKind::grid || d.shape[0] != grid.nx || d.shape[1] != grid.ny)
-    bad("the diagram is not the diagram of this " + std::to_string(grid.nx) + "x" + std::to_string(grid.ny) + " grid");
+  if (d.cell_kind != CellKind::grid || d.shape[0] != grid.nx || d.shape[1] != grid.ny ||
+      std::max<std::int64_t>(d.shape[2], 1) != std::max<std::int64_t>(grid.nz, 1))
+    bad("the diagram is not the diagram of this " + std::to_string(grid.nx) + "x" + std::to_string(grid.ny) +
+        (grid.nz > 1 ? "x" + std::to_string(grid.nz) : std::string()) + " grid");
   for (std::size_t i : points)
     if (i >= d.points.size())
       bad("point " + std::to_string(i) + " is not in the diagram (" + std::to_string(d.points.size()) + " points)");

@@ -23,7 +23,7 @@
 // reduction, and where a different but equally valid representative may come out).
 //
 // Throws std::invalid_argument (one line) for a request that cannot be served: a point
-// index out of range, a dimension with no representatives here (3D grids, graph dim 2),
+// index out of range, a dimension with no representatives here (3D dims 1, 2; graph dim 2),
 // a diagram that does not belong to the input (cell kind, shape, a cell out of range or
 // not where the input says the class is born or dies).
 #pragma once
@@ -66,7 +66,9 @@ struct GraphRepresentative {
 // diagram's order, which is canonical after Diagram::canonicalize), at most k.
 std::vector<std::size_t> most_persistent(const Diagram& d, int dim, std::size_t k);
 
-// `d` must be the diagram of `grid` with `opt` (its connectivity and floor). 2D only.
+// `d` must be the diagram of `grid` with `opt` (its connectivity and floor). 2D grids:
+// dims 0 and 1; 3D grids: dim 0 (the cluster, 26- or 6-connected; pixels = voxels,
+// linear index x + nx * (y + ny * z)).
 std::vector<ImageRepresentative> image_representatives(GridView<std::uint8_t> grid, const Diagram& d,
                                                        const CubicalOptions& opt,
                                                        const std::vector<std::size_t>& points);
