@@ -294,10 +294,16 @@ void Runner::preview_writer() {
     lk.unlock();
     pcv_.notify_all();  // room for a waiting worker
     const double t0 = thread_cpu_seconds();
+    // Nothing may end this thread early: a worker waiting for room in the queue would
+    // wait for ever. A preview that fails is a warning (and if even that fails, nothing).
     try {
       write_preview(job.path, job.img);
     } catch (const std::exception& e) {
-      io::log_warn(std::string("preview not written: ") + e.what());
+      try {
+        io::log_warn(std::string("preview not written: ") + e.what());
+      } catch (...) {
+      }
+    } catch (...) {
     }
     job.img = GreyImage{};
     const double dt = thread_cpu_seconds() - t0;
