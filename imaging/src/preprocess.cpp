@@ -254,6 +254,40 @@ cv::Mat threshold_and_rescale(const Region& reg, const PreprocessOptions& opt,
   return out;
 }
 
+// Downscale by K: each output pixel is the mean of a K x K block, rounded half up
+// (exactly: (2 sum + n) / 2n in integers). When K does not divide the size, the last
+// column and row of blocks are partial, and their means are over the pixels they have:
+// the output is ceil(w/K) x ceil(h/K) and no pixel is dropped (issue 14.7). cv::resize's
+// INTER_AREA at a non-integer ratio (floor(w/K) pixels) weighs fractions of pixels and
+// differed from block means by up to 60 grey levels; at integer ratios it rounds halves
+// up for K = 2 and to even for K = 4 and 8, so even there it was not one rule.
+template <class T>
+cv::Mat block_means(const cv::Mat& in, int k) {
+  const int w = in.cols, h = in.rows;
+  const int ow = (w + k - 1) / k, oh = (h + k - 1) / k;
+  cv::Mat out(oh, ow, in.type());
+  std::vector<std::uint64_t> sum(static_cast<std::size_t>(ow));
+  for (int oy = 0; oy < oh; ++oy) {
+    std::fill(sum.begin(), sum.end(), 0);
+    const int y0 = oy * k, y1 = std::min(h, y0 + k);
+    for (int y = y0; y < y1; ++y) {
+      const T* row = in.ptr<T>(y);
+      for (int ox = 0, x = 0; ox < ow; ++ox) {
+        std::uint64_t s = 0;
+        for (const int xe = std::min(w, x + k); x < xe; ++x) s += row[x];
+        sum[static_cast<std::size_t>(ox)] += s;
+      }
+    }
+    T* o = out.ptr<T>(oy);
+    const std::uint64_t rows = static_cast<std::uint64_t>(y1 - y0);
+    for (int ox = 0; ox < ow; ++ox) {
+      const std::uint64_t n = rows * static_cast<std::uint64_t>(std::min(w, (ox + 1) * k) - ox * k);
+      o[ox] = static_cast<T>((2 * sum[static_cast<std::size_t>(ox)] + n) / (2 * n));
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 Threshold Threshold::parse(const std::string& text) {
@@ -323,11 +357,9 @@ GreyImage preprocess(const GreyImage& in, const PreprocessOptions& opt, Preproce
     if (!reg.mask.empty()) m.setTo(0, reg.mask == 0);
   }
   if (opt.downscale > 1) {
-    const int w = m.cols / opt.downscale, h = m.rows / opt.downscale;
-    if (w < 1 || h < 1) throw std::invalid_argument("downscale factor larger than the image");
-    cv::Mat small;
-    cv::resize(m, small, cv::Size(w, h), 0, 0, cv::INTER_AREA);
-    m = small;
+    if (opt.downscale > m.cols || opt.downscale > m.rows)
+      throw std::invalid_argument("downscale factor larger than the image");
+    m = m.depth() == CV_8U ? block_means<std::uint8_t>(m, opt.downscale) : block_means<std::uint16_t>(m, opt.downscale);
   }
   if (info) *info = local;
   return detail::to_grey_image(m);

@@ -188,17 +188,76 @@ TEST(RoiMaskDownscale, CropMaskAndAreaMean) {
   q.mask = std::make_shared<GreyImage>(from_mat(cv::Mat(3, 3, CV_8U, cv::Scalar(1))));
   EXPECT_THROW(preprocess(from_mat(g), q), std::invalid_argument);
 
-  // downscale = cv::resize INTER_AREA
+  // downscale: K x K block means; where K divides the size (and K is odd: no halves to
+  // round) that is cv::resize INTER_AREA
   PreprocessOptions s;
   s.threshold = Threshold::parse("none");
   s.rescale = Rescale::none;
   s.close_radius = 0;
   s.downscale = 3;
-  cv::Mat expect;
-  cv::resize(m, expect, cv::Size(80 / 3, 60 / 3), 0, 0, cv::INTER_AREA);
-  auto d = preprocess(from_mat(m), s);
+  cv::Mat expect, m78 = m(cv::Rect(0, 0, 78, 60));
+  cv::resize(m78, expect, cv::Size(26, 20), 0, 0, cv::INTER_AREA);
+  auto d = preprocess(from_mat(m78.clone()), s);
   EXPECT_EQ(d.width, 26);
   EXPECT_EQ(max_abs_diff(as_mat(d), expect), 0);
+  EXPECT_EQ(preprocess(from_mat(m), s).width, 27);  // 80 = 26 * 3 + 2: a partial column
+}
+
+// Issue 14.7: when K does not divide the size, cv::resize(INTER_AREA) to floor(w/K)
+// weighed fractions of pixels and differed from the documented K x K block means by up
+// to 83 grey levels (stripes, measured). Now the block means exactly, the last blocks
+// partial (means over the pixels they have), rounded half up, against numpy.
+TEST(Downscale, BlockMeansEqualNumpyAtAnyK) {
+  auto dir = scratch_dir("downscale");
+  if (!python_has("cv2, numpy")) {
+    FORCESCAPE_MISSING_ORACLE() << FORCESCAPE_PYTHON << " lacks cv2/numpy (python3-opencv, python3-numpy)";
+    return;
+  }
+  std::mt19937 rng(7);
+  struct Case {
+    int w, h, k, depth;
+  };
+  const Case cases[] = {{83, 61, 4, CV_8U}, {80, 60, 3, CV_8U}, {50, 37, 7, CV_16U}, {64, 48, 4, CV_8U},
+                        {65, 49, 2, CV_16U}, {9, 5, 5, CV_8U},  {31, 33, 8, CV_8U}};
+  for (const Case& c : cases) {
+    cv::Mat a(c.h, c.w, c.depth);
+    std::uniform_int_distribution<int> v(0, c.depth == CV_8U ? 255 : 65535);
+    for (int y = 0; y < c.h; ++y)
+      for (int x = 0; x < c.w; ++x) {
+        const int val = (x % 2) ? v(rng) : (c.depth == CV_8U ? 255 : 65535) * (y % 3 == 0);  // stripes + noise
+        if (c.depth == CV_8U) a.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(val);
+        else a.at<std::uint16_t>(y, x) = static_cast<std::uint16_t>(val);
+      }
+    const std::string tag = std::to_string(c.w) + "x" + std::to_string(c.h) + "_k" + std::to_string(c.k);
+    const fs::path in = dir / (tag + ".png"), want = dir / (tag + "_numpy.png");
+    ASSERT_TRUE(cv::imwrite(in.string(), a));
+    const std::string py =
+        "import sys, cv2, numpy as np\n"
+        "a = cv2.imread(sys.argv[1], cv2.IMREAD_UNCHANGED).astype(np.float64)\n"
+        "k = int(sys.argv[3]); h, w = a.shape\n"
+        "H, W = -(-h // k), -(-w // k)\n"
+        "p = np.full((H * k, W * k), np.nan); p[:h, :w] = a\n"
+        "m = np.nanmean(p.reshape(H, k, W, k), axis=(1, 3))\n"
+        "out = np.floor(m + 0.5).astype(cv2.imread(sys.argv[1], cv2.IMREAD_UNCHANGED).dtype)\n"
+        "cv2.imwrite(sys.argv[2], out)\n";
+    std::ofstream(dir / "oracle.py") << py;
+    std::string log;
+    ASSERT_EQ(run_shell(std::string(FORCESCAPE_PYTHON) + " '" + (dir / "oracle.py").string() + "' '" + in.string() +
+                            "' '" + want.string() + "' " + std::to_string(c.k),
+                        &log),
+              0)
+        << log;
+    PreprocessOptions o;
+    o.threshold = Threshold::parse("none");
+    o.rescale = Rescale::none;
+    o.close_radius = 0;
+    o.downscale = c.k;
+    const GreyImage got = preprocess(from_mat(a), o);
+    const cv::Mat ref = cv::imread(want.string(), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(got.width, ref.cols) << tag;
+    ASSERT_EQ(got.height, ref.rows) << tag;
+    EXPECT_EQ(max_abs_diff(as_mat(got), ref), 0) << tag;
+  }
 }
 
 TEST(GradientSquared, UnitRampIsOne) {

@@ -3,7 +3,7 @@
 //   -> background threshold (absolute, e.g. 90 of 255, or a percentile of the frame)
 //   -> linear min-max rescale to 0..255 (per frame, one range for a whole sequence, or none)
 //   -> grey dilation then erosion (closing) with OpenCV's elliptical structuring element
-//      of size (2R+1)x(2R+1) -> mask re-applied -> downscale by an integer factor (area mean)
+//      of size (2R+1)x(2R+1) -> mask re-applied -> downscale by an integer factor (K x K block means)
 //   -> optionally the squared-gradient field G^2 as the filtration instead of brightness.
 // Equal to OpenCV-Python (cv2.dilate/erode/resize) except the rescale rounding, which is
 // exact round-half-up here (cv2.normalize rounds a float product; see docs/imaging.md).
@@ -50,7 +50,7 @@ struct PreprocessOptions {
   Roi roi;
   // Mask image (same size as the ROI, or as the whole frame): non-zero pixels are kept.
   std::shared_ptr<const GreyImage> mask;
-  int downscale = 1;  // integer factor >= 1 (cv::INTER_AREA: block means)
+  int downscale = 1;  // integer factor >= 1: K x K block means, partial blocks at the edges
 };
 
 // A mask file as a mask (8-bit, non-zero = kept). One that is not two-valued (a JPEG's
