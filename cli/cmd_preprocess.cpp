@@ -33,7 +33,7 @@ options:
   --roi X,Y,W,H        crop to this rectangle first (threshold and rescale see only it)
   --mask FILE          grey image, non-zero = keep (frame or ROI size); masked pixels
                        are 0 and ignored by the percentile and the min-max
-  --downscale K        average K x K blocks at the end (cv::INTER_AREA)
+  --downscale K        average K x K blocks at the end (edge blocks: their pixels)
   --gradient           write the squared-gradient field G^2 of the result instead
                        (scaled min..max to 0..255 for viewing)
 16-bit input with --rescale none is written as round(v * 255 / 65535).
