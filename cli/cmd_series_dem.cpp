@@ -61,6 +61,10 @@ int cmd_series_dem(const Argv& argv) {
   gv.exclude_walls = a.flag("exclude-walls");
   if (gv.exclude_walls && spec.import.walls.empty())
     throw UsageError("--exclude-walls needs --wall-types or --wall-ids (no particle is a wall)");
+  // Marking walls only matters to --exclude-walls here (issue 14.9: alone it changed nothing).
+  if (!gv.exclude_walls && !spec.import.walls.empty())
+    throw UsageError(std::string(a.has("wall-types") ? "--wall-types" : "--wall-ids") +
+                     " changes nothing without --exclude-walls (it marks the walls that option leaves out)");
   gv.cutoff = a.get_double("cutoff", 0);
   fo.floor = a.get_double("floor", 0);
   fo.dims = {};
