@@ -80,7 +80,10 @@ double process_cpu_seconds() {
 // level 1: on 1 MP photoelastic frames 30% smaller and about twice as fast as no filter
 // (libdeflate compresses the near-zero differences quicker). Without libdeflate,
 // write_png (cv::imencode in the codecs plugin). Either reads back to the same pixels.
-void write_preview(const std::string& path, const GreyImage& img) {
+// One encoding for every path (raw frames: the processed frame is the frame as read).
+void write_preview(const std::vector<std::string>& paths, const GreyImage& img) {
+  if (paths.empty()) return;
+  const std::string& path = paths.front();
 #ifdef FORCESCAPE_HAVE_LIBDEFLATE
   if ((img.bits == 8 || img.bits == 16) && !img.empty() &&
       (img.bits == 8 ? img.u8.size() : img.u16.size()) == static_cast<std::size_t>(img.size())) {
@@ -134,13 +137,15 @@ void write_preview(const std::string& path, const GreyImage& img) {
     constexpr std::size_t kChunk = std::size_t{1} << 30;  // PNG chunks hold < 2^31 bytes
     for (std::size_t at = 0; at < zn; at += kChunk) chunk("IDAT", z.data() + at, std::min(kChunk, zn - at));
     chunk("IEND", nullptr, 0);
-    io::OutputFile f(path);
-    f.write(png);
-    f.commit();
+    for (const std::string& p : paths) {
+      io::OutputFile f(p);
+      f.write(png);
+      f.commit();
+    }
     return;
   }
 #endif
-  write_png(path, img);
+  for (const std::string& p : paths) write_png(p, img);
 }
 
 constexpr std::int64_t kNoEnd = std::numeric_limits<std::int64_t>::max();
@@ -213,7 +218,7 @@ class Runner {
     bool w2_pending = false;
   };
   struct PreviewJob {
-    std::string path;
+    std::vector<std::string> paths;  // the same image under each name
     GreyImage img;
   };
   struct PairJob {
@@ -226,7 +231,7 @@ class Runner {
   FrameWork process(std::int64_t i, const GreyImage& img);
   void stop_workers();
   void stop_and_join();
-  void queue_preview(std::string path, GreyImage img);
+  void queue_preview(std::vector<std::string> paths, GreyImage img);
   void preview_writer();
   void finish_previews();
   bool fetchable() const {
@@ -265,11 +270,11 @@ class Runner {
   common::ThreadGroup preview_group_;
 };
 
-void Runner::queue_preview(std::string path, GreyImage img) {
+void Runner::queue_preview(std::vector<std::string> paths, GreyImage img) {
   if (!preview_thread_) {  // no writer thread could be started: write it here
     const double t0 = thread_cpu_seconds();
     try {
-      write_preview(path, img);
+      write_preview(paths, img);
     } catch (const std::exception& e) {
       io::log_warn(std::string("preview not written: ") + e.what());
     }
@@ -279,7 +284,7 @@ void Runner::queue_preview(std::string path, GreyImage img) {
   }
   std::unique_lock<std::mutex> lk(pmu_);
   pcv_.wait(lk, [&] { return pq_.size() < kPreviewQueue; });
-  pq_.push_back({std::move(path), std::move(img)});
+  pq_.push_back({std::move(paths), std::move(img)});
   lk.unlock();
   pcv_.notify_all();
 }
@@ -297,7 +302,7 @@ void Runner::preview_writer() {
     // Nothing may end this thread early: a worker waiting for room in the queue would
     // wait for ever. A preview that fails is a warning (and if even that fails, nothing).
     try {
-      write_preview(job.path, job.img);
+      write_preview(job.paths, job.img);
     } catch (const std::exception& e) {
       try {
         io::log_warn(std::string("preview not written: ") + e.what());
@@ -351,9 +356,15 @@ FrameWork Runner::process(std::int64_t i, const GreyImage& img) {
     namespace fs = std::filesystem;
     char stem[32];
     std::snprintf(stem, sizeof stem, "frame_%06lld", static_cast<long long>(i));
-    queue_preview((fs::path(opt_.preview_dir) / (std::string(stem) + "_raw.png")).string(), img);
-    queue_preview((fs::path(opt_.preview_dir) / (std::string(stem) + "_processed.png")).string(),
-                  opt_.gradient_squared ? to_8bit_preview(g2) : processed);
+    std::string raw_path = (fs::path(opt_.preview_dir) / (std::string(stem) + "_raw.png")).string();
+    std::string pro_path = (fs::path(opt_.preview_dir) / (std::string(stem) + "_processed.png")).string();
+    if (!opt_.gradient_squared && processed.bits == img.bits && processed.width == img.width &&
+        processed.height == img.height && processed.u8 == img.u8 && processed.u16 == img.u16) {
+      queue_preview({std::move(raw_path), std::move(pro_path)}, img);  // one encoding
+    } else {
+      queue_preview({std::move(raw_path)}, img);
+      queue_preview({std::move(pro_path)}, opt_.gradient_squared ? to_8bit_preview(g2) : processed);
+    }
     w.t.previews = thread_cpu_seconds() - tp;
   }
 

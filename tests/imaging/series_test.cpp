@@ -245,16 +245,22 @@ TEST(ImageSeries, AllBadAndBadOptions) {
 
 // Previews are written by the series' own PNG encoder (no codecs plugin): raw and
 // processed previews read back (through OpenCV and the fast path alike) to the frame as
-// read and to what the engine saw, at 8 and 16 bits, odd sizes included.
+// read and to what the engine saw, at 8 and 16 bits, odd sizes included, thresholded
+// and raw (where the processed frame is the raw one, encoded once, written twice).
 TEST(ImageSeries, PreviewsReadBackToTheSamePixels) {
+  for (bool raw_mode : {false, true})
   for (int depth : {CV_8U, CV_16U}) {
-    auto dir = scratch_dir(depth == CV_8U ? "prev8" : "prev16");
+    auto dir = scratch_dir(std::string(depth == CV_8U ? "prev8" : "prev16") + (raw_mode ? "raw" : ""));
     for (int k = 0; k < 4; ++k)
       cv::imwrite((dir / ("p" + std::to_string(k) + ".png")).string(),
                   synthetic_frame(37, 23, 700 + static_cast<unsigned>(k), depth));
     auto src = open_frames(dir.string(), ChannelMix{});
     auto o = base_options();
     o.pre.rescale = Rescale::none;  // 16-bit input stays 16-bit
+    if (raw_mode) {
+      o.pre.threshold = Threshold::parse("none");
+      o.pre.close_radius = 0;
+    }
     o.previews = 4;
     o.preview_dir = (dir / "prev").string();
     run_series(*src, o, 2);
@@ -265,6 +271,8 @@ TEST(ImageSeries, PreviewsReadBackToTheSamePixels) {
       const auto pro_path = (dir / "prev" / (std::string(stem) + "_processed.png")).string();
       const auto frame = *src->read(k);
       const auto expect = preprocess(frame, o.pre);
+      if (raw_mode) EXPECT_EQ(expect.u8.size() + expect.u16.size(), frame.u8.size() + frame.u16.size());
+      if (raw_mode) EXPECT_TRUE(expect.u8 == frame.u8 && expect.u16 == frame.u16) << "raw options changed pixels";
       for (const auto& [path, want] : {std::pair{raw_path, frame}, std::pair{pro_path, expect}}) {
         const GreyImage got = read_grey_image(path);
         EXPECT_EQ(got.bits, want.bits) << path;
