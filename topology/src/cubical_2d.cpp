@@ -35,6 +35,7 @@
 // order from two stable counting sorts (integral values), so no comparison sort is needed.
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -270,10 +271,11 @@ void resize_for_overwrite(V& v, std::size_t n) {
 }
 
 // A saddle candidate (or a pixel by a cut) that touches at least two different roots:
-// its pixel and the distinct global root ids it joins (kNoLabel-padded).
+// its pixel and the distinct global root ids it joins (kNoLabel-padded). A pixel that
+// joins more than three ids gets several records, consecutive, each with its first id.
 struct SaddleRecord {
   std::uint32_t p;
-  std::uint32_t lab[4];
+  std::uint32_t lab[3];
 };
 
 // One strip of one pass.
@@ -281,6 +283,7 @@ struct StripWork {
   std::int64_t y0 = 0, y1 = 0;
   RawBuffer<std::uint32_t> candidates, pending, roots, leftover;
   RawBuffer<SaddleRecord> records;
+  std::vector<std::uint32_t> hist;  // records per value (8/16-bit input)
   std::size_t n_candidates = 0, n_roots = 0, n_records = 0;
   std::uint32_t id_base = 0;  // global id of this strip's first root
 };
@@ -562,21 +565,24 @@ struct Pass {
     const std::uint32_t* cand = w.candidates.data();
     const std::size_t nc = w.n_candidates;
     const std::size_t rows_by_cut = std::size_t(y0 > 0) + std::size_t(y1 < ny);
-    SaddleRecord* out = w.records.ensure(nc + rows_by_cut * 2 * static_cast<std::size_t>(nx) + 1);
+    SaddleRecord* out = w.records.ensure(2 * nc + rows_by_cut * 3 * static_cast<std::size_t>(nx) + 1);
+    constexpr std::size_t K = std::is_integral_v<T> ? std::size_t(1) << (8 * sizeof(T)) : 1;
+    w.hist.assign(K, 0);
+    std::uint32_t* hist = w.hist.data();
     std::size_t nr = 0;
     const std::uint32_t* L = par;
     const RingClass* const tb = tab.data();
     auto push = [&](std::uint32_t p, const std::uint32_t* lab, int k) {
-      // k >= 2 distinct ids; more than 4 (a one-row strip cut on both sides) go as
-      // several records at the same pixel, each with the pixel's own id first.
+      // k >= 2 distinct ids; more than 3 go as several records at the same pixel, each
+      // with the first id (merges at one pixel may come in any grouping).
       int i = 1;
       do {
         SaddleRecord& r = out[nr++];
         r.p = p;
         r.lab[0] = lab[0];
-        int j = 1;
-        for (; j < 4 && i < k; ++j, ++i) r.lab[j] = lab[i];
-        for (; j < 4; ++j) r.lab[j] = kNoLabel;
+        r.lab[1] = lab[i++];
+        r.lab[2] = i < k ? lab[i++] : kNoLabel;
+        if constexpr (std::is_integral_v<T>) ++hist[static_cast<std::size_t>(v[p])];
       } while (i < k);
     };
     auto add = [](std::uint32_t* lab, int& k, std::uint32_t id) {
@@ -584,8 +590,16 @@ struct Pass {
         if (lab[j] == id) return;
       lab[k++] = id;
     };
+    // The row of a candidate: one division per row, not per candidate.
+    std::int64_t cur_y = 0;
+    std::uint32_t row_lo = 1, row_hi = 0;
     auto local_record = [&](std::uint32_t p) {
-      const std::int64_t x = p % nx, y = p / nx;
+      if (p < row_lo || p >= row_hi) {
+        cur_y = p / nx;
+        row_lo = static_cast<std::uint32_t>(cur_y * nx);
+        row_hi = static_cast<std::uint32_t>(row_lo + nx);
+      }
+      const std::int64_t x = p - row_lo, y = cur_y;
       std::uint8_t outside = 0;
       const bool interior = x > 0 && x + 1 < nx && y > y0 && y + 1 < y1 && y > 0 && y + 1 < ny;
       const std::uint8_t m = interior ? static_cast<std::uint8_t>(masks[p] ^ (dual ? 0xFF : 0))
@@ -653,12 +667,59 @@ struct Pass {
 
 // ---- sorting records, union-find, points ----------------------------------------------
 
+// Renumbers the roots [first, R) in elder order -- value desc (dual: asc), then the
+// current id, which is the filtration's tie order -- so that the union-find's elder rule
+// is a comparison of ids. rp is permuted accordingly; perm[old id] = new id.
+template <class T>
+void elder_order(const T* v, bool ascending, std::uint32_t first, std::vector<std::uint32_t>& rp,
+                 std::vector<std::uint32_t>& perm, std::vector<std::uint32_t>& tmp) {
+  const std::size_t R = rp.size();
+  resize_for_overwrite(perm, R);
+  resize_for_overwrite(tmp, R);
+  for (std::uint32_t i = 0; i < first; ++i) {
+    perm[i] = i;
+    tmp[i] = rp[i];
+  }
+  if constexpr (std::is_integral_v<T>) {
+    constexpr std::size_t K = std::size_t(1) << (8 * sizeof(T));
+    std::vector<std::uint32_t> start(K + 1, 0);
+    auto bucket = [&](std::uint32_t pixel) {
+      return ascending ? std::size_t(v[pixel]) : K - 1 - std::size_t(v[pixel]);
+    };
+    for (std::size_t i = first; i < R; ++i) ++start[bucket(rp[i]) + 1];
+    start[0] = first;
+    for (std::size_t k = 1; k <= K; ++k) start[k] += start[k - 1];
+    for (std::size_t i = first; i < R; ++i) {
+      const std::uint32_t at = start[bucket(rp[i])]++;
+      perm[i] = at;
+      tmp[at] = rp[i];
+    }
+  } else {
+    std::vector<std::uint32_t> idx(R - first);
+    for (std::size_t i = first; i < R; ++i) idx[i - first] = static_cast<std::uint32_t>(i);
+    std::stable_sort(idx.begin(), idx.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return ascending ? v[rp[a]] < v[rp[b]] : v[rp[a]] > v[rp[b]];
+    });
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+      perm[idx[k]] = static_cast<std::uint32_t>(first + k);
+      tmp[first + k] = rp[idx[k]];
+    }
+  }
+  rp.swap(tmp);
+}
+
 // All strips' records in filtration order (value desc, index asc; dual: the reverse),
 // and their values. Records are collected in index order (dual: reverse index order), so
 // a stable bucket sort by value suffices for 8/16-bit input.
 template <class T>
-void sort_records(const T* v, bool ascending, const std::vector<StripWork>& strips,
+void sort_records(const T* v, bool ascending, const std::vector<StripWork>& strips, const std::uint32_t* perm,
                   std::vector<SaddleRecord>& out, std::vector<T>& values) {
+  auto renamed = [perm](SaddleRecord r) {
+    r.lab[0] = perm[r.lab[0]];
+    r.lab[1] = perm[r.lab[1]];
+    if (r.lab[2] != kNoLabel) r.lab[2] = perm[r.lab[2]];
+    return r;
+  };
   std::size_t total = 0;
   for (const StripWork& w : strips) total += w.n_records;
   resize_for_overwrite(out, total);
@@ -672,21 +733,27 @@ void sort_records(const T* v, bool ascending, const std::vector<StripWork>& stri
     }
   };
   if constexpr (std::is_integral_v<T>) {
+    // The records phase counted them per value: one scatter pass.
     constexpr std::size_t K = std::size_t(1) << (8 * sizeof(T));
-    std::vector<std::uint32_t> start(K + 1, 0);
-    auto bucket = [&](T x) { return ascending ? std::size_t(x) : K - 1 - std::size_t(x); };
-    for_each([&](const SaddleRecord& r) { ++start[bucket(v[r.p]) + 1]; });
-    for (std::size_t k = 1; k <= K; ++k) start[k] += start[k - 1];
+    std::vector<std::uint32_t> start(K, 0);  // by value
+    std::uint32_t acc = 0;
+    for (std::size_t b = 0; b < K; ++b) {
+      const std::size_t x = ascending ? b : K - 1 - b;
+      start[x] = acc;
+      for (const StripWork& w : strips) acc += w.hist[x];
+    }
+    SaddleRecord* o = out.data();
+    T* ov = values.data();
     for_each([&](const SaddleRecord& r) {
       const T x = v[r.p];
-      const std::uint32_t at = start[bucket(x)]++;
-      out[at] = r;
-      values[at] = x;
+      const std::uint32_t at = start[static_cast<std::size_t>(x)]++;
+      o[at] = renamed(r);
+      ov[at] = x;
     });
   } else {
     std::vector<SaddleRecord> in;
     in.reserve(total);
-    for_each([&](const SaddleRecord& r) { in.push_back(r); });
+    for_each([&](const SaddleRecord& r) { in.push_back(renamed(r)); });
     std::vector<std::pair<T, std::uint32_t>> key(total);
     for (std::size_t i = 0; i < total; ++i) key[i] = {v[in[i].p], static_cast<std::uint32_t>(i)};
     std::stable_sort(key.begin(), key.end(), [ascending](const auto& a, const auto& b) {
@@ -699,19 +766,32 @@ void sort_records(const T* v, bool ascending, const std::vector<StripWork>& stri
   }
 }
 
-// Union-find over root ids, with path halving.
-inline std::uint32_t find_id(std::uint32_t* uf, std::uint32_t x) {
-  while (uf[x] != x) {
-    uf[x] = uf[uf[x]];
-    x = uf[x];
+// Union-find over root ids, with path halving; over plain parents or over nodes that
+// carry a value beside the parent.
+template <class T>
+struct Node {
+  std::uint32_t parent;
+  T value;
+};
+inline std::uint32_t& parent_of(std::uint32_t* uf, std::uint32_t x) { return uf[x]; }
+template <class T>
+inline std::uint32_t& parent_of(Node<T>* uf, std::uint32_t x) {
+  return uf[x].parent;
+}
+template <class U>
+inline std::uint32_t find_id(U* uf, std::uint32_t x) {
+  while (parent_of(uf, x) != x) {
+    parent_of(uf, x) = parent_of(uf, parent_of(uf, x));
+    x = parent_of(uf, x);
   }
   return x;
 }
 
 // The distinct current roots of a record's ids; returns how many.
-inline int current_roots(std::uint32_t* uf, const SaddleRecord& rec, std::uint32_t roots[4]) {
+template <class U>
+inline int current_roots(U* uf, const SaddleRecord& rec, std::uint32_t roots[4]) {
   int k = 0;
-  for (int i = 0; i < 4 && rec.lab[i] != kNoLabel; ++i) {
+  for (int i = 0; i < 3 && rec.lab[i] != kNoLabel; ++i) {
     const std::uint32_t r = find_id(uf, rec.lab[i]);
     bool seen = false;
     for (int j = 0; j < k; ++j) seen |= roots[j] == r;
@@ -763,7 +843,8 @@ struct TypedScratch {
   std::vector<SaddleRecord> recs[2];
   std::vector<T> recv[2];
   std::vector<std::uint32_t> root_pixel[2];
-  std::vector<std::uint32_t> uf[2], death_at;
+  std::vector<std::uint32_t> uf[2], death_at, perm[2];
+  std::vector<Node<T>> node;
   std::vector<T> value_of_root[2];
   std::vector<Item<T>> items[2], tmp[2];
   void release() { *this = TypedScratch(); }
@@ -833,7 +914,8 @@ bool cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
   // Each pass sorts its records and runs its union-find; the two passes side by side.
   auto primal = [&] {
     if (!want0) return;
-    sort_records(values, false, sc.strips[0], recs[0], recv[0]);
+    elder_order(values, false, 0, root_pixel[0], ts.perm[0], ts.uf[0]);
+    sort_records(values, false, sc.strips[0], ts.perm[0].data(), recs[0], recv[0]);
     const std::vector<std::uint32_t>& rp = root_pixel[0];
     const std::vector<SaddleRecord>& rec = recs[0];
     const std::vector<T>& val = recv[0];
@@ -849,10 +931,7 @@ bool cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
       birth[i] = values[rp[i]];
       death_at[i] = kNoLabel;
     }
-    // Elder rule: roots are numbered in the filtration's tie order.
-    auto earlier = [&](std::uint32_t a, std::uint32_t b) {
-      return birth[a] > birth[b] || (birth[a] == birth[b] && a < b);
-    };
+    // Elder rule: roots are numbered in elder order.
     for (std::size_t ri = 0; ri < rec.size(); ++ri) {
       if ((ri & 0xFFFF) == 0) common::poll_cancel();
       if (static_cast<double>(val[ri]) + 0.0 < floor) break;  // sorted by value: the rest never enter
@@ -860,8 +939,7 @@ bool cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
       const int k = current_roots(uf.data(), rec[ri], roots);
       if (k < 2) continue;
       std::uint32_t oldest = roots[0];
-      for (int j = 1; j < k; ++j)
-        if (earlier(roots[j], oldest)) oldest = roots[j];
+      for (int j = 1; j < k; ++j) oldest = std::min(oldest, roots[j]);
       for (int j = 0; j < k; ++j) {
         const std::uint32_t young = roots[j];
         if (young == oldest) continue;
@@ -869,7 +947,7 @@ bool cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
         uf[young] = oldest;
       }
     }
-    // Points in root order = birth cell order.
+    // Points in root order: birth desc, then birth cell.
     std::vector<Item<T>>& items = ts.items[0];
     items.clear();
     reserve_huge(items, R);
@@ -885,50 +963,42 @@ bool cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
   };
   auto dual = [&] {
     if (!want1) return;
-    sort_records(values, true, sc.strips[1], recs[1], recv[1]);
+    elder_order(values, true, 1, root_pixel[1], ts.perm[1], ts.uf[1]);
+    sort_records(values, true, sc.strips[1], ts.perm[1].data(), recs[1], recv[1]);
     const std::vector<std::uint32_t>& rp = root_pixel[1];
     const std::vector<SaddleRecord>& rec = recs[1];
     const std::vector<T>& val = recv[1];
     const std::size_t R = rp.size();
-    std::vector<std::uint32_t>& uf = ts.uf[1];
-    std::vector<T>& death = ts.value_of_root[1];  // the value at which the complement component is born
-    resize_for_overwrite(uf, R);
-    resize_for_overwrite(death, R);
-    for (std::uint32_t i = 0; i < R; ++i) {
-      uf[i] = i;
-      death[i] = i == 0 ? T{} : values[rp[i]];
-    }
+    // Parent and death value side by side: a root's value comes with its find.
+    std::vector<Node<T>>& node = ts.node;
+    resize_for_overwrite(node, R);
+    for (std::uint32_t i = 0; i < R; ++i) node[i] = {i, i == 0 ? T{} : values[rp[i]]};
     // Complement order: the reverse of the primal one; the exterior (id 0) is oldest;
-    // ids follow the complement's tie order.
-    auto older = [&](std::uint32_t a, std::uint32_t b) {
-      if (a == 0) return true;
-      if (b == 0) return false;
-      return death[a] < death[b] || (death[a] == death[b] && a < b);
-    };
+    // ids are in elder order.
     std::vector<Item<T>>& items = ts.items[1];
     items.clear();
     reserve_huge(items, R);
     for (std::size_t ri = 0; ri < rec.size(); ++ri) {
       if ((ri & 0xFFFF) == 0) common::poll_cancel();
       std::uint32_t roots[4];
-      const int k = current_roots(uf.data(), rec[ri], roots);
+      const int k = current_roots(node.data(), rec[ri], roots);
       if (k < 2) continue;
       std::uint32_t oldest = roots[0];
-      for (int j = 1; j < k; ++j)
-        if (older(roots[j], oldest)) oldest = roots[j];
+      for (int j = 1; j < k; ++j) oldest = std::min(oldest, roots[j]);
       const T bv = val[ri];
       const double b = static_cast<double>(bv) + 0.0;
       for (int j = 0; j < k; ++j) {
         const std::uint32_t young = roots[j];
         if (young == oldest) continue;
-        const double d = static_cast<double>(death[young]) + 0.0;
+        const T dv = node[young].value;
+        const double d = static_cast<double>(dv) + 0.0;
         if (b > d && b >= floor) {
           if (d >= floor)
-            items.push_back({bv, death[young], rec[ri].p, rp[young]});
+            items.push_back({bv, dv, rec[ri].p, rp[young]});
           else if (b > floor)
             items.push_back({bv, T{}, rec[ri].p, kNoLabel});
         }
-        uf[young] = oldest;
+        node[young].parent = oldest;
       }
     }
     // Record order reversed = (birth desc, birth cell asc); deaths of one record by cell.
@@ -942,15 +1012,35 @@ bool cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
       i = j;
     }
   };
+  // Two tasks, one per pass. The primal one (the shorter) also sizes the diagram, to an
+  // upper bound of its dim-1 part (a dual root dies at most once), and the dual one
+  // writes its points once that is done; the bound is cut back at the end.
   const unsigned pass_threads = want0 && want1 && S > 1 ? 2u : 1u;
-  common::parallel_invoke(pass_threads, primal, dual);
-  const std::size_t n0 = ts.items[0].size(), n1 = ts.items[1].size();
   const std::size_t at = out.size();
-  reserve_huge(out, at + n0 + n1);
-  out.resize(at + n0 + n1);
-  common::parallel_invoke(
-      pass_threads, [&] { emit_canonical(ts.items[0], ts.tmp[0], floor, 0, out.data() + at); },
-      [&] { emit_canonical(ts.items[1], ts.tmp[1], floor, 1, out.data() + at + n0); });
+  const std::size_t bound1 = root_pixel[1].size();
+  std::atomic<int> out_ready{0};  // 1: sized; -1: the primal task failed (its error reaches the caller)
+  auto task0 = [&] {
+    try {
+      primal();
+      reserve_huge(out, at + ts.items[0].size() + bound1);
+      out.resize(at + ts.items[0].size() + bound1);
+    } catch (...) {
+      out_ready.store(-1);
+      out_ready.notify_all();
+      throw;
+    }
+    out_ready.store(1);
+    out_ready.notify_all();
+    emit_canonical(ts.items[0], ts.tmp[0], floor, 0, out.data() + at);
+  };
+  auto task1 = [&] {
+    dual();
+    out_ready.wait(0);
+    if (out_ready.load() < 0) return;
+    emit_canonical(ts.items[1], ts.tmp[1], floor, 1, out.data() + at + ts.items[0].size());
+  };
+  common::parallel_invoke(pass_threads, task0, task1);
+  out.resize(at + ts.items[0].size() + ts.items[1].size());
   if (n > kKeepScratchPixels) {
     sc.release();
     ts.release();
