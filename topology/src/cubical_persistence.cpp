@@ -13,6 +13,8 @@
 //      component born at m that merges at p is the superlevel class (birth v(p),
 //      death v(m)).
 //   4. dim 1 of 3D grids: a reduction over the cubical complex (cubical_h1_3d.cpp).
+//   3D grids with voxels as top cells do 2-4 in two sweeps instead (cubical_3d_top.cpp);
+//   `reference_algorithm` keeps them on the passes above (a differential check).
 //   5. the floor: computing on the full filtration and truncating at the floor gives
 //      the persistence of the truncated filtration: births below the floor vanish,
 //      deaths below it become essential with death = floor.
@@ -44,6 +46,12 @@ PaddedLayout::PaddedLayout(std::int64_t nx_, std::int64_t ny_, std::int64_t nz_)
   WH = W * H;
   size = WH * D;
 }
+
+// 3D, voxels as top cells: dims 0, 1, 2 appended to p0, p1, p2 (cubical_3d_top.cpp).
+template <class T>
+void cubical_3d_top(const T* data, std::int64_t nx, std::int64_t ny, std::int64_t nz, bool want0, bool want1,
+                    bool want2, double floor, std::vector<PersistencePoint>& p0, std::vector<PersistencePoint>& p1,
+                    std::vector<PersistencePoint>& p2);
 
 namespace {
 
@@ -272,6 +280,18 @@ Diagram compute(const GridView<T>& g, const CubicalOptions& opt) {
   PaddedLayout L(g.nx, g.ny, g.nz);
   if (L.size >= static_cast<std::int64_t>(kSentinel))
     throw std::invalid_argument("grid too large (more than 2^32 cells)");
+  if (three_d && opt.connectivity == Connectivity::top_cells && !opt.reference_algorithm) {
+    // Voxels as top cells: two sweeps (cubical_3d_top.cpp), one thread, any `threads`.
+    std::vector<PersistencePoint> p0, p1, p2;
+    cubical_3d_top(g.data, g.nx, g.ny, g.nz, opt.dims.has(0), opt.dims.has(1), opt.dims.has(2), opt.floor,
+                   p0, p1, p2);
+    dg.points.reserve(p0.size() + p1.size() + p2.size());
+    dg.points.insert(dg.points.end(), p0.begin(), p0.end());
+    dg.points.insert(dg.points.end(), p1.begin(), p1.end());
+    dg.points.insert(dg.points.end(), p2.begin(), p2.end());
+    dg.canonicalize();
+    return dg;
+  }
 
   std::vector<std::uint32_t> order;
   if constexpr (std::is_integral_v<T>)
@@ -325,6 +345,8 @@ double estimate_bytes(const GridView<T>& g, const CubicalOptions& opt) {
   if (!three_d && !opt.reference_algorithm) return n * 20.0 * passes;
   const double cells = static_cast<double>(g.nx + 2) * static_cast<double>(g.ny + 2) *
                        (three_d ? static_cast<double>(g.nz + 2) : 1.0);
+  if (three_d && opt.connectivity == Connectivity::top_cells)  // order, rank, union-find, 3 x 3 bits
+    return cells * 13.5;
   return cells * (8.0 + 4.0 * passes + (three_d && opt.dims.has(1) ? 20.0 : 0.0));
 }
 

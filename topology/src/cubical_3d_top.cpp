@@ -1,0 +1,669 @@
+// 3D grids, voxels as top cells (the T-construction): dims 0, 1 and 2 in two sweeps over
+// the voxels, with nothing per cell of the cubical complex but a few bits.
+//
+// Cells are named by padded voxel indices (the layout of cubical_internal.hpp, strides
+// s = {1, W, WH}): vertex (i,j,k) is the voxel key P = pad(i,j,k) (i up to nx: a pad
+// voxel), the edge from vertex P along axis a is id 3P+a, the square normal to axis c on
+// the low side of voxel Q (between Q - s_c and Q) is id 3Q+c. A cell enters with its
+// earliest voxel (smallest rank); the filtration orders cells by (entry rank, dimension,
+// id), so every sweep sees the cells of a voxel in the same order.
+//   1. the sort: counting sort of 8/16-bit values; LSD radix sort of order-preserving keys
+//      for float/double, recomputing the keys from the input, with the rank array as the
+//      scratch buffer (order + rank is all the memory a sort of N voxels takes).
+//   2. forward sweep, Kruskal over vertices and edges: the union-find roots carry their
+//      birth rank (the top bit tags a root), so the merges are the dim-0 pairs (elder
+//      rule) and the merging edges are marked negative (cleared from dim 1).
+//   3. backward sweep, per voxel: (a) union-find over voxels plus the exterior with the
+//      squares entering there, latest first (Alexander duality): merges are the dim-2
+//      pairs and the merging squares are marked positive (compressed out of dim 1);
+//      (b) persistent cohomology of the edges entering there, latest first, non-negative
+//      only (the forward sweep's bits, read back in reverse), over the non-positive
+//      squares. The pivot of a column is its earliest square. An edge whose earlier
+//      square in the voxel's cube is non-positive and has no later face entering with the
+//      voxel is an apparent pair of zero length: bit operations on the cube, nothing
+//      stored (94% of the edges of a smooth field). Otherwise the pivot's owner is an
+//      apparent pair found from the geometry, or a record in a small hash table of the
+//      other pairs; reduced columns are kept in a pool of fixed blocks.
+// Both sweeps prefetch the neighbourhood of the voxel a few ranks ahead: the filtration
+// order is scattered in space and the sweeps are bound by memory latency.
+// Memory: order + rank + one union-find array (12 bytes per padded voxel) + 3 bit arrays
+// of 3 bits per padded voxel + the pool and table of the non-apparent pairs.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <stdexcept>
+#include <type_traits>
+#include <vector>
+
+#include "cubical_internal.hpp"
+#include "forcescape/common/cancel.hpp"
+
+namespace forcescape::topology::detail {
+namespace {
+
+constexpr std::uint32_t kRoot = 0x80000000u;   // forward sweep: tags a root (low bits: birth rank)
+constexpr std::uint32_t kFresh = 0xFFFFFFFFu;  // forward sweep: vertex not entered yet
+constexpr std::uint32_t kExterior = 0;         // backward sweep: padded cell 0 is a sentinel
+constexpr std::uint32_t kPollMask = 4095;      // poll the cancel flag every 4096 voxels
+constexpr std::uint32_t kAhead = 12;           // voxels prefetched ahead in the sweeps
+
+class Bits {
+ public:
+  explicit Bits(std::size_t n) : w_((n + 63) / 64, 0) {}
+  void set(std::uint64_t i) { w_[i >> 6] |= std::uint64_t(1) << (i & 63); }
+  bool test(std::uint64_t i) const { return (w_[i >> 6] >> (i & 63)) & 1; }
+  void prefetch(std::int64_t i) const {
+    if (i >= 0 && static_cast<std::size_t>(i >> 6) < w_.size()) __builtin_prefetch(w_.data() + (i >> 6));
+  }
+
+ private:
+  std::vector<std::uint64_t> w_;
+};
+
+// One bit per edge in the order the forward sweep meets them (negative or not), read
+// back in reverse by the backward sweep: sequential where the bitset is random access.
+class BitRun {
+ public:
+  void push(bool b) {
+    if ((n_ & 63) == 0) w_.push_back(0);
+    w_.back() |= std::uint64_t(b) << (n_ & 63);
+    ++n_;
+  }
+  bool pop() {
+    --n_;
+    return (w_[n_ >> 6] >> (n_ & 63)) & 1;
+  }
+
+ private:
+  std::vector<std::uint64_t> w_;
+  std::size_t n_ = 0;
+};
+
+// The columns of the pairs that are not apparent, each as its edge, its length and its
+// keys (length kCoboundary: the edge's coboundary as it is, an emergent pair), in blocks
+// of 2^20 words that never move (a growing vector would hold twice its size while it
+// copies). A reference is block << 20 | offset.
+class ColumnPool {
+ public:
+  static constexpr std::uint64_t kCoboundary = ~std::uint64_t(0);
+  std::uint32_t add(std::uint32_t edge, const std::vector<std::uint64_t>* col) {
+    const std::size_t len = col ? col->size() : 0, need = len + 2;
+    if (blocks_.empty() || used_ + need > kBlock) {
+      if (blocks_.size() >= (std::size_t(1) << 12))
+        throw std::length_error("dim-1 reduction: more stored columns than 2^32 words");
+      blocks_.emplace_back(std::max(need, kBlock));
+      used_ = 0;
+    }
+    std::uint64_t* w = blocks_.back().data() + used_;
+    w[0] = edge;
+    w[1] = col ? len : kCoboundary;
+    if (col) std::copy(col->begin(), col->end(), w + 2);
+    const auto ref = static_cast<std::uint32_t>(((blocks_.size() - 1) << 20) | used_);
+    used_ += need;
+    if (used_ > kBlock) used_ = kBlock;  // an outsized column has a block of its own
+    words_ += need;
+    return ref;
+  }
+  const std::uint64_t* at(std::uint32_t ref) const { return blocks_[ref >> 20].data() + (ref & (kBlock - 1)); }
+  std::size_t words() const { return words_; }
+
+ private:
+  static constexpr std::size_t kBlock = std::size_t(1) << 20;
+  std::vector<std::vector<std::uint64_t>> blocks_;
+  std::size_t used_ = 0, words_ = 0;
+};
+
+// uint32 -> uint32, open addressing: square id -> edge id for the pivots that are not
+// apparent pairs; edge id -> stored column.
+class PivotTable {
+ public:
+  PivotTable() : slots_(1024, kEmpty) {}
+  bool find(std::uint32_t key, std::uint32_t& value) const {
+    for (std::size_t i = slot(key);; i = (i + 1) & (slots_.size() - 1)) {
+      const std::uint64_t s = slots_[i];
+      if (s == kEmpty) return false;
+      if (static_cast<std::uint32_t>(s >> 32) == key) {
+        value = static_cast<std::uint32_t>(s);
+        return true;
+      }
+    }
+  }
+  void insert(std::uint32_t key, std::uint32_t value) {
+    if (10 * (used_ + 1) > 7 * slots_.size()) grow();  // load <= 0.7
+    place(key, value);
+    ++used_;
+  }
+
+ private:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
+  std::size_t slot(std::uint32_t key) const {
+    return static_cast<std::size_t>((std::uint64_t(key) * 0x9E3779B97F4A7C15ull) >> 32) & (slots_.size() - 1);
+  }
+  void place(std::uint32_t key, std::uint32_t value) {
+    std::size_t i = slot(key);
+    while (slots_[i] != kEmpty) i = (i + 1) & (slots_.size() - 1);
+    slots_[i] = (std::uint64_t(key) << 32) | value;
+  }
+  void grow() {
+    std::vector<std::uint64_t> old(slots_.size() * 2, kEmpty);
+    old.swap(slots_);
+    for (std::uint64_t s : old)
+      if (s != kEmpty) place(static_cast<std::uint32_t>(s >> 32), static_cast<std::uint32_t>(s));
+  }
+  std::vector<std::uint64_t> slots_;
+  std::size_t used_ = 0;
+};
+
+// ---- the sort ------------------------------------------------------------------------
+
+inline std::uint32_t desc_key(float x) {
+  std::uint32_t b;
+  x += 0.0f;  // -0 -> +0: equal values must get equal keys
+  std::memcpy(&b, &x, sizeof b);
+  b = (b & 0x80000000u) ? ~b : (b | 0x80000000u);
+  return ~b;
+}
+inline std::uint64_t desc_key(double x) {
+  std::uint64_t b;
+  x += 0.0;
+  std::memcpy(&b, &x, sizeof b);
+  b = (b & 0x8000000000000000ull) ? ~b : (b | 0x8000000000000000ull);
+  return ~b;
+}
+
+// order[i] = padded index of the i-th voxel (value descending, index ascending);
+// rank[padded] = i, kSentinel on the pad.
+template <class T>
+void sort_voxels(const T* data, const PaddedLayout& L, std::vector<std::uint32_t>& order,
+                 std::vector<std::uint32_t>& rank) {
+  const std::size_t n = static_cast<std::size_t>(L.nx * L.ny * L.nz);
+  order.resize(n);
+  rank.assign(static_cast<std::size_t>(L.size), 0);
+  if constexpr (std::is_integral_v<T>) {
+    constexpr std::size_t K = std::size_t(1) << (8 * sizeof(T));
+    std::vector<std::uint32_t> start(K + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) ++start[K - 1 - data[i]];
+    std::uint32_t acc = 0;
+    for (std::size_t k = 0; k < K; ++k) {
+      const std::uint32_t c = start[k];
+      start[k] = acc;
+      acc += c;
+    }
+    std::size_t u = 0;
+    for (std::int64_t z = 0; z < L.nz; ++z) {
+      common::poll_cancel();
+      for (std::int64_t y = 0; y < L.ny; ++y) {
+        const auto base = static_cast<std::uint32_t>(L.pad(0, y, z));
+        for (std::int64_t x = 0; x < L.nx; ++x, ++u)
+          order[start[K - 1 - data[u]]++] = base + static_cast<std::uint32_t>(x);
+      }
+    }
+  } else {
+    // LSD radix sort of unpadded indices by 16-bit digits of the keys; stable, so equal
+    // values keep ascending index order. Scratch: the rank array.
+    constexpr int passes = sizeof(T) / 2;
+    std::uint32_t* src = order.data();
+    std::uint32_t* dst = rank.data();
+    for (std::size_t i = 0; i < n; ++i) src[i] = static_cast<std::uint32_t>(i);
+    std::vector<std::uint32_t> count(65537);
+    for (int pass = 0; pass < passes; ++pass) {
+      common::poll_cancel();
+      const int shift = 16 * pass;
+      auto digit = [&](std::uint32_t u) { return static_cast<std::size_t>((desc_key(data[u]) >> shift) & 0xFFFF); };
+      std::fill(count.begin(), count.end(), 0);
+      for (std::size_t i = 0; i < n; ++i) ++count[digit(static_cast<std::uint32_t>(i)) + 1];
+      if (count[digit(0) + 1] == n) continue;  // this digit is the same everywhere
+      for (std::size_t k = 1; k <= 65536; ++k) count[k] += count[k - 1];
+      for (std::size_t i = 0; i < n; ++i) {
+        if (i + 16 < n) __builtin_prefetch(data + src[i + 16]);
+        const std::uint32_t u = src[i];
+        dst[count[digit(u)]++] = u;
+      }
+      std::swap(src, dst);
+    }
+    if (src != order.data()) std::memcpy(order.data(), src, n * sizeof(std::uint32_t));
+    const std::size_t nx = static_cast<std::size_t>(L.nx), nxy = nx * static_cast<std::size_t>(L.ny);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t u = order[i];
+      order[i] = static_cast<std::uint32_t>(L.pad(static_cast<std::int64_t>(u % nx),
+                                                   static_cast<std::int64_t>((u / nx) % static_cast<std::size_t>(L.ny)),
+                                                   static_cast<std::int64_t>(u / nxy)));
+    }
+  }
+  std::fill(rank.begin(), rank.end(), kSentinel);
+  for (std::size_t i = 0; i < n; ++i) rank[order[i]] = static_cast<std::uint32_t>(i);
+}
+
+// ---- the two sweeps ------------------------------------------------------------------
+
+template <class T>
+class TopEngine {
+ public:
+  TopEngine(const T* data, const PaddedLayout& L, double floor) : data_(data), L_(L), floor_(floor) {
+    s_[0] = 1;
+    s_[1] = static_cast<std::uint32_t>(L.W);
+    s_[2] = static_cast<std::uint32_t>(L.WH);
+    make_tables();
+  }
+
+  void run(bool want0, bool want1, bool want2, std::vector<PersistencePoint>& p0,
+           std::vector<PersistencePoint>& p1, std::vector<PersistencePoint>& p2) {
+    sort_voxels(data_, L_, order_, rank_);
+    rk_ = rank_.data();
+    n_ = static_cast<std::uint32_t>(order_.size());
+    parent_.assign(static_cast<std::size_t>(L_.size), kFresh);
+    const std::size_t ids = 3 * static_cast<std::size_t>(L_.size);
+    if (want1) negative_ = Bits(ids), positive_ = Bits(ids);
+    if (want0 || want1) forward(want0, want1, p0);
+    if (want1 || want2) backward(want1, want2, p1, p2);
+  }
+
+ private:
+  double value(std::uint32_t p) const { return static_cast<double>(data_[L_.unpad(p)]) + 0.0; }
+
+  // A pair (birth rank, death rank) of dimension dim, truncated at the floor.
+  void emit(std::uint32_t rb, std::uint32_t rd, int dim, std::vector<PersistencePoint>& out) const {
+    if (rb == rd) return;
+    const std::uint32_t pb = order_[rb], pd = order_[rd];
+    const double b = value(pb), d = value(pd);
+    if (!(b > d) || b < floor_) return;
+    if (d >= floor_)
+      out.push_back({b, d, L_.unpad(pb), L_.unpad(pd), dim, false});
+    else if (b > floor_)
+      out.push_back({b, floor_, L_.unpad(pb), -1, dim, true});
+  }
+
+  // Bit o of the mask: neighbour o (offsets in {-1,0,1}^3, o = 13 the voxel) entered
+  // before rank r. Only the 18 face and edge neighbours: no edge or square touches more.
+  std::uint32_t earlier_mask(std::uint32_t p, std::uint32_t r) const {
+    std::uint32_t m = 0;
+    for (int k = 0; k < 18; ++k)
+      if (rk_[p + nb18_[k].off] < r) m |= nb18_[k].bit;
+    return m;
+  }
+
+  // Prefetch the rows (dy, dz in {-1, 0, 1}) of arr around voxel p: the sweeps visit the
+  // voxels in filtration order, scattered in space, so every visit misses the cache.
+  template <class U>
+  void prefetch_block(const U* arr, std::uint32_t p, int dlo, int dhi) const {
+    for (int dz = dlo; dz <= dhi; ++dz)
+      for (int dy = dlo; dy <= dhi; ++dy) {
+        const std::int64_t c = static_cast<std::int64_t>(p) + dy * static_cast<std::int64_t>(s_[1]) +
+                               dz * static_cast<std::int64_t>(s_[2]);
+        __builtin_prefetch(arr + c - 1);
+        __builtin_prefetch(arr + c + 1);
+      }
+  }
+  void prefetch_bits(const Bits& b, std::uint32_t p, int dlo, int dhi) const {
+    for (int dz = dlo; dz <= dhi; ++dz)
+      for (int dy = dlo; dy <= dhi; ++dy)
+        b.prefetch(3 * (static_cast<std::int64_t>(p) + dy * static_cast<std::int64_t>(s_[1]) +
+                        dz * static_cast<std::int64_t>(s_[2])));
+  }
+
+  // forward: Kruskal with births on the roots.
+  std::uint32_t find_fwd(std::uint32_t x, std::uint32_t r) {
+    std::uint32_t* par = parent_.data();
+    const std::uint32_t px = par[x];
+    if (px == kFresh) {
+      par[x] = kRoot | r;  // a vertex first met enters with this voxel
+      return x;
+    }
+    if (px & kRoot) return x;
+    for (;;) {
+      const std::uint32_t p = par[x];
+      if (p & kRoot) return x;
+      const std::uint32_t pp = par[p];
+      if (pp & kRoot) return p;
+      par[x] = pp;
+      x = pp;
+    }
+  }
+
+  void forward(bool want0, bool want1, std::vector<PersistencePoint>& p0) {
+    std::uint32_t* par = parent_.data();
+    for (std::uint32_t r = 0; r < n_; ++r) {
+      if ((r & kPollMask) == 0) common::poll_cancel();
+      if (r + kAhead < n_) {
+        const std::uint32_t f = order_[r + kAhead];
+        prefetch_block(rk_, f, -1, 1);
+        prefetch_block(par, f, 0, 1);
+      }
+      const std::uint32_t p = order_[r];
+      const std::uint32_t mask = earlier_mask(p, r);
+      for (const Cell& e : edges_) {
+        if (mask & e.touches) continue;
+        const std::uint32_t P = p + e.key;
+        const std::uint32_t a = find_fwd(P, r), b = find_fwd(P + s_[e.axis], r);
+        if (want1) negative_run_.push(a != b);
+        if (a == b) continue;
+        if (want1) negative_.set(3 * std::uint64_t(P) + e.axis);
+        const std::uint32_t ba = par[a] & ~kRoot, bb = par[b] & ~kRoot;
+        const std::uint32_t young = ba > bb ? a : b, old = young == a ? b : a;
+        const std::uint32_t by = std::max(ba, bb);
+        par[young] = old;
+        if (want0) emit(by, r, 0, p0);
+      }
+    }
+    if (want0 && n_ > 0) {  // the box is connected: one class never dies
+      const double b = value(order_[0]);
+      if (b > floor_) p0.push_back({b, floor_, L_.unpad(order_[0]), -1, 0, true});
+    }
+  }
+
+  std::uint32_t find_bwd(std::uint32_t x) {
+    std::uint32_t* par = parent_.data();
+    while (par[x] != x) {
+      par[x] = par[par[x]];
+      x = par[x];
+    }
+    return x;
+  }
+
+  std::uint32_t edge_entry(std::uint32_t P, unsigned a) const {
+    const std::uint32_t sb = s_[a == 0 ? 1 : 0], sc = s_[a == 2 ? 1 : 2];
+    return std::min(std::min(rk_[P], rk_[P - sb]), std::min(rk_[P - sc], rk_[P - sb - sc]));
+  }
+  std::uint32_t square_entry(std::uint32_t Q, unsigned c) const { return std::min(rk_[Q], rk_[Q - s_[c]]); }
+  static std::uint64_t key(std::uint32_t entry, std::uint64_t id) { return (std::uint64_t(entry) << 32) | id; }
+
+  // The coboundary of edge E over the non-positive squares, as keys, descending (the
+  // pivot, the earliest square, at the back).
+  void coboundary(std::uint32_t E, std::vector<std::uint64_t>& col) const {
+    col.clear();
+    const std::uint32_t P = E / 3;
+    const unsigned a = E % 3;
+    for (unsigned b = 0; b < 3; ++b) {
+      if (b == a) continue;
+      const unsigned c = 3 - a - b;
+      for (const std::uint32_t Q : {P, P - s_[b]}) {
+        const std::uint32_t S = 3 * Q + c;
+        if (positive_.test(S)) continue;
+        const std::uint32_t ent = square_entry(Q, c);
+        if (ent == kSentinel) continue;  // both voxels are pad: not a cell
+        col.push_back(key(ent, S));
+      }
+    }
+    std::sort(col.begin(), col.end(), std::greater<>());
+  }
+  // The earliest non-positive square on edge E (key), or ~0 if none.
+  std::uint64_t pivot_of(std::uint32_t E) const {
+    std::uint64_t best = ~std::uint64_t(0);
+    const std::uint32_t P = E / 3;
+    const unsigned a = E % 3;
+    for (unsigned b = 0; b < 3; ++b) {
+      if (b == a) continue;
+      const unsigned c = 3 - a - b;
+      for (const std::uint32_t Q : {P, P - s_[b]}) {
+        const std::uint32_t S = 3 * Q + c;
+        if (positive_.test(S)) continue;
+        const std::uint32_t ent = square_entry(Q, c);
+        if (ent == kSentinel) continue;
+        best = std::min(best, key(ent, S));
+      }
+    }
+    return best;
+  }
+  // The latest face (edge id) of square S.
+  std::uint32_t latest_face(std::uint32_t S) const {
+    const std::uint32_t Q = S / 3;
+    const unsigned c = S % 3;
+    const unsigned a = c == 0 ? 1 : 0, b = c == 2 ? 1 : 2;
+    const std::uint32_t faces[4] = {3 * Q + a, 3 * (Q + s_[b]) + a, 3 * Q + b, 3 * (Q + s_[a]) + b};
+    std::uint64_t best = 0;
+    for (const std::uint32_t F : faces) best = std::max(best, key(edge_entry(F / 3, F % 3), F));
+    return static_cast<std::uint32_t>(best);
+  }
+  // The column whose pivot is the square of key sk, if any: an apparent pair's edge
+  // (column = its coboundary) or a record of the pool.
+  enum class Src { none, edge, record };
+  Src owner(std::uint64_t sk, std::uint32_t& v) const {
+    const auto S = static_cast<std::uint32_t>(sk);
+    const std::uint32_t f = latest_face(S);
+    if (!negative_.test(f) && pivot_of(f) == sk) {
+      v = f;
+      return Src::edge;
+    }
+    return pivots_.find(S, v) ? Src::record : Src::none;
+  }
+
+  // The general case of an edge entering at rank r: its pivot is taken or it is not the
+  // latest face of its pivot.
+  void reduce(std::uint32_t E, std::uint32_t r, std::vector<PersistencePoint>& p1) {
+    const std::uint64_t first = pivot_of(E);
+    if (first == ~std::uint64_t(0)) {  // no square at all: an essential class
+      const double b = value(order_[r]);
+      if (b > floor_) p1.push_back({b, floor_, L_.unpad(order_[r]), -1, 1, true});
+      return;
+    }
+    const auto S0 = static_cast<std::uint32_t>(first);
+    if (latest_face(S0) == E) {  // apparent: E is the square's latest face
+      emit(r, static_cast<std::uint32_t>(first >> 32), 1, p1);
+      return;
+    }
+    std::uint32_t v;
+    Src src = owner(first, v);
+    if (src == Src::none) {  // emergent: the pivot is free, the column stays as it is
+      pivots_.insert(S0, pool_.add(E, nullptr));
+      emit(r, static_cast<std::uint32_t>(first >> 32), 1, p1);
+      return;
+    }
+    coboundary(E, col_);
+    for (;;) {
+      const std::uint64_t *ob, *oe;
+      const std::uint64_t* rec = src == Src::record ? pool_.at(v) : nullptr;
+      if (rec && rec[1] != ColumnPool::kCoboundary) {
+        ob = rec + 2;
+        oe = ob + rec[1];
+      } else {
+        coboundary(rec ? static_cast<std::uint32_t>(rec[0]) : v, other_);
+        ob = other_.data();
+        oe = ob + other_.size();
+      }
+      tmp_.clear();
+      std::set_symmetric_difference(col_.begin(), col_.end(), ob, oe, std::back_inserter(tmp_), std::greater<>());
+      col_.swap(tmp_);
+      if (col_.empty()) break;
+      src = owner(col_.back(), v);
+      if (src == Src::none) break;
+    }
+    if (col_.empty()) {
+      const double b = value(order_[r]);
+      if (b > floor_) p1.push_back({b, floor_, L_.unpad(order_[r]), -1, 1, true});
+      return;
+    }
+    const std::uint64_t low = col_.back();
+    pivots_.insert(static_cast<std::uint32_t>(low), pool_.add(E, &col_));
+    emit(r, static_cast<std::uint32_t>(low >> 32), 1, p1);
+  }
+
+  void backward(bool want1, bool want2, std::vector<PersistencePoint>& p1, std::vector<PersistencePoint>& p2) {
+    std::fill(parent_.begin(), parent_.end(), kExterior);
+    std::uint32_t* par = parent_.data();
+    for (std::uint32_t r = n_; r-- > 0;) {
+      if ((r & kPollMask) == 0) common::poll_cancel();
+      if (r >= kAhead) {
+        const std::uint32_t f = order_[r - kAhead];
+        prefetch_block(rk_, f, -1, 1);
+        for (const std::uint32_t d : {0u, s_[1], s_[2]}) {  // the voxel and its 6 face neighbours
+          __builtin_prefetch(par + f + d);
+          __builtin_prefetch(par + f - d);
+        }
+        if (want1) prefetch_bits(positive_, f, -1, 1);
+      }
+      const std::uint32_t p = order_[r];
+      par[p] = p;
+      std::uint32_t root = p;
+      // (a) the squares entering with p, latest (largest id) first: +z, +y, +x, -z, -y, -x.
+      unsigned pos6 = 0;  // bit k: square faces_[k] entered here and is positive
+      for (unsigned k = 0; k < 6; ++k) {
+        const Face& f = faces_[k];
+        const std::uint32_t q = p + f.off;
+        const std::uint32_t rq = rk_[q];
+        if (rq < r) continue;  // q enters later in this sweep: the square enters with q
+        const std::uint32_t R = rq == kSentinel ? kExterior : find_bwd(q);
+        if (R == root) continue;
+        if (want1) {
+          positive_.set(3 * std::uint64_t(p + f.key) + f.axis);
+          pos6 |= 1u << k;
+        }
+        // Elder rule in the complement: the exterior is oldest, then the later voxel.
+        const bool r_older = R == kExterior || (root != kExterior && rk_[R] > rk_[root]);
+        const std::uint32_t young = r_older ? root : R, old = r_older ? R : root;
+        if (want2 && young != p) {  // p itself is the youngest: its own merge is zero-length
+          const double b = value(p), d = value(young);
+          if (b > d && b >= floor_) {
+            if (d >= floor_)
+              p2.push_back({b, d, L_.unpad(p), L_.unpad(young), 2, false});
+            else if (b > floor_)
+              p2.push_back({b, floor_, L_.unpad(p), -1, 2, true});
+          }
+        }
+        par[young] = old;
+        root = old;
+      }
+      if (!want1) continue;
+      // (b) the edges entering with p, latest first.
+      // An edge entering here has its two squares of this cube entering here too: the
+      // earlier (smaller id, larger k) non-positive one is its pivot, and the pair is
+      // apparent (zero-length, nothing to store) when the edge is that square's latest
+      // face, i.e. no edge of the square entering here has a larger id. Bit operations on
+      // the cube alone; the rest take the general path.
+      const std::uint32_t mask = earlier_mask(p, r);
+      unsigned here = 0;  // bit i: edges_[i] enters with p
+      for (unsigned i = 0; i < 12; ++i)
+        if (!(mask & edges_[i].touches)) here |= 1u << i;
+      for (unsigned i = 12; i-- > 0;) {
+        if (!(here >> i & 1)) continue;
+        if (negative_run_.pop()) continue;  // the forward sweep's bits, in reverse
+        const Cell& e = edges_[i];
+        const unsigned k = (pos6 >> e.face[1] & 1) == 0 ? e.face[1] : (pos6 >> e.face[0] & 1) == 0 ? e.face[0] : 6u;
+        if (k < 6) {
+          const unsigned later = here & face_edges_[k] & ~((2u << i) - 1);  // edges of the square above i
+          if (later == 0) continue;  // apparent pair (r, r)
+        }
+        reduce(3 * (p + e.key) + e.axis, r, p1);
+      }
+    }
+  }
+
+  struct Cell {
+    std::uint32_t key;      // vertex key offset from the voxel
+    std::uint32_t axis;
+    std::uint32_t touches;  // neighbour bits
+    unsigned face[2];       // the two squares of the cube (faces_ indices) holding the edge, face[0] < face[1]
+    int d[3];               // the start vertex, relative to the voxel
+  };
+  struct Face {
+    std::uint32_t off;  // the voxel across the square
+    std::uint32_t key;  // square key offset (0 or the stride)
+    std::uint32_t axis;
+  };
+  struct Neighbour {
+    std::uint32_t off;
+    std::uint32_t bit;
+  };
+
+  void make_tables() {
+    auto nb_off = [&](int ox, int oy, int oz) {
+      return static_cast<std::uint32_t>(static_cast<std::int64_t>(ox) + L_.W * oy + L_.WH * oz);
+    };
+    for (int o = 0, k = 0; o < 27; ++o) {
+      const int ox = o % 3 - 1, oy = (o / 3) % 3 - 1, oz = o / 9 - 1;
+      const int nz = (ox != 0) + (oy != 0) + (oz != 0);
+      if (nz == 0 || nz == 3) continue;
+      nb18_[static_cast<std::size_t>(k++)] = {nb_off(ox, oy, oz), 1u << o};
+    }
+    // The 12 edges of the voxel's cube: along axis a from vertex (x + d_x, y + d_y, z + d_z)
+    // with d_a = 0 and d_b, d_c in {0, 1}; it touches the voxels (own + {0, d'} per axis)
+    // with d' = d - 1 (the voxel's own coordinate or the one below).
+    for (unsigned a = 0; a < 3; ++a)
+      for (int db = 0; db < 2; ++db)
+        for (int dc = 0; dc < 2; ++dc) {
+          int d[3] = {0, 0, 0};
+          const unsigned b = a == 0 ? 1 : 0, c = a == 2 ? 1 : 2;
+          d[b] = db;
+          d[c] = dc;
+          const std::uint32_t keyoff = nb_off(d[0], d[1], d[2]);
+          std::uint32_t touches = 0;
+          // The edge's voxels: coordinate along a is the voxel's; along b: d_b - 1 or d_b
+          // relative to the voxel (i.e. {-1, 0} if d_b = 0, {0, 1} if d_b = 1).
+          for (int o = 0; o < 27; ++o) {
+            const int od[3] = {o % 3 - 1, (o / 3) % 3 - 1, o / 9 - 1};
+            if (o == 13 || od[a] != 0) continue;
+            const bool in_b = od[b] == 0 || od[b] == (d[b] == 1 ? 1 : -1);
+            const bool in_c = od[c] == 0 || od[c] == (d[c] == 1 ? 1 : -1);
+            if (in_b && in_c) touches |= 1u << o;
+          }
+          edges_.push_back({keyoff, a, touches, {0, 0}, {d[0], d[1], d[2]}});
+        }
+    // Ascending id 3 * (p + key) + axis (the same for every voxel).
+    std::sort(edges_.begin(), edges_.end(), [](const Cell& x, const Cell& y) {
+      return 3 * std::uint64_t(x.key) + x.axis < 3 * std::uint64_t(y.key) + y.axis;
+    });
+    // Squares around the voxel, descending id: across +z, +y, +x (key = the neighbour),
+    // then -z, -y, -x (key = the voxel).
+    faces_[0] = {s_[2], s_[2], 2};
+    faces_[1] = {s_[1], s_[1], 1};
+    faces_[2] = {s_[0], s_[0], 0};
+    faces_[3] = {static_cast<std::uint32_t>(-static_cast<std::int64_t>(s_[2])), 0, 2};
+    faces_[4] = {static_cast<std::uint32_t>(-static_cast<std::int64_t>(s_[1])), 0, 1};
+    faces_[5] = {static_cast<std::uint32_t>(-static_cast<std::int64_t>(s_[0])), 0, 0};
+    // Edge i lies in the cube's square normal to c (c != its axis) on the side d[c].
+    for (unsigned i = 0; i < 12; ++i) {
+      Cell& e = edges_[i];
+      unsigned m = 0;
+      for (unsigned k = 0; k < 6; ++k) {
+        const unsigned c = faces_[k].axis;
+        if (c == e.axis || e.d[c] != (k < 3 ? 1 : 0)) continue;
+        e.face[m++] = k;
+        face_edges_[k] |= 1u << i;
+      }
+    }
+  }
+
+  const T* data_;
+  const PaddedLayout& L_;
+  double floor_;
+  std::uint32_t s_[3];
+  std::vector<std::uint32_t> order_, rank_, parent_;
+  const std::uint32_t* rk_ = nullptr;
+  std::uint32_t n_ = 0;
+  Bits negative_{0}, positive_{0};
+  BitRun negative_run_;
+  PivotTable pivots_;  // square id -> pool record of the column with that pivot
+  ColumnPool pool_;
+  std::vector<std::uint64_t> col_, other_, tmp_;
+  std::array<Neighbour, 18> nb18_{};
+  std::vector<Cell> edges_;
+  std::array<Face, 6> faces_{};
+  std::array<unsigned, 6> face_edges_{};  // bit i: edges_[i] is a face of faces_[k]
+};
+
+}  // namespace
+
+template <class T>
+void cubical_3d_top(const T* data, std::int64_t nx, std::int64_t ny, std::int64_t nz, bool want0, bool want1,
+                    bool want2, double floor, std::vector<PersistencePoint>& p0, std::vector<PersistencePoint>& p1,
+                    std::vector<PersistencePoint>& p2) {
+  const PaddedLayout L(nx, ny, nz);
+  // Ranks and union-find links are 31-bit, cell ids 3 * padded index: 32-bit.
+  if (3 * L.size >= static_cast<std::int64_t>(kSentinel))
+    throw std::invalid_argument("3D grid too large (more than 1.4e9 padded voxels)");
+  TopEngine<T> eng(data, L, floor);
+  eng.run(want0, want1, want2, p0, p1, p2);
+}
+
+#define FORCESCAPE_INSTANTIATE(T)                                                                          \
+  template void cubical_3d_top<T>(const T*, std::int64_t, std::int64_t, std::int64_t, bool, bool, bool, \
+                                  double, std::vector<PersistencePoint>&, std::vector<PersistencePoint>&, \
+                                  std::vector<PersistencePoint>&);
+FORCESCAPE_INSTANTIATE(std::uint8_t)
+FORCESCAPE_INSTANTIATE(std::uint16_t)
+FORCESCAPE_INSTANTIATE(float)
+FORCESCAPE_INSTANTIATE(double)
+#undef FORCESCAPE_INSTANTIATE
+
+}  // namespace forcescape::topology::detail
