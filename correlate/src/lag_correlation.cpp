@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "forcescape/common/cancel.hpp"
 #include "forcescape/correlate/fft.hpp"
 #include "forcescape/correlate/normal_quantile.hpp"
 #include "forcescape/io/error.hpp"
@@ -138,7 +139,10 @@ LagCorrelation lag_correlation(std::span<const double> x, std::span<const double
   std::vector<double> sums, pairs;
   if (out.method_used == CorrelationMethod::direct) {
     sums.resize(static_cast<std::size_t>(2 * K + 1));
-    for (std::ptrdiff_t k = -K; k <= K; ++k) sums[static_cast<std::size_t>(k + K)] = lagged_dot(cx.v, cy.v, k);
+    for (std::ptrdiff_t k = -K; k <= K; ++k) {
+      if ((k & 63) == 0) common::poll_cancel();  // 64 lagged dot products between polls
+      sums[static_cast<std::size_t>(k + K)] = lagged_dot(cx.v, cy.v, k);
+    }
     if (gaps) {
       const std::vector<double> ones(n, 1.0);
       const auto& mx = cx.mask.empty() ? ones : cx.mask;

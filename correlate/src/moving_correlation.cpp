@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "forcescape/common/cancel.hpp"
 #include "forcescape/io/error.hpp"
 
 namespace forcescape::correlate {
@@ -51,6 +52,7 @@ std::vector<WindowCorrelation> moving_correlation(std::span<const double> x,
   const auto w = static_cast<std::ptrdiff_t>(o.window);
   std::vector<WindowCorrelation> out;
   for (std::size_t c = o.first_center; c < x.size(); c += o.step) {
+    common::poll_cancel();  // one window between polls
     WindowCorrelation wc;
     wc.center = c;
     wc.begin = static_cast<std::ptrdiff_t>(c) - w / 2;

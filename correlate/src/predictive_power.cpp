@@ -7,6 +7,7 @@
 #include <random>
 #include <string>
 
+#include "forcescape/common/cancel.hpp"
 #include "forcescape/correlate/normal_quantile.hpp"
 #include "forcescape/io/error.hpp"
 
@@ -114,6 +115,7 @@ SlipPrediction slip_predictive_power(std::span<const double> measure,
   std::vector<double> aucs, bs;
   std::vector<std::uint8_t> bl;
   for (std::size_t r = 0; r < o.bootstrap; ++r) {
+    common::poll_cancel();  // one bootstrap replicate between polls
     bs.clear();
     bl.clear();
     for (std::size_t b = 0; b < nblocks; ++b) {

@@ -7,6 +7,7 @@
 #include <random>
 #include <string>
 
+#include "forcescape/common/cancel.hpp"
 #include "forcescape/correlate/fft.hpp"
 #include "forcescape/io/error.hpp"
 
@@ -94,6 +95,7 @@ SurrogateTest surrogate_test(std::span<const double> x, std::span<const double> 
   std::vector<double> peaks(opt.count);
   std::size_t exceed = 0;
   for (std::size_t i = 0; i < opt.count; ++i) {
+    common::poll_cancel();  // one surrogate's correlation between polls
     const std::uint64_t seed = opt.seed + i;
     const std::vector<double> s = opt.kind == SurrogateKind::phase
                                       ? phase_randomised_surrogate(y, seed)

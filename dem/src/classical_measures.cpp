@@ -8,6 +8,7 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "forcescape/common/cancel.hpp"
 #include "forcescape/topology/measures.hpp"
 
 namespace forcescape::dem {
@@ -206,7 +207,9 @@ double percolation_threshold(const ContactNetwork& net, int axis, double band,
   }
   UnionFind uf(net.particles.size(), std::move(f));
   const double L = net.box.length(axis);
+  std::size_t polled = 0;
   for (const auto& [w, e] : edges_desc) {
+    if ((++polled & 65535u) == 0) common::poll_cancel();
     const Vec3 raw = net.particles[static_cast<std::size_t>(e.first)].x -
                      net.particles[static_cast<std::size_t>(e.second)].x;
     if (net.box.periodic[axis] && std::fabs(raw[axis]) > 0.5 * L) continue;

@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "forcescape/common/cancel.hpp"
+
 #if defined(FORCESCAPE_HAVE_CGAL)
 #include <CGAL/Fuzzy_sphere.h>
 #include <CGAL/Kd_tree.h>
@@ -66,6 +68,7 @@ void neighbour_pairs(const ContactNetwork& net, double rmax, double skin, Emit&&
   std::vector<Entry> found;
   std::vector<std::size_t> seen(n, static_cast<std::size_t>(-1));
   for (std::size_t i = 0; i < n; ++i) {
+    if ((i & 1023) == 1023) common::poll_cancel();  // 1024 kd-tree searches between polls
     const Particle& p = net.particles[i];
     found.clear();
     tree.search(std::back_inserter(found), Sphere(Point(p.x.x, p.x.y, p.x.z), p.radius + rmax + skin, 0.0));
@@ -79,8 +82,10 @@ void neighbour_pairs(const ContactNetwork& net, double rmax, double skin, Emit&&
 #else
   // Without CGAL: all pairs (small systems only).
   (void)reach;
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i = 0; i < n; ++i) {
+    if ((i & 255) == 255) common::poll_cancel();
     for (std::size_t j = i + 1; j < n; ++j) emit(i, j);
+  }
 #endif
 }
 

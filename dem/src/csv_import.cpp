@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 
+#include "forcescape/common/cancel.hpp"
 #include "forcescape/io/csv.hpp"
 #include "forcescape/io/error.hpp"
 #include "line_source.hpp"
@@ -53,6 +54,7 @@ class CsvFrameReader {
     f.values.clear();
     const std::int64_t ts = f.timestep;
     while (have_pending_ && (frame_col_ < 0 || frame_of(row_) == ts)) {
+      if ((f.rows & 4095) == 4095) common::poll_cancel();  // ~0.2-0.5 ms of rows between polls
       f.values.insert(f.values.end(), row_.begin(), row_.end());
       ++f.rows;
       have_pending_ = read_row();

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <string>
 
+#include "forcescape/common/cancel.hpp"
 #include "forcescape/io/budget.hpp"
 #include "forcescape/io/error.hpp"
 #include "line_source.hpp"
@@ -165,6 +166,7 @@ bool DumpReader::next(DumpFrame& f) {
   if (f.values.size() < cap_hint * nc) f.values.resize(cap_hint * nc);
   const double frame_budget = static_cast<double>(io::memory_budget());
   for (std::int64_t r = 0; r < declared; ++r) {
+    if ((r & 4095) == 4095) common::poll_cancel();  // ~0.2-0.5 ms of rows between polls
     if (!src_->next(line))
       throw fail_ts("truncated frame: " + std::to_string(declared) + " rows declared, " +
                     std::to_string(r) + " present");

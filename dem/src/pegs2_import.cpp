@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 
+#include "forcescape/common/cancel.hpp"
 #include "forcescape/io/csv.hpp"
 #include "forcescape/io/error.hpp"
 
@@ -21,6 +22,7 @@ void for_rows(const std::string& path, std::size_t ncols, F&& f) {
   std::size_t pos = 0;
   std::int64_t line_no = 0;
   while (pos < text.size()) {
+    if ((line_no & 4095) == 4095) common::poll_cancel();  // ~0.2-0.5 ms of lines between polls
     std::size_t e = text.find('\n', pos);
     if (e == std::string::npos) e = text.size();
     std::string_view line(text.data() + pos, e - pos);

@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "common.hpp"
+#include "interruptible.hpp"
 #include "forcescape/correlate/epoch_average.hpp"
 #include "forcescape/correlate/lag_correlation.hpp"
 #include "forcescape/correlate/moving_correlation.hpp"
@@ -49,11 +50,8 @@ py::dict xcorr(py::object x, py::object y, std::ptrdiff_t max_lag, const std::st
   else if (nan == "skip") o.nan = cr::NanPolicy::skip;
   else throw py::value_error("nan must be 'refuse' or 'skip', got '" + nan + "'");
   if (!(level > 0 && level < 1)) throw py::value_error("level must be in (0, 1)");
-  cr::LagCorrelation c;
-  {
-    py::gil_scoped_release release;
-    c = cr::lag_correlation(xs, ys, o);
-  }
+  auto data = std::make_shared<std::pair<std::vector<double>, std::vector<double>>>(std::move(xs), std::move(ys));
+  cr::LagCorrelation c = cancellable([data, o] { return cr::lag_correlation(data->first, data->second, o); });
   std::vector<std::int64_t> lags(c.r.size());
   for (std::size_t i = 0; i < lags.size(); ++i) lags[i] = c.lag(i);
   auto peak = cr::correlation_peak(c);
@@ -76,11 +74,8 @@ py::dict xcorr(py::object x, py::object y, std::ptrdiff_t max_lag, const std::st
     so.block = block;
     so.seed = seed;
     so.level = level;
-    cr::SurrogateTest t;
-    {
-      py::gil_scoped_release release;
-      t = cr::surrogate_test(xs, ys, o, so);
-    }
+    const cr::SurrogateTest t =
+        cancellable([data, o, so] { return cr::surrogate_test(data->first, data->second, o, so); });
     out["surrogate_p"] = t.p_value;
     out["surrogate_band"] = t.band;
     out["surrogates"] = t.count;
@@ -192,11 +187,10 @@ py::dict predict(py::object measure, py::object starts, py::object ends, std::si
   auto ev = spans(starts, ends);
   if (horizon < 1) throw py::value_error("horizon must be >= 1 sample");
   if (!(level > 0 && level < 1)) throw py::value_error("level must be in (0, 1)");
-  cr::SlipPrediction p;
-  {
-    py::gil_scoped_release release;
-    p = cr::slip_predictive_power(m, ev, {horizon, level, bootstrap, block, seed});
-  }
+  auto in = std::make_shared<std::pair<std::vector<double>, std::vector<cr::EventSpan>>>(std::move(m), std::move(ev));
+  const cr::SlipPrediction p = cancellable([in, horizon, level, bootstrap, block, seed] {
+    return cr::slip_predictive_power(in->first, in->second, {horizon, level, bootstrap, block, seed});
+  });
   py::dict out = roc_dict(p.roc);
   out["boot_low"] = p.boot_low;
   out["boot_high"] = p.boot_high;

@@ -354,14 +354,13 @@ topology::WassersteinOptions wopts(double q, double rel_error, bool essentials_s
 
 py::tuple wasserstein_points(py::array ab, py::array ad, py::object ae, py::array bb, py::array bd,
                              py::object be, double q, double rel_error, bool ess) {
-  auto pa = points_of(ab, ad, ae), pb = points_of(bb, bd, be);
+  auto pa = std::make_shared<std::vector<topology::PersistencePoint>>(points_of(ab, ad, ae));
+  auto pb = std::make_shared<std::vector<topology::PersistencePoint>>(points_of(bb, bd, be));
   auto o = wopts(q, rel_error, ess);
-  topology::DistanceResult r;
-  {
-    py::gil_scoped_release release;
-    r = topology::wasserstein(std::span<const topology::PersistencePoint>(pa),
-                              std::span<const topology::PersistencePoint>(pb), o);
-  }
+  const topology::DistanceResult r = cancellable([pa, pb, o] {
+    return topology::wasserstein(std::span<const topology::PersistencePoint>(*pa),
+                                 std::span<const topology::PersistencePoint>(*pb), o);
+  });
   return py::make_tuple(r.value, r.lower, r.upper);
 }
 
@@ -379,32 +378,26 @@ std::vector<Diagram> diagrams_of(py::list frames) {
 py::array_t<double> series(py::list frames, int dim, int stride, double q, double rel_error, bool ess,
                            py::object particles) {
   if (stride < 1) throw py::value_error("stride must be >= 1");
-  auto ds = diagrams_of(frames);
+  auto ds = std::make_shared<std::vector<Diagram>>(diagrams_of(frames));
   topology::SeriesOptions o{dim, stride, wopts(q, rel_error, ess)};
-  std::vector<double> parts;
+  auto parts = std::make_shared<std::vector<double>>();
   if (!particles.is_none()) {
     DoubleArray p(particles.cast<py::array>());
-    parts.assign(p.data(), p.data() + p.size());
-    if (parts.size() != ds.size()) throw py::value_error("particles needs one count per frame");
+    parts->assign(p.data(), p.data() + p.size());
+    if (parts->size() != ds->size()) throw py::value_error("particles needs one count per frame");
   }
-  std::vector<topology::DistanceResult> r;
-  {
-    py::gil_scoped_release release;
-    r = topology::distance_series(ds, o, parts);
-  }
+  const std::vector<topology::DistanceResult> r =
+      cancellable([ds, o, parts] { return topology::distance_series(*ds, o, *parts); });
   std::vector<double> v(r.size());
   for (std::size_t i = 0; i < r.size(); ++i) v[i] = r[i].value;
   return to_numpy(std::move(v));
 }
 
 py::array_t<double> matrix(py::list frames, int dim, double q, double rel_error, bool ess, unsigned threads) {
-  auto ds = diagrams_of(frames);
+  auto ds = std::make_shared<std::vector<Diagram>>(diagrams_of(frames));
   auto o = wopts(q, rel_error, ess);
-  topology::DistanceMatrix m;
-  {
-    py::gil_scoped_release release;
-    m = topology::distance_matrix(ds, dim, o, {}, threads);
-  }
+  const topology::DistanceMatrix m =
+      cancellable([ds, dim, o, threads] { return topology::distance_matrix(*ds, dim, o, {}, threads); });
   py::array_t<double> out({static_cast<py::ssize_t>(m.n), static_cast<py::ssize_t>(m.n)});
   double* p = out.mutable_data();
   for (std::size_t i = 0; i < m.n * m.n; ++i) p[i] = m.values[i].value;
@@ -475,6 +468,15 @@ void bind_topology(py::module_& m) {
   m.def("distance_series", &series);
   m.def("distance_matrix", &matrix);
   m.def("exact_lifespan_sum", &exact_lifespan_sum);
+  // For the tests of cancellation: stopped and abandoned computations so far, and how many
+  // abandoned ones still run.
+  m.def("cancel_stats", [] {
+    py::dict d;
+    d["cancelled"] = cancel_stats().cancelled.load();
+    d["abandoned"] = cancel_stats().abandoned.load();
+    d["running_abandoned"] = running_orphans();
+    return d;
+  });
 }
 
 }  // namespace forcescape::python

@@ -125,9 +125,14 @@ def test_out_of_memory_is_memory_error():
     # in a child process (the limit must not hurt the test runner).
     import subprocess
     import sys
+    # The limit: what the process maps once the array exists, plus 160 MB (the complex of
+    # 200^3 voxels needs more than that whatever the engine's layout; a fixed limit broke
+    # when an engine got leaner).
     code = ("import resource, numpy as np, forcescape as fs\n"
             "a = np.random.default_rng(0).integers(0, 255, (200, 200, 200), dtype=np.uint8)\n"
-            "resource.setrlimit(resource.RLIMIT_AS, (700 << 20, 700 << 20))\n"
+            "fs.cubical_persistence(a[:8, :8, :8], dims=(0, 1, 2), threads=1)\n"  # worker started
+            "vm = [int(l.split()[1]) for l in open('/proc/self/status') if l.startswith('VmSize')][0] << 10\n"
+            "resource.setrlimit(resource.RLIMIT_AS, (vm + (160 << 20), vm + (160 << 20)))\n"
             "try:\n"
             "    fs.cubical_persistence(a, dims=(0, 1, 2), threads=1)\n"
             "except MemoryError as e:\n"

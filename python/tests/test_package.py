@@ -119,8 +119,9 @@ def test_two_threads_compute_at_once():
 
 
 def test_ctrl_c_stops_a_long_computation_within_a_second():
-    """SIGINT during a multi-second 3D computation: KeyboardInterrupt within a second; the
-    abandoned computation finishes in the background and the next call works."""
+    """SIGINT during a multi-second 3D computation: KeyboardInterrupt within a second and the
+    next call works, also in a forked child. (That the computation really stops, with its
+    threads, is test_cancel.py's.)"""
     import signal
     import subprocess
     import sys

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "forcescape/common/cancel.hpp"
+
 namespace forcescape::topology {
 
 namespace {
@@ -31,7 +33,9 @@ double attribute(const std::vector<const PersistencePoint*>& a_pts,
       unlocated += share;
     }
   };
+  std::size_t k = 0;
   for (const auto& pr : m.pairs) {
+    if ((++k & 65535u) == 0) common::poll_cancel();  // ~0.2-1 ms of pairs between polls
     const bool ha = pr.a >= 0, hb = pr.b >= 0;
     if ((ha && pr.a >= static_cast<std::int64_t>(a_pts.size())) ||
         (hb && pr.b >= static_cast<std::int64_t>(b_pts.size())) || (!ha && !hb) || pr.a < -1 ||

@@ -43,6 +43,7 @@
 #include <string>
 #include <vector>
 
+#include "forcescape/common/cancel.hpp"
 #include "forcescape/common/huge_pages.hpp"
 #include "forcescape/common/out_of_memory.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
@@ -188,7 +189,15 @@ struct Workspace {
   Buf<std::uint64_t> pkey;           // pivot table: triangle key (kNoKey: empty)
   Buf<std::uint32_t> pval;           // pivot table: column's offset in vpool
   Buf<std::uint32_t> plen;           // pivot table: column's length
+  std::uint32_t steps = 0;           // reduction steps, for the cancellation polls
 };
+
+// common::poll_cancel() every 1024 reduction steps (a column addition or a pivot search:
+// about 0.05-1 ms of work between polls). Every buffer is re-initialised by the next
+// call, so a Cancelled unwinding from here leaves nothing behind.
+inline void poll_every_1024(Workspace& ws) {
+  if ((++ws.steps & 1023u) == 0) common::poll_cancel();
+}
 
 Workspace& workspace() {
   thread_local Workspace ws;
@@ -299,6 +308,7 @@ template <class V>
 Rank reduce_column(Workspace& ws, V& col, V& len) {
   auto& work = ws.work;
   while (!work.empty()) {
+    poll_every_1024(ws);
     const Rank low = work.back();
     if (len[low] == 0) {
       col[low] = static_cast<std::uint32_t>(ws.pool.size());
@@ -533,6 +543,7 @@ void dim1_by_cohomology(Workspace& ws, std::size_t n_vert, const Rec* ab, std::s
     return kNoKey;
   };
   for (Rank r = static_cast<Rank>(m); r-- > 0;) {
+    if ((r & 4095u) == 0) common::poll_cancel();
     if (negative[r]) continue;
     if (min_apex[r] != kNone) {  // apparent pair (r, its own triangle): zero persistence
       ws.len1[r] = 1;
@@ -545,6 +556,7 @@ void dim1_by_cohomology(Workspace& ws, std::size_t n_vert, const Rec* ab, std::s
     V.push_back(r);
     ws.len1[r] = 0;  // essential unless a pivot is found
     for (std::uint64_t piv; (piv = pivot()) != kNoKey;) {
+      poll_every_1024(ws);
       const Rank last = static_cast<Rank>(piv / n);
       const std::uint32_t apex = static_cast<std::uint32_t>(piv % n);
       if (apex == min_apex[last]) {  // claimed by the apparent column of edge `last`
@@ -703,6 +715,7 @@ static Diagram flag_persistence_unreported(const WeightedGraph& g, const FlagOpt
     const bool emit = opt.dims.has(0);
     if (emit) death0.assign(m, kNoPoint);
     for (Rank r = 0; r < m; ++r) {
+      if ((r & 65535u) == 0) common::poll_cancel();
       const std::uint32_t a = ra[r], b = rb[r];
       if (birth[a] == kNone) birth[a] = r;
       if (birth[b] == kNone) birth[b] = r;
@@ -796,6 +809,7 @@ static Diagram flag_persistence_unreported(const WeightedGraph& g, const FlagOpt
       return static_cast<std::uint32_t>(std::lower_bound(first, lastp, apex) - ws.tri_apex.begin());
     };
     for (Rank r = 0; r < m; ++r) {
+      if ((r & 1023u) == 0) common::poll_cancel();
       if (want2) ws.tri_start[r] = n_tri;
       const std::uint32_t a = ra[r], b = rb[r];
       const std::uint32_t stamp = r + 1;

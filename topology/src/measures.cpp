@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "forcescape/common/cancel.hpp"
+
 namespace forcescape::topology {
 
 void CompensatedSum::add(double x) {
@@ -51,8 +53,11 @@ double CompensatedSum::value() const {
 
 double total_persistence(const Diagram& d, int dim) {
   CompensatedSum s;
-  for (const auto& p : d.points)
+  std::size_t k = 0;
+  for (const auto& p : d.points) {
+    if ((++k & 65535u) == 0) common::poll_cancel();  // 10^7-point diagrams: ~0.3 ms apart
     if (p.dim == dim) s.add(p.birth - p.death);
+  }
   return s.value();
 }
 
@@ -72,7 +77,9 @@ BandStats by_birth_band(const Diagram& d, int dim, std::span<const double> edges
   std::vector<CompensatedSum> sums(edges.size());
   BandStats out;
   out.count.assign(edges.size(), 0);
+  std::size_t k = 0;
   for (const auto& p : d.points) {
+    if ((++k & 65535u) == 0) common::poll_cancel();
     if (p.dim != dim) continue;
     // Largest i with edges[i] * ref <= birth.
     std::ptrdiff_t band = -1;
