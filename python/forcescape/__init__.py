@@ -12,17 +12,17 @@ from . import _core
 from ._topology import (Diagram, cubical_persistence, flag_persistence, wasserstein,
                         bottleneck, distance_series, distance_matrix)
 from ._core import InputError
-from ._imaging import preprocess, gradient_squared, read_image, read_frames
+from ._imaging import preprocess, gradient_squared, read_image, read_frames, series_images, FrameResult
 from ._correlate import (xcorr, moving_correlation, slip_events, epoch_average, predictive_power,
                          roc_auc, derivative)
-from ._dem import read_dem, dem_persistence
+from ._dem import read_dem, read_dem_csv, read_pegs2, dem_persistence, dem_measures
 from ._store import open_store, run, Store
 
 __version__ = _core.__version__
 
 __all__ = ["Diagram", "cubical_persistence", "flag_persistence", "wasserstein", "bottleneck",
            "distance_series", "distance_matrix", "InputError", "__version__",
-           "preprocess", "gradient_squared", "read_image", "read_frames",
+           "preprocess", "gradient_squared", "read_image", "read_frames", "series_images", "FrameResult",
            "xcorr", "moving_correlation", "slip_events", "epoch_average", "predictive_power",
-           "roc_auc", "derivative", "read_dem", "dem_persistence", "open_store", "run", "Store"]
+           "roc_auc", "derivative", "read_dem", "read_dem_csv", "read_pegs2", "dem_persistence", "dem_measures", "open_store", "run", "Store"]
 

@@ -5,7 +5,7 @@ from . import _core
 from ._files import check_frames, check_readable
 from ._progress import Progress
 
-__all__ = ["preprocess", "gradient_squared", "read_image", "read_frames"]
+__all__ = ["preprocess", "gradient_squared", "read_image", "read_frames", "series_images"]
 
 
 def preprocess(image, threshold=90, rescale="frame", close_radius=2, roi=None, mask=None,
@@ -66,3 +66,94 @@ def read_frames(frames, channel="luminance", names=False, progress=None):
             i += 1
     finally:
         bar.close()
+
+
+class FrameResult:
+    """One frame of series_images: frame (0-based position), file, diagram (the Diagram of
+    the frame's filtration, None with diagrams=False), tp0/tp1 (total persistence,
+    essential classes included), n0/n1 (generator counts), mean_lifespan0/1 (NaN when n is
+    0), w2_0/w2_1 (W2 to the previous frame; None on the first frame or without w2=True),
+    width, height (of the filtration, after ROI and downscale). Dimensions not computed
+    are NaN / None. .row() gives the `forcescape series images` CSV row as a dict."""
+
+    __slots__ = ("frame", "file", "diagram", "tp0", "tp1", "n0", "n1", "mean_lifespan0",
+                 "mean_lifespan1", "w2_0", "w2_1", "width", "height")
+
+    def __init__(self, **kw):
+        for k in self.__slots__:
+            setattr(self, k, kw.get(k))
+
+    def row(self):
+        return {k: getattr(self, k) for k in self.__slots__ if k != "diagram"}
+
+    def __repr__(self):
+        return (f"FrameResult(frame={self.frame}, file={self.file!r}, tp0={self.tp0}, tp1={self.tp1}, "
+                f"n0={self.n0}, n1={self.n1}, {self.width}x{self.height})")
+
+
+def series_images(frames, threshold=90, rescale="frame", rescale_range=None, close_radius=2,
+                  roi=None, mask=None, downscale=1, gradient=False, dims=(0, 1), connectivity=8,
+                  w2=False, channel="luminance", diagrams=True, max_frames=None, progress=None):
+    """The streamed series of a photoelastic sequence, one FrameResult per frame, in frame
+    order, as `forcescape series images` computes its rows (same options and defaults, same
+    numbers): each frame is read, preprocessed (preprocess()), its superlevel cubical
+    persistence computed, and its measures taken; w2=True adds W2 (q = 2, exact) of each
+    dimension to the previous frame. One frame is held at a time (two with w2).
+
+    frames : a folder of numbered frames, a quoted glob, a multi-page TIFF or a video (as
+        read_frames).
+    rescale : "frame" (default), "none", or "global": one range for the whole sequence,
+        `rescale_range=(lo, hi)` or, without it, found by a first pass over the frames (the
+        range after the threshold, over the frames of the first frame's size).
+    gradient : the filtration is G^2 of the processed frame.  diagrams=False drops each
+        frame's Diagram once its measures are taken.  max_frames : only the first N.
+    Errors as read_frames and preprocess (OSError, InputError, ValueError); Ctrl-C stops
+    the computation (KeyboardInterrupt)."""
+    import math
+    from ._topology import cubical_persistence, wasserstein
+    if rescale == "global":
+        if rescale_range is None:
+            lo, hi, size = math.inf, -math.inf, None
+            for k, img in enumerate(read_frames(frames, channel=channel, progress=progress)):
+                if max_frames is not None and k >= max_frames:
+                    break
+                if size is None:
+                    size = img.shape
+                if img.shape != size:
+                    continue
+                _, info = preprocess(img, threshold=threshold, rescale="none", close_radius=0, roi=roi,
+                                     mask=mask, info=True)
+                r = info["range"]
+                if r[0] <= r[1]:
+                    lo, hi = min(lo, r[0]), max(hi, r[1])
+            rescale_range = (lo, hi) if lo <= hi else (0, 0)
+        rescale = tuple(rescale_range)
+    elif rescale_range is not None:
+        raise ValueError("rescale_range is for rescale='global'")
+    dims = tuple(dims)
+    for d in dims:
+        if d not in (0, 1):
+            raise ValueError(f"dims: {d} is not a dimension of an image series (0 and/or 1)")
+    prev = None
+    for k, (name, img) in enumerate(read_frames(frames, channel=channel, names=True, progress=progress)):
+        if max_frames is not None and k >= max_frames:
+            break
+        f = preprocess(img, threshold=threshold, rescale=rescale, close_radius=close_radius, roi=roi,
+                       mask=mask, downscale=downscale, gradient=gradient)
+        dg = cubical_persistence(f, dims=dims, connectivity=connectivity, floor=0.0)
+        res = FrameResult(frame=k, file=name, width=f.shape[1], height=f.shape[0])
+        for d in (0, 1):
+            if d not in dims:
+                setattr(res, f"tp{d}", math.nan)
+                setattr(res, f"mean_lifespan{d}", math.nan)
+                continue
+            n = dg.count(d)
+            tp = dg.total_persistence(d)
+            setattr(res, f"tp{d}", tp)
+            setattr(res, f"n{d}", n)
+            setattr(res, f"mean_lifespan{d}", tp / n if n else math.nan)
+            if w2 and prev is not None:
+                setattr(res, f"w2_{d}", wasserstein(prev, dg, q=2, dim=d))
+        res.diagram = dg if diagrams else None
+        prev = dg if w2 else None
+        yield res

@@ -1,19 +1,55 @@
-// DEM dumps (LAMMPS / LIGGGHTS atom + contact files) as an iterator of frames.
+// DEM frames as an iterator: LAMMPS / LIGGGHTS dump pairs, in-house CSV tables, PeGS2
+// solutions; and the frames' classical, dynamic and slab measures.
+#include <cmath>
+#include <functional>
 #include <memory>
 
 #include "common.hpp"
+#include "interruptible.hpp"
 #include "forcescape/dem/classical_measures.hpp"
 #include "forcescape/dem/column_map.hpp"
+#include "forcescape/dem/csv_import.hpp"
 #include "forcescape/dem/graph_view.hpp"
 #include "forcescape/dem/lammps_import.hpp"
+#include "forcescape/dem/pegs2_import.hpp"
 #include "forcescape/dem/source_options.hpp"
 
 namespace forcescape::python {
 namespace {
 
+// Any of the three sources, one frame at a time. The source object is shared with the
+// reading task (a cancelled read that outlives its call keeps it alive).
 struct Reader {
-  std::unique_ptr<dem::DumpPairReader> r;
+  std::shared_ptr<void> owner;
+  std::function<bool(dem::ContactNetwork&)> next;
+  bool broken = false;  // a read was interrupted: the file position is mid-frame
 };
+
+dem::ImportOptions import_options(const std::string& wall_types, const std::string& wall_ids, int dimension,
+                                  bool skip_unmatched, std::vector<std::string> keep) {
+  dem::ImportOptions o;
+  try {
+    if (!wall_types.empty())
+      for (auto t : dem::parse_id_list(wall_types, "wall_types")) o.walls.types.push_back(static_cast<int>(t));
+    if (!wall_ids.empty()) o.walls.ids = dem::parse_id_list(wall_ids, "wall_ids");
+  } catch (const std::invalid_argument& e) {
+    throw py::value_error(e.what());
+  }
+  if (dimension != 0 && dimension != 2 && dimension != 3)
+    throw py::value_error("dimension must be 0 (from the data), 2 or 3; got " + std::to_string(dimension));
+  o.dimension = dimension;
+  o.skip_unmatched = skip_unmatched;
+  o.keep_columns = std::move(keep);
+  return o;
+}
+
+dem::ColumnMap column_map(const std::string& columns) {
+  try {
+    return dem::ColumnMap::parse(columns);
+  } catch (const std::invalid_argument& e) {
+    throw py::value_error(std::string("columns: ") + e.what());
+  }
+}
 
 py::array_t<double> vec3s(const std::vector<dem::Particle>& ps, dem::Vec3 dem::Particle::*f) {
   py::array_t<double> out({static_cast<py::ssize_t>(ps.size()), py::ssize_t{3}});
@@ -137,38 +173,132 @@ py::dict measures(const dem::ContactNetwork& net, double mu, int rattler_contact
   return d;
 }
 
+py::dict dynamic(const dem::ContactNetwork& t, const dem::ContactNetwork& next, double face_band) {
+  if (!(face_band >= 0) || std::isinf(face_band))
+    throw py::value_error("face_band must be a finite number >= 0 (0: the largest diameter)");
+  dem::DynamicMeasures d;
+  {
+    py::gil_scoped_release release;  // one frame pair: milliseconds, not worth a cancel
+    d = dem::dynamic_measures(t, next, face_band);
+  }
+  py::dict out;
+  out["broken_ratio"] = d.broken_ratio;
+  out["mean_fn_broken"] = d.mean_fn_broken;
+  out["percolation_lr"] = d.percolation_lr;
+  out["percolation_tb"] = d.percolation_tb;
+  return out;
+}
+
+py::dict slabs(const dem::ContactNetwork& net, int axis, int n_slabs) {
+  if (axis < 0 || axis > 2) throw py::value_error("axis must be 0, 1 or 2 (x, y, z); got " + std::to_string(axis));
+  if (axis >= net.dimension)
+    throw py::value_error(std::string("axis ") + "xyz"[axis] + " is not an axis of this " +
+                          std::to_string(net.dimension) + "D frame");
+  if (n_slabs < 1 || n_slabs > 10000)
+    throw py::value_error("n_slabs must be in 1..10000, got " + std::to_string(n_slabs));
+  dem::SlabMeasures s = dem::slab_measures(net, axis, n_slabs);
+  std::vector<std::int64_t> np(s.n_particles.begin(), s.n_particles.end()),
+      nc(s.n_contacts.begin(), s.n_contacts.end());
+  py::dict out;
+  out["n_particles"] = to_numpy(std::move(np));
+  out["n_contacts"] = to_numpy(std::move(nc));
+  out["mean_fn"] = to_numpy(std::move(s.mean_fn));
+  out["coordination"] = to_numpy(std::move(s.coordination));
+  py::list contacts;
+  for (auto& c : s.contacts) {
+    std::vector<std::int64_t> idx(c.begin(), c.end());
+    contacts.append(to_numpy(std::move(idx)));
+  }
+  out["contacts"] = contacts;
+  return out;
+}
+
+// The weighted graph of a subset of contacts (row indices), as graph() gives it.
+py::tuple subgraph(const dem::ContactNetwork& net, py::array rows_in, const std::string& weight) {
+  py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> rows(rows_in);
+  std::vector<std::uint32_t> idx(static_cast<std::size_t>(rows.size()));
+  for (py::ssize_t k = 0; k < rows.size(); ++k) {
+    const std::int64_t r = rows.data()[k];
+    if (r < 0 || r >= static_cast<std::int64_t>(net.contacts.size()))
+      throw py::value_error("contact row " + std::to_string(r) + " is not a row of this frame's " +
+                            std::to_string(net.contacts.size()) + " contacts");
+    idx[static_cast<std::size_t>(k)] = static_cast<std::uint32_t>(r);
+  }
+  topology::WeightedGraph g;
+  try {
+    dem::graph_view(net, dem::weight_from_string(weight), idx, g);
+  } catch (const std::invalid_argument& e) {
+    throw py::value_error(e.what());
+  }
+  std::vector<std::int64_t> u(g.edges.size()), v(g.edges.size());
+  std::vector<double> w(g.edges.size());
+  for (std::size_t i = 0; i < g.edges.size(); ++i) {
+    u[i] = g.edges[i].u;
+    v[i] = g.edges[i].v;
+    w[i] = g.edges[i].weight;
+  }
+  return py::make_tuple(to_numpy(std::move(u)), to_numpy(std::move(v)), to_numpy(std::move(w)));
+}
+
+py::object reader_next(py::object self) {
+  Reader& r = self.cast<Reader&>();
+  if (r.broken)
+    throw py::value_error("this DEM reader was interrupted in the middle of a frame; open the files again");
+  auto net = std::make_shared<dem::ContactNetwork>();
+  auto next = r.next;  // the task owns its copy (and, through it, the source)
+  bool ok;
+  try {
+    ok = cancellable([next, net] { return next(*net); }, self);
+  } catch (py::error_already_set&) {
+    r.broken = true;
+    throw;
+  }
+  if (!ok) return py::none();
+  return py::cast(std::make_unique<dem::ContactNetwork>(std::move(*net)));
+}
+
 }  // namespace
 
 void bind_dem(py::module_& m) {
   py::class_<dem::ContactNetwork>(m, "ContactNetwork")
       .def("as_dict", &frame_dict)
       .def("graph", &graph, py::arg("weight"), py::arg("exclude_walls"), py::arg("cutoff"))
-      .def("measures", &measures);
-  py::class_<Reader>(m, "DumpPairReader")
-      .def(py::init([](const std::string& atoms, const std::string& contacts, const std::string& columns,
-                       const std::string& wall_types, const std::string& wall_ids, int dimension,
-                       bool skip_unmatched, std::vector<std::string> keep) {
-             dem::ImportOptions o;
-             if (!wall_types.empty())
-               for (auto t : dem::parse_id_list(wall_types, "wall_types")) o.walls.types.push_back(static_cast<int>(t));
-             if (!wall_ids.empty()) o.walls.ids = dem::parse_id_list(wall_ids, "wall_ids");
-             o.dimension = dimension;
-             o.skip_unmatched = skip_unmatched;
-             o.keep_columns = std::move(keep);
-             dem::ColumnMap map = contacts.empty() ? dem::ColumnMap{} : dem::ColumnMap::parse(columns);
-             return Reader{std::make_unique<dem::DumpPairReader>(atoms, contacts, map, o)};
-           }))
-      .def("next", [](Reader& r) -> py::object {
-        auto net = std::make_unique<dem::ContactNetwork>();
-        bool ok;
-        {
-          py::gil_scoped_release release;
-          ok = r.r->next(*net);
-        }
-        if (!ok) return py::none();
-        return py::cast(std::move(net));
-      })
-      .def("frames", [](const Reader& r) { return r.r->frames(); });
+      .def("subgraph", &subgraph, py::arg("rows"), py::arg("weight"))
+      .def("measures", &measures)
+      .def("dynamic_measures", &dynamic, py::arg("next"), py::arg("face_band"))
+      .def("slab_measures", &slabs, py::arg("axis"), py::arg("n_slabs"));
+  py::class_<Reader>(m, "DemReader")
+      .def("next", &reader_next);
+  m.def("dump_pair_reader", [](const std::string& atoms, const std::string& contacts, const std::string& columns,
+                               const std::string& wall_types, const std::string& wall_ids, int dimension,
+                               bool skip_unmatched, std::vector<std::string> keep) {
+    auto o = import_options(wall_types, wall_ids, dimension, skip_unmatched, std::move(keep));
+    dem::ColumnMap map = contacts.empty() ? dem::ColumnMap{} : column_map(columns);
+    auto src = std::make_shared<dem::DumpPairReader>(atoms, contacts, map, o);
+    return Reader{src, [src](dem::ContactNetwork& net) { return src->next(net); }};
+  });
+  m.def("csv_pair_reader", [](const std::string& particles, const std::string& contacts, const std::string& columns,
+                              std::vector<std::pair<std::string, std::string>> particle_names,
+                              const std::string& frame_column, const std::string& wall_types,
+                              const std::string& wall_ids, int dimension, bool skip_unmatched,
+                              std::vector<std::string> keep) {
+    dem::CsvOptions co;
+    co.import = import_options(wall_types, wall_ids, dimension, skip_unmatched, std::move(keep));
+    co.particle_names = std::move(particle_names);
+    co.frame_column = frame_column;
+    auto src = std::make_shared<dem::CsvPairReader>(particles, contacts, column_map(columns), co);
+    return Reader{src, [src](dem::ContactNetwork& net) { return src->next(net); }};
+  });
+  m.def("pegs2_reader", [](const std::string& positions, const std::string& adjacency) {
+    auto frames = std::make_shared<std::vector<dem::ContactNetwork>>(
+        cancellable([positions, adjacency] { return dem::read_pegs2(positions, adjacency); }));
+    auto pos = std::make_shared<std::size_t>(0);
+    return Reader{frames, [frames, pos](dem::ContactNetwork& net) {
+                    if (*pos == frames->size()) return false;
+                    net = std::move((*frames)[(*pos)++]);
+                    return true;
+                  }};
+  });
 }
 
 }  // namespace forcescape::python

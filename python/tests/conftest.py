@@ -68,3 +68,51 @@ def real_frame(cv2):
     img = cv2.imread(str(p), cv2.IMREAD_COLOR)
     assert img is not None, p
     return img[:, :, 1].copy()
+
+
+@pytest.fixture(scope="session")
+def cli():
+    """The C++ command line of this build (forcescape-cv: every command), as a function
+    cli(args...) -> CompletedProcess; the oracle the bindings are compared with."""
+    import subprocess
+    build = pathlib.Path(os.environ.get("FORCESCAPE_BUILD_DIR", ROOT / "build"))
+    for name in ("forcescape-cv", "forcescape"):
+        exe = build / "cli" / name
+        if exe.exists():
+            break
+    else:
+        msg = f"the forcescape CLI is not built in {build}/cli"
+        if _required("FORCESCAPE_REQUIRE_ORACLES"):
+            pytest.fail(msg)
+        pytest.skip(msg)
+
+    def run(*args):
+        r = subprocess.run([str(exe)] + [str(a) for a in args], capture_output=True, text=True)
+        assert r.returncode == 0, f"{exe.name} {' '.join(map(str, args))}: exit {r.returncode}: {r.stderr[-500:]}"
+        return r
+    return run
+
+
+def csv_rows(path):
+    """A CLI CSV as dicts of floats (empty field = NaN; text columns kept)."""
+    import csv
+    import math
+    out = []
+    with open(path) as f:
+        for r in csv.DictReader(f):
+            row = {}
+            for k, v in r.items():
+                try:
+                    row[k] = float(v) if v != "" else math.nan
+                except ValueError:
+                    row[k] = v
+            out.append(row)
+    return out
+
+
+def same_number(a, b):
+    """Exact equality, NaN equal to NaN."""
+    import math
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
+    return a == b

@@ -31,6 +31,11 @@ def gudhi_flag(gudhi, u, v, w, max_dim):
     for a, b, x in zip(u.tolist(), v.tolist(), w.tolist()):
         st.insert([a, b], filtration=-x)
     st.expansion(max_dim + 1)
+    # GUDHI leaves out the essential classes of the complex's top dimension (a graph
+    # without triangles reports no loops at all, even with persistence_dim_max=True):
+    # declare one dimension more than asked for.
+    if st.dimension() <= max_dim:
+        st.set_dimension(max_dim + 1)
     st.compute_persistence(persistence_dim_max=True)
     return [(k, p) for k, p in st.persistence() if k <= max_dim]
 
