@@ -119,6 +119,24 @@ env_r = subprocess.run(["bash", "-c", "ulimit -v 2000000; exec \"$@\"", "bash", 
                        env=dict(os.environ, FORCESCAPE_MEMORY_BUDGET="32M"))
 refused(env_r, "diagram image under FORCESCAPE_MEMORY_BUDGET=32M", ["above the memory budget of 32 MB"])
 
+# series images checks each frame's complex before building it: the frame named, not
+# skipped by --skip-bad (a budget is not a bad frame), no row written; dims 0 fits.
+frames = path("board_frames")
+os.makedirs(frames)
+for k in range(2):
+    shutil.copy(board, os.path.join(frames, "f%d.png" % k))
+r = run(["series", "images", frames, "--threshold", "none", "--skip-bad", "--previews", "0",
+         "--memory-budget", "64M", "--out", path("board_series.csv")])
+refused(r, "series images of 2048^2 checkerboards over a 64 MB budget",
+        [os.path.join(frames, "f0.png") + ": frame 0: the cubical complex of 2048 x 2048 pixels with dim 1 needs about",
+         "(estimate)", "above the memory budget of 64 MB", "--memory-budget SIZE"])
+check(not os.path.exists(path("board_series.csv")) or
+      open(path("board_series.csv")).read().count("\n") <= 1, "series images refused: no row written")
+r = run(["series", "images", frames, "--threshold", "none", "--dims", "0", "--previews", "0",
+         "--memory-budget", "256M", "--out", path("board_series0.csv")])
+check(r.returncode == 0 and open(path("board_series0.csv")).read().count("\n") == 3,
+      "series images --dims 0 of the checkerboards fits 256 MB (%s)" % r.stderr[:200])
+
 # A complete graph K_150 with dims 0,1: ~550,000 triangles bound, refused at 16 MB.
 with open(path("k150.csv"), "w") as f:
     f.write("u,v,weight\n")
