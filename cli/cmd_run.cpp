@@ -5,6 +5,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/io/error.hpp"
 #include "forcescape/io/log.hpp"
 #include "forcescape/pipeline/interrupt.hpp"
 #include "forcescape/pipeline/plan.hpp"
@@ -73,15 +74,17 @@ int cmd_run(const Argv& argv) {
                  static_cast<long long>(sum.frames_total), d.store.c_str(), d.store.c_str());
     return 130;
   }
+  // Times for people: 3 significant digits, no float noise (issue 14.6).
+  const auto secs = [](double x) { return io::format_number(x, 3); };
   io::log_info("run: " + std::to_string(sum.frames_computed) + " frames computed, " +
                std::to_string(sum.frames_resumed) + " found in the store, " +
-               io::format_double(sum.seconds) + " s on " + std::to_string(sum.threads) + " threads");
+               secs(sum.seconds) + " s on " + std::to_string(sum.threads) + " threads");
   const auto& st = sum.stage;
-  io::log_info("run: stages (CPU s, summed over threads): read " + io::format_double(st.read) + ", decode " +
-               io::format_double(st.decode) + ", preprocess " + io::format_double(st.preprocess) +
-               ", persistence " + io::format_double(st.persistence) + ", distance " +
-               io::format_double(st.distance) + "; wall: store " + io::format_double(st.store) +
-               ", analysis " + io::format_double(st.analysis) + ", report " + io::format_double(st.report));
+  io::log_info("run: stages (CPU s, summed over threads): read " + secs(st.read) + ", decode " +
+               secs(st.decode) + ", preprocess " + secs(st.preprocess) +
+               ", persistence " + secs(st.persistence) + ", distance " +
+               secs(st.distance) + "; wall: store " + secs(st.store) +
+               ", analysis " + secs(st.analysis) + ", report " + secs(st.report));
   std::printf("store: %s\n", d.store.c_str());
   if (!d.report.empty()) std::printf("report: %s\n", d.report.c_str());
   return 0;

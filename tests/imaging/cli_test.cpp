@@ -2,6 +2,8 @@
 // (docs/cli.md, "The command contract"): outputs, headers, exit codes and one-line errors.
 #include <gtest/gtest.h>
 
+#include <regex>
+
 #include "forcescape/imaging/image_io.hpp"
 #include "forcescape/imaging/preprocess.hpp"
 #include "test_support.hpp"
@@ -177,6 +179,7 @@ cv::Mat scaled_frame(unsigned seed, double max_value) {
 // constant series. preprocess, series images and run.
 TEST(CliWarnings, EmptiedAndConstantFramesSaidOncePerRun) {
   auto dir = scratch_dir("warn");
+  std::string line;
   cv::imwrite((dir / "under.png").string(), scaled_frame(1, 82));
   std::string err;
   ASSERT_EQ(run_stderr(kExe + " preprocess " + q(dir / "under.png") + " " + q(dir / "o.png"), &err), 0) << err;
@@ -215,6 +218,11 @@ TEST(CliWarnings, EmptiedAndConstantFramesSaidOncePerRun) {
                                   << "\"\n[frames]\nsource = \"" << (dir / "series").string()
                                   << "\"\nrate = 10\n[compute]\ndims = [0]\n";
   ASSERT_EQ(run_stderr(kExe + " run " + q(dir / "run.toml"), &err), 0) << err;
+  // its summary lines: times at 3 digits, no float noise (were 0.00010085000000000066 s)
+  for (std::istringstream in(err); std::getline(in, line);)
+    if (line.find("forcescape: run: ") == 0) {
+      EXPECT_FALSE(std::regex_search(line, std::regex("[0-9]\\.?[0-9]{7,}"))) << line;
+    }
   EXPECT_EQ(warnings_in(err), std::vector<std::string>{
                                   "forcescape: warning: " + (dir / "series").string() +
                                   ": the threshold 90 keeps no pixel in 3 of 6 frames (their maxima: "
