@@ -77,4 +77,11 @@ if(FORCESCAPE_BUILD_TESTS)
     WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   set_tests_properties(python_pytest PROPERTIES LABELS "python" SKIP_RETURN_CODE 77 TIMEOUT 900
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;FORCESCAPE_SHARED_DATA=${FORCESCAPE_SHARED_DATA};FORCESCAPE_BUILD_DIR=${CMAKE_BINARY_DIR}")
+  # The user's script of issue 18's "Done when": all of Deliver 2 on numpy arrays, checked
+  # against gudhi, ending with the speed against gudhi.CubicalComplex (printed, not asserted).
+  add_test(NAME python_tour
+    COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/tour.py
+            --data ${FORCESCAPE_SHARED_DATA} --out ${CMAKE_BINARY_DIR}/python_tour)
+  set_tests_properties(python_tour PROPERTIES LABELS "python" TIMEOUT 900
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
 endif()
