@@ -425,18 +425,172 @@ TEST(Representatives, Random3DClustersWithTies) {
       }
     }
   }
-  // dims 1 and 2 of 3D grids are refused, one line
+}
+
+// The 3D cubical complex written out: cells keyed ((z * H + y) * W + x) * 3 + axis (an edge
+// along axis, a face normal to axis), present with the voxels `in` (any adjacent voxel for
+// voxels as top cells, all corner voxels for voxels as vertices).
+struct Complex3D {
+  std::int64_t nx, ny, nz, W, H, D;
+  bool top;
+  const std::vector<char>* in = nullptr;
+  std::size_t keys() const { return static_cast<std::size_t>(3 * W * H * D); }
+  std::size_t key(std::int64_t x, std::int64_t y, std::int64_t z, int a) const {
+    return static_cast<std::size_t>(((z * H + y) * W + x) * 3 + a);
+  }
+  bool vox(std::int64_t x, std::int64_t y, std::int64_t z) const {
+    return x >= 0 && y >= 0 && z >= 0 && x < nx && y < ny && z < nz && (*in)[static_cast<std::size_t>(x + nx * (y + ny * z))];
+  }
+  // voxels around a cell with lower corner c spanning the axes in `span` (top cells: the
+  // cell is there if one is; vertices: the cell's corners, all needed)
+  bool cell(std::array<std::int64_t, 3> c, std::array<bool, 3> span) const {
+    for (int a = 0; a < 3; ++a)
+      if (c[a] < 0 || c[a] >= (a == 0 ? W : a == 1 ? H : D) || (span[a] && c[a] + 1 >= (a == 0 ? W : a == 1 ? H : D)))
+        return false;
+    bool any = false, all = true;
+    for (int m = 0; m < 8; ++m) {
+      std::array<std::int64_t, 3> q = c;
+      bool skip = false;
+      for (int a = 0; a < 3; ++a) {
+        const int bit = (m >> a) & 1;
+        if (top) {
+          if (span[a] && bit) skip = true;  // top cells: the voxels touching the cell
+          if (!span[a]) q[a] -= bit;
+        } else {
+          if (!span[a] && bit) skip = true;  // vertices: the cell's corners
+          if (span[a]) q[a] += bit;
+        }
+      }
+      if (skip) continue;
+      const bool v = vox(q[0], q[1], q[2]);
+      any = any || v;
+      all = all && v;
+    }
+    return top ? any : all;
+  }
+  bool edge_in(std::int64_t x, std::int64_t y, std::int64_t z, int a) const {
+    return cell({x, y, z}, {a == 0, a == 1, a == 2});
+  }
+  bool face_in(std::int64_t x, std::int64_t y, std::int64_t z, int a) const {
+    return cell({x, y, z}, {a != 0, a != 1, a != 2});
+  }
+  bool cube_in(std::int64_t x, std::int64_t y, std::int64_t z) const { return cell({x, y, z}, {true, true, true}); }
+  std::array<std::size_t, 4> face_edges(std::int64_t x, std::int64_t y, std::int64_t z, int a) const {
+    const int u = (a + 1) % 3, v = (a + 2) % 3;  // the two axes spanned
+    std::array<std::int64_t, 3> c{x, y, z}, cu = c, cv = c;
+    cu[u] += 1;
+    cv[v] += 1;
+    return {key(c[0], c[1], c[2], u), key(cv[0], cv[1], cv[2], u), key(c[0], c[1], c[2], v), key(cu[0], cu[1], cu[2], v)};
+  }
+  Bits cube_boundary(std::int64_t x, std::int64_t y, std::int64_t z) const {
+    Bits b = zero_bits(keys());
+    for (int a = 0; a < 3; ++a) {
+      std::array<std::int64_t, 3> c{x, y, z};
+      flip(b, key(c[0], c[1], c[2], a));
+      c[a] += 1;
+      flip(b, key(c[0], c[1], c[2], a));
+    }
+    return b;
+  }
+  Span boundaries() const {
+    Span sp;
+    for (std::int64_t z = 0; z < D; ++z)
+      for (std::int64_t y = 0; y < H; ++y)
+        for (std::int64_t x = 0; x < W; ++x)
+          if (cube_in(x, y, z)) sp.add(cube_boundary(x, y, z));
+    return sp;
+  }
+  std::vector<Bits> cycles() const {  // 2-cycles: kernel of the faces' boundary
+    std::vector<Bits> bd(keys(), zero_bits(keys()));
+    std::vector<std::size_t> cols;
+    for (std::int64_t z = 0; z < D; ++z)
+      for (std::int64_t y = 0; y < H; ++y)
+        for (std::int64_t x = 0; x < W; ++x)
+          for (int a = 0; a < 3; ++a) {
+            if (!face_in(x, y, z, a)) continue;
+            const std::size_t f = key(x, y, z, a);
+            for (std::size_t e : face_edges(x, y, z, a)) flip(bd[f], e);
+            cols.push_back(f);
+          }
+    return cycle_basis(bd, cols, keys());
+  }
+};
+
+TEST(Representatives, Random3DVoids) {
+  // dim 2 of 3D grids: the void's boundary squares have boundary zero mod 2, are there at
+  // birth and not all before, are not in Z(before birth) + B(before death), are in B(at death)
+  std::mt19937 rng(2222);
+  int voids = 0, essential = 0;
+  for (int it = 0; it < 200; ++it) {
+    const std::int64_t nx = 4 + rng() % 2, ny = 4 + rng() % 2, nz = 3 + rng() % 3, n = nx * ny * nz;
+    std::vector<std::uint8_t> v(static_cast<std::size_t>(n));
+    for (auto& x : v) x = static_cast<std::uint8_t>(rng() % 3 == 0 ? rng() % 3 : 3 + rng() % 2);
+    CubicalOptions opt;
+    opt.dims = DimSet{0, 2};
+    opt.connectivity = it % 2 ? Connectivity::vertices : Connectivity::top_cells;
+    opt.floor = it % 3 == 0 ? 1.5 : 0;
+    const bool top = opt.connectivity == Connectivity::top_cells;
+    const GridView<std::uint8_t> g{v.data(), nx, ny, nz};
+    const Diagram d = cubical_persistence(g, opt);
+    std::vector<std::size_t> pts;
+    for (std::size_t i = 0; i < d.size(); ++i)
+      if (d.points[i].dim == 2) pts.push_back(i);
+    const auto reps = image_representatives(g, d, opt, pts);
+    auto earlier = [&](std::int64_t p, std::int64_t q) { return v[p] > v[q] || (v[p] == v[q] && p < q); };
+    auto upto = [&](std::int64_t c, bool inclusive) {
+      std::vector<char> in(v.size());
+      for (std::int64_t q = 0; q < n; ++q) in[q] = v[q] >= opt.floor && (c < 0 || earlier(q, c) || (inclusive && q == c));
+      return in;
+    };
+    const std::int64_t W = top ? nx + 1 : nx, H = top ? ny + 1 : ny, D = top ? nz + 1 : nz;
+    for (const auto& r : reps) {
+      const auto& p = d.points[r.point];
+      SCOPED_TRACE("case " + std::to_string(it) + " point " + std::to_string(r.point));
+      ++voids;
+      essential += p.essential;
+      ASSERT_FALSE(r.faces.empty());
+      const auto at_b = upto(p.birth_cell, true), before_b = upto(p.birth_cell, false);
+      const auto before_d = upto(p.essential ? -1 : p.death_cell, false), at_d = upto(p.essential ? -1 : p.death_cell, true);
+      Complex3D cb{nx, ny, nz, W, H, D, top, &at_b}, cbb{nx, ny, nz, W, H, D, top, &before_b};
+      Bits z = zero_bits(cb.keys());
+      std::map<std::size_t, int> deg;
+      bool all_in = true, new_face = false;
+      for (const auto& f : r.faces) {
+        flip(z, cb.key(f.x, f.y, f.z, f.axis));
+        for (std::size_t e : cb.face_edges(f.x, f.y, f.z, f.axis)) ++deg[e];
+        all_in = all_in && cb.face_in(f.x, f.y, f.z, f.axis);
+        new_face = new_face || !cbb.face_in(f.x, f.y, f.z, f.axis);
+      }
+      for (const auto& [e, k] : deg) EXPECT_EQ(k % 2, 0) << "edge key " << e;
+      EXPECT_TRUE(all_in) << "not in the complex at birth";
+      EXPECT_TRUE(new_face) << "all in the complex before birth";
+      Complex3D cd{nx, ny, nz, W, H, D, top, &before_d}, cdd{nx, ny, nz, W, H, D, top, &at_d};
+      Span old = cd.boundaries();
+      for (auto& c : cbb.cycles()) old.add(c);
+      EXPECT_FALSE(old.contains(z)) << "an older class or a boundary before death";
+      if (!p.essential) {
+        EXPECT_TRUE(cdd.boundaries().contains(z)) << "not killed at death";
+      }
+    }
+  }
+  EXPECT_GT(voids, 40);
+  EXPECT_GT(essential, 3);
+  // dim 1 of 3D grids is refused, one line
   std::vector<std::uint8_t> v(27, 5);
   v[13] = 1;
-  const GridView<std::uint8_t> g{v.data(), 3, 3, 3};
+  v[12] = v[14] = 1;
+  std::vector<std::uint8_t> ring(5 * 5 * 1 * 3, 0);
+  for (std::int64_t x = 1; x < 4; ++x)
+    for (std::int64_t y = 1; y < 4; ++y) ring[static_cast<std::size_t>(x + 5 * (y + 5))] = (x == 2 && y == 2) ? 0 : 9;
+  const GridView<std::uint8_t> g{ring.data(), 5, 5, 3};
   CubicalOptions opt;
-  opt.dims = DimSet{0, 1, 2};
+  opt.dims = DimSet{0, 1};
   const Diagram d = cubical_persistence(g, opt);
-  std::vector<std::size_t> hi;
+  std::vector<std::size_t> one;
   for (std::size_t i = 0; i < d.size(); ++i)
-    if (d.points[i].dim > 0) hi.push_back(i);
-  ASSERT_FALSE(hi.empty());
-  EXPECT_THROW(image_representatives(g, d, opt, hi), std::invalid_argument);
+    if (d.points[i].dim == 1) one.push_back(i);
+  ASSERT_FALSE(one.empty());
+  EXPECT_THROW(image_representatives(g, d, opt, one), std::invalid_argument);
 }
 
 // ---- graphs

@@ -6,6 +6,7 @@
 #include "forcescape/topology/representatives.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <iterator>
@@ -46,10 +47,10 @@ class GridReps {
     r.dim = p.dim;
     if (p.dim == 0)
       cluster(i, p, r);
-    else if (p.dim == 1 && nz_ == 1)
+    else if ((p.dim == 1 && nz_ == 1) || (p.dim == 2 && nz_ > 1))
       hole(i, p, r);
-    else if (nz_ > 1)
-      bad(point_name(i, p) + ": representatives of 3D grids are for dim 0 only so far");
+    else if (nz_ > 1 && p.dim == 1)
+      bad(point_name(i, p) + ": representatives of 3D grids are for dims 0 and 2 (not 1) so far");
     else
       bad(point_name(i, p) + ": a 2D grid has no such dimension");
     return r;
@@ -61,9 +62,9 @@ class GridReps {
     const T a = g_.data[p], b = g_.data[q];
     return a > b || (!(a < b) && p < q);
   }
-  bool on_border(std::int64_t p) const {  // 2D only (holes)
-    const std::int64_t x = p % nx_, y = p / nx_;
-    return x == 0 || y == 0 || x == nx_ - 1 || y == ny_ - 1;
+  bool on_border(std::int64_t p) const {
+    const std::int64_t x = p % nx_, y = (p / nx_) % ny_, z = p / (nx_ * ny_);
+    return x == 0 || y == 0 || x == nx_ - 1 || y == ny_ - 1 || (nz_ > 1 && (z == 0 || z == nz_ - 1));
   }
   // The 8 (4) neighbours in 2D, the 26 (6) in 3D: `eight` = every cell sharing a corner,
   // else those sharing a side.
@@ -135,6 +136,12 @@ class GridReps {
     } else {
       h = essential_hole(i, p, later_than_b);
     }
+    if (nz_ > 1) {
+      void_faces(h, r);
+      std::sort(h.begin(), h.end());
+      r.pixels = std::move(h);
+      return;
+    }
     // the 2-cells whose boundaries add up to the cycle: the hole's pixels (pixels as top
     // cells), or the squares with a corner in the hole (pixels as vertices)
     std::vector<std::int64_t> cells;
@@ -172,6 +179,44 @@ class GridReps {
     }
     std::sort(h.begin(), h.end());
     r.pixels = std::move(h);
+  }
+
+  // 3D: the boundary of the void as squares: of its voxels (voxels as top cells), or of
+  // the cubes with a corner in it (voxels as vertices).
+  void void_faces(const std::vector<std::int64_t>& h, ImageRepresentative& r) {
+    std::vector<std::int64_t> cubes;
+    auto xyz = [&](std::int64_t q) { return std::array<std::int64_t, 3>{q % nx_, (q / nx_) % ny_, q / (nx_ * ny_)}; };
+    for (std::int64_t q : h) {
+      const auto [x, y, z] = xyz(q);
+      if (top_) {
+        cubes.push_back(q);
+        continue;
+      }
+      for (std::int64_t cz = z - 1; cz <= z; ++cz)
+        for (std::int64_t cy = y - 1; cy <= y; ++cy)
+          for (std::int64_t cx = x - 1; cx <= x; ++cx) cubes.push_back(cx + nx_ * (cy + ny_ * cz));
+    }
+    std::sort(cubes.begin(), cubes.end());
+    cubes.erase(std::unique(cubes.begin(), cubes.end()), cubes.end());
+    const std::int64_t w = top_ ? nx_ + 1 : nx_, hh = top_ ? ny_ + 1 : ny_;
+    auto key = [&](std::int64_t x, std::int64_t y, std::int64_t z, int axis) { return ((z * hh + y) * w + x) * 3 + axis; };
+    std::vector<std::int64_t> keys;
+    keys.reserve(cubes.size() * 6);
+    for (std::int64_t c : cubes) {
+      const auto [x, y, z] = xyz(c);
+      keys.insert(keys.end(), {key(x, y, z, 0), key(x + 1, y, z, 0), key(x, y, z, 1), key(x, y + 1, z, 1),
+                               key(x, y, z, 2), key(x, y, z + 1, 2)});
+    }
+    std::sort(keys.begin(), keys.end());
+    for (std::size_t k = 0; k < keys.size();) {
+      std::size_t e = k;
+      while (e < keys.size() && keys[e] == keys[k]) ++e;
+      if ((e - k) % 2 == 1) {
+        const std::int64_t c = keys[k] / 3;
+        r.faces.push_back(GridFace{c % w, (c / w) % hh, c / (w * hh), static_cast<int>(keys[k] % 3)});
+      }
+      k = e;
+    }
   }
 
   // An essential hole has no death pixel: the holes split off at the birth pixel are the
@@ -214,7 +259,7 @@ class GridReps {
     std::size_t rank = 0;
     for (std::size_t j = 0; j < i; ++j) {
       const auto& o = d_.points[j];
-      rank += (o.dim == 1 && o.essential && o.birth_cell == b);
+      rank += (o.dim == p.dim && o.essential && o.birth_cell == b);
     }
     if (rank >= ess.size())
       bad(point_name(i, p) + ": no hole closed at its birth pixel outlives the floor: the diagram is not this grid's");

@@ -23,7 +23,7 @@
 // reduction, and where a different but equally valid representative may come out).
 //
 // Throws std::invalid_argument (one line) for a request that cannot be served: a point
-// index out of range, a dimension with no representatives here (3D dims 1, 2; graph dim 2),
+// index out of range, a dimension with no representatives here (3D dim 1, graph dim 2),
 // a diagram that does not belong to the input (cell kind, shape, a cell out of range or
 // not where the input says the class is born or dies).
 #pragma once
@@ -48,11 +48,20 @@ struct GridEdge {
   friend bool operator==(const GridEdge&, const GridEdge&) = default;
 };
 
+// A square of the 3D cubical complex, normal to `axis` (0 x, 1 y, 2 z), with lower corner
+// (x, y, z); coordinates as for GridEdge (voxel corners or voxel centres).
+struct GridFace {
+  std::int64_t x = 0, y = 0, z = 0;
+  int axis = 0;
+  friend bool operator==(const GridFace&, const GridFace&) = default;
+};
+
 struct ImageRepresentative {
   std::size_t point = 0;              // index into Diagram::points
   int dim = 0;
-  std::vector<std::int64_t> pixels;   // dim 0: the cluster (dim 1: the hole), linear index, ascending
-  std::vector<GridEdge> edges;        // dim 1: the cycle, by (y, x, axis); empty for dim 0
+  std::vector<std::int64_t> pixels;   // dim 0: the cluster (top dim: the hole/void), linear index, ascending
+  std::vector<GridEdge> edges;        // 2D dim 1: the cycle, by (y, x, axis); empty otherwise
+  std::vector<GridFace> faces;        // 3D dim 2: the void's boundary, by (z, y, x, axis)
 };
 
 struct GraphRepresentative {
@@ -67,8 +76,8 @@ struct GraphRepresentative {
 std::vector<std::size_t> most_persistent(const Diagram& d, int dim, std::size_t k);
 
 // `d` must be the diagram of `grid` with `opt` (its connectivity and floor). 2D grids:
-// dims 0 and 1; 3D grids: dim 0 (the cluster, 26- or 6-connected; pixels = voxels,
-// linear index x + nx * (y + ny * z)).
+// dims 0 and 1; 3D grids: dims 0 (the cluster, 26- or 6-connected; pixels = voxels,
+// linear index x + nx * (y + ny * z)) and 2 (the void's boundary squares; `pixels` = the void).
 std::vector<ImageRepresentative> image_representatives(GridView<std::uint8_t> grid, const Diagram& d,
                                                        const CubicalOptions& opt,
                                                        const std::vector<std::size_t>& points);
