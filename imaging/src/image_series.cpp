@@ -83,8 +83,8 @@ double process_cpu_seconds() {
 // One encoding for every path (raw frames: the processed frame is the frame as read).
 void write_preview(const std::vector<std::string>& paths, const GreyImage& img) {
   if (paths.empty()) return;
-  const std::string& path = paths.front();
 #ifdef FORCESCAPE_HAVE_LIBDEFLATE
+  const std::string& path = paths.front();
   if ((img.bits == 8 || img.bits == 16) && !img.empty() &&
       (img.bits == 8 ? img.u8.size() : img.u16.size()) == static_cast<std::size_t>(img.size())) {
     const std::size_t w = static_cast<std::size_t>(img.width), h = static_cast<std::size_t>(img.height);
