@@ -7,6 +7,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "forcescape/common/cancel.hpp"
+
 namespace forcescape::correlate {
 
 std::size_t next_power_of_two(std::size_t n) {
@@ -45,7 +47,10 @@ Complex unit_root(std::size_t k, std::size_t n) {
 Fft::Fft(std::size_t n) : n_(n) {
   if (n == 0 || (n & (n - 1)) != 0) throw std::invalid_argument("Fft: size must be a power of two");
   twiddle_.resize(n / 2 > 0 ? n / 2 : 1);
-  for (std::size_t k = 0; k < n / 2; ++k) twiddle_[k] = unit_root(k, n);
+  for (std::size_t k = 0; k < n / 2; ++k) {
+    if ((k & 4095) == 4095) common::poll_cancel();  // 4096 roots (sin, cos) between polls
+    twiddle_[k] = unit_root(k, n);
+  }
   bitrev_.resize(n);
   std::size_t bits = 0;
   while ((std::size_t{1} << bits) < n) ++bits;
@@ -73,6 +78,7 @@ void Fft::transform(std::span<Complex> a, bool inv) const {
   const double* w = reinterpret_cast<const double*>(twiddle_.data());
   const double sign = inv ? -1.0 : 1.0;
   for (std::size_t len = 2; len <= n_; len <<= 1) {
+    if (n_ >= 4096) common::poll_cancel();  // one butterfly stage (n / 2 of them) between polls
     const std::size_t half = len / 2, stride = n_ / len;
     for (std::size_t start = 0; start < n_; start += len) {
       for (std::size_t j = 0; j < half; ++j) {
