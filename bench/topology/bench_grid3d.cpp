@@ -365,9 +365,34 @@ int check_cr(const std::string& kind, std::int64_t n, const std::string& file) {
     return 2;
   }
   std::vector<Pt> cr;
+  const bool npy = file.size() > 4 && file.compare(file.size() - 4, 4, ".npy") == 0;
+  if (npy) {
+    // --output x.npy: float64 rows (dim, birth, death, 6 locations), exact values.
+    char magic[10];
+    in.read(magic, 10);
+    const std::size_t hl = static_cast<unsigned char>(magic[8]) | (static_cast<std::size_t>(static_cast<unsigned char>(magic[9])) << 8);
+    std::string header(hl, ' ');
+    in.read(header.data(), static_cast<std::streamsize>(hl));
+    std::size_t rows = 0, cols = 0;
+    const auto sh = header.find("'shape': (");
+    if (!in || std::memcmp(magic, "\x93NUMPY\x01", 7) != 0 || header.find("'<f8'") == std::string::npos ||
+        sh == std::string::npos || std::sscanf(header.c_str() + sh + 10, "%zu, %zu", &rows, &cols) != 2 || cols < 3) {
+      std::fprintf(stderr, "%s: not a float64 (n, k>=3) .npy\n", file.c_str());
+      return 2;
+    }
+    std::vector<double> row(cols);
+    for (std::size_t i = 0; i < rows; ++i) {
+      if (!in.read(reinterpret_cast<char*>(row.data()), static_cast<std::streamsize>(cols * sizeof(double)))) {
+        std::fprintf(stderr, "%s: row %zu: file ends\n", file.c_str(), i);
+        return 2;
+      }
+      const bool essential = !std::isfinite(row[2]) || std::fabs(row[2]) > 1e300;
+      cr.push_back({static_cast<int>(row[0]), -row[1], essential ? 0.0 : -row[2], essential});
+    }
+  }
   std::string line;
   std::size_t lineno = 0;
-  while (std::getline(in, line)) {
+  while (!npy && std::getline(in, line)) {
     ++lineno;
     int dim = 0;
     double b = 0, d = 0;
@@ -375,7 +400,6 @@ int check_cr(const std::string& kind, std::int64_t n, const std::string& file) {
       std::fprintf(stderr, "%s:%zu: not dim,birth,death\n", file.c_str(), lineno);
       return 2;
     }
-    if (b == d) continue;
     const bool essential = !std::isfinite(d) || std::fabs(d) > 1e300;
     cr.push_back({dim, -b, essential ? 0.0 : -d, essential});
   }
@@ -384,8 +408,10 @@ int check_cr(const std::string& kind, std::int64_t n, const std::string& file) {
   for (const auto& p : ours) per_dim[p.dim][0]++;
   for (const auto& p : cr) per_dim[p.dim][1]++;
   for (const auto& [d, c] : per_dim) std::printf("dim %d: forcescape %zu points, CubicalRipser %zu\n", d, c[0], c[1]);
-  // CubicalRipser prints %g-like text (6 digits): compare with that rounding.
-  auto round6 = [](double x) {
+  // CubicalRipser's CSV has 6 significant digits: compare with that rounding (exact
+  // with its .npy output).
+  auto round6 = [npy](double x) {
+    if (npy) return x;
     char b[64];
     std::snprintf(b, sizeof b, "%.6g", x);
     return std::strtod(b, nullptr);
@@ -397,8 +423,9 @@ int check_cr(const std::string& kind, std::int64_t n, const std::string& file) {
   std::sort(ours6.begin(), ours6.end());
   std::sort(cr6.begin(), cr6.end());
   const bool same = ours6 == cr6;
-  std::printf("%s %lld^3: diagrams %s (%zu points, compared at CubicalRipser's 6 printed digits)\n",
-              kind.c_str(), static_cast<long long>(n), same ? "identical" : "DIFFER", ours6.size());
+  std::printf("%s %lld^3: diagrams %s (%zu points, %s)\n", kind.c_str(), static_cast<long long>(n),
+              same ? "identical" : "DIFFER", ours6.size(),
+              npy ? "exact values" : "compared at CubicalRipser's 6 printed digits");
   return same ? 0 : 1;
 }
 #endif
