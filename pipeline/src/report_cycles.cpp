@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
-#include <set>
 #include <sstream>
 #include <vector>
 
@@ -40,15 +39,19 @@ Rows frame_rows(const Store& s, const std::string& g, const std::vector<std::str
   return r;
 }
 
-// The outline of a pixel set: the sides shared with a pixel outside it, as one SVG path.
-std::string outline(const std::vector<std::pair<std::int64_t, std::int64_t>>& px) {
-  std::set<std::pair<std::int64_t, std::int64_t>> in(px.begin(), px.end());
+// The outline of a pixel set: the sides shared with a pixel outside it, as one SVG path
+// (a bitmap of the frame, not a set: a cluster may be most of a megapixel frame).
+std::string outline(const std::vector<std::pair<std::int64_t, std::int64_t>>& px, std::int64_t w, std::int64_t h) {
+  std::vector<char> in(static_cast<std::size_t>(w * h), 0);
+  for (const auto& [x, y] : px)
+    if (x >= 0 && y >= 0 && x < w && y < h) in[static_cast<std::size_t>(x + w * y)] = 1;
+  auto at = [&](std::int64_t x, std::int64_t y) { return x >= 0 && y >= 0 && x < w && y < h && in[static_cast<std::size_t>(x + w * y)]; };
   std::ostringstream o;
   for (const auto& [x, y] : px) {
-    if (!in.count({x, y - 1})) o << 'M' << x << ' ' << y << "h1";
-    if (!in.count({x, y + 1})) o << 'M' << x << ' ' << y + 1 << "h1";
-    if (!in.count({x - 1, y})) o << 'M' << x << ' ' << y << "v1";
-    if (!in.count({x + 1, y})) o << 'M' << x + 1 << ' ' << y << "v1";
+    if (!at(x, y - 1)) o << 'M' << x << ' ' << y << "h1";
+    if (!at(x, y + 1)) o << 'M' << x << ' ' << y + 1 << "h1";
+    if (!at(x - 1, y)) o << 'M' << x << ' ' << y << "v1";
+    if (!at(x + 1, y)) o << 'M' << x + 1 << ' ' << y << "v1";
   }
   return o.str();
 }
@@ -62,6 +65,7 @@ std::string cycles_section(const Store& s, const RunDescription* d) {
   const std::int64_t frame = drawn ? s.attr_int("/previews", "frame") : 0;
   const topology::Diagram dg = read_frame_diagram(s, frame);
   const double shift = (d && d->frames && d->frames->connectivity == 4) ? 0.5 : 0;  // edges between pixel centres
+  const std::int64_t fw = drawn ? s.attr_int("/frames", "width") : 0, fh = drawn ? s.attr_int("/frames", "height") : 0;
 
   std::ostringstream svg, table;
   table << "<table><tr><th>dim</th><th>class</th><th>birth</th><th>death</th><th>"
@@ -87,7 +91,7 @@ std::string cycles_section(const Store& s, const RunDescription* d) {
         std::vector<std::pair<std::int64_t, std::int64_t>> px;
         for (std::size_t k = a; k < b; ++k)
           for (std::int64_t i = 0; i < r.cols[3][k]; ++i) px.emplace_back(r.cols[1][k] + i, r.cols[2][k]);
-        svg << "<path d='" << outline(px) << "' stroke='" << c << "' stroke-width='0.6' fill='none'/>";
+        svg << "<path d='" << outline(px, fw, fh) << "' stroke='" << c << "' stroke-width='0.6' fill='none'/>";
       } else {
         svg << "<path d='";
         for (std::size_t k = a; k < b; ++k)
