@@ -1,6 +1,8 @@
 // The planner (plan.hpp).
 #include "forcescape/pipeline/plan.hpp"
 
+#include "dem_source.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -55,14 +57,15 @@ std::string cost_lines(const Plan& p, const RunDescription& d) {
   double frame_s = 0, points = 0;
   std::string what;
   if (d.dem) {
-    const double bytes = static_cast<double>(size_of(d.dem->contacts)) * share;
+    const std::string& contacts = d.dem->contacts.empty() ? d.dem->atoms : d.dem->contacts;
+    const double bytes = static_cast<double>(size_of(contacts)) * share;
     frame_s = bytes / 20e6;
     // about 90 bytes a contact row; the dim-1 diagram of a 3D packing holds about 0.4
     // points per contact (A_mu0p1: 1,560 contacts, 613 points)
-    points = p.sequence_frames > 0 ? 0.4 * static_cast<double>(size_of(d.dem->contacts)) /
+    points = p.sequence_frames > 0 ? 0.4 * static_cast<double>(size_of(contacts)) /
                                          (90.0 * static_cast<double>(p.sequence_frames))
                                    : 0;
-    what = io::format_double(std::round(bytes / 1e5) / 10) + " MB of contacts";
+    what = io::format_double(std::round(bytes / 1e5) / 10) + (d.dem->contacts.empty() ? " MB of particles" : " MB of contacts");
   } else {
     double bytes = 0;
     for (auto j : p.frames) bytes += static_cast<double>(size_of(p.files[static_cast<std::size_t>(j)]));
@@ -107,12 +110,18 @@ Plan make_plan(const RunDescription& d) {
                                  "compute.dims: image frames have dims 0 and 1 only");
   } else {
     p.input = "dem";
-    p.source = d.dem->atoms + " + " + d.dem->contacts;
-    // One pass over the atom file that parses no column: the frame count and timesteps.
-    dem::DumpReader r(d.dem->atoms);
-    r.set_selector([](const std::vector<std::string>& cols) { return std::vector<bool>(cols.size(), false); });
-    dem::DumpFrame f;
-    while (r.next(f)) p.timesteps.push_back(f.timestep);
+    p.source = d.dem->atoms + (d.dem->contacts.empty() ? " (contacts detected)" : " + " + d.dem->contacts);
+    if (d.dem->format == "dump") {
+      // One pass over the atom file that parses no column: the frame count and timesteps.
+      dem::DumpReader r(d.dem->atoms);
+      r.set_selector([](const std::vector<std::string>& cols) { return std::vector<bool>(cols.size(), false); });
+      dem::DumpFrame f;
+      while (r.next(f)) p.timesteps.push_back(f.timestep);
+    } else {  // CSV tables and PeGS2 files: read through once (their frames are small)
+      dem::FrameSource src(dem_source_spec(*d.dem));
+      dem::ContactNetwork net;
+      while (src.skip(net)) p.timesteps.push_back(net.timestep);
+    }
     p.sequence_frames = static_cast<std::int64_t>(p.timesteps.size());
     if (p.sequence_frames == 0) throw io::InputError::at(d.dem->atoms, "no frames");
   }
@@ -203,7 +212,9 @@ std::string format_plan(const Plan& p, const RunDescription& d) {
   s << "plan for run '" << d.name << "' (" << (d.file.empty() ? "<text>" : d.file) << ")\n";
   s << "  input       " << p.input << " " << p.source << ": " << p.sequence_frames << " frames\n";
   if (d.dem) {
-    s << "  network     weight " << d.dem->weight << ", columns " << d.dem->columns
+    s << "  network     " << d.dem->format << " source"
+      << (d.dem->detect_contacts ? ", contacts detected (" + d.dem->force_model + ", kn " + io::format_double(d.dem->kn) + ")" : "")
+      << ", weight " << d.dem->weight << (d.dem->format == "pegs2" || d.dem->detect_contacts ? "" : ", columns " + d.dem->columns)
       << (d.dem->exclude_walls ? ", wall contacts excluded" : "")
       << (d.dem->cutoff > 0 ? ", contacts below " + io::format_double(d.dem->cutoff) + " dropped" : "") << "\n";
     if (d.classical) s << "  classical   " << classical_series(d).size() << " static measures per frame (mu = "

@@ -17,6 +17,7 @@
 
 #include "analysis.hpp"
 #include "forcescape/common/parallel.hpp"
+#include "dem_source.hpp"
 #include "forcescape/dem/classical_measures.hpp"
 #include "forcescape/dem/measure_table.hpp"
 #include "forcescape/dem/graph_view.hpp"
@@ -257,9 +258,7 @@ class Runner {
     preview_ = std::min<std::int64_t>(d.report_frame.value_or(p.work_frames() / 2), p.work_frames() - 1);
     if (d.dem) {
       flag_.dims = p.engine_dims;
-      dem::ImportOptions imp;
-      imp.walls.types = d.dem->wall_types;
-      reader_.emplace(d.dem->atoms, d.dem->contacts, dem::ColumnMap::parse(d.dem->columns), imp);
+      reader_.emplace(dem_source_spec(*d.dem));
       gv_ = dem::weight_from_string(d.dem->weight);
       gv_.exclude_walls = d.dem->exclude_walls;
       gv_.cutoff = d.dem->cutoff;
@@ -501,7 +500,10 @@ class Runner {
     return h;
   }
 
+  // The DEM input files by role ("atoms": the dump's atoms, the CSV particle table or
+  // PeGS2's particle positions; "contacts", absent when they are detected).
   std::vector<std::pair<std::string, std::string>> dem_inputs() const {
+    if (d_.dem->contacts.empty()) return {{"atoms", d_.dem->atoms}};
     return {{"atoms", d_.dem->atoms}, {"contacts", d_.dem->contacts}};
   }
 
@@ -640,6 +642,8 @@ class Runner {
         s.set_attr(g, "crc32", static_cast<std::int64_t>(in.crc));
         s.set_attr(g, "bytes", in.bytes);
       }
+      s.set_attr("/inputs/dem", "format", d_.dem->format);
+      if (d_.dem->detect_contacts) s.set_attr("/inputs/dem", "contact_source", "detected (" + d_.dem->force_model + ")");
       s.set_attr("/inputs/dem", "columns", d_.dem->columns);
       s.set_attr("/inputs/dem", "weight", d_.dem->weight);
     } else {
@@ -1009,8 +1013,8 @@ class Runner {
     if (done != p_.work_frames()) refuse("the store holds " + std::to_string(done) + " of " +
                                          std::to_string(p_.work_frames()) + " frames");
     if (d_.dem) {
-      for (const auto& [key, file] : {std::pair{"atoms", d_.dem->atoms}, std::pair{"contacts", d_.dem->contacts}}) {
-        const std::string g = std::string("/inputs/dem/") + key;
+      for (const auto& [key, file] : dem_inputs()) {
+        const std::string g = "/inputs/dem/" + key;
         if (!s.exists(g) || s.attr_int(g, "crc32") != static_cast<std::int64_t>(file_crc32(file)))
           refuse("dump file " + file + " changed since the store was written (crc32 differs)");
       }
@@ -1169,7 +1173,7 @@ class Runner {
         double t = thread_cpu_seconds();
         while (seq_next_ <= want) {
           if (!reader_->next(net_))
-            throw io::InputError::at(d_.dem->atoms, "the dump pair ends at frame " + std::to_string(seq_next_) +
+            throw io::InputError::at(d_.dem->atoms, "the input ends at frame " + std::to_string(seq_next_) +
                                                         ", frame " + std::to_string(want) + " was expected");
           ++seq_next_;
         }
@@ -1523,7 +1527,7 @@ class Runner {
   std::vector<FrameWork> pending_;  // journaled, not yet in the HDF5 file (less than a chunk)
   std::int64_t h5_done_ = 0;        // frames in the HDF5 file
   // dem input
-  std::optional<dem::DumpPairReader> reader_;
+  std::optional<dem::FrameSource> reader_;
   std::int64_t seq_next_ = 0;  // sequence index of the next frame the reader returns
   dem::ContactNetwork net_;
   dem::GraphViewOptions gv_;

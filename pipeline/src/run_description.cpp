@@ -3,6 +3,8 @@
 // never silently falls back to a default in a long run.
 #include "forcescape/pipeline/run_description.hpp"
 
+#include "dem_source.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -38,6 +40,15 @@ class Reader {
   }
 
   bool has_table(const std::string& t) const { return doc_.tables.count(t) > 0; }
+  // Whether the key is given (records its line; does not mark it read).
+  bool has_key(const std::string& t, const std::string& k) {
+    auto it = doc_.tables.find(t);
+    if (it == doc_.tables.end()) return false;
+    auto e = it->second.entries.find(k);
+    if (e == it->second.entries.end()) return false;
+    d_.lines[t + "." + k] = e->second.line;
+    return true;
+  }
   int table_line(const std::string& t) const {
     auto it = doc_.tables.find(t);
     return it == doc_.tables.end() ? 0 : it->second.line;
@@ -313,17 +324,62 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
       r.fail(r.table_line("preprocess"), "[preprocess] applies to [frames], not to [dem]");
     DemInput m;
     std::string a, c;
-    if (!r.str("dem", "atoms", a)) r.fail(r.table_line("dem"), "[dem] needs atoms = \"...\"");
-    if (!r.str("dem", "contacts", c)) r.fail(r.table_line("dem"), "[dem] needs contacts = \"...\"");
-    if (!r.str("dem", "columns", m.columns))
+    // The source (dem::FrameSource): a dump pair, a CSV pair or PeGS2 solutions, with the
+    // contacts detected from geometry when a dump has no contact file.
+    r.str("dem", "format", m.format);
+    if (m.format != "dump" && m.format != "csv" && m.format != "pegs2")
+      r.fail(d.line_of("dem.format"), "dem.format must be dump, csv or pegs2");
+    const bool dump = m.format == "dump", pegs2 = m.format == "pegs2";
+    const char* particles_key = dump ? "atoms" : "particles";
+    if (!r.str("dem", particles_key, a))
+      r.fail(r.table_line("dem"), std::string("[dem] needs ") + particles_key + " = \"...\"" +
+                                      (dump ? "" : " (the " + m.format + " source's particle file)"));
+    if (!dump && r.str("dem", "atoms", c))
+      r.fail(d.line_of("dem.atoms"), "dem.atoms names a dump's atom file; a " + m.format + " source has particles = \"...\"");
+    r.boolean("dem", "detect_contacts", m.detect_contacts);
+    if (m.detect_contacts && !dump)
+      r.fail(d.line_of("dem.detect_contacts"), "dem.detect_contacts: only a dump's contacts are detected (format = \"dump\")");
+    const bool has_contacts = r.str("dem", "contacts", c);
+    if (!has_contacts && !m.detect_contacts)
+      r.fail(r.table_line("dem"), dump ? "[dem] needs contacts = \"...\" (or detect_contacts = true)"
+                                       : "[dem] needs contacts = \"...\"");
+    if (has_contacts && m.detect_contacts)
+      r.fail(d.line_of("dem.contacts"), "dem.detect_contacts replaces dem.contacts; give one");
+    if (!r.str("dem", "columns", m.columns) && !pegs2 && !m.detect_contacts)
       r.fail(r.table_line("dem"), "[dem] needs columns = \"id1=...,id2=...,fn=...\"");
+    if (pegs2 && !m.columns.empty())
+      r.fail(d.line_of("dem.columns"), "dem.columns: PeGS2 files have fixed columns");
+    if (m.columns.empty() && !pegs2) m.columns = "id1=1,id2=2,fn=3";  // detected: not read
     try {
-      dem::ColumnMap::parse(m.columns);
+      if (!pegs2) dem::ColumnMap::parse(m.columns);
     } catch (const std::invalid_argument& e) {
       r.fail(d.line_of("dem.columns"), "dem.columns: " + std::string(e.what()));
     }
+    for (const char* k : {"force_model", "kn", "gamma_n", "density"})
+      if (!m.detect_contacts && r.has_key("dem", k))
+        r.fail(d.line_of(std::string("dem.") + k), std::string("dem.") + k +
+                                                    " sets the force model of detect_contacts = true, which is not given");
+    r.str("dem", "force_model", m.force_model);
+    if (m.force_model != "linear" && m.force_model != "hertz")
+      r.fail(d.line_of("dem.force_model"), "dem.force_model must be linear or hertz");
+    r.num("dem", "kn", m.kn);
+    r.num("dem", "gamma_n", m.gamma_n);
+    r.num("dem", "density", m.density);
+    if (!(m.kn > 0)) r.fail(d.line_of("dem.kn"), "dem.kn must be > 0");
+    if (!(m.gamma_n >= 0)) r.fail(d.line_of("dem.gamma_n"), "dem.gamma_n must be >= 0");
+    if (!(m.density > 0)) r.fail(d.line_of("dem.density"), "dem.density must be > 0");
+    for (const char* k : {"frame_column", "particle_columns"})
+      if (m.format != "csv" && r.has_key("dem", k))
+        r.fail(d.line_of(std::string("dem.") + k), std::string("dem.") + k + " applies to format = \"csv\"");
+    r.str("dem", "frame_column", m.frame_column);
+    r.str("dem", "particle_columns", m.particle_columns);
     m.atoms = resolve(base_dir, a);
-    m.contacts = resolve(base_dir, c);
+    if (has_contacts) m.contacts = resolve(base_dir, c);
+    try {
+      (void)dem_source_spec(m);
+    } catch (const std::invalid_argument& e) {
+      r.fail(d.line_of("dem.particle_columns"), e.what());
+    }
     r.str("dem", "weight", m.weight);
     if (m.weight != "normal" && m.weight != "tangential" && m.weight != "total")
       r.fail(d.line_of("dem.weight"), "dem.weight must be normal, tangential or total");

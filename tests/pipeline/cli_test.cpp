@@ -294,6 +294,111 @@ TEST(CliExport, ClassicalMeasuresInTheStoreAreTheMeasuresCommandsColumns) {
   EXPECT_EQ(compared, 16) << "classical series compared (mu > 0: 14 + sliding_fraction, mobile_ratio)";
 }
 
+namespace {
+// Runs a DEM description whose [dem] table is `dem` with classical measures and dim 0,
+// exports it, runs `measures ARGS`, and checks that every stored classical series is the
+// measures command's column of that name, frame for frame. Returns how many compared.
+int compare_run_with_measures(const fs::path& dir, const std::string& dem, const std::string& measures_args) {
+  write_text(dir / "r.toml", "[run]\nstore = \"" + (dir / "r.h5").string() + "\"\n[dem]\n" + dem +
+                                 "[compute]\ndims = [0]\nclassical = true\n");
+  std::string out;
+  EXPECT_EQ(run_shell(kExe + " run '" + (dir / "r.toml").string() + "' --quiet", &out), 0) << out;
+  EXPECT_EQ(run_shell(kExe + " export '" + (dir / "r.h5").string() + "' --out '" + (dir / "e").string() + "'", &out), 0) << out;
+  EXPECT_EQ(run_shell(kExe + " measures " + measures_args + " --out '" + (dir / "m.csv").string() + "' 2>/dev/null", &out), 0)
+      << out;
+  const auto stored = csv_columns(read_text(dir / "e" / "series.csv"));
+  const auto cli = csv_columns(read_text(dir / "m.csv"));
+  int compared = 0;
+  for (const auto& [name, values] : stored) {
+    if (name == "frame" || name == "index" || name == "time" || name == "file" || name == "timestep" ||
+        name.rfind("n0", 0) == 0 || name.rfind("tp0", 0) == 0 || name.rfind("life0", 0) == 0)
+      continue;
+    auto it = cli.find(name);
+    if (it == cli.end()) {
+      ADD_FAILURE() << "stored series '" << name << "' is not a column of `measures`";
+      continue;
+    }
+    EXPECT_EQ(values.size(), it->second.size()) << name;
+    for (std::size_t i = 0; i < values.size() && i < it->second.size(); ++i) {
+      if (values[i].empty() || it->second[i].empty())
+        EXPECT_EQ(values[i].empty(), it->second[i].empty()) << name << " frame " << i;
+      else
+        EXPECT_EQ(std::stod(values[i]), std::stod(it->second[i])) << name << " frame " << i;
+    }
+    ++compared;
+  }
+  EXPECT_GT(stored.count("tp0"), 0u);
+  return compared;
+}
+}  // namespace
+
+// Issue 16: a run reads every DEM source `measures` reads (dem::FrameSource), with the
+// same numbers: in-house CSV tables, PeGS2 solutions, contacts detected from geometry.
+TEST(CliRun, CsvSourceGivesTheMeasuresCommandsNumbers) {
+  const auto dir = scratch_dir();
+  std::string parts = "frame,id,type,x,y,z,radius\n", cons = "frame,id1,id2,fn\n";
+  for (int f = 0; f < 4; ++f) {
+    for (int i = 1; i <= 6; ++i)
+      parts += std::to_string(f) + "," + std::to_string(i) + ",1," + std::to_string(0.9 * i + 0.01 * f) + "," +
+               std::to_string(0.1 * (i % 2)) + ",0,0.5\n";
+    for (int i = 1; i < 6; ++i)
+      cons += std::to_string(f) + "," + std::to_string(i) + "," + std::to_string(i + 1) + "," +
+              std::to_string(1.0 + 0.37 * i + 0.11 * f * i) + "\n";
+    if (f % 2) cons += std::to_string(f) + ",1,3,0.25\n";
+  }
+  write_text(dir / "p.csv", parts);
+  write_text(dir / "c.csv", cons);
+  const std::string p = (dir / "p.csv").string(), c = (dir / "c.csv").string();
+  EXPECT_EQ(compare_run_with_measures(dir, "format = \"csv\"\nparticles = \"" + p + "\"\ncontacts = \"" + c +
+                                               "\"\ncolumns = \"id1=id1,id2=id2,fn=fn\"\n",
+                                      "csv --particles '" + p + "' --contacts '" + c + "' --columns id1=id1,id2=id2,fn=fn"),
+            14);
+}
+
+TEST(CliRun, Pegs2SourceGivesTheMeasuresCommandsNumbers) {
+  const fs::path data = fs::path(FORCESCAPE_SHARED_DATA) / "photoelastic" / "pegs2_step09" / "pegs2_solution_luedkej";
+  if (!fs::exists(data / "Adjacency_list.txt")) FORCESCAPE_MISSING_DATA() << "no PeGS2 solution at " << data;
+  const std::string p = (data / "particle_positions.txt").string(), c = (data / "Adjacency_list.txt").string();
+  EXPECT_EQ(compare_run_with_measures(scratch_dir(), "format = \"pegs2\"\nparticles = \"" + p + "\"\ncontacts = \"" + c + "\"\n",
+                                      "pegs2 --positions '" + p + "' --adjacency '" + c + "'"),
+            14);
+}
+
+TEST(CliRun, DetectedContactsGiveTheMeasuresCommandsNumbers) {
+  const fs::path data = fs::path(FORCESCAPE_SHARED_DATA) / "dem" / "B_shear";
+  if (!fs::exists(data / "B_shear_particles.dump")) FORCESCAPE_MISSING_DATA() << "no shared DEM data at " << data;
+  const std::string a = (data / "B_shear_particles.dump").string();
+  EXPECT_EQ(compare_run_with_measures(scratch_dir(), "atoms = \"" + a + "\"\ndetect_contacts = true\nforce_model = \"hertz\"\nkn = 2e5\n",
+                                      "dem --atoms '" + a + "' --detect-contacts --force-model hertz --kn 2e5"),
+            14);
+}
+
+TEST(CliRun, DemSourceMistakesAreOneLine) {
+  const auto dir = scratch_dir();
+  struct Case {
+    std::string dem, expect;
+  };
+  const Case cases[] = {
+      {"format = \"hdf\"\natoms = \"a\"\n", "dem.format must be dump, csv or pegs2"},
+      {"format = \"csv\"\natoms = \"a\"\ncontacts = \"c\"\n", "[dem] needs particles = \"...\" (the csv source's particle file)"},
+      {"atoms = \"a\"\ncontacts = \"c\"\ndetect_contacts = true\n", "dem.detect_contacts replaces dem.contacts"},
+      {"atoms = \"a\"\ncolumns = \"id1=1,id2=2,fn=3\"\n", "[dem] needs contacts = \"...\" (or detect_contacts = true)"},
+      {"atoms = \"a\"\ncontacts = \"c\"\ncolumns = \"id1=1,id2=2,fn=3\"\nkn = 5\n", "dem.kn sets the force model of detect_contacts"},
+      {"format = \"pegs2\"\nparticles = \"a\"\ncontacts = \"c\"\ncolumns = \"id1=1\"\n", "PeGS2 files have fixed columns"},
+      {"format = \"pegs2\"\nparticles = \"a\"\ndetect_contacts = true\n", "only a dump's contacts are detected"},
+      {"format = \"csv\"\nparticles = \"a\"\ncontacts = \"c\"\ncolumns = \"id1=1,id2=2,fn=3\"\nparticle_columns = \"id\"\n",
+       "'id' is not name=header"},
+      {"atoms = \"a\"\ncontacts = \"c\"\ncolumns = \"id1=1,id2=2,fn=3\"\nframe_column = \"f\"\n", "dem.frame_column applies to format = \"csv\""},
+  };
+  for (const auto& c : cases) {
+    write_text(dir / "bad.toml", "[run]\nstore = \"" + (dir / "x.h5").string() + "\"\n[dem]\n" + c.dem);
+    std::string out;
+    EXPECT_EQ(run_shell(kExe + " run '" + (dir / "bad.toml").string() + "' --dry-run 2>&1", &out), 1) << c.dem;
+    EXPECT_NE(out.find(c.expect), std::string::npos) << c.dem << " -> " << out;
+    EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  }
+}
+
 TEST(CliExport, StoreReadsWithH5pyAsDocumented) {
   demo_output();
   std::string out;

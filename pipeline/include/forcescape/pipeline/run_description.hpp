@@ -29,8 +29,15 @@ struct FramesInput {         // [frames]: an image sequence
   int downscale = 1;         // integer block-mean factor >= 1
 };
 
-struct DemInput {            // [dem]: a LAMMPS/LIGGGHTS dump pair
-  std::string atoms, contacts, columns;
+struct DemInput {            // [dem]: a DEM source (dem::FrameSource)
+  std::string format = "dump";  // dump (LAMMPS/LIGGGHTS pair), csv (in-house tables), pegs2
+  std::string atoms;            // dump: atoms; csv: particle table; pegs2: particle_positions.txt
+  std::string contacts;         // empty: detected from geometry (dump only)
+  std::string columns;
+  bool detect_contacts = false;  // contacts from positions and radii, forces by the model:
+  std::string force_model = "linear";
+  double kn = 1, gamma_n = 0, density = 1;
+  std::string frame_column = "frame", particle_columns;  // csv
   std::string weight = "normal";
   double rate = 1;           // output frames per second of simulated time (for lags)
   double t0 = 0;
