@@ -318,6 +318,8 @@ std::string encode_chunk(std::int64_t j0, const std::vector<const FrameResult*>&
       o.put<std::int64_t>(c.nx);
       o.put<std::int64_t>(c.ny);
       o.put_vector(c.raster);
+      o.put_vector(c.particle);
+      o.put_vector(c.particle_cost);
     }
     o.put<std::uint64_t>(f->previous.size());
     for (const auto& v : f->previous) o.put_vector(v);
@@ -361,6 +363,9 @@ std::vector<FrameResult> decode_chunk(In& in, std::int64_t& j0) {
       c.nx = in.get<std::int64_t>();
       c.ny = in.get<std::int64_t>();
       c.raster = in.get_vector<double>();
+      c.particle = in.get_vector<std::int64_t>();
+      c.particle_cost = in.get_vector<double>();
+      if (c.particle.size() != c.particle_cost.size()) throw Damaged("a change map's particle columns do not match");
       if (c.x.size() != c.cost.size() || c.y.size() != c.cost.size() || c.nx < 0 || c.ny < 0 ||
           c.nx > (std::int64_t{1} << 31) || c.ny > (std::int64_t{1} << 31) ||
           static_cast<std::uint64_t>(c.nx) * static_cast<std::uint64_t>(c.ny) != c.raster.size())

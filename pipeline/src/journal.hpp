@@ -32,12 +32,15 @@ struct Preview {  // an 8-bit frame for the report
   std::vector<std::uint8_t> pixels;
 };
 
-// Where W_q to the earlier frame lies (images): the sparse map and its block raster.
+// Where W_q to the earlier frame lies. Images: the sparse map by pixel (x, y) and its
+// block raster. DEM: by contact, as particle pairs (x = u < y = v), and by particle.
 struct ChangeMap {
   std::vector<std::int64_t> x, y;
   std::vector<double> cost;
   std::int64_t nx = 0, ny = 0;
   std::vector<double> raster;  // nx * ny block sums (NaN where there is no earlier frame)
+  std::vector<std::int64_t> particle;  // DEM: particle ids, ascending
+  std::vector<double> particle_cost;
 };
 
 // [compute] cycles: one class's representative cycle (docs/representatives.md). point:

@@ -595,7 +595,7 @@ class Runner {
       if (h5_done_ == 0) {
         s.set_attr("/frames", "width", pending_[0].width);
         s.set_attr("/frames", "height", pending_[0].height);
-        for (std::size_t k = 0; k < pending_[0].changes.size(); ++k) {
+        for (std::size_t k = 0; !d_.dem && k < pending_[0].changes.size(); ++k) {
           const std::string g = change_group(p_.w2_dims[k]);
           s.set_attr(g, "nx", pending_[0].changes[k].nx);
           s.set_attr(g, "ny", pending_[0].changes[k].ny);
@@ -673,14 +673,21 @@ class Runner {
     if (d_.change_maps)
       for (int dim : p_.w2_dims) {
         const std::string g = change_group(dim);
-        s.create_extendable<std::int64_t>(g + "/x");
-        s.create_extendable<std::int64_t>(g + "/y");
+        s.create_extendable<std::int64_t>(g + map_x());
+        s.create_extendable<std::int64_t>(g + map_y());
         s.create_extendable<double>(g + "/cost");
         s.create_extendable<std::int64_t>(g + "/offsets", chunk);
         const std::int64_t zero = 0;
         s.append<std::int64_t>(g + "/offsets", std::span(&zero, 1));
-        s.create_extendable<double>(g + "/raster");
-        s.set_attr(g, "block", std::int64_t{d_.change_block});
+        if (d_.dem) {  // by particle too
+          s.create_extendable<std::int64_t>(g + "/particle");
+          s.create_extendable<double>(g + "/particle_cost");
+          s.create_extendable<std::int64_t>(g + "/particle_offsets", chunk);
+          s.append<std::int64_t>(g + "/particle_offsets", std::span(&zero, 1));
+        } else {
+          s.create_extendable<double>(g + "/raster");
+          s.set_attr(g, "block", std::int64_t{d_.change_block});
+        }
         s.set_attr(g, "q", d_.q);
       }
     chains_.clear();
@@ -941,9 +948,17 @@ class Runner {
           journal::ChangeMap c;
           const auto off = old.read_range<std::int64_t>(g + "/offsets", static_cast<std::uint64_t>(j0 + i), 2);
           const auto a = static_cast<std::uint64_t>(off[0]), cnt = static_cast<std::uint64_t>(off[1] - off[0]);
-          c.x = old.read_range<std::int64_t>(g + "/x", a, cnt);
-          c.y = old.read_range<std::int64_t>(g + "/y", a, cnt);
+          c.x = old.read_range<std::int64_t>(g + map_x(), a, cnt);
+          c.y = old.read_range<std::int64_t>(g + map_y(), a, cnt);
           c.cost = old.read_range<double>(g + "/cost", a, cnt);
+          if (d_.dem) {
+            const auto po = old.read_range<std::int64_t>(g + "/particle_offsets", static_cast<std::uint64_t>(j0 + i), 2);
+            const auto pa = static_cast<std::uint64_t>(po[0]), pn = static_cast<std::uint64_t>(po[1] - po[0]);
+            c.particle = old.read_range<std::int64_t>(g + "/particle", pa, pn);
+            c.particle_cost = old.read_range<double>(g + "/particle_cost", pa, pn);
+            w.changes.push_back(std::move(c));
+            continue;
+          }
           c.nx = old.attr_int(g, "nx");
           c.ny = old.attr_int(g, "ny");
           const auto cells = static_cast<std::uint64_t>(c.nx * c.ny);
@@ -1175,6 +1190,12 @@ class Runner {
           if (!reader_->next(net_))
             throw io::InputError::at(d_.dem->atoms, "the input ends at frame " + std::to_string(seq_next_) +
                                                         ", frame " + std::to_string(want) + " was expected");
+          // Resumed: the frame before the first one computed is read again for its contacts.
+          if (d_.change_maps && j0 + static_cast<std::int64_t>(i) > 0 && prev_graph_frame_ != j0 - 1 &&
+              i == 0 && seq_next_ == p_.frames[static_cast<std::size_t>(j0) - 1]) {
+            dem::graph_view(net_, gv_, prev_graph_);
+            prev_graph_frame_ = j0 - 1;
+          }
           ++seq_next_;
         }
         w.t.read += cpu_since(t);
@@ -1207,7 +1228,7 @@ class Runner {
                                                         cycle_selection(w.diagram, p_.stored_dims, d_.cycles));
       for (const auto& r : reps) w.cycles.push_back(graph_cycle(w.graph, w.diagram, r));
     }
-    w.graph = {};
+    if (!d_.change_maps) w.graph = {};  // a change map names the contacts of this frame and the next
     w.t.persistence += cpu_since(t);
   }
 
@@ -1285,14 +1306,30 @@ class Runner {
         const topology::Diagram& b = prev >= j0 ? work[static_cast<std::size_t>(prev - j0)].diagram : history_.at(prev);
         auto start = thread_cpu_seconds();
         auto& w = work[static_cast<std::size_t>(i)];
+        const topology::WeightedGraph* ga = nullptr;
+        if (d_.dem && d_.change_maps) {
+          if (prev >= j0) {
+            ga = &work[static_cast<std::size_t>(prev - j0)].graph;
+          } else {
+            if (prev_graph_frame_ != prev) throw std::logic_error("change map: the earlier frame's contacts are not at hand");
+            ga = &prev_graph_;
+          }
+        }
         if (d_.change_maps || d_.tracks)
-          matched(b, w, k);
+          matched(b, w, k, ga);
         else
           w.w2[k] = topology::wasserstein(b, w.diagram, p_.w2_dims[k], wopt_).value;
         w.t.distance += cpu_since(start);
       });
     }
 
+    if (d_.dem && d_.change_maps) {  // the last good frame's contacts for the next chunk's first map
+      if (good > 0) {
+        prev_graph_ = std::move(work[static_cast<std::size_t>(good - 1)].graph);
+        prev_graph_frame_ = j0 + good - 1;
+      }
+      for (auto& w : work) w.graph = {};
+    }
     auto t = Clock::now();
     std::vector<FrameWork> kept(std::make_move_iterator(work.begin()),
                                 std::make_move_iterator(work.begin() + good));
@@ -1327,12 +1364,16 @@ class Runner {
   // born and die (topology/change_map.hpp), in full and by blocks. The distance is the same
   // number as without the map (the same solve), and the map's mass is checked against it.
   // Tracks: each point's matched point in the frame before (topology/tracks.hpp).
-  void matched(const topology::Diagram& before, FrameWork& w, std::size_t k) {
+  void matched(const topology::Diagram& before, FrameWork& w, std::size_t k, const topology::WeightedGraph* ga) {
     const int dim = p_.w2_dims[k];
     const auto m = topology::wasserstein_matching(before, w.diagram, dim, wopt_);
     w.w2[k] = m.distance.value;
     if (d_.tracks) w.previous[k] = topology::matched_predecessors(m, w.diagram.count(dim));
     if (!d_.change_maps) return;
+    if (d_.dem) {
+      dem_change_map(before, w, k, m, *ga);
+      return;
+    }
     const auto map = topology::image_change_map(before, w.diagram, dim, m);
     if (!(std::abs(map.mass() - m.total_cost) <= 1e-9 * std::max(1.0, std::abs(m.total_cost))))
       throw std::logic_error("change map of dim " + std::to_string(dim) + ": its mass " +
@@ -1351,6 +1392,34 @@ class Runner {
     c.nx = ras.nx;
     c.ny = ras.ny;
     c.raster = ras.cost;
+  }
+
+  // The map's columns: pixels (x, y) of images, particle pairs (u < v) of DEM contacts.
+  const char* map_x() const { return d_.dem ? "/u" : "/x"; }
+  const char* map_y() const { return d_.dem ? "/v" : "/y"; }
+
+  // DEM: the matching's cost on the contacts where its points are born and die, summed by
+  // particle pair over the two frames, and split between each contact's two particles
+  // (topology/change_map.hpp). ga: the earlier frame's force network, w.graph this one's.
+  void dem_change_map(const topology::Diagram& before, FrameWork& w, std::size_t k,
+                      const topology::WassersteinMatching& m, const topology::WeightedGraph& ga) {
+    const int dim = p_.w2_dims[k];
+    const auto map = topology::graph_change_map(before, w.diagram, dim, m);
+    if (!(std::abs(map.mass() - m.total_cost) <= 1e-9 * std::max(1.0, std::abs(m.total_cost))))
+      throw std::logic_error("change map of dim " + std::to_string(dim) + ": its mass " +
+                             io::format_double(map.mass()) + " is not the matching's cost " +
+                             io::format_double(m.total_cost));
+    auto& c = w.changes[k];
+    c = {};
+    for (const auto& pc : topology::contact_pair_costs(map, ga, w.graph)) {
+      c.x.push_back(pc.u);
+      c.y.push_back(pc.v);
+      c.cost.push_back(pc.cost);
+    }
+    for (const auto& [id, cost] : topology::particle_costs(map, ga, w.graph)) {
+      c.particle.push_back(id);
+      c.particle_cost.push_back(cost);
+    }
   }
 
   // Track summaries, in the order they end (docs/tracks.md).
@@ -1463,9 +1532,11 @@ class Runner {
     if (d_.change_maps)
       for (std::size_t k = 0; k < p_.w2_dims.size(); ++k) {
         const std::string g = change_group(p_.w2_dims[k]);
-        std::vector<std::int64_t> x, y, off;
-        std::vector<double> cost, raster;
+        std::vector<std::int64_t> x, y, off, part, poff;
+        std::vector<double> cost, raster, pcost;
         auto last = s.read_range<std::int64_t>(g + "/offsets", s.length(g + "/offsets") - 1, 1)[0];
+        const auto plast =
+            d_.dem ? s.read_range<std::int64_t>(g + "/particle_offsets", s.length(g + "/particle_offsets") - 1, 1)[0] : 0;
         for (std::int64_t i = 0; i < n; ++i) {
           const auto& c = work[static_cast<std::size_t>(i)].changes[k];
           x.insert(x.end(), c.x.begin(), c.x.end());
@@ -1473,12 +1544,21 @@ class Runner {
           cost.insert(cost.end(), c.cost.begin(), c.cost.end());
           raster.insert(raster.end(), c.raster.begin(), c.raster.end());
           off.push_back(last + static_cast<std::int64_t>(cost.size()));
+          part.insert(part.end(), c.particle.begin(), c.particle.end());
+          pcost.insert(pcost.end(), c.particle_cost.begin(), c.particle_cost.end());
+          poff.push_back(plast + static_cast<std::int64_t>(pcost.size()));
         }
-        s.append<std::int64_t>(g + "/x", x);
-        s.append<std::int64_t>(g + "/y", y);
+        s.append<std::int64_t>(g + map_x(), x);
+        s.append<std::int64_t>(g + map_y(), y);
         s.append<double>(g + "/cost", cost);
         s.append<std::int64_t>(g + "/offsets", off);
-        s.append<double>(g + "/raster", raster);
+        if (d_.dem) {
+          s.append<std::int64_t>(g + "/particle", part);
+          s.append<double>(g + "/particle_cost", pcost);
+          s.append<std::int64_t>(g + "/particle_offsets", poff);
+        } else {
+          s.append<double>(g + "/raster", raster);
+        }
       }
     for (std::size_t k = 0; k < chains_.size(); ++k) {  // in frame order: ids are a sequential scan
       const int dim = p_.w2_dims[k];
@@ -1523,6 +1603,8 @@ class Runner {
   std::int64_t frame_w_ = -1, frame_h_ = -1;
   std::map<std::int64_t, topology::Diagram> history_;
   std::vector<topology::TrackChain> chains_;  // [compute] tracks: one per w2 dim, fed in frame order
+  topology::WeightedGraph prev_graph_;        // DEM change maps: the contacts of frame prev_graph_frame_
+  std::int64_t prev_graph_frame_ = -1;
   std::vector<Signal> signals_;
   std::vector<FrameWork> pending_;  // journaled, not yet in the HDF5 file (less than a chunk)
   std::int64_t h5_done_ = 0;        // frames in the HDF5 file

@@ -480,7 +480,8 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     if (d.w2_dims.empty()) r.fail(line, "compute.change_maps needs the distances they come from: w2 = [dims]");
     if (d.rel_error > 0) r.fail(line, "compute.change_maps needs exact distances (rel_error = 0): the map is the optimal matching's");
     if (!std::isfinite(d.q)) r.fail(line, "compute.change_maps needs a finite q (the bottleneck has no transport plan)");
-    if (d.dem) r.fail(line, "compute.change_maps: DEM runs give no map yet (per-contact costs: forcescape distance --matching); images only");
+    if (d.dem && d.w2_stride != 1)
+      r.fail(line, "compute.change_maps on DEM input compares consecutive frames' contacts: w2_stride must be 1");
   }
   r.boolean("compute", "tracks", d.tracks);
   if (d.tracks) {

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -21,6 +22,7 @@
 #include "forcescape/synthetic/moving_features.hpp"
 #include "forcescape/topology/tracks.hpp"
 #include "support.hpp"
+#include "../support/require.hpp"
 
 using namespace forcescape::pipeline;
 namespace ft = forcescape::topology;
@@ -91,7 +93,9 @@ TEST(RunTracks, TheStoredTracksAreTheLibrarysChainingOfTheStoredDiagrams) {
     for (std::size_t i = 0; i < want.ids[static_cast<std::size_t>(k)].size(); ++i) {
       const auto row = static_cast<std::size_t>(off[static_cast<std::size_t>(k)]) + i;
       EXPECT_EQ(track[row], want.ids[static_cast<std::size_t>(k)][i]) << "frame " << k << " point " << i;
-      if (k == 0) EXPECT_EQ(previous[row], -1);
+      if (k == 0) {
+        EXPECT_EQ(previous[row], -1);
+      }
     }
   const auto id = s.read<std::int64_t>("/tracks/dim0/id"), first = s.read<std::int64_t>("/tracks/dim0/first"),
              last = s.read<std::int64_t>("/tracks/dim0/last"), pf = s.read<std::int64_t>("/tracks/dim0/peak_frame"),
@@ -99,7 +103,9 @@ TEST(RunTracks, TheStoredTracksAreTheLibrarysChainingOfTheStoredDiagrams) {
   const auto pb = s.read<double>("/tracks/dim0/peak_birth"), pd = s.read<double>("/tracks/dim0/peak_death");
   ASSERT_EQ(id.size(), want.tracks.size());
   for (std::size_t r = 0; r < id.size(); ++r) {  // rows in the order tracks end: last frame, then id
-    if (r > 0) EXPECT_TRUE(last[r - 1] < last[r] || (last[r - 1] == last[r] && id[r - 1] < id[r]));
+    if (r > 0) {
+      EXPECT_TRUE(last[r - 1] < last[r] || (last[r - 1] == last[r] && id[r - 1] < id[r]));
+    }
     const auto& t = want.tracks[static_cast<std::size_t>(id[r])];
     EXPECT_EQ(first[r], t.first);
     EXPECT_EQ(last[r], t.last);
@@ -161,6 +167,87 @@ TEST(RunTracks, TheReportShowsWhereAndWhich) {
   EXPECT_NE(summ.find("\n3,0,14,15,0,80,20,"), std::string::npos) << summ;  // the fading-out peak ends first
   // The fading-out peak's track is listed with its birth pixel at its peak frame (0).
   EXPECT_NE(html.find("<td class='l'>(280, 200)</td>"), std::string::npos);
+}
+
+// Issue 17.1, DEM: change maps by contact (particle pair) and by particle on the real
+// LAMMPS shear sample. Each pair's contact costs add up to W_1 (q = 1: W_q^q = W_1), the
+// particle costs to the same mass; pairs u < v ascending, particles ascending; frame 0 is
+// empty. Resumed after a stop inside the run (the frame before the first one computed is
+// read again for its contacts), at 2 threads and in a second look: the same bytes. With
+// tracks on the same run (the matching shared).
+TEST(RunTracks, DemChangeMapsByContactAndParticleAddUpAndResume) {
+  const fs::path data = fs::path(FORCESCAPE_SHARED_DATA) / "dem" / "B_shear";
+  if (!fs::exists(data / "B_shear_particles.dump")) FORCESCAPE_MISSING_DATA() << "no shared DEM data at " << data;
+  const auto dir = scratch_dir();
+  const auto text = "[run]\nstore = \"" + (dir / "d.h5").string() + "\"\nchunk = 2\n[dem]\natoms = \"" +
+                    (data / "B_shear_particles.dump").string() + "\"\ncontacts = \"" +
+                    (data / "B_shear_contacts.dump").string() +
+                    "\"\ncolumns = \"id1=2,id2=3,fn=5,fnx=6,fny=7,fnz=8,ftx=9,fty=10,ftz=11,ft=12\"\n"
+                    "wall_types = [3, 4]\nmu = 0.5\n[compute]\ndims = [0, 1]\nw2 = [0, 1]\nq = 1\n"
+                    "change_maps = true\ntracks = true\n";
+  RunOptions one;
+  one.threads = 1;
+  run(parse(text), one);
+  {
+    Store s((dir / "d.h5").string(), Store::Mode::read);
+    for (int dim : {0, 1}) {
+      const std::string g = "/changes/dim" + std::to_string(dim);
+      const auto off = s.read<std::int64_t>(g + "/offsets"), poff = s.read<std::int64_t>(g + "/particle_offsets");
+      const auto u = s.read<std::int64_t>(g + "/u"), v = s.read<std::int64_t>(g + "/v");
+      const auto cost = s.read<double>(g + "/cost"), pc = s.read<double>(g + "/particle_cost");
+      const auto part = s.read<std::int64_t>(g + "/particle");
+      const auto w = s.read<double>("/series/w2_" + std::to_string(dim));
+      EXPECT_FALSE(s.exists(g + "/raster"));
+      ASSERT_EQ(off.size(), 9u);
+      EXPECT_EQ(off[1], 0);
+      EXPECT_EQ(poff[1], 0);
+      int nonzero = 0;
+      for (std::size_t k = 1; k < 8; ++k) {
+        double mass = 0, pmass = 0;
+        for (auto i = off[k]; i < off[k + 1]; ++i) {
+          const auto r = static_cast<std::size_t>(i);
+          mass += cost[r];
+          EXPECT_LT(u[r], v[r]);
+          if (i > off[k]) {
+            EXPECT_TRUE(u[r - 1] < u[r] || (u[r - 1] == u[r] && v[r - 1] < v[r]));
+          }
+        }
+        for (auto i = poff[k]; i < poff[k + 1]; ++i) {
+          const auto r = static_cast<std::size_t>(i);
+          pmass += pc[r];
+          if (i > poff[k]) {
+            EXPECT_LT(part[r - 1], part[r]);
+          }
+        }
+        EXPECT_NEAR(mass, w[k], 1e-9 * std::max(1.0, w[k])) << "dim " << dim << " pair " << k;
+        EXPECT_NEAR(pmass, mass, 1e-9 * std::max(1.0, mass)) << "dim " << dim << " pair " << k;
+        nonzero += mass > 0;
+      }
+      EXPECT_GT(nonzero, 3) << "dim " << dim;
+    }
+    EXPECT_TRUE(s.exists("/tracks/dim1/id"));
+  }
+  const auto bytes = read_text(dir / "d.h5");
+  fs::rename(dir / "d.h5", dir / "d1.h5");
+  RunOptions two;
+  two.threads = 2;
+  run(parse(text), two);
+  EXPECT_TRUE(read_text(dir / "d.h5") == bytes) << "2 threads";
+  fs::rename(dir / "d.h5", dir / "d_two.h5");
+  RunOptions stop;
+  stop.restart = true;
+  stop.stop_after_frames = 3;
+  EXPECT_EQ(run(parse(text), stop).frames_computed, 4);
+  const auto rest = run(parse(text));
+  EXPECT_EQ(rest.frames_resumed, 4);
+  EXPECT_TRUE(read_text(dir / "d.h5") == bytes) << "resumed";
+  const auto text2 = text + "[correlate]\npairs = [\"w2_0:tp0\"]\nmax_lag = 2\n";
+  EXPECT_EQ(run(parse(text2)).frames_computed, 0);
+  fs::rename(dir / "d.h5", dir / "d2.h5");
+  RunOptions restart;
+  restart.restart = true;
+  run(parse(text2), restart);
+  EXPECT_TRUE(read_text(dir / "d.h5") == read_text(dir / "d2.h5")) << "a second look lost or changed the maps";
 }
 
 TEST(RunTracks, TracksWhereTheyCannotBeMadeAreOneLineAtPlanning) {
