@@ -425,7 +425,12 @@ struct Pass {
       if (!dual) {
         for (std::uint32_t p = from; p < to; ++p) {
           const Fast e = fe[mk[p]];
-          const std::uint32_t copied = lab_out[static_cast<std::int64_t>(p) + e.read_off];
+          std::uint32_t copied = lab_out[static_cast<std::int64_t>(p) + e.read_off];
+          // A copied pointer to a pixel already visited: take that pixel's label (one
+          // more load, mostly in L1; fewer labels left for the flatten sweep).
+          const bool jump = !(copied & kTag) && copied < p;
+          const std::uint32_t further = lab_out[jump ? copied : p - 1];
+          copied = jump ? further : copied;
           const std::uint32_t pointed = static_cast<std::uint32_t>(static_cast<std::int64_t>(p) + e.ptr_off);
           std::uint32_t lab = e.pointer ? pointed : copied;
           lab = e.root ? (tag_first + r) : lab;
@@ -440,7 +445,10 @@ struct Pass {
       } else {
         for (std::uint32_t p = from; p-- > to;) {
           const Fast e = fe[mk[p]];
-          const std::uint32_t copied = lab_out[static_cast<std::int64_t>(p) + e.read_off];
+          std::uint32_t copied = lab_out[static_cast<std::int64_t>(p) + e.read_off];
+          const bool jump = !(copied & kTag) && copied > p;
+          const std::uint32_t further = lab_out[jump ? copied : p + 1];
+          copied = jump ? further : copied;
           const std::uint32_t pointed = static_cast<std::uint32_t>(static_cast<std::int64_t>(p) + e.ptr_off);
           std::uint32_t lab = e.pointer ? pointed : copied;
           lab = e.root ? (tag_first + r) : lab;
