@@ -5,6 +5,7 @@
 #include "forcescape/topology/distance_series.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "forcescape/common/parallel.hpp"
@@ -73,17 +74,49 @@ DistanceMatrix distance_matrix(std::span<const Diagram> frames, int dim,
   std::vector<detail::PreparedFrame> prep(n);
   for (std::size_t i = 0; i < n; ++i)
     prep[i] = detail::prepare_frame(frames[i].points, dim, opt.essentials_separately);
-  std::vector<std::pair<std::size_t, std::size_t>> pairs;
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = i + 1; j < n; ++j) pairs.emplace_back(i, j);
+  // Row i (pairs (i, i+1), (i, i+2), ...) is solved in order, each pair warm-started
+  // from the one before: A's potentials, and the previous matching's pairs carried to
+  // the next frame through each point's kWarmNext nearest points there (next[j]). Rows
+  // are the parallel tasks, so the values do not depend on the thread count. Measured
+  // on the first 40 frames of the A_mu0p1 heat map (CPU s, exact): cold 8.8 with 2
+  // carried, 6.3 with 3, 4.2 with 8, 4.1 with 10 (and 2 nearest neighbours in place of
+  // 10 when warm, wasserstein_transport.cpp); a4f1e1a 20.9.
+  constexpr std::size_t kWarmNext = 8;
+  const bool warm = !opt.essentials_separately && !std::isinf(opt.q);
+  std::vector<std::vector<std::int32_t>> next(n);
+  if (warm)
+    common::parallel_for(n > 0 ? n - 1 : 0, threads, [&](std::size_t j) {
+      const auto& from = prep[j].all;
+      const auto& to = prep[j + 1].all;
+      if (to.tree.empty()) return;
+      std::vector<std::int32_t> nb;
+      next[j].assign(kWarmNext * from.x.size(), -1);
+      for (std::size_t b = 0; b < from.x.size(); ++b) {
+        nb.clear();
+        to.tree.knn(from.x[b], from.y[b], kWarmNext, to.x, to.y, nb);
+        for (std::size_t k = 0; k < nb.size() && k < kWarmNext; ++k) next[j][kWarmNext * b + k] = nb[k];
+      }
+    });
   DistanceMatrix m;
   m.n = n;
   m.values.assign(n * n, DistanceResult{});
-  common::parallel_for(pairs.size(), threads, [&](std::size_t k) {
-    const auto [i, j] = pairs[k];
-    auto r = detail::distance(prep[i], prep[j], opt);
-    if (!particles.empty()) r = normalised(r, particles[i], particles[j]);
-    m.values[i * n + j] = m.values[j * n + i] = r;
+  common::parallel_for(n > 0 ? n - 1 : 0, threads, [&](std::size_t i) {
+    detail::WarmStart ws;
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if (warm && j > i + 1) {
+        const auto& map = next[j - 1];
+        std::vector<std::pair<std::int32_t, std::int32_t>> carried;
+        for (auto [a, b] : ws.edges)
+          for (std::size_t k = 0; k < kWarmNext; ++k) {
+            const std::size_t at = kWarmNext * static_cast<std::size_t>(b) + k;
+            if (at < map.size() && map[at] >= 0) carried.emplace_back(a, map[at]);
+          }
+        ws.edges = std::move(carried);
+      }
+      auto r = detail::distance(prep[i], prep[j], opt, warm ? &ws : nullptr);
+      if (!particles.empty()) r = normalised(r, particles[i], particles[j]);
+      m.values[i * n + j] = m.values[j * n + i] = r;
+    }
   });
   return m;
 }

@@ -43,11 +43,11 @@ DistanceResult finish(const CostBounds& fin, const CostBounds& ess, double q, bo
 }
 
 DistanceResult distance(const PreparedFrame& a, const PreparedFrame& b,
-                        const WassersteinOptions& opt) {
+                        const WassersteinOptions& opt, WarmStart* warm) {
   check_options(opt);
   const bool exact = opt.rel_error == 0;
   if (!opt.essentials_separately)
-    return finish(wasserstein_cost(a.all, b.all, opt.q, opt.rel_error), {}, opt.q, exact);
+    return finish(wasserstein_cost(a.all, b.all, opt.q, opt.rel_error, nullptr, warm), {}, opt.q, exact);
   const auto fin = wasserstein_cost(a.fin, b.fin, opt.q, opt.rel_error);
   const auto st = stats_now();
   const auto ess = wasserstein_cost(a.ess, b.ess, opt.q, opt.rel_error);

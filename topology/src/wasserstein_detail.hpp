@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <limits>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "forcescape/topology/diagram.hpp"
@@ -125,10 +126,21 @@ struct PlanEntry {
   std::int32_t a = -1, b = -1;
   std::int64_t amount = 0;
 };
+// A warm start along a row of a matrix (the same A, B the next frame): in, candidate
+// pairs (a, b) to add to the nearest neighbours and A's potentials u in units of scale^q;
+// out (replaced by the solve), the pairs with flow and the final u and scale. The value
+// is certified the same way; only its last bits may differ from a cold start's (another
+// optimal flow, summed in another order).
+struct WarmStart {
+  std::vector<std::pair<std::int32_t, std::int32_t>> edges;
+  std::vector<double> u;
+  double scale = 0;
+};
 // plan != nullptr (exact mode only): replaced by the flow of the final solve. Null: no
 // work at all beyond the distance.
 CostBounds wasserstein_cost(const PreparedPoints& a, const PreparedPoints& b, double q,
-                            double rel_error, std::vector<PlanEntry>* plan = nullptr);
+                            double rel_error, std::vector<PlanEntry>* plan = nullptr,
+                            WarmStart* warm = nullptr);
 CostBounds bottleneck_cost(const PreparedPoints& a, const PreparedPoints& b,
                            double rel_error);
 
@@ -144,8 +156,9 @@ struct PreparedFrame {
   std::vector<PersistencePoint> raw;  // the dim's points (identity matching)
 };
 PreparedFrame prepare_frame(std::span<const PersistencePoint> pts, int dim, bool separately);
+// warm: see WarmStart (used without essentials_separately only).
 DistanceResult distance(const PreparedFrame& a, const PreparedFrame& b,
-                        const WassersteinOptions& opt);
+                        const WassersteinOptions& opt, WarmStart* warm = nullptr);
 void check_options(const WassersteinOptions& opt);
 // The distance from the finite and essential parts' scaled cost sums (ess = {} when not
 // split); exact: lower = upper = value.

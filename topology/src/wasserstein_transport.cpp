@@ -36,6 +36,7 @@
 #include <utility>
 #include <vector>
 
+#include "forcescape/common/cancel.hpp"
 #include "forcescape/topology/wasserstein.hpp"
 #include "wasserstein_detail.hpp"
 
@@ -95,11 +96,14 @@ class Transport {
   // capped at 4 (n + 1): no cost range wider than that, hence no potentials of 1e70 next
   // to costs of 1e-100 (their cancellation lost the optimum at q = 20, 50 on 10^4 points).
   // The bounds returned are of the scaled sum: sum of d^q = scale^q * value.
-  CostBounds solve(double rel_error, double scale, bool bottleneck_scale = false) {
+  CostBounds solve(double rel_error, double scale, bool bottleneck_scale = false,
+                   WarmStart* warm = nullptr) {
     if (bottleneck_scale)
       cap_ = 4.0 * (static_cast<double>(P_[0]->total) + static_cast<double>(P_[1]->total) + 1);
     std::vector<std::pair<std::int32_t, std::int32_t>> cand;
-    const double s0 = neighbours(kNeighbours, cand);
+    // Warm (a row of a matrix): the previous matching carried over supplies the far
+    // partners, so 2 nearest neighbours do (10 cold): 1.3x on the heat map.
+    const double s0 = neighbours(warm ? kWarmNeighbours : kNeighbours, cand);
     if (scale == 0) {
       // s0 = 0: every point has a twin of at least its multiplicity in the other
       // diagram both ways, i.e. the diagrams are equal (W = 0, nothing to solve).
@@ -112,9 +116,24 @@ class Transport {
     pw_ = Power(pw_.q, scale, cap_);
     for (int s = 0; s < 2; ++s)
       for (std::size_t i = 0; i < n_[s]; ++i) c_[s][i] = pw_(0.5 * (P_[s]->x[i] - P_[s]->y[i]));
+    if (warm) {
+      for (auto [a, b] : warm->edges)
+        if (a >= 0 && b >= 0 && static_cast<std::size_t>(a) < n_[0] && static_cast<std::size_t>(b) < n_[1])
+          cand.emplace_back(a, b);
+      if (warm->u.size() == n_[0] && warm->scale > 0) {
+        // A's potentials of the previous pair, in this pair's units (both scales are
+        // powers of two below q = 8: exact at q = 1, 2), at most c_a.
+        const double f = std::pow(warm->scale / scale, pw_.q);
+        warm_u_.resize(n_[0]);
+        for (std::size_t i = 0; i < n_[0]; ++i) warm_u_[i] = std::min(c_[0][i], warm->u[i] * f);
+        if (!std::all_of(warm_u_.begin(), warm_u_.end(), [](double x) { return std::isfinite(x); }))
+          warm_u_.clear();
+      }
+    }
     initial_edges(cand);
     initialise();
     const double target = rel_error > 0 ? std::pow(1 + rel_error, pw_.q) : 1.0;
+    approximate_ = rel_error > 0;
     CostBounds r;
     r.scale = scale;
     for (std::size_t round = 1;; ++round) {
@@ -136,6 +155,13 @@ class Transport {
       (void)round;
     }
     g_stats.edges = ea_.size();
+    if (warm) {  // what the next pair of the row starts from
+      warm->edges.clear();
+      for (std::size_t e = 0; e < ea_.size(); ++e)
+        if (flow_[e] > 0) warm->edges.emplace_back(ea_[e], eb_[e]);
+      warm->u = pot_[0];
+      warm->scale = scale;
+    }
     return r;
   }
 
@@ -194,6 +220,21 @@ class Transport {
         s0 = std::max(s0, std::min(0.5 * (x - y), near));
       }
     }
+    // Rank neighbours: a of rank i (canonical order, birth desc) and the b of the same
+    // quantile, +- kRankNeighbours. Where a diagram's mass shifts as a whole (a change of
+    // force scale between frames; the essential classes of 3D packings, 70% of their dim-1
+    // points, all on the line death = floor, where the optimal matching is monotone in
+    // birth) nearest neighbours miss the partners, and every certification round added
+    // only a few of them: 1.5x on the A_mu0p1 heat map (docs/distances.md).
+    if (n_[0] > 0 && n_[1] > 0) {
+      const auto ca = static_cast<std::int64_t>(n_[0]), cb = static_cast<std::int64_t>(n_[1]);
+      const auto r = static_cast<std::int64_t>(kRankNeighbours);
+      for (std::int64_t i = 0; i < ca; ++i) {
+        const std::int64_t c = (2 * i + 1) * cb / (2 * ca);
+        for (std::int64_t j = std::max<std::int64_t>(0, c - r); j <= std::min(cb - 1, c + r); ++j)
+          cand.emplace_back(static_cast<std::int32_t>(i), static_cast<std::int32_t>(j));
+      }
+    }
     return s0;
   }
 
@@ -229,7 +270,14 @@ class Transport {
   void initialise() {
     for (std::size_t b = 0; b < n_[1]; ++b) {
       double v = c_[1][b];
-      for (auto k = off_[1][b]; k < off_[1][b + 1]; ++k) v = std::min(v, 0.5 * cost_[adj_[1][k]]);
+      if (warm_u_.empty()) {
+        for (auto k = off_[1][b]; k < off_[1][b + 1]; ++k) v = std::min(v, 0.5 * cost_[adj_[1][k]]);
+      } else {  // v = the best v for the warm u (then u = the best u for that v, below)
+        for (auto k = off_[1][b]; k < off_[1][b + 1]; ++k) {
+          const auto e = adj_[1][k];
+          v = std::min(v, cost_[e] - warm_u_[ea_[e]]);
+        }
+      }
       pot_[1][b] = v;
     }
     for (std::size_t a = 0; a < n_[0]; ++a) {
@@ -324,7 +372,10 @@ class Transport {
   void augment_all() {
     for (int s = 0; s < 2; ++s)
       for (std::size_t i = 0; i < n_[s]; ++i)
-        while (resid_[s][i] > 0) search(s, static_cast<std::int32_t>(i));
+        while (resid_[s][i] > 0) {
+          common::poll_cancel();  // one search: about 1-100 us; the solver owns no raw state
+          search(s, static_cast<std::int32_t>(i));
+        }
   }
 
   struct HeapItem {
@@ -450,6 +501,7 @@ class Transport {
   // is feasible for the whole problem: a lower bound on the optimum.
   double certify(std::vector<std::pair<std::int32_t, std::int32_t>>& viol) {
     const KdTree& tr = P_[1]->tree;
+    uprime_.assign(n_[0], 0.0);
     double lb = 0;
     for (std::size_t b = 0; b < n_[1]; ++b) lb += static_cast<double>(P_[1]->w[b]) * pot_[1][b];
     if (tr.empty()) {
@@ -471,6 +523,7 @@ class Transport {
     std::vector<std::int32_t> stack;
     std::vector<std::int32_t> mine;
     for (std::size_t a = 0; a < n_[0]; ++a) {
+      if (a % 256 == 0) common::poll_cancel();
       const double ax = P_[0]->x[a], ay = P_[0]->y[a], u = pot_[0][a];
       double ua = u;
       stack.assign(1, 0);
@@ -496,6 +549,7 @@ class Transport {
         }
       }
       lb += static_cast<double>(P_[0]->w[a]) * ua;
+      uprime_[a] = ua;
       if (mine.size() > kMaxAddPerPoint) {
         // the most violated first (ties by index): bounded growth per round
         auto key = [&](std::int32_t b) {
@@ -516,11 +570,63 @@ class Transport {
         if (!exists) viol.emplace_back(static_cast<std::int32_t>(a), b);
       }
     }
+    return approximate_ ? std::max(lb, second_transform()) : lb;
+  }
+
+  // Approximate mode: the lower bound of (u', v') with v'_b = min(c_b, min_a C_ab - u'_a),
+  // the best v for u' (u' lowered v's partners' slack; v' takes it back), found by a
+  // branch and bound over A's kd-tree with the maximum u' per node. Feasible for all
+  // pairs by construction, and v' >= v, so never below the first bound. On the A_mu0p1
+  // heat map's hard pairs it halves the gap at the first round (3.3% against 7% of W^q)
+  // and the 1% stop comes 2-3x sooner.
+  double second_transform() {
+    const KdTree& ta = P_[0]->tree;
+    double lb = 0;
+    for (std::size_t a = 0; a < n_[0]; ++a) lb += static_cast<double>(P_[0]->w[a]) * uprime_[a];
+    if (ta.empty()) {
+      for (std::size_t b = 0; b < n_[1]; ++b) lb += static_cast<double>(P_[1]->w[b]) * c_[1][b];
+      return lb;
+    }
+    const auto& nodes = ta.nodes();
+    maxv_.assign(nodes.size(), -kInf);
+    for (std::size_t k = nodes.size(); k-- > 0;) {
+      const auto& nd = nodes[k];
+      if (nd.left < 0) {
+        for (auto i = nd.begin; i < nd.end; ++i) maxv_[k] = std::max(maxv_[k], uprime_[ta.perm()[i]]);
+      } else {
+        maxv_[k] = std::max(maxv_[nd.left], maxv_[nd.right]);
+      }
+    }
+    std::vector<std::int32_t> stack;
+    for (std::size_t b = 0; b < n_[1]; ++b) {
+      if (b % 256 == 0) common::poll_cancel();
+      const double bx = P_[1]->x[b], by = P_[1]->y[b];
+      double best = c_[1][b];
+      stack.assign(1, 0);
+      while (!stack.empty()) {
+        const auto k = stack.back();
+        stack.pop_back();
+        const auto& nd = nodes[k];
+        if (!(pw_(KdTree::box_dist(nd, bx, by)) - maxv_[k] < best)) continue;
+        if (nd.left >= 0) {
+          stack.push_back(nd.left);
+          stack.push_back(nd.right);
+          continue;
+        }
+        for (auto i = nd.begin; i < nd.end; ++i) {
+          const auto a = ta.perm()[i];
+          best = std::min(best, pt_cost(a, static_cast<std::int32_t>(b)) - uprime_[a]);
+        }
+      }
+      lb += static_cast<double>(P_[1]->w[b]) * best;
+    }
     return lb;
   }
 
   static constexpr std::size_t kMaxAddPerPoint = 4;
   static constexpr std::size_t kNeighbours = 10;  // initial k-NN in each direction
+  static constexpr std::size_t kRankNeighbours = 5;  // initial rank neighbours, each side
+  static constexpr std::size_t kWarmNeighbours = 2;  // k-NN when warm-started
 
   // Adds the violating pairs, lowers v_b to make them feasible and cancels b's flows,
   // which are no longer complementary-slack.
@@ -561,6 +667,9 @@ class Transport {
   std::vector<std::vector<std::int32_t>> fl_[2];  // per node: edges with positive flow
   std::vector<std::pair<int, std::int32_t>> touched_, settled_;
   std::vector<double> maxv_;
+  std::vector<double> uprime_;  // certify's u' (for second_transform)
+  std::vector<double> warm_u_;  // A's potentials from the previous pair (empty: cold start)
+  bool approximate_ = false;    // rel_error > 0: the tighter lower bound is worth its pass
 };
 
 }  // namespace
@@ -579,7 +688,7 @@ void identity_plan(const PreparedPoints& a, std::vector<PlanEntry>& plan) {
 }  // namespace
 
 CostBounds wasserstein_cost(const PreparedPoints& a, const PreparedPoints& b, double q,
-                            double rel_error, std::vector<PlanEntry>* plan) {
+                            double rel_error, std::vector<PlanEntry>* plan, WarmStart* warm) {
   if (std::isinf(q)) return bottleneck_cost(a, b, rel_error);
   double scale = 0;  // derived from the nearest neighbours
   // Large q: the range of (d/s)^q over the candidate pairs is too wide for the potentials
@@ -595,7 +704,7 @@ CostBounds wasserstein_cost(const PreparedPoints& a, const PreparedPoints& b, do
   for (int attempt = 0;; ++attempt) {
     reset_stats(a.x.size(), b.x.size());
     Transport tp(a, b, q);
-    const CostBounds r = tp.solve(rel_error, scale, by_bottleneck);
+    const CostBounds r = tp.solve(rel_error, scale, by_bottleneck, warm);
     if (plan) {  // the last solve's flow is the one returned
       plan->clear();
       tp.plan(*plan);
