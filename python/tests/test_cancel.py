@@ -3,9 +3,9 @@ raise KeyboardInterrupt within 1 s with the computation really stopped -- the pr
 then uses no CPU (its threads are gone), no computation was abandoned to run on in the
 background (forcescape._core.cancel_stats()), and a second computation starts at once.
 
-The engines poll common::poll_cancel() (common/cancel.hpp). The cubical engines and the
-distance code are being rewritten with their polls; until they have them, their cases
-are expected to fail (the binding then abandons the computation after 0.5 s: back at the
+The engines poll common::poll_cancel() (common/cancel.hpp). Some cubical engines (the
+6-connected 3D one) and the distance code are being rewritten with their polls; until
+they have them, their cases are expected to fail (the binding then abandons the computation after 0.5 s: back at the
 prompt, but the CPU still busy), marked NO_POLLS_YET below."""
 import os
 import signal
@@ -42,8 +42,9 @@ except KeyboardInterrupt:
 """
 
 NO_POLLS_YET = pytest.mark.xfail(
-    reason="engine without common::poll_cancel() yet (cubical_2d/cubical_h1_3d/cubical_persistence, "
-           "wasserstein*/distance_series: being rewritten with polls); remove this mark when they land",
+    reason="engine without common::poll_cancel() at this commit (the 6-connected 3D path of "
+           "cubical_h1_3d/cubical_persistence; wasserstein*/distance_series: being rewritten with polls, "
+           "which the working tree's wasserstein_transport.cpp already has); remove this mark when they land",
     strict=False)
 
 CASES = {
@@ -54,9 +55,12 @@ CASES = {
     # lag correlation with 1000 phase surrogates of 10^5 samples: ~100 s
     "xcorr_surrogates": ("x = rng.standard_normal(100000); y = rng.standard_normal(100000)",
                          "fs.xcorr(x, y, max_lag=100, surrogates=1000)"),
-    # a 160^3 volume, dims 0-2: ~10 s
+    # a 160^3 volume, dims 0-2, voxels as top cells (cubical_3d_top): ~7 s
     "cubical": ("a = rng.integers(0, 255, (160, 160, 160), dtype=np.uint8)",
                 "fs.cubical_persistence(a, dims=(0, 1, 2))"),
+    # the same, voxels as vertices (6-connected): ~30 s
+    "cubical_vertices": ("a = rng.integers(0, 255, (160, 160, 160), dtype=np.uint8)",
+                         "fs.cubical_persistence(a, dims=(0, 1, 2), connectivity=6)"),
     # W2 of two 20,000-point diagrams: ~10 s
     "wasserstein": ("p = np.sort(rng.random((20000, 2)), axis=1)[:, ::-1].copy()\n"
                     "q = np.sort(rng.random((20000, 2)), axis=1)[:, ::-1].copy()",
@@ -67,7 +71,8 @@ CASES = {
 @pytest.mark.parametrize("case", [
     "flag",
     "xcorr_surrogates",
-    pytest.param("cubical", marks=NO_POLLS_YET),
+    "cubical",
+    pytest.param("cubical_vertices", marks=NO_POLLS_YET),
     pytest.param("wasserstein", marks=NO_POLLS_YET),
 ])
 def test_ctrl_c_really_stops_the_computation(case):
