@@ -3,9 +3,8 @@ raise KeyboardInterrupt within 1 s with the computation really stopped -- the pr
 then uses no CPU (its threads are gone), no computation was abandoned to run on in the
 background (forcescape._core.cancel_stats()), and a second computation starts at once.
 
-The engines poll common::poll_cancel() (common/cancel.hpp). Some cubical engines (the
-6-connected 3D one) and the distance code are being rewritten with their polls; until
-they have them, their cases are expected to fail (the binding then abandons the computation after 0.5 s: back at the
+The engines poll common::poll_cancel() (common/cancel.hpp). The 6-connected 3D cubical
+engine is being rewritten with its polls; until it has them, its case is expected to fail (the binding then abandons the computation after 0.5 s: back at the
 prompt, but the CPU still busy), marked NO_POLLS_YET below."""
 import os
 import signal
@@ -42,9 +41,8 @@ except KeyboardInterrupt:
 """
 
 NO_POLLS_YET = pytest.mark.xfail(
-    reason="engine without common::poll_cancel() at this commit (the 6-connected 3D path of "
-           "cubical_h1_3d/cubical_persistence; wasserstein*/distance_series: being rewritten with polls, "
-           "which the working tree's wasserstein_transport.cpp already has); remove this mark when they land",
+    reason="engine without common::poll_cancel() yet (the 6-connected 3D path of "
+           "cubical_h1_3d/cubical_persistence, being rewritten with polls); remove this mark when they land",
     strict=False)
 
 CASES = {
@@ -65,6 +63,9 @@ CASES = {
     "wasserstein": ("p = np.sort(rng.random((20000, 2)), axis=1)[:, ::-1].copy()\n"
                     "q = np.sort(rng.random((20000, 2)), axis=1)[:, ::-1].copy()",
                     "fs.wasserstein(p, q, q=2)"),
+    # the W2 heat map of six 200^2 noise frames (15 pairs of ~4500 points): ~11 s
+    "distance_matrix": ("ds = [fs.cubical_persistence(rng.random((200, 200))) for _ in range(6)]",
+                        "fs.distance_matrix(ds, dim=0, q=2)"),
 }
 
 
@@ -73,7 +74,8 @@ CASES = {
     "xcorr_surrogates",
     "cubical",
     pytest.param("cubical_vertices", marks=NO_POLLS_YET),
-    pytest.param("wasserstein", marks=NO_POLLS_YET),
+    "wasserstein",
+    "distance_matrix",
 ])
 def test_ctrl_c_really_stops_the_computation(case):
     setup, call = CASES[case]
