@@ -1,0 +1,169 @@
+"""Runs one example of examples/ end to end on data made here: the example's LAMMPS script
+in a fresh work folder, then `forcescape run` on the example's run description there;
+checks the store (h5py) against the simulation's own output and the physics bound of
+the example, and renders the report in headless Chromium (the rendered DOM shows the
+store's correlation peaks; a screenshot shows drawing, not a blank page).
+usage: check_example.py NAME ENGINE_BINARY EXAMPLE_DIR FORCESCAPE WORK_DIR
+NAME: compression-3d | intruder-2d. Exit 77 = skipped (lmp, chromium or h5py missing);
+with FORCESCAPE_REQUIRE_ORACLES=1 a missing one is a failure (tests/support/require.py)."""
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from require import missing_oracle  # noqa: E402
+
+# Per example: the simulation script, the run description, the signal file printed by
+# the simulation (its time column and value column) and the correlations whose lag-0
+# value is bounded from below (x, y, bound; the bounds are justified in the example's
+# README.md from the measured values).
+EXAMPLES = {
+    "compression-3d": {
+        "script": "in.compression", "toml": "compression.toml", "store": "compression.h5",
+        "report": "compression.html", "signal_file": "pressure.txt",
+        "signals": {"pressure": "pressure"},
+        "bounds": [("tp1", "pressure", 0.9), ("tp0", "pressure", 0.9)],
+        "peak_lag": 1,
+    },
+    "intruder-2d": {
+        "script": "in.intruder", "toml": "intruder.toml", "store": "intruder.h5",
+        "report": "intruder.html", "signal_file": "intruder.txt",
+        "signals": {"force": "force", "velocity": "velocity"},
+        "bounds": [("tp0", "force", 0.5)],
+        "peak_lag": 2,
+    },
+}
+
+name, binary, example_dir, exe, work = sys.argv[1:6]
+ex = EXAMPLES[name]
+if not binary or binary.endswith("NOTFOUND") or not shutil.which(binary):
+    missing_oracle("LAMMPS binary not found (%r); install the Debian package lammps" % binary)
+try:
+    import h5py
+    import numpy as np
+except ImportError as e:
+    missing_oracle("python3-h5py / python3-numpy (%s)" % e)
+
+failures = 0
+
+
+def check(ok, what):
+    global failures
+    print("%s: %s" % ("ok" if ok else "FAIL", what))
+    failures += not ok
+
+
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+for f in (ex["script"], ex["toml"]):
+    shutil.copy(os.path.join(example_dir, f), work)
+
+# 1. The simulation.
+t0 = os.times()
+r = subprocess.run([binary, "-in", ex["script"], "-log", "log.txt"], cwd=work, capture_output=True, text=True,
+                   timeout=400)
+t1 = os.times()
+if r.returncode != 0:
+    print(r.stdout[-3000:], r.stderr[-3000:])
+    sys.exit(1)
+print("simulation: %.2f s CPU (user+sys)" % (t1.children_user - t0.children_user + t1.children_system -
+                                             t0.children_system))
+
+# 2. The run.
+r = subprocess.run([exe, "run", ex["toml"], "--quiet"], cwd=work, capture_output=True, text=True, timeout=400)
+t2 = os.times()
+if r.returncode != 0:
+    print(r.stdout[-3000:], r.stderr[-3000:])
+    sys.exit(1)
+print("forcescape run: %.2f s CPU (user+sys)" % (t2.children_user - t1.children_user + t2.children_system -
+                                                 t1.children_system))
+
+# 3. The store against the dumps and the printed signals.
+steps = [int(lines[i + 1]) for lines in [open(os.path.join(work, "particles.dump")).read().split("\n")]
+         for i in range(len(lines) - 1) if lines[i].startswith("ITEM: TIMESTEP")]
+printed = {}
+with open(os.path.join(work, ex["signal_file"])) as f:
+    header = f.readline().split()
+    for line in f:
+        if line.strip():
+            v = [float(x) for x in line.split()]
+            printed[round(v[0], 9)] = dict(zip(header, v))
+st = h5py.File(os.path.join(work, ex["store"]), "r")
+check(st.attrs["complete"] == 1, "store complete")
+ts = list(st["frames/timestep"][:])
+check(len(ts) == len(steps) and len(ts) >= 20, "%d frames stored for %d dumped" % (len(ts), len(steps)))
+check(ts == steps, "stored timesteps are the dumped ones")
+times = st["frames/time"][:]
+for sig, col in ex["signals"].items():
+    s = st["signals/" + sig][:]
+    want = [printed.get(round(float(t), 9), {}).get(col, float("nan")) for t in times]
+    err = max(abs(a - b) / max(1.0, abs(b)) for a, b in zip(s, want))
+    check(err < 1e-9, "signal %s: the printed values at the frame times (max rel. error %.2g)" % (sig, err))
+
+
+def pearson(x, y):
+    ok = np.isfinite(x) & np.isfinite(y)
+    return float(np.corrcoef(x[ok], y[ok])[0, 1])
+
+
+peaks = {}
+for x, y, bound in ex["bounds"]:
+    g = st["correlation/%s__%s" % (x, y)]
+    lag, rr = g["lag"][:], g["r"][:]
+    r0 = float(rr[lag == 0][0])
+    sx = st["series/" + x][:] if ("series/" + x) in st else st["signals/" + x][:]
+    sy = st["series/" + y][:] if ("series/" + y) in st else st["signals/" + y][:]
+    mine = pearson(sx, sy)
+    check(abs(r0 - mine) < 1e-9, "r(%s, %s) at lag 0 = %.6f, Pearson's r of the stored series %.6f" % (x, y, r0, mine))
+    check(r0 > bound, "r(%s, %s) at lag 0 = %.4f > %.2f" % (x, y, r0, bound))
+    k = int(lag[np.nanargmax(rr)])
+    check(abs(k) <= ex["peak_lag"], "r(%s, %s) peaks at lag %d (|lag| <= %d)" % (x, y, k, ex["peak_lag"]))
+    peaks[(x, y)] = (k, float(np.nanmax(rr)))
+if name == "compression-3d":
+    p = st["signals/pressure"][:]
+    check(p.max() / p.min() > 1.5, "pressure varies: %.1f .. %.1f" % (p.min(), p.max()))
+if name == "intruder-2d":
+    check("events" in st and st["events/start"].shape[0] >= 1,
+          "slip events found on the intruder velocity: %d" % (st["events/start"].shape[0] if "events" in st else 0))
+st.close()
+
+# 4. The report in headless Chromium.
+chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+if chromium is None:
+    if failures:
+        sys.exit(1)
+    missing_oracle("chromium not installed (apt-get install chromium)")
+report = os.path.join(work, ex["report"])
+common = [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+          "--disable-background-networking", "--disable-component-update", "--disable-sync",
+          "--user-data-dir=" + os.path.join(work, "profile")]
+r = subprocess.run(common + ["--dump-dom", "file://" + report], capture_output=True, text=True, timeout=180)
+dom = r.stdout
+check(r.returncode == 0 and "</html>" in dom, "chromium renders the report (DOM %d bytes)" % len(dom))
+check(dom.count("<svg") >= 5, "%d plots in the rendered DOM" % dom.count("<svg"))
+for (x, y), (k, peak) in peaks.items():
+    m = re.search(r"<td class=['\"]l['\"]>%s</td><td class=['\"]l['\"]>%s</td><td>(-?\d+)</td><td>[^<]*</td><td>([-0-9.]+)</td>"
+                  % (re.escape(x), re.escape(y)), dom)
+    shown = (int(m.group(1)), float(m.group(2))) if m else None
+    check(shown is not None and shown[0] == k and abs(shown[1] - peak) < 1e-4,
+          "the report shows r(%s, %s) peak %s, the store %d, %.4f" % (x, y, shown, k, peak))
+shot = os.path.join(work, "report.png")
+r = subprocess.run(common + ["--screenshot=" + shot, "--window-size=1400,2000", "file://" + report],
+                   capture_output=True, text=True, timeout=180)
+try:
+    from PIL import Image
+    img = Image.open(shot).convert("L")
+    w, h = img.size
+    px = img.load()
+    inks = []
+    for band in range(4):
+        ink = sum(px[x, y] < 200 for y in range(band * 500, (band + 1) * 500, 2) for x in range(0, w, 2))
+        inks.append(ink / (250.0 * w / 2))
+    check(all(i > 0.01 for i in inks), "screenshot %dx%d: ink per 500-pixel band %s" % (
+        w, h, " ".join("%.3f" % i for i in inks)))
+except ImportError:
+    check(os.path.exists(shot) and os.path.getsize(shot) > 20000, "screenshot written (no PIL to look at it)")
+sys.exit(1 if failures else 0)
