@@ -86,8 +86,8 @@ def image_cases():
         t = re.sub(r'store = "demo.h5"', 'store = "img_c%d.h5"' % chunk, text)
         t = re.sub(r'report = "report.html"\n', "", t)
         t = re.sub(r"chunk = 32", "chunk = %d" % chunk, t)
-        if chunk == 4:  # the change maps and the tracks' matchings travel in the journal too
-            t = t.replace("[compute]\n", "[compute]\nchange_maps = true\nchange_block = 8\ntracks = true\n", 1)
+        if chunk == 4:  # the change maps, the tracks' matchings and the cycles travel in the journal too
+            t = t.replace("[compute]\n", "[compute]\nchange_maps = true\nchange_block = 8\ntracks = true\ncycles = 2\n", 1)
         desc = os.path.join(d, "c%d.toml" % chunk)
         with open(desc, "w") as f:
             f.write(t)
@@ -131,7 +131,7 @@ def dem_cases():
                     'columns = "id1=2,id2=3,fn=5,fnx=6,fny=7,fnz=8,ftx=9,fty=10,ftz=11,ft=12"\n'
                     'wall_types = [3, 4]\nexclude_walls = true\nmu = 0.5\nrate = 10.0\n'
                     '[compute]\ndims = [0, 1]\nmeasures = ["tp", "count"]\nclassical = true\nw2 = [0, 1]\n'
-                    'heatmap = [0, 20]\n%s' % (chunk, chunk, "tracks = true\n" if chunk == 4 else ""))
+                    'heatmap = [0, 20]\n%s' % (chunk, chunk, "tracks = true\ncycles = 2\n" if chunk == 4 else ""))
         out.append({"name": "dem chunk %d" % chunk, "desc": desc, "store": os.path.join(d, "dem_c%d.h5" % chunk)})
     return out
 
