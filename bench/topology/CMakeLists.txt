@@ -37,8 +37,10 @@ if(EXISTS ${_baseline_lib})
   add_executable(bench_grid3d_baseline bench_grid3d.cpp)
   target_compile_definitions(bench_grid3d_baseline PRIVATE BENCH_GRID3D_BASELINE)
   target_include_directories(bench_grid3d_baseline PRIVATE ${FORCESCAPE_BASELINE_DIR}/topology/include
-    ${FORCESCAPE_BASELINE_DIR}/common/include)
-  target_link_libraries(bench_grid3d_baseline PRIVATE ${_baseline_lib} Threads::Threads forcescape_warnings)
+    ${FORCESCAPE_BASELINE_DIR}/common/include ${FORCESCAPE_BASELINE_DIR}/datasets_synthetic/include)
+  target_link_libraries(bench_grid3d_baseline PRIVATE
+    ${FORCESCAPE_BASELINE_DIR}/build/datasets_synthetic/libforcescape_synthetic.a ${_baseline_lib}
+    Threads::Threads forcescape_warnings)
 else()
   message(STATUS "bench/topology: ${_baseline_lib} not found, bench_grid3d_baseline not built")
 endif()

@@ -42,9 +42,9 @@
 #include <tuple>
 #include <vector>
 
+#include "forcescape/synthetic/packing.hpp"
 #include "forcescape/topology/cubical_persistence.hpp"
 #ifndef BENCH_GRID3D_BASELINE
-#include "forcescape/synthetic/packing.hpp"
 #include "gudhi_oracle.hpp"
 #endif
 
@@ -108,7 +108,6 @@ void box_axis(std::vector<float>& v, std::int64_t n, std::int64_t stride, int r)
 
 Field make_field(const std::string& kind, std::int64_t n);
 
-#ifndef BENCH_GRID3D_BASELINE
 namespace fs = forcescape::synthetic;
 // The 3D case of bench_topology: voxelised sphere packing, brightness rising near loaded
 // contacts, 8-bit with noise (the same generator, so the rows can be set side by side).
@@ -158,19 +157,13 @@ std::vector<std::uint8_t> packing_volume(std::int64_t side) {
   }
   return v;
 }
-#endif
 
 Field make_field(const std::string& kind, std::int64_t n) {
   Field F;
   F.n = n;
   if (kind == "packing") {
-#ifndef BENCH_GRID3D_BASELINE
     F.u = packing_volume(n);
     return F;
-#else
-    std::fprintf(stderr, "packing: not built into the baseline runner\n");
-    std::exit(2);
-#endif
   }
   if (kind != "smooth" && kind != "noisy") {
     std::fprintf(stderr, "unknown field kind %s\n", kind.c_str());
