@@ -6,10 +6,14 @@
 // subsets and floors (default 0, at a grey level, between levels, negative, above all).
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <thread>
 
+#include "forcescape/common/cancel.hpp"
 #include "forcescape/synthetic/packing.hpp"
 #include "forcescape/synthetic/photoelastic.hpp"
 #include "forcescape/topology/cubical_persistence.hpp"
@@ -422,4 +426,69 @@ TEST(CubicalStrips, PhotoelasticFrameAtOneToSevenStrips) {
       ASSERT_EQ(run(Type::f32, f, {257, 203, 1}, opt).points, ref.points) << threads << " strips, float";
     }
   }
+}
+
+// The 2D path polls the caller's cancel flag in its loops, at one and at several strips
+// (the flag reaches the strip workers), and a cancelled call leaves nothing behind that
+// changes the next one (the per-thread scratch is reused).
+TEST(CubicalStrips, CancelledAtEveryThreadCountThenExact) {
+  forcescape::synthetic::PackingOptions po;
+  po.n_particles = 400;
+  po.seed = 9;
+  const auto p = forcescape::synthetic::disk_packing_2d(po);
+  forcescape::synthetic::PhotoelasticOptions ro;
+  ro.width = 400;
+  ro.height = 300;
+  const auto frame = forcescape::synthetic::render_photoelastic(p, ro);
+  const ft::GridView<std::uint8_t> g{frame.pixels.data(), 400, 300, 1};
+  ft::CubicalOptions opt;
+  opt.reference_algorithm = true;
+  const auto ref = ft::cubical_persistence(g, opt);
+  opt.reference_algorithm = false;
+  for (unsigned threads : {1u, 2u, 3u}) {
+    opt.threads = threads;
+    std::atomic<bool> stop{true};
+    {
+      forcescape::common::CancelScope scope(&stop);
+      EXPECT_THROW(ft::cubical_persistence(g, opt), forcescape::common::Cancelled) << threads << " threads";
+    }
+    EXPECT_EQ(ft::cubical_persistence(g, opt).points, ref.points) << threads << " threads, after a cancel";
+  }
+}
+
+// Cancelled part-way, at whatever phase the flag catches it (set by another thread after
+// 0-12 ms): the call either finishes exactly or throws Cancelled, never hangs (the dual
+// task waits for the primal one to size the diagram), and the next call is exact.
+TEST(CubicalStrips, CancelledPartWayNeverHangsNorCorrupts) {
+  forcescape::synthetic::PackingOptions po;
+  po.n_particles = 1500;
+  po.seed = 13;
+  const auto p = forcescape::synthetic::disk_packing_2d(po);
+  forcescape::synthetic::PhotoelasticOptions ro;
+  ro.width = ro.height = 800;
+  const auto frame = forcescape::synthetic::render_photoelastic(p, ro);
+  const ft::GridView<std::uint8_t> g{frame.pixels.data(), 800, 800, 1};
+  ft::CubicalOptions opt;
+  opt.threads = 1;
+  const auto ref = ft::cubical_persistence(g, opt);
+  int cancelled = 0;
+  for (int delay_us = 0; delay_us <= 12000; delay_us += 1000) {
+    for (unsigned threads : {1u, 2u}) {
+      opt.threads = threads;
+      std::atomic<bool> stop{false};
+      std::thread setter([&] {
+        std::this_thread::sleep_for(std::chrono::microseconds(delay_us));
+        stop = true;
+      });
+      try {
+        forcescape::common::CancelScope scope(&stop);
+        EXPECT_EQ(ft::cubical_persistence(g, opt).points, ref.points);
+      } catch (const forcescape::common::Cancelled&) {
+        ++cancelled;
+      }
+      setter.join();
+      EXPECT_EQ(ft::cubical_persistence(g, opt).points, ref.points) << "after a cancel at " << delay_us << " us";
+    }
+  }
+  EXPECT_GT(cancelled, 0);
 }

@@ -737,7 +737,10 @@ void sort_records(const T* v, bool ascending, const std::vector<StripWork>& stri
     for (std::size_t i = 0; i < strips.size(); ++i) {
       const StripWork& w = strips[ascending ? strips.size() - 1 - i : i];
       const SaddleRecord* r = w.records.data();
-      for (std::size_t j = 0; j < w.n_records; ++j) f(r[j]);
+      for (std::size_t j = 0; j < w.n_records; ++j) {
+        if ((j & 0xFFFF) == 0) common::poll_cancel();
+        f(r[j]);
+      }
     }
   };
   if constexpr (std::is_integral_v<T>) {
@@ -834,7 +837,9 @@ void emit_canonical(const std::vector<Item<T>>& items, std::vector<Item<T>>& tmp
     auto dkey = [](const Item<T>& it) { return it.death_cell == kNoLabel ? K : K - 1 - std::size_t(it.death); };
     for (const Item<T>& it : items) ++count[dkey(it) + 1];
     for (std::size_t k = 1; k <= K + 1; ++k) count[k] += count[k - 1];
+    common::poll_cancel();
     for (const Item<T>& it : items) tmp[count[dkey(it)]++] = it;
+    common::poll_cancel();
     count.assign(K + 1, 0);
     auto bkey = [](const Item<T>& it) { return K - 1 - std::size_t(it.birth); };
     for (const Item<T>& it : tmp) ++count[bkey(it) + 1];
