@@ -105,11 +105,14 @@ BudgetError line_too_long(const std::string& file, std::int64_t line, std::uint6
   return BudgetError(msg);
 }
 
-// Calibrated with `diagram image` peak RSS on 2048^2 and 4096^2 checkerboards and noise
-// (docs/engine.md "Resource budget"): bytes per pixel with dim 0 only and with dim 1 (the
-// dual pass), output diagram included.
+// Calibrated with `diagram image` peak RSS (ru_maxrss, above the 20 MB of a 16 x 16
+// image) on 512^2 .. 4096^2 noise and checkerboards (docs/imaging.md, "Memory budget
+// calibration"): at most 33 bytes a pixel with dim 0 only and 87 with dim 1 (the dual
+// pass; a checkerboard, the most points), output diagram included; about 10 % above
+// both. (The former 48 and 80: dim 0 overestimated 1.5-2.3x, a 2048^2 or 4096^2
+// checkerboard with dim 1 needed 4 % more than its estimate.)
 double estimate_cubical_bytes(std::uint64_t pixels, bool dim1) {
-  return static_cast<double>(pixels) * (dim1 ? 80.0 : 48.0) + 16.0 * 1024 * 1024;
+  return static_cast<double>(pixels) * (dim1 ? 96.0 : 36.0) + 16.0 * 1024 * 1024;
 }
 
 FlagBounds flag_bounds(const topology::WeightedGraph& g) {

@@ -6,6 +6,7 @@
 
 #include "forcescape/imaging/image_io.hpp"
 #include "forcescape/imaging/preprocess.hpp"
+#include "forcescape/io/budget.hpp"
 #include "test_support.hpp"
 
 using namespace forcescape::imaging;
@@ -352,4 +353,42 @@ TEST(CliMessages, EngineErrorsNameTheInputAndRoundNumbers) {
   EXPECT_EQ(run_with("time,force\n0,1\n0.5,2\n1,3\n"),
             "forcescape run: " + (dir / "sig.csv").string() +
                 ": signal 'force' covers t = 0..1 s but the selected frames span 0..1.66667 s (no extrapolation)\n");
+}
+
+// Issue 14.8 (the budget's calibration): the cubical estimate must be an upper bound of
+// what `diagram image` really takes (peak RSS above a tiny image's), or the budget lets
+// through what it should refuse. A 2048^2 checkerboard with dims 0,1 took 4 % more than
+// the former 80 bytes a pixel.
+TEST(CliBudget, CubicalEstimateBoundsThePeak) {
+  if (!fs::exists("/usr/bin/time")) {
+    FORCESCAPE_MISSING_ORACLE() << "/usr/bin/time (Debian package time)";
+    return;
+  }
+  auto dir = scratch_dir("budget");
+  const auto peak_bytes = [&](const fs::path& img, const std::string& dims) {
+    std::string out;
+    EXPECT_EQ(run_shell("/usr/bin/time -f 'maxrss %M' " + kExe + "-cv diagram image " + q(img) + " --dims " + dims +
+                            " --memory-budget 20G --out /dev/null",
+                        &out),
+              0)
+        << out;
+    const auto at = out.rfind("maxrss ");
+    return at == std::string::npos ? 0.0 : 1024.0 * std::stod(out.substr(at + 7));
+  };
+  cv::imwrite((dir / "tiny.png").string(), cv::Mat(16, 16, CV_8UC1, cv::Scalar(3)));
+  const double base = peak_bytes(dir / "tiny.png", "0");
+  const int n = 2048;
+  cv::Mat board(n, n, CV_8UC1), noise(n, n, CV_8UC1);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) board.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(255 * ((x + y) % 2));
+  cv::randu(noise, 0, 256);
+  cv::imwrite((dir / "board.png").string(), board);
+  cv::imwrite((dir / "noise.png").string(), noise);
+  for (const char* name : {"board.png", "noise.png"})
+    for (const bool dim1 : {false, true}) {
+      const double used = peak_bytes(dir / name, dim1 ? "0,1" : "0") - base;
+      const double est = forcescape::io::estimate_cubical_bytes(std::uint64_t(n) * n, dim1);
+      EXPECT_GE(est, used) << name << " dims " << (dim1 ? "0,1" : "0") << ": " << used / n / n << " bytes/pixel";
+      EXPECT_LE(est, 2.0 * used) << name << " dims " << (dim1 ? "0,1" : "0") << ": " << used / n / n << " bytes/pixel";
+    }
 }
