@@ -691,6 +691,7 @@ class Runner {
         s.set_attr(g, "q", d_.q);
       }
     chains_.clear();
+    ended_.clear();
     if (d_.tracks)
       for (int dim : p_.w2_dims) {
         const std::string g = track_group(dim);
@@ -701,6 +702,7 @@ class Runner {
         s.create_extendable<double>(g + "/peak_death");
         s.set_attr(g, "q", d_.q);
         chains_.emplace_back(dim);
+        ended_.emplace_back();
       }
     if (d_.cycles > 0)
       for (int dim : p_.stored_dims) {
@@ -879,8 +881,11 @@ class Runner {
   // synced and renamed to STORE, the folder synced: STORE exists only complete.
   void analyse_and_swap_in(std::optional<Store>& store) {
     const std::string ppath = partial_path(d_.store);
-    for (std::size_t k = 0; k < chains_.size(); ++k)  // every frame is stored: the live tracks end
-      append_tracks(*store, p_.w2_dims[k], chains_[k].finish());
+    for (std::size_t k = 0; k < chains_.size(); ++k) {  // every frame is stored: the live tracks end
+      for (auto& t : chains_[k].finish()) ended_[k].push_back(t);
+      append_tracks(*store, p_.w2_dims[k], ended_[k]);
+      ended_[k].clear();
+    }
     run_analysis(*store, d_, p_, threads_);
     journal::crash_point("store: analysis written");
     store->set_attr("/", "complete", std::int64_t{1});
@@ -1563,7 +1568,7 @@ class Runner {
     for (std::size_t k = 0; k < chains_.size(); ++k) {  // in frame order: ids are a sequential scan
       const int dim = p_.w2_dims[k];
       std::vector<std::int64_t> prev, ids;
-      std::vector<topology::TrackSummary> ended;
+      auto& ended = ended_[k];
       for (std::int64_t i = 0; i < n; ++i) {
         const auto& w = work[static_cast<std::size_t>(i)];
         const auto pts = w.diagram.of_dim(dim);
@@ -1574,7 +1579,12 @@ class Runner {
       }
       s.append<std::int64_t>(track_group(dim) + "/previous", prev);
       s.append<std::int64_t>(track_group(dim) + "/track", ids);
-      append_tracks(s, dim, ended);
+      // Summaries go out in batches (8 small appends a chunk doubled a small-frame run's
+      // store time); the batches depend on the frames only, so every run writes them alike.
+      if (ended.size() >= kTrackBatch) {
+        append_tracks(s, dim, ended);
+        ended.clear();
+      }
     }
     for (std::int64_t i = 0; i < n; ++i) {
       auto& w = work[static_cast<std::size_t>(i)];
@@ -1603,6 +1613,8 @@ class Runner {
   std::int64_t frame_w_ = -1, frame_h_ = -1;
   std::map<std::int64_t, topology::Diagram> history_;
   std::vector<topology::TrackChain> chains_;  // [compute] tracks: one per w2 dim, fed in frame order
+  std::vector<std::vector<topology::TrackSummary>> ended_;  // per w2 dim: ended tracks not yet written
+  static constexpr std::size_t kTrackBatch = 4096;
   topology::WeightedGraph prev_graph_;        // DEM change maps: the contacts of frame prev_graph_frame_
   std::int64_t prev_graph_frame_ = -1;
   std::vector<Signal> signals_;
