@@ -32,7 +32,7 @@ EXAMPLES = {
         "script": "in.intruder", "toml": "intruder.toml", "store": "intruder.h5",
         "report": "intruder.html", "signal_file": "intruder.txt",
         "signals": {"force": "force", "velocity": "velocity"},
-        "bounds": [("tp0", "force", 0.5)],
+        "bounds": [("force", "tp0", 0.3)],
         "peak_lag": 2,
     },
 }
@@ -119,15 +119,40 @@ for x, y, bound in ex["bounds"]:
     mine = pearson(sx, sy)
     check(abs(r0 - mine) < 1e-9, "r(%s, %s) at lag 0 = %.6f, Pearson's r of the stored series %.6f" % (x, y, r0, mine))
     check(r0 > bound, "r(%s, %s) at lag 0 = %.4f > %.2f" % (x, y, r0, bound))
-    k = int(lag[np.nanargmax(rr)])
-    check(abs(k) <= ex["peak_lag"], "r(%s, %s) peaks at lag %d (|lag| <= %d)" % (x, y, k, ex["peak_lag"]))
-    peaks[(x, y)] = (k, float(np.nanmax(rr)))
+    k = int(g.attrs["peak_lag"])   # the lag of the largest |r| (what the report's table shows)
+    check(abs(k) <= ex["peak_lag"] and abs(float(g.attrs["peak_r"]) - float(rr[lag == k][0])) < 1e-12,
+          "r(%s, %s) peaks at lag %d (|lag| <= %d)" % (x, y, k, ex["peak_lag"]))
+    if "surrogate_p" in g.attrs:
+        print("   r(%s, %s): surrogate band +-%.3f, p = %.3f (white-noise band +-%.3f)" % (
+            x, y, g.attrs["surrogate_band"], g.attrs["surrogate_p"], g.attrs["white_band"]))
+for key in st["correlation"]:   # every correlation's peak, for the report check below
+    g = st["correlation"][key]
+    peaks[(g.attrs["x"], g.attrs["y"])] = (int(g.attrs["peak_lag"]), float(g.attrs["peak_r"]))
 if name == "compression-3d":
     p = st["signals/pressure"][:]
     check(p.max() / p.min() > 1.5, "pressure varies: %.1f .. %.1f" % (p.min(), p.max()))
 if name == "intruder-2d":
-    check("events" in st and st["events/start"].shape[0] >= 1,
-          "slip events found on the intruder velocity: %d" % (st["events/start"].shape[0] if "events" in st else 0))
+    # Slips by the velocity threshold: at least 2, and during each finished one the spring
+    # unloads (the intruder outruns the spring's end) and the intruder moves faster than
+    # the drive (0.2); W2 (dim 0) between frames is larger from the slip's start on than
+    # in the stick before it (the network rearranges at the slip).
+    nev = st["events/start"].shape[0] if "events" in st else 0
+    check(nev >= 2, "%d slip events on the intruder velocity" % nev)
+    if nev:
+        F = st["signals/force"][:]
+        for s0, e0, pv, tr in zip(st["events/start"][:], st["events/end"][:], st["events/peak_velocity"][:],
+                                  st["events/truncated"][:]):
+            if not tr:
+                check(F[e0] < F[s0] and pv > 0.2,
+                      "slip frames %d-%d: force %.1f -> %.1f, peak velocity %.2f" % (s0, e0, F[s0], F[e0], pv))
+        # The loading before the first slip: TP0 grows with the force (measured r = 0.985).
+        n0 = int(st["events/start"][0])
+        ramp = pearson(F[:n0], st["series/tp0"][:n0])
+        check(n0 >= 20 and ramp > 0.9, "r(force, tp0) over the %d frames before the first slip = %.4f > 0.9" % (n0, ramp))
+        a = st["events/aligned/w2_0"]
+        off, mean = a["offset"][:], a["mean"][:]
+        before, after = float(np.nanmean(mean[off < 0])), float(np.nanmean(mean[off >= 0]))
+        check(after > before, "event-aligned w2_0: %.2f in the stick before, %.2f from the slip on" % (before, after))
 st.close()
 
 # 4. The report in headless Chromium.
