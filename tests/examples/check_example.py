@@ -4,14 +4,13 @@ checks the store (h5py) against the simulation's own output and the physics boun
 the example, and renders the report in headless Chromium (the rendered DOM shows the
 store's correlation peaks; a screenshot shows drawing, not a blank page).
 usage: check_example.py NAME ENGINE_BINARY EXAMPLE_DIR FORCESCAPE WORK_DIR
-NAME: compression-3d | intruder-2d. Exit 77 = skipped (lmp, chromium or h5py missing);
+NAME: compression-3d | intruder-2d. Exit 77 = skipped (lmp, chromium, h5py or PIL missing);
 with FORCESCAPE_REQUIRE_ORACLES=1 a missing one is a failure (tests/support/require.py)."""
 import os
 import re
 import shutil
 import subprocess
 import sys
-import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from require import missing_oracle  # noqa: E402
@@ -180,15 +179,18 @@ r = subprocess.run(common + ["--screenshot=" + shot, "--window-size=1400,2000", 
                    capture_output=True, text=True, timeout=180)
 try:
     from PIL import Image
-    img = Image.open(shot).convert("L")
-    w, h = img.size
-    px = img.load()
-    inks = []
-    for band in range(4):
-        ink = sum(px[x, y] < 200 for y in range(band * 500, (band + 1) * 500, 2) for x in range(0, w, 2))
-        inks.append(ink / (250.0 * w / 2))
-    check(all(i > 0.01 for i in inks), "screenshot %dx%d: ink per 500-pixel band %s" % (
-        w, h, " ".join("%.3f" % i for i in inks)))
 except ImportError:
-    check(os.path.exists(shot) and os.path.getsize(shot) > 20000, "screenshot written (no PIL to look at it)")
+    if failures:
+        sys.exit(1)
+    missing_oracle("python3-pil (to look at the screenshot; python3-matplotlib depends on it)")
+check(r.returncode == 0 and os.path.exists(shot), "chromium writes the screenshot")
+img = Image.open(shot).convert("L")
+w, h = img.size
+px = img.load()
+inks = []
+for band in range(4):
+    ink = sum(px[x, y] < 200 for y in range(band * 500, (band + 1) * 500, 2) for x in range(0, w, 2))
+    inks.append(ink / (250.0 * w / 2))
+check((w, h) == (1400, 2000) and all(i > 0.01 for i in inks), "screenshot %dx%d: ink per 500-pixel band %s" % (
+    w, h, " ".join("%.3f" % i for i in inks)))
 sys.exit(1 if failures else 0)
