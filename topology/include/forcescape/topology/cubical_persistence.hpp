@@ -26,8 +26,10 @@ struct CubicalOptions {
   DimSet dims{0, 1};
   Connectivity connectivity = Connectivity::top_cells;
   double floor = 0;  // values below the floor never enter; classes alive at it are essential
-  // Worker threads for one grid (0 = one per pass: the dim-0 pass, the dual pass and, in
-  // 3D, the dim-1 reduction run side by side; grids under 2^16 cells run serially).
+  // Worker threads for one grid. 2D: the frame is cut into min(threads, rows) strips
+  // merged exactly at the cuts (0 = every core from 2^16 pixels up, one thread below; an
+  // explicit count always cuts, so small grids exercise the merge). 3D: 0 = one per pass
+  // (dim 0, the dual pass, the dim-1 reduction side by side) from 2^16 cells up.
   // Results are identical for any value; a pass's exception reaches the caller.
   unsigned threads = 0;
   // Testing aid: use the plain union-find over all sorted cells instead of the 2D
