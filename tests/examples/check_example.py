@@ -26,6 +26,7 @@ EXAMPLES = {
         "signals": {"pressure": "pressure"},
         "bounds": [("tp1", "pressure", 0.9), ("tp0", "pressure", 0.9)],
         "peak_lag": 1,
+        "significant": True,   # surrogate p < 0.05 for the bounded pairs
     },
     "intruder-2d": {
         "script": "in.intruder", "toml": "intruder.toml", "store": "intruder.h5",
@@ -124,6 +125,9 @@ for x, y, bound in ex["bounds"]:
     if "surrogate_p" in g.attrs:
         print("   r(%s, %s): surrogate band +-%.3f, p = %.3f (white-noise band +-%.3f)" % (
             x, y, g.attrs["surrogate_band"], g.attrs["surrogate_p"], g.attrs["white_band"]))
+    if ex.get("significant"):
+        check("surrogate_p" in g.attrs and g.attrs["surrogate_p"] < 0.05,
+              "r(%s, %s) beats its phase-randomised surrogates (p = %s)" % (x, y, g.attrs.get("surrogate_p")))
 for key in st["correlation"]:   # every correlation's peak, for the report check below
     g = st["correlation"][key]
     peaks[(g.attrs["x"], g.attrs["y"])] = (int(g.attrs["peak_lag"]), float(g.attrs["peak_r"]))
