@@ -343,7 +343,7 @@ int heatmap_main(int argc, char** argv) {
                 cell(ap.ok && bx.ok, bx.wall / ap.wall, "%.1fx").c_str(), worst_ap, worst_lo, cert ? "yes" : "NO");
     std::printf("| Hera %g, 1 thread, %zu of %.0f pairs, scaled | %.2f | - | %s | %s | %.2e |\n", eps, hera_pairs, all,
                 hera_pairs ? hera_cpu * all / static_cast<double>(hera_pairs) : 0.0,
-                cell(hera_pairs && ex.ok, ex.cpu / (hera_cpu * all / static_cast<double>(hera_pairs)), "fs exact %.1fx faster").c_str(),
+                cell(hera_pairs && ex.ok, hera_cpu * all / static_cast<double>(hera_pairs) / ex.cpu, "fs exact %.1fx faster").c_str(),
                 cell(hera_pairs && ap.ok, hera_cpu * all / static_cast<double>(hera_pairs) / ap.cpu, "fs approx %.1fx faster").c_str(),
                 hera_worst);
     std::fflush(stdout);

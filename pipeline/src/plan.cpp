@@ -47,7 +47,7 @@ std::string seconds_text(double s) {
 // DEM dumps are read and their flag persistence computed at about 20 MB/s of contact
 // dump; image frames at about 20 frames/s per MB of frame file (issue 13: 19.7 frames/s,
 // 1 MP PNG); a W2 pair of dim-1 DEM diagrams of n points costs about
-// 9 ms (n / 550)^2 CPU exact (bench_distances heatmap, docs/distances.md), and a dim-0
+// 3 ms (n / 550)^2 CPU exact (bench_distances heatmap, docs/distances.md), and a dim-0
 // or image pair about the same per point. Estimates, to see which stage dominates;
 // the run's --timings give the real ones.
 std::string cost_lines(const Plan& p, const RunDescription& d) {
@@ -73,7 +73,7 @@ std::string cost_lines(const Plan& p, const RunDescription& d) {
     what = io::format_double(std::round(bytes / 1e5) / 10) + " MB of frame files";
   }
   s << "  cost        frames: " << p.frames.size() << " (" << what << "), " << seconds_text(frame_s) << "\n";
-  const double pair_s = points > 0 ? 0.009 * (points / 550) * (points / 550) : 0;
+  const double pair_s = points > 0 ? 0.003 * (points / 550) * (points / 550) : 0;
   auto pairs_line = [&](const char* label, double pairs) {
     s << "  cost        " << label << ": " << static_cast<std::int64_t>(pairs) << " pairs";
     if (pair_s > 0) s << " of ~" << static_cast<std::int64_t>(points) << " points, " << seconds_text(pairs * pair_s) << " CPU";
