@@ -933,6 +933,15 @@ class Runner {
     const std::int64_t width = old.has_attr("/frames", "width") ? old.attr_int("/frames", "width") : 0;
     const std::int64_t height = old.has_attr("/frames", "height") ? old.attr_int("/frames", "height") : 0;
     const std::int64_t preview = old.exists("/previews") ? old.attr_int("/previews", "frame") : -1;
+    std::vector<std::vector<std::int64_t>> prev_off, prev_rows;  // tracks: one read per chunk and dim
+    if (d_.tracks)
+      for (int dim : p_.w2_dims) {
+        prev_off.push_back(old.read_range<std::int64_t>(diagram_group(dim) + "/offsets", first, count + 1));
+        prev_rows.push_back(old.read_range<std::int64_t>(track_group(dim) + "/previous",
+                                                         static_cast<std::uint64_t>(prev_off.back().front()),
+                                                         static_cast<std::uint64_t>(prev_off.back().back() -
+                                                                                    prev_off.back().front())));
+      }
     for (std::int64_t i = 0; i < n; ++i) {
       auto& w = work[static_cast<std::size_t>(i)];
       const auto k = static_cast<std::size_t>(i);
@@ -984,12 +993,10 @@ class Runner {
             for (std::size_t m = 1; m < names.size(); ++m) w.cycles.back().cells.push_back(cols[m][r]);
           }
         }
-      if (d_.tracks)
-        for (int dim : p_.w2_dims) {
-          const auto off = old.read_range<std::int64_t>(diagram_group(dim) + "/offsets", static_cast<std::uint64_t>(j0 + i), 2);
-          w.previous.push_back(old.read_range<std::int64_t>(track_group(dim) + "/previous", static_cast<std::uint64_t>(off[0]),
-                                                            static_cast<std::uint64_t>(off[1] - off[0])));
-        }
+      for (std::size_t d = 0; d < prev_off.size(); ++d) {  // tracks: this frame's rows of the chunk's read
+        const auto a = prev_off[d][k] - prev_off[d][0], b = prev_off[d][k + 1] - prev_off[d][0];
+        w.previous.emplace_back(prev_rows[d].begin() + a, prev_rows[d].begin() + b);
+      }
       if (j0 + i == preview) {
         for (auto [name, img] : {std::pair{"raw", &w.raw}, std::pair{"processed", &w.processed}}) {
           const std::string ds = std::string("/previews/") + name;
