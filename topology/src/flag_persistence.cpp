@@ -542,6 +542,7 @@ void dim1_by_cohomology(Workspace& ws, std::size_t n_vert, const Rec* ab, std::s
     }
     return kNoKey;
   };
+  std::uint32_t pivots = 0;
   for (Rank r = static_cast<Rank>(m); r-- > 0;) {
     if ((r & 4095u) == 0) common::poll_cancel();
     if (negative[r]) continue;
@@ -556,7 +557,7 @@ void dim1_by_cohomology(Workspace& ws, std::size_t n_vert, const Rec* ab, std::s
     V.push_back(r);
     ws.len1[r] = 0;  // essential unless a pivot is found
     for (std::uint64_t piv; (piv = pivot()) != kNoKey;) {
-      poll_every_1024(ws);
+      if ((++pivots & 1023u) == 0) common::poll_cancel();  // a local counter: kept in a register
       const Rank last = static_cast<Rank>(piv / n);
       const std::uint32_t apex = static_cast<std::uint32_t>(piv % n);
       if (apex == min_apex[last]) {  // claimed by the apparent column of edge `last`
