@@ -53,6 +53,7 @@ set(FORCESCAPE_FUZZERS
   run_description  # pipeline::parse_toml_subset + parse_run_description
   options        # the small text parsers: --columns MAP, channel mixes, ROI, threshold, ...
   journal        # pipeline journal::read_header + replay (what a resume reads after a crash)
+  store          # pipeline export_store_csv + the Store reader (what export, a resume and a second look read)
 )
 
 foreach(name ${FORCESCAPE_FUZZERS})
@@ -74,3 +75,4 @@ target_link_libraries(forcescape_fuzz_run_description PRIVATE forcescape_pipelin
 target_link_libraries(forcescape_fuzz_options PRIVATE forcescape_dem forcescape_imaging forcescape_io)
 target_link_libraries(forcescape_fuzz_journal PRIVATE forcescape_pipeline forcescape_io)
 target_include_directories(forcescape_fuzz_journal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../pipeline/src)
+target_link_libraries(forcescape_fuzz_store PRIVATE forcescape_pipeline forcescape_io)
