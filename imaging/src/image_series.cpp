@@ -6,9 +6,8 @@
 // is checked against the memory budget (io/budget.hpp) before it is built. Previews are
 // handed to one writer thread (a queue of at most kPreviewQueue images), so that a
 // worker never waits for their encoding and fsync (the last frame is a preview frame,
-// and was on the run's critical path); they are PNGs from a small libdeflate encoder
-// here (when the build has libdeflate), so that a series of PNG frames never loads the
-// OpenCV codecs plugin: loading it and cv::imencode cost ~0.2 s of CPU, a quarter of a
+// and was on the run's critical path); they are PNGs from forcescape's own encoder
+// (png_encode.hpp), so that a series of PNG frames never loads the OpenCV codecs plugin: loading it and cv::imencode cost ~0.2 s of CPU, a quarter of a
 // 40-frame 1 MP series. A cancellation (common::Cancelled, polled once per frame here and
 // inside the engine) and a budget refusal are not bad frames: they stop the run, with
 // --skip-bad too, and reach the caller as they were thrown.
@@ -36,11 +35,8 @@
 
 #include <opencv2/core.hpp>
 
-#ifdef FORCESCAPE_HAVE_LIBDEFLATE
-#include <libdeflate.h>
-#endif
-
 #include "forcescape/common/cancel.hpp"
+#include "forcescape/imaging/png_encode.hpp"
 #include "forcescape/common/out_of_memory.hpp"
 #include "forcescape/common/parallel.hpp"
 #include "forcescape/io/budget.hpp"
@@ -75,68 +71,15 @@ double process_cpu_seconds() {
          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
-// A preview PNG (8- or 16-bit grey, filter Up on every row, zlib by libdeflate at level
-// 1, CRCs by libdeflate_crc32), through io::OutputFile as write_png writes. Filter Up at
-// level 1: on 1 MP photoelastic frames 30% smaller and about twice as fast as no filter
-// (libdeflate compresses the near-zero differences quicker). Without libdeflate,
-// write_png (cv::imencode in the codecs plugin). Either reads back to the same pixels.
-// One encoding for every path (raw frames: the processed frame is the frame as read).
+// A preview PNG through the one encoder (png_encode.hpp: filter Up, deflate level 1)
+// and io::OutputFile, as write_png writes; no codecs plugin. Encoded once for every path
+// (raw frames: the processed frame is the frame as read).
 void write_preview(const std::vector<std::string>& paths, const GreyImage& img) {
   if (paths.empty()) return;
-#ifdef FORCESCAPE_HAVE_LIBDEFLATE
-  const std::string& path = paths.front();
   if ((img.bits == 8 || img.bits == 16) && !img.empty() &&
       (img.bits == 8 ? img.u8.size() : img.u16.size()) == static_cast<std::size_t>(img.size())) {
-    const std::size_t w = static_cast<std::size_t>(img.width), h = static_cast<std::size_t>(img.height);
-    const std::size_t stride = w * (img.bits / 8) + 1;
-    std::vector<std::uint8_t> raw(stride * h);
-    for (std::size_t y = 0; y < h; ++y) {
-      std::uint8_t* row = raw.data() + y * stride;
-      row[0] = 2;  // filter Up (row 0: the row above is zeros, i.e. the bytes as they are)
-      if (img.bits == 8) {
-        std::copy_n(img.u8.data() + y * w, w, row + 1);
-      } else {
-        for (std::size_t x = 0; x < w; ++x) {  // PNG samples are big-endian
-          const std::uint16_t v = img.u16[y * w + x];
-          row[1 + 2 * x] = static_cast<std::uint8_t>(v >> 8);
-          row[2 + 2 * x] = static_cast<std::uint8_t>(v & 0xff);
-        }
-      }
-    }
-    // Up: each byte minus the byte above it (mod 256), bottom row first so that the row
-    // above is still unfiltered.
-    for (std::size_t y = h; y-- > 1;) {
-      std::uint8_t* row = raw.data() + y * stride;
-      const std::uint8_t* above = row - stride;
-      for (std::size_t k = 1; k < stride; ++k) row[k] = static_cast<std::uint8_t>(row[k] - above[k]);
-    }
-    libdeflate_compressor* c = libdeflate_alloc_compressor(1);
-    if (!c) throw std::bad_alloc();
-    std::vector<std::uint8_t> z(libdeflate_zlib_compress_bound(c, raw.size()));
-    const std::size_t zn = libdeflate_zlib_compress(c, raw.data(), raw.size(), z.data(), z.size());
-    libdeflate_free_compressor(c);
-    if (zn == 0) throw std::runtime_error(path + ": cannot encode the preview");
-    std::string png("\x89PNG\r\n\x1a\n", 8);
-    auto put32 = [](std::string& o, std::uint32_t v) {
-      for (int k = 3; k >= 0; --k) o.push_back(static_cast<char>((v >> (8 * k)) & 0xff));
-    };
-    auto chunk = [&](const char* type, const std::uint8_t* data, std::size_t n) {
-      put32(png, static_cast<std::uint32_t>(n));
-      const std::size_t at = png.size();
-      png.append(type, 4);
-      png.append(reinterpret_cast<const char*>(data), n);
-      put32(png, libdeflate_crc32(0, png.data() + at, n + 4));
-    };
-    std::uint8_t ihdr[13] = {0};
-    for (int k = 0; k < 4; ++k) {
-      ihdr[k] = static_cast<std::uint8_t>((w >> (8 * (3 - k))) & 0xff);
-      ihdr[4 + k] = static_cast<std::uint8_t>((h >> (8 * (3 - k))) & 0xff);
-    }
-    ihdr[8] = static_cast<std::uint8_t>(img.bits);  // depth; colour type 0 (grey), rest 0
-    chunk("IHDR", ihdr, sizeof ihdr);
-    constexpr std::size_t kChunk = std::size_t{1} << 30;  // PNG chunks hold < 2^31 bytes
-    for (std::size_t at = 0; at < zn; at += kChunk) chunk("IDAT", z.data() + at, std::min(kChunk, zn - at));
-    chunk("IEND", nullptr, 0);
+    const std::string png = img.bits == 8 ? encode_png(img.u8, img.width, img.height)
+                                          : encode_png16(img.u16, img.width, img.height);
     for (const std::string& p : paths) {
       io::OutputFile f(p);
       f.write(png);
@@ -144,7 +87,6 @@ void write_preview(const std::vector<std::string>& paths, const GreyImage& img) 
     }
     return;
   }
-#endif
   for (const std::string& p : paths) write_png(p, img);
 }
 

@@ -1,4 +1,4 @@
-// A tiny PNG encoder (8-bit grey or RGB, zlib deflate, filter 0) and base64, so the
+// PNG (through imaging::encode_png, the one encoder) and base64, so the
 // report can embed images without any image library.
 #pragma once
 #include <cstdint>
