@@ -1202,6 +1202,13 @@ class Runner {
           if (!reader_->next(net_))
             throw io::InputError::at(d_.dem->atoms, "the input ends at frame " + std::to_string(seq_next_) +
                                                         ", frame " + std::to_string(want) + " was expected");
+          // Resumed: the frame before the first one computed is read again for the
+          // dynamic measures against it.
+          if (d_.dynamic && j0 + static_cast<std::int64_t>(i) > 0 && prev_net_frame_ != j0 - 1 && i == 0 &&
+              seq_next_ == p_.frames[static_cast<std::size_t>(j0) - 1]) {
+            prev_net_ = net_;
+            prev_net_frame_ = j0 - 1;
+          }
           // Resumed: the frame before the first one computed is read again for its contacts.
           if (d_.change_maps && j0 + static_cast<std::int64_t>(i) > 0 && prev_graph_frame_ != j0 - 1 &&
               i == 0 && seq_next_ == p_.frames[static_cast<std::size_t>(j0) - 1]) {
@@ -1213,10 +1220,23 @@ class Runner {
         w.t.read += cpu_since(t);
         w.timestep = net_.timestep;
         dem::graph_view(net_, gv_, w.graph);
-        if (d_.classical) {
-          const auto m = dem::static_measures(net_, mopt_);
+        if (!classical_columns_.empty()) {
+          // Dynamic measures against the previous frame of the selection (the convention
+          // of the w2 series; NaN on the first frame): `measures` gives row t against
+          // t + 1, so a run's frame j holds what `measures` writes at frame j - 1.
+          const std::int64_t j = j0 + static_cast<std::int64_t>(i);
+          dem::DynamicMeasures dyn;
+          if (d_.dynamic && j > 0) {
+            if (prev_net_frame_ != j - 1) throw std::logic_error("dynamic measures: the previous frame is not at hand");
+            dyn = dem::dynamic_measures(prev_net_, net_);
+          }
+          const auto m = d_.classical ? dem::static_measures(net_, mopt_) : dem::StaticMeasures{};
           w.classical.clear();
-          for (const dem::MeasureColumn* c : classical_columns_) w.classical.push_back(c->value(m, {}));
+          for (const dem::MeasureColumn* c : classical_columns_) w.classical.push_back(c->value(m, dyn));
+          if (d_.dynamic) {
+            prev_net_ = net_;
+            prev_net_frame_ = j;
+          }
         }
         w.t.preprocess += cpu_since(t);
       } catch (...) {
@@ -1624,6 +1644,8 @@ class Runner {
   static constexpr std::size_t kTrackBatch = 4096;
   topology::WeightedGraph prev_graph_;        // DEM change maps: the contacts of frame prev_graph_frame_
   std::int64_t prev_graph_frame_ = -1;
+  dem::ContactNetwork prev_net_;              // dynamic measures: frame prev_net_frame_ as read
+  std::int64_t prev_net_frame_ = -1;
   std::vector<Signal> signals_;
   std::vector<FrameWork> pending_;  // journaled, not yet in the HDF5 file (less than a chunk)
   std::int64_t h5_done_ = 0;        // frames in the HDF5 file

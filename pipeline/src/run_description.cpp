@@ -203,14 +203,18 @@ bool valid_name(const std::string& s) {
 }  // namespace
 
 std::vector<std::string> classical_series(const RunDescription& d) {
-  if (!d.classical) return {};
-  std::vector<std::string> out = {"n_particles", "n_contacts", "mean_fn", "mean_ft", "mean_ft_over_fn",
+  std::vector<std::string> out;
+  if (d.dynamic) out = {"broken_ratio", "mean_fn_broken", "percolation_lr", "percolation_tb"};
+  if (!d.classical) return out;
+  const std::vector<std::string> dyn = out;
+  out = {"n_particles", "n_contacts", "mean_fn", "mean_ft", "mean_ft_over_fn",
                                   "coordination", "n_rattlers", "c_star", "pressure", "volume_fraction",
                                   "ke_trans", "ke_rot", "speed_mean", "speed_std"};
   if (d.dem && d.dem->mu > 0) {
     out.push_back("sliding_fraction");
     out.push_back("mobile_ratio");
   }
+  out.insert(out.end(), dyn.begin(), dyn.end());
   return out;
 }
 
@@ -455,6 +459,9 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
   r.boolean("compute", "classical", d.classical);
   if (d.classical && !d.dem)
     r.fail(d.line_of("compute.classical"), "compute.classical needs a [dem] input");
+  r.boolean("compute", "dynamic", d.dynamic);
+  if (d.dynamic && !d.dem)
+    r.fail(d.line_of("compute.dynamic"), "compute.dynamic needs a [dem] input");
   r.boolean("compute", "image_measures", d.image_measures);
   if (d.image_measures && !d.frames)
     r.fail(d.line_of("compute.image_measures"), "compute.image_measures needs a [frames] input");

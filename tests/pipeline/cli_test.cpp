@@ -373,6 +373,43 @@ TEST(CliRun, DetectedContactsGiveTheMeasuresCommandsNumbers) {
             14);
 }
 
+// The dynamic measures of a run (compute.dynamic) are those of `measures dem`, one frame
+// later: the run's frame j holds the change from j - 1 to j (like its w2 series),
+// `measures` writes the change from t to t + 1 at row t.
+TEST(CliRun, DynamicMeasuresAreTheMeasuresCommandsOneFrameLater) {
+  const fs::path data = fs::path(FORCESCAPE_SHARED_DATA) / "dem" / "B_shear";
+  if (!fs::exists(data / "B_shear_particles.dump")) FORCESCAPE_MISSING_DATA() << "no shared DEM data at " << data;
+  const auto dir = scratch_dir();
+  const std::string atoms = (data / "B_shear_particles.dump").string(), contacts = (data / "B_shear_contacts.dump").string();
+  const std::string columns = "id1=2,id2=3,fn=5,fnx=6,fny=7,fnz=8,ftx=9,fty=10,ftz=11,ft=12";
+  write_text(dir / "r.toml", "[run]\nstore = \"" + (dir / "r.h5").string() + "\"\nchunk = 3\n[dem]\natoms = \"" + atoms +
+                                 "\"\ncontacts = \"" + contacts + "\"\ncolumns = \"" + columns +
+                                 "\"\n[compute]\ndims = [0]\ndynamic = true\n");
+  std::string out;
+  ASSERT_EQ(run_shell(kExe + " run '" + (dir / "r.toml").string() + "' --quiet", &out), 0) << out;
+  ASSERT_EQ(run_shell(kExe + " export '" + (dir / "r.h5").string() + "' --out '" + (dir / "e").string() + "'", &out), 0) << out;
+  ASSERT_EQ(run_shell(kExe + " measures dem --atoms '" + atoms + "' --contacts '" + contacts + "' --columns " + columns +
+                          " --out '" + (dir / "m.csv").string() + "' 2>/dev/null", &out), 0) << out;
+  const auto run = csv_columns(read_text(dir / "e" / "series.csv"));
+  const auto cli = csv_columns(read_text(dir / "m.csv"));
+  int defined = 0;
+  for (const char* name : {"broken_ratio", "mean_fn_broken", "percolation_lr", "percolation_tb"}) {
+    ASSERT_TRUE(run.count(name) && cli.count(name)) << name;
+    const auto& r = run.at(name);
+    const auto& c = cli.at(name);
+    ASSERT_EQ(r.size(), c.size()) << name;
+    EXPECT_TRUE(r[0].empty()) << name << ": the first frame has no previous one";
+    for (std::size_t j = 1; j < r.size(); ++j) {
+      EXPECT_EQ(r[j].empty(), c[j - 1].empty()) << name << " frame " << j;
+      if (!r[j].empty() && !c[j - 1].empty()) {
+        EXPECT_EQ(std::stod(r[j]), std::stod(c[j - 1])) << name << " frame " << j;
+        ++defined;
+      }
+    }
+  }
+  EXPECT_GE(defined, 14) << "defined dynamic values compared";
+}
+
 TEST(CliRun, DemSourceMistakesAreOneLine) {
   const auto dir = scratch_dir();
   struct Case {

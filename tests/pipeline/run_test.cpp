@@ -273,7 +273,7 @@ TEST(DemRun, RealShearSampleResumesToTheSameContent) {
            (data / "B_shear_particles.dump").string() + "\"\ncontacts = \"" +
            (data / "B_shear_contacts.dump").string() +
            "\"\ncolumns = \"id1=2,id2=3,fn=5,fnx=6,fny=7,fnz=8,ftx=9,fty=10,ftz=11,ft=12\"\n"
-           "wall_types = [3, 4]\nmu = 0.5\n[compute]\ndims = [0, 1]\nclassical = true\nw2 = [0]\n";
+           "wall_types = [3, 4]\nmu = 0.5\n[compute]\ndims = [0, 1]\nclassical = true\ndynamic = true\nw2 = [0]\n";
   };
   auto whole = parse(text((dir / "w.h5").string()));
   auto plan = make_plan(whole);
@@ -295,6 +295,12 @@ TEST(DemRun, RealShearSampleResumesToTheSameContent) {
   auto coord = s.read<double>("/series/coordination");
   EXPECT_DOUBLE_EQ(coord[0], 2.0 * 487 / 532);
   EXPECT_TRUE(s.exists("/inputs/dem/atoms"));
+  // Dynamic measures against the previous frame: undefined on the first, then defined
+  // (the resumed half read its previous frame again: the exports above are equal).
+  auto broken = s.read<double>("/series/broken_ratio");
+  ASSERT_EQ(broken.size(), 8u);
+  EXPECT_TRUE(std::isnan(broken[0]));
+  for (std::size_t k = 1; k < 8; ++k) EXPECT_TRUE(broken[k] >= 0 && broken[k] <= 1) << k;
 }
 
 // ---- Nothing lost (issue 12): one writer, no output over an input, no store on a failed start

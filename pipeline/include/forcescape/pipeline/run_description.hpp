@@ -86,6 +86,7 @@ struct RunDescription {
   double min_lifespan = 0;
   bool measure_essentials = true;
   bool classical = false;                    // DEM classical measures
+  bool dynamic = false;                      // DEM: broken contacts, differential-network percolation
   bool image_measures = false;               // images: mean brightness and mean G^2 per frame
   std::vector<int> w2_dims;                  // W_q to the frame w2_stride earlier
   int w2_stride = 1;
@@ -138,7 +139,9 @@ RunDescription load_run_description(const std::string& path);
 // The names of the per-frame series a description produces, in store order
 // (tp0, n0, life0, tp0_band0.., the classical DEM measures, w2_0.., then the signals).
 std::vector<std::string> produced_series(const RunDescription& d);
-// The classical DEM measures stored per frame when compute.classical = true.
+// The classical DEM measures stored per frame: the static ones when compute.classical =
+// true, the dynamic ones (against the previous frame of the selection) when
+// compute.dynamic = true. Names of dem::measure_columns().
 std::vector<std::string> classical_series(const RunDescription& d);
 
 }  // namespace forcescape::pipeline
