@@ -333,25 +333,26 @@ for mode in ([], ["--rescale", "frame"], ["--rescale", "none"]):
 base = path("ds1.png")
 ok(run(["preprocess", F0, base]), "preprocess (defaults)")
 full = read_png(base)
-# K divides the size (64 by 2 and 4; the 63x63 ROI by 3): each output pixel is the mean of
-# its K x K block. When K does not divide the size, INTER_AREA resamples over blocks of
-# size/floor(size/K) pixels (64/21 = 3.05 for K = 3), so only the size is checked there.
-for k, opts, img in ((2, [], full), (4, [], full), (3, ["--roi", "0,0,63,63"], None), (3, [], None), (5, [], None)):
-    if img is None and opts:
+# Each output pixel is the mean of its K x K block; when K does not divide the size the
+# last blocks are partial, averaged over the pixels they have (ceil(size / K) pixels;
+# issue 14.7: INTER_AREA resampled over size/floor(size/K) pixels, up to 83 levels off).
+for k, opts in ((2, []), (4, []), (3, ["--roi", "0,0,63,63"]), (3, []), (5, [])):
+    img = full
+    if opts:
         ok(run(["preprocess", F0, path("ds_base.png")] + opts), "preprocess %s" % opts)
         img = read_png(path("ds_base.png"))
     out = path("ds%d.png" % k)
     if ok(run(["preprocess", F0, out, "--downscale", str(k)] + opts), "preprocess --downscale %d %s" % (k, opts)):
         got = read_png(out)
-        w0 = len(img[0]) if img else W
-        h0 = len(img) if img else H
-        check(len(got) == h0 // k and len(got[0]) == w0 // k,
-              "preprocess --downscale %d %s: %dx%d" % (k, " ".join(opts), w0 // k, h0 // k))
-        if img is None:
-            continue
-        worst = max(abs(got[by][bx] - sum(img[by * k + j][bx * k + i] for j in range(k) for i in range(k)) / (k * k))
-                    for by in range(h0 // k) for bx in range(w0 // k))
-        check(worst <= 0.5 + 1e-9, "preprocess --downscale %d %s: each pixel the %dx%d block mean, rounded (worst %.3f)"
+        w0, h0 = len(img[0]), len(img)
+        ow, oh = -(-w0 // k), -(-h0 // k)
+        check(len(got) == oh and len(got[0]) == ow,
+              "preprocess --downscale %d %s: %dx%d" % (k, " ".join(opts), ow, oh))
+        def block_mean(bx, by):
+            px = [img[y][x] for y in range(by * k, min(h0, by * k + k)) for x in range(bx * k, min(w0, bx * k + k))]
+            return sum(px) / len(px)
+        worst = max(abs(got[by][bx] - block_mean(bx, by)) for by in range(oh) for bx in range(ow))
+        check(worst <= 0.5 + 1e-9, "preprocess --downscale %d %s: each pixel the %dx%d block mean (edge blocks: their pixels), rounded (worst %.3f)"
               % (k, " ".join(opts), k, k, worst))
 refused(run(["preprocess", F0, path("x.png"), "--downscale", "0"]), "preprocess --downscale 0", "--downscale")
 
@@ -370,8 +371,8 @@ for opts in ([], ["--roi", roi]):
 N = 4
 sample = files[:2]  # two frames checked through preprocess + diagram image (the rest by --max-frames)
 for opts, size in ((["--roi", roi], (RW, RH)), (["--mask", M], (W, H)), (["--roi", roi, "--mask", MR], (RW, RH)),
-                   (["--rescale", "global", "--rescale-range", "30,140"], (W, H)), (["--downscale", "2"], (W // 2, H // 2)),
-                   (["--downscale", "3", "--roi", roi], (RW // 3, RH // 3))):
+                   (["--rescale", "global", "--rescale-range", "30,140"], (W, H)), (["--downscale", "2"], (-(-W // 2), -(-H // 2))),
+                   (["--downscale", "3", "--roi", roi], (-(-RW // 3), -(-RH // 3)))):
     rows, _ = series(FR, opts + ["--max-frames", str(N), "--previews", "0"], "s_" + re.sub(r"\W", "", "".join(opts)))
     if rows is not None:
         check(len(rows) == N, "series images %s --max-frames %d: %d rows" % (" ".join(opts), N, N))
