@@ -44,8 +44,9 @@ void log_debug(const std::string& msg) {
   if (g_level >= static_cast<int>(LogLevel::debug)) emit("debug: ", msg);
 }
 
-Progress::Progress(std::string label, std::int64_t total)
+Progress::Progress(std::string label, std::int64_t total, std::string unit)
     : label_(std::move(label)),
+      unit_(std::move(unit)),
       total_(total),
       start_(std::chrono::steady_clock::now()),
       last_(start_),
@@ -78,12 +79,12 @@ void Progress::draw(bool final_line) {
     std::snprintf(eta, sizeof eta, ", ETA %.0f s", static_cast<double>(total_ - done_) / rate);
   char line[512];
   if (total_ > 0)
-    std::snprintf(line, sizeof line, "\r%s: %lld/%lld frames, %.1f frames/s%s\033[K%s", label_.c_str(),
-                  static_cast<long long>(done_), static_cast<long long>(total_), rate, eta,
-                  final_line ? "\n" : "");
+    std::snprintf(line, sizeof line, "\r%s: %lld/%lld %s, %.1f %s/s%s\033[K%s", label_.c_str(),
+                  static_cast<long long>(done_), static_cast<long long>(total_), unit_.c_str(), rate,
+                  unit_.c_str(), eta, final_line ? "\n" : "");
   else
-    std::snprintf(line, sizeof line, "\r%s: %lld frames, %.1f frames/s\033[K%s", label_.c_str(),
-                  static_cast<long long>(done_), rate, final_line ? "\n" : "");
+    std::snprintf(line, sizeof line, "\r%s: %lld %s, %.1f %s/s\033[K%s", label_.c_str(),
+                  static_cast<long long>(done_), unit_.c_str(), rate, unit_.c_str(), final_line ? "\n" : "");
   put(line);
 }
 

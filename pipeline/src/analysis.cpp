@@ -3,11 +3,14 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "forcescape/correlate/epoch_average.hpp"
 #include "forcescape/correlate/lag_correlation.hpp"
 #include "forcescape/correlate/moving_correlation.hpp"
 #include "forcescape/correlate/predictive_power.hpp"
+#include <optional>
+
 #include "forcescape/correlate/slip_events.hpp"
 #include "forcescape/correlate/surrogates.hpp"
 #include "forcescape/io/error.hpp"
@@ -23,7 +26,7 @@ std::string correlation_group(const std::string& x, const std::string& y) {
 
 namespace {
 
-void heatmap(Store& s, const RunDescription& d, const Plan& p, int threads) {
+void heatmap(Store& s, const RunDescription& d, const Plan& p, int threads, bool progress) {
   std::vector<topology::Diagram> frames;
   const int dims[1] = {d.heatmap_dim};
   for (std::int64_t j = p.heatmap_first; j < p.heatmap_first + p.heatmap_count; ++j)
@@ -31,7 +34,14 @@ void heatmap(Store& s, const RunDescription& d, const Plan& p, int threads) {
   topology::WassersteinOptions w;
   w.q = d.q;
   w.rel_error = d.rel_error;
-  auto m = topology::distance_matrix(frames, d.heatmap_dim, w, {}, static_cast<unsigned>(threads));
+  std::optional<io::Progress> bar;
+  const auto n = static_cast<std::int64_t>(frames.size());
+  if (progress) bar.emplace("heat map", n * (n - 1) / 2, "pairs");
+  auto m = topology::distance_matrix(frames, d.heatmap_dim, w, {}, static_cast<unsigned>(threads),
+                                     [&bar](std::size_t k) {
+                                       if (bar) bar->tick(static_cast<std::int64_t>(k));
+                                     });
+  if (bar) bar->finish();
   std::vector<double> v;
   for (const auto& r : m.values) v.push_back(r.value);
   const std::string ds = "/distances/heatmap_dim" + std::to_string(d.heatmap_dim);
@@ -43,8 +53,17 @@ void heatmap(Store& s, const RunDescription& d, const Plan& p, int threads) {
   s.set_attr(ds, "rel_error", d.rel_error);
 }
 
-void correlations(Store& s, const RunDescription& d, const Plan& p) {
+void correlations(Store& s, const RunDescription& d, const Plan& p, bool progress) {
+  std::optional<io::Progress> bar;
+  if (progress && !d.correlations.empty()) bar.emplace("correlations", static_cast<std::int64_t>(d.correlations.size()), "pairs");
+  struct Tick {
+    std::optional<io::Progress>& bar;
+    ~Tick() {
+      if (bar) bar->tick();
+    }
+  };
   for (const auto& c : d.correlations) {
+    Tick tick{bar};
     auto x = read_series(s, c.x), y = read_series(s, c.y);
     // Leading undefined values (W2 of the first frames) are trimmed from both.
     std::size_t start = 0;
@@ -224,9 +243,9 @@ void events(Store& s, const RunDescription& d, const Plan& p) {
 
 }  // namespace
 
-void run_analysis(Store& s, const RunDescription& d, const Plan& p, int threads) {
-  if (p.heatmap) heatmap(s, d, p, threads);
-  correlations(s, d, p);
+void run_analysis(Store& s, const RunDescription& d, const Plan& p, int threads, bool progress) {
+  if (p.heatmap) heatmap(s, d, p, threads, progress);
+  correlations(s, d, p, progress);
   if (!d.events_velocity.empty()) events(s, d, p);
 }
 

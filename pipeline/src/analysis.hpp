@@ -8,7 +8,8 @@
 
 namespace forcescape::pipeline {
 
-void run_analysis(Store& s, const RunDescription& d, const Plan& p, int threads);
+// progress: a progress line on stderr for the heat map and the correlations.
+void run_analysis(Store& s, const RunDescription& d, const Plan& p, int threads, bool progress = false);
 
 // "/correlation/<x>__<y>"
 std::string correlation_group(const std::string& x, const std::string& y);

@@ -886,7 +886,7 @@ class Runner {
       append_tracks(*store, p_.w2_dims[k], ended_[k]);
       ended_[k].clear();
     }
-    run_analysis(*store, d_, p_, threads_);
+    run_analysis(*store, d_, p_, threads_, o_.progress);
     journal::crash_point("store: analysis written");
     store->set_attr("/", "complete", std::int64_t{1});
     store->flush();

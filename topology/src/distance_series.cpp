@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <stdexcept>
 
 #include "forcescape/common/parallel.hpp"
@@ -66,7 +67,8 @@ std::vector<DistanceResult> distance_series(std::span<const Diagram> frames,
 
 DistanceMatrix distance_matrix(std::span<const Diagram> frames, int dim,
                                const WassersteinOptions& opt, std::span<const double> particles,
-                               unsigned threads) {
+                               unsigned threads, const std::function<void(std::size_t)>& pairs_done) {
+  std::mutex progress_mu;
   detail::check_options(opt);
   if (!particles.empty() && particles.size() != frames.size())
     throw std::invalid_argument("distance matrix: one particle count per frame expected");
@@ -116,6 +118,10 @@ DistanceMatrix distance_matrix(std::span<const Diagram> frames, int dim,
       auto r = detail::distance(prep[i], prep[j], opt, warm ? &ws : nullptr);
       if (!particles.empty()) r = normalised(r, particles[i], particles[j]);
       m.values[i * n + j] = m.values[j * n + i] = r;
+    }
+    if (pairs_done) {
+      std::lock_guard<std::mutex> lk(progress_mu);
+      pairs_done(n - 1 - i);
     }
   });
   return m;

@@ -18,14 +18,15 @@ void log_debug(const std::string& msg);
 // 0.2 s on a terminal; finish() ends the line. Thread-safe tick().
 class Progress {
  public:
-  Progress(std::string label, std::int64_t total);
+  // unit: what is counted ("frames"; "pairs", "correlations" for a run's analysis).
+  Progress(std::string label, std::int64_t total, std::string unit = "frames");
   ~Progress();
   void tick(std::int64_t n = 1);
   void finish();
 
  private:
   void draw(bool final_line);
-  std::string label_;
+  std::string label_, unit_;
   std::int64_t total_, done_ = 0;
   std::chrono::steady_clock::time_point start_, last_;
   bool tty_, finished_ = false;

@@ -7,6 +7,7 @@
 // (wasserstein.hpp) gives the certified upper bound of the generator-identity matching in
 // linear time (docs/distances.md).
 #pragma once
+#include <functional>
 #include <cstddef>
 #include <deque>
 #include <memory>
@@ -57,8 +58,11 @@ struct DistanceMatrix {
 };
 
 // threads = 0: std::thread::hardware_concurrency(). Same bytes at any thread count.
+// pairs_done(k), if given, is called after each row with the row's k pairs (one call at
+// a time, from whichever worker finished it): for a progress line.
 DistanceMatrix distance_matrix(std::span<const Diagram> frames, int dim,
                                const WassersteinOptions& opt = {},
-                               std::span<const double> particles = {}, unsigned threads = 1);
+                               std::span<const double> particles = {}, unsigned threads = 1,
+                               const std::function<void(std::size_t)>& pairs_done = {});
 
 }  // namespace forcescape::topology
