@@ -3,9 +3,9 @@ raise KeyboardInterrupt within 1 s with the computation really stopped -- the pr
 then uses no CPU (its threads are gone), no computation was abandoned to run on in the
 background (forcescape._core.cancel_stats()), and a second computation starts at once.
 
-The engines poll common::poll_cancel() (common/cancel.hpp). The 6-connected 3D cubical
-engine is being rewritten with its polls; until it has them, its case is expected to fail (the binding then abandons the computation after 0.5 s: back at the
-prompt, but the CPU still busy), marked NO_POLLS_YET below."""
+The engines poll common::poll_cancel() (common/cancel.hpp); an engine without polls
+fails its case here (the binding then abandons the computation after 0.5 s: back at the
+prompt, but the CPU still busy)."""
 import os
 import signal
 import subprocess
@@ -50,11 +50,6 @@ except KeyboardInterrupt:
     print("same", same, flush=True)
 """
 
-NO_POLLS_YET = pytest.mark.xfail(
-    reason="engine without common::poll_cancel() yet (the 6-connected 3D path of "
-           "cubical_h1_3d/cubical_persistence, being rewritten with polls); remove this mark when they land",
-    strict=False)
-
 # name: (setup, the long call, a small call of the same engine compared before and after)
 CASES = {
     # flag complex up to tetrahedra of a dense random graph: ~20 s of work
@@ -90,7 +85,7 @@ CASES = {
     "flag",
     "xcorr_surrogates",
     "cubical",
-    pytest.param("cubical_vertices", marks=NO_POLLS_YET),
+    "cubical_vertices",
     "wasserstein",
     "distance_matrix",
 ])

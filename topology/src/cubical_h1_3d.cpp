@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "cubical_internal.hpp"
+#include "forcescape/common/cancel.hpp"
 
 namespace forcescape::topology::detail {
 namespace {
@@ -245,6 +246,7 @@ void cubical_h1_3d(const std::vector<std::uint32_t>& order, const std::vector<st
     for (std::size_t v = 0; v < parent.size(); ++v) parent[v] = static_cast<std::uint32_t>(v);
     std::int64_t q[3];
     for (std::uint32_t r = 0; r < n_vox; ++r) {
+      if ((r & 4095) == 0) common::poll_cancel();
       C.entering(r, 1, cells);
       for (std::uint32_t e : cells) {
         C.coords(e, q);
@@ -268,6 +270,7 @@ void cubical_h1_3d(const std::vector<std::uint32_t>& order, const std::vector<st
     for (std::size_t c = 0; c < parent.size(); ++c) parent[c] = static_cast<std::uint32_t>(c);
     std::int64_t q[3];
     for (std::uint32_t r = n_vox; r-- > 0;) {
+      if ((r & 4095) == 0) common::poll_cancel();
       C.entering(r, 2, cells);
       for (std::size_t t = cells.size(); t-- > 0;) {
         const std::uint32_t s = cells[t];
@@ -327,6 +330,7 @@ void cubical_h1_3d(const std::vector<std::uint32_t>& order, const std::vector<st
   };
   std::vector<std::uint64_t> col, other, tmp;
   for (std::uint32_t r = n_vox; r-- > 0;) {
+    if ((r & 1023) == 0) common::poll_cancel();  // columns here can take long to reduce
     C.entering(r, 1, cells);
     for (std::size_t t = cells.size(); t-- > 0;) {
       const std::uint32_t e = cells[t];

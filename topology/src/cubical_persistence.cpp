@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "cubical_internal.hpp"
+#include "forcescape/common/cancel.hpp"
 #include "huge_pages.hpp"
 #include "forcescape/common/out_of_memory.hpp"
 #include "forcescape/common/parallel.hpp"
@@ -184,6 +185,7 @@ struct Engine {
     std::uint32_t* par = parent.data();
     const std::uint32_t* rk = rank.data();
     for (std::size_t i = 0; i < m; ++i) {
+      if ((i & 4095) == 0) common::poll_cancel();
       const std::uint32_t p = order[i];
       const std::uint32_t rp = static_cast<std::uint32_t>(i);
       par[p] = p;
@@ -218,6 +220,7 @@ struct Engine {
     std::uint32_t* par = parent.data();
     const std::uint32_t* rk = rank.data();
     for (std::size_t j = n; j-- > 0;) {
+      if ((j & 4095) == 0) common::poll_cancel();
       const std::uint32_t p = order[j];
       const std::uint32_t rp = static_cast<std::uint32_t>(j);
       par[p] = p;

@@ -32,8 +32,9 @@ struct CubicalOptions {
   // (dim 0, the dual pass, the dim-1 reduction side by side) from 2^16 cells up.
   // Results are identical for any value; a pass's exception reaches the caller.
   unsigned threads = 0;
-  // Testing aid: use the plain union-find over all sorted cells instead of the 2D
-  // raster-scan fast path. Both give identical diagrams.
+  // Testing aid: the reference engines instead of the fast paths (2D: the plain
+  // union-find over all sorted cells instead of the raster scan on strips; 3D top cells:
+  // union-find + cubical_h1_3d instead of cubical_3d_top's two sweeps). Identical diagrams.
   bool reference_algorithm = false;
 };
 
