@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "cubical_internal.hpp"
+#include "desc_key.hpp"
 #include "forcescape/common/cancel.hpp"
 
 namespace forcescape::topology::detail {
@@ -158,20 +159,6 @@ class PivotTable {
 
 // ---- the sort ------------------------------------------------------------------------
 
-inline std::uint32_t desc_key(float x) {
-  std::uint32_t b;
-  x += 0.0f;  // -0 -> +0: equal values must get equal keys
-  std::memcpy(&b, &x, sizeof b);
-  b = (b & 0x80000000u) ? ~b : (b | 0x80000000u);
-  return ~b;
-}
-inline std::uint64_t desc_key(double x) {
-  std::uint64_t b;
-  x += 0.0;
-  std::memcpy(&b, &x, sizeof b);
-  b = (b & 0x8000000000000000ull) ? ~b : (b | 0x8000000000000000ull);
-  return ~b;
-}
 
 // order[i] = padded index of the i-th voxel (value descending, index ascending);
 // rank[padded] = i, kSentinel on the pad.

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "cubical_internal.hpp"
+#include "desc_key.hpp"
 #include "forcescape/common/cancel.hpp"
 #include "huge_pages.hpp"
 #include "forcescape/common/out_of_memory.hpp"
@@ -56,21 +57,6 @@ void cubical_3d_top(const T* data, std::int64_t nx, std::int64_t ny, std::int64_
 
 namespace {
 
-// Order-preserving unsigned keys, inverted so that ascending key = descending value.
-inline std::uint32_t desc_key(float x) {
-  std::uint32_t b;
-  x += 0.0f;  // -0 -> +0: equal values must get equal keys
-  std::memcpy(&b, &x, sizeof b);
-  b = (b & 0x80000000u) ? ~b : (b | 0x80000000u);  // ascending in value
-  return ~b;
-}
-inline std::uint64_t desc_key(double x) {
-  std::uint64_t b;
-  x += 0.0;
-  std::memcpy(&b, &x, sizeof b);
-  b = (b & 0x8000000000000000ull) ? ~b : (b | 0x8000000000000000ull);
-  return ~b;
-}
 
 template <class T, class F>
 void for_each_cell(const PaddedLayout& L, F&& f) {

@@ -1,5 +1,6 @@
 #include "forcescape/topology/diagram.hpp"
 
+#include "desc_key.hpp"
 #include "huge_pages.hpp"
 
 #include <algorithm>
@@ -9,6 +10,8 @@
 #include <vector>
 
 namespace forcescape::topology {
+
+using detail::desc_key;
 
 namespace {
 inline bool less_inline(const PersistencePoint& a, const PersistencePoint& b) {
@@ -23,14 +26,6 @@ inline bool less_inline(const PersistencePoint& a, const PersistencePoint& b) {
 
 bool canonical_less(const PersistencePoint& a, const PersistencePoint& b) { return less_inline(a, b); }
 
-// Ascending key = descending value; -0 and +0 get the same key (values are finite).
-inline std::uint64_t desc_key(double x) {
-  x += 0.0;
-  std::uint64_t b;
-  std::memcpy(&b, &x, sizeof b);
-  b = (b & 0x8000000000000000ull) ? ~b : (b | 0x8000000000000000ull);
-  return ~b;
-}
 
 // Canonical order without a comparison sort of the 40-byte points: an LSD radix sort of
 // (dim, birth, death) keys that skips every byte on which all points agree (8/16-bit
