@@ -56,6 +56,9 @@ measures = ["tp", "count", "mean_lifespan"]
 w2 = [0, 1]                 # W2 to the previous frame
 heatmap = [0, 90]           # pairwise W2 over the first 90 frames
 heatmap_dim = 0
+change_maps = true          # where: each W2's cost placed on the pixels (docs/tracks.md)
+tracks = true               # which: classes followed from frame to frame
+cycles = 3                  # the 3 most persistent clusters and loops of each frame, as pixels
 
 [correlate]
 pairs = ["force:tp0", "force:tp1", "velocity:w2_0", "velocity:w2_1"]

@@ -81,6 +81,8 @@ def image_cases():
         sys.exit("demo failed: " + r.stderr)
     text = read(os.path.join(d, "demo.toml")).decode()
     text = text.replace('heatmap = [0, 90]', 'heatmap = [0, 20]').replace("surrogates = 99", "surrogates = 9")
+    # the demo's where-and-which keys only in the chunk-4 case (below), as before
+    text = re.sub(r"^(change_maps|change_block|tracks|cycles) *=.*\n", "", text, flags=re.M)
     out = []
     for chunk in (1, 4, 32):
         t = re.sub(r'store = "demo.h5"', 'store = "img_c%d.h5"' % chunk, text)

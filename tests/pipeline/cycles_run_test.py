@@ -129,6 +129,7 @@ if r.returncode != 0:
 d = os.path.join(work, "img")
 text = open(os.path.join(d, "demo.toml")).read()
 text = text.replace('store = "demo.h5"', 'store = "cyc.h5"').replace("chunk = 32", "chunk = 4")
+text = re.sub(r"^(change_maps|change_block|tracks|cycles) *=.*\n", "", text, flags=re.M)  # the demo's own
 text = text.replace("[compute]\n", "[compute]\ncycles = 3\n", 1).replace("surrogates = 99", "surrogates = 9")
 desc = os.path.join(d, "cyc.toml")
 open(desc, "w").write(text)
