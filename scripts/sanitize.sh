@@ -29,8 +29,10 @@ NICE=(nice -n "${SANITIZE_NICE:-0}")
 # Left out: the 10^4-point distance test (minutes under ASan), and the tests that cap the
 # address space (RLIMIT_AS / ulimit -v) to provoke out-of-memory: ASan reserves terabytes of
 # shadow memory at start, so under a cap it cannot even start (every report of the first
-# run at 062fd18 was of that kind).
-EXCLUDE="${SANITIZE_EXCLUDE:-LargeConsecutiveFramesCertifiedAndFast|^OutOfMemory\.|^cli_hostile_inputs\$}"
+# run at 062fd18 was of that kind). And CliBudget.*, which compares the memory budget's
+# estimate with the measured peak RSS: ASan's redzones and quarantine raise the peak
+# (44 bytes a pixel against 36 in the Release build), so it would measure the sanitizer.
+EXCLUDE="${SANITIZE_EXCLUDE:-LargeConsecutiveFramesCertifiedAndFast|^OutOfMemory\.|^CliBudget\.|^cli_hostile_inputs\$}"
 
 # Compiler: clang (the fuzzers' compiler too) when there is one. GCC's -fsanitize=null
 # (part of undefined) implies -fno-delete-null-pointer-checks, under which a function's
