@@ -3,7 +3,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "forcescape/common/split.hpp"
 #include "forcescape/dem/source_options.hpp"
 
 namespace forcescape::cli {
@@ -59,14 +58,11 @@ dem::SourceSpec parse_source_spec(const Args& a, dem::SourceKind kind) {
   s.import.skip_unmatched = a.flag("skip-unmatched");
   if (csv) {
     s.csv.frame_column = a.get_or("frame-column", "frame");
-    const std::string pc = a.get_or("particle-columns", "");
-    if (!pc.empty())
-      for (const std::string_view item : common::split_fields(pc, ',')) {
-        const auto eq = item.find('=');
-        if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
-          throw UsageError("--particle-columns: '" + std::string(item) + "' is not name=header");
-        s.csv.particle_names.emplace_back(std::string(item.substr(0, eq)), std::string(item.substr(eq + 1)));
-      }
+    try {
+      s.csv.particle_names = dem::parse_column_names(a.get_or("particle-columns", ""), "--particle-columns");
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
   }
   return s;
 }

@@ -45,4 +45,16 @@ Vec3 parse_vec3(const std::string& s, const std::string& option) {
   return v;
 }
 
+std::vector<std::pair<std::string, std::string>> parse_column_names(const std::string& s, const std::string& label) {
+  std::vector<std::pair<std::string, std::string>> out;
+  if (s.empty()) return out;
+  for (const auto& item : split_commas(s)) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
+      throw std::invalid_argument(label + ": '" + item + "' is not name=header");
+    out.emplace_back(item.substr(0, eq), item.substr(eq + 1));
+  }
+  return out;
+}
+
 }  // namespace forcescape::dem

@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "forcescape/common/split.hpp"
+#include "forcescape/dem/source_options.hpp"
 
 namespace forcescape::pipeline {
 
@@ -23,13 +23,7 @@ dem::SourceSpec dem_source_spec(const DemInput& d) {
   }
   if (s.kind == dem::SourceKind::csv) {
     s.csv.frame_column = d.frame_column;
-    if (!d.particle_columns.empty())
-      for (const std::string_view item : common::split_fields(d.particle_columns, ',')) {
-        const auto eq = item.find('=');
-        if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
-          throw std::invalid_argument("dem.particle_columns: '" + std::string(item) + "' is not name=header");
-        s.csv.particle_names.emplace_back(std::string(item.substr(0, eq)), std::string(item.substr(eq + 1)));
-      }
+    s.csv.particle_names = dem::parse_column_names(d.particle_columns, "dem.particle_columns");
   }
   return s;
 }
