@@ -1202,16 +1202,15 @@ class Runner {
           if (!reader_->next(net_))
             throw io::InputError::at(d_.dem->atoms, "the input ends at frame " + std::to_string(seq_next_) +
                                                         ", frame " + std::to_string(want) + " was expected");
-          // Resumed: the frame before the first one computed is read again for the
-          // dynamic measures against it.
-          if (d_.dynamic && j0 + static_cast<std::int64_t>(i) > 0 && prev_net_frame_ != j0 - 1 && i == 0 &&
-              seq_next_ == p_.frames[static_cast<std::size_t>(j0) - 1]) {
+          // Resumed: the frame before the first one computed is read again, for the
+          // dynamic measures against it and for its contacts (change maps).
+          const bool previous_of_resume =
+              i == 0 && j0 > 0 && seq_next_ == p_.frames[static_cast<std::size_t>(j0) - 1];
+          if (previous_of_resume && d_.dynamic && prev_net_frame_ != j0 - 1) {
             prev_net_ = net_;
             prev_net_frame_ = j0 - 1;
           }
-          // Resumed: the frame before the first one computed is read again for its contacts.
-          if (d_.change_maps && j0 + static_cast<std::int64_t>(i) > 0 && prev_graph_frame_ != j0 - 1 &&
-              i == 0 && seq_next_ == p_.frames[static_cast<std::size_t>(j0) - 1]) {
+          if (previous_of_resume && d_.change_maps && prev_graph_frame_ != j0 - 1) {
             dem::graph_view(net_, gv_, prev_graph_);
             prev_graph_frame_ = j0 - 1;
           }
