@@ -12,6 +12,7 @@
 #include <regex>
 #include <thread>
 
+#include "forcescape/common/split.hpp"
 #include "forcescape/imaging/image_io.hpp"
 #include "forcescape/pipeline/store.hpp"
 #include "forcescape/pipeline/store_layout.hpp"
@@ -225,74 +226,23 @@ TEST(CliExport, EventsTableIsTheEventsCommandsTable) {
 }
 
 namespace {
-// A CSV as columns by header name (fields kept as text).
+// A CSV as columns by header name (fields kept as text; common::split_fields).
 std::map<std::string, std::vector<std::string>> csv_columns(const std::string& text) {
   std::map<std::string, std::vector<std::string>> out;
-  std::vector<std::string> names;
-  std::size_t b = 0;
+  std::vector<std::string_view> names;
   bool header = true;
-  while (b < text.size()) {
-    std::size_t e = text.find('\n', b);
-    if (e == std::string::npos) e = text.size();
-    std::vector<std::string> fields;
-    std::size_t f = b;
-    while (true) {
-      const std::size_t c = text.find(',', f);
-      if (c == std::string::npos || c > e) {
-        fields.push_back(text.substr(f, e - f));
-        break;
-      }
-      fields.push_back(text.substr(f, c - f));
-      f = c + 1;
-    }
+  for (const std::string_view line : forcescape::common::split_fields(text, '\n')) {
+    if (line.empty()) continue;
+    const auto fields = forcescape::common::split_fields(line, ',');
     if (header) names = fields;
     else
-      for (std::size_t k = 0; k < fields.size() && k < names.size(); ++k) out[names[k]].push_back(fields[k]);
+      for (std::size_t k = 0; k < fields.size() && k < names.size(); ++k)
+        out[std::string(names[k])].emplace_back(fields[k]);
     header = false;
-    b = e + 1;
   }
   return out;
 }
 }  // namespace
-
-// One table, every path (issue 15): the classical measures a DEM run stores are the
-// columns `forcescape measures dem` writes for the same frames, value for value.
-TEST(CliExport, ClassicalMeasuresInTheStoreAreTheMeasuresCommandsColumns) {
-  const fs::path data = fs::path(FORCESCAPE_SHARED_DATA) / "dem" / "B_shear";
-  if (!fs::exists(data / "B_shear_particles.dump")) FORCESCAPE_MISSING_DATA() << "no shared DEM data at " << data;
-  const auto dir = scratch_dir();
-  const std::string atoms = (data / "B_shear_particles.dump").string(), contacts = (data / "B_shear_contacts.dump").string();
-  const std::string columns = "id1=2,id2=3,fn=5,fnx=6,fny=7,fnz=8,ftx=9,fty=10,ftz=11,ft=12";
-  write_text(dir / "dem.toml", "[run]\nstore = \"" + (dir / "dem.h5").string() + "\"\n[dem]\natoms = \"" + atoms +
-                                   "\"\ncontacts = \"" + contacts + "\"\ncolumns = \"" + columns +
-                                   "\"\nwall_types = [3, 4]\nmu = 0.5\n[compute]\ndims = [0]\nclassical = true\n");
-  std::string out;
-  ASSERT_EQ(run_shell(kExe + " run '" + (dir / "dem.toml").string() + "' --quiet", &out), 0) << out;
-  ASSERT_EQ(run_shell(kExe + " export '" + (dir / "dem.h5").string() + "' --out '" + (dir / "e").string() + "'", &out), 0) << out;
-  ASSERT_EQ(run_shell(kExe + " measures dem --atoms '" + atoms + "' --contacts '" + contacts + "' --columns " + columns +
-                          " --wall-types 3,4 --mu 0.5 --out '" + (dir / "m.csv").string() + "' 2>/dev/null", &out), 0) << out;
-  const auto stored = csv_columns(read_text(dir / "e" / "series.csv"));
-  const auto cli = csv_columns(read_text(dir / "m.csv"));
-  ASSERT_TRUE(cli.count("timestep"));
-  int compared = 0;
-  for (const auto& [name, values] : stored) {
-    if (name == "frame" || name == "index" || name == "time" || name == "file" || name == "timestep" || name.rfind("n0", 0) == 0 ||
-        name.rfind("tp0", 0) == 0 || name.rfind("life0", 0) == 0)
-      continue;
-    auto it = cli.find(name);
-    ASSERT_NE(it, cli.end()) << "stored series '" << name << "' is not a column of `measures dem`";
-    ASSERT_EQ(values.size(), it->second.size()) << name;
-    for (std::size_t i = 0; i < values.size(); ++i) {
-      if (values[i].empty() || it->second[i].empty()) {
-        EXPECT_EQ(values[i].empty(), it->second[i].empty()) << name << " frame " << i;
-        continue;
-      }
-      EXPECT_EQ(std::stod(values[i]), std::stod(it->second[i])) << name << " frame " << i;
-    }
-    ++compared;
-  }
-  EXPECT_EQ(compared, 16) << "classical series compared (mu > 0: 14 + sliding_fraction, mobile_ratio)";
-}
 
 namespace {
 // Runs a DEM description whose [dem] table is `dem` with classical measures and dim 0,
@@ -331,6 +281,23 @@ int compare_run_with_measures(const fs::path& dir, const std::string& dem, const
   return compared;
 }
 }  // namespace
+
+// One table, every path (issue 15): the classical measures a DEM run stores are the
+// columns `forcescape measures dem` writes for the same frames, value for value.
+TEST(CliExport, ClassicalMeasuresInTheStoreAreTheMeasuresCommandsColumns) {
+  const fs::path data = fs::path(FORCESCAPE_SHARED_DATA) / "dem" / "B_shear";
+  if (!fs::exists(data / "B_shear_particles.dump")) FORCESCAPE_MISSING_DATA() << "no shared DEM data at " << data;
+  const std::string atoms = (data / "B_shear_particles.dump").string(), contacts = (data / "B_shear_contacts.dump").string();
+  const std::string columns = "id1=2,id2=3,fn=5,fnx=6,fny=7,fnz=8,ftx=9,fty=10,ftz=11,ft=12";
+  EXPECT_EQ(compare_run_with_measures(scratch_dir(),
+                                      "atoms = \"" + atoms + "\"\ncontacts = \"" + contacts + "\"\ncolumns = \"" + columns +
+                                          "\"\nwall_types = [3, 4]\nmu = 0.5\n",
+                                      "dem --atoms '" + atoms + "' --contacts '" + contacts + "' --columns " + columns +
+                                          " --wall-types 3,4 --mu 0.5"),
+            16)
+      << "classical series compared (mu > 0: 14 + sliding_fraction, mobile_ratio)";
+}
+
 
 // Issue 16: a run reads every DEM source `measures` reads (dem::FrameSource), with the
 // same numbers: in-house CSV tables, PeGS2 solutions, contacts detected from geometry.
