@@ -593,34 +593,42 @@ void dim1_by_cohomology(Workspace& ws, std::size_t n_vert, const Rec* ab, std::s
   }
 }
 
-}  // namespace
+// ---- the steps of flag_persistence, in the order the outline below calls them ----
 
-static Diagram flag_persistence_unreported(const WeightedGraph& g, const FlagOptions& opt) {
-  const std::size_t m_all = g.edges.size();
-  if (m_all >= kNone) throw std::length_error("flag persistence: too many edges");
-  // ---- validation: per-edge checks, the largest id ----
+// Points are gathered as (birth rank, death rank or kEssential) in ws.raw, dim by dim.
+constexpr Rank kNoPoint = kNone, kEssential = kNone - 1;
+
+// The kept edges in filtration order (rank 0 = strongest): what every step after the
+// sort reads. The arrays live in the workspace.
+struct Filtration {
+  std::size_t m = 0;       // kept edges (weight >= floor)
+  std::size_t n_vert = 0;  // dense vertex ids 0 .. n_vert - 1
+  const double* w = nullptr;             // rank -> weight
+  const std::uint32_t* ra = nullptr;     // rank -> smaller end
+  const std::uint32_t* rb = nullptr;     // rank -> larger end
+  const std::uint32_t* index = nullptr;  // rank -> index into g.edges
+  double floor = 0;
+};
+
+// Step 1a. Per-edge checks (find_defect() names the first defect) and the largest id.
+std::int64_t validate_edges(const WeightedGraph& g) {
   std::int64_t max_id = -1;
-  {
-    bool bad = false;
-    for (const WeightedEdge& e : g.edges) {
-      // false for NaN, +-inf and negative weights (-0 passes, as in find_defect)
-      bad |= !(e.weight >= 0 && e.weight <= std::numeric_limits<double>::max());
-      bad |= (e.u < 0) | (e.v < 0) | (e.u == e.v);
-      max_id = std::max(max_id, std::max(e.u, e.v));
-    }
-    if (bad) throw_defect(g);
+  bool bad = false;
+  for (const WeightedEdge& e : g.edges) {
+    // false for NaN, +-inf and negative weights (-0 passes, as in find_defect)
+    bad |= !(e.weight >= 0 && e.weight <= std::numeric_limits<double>::max());
+    bad |= (e.u < 0) | (e.v < 0) | (e.u == e.v);
+    max_id = std::max(max_id, std::max(e.u, e.v));
   }
-  Workspace& ws = workspace();
-  // A very large graph does not leave its buffers behind in the thread.
-  struct Release {
-    Workspace& ws;
-    std::size_t m;
-    ~Release() {
-      if (m > (std::size_t{1} << 21)) ws = Workspace{};
-    }
-  } release{ws, m_all};
-  // ---- dense vertex ids, order-preserving: the ids themselves when small ----
-  std::size_t n_vert = 0;
+  if (bad) throw_defect(g);
+  return max_id;
+}
+
+// Step 1b. One record per edge into ws.rec (weight key, dense ends a < b, index), with
+// order-preserving dense vertex ids: the ids themselves when they are small. Returns the
+// number of vertex ids.
+std::size_t number_vertices(const WeightedGraph& g, std::int64_t max_id, Workspace& ws) {
+  const std::size_t m_all = g.edges.size();
   fit(ws.rec, m_all);
   fit(ws.rec2, m_all);
   Rec* in = ws.rec.data();
@@ -628,56 +636,60 @@ static Diagram flag_persistence_unreported(const WeightedGraph& g, const FlagOpt
     in[i] = {desc_key(g.edges[i].weight + 0.0), std::min(u, v), std::max(u, v), static_cast<std::uint32_t>(i)};
   };
   if (max_id < static_cast<std::int64_t>(std::min<std::size_t>(4 * m_all + 1024, kNone))) {
-    n_vert = static_cast<std::size_t>(max_id + 1);
     for (std::size_t i = 0; i < m_all; ++i)
       record(i, static_cast<std::uint32_t>(g.edges[i].u), static_cast<std::uint32_t>(g.edges[i].v));
-  } else {
-    auto& ids = ws.ids;
-    ids.clear();
-    for (const WeightedEdge& e : g.edges) {
-      ids.push_back(e.u);
-      ids.push_back(e.v);
-    }
-    std::sort(ids.begin(), ids.end());
-    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-    if (ids.size() >= kNone) throw std::length_error("flag persistence: too many vertices");
-    n_vert = ids.size();
-    auto dense = [&](std::int64_t id) {
-      return static_cast<std::uint32_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
-    };
-    for (std::size_t i = 0; i < m_all; ++i) record(i, dense(g.edges[i].u), dense(g.edges[i].v));
+    return static_cast<std::size_t>(max_id + 1);
   }
+  auto& ids = ws.ids;
+  ids.clear();
+  for (const WeightedEdge& e : g.edges) {
+    ids.push_back(e.u);
+    ids.push_back(e.v);
+  }
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  if (ids.size() >= kNone) throw std::length_error("flag persistence: too many vertices");
+  auto dense = [&](std::int64_t id) {
+    return static_cast<std::uint32_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
+  };
+  for (std::size_t i = 0; i < m_all; ++i) record(i, dense(g.edges[i].u), dense(g.edges[i].v));
+  return ids.size();
+}
 
-  // ---- (a, b) order of all edges by two stable counting sorts; duplicates ----
-  {
-    Rec* tmp = ws.rec2.data();
-    auto& count = ws.count;
-    count.assign(n_vert + 1, 0);
-    for (std::size_t i = 0; i < m_all; ++i) ++count[in[i].b + 1];
-    for (std::size_t v = 0; v < n_vert; ++v) count[v + 1] += count[v];
-    for (std::size_t i = 0; i < m_all; ++i) tmp[count[in[i].b]++] = in[i];
-    count.assign(n_vert + 1, 0);
-    for (std::size_t i = 0; i < m_all; ++i) ++count[tmp[i].a + 1];
-    for (std::size_t v = 0; v < n_vert; ++v) count[v + 1] += count[v];
-    for (std::size_t i = 0; i < m_all; ++i) in[count[tmp[i].a]++] = tmp[i];
-  }
-  const Rec* ab = in;
+// Step 1c. The records in (a, b) order by two stable counting sorts (the tie order of
+// equal weights); a duplicate edge is two neighbours there. Returns the sorted records.
+const Rec* sort_by_ends(const WeightedGraph& g, std::size_t n_vert, Workspace& ws) {
+  const std::size_t m_all = g.edges.size();
+  Rec* in = ws.rec.data();
+  Rec* tmp = ws.rec2.data();
+  auto& count = ws.count;
+  count.assign(n_vert + 1, 0);
+  for (std::size_t i = 0; i < m_all; ++i) ++count[in[i].b + 1];
+  for (std::size_t v = 0; v < n_vert; ++v) count[v + 1] += count[v];
+  for (std::size_t i = 0; i < m_all; ++i) tmp[count[in[i].b]++] = in[i];
+  count.assign(n_vert + 1, 0);
+  for (std::size_t i = 0; i < m_all; ++i) ++count[tmp[i].a + 1];
+  for (std::size_t v = 0; v < n_vert; ++v) count[v + 1] += count[v];
+  for (std::size_t i = 0; i < m_all; ++i) in[count[tmp[i].a]++] = tmp[i];
   for (std::size_t i = 1; i < m_all; ++i)
-    if (ab[i].a == ab[i - 1].a && ab[i].b == ab[i - 1].b) throw_defect(g);
-  if (opt.dims.max_dim() > 2)
-    throw std::invalid_argument("flag persistence is computed up to dimension 2");
-  if (!std::isfinite(opt.floor)) throw std::invalid_argument("the floor must be finite");
-  Diagram dg;
-  dg.cell_kind = CellKind::graph_edge;
-  dg.floor = opt.floor;
-  if (opt.dims.empty()) return dg;
+    if (in[i].a == in[i - 1].a && in[i].b == in[i - 1].b) throw_defect(g);
+  return in;
+}
 
-  // ---- filtration order: stable radix sort of the kept edges by weight desc ----
+// Step 1d. The options (after the graph: a defect is reported whatever the dims).
+void check_options(const FlagOptions& opt) {
+  if (opt.dims.max_dim() > 2) throw std::invalid_argument("flag persistence is computed up to dimension 2");
+  if (!std::isfinite(opt.floor)) throw std::invalid_argument("the floor must be finite");
+}
+
+// Step 1e. The filtration order: the edges at or above the floor, stable radix sort by
+// weight desc (ab is in (a, b) order, so ties stay in that order).
+Filtration filtration_order(Workspace& ws, const Rec* ab, std::size_t m_all, std::size_t n_vert, double floor) {
   fit(ws.key, m_all);
   fit(ws.val, m_all);
   std::size_t m = 0;
   for (std::size_t i = 0; i < m_all; ++i) {
-    if (weight_of(ab[i].key) < opt.floor) continue;
+    if (weight_of(ab[i].key) < floor) continue;
     ws.key[m] = ab[i].key;
     ws.val[m] = static_cast<std::uint32_t>(i);
     ++m;
@@ -694,231 +706,263 @@ static Diagram flag_persistence_unreported(const WeightedGraph& g, const FlagOpt
     ws.rb[r] = e.b;
     ws.index[r] = e.e;
   }
-  const double* w = ws.w.data();
-  const std::uint32_t* ra = ws.ra.data();
-  const std::uint32_t* rb = ws.rb.data();
-  const std::uint32_t* index = ws.index.data();
-  const double floor = opt.floor;
-  // Points are gathered as (birth rank, death rank or kEssential), dim by dim.
-  constexpr Rank kNoPoint = kNone, kEssential = kNone - 1;
+  return {m, n_vert, ws.w.data(), ws.ra.data(), ws.rb.data(), ws.index.data(), floor};
+}
 
-  // ---- dim 0: Kruskal with the elder rule ----
-  // A component is born with the edge that created it and no two share that edge, so
-  // the points of dim 0 are indexed by their birth rank: death0[birth] (kNoPoint if none).
+// Step 2. dim 0: Kruskal with the elder rule; marks the negative edges (those that
+// merge) in ws.negative. A component is born with the edge that created it and no two
+// share that edge, so the points of dim 0 are indexed by their birth rank:
+// ws.death0[birth] (kNoPoint if none), filled only when `emit`.
+void dim0_by_union_find(Workspace& ws, const Filtration& f, bool emit) {
+  auto& parent = ws.parent;
+  auto& birth = ws.birth;
   auto& death0 = ws.death0;
-  {
-    auto& parent = ws.parent;
-    auto& birth = ws.birth;
-    parent.resize(n_vert);
-    std::iota(parent.begin(), parent.end(), 0u);
-    birth.assign(n_vert, kNone);
-    ws.negative.assign(m, 0);
-    const bool emit = opt.dims.has(0);
-    if (emit) death0.assign(m, kNoPoint);
-    for (Rank r = 0; r < m; ++r) {
-      if ((r & 65535u) == 0) common::poll_cancel();
-      const std::uint32_t a = ra[r], b = rb[r];
-      if (birth[a] == kNone) birth[a] = r;
-      if (birth[b] == kNone) birth[b] = r;
-      const std::uint32_t xa = find_root(parent, a), xb = find_root(parent, b);
-      if (xa == xb) continue;
-      ws.negative[r] = 1;
-      // Roots carry their component's birth edge; the younger (later) one dies.
-      const std::uint32_t young = birth[xa] > birth[xb] || (birth[xa] == birth[xb] && xa > xb) ? xa : xb;
-      const std::uint32_t old = young == xa ? xb : xa;
-      if (emit && w[birth[young]] > w[r]) death0[birth[young]] = r;
-      parent[young] = old;
-    }
-    if (emit)
-      for (std::uint32_t v = 0; v < n_vert; ++v)
-        if (parent[v] == v && birth[v] != kNone && w[birth[v]] > floor) death0[birth[v]] = kEssential;
+  parent.resize(f.n_vert);
+  std::iota(parent.begin(), parent.end(), 0u);
+  birth.assign(f.n_vert, kNone);
+  ws.negative.assign(f.m, 0);
+  if (emit) death0.assign(f.m, kNoPoint);
+  for (Rank r = 0; r < f.m; ++r) {
+    if ((r & 65535u) == 0) common::poll_cancel();
+    const std::uint32_t a = f.ra[r], b = f.rb[r];
+    if (birth[a] == kNone) birth[a] = r;
+    if (birth[b] == kNone) birth[b] = r;
+    const std::uint32_t xa = find_root(parent, a), xb = find_root(parent, b);
+    if (xa == xb) continue;
+    ws.negative[r] = 1;
+    // Roots carry their component's birth edge; the younger (later) one dies.
+    const std::uint32_t young = birth[xa] > birth[xb] || (birth[xa] == birth[xb] && xa > xb) ? xa : xb;
+    const std::uint32_t old = young == xa ? xb : xa;
+    if (emit && f.w[birth[young]] > f.w[r]) death0[birth[young]] = r;
+    parent[young] = old;
   }
-  auto& raw = ws.raw;  // (birth rank, death rank) of the points, dim by dim
-  raw.clear();
-  std::array<std::size_t, 4> dim_end{};
-  if (opt.dims.has(0))
-    for (Rank r = 0; r < m; ++r)
-      if (death0[r] != kNoPoint) raw.push_back({r, death0[r]});
-  dim_end[0] = raw.size();
+  if (emit)
+    for (std::uint32_t v = 0; v < f.n_vert; ++v)
+      if (parent[v] == v && birth[v] != kNone && f.w[birth[v]] > f.floor) death0[birth[v]] = kEssential;
+}
 
-  // Dense graphs, no dim 2: dim 1 by cohomology (see dim1_by_cohomology for why).
-  bool dense = false;
-  if (opt.algorithm == FlagAlgorithm::automatic && opt.dims.has(1) && !opt.dims.has(2)) {
-    std::size_t with_edge = 0;  // vertices that have an edge (ab is in (a, b) order)
-    auto& seen = ws.count;
-    seen.assign(n_vert, 0);
-    for (std::size_t i = 0; i < m_all; ++i) seen[ab[i].a] = seen[ab[i].b] = 1;
-    for (std::size_t v = 0; v < n_vert; ++v) with_edge += seen[v];
-    dense = flag_is_dense(static_cast<double>(m_all), static_cast<double>(with_edge));
-  }
-  const bool cohomology = opt.dims.has(1) && !opt.dims.has(2) &&
-                          (opt.algorithm == FlagAlgorithm::cohomology ||
-                           (opt.algorithm == FlagAlgorithm::automatic && dense));
-  if (cohomology) {
-    ws.len1.assign(m, 0);
-    fit(ws.death1, m);
-    dim1_by_cohomology(ws, n_vert, ab, m_all, m, ra, rb, ws.negative.data());
-    const std::uint8_t* negative = ws.negative.data();
-    for (Rank r = 0; r < m; ++r) {
-      if (negative[r]) continue;
-      if (ws.len1[r] == 0) {
-        if (w[r] > floor) raw.push_back({r, kEssential});
-      } else if (w[r] > w[ws.death1[r]]) {
-        raw.push_back({r, ws.death1[r]});
-      }
-    }
-    dim_end[1] = dim_end[2] = raw.size();
-  } else if (opt.dims.has(1) || opt.dims.has(2)) {
-    // Sparse graphs and every dim 2: the boundary pass (few triangles an edge, and a loop
-    // that never dies costs nothing here, while its coboundary column runs to the end).
-    const bool want2 = opt.dims.has(2);
-    // ---- adjacency, filled online in rank order: when edge r is reached, the list of
-    // each vertex holds exactly its edges earlier than r, ascending by rank.
-    auto& start = ws.adj_start;
-    auto& fill = ws.count;
-    csr_offsets(ra, rb, m, n_vert, start, fill);
-    fit(ws.adj, 2 * m);
-    Nbr* adj = ws.adj.data();
-    const std::uint32_t* st = start.data();
-    std::uint32_t* fl = fill.data();
-    auto& mark = ws.mark;  // vertex -> (stamp r + 1, rank of its edge to a / index in apexes)
-    mark.assign(n_vert, {0, 0});
-    auto& amark = ws.amark;  // vertex -> (stamp r + 1, index in apexes)
-    if (want2) amark.assign(n_vert, {0, 0});
+void collect_dim0(Workspace& ws, const Filtration& f) {
+  for (Rank r = 0; r < f.m; ++r)
+    if (ws.death0[r] != kNoPoint) ws.raw.push_back({r, ws.death0[r]});
+}
 
-    // ---- one pass: triangles (dim 1) and tetrahedra (dim 2) by their last edge ----
-    ws.pool.clear();
-    ws.len1.assign(m, 0);
-    fit(ws.col1, m);
-    fit(ws.death1, m);
-    if (want2) {
-      ws.tri_start.resize(m + 1);
-      ws.tri_apex.clear();
-      ws.tri_zero.clear();
-      ws.col2.clear();
-      ws.len2.clear();
-      ws.death2.clear();
-    }
-    auto& work = ws.work;
-    auto& apexes = ws.apexes;
-    const std::uint8_t* negative = ws.negative.data();
-    std::uint32_t n_tri = 0;
-    // triangle id of (last edge, apex), for a triangle known to exist
-    auto tri_id = [&](Rank last, std::uint32_t apex) {
-      const auto first = ws.tri_apex.begin() + ws.tri_start[last];
-      const auto lastp = ws.tri_apex.begin() + ws.tri_start[last + 1];
-      return static_cast<std::uint32_t>(std::lower_bound(first, lastp, apex) - ws.tri_apex.begin());
-    };
-    for (Rank r = 0; r < m; ++r) {
+// Step 3, the choice: dim 1 by cohomology when forced, or automatically on a dense graph
+// without dim 2 (flag_is_dense, counting the vertices that have an edge).
+bool cohomology_chosen(Workspace& ws, const FlagOptions& opt, const Rec* ab, std::size_t m_all,
+                       std::size_t n_vert) {
+  if (!opt.dims.has(1) || opt.dims.has(2)) return false;
+  if (opt.algorithm != FlagAlgorithm::automatic) return opt.algorithm == FlagAlgorithm::cohomology;
+  std::size_t with_edge = 0;  // vertices that have an edge (ab is in (a, b) order)
+  auto& seen = ws.count;
+  seen.assign(n_vert, 0);
+  for (std::size_t i = 0; i < m_all; ++i) seen[ab[i].a] = seen[ab[i].b] = 1;
+  for (std::size_t v = 0; v < n_vert; ++v) with_edge += seen[v];
+  return flag_is_dense(static_cast<double>(m_all), static_cast<double>(with_edge));
+}
+
+// Step 3 (sparse graphs and every dim 2): the boundary pass. One pass over the edges in
+// rank order, the adjacency lists filled as it goes (when edge r is reached, each
+// vertex's list holds exactly its edges earlier than r, ascending by rank). The
+// triangles of r are (r, apex c) for the common earlier neighbours c of its ends, the
+// tetrahedra of r the pairs of those apexes joined by an earlier edge; both reduced as
+// they come (file header, step 3).
+class BoundaryPass {
+ public:
+  BoundaryPass(Workspace& ws, const Filtration& f, bool want2) : ws_(ws), f_(f), want2_(want2) {}
+
+  void run() {
+    prepare();
+    for (Rank r = 0; r < f_.m; ++r) {
       if ((r & 1023u) == 0) common::poll_cancel();
-      if (want2) ws.tri_start[r] = n_tri;
-      const std::uint32_t a = ra[r], b = rb[r];
-      const std::uint32_t stamp = r + 1;
-      // common earlier neighbours c of a and b: mark those of a, scan those of b
-      apexes.clear();
-      for (const Nbr *p = adj + st[a], *pe = adj + fl[a]; p != pe; ++p) mark[p->v] = {stamp, p->r};
-      for (const Nbr *q = adj + st[b], *qe = adj + fl[b]; q != qe; ++q)
-        if (mark[q->v].stamp == stamp) apexes.push_back({q->v, mark[q->v].r, q->r});
-      adj[fl[a]++] = {b, r};
-      adj[fl[b]++] = {a, r};
-      if (apexes.empty()) continue;
-      if (want2 && apexes.size() > 1) {  // triangle ids by apex, for tri_id()
-        auto by_apex = [](const Workspace::Apex& x, const Workspace::Apex& y) { return x.c < y.c; };
-        if (apexes.size() <= 16) {
-          for (std::size_t i = 1; i < apexes.size(); ++i)
-            for (std::size_t k = i; k > 0 && by_apex(apexes[k], apexes[k - 1]); --k) std::swap(apexes[k], apexes[k - 1]);
-        } else {
-          std::sort(apexes.begin(), apexes.end(), by_apex);
-        }
-      }
-      // dim 1: columns over the positive edges; r itself is positive.
-      for (const auto& t : apexes) {
-        work.clear();
-        const bool pa = !negative[t.ra], pb = !negative[t.rb];
-        if (pa && pb) {
-          work.push_back(std::min(t.ra, t.rb));
-          work.push_back(std::max(t.ra, t.rb));
-        } else if (pa) {
-          work.push_back(t.ra);
-        } else if (pb) {
-          work.push_back(t.rb);
-        }
-        work.push_back(r);
-        const Rank low = reduce_column(ws, ws.col1, ws.len1);
-        if (low != kNone) ws.death1[low] = r;
-        if (want2) {
-          ws.tri_apex.push_back(t.c);
-          ws.tri_zero.push_back(low == kNone);
-          ws.col2.push_back(0);
-          ws.len2.push_back(0);
-          ws.death2.push_back(kNone);
-        }
-      }
-      const std::uint32_t first_tri = n_tri;
-      n_tri += static_cast<std::uint32_t>(apexes.size());
-      if (!want2 || apexes.size() < 2) continue;
-      // dim 2: tetrahedra {a, b, zi, zj} with the edge zi-zj earlier than r.
-      for (std::size_t i = 0; i < apexes.size(); ++i) amark[apexes[i].c] = {stamp, static_cast<std::uint32_t>(i)};
-      for (std::size_t i = 0; i < apexes.size(); ++i) {
-        const std::uint32_t zi = apexes[i].c;
-        for (const Nbr *p = adj + st[zi], *pe = adj + fl[zi]; p != pe; ++p) {
-          const Workspace::Mark mk = amark[p->v];
-          if (mk.stamp != stamp || mk.r <= i) continue;
-          const std::size_t j = mk.r;
-          const std::uint32_t zj = p->v;
-          const Rank rz = p->r;
-          // faces {a, zi, zj} and {b, zi, zj}: last edge and apex
-          auto face = [&](Rank ri, Rank rj, std::uint32_t x) {
-            if (ri > rj && ri > rz) return tri_id(ri, zj);  // edge x-zi is last
-            if (rj > rz) return tri_id(rj, zi);              // edge x-zj is last
-            return tri_id(rz, x);                            // edge zi-zj is last
-          };
-          const std::uint32_t f3 = face(apexes[i].ra, apexes[j].ra, a);
-          const std::uint32_t f4 = face(apexes[i].rb, apexes[j].rb, b);
-          const std::uint32_t f1 = first_tri + static_cast<std::uint32_t>(i);
-          const std::uint32_t f2 = first_tri + static_cast<std::uint32_t>(j);
-          work.clear();
-          for (std::uint32_t f : {std::min(f3, f4), std::max(f3, f4), f1, f2})
-            if (ws.tri_zero[f]) work.push_back(f);
-          const Rank low = reduce_column(ws, ws.col2, ws.len2);
-          if (low != kNone) ws.death2[low] = r;
-        }
-      }
+      if (want2_) ws_.tri_start[r] = n_tri_;
+      find_apexes(r);
+      if (ws_.apexes.empty()) continue;
+      if (want2_ && ws_.apexes.size() > 1) sort_apexes();
+      reduce_triangles(r);
+      const std::uint32_t first_tri = n_tri_;
+      n_tri_ += static_cast<std::uint32_t>(ws_.apexes.size());
+      if (want2_ && ws_.apexes.size() >= 2) reduce_tetrahedra(r, first_tri);
     }
-    if (want2) ws.tri_start[m] = n_tri;
-
-    if (opt.dims.has(1))
-      for (Rank r = 0; r < m; ++r) {
-        if (negative[r]) continue;
-        if (ws.len1[r] == 0) {
-          if (w[r] > floor) raw.push_back({r, kEssential});
-        } else if (w[r] > w[ws.death1[r]]) {
-          raw.push_back({r, ws.death1[r]});
-        }
-      }
-    dim_end[1] = raw.size();
-    if (want2)
-      for (Rank r = 0; r < m; ++r) {
-        const std::size_t from = raw.size();
-        for (std::uint32_t t = ws.tri_start[r]; t < ws.tri_start[r + 1]; ++t) {
-          if (!ws.tri_zero[t]) continue;
-          if (ws.len2[t] == 0) {
-            if (w[r] > floor) raw.push_back({r, kEssential});
-          } else if (w[r] > w[ws.death2[t]]) {
-            raw.push_back({r, ws.death2[t]});
-          }
-        }
-        std::sort(raw.begin() + static_cast<std::ptrdiff_t>(from), raw.end());
-      }
-    dim_end[2] = raw.size();
-  } else {
-    dim_end[1] = dim_end[2] = raw.size();
+    if (want2_) ws_.tri_start[f_.m] = n_tri_;
   }
 
-  // ---- the diagram in canonical order (Diagram::canonicalize's, without its sort) ----
-  // raw is ordered by (dim, birth rank, death rank with essential last): that is the
-  // canonical order except among points of equal weight but different ranks, which are
-  // put in order run by run (runs of equal birth value).
+ private:
+  void prepare() {
+    csr_offsets(f_.ra, f_.rb, f_.m, f_.n_vert, ws_.adj_start, ws_.count);
+    fit(ws_.adj, 2 * f_.m);
+    adj_ = ws_.adj.data();
+    st_ = ws_.adj_start.data();
+    fl_ = ws_.count.data();
+    ws_.mark.assign(f_.n_vert, {0, 0});  // vertex -> (stamp r + 1, rank of its edge to a)
+    if (want2_) ws_.amark.assign(f_.n_vert, {0, 0});  // vertex -> (stamp r + 1, index in apexes)
+    negative_ = ws_.negative.data();
+    ws_.pool.clear();
+    ws_.len1.assign(f_.m, 0);
+    fit(ws_.col1, f_.m);
+    fit(ws_.death1, f_.m);
+    if (want2_) {
+      ws_.tri_start.resize(f_.m + 1);
+      ws_.tri_apex.clear();
+      ws_.tri_zero.clear();
+      ws_.col2.clear();
+      ws_.len2.clear();
+      ws_.death2.clear();
+    }
+  }
+
+  // The common earlier neighbours c of r's ends a and b (a's marked, b's scanned) into
+  // ws.apexes with the ranks of a-c and b-c; then r joins the two lists.
+  void find_apexes(Rank r) {
+    const std::uint32_t a = f_.ra[r], b = f_.rb[r];
+    const std::uint32_t stamp = r + 1;
+    auto& mark = ws_.mark;
+    auto& apexes = ws_.apexes;
+    apexes.clear();
+    for (const Nbr *p = adj_ + st_[a], *pe = adj_ + fl_[a]; p != pe; ++p) mark[p->v] = {stamp, p->r};
+    for (const Nbr *q = adj_ + st_[b], *qe = adj_ + fl_[b]; q != qe; ++q)
+      if (mark[q->v].stamp == stamp) apexes.push_back({q->v, mark[q->v].r, q->r});
+    adj_[fl_[a]++] = {b, r};
+    adj_[fl_[b]++] = {a, r};
+  }
+
+  // Triangle ids by apex (for tri_id()): insertion sort for the usual few.
+  void sort_apexes() {
+    auto& apexes = ws_.apexes;
+    auto by_apex = [](const Workspace::Apex& x, const Workspace::Apex& y) { return x.c < y.c; };
+    if (apexes.size() <= 16) {
+      for (std::size_t i = 1; i < apexes.size(); ++i)
+        for (std::size_t k = i; k > 0 && by_apex(apexes[k], apexes[k - 1]); --k) std::swap(apexes[k], apexes[k - 1]);
+    } else {
+      std::sort(apexes.begin(), apexes.end(), by_apex);
+    }
+  }
+
+  // dim 1: the columns of r's triangles over the positive edges (r itself is positive).
+  void reduce_triangles(Rank r) {
+    auto& work = ws_.work;
+    for (const auto& t : ws_.apexes) {
+      work.clear();
+      const bool pa = !negative_[t.ra], pb = !negative_[t.rb];
+      if (pa && pb) {
+        work.push_back(std::min(t.ra, t.rb));
+        work.push_back(std::max(t.ra, t.rb));
+      } else if (pa) {
+        work.push_back(t.ra);
+      } else if (pb) {
+        work.push_back(t.rb);
+      }
+      work.push_back(r);
+      const Rank low = reduce_column(ws_, ws_.col1, ws_.len1);
+      if (low != kNone) ws_.death1[low] = r;
+      if (want2_) {
+        ws_.tri_apex.push_back(t.c);
+        ws_.tri_zero.push_back(low == kNone);
+        ws_.col2.push_back(0);
+        ws_.len2.push_back(0);
+        ws_.death2.push_back(kNone);
+      }
+    }
+  }
+
+  // triangle id of (last edge, apex), for a triangle known to exist
+  std::uint32_t tri_id(Rank last, std::uint32_t apex) const {
+    const auto first = ws_.tri_apex.begin() + ws_.tri_start[last];
+    const auto lastp = ws_.tri_apex.begin() + ws_.tri_start[last + 1];
+    return static_cast<std::uint32_t>(std::lower_bound(first, lastp, apex) - ws_.tri_apex.begin());
+  }
+
+  // dim 2: tetrahedra {a, b, zi, zj} with the edge zi-zj earlier than r, their columns
+  // over the positive triangles (those that reduced to zero).
+  void reduce_tetrahedra(Rank r, std::uint32_t first_tri) {
+    const std::uint32_t a = f_.ra[r], b = f_.rb[r];
+    const std::uint32_t stamp = r + 1;
+    const auto& apexes = ws_.apexes;
+    auto& amark = ws_.amark;
+    auto& work = ws_.work;
+    for (std::size_t i = 0; i < apexes.size(); ++i) amark[apexes[i].c] = {stamp, static_cast<std::uint32_t>(i)};
+    for (std::size_t i = 0; i < apexes.size(); ++i) {
+      const std::uint32_t zi = apexes[i].c;
+      for (const Nbr *p = adj_ + st_[zi], *pe = adj_ + fl_[zi]; p != pe; ++p) {
+        const Workspace::Mark mk = amark[p->v];
+        if (mk.stamp != stamp || mk.r <= i) continue;
+        const std::size_t j = mk.r;
+        const std::uint32_t zj = p->v;
+        const Rank rz = p->r;
+        // faces {a, zi, zj} and {b, zi, zj}: last edge and apex
+        auto face = [&](Rank ri, Rank rj, std::uint32_t x) {
+          if (ri > rj && ri > rz) return tri_id(ri, zj);  // edge x-zi is last
+          if (rj > rz) return tri_id(rj, zi);              // edge x-zj is last
+          return tri_id(rz, x);                            // edge zi-zj is last
+        };
+        const std::uint32_t f3 = face(apexes[i].ra, apexes[j].ra, a);
+        const std::uint32_t f4 = face(apexes[i].rb, apexes[j].rb, b);
+        const std::uint32_t f1 = first_tri + static_cast<std::uint32_t>(i);
+        const std::uint32_t f2 = first_tri + static_cast<std::uint32_t>(j);
+        work.clear();
+        for (std::uint32_t t : {std::min(f3, f4), std::max(f3, f4), f1, f2})
+          if (ws_.tri_zero[t]) work.push_back(t);
+        const Rank low = reduce_column(ws_, ws_.col2, ws_.len2);
+        if (low != kNone) ws_.death2[low] = r;
+      }
+    }
+  }
+
+  Workspace& ws_;
+  const Filtration& f_;
+  const bool want2_;
+  Nbr* adj_ = nullptr;
+  const std::uint32_t* st_ = nullptr;
+  std::uint32_t* fl_ = nullptr;
+  const std::uint8_t* negative_ = nullptr;
+  std::uint32_t n_tri_ = 0;
+};
+
+// Step 3' (dense graphs without dim 2): dim 1 by cohomology, same len1/death1 as the
+// boundary pass gives.
+void dim1_dense(Workspace& ws, const Filtration& f, const Rec* ab, std::size_t m_all) {
+  ws.len1.assign(f.m, 0);
+  fit(ws.death1, f.m);
+  dim1_by_cohomology(ws, f.n_vert, ab, m_all, f.m, f.ra, f.rb, ws.negative.data());
+}
+
+// Step 4. Positive edges: unpaired ones are essential loops (if above the floor), paired
+// ones give a point unless it has zero length. Same for both dim-1 passes.
+void collect_dim1(Workspace& ws, const Filtration& f) {
+  const std::uint8_t* negative = ws.negative.data();
+  for (Rank r = 0; r < f.m; ++r) {
+    if (negative[r]) continue;
+    if (ws.len1[r] == 0) {
+      if (f.w[r] > f.floor) ws.raw.push_back({r, kEssential});
+    } else if (f.w[r] > f.w[ws.death1[r]]) {
+      ws.raw.push_back({r, ws.death1[r]});
+    }
+  }
+}
+
+// The same for the triangles that reduced to zero, edge by edge (the triangles of one
+// edge are sorted by death there).
+void collect_dim2(Workspace& ws, const Filtration& f) {
+  auto& raw = ws.raw;
+  for (Rank r = 0; r < f.m; ++r) {
+    const std::size_t from = raw.size();
+    for (std::uint32_t t = ws.tri_start[r]; t < ws.tri_start[r + 1]; ++t) {
+      if (!ws.tri_zero[t]) continue;
+      if (ws.len2[t] == 0) {
+        if (f.w[r] > f.floor) raw.push_back({r, kEssential});
+      } else if (f.w[r] > f.w[ws.death2[t]]) {
+        raw.push_back({r, ws.death2[t]});
+      }
+    }
+    std::sort(raw.begin() + static_cast<std::ptrdiff_t>(from), raw.end());
+  }
+}
+
+// Step 5. The diagram in canonical order (Diagram::canonicalize's, without its sort):
+// raw is ordered by (dim, birth rank, death rank with essential last), which is the
+// canonical order except among points of equal weight but different ranks, put in order
+// run by run (runs of equal birth value). dim_end[d]: the end of dim d in raw.
+void emit_points(Diagram& dg, const Workspace& ws, const Filtration& f, const std::array<std::size_t, 3>& dim_end) {
+  const auto& raw = ws.raw;
   auto& pts = dg.points;
   pts.reserve(raw.size());
   // Fault the returned diagram's fresh storage (40 bytes a point) in at once.
@@ -927,8 +971,8 @@ static Diagram flag_persistence_unreported(const WeightedGraph& g, const FlagOpt
     while (k >= dim_end[d]) ++d;
     const auto [br, dr] = raw[k];
     const bool ess = dr == kEssential;
-    pts.push_back({w[br], ess ? floor : w[dr], static_cast<std::int64_t>(index[br]),
-                   ess ? std::int64_t{-1} : static_cast<std::int64_t>(index[dr]), static_cast<std::int32_t>(d), ess});
+    pts.push_back({f.w[br], ess ? f.floor : f.w[dr], static_cast<std::int64_t>(f.index[br]),
+                   ess ? std::int64_t{-1} : static_cast<std::int64_t>(f.index[dr]), static_cast<std::int32_t>(d), ess});
   }
   for (std::size_t k = 0; k < pts.size();) {
     std::size_t e = k + 1;
@@ -939,6 +983,47 @@ static Diagram flag_persistence_unreported(const WeightedGraph& g, const FlagOpt
                 canonical_less);
     k = e;
   }
+}
+
+// A very large graph does not leave its buffers behind in the thread.
+struct ReleaseIfLarge {
+  Workspace& ws;
+  std::size_t m;
+  ~ReleaseIfLarge() {
+    if (m > (std::size_t{1} << 21)) ws = Workspace{};
+  }
+};
+
+}  // namespace
+
+// The outline (the steps above; the file header says why each is done so).
+static Diagram flag_persistence_unreported(const WeightedGraph& g, const FlagOptions& opt) {
+  const std::size_t m_all = g.edges.size();
+  if (m_all >= kNone) throw std::length_error("flag persistence: too many edges");
+  const std::int64_t max_id = validate_edges(g);
+  Workspace& ws = workspace();
+  const ReleaseIfLarge release{ws, m_all};
+  const std::size_t n_vert = number_vertices(g, max_id, ws);
+  const Rec* ab = sort_by_ends(g, n_vert, ws);
+  check_options(opt);
+  Diagram dg;
+  dg.cell_kind = CellKind::graph_edge;
+  dg.floor = opt.floor;
+  if (opt.dims.empty()) return dg;
+
+  const Filtration f = filtration_order(ws, ab, m_all, n_vert, opt.floor);
+  dim0_by_union_find(ws, f, opt.dims.has(0));
+  ws.raw.clear();
+  std::array<std::size_t, 3> dim_end{};
+  if (opt.dims.has(0)) collect_dim0(ws, f);
+  dim_end[0] = ws.raw.size();
+  if (cohomology_chosen(ws, opt, ab, m_all, n_vert)) dim1_dense(ws, f, ab, m_all);
+  else if (opt.dims.has(1) || opt.dims.has(2)) BoundaryPass(ws, f, opt.dims.has(2)).run();
+  if (opt.dims.has(1)) collect_dim1(ws, f);
+  dim_end[1] = ws.raw.size();
+  if (opt.dims.has(2)) collect_dim2(ws, f);
+  dim_end[2] = ws.raw.size();
+  emit_points(dg, ws, f, dim_end);
   return dg;
 }
 
