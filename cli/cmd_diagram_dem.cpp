@@ -24,6 +24,8 @@ namespace {
 constexpr const char* kHelp = R"(usage:
   forcescape diagram dem --atoms A --contacts C --frame K --columns MAP
                          [--weight normal|tangential|total|COLUMN] [--dims 0,1] [--out F]
+  forcescape diagram dem --h5md run.h5 [--h5md-group G] [--h5md-contacts NAME] [--columns MAP]
+                         --frame K ...
 
 Superlevel flag-complex persistence of frame K (0-based, in file order) of a dump pair:
 A a `dump custom` atom file, C a `dump local` contact file (plain or .gz), frames
@@ -31,6 +33,10 @@ matched by timestep. Every contact is an edge weighted by the magnitude of the c
 force (default normal); a particle enters at its strongest contact, a triangle
 (tetrahedron) at its weakest edge. Strong contacts enter first; classes alive at the
 floor (0) are essential.
+
+--h5md F: an H5MD 1.1 file instead of the dump pair (particles group --h5md-group, contact
+  pairs /connectivity/--h5md-contacts; see forcescape measures --help and docs/dem.md);
+  --columns is optional there (the file's quantities by their names).
 
 --columns MAP: which contact column holds what (see forcescape measures dem --help),
   e.g. LIGGGHTS from c_pgl[7]: id1=1,id2=2,fnx=7,fny=8,fnz=9,ftx=10,fty=11,ftz=12
@@ -56,7 +62,7 @@ the class is born / dies (empty for an essential class's death).
 
 int cmd_diagram_dem(const Argv& argv) {
   Args a(argv,
-         {"atoms", "contacts", "frame", "columns", "weight", "dims", "out", "wall-types",
+         {"atoms", "contacts", "h5md", "h5md-group", "h5md-contacts", "frame", "columns", "weight", "dims", "out", "wall-types",
           "wall-ids", "cutoff", "floor", "dimension", "force-model", "kn", "gamma-n", "density"},
          {"exclude-walls", "skip-unmatched", "summary", "detect-contacts"});
   if (a.help()) {
@@ -64,9 +70,9 @@ int cmd_diagram_dem(const Argv& argv) {
     return 0;
   }
   if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
-  if (!a.has("atoms")) throw UsageError("--atoms is required");
+  if (!a.has("atoms") && !a.has("h5md")) throw UsageError("--atoms is required (or --h5md FILE)");
   if (!a.has("frame")) throw UsageError("--frame is required");
-  dem::SourceSpec spec = parse_source_spec(a, dem::SourceKind::dump);
+  dem::SourceSpec spec = parse_source_spec(a, dump_or_h5md(a));
   const bool detect = spec.detect.has_value();
   refuse_without_detect(a, detect, {"force-model", "kn", "gamma-n", "density"});
   const long long frame = a.get_int("frame", 0);

@@ -37,6 +37,7 @@ constexpr const char* kHelp = R"(usage:
   forcescape measures csv --particles P --contacts C --columns MAP [--particle-columns M]
                           [--frame-column frame] [--mu MU] [--out F]
   forcescape measures pegs2 --positions particle_positions.txt --adjacency Adjacency_list.txt
+  forcescape measures h5md --h5md run.h5 [--h5md-group G] [--h5md-contacts NAME] [--columns MAP]
 
 Classical measures of every frame of a LAMMPS/LIGGGHTS dump pair: A a `dump custom` atom
 file (columns by name: id type x y z radius vx vy vz omegax omegay omegaz mass, any
@@ -86,6 +87,12 @@ csv: in-house codes' tables (header line; plain or .gz). Rows with the same valu
   --frame-column (default "frame") form a frame; without it the file is one frame.
   Particle columns by the standard names above; --particle-columns id=pid,x=px,... maps
   them to other header names. The box is the particles' bounding box (not periodic).
+h5md: an H5MD 1.1 file (docs/dem.md, H5MD): the particles group G (default: the only one
+  under /particles), its box, position, id, species, velocity, mass, radius|diameter; the
+  contact pairs /connectivity/NAME (default contacts: rows of the group, [T][M][2]) and
+  their quantities /observables/NAME/Q ([T][M] gives column Q, [T][M][D] columns Qx,Qy,Qz).
+  Without --columns the quantities map by their names (fn or fnx.., ft or ftx.., fx..,
+  overlap, area); --detect-contacts instead reads positions and radii only.
 pegs2: PeGS2 force solutions; each disk-disk contact (listed from both sides) is merged
   (mean normal, mean |tangential|); wall contacts (id2 = -1) count as wall contacts.
 )";
@@ -99,8 +106,8 @@ int cmd_measures(const Argv& argv) {
     return argv.empty() ? 2 : 0;
   }
   const std::string kind = argv[0];
-  if (kind != "dem" && kind != "csv" && kind != "pegs2")
-    throw UsageError("unknown input kind '" + kind + "' (dem, csv or pegs2)");
+  if (kind != "dem" && kind != "csv" && kind != "pegs2" && kind != "h5md")
+    throw UsageError("unknown input kind '" + kind + "' (dem, csv, pegs2 or h5md)");
   std::set<std::string> valued = {"contacts", "columns", "mu", "out", "wall-types", "wall-ids",
                                   "density", "gravity", "kn", "rattler-contacts", "dimension",
                                   "slabs", "slab-axis"};
@@ -110,6 +117,10 @@ int cmd_measures(const Argv& argv) {
     flags.insert({"skip-unmatched", "detect-contacts"});
   } else if (kind == "csv") {
     valued.insert({"particles", "particle-columns", "frame-column"});
+  } else if (kind == "h5md") {
+    valued.erase("contacts");
+    valued.insert({"h5md", "h5md-group", "h5md-contacts", "force-model", "gamma-n"});
+    flags.insert({"skip-unmatched", "detect-contacts"});
   } else {
     valued = {"positions", "adjacency", "mu", "out", "rattler-contacts", "slabs", "slab-axis"};
     flags = {"slab-tp"};
@@ -121,7 +132,9 @@ int cmd_measures(const Argv& argv) {
   }
   if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
   const dem::SourceKind source_kind =
-      kind == "dem" ? dem::SourceKind::dump : kind == "csv" ? dem::SourceKind::csv : dem::SourceKind::pegs2;
+      kind == "dem" ? dem::SourceKind::dump
+      : kind == "csv" ? dem::SourceKind::csv
+      : kind == "h5md" ? dem::SourceKind::h5md : dem::SourceKind::pegs2;
   const bool detect = a.flag("detect-contacts");
   dem::SourceSpec spec = parse_source_spec(a, source_kind);
   // --kn and --density mean something without detection too (elastic energy, mass).

@@ -25,8 +25,10 @@ namespace {
 constexpr const char* kHelp = R"(usage:
   forcescape series dem --atoms A --contacts C --columns MAP [--weight normal]
                         [--dims 0,1] [--w2] --out F
+  forcescape series dem --h5md run.h5 [--h5md-group G] [--h5md-contacts NAME] [--columns MAP] ... --out F
 
-For every frame of a LAMMPS/LIGGGHTS dump pair (frames matched by timestep), the
+For every frame of a LAMMPS/LIGGGHTS dump pair (frames matched by timestep), or of an
+H5MD file (as in `forcescape measures h5md`; --columns optional there), the
 flag-complex persistence diagram of the contact network (weights as in
 `forcescape diagram dem`), summarised as one CSV row:
   timestep, tp<d> (total persistence = sum of lifespans, essential classes included, per
@@ -43,7 +45,7 @@ options: --weight, --dims, --wall-types, --wall-ids, --exclude-walls, --cutoff, 
 
 int cmd_series_dem(const Argv& argv) {
   Args a(argv,
-         {"atoms", "contacts", "columns", "weight", "dims", "out", "wall-types", "wall-ids",
+         {"atoms", "contacts", "h5md", "h5md-group", "h5md-contacts", "columns", "weight", "dims", "out", "wall-types", "wall-ids",
           "cutoff", "floor", "dimension", "force-model", "kn", "gamma-n", "density"},
          {"exclude-walls", "skip-unmatched", "w2", "detect-contacts"});
   if (a.help()) {
@@ -51,9 +53,9 @@ int cmd_series_dem(const Argv& argv) {
     return 0;
   }
   if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
-  if (!a.has("atoms")) throw UsageError("--atoms is required");
+  if (!a.has("atoms") && !a.has("h5md")) throw UsageError("--atoms is required (or --h5md FILE)");
   if (!a.has("out")) throw UsageError("--out is required");
-  dem::SourceSpec spec = parse_source_spec(a, dem::SourceKind::dump);
+  dem::SourceSpec spec = parse_source_spec(a, dump_or_h5md(a));
   refuse_without_detect(a, spec.detect.has_value(), {"force-model", "kn", "gamma-n", "density"});
   dem::GraphViewOptions gv = dem::weight_from_string(a.get_or("weight", "normal"));
   topology::FlagOptions fo;

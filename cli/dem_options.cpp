@@ -28,9 +28,61 @@ void refuse_without_detect(const Args& a, bool detect, std::initializer_list<con
                        "the contact file; drop --" + n + " or add --detect-contacts (and drop --contacts)");
 }
 
+dem::SourceKind dump_or_h5md(const Args& a) {
+  if (!a.has("h5md")) {
+    for (const char* o : {"h5md-group", "h5md-contacts"})
+      if (a.has(o)) throw UsageError(std::string("--") + o + " applies to an H5MD file (--h5md FILE)");
+    return dem::SourceKind::dump;
+  }
+  for (const char* o : {"atoms", "contacts"})
+    if (a.has(o))
+      throw UsageError(std::string("--h5md FILE holds the particles and the contacts: drop --") + o);
+  return dem::SourceKind::h5md;
+}
+
+namespace {
+
+void parse_common(const Args& a, dem::SourceSpec& s) {
+  try {
+    for (auto t : dem::parse_id_list(a.get_or("wall-types", ""), "wall-types"))
+      s.import.walls.types.push_back(static_cast<int>(t));
+    s.import.walls.ids = dem::parse_id_list(a.get_or("wall-ids", ""), "wall-ids");
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  s.import.dimension = static_cast<int>(a.get_int("dimension", 0));
+  if (s.import.dimension != 0 && s.import.dimension != 2 && s.import.dimension != 3)
+    throw UsageError("--dimension must be 2 or 3");
+  s.import.skip_unmatched = a.flag("skip-unmatched");
+}
+
+// --h5md FILE [--h5md-group G] [--h5md-contacts NAME] [--columns MAP] | --detect-contacts
+dem::SourceSpec parse_h5md_spec(const Args& a, dem::SourceSpec& s) {
+  if (!a.has("h5md")) throw UsageError("--h5md FILE is required");
+  s.particles = *a.get("h5md");
+  const bool detect = a.flag("detect-contacts");
+  if (detect) {
+    if (a.has("h5md-contacts")) throw UsageError("--detect-contacts replaces the file's contacts; drop --h5md-contacts");
+    if (a.has("columns")) throw UsageError("--detect-contacts replaces the file's contacts; drop --columns");
+    s.detect = parse_detect_options(a);
+  }
+  s.h5md.group = a.get_or("h5md-group", "");
+  s.h5md.contacts = a.get_or("h5md-contacts", "");
+  try {
+    if (a.has("columns")) s.columns = dem::ColumnMap::parse(*a.get("columns"));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  parse_common(a, s);
+  return s;
+}
+
+}  // namespace
+
 dem::SourceSpec parse_source_spec(const Args& a, dem::SourceKind kind) {
   dem::SourceSpec s;
   s.kind = kind;
+  if (kind == dem::SourceKind::h5md) return parse_h5md_spec(a, s);
   const bool dump = kind == dem::SourceKind::dump, csv = kind == dem::SourceKind::csv;
   const char* particles = dump ? "atoms" : csv ? "particles" : "positions";
   const char* contacts = kind == dem::SourceKind::pegs2 ? "adjacency" : "contacts";

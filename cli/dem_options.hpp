@@ -18,9 +18,13 @@ void refuse_without_detect(const Args& a, bool detect, std::initializer_list<con
 //   dump   --atoms A  --contacts C | --detect-contacts [model options]  --columns MAP
 //   csv    --particles P  --contacts C  --columns MAP  [--particle-columns M] [--frame-column F]
 //   pegs2  --positions P  --adjacency J
+//   h5md   --h5md F  [--h5md-group G] [--h5md-contacts NAME] [--columns MAP] | --detect-contacts
 // and for all: --wall-types, --wall-ids, --dimension 2|3, --skip-unmatched. Options the
 // command does not declare are simply absent. UsageError on a missing or contradictory
 // option, naming it.
 dem::SourceSpec parse_source_spec(const Args& a, dem::SourceKind kind);
+// series dem / diagram dem: an H5MD file (--h5md) or a dump pair (--atoms); UsageError on
+// options of the other kind.
+dem::SourceKind dump_or_h5md(const Args& a);
 
 }  // namespace forcescape::cli

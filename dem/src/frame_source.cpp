@@ -11,7 +11,9 @@ namespace forcescape::dem {
 FrameSource::FrameSource(SourceSpec spec) : spec_(std::move(spec)) {
   if (spec_.detect && !spec_.contacts.empty())
     throw std::invalid_argument("contact detection replaces the contact file; give one of them");
-  if (!spec_.detect && spec_.contacts.empty())
+  if (spec_.kind == SourceKind::h5md && !spec_.contacts.empty())
+    throw std::invalid_argument("an H5MD file holds its contacts: no contact file");
+  if (!spec_.detect && spec_.contacts.empty() && spec_.kind != SourceKind::h5md)
     throw std::invalid_argument("no contact file (and no contact detection)");
   switch (spec_.kind) {
     case SourceKind::dump:
@@ -28,6 +30,9 @@ FrameSource::FrameSource(SourceSpec spec) : spec_(std::move(spec)) {
       if (spec_.detect) throw std::invalid_argument("PeGS2 solutions carry their contacts: no detection");
       pegs2_ = read_pegs2(spec_.particles, spec_.contacts);
       break;
+    case SourceKind::h5md:
+      h5md_ = std::make_unique<H5mdReader>(spec_.particles, spec_.h5md, !spec_.detect, spec_.columns, spec_.import);
+      break;
   }
 }
 
@@ -38,6 +43,7 @@ bool FrameSource::read(ContactNetwork& net) {
   switch (spec_.kind) {
     case SourceKind::dump: have = dump_->next(net); break;
     case SourceKind::csv: have = csv_->next(net); break;
+    case SourceKind::h5md: have = h5md_->next(net); break;
     case SourceKind::pegs2:
       if (pegs2_next_ < pegs2_.size()) {
         net = std::move(pegs2_[pegs2_next_++]);

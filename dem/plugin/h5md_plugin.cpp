@@ -1,0 +1,586 @@
+// libforcescape_h5md.so: the HDF5 side of the H5MD reader (see dem/src/h5md_plugin.hpp for
+// why it is a plugin). Reads H5MD 1.1 files (P. H. Colberg et al., Comput. Phys. Commun.
+// 185, 2014; nongnu.org/h5md, spec 1.1.0) with the serial HDF5 C API:
+//
+//   /h5md                         +-- version: Integer[2] (major 1)
+//   /particles/<group>/box        +-- dimension (2|3), +-- boundary String[D] (periodic|none)
+//                                 \-- edges: Float[D] (or [D][D] diagonal, or time-dependent)
+//                                 \-- (offset): Float[D] (lower corner; default 0)
+//   /particles/<group>/position   time-dependent {step, (time), value[T][N][D]} or [N][D]
+//   /particles/<group>/(id, species, velocity, mass, radius | diameter)
+//   /connectivity/<contacts>      pairs Integer[T][M][2] (or [M][2]): row indices of the
+//                                 particles group (H5MD 1.1 tuple lists); -1 = unused row
+//   /observables/<contacts>/<q>   per-contact quantities [T][M] or [T][M][D], row m is pair m
+//
+// A time-dependent element's `step` is a [T] dataset or a scalar increment with an optional
+// `offset` attribute (H5MD 1.1, proposal 100). Frames are position's samples; every other
+// time-dependent element is matched by step. Particle rows whose id is -1 (H5MD's fill value
+// for a varying number of particles) are not particles. docs/dem.md has the convention.
+#include <hdf5.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "h5md_plugin.hpp"
+
+namespace {
+
+using forcescape::dem::DumpFrame;
+using forcescape::dem::DumpKind;
+using forcescape::dem::detail::H5mdLayout;
+using forcescape::dem::detail::H5mdRequest;
+using forcescape::dem::detail::H5mdV1;
+using forcescape::dem::Box;
+
+struct Silence {  // no HDF5 error stack on stderr: every failure becomes one line of ours
+  Silence() {
+    H5dont_atexit();  // as the store does (pipeline/src/store.cpp): no shutdown handler
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+};
+
+class Hid {
+ public:
+  Hid() = default;
+  Hid(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  Hid(Hid&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = H5I_INVALID_HID; }
+  Hid& operator=(Hid&& o) noexcept {
+    if (this != &o) {
+      reset();
+      id_ = o.id_, close_ = o.close_;
+      o.id_ = H5I_INVALID_HID;
+    }
+    return *this;
+  }
+  Hid(const Hid&) = delete;
+  Hid& operator=(const Hid&) = delete;
+  ~Hid() { reset(); }
+  void reset() {
+    if (id_ >= 0 && close_) close_(id_);
+    id_ = H5I_INVALID_HID;
+  }
+  hid_t get() const { return id_; }
+  bool ok() const { return id_ >= 0; }
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+  herr_t (*close_)(hid_t) = nullptr;
+};
+
+[[noreturn]] void fail(const std::string& what) { throw std::runtime_error(what); }
+
+std::string shape_text(const std::vector<hsize_t>& d) {
+  if (d.empty()) return "a scalar";
+  std::string s = "shape ";
+  for (hsize_t v : d) {
+    s += '[';
+    s += std::to_string(v);
+    s += ']';
+  }
+  return s;
+}
+
+// Does the object at absolute `path` exist (every link on the way, none dangling)?
+bool exists(hid_t loc, const std::string& path) {
+  std::size_t pos = 1;
+  for (;;) {
+    const std::size_t slash = path.find('/', pos);
+    const std::string prefix = path.substr(0, slash);
+    if (H5Lexists(loc, prefix.c_str(), H5P_DEFAULT) <= 0 || H5Oexists_by_name(loc, prefix.c_str(), H5P_DEFAULT) <= 0)
+      return false;
+    if (slash == std::string::npos) return true;
+    pos = slash + 1;
+  }
+}
+
+H5I_type_t kind_of(hid_t loc, const std::string& path) {
+  Hid o(H5Oopen(loc, path.c_str(), H5P_DEFAULT), H5Oclose);
+  if (!o.ok()) fail(path + ": cannot be opened (damaged file?)");
+  return H5Iget_type(o.get());
+}
+
+std::vector<hsize_t> dims_of(hid_t dset, const std::string& path) {
+  Hid space(H5Dget_space(dset), H5Sclose);
+  if (!space.ok()) fail(path + ": cannot read its dataspace (damaged file?)");
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 0) fail(path + ": cannot read its dataspace (damaged file?)");
+  std::vector<hsize_t> d(static_cast<std::size_t>(rank));
+  if (rank > 0 && H5Sget_simple_extent_dims(space.get(), d.data(), nullptr) < 0)
+    fail(path + ": cannot read its dataspace (damaged file?)");
+  return d;
+}
+
+bool is_numeric(hid_t dset) {
+  Hid t(H5Dget_type(dset), H5Tclose);
+  const H5T_class_t c = t.ok() ? H5Tget_class(t.get()) : H5T_NO_CLASS;
+  return c == H5T_INTEGER || c == H5T_FLOAT;
+}
+
+// Reads `count` rows along dimension 0 from `first` (all of the other dimensions) as doubles.
+void read_rows(hid_t dset, const std::string& path, const std::vector<hsize_t>& dims, hsize_t first,
+               hsize_t count, std::vector<double>& out) {
+  std::size_t per = 1;
+  for (std::size_t k = 1; k < dims.size(); ++k) per *= static_cast<std::size_t>(dims[k]);
+  out.resize(static_cast<std::size_t>(count) * per);
+  if (out.empty()) return;
+  Hid file_space(H5Dget_space(dset), H5Sclose);
+  if (!file_space.ok()) fail(path + ": cannot read its dataspace (damaged file?)");
+  std::vector<hsize_t> start(dims.size(), 0), cnt = dims;
+  if (!dims.empty()) start[0] = first, cnt[0] = count;
+  Hid mem_space;
+  if (dims.empty()) {
+    mem_space = Hid(H5Screate(H5S_SCALAR), H5Sclose);
+  } else {
+    if (H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, cnt.data(), nullptr) < 0)
+      fail(path + ": cannot select rows (damaged file?)");
+    mem_space = Hid(H5Screate_simple(static_cast<int>(cnt.size()), cnt.data(), nullptr), H5Sclose);
+  }
+  if (H5Dread(dset, H5T_NATIVE_DOUBLE, mem_space.get(), file_space.get(), H5P_DEFAULT, out.data()) < 0)
+    fail(path + ": cannot be read as numbers (damaged file?)");
+}
+
+// A numeric attribute as doubles (empty: absent).
+std::vector<double> num_attr(hid_t obj, const char* name, const std::string& path) {
+  if (H5Aexists(obj, name) <= 0) return {};
+  Hid a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  Hid space(a.ok() ? H5Aget_space(a.get()) : H5I_INVALID_HID, H5Sclose);
+  Hid type(a.ok() ? H5Aget_type(a.get()) : H5I_INVALID_HID, H5Tclose);
+  if (!space.ok() || !type.ok()) fail(path + ": attribute '" + name + "' cannot be read (damaged file?)");
+  const H5T_class_t c = H5Tget_class(type.get());
+  if (c != H5T_INTEGER && c != H5T_FLOAT) fail(path + ": attribute '" + name + "' is not a number");
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  std::vector<double> v(static_cast<std::size_t>(std::max<hssize_t>(n, 0)));
+  if (!v.empty() && H5Aread(a.get(), H5T_NATIVE_DOUBLE, v.data()) < 0)
+    fail(path + ": attribute '" + name + "' cannot be read (damaged file?)");
+  return v;
+}
+
+// A string (or string array) attribute; fixed-length or variable-length strings.
+std::vector<std::string> str_attr(hid_t obj, const char* name, const std::string& path) {
+  if (H5Aexists(obj, name) <= 0) return {};
+  Hid a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  Hid space(a.ok() ? H5Aget_space(a.get()) : H5I_INVALID_HID, H5Sclose);
+  Hid type(a.ok() ? H5Aget_type(a.get()) : H5I_INVALID_HID, H5Tclose);
+  if (!space.ok() || !type.ok()) fail(path + ": attribute '" + name + "' cannot be read (damaged file?)");
+  if (H5Tget_class(type.get()) != H5T_STRING) fail(path + ": attribute '" + name + "' is not a string");
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  if (n < 0) fail(path + ": attribute '" + name + "' cannot be read (damaged file?)");
+  std::vector<std::string> out;
+  if (H5Tis_variable_str(type.get()) > 0) {
+    Hid mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mem.get(), H5T_VARIABLE);
+    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));  // h5py writes UTF-8: no conversion to ASCII
+    std::vector<char*> p(static_cast<std::size_t>(n), nullptr);
+    if (n > 0 && H5Aread(a.get(), mem.get(), p.data()) < 0)
+      fail(path + ": attribute '" + name + "' cannot be read (damaged file?)");
+    for (char* s : p) out.emplace_back(s ? s : "");
+    if (n > 0) H5Dvlen_reclaim(mem.get(), space.get(), H5P_DEFAULT, p.data());
+  } else {
+    const std::size_t len = H5Tget_size(type.get());
+    if (len == 0) fail(path + ": attribute '" + name + "' cannot be read (damaged file?)");
+    std::vector<char> buf(static_cast<std::size_t>(n) * len + 1, '\0');
+    if (n > 0 && H5Aread(a.get(), type.get(), buf.data()) < 0)
+      fail(path + ": attribute '" + name + "' cannot be read (damaged file?)");
+    for (hssize_t k = 0; k < n; ++k) {
+      const char* s = buf.data() + static_cast<std::size_t>(k) * len;
+      out.emplace_back(s, strnlen(s, len));
+    }
+  }
+  return out;
+}
+
+// An H5MD element: a dataset (fixed in time) or a time-dependent group {step, time, value}.
+struct Element {
+  std::string path;
+  Hid value;
+  std::vector<hsize_t> dims;   // of value
+  bool timed = false;
+  std::vector<std::int64_t> steps;  // timed: one per sample, strictly increasing
+  std::vector<double> fixed;        // !timed: the whole dataset
+
+  // Index of the sample at `step`, or -1.
+  long long at(std::int64_t step) const {
+    const auto it = std::lower_bound(steps.begin(), steps.end(), step);
+    return it != steps.end() && *it == step ? static_cast<long long>(it - steps.begin()) : -1;
+  }
+  // The data of sample `t` (timed) or the fixed data, per-sample rank = dims.size() - timed.
+  void sample(long long t, std::vector<double>& out) const {
+    if (!timed) {
+      out = fixed;
+      return;
+    }
+    read_rows(value.get(), path + "/value", dims, static_cast<hsize_t>(t), 1, out);
+  }
+  std::vector<hsize_t> sample_dims() const {
+    return timed ? std::vector<hsize_t>(dims.begin() + 1, dims.end()) : dims;
+  }
+};
+
+Element open_element(hid_t file, const std::string& path) {
+  Element e;
+  e.path = path;
+  const H5I_type_t k = kind_of(file, path);
+  if (k == H5I_DATASET) {
+    e.value = Hid(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose);
+    if (!e.value.ok()) fail(path + ": cannot be opened (damaged file?)");
+    if (!is_numeric(e.value.get())) fail(path + ": not a numeric dataset");
+    e.dims = dims_of(e.value.get(), path);
+    read_rows(e.value.get(), path, e.dims, 0, e.dims.empty() ? 1 : e.dims[0], e.fixed);
+    return e;
+  }
+  if (k != H5I_GROUP) fail(path + ": neither a dataset nor a time-dependent group");
+  e.timed = true;
+  const std::string vpath = path + "/value", spath = path + "/step";
+  if (!exists(file, vpath)) fail(path + ": time-dependent group without 'value' (H5MD 1.1)");
+  if (!exists(file, spath)) fail(path + ": time-dependent group without 'step' (H5MD 1.1)");
+  if (kind_of(file, vpath) != H5I_DATASET) fail(vpath + ": not a dataset");
+  e.value = Hid(H5Dopen2(file, vpath.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!e.value.ok()) fail(vpath + ": cannot be opened (damaged file?)");
+  if (!is_numeric(e.value.get())) fail(vpath + ": not a numeric dataset");
+  e.dims = dims_of(e.value.get(), vpath);
+  if (e.dims.empty()) fail(vpath + ": a scalar (a time series needs a first dimension, one row a sample)");
+  const hsize_t T = e.dims[0];
+  if (kind_of(file, spath) != H5I_DATASET) fail(spath + ": not a dataset");
+  Hid step(H5Dopen2(file, spath.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!step.ok()) fail(spath + ": cannot be opened (damaged file?)");
+  Hid st(H5Dget_type(step.get()), H5Tclose);
+  if (!st.ok() || H5Tget_class(st.get()) != H5T_INTEGER) fail(spath + ": not an integer dataset (H5MD 1.1: Integer)");
+  const std::vector<hsize_t> sd = dims_of(step.get(), spath);
+  std::vector<double> raw;
+  if (sd.empty()) {  // a fixed increment (proposal 100), offset attribute default 0
+    read_rows(step.get(), spath, sd, 0, 1, raw);
+    const std::vector<double> off = num_attr(step.get(), "offset", spath);
+    if (!(raw[0] > 0)) fail(spath + ": the step increment " + std::to_string(static_cast<long long>(raw[0])) + " is not positive");
+    const double o = off.empty() ? 0.0 : off[0];
+    for (hsize_t t = 0; t < T; ++t) e.steps.push_back(static_cast<std::int64_t>(o + raw[0] * static_cast<double>(t)));
+  } else {
+    if (sd.size() != 1 || sd[0] != T)
+      fail(spath + ": " + shape_text(sd) + ", its value has " + std::to_string(T) + " samples (expected [" +
+           std::to_string(T) + "] or a scalar increment)");
+    read_rows(step.get(), spath, sd, 0, T, raw);
+    for (double v : raw) e.steps.push_back(static_cast<std::int64_t>(v));
+  }
+  for (std::size_t t = 1; t < e.steps.size(); ++t)
+    if (e.steps[t] <= e.steps[t - 1])
+      fail(spath + ": step " + std::to_string(e.steps[t]) + " (sample " + std::to_string(t) + ") after step " +
+           std::to_string(e.steps[t - 1]) + ": steps must increase");
+  return e;
+}
+
+struct File {
+  Hid file;
+  std::string group_path;  // /particles/<group>
+  int dim = 3;
+  Box box;
+  Element position;
+  std::vector<std::pair<std::string, Element>> per_particle;  // column base name, element
+  Element edges;
+  bool has_offset = false;
+  Element offset;
+  bool has_pairs = false;
+  Element pairs;
+  std::vector<std::pair<std::string, Element>> per_contact;  // column base name, element
+  std::vector<double> buf, idbuf, pairbuf;
+};
+
+void* open(const std::string& path, const H5mdRequest& req, H5mdLayout& out) {
+  static const Silence silence;
+  auto f = std::make_unique<File>();
+#if H5_VERSION_GE(1, 12, 0)
+  const htri_t is_hdf5 = H5Fis_accessible(path.c_str(), H5P_DEFAULT);
+#else
+  const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
+#endif
+  if (is_hdf5 <= 0) fail("not an HDF5 file (or damaged: its superblock cannot be read)");
+  f->file = Hid(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!f->file.ok()) fail("cannot be opened as an HDF5 file (damaged or truncated?)");
+  const hid_t h = f->file.get();
+  if (!exists(h, "/h5md") || kind_of(h, "/h5md") != H5I_GROUP)
+    fail("not an H5MD file: no /h5md group (H5MD 1.1 requires it, with a version attribute)");
+  {
+    Hid g(H5Gopen2(h, "/h5md", H5P_DEFAULT), H5Gclose);
+    const std::vector<double> v = g.ok() ? num_attr(g.get(), "version", "/h5md") : std::vector<double>{};
+    if (v.size() != 2) fail("/h5md: no version attribute Integer[2] (H5MD 1.1 requires it)");
+    if (v[0] != 1) fail("/h5md: version " + std::to_string(static_cast<long long>(v[0])) + "." +
+                        std::to_string(static_cast<long long>(v[1])) + " (this reader knows H5MD 1.x)");
+  }
+  if (!exists(h, "/particles") || kind_of(h, "/particles") != H5I_GROUP) fail("no /particles group");
+  std::string group = req.group;
+  if (group.empty()) {
+    Hid g(H5Gopen2(h, "/particles", H5P_DEFAULT), H5Gclose);
+    H5G_info_t info{};
+    if (!g.ok() || H5Gget_info(g.get(), &info) < 0) fail("/particles: cannot be read (damaged file?)");
+    std::vector<std::string> names;
+    for (hsize_t k = 0; k < info.nlinks; ++k) {
+      const ssize_t n = H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, k, nullptr, 0, H5P_DEFAULT);
+      if (n < 0) fail("/particles: cannot be read (damaged file?)");
+      std::string name(static_cast<std::size_t>(n), '\0');
+      H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, k, name.data(), static_cast<std::size_t>(n) + 1,
+                         H5P_DEFAULT);
+      names.push_back(name);
+    }
+    if (names.empty()) fail("/particles: no particles group");
+    if (names.size() > 1) {
+      std::string list;
+      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+      fail("/particles has " + std::to_string(names.size()) + " groups (" + list + "): say which (--h5md-group, dem.h5md_group)");
+    }
+    group = names[0];
+  }
+  f->group_path = "/particles/" + group;
+  const std::string& gp = f->group_path;
+  if (!exists(h, gp) || kind_of(h, gp) != H5I_GROUP) fail("no particles group " + gp);
+
+  // The box (mandatory in H5MD 1.1).
+  const std::string bp = gp + "/box";
+  if (!exists(h, bp) || kind_of(h, bp) != H5I_GROUP) fail(gp + ": no box group (H5MD 1.1 requires one)");
+  {
+    Hid b(H5Gopen2(h, bp.c_str(), H5P_DEFAULT), H5Gclose);
+    if (!b.ok()) fail(bp + ": cannot be opened (damaged file?)");
+    const std::vector<double> d = num_attr(b.get(), "dimension", bp);
+    if (d.size() != 1 || (d[0] != 2 && d[0] != 3)) fail(bp + ": attribute 'dimension' must be 2 or 3");
+    f->dim = static_cast<int>(d[0]);
+    const std::vector<std::string> bd = str_attr(b.get(), "boundary", bp);
+    if (bd.size() != static_cast<std::size_t>(f->dim))
+      fail(bp + ": attribute 'boundary' must hold " + std::to_string(f->dim) + " strings (periodic or none)");
+    for (int k = 0; k < f->dim; ++k) {
+      if (bd[static_cast<std::size_t>(k)] == "periodic") f->box.periodic[static_cast<std::size_t>(k)] = true;
+      else if (bd[static_cast<std::size_t>(k)] != "none")
+        fail(bp + ": boundary '" + bd[static_cast<std::size_t>(k)] + "' (periodic or none)");
+    }
+  }
+  if (!exists(h, bp + "/edges")) fail(bp + ": no edges (H5MD 1.1 requires them)");
+  f->edges = open_element(h, bp + "/edges");
+  {
+    const std::vector<hsize_t> ed = f->edges.sample_dims();
+    const hsize_t D = static_cast<hsize_t>(f->dim);
+    if (!(ed == std::vector<hsize_t>{D} || ed == std::vector<hsize_t>{D, D}))
+      fail(f->edges.path + ": " + shape_text(ed) + " per sample (expected [" + std::to_string(D) + "] or [" +
+           std::to_string(D) + "][" + std::to_string(D) + "])");
+  }
+  if (exists(h, bp + "/offset")) {
+    f->has_offset = true;
+    f->offset = open_element(h, bp + "/offset");
+    if (f->offset.sample_dims() != std::vector<hsize_t>{static_cast<hsize_t>(f->dim)})
+      fail(f->offset.path + ": " + shape_text(f->offset.sample_dims()) + " per sample (expected [" +
+           std::to_string(f->dim) + "])");
+  }
+
+  // Positions: the frames.
+  if (!exists(h, gp + "/position")) fail(gp + ": no position element");
+  f->position = open_element(h, gp + "/position");
+  const std::vector<hsize_t> pd = f->position.sample_dims();
+  if (pd.size() != 2 || pd[1] != static_cast<hsize_t>(f->dim))
+    fail(f->position.path + (f->position.timed ? "/value: " : ": ") + shape_text(f->position.dims) +
+         " (expected " + (f->position.timed ? "[T]" : "") + "[N][" + std::to_string(f->dim) +
+         "], D = the box's dimension " + std::to_string(f->dim) + ")");
+  const hsize_t N = pd[0];
+  out.steps = f->position.timed ? f->position.steps : std::vector<std::int64_t>{0};
+
+  // Other per-particle elements: [N] scalars or [N][D] vectors.
+  struct Wanted {
+    const char* name;
+    const char* column;  // base column name: a vector gets x, y, z appended
+    bool vector;
+  };
+  const Wanted wanted[] = {{"id", "id", false},           {"species", "type", false},
+                           {"velocity", "v", true},        {"mass", "mass", false},
+                           {"radius", "radius", false},    {"diameter", "diameter", false}};
+  for (const Wanted& w : wanted) {
+    const std::string p = gp + "/" + w.name;
+    if (!exists(h, p)) continue;
+    Element e = open_element(h, p);
+    const std::vector<hsize_t> sd = e.sample_dims();
+    const bool good = w.vector ? sd == std::vector<hsize_t>{N, static_cast<hsize_t>(f->dim)}
+                               : (sd == std::vector<hsize_t>{N} || sd == std::vector<hsize_t>{N, 1});
+    if (!good)
+      fail(p + (e.timed ? "/value: " : ": ") + shape_text(e.dims) + " (expected " + (e.timed ? "[T]" : "") + "[" +
+           std::to_string(N) + "]" + (w.vector ? "[" + std::to_string(f->dim) + "]" : "") + ", N from position)");
+    f->per_particle.emplace_back(w.column, std::move(e));
+  }
+
+  // Contacts.
+  out.contacts.clear();
+  if (req.need_contacts) {
+    std::string name = req.contacts.empty() ? "contacts" : req.contacts;
+    const std::string cp = "/connectivity/" + name;
+    if (!exists(h, cp))
+      fail("no " + cp + " (the contact pairs, H5MD 1.1 connectivity; name another with --h5md-contacts / "
+           "dem.h5md_contacts, or detect the contacts from geometry)");
+    f->has_pairs = true;
+    f->pairs = open_element(h, cp);
+    const std::vector<hsize_t> sd = f->pairs.sample_dims();
+    if (sd.size() != 2 || sd[1] != 2)
+      fail(cp + (f->pairs.timed ? "/value: " : ": ") + shape_text(f->pairs.dims) + " (expected " +
+           (f->pairs.timed ? "[T]" : "") + "[M][2]: pairs of particle rows)");
+    {
+      Hid v(H5Dget_type(f->pairs.value.get()), H5Tclose);
+      if (!v.ok() || H5Tget_class(v.get()) != H5T_INTEGER)
+        fail(cp + (f->pairs.timed ? "/value" : "") + ": not an integer dataset (pairs of particle rows)");
+    }
+    const hsize_t M = sd[0];
+    const std::string op = "/observables/" + name;
+    if (exists(h, op)) {
+      if (kind_of(h, op) != H5I_GROUP) fail(op + ": not a group (one element per contact quantity)");
+      Hid g(H5Gopen2(h, op.c_str(), H5P_DEFAULT), H5Gclose);
+      H5G_info_t info{};
+      if (!g.ok() || H5Gget_info(g.get(), &info) < 0) fail(op + ": cannot be read (damaged file?)");
+      for (hsize_t k = 0; k < info.nlinks; ++k) {
+        const ssize_t n = H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, k, nullptr, 0, H5P_DEFAULT);
+        if (n < 0) fail(op + ": cannot be read (damaged file?)");
+        std::string q(static_cast<std::size_t>(n), '\0');
+        H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, k, q.data(), static_cast<std::size_t>(n) + 1,
+                           H5P_DEFAULT);
+        Element e = open_element(h, op + "/" + q);
+        const std::vector<hsize_t> qd = e.sample_dims();
+        if (qd.empty() || qd[0] != M || qd.size() > 2 || (qd.size() == 2 && (qd[1] < 1 || qd[1] > 3)))
+          fail(e.path + (e.timed ? "/value: " : ": ") + shape_text(e.dims) + " (expected " + (e.timed ? "[T]" : "") +
+               "[" + std::to_string(M) + "] or " + (e.timed ? "[T]" : "") + "[" + std::to_string(M) +
+               "][D], M from " + cp + ")");
+        f->per_contact.emplace_back(q, std::move(e));
+      }
+    }
+    out.contacts = name;
+  }
+  out.group = group;
+  out.dimension = f->dim;
+  return f.release();
+}
+
+void close(void* handle) noexcept { delete static_cast<File*>(handle); }
+
+// The sample of `e` at `step` into out; "" or the reason it has none.
+std::string sample_at(const Element& e, std::int64_t step, std::vector<double>& out) {
+  long long t = 0;
+  if (e.timed && (t = e.at(step)) < 0)
+    return "step " + std::to_string(step) + ": " + e.path + " has no sample at this step";
+  e.sample(t, out);
+  return "";
+}
+
+std::string read(void* handle, std::size_t k, DumpFrame& fa, DumpFrame& fc) {
+  File& f = *static_cast<File*>(handle);
+  const std::int64_t step = f.position.timed ? f.position.steps[k] : 0;
+  const std::string at = "step " + std::to_string(step) + ": ";
+  std::string why;
+
+  // Box.
+  if (!(why = sample_at(f.edges, step, f.buf)).empty()) return why;
+  Box box = f.box;
+  std::vector<double> lo(3, 0.0);
+  if (f.has_offset) {
+    std::vector<double> o;
+    if (!(why = sample_at(f.offset, step, o)).empty()) return why;
+    for (int d = 0; d < f.dim; ++d) lo[static_cast<std::size_t>(d)] = o[static_cast<std::size_t>(d)];
+  }
+  const bool square = f.buf.size() == static_cast<std::size_t>(f.dim * f.dim);
+  for (int d = 0; d < f.dim; ++d) {
+    double edge = f.buf[static_cast<std::size_t>(square ? d * f.dim + d : d)];
+    if (square)
+      for (int e = 0; e < f.dim; ++e)
+        if (e != d && f.buf[static_cast<std::size_t>(d * f.dim + e)] != 0)
+          fail(at + f.edges.path + ": a triclinic box (off-diagonal edge vectors); only orthogonal boxes are read");
+    if (!(std::isfinite(edge) && edge > 0))
+      fail(at + f.edges.path + ": edge " + std::to_string(d + 1) + " is not a positive number");
+    box.lo[d] = lo[static_cast<std::size_t>(d)];
+    box.hi[d] = box.lo[d] + edge;
+  }
+
+  // Particles: columns id, x, y, (z), then the other elements.
+  fa.kind = DumpKind::atoms;
+  fa.timestep = step;
+  fa.box = box;
+  fa.columns.clear();
+  fa.columns.push_back("id");
+  const char* axes[3] = {"x", "y", "z"};
+  for (int d = 0; d < f.dim; ++d) fa.columns.push_back(axes[d]);
+  std::vector<std::vector<double>> data(f.per_particle.size());
+  const Element* id_el = nullptr;
+  std::size_t id_k = 0;
+  for (std::size_t e = 0; e < f.per_particle.size(); ++e) {
+    const auto& [name, el] = f.per_particle[e];
+    if (!(why = sample_at(el, step, data[e])).empty()) return why;
+    if (name == "id") {
+      id_el = &el, id_k = e;
+      continue;
+    }
+    if (name == "v") {
+      for (int d = 0; d < f.dim; ++d) fa.columns.push_back(std::string("v") + axes[d]);
+    } else {
+      fa.columns.push_back(name);
+    }
+  }
+  std::vector<double> pos;
+  f.position.sample(f.position.timed ? static_cast<long long>(k) : 0, pos);
+  const std::size_t N = pos.size() / static_cast<std::size_t>(f.dim);
+  const std::vector<double>* ids = id_el ? &data[id_k] : nullptr;
+  fa.values.clear();
+  fa.rows = 0;
+  for (std::size_t r = 0; r < N; ++r) {
+    const double id = ids ? (*ids)[r] : static_cast<double>(r);
+    if (id == -1) continue;  // H5MD's fill value: no particle in this row
+    fa.values.push_back(id);
+    for (int d = 0; d < f.dim; ++d) fa.values.push_back(pos[r * static_cast<std::size_t>(f.dim) + static_cast<std::size_t>(d)]);
+    for (std::size_t e = 0; e < f.per_particle.size(); ++e) {
+      if (e == id_k && id_el) continue;
+      const std::vector<double>& v = data[e];
+      const std::size_t per = v.size() / N;
+      for (std::size_t c = 0; c < per; ++c) fa.values.push_back(v[r * per + c]);
+    }
+    ++fa.rows;
+  }
+
+  // Contacts: id1, id2 (particle rows turned into ids), then the observables.
+  fc.kind = DumpKind::local;
+  fc.timestep = step;
+  fc.box = box;
+  fc.columns.clear();
+  fc.values.clear();
+  fc.rows = 0;
+  if (!f.has_pairs) return "";
+  fc.columns = {"id1", "id2"};
+  if (!(why = sample_at(f.pairs, step, f.pairbuf)).empty()) return why;
+  std::vector<std::vector<double>> q(f.per_contact.size());
+  for (std::size_t e = 0; e < f.per_contact.size(); ++e) {
+    const auto& [name, el] = f.per_contact[e];
+    if (!(why = sample_at(el, step, q[e])).empty()) return why;
+    const std::vector<hsize_t> qd = el.sample_dims();
+    if (qd.size() == 1) fc.columns.push_back(name);
+    else
+      for (hsize_t d = 0; d < qd[1]; ++d) fc.columns.push_back(name + axes[d]);
+  }
+  const std::size_t M = f.pairbuf.size() / 2;
+  const std::string pairs_path = f.pairs.path + (f.pairs.timed ? "/value" : "");
+  for (std::size_t m = 0; m < M; ++m) {
+    const double a = f.pairbuf[2 * m], b = f.pairbuf[2 * m + 1];
+    if (a == -1 || b == -1) continue;  // unused row (H5MD's fill value)
+    for (const double r : {a, b}) {
+      if (!(r >= 0 && r < static_cast<double>(N)))
+        fail(at + pairs_path + ": pair " + std::to_string(m) + " names particle row " +
+             std::to_string(static_cast<long long>(r)) + " (the group has rows 0.." + std::to_string(N - 1) + ")");
+      const std::size_t ri = static_cast<std::size_t>(r);
+      if (ids && (*ids)[ri] == -1)
+        fail(at + pairs_path + ": pair " + std::to_string(m) + " names particle row " + std::to_string(ri) +
+             ", which holds no particle at this step (id -1)");
+      fc.values.push_back(ids ? (*ids)[ri] : r);
+    }
+    for (std::size_t e = 0; e < q.size(); ++e) {
+      const std::size_t per = q[e].size() / M;
+      for (std::size_t c = 0; c < per; ++c) fc.values.push_back(q[e][m * per + c]);
+    }
+    ++fc.rows;
+  }
+  return "";
+}
+
+const H5mdV1 kTable = {forcescape::dem::detail::kH5mdAbi, sizeof(H5mdV1), open, close, read};
+
+}  // namespace
+
+extern "C" __attribute__((visibility("default"))) const H5mdV1* forcescape_h5md_v1() { return &kTable; }

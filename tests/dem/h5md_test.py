@@ -1,0 +1,336 @@
+"""The H5MD reader (docs/dem.md, "H5MD") on files written here to the H5MD 1.1
+specification with h5py, against the dump reader on the same frames written as a
+LAMMPS dump pair: `measures`, `series dem --w2` and `diagram dem` must print the same
+bytes from both. The H5MD side is written the hard way: particle rows shuffled per
+frame, a varying number of particles (rows with id -1), contact pairs as particle rows
+padded with -1, step as a scalar increment with an offset, species/radius fixed in time.
+Then damaged files and missing or malformed groups: exit 1 and one line naming the file
+and the HDF5 object.
+usage: h5md_test.py FORCESCAPE WORK_DIR   (h5py missing: exit 77, a failure with
+FORCESCAPE_REQUIRE_ORACLES=1)"""
+import os
+import shutil
+import subprocess
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from require import missing_oracle  # noqa: E402
+
+try:
+    import h5py
+    import numpy as np
+except ImportError as e:  # pragma: no cover
+    missing_oracle("python3-h5py / python3-numpy (%s)" % e)
+
+exe, work = sys.argv[1:3]
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+failures = []
+
+
+def check(cond, what):
+    if not cond:
+        failures.append(what)
+        print("FAIL:", what)
+
+
+def run(args):
+    return subprocess.run([exe] + args, capture_output=True, text=True)
+
+
+# ---------------------------------------------------------------- the frames
+def make_frames(dim, seed, nframes=4):
+    """Particles on a jittered lattice, contacts between overlapping neighbours, forces
+    as vectors along/across the centre line; a few particles absent in some frames."""
+    rng = np.random.default_rng(seed)
+    side = 6
+    L = np.array([side * 1.0] * dim)
+    frames = []
+    for f in range(nframes):
+        pts = []
+        for idx in np.ndindex(*([side] * dim)):
+            pts.append((np.array(idx, float) + 0.5) + rng.normal(0, 0.05, dim))
+        pts = np.array(pts)
+        n = len(pts)
+        ids = np.arange(1, n + 1)
+        keep = np.ones(n, bool)
+        if f % 2 == 1:
+            keep[rng.choice(n, 3, replace=False)] = False  # a varying number of particles
+        radius = 0.5 + 0.04 * (ids % 3)
+        species = 1 + (ids % 2)
+        vel = rng.normal(0, 1, (n, dim))
+        mass = 1.0 + 0.1 * (ids % 4)
+        contacts = []
+        for a in range(n):
+            for b in range(a + 1, n):
+                if not (keep[a] and keep[b]):
+                    continue
+                d = pts[a] - pts[b]
+                d[0] -= L[0] * np.round(d[0] / L[0])  # periodic in x
+                r = np.linalg.norm(d)
+                if r < radius[a] + radius[b]:
+                    u = d / r
+                    fn = u * rng.uniform(0.5, 3.0) * (1 if rng.uniform() < 0.9 else -1)
+                    t = np.zeros(dim)
+                    t[0], t[1] = -u[1], u[0]
+                    ft = t * rng.uniform(-0.5, 0.5)
+                    if rng.uniform() < 0.5:  # listed from either side
+                        contacts.append((ids[b], ids[a], -fn, -ft))
+                    else:
+                        contacts.append((ids[a], ids[b], fn, ft))
+        frames.append(dict(step=100 + 50 * f, L=L, ids=ids, keep=keep, pts=pts, radius=radius,
+                           species=species, vel=vel, mass=mass, contacts=contacts))
+    return frames
+
+
+def write_dumps(frames, dim, atoms, local):
+    with open(atoms, "w") as fa, open(local, "w") as fc:
+        for fr in frames:
+            L = fr["L"]
+            bounds = ["pp", "ff", "ff"]
+            n = int(fr["keep"].sum())
+            fa.write("ITEM: TIMESTEP\n%d\nITEM: NUMBER OF ATOMS\n%d\n" % (fr["step"], n))
+            fa.write("ITEM: BOX BOUNDS %s\n" % " ".join(bounds))
+            for k in range(3):
+                fa.write("%r %r\n" % (0.0, float(L[k]) if k < dim else 0.0))
+            fa.write("ITEM: ATOMS id type x y z radius vx vy vz mass\n")
+            for k in range(len(fr["ids"])):
+                if not fr["keep"][k]:
+                    continue
+                x = list(fr["pts"][k]) + [0.0] * (3 - dim)
+                v = list(fr["vel"][k]) + [0.0] * (3 - dim)
+                fa.write("%d %d %r %r %r %r %r %r %r %r\n" % (fr["ids"][k], fr["species"][k], *x,
+                                                             fr["radius"][k], *v, fr["mass"][k]))
+            fc.write("ITEM: TIMESTEP\n%d\nITEM: NUMBER OF ENTRIES\n%d\n" % (fr["step"], len(fr["contacts"])))
+            fc.write("ITEM: BOX BOUNDS %s\n" % " ".join(bounds))
+            for k in range(3):
+                fc.write("%r %r\n" % (0.0, float(L[k]) if k < dim else 0.0))
+            fc.write("ITEM: ENTRIES id1 id2 fnx fny fnz ftx fty ftz\n")
+            for a, b, fn, ft in fr["contacts"]:
+                fn3 = list(fn) + [0.0] * (3 - dim)
+                ft3 = list(ft) + [0.0] * (3 - dim)
+                fc.write("%d %d %r %r %r %r %r %r\n" % (a, b, *fn3, *ft3))
+
+
+def write_h5md(frames, dim, path, seed, mutate=None):
+    """H5MD 1.1: /h5md, /particles/grains/{box, position, id, species, radius, velocity,
+    mass}, /connectivity/contacts (pairs of rows), /observables/contacts/{fn, ft}."""
+    rng = np.random.default_rng(seed)
+    n = len(frames[0]["ids"])
+    N = n + 2  # two spare rows: the fill value -1 in id
+    M = max(len(fr["contacts"]) for fr in frames) + 3
+    T = len(frames)
+    pos = np.zeros((T, N, dim))
+    vel = np.zeros((T, N, dim))
+    ids = -np.ones((T, N), np.int64)
+    species = np.zeros((T, N), np.int32)
+    radius = np.zeros((T, N))
+    mass = np.zeros((T, N))
+    pairs = -np.ones((T, M, 2), np.int64)
+    fnv = np.zeros((T, M, dim))
+    ftv = np.zeros((T, M, dim))
+    for t, fr in enumerate(frames):
+        order = rng.permutation(N)  # particle k -> row order[k]; rows of absent ones stay -1
+        row_of = {}
+        for k in range(n):
+            if not fr["keep"][k]:
+                continue
+            r = order[k]
+            row_of[fr["ids"][k]] = r
+            pos[t, r] = fr["pts"][k]
+            vel[t, r] = fr["vel"][k]
+            ids[t, r] = fr["ids"][k]
+            species[t, r] = fr["species"][k]
+            radius[t, r] = fr["radius"][k]
+            mass[t, r] = fr["mass"][k]
+        corder = rng.permutation(M)
+        for m, (a, b, fn, ft) in enumerate(fr["contacts"]):
+            pairs[t, corder[m]] = (row_of[a], row_of[b])
+            fnv[t, corder[m]] = fn
+            ftv[t, corder[m]] = ft
+    with h5py.File(path, "w") as h:
+        g = h.create_group("h5md")
+        g.attrs["version"] = np.array([1, 1], np.int32)
+        g.create_group("author").attrs["name"] = "forcescape tests"
+        c = g.create_group("creator")
+        c.attrs["name"], c.attrs["version"] = "h5md_test.py", "1"
+        p = h.create_group("particles/grains")
+        box = p.create_group("box")
+        box.attrs["dimension"] = np.int32(dim)
+        box.attrs["boundary"] = ["periodic"] + ["none"] * (dim - 1)  # variable-length strings
+        box.create_dataset("edges", data=frames[0]["L"])
+
+        def timed(parent, name, value, scalar_step=True):
+            e = parent.create_group(name)
+            if scalar_step:  # H5MD 1.1 fixed sampling: increment + offset
+                s = e.create_dataset("step", data=np.int64(50))
+                s.attrs["offset"] = np.int64(100)
+                tt = e.create_dataset("time", data=0.5)
+                tt.attrs["offset"] = 1.0
+            else:
+                e.create_dataset("step", data=np.array([fr["step"] for fr in frames], np.int64))
+                e.create_dataset("time", data=np.array([fr["step"] * 0.01 for fr in frames]))
+            e.create_dataset("value", data=value)
+            return e
+
+        timed(p, "position", pos)
+        timed(p, "velocity", vel, scalar_step=False)
+        timed(p, "id", ids, scalar_step=False)
+        timed(p, "species", species)
+        timed(p, "radius", radius)
+        timed(p, "mass", mass)
+        conn = timed(h.require_group("connectivity"), "contacts", pairs, scalar_step=False)
+        conn.attrs["particles_group"] = p.ref
+        obs = h.create_group("observables/contacts")
+        timed(obs, "fn", fnv)
+        timed(obs, "ft", ftv, scalar_step=False)
+        if mutate:
+            mutate(h)
+
+
+# ------------------------------------------------ the same bytes as the dump reader
+for dim in (2, 3):
+    frames = make_frames(dim, seed=dim)
+    d = os.path.join(work, "d%d" % dim)
+    os.makedirs(d)
+    atoms, local, h5 = (os.path.join(d, n) for n in ("a.dump", "c.dump", "run.h5"))
+    write_dumps(frames, dim, atoms, local)
+    write_h5md(frames, dim, h5, seed=10 + dim)
+    cmap = "id1=id1,id2=id2,fnx=fnx,fny=fny,ftx=ftx,fty=fty" + (",fnz=fnz,ftz=ftz" if dim == 3 else "")
+    ncont = [len(fr["contacts"]) for fr in frames]
+    check(min(ncont) > 10, "dim %d: the frames have contacts (%s)" % (dim, ncont))
+    cases = [
+        ("measures", ["measures", "dem", "--atoms", atoms, "--contacts", local, "--columns", cmap, "--mu", "0.3"],
+         ["measures", "h5md", "--h5md", h5, "--mu", "0.3"]),
+        ("measures --columns", ["measures", "dem", "--atoms", atoms, "--contacts", local, "--columns", cmap],
+         ["measures", "h5md", "--h5md", h5, "--h5md-group", "grains", "--h5md-contacts", "contacts",
+          "--columns", cmap]),
+        ("series dem", ["series", "dem", "--atoms", atoms, "--contacts", local, "--columns", cmap, "--w2",
+                        "--dims", "0,1", "--out", "-"],
+         ["series", "dem", "--h5md", h5, "--w2", "--dims", "0,1", "--out", "-"]),
+        ("diagram dem", ["diagram", "dem", "--atoms", atoms, "--contacts", local, "--columns", cmap,
+                         "--frame", "1", "--weight", "total"],
+         ["diagram", "dem", "--h5md", h5, "--frame", "1", "--weight", "total"]),
+        ("detected", ["measures", "dem", "--atoms", atoms, "--detect-contacts", "--kn", "100"],
+         ["measures", "h5md", "--h5md", h5, "--detect-contacts", "--kn", "100"]),
+    ]
+    for name, ref_args, h5_args in cases:
+        ref, got = run(ref_args), run(h5_args)
+        check(ref.returncode == 0, "dim %d %s: the dump pair reads: %s" % (dim, name, ref.stderr))
+        check(got.returncode == 0, "dim %d %s: the H5MD file reads: %s" % (dim, name, got.stderr))
+        check(got.stdout == ref.stdout and len(ref.stdout) > 100,
+              "dim %d %s: same bytes as from the dump pair (%d vs %d bytes)" % (dim, name, len(got.stdout),
+                                                                               len(ref.stdout)))
+        rows = ref.stdout.count("\n")
+        print("dim %d %s: %d lines, identical" % (dim, name, rows) if got.stdout == ref.stdout else "")
+
+# ------------------------------------------------------- bad files: one clear line
+dim = 2
+frames = make_frames(dim, seed=7, nframes=3)
+bad_dir = os.path.join(work, "bad")
+os.makedirs(bad_dir)
+good = os.path.join(bad_dir, "good.h5")
+write_h5md(frames, dim, good, seed=1)
+
+
+def bad_case(name, mutate, must_contain, extra=()):
+    path = os.path.join(bad_dir, name + ".h5")
+    if callable(mutate):
+        write_h5md(frames, dim, path, seed=1, mutate=mutate)
+    else:
+        with open(path, "wb") as f:
+            f.write(mutate)
+    r = run(["measures", "h5md", "--h5md", path] + list(extra))
+    err = r.stderr.strip()
+    check(r.returncode == 1, "%s: exit 1 (got %d)" % (name, r.returncode))
+    check(len(err.splitlines()) == 1, "%s: one line on stderr, got %r" % (name, err))
+    for s in [path] + must_contain:
+        check(s in err, "%s: %r in %r" % (name, s, err))
+    print("%s: %s" % (name, err))
+
+
+def delete(p):
+    return lambda h: h.__delitem__(p)
+
+
+def replace(p, data):
+    def f(h):
+        del h[p]
+        h[p] = data
+    return f
+
+
+good_bytes = open(good, "rb").read()
+bad_case("text", b"ITEM: TIMESTEP\n0\n", ["not an HDF5 file"])
+bad_case("truncated", good_bytes[: len(good_bytes) // 2], ["HDF5 file"])
+bad_case("no_h5md", delete("h5md"), ["no /h5md group"])
+bad_case("version2", lambda h: h["h5md"].attrs.__setitem__("version", np.array([2, 0])), ["/h5md: version 2.0"])
+bad_case("no_box", delete("particles/grains/box"), ["/particles/grains: no box group"])
+bad_case("no_edges", delete("particles/grains/box/edges"), ["/particles/grains/box: no edges"])
+bad_case("boundary", lambda h: h["particles/grains/box"].attrs.__setitem__("boundary", ["periodic", "wrap"]),
+         ["/particles/grains/box: boundary 'wrap'"])
+bad_case("no_position", delete("particles/grains/position"), ["/particles/grains: no position element"])
+bad_case("position_shape", replace("particles/grains/position/value", np.zeros((3, 38, 3))),
+         ["/particles/grains/position/value: shape [3][38][3]", "box's dimension 2"])
+bad_case("no_step", delete("particles/grains/position/step"),
+         ["/particles/grains/position: time-dependent group without 'step'"])
+bad_case("steps_down", replace("particles/grains/id/step", np.array([100, 300, 200], np.int64)),
+         ["/particles/grains/id/step: step 200 (sample 2) after step 300"])
+bad_case("id_shape", replace("particles/grains/id/value", -np.ones((3, 5), np.int64)),
+         ["/particles/grains/id/value: shape [3][5]", "[38], N from position"])
+bad_case("no_contacts", delete("connectivity/contacts"), ["no /connectivity/contacts", "--h5md-contacts"])
+bad_case("pairs_float", replace("connectivity/contacts/value", np.zeros((3, 4, 2))),
+         ["/connectivity/contacts/value: not an integer dataset"])
+
+
+def pair_out_of_range(h):
+    v = h["connectivity/contacts/value"][...]
+    v[1, 0] = (0, 99)
+    h["connectivity/contacts/value"][...] = v
+
+
+bad_case("pair_range", pair_out_of_range, ["step 150: /connectivity/contacts/value: pair 0 names particle row 99"])
+
+
+def pair_on_empty_row(h):
+    v = h["connectivity/contacts/value"][...]
+    ids = h["particles/grains/id/value"][1]
+    empty = int(np.where(ids == -1)[0][0])
+    v[1, 0] = (0, empty) if ids[0] != -1 else (empty, empty)
+    h["connectivity/contacts/value"][...] = v
+
+
+bad_case("pair_empty_row", pair_on_empty_row, ["step 150: /connectivity/contacts/value: pair 0", "(id -1)"])
+bad_case("obs_rows", replace("observables/contacts/fn/value", np.zeros((3, 2, 2))),
+         ["/observables/contacts/fn/value: shape [3][2][2]"])
+bad_case("no_force", delete("observables/contacts/fn"), ["no contact force among the contact quantities (ftx, fty)"])
+bad_case("two_groups", lambda h: h.copy("particles/grains", "particles/walls"),
+         ["/particles has 2 groups (grains, walls)", "--h5md-group"])
+bad_case("group_name", lambda h: None, ["no particles group /particles/sand"], extra=["--h5md-group", "sand"])
+
+
+def step_missing(h):  # the contacts lack the last frame's step
+    del h["observables/contacts/ft/step"]
+    h["observables/contacts/ft/step"] = np.array([100, 150, 210], np.int64)
+
+
+bad_case("unmatched", step_missing, ["step 200: /observables/contacts/ft has no sample at this step",
+                                     "--skip-unmatched"])
+r = run(["measures", "h5md", "--h5md", os.path.join(bad_dir, "unmatched.h5"), "--skip-unmatched"])
+check(r.returncode == 0 and r.stdout.count("\n") == 3,
+      "unmatched --skip-unmatched: header + 2 frames (%d, %r)" % (r.returncode, r.stderr))
+
+# Usage errors: options of the other kind.
+for args, msg in [(["series", "dem", "--h5md", good, "--atoms", "a.dump", "--out", "-"], "drop --atoms"),
+                  (["diagram", "dem", "--atoms", "a", "--contacts", "c", "--columns", "id1=1,id2=2,fn=3",
+                    "--frame", "0", "--h5md-group", "g"], "--h5md-group applies to an H5MD file"),
+                  (["measures", "h5md", "--h5md", good, "--detect-contacts", "--h5md-contacts", "c"],
+                   "drop --h5md-contacts")]:
+    r = run(args)
+    check(r.returncode == 2 and msg in r.stderr and len(r.stderr.strip().splitlines()) == 1,
+          "%s: usage error %r (%d, %r)" % (" ".join(args[:2]), msg, r.returncode, r.stderr))
+
+if failures:
+    print("%d failure(s)" % len(failures))
+    sys.exit(1)
+print("h5md: all checks passed")
