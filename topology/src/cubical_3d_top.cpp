@@ -39,6 +39,7 @@
 
 #include "cubical_internal.hpp"
 #include "desc_key.hpp"
+#include "huge_pages.hpp"
 #include "forcescape/common/cancel.hpp"
 
 namespace forcescape::topology::detail {
@@ -52,7 +53,10 @@ constexpr std::uint32_t kAhead = 12;           // voxels prefetched ahead in the
 
 class Bits {
  public:
-  explicit Bits(std::size_t n) : w_((n + 63) / 64, 0) {}
+  explicit Bits(std::size_t n) {
+    reserve_huge(w_, (n + 63) / 64);
+    w_.assign((n + 63) / 64, 0);
+  }
   void set(std::uint64_t i) { w_[i >> 6] |= std::uint64_t(1) << (i & 63); }
   bool test(std::uint64_t i) const { return (w_[i >> 6] >> (i & 63)) & 1; }
   void prefetch(std::int64_t i) const {
@@ -67,6 +71,7 @@ class Bits {
 // back in reverse by the backward sweep: sequential where the bitset is random access.
 class BitRun {
  public:
+  void reserve(std::size_t bits) { reserve_huge(w_, (bits + 63) / 64); }
   void push(bool b) {
     if ((n_ & 63) == 0) w_.push_back(0);
     w_.back() |= std::uint64_t(b) << (n_ & 63);
@@ -166,6 +171,8 @@ template <class T>
 void sort_voxels(const T* data, const PaddedLayout& L, std::vector<std::uint32_t>& order,
                  std::vector<std::uint32_t>& rank) {
   const std::size_t n = static_cast<std::size_t>(L.nx * L.ny * L.nz);
+  reserve_huge(order, n);
+  reserve_huge(rank, static_cast<std::size_t>(L.size));
   order.resize(n);
   rank.assign(static_cast<std::size_t>(L.size), 0);
   if constexpr (std::is_integral_v<T>) {
@@ -240,9 +247,13 @@ class TopEngine {
     sort_voxels(data_, L_, order_, rank_);
     rk_ = rank_.data();
     n_ = static_cast<std::uint32_t>(order_.size());
+    reserve_huge(parent_, static_cast<std::size_t>(L_.size));
     parent_.assign(static_cast<std::size_t>(L_.size), kFresh);
     const std::size_t ids = 3 * static_cast<std::size_t>(L_.size);
-    if (want1) negative_ = Bits(ids), positive_ = Bits(ids);
+    if (want1) {
+      negative_ = Bits(ids), positive_ = Bits(ids);
+      negative_run_.reserve(3 * static_cast<std::size_t>(n_) + 64);  // <= 3 edges per voxel
+    }
     if (want0 || want1) forward(want0, want1, p0);
     if (want1 || want2) backward(want1, want2, p1, p2);
   }
