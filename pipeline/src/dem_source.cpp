@@ -8,10 +8,16 @@ namespace forcescape::pipeline {
 
 dem::SourceSpec dem_source_spec(const DemInput& d) {
   dem::SourceSpec s;
-  s.kind = d.format == "csv" ? dem::SourceKind::csv : d.format == "pegs2" ? dem::SourceKind::pegs2 : dem::SourceKind::dump;
+  s.kind = d.format == "csv"     ? dem::SourceKind::csv
+           : d.format == "pegs2" ? dem::SourceKind::pegs2
+           : d.format == "h5md"  ? dem::SourceKind::h5md
+                                 : dem::SourceKind::dump;
   s.particles = d.atoms;
   s.contacts = d.contacts;
-  if (s.kind != dem::SourceKind::pegs2) s.columns = dem::ColumnMap::parse(d.columns);
+  // h5md without columns: an empty map, the file's quantities by their names
+  if (s.kind != dem::SourceKind::pegs2 && !d.columns.empty()) s.columns = dem::ColumnMap::parse(d.columns);
+  s.h5md.group = d.h5md_group;
+  s.h5md.contacts = d.h5md_contacts;
   s.import.walls.types = d.wall_types;
   if (d.detect_contacts) {
     dem::DetectOptions o;

@@ -328,34 +328,51 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
       r.fail(r.table_line("preprocess"), "[preprocess] applies to [frames], not to [dem]");
     DemInput m;
     std::string a, c;
-    // The source (dem::FrameSource): a dump pair, a CSV pair or PeGS2 solutions, with the
-    // contacts detected from geometry when a dump has no contact file.
+    // The source (dem::FrameSource): a dump pair, a CSV pair, PeGS2 solutions or an H5MD
+    // file, with the contacts detected from geometry when a dump or an H5MD file has none.
     r.str("dem", "format", m.format);
-    if (m.format != "dump" && m.format != "csv" && m.format != "pegs2")
-      r.fail(d.line_of("dem.format"), "dem.format must be dump, csv or pegs2");
-    const bool dump = m.format == "dump", pegs2 = m.format == "pegs2";
-    const char* particles_key = dump ? "atoms" : "particles";
+    if (m.format != "dump" && m.format != "csv" && m.format != "pegs2" && m.format != "h5md")
+      r.fail(d.line_of("dem.format"), "dem.format must be dump, csv, pegs2 or h5md");
+    const bool dump = m.format == "dump", pegs2 = m.format == "pegs2", h5md = m.format == "h5md";
+    const char* particles_key = dump ? "atoms" : h5md ? "file" : "particles";
     if (!r.str("dem", particles_key, a))
       r.fail(r.table_line("dem"), std::string("[dem] needs ") + particles_key + " = \"...\"" +
-                                      (dump ? "" : " (the " + m.format + " source's particle file)"));
+                                      (dump ? "" : h5md ? " (the H5MD file)" : " (the " + m.format + " source's particle file)"));
     if (!dump && r.str("dem", "atoms", c))
-      r.fail(d.line_of("dem.atoms"), "dem.atoms names a dump's atom file; a " + m.format + " source has particles = \"...\"");
+      r.fail(d.line_of("dem.atoms"), "dem.atoms names a dump's atom file; a " + m.format + " source has " +
+                                         particles_key + " = \"...\"");
+    if (h5md && r.str("dem", "particles", c))
+      r.fail(d.line_of("dem.particles"), "dem.particles names a CSV or PeGS2 particle file; an H5MD source has file = \"...\"");
     r.boolean("dem", "detect_contacts", m.detect_contacts);
-    if (m.detect_contacts && !dump)
-      r.fail(d.line_of("dem.detect_contacts"), "dem.detect_contacts: only a dump's contacts are detected (format = \"dump\")");
+    if (m.detect_contacts && !dump && !h5md)
+      r.fail(d.line_of("dem.detect_contacts"),
+             "dem.detect_contacts: only a dump's or an H5MD file's contacts are detected (format = \"dump\" or \"h5md\")");
     const bool has_contacts = r.str("dem", "contacts", c);
-    if (!has_contacts && !m.detect_contacts)
+    if (h5md && has_contacts)
+      r.fail(d.line_of("dem.contacts"), "dem.contacts: an H5MD file holds its contacts (/connectivity/NAME: "
+                                        "dem.h5md_contacts names them)");
+    if (!has_contacts && !m.detect_contacts && !h5md)
       r.fail(r.table_line("dem"), dump ? "[dem] needs contacts = \"...\" (or detect_contacts = true)"
                                        : "[dem] needs contacts = \"...\"");
     if (has_contacts && m.detect_contacts)
       r.fail(d.line_of("dem.contacts"), "dem.detect_contacts replaces dem.contacts; give one");
-    if (!r.str("dem", "columns", m.columns) && !pegs2 && !m.detect_contacts)
+    for (const char* k : {"h5md_group", "h5md_contacts"})
+      if (!h5md && r.has_key("dem", k))
+        r.fail(d.line_of(std::string("dem.") + k), std::string("dem.") + k + " applies to format = \"h5md\"");
+    r.str("dem", "h5md_group", m.h5md_group);
+    r.str("dem", "h5md_contacts", m.h5md_contacts);
+    if (h5md && m.detect_contacts && r.has_key("dem", "h5md_contacts"))
+      r.fail(d.line_of("dem.h5md_contacts"), "dem.detect_contacts replaces the file's contacts; drop dem.h5md_contacts");
+    if (!r.str("dem", "columns", m.columns) && !pegs2 && !h5md && !m.detect_contacts)
       r.fail(r.table_line("dem"), "[dem] needs columns = \"id1=...,id2=...,fn=...\"");
     if (pegs2 && !m.columns.empty())
       r.fail(d.line_of("dem.columns"), "dem.columns: PeGS2 files have fixed columns");
-    if (m.columns.empty() && !pegs2) m.columns = "id1=1,id2=2,fn=3";  // detected: not read
+    if (h5md && m.detect_contacts && !m.columns.empty())
+      r.fail(d.line_of("dem.columns"), "dem.detect_contacts replaces the file's contacts; drop dem.columns");
+    // detected: not read; h5md without columns: the file's quantities by their names
+    if (m.columns.empty() && !pegs2 && !h5md) m.columns = "id1=1,id2=2,fn=3";
     try {
-      if (!pegs2) dem::ColumnMap::parse(m.columns);
+      if (!pegs2 && !m.columns.empty()) dem::ColumnMap::parse(m.columns);
     } catch (const std::invalid_argument& e) {
       r.fail(d.line_of("dem.columns"), "dem.columns: " + std::string(e.what()));
     }

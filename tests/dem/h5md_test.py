@@ -330,6 +330,58 @@ for args, msg in [(["series", "dem", "--h5md", good, "--atoms", "a.dump", "--out
     check(r.returncode == 2 and msg in r.stderr and len(r.stderr.strip().splitlines()) == 1,
           "%s: usage error %r (%d, %r)" % (" ".join(args[:2]), msg, r.returncode, r.stderr))
 
+# ------------------------------------------ run descriptions: [dem] format = "h5md"
+d = os.path.join(work, "d2")
+common = """[compute]
+dims = [0, 1]
+measures = ["tp", "count"]
+classical = true
+dynamic = true
+w2 = [0, 1]
+"""
+runs = {
+    "dump": '[run]\nname = "r"\nstore = "dump.store"\n[dem]\natoms = "a.dump"\ncontacts = "c.dump"\n'
+            'columns = "id1=id1,id2=id2,fnx=fnx,fny=fny,ftx=ftx,fty=fty"\nmu = 0.3\n' + common,
+    "h5md": '[run]\nname = "r"\nstore = "h5md.store"\n[dem]\nformat = "h5md"\nfile = "run.h5"\n'
+            'h5md_group = "grains"\nmu = 0.3\n' + common,
+}
+exports = {}
+for name, text in runs.items():
+    desc = os.path.join(d, name + ".toml")
+    open(desc, "w").write(text)
+    r = run(["run", desc])
+    check(r.returncode == 0, "run %s: exit 0 (%s)" % (name, r.stderr.strip()[-300:]))
+    out = os.path.join(d, "export_" + name)
+    r = run(["export", os.path.join(d, name + ".store"), "--out", out])
+    check(r.returncode == 0, "export %s: exit 0 (%s)" % (name, r.stderr.strip()))
+    exports[name] = {f: open(os.path.join(out, f)).read() for f in ("series.csv", "diagrams.csv")
+                     if os.path.exists(os.path.join(out, f))}
+for f in ("series.csv", "diagrams.csv"):
+    a, b = exports["dump"].get(f), exports["h5md"].get(f)
+    check(a is not None and a == b and a.count("\n") > 4,
+          "run: %s of the H5MD run equals the dump run's (%s vs %s bytes)" % (f, a and len(a), b and len(b)))
+    if a is not None and a == b:
+        print("run: %s identical (%d lines)" % (f, a.count("\n")))
+check("broken_ratio" in exports["dump"].get("series.csv", ""), "run: the dynamic measures are in the series")
+
+bad_runs = [
+    ('format = "h5md"\nfile = "run.h5"\ncontacts = "c.dump"', "dem.contacts: an H5MD file holds its contacts", 7),
+    ('atoms = "a.dump"\ncontacts = "c.dump"\ncolumns = "id1=1,id2=2,fn=3"\nh5md_group = "g"',
+     'dem.h5md_group applies to format = "h5md"', 8),
+    ('format = "h5md"\nparticles = "run.h5"', "[dem] needs file = \"...\" (the H5MD file)", 4),
+    ('format = "h5md"\nfile = "run.h5"\nh5md_group = "sand"', "no particles group /particles/sand", None),
+    ('format = "h5md"\nfile = "run.h5"\ndetect_contacts = true\ncolumns = "id1=1,id2=2,fn=3"',
+     "dem.detect_contacts replaces the file's contacts; drop dem.columns", 8),
+]
+for k, (dem_text, msg, line) in enumerate(bad_runs):
+    desc = os.path.join(d, "bad%d.toml" % k)
+    open(desc, "w").write('[run]\nname = "r"\nstore = "bad.store"\n[dem]\n' + dem_text + "\n" + common)
+    r = run(["run", desc, "--dry-run"])
+    err = r.stderr.strip()
+    where = desc + (":%d:" % line if line else ":")
+    check(r.returncode != 0 and len(err.splitlines()) == 1 and msg in err and (line is None or where in err),
+          "bad run %d: one line %r%s, got %d %r" % (k, msg, " at " + where if line else "", r.returncode, err))
+
 if failures:
     print("%d failure(s)" % len(failures))
     sys.exit(1)

@@ -383,13 +383,16 @@ TEST(CliRun, DemSourceMistakesAreOneLine) {
     std::string dem, expect;
   };
   const Case cases[] = {
-      {"format = \"hdf\"\natoms = \"a\"\n", "dem.format must be dump, csv or pegs2"},
+      {"format = \"hdf\"\natoms = \"a\"\n", "dem.format must be dump, csv, pegs2 or h5md"},
       {"format = \"csv\"\natoms = \"a\"\ncontacts = \"c\"\n", "[dem] needs particles = \"...\" (the csv source's particle file)"},
       {"atoms = \"a\"\ncontacts = \"c\"\ndetect_contacts = true\n", "dem.detect_contacts replaces dem.contacts"},
       {"atoms = \"a\"\ncolumns = \"id1=1,id2=2,fn=3\"\n", "[dem] needs contacts = \"...\" (or detect_contacts = true)"},
       {"atoms = \"a\"\ncontacts = \"c\"\ncolumns = \"id1=1,id2=2,fn=3\"\nkn = 5\n", "dem.kn sets the force model of detect_contacts"},
       {"format = \"pegs2\"\nparticles = \"a\"\ncontacts = \"c\"\ncolumns = \"id1=1\"\n", "PeGS2 files have fixed columns"},
-      {"format = \"pegs2\"\nparticles = \"a\"\ndetect_contacts = true\n", "only a dump's contacts are detected"},
+      {"format = \"pegs2\"\nparticles = \"a\"\ndetect_contacts = true\n", "only a dump's or an H5MD file's contacts are detected"},
+      {"format = \"h5md\"\nfile = \"a\"\ncontacts = \"c\"\n", "dem.contacts: an H5MD file holds its contacts"},
+      {"atoms = \"a\"\ncontacts = \"c\"\ncolumns = \"id1=1,id2=2,fn=3\"\nh5md_contacts = \"c\"\n",
+       "dem.h5md_contacts applies to format = \"h5md\""},
       {"format = \"csv\"\nparticles = \"a\"\ncontacts = \"c\"\ncolumns = \"id1=1,id2=2,fn=3\"\nparticle_columns = \"id\"\n",
        "'id' is not name=header"},
       {"atoms = \"a\"\ncontacts = \"c\"\ncolumns = \"id1=1,id2=2,fn=3\"\nframe_column = \"f\"\n", "dem.frame_column applies to format = \"csv\""},

@@ -30,14 +30,16 @@ struct FramesInput {         // [frames]: an image sequence
 };
 
 struct DemInput {            // [dem]: a DEM source (dem::FrameSource)
-  std::string format = "dump";  // dump (LAMMPS/LIGGGHTS pair), csv (in-house tables), pegs2
-  std::string atoms;            // dump: atoms; csv: particle table; pegs2: particle_positions.txt
-  std::string contacts;         // empty: detected from geometry (dump only)
+  std::string format = "dump";  // dump (LAMMPS/LIGGGHTS pair), csv (in-house tables), pegs2, h5md
+  std::string atoms;            // dump: atoms; csv: particle table; pegs2: particle_positions.txt;
+                                // h5md: the H5MD file (key `file`)
+  std::string contacts;         // empty: detected from geometry (dump), or in the file (h5md)
   std::string columns;
   bool detect_contacts = false;  // contacts from positions and radii, forces by the model:
   std::string force_model = "linear";
   double kn = 1, gamma_n = 0, density = 1;
   std::string frame_column = "frame", particle_columns;  // csv
+  std::string h5md_group, h5md_contacts;  // h5md: /particles/<group>, /connectivity/<contacts> ("": defaults)
   std::string weight = "normal";
   double rate = 1;           // output frames per second of simulated time (for lags)
   double t0 = 0;
