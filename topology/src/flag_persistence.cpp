@@ -8,10 +8,11 @@
 // entering with the same edge is free. We take triangles by (last edge, apex vertex) and
 // tetrahedra by last edge, which makes them come out of one pass over the sorted edges.
 //
-//   1. validation (per-edge checks; duplicates by an (a, b) counting sort, which is
-//      also the tie order) and one stable LSD radix sort of the weights' bits. Vertex
-//      ids are used as they are when they are small (typically 0..N-1), else compacted.
-//      With an invalid graph, find_defect() names the defect (same message as ever).
+//   1. validation (per-edge checks; duplicates by one counting sort of the larger ends
+//      by the smaller) and one stable LSD radix sort of the weights' bits, after which
+//      runs of equal weights are put in (a, b) order (the tie order). Vertex ids are
+//      used as they are when they are small (typically 0..N-1), else compacted. With an
+//      invalid graph, find_defect() names the defect (same message as ever).
 //   2. dim 0: Kruskal union-find with the elder rule. Edges that merge are negative.
 //      Only dims 1 and 2 need what follows.
 //   3. one pass over the edges in rank order, the adjacency lists filled as it goes (so
@@ -19,7 +20,8 @@
 //      neighbours c of a and b (a's marked, b's scanned) are the apexes of the
 //      triangles whose last edge is r, and pairs of them joined by an earlier edge give
 //      the tetrahedra. The last edge of a triangle always closes a cycle (its other two
-//      edges join its ends earlier), so it is positive and the first triangle of r
+//      edges join its ends earlier), so it is positive (a negative edge is not searched
+//      for triangles, only joined to the lists) and the first triangle of r
 //      claims row r at once (an apparent, zero-persistence pair); only the others are
 //      reduced. dim 1 columns hold the positive edges only and dim 2 columns the
 //      triangles that reduced to zero only (Bauer-Kerber-Reininghaus "clear and
@@ -118,10 +120,9 @@ struct NoInit {
 template <class T>
 using Buf = std::vector<T, NoInit<T>>;
 
-// An edge on its way to the filtration order: weight key, dense ends (a < b), index.
-struct Rec {
-  std::uint64_t key;
-  std::uint32_t a, b, e;
+// An edge's dense ends (a < b), in input order.
+struct Ends {
+  std::uint32_t a, b;
 };
 
 struct Nbr {
@@ -141,10 +142,12 @@ struct Cursor {
 // Everything a computation allocates, kept per thread so that a series of frames (or
 // benchmark repetitions) reuses the memory instead of faulting it in again.
 struct Workspace {
-  Buf<Rec> rec, rec2;                // the edges, input order then (a, b) order
+  Buf<Ends> ends;                    // the edges' dense ends, input order
   Buf<std::uint32_t> count;          // counting-sort buckets (n_vertices + 1)
   Buf<std::uint64_t> key, key2;      // radix sort keys
   Buf<std::uint32_t> val, val2;      // radix sort payloads
+  Buf<std::uint64_t> tkey, tkey2;    // long runs of equal weights: (a, b) keys
+  Buf<std::uint32_t> tval, tval2;
   std::vector<std::uint32_t> hist;   // radix sort histograms
   Buf<std::int64_t> ids;             // id compaction (large ids only)
   // rank order
@@ -178,7 +181,7 @@ struct Workspace {
   Buf<Rank> death0;
   Buf<std::pair<Rank, Rank>> raw;
   // dim 1 by cohomology (dense graphs)
-  Buf<Rank> rank_ab;                 // (a, b) position -> rank (kNone below the floor)
+  Buf<Rank> by_ends;                 // the kept edges' ranks in (a, b) order
   Buf<std::uint32_t> cstart;         // CSR by neighbour id: vertex -> first entry
   Buf<Nbr> cadj;                     // neighbours ascending by id, with the edge's rank
   Buf<std::uint32_t> min_apex;       // edge rank -> smallest apex of its own triangles
@@ -352,23 +355,34 @@ void csr_offsets(const std::uint32_t* ra, const std::uint32_t* rb, std::size_t m
   fill.assign(start.begin(), start.end() - 1);
 }
 
-void dim1_by_cohomology(Workspace& ws, std::size_t n_vert, const Rec* ab, std::size_t m_all, std::size_t m,
-                        const std::uint32_t* ra, const std::uint32_t* rb, const std::uint8_t* negative) {
-  // kept edges' ranks in (a, b) order; neighbour lists by id (ascending by construction:
-  // (a, b) order gives a's smaller neighbours before its larger ones) and by rank
-  auto& rank_ab = ws.rank_ab;
-  rank_ab.assign(m_all, kNone);
-  for (Rank r = 0; r < m; ++r) rank_ab[ws.val[r]] = r;
+void dim1_by_cohomology(Workspace& ws, std::size_t n_vert, std::size_t m, const std::uint32_t* ra,
+                        const std::uint32_t* rb, const std::uint8_t* negative) {
+  // the kept edges in (a, b) order (two stable counting sorts of their ranks); neighbour
+  // lists by id (ascending by construction: (a, b) order gives a's smaller neighbours
+  // before its larger ones) and by rank
   auto& st = ws.cstart;
   auto& fill = ws.count;
+  {
+    auto& by_ends = ws.by_ends;
+    fit(by_ends, m);
+    fit(ws.val2, m);
+    Rank* tmp = ws.val2.data();
+    fill.assign(n_vert + 1, 0);
+    for (Rank r = 0; r < m; ++r) ++fill[rb[r] + 1];
+    for (std::size_t v = 0; v < n_vert; ++v) fill[v + 1] += fill[v];
+    for (Rank r = 0; r < m; ++r) tmp[fill[rb[r]]++] = r;
+    fill.assign(n_vert + 1, 0);
+    for (Rank r = 0; r < m; ++r) ++fill[ra[r] + 1];
+    for (std::size_t v = 0; v < n_vert; ++v) fill[v + 1] += fill[v];
+    for (std::size_t i = 0; i < m; ++i) by_ends[fill[ra[tmp[i]]]++] = tmp[i];
+  }
   csr_offsets(ra, rb, m, n_vert, st, fill);
   fit(ws.cadj, 2 * m);
   Nbr* adj = ws.cadj.data();
-  for (std::size_t i = 0; i < m_all; ++i) {
-    const Rank r = rank_ab[i];
-    if (r == kNone) continue;
-    adj[fill[ab[i].a]++] = {ab[i].b, r};
-    adj[fill[ab[i].b]++] = {ab[i].a, r};
+  for (std::size_t i = 0; i < m; ++i) {
+    const Rank r = ws.by_ends[i];
+    adj[fill[ra[r]]++] = {rb[r], r};
+    adj[fill[rb[r]]++] = {ra[r], r};
   }
   fill.assign(st.begin(), st.end() - 1);
   fit(ws.adj, 2 * m);
@@ -624,17 +638,14 @@ std::int64_t validate_edges(const WeightedGraph& g) {
   return max_id;
 }
 
-// Step 1b. One record per edge into ws.rec (weight key, dense ends a < b, index), with
+// Step 1b. The dense ends a < b of every edge into ws.ends (input order), with
 // order-preserving dense vertex ids: the ids themselves when they are small. Returns the
 // number of vertex ids.
 std::size_t number_vertices(const WeightedGraph& g, std::int64_t max_id, Workspace& ws) {
   const std::size_t m_all = g.edges.size();
-  fit(ws.rec, m_all);
-  fit(ws.rec2, m_all);
-  Rec* in = ws.rec.data();
-  auto record = [&](std::size_t i, std::uint32_t u, std::uint32_t v) {
-    in[i] = {desc_key(g.edges[i].weight + 0.0), std::min(u, v), std::max(u, v), static_cast<std::uint32_t>(i)};
-  };
+  fit(ws.ends, m_all);
+  Ends* in = ws.ends.data();
+  auto record = [&](std::size_t i, std::uint32_t u, std::uint32_t v) { in[i] = {std::min(u, v), std::max(u, v)}; };
   if (max_id < static_cast<std::int64_t>(std::min<std::size_t>(4 * m_all + 1024, kNone))) {
     for (std::size_t i = 0; i < m_all; ++i)
       record(i, static_cast<std::uint32_t>(g.edges[i].u), static_cast<std::uint32_t>(g.edges[i].v));
@@ -656,24 +667,25 @@ std::size_t number_vertices(const WeightedGraph& g, std::int64_t max_id, Workspa
   return ids.size();
 }
 
-// Step 1c. The records in (a, b) order by two stable counting sorts (the tie order of
-// equal weights); a duplicate edge is two neighbours there. Returns the sorted records.
-const Rec* sort_by_ends(const WeightedGraph& g, std::size_t n_vert, Workspace& ws) {
+// Step 1c. Duplicate edges: the larger ends grouped by the smaller one (one counting
+// sort of 4-byte ends), a vertex stamp per group.
+void check_duplicates(const WeightedGraph& g, std::size_t n_vert, Workspace& ws) {
   const std::size_t m_all = g.edges.size();
-  Rec* in = ws.rec.data();
-  Rec* tmp = ws.rec2.data();
+  const Ends* in = ws.ends.data();
   auto& count = ws.count;
   count.assign(n_vert + 1, 0);
-  for (std::size_t i = 0; i < m_all; ++i) ++count[in[i].b + 1];
+  for (std::size_t i = 0; i < m_all; ++i) ++count[in[i].a + 1];
   for (std::size_t v = 0; v < n_vert; ++v) count[v + 1] += count[v];
-  for (std::size_t i = 0; i < m_all; ++i) tmp[count[in[i].b]++] = in[i];
-  count.assign(n_vert + 1, 0);
-  for (std::size_t i = 0; i < m_all; ++i) ++count[tmp[i].a + 1];
-  for (std::size_t v = 0; v < n_vert; ++v) count[v + 1] += count[v];
-  for (std::size_t i = 0; i < m_all; ++i) in[count[tmp[i].a]++] = tmp[i];
-  for (std::size_t i = 1; i < m_all; ++i)
-    if (in[i].a == in[i - 1].a && in[i].b == in[i - 1].b) throw_defect(g);
-  return in;
+  fit(ws.val2, m_all);
+  std::uint32_t* b_by_a = ws.val2.data();
+  for (std::size_t i = 0; i < m_all; ++i) b_by_a[count[in[i].a]++] = in[i].b;
+  auto& stamp = ws.parent;  // (dim 0 sets it again)
+  stamp.assign(n_vert, kNone);
+  for (std::size_t v = 0, i = 0; v < n_vert; ++v)  // group v ends at count[v] now
+    for (const std::size_t e = count[v]; i < e; ++i) {
+      if (stamp[b_by_a[i]] == v) throw_defect(g);
+      stamp[b_by_a[i]] = static_cast<std::uint32_t>(v);
+    }
 }
 
 // Step 1d. The options (after the graph: a defect is reported whatever the dims).
@@ -682,29 +694,68 @@ void check_options(const FlagOptions& opt) {
   if (!std::isfinite(opt.floor)) throw std::invalid_argument("the floor must be finite");
 }
 
-// Step 1e. The filtration order: the edges at or above the floor, stable radix sort by
-// weight desc (ab is in (a, b) order, so ties stay in that order).
-Filtration filtration_order(Workspace& ws, const Rec* ab, std::size_t m_all, std::size_t n_vert, double floor) {
+// The runs of equal keys in ws.key[0, m) put in (a, b) order of their edges (ws.val:
+// edge indices): insertion sort for short runs (the usual case: none or a few), the
+// radix sort of (a << 32 | b) for long ones (a force network with few force levels).
+void order_ties_by_ends(Workspace& ws, std::size_t m) {
+  const Ends* ends = ws.ends.data();
+  std::uint64_t* key = ws.key.data();
+  std::uint32_t* val = ws.val.data();
+  auto ab = [&](std::uint32_t e) { return std::uint64_t{ends[e].a} << 32 | ends[e].b; };
+  for (std::size_t from = 0; from < m;) {
+    std::size_t to = from + 1;
+    while (to < m && key[to] == key[from]) ++to;
+    const std::size_t len = to - from;
+    if (len <= 32) {
+      for (std::size_t i = from + 1; i < to; ++i) {
+        const std::uint32_t e = val[i];
+        const std::uint64_t k = ab(e);
+        std::size_t j = i;
+        for (; j > from && ab(val[j - 1]) > k; --j) val[j] = val[j - 1];
+        val[j] = e;
+      }
+    } else {
+      fit(ws.tkey, len);
+      fit(ws.tval, len);
+      for (std::size_t i = 0; i < len; ++i) {
+        ws.tkey[i] = ab(val[from + i]);
+        ws.tval[i] = val[from + i];
+      }
+      radix_sort(ws.tkey, ws.tval, ws.tkey2, ws.tval2, ws.hist, len);
+      std::copy(ws.tval.begin(), ws.tval.begin() + static_cast<std::ptrdiff_t>(len), val + from);
+    }
+    from = to;
+  }
+}
+
+// Step 1e. The filtration order: the edges at or above the floor by (weight desc, a, b):
+// a stable radix sort of the weights' bits (input order), then each run of equal
+// weights put in (a, b) order (no two edges share both ends).
+Filtration filtration_order(const WeightedGraph& g, Workspace& ws, std::size_t n_vert, double floor) {
+  const std::size_t m_all = g.edges.size();
   fit(ws.key, m_all);
   fit(ws.val, m_all);
   std::size_t m = 0;
   for (std::size_t i = 0; i < m_all; ++i) {
-    if (weight_of(ab[i].key) < floor) continue;
-    ws.key[m] = ab[i].key;
+    const double x = g.edges[i].weight + 0.0;  // -0 -> +0
+    if (x < floor) continue;
+    ws.key[m] = desc_key(x);
     ws.val[m] = static_cast<std::uint32_t>(i);
     ++m;
   }
   radix_sort(ws.key, ws.val, ws.key2, ws.val2, ws.hist, m);
+  order_ties_by_ends(ws, m);
   fit(ws.w, m);
   fit(ws.ra, m);
   fit(ws.rb, m);
   fit(ws.index, m);
+  const Ends* ends = ws.ends.data();
   for (std::size_t r = 0; r < m; ++r) {
-    const Rec& e = ab[ws.val[r]];
-    ws.w[r] = weight_of(e.key);
-    ws.ra[r] = e.a;
-    ws.rb[r] = e.b;
-    ws.index[r] = e.e;
+    const std::uint32_t e = ws.val[r];
+    ws.w[r] = weight_of(ws.key[r]);
+    ws.ra[r] = ends[e].a;
+    ws.rb[r] = ends[e].b;
+    ws.index[r] = e;
   }
   return {m, n_vert, ws.w.data(), ws.ra.data(), ws.rb.data(), ws.index.data(), floor};
 }
@@ -748,14 +799,14 @@ void collect_dim0(Workspace& ws, const Filtration& f) {
 
 // Step 3, the choice: dim 1 by cohomology when forced, or automatically on a dense graph
 // without dim 2 (flag_is_dense, counting the vertices that have an edge).
-bool cohomology_chosen(Workspace& ws, const FlagOptions& opt, const Rec* ab, std::size_t m_all,
-                       std::size_t n_vert) {
+bool cohomology_chosen(Workspace& ws, const FlagOptions& opt, std::size_t m_all, std::size_t n_vert) {
   if (!opt.dims.has(1) || opt.dims.has(2)) return false;
   if (opt.algorithm != FlagAlgorithm::automatic) return opt.algorithm == FlagAlgorithm::cohomology;
-  std::size_t with_edge = 0;  // vertices that have an edge (ab is in (a, b) order)
+  std::size_t with_edge = 0;  // vertices that have an edge
   auto& seen = ws.count;
   seen.assign(n_vert, 0);
-  for (std::size_t i = 0; i < m_all; ++i) seen[ab[i].a] = seen[ab[i].b] = 1;
+  const Ends* ends = ws.ends.data();
+  for (std::size_t i = 0; i < m_all; ++i) seen[ends[i].a] = seen[ends[i].b] = 1;
   for (std::size_t v = 0; v < n_vert; ++v) with_edge += seen[v];
   return flag_is_dense(static_cast<double>(m_all), static_cast<double>(with_edge));
 }
@@ -775,7 +826,12 @@ class BoundaryPass {
     for (Rank r = 0; r < f_.m; ++r) {
       if ((r & 1023u) == 0) common::poll_cancel();
       if (want2_) ws_.tri_start[r] = n_tri_;
+      if (negative_[r]) {  // a merging edge closes no cycle: no triangle ends with it
+        join(r);
+        continue;
+      }
       find_apexes(r);
+      join(r);
       if (ws_.apexes.empty()) continue;
       if (want2_ && ws_.apexes.size() > 1) sort_apexes();
       reduce_triangles(r);
@@ -810,8 +866,15 @@ class BoundaryPass {
     }
   }
 
+  // Edge r joins the lists of its ends.
+  void join(Rank r) {
+    const std::uint32_t a = f_.ra[r], b = f_.rb[r];
+    adj_[fl_[a]++] = {b, r};
+    adj_[fl_[b]++] = {a, r};
+  }
+
   // The common earlier neighbours c of r's ends a and b (a's marked, b's scanned) into
-  // ws.apexes with the ranks of a-c and b-c; then r joins the two lists.
+  // ws.apexes with the ranks of a-c and b-c.
   void find_apexes(Rank r) {
     const std::uint32_t a = f_.ra[r], b = f_.rb[r];
     const std::uint32_t stamp = r + 1;
@@ -821,8 +884,6 @@ class BoundaryPass {
     for (const Nbr *p = adj_ + st_[a], *pe = adj_ + fl_[a]; p != pe; ++p) mark[p->v] = {stamp, p->r};
     for (const Nbr *q = adj_ + st_[b], *qe = adj_ + fl_[b]; q != qe; ++q)
       if (mark[q->v].stamp == stamp) apexes.push_back({q->v, mark[q->v].r, q->r});
-    adj_[fl_[a]++] = {b, r};
-    adj_[fl_[b]++] = {a, r};
   }
 
   // Triangle ids by apex (for tri_id()): insertion sort for the usual few.
@@ -919,10 +980,10 @@ class BoundaryPass {
 
 // Step 3' (dense graphs without dim 2): dim 1 by cohomology, same len1/death1 as the
 // boundary pass gives.
-void dim1_dense(Workspace& ws, const Filtration& f, const Rec* ab, std::size_t m_all) {
+void dim1_dense(Workspace& ws, const Filtration& f) {
   ws.len1.assign(f.m, 0);
   fit(ws.death1, f.m);
-  dim1_by_cohomology(ws, f.n_vert, ab, m_all, f.m, f.ra, f.rb, ws.negative.data());
+  dim1_by_cohomology(ws, f.n_vert, f.m, f.ra, f.rb, ws.negative.data());
 }
 
 // Step 4. Positive edges: unpaired ones are essential loops (if above the floor), paired
@@ -1004,20 +1065,20 @@ static Diagram flag_persistence_unreported(const WeightedGraph& g, const FlagOpt
   Workspace& ws = workspace();
   const ReleaseIfLarge release{ws, m_all};
   const std::size_t n_vert = number_vertices(g, max_id, ws);
-  const Rec* ab = sort_by_ends(g, n_vert, ws);
+  check_duplicates(g, n_vert, ws);
   check_options(opt);
   Diagram dg;
   dg.cell_kind = CellKind::graph_edge;
   dg.floor = opt.floor;
   if (opt.dims.empty()) return dg;
 
-  const Filtration f = filtration_order(ws, ab, m_all, n_vert, opt.floor);
+  const Filtration f = filtration_order(g, ws, n_vert, opt.floor);
   dim0_by_union_find(ws, f, opt.dims.has(0));
   ws.raw.clear();
   std::array<std::size_t, 3> dim_end{};
   if (opt.dims.has(0)) collect_dim0(ws, f);
   dim_end[0] = ws.raw.size();
-  if (cohomology_chosen(ws, opt, ab, m_all, n_vert)) dim1_dense(ws, f, ab, m_all);
+  if (cohomology_chosen(ws, opt, m_all, n_vert)) dim1_dense(ws, f);
   else if (opt.dims.has(1) || opt.dims.has(2)) BoundaryPass(ws, f, opt.dims.has(2)).run();
   if (opt.dims.has(1)) collect_dim1(ws, f);
   dim_end[1] = ws.raw.size();
