@@ -91,10 +91,11 @@ class BitRun {
 // keys (length kCoboundary: the edge's coboundary as it is, an emergent pair), in blocks
 // of 2^20 words that never move (a growing vector would hold twice its size while it
 // copies). A reference is block << 20 | offset.
+template <class Key>
 class ColumnPool {
  public:
-  static constexpr std::uint64_t kCoboundary = ~std::uint64_t(0);
-  std::uint32_t add(std::uint32_t edge, const std::vector<std::uint64_t>* col) {
+  static constexpr Key kCoboundary = ~Key(0);
+  std::uint32_t add(std::uint32_t edge, const std::vector<Key>* col) {
     const std::size_t len = col ? col->size() : 0, need = len + 2;
     if (blocks_.empty() || used_ + need > kBlock) {
       if (blocks_.size() >= (std::size_t(1) << 12))
@@ -102,9 +103,9 @@ class ColumnPool {
       blocks_.emplace_back(std::max(need, kBlock));
       used_ = 0;
     }
-    std::uint64_t* w = blocks_.back().data() + used_;
+    Key* w = blocks_.back().data() + used_;
     w[0] = edge;
-    w[1] = col ? len : kCoboundary;
+    w[1] = col ? static_cast<Key>(len) : kCoboundary;
     if (col) std::copy(col->begin(), col->end(), w + 2);
     const auto ref = static_cast<std::uint32_t>(((blocks_.size() - 1) << 20) | used_);
     used_ += need;
@@ -112,12 +113,12 @@ class ColumnPool {
     words_ += need;
     return ref;
   }
-  const std::uint64_t* at(std::uint32_t ref) const { return blocks_[ref >> 20].data() + (ref & (kBlock - 1)); }
+  const Key* at(std::uint32_t ref) const { return blocks_[ref >> 20].data() + (ref & (kBlock - 1)); }
   std::size_t words() const { return words_; }
 
  private:
   static constexpr std::size_t kBlock = std::size_t(1) << 20;
-  std::vector<std::vector<std::uint64_t>> blocks_;
+  std::vector<std::vector<Key>> blocks_;
   std::size_t used_ = 0, words_ = 0;
 };
 
@@ -232,7 +233,11 @@ void sort_voxels(const T* data, const PaddedLayout& L, std::vector<std::uint32_t
 
 // ---- the two sweeps ------------------------------------------------------------------
 
-template <class T>
+// Key: a square's position in the filtration, entry rank * 8 + code, code = its rank
+// among the (up to 6) squares entering with that voxel in id order (-x, -y, -z, +x, +y,
+// +z: codes 0-5), so keys order squares as (entry rank, id) does. 32-bit below 2^29
+// voxels, else 64-bit.
+template <class T, class Key>
 class TopEngine {
  public:
   TopEngine(const T* data, const PaddedLayout& L, double floor) : data_(data), L_(L), floor_(floor) {
@@ -251,7 +256,7 @@ class TopEngine {
     parent_.assign(static_cast<std::size_t>(L_.size), kFresh);
     const std::size_t ids = 3 * static_cast<std::size_t>(L_.size);
     if (want1) {
-      negative_ = Bits(ids), positive_ = Bits(ids);
+      squares_ = Bits(2 * ids);
       negative_run_.reserve(3 * static_cast<std::size_t>(n_) + 64);  // <= 3 edges per voxel
     }
     if (want0 || want1) forward(want0, want1, p0);
@@ -294,10 +299,10 @@ class TopEngine {
         __builtin_prefetch(arr + c + 1);
       }
   }
-  void prefetch_bits(const Bits& b, std::uint32_t p, int dlo, int dhi) const {
+  void prefetch_squares(const Bits& b, std::uint32_t p, int dlo, int dhi) const {
     for (int dz = dlo; dz <= dhi; ++dz)
       for (int dy = dlo; dy <= dhi; ++dy)
-        b.prefetch(3 * (static_cast<std::int64_t>(p) + dy * static_cast<std::int64_t>(s_[1]) +
+        b.prefetch(6 * (static_cast<std::int64_t>(p) + dy * static_cast<std::int64_t>(s_[1]) +
                         dz * static_cast<std::int64_t>(s_[2])));
   }
 
@@ -337,7 +342,6 @@ class TopEngine {
         const std::uint32_t a = find_fwd(P, r), b = find_fwd(P + s_[e.axis], r);
         if (want1) negative_run_.push(a != b);
         if (a == b) continue;
-        if (want1) negative_.set(3 * std::uint64_t(P) + e.axis);
         const std::uint32_t ba = par[a] & ~kRoot, bb = par[b] & ~kRoot;
         const std::uint32_t young = ba > bb ? a : b, old = young == a ? b : a;
         const std::uint32_t by = std::max(ba, bb);
@@ -366,10 +370,28 @@ class TopEngine {
   }
   std::uint32_t square_entry(std::uint32_t Q, unsigned c) const { return std::min(rk_[Q], rk_[Q - s_[c]]); }
   static std::uint64_t key(std::uint32_t entry, std::uint64_t id) { return (std::uint64_t(entry) << 32) | id; }
+  static constexpr Key kNone = ~Key(0);
+  // Square bits: 2S positive (dim-2 pair), 2S + 1 the pivot of an apparent pair.
+  bool positive(std::uint32_t S) const { return squares_.test(2 * std::uint64_t(S)); }
+  bool apparent(std::uint32_t S) const { return squares_.test(2 * std::uint64_t(S) + 1); }
+  void set_apparent(std::uint32_t S) { squares_.set(2 * std::uint64_t(S) + 1); }
+  // The key of the square normal to c on the low side of Q, or kNone if it is no cell.
+  Key square_key(std::uint32_t Q, unsigned c) const {
+    const std::uint32_t hi = rk_[Q], lo = rk_[Q - s_[c]];
+    if (hi < lo) return static_cast<Key>(Key(hi) * 8 + c);  // enters with Q: its -c square
+    if (lo == kSentinel) return kNone;                       // both voxels are pad
+    return static_cast<Key>(Key(lo) * 8 + 3 + c);            // enters with Q - s_c: its +c square
+  }
+  std::uint32_t square_of(Key k) const {
+    const std::uint32_t p = order_[static_cast<std::size_t>(k >> 3)];
+    const unsigned code = static_cast<unsigned>(k & 7);
+    return code < 3 ? 3 * p + code : 3 * (p + s_[code - 3]) + (code - 3);
+  }
+  static std::uint32_t entry_of(Key k) { return static_cast<std::uint32_t>(k >> 3); }
 
   // The coboundary of edge E over the non-positive squares, as keys, descending (the
   // pivot, the earliest square, at the back).
-  void coboundary(std::uint32_t E, std::vector<std::uint64_t>& col) const {
+  void coboundary(std::uint32_t E, std::vector<Key>& col) const {
     col.clear();
     const std::uint32_t P = E / 3;
     const unsigned a = E % 3;
@@ -377,29 +399,24 @@ class TopEngine {
       if (b == a) continue;
       const unsigned c = 3 - a - b;
       for (const std::uint32_t Q : {P, P - s_[b]}) {
-        const std::uint32_t S = 3 * Q + c;
-        if (positive_.test(S)) continue;
-        const std::uint32_t ent = square_entry(Q, c);
-        if (ent == kSentinel) continue;  // both voxels are pad: not a cell
-        col.push_back(key(ent, S));
+        if (positive(3 * Q + c)) continue;
+        const Key k = square_key(Q, c);
+        if (k != kNone) col.push_back(k);  // (both voxels pad: not a cell)
       }
     }
     std::sort(col.begin(), col.end(), std::greater<>());
   }
-  // The earliest non-positive square on edge E (key), or ~0 if none.
-  std::uint64_t pivot_of(std::uint32_t E) const {
-    std::uint64_t best = ~std::uint64_t(0);
+  // The earliest non-positive square on edge E (key), or kNone if none.
+  Key pivot_of(std::uint32_t E) const {
+    Key best = kNone;
     const std::uint32_t P = E / 3;
     const unsigned a = E % 3;
     for (unsigned b = 0; b < 3; ++b) {
       if (b == a) continue;
       const unsigned c = 3 - a - b;
       for (const std::uint32_t Q : {P, P - s_[b]}) {
-        const std::uint32_t S = 3 * Q + c;
-        if (positive_.test(S)) continue;
-        const std::uint32_t ent = square_entry(Q, c);
-        if (ent == kSentinel) continue;
-        best = std::min(best, key(ent, S));
+        if (positive(3 * Q + c)) continue;
+        best = std::min(best, square_key(Q, c));
       }
     }
     return best;
@@ -415,13 +432,12 @@ class TopEngine {
     return static_cast<std::uint32_t>(best);
   }
   // The column whose pivot is the square of key sk, if any: an apparent pair's edge
-  // (column = its coboundary) or a record of the pool.
+  // (its latest face; column = its coboundary) or a record of the pool.
   enum class Src { none, edge, record };
-  Src owner(std::uint64_t sk, std::uint32_t& v) const {
-    const auto S = static_cast<std::uint32_t>(sk);
-    const std::uint32_t f = latest_face(S);
-    if (!negative_.test(f) && pivot_of(f) == sk) {
-      v = f;
+  Src owner(Key sk, std::uint32_t& v) const {
+    const std::uint32_t S = square_of(sk);
+    if (apparent(S)) {
+      v = latest_face(S);
       return Src::edge;
     }
     return pivots_.find(S, v) ? Src::record : Src::none;
@@ -430,29 +446,30 @@ class TopEngine {
   // The general case of an edge entering at rank r: its pivot is taken or it is not the
   // latest face of its pivot.
   void reduce(std::uint32_t E, std::uint32_t r, std::vector<PersistencePoint>& p1) {
-    const std::uint64_t first = pivot_of(E);
-    if (first == ~std::uint64_t(0)) {  // no square at all: an essential class
+    const Key first = pivot_of(E);
+    if (first == kNone) {  // no square at all: an essential class
       const double b = value(order_[r]);
       if (b > floor_) p1.push_back({b, floor_, L_.unpad(order_[r]), -1, 1, true});
       return;
     }
-    const auto S0 = static_cast<std::uint32_t>(first);
+    const std::uint32_t S0 = square_of(first);
     if (latest_face(S0) == E) {  // apparent: E is the square's latest face
-      emit(r, static_cast<std::uint32_t>(first >> 32), 1, p1);
+      set_apparent(S0);
+      emit(r, entry_of(first), 1, p1);
       return;
     }
     std::uint32_t v;
     Src src = owner(first, v);
     if (src == Src::none) {  // emergent: the pivot is free, the column stays as it is
       pivots_.insert(S0, pool_.add(E, nullptr));
-      emit(r, static_cast<std::uint32_t>(first >> 32), 1, p1);
+      emit(r, entry_of(first), 1, p1);
       return;
     }
     coboundary(E, col_);
     for (;;) {
-      const std::uint64_t *ob, *oe;
-      const std::uint64_t* rec = src == Src::record ? pool_.at(v) : nullptr;
-      if (rec && rec[1] != ColumnPool::kCoboundary) {
+      const Key *ob, *oe;
+      const Key* rec = src == Src::record ? pool_.at(v) : nullptr;
+      if (rec && rec[1] != ColumnPool<Key>::kCoboundary) {
         ob = rec + 2;
         oe = ob + rec[1];
       } else {
@@ -472,9 +489,9 @@ class TopEngine {
       if (b > floor_) p1.push_back({b, floor_, L_.unpad(order_[r]), -1, 1, true});
       return;
     }
-    const std::uint64_t low = col_.back();
-    pivots_.insert(static_cast<std::uint32_t>(low), pool_.add(E, &col_));
-    emit(r, static_cast<std::uint32_t>(low >> 32), 1, p1);
+    const Key low = col_.back();
+    pivots_.insert(square_of(low), pool_.add(E, &col_));
+    emit(r, entry_of(low), 1, p1);
   }
 
   void backward(bool want1, bool want2, std::vector<PersistencePoint>& p1, std::vector<PersistencePoint>& p2) {
@@ -489,7 +506,7 @@ class TopEngine {
           __builtin_prefetch(par + f + d);
           __builtin_prefetch(par + f - d);
         }
-        if (want1) prefetch_bits(positive_, f, -1, 1);
+        if (want1) prefetch_squares(squares_, f, -1, 1);
       }
       const std::uint32_t p = order_[r];
       par[p] = p;
@@ -504,7 +521,7 @@ class TopEngine {
         const std::uint32_t R = rq == kSentinel ? kExterior : find_bwd(q);
         if (R == root) continue;
         if (want1) {
-          positive_.set(3 * std::uint64_t(p + f.key) + f.axis);
+          squares_.set(2 * (3 * std::uint64_t(p + f.key) + f.axis));
           pos6 |= 1u << k;
         }
         // Elder rule in the complement: the exterior is oldest, then the later voxel.
@@ -540,7 +557,10 @@ class TopEngine {
         const unsigned k = (pos6 >> e.face[1] & 1) == 0 ? e.face[1] : (pos6 >> e.face[0] & 1) == 0 ? e.face[0] : 6u;
         if (k < 6) {
           const unsigned later = here & face_edges_[k] & ~((2u << i) - 1);  // edges of the square above i
-          if (later == 0) continue;  // apparent pair (r, r)
+          if (later == 0) {  // apparent pair (r, r)
+            set_apparent(3 * (p + faces_[k].key) + faces_[k].axis);
+            continue;
+          }
         }
         reduce(3 * (p + e.key) + e.axis, r, p1);
       }
@@ -629,11 +649,11 @@ class TopEngine {
   std::vector<std::uint32_t> order_, rank_, parent_;
   const std::uint32_t* rk_ = nullptr;
   std::uint32_t n_ = 0;
-  Bits negative_{0}, positive_{0};
+  Bits squares_{0};
   BitRun negative_run_;
   PivotTable pivots_;  // square id -> pool record of the column with that pivot
-  ColumnPool pool_;
-  std::vector<std::uint64_t> col_, other_, tmp_;
+  ColumnPool<Key> pool_;
+  std::vector<Key> col_, other_, tmp_;
   std::array<Neighbour, 18> nb18_{};
   std::vector<Cell> edges_;
   std::array<Face, 6> faces_{};
@@ -650,8 +670,13 @@ void cubical_3d_top(const T* data, std::int64_t nx, std::int64_t ny, std::int64_
   // Ranks and union-find links are 31-bit, cell ids 3 * padded index: 32-bit.
   if (3 * L.size >= static_cast<std::int64_t>(kSentinel))
     throw std::invalid_argument("3D grid too large (more than 1.4e9 padded voxels)");
-  TopEngine<T> eng(data, L, floor);
-  eng.run(want0, want1, want2, p0, p1, p2);
+  if (static_cast<std::uint64_t>(nx * ny * nz) < (std::uint64_t(1) << 29)) {
+    TopEngine<T, std::uint32_t> eng(data, L, floor);
+    eng.run(want0, want1, want2, p0, p1, p2);
+  } else {
+    TopEngine<T, std::uint64_t> eng(data, L, floor);
+    eng.run(want0, want1, want2, p0, p1, p2);
+  }
 }
 
 #define FORCESCAPE_INSTANTIATE(T)                                                                          \
