@@ -58,6 +58,8 @@ class Bits {
     w_.assign((n + 63) / 64, 0);
   }
   void set(std::uint64_t i) { w_[i >> 6] |= std::uint64_t(1) << (i & 63); }
+  void set2(std::uint64_t i, unsigned v) { w_[i >> 6] |= std::uint64_t(v) << (i & 63); }  // i even
+  unsigned get2(std::uint64_t i) const { return static_cast<unsigned>(w_[i >> 6] >> (i & 63)) & 3; }
   bool test(std::uint64_t i) const { return (w_[i >> 6] >> (i & 63)) & 1; }
   void prefetch(std::int64_t i) const {
     if (i >= 0 && static_cast<std::size_t>(i >> 6) < w_.size()) __builtin_prefetch(w_.data() + (i >> 6));
@@ -371,10 +373,13 @@ class TopEngine {
   std::uint32_t square_entry(std::uint32_t Q, unsigned c) const { return std::min(rk_[Q], rk_[Q - s_[c]]); }
   static std::uint64_t key(std::uint32_t entry, std::uint64_t id) { return (std::uint64_t(entry) << 32) | id; }
   static constexpr Key kNone = ~Key(0);
-  // Square bits: 2S positive (dim-2 pair), 2S + 1 the pivot of an apparent pair.
-  bool positive(std::uint32_t S) const { return squares_.test(2 * std::uint64_t(S)); }
-  bool apparent(std::uint32_t S) const { return squares_.test(2 * std::uint64_t(S) + 1); }
-  void set_apparent(std::uint32_t S) { squares_.set(2 * std::uint64_t(S) + 1); }
+  // Two bits per square, its state once decided: free, positive (a dim-2 pair), the
+  // pivot of an apparent pair, the pivot of a pool record (exclusive).
+  enum : unsigned { kFree = 0, kPositive = 1, kApparent = 2, kRecord = 3 };
+  unsigned state(std::uint32_t S) const { return squares_.get2(2 * std::uint64_t(S)); }
+  bool positive(std::uint32_t S) const { return state(S) == kPositive; }
+  void set_state(std::uint32_t S, unsigned v) { squares_.set2(2 * std::uint64_t(S), v); }
+  void set_apparent(std::uint32_t S) { set_state(S, kApparent); }
   // The key of the square normal to c on the low side of Q, or kNone if it is no cell.
   Key square_key(std::uint32_t Q, unsigned c) const {
     const std::uint32_t hi = rk_[Q], lo = rk_[Q - s_[c]];
@@ -436,11 +441,12 @@ class TopEngine {
   enum class Src { none, edge, record };
   Src owner(Key sk, std::uint32_t& v) const {
     const std::uint32_t S = square_of(sk);
-    if (apparent(S)) {
+    const unsigned st = state(S);
+    if (st == kApparent) {
       v = latest_face(S);
       return Src::edge;
     }
-    return pivots_.find(S, v) ? Src::record : Src::none;
+    return st == kRecord && pivots_.find(S, v) ? Src::record : Src::none;
   }
 
   // The general case of an edge entering at rank r: its pivot is taken or it is not the
@@ -461,6 +467,7 @@ class TopEngine {
     std::uint32_t v;
     Src src = owner(first, v);
     if (src == Src::none) {  // emergent: the pivot is free, the column stays as it is
+      set_state(S0, kRecord);
       pivots_.insert(S0, pool_.add(E, nullptr));
       emit(r, entry_of(first), 1, p1);
       return;
@@ -490,7 +497,9 @@ class TopEngine {
       return;
     }
     const Key low = col_.back();
-    pivots_.insert(square_of(low), pool_.add(E, &col_));
+    const std::uint32_t S = square_of(low);
+    set_state(S, kRecord);
+    pivots_.insert(S, pool_.add(E, &col_));
     emit(r, entry_of(low), 1, p1);
   }
 
@@ -521,7 +530,7 @@ class TopEngine {
         const std::uint32_t R = rq == kSentinel ? kExterior : find_bwd(q);
         if (R == root) continue;
         if (want1) {
-          squares_.set(2 * (3 * std::uint64_t(p + f.key) + f.axis));
+          set_state(3 * (p + f.key) + f.axis, kPositive);
           pos6 |= 1u << k;
         }
         // Elder rule in the complement: the exterior is oldest, then the later voxel.
