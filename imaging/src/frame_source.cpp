@@ -378,6 +378,18 @@ class TiffStackSource final : public FrameSource {
   DepthCheck depth_;
 };
 
+// A video is read in order through OpenCV's videoio (FFmpeg first). A damaged video
+// must not shrink silently (issue 14.3): FFmpeg skips a chunk it cannot parse and goes
+// on with the next one, so a file with 2,000 zeroed bytes gave 28 rows for 30 frames,
+// one frame decoded wrong and every later frame renumbered, exit 0. Two checks catch it:
+//  - a frame during whose read the decoder wrote an error (OpenCV runs FFmpeg at
+//    AV_LOG_ERROR, so anything it says is an error) is damaged: refused naming it, or
+//    skipped with --skip-bad;
+//  - the container declares its frame count (CAP_PROP_FRAME_COUNT: AVI and MP4/MOV
+//    headers; duration x rate otherwise): a video that ends before it has lost frames,
+//    refused at the first missing frame (or said, with --skip-bad).
+// FFmpeg's timestamps do not help here: the AVI demuxer numbers the packets it finds,
+// so the frames after a lost chunk come with the lost frames' times.
 class VideoSource final : public FrameSource {
  public:
   VideoSource(std::string path, ChannelMix mix) : path_(std::move(path)), mix_(mix) { open(); }
@@ -386,6 +398,7 @@ class VideoSource final : public FrameSource {
   std::string name(std::int64_t) const override { return base_name(path_); }
   std::string path(std::int64_t) const override { return path_; }
   std::optional<GreyImage> read(std::int64_t i) override {
+    if (ended_ && i >= next_ - 1) return std::nullopt;  // past the end, as often as asked
     if (i != next_)
       throw std::logic_error("video frames must be read in order (" + path_ + ")");
     cv::Mat m;
@@ -394,25 +407,39 @@ class VideoSource final : public FrameSource {
     {
       io::StderrCapture capture;  // ffmpeg's decoder errors: one line of ours
       got = cap_.codec->video_read(cap_.cap, m) && !m.empty();
-      chatter = capture.text();
+      chatter = without_addresses(capture.text());
     }
+    // The frame is consumed whatever happens next: after a bad frame the caller may go
+    // on (--skip-bad) with frame i + 1.
+    ++next_;
     if (!got) {
+      ended_ = true;
+      const std::string declared =
+          declared_ > i ? "its container declares " + std::to_string(declared_) + " frames, " +
+                              std::to_string(i) + " could be read"
+                        : "";
       if (!chatter.empty())
-        throw io::InputError(frame_error(path_, i, "cannot decode the frame (" + chatter + ")"));
+        throw io::InputError(frame_error(path_, i, "cannot decode the frame (" + chatter + ")" +
+                                                       (declared.empty() ? "" : "; " + declared)));
+      if (!declared.empty())
+        throw io::InputError(frame_error(
+            path_, i,
+            "missing: the video ends here, but " + declared + " (" + std::to_string(declared_ - i) +
+                " damaged or cut off; frames after a lost one are numbered as read)"));
       return std::nullopt;
     }
-    detail::warn_chatter(path_ + ": frame " + std::to_string(i), chatter);
-    ++next_;
+    if (!chatter.empty())
+      throw io::InputError(frame_error(path_, i, "damaged: the decoder reported: " + chatter));
     return detail::to_grey_image(detail::mix_channels(m, mix_, path_));
   }
   void rewind() override { open(); }
   std::string description() const override { return "video " + path_; }
-  double frame_count_hint() const { return cap_.codec->video_get(cap_.cap, cv::CAP_PROP_FRAME_COUNT); }
 
  private:
   void open() {
     if (cap_.cap) cap_.codec->video_release(cap_.cap);
     next_ = 0;
+    ended_ = false;
     std::error_code ec;
     if (!fs::exists(path_, ec)) throw io::InputError::at(path_, io::cannot_open_reason(path_, "no such file"));
     if (!cap_.cap) {
@@ -432,6 +459,18 @@ class VideoSource final : public FrameSource {
     cv::utils::logging::setLogLevel(level);
     if (!ok)
       throw io::InputError::at(path_, "not an image folder, glob, TIFF or readable video");
+    const double n = cap_.codec->video_get(cap_.cap, cv::CAP_PROP_FRAME_COUNT);
+    declared_ = std::isfinite(n) && n > 0 && n < 9e15 ? static_cast<std::int64_t>(n) : -1;
+  }
+  // "[mjpeg @ 0x5558616f3b80] overread 8" -> "[mjpeg] overread 8": the same message
+  // for the same file at every run.
+  static std::string without_addresses(std::string s) {
+    for (std::size_t p = s.find(" @ 0x"); p != std::string::npos; p = s.find(" @ 0x", p)) {
+      std::size_t e = p + 5;
+      while (e < s.size() && std::isxdigit(static_cast<unsigned char>(s[e]))) ++e;
+      s.erase(p, e - p);
+    }
+    return s;
   }
   // A cv::VideoCapture in the plugin, deleted with the source (also when open() throws
   // from the constructor).
@@ -449,6 +488,8 @@ class VideoSource final : public FrameSource {
   ChannelMix mix_;
   Capture cap_;
   std::int64_t next_ = 0;
+  bool ended_ = false;          // read() returned the end, or failed at it
+  std::int64_t declared_ = -1;  // the container's frame count, -1 if it has none
 };
 
 }  // namespace

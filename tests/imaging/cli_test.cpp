@@ -392,3 +392,42 @@ TEST(CliBudget, CubicalEstimateBoundsThePeak) {
       EXPECT_LE(est, 2.0 * used) << name << " dims " << (dim1 ? "0,1" : "0") << ": " << used / n / n << " bytes/pixel";
     }
 }
+
+// Issue 14.3 (reopened): `series images` of a video with 2,000 zeroed bytes mid-file
+// wrote 27 rows for 30 frames, exit 0, no warning. Now it stops at the damaged frame
+// with one line naming it (the rows before it written), and with --skip-bad it skips
+// that frame and says that the container's 30 frames were not all there; the same bytes
+// at 1 and 2 threads, with the frame or the global rescale.
+TEST(CliVideo, DamagedVideoStopsNamingTheFrameOrSaysWhatItSkipped) {
+  auto dir = scratch_dir("video");
+  const fs::path good = dir / "clip.avi", bad = dir / "bad.avi";
+  write_video(good.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30);
+  damaged_copy(good.string(), bad.string(), 0.5, 2000);
+  std::string err;
+  ASSERT_EQ(run_stderr(kExe + " series images " + q(good) + " --out " + q(dir / "g.csv"), &err), 0) << err;
+  EXPECT_EQ(lines_of(read_text(dir / "g.csv")), 31);
+  for (const std::string rescale : {"frame", "global"}) {
+    const std::string base = kExe + " series images " + q(bad) + " --rescale " + rescale + " --out ";
+    EXPECT_EQ(run_stderr(base + q(dir / "s.csv"), &err), 1) << err;
+    std::smatch m;
+    const std::string last = err.substr(err.rfind('\n', err.size() - 2) + 1);
+    ASSERT_TRUE(std::regex_search(last, m, std::regex("^forcescape series: " + bad.string() + ": frame ([0-9]+): damaged: the decoder reported: \\[mjpeg\\] [^\n]*\n$")))
+        << err;
+    const int k = std::stoi(m[1]);
+    EXPECT_LT(k, 30);
+    EXPECT_EQ(lines_of(read_text(dir / "s.csv")), 1 + k) << "the rows before the damaged frame";
+    std::string csv1;
+    for (const char* threads : {"1", "2"}) {
+      EXPECT_EQ(run_stderr(base + q(dir / "k.csv") + " --skip-bad --threads " + threads, &err), 0) << err;
+      const auto w = warnings_in(err);
+      ASSERT_GE(w.size(), 2u) << err;
+      EXPECT_NE(w.front().find(bad.string() + ": frame " + std::to_string(k) + ": damaged: "), std::string::npos) << err;
+      EXPECT_NE(w.back().find("missing: the video ends here, but its container declares 30 frames"), std::string::npos) << err;
+      for (const auto& l : w) EXPECT_NE(l.find("(skipped)"), std::string::npos) << l;
+      const std::string csv = read_text(dir / "k.csv");
+      EXPECT_LT(lines_of(csv), 31 - static_cast<int>(w.size()) + 1);
+      if (csv1.empty()) csv1 = csv;
+      EXPECT_EQ(csv, csv1) << "threads " << threads;
+    }
+  }
+}

@@ -182,6 +182,119 @@ TEST(VideoReader, ShortMjpegVideoInOrderAndRewind) {
   }
 }
 
+// Issue 14.3 (reopened): a video with 2,000 zeroed bytes mid-file gave 27-28 frames for
+// 30, exit 0, no warning: FFmpeg decoded one damaged frame with an error line (folded
+// into a warning) and skipped the chunks it could not parse, renumbering every later
+// frame. Now the damaged frame is refused naming it, and a video that ends before the
+// frame count its container declares is refused at the first missing frame. Reading
+// on after an error (what --skip-bad does) goes on with the next frame, and ends.
+namespace {
+
+struct VideoRead {
+  std::vector<GreyImage> frames;  // in order; a bad frame leaves no entry
+  std::vector<std::pair<std::int64_t, std::string>> errors;
+  std::int64_t end = -1;  // the first index that returned nullopt
+};
+
+// Every frame of the video, going on after an error as the series does with --skip-bad.
+VideoRead read_all(FrameSource& src) {
+  VideoRead r;
+  for (std::int64_t i = 0; i < 1000; ++i) {
+    try {
+      auto img = src.read(i);
+      if (!img) {
+        r.end = i;
+        break;
+      }
+      r.frames.push_back(std::move(*img));
+    } catch (const InputError& e) {
+      r.errors.emplace_back(i, e.what());
+    }
+  }
+  return r;
+}
+
+bool same_pixels(const GreyImage& a, const GreyImage& b) {
+  return a.width == b.width && a.height == b.height && a.u8 == b.u8;
+}
+
+}  // namespace
+
+TEST(VideoDamage, ZeroedBytesMidFileNameTheDamagedFrameAndTheMissingOnes) {
+  auto dir = scratch_dir("video_damage");
+  const std::string good = (dir / "clip.avi").string(), bad = (dir / "bad.avi").string();
+  write_video(good, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30);
+  damaged_copy(good, bad, 0.5, 2000);
+  auto g = open_video(good, ChannelMix::of(Channel::green));
+  const VideoRead ref = read_all(*g);
+  ASSERT_TRUE(ref.errors.empty()) << ref.errors[0].second;
+  ASSERT_EQ(ref.frames.size(), 30u);
+
+  auto b = open_video(bad, ChannelMix::of(Channel::green));
+  const VideoRead r = read_all(*b);
+  ASSERT_FALSE(r.errors.empty()) << "a damaged video read without an error (" << r.frames.size() << " frames)";
+  const auto [k, first] = r.errors.front();
+  EXPECT_EQ(first.rfind(bad + ": frame " + std::to_string(k) + ": ", 0), 0u) << first;
+  EXPECT_LT(k, 30);
+  // what came before the first error is the video's own frames 0..k-1
+  ASSERT_GE(r.frames.size(), static_cast<std::size_t>(k));
+  for (std::int64_t j = 0; j < k; ++j) EXPECT_TRUE(same_pixels(r.frames[j], ref.frames[j])) << "frame " << j;
+  // the frames FFmpeg lost are said, at the first missing one, with the declared count
+  const std::string& last = r.errors.back().second;
+  EXPECT_NE(last.find("its container declares 30 frames, " + std::to_string(r.end - 1) + " could be read"),
+            std::string::npos) << last;
+  EXPECT_EQ(r.errors.back().first, r.end - 1);
+  EXPECT_LT(static_cast<std::int64_t>(r.frames.size()) + static_cast<std::int64_t>(r.errors.size()), 31);
+  EXPECT_EQ(first.find(" @ 0x"), std::string::npos) << "no pointer in the message: " << first;
+  EXPECT_EQ(first.find('\n'), std::string::npos);
+  // the end stays the end, and a rewind reads the same again
+  EXPECT_FALSE(b->read(r.end + 1));
+  b->rewind();
+  const VideoRead again = read_all(*b);
+  EXPECT_EQ(again.errors, r.errors);
+  EXPECT_EQ(again.frames.size(), r.frames.size());
+}
+
+TEST(VideoDamage, CutShortIsMissingFramesAtTheFirstOne) {
+  auto dir = scratch_dir("video_cut");
+  const std::string good = (dir / "clip.avi").string(), cut = (dir / "cut.avi").string();
+  write_video(good, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30);
+  damaged_copy(good, cut, 0.6, -1);  // an interrupted copy: the index at the end is gone
+  auto src = open_video(cut, ChannelMix::of(Channel::green));
+  const VideoRead r = read_all(*src);
+  ASSERT_FALSE(r.errors.empty()) << "a cut video read without an error (" << r.frames.size() << " frames)";
+  const auto [k, msg] = r.errors.back();
+  EXPECT_EQ(k, r.end - 1);
+  EXPECT_LT(k, 30);
+  EXPECT_EQ(msg.rfind(cut + ": frame " + std::to_string(k) + ": ", 0), 0u) << msg;
+  EXPECT_NE(msg.find("declares 30 frames"), std::string::npos) << msg;
+}
+
+// The same for an MPEG-4 part 2 MP4 (FFmpeg decodes it on several threads, so which of
+// two neighbouring frames carries the decoder's line may vary: only "never silent" is
+// asserted here).
+TEST(VideoDamage, DamagedMp4IsNeverSilentlyShort) {
+  auto dir = scratch_dir("video_mp4");
+  const std::string good = (dir / "clip.mp4").string(), bad = (dir / "bad.mp4").string();
+  write_video(good, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 30);
+  damaged_copy(good, bad, 0.5, 2000);
+  auto g = open_video(good, ChannelMix::of(Channel::green));
+  const VideoRead ref = read_all(*g);
+  ASSERT_TRUE(ref.errors.empty()) << ref.errors[0].second;
+  ASSERT_EQ(ref.frames.size(), 30u);
+  auto b = open_video(bad, ChannelMix::of(Channel::green));
+  const VideoRead r = read_all(*b);
+  if (r.errors.empty()) {  // then every frame must be there and right
+    ASSERT_EQ(r.frames.size(), 30u);
+    for (std::size_t j = 0; j < 30; ++j) EXPECT_TRUE(same_pixels(r.frames[j], ref.frames[j])) << "frame " << j;
+  }
+  for (const auto& [k, msg] : r.errors) {
+    EXPECT_EQ(msg.rfind(bad + ": frame " + std::to_string(k) + ": ", 0), 0u) << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos);
+  }
+  EXPECT_GE(r.end, 0);
+}
+
 TEST(FrameTimesTest, RateAndFile) {
   auto r = FrameTimes::from_rate(120);
   EXPECT_DOUBLE_EQ(r.at(240), 2.0);

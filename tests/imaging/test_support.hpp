@@ -8,9 +8,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 #include <random>
 #include <sstream>
 #include <string>
@@ -58,6 +60,31 @@ inline cv::Mat synthetic_frame(int w, int h, unsigned seed, int depth = CV_8U, i
   cv::Mat out;
   cv::merge(std::vector<cv::Mat>{bl, g, r}, out);  // BGR
   return out;
+}
+
+// n distinct frames (a moving disc on seeded noise), as VideoWriter writes them.
+inline void write_video(const std::string& path, int fourcc, int n) {
+  cv::VideoWriter vw(path, cv::CAP_FFMPEG, fourcc, 10, cv::Size(64, 48), true);
+  ASSERT_TRUE(vw.isOpened()) << path;
+  cv::RNG rng(7);
+  for (int k = 0; k < n; ++k) {
+    cv::Mat img(48, 64, CV_8UC3);
+    rng.fill(img, cv::RNG::UNIFORM, 0, 40);
+    cv::circle(img, cv::Point(10 + k, 24), 8, cv::Scalar(0, 200, 0), -1);
+    vw.write(img);
+  }
+}
+
+// A copy of `from` with `count` bytes zeroed at `at` (a fraction of its size), or cut
+// to that fraction when count < 0.
+inline void damaged_copy(const std::string& from, const std::string& to, double at, long count) {
+  std::ifstream in(from, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t p = static_cast<std::size_t>(at * static_cast<double>(bytes.size()));
+  if (count < 0) bytes.resize(p);
+  else
+    for (std::size_t k = p; k < p + static_cast<std::size_t>(count) && k < bytes.size(); ++k) bytes[k] = 0;
+  std::ofstream(to, std::ios::binary) << bytes;
 }
 
 inline std::string read_text(const fs::path& p) {
