@@ -240,6 +240,7 @@ int heatmap_main(int argc, char** argv) {
   std::string data = "/work/shared/data/dem", self_dir = std::filesystem::path(argv[0]).parent_path().string();
   int nframes = 100, dim = 1, threads = 2, hera_every = 99, reps = 1;
   double q = 2, eps = 0.01;
+  std::string save_frames;  // also write the frames file there (for bench_heatmap_run)
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
     if (k == "--data") data = v;
@@ -250,6 +251,7 @@ int heatmap_main(int argc, char** argv) {
     else if (k == "--eps") eps = std::strtod(v.c_str(), nullptr);
     else if (k == "--hera-every") hera_every = std::atoi(v.c_str());
     else if (k == "--repeat") reps = std::atoi(v.c_str());
+    else if (k == "--save-frames") save_frames = v;
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -278,6 +280,7 @@ int heatmap_main(int argc, char** argv) {
                 "%zu..%zu points per frame, q = %g, %d threads\n",
                 nframes, dim, lo, hi, q, threads);
   }
+  if (!save_frames.empty()) std::filesystem::copy_file(ff, save_frames, std::filesystem::copy_options::overwrite_existing);
   const std::string run = self_dir + "/bench_heatmap_run", anchor = self_dir + "/bench_heatmap_anchor";
   const bool have_anchor = std::filesystem::exists(anchor);
   const std::size_t n = frames.size();

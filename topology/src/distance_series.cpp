@@ -65,6 +65,62 @@ std::vector<DistanceResult> distance_series(std::span<const Diagram> frames,
   return out;
 }
 
+namespace detail {
+
+// Row i (pairs (i, i+1), (i, i+2), ...) is solved in order, each pair warm-started from
+// the one before: A's potentials, and the previous matching's pairs carried to the next
+// frame through each point's kWarmNext nearest points there (next[j]). Measured on the
+// first 40 frames of the A_mu0p1 heat map (CPU s, exact): cold 8.8 with 2 carried, 6.3
+// with 3, 4.2 with 8, 4.1 with 10 (and 2 nearest neighbours in place of 10 when warm,
+// wasserstein_transport.cpp); a4f1e1a 20.9.
+constexpr std::size_t kWarmNext = 8;
+
+MatrixPlan plan_matrix(std::span<const Diagram> frames, int dim, const WassersteinOptions& opt,
+                       unsigned threads) {
+  MatrixPlan p;
+  const std::size_t n = frames.size();
+  p.prep.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    p.prep[i] = prepare_frame(frames[i].points, dim, opt.essentials_separately);
+  p.warm = !opt.essentials_separately && !std::isinf(opt.q);
+  p.next.resize(n);
+  if (p.warm)
+    common::parallel_for(n > 0 ? n - 1 : 0, threads, [&](std::size_t j) {
+      const auto& from = p.prep[j].all;
+      const auto& to = p.prep[j + 1].all;
+      if (to.tree.empty()) return;
+      std::vector<std::int32_t> nb;
+      p.next[j].assign(kWarmNext * from.x.size(), -1);
+      for (std::size_t b = 0; b < from.x.size(); ++b) {
+        nb.clear();
+        to.tree.knn(from.x[b], from.y[b], kWarmNext, to.x, to.y, nb);
+        for (std::size_t k = 0; k < nb.size() && k < kWarmNext; ++k) p.next[j][kWarmNext * b + k] = nb[k];
+      }
+    });
+  return p;
+}
+
+void solve_row(const MatrixPlan& p, std::size_t i, const WassersteinOptions& opt,
+               const std::function<void(std::size_t, const DistanceResult&)>& pair_done) {
+  const std::size_t n = p.prep.size();
+  WarmStart ws;
+  for (std::size_t j = i + 1; j < n; ++j) {
+    if (p.warm && j > i + 1) {
+      const auto& map = p.next[j - 1];
+      std::vector<std::pair<std::int32_t, std::int32_t>> carried;
+      for (auto [a, b] : ws.edges)
+        for (std::size_t k = 0; k < kWarmNext; ++k) {
+          const std::size_t at = kWarmNext * static_cast<std::size_t>(b) + k;
+          if (at < map.size() && map[at] >= 0) carried.emplace_back(a, map[at]);
+        }
+      ws.edges = std::move(carried);
+    }
+    pair_done(j, distance(p.prep[i], p.prep[j], opt, p.warm ? &ws : nullptr));
+  }
+}
+
+}  // namespace detail
+
 DistanceMatrix distance_matrix(std::span<const Diagram> frames, int dim,
                                const WassersteinOptions& opt, std::span<const double> particles,
                                unsigned threads, const std::function<void(std::size_t)>& pairs_done) {
@@ -73,52 +129,16 @@ DistanceMatrix distance_matrix(std::span<const Diagram> frames, int dim,
   if (!particles.empty() && particles.size() != frames.size())
     throw std::invalid_argument("distance matrix: one particle count per frame expected");
   const std::size_t n = frames.size();
-  std::vector<detail::PreparedFrame> prep(n);
-  for (std::size_t i = 0; i < n; ++i)
-    prep[i] = detail::prepare_frame(frames[i].points, dim, opt.essentials_separately);
-  // Row i (pairs (i, i+1), (i, i+2), ...) is solved in order, each pair warm-started
-  // from the one before: A's potentials, and the previous matching's pairs carried to
-  // the next frame through each point's kWarmNext nearest points there (next[j]). Rows
-  // are the parallel tasks, so the values do not depend on the thread count. Measured
-  // on the first 40 frames of the A_mu0p1 heat map (CPU s, exact): cold 8.8 with 2
-  // carried, 6.3 with 3, 4.2 with 8, 4.1 with 10 (and 2 nearest neighbours in place of
-  // 10 when warm, wasserstein_transport.cpp); a4f1e1a 20.9.
-  constexpr std::size_t kWarmNext = 8;
-  const bool warm = !opt.essentials_separately && !std::isinf(opt.q);
-  std::vector<std::vector<std::int32_t>> next(n);
-  if (warm)
-    common::parallel_for(n > 0 ? n - 1 : 0, threads, [&](std::size_t j) {
-      const auto& from = prep[j].all;
-      const auto& to = prep[j + 1].all;
-      if (to.tree.empty()) return;
-      std::vector<std::int32_t> nb;
-      next[j].assign(kWarmNext * from.x.size(), -1);
-      for (std::size_t b = 0; b < from.x.size(); ++b) {
-        nb.clear();
-        to.tree.knn(from.x[b], from.y[b], kWarmNext, to.x, to.y, nb);
-        for (std::size_t k = 0; k < nb.size() && k < kWarmNext; ++k) next[j][kWarmNext * b + k] = nb[k];
-      }
-    });
+  const auto plan = detail::plan_matrix(frames, dim, opt, threads);
   DistanceMatrix m;
   m.n = n;
   m.values.assign(n * n, DistanceResult{});
+  // Rows are the parallel tasks, so the values do not depend on the thread count.
   common::parallel_for(n > 0 ? n - 1 : 0, threads, [&](std::size_t i) {
-    detail::WarmStart ws;
-    for (std::size_t j = i + 1; j < n; ++j) {
-      if (warm && j > i + 1) {
-        const auto& map = next[j - 1];
-        std::vector<std::pair<std::int32_t, std::int32_t>> carried;
-        for (auto [a, b] : ws.edges)
-          for (std::size_t k = 0; k < kWarmNext; ++k) {
-            const std::size_t at = kWarmNext * static_cast<std::size_t>(b) + k;
-            if (at < map.size() && map[at] >= 0) carried.emplace_back(a, map[at]);
-          }
-        ws.edges = std::move(carried);
-      }
-      auto r = detail::distance(prep[i], prep[j], opt, warm ? &ws : nullptr);
+    detail::solve_row(plan, i, opt, [&](std::size_t j, DistanceResult r) {
       if (!particles.empty()) r = normalised(r, particles[i], particles[j]);
       m.values[i * n + j] = m.values[j * n + i] = r;
-    }
+    });
     if (pairs_done) {
       std::lock_guard<std::mutex> lk(progress_mu);
       pairs_done(n - 1 - i);

@@ -3,10 +3,12 @@
 // transport solver (wasserstein_transport.cpp), the bottleneck (bottleneck.cpp), the
 // identity shortcut (wasserstein_identity.cpp), the optimal matching
 // (wasserstein_matching.cpp), the public entry points (wasserstein.cpp) and the series
-// (distance_series.cpp). Nothing outside topology/src includes it.
+// (distance_series.cpp). Outside topology/src only bench/distances/heatmap_pairs.cpp
+// includes it (per-pair timings of a heat map).
 #pragma once
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <span>
 #include <utility>
@@ -160,6 +162,21 @@ PreparedFrame prepare_frame(std::span<const PersistencePoint> pts, int dim, bool
 DistanceResult distance(const PreparedFrame& a, const PreparedFrame& b,
                         const WassersteinOptions& opt, WarmStart* warm = nullptr);
 void check_options(const WassersteinOptions& opt);
+
+// distance_matrix's parts (distance_series.cpp), also used by bench/distances'
+// heatmap_pairs to time the pairs one by one: every frame prepared once, and next[j] =
+// for each point of frame j its nearest points in frame j + 1 (the warm start's carry).
+struct MatrixPlan {
+  std::vector<PreparedFrame> prep;
+  std::vector<std::vector<std::int32_t>> next;
+  bool warm = false;  // rows warm-started (not with essentials_separately nor q = inf)
+};
+MatrixPlan plan_matrix(std::span<const Diagram> frames, int dim, const WassersteinOptions& opt,
+                       unsigned threads);
+// Row i of the matrix: pairs (i, j), j = i+1 .. n-1, in order, each warm-started from the
+// one before; pair_done(j, result) after each (unnormalised).
+void solve_row(const MatrixPlan& plan, std::size_t i, const WassersteinOptions& opt,
+               const std::function<void(std::size_t, const DistanceResult&)>& pair_done);
 // The distance from the finite and essential parts' scaled cost sums (ess = {} when not
 // split); exact: lower = upper = value.
 DistanceResult finish(const CostBounds& fin, const CostBounds& ess, double q, bool exact);
