@@ -355,123 +355,159 @@ void csr_offsets(const std::uint32_t* ra, const std::uint32_t* rb, std::size_t m
   fill.assign(start.begin(), start.end() - 1);
 }
 
-void dim1_by_cohomology(Workspace& ws, std::size_t n_vert, std::size_t m, const std::uint32_t* ra,
-                        const std::uint32_t* rb, const std::uint8_t* negative) {
-  // the kept edges in (a, b) order (two stable counting sorts of their ranks); neighbour
+// The cohomology pass as a class: the neighbour lists, the apparent pairs, the cursors
+// that walk a coboundary, the working column (a heap of cursors), the pivot table, and
+// the reduction of one column; run() is the outline.
+class CohomologyPass {
+ public:
+  CohomologyPass(Workspace& ws, std::size_t n_vert, std::size_t m, const std::uint32_t* ra, const std::uint32_t* rb,
+                 const std::uint8_t* negative)
+      : ws_(ws), n_vert_(n_vert), m_(m), n_(n_vert), ra_(ra), rb_(rb), negative_(negative) {}
+
+  void run() {
+    build_lists();
+    build_rank_matrix();
+    find_apparent_pairs();
+    clear_pivot_table();
+    std::uint32_t pivots = 0;
+    for (Rank r = static_cast<Rank>(m_); r-- > 0;) {
+      if ((r & 4095u) == 0) common::poll_cancel();
+      if (negative_[r]) continue;
+      if (ws_.min_apex[r] != kNone) {  // apparent pair (r, its own triangle): zero persistence
+        ws_.len1[r] = 1;
+        ws_.death1[r] = r;
+        continue;
+      }
+      reduce(r, pivots);
+    }
+  }
+
+ private:
+  static constexpr std::uint64_t kEnd = ~std::uint64_t{0};
+  static constexpr std::uint64_t kNoKey = ~std::uint64_t{0};
+
+  // The kept edges in (a, b) order (two stable counting sorts of their ranks); neighbour
   // lists by id (ascending by construction: (a, b) order gives a's smaller neighbours
-  // before its larger ones) and by rank
-  auto& st = ws.cstart;
-  auto& fill = ws.count;
-  {
-    auto& by_ends = ws.by_ends;
-    fit(by_ends, m);
-    fit(ws.val2, m);
-    Rank* tmp = ws.val2.data();
-    fill.assign(n_vert + 1, 0);
-    for (Rank r = 0; r < m; ++r) ++fill[rb[r] + 1];
-    for (std::size_t v = 0; v < n_vert; ++v) fill[v + 1] += fill[v];
-    for (Rank r = 0; r < m; ++r) tmp[fill[rb[r]]++] = r;
-    fill.assign(n_vert + 1, 0);
-    for (Rank r = 0; r < m; ++r) ++fill[ra[r] + 1];
-    for (std::size_t v = 0; v < n_vert; ++v) fill[v + 1] += fill[v];
-    for (std::size_t i = 0; i < m; ++i) by_ends[fill[ra[tmp[i]]]++] = tmp[i];
+  // before its larger ones) and by rank.
+  void build_lists() {
+    auto& st = ws_.cstart;
+    auto& fill = ws_.count;
+    auto& by_ends = ws_.by_ends;
+    fit(by_ends, m_);
+    fit(ws_.val2, m_);
+    Rank* tmp = ws_.val2.data();
+    fill.assign(n_vert_ + 1, 0);
+    for (Rank r = 0; r < m_; ++r) ++fill[rb_[r] + 1];
+    for (std::size_t v = 0; v < n_vert_; ++v) fill[v + 1] += fill[v];
+    for (Rank r = 0; r < m_; ++r) tmp[fill[rb_[r]]++] = r;
+    fill.assign(n_vert_ + 1, 0);
+    for (Rank r = 0; r < m_; ++r) ++fill[ra_[r] + 1];
+    for (std::size_t v = 0; v < n_vert_; ++v) fill[v + 1] += fill[v];
+    for (std::size_t i = 0; i < m_; ++i) by_ends[fill[ra_[tmp[i]]]++] = tmp[i];
+    csr_offsets(ra_, rb_, m_, n_vert_, st, fill);
+    fit(ws_.cadj, 2 * m_);
+    adj_ = ws_.cadj.data();
+    for (std::size_t i = 0; i < m_; ++i) {
+      const Rank r = by_ends[i];
+      adj_[fill[ra_[r]]++] = {rb_[r], r};
+      adj_[fill[rb_[r]]++] = {ra_[r], r};
+    }
+    fill.assign(st.begin(), st.end() - 1);
+    fit(ws_.adj, 2 * m_);
+    radj_ = ws_.adj.data();
+    for (Rank r = 0; r < m_; ++r) {
+      radj_[fill[ra_[r]]++] = {rb_[r], r};
+      radj_[fill[rb_[r]]++] = {ra_[r], r};
+    }
+    st_ = st.data();
   }
-  csr_offsets(ra, rb, m, n_vert, st, fill);
-  fit(ws.cadj, 2 * m);
-  Nbr* adj = ws.cadj.data();
-  for (std::size_t i = 0; i < m; ++i) {
-    const Rank r = ws.by_ends[i];
-    adj[fill[ra[r]]++] = {rb[r], r};
-    adj[fill[rb[r]]++] = {ra[r], r};
+
+  // The rank of the edge u-c (kNone if none): a rank matrix when it is small against
+  // the edges (n^2 <= 32 m: at most 128 bytes an edge), else a binary search by id.
+  void build_rank_matrix() {
+    matrix_ = n_ * n_ <= 32 * static_cast<std::uint64_t>(m_) + 4096;
+    if (!matrix_) return;
+    auto& mat = ws_.rank_mat;
+    mat.assign(n_ * n_, kNone);
+    for (Rank r = 0; r < m_; ++r) mat[ra_[r] * n_ + rb_[r]] = mat[rb_[r] * n_ + ra_[r]] = r;
+    mat_ = mat.data();
   }
-  fill.assign(st.begin(), st.end() - 1);
-  fit(ws.adj, 2 * m);
-  Nbr* radj = ws.adj.data();
-  for (Rank r = 0; r < m; ++r) {
-    radj[fill[ra[r]]++] = {rb[r], r};
-    radj[fill[rb[r]]++] = {ra[r], r};
-  }
-  // rank of the edge u-c (kNone if none): a rank matrix when it is small against the
-  // edges (n^2 <= 32 m: at most 128 bytes an edge), else a binary search by id
-  const std::uint64_t n = n_vert;
-  const bool matrix = n * n <= 32 * static_cast<std::uint64_t>(m) + 4096;
-  auto& mat = ws.rank_mat;
-  if (matrix) {
-    mat.assign(n * n, kNone);
-    for (Rank r = 0; r < m; ++r) mat[ra[r] * n + rb[r]] = mat[rb[r] * n + ra[r]] = r;
-  }
-  auto edge_rank = [&](std::uint32_t u, std::uint32_t c) -> Rank {
-    if (matrix) return mat[u * n + c];
-    const Nbr *lo = adj + st[u], *hi = adj + st[u + 1];
+  Rank edge_rank(std::uint32_t u, std::uint32_t c) const {
+    if (matrix_) return mat_[u * n_ + c];
+    const Nbr *lo = adj_ + st_[u], *hi = adj_ + st_[u + 1];
     const Nbr* p = std::lower_bound(lo, hi, c, [](const Nbr& x, std::uint32_t v) { return x.v < v; });
     return p != hi && p->v == c ? p->r : kNone;
-  };
-  // apparent pairs: the smallest apex among the triangles whose last edge is r
-  auto& min_apex = ws.min_apex;
-  fit(min_apex, m);
-  std::size_t n_cols = 0;
-  for (Rank r = 0; r < m; ++r) {
-    std::uint32_t found = kNone;
-    if (!negative[r]) {
-      const Nbr *p = adj + st[ra[r]], *pe = adj + st[ra[r] + 1];
-      const Nbr *q = adj + st[rb[r]], *qe = adj + st[rb[r] + 1];
-      while (p != pe && q != qe) {
-        if (p->v < q->v) {
-          ++p;
-        } else if (q->v < p->v) {
-          ++q;
-        } else {
-          if (p->r < r && q->r < r) {
-            found = p->v;
-            break;
-          }
-          ++p, ++q;
-        }
-      }
-      n_cols += found == kNone;
-    }
-    min_apex[r] = found;
   }
-  constexpr std::uint64_t kEnd = ~std::uint64_t{0};
+
+  // Apparent pairs: the smallest apex among the triangles whose last edge is r (kNone if
+  // r has none); the other positive edges are the columns to reduce.
+  void find_apparent_pairs() {
+    auto& min_apex = ws_.min_apex;
+    fit(min_apex, m_);
+    n_cols_ = 0;
+    for (Rank r = 0; r < m_; ++r) {
+      std::uint32_t found = kNone;
+      if (!negative_[r]) {
+        const Nbr *p = adj_ + st_[ra_[r]], *pe = adj_ + st_[ra_[r] + 1];
+        const Nbr *q = adj_ + st_[rb_[r]], *qe = adj_ + st_[rb_[r] + 1];
+        while (p != pe && q != qe) {
+          if (p->v < q->v) {
+            ++p;
+          } else if (q->v < p->v) {
+            ++q;
+          } else {
+            if (p->r < r && q->r < r) {
+              found = p->v;
+              break;
+            }
+            ++p, ++q;
+          }
+        }
+        n_cols_ += found == kNone;
+      }
+      min_apex[r] = found;
+    }
+    min_apex_ = min_apex.data();
+  }
+
   // The coboundary of f = (a, b) in key order. Phase 0: its own triangles (both other
   // edges earlier), key f * n + c by apex c, from the id-sorted lists. Phase 1: the
   // triangles whose last edge is a-c (rank x > f, with b-c earlier than x: key x n + b)
   // or b-c (rank y > f, a-c earlier: key y n + a); walking a's and b's rank-sorted
   // lists from the first rank above f yields them in key order (x != y), each c
   // accepted from exactly one side.
-  auto next_a = [&](Cursor& k) {  // a's side: first accepted position >= k.i
-    const std::uint32_t a = ra[k.f], b = rb[k.f];
-    for (const std::uint32_t e = st[a + 1]; k.i < e; ++k.i)
-      if (edge_rank(b, radj[k.i].v) < radj[k.i].r) return;
-  };
-  auto next_b = [&](Cursor& k) {
-    const std::uint32_t a = ra[k.f], b = rb[k.f];
-    for (const std::uint32_t e = st[b + 1]; k.j < e; ++k.j)
-      if (edge_rank(a, radj[k.j].v) < radj[k.j].r) return;
-  };
-  auto phase1_key = [&](Cursor& k) {
-    const std::uint32_t a = ra[k.f], b = rb[k.f];
-    const std::uint64_t x = k.i < st[a + 1] ? radj[k.i].r * n + b : kEnd;
-    const std::uint64_t y = k.j < st[b + 1] ? radj[k.j].r * n + a : kEnd;
+  void next_a(Cursor& k) const {  // a's side: first accepted position >= k.i
+    const std::uint32_t a = ra_[k.f], b = rb_[k.f];
+    for (const std::uint32_t e = st_[a + 1]; k.i < e; ++k.i)
+      if (edge_rank(b, radj_[k.i].v) < radj_[k.i].r) return;
+  }
+  void next_b(Cursor& k) const {
+    const std::uint32_t a = ra_[k.f], b = rb_[k.f];
+    for (const std::uint32_t e = st_[b + 1]; k.j < e; ++k.j)
+      if (edge_rank(a, radj_[k.j].v) < radj_[k.j].r) return;
+  }
+  void phase1_key(Cursor& k) const {
+    const std::uint32_t a = ra_[k.f], b = rb_[k.f];
+    const std::uint64_t x = k.i < st_[a + 1] ? radj_[k.i].r * n_ + b : kEnd;
+    const std::uint64_t y = k.j < st_[b + 1] ? radj_[k.j].r * n_ + a : kEnd;
     k.key = std::min(x, y);
-  };
-  auto start_phase1 = [&](Cursor& k) {
-    const std::uint32_t a = ra[k.f], b = rb[k.f];
+  }
+  void start_phase1(Cursor& k) const {
     auto above = [&](std::uint32_t v) {  // first position in v's rank list with rank > f
-      const Nbr* p = std::upper_bound(radj + st[v], radj + st[v + 1], k.f,
+      const Nbr* p = std::upper_bound(radj_ + st_[v], radj_ + st_[v + 1], k.f,
                                       [](Rank r, const Nbr& x) { return r < x.r; });
-      return static_cast<std::uint32_t>(p - radj);
+      return static_cast<std::uint32_t>(p - radj_);
     };
     k.phase = 1;
-    k.i = above(a);
-    k.j = above(b);
+    k.i = above(ra_[k.f]);
+    k.j = above(rb_[k.f]);
     next_a(k);
     next_b(k);
     phase1_key(k);
-  };
-  auto next0 = [&](Cursor& k) {  // phase 0: the next common earlier neighbour from (i, j)
-    const Nbr *p = adj + k.i, *pe = adj + st[ra[k.f] + 1];
-    const Nbr *q = adj + k.j, *qe = adj + st[rb[k.f] + 1];
+  }
+  void next0(Cursor& k) const {  // phase 0: the next common earlier neighbour from (i, j)
+    const Nbr *p = adj_ + k.i, *pe = adj_ + st_[ra_[k.f] + 1];
+    const Nbr *q = adj_ + k.j, *qe = adj_ + st_[rb_[k.f] + 1];
     while (p != pe && q != qe) {
       if (p->v < q->v) {
         ++p;
@@ -479,27 +515,27 @@ void dim1_by_cohomology(Workspace& ws, std::size_t n_vert, std::size_t m, const 
         ++q;
       } else {
         if (p->r < k.f && q->r < k.f) {
-          k.i = static_cast<std::uint32_t>(p - adj);
-          k.j = static_cast<std::uint32_t>(q - adj);
-          k.key = k.f * n + p->v;
+          k.i = static_cast<std::uint32_t>(p - adj_);
+          k.j = static_cast<std::uint32_t>(q - adj_);
+          k.key = k.f * n_ + p->v;
           return;
         }
         ++p, ++q;
       }
     }
     start_phase1(k);
-  };
-  auto start = [&](Rank f) {
-    Cursor k{0, f, st[ra[f]], st[rb[f]], 0};
-    if (min_apex[f] == kNone) start_phase1(k);
+  }
+  Cursor start(Rank f) const {
+    Cursor k{0, f, st_[ra_[f]], st_[rb_[f]], 0};
+    if (min_apex_[f] == kNone) start_phase1(k);
     else next0(k);
     return k;
-  };
-  auto advance = [&](Cursor& k) {
+  }
+  void advance(Cursor& k) const {
     if (k.phase == 0) {
       ++k.i, ++k.j;  // past the common neighbour just yielded
       next0(k);
-    } else if (k.i < st[ra[k.f] + 1] && k.key == radj[k.i].r * n + rb[k.f]) {
+    } else if (k.i < st_[ra_[k.f] + 1] && k.key == radj_[k.i].r * n_ + rb_[k.f]) {
       ++k.i;
       next_a(k);
       phase1_key(k);
@@ -508,34 +544,26 @@ void dim1_by_cohomology(Workspace& ws, std::size_t n_vert, std::size_t m, const 
       next_b(k);
       phase1_key(k);
     }
+  }
+
+  // The working column: a min-heap of cursors by key (a function object, inlined into
+  // the heap operations; a function pointer is not).
+  struct Later {
+    bool operator()(const Cursor& x, const Cursor& y) const { return x.key > y.key; }
   };
-  // pivot table: triangle key -> stored reduction column (open addressing)
-  constexpr std::uint64_t kNoKey = ~std::uint64_t{0};
-  std::size_t cap = 16;
-  while (cap < 2 * n_cols + 16) cap *= 2;
-  ws.pkey.assign(cap, kNoKey);
-  fit(ws.pval, cap);
-  fit(ws.plen, cap);
-  const std::uint64_t mask = cap - 1;
-  auto slot = [&](std::uint64_t k) {
-    std::uint64_t h = (k * 0x9E3779B97F4A7C15ull) >> 20;
-    while (ws.pkey[h & mask] != k && ws.pkey[h & mask] != kNoKey) ++h;
-    return static_cast<std::size_t>(h & mask);
-  };
-  ws.vpool.clear();
-  auto& heap = ws.cursors;  // the working column: a min-heap of cursors by key
-  auto& same = ws.same;
-  auto& V = ws.vwork;
-  const auto later = [](const Cursor& x, const Cursor& y) { return x.key > y.key; };
-  auto push = [&](const Cursor& k) {
+  static constexpr Later later{};
+  void push(const Cursor& k) {
     if (k.key == kEnd) return;
+    auto& heap = ws_.cursors;
     heap.push_back(k);
     std::push_heap(heap.begin(), heap.end(), later);
-  };
+  }
   // the smallest key held by an odd number of cursors (Z/2), or kNoKey; the cursors
   // holding smaller keys or an even number of this one are advanced past it, and one
   // cursor is left on the pivot
-  auto pivot = [&]() {
+  std::uint64_t pivot() {
+    auto& heap = ws_.cursors;
+    auto& same = ws_.same;
     while (!heap.empty()) {
       const std::uint64_t key = heap.front().key;
       same.clear();
@@ -555,56 +583,93 @@ void dim1_by_cohomology(Workspace& ws, std::size_t n_vert, std::size_t m, const 
       }
     }
     return kNoKey;
-  };
-  std::uint32_t pivots = 0;
-  for (Rank r = static_cast<Rank>(m); r-- > 0;) {
-    if ((r & 4095u) == 0) common::poll_cancel();
-    if (negative[r]) continue;
-    if (min_apex[r] != kNone) {  // apparent pair (r, its own triangle): zero persistence
-      ws.len1[r] = 1;
-      ws.death1[r] = r;
-      continue;
+  }
+
+  // The pivot table: triangle key -> stored reduction column (open addressing).
+  void clear_pivot_table() {
+    std::size_t cap = 16;
+    while (cap < 2 * n_cols_ + 16) cap *= 2;
+    ws_.pkey.assign(cap, kNoKey);
+    fit(ws_.pval, cap);
+    fit(ws_.plen, cap);
+    mask_ = cap - 1;
+    ws_.vpool.clear();
+  }
+  std::size_t slot(std::uint64_t k) const {
+    std::uint64_t h = (k * 0x9E3779B97F4A7C15ull) >> 20;
+    while (ws_.pkey[h & mask_] != k && ws_.pkey[h & mask_] != kNoKey) ++h;
+    return static_cast<std::size_t>(h & mask_);
+  }
+  // (r, piv) is a pair: the reduction column V (Z/2: pairs of equal entries cancel) stored
+  // under its pivot.
+  void store_pair(Rank r, std::uint64_t piv, std::size_t s) {
+    auto& V = ws_.vwork;
+    std::sort(V.begin(), V.end());
+    std::size_t o = 0;
+    for (std::size_t i = 0; i < V.size();) {
+      if (i + 1 < V.size() && V[i] == V[i + 1]) i += 2;
+      else V[o++] = V[i++];
     }
-    heap.clear();
+    V.resize(o);
+    if (ws_.vpool.size() + V.size() >= kNone) throw std::length_error("flag persistence: reduction too large");
+    ws_.pkey[s] = piv;
+    ws_.pval[s] = static_cast<std::uint32_t>(ws_.vpool.size());
+    ws_.plen[s] = static_cast<std::uint32_t>(V.size());
+    ws_.vpool.insert(ws_.vpool.end(), V.begin(), V.end());
+    ws_.len1[r] = 1;
+    ws_.death1[r] = static_cast<Rank>(piv / n_);
+  }
+
+  // The column of edge r: add the columns of the pivots it meets until its pivot is free
+  // (an emergent pair when that happens at once) or it runs out (essential).
+  void reduce(Rank r, std::uint32_t& pivots) {
+    auto& V = ws_.vwork;
+    ws_.cursors.clear();
     push(start(r));
     V.clear();
     V.push_back(r);
-    ws.len1[r] = 0;  // essential unless a pivot is found
+    ws_.len1[r] = 0;  // essential unless a pivot is found
     for (std::uint64_t piv; (piv = pivot()) != kNoKey;) {
       if ((++pivots & 1023u) == 0) common::poll_cancel();  // a local counter: kept in a register
-      const Rank last = static_cast<Rank>(piv / n);
-      const std::uint32_t apex = static_cast<std::uint32_t>(piv % n);
-      if (apex == min_apex[last]) {  // claimed by the apparent column of edge `last`
+      const Rank last = static_cast<Rank>(piv / n_);
+      const std::uint32_t apex = static_cast<std::uint32_t>(piv % n_);
+      if (apex == min_apex_[last]) {  // claimed by the apparent column of edge `last`
         push(start(last));
         V.push_back(last);
         continue;
       }
       const std::size_t s = slot(piv);
-      if (ws.pkey[s] == kNoKey) {  // free: (r, piv) is a pair
-        std::sort(V.begin(), V.end());
-        std::size_t o = 0;  // Z/2: pairs cancel
-        for (std::size_t i = 0; i < V.size();) {
-          if (i + 1 < V.size() && V[i] == V[i + 1]) i += 2;
-          else V[o++] = V[i++];
-        }
-        V.resize(o);
-        if (ws.vpool.size() + V.size() >= kNone) throw std::length_error("flag persistence: reduction too large");
-        ws.pkey[s] = piv;
-        ws.pval[s] = static_cast<std::uint32_t>(ws.vpool.size());
-        ws.plen[s] = static_cast<std::uint32_t>(V.size());
-        ws.vpool.insert(ws.vpool.end(), V.begin(), V.end());
-        ws.len1[r] = 1;
-        ws.death1[r] = last;
-        break;
+      if (ws_.pkey[s] == kNoKey) {
+        store_pair(r, piv, s);
+        return;
       }
-      const std::uint32_t off = ws.pval[s], len = ws.plen[s];
+      const std::uint32_t off = ws_.pval[s], len = ws_.plen[s];
       for (std::uint32_t i = 0; i < len; ++i) {
-        const Rank f = ws.vpool[off + i];
+        const Rank f = ws_.vpool[off + i];
         push(start(f));
         V.push_back(f);
       }
     }
   }
+
+  Workspace& ws_;
+  const std::size_t n_vert_, m_;
+  const std::uint64_t n_;  // a triangle's key is (rank of its last edge) * n + apex
+  const std::uint32_t *ra_, *rb_;
+  const std::uint8_t* negative_;
+  const std::uint32_t* st_ = nullptr;  // CSR offsets of both neighbour lists
+  Nbr* adj_ = nullptr;                 // neighbours ascending by id
+  Nbr* radj_ = nullptr;                // neighbours ascending by rank
+  bool matrix_ = false;
+  const Rank* mat_ = nullptr;
+  const std::uint32_t* min_apex_ = nullptr;
+  std::size_t n_cols_ = 0;
+  std::uint64_t mask_ = 0;
+};
+
+void dim1_by_cohomology(Workspace& ws, std::size_t n_vert, std::size_t m, const std::uint32_t* ra,
+                        const std::uint32_t* rb, const std::uint8_t* negative) {
+  CohomologyPass(ws, n_vert, m, ra, rb, negative).run();
 }
 
 // ---- the steps of flag_persistence, in the order the outline below calls them ----
