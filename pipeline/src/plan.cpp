@@ -4,15 +4,20 @@
 #include "dem_source.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <system_error>
+
+#include <zlib.h>
 
 #include "forcescape/dem/dump_reader.hpp"
 #include "forcescape/imaging/frame_source.hpp"
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/error.hpp"
+#include "forcescape/io/inputs.hpp"
 
 namespace forcescape::pipeline {
 
@@ -94,9 +99,154 @@ std::string cost_lines(const Plan& p, const RunDescription& d) {
   return s.str();
 }
 
+// A dry run reads no frame (issue 14.2; `run --help`: "reads file names, no frame"), so
+// it reads at most about 1 MB of a dump, whatever its size (the full plan reads it all
+// once, as long as the run's own reading of a 300,000-frame dump):
+//  - a dump of at most 1 MB (after gzip) is counted from its ITEM: TIMESTEP headers;
+//  - a larger plain file is sampled in 16 windows of 64 KB spread evenly over it; every
+//    frame header in a window gives that frame's bytes (the header plus NUMBER OF
+//    ATOMS|ENTRIES rows of the window's mean row length), and the count is the file's
+//    size over their mean. Windows pick headers uniformly, so frames of every part of
+//    the run (a contact dump grows as the packing is loaded) weigh the same;
+//  - a larger gzip file, which has no cheap middle, by the headers of its first 1 MB,
+//    its size scaled by that part's compression ratio.
+// The timesteps go on from the first at the step between the first two seen (1 when
+// no window holds two).
+constexpr std::size_t kDumpWindow = 64 * 1024;
+constexpr std::size_t kDumpWindows = 16;
+constexpr std::size_t kDumpExact = kDumpWindow * kDumpWindows;  // 1 MB
+
+struct DumpSample {
+  std::int64_t headers = 0;           // "ITEM: TIMESTEP" lines
+  std::vector<std::int64_t> steps;    // their timesteps, in order
+  std::int64_t step = 0;              // between two consecutive headers of the sample
+  std::vector<double> frame_bytes;    // one per header whose row count it holds
+};
+
+// Frame headers in `text`. A window other than the first starts mid-line: its first
+// line is skipped; the last line is used only when complete (or `to_end`).
+void scan_dump(std::string_view text, bool at_start, bool to_end, DumpSample& s) {
+  struct Open {
+    double header_bytes;
+    std::int64_t rows;
+  };
+  std::vector<Open> open;  // headers of this text, their row counts
+  std::size_t row_bytes = 0, row_count = 0, header_begin = 0;
+  int expect = 0;  // 1: a timestep line, 2: a count line
+  bool in_rows = false, have_step = false;
+  std::int64_t prev_step = 0;
+  std::size_t off = 0;
+  if (!at_start) off = text.find('\n') == std::string_view::npos ? text.size() : text.find('\n') + 1;
+  while (off < text.size()) {
+    const std::size_t nl = text.find('\n', off);
+    if (nl == std::string_view::npos && !to_end) break;  // cut by the window
+    const std::size_t end = nl == std::string_view::npos ? text.size() : nl;
+    std::string_view line = text.substr(off, end - off);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    const auto number = [&](std::int64_t& v) {
+      const auto b = line.find_first_not_of(" \t");
+      return b != std::string_view::npos &&
+             std::from_chars(line.data() + b, line.data() + line.size(), v).ec == std::errc();
+    };
+    if (line.rfind("ITEM: TIMESTEP", 0) == 0) {
+      ++s.headers;
+      header_begin = off;
+      in_rows = false;
+      expect = 1;
+    } else if (expect == 1) {
+      std::int64_t v = 0;
+      if (number(v)) {
+        if (have_step && s.step == 0 && v > prev_step) s.step = v - prev_step;
+        s.steps.push_back(v);
+        prev_step = v;
+        have_step = true;
+      } else {
+        have_step = false;
+      }
+      expect = 0;
+    } else if (line.rfind("ITEM: NUMBER OF", 0) == 0) {
+      expect = 2;
+    } else if (expect == 2) {
+      std::int64_t n = 0;
+      if (number(n) && n >= 0) open.push_back({0, n});
+      expect = 0;
+    } else if (line.rfind("ITEM: ATOMS", 0) == 0 || line.rfind("ITEM: ENTRIES", 0) == 0) {
+      if (!open.empty() && open.back().header_bytes == 0) open.back().header_bytes = static_cast<double>(end + 1 - header_begin);
+      in_rows = true;
+    } else if (in_rows && nl != std::string_view::npos) {
+      row_bytes += end + 1 - off;
+      ++row_count;
+    }
+    off = end + 1;
+  }
+  const double mean = row_count > 0 ? static_cast<double>(row_bytes) / static_cast<double>(row_count) : 0;
+  for (const auto& o : open)
+    if (o.header_bytes > 0 && (mean > 0 || o.rows == 0))
+      s.frame_bytes.push_back(o.header_bytes + static_cast<double>(o.rows) * mean);
+}
+
+void estimate_dump_frames(const std::string& path, Plan& p) {
+  gzFile gz = gzopen(path.c_str(), "rb");
+  if (!gz) throw io::InputError::at(path, io::cannot_open_reason(path, "cannot open file"));
+  gzbuffer(gz, 8192);  // a small input buffer: gzoffset() then measures what the head used
+  const bool plain = gzdirect(gz) != 0;
+  const double size = static_cast<double>(size_of(path));
+  std::string head(plain ? std::min(kDumpExact, kDumpWindow) : kDumpExact, '\0');
+  if (plain && size <= static_cast<double>(kDumpExact)) head.resize(kDumpExact);
+  const int got = gzread(gz, head.data(), static_cast<unsigned>(head.size()));
+  const auto consumed = static_cast<double>(gzoffset(gz));
+  int errnum = 0;
+  const std::string gzerr = got < 0 ? gzerror(gz, &errnum) : "";
+  gzclose(gz);
+  if (got < 0) throw io::InputError::at(path, "cannot read the first frame's header: " + gzerr);
+  const bool whole = static_cast<std::size_t>(got) < head.size();
+  head.resize(static_cast<std::size_t>(got));
+  DumpSample s;
+  scan_dump(head, true, whole, s);
+  if (s.steps.empty())
+    throw io::InputError::at(path, "not a LAMMPS dump: no ITEM: TIMESTEP line followed by its timestep in " +
+                                       (whole ? std::string("the file") : "its first " + std::to_string(head.size() / 1024) + " KB"));
+  const std::int64_t first = s.steps.front();
+  std::int64_t frames = 0;
+  if (whole) {
+    frames = s.headers;
+  } else {
+    double total = size;
+    if (plain) {  // the other windows, evenly spread up to the end
+      std::ifstream in(path, std::ios::binary);
+      std::string w(kDumpWindow, '\0');
+      for (std::size_t k = 1; k < kDumpWindows; ++k) {
+        const double at = (size - static_cast<double>(kDumpWindow)) * static_cast<double>(k) /
+                          static_cast<double>(kDumpWindows - 1);
+        in.clear();
+        in.seekg(static_cast<std::streamoff>(at));
+        in.read(w.data(), static_cast<std::streamsize>(kDumpWindow));
+        scan_dump(std::string_view(w.data(), static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount()))),
+                  false, k + 1 == kDumpWindows, s);
+      }
+    } else if (consumed > 0) {
+      total = size * static_cast<double>(got) / consumed;
+    }
+    if (s.frame_bytes.empty())
+      throw io::InputError::at(path, "cannot estimate its frames: no complete frame header in the " +
+                                         std::to_string((plain ? kDumpExact : head.size()) / 1024) + " KB sampled");
+    double sum = 0;
+    for (double b : s.frame_bytes) sum += b;
+    frames = std::max<std::int64_t>(
+        1, static_cast<std::int64_t>(std::llround(total / std::max(1.0, sum / static_cast<double>(s.frame_bytes.size())))));
+    p.frames_estimated = true;
+  }
+  const std::int64_t step = s.step > 0 ? s.step : 1;
+  p.timesteps.resize(static_cast<std::size_t>(frames));
+  if (whole) p.timesteps.assign(s.steps.begin(), s.steps.end());
+  p.timesteps.resize(static_cast<std::size_t>(frames), first);
+  if (!whole)
+    for (std::int64_t k = 0; k < frames; ++k) p.timesteps[static_cast<std::size_t>(k)] = first + k * step;
+}
+
 }  // namespace
 
-Plan make_plan(const RunDescription& d) {
+Plan make_plan(const RunDescription& d, const PlanOptions& o) {
   Plan p;
   if (d.frames) {
     p.input = "frames";
@@ -111,7 +261,9 @@ Plan make_plan(const RunDescription& d) {
   } else {
     p.input = "dem";
     p.source = d.dem->atoms + (d.dem->contacts.empty() ? " (contacts detected)" : " + " + d.dem->contacts);
-    if (d.dem->format == "dump") {
+    if (d.dem->format == "dump" && o.dry_run) {
+      estimate_dump_frames(d.dem->atoms, p);
+    } else if (d.dem->format == "dump") {
       // One pass over the atom file that parses no column: the frame count and timesteps.
       dem::DumpReader r(d.dem->atoms);
       r.set_selector([](const std::vector<std::string>& cols) { return std::vector<bool>(cols.size(), false); });
@@ -126,6 +278,17 @@ Plan make_plan(const RunDescription& d) {
     if (p.sequence_frames == 0) throw io::InputError::at(d.dem->atoms, "no frames");
   }
 
+  if (p.frames_estimated) {
+    // An estimate may be short of what the description selects: the run checks it.
+    const std::int64_t need = std::max(d.first, d.last) + 1;
+    if (need > p.sequence_frames) {
+      p.notes.push_back("[select] reaches frame " + std::to_string(need - 1) + ", past the ~" +
+                        std::to_string(p.sequence_frames) + " estimated: the run checks it against the real count");
+      const std::int64_t step = p.timesteps.size() >= 2 ? p.timesteps[1] - p.timesteps[0] : 1;
+      while (static_cast<std::int64_t>(p.timesteps.size()) < need) p.timesteps.push_back(p.timesteps.back() + step);
+      p.sequence_frames = need;
+    }
+  }
   const std::int64_t last = d.last < 0 ? p.sequence_frames - 1 : d.last;
   if (d.first >= p.sequence_frames)
     throw io::InputError::at(d.file, d.line_of("select.first"),
@@ -210,7 +373,11 @@ Plan make_plan(const RunDescription& d) {
 std::string format_plan(const Plan& p, const RunDescription& d) {
   std::ostringstream s;
   s << "plan for run '" << d.name << "' (" << (d.file.empty() ? "<text>" : d.file) << ")\n";
-  s << "  input       " << p.input << " " << p.source << ": " << p.sequence_frames << " frames\n";
+  s << "  input       " << p.input << " " << p.source << ": "
+    << (p.frames_estimated ? "~" + std::to_string(p.sequence_frames) +
+                                 " frames (estimated from 1 MB of samples: a dry run reads no frame)"
+                           : std::to_string(p.sequence_frames) + " frames")
+    << "\n";
   if (d.dem) {
     s << "  network     " << d.dem->format << " source"
       << (d.dem->detect_contacts ? ", contacts detected (" + d.dem->force_model + ", kn " + io::format_double(d.dem->kn) + ")" : "")

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <thread>
 
 #include "forcescape/io/error.hpp"
@@ -837,4 +838,124 @@ TEST(RunReanalyse, ImageMeasuresAreMeanBrightnessAndSobelG2OverTheRoi) {
     EXPECT_NEAR(mg[static_cast<std::size_t>(k)], sg / n, 1e-5 * (sg / n)) << k;
     EXPECT_GT(sg, 0) << "a flat frame: the test checks nothing";
   }
+}
+
+// Issue 14.2: `run --dry-run` of a DEM run read the whole dump to count its frames (the
+// --help promises "reads file names, no frame"; a 300,000-frame dump took as long to
+// plan as to read). A dry plan estimates the count from the file's size and its first
+// 64 KB: a dump damaged past that still plans (the real plan refuses it), a gzip dump
+// is scaled by its compression ratio, and a file that fits in the sample is counted.
+namespace {
+
+// `frames` frames of `atoms` atoms (id type x y z radius), timesteps 1000, 1100, ...
+std::string dump_text(int frames, int atoms) {
+  std::string s;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 10);
+  char row[160];
+  for (int f = 0; f < frames; ++f) {
+    s += "ITEM: TIMESTEP\n" + std::to_string(1000 + 100 * f) + "\nITEM: NUMBER OF ATOMS\n" +
+         std::to_string(atoms) + "\nITEM: BOX BOUNDS pp pp pp\n0 10\n0 10\n0 10\nITEM: ATOMS id type x y z radius\n";
+    for (int a = 1; a <= atoms; ++a) {
+      std::snprintf(row, sizeof row, "%d 1 %.6f %.6f %.6f 0.5\n", a, u(rng), u(rng), u(rng));
+      s += row;
+    }
+  }
+  return s;
+}
+
+RunDescription dem_description(const fs::path& dir, const fs::path& atoms, const std::string& select = "") {
+  return parse_run_description("[run]\nstore = \"" + (dir / "d.h5").string() + "\"\n[dem]\natoms = \"" +
+                                   atoms.string() + "\"\ncontacts = \"" + (dir / "c.dump").string() +
+                                   "\"\ncolumns = \"id1=1,id2=2,fn=3\"\n" + select + "[compute]\ndims = [0]\n",
+                               "dem.toml", "");
+}
+
+}  // namespace
+
+TEST(PlanDryRun, DumpFramesAreEstimatedNotRead) {
+  const auto dir = scratch_dir();
+  // 1,200 frames of 40 atoms (~1.5 KB each, ~1.9 MB), 30 frames of 2,500 atoms (~90 KB
+  // each: one frame is more than a sample window)
+  for (const auto& [frames, atoms] : {std::pair{1200, 40}, std::pair{30, 2500}}) {
+    const auto f = dir / ("a" + std::to_string(atoms) + ".dump");
+    write_text(f, dump_text(frames, atoms));
+    const auto d = dem_description(dir, f);
+    const Plan real = make_plan(d);
+    EXPECT_EQ(real.sequence_frames, frames);
+    EXPECT_FALSE(real.frames_estimated);
+    const Plan dry = make_plan(d, PlanOptions{true});
+    EXPECT_TRUE(dry.frames_estimated);
+    EXPECT_NEAR(static_cast<double>(dry.sequence_frames), frames, 0.05 * frames) << atoms << " atoms";
+    EXPECT_EQ(dry.timesteps.size(), static_cast<std::size_t>(dry.sequence_frames));
+    EXPECT_EQ(dry.timesteps[1], atoms == 40 ? 1100 : 1001);  // the step when the sample holds two frames
+    EXPECT_NE(format_plan(dry, d).find(": ~" + std::to_string(dry.sequence_frames) + " frames (estimated"),
+              std::string::npos) << format_plan(dry, d);
+    // damaged mid-file: the real plan reads it and refuses, the dry one does not parse it
+    std::string text = read_text(f);
+    text.replace(text.size() / 2, 40, "ITEM: TIMESTEP\nnot a timestep at all\n");
+    write_text(dir / "damaged.dump", text);
+    const auto dd = dem_description(dir, dir / "damaged.dump");
+    EXPECT_THROW(make_plan(dd), InputError);
+    EXPECT_NO_THROW(make_plan(dd, PlanOptions{true}));
+    // gzip: the size scaled by the sample's compression ratio
+    ASSERT_EQ(run_shell("gzip -kf '" + f.string() + "'"), 0);
+    const Plan gz = make_plan(dem_description(dir, f.string() + ".gz"), PlanOptions{true});
+    EXPECT_TRUE(gz.frames_estimated);
+    EXPECT_NEAR(static_cast<double>(gz.sequence_frames), frames, 0.15 * frames) << atoms << " atoms, gzip";
+    std::printf("%d frames of %d atoms: dry estimate %lld, gzip %lld\n", frames, atoms,
+                static_cast<long long>(dry.sequence_frames), static_cast<long long>(gz.sequence_frames));
+  }
+  // a dump of at most 1 MB is counted, not estimated
+  write_text(dir / "small.dump", dump_text(5, 10));
+  const Plan small = make_plan(dem_description(dir, dir / "small.dump"), PlanOptions{true});
+  EXPECT_FALSE(small.frames_estimated);
+  EXPECT_EQ(small.sequence_frames, 5);
+  // a selection past the estimate is the run's to check, and said
+  const auto far = dem_description(dir, dir / "a40.dump", "[select]\nfirst = 10\nlast = 1900\n");
+  EXPECT_THROW(make_plan(far), InputError);
+  const Plan dry_far = make_plan(far, PlanOptions{true});
+  EXPECT_EQ(dry_far.frames.size(), 1891u);
+  EXPECT_NE(format_plan(dry_far, far).find("[select] reaches frame 1900, past the ~"), std::string::npos)
+      << format_plan(dry_far, far);
+  // not a dump: one line naming the file (a 2 MB gzip of spaces: 1 MB of it read)
+  write_text(dir / "spaces.dump", std::string(200000, ' '));
+  try {
+    make_plan(dem_description(dir, dir / "spaces.dump"), PlanOptions{true});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), (dir / "spaces.dump").string() +
+                                         ": not a LAMMPS dump: no ITEM: TIMESTEP line followed by its timestep in the file");
+  }
+  write_text(dir / "spaces2.dump", std::string(2000000000 / 1000, ' ') + std::string(1, '\n'));
+  ASSERT_EQ(run_shell("for k in 1 2 3 4 5 6 7 8 9 10; do cat '" + (dir / "spaces2.dump").string() + "'; done | gzip -c > '" +
+                      (dir / "spaces.dump.gz").string() + "'; true"), 0);
+  try {
+    make_plan(dem_description(dir, dir / "spaces.dump.gz"), PlanOptions{true});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), (dir / "spaces.dump.gz").string() +
+                                         ": not a LAMMPS dump: no ITEM: TIMESTEP line followed by its timestep in its first 1024 KB");
+  }
+}
+
+// The estimate on the real dumps of ../shared/data (particle and contact files, 0.1-1.1
+// MB): within 10% of the count the full plan makes.
+TEST(PlanDryRun, RealDumpsAreEstimatedWithinTenPercent) {
+  const fs::path data = fs::path(FORCESCAPE_SHARED_DATA) / "dem";
+  if (!fs::exists(data / "B_shear" / "B_shear_particles.dump")) FORCESCAPE_MISSING_DATA() << "no shared DEM data at " << data;
+  const auto dir = scratch_dir();
+  int seen = 0;
+  for (const auto& e : fs::recursive_directory_iterator(data)) {
+    if (e.path().extension() != ".dump") continue;
+    const auto d = dem_description(dir, e.path());
+    const Plan real = make_plan(d), dry = make_plan(d, PlanOptions{true});
+    EXPECT_NEAR(static_cast<double>(dry.sequence_frames), static_cast<double>(real.sequence_frames),
+                0.1 * static_cast<double>(real.sequence_frames)) << e.path();
+    std::printf("%s: %lld frames, dry estimate %lld%s\n", e.path().filename().c_str(),
+                static_cast<long long>(real.sequence_frames), static_cast<long long>(dry.sequence_frames),
+                dry.frames_estimated ? "" : " (counted)");
+    ++seen;
+  }
+  EXPECT_GE(seen, 4);
 }

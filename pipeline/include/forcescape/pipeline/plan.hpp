@@ -24,6 +24,7 @@ struct Plan {
   std::vector<std::string> files;      // frames input: every frame file of the sequence
   std::vector<std::int64_t> timesteps; // dem input: every frame's timestep
   std::int64_t sequence_frames = 0;    // frames in the sequence (before selection)
+  bool frames_estimated = false;       // dry run of a dump: sequence_frames and timesteps estimated
   std::vector<std::int64_t> frames;    // selected sequence indices, in order
   std::vector<double> times;           // seconds, one per selected frame
   double frame_spacing = 1;            // seconds between selected frames
@@ -41,9 +42,16 @@ struct Plan {
   std::int64_t work_frames() const { return static_cast<std::int64_t>(frames.size()); }
 };
 
+struct PlanOptions {
+  // A dry run (`run --dry-run`) reads no frame: a dump's frame count and timesteps are
+  // estimated from its size and first 64 KB (Plan::frames_estimated) instead of one pass
+  // over the file. CSV and PeGS2 sources are still read through once.
+  bool dry_run = false;
+};
+
 // Lists the inputs (file names only: no frame is decoded) and decides the work. Throws
 // io::InputError when the inputs are missing or the selection is empty.
-Plan make_plan(const RunDescription& d);
+Plan make_plan(const RunDescription& d, const PlanOptions& o = {});
 
 // Human-readable plan (several lines, ends with a newline).
 std::string format_plan(const Plan& p, const RunDescription& d);
