@@ -5,6 +5,7 @@
 // results when frames are computed on 1 or 2 threads.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <set>
 
@@ -169,4 +170,55 @@ TEST(FlagDense, DimTwoStaysOnTheBoundaryPass) {
   const auto g = complete(14, r, {});
   const auto c = run(g, {0, 1, 2}, 0, ft::FlagAlgorithm::cohomology);
   EXPECT_EQ(fo::diff(fo::from_diagram(c), fo::flag(g, {0, 1, 2}, 0)), "");
+}
+
+TEST(FlagOrder, AnyEdgeOrderAndOrientationGivesTheSameDiagram) {
+  // The tie order is (weight desc, min id, max id) whatever the order and orientation of
+  // g.edges: a shuffled, flipped copy gives the same points, and the same cells once
+  // mapped back through the permutation. Inputs with long runs of equal weights (more
+  // than 32 edges a weight: the runs are radix-sorted by ends) and with none, on both
+  // dim-1 passes. (Points equal in dim, birth and death are in the order of their cells'
+  // indices, the canonical order, which follows g.edges: compared after the mapping.)
+  ti::Rand r(31);
+  std::vector<std::pair<std::string, ft::WeightedGraph>> inputs;
+  for (int nl : {0, 1, 2, 7})
+    for (double p : {0.3, 1.0}) {
+      const auto levels = nl ? ti::level_set(r, nl, 0, 6, true) : std::vector<double>{};
+      inputs.push_back({"G(30, " + std::to_string(p) + ") levels " + std::to_string(nl), gnp(r, 30, p, levels, nl == 2)});
+    }
+  for (int levels : {0, 2}) {
+    fs::PackingOptions o;
+    o.n_particles = 1500;
+    o.seed = 61 + static_cast<std::uint64_t>(levels);
+    o.force_levels = levels;
+    inputs.push_back({"packing levels " + std::to_string(levels), fs::contact_graph(fs::disk_packing_2d(o))});
+  }
+  std::size_t points = 0;
+  for (const auto& [what, g] : inputs) {
+    std::vector<std::size_t> perm(g.edges.size());
+    for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = i;
+    r.shuffle(perm);
+    ft::WeightedGraph h;  // h.edges[i] = g.edges[perm[i]], flipped at random
+    for (std::size_t i : perm) {
+      const auto& e = g.edges[i];
+      h.edges.push_back(r.coin(0.5) ? ft::WeightedEdge{e.v, e.u, e.weight} : e);
+    }
+    auto back = [&](std::int64_t c) { return c < 0 ? c : static_cast<std::int64_t>(perm[static_cast<std::size_t>(c)]); };
+    for (DimSet dims : {DimSet{0, 1}, DimSet{1}, DimSet{0, 1, 2}})
+      for (ft::FlagAlgorithm alg : {ft::FlagAlgorithm::boundary, ft::FlagAlgorithm::cohomology}) {
+        const ft::Diagram a = run(g, dims, 0, alg);
+        ft::Diagram b = run(h, dims, 0, alg);
+        ASSERT_EQ(a.points.size(), b.points.size()) << what;
+        points += a.points.size();
+        for (auto& q : b.points) {
+          q.birth_cell = back(q.birth_cell);
+          q.death_cell = back(q.death_cell);
+        }
+        ASSERT_TRUE(std::is_sorted(a.points.begin(), a.points.end(), ft::canonical_less)) << what;
+        std::sort(b.points.begin(), b.points.end(), ft::canonical_less);
+        for (std::size_t i = 0; i < a.points.size(); ++i)
+          ASSERT_TRUE(a.points[i] == b.points[i]) << what << ", dims mask " << dims.mask() << ", point " << i;
+      }
+  }
+  EXPECT_GT(points, 1000u);  // (a single weight level may be 0, the floor: no point)
 }
