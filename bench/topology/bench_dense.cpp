@@ -1,23 +1,34 @@
 // Dense and sparse graphs against Ripser (issue 13, item 5): `forcescape diagram graph
 // FILE --dims 0,1` and Debian's ripser 1.2.1 (`ripser --dim 1`, the apt binary, never
-// built here) on the same graphs in the same run: K200, K300, a random dense graph
-// G(400, 1/2) and the contact network of a 2D packing of 50,000 disks. Ripser reads a
-// lower-triangular distance matrix (dense inputs; absent edges beyond --threshold) or a
-// sparse triplet file (the packing); the distance of an edge is its rank in forcescape's
-// filtration order (1 = strongest; equal weights, equal ranks), a monotone relabelling
-// of the superlevel filtration into Ripser's sublevel one, exact in Ripser's floats, so
-// the two dim-1 diagrams are compared point by point. Whole commands under GNU time:
-// CPU seconds (user + system), best of --reps (a run over 30 s is not repeated); MB =
-// the command's peak RSS (%M).
+// built here) on the same graphs in the same run: complete graphs K100, K200, K300,
+// random dense graphs G(300, 1/2) and G(400, 1/2) and the contact network of a 2D
+// packing of 50,000 disks. Ripser reads a lower-triangular distance matrix (dense
+// inputs; absent edges beyond --threshold) or a sparse triplet file (the packing); the
+// distance of an edge is its rank in forcescape's filtration order (1 = strongest;
+// equal weights, equal ranks), a monotone relabelling of the superlevel filtration into
+// Ripser's sublevel one, exact in Ripser's floats, so the two dim-1 diagrams are
+// compared point by point. Whole commands, each under /usr/bin/time (for the command's
+// own peak RSS, %M): CPU seconds = user + system of that process tree from wait4 (us
+// resolution; /usr/bin/time's own ~1 ms included, for both programs alike), best of
+// --reps (a run over 30 s is not repeated); the 1-minute load average at the start of
+// each row.
 //
 //   bench_dense --forcescape build/cli/forcescape [--ripser /usr/bin/ripser]
-//               [--dir /tmp/bench_dense] [--reps 3] [--only K300] [--crossover]
+//               [--dir /tmp/bench_dense] [--reps 3] [--only K300] [--crossover] [--stages]
+//
+// --stages: where the packing's whole command spends its CPU time, measured in a fresh
+// process (this program run again with --stage-child FILE, best of --reps): reading the
+// CSV (io::read_edge_list_csv), the memory-budget check, the engine's first call (what
+// the command pays: its buffers are faulted in), a second call on the same graph (warm
+// buffers), and writing the CSV as `diagram graph` does (io::write_diagram_csv with the
+// edge-end columns); then the process total against the command's.
 //
 // --crossover adds a compute-only table (in this process, best of --reps): the boundary
 // pass against the cohomology path on G(n, p) of growing mean degree, which is what the
 // automatic choice (kFlagDenseFraction) rests on.
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <time.h>
 
@@ -34,7 +45,9 @@
 #include <string>
 #include <vector>
 
+#include "forcescape/io/budget.hpp"
 #include "forcescape/io/diagram_csv.hpp"
+#include "forcescape/io/edge_list_csv.hpp"
 #include "forcescape/synthetic/packing.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
 
@@ -50,9 +63,10 @@ struct Run {
   int status = -1;
 };
 
-// argv under /usr/bin/time (the command's own peak, not ours), stdout to `out`.
+// argv under /usr/bin/time (for the command's own peak, %M, not ours), stdout to `out`;
+// CPU time from wait4 (user + system of time and the command).
 Run run(const std::vector<std::string>& argv, const std::string& out, const std::string& stats) {
-  std::vector<std::string> full{"/usr/bin/time", "-f", "%M %U %S", "-o", stats};
+  std::vector<std::string> full{"/usr/bin/time", "-f", "%M", "-o", stats};
   full.insert(full.end(), argv.begin(), argv.end());
   std::vector<char*> args;
   for (auto& a : full) args.push_back(a.data());
@@ -66,20 +80,28 @@ Run run(const std::vector<std::string>& argv, const std::string& out, const std:
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) return r;
   int status = 0;
-  waitpid(pid, &status, 0);
+  rusage ru{};
+  wait4(pid, &status, 0, &ru);
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  auto sec = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  r.cpu = sec(ru.ru_utime) + sec(ru.ru_stime);
   std::ifstream in(stats);
   std::string line, last;
   while (std::getline(in, line))
     if (!line.empty()) last = line;
-  double kb = 0, u = 0, s = 0;
-  if (std::sscanf(last.c_str(), "%lf %lf %lf", &kb, &u, &s) == 3) {
-    r.cpu = u + s;
-    r.peak_mb = kb / 1024;
-  } else {
-    r.status = -1;
-  }
+  double kb = 0;
+  if (std::sscanf(last.c_str(), "%lf", &kb) == 1) r.peak_mb = kb / 1024;
+  else r.status = -1;
   return r;
+}
+
+double load_average() {
+  double l = -1;
+  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf", &l) != 1) l = -1;
+    std::fclose(f);
+  }
+  return l;
 }
 
 Run best_of(int reps, const std::vector<std::string>& argv, const std::string& out, const std::string& stats) {
@@ -158,7 +180,7 @@ Pairs ripsers(const std::string& out) {
 struct Args {
   std::string forcescape, ripser = "/usr/bin/ripser", dir = "/tmp/bench_dense", only;
   int reps = 3;
-  bool crossover = false;
+  bool crossover = false, stages = false;
 };
 
 double cpu_now() {
@@ -192,10 +214,80 @@ void crossover(const Args& a) {
   }
 }
 
+// --stage-child FILE: the stages of `diagram graph FILE --dims 0,1 --out F` in this
+// (fresh) process, CPU ms each, printed as one line of numbers.
+int stage_child(const std::string& csv, const std::string& out) {
+  const double t0 = cpu_now();
+  const ft::WeightedGraph g = forcescape::io::read_edge_list_csv(csv);
+  const double t1 = cpu_now();
+  forcescape::io::check_flag_budget(csv, g, 1);
+  const double t2 = cpu_now();
+  const ft::Diagram d = ft::flag_persistence(g, {});
+  const double t3 = cpu_now();
+  const ft::Diagram again = ft::flag_persistence(g, {});
+  const double t4 = cpu_now();
+  forcescape::io::LocationColumns loc;  // as cli/cmd_diagram.cpp writes a graph's diagram
+  loc.header = {"birth_u", "birth_v", "death_u", "death_v"};
+  loc.cells = [&g](const ft::PersistencePoint& p, std::vector<std::string>& cols) {
+    for (std::int64_t c : {p.birth_cell, p.death_cell}) {
+      if (c < 0) {
+        cols.insert(cols.end(), 2, std::string());
+      } else {
+        const auto& e = g.edges[static_cast<std::size_t>(c)];
+        cols.push_back(std::to_string(std::min(e.u, e.v)));
+        cols.push_back(std::to_string(std::max(e.u, e.v)));
+      }
+    }
+  };
+  {
+    std::ofstream f(out);
+    forcescape::io::write_diagram_csv(f, d, &loc);
+  }
+  const double t5 = cpu_now();
+  std::printf("%.2f %.2f %.2f %.2f %.2f %.2f %zu\n", 1e3 * (t1 - t0), 1e3 * (t2 - t1), 1e3 * (t3 - t2), 1e3 * (t4 - t3),
+              1e3 * (t5 - t4), 1e3 * t5, again.points.size() == d.points.size() ? d.points.size() : 0);
+  return 0;
+}
+
+// The stage table of one input (best of reps, stage by stage over the runs).
+void stages(const Args& a, const std::string& self, const std::string& csv, double command_cpu) {
+  std::vector<double> best(6, 1e300);
+  std::size_t points = 0;
+  const std::string out = a.dir + "/stages.txt";
+  for (int i = 0; i < a.reps; ++i) {
+    const Run r = run({self, "--stage-child", csv, "--dir", a.dir}, out, a.dir + "/time.txt");
+    std::ifstream in(out);
+    std::vector<double> v(6);
+    for (double& x : v) in >> x;
+    in >> points;
+    if (r.status != 0 || !in) {
+      std::printf("stage child failed\n");
+      return;
+    }
+    v[5] = r.cpu * 1e3;  // the whole process (start-up and exit included), not the child's own clock
+    for (std::size_t k = 0; k < 6; ++k) best[k] = std::min(best[k], v[k]);
+  }
+  // the second call is in the process's total, not in what the command would pay
+  const double total = best[5] - best[3], rest = total - (best[0] + best[1] + best[2] + best[4]);
+  auto share = [&](double x) { return static_cast<int>(100 * x / total + 0.5); };
+  std::printf("\n| stage of `diagram graph --dims 0,1` (CPU ms, best of %d, fresh process) | ms | share |\n|---|---:|---:|\n", a.reps);
+  const char* names[] = {"read the CSV (io::read_edge_list_csv)", "memory-budget check (io::check_flag_budget)",
+                         "engine, first call (flag_persistence)", "engine, second call (warm buffers; not in the command)",
+                         "write the CSV (io::write_diagram_csv, edge-end columns)"};
+  for (std::size_t k = 0; k < 5; ++k)
+    std::printf("| %s | %.2f | %s |\n", names[k], best[k], k == 3 ? "-" : (std::to_string(share(best[k])) + "%").c_str());
+  std::printf("| start-up, exit, /usr/bin/time (the rest; this program is larger than forcescape) | %.2f | %d%% |\n", rest,
+              share(rest));
+  std::printf("| this process without the second call | %.2f | 100%% |\n| the command `forcescape diagram graph` (table above) | %.2f | |\n",
+              total, command_cpu * 1e3);
+  std::printf("(%zu points)\n", points);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   Args a;
+  std::string stage_csv;
   for (int i = 1; i < argc; ++i) {
     const std::string s = argv[i];
     auto val = [&]() -> std::string {
@@ -211,29 +303,36 @@ int main(int argc, char** argv) {
     else if (s == "--only") a.only = val();
     else if (s == "--reps") a.reps = std::atoi(val().c_str());
     else if (s == "--crossover") a.crossover = true;
+    else if (s == "--stages") a.stages = true;
+    else if (s == "--stage-child") stage_csv = val();
     else {
       std::fprintf(stderr, "unknown option %s\n", s.c_str());
       return 2;
     }
   }
+  if (!stage_csv.empty()) return stage_child(stage_csv, a.dir + "/stage_out.csv");
   if (a.forcescape.empty()) {
-    std::fprintf(stderr, "usage: bench_dense --forcescape PATH [--ripser PATH] [--dir D] [--reps N] [--only S] [--crossover]\n");
+    std::fprintf(stderr, "usage: bench_dense --forcescape PATH [--ripser PATH] [--dir D] [--reps N] [--only S] [--crossover] [--stages]\n");
     return 2;
   }
   std::filesystem::create_directories(a.dir);
+  std::vector<std::pair<std::string, double>> stage_rows;  // --stages: (input file, command CPU s)
   struct Case {
     std::string name;
     std::function<ft::WeightedGraph()> make;
     bool dense;
   };
-  const std::vector<Case> cases{{"K200", [] { return gnp(200, 1, 200); }, true},
+  const std::vector<Case> cases{{"K100", [] { return gnp(100, 1, 100); }, true},
+                                {"K200", [] { return gnp(200, 1, 200); }, true},
                                 {"K300", [] { return gnp(300, 1, 300); }, true},
+                                {"G(300, 1/2)", [] { return gnp(300, 0.5, 300); }, true},
                                 {"G(400, 1/2)", [] { return gnp(400, 0.5, 400); }, true},
                                 {"2D packing 50000", [] { return packing(50000); }, false}};
-  std::printf("| input (dims 0,1, whole command) | vertices | edges | forcescape CPU s | forcescape MB | Ripser CPU s | Ripser MB | Ripser / forcescape | dim-1 points | same dim-1 diagram |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+  std::printf("| input (dims 0,1, whole command) | vertices | edges | forcescape CPU s | forcescape MB | Ripser CPU s | Ripser MB | Ripser / forcescape | dim-1 points | same dim-1 diagram | load |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|\n");
   for (const Case& c : cases) {
     if (!a.only.empty() && c.name.find(a.only) == std::string::npos) continue;
+    const double load = load_average();
     const ft::WeightedGraph g = c.make();
     const auto rank = ranks(g);
     // dense ids for Ripser
@@ -280,11 +379,18 @@ int main(int argc, char** argv) {
       points = p.size();
       same = p == q ? "yes" : "NO (" + std::to_string(p.size()) + " vs " + std::to_string(q.size()) + ")";
     }
-    std::printf("| %s | %lld | %zu | %.2f | %.0f | %.2f | %.0f | %.1fx | %zu | %s |\n", c.name.c_str(),
+    std::printf("| %s | %lld | %zu | %.3f | %.0f | %.3f | %.0f | %.1fx | %zu | %s | %.1f |\n", c.name.c_str(),
                 static_cast<long long>(k), g.edges.size(), f.cpu, f.peak_mb, r.cpu, r.peak_mb,
-                f.cpu > 0 ? r.cpu / f.cpu : 0.0, points, same.c_str());
+                f.cpu > 0 ? r.cpu / f.cpu : 0.0, points, same.c_str(), load);
     std::fflush(stdout);
+    if (a.stages && !c.dense) {
+      const std::string kept = a.dir + "/packing.csv";
+      std::filesystem::copy_file(csv, kept, std::filesystem::copy_options::overwrite_existing);
+      stage_rows.push_back({kept, f.cpu});
+    }
   }
+  for (const auto& [file, cpu] : stage_rows) stages(a, argv[0], file, cpu);
   if (a.crossover) crossover(a);
+  std::printf("\nload average at the end: %.1f\n", load_average());
   return 0;
 }
