@@ -49,7 +49,7 @@ constexpr std::uint32_t kRoot = 0x80000000u;   // forward sweep: tags a root (lo
 constexpr std::uint32_t kFresh = 0xFFFFFFFFu;  // forward sweep: vertex not entered yet
 constexpr std::uint32_t kExterior = 0;         // backward sweep: padded cell 0 is a sentinel
 constexpr std::uint32_t kPollMask = 4095;      // poll the cancel flag every 4096 voxels
-constexpr std::uint32_t kAhead = 12;           // voxels prefetched ahead in the sweeps
+constexpr std::uint32_t kAhead = 6;            // voxels prefetched ahead in the sweeps
 
 class Bits {
  public:
