@@ -13,6 +13,9 @@
 //                [--gudhi-max 128] [--no-baseline]
 //   bench_grid3d --write-npy DIR [--sides ..] [--kinds ..]   fields for CubicalRipser
 //   bench_grid3d --check-cr KIND SIDE FILE.csv               its diagram against ours
+//   --cr TCUBICALRIPSER [--cr-fields DIR]: CubicalRipser (built outside the repository) in
+//   the same run on the same fields (DIR/KIND_SIDE.npy, written if missing), its CPU time
+//   (user + sys of its process), peak RSS and diagram (read back exactly from its .npy)
 //
 // Fields (float32, deterministic): smooth = white noise blurred by three box passes of
 // radius 3 per axis, in [1, 2); noisy = the same plus uniform noise of 0.02 (about the
@@ -309,6 +312,45 @@ Result spawn_child(const std::string& exe, const std::string& engine, const std:
   return r;
 }
 
+bool read_cr_npy(std::ifstream& in, const std::string& file, std::vector<Pt>& cr);
+
+// CubicalRipser (tcubicalripser, built outside the repository) on the field's .npy
+// (written there if missing), under /usr/bin/time: CPU s = user + sys of the whole
+// process (reading the .npy included), its peak RSS, and the hash of its diagram read
+// back exactly from its .npy output.
+Result spawn_cr(const std::string& cr_exe, const std::string& field_npy, const std::string& tmp) {
+  const std::string out = tmp + "/cr.npy", stats = tmp + "/cr.time", log = tmp + "/cr.log";
+  std::vector<std::string> argv{"/usr/bin/time", "-f", "%M %U %S", "-o", stats, cr_exe, "--maxdim", "2",
+                                "--output", out, field_npy};
+  std::vector<char*> args;
+  for (auto& a : argv) args.push_back(a.data());
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = 0;
+  Result r;
+  const int rc = posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) return r;
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return r;
+  std::ifstream t(stats);
+  double kb = 0, user = 0, sys = 0;
+  if (!(t >> kb >> user >> sys)) return r;
+  std::ifstream in(out, std::ios::binary);
+  std::vector<Pt> pts;
+  if (!in || !read_cr_npy(in, out, pts)) return r;
+  std::sort(pts.begin(), pts.end());
+  r.seconds = user + sys;
+  r.peak_mb = kb / 1024.0;
+  r.points = pts.size();
+  r.hash = hash_of(pts);
+  r.ok = true;
+  return r;
+}
+
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> v;
   std::stringstream ss(s);
@@ -347,20 +389,11 @@ void write_npy(const std::string& path, const Field& F) {
   }
 }
 
-// CubicalRipser's CSV (dim,birth,death per line; essential: death = its threshold, huge)
-// negated onto our convention, against our diagram of the same field.
-int check_cr(const std::string& kind, std::int64_t n, const std::string& file) {
-  const Field F = make_field(kind, n);
-  const auto ours = points_of(run_engine(F, 1));
-  std::ifstream in(file);
-  if (!in) {
-    std::fprintf(stderr, "%s: cannot open\n", file.c_str());
-    return 2;
-  }
-  std::vector<Pt> cr;
-  const bool npy = file.size() > 4 && file.compare(file.size() - 4, 4, ".npy") == 0;
-  if (npy) {
-    // --output x.npy: float64 rows (dim, birth, death, 6 locations), exact values.
+// CubicalRipser's --output x.npy: float64 rows (dim, birth, death, 6 locations), exact
+// values, negated onto our convention (essential: death = its threshold, huge), appended
+// to cr unsorted. Returns false with a message on stderr.
+bool read_cr_npy(std::ifstream& in, const std::string& file, std::vector<Pt>& cr) {
+  {
     char magic[10];
     in.read(magic, 10);
     const std::size_t hl = static_cast<unsigned char>(magic[8]) | (static_cast<std::size_t>(static_cast<unsigned char>(magic[9])) << 8);
@@ -371,18 +404,34 @@ int check_cr(const std::string& kind, std::int64_t n, const std::string& file) {
     if (!in || std::memcmp(magic, "\x93NUMPY\x01", 7) != 0 || header.find("'<f8'") == std::string::npos ||
         sh == std::string::npos || std::sscanf(header.c_str() + sh + 10, "%zu, %zu", &rows, &cols) != 2 || cols < 3) {
       std::fprintf(stderr, "%s: not a float64 (n, k>=3) .npy\n", file.c_str());
-      return 2;
+      return false;
     }
     std::vector<double> row(cols);
     for (std::size_t i = 0; i < rows; ++i) {
       if (!in.read(reinterpret_cast<char*>(row.data()), static_cast<std::streamsize>(cols * sizeof(double)))) {
         std::fprintf(stderr, "%s: row %zu: file ends\n", file.c_str(), i);
-        return 2;
+        return false;
       }
       const bool essential = !std::isfinite(row[2]) || std::fabs(row[2]) > 1e300;
       cr.push_back({static_cast<int>(row[0]), -row[1], essential ? 0.0 : -row[2], essential});
     }
   }
+  return true;
+}
+
+// CubicalRipser's CSV (dim,birth,death per line; essential: death = its threshold, huge)
+// or .npy output negated onto our convention, against our diagram of the same field.
+int check_cr(const std::string& kind, std::int64_t n, const std::string& file) {
+  const Field F = make_field(kind, n);
+  const auto ours = points_of(run_engine(F, 1));
+  std::ifstream in(file);
+  if (!in) {
+    std::fprintf(stderr, "%s: cannot open\n", file.c_str());
+    return 2;
+  }
+  std::vector<Pt> cr;
+  const bool npy = file.size() > 4 && file.compare(file.size() - 4, 4, ".npy") == 0;
+  if (npy && !read_cr_npy(in, file, cr)) return 2;
   std::string line;
   std::size_t lineno = 0;
   while (!npy && std::getline(in, line)) {
@@ -436,7 +485,7 @@ int main(int argc, char** argv) {
   int reps = 3;
   std::int64_t gudhi_max = 128;
   bool baseline = true;
-  std::string npy_dir;
+  std::string npy_dir, cr_exe, cr_dir = "/tmp";
   for (int i = 1; i < argc; ++i) {
     const std::string s = argv[i];
     auto next = [&]() -> std::string {
@@ -452,13 +501,15 @@ int main(int argc, char** argv) {
     else if (s == "--gudhi-max") gudhi_max = std::atoll(next().c_str());
     else if (s == "--no-baseline") baseline = false;
     else if (s == "--write-npy") npy_dir = next();
+    else if (s == "--cr") cr_exe = next();
+    else if (s == "--cr-fields") cr_dir = next();
     else if (s == "--check-cr" && i + 3 < argc) {
       const std::string kind = argv[i + 1];
       return check_cr(kind, std::atoll(argv[i + 2]), argv[i + 3]);
     } else {
       std::fprintf(stderr,
                    "usage: bench_grid3d [--sides 128,256] [--kinds smooth,noisy,packing] [--reps 3]\n"
-                   "                    [--gudhi-max 128] [--no-baseline]\n"
+                   "                    [--gudhi-max 128] [--no-baseline] [--cr TCUBICALRIPSER [--cr-fields DIR]]\n"
                    "       bench_grid3d --write-npy DIR [--sides ..] [--kinds ..]\n"
                    "       bench_grid3d --check-cr KIND SIDE CUBICALRIPSER.csv\n");
       return 2;
@@ -487,8 +538,10 @@ int main(int argc, char** argv) {
   std::printf("one thread, compute only, CPU s (user+sys), best of %d; peak = max RSS of the process, "
               "field included (input column); load average at start %.2f\n\n",
               reps, load_average());
-  std::printf("| field | forcescape s | MB (input) | a4f1e1a s | MB | speed-up | GUDHI 3.7.1 s | MB | ratio | "
-              "points | agree |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+  const bool cr = !cr_exe.empty();
+  std::printf("| field | forcescape s | MB (input) | a4f1e1a s | MB | speed-up | GUDHI 3.7.1 s | MB | ratio | %s"
+              "points | agree |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|%s---:|---|\n",
+              cr ? "CubicalRipser s | MB | ratio | " : "", cr ? "---:|---:|---:|" : "");
   int bad = 0;
   for (const auto& side : sides)
     for (const auto& kind : kinds) {
@@ -497,9 +550,16 @@ int main(int argc, char** argv) {
       Result base, gudhi;
       if (baseline) base = spawn_child(base_exe, "baseline", kind, n, kind == "packing" ? 1 : reps, tmp);
       if (n <= gudhi_max) gudhi = spawn_child(self, "gudhi", kind, n, 1, tmp);
-      bool agree = ours.ok;
+      Result crr;
+      if (cr) {
+        const std::string field = cr_dir + "/" + kind + "_" + side + ".npy";
+        if (access(field.c_str(), R_OK) != 0) write_npy(field, make_field(kind, n));
+        crr = spawn_cr(cr_exe, field, tmp);
+      }
+      bool agree = ours.ok && (!cr || crr.ok);
       if (base.ok) agree = agree && base.hash == ours.hash;
       if (gudhi.ok) agree = agree && gudhi.hash == ours.hash;
+      if (crr.ok) agree = agree && crr.hash == ours.hash;
       if (!agree) ++bad;
       auto cell = [](const Result& r) {
         char b[64];
@@ -516,8 +576,9 @@ int main(int argc, char** argv) {
       char head[160];
       std::snprintf(head, sizeof head, "| %s %s^3 | %.2f | %.0f (%.0f) ", kind.c_str(), side.c_str(),
                     ours.seconds, ours.peak_mb, ours.input_mb);
-      std::printf("%s%s%s%s%s| %zu | %s |\n", head, cell(base).c_str(), ratio(base).c_str(), cell(gudhi).c_str(),
-                  ratio(gudhi).c_str(), ours.points, agree ? "yes" : "NO");
+      const std::string crcols = cr ? cell(crr) + ratio(crr) : std::string();
+      std::printf("%s%s%s%s%s%s| %zu | %s |\n", head, cell(base).c_str(), ratio(base).c_str(), cell(gudhi).c_str(),
+                  ratio(gudhi).c_str(), crcols.c_str(), ours.points, agree ? "yes" : "NO");
       std::fflush(stdout);
     }
   std::printf("\nload average at end %.2f\n", load_average());
