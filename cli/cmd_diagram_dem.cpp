@@ -109,7 +109,8 @@ int cmd_diagram_dem(const Argv& argv) {
   } catch (const std::invalid_argument& e) {
     throw io::InputError::at(contacts, "timestep " + std::to_string(net.timestep) + ": " + e.what());
   }
-  io::check_flag_budget(contacts, g, fo.dims.max_dim());
+  // The refusal names the frame (issue 14.5: it named the contact file only).
+  io::check_flag_budget(contacts + ": timestep " + std::to_string(net.timestep), g, fo.dims.max_dim());
   const topology::Diagram d = topology::flag_persistence(g, fo);
   io::LocationColumns loc;
   loc.header = {"birth_u", "birth_v", "death_u", "death_v"};

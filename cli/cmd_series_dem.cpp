@@ -12,6 +12,7 @@
 #include "forcescape/dem/graph_view.hpp"
 #include "forcescape/dem/lammps_import.hpp"
 #include "forcescape/dem/source_options.hpp"
+#include "forcescape/io/budget.hpp"
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/io/log.hpp"
@@ -105,6 +106,9 @@ int cmd_series_dem(const Argv& argv) {
       } catch (const std::invalid_argument& e) {
         throw io::InputError::at(contacts, "timestep " + std::to_string(net.timestep) + ": " + e.what());
       }
+      // Every frame's complex against the memory budget, naming the frame (issue 14.2,
+      // 14.5: the series built it unchecked, where `diagram dem` refused it).
+      io::check_flag_budget(contacts + ": timestep " + std::to_string(net.timestep), g, fo.dims.max_dim());
       cur = topology::flag_persistence(g, fo);
       line = std::to_string(net.timestep);
       for (int d : dims) {

@@ -69,6 +69,14 @@ class CsvFrameReader {
     if (v != std::floor(v)) throw io::InputError::at(path_, pending_line_, "frame value is not an integer");
     return static_cast<std::int64_t>(v);
   }
+  // "frame 5: " when the row's frame column reads as an integer (issue 14.5: a bad row
+  // named its line only), else "".
+  std::string frame_prefix() const {
+    if (frame_col_ < 0 || static_cast<std::size_t>(frame_col_) >= fields_.size()) return "";
+    const auto v = io::parse_double(fields_[static_cast<std::size_t>(frame_col_)]);
+    if (!v || *v != std::floor(*v) || !(std::fabs(*v) < 9.0e18)) return "";
+    return "frame " + std::to_string(static_cast<std::int64_t>(*v)) + ": ";
+  }
   bool read_row() {
     std::string_view line;
     for (;;) {
@@ -79,14 +87,14 @@ class CsvFrameReader {
     io::split_csv_line(line, fields_);
     if (fields_.size() != columns_.size())
       throw io::InputError::at(path_, pending_line_,
-                               "row has " + std::to_string(fields_.size()) + " fields, the header names " +
-                                   std::to_string(columns_.size()));
+                               frame_prefix() + "row has " + std::to_string(fields_.size()) +
+                                   " fields, the header names " + std::to_string(columns_.size()));
     row_.resize(columns_.size());
     for (std::size_t k = 0; k < fields_.size(); ++k) {
       auto v = io::parse_double(fields_[k]);
       if (!v)
-        throw io::InputError::at(path_, pending_line_, "column '" + columns_[k] + "': " + io::quote(fields_[k]) +
-                                                           " " + io::number_problem(fields_[k]));
+        throw io::InputError::at(path_, pending_line_, frame_prefix() + "column '" + columns_[k] + "': " +
+                                                           io::quote(fields_[k]) + " " + io::number_problem(fields_[k]));
       row_[k] = *v;
     }
     return true;

@@ -77,8 +77,14 @@ bool DumpReader::next(DumpFrame& f) {
     if (!src_->next(line)) return false;
     if (!trim(line).empty()) break;
   }
+  // A header that does not parse names the frame it starts: its index, and the
+  // timestep of the frame before (issue 14.5: "a.dump:23: expected 'ITEM: TIMESTEP'"
+  // did not say which frame).
   const auto fail_line = [&](const std::string& what) {
-    return io::InputError::at(path_, src_->line_no(), what);
+    return io::InputError::at(path_, src_->line_no(),
+                              "frame " + std::to_string(frames_read_) +
+                                  (frames_read_ > 0 ? " (after timestep " + std::to_string(last_timestep_) + ")" : "") +
+                                  ": " + what);
   };
   if (trim(line) != "ITEM: TIMESTEP")
     throw fail_line("expected 'ITEM: TIMESTEP', found " + io::quote(trim(line)) +

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
+#include <string>
 
 #include "forcescape/common/cancel.hpp"
 #include "forcescape/io/csv.hpp"
@@ -30,13 +32,21 @@ void for_rows(const std::string& path, std::size_t ncols, F&& f) {
     ++line_no;
     if (line.find_first_not_of(" \t\r") == std::string_view::npos) continue;
     io::split_csv_line(line, fields);
+    // The frame (field 1) of a bad row, when it reads as one (issue 14.5).
+    const auto frame = [&]() -> std::string {
+      const auto x = fields.empty() ? std::nullopt : io::parse_double(fields[0]);
+      if (!x || *x != std::floor(*x) || !(std::fabs(*x) < 9.0e18)) return "";
+      return "frame " + std::to_string(static_cast<std::int64_t>(*x)) + ": ";
+    };
     if (fields.size() != ncols)
-      throw io::InputError::at(path, line_no, "expected " + std::to_string(ncols) + " fields, found " +
+      throw io::InputError::at(path, line_no, frame() + "expected " + std::to_string(ncols) + " fields, found " +
                                                   std::to_string(fields.size()));
     for (std::size_t k = 0; k < ncols; ++k) {
       auto x = io::parse_double(fields[k]);
       if (!x || !std::isfinite(*x))
-        throw io::InputError::at(path, line_no, "field " + std::to_string(k + 1) + " is not a finite number");
+        throw io::InputError::at(path, line_no,
+                                 (k > 0 ? frame() : std::string()) + "field " + std::to_string(k + 1) +
+                                     " is not a finite number");
       v[k] = *x;
     }
     f(v, line_no);
@@ -55,12 +65,15 @@ std::int64_t as_int(double x, const std::string& path, std::int64_t line) {
 std::vector<ContactNetwork> read_pegs2(const std::string& positions, const std::string& adjacency) {
   std::map<std::int64_t, ContactNetwork> frames;
   for_rows(positions, 6, [&](const std::vector<double>& v, std::int64_t line) {
-    ContactNetwork& net = frames[as_int(v[0], positions, line)];
+    const std::int64_t f = as_int(v[0], positions, line);
+    ContactNetwork& net = frames[f];
     Particle p;
     p.id = as_int(v[1], positions, line);
     p.x = {v[2], v[3], 0};
     p.radius = v[4];
-    if (!(p.radius > 0)) throw io::InputError::at(positions, line, "radius must be > 0");
+    if (!(p.radius > 0))
+      throw io::InputError::at(positions, line, "frame " + std::to_string(f) + ": particle id " + std::to_string(p.id) +
+                                                    ": radius must be > 0");
     net.particles.push_back(p);
   });
   struct Acc {
@@ -80,7 +93,9 @@ std::vector<ContactNetwork> read_pegs2(const std::string& positions, const std::
     if (!known(a) || (b != -1 && !known(b)))
       throw io::InputError::at(adjacency, line, "frame " + std::to_string(f) + ": unknown particle id " +
                                                     std::to_string(known(a) ? b : a));
-    if (a == b) throw io::InputError::at(adjacency, line, "self-contact");
+    if (a == b)
+      throw io::InputError::at(adjacency, line, "frame " + std::to_string(f) + ": self-contact of particle id " +
+                                                    std::to_string(a));
     const bool swap = b != -1 && a > b;
     if (swap) std::swap(a, b);
     Acc& s = acc[f][{a, b}];

@@ -370,7 +370,9 @@ class TiffStackSource final : public FrameSource {
     if (!ok || mats.empty() || mats[0].empty())
       throw io::InputError(frame_error(path_, i, detail::with_chatter("cannot decode page", chatter)));
     detail::warn_chatter(path_ + ": frame " + std::to_string(i), chatter);
-    return detail::to_grey_image(detail::mix_channels(mats[0], mix_, path_));
+    // A page of a depth or channel count we do not read names its frame (issue 14.5).
+    const std::string page = path_ + ": frame " + std::to_string(i);
+    return detail::to_grey_image(detail::mix_channels(mats[0], mix_, page));
   }
   std::string path_;
   ChannelMix mix_;
@@ -430,7 +432,7 @@ class VideoSource final : public FrameSource {
     }
     if (!chatter.empty())
       throw io::InputError(frame_error(path_, i, "damaged: the decoder reported: " + chatter));
-    return detail::to_grey_image(detail::mix_channels(m, mix_, path_));
+    return detail::to_grey_image(detail::mix_channels(m, mix_, path_ + ": frame " + std::to_string(i)));
   }
   void rewind() override { open(); }
   std::string description() const override { return "video " + path_; }

@@ -155,6 +155,14 @@ for args, must, what in [
     bad(["measures", "dem"] + args, must, what)
 bad(["measures", "dem", "--atoms", good_a, "--contacts", good_a, "--columns", "id1=1"], ["id2"], "incomplete column map")
 
+# Issue 14.5: a complex above the memory budget is refused naming its frame (diagram dem
+# named the contact file only; series dem built every frame's complex unchecked).
+pair_b = ["--atoms", B + "_particles.dump", "--contacts", B + "_contacts.dump", "--columns", MAP_B, "--memory-budget", "100K"]
+bad(["diagram", "dem"] + pair_b + ["--frame", "3", "--out", os.path.join(work, "budget.csv")],
+    ["B_shear_contacts.dump: timestep 1400000: the flag complex of", "above the memory budget of 100 KB"], "diagram dem over budget")
+bad(["series", "dem"] + pair_b + ["--out", os.path.join(work, "budget.csv")],
+    ["B_shear_contacts.dump: timestep 290000: the flag complex of", "above the memory budget of 100 KB"], "series dem over budget")
+
 if failures:
     print("%d failure(s)" % len(failures))
     sys.exit(1)

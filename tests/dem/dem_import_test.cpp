@@ -449,6 +449,40 @@ TEST(DemHostile, OverDeclaredFrameSaysSoNotNotANumber) {
   EXPECT_NE(m.find("truncated frame: 2 rows declared, 1 present"), std::string::npos) << m;
 }
 
+// Issue 14.5: a frame header that does not parse named its line, not its frame.
+TEST(DemHostile, BadFrameHeaderNamesTheFrame) {
+  const std::string c = local_frame(2, "", 0) + local_frame(3, "", 0);
+  EXPECT_NE(error_of(atoms_frame(2, kAtoms, 3) + "garbage\n" + atoms_frame(3, kAtoms, 3), c)
+                .find("a.dump:13: frame 1 (after timestep 2): expected 'ITEM: TIMESTEP', found 'garbage'"),
+            std::string::npos)
+      << error_of(atoms_frame(2, kAtoms, 3) + "garbage\n" + atoms_frame(3, kAtoms, 3), c);
+  const std::string m = error_of("ITEM: TIMESTEP\nsoon\n", c);
+  EXPECT_NE(m.find("a.dump:2: frame 0: expected a timestep after 'ITEM: TIMESTEP'"), std::string::npos) << m;
+}
+
+// Issue 14.5: a bad CSV row named its line only; now the frame of its frame column.
+TEST(DemHostile, BadCsvRowNamesItsFrame) {
+  const std::string parts = test::write_text("p5.csv", "step,pid,px,py,r\n0,1,0,0,0.55\n0,2,1,0,0.55\n5,1,0,0,0.55\n5,2,1,0,0.55\n");
+  for (const auto& [contacts, want] : std::vector<std::pair<std::string, std::string>>{
+           {"step,a,b,normal\n0,1,2,3\n5,2,1,x\n", "c5.csv:3: frame 5: column 'normal': 'x' is not a number"},
+           {"step,a,b,normal\n0,1,2,3\n5,2,1\n", "c5.csv:3: frame 5: row has 3 fields, the header names 4"},
+           {"step,a,b,normal\n0,1,2,3\nz,2,1,1\n", "c5.csv:3: column 'step': 'z' is not a number"}}) {
+    const std::string cons = test::write_text("c5.csv", contacts);
+    CsvOptions o;
+    o.frame_column = "step";
+    o.particle_names = {{"id", "pid"}, {"x", "px"}, {"y", "py"}, {"radius", "r"}};
+    try {
+      CsvPairReader r(parts, cons, ColumnMap::parse("id1=a,id2=b,fn=normal"), o);
+      ContactNetwork net;
+      while (r.next(net)) {
+      }
+      ADD_FAILURE() << "no error for " << contacts;
+    } catch (const io::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(DemHostile, TabInTheHeaderIsShown) {
   const std::string m = error_of("ITEM:\tTIMESTEP\n2\n", local_frame(2, "", 0));
   EXPECT_NE(m.find("found 'ITEM:\\tTIMESTEP'"), std::string::npos) << m;

@@ -56,5 +56,25 @@ TEST(Pegs2, UnknownParticleIsAnError) {
   }
 }
 
+// Issue 14.5: a non-positive radius and a self-contact named their line, not the frame.
+TEST(Pegs2, BadRowsNameTheFrame) {
+  const auto error = [](const std::string& pos, const std::string& adj) {
+    try {
+      read_pegs2(test::write_text("pos.txt", pos), test::write_text("adj.txt", adj));
+    } catch (const io::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("<no error>");
+  };
+  EXPECT_NE(error("1,1,0,0,5,0\n3,2,9,0,0,0\n", "1,1,2,0.1,1.0\n").find("pos.txt:2: frame 3: particle id 2: radius must be > 0"),
+            std::string::npos) << error("1,1,0,0,5,0\n3,2,9,0,0,0\n", "1,1,2,0.1,1.0\n");
+  EXPECT_NE(error("4,1,0,0,5,0\n4,2,9,0,5,0\n", "4,1,2,0.1,1.0\n4,2,2,0.1,1.0\n").find("adj.txt:2: frame 4: self-contact of particle id 2"),
+            std::string::npos);
+  EXPECT_NE(error("4,1,0,0,5,0\n4,2,9,0,5,0\n", "4,1,2,0.1,1.0\n4,2,1,x,1.0\n").find("adj.txt:2: frame 4: field 4 is not a finite number"),
+            std::string::npos);
+  EXPECT_NE(error("4,1,0,0,5,0\n4,2,9,0,5\n", "4,1,2,0.1,1.0\n").find("pos.txt:2: frame 4: expected 6 fields, found 5"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace forcescape::dem

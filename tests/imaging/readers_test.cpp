@@ -159,6 +159,17 @@ TEST(TiffStack, EveryPageInOrder) {
   EXPECT_FALSE(src->read(4));
 }
 
+// Issue 14.5: a page of a depth we do not read named the stack, not the page.
+TEST(TiffStackReader, UnsupportedPageNamesItsFrame) {
+  auto dir = scratch_dir("tiff_float");
+  const std::string f = (dir / "stack.tif").string();
+  ASSERT_TRUE(cv::imwritemulti(f, std::vector<cv::Mat>{constant(8, 6, CV_16UC1, 300), constant(8, 6, CV_32FC1, 0.5)}));
+  auto src = open_frames(f, ChannelMix{});
+  ASSERT_EQ(src->size(), 2);
+  EXPECT_TRUE(src->read(0));
+  EXPECT_EQ(error_of([&] { src->read(1); }), f + ": frame 1: unsupported pixel depth (only 8- and 16-bit unsigned)");
+}
+
 TEST(VideoReader, ShortMjpegVideoInOrderAndRewind) {
   auto dir = scratch_dir("video");
   const std::string f = (dir / "clip.avi").string();
