@@ -327,9 +327,14 @@ constexpr const char* kEventsHelp = R"(usage: forcescape events V.csv [options]
 Slip events from a wall or slider velocity series by the thesis' two-stage threshold:
 a coarse threshold v_c (default: the mean velocity, i.e. the drive speed in steady
 state) splits stick from slip; the start threshold is v_s = mean + std of the velocity
-over the stick samples (v <= v_c). An event is a run of samples above v_s that passes
+over the stick samples (v <= v_c). A candidate is a run of samples above v_s that passes
 v_c; it starts at the run's first sample and ends at the first sample back at or below
-v_s. Indices are 0-based data rows of V.csv.
+v_s. A slip is a stress drop: the wall outruns the drive, and the spring unloads by K
+times the excess travel (travel - v_c * duration). So by default candidates separated
+by a pause in which the drive regains less than half of the smaller one's excess are
+merged into one slip, and a slip must unload (excess > 0: bumps at the drive speed,
+creep before a slip and ringing after one are not slips) by at least a tenth of the
+largest slip (docs/correlate.md, "Slip events"). Indices are 0-based data rows of V.csv.
 Writes CSV event,start,end,peak,start_time,end_time,duration,size,peak_velocity,truncated
 (size: travel of the position column over [start, end], or the integral of v dt;
 truncated = 1 when the record starts or ends inside the slip). Thresholds go to stderr.
@@ -340,7 +345,13 @@ options:
   --rate HZ            sample rate when there is no time column (default 1)
   --position-column C  position column for the slip size (travel)
   --coarse V           coarse threshold v_c (default: mean velocity)
-  --min-samples N      drop events shorter than N samples (default 1)
+  --min-samples N      drop candidates shorter than N samples (default 1)
+  --merge-fraction F   merge when the drive regains less than F of the smaller excess
+                       travel between two candidates (default 0.5; 0: never)
+  --min-size-fraction F  drop slips whose excess travel is below F of the largest
+                       (default 0.1; 0: every slip that unloads)
+  --raw                every candidate, as the thesis' two thresholds alone give them
+                       (no merging, no unloading or size rule)
   --stats F            write count/mean/std/min/median/max of size and duration to F
   --out F              output file (default stdout)
 )";
@@ -362,8 +373,10 @@ std::string stats_row(const std::string& name, std::vector<double> v) {
 }  // namespace
 
 int cmd_events(const Argv& argv) {
-  const Args a(argv, {"column", "time-column", "rate", "position-column", "coarse", "min-samples", "stats", "out"},
-               {});
+  const Args a(argv,
+               {"column", "time-column", "rate", "position-column", "coarse", "min-samples", "merge-fraction",
+                "min-size-fraction", "stats", "out"},
+               {"raw"});
   if (a.help()) {
     std::fputs(kEventsHelp, stdout);
     return 0;
@@ -388,6 +401,14 @@ int cmd_events(const Argv& argv) {
   fc::SlipEventOptions o;
   if (a.has("coarse")) o.coarse_threshold = a.get_double("coarse", 0);
   o.min_samples = count_option(a, "min-samples", 1, 1);
+  o.merge_fraction = a.get_double("merge-fraction", o.merge_fraction);
+  if (!(o.merge_fraction >= 0)) throw UsageError("--merge-fraction must be >= 0");
+  o.min_size_fraction = a.get_double("min-size-fraction", o.min_size_fraction);
+  if (!(o.min_size_fraction >= 0 && o.min_size_fraction <= 1))
+    throw UsageError("--min-size-fraction must be in [0, 1]");
+  o.raw = a.flag("raw");
+  if (o.raw && (a.has("merge-fraction") || a.has("min-size-fraction")))
+    throw UsageError("--raw keeps every candidate: drop --merge-fraction / --min-size-fraction");
   const auto d = naming(vf, [&] { return fc::detect_slip_events(t.columns[vc], o, time, rate, pos); });
   auto t_of = [&](std::size_t i) { return time.empty() ? static_cast<double>(i) / rate : time[i]; };
   std::string out = std::string(fc::slip_event_header()) + "\n";
@@ -407,7 +428,12 @@ int cmd_events(const Argv& argv) {
   io::log_info("events: " + std::to_string(d.events.size()) + " slip events; coarse threshold " +
                format_double(d.coarse_threshold) + ", stick mean " + format_double(d.stick_mean) +
                " std " + format_double(d.stick_std) + " over " + std::to_string(d.stick_samples) +
-               " samples, start threshold " + format_double(d.start_threshold));
+               " samples, start threshold " + format_double(d.start_threshold) +
+               (o.raw ? "; raw: every candidate"
+                      : "; " + std::to_string(d.candidates) + " candidates: " + std::to_string(d.merged) +
+                            " merged into the slip before, " + std::to_string(d.not_unloading) +
+                            " unloading nothing, " + std::to_string(d.too_small) + " below " +
+                            format_double(o.min_size_fraction) + " of the largest"));
   return 0;
 }
 

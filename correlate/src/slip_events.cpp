@@ -1,6 +1,7 @@
 // Two-stage slip detection (see slip_events.hpp).
 #include "forcescape/correlate/slip_events.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -46,6 +47,20 @@ SlipDetection detect_slip_events(std::span<const double> v, const SlipEventOptio
   d.start_threshold = d.stick_mean + d.stick_std;
 
   auto t_of = [&](std::size_t i) { return time.empty() ? static_cast<double>(i) / rate : time[i]; };
+  // Travel of the wall from sample a to b: the position column, or the trapezoidal
+  // integral of v dt.
+  auto travel = [&](std::size_t a, std::size_t b) {
+    if (!position.empty()) return position[b] - position[a];
+    double s = 0;
+    for (std::size_t k = a; k < b; ++k) s += 0.5 * (v[k] + v[k + 1]) * (t_of(k + 1) - t_of(k));
+    return s;
+  };
+  auto finish = [&](SlipEvent& e) {
+    e.duration = t_of(e.end) - t_of(e.start);
+    e.size = travel(e.start, e.end);
+    e.excess = e.size - d.coarse_threshold * e.duration;
+  };
+  std::vector<SlipEvent> cand;
   std::size_t i = 0;
   while (i < n) {
     if (!(v[i] > d.start_threshold)) {
@@ -65,15 +80,43 @@ SlipDetection detect_slip_events(std::span<const double> v, const SlipEventOptio
     e.end = i == n ? n - 1 : i;
     e.peak_velocity = v[e.peak];
     if (!coarse || e.end - e.start < o.min_samples) continue;
-    e.duration = t_of(e.end) - t_of(e.start);
-    if (!position.empty()) {
-      e.size = position[e.end] - position[e.start];
-    } else {
-      double s = 0;
-      for (std::size_t k = e.start; k < e.end; ++k) s += 0.5 * (v[k] + v[k + 1]) * (t_of(k + 1) - t_of(k));
-      e.size = s;
+    finish(e);
+    cand.push_back(e);
+  }
+  d.candidates = cand.size();
+  if (o.raw) {
+    d.events = std::move(cand);
+    return d;
+  }
+  // 3. Merge a candidate into its predecessor when the drive regains little in the gap.
+  std::vector<SlipEvent> merged;
+  for (const SlipEvent& e : cand) {
+    if (!merged.empty() && o.merge_fraction > 0) {
+      SlipEvent& p = merged.back();
+      const double smaller = std::min(p.excess, e.excess);
+      const double regained = d.coarse_threshold * (t_of(e.start) - t_of(p.end)) - travel(p.end, e.start);
+      if (smaller > 0 && regained < o.merge_fraction * smaller) {
+        p.end = e.end;
+        p.truncated = p.truncated || e.truncated;
+        if (e.peak_velocity > p.peak_velocity) p.peak = e.peak, p.peak_velocity = e.peak_velocity;
+        finish(p);
+        ++d.merged;
+        continue;
+      }
     }
-    d.events.push_back(e);
+    merged.push_back(e);
+  }
+  // 4. and 5.: a slip unloads the drive, by at least a fraction of the largest slip.
+  double largest = 0;
+  for (const SlipEvent& e : merged) largest = std::max(largest, e.excess);
+  for (const SlipEvent& e : merged) {
+    if (!(e.excess > 0)) {
+      ++d.not_unloading;
+    } else if (e.excess < o.min_size_fraction * largest) {
+      ++d.too_small;
+    } else {
+      d.events.push_back(e);
+    }
   }
   return d;
 }

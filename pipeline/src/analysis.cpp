@@ -156,6 +156,9 @@ void events(Store& s, const RunDescription& d, const Plan& p) {
   auto t = s.read<double>("/frames/time");
   correlate::SlipEventOptions eo;
   eo.coarse_threshold = d.events_coarse;
+  eo.merge_fraction = d.events_merge_fraction;
+  eo.min_size_fraction = d.events_min_size_fraction;
+  eo.raw = d.events_raw;
   auto det = correlate::detect_slip_events(v, eo, t);
   std::vector<std::int64_t> start, end, peak;
   std::vector<double> start_time, end_time, duration, size, peak_v;

@@ -581,6 +581,17 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
   }
   double coarse = 0;
   if (r.num("events", "coarse", coarse)) d.events_coarse = coarse;
+  r.num("events", "merge_fraction", d.events_merge_fraction);
+  if (!(d.events_merge_fraction >= 0))
+    r.fail(d.line_of("events.merge_fraction"), "events.merge_fraction must be >= 0 (0: never merge)");
+  r.num("events", "min_size_fraction", d.events_min_size_fraction);
+  if (!(d.events_min_size_fraction >= 0 && d.events_min_size_fraction <= 1))
+    r.fail(d.line_of("events.min_size_fraction"), "events.min_size_fraction must be in [0, 1]");
+  r.boolean("events", "raw", d.events_raw);
+  if (d.events_raw)
+    for (const char* k : {"events.merge_fraction", "events.min_size_fraction"})
+      if (d.line_of(k) > 0)
+        r.fail(d.line_of(k), std::string("events.raw keeps every candidate: drop ") + k);
   r.small_int("events", "before", d.events_before, 0, 1 << 20);
   r.small_int("events", "after", d.events_after, 0, 1 << 20);
   if (r.str_list("events", "series", d.events_series))

@@ -158,8 +158,8 @@ def oracle_events(v, coarse=None, min_samples=1):
     return vc, vs, out
 
 
-def events(extra):
-    r = run(["events", V] + extra)
+def events(extra):  # --raw: the two thresholds alone, which oracle_events computes
+    r = run(["events", V, "--raw"] + extra)
     if not ok(r, "events %s" % " ".join(extra)):
         return None, r
     return [(int(e["start"]), int(e["end"])) for e in rows(r.stdout)], r
@@ -185,9 +185,16 @@ _, _, want = oracle_events(v, min_samples=13)
 check(got == want and all(e - s >= 13 for s, e in got) and len(got) < 5,
       "events --min-samples 13: only slips of 13+ samples %s (got %s)" % (want, got))
 
+# Without --raw (issue 16.4) the slips at 400 and 430 are one: the drive regains almost
+# nothing in the 20 samples between them.
+r = run(["events", V])
+got = [(int(e["start"]), int(e["end"])) for e in rows(r.stdout)] if r.returncode == 0 else None
+check(got == sorted([e for e in want0 if e[0] not in (400, 430)] + [(400, 438)]),
+      "events (defaults): the slips at 400 and 430 merged into (400, 438) (got %s)" % got)
+
 # ---- epoch ----------------------------------------------------------------------------------
 EV = path("events.csv")
-r = run(["events", V, "--out", EV])
+r = run(["events", V, "--raw", "--out", EV])
 ok(r, "events --out")
 ev = [(int(e["start"]), int(e["end"]), float(e["size"])) for e in csv.DictReader(open(EV))]
 series = [math.sin(0.021 * t) * 3 + 0.01 * t + (0.8 if any(s - 6 <= t < s for s, _, _ in ev) else 0.0)

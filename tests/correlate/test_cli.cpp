@@ -284,3 +284,34 @@ TEST(CliXcorr, SurrogatePeakRowIsDeterministic) {
   EXPECT_EQ(p.column("surrogates")[0], 19.0);
   fs::remove_all(dir);
 }
+
+// Issue 16.4 through the CLI, on the real wall record at the README's drive speed:
+// --raw gives the slip and its rebound, the default the slip alone (the counts on
+// stderr), --min-size-fraction 0 keeps the rebound (it unloads a little), and the
+// options' mistakes are usage errors.
+TEST(CliEvents, DefaultsCountSlipsNotTheRebound) {
+  const std::string wall = fc_test::shared_data("dem/B_shear/B_shear_wall.txt");
+  if (wall.empty()) FORCESCAPE_MISSING_DATA() << FORCESCAPE_SHARED_DATA << "/dem/B_shear/B_shear_wall.txt";
+  const auto dir = fc_test::temp_dir("cli_events_defaults");
+  const std::string base = "events '" + wall + "' --column vx_wall --time-column time --position-column x_wall --coarse 0.05";
+  const CliRun raw = run(dir, base + " --raw");
+  ASSERT_EQ(raw.status, 0) << raw.err;
+  EXPECT_EQ(lines(raw.out).size(), 3u);  // header + slip + rebound
+  EXPECT_NE(raw.err.find("raw: every candidate"), std::string::npos) << raw.err;
+  const CliRun def = run(dir, base);
+  ASSERT_EQ(def.status, 0) << def.err;
+  EXPECT_EQ(lines(def.out).size(), 2u);
+  EXPECT_NE(def.err.find("2 candidates: 0 merged into the slip before, 0 unloading nothing, 1 below 0.1 of the largest"),
+            std::string::npos)
+      << def.err;
+  const CliRun all = run(dir, base + " --min-size-fraction 0 --merge-fraction 0.5");
+  ASSERT_EQ(all.status, 0) << all.err;
+  EXPECT_EQ(lines(all.out).size(), 3u);
+  for (const std::string& bad : {std::string(" --raw --merge-fraction 0.2"), std::string(" --min-size-fraction 2"),
+                                 std::string(" --merge-fraction -1")}) {
+    const CliRun b = run(dir, base + bad);
+    EXPECT_EQ(b.status, 2) << bad;
+    EXPECT_EQ(lines(b.err).size(), 1u) << b.err;
+  }
+  fs::remove_all(dir);
+}

@@ -129,3 +129,91 @@ TEST(SlipEvents, RealShearedWallRecord) {
   RecordProperty("b_shear_start_step", std::to_string(step[ev.start]));
   RecordProperty("b_shear_end_step", std::to_string(step[ev.end]));
 }
+
+// Issue 16.4: the data's README counts 11 slips in the LAMMPS shear run where the raw two
+// thresholds found 40. On the B_shear wall record at the drive speed V = 0.05 of the
+// README (v_c = V), the raw detector finds the slip and the spring's rebound after it
+// (a bump to 0.085 that unloads 3 of the 150 the slip unloaded); the default finds the
+// one slip, and K * excess travel is the spring-force drop (F = K (x_drive - x_wall),
+// K = 200), which is what makes it the physicist's measure of a slip.
+TEST(SlipEvents, RealShearedWallRecordCountsTheSlipNotTheRebound) {
+  const std::string file = fc_test::shared_data("dem/B_shear/B_shear_wall.txt");
+  if (file.empty()) FORCESCAPE_MISSING_DATA() << FORCESCAPE_SHARED_DATA << "/dem/B_shear/B_shear_wall.txt";
+  const auto tab = read_series_table(file);
+  const auto step = tab.column("step"), time = tab.column("time"), v = tab.column("vx_wall"),
+             x = tab.column("x_wall"), f = tab.column("F_spring");
+  SlipEventOptions o;
+  o.coarse_threshold = 0.05;  // the drive speed V of the README
+  SlipEventOptions raw = o;
+  raw.raw = true;
+  const auto r = detect_slip_events(v, raw, time, 0, x);
+  const auto d = detect_slip_events(v, o, time, 0, x);
+  ASSERT_EQ(r.events.size(), 2u);
+  ASSERT_EQ(d.events.size(), 1u);
+  EXPECT_EQ(d.candidates, 2u);
+  EXPECT_EQ(d.too_small, 1u);
+  const auto& slip = d.events[0];
+  EXPECT_EQ(slip.start, r.events[0].start);
+  EXPECT_LE(step[slip.start], 1399100.0);
+  EXPECT_GE(step[slip.end], 1410500.0 - 200.0);
+  const double drop = f[slip.start] - f[slip.end];
+  EXPECT_NEAR(200.0 * slip.excess, drop, 1e-6 * drop);  // K * excess = the force drop
+  EXPECT_GT(drop, 140.0);
+  const auto& rebound = r.events[1];
+  const double rebound_drop = f[rebound.start] - f[rebound.end];
+  EXPECT_NEAR(200.0 * rebound.excess, rebound_drop, 1e-6 * 150.0);
+  EXPECT_LT(rebound_drop, 0.05 * drop);
+  // With the default v_c (the record's mean, 0.10: this short window holds the slip) the
+  // slip is found alone, with the golden rows of RealShearedWallRecord.
+  const auto m = detect_slip_events(v, {}, time, 0, x);
+  ASSERT_EQ(m.events.size(), 1u);
+  EXPECT_EQ(m.events[0].start, 131u);
+  EXPECT_EQ(m.events[0].end, 304u);
+  RecordProperty("b_shear_slip_force_drop", std::to_string(drop));
+  RecordProperty("b_shear_rebound_force_drop", std::to_string(rebound_drop));
+}
+
+// The three rules on a planted record: stick at 0.02, a slip interrupted by a pause
+// (one slip), a bump at the drive speed (no unloading), a micro-slip (2 % of the big
+// ones) and two big slips. Raw: 6 candidates; default: 3 slips, the first spanning both
+// halves.
+TEST(SlipEvents, MergesPausesDropsBumpsAndMicroSlips) {
+  const double rate = 100.0;
+  std::vector<double> v(6000, 0.02);
+  auto pulse = [&](std::size_t at, std::size_t len, double height) {
+    for (std::size_t k = 0; k < len; ++k)
+      v[at + k] += height * std::sin(3.141592653589793 * (static_cast<double>(k) + 0.5) / static_cast<double>(len));
+  };
+  pulse(500, 100, 1.0);   // slip, first half
+  pulse(603, 100, 1.0);   // its second half after a 3-sample pause
+  pulse(1500, 60, 0.05);  // a bump near the drive speed: travel ~ v_c * duration
+  pulse(2500, 40, 0.12);  // a micro-slip: unloads ~2 % of a big slip
+  pulse(3500, 120, 1.0);
+  pulse(4800, 90, 1.0);
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] += 0.002 * std::sin(0.7 * static_cast<double>(i));
+  SlipEventOptions coarse;
+  coarse.coarse_threshold = 0.06;  // the "drive speed" of this record
+  SlipEventOptions raw = coarse;
+  raw.raw = true;
+  const auto r = detect_slip_events(v, raw, {}, rate);
+  const auto d = detect_slip_events(v, coarse, {}, rate);
+  ASSERT_EQ(r.events.size(), 6u);  // the pause splits the first slip in two
+  ASSERT_EQ(d.events.size(), 3u);
+  EXPECT_EQ(d.merged, 1u);
+  EXPECT_EQ(d.not_unloading, 1u);
+  EXPECT_EQ(d.too_small, 1u);
+  EXPECT_LT(r.events[2].excess, 0);  // the bump: slower than the drive on average
+  EXPECT_EQ(d.events[0].start, r.events[0].start);
+  EXPECT_EQ(d.events[0].end, r.events[1].end);
+  EXPECT_NEAR(d.events[0].size, r.events[0].size + r.events[1].size, 0.01);
+  EXPECT_GE(d.events[1].start, 3490u);
+  EXPECT_GE(d.events[2].start, 4790u);
+  for (const auto& e : d.events) EXPECT_GT(e.excess, 0.5);
+  // Every unloading event (fraction 0) keeps the micro-slip; no merging keeps the halves.
+  SlipEventOptions all = coarse;
+  all.min_size_fraction = 0;
+  EXPECT_EQ(detect_slip_events(v, all, {}, rate).events.size(), 4u);
+  SlipEventOptions apart = coarse;
+  apart.merge_fraction = 0;
+  EXPECT_EQ(detect_slip_events(v, apart, {}, rate).events.size(), 4u);
+}

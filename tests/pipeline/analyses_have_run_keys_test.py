@@ -101,6 +101,8 @@ RUN_KEYS = {
                 "--first": MISSING("correlate.window_first"), "--out": OUT},
     "events": {"--column": "events.velocity", "--time-column": "signals.force.time", "--rate": "frames.rate",
                "--coarse": "events.coarse", "--min-samples": MISSING("events.min_samples"),
+               "--merge-fraction": "events.merge_fraction", "--min-size-fraction": "events.min_size_fraction",
+               "--raw": "events.raw",
                "--position-column": MISSING("events.position"), "--stats": MISSING("events.stats"),
                "--out": OUT},
     "epoch": {"--events": "events.velocity", "--before": "events.before", "--after": "events.after",
@@ -152,7 +154,8 @@ VALUES = {"dem.detect_contacts": "false", "dem.exclude_walls": "false", "dem.wal
           "preprocess.connectivity": "8", "correlate.max_lag": "1", "correlate.surrogates": "0",
           "correlate.seed": "1", "correlate.window": "2", "correlate.window_step": "1",
           "correlate.window_lag": "0", "events.coarse": "0.1", "events.before": "1", "events.after": "1",
-          "events.bootstrap": "0", "events.min_samples": "1", "events.min_drop": "0", "events.merge_gap": "0",
+          "events.bootstrap": "0", "events.min_samples": "1", "events.merge_fraction": "0.5",
+          "events.min_size_fraction": "0.1", "events.raw": "false", "events.min_drop": "0", "events.merge_gap": "0",
           "compute.q": "2", "compute.rel_error": "0", "dem.mu": "0", "dem.kn": "1", "dem.gamma_n": "0",
           "dem.density": "1", "dem.cutoff": "0"}
 

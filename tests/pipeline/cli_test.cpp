@@ -225,6 +225,42 @@ TEST(CliExport, EventsTableIsTheEventsCommandsTable) {
   EXPECT_EQ(stored, cli);
 }
 
+// [events] raw, merge_fraction, min_size_fraction reach the run's detector (issue 16.4):
+// the demo's description with raw = true stores what `events --raw` gives, and with
+// min_size_fraction = 1 what `events --min-size-fraction 1` gives: the largest of the
+// demo's two slips alone.
+TEST(CliRun, EventsKeysAreTheEventsCommandsOptions) {
+  demo_output();
+  const std::string text = read_text(demo_dir() / "demo.toml");
+  for (const auto& [key, option] : {std::pair<std::string, std::string>{"raw = true", "--raw"},
+                                    {"min_size_fraction = 1.0\nmerge_fraction = 0.2",
+                                     "--min-size-fraction 1 --merge-fraction 0.2"}}) {
+    // The demo's folder again (frames and signals linked, its store copied): only [events]
+    // changes, so the run recomputes no frame (a second look), it only re-detects.
+    const auto dir = scratch_dir();
+    fs::create_directory_symlink(demo_dir() / "frames", dir / "frames");
+    fs::create_symlink(demo_dir() / "slider.csv", dir / "slider.csv");
+    fs::copy_file(demo_dir() / "demo.h5", dir / "demo.h5");
+    std::string t = text;
+    const auto ev = t.find("[events]\n");
+    ASSERT_NE(ev, std::string::npos);
+    t.insert(ev + 9, key + "\n");
+    const auto desc = dir / "demo.toml";
+    write_text(desc, t);
+    std::string out;
+    ASSERT_EQ(run_shell(kExe + " run '" + desc.string() + "' 2>&1", &out), 0) << out;
+    EXPECT_NE(out.find("0 frames computed"), std::string::npos) << out;
+    ASSERT_EQ(run_shell(kExe + " export '" + (dir / "demo.h5").string() + "' --out '" + (dir / "e").string() + "'", &out), 0)
+        << out;
+    ASSERT_EQ(run_shell(kExe + " events '" + (dir / "e" / "series.csv").string() + "' --column velocity --time-column time " +
+                            option + " --out '" + (dir / "cli.csv").string() + "' 2>/dev/null", &out), 0)
+        << out;
+    const std::string stored = read_text(dir / "e" / "events.csv");
+    EXPECT_EQ(stored, read_text(dir / "cli.csv")) << key;
+    EXPECT_EQ(std::count(stored.begin(), stored.end(), '\n'), option == "--raw" ? 3 : 2) << key << ": " << stored;
+  }
+}
+
 namespace {
 // A CSV as columns by header name (fields kept as text; common::split_fields).
 std::map<std::string, std::vector<std::string>> csv_columns(const std::string& text) {

@@ -118,6 +118,9 @@ struct RunDescription {
   // [events]
   std::string events_velocity;               // signal name; empty = no events
   std::optional<double> events_coarse;       // coarse threshold; default: mean velocity
+  double events_merge_fraction = 0.5;        // correlate::SlipEventOptions (docs/correlate.md)
+  double events_min_size_fraction = 0.1;
+  bool events_raw = false;
   int events_before = 20, events_after = 10;
   std::vector<std::string> events_series;
   std::vector<std::string> predict_series;   // ROC AUC of each for the coming slips
