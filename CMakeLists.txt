@@ -8,6 +8,10 @@ option(FORCESCAPE_BUILD_BENCH "Build benchmarks (need GUDHI/Hera headers)" ON)
 option(FORCESCAPE_WERROR "Treat warnings as errors" OFF)
 option(FORCESCAPE_BUILD_PYTHON "Build the forcescape Python package (pybind11, python/)" ON)
 set(FORCESCAPE_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
+# MPI: `mpirun -n N forcescape run` over N ranks into one parallel-HDF5 store
+# (docs/scaling.md). Needs libopenmpi-dev and libhdf5-openmpi-dev; the default build is
+# serial and needs neither.
+option(FORCESCAPE_MPI "Build forcescape run for MPI with parallel HDF5 (OpenMPI)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -34,6 +38,19 @@ if(FORCESCAPE_SANITIZE)
 endif()
 
 find_package(Threads REQUIRED)
+if(FORCESCAPE_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  # Before any find_package(HDF5): the parallel library, the only HDF5 of this build.
+  set(HDF5_PREFER_PARALLEL ON)
+endif()
+# Parallel HDF5's headers include <mpi.h>: the targets that include hdf5.h get MPI (the C
+# API only) through this, and nothing else changes, so the two builds' other objects are
+# the same compile commands (ccache serves the second build from the first).
+add_library(forcescape_hdf5_mpi INTERFACE)
+if(FORCESCAPE_MPI)
+  target_link_libraries(forcescape_hdf5_mpi INTERFACE MPI::MPI_C)
+  target_compile_definitions(forcescape_hdf5_mpi INTERFACE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+endif()
 
 # Version string for provenance (stores, --version).
 configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/forcescape/version.hpp @ONLY)
@@ -54,6 +71,9 @@ add_subdirectory(correlate)          # time series: lag correlation, events
 add_subdirectory(plot)               # SVG charts (report, benchmarks): std only
 add_subdirectory(imaging)            # OpenCV photoelastic pipeline
 add_subdirectory(dem)                # DEM dumps -> contact networks (CGAL, Eigen)
+if(TARGET forcescape_h5md)           # dem's HDF5 plugin (H5MD) includes hdf5.h
+  target_link_libraries(forcescape_h5md PRIVATE forcescape_hdf5_mpi)
+endif()
 add_subdirectory(datasets_synthetic) # inputs with known ground truth
 add_subdirectory(pipeline)           # run description, planner, HDF5 store, report
 add_subdirectory(cli)                # the forcescape executable

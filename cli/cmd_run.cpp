@@ -8,6 +8,7 @@
 #include "forcescape/io/error.hpp"
 #include "forcescape/io/log.hpp"
 #include "forcescape/pipeline/interrupt.hpp"
+#include "forcescape/pipeline/mpi.hpp"
 #include "forcescape/pipeline/plan.hpp"
 #include "forcescape/pipeline/run.hpp"
 #include "forcescape/pipeline/run_description.hpp"
@@ -34,25 +35,54 @@ options:
   --restart     discard an unfinished run (its journal) and start afresh; an existing
                 complete store is replaced when the new run completes.
   --quiet       no progress line or log messages.
+
+Under MPI (the build configured with -DFORCESCAPE_MPI=ON), `mpirun -n N forcescape run
+FILE` splits the frames over the N ranks in blocks of whole chunks and writes one store
+through parallel HDF5, equal to the serial run's (docs/scaling.md); rank 0 prints.
 )";
 
 }  // namespace
 
+namespace {
+int run_command(const Argv& argv, bool root);
+// Set once the run starts: from then on an error is said by the rank that met it (the
+// run agrees on which, mpi::PeerFailed on the others); before, every rank read the same
+// description and plan, so rank 0 alone says what is wrong with them.
+bool g_running = false;
+}
+
 int cmd_run(const Argv& argv) {
+  const auto& world = pipeline::mpi::init();  // a no-op unless started by mpirun/srun in the MPI build
+  const bool root = world.rank == 0;
+  try {
+    return run_command(argv, root);
+  } catch (const pipeline::mpi::PeerFailed&) {
+    return 1;  // the rank that failed said why
+  } catch (...) {
+    if (!root && !g_running) return 1;
+    throw;
+  }
+}
+
+namespace {
+
+int run_command(const Argv& argv, bool root) {
   Args a(argv, {"threads"}, {"dry-run", "restart", "quiet"});
   if (a.help()) {
     std::fputs(kHelp, stdout);
     return 0;
   }
   if (a.positional().size() != 1) throw UsageError("expected one run description FILE (see --help)");
-  if (a.flag("quiet")) io::set_log_level(io::LogLevel::warn);
+  if (a.flag("quiet") || !root) io::set_log_level(io::LogLevel::warn);
   const auto d = pipeline::load_run_description(a.positional()[0]);
-  const auto plan = pipeline::make_plan(d);
+  pipeline::PlanOptions popt;
+  popt.dry_run = a.flag("dry-run");  // a dry run reads no frame (a dump's frames are estimated)
+  const auto plan = pipeline::make_plan(d, popt);
   if (a.flag("dry-run")) {
-    std::fputs(pipeline::format_plan(plan, d).c_str(), stdout);
+    if (root) std::fputs(pipeline::format_plan(plan, d).c_str(), stdout);
     return 0;
   }
-  if (!a.flag("quiet")) std::fputs(pipeline::format_plan(plan, d).c_str(), stderr);
+  if (!a.flag("quiet") && root) std::fputs(pipeline::format_plan(plan, d).c_str(), stderr);
   pipeline::RunOptions opt;
   const long long threads = a.get_int("threads", 0);
   if (threads < 0 || threads > 1024) throw UsageError("--threads must be 0..1024");
@@ -60,10 +90,21 @@ int cmd_run(const Argv& argv) {
   opt.restart = a.flag("restart");
   opt.progress = !a.flag("quiet");
   opt.stop = pipeline::install_interrupt_handler();
+  g_running = true;
   const auto sum = pipeline::execute_run(d, plan, opt);
+  if (!root) return sum.interrupted ? 130 : 0;
   if (sum.interrupted && sum.complete) {
     std::fprintf(stderr, "forcescape run: interrupted before the report; %s is complete; run the same command "
                          "again to write the report\n", d.store.c_str());
+    return 130;
+  }
+  const int ranks = pipeline::mpi::world().size;
+  if (sum.interrupted && ranks > 1) {
+    std::fprintf(stderr,
+                 "forcescape run: interrupted with %lld of %lld frames stored in the journals of %d ranks "
+                 "(%s.journal.rank-*); run the same command again, with %d ranks, to resume\n",
+                 static_cast<long long>(sum.frames_resumed + sum.frames_computed),
+                 static_cast<long long>(sum.frames_total), ranks, d.store.c_str(), ranks);
     return 130;
   }
   if (sum.interrupted) {
@@ -89,5 +130,7 @@ int cmd_run(const Argv& argv) {
   if (!d.report.empty()) std::printf("report: %s\n", d.report.c_str());
   return 0;
 }
+
+}  // namespace
 
 }  // namespace forcescape::cli

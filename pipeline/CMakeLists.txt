@@ -14,3 +14,10 @@ target_link_libraries(forcescape_pipeline
   PRIVATE forcescape_imaging forcescape_dem forcescape_correlate forcescape_synthetic forcescape_version
           ${HDF5_C_LIBRARIES} ZLIB::ZLIB tomlplusplus::tomlplusplus forcescape_warnings)
 add_dependencies(forcescape_pipeline forcescape_commit)
+if(FORCESCAPE_MPI)
+  if(NOT HDF5_IS_PARALLEL)
+    message(FATAL_ERROR "FORCESCAPE_MPI=ON needs parallel HDF5 (Debian: libhdf5-openmpi-dev); found ${HDF5_C_LIBRARIES}")
+  endif()
+  target_compile_definitions(forcescape_pipeline PRIVATE FORCESCAPE_MPI=1)
+endif()
+target_link_libraries(forcescape_pipeline PRIVATE forcescape_hdf5_mpi)

@@ -17,6 +17,9 @@ PKGS=(
   time
   # timing anchor of bench/topology/bench_dense (the Debian binary, never built here)
   ripser
+  # the MPI build (-DFORCESCAPE_MPI=ON, docs/scaling.md): OpenMPI and parallel HDF5, beside
+  # the serial libhdf5-dev (the default build keeps the serial one)
+  libopenmpi-dev openmpi-bin libhdf5-openmpi-dev procps
   # fuzzing (libFuzzer) and the report's headless-browser check
   clang-16 libclang-rt-16-dev chromium
 )

@@ -601,7 +601,8 @@ std::optional<Header> read_header(const std::string& path) {
 }
 
 Replayed replay(const std::string& path,
-                const std::function<void(std::int64_t, std::vector<FrameResult>&)>& on_chunk) {
+                const std::function<void(std::int64_t, std::vector<FrameResult>&)>& on_chunk,
+                std::int64_t first_frame) {
   std::unique_ptr<std::FILE, FileCloser> f(std::fopen(path.c_str(), "rb"));
   if (!f) fail(path, "cannot open the run's journal: " + errno_text(errno));
   Replayed out;
@@ -622,8 +623,9 @@ Replayed replay(const std::string& path,
       if (r->type != kChunkType) throw Damaged("a record of unknown type " + std::to_string(r->type));
       In in(r->payload.data(), r->payload.size());
       frames = decode_chunk(in, j0);
-      if (j0 != out.frames) throw Damaged("a record for frame " + std::to_string(j0) + " where frame " +
-                                          std::to_string(out.frames) + " was next");
+      if (j0 != first_frame + out.frames)
+        throw Damaged("a record for frame " + std::to_string(j0) + " where frame " +
+                      std::to_string(first_frame + out.frames) + " was next");
       size = kRecordHead + r->payload.size();
     } catch (const Damaged& d) {
       out.damage = d.what();

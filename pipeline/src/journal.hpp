@@ -123,9 +123,11 @@ struct Replayed {
 
 // Reads every good record after the header in order, giving each chunk's frames to
 // on_chunk(j0, frames); stops at the first record that is short, damaged, or does not
-// continue the frames before it.
+// continue the frames before it. The first record must start at first_frame (an MPI rank's
+// journal holds its block of frames, docs/scaling.md).
 Replayed replay(const std::string& path,
-                const std::function<void(std::int64_t j0, std::vector<FrameResult>& frames)>& on_chunk);
+                const std::function<void(std::int64_t j0, std::vector<FrameResult>& frames)>& on_chunk,
+                std::int64_t first_frame = 0);
 
 // Test hook (docs/store.md): with FORCESCAPE_CRASH_POINT=N in the environment the
 // process kills itself (SIGKILL, as kill -9) at the N-th crash point it passes; points

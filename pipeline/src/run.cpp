@@ -31,6 +31,7 @@
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/io/log.hpp"
+#include "forcescape/pipeline/mpi.hpp"
 #include "forcescape/pipeline/report.hpp"
 #include "forcescape/pipeline/store.hpp"
 #include "forcescape/pipeline/store_layout.hpp"
@@ -286,6 +287,7 @@ class Runner {
   }
 
   RunSummary run() {
+    if (mpi::world().active) return run_mpi();
     const auto start = Clock::now();
     RunSummary sum;
     sum.threads = threads_;
@@ -329,7 +331,7 @@ class Runner {
     signals_ = compute_signals();
     const bool resume = header.has_value();
     if (resume)
-      verify_header(*header);
+      verify_header(*header, jpath);
     else
       header = fresh_header();
     if (header->global_range)
@@ -343,7 +345,7 @@ class Runner {
     store.emplace(create_store(ppath, *header));
     if (resume) {
       const auto rep = journal::replay(jpath, [&](std::int64_t j0, std::vector<journal::FrameResult>& frames) {
-        replay_chunk(*store, j0, frames);
+        replay_chunk(&*store, j0, frames);
       });
       done_ = rep.frames;
       if (!rep.damage.empty())
@@ -366,7 +368,7 @@ class Runner {
           }
           // Chunks start at multiples of `chunk`, also after a stop inside one.
           const std::int64_t n = std::min<std::int64_t>(d_.chunk - done_ % d_.chunk, p_.work_frames() - done_);
-          const auto got = process_chunk(*store, *jw, done_, n, progress, sum.stage);
+          const auto got = process_chunk(&*store, *jw, done_, n, progress, sum.stage);
           sum.frames_computed += got;
           if (got < n) {  // stopped inside the chunk
             sum.interrupted = true;
@@ -413,6 +415,288 @@ class Runner {
     sum.stage.analysis = seconds_since(t);
     sum.complete = true;
     return with_report(sum, start);
+  }
+
+  // ---- MPI (docs/scaling.md) -------------------------------------------------------
+  // Rank r computes its block of whole chunks, frames [block_first(r), block_first(r+1)),
+  // into its own journal (STORE.journal.rank-R-of-N; with one rank, the serial journal).
+  // The frames before a block that its first distances look back to are computed again
+  // by that rank (no rank waits for another). When every block is journaled, every rank
+  // replays every journal, in frame order, through the serial run's store calls into one
+  // parallel-HDF5 file: the calls and their arguments are the same on every rank (HDF5's
+  // collective rule), the rows of a chunk are written by the rank that computed it. Rank 0
+  // then adds the analysis, completes the store and writes the report, as a serial run.
+  std::int64_t block_first(int r) const {
+    const std::int64_t w = p_.work_frames(), c = d_.chunk, n = mpi::world().size;
+    const std::int64_t chunks = (w + c - 1) / c;
+    return std::min(w, chunks * r / n * c);
+  }
+  int block_of(std::int64_t j) const {
+    const int n = mpi::world().size;
+    for (int r = 0; r + 1 < n; ++r)
+      if (j < block_first(r + 1)) return r;
+    return n - 1;
+  }
+  std::string rank_journal(int r) const {
+    const int n = mpi::world().size;
+    return n == 1 ? journal_path(d_.store)
+                  : journal_path(d_.store) + ".rank-" + std::to_string(r) + "-of-" + std::to_string(n);
+  }
+  // Journals of this store written by a run of another number of ranks (or the serial run).
+  std::vector<std::string> foreign_journals() const {
+    std::vector<std::string> out;
+    const fs::path sp(d_.store);
+    const fs::path dir = sp.has_parent_path() ? sp.parent_path() : fs::path(".");
+    const std::string base = sp.filename().string() + ".journal";
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind(base, 0) != 0 || name.size() > base.size() + 40 || name.ends_with(".tmp")) continue;
+      if (name.size() > base.size() && name.rfind(base + ".rank-", 0) != 0) continue;  // .tmp and others
+      bool ours = false;
+      for (int r = 0; r < mpi::world().size; ++r) ours = ours || name == fs::path(rank_journal(r)).filename().string();
+      if (!ours) out.push_back(e.path().string());
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+  void remove_rank_journals() const {
+    for (int r = 0; r < mpi::world().size; ++r) fs::remove(rank_journal(r));
+  }
+
+  // Every rank passes here with its own error (or none): when any rank failed, the
+  // lowest such rank rethrows its error (its one line), the others throw PeerFailed.
+  static void agree(const std::exception_ptr& err) {
+    const int n = mpi::world().size, me = mpi::world().rank;
+    const auto first = mpi::allreduce_min(err ? me : n);
+    if (first == n) return;
+    if (first == me) std::rethrow_exception(err);
+    throw mpi::PeerFailed();
+  }
+
+  RunSummary run_mpi() {
+    const auto start = Clock::now();
+    const auto& world = mpi::world();
+    const bool root = world.rank == 0;
+    RunSummary sum;
+    sum.threads = threads_;
+    sum.frames_total = p_.work_frames();
+    const std::int64_t first = block_first(world.rank), end = block_first(world.rank + 1);
+    const std::string jpath = rank_journal(world.rank), ppath = partial_path(d_.store);
+
+    // 1. Rank 0 alone: the lock, --restart, what an existing store is to this run.
+    std::optional<StoreLock> lock;
+    std::exception_ptr err;
+    std::string decision = "none";
+    try {
+      check_paths();
+      fs::path sp(d_.store);
+      if (sp.has_parent_path()) fs::create_directories(sp.parent_path());
+      if (root) {
+        lock.emplace(d_.store);
+        if (o_.restart) {
+          for (const auto& f : foreign_journals()) fs::remove(f);
+          remove_rank_journals();
+          fs::remove(ppath);
+        }
+        const auto other = foreign_journals();
+        if (!other.empty())
+          refuse(other.front() + " is an unfinished run of another number of ranks (this job has " +
+                 std::to_string(world.size) + "); resume it with the number it was started with");
+        bool have_journal = false;
+        for (int r = 0; r < world.size; ++r) have_journal = have_journal || fs::exists(rank_journal(r));
+        if (!o_.restart && fs::exists(d_.store)) {
+          const Existing e = existing_store(have_journal);
+          decision = e == Existing::same ? "same" : e == Existing::reanalyse ? "reanalyse" : "none";
+        }
+      }
+    } catch (...) {
+      err = std::current_exception();
+    }
+    agree(err);
+    mpi::broadcast(decision, 0);
+    if (decision != "none") {  // nothing to compute: rank 0 finishes as a serial run would
+      if (!root) {
+        sum.complete = true;
+        return sum;
+      }
+      if (decision == "reanalyse") return reanalyse(start);
+      remove_rank_journals();
+      sum.frames_resumed = p_.work_frames();
+      sum.analysis_resumed = true;
+      sum.complete = true;
+      return with_report(sum, start);
+    }
+
+    // 2. Every rank: the inputs, its journal (resumed or new), the frames before its block.
+    std::optional<journal::Writer> jw;
+    std::optional<journal::Header> header;
+    done_ = first;
+    try {
+      signals_ = compute_signals();
+      if (fs::exists(jpath)) {
+        header = journal::read_header(jpath);
+        if (!header) {
+          io::log_warn(jpath + ": its header is damaged; rank " + std::to_string(world.rank) + "'s frames are computed again");
+          fs::remove(jpath);
+        }
+      }
+      if (header) {
+        verify_header(*header, jpath);
+        if (header->global_range)
+          pre_.global_range = imaging::Range{header->global_range->first, header->global_range->second, true};
+        const auto rep = journal::replay(
+            jpath, [&](std::int64_t j0, std::vector<journal::FrameResult>& frames) {
+              if (j0 + static_cast<std::int64_t>(frames.size()) > end) refuse(jpath + " holds frames past its block");
+              replay_chunk(nullptr, j0, frames);
+            },
+            first);
+        if (!rep.damage.empty())
+          io::log_warn(jpath + ": " + rep.damage + " at byte " + std::to_string(rep.valid_bytes) + "; frames " +
+                       std::to_string(done_) + ".." + std::to_string(end - 1) + " are computed again");
+        jw.emplace(journal::Writer::reopen(jpath, rep.valid_bytes));
+      } else {
+        header = fresh_header();
+        if (header->global_range)
+          pre_.global_range = imaging::Range{header->global_range->first, header->global_range->second, true};
+        jw.emplace(journal::Writer::create(jpath, *header));
+      }
+      sum.frames_resumed = done_ - first;
+      if (done_ == first && first > 0 && first < end) compute_edge_frames(first);
+    } catch (...) {
+      err = std::current_exception();
+    }
+    agree(err);
+    sum.frames_resumed = mpi::allreduce_sum(sum.frames_resumed);
+    if (root && sum.frames_resumed > 0)
+      io::log_info("resuming " + d_.store + ": " + std::to_string(sum.frames_resumed) + " of " +
+                   std::to_string(p_.work_frames()) + " frames already stored (" + std::to_string(world.size) +
+                   " ranks)");
+
+    // 3. Every rank computes its block; a failing rank stops the others between chunks.
+    bool interrupted = false;
+    try {
+      std::optional<io::Progress> progress;
+      if (o_.progress && root && done_ < end) progress.emplace("frames (rank 0 of " + std::to_string(world.size) + ")", end - done_);
+      while (done_ < end) {
+        if (stopping() || mpi::stop_requested() ||
+            (o_.stop_after_frames >= 0 && done_ - first >= o_.stop_after_frames)) {
+          interrupted = true;
+          break;
+        }
+        const std::int64_t n = std::min<std::int64_t>(d_.chunk - done_ % d_.chunk, end - done_);
+        const auto got = process_chunk(nullptr, *jw, done_, n, progress, sum.stage);
+        sum.frames_computed += got;
+        if (got < n) {
+          interrupted = true;
+          break;
+        }
+      }
+      if (progress) progress->finish();
+      jw->close();
+      jw.reset();
+    } catch (...) {
+      err = std::current_exception();
+      mpi::send_stop();
+    }
+    agree(err);
+    sum.frames_computed = mpi::allreduce_sum(sum.frames_computed);
+    if (mpi::allreduce_max(interrupted ? 1 : 0) != 0) {
+      sum.interrupted = true;
+      sum.seconds = seconds_since(start);
+      return sum;
+    }
+    if (!d_.dem) imaging::report_preprocess_warnings(d_.frames->source);
+
+    // 4. Every rank: the one parallel-HDF5 file, from every journal in frame order. A
+    // failure inside collective writes cannot be agreed on: the job ends at once (the
+    // journals hold every frame; the same command again writes the file again).
+    auto t = Clock::now();
+    try {
+      history_.clear();
+      std::optional<Store> store;
+      store.emplace(create_store(ppath, *header, Store::Mode::create_parallel));
+      for (int r = 0; r < world.size; ++r) {
+        const std::int64_t a = block_first(r), b = block_first(r + 1);
+        if (a == b) continue;
+        done_ = a;
+        const auto rep = journal::replay(
+            rank_journal(r),
+            [&](std::int64_t j0, std::vector<journal::FrameResult>& frames) {
+              replay_chunk(&*store, j0, frames, false);
+            },
+            a);
+        if (rep.frames != b - a)
+          throw io::InputError::at(rank_journal(r), "holds " + std::to_string(rep.frames) + " of its " +
+                                                        std::to_string(b - a) + " frames" +
+                                                        (rep.damage.empty() ? "" : " (" + rep.damage + ")"));
+      }
+      flush_pending(*store, true);
+      finish_tracks(*store);
+      store->flush();
+      store->close();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "forcescape run: rank %d: %s: %s\n", world.rank, ppath.c_str(), e.what());
+      mpi::abort_job(1);
+    }
+    sum.stage.store += seconds_since(t);
+    mpi::barrier();
+
+    // 5. Rank 0: the analysis, the complete store, the report.
+    if (!root) {
+      sum.complete = true;
+      sum.seconds = seconds_since(start);
+      return sum;
+    }
+    t = Clock::now();
+    {
+      std::optional<Store> store;
+      store.emplace(ppath, Store::Mode::write);
+      AnalysisWatch watch(o_.stop, d_.store, p_.work_frames(), jpath);
+      analyse_and_swap_in(store, true);
+    }
+    remove_rank_journals();
+    journal::crash_point("journal: removed");
+    sum.stage.analysis = seconds_since(t);
+    sum.complete = true;
+    return with_report(sum, start);
+  }
+
+  // The frames before `first` that the distances of frame `first` look back to (and, for
+  // DEM, the previous frame's contacts and particles): computed, kept, not stored.
+  void compute_edge_frames(std::int64_t first) {
+    if (p_.w2_dims.empty() && !(d_.dem && (d_.dynamic || d_.change_maps))) return;
+    const std::int64_t a = std::max<std::int64_t>(0, first - (p_.w2_dims.empty() ? 1 : d_.w2_stride));
+    std::vector<FrameWork> work(static_cast<std::size_t>(first - a));
+    if (d_.dem) read_networks(a, work);
+    parallel_for(work.size(), threads_, [&](std::size_t i) {
+      if (work[i].error) return;
+      try {
+        if (d_.dem)
+          compute_network(work[i]);
+        else
+          compute_frame(a + static_cast<std::int64_t>(i), work[i]);
+      } catch (...) {
+        work[i].error = std::current_exception();
+      }
+    });
+    for (auto& w : work) {
+      if (w.error) std::rethrow_exception(w.error);
+      std::erase_if(w.diagram.points, [&](const topology::PersistencePoint& pt) {
+        return std::find(p_.stored_dims.begin(), p_.stored_dims.end(), pt.dim) == p_.stored_dims.end();
+      });
+      w.raw.reset();
+      w.processed.reset();
+    }
+    if (d_.dem && d_.change_maps) {
+      prev_graph_ = std::move(work.back().graph);
+      prev_graph_frame_ = first - 1;
+    }
+    if (!d_.dem && frame_w_ < 0) {
+      frame_w_ = work.back().width;
+      frame_h_ = work.back().height;
+    }
+    keep_history(a, work);
   }
 
  private:
@@ -512,8 +796,7 @@ class Runner {
   }
 
   // The journal must be this run's: the same description, forcescape and inputs.
-  void verify_header(const journal::Header& h) {
-    const std::string jpath = journal_path(d_.store);
+  void verify_header(const journal::Header& h, const std::string& jpath) {
     if (h.forcescape_version != version_text())
       refuse("the unfinished run in " + jpath + " was written by forcescape " + h.forcescape_version +
              ", this is " + version_text());
@@ -535,10 +818,12 @@ class Runner {
   }
 
   // One journal record: its frames go to the store and to the distances' history.
-  void replay_chunk(Store& s, std::int64_t j0, std::vector<journal::FrameResult>& frames) {
+  // s: the HDF5 file, or null (an MPI rank resuming its block: the history only).
+  // check_files: false when this very job computed or checked the frames (MPI store phase).
+  void replay_chunk(Store* s, std::int64_t j0, std::vector<journal::FrameResult>& frames, bool check_files = true) {
     const auto n = static_cast<std::int64_t>(frames.size());
     if (j0 + n > p_.work_frames()) refuse("the journal holds more frames than the run selects");
-    if (!d_.dem) {  // stored frames must be the same files with the same bytes
+    if (!d_.dem && check_files) {  // stored frames must be the same files with the same bytes
       std::vector<std::string> mismatch(frames.size());
       parallel_for(frames.size(), threads_, [&](std::size_t i) {
         const std::string f = file_of(j0 + static_cast<std::int64_t>(i));
@@ -571,7 +856,7 @@ class Runner {
     }
     keep_history(j0, work);
     done_ = j0 + n;
-    to_store(s, std::move(work));
+    if (s) to_store(*s, std::move(work));
   }
 
   // Diagrams that distances of later frames look back to.
@@ -601,7 +886,9 @@ class Runner {
           s.set_attr(g, "ny", pending_[0].changes[k].ny);
         }
       }
+      s.set_owner(block_of(h5_done_) == mpi::world().rank);  // parallel: the chunk's rank writes its rows
       append(s, h5_done_, n, pending_);
+      s.set_owner(mpi::world().rank == 0);
       s.set_attr("/frames", "frames_done", h5_done_ + n);
       s.flush();
       journal::crash_point("store: chunk flushed");
@@ -610,11 +897,15 @@ class Runner {
     }
   }
 
-  Store create_store(const std::string& path, const journal::Header& h) {
-    Store s(path, Store::Mode::create);
+  Store create_store(const std::string& path, const journal::Header& h, Store::Mode mode = Store::Mode::create) {
+    Store s(path, mode);
+    last_offset_.clear();
+    h5_done_ = 0;
+    pending_.clear();
     s.set_attr("/", "format", kStoreFormat);
     s.set_attr("/", "format_version", kStoreFormatVersion);
     s.set_attr("/", "forcescape_version", version_text());
+    s.set_attr("/", "ranks", std::int64_t{mpi::world().size});  // MPI ranks that computed the frames
     s.set_attr("/", "complete", std::int64_t{0});
     s.write_string("/run/description", d_.text);
     s.write_string("/run/plan", format_plan(p_, d_));
@@ -647,7 +938,9 @@ class Runner {
       s.set_attr("/inputs/dem", "columns", d_.dem->columns);
       s.set_attr("/inputs/dem", "weight", d_.dem->weight);
     } else {
-      s.create_extendable_strings("/frames/file", chunk);
+      std::uint64_t width = 1;  // the longest frame path of the selection
+      for (std::int64_t j = 0; j < p_.work_frames(); ++j) width = std::max<std::uint64_t>(width, file_of(j).size());
+      s.create_extendable_strings("/frames/file", width, chunk);
       s.create_extendable<std::uint32_t>("/frames/crc32", chunk);
       s.create_extendable<std::int64_t>("/frames/bytes", chunk);
     }
@@ -879,13 +1172,16 @@ class Runner {
 
   // The analysis into the finished STORE.partial, then complete = 1, closed (checked),
   // synced and renamed to STORE, the folder synced: STORE exists only complete.
-  void analyse_and_swap_in(std::optional<Store>& store) {
-    const std::string ppath = partial_path(d_.store);
+  void finish_tracks(Store& store) {
     for (std::size_t k = 0; k < chains_.size(); ++k) {  // every frame is stored: the live tracks end
       for (auto& t : chains_[k].finish()) ended_[k].push_back(t);
-      append_tracks(*store, p_.w2_dims[k], ended_[k]);
+      append_tracks(store, p_.w2_dims[k], ended_[k]);
       ended_[k].clear();
     }
+  }
+  void analyse_and_swap_in(std::optional<Store>& store, bool tracks_finished = false) {
+    const std::string ppath = partial_path(d_.store);
+    if (!tracks_finished) finish_tracks(*store);
     run_analysis(*store, d_, p_, threads_, o_.progress);
     journal::crash_point("store: analysis written");
     store->set_attr("/", "complete", std::int64_t{1});
@@ -1263,7 +1559,8 @@ class Runner {
     w.t.persistence += cpu_since(t);
   }
 
-  std::int64_t process_chunk(Store& s, journal::Writer& jw, std::int64_t j0, std::int64_t n,
+  // s: the HDF5 file the frames go to, or null (an MPI rank's compute phase: the journal only).
+  std::int64_t process_chunk(Store* s, journal::Writer& jw, std::int64_t j0, std::int64_t n,
                              std::optional<io::Progress>& progress, StageSeconds& stage) {
     std::vector<FrameWork> work(static_cast<std::size_t>(n));
     if (d_.dem) read_networks(j0, work);
@@ -1383,7 +1680,7 @@ class Runner {
     }
     keep_history(j0, kept);
     done_ = j0 + good;
-    to_store(s, std::move(kept));
+    if (s) to_store(*s, std::move(kept));
     stage.store += seconds_since(t);
     if (progress) progress->tick(good);
     if (good < n && work[static_cast<std::size_t>(good)].error)
@@ -1506,7 +1803,7 @@ class Runner {
 
     for (int dim : p_.stored_dims) {
       const std::string g = diagram_group(dim);
-      auto last = s.read_range<std::int64_t>(g + "/offsets", s.length(g + "/offsets") - 1, 1)[0];
+      auto& last = last_offset_[g + "/offsets"];
       std::vector<double> birth, death;
       std::vector<std::uint8_t> ess;
       std::vector<std::int64_t> bc, dc, off;
@@ -1527,6 +1824,7 @@ class Runner {
       s.append<std::int64_t>(g + "/birth_cell", bc);
       s.append<std::int64_t>(g + "/death_cell", dc);
       s.append<std::int64_t>(g + "/offsets", off);
+      last += static_cast<std::int64_t>(birth.size());
     }
     for (std::size_t m = 0; m < measure_names_.size(); ++m) {
       std::vector<double> v;
@@ -1546,7 +1844,7 @@ class Runner {
         const std::size_t stride = names.size() - 1;
         std::vector<std::vector<std::int64_t>> cols(names.size());
         std::vector<std::int64_t> off;
-        const auto last = s.read_range<std::int64_t>(g + "/offsets", s.length(g + "/offsets") - 1, 1)[0];
+        auto& last = last_offset_[g + "/offsets"];
         for (std::int64_t i = 0; i < n; ++i) {
           for (const auto& c : work[static_cast<std::size_t>(i)].cycles) {
             if (c.dim != dim) continue;
@@ -1559,15 +1857,15 @@ class Runner {
         }
         for (std::size_t m = 0; m < names.size(); ++m) s.append<std::int64_t>(g + "/" + names[m], cols[m]);
         s.append<std::int64_t>(g + "/offsets", off);
+        last += static_cast<std::int64_t>(cols[0].size());
       }
     if (d_.change_maps)
       for (std::size_t k = 0; k < p_.w2_dims.size(); ++k) {
         const std::string g = change_group(p_.w2_dims[k]);
         std::vector<std::int64_t> x, y, off, part, poff;
         std::vector<double> cost, raster, pcost;
-        auto last = s.read_range<std::int64_t>(g + "/offsets", s.length(g + "/offsets") - 1, 1)[0];
-        const auto plast =
-            d_.dem ? s.read_range<std::int64_t>(g + "/particle_offsets", s.length(g + "/particle_offsets") - 1, 1)[0] : 0;
+        auto& last = last_offset_[g + "/offsets"];
+        auto& plast = last_offset_[g + "/particle_offsets"];
         for (std::int64_t i = 0; i < n; ++i) {
           const auto& c = work[static_cast<std::size_t>(i)].changes[k];
           x.insert(x.end(), c.x.begin(), c.x.end());
@@ -1583,6 +1881,8 @@ class Runner {
         s.append<std::int64_t>(g + map_y(), y);
         s.append<double>(g + "/cost", cost);
         s.append<std::int64_t>(g + "/offsets", off);
+        last += static_cast<std::int64_t>(cost.size());
+        plast += static_cast<std::int64_t>(pcost.size());
         if (d_.dem) {
           s.append<std::int64_t>(g + "/particle", part);
           s.append<double>(g + "/particle_cost", pcost);
@@ -1647,6 +1947,9 @@ class Runner {
   std::int64_t prev_net_frame_ = -1;
   std::vector<Signal> signals_;
   std::vector<FrameWork> pending_;  // journaled, not yet in the HDF5 file (less than a chunk)
+  // The last value of each /.../offsets dataset of the HDF5 file (the rows before), kept
+  // here rather than read back: a parallel store's rows are written by other ranks.
+  std::map<std::string, std::int64_t> last_offset_;
   std::int64_t h5_done_ = 0;        // frames in the HDF5 file
   // dem input
   std::optional<dem::FrameSource> reader_;

@@ -4,6 +4,9 @@
 #include "forcescape/pipeline/store.hpp"
 
 #include <hdf5.h>
+#ifdef FORCESCAPE_MPI
+#include <mpi.h>
+#endif
 
 #include <algorithm>
 #include <cerrno>
@@ -82,11 +85,45 @@ struct TypeOf<std::uint8_t> {
   static hid_t file() { return H5T_STD_U8LE; }
 };
 
-Handle string_type() {
+// Strings are fixed-length (null-padded UTF-8), never variable-length: a variable-length
+// string lives in HDF5's global heap, and libhdf5 1.10.8 reads a damaged global-heap
+// object out of bounds (fuzz finding S2, docs/fuzzing.md); parallel HDF5 cannot write
+// variable-length data at all. Store format_version 2 on.
+Handle string_type(std::size_t width) {
   Handle t(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(t.get(), H5T_VARIABLE);
+  H5Tset_size(t.get(), std::max<std::size_t>(width, 1));
+  H5Tset_strpad(t.get(), H5T_STR_NULLPAD);
   H5Tset_cset(t.get(), H5T_CSET_UTF8);
   return t;
+}
+
+// Bounds what one string read may allocate (a damaged type or dataspace can claim any size).
+constexpr std::uint64_t kMaxStringBytes = std::uint64_t{1} << 30;
+
+// n strings of `width` bytes each, null padding removed.
+std::vector<std::string> split_fixed(const std::vector<char>& buf, std::size_t width, std::size_t n) {
+  std::vector<std::string> out;
+  out.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const char* b = buf.data() + i * width;
+    std::size_t len = 0;
+    while (len < width && b[len] != '\0') ++len;
+    out.emplace_back(b, len);
+  }
+  return out;
+}
+
+std::size_t longest(const std::vector<std::string>& v) {
+  std::size_t w = 1;
+  for (const auto& x : v) w = std::max(w, x.size());
+  return w;
+}
+
+// The strings packed for a fixed-length write of `width` bytes each.
+std::vector<char> pack_fixed(const std::vector<std::string>& v, std::size_t width) {
+  std::vector<char> buf(v.size() * width, '\0');
+  for (std::size_t i = 0; i < v.size(); ++i) std::memcpy(buf.data() + i * width, v[i].data(), v[i].size());
+  return buf;
 }
 
 std::string parent_of(const std::string& p) {
@@ -105,6 +142,18 @@ struct Store::Impl {
   // store being written is only ever derived from the run's journal, so nothing is lost.
   mutable bool broken = false;
   bool writable = false;
+  // Parallel HDF5 (Mode::create_parallel): every rank makes every call; data goes in only
+  // from the rank that owns it (owner), through collective transfers.
+  bool parallel = false;
+  bool owner = true;
+  Handle dxpl;
+  hid_t xfer() const { return parallel ? dxpl.get() : H5P_DEFAULT; }
+  // A rank that does not own the data takes part in the collective write with nothing.
+  void unless_owner(hid_t fspace, hid_t mspace) const {
+    if (!parallel || owner) return;
+    H5Sselect_none(fspace);
+    H5Sselect_none(mspace);
+  }
   ~Impl() {
     if (broken) file.release();
   }
@@ -218,6 +267,17 @@ struct Store::Impl {
     if (!a) fail(obj, "cannot create attribute " + name);
     return a;
   }
+  // The width of a fixed-length string type; a variable-length one is refused (S2).
+  std::size_t fixed_width(hid_t type, const std::string& obj) const {
+    if (H5Tget_class(type) != H5T_STRING) fail(obj, "not a string");
+    if (H5Tis_variable_str(type) > 0)
+      throw io::InputError::at(path, obj + ": a variable-length string: a store of format_version 1 (written "
+                                           "before forcescape stored strings fixed-length); this forcescape reads "
+                                           "format_version 2 only: run again");
+    const std::size_t w = H5Tget_size(type);
+    if (w == 0 || w > kMaxStringBytes) fail(obj, "string of a damaged size");
+    return w;
+  }
   Handle attr_for_read(const std::string& obj, const std::string& name) const {
     Handle o = open_object(obj);
     if (H5Aexists(o.get(), name.c_str()) <= 0) fail(obj, "no attribute " + name);
@@ -230,11 +290,24 @@ struct Store::Impl {
 Store::Store(const std::string& path, Mode mode) : impl_(std::make_unique<Impl>()) {
   impl_->path = path;
   impl_->writable = mode != Mode::read;
-  if (mode == Mode::create) {
+  if (mode == Mode::create || mode == Mode::create_parallel) {
     Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
     H5Pset_obj_track_times(fcpl.get(), 0);  // the root group: no timestamps either
     Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
     H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V110);
+    if (mode == Mode::create_parallel) {
+#ifdef FORCESCAPE_MPI
+      H5Pset_fapl_mpio(fapl.get(), MPI_COMM_WORLD, MPI_INFO_NULL);
+      impl_->dxpl = Handle(H5Pcreate(H5P_DATASET_XFER), H5Pclose);
+      H5Pset_dxpl_mpio(impl_->dxpl.get(), H5FD_MPIO_COLLECTIVE);
+      impl_->parallel = true;
+      int rank = 0;
+      MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+      impl_->owner = rank == 0;  // data every rank has alike is written once, by rank 0
+#else
+      throw std::logic_error("Store: a parallel store needs the MPI build");
+#endif
+    }
     impl_->file = Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose);
     if (!impl_->file) throw io::InputError::at(path, "cannot create the HDF5 store");
   } else {
@@ -252,6 +325,16 @@ Store::Store(const std::string& path, Mode mode) : impl_(std::make_unique<Impl>(
                                                                 "HDF5 locks a file while it is written)"
                                                               : ""));
   }
+}
+
+void Store::set_owner(bool mine) { impl_->owner = mine; }
+
+bool Store::parallel_build() {
+#ifdef FORCESCAPE_MPI
+  return true;
+#else
+  return false;
+#endif
 }
 
 Store::~Store() = default;
@@ -325,9 +408,11 @@ void Store::write(const std::string& ds, std::span<const T> values,
                       p.get(), H5P_DEFAULT),
            H5Dclose);
   if (!d) impl_->fail(ds, "cannot create dataset");
-  if (!values.empty())
-    impl_->check(H5Dwrite(d.get(), TypeOf<T>::mem(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
-                 ds, "write failed");
+  if (values.empty()) return;
+  Handle fs(H5Dget_space(d.get()), H5Sclose), ms(H5Dget_space(d.get()), H5Sclose);
+  impl_->unless_owner(fs.get(), ms.get());
+  impl_->check(H5Dwrite(d.get(), TypeOf<T>::mem(), ms.get(), fs.get(), impl_->xfer(), values.data()), ds,
+               "write failed");
 }
 
 template <class T>
@@ -351,33 +436,36 @@ std::vector<std::uint64_t> Store::shape(const std::string& ds) const {
 void Store::write_string(const std::string& ds, const std::string& text) {
   journal::crash_point("store: write string");
   impl_->replace(ds);
-  Handle t = string_type();
+  Handle t = string_type(text.size());
   Handle sp(H5Screate(H5S_SCALAR), H5Sclose);
   Handle p = impl_->dcpl_untimed();
   Handle d(H5Dcreate2(impl_->file.get(), ds.c_str(), t.get(), sp.get(), H5P_DEFAULT, p.get(),
                       H5P_DEFAULT),
            H5Dclose);
   if (!d) impl_->fail(ds, "cannot create dataset");
-  const char* c = text.c_str();
-  impl_->check(H5Dwrite(d.get(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &c), ds, "write failed");
+  auto buf = pack_fixed({text}, std::max<std::size_t>(text.size(), 1));
+  Handle fs(H5Dget_space(d.get()), H5Sclose), ms(H5Screate(H5S_SCALAR), H5Sclose);
+  impl_->unless_owner(fs.get(), ms.get());
+  impl_->check(H5Dwrite(d.get(), t.get(), ms.get(), fs.get(), impl_->xfer(), buf.data()), ds, "write failed");
 }
 
 std::string Store::read_string(const std::string& ds) const {
   Handle d = impl_->open_dataset(ds);
-  Handle t = string_type();
-  char* c = nullptr;
-  // HDF5 allocates the string; freed before the status is checked, so a failed read
-  // (which may still have allocated) leaks nothing either.
-  const herr_t r = H5Dread(d.get(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &c);
-  std::string out = r >= 0 && c ? c : "";
-  if (c) H5free_memory(c);
-  impl_->check(r, ds, "read failed");
-  return out;
+  Handle ft(H5Dget_type(d.get()), H5Tclose);
+  if (!ft) impl_->fail(ds, "cannot read its type");
+  const std::size_t w = impl_->fixed_width(ft.get(), ds);
+  Handle sp(H5Dget_space(d.get()), H5Sclose);
+  if (H5Sget_simple_extent_type(sp.get()) != H5S_SCALAR) impl_->fail(ds, "not a single string");
+  std::vector<char> buf(w, '\0');
+  Handle t = string_type(w);
+  impl_->check(H5Dread(d.get(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), ds, "read failed");
+  return split_fixed(buf, w, 1)[0];
 }
 
 void Store::write_strings(const std::string& ds, const std::vector<std::string>& values) {
   impl_->replace(ds);
-  Handle t = string_type();
+  const std::size_t w = longest(values);
+  Handle t = string_type(w);
   hsize_t n = values.size();
   Handle sp(H5Screate_simple(1, &n, nullptr), H5Sclose);
   Handle p = impl_->dcpl_untimed();
@@ -385,27 +473,26 @@ void Store::write_strings(const std::string& ds, const std::vector<std::string>&
                       H5P_DEFAULT),
            H5Dclose);
   if (!d) impl_->fail(ds, "cannot create dataset");
-  std::vector<const char*> ptrs;
-  for (const auto& s : values) ptrs.push_back(s.c_str());
-  if (n > 0)
-    impl_->check(H5Dwrite(d.get(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()), ds,
-                 "write failed");
+  if (n == 0) return;
+  const auto buf = pack_fixed(values, w);
+  Handle fs(H5Dget_space(d.get()), H5Sclose), ms(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  impl_->unless_owner(fs.get(), ms.get());
+  impl_->check(H5Dwrite(d.get(), t.get(), ms.get(), fs.get(), impl_->xfer(), buf.data()), ds, "write failed");
 }
 
 std::vector<std::string> Store::read_strings(const std::string& ds) const {
   auto dims = impl_->dims(ds);
   if (dims.size() != 1) impl_->fail(ds, "not a 1D string dataset");
-  std::vector<char*> ptrs(dims[0], nullptr);
   Handle d = impl_->open_dataset(ds);
-  Handle t = string_type();
-  const herr_t r = ptrs.empty() ? 0 : H5Dread(d.get(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data());
-  std::vector<std::string> out;
-  for (char* c : ptrs) {  // freed also after a failed read (as read_string)
-    if (r >= 0) out.emplace_back(c ? c : "");
-    if (c) H5free_memory(c);
-  }
-  impl_->check(r, ds, "read failed");
-  return out;
+  Handle ft(H5Dget_type(d.get()), H5Tclose);
+  if (!ft) impl_->fail(ds, "cannot read its type");
+  const std::size_t w = impl_->fixed_width(ft.get(), ds);
+  if (dims[0] > kMaxStringBytes / w) impl_->fail(ds, "more string bytes than a store holds (damaged)");
+  const auto n = static_cast<std::size_t>(dims[0]);
+  std::vector<char> buf(n * w, '\0');
+  Handle t = string_type(w);
+  if (n > 0) impl_->check(H5Dread(d.get(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), ds, "read failed");
+  return split_fixed(buf, w, n);
 }
 
 template <class T>
@@ -418,26 +505,34 @@ void Store::append(const std::string& ds, std::span<const T> values) {
   journal::crash_point("store: append");
   if (values.empty()) return;
   auto s = impl_->grow(ds, values.size());
-  impl_->check(H5Dwrite(s.d.get(), TypeOf<T>::mem(), s.mspace.get(), s.fspace.get(), H5P_DEFAULT,
+  impl_->unless_owner(s.fspace.get(), s.mspace.get());
+  impl_->check(H5Dwrite(s.d.get(), TypeOf<T>::mem(), s.mspace.get(), s.fspace.get(), impl_->xfer(),
                         values.data()),
                ds, "append failed");
 }
 
-void Store::create_extendable_strings(const std::string& ds, std::uint64_t chunk) {
-  Handle t = string_type();
+void Store::create_extendable_strings(const std::string& ds, std::uint64_t width, std::uint64_t chunk) {
+  Handle t = string_type(width);
   impl_->create_chunked(ds, t.get(), chunk);
 }
 
 void Store::append_strings(const std::string& ds, const std::vector<std::string>& values) {
   journal::crash_point("store: append strings");
   if (values.empty()) return;
+  Handle d = impl_->open_dataset(ds);
+  Handle ft(H5Dget_type(d.get()), H5Tclose);
+  const std::size_t w = impl_->fixed_width(ft.get(), ds);
+  for (const auto& v : values)
+    if (v.size() > w)
+      impl_->fail(ds, "a string of " + std::to_string(v.size()) + " bytes, longer than the column's " +
+                          std::to_string(w));
+  d.reset();
   auto s = impl_->grow(ds, values.size());
-  std::vector<const char*> ptrs;
-  for (const auto& v : values) ptrs.push_back(v.c_str());
-  Handle t = string_type();
-  impl_->check(H5Dwrite(s.d.get(), t.get(), s.mspace.get(), s.fspace.get(), H5P_DEFAULT,
-                        ptrs.data()),
-               ds, "append failed");
+  const auto buf = pack_fixed(values, w);
+  Handle t = string_type(w);
+  impl_->unless_owner(s.fspace.get(), s.mspace.get());
+  impl_->check(H5Dwrite(s.d.get(), t.get(), s.mspace.get(), s.fspace.get(), impl_->xfer(), buf.data()), ds,
+               "append failed");
 }
 
 std::uint64_t Store::length(const std::string& ds) const {
@@ -480,10 +575,10 @@ void Store::set_attr(const std::string& obj, const std::string& name, double v) 
 }
 void Store::set_attr(const std::string& obj, const std::string& name, const std::string& v) {
   journal::crash_point("store: set attribute");
-  Handle t = string_type();
+  Handle t = string_type(v.size());
   Handle a = impl_->attr_for_write(obj, name, t.get());
-  const char* c = v.c_str();
-  impl_->check(H5Awrite(a.get(), t.get(), &c), obj, "attribute write failed");
+  const auto buf = pack_fixed({v}, std::max<std::size_t>(v.size(), 1));
+  impl_->check(H5Awrite(a.get(), t.get(), buf.data()), obj, "attribute write failed");
 }
 bool Store::has_attr(const std::string& obj, const std::string& name) const {
   if (!exists(obj)) return false;
@@ -504,13 +599,15 @@ double Store::attr_double(const std::string& obj, const std::string& name) const
 }
 std::string Store::attr_string(const std::string& obj, const std::string& name) const {
   Handle a = impl_->attr_for_read(obj, name);
-  Handle t = string_type();
-  char* c = nullptr;
-  const herr_t r = H5Aread(a.get(), t.get(), &c);  // freed before the check (as read_string)
-  std::string out = r >= 0 && c ? c : "";
-  if (c) H5free_memory(c);
-  impl_->check(r, obj, "attribute read failed");
-  return out;
+  Handle ft(H5Aget_type(a.get()), H5Tclose);
+  if (!ft) impl_->fail(obj, "cannot read the type of attribute " + name);
+  const std::size_t w = impl_->fixed_width(ft.get(), obj + " attribute " + name);
+  Handle sp(H5Aget_space(a.get()), H5Sclose);
+  if (H5Sget_simple_extent_type(sp.get()) != H5S_SCALAR) impl_->fail(obj, "attribute " + name + " is not one string");
+  std::vector<char> buf(w, '\0');
+  Handle t = string_type(w);
+  impl_->check(H5Aread(a.get(), t.get(), buf.data()), obj, "attribute read failed");
+  return split_fixed(buf, w, 1)[0];
 }
 
 #define FORCESCAPE_STORE_INSTANTIATE(T)                                                      \

@@ -33,7 +33,7 @@ TEST(Store, RoundTripsDatasetsStringsAndAttributes) {
     s.create_extendable<std::uint32_t>("/ext", 2);
     s.append<std::uint32_t>("/ext", std::vector<std::uint32_t>{7, 8, 9});
     s.append<std::uint32_t>("/ext", std::vector<std::uint32_t>{10});
-    s.create_extendable_strings("/files");
+    s.create_extendable_strings("/files", 6);
     s.append_strings("/files", {"f0.png", "f1.png"});
   }
   Store s(path, Store::Mode::read);
@@ -52,7 +52,7 @@ TEST(Store, RoundTripsDatasetsStringsAndAttributes) {
   EXPECT_EQ(s.attr_string("/a/b/values", "unit"), "N");
   EXPECT_EQ(s.read<std::uint32_t>("/ext"), (std::vector<std::uint32_t>{7, 8, 9, 10}));
   EXPECT_EQ(s.read_range<std::uint32_t>("/ext", 1, 2), (std::vector<std::uint32_t>{8, 9}));
-  EXPECT_EQ(s.read_strings("/files").size(), 2u);
+  EXPECT_EQ(s.read_strings("/files"), (std::vector<std::string>{"f0.png", "f1.png"}));
   EXPECT_EQ(s.list("/"), (std::vector<std::string>{"a", "ext", "files", "matrix", "names", "text"}));
   EXPECT_TRUE(s.is_group("/a"));
   EXPECT_FALSE(s.exists("/a/missing/deeper"));
@@ -86,6 +86,33 @@ TEST(Store, MissingOrForeignFilesAreInputErrors) {
   }
 }
 
+// Strings are fixed-length from format_version 2 (S2: no global heap): empty strings, UTF-8,
+// NULs inside are not allowed to hide (a column's width bounds its strings), a longer
+// string than the column holds is refused by name.
+TEST(Store, FixedLengthStringsKeepEveryByteAndRefuseOverlong) {
+  const auto path = (scratch_dir() / "strings.h5").string();
+  {
+    Store s(path, Store::Mode::create);
+    s.write_string("/empty", "");
+    s.write_strings("/mixed", {"", "ü", "a b", std::string(300, 'x')});
+    s.set_attr("/", "empty", "");
+    s.create_extendable_strings("/col", 4, 2);
+    s.append_strings("/col", {"abcd", "", "é"});
+    try {
+      s.append_strings("/col", {"abcde"});
+      ADD_FAILURE() << "accepted a 5-byte string in a 4-byte column";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("/col: a string of 5 bytes, longer than the column's 4"), std::string::npos)
+          << e.what();
+    }
+  }
+  Store s(path, Store::Mode::read);
+  EXPECT_EQ(s.read_string("/empty"), "");
+  EXPECT_EQ(s.read_strings("/mixed"), (std::vector<std::string>{"", "ü", "a b", std::string(300, 'x')}));
+  EXPECT_EQ(s.attr_string("/", "empty"), "");
+  EXPECT_EQ(s.read_strings("/col"), (std::vector<std::string>{"abcd", "", "é"}));
+}
+
 // issue 14: a store of an unknown format_version was exported and reported as if known.
 TEST(Store, ReadersRefuseAnUnknownFormatVersion) {
   const auto dir = scratch_dir();
@@ -103,7 +130,7 @@ TEST(Store, ReadersRefuseAnUnknownFormatVersion) {
     } catch (const forcescape::io::InputError& e) {
       EXPECT_NE(std::string(e.what()).find(path + ": format_version 99: this forcescape"), std::string::npos)
           << e.what();
-      EXPECT_NE(std::string(e.what()).find("reads store format_version 1 only"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("reads store format_version 2 only"), std::string::npos) << e.what();
     }
   }
 }

@@ -1,7 +1,7 @@
 // Store: one HDF5 file per run (layout in docs/store.md). A thin, typed wrapper over the
 // HDF5 C API, which stays inside store.cpp: groups are created on demand from
 // slash-separated paths, datasets are 1D or 2D of double / int64 / uint32 / uint8, or
-// (lists of) UTF-8 strings; per-frame data lives in extendable chunked 1D datasets that
+// (lists of) fixed-length UTF-8 strings; per-frame data lives in extendable chunked 1D datasets that
 // the run appends to chunk by chunk, so a run can be resumed from what was flushed.
 // No timestamps are written, so the same content gives the same objects.
 #pragma once
@@ -15,8 +15,15 @@ namespace forcescape::pipeline {
 
 class Store {
  public:
-  enum class Mode { create, read, write };  // create truncates; write opens for update
+  // create truncates; write opens for update. create_parallel (the MPI build only): every
+  // rank of MPI_COMM_WORLD creates the file together (parallel HDF5 over MPI-IO) and then
+  // makes every call in the same order with the same arguments, as HDF5's collective rule
+  // asks; data reaches the file only from the rank that set_owner(true), through
+  // collective transfers (the other ranks take part with empty selections).
+  enum class Mode { create, read, write, create_parallel };
   Store(const std::string& path, Mode mode);
+  void set_owner(bool mine);
+  static bool parallel_build();  // built with MPI and parallel HDF5
   ~Store();
   Store(Store&&) noexcept;
   Store& operator=(Store&&) noexcept;
@@ -51,7 +58,9 @@ class Store {
   void create_extendable(const std::string& dataset, std::uint64_t chunk = 4096);
   template <class T>
   void append(const std::string& dataset, std::span<const T> values);
-  void create_extendable_strings(const std::string& dataset, std::uint64_t chunk = 1024);
+  // Strings are fixed-length (docs/store.md): a column holds strings of at most `width` bytes
+  // (a longer one is refused).
+  void create_extendable_strings(const std::string& dataset, std::uint64_t width, std::uint64_t chunk = 1024);
   void append_strings(const std::string& dataset, const std::vector<std::string>& values);
   std::uint64_t length(const std::string& dataset) const;
   void truncate(const std::string& dataset, std::uint64_t n);  // shrink to n rows

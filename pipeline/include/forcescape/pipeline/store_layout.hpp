@@ -29,7 +29,7 @@
 namespace forcescape::pipeline {
 
 inline constexpr const char* kStoreFormat = "forcescape-store";
-inline constexpr std::int64_t kStoreFormatVersion = 1;
+inline constexpr std::int64_t kStoreFormatVersion = 2;  // 2: strings fixed-length (1: variable-length)
 
 std::string diagram_group(int dim);  // "/diagrams/dim<D>"
 
