@@ -4,7 +4,7 @@
 # the report rendered in headless Chromium. Skip visibly without lmp, chromium or h5py
 # (failures under FORCESCAPE_REQUIRE_ORACLES=1).
 find_program(FORCESCAPE_LMP lmp)
-foreach(example compression-3d intruder-2d)
+foreach(example compression-3d intruder-2d shear-2d slider-2d)
   if(EXISTS ${PROJECT_SOURCE_DIR}/examples/${example})
     add_test(NAME example_${example}
       COMMAND ${FORCESCAPE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_example.py ${example}

@@ -4,7 +4,8 @@ checks the store (h5py) against the simulation's own output and the physics boun
 the example, and renders the report in headless Chromium (the rendered DOM shows the
 store's correlation peaks; a screenshot shows drawing, not a blank page).
 usage: check_example.py NAME ENGINE_BINARY EXAMPLE_DIR FORCESCAPE WORK_DIR
-NAME: compression-3d | intruder-2d. Exit 77 = skipped (lmp, chromium, h5py or PIL missing);
+NAME: compression-3d | intruder-2d | shear-2d | slider-2d (slider-2d's data come from
+`forcescape demo`, synthetic frames with known answers: no LAMMPS). Exit 77 = skipped (lmp, chromium, h5py or PIL missing);
 with FORCESCAPE_REQUIRE_ORACLES=1 a missing one is a failure (tests/support/require.py)."""
 import os
 import re
@@ -34,12 +35,35 @@ EXAMPLES = {
         "signals": {"force": "force", "velocity": "velocity"},
         "bounds": [("force", "tp0", 0.3)],
         "peak_lag": 2,
+        "slips": {"drive": 0.2, "min_slips": 2, "ramp_bound": 0.9},
+    },
+    "shear-2d": {
+        "script": "in.shear", "toml": "shear.toml", "store": "shear.h5",
+        "report": "shear.html", "signal_file": "shear.txt",
+        "signals": {"force": "force", "velocity": "velocity"},
+        "bounds": [("force", "tp0", 0.6)],
+        "peak_lag": 2,
+        "slips": {"drive": 0.1, "min_slips": 2, "ramp_bound": 0.8},
+    },
+    "slider-2d": {
+        # the "simulation": the synthetic slider of datasets_synthetic, whose frames'
+        # stress follows the spring force and whose network rearranges 8 frames before
+        # every slip (forcescape demo --help)
+        "generate": ["demo", "--out", ".", "--frames", "600", "--size", "128", "--quiet", "--threads", "2"],
+        "toml": "slider.toml", "store": "slider.h5", "report": "slider.html", "signal_file": "slider.csv",
+        "signals": {"force": "force", "velocity": "velocity"},
+        "bounds": [("force", "mean_g2", 0.8), ("force", "tp0", 0.5)],
+        "peak_lag": 2,
+        "significant": True,
+        # the planted rearrangement comes before the slip: w2_0 peaks 6-8 frames ahead of it
+        "slips": {"drive": None, "min_slips": 8, "ramp_bound": 0.5, "w2_at_slip": False},
+        "precursor": {"series": "w2_0", "auc": 0.8, "lead": (5, 12)},
     },
 }
 
 name, binary, example_dir, exe, work = sys.argv[1:6]
 ex = EXAMPLES[name]
-if not binary or binary.endswith("NOTFOUND") or not shutil.which(binary):
+if "generate" not in ex and (not binary or binary.endswith("NOTFOUND") or not shutil.which(binary)):
     missing_oracle("LAMMPS binary not found (%r); install the Debian package lammps" % binary)
 try:
     import h5py
@@ -58,13 +82,13 @@ def check(ok, what):
 
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
-for f in (ex["script"], ex["toml"]):
+for f in ([ex["script"]] if "script" in ex else []) + [ex["toml"]]:
     shutil.copy(os.path.join(example_dir, f), work)
 
-# 1. The simulation.
+# 1. The simulation (or the synthetic data).
 t0 = os.times()
-r = subprocess.run([binary, "-in", ex["script"], "-log", "log.txt"], cwd=work, capture_output=True, text=True,
-                   timeout=400)
+cmd = [exe] + ex["generate"] if "generate" in ex else [binary, "-in", ex["script"], "-log", "log.txt"]
+r = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=400)
 t1 = os.times()
 if r.returncode != 0:
     print(r.stdout[-3000:], r.stderr[-3000:])
@@ -82,20 +106,25 @@ print("forcescape run: %.2f s CPU (user+sys)" % (t2.children_user - t1.children_
                                                  t1.children_system))
 
 # 3. The store against the dumps and the printed signals.
-steps = [int(lines[i + 1]) for lines in [open(os.path.join(work, "particles.dump")).read().split("\n")]
-         for i in range(len(lines) - 1) if lines[i].startswith("ITEM: TIMESTEP")]
 printed = {}
-with open(os.path.join(work, ex["signal_file"])) as f:
-    header = f.readline().split()
+with open(os.path.join(work, ex["signal_file"])) as f:  # whitespace (fix print) or CSV
+    header = f.readline().replace(",", " ").split()
     for line in f:
         if line.strip():
-            v = [float(x) for x in line.split()]
+            v = [float(x) for x in line.replace(",", " ").split()]
             printed[round(v[0], 9)] = dict(zip(header, v))
 st = h5py.File(os.path.join(work, ex["store"]), "r")
 check(st.attrs["complete"] == 1, "store complete")
-ts = list(st["frames/timestep"][:])
-check(len(ts) == len(steps) and len(ts) >= 20, "%d frames stored for %d dumped" % (len(ts), len(steps)))
-check(ts == steps, "stored timesteps are the dumped ones")
+if "generate" in ex:
+    frames = sorted(f for f in os.listdir(os.path.join(work, "frames")) if f.endswith(".png"))
+    n = st["frames/time"].shape[0]
+    check(n == len(frames) and n >= 20, "%d frames stored for %d frame files" % (n, len(frames)))
+else:
+    steps = [int(lines[i + 1]) for lines in [open(os.path.join(work, "particles.dump")).read().split("\n")]
+             for i in range(len(lines) - 1) if lines[i].startswith("ITEM: TIMESTEP")]
+    ts = list(st["frames/timestep"][:])
+    check(len(ts) == len(steps) and len(ts) >= 20, "%d frames stored for %d dumped" % (len(ts), len(steps)))
+    check(ts == steps, "stored timesteps are the dumped ones")
 times = st["frames/time"][:]
 for sig, col in ex["signals"].items():
     s = st["signals/" + sig][:]
@@ -130,32 +159,60 @@ for x, y, bound in ex["bounds"]:
               "r(%s, %s) beats its phase-randomised surrogates (p = %s)" % (x, y, g.attrs.get("surrogate_p")))
 for key in st["correlation"]:   # every correlation's peak, for the report check below
     g = st["correlation"][key]
-    peaks[(g.attrs["x"], g.attrs["y"])] = (int(g.attrs["peak_lag"]), float(g.attrs["peak_r"]))
+    # store format 2 (bb4f53e) writes fixed-length strings, which h5py reads as bytes
+    name_of = lambda a: a.decode() if isinstance(a, bytes) else str(a)
+    peaks[(name_of(g.attrs["x"]), name_of(g.attrs["y"]))] = (int(g.attrs["peak_lag"]), float(g.attrs["peak_r"]))
 if name == "compression-3d":
     p = st["signals/pressure"][:]
     check(p.max() / p.min() > 1.5, "pressure varies: %.1f .. %.1f" % (p.min(), p.max()))
-if name == "intruder-2d":
-    # Slips by the velocity threshold: at least 2, and during each finished one the spring
-    # unloads (the intruder outruns the spring's end) and the intruder moves faster than
-    # the drive (0.2); W2 (dim 0) between frames is larger from the slip's start on than
-    # in the stick before it (the network rearranges at the slip).
+if "slips" in ex:
+    # Slips by the velocity threshold: at least min_slips, and during each finished one the
+    # spring unloads (the intruder or the slab outruns the spring's end) and it moves faster
+    # than the drive; TP0 follows the force on the loading ramp before the first slip; W2
+    # (dim 0) between frames is larger from the slip's start on than in the stick before
+    # it (the network rearranges at the slip).
+    sl = dict(ex["slips"])
+    if sl["drive"] is None:  # the drive speed: the mean velocity (the default coarse threshold)
+        sl["drive"] = float(np.mean(st["signals/velocity"][:]))
     nev = st["events/start"].shape[0] if "events" in st else 0
-    check(nev >= 2, "%d slip events on the intruder velocity" % nev)
+    check(nev >= sl["min_slips"], "%d slip events on the velocity (>= %d)" % (nev, sl["min_slips"]))
     if nev:
         F = st["signals/force"][:]
         for s0, e0, pv, tr in zip(st["events/start"][:], st["events/end"][:], st["events/peak_velocity"][:],
                                   st["events/truncated"][:]):
             if not tr:
-                check(F[e0] < F[s0] and pv > 0.2,
-                      "slip frames %d-%d: force %.1f -> %.1f, peak velocity %.2f" % (s0, e0, F[s0], F[e0], pv))
-        # The loading before the first slip: TP0 grows with the force (measured r = 0.985).
+                check(F[e0] < F[s0] and pv > sl["drive"],
+                      "slip frames %d-%d: force %.1f -> %.1f, peak velocity %.2f (drive %g)" % (
+                          s0, e0, F[s0], F[e0], pv, sl["drive"]))
         n0 = int(st["events/start"][0])
         ramp = pearson(F[:n0], st["series/tp0"][:n0])
-        check(n0 >= 20 and ramp > 0.9, "r(force, tp0) over the %d frames before the first slip = %.4f > 0.9" % (n0, ramp))
+        check(n0 >= 20 and ramp > sl["ramp_bound"], "r(force, tp0) over the %d frames before the first slip = %.4f > %g" % (
+            n0, ramp, sl["ramp_bound"]))
         a = st["events/aligned/w2_0"]
         off, mean = a["offset"][:], a["mean"][:]
         before, after = float(np.nanmean(mean[off < 0])), float(np.nanmean(mean[off >= 0]))
-        check(after > before, "event-aligned w2_0: %.2f in the stick before, %.2f from the slip on" % (before, after))
+        if sl.get("w2_at_slip", True):
+            check(after > before, "event-aligned w2_0: %.2f in the stick before, %.2f from the slip on" % (before, after))
+        else:
+            print("   event-aligned w2_0: %.2f before the slip starts, %.2f from them on" % (before, after))
+        if "predict" in st["events"]:
+            for k in st["events/predict"]:
+                g = st["events/predict"][k]
+                print("   AUC(%s) for a slip within %d frames: %.3f [%.3f, %.3f], %d positives" % (
+                    k, g.attrs["horizon"], g.attrs["auc"], g.attrs["ci_low"], g.attrs["ci_high"], g.attrs["positives"]))
+        if "precursor" in ex:
+            # The planted precursor: the series rises before the slips (AUC well above 0.5,
+            # its interval too) and leads the velocity by about the planted lead.
+            pc = ex["precursor"]
+            g = st["events/predict/" + pc["series"]]
+            check(g.attrs["auc"] > pc["auc"] and g.attrs["ci_low"] > 0.5,
+                  "AUC(%s) = %.3f > %g, interval low %.3f > 0.5" % (pc["series"], g.attrs["auc"], pc["auc"],
+                                                                    g.attrs["ci_low"]))
+            c = st["correlation/velocity__" + pc["series"]]
+            k = int(c.attrs["peak_lag"])
+            check(pc["lead"][0] <= k <= pc["lead"][1],
+                  "r(velocity, %s) peaks at lag %d: %s leads the velocity by %d-%d frames" % (
+                      pc["series"], k, pc["series"], pc["lead"][0], pc["lead"][1]))
 st.close()
 
 # 4. The report in headless Chromium.
