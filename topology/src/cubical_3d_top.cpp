@@ -20,14 +20,19 @@
 //      only (the forward sweep's bits, read back in reverse), over the non-positive
 //      squares. The pivot of a column is its earliest square. An edge whose earlier
 //      square in the voxel's cube is non-positive and has no later face entering with the
-//      voxel is an apparent pair of zero length: bit operations on the cube, nothing
-//      stored (94% of the edges of a smooth field). Otherwise the pivot's owner is an
-//      apparent pair found from the geometry, or a record in a small hash table of the
-//      other pairs; reduced columns are kept in a pool of fixed blocks.
+//      voxel is an apparent pair of zero length: bit operations on the cube (94% of the
+//      edges of a smooth field). Every square gets a 2-bit state as it is decided (free,
+//      positive, pivot of an apparent pair, pivot of a record), so the owner of a pivot
+//      is the latest face of an apparent pivot, a record in a small hash table (probed
+//      only for record pivots), or none; reduced columns are kept in a pool of fixed
+//      blocks, their entries 32-bit keys (entry rank * 8 + the square's code among the
+//      voxel's six, decoded through the order array; 64-bit from 2^29 voxels).
 // Both sweeps prefetch the neighbourhood of the voxel a few ranks ahead: the filtration
-// order is scattered in space and the sweeps are bound by memory latency.
-// Memory: order + rank + one union-find array (12 bytes per padded voxel) + 3 bit arrays
-// of 3 bits per padded voxel + the pool and table of the non-apparent pairs.
+// order is scattered in space and the sweeps are bound by memory latency; every
+// per-voxel array is on transparent huge pages (13-27% of the 256^3 time was page walks).
+// Memory: order + rank + one union-find array (12 bytes per padded voxel) + 6 bits per
+// padded voxel of square states + 3 bits per voxel of the forward sweep's bit run + the
+// pool (4 bytes an entry) and table (8 bytes a slot) of the non-apparent pairs.
 #include <algorithm>
 #include <array>
 #include <cmath>
