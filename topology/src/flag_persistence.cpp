@@ -506,6 +506,21 @@ class CohomologyPass {
     phase1_key(k);
   }
   void next0(Cursor& k) const {  // phase 0: the next common earlier neighbour from (i, j)
+    if (matrix_) {  // k.i is the apex: the first c >= k.i with both edges to f's ends
+      // earlier, read off two rows of the rank matrix (a dense graph's id-sorted lists
+      // are nearly complete: merging them cost ~deg a cursor even when f, early, has few
+      // triangles of its own; G(300, 1/2) 3.8 -> 1.8 s)
+      const Rank* ea = mat_ + ra_[k.f] * n_;
+      const Rank* eb = mat_ + rb_[k.f] * n_;
+      for (std::uint32_t c = k.i; c < n_; ++c)
+        if (std::max(ea[c], eb[c]) < k.f) {
+          k.i = c;
+          k.key = k.f * n_ + c;
+          return;
+        }
+      start_phase1(k);
+      return;
+    }
     const Nbr *p = adj_ + k.i, *pe = adj_ + st_[ra_[k.f] + 1];
     const Nbr *q = adj_ + k.j, *qe = adj_ + st_[rb_[k.f] + 1];
     while (p != pe && q != qe) {
@@ -527,8 +542,14 @@ class CohomologyPass {
   }
   Cursor start(Rank f) const {
     Cursor k{0, f, st_[ra_[f]], st_[rb_[f]], 0};
-    if (min_apex_[f] == kNone) start_phase1(k);
-    else next0(k);
+    if (min_apex_[f] == kNone) {
+      start_phase1(k);
+    } else if (matrix_) {  // its first own triangle is known
+      k.i = min_apex_[f];
+      k.key = f * n_ + k.i;
+    } else {
+      next0(k);
+    }
     return k;
   }
   void advance(Cursor& k) const {
