@@ -54,6 +54,7 @@ set(FORCESCAPE_FUZZERS
   options        # the small text parsers: --columns MAP, channel mixes, ROI, threshold, ...
   journal        # pipeline journal::read_header + replay (what a resume reads after a crash)
   store          # pipeline export_store_csv + the Store reader (what export, a resume and a second look read)
+  h5md           # dem::H5mdReader through FrameSource (and its HDF5 plugin), contacts read and detected
 )
 
 foreach(name ${FORCESCAPE_FUZZERS})
@@ -76,3 +77,4 @@ target_link_libraries(forcescape_fuzz_options PRIVATE forcescape_dem forcescape_
 target_link_libraries(forcescape_fuzz_journal PRIVATE forcescape_pipeline forcescape_io)
 target_include_directories(forcescape_fuzz_journal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../pipeline/src)
 target_link_libraries(forcescape_fuzz_store PRIVATE forcescape_pipeline forcescape_io)
+target_link_libraries(forcescape_fuzz_h5md PRIVATE forcescape_dem forcescape_io)

@@ -195,6 +195,19 @@ std::vector<std::string> str_attr(hid_t obj, const char* name, const std::string
   return out;
 }
 
+double g_max_bytes = 0;  // H5mdRequest::max_bytes of the file being opened (reads are serial)
+
+// Refuses `values` doubles above the budget before they are allocated.
+void check_budget(const std::string& path, const std::vector<hsize_t>& dims, bool timed) {
+  if (g_max_bytes <= 0) return;
+  double n = 1;
+  for (std::size_t k = timed ? 1 : 0; k < dims.size(); ++k) n *= static_cast<double>(dims[k]);
+  if (n * 8 > g_max_bytes)
+    fail("budget: " + path + ": " + shape_text(dims) + (timed ? ", a sample of " : ", ") +
+         std::to_string(static_cast<long long>(n)) + " values (" + std::to_string(static_cast<long long>(n * 8 / 1e6)) +
+         " MB) is above the memory budget (--memory-budget)");
+}
+
 // An H5MD element: a dataset (fixed in time) or a time-dependent group {step, time, value}.
 struct Element {
   std::string path;
@@ -231,6 +244,7 @@ Element open_element(hid_t file, const std::string& path) {
     if (!e.value.ok()) fail(path + ": cannot be opened (damaged file?)");
     if (!is_numeric(e.value.get())) fail(path + ": not a numeric dataset");
     e.dims = dims_of(e.value.get(), path);
+    check_budget(path, e.dims, false);
     read_rows(e.value.get(), path, e.dims, 0, e.dims.empty() ? 1 : e.dims[0], e.fixed);
     return e;
   }
@@ -245,7 +259,9 @@ Element open_element(hid_t file, const std::string& path) {
   if (!is_numeric(e.value.get())) fail(vpath + ": not a numeric dataset");
   e.dims = dims_of(e.value.get(), vpath);
   if (e.dims.empty()) fail(vpath + ": a scalar (a time series needs a first dimension, one row a sample)");
+  check_budget(vpath, e.dims, true);
   const hsize_t T = e.dims[0];
+  check_budget(spath, {T}, false);
   if (kind_of(file, spath) != H5I_DATASET) fail(spath + ": not a dataset");
   Hid step(H5Dopen2(file, spath.c_str(), H5P_DEFAULT), H5Dclose);
   if (!step.ok()) fail(spath + ": cannot be opened (damaged file?)");
@@ -291,6 +307,7 @@ struct File {
 
 void* open(const std::string& path, const H5mdRequest& req, H5mdLayout& out) {
   static const Silence silence;
+  g_max_bytes = req.max_bytes;
   auto f = std::make_unique<File>();
 #if H5_VERSION_GE(1, 12, 0)
   const htri_t is_hdf5 = H5Fis_accessible(path.c_str(), H5P_DEFAULT);

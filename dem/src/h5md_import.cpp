@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "forcescape/common/cancel.hpp"
+#include "forcescape/io/budget.hpp"
 #include "forcescape/io/error.hpp"
 #include "h5md_plugin.hpp"
 
@@ -141,14 +142,21 @@ H5mdReader::H5mdReader(std::string path, H5mdOptions h5md, bool need_contacts, C
   req.group = std::move(h5md.group);
   req.contacts = std::move(h5md.contacts);
   req.need_contacts = need_contacts;
+  req.max_bytes = static_cast<double>(io::memory_budget());
   detail::H5mdLayout layout;
   try {
     handle_ = p.open(path_, req, layout);
   } catch (const std::runtime_error& e) {
-    throw io::InputError::at(path_, e.what());
+    rethrow(e);
   }
   steps_ = std::move(layout.steps);
   if (opt_.dimension == 0) opt_.dimension = layout.dimension;
+}
+
+void H5mdReader::rethrow(const std::runtime_error& e) const {
+  const std::string what = e.what();
+  if (what.rfind("budget: ", 0) == 0) throw io::BudgetError(io::InputError::at(path_, what.substr(8)).what());
+  throw io::InputError::at(path_, what);
 }
 
 H5mdReader::~H5mdReader() {
@@ -164,7 +172,7 @@ bool H5mdReader::next(ContactNetwork& net) {
     try {
       why = p.read(handle_, next_++, fa_, fc_);
     } catch (const std::runtime_error& e) {
-      throw io::InputError::at(path_, e.what());
+      rethrow(e);
     }
     if (!why.empty()) {
       if (opt_.skip_unmatched) continue;

@@ -34,6 +34,10 @@ struct H5mdRequest {
   std::string group;     // /particles/<group>; empty: the only group under /particles
   std::string contacts;  // /connectivity/<contacts>; empty: "contacts" when present
   bool need_contacts = true;
+  // Refuse (message "budget: ...") an element whose sample, or whose whole dataset when
+  // fixed in time, holds more bytes as doubles than this (0: no limit): a damaged or
+  // hostile file can declare a huge dataspace it holds no data for.
+  double max_bytes = 0;
 };
 
 struct H5mdLayout {

@@ -309,6 +309,15 @@ bad_case("two_groups", lambda h: h.copy("particles/grains", "particles/walls"),
 bad_case("group_name", lambda h: None, ["no particles group /particles/sand"], extra=["--h5md-group", "sand"])
 
 
+def huge_position(h):  # 16 GB declared in chunks never written: a file of a few KB
+    del h["particles/grains/position/value"]
+    h["particles/grains/position"].create_dataset("value", shape=(3, 10 ** 9, 2), chunks=(1, 4096, 2), dtype="f8")
+
+
+bad_case("huge", huge_position, ["/particles/grains/position/value: shape [3][1000000000][2]",
+                                 "above the memory budget"], extra=["--memory-budget", "1G"])
+
+
 def step_missing(h):  # the contacts lack the last frame's step
     del h["observables/contacts/ft/step"]
     h["observables/contacts/ft/step"] = np.array([100, 150, 210], np.int64)

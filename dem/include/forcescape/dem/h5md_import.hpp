@@ -13,6 +13,7 @@
 #pragma once
 #include <cstdint>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,10 @@ class H5mdReader {
   std::int64_t total_frames() const noexcept { return static_cast<std::int64_t>(steps_.size()); }
 
  private:
+  // The plugin's runtime_error as io::InputError "<file>: ..." (io::BudgetError for its
+  // "budget: " refusals).
+  [[noreturn]] void rethrow(const std::runtime_error& e) const;
+
   std::string path_;
   void* handle_ = nullptr;
   bool need_contacts_;
