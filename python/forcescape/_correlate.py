@@ -50,17 +50,24 @@ def moving_correlation(x, y, window, step=1, first_center=0, lag=0):
     return SimpleNamespace(**d)
 
 
-def slip_events(velocity, coarse_threshold=None, min_samples=1, time=None, rate=1.0, position=None):
-    """Slip events of a wall/slider velocity by the two-stage threshold (thesis Ch. 4):
-    stick = v <= coarse threshold (default: the mean velocity), start threshold = mean + std
-    of v over stick samples; an event is a run above it that passes the coarse threshold.
+def slip_events(velocity, coarse_threshold=None, min_samples=1, time=None, rate=1.0, position=None,
+                merge_fraction=0.5, min_size_fraction=0.1, raw=False):
+    """Slip events of a wall/slider velocity (thesis Ch. 4, docs/correlate.md "Slip events"):
+    stick = v <= coarse threshold (default: the mean velocity = the drive speed), start
+    threshold = mean + std of v over stick samples; a candidate is a run above it that
+    passes the coarse threshold. A slip unloads the drive: candidates are merged when the
+    drive regains less than `merge_fraction` of the smaller excess travel
+    (size - coarse * duration) between them, and a slip's excess travel must be > 0 and at
+    least `min_size_fraction` of the largest; raw=True keeps every candidate.
     time: sample times (else `rate` Hz); position: for the slip size (else the integral of v).
 
     Returns a namespace of arrays start, end (exclusive), peak, peak_velocity, duration,
-    size, truncated, and the thresholds."""
+    size, excess, truncated, the thresholds and the counts candidates, merged,
+    not_unloading, too_small."""
     d = _core.slip_events(_series(velocity, "velocity"), coarse_threshold, int(min_samples),
                           None if time is None else _series(time, "time"), float(rate),
-                          None if position is None else _series(position, "position"))
+                          None if position is None else _series(position, "position"),
+                          float(merge_fraction), float(min_size_fraction), bool(raw))
     return SimpleNamespace(**d)
 
 

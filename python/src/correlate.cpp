@@ -107,19 +107,25 @@ py::dict movcorr(py::object x, py::object y, std::size_t window, std::size_t ste
 }
 
 py::dict events(py::object v, py::object coarse, std::size_t min_samples, py::object time, double rate,
-                py::object position) {
+                py::object position, double merge_fraction, double min_size_fraction, bool raw) {
   auto vs = vec(v), ts = vec(time), ps = vec(position);
   cr::SlipEventOptions o;
   if (!coarse.is_none()) o.coarse_threshold = coarse.cast<double>();
   o.min_samples = min_samples;
+  if (!(merge_fraction >= 0)) throw py::value_error("merge_fraction must be >= 0");
+  if (!(min_size_fraction >= 0 && min_size_fraction <= 1)) throw py::value_error("min_size_fraction must be in [0, 1]");
+  o.merge_fraction = merge_fraction;
+  o.min_size_fraction = min_size_fraction;
+  o.raw = raw;
   if (!(rate > 0) || std::isinf(rate)) throw py::value_error("rate must be a positive number (Hz)");
   auto d = cr::detect_slip_events(vs, o, ts, rate, ps);
   const std::size_t n = d.events.size();
   std::vector<std::int64_t> s(n), e(n), pk(n);
-  std::vector<double> pv(n), du(n), sz(n);
+  std::vector<double> pv(n), du(n), sz(n), ex(n);
   std::vector<std::uint8_t> tr(n);
   for (std::size_t i = 0; i < n; ++i) {
     const auto& x = d.events[i];
+    ex[i] = x.excess;
     s[i] = static_cast<std::int64_t>(x.start);
     e[i] = static_cast<std::int64_t>(x.end);
     pk[i] = static_cast<std::int64_t>(x.peak);
@@ -135,12 +141,17 @@ py::dict events(py::object v, py::object coarse, std::size_t min_samples, py::ob
   out["peak_velocity"] = to_numpy(std::move(pv));
   out["duration"] = to_numpy(std::move(du));
   out["size"] = to_numpy(std::move(sz));
+  out["excess"] = to_numpy(std::move(ex));
   out["truncated"] = to_numpy(std::move(tr)).attr("view")("bool");
   out["coarse_threshold"] = d.coarse_threshold;
   out["start_threshold"] = d.start_threshold;
   out["stick_mean"] = d.stick_mean;
   out["stick_std"] = d.stick_std;
   out["stick_samples"] = d.stick_samples;
+  out["candidates"] = d.candidates;
+  out["merged"] = d.merged;
+  out["not_unloading"] = d.not_unloading;
+  out["too_small"] = d.too_small;
   return out;
 }
 

@@ -278,3 +278,19 @@ def test_run_and_open_store(tmp_path, cv2):
     notstore.write_bytes(b"plain text")
     with pytest.raises(OSError, match="x.h5"):
         fs.open_store(notstore)
+
+
+def test_slip_events_merge_unloading_and_raw():
+    # a slip with a 3-sample pause in it, a bump at the drive speed, one big slip
+    v = np.full(3000, 0.02)
+    for at, ln, h in ((500, 100, 1.0), (603, 100, 1.0), (1500, 60, 0.05), (2200, 120, 1.0)):
+        k = np.arange(ln)
+        v[at:at + ln] += h * np.sin(np.pi * (k + 0.5) / ln)
+    raw = fs.slip_events(v, coarse_threshold=0.06, rate=100.0, raw=True)
+    ev = fs.slip_events(v, coarse_threshold=0.06, rate=100.0)
+    assert raw.candidates == 4 and len(raw.start) == 4
+    assert len(ev.start) == 2 and ev.merged == 1 and ev.not_unloading == 1
+    assert ev.start[0] == raw.start[0] and ev.end[0] == raw.end[1]
+    assert np.all(ev.excess > 0.5)
+    with pytest.raises(ValueError):
+        fs.slip_events(v, min_size_fraction=2)
