@@ -9,7 +9,7 @@ target_include_directories(forcescape_gudhi_oracle SYSTEM INTERFACE ${GUDHI_INCL
 target_include_directories(forcescape_gudhi_oracle INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(forcescape_gudhi_oracle INTERFACE Boost::headers forcescape_topology)
 
-foreach(t oracle_selfcheck cubical_gudhi flag_gudhi flag_dense properties measures diagram tracks)
+foreach(t oracle_selfcheck cubical_gudhi cubical_3d flag_gudhi flag_dense properties measures diagram tracks)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${t}_test.cpp)
     add_executable(topology_${t}_test ${t}_test.cpp)
     target_link_libraries(topology_${t}_test PRIVATE forcescape_gudhi_oracle forcescape_topology
