@@ -120,6 +120,11 @@ int run_command(const Argv& argv, bool root) {
   io::log_info("run: " + std::to_string(sum.frames_computed) + " frames computed, " +
                std::to_string(sum.frames_resumed) + " found in the store, " +
                secs(sum.seconds) + " s on " + std::to_string(sum.threads) + " threads");
+  if (sum.ranks > 1)
+    io::log_info("run: " + std::to_string(sum.ranks) + " ranks: compute phase " + secs(sum.compute_wall_min) + ".." +
+                 secs(sum.compute_wall_max) + " s wall (the quickest rank idled " +
+                 io::format_number(sum.compute_wall_max > 0 ? 100 * (1 - sum.compute_wall_min / sum.compute_wall_max) : 0, 2) +
+                 "% of it), parallel store " + secs(sum.store_wall) + " s");
   const auto& st = sum.stage;
   io::log_info("run: stages (CPU s, summed over threads): read " + secs(st.read) + ", decode " +
                secs(st.decode) + ", preprocess " + secs(st.preprocess) +

@@ -575,6 +575,7 @@ class Runner {
 
     // 3. Every rank computes its block; a failing rank stops the others between chunks.
     bool interrupted = false;
+    const auto compute_start = Clock::now();
     try {
       std::optional<io::Progress> progress;
       if (o_.progress && root && done_ < end) progress.emplace("frames (rank 0 of " + std::to_string(world.size) + ")", end - done_);
@@ -599,7 +600,11 @@ class Runner {
       err = std::current_exception();
       mpi::send_stop();
     }
+    const auto compute_us = static_cast<std::int64_t>(seconds_since(compute_start) * 1e6);
     agree(err);
+    sum.ranks = world.size;
+    sum.compute_wall_min = static_cast<double>(mpi::allreduce_min(compute_us)) * 1e-6;
+    sum.compute_wall_max = static_cast<double>(mpi::allreduce_max(compute_us)) * 1e-6;
     sum.frames_computed = mpi::allreduce_sum(sum.frames_computed);
     if (mpi::allreduce_max(interrupted ? 1 : 0) != 0) {
       sum.interrupted = true;
@@ -641,6 +646,7 @@ class Runner {
     }
     sum.stage.store += seconds_since(t);
     mpi::barrier();
+    sum.store_wall = static_cast<double>(mpi::allreduce_max(static_cast<std::int64_t>(seconds_since(t) * 1e6))) * 1e-6;
 
     // 5. Rank 0: the analysis, the complete store, the report.
     if (!root) {

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <map>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -147,6 +148,26 @@ struct Store::Impl {
   bool parallel = false;
   bool owner = true;
   Handle dxpl;
+  // Parallel appends are gathered and written in few collective rounds (each collective
+  // write of a filtered dataset is several rounds of messages: one per append and chunk
+  // made the store phase 15-300x slower than the serial run's). Every rank appends the
+  // same rows (the same replay), so the pending row counts, and with them the rows'
+  // places, are the same on every rank; only the owner's bytes are kept.
+  struct Pending {
+    hsize_t base = 0;  // the dataset's rows at the first append since the last commit
+    hsize_t rows = 0;  // appended since the last commit, by every rank alike
+    std::vector<std::pair<hsize_t, hsize_t>> mine;  // (first row, rows) owned by this rank
+    std::vector<char> bytes;                         // their values, in that order
+    Handle mtype;                                    // the memory type of the values
+    std::size_t width = 0;                           // bytes a row
+  };
+  std::map<std::string, Pending> pending;
+  std::uint64_t pending_rows = 0;
+  struct PendingAttr {
+    Handle type, mtype;
+    std::vector<char> bytes;
+  };
+  std::map<std::pair<std::string, std::string>, PendingAttr> pending_attrs;
   hid_t xfer() const { return parallel ? dxpl.get() : H5P_DEFAULT; }
   // A rank that does not own the data takes part in the collective write with nothing.
   void unless_owner(hid_t fspace, hid_t mspace) const {
@@ -285,6 +306,76 @@ struct Store::Impl {
     if (!a) fail(obj, "cannot open attribute " + name);
     return a;
   }
+
+  hsize_t extent(hid_t d, const std::string& ds) const {
+    Handle sp(H5Dget_space(d), H5Sclose);
+    hsize_t cur = 0;
+    if (H5Sget_simple_extent_ndims(sp.get()) != 1) fail(ds, "not a 1D dataset");
+    H5Sget_simple_extent_dims(sp.get(), &cur, nullptr);
+    return cur;
+  }
+  // Parallel: an append kept for the next commit.
+  void defer(const std::string& ds, hid_t mtype, std::size_t width, const void* data, std::size_t n) {
+    Pending& p = pending[ds];
+    if (!p.mtype) {  // every rank alike: the dataset's rows before this commit round
+      p.mtype = Handle(H5Tcopy(mtype), H5Tclose);
+      p.width = width;
+      Handle d = open_dataset(ds);
+      p.base = extent(d.get(), ds);
+    }
+    if (owner) {
+      const hsize_t first = p.base + p.rows;
+      if (!p.mine.empty() && p.mine.back().first + p.mine.back().second == first)
+        p.mine.back().second += n;
+      else
+        p.mine.emplace_back(first, n);
+      const auto* b = static_cast<const char*>(data);
+      p.bytes.insert(p.bytes.end(), b, b + n * width);
+    }
+    p.rows += n;
+    pending_rows += n;
+  }
+  // Parallel: every pending append in one collective write per dataset (names in order,
+  // the same on every rank), then the pending attributes. Collective.
+  void commit() {
+    for (auto& [ds, p] : pending) {
+      Handle d = open_dataset(ds);
+      const hsize_t next = p.base + p.rows;
+      check(H5Dset_extent(d.get(), &next), ds, "cannot extend");
+      Handle fs(H5Dget_space(d.get()), H5Sclose);
+      H5Sselect_none(fs.get());
+      hsize_t total = 0;
+      for (const auto& [first, n] : p.mine) {
+        H5Sselect_hyperslab(fs.get(), H5S_SELECT_OR, &first, nullptr, &n, nullptr);
+        total += n;
+      }
+      hsize_t mdim = std::max<hsize_t>(total, 1);
+      Handle ms(H5Screate_simple(1, &mdim, nullptr), H5Sclose);
+      if (total == 0) H5Sselect_none(ms.get());
+      const char dummy[16] = {};
+      check(H5Dwrite(d.get(), p.mtype.get(), ms.get(), fs.get(), xfer(), total ? p.bytes.data() : dummy), ds,
+            "append failed");
+    }
+    pending.clear();
+    pending_rows = 0;
+    for (auto& [key, a] : pending_attrs) {
+      Handle h = attr_for_write(key.first, key.second, a.type.get());
+      check(H5Awrite(h.get(), a.mtype.get(), a.bytes.data()), key.first, "attribute write failed");
+    }
+    pending_attrs.clear();
+  }
+  void set_attribute(const std::string& obj, const std::string& name, hid_t ftype, hid_t mtype, const void* v,
+                     std::size_t bytes) {
+    if (parallel) {  // the last value wins at the next commit, as it would written at once
+      PendingAttr a{Handle(H5Tcopy(ftype), H5Tclose), Handle(H5Tcopy(mtype), H5Tclose), {}};
+      const auto* b = static_cast<const char*>(v);
+      a.bytes.assign(b, b + bytes);
+      pending_attrs.insert_or_assign({obj, name}, std::move(a));
+      return;
+    }
+    Handle h = attr_for_write(obj, name, ftype);
+    check(H5Awrite(h.get(), mtype, v), obj, "attribute write failed");
+  }
 };
 
 Store::Store(const std::string& path, Mode mode) : impl_(std::make_unique<Impl>()) {
@@ -357,17 +448,19 @@ std::vector<std::string> Store::list(const std::string& group) const {
   std::vector<std::string> out;
   if (!is_group(group)) return out;
   Handle g(H5Gopen2(impl_->file.get(), group.c_str(), H5P_DEFAULT), H5Gclose);
-  H5G_info_t info;
-  H5Gget_info(g.get(), &info);
-  for (hsize_t i = 0; i < info.nlinks; ++i) {
-    ssize_t n = H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0,
-                                   H5P_DEFAULT);
-    if (n < 0) continue;
-    std::string name(static_cast<std::size_t>(n), '\0');
-    H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(),
-                       static_cast<std::size_t>(n) + 1, H5P_DEFAULT);
-    out.push_back(name);
-  }
+  if (!g) impl_->fail(group, "cannot open group");
+  // Iterated in the file's own order, then sorted: by index (H5Lget_name_by_idx) libhdf5
+  // 1.10.8 builds a table of a dense group's links and frees a damaged one's wrongly
+  // (SIGSEGV, fuzz finding S3, docs/fuzzing.md).
+  hsize_t idx = 0;
+  const herr_t r = H5Literate(
+      g.get(), H5_INDEX_NAME, H5_ITER_NATIVE, &idx,
+      [](hid_t, const char* name, const H5L_info_t*, void* op) -> herr_t {
+        static_cast<std::vector<std::string>*>(op)->emplace_back(name);
+        return 0;
+      },
+      &out);
+  if (r < 0) impl_->fail(group, "cannot list the group (damaged)");
   std::sort(out.begin(), out.end());
   return out;
 }
@@ -382,6 +475,7 @@ void Store::create_group(const std::string& group) { impl_->ensure_group(group);
 
 void Store::close() {
   if (!impl_->file) return;
+  if (impl_->parallel && !impl_->broken) impl_->commit();
   if (impl_->broken) impl_->fail("/", "not closed after a failed write");
   const hid_t id = impl_->file.get();
   impl_->file.release();
@@ -390,6 +484,13 @@ void Store::close() {
 
 void Store::flush() {
   journal::crash_point("store: flush");
+  if (impl_->parallel) {
+    // A parallel file is derived from the journals in one phase and read only once
+    // closed: no live view to keep current. Pending rows go out past a bound (the same on
+    // every rank), so memory stays bounded.
+    if (impl_->pending_rows >= (std::uint64_t{1} << 22)) impl_->commit();
+    return;
+  }
   impl_->check(H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL), "/", "flush failed");
 }
 
@@ -504,8 +605,11 @@ template <class T>
 void Store::append(const std::string& ds, std::span<const T> values) {
   journal::crash_point("store: append");
   if (values.empty()) return;
+  if (impl_->parallel) {
+    impl_->defer(ds, TypeOf<T>::mem(), sizeof(T), values.data(), values.size());
+    return;
+  }
   auto s = impl_->grow(ds, values.size());
-  impl_->unless_owner(s.fspace.get(), s.mspace.get());
   impl_->check(H5Dwrite(s.d.get(), TypeOf<T>::mem(), s.mspace.get(), s.fspace.get(), impl_->xfer(),
                         values.data()),
                ds, "append failed");
@@ -527,17 +631,22 @@ void Store::append_strings(const std::string& ds, const std::vector<std::string>
       impl_->fail(ds, "a string of " + std::to_string(v.size()) + " bytes, longer than the column's " +
                           std::to_string(w));
   d.reset();
-  auto s = impl_->grow(ds, values.size());
   const auto buf = pack_fixed(values, w);
   Handle t = string_type(w);
-  impl_->unless_owner(s.fspace.get(), s.mspace.get());
+  if (impl_->parallel) {
+    impl_->defer(ds, t.get(), w, buf.data(), values.size());
+    return;
+  }
+  auto s = impl_->grow(ds, values.size());
   impl_->check(H5Dwrite(s.d.get(), t.get(), s.mspace.get(), s.fspace.get(), impl_->xfer(), buf.data()), ds,
                "append failed");
 }
 
 std::uint64_t Store::length(const std::string& ds) const {
   auto d = impl_->dims(ds);
-  return d.empty() ? 1 : d[0];
+  if (d.empty()) return 1;
+  const auto it = impl_->pending.find(ds);
+  return d[0] + (it == impl_->pending.end() ? 0 : it->second.rows);
 }
 
 void Store::truncate(const std::string& ds, std::uint64_t n) {
@@ -565,20 +674,17 @@ std::vector<T> Store::read_range(const std::string& ds, std::uint64_t first,
 
 void Store::set_attr(const std::string& obj, const std::string& name, std::int64_t v) {
   journal::crash_point("store: set attribute");
-  Handle a = impl_->attr_for_write(obj, name, H5T_STD_I64LE);
-  impl_->check(H5Awrite(a.get(), H5T_NATIVE_INT64, &v), obj, "attribute write failed");
+  impl_->set_attribute(obj, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &v, sizeof v);
 }
 void Store::set_attr(const std::string& obj, const std::string& name, double v) {
   journal::crash_point("store: set attribute");
-  Handle a = impl_->attr_for_write(obj, name, H5T_IEEE_F64LE);
-  impl_->check(H5Awrite(a.get(), H5T_NATIVE_DOUBLE, &v), obj, "attribute write failed");
+  impl_->set_attribute(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v, sizeof v);
 }
 void Store::set_attr(const std::string& obj, const std::string& name, const std::string& v) {
   journal::crash_point("store: set attribute");
   Handle t = string_type(v.size());
-  Handle a = impl_->attr_for_write(obj, name, t.get());
   const auto buf = pack_fixed({v}, std::max<std::size_t>(v.size(), 1));
-  impl_->check(H5Awrite(a.get(), t.get(), buf.data()), obj, "attribute write failed");
+  impl_->set_attribute(obj, name, t.get(), t.get(), buf.data(), buf.size());
 }
 bool Store::has_attr(const std::string& obj, const std::string& name) const {
   if (!exists(obj)) return false;

@@ -189,7 +189,7 @@ def kills(case, ref):
         cmd, env = mpirun(n, desc)
         p = subprocess.Popen(cmd, cwd=os.path.dirname(desc), env=env, stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE)
-        time.sleep(rng.uniform(0.3, 2.5))
+        time.sleep(rng.uniform(0.2, 1.5))
         pids = rank_pids(p.pid)
         killed = False
         if pids and p.poll() is None:

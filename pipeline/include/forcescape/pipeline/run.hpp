@@ -48,6 +48,11 @@ struct RunSummary {
   int threads = 1;
   double seconds = 0;
   StageSeconds stage;
+  // MPI (docs/scaling.md): the ranks, and the wall time of their compute phases (the
+  // slowest and the quickest rank: the quickest idles for the difference).
+  int ranks = 1;
+  double compute_wall_min = 0, compute_wall_max = 0;
+  double store_wall = 0;  // the parallel-HDF5 phase, wall s
 };
 
 // Throws io::InputError on bad inputs (naming the file and frame) or a store that does
