@@ -79,16 +79,6 @@ for f in "${FUZZERS[@]}"; do
       echo "== $f: ${#regs[@]} regression inputs replayed, no finding"
     fi
   fi
-  # A harness with an open finding outside our code replays its regressions above but is
-  # not fuzzed here: it would find that finding again within seconds and fail every CI
-  # run. store: S2, libhdf5 1.10.8 reads past a damaged global heap (memcpy-param-overlap,
-  # then SIGSEGV with the overlap let through) when a variable-length string is read;
-  # reproducer in fuzz/open-findings/store/, docs/fuzzing.md. Fuzz it by hand with
-  # FUZZ_OPEN_FINDINGS=1.
-  if [[ $f == store && "${FUZZ_OPEN_FINDINGS:-0}" != 1 ]]; then
-    echo "== fuzz $f: SKIPPED: open finding S2 in libhdf5 (docs/fuzzing.md); FUZZ_OPEN_FINDINGS=1 fuzzes it"
-    continue
-  fi
   echo "== fuzz $f: ${SECONDS_PER}s"
   fork=()
   [[ "${FUZZ_FORK:-0}" == 1 ]] && fork=(-fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1)
