@@ -182,6 +182,7 @@ struct Workspace {
   Buf<std::pair<Rank, Rank>> raw;
   // dim 1 by cohomology (dense graphs)
   Buf<Rank> by_ends;                 // the kept edges' ranks in (a, b) order
+  Buf<std::uint32_t> rpos;           // edge rank -> its positions in its ends' rank lists
   Buf<std::uint32_t> cstart;         // CSR by neighbour id: vertex -> first entry
   Buf<Nbr> cadj;                     // neighbours ascending by id, with the edge's rank
   Buf<std::uint32_t> min_apex;       // edge rank -> smallest apex of its own triangles
@@ -415,8 +416,12 @@ class CohomologyPass {
     fill.assign(st.begin(), st.end() - 1);
     fit(ws_.adj, 2 * m_);
     radj_ = ws_.adj.data();
+    fit(ws_.rpos, 2 * m_);
+    pos_ = ws_.rpos.data();
     for (Rank r = 0; r < m_; ++r) {
+      pos_[2 * r] = fill[ra_[r]];
       radj_[fill[ra_[r]]++] = {rb_[r], r};
+      pos_[2 * r + 1] = fill[rb_[r]];
       radj_[fill[rb_[r]]++] = {ra_[r], r};
     }
     st_ = st.data();
@@ -493,14 +498,9 @@ class CohomologyPass {
     k.key = std::min(x, y);
   }
   void start_phase1(Cursor& k) const {
-    auto above = [&](std::uint32_t v) {  // first position in v's rank list with rank > f
-      const Nbr* p = std::upper_bound(radj_ + st_[v], radj_ + st_[v + 1], k.f,
-                                      [](Rank r, const Nbr& x) { return r < x.r; });
-      return static_cast<std::uint32_t>(p - radj_);
-    };
-    k.phase = 1;
-    k.i = above(ra_[k.f]);
-    k.j = above(rb_[k.f]);
+    k.phase = 1;  // from the first positions in a's and b's rank lists with rank > f
+    k.i = pos_[2 * k.f] + 1;
+    k.j = pos_[2 * k.f + 1] + 1;
     next_a(k);
     next_b(k);
     phase1_key(k);
@@ -681,6 +681,7 @@ class CohomologyPass {
   const std::uint32_t* st_ = nullptr;  // CSR offsets of both neighbour lists
   Nbr* adj_ = nullptr;                 // neighbours ascending by id
   Nbr* radj_ = nullptr;                // neighbours ascending by rank
+  std::uint32_t* pos_ = nullptr;       // rank r -> where r is in its ends' rank lists (2 r, 2 r + 1)
   bool matrix_ = false;
   const Rank* mat_ = nullptr;
   const std::uint32_t* min_apex_ = nullptr;
