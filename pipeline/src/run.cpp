@@ -1832,6 +1832,11 @@ class Runner {
       s.append<std::int64_t>(g + "/offsets", off);
       last += static_cast<std::int64_t>(birth.size());
     }
+    for (std::int64_t i = 0; i < n; ++i)  // one value per measure name, in its order
+      if (work[static_cast<std::size_t>(i)].measures.size() != measure_names_.size())
+        throw std::logic_error("frame " + std::to_string(j0 + i) + ": " +
+                               std::to_string(work[static_cast<std::size_t>(i)].measures.size()) +
+                               " measures for " + std::to_string(measure_names_.size()) + " names");
     for (std::size_t m = 0; m < measure_names_.size(); ++m) {
       std::vector<double> v;
       for (std::int64_t i = 0; i < n; ++i) v.push_back(work[static_cast<std::size_t>(i)].measures[m]);

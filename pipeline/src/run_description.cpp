@@ -529,6 +529,19 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
   if (d.dims.empty() && d.w2_dims.empty() && !d.heatmap)
     r.fail(d.line_of("compute.dims"), "nothing to compute: compute.dims, w2 and heatmap are all empty");
 
+  // A signal may not take the name of a per-frame series (a classical measure such as
+  // `pressure`, tp0, w2_1, ...): the two would be one name in the store and in every
+  // reference to it (the run stored the measures after such a name shifted by one).
+  {
+    RunDescription frame_only = d;
+    frame_only.signals.clear();
+    for (const auto& sig : d.signals)
+      for (const auto& m : produced_series(frame_only))
+        if (m == sig.name)
+          r.fail(sig.line, "signal '" + sig.name + "' has the name of a per-frame series this run computes ('" + m +
+                               "'); give the signal another name, e.g. [signals." + sig.name + "_signal]");
+  }
+
   // Series references must name something this run produces.
   auto series = produced_series(d);
   auto check_series = [&](const std::string& name, int line, const std::string& what) {

@@ -24,8 +24,8 @@ EXAMPLES = {
     "compression-3d": {
         "script": "in.compression", "toml": "compression.toml", "store": "compression.h5",
         "report": "compression.html", "signal_file": "pressure.txt",
-        "signals": {"pressure": "pressure"},
-        "bounds": [("tp1", "pressure", 0.9), ("tp0", "pressure", 0.9)],
+        "signals": {"p_virial": "pressure"},
+        "bounds": [("tp1", "p_virial", 0.9), ("tp0", "p_virial", 0.9)],
         "peak_lag": 1,
         "significant": True,   # surrogate p < 0.05 for the bounded pairs
     },
@@ -163,7 +163,7 @@ for key in st["correlation"]:   # every correlation's peak, for the report check
     name_of = lambda a: a.decode() if isinstance(a, bytes) else str(a)
     peaks[(name_of(g.attrs["x"]), name_of(g.attrs["y"]))] = (int(g.attrs["peak_lag"]), float(g.attrs["peak_r"]))
 if name == "compression-3d":
-    p = st["signals/pressure"][:]
+    p = st["signals/p_virial"][:]
     check(p.max() / p.min() > 1.5, "pressure varies: %.1f .. %.1f" % (p.min(), p.max()))
 if "slips" in ex:
     # Slips by the velocity threshold: at least min_slips, and during each finished one the

@@ -218,6 +218,11 @@ TEST(RunDescription, MistakesNameFileAndLine) {
       {kMinimal + "[compute]\nheatmap = [0, 1]\n", "run.toml:7: compute.heatmap is [first, count]"},
       {kMinimal + "[report]\nframe = 3\n", "run.toml:6: [report] given but [run] has no report"},
       {kMinimal + "[compute]\nq = 0.5\n", "run.toml:7: compute.q must be >= 1"},
+      // A signal named like a per-frame series: the store kept one of them, and the
+      // measures after it were stored under their neighbours' names (found by the MPI
+      // store phase on examples/compression-3d, whose signal was `pressure`).
+      {kMinimal + "[signals.tp0]\nfile = \"s.csv\"\ncolumn = \"f\"\n",
+       "run.toml:6: signal 'tp0' has the name of a per-frame series this run computes ('tp0')"},
   };
   for (const auto& c : cases) {
     const std::string e = error_of(c.text);
