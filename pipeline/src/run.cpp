@@ -1550,7 +1550,9 @@ class Runner {
   }
 
   void compute_network(FrameWork& w) {
-    io::check_flag_budget(d_.dem->contacts, w.graph, p_.engine_dims.has(2) ? 2 : p_.engine_dims.has(1) ? 1 : 0);
+    io::check_flag_budget((d_.dem->contacts.empty() ? d_.dem->atoms : d_.dem->contacts) + ": timestep " +
+                              std::to_string(w.timestep),
+                          w.graph, p_.engine_dims.has(2) ? 2 : p_.engine_dims.has(1) ? 1 : 0);
     double t = thread_cpu_seconds();
     w.diagram = topology::flag_persistence(w.graph, flag_);
     w.diagram.canonicalize();

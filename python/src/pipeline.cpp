@@ -21,7 +21,9 @@ pipeline::RunDescription describe(const std::string& text_or_path, bool is_text,
 py::dict run(const std::string& description, bool is_text, const std::string& base_dir, int threads,
              bool restart, bool progress, bool dry_run) {
   const auto d = describe(description, is_text, base_dir);
-  const auto plan = pipeline::make_plan(d);
+  pipeline::PlanOptions popt;
+  popt.dry_run = dry_run;  // a dry run reads no frame (as `run --dry-run`)
+  const auto plan = pipeline::make_plan(d, popt);
   py::dict out;
   out["store"] = d.store;
   out["report"] = d.report;
