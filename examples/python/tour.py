@@ -169,7 +169,10 @@ starts = np.sort(rng.choice(np.arange(100, n - 100, 150), 12, replace=False))
 for s0 in starts:
     velocity[s0:s0 + 8] += 3.0                                            # ...and slip
     measure[s0 - 15:s0] += 4.0                                            # a precursor in the measure
-ev = fs.slip_events(velocity, min_samples=3)
+# raw=True: the two velocity thresholds alone. The default also asks each slip to unload
+# the drive (docs/correlate.md), and this made-up velocity has no drive behind it: slips
+# 150 samples apart would be merged as one stress drop.
+ev = fs.slip_events(velocity, min_samples=3, raw=True)
 check(np.array_equal(ev.start, starts), f"the {len(starts)} planted slips are found")
 ep = fs.epoch_average(measure, events=ev, before=20, after=20)
 pp = fs.predictive_power(measure, events=ev, horizon=20)

@@ -294,7 +294,7 @@ struct Store::Impl {
     if (H5Tis_variable_str(type) > 0)
       throw io::InputError::at(path, obj + ": a variable-length string: a store of format_version 1 (written "
                                            "before forcescape stored strings fixed-length); this forcescape reads "
-                                           "format_version 2 only: run again");
+                                           "format_version 2 only: compute it again (run --restart replaces it)");
     const std::size_t w = H5Tget_size(type);
     if (w == 0 || w > kMaxStringBytes) fail(obj, "string of a damaged size");
     return w;
