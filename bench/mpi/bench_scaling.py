@@ -137,7 +137,8 @@ for name, (d, inputs) in cases:
     print("| %s | serial | %.1f | %.1f | 1 | - | - | - | - | %s |" % (name, wall0, cpu0, load()), flush=True)
     for n in [int(x) for x in args.ranks.split(",")]:
         rd, wall, cpu, m = run_at(d, inputs, n)
-        same = not compare_stores.compare(os.path.join(ref, "case.h5"), os.path.join(rd, "case.h5"), {"ranks"})
+        same = not compare_stores.compare(os.path.join(ref, "case.h5"), os.path.join(rd, "case.h5"),
+                                         {"ranks", "forcescape_version"})  # the build may differ between rows
         if m:
             lo, hi, st = float(m.group(1)), float(m.group(2)), float(m.group(3))
             phase, idle, store = "%.1f .. %.1f" % (lo, hi), "%.0f%%" % (100 * (1 - lo / hi) if hi > 0 else 0), "%.1f" % st
