@@ -59,16 +59,21 @@ const World& init() {
 
 const World& world() { return g_world; }
 
-#ifdef FORCESCAPE_MPI
 namespace {
-std::int64_t reduce(std::int64_t v, MPI_Op op) {
+enum class Op { min, max, sum };
+std::int64_t reduce(std::int64_t v, Op op) {
+#ifdef FORCESCAPE_MPI
   if (!g_world.active) return v;
   long long in = v, out = 0;
-  MPI_Allreduce(&in, &out, 1, MPI_LONG_LONG, op, MPI_COMM_WORLD);
+  MPI_Allreduce(&in, &out, 1, MPI_LONG_LONG, op == Op::min ? MPI_MIN : op == Op::max ? MPI_MAX : MPI_SUM,
+                MPI_COMM_WORLD);
   return out;
+#else
+  (void)op;
+  return v;
+#endif
 }
 }  // namespace
-#endif
 
 void barrier() {
 #ifdef FORCESCAPE_MPI
@@ -76,27 +81,9 @@ void barrier() {
 #endif
 }
 
-std::int64_t allreduce_min(std::int64_t v) {
-#ifdef FORCESCAPE_MPI
-  return reduce(v, MPI_MIN);
-#else
-  return v;
-#endif
-}
-std::int64_t allreduce_max(std::int64_t v) {
-#ifdef FORCESCAPE_MPI
-  return reduce(v, MPI_MAX);
-#else
-  return v;
-#endif
-}
-std::int64_t allreduce_sum(std::int64_t v) {
-#ifdef FORCESCAPE_MPI
-  return reduce(v, MPI_SUM);
-#else
-  return v;
-#endif
-}
+std::int64_t allreduce_min(std::int64_t v) { return reduce(v, Op::min); }
+std::int64_t allreduce_max(std::int64_t v) { return reduce(v, Op::max); }
+std::int64_t allreduce_sum(std::int64_t v) { return reduce(v, Op::sum); }
 
 void broadcast(std::string& bytes, int root) {
 #ifdef FORCESCAPE_MPI

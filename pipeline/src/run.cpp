@@ -334,8 +334,7 @@ class Runner {
       verify_header(*header, jpath);
     else
       header = fresh_header();
-    if (header->global_range)
-      pre_.global_range = imaging::Range{header->global_range->first, header->global_range->second, true};
+    set_global_range(*header);
 
     std::optional<journal::Writer> jw;
     if (!resume) jw.emplace(journal::Writer::create(jpath, *header));
@@ -543,8 +542,6 @@ class Runner {
       }
       if (header) {
         verify_header(*header, jpath);
-        if (header->global_range)
-          pre_.global_range = imaging::Range{header->global_range->first, header->global_range->second, true};
         const auto rep = journal::replay(
             jpath, [&](std::int64_t j0, std::vector<journal::FrameResult>& frames) {
               if (j0 + static_cast<std::int64_t>(frames.size()) > end) refuse(jpath + " holds frames past its block");
@@ -557,10 +554,9 @@ class Runner {
         jw.emplace(journal::Writer::reopen(jpath, rep.valid_bytes));
       } else {
         header = fresh_header();
-        if (header->global_range)
-          pre_.global_range = imaging::Range{header->global_range->first, header->global_range->second, true};
         jw.emplace(journal::Writer::create(jpath, *header));
       }
+      set_global_range(*header);
       sum.frames_resumed = done_ - first;
       if (done_ == first && first > 0 && first < end) compute_edge_frames(first);
     } catch (...) {
@@ -668,6 +664,14 @@ class Runner {
     return with_report(sum, start);
   }
 
+  // Only the stored dims are kept, journaled and looked back to (the engine may compute
+  // more for the measures).
+  void drop_unstored_dims(topology::Diagram& d) const {
+    std::erase_if(d.points, [&](const topology::PersistencePoint& pt) {
+      return std::find(p_.stored_dims.begin(), p_.stored_dims.end(), pt.dim) == p_.stored_dims.end();
+    });
+  }
+
   // The frames before `first` that the distances of frame `first` look back to (and, for
   // DEM, the previous frame's contacts and particles): computed, kept, not stored.
   void compute_edge_frames(std::int64_t first) {
@@ -688,9 +692,7 @@ class Runner {
     });
     for (auto& w : work) {
       if (w.error) std::rethrow_exception(w.error);
-      std::erase_if(w.diagram.points, [&](const topology::PersistencePoint& pt) {
-        return std::find(p_.stored_dims.begin(), p_.stored_dims.end(), pt.dim) == p_.stored_dims.end();
-      });
+      drop_unstored_dims(w.diagram);
       w.raw.reset();
       w.processed.reset();
     }
@@ -766,6 +768,11 @@ class Runner {
     out.push_back({"the store's lock", lock_path(d_.store)});
     if (!d_.report.empty()) out.push_back({"the report", d_.report});
     check_outputs(in, out);
+  }
+
+  // rescale = "global": the range the journal's header fixed for every frame.
+  void set_global_range(const journal::Header& h) {
+    if (h.global_range) pre_.global_range = imaging::Range{h.global_range->first, h.global_range->second, true};
   }
 
   journal::Header fresh_header() {
@@ -1671,10 +1678,7 @@ class Runner {
                                 std::make_move_iterator(work.begin() + good));
     std::vector<const journal::FrameResult*> rec;
     for (auto& w : kept) {
-      // Only the stored dims are kept (the engine may compute more for the measures).
-      std::erase_if(w.diagram.points, [&](const topology::PersistencePoint& pt) {
-        return std::find(p_.stored_dims.begin(), p_.stored_dims.end(), pt.dim) == p_.stored_dims.end();
-      });
+      drop_unstored_dims(w.diagram);
       rec.push_back(&w);
     }
     jw.append(j0, rec);  // on disk from here on

@@ -267,10 +267,7 @@ struct Store::Impl {
   Slab grow(const std::string& ds, std::uint64_t n) {
     Slab s;
     s.d = open_dataset(ds);
-    Handle sp(H5Dget_space(s.d.get()), H5Sclose);
-    hsize_t cur = 0;
-    if (H5Sget_simple_extent_ndims(sp.get()) != 1) fail(ds, "not a 1D dataset");
-    H5Sget_simple_extent_dims(sp.get(), &cur, nullptr);
+    const hsize_t cur = extent(s.d.get(), ds);
     hsize_t next = cur + n;
     check(H5Dset_extent(s.d.get(), &next), ds, "cannot extend");
     s.fspace = Handle(H5Dget_space(s.d.get()), H5Sclose);
