@@ -28,6 +28,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "tests", "pipeline"))
 import compare_stores  # noqa: E402
+import dem_frames  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--exe", required=True)
@@ -71,12 +72,7 @@ def dem_case():
         out_path = os.path.join(d, name)
         if os.path.exists(out_path):
             continue
-        frames = [f for f in re.split(r"(?=ITEM: TIMESTEP\n)", open(os.path.join(src, name)).read()) if f]
-        with open(out_path, "w") as f:
-            for k in range(args.frames):
-                lines = frames[k % len(frames)].split("\n")
-                lines[1] = str(1000 * k)
-                f.write("\n".join(lines))
+        dem_frames.write_repeated(os.path.join(src, name), out_path, count=args.frames)
     with open(os.path.join(d, "case.toml"), "w") as f:
         f.write("""[run]
 name = "B_shear repeated"

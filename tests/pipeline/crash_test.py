@@ -18,6 +18,9 @@ import subprocess
 import sys
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import dem_frames  # noqa: E402
+
 ap = argparse.ArgumentParser()
 ap.add_argument("exe")
 ap.add_argument("work")
@@ -110,20 +113,8 @@ def dem_cases():
     shutil.rmtree(d, ignore_errors=True)
     os.makedirs(d)
 
-    def repeat(name, times):  # the real frames five times over, timesteps renumbered
-        frames = re.split(r"(?=ITEM: TIMESTEP\n)", read(os.path.join(src, name)).decode())
-        frames = [f for f in frames if f]
-        out = []
-        for k in range(times):
-            for i, f in enumerate(frames):
-                lines = f.split("\n")
-                lines[1] = str(1000 * (k * len(frames) + i))
-                out.append("\n".join(lines))
-        with open(os.path.join(d, name), "w") as f:
-            f.write("".join(out))
-
-    repeat("B_shear_particles.dump", 5)
-    repeat("B_shear_contacts.dump", 5)
+    for name in ("B_shear_particles.dump", "B_shear_contacts.dump"):  # the real frames five times over
+        dem_frames.write_repeated(os.path.join(src, name), os.path.join(d, name), times=5)
     out = []
     for chunk in (1, 4):
         desc = os.path.join(d, "c%d.toml" % chunk)

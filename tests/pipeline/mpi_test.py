@@ -20,6 +20,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import compare_stores  # noqa: E402
+import dem_frames  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--exe", required=True)
@@ -108,15 +109,7 @@ def dem_case():
     shutil.rmtree(d, ignore_errors=True)
     os.makedirs(d)
     for name in ("B_shear_particles.dump", "B_shear_contacts.dump"):  # the real frames 5 times over
-        frames = [f for f in re.split(r"(?=ITEM: TIMESTEP\n)", open(os.path.join(src, name)).read()) if f]
-        out = []
-        for k in range(5):
-            for i, f in enumerate(frames):
-                lines = f.split("\n")
-                lines[1] = str(1000 * (k * len(frames) + i))
-                out.append("\n".join(lines))
-        with open(os.path.join(d, name), "w") as f:
-            f.write("".join(out))
+        dem_frames.write_repeated(os.path.join(src, name), os.path.join(d, name), times=5)
     with open(os.path.join(d, "case.toml"), "w") as f:
         f.write("""[run]
 name = "B_shear x5 under MPI"
