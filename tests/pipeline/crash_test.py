@@ -265,20 +265,34 @@ if run(heavy["desc"]).returncode != 0:
     fail("the long-analysis run failed")
 heavy["seconds"] = time.monotonic() - t
 heavy["ref"] = read(heavy["store"])
-for k in range(3):
+# The analysis is the heavy run's time past the light one's. A signal that comes after the
+# store is renamed finds the work done (exit 0, the store complete): not a failure, but it did
+# not test the analysis, so it is tried again earlier. The ASan build's timings vary by more
+# than the 10% margin a fixed fraction of the first run's time would leave (CI, stop 22).
+landed, tries, frac = 0, 0, (0.2, 0.6)
+while landed < 3 and tries < 12:
+    tries += 1
     clean(heavy["store"])
     p = subprocess.Popen([args.exe, "run", heavy["desc"], "--quiet", "--threads", "2"], stdout=subprocess.DEVNULL,
                          stderr=subprocess.PIPE)
-    time.sleep(rng.uniform(0.5, 0.9) * heavy["seconds"])
+    time.sleep(img32["seconds"] + rng.uniform(*frac) * max(0.0, heavy["seconds"] - img32["seconds"]))
     sent = time.monotonic()
     p.send_signal(signal.SIGINT)
     _, err = p.communicate()
     took = time.monotonic() - sent
     worst = max(worst, took)
+    if p.returncode == 0 and read(heavy["store"]) == heavy["ref"] and took <= 1.0:
+        frac = (frac[0] / 2, frac[1] / 2)  # too late: the store was already complete
+        continue
     if p.returncode != 130 or took > 1.0:
         fail("%s: SIGINT: exit %d after %.2f s: %s" % (heavy["name"], p.returncode, took, err.decode()))
+    landed += 1
     finish(heavy, "SIGINT in the analysis")
-print("interrupts: %d, slowest stop %.3f s, %.1f s" % (args.damage // 2 + 3, worst, time.monotonic() - t0), flush=True)
+if landed < 3:
+    fail("%s: %d of %d interrupts landed in the analysis (the others after the store was complete)" %
+         (heavy["name"], landed, tries))
+print("interrupts: %d (%d of %d in the long analysis), slowest stop %.3f s, %.1f s" %
+      (args.damage // 2 + landed, landed, tries, worst, time.monotonic() - t0), flush=True)
 
 if failures:
     print("%d failures" % len(failures))
