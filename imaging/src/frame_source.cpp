@@ -8,6 +8,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -17,6 +18,7 @@
 #include <stdexcept>
 
 #include "codecs.hpp"
+#include "forcescape/common/cancel.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/io/inputs.hpp"
 #include "forcescape/io/stderr_capture.hpp"
@@ -267,6 +269,120 @@ std::vector<std::string> expand_glob(const std::string& pattern) {
   if (files.empty()) throw io::InputError::at(pattern, "no files match this pattern");
   sort_naturally(files);
   return files;
+}
+
+// ---- bit depth from the header -----------------------------------------------------------
+
+namespace {
+
+std::uint32_t tiff_u16(const unsigned char* p, bool le) {
+  return le ? (p[0] | (std::uint32_t{p[1]} << 8)) : ((std::uint32_t{p[0]} << 8) | p[1]);
+}
+std::uint32_t tiff_u32(const unsigned char* p, bool le) {
+  return le ? (tiff_u16(p, true) | (tiff_u16(p + 2, true) << 16)) : ((tiff_u16(p, false) << 16) | tiff_u16(p + 2, false));
+}
+
+bool read_at(std::ifstream& in, std::uint64_t off, unsigned char* buf, std::size_t n) {
+  in.clear();
+  in.seekg(static_cast<std::streamoff>(off));
+  in.read(reinterpret_cast<char*>(buf), static_cast<std::streamsize>(n));
+  return in.gcount() == static_cast<std::streamsize>(n);
+}
+
+// First IFD's BitsPerSample (tag 258; 1 when absent, as TIFF 6.0 says) and SampleFormat
+// (339): 8 for 1..8-bit unsigned, 16 for 16-bit unsigned, 0 otherwise (OpenCV's reader
+// or ours refuses those when the frame is decoded). Classic TIFF only (BigTIFF: 0).
+int tiff_bits(std::ifstream& in, bool le) {
+  unsigned char b[12];
+  if (!read_at(in, 4, b, 4)) return 0;
+  const std::uint64_t ifd = tiff_u32(b, le);
+  if (!read_at(in, ifd, b, 2)) return 0;
+  const std::uint32_t n = tiff_u16(b, le);
+  std::uint32_t bits = 1, format = 1;
+  for (std::uint32_t e = 0; e < n; ++e) {
+    if (!read_at(in, ifd + 2 + 12ull * e, b, 12)) return 0;
+    const std::uint32_t tag = tiff_u16(b, le), type = tiff_u16(b + 2, le), count = tiff_u32(b + 4, le);
+    if (tag != 258 && tag != 339) continue;
+    if (type != 3 || count == 0) return 0;  // SHORT values, as the specification has them
+    std::uint32_t v = tiff_u16(b + 8, le);  // the first sample's (inline when count <= 2)
+    if (count > 2) {
+      unsigned char o[2];
+      if (!read_at(in, tiff_u32(b + 8, le), o, 2)) return 0;
+      v = tiff_u16(o, le);
+    }
+    (tag == 258 ? bits : format) = v;
+  }
+  if (format != 1) return 0;
+  return bits >= 1 && bits <= 8 ? 8 : bits == 16 ? 16 : 0;
+}
+
+// Netpbm P1..P6: P1/P4 are 1-bit (8 when decoded); the others 16-bit when maxval > 255.
+int pnm_bits(const unsigned char* h, std::size_t n) {
+  const char kind = static_cast<char>(h[1]);
+  if (kind == '1' || kind == '4') return 8;
+  std::size_t i = 2;
+  std::uint64_t values[3] = {0, 0, 0};
+  for (int k = 0; k < 3; ++k) {
+    while (i < n && (std::isspace(h[i]) || h[i] == '#')) {
+      if (h[i] == '#')
+        while (i < n && h[i] != '\n') ++i;
+      else
+        ++i;
+    }
+    if (i >= n || !std::isdigit(h[i])) return 0;
+    for (; i < n && std::isdigit(h[i]); ++i) values[k] = std::min<std::uint64_t>(values[k] * 10 + (h[i] - '0'), 1u << 30);
+    if (i >= n) return 0;
+  }
+  return values[2] == 0 ? 0 : values[2] <= 255 ? 8 : values[2] <= 65535 ? 16 : 0;
+}
+
+}  // namespace
+
+int header_bit_depth(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return 0;
+  unsigned char h[512];
+  in.read(reinterpret_cast<char*>(h), sizeof h);
+  const auto n = static_cast<std::size_t>(in.gcount());
+  if (n >= 26 && std::memcmp(h, "\x89PNG\r\n\x1a\n", 8) == 0 && std::memcmp(h + 12, "IHDR", 4) == 0)
+    return h[24] == 16 ? 16 : (h[24] >= 1 && h[24] <= 8 ? 8 : 0);
+  if (n >= 8 && (std::memcmp(h, "II*\0", 4) == 0 || std::memcmp(h, "MM\0*", 4) == 0))
+    return tiff_bits(in, h[0] == 'I');
+  if (n >= 3 && h[0] == 'P' && h[1] >= '1' && h[1] <= '6' && std::isspace(h[2])) return pnm_bits(h, n);
+  if (n >= 3 && h[0] == 0xFF && h[1] == 0xD8 && h[2] == 0xFF) return 8;  // JPEG (8-bit libjpeg)
+  if (n >= 2 && h[0] == 'B' && h[1] == 'M') return 8;
+  if (n >= 12 && std::memcmp(h, "RIFF", 4) == 0 && std::memcmp(h + 8, "WEBP", 4) == 0) return 8;
+  if (n >= 4 && std::memcmp(h, "\x59\xa6\x6a\x95", 4) == 0) return 8;  // Sun raster
+  return 0;
+}
+
+void check_one_bit_depth(const std::vector<std::string>& files, const std::vector<std::int64_t>& selected) {
+  std::int64_t ref = -1;
+  int ref_bits = 0;
+  for (std::size_t k = 0; k < selected.size(); ++k) {
+    if (k % 64 == 0) common::poll_cancel();
+    const std::int64_t i = selected[k];
+    if (i < 0 || i >= static_cast<std::int64_t>(files.size())) continue;
+    const std::string& f = files[static_cast<std::size_t>(i)];
+    int bits = header_bit_depth(f);
+    if (bits == 0) {
+      try {  // a format whose header we do not read: decoded (a bad frame is the run's to refuse)
+        bits = read_grey_image(f, Channel::luminance).bits;
+      } catch (const io::InputError&) {
+        continue;
+      }
+    }
+    if (ref < 0) {
+      ref = i, ref_bits = bits;
+      continue;
+    }
+    if (bits != ref_bits)
+      throw io::InputError(frame_error(
+          f, i,
+          std::to_string(bits) + "-bit, but the series is " + std::to_string(ref_bits) + "-bit (frame " +
+              std::to_string(ref) + ", " + base_name(files[static_cast<std::size_t>(ref)]) +
+              "): mixed bit depths in one series are refused; convert the frames to one depth first"));
+  }
 }
 
 // ---- sources ----------------------------------------------------------------------------

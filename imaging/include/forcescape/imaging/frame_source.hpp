@@ -38,6 +38,19 @@ std::vector<std::string> list_frame_folder(const std::string& dir);
 std::vector<std::string> expand_glob(const std::string& pattern);
 bool is_glob(const std::string& spec);
 
+// The bit depth (8 or 16) a frame file decodes to, from its header alone where the
+// format says it (PNG IHDR, TIFF BitsPerSample, PNM maxval; JPEG, BMP, WebP, Sun raster
+// decode to 8 bits); 0 when the header does not tell (another format, a damaged or
+// short header): the caller decodes, or lets the frame's own read refuse it.
+int header_bit_depth(const std::string& path);
+
+// One bit depth per series (issue 14.1), checked before any frame is computed: the frames
+// `selected` (indices into `files`, in order) must all have the depth of the first one
+// that has one. Headers only (header_bit_depth); a file whose header does not tell is
+// decoded. Throws io::InputError "<file>: frame i: 16-bit, but the series is 8-bit
+// (frame j, <name>): mixed bit depths ..." naming the first frame that differs.
+void check_one_bit_depth(const std::vector<std::string>& files, const std::vector<std::int64_t>& selected);
+
 class FrameSource {
  public:
   virtual ~FrameSource() = default;
