@@ -1,6 +1,7 @@
 // The analysis stage (analysis.hpp).
 #include "analysis.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -82,10 +83,14 @@ void correlations(Store& s, const RunDescription& d, const Plan& p, bool progres
     for (std::size_t i = 0; i < xs.size(); ++i) gaps |= !std::isfinite(xs[i]) || !std::isfinite(ys[i]);
     correlate::LagCorrelationOptions lo;
     lo.max_lag = d.max_lag;
-    lo.nan = gaps ? correlate::NanPolicy::skip : correlate::NanPolicy::refuse;
+    // correlate.nan (xcorr --nan): "refuse" makes a gap a failed pair (said and stored,
+    // as a constant series); "skip", and the default, skip gaps as R's na.pass does.
+    lo.nan = gaps && d.nan != "refuse" ? correlate::NanPolicy::skip : correlate::NanPolicy::refuse;
     correlate::LagCorrelation r;
     const std::string g = correlation_group(c.x, c.y);
     try {
+      if (gaps && d.nan == "refuse")
+        throw io::InputError("a missing value in the correlated frames (correlate.nan = \"refuse\"; \"skip\" skips gaps)");
       r = correlate::lag_correlation(xs, ys, lo);
     } catch (const io::InputError& e) {
       // One failed pair (a constant series) is said and stored; the rest of the analysis
@@ -117,13 +122,19 @@ void correlations(Store& s, const RunDescription& d, const Plan& p, bool progres
     s.set_attr(g, "peak_lag", static_cast<std::int64_t>(peak.lag));
     s.set_attr(g, "peak_lag_seconds", static_cast<double>(peak.lag) * p.frame_spacing);
     s.set_attr(g, "peak_r", peak.r);
-    s.set_attr(g, "white_band", correlate::white_noise_band(r.n));
-    s.set_attr(g, "white_band_all_lags", correlate::white_noise_band_all_lags(r.n, r.max_lag));
+    s.set_attr(g, "white_band", correlate::white_noise_band(r.n, d.level));
+    s.set_attr(g, "white_band_all_lags", correlate::white_noise_band_all_lags(r.n, r.max_lag, d.level));
+    s.set_attr(g, "level", d.level);
+    s.set_attr(g, "nan", d.nan.empty() ? std::string("skip") : d.nan);
     if (d.window > 0) {  // the thesis' moving-window correlation, on the same (differenced) series
       correlate::MovingWindowOptions mo;
       mo.window = static_cast<std::size_t>(d.window);
       mo.step = static_cast<std::size_t>(d.window_step);
       mo.lag = d.window_lag;
+      // correlate.window_first is a selected-frame index (movcorr --first); the windows run
+      // over the series from frame start + difference on.
+      const std::int64_t offset = static_cast<std::int64_t>(start) + d.difference;
+      mo.first_center = static_cast<std::size_t>(std::max<std::int64_t>(0, d.window_first - offset));
       std::vector<std::int64_t> centre;
       std::vector<double> centre_s, wr;
       for (const auto& w : correlate::moving_correlation(xs, ys, mo)) {
@@ -138,17 +149,48 @@ void correlations(Store& s, const RunDescription& d, const Plan& p, bool progres
       s.set_attr(g + "/window", "window", std::int64_t{d.window});
       s.set_attr(g + "/window", "step", std::int64_t{d.window_step});
       s.set_attr(g + "/window", "lag", std::int64_t{d.window_lag});
+      s.set_attr(g + "/window", "first", std::int64_t{d.window_first});
     }
     if (d.surrogates > 0 && !gaps) {
       correlate::SurrogateOptions so;
       so.count = static_cast<std::size_t>(d.surrogates);
       so.seed = d.seed;
+      so.kind = d.surrogate == "block" ? correlate::SurrogateKind::block : correlate::SurrogateKind::phase;
+      so.block = static_cast<std::size_t>(d.surrogate_block);
+      so.level = d.level;
       auto t = correlate::surrogate_test(xs, ys, lo, so);
+      s.set_attr(g, "surrogate_kind", d.surrogate);
+      if (d.surrogate == "block") s.set_attr(g, "surrogate_block", std::int64_t{d.surrogate_block});  // 0: ~sqrt(n)
       s.set_attr(g, "surrogate_band", t.band);
       s.set_attr(g, "surrogate_p", t.p_value);
       s.set_attr(g, "surrogates", static_cast<std::int64_t>(t.count));
     }
   }
+}
+
+// events --stats: count, mean, std (sample), min, median, max as attributes of `at`
+// (count 0 and the rest NaN when empty).
+void stats_attrs(Store& s, const std::string& at, std::vector<double> v) {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  double m = nan, sd = nan, med = nan;
+  if (!v.empty()) {
+    m = 0;
+    for (double x : v) m += x;
+    m /= static_cast<double>(v.size());
+    double q = 0;
+    for (double x : v) q += (x - m) * (x - m);
+    if (v.size() > 1) sd = std::sqrt(q / static_cast<double>(v.size() - 1));
+    const std::size_t h = v.size() / 2;
+    med = v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+  }
+  s.create_group(at);
+  s.set_attr(at, "count", static_cast<std::int64_t>(v.size()));
+  s.set_attr(at, "mean", m);
+  s.set_attr(at, "std", sd);
+  s.set_attr(at, "min", v.empty() ? nan : v.front());
+  s.set_attr(at, "median", med);
+  s.set_attr(at, "max", v.empty() ? nan : v.back());
 }
 
 void events(Store& s, const RunDescription& d, const Plan& p) {
@@ -159,7 +201,10 @@ void events(Store& s, const RunDescription& d, const Plan& p) {
   eo.merge_fraction = d.events_merge_fraction;
   eo.min_size_fraction = d.events_min_size_fraction;
   eo.raw = d.events_raw;
-  auto det = correlate::detect_slip_events(v, eo, t);
+  eo.min_samples = static_cast<std::size_t>(d.events_min_samples);
+  std::vector<double> position;  // events.position: the slip size is this signal's travel
+  if (!d.events_position.empty()) position = read_series(s, d.events_position);
+  auto det = correlate::detect_slip_events(v, eo, t, 1.0, position);
   std::vector<std::int64_t> start, end, peak;
   std::vector<double> start_time, end_time, duration, size, peak_v;
   std::vector<std::uint8_t> trunc;
@@ -191,36 +236,99 @@ void events(Store& s, const RunDescription& d, const Plan& p) {
   s.set_attr("/events", "stick_mean", det.stick_mean);
   s.set_attr("/events", "stick_std", det.stick_std);
   s.set_attr("/events", "count", static_cast<std::int64_t>(det.events.size()));
-  for (const auto& name : d.events_series) {
+  s.set_attr("/events", "min_samples", std::int64_t{d.events_min_samples});
+  s.set_attr("/events", "size_from", d.events_position.empty() ? std::string("velocity integral") : d.events_position);
+  if (d.events_stats) {  // events --stats: over the events that are not truncated
+    std::vector<double> sizes, durations;
+    for (const auto& e : det.events)
+      if (!e.truncated) {
+        sizes.push_back(e.size);
+        durations.push_back(e.duration);
+      }
+    stats_attrs(s, "/events/stats/size", sizes);
+    stats_attrs(s, "/events/stats/duration", durations);
+  }
+  // The series as averaged and predicted: the time derivative with events.derivative
+  // (epoch --derivative: central differences over the frame spacing).
+  auto analysed = [&](const std::string& name) {
     auto series = read_series(s, name);
+    if (d.events_derivative) series = correlate::derivative(series, p.frame_spacing);
+    return series;
+  };
+  // Slip-size groups (epoch --size-groups / --size-edges): their edges, once.
+  std::vector<double> sizes_all, edges;
+  std::vector<int> group;
+  std::string group_error;
+  for (const auto& e : det.events) sizes_all.push_back(e.size);
+  if (d.events_size_groups > 0 || !d.events_size_edges.empty()) {
+    try {
+      edges = !d.events_size_edges.empty()
+                  ? d.events_size_edges
+                  : correlate::quantile_edges(sizes_all, static_cast<std::size_t>(d.events_size_groups));
+      group = correlate::bin_by_edges(sizes_all, edges);
+    } catch (const io::InputError& e) {  // e.g. no event to split: said, kept, not fatal
+      group_error = e.what();
+      edges.clear();
+      io::log_warn((d.file.empty() ? "" : d.file + ": ") + "events size groups: " + group_error);
+    }
+  }
+  for (const auto& name : d.events_series) {
+    const auto series = analysed(name);
     correlate::EpochOptions po;
     po.before = static_cast<std::size_t>(d.events_before);
     po.after = static_cast<std::size_t>(d.events_after);
-    auto avg = correlate::epoch_average(series, spans, po);
+    po.exclude_into_previous = !d.events_keep_into_previous;
+    po.exclude_into_next = d.events_exclude_into_next;
     const std::string g = "/events/aligned/" + name;
-    std::vector<std::int64_t> off;
-    std::vector<double> off_s;
-    for (std::size_t i = 0; i < avg.mean.size(); ++i) {
-      off.push_back(avg.first_offset + static_cast<std::int64_t>(i));
-      off_s.push_back(static_cast<double>(off.back()) * p.frame_spacing);
+    auto write_average = [&](const std::string& at, const correlate::EpochAverage& avg) {
+      std::vector<std::int64_t> off;
+      std::vector<double> off_s;
+      for (std::size_t i = 0; i < avg.mean.size(); ++i) {
+        off.push_back(avg.first_offset + static_cast<std::int64_t>(i));
+        off_s.push_back(static_cast<double>(off.back()) * p.frame_spacing);
+      }
+      s.write<std::int64_t>(at + "/offset", off);
+      s.write<double>(at + "/offset_seconds", off_s);
+      s.write<double>(at + "/mean", avg.mean);
+      s.write<double>(at + "/std", avg.std);
+      s.write<double>(at + "/sem", avg.sem);
+      s.set_attr(at, "used", static_cast<std::int64_t>(avg.events_used));
+      s.set_attr(at, "excluded", static_cast<std::int64_t>(avg.excluded.size()));
+    };
+    write_average(g, correlate::epoch_average(series, spans, po));
+    s.set_attr(g, "derivative", std::int64_t{d.events_derivative});
+    s.set_attr(g, "keep_into_previous", std::int64_t{d.events_keep_into_previous});
+    s.set_attr(g, "exclude_into_next", std::int64_t{d.events_exclude_into_next});
+    if (!group_error.empty()) s.set_attr(g, "size_groups_error", group_error);
+    // Group k (1-based, as epoch's group column): sizes in [edge k-1, edge k), the last
+    // edge inclusive; an empty group is written with used = 0 and no rows.
+    for (std::size_t k = 0; k + 1 < edges.size(); ++k) {
+      std::vector<std::size_t> sel;
+      for (std::size_t i = 0; i < group.size(); ++i)
+        if (group[i] == static_cast<int>(k)) sel.push_back(i);
+      const std::string gk = g + "/group" + std::to_string(k + 1);
+      if (sel.empty()) {
+        s.create_group(gk);
+        s.set_attr(gk, "used", std::int64_t{0});
+      } else {
+        write_average(gk, correlate::epoch_average(series, spans, po, sel));
+      }
+      s.set_attr(gk, "size_low", edges[k]);
+      s.set_attr(gk, "size_high", edges[k + 1]);
+      s.set_attr(gk, "events", static_cast<std::int64_t>(sel.size()));
     }
-    s.write<std::int64_t>(g + "/offset", off);
-    s.write<double>(g + "/offset_seconds", off_s);
-    s.write<double>(g + "/mean", avg.mean);
-    s.write<double>(g + "/std", avg.std);
-    s.write<double>(g + "/sem", avg.sem);
-    s.set_attr(g, "used", static_cast<std::int64_t>(avg.events_used));
-    s.set_attr(g, "excluded", static_cast<std::int64_t>(avg.excluded.size()));
   }
   // Predictive power: how well each measure announces the slip to come (ROC AUC over the
   // stick frames, label = a slip starts within the horizon; DeLong's interval, and the
   // block bootstrap's when asked, which is the honest one for autocorrelated series).
   for (const auto& name : d.predict_series) {
-    auto series = read_series(s, name);
+    const auto series = analysed(name);
     correlate::PredictionOptions po;
     po.horizon = static_cast<std::size_t>(d.predict_horizon);
     po.bootstrap = static_cast<std::size_t>(d.predict_bootstrap);
-    po.seed = d.seed;
+    po.seed = d.events_seed.value_or(d.seed);
+    po.block = static_cast<std::size_t>(d.events_block);
+    po.level = d.events_level;
     const std::string g = "/events/predict/" + name;
     s.create_group(g);
     try {
@@ -241,6 +349,13 @@ void events(Store& s, const RunDescription& d, const Plan& p) {
       s.set_attr(g, "error", std::string(e.what()));
     }
     s.set_attr(g, "horizon", std::int64_t{d.predict_horizon});
+    s.set_attr(g, "level", d.events_level);
+    s.set_attr(g, "derivative", std::int64_t{d.events_derivative});
+    if (d.predict_bootstrap > 0) {
+      s.set_attr(g, "bootstrap", std::int64_t{d.predict_bootstrap});
+      s.set_attr(g, "block", std::int64_t{d.events_block});  // 0: 10 horizon
+      s.set_attr(g, "seed", static_cast<std::int64_t>(po.seed));
+    }
   }
 }
 

@@ -19,6 +19,9 @@ dem::SourceSpec dem_source_spec(const DemInput& d) {
   s.h5md.group = d.h5md_group;
   s.h5md.contacts = d.h5md_contacts;
   s.import.walls.types = d.wall_types;
+  s.import.walls.ids = d.wall_ids;
+  s.import.dimension = d.dimension;
+  s.import.skip_unmatched = d.skip_unmatched;
   if (d.detect_contacts) {
     dem::DetectOptions o;
     o.model = d.force_model == "hertz" ? dem::ForceModel::hertz : dem::ForceModel::linear;

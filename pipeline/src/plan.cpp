@@ -263,13 +263,17 @@ Plan make_plan(const RunDescription& d, const PlanOptions& o) {
     p.source = d.dem->atoms + (d.dem->contacts.empty() ? " (contacts detected)" : " + " + d.dem->contacts);
     if (d.dem->format == "dump" && o.dry_run) {
       estimate_dump_frames(d.dem->atoms, p);
-    } else if (d.dem->format == "dump") {
+      if (d.dem->skip_unmatched)
+        p.notes.push_back("dem.skip_unmatched: the frame count is the atom file's; frames whose timestep the "
+                          "contact file lacks are skipped by the run");
+    } else if (d.dem->format == "dump" && !d.dem->skip_unmatched) {
       // One pass over the atom file that parses no column: the frame count and timesteps.
       dem::DumpReader r(d.dem->atoms);
       r.set_selector([](const std::vector<std::string>& cols) { return std::vector<bool>(cols.size(), false); });
       dem::DumpFrame f;
       while (r.next(f)) p.timesteps.push_back(f.timestep);
-    } else {  // CSV tables and PeGS2 files: read through once (their frames are small)
+    } else {  // CSV tables and PeGS2 files, and a dump pair whose unmatched timesteps are
+              // skipped (only reading both files says which frames remain): read through once
       dem::FrameSource src(dem_source_spec(*d.dem));
       dem::ContactNetwork net;
       while (src.skip(net)) p.timesteps.push_back(net.timestep);

@@ -414,6 +414,14 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     std::vector<std::int64_t> wt;
     if (r.int_list("dem", "wall_types", wt))
       for (auto t : wt) m.wall_types.push_back(static_cast<int>(t));
+    if (r.int_list("dem", "wall_ids", m.wall_ids) && pegs2)
+      r.fail(d.line_of("dem.wall_ids"), "dem.wall_ids: PeGS2 solutions mark wall contacts themselves (id2 = -1)");
+    if (r.small_int("dem", "dimension", m.dimension, 2, 3) && pegs2)
+      r.fail(d.line_of("dem.dimension"), "dem.dimension: PeGS2 solutions are 2D disks");
+    r.boolean("dem", "skip_unmatched", m.skip_unmatched);
+    if (m.skip_unmatched && (!dump || m.detect_contacts))
+      r.fail(d.line_of("dem.skip_unmatched"),
+             "dem.skip_unmatched: only a dump pair (atoms and contacts files) can have unmatched timesteps");
     r.boolean("dem", "exclude_walls", m.exclude_walls);
     r.num("dem", "cutoff", m.cutoff);
     if (!(m.cutoff >= 0)) r.fail(d.line_of("dem.cutoff"), "dem.cutoff must be >= 0");
@@ -578,9 +586,23 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
   r.small_int("correlate", "window", d.window, 2, 1 << 24);
   r.small_int("correlate", "window_step", d.window_step, 1, 1 << 24);
   r.small_int("correlate", "window_lag", d.window_lag, -(1 << 24), 1 << 24);
-  for (const char* k : {"correlate.window_step", "correlate.window_lag"})
+  r.small_int("correlate", "window_first", d.window_first, 0, 1 << 30);
+  for (const char* k : {"correlate.window_step", "correlate.window_lag", "correlate.window_first"})
     if (d.window == 0 && d.line_of(k) > 0)
       r.fail(d.line_of(k), std::string(k) + " needs correlate.window = <frames> (the moving window)");
+  // As xcorr's --nan, --level, --surrogate, --block.
+  if (r.str("correlate", "nan", d.nan) && d.nan != "refuse" && d.nan != "skip")
+    r.fail(d.line_of("correlate.nan"), "correlate.nan: expected \"refuse\" or \"skip\", got '" + d.nan + "'");
+  r.num("correlate", "level", d.level);
+  if (!(d.level > 0 && d.level < 1)) r.fail(d.line_of("correlate.level"), "correlate.level must be in (0, 1)");
+  if (r.str("correlate", "surrogate", d.surrogate) && d.surrogate != "phase" && d.surrogate != "block")
+    r.fail(d.line_of("correlate.surrogate"),
+           "correlate.surrogate: expected \"phase\" or \"block\", got '" + d.surrogate + "'");
+  if (d.surrogates == 0 && d.line_of("correlate.surrogate") > 0)
+    r.fail(d.line_of("correlate.surrogate"), "correlate.surrogate needs correlate.surrogates = N (how many)");
+  r.small_int("correlate", "block", d.surrogate_block, 0, 1 << 30);
+  if (d.line_of("correlate.block") > 0 && d.surrogate != "block")
+    r.fail(d.line_of("correlate.block"), "correlate.block is the block length of surrogate = \"block\"");
 
   // [events]
   if (r.str("events", "velocity", d.events_velocity)) {
@@ -601,6 +623,15 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
   if (!(d.events_min_size_fraction >= 0 && d.events_min_size_fraction <= 1))
     r.fail(d.line_of("events.min_size_fraction"), "events.min_size_fraction must be in [0, 1]");
   r.boolean("events", "raw", d.events_raw);
+  r.small_int("events", "min_samples", d.events_min_samples, 1, 1 << 30);
+  if (r.str("events", "position", d.events_position)) {
+    bool is_signal = false;
+    for (const auto& s : d.signals) is_signal |= s.name == d.events_position;
+    if (!is_signal)
+      r.fail(d.line_of("events.position"),
+             "events.position must name a signal ([signals." + d.events_position + "]): the position whose travel is a slip's size");
+  }
+  r.boolean("events", "stats", d.events_stats);
   if (d.events_raw)
     for (const char* k : {"events.merge_fraction", "events.min_size_fraction"})
       if (d.line_of(k) > 0)
@@ -615,6 +646,38 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
       check_series(s, d.line_of("events.predict"), "events.predict:");
   r.small_int("events", "horizon", d.predict_horizon, 1, 1 << 24);
   r.small_int("events", "bootstrap", d.predict_bootstrap, 0, 100000);
+  // As epoch's options (--block, --seed, --level, --derivative, ...).
+  r.small_int("events", "block", d.events_block, 0, 1 << 30);
+  if (d.line_of("events.block") > 0 && d.predict_bootstrap == 0)
+    r.fail(d.line_of("events.block"), "events.block is the block length of the bootstrap: needs events.bootstrap = N");
+  std::int64_t events_seed = 1;
+  if (r.integer("events", "seed", events_seed)) {
+    if (d.predict_bootstrap == 0)
+      r.fail(d.line_of("events.seed"), "events.seed seeds the bootstrap: needs events.bootstrap = N");
+    d.events_seed = static_cast<std::uint64_t>(events_seed);
+  }
+  r.num("events", "level", d.events_level);
+  if (!(d.events_level > 0 && d.events_level < 1))
+    r.fail(d.line_of("events.level"), "events.level must be in (0, 1)");
+  if (d.line_of("events.level") > 0 && d.predict_series.empty())
+    r.fail(d.line_of("events.level"), "events.level is the confidence level of the AUC intervals: needs events.predict");
+  r.boolean("events", "derivative", d.events_derivative);
+  r.boolean("events", "keep_into_previous", d.events_keep_into_previous);
+  r.boolean("events", "exclude_into_next", d.events_exclude_into_next);
+  r.small_int("events", "size_groups", d.events_size_groups, 1, 1 << 20);
+  if (r.num_list("events", "size_edges", d.events_size_edges)) {
+    if (d.events_size_groups > 0)
+      r.fail(d.line_of("events.size_edges"), "events.size_groups or events.size_edges, not both");
+    if (d.events_size_edges.size() < 2)
+      r.fail(d.line_of("events.size_edges"), "events.size_edges needs at least two edges (one group)");
+    for (std::size_t i = 0; i < d.events_size_edges.size(); ++i)
+      if (!std::isfinite(d.events_size_edges[i]) || (i > 0 && !(d.events_size_edges[i] > d.events_size_edges[i - 1])))
+        r.fail(d.line_of("events.size_edges"), "events.size_edges must be finite and increasing");
+  }
+  for (const char* k : {"events.derivative", "events.keep_into_previous", "events.exclude_into_next",
+                        "events.size_groups", "events.size_edges"})
+    if (d.line_of(k) > 0 && d.events_series.empty() && (std::string(k) != "events.derivative" || d.predict_series.empty()))
+      r.fail(d.line_of(k), std::string(k) + " applies to the event-aligned averages: needs events.series");
 
   // [report]
   r.int_list("report", "diagram_frames", d.report_diagram_frames);

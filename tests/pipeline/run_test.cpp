@@ -959,3 +959,288 @@ TEST(PlanDryRun, RealDumpsAreEstimatedWithinTenPercent) {
   }
   EXPECT_GE(seen, 4);
 }
+
+// Issue 16, item 2: every analysis option of the command line has a run key that does
+// what the option does. Each key's stored result is the library's on the stored series
+// (as xcorr, movcorr, events and epoch compute it), and a second look with the keys
+// edited recomputes no frame (item 5).
+#include "forcescape/correlate/epoch_average.hpp"
+#include "forcescape/correlate/slip_events.hpp"
+#include "forcescape/correlate/surrogates.hpp"
+#include "forcescape/common/number_format.hpp"
+TEST(RunKeys, CorrelateNanLevelSurrogateBlockAndWindowFirstAreXcorrsAndMovcorrs) {
+  namespace fc = forcescape::correlate;
+  const auto dir = scratch_dir();
+  const auto store = (dir / "k.h5").string();
+  {
+    std::string csv = "gap\n";  // one row per frame, a missing value at frame 50
+    for (int k = 0; k < 96; ++k) csv += (k == 50 ? std::string("NA") : std::to_string(std::sin(0.3 * k) + 0.01 * k)) + "\n";
+    write_text(dir / "gap.csv", csv);
+  }
+  const std::string signal = "[signals.gap]\nfile = \"" + (dir / "gap.csv").string() + "\"\ncolumn = \"gap\"\n";
+  const std::string analysis = "[correlate]\npairs = [\"force:tp0\", \"gap:tp0\"]\nmax_lag = 4\nlevel = 0.9\n"
+                               "surrogates = 9\nsurrogate = \"block\"\nblock = 5\nwindow = 20\nwindow_step = 5\n"
+                               "window_first = 7\n";
+  run(parse(description(store, "dims = [0]\n", analysis + signal)));
+  {
+    Store s(store, Store::Mode::read);
+    const auto x = read_series(s, "force"), y = read_series(s, "tp0");
+    fc::LagCorrelationOptions lo;
+    lo.max_lag = 4;
+    const auto r = fc::lag_correlation(x, y, lo);
+    const std::string g = "/correlation/force__tp0";
+    EXPECT_EQ(s.attr_double(g, "level"), 0.9);
+    EXPECT_EQ(s.attr_double(g, "white_band"), fc::white_noise_band(r.n, 0.9));
+    EXPECT_NE(s.attr_double(g, "white_band"), fc::white_noise_band(r.n, 0.95));
+    EXPECT_EQ(s.attr_double(g, "white_band_all_lags"), fc::white_noise_band_all_lags(r.n, r.max_lag, 0.9));
+    fc::SurrogateOptions so;
+    so.count = 9;
+    so.kind = fc::SurrogateKind::block;
+    so.block = 5;
+    so.level = 0.9;
+    const auto block = fc::surrogate_test(x, y, lo, so);
+    so.kind = fc::SurrogateKind::phase;
+    const auto phase = fc::surrogate_test(x, y, lo, so);
+    EXPECT_EQ(s.attr_string(g, "surrogate_kind"), "block");
+    EXPECT_EQ(s.attr_int(g, "surrogate_block"), 5);
+    EXPECT_EQ(s.attr_double(g, "surrogate_band"), block.band);
+    EXPECT_EQ(s.attr_double(g, "surrogate_p"), block.p_value);
+    EXPECT_NE(block.band, phase.band) << "block and phase surrogates agree here: the test checks nothing";
+    // The windows' centres start at window_first and their r is movcorr's --first 7.
+    fc::MovingWindowOptions mo;
+    mo.window = 20;
+    mo.step = 5;
+    mo.first_center = 7;
+    const auto want = fc::moving_correlation(x, y, mo);
+    const auto centre = s.read<std::int64_t>(g + "/window/centre");
+    const auto wr = s.read<double>(g + "/window/r");
+    ASSERT_EQ(centre.size(), want.size());
+    ASSERT_FALSE(centre.empty());
+    EXPECT_EQ(centre[0], 7);
+    EXPECT_EQ(s.attr_int(g + "/window", "first"), 7);
+    for (std::size_t i = 0; i < want.size(); ++i) {
+      EXPECT_EQ(centre[i], static_cast<std::int64_t>(want[i].center));
+      if (std::isnan(want[i].r)) EXPECT_TRUE(std::isnan(wr[i])); else EXPECT_EQ(wr[i], want[i].r);
+    }
+    // The default skips the gap, as xcorr --nan skip.
+    lo.nan = fc::NanPolicy::skip;
+    const auto gap = fc::lag_correlation(read_series(s, "gap"), y, lo);
+    EXPECT_EQ(s.attr_string("/correlation/gap__tp0", "nan"), "skip");
+    EXPECT_EQ(s.read<double>("/correlation/gap__tp0/r"), gap.r);
+  }
+  // A second look with nan = "refuse": the gap fails its pair only (said, stored), no frame is recomputed.
+  auto again = run(parse(description(store, "dims = [0]\n", analysis + "nan = \"refuse\"\n" + signal)));
+  EXPECT_EQ(again.frames_computed, 0);
+  EXPECT_EQ(again.frames_resumed, 96);
+  Store s(store, Store::Mode::read);
+  ASSERT_TRUE(s.has_attr("/correlation/gap__tp0", "error"));
+  EXPECT_NE(s.attr_string("/correlation/gap__tp0", "error").find("correlate.nan"), std::string::npos);
+  EXPECT_FALSE(s.exists("/correlation/gap__tp0/r"));
+  EXPECT_TRUE(s.exists("/correlation/force__tp0/r"));
+  EXPECT_EQ(s.attr_string("/correlation/force__tp0", "nan"), "refuse");
+}
+
+TEST(RunKeys, EventKeysAreEventsAndEpochsOptions) {
+  namespace fc = forcescape::correlate;
+  const auto dir = scratch_dir();
+  const auto store = (dir / "e.h5").string();
+  {  // a stick-slip record with four slips, one of them a single frame long
+    std::string csv = "time,v,x\n";
+    double x = 0;
+    for (int k = 0; k < 96; ++k) {
+      double v = 0.1 + 0.01 * std::sin(1.7 * k);
+      if (k >= 10 && k < 15) v = 2;
+      if (k == 30) v = 1.5;
+      if (k >= 45 && k < 51) v = 3;
+      if (k >= 70 && k < 74) v = 1;
+      x += 1.5 * v / 30;  // the position's travel is not the velocity's integral
+      csv += forcescape::common::format_double(k / 30.0) + "," + forcescape::common::format_double(v) + "," +
+             forcescape::common::format_double(x) + "\n";
+    }
+    write_text(dir / "slips.csv", csv);
+  }
+  const std::string position = "[signals.slipv]\nfile = \"" + (dir / "slips.csv").string() +
+                               "\"\ntime = \"time\"\ncolumn = \"v\"\n[signals.slipx]\nfile = \"" +
+                               (dir / "slips.csv").string() + "\"\ntime = \"time\"\ncolumn = \"x\"\n";
+  const std::string events = "[events]\nvelocity = \"slipv\"\nposition = \"slipx\"\nraw = true\nmin_samples = 2\n"
+                             "stats = true\nbefore = 6\nafter = 3\nseries = [\"tp0\"]\nderivative = true\n"
+                             "keep_into_previous = true\nexclude_into_next = true\npredict = [\"tp0\"]\n"
+                             "horizon = 6\nbootstrap = 20\nblock = 8\nseed = 5\nlevel = 0.9\n";
+  run(parse(description(store, "dims = [0]\n", position + events + "size_groups = 2\n")));
+  std::vector<fc::EventSpan> spans;
+  std::vector<double> sizes;
+  std::vector<double> dtp0;
+  fc::EpochOptions eo;
+  eo.before = 6;
+  eo.after = 3;
+  eo.exclude_into_previous = false;
+  eo.exclude_into_next = true;
+  {
+    Store s(store, Store::Mode::read);
+    const auto v = read_series(s, "slipv"), pos = read_series(s, "slipx");
+    const auto t = s.read<double>("/frames/time");
+    fc::SlipEventOptions so;
+    so.raw = true;
+    so.min_samples = 2;
+    const auto det = fc::detect_slip_events(v, so, t, 1.0, pos);
+    ASSERT_GE(det.events.size(), 2u) << "the synthetic slider has too few slips: the test checks nothing";
+    EXPECT_EQ(s.attr_int("/events", "count"), static_cast<std::int64_t>(det.events.size()));
+    EXPECT_EQ(s.attr_int("/events", "min_samples"), 2);
+    so.min_samples = 1;
+    EXPECT_GT(fc::detect_slip_events(v, so, t, 1.0, pos).events.size(), det.events.size())
+        << "no candidate of 1 frame here: min_samples is not tested";
+    so.min_samples = 2;
+    EXPECT_EQ(s.attr_string("/events", "size_from"), "slipx");
+    for (const auto& e : det.events) {
+      sizes.push_back(e.size);
+      spans.push_back({e.start, e.end});
+    }
+    EXPECT_EQ(s.read<double>("/events/size"), sizes);
+    const auto by_velocity = fc::detect_slip_events(v, so, t);
+    ASSERT_FALSE(by_velocity.events.empty());
+    EXPECT_NE(by_velocity.events[0].size, det.events[0].size) << "the position's travel is the integral of v here";
+    // events --stats over the slips that are not truncated
+    std::vector<double> full;
+    for (const auto& e : det.events)
+      if (!e.truncated) full.push_back(e.size);
+    std::sort(full.begin(), full.end());
+    EXPECT_EQ(s.attr_int("/events/stats/size", "count"), static_cast<std::int64_t>(full.size()));
+    if (!full.empty()) {
+      EXPECT_EQ(s.attr_double("/events/stats/size", "min"), full.front());
+      EXPECT_EQ(s.attr_double("/events/stats/size", "max"), full.back());
+    }
+    EXPECT_TRUE(s.has_attr("/events/stats/duration", "median"));
+    // epoch --derivative --keep-into-previous --exclude-into-next, and --size-groups 2
+    dtp0 = fc::derivative(read_series(s, "tp0"), t[1] - t[0]);
+    const auto all = fc::epoch_average(dtp0, spans, eo);
+    EXPECT_EQ(s.read<double>("/events/aligned/tp0/mean"), all.mean);
+    EXPECT_EQ(s.attr_int("/events/aligned/tp0", "used"), static_cast<std::int64_t>(all.events_used));
+    const auto edges = fc::quantile_edges(sizes, 2);
+    const auto group = fc::bin_by_edges(sizes, edges);
+    for (int k = 0; k < 2; ++k) {
+      std::vector<std::size_t> sel;
+      for (std::size_t i = 0; i < group.size(); ++i)
+        if (group[i] == k) sel.push_back(i);
+      const std::string gk = "/events/aligned/tp0/group" + std::to_string(k + 1);
+      EXPECT_EQ(s.attr_int(gk, "events"), static_cast<std::int64_t>(sel.size()));
+      EXPECT_EQ(s.attr_double(gk, "size_low"), edges[static_cast<std::size_t>(k)]);
+      if (!sel.empty()) EXPECT_EQ(s.read<double>(gk + "/mean"), fc::epoch_average(dtp0, spans, eo, sel).mean);
+    }
+    // epoch --auc-horizon 6 --bootstrap 20 --block 8 --seed 5 --level 0.9 on the derivative
+    fc::PredictionOptions po;
+    po.horizon = 6;
+    po.bootstrap = 20;
+    po.block = 8;
+    po.seed = 5;
+    po.level = 0.9;
+    const auto pp = fc::slip_predictive_power(dtp0, spans, po);
+    EXPECT_EQ(s.attr_double("/events/predict/tp0", "auc"), pp.roc.auc);
+    EXPECT_EQ(s.attr_double("/events/predict/tp0", "ci_low"), pp.roc.ci_low);
+    EXPECT_EQ(s.attr_double("/events/predict/tp0", "boot_low"), pp.boot_low);
+    EXPECT_EQ(s.attr_double("/events/predict/tp0", "boot_high"), pp.boot_high);
+    EXPECT_EQ(s.attr_int("/events/predict/tp0", "seed"), 5);
+  }
+  // A second look with size_edges instead: no frame recomputed, the groups are the edges'.
+  const std::vector<double> edges{0, sizes[0], 1e9};
+  auto again = run(parse(description(store, "dims = [0]\n", position + events + "size_edges = [0, " +
+                                                                 forcescape::common::format_double(sizes[0]) + ", 1e9]\n")));
+  EXPECT_EQ(again.frames_computed, 0);
+  EXPECT_EQ(again.frames_resumed, 96);
+  Store s(store, Store::Mode::read);
+  const auto group = fc::bin_by_edges(sizes, edges);
+  std::vector<std::size_t> sel;
+  for (std::size_t i = 0; i < group.size(); ++i)
+    if (group[i] == 1) sel.push_back(i);
+  EXPECT_EQ(s.attr_int("/events/aligned/tp0/group2", "events"), static_cast<std::int64_t>(sel.size()));
+  EXPECT_EQ(s.attr_double("/events/aligned/tp0/group2", "size_high"), 1e9);
+  if (!sel.empty()) EXPECT_EQ(s.read<double>("/events/aligned/tp0/group2/mean"), fc::epoch_average(dtp0, spans, eo, sel).mean);
+}
+
+TEST(RunKeys, MistakesInTheNewKeysNameTheirLine) {
+  const std::string base = description("/tmp/never.h5", "dims = [0]\n");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"[correlate]\npairs = [\"force:tp0\"]\nnan = \"drop\"\n", "correlate.nan: expected \"refuse\" or \"skip\", got 'drop'"},
+      {"[correlate]\npairs = [\"force:tp0\"]\nlevel = 1\n", "correlate.level must be in (0, 1)"},
+      {"[correlate]\npairs = [\"force:tp0\"]\nsurrogate = \"block\"\n", "correlate.surrogate needs correlate.surrogates = N"},
+      {"[correlate]\npairs = [\"force:tp0\"]\nsurrogates = 9\nblock = 4\n", "correlate.block is the block length of surrogate = \"block\""},
+      {"[correlate]\npairs = [\"force:tp0\"]\nwindow_first = 3\n", "correlate.window_first needs correlate.window"},
+      {"[events]\nvelocity = \"velocity\"\nposition = \"pos\"\n", "events.position must name a signal ([signals.pos])"},
+      {"[events]\nvelocity = \"velocity\"\nmin_samples = 0\n", "events.min_samples must be in 1.."},
+      {"[events]\nvelocity = \"velocity\"\nseries = [\"tp0\"]\nsize_groups = 2\nsize_edges = [0, 1]\n",
+       "events.size_groups or events.size_edges, not both"},
+      {"[events]\nvelocity = \"velocity\"\nseries = [\"tp0\"]\nsize_edges = [1, 0]\n", "events.size_edges must be finite and increasing"},
+      {"[events]\nvelocity = \"velocity\"\nderivative = true\n", "events.derivative applies to the event-aligned averages"},
+      {"[events]\nvelocity = \"velocity\"\npredict = [\"tp0\"]\nblock = 8\n", "events.block is the block length of the bootstrap"},
+      {"[events]\nvelocity = \"velocity\"\npredict = [\"tp0\"]\nseed = 8\n", "events.seed seeds the bootstrap"},
+      {"[events]\nvelocity = \"velocity\"\nlevel = 0.9\n", "events.level is the confidence level of the AUC intervals"},
+  };
+  for (const auto& [extra, want] : cases) {
+    try {
+      parse(base + extra);
+      ADD_FAILURE() << "accepted " << extra;
+    } catch (const InputError& e) {
+      // the offending key is the last line of `extra`, after the 20 lines of the base
+      const auto line = 20 + std::count(extra.begin(), extra.end(), '\n');
+      const std::string full = "test.toml:" + std::to_string(line) + ": " + want;
+      EXPECT_NE(std::string(e.what()).find(full), std::string::npos) << e.what() << "\nwanted: " << full;
+    }
+  }
+}
+
+// [dem] wall_ids, dimension, skip_unmatched: the import options of `measures dem`
+// (--wall-ids, --dimension, --skip-unmatched), through the run's dem::FrameSource.
+TEST(RunKeys, DemWallIdsDimensionAndSkipUnmatchedAreTheImportOptions) {
+  const auto dir = scratch_dir();
+  // 4 atom frames, 3 contact frames (timestep 2000 missing); particle 4 (type `wall_type`)
+  // touches particle 3 with the strongest contact, 5. Every z is 0 in a box 4 deep.
+  auto dumps = [&](int wall_type) {
+    std::string a, c;
+    for (int step = 0; step < 4; ++step) {
+      a += "ITEM: TIMESTEP\n" + std::to_string(step * 1000) + "\nITEM: NUMBER OF ATOMS\n4\nITEM: BOX BOUNDS ff ff ff\n"
+           "0 4\n0 4\n0 4\nITEM: ATOMS id type x y z radius\n1 1 1 1 0 0.6\n2 1 2 1 0 0.6\n3 1 1.5 1.9 0 0.6\n"
+           "4 " + std::to_string(wall_type) + " 1.5 3 0 0.6\n";
+      if (step == 2) continue;
+      c += "ITEM: TIMESTEP\n" + std::to_string(step * 1000) + "\nITEM: NUMBER OF ENTRIES\n4\nITEM: BOX BOUNDS ff ff ff\n"
+           "0 4\n0 4\n0 4\nITEM: ENTRIES a b f\n1 2 " + std::to_string(step + 1) + "\n2 3 2\n1 3 3\n3 4 5\n";
+    }
+    write_text(dir / "a.dump", a);
+    write_text(dir / "c.dump", c);
+  };
+  auto text = [&](const std::string& store, const std::string& extra) {
+    return "[run]\nstore = \"" + (dir / store).string() + "\"\n[dem]\natoms = \"" + (dir / "a.dump").string() +
+           "\"\ncontacts = \"" + (dir / "c.dump").string() + "\"\ncolumns = \"id1=1,id2=2,fn=3\"\n" + extra +
+           "[compute]\ndims = [0, 1]\nclassical = true\n";
+  };
+  dumps(1);
+  // Without skip_unmatched the missing timestep stops the run, naming it.
+  const auto msg = error_of(parse(text("x.h5", "")));
+  EXPECT_NE(msg.find("2000"), std::string::npos) << msg;
+  run(parse(text("ids.h5", "skip_unmatched = true\nwall_ids = [4]\nexclude_walls = true\ndimension = 3\n")));
+  run(parse(text("auto.h5", "skip_unmatched = true\n")));
+  dumps(2);
+  run(parse(text("types.h5", "skip_unmatched = true\nwall_types = [2]\nexclude_walls = true\ndimension = 3\n")));
+  Store ids((dir / "ids.h5").string(), Store::Mode::read), types((dir / "types.h5").string(), Store::Mode::read),
+      autod((dir / "auto.h5").string(), Store::Mode::read);
+  const std::vector<std::int64_t> steps{0, 1000, 3000};
+  EXPECT_EQ(ids.read<std::int64_t>("/frames/timestep"), steps);
+  EXPECT_EQ(autod.read<std::int64_t>("/frames/timestep"), steps);
+  // wall_ids = [4] is wall_types with particle 4's type: the same walls, the same networks.
+  const int dims[2] = {0, 1};
+  bool born_at_5 = false;
+  for (std::int64_t j = 0; j < 3; ++j) {
+    const auto a = read_frame_diagram(ids, j, dims), b = read_frame_diagram(types, j, dims);
+    ASSERT_EQ(a.points.size(), b.points.size());
+    for (std::size_t k = 0; k < a.points.size(); ++k) {
+      EXPECT_EQ(a.points[k].birth, b.points[k].birth);
+      EXPECT_EQ(a.points[k].death, b.points[k].death);
+      EXPECT_NE(a.points[k].birth, 5.0) << "the wall's contact is in the network";
+    }
+    for (const auto& p : read_frame_diagram(autod, j, dims).points) born_at_5 |= p.birth == 5.0;
+  }
+  EXPECT_TRUE(born_at_5) << "without walls the contact 3-4 (5) should be in the network";
+  // dimension = 3: the spheres' volume fraction in the 4x4x4 box; auto (every z equal): the
+  // disks' area fraction in the 4x4 box.
+  const double pi = std::acos(-1.0), r = 0.6;
+  EXPECT_NEAR(read_series(ids, "volume_fraction")[0], 4 * (4.0 / 3.0) * pi * r * r * r / 64, 1e-12);
+  EXPECT_NEAR(read_series(autod, "volume_fraction")[0], 4 * pi * r * r / 16, 1e-12);
+}

@@ -46,6 +46,9 @@ struct DemInput {            // [dem]: a DEM source (dem::FrameSource)
   double dt = 0;             // > 0: frame time = timestep * dt (else t0 + index / rate)
   double mu = 0;             // friction coefficient for the sliding fraction (0: not computed)
   std::vector<int> wall_types;  // particle types that are walls
+  std::vector<std::int64_t> wall_ids;  // particle ids that are walls
+  int dimension = 0;            // 0: 2 when every z is equal, else 2 or 3
+  bool skip_unmatched = false;  // dump pair: skip frames whose timestep the other file lacks
   bool exclude_walls = false;   // leave wall contacts out of the force network
   double cutoff = 0;            // leave contacts lighter than this out
 };
@@ -113,7 +116,12 @@ struct RunDescription {
   int difference = 0;        // 0: the series as stored; 1, 2: their first / second differences
   int window = 0;            // > 0: moving-window correlation of every pair, window of this many frames
   int window_step = 1, window_lag = 0;
+  int window_first = 0;      // selected-frame index of the first window centre (movcorr --first)
   std::uint64_t seed = 1;
+  std::string nan;           // refuse | skip (xcorr --nan); "": skip when a series has gaps
+  double level = 0.95;       // confidence level of the white-noise and surrogate bands
+  std::string surrogate = "phase";  // phase | block (xcorr --surrogate)
+  int surrogate_block = 0;   // block length of block surrogates; 0: about sqrt(n)
 
   // [events]
   std::string events_velocity;               // signal name; empty = no events
@@ -121,11 +129,22 @@ struct RunDescription {
   double events_merge_fraction = 0.5;        // correlate::SlipEventOptions (docs/correlate.md)
   double events_min_size_fraction = 0.1;
   bool events_raw = false;
+  int events_min_samples = 1;                // drop candidates shorter than this (frames)
+  std::string events_position;               // signal name: slip size = its travel; empty: integral of v
+  bool events_stats = false;                 // /events/stats: size and duration statistics
   int events_before = 20, events_after = 10;
   std::vector<std::string> events_series;
   std::vector<std::string> predict_series;   // ROC AUC of each for the coming slips
   int predict_horizon = 10;                  // frames: a slip within (t, t + h] is "coming"
   int predict_bootstrap = 0;                 // block-bootstrap replicates for an honest interval
+  int events_block = 0;                      // bootstrap block length (0: 10 horizon)
+  std::optional<std::uint64_t> events_seed;  // bootstrap seed; default: correlate.seed
+  double events_level = 0.95;                // confidence level of the AUC intervals
+  bool events_derivative = false;            // average / predict the time derivative of each series
+  bool events_keep_into_previous = false;    // keep windows that run into the previous slip
+  bool events_exclude_into_next = false;     // drop windows whose post-part reaches the next slip
+  int events_size_groups = 0;                // > 0: also per slip-size group (equal-count groups)
+  std::vector<double> events_size_edges;     // ... or per group between these size edges
 
   // [report]
   std::vector<std::int64_t> report_diagram_frames;  // selected-frame indices; empty: auto
