@@ -226,19 +226,7 @@ int stage_child(const std::string& csv, const std::string& out) {
   const double t3 = cpu_now();
   const ft::Diagram again = ft::flag_persistence(g, {});
   const double t4 = cpu_now();
-  forcescape::io::LocationColumns loc;  // as cli/cmd_diagram.cpp writes a graph's diagram
-  loc.header = {"birth_u", "birth_v", "death_u", "death_v"};
-  loc.cells = [&g](const ft::PersistencePoint& p, std::vector<std::string>& cols) {
-    for (std::int64_t c : {p.birth_cell, p.death_cell}) {
-      if (c < 0) {
-        cols.insert(cols.end(), 2, std::string());
-      } else {
-        const auto& e = g.edges[static_cast<std::size_t>(c)];
-        cols.push_back(std::to_string(std::min(e.u, e.v)));
-        cols.push_back(std::to_string(std::max(e.u, e.v)));
-      }
-    }
-  };
+  const auto loc = forcescape::io::graph_location_columns(g);  // as cli/cmd_diagram.cpp writes a graph's diagram
   {
     std::ofstream f(out);
     forcescape::io::write_diagram_csv(f, d, &loc);

@@ -162,8 +162,21 @@ double estimate_flag_bytes(const FlagBounds& b, int max_dim) {
 
 void check_flag_budget(const std::string& file, const topology::WeightedGraph& g, int max_dim) {
   // Cheap first: with no more than a few million edges even the bound is small.
-  const double floor_estimate = static_cast<double>(g.edges.size()) * 3 * 64;
+  const double m = static_cast<double>(g.edges.size());
+  const double floor_estimate = m * 3 * 64;
   if (max_dim < 1 && floor_estimate < static_cast<double>(memory_budget()) / 4) return;
+  // Up to dim 1, a bound on estimate_flag_bytes(flag_bounds(g), 1) that needs no degrees
+  // (which cost ~1 ms of a 30 ms `diagram graph` on a 90,000-edge packing): at most 2m
+  // vertices, and the triangle bound sum over edges of (min(du, dv) - 1) / 3 is below
+  // 2 m sqrt(2m) / 3. (An edge whose smaller end has degree <= sqrt(2m) adds at most
+  // sqrt(2m); the others join two of the < sqrt(2m) vertices H of degree > sqrt(2m),
+  // and min <= (du + dv) / 2 sums over them to <= |H| (sum of degrees) / 2 < m sqrt(2m).)
+  // The path estimate_flag_bytes takes for a dense graph is at most the boundary one.
+  // Only when even that bound is within the budget is the check skipped: a refusal is
+  // always made, and worded, from the real bounds below.
+  if (max_dim == 1 && (3 * m + 2 * m * std::sqrt(2 * m) / 3) * 64.0 + 16.0 * 1024 * 1024 <
+                          static_cast<double>(memory_budget()))
+    return;
   const FlagBounds b = flag_bounds(g);
   const double est = estimate_flag_bytes(b, max_dim);
   std::string what = "the flag complex of " + format_number(b.vertices, 12) + " vertices, " +

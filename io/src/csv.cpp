@@ -2,6 +2,7 @@
 #include "forcescape/io/inputs.hpp"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -151,11 +152,46 @@ std::string read_file(const std::string& path) {
 }
 
 namespace detail {
+
+FileText::~FileText() {
+  if (mapped) ::munmap(const_cast<char*>(mapped), map_len);
+}
+
 FileText read_file_text(const std::string& path) {
   FileText t;
+#if defined(__linux__) && defined(MAP_POPULATE)
+  // The same checks and messages as read_all, which any case but a plain regular file
+  // is left to (it opens the file again and says what is wrong).
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd >= 0) {
+    struct Closer {
+      int fd;
+      ~Closer() { ::close(fd); }
+    } closer{fd};
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+      const auto size = static_cast<std::size_t>(st.st_size);
+      check_memory_budget(path, "reading the whole file (" + format_bytes(static_cast<double>(size)) + ")",
+                          static_cast<double>(size));
+      void* m = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      if (m != MAP_FAILED) {
+        char probe = 0;
+        if (::pread(fd, &probe, 1, st.st_size) == 0) {  // nothing past the size measured
+          note_input(path);
+          t.mapped = static_cast<const char*>(m);
+          t.map_len = size;
+          t.len = size;
+          return t;
+        }
+        ::munmap(m, size);
+      }
+    }
+  }
+#endif
   t.len = read_all(path, t.buf);
   return t;
 }
+
 }  // namespace detail
 
 }  // namespace forcescape::io

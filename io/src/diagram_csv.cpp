@@ -4,18 +4,16 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstring>
+#include <memory>
 #include <ostream>
+#include <stdexcept>
 
 #include "file_text.hpp"
 #include "forcescape/io/csv.hpp"
 #include "forcescape/io/error.hpp"
 
 namespace forcescape::io {
-
-namespace {
-using common::append_double;
-using common::append_int;
-}  // namespace
 
 LocationColumns grid_location_columns(const topology::Diagram& d) {
   const auto nx = d.shape[0], ny = d.shape[1];
@@ -24,20 +22,87 @@ LocationColumns grid_location_columns(const topology::Diagram& d) {
   loc.header = three_d ? std::vector<std::string>{"birth_x", "birth_y", "birth_z", "death_x",
                                                   "death_y", "death_z"}
                        : std::vector<std::string>{"birth_x", "birth_y", "death_x", "death_y"};
-  loc.cells = [nx, ny, three_d](const topology::PersistencePoint& p,
-                                std::vector<std::string>& out) {
+  loc.ints = [nx, ny, three_d](const topology::PersistencePoint& p, std::int64_t* out) {
     for (std::int64_t c : {p.birth_cell, p.death_cell}) {
       if (c < 0) {
-        out.insert(out.end(), three_d ? 3 : 2, std::string());
+        *out++ = LocationColumns::kEmptyCell;
+        *out++ = LocationColumns::kEmptyCell;
+        if (three_d) *out++ = LocationColumns::kEmptyCell;
         continue;
       }
-      out.push_back(std::to_string(c % nx));
-      out.push_back(std::to_string((c / nx) % ny));
-      if (three_d) out.push_back(std::to_string(c / (nx * ny)));
+      *out++ = c % nx;
+      *out++ = (c / nx) % ny;
+      if (three_d) *out++ = c / (nx * ny);
     }
   };
   return loc;
 }
+
+LocationColumns graph_location_columns(const topology::WeightedGraph& g) {
+  LocationColumns loc;
+  loc.header = {"birth_u", "birth_v", "death_u", "death_v"};
+  loc.ints = [&g](const topology::PersistencePoint& p, std::int64_t* out) {
+    for (std::int64_t c : {p.birth_cell, p.death_cell}) {
+      if (c < 0) {
+        *out++ = LocationColumns::kEmptyCell;
+        *out++ = LocationColumns::kEmptyCell;
+        continue;
+      }
+      const auto& e = g.edges[static_cast<std::size_t>(c)];
+      *out++ = std::min(e.u, e.v);
+      *out++ = std::max(e.u, e.v);
+    }
+  };
+  return loc;
+}
+
+namespace {
+
+// The rows go into one 64 KB buffer, allocated once, that stays in cache and is handed
+// to the stream when full (growing one string to 1 MB cost its copies and ~250
+// first-touch page faults). Numbers are std::to_chars straight into it: the same
+// shortest round-trip text as common::append_double / append_int, without a string
+// append per field (with std::to_string cells through a vector<string>, writing was 17%
+// of `diagram graph` on the 50,000-disk packing).
+class RowBuffer {
+ public:
+  static constexpr std::size_t kChunk = std::size_t{1} << 16;
+  // Room for one row of numbers: dim, two doubles (<= 24 chars each), essential and
+  // kMaxInts integers (<= 20 chars each) with their commas.
+  static constexpr std::size_t kRowMax = 32 + 2 * 32 + 4 + LocationColumns::kMaxInts * 24;
+
+  explicit RowBuffer(std::ostream& out) : out_(out), buf_(new char[kChunk + 2 * kRowMax]), p_(buf_.get()) {}
+  char* p() { return p_; }
+  void set(char* p) { p_ = p; }
+  // Called between rows: hands the buffer over once it holds kChunk bytes.
+  void row_done() {
+    if (static_cast<std::size_t>(p_ - buf_.get()) >= kChunk) flush();
+  }
+  // Bytes of any length (header names, string cells): afterwards at least kRowMax bytes
+  // are still free, for the rest of a row.
+  void put(std::string_view s) {
+    if (static_cast<std::size_t>(p_ - buf_.get()) + s.size() > kChunk + kRowMax) {
+      flush();
+      if (s.size() > kChunk + kRowMax) {
+        out_.write(s.data(), static_cast<std::streamsize>(s.size()));
+        return;
+      }
+    }
+    std::memcpy(p_, s.data(), s.size());
+    p_ += s.size();
+  }
+  void flush() {
+    out_.write(buf_.get(), static_cast<std::streamsize>(p_ - buf_.get()));
+    p_ = buf_.get();
+  }
+
+ private:
+  std::ostream& out_;
+  std::unique_ptr<char[]> buf_;
+  char* p_;
+};
+
+}  // namespace
 
 void write_diagram_csv(std::ostream& out, const topology::Diagram& diagram,
                        const LocationColumns* loc) {
@@ -49,38 +114,63 @@ void write_diagram_csv(std::ostream& out, const topology::Diagram& diagram,
     sorted.canonicalize();
   }
   const topology::Diagram& d = canonical ? diagram : sorted;
-  // Written out in 64 KB pieces: a buffer that stays in cache and is allocated once
-  // (growing one string to 1 MB cost its copies and ~250 first-touch page faults).
-  constexpr std::size_t kChunk = std::size_t{1} << 16;
-  std::string buf;
-  buf.reserve(kChunk + 4096);
-  buf = "dim,birth,death,essential";
+  const bool ints = loc && loc->ints;
+  const std::size_t n_ints = ints ? loc->header.size() : 0;
+  if (n_ints > LocationColumns::kMaxInts)
+    throw std::logic_error("write_diagram_csv: more than LocationColumns::kMaxInts integer columns");
+  RowBuffer buf(out);
+  buf.put("dim,birth,death,essential");
   if (loc)
-    for (const auto& h : loc->header) buf += "," + h;
-  buf += '\n';
-  std::vector<std::string> extra;
-  for (const auto& p : d.points) {
-    append_int(buf, p.dim);
-    buf += ',';
-    append_double(buf, p.birth);
-    buf += ',';
-    append_double(buf, p.death);
-    buf += p.essential ? ",1" : ",0";
-    if (loc) {
-      extra.clear();
-      loc->cells(p, extra);
-      for (const auto& e : extra) {
-        buf += ',';
-        buf += e;
-      }
+    for (const auto& h : loc->header) {
+      buf.put(",");
+      buf.put(h);
     }
-    buf += '\n';
-    if (buf.size() >= kChunk) {
-      out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
-      buf.clear();
+  buf.put("\n");
+  std::vector<std::string> extra;
+  // Integer cells are gathered kBlock points ahead of their formatting: the lookups they
+  // make (a graph point's two edges, anywhere in a 2 MB edge array) then miss the cache
+  // side by side instead of one at a time between conversions (they were 85% of the
+  // writer's time on the 50,000-disk packing).
+  constexpr std::size_t kBlock = 256;
+  std::vector<std::int64_t> cells(ints ? kBlock * n_ints : 0);
+  const std::size_t n = d.points.size();
+  for (std::size_t i0 = 0; i0 < n; i0 += kBlock) {
+    const std::size_t i1 = std::min(n, i0 + kBlock);
+    if (ints)
+      for (std::size_t i = i0; i < i1; ++i) loc->ints(d.points[i], cells.data() + (i - i0) * n_ints);
+    for (std::size_t i = i0; i < i1; ++i) {
+      const auto& p = d.points[i];
+      // kRowMax bytes are free here (row_done keeps at most kChunk in the buffer).
+      char* w = buf.p();
+      w = std::to_chars(w, w + 24, static_cast<std::int64_t>(p.dim)).ptr;
+      *w++ = ',';
+      w = std::to_chars(w, w + 32, p.birth).ptr;
+      *w++ = ',';
+      w = std::to_chars(w, w + 32, p.death).ptr;
+      *w++ = ',';
+      *w++ = p.essential ? '1' : '0';
+      if (ints) {
+        const std::int64_t* cell = cells.data() + (i - i0) * n_ints;
+        for (std::size_t k = 0; k < n_ints; ++k) {
+          *w++ = ',';
+          if (cell[k] != LocationColumns::kEmptyCell) w = std::to_chars(w, w + 24, cell[k]).ptr;
+        }
+      } else if (loc) {
+        buf.set(w);
+        extra.clear();
+        loc->cells(p, extra);
+        for (const auto& e : extra) {
+          buf.put(",");
+          buf.put(e);
+        }
+        w = buf.p();
+      }
+      *w++ = '\n';
+      buf.set(w);
+      buf.row_done();
     }
   }
-  out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
+  buf.flush();
   out.flush();
   if (!out) throw std::runtime_error("write failed (disk full or closed output?)");
 }

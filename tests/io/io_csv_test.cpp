@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -361,4 +362,227 @@ TEST(DanglingSymlink, CsvInputSaysTheLinkIsDangling) {
   EXPECT_EQ(input_error([&] { fio::read_edge_list_csv(link); }),
             link + ": is a dangling symbolic link (to '" + d.path("moved-away.csv") + "', which does not exist)");
   EXPECT_EQ(input_error([&] { fio::read_file(d.path("absent.csv")); }), d.path("absent.csv") + ": cannot open file");
+}
+
+// The writer formats numbers with std::to_chars straight into its buffer and location
+// cells as integers (LocationColumns::ints): the bytes must be those of the former
+// writer, kept here as the reference (a std::string per row: fio::format_double for the
+// doubles, std::to_string for the cells, through LocationColumns::cells), on random
+// doubles of every kind (subnormals, -0, +-inf, 1e-300, integers, 17-digit values) and
+// every row length, and every double must read back bit for bit.
+TEST(DiagramCsv, WriterBytesAsTheStringWriterOnRandomDoubles) {
+  std::uint64_t x = 0x9E3779B97F4A7C15ull;
+  auto next = [&] {
+    x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+    return x;
+  };
+  auto random_double = [&]() -> double {
+    const std::uint64_t r = next();
+    switch (r % 9) {
+      case 0: {  // any bit pattern but NaN
+        std::uint64_t b = next();
+        double d;
+        std::memcpy(&d, &b, sizeof d);
+        return std::isnan(d) ? 0.5 : d;
+      }
+      case 1: return std::numeric_limits<double>::denorm_min() * static_cast<double>(next() % 100000);  // subnormal
+      case 2: return (r & 16) ? -0.0 : 0.0;
+      case 3: return (r & 16) ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
+      case 4: return 1e-300 * static_cast<double>(next() % 1000);
+      case 5: return static_cast<double>(static_cast<std::int64_t>(next() % 2000001) - 1000000);  // integers
+      case 6: return static_cast<double>(next() >> 11) / 9007199254740992.0;  // 17-digit fractions
+      case 7: return std::numeric_limits<double>::max() / static_cast<double>(1 + next() % 7);
+      default: return std::ldexp(static_cast<double>(next() >> 12), static_cast<int>(next() % 200) - 100);
+    }
+  };
+  ft::Diagram d;
+  d.shape = {97, 31, 1};
+  for (int i = 0; i < 20000; ++i) {
+    ft::PersistencePoint p = pt(static_cast<int>(next() % 3), random_double(), random_double(), next() % 5 == 0);
+    p.birth_cell = static_cast<std::int64_t>(next() % (97 * 31));
+    p.death_cell = next() % 4 == 0 ? -1 : static_cast<std::int64_t>(next() % (97 * 31));
+    d.points.push_back(p);
+  }
+  d.canonicalize();
+  ft::WeightedGraph g;
+  for (std::int64_t i = 0; i < 97 * 31; ++i)
+    g.edges.push_back({static_cast<std::int64_t>(next() % 1000000000000), static_cast<std::int64_t>(next() % 50), 1});
+  // the former writer
+  auto reference = [](const ft::Diagram& dg, const fio::LocationColumns* loc) {
+    std::string s = "dim,birth,death,essential";
+    if (loc)
+      for (const auto& h : loc->header) s += "," + h;
+    s += '\n';
+    std::vector<std::string> extra;
+    for (const auto& p : dg.points) {
+      s += std::to_string(p.dim) + ',' + fio::format_double(p.birth) + ',' + fio::format_double(p.death) +
+           (p.essential ? ",1" : ",0");
+      if (loc) {
+        extra.clear();
+        loc->cells(p, extra);
+        for (const auto& e : extra) s += ',' + e;
+      }
+      s += '\n';
+    }
+    return s;
+  };
+  auto as_strings = [](fio::LocationColumns loc) {  // the same columns through `cells`
+    auto ints = loc.ints;
+    const std::size_t n = loc.header.size();
+    loc.ints = nullptr;
+    loc.cells = [ints, n](const ft::PersistencePoint& p, std::vector<std::string>& out) {
+      std::int64_t c[fio::LocationColumns::kMaxInts];
+      ints(p, c);
+      for (std::size_t k = 0; k < n; ++k)
+        out.push_back(c[k] == fio::LocationColumns::kEmptyCell ? std::string() : std::to_string(c[k]));
+    };
+    return loc;
+  };
+  const fio::LocationColumns grid = fio::grid_location_columns(d), graph = fio::graph_location_columns(g);
+  const fio::LocationColumns grid_s = as_strings(grid), graph_s = as_strings(graph);
+  for (const fio::LocationColumns* loc : {static_cast<const fio::LocationColumns*>(nullptr), &grid, &graph}) {
+    const fio::LocationColumns* strings = loc == &grid ? &grid_s : loc == &graph ? &graph_s : nullptr;
+    std::ostringstream os, os_strings;
+    fio::write_diagram_csv(os, d, loc);
+    fio::write_diagram_csv(os_strings, d, strings);
+    const std::string want = reference(d, strings);
+    ASSERT_EQ(os.str().size(), want.size());
+    EXPECT_TRUE(os.str() == want);
+    EXPECT_TRUE(os_strings.str() == want);
+  }
+  // a graph point's cells are its edges' ends, smaller first; an essential death is empty
+  {
+    ft::Diagram one;
+    ft::PersistencePoint p = pt(1, 2, 0, true);
+    p.birth_cell = 5;
+    p.death_cell = -1;
+    one.points = {p};
+    ft::WeightedGraph h;
+    for (std::int64_t i = 0; i < 6; ++i) h.edges.push_back({100 - i, i, 1});
+    const auto loc = fio::graph_location_columns(h);
+    std::ostringstream os;
+    fio::write_diagram_csv(os, one, &loc);
+    EXPECT_EQ(os.str(), "dim,birth,death,essential,birth_u,birth_v,death_u,death_v\n1,2,0,1,5,95,,\n");
+  }
+  // every double reads back exactly (the finite ones: the reader refuses inf)
+  for (const auto& p : d.points)
+    for (double v : {p.birth, p.death}) {
+      std::string s = fio::format_double(v);
+      const double back = std::strtod(s.c_str(), nullptr);
+      EXPECT_TRUE(std::memcmp(&back, &v, sizeof v) == 0) << s;
+    }
+}
+
+// The edge-list reader's row fast path (plain digits, from_chars) and the general path
+// (split_csv_line, parse_int64, parse_double) must give the same edges: rows written
+// with random spacing, tabs, '\r', '+' signs, leading zeros, 19-digit ids, -0, exponents,
+// extra columns in any order and blank lines between them, read back against the values
+// they were written from, bit for bit.
+TEST(EdgeListCsv, EveryRowSpellingReadsAsItsValues) {
+  std::uint64_t x = 0xD1B54A32D192ED03ull;
+  auto next = [&] {
+    x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+    return x;
+  };
+  TempDir dir;
+  for (int file = 0; file < 40; ++file) {
+    // column order: u, v, weight and 0-2 extra columns, shuffled
+    std::vector<std::string> cols{"u", "v", "weight"};
+    for (std::uint64_t k = next() % 3; k > 0; --k) cols.push_back("x" + std::to_string(k));
+    for (std::size_t i = cols.size(); i > 1; --i) std::swap(cols[i - 1], cols[next() % i]);
+    std::string text = next() % 4 == 0 ? "\xEF\xBB\xBF" : "";
+    for (std::size_t i = 0; i < cols.size(); ++i) text += (i ? "," : "") + cols[i];
+    text += next() % 3 == 0 ? "\r\n" : "\n";
+    auto blank = [&] {
+      static const char* const kBlank[] = {"", " ", "\t", " \t ", "  "};
+      return std::string(kBlank[next() % 5]);
+    };
+    auto id_text = [&](std::int64_t v) {
+      std::string s = std::to_string(v);
+      switch (next() % 8) {
+        case 0: return "+" + s;
+        case 1: return std::string(next() % 3 + 1, '0') + s;  // leading zeros
+        case 2: return std::string(20 - std::min<std::size_t>(s.size(), 19), '0') + s;  // > 18 digits
+        default: return s;
+      }
+    };
+    std::vector<ft::WeightedEdge> want;
+    std::set<std::pair<std::int64_t, std::int64_t>> used;
+    const int rows = 50 + static_cast<int>(next() % 400);
+    while (static_cast<int>(want.size()) < rows) {
+      const std::int64_t u = next() % 8 == 0 ? static_cast<std::int64_t>(next() >> 1) : static_cast<std::int64_t>(next() % 300);
+      const std::int64_t v = static_cast<std::int64_t>(next() % 300);
+      if (u == v || !used.insert(std::minmax(u, v)).second) continue;
+      double w;
+      std::string wt;
+      switch (next() % 6) {
+        case 0: w = -0.0, wt = next() % 2 ? "-0" : "-0.0"; break;  // read as -0, as ever
+        case 1: w = static_cast<double>(next() % 1000), wt = std::to_string(static_cast<long long>(w)) + "e0"; break;
+        case 2: {
+          w = static_cast<double>(next() >> 11) / 9007199254740992.0;
+          char b[40];
+          std::snprintf(b, sizeof b, next() % 2 ? "%.17g" : "%.17E", w);
+          wt = b;
+          break;
+        }
+        case 3: w = std::numeric_limits<double>::denorm_min() * 3, wt = "1.5e-323"; break;
+        case 4: w = 2.5, wt = "+2.5"; break;
+        default: {
+          w = static_cast<double>(next() % 100000) / 64.0;
+          char b[40];
+          std::snprintf(b, sizeof b, "%.17g", w);
+          wt = b;
+        }
+      }
+      if (wt == "1.5e-323") w = std::strtod(wt.c_str(), nullptr);
+      want.push_back({u, v, w});
+      for (std::size_t i = 0; i < cols.size(); ++i) {
+        if (i) text += blank() + (next() % 7 == 0 ? "\r" : "") + ",";
+        text += blank();
+        if (cols[i] == "u") text += id_text(u);
+        else if (cols[i] == "v") text += id_text(v);
+        else if (cols[i] == "weight") text += wt;
+        else text += next() % 2 ? "anything here" : "";
+      }
+      text += blank();
+      text += next() % 3 == 0 ? "\r\n" : "\n";
+      if (next() % 10 == 0) text += next() % 2 ? "\n" : "\r\n";
+    }
+    if (next() % 2) text.pop_back();  // no newline at the end
+    if (!text.empty() && text.back() == '\r') text.pop_back();
+    const auto path = dir.write("f" + std::to_string(file) + ".csv", text);
+    const auto g = fio::read_edge_list_csv(path);
+    ASSERT_EQ(g.edges.size(), want.size()) << path;
+    for (std::size_t i = 0; i < want.size(); ++i) {
+      EXPECT_EQ(g.edges[i].u, want[i].u) << path << " row " << i;
+      EXPECT_EQ(g.edges[i].v, want[i].v) << path << " row " << i;
+      EXPECT_TRUE(std::memcmp(&g.edges[i].weight, &want[i].weight, sizeof(double)) == 0)
+          << path << " row " << i << ": " << g.edges[i].weight << " vs " << want[i].weight;
+    }
+  }
+}
+
+// Small ids (the counting path of the duplicate check) in a large file: the first repeat
+// in file order is reported at its line, whichever pair repeats with a smaller key.
+TEST(EdgeListCsv, LargeFileSmallIdsDuplicateFoundAtItsLine) {
+  TempDir dir;
+  std::vector<std::pair<long, long>> rows;
+  std::set<std::pair<long, long>> seen;
+  std::uint64_t x = 777;
+  while (rows.size() < 100000) {
+    x = x * 6364136223846793005ull + 1442695040888963407ull;
+    const long u = static_cast<long>((x >> 20) % 50000), v = static_cast<long>((x >> 42) % 50000);
+    if (u == v || !seen.insert(std::minmax(u, v)).second) continue;
+    rows.emplace_back(u, v);
+  }
+  std::vector<std::pair<long, long>> bad = rows;
+  bad.insert(bad.begin() + 70001, {rows[60000].second, rows[60000].first});
+  bad.insert(bad.begin() + 90000, rows[3]);
+  std::string text = "u,v,weight\n";
+  for (const auto& [u, v] : bad) text += std::to_string(u) + "," + std::to_string(v) + ",1\n";
+  const auto dup = dir.write("dup.csv", text);
+  const auto lo = std::min(rows[60000].first, rows[60000].second);
+  const auto hi = std::max(rows[60000].first, rows[60000].second);
+  EXPECT_EQ(input_error([&] { fio::read_edge_list_csv(dup); }),
+            dup + ":70003: duplicate edge " + std::to_string(lo) + "-" + std::to_string(hi));
 }

@@ -1,6 +1,7 @@
 // Diagram CSV (docs/architecture.md, "File formats"): header "dim,birth,death,essential"
 // and optional further columns; one row per point, numbers written so they round-trip.
 #pragma once
+#include <climits>
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
@@ -9,19 +10,30 @@
 
 #include "forcescape/common/number_format.hpp"
 #include "forcescape/topology/diagram.hpp"
+#include "forcescape/topology/weighted_graph.hpp"
 
 namespace forcescape::io {
 
 // Extra columns describing where a point is born and dies. `header` lists their names;
-// `cells(point, out)` appends exactly header.size() values for one point.
+// for one point, either `ints(point, out)` stores exactly header.size() integers in
+// out[0..) (kEmptyCell for an empty field; the writer formats them straight into its
+// buffer: what every location column is, and 4-5x cheaper than strings), or, when ints
+// is not set, `cells(point, out)` appends exactly header.size() strings.
 struct LocationColumns {
+  static constexpr std::int64_t kEmptyCell = INT64_MIN;
+  static constexpr std::size_t kMaxInts = 8;  // header.size() <= kMaxInts when ints is set
   std::vector<std::string> header;
+  std::function<void(const topology::PersistencePoint&, std::int64_t* out)> ints;
   std::function<void(const topology::PersistencePoint&, std::vector<std::string>&)> cells;
 };
 
 // Grid locations as birth_x,birth_y[,birth_z],death_x,death_y[,death_z] (empty cells for
 // an essential point's death). Uses d.shape.
 LocationColumns grid_location_columns(const topology::Diagram& d);
+// Graph locations as birth_u,birth_v,death_u,death_v: the ends of the edge (an index
+// into g.edges) at which the point is born and dies, smaller id first (empty cells for
+// an essential point's death), as `diagram graph` writes them. Keeps a reference to g.
+LocationColumns graph_location_columns(const topology::WeightedGraph& g);
 
 // Writes d (canonical order) to out. Throws std::runtime_error on a write failure.
 void write_diagram_csv(std::ostream& out, const topology::Diagram& d,
