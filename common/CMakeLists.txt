@@ -1,7 +1,8 @@
 # common/: the internal layer under topology (std only, header-only): the one thread
 # pool / parallel-for with exception propagation, the out-of-memory error every layer
 # reports through, huge-page memory (huge_pages.hpp), the number formatter
-# (number_format.hpp) and the field splitter (split.hpp): one owner each.
+# (number_format.hpp), the field splitter (split.hpp) and the union-find `find`
+# (union_find.hpp): one owner each.
 # Nothing here does file I/O.
 add_library(forcescape_common INTERFACE)
 target_include_directories(forcescape_common INTERFACE include)

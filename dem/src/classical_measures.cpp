@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "forcescape/common/cancel.hpp"
+#include "forcescape/common/union_find.hpp"
 #include "forcescape/topology/measures.hpp"
 
 namespace forcescape::dem {
@@ -168,14 +169,7 @@ struct UnionFind {
   explicit UnionFind(std::size_t n, std::vector<std::uint8_t> f) : parent(n), flags(std::move(f)) {
     std::iota(parent.begin(), parent.end(), 0);
   }
-  std::int32_t find(std::int32_t x) {
-    while (parent[static_cast<std::size_t>(x)] != x) {
-      auto& p = parent[static_cast<std::size_t>(x)];
-      p = parent[static_cast<std::size_t>(p)];
-      x = p;
-    }
-    return x;
-  }
+  std::int32_t find(std::int32_t x) { return common::find_root(parent.data(), x); }
   std::uint8_t unite(std::int32_t a, std::int32_t b) {
     a = find(a), b = find(b);
     if (a != b) {

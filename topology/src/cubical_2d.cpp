@@ -48,6 +48,7 @@
 #include "cubical_internal.hpp"
 #include "forcescape/common/cancel.hpp"
 #include "forcescape/common/parallel.hpp"
+#include "forcescape/common/union_find.hpp"
 #include "huge_pages.hpp"
 
 namespace forcescape::topology::detail {
@@ -777,7 +778,7 @@ void sort_records(const T* v, bool ascending, const std::vector<StripWork>& stri
   }
 }
 
-// Union-find over root ids, with path halving; over plain parents or over nodes that
+// Union-find over root ids (common::find_root: path halving); over plain parents or over nodes that
 // carry a value beside the parent.
 template <class T>
 struct Node {
@@ -791,11 +792,7 @@ inline std::uint32_t& parent_of(Node<T>* uf, std::uint32_t x) {
 }
 template <class U>
 inline std::uint32_t find_id(U* uf, std::uint32_t x) {
-  while (parent_of(uf, x) != x) {
-    parent_of(uf, x) = parent_of(uf, parent_of(uf, x));
-    x = parent_of(uf, x);
-  }
-  return x;
+  return common::find_root(x, [uf](std::uint32_t y) -> std::uint32_t& { return parent_of(uf, y); });
 }
 
 // The distinct current roots of a record's ids; returns how many.

@@ -46,6 +46,7 @@
 #include "desc_key.hpp"
 #include "huge_pages.hpp"
 #include "forcescape/common/cancel.hpp"
+#include "forcescape/common/union_find.hpp"
 
 namespace forcescape::topology::detail {
 namespace {
@@ -321,15 +322,10 @@ class TopEngine {
       par[x] = kRoot | r;  // a vertex first met enters with this voxel
       return x;
     }
-    if (px & kRoot) return x;
-    for (;;) {
-      const std::uint32_t p = par[x];
-      if (p & kRoot) return x;
-      const std::uint32_t pp = par[p];
-      if (pp & kRoot) return p;
-      par[x] = pp;
-      x = pp;
-    }
+    // A root's link holds kRoot | its birth rank.
+    return common::find_root_marked(
+        x, [par](std::uint32_t y) -> std::uint32_t& { return par[y]; },
+        [](std::uint32_t link) { return (link & kRoot) != 0; });
   }
 
   void forward(bool want0, bool want1, std::vector<PersistencePoint>& p0) {
@@ -362,14 +358,7 @@ class TopEngine {
     }
   }
 
-  std::uint32_t find_bwd(std::uint32_t x) {
-    std::uint32_t* par = parent_.data();
-    while (par[x] != x) {
-      par[x] = par[par[x]];
-      x = par[x];
-    }
-    return x;
-  }
+  std::uint32_t find_bwd(std::uint32_t x) { return common::find_root(parent_.data(), x); }
 
   std::uint32_t edge_entry(std::uint32_t P, unsigned a) const {
     const std::uint32_t sb = s_[a == 0 ? 1 : 0], sc = s_[a == 2 ? 1 : 2];

@@ -25,19 +25,12 @@
 
 #include "cubical_internal.hpp"
 #include "forcescape/common/cancel.hpp"
+#include "forcescape/common/union_find.hpp"
 
 namespace forcescape::topology::detail {
 namespace {
 
 constexpr std::uint32_t kNoCell = 0xFFFFFFFFu;
-
-inline std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];
-    x = parent[x];
-  }
-  return x;
-}
 
 // A bit per Khalimsky cell (135M cells of a 256^3 grid: 17 MB).
 class CellBits {
@@ -251,8 +244,8 @@ void cubical_h1_3d(const std::vector<std::uint32_t>& order, const std::vector<st
       for (std::uint32_t e : cells) {
         C.coords(e, q);
         const std::int64_t step = (q[0] & 1) ? C.step(0) : (q[1] & 1) ? C.step(1) : C.step(2);
-        const std::uint32_t a = find_root(parent, static_cast<std::uint32_t>(C.dense_in_pattern(e - step)));
-        const std::uint32_t b = find_root(parent, static_cast<std::uint32_t>(C.dense_in_pattern(e + step)));
+        const std::uint32_t a = common::find_root(parent.data(), static_cast<std::uint32_t>(C.dense_in_pattern(e - step)));
+        const std::uint32_t b = common::find_root(parent.data(), static_cast<std::uint32_t>(C.dense_in_pattern(e + step)));
         if (a == b) continue;
         negative_edge.set(e);
         parent[std::max(a, b)] = std::min(a, b);
@@ -278,11 +271,11 @@ void cubical_h1_3d(const std::vector<std::uint32_t>& order, const std::vector<st
         const int ax = !(q[0] & 1) ? 0 : !(q[1] & 1) ? 1 : 2;  // the axis across the square
         const std::int64_t step = C.step(ax);
         std::uint32_t a = q[ax] - 1 >= 0
-                              ? find_root(parent, static_cast<std::uint32_t>(C.dense_in_pattern(s - step)))
-                              : find_root(parent, exterior);
+                              ? common::find_root(parent.data(), static_cast<std::uint32_t>(C.dense_in_pattern(s - step)))
+                              : common::find_root(parent.data(), exterior);
         std::uint32_t b = q[ax] + 1 < C.extent(ax)
-                              ? find_root(parent, static_cast<std::uint32_t>(C.dense_in_pattern(s + step)))
-                              : find_root(parent, exterior);
+                              ? common::find_root(parent.data(), static_cast<std::uint32_t>(C.dense_in_pattern(s + step)))
+                              : common::find_root(parent.data(), exterior);
         if (a == b) continue;
         positive_square.set(s);
         // Which root survives does not change which squares merge.

@@ -35,6 +35,7 @@
 #include "huge_pages.hpp"
 #include "forcescape/common/out_of_memory.hpp"
 #include "forcescape/common/parallel.hpp"
+#include "forcescape/common/union_find.hpp"
 #include "forcescape/topology/cubical_persistence.hpp"
 
 namespace forcescape::topology {
@@ -129,14 +130,6 @@ void check_finite(const GridView<T>& g) {
   }
 }
 
-inline std::uint32_t find_root(std::uint32_t* parent, std::uint32_t x) {
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];  // path halving
-    x = parent[x];
-  }
-  return x;
-}
-
 // Neighbour offsets in the padded layout.
 std::vector<std::int64_t> offsets(const PaddedLayout& L, bool full) {
   std::vector<std::int64_t> off;
@@ -179,7 +172,7 @@ struct Engine {
       for (std::int64_t o : off) {
         const std::uint32_t q = static_cast<std::uint32_t>(p + o);
         if (rk[q] >= rp) continue;  // not yet entered (or a sentinel)
-        std::uint32_t r = find_root(par, q);
+        std::uint32_t r = common::find_root(par, q);
         if (r == root) continue;
         // Elder rule: the younger root (larger rank) dies here.
         std::uint32_t young = rk[r] < rk[root] ? root : r;
@@ -214,7 +207,7 @@ struct Engine {
       for (std::int64_t o : off) {
         const std::uint32_t q = static_cast<std::uint32_t>(p + o);
         if (rk[q] <= rp) continue;  // not yet in the complement
-        std::uint32_t r = rk[q] == kSentinel ? kExterior : find_root(par, q);
+        std::uint32_t r = rk[q] == kSentinel ? kExterior : common::find_root(par, q);
         if (r == root) continue;
         // Complement elder rule: later in the superlevel order = older; exterior oldest.
         auto older = [&](std::uint32_t a, std::uint32_t b) {
