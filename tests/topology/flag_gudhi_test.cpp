@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <limits>
+#include <set>
 #include <stdexcept>
 #include <thread>
 
@@ -236,6 +237,44 @@ TEST(FlagCells, SameAsReferenceAlgorithm) {
         for (DimSet dims : kDimSets) expect_same_cells(g, dims, 0, "packing " + std::to_string(k));
         expect_same_cells(g, {0, 1, 2}, levels ? 1.0 : 0.4, "packing with floor " + std::to_string(k));
       }
+}
+
+TEST(FlagCells, WideRangeCrowdedWeightsSortedAsTheReference) {
+  // From 8,192 edges on, a wide range of weights is sorted by the top 33 bits of its
+  // keys and each run of equal prefixes is then put in order (flag_persistence.cpp,
+  // sort_weight_keys): weights crowded into one prefix (1 + k ulp: runs of hundreds,
+  // unsorted, and of a few), equal weights inside such runs, and a range from 1e-300 to
+  // 1e300 (every binade between) must come out in the reference algorithm's order,
+  // cells included, and as GUDHI's diagram.
+  ti::Rand r(207);
+  for (int trial = 0; trial < 6; ++trial) {
+    const int n = 2500 + 500 * trial;
+    ft::WeightedGraph g;
+    std::set<std::pair<std::int64_t, std::int64_t>> used;
+    std::vector<int> centre(300);
+    for (int& c : centre) c = static_cast<int>(r.range(-900, 900));
+    while (g.edges.size() < 9000 + 700 * static_cast<std::size_t>(trial)) {
+      // a local graph (vertex i to i + 1..12): triangles and loops to pair
+      const auto u = static_cast<std::int64_t>(r.below(static_cast<std::uint64_t>(n)));
+      const auto v = std::min<std::int64_t>(n - 1, u + r.range(1, 12));
+      if (u == v || !used.insert({u, v}).second) continue;
+      double w;
+      const auto kind = r.below(10);
+      if (kind < 4) w = std::nextafter(1.0, 2.0) + std::ldexp(static_cast<double>(r.below(trial % 2 ? 40 : 4000)), -52);
+      else if (kind < 5)  // short runs: a few values 2^-40 apart around one of 300 points
+        w = std::ldexp(1.0 + std::ldexp(static_cast<double>(r.below(16)), -40),
+                       centre[static_cast<std::size_t>(r.below(centre.size()))]);
+      else if (kind < 6) w = 1e-300 * static_cast<double>(1 + r.below(1000));
+      else if (kind < 7) w = 1e300 / static_cast<double>(1 + r.below(1000));
+      else w = std::ldexp(1.0 + r.uniform(), static_cast<int>(r.range(-990, 990)));
+      if (r.coin(0.5)) g.edges.push_back({u, v, w});
+      else g.edges.push_back({v, u, w});
+    }
+    r.shuffle(g.edges);
+    expect_same_cells(g, {0, 1}, 0, "crowded trial " + std::to_string(trial));
+    expect_same_cells(g, {1}, 1.0, "crowded trial with floor " + std::to_string(trial));
+    if (trial < 2) expect_same(g, {0, 1}, 0, "crowded trial " + std::to_string(trial));
+  }
 }
 
 TEST(FlagCells, ReusedBuffersAndThreads) {

@@ -36,6 +36,7 @@
 //   Buffers are kept per thread and reused by the next call (a series of frames).
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -273,6 +274,83 @@ void radix_sort(Buf<std::uint64_t>& key, Buf<std::uint32_t>& val, Buf<std::uint6
   if (n < 2) return;
   if (n < 8192) radix_sort_bits<8>(key, val, key2, val2, hist, n);
   else radix_sort_bits<11>(key, val, key2, val2, hist, n);
+}
+
+// The weights' sort (filtration_order): the same order as radix_sort, in half its
+// passes on a wide range of keys. Force weights are doubles of a few binades, so their
+// keys span ~57 bits (six 11-bit passes) while 90,000 of them are told apart by far
+// fewer: the keys are sorted stably by the top 33 bits of key - min (three passes),
+// then every run of equal prefixes is put in (key, input order) order, which is
+// what the full sort gives (val holds the input order, ascending, when this is called).
+// On the 50,000-disk packing (90,517 edges) the runs are a handful of pairs; a
+// run is left alone when it is already in key order (equal keys keep input order), and
+// a long unsorted one (keys crowded into one prefix) is std::sorted, O(L log L).
+void sort_weight_keys(Buf<std::uint64_t>& key, Buf<std::uint32_t>& val, Buf<std::uint64_t>& key2,
+                      Buf<std::uint32_t>& val2, std::vector<std::uint32_t>& hist, std::size_t n) {
+  constexpr int kBits = 11, kPrefix = 33, kPasses = kPrefix / kBits;
+  constexpr std::size_t kBuckets = std::size_t{1} << kBits;
+  constexpr std::uint64_t kMask = kBuckets - 1;
+  if (n < 8192) return radix_sort(key, val, key2, val2, hist, n);
+  std::uint64_t lo = key[0], hi = key[0];
+  for (std::size_t i = 1; i < n; ++i) lo = std::min(lo, key[i]), hi = std::max(hi, key[i]);
+  const int width = static_cast<int>(std::bit_width(hi - lo));
+  if (width <= kPrefix + kBits) return radix_sort(key, val, key2, val2, hist, n);
+  const int shift = width - kPrefix;
+  auto prefix = [&](std::uint64_t k) { return (k - lo) >> shift; };
+  hist.assign(kPasses * kBuckets, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint64_t p = prefix(key[i]);
+    for (int d = 0; d < kPasses; ++d) ++hist[static_cast<std::size_t>(d) * kBuckets + ((p >> (kBits * d)) & kMask)];
+  }
+  fit(key2, n);
+  fit(val2, n);
+  for (int d = 0; d < kPasses; ++d) {
+    std::uint32_t* h = hist.data() + static_cast<std::size_t>(d) * kBuckets;
+    if (h[(prefix(key[0]) >> (kBits * d)) & kMask] == n) continue;
+    std::uint32_t sum = 0;
+    for (std::size_t b = 0; b < kBuckets; ++b) {
+      const std::uint32_t c = h[b];
+      h[b] = sum;
+      sum += c;
+    }
+    const std::uint64_t* k = key.data();
+    const std::uint32_t* v = val.data();
+    std::uint64_t* k2 = key2.data();
+    std::uint32_t* v2 = val2.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t at = h[(prefix(k[i]) >> (kBits * d)) & kMask]++;
+      k2[at] = k[i];
+      v2[at] = v[i];
+    }
+    key.swap(key2);
+    val.swap(val2);
+  }
+  std::uint64_t* k = key.data();
+  std::uint32_t* v = val.data();
+  for (std::size_t from = 0; from + 1 < n;) {
+    const std::uint64_t p = prefix(k[from]);
+    std::size_t to = from + 1;
+    bool sorted = true;
+    for (; to < n && prefix(k[to]) == p; ++to) sorted &= k[to - 1] <= k[to];
+    if (!sorted) {
+      const std::size_t len = to - from;
+      if (len <= 32) {
+        for (std::size_t i = from + 1; i < to; ++i) {  // stable: moves past greater keys only
+          const std::uint64_t ki = k[i];
+          const std::uint32_t vi = v[i];
+          std::size_t j = i;
+          for (; j > from && k[j - 1] > ki; --j) k[j] = k[j - 1], v[j] = v[j - 1];
+          k[j] = ki, v[j] = vi;
+        }
+      } else {
+        std::vector<std::pair<std::uint64_t, std::uint32_t>> run(len);
+        for (std::size_t i = 0; i < len; ++i) run[i] = {k[from + i], v[from + i]};
+        std::sort(run.begin(), run.end());  // (key, input order): val is unique
+        for (std::size_t i = 0; i < len; ++i) k[from + i] = run[i].first, v[from + i] = run[i].second;
+      }
+    }
+    from = to;
+  }
 }
 
 [[noreturn]] void throw_defect(const WeightedGraph& g) {
@@ -830,7 +908,7 @@ Filtration filtration_order(const WeightedGraph& g, Workspace& ws, std::size_t n
     ws.val[m] = static_cast<std::uint32_t>(i);
     ++m;
   }
-  radix_sort(ws.key, ws.val, ws.key2, ws.val2, ws.hist, m);
+  sort_weight_keys(ws.key, ws.val, ws.key2, ws.val2, ws.hist, m);
   order_ties_by_ends(ws, m);
   fit(ws.w, m);
   fit(ws.ra, m);
