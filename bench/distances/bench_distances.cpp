@@ -31,6 +31,7 @@
 #include "forcescape/topology/cubical_persistence.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
 #include "forcescape/topology/wasserstein.hpp"
+#include "heatmap_frames.hpp"
 #include "hera_oracle.hpp"
 
 namespace ft = forcescape::topology;
@@ -262,20 +263,7 @@ int heatmap_main(int argc, char** argv) {
   std::filesystem::create_directories(tmp);
   const std::string ff = (tmp / "frames.txt").string();
   {
-    std::ofstream f(ff);
-    f << frames.size() << '\n';
-    char buf[80];
-    std::size_t lo = ~std::size_t{0}, hi = 0;
-    for (const auto& d : frames) {
-      f << d.count(dim) << '\n';
-      lo = std::min(lo, d.count(dim));
-      hi = std::max(hi, d.count(dim));
-      for (const auto& p : d.points)
-        if (p.dim == dim) {
-          std::snprintf(buf, sizeof buf, "%d %.17g %.17g\n", p.dim, p.birth, p.death);
-          f << buf;
-        }
-    }
+    const auto [lo, hi] = forcescape::bench::write_heatmap_frames(ff, frames, dim);
     std::printf("heat map: %d frames (A_mu0p1 bases 1..6, drift law in bench_distances.cpp), dim %d, "
                 "%zu..%zu points per frame, q = %g, %d threads\n",
                 nframes, dim, lo, hi, q, threads);

@@ -15,12 +15,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "forcescape/topology/distance_series.hpp"
+#include "heatmap_frames.hpp"
 #include "wasserstein_detail.hpp"
 
 namespace ft = forcescape::topology;
@@ -79,17 +79,10 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  std::ifstream in(argv[1]);
-  std::size_t n = 0;
-  in >> n;
-  std::vector<ft::Diagram> frames(n);
-  for (auto& f : frames) {
-    std::size_t m = 0;
-    in >> m;
-    f.points.resize(m);
-    for (auto& p : f.points) in >> p.dim >> p.birth >> p.death;
-  }
-  if (!in || n < 2 || blocks < 1) {
+  std::vector<ft::Diagram> frames;
+  const bool read = forcescape::bench::read_heatmap_frames(argv[1], frames);
+  const std::size_t n = frames.size();
+  if (!read || n < 2 || blocks < 1) {
     std::fprintf(stderr, "%s: cannot read the frames\n", argv[1]);
     return 1;
   }

@@ -5,7 +5,7 @@
 //
 //   bench_heatmap_run FRAMES.txt DIM Q REL_ERROR THREADS OUT.bin
 //
-// FRAMES.txt: "n_frames" then per frame "n_points" and n lines "dim birth death".
+// FRAMES.txt: heatmap_frames.hpp ("n_frames", then per frame "n_points" and its lines).
 // Prints "cpu_s wall_s pairs" (CPU = user+sys of the process, all threads); OUT.bin gets
 // the n*n (value, lower, upper) doubles, row-major.
 #include <sys/resource.h>
@@ -13,10 +13,10 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <vector>
 
 #include "forcescape/topology/distance_series.hpp"
+#include "heatmap_frames.hpp"
 
 namespace ft = forcescape::topology;
 
@@ -34,19 +34,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s FRAMES.txt DIM Q REL_ERROR THREADS OUT.bin\n", argv[0]);
     return 2;
   }
-  std::ifstream in(argv[1]);
-  std::size_t n = 0;
-  in >> n;
-  std::vector<ft::Diagram> frames(n);
-  for (auto& f : frames) {
-    std::size_t m = 0;
-    in >> m;
-    f.points.resize(m);
-    for (auto& p : f.points) {
-      in >> p.dim >> p.birth >> p.death;
-    }
-  }
-  if (!in) {
+  std::vector<ft::Diagram> frames;
+  if (!forcescape::bench::read_heatmap_frames(argv[1], frames)) {
     std::fprintf(stderr, "%s: cannot read the frames\n", argv[1]);
     return 1;
   }
@@ -67,6 +56,7 @@ int main(int argc, char** argv) {
     std::fwrite(v, sizeof v, 1, out);
   }
   std::fclose(out);
+  const std::size_t n = frames.size();
   std::printf("%.4f %.4f %zu\n", cpu, wall, n * (n - 1) / 2);
   return 0;
 }
