@@ -9,7 +9,9 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "diagram_common.hpp"
+#include "forcescape/imaging/apparatus.hpp"
 #include "forcescape/imaging/image_io.hpp"
+#include "forcescape/imaging/preprocess.hpp"
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/budget.hpp"
 #include "forcescape/io/error.hpp"
@@ -18,7 +20,8 @@
 namespace forcescape::cli {
 
 int cmd_diagram_image(const Argv& argv) {
-  Args a(argv, {"dims", "connectivity", "floor", "out", "channel", "cycles", "cycles-top", "cycles-dims"},
+  Args a(argv, {"dims", "connectivity", "floor", "out", "channel", "cycles", "cycles-top", "cycles-dims", "mask",
+                "mask-circle", "mask-polygon"},
          {"summary"});
   if (a.help()) {
     std::fputs(kDiagramHelp, stdout);
@@ -45,6 +48,14 @@ int cmd_diagram_image(const Argv& argv) {
       throw UsageError("--channel must be luminance, red, green or blue");
     }
   }
+  imaging::PreprocessOptions masks;  // the mask options alone: no other preprocessing here
+  try {
+    if (auto c = a.get("mask-circle")) masks.mask_circle = imaging::MaskCircle::parse(*c);
+    if (auto q = a.get("mask-polygon")) masks.mask_polygon = imaging::MaskPolygon::parse(*q);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  if (auto m = a.get("mask")) masks.mask = imaging::read_mask(*m);
   const imaging::GreyImage img = imaging::read_grey_image(path, ch);
   io::check_memory_budget(path,
                           "the cubical complex of " + std::to_string(img.width) + " x " + std::to_string(img.height) +
@@ -52,24 +63,23 @@ int cmd_diagram_image(const Argv& argv) {
                           io::estimate_cubical_bytes(static_cast<std::uint64_t>(img.width) *
                                                          static_cast<std::uint64_t>(img.height),
                                                      opt.dims.has(1)));
-  topology::Diagram d;
-  if (img.bits == 16)
-    d = topology::cubical_persistence(
-        topology::GridView<std::uint16_t>{img.u16.data(), img.width, img.height, 1}, opt);
-  else
-    d = topology::cubical_persistence(
-        topology::GridView<std::uint8_t>{img.u8.data(), img.width, img.height, 1}, opt);
   if (img.empty()) throw io::InputError::at(path, "image has no pixels");
+  std::vector<std::uint8_t> kept;
+  try {
+    kept = imaging::mask_of(img, masks);
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError::at(path, e.what());
+  }
+  // Masked pixels outside the complex (imaging/apparatus.hpp); without a mask the engine
+  // reads the image in place.
+  const imaging::MaskedFiltration filtration(img, kept, opt);
+  const topology::Diagram& d = filtration.diagram();
   const io::LocationColumns loc = io::grid_location_columns(d);
   std::optional<io::OutputFile> cf;
   std::vector<topology::ImageRepresentative> reps;
   if (cycles.on()) {
     cf.emplace(cycles.path);
-    const auto pts = cycle_points(d, cycles);
-    reps = img.bits == 16 ? topology::image_representatives(
-                                topology::GridView<std::uint16_t>{img.u16.data(), img.width, img.height, 1}, d, opt, pts)
-                          : topology::image_representatives(
-                                topology::GridView<std::uint8_t>{img.u8.data(), img.width, img.height, 1}, d, opt, pts);
+    reps = filtration.representatives(cycle_points(d, cycles));
   }
   write_diagram_out(a, d, &loc);
   if (cf) write_image_cycles(*cf, d, reps);

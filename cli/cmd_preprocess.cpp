@@ -32,7 +32,12 @@ options:
   --channel C          luminance (default) | red | green | blue | a mix like green-red/2
   --roi X,Y,W,H        crop to this rectangle first (threshold and rescale see only it)
   --mask FILE          grey image, non-zero = keep (frame or ROI size); masked pixels
-                       are 0 and ignored by the percentile and the min-max
+                       are 0 and ignored by the percentile and the min-max (a mask that is
+                       not two-valued, e.g. a JPEG, is cut at half its range, said once)
+  --mask-circle X,Y,R  keep the pixels whose centre (x, y), column and row from 0 in the
+                       frame, is within R of (X, Y), the circle included
+  --mask-polygon X1,Y1,X2,Y2,...  keep the pixels whose centre is inside the polygon or
+                       on its edges (even-odd rule); with --mask and a circle: all of them
   --downscale K        average K x K blocks at the end (edge blocks: their pixels)
   --gradient           write the squared-gradient field G^2 of the result instead
                        (scaled min..max to 0..255 for viewing)
@@ -57,6 +62,8 @@ imaging::PreprocessOptions parse_preprocess_options(const Args& a) {
         throw UsageError("--rescale-range needs --rescale global (frame and none ignore it)");
     }
     if (auto roi = a.get("roi")) p.roi = imaging::Roi::parse(*roi);
+    if (auto c = a.get("mask-circle")) p.mask_circle = imaging::MaskCircle::parse(*c);
+    if (auto q = a.get("mask-polygon")) p.mask_polygon = imaging::MaskPolygon::parse(*q);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
@@ -82,7 +89,7 @@ imaging::ChannelMix parse_channel_option(const Args& a) {
 
 int cmd_preprocess(const Argv& argv) {
   Args a(argv, {"threshold", "rescale", "rescale-range", "close-radius", "channel", "roi", "mask",
-                "downscale"},
+                "mask-circle", "mask-polygon", "downscale"},
          {"gradient"});
   if (a.help()) {
     std::fputs(kHelp, stdout);

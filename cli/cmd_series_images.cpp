@@ -47,6 +47,11 @@ options:
   --rescale-range L,H  the grey range for --rescale global
   --close-radius R     closing radius (default 2; 0 = none)
   --roi X,Y,W,H        crop;   --mask FILE   keep non-zero pixels;   --downscale K
+  --mask-circle X,Y,R  keep the pixels (centres, frame pixels) within R of (X, Y)
+  --mask-polygon X1,Y1,X2,Y2,...  keep the pixels inside the polygon (edges included)
+                       masked pixels are outside the complex (never enter), not dark
+  --common-crop        frames of slightly different sizes (hand-cropped shots): crop every
+                       frame to the smallest width and height, from its top-left corner
   --gradient           use the squared-gradient field G^2 as the filtration
   --dims 0,1           homology dimensions (default 0,1)
   --connectivity 8|4   8 (default: pixels as top cells) or 4 (pixels as vertices)
@@ -66,9 +71,9 @@ options:
 int cmd_series_images(const Argv& argv) {
   Args a(argv,
          {"out", "channel", "threshold", "rescale", "rescale-range", "close-radius", "roi", "mask",
-          "downscale", "dims", "connectivity", "threads", "previews", "preview-dir", "rate",
+          "mask-circle", "mask-polygon", "downscale", "dims", "connectivity", "threads", "previews", "preview-dir", "rate",
           "timestamps", "max-frames"},
-         {"w2", "skip-bad", "gradient", "timings"});
+         {"w2", "skip-bad", "gradient", "timings", "common-crop"});
   if (a.help()) {
     std::fputs(kImagesHelp, stdout);
     return 0;
@@ -94,6 +99,7 @@ int cmd_series_images(const Argv& argv) {
   if (threads < 0 || threads > 1024) throw UsageError("--threads must be in 0..1024");
   o.threads = static_cast<int>(threads);
   o.skip_bad = a.flag("skip-bad");
+  o.common_crop = a.flag("common-crop");
   const long long previews = a.get_int("previews", 3);
   if (previews < 0 || previews > 100000) throw UsageError("--previews must be >= 0");
   o.previews = static_cast<int>(previews);

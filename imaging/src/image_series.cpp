@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <deque>
 #include <exception>
 #include <filesystem>
@@ -36,6 +37,7 @@
 #include <opencv2/core.hpp>
 
 #include "forcescape/common/cancel.hpp"
+#include "forcescape/imaging/apparatus.hpp"
 #include "forcescape/imaging/png_encode.hpp"
 #include "forcescape/common/out_of_memory.hpp"
 #include "forcescape/common/parallel.hpp"
@@ -138,6 +140,7 @@ std::set<std::int64_t> preview_indices(std::int64_t n, int count) {
 // Everything one frame produces.
 struct FrameWork {
   FrameRow row;
+  std::int64_t frame_w = 0, frame_h = 0;  // the frame as read (the size refusal names it)
   std::shared_ptr<const topology::Diagram> diagram;  // kept only for W2
   StageTimes t;
 };
@@ -154,6 +157,7 @@ class Runner {
   struct Slot {
     enum class State { pending, done, bad } state = State::pending;
     FrameRow row;
+    std::int64_t frame_w = 0, frame_h = 0;
     std::shared_ptr<const topology::Diagram> diagram;
     std::string error;
     std::exception_ptr fatal;  // rethrown even with skip_bad (budget refusal, cancellation)
@@ -169,6 +173,8 @@ class Runner {
   };
 
   void global_range_pass();
+  void common_crop_pass();
+  std::int64_t crop_cut_ = 0;  // frames the common crop made smaller
   void worker();
   FrameWork process(std::int64_t i, const GreyImage& img);
   void stop_workers();
@@ -287,8 +293,11 @@ FrameWork Runner::process(std::int64_t i, const GreyImage& img) {
   FrameWork w;
   w.row.frame = i;
   w.row.file = src_.name(i);
+  w.frame_w = img.width, w.frame_h = img.height;
   double t0 = thread_cpu_seconds();
-  GreyImage processed = preprocess(img, opt_.pre);
+  PreprocessInfo info;
+  const bool masked = opt_.pre.masked();
+  GreyImage processed = preprocess(img, opt_.pre, masked ? &info : nullptr);
   FloatImage g2;
   if (opt_.gradient_squared) g2 = gradient_squared(processed);
   w.t.preprocess = thread_cpu_seconds() - t0;
@@ -326,7 +335,12 @@ FrameWork Runner::process(std::int64_t i, const GreyImage& img) {
 
   t0 = thread_cpu_seconds();
   topology::Diagram d;
-  if (opt_.gradient_squared) {
+  if (masked) {  // masked pixels outside the complex (apparatus.hpp)
+    d = opt_.gradient_squared ? MaskedFiltration(g2, info.kept, opt_.cubical).diagram()
+                              : MaskedFiltration(processed, info.kept, opt_.cubical).diagram();
+    w.row.width = opt_.gradient_squared ? g2.width : processed.width;
+    w.row.height = opt_.gradient_squared ? g2.height : processed.height;
+  } else if (opt_.gradient_squared) {
     d = topology::cubical_persistence(
         topology::GridView<float>{g2.data.data(), g2.width, g2.height, 1}, opt_.cubical);
     w.row.width = g2.width;
@@ -468,6 +482,7 @@ void Runner::worker() {
     if (err.empty()) {
       s.state = Slot::State::done;
       s.row = std::move(w.row);
+      s.frame_w = w.frame_w, s.frame_h = w.frame_h;
       s.diagram = std::move(w.diagram);
     } else {
       s.state = Slot::State::bad;
@@ -477,6 +492,68 @@ void Runner::worker() {
     ++events_;
     main_cv_.notify_one();
   }
+}
+
+// The common crop (issue 16.4): the smallest width and the smallest height over the
+// readable frames (PNG files from their headers, other frames decoded), before any frame
+// is computed. Unreadable frames are left for the series to report in order.
+void Runner::common_crop_pass() {
+  std::mutex m;
+  std::int64_t next = 0, min_w = -1, min_h = -1, any = 0;
+  std::map<std::pair<std::int64_t, std::int64_t>, std::int64_t> sizes;
+  const std::int64_t end = opt_.max_frames >= 0 && src_.size() >= 0
+                               ? std::min(src_.size(), opt_.max_frames)
+                               : (src_.size() >= 0 ? src_.size() : opt_.max_frames);
+  bool done = false;
+  auto body = [&] {
+    for (;;) {
+      common::poll_cancel();  // once a frame
+      std::int64_t i = 0;
+      std::pair<std::int64_t, std::int64_t> wh{-1, -1};
+      {
+        std::lock_guard<std::mutex> lk(m);
+        if (done || (end >= 0 && next >= end)) return;
+        i = next++;
+        if (!src_.random_access()) {  // decoded in order, under the lock
+          try {
+            auto img = src_.read(i);
+            if (!img) done = true;
+            else wh = {img->width, img->height};
+          } catch (const common::Cancelled&) {
+            throw;
+          } catch (const std::exception&) {
+          }
+        }
+      }
+      if (src_.random_access()) {
+        try {
+          wh = png_header_size(src_.path(i));  // a PNG file is one frame
+          if (wh.first < 0) {
+            auto img = src_.read(i);
+            if (!img) continue;
+            wh = {img->width, img->height};
+          }
+        } catch (const common::Cancelled&) {
+          throw;
+        } catch (const std::exception&) {
+          continue;
+        }
+      }
+      if (wh.first < 0) continue;
+      std::lock_guard<std::mutex> lk(m);
+      ++sizes[wh];
+      min_w = any ? std::min(min_w, wh.first) : wh.first;
+      min_h = any ? std::min(min_h, wh.second) : wh.second;
+      ++any;
+    }
+  };
+  const int n = src_.random_access() ? resolve_threads(opt_.threads) : 1;
+  common::parallel_for(static_cast<std::size_t>(n), n, [&](std::size_t) { body(); });
+  if (any > 0) {
+    opt_.pre.crop_width = min_w, opt_.pre.crop_height = min_h;
+    crop_cut_ = any - sizes[{min_w, min_h}];
+  }
+  src_.rewind();
 }
 
 void Runner::global_range_pass() {
@@ -517,7 +594,9 @@ void Runner::global_range_pass() {
       try {
         if (src_.random_access()) img = src_.read(i);
         if (!img) continue;
-        Entry e{img->width, img->height, thresholded_range(*img, opt_.pre)};
+        const bool cropped = opt_.pre.crop_width > 0;  // every frame is cut to one size
+        Entry e{cropped ? opt_.pre.crop_width : img->width, cropped ? opt_.pre.crop_height : img->height,
+                thresholded_range(*img, opt_.pre)};
         std::lock_guard<std::mutex> lk(m);
         seen[i] = e;
       } catch (const common::Cancelled&) {
@@ -560,6 +639,16 @@ SeriesSummary Runner::run() {
   if (opt_.previews > 0) {
     std::filesystem::create_directories(opt_.preview_dir);
     previews_ = preview_indices(end_ == kNoEnd ? -1 : end_, opt_.previews);
+  }
+  if (opt_.common_crop) {
+    auto t0 = Clock::now();
+    common_crop_pass();
+    sum.crop_width = opt_.pre.crop_width, sum.crop_height = opt_.pre.crop_height;
+    char took[32];
+    std::snprintf(took, sizeof took, "%.2f", seconds_since(t0));
+    io::log_info("common crop " + std::to_string(opt_.pre.crop_width) + "x" + std::to_string(opt_.pre.crop_height) +
+                 " from the top-left corner (" + std::to_string(crop_cut_) + " frame" + (crop_cut_ == 1 ? "" : "s") +
+                 " cut; size pass: " + took + " s)");
   }
   if (opt_.pre.rescale == Rescale::global && !opt_.pre.global_range) {
     auto t0 = Clock::now();
@@ -617,7 +706,7 @@ SeriesSummary Runner::run() {
   });
 
   std::shared_ptr<const topology::Diagram> prev_good;
-  std::int64_t first_w = -1, first_h = -1;
+  std::int64_t first_w = -1, first_h = -1, first_fw = -1, first_fh = -1;
   std::int64_t first_good = -1;
   std::unique_lock<std::mutex> lk(mu_);
   for (;;) {
@@ -637,13 +726,16 @@ SeriesSummary Runner::run() {
       if (s.state == Slot::State::done) {
         if (first_w < 0) {
           first_w = s.row.width, first_h = s.row.height, first_good = next_resolve_;
+          first_fw = s.frame_w, first_fh = s.frame_h;
         } else if (s.row.width != first_w || s.row.height != first_h) {
+          // Hand-cropped shots (issue 16.4): which frame, by how much, and the way out.
           s.state = Slot::State::bad;
           s.error = frame_error(src_, next_resolve_,
-                                "size " + std::to_string(s.row.width) + "x" +
-                                    std::to_string(s.row.height) + " differs from frame " +
-                                    std::to_string(first_good) + "'s " + std::to_string(first_w) +
-                                    "x" + std::to_string(first_h));
+                                s.frame_w != first_fw || s.frame_h != first_fh
+                                    ? size_mismatch(s.frame_w, s.frame_h, first_good, first_fw, first_fh)
+                                    : "size " + std::to_string(s.row.width) + "x" + std::to_string(s.row.height) +
+                                          " differs from frame " + std::to_string(first_good) + "'s " +
+                                          std::to_string(first_w) + "x" + std::to_string(first_h));
         }
       }
       if (s.state == Slot::State::done && opt_.w2) {

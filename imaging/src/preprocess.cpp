@@ -10,7 +10,9 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "forcescape/common/number_format.hpp"
 #include "forcescape/common/split.hpp"
+#include "forcescape/imaging/apparatus.hpp"
 #include "forcescape/imaging/image_io.hpp"
 #include "forcescape/io/error.hpp"
 #include "forcescape/io/log.hpp"
@@ -40,24 +42,76 @@ std::vector<std::int64_t> parse_ints(const std::string& s, const std::string& wh
   return out;
 }
 
-// A grey image restricted to the ROI, as a view (no copy when the ROI is the whole image).
+std::vector<double> parse_numbers(const std::string& s, const std::string& what) {
+  std::vector<double> out;
+  for (const auto tok : common::split_fields(s, ',')) {
+    const std::string t(tok);
+    double x = 0;
+    auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), x);
+    if (t.empty() || ec != std::errc() || p != t.data() + t.size() || !std::isfinite(x))
+      throw std::invalid_argument(what + ": '" + t + "' in '" + s + "' is not a finite number");
+    out.push_back(x);
+  }
+  return out;
+}
+
+std::string numbers_text(const std::vector<double>& v) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i) s.push_back(',');
+    s.append(common::format_double(v[i]));
+  }
+  return s;
+}
+
+std::string size_text(std::int64_t w, std::int64_t h) { return std::to_string(w) + "x" + std::to_string(h); }
+
+// A grey image restricted to the common crop and the ROI, as a view (no copy when the
+// ROI is the whole image), with its mask (file and shapes) when there is one.
 struct Region {
   cv::Mat mat;                 // 1-channel 8U or 16U
   cv::Mat mask;                // empty, or 8U same size (non-zero = keep)
 };
 
+// Pixels of `reg` (at x0, y0 in frame pixels) outside the shape become 0 in `mask`;
+// throws when the shape keeps none of them.
+template <class Shape>
+void cut_by_shape(cv::Mat& mask, int x0, int y0, const Shape& shape, const std::string& name,
+                  const std::string& where) {
+  std::int64_t kept = 0;
+  const auto [bx0, by0, bx1, by1] = shape.bounds();
+  for (int y = 0; y < mask.rows; ++y) {
+    std::uint8_t* m = mask.ptr<std::uint8_t>(y);
+    const double py = static_cast<double>(y0 + y);
+    const bool row_out = py < by0 || py > by1;
+    for (int x = 0; x < mask.cols; ++x) {
+      if (!m[x]) continue;
+      const double px = static_cast<double>(x0 + x);
+      if (!row_out && px >= bx0 && px <= bx1 && shape.contains(px, py)) ++kept;
+      else m[x] = 0;
+    }
+  }
+  if (kept == 0) throw std::invalid_argument("the mask " + name + " " + shape.text() + " keeps no pixel of " + where);
+}
+
 Region region_of(const GreyImage& in, const PreprocessOptions& opt) {
   if (in.empty()) throw std::invalid_argument("empty image");
   cv::Mat all = detail::view_of(in);
+  std::int64_t fw = in.width, fh = in.height;  // the frame after the common crop
+  if (opt.crop_width > 0 && opt.crop_height > 0) {
+    if (in.width < opt.crop_width || in.height < opt.crop_height)
+      throw std::invalid_argument("the frame is " + size_text(in.width, in.height) + ", smaller than the common crop " +
+                                  size_text(opt.crop_width, opt.crop_height));
+    fw = opt.crop_width, fh = opt.crop_height;
+    all = all(cv::Rect(0, 0, static_cast<int>(fw), static_cast<int>(fh)));
+  }
   cv::Rect r(0, 0, all.cols, all.rows);
   if (!opt.roi.whole()) {
     const Roi& q = opt.roi;
-    if (q.x < 0 || q.y < 0 || q.width < 0 || q.height < 0 || q.x + q.width > in.width ||
-        q.y + q.height > in.height)
+    if (q.x < 0 || q.y < 0 || q.width < 0 || q.height < 0 || q.x + q.width > fw || q.y + q.height > fh)
       throw std::invalid_argument("ROI " + std::to_string(q.x) + "," + std::to_string(q.y) + "," +
                                   std::to_string(q.width) + "," + std::to_string(q.height) +
-                                  " is not inside the " + std::to_string(in.width) + "x" +
-                                  std::to_string(in.height) + " image");
+                                  " is not inside the " + size_text(fw, fh) + " image");
     r = cv::Rect(static_cast<int>(q.x), static_cast<int>(q.y), static_cast<int>(q.width),
                  static_cast<int>(q.height));
   }
@@ -66,13 +120,13 @@ Region region_of(const GreyImage& in, const PreprocessOptions& opt) {
   if (opt.mask) {
     const GreyImage& m = *opt.mask;
     cv::Mat mm = detail::view_of(m);
-    if (m.width == in.width && m.height == in.height) {
-      mm = mm(r);
+    const bool cropped = fw != in.width || fh != in.height;
+    if ((m.width == fw && m.height == fh) || (cropped && m.width >= fw && m.height >= fh)) {
+      // The frame's size (a mask drawn on a frame before the common crop: its top-left part).
+      mm = mm(cv::Rect(0, 0, static_cast<int>(fw), static_cast<int>(fh)))(r);
     } else if (m.width != r.width || m.height != r.height) {
-      throw std::invalid_argument("mask is " + std::to_string(m.width) + "x" +
-                                  std::to_string(m.height) + ", expected the frame (" +
-                                  std::to_string(in.width) + "x" + std::to_string(in.height) +
-                                  ") or the ROI size");
+      throw std::invalid_argument("mask is " + size_text(m.width, m.height) + ", expected the frame (" +
+                                  size_text(fw, fh) + ") or the ROI size");
     }
     if (mm.depth() != CV_8U) {
       cv::Mat m8;
@@ -81,6 +135,17 @@ Region region_of(const GreyImage& in, const PreprocessOptions& opt) {
     } else {
       reg.mask = mm;
     }
+  }
+  if (opt.mask_circle || opt.mask_polygon) {
+    cv::Mat m;
+    if (reg.mask.empty()) m = cv::Mat(r.height, r.width, CV_8UC1, cv::Scalar(255));
+    else cv::compare(reg.mask, 0, m, cv::CMP_NE);  // a copy: the file's mask is shared
+    const std::string where = opt.roi.whole() ? "the " + size_text(fw, fh) + " frame"
+                                              : "the ROI " + std::to_string(r.x) + "," + std::to_string(r.y) + "," +
+                                                    std::to_string(r.width) + "," + std::to_string(r.height);
+    if (opt.mask_circle) cut_by_shape(m, r.x, r.y, *opt.mask_circle, "circle", where);
+    if (opt.mask_polygon) cut_by_shape(m, r.x, r.y, *opt.mask_polygon, "polygon", where);
+    reg.mask = m;
   }
   return reg;
 }
@@ -288,7 +353,101 @@ cv::Mat block_means(const cv::Mat& in, int k) {
   return out;
 }
 
+// Block means over the kept pixels only (masked pixels are outside, not dark): a block
+// with no kept pixel is 0 and out; `kept` (the block mask, 0/1) is filled.
+template <class T>
+cv::Mat block_means_masked(const cv::Mat& in, const cv::Mat& mask, int k, std::vector<std::uint8_t>& kept) {
+  const int w = in.cols, h = in.rows;
+  const int ow = (w + k - 1) / k, oh = (h + k - 1) / k;
+  cv::Mat out(oh, ow, in.type());
+  kept.assign(static_cast<std::size_t>(ow) * static_cast<std::size_t>(oh), 0);
+  std::vector<std::uint64_t> sum(static_cast<std::size_t>(ow)), cnt(static_cast<std::size_t>(ow));
+  for (int oy = 0; oy < oh; ++oy) {
+    std::fill(sum.begin(), sum.end(), 0);
+    std::fill(cnt.begin(), cnt.end(), 0);
+    const int y0 = oy * k, y1 = std::min(h, y0 + k);
+    for (int y = y0; y < y1; ++y) {
+      const T* row = in.ptr<T>(y);
+      const std::uint8_t* mrow = mask.ptr<std::uint8_t>(y);
+      for (int x = 0; x < w; ++x)
+        if (mrow[x]) sum[static_cast<std::size_t>(x / k)] += row[x], ++cnt[static_cast<std::size_t>(x / k)];
+    }
+    T* o = out.ptr<T>(oy);
+    for (int ox = 0; ox < ow; ++ox) {
+      const std::uint64_t n = cnt[static_cast<std::size_t>(ox)];
+      o[ox] = n ? static_cast<T>((2 * sum[static_cast<std::size_t>(ox)] + n) / (2 * n)) : T(0);
+      kept[static_cast<std::size_t>(ox) + static_cast<std::size_t>(ow) * static_cast<std::size_t>(oy)] = n ? 1 : 0;
+    }
+  }
+  return out;
+}
+
 }  // namespace
+
+MaskCircle MaskCircle::parse(const std::string& text) {
+  const auto v = parse_numbers(text, "mask circle");
+  if (v.size() != 3 || !(v[2] > 0))
+    throw std::invalid_argument("mask circle: '" + text + "' (expected X,Y,R in pixels, R > 0)");
+  return MaskCircle{v[0], v[1], v[2]};
+}
+std::string MaskCircle::text() const { return numbers_text({x, y, r}); }
+bool MaskCircle::contains(double px, double py) const {
+  const double dx = px - x, dy = py - y;
+  return dx * dx + dy * dy <= r * r;
+}
+std::array<double, 4> MaskCircle::bounds() const { return {x - r, y - r, x + r, y + r}; }
+
+MaskPolygon MaskPolygon::parse(const std::string& text) {
+  MaskPolygon p;
+  p.xy = parse_numbers(text, "mask polygon");
+  if (p.xy.size() % 2 != 0)
+    throw std::invalid_argument("mask polygon: '" + text + "' has " + std::to_string(p.xy.size()) +
+                                " numbers (expected pairs X1,Y1,X2,Y2,...)");
+  if (p.xy.size() < 6)
+    throw std::invalid_argument("mask polygon: '" + text + "' has " + std::to_string(p.xy.size() / 2) +
+                                " vertices (at least 3)");
+  // Degenerate: every vertex on one line (or all the same point), so the polygon keeps
+  // no pixel but those on its edges. Exact cross products for integer coordinates. (Not
+  // the signed area: a bow tie's two halves cancel in it.)
+  const std::size_t n = p.xy.size() / 2;
+  const double x0 = p.xy[0], y0 = p.xy[1];
+  std::size_t k = 1;
+  while (k < n && p.xy[2 * k] == x0 && p.xy[2 * k + 1] == y0) ++k;
+  bool flat = true;
+  for (std::size_t i = k + 1; k < n && i < n && flat; ++i)
+    flat = (p.xy[2 * k] - x0) * (p.xy[2 * i + 1] - y0) - (p.xy[2 * i] - x0) * (p.xy[2 * k + 1] - y0) == 0;
+  if (flat)
+    throw std::invalid_argument("mask polygon: '" + text + "' is degenerate (no area: its vertices are on one line)");
+  return p;
+}
+std::string MaskPolygon::text() const { return numbers_text(xy); }
+bool MaskPolygon::contains(double px, double py) const {
+  // Even-odd crossing count of a ray to +x, with a point on an edge inside. Signs of exact
+  // cross products for integer coordinates (products of numbers below 2^26 are exact).
+  const std::size_t n = xy.size() / 2;
+  bool in = false;
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+    const double ax = xy[2 * j], ay = xy[2 * j + 1], bx = xy[2 * i], by = xy[2 * i + 1];
+    const double cross = (bx - ax) * (py - ay) - (px - ax) * (by - ay);
+    if (cross == 0 && px >= std::min(ax, bx) && px <= std::max(ax, bx) && py >= std::min(ay, by) &&
+        py <= std::max(ay, by))
+      return true;  // on the edge
+    if ((ay > py) != (by > py)) {
+      // The edge crosses the ray's line; the crossing is right of the point when the
+      // point is left of the edge directed upwards.
+      if ((by > ay) ? cross > 0 : cross < 0) in = !in;
+    }
+  }
+  return in;
+}
+std::array<double, 4> MaskPolygon::bounds() const {
+  std::array<double, 4> b{xy[0], xy[1], xy[0], xy[1]};
+  for (std::size_t i = 0; i + 1 < xy.size(); i += 2) {
+    b[0] = std::min(b[0], xy[i]), b[2] = std::max(b[2], xy[i]);
+    b[1] = std::min(b[1], xy[i + 1]), b[3] = std::max(b[3], xy[i + 1]);
+  }
+  return b;
+}
 
 Threshold Threshold::parse(const std::string& text) {
   Threshold t;
@@ -331,6 +490,22 @@ void Range::merge(const Range& o) {
   hi = std::max(hi, o.hi);
 }
 
+std::vector<std::uint8_t> mask_of(const GreyImage& frame, const PreprocessOptions& opt) {
+  if (!opt.masked()) return {};
+  PreprocessOptions o;  // the masks alone, on the whole frame
+  o.mask = opt.mask;
+  o.mask_circle = opt.mask_circle;
+  o.mask_polygon = opt.mask_polygon;
+  const Region reg = region_of(frame, o);
+  std::vector<std::uint8_t> kept(static_cast<std::size_t>(frame.size()));
+  for (int y = 0; y < reg.mask.rows; ++y) {
+    const std::uint8_t* mr = reg.mask.ptr<std::uint8_t>(y);
+    for (int x = 0; x < reg.mask.cols; ++x)
+      kept[static_cast<std::size_t>(x) + static_cast<std::size_t>(reg.mask.cols) * static_cast<std::size_t>(y)] = mr[x] ? 1 : 0;
+  }
+  return kept;
+}
+
 Range thresholded_range(const GreyImage& in, const PreprocessOptions& opt) {
   Region reg = region_of(in, opt);
   if (reg.mat.depth() == CV_8U) {
@@ -352,16 +527,34 @@ GreyImage preprocess(const GreyImage& in, const PreprocessOptions& opt, Preproce
     const int k = 2 * opt.close_radius + 1;
     const cv::Mat se = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k));
     cv::Mat dil;
-    cv::dilate(m, dil, se);
+    cv::dilate(m, dil, se);  // masked pixels are 0 here: neutral for the max
+    // Masked pixels are outside, as the frame's border is to OpenCV's default border
+    // value: the highest level is neutral for the erosion's min, so the mask's edge does
+    // not darken the kept pixels beside it.
+    if (!reg.mask.empty()) dil.setTo(dil.depth() == CV_8U ? 255 : 65535, reg.mask == 0);
     cv::erode(dil, m, se);
     if (!reg.mask.empty()) m.setTo(0, reg.mask == 0);
   }
+  std::vector<std::uint8_t> kept;
   if (opt.downscale > 1) {
     if (opt.downscale > m.cols || opt.downscale > m.rows)
       throw std::invalid_argument("downscale factor larger than the image");
-    m = m.depth() == CV_8U ? block_means<std::uint8_t>(m, opt.downscale) : block_means<std::uint16_t>(m, opt.downscale);
+    if (!reg.mask.empty())
+      m = m.depth() == CV_8U ? block_means_masked<std::uint8_t>(m, reg.mask, opt.downscale, kept)
+                             : block_means_masked<std::uint16_t>(m, reg.mask, opt.downscale, kept);
+    else
+      m = m.depth() == CV_8U ? block_means<std::uint8_t>(m, opt.downscale) : block_means<std::uint16_t>(m, opt.downscale);
+  } else if (!reg.mask.empty() && info) {
+    kept.resize(static_cast<std::size_t>(m.cols) * static_cast<std::size_t>(m.rows));
+    for (int y = 0; y < m.rows; ++y) {
+      const std::uint8_t* mr = reg.mask.ptr<std::uint8_t>(y);
+      for (int x = 0; x < m.cols; ++x) kept[static_cast<std::size_t>(x) + static_cast<std::size_t>(m.cols) * static_cast<std::size_t>(y)] = mr[x] ? 1 : 0;
+    }
   }
-  if (info) *info = local;
+  if (info) {
+    *info = std::move(local);
+    info->kept = std::move(kept);
+  }
   return detail::to_grey_image(m);
 }
 

@@ -2,7 +2,9 @@
 // OpenCV calls the thesis' pipeline names (dilate/erode with MORPH_ELLIPSE, INTER_AREA).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "forcescape/imaging/preprocess.hpp"
 #include "test_support.hpp"
@@ -281,4 +283,220 @@ TEST(Options, ParseErrors) {
   o.downscale = 0;
   EXPECT_THROW(preprocess(row({1}), o), std::invalid_argument);
   EXPECT_THROW(preprocess(GreyImage{}, PreprocessOptions{}), std::invalid_argument);
+}
+
+// ---- Apparatus masks (issue 16.4) ------------------------------------------------------
+
+namespace {
+
+// The kept pixels of a frame under a shape, as preprocess() reports them.
+std::vector<std::uint8_t> kept_of(const PreprocessOptions& shapes, int w, int h) {
+  PreprocessOptions o = shapes;
+  o.threshold = Threshold::parse("none");
+  o.rescale = Rescale::none;
+  o.close_radius = 0;
+  PreprocessInfo info;
+  preprocess(from_mat(cv::Mat(h, w, CV_8U, cv::Scalar(7))), o, &info);
+  return info.kept;
+}
+
+std::string refusal(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+}  // namespace
+
+// Pixel (x, y) is the point (x, y); the circle's boundary is inside: a radius-5 circle at
+// a pixel centre keeps the 81 lattice points with dx^2 + dy^2 <= 25 (Gauss' count), among
+// them (15, 10), (10, 15), (13, 14) (9 + 16 = 25), not (14, 14) (32).
+TEST(MaskShapes, CircleKeepsPixelCentresBoundaryIncluded) {
+  PreprocessOptions o;
+  o.mask_circle = MaskCircle::parse("10,10,5");
+  const auto k = kept_of(o, 21, 21);
+  std::size_t n = 0;
+  for (auto v : k) n += v;
+  EXPECT_EQ(n, 81u);
+  const auto at = [&](int x, int y) { return k[static_cast<std::size_t>(x + 21 * y)]; };
+  EXPECT_EQ(at(15, 10), 1);
+  EXPECT_EQ(at(10, 15), 1);
+  EXPECT_EQ(at(13, 14), 1);
+  EXPECT_EQ(at(14, 14), 0);
+  EXPECT_EQ(at(16, 10), 0);
+  // Independently: every pixel against the definition, at a centre between pixels and a
+  // radius that is not an integer; a circle partly off the frame keeps its part.
+  for (const char* c : {"7.5,9.5,6.2", "0,0,8", "20,3,4.5"}) {
+    PreprocessOptions q;
+    q.mask_circle = MaskCircle::parse(c);
+    const auto kk = kept_of(q, 21, 17);
+    const auto v = *q.mask_circle;
+    for (int y = 0; y < 17; ++y)
+      for (int x = 0; x < 21; ++x)
+        EXPECT_EQ(kk[static_cast<std::size_t>(x + 21 * y)],
+                  (x - v.x) * (x - v.x) + (y - v.y) * (y - v.y) <= v.r * v.r ? 1 : 0)
+            << c << " at " << x << "," << y;
+  }
+}
+
+// The polygon's edges and vertices are inside; even-odd where edges cross (a bow tie's
+// two triangles are kept, the crossing point too).
+TEST(MaskShapes, PolygonKeepsInsideAndEdges) {
+  PreprocessOptions o;
+  o.mask_polygon = MaskPolygon::parse("2,2,6,2,6,6,2,6");  // a square: 5 x 5 lattice points
+  auto k = kept_of(o, 10, 10);
+  std::size_t n = 0;
+  for (auto v : k) n += v;
+  EXPECT_EQ(n, 25u);
+  o.mask_polygon = MaskPolygon::parse("0,0,10,0,0,10");  // x, y >= 0, x + y <= 10: 66 points
+  k = kept_of(o, 12, 12);
+  n = 0;
+  for (int y = 0; y < 12; ++y)
+    for (int x = 0; x < 12; ++x) {
+      EXPECT_EQ(k[static_cast<std::size_t>(x + 12 * y)], x + y <= 10 ? 1 : 0) << x << "," << y;
+      n += k[static_cast<std::size_t>(x + 12 * y)];
+    }
+  EXPECT_EQ(n, 66u);
+  // A bow tie (0,0)-(8,8)-(8,0)-(0,8): the triangles left and right of the crossing at
+  // (4, 4), i.e. |y - 4| <= |x - 4| ... within the square.
+  o.mask_polygon = MaskPolygon::parse("0,0,8,8,8,0,0,8");
+  k = kept_of(o, 9, 9);
+  for (int y = 0; y < 9; ++y)
+    for (int x = 0; x < 9; ++x)
+      EXPECT_EQ(k[static_cast<std::size_t>(x + 9 * y)], std::abs(y - 4) <= std::abs(x - 4) ? 1 : 0) << x << "," << y;
+  // With a mask file and a circle: the intersection of all three.
+  cv::Mat half(12, 12, CV_8U, cv::Scalar(0));
+  half(cv::Rect(0, 0, 6, 12)).setTo(255);
+  o.mask_polygon = MaskPolygon::parse("0,0,10,0,0,10");
+  o.mask_circle = MaskCircle::parse("0,0,5");
+  o.mask = std::make_shared<GreyImage>(from_mat(half));
+  k = kept_of(o, 12, 12);
+  for (int y = 0; y < 12; ++y)
+    for (int x = 0; x < 12; ++x)
+      EXPECT_EQ(k[static_cast<std::size_t>(x + 12 * y)], x < 6 && x + y <= 10 && x * x + y * y <= 25 ? 1 : 0);
+}
+
+// Shapes are in frame pixels: with an ROI the kept pixels are the frame's, cut to it.
+TEST(MaskShapes, FrameCoordinatesUnderTheRoiAndTheCommonCrop) {
+  PreprocessOptions o;
+  o.mask_circle = MaskCircle::parse("12,9,4");
+  o.roi = Roi::parse("8,6,10,8");
+  const auto k = kept_of(o, 30, 20);
+  ASSERT_EQ(k.size(), 80u);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 10; ++x) {
+      const int fx = x + 8, fy = y + 6;
+      EXPECT_EQ(k[static_cast<std::size_t>(x + 10 * y)], (fx - 12) * (fx - 12) + (fy - 9) * (fy - 9) <= 16 ? 1 : 0);
+    }
+  // The common crop: the top-left crop_width x crop_height of the frame, then the ROI.
+  PreprocessOptions c;
+  c.threshold = Threshold::parse("none");
+  c.rescale = Rescale::none;
+  c.close_radius = 0;
+  c.crop_width = 25;
+  c.crop_height = 18;
+  cv::Mat m = synthetic_frame(27, 19, 5, CV_8U);
+  const auto out = preprocess(from_mat(m), c);
+  EXPECT_EQ(out.width, 25);
+  EXPECT_EQ(out.height, 18);
+  EXPECT_EQ(max_abs_diff(as_mat(out), m(cv::Rect(0, 0, 25, 18))), 0);
+  EXPECT_EQ(refusal([&] { preprocess(from_mat(m(cv::Rect(0, 0, 24, 19)).clone()), c); }),
+            "the frame is 24x19, smaller than the common crop 25x18");
+  // A mask drawn on a larger frame before the crop: its top-left part.
+  cv::Mat big(19, 27, CV_8U, cv::Scalar(255));
+  big.at<std::uint8_t>(0, 0) = 0;
+  c.mask = std::make_shared<GreyImage>(from_mat(big));
+  PreprocessInfo info;
+  preprocess(from_mat(m), c, &info);
+  ASSERT_EQ(info.kept.size(), 25u * 18u);
+  EXPECT_EQ(info.kept[0], 0);
+  EXPECT_EQ(info.kept[1], 1);
+}
+
+// One line each: bad numbers, a degenerate polygon, a shape outside the frame.
+TEST(MaskShapes, RefusalsSayWhatIsWrong) {
+  EXPECT_EQ(refusal([] { MaskCircle::parse("10,10"); }), "mask circle: '10,10' (expected X,Y,R in pixels, R > 0)");
+  EXPECT_EQ(refusal([] { MaskCircle::parse("10,10,0"); }), "mask circle: '10,10,0' (expected X,Y,R in pixels, R > 0)");
+  EXPECT_EQ(refusal([] { MaskCircle::parse("10,10,-3"); }), "mask circle: '10,10,-3' (expected X,Y,R in pixels, R > 0)");
+  EXPECT_EQ(refusal([] { MaskCircle::parse("10,ten,3"); }), "mask circle: 'ten' in '10,ten,3' is not a finite number");
+  EXPECT_EQ(refusal([] { MaskCircle::parse("10,nan,3"); }), "mask circle: 'nan' in '10,nan,3' is not a finite number");
+  EXPECT_EQ(refusal([] { MaskCircle::parse("1e999,1,3"); }), "mask circle: '1e999' in '1e999,1,3' is not a finite number");
+  EXPECT_EQ(refusal([] { MaskPolygon::parse("0,0,5,0,5"); }),
+            "mask polygon: '0,0,5,0,5' has 5 numbers (expected pairs X1,Y1,X2,Y2,...)");
+  EXPECT_EQ(refusal([] { MaskPolygon::parse("0,0,5,0"); }), "mask polygon: '0,0,5,0' has 2 vertices (at least 3)");
+  EXPECT_EQ(refusal([] { MaskPolygon::parse("0,0,5,5,10,10"); }),
+            "mask polygon: '0,0,5,5,10,10' is degenerate (no area: its vertices are on one line)");
+  EXPECT_EQ(refusal([] { MaskPolygon::parse("0,0,4,0,4,0,0,0"); }),
+            "mask polygon: '0,0,4,0,4,0,0,0' is degenerate (no area: its vertices are on one line)");
+  EXPECT_EQ(refusal([] { MaskPolygon::parse("0,0,,4,4,0"); }), "mask polygon: '' in '0,0,,4,4,0' is not a finite number");
+  PreprocessOptions o;
+  o.mask_circle = MaskCircle::parse("40,5,3.5");
+  EXPECT_EQ(refusal([&] { kept_of(o, 30, 20); }), "the mask circle 40,5,3.5 keeps no pixel of the 30x20 frame");
+  o.mask_circle.reset();
+  o.mask_polygon = MaskPolygon::parse("-10,-10,-1,-10,-1,-1");
+  EXPECT_EQ(refusal([&] { kept_of(o, 30, 20); }), "the mask polygon -10,-10,-1,-10,-1,-1 keeps no pixel of the 30x20 frame");
+  o.mask_polygon = MaskPolygon::parse("0,0,5,0,5,5,0,5");
+  o.roi = Roi::parse("10,10,5,5");
+  EXPECT_EQ(refusal([&] { kept_of(o, 30, 20); }), "the mask polygon 0,0,5,0,5,5,0,5 keeps no pixel of the ROI 10,10,5,5");
+}
+
+// Masked pixels are outside, not dark: the closing's erosion does not see them (as it
+// does not see the frame's border), and the downscale averages the kept pixels only. The
+// expected values come from the definitions, pixel by pixel: closing = erosion of the
+// dilation, each the min/max over the kept pixels under the ellipse (getStructuringElement).
+TEST(MaskShapes, ClosingAndDownscaleIgnoreMaskedPixels) {
+  cv::Mat m = synthetic_frame(31, 23, 11, CV_8U);
+  PreprocessOptions o;
+  o.threshold = Threshold::parse("none");
+  o.rescale = Rescale::none;
+  o.close_radius = 2;
+  o.mask_circle = MaskCircle::parse("15,11,9");
+  PreprocessInfo info;
+  const GreyImage out = preprocess(from_mat(m), o, &info);
+  const cv::Mat se = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5));
+  const int W = 31, H = 23;
+  const auto in = [&](int x, int y) { return x >= 0 && y >= 0 && x < W && y < H && (x - 15) * (x - 15) + (y - 11) * (y - 11) <= 81; };
+  std::vector<int> dil(W * H, 0), clo(W * H, 0);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      int best = 0;  // max over kept neighbours (the pixel itself when kept)
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx)
+          if (se.at<std::uint8_t>(dy + 2, dx + 2) && in(x + dx, y + dy)) best = std::max<int>(best, m.at<std::uint8_t>(y + dy, x + dx));
+      dil[x + W * y] = best;
+    }
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      if (!in(x, y)) continue;
+      int least = 255;
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx)
+          if (se.at<std::uint8_t>(dy + 2, dx + 2) && in(x + dx, y + dy)) least = std::min(least, dil[(x + dx) + W * (y + dy)]);
+      clo[x + W * y] = least;
+    }
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      EXPECT_EQ(out.u8[static_cast<std::size_t>(x + W * y)], clo[x + W * y]) << x << "," << y;
+      EXPECT_EQ(info.kept[static_cast<std::size_t>(x + W * y)], in(x, y) ? 1 : 0);
+    }
+  // Downscale by 4 (partial blocks at the edges): the mean of each block's kept pixels,
+  // rounded half up; a block without kept pixels is out.
+  o.close_radius = 0;
+  o.downscale = 4;
+  const GreyImage ds = preprocess(from_mat(m), o, &info);
+  ASSERT_EQ(ds.width, 8);
+  ASSERT_EQ(ds.height, 6);
+  for (int by = 0; by < 6; ++by)
+    for (int bx = 0; bx < 8; ++bx) {
+      long sum = 0, n = 0;
+      for (int y = 4 * by; y < std::min(H, 4 * by + 4); ++y)
+        for (int x = 4 * bx; x < std::min(W, 4 * bx + 4); ++x)
+          if (in(x, y)) sum += m.at<std::uint8_t>(y, x), ++n;
+      const auto at = static_cast<std::size_t>(bx + 8 * by);
+      EXPECT_EQ(info.kept[at], n ? 1 : 0) << bx << "," << by;
+      EXPECT_EQ(ds.u8[at], n ? (2 * sum + n) / (2 * n) : 0) << bx << "," << by;
+    }
 }

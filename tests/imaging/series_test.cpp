@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/videoio.hpp>
+#include <algorithm>
 #include <chrono>
 #include <sstream>
 #include <thread>
 
 #include "forcescape/common/cancel.hpp"
+#include "forcescape/imaging/apparatus.hpp"
 #include "forcescape/imaging/image_series.hpp"
 #include "forcescape/io/budget.hpp"
 #include "forcescape/io/error.hpp"
@@ -224,11 +226,102 @@ TEST(ImageSeries, FrameOfDifferentSize) {
     ADD_FAILURE() << "no error";
   } catch (const io::InputError& e) {
     const std::string msg = e.what();
-    EXPECT_NE(msg.find("frame3.png: frame 3: size 50x40 differs"), std::string::npos) << msg;
+    // Which frame, by how much, and the way out (issue 16.4).
+    EXPECT_NE(msg.find("frame3.png: frame 3: 50x40, the first frame (frame 0) is 96x80: differ by 46x40 pixels; "
+                       "--common-crop crops every frame to the smallest width and height (50x40 for these two)"),
+              std::string::npos)
+        << msg;
   }
   EXPECT_EQ(seen.size(), 3u);
   o.skip_bad = true;
   EXPECT_EQ(run_series(*src, o, 2).rows.size(), 5u);
+}
+
+// Hand-cropped shots (issue 16.4): --common-crop cuts every frame to the smallest width
+// and the smallest height from its top-left corner, so each row equals the frame cut
+// by hand (cv::Mat ROI) and computed alone; same bytes at 1 and 2 threads.
+TEST(ImageSeries, CommonCropCutsEveryFrameTopLeft) {
+  auto dir = scratch_dir("crop");
+  const int sizes[5][2] = {{60, 50}, {58, 50}, {60, 47}, {61, 52}, {60, 50}};
+  for (int k = 0; k < 5; ++k)
+    cv::imwrite((dir / ("f" + std::to_string(k) + ".png")).string(),
+                synthetic_frame(sizes[k][0], sizes[k][1], 300 + static_cast<unsigned>(k)));
+  auto src = open_frames(dir.string(), ChannelMix{});
+  auto o = base_options();
+  EXPECT_THROW(run_series(*src, o, 1), io::InputError);  // without the option: refused
+  o.common_crop = true;
+  const SeriesRun one = run_series(*src, o, 1), two = run_series(*src, o, 2);
+  EXPECT_EQ(one.csv, two.csv);
+  EXPECT_EQ(one.sum.crop_width, 58);
+  EXPECT_EQ(one.sum.crop_height, 47);
+  ASSERT_EQ(one.rows.size(), 5u);
+  auto plain = base_options();
+  for (int k = 0; k < 5; ++k) {
+    cv::Mat m = cv::imread((dir / ("f" + std::to_string(k) + ".png")).string(), cv::IMREAD_UNCHANGED);
+    const std::string cut = (dir / ("cut" + std::to_string(k) + ".png")).string();
+    cv::imwrite(cut, m(cv::Rect(0, 0, 58, 47)).clone());
+    const auto d = direct_diagram(read_grey_image(cut), plain);
+    EXPECT_EQ(one.rows[k].width, 58);
+    EXPECT_EQ(one.rows[k].height, 47);
+    EXPECT_EQ(one.rows[k].tp[0], topology::total_persistence(d, 0)) << k;
+    EXPECT_EQ(one.rows[k].tp[1], topology::total_persistence(d, 1)) << k;
+    EXPECT_EQ(one.rows[k].n[1], static_cast<std::int64_t>(topology::generator_count(d, 1))) << k;
+  }
+  // A global rescale's range is taken over every cropped frame (pass 1 sees one size).
+  o.pre.rescale = Rescale::global;
+  const SeriesRun g = run_series(*src, o, 2);
+  EXPECT_EQ(g.rows.size(), 5u);
+  EXPECT_TRUE(g.sum.global_range.valid);
+  EXPECT_EQ(g.csv, run_series(*src, o, 1).csv);
+}
+
+// Masked pixels outside the complex in the series: each row equals MaskedFiltration on
+// the preprocessed frame with the kept pixels preprocess() reports, and differs from the
+// dark-pixel diagram where the mask cuts the bright region in two; 1 and 2 threads equal.
+TEST(ImageSeries, MaskedPixelsAreOutsideTheComplex) {
+  auto dir = scratch_dir("mask");
+  for (int k = 0; k < 4; ++k) {
+    cv::Mat f(40, 60, CV_8UC1, cv::Scalar(0));
+    cv::rectangle(f, cv::Rect(5, 5, 50, 30), cv::Scalar(150 + 10 * k), cv::FILLED);  // one bright slab
+    cv::circle(f, cv::Point(15, 20), 4, cv::Scalar(250), cv::FILLED);
+    cv::imwrite((dir / ("m" + std::to_string(k) + ".png")).string(), f);
+  }
+  auto src = open_frames(dir.string(), ChannelMix{});
+  ImageSeriesOptions o;
+  o.progress = false;
+  o.pre.threshold = Threshold::parse("none");
+  o.pre.rescale = Rescale::none;
+  o.pre.close_radius = 0;
+  // Everything but a column band at x = 29..31 (a notch from below the frame, whose
+  // doubled edge lies outside it): the frame is cut in two by the mask.
+  o.pre.mask_polygon = MaskPolygon::parse("0,-5,0,39,28,39,28,-5,32,-5,32,39,59,39,59,-5");
+  const SeriesRun one = run_series(*src, o, 1), two = run_series(*src, o, 2);
+  EXPECT_EQ(one.csv, two.csv);
+  ASSERT_EQ(one.rows.size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    const auto raw = read_grey_image((dir / ("m" + std::to_string(k) + ".png")).string());
+    PreprocessInfo info;
+    const GreyImage p = preprocess(raw, o.pre, &info);
+    ASSERT_EQ(info.kept.size(), static_cast<std::size_t>(p.size()));
+    std::size_t out = 0;
+    for (auto v : info.kept) out += v == 0;
+    EXPECT_EQ(out, 3u * 40u);  // the band: 3 columns of 40 rows (edges x = 28, 32 kept)
+    const auto d = MaskedFiltration(p, info.kept, o.cubical).diagram();
+    EXPECT_EQ(one.rows[k].tp[0], topology::total_persistence(d, 0));
+    // Two essential clusters (the two halves), each born at its brightest pixel.
+    std::vector<double> ess;
+    for (const auto& q : d.points)
+      if (q.dim == 0 && q.essential) ess.push_back(q.birth);
+    std::sort(ess.begin(), ess.end());
+    EXPECT_EQ(ess, (std::vector<double>{150.0 + 10 * k, 250.0})) << k;
+    // The dark-pixel diagram (masked = 0 in the complex) has one essential cluster.
+    const auto dark = topology::cubical_persistence(
+        topology::GridView<std::uint8_t>{p.u8.data(), p.width, p.height, 1}, o.cubical);
+    std::size_t dark_ess = 0;
+    for (const auto& q : dark.points) dark_ess += q.dim == 0 && q.essential;
+    EXPECT_EQ(dark_ess, 1u);
+    EXPECT_EQ(one.rows[k].n[0], static_cast<std::int64_t>(topology::generator_count(d, 0)));
+  }
 }
 
 TEST(ImageSeries, AllBadAndBadOptions) {

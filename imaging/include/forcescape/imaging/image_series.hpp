@@ -30,6 +30,11 @@ struct ImageSeriesOptions {
   bool w2 = false;                   // W2 (q = 2, exact) of each dim to the previous frame
   int threads = 0;                   // 0 = std::thread::hardware_concurrency()
   bool skip_bad = false;             // unreadable / wrong-size frames: warn and skip
+  // Frames of slightly different sizes (hand-cropped shots): a first pass finds the
+  // smallest width and height (PNG headers; other frames decoded) and every frame is cut
+  // to it from its top-left corner (pre.crop_width/height), so ROI and mask coordinates
+  // name the same pixels in every frame.
+  bool common_crop = false;
   int previews = 0;                  // number of frames saved as PNG previews (evenly spaced)
   std::string preview_dir;           // where previews go (created)
   std::optional<FrameTimes> times;   // adds a time column
@@ -63,6 +68,7 @@ struct SeriesSummary {
   double cpu_seconds = 0;  // the process's CPU time (user + system) during the run
   StageTimes stage;
   Range global_range;  // the range used by a global rescale
+  std::int64_t crop_width = 0, crop_height = 0;  // the common crop (0: none)
   int threads = 1;
 };
 

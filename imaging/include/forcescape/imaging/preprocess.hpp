@@ -1,5 +1,7 @@
 // The thesis' photoelastic preprocessing (Cheng 2021, Ch. 3), each step optional:
-//   ROI crop -> mask (pixels outside it are 0 and excluded from statistics)
+//   common crop (top-left, frames of slightly different sizes) -> ROI crop
+//   -> mask: a file, a circle, a polygon (pixels outside it are 0, excluded from statistics,
+//      neutral in the closing and the downscale, and outside the complex: apparatus.hpp)
 //   -> background threshold (absolute, e.g. 90 of 255, or a percentile of the frame)
 //   -> linear min-max rescale to 0..255 (per frame, one range for a whole sequence, or none)
 //   -> grey dilation then erosion (closing) with OpenCV's elliptical structuring element
@@ -8,6 +10,7 @@
 // Equal to OpenCV-Python (cv2.dilate/erode/resize) except the rescale rounding, which is
 // exact round-half-up here (cv2.normalize rounds a float product; see docs/imaging.md).
 #pragma once
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -42,6 +45,27 @@ struct Range {
   void merge(const Range& o);
 };
 
+// Mask shapes in frame pixels (the frame as read, before the ROI; the ROI's coordinates).
+// Pixel (x, y), column x and row y from 0, is the point (x, y): it is kept when that point
+// is inside the shape or on its boundary (exact for integer coordinates).
+struct MaskCircle {
+  double x = 0, y = 0, r = 0;
+  // "X,Y,R", finite numbers, R > 0. Throws std::invalid_argument (one line).
+  static MaskCircle parse(const std::string& text);
+  std::string text() const;  // "X,Y,R" as shortest numbers, for messages
+  bool contains(double px, double py) const;
+  std::array<double, 4> bounds() const;  // x0, y0, x1, y1
+};
+struct MaskPolygon {
+  std::vector<double> xy;  // x1,y1,x2,y2,...: at least 3 vertices, non-zero area
+  // "X1,Y1,X2,Y2,...": finite numbers, an even count >= 6, a polygon with an area (the
+  // even-odd rule when its edges cross). Throws std::invalid_argument (one line).
+  static MaskPolygon parse(const std::string& text);
+  std::string text() const;
+  bool contains(double px, double py) const;  // even-odd, the boundary inside
+  std::array<double, 4> bounds() const;
+};
+
 struct PreprocessOptions {
   Threshold threshold;
   Rescale rescale = Rescale::frame;
@@ -50,7 +74,18 @@ struct PreprocessOptions {
   Roi roi;
   // Mask image (same size as the ROI, or as the whole frame): non-zero pixels are kept.
   std::shared_ptr<const GreyImage> mask;
+  // Shapes (frame pixels), intersected with the mask image when both are given. A shape
+  // that keeps no pixel of the frame (or of the ROI) is an error, not an empty frame.
+  std::optional<MaskCircle> mask_circle;
+  std::optional<MaskPolygon> mask_polygon;
+  // Common crop: every frame is first cut to crop_width x crop_height from its top-left
+  // corner (0 = no crop), so ROI and shape coordinates name the same pixels in every
+  // frame; a frame smaller than that is an error. A series finds the size itself
+  // (ImageSeriesOptions::common_crop, apparatus.hpp's smallest_frame_size).
+  std::int64_t crop_width = 0, crop_height = 0;
+  bool masked() const { return mask || mask_circle || mask_polygon; }
   int downscale = 1;  // integer factor >= 1: K x K block means, partial blocks at the edges
+                      // (with a mask: means of the kept pixels of each block)
 };
 
 // A mask file as a mask (8-bit, non-zero = kept). One that is not two-valued (a JPEG's
@@ -62,6 +97,10 @@ std::shared_ptr<const GreyImage> read_mask(const std::string& file);
 struct PreprocessInfo {
   double threshold = 0;  // the absolute value used (-inf when none)
   Range range;           // min/max after threshold (unmasked pixels, zeros of dropped pixels)
+  // With a mask: 1 for the output pixels in the complex, 0 for those outside (the size
+  // of the output, x fastest; after a downscale a block is in when any of its pixels
+  // is). Empty without a mask. MaskedFiltration (apparatus.hpp) takes it.
+  std::vector<std::uint8_t> kept;
 };
 
 // The whole chain on one frame. Rescaled output is 8-bit; with Rescale::none the
