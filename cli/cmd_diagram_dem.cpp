@@ -61,10 +61,9 @@ the class is born / dies (empty for an essential class's death).
 }  // namespace
 
 int cmd_diagram_dem(const Argv& argv) {
-  Args a(argv,
-         {"atoms", "contacts", "h5md", "h5md-group", "h5md-contacts", "frame", "columns", "weight", "dims", "out", "wall-types",
-          "wall-ids", "cutoff", "floor", "dimension", "force-model", "kn", "gamma-n", "density"},
-         {"exclude-walls", "skip-unmatched", "summary", "detect-contacts"});
+  OptionTable opts{{"frame", "out"}, {"summary"}};
+  opts.add(source_options(dem::SourceKind::dump)).add(source_options(dem::SourceKind::h5md)).add(graph_options());
+  Args a(argv, opts.valued, opts.flags);
   if (a.help()) {
     std::fputs(kHelp, stdout);
     return 0;
@@ -77,23 +76,9 @@ int cmd_diagram_dem(const Argv& argv) {
   refuse_without_detect(a, detect, {"force-model", "kn", "gamma-n", "density"});
   const long long frame = a.get_int("frame", 0);
   if (frame < 0) throw UsageError("--frame must be >= 0");
-  dem::GraphViewOptions gv = dem::weight_from_string(a.get_or("weight", "normal"));
-  topology::FlagOptions fo;
-  if (gv.weight == dem::WeightKind::column) spec.import.keep_columns = {gv.column};
-  gv.exclude_walls = a.flag("exclude-walls");
-  if (gv.exclude_walls && spec.import.walls.empty())
-    throw UsageError("--exclude-walls needs --wall-types or --wall-ids (no particle is a wall)");
-  // Marking walls only matters to --exclude-walls here (issue 14.9: alone it changed nothing).
-  if (!gv.exclude_walls && !spec.import.walls.empty())
-    throw UsageError(std::string(a.has("wall-types") ? "--wall-types" : "--wall-ids") +
-                     " changes nothing without --exclude-walls (it marks the walls that option leaves out)");
-  gv.cutoff = a.get_double("cutoff", 0);
-  fo.floor = a.get_double("floor", 0);
-  fo.dims = {};
-  for (int d : parse_int_list(a.get_or("dims", "0,1"), "dims")) {
-    if (d < 0 || d > 2) throw UsageError("--dims: dimension " + std::to_string(d) + " is not in 0..2");
-    fo.dims.add(d);
-  }
+  const GraphOptions go = parse_graph_options(a, spec);
+  const dem::GraphViewOptions& gv = go.view;
+  const topology::FlagOptions& fo = go.flag;
 
   dem::FrameSource reader(std::move(spec));
   const std::string& atoms = reader.spec().particles;

@@ -108,33 +108,23 @@ int cmd_measures(const Argv& argv) {
   const std::string kind = argv[0];
   if (kind != "dem" && kind != "csv" && kind != "pegs2" && kind != "h5md")
     throw UsageError("unknown input kind '" + kind + "' (dem, csv, pegs2 or h5md)");
-  std::set<std::string> valued = {"contacts", "columns", "mu", "out", "wall-types", "wall-ids",
-                                  "density", "gravity", "kn", "rattler-contacts", "dimension",
-                                  "slabs", "slab-axis"};
-  std::set<std::string> flags = {"hertz", "slab-tp"};
-  if (kind == "dem") {
-    valued.insert({"atoms", "force-model", "gamma-n"});
-    flags.insert({"skip-unmatched", "detect-contacts"});
-  } else if (kind == "csv") {
-    valued.insert({"particles", "particle-columns", "frame-column"});
-  } else if (kind == "h5md") {
-    valued.erase("contacts");
-    valued.insert({"h5md", "h5md-group", "h5md-contacts", "force-model", "gamma-n"});
-    flags.insert({"skip-unmatched", "detect-contacts"});
-  } else {
-    valued = {"positions", "adjacency", "mu", "out", "rattler-contacts", "slabs", "slab-axis"};
-    flags = {"slab-tp"};
-  }
+  const dem::SourceKind source_kind =
+      kind == "dem" ? dem::SourceKind::dump
+      : kind == "csv" ? dem::SourceKind::csv
+      : kind == "h5md" ? dem::SourceKind::h5md : dem::SourceKind::pegs2;
+  // The source's options, the measures' own, and (but for PeGS2, which has no radii or
+  // stiffness to use them) the mass, gravity and elastic-energy options.
+  OptionTable opts{{"mu", "out", "rattler-contacts", "slabs", "slab-axis"}, {"slab-tp"}};
+  opts.add(source_options(source_kind));
+  if (source_kind != dem::SourceKind::pegs2) opts.add({{"density", "gravity", "kn"}, {"hertz"}});
+  const std::set<std::string>& valued = opts.valued;
+  const std::set<std::string>& flags = opts.flags;
   Args a(Argv(argv.begin() + 1, argv.end()), valued, flags);
   if (a.help()) {
     std::fputs(kHelp, stdout);
     return 0;
   }
   if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
-  const dem::SourceKind source_kind =
-      kind == "dem" ? dem::SourceKind::dump
-      : kind == "csv" ? dem::SourceKind::csv
-      : kind == "h5md" ? dem::SourceKind::h5md : dem::SourceKind::pegs2;
   const bool detect = a.flag("detect-contacts");
   dem::SourceSpec spec = parse_source_spec(a, source_kind);
   // --kn and --density mean something without detection too (elastic energy, mass).

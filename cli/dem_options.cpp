@@ -40,6 +40,52 @@ dem::SourceKind dump_or_h5md(const Args& a) {
   return dem::SourceKind::h5md;
 }
 
+OptionTable source_options(dem::SourceKind kind) {
+  // Walls, dimension and (with detection) the force model: every kind but PeGS2, whose
+  // solutions name neither.
+  const OptionTable particles{{"wall-types", "wall-ids", "dimension"}, {}};
+  const OptionTable detection{{"force-model", "kn", "gamma-n", "density"}, {"detect-contacts"}};
+  OptionTable t;
+  switch (kind) {
+    case dem::SourceKind::dump:
+      t = {{"atoms", "contacts", "columns"}, {"skip-unmatched"}};
+      return t.add(particles).add(detection);
+    case dem::SourceKind::h5md:
+      t = {{"h5md", "h5md-group", "h5md-contacts", "columns"}, {"skip-unmatched"}};
+      return t.add(particles).add(detection);
+    case dem::SourceKind::csv:
+      t = {{"particles", "contacts", "columns", "particle-columns", "frame-column"}, {}};
+      return t.add(particles);
+    case dem::SourceKind::pegs2:
+      return {{"positions", "adjacency"}, {}};
+  }
+  return t;
+}
+
+OptionTable graph_options() { return {{"weight", "dims", "cutoff", "floor"}, {"exclude-walls"}}; }
+
+GraphOptions parse_graph_options(const Args& a, dem::SourceSpec& spec) {
+  GraphOptions o;
+  o.view = dem::weight_from_string(a.get_or("weight", "normal"));
+  if (o.view.weight == dem::WeightKind::column) spec.import.keep_columns = {o.view.column};
+  o.view.exclude_walls = a.flag("exclude-walls");
+  if (o.view.exclude_walls && spec.import.walls.empty())
+    throw UsageError("--exclude-walls needs --wall-types or --wall-ids (no particle is a wall)");
+  // Marking walls only matters to --exclude-walls here (issue 14.9: alone it changed nothing).
+  if (!o.view.exclude_walls && !spec.import.walls.empty())
+    throw UsageError(std::string(a.has("wall-types") ? "--wall-types" : "--wall-ids") +
+                     " changes nothing without --exclude-walls (it marks the walls that option leaves out)");
+  o.view.cutoff = a.get_double("cutoff", 0);
+  o.flag.floor = a.get_double("floor", 0);
+  o.flag.dims = {};
+  for (int d : parse_int_list(a.get_or("dims", "0,1"), "dims")) {
+    if (d < 0 || d > 2) throw UsageError("--dims: dimension " + std::to_string(d) + " is not in 0..2");
+    if (!o.flag.dims.has(d)) o.dims.push_back(d);
+    o.flag.dims.add(d);
+  }
+  return o;
+}
+
 namespace {
 
 void parse_common(const Args& a, dem::SourceSpec& s) {
@@ -98,16 +144,10 @@ dem::SourceSpec parse_source_spec(const Args& a, dem::SourceKind kind) {
   if (detect) s.detect = parse_detect_options(a);
   try {
     s.columns = dem::ColumnMap::parse(a.get_or("columns", "id1=1,id2=2,fn=3"));
-    for (auto t : dem::parse_id_list(a.get_or("wall-types", ""), "wall-types"))
-      s.import.walls.types.push_back(static_cast<int>(t));
-    s.import.walls.ids = dem::parse_id_list(a.get_or("wall-ids", ""), "wall-ids");
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
-  s.import.dimension = static_cast<int>(a.get_int("dimension", 0));
-  if (s.import.dimension != 0 && s.import.dimension != 2 && s.import.dimension != 3)
-    throw UsageError("--dimension must be 2 or 3");
-  s.import.skip_unmatched = a.flag("skip-unmatched");
+  parse_common(a, s);
   if (csv) {
     s.csv.frame_column = a.get_or("frame-column", "frame");
     try {

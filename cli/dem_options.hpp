@@ -1,12 +1,43 @@
 // Options shared by the DEM subcommands (diagram dem, series dem, measures dem).
 #pragma once
 #include <initializer_list>
+#include <set>
+#include <string>
+#include <vector>
 
 #include "args.hpp"
 #include "forcescape/dem/contact_detection.hpp"
 #include "forcescape/dem/frame_source.hpp"
+#include "forcescape/dem/graph_view.hpp"
+#include "forcescape/topology/flag_persistence.hpp"
 
 namespace forcescape::cli {
+
+// The names a command declares to Args: options that take a value, and flags.
+struct OptionTable {
+  std::set<std::string> valued, flags;
+  OptionTable& add(const OptionTable& o) {
+    valued.insert(o.valued.begin(), o.valued.end());
+    flags.insert(o.flags.begin(), o.flags.end());
+    return *this;
+  }
+};
+
+// The one table of the DEM source options, per input kind (parse_source_spec reads
+// them): a command that reads a dump pair or an H5MD file declares both kinds.
+OptionTable source_options(dem::SourceKind kind);
+// The contact graph and its flag complex (diagram dem, series dem):
+// --weight, --dims, --cutoff, --floor, --exclude-walls.
+OptionTable graph_options();
+
+struct GraphOptions {
+  dem::GraphViewOptions view;
+  topology::FlagOptions flag;
+  std::vector<int> dims;  // --dims in the order given, each once
+};
+// Parses graph_options(); a weight column is kept by the import (spec.import), and
+// --wall-types/--wall-ids go with --exclude-walls (UsageError otherwise).
+GraphOptions parse_graph_options(const Args& a, dem::SourceSpec& spec);
 
 // --force-model linear|hertz, --kn, --gamma-n, --density: contacts detected from geometry.
 dem::DetectOptions parse_detect_options(const Args& a);
