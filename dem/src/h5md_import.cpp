@@ -3,17 +3,12 @@
 // two DumpFrames with build_network, as the dump and CSV readers do.
 #include "forcescape/dem/h5md_import.hpp"
 
-#include <dlfcn.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 #include <utility>
 
 #include "forcescape/common/cancel.hpp"
+#include "forcescape/common/plugin_loader.hpp"
 #include "forcescape/io/budget.hpp"
 #include "forcescape/io/error.hpp"
 #include "h5md_plugin.hpp"
@@ -38,68 +33,15 @@ struct Loaded {
   std::string failure;
 };
 
-std::string exe_dir() {
-  std::string buf(4096, '\0');
-  const ssize_t n = ::readlink("/proc/self/exe", buf.data(), buf.size());
-  if (n <= 0 || static_cast<std::size_t>(n) >= buf.size()) return "";
-  buf.resize(static_cast<std::size_t>(n));
-  const auto slash = buf.rfind('/');
-  return slash == std::string::npos ? "" : buf.substr(0, slash == 0 ? 1 : slash);
-}
-
-std::string try_load(std::string path, const H5mdV1** out) {
-  if (path.find('/') == std::string::npos) path = "./" + path;
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) return std::strerror(errno);
-  void* h = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (!h) {
-    const char* e = ::dlerror();
-    std::string why = e ? e : "dlopen failed";
-    if (why.rfind(path + ": ", 0) == 0) why.erase(0, path.size() + 2);
-    return why;
-  }
-  using Entry = const H5mdV1* (*)();
-  const auto entry = reinterpret_cast<Entry>(::dlsym(h, detail::kH5mdEntryPoint));
-  const H5mdV1* t = entry ? entry() : nullptr;
-  std::string why;
-  if (!entry)
-    why = std::string("no symbol ") + detail::kH5mdEntryPoint + " (not a forcescape H5MD plugin)";
-  else if (!t || t->abi != detail::kH5mdAbi || t->size < sizeof(H5mdV1))
-    why = "plugin ABI " + std::to_string(t ? t->abi : 0) + ", this build needs " + std::to_string(detail::kH5mdAbi);
-  if (!why.empty()) {
-    ::dlclose(h);
-    return why;
-  }
-  *out = t;  // never unloaded
-  return "";
-}
-
 Loaded load() {
-  std::vector<std::pair<std::string, std::string>> places;  // {label, path}
-  const char* env = std::getenv("FORCESCAPE_H5MD_PLUGIN");
-  if (env && *env) {
-    places.emplace_back("$FORCESCAPE_H5MD_PLUGIN=", env);
-  } else {
-    const std::string dir = exe_dir();
-    const std::string name = detail::kH5mdPluginName;
-    if (!dir.empty()) places.emplace_back("", dir + "/" + name);
-    if (*FORCESCAPE_H5MD_BUILD_PATH) places.emplace_back("", FORCESCAPE_H5MD_BUILD_PATH);
-    if (!dir.empty()) places.emplace_back("", dir + "/" + FORCESCAPE_H5MD_BIN_TO_LIB + "/" + name);
-  }
-  Loaded r;
-  std::string tried;
-  for (std::size_t i = 0; i < places.size(); ++i) {
-    const auto& [label, path] = places[i];
-    bool seen = false;
-    for (std::size_t j = 0; j < i; ++j) seen = seen || places[j].second == path;
-    if (seen) continue;
-    const std::string why = try_load(path, &r.table);
-    if (why.empty()) return r;
-    if (!tried.empty()) tried += "; ";
-    tried += label + path + " (" + why + ")";
-  }
-  r.failure = std::string("reading H5MD needs the plugin ") + detail::kH5mdPluginName +
-              " (HDF5), which could not be loaded; tried " + (tried.empty() ? "nothing (a build without HDF5)" : tried);
+  const auto p = common::load_plugin<H5mdV1>(
+      {"FORCESCAPE_H5MD_PLUGIN", detail::kH5mdPluginName, FORCESCAPE_H5MD_BUILD_PATH, FORCESCAPE_H5MD_BIN_TO_LIB},
+      detail::kH5mdEntryPoint, "H5MD", detail::kH5mdAbi, [](const H5mdV1&) { return std::string(); });
+  Loaded r{p.table, ""};
+  if (!r.table)
+    r.failure = std::string("reading H5MD needs the plugin ") + detail::kH5mdPluginName +
+                " (HDF5), which could not be loaded; tried " +
+                (p.tried.empty() ? "nothing (a build without HDF5)" : p.tried);
   return r;
 }
 
