@@ -24,7 +24,11 @@
 // usage: bench_imaging_series --cli build/cli/forcescape
 //            --baseline /work/baseline-a4f1e1a/build/cli/forcescape
 //            [--size 1024] [--frames 40] [--noise 2.5] [--threads 2] [--reps 5]
-//            [--dir DIR] [--extra "--previews 0"]
+//            [--dir DIR] [--extra "--previews 0"] [--cli-extra ARGS] [--baseline-name NAME]
+//   --cli-extra: arguments for BIN's runs only, so an option's cost is measured against
+//   the same command without it (--baseline BIN itself); with an option that must not
+//   change the answer (a mask keeping every pixel: issue 16.4's masked path) the error
+//   line still checks that.
 //        bench_imaging_series [--sizes 1024,2048] [--frames 200,50] [--threads 1,2]
 //            [--distinct 12] [--dir DIR] [--threshold 90] [--raw] [--noise 2.5]
 #include <fcntl.h>
@@ -177,13 +181,15 @@ struct Range {
 };
 
 int end_to_end(const std::string& cli, const std::string& baseline, const fs::path& dir, long n,
-               long threads, long reps, const std::vector<std::string>& extra, const fs::path& work) {
+               long threads, long reps, const std::vector<std::string>& extra,
+               const std::vector<std::string>& cli_extra, const std::string& anchor, const fs::path& work) {
   fs::create_directories(work);
-  auto command = [&](const std::string& bin, const fs::path& out) {
+  auto command = [&](const std::string& bin, const fs::path& out, bool current) {
     std::vector<std::string> v{bin, "series", "images", dir.string(), "--threshold", "none",
                                "--rescale", "none", "--close-radius", "0", "--w2", "--threads",
                                std::to_string(threads), "--timings", "--out", out.string()};
     v.insert(v.end(), extra.begin(), extra.end());
+    if (current) v.insert(v.end(), cli_extra.begin(), cli_extra.end());
     return v;
   };
   std::printf("end to end: %ld frames in %s, %ld threads, %ld reps, alternating; CPU = user + sys\n", n,
@@ -200,11 +206,11 @@ int end_to_end(const std::string& cli, const std::string& baseline, const fs::pa
       if (bin.empty()) continue;
       const fs::path out = work / (b == 0 ? "baseline.csv" : "current.csv");
       const fs::path log = work / (b == 0 ? "baseline.log" : "current.log");
-      run[b] = run_child(command(bin, out), log);
+      run[b] = run_child(command(bin, out, b == 1), log);
       const double f = static_cast<double>(n) / run[b].wall;
       const double c = 1e3 * run[b].cpu / static_cast<double>(n);
       const double fc = static_cast<double>(threads) * 1e3 / c;
-      std::printf("%-4ld %-9s %6.2f %9.3f %9.1f %12.2f %10.1f %7d\n", rep, b == 0 ? "a4f1e1a" : "current",
+      std::printf("%-4ld %-9s %6.2f %9.3f %9.1f %12.2f %10.1f %7d\n", rep, b == 0 ? anchor.c_str() : "current",
                   run[b].load, run[b].wall, f, c, fc, run[b].status);
       std::fflush(stdout);
       if (run[b].status != 0) {
@@ -233,9 +239,9 @@ int end_to_end(const std::string& cli, const std::string& baseline, const fs::pa
   std::printf("current: %.1f-%.1f frames/s wall, %.2f-%.2f CPU ms/frame, free-core %.1f-%.1f frames/s\n",
               fps[1].lo, fps[1].hi, cpu[1].lo, cpu[1].hi, free_core[1].lo, free_core[1].hi);
   if (!baseline.empty()) {
-    std::printf("a4f1e1a: %.1f-%.1f frames/s wall, %.2f-%.2f CPU ms/frame, free-core %.1f-%.1f frames/s\n",
-                fps[0].lo, fps[0].hi, cpu[0].lo, cpu[0].hi, free_core[0].lo, free_core[0].hi);
-    std::printf("ratio (a4f1e1a time / current time): wall %.2f-%.2f, CPU %.2f-%.2f\n", ratio_wall.lo,
+    std::printf("%s: %.1f-%.1f frames/s wall, %.2f-%.2f CPU ms/frame, free-core %.1f-%.1f frames/s\n",
+                anchor.c_str(), fps[0].lo, fps[0].hi, cpu[0].lo, cpu[0].hi, free_core[0].lo, free_core[0].hi);
+    std::printf("ratio (%s time / current time): wall %.2f-%.2f, CPU %.2f-%.2f\n", anchor.c_str(), ratio_wall.lo,
                 ratio_wall.hi, ratio_cpu.lo, ratio_cpu.hi);
     std::printf("error: %zu bytes of the CSVs differ (0 = identical output)\n", worst_diff);
   }
@@ -250,7 +256,7 @@ int main(int argc, char** argv) {
   long distinct = 12, reps = 5;
   double noise = 2.5;
   bool raw = false, frames_given = false, distinct_given = false, threads_given = false;
-  std::string threshold = "90", cli, baseline, extra;
+  std::string threshold = "90", cli, baseline, extra, cli_extra, anchor = "a4f1e1a";
   fs::path base = fs::temp_directory_path() / "forcescape_bench_imaging";
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
@@ -274,6 +280,8 @@ int main(int argc, char** argv) {
     else if (k == "--baseline") baseline = v;
     else if (k == "--reps") reps = std::stol(v);
     else if (k == "--extra") extra = v;
+    else if (k == "--cli-extra") cli_extra = v;
+    else if (k == "--baseline-name") anchor = v;
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -289,7 +297,8 @@ int main(int argc, char** argv) {
     std::snprintf(name, sizeof name, "png_%ld_n%ld_d%ld_noise%g", s, n, distinct, noise);
     const fs::path dir = base / name;
     make_frames(dir, s, n, distinct, noise);
-    return end_to_end(cli, baseline, dir, n, t, reps, split_words(extra), base / "e2e");
+    return end_to_end(cli, baseline, dir, n, t, reps, split_words(extra), split_words(cli_extra), anchor,
+                      base / "e2e");
   }
   // cores: CPU time the process got / wall time (how much of the machine it had);
   // free-core rate: threads / (CPU time per frame), the rate with the cores to itself.
