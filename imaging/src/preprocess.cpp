@@ -520,12 +520,14 @@ void Range::merge(const Range& o) {
 
 std::vector<std::uint8_t> mask_of(const GreyImage& frame, const PreprocessOptions& opt) {
   if (!opt.masked()) return {};
-  PreprocessOptions o;  // the masks alone, on the whole frame
+  PreprocessOptions o;  // the masks alone, on the whole (cropped) frame
   o.mask = opt.mask;
   o.mask_circle = opt.mask_circle;
   o.mask_polygon = opt.mask_polygon;
+  o.crop_width = opt.crop_width;
+  o.crop_height = opt.crop_height;
   const Region reg = region_of(frame, o);
-  std::vector<std::uint8_t> kept(static_cast<std::size_t>(frame.size()));
+  std::vector<std::uint8_t> kept(static_cast<std::size_t>(reg.mask.rows) * static_cast<std::size_t>(reg.mask.cols));
   for (int y = 0; y < reg.mask.rows; ++y) {
     const std::uint8_t* mr = reg.mask.ptr<std::uint8_t>(y);
     for (int x = 0; x < reg.mask.cols; ++x)

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 
+#include "forcescape/imaging/apparatus.hpp"
 #include "forcescape/imaging/preprocess.hpp"
 #include "test_support.hpp"
 
@@ -499,4 +500,20 @@ TEST(MaskShapes, ClosingAndDownscaleIgnoreMaskedPixels) {
       EXPECT_EQ(info.kept[at], n ? 1 : 0) << bx << "," << by;
       EXPECT_EQ(ds.u8[at], n ? (2 * sum + n) / (2 * n) : 0) << bx << "," << by;
     }
+}
+
+// mask_of: the kept map of a whole frame (after the common crop, no ROI), as diagram
+// image and per-frame measures over the mask use it.
+TEST(MaskShapes, MaskOfWholeFrameAfterTheCrop) {
+  PreprocessOptions o;
+  EXPECT_TRUE(mask_of(from_mat(cv::Mat(19, 27, CV_8U, cv::Scalar(3))), o).empty());
+  o.mask_circle = MaskCircle::parse("20,10,6");
+  o.roi = Roi::parse("1,1,4,4");  // ignored: the whole frame
+  o.crop_width = 25;
+  o.crop_height = 18;
+  const auto k = mask_of(from_mat(cv::Mat(19, 27, CV_8U, cv::Scalar(3))), o);
+  ASSERT_EQ(k.size(), 25u * 18u);
+  for (int y = 0; y < 18; ++y)
+    for (int x = 0; x < 25; ++x)
+      EXPECT_EQ(k[static_cast<std::size_t>(x + 25 * y)], (x - 20) * (x - 20) + (y - 10) * (y - 10) <= 36 ? 1 : 0);
 }

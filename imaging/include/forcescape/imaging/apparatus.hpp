@@ -48,9 +48,11 @@ class MaskedFiltration {
   topology::Diagram diagram_;
 };
 
-// The kept pixels (1/0) of a whole frame under the mask options alone (file and shapes,
-// the frame's own size, no ROI), as `diagram image` applies them. Empty when there is no
-// mask. Throws std::invalid_argument (mask size, a shape that keeps no pixel).
+// The kept pixels (1/0) of a whole frame under the mask options alone (file and shapes;
+// the frame after the common crop when opt has one, no ROI), as `diagram image` applies
+// them and as a per-frame measure over the mask needs them (x fastest, the width of the
+// cropped frame). Empty when there is no mask. Throws std::invalid_argument (mask size, a
+// shape that keeps no pixel, a frame smaller than the crop).
 std::vector<std::uint8_t> mask_of(const GreyImage& frame, const PreprocessOptions& opt);
 
 // A PNG file's width and height from its IHDR; {-1, -1} when the file is not a PNG.
