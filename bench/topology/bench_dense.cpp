@@ -192,8 +192,12 @@ double cpu_now() {
 void crossover(const Args& a) {
   std::printf("\n| compute only, dims 0,1 | edges | mean degree | boundary s | cohomology s | boundary / cohomology |\n");
   std::printf("|---|---:|---:|---:|---:|---:|\n");
-  for (auto [n, p] : std::vector<std::pair<int, double>>{{20000, 0.0002}, {4000, 0.006}, {1000, 0.03}, {400, 0.05}, {300, 0.3}, {300, 0.4},
-                                                          {400, 0.1}, {300, 0.2}, {200, 0.3}, {150, 0.5}, {120, 1.0}, {400, 0.5}}) {
+  // sparse graphs, then densities 0.1 .. 0.5 around kFlagDenseFraction at n = 150 .. 400
+  for (auto [n, p] : std::vector<std::pair<int, double>>{
+           {20000, 0.0002}, {4000, 0.006}, {1000, 0.03}, {400, 0.05}, {150, 0.1},  {150, 0.2},  {150, 0.3},
+           {150, 0.5},      {200, 0.1},    {200, 0.15},  {200, 0.2},  {200, 0.25}, {200, 0.3},  {200, 0.4},
+           {300, 0.1},      {300, 0.15},   {300, 0.2},   {300, 0.25}, {300, 0.3},  {300, 0.4},  {400, 0.1},
+           {400, 0.15},     {400, 0.2},    {400, 0.25},  {400, 0.3}}) {
     const double deg = p * (n - 1);
     const auto g = gnp(n, deg / (n - 1), static_cast<std::uint64_t>(n) * 7 + static_cast<std::uint64_t>(deg));
     double t[2];

@@ -152,7 +152,6 @@ struct Workspace {
   std::vector<std::uint32_t> hist;   // radix sort histograms
   Buf<std::int64_t> ids;             // id compaction (large ids only)
   // rank order
-  Buf<double> w;
   Buf<std::uint32_t> ra, rb, index;
   Buf<std::uint8_t> negative;
   Buf<std::uint32_t> parent;
@@ -782,7 +781,12 @@ constexpr Rank kNoPoint = kNone, kEssential = kNone - 1;
 struct Filtration {
   std::size_t m = 0;       // kept edges (weight >= floor)
   std::size_t n_vert = 0;  // dense vertex ids 0 .. n_vert - 1
-  const double* w = nullptr;             // rank -> weight
+  // rank -> weight, read off the sorted keys (no array of its own: 8 bytes an edge less
+  // to fault in and write, on a one-shot run)
+  struct Weights {
+    const std::uint64_t* key = nullptr;
+    double operator[](std::size_t r) const { return weight_of(key[r]); }
+  } w;
   const std::uint32_t* ra = nullptr;     // rank -> smaller end
   const std::uint32_t* rb = nullptr;     // rank -> larger end
   const std::uint32_t* index = nullptr;  // rank -> index into g.edges
@@ -910,19 +914,17 @@ Filtration filtration_order(const WeightedGraph& g, Workspace& ws, std::size_t n
   }
   sort_weight_keys(ws.key, ws.val, ws.key2, ws.val2, ws.hist, m);
   order_ties_by_ends(ws, m);
-  fit(ws.w, m);
   fit(ws.ra, m);
   fit(ws.rb, m);
   fit(ws.index, m);
   const Ends* ends = ws.ends.data();
   for (std::size_t r = 0; r < m; ++r) {
     const std::uint32_t e = ws.val[r];
-    ws.w[r] = weight_of(ws.key[r]);
     ws.ra[r] = ends[e].a;
     ws.rb[r] = ends[e].b;
     ws.index[r] = e;
   }
-  return {m, n_vert, ws.w.data(), ws.ra.data(), ws.rb.data(), ws.index.data(), floor};
+  return {m, n_vert, {ws.key.data()}, ws.ra.data(), ws.rb.data(), ws.index.data(), floor};
 }
 
 // Step 2. dim 0: Kruskal with the elder rule; marks the negative edges (those that

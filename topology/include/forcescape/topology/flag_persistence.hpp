@@ -20,10 +20,12 @@ namespace forcescape::topology {
 // graph is dense (flag_is_dense: edges over vertex pairs, counting the vertices that
 // have an edge, >= kFlagDenseFraction), else by the boundary pass. The two give the
 // same diagram, cells and order included; the choice is only about speed and memory
-// (bench/topology/bench_dense --crossover: the cohomology path wins from about that
-// density up, K_n by 70x at n = 120, and loses up to 50x on sparser random graphs).
+// (bench/topology/bench_dense --crossover, docs/benchmarks-topology.md: on G(n, p) the
+// two take the same time at p = 0.21-0.24 for n = 200-400 and ~0.29 at n = 150, where
+// both take milliseconds; the cohomology path wins above, 5-10x at p = 0.4-0.5, and
+// loses up to 50x on sparser random graphs).
 enum class FlagAlgorithm { automatic, boundary, cohomology };
-inline constexpr double kFlagDenseFraction = 0.3;
+inline constexpr double kFlagDenseFraction = 0.23;
 inline constexpr bool flag_is_dense(double edges, double vertices) {
   return vertices >= 2 && 2 * edges >= kFlagDenseFraction * vertices * (vertices - 1);
 }
