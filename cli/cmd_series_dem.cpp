@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "args.hpp"
+#include "forcescape/common/out_of_memory.hpp"
 #include "commands.hpp"
 #include "dem_options.hpp"
 #include "frame_loop.hpp"
@@ -22,6 +23,19 @@
 
 namespace forcescape::cli {
 namespace {
+
+// Out of memory inside a frame names the dump file and the timestep (issue 14.1, as the
+// run's budget refusal does): "<contacts>: timestep N: out of memory building ...".
+// Building the message may itself fail for lack of memory: then the original goes on.
+[[noreturn]] void rethrow_in_frame(const std::bad_alloc& e, const std::string& where) {
+  std::string m;
+  try {
+    m = where + ": " + (dynamic_cast<const common::OutOfMemory*>(&e) != nullptr ? e.what() : "out of memory");
+  } catch (const std::bad_alloc&) {
+    throw;
+  }
+  throw common::OutOfMemory(std::move(m));
+}
 
 constexpr const char* kHelp = R"(usage:
   forcescape series dem --atoms A --contacts C --columns MAP [--weight normal]
@@ -99,33 +113,49 @@ int cmd_series_dem(const Argv& argv) {
   io::Progress progress("series dem", -1);
   const std::atomic<bool>* stop = io::install_interrupt_handler();
   std::int64_t rows = 0;
+  // One frame's row: the graph, its budget, its diagram, the distance to the previous one.
+  auto frame_row = [&] {
+    try {
+      dem::graph_view(net, gv, g);
+    } catch (const std::invalid_argument& e) {
+      throw io::InputError::at(contacts, "timestep " + std::to_string(net.timestep) + ": " + e.what());
+    }
+    // Every frame's complex against the memory budget, naming the frame (issue 14.2,
+    // 14.5: the series built it unchecked, where `diagram dem` refused it).
+    io::check_flag_budget(contacts + ": timestep " + std::to_string(net.timestep), g, fo.dims.max_dim());
+    cur = topology::flag_persistence(g, fo);
+    line = std::to_string(net.timestep);
+    for (int d : dims) {
+      line += ',';
+      line += io::format_finite_or_empty(topology::total_persistence(cur, d));
+    }
+    for (int d : dims) {
+      line += ',';
+      line += std::to_string(topology::generator_count(cur, d));
+    }
+    if (w2)
+      for (int d : dims) {
+        line += ',';
+        if (reader.frames() > 1) line += io::format_finite_or_empty(topology::wasserstein(prev, cur, d, {}).value);
+      }
+    line += '\n';
+    out.write(line);
+  };
   keep_rows_on_error(out, [&] {
-    while (!*stop && reader.next(net)) {
+    std::int64_t last_step = 0;  // net may be half-filled by a failed read
+    while (!*stop) {
       try {
-        dem::graph_view(net, gv, g);
-      } catch (const std::invalid_argument& e) {
-        throw io::InputError::at(contacts, "timestep " + std::to_string(net.timestep) + ": " + e.what());
+        if (!reader.next(net)) break;
+      } catch (const std::bad_alloc& e) {
+        rethrow_in_frame(e, contacts + (rows == 0 ? std::string(": the first frame")
+                                                  : ": the frame after timestep " + std::to_string(last_step)));
       }
-      // Every frame's complex against the memory budget, naming the frame (issue 14.2,
-      // 14.5: the series built it unchecked, where `diagram dem` refused it).
-      io::check_flag_budget(contacts + ": timestep " + std::to_string(net.timestep), g, fo.dims.max_dim());
-      cur = topology::flag_persistence(g, fo);
-      line = std::to_string(net.timestep);
-      for (int d : dims) {
-        line += ',';
-        line += io::format_finite_or_empty(topology::total_persistence(cur, d));
+      last_step = net.timestep;
+      try {
+        frame_row();
+      } catch (const std::bad_alloc& e) {
+        rethrow_in_frame(e, contacts + ": timestep " + std::to_string(net.timestep));
       }
-      for (int d : dims) {
-        line += ',';
-        line += std::to_string(topology::generator_count(cur, d));
-      }
-      if (w2)
-        for (int d : dims) {
-          line += ',';
-          if (reader.frames() > 1) line += io::format_finite_or_empty(topology::wasserstein(prev, cur, d, {}).value);
-        }
-      line += '\n';
-      out.write(line);
       ++rows;
       std::swap(prev, cur);
       progress.tick();

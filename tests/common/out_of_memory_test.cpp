@@ -11,6 +11,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
+#include <set>
+#include <functional>
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -198,6 +202,86 @@ TEST(OutOfMemory, DiagramImageOfASyntheticFrameIsOneLine) {
   g.u8 = frame(1200);
   forcescape::imaging::write_png(file, g);
   scan_limits(file, "the cubical complex of 1200x1200 pixels");
+  stdfs::remove_all(dir);
+}
+
+// Out of memory inside `series dem` names the dump file and the timestep (issue 14: the
+// line named no frame, where the run's budget refusal does). A dump pair whose second
+// frame holds a 30,000-edge random network (~25,000 H1 classes); the address-space limit
+// at which the whole series just succeeds is found by bisection, then limits below it,
+// 128 KB apart over 6 MB, make the series fail while reading that frame or while building
+// its flag complex: every failure is one line, exit 1, naming c.dump and the frame, and
+// at least one names the complex and its timestep. (A limit below what the program needs
+// to start is not ours to word: lines that do not start "forcescape series:" are only
+// counted.)
+TEST(OutOfMemory, SeriesDemNamesTheDumpAndTheTimestep) {
+  const auto dir = stdfs::temp_directory_path() / ("forcescape_oom_dem_" + std::to_string(getpid()));
+  stdfs::create_directories(dir);
+  const std::string atoms = (dir / "a.dump").string(), contacts = (dir / "c.dump").string();
+  const int n = 3000;
+  {
+    std::ofstream a(atoms);
+    for (int ts : {0, 1000}) {
+      a << "ITEM: TIMESTEP\n" << ts << "\nITEM: NUMBER OF ATOMS\n" << n
+        << "\nITEM: BOX BOUNDS pp pp pp\n0 60\n0 60\n0 1\nITEM: ATOMS id x y z\n";
+      for (int i = 1; i <= n; ++i) a << i << ' ' << i % 53 << ' ' << i / 53 << " 0\n";
+    }
+    std::ofstream c(contacts);
+    c << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n3\nITEM: BOX BOUNDS pp pp pp\n0 60\n0 60\n0 1\n"
+         "ITEM: ENTRIES c1 c2 c3\n1 2 1\n2 3 2\n1 3 3\n";
+    std::mt19937_64 rng(3);
+    std::set<std::pair<int, int>> pairs;
+    while (pairs.size() < 30000) {
+      const int i = static_cast<int>(rng() % n) + 1, j = static_cast<int>(rng() % n) + 1;
+      if (i != j) pairs.insert({std::min(i, j), std::max(i, j)});
+    }
+    c << "ITEM: TIMESTEP\n1000\nITEM: NUMBER OF ENTRIES\n" << pairs.size()
+      << "\nITEM: BOX BOUNDS pp pp pp\n0 60\n0 60\n0 1\nITEM: ENTRIES c1 c2 c3\n";
+    int k = 0;
+    for (const auto& [i, j] : pairs) c << i << ' ' << j << ' ' << 1 + (k++ * 7919) % 1000 << '\n';
+  }
+  auto run = [&](std::size_t limit) {
+    return in_limited_child(limit, 0, [&](int fd) {
+      dup2(fd, 2);
+      const int null = ::open("/dev/null", O_WRONLY);
+      dup2(null, 1);
+      std::vector<std::string> args{FORCESCAPE_CV_EXE, "series", "dem", "--atoms", atoms, "--contacts", contacts,
+                                    "--columns", "id1=1,id2=2,fn=3", "--memory-budget", "100G",
+                                    "--out", (dir / "o.csv").string()};
+      std::vector<char*> argv;
+      for (auto& x : args) argv.push_back(x.data());
+      argv.push_back(nullptr);
+      execv(FORCESCAPE_CV_EXE, argv.data());
+      return 127;
+    });
+  };
+  std::size_t lo = std::size_t(8) << 20, hi = std::size_t(1) << 30;  // fails at lo, succeeds at hi
+  ASSERT_EQ(run(hi).code, 0) << run(hi).out;
+  while (hi - lo > (std::size_t(64) << 10)) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    (run(mid).code == 0 ? hi : lo) = mid;
+  }
+  int ours = 0, framed = 0, built = 0;
+  for (std::size_t limit = hi - (std::size_t(128) << 10); limit + (std::size_t(6) << 20) > hi; limit -= std::size_t(128) << 10) {
+    const ChildResult r = run(limit);
+    ASSERT_TRUE(r.exited) << (limit >> 10) << " KB: killed by signal " << r.signal << ": " << r.out;
+    if (r.code == 0) continue;
+    if (r.out.rfind("forcescape series: ", 0) != 0) continue;  // could not start
+    ++ours;
+    EXPECT_EQ(r.code, 1) << (limit >> 10) << " KB: " << r.out;
+    EXPECT_EQ(r.out.find('\n'), r.out.size() - 1) << (limit >> 10) << " KB, not one line: " << r.out;
+    if (r.out.rfind("forcescape series: " + contacts + ": timestep 1000: out of memory", 0) == 0 ||
+        r.out == "forcescape series: " + contacts + ": the frame after timestep 0: out of memory\n")
+      ++framed;
+    else
+      ADD_FAILURE() << (limit >> 10) << " KB: the line names no frame: " << r.out;
+    if (r.out == "forcescape series: " + contacts +
+                     ": timestep 1000: out of memory building the flag complex of 30000 edges (dims 0,1)\n")
+      ++built;
+  }
+  EXPECT_GT(ours, 0) << "no limit below " << (hi >> 10) << " KB made the series fail with a line of its own";
+  EXPECT_EQ(framed, ours);
+  EXPECT_GT(built, 0) << "no limit made the flag complex of timestep 1000 run out of memory";
   stdfs::remove_all(dir);
 }
 
