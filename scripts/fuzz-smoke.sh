@@ -23,7 +23,7 @@ JOBS="${FUZZ_JOBS:-2}"
 TIMEOUT="${FUZZ_TIMEOUT:-10}"
 RSS_MB="${FUZZ_RSS_MB:-2048}"
 MALLOC_MB="${FUZZ_MALLOC_MB:-512}"
-ALL=(image edge_list diagram_csv dump dump_pair pegs2 series_table run_description options journal store)
+ALL=(image edge_list diagram_csv dump dump_pair pegs2 series_table run_description options journal store h5md)
 read -r -a FUZZERS <<< "${FUZZ_ONLY:-${ALL[*]}}"
 
 if [[ -z "${CXX:-}" ]]; then
@@ -51,9 +51,10 @@ export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:allocator_ma
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
 failed=()
 for f in "${FUZZERS[@]}"; do
-  # The store harness: libhdf5's own leak on a damaged object header is suppressed
-  # (fuzz/lsan-hdf5.supp, finding S1 in docs/fuzzing.md); every other harness runs without.
-  if [[ $f == store ]]; then export LSAN_OPTIONS="suppressions=$ROOT/fuzz/lsan-hdf5.supp"; else unset LSAN_OPTIONS; fi
+  # The HDF5 harnesses (store, h5md): libhdf5's own leak on a damaged object header is
+  # suppressed (fuzz/lsan-hdf5.supp, finding S1 in docs/fuzzing.md); every other harness
+  # runs without.
+  if [[ $f == store || $f == h5md ]]; then export LSAN_OPTIONS="suppressions=$ROOT/fuzz/lsan-hdf5.supp"; else unset LSAN_OPTIONS; fi
   exe="$ROOT/$BUILD/forcescape_fuzz_$f"
   work="$ROOT/$BUILD/work/$f"         # new inputs found in this run (not committed)
   art="$ROOT/$BUILD/artifacts/$f/"    # crash-*, timeout-*, oom-*, leak-* reproducers

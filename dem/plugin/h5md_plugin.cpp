@@ -20,7 +20,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -86,20 +88,135 @@ std::string shape_text(const std::vector<hsize_t>& d) {
   return s;
 }
 
-// Does the object at absolute `path` exist (every link on the way, none dangling)?
+// ---- object headers checked against the file before libhdf5 loads them ---------------
+//
+// Finding H1 (docs/fuzzing.md): libhdf5 1.10.8 allocates an object header's continuation
+// chunk at the length its continuation message declares, before it reads it and without
+// comparing it with the end of the file (only speculative loads are checked), so one
+// damaged length (0xc8 -> 0x40000000c8) asked malloc for 256 GB on a 21 KB file. Before an
+// object's header is loaded (H5Oexists_by_name, H5Oopen, H5Gopen2, H5Dopen2 all load it),
+// its address is taken from the link (H5Lget_info: the parent's header or link storage,
+// already loaded) and its header read here, raw: version 1 (16-byte prefix, 8-byte message
+// headers) or version 2 ("OHDR"/"OCHK", 1-byte types): chunk 0 and every continuation
+// chunk must lie inside the file. A header that does not parse otherwise is left to
+// libhdf5 (its own checks, its own error), and so are soft and external links.
+struct RawFile {
+  std::string path;
+  std::uint64_t eof = 0;   // bytes after the base address (HDF5 addresses are relative to it)
+  std::uint64_t base = 0;  // the user block's size
+  std::size_t sizeof_addr = 8, sizeof_size = 8;
+};
+RawFile g_raw;  // the file being opened (opens and reads are serial)
+
+bool raw_read(std::ifstream& in, std::uint64_t addr, unsigned char* buf, std::size_t n) {
+  if (addr > g_raw.eof || n > g_raw.eof - addr) return false;
+  in.clear();
+  in.seekg(static_cast<std::streamoff>(g_raw.base + addr));
+  in.read(reinterpret_cast<char*>(buf), static_cast<std::streamsize>(n));
+  return in.gcount() == static_cast<std::streamsize>(n);
+}
+
+std::uint64_t le_value(const unsigned char* p, std::size_t n) {
+  std::uint64_t v = 0;
+  for (std::size_t k = n; k-- > 0;) v = (v << 8) | p[k];
+  return v;
+}
+
+[[noreturn]] void past_the_end(const std::string& path, const char* what, std::uint64_t addr, std::uint64_t len) {
+  fail(path + ": damaged object header (" + what + " at byte " + std::to_string(addr) + " declares " +
+       std::to_string(len) + " bytes, past the end of the file's " + std::to_string(g_raw.eof) + ")");
+}
+
+void check_header_at(const std::string& path, std::uint64_t addr) {
+  std::ifstream in(g_raw.path, std::ios::binary);
+  unsigned char h[32];
+  if (!in || !raw_read(in, addr, h, 16)) return;  // libhdf5 says what is wrong
+  const bool v2 = std::memcmp(h, "OHDR", 4) == 0;
+  if (!v2 && h[0] != 1) return;
+  struct Chunk {
+    std::uint64_t begin, end;  // its messages
+  };
+  std::vector<Chunk> todo;
+  if (v2) {
+    if (h[4] != 2) return;
+    const unsigned flags = h[5];
+    std::size_t off = 6 + ((flags & 0x20) ? 16 : 0) + ((flags & 0x10) ? 4 : 0);
+    const std::size_t width = std::size_t{1} << (flags & 3);
+    if (!raw_read(in, addr + off, h, width)) return;
+    const std::uint64_t size = le_value(h, width);
+    if (addr + off + width > g_raw.eof || size + 4 > g_raw.eof - (addr + off + width))
+      past_the_end(path, "its first chunk", addr, size);
+    todo.push_back({addr + off + width, addr + off + width + size});
+  } else {
+    const std::uint64_t size = le_value(h + 8, 4);
+    if (size > g_raw.eof - std::min(g_raw.eof, addr + 16)) past_the_end(path, "its first chunk", addr, size);
+    todo.push_back({addr + 16, addr + 16 + size});
+  }
+  const unsigned msg_flags_order = 0x04;  // v2: a creation order field follows the flags
+  std::size_t chunks = 0, messages = 0;
+  while (!todo.empty() && chunks < 1024 && messages < 65536) {
+    const Chunk c = todo.back();
+    todo.pop_back();
+    ++chunks;
+    std::uint64_t pos = c.begin;
+    for (;;) {
+      const std::size_t head = v2 ? 4 : 8;
+      if (pos + head > c.end || !raw_read(in, pos, h, head)) break;
+      const unsigned type = v2 ? h[0] : static_cast<unsigned>(le_value(h, 2));
+      const std::uint64_t size = v2 ? le_value(h + 1, 2) : le_value(h + 2, 2);
+      const std::size_t full = head + ((v2 && (h[3] & msg_flags_order)) ? 2 : 0);
+      if (pos + full + size > c.end || ++messages >= 65536) break;
+      if (type == 0x10) {  // continuation: the next chunk's address and length
+        unsigned char d[16];
+        const std::size_t n = g_raw.sizeof_addr + g_raw.sizeof_size;
+        if (n > sizeof d || size < n || !raw_read(in, pos + full, d, n)) break;
+        const std::uint64_t at = le_value(d, g_raw.sizeof_addr), len = le_value(d + g_raw.sizeof_addr, g_raw.sizeof_size);
+        if (at > g_raw.eof || len > g_raw.eof - at) past_the_end(path, "a continuation chunk", at, len);
+        if (v2) {
+          if (len >= 8) todo.push_back({at + 4, at + len - 4});  // "OCHK" ... checksum
+        } else {
+          todo.push_back({at, at + len});
+        }
+      }
+      pos += full + size;
+    }
+  }
+}
+
+// The header of the object a hard link `path` names, checked before libhdf5 loads it.
+void check_header(hid_t loc, const std::string& path) {
+  if (g_raw.path.empty()) return;
+#if H5_VERSION_GE(1, 12, 0)
+  H5L_info2_t info{};
+  if (H5Lget_info2(loc, path.c_str(), &info, H5P_DEFAULT) < 0 || info.type != H5L_TYPE_HARD) return;
+  haddr_t addr = HADDR_UNDEF;
+  if (H5VLnative_token_to_addr(loc, info.u.token, &addr) < 0) return;
+#else
+  H5L_info_t info{};
+  if (H5Lget_info(loc, path.c_str(), &info, H5P_DEFAULT) < 0 || info.type != H5L_TYPE_HARD) return;
+  const haddr_t addr = info.u.address;
+#endif
+  if (addr == HADDR_UNDEF) return;
+  check_header_at(path, static_cast<std::uint64_t>(addr));
+}
+
+// Does the object at absolute `path` exist (every link on the way, none dangling)? Each
+// object's header is checked against the file (check_header) before libhdf5 loads it.
 bool exists(hid_t loc, const std::string& path) {
   std::size_t pos = 1;
   for (;;) {
     const std::size_t slash = path.find('/', pos);
     const std::string prefix = path.substr(0, slash);
-    if (H5Lexists(loc, prefix.c_str(), H5P_DEFAULT) <= 0 || H5Oexists_by_name(loc, prefix.c_str(), H5P_DEFAULT) <= 0)
-      return false;
+    if (H5Lexists(loc, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    check_header(loc, prefix);
+    if (H5Oexists_by_name(loc, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
     if (slash == std::string::npos) return true;
     pos = slash + 1;
   }
 }
 
 H5I_type_t kind_of(hid_t loc, const std::string& path) {
+  check_header(loc, path);
   Hid o(H5Oopen(loc, path.c_str(), H5P_DEFAULT), H5Oclose);
   if (!o.ok()) fail(path + ": cannot be opened (damaged file?)");
   return H5Iget_type(o.get());
@@ -318,6 +435,16 @@ void* open(const std::string& path, const H5mdRequest& req, H5mdLayout& out) {
   f->file = Hid(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!f->file.ok()) fail("cannot be opened as an HDF5 file (damaged or truncated?)");
   const hid_t h = f->file.get();
+  g_raw = RawFile{};
+  {  // what check_header needs: the file's size, base address and address/length widths
+    Hid fcpl(H5Fget_create_plist(h), H5Pclose);
+    hsize_t userblock = 0;
+    std::size_t sa = 0, ss = 0;
+    hsize_t size = 0;
+    if (fcpl.ok() && H5Pget_userblock(fcpl.get(), &userblock) >= 0 && H5Pget_sizes(fcpl.get(), &sa, &ss) >= 0 &&
+        H5Fget_filesize(h, &size) >= 0 && size >= userblock && sa >= 2 && sa <= 8 && ss >= 2 && ss <= 8)
+      g_raw = RawFile{path, size - userblock, userblock, sa, ss};
+  }
   if (!exists(h, "/h5md") || kind_of(h, "/h5md") != H5I_GROUP)
     fail("not an H5MD file: no /h5md group (H5MD 1.1 requires it, with a version attribute)");
   {

@@ -318,6 +318,17 @@ bad_case("huge", huge_position, ["/particles/grains/position/value: shape [3][10
                                  "above the memory budget"], extra=["--memory-budget", "1G"])
 
 
+# Regression H1 (docs/fuzzing.md; fuzz/regressions/h5md/): an object header whose
+# continuation message declares 0x40000000c8 bytes made libhdf5 1.10.8 ask malloc for
+# 256 GB before reading them (its loads of continuation chunks are not checked against the
+# file's end); the reader now checks every header's chunks against the file first.
+h1 = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "fuzz", "regressions", "h5md",
+                  "H1-hdf5-object-header-huge-malloc.h5")
+bad_case("H1_hdf5_object_header_huge_malloc", open(h1, "rb").read(),
+         ["/particles/all/box: damaged object header (a continuation chunk at byte 4696 declares "
+          "274877907144 bytes, past the end of the file's 21336)"])
+
+
 def step_missing(h):  # the contacts lack the last frame's step
     del h["observables/contacts/ft/step"]
     h["observables/contacts/ft/step"] = np.array([100, 150, 210], np.int64)
