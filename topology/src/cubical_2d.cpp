@@ -413,7 +413,11 @@ struct Pass {
                                          static_cast<std::int32_t>(off[rc.dir]), std::uint8_t(rc.kind == 0),
                                          std::uint8_t(rc.kind == 2), std::uint8_t(rc.count >= 2)};
     }
-    auto fast_run = [&](std::uint32_t from, std::uint32_t to) {  // [from, to) in scan order
+    // [from, to) in scan order; the dual pass scans backward (kBack): there the pixel
+    // visited just before p is p + 1, and a pointer to a pixel already visited points
+    // above p. One loop for both directions, instantiated for each.
+    auto fast_scan = [&](std::uint32_t from, std::uint32_t to, auto back) {
+      constexpr bool kBack = decltype(back)::value;
       std::uint32_t* __restrict lab_out = L;
       std::uint32_t* __restrict roots_out = roots;
       std::uint32_t* __restrict cand_out = cand;
@@ -423,48 +427,32 @@ struct Pass {
       std::uint32_t r = nr;
       std::size_t c = nc, q = np;
       const std::uint32_t tag_first = kTag | first_id;
-      if (!dual) {
-        for (std::uint32_t p = from; p < to; ++p) {
-          const Fast e = fe[mk[p]];
-          std::uint32_t copied = lab_out[static_cast<std::int64_t>(p) + e.read_off];
-          // A copied pointer to a pixel already visited: take that pixel's label (one
-          // more load, mostly in L1; fewer labels left for the flatten sweep).
-          const bool jump = !(copied & kTag) && copied < p;
-          const std::uint32_t further = lab_out[jump ? copied : p - 1];
-          copied = jump ? further : copied;
-          const std::uint32_t pointed = static_cast<std::uint32_t>(static_cast<std::int64_t>(p) + e.ptr_off);
-          std::uint32_t lab = e.pointer ? pointed : copied;
-          lab = e.root ? (tag_first + r) : lab;
-          lab_out[p] = lab;
-          roots_out[r] = p;
-          r += e.root;
-          cand_out[c] = p;
-          c += e.candidate;
-          pend_out[q] = p;
-          q += !(lab & kTag);
-        }
-      } else {
-        for (std::uint32_t p = from; p-- > to;) {
-          const Fast e = fe[mk[p]];
-          std::uint32_t copied = lab_out[static_cast<std::int64_t>(p) + e.read_off];
-          const bool jump = !(copied & kTag) && copied > p;
-          const std::uint32_t further = lab_out[jump ? copied : p + 1];
-          copied = jump ? further : copied;
-          const std::uint32_t pointed = static_cast<std::uint32_t>(static_cast<std::int64_t>(p) + e.ptr_off);
-          std::uint32_t lab = e.pointer ? pointed : copied;
-          lab = e.root ? (tag_first + r) : lab;
-          lab_out[p] = lab;
-          roots_out[r] = p;
-          r += e.root;
-          cand_out[c] = p;
-          c += e.candidate;
-          pend_out[q] = p;
-          q += !(lab & kTag);
-        }
+      for (std::uint32_t p = from; kBack ? p-- > to : p < to; p += kBack ? 0 : 1) {
+        const Fast e = fe[mk[p]];
+        std::uint32_t copied = lab_out[static_cast<std::int64_t>(p) + e.read_off];
+        // A copied pointer to a pixel already visited: take that pixel's label (one
+        // more load, mostly in L1; fewer labels left for the flatten sweep).
+        const bool jump = !(copied & kTag) && (kBack ? copied > p : copied < p);
+        const std::uint32_t further = lab_out[jump ? copied : kBack ? p + 1 : p - 1];
+        copied = jump ? further : copied;
+        const std::uint32_t pointed = static_cast<std::uint32_t>(static_cast<std::int64_t>(p) + e.ptr_off);
+        std::uint32_t lab = e.pointer ? pointed : copied;
+        lab = e.root ? (tag_first + r) : lab;
+        lab_out[p] = lab;
+        roots_out[r] = p;
+        r += e.root;
+        cand_out[c] = p;
+        c += e.candidate;
+        pend_out[q] = p;
+        q += !(lab & kTag);
       }
       nr = r;
       nc = c;
       np = q;
+    };
+    auto fast_run = [&](std::uint32_t from, std::uint32_t to) {
+      if (!dual) fast_scan(from, to, std::false_type{});
+      else fast_scan(from, to, std::true_type{});
     };
     const std::int64_t fy0 = std::max<std::int64_t>(y0 + 1, 1), fy1 = std::min<std::int64_t>(y1 - 1, ny - 1);
     auto row = [&](std::int64_t y) {
