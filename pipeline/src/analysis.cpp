@@ -35,6 +35,7 @@ void heatmap(Store& s, const RunDescription& d, const Plan& p, int threads, bool
   topology::WassersteinOptions w;
   w.q = d.q;
   w.rel_error = d.rel_error;
+  w.essentials_separately = d.essentials_separately;
   std::optional<io::Progress> bar;
   const auto n = static_cast<std::int64_t>(frames.size());
   if (progress) bar.emplace("heat map", n * (n - 1) / 2, "pairs");
@@ -52,6 +53,7 @@ void heatmap(Store& s, const RunDescription& d, const Plan& p, int threads, bool
   s.set_attr(ds, "dim", std::int64_t{d.heatmap_dim});
   s.set_attr(ds, "q", d.q);
   s.set_attr(ds, "rel_error", d.rel_error);
+  if (d.essentials_separately) s.set_attr(ds, "essentials_separately", std::int64_t{1});
 }
 
 void correlations(Store& s, const RunDescription& d, const Plan& p, bool progress) {

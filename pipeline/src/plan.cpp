@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <system_error>
 
@@ -305,11 +306,23 @@ Plan make_plan(const RunDescription& d, const PlanOptions& o) {
   const double rate = d.frames ? d.frames->rate : d.dem->rate;
   const double t0 = d.frames ? d.frames->t0 : d.dem->t0;
   const double dt = d.dem ? d.dem->dt : 0;
+  // frames.timestamps (series images --timestamps): frame i at the file's i-th time.
+  std::optional<imaging::FrameTimes> stamps;
+  if (d.frames && !d.frames->timestamps.empty()) stamps = imaging::FrameTimes::from_file(d.frames->timestamps);
   for (std::int64_t i = d.first; i <= last; i += d.stride) {
     p.frames.push_back(i);
-    p.times.push_back(dt > 0 ? static_cast<double>(p.timesteps[static_cast<std::size_t>(i)]) * dt
-                             : t0 + static_cast<double>(i) / rate);
+    p.times.push_back(stamps ? stamps->at(i)
+                      : dt > 0 ? static_cast<double>(p.timesteps[static_cast<std::size_t>(i)]) * dt
+                               : t0 + static_cast<double>(i) / rate);
   }
+  if (stamps)
+    for (std::size_t k = 1; k < p.times.size(); ++k)
+      if (!(p.times[k] > p.times[k - 1]))
+        throw io::InputError::at(d.frames->timestamps, "frame " + std::to_string(p.frames[k]) + " at " +
+                                                           io::format_double(p.times[k]) + " s is not after frame " +
+                                                           std::to_string(p.frames[k - 1]) + " at " +
+                                                           io::format_double(p.times[k - 1]) +
+                                                           " s: timestamps must increase");
   p.frame_spacing = p.frames.size() > 1 ? (p.times[1] - p.times[0]) : static_cast<double>(d.stride) / rate;
   if (p.frames.size() < 2 && (!d.w2_dims.empty() || !d.correlations.empty()))
     throw io::InputError::at(d.file, "the selection holds " + std::to_string(p.frames.size()) +
@@ -364,7 +377,18 @@ Plan make_plan(const RunDescription& d, const PlanOptions& o) {
                             : "dim 1 not computed: no beta1 output asked for (no dual pass)");
   if (d.w2_dims.empty() && !d.heatmap) p.notes.push_back("no distances: none asked for");
   if (d.dem && !d.classical) p.notes.push_back("no classical measures: compute.classical = false");
-  if (d.frames && d.frames->rescale == "global") p.global_range_pass = true;
+  if (d.frames && d.frames->rescale == "global") {
+    if (d.frames->rescale_range) p.global_range = d.frames->rescale_range;
+    else p.global_range_pass = true;
+  }
+  if (d.cycles > 0) {
+    if (!d.cycles_dims.empty()) {
+      p.cycle_dims = d.cycles_dims;
+    } else {
+      for (int dim : {0, 1})
+        if (std::find(p.stored_dims.begin(), p.stored_dims.end(), dim) != p.stored_dims.end()) p.cycle_dims.push_back(dim);
+    }
+  }
   if (d.stride > 1 || d.first > 0 || last < p.sequence_frames - 1)
     p.notes.push_back(std::to_string(p.sequence_frames - static_cast<std::int64_t>(p.frames.size())) +
                       " of " + std::to_string(p.sequence_frames) +
@@ -400,6 +424,7 @@ std::string format_plan(const Plan& p, const RunDescription& d) {
       << (f.threshold < 0 ? std::string("none")
                           : (f.threshold_mode == "percentile" ? "p" : "") + io::format_double(f.threshold))
       << ", rescale " << f.rescale << (p.global_range_pass ? " (one range pass over the selection)" : "")
+      << (p.global_range ? " (range " + std::to_string(p.global_range->first) + ".." + std::to_string(p.global_range->second) + " given)" : "")
       << ", closing radius " << f.close_radius << ", " << f.connectivity << "-connectivity\n";
   }
   std::vector<int> eng;

@@ -205,7 +205,10 @@ bool valid_name(const std::string& s) {
 std::vector<std::string> classical_series(const RunDescription& d) {
   std::vector<std::string> out;
   if (d.dynamic) out = {"broken_ratio", "mean_fn_broken", "percolation_lr", "percolation_tb"};
-  if (!d.classical) return out;
+  if (!d.classical) {
+    for (const auto& s : slab_series(d)) out.push_back(s);
+    return out;
+  }
   const std::vector<std::string> dyn = out;
   out = {"n_particles", "n_contacts", "mean_fn", "mean_ft", "mean_ft_over_fn",
                                   "coordination", "n_rattlers", "c_star", "pressure", "volume_fraction",
@@ -214,7 +217,25 @@ std::vector<std::string> classical_series(const RunDescription& d) {
     out.push_back("sliding_fraction");
     out.push_back("mobile_ratio");
   }
+  // measures --gravity, --kn (with detection too: the detection's stiffness), through
+  // run.cpp's dem_measure_options()
+  if (kRunAppliesIssue16Keys && d.dem && d.dem->gravity) out.push_back("pe_grav");
+  if (kRunAppliesIssue16Keys && d.dem && d.dem->kn_given) out.push_back("pe_elastic");
   out.insert(out.end(), dyn.begin(), dyn.end());
+  for (const auto& s : slab_series(d)) out.push_back(s);
+  return out;
+}
+
+std::vector<std::string> slab_series(const RunDescription& d) {
+  std::vector<std::string> out;
+  for (int k = 0; k < d.slabs; ++k) {
+    const std::string s = "slab" + std::to_string(k) + "_";
+    for (const char* m : {"n_particles", "n_contacts", "mean_fn", "coordination"}) out.push_back(s + m);
+    if (d.slab_tp) {
+      out.push_back(s + "tp0");
+      out.push_back(s + "tp1");
+    }
+  }
   return out;
 }
 
@@ -280,6 +301,13 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     r.num("frames", "t0", f.t0);
     if (!(f.rate > 0) || !std::isfinite(f.rate))
       r.fail(d.line_of("frames.rate"), "frames.rate must be a positive number of frames/s");
+    std::string ts;
+    if (kRunAppliesIssue16Keys && r.str("frames", "timestamps", ts)) {  // series images --timestamps
+      for (const char* k : {"frames.rate", "frames.t0"})
+        if (d.line_of(k) > 0)
+          r.fail(d.line_of("frames.timestamps"), std::string("give frames.timestamps or ") + k + ", not both");
+      f.timestamps = resolve(base_dir, ts);
+    }
     // [preprocess]
     if (const TomlValue* th = r.take("preprocess", "threshold")) {
       if (th->is_string()) {
@@ -307,6 +335,15 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     r.str("preprocess", "rescale", f.rescale);
     if (f.rescale != "frame" && f.rescale != "global" && f.rescale != "none")
       r.fail(d.line_of("preprocess.rescale"), "preprocess.rescale must be frame, global or none");
+    std::vector<std::int64_t> range;
+    if (kRunAppliesIssue16Keys && r.int_list("preprocess", "rescale_range", range)) {  // --rescale-range LO,HI
+      if (range.size() != 2 || range[0] < 0 || range[1] <= range[0] || range[1] > 65535)
+        r.fail(d.line_of("preprocess.rescale_range"), "preprocess.rescale_range: expected [lo, hi] with 0 <= lo < hi <= 65535");
+      if (f.rescale != "global")
+        r.fail(d.line_of("preprocess.rescale_range"),
+               "preprocess.rescale_range needs rescale = \"global\" (frame and none ignore it)");
+      f.rescale_range = std::make_pair(range[0], range[1]);
+    }
     r.small_int("preprocess", "close_radius", f.close_radius, 0, 100);
     r.small_int("preprocess", "connectivity", f.connectivity, 4, 8);
     // The apparatus options of `series images`: the region, the mask, the downscale.
@@ -376,14 +413,17 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     } catch (const std::invalid_argument& e) {
       r.fail(d.line_of("dem.columns"), "dem.columns: " + std::string(e.what()));
     }
+    // Without detection kn and density are the classical measures' (measures --kn, --density:
+    // elastic energy, mass), checked with [compute] below.
     for (const char* k : {"force_model", "kn", "gamma_n", "density"})
-      if (!m.detect_contacts && r.has_key("dem", k))
+      if (!m.detect_contacts && r.has_key("dem", k) &&
+          !(kRunAppliesIssue16Keys && (std::string(k) == "kn" || std::string(k) == "density")))
         r.fail(d.line_of(std::string("dem.") + k), std::string("dem.") + k +
                                                     " sets the force model of detect_contacts = true, which is not given");
     r.str("dem", "force_model", m.force_model);
     if (m.force_model != "linear" && m.force_model != "hertz")
       r.fail(d.line_of("dem.force_model"), "dem.force_model must be linear or hertz");
-    r.num("dem", "kn", m.kn);
+    m.kn_given = r.num("dem", "kn", m.kn);
     r.num("dem", "gamma_n", m.gamma_n);
     r.num("dem", "density", m.density);
     if (!(m.kn > 0)) r.fail(d.line_of("dem.kn"), "dem.kn must be > 0");
@@ -422,6 +462,21 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     if (m.skip_unmatched && (!dump || m.detect_contacts))
       r.fail(d.line_of("dem.skip_unmatched"),
              "dem.skip_unmatched: only a dump pair (atoms and contacts files) can have unmatched timesteps");
+    if (kRunAppliesIssue16Keys) {  // measures --gravity, --hertz, --rattler-contacts
+      std::vector<double> g;
+      if (r.num_list("dem", "gravity", g)) {
+        if (g.size() < 2 || g.size() > 3)
+          r.fail(d.line_of("dem.gravity"), "dem.gravity is [gx, gy] or [gx, gy, gz]");
+        for (double x : g)
+          if (!std::isfinite(x)) r.fail(d.line_of("dem.gravity"), "dem.gravity: components must be finite");
+        m.gravity = g;
+      }
+      if (r.str("dem", "elastic_model", m.elastic_model) && m.elastic_model != "linear" && m.elastic_model != "hertz")
+        r.fail(d.line_of("dem.elastic_model"), "dem.elastic_model must be linear or hertz");
+      if (m.elastic_model == "hertz" && !m.kn_given)
+        r.fail(d.line_of("dem.elastic_model"), "dem.elastic_model = \"hertz\" needs dem.kn = K (the elastic energy's stiffness)");
+      r.small_int("dem", "rattler_contacts", m.rattler_contacts, 1, 1 << 20);
+    }
     r.boolean("dem", "exclude_walls", m.exclude_walls);
     r.num("dem", "cutoff", m.cutoff);
     if (!(m.cutoff >= 0)) r.fail(d.line_of("dem.cutoff"), "dem.cutoff must be >= 0");
@@ -487,6 +542,32 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
   r.boolean("compute", "dynamic", d.dynamic);
   if (d.dynamic && !d.dem)
     r.fail(d.line_of("compute.dynamic"), "compute.dynamic needs a [dem] input");
+  if (kRunAppliesIssue16Keys) {
+    // measures --slabs N --slab-axis x|y|z --slab-tp
+    r.small_int("compute", "slabs", d.slabs, 1, 10000);
+    if (d.slabs > 0 && !d.dem) r.fail(d.line_of("compute.slabs"), "compute.slabs needs a [dem] input");
+    std::string axis;
+    if (r.str("compute", "slab_axis", axis)) {
+      if (axis != "x" && axis != "y" && axis != "z") r.fail(d.line_of("compute.slab_axis"), "compute.slab_axis must be x, y or z");
+      if (d.slabs == 0) r.fail(d.line_of("compute.slab_axis"), "compute.slab_axis needs compute.slabs = N");
+      d.slab_axis = axis == "x" ? 0 : axis == "y" ? 1 : 2;
+    }
+    r.boolean("compute", "slab_tp", d.slab_tp);
+    if (d.slab_tp && d.slabs == 0) r.fail(d.line_of("compute.slab_tp"), "compute.slab_tp needs compute.slabs = N");
+    // Without detection, dem.kn and dem.density are for the classical measures only.
+    if (d.dem && !d.dem->detect_contacts && !d.classical)
+      for (const char* k : {"dem.kn", "dem.density"})
+        if (d.line_of(k) > 0)
+          r.fail(d.line_of(k), std::string(k) + " without detect_contacts is for the classical measures (" +
+                                   (std::string(k) == "dem.kn" ? "the elastic energy pe_elastic" : "the mass of each particle") +
+                                   "): needs compute.classical = true");
+    if (d.dem && !d.classical)
+      for (const char* k : {"dem.gravity", "dem.elastic_model", "dem.rattler_contacts"})
+        if (d.line_of(k) > 0) r.fail(d.line_of(k), std::string(k) + " is an option of the classical measures: needs compute.classical = true");
+    // diagram --floor, --cycles-dims; distance --essentials-separately
+    r.num("compute", "floor", d.floor);
+    if (!std::isfinite(d.floor)) r.fail(d.line_of("compute.floor"), "compute.floor must be a finite number");
+  }
   r.boolean("compute", "image_measures", d.image_measures);
   if (d.image_measures && !d.frames)
     r.fail(d.line_of("compute.image_measures"), "compute.image_measures needs a [frames] input");
@@ -504,6 +585,10 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     if (!(d.q >= 1)) r.fail(qv->line, "compute.q must be >= 1 (or \"inf\")");
   }
   r.num("compute", "rel_error", d.rel_error);
+  if (kRunAppliesIssue16Keys && r.boolean("compute", "essentials_separately", d.essentials_separately) &&
+      d.w2_dims.empty() && !d.heatmap)
+    r.fail(d.line_of("compute.essentials_separately"),
+           "compute.essentials_separately is an option of the distances: needs compute.w2 or compute.heatmap");
   if (!(d.rel_error >= 0)) r.fail(d.line_of("compute.rel_error"), "compute.rel_error must be >= 0");
   r.boolean("compute", "change_maps", d.change_maps);
   r.small_int("compute", "change_block", d.change_block, 1, 1 << 16);
@@ -524,6 +609,15 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     if (d.w2_stride != 1) r.fail(line, "compute.tracks chains consecutive frames: w2_stride must be 1");
   }
   r.small_int("compute", "cycles", d.cycles, 0, 1 << 20);
+  if (kRunAppliesIssue16Keys && r.dims("compute", "cycles_dims", d.cycles_dims)) {
+    const int line = d.line_of("compute.cycles_dims");
+    if (d.cycles == 0) r.fail(line, "compute.cycles_dims needs compute.cycles = K (how many classes)");
+    for (int k : d.cycles_dims) {
+      if (k > 1) r.fail(line, "compute.cycles_dims: no representative cycles for dimension " + std::to_string(k) + " (0 and 1 only)");
+      if (std::find(d.dims.begin(), d.dims.end(), k) == d.dims.end())
+        r.fail(line, "compute.cycles_dims: dimension " + std::to_string(k) + " is not stored (add it to compute.dims)");
+    }
+  }
   if (d.cycles > 0 && std::none_of(d.dims.begin(), d.dims.end(), [](int k) { return k == 0 || k == 1; }))
     r.fail(d.line_of("compute.cycles"), "compute.cycles: none of the stored dims (compute.dims) has representative cycles (dims 0 and 1)");
   std::vector<std::int64_t> hm;

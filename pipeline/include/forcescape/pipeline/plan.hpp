@@ -10,7 +10,9 @@
 // The plan is printed before running (`forcescape run FILE --dry-run` prints only it).
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "forcescape/pipeline/run_description.hpp"
@@ -35,6 +37,11 @@ struct Plan {
   bool heatmap = false;
   std::int64_t heatmap_first = 0, heatmap_count = 0;  // clipped to the selection
   bool global_range_pass = false;
+  // rescale = "global" with preprocess.rescale_range: the range given, no range pass.
+  std::optional<std::pair<std::int64_t, std::int64_t>> global_range;
+  // compute.cycles: the dims with representative cycles (compute.cycles_dims, else the
+  // stored dims of 0 and 1); empty without cycles.
+  std::vector<int> cycle_dims;
   bool classical = false;
   std::vector<std::string> series;     // per-frame series names (produced_series)
   std::vector<std::string> notes;      // what was left out, and why

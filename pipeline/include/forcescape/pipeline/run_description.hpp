@@ -13,6 +13,13 @@
 
 namespace forcescape::pipeline {
 
+// The run keys whose effect is computed in pipeline/src/run.cpp (issue 16.2): dem.gravity,
+// dem.elastic_model, dem.rattler_contacts, compute.slabs, slab_axis, slab_tp, floor,
+// cycles_dims, essentials_separately, frames.timestamps, preprocess.rescale_range. The
+// parser reads them only when run.cpp applies them (then this is true), so that no key is
+// accepted and ignored: until then each is an unknown key.
+inline constexpr bool kRunAppliesIssue16Keys = false;
+
 struct FramesInput {         // [frames]: an image sequence
   std::string source;        // folder of numbered frames or a glob (resolved path)
   std::string channel = "luminance";
@@ -27,6 +34,8 @@ struct FramesInput {         // [frames]: an image sequence
   std::string roi;           // "x,y,w,h" in input pixels; empty = the whole frame
   std::string mask;          // mask image (resolved path; non-zero pixels kept); empty = none
   int downscale = 1;         // integer block-mean factor >= 1
+  std::optional<std::pair<std::int64_t, std::int64_t>> rescale_range;  // rescale = global: [lo, hi] given, no range pass
+  std::string timestamps;    // frame times from this file (resolved path; one per frame); empty: t0 + i / rate
 };
 
 struct DemInput {            // [dem]: a DEM source (dem::FrameSource)
@@ -49,6 +58,12 @@ struct DemInput {            // [dem]: a DEM source (dem::FrameSource)
   std::vector<std::int64_t> wall_ids;  // particle ids that are walls
   int dimension = 0;            // 0: 2 when every z is equal, else 2 or 3
   bool skip_unmatched = false;  // dump pair: skip frames whose timestep the other file lacks
+  // The classical measures' options (`measures`): gravity for pe_grav, the stiffness and
+  // law of the elastic energy pe_elastic (kn given: kn_given), the rattler rule.
+  std::optional<std::vector<double>> gravity;  // 2 or 3 components
+  bool kn_given = false;
+  std::string elastic_model = "linear";        // linear | hertz (measures --hertz)
+  int rattler_contacts = 2;
   bool exclude_walls = false;   // leave wall contacts out of the force network
   double cutoff = 0;            // leave contacts lighter than this out
 };
@@ -92,6 +107,12 @@ struct RunDescription {
   bool measure_essentials = true;
   bool classical = false;                    // DEM classical measures
   bool dynamic = false;                      // DEM: broken contacts, differential-network percolation
+  int slabs = 0;                             // DEM: per-slab measures of `slabs` slabs along slab_axis
+  int slab_axis = 1;                         // 0 x, 1 y, 2 z
+  bool slab_tp = false;                      // ... and each slab's tp0, tp1 per particle
+  double floor = 0;                          // where the filtration stops (diagram --floor)
+  std::vector<int> cycles_dims;              // dims with representative cycles; empty: stored dims of 0, 1
+  bool essentials_separately = false;        // W_q: essential points matched only among themselves
   bool image_measures = false;               // images: mean brightness and mean G^2 per frame
   std::vector<int> w2_dims;                  // W_q to the frame w2_stride earlier
   int w2_stride = 1;
@@ -167,5 +188,9 @@ std::vector<std::string> produced_series(const RunDescription& d);
 // true, the dynamic ones (against the previous frame of the selection) when
 // compute.dynamic = true. Names of dem::measure_columns().
 std::vector<std::string> classical_series(const RunDescription& d);
+// compute.slabs: slab<k>_n_particles, _n_contacts, _mean_fn, _coordination (and _tp0,
+// _tp1 with slab_tp) for k = 0..slabs-1, as `measures --slabs` names its columns; the
+// last of classical_series().
+std::vector<std::string> slab_series(const RunDescription& d);
 
 }  // namespace forcescape::pipeline
