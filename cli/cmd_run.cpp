@@ -37,8 +37,9 @@ options:
   --quiet       no progress line or log messages.
 
 Under MPI (the build configured with -DFORCESCAPE_MPI=ON), `mpirun -n N forcescape run
-FILE` splits the frames over the N ranks in blocks of whole chunks and writes one store
-through parallel HDF5, equal to the serial run's (docs/scaling.md); rank 0 prints.
+FILE` cuts the frames into blocks of whole chunks that the N ranks take as they finish the
+last, and writes one store through parallel HDF5, equal to the serial run's; a job of 2 to
+8 ranks resumes with any of 2 to 8 (docs/scaling.md); rank 0 prints.
 )";
 
 }  // namespace
@@ -101,10 +102,10 @@ int run_command(const Argv& argv, bool root) {
   const int ranks = pipeline::mpi::world().size;
   if (sum.interrupted && ranks > 1) {
     std::fprintf(stderr,
-                 "forcescape run: interrupted with %lld of %lld frames stored in the journals of %d ranks "
-                 "(%s.journal.rank-*); run the same command again, with %d ranks, to resume\n",
+                 "forcescape run: interrupted with %lld of %lld frames stored in the block journals "
+                 "(%s.journal.block-*); run the same command again to resume\n",
                  static_cast<long long>(sum.frames_resumed + sum.frames_computed),
-                 static_cast<long long>(sum.frames_total), ranks, d.store.c_str(), ranks);
+                 static_cast<long long>(sum.frames_total), d.store.c_str());
     return 130;
   }
   if (sum.interrupted) {

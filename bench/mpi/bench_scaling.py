@@ -2,7 +2,8 @@
 """Scaling of `mpirun -n N forcescape run` (issue 19, docs/scaling.md).
 
 usage: bench_scaling.py --exe BUILD-MPI/cli/forcescape --work DIR [--shared ../shared/data]
-                        [--frames 2000] [--size 1024] [--ranks 1,2,4] [--threads 1] [--only images|dem]
+                        [--frames 2000] [--size 1024] [--ranks 1,2,4] [--threads 1]
+                        [--only images|dem|unequal] [--unequal-frames 160] [--unequal-size 192]
 
 Two runs, each from a fresh store at every rank count, the serial run (no mpirun, same
 binary) first as the anchor:
@@ -11,6 +12,11 @@ binary) first as the anchor:
           to the previous frame, correlations and events;
   dem:    the real LAMMPS B_shear frames (532 disks) repeated to FRAMES frames, flag
           persistence dims 0,1, classical + dynamic measures, W2 dims 0,1.
+  unequal: frames of very unequal cost, for the load balance (issue 19 item 5): the first
+          half smooth (a ramp and weak noise: few diagram points), the second half uniform
+          noise (a point per few pixels), dims 0,1, W2 dim 0. Contiguous equal blocks would
+          leave the rank with the smooth half idle most of the time; the row for one rank at
+          --threads 1 prints both halves' CPU time, from which that idle share follows.
 Per row: wall time, speed-up over the serial run, the ranks' compute phases (quickest ..
 slowest, wall) and the quickest rank's idle share, the parallel-HDF5 phase, the rest
 (rank 0's analysis and report, start-up), and whether the store equals the serial one
@@ -40,6 +46,8 @@ ap.add_argument("--ranks", default="1,2,4")
 ap.add_argument("--threads", type=int, default=1)
 ap.add_argument("--chunk", type=int, default=32)
 ap.add_argument("--only", default="")
+ap.add_argument("--unequal-frames", type=int, default=160)
+ap.add_argument("--unequal-size", type=int, default=192)
 args = ap.parse_args()
 args.exe = os.path.abspath(args.exe)
 os.makedirs(args.work, exist_ok=True)
@@ -99,6 +107,64 @@ w2 = [0, 1]
     return d, ["B_shear_particles.dump", "B_shear_contacts.dump"]
 
 
+def unequal_case():
+    import numpy as np  # Debian's python3-numpy and python3-opencv
+    import cv2
+    d = os.path.join(args.work, "unequal")
+    frames = os.path.join(d, "frames")
+    n, size = args.unequal_frames, args.unequal_size
+    if not os.path.exists(os.path.join(frames, "f%05d.png" % (n - 1))):
+        os.makedirs(frames, exist_ok=True)
+        rng = np.random.default_rng(19)
+        y, x = np.mgrid[0:size, 0:size]
+        for j in range(n):
+            if j < n // 2:
+                img = (x + y) * 200.0 / (2 * size) + 20 + rng.normal(0, 0.3, (size, size)) + j % 7
+            else:
+                img = rng.uniform(0, 255, (size, size))
+            cv2.imwrite(os.path.join(frames, "f%05d.png" % j), np.clip(img, 0, 255).astype(np.uint8))
+    with open(os.path.join(d, "case.toml"), "w") as f:
+        f.write("""[run]
+name = "unequal frames"
+store = "case.h5"
+chunk = %d
+
+[frames]
+source = "frames/"
+channel = "luminance"
+rate = 30.0
+
+[preprocess]
+rescale = "none"
+close_radius = 0
+
+[compute]
+dims = [0, 1]
+measures = ["tp", "count"]
+w2 = [0]
+""" % args.chunk)
+    return d, ["frames"]
+
+
+def halves(rd):
+    """CPU time of the smooth and the noisy half, from two serial runs over each half."""
+    out = []
+    for lo, hi in ((0, args.unequal_frames // 2 - 1), (args.unequal_frames // 2, args.unequal_frames - 1)):
+        text = open(os.path.join(rd, "case.toml")).read() + "\n[select]\nfirst = %d\nlast = %d\n" % (lo, hi)
+        text = text.replace('store = "case.h5"', 'store = "half.h5"')
+        with open(os.path.join(rd, "half.toml"), "w") as f:
+            f.write(text)
+        for ext in ("", ".journal"):
+            if os.path.exists(os.path.join(rd, "half.h5" + ext)):
+                os.remove(os.path.join(rd, "half.h5" + ext))
+        before = os.times()
+        subprocess.run([args.exe, "run", "half.toml", "--quiet", "--threads", "1"], cwd=rd, check=True,
+                       stdout=subprocess.DEVNULL)
+        after = os.times()
+        out.append((after.children_user - before.children_user) + (after.children_system - before.children_system))
+    return out
+
+
 def run_at(d, inputs, n):
     rd = os.path.join(d, "r%d" % n)
     shutil.rmtree(rd, ignore_errors=True)
@@ -126,11 +192,18 @@ if args.only in ("", "images"):
     cases.append(("images %d x %d^2" % (args.frames, args.size), images_case()))
 if args.only in ("", "dem"):
     cases.append(("dem B_shear x %d frames" % args.frames, dem_case()))
+if args.only in ("", "unequal"):
+    cases.append(("unequal %d x %d^2" % (args.unequal_frames, args.unequal_size), unequal_case()))
 print("| run | ranks | wall s | CPU s | speed-up | compute phase per rank (wall s) | quickest rank idle | parallel store s | same store | load |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 for name, (d, inputs) in cases:
     ref, wall0, cpu0, _ = run_at(d, inputs, 0)
     print("| %s | serial | %.1f | %.1f | 1 | - | - | - | - | %s |" % (name, wall0, cpu0, load()), flush=True)
+    if name.startswith("unequal"):
+        a, b = halves(ref)
+        print("| %s: smooth half %.2f CPU s, noisy half %.2f CPU s: two contiguous equal blocks would leave "
+              "one rank idle %.0f%% | | | | | | | | | %s |" % (name, a, b, 100 * (1 - min(a, b) / max(a, b)), load()),
+              flush=True)
     for n in [int(x) for x in args.ranks.split(",")]:
         rd, wall, cpu, m = run_at(d, inputs, n)
         same = not compare_stores.compare(os.path.join(ref, "case.h5"), os.path.join(rd, "case.h5"),

@@ -122,6 +122,41 @@ bool stop_requested() {
 #endif
 }
 
+#ifdef FORCESCAPE_MPI
+struct SharedCounter::Impl {
+  MPI_Win win = MPI_WIN_NULL;
+  long long* base = nullptr;
+};
+SharedCounter::SharedCounter() : impl_(nullptr) {
+  if (!g_world.active) return;
+  impl_ = new Impl;
+  const MPI_Aint bytes = g_world.rank == 0 ? static_cast<MPI_Aint>(sizeof(long long)) : 0;
+  MPI_Win_allocate(bytes, sizeof(long long), MPI_INFO_NULL, MPI_COMM_WORLD, &impl_->base, &impl_->win);
+  if (g_world.rank == 0) *impl_->base = 0;
+  MPI_Barrier(MPI_COMM_WORLD);  // the zero is in place before anyone takes
+  MPI_Win_lock_all(0, impl_->win);
+}
+SharedCounter::~SharedCounter() {
+  if (!impl_) return;
+  MPI_Win_unlock_all(impl_->win);
+  MPI_Win_free(&impl_->win);
+  delete impl_;
+}
+std::int64_t SharedCounter::take() {
+  if (!impl_) return local_++;
+  const long long one = 1;
+  long long old = 0;
+  MPI_Fetch_and_op(&one, &old, MPI_LONG_LONG, 0, 0, MPI_SUM, impl_->win);
+  MPI_Win_flush(0, impl_->win);
+  return old;
+}
+#else
+struct SharedCounter::Impl {};
+SharedCounter::SharedCounter() : impl_(nullptr) {}
+SharedCounter::~SharedCounter() = default;
+std::int64_t SharedCounter::take() { return local_++; }
+#endif
+
 void abort_job(int code) {
 #ifdef FORCESCAPE_MPI
   if (g_world.active) MPI_Abort(MPI_COMM_WORLD, code);

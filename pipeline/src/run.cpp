@@ -297,9 +297,14 @@ class Runner {
     if (sp.has_parent_path()) fs::create_directories(sp.parent_path());
     StoreLock lock(d_.store);
     const std::string jpath = journal_path(d_.store), ppath = partial_path(d_.store);
+    blocks_ = block_starts();
     if (o_.restart) {
+      for (const auto& f : foreign_journals()) fs::remove(f);
       fs::remove(jpath);
       fs::remove(ppath);
+    } else if (const auto other = foreign_journals(); !other.empty()) {
+      refuse(other.front() + " is an unfinished MPI run of this store; resume it with mpirun -n 2 to " +
+             std::to_string(kBlockRanks));
     }
     std::optional<journal::Header> header;
     if (fs::exists(jpath)) {
@@ -417,50 +422,70 @@ class Runner {
   }
 
   // ---- MPI (docs/scaling.md) -------------------------------------------------------
-  // Rank r computes its block of whole chunks, frames [block_first(r), block_first(r+1)),
-  // into its own journal (STORE.journal.rank-R-of-N; with one rank, the serial journal).
-  // The frames before a block that its first distances look back to are computed again
-  // by that rank (no rank waits for another). When every block is journaled, every rank
-  // replays every journal, in frame order, through the serial run's store calls into one
-  // parallel-HDF5 file: the calls and their arguments are the same on every rank (HDF5's
-  // collective rule), the rows of a chunk are written by the rank that computed it. Rank 0
-  // then adds the analysis, completes the store and writes the report, as a serial run.
-  std::int64_t block_first(int r) const {
-    const std::int64_t w = p_.work_frames(), c = d_.chunk, n = mpi::world().size;
-    const std::int64_t chunks = (w + c - 1) / c;
-    return std::min(w, chunks * r / n * c);
+  // The frames are cut into blocks of whole chunks, largest first ("guided": each block is
+  // 1/16 of the chunks left, down to 16 frames or fewer in a short run), and the ranks take blocks in order from a
+  // shared counter as they finish the last: unequal frames (a DEM run through jamming)
+  // still end close together. Each block has its own journal, STORE.journal.block-B-of-M
+  // (with one rank: the serial journal), so the blocks, their journals and a resume do not
+  // depend on which rank computed what, nor on the number of ranks up to kBlockRanks. The
+  // frames before a block that its first distances look back to are computed again by the
+  // rank that takes it, unless that rank has just computed them (no rank waits for
+  // another). When every block is journaled, every rank replays every journal, in frame
+  // order, through the serial run's store calls into one parallel-HDF5 file: the calls and
+  // their arguments are the same on every rank (HDF5's collective rule); the rows of block
+  // B are written by rank B mod N. Rank 0 then adds the analysis, completes the store and
+  // writes the report, as a serial run.
+  static constexpr int kBlockRanks = 8;            // blocks are laid out for up to this many ranks
+  static constexpr std::int64_t kMinBlockFrames = 16;
+  std::vector<std::int64_t> block_starts() const {
+    const std::int64_t w = p_.work_frames(), c = d_.chunk;
+    if (mpi::world().size == 1) return {0, w};
+    const std::int64_t parts = 2 * std::max<std::int64_t>(kBlockRanks, mpi::world().size);
+    // Small blocks balance the tail; each costs the frames its first distances look back to
+    // (computed again), so a block is at least 4 of those, and 16 frames when there are
+    // enough frames for it.
+    const std::int64_t lookback = p_.w2_dims.empty() ? 1 : d_.w2_stride;
+    const std::int64_t min_frames = std::max(4 * lookback, std::min(kMinBlockFrames, w / (4 * parts)));
+    const std::int64_t min_chunks = std::max<std::int64_t>(1, (min_frames + c - 1) / c);
+    std::vector<std::int64_t> starts{0};
+    std::int64_t left = (w + c - 1) / c, at = 0;
+    while (left > 0) {
+      const std::int64_t k = std::min(left, std::max(min_chunks, left / parts));
+      at += k;
+      left -= k;
+      starts.push_back(std::min(w, at * c));
+    }
+    return starts;
   }
+  int block_count() const { return static_cast<int>(blocks_.size()) - 1; }
   int block_of(std::int64_t j) const {
-    const int n = mpi::world().size;
-    for (int r = 0; r + 1 < n; ++r)
-      if (j < block_first(r + 1)) return r;
-    return n - 1;
+    return static_cast<int>(std::upper_bound(blocks_.begin(), blocks_.end(), j) - blocks_.begin()) - 1;
   }
-  std::string rank_journal(int r) const {
-    const int n = mpi::world().size;
-    return n == 1 ? journal_path(d_.store)
-                  : journal_path(d_.store) + ".rank-" + std::to_string(r) + "-of-" + std::to_string(n);
+  std::string block_journal(int b) const {
+    return block_count() == 1 && mpi::world().size == 1
+               ? journal_path(d_.store)
+               : journal_path(d_.store) + ".block-" + std::to_string(b) + "-of-" + std::to_string(block_count());
   }
-  // Journals of this store written by a run of another number of ranks (or the serial run).
+  // Journals of this store written by a run of another block layout (or the serial run).
   std::vector<std::string> foreign_journals() const {
     std::vector<std::string> out;
     const fs::path sp(d_.store);
     const fs::path dir = sp.has_parent_path() ? sp.parent_path() : fs::path(".");
     const std::string base = sp.filename().string() + ".journal";
+    const std::string ours = base + ".block-", suffix = "-of-" + std::to_string(block_count());
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(dir, ec)) {
       const std::string name = e.path().filename().string();
       if (name.rfind(base, 0) != 0 || name.size() > base.size() + 40 || name.ends_with(".tmp")) continue;
-      if (name.size() > base.size() && name.rfind(base + ".rank-", 0) != 0) continue;  // .tmp and others
-      bool ours = false;
-      for (int r = 0; r < mpi::world().size; ++r) ours = ours || name == fs::path(rank_journal(r)).filename().string();
-      if (!ours) out.push_back(e.path().string());
+      if (name.size() > base.size() && name.rfind(base + ".rank-", 0) != 0 && name.rfind(ours, 0) != 0) continue;
+      const bool mine = mpi::world().size == 1 ? name == base : name.rfind(ours, 0) == 0 && name.ends_with(suffix);
+      if (!mine) out.push_back(sp.has_parent_path() ? e.path().string() : name);
     }
     std::sort(out.begin(), out.end());
     return out;
   }
-  void remove_rank_journals() const {
-    for (int r = 0; r < mpi::world().size; ++r) fs::remove(rank_journal(r));
+  void remove_block_journals() const {
+    for (int b = 0; b < block_count(); ++b) fs::remove(block_journal(b));
   }
 
   // Every rank passes here with its own error (or none): when any rank failed, the
@@ -473,6 +498,70 @@ class Runner {
     throw mpi::PeerFailed();
   }
 
+  // Block b into its journal: resumed from what the journal holds, the frames before it
+  // that the first distances look back to computed first (or kept from the block this
+  // rank computed just before). False when stopped.
+  bool compute_block(int b, RunSummary& sum, std::int64_t& computed_here,
+                     std::optional<io::Progress>& progress) {
+    const std::int64_t first = blocks_[static_cast<std::size_t>(b)], end = blocks_[static_cast<std::size_t>(b) + 1];
+    const std::string jpath = block_journal(b);
+    std::optional<journal::Writer> jw;
+    std::optional<journal::Header> h;
+    if (fs::exists(jpath)) {
+      h = journal::read_header(jpath);
+      if (!h) {
+        io::log_warn(jpath + ": its header is damaged; frames " + std::to_string(first) + ".." +
+                     std::to_string(end - 1) + " are computed again");
+        fs::remove(jpath);
+      }
+    }
+    done_ = first;
+    if (h) {
+      verify_header(*h, jpath);
+      const auto rep = journal::replay(
+          jpath,
+          [&](std::int64_t j0, std::vector<journal::FrameResult>& frames) {
+            if (j0 + static_cast<std::int64_t>(frames.size()) > end) refuse(jpath + " holds frames past its block");
+            replay_chunk(nullptr, j0, frames);
+          },
+          first);
+      if (!rep.damage.empty())
+        io::log_warn(jpath + ": " + rep.damage + " at byte " + std::to_string(rep.valid_bytes) + "; frames " +
+                     std::to_string(done_) + ".." + std::to_string(end - 1) + " are computed again");
+      sum.frames_resumed += done_ - first;
+      if (done_ == end) return true;  // its last frames are in the history now
+      jw.emplace(journal::Writer::reopen(jpath, rep.valid_bytes));
+    } else {
+      if (!fresh_) fresh_ = fresh_header();
+      jw.emplace(journal::Writer::create(jpath, *fresh_));
+    }
+    set_global_range(h ? *h : *fresh_);
+    // The frames this block's distances look back to that the history lacks (it holds the
+    // last frames of the block this rank computed or replayed just before, when adjacent).
+    const std::int64_t lookback = p_.w2_dims.empty() ? 0 : d_.w2_stride;
+    std::int64_t from = first;
+    for (std::int64_t j = std::max<std::int64_t>(0, done_ - lookback); j < first && from == first; ++j)
+      if (!history_.contains(j)) from = j;
+    if (from < first) {
+      // This rank's DEM reader is never past `from`: it only read the blocks it computed,
+      // whose last `lookback` frames are in the history.
+      if (d_.dem && seq_next_ > p_.frames[static_cast<std::size_t>(from)])
+        throw std::logic_error("mpi: the DEM reader is past the edge frames of block " + std::to_string(b));
+      compute_edge_frames(from, first);
+    }
+    while (done_ < end) {
+      if (stopping() || mpi::stop_requested() ||
+          (o_.stop_after_frames >= 0 && computed_here >= o_.stop_after_frames))
+        return false;
+      const std::int64_t n = std::min<std::int64_t>(d_.chunk - done_ % d_.chunk, end - done_);
+      const auto got = process_chunk(nullptr, *jw, done_, n, progress, sum.stage);
+      computed_here += got;
+      if (got < n) return false;
+    }
+    jw->close();
+    return true;
+  }
+
   RunSummary run_mpi() {
     const auto start = Clock::now();
     const auto& world = mpi::world();
@@ -480,8 +569,8 @@ class Runner {
     RunSummary sum;
     sum.threads = threads_;
     sum.frames_total = p_.work_frames();
-    const std::int64_t first = block_first(world.rank), end = block_first(world.rank + 1);
-    const std::string jpath = rank_journal(world.rank), ppath = partial_path(d_.store);
+    blocks_ = block_starts();
+    const std::string ppath = partial_path(d_.store);
 
     // 1. Rank 0 alone: the lock, --restart, what an existing store is to this run.
     std::optional<StoreLock> lock;
@@ -495,15 +584,21 @@ class Runner {
         lock.emplace(d_.store);
         if (o_.restart) {
           for (const auto& f : foreign_journals()) fs::remove(f);
-          remove_rank_journals();
+          remove_block_journals();
           fs::remove(ppath);
         }
         const auto other = foreign_journals();
-        if (!other.empty())
+        if (!other.empty()) {
+          const bool serial = fs::path(other.front()).filename() == fs::path(journal_path(d_.store)).filename();
           refuse(other.front() + " is an unfinished run of another number of ranks (this job has " +
-                 std::to_string(world.size) + "); resume it with the number it was started with");
+                 std::to_string(world.size) + "); resume it " +
+                 (serial ? std::string("without mpirun, or with mpirun -n 1")
+                 : world.size > kBlockRanks
+                     ? "with 2 to " + std::to_string(kBlockRanks) + " ranks (its blocks are laid out for those)"
+                     : std::string("with the number of ranks it was started with")));
+        }
         bool have_journal = false;
-        for (int r = 0; r < world.size; ++r) have_journal = have_journal || fs::exists(rank_journal(r));
+        for (int b = 0; b < block_count(); ++b) have_journal = have_journal || fs::exists(block_journal(b));
         if (!o_.restart && fs::exists(d_.store)) {
           const Existing e = existing_store(have_journal);
           decision = e == Existing::same ? "same" : e == Existing::reanalyse ? "reanalyse" : "none";
@@ -520,117 +615,87 @@ class Runner {
         return sum;
       }
       if (decision == "reanalyse") return reanalyse(start);
-      remove_rank_journals();
+      remove_block_journals();
       sum.frames_resumed = p_.work_frames();
       sum.analysis_resumed = true;
       sum.complete = true;
       return with_report(sum, start);
     }
 
-    // 2. Every rank: the inputs, its journal (resumed or new), the frames before its block.
-    std::optional<journal::Writer> jw;
-    std::optional<journal::Header> header;
-    done_ = first;
+    // 2. Every rank: the signals; then blocks from the shared counter until none is left.
+    // A failing rank stops the others between chunks.
     try {
       signals_ = compute_signals();
-      if (fs::exists(jpath)) {
-        header = journal::read_header(jpath);
-        if (!header) {
-          io::log_warn(jpath + ": its header is damaged; rank " + std::to_string(world.rank) + "'s frames are computed again");
-          fs::remove(jpath);
-        }
-      }
-      if (header) {
-        verify_header(*header, jpath);
-        const auto rep = journal::replay(
-            jpath, [&](std::int64_t j0, std::vector<journal::FrameResult>& frames) {
-              if (j0 + static_cast<std::int64_t>(frames.size()) > end) refuse(jpath + " holds frames past its block");
-              replay_chunk(nullptr, j0, frames);
-            },
-            first);
-        if (!rep.damage.empty())
-          io::log_warn(jpath + ": " + rep.damage + " at byte " + std::to_string(rep.valid_bytes) + "; frames " +
-                       std::to_string(done_) + ".." + std::to_string(end - 1) + " are computed again");
-        jw.emplace(journal::Writer::reopen(jpath, rep.valid_bytes));
-      } else {
-        header = fresh_header();
-        jw.emplace(journal::Writer::create(jpath, *header));
-      }
-      set_global_range(*header);
-      sum.frames_resumed = done_ - first;
-      if (done_ == first && first > 0 && first < end) compute_edge_frames(first);
     } catch (...) {
       err = std::current_exception();
     }
     agree(err);
-    sum.frames_resumed = mpi::allreduce_sum(sum.frames_resumed);
-    if (root && sum.frames_resumed > 0)
-      io::log_info("resuming " + d_.store + ": " + std::to_string(sum.frames_resumed) + " of " +
-                   std::to_string(p_.work_frames()) + " frames already stored (" + std::to_string(world.size) +
-                   " ranks)");
-
-    // 3. Every rank computes its block; a failing rank stops the others between chunks.
     bool interrupted = false;
+    std::int64_t computed_here = 0;
     const auto compute_start = Clock::now();
-    try {
-      std::optional<io::Progress> progress;
-      if (o_.progress && root && done_ < end) progress.emplace("frames (rank 0 of " + std::to_string(world.size) + ")", end - done_);
-      while (done_ < end) {
-        if (stopping() || mpi::stop_requested() ||
-            (o_.stop_after_frames >= 0 && done_ - first >= o_.stop_after_frames)) {
-          interrupted = true;
-          break;
+    {
+      mpi::SharedCounter counter;  // collective: made and freed by every rank
+      try {
+        std::optional<io::Progress> progress;
+        if (o_.progress && root)
+          progress.emplace("frames, rank 0's share (" + std::to_string(world.size) + " ranks)",
+                           (p_.work_frames() + world.size - 1) / world.size);
+        for (;;) {
+          const std::int64_t b = counter.take();
+          if (b >= block_count()) break;
+          if (!compute_block(static_cast<int>(b), sum, computed_here, progress)) {
+            interrupted = true;
+            break;
+          }
         }
-        const std::int64_t n = std::min<std::int64_t>(d_.chunk - done_ % d_.chunk, end - done_);
-        const auto got = process_chunk(nullptr, *jw, done_, n, progress, sum.stage);
-        sum.frames_computed += got;
-        if (got < n) {
-          interrupted = true;
-          break;
-        }
+        if (progress) progress->finish();
+      } catch (...) {
+        err = std::current_exception();
+        mpi::send_stop();
       }
-      if (progress) progress->finish();
-      jw->close();
-      jw.reset();
-    } catch (...) {
-      err = std::current_exception();
-      mpi::send_stop();
     }
     const auto compute_us = static_cast<std::int64_t>(seconds_since(compute_start) * 1e6);
     agree(err);
+    sum.frames_computed = computed_here;
     sum.ranks = world.size;
     sum.compute_wall_min = static_cast<double>(mpi::allreduce_min(compute_us)) * 1e-6;
     sum.compute_wall_max = static_cast<double>(mpi::allreduce_max(compute_us)) * 1e-6;
     sum.frames_computed = mpi::allreduce_sum(sum.frames_computed);
+    sum.frames_resumed = mpi::allreduce_sum(sum.frames_resumed);
     if (mpi::allreduce_max(interrupted ? 1 : 0) != 0) {
       sum.interrupted = true;
       sum.seconds = seconds_since(start);
       return sum;
     }
+    if (root && sum.frames_resumed > 0)
+      io::log_info("resuming " + d_.store + ": " + std::to_string(sum.frames_resumed) + " of " +
+                   std::to_string(p_.work_frames()) + " frames already stored (" + std::to_string(world.size) +
+                   " ranks)");
     if (!d_.dem) imaging::report_preprocess_warnings(d_.frames->source);
 
-    // 4. Every rank: the one parallel-HDF5 file, from every journal in frame order. A
+    // 3. Every rank: the one parallel-HDF5 file, from every journal in frame order. A
     // failure inside collective writes cannot be agreed on: the job ends at once (the
     // journals hold every frame; the same command again writes the file again).
     auto t = Clock::now();
     try {
       history_.clear();
       std::optional<Store> store;
-      store.emplace(create_store(ppath, *header, Store::Mode::create_parallel));
-      for (int r = 0; r < world.size; ++r) {
-        const std::int64_t a = block_first(r), b = block_first(r + 1);
-        if (a == b) continue;
+      const auto h0 = journal::read_header(block_journal(0));  // the same header in every block's journal
+      if (!h0) throw io::InputError::at(block_journal(0), "its header is damaged");
+      store.emplace(create_store(ppath, *h0, Store::Mode::create_parallel));
+      for (int b = 0; b < block_count(); ++b) {
+        const std::int64_t a = blocks_[static_cast<std::size_t>(b)], e = blocks_[static_cast<std::size_t>(b) + 1];
         done_ = a;
         const auto rep = journal::replay(
-            rank_journal(r),
+            block_journal(b),
             [&](std::int64_t j0, std::vector<journal::FrameResult>& frames) {
               replay_chunk(&*store, j0, frames, false);
             },
             a);
-        if (rep.frames != b - a)
-          throw io::InputError::at(rank_journal(r), "holds " + std::to_string(rep.frames) + " of its " +
-                                                        std::to_string(b - a) + " frames" +
-                                                        (rep.damage.empty() ? "" : " (" + rep.damage + ")"));
+        if (rep.frames != e - a)
+          throw io::InputError::at(block_journal(b), "holds " + std::to_string(rep.frames) + " of its " +
+                                                         std::to_string(e - a) + " frames" +
+                                                         (rep.damage.empty() ? "" : " (" + rep.damage + ")"));
       }
       flush_pending(*store, true);
       finish_tracks(*store);
@@ -644,7 +709,7 @@ class Runner {
     mpi::barrier();
     sum.store_wall = static_cast<double>(mpi::allreduce_max(static_cast<std::int64_t>(seconds_since(t) * 1e6))) * 1e-6;
 
-    // 5. Rank 0: the analysis, the complete store, the report.
+    // 4. Rank 0: the analysis, the complete store, the report.
     if (!root) {
       sum.complete = true;
       sum.seconds = seconds_since(start);
@@ -654,10 +719,11 @@ class Runner {
     {
       std::optional<Store> store;
       store.emplace(ppath, Store::Mode::write);
-      AnalysisWatch watch(o_.stop, d_.store, p_.work_frames(), jpath);
+      AnalysisWatch watch(o_.stop, d_.store, p_.work_frames(),
+                          block_count() == 1 ? block_journal(0) : journal_path(d_.store) + ".block-*");
       analyse_and_swap_in(store, true);
     }
-    remove_rank_journals();
+    remove_block_journals();
     journal::crash_point("journal: removed");
     sum.stage.analysis = seconds_since(t);
     sum.complete = true;
@@ -672,11 +738,10 @@ class Runner {
     });
   }
 
-  // The frames before `first` that the distances of frame `first` look back to (and, for
-  // DEM, the previous frame's contacts and particles): computed, kept, not stored.
-  void compute_edge_frames(std::int64_t first) {
-    if (p_.w2_dims.empty() && !(d_.dem && (d_.dynamic || d_.change_maps))) return;
-    const std::int64_t a = std::max<std::int64_t>(0, first - (p_.w2_dims.empty() ? 1 : d_.w2_stride));
+  // Frames [a, first), which the distances of frame `first` look back to: computed, kept
+  // in the history, not stored (a DEM frame's contacts and particles before `first` are
+  // read again by read_networks on its way to `first`).
+  void compute_edge_frames(std::int64_t a, std::int64_t first) {
     std::vector<FrameWork> work(static_cast<std::size_t>(first - a));
     if (d_.dem) read_networks(a, work);
     parallel_for(work.size(), threads_, [&](std::size_t i) {
@@ -899,7 +964,7 @@ class Runner {
           s.set_attr(g, "ny", pending_[0].changes[k].ny);
         }
       }
-      s.set_owner(block_of(h5_done_) == mpi::world().rank);  // parallel: the chunk's rank writes its rows
+      s.set_owner(block_of(h5_done_) % mpi::world().size == mpi::world().rank);  // parallel: block B's rows by rank B mod N
       append(s, h5_done_, n, pending_);
       s.set_owner(mpi::world().rank == 0);
       s.set_attr("/frames", "frames_done", h5_done_ + n);
@@ -1968,6 +2033,10 @@ class Runner {
   // here rather than read back: a parallel store's rows are written by other ranks.
   std::map<std::string, std::int64_t> last_offset_;
   std::int64_t h5_done_ = 0;        // frames in the HDF5 file
+  // MPI: the first frame of each block and the end (block_starts()); the journal header of
+  // this run's inputs, made once per rank when a block journal is new.
+  std::vector<std::int64_t> blocks_;
+  std::optional<journal::Header> fresh_;
   // dem input
   std::optional<dem::FrameSource> reader_;
   std::int64_t seq_next_ = 0;  // sequence index of the next frame the reader returns

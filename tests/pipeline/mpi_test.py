@@ -4,7 +4,8 @@ run's store, dataset by dataset and value by value (only the `ranks` provenance 
 differs), for N = 1, 2, 3 (oversubscribed) on an image run and a DEM run; a job killed at
 any moment (any rank, SIGKILL) resumes, by the same command, to that store; a rank that
 meets a bad frame stops the job with one line naming the frame and keeps every frame
-computed so far; a resume with another number of ranks is refused with one line.
+computed so far; a resume with another number of ranks (up to 8) gives the same store, a
+serial resume of an MPI run is refused with one line.
 
 usage: mpi_test.py --exe BUILD/cli/forcescape --work DIR --shared ../shared/data [--kills K]
 """
@@ -225,7 +226,7 @@ def bad_frame(case, ref):
     os.remove(frames)
     shutil.copytree(os.path.join(case["dir"], "frames"), frames)
     names = sorted(os.listdir(frames))
-    victim = os.path.join(frames, names[60])  # 90 frames, chunk 8, 2 ranks: rank 1 has frames 48..89
+    victim = os.path.join(frames, names[60])  # 90 frames, chunk 8: 12 blocks of one chunk; 60 is in 56..63
     good = open(victim, "rb").read()
     with open(victim, "wb") as f:
         f.write(good[: len(good) // 3])
@@ -244,22 +245,38 @@ def bad_frame(case, ref):
     if r.returncode != 0:
         fail("images: after the repair: %s" % r.stderr.strip())
         return
-    if not m or int(m.group(1)) < 12:  # at least rank 1's frames 48..59
+    # Blocks are taken in order and a rank told to stop finishes its chunk (here its block):
+    # blocks 0..6 (frames 0..55) are done, and frames 56..59 before the bad one.
+    if not m or int(m.group(1)) < 60:
         fail("images: the frames computed before the bad one were not kept: %r" % r.stderr.strip()[:300])
     else:
         print("images: after the repair: %s of %s frames were kept" % (m.group(1), m.group(2)))
     same(ref, os.path.join(d, "case.h5"), "images: after the bad frame")
 
 
-def other_rank_count(case):
+def other_rank_count(case, ref):
+    """The blocks and their journals do not depend on the number of ranks (up to 8): a
+    2-rank job stopped part-way resumes with 3 ranks to the same store; a serial resume of
+    it, which would use another journal, is refused with one line."""
     desc = layout(case, "ranks")
     run(2, desc, {"FORCESCAPE_CRASH_POINT": "12"})
-    r = run(3, desc)
+    r = run(0, desc)
     lines = ours(r.stderr)
-    if r.returncode == 0 or len(lines) != 1 or "another number of ranks" not in lines[0]:
-        fail("a 3-rank resume of a 2-rank run: expected one refusal line, got exit %d %r" % (r.returncode, lines))
+    if r.returncode == 0 or len(lines) != 1 or "unfinished MPI run" not in lines[0]:
+        fail("a serial resume of a 2-rank run: expected one refusal line, got exit %d %r" % (r.returncode, lines))
     else:
         print("ranks: %s" % lines[0])
+    r = subprocess.run(mpirun(3, desc)[0][:-1], cwd=os.path.dirname(desc), capture_output=True, text=True,
+                       timeout=600)  # not --quiet: the resume says how many frames it found
+    m = re.search(r"resuming .*: (\d+) of (\d+) frames already stored", r.stderr)
+    if r.returncode != 0:
+        fail("a 3-rank resume of a 2-rank run failed (exit %d): %s" % (r.returncode, "; ".join(ours(r.stderr))))
+        return
+    if not m or int(m.group(1)) == 0:
+        fail("a 3-rank resume of a 2-rank run kept no frame: %r" % r.stderr.strip()[:300])
+    if same(ref, os.path.join(os.path.dirname(desc), "case.h5"), "ranks: 2 then 3"):
+        print("ranks: 2 ranks stopped, resumed with 3 (%s of %s frames kept): the same store" %
+              (m.group(1) if m else "?", m.group(2) if m else "?"))
 
 
 if MPIRUN is None:
@@ -276,7 +293,7 @@ if ref:
     kills(img, ref)
     crash_points(img, ref)
     bad_frame(img, ref)
-    other_rank_count(img)
+    other_rank_count(img, ref)
 dem = dem_case()
 if dem:
     ref = equal_stores(dem)

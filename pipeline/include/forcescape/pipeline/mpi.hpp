@@ -31,6 +31,25 @@ std::int64_t allreduce_max(std::int64_t v);
 std::int64_t allreduce_sum(std::int64_t v);
 void broadcast(std::string& bytes, int root);
 
+// A counter every rank takes numbers from, 0, 1, 2, ... each once (dynamic work sharing:
+// MPI_Fetch_and_op on a window held by rank 0). Creating and destroying it are collective.
+// Within a node (and with UCX's hardware atomics) a take never waits for rank 0; over plain
+// TCP it waits until rank 0 next enters MPI (between its chunks). With one process it
+// counts locally.
+class SharedCounter {
+ public:
+  SharedCounter();
+  ~SharedCounter();
+  SharedCounter(const SharedCounter&) = delete;
+  SharedCounter& operator=(const SharedCounter&) = delete;
+  std::int64_t take();
+
+ private:
+  struct Impl;
+  Impl* impl_;
+  std::int64_t local_ = 0;
+};
+
 // A rank that fails tells every other rank, which asks between chunks.
 void send_stop();
 bool stop_requested();
