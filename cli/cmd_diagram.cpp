@@ -24,6 +24,7 @@ namespace forcescape::cli {
 
 const char* const kDiagramHelp = R"(usage:
   forcescape diagram image FILE [--dims 0,1] [--connectivity 8|4] [--floor 0] [--out F]
+                           [--mask FILE] [--mask-circle X,Y,R] [--mask-polygon X1,Y1,...]
                            [--cycles C.csv [--cycles-top K] [--cycles-dims LIST]]
   forcescape diagram graph FILE.csv [--dims 0,1] [--floor 0] [--out F]
                            [--cycles C.csv [--cycles-top K] [--cycles-dims LIST]]
@@ -41,6 +42,14 @@ image: an 8- or 16-bit grey PNG/TIFF (colour: luminance, or --channel). Raw pixe
   --connectivity 8   pixels are squares; regions touching at a corner are one cluster
                      (GUDHI's top_dimensional_cells). Default.
   --connectivity 4   pixels are points joined to their 4 neighbours.
+  --mask FILE        keep the non-zero pixels of FILE (the image's size; a mask that is
+                     not two-valued, e.g. a JPEG, is cut at half its range, said once)
+  --mask-circle X,Y,R  keep the pixels whose centre (x, y), column and row from 0, is
+                     within R of (X, Y), the circle included
+  --mask-polygon X1,Y1,X2,Y2,...  keep the pixels whose centre is inside the polygon
+                     or on its edges (even-odd rule). Masks given together intersect.
+                     Masked pixels are outside the complex: they never enter, so a
+                     class that only they would end is essential (death = floor).
   Extra columns: birth_x,birth_y,death_x,death_y (pixel where the class is born/dies).
 graph: an edge list u,v,weight (weights >= 0, e.g. normal forces). Flag complex:
   particle = strongest contact, triangle/tetrahedron = weakest of its contacts.
