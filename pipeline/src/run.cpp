@@ -298,13 +298,11 @@ class Runner {
     StoreLock lock(d_.store);
     const std::string jpath = journal_path(d_.store), ppath = partial_path(d_.store);
     blocks_ = block_starts();
+    const auto mpi_journals = foreign_journals();  // of an MPI run of this store
     if (o_.restart) {
-      for (const auto& f : foreign_journals()) fs::remove(f);
+      for (const auto& f : mpi_journals) fs::remove(f);
       fs::remove(jpath);
       fs::remove(ppath);
-    } else if (const auto other = foreign_journals(); !other.empty()) {
-      refuse(other.front() + " is an unfinished MPI run of this store; resume it with mpirun -n 2 to " +
-             std::to_string(kBlockRanks));
     }
     std::optional<journal::Header> header;
     if (fs::exists(jpath)) {
@@ -323,6 +321,13 @@ class Runner {
     // journal beside it was left by a stop between the store's rename and its removal.)
     const Existing existing =
         !o_.restart && fs::exists(d_.store) ? existing_store(header.has_value()) : Existing::none;
+    // Block journals beside a complete store were left by a stop between its rename and
+    // their removal; without one, they are an MPI run to resume under mpirun.
+    if (existing != Existing::none)
+      for (const auto& f : mpi_journals) fs::remove(f);
+    else if (!o_.restart && !mpi_journals.empty())
+      refuse(mpi_journals.front() + " is an unfinished MPI run of this store; resume it with mpirun -n 2 to " +
+             std::to_string(kBlockRanks));
     if (existing == Existing::reanalyse) return reanalyse(start);
     if (existing == Existing::same) {
       if (header) fs::remove(jpath);

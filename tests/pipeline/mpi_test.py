@@ -277,6 +277,14 @@ def other_rank_count(case, ref):
     if same(ref, os.path.join(os.path.dirname(desc), "case.h5"), "ranks: 2 then 3"):
         print("ranks: 2 ranks stopped, resumed with 3 (%s of %s frames kept): the same store" %
               (m.group(1) if m else "?", m.group(2) if m else "?"))
+    # A block journal left beside the complete store (a stop between its rename and the
+    # journals' removal) is removed by the next run, serial or not, which recomputes nothing.
+    stale = os.path.join(os.path.dirname(desc), "case.h5.journal.block-0-of-12")
+    open(stale, "wb").close()
+    r = run(0, desc)
+    if r.returncode != 0 or os.path.exists(stale):
+        fail("a stale block journal beside a complete store: exit %d, %s: %r" %
+             (r.returncode, "still there" if os.path.exists(stale) else "removed", ours(r.stderr)))
 
 
 if MPIRUN is None:
