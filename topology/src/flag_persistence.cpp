@@ -80,6 +80,91 @@ constexpr std::size_t kMapBytes = std::size_t{1} << 16;
 #define FORCESCAPE_FLAG_MMAP 0
 #endif
 
+#if FORCESCAPE_FLAG_MMAP
+// The large blocks of one thread's buffers, carved from one region on 2 MB pages. The
+// buffers of a 90,000-edge graph are ~8 MB in ~25 blocks: mapped one by one with
+// MAP_POPULATE they cost ~2,000 4 KB page faults in the kernel (2.5-2.7 ms) and as
+// much again to unmap at exit (0.3-0.5 ms); on huge pages the same memory is faulted
+// in 1.2-1.4 ms and unmapped in 0.03 ms (measured on this VM). The region is reserved
+// once (address space only, kRegion) and a block is faulted in when it is allocated;
+// blocks are bumped from the top, the top one freed pops, others leave a hole (their
+// whole pages given back) until the region is empty again. Whatever does not fit goes
+// through map_pages as before.
+class HugeArena {
+ public:
+  static constexpr std::size_t kRegion = std::size_t{256} << 20;  // blocks above go to map_pages anyway
+  static constexpr std::size_t kAlign = 64;
+  ~HugeArena() {
+    if (map_) common::unmap_pages(map_, kRegion + common::kHugePage);
+  }
+  void* allocate(std::size_t bytes) {
+    if (!ready_ && !init()) return nullptr;
+    const std::size_t size = (bytes + kAlign - 1) / kAlign * kAlign;
+    if (size < bytes || size > kRegion - used_) return nullptr;
+    char* p = base_ + used_;
+    common::populate_pages(p, size);
+    used_ += size;
+    high_ = std::max(high_, used_);
+    ++live_;
+    return p;
+  }
+  bool owns(const void* p) const {
+    return base_ != nullptr && static_cast<const char*>(p) >= base_ && static_cast<const char*>(p) < base_ + kRegion;
+  }
+  void deallocate(void* p, std::size_t bytes) noexcept {
+    const std::size_t size = (bytes + kAlign - 1) / kAlign * kAlign;
+    char* c = static_cast<char*>(p);
+    if (--live_ == 0) {
+      // Empty: the pages stay for the next call, unless more than kKeep are resident
+      // (a very large graph's buffers, ReleaseIfLarge).
+      used_ = 0;
+      if (high_ > kKeep) {
+        release(base_, high_);
+        high_ = 0;
+      }
+      return;
+    }
+    if (c + size == base_ + used_) {
+      used_ = static_cast<std::size_t>(c - base_);
+      return;
+    }
+    release(c, size);  // a hole: its whole pages back to the system
+  }
+
+ private:
+  static constexpr std::size_t kKeep = std::size_t{64} << 20;
+  bool init() {
+    ready_ = true;
+    void* m = common::map_pages(kRegion + common::kHugePage, false);
+    if (m == nullptr) return false;
+    map_ = m;
+    const auto a = reinterpret_cast<std::uintptr_t>(m);
+    base_ = reinterpret_cast<char*>((a + common::kHugePage - 1) & ~(std::uintptr_t{common::kHugePage} - 1));
+#if defined(MADV_HUGEPAGE)
+    ::madvise(base_, kRegion, MADV_HUGEPAGE);
+#endif
+    return true;
+  }
+  static void release(char* p, std::size_t bytes) noexcept {
+    constexpr std::uintptr_t kPage = 4096;
+    const auto a = reinterpret_cast<std::uintptr_t>(p);
+    const std::uintptr_t lo = (a + kPage - 1) & ~(kPage - 1), hi = (a + bytes) & ~(kPage - 1);
+    if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_DONTNEED);
+  }
+  bool ready_ = false;
+  void* map_ = nullptr;
+  char* base_ = nullptr;
+  std::size_t used_ = 0, live_ = 0, high_ = 0;
+};
+
+// The calling thread's arena; workspace() calls it first, so that it outlives the
+// thread's Workspace (thread_local objects are destroyed in reverse order).
+HugeArena& huge_arena() {
+  thread_local HugeArena a;
+  return a;
+}
+#endif
+
 template <class T>
 struct NoInit {
   using value_type = T;
@@ -90,6 +175,8 @@ struct NoInit {
     if (n > std::numeric_limits<std::size_t>::max() / sizeof(T)) throw std::bad_array_new_length();
 #if FORCESCAPE_FLAG_MMAP
     if (n * sizeof(T) >= kMapBytes) {
+      if (n * sizeof(T) <= (std::size_t{256} << 20))
+        if (void* a = huge_arena().allocate(n * sizeof(T))) return static_cast<T*>(a);
       // (a huge block is left to fault lazily: populating a vector's spare capacity
       // would count in the resident size)
       void* p = common::map_pages(n * sizeof(T), n * sizeof(T) <= (std::size_t{256} << 20));
@@ -102,7 +189,9 @@ struct NoInit {
   void deallocate(T* p, std::size_t n) noexcept {
 #if FORCESCAPE_FLAG_MMAP
     if (n * sizeof(T) >= kMapBytes) {
-      common::unmap_pages(p, n * sizeof(T));
+      HugeArena& a = huge_arena();
+      if (a.owns(p)) a.deallocate(p, n * sizeof(T));
+      else common::unmap_pages(p, n * sizeof(T));
       return;
     }
 #endif
@@ -204,6 +293,9 @@ inline void poll_every_1024(Workspace& ws) {
 }
 
 Workspace& workspace() {
+#if FORCESCAPE_FLAG_MMAP
+  (void)huge_arena();  // constructed before ws: destroyed after it
+#endif
   thread_local Workspace ws;
   return ws;
 }
