@@ -538,7 +538,7 @@ class VideoSource final : public FrameSource {
                         : "";
       if (!chatter.empty())
         throw io::InputError(frame_error(path_, i, "cannot decode the frame (" + chatter + ")" +
-                                                       (declared.empty() ? "" : "; " + declared)));
+                                                       (declared.empty() ? "" : "; " + declared) + threads_note_));
       if (!declared.empty())
         throw io::InputError(frame_error(
             path_, i,
@@ -547,7 +547,7 @@ class VideoSource final : public FrameSource {
       return std::nullopt;
     }
     if (!chatter.empty())
-      throw io::InputError(frame_error(path_, i, "damaged: the decoder reported: " + chatter));
+      throw io::InputError(frame_error(path_, i, "damaged: the decoder reported: " + chatter + threads_note_));
     return detail::to_grey_image(detail::mix_channels(m, mix_, path_ + ": frame " + std::to_string(i)));
   }
   void rewind() override { open(); }
@@ -579,6 +579,26 @@ class VideoSource final : public FrameSource {
       throw io::InputError::at(path_, "not an image folder, glob, TIFF or readable video");
     const double n = cap_.codec->video_get(cap_.cap, cv::CAP_PROP_FRAME_COUNT);
     declared_ = std::isfinite(n) && n > 0 && n < 9e15 ? static_cast<std::int64_t>(n) : -1;
+    threads_note_ = threads_note(cap_.codec->video_get(cap_.cap, cv::CAP_PROP_FOURCC));
+  }
+  // FFmpeg decodes most codecs on several threads (frame threading: MPEG-4 part 2, H.264,
+  // HEVC, VP8/9, ...), so the decoder's line may come while a neighbouring frame is read;
+  // OpenCV 4.6 sets the thread count itself, and OPENCV_FFMPEG_CAPTURE_OPTIONS goes to the
+  // demuxer, not the decoder ("threads;1" measured: the frame named still varies, issue
+  // 14, docs/imaging.md). MJPEG is decoded on one thread: its frame is exact. The line says
+  // which it is.
+  static std::string threads_note(double fourcc) {
+    if (!std::isfinite(fourcc) || fourcc <= 0 || fourcc >= 4294967296.0) return "";
+    const auto v = static_cast<std::uint32_t>(fourcc);
+    std::string cc;
+    for (int k = 0; k < 4; ++k) {
+      const char c = static_cast<char>((v >> (8 * k)) & 0xff);
+      cc += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+    }
+    std::string up = cc;
+    for (char& c : up) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    if (up == "MJPG") return "";
+    return " (this frame or a neighbour: the decoder of '" + cc + "' runs on several threads)";
   }
   // "[mjpeg @ 0x5558616f3b80] overread 8" -> "[mjpeg] overread 8": the same message
   // for the same file at every run.
@@ -608,6 +628,7 @@ class VideoSource final : public FrameSource {
   std::int64_t next_ = 0;
   bool ended_ = false;          // read() returned the end, or failed at it
   std::int64_t declared_ = -1;  // the container's frame count, -1 if it has none
+  std::string threads_note_;    // said after a decoder's line when the frame may be a neighbour
 };
 
 }  // namespace

@@ -281,9 +281,11 @@ TEST(VideoDamage, CutShortIsMissingFramesAtTheFirstOne) {
   EXPECT_NE(msg.find("declares 30 frames"), std::string::npos) << msg;
 }
 
-// The same for an MPEG-4 part 2 MP4 (FFmpeg decodes it on several threads, so which of
-// two neighbouring frames carries the decoder's line may vary: only "never silent" is
-// asserted here).
+// The same for an MPEG-4 part 2 MP4. FFmpeg decodes it on several threads, so which of
+// two neighbouring frames carries the decoder's line may vary (OPENCV_FFMPEG_CAPTURE_OPTIONS
+// "threads;1" does not change that: it reaches the demuxer, not the decoder; measured,
+// docs/imaging.md): "never silent" is asserted, and that the line says the damage may be
+// in a neighbour.
 TEST(VideoDamage, DamagedMp4IsNeverSilentlyShort) {
   auto dir = scratch_dir("video_mp4");
   const std::string good = (dir / "clip.mp4").string(), bad = (dir / "bad.mp4").string();
@@ -302,6 +304,10 @@ TEST(VideoDamage, DamagedMp4IsNeverSilentlyShort) {
   for (const auto& [k, msg] : r.errors) {
     EXPECT_EQ(msg.rfind(bad + ": frame " + std::to_string(k) + ": ", 0), 0u) << msg;
     EXPECT_EQ(msg.find('\n'), std::string::npos);
+    if (msg.find("the decoder reported") != std::string::npos || msg.find("cannot decode the frame") != std::string::npos) {
+      EXPECT_NE(msg.find(" (this frame or a neighbour: the decoder of 'mp4v' runs on several threads)"), std::string::npos)
+          << msg;
+    }
   }
   EXPECT_GE(r.end, 0);
 }
