@@ -168,6 +168,10 @@ refused(run(["diagram", "image", frame, "--channel", "grn"]), "diagram image --c
         ["--channel must be luminance, red, green or blue"], rc=2)
 refused(run(["preprocess", frame, path("o.png"), "--channel", "grn"]), "preprocess --channel grn",
         ["'grn': unknown channel name"], rc=2)
+# preprocess to a .jpg wrote a lossy JPEG silently (issue 14): refused, nothing written.
+refused(run(["preprocess", frame, path("out.jpg"), "--threshold", "90"]), "preprocess ... out.jpg",
+        [path("out.jpg") + ": cannot write '.jpg' images: the output must be lossless, .png, .tif or .tiff"])
+check(not os.path.exists(path("out.jpg")), "preprocess ... out.jpg: no file written")
 
 # events on a decreasing time column: negative durations before, refused now.
 v = write("v.csv", "t,v\n" + "".join("%g,%g\n" % (5 - 0.1 * i, (i % 10) * 0.3) for i in range(40)))
