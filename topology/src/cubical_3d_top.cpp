@@ -388,10 +388,11 @@ class TopEngine {
   }
   static std::uint32_t entry_of(Key k) { return static_cast<std::uint32_t>(k >> 3); }
 
-  // The coboundary of edge E over the non-positive squares, as keys, descending (the
-  // pivot, the earliest square, at the back).
-  void coboundary(std::uint32_t E, std::vector<Key>& col) const {
-    col.clear();
+  // f(key) for each non-positive square on edge E (the four squares of E: per other axis
+  // b, the squares across c = 3 - a - b at voxels P and P - s_b); kNone where both voxels
+  // are pad (not a cell).
+  template <class F>
+  void for_each_open_square(std::uint32_t E, F&& f) const {
     const std::uint32_t P = E / 3;
     const unsigned a = E % 3;
     for (unsigned b = 0; b < 3; ++b) {
@@ -399,25 +400,24 @@ class TopEngine {
       const unsigned c = 3 - a - b;
       for (const std::uint32_t Q : {P, P - s_[b]}) {
         if (positive(3 * Q + c)) continue;
-        const Key k = square_key(Q, c);
-        if (k != kNone) col.push_back(k);  // (both voxels pad: not a cell)
+        f(square_key(Q, c));
       }
     }
+  }
+  // The coboundary of edge E over the non-positive squares, as keys, descending (the
+  // pivot, the earliest square, at the back). Out of line, as the compiler kept it
+  // before for_each_open_square: inlined into the sweep it cost ~3% on 128^3.
+  [[gnu::noinline]] void coboundary(std::uint32_t E, std::vector<Key>& col) const {
+    col.clear();
+    for_each_open_square(E, [&col](Key k) {
+      if (k != kNone) col.push_back(k);
+    });
     std::sort(col.begin(), col.end(), std::greater<>());
   }
   // The earliest non-positive square on edge E (key), or kNone if none.
   Key pivot_of(std::uint32_t E) const {
     Key best = kNone;
-    const std::uint32_t P = E / 3;
-    const unsigned a = E % 3;
-    for (unsigned b = 0; b < 3; ++b) {
-      if (b == a) continue;
-      const unsigned c = 3 - a - b;
-      for (const std::uint32_t Q : {P, P - s_[b]}) {
-        if (positive(3 * Q + c)) continue;
-        best = std::min(best, square_key(Q, c));
-      }
-    }
+    for_each_open_square(E, [&best](Key k) { best = std::min(best, k); });
     return best;
   }
   // The latest face (edge id) of square S.
