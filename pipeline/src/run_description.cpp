@@ -344,6 +344,7 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
                "preprocess.rescale_range needs rescale = \"global\" (frame and none ignore it)");
       f.rescale_range = std::make_pair(range[0], range[1]);
     }
+    if (kRunAppliesIssue16Keys) r.boolean("preprocess", "gradient", f.gradient);  // series images --gradient
     r.small_int("preprocess", "close_radius", f.close_radius, 0, 100);
     r.small_int("preprocess", "connectivity", f.connectivity, 4, 8);
     // The apparatus options of `series images`: the region, the mask, the downscale.

@@ -70,7 +70,7 @@ IMAGE_PREP = {
     "--channel": "frames.channel", "--threshold": "preprocess.threshold", "--rescale": "preprocess.rescale",
     "--rescale-range": PENDING("preprocess.rescale_range"), "--close-radius": "preprocess.close_radius",
     "--roi": "preprocess.roi", "--mask": "preprocess.mask", "--downscale": "preprocess.downscale",
-    "--gradient": MISSING("preprocess.gradient"), "--connectivity": "preprocess.connectivity",
+    "--gradient": PENDING("preprocess.gradient"), "--connectivity": "preprocess.connectivity",
 }
 GRAPH = {"--weight": "dem.weight", "--cutoff": "dem.cutoff", "--exclude-walls": "dem.exclude_walls",
          "--dims": "compute.dims", "--floor": PENDING("compute.floor")}

@@ -10,7 +10,8 @@ answer. A run with each key stores what the command-line option gives on the sam
   compute.cycles_dims                  -> the cycles of the dims asked for only, the same as
                                           without the key in those dims;
   frames.timestamps                    -> `series images --timestamps` (the time column);
-  preprocess.rescale_range             -> `series images --rescale global --rescale-range`.
+  preprocess.rescale_range             -> `series images --rescale global --rescale-range`;
+  preprocess.gradient                  -> `series images --gradient` (G^2 as the filtration).
 Until pipeline/src/run.cpp applies them (pipeline::kRunAppliesIssue16Keys) the parser does
 not read these keys: the test then checks that each is refused as an unknown key, naming
 its line (accepted and ignored would be a silent wrong answer), and says so.
@@ -130,7 +131,7 @@ if not applied:
             ("dem", "rattler_contacts = 3\n", DEM), ("compute", "slabs = 3\n", DEM), ("compute", "slab_axis = \"x\"\n", DEM),
             ("compute", "slab_tp = true\n", DEM), ("compute", "floor = 2\n", DEM), ("compute", "cycles_dims = [1]\n", DEM),
             ("compute", "essentials_separately = true\n", DEM), ("frames", 'timestamps = "stamps.txt"\n', IMG),
-            ("preprocess", "rescale_range = [20, 200]\n", IMG)]
+            ("preprocess", "rescale_range = [20, 200]\n", IMG), ("preprocess", "gradient = true\n", IMG)]
     for table, line, base in keys:
         text = (base % "k.h5").replace("[%s]\n" % table, "[%s]\n%s" % (table, line)) if "[%s]" % table in base % "k.h5" \
             else base % "k.h5" + "[%s]\n%s" % (table, line)
@@ -239,6 +240,21 @@ with h5py.File(os.path.join(work, "t.h5"), "r") as f:
     with open(os.path.join(work, "t2.csv")) as fcsv:
         other = [float(r["tp0"]) for r in csv.DictReader(fcsv)]
     check(other != [float(x) for x in f["series/tp0"][:]], "the range changes tp0 here (else untested)")
+
+# ---- preprocess.gradient: `series images --gradient` -----------------------------------
+desc = write("g.toml", (IMG % "g.h5").replace("close_radius = 0\n", "close_radius = 0\ngradient = true\n") +
+             "[compute]\ndims = [0, 1]\ncycles = 1\n")
+run(["run", desc, "--quiet"])
+out = os.path.join(work, "g.csv")
+run(["series", "images", "frames", "--threshold", "none", "--rescale", "none", "--close-radius", "0", "--gradient",
+     "--previews", "0", "--out", out])
+with open(out) as fcsv:
+    rows = list(csv.DictReader(fcsv))
+with h5py.File(os.path.join(work, "g.h5"), "r") as f, h5py.File(os.path.join(work, "c_all.h5"), "r") as plain:
+    for s in ("tp0", "tp1", "n0", "n1"):
+        check([float(x) for x in f["series/" + s][:]] == [float(r[s]) for r in rows], "gradient %s: the run's is series images'" % s)
+    check(list(f["series/tp0"][:]) != list(plain["series/tp0"][:]), "the gradient changes tp0 (else untested)")
+    check(f["cycles/dim0/offsets"][-1] > 0, "cycles on the G^2 field are stored")
 
 if fails:
     print("%d failure(s)" % len(fails))

@@ -15,7 +15,8 @@ namespace forcescape::pipeline {
 
 // The run keys whose effect is computed in pipeline/src/run.cpp (issue 16.2): dem.gravity,
 // dem.elastic_model, dem.rattler_contacts, compute.slabs, slab_axis, slab_tp, floor,
-// cycles_dims, essentials_separately, frames.timestamps, preprocess.rescale_range. The
+// cycles_dims, essentials_separately, frames.timestamps, preprocess.rescale_range and
+// preprocess.gradient. The
 // parser reads them only when run.cpp applies them (then this is true), so that no key is
 // accepted and ignored: until then each is an unknown key.
 inline constexpr bool kRunAppliesIssue16Keys = false;
@@ -35,6 +36,7 @@ struct FramesInput {         // [frames]: an image sequence
   std::string mask;          // mask image (resolved path; non-zero pixels kept); empty = none
   int downscale = 1;         // integer block-mean factor >= 1
   std::optional<std::pair<std::int64_t, std::int64_t>> rescale_range;  // rescale = global: [lo, hi] given, no range pass
+  bool gradient = false;     // the filtration is G^2 of the processed frame (series images --gradient)
   std::string timestamps;    // frame times from this file (resolved path; one per frame); empty: t0 + i / rate
 };
 
