@@ -59,10 +59,9 @@ options: --weight, --dims, --wall-types, --wall-ids, --exclude-walls, --cutoff, 
 }  // namespace
 
 int cmd_series_dem(const Argv& argv) {
-  Args a(argv,
-         {"atoms", "contacts", "h5md", "h5md-group", "h5md-contacts", "columns", "weight", "dims", "out", "wall-types", "wall-ids",
-          "cutoff", "floor", "dimension", "force-model", "kn", "gamma-n", "density"},
-         {"exclude-walls", "skip-unmatched", "w2", "detect-contacts"});
+  OptionTable opts{{"out"}, {"w2"}};
+  opts.add(source_options(dem::SourceKind::dump)).add(source_options(dem::SourceKind::h5md)).add(graph_options());
+  Args a(argv, opts.valued, opts.flags);
   if (a.help()) {
     std::fputs(kHelp, stdout);
     return 0;
@@ -72,25 +71,10 @@ int cmd_series_dem(const Argv& argv) {
   if (!a.has("out")) throw UsageError("--out is required");
   dem::SourceSpec spec = parse_source_spec(a, dump_or_h5md(a));
   refuse_without_detect(a, spec.detect.has_value(), {"force-model", "kn", "gamma-n", "density"});
-  dem::GraphViewOptions gv = dem::weight_from_string(a.get_or("weight", "normal"));
-  topology::FlagOptions fo;
-  if (gv.weight == dem::WeightKind::column) spec.import.keep_columns = {gv.column};
-  gv.exclude_walls = a.flag("exclude-walls");
-  if (gv.exclude_walls && spec.import.walls.empty())
-    throw UsageError("--exclude-walls needs --wall-types or --wall-ids (no particle is a wall)");
-  // Marking walls only matters to --exclude-walls here (issue 14.9: alone it changed nothing).
-  if (!gv.exclude_walls && !spec.import.walls.empty())
-    throw UsageError(std::string(a.has("wall-types") ? "--wall-types" : "--wall-ids") +
-                     " changes nothing without --exclude-walls (it marks the walls that option leaves out)");
-  gv.cutoff = a.get_double("cutoff", 0);
-  fo.floor = a.get_double("floor", 0);
-  fo.dims = {};
-  std::vector<int> dims;
-  for (int d : parse_int_list(a.get_or("dims", "0,1"), "dims")) {
-    if (d < 0 || d > 2) throw UsageError("--dims: dimension " + std::to_string(d) + " is not in 0..2");
-    if (!fo.dims.has(d)) dims.push_back(d);
-    fo.dims.add(d);
-  }
+  const GraphOptions go = parse_graph_options(a, spec);
+  const dem::GraphViewOptions& gv = go.view;
+  const topology::FlagOptions& fo = go.flag;
+  const std::vector<int>& dims = go.dims;
   const bool w2 = a.flag("w2");
   const std::string outp = *a.get("out");
   dem::FrameSource reader(std::move(spec));
