@@ -197,19 +197,7 @@ int cmd_diagram_graph(const Argv& argv) {
   } catch (const std::invalid_argument& e) {
     throw io::InputError::at(path, e.what());
   }
-  io::LocationColumns loc;
-  loc.header = {"birth_u", "birth_v", "death_u", "death_v"};
-  loc.cells = [&g](const topology::PersistencePoint& p, std::vector<std::string>& out) {
-    for (std::int64_t c : {p.birth_cell, p.death_cell}) {
-      if (c < 0) {
-        out.insert(out.end(), 2, std::string());
-      } else {
-        const auto& e = g.edges[static_cast<std::size_t>(c)];
-        out.push_back(std::to_string(std::min(e.u, e.v)));
-        out.push_back(std::to_string(std::max(e.u, e.v)));
-      }
-    }
-  };
+  const io::LocationColumns loc = io::graph_location_columns(g);
   std::optional<io::OutputFile> cf;
   std::vector<topology::GraphRepresentative> reps;
   if (cycles.on()) {

@@ -256,15 +256,16 @@ class Runner {
     threads_ = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     wopt_.q = d.q;
     wopt_.rel_error = d.rel_error;
+    wopt_.essentials_separately = d.essentials_separately;  // compute.essentials_separately
     preview_ = std::min<std::int64_t>(d.report_frame.value_or(p.work_frames() / 2), p.work_frames() - 1);
     if (d.dem) {
       flag_.dims = p.engine_dims;
+      flag_.floor = d.floor;  // compute.floor
       reader_.emplace(dem_source_spec(*d.dem));
       gv_ = dem::weight_from_string(d.dem->weight);
       gv_.exclude_walls = d.dem->exclude_walls;
       gv_.cutoff = d.dem->cutoff;
-      mopt_.mu = d.dem->mu;
-      for (const auto& name : classical_series(d)) classical_columns_.push_back(&dem::measure_column(name));
+      classical_.emplace(d);  // classical_series(): measure options, columns, slabs (dem_source.hpp)
       return;
     }
     const auto& f = *d.frames;
@@ -282,6 +283,7 @@ class Runner {
     pre_.downscale = f.downscale;
     if (!f.mask.empty()) pre_.mask = imaging::read_mask(f.mask);  // read once
     cub_.dims = p.engine_dims;
+    cub_.floor = d.floor;  // compute.floor
     cub_.connectivity = f.connectivity == 8 ? topology::Connectivity::top_cells
                                             : topology::Connectivity::vertices;
   }
@@ -828,6 +830,7 @@ class Runner {
     for (const auto& f : p_.files) in.push_back({"a frame", f});
     for (const auto& s : d_.signals) in.push_back({"signal '" + s.name + "'", s.file});
     if (d_.frames && !d_.frames->mask.empty()) in.push_back({"the mask", d_.frames->mask});
+    if (d_.frames && !d_.frames->timestamps.empty()) in.push_back({"the timestamps", d_.frames->timestamps});
     if (d_.dem) {
       in.push_back({"the atoms dump", d_.dem->atoms});
       in.push_back({"the contacts dump", d_.dem->contacts});
@@ -848,6 +851,7 @@ class Runner {
   journal::Header fresh_header() {
     journal::Header h = fresh_header_inputs();
     if (p_.global_range_pass) h.global_range = global_range();
+    else if (p_.global_range) h.global_range = *p_.global_range;  // preprocess.rescale_range
     return h;
   }
 
@@ -864,6 +868,9 @@ class Runner {
     if (d_.frames && !d_.frames->mask.empty())
       h.inputs.push_back({"the mask", d_.frames->mask, file_crc32(d_.frames->mask),
                           static_cast<std::int64_t>(fs::file_size(d_.frames->mask))});
+    if (d_.frames && !d_.frames->timestamps.empty())  // frames.timestamps: the frame times
+      h.inputs.push_back({"the timestamps", d_.frames->timestamps, file_crc32(d_.frames->timestamps),
+                          static_cast<std::int64_t>(fs::file_size(d_.frames->timestamps))});
     return h;
   }
 
@@ -1081,8 +1088,7 @@ class Runner {
         ended_.emplace_back();
       }
     if (d_.cycles > 0)
-      for (int dim : p_.stored_dims) {
-        if (dim > 1) continue;
+      for (int dim : p_.cycle_dims) {
         const std::string g = cycle_group(dim);
         for (const auto& c : cycle_columns(d_.dem.has_value(), dim)) s.create_extendable<std::int64_t>(g + "/" + c);
         s.create_extendable<std::int64_t>(g + "/offsets", chunk);
@@ -1235,6 +1241,8 @@ class Runner {
       journal::Header h = fresh_header_inputs();
       if (p_.global_range_pass)
         h.global_range = std::pair{old.attr_int("/run", "global_lo"), old.attr_int("/run", "global_hi")};
+      else if (p_.global_range)
+        h.global_range = *p_.global_range;
       fs::remove(ppath);
       std::optional<Store> store;
       store.emplace(create_store(ppath, h));
@@ -1359,8 +1367,7 @@ class Runner {
           w.changes.push_back(std::move(c));
         }
       if (d_.cycles > 0)
-        for (int dim : p_.stored_dims) {
-          if (dim > 1) continue;
+        for (int dim : p_.cycle_dims) {
           const std::string g = cycle_group(dim);
           const auto names = cycle_columns(d_.dem.has_value(), dim);
           const auto off = old.read_range<std::int64_t>(g + "/offsets", static_cast<std::uint64_t>(j0 + i), 2);
@@ -1522,6 +1529,9 @@ class Runner {
     } catch (const std::invalid_argument& e) {
       throw io::InputError::at(path, std::string("frame ") + std::to_string(p_.frames[static_cast<std::size_t>(j)]) + ": " + e.what());
     }
+    // preprocess.gradient (series images --gradient): the filtration is G^2 of the processed frame
+    imaging::FloatImage g2;
+    if (d_.frames->gradient) g2 = imaging::gradient_squared(proc);
     w.t.preprocess += cpu_since(t);
     w.width = proc.width;
     w.height = proc.height;
@@ -1533,7 +1543,10 @@ class Runner {
                                                        p_.engine_dims.has(1)) *
                                 threads_);
     t = thread_cpu_seconds();
-    if (proc.bits == 8)
+    const topology::GridView<float> g2_grid{g2.data.data(), g2.width, g2.height, 1};
+    if (d_.frames->gradient)
+      w.diagram = topology::cubical_persistence(g2_grid, cub_);
+    else if (proc.bits == 8)
       w.diagram = topology::cubical_persistence(
           topology::GridView<std::uint8_t>{proc.u8.data(), proc.width, proc.height, 1}, cub_);
     else
@@ -1542,9 +1555,10 @@ class Runner {
     w.diagram.canonicalize();
     w.measures = frame_measures(d_, w.diagram);
     if (d_.cycles > 0) {
-      const auto pts = cycle_selection(w.diagram, p_.stored_dims, d_.cycles);
+      const auto pts = cycle_selection(w.diagram, p_.cycle_dims, d_.cycles);
       const auto reps =
-          proc.bits == 8
+          d_.frames->gradient ? topology::image_representatives(g2_grid, w.diagram, cub_, pts)
+          : proc.bits == 8
               ? topology::image_representatives(topology::GridView<std::uint8_t>{proc.u8.data(), proc.width, proc.height, 1},
                                                 w.diagram, cub_, pts)
               : topology::image_representatives(
@@ -1598,19 +1612,14 @@ class Runner {
         w.t.read += cpu_since(t);
         w.timestep = net_.timestep;
         dem::graph_view(net_, gv_, w.graph);
-        if (!classical_columns_.empty()) {
+        if (!classical_->empty()) {
           // Dynamic measures against the previous frame of the selection (the convention
           // of the w2 series; NaN on the first frame): `measures` gives row t against
           // t + 1, so a run's frame j holds what `measures` writes at frame j - 1.
           const std::int64_t j = j0 + static_cast<std::int64_t>(i);
-          dem::DynamicMeasures dyn;
-          if (d_.dynamic && j > 0) {
-            if (prev_net_frame_ != j - 1) throw std::logic_error("dynamic measures: the previous frame is not at hand");
-            dyn = dem::dynamic_measures(prev_net_, net_);
-          }
-          const auto m = d_.classical ? dem::static_measures(net_, mopt_) : dem::StaticMeasures{};
-          w.classical.clear();
-          for (const dem::MeasureColumn* c : classical_columns_) w.classical.push_back(c->value(m, dyn));
+          if (d_.dynamic && j > 0 && prev_net_frame_ != j - 1)
+            throw std::logic_error("dynamic measures: the previous frame is not at hand");
+          classical_->compute(net_, d_.dynamic && j > 0 ? &prev_net_ : nullptr, w.classical);
           if (d_.dynamic) {
             prev_net_ = net_;
             prev_net_frame_ = j;
@@ -1637,7 +1646,7 @@ class Runner {
     w.measures.insert(w.measures.end(), w.classical.begin(), w.classical.end());
     if (d_.cycles > 0) {
       const auto reps = topology::graph_representatives(w.graph, w.diagram, flag_,
-                                                        cycle_selection(w.diagram, p_.stored_dims, d_.cycles));
+                                                        cycle_selection(w.diagram, p_.cycle_dims, d_.cycles));
       for (const auto& r : reps) w.cycles.push_back(graph_cycle(w.graph, w.diagram, r));
     }
     if (!d_.change_maps) w.graph = {};  // a change map names the contacts of this frame and the next
@@ -1924,8 +1933,7 @@ class Runner {
       s.append<double>("/series/w2_" + std::to_string(p_.w2_dims[k]), v);
     }
     if (d_.cycles > 0)  // one row per cell: the class's point, then the cell's columns
-      for (int dim : p_.stored_dims) {
-        if (dim > 1) continue;
+      for (int dim : p_.cycle_dims) {
         const std::string g = cycle_group(dim);
         const auto names = cycle_columns(d_.dem.has_value(), dim);
         const std::size_t stride = names.size() - 1;
@@ -2047,8 +2055,7 @@ class Runner {
   std::int64_t seq_next_ = 0;  // sequence index of the next frame the reader returns
   dem::ContactNetwork net_;
   dem::GraphViewOptions gv_;
-  dem::MeasureOptions mopt_;
-  std::vector<const dem::MeasureColumn*> classical_columns_;  // classical_series(), resolved once
+  std::optional<ClassicalMeasures> classical_;  // dem input: classical_series(), set up once
   topology::FlagOptions flag_;
 };
 

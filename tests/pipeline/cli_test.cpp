@@ -373,7 +373,7 @@ TEST(CliRun, DetectedContactsGiveTheMeasuresCommandsNumbers) {
   const std::string a = (data / "B_shear_particles.dump").string();
   EXPECT_EQ(compare_run_with_measures(scratch_dir(), "atoms = \"" + a + "\"\ndetect_contacts = true\nforce_model = \"hertz\"\nkn = 2e5\n",
                                       "dem --atoms '" + a + "' --detect-contacts --force-model hertz --kn 2e5"),
-            14);
+            15);  // with pe_elastic (the detection's Hertzian stiffness, as `measures`)
 }
 
 // The dynamic measures of a run (compute.dynamic) are those of `measures dem`, one frame
@@ -423,7 +423,7 @@ TEST(CliRun, DemSourceMistakesAreOneLine) {
       {"format = \"csv\"\natoms = \"a\"\ncontacts = \"c\"\n", "[dem] needs particles = \"...\" (the csv source's particle file)"},
       {"atoms = \"a\"\ncontacts = \"c\"\ndetect_contacts = true\n", "dem.detect_contacts replaces dem.contacts"},
       {"atoms = \"a\"\ncolumns = \"id1=1,id2=2,fn=3\"\n", "[dem] needs contacts = \"...\" (or detect_contacts = true)"},
-      {"atoms = \"a\"\ncontacts = \"c\"\ncolumns = \"id1=1,id2=2,fn=3\"\nkn = 5\n", "dem.kn sets the force model of detect_contacts"},
+      {"atoms = \"a\"\ncontacts = \"c\"\ncolumns = \"id1=1,id2=2,fn=3\"\nkn = 5\n", "dem.kn without detect_contacts is for the classical measures"},
       {"format = \"pegs2\"\nparticles = \"a\"\ncontacts = \"c\"\ncolumns = \"id1=1\"\n", "PeGS2 files have fixed columns"},
       {"format = \"pegs2\"\nparticles = \"a\"\ndetect_contacts = true\n", "only a dump's or an H5MD file's contacts are detected"},
       {"format = \"h5md\"\nfile = \"a\"\ncontacts = \"c\"\n", "dem.contacts: an H5MD file holds its contacts"},

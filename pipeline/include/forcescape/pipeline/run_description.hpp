@@ -19,7 +19,7 @@ namespace forcescape::pipeline {
 // preprocess.gradient. The
 // parser reads them only when run.cpp applies them (then this is true), so that no key is
 // accepted and ignored: until then each is an unknown key.
-inline constexpr bool kRunAppliesIssue16Keys = false;
+inline constexpr bool kRunAppliesIssue16Keys = true;
 
 struct FramesInput {         // [frames]: an image sequence
   std::string source;        // folder of numbered frames or a glob (resolved path)
