@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -76,6 +77,15 @@ class Hid {
 };
 
 [[noreturn]] void fail(const std::string& what) { throw std::runtime_error(what); }
+
+// A number from the file in a message: an integer when it is one in range, else %g (a
+// cast of 1e20 to an integer type is undefined: finding H4, docs/fuzzing.md).
+std::string num_text(double v) {
+  if (std::fabs(v) < 9e18 && v == std::floor(v)) return std::to_string(static_cast<long long>(v));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
 
 std::string shape_text(const std::vector<hsize_t>& d) {
   if (d.empty()) return "a scalar";
@@ -233,10 +243,29 @@ std::vector<hsize_t> dims_of(hid_t dset, const std::string& path) {
   return d;
 }
 
+// An integer or float type whose bit fields lie inside its bytes. libhdf5 1.10.8 trusts a
+// stored type's precision, offset and float fields when it converts values: a damaged
+// one made its conversion to double read past its buffer (SIGBUS in H5T__bit_copy from
+// H5T__conv_i_f, finding H3 of fuzz_h5md, docs/fuzzing.md).
+bool sane_numeric(hid_t t) {
+  const H5T_class_t c = H5Tget_class(t);
+  if (c != H5T_INTEGER && c != H5T_FLOAT) return false;
+  const std::size_t size = H5Tget_size(t);
+  if (size != 1 && size != 2 && size != 4 && size != 8) return false;
+  const std::size_t bits = 8 * size, precision = H5Tget_precision(t);
+  const int offset = H5Tget_offset(t);
+  if (precision == 0 || offset < 0 || static_cast<std::size_t>(offset) + precision > bits) return false;
+  if (c == H5T_FLOAT) {
+    std::size_t spos = 0, epos = 0, esize = 0, mpos = 0, msize = 0;
+    if (H5Tget_fields(t, &spos, &epos, &esize, &mpos, &msize) < 0) return false;
+    if (spos >= bits || esize == 0 || esize > 32 || epos + esize > bits || msize == 0 || mpos + msize > bits) return false;
+  }
+  return true;
+}
+
 bool is_numeric(hid_t dset) {
   Hid t(H5Dget_type(dset), H5Tclose);
-  const H5T_class_t c = t.ok() ? H5Tget_class(t.get()) : H5T_NO_CLASS;
-  return c == H5T_INTEGER || c == H5T_FLOAT;
+  return t.ok() && sane_numeric(t.get());
 }
 
 // Reads `count` rows along dimension 0 from `first` (all of the other dimensions) as doubles.
@@ -271,7 +300,11 @@ std::vector<double> num_attr(hid_t obj, const char* name, const std::string& pat
   if (!space.ok() || !type.ok()) fail(path + ": attribute '" + name + "' cannot be read (damaged file?)");
   const H5T_class_t c = H5Tget_class(type.get());
   if (c != H5T_INTEGER && c != H5T_FLOAT) fail(path + ": attribute '" + name + "' is not a number");
+  if (!sane_numeric(type.get())) fail(path + ": attribute '" + name + "': a damaged number type");
   const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  // No more values than the attribute stores (a damaged dataspace can declare 2^40).
+  if (n > 0 && static_cast<hsize_t>(n) > H5Aget_storage_size(a.get()) / H5Tget_size(type.get()))
+    fail(path + ": attribute '" + name + "' declares " + std::to_string(n) + " values, more than it stores (damaged file?)");
   std::vector<double> v(static_cast<std::size_t>(std::max<hssize_t>(n, 0)));
   if (!v.empty() && H5Aread(a.get(), H5T_NATIVE_DOUBLE, v.data()) < 0)
     fail(path + ": attribute '" + name + "' cannot be read (damaged file?)");
@@ -321,7 +354,7 @@ void check_budget(const std::string& path, const std::vector<hsize_t>& dims, boo
   for (std::size_t k = timed ? 1 : 0; k < dims.size(); ++k) n *= static_cast<double>(dims[k]);
   if (n * 8 > g_max_bytes)
     fail("budget: " + path + ": " + shape_text(dims) + (timed ? ", a sample of " : ", ") +
-         std::to_string(static_cast<long long>(n)) + " values (" + std::to_string(static_cast<long long>(n * 8 / 1e6)) +
+         num_text(n) + " values (" + num_text(std::floor(n * 8 / 1e6)) +
          " MB) is above the memory budget (--memory-budget)");
 }
 
@@ -389,15 +422,23 @@ Element open_element(hid_t file, const std::string& path) {
   if (sd.empty()) {  // a fixed increment (proposal 100), offset attribute default 0
     read_rows(step.get(), spath, sd, 0, 1, raw);
     const std::vector<double> off = num_attr(step.get(), "offset", spath);
-    if (!(raw[0] > 0)) fail(spath + ": the step increment " + std::to_string(static_cast<long long>(raw[0])) + " is not positive");
+    if (!(raw[0] > 0)) fail(spath + ": the step increment " + num_text(raw[0]) + " is not positive");
     const double o = off.empty() ? 0.0 : off[0];
-    for (hsize_t t = 0; t < T; ++t) e.steps.push_back(static_cast<std::int64_t>(o + raw[0] * static_cast<double>(t)));
+    for (hsize_t t = 0; t < T; ++t) {
+      const double v = o + raw[0] * static_cast<double>(t);
+      if (!(std::fabs(v) < 9e18)) fail(spath + ": step " + num_text(v) + " is out of range");
+      e.steps.push_back(static_cast<std::int64_t>(v));
+    }
   } else {
     if (sd.size() != 1 || sd[0] != T)
       fail(spath + ": " + shape_text(sd) + ", its value has " + std::to_string(T) + " samples (expected [" +
            std::to_string(T) + "] or a scalar increment)");
     read_rows(step.get(), spath, sd, 0, T, raw);
-    for (double v : raw) e.steps.push_back(static_cast<std::int64_t>(v));
+    for (double v : raw) {
+      // (a cast of 1.8e20 is undefined: finding H4 of fuzz_h5md)
+      if (!(std::fabs(v) < 9e18)) fail(spath + ": step " + num_text(v) + " is out of range");
+      e.steps.push_back(static_cast<std::int64_t>(v));
+    }
   }
   for (std::size_t t = 1; t < e.steps.size(); ++t)
     if (e.steps[t] <= e.steps[t - 1])
@@ -451,8 +492,7 @@ void* open(const std::string& path, const H5mdRequest& req, H5mdLayout& out) {
     Hid g(H5Gopen2(h, "/h5md", H5P_DEFAULT), H5Gclose);
     const std::vector<double> v = g.ok() ? num_attr(g.get(), "version", "/h5md") : std::vector<double>{};
     if (v.size() != 2) fail("/h5md: no version attribute Integer[2] (H5MD 1.1 requires it)");
-    if (v[0] != 1) fail("/h5md: version " + std::to_string(static_cast<long long>(v[0])) + "." +
-                        std::to_string(static_cast<long long>(v[1])) + " (this reader knows H5MD 1.x)");
+    if (v[0] != 1) fail("/h5md: version " + num_text(v[0]) + "." + num_text(v[1]) + " (this reader knows H5MD 1.x)");
   }
   if (!exists(h, "/particles") || kind_of(h, "/particles") != H5I_GROUP) fail("no /particles group");
   std::string group = req.group;
@@ -707,7 +747,7 @@ std::string read(void* handle, std::size_t k, DumpFrame& fa, DumpFrame& fc) {
     for (const double r : {a, b}) {
       if (!(r >= 0 && r < static_cast<double>(N)))
         fail(at + pairs_path + ": pair " + std::to_string(m) + " names particle row " +
-             std::to_string(static_cast<long long>(r)) + " (the group has rows 0.." + std::to_string(N - 1) + ")");
+             num_text(r) + " (the group has rows 0.." + std::to_string(N - 1) + ")");
       const std::size_t ri = static_cast<std::size_t>(r);
       if (ids && (*ids)[ri] == -1)
         fail(at + pairs_path + ": pair " + std::to_string(m) + " names particle row " + std::to_string(ri) +

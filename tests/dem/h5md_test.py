@@ -329,6 +329,18 @@ bad_case("H1_hdf5_object_header_huge_malloc", open(h1, "rb").read(),
           "274877907144 bytes, past the end of the file's 21336)"])
 
 
+# Regressions H3 and H4 (docs/fuzzing.md): a damaged number type (bit fields outside its
+# bytes) made libhdf5's conversion to double read past its buffer (SIGBUS), in an
+# attribute and in a dataset; a step of 1.8e20 was cast to an integer (undefined).
+for name, must in [("H3-hdf5-conversion-damaged-attribute-number-type",
+                    "/particles/all/box: attribute 'dimension': a damaged number type"),
+                   ("H3-hdf5-conversion-damaged-dataset-number-type", "/particles/all/box/edges: not a numeric dataset"),
+                   ("H3-oom-damaged-dataset-number-type", "/particles/all/box/edges: not a numeric dataset"),
+                   ("H4-step-1.8e20-float-cast-overflow", "/particles/all/id/step: step 1.84467e+20 is out of range")]:
+    reg = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "fuzz", "regressions", "h5md", name + ".h5")
+    bad_case(name.replace("-", "_").replace(".", "_"), open(reg, "rb").read(), [must])
+
+
 def step_missing(h):  # the contacts lack the last frame's step
     del h["observables/contacts/ft/step"]
     h["observables/contacts/ft/step"] = np.array([100, 150, 210], np.int64)
