@@ -23,9 +23,7 @@ JOBS="${FUZZ_JOBS:-2}"
 TIMEOUT="${FUZZ_TIMEOUT:-10}"
 RSS_MB="${FUZZ_RSS_MB:-2048}"
 MALLOC_MB="${FUZZ_MALLOC_MB:-512}"
-# h5md is left out while its finding H2 (libhdf5's global heap, docs/fuzzing.md) is open:
-# FUZZ_ONLY=h5md runs it.
-ALL=(image edge_list diagram_csv dump dump_pair pegs2 series_table run_description options journal store)
+ALL=(image edge_list diagram_csv dump dump_pair pegs2 series_table run_description options journal store h5md)
 read -r -a FUZZERS <<< "${FUZZ_ONLY:-${ALL[*]}}"
 
 if [[ -z "${CXX:-}" ]]; then

@@ -24,6 +24,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -137,7 +138,9 @@ std::uint64_t le_value(const unsigned char* p, std::size_t n) {
        std::to_string(len) + " bytes, past the end of the file's " + std::to_string(g_raw.eof) + ")");
 }
 
-void check_header_at(const std::string& path, std::uint64_t addr) {
+using MessageVisitor = std::function<void(unsigned type, std::uint64_t data, std::uint64_t size)>;
+
+void check_header_at(const std::string& path, std::uint64_t addr, const MessageVisitor* visit = nullptr) {
   std::ifstream in(g_raw.path, std::ios::binary);
   unsigned char h[32];
   if (!in || !raw_read(in, addr, h, 16)) return;  // libhdf5 says what is wrong
@@ -176,6 +179,7 @@ void check_header_at(const std::string& path, std::uint64_t addr) {
       const std::uint64_t size = v2 ? le_value(h + 1, 2) : le_value(h + 2, 2);
       const std::size_t full = head + ((v2 && (h[3] & msg_flags_order)) ? 2 : 0);
       if (pos + full + size > c.end || ++messages >= 65536) break;
+      if (visit) (*visit)(type, pos + full, size);
       if (type == 0x10) {  // continuation: the next chunk's address and length
         unsigned char d[16];
         const std::size_t n = g_raw.sizeof_addr + g_raw.sizeof_size;
@@ -208,6 +212,83 @@ void check_header(hid_t loc, const std::string& path) {
 #endif
   if (addr == HADDR_UNDEF) return;
   check_header_at(path, static_cast<std::uint64_t>(addr));
+}
+
+// Finding H2 (docs/fuzzing.md): libhdf5 1.10.8 reads a variable-length string from a
+// global heap collection ("GCOL") trusting its object sizes: a damaged size is copied as
+// is (out of bounds), and an object of size 0 loops its parser forever. Before a
+// variable-length string attribute is read, its attribute message is found in the
+// object's header (raw, as check_header reads it), and every collection its strings
+// point to is walked as libhdf5 will walk it: each object inside the collection, none of
+// size 0, the string's object present and as long as the string.
+void check_vlen_attribute(hid_t obj, const std::string& path, const std::string& name) {
+  if (g_raw.path.empty()) return;
+#if H5_VERSION_GE(1, 12, 0)
+  return;  // (1.12's H5Oget_info3 gives a token; not built here)
+#else
+  H5O_info_t oi{};
+  if (H5Oget_info2(obj, &oi, H5O_INFO_BASIC) < 0 || oi.addr == HADDR_UNDEF) return;
+  std::ifstream in(g_raw.path, std::ios::binary);
+  if (!in) return;
+  const std::size_t sa = g_raw.sizeof_addr, ss = g_raw.sizeof_size;
+  auto damaged = [&](const std::string& what) { fail(path + ": attribute '" + name + "': " + what + " (damaged file?)"); };
+  std::vector<std::uint64_t> checked;
+  const MessageVisitor visit = [&](unsigned type, std::uint64_t data, std::uint64_t size) {
+    if (type != 0x0C || size < 8 || size > 65536) return;
+    std::vector<unsigned char> m(static_cast<std::size_t>(size));
+    if (!raw_read(in, data, m.data(), m.size())) return;
+    const unsigned version = m[0];
+    if (version < 1 || version > 3) return;
+    const std::size_t nsize = le_value(&m[2], 2), tsize = le_value(&m[4], 2), dsize = le_value(&m[6], 2);
+    auto pad = [&](std::size_t n) { return version == 1 ? (n + 7) / 8 * 8 : n; };
+    std::size_t at = version == 3 ? 9 : 8;
+    if (at + nsize > m.size()) return;
+    const std::string aname(reinterpret_cast<const char*>(&m[at]), nsize > 0 ? nsize - 1 : 0);
+    if (aname != name) return;
+    at += pad(nsize);
+    if (at + 8 > m.size()) return;
+    if ((m[at] & 0x0F) != 9) return;  // not variable-length
+    const std::size_t dt = at;
+    at += pad(tsize);
+    (void)dt;
+    if (at + 8 > m.size()) return;
+    const unsigned dsv = m[at], rank = m[at + 1];
+    const std::size_t dims_at = at + (dsv == 1 ? 8 : 4);
+    if (dsv == 2 && m[at + 3] == 2) return;  // a null dataspace holds nothing
+    std::uint64_t n = 1;
+    for (unsigned r = 0; r < rank; ++r) {
+      if (dims_at + (r + 1) * ss > m.size()) return;
+      n *= le_value(&m[dims_at + r * ss], ss);
+      if (n > 65536) damaged("declares more strings than its message holds");
+    }
+    at += pad(dsize);
+    const std::size_t elem = 4 + sa + 4;
+    if (at + n * elem > m.size()) damaged("declares more strings than its message holds");
+    for (std::uint64_t k = 0; k < n; ++k) {
+      const unsigned char* e = &m[at + k * elem];
+      const std::uint64_t len = le_value(e, 4), coll = le_value(e + 4, sa), idx = le_value(e + 4 + sa, 4);
+      if (len == 0 && coll == 0) continue;  // an empty (null) string
+      unsigned char h[24];
+      if (!raw_read(in, coll, h, 8 + ss) || std::memcmp(h, "GCOL", 4) != 0) damaged("a string points to no global heap");
+      const std::uint64_t csize = le_value(h + 8, ss);
+      if (csize < 8 + ss || csize > g_raw.eof - coll) damaged("a global heap collection runs past the end of the file");
+      const std::uint64_t end = coll + csize, objhdr = 8 + ss;
+      bool found = false;
+      std::uint64_t p = coll + 8 + ss;
+      for (int guard = 0; p < end && guard < 100000; ++guard) {
+        if (p + objhdr > end) break;  // the last bit is free space
+        if (!raw_read(in, p, h, static_cast<std::size_t>(objhdr))) damaged("a global heap collection cannot be read");
+        const std::uint64_t oidx = le_value(h, 2), osize = le_value(h + 8, ss);
+        const std::uint64_t need = oidx > 0 ? objhdr + (osize + 7) / 8 * 8 : osize;
+        if (need == 0 || osize > end - p || need > end - p) damaged("a global heap object runs past its collection");
+        if (oidx == idx && oidx > 0) found = osize >= len;
+        p += need;
+      }
+      if (!found) damaged("a string's global heap object is missing or too short");
+    }
+  };
+  check_header_at(path, static_cast<std::uint64_t>(oi.addr), &visit);
+#endif
 }
 
 // Does the object at absolute `path` exist (every link on the way, none dangling)? Each
@@ -323,6 +404,7 @@ std::vector<std::string> str_attr(hid_t obj, const char* name, const std::string
   if (n < 0) fail(path + ": attribute '" + name + "' cannot be read (damaged file?)");
   std::vector<std::string> out;
   if (H5Tis_variable_str(type.get()) > 0) {
+    check_vlen_attribute(obj, path, name);  // H2: the global heap, before libhdf5 reads it
     Hid mem(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(mem.get(), H5T_VARIABLE);
     H5Tset_cset(mem.get(), H5Tget_cset(type.get()));  // h5py writes UTF-8: no conversion to ASCII

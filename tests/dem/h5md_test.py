@@ -329,14 +329,20 @@ bad_case("H1_hdf5_object_header_huge_malloc", open(h1, "rb").read(),
           "274877907144 bytes, past the end of the file's 21336)"])
 
 
-# Regressions H3 and H4 (docs/fuzzing.md): a damaged number type (bit fields outside its
+# Regressions H2, H3 and H4 (docs/fuzzing.md): a damaged number type (bit fields outside its
 # bytes) made libhdf5's conversion to double read past its buffer (SIGBUS), in an
 # attribute and in a dataset; a step of 1.8e20 was cast to an integer (undefined).
 for name, must in [("H3-hdf5-conversion-damaged-attribute-number-type",
                     "/particles/all/box: attribute 'dimension': a damaged number type"),
                    ("H3-hdf5-conversion-damaged-dataset-number-type", "/particles/all/box/edges: not a numeric dataset"),
                    ("H3-oom-damaged-dataset-number-type", "/particles/all/box/edges: not a numeric dataset"),
-                   ("H4-step-1.8e20-float-cast-overflow", "/particles/all/id/step: step 1.84467e+20 is out of range")]:
+                   ("H4-step-1.8e20-float-cast-overflow", "/particles/all/id/step: step 1.84467e+20 is out of range"),
+                   # H2: libhdf5 trusted the global heap under the vlen 'boundary' strings
+                   # (an out-of-bounds copy; a hang on a zero-size heap object)
+                   ("H2-hdf5-global-heap-vlen-string-memcpy-overlap",
+                    "/particles/all/box: attribute 'boundary': a global heap object runs past its collection"),
+                   ("H2-hdf5-global-heap-vlen-string-timeout",
+                    "/particles/all/box: attribute 'boundary': a global heap object runs past its collection")]:
     reg = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "fuzz", "regressions", "h5md", name + ".h5")
     bad_case(name.replace("-", "_").replace(".", "_"), open(reg, "rb").read(), [must])
 
