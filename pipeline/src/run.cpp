@@ -10,6 +10,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <tuple>
 #include <optional>
 #include <thread>
 
@@ -24,6 +25,7 @@
 #include "forcescape/dem/lammps_import.hpp"
 #include "forcescape/correlate/resample.hpp"
 #include "forcescape/correlate/series_table.hpp"
+#include "forcescape/imaging/apparatus.hpp"
 #include "forcescape/imaging/frame_source.hpp"
 #include "forcescape/imaging/image_io.hpp"
 #include "forcescape/imaging/preprocess.hpp"
@@ -282,6 +284,17 @@ class Runner {
     if (!f.roi.empty()) pre_.roi = imaging::Roi::parse(f.roi);
     pre_.downscale = f.downscale;
     if (!f.mask.empty()) pre_.mask = imaging::read_mask(f.mask);  // read once
+    if (!f.mask_circle.empty()) pre_.mask_circle = imaging::MaskCircle::parse(f.mask_circle);
+    if (!f.mask_polygon.empty()) pre_.mask_polygon = imaging::MaskPolygon::parse(f.mask_polygon);
+    if (f.common_crop) {  // the smallest width and height of the selected frames (PNG: from the header)
+      std::int64_t w = -1, h = -1;
+      for (const auto& file : p.files) {
+        const auto [fw, fh] = imaging::frame_size(file);
+        w = w < 0 ? fw : std::min(w, fw);
+        h = h < 0 ? fh : std::min(h, fh);
+      }
+      pre_.crop_width = w, pre_.crop_height = h;
+    }
     cub_.dims = p.engine_dims;
     cub_.floor = d.floor;  // compute.floor
     cub_.connectivity = f.connectivity == 8 ? topology::Connectivity::top_cells
@@ -1487,16 +1500,30 @@ class Runner {
   std::pair<double, double> image_measures(const imaging::GreyImage& raw, const std::string& path, std::int64_t frame) const {
     const auto g2 = imaging::gradient_squared(raw);
     const auto& roi = pre_.roi;
+    // The frame after the common crop (its top-left part), when there is one.
+    const std::int64_t fw = pre_.crop_width > 0 ? pre_.crop_width : raw.width;
+    const std::int64_t fh = pre_.crop_height > 0 ? pre_.crop_height : raw.height;
     const std::int64_t x0 = roi.whole() ? 0 : roi.x, y0 = roi.whole() ? 0 : roi.y;
-    const std::int64_t w = roi.whole() ? raw.width : roi.width, h = roi.whole() ? raw.height : roi.height;
-    if (x0 < 0 || y0 < 0 || x0 + w > raw.width || y0 + h > raw.height)
+    const std::int64_t w = roi.whole() ? fw : roi.width, h = roi.whole() ? fh : roi.height;
+    if (x0 < 0 || y0 < 0 || x0 + w > fw || y0 + h > fh)
       throw io::InputError::at(path, "frame " + std::to_string(frame) + ": the ROI lies off the frame");
-    const imaging::GreyImage* mask = pre_.mask.get();
+    // Mask shapes or a crop: the kept pixels of the whole (cropped) frame, as `diagram
+    // image` applies them; a mask file alone may also be the ROI's size (below).
+    std::vector<std::uint8_t> kept;
+    if (pre_.mask_circle || pre_.mask_polygon || pre_.crop_width > 0) {
+      try {
+        kept = imaging::mask_of(raw, pre_);
+      } catch (const std::invalid_argument& e) {
+        throw io::InputError::at(path, "frame " + std::to_string(frame) + ": " + e.what());
+      }
+    }
+    const imaging::GreyImage* mask = kept.empty() ? pre_.mask.get() : nullptr;
     const bool mask_whole = mask && mask->width == raw.width && mask->height == raw.height;
     double sum_i = 0, sum_g = 0;
     std::int64_t n = 0;
     for (std::int64_t y = y0; y < y0 + h; ++y)
       for (std::int64_t x = x0; x < x0 + w; ++x) {
+        if (!kept.empty() && kept[static_cast<std::size_t>(x + fw * y)] == 0) continue;
         if (mask) {
           const std::int64_t mi = mask_whole ? x + raw.width * y : (x - x0) + w * (y - y0);
           if (mi >= static_cast<std::int64_t>(mask->u8.size()) || mask->u8[static_cast<std::size_t>(mi)] == 0) continue;
@@ -1508,6 +1535,28 @@ class Runner {
       }
     if (n == 0) return {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
     return {sum_i / static_cast<double>(n), sum_g / static_cast<double>(n)};
+  }
+
+  // Representatives of points `pts` of `canon` (the canonical order of mf's diagram),
+  // through mf's own point order and back; a point is known by its dim and cells.
+  static std::vector<topology::ImageRepresentative> masked_representatives(const imaging::MaskedFiltration& mf,
+                                                                           const topology::Diagram& canon,
+                                                                           const std::vector<std::size_t>& pts) {
+    std::map<std::tuple<int, std::int64_t, std::int64_t>, std::size_t> at;
+    const auto& own = mf.diagram().points;
+    for (std::size_t k = 0; k < own.size(); ++k) at[{own[k].dim, own[k].birth_cell, own[k].death_cell}] = k;
+    std::vector<std::size_t> mine;
+    std::map<std::size_t, std::size_t> back;
+    for (std::size_t i : pts) {
+      const auto& q = canon.points[i];
+      const auto it = at.find({q.dim, q.birth_cell, q.death_cell});
+      if (it == at.end()) throw std::logic_error("masked representatives: a point of the diagram is not the engine's");
+      mine.push_back(it->second);
+      back[it->second] = i;
+    }
+    auto reps = mf.representatives(mine);
+    for (auto& r : reps) r.point = back.at(r.point);
+    return reps;
   }
 
   void compute_frame(std::int64_t j, FrameWork& w) {
@@ -1524,8 +1573,10 @@ class Runner {
     w.t.decode += cpu_since(t);
     t = thread_cpu_seconds();
     imaging::GreyImage proc;
+    imaging::PreprocessInfo info;  // the kept pixels, when masked
+    const bool masked = pre_.masked();
     try {
-      proc = imaging::preprocess(raw, pre_);
+      proc = imaging::preprocess(raw, pre_, masked ? &info : nullptr);
     } catch (const std::invalid_argument& e) {
       throw io::InputError::at(path, std::string("frame ") + std::to_string(p_.frames[static_cast<std::size_t>(j)]) + ": " + e.what());
     }
@@ -1544,7 +1595,19 @@ class Runner {
                                 threads_);
     t = thread_cpu_seconds();
     const topology::GridView<float> g2_grid{g2.data.data(), g2.width, g2.height, 1};
-    if (d_.frames->gradient)
+    // Masked pixels are outside the complex (imaging/apparatus.hpp), as in `series images`.
+    std::optional<imaging::MaskedFiltration> mf;
+    try {
+      if (masked && d_.frames->gradient)
+        mf.emplace(g2, info.kept, cub_);
+      else if (masked)
+        mf.emplace(proc, info.kept, cub_);
+    } catch (const std::invalid_argument& e) {
+      throw io::InputError::at(path, std::string("frame ") + std::to_string(p_.frames[static_cast<std::size_t>(j)]) + ": " + e.what());
+    }
+    if (mf)
+      w.diagram = mf->diagram();
+    else if (d_.frames->gradient)
       w.diagram = topology::cubical_persistence(g2_grid, cub_);
     else if (proc.bits == 8)
       w.diagram = topology::cubical_persistence(
@@ -1557,7 +1620,8 @@ class Runner {
     if (d_.cycles > 0) {
       const auto pts = cycle_selection(w.diagram, p_.cycle_dims, d_.cycles);
       const auto reps =
-          d_.frames->gradient ? topology::image_representatives(g2_grid, w.diagram, cub_, pts)
+          mf ? masked_representatives(*mf, w.diagram, pts)
+          : d_.frames->gradient ? topology::image_representatives(g2_grid, w.diagram, cub_, pts)
           : proc.bits == 8
               ? topology::image_representatives(topology::GridView<std::uint8_t>{proc.u8.data(), proc.width, proc.height, 1},
                                                 w.diagram, cub_, pts)
@@ -1693,7 +1757,8 @@ class Runner {
       w.error = std::make_exception_ptr(io::InputError::at(
           file_of(j0 + i), "frame " + std::to_string(p_.frames[j]) + " is " + std::to_string(w.width) +
                                "x" + std::to_string(w.height) + ", earlier frames are " +
-                               std::to_string(frame_w_) + "x" + std::to_string(frame_h_)));
+                               std::to_string(frame_w_) + "x" + std::to_string(frame_h_) +
+                               "; preprocess.common_crop = true crops every frame to the smallest width and height"));
       good = i;
       break;
     }

@@ -357,6 +357,21 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     }
     std::string mask;
     if (r.str("preprocess", "mask", mask)) f.mask = resolve(base_dir, mask);
+    if (r.str("preprocess", "mask_circle", f.mask_circle)) {
+      try {
+        (void)imaging::MaskCircle::parse(f.mask_circle);
+      } catch (const std::exception& e) {
+        r.fail(d.line_of("preprocess.mask_circle"), std::string("preprocess.mask_circle: ") + e.what());
+      }
+    }
+    if (r.str("preprocess", "mask_polygon", f.mask_polygon)) {
+      try {
+        (void)imaging::MaskPolygon::parse(f.mask_polygon);
+      } catch (const std::exception& e) {
+        r.fail(d.line_of("preprocess.mask_polygon"), std::string("preprocess.mask_polygon: ") + e.what());
+      }
+    }
+    r.boolean("preprocess", "common_crop", f.common_crop);
     r.small_int("preprocess", "downscale", f.downscale, 1, 64);
     if (f.connectivity != 4 && f.connectivity != 8)
       r.fail(d.line_of("preprocess.connectivity"), "preprocess.connectivity must be 4 or 8");

@@ -70,6 +70,8 @@ IMAGE_PREP = {
     "--channel": "frames.channel", "--threshold": "preprocess.threshold", "--rescale": "preprocess.rescale",
     "--rescale-range": PENDING("preprocess.rescale_range"), "--close-radius": "preprocess.close_radius",
     "--roi": "preprocess.roi", "--mask": "preprocess.mask", "--downscale": "preprocess.downscale",
+    "--mask-circle": "preprocess.mask_circle", "--mask-polygon": "preprocess.mask_polygon",
+    "--common-crop": "preprocess.common_crop",
     "--gradient": PENDING("preprocess.gradient"), "--connectivity": "preprocess.connectivity",
 }
 GRAPH = {"--weight": "dem.weight", "--cutoff": "dem.cutoff", "--exclude-walls": "dem.exclude_walls",
@@ -165,7 +167,8 @@ VALUES = {"dem.detect_contacts": "false", "dem.exclude_walls": "false", "dem.wal
           "events.bootstrap": "0", "events.min_samples": "1", "events.merge_fraction": "0.5",
           "events.min_size_fraction": "0.1", "events.raw": "false", "events.min_drop": "0", "events.merge_gap": "0",
           "compute.q": "2", "compute.rel_error": "0", "dem.mu": "0", "dem.kn": "1", "dem.gamma_n": "0",
-          "dem.density": "1", "dem.cutoff": "0"}
+          "dem.density": "1", "dem.cutoff": "0", "preprocess.common_crop": "true",
+          "preprocess.mask_circle": '"5,5,3"', "preprocess.mask_polygon": '"0,0,9,0,0,9"'}
 
 
 def with_key(base, key):

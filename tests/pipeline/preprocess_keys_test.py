@@ -1,5 +1,6 @@
 """The apparatus options of `series images` as run-description keys (issue 16, item 4):
-[preprocess] roi, mask, downscale reach the store, and the stored per-frame series equal
+[preprocess] roi, mask, downscale, mask_circle, mask_polygon and common_crop reach the store,
+and the stored per-frame series equal
 what `series images` gives with the same options on the same frames (two front ends, one
 answer). A JPEG mask (not two-valued) is cut at half range with one warning, in both.
 A mask that is an output, or missing, is refused before anything is written.
@@ -77,6 +78,63 @@ with h5py.File(sys.argv[1], "r") as f:
         cli = [float(row[k]) for row in rows]
         check(stored == cli, "%s with %s: the store differs from series images" % (k, mask))
 
+
+def stored_series(store):
+    dump = subprocess.run(["/usr/bin/python3", "-c", """
+import h5py, sys
+with h5py.File(sys.argv[1], "r") as f:
+    print(f["frames"].attrs["width"], f["frames"].attrs["height"])
+    for k in ("tp0", "tp1", "n0", "n1"):
+        print(" ".join(repr(float(v)) for v in f["series/" + k][:]))
+""", store], capture_output=True, text=True)
+    if dump.returncode != 0:
+        check(False, "h5py: " + dump.stderr)
+        return None
+    return dump.stdout.split("\n")
+
+
+# Mask shapes and the common crop (issue 16.4): masked pixels outside the complex and every
+# frame cut to the smallest size, in the run as in `series images`. Frames 3 and 7 of the
+# cropped case are smaller (hand-cropped shots).
+os.makedirs(work + "/odd")
+for j in range(10):
+    w, h = (90, 94) if j == 3 else (93, 88) if j == 7 else (96, 96)
+    png("%s/odd/f%02d.png" % (work, j), w, h, lambda x, y, j=j: (x * 7 + y * 3 + j * 11 + (x * y) % 13) % 256)
+shape_cases = [
+    ("shapes", "d/frames/", 'mask_circle = "50,44,30"\nmask_polygon = "10,10,90,12,80,90,14,70"\n',
+     ["--mask-circle", "50,44,30", "--mask-polygon", "10,10,90,12,80,90,14,70"], "96 96"),
+    ("crop", "odd/", 'common_crop = true\nmask_circle = "40,40,35"\n',
+     ["--common-crop", "--mask-circle", "40,40,35"], "90 88"),
+]
+for name, src, keys, flags, size in shape_cases:
+    desc = "%s/run_%s.toml" % (work, name)
+    with open(desc, "w") as f:
+        f.write('[run]\nstore = "s_%s.h5"\nchunk = 4\n[frames]\nsource = "%s"\nrate = 30.0\n'
+                '[preprocess]\nthreshold = 40\nrescale = "none"\nclose_radius = 1\n%s'
+                '[compute]\ndims = [0, 1]\nmeasures = ["tp", "count"]\n' % (name, src, keys))
+    r = subprocess.run([exe, "run", desc, "--quiet"], capture_output=True, text=True)
+    check(r.returncode == 0, "run %s: %s" % (name, r.stderr))
+    out = "%s/series_%s.csv" % (work, name)
+    r = subprocess.run([exe, "series", "images", work + "/" + src, "--threshold", "40", "--rescale", "none",
+                        "--close-radius", "1", "--out", out] + flags, capture_output=True, text=True)
+    check(r.returncode == 0, "series images %s: %s" % (name, r.stderr))
+    lines = stored_series("%s/s_%s.h5" % (work, name))
+    if lines is None or r.returncode != 0:
+        continue
+    rows = list(csv.DictReader(open(out)))
+    check(lines[0] == size, "%s: stored frame size %r, want %s" % (name, lines[0], size))
+    for i, k in enumerate(("tp0", "tp1", "n0", "n1")):
+        stored = [float(v) for v in lines[1 + i].split()]
+        check(stored == [float(row[k]) for row in rows], "%s: %s: the store differs from series images" % (name, k))
+# Without the crop, the smaller frame stops the run in one line that names it and the key.
+desc = work + "/nocrop.toml"
+with open(desc, "w") as f:
+    f.write('[run]\nstore = "s_nocrop.h5"\n[frames]\nsource = "odd/"\n[compute]\ndims = [0]\n')
+r = subprocess.run([exe, "run", desc, "--quiet"], capture_output=True, text=True)
+lines = [x for x in r.stderr.splitlines() if x.strip()]
+check(r.returncode != 0 and len(lines) == 1 and "f03.png" in lines[0] and "common_crop" in lines[0],
+      "a smaller frame without the crop: %r" % r.stderr)
+
 # A missing mask, and a mask that is the store: one line, nothing written.
 for mask, want in (("nope.png", "nope.png"), ("s_x.h5", "would overwrite an input")):
     desc = work + "/bad.toml"
@@ -91,4 +149,4 @@ for mask, want in (("nope.png", "nope.png"), ("s_x.h5", "would overwrite an inpu
 
 if fails:
     sys.exit("%d failures" % len(fails))
-print("[preprocess] roi, mask, downscale: the store equals series images")
+print("[preprocess] roi, mask, mask_circle, mask_polygon, common_crop, downscale: the store equals series images")

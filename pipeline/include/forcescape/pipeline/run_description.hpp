@@ -34,6 +34,9 @@ struct FramesInput {         // [frames]: an image sequence
   int connectivity = 8;      // 8: pixels are top cells; 4: pixels are vertices
   std::string roi;           // "x,y,w,h" in input pixels; empty = the whole frame
   std::string mask;          // mask image (resolved path; non-zero pixels kept); empty = none
+  std::string mask_circle;   // "X,Y,R": pixels whose centre is in the disc are kept (series images --mask-circle)
+  std::string mask_polygon;  // "X1,Y1,X2,Y2,...": pixels whose centre is inside (--mask-polygon)
+  bool common_crop = false;  // every frame cut to the smallest width and height, from the top-left (--common-crop)
   int downscale = 1;         // integer block-mean factor >= 1
   std::optional<std::pair<std::int64_t, std::int64_t>> rescale_range;  // rescale = global: [lo, hi] given, no range pass
   bool gradient = false;     // the filtration is G^2 of the processed frame (series images --gradient)
