@@ -49,6 +49,7 @@
 #include "forcescape/common/cancel.hpp"
 #include "forcescape/common/huge_pages.hpp"
 #include "forcescape/common/out_of_memory.hpp"
+#include "forcescape/common/union_find.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
 
 namespace forcescape::topology {
@@ -448,14 +449,6 @@ void sort_weight_keys(Buf<std::uint64_t>& key, Buf<std::uint32_t>& val, Buf<std:
   auto defect = find_defect(g);
   if (!defect) throw std::logic_error("flag_persistence: defect detection disagrees with find_defect");
   throw std::invalid_argument("edge " + std::to_string(defect->edge) + ": " + defect->what);
-}
-
-std::uint32_t find_root(Buf<std::uint32_t>& parent, std::uint32_t x) {
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];
-    x = parent[x];
-  }
-  return x;
 }
 
 // Symmetric difference of the ascending column `work` with pool[off, off + len).
@@ -1037,7 +1030,7 @@ void dim0_by_union_find(Workspace& ws, const Filtration& f, bool emit) {
     const std::uint32_t a = f.ra[r], b = f.rb[r];
     if (birth[a] == kNone) birth[a] = r;
     if (birth[b] == kNone) birth[b] = r;
-    const std::uint32_t xa = find_root(parent, a), xb = find_root(parent, b);
+    const std::uint32_t xa = common::find_root(parent.data(), a), xb = common::find_root(parent.data(), b);
     if (xa == xb) continue;
     ws.negative[r] = 1;
     // Roots carry their component's birth edge; the younger (later) one dies.
