@@ -179,6 +179,26 @@ void check_header_at(const std::string& path, std::uint64_t addr, const MessageV
       const std::uint64_t size = v2 ? le_value(h + 1, 2) : le_value(h + 2, 2);
       const std::size_t full = head + ((v2 && (h[3] & msg_flags_order)) ? 2 : 0);
       if (pos + full + size > c.end || ++messages >= 65536) break;
+      if (type == 0x0C) {  // an attribute: its name, type and space inside the message (H5)
+        unsigned char a[9];
+        if (size < 8 || !raw_read(in, pos + full, a, 8)) past_the_end(path, "an attribute message", pos, size);
+        const std::uint64_t v = a[0], n = le_value(a + 2, 2), t = le_value(a + 4, 2), d = le_value(a + 6, 2);
+        auto pad = [&](std::uint64_t x) { return v == 1 ? (x + 7) / 8 * 8 : x; };
+        if (v >= 1 && v <= 3 && (v == 3 ? 9 : 8) + pad(n) + pad(t) + pad(d) > size)
+          fail(path + ": damaged object header (an attribute message of " + std::to_string(size) +
+               " bytes declares a name, type and space of " + std::to_string(n + t + d) + ")");
+      }
+      if (type == 0x11 && size >= 2 * g_raw.sizeof_addr) {  // a symbol table: the group's local heap (H6)
+        const std::size_t sa = g_raw.sizeof_addr, ss = g_raw.sizeof_size;
+        unsigned char t[16], hp[40];
+        if (raw_read(in, pos + full, t, 2 * sa)) {
+          const std::uint64_t heap = le_value(t + sa, sa);
+          if (raw_read(in, heap, hp, 8 + 2 * ss + sa) && std::memcmp(hp, "HEAP", 4) == 0) {
+            const std::uint64_t dsize = le_value(hp + 8, ss), daddr = le_value(hp + 8 + 2 * ss, sa);
+            if (daddr > g_raw.eof || dsize > g_raw.eof - daddr) past_the_end(path, "its group's local heap", daddr, dsize);
+          }
+        }
+      }
       if (visit) (*visit)(type, pos + full, size);
       if (type == 0x10) {  // continuation: the next chunk's address and length
         unsigned char d[16];
@@ -499,6 +519,7 @@ Element open_element(hid_t file, const std::string& path) {
   if (!step.ok()) fail(spath + ": cannot be opened (damaged file?)");
   Hid st(H5Dget_type(step.get()), H5Tclose);
   if (!st.ok() || H5Tget_class(st.get()) != H5T_INTEGER) fail(spath + ": not an integer dataset (H5MD 1.1: Integer)");
+  if (!sane_numeric(st.get())) fail(spath + ": a damaged number type");  // H3 (a 1.6 GB type size)
   const std::vector<hsize_t> sd = dims_of(step.get(), spath);
   std::vector<double> raw;
   if (sd.empty()) {  // a fixed increment (proposal 100), offset attribute default 0

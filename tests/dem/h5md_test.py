@@ -329,14 +329,21 @@ bad_case("H1_hdf5_object_header_huge_malloc", open(h1, "rb").read(),
           "274877907144 bytes, past the end of the file's 21336)"])
 
 
-# Regressions H2, H3 and H4 (docs/fuzzing.md): a damaged number type (bit fields outside its
+# Regressions H2-H6 (docs/fuzzing.md): a damaged number type (bit fields outside its
 # bytes) made libhdf5's conversion to double read past its buffer (SIGBUS), in an
 # attribute and in a dataset; a step of 1.8e20 was cast to an integer (undefined).
 for name, must in [("H3-hdf5-conversion-damaged-attribute-number-type",
                     "/particles/all/box: attribute 'dimension': a damaged number type"),
                    ("H3-hdf5-conversion-damaged-dataset-number-type", "/particles/all/box/edges: not a numeric dataset"),
                    ("H3-oom-damaged-dataset-number-type", "/particles/all/box/edges: not a numeric dataset"),
-                   ("H4-step-1.8e20-float-cast-overflow", "/particles/all/id/step: step 1.84467e+20 is out of range"),
+                   # (H4's step type is damaged too: the type check refuses it before the cast)
+                   ("H4-step-1.8e20-float-cast-overflow", "/particles/all/id/step: a damaged number type"),
+                   ("H3-oom-damaged-step-number-type", "/connectivity/contacts/step: a damaged number type"),
+                   # H5: an attribute message whose name/type/space run past it (libhdf5 read past its buffer)
+                   ("H5-hdf5-attribute-message-sizes-overflow",
+                    "/h5md: damaged object header (an attribute message of 64 bytes declares a name, type and space of 1301)"),
+                   # H6: a group's local heap declaring 1 TB (libhdf5 allocated it)
+                   ("H6-hdf5-local-heap-huge-malloc", "/particles/all/position: damaged object header (its group's local heap"),
                    # H2: libhdf5 trusted the global heap under the vlen 'boundary' strings
                    # (an out-of-bounds copy; a hang on a zero-size heap object)
                    ("H2-hdf5-global-heap-vlen-string-memcpy-overlap",
