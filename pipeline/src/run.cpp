@@ -9,7 +9,9 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <cctype>
 #include <map>
+#include <set>
 #include <tuple>
 #include <optional>
 #include <thread>
@@ -211,7 +213,7 @@ std::string partial_path(const std::string& store) { return store + ".partial"; 
 // report read. Two descriptions with the same fingerprint give the same frames, so a
 // finished or unfinished run's frames are reused when only the analysis changed.
 std::string frame_fingerprint(const std::string& text) {
-  std::string out, table;
+  std::string out, table, heatmap_value, heatmap_dim_value, dims_value;
   std::size_t pos = 0;
   while (pos <= text.size()) {
     std::size_t end = text.find('\n', pos);
@@ -241,12 +243,43 @@ std::string frame_fingerprint(const std::string& text) {
     } else {
       const std::string key = line.substr(0, line.find_first_of(" \t="));
       if (table == "[correlate]" || table == "[events]") continue;
+      // The heat map is computed by the analysis from the stored diagrams; it changes the
+      // frames only through the dims it adds to the stored ones (below).
+      if (table == "[compute]" && (key == "heatmap" || key == "heatmap_dim")) {
+        const auto eq = line.find('=');
+        (key == "heatmap" ? heatmap_value : heatmap_dim_value) = eq == std::string::npos ? "" : line.substr(eq + 1);
+        continue;
+      }
+      if (table == "[compute]" && (key == "dims" || key == "w2")) {  // the dims stored without a heat map
+        const auto eq = line.find('=');
+        dims_value += eq == std::string::npos ? "" : " " + line.substr(eq + 1);
+      }
       if (table == "[report]" && key != "frame") continue;  // the preview frame is computed per frame
       if (table == "[run]" && (key == "name" || key == "report")) continue;
       if (table == "[report]") out += "[report]\n";
     }
     out += line;
     out += '\n';
+  }
+  // A heat map over a dim that compute.dims and w2 do not store makes the run store it.
+  if (!heatmap_value.empty()) {
+    const auto ints = [](const std::string& v) {
+      std::set<long> out;
+      for (std::size_t i = 0; i < v.size();) {
+        if (!std::isdigit(static_cast<unsigned char>(v[i]))) {
+          ++i;
+          continue;
+        }
+        std::size_t e = i;
+        while (e < v.size() && std::isdigit(static_cast<unsigned char>(v[e]))) ++e;
+        out.insert(std::stol(v.substr(i, e - i)));
+        i = e;
+      }
+      return out;
+    };
+    const auto hd = ints(heatmap_dim_value);
+    const long dim = hd.empty() ? 0 : *hd.begin();
+    if (!ints(dims_value).contains(dim)) out += "[compute] stores the heat map's dim " + std::to_string(dim) + "\n";
   }
   return out;
 }

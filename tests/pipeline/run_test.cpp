@@ -513,6 +513,37 @@ TEST(RunReanalyse, EditingTheAnalysisReusesEveryFrame) {
   EXPECT_EQ(rest.frames_computed, 48);
 }
 
+// Issue 16, item 5: the heat map is an analysis of the stored diagrams: editing its window
+// or its dim (a stored one) recomputes no frame; a dim that would add a stored one does.
+TEST(RunReanalyse, EditingTheHeatMapReusesEveryFrame) {
+  const auto dir = scratch_dir();
+  const auto store = (dir / "h.h5").string();
+  run(parse(description(store, kFull)));
+  std::string edited = kFull;
+  edited.replace(edited.find("heatmap = [0, 30]"), 17, "heatmap = [4, 12]\nheatmap_dim = 1");
+  const auto d2 = parse(description(store, edited));
+  const auto again = run(d2);
+  EXPECT_TRUE(again.complete);
+  EXPECT_EQ(again.frames_computed, 0);
+  {
+    Store s(store, Store::Mode::read);
+    EXPECT_EQ(s.attr_int("/distances/heatmap_dim1", "first"), 4);
+    EXPECT_EQ(s.attr_int("/distances/heatmap_dim1", "count"), 12);
+  }
+  fs::rename(store, dir / "reanalysed.h5");
+  RunOptions restart;
+  restart.restart = true;
+  EXPECT_EQ(run(d2, restart).frames_computed, 96);
+  EXPECT_TRUE(read_text(store) == read_text(dir / "reanalysed.h5"))
+      << "a store whose heat map was redone differs from a fresh run of the same description";
+  // dims [0] with no w2 store only dim 0: a heat map of dim 1 makes dim 1 stored, so the
+  // frames differ and the old store is refused, not silently reused.
+  const auto s3 = (dir / "h3.h5").string();
+  run(parse(description(s3, "dims = [0]\n")));
+  const auto msg = error_of(parse(description(s3, "dims = [0]\nheatmap = [0, 10]\nheatmap_dim = 1\n")));
+  EXPECT_NE(msg.find("different run description (its frames differ"), std::string::npos) << msg;
+}
+
 // Issue 16, item 5: a failed correlation is reported, the rest of the analysis is kept.
 TEST(RunReanalyse, AConstantSeriesFailsItsCorrelationOnly) {
   const auto dir = scratch_dir();
