@@ -261,7 +261,12 @@ Plan make_plan(const RunDescription& d, const PlanOptions& o) {
                                  "compute.dims: image frames have dims 0 and 1 only");
   } else {
     p.input = "dem";
-    p.source = d.dem->atoms + (d.dem->contacts.empty() ? " (contacts detected)" : " + " + d.dem->contacts);
+    // An H5MD file and PeGS2 solutions carry their contacts; a dump or CSV pair names its
+    // contact file, or has its contacts detected from geometry.
+    const bool contacts_inside = d.dem->format == "h5md" || d.dem->format == "pegs2";
+    p.source = d.dem->atoms + (!d.dem->contacts.empty()                    ? " + " + d.dem->contacts
+                               : contacts_inside && !d.dem->detect_contacts ? std::string(" (contacts in the file)")
+                                                                            : std::string(" (contacts detected)"));
     if (d.dem->format == "dump" && o.dry_run) {
       estimate_dump_frames(d.dem->atoms, p);
       if (d.dem->skip_unmatched)
