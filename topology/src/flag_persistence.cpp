@@ -100,6 +100,7 @@ class HugeArena {
   }
   void* allocate(std::size_t bytes) {
     if (!ready_ && !init()) return nullptr;
+    if (base_ == nullptr) return nullptr;  // the region could not be mapped (an address-space limit): the caller maps its own
     const std::size_t size = (bytes + kAlign - 1) / kAlign * kAlign;
     if (size < bytes || size > kRegion - used_) return nullptr;
     char* p = base_ + used_;
