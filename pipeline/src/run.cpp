@@ -387,6 +387,7 @@ class Runner {
     // Every check of the inputs runs before the journal exists: a run that fails them
     // leaves nothing behind.
     signals_ = compute_signals();
+    if (d_.frames) imaging::check_one_bit_depth(p_.files, p_.frames);  // from the headers
     const bool resume = header.has_value();
     if (resume)
       verify_header(*header, jpath);
@@ -679,6 +680,7 @@ class Runner {
     // A failing rank stops the others between chunks.
     try {
       signals_ = compute_signals();
+      if (d_.frames) imaging::check_one_bit_depth(p_.files, p_.frames);  // from the headers
     } catch (...) {
       err = std::current_exception();
     }

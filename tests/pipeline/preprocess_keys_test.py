@@ -135,6 +135,29 @@ lines = [x for x in r.stderr.splitlines() if x.strip()]
 check(r.returncode != 0 and len(lines) == 1 and "f03.png" in lines[0] and "common_crop" in lines[0],
       "a smaller frame without the crop: %r" % r.stderr)
 
+# Mixed bit depths (issue 14): 16-bit frames with one 8-bit frame stop the run before
+# anything is written, in one line naming that frame and both depths.
+def png16(path, w, h, pixel):
+    raw = b"".join(b"\0" + b"".join(struct.pack(">H", pixel(x, y)) for x in range(w)) for y in range(h))
+    chunk = lambda t, d: struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d))
+    with open(path, "wb") as f:
+        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 16, 0, 0, 0, 0)) +
+                chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+
+
+os.makedirs(work + "/depths")
+for j in range(4):
+    (png if j == 2 else png16)("%s/depths/f%d.png" % (work, j), 12, 10, lambda x, y, j=j: (x * 37 + y * 11 + j) % 200)
+desc = work + "/depths.toml"
+with open(desc, "w") as f:
+    f.write('[run]\nstore = "s_depths.h5"\n[frames]\nsource = "depths/"\n[compute]\ndims = [0]\n')
+r = subprocess.run([exe, "run", desc, "--quiet"], capture_output=True, text=True)
+lines = [x for x in r.stderr.splitlines() if x.strip()]
+check(r.returncode == 1 and len(lines) == 1 and "f2.png" in lines[0] and "8-bit" in lines[0] and "16-bit" in lines[0],
+      "mixed bit depths: want one line naming f2.png and both depths, got exit %d %r" % (r.returncode, r.stderr))
+check(not any(os.path.exists(work + "/s_depths.h5" + x) for x in ("", ".journal", ".partial")),
+      "mixed bit depths: something was written")
+
 # A missing mask, and a mask that is the store: one line, nothing written.
 for mask, want in (("nope.png", "nope.png"), ("s_x.h5", "would overwrite an input")):
     desc = work + "/bad.toml"
