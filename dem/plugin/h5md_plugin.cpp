@@ -369,6 +369,32 @@ bool is_numeric(hid_t dset) {
   return t.ok() && sane_numeric(t.get());
 }
 
+// A contiguous or compact dataset stores what its dataspace declares, inside the file (H7:
+// a damaged contiguous layout sent libhdf5 1.10's H5D__contig_read to address 0). Chunked
+// datasets go through their chunk index, which libhdf5 checks itself.
+void check_storage(hid_t dset, hid_t file_space, const std::string& path) {
+  Hid dcpl(H5Dget_create_plist(dset), H5Pclose);
+  Hid type(H5Dget_type(dset), H5Tclose);
+  if (!dcpl.ok() || !type.ok()) fail(path + ": cannot read its layout (damaged file?)");
+  const H5D_layout_t layout = H5Pget_layout(dcpl.get());
+  if (layout != H5D_CONTIGUOUS && layout != H5D_COMPACT) return;
+  const hssize_t n = H5Sget_simple_extent_npoints(file_space);
+  const std::size_t tsize = H5Tget_size(type.get());
+  if (n < 0 || tsize == 0) fail(path + ": a damaged dataspace or type");
+  const long double need = static_cast<long double>(n) * static_cast<long double>(tsize);
+  const hsize_t stored = H5Dget_storage_size(dset);
+  if (static_cast<long double>(stored) < need)
+    fail(path + ": declares " + std::to_string(n) + " values of " + std::to_string(tsize) + " bytes but stores " +
+         std::to_string(stored) + " bytes (damaged file?)");
+  if (layout != H5D_CONTIGUOUS) return;
+  const haddr_t at = H5Dget_offset(dset);
+  Hid file(H5Iget_file_id(dset), H5Fclose);
+  hsize_t size = 0;
+  if (at == HADDR_UNDEF || !file.ok() || H5Fget_filesize(file.get(), &size) < 0 || at > size ||
+      static_cast<long double>(size - at) < need)
+    fail(path + ": its data lies outside the file (damaged file?)");
+}
+
 // Reads `count` rows along dimension 0 from `first` (all of the other dimensions) as doubles.
 void read_rows(hid_t dset, const std::string& path, const std::vector<hsize_t>& dims, hsize_t first,
                hsize_t count, std::vector<double>& out) {
@@ -388,6 +414,7 @@ void read_rows(hid_t dset, const std::string& path, const std::vector<hsize_t>& 
       fail(path + ": cannot select rows (damaged file?)");
     mem_space = Hid(H5Screate_simple(static_cast<int>(cnt.size()), cnt.data(), nullptr), H5Sclose);
   }
+  check_storage(dset, file_space.get(), path);
   if (H5Dread(dset, H5T_NATIVE_DOUBLE, mem_space.get(), file_space.get(), H5P_DEFAULT, out.data()) < 0)
     fail(path + ": cannot be read as numbers (damaged file?)");
 }

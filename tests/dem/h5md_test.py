@@ -329,7 +329,7 @@ bad_case("H1_hdf5_object_header_huge_malloc", open(h1, "rb").read(),
           "274877907144 bytes, past the end of the file's 21336)"])
 
 
-# Regressions H2-H6 (docs/fuzzing.md): a damaged number type (bit fields outside its
+# Regressions H2-H7 (docs/fuzzing.md): a damaged number type (bit fields outside its
 # bytes) made libhdf5's conversion to double read past its buffer (SIGBUS), in an
 # attribute and in a dataset; a step of 1.8e20 was cast to an integer (undefined).
 for name, must in [("H3-hdf5-conversion-damaged-attribute-number-type",
@@ -349,7 +349,11 @@ for name, must in [("H3-hdf5-conversion-damaged-attribute-number-type",
                    ("H2-hdf5-global-heap-vlen-string-memcpy-overlap",
                     "/particles/all/box: attribute 'boundary': a global heap object runs past its collection"),
                    ("H2-hdf5-global-heap-vlen-string-timeout",
-                    "/particles/all/box: attribute 'boundary': a global heap object runs past its collection")]:
+                    "/particles/all/box: attribute 'boundary': a global heap object runs past its collection"),
+                   # H7: a contiguous dataset storing less than its dataspace declares
+                   # (libhdf5's contiguous read went to address 0)
+                   ("H7-hdf5-contiguous-read-segv",
+                    "/particles/all/radius: declares 6 values of 8 bytes but stores 0 bytes")]:
     reg = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "fuzz", "regressions", "h5md", name + ".h5")
     bad_case(name.replace("-", "_").replace(".", "_"), open(reg, "rb").read(), [must])
 
