@@ -27,6 +27,7 @@
 #include "forcescape/dem/lammps_import.hpp"
 #include "forcescape/correlate/resample.hpp"
 #include "forcescape/correlate/series_table.hpp"
+#include "forcescape/common/out_of_memory.hpp"
 #include "forcescape/imaging/apparatus.hpp"
 #include "forcescape/imaging/frame_source.hpp"
 #include "forcescape/imaging/image_io.hpp"
@@ -1594,7 +1595,29 @@ class Runner {
     return reps;
   }
 
+  // Out of memory anywhere in a frame's work is one line naming the frame (issue 14): what
+  // was being built when the engine says so (common::OutOfMemory), else just that.
+  [[noreturn]] static void rethrow_naming(const std::string& where, const std::bad_alloc& e) {
+    const bool said = dynamic_cast<const common::OutOfMemory*>(&e) != nullptr;
+    throw common::OutOfMemory(where + ": " + (said ? std::string(e.what()) : std::string("out of memory")));
+  }
   void compute_frame(std::int64_t j, FrameWork& w) {
+    try {
+      compute_frame_unnamed(j, w);
+    } catch (const std::bad_alloc& e) {
+      rethrow_naming(file_of(j) + ": frame " + std::to_string(p_.frames[static_cast<std::size_t>(j)]), e);
+    }
+  }
+  void compute_network(FrameWork& w) {
+    try {
+      compute_network_unnamed(w);
+    } catch (const std::bad_alloc& e) {
+      rethrow_naming((d_.dem->contacts.empty() ? d_.dem->atoms : d_.dem->contacts) + ": timestep " +
+                         std::to_string(w.timestep),
+                     e);
+    }
+  }
+  void compute_frame_unnamed(std::int64_t j, FrameWork& w) {
     const std::string path = file_of(j);
     double t = thread_cpu_seconds();
     auto bytes = read_bytes(path);
@@ -1734,7 +1757,7 @@ class Runner {
     }
   }
 
-  void compute_network(FrameWork& w) {
+  void compute_network_unnamed(FrameWork& w) {
     io::check_flag_budget((d_.dem->contacts.empty() ? d_.dem->atoms : d_.dem->contacts) + ": timestep " +
                               std::to_string(w.timestep),
                           w.graph, p_.engine_dims.has(2) ? 2 : p_.engine_dims.has(1) ? 1 : 0);

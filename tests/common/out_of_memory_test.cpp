@@ -205,6 +205,55 @@ TEST(OutOfMemory, DiagramImageOfASyntheticFrameIsOneLine) {
   stdfs::remove_all(dir);
 }
 
+// Out of memory in a run's frame names the frame file and its number (issue 14: the line
+// named only the run description). Three 1200^2 frames; limits 12 MB apart from 460 MB
+// down: every failure is one line, exit 1, never a signal, and at least one names a frame
+// ("frame_000K.png: frame K: out of memory").
+TEST(OutOfMemory, RunNamesTheFrame) {
+  const auto dir = stdfs::temp_directory_path() / ("forcescape_oom_run_" + std::to_string(getpid()));
+  stdfs::create_directories(dir / "frames");
+  for (int k = 0; k < 3; ++k) {
+    forcescape::imaging::GreyImage g;
+    g.width = g.height = 1200;
+    g.bits = 8;
+    g.u8 = frame(1200);
+    g.u8[static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(k);  // three different files
+    forcescape::imaging::write_png((dir / "frames" / ("frame_000" + std::to_string(k) + ".png")).string(), g);
+  }
+  const std::string desc = (dir / "run.toml").string();
+  {
+    std::ofstream f(desc);
+    f << "[run]\nstore = \"s.h5\"\n[frames]\nsource = \"frames/\"\n[compute]\ndims = [0, 1]\nmeasures = [\"tp\"]\n";
+  }
+  int failures = 0, named = 0;
+  for (std::size_t mb = 460; mb >= 100; mb -= 12) {
+    const ChildResult r = in_limited_child(mb << 20, 0, [&](int fd) {
+      dup2(fd, 2);
+      const int null = ::open("/dev/null", O_WRONLY);
+      dup2(null, 1);
+      std::vector<std::string> args{FORCESCAPE_CV_EXE, "run", desc, "--quiet", "--restart", "--threads", "1",
+                                    "--memory-budget", "100G"};
+      std::vector<char*> argv;
+      for (auto& x : args) argv.push_back(x.data());
+      argv.push_back(nullptr);
+      execv(FORCESCAPE_CV_EXE, argv.data());
+      return 127;
+    });
+    ASSERT_TRUE(r.exited) << mb << " MB: killed by signal " << r.signal << ": " << r.out;
+    if (r.code == 0) continue;
+    ++failures;
+    EXPECT_EQ(r.code, 1) << mb << " MB: " << r.out;
+    EXPECT_EQ(r.out.find('\n'), r.out.size() - 1) << mb << " MB, not one line: " << r.out;
+    for (int k = 0; k < 3; ++k)
+      if (r.out.find("frame_000" + std::to_string(k) + ".png: frame " + std::to_string(k) + ": out of memory") !=
+          std::string::npos)
+        ++named;
+  }
+  EXPECT_GT(failures, 0) << "no limit made the run run out of memory";
+  EXPECT_GT(named, 0) << "no out-of-memory line named the frame";
+  stdfs::remove_all(dir);
+}
+
 // Out of memory inside `series dem` names the dump file and the timestep (issue 14: the
 // line named no frame, where the run's budget refusal does). A dump pair whose second
 // frame holds a 30,000-edge random network (~25,000 H1 classes); the address-space limit

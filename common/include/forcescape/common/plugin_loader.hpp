@@ -57,6 +57,9 @@ std::string try_load(std::string path, const char* entry_point, const char* kind
     const char* e = ::dlerror();
     std::string why = e ? e : "dlopen failed";
     if (why.rfind(path + ": ", 0) == 0) why.erase(0, path.size() + 2);  // the path is said once
+    // The dynamic loader's words for a full address space (ulimit -v, a cgroup): say it.
+    if (why.find("failed to map segment") != std::string::npos || why.find("annot allocate memory") != std::string::npos)
+      why += " (out of memory: the address space left cannot hold the plugin)";
     return why;
   }
   using Entry = const Table* (*)();
