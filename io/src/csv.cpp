@@ -161,8 +161,11 @@ FileText read_file_text(const std::string& path) {
   FileText t;
 #if defined(__linux__) && defined(MAP_POPULATE)
   // The same checks and messages as read_all, which any case but a plain regular file
-  // is left to (it opens the file again and says what is wrong).
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // is left to (it opens the file again and says what is wrong). A FIFO is never opened
+  // here: opening and closing it would end its writer's stream (SIGPIPE) before read_all
+  // opens it again.
+  struct stat path_st {};
+  const int fd = ::stat(path.c_str(), &path_st) == 0 && S_ISREG(path_st.st_mode) ? ::open(path.c_str(), O_RDONLY | O_CLOEXEC) : -1;
   if (fd >= 0) {
     struct Closer {
       int fd;
