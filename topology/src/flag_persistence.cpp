@@ -322,25 +322,23 @@ inline double weight_of(std::uint64_t key) {
   return x;
 }
 
-// Stable LSD radix sort of (key, val) pairs, skipping digits on which all keys agree.
-// Result in key/val. 8-bit digits for short inputs, 11-bit (6 passes) for long ones.
-template <int kBits>
-void radix_sort_bits(Buf<std::uint64_t>& key, Buf<std::uint32_t>& val, Buf<std::uint64_t>& key2,
-                     Buf<std::uint32_t>& val2,
-                     std::vector<std::uint32_t>& hist, std::size_t n) {
-  constexpr int kPasses = (64 + kBits - 1) / kBits;
+// Stable LSD radix sort of (key, val) pairs by the kPasses low kBits-digits of
+// sort_key(key), skipping digits on which all keys agree. Result in key/val.
+template <int kBits, int kPasses, class SortKey>
+void lsd_passes(Buf<std::uint64_t>& key, Buf<std::uint32_t>& val, Buf<std::uint64_t>& key2, Buf<std::uint32_t>& val2,
+                std::vector<std::uint32_t>& hist, std::size_t n, SortKey sort_key) {
   constexpr std::size_t kBuckets = std::size_t{1} << kBits;
   constexpr std::uint64_t kMask = kBuckets - 1;
   hist.assign(kPasses * kBuckets, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    const std::uint64_t k = key[i];
+    const std::uint64_t k = sort_key(key[i]);
     for (int d = 0; d < kPasses; ++d) ++hist[static_cast<std::size_t>(d) * kBuckets + ((k >> (kBits * d)) & kMask)];
   }
   fit(key2, n);
   fit(val2, n);
   for (int d = 0; d < kPasses; ++d) {
     std::uint32_t* h = hist.data() + static_cast<std::size_t>(d) * kBuckets;
-    if (h[(key[0] >> (kBits * d)) & kMask] == n) continue;
+    if (h[(sort_key(key[0]) >> (kBits * d)) & kMask] == n) continue;
     std::uint32_t sum = 0;
     for (std::size_t b = 0; b < kBuckets; ++b) {
       const std::uint32_t c = h[b];
@@ -352,13 +350,21 @@ void radix_sort_bits(Buf<std::uint64_t>& key, Buf<std::uint32_t>& val, Buf<std::
     std::uint64_t* k2 = key2.data();
     std::uint32_t* v2 = val2.data();
     for (std::size_t i = 0; i < n; ++i) {
-      const std::uint32_t at = h[(k[i] >> (kBits * d)) & kMask]++;
+      const std::uint32_t at = h[(sort_key(k[i]) >> (kBits * d)) & kMask]++;
       k2[at] = k[i];
       v2[at] = v[i];
     }
     key.swap(key2);
     val.swap(val2);
   }
+}
+
+// The whole 64-bit key: 8-bit digits for short inputs, 11-bit (6 passes) for long ones.
+template <int kBits>
+void radix_sort_bits(Buf<std::uint64_t>& key, Buf<std::uint32_t>& val, Buf<std::uint64_t>& key2,
+                     Buf<std::uint32_t>& val2,
+                     std::vector<std::uint32_t>& hist, std::size_t n) {
+  lsd_passes<kBits, (64 + kBits - 1) / kBits>(key, val, key2, val2, hist, n, [](std::uint64_t k) { return k; });
 }
 
 void radix_sort(Buf<std::uint64_t>& key, Buf<std::uint32_t>& val, Buf<std::uint64_t>& key2,
@@ -381,8 +387,6 @@ void radix_sort(Buf<std::uint64_t>& key, Buf<std::uint32_t>& val, Buf<std::uint6
 void sort_weight_keys(Buf<std::uint64_t>& key, Buf<std::uint32_t>& val, Buf<std::uint64_t>& key2,
                       Buf<std::uint32_t>& val2, std::vector<std::uint32_t>& hist, std::size_t n) {
   constexpr int kBits = 11, kPrefix = 33, kPasses = kPrefix / kBits;
-  constexpr std::size_t kBuckets = std::size_t{1} << kBits;
-  constexpr std::uint64_t kMask = kBuckets - 1;
   if (n < 8192) return radix_sort(key, val, key2, val2, hist, n);
   std::uint64_t lo = key[0], hi = key[0];
   for (std::size_t i = 1; i < n; ++i) lo = std::min(lo, key[i]), hi = std::max(hi, key[i]);
@@ -390,34 +394,7 @@ void sort_weight_keys(Buf<std::uint64_t>& key, Buf<std::uint32_t>& val, Buf<std:
   if (width <= kPrefix + kBits) return radix_sort(key, val, key2, val2, hist, n);
   const int shift = width - kPrefix;
   auto prefix = [&](std::uint64_t k) { return (k - lo) >> shift; };
-  hist.assign(kPasses * kBuckets, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint64_t p = prefix(key[i]);
-    for (int d = 0; d < kPasses; ++d) ++hist[static_cast<std::size_t>(d) * kBuckets + ((p >> (kBits * d)) & kMask)];
-  }
-  fit(key2, n);
-  fit(val2, n);
-  for (int d = 0; d < kPasses; ++d) {
-    std::uint32_t* h = hist.data() + static_cast<std::size_t>(d) * kBuckets;
-    if (h[(prefix(key[0]) >> (kBits * d)) & kMask] == n) continue;
-    std::uint32_t sum = 0;
-    for (std::size_t b = 0; b < kBuckets; ++b) {
-      const std::uint32_t c = h[b];
-      h[b] = sum;
-      sum += c;
-    }
-    const std::uint64_t* k = key.data();
-    const std::uint32_t* v = val.data();
-    std::uint64_t* k2 = key2.data();
-    std::uint32_t* v2 = val2.data();
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::uint32_t at = h[(prefix(k[i]) >> (kBits * d)) & kMask]++;
-      k2[at] = k[i];
-      v2[at] = v[i];
-    }
-    key.swap(key2);
-    val.swap(val2);
-  }
+  lsd_passes<kBits, kPasses>(key, val, key2, val2, hist, n, prefix);
   std::uint64_t* k = key.data();
   std::uint32_t* v = val.data();
   for (std::size_t from = 0; from + 1 < n;) {
