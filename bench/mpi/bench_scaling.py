@@ -87,14 +87,7 @@ name = "B_shear repeated"
 store = "case.h5"
 chunk = %d
 
-[dem]
-atoms = "B_shear_particles.dump"
-contacts = "B_shear_contacts.dump"
-columns = "id1=2,id2=3,fn=5,fnx=6,fny=7,fnz=8,ftx=9,fty=10,ftz=11,ft=12"
-weight = "normal"
-wall_types = [3, 4]
-exclude_walls = true
-mu = 0.5
+""" % args.chunk + dem_frames.B_SHEAR_DEM + """weight = "normal"
 dt = 0.0002
 
 [compute]
@@ -103,7 +96,7 @@ measures = ["tp", "count", "mean_lifespan"]
 classical = true
 dynamic = true
 w2 = [0, 1]
-""" % args.chunk)
+""")
     return d, ["B_shear_particles.dump", "B_shear_contacts.dump"]
 
 

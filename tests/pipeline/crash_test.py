@@ -119,12 +119,9 @@ def dem_cases():
     for chunk in (1, 4):
         desc = os.path.join(d, "c%d.toml" % chunk)
         with open(desc, "w") as f:
-            f.write('[run]\nstore = "dem_c%d.h5"\nchunk = %d\n[dem]\natoms = "B_shear_particles.dump"\n'
-                    'contacts = "B_shear_contacts.dump"\n'
-                    'columns = "id1=2,id2=3,fn=5,fnx=6,fny=7,fnz=8,ftx=9,fty=10,ftz=11,ft=12"\n'
-                    'wall_types = [3, 4]\nexclude_walls = true\nmu = 0.5\nrate = 10.0\n'
-                    '[compute]\ndims = [0, 1]\nmeasures = ["tp", "count"]\nclassical = true\nw2 = [0, 1]\n'
-                    'heatmap = [0, 20]\n%s' % (chunk, chunk, "tracks = true\ncycles = 2\n" if chunk == 4 else ""))
+            f.write('[run]\nstore = "dem_c%d.h5"\nchunk = %d\n' % (chunk, chunk) + dem_frames.B_SHEAR_DEM +
+                    'rate = 10.0\n[compute]\ndims = [0, 1]\nmeasures = ["tp", "count"]\nclassical = true\nw2 = [0, 1]\n'
+                    'heatmap = [0, 20]\n%s' % ("tracks = true\ncycles = 2\n" if chunk == 4 else ""))
         out.append({"name": "dem chunk %d" % chunk, "desc": desc, "store": os.path.join(d, "dem_c%d.h5" % chunk)})
     return out
 

@@ -21,6 +21,8 @@ import sys
 from collections import Counter
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import dem_frames  # noqa: E402
 from require import missing_oracle  # noqa: E402
 
 try:
@@ -195,10 +197,7 @@ else:
     for name in ("B_shear_particles.dump", "B_shear_contacts.dump"):
         shutil.copy(os.path.join(src, name), dd)
     dem_desc = os.path.join(dd, "c.toml")
-    base = ('[run]\nstore = "dem.h5"\nchunk = 4\n[dem]\natoms = "B_shear_particles.dump"\n'
-            'contacts = "B_shear_contacts.dump"\n'
-            'columns = "id1=2,id2=3,fn=5,fnx=6,fny=7,fnz=8,ftx=9,fty=10,ftz=11,ft=12"\n'
-            'wall_types = [3, 4]\nexclude_walls = true\nmu = 0.5\nrate = 10.0\n'
+    base = ('[run]\nstore = "dem.h5"\nchunk = 4\n' + dem_frames.B_SHEAR_DEM + 'rate = 10.0\n'
             '[compute]\ndims = [0, 1]\nmeasures = ["tp", "count"]\ncycles = 2\n')
     open(dem_desc, "w").write(base)
     r = run(dem_desc)

@@ -118,14 +118,7 @@ store = "case.h5"
 report = "case.html"
 chunk = 4
 
-[dem]
-atoms = "B_shear_particles.dump"
-contacts = "B_shear_contacts.dump"
-columns = "id1=2,id2=3,fn=5,fnx=6,fny=7,fnz=8,ftx=9,fty=10,ftz=11,ft=12"
-weight = "normal"
-wall_types = [3, 4]
-exclude_walls = true
-mu = 0.5
+""" + dem_frames.B_SHEAR_DEM + """weight = "normal"
 dt = 0.0002
 
 [compute]
