@@ -372,13 +372,15 @@ bool is_numeric(hid_t dset) {
 // A contiguous or compact dataset stores what its dataspace declares, inside the file (H7:
 // a damaged contiguous layout sent libhdf5 1.10's H5D__contig_read to address 0). Chunked
 // datasets go through their chunk index, which libhdf5 checks itself.
-void check_storage(hid_t dset, hid_t file_space, const std::string& path) {
+// Checked once per dataset, when open_element opens it (read_rows reads it per frame).
+void check_storage(hid_t dset, const std::string& path) {
   Hid dcpl(H5Dget_create_plist(dset), H5Pclose);
   Hid type(H5Dget_type(dset), H5Tclose);
-  if (!dcpl.ok() || !type.ok()) fail(path + ": cannot read its layout (damaged file?)");
+  Hid space(H5Dget_space(dset), H5Sclose);
+  if (!dcpl.ok() || !type.ok() || !space.ok()) fail(path + ": cannot read its layout (damaged file?)");
   const H5D_layout_t layout = H5Pget_layout(dcpl.get());
   if (layout != H5D_CONTIGUOUS && layout != H5D_COMPACT) return;
-  const hssize_t n = H5Sget_simple_extent_npoints(file_space);
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
   const std::size_t tsize = H5Tget_size(type.get());
   if (n < 0 || tsize == 0) fail(path + ": a damaged dataspace or type");
   const long double need = static_cast<long double>(n) * static_cast<long double>(tsize);
@@ -414,7 +416,6 @@ void read_rows(hid_t dset, const std::string& path, const std::vector<hsize_t>& 
       fail(path + ": cannot select rows (damaged file?)");
     mem_space = Hid(H5Screate_simple(static_cast<int>(cnt.size()), cnt.data(), nullptr), H5Sclose);
   }
-  check_storage(dset, file_space.get(), path);
   if (H5Dread(dset, H5T_NATIVE_DOUBLE, mem_space.get(), file_space.get(), H5P_DEFAULT, out.data()) < 0)
     fail(path + ": cannot be read as numbers (damaged file?)");
 }
@@ -524,6 +525,7 @@ Element open_element(hid_t file, const std::string& path) {
     if (!is_numeric(e.value.get())) fail(path + ": not a numeric dataset");
     e.dims = dims_of(e.value.get(), path);
     check_budget(path, e.dims, false);
+    check_storage(e.value.get(), path);
     read_rows(e.value.get(), path, e.dims, 0, e.dims.empty() ? 1 : e.dims[0], e.fixed);
     return e;
   }
@@ -539,6 +541,7 @@ Element open_element(hid_t file, const std::string& path) {
   e.dims = dims_of(e.value.get(), vpath);
   if (e.dims.empty()) fail(vpath + ": a scalar (a time series needs a first dimension, one row a sample)");
   check_budget(vpath, e.dims, true);
+  check_storage(e.value.get(), vpath);
   const hsize_t T = e.dims[0];
   check_budget(spath, {T}, false);
   if (kind_of(file, spath) != H5I_DATASET) fail(spath + ": not a dataset");
@@ -548,6 +551,7 @@ Element open_element(hid_t file, const std::string& path) {
   if (!st.ok() || H5Tget_class(st.get()) != H5T_INTEGER) fail(spath + ": not an integer dataset (H5MD 1.1: Integer)");
   if (!sane_numeric(st.get())) fail(spath + ": a damaged number type");  // H3 (a 1.6 GB type size)
   const std::vector<hsize_t> sd = dims_of(step.get(), spath);
+  check_storage(step.get(), spath);
   std::vector<double> raw;
   if (sd.empty()) {  // a fixed increment (proposal 100), offset attribute default 0
     read_rows(step.get(), spath, sd, 0, 1, raw);
