@@ -352,6 +352,102 @@ std::string correlation_section(const Store& s) {
          "surrogates of y (they keep its autocorrelation).</p>\n";
 }
 
+// events.stats: the slip statistics as /events/stats/{size,duration} store them (over
+// the slips the record's ends do not cut).
+std::string event_stats_table(const Store& s) {
+  if (!s.exists("/events/stats/size") && !s.exists("/events/stats/duration")) return "";
+  const std::string from = s.has_attr("/events", "size_from") ? s.attr_string("/events", "size_from") : "velocity integral";
+  std::string out =
+      "<h3>Slip statistics</h3>\n<table id='event-stats'><tr><th class='l'>quantity</th><th>slips</th><th>mean</th>"
+      "<th>std</th><th>min</th><th>median</th><th>max</th></tr>\n";
+  std::int64_t used = -1;
+  for (const char* q : {"size", "duration"}) {
+    const std::string g = std::string("/events/stats/") + q;
+    if (!s.exists(g)) continue;
+    used = s.attr_int(g, "count");
+    const std::string what = q == std::string("size") ? "size (travel: " + from + ")" : "duration (s)";
+    out += "<tr><td class='l'>" + xml_escape(what) + "</td><td>" + std::to_string(used) + "</td>";
+    for (const char* a : {"mean", "std", "min", "median", "max"}) out += "<td>" + fmt(s.attr_double(g, a)) + "</td>";
+    out += "</tr>\n";
+  }
+  const std::int64_t count = s.has_attr("/events", "count") ? s.attr_int("/events", "count") : used;
+  return out + "</table>\n<p class='sub'>Over the " + std::to_string(used) + " of " + std::to_string(count) +
+         " slips that the record's ends do not cut (truncated slips left out); std is the sample standard "
+         "deviation (n - 1); – where undefined.</p>\n";
+}
+
+// events.size_groups / size_edges: per series, the event-aligned average of each slip-size
+// group (/events/aligned/NAME/groupK, K = 1..N) against the average over all slips.
+std::string size_groups_section(const Store& s) {
+  if (!s.exists("/events/aligned")) return "";
+  std::string table, plots, errors;
+  for (const auto& name : s.list("/events/aligned")) {
+    const std::string g = "/events/aligned/" + name;
+    if (s.has_attr(g, "size_groups_error")) {
+      errors += "<p class='sub'>Size groups of " + xml_escape(name) + " not computed: " +
+                xml_escape(s.attr_string(g, "size_groups_error")) + "</p>\n";
+      continue;
+    }
+    std::vector<std::string> groups;
+    for (int k = 1; s.exists(g + "/group" + std::to_string(k)); ++k) groups.push_back(g + "/group" + std::to_string(k));
+    if (groups.empty()) continue;
+    Plot p;
+    p.id = "evg-" + name;
+    p.width = 420;
+    p.height = 260;
+    p.title = name + " around slip starts, by slip size";
+    p.xlabel = "time from slip start (s)";
+    p.ylabel = name;
+    PlotLine all;
+    all.x = s.read<double>(g + "/offset_seconds");
+    all.y = s.read<double>(g + "/mean");
+    all.color = "#999";
+    all.dashed = true;
+    all.label = "all (" + std::to_string(s.attr_int(g, "used")) + ")";
+    p.lines.push_back(all);
+    for (std::size_t k = 0; k < groups.size(); ++k) {
+      const std::string& gk = groups[k];
+      const std::int64_t used = s.attr_int(gk, "used");
+      const bool rows = s.exists(gk + "/mean");
+      table += "<tr><td class='l'>" + xml_escape(name) + "</td><td>" + std::to_string(k + 1) + "</td><td>" +
+               "[" + fmt(s.attr_double(gk, "size_low")) + ", " + fmt(s.attr_double(gk, "size_high")) +
+               (k + 1 == groups.size() ? "]" : ")") + "</td><td>" +
+               std::to_string(s.attr_int(gk, "events")) + "</td><td>" + std::to_string(used) + "</td><td>" +
+               (s.has_attr(gk, "excluded") ? std::to_string(s.attr_int(gk, "excluded")) : "–") + "</td>";
+      if (rows) {
+        const auto off = s.read<std::int64_t>(gk + "/offset");
+        const auto mean = s.read<double>(gk + "/mean");
+        double at0 = std::numeric_limits<double>::quiet_NaN();
+        for (std::size_t i = 0; i < off.size(); ++i)
+          if (off[i] == 0) at0 = mean[i];
+        table += "<td>" + fmt(mean.empty() ? at0 : mean.front()) + "</td><td>" + fmt(at0) + "</td><td>" +
+                 fmt(mean.empty() ? at0 : mean.back()) + "</td></tr>\n";
+        PlotLine l;
+        l.x = s.read<double>(gk + "/offset_seconds");
+        l.y = mean;
+        l.color = kColors[k % 8];
+        l.label = "group " + std::to_string(k + 1) + " (" + std::to_string(used) + ")";
+        p.lines.push_back(std::move(l));
+      } else {
+        table += "<td class='l' colspan='3'>no slip of this size</td></tr>\n";
+      }
+    }
+    p.refs.push_back({0, true, "#444", true, ""});
+    plots += card(render_svg(p), "Mean of " + xml_escape(name) + " over the slips of each size group (dashed grey: all slips).");
+  }
+  if (table.empty() && errors.empty()) return "";
+  std::string out = "<h3>Event-aligned averages by slip size</h3>\n" + errors;
+  if (!table.empty())
+    out += "<table id='size-groups'><tr><th class='l'>series</th><th>group</th><th>slip size</th><th>slips</th>"
+           "<th>used</th><th>excluded</th><th>mean, first offset</th><th>mean at slip start</th>"
+           "<th>mean, last offset</th></tr>\n" +
+           table + "</table>\n<div class='row'>\n" + plots +
+           "</div>\n<p class='sub'>Group K holds the slips of size in [low, high), the last group's high edge "
+           "included; used: slips averaged, excluded: windows off the record or into the previous slip. The "
+           "predictive power below is over all slips.</p>\n";
+  return out;
+}
+
 std::string events_section(const Store& s) {
   if (!s.exists("/events")) return "";
   std::string out = "<h2>Slip events and event-aligned averages</h2>\n";
@@ -391,7 +487,7 @@ std::string events_section(const Store& s) {
     out += card(render_svg(p), std::to_string(s.attr_int(g, "used")) + " events averaged, " +
                                    std::to_string(s.attr_int(g, "excluded")) + " excluded (window off the record or into the previous slip).");
   }
-  out += "</div>\n";
+  out += "</div>\n" + event_stats_table(s) + size_groups_section(s);
   if (s.exists("/events/predict")) {  // predictive power of each measure for the coming slip
     out += "<h3>Predictive power for the coming slip (ROC AUC)</h3>\n<table><tr><th class='l'>measure</th>"
            "<th>horizon (frames)</th><th>AUC</th><th>DeLong 95%</th><th>block bootstrap</th><th>frames before / "

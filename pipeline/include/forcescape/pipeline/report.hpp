@@ -3,7 +3,9 @@
 // processed frame, persistence diagrams at chosen frames, the per-frame series (TP, W2)
 // against the macroscopic signals with slip starts marked, the W2 heat map, the
 // cross-correlations against lag with their significance bands, the event-aligned
-// averages, and the run description, plan and provenance.
+// averages, the slip statistics (/events/stats, `[events] stats`) and the averages per
+// slip-size group (/events/aligned/NAME/groupK, `size_groups` / `size_edges`), the
+// predictive power, and the run description, plan and provenance.
 #pragma once
 #include <string>
 
