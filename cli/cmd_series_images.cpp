@@ -31,6 +31,7 @@ Streams every frame of a photoelastic sequence through the preprocessing of
 `forcescape preprocess` (same options and defaults) and superlevel cubical persistence,
 and writes one CSV row per frame, in frame order:
   frame,file,tp0,tp1,n0,n1[,w2_0,w2_1],mean_lifespan0,mean_lifespan1,width,height[,time]
+  [,mean_brightness,mean_g2[,mean_brightness_s0..,mean_g2_s0..]]
 tp = total persistence (sum of lifespans, essential classes included), n = number of
 generators, w2 = W2 distance (q = 2, L-inf ground metric, exact) to the previous frame
 (empty on the first row). Frames are never all held in memory.
@@ -53,6 +54,15 @@ options:
   --common-crop        frames of slightly different sizes (hand-cropped shots): crop every
                        frame to the smallest width and height, from its top-left corner
   --gradient           use the squared-gradient field G^2 as the filtration
+  --image-measures     add mean_brightness,mean_g2 after the other columns: the mean grey
+                       level and the mean G^2 (3x3 Sobel / 8, the squared-gradient force
+                       proxy) of each frame as read (channel mix only), over the ROI and
+                       the masks; empty when no pixel is kept
+  --slabs N            with --image-measures: also per slab k (N equal strips of the
+                       region, a pixel in the slab of its centre, as `measures --slabs`)
+                       mean_brightness_s0..s{N-1},mean_g2_s0..s{N-1}
+  --slab-axis x|y      the strips along x (columns, s0 at the left) or y (rows, s0 at
+                       the top; default)
   --dims 0,1           homology dimensions (default 0,1)
   --connectivity 8|4   8 (default: pixels as top cells) or 4 (pixels as vertices)
   --w2                 add W2 to the previous frame
@@ -72,8 +82,8 @@ int cmd_series_images(const Argv& argv) {
   Args a(argv,
          {"out", "channel", "threshold", "rescale", "rescale-range", "close-radius", "roi", "mask",
           "mask-circle", "mask-polygon", "downscale", "dims", "connectivity", "threads", "previews", "preview-dir", "rate",
-          "timestamps", "max-frames"},
-         {"w2", "skip-bad", "gradient", "timings", "common-crop"});
+          "timestamps", "max-frames", "slabs", "slab-axis"},
+         {"w2", "skip-bad", "gradient", "timings", "common-crop", "image-measures"});
   if (a.help()) {
     std::fputs(kImagesHelp, stdout);
     return 0;
@@ -100,6 +110,16 @@ int cmd_series_images(const Argv& argv) {
   o.threads = static_cast<int>(threads);
   o.skip_bad = a.flag("skip-bad");
   o.common_crop = a.flag("common-crop");
+  o.image_measures = a.flag("image-measures");
+  const long long slabs = a.get_int("slabs", 0);
+  if (slabs < 0 || slabs > 10000) throw UsageError("--slabs must be in 0..10000");
+  if (a.has("slabs") && !o.image_measures) throw UsageError("--slabs needs --image-measures");
+  o.slabs = static_cast<int>(slabs);
+  const std::string axis = a.get_or("slab-axis", "y");
+  if (axis != "x" && axis != "y") throw UsageError("--slab-axis must be x or y");
+  if (a.has("slab-axis") && !a.has("slabs")) throw UsageError("--slab-axis needs --slabs N");
+  o.slab_axis = axis[0];
+  const int image_slabs = o.image_measures ? o.slabs : -1;  // the CSV's image-measure columns
   const long long previews = a.get_int("previews", 3);
   if (previews < 0 || previews > 100000) throw UsageError("--previews must be >= 0");
   o.previews = static_cast<int>(previews);
@@ -133,7 +153,7 @@ int cmd_series_images(const Argv& argv) {
   }
   io::OutputFile out(*out_path);
   const bool with_time = o.times.has_value();
-  imaging::write_series_header(out.stream(), o.w2, with_time);
+  imaging::write_series_header(out.stream(), o.w2, with_time, image_slabs);
   imaging::SeriesSummary s;
   // The flag is checked as each row arrives (once per frame): throwing from the sink
   // stops the series (its workers finish the frames in flight and are joined).
@@ -145,7 +165,7 @@ int cmd_series_images(const Argv& argv) {
       try {
         s = imaging::run_image_series(*src, o, [&](const imaging::FrameRow& r) {
           if (*stop) throw Interrupted{};
-          imaging::write_series_row(out.stream(), r, o.w2, with_time);
+          imaging::write_series_row(out.stream(), r, o.w2, with_time, image_slabs);
           ++rows;
         });
       } catch (const std::invalid_argument& e) {

@@ -38,6 +38,7 @@
 
 #include "forcescape/common/cancel.hpp"
 #include "forcescape/imaging/apparatus.hpp"
+#include "forcescape/imaging/image_measures.hpp"
 #include "forcescape/imaging/png_encode.hpp"
 #include "forcescape/common/out_of_memory.hpp"
 #include "forcescape/common/parallel.hpp"
@@ -300,6 +301,8 @@ FrameWork Runner::process(std::int64_t i, const GreyImage& img) {
   GreyImage processed = preprocess(img, opt_.pre, masked ? &info : nullptr);
   FloatImage g2;
   if (opt_.gradient_squared) g2 = gradient_squared(processed);
+  // The frame as read (image_measures.hpp), timed with the preprocessing as the run does.
+  if (opt_.image_measures) w.row.image = image_measures(img, opt_.pre, opt_.slabs, opt_.slab_axis);
   w.t.preprocess = thread_cpu_seconds() - t0;
 
   if (previews_.count(i)) {  // copies for the writer thread (the frame goes on here)
@@ -624,6 +627,9 @@ SeriesSummary Runner::run() {
     if (opt_.cubical.dims.has(dim) && dim > 1)
       throw std::invalid_argument("images are 2D: dims must be 0 and/or 1");
   if (opt_.cubical.dims.empty()) throw std::invalid_argument("no dims asked for");
+  if (opt_.slabs < 0 || (opt_.slabs > 0 && !opt_.image_measures))
+    throw std::invalid_argument("image measure slabs need the image measures (and a count >= 0)");
+  if (opt_.slab_axis != 'x' && opt_.slab_axis != 'y') throw std::invalid_argument("the slab axis must be x or y");
   const auto t_start = Clock::now();
   const double cpu_start = process_cpu_seconds();
   budget_ = io::memory_budget();
@@ -823,15 +829,20 @@ SeriesSummary run_image_series(FrameSource& src, const ImageSeriesOptions& opt,
   return r.run();
 }
 
-void write_series_header(std::ostream& out, bool w2, bool time) {
+void write_series_header(std::ostream& out, bool w2, bool time, int image_slabs) {
   out << "frame,file,tp0,tp1,n0,n1";
   if (w2) out << ",w2_0,w2_1";
   out << ",mean_lifespan0,mean_lifespan1,width,height";
   if (time) out << ",time";
+  if (image_slabs >= 0) {
+    out << ",mean_brightness,mean_g2";
+    for (const char* m : {"mean_brightness", "mean_g2"})
+      for (int k = 0; k < image_slabs; ++k) out << ',' << m << "_s" << k;
+  }
   out << '\n';
 }
 
-void write_series_row(std::ostream& out, const FrameRow& r, bool w2, bool time) {
+void write_series_row(std::ostream& out, const FrameRow& r, bool w2, bool time, int image_slabs) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   out << r.frame << ',';
   put_text(out, r.file);
@@ -845,6 +856,15 @@ void write_series_row(std::ostream& out, const FrameRow& r, bool w2, bool time) 
   for (int d = 0; d < 2; ++d) put_cell(out, r.has_dim[d] ? r.mean_lifespan[d] : nan);
   out << ',' << r.width << ',' << r.height;
   if (time) put_cell(out, r.time ? *r.time : nan);
+  if (image_slabs >= 0) {
+    const ImageMeasures none;  // a row without them: empty cells
+    const ImageMeasures& m = r.image ? *r.image : none;
+    put_cell(out, r.image ? m.mean_brightness : nan);
+    put_cell(out, r.image ? m.mean_g2 : nan);
+    for (const auto* v : {&m.slab_brightness, &m.slab_g2})
+      for (int k = 0; k < image_slabs; ++k)
+        put_cell(out, static_cast<std::size_t>(k) < v->size() ? (*v)[static_cast<std::size_t>(k)] : nan);
+  }
   out << '\n';
 }
 

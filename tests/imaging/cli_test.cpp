@@ -5,7 +5,9 @@
 #include <regex>
 
 #include "forcescape/imaging/image_io.hpp"
+#include "forcescape/imaging/image_measures.hpp"
 #include "forcescape/imaging/preprocess.hpp"
+#include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/budget.hpp"
 #include "test_support.hpp"
 
@@ -115,6 +117,67 @@ TEST(CliSeries, ContractColumnsThreadsAndGlob) {
   const std::string d = read_text(dir / "d.csv");
   EXPECT_NE(d.find(",time\n"), std::string::npos);
   EXPECT_NE(d.find("\n1,img_1.png,"), std::string::npos);
+}
+
+// --image-measures (issue 16.1): the columns are appended after the default ones (which do
+// not change), each value is imaging::image_measures() of the frame as read (that function
+// is checked against OpenCV-Python in measures_test.cpp), the same bytes at 1 and 2
+// threads, empty cells for a frame whose region keeps no pixel, one-line option errors.
+TEST(CliSeries, ImageMeasuresColumnsAreTheLibrarysAtAnyThreadCount) {
+  auto dir = scratch_dir("imeasures");
+  const int n = 5;
+  for (int k = 0; k < n; ++k) {  // 16-bit noise, the last frame dark outside the mask
+    cv::Mat m(37, 45, CV_16U);
+    cv::RNG rng(40 + static_cast<unsigned>(k));
+    rng.fill(m, cv::RNG::UNIFORM, 0, 65536);
+    cv::imwrite((dir / ("f" + std::to_string(k) + ".png")).string(), m);
+  }
+  const std::string opts = " --previews 0 --roi 3,2,38,31 --mask-circle 22,18,14.5 --threshold none";
+  std::string log;
+  ASSERT_EQ(run_shell(kExe + " series images " + q(dir) + " --out " + q(dir / "plain.csv") + opts, &log), 0) << log;
+  ASSERT_EQ(run_shell(kExe + " series images " + q(dir) + " --out " + q(dir / "a.csv") + opts +
+                          " --image-measures --slabs 4 --slab-axis x --threads 1", &log), 0) << log;
+  ASSERT_EQ(run_shell(kExe + " series images " + q(dir) + " --out " + q(dir / "b.csv") + opts +
+                          " --image-measures --slabs 4 --slab-axis x --threads 2", &log), 0) << log;
+  const std::string a = read_text(dir / "a.csv"), plain = read_text(dir / "plain.csv");
+  EXPECT_EQ(read_text(dir / "b.csv"), a) << "1 and 2 threads";
+  std::istringstream ai(a), pi(plain);
+  std::string line, pline;
+  std::getline(ai, line);
+  std::getline(pi, pline);
+  EXPECT_EQ(line, pline + ",mean_brightness,mean_g2,mean_brightness_s0,mean_brightness_s1,mean_brightness_s2,"
+                          "mean_brightness_s3,mean_g2_s0,mean_g2_s1,mean_g2_s2,mean_g2_s3");
+  PreprocessOptions pre;
+  pre.roi = Roi::parse("3,2,38,31");
+  pre.mask_circle = MaskCircle::parse("22,18,14.5");
+  int rows = 0;
+  while (std::getline(ai, line) && std::getline(pi, pline)) {
+    const auto m = image_measures(read_grey_image((dir / ("f" + std::to_string(rows) + ".png")).string()), pre, 4, 'x');
+    std::string cells;
+    for (double x : {m.mean_brightness, m.mean_g2}) (cells += ',') += forcescape::io::format_or_empty(x);
+    for (const auto* v : {&m.slab_brightness, &m.slab_g2})
+      for (double x : *v) (cells += ',') += forcescape::io::format_or_empty(x);
+    EXPECT_EQ(line, pline + cells) << "frame " << rows;
+    ++rows;
+  }
+  EXPECT_EQ(rows, n);
+  // A mask that keeps nothing: a row all the same, its image cells empty.
+  cv::imwrite((dir / "zero.png").string(), cv::Mat(37, 45, CV_8U, cv::Scalar(0)));
+  ASSERT_EQ(run_shell(kExe + " series images " + q(dir) + " --out " + q(dir / "z.csv") +
+                          " --previews 0 --max-frames 1 --image-measures --slabs 2 --mask " + q(dir / "zero.png"), &log), 0)
+      << log;
+  const std::string z = read_text(dir / "z.csv");
+  EXPECT_NE(z.find(",45,37,,,,,,\n"), std::string::npos) << z;
+  // Option errors: one line, exit 2.
+  for (const auto& [args, msg] : std::vector<std::pair<std::string, std::string>>{
+           {" --slabs 3", "--slabs needs --image-measures"},
+           {" --image-measures --slabs 3 --slab-axis z", "--slab-axis must be x or y"},
+           {" --image-measures --slab-axis x", "--slab-axis needs --slabs N"},
+           {" --image-measures --slabs -1", "--slabs must be in 0..10000"}}) {
+    EXPECT_EQ(run_shell(kExe + " series images " + q(dir) + " --out " + q(dir / "x.csv") + args, &log), 2) << args;
+    EXPECT_NE(log.find(msg), std::string::npos) << log;
+    EXPECT_EQ(lines_of(log), 1) << log;
+  }
 }
 
 TEST(CliSeries, BadInput) {

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "forcescape/imaging/frame_source.hpp"
+#include "forcescape/imaging/image_measures.hpp"
 #include "forcescape/imaging/preprocess.hpp"
 #include "forcescape/topology/cubical_persistence.hpp"
 
@@ -35,6 +36,11 @@ struct ImageSeriesOptions {
   // to it from its top-left corner (pre.crop_width/height), so ROI and mask coordinates
   // name the same pixels in every frame.
   bool common_crop = false;
+  // Mean brightness and mean G^2 of each frame as read, over the ROI and the masks, and
+  // per slab (image_measures.hpp): slabs >= 0 (0: the whole region only), axis 'x'/'y'.
+  bool image_measures = false;
+  int slabs = 0;
+  char slab_axis = 'y';
   int previews = 0;                  // number of frames saved as PNG previews (evenly spaced)
   std::string preview_dir;           // where previews go (created)
   std::optional<FrameTimes> times;   // adds a time column
@@ -52,6 +58,7 @@ struct FrameRow {
   std::array<double, 2> mean_lifespan{0, 0};  // NaN when n = 0
   std::array<std::optional<double>, 2> w2;    // empty on the first row
   std::optional<double> time;
+  std::optional<ImageMeasures> image;  // with ImageSeriesOptions::image_measures
 };
 
 // CPU seconds (each thread's own) summed over all frames per stage: decode (reading the
@@ -83,7 +90,9 @@ SeriesSummary run_image_series(FrameSource& src, const ImageSeriesOptions& opt,
 
 // The CSV of `forcescape series images`:
 // frame,file,tp0,tp1,n0,n1[,w2_0,w2_1],mean_lifespan0,mean_lifespan1,width,height[,time]
-void write_series_header(std::ostream& out, bool w2, bool time);
-void write_series_row(std::ostream& out, const FrameRow& row, bool w2, bool time);
+//   [,mean_brightness,mean_g2[,mean_brightness_s0..s{N-1},mean_g2_s0..s{N-1}]]
+// image_slabs: -1 without the image measures, else their slab count N (0: whole region).
+void write_series_header(std::ostream& out, bool w2, bool time, int image_slabs = -1);
+void write_series_row(std::ostream& out, const FrameRow& row, bool w2, bool time, int image_slabs = -1);
 
 }  // namespace forcescape::imaging
