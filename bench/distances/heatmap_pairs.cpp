@@ -37,6 +37,7 @@ struct PairRun {
   double cpu = 0;
   ft::DistanceResult r;
   ft::WassersteinStats st;
+  bool bracketed = false;  // certified without a solve (approximate rows)
 };
 
 // Every pair (i, j), i < j, row by row (rows-every: every k-th row only).
@@ -47,9 +48,12 @@ std::map<std::pair<std::size_t, std::size_t>, PairRun> run(const fd::MatrixPlan&
   const std::size_t n = plan.prep.size();
   for (std::size_t i = 0; i + 1 < n; i += rows_every) {
     double t0 = thread_cpu();
+    std::size_t nb = fd::bracket_stats().bracketed;
     fd::solve_row(plan, i, o, [&](std::size_t j, const ft::DistanceResult& r) {
       const double t1 = thread_cpu();
-      out[{i, j}] = PairRun{t1 - t0, r, ft::last_wasserstein_stats()};
+      const std::size_t b = fd::bracket_stats().bracketed;
+      out[{i, j}] = PairRun{t1 - t0, r, ft::last_wasserstein_stats(), b != nb};
+      nb = b;
       t0 = t1;
     });
   }
@@ -89,13 +93,21 @@ int main(int argc, char** argv) {
   ft::WassersteinOptions ox, oa;
   ox.q = oa.q = q;
   oa.rel_error = eps;
+  // The plans: approximate rows also solve the consecutive pairs (each row's first pair)
+  // in plan_matrix, timed here (plan CPU) and not in the pairs.
+  double t0 = thread_cpu();
   const auto plan = fd::plan_matrix(frames, dim, ox, 1);
+  const double plan_x = thread_cpu() - t0;
+  t0 = thread_cpu();
+  const auto plan_a = fd::plan_matrix(frames, dim, oa, 1);
+  const double plan_a_cpu = thread_cpu() - t0;
   const auto ex = run(plan, ox, rows_every);
-  const auto ap = run(plan, oa, rows_every);
+  const auto ap = run(plan_a, oa, rows_every);
 
   struct Group {
     std::size_t pairs = 0, rounds_x = 0, rounds_a = 0, searches_x = 0, searches_a = 0, points = 0;
-    double cpu_x = 0, cpu_a = 0;
+    std::size_t bracketed = 0;
+    double cpu_x = 0, cpu_a = 0, cpu_bracketed = 0;
   };
   std::map<std::pair<std::size_t, std::size_t>, Group> groups;
   Group all;
@@ -120,20 +132,25 @@ int main(int argc, char** argv) {
       g->searches_x += x.st.searches;
       g->searches_a += a.st.searches;
       g->points += x.st.points_a + x.st.points_b;
+      if (a.bracketed) {
+        ++g->bracketed;
+        g->cpu_bracketed += a.cpu;
+      }
     }
   }
   std::printf("%zu frames, dim %d, q = %g, rel_error %g, rows every %zu: %zu pairs, one thread, thread CPU time\n",
               n, dim, q, eps, rows_every, all.pairs);
-  std::printf("| blocks | pairs | points a pair | exact ms/pair | %g ms/pair | exact/%g | rounds exact / %g | searches exact / %g |\n",
+  std::printf("| blocks | pairs | points a pair | exact ms/pair | %g ms/pair | exact/%g | rounds exact / %g | searches exact / %g | bracketed (ms each) |\n",
               eps, eps, eps, eps);
-  std::printf("|---|---|---|---|---|---|---|---|\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
   auto row = [&](const char* name, const Group& g) {
     const double p = static_cast<double>(std::max<std::size_t>(1, g.pairs));
-    std::printf("| %s | %zu | %.0f | %.3f | %.3f | %.2fx | %.2f / %.2f | %.0f / %.0f |\n", name, g.pairs,
+    std::printf("| %s | %zu | %.0f | %.3f | %.3f | %.2fx | %.2f / %.2f | %.0f / %.0f | %zu (%.3f) |\n", name, g.pairs,
                 static_cast<double>(g.points) / p, 1e3 * g.cpu_x / p, 1e3 * g.cpu_a / p,
                 g.cpu_a > 0 ? g.cpu_x / g.cpu_a : 0.0, static_cast<double>(g.rounds_x) / p,
                 static_cast<double>(g.rounds_a) / p, static_cast<double>(g.searches_x) / p,
-                static_cast<double>(g.searches_a) / p);
+                static_cast<double>(g.searches_a) / p, g.bracketed,
+                g.bracketed ? 1e3 * g.cpu_bracketed / static_cast<double>(g.bracketed) : 0.0);
   };
   for (const auto& [b, g] : groups) {
     char name[32];
@@ -141,6 +158,8 @@ int main(int argc, char** argv) {
     row(name, g);
   }
   row("all", all);
+  std::printf("plan_matrix: exact %.3f s, %g %.3f s (its consecutive pairs solved there: not in the pair times)\n",
+              plan_x, eps, plan_a_cpu);
   std::printf("exact %.3f s, %g %.3f s (%.2fx); approximate pairs not bracketing the exact value: %zu; "
               "value over exact <= %.2e, lower under exact <= %.2e\n",
               all.cpu_x, eps, all.cpu_a, all.cpu_a > 0 ? all.cpu_x / all.cpu_a : 0.0, uncertified,

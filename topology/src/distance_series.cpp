@@ -75,6 +75,19 @@ namespace detail {
 // wasserstein_transport.cpp); a4f1e1a 20.9.
 constexpr std::size_t kWarmNext = 8;
 
+// Approximate matrices: the pairs bracketed without a solve (wasserstein_bracket.cpp) up
+// to this q (the scale of the previous pair keeps (d / scale)^q finite), and the share of
+// the relative error the solved pairs are solved at (room left for the plans composed
+// from theirs).
+constexpr double kBracketMaxQ = 8;
+constexpr double kBracketSolveShare = 1;
+// After a bracket that missed by more than kBracketRetryGap times the slack, the next
+// kBracketWait pairs of the row are solved without trying one (the gap moves slowly
+// along a row; a failed try costs two c-transforms).
+constexpr double kBracketRetryGap = 3;
+constexpr std::size_t kBracketWait = 4;
+thread_local BracketStats g_bracket;
+
 MatrixPlan plan_matrix(std::span<const Diagram> frames, int dim, const WassersteinOptions& opt,
                        unsigned threads) {
   MatrixPlan p;
@@ -84,6 +97,20 @@ MatrixPlan plan_matrix(std::span<const Diagram> frames, int dim, const Wasserste
     p.prep[i] = prepare_frame(frames[i].points, dim, opt.essentials_separately);
   p.warm = !opt.essentials_separately && !std::isinf(opt.q);
   p.next.resize(n);
+  p.bracket = p.warm && opt.rel_error > 0 && opt.q <= kBracketMaxQ && n > 2;
+  if (p.bracket) {
+    // The consecutive pairs (each row's first pair, solved cold as before), with plans.
+    p.step.resize(n - 1);
+    p.step_plan.resize(n - 1);
+    p.step_warm.resize(n - 1);
+    WassersteinOptions so = opt;
+    so.rel_error = opt.rel_error * kBracketSolveShare;
+    common::parallel_for(n - 1, threads, [&](std::size_t j) {
+      p.step[j] = finish(wasserstein_cost(p.prep[j].all, p.prep[j + 1].all, so.q, so.rel_error,
+                                          &p.step_plan[j], &p.step_warm[j]),
+                         {}, so.q, false);
+    });
+  }
   if (p.warm)
     common::parallel_for(n > 0 ? n - 1 : 0, threads, [&](std::size_t j) {
       const auto& from = p.prep[j].all;
@@ -104,7 +131,42 @@ void solve_row(const MatrixPlan& p, std::size_t i, const WassersteinOptions& opt
                const std::function<void(std::size_t, const DistanceResult&)>& pair_done) {
   const std::size_t n = p.prep.size();
   WarmStart ws;
+  std::vector<PlanEntry> plan, composed;  // bracket: the row's last plan (A = frame i)
+  const double target = std::pow(1 + opt.rel_error, opt.q);
+  double last_gap = 0;     // ub / lb - 1 of the row's last bracket tried
+  std::size_t waited = 0;  // pairs solved since
   for (std::size_t j = i + 1; j < n; ++j) {
+    if (p.bracket && j == i + 1) {  // solved by plan_matrix
+      ws = p.step_warm[i];
+      plan = p.step_plan[i];
+      ++g_bracket.solved;
+      pair_done(j, p.step[i]);
+      continue;
+    }
+    if (p.bracket && ws.scale > 0 && (last_gap <= kBracketRetryGap * (target - 1) || waited >= kBracketWait)) {
+      // (A, C) = (i, j) from the plan of (i, j - 1) through the step (j - 1, j), and the
+      // dual from A's potentials: no solve when they are within the error.
+      const Power pw(opt.q, ws.scale);
+      const auto& A = p.prep[i].all;
+      const double ub = compose_plans(A, p.prep[j - 1].all, p.prep[j].all, plan,
+                                      p.step_plan[j - 1], pw, composed);
+      std::vector<double> u = ws.u;
+      const double lb = std::isfinite(ub) ? dual_bound(A, p.prep[j].all, u, pw) : 0.0;
+      last_gap = ub <= lb ? 0.0 : lb > 0 ? ub / lb - 1 : kInf;
+      waited = 0;
+      if (std::isfinite(ub) && std::isfinite(lb) && ub <= target * lb) {
+        ++g_bracket.bracketed;
+        reset_stats(A.x.size(), p.prep[j].all.x.size());  // no rounds, no searches
+
+        plan.swap(composed);
+        ws.u = std::move(u);
+        ws.edges.clear();
+        for (const auto& e : plan)
+          if (e.a >= 0 && e.b >= 0) ws.edges.emplace_back(e.a, e.b);
+        pair_done(j, finish(CostBounds{ub, std::min(lb, ub), ub, ws.scale}, {}, opt.q, false));
+        continue;
+      }
+    }
     if (p.warm && j > i + 1) {
       const auto& map = p.next[j - 1];
       std::vector<std::pair<std::int32_t, std::int32_t>> carried;
@@ -115,9 +177,19 @@ void solve_row(const MatrixPlan& p, std::size_t i, const WassersteinOptions& opt
         }
       ws.edges = std::move(carried);
     }
+    if (p.bracket) {
+      ++g_bracket.solved;
+      ++waited;
+      pair_done(j, finish(wasserstein_cost(p.prep[i].all, p.prep[j].all, opt.q,
+                                           opt.rel_error * kBracketSolveShare, &plan, &ws),
+                          {}, opt.q, false));
+      continue;
+    }
     pair_done(j, distance(p.prep[i], p.prep[j], opt, p.warm ? &ws : nullptr));
   }
 }
+
+BracketStats bracket_stats() { return g_bracket; }
 
 }  // namespace detail
 

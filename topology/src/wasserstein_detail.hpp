@@ -138,8 +138,9 @@ struct WarmStart {
   std::vector<double> u;
   double scale = 0;
 };
-// plan != nullptr (exact mode only): replaced by the flow of the final solve. Null: no
-// work at all beyond the distance.
+// plan != nullptr: replaced by the flow of the final solve (exact mode: an optimal plan;
+// approximate mode: the matching whose cost is the upper bound). Null: no work at all
+// beyond the distance.
 CostBounds wasserstein_cost(const PreparedPoints& a, const PreparedPoints& b, double q,
                             double rel_error, std::vector<PlanEntry>* plan = nullptr,
                             WarmStart* warm = nullptr);
@@ -163,6 +164,28 @@ DistanceResult distance(const PreparedFrame& a, const PreparedFrame& b,
                         const WassersteinOptions& opt, WarmStart* warm = nullptr);
 void check_options(const WassersteinOptions& opt);
 
+// Certified brackets without a solve (wasserstein_bracket.cpp), in the units of pw
+// (sums of (d / scale)^q).
+// The plan a -> c through b: a unit a -> b -> c becomes a -> c, or both to the diagonal
+// where that is cheaper; units through the diagonal stay there. out gets it (sorted by
+// (a, c), merged); returns its cost, an upper bound on the optimum of (a, c), or inf
+// when ab and bc are not complete plans through b.
+double compose_plans(const PreparedPoints& a, const PreparedPoints& b, const PreparedPoints& c,
+                     std::span<const PlanEntry> ab, std::span<const PlanEntry> bc, const Power& pw,
+                     std::vector<PlanEntry>& out);
+// The cost of a plan between a and c (sum of amount * cost).
+double plan_cost(const PreparedPoints& a, const PreparedPoints& c, std::span<const PlanEntry> plan,
+                 const Power& pw);
+// out_k = min(c_k, min_i C(src_i, dst_k) - pot_i) over ALL points of src (kd-tree branch
+// and bound, the maximum pot per node): the best potentials of dst for src's.
+void c_transform(const PreparedPoints& src, std::span<const double> pot, const PreparedPoints& dst,
+                 const Power& pw, std::vector<double>& out);
+// A lower bound on the optimum of (a, c) from any potentials u of a: u clamped to the
+// diagonal costs, v = its c-transform, u' = v's c-transform (u replaced by u'); returns
+// sum w_a u'_a + sum w_c v_c, the objective of a dual feasible for all pairs.
+double dual_bound(const PreparedPoints& a, const PreparedPoints& c, std::vector<double>& u,
+                  const Power& pw);
+
 // distance_matrix's parts (distance_series.cpp), also used by bench/distances'
 // heatmap_pairs to time the pairs one by one: every frame prepared once, and next[j] =
 // for each point of frame j its nearest points in frame j + 1 (the warm start's carry).
@@ -170,6 +193,13 @@ struct MatrixPlan {
   std::vector<PreparedFrame> prep;
   std::vector<std::vector<std::int32_t>> next;
   bool warm = false;  // rows warm-started (not with essentials_separately nor q = inf)
+  // Approximate mode on warm rows with q <= 8 (bracket): the consecutive pairs (j, j + 1)
+  // solved first (step[j], the first pair of row j), with their plans and warm states;
+  // a row's later pairs are bracketed from them before any solve (see solve_row).
+  bool bracket = false;
+  std::vector<DistanceResult> step;
+  std::vector<std::vector<PlanEntry>> step_plan;
+  std::vector<WarmStart> step_warm;
 };
 MatrixPlan plan_matrix(std::span<const Diagram> frames, int dim, const WassersteinOptions& opt,
                        unsigned threads);
@@ -177,6 +207,11 @@ MatrixPlan plan_matrix(std::span<const Diagram> frames, int dim, const Wasserste
 // one before; pair_done(j, result) after each (unnormalised).
 void solve_row(const MatrixPlan& plan, std::size_t i, const WassersteinOptions& opt,
                const std::function<void(std::size_t, const DistanceResult&)>& pair_done);
+// Pairs of solve_row on this thread since it started (benchmarks): solved, bracketed.
+struct BracketStats {
+  std::size_t solved = 0, bracketed = 0;
+};
+BracketStats bracket_stats();
 // The distance from the finite and essential parts' scaled cost sums (ess = {} when not
 // split); exact: lower = upper = value.
 DistanceResult finish(const CostBounds& fin, const CostBounds& ess, double q, bool exact);
