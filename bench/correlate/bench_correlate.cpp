@@ -4,11 +4,9 @@
 // the largest differences. Also times the moving window, slip detection and the epoch
 // average at the same length.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -22,14 +20,12 @@
 #include "forcescape/correlate/lag_correlation.hpp"
 #include "forcescape/correlate/moving_correlation.hpp"
 #include "forcescape/correlate/slip_events.hpp"
+#include "../common/measure.hpp"
 
 namespace fc = forcescape::correlate;
+namespace fb = forcescape::bench;
 
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 double g_cpu = 0;  // CPU time of the best run (the machine may be shared: wall > CPU)
 
@@ -37,13 +33,13 @@ template <class F>
 double best_of(int reps, F&& f) {
   double best = 1e300;
   for (int i = 0; i < reps; ++i) {
-    const std::clock_t c0 = std::clock();
-    const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = fb::process_cpu_seconds();
+    const double t0 = fb::wall_seconds();
     f();
-    const double wall = seconds_since(t0);
+    const double wall = fb::wall_seconds() - t0;
     if (wall < best) {
       best = wall;
-      g_cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+      g_cpu = fb::process_cpu_seconds() - c0;
     }
   }
   return best;

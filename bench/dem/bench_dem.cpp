@@ -4,7 +4,6 @@
 // print them) written from synthetic bidisperse packings: 2,500 disks (2D) and 5,000
 // spheres (3D). Prints the time of each stage, so the parse's share is named.
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -16,25 +15,16 @@
 #include "forcescape/dem/lammps_import.hpp"
 #include "forcescape/synthetic/packing.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
+#include "../common/measure.hpp"
 
 namespace fs = forcescape;
-#include <ctime>
+namespace fb = forcescape::bench;
 
 namespace {
 
-// Thread CPU time: the machine this runs on is shared (other builds on the same cores),
-// so wall time measures the neighbours too. Wall time is printed alongside.
-struct Clock {
-  using time_point = double;
-  static double now() {
-    timespec t{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-  }
-};
-double wall() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+// Thread CPU time (fb::thread_cpu_seconds): the machine this runs on is shared (other
+// builds on the same cores), so wall time measures the neighbours too. Wall time is
+// printed alongside.
 
 // Writes `frames` frames; frame k is packing (k % distinct) so every frame is parsed
 // and analysed in full, without making the benchmark's set-up dominate.
@@ -114,7 +104,7 @@ void run(const char* label, int dim, std::int64_t n, int frames, const std::stri
   int done = 0;
   for (int rep = 0; rep < repeats; ++rep) {
     double t[5] = {0, 0, 0, 0, 0};
-    const double w0 = wall();
+    const double w0 = fb::wall_seconds();
     contacts_total = points = 0;
     done = 0;
     fs::dem::DumpReader ra(atoms), rc(contacts);
@@ -129,17 +119,17 @@ void run(const char* label, int dim, std::int64_t n, int frames, const std::stri
     mo.mu = 0.5;
     double sink = 0;
     for (;;) {
-      const double c0 = Clock::now();
+      const double c0 = fb::thread_cpu_seconds();
       if (!ra.next(fa) || !rc.next(fc)) break;
-      const double c1 = Clock::now();
+      const double c1 = fb::thread_cpu_seconds();
       fs::dem::build_network(fa, atoms, &fc, contacts, map, {}, net);
-      const double c2 = Clock::now();
+      const double c2 = fb::thread_cpu_seconds();
       sink += fs::dem::static_measures(net, mo).pressure;
-      const double c3 = Clock::now();
+      const double c3 = fb::thread_cpu_seconds();
       fs::dem::graph_view(net, {}, g);
-      const double c4 = Clock::now();
+      const double c4 = fb::thread_cpu_seconds();
       const auto d = fs::topology::flag_persistence(g, fo);
-      const double c5 = Clock::now();
+      const double c5 = fb::thread_cpu_seconds();
       t[0] += c1 - c0, t[1] += c2 - c1, t[2] += c3 - c2, t[3] += c4 - c3, t[4] += c5 - c4;
       contacts_total += net.contacts.size();
       points += d.size();
@@ -151,7 +141,7 @@ void run(const char* label, int dim, std::int64_t n, int frames, const std::stri
     if (tot < best) {
       best = tot;
       std::copy(t, t + 5, st);
-      wall_best = wall() - w0;
+      wall_best = fb::wall_seconds() - w0;
     }
   }
   std::sort(totals.begin(), totals.end());

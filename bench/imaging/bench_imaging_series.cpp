@@ -32,7 +32,7 @@
 //        bench_imaging_series [--sizes 1024,2048] [--frames 200,50] [--threads 1,2]
 //            [--distinct 12] [--dir DIR] [--threshold 90] [--raw] [--noise 2.5]
 #include <fcntl.h>
-#include <sys/resource.h>
+#include <sys/resource.h>  // wait4
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -52,18 +52,13 @@
 #include "forcescape/io/log.hpp"
 #include "forcescape/synthetic/packing.hpp"
 #include "forcescape/synthetic/photoelastic.hpp"
+#include "../common/measure.hpp"
 
 namespace fs = std::filesystem;
 using namespace forcescape;
+namespace fb = forcescape::bench;
 
 namespace {
-
-double process_cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
 
 std::vector<long> parse_list(const std::string& s) {
   std::vector<long> v;
@@ -122,13 +117,6 @@ void make_frames(const fs::path& dir, long s, long n, long distinct, double nois
   std::ofstream(dir / "STAMP") << stamp;
 }
 
-double load_average() {
-  std::ifstream in("/proc/loadavg");
-  double l = -1;
-  in >> l;
-  return l;
-}
-
 struct ChildRun {
   double wall = 0, cpu = 0, load = 0;
   int status = -1;
@@ -137,7 +125,7 @@ struct ChildRun {
 // Runs argv as a child with stdout and stderr into `log`; wall time and its CPU time.
 ChildRun run_child(const std::vector<std::string>& argv, const fs::path& log) {
   ChildRun r;
-  r.load = load_average();
+  r.load = fb::load_average();
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
@@ -157,8 +145,7 @@ ChildRun run_child(const std::vector<std::string>& argv, const fs::path& log) {
   rusage u{};
   wait4(pid, &status, 0, &u);
   r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.cpu = static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  r.cpu = fb::cpu_seconds(u);
   r.status = status;
   return r;
 }
@@ -327,9 +314,9 @@ int main(int argc, char** argv) {
         o.progress = false;
         o.max_frames = n;
         std::int64_t rows = 0;
-        const double cpu0 = process_cpu_seconds();
+        const double cpu0 = fb::cpu_seconds(fb::rusage_of(RUSAGE_SELF));
         const auto sum = imaging::run_image_series(*src, o, [&](const imaging::FrameRow&) { ++rows; });
-        const double cpu = process_cpu_seconds() - cpu0;
+        const double cpu = fb::cpu_seconds(fb::rusage_of(RUSAGE_SELF)) - cpu0;
         const double f = static_cast<double>(sum.frames);
         std::printf("%-6ld %-7ld %-4s %9.1f %6.2f %10.1f %9.2f %11.2f %12.2f %8.2f\n", s, t,
                     w2 ? "yes" : "no", f / sum.wall_seconds, cpu / sum.wall_seconds,

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <random>
 
+#include "../common/measure.hpp"
 #include "gudhi_oracle.hpp"  // tests/topology: GUDHI's constructions, superlevel convention
 #include "hera_oracle.hpp"   // tests/distances: Hera's wasserstein_dist wrapper
 
@@ -23,18 +24,12 @@ namespace ft = forcescape::topology;
 
 namespace forcescape::perf {
 
-double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
 double time_ms(const std::function<void()>& f, bool always3) {
   std::vector<double> t;
   for (int i = 0; i < 3; ++i) {
-    const double t0 = cpu_seconds();
+    const double t0 = bench::process_cpu_seconds();
     f();
-    t.push_back(1e3 * (cpu_seconds() - t0));
+    t.push_back(1e3 * (bench::process_cpu_seconds() - t0));
     if (t[0] >= 1000 && !always3) break;
   }
   std::sort(t.begin(), t.end());

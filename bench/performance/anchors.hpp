@@ -3,9 +3,9 @@
 // the persistence rows, Hera (libhera-dev; tests/distances/hera_wasserstein.cpp) and POT
 // (python3-pot through /usr/bin/python3; pot_batch.py) for the distance rows.
 //
-// Times are CPU time of the process that computes (CLOCK_PROCESS_CPUTIME_ID): the machine
-// is shared and loaded, wall time measures the neighbours. Everything timed runs on one
-// thread (forcescape with threads = 1, OpenCV set to one thread, GUDHI without TBB, Hera,
+// Times are CPU time of the process that computes (CLOCK_PROCESS_CPUTIME_ID, through
+// bench/common/measure.hpp): the machine is shared and loaded, wall time measures the
+// neighbours. Everything timed runs on one thread (forcescape with threads = 1, OpenCV set to one thread, GUDHI without TBB, Hera,
 // POT's network simplex).
 #pragma once
 #include <cstddef>
@@ -20,7 +20,6 @@
 
 namespace forcescape::perf {
 
-double cpu_seconds();  // this process
 // CPU milliseconds of f: one run; when it took under 1 s (or always3), the median of 3 runs.
 double time_ms(const std::function<void()>& f, bool always3 = false);
 

@@ -10,7 +10,6 @@
 //
 // Usage: bench_performance_tables [shared-data-dir] [figure-dir] [figure-link-prefix]
 //        (defaults ../shared/data, docs/performance, performance/)
-#include <sys/resource.h>
 
 #include <algorithm>
 #include <cmath>
@@ -23,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/measure.hpp"
 #include "anchors.hpp"
 #include "distance_test_util.hpp"  // tests/distances: the smoothed-noise frame pairs of bench_distances
 #include "forcescape/dem/column_map.hpp"
@@ -433,9 +433,9 @@ void approx_table(const std::vector<Input>& in) {
       for (std::size_t j = 0; j < rel_errors.size(); ++j) {
         topology::WassersteinOptions o;
         o.rel_error = rel_errors[j];
-        const double t0 = perf::cpu_seconds();
+        const double t0 = forcescape::bench::process_cpu_seconds();
         res[j] = topology::wasserstein(p.a, p.b, p.dim, o);
-        t[j].push_back(1e3 * (perf::cpu_seconds() - t0));
+        t[j].push_back(1e3 * (forcescape::bench::process_cpu_seconds() - t0));
         st[j] = topology::last_wasserstein_stats();
       }
     for (std::size_t j = 0; j < rel_errors.size(); ++j) {
@@ -725,15 +725,9 @@ int main(int argc, char** argv) {
   if (want("approx")) approx_table(in);
   if (want("force")) force_cutoff_table(data);
   if (want("float")) float_table(in);
-  rusage self{}, kids{};
-  getrusage(RUSAGE_SELF, &self);
-  getrusage(RUSAGE_CHILDREN, &kids);
-  auto sec = [](const rusage& u) {
-    return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-           1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-  };
+  namespace fb = forcescape::bench;
   std::printf("CPU time of this benchmark: %.0f s in the benchmark process, %.0f s in its children\n"
               "(Hera children, the POT Python process).\n",
-              sec(self), sec(kids));
+              fb::cpu_seconds(fb::rusage_of(RUSAGE_SELF)), fb::cpu_seconds(fb::rusage_of(RUSAGE_CHILDREN)));
   return 0;
 }

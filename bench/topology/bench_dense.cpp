@@ -28,7 +28,7 @@
 // automatic choice (kFlagDenseFraction) rests on.
 #include <fcntl.h>
 #include <spawn.h>
-#include <sys/resource.h>
+#include <sys/resource.h>  // wait4
 #include <sys/wait.h>
 #include <time.h>
 
@@ -50,11 +50,13 @@
 #include "forcescape/io/edge_list_csv.hpp"
 #include "forcescape/synthetic/packing.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
+#include "../common/measure.hpp"
 
 extern char** environ;
 
 namespace ft = forcescape::topology;
 namespace fs = forcescape::synthetic;
+namespace fb = forcescape::bench;
 
 namespace {
 
@@ -83,25 +85,11 @@ Run run(const std::vector<std::string>& argv, const std::string& out, const std:
   rusage ru{};
   wait4(pid, &status, 0, &ru);
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  auto sec = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
-  r.cpu = sec(ru.ru_utime) + sec(ru.ru_stime);
-  std::ifstream in(stats);
-  std::string line, last;
-  while (std::getline(in, line))
-    if (!line.empty()) last = line;
-  double kb = 0;
-  if (std::sscanf(last.c_str(), "%lf", &kb) == 1) r.peak_mb = kb / 1024;
+  r.cpu = fb::cpu_seconds(ru);
+  const auto t = fb::read_gnu_time(stats);
+  if (t.fields >= 1) r.peak_mb = t.peak_mb;
   else r.status = -1;
   return r;
-}
-
-double load_average() {
-  double l = -1;
-  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
-    if (std::fscanf(f, "%lf", &l) != 1) l = -1;
-    std::fclose(f);
-  }
-  return l;
 }
 
 Run best_of(int reps, const std::vector<std::string>& argv, const std::string& out, const std::string& stats) {
@@ -183,12 +171,6 @@ struct Args {
   bool crossover = false, stages = false;
 };
 
-double cpu_now() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
 void crossover(const Args& a) {
   std::printf("\n| compute only, dims 0,1 | edges | mean degree | boundary s | cohomology s | boundary / cohomology |\n");
   std::printf("|---|---:|---:|---:|---:|---:|\n");
@@ -206,9 +188,9 @@ void crossover(const Args& a) {
       o.algorithm = alg ? ft::FlagAlgorithm::cohomology : ft::FlagAlgorithm::boundary;
       t[alg] = 1e300;
       for (int r = 0; r < a.reps; ++r) {
-        const double t0 = cpu_now();
+        const double t0 = fb::process_cpu_seconds();
         const auto d = ft::flag_persistence(g, o);
-        t[alg] = std::min(t[alg], cpu_now() - t0);
+        t[alg] = std::min(t[alg], fb::process_cpu_seconds() - t0);
         if (d.points.empty()) std::printf("(empty)\n");
       }
     }
@@ -221,21 +203,21 @@ void crossover(const Args& a) {
 // --stage-child FILE: the stages of `diagram graph FILE --dims 0,1 --out F` in this
 // (fresh) process, CPU ms each, printed as one line of numbers.
 int stage_child(const std::string& csv, const std::string& out) {
-  const double t0 = cpu_now();
+  const double t0 = fb::process_cpu_seconds();
   const ft::WeightedGraph g = forcescape::io::read_edge_list_csv(csv);
-  const double t1 = cpu_now();
+  const double t1 = fb::process_cpu_seconds();
   forcescape::io::check_flag_budget(csv, g, 1);
-  const double t2 = cpu_now();
+  const double t2 = fb::process_cpu_seconds();
   const ft::Diagram d = ft::flag_persistence(g, {});
-  const double t3 = cpu_now();
+  const double t3 = fb::process_cpu_seconds();
   const ft::Diagram again = ft::flag_persistence(g, {});
-  const double t4 = cpu_now();
+  const double t4 = fb::process_cpu_seconds();
   const auto loc = forcescape::io::graph_location_columns(g);  // as cli/cmd_diagram.cpp writes a graph's diagram
   {
     std::ofstream f(out);
     forcescape::io::write_diagram_csv(f, d, &loc);
   }
-  const double t5 = cpu_now();
+  const double t5 = fb::process_cpu_seconds();
   std::printf("%.2f %.2f %.2f %.2f %.2f %.2f %zu\n", 1e3 * (t1 - t0), 1e3 * (t2 - t1), 1e3 * (t3 - t2), 1e3 * (t4 - t3),
               1e3 * (t5 - t4), 1e3 * t5, again.points.size() == d.points.size() ? d.points.size() : 0);
   return 0;
@@ -324,7 +306,7 @@ int main(int argc, char** argv) {
   std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|\n");
   for (const Case& c : cases) {
     if (!a.only.empty() && c.name.find(a.only) == std::string::npos) continue;
-    const double load = load_average();
+    const double load = fb::load_average();
     const ft::WeightedGraph g = c.make();
     const auto rank = ranks(g);
     // dense ids for Ripser
@@ -383,6 +365,6 @@ int main(int argc, char** argv) {
   }
   for (const auto& [file, cpu] : stage_rows) stages(a, argv[0], file, cpu);
   if (a.crossover) crossover(a);
-  std::printf("\nload average at the end: %.1f\n", load_average());
+  std::printf("\nload average at the end: %.1f\n", fb::load_average());
   return 0;
 }

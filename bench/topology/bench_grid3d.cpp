@@ -25,7 +25,6 @@
 // pairs are ours negated (a voxel is a top cell; a lower cell enters with its earliest
 // voxel in our superlevel order, with its smallest -f value there).
 #include <fcntl.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -47,6 +46,7 @@
 
 #include "forcescape/synthetic/packing.hpp"
 #include "forcescape/topology/cubical_persistence.hpp"
+#include "../common/measure.hpp"
 #ifndef BENCH_GRID3D_BASELINE
 #include "gudhi_oracle.hpp"
 #endif
@@ -54,23 +54,9 @@
 extern char** environ;
 
 namespace ft = forcescape::topology;
+namespace fb = forcescape::bench;
 
 namespace {
-
-double cpu_now() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-double current_mb() {
-  long pages = 0, resident = 0;
-  if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
-    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
-    std::fclose(f);
-  }
-  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
-}
 
 // ---- fields ------------------------------------------------------------------------
 
@@ -238,20 +224,20 @@ ft::Diagram run_engine(const Field& F, unsigned threads) {
 // One engine on one case, in this process: prints "cpu_seconds points hash input_mb".
 int child(const std::string& engine, const std::string& kind, std::int64_t n, int reps) {
   Field F = make_field(kind, n);
-  const double input_mb = current_mb();
+  const double input_mb = fb::current_rss_mb();
   double best = 1e300;
   std::vector<Pt> pts;
   if (engine == "forcescape" || engine == "baseline") {
     for (int r = 0; r < reps; ++r) {
-      const double t0 = cpu_now();
+      const double t0 = fb::process_cpu_seconds();
       ft::Diagram d = run_engine(F, 1);
-      best = std::min(best, cpu_now() - t0);
+      best = std::min(best, fb::process_cpu_seconds() - t0);
       if (r + 1 == reps) pts = points_of(d);
     }
   } else if (engine == "gudhi") {
 #ifndef BENCH_GRID3D_BASELINE
     namespace fo = forcescape::oracle;
-    const double t0 = cpu_now();
+    const double t0 = fb::process_cpu_seconds();
     std::vector<double> neg(static_cast<std::size_t>(n * n * n));
     for (std::size_t i = 0; i < neg.size(); ++i)
       neg[i] = F.u.empty() ? -static_cast<double>(F.f[i]) : -static_cast<double>(F.u[i]);
@@ -261,7 +247,7 @@ int child(const std::string& engine, const std::string& kind, std::int64_t n, in
     Gudhi::persistent_cohomology::Persistent_cohomology<fo::Bitmap, fo::Field> pcoh(b, true);
     pcoh.init_coefficients(2);
     pcoh.compute_persistent_cohomology(0);
-    best = cpu_now() - t0;
+    best = fb::process_cpu_seconds() - t0;
     for (const auto& q : fo::superlevel_points(pcoh, 3, {0, 1, 2}, 0))
       pts.push_back({q.dim, q.birth, q.essential ? 0.0 : q.death, q.essential});
     std::sort(pts.begin(), pts.end());
@@ -299,15 +285,16 @@ Result spawn_child(const std::string& exe, const std::string& engine, const std:
   posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   pid_t pid = 0;
   Result r;
-  if (posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ) != 0) return r;
+  const int rc = posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) return r;
   int status = 0;
   waitpid(pid, &status, 0);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return r;
-  std::ifstream o(out), t(stats);
-  double kb = 0;
-  if (!(o >> r.seconds >> r.points >> r.hash >> r.input_mb) || !(t >> kb)) return r;
-  r.peak_mb = kb / 1024.0;
+  std::ifstream o(out);
+  const auto t = fb::read_gnu_time(stats);
+  if (!(o >> r.seconds >> r.points >> r.hash >> r.input_mb) || t.fields < 1) return r;
+  r.peak_mb = t.peak_mb;
   r.ok = true;
   return r;
 }
@@ -336,15 +323,14 @@ Result spawn_cr(const std::string& cr_exe, const std::string& field_npy, const s
   int status = 0;
   waitpid(pid, &status, 0);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return r;
-  std::ifstream t(stats);
-  double kb = 0, user = 0, sys = 0;
-  if (!(t >> kb >> user >> sys)) return r;
+  const auto t = fb::read_gnu_time(stats);
+  if (t.fields < 3) return r;
   std::ifstream in(out, std::ios::binary);
   std::vector<Pt> pts;
   if (!in || !read_cr_npy(in, out, pts)) return r;
   std::sort(pts.begin(), pts.end());
-  r.seconds = user + sys;
-  r.peak_mb = kb / 1024.0;
+  r.seconds = t.cpu();
+  r.peak_mb = t.peak_mb;
   r.points = pts.size();
   r.hash = hash_of(pts);
   r.ok = true;
@@ -357,15 +343,6 @@ std::vector<std::string> split(const std::string& s) {
   std::string x;
   while (std::getline(ss, x, ',')) v.push_back(x);
   return v;
-}
-
-double load_average() {
-  double l = -1;
-  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
-    if (std::fscanf(f, "%lf", &l) != 1) l = -1;
-    std::fclose(f);
-  }
-  return l;
 }
 
 void write_npy(const std::string& path, const Field& F) {
@@ -537,7 +514,7 @@ int main(int argc, char** argv) {
   if (!tmp) return 2;
   std::printf("one thread, compute only, CPU s (user+sys), best of %d; peak = max RSS of the process, "
               "field included (input column); load average at start %.2f\n\n",
-              reps, load_average());
+              reps, fb::load_average());
   const bool cr = !cr_exe.empty();
   std::printf("| field | forcescape s | MB (input) | a4f1e1a s | MB | speed-up | GUDHI 3.7.1 s | MB | ratio | %s"
               "points | agree |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|%s---:|---|\n",
@@ -581,7 +558,7 @@ int main(int argc, char** argv) {
                   ratio(gudhi).c_str(), crcols.c_str(), ours.points, agree ? "yes" : "NO");
       std::fflush(stdout);
     }
-  std::printf("\nload average at end %.2f\n", load_average());
+  std::printf("\nload average at end %.2f\n", fb::load_average());
   std::string cmd = std::string("rm -rf ") + tmp;
   if (std::system(cmd.c_str()) != 0) return 2;
   return bad == 0 ? 0 : 1;

@@ -24,7 +24,6 @@
 // (CubicalOptions::threads = 1) unless --threads N. --cli times the whole commands
 // (`forcescape diagram image|graph`: read, compute, write) against the equivalent
 // python3-gudhi script, on files written to WORKDIR.
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -51,6 +50,7 @@
 #include "forcescape/synthetic/photoelastic.hpp"
 #include "forcescape/topology/cubical_persistence.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
+#include "../common/measure.hpp"
 #include "gudhi_oracle.hpp"
 
 extern char** environ;
@@ -58,41 +58,14 @@ extern char** environ;
 namespace fo = forcescape::oracle;
 namespace ft = forcescape::topology;
 namespace fs = forcescape::synthetic;
+namespace fb = forcescape::bench;
 
 namespace {
 
 // Times are CPU seconds of this process (user + system): the machine is shared, and
 // wall time under load measures the neighbours. Children are single-threaded (GUDHI
 // without TBB; forcescape with threads = 1), so CPU time is the compute time.
-struct CpuClock {
-  using time_point = double;
-  static double now() {
-    timespec ts{};
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-  }
-};
-using Clock = CpuClock;
-double seconds_since(double t) { return Clock::now() - t; }
-double wall_now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-// Resident memory now (the input, before a computation starts).
-double current_mb() {
-  long pages = 0, resident = 0;
-  if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
-    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
-    std::fclose(f);
-  }
-  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
-}
-
-double peak_mb() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
-}
+double seconds_since(double t) { return fb::process_cpu_seconds() - t; }
 
 std::uint64_t hash_points(const fo::Points& p) {
   std::uint64_t h = 1469598103934665603ull;
@@ -215,8 +188,8 @@ struct Case {
 
 Measure gudhi_grid(const Grid& g, ft::DimSet dims) {
   Measure m;
-  m.input_mb = current_mb();
-  const auto t0 = Clock::now();
+  m.input_mb = fb::current_rss_mb();
+  const auto t0 = fb::process_cpu_seconds();
   std::vector<double> neg(g.v.size());
   for (std::size_t i = 0; i < g.v.size(); ++i) neg[i] = -static_cast<double>(g.v[i]);
   std::vector<unsigned> shape{static_cast<unsigned>(g.n[0]), static_cast<unsigned>(g.n[1])};
@@ -224,13 +197,13 @@ Measure gudhi_grid(const Grid& g, ft::DimSet dims) {
   fo::Bitmap b(shape, neg);
   std::vector<double>().swap(neg);
   m.build = seconds_since(t0);
-  const auto t1 = Clock::now();
+  const auto t1 = fb::process_cpu_seconds();
   Gudhi::persistent_cohomology::Persistent_cohomology<fo::Bitmap, fo::Field> pcoh(b, true);
   pcoh.init_coefficients(2);
   pcoh.compute_persistent_cohomology(0);
   m.compute = seconds_since(t1);
   m.total = seconds_since(t0);
-  m.peak_mb = peak_mb();
+  m.peak_mb = fb::peak_rss_mb();
   const auto pts = fo::superlevel_points(pcoh, static_cast<int>(shape.size()), dims, 0);
   m.hash = hash_points(pts);
   m.points = pts.size();
@@ -270,7 +243,7 @@ void write_inputs(const std::string& name, const Grid& g, const ft::Diagram& d) 
 
 Measure engine_grid(const Grid& g, ft::DimSet dims, int reps, unsigned threads, const std::string& name = {}) {
   Measure m;
-  m.input_mb = current_mb();
+  m.input_mb = fb::current_rss_mb();
   ft::CubicalOptions opt;
   opt.dims = dims;
   opt.threads = threads;
@@ -278,15 +251,15 @@ Measure engine_grid(const Grid& g, ft::DimSet dims, int reps, unsigned threads, 
   m.wall = 1e300;
   ft::Diagram d;
   for (int r = 0; r < reps; ++r) {
-    const auto t0 = Clock::now();
-    const double w0 = wall_now();
+    const auto t0 = fb::process_cpu_seconds();
+    const double w0 = fb::wall_seconds();
     d = ft::cubical_persistence(ft::GridView<std::uint8_t>{g.v.data(), g.n[0], g.n[1], g.n[2]}, opt);
     m.total = std::min(m.total, seconds_since(t0));
-    m.wall = std::min(m.wall, wall_now() - w0);
+    m.wall = std::min(m.wall, fb::wall_seconds() - w0);
   }
   if (!name.empty()) write_inputs(name, g, d);
   m.compute = m.total;
-  m.peak_mb = peak_mb();
+  m.peak_mb = fb::peak_rss_mb();
   const auto pts = fo::from_diagram(d);
   m.hash = hash_points(pts);
   m.points = pts.size();
@@ -296,18 +269,18 @@ Measure engine_grid(const Grid& g, ft::DimSet dims, int reps, unsigned threads, 
 
 Measure gudhi_graph(const ft::WeightedGraph& g, ft::DimSet dims) {
   Measure m;
-  m.input_mb = current_mb();
-  const auto t0 = Clock::now();
+  m.input_mb = fb::current_rss_mb();
+  const auto t0 = fb::process_cpu_seconds();
   fo::SimplexTree st;
   fo::build_flag_simplex_tree(st, g, dims.max_dim());
   m.build = seconds_since(t0);
-  const auto t1 = Clock::now();
+  const auto t1 = fb::process_cpu_seconds();
   Gudhi::persistent_cohomology::Persistent_cohomology<fo::SimplexTree, fo::Field> pcoh(st, true);
   pcoh.init_coefficients(2);
   pcoh.compute_persistent_cohomology(0);
   m.compute = seconds_since(t1);
   m.total = seconds_since(t0);
-  m.peak_mb = peak_mb();
+  m.peak_mb = fb::peak_rss_mb();
   const auto pts = fo::superlevel_points(pcoh, st.dimension(), dims, 0);
   m.hash = hash_points(pts);
   m.points = pts.size();
@@ -317,18 +290,18 @@ Measure gudhi_graph(const ft::WeightedGraph& g, ft::DimSet dims) {
 
 Measure engine_graph(const ft::WeightedGraph& g, ft::DimSet dims, int reps) {
   Measure m;
-  m.input_mb = current_mb();
+  m.input_mb = fb::current_rss_mb();
   ft::FlagOptions opt;
   opt.dims = dims;
   m.total = 1e300;
   ft::Diagram d;
   for (int r = 0; r < reps; ++r) {
-    const auto t0 = Clock::now();
+    const auto t0 = fb::process_cpu_seconds();
     d = ft::flag_persistence(g, opt);
     m.total = std::min(m.total, seconds_since(t0));
   }
   m.compute = m.total;
-  m.peak_mb = peak_mb();
+  m.peak_mb = fb::peak_rss_mb();
   const auto pts = fo::from_diagram(d);
   m.hash = hash_points(pts);
   m.points = pts.size();
@@ -379,21 +352,17 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
   for (const auto& a : full) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   ProcessResult r;
-  const double t0 = wall_now();
+  const double t0 = fb::wall_seconds();
   pid_t pid;
   if (posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), environ) != 0) return r;
   int status = 0;
   waitpid(pid, &status, 0);
-  r.wall = wall_now() - t0;
+  r.wall = fb::wall_seconds() - t0;
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  double kb = 0, user = 0, sys = 0;
-  std::ifstream in(stats_file);
-  std::string line, last;
-  while (std::getline(in, line))
-    if (!line.empty()) last = line;  // "Command exited with non-zero status" may come first
-  if (std::sscanf(last.c_str(), "%lf %lf %lf", &kb, &user, &sys) == 3) {
-    r.seconds = user + sys;
-    r.peak_mb = kb / 1024.0;
+  const auto t = fb::read_gnu_time(stats_file);
+  if (t.fields == 3) {
+    r.seconds = t.cpu();
+    r.peak_mb = t.peak_mb;
   } else {
     r.status = -1;
   }
@@ -615,7 +584,7 @@ int main(int argc, char** argv) {
       std::uint64_t sum = 0;
       double best = 1e300;
       for (int r = 0; r < 3; ++r) {
-        const auto t0 = Clock::now();
+        const auto t0 = fb::process_cpu_seconds();
         for (std::uint64_t x : buf) sum += x;
         best = std::min(best, seconds_since(t0));
       }
