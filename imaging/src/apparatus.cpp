@@ -5,9 +5,15 @@
 
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <mutex>
 #include <stdexcept>
+
+#include "forcescape/common/cancel.hpp"
+#include "forcescape/common/parallel.hpp"
 
 namespace forcescape::imaging {
 
@@ -139,6 +145,71 @@ std::pair<std::int64_t, std::int64_t> frame_size(const std::string& path) {
   if (auto wh = png_header_size(path); wh.first > 0) return wh;
   const GreyImage g = read_grey_image(path);
   return {g.width, g.height};
+}
+
+CommonCrop common_crop(FrameSource& src, std::int64_t max_frames, int threads, bool strict) {
+  std::mutex m;
+  std::int64_t next = 0;
+  CommonCrop c;
+  std::map<std::pair<std::int64_t, std::int64_t>, std::int64_t> sizes;
+  std::map<std::int64_t, std::exception_ptr> unreadable;  // strict: the lowest is thrown
+  const std::int64_t end = max_frames >= 0 && src.size() >= 0 ? std::min(src.size(), max_frames)
+                                                              : (src.size() >= 0 ? src.size() : max_frames);
+  bool done = false;
+  const auto bad = [&](std::int64_t i) {  // under m
+    if (strict) unreadable.emplace(i, std::current_exception());
+  };
+  auto body = [&] {
+    for (;;) {
+      common::poll_cancel();  // once a frame
+      std::int64_t i = 0;
+      std::pair<std::int64_t, std::int64_t> wh{-1, -1};
+      {
+        std::lock_guard<std::mutex> lk(m);
+        if (done || (end >= 0 && next >= end)) return;
+        i = next++;
+        if (!src.random_access()) {  // decoded in order, under the lock
+          try {
+            auto img = src.read(i);
+            if (!img) done = true;
+            else wh = {img->width, img->height};
+          } catch (const common::Cancelled&) {
+            throw;
+          } catch (const std::exception&) {
+            bad(i);
+          }
+        }
+      }
+      if (src.random_access()) {
+        try {
+          wh = png_header_size(src.path(i));  // a PNG file is one frame
+          if (wh.first < 0) {
+            auto img = src.read(i);
+            if (!img) continue;
+            wh = {img->width, img->height};
+          }
+        } catch (const common::Cancelled&) {
+          throw;
+        } catch (const std::exception&) {
+          std::lock_guard<std::mutex> lk(m);
+          bad(i);
+          continue;
+        }
+      }
+      if (wh.first < 0) continue;
+      std::lock_guard<std::mutex> lk(m);
+      ++sizes[wh];
+      c.width = c.frames ? std::min(c.width, wh.first) : wh.first;
+      c.height = c.frames ? std::min(c.height, wh.second) : wh.second;
+      ++c.frames;
+    }
+  };
+  const int n = src.random_access() ? static_cast<int>(common::thread_count(threads)) : 1;
+  common::parallel_for(static_cast<std::size_t>(n), n, [&](std::size_t) { body(); });
+  src.rewind();
+  if (!unreadable.empty()) std::rethrow_exception(unreadable.begin()->second);
+  if (c.frames > 0) c.cut = c.frames - sizes[{c.width, c.height}];
+  return c;
 }
 
 std::string size_mismatch(std::int64_t w, std::int64_t h, std::int64_t first, std::int64_t first_w,

@@ -497,66 +497,14 @@ void Runner::worker() {
   }
 }
 
-// The common crop (issue 16.4): the smallest width and the smallest height over the
-// readable frames (PNG files from their headers, other frames decoded), before any frame
-// is computed. Unreadable frames are left for the series to report in order.
+// The common crop (issue 16.4): apparatus.hpp's one pass (the run makes the same), before
+// any frame is computed; unreadable frames are left for the series to report in order.
 void Runner::common_crop_pass() {
-  std::mutex m;
-  std::int64_t next = 0, min_w = -1, min_h = -1, any = 0;
-  std::map<std::pair<std::int64_t, std::int64_t>, std::int64_t> sizes;
-  const std::int64_t end = opt_.max_frames >= 0 && src_.size() >= 0
-                               ? std::min(src_.size(), opt_.max_frames)
-                               : (src_.size() >= 0 ? src_.size() : opt_.max_frames);
-  bool done = false;
-  auto body = [&] {
-    for (;;) {
-      common::poll_cancel();  // once a frame
-      std::int64_t i = 0;
-      std::pair<std::int64_t, std::int64_t> wh{-1, -1};
-      {
-        std::lock_guard<std::mutex> lk(m);
-        if (done || (end >= 0 && next >= end)) return;
-        i = next++;
-        if (!src_.random_access()) {  // decoded in order, under the lock
-          try {
-            auto img = src_.read(i);
-            if (!img) done = true;
-            else wh = {img->width, img->height};
-          } catch (const common::Cancelled&) {
-            throw;
-          } catch (const std::exception&) {
-          }
-        }
-      }
-      if (src_.random_access()) {
-        try {
-          wh = png_header_size(src_.path(i));  // a PNG file is one frame
-          if (wh.first < 0) {
-            auto img = src_.read(i);
-            if (!img) continue;
-            wh = {img->width, img->height};
-          }
-        } catch (const common::Cancelled&) {
-          throw;
-        } catch (const std::exception&) {
-          continue;
-        }
-      }
-      if (wh.first < 0) continue;
-      std::lock_guard<std::mutex> lk(m);
-      ++sizes[wh];
-      min_w = any ? std::min(min_w, wh.first) : wh.first;
-      min_h = any ? std::min(min_h, wh.second) : wh.second;
-      ++any;
-    }
-  };
-  const int n = src_.random_access() ? resolve_threads(opt_.threads) : 1;
-  common::parallel_for(static_cast<std::size_t>(n), n, [&](std::size_t) { body(); });
-  if (any > 0) {
-    opt_.pre.crop_width = min_w, opt_.pre.crop_height = min_h;
-    crop_cut_ = any - sizes[{min_w, min_h}];
+  const CommonCrop c = common_crop(src_, opt_.max_frames, opt_.threads);
+  if (c.frames > 0) {
+    opt_.pre.crop_width = c.width, opt_.pre.crop_height = c.height;
+    crop_cut_ = c.cut;
   }
-  src_.rewind();
 }
 
 void Runner::global_range_pass() {

@@ -275,6 +275,56 @@ TEST(ImageSeries, CommonCropCutsEveryFrameTopLeft) {
   EXPECT_EQ(g.csv, run_series(*src, o, 1).csv);
 }
 
+// The one common-crop pass (issue 15: `series images` and `run` both call it): the smallest
+// width and height, how many frames it cuts, the same at 1 and 2 threads and through a
+// sequential source; max_frames limits it; an unreadable frame is left out, or with
+// `strict` (the run) is the error of the lowest such frame; the source is rewound.
+TEST(CommonCrop, OnePassForSeriesAndRun) {
+  auto dir = scratch_dir("onecrop");
+  const int sizes[6][2] = {{60, 50}, {58, 50}, {60, 47}, {61, 52}, {60, 50}, {40, 30}};
+  std::vector<std::string> files;
+  for (int k = 0; k < 6; ++k) {
+    files.push_back((dir / ("f" + std::to_string(k) + (k == 2 ? ".tif" : ".png"))).string());  // one decoded
+    cv::imwrite(files.back(), synthetic_frame(sizes[k][0], sizes[k][1], 700 + static_cast<unsigned>(k)));
+  }
+  auto src = open_file_list(files, ChannelMix{}, "list");
+  for (int threads : {1, 2}) {
+    const CommonCrop c = common_crop(*src, 5, threads);  // the 40x30 frame is past max_frames
+    EXPECT_EQ(c.width, 58) << threads;
+    EXPECT_EQ(c.height, 47) << threads;
+    EXPECT_EQ(c.frames, 5);
+    EXPECT_EQ(c.cut, 5);  // none is 58x47
+    EXPECT_EQ(common_crop(*src, -1, threads).width, 40);
+  }
+  const CommonCrop strict = common_crop(*src, -1, 2, true);
+  EXPECT_EQ(strict.width, 40);
+  EXPECT_EQ(strict.cut, 5);
+  // Frames 1 and 3 unreadable: left out, or the error of frame 1 (the lowest) at any thread count.
+  std::ofstream(files[1], std::ios::trunc) << "not a png";
+  std::ofstream(files[3], std::ios::trunc) << "not a png";
+  EXPECT_EQ(common_crop(*src, 5, 2).width, 60);
+  EXPECT_EQ(common_crop(*src, 5, 2).frames, 3);
+  for (int threads : {1, 2}) {
+    try {
+      common_crop(*src, -1, threads, true);
+      ADD_FAILURE() << "no error";
+    } catch (const io::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("f1.png"), std::string::npos) << e.what();
+    }
+  }
+  // A sequential source (a video: frames decoded in order, one thread) and its rewind.
+  const std::string video = (dir / "v.avi").string();
+  write_video(video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 4);
+  auto v = open_frames(video, ChannelMix{});
+  ASSERT_FALSE(v->random_access());
+  const CommonCrop vc = common_crop(*v, -1, 2);
+  EXPECT_EQ(vc.width, 64);
+  EXPECT_EQ(vc.height, 48);
+  EXPECT_EQ(vc.frames, 4);
+  EXPECT_EQ(vc.cut, 0);
+  EXPECT_TRUE(v->read(0).has_value()) << "rewound";
+}
+
 // Masked pixels outside the complex in the series: each row equals MaskedFiltration on
 // the preprocessed frame with the kept pixels preprocess() reports, and differs from the
 // dark-pixel diagram where the mask cuts the bright region in two; 1 and 2 threads equal.
@@ -364,8 +414,10 @@ TEST(ImageSeries, PreviewsReadBackToTheSamePixels) {
       const auto pro_path = (dir / "prev" / (std::string(stem) + "_processed.png")).string();
       const auto frame = *src->read(k);
       const auto expect = preprocess(frame, o.pre);
-      if (raw_mode) EXPECT_EQ(expect.u8.size() + expect.u16.size(), frame.u8.size() + frame.u16.size());
-      if (raw_mode) EXPECT_TRUE(expect.u8 == frame.u8 && expect.u16 == frame.u16) << "raw options changed pixels";
+      if (raw_mode) {
+        EXPECT_EQ(expect.u8.size() + expect.u16.size(), frame.u8.size() + frame.u16.size());
+        EXPECT_TRUE(expect.u8 == frame.u8 && expect.u16 == frame.u16) << "raw options changed pixels";
+      }
       for (const auto& [path, want] : {std::pair{raw_path, frame}, std::pair{pro_path, expect}}) {
         const GreyImage got = read_grey_image(path);
         EXPECT_EQ(got.bits, want.bits) << path;

@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "forcescape/imaging/frame_source.hpp"
 #include "forcescape/imaging/image_io.hpp"
 #include "forcescape/imaging/preprocess.hpp"
 #include "forcescape/topology/cubical_persistence.hpp"
@@ -60,6 +61,22 @@ std::pair<std::int64_t, std::int64_t> png_header_size(const std::string& path);
 // A frame file's width and height: from the PNG header when it is a PNG, otherwise the
 // file is decoded. Throws io::InputError as read_grey_image does.
 std::pair<std::int64_t, std::int64_t> frame_size(const std::string& path);
+
+// The common crop (issue 16.4), the one pass `series images --common-crop` and `run`'s
+// preprocess.common_crop both make: the smallest width and the smallest height over the
+// frames of `src` (the first `max_frames`; -1: all), before any frame is computed. PNG
+// files are sized from their headers, other frames decoded; on `threads` workers (0: all
+// cores) when the source is random access, in order on one otherwise. A minimum: the same
+// at any thread count and order. The source is rewound afterwards. A frame that cannot
+// be read is left out (the series reports it when it reads it, in order, or skips it),
+// or, with `strict`, is the error: the io::InputError of the lowest such frame, so that
+// a run refuses it before anything is written. common::Cancelled goes through.
+struct CommonCrop {
+  std::int64_t width = 0, height = 0;  // 0 x 0 when no frame was sized
+  std::int64_t frames = 0;             // frames sized
+  std::int64_t cut = 0;                // of those, frames the crop makes smaller
+};
+CommonCrop common_crop(FrameSource& src, std::int64_t max_frames = -1, int threads = 0, bool strict = false);
 
 // The refusal of a frame whose size differs from the first frame's, with what
 // --common-crop would do (frame_error's "<file>: frame i: " is the caller's):

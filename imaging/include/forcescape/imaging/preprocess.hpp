@@ -81,7 +81,7 @@ struct PreprocessOptions {
   // Common crop: every frame is first cut to crop_width x crop_height from its top-left
   // corner (0 = no crop), so ROI and shape coordinates name the same pixels in every
   // frame; a frame smaller than that is an error. A series finds the size itself
-  // (ImageSeriesOptions::common_crop, apparatus.hpp's smallest_frame_size).
+  // (ImageSeriesOptions::common_crop, apparatus.hpp: common_crop).
   std::int64_t crop_width = 0, crop_height = 0;
   bool masked() const { return mask || mask_circle || mask_polygon; }
   int downscale = 1;  // integer factor >= 1: K x K block means, partial blocks at the edges
