@@ -9,6 +9,9 @@
 #
 # Usage: bash scripts/fuzz-smoke.sh [seconds-per-fuzzer]        (default 30)
 # Env:   FUZZ_BUILD (build-fuzz), FUZZ_JOBS (2), FUZZ_ONLY="dump pegs2" (a subset),
+#        FUZZ_RUNS=table: each harness runs the number of inputs fuzz/smoke-runs.txt gives
+#        it (the seconds are then a bound; CI), FUZZ_KEEP_WORK=1: start from the last run's
+#        new inputs too (by default each run starts from the committed corpus alone),
 #        FUZZ_TIMEOUT (10), FUZZ_RSS_MB (2048), FUZZ_MALLOC_MB (512), CXX/CC (clang),
 #        FUZZ_FORK=1: keep fuzzing after a finding (libFuzzer -fork=1 -ignore_*; long runs),
 #        FUZZ_NICE (0): nice level of the fuzzers, FUZZ_NO_BUILD=1: use the built fuzzers.
@@ -47,6 +50,10 @@ if [[ "${FUZZ_NO_BUILD:-0}" != 1 ]]; then
   echo "fuzz-smoke: build $(( $(date +%s) - t0 )) s"
 fi
 
+# The symbolizer of the sanitizers' LLVM (llvm-16): reports name functions and lines.
+for v in 16 15 18 17 14; do
+  if [[ -x /usr/lib/llvm-$v/bin/llvm-symbolizer ]]; then export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-$v/bin/llvm-symbolizer; break; fi
+done
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:allocator_may_return_null=0}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
 failed=()
@@ -59,6 +66,9 @@ for f in "${FUZZERS[@]}"; do
   work="$ROOT/$BUILD/work/$f"         # new inputs found in this run (not committed)
   art="$ROOT/$BUILD/artifacts/$f/"    # crash-*, timeout-*, oom-*, leak-* reproducers
   rm -rf "$art"
+  # A fresh work corpus unless FUZZ_KEEP_WORK=1: with the seed fixed, the same binary then
+  # mutates the same inputs in the same order here as on CI's clean clone.
+  [[ "${FUZZ_KEEP_WORK:-0}" == 1 ]] || rm -rf "$work"
   mkdir -p "$work" "$art"
   dirs=("$work" "$ROOT/fuzz/corpus/$f")
   log="$ROOT/$BUILD/fuzz-$f.log"
@@ -86,7 +96,17 @@ for f in "${FUZZERS[@]}"; do
   rc=0
   # A fixed seed (FUZZ_SEED, default 1): the same binary and corpus mutate the same way on
   # every machine, so a CI finding reproduces locally with the same command.
-  nice -n "${FUZZ_NICE:-0}" "$exe" "${dirs[@]}" "${fork[@]}" -seed="${FUZZ_SEED:-1}" -max_total_time="$SECONDS_PER" \
+  # FUZZ_RUNS=table (CI): a fixed number of inputs per harness (fuzz/smoke-runs.txt, about
+  # 20 s each on this kind of machine) and the seconds only as a bound: CI's run is then the
+  # same sequence of inputs as the same command here, cut short at worst, never longer,
+  # so a CI finding reproduces here and a clean run here is a clean CI run.
+  runs=()
+  if [[ "${FUZZ_RUNS:-}" == table ]]; then
+    n=$(awk -v h="$f" '$1 == h { print $2 }' "$ROOT/fuzz/smoke-runs.txt")
+    [[ -n "$n" ]] || { echo "fuzz-smoke: $f has no line in fuzz/smoke-runs.txt" >&2; exit 2; }
+    runs=(-runs="$n")
+  fi
+  nice -n "${FUZZ_NICE:-0}" "$exe" "${dirs[@]}" "${fork[@]}" "${runs[@]}" -seed="${FUZZ_SEED:-1}" -max_total_time="$SECONDS_PER" \
     -timeout="$TIMEOUT" -rss_limit_mb="$RSS_MB" -malloc_limit_mb="$MALLOC_MB" \
     -artifact_prefix="$art" -print_final_stats=1 >"$log" 2>&1 || rc=$?
   if [[ $rc == 0 && -z "$(ls -A "$art")" ]]; then

@@ -20,8 +20,9 @@ PKGS=(
   # the MPI build (-DFORCESCAPE_MPI=ON, docs/scaling.md): OpenMPI and parallel HDF5, beside
   # the serial libhdf5-dev (the default build keeps the serial one)
   libopenmpi-dev openmpi-bin libhdf5-openmpi-dev procps
-  # fuzzing (libFuzzer) and the report's headless-browser check
-  clang-16 libclang-rt-16-dev chromium
+  # fuzzing (libFuzzer) and the report's headless-browser check; llvm-16 for its
+  # llvm-symbolizer (a sanitizer report with function names and lines, in CI's log too)
+  clang-16 libclang-rt-16-dev llvm-16 chromium
 )
 apt-get update -qq
 apt-get install -y -q --no-install-recommends "${PKGS[@]}"

@@ -78,6 +78,10 @@ SUPP_EOF
 REPORTS="$PWD/$BUILD/sanitizer-reports"
 rm -rf "$REPORTS"
 mkdir -p "$REPORTS"
+# The symbolizer of the sanitizers' LLVM (llvm-16): reports name functions and lines.
+for v in 16 15 18 17 14; do
+  if [[ -x /usr/lib/llvm-$v/bin/llvm-symbolizer ]]; then export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-$v/bin/llvm-symbolizer; break; fi
+done
 export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:abort_on_error=0:detect_stack_use_after_return=1:strict_string_checks=1:check_initialization_order=1:log_path=$REPORTS/asan:log_exe_name=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$REPORTS/ubsan:log_exe_name=1"
 export LSAN_OPTIONS="suppressions=$SUPP:print_suppressions=0"

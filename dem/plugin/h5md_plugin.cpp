@@ -184,15 +184,53 @@ void check_header_at(const std::string& path, std::uint64_t addr, const MessageV
         if (size < 8 || !raw_read(in, pos + full, a, 8)) past_the_end(path, "an attribute message", pos, size);
         const std::uint64_t v = a[0], n = le_value(a + 2, 2), t = le_value(a + 4, 2), d = le_value(a + 6, 2);
         auto pad = [&](std::uint64_t x) { return v == 1 ? (x + 7) / 8 * 8 : x; };
-        if (v >= 1 && v <= 3 && (v == 3 ? 9 : 8) + pad(n) + pad(t) + pad(d) > size)
+        const std::uint64_t head_a = v == 3 ? 9 : 8;
+        if (v >= 1 && v <= 3 && head_a + pad(n) + pad(t) + pad(d) > size)
           fail(path + ": damaged object header (an attribute message of " + std::to_string(size) +
                " bytes declares a name, type and space of " + std::to_string(n + t + d) + ")");
+        // Finding H8: the values follow the space, and libhdf5 copies as many bytes as the
+        // dataspace and the type declare (elements x element size) out of the message,
+        // unchecked: a dimension 2 -> 8 read 24 bytes past the message's buffer. Shared
+        // types or spaces (flags bits 0, 1 of versions 2, 3) are messages elsewhere: left
+        // to libhdf5.
+        if (v >= 1 && v <= 3 && (v == 1 || (a[1] & 3) == 0) && t >= 8 && d >= 4) {
+          const std::uint64_t at_type = pos + full + head_a + pad(n), at_space = at_type + pad(t);
+          unsigned char ty[8], sp[8 + 32 * 8];
+          if (raw_read(in, at_type, ty, 8) && raw_read(in, at_space, sp, 4)) {
+            const unsigned cls = ty[0] & 0x0F;
+            std::uint64_t elem = le_value(ty + 4, 4);
+            if (cls == 9) elem = 4 + g_raw.sizeof_addr + 4;  // variable-length: a global heap ID on disk
+            const unsigned sv = sp[0], rank = sp[1];
+            const std::size_t ss = g_raw.sizeof_size, dims_at = sv == 1 ? 8 : 4;
+            bool known = (sv == 1 || sv == 2) && rank <= 32 && dims_at + rank * ss <= d &&
+                         raw_read(in, at_space, sp, dims_at + rank * ss);
+            std::uint64_t count = (sv == 2 && sp[3] == 2) ? 0 : 1;  // a null space holds nothing
+            for (unsigned k = 0; known && count != 0 && k < rank; ++k) {
+              const std::uint64_t dim = le_value(sp + dims_at + k * ss, ss);
+              if (dim != 0 && count > (std::uint64_t{1} << 40) / dim) count = std::uint64_t{1} << 41;  // absurd
+              else count *= dim;
+            }
+            const std::uint64_t room = size - (head_a + pad(n) + pad(t) + pad(d));
+            if (known && elem != 0 && count > room / elem)
+              fail(path + ": damaged object header (an attribute message of " + std::to_string(size) +
+                   " bytes declares " + std::to_string(count) + " values of " + std::to_string(elem) +
+                   " bytes, which it cannot hold)");
+          }
+        }
       }
       if (type == 0x11 && size >= 2 * g_raw.sizeof_addr) {  // a symbol table: the group's local heap (H6)
         const std::size_t sa = g_raw.sizeof_addr, ss = g_raw.sizeof_size;
         unsigned char t[16], hp[40];
         if (raw_read(in, pos + full, t, 2 * sa)) {
-          const std::uint64_t heap = le_value(t + sa, sa);
+          const std::uint64_t tree = le_value(t, sa), heap = le_value(t + sa, sa);
+          // Finding H9: a B-tree or heap address outside the file (here the undefined
+          // address, all ones): libhdf5 1.10.8 loaded the heap from it and copied to
+          // address 0 (SIGSEGV, in the release binary too).
+          const std::uint64_t heap_head = 8 + 2 * ss + sa;
+          if (tree > g_raw.eof || tree + 8 > g_raw.eof || heap > g_raw.eof || heap_head > g_raw.eof - heap)
+            fail(path + ": damaged object header (its group's symbol table points to byte " +
+                 std::to_string(tree > g_raw.eof || tree + 8 > g_raw.eof ? tree : heap) +
+                 ", past the end of the file's " + std::to_string(g_raw.eof) + ")");
           if (raw_read(in, heap, hp, 8 + 2 * ss + sa) && std::memcmp(hp, "HEAP", 4) == 0) {
             const std::uint64_t dsize = le_value(hp + 8, ss), daddr = le_value(hp + 8 + 2 * ss, sa);
             if (daddr > g_raw.eof || dsize > g_raw.eof - daddr) past_the_end(path, "its group's local heap", daddr, dsize);
@@ -618,7 +656,15 @@ void* open(const std::string& path, const H5mdRequest& req, H5mdLayout& out) {
     hsize_t size = 0;
     if (fcpl.ok() && H5Pget_userblock(fcpl.get(), &userblock) >= 0 && H5Pget_sizes(fcpl.get(), &sa, &ss) >= 0 &&
         H5Fget_filesize(h, &size) >= 0 && size >= userblock && sa >= 2 && sa <= 8 && ss >= 2 && ss <= 8)
-      g_raw = RawFile{path, size - userblock, userblock, sa, ss};
+    {
+      // Nothing of a valid file lies past its end of allocation (the superblock's EOA;
+      // libhdf5 calls addresses above it temporary space): the smaller of the two bounds.
+      // (Both relative to the base address, after the user block: H5FD_get_eoa.)
+      haddr_t eoa = 0;
+      std::uint64_t eof = size - userblock;
+      if (H5Fget_eoa(h, &eoa) >= 0 && eoa != HADDR_UNDEF && eoa < eof) eof = eoa;
+      g_raw = RawFile{path, eof, userblock, sa, ss};
+    }
   }
   if (!exists(h, "/h5md") || kind_of(h, "/h5md") != H5I_GROUP)
     fail("not an H5MD file: no /h5md group (H5MD 1.1 requires it, with a version attribute)");

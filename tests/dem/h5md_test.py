@@ -329,7 +329,7 @@ bad_case("H1_hdf5_object_header_huge_malloc", open(h1, "rb").read(),
           "274877907144 bytes, past the end of the file's 21336)"])
 
 
-# Regressions H2-H7 (docs/fuzzing.md): a damaged number type (bit fields outside its
+# Regressions H2-H9 (docs/fuzzing.md): a damaged number type (bit fields outside its
 # bytes) made libhdf5's conversion to double read past its buffer (SIGBUS), in an
 # attribute and in a dataset; a step of 1.8e20 was cast to an integer (undefined).
 for name, must in [("H3-hdf5-conversion-damaged-attribute-number-type",
@@ -342,6 +342,16 @@ for name, must in [("H3-hdf5-conversion-damaged-attribute-number-type",
                    # H5: an attribute message whose name/type/space run past it (libhdf5 read past its buffer)
                    ("H5-hdf5-attribute-message-sizes-overflow",
                     "/h5md: damaged object header (an attribute message of 64 bytes declares a name, type and space of 1301)"),
+                   # H9: a group's symbol table pointing past the file (the undefined
+                   # address): libhdf5 loaded its heap from there and copied to address 0
+                   ("H9-hdf5-symbol-table-undefined-heap-segv",
+                    "/particles/all/position: damaged object header (its group's symbol table points to byte "
+                    "18446462598732850608, past the end of the file's 20048)"),
+                   # H8: an attribute whose dataspace declares more values than its
+                   # message holds (libhdf5 copied them from past the message's buffer)
+                   ("H8-hdf5-attribute-values-past-message",
+                    "/h5md: damaged object header (an attribute message of 64 bytes declares 8 values of 4 bytes, "
+                    "which it cannot hold)"),
                    # H6: a group's local heap declaring 1 TB (libhdf5 allocated it)
                    ("H6-hdf5-local-heap-huge-malloc", "/particles/all/position: damaged object header (its group's local heap"),
                    # H2: libhdf5 trusted the global heap under the vlen 'boundary' strings
