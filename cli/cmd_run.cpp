@@ -121,6 +121,9 @@ int run_command(const Argv& argv, bool root) {
   io::log_info("run: " + std::to_string(sum.frames_computed) + " frames computed, " +
                std::to_string(sum.frames_resumed) + " found in the store, " +
                secs(sum.seconds) + " s on " + std::to_string(sum.threads) + " threads");
+  if (sum.frames_skipped > 0)
+    io::log_warn("run: " + std::to_string(sum.frames_skipped) + " of " + std::to_string(sum.frames_total) +
+                 " frames skipped (frames.skip_bad): their rows hold NaN; the store's /skipped lists them and why");
   if (sum.ranks > 1)
     io::log_info("run: " + std::to_string(sum.ranks) + " ranks: compute phase " + secs(sum.compute_wall_min) + ".." +
                  secs(sum.compute_wall_max) + " s wall (the quickest rank idled " +

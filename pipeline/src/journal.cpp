@@ -331,6 +331,7 @@ std::string encode_chunk(std::int64_t j0, const std::vector<const FrameResult*>&
     }
     put_preview(o, f->raw);
     put_preview(o, f->processed);
+    o.put_string(f->bad_reason);
   }
   return std::move(o.bytes());
 }
@@ -383,6 +384,9 @@ std::vector<FrameResult> decode_chunk(In& in, std::int64_t& j0) {
     }
     f.raw = get_preview(in);
     f.processed = get_preview(in);
+    f.bad_reason = in.get_string();
+    if (!f.bad_reason.empty() && (!d.points.empty() || !f.cycles.empty()))
+      throw Damaged("a skipped frame with points");
   }
   if (!in.at_end()) throw Damaged("bytes after the last frame");
   return out;

@@ -68,6 +68,9 @@ struct FrameResult {
   std::vector<std::vector<std::int64_t>> previous;
   std::vector<Cycle> cycles;  // [compute] cycles: by dim, then point
   std::optional<Preview> raw, processed;  // the report's preview frame only
+  // frames.skip_bad: why the frame was skipped (one line); empty: a computed frame. A
+  // skipped frame has no points, NaN measures and distances, empty change maps (nx = ny = 0).
+  std::string bad_reason;
 };
 
 struct InputCheck {  // an input file as it was when the run started

@@ -305,6 +305,7 @@ class Runner {
       return;
     }
     const auto& f = *d.frames;
+    skip_bad_ = f.skip_bad;
     mix_ = imaging::ChannelMix::parse(f.channel);
     if (f.threshold < 0) {
       pre_.threshold.kind = imaging::Threshold::Kind::none;
@@ -323,7 +324,14 @@ class Runner {
     if (f.common_crop) {  // the smallest width and height of the selected frames (PNG: from the header)
       std::int64_t w = -1, h = -1;
       for (const auto& file : p.files) {
-        const auto [fw, fh] = imaging::frame_size(file);
+        std::pair<std::int64_t, std::int64_t> size;
+        try {
+          size = imaging::frame_size(file);
+        } catch (const io::InputError&) {
+          if (!skip_bad_) throw;
+          continue;  // frames.skip_bad: skipped when it is computed, and said then
+        }
+        const auto [fw, fh] = size;
         w = w < 0 ? fw : std::min(w, fw);
         h = h < 0 ? fh : std::min(h, fh);
       }
@@ -460,6 +468,7 @@ class Runner {
       return sum;
     }
     flush_pending(*store, true);
+    sum.frames_skipped = frames_skipped_;
     // The analysis cannot be cut short between two of its writes, so an interrupt here
     // ends the process at once: every frame is in the journal, and the next run redoes
     // the analysis (the half-written .partial file is never read).
@@ -777,6 +786,7 @@ class Runner {
       store.emplace(ppath, Store::Mode::write);
       AnalysisWatch watch(o_.stop, d_.store, p_.work_frames(),
                           block_count() == 1 ? block_journal(0) : journal_path(d_.store) + ".block-*");
+      sum.frames_skipped = frames_skipped_;
       analyse_and_swap_in(store, true);
     }
     remove_block_journals();
@@ -811,6 +821,13 @@ class Runner {
         work[i].error = std::current_exception();
       }
     });
+    if (skip_bad_) {  // as the block that journals them skips them (warned there, not here)
+      for (std::size_t i = 0; i < work.size(); ++i)
+        if (work[i].error && is_bad_frame(work[i].error)) {
+          work[i] = FrameWork{};
+          work[i].bad_reason = "skipped";
+        }
+    }
     for (auto& w : work) {
       if (w.error) std::rethrow_exception(w.error);
       drop_unstored_dims(w.diagram);
@@ -821,10 +838,17 @@ class Runner {
       prev_graph_ = std::move(work.back().graph);
       prev_graph_frame_ = first - 1;
     }
-    if (!d_.dem && frame_w_ < 0) {
-      frame_w_ = work.back().width;
-      frame_h_ = work.back().height;
-    }
+    for (auto it = work.rbegin(); !d_.dem && frame_w_ < 0 && it != work.rend(); ++it)
+      if (it->bad_reason.empty()) {
+        frame_w_ = it->width;
+        frame_h_ = it->height;
+      }
+    if (skip_bad_ && frame_w_ >= 0)  // another size is skipped too, as in process_chunk
+      for (auto& w : work)
+        if (w.bad_reason.empty() && (w.width != frame_w_ || w.height != frame_h_)) {
+          w = FrameWork{};
+          w.bad_reason = "skipped";
+        }
     keep_history(a, work);
   }
 
@@ -966,7 +990,7 @@ class Runner {
       std::vector<std::string> mismatch(frames.size());
       parallel_for(frames.size(), threads_, [&](std::size_t i) {
         const std::string f = file_of(j0 + static_cast<std::int64_t>(i));
-        if (file_crc32(f) != frames[i].crc)
+        if (frame_crc32(f, !frames[i].bad_reason.empty()) != frames[i].crc)
           mismatch[i] = "frame file " + f + " changed since it was stored (crc32 differs)";
       });
       for (const auto& m : mismatch)
@@ -988,7 +1012,8 @@ class Runner {
     std::vector<FrameWork> work(frames.size());
     for (std::size_t i = 0; i < frames.size(); ++i) {
       static_cast<journal::FrameResult&>(work[i]) = std::move(frames[i]);
-      if (frame_w_ < 0) {
+      if (!work[i].bad_reason.empty() && !skip_bad_) refuse("the journal's frame " + std::to_string(j0) + " was skipped, and frames.skip_bad is not set");
+      if (frame_w_ < 0 && work[i].bad_reason.empty()) {
         frame_w_ = work[i].width;
         frame_h_ = work[i].height;
       }
@@ -1002,9 +1027,13 @@ class Runner {
   void keep_history(std::int64_t j0, const std::vector<FrameWork>& work) {
     if (p_.w2_dims.empty()) return;
     const std::int64_t end = j0 + static_cast<std::int64_t>(work.size());
-    for (std::int64_t j = std::max(j0, end - d_.w2_stride); j < end; ++j)
+    for (std::int64_t j = std::max(j0, end - d_.w2_stride); j < end; ++j) {
       history_[j] = work[static_cast<std::size_t>(j - j0)].diagram;
+      if (!work[static_cast<std::size_t>(j - j0)].bad_reason.empty()) skipped_hist_.insert(j);
+      else skipped_hist_.erase(j);
+    }
     while (!history_.empty() && history_.begin()->first < end - d_.w2_stride) history_.erase(history_.begin());
+    while (!skipped_hist_.empty() && *skipped_hist_.begin() < end - d_.w2_stride) skipped_hist_.erase(skipped_hist_.begin());
   }
 
   // Frames reach the HDF5 file in whole chunks of `chunk` frames (the last one may be
@@ -1016,13 +1045,22 @@ class Runner {
   void flush_pending(Store& s, bool all) {
     while (!pending_.empty() && (all || static_cast<std::int64_t>(pending_.size()) >= d_.chunk)) {
       const std::int64_t n = std::min<std::int64_t>(d_.chunk, static_cast<std::int64_t>(pending_.size()));
-      if (h5_done_ == 0) {
-        s.set_attr("/frames", "width", pending_[0].width);
-        s.set_attr("/frames", "height", pending_[0].height);
-        for (std::size_t k = 0; !d_.dem && k < pending_[0].changes.size(); ++k) {
-          const std::string g = change_group(p_.w2_dims[k]);
-          s.set_attr(g, "nx", pending_[0].changes[k].nx);
-          s.set_attr(g, "ny", pending_[0].changes[k].ny);
+      if (!size_stored_) {  // from the first frame computed (frames.skip_bad: the first not skipped)
+        std::size_t f = 0;
+        while (f + 1 < pending_.size() && !pending_[f].bad_reason.empty()) ++f;
+        // Skipped frames alone so far: their change maps need the size (their raster is
+        // NaN over it), so they wait for a computed frame, unless this is the last flush.
+        if (!pending_[f].bad_reason.empty() && d_.change_maps && !all) return;
+        if (pending_[f].bad_reason.empty() || h5_done_ == 0) {
+          s.set_attr("/frames", "width", pending_[f].width);
+          s.set_attr("/frames", "height", pending_[f].height);
+          for (std::size_t k = 0; !d_.dem && k < pending_[f].changes.size(); ++k) {
+            const std::string g = change_group(p_.w2_dims[k]);
+            s.set_attr(g, "nx", pending_[f].changes[k].nx);
+            s.set_attr(g, "ny", pending_[f].changes[k].ny);
+            raster_cells_ = pending_[f].changes[k].nx * pending_[f].changes[k].ny;
+          }
+          size_stored_ = pending_[f].bad_reason.empty();
         }
       }
       s.set_owner(block_of(h5_done_) % mpi::world().size == mpi::world().rank);  // parallel: block B's rows by rank B mod N
@@ -1041,6 +1079,9 @@ class Runner {
     last_offset_.clear();
     h5_done_ = 0;
     pending_.clear();
+    size_stored_ = false;
+    raster_cells_ = 0;
+    frames_skipped_ = 0;
     s.set_attr("/", "format", kStoreFormat);
     s.set_attr("/", "format_version", kStoreFormatVersion);
     s.set_attr("/", "forcescape_version", version_text());
@@ -1082,6 +1123,12 @@ class Runner {
       s.create_extendable_strings("/frames/file", width, chunk);
       s.create_extendable<std::uint32_t>("/frames/crc32", chunk);
       s.create_extendable<std::int64_t>("/frames/bytes", chunk);
+      if (skip_bad_) {  // frames.skip_bad: 1 per skipped frame; the skipped frames and why
+        s.create_extendable<std::uint8_t>("/frames/skipped", chunk);
+        s.create_extendable<std::int64_t>("/skipped/frame");
+        s.create_extendable_strings("/skipped/reason", kSkippedReasonBytes);
+        s.set_attr("/skipped", "count", std::int64_t{0});
+      }
     }
     s.set_attr("/frames", "frames_done", std::int64_t{0});
     s.set_attr("/frames", "frames_total", p_.work_frames());
@@ -1248,8 +1295,8 @@ class Runner {
     });
     imaging::Range all;
     for (std::size_t j = 0; j < ranges.size(); ++j) {
-      if (errors[j]) std::rethrow_exception(errors[j]);
-      all.merge(ranges[j]);
+      if (errors[j] && !(skip_bad_ && is_bad_frame(errors[j]))) std::rethrow_exception(errors[j]);
+      if (!errors[j]) all.merge(ranges[j]);  // frames.skip_bad: a bad frame is skipped when computed
     }
     return {all.lo, all.hi};
   }
@@ -1300,6 +1347,7 @@ class Runner {
         to_store(*store, load_stored_chunk(old, j0, n));
       }
       flush_pending(*store, true);
+      sum.frames_skipped = frames_skipped_;
       AnalysisWatch watch(o_.stop, d_.store, p_.work_frames(), d_.store);
       old.close();  // before the rename replaces it
       auto t = Clock::now();
@@ -1362,6 +1410,14 @@ class Runner {
       crc = old.read_range<std::uint32_t>("/frames/crc32", first, count);
       bytes = old.read_range<std::int64_t>("/frames/bytes", first, count);
     }
+    std::map<std::int64_t, std::string> skipped;  // frames.skip_bad: this chunk's skipped frames
+    if (old.exists("/skipped/frame")) {
+      const auto at = old.read<std::int64_t>("/skipped/frame");
+      const auto why = old.read_strings("/skipped/reason");
+      for (std::size_t k = 0; k < at.size() && k < why.size(); ++k)
+        if (at[k] >= j0 && at[k] < j0 + n) skipped[at[k]] = why[k];
+    }
+    if (!skipped.empty() && !skip_bad_) refuse("the store has skipped frames, and frames.skip_bad is not set");
     std::vector<std::vector<double>> measures, w2;
     for (const auto& m : measure_names_) measures.push_back(old.read_range<double>("/series/" + m, first, count));
     for (int dim : p_.w2_dims)
@@ -1389,6 +1445,10 @@ class Runner {
       }
       w.width = width;
       w.height = height;
+      if (const auto it = skipped.find(j0 + i); it != skipped.end()) {
+        w.bad_reason = it->second;
+        w.width = w.height = 0;
+      }
       w.diagram = read_frame_diagram(old, j0 + i, p_.stored_dims);
       for (const auto& m : measures) w.measures.push_back(m[k]);
       for (const auto& v : w2) w.w2.push_back(v[k]);
@@ -1406,6 +1466,10 @@ class Runner {
             const auto pa = static_cast<std::uint64_t>(po[0]), pn = static_cast<std::uint64_t>(po[1] - po[0]);
             c.particle = old.read_range<std::int64_t>(g + "/particle", pa, pn);
             c.particle_cost = old.read_range<double>(g + "/particle_cost", pa, pn);
+            w.changes.push_back(std::move(c));
+            continue;
+          }
+          if (!w.bad_reason.empty()) {  // skipped: an empty map (append() writes its NaN raster)
             w.changes.push_back(std::move(c));
             continue;
           }
@@ -1485,6 +1549,7 @@ class Runner {
     // Stored frames must be the same files with the same bytes.
     auto files = s.read_strings("/frames/file");
     auto crcs = s.read<std::uint32_t>("/frames/crc32");
+    const auto skipped = s.exists("/frames/skipped") ? s.read<std::uint8_t>("/frames/skipped") : std::vector<std::uint8_t>{};
     if (static_cast<std::int64_t>(files.size()) < done || static_cast<std::int64_t>(crcs.size()) < done)
       refuse("the store is damaged: fewer frame records than frames_done");
     std::vector<std::string> mismatch(static_cast<std::size_t>(done));
@@ -1492,7 +1557,7 @@ class Runner {
       const std::string f = file_of(static_cast<std::int64_t>(j));
       if (fs::path(f).filename() != fs::path(files[j]).filename())
         mismatch[j] = "stored frame " + std::to_string(j) + " is " + files[j] + ", the input now has " + f;
-      else if (file_crc32(f) != crcs[j])
+      else if (frame_crc32(f, skipped.size() > j && skipped[j] != 0) != crcs[j])
         mismatch[j] = "frame file " + f + " changed since it was stored (crc32 differs)";
     });
     for (const auto& m : mismatch)
@@ -1601,9 +1666,68 @@ class Runner {
     const bool said = dynamic_cast<const common::OutOfMemory*>(&e) != nullptr;
     throw common::OutOfMemory(where + ": " + (said ? std::string(e.what()) : std::string("out of memory")));
   }
+  // frames.skip_bad (series images --skip-bad): a bad frame is a frame the input cannot
+  // give (unreadable, undecodable, a preprocessing the frame cannot take, another size);
+  // the memory budget, running out of memory and a stop are not, and still end the run.
+  static bool is_bad_frame(const std::exception_ptr& e) {
+    try {
+      std::rethrow_exception(e);
+    } catch (const io::BudgetError&) {
+      return false;
+    } catch (const io::InputError&) {
+      return true;
+    } catch (...) {
+      return false;
+    }
+  }
+  static std::string error_line(const std::exception_ptr& e) {
+    try {
+      std::rethrow_exception(e);
+    } catch (const std::exception& x) {
+      return x.what();
+    } catch (...) {
+      return "unknown error";
+    }
+  }
+  // The frame keeps its row: no points, NaN measures, no distances (the W2 pass leaves them
+  // NaN), and the reason, said now and stored in /skipped.
+  void skip_frame(std::int64_t j, FrameWork& w, std::string why) {
+    if (why.size() > kSkippedReasonBytes) why = why.substr(0, kSkippedReasonBytes - 3) + "...";
+    io::log_warn(why + " (frame " + std::to_string(p_.frames[static_cast<std::size_t>(j)]) +
+                 " skipped: frames.skip_bad)");
+    const std::uint32_t crc = w.crc;
+    const std::int64_t bytes = w.bytes;
+    w = FrameWork{};
+    w.crc = crc, w.bytes = bytes;  // the file as it was read (0, 0: unreadable)
+    w.measures.assign(measure_names_.size(), std::numeric_limits<double>::quiet_NaN());
+    w.bad_reason = std::move(why);
+  }
+  void skip_bad_frames(std::int64_t j0, std::vector<FrameWork>& work) {
+    for (std::size_t i = 0; i < work.size(); ++i)
+      if (work[i].error && is_bad_frame(work[i].error)) skip_frame(j0 + static_cast<std::int64_t>(i), work[i], error_line(work[i].error));
+  }
+  static constexpr std::size_t kSkippedReasonBytes = 512;  // the width of /skipped/reason
+  // A frame file's CRC-32 as the journal has it: a skipped frame that could not be read at
+  // all has 0 (so it matches while it stays unreadable).
+  static std::uint32_t frame_crc32(const std::string& f, bool skipped) {
+    if (!skipped) return file_crc32(f);
+    try {
+      return file_crc32(f);
+    } catch (const io::InputError&) {
+      return 0;
+    }
+  }
+
   void compute_frame(std::int64_t j, FrameWork& w) {
     try {
       compute_frame_unnamed(j, w);
+    } catch (const io::BudgetError&) {
+      throw;
+    } catch (const io::InputError& e) {  // a decoder's "FILE: what" gets the frame: "FILE: frame K: what"
+      const std::string prefix = file_of(j) + ": ", m = e.what();
+      if (m.rfind(prefix, 0) != 0 || m.compare(prefix.size(), 6, "frame ") == 0) throw;
+      throw io::InputError(prefix + "frame " + std::to_string(p_.frames[static_cast<std::size_t>(j)]) + ": " +
+                           m.substr(prefix.size()));
     } catch (const std::bad_alloc& e) {
       rethrow_naming(file_of(j) + ": frame " + std::to_string(p_.frames[static_cast<std::size_t>(j)]), e);
     }
@@ -1795,6 +1919,7 @@ class Runner {
         work[i].error = std::current_exception();
       }
     });
+    if (skip_bad_) skip_bad_frames(j0, work);
     // Frames before the first bad (or skipped) one are kept (stored), then the error is raised.
     std::int64_t good = n;
     for (std::int64_t i = 0; i < n; ++i) {
@@ -1806,17 +1931,23 @@ class Runner {
     }
     for (std::int64_t i = 0; i < good; ++i) {
       auto& w = work[static_cast<std::size_t>(i)];
+      if (!w.bad_reason.empty()) continue;
       if (frame_w_ < 0) {
         frame_w_ = w.width;
         frame_h_ = w.height;
       }
       if (w.width == frame_w_ && w.height == frame_h_) continue;
       const auto j = static_cast<std::size_t>(j0 + i);
-      w.error = std::make_exception_ptr(io::InputError::at(
+      const io::InputError e = io::InputError::at(
           file_of(j0 + i), "frame " + std::to_string(p_.frames[j]) + " is " + std::to_string(w.width) +
                                "x" + std::to_string(w.height) + ", earlier frames are " +
                                std::to_string(frame_w_) + "x" + std::to_string(frame_h_) +
-                               "; preprocess.common_crop = true crops every frame to the smallest width and height"));
+                               "; preprocess.common_crop = true crops every frame to the smallest width and height");
+      if (skip_bad_) {
+        skip_frame(j0 + i, w, e.what());
+        continue;
+      }
+      w.error = std::make_exception_ptr(e);
       good = i;
       break;
     }
@@ -1842,7 +1973,12 @@ class Runner {
             c.raster.assign(static_cast<std::size_t>(nx * ny), std::numeric_limits<double>::quiet_NaN());
           }
         }
-        if (j0 + i - d_.w2_stride >= 0)
+        // No distance to or from a skipped frame (frames.skip_bad): the frame after one
+        // starts afresh, as frame 0 does.
+        const std::int64_t prev = j0 + i - d_.w2_stride;
+        const bool prev_skipped = prev >= j0 ? !work[static_cast<std::size_t>(prev - j0)].bad_reason.empty()
+                                             : skipped_hist_.contains(prev);
+        if (prev >= 0 && w.bad_reason.empty() && !prev_skipped)
           for (std::size_t k = 0; k < nd; ++k) tasks.emplace_back(i, k);
       }
       parallel_for(tasks.size(), threads_, [&](std::size_t t) {
@@ -2013,6 +2149,25 @@ class Runner {
       s.append_strings("/frames/file", files);
       s.append<std::uint32_t>("/frames/crc32", crc);
       s.append<std::int64_t>("/frames/bytes", bytes);
+      if (skip_bad_) {
+        std::vector<std::uint8_t> flag;
+        std::vector<std::int64_t> at;
+        std::vector<std::string> why;
+        for (std::int64_t i = 0; i < n; ++i) {
+          const auto& r = work[static_cast<std::size_t>(i)].bad_reason;
+          flag.push_back(r.empty() ? 0 : 1);
+          if (r.empty()) continue;
+          at.push_back(j0 + i);
+          why.push_back(r);
+        }
+        s.append<std::uint8_t>("/frames/skipped", flag);
+        if (!at.empty()) {
+          s.append<std::int64_t>("/skipped/frame", at);
+          s.append_strings("/skipped/reason", why);
+          frames_skipped_ += static_cast<std::int64_t>(at.size());
+          s.set_attr("/skipped", "count", frames_skipped_);
+        }
+      }
     }
 
     for (int dim : p_.stored_dims) {
@@ -2089,7 +2244,10 @@ class Runner {
           x.insert(x.end(), c.x.begin(), c.x.end());
           y.insert(y.end(), c.y.begin(), c.y.end());
           cost.insert(cost.end(), c.cost.begin(), c.cost.end());
-          raster.insert(raster.end(), c.raster.begin(), c.raster.end());
+          if (!work[static_cast<std::size_t>(i)].bad_reason.empty() && !d_.dem)  // skipped: NaN over the frame's blocks
+            raster.insert(raster.end(), static_cast<std::size_t>(raster_cells_), std::numeric_limits<double>::quiet_NaN());
+          else
+            raster.insert(raster.end(), c.raster.begin(), c.raster.end());
           off.push_back(last + static_cast<std::int64_t>(cost.size()));
           part.insert(part.end(), c.particle.begin(), c.particle.end());
           pcost.insert(pcost.end(), c.particle_cost.begin(), c.particle_cost.end());
@@ -2156,6 +2314,11 @@ class Runner {
   std::int64_t done_ = 0;
   std::int64_t frame_w_ = -1, frame_h_ = -1;
   std::map<std::int64_t, topology::Diagram> history_;
+  std::set<std::int64_t> skipped_hist_;  // frames.skip_bad: the frames of history_ that were skipped
+  bool skip_bad_ = false;                // frames.skip_bad
+  bool size_stored_ = false;             // the frame size attributes are in the HDF5 file
+  std::int64_t raster_cells_ = 0;        // change maps: blocks of a frame's raster (nx * ny)
+  std::int64_t frames_skipped_ = 0;      // frames.skip_bad: skipped frames in the HDF5 file
   std::vector<topology::TrackChain> chains_;  // [compute] tracks: one per w2 dim, fed in frame order
   std::vector<std::vector<topology::TrackSummary>> ended_;  // per w2 dim: ended tracks not yet written
   static constexpr std::size_t kTrackBatch = 4096;

@@ -219,8 +219,8 @@ std::vector<std::string> classical_series(const RunDescription& d) {
   }
   // measures --gravity, --kn (with detection too: the detection's stiffness), through
   // run.cpp's dem_measure_options()
-  if (kRunAppliesIssue16Keys && d.dem && d.dem->gravity) out.push_back("pe_grav");
-  if (kRunAppliesIssue16Keys && d.dem && d.dem->kn_given) out.push_back("pe_elastic");
+  if (d.dem && d.dem->gravity) out.push_back("pe_grav");
+  if (d.dem && d.dem->kn_given) out.push_back("pe_elastic");
   out.insert(out.end(), dyn.begin(), dyn.end());
   for (const auto& s : slab_series(d)) out.push_back(s);
   return out;
@@ -299,10 +299,11 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     }
     r.num("frames", "rate", f.rate);
     r.num("frames", "t0", f.t0);
+    r.boolean("frames", "skip_bad", f.skip_bad);  // series images --skip-bad
     if (!(f.rate > 0) || !std::isfinite(f.rate))
       r.fail(d.line_of("frames.rate"), "frames.rate must be a positive number of frames/s");
     std::string ts;
-    if (kRunAppliesIssue16Keys && r.str("frames", "timestamps", ts)) {  // series images --timestamps
+    if (r.str("frames", "timestamps", ts)) {  // series images --timestamps
       for (const char* k : {"frames.rate", "frames.t0"})
         if (d.line_of(k) > 0)
           r.fail(d.line_of("frames.timestamps"), std::string("give frames.timestamps or ") + k + ", not both");
@@ -336,7 +337,7 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     if (f.rescale != "frame" && f.rescale != "global" && f.rescale != "none")
       r.fail(d.line_of("preprocess.rescale"), "preprocess.rescale must be frame, global or none");
     std::vector<std::int64_t> range;
-    if (kRunAppliesIssue16Keys && r.int_list("preprocess", "rescale_range", range)) {  // --rescale-range LO,HI
+    if (r.int_list("preprocess", "rescale_range", range)) {  // --rescale-range LO,HI
       if (range.size() != 2 || range[0] < 0 || range[1] <= range[0] || range[1] > 65535)
         r.fail(d.line_of("preprocess.rescale_range"), "preprocess.rescale_range: expected [lo, hi] with 0 <= lo < hi <= 65535");
       if (f.rescale != "global")
@@ -344,7 +345,7 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
                "preprocess.rescale_range needs rescale = \"global\" (frame and none ignore it)");
       f.rescale_range = std::make_pair(range[0], range[1]);
     }
-    if (kRunAppliesIssue16Keys) r.boolean("preprocess", "gradient", f.gradient);  // series images --gradient
+    r.boolean("preprocess", "gradient", f.gradient);  // series images --gradient
     r.small_int("preprocess", "close_radius", f.close_radius, 0, 100);
     r.small_int("preprocess", "connectivity", f.connectivity, 4, 8);
     // The apparatus options of `series images`: the region, the mask, the downscale.
@@ -433,7 +434,7 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     // elastic energy, mass), checked with [compute] below.
     for (const char* k : {"force_model", "kn", "gamma_n", "density"})
       if (!m.detect_contacts && r.has_key("dem", k) &&
-          !(kRunAppliesIssue16Keys && (std::string(k) == "kn" || std::string(k) == "density")))
+          std::string(k) != "kn" && std::string(k) != "density")
         r.fail(d.line_of(std::string("dem.") + k), std::string("dem.") + k +
                                                     " sets the force model of detect_contacts = true, which is not given");
     r.str("dem", "force_model", m.force_model);
@@ -478,7 +479,7 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     if (m.skip_unmatched && (!dump || m.detect_contacts))
       r.fail(d.line_of("dem.skip_unmatched"),
              "dem.skip_unmatched: only a dump pair (atoms and contacts files) can have unmatched timesteps");
-    if (kRunAppliesIssue16Keys) {  // measures --gravity, --hertz, --rattler-contacts
+    {  // measures --gravity, --hertz, --rattler-contacts
       std::vector<double> g;
       if (r.num_list("dem", "gravity", g)) {
         if (g.size() < 2 || g.size() > 3)
@@ -558,7 +559,7 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
   r.boolean("compute", "dynamic", d.dynamic);
   if (d.dynamic && !d.dem)
     r.fail(d.line_of("compute.dynamic"), "compute.dynamic needs a [dem] input");
-  if (kRunAppliesIssue16Keys) {
+  {
     // measures --slabs N --slab-axis x|y|z --slab-tp
     r.small_int("compute", "slabs", d.slabs, 1, 10000);
     if (d.slabs > 0 && !d.dem) r.fail(d.line_of("compute.slabs"), "compute.slabs needs a [dem] input");
@@ -601,7 +602,7 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     if (!(d.q >= 1)) r.fail(qv->line, "compute.q must be >= 1 (or \"inf\")");
   }
   r.num("compute", "rel_error", d.rel_error);
-  if (kRunAppliesIssue16Keys && r.boolean("compute", "essentials_separately", d.essentials_separately) &&
+  if (r.boolean("compute", "essentials_separately", d.essentials_separately) &&
       d.w2_dims.empty() && !d.heatmap)
     r.fail(d.line_of("compute.essentials_separately"),
            "compute.essentials_separately is an option of the distances: needs compute.w2 or compute.heatmap");
@@ -625,7 +626,7 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     if (d.w2_stride != 1) r.fail(line, "compute.tracks chains consecutive frames: w2_stride must be 1");
   }
   r.small_int("compute", "cycles", d.cycles, 0, 1 << 20);
-  if (kRunAppliesIssue16Keys && r.dims("compute", "cycles_dims", d.cycles_dims)) {
+  if (r.dims("compute", "cycles_dims", d.cycles_dims)) {
     const int line = d.line_of("compute.cycles_dims");
     if (d.cycles == 0) r.fail(line, "compute.cycles_dims needs compute.cycles = K (how many classes)");
     for (int k : d.cycles_dims) {

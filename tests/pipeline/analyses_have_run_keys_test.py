@@ -6,7 +6,7 @@ each up in RUN_KEYS below, which says where a run description asks for the same 
                          (`run --dry-run` on a valid description plus that key must not say
                          "unknown key" / "unknown table");
   NA("why")              not an analysis (an output path, a report format, threads...);
-  PENDING("table.key")   a key whose effect is computed in pipeline/src/run.cpp: read by the
+  "table.key"   a key whose effect is computed in pipeline/src/run.cpp: read by the
                          parser once run.cpp applies it (a plain key then), missing until then;
   MISSING("table.key")   an analysis without a run key yet, under the name it should get.
                          Each is a failure of issue 16.2 kept visible here: the test fails if
@@ -45,12 +45,6 @@ class MISSING:
         self.key = key
 
 
-class PENDING(MISSING):
-    """A key that the parser reads once pipeline/src/run.cpp applies it (one switch,
-    pipeline::kRunAppliesIssue16Keys; tests/pipeline/run_keys_test.py checks its store):
-    a plain key when read, listed as missing until then (no failure either way)."""
-
-
 # The analysis commands (cli/main.cpp's table): every option of their --help.
 COMMANDS = ["measures", "series dem", "series images", "diagram dem", "diagram image", "distance",
             "preprocess", "xcorr", "movcorr", "events", "epoch"]
@@ -68,37 +62,37 @@ DEM_SOURCE = {
 }
 IMAGE_PREP = {
     "--channel": "frames.channel", "--threshold": "preprocess.threshold", "--rescale": "preprocess.rescale",
-    "--rescale-range": PENDING("preprocess.rescale_range"), "--close-radius": "preprocess.close_radius",
+    "--rescale-range": "preprocess.rescale_range", "--close-radius": "preprocess.close_radius",
     "--roi": "preprocess.roi", "--mask": "preprocess.mask", "--downscale": "preprocess.downscale",
     "--mask-circle": "preprocess.mask_circle", "--mask-polygon": "preprocess.mask_polygon",
     "--common-crop": "preprocess.common_crop",
-    "--gradient": PENDING("preprocess.gradient"), "--connectivity": "preprocess.connectivity",
+    "--gradient": "preprocess.gradient", "--connectivity": "preprocess.connectivity",
 }
 GRAPH = {"--weight": "dem.weight", "--cutoff": "dem.cutoff", "--exclude-walls": "dem.exclude_walls",
-         "--dims": "compute.dims", "--floor": PENDING("compute.floor")}
+         "--dims": "compute.dims", "--floor": "compute.floor"}
 RUN_KEYS = {
     "measures": {**DEM_SOURCE, "--mu": "dem.mu", "--out": OUT,
-                 "--gravity": PENDING("dem.gravity"), "--hertz": PENDING("dem.elastic_model"),
-                 "--rattler-contacts": PENDING("dem.rattler_contacts"), "--slabs": PENDING("compute.slabs"),
-                 "--slab-axis": PENDING("compute.slab_axis"), "--slab-tp": PENDING("compute.slab_tp")},
+                 "--gravity": "dem.gravity", "--hertz": "dem.elastic_model",
+                 "--rattler-contacts": "dem.rattler_contacts", "--slabs": "compute.slabs",
+                 "--slab-axis": "compute.slab_axis", "--slab-tp": "compute.slab_tp"},
     "series dem": {**DEM_SOURCE, **GRAPH, "--w2": "compute.w2", "--out": OUT},
     "diagram dem": {**DEM_SOURCE, **GRAPH, "--frame": "select.first", "--out": OUT},
     "diagram image": {**DEM_SOURCE, **IMAGE_PREP, **GRAPH, "--frame": "select.first", "--out": OUT,
                       "--summary": NA("prints the diagram's summary instead of its points; a run stores both"),
                       "--cycles": "compute.cycles", "--cycles-top": "compute.cycles",
-                      "--cycles-dims": PENDING("compute.cycles_dims")},
+                      "--cycles-dims": "compute.cycles_dims"},
     "series images": {**IMAGE_PREP, "--dims": "compute.dims", "--w2": "compute.w2", "--rate": "frames.rate",
                       "--max-frames": "select.last", "--out": OUT,
                       "--threads": NA("how many cores, not what is computed"),
                       "--timings": NA("prints the stages' CPU times"),
                       "--previews": NA("preview images for a look at the frames (the report shows frames)"),
                       "--preview-dir": NA("where the previews go"),
-                      "--skip-bad": MISSING("frames.skip_bad"), "--timestamps": PENDING("frames.timestamps")},
+                      "--skip-bad": "frames.skip_bad", "--timestamps": "frames.timestamps"},
     "preprocess": dict(IMAGE_PREP),
     "distance": {"--dim": "compute.w2", "--q": "compute.q", "--rel-error": "compute.rel_error",
                  "--bounds": NA("prints the lower/upper bounds of an approximate distance"),
                  "--matching": NA("writes the optimal matching of two diagrams (one pair, a look, not a series)"),
-                 "--essentials-separately": PENDING("compute.essentials_separately")},
+                 "--essentials-separately": "compute.essentials_separately"},
     "xcorr": {"--max-lag": "correlate.max_lag", "--rate": "frames.rate", "--surrogates": "correlate.surrogates",
               "--seed": "correlate.seed", "--x-column": "signals.force.column", "--y-column": "signals.force.column",
               "--x-time": "signals.force.time", "--y-time": "signals.force.time", "--out": OUT,
@@ -229,8 +223,6 @@ for cmd in COMMANDS:
                          "run_description.cpp) and list it in RUN_KEYS, or say there why it is none" % (cmd, opt))
         elif isinstance(entry, str):
             seen_keys.setdefault(entry, []).append("%s %s" % (cmd, opt))
-        elif isinstance(entry, PENDING) and parser_reads(entry.key)[0]:
-            seen_keys.setdefault(entry.key, []).append("%s %s" % (cmd, opt))
         elif isinstance(entry, MISSING):
             missing.append((cmd, opt, entry.key))
     shared = set(DEM_SOURCE) | set(IMAGE_PREP) | set(GRAPH)  # tables shared by several commands
@@ -242,15 +234,14 @@ for key, users in sorted(seen_keys.items()):
     check(ok, "run key %s (for %s) is not read by the run-description parser: %s" % (key, ", ".join(users), err))
 for cmd, opt, key in missing:
     ok, _ = parser_reads(key)
-    check(not ok or isinstance(RUN_KEYS[cmd].get(opt), PENDING), "%s %s now has its run key %s: make it a plain entry of RUN_KEYS" % (cmd, opt, key))
+    check(not ok, "%s %s now has its run key %s: make it a plain entry of RUN_KEYS" % (cmd, opt, key))
 
 print("%d options of %d commands: %d with a run key (%d keys, all read by the parser), %d not analyses, "
       "%d still without a run key (issue 16.2):" % (n_options, len(COMMANDS), sum(len(u) for u in seen_keys.values()),
                                                     len(seen_keys), n_options - sum(len(u) for u in seen_keys.values())
                                                     - len(missing), len(missing)))
 for cmd, opt, key in missing:
-    print("  %-8s %-14s %-22s -> %s" % ("PENDING" if isinstance(RUN_KEYS[cmd].get(opt), PENDING) else "MISSING",
-                                          cmd, opt, key))
+    print("  MISSING  %-14s %-22s -> %s" % (cmd, opt, key))
 if failures:
     print("%d failure(s)" % len(failures))
     sys.exit(1)

@@ -12,9 +12,6 @@ answer. A run with each key stores what the command-line option gives on the sam
   frames.timestamps                    -> `series images --timestamps` (the time column);
   preprocess.rescale_range             -> `series images --rescale global --rescale-range`;
   preprocess.gradient                  -> `series images --gradient` (G^2 as the filtration).
-Until pipeline/src/run.cpp applies them (pipeline::kRunAppliesIssue16Keys) the parser does
-not read these keys: the test then checks that each is refused as an unknown key, naming
-its line (accepted and ignored would be a silent wrong answer), and says so.
 usage: run_keys_test.py FORCESCAPE WORK_DIR"""
 import csv
 import math
@@ -119,34 +116,6 @@ stamps = write("stamps.txt", "time\n" + "".join("%r\n" % (0.5 * k + 0.01 * k * k
 DEM = '[run]\nstore = "%s"\n[dem]\natoms = "a.dump"\ncontacts = "c.dump"\ncolumns = "id1=1,id2=2,fn=3"\n'
 IMG = ('[run]\nstore = "%s"\n[frames]\nsource = "frames/"\n[preprocess]\nthreshold = "none"\nrescale = "none"\n'
        'close_radius = 0\n')
-
-# Is the parser reading them yet? (the same answer for every key: one switch)
-probe = write("probe.toml", DEM % "probe.h5" + "[compute]\ndims = [0]\nfloor = 1\n")
-r = run(["run", probe, "--dry-run"], ok=False)
-applied = "unknown key" not in r.stderr
-if not applied:
-    print("run_keys: pipeline/src/run.cpp does not apply these keys yet (pipeline::kRunAppliesIssue16Keys = "
-          "false): checking that each is refused, not ignored")
-    keys = [("dem", "gravity = [0, -9.81]\n", DEM), ("dem", "elastic_model = \"hertz\"\n", DEM),
-            ("dem", "rattler_contacts = 3\n", DEM), ("compute", "slabs = 3\n", DEM), ("compute", "slab_axis = \"x\"\n", DEM),
-            ("compute", "slab_tp = true\n", DEM), ("compute", "floor = 2\n", DEM), ("compute", "cycles_dims = [1]\n", DEM),
-            ("compute", "essentials_separately = true\n", DEM), ("frames", 'timestamps = "stamps.txt"\n', IMG),
-            ("preprocess", "rescale_range = [20, 200]\n", IMG), ("preprocess", "gradient = true\n", IMG)]
-    for table, line, base in keys:
-        text = (base % "k.h5").replace("[%s]\n" % table, "[%s]\n%s" % (table, line)) if "[%s]" % table in base % "k.h5" \
-            else base % "k.h5" + "[%s]\n%s" % (table, line)
-        if "[compute]" not in text:
-            text += "[compute]\ndims = [0]\n"
-        desc = write("k.toml", text)
-        lineno = text.split("\n").index(line.strip()) + 1
-        r = run(["run", desc, "--dry-run"], ok=False)
-        check(r.returncode != 0 and ("k.toml:%d: unknown key '%s'" % (lineno, line.split(" ")[0])) in r.stderr,
-              "%s.%s is refused as an unknown key until run.cpp applies it: %r" % (table, line.split(" ")[0], r.stderr))
-    if fails:
-        print("%d failure(s)" % len(fails))
-        sys.exit(1)
-    print("run_keys: all checks passed (the keys are refused until run.cpp applies them)")
-    sys.exit(0)
 
 # ---- the classical measures' options and the slabs: `measures dem` ------------------
 desc = write("m.toml", DEM % "m.h5" + "kn = 50\nelastic_model = \"hertz\"\ngravity = [0, -9.81]\nrattler_contacts = 3\n"

@@ -42,6 +42,7 @@ struct RunSummary {
   std::int64_t frames_total = 0;     // selected frames
   std::int64_t frames_resumed = 0;   // found in the store at start
   std::int64_t frames_computed = 0;  // computed by this call
+  std::int64_t frames_skipped = 0;   // frames.skip_bad: skipped frames in the store this call wrote
   bool complete = false;             // every frame stored and analysis done
   bool interrupted = false;
   bool analysis_resumed = false;     // analysis found complete in the store

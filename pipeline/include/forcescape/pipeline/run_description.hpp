@@ -13,14 +13,6 @@
 
 namespace forcescape::pipeline {
 
-// The run keys whose effect is computed in pipeline/src/run.cpp (issue 16.2): dem.gravity,
-// dem.elastic_model, dem.rattler_contacts, compute.slabs, slab_axis, slab_tp, floor,
-// cycles_dims, essentials_separately, frames.timestamps, preprocess.rescale_range and
-// preprocess.gradient. The
-// parser reads them only when run.cpp applies them (then this is true), so that no key is
-// accepted and ignored: until then each is an unknown key.
-inline constexpr bool kRunAppliesIssue16Keys = true;
-
 struct FramesInput {         // [frames]: an image sequence
   std::string source;        // folder of numbered frames or a glob (resolved path)
   std::string channel = "luminance";
@@ -41,6 +33,10 @@ struct FramesInput {         // [frames]: an image sequence
   std::optional<std::pair<std::int64_t, std::int64_t>> rescale_range;  // rescale = global: [lo, hi] given, no range pass
   bool gradient = false;     // the filtration is G^2 of the processed frame (series images --gradient)
   std::string timestamps;    // frame times from this file (resolved path; one per frame); empty: t0 + i / rate
+  // An unreadable frame (or one of another size) is skipped with a warning, not the end of
+  // the run: its row stays (NaN measures, no points, NaN distances to and from it) and the
+  // store lists it with its reason (/skipped, docs/store.md). series images --skip-bad.
+  bool skip_bad = false;
 };
 
 struct DemInput {            // [dem]: a DEM source (dem::FrameSource)
