@@ -31,6 +31,7 @@
 #include "forcescape/imaging/apparatus.hpp"
 #include "forcescape/imaging/frame_source.hpp"
 #include "forcescape/imaging/image_io.hpp"
+#include "forcescape/imaging/image_measures.hpp"
 #include "forcescape/imaging/preprocess.hpp"
 #include "forcescape/io/budget.hpp"
 #include "forcescape/io/diagram_csv.hpp"
@@ -321,21 +322,14 @@ class Runner {
     if (!f.mask.empty()) pre_.mask = imaging::read_mask(f.mask);  // read once
     if (!f.mask_circle.empty()) pre_.mask_circle = imaging::MaskCircle::parse(f.mask_circle);
     if (!f.mask_polygon.empty()) pre_.mask_polygon = imaging::MaskPolygon::parse(f.mask_polygon);
-    if (f.common_crop) {  // the smallest width and height of the selected frames (PNG: from the header)
-      std::int64_t w = -1, h = -1;
-      for (const auto& file : p.files) {
-        std::pair<std::int64_t, std::int64_t> size;
-        try {
-          size = imaging::frame_size(file);
-        } catch (const io::InputError&) {
-          if (!skip_bad_) throw;
-          continue;  // frames.skip_bad: skipped when it is computed, and said then
-        }
-        const auto [fw, fh] = size;
-        w = w < 0 ? fw : std::min(w, fw);
-        h = h < 0 ? fh : std::min(h, fh);
-      }
-      pre_.crop_width = w, pre_.crop_height = h;
+    if (f.common_crop) {
+      // The smallest width and height of the frame files (PNG: from the header), by the one
+      // pass `series images --common-crop` makes (imaging::common_crop, issue 15). Strict: an
+      // unreadable frame is refused here, before anything is written; with frames.skip_bad
+      // it is left out (skipped when it is computed, and said then).
+      auto files = imaging::open_file_list(p.files, mix_, "frames");
+      const auto crop = imaging::common_crop(*files, -1, threads_, /*strict=*/!skip_bad_);
+      pre_.crop_width = crop.width, pre_.crop_height = crop.height;
     }
     cub_.dims = p.engine_dims;
     cub_.floor = d.floor;  // compute.floor
@@ -1591,51 +1585,23 @@ class Runner {
     return false;
   }
 
-  // The measures photoelastic labs already trust, beside the topology: the mean brightness
-  // and the mean G^2 = |grad I|^2 of the frame as read (the channel mix, before threshold,
-  // rescale and closing, which would change the gradient), over the ROI and the mask.
-  // Stencil: 3x3 Sobel divided by 8 (a unit ramp gives G^2 = 1; imaging::gradient_squared,
-  // as `series images --gradient`): it averages across each derivative, so camera noise
-  // weighs less than with two-point differences, and it is the stencil of OpenCV-based
-  // lab pipelines. G^2 is taken on the whole frame, then averaged over the region.
-  std::pair<double, double> image_measures(const imaging::GreyImage& raw, const std::string& path, std::int64_t frame) const {
-    const auto g2 = imaging::gradient_squared(raw);
-    const auto& roi = pre_.roi;
-    // The frame after the common crop (its top-left part), when there is one.
-    const std::int64_t fw = pre_.crop_width > 0 ? pre_.crop_width : raw.width;
-    const std::int64_t fh = pre_.crop_height > 0 ? pre_.crop_height : raw.height;
-    const std::int64_t x0 = roi.whole() ? 0 : roi.x, y0 = roi.whole() ? 0 : roi.y;
-    const std::int64_t w = roi.whole() ? fw : roi.width, h = roi.whole() ? fh : roi.height;
-    if (x0 < 0 || y0 < 0 || x0 + w > fw || y0 + h > fh)
-      throw io::InputError::at(path, "frame " + std::to_string(frame) + ": the ROI lies off the frame");
-    // Mask shapes or a crop: the kept pixels of the whole (cropped) frame, as `diagram
-    // image` applies them; a mask file alone may also be the ROI's size (below).
-    std::vector<std::uint8_t> kept;
-    if (pre_.mask_circle || pre_.mask_polygon || pre_.crop_width > 0) {
-      try {
-        kept = imaging::mask_of(raw, pre_);
-      } catch (const std::invalid_argument& e) {
-        throw io::InputError::at(path, "frame " + std::to_string(frame) + ": " + e.what());
-      }
+  // The measures photoelastic labs already trust, beside the topology: mean brightness and
+  // mean G^2 of the frame as read, over the ROI and the mask, and per slab
+  // (imaging/image_measures.hpp, as `series images --image-measures`: Sobel/8 stencil).
+  // Appended to the frame's measures as produced_series() names them: mean_brightness,
+  // mean_g2, then mean_brightness_s<k> for k < compute.slabs, then mean_g2_s<k>.
+  void image_measures(const imaging::GreyImage& raw, const std::string& path, std::int64_t frame,
+                      std::vector<double>& out) const {
+    imaging::ImageMeasures m;
+    try {
+      m = imaging::image_measures(raw, pre_, d_.slabs, d_.slab_axis == 0 ? 'x' : 'y');
+    } catch (const std::invalid_argument& e) {
+      throw io::InputError::at(path, "frame " + std::to_string(frame) + ": " + e.what());
     }
-    const imaging::GreyImage* mask = kept.empty() ? pre_.mask.get() : nullptr;
-    const bool mask_whole = mask && mask->width == raw.width && mask->height == raw.height;
-    double sum_i = 0, sum_g = 0;
-    std::int64_t n = 0;
-    for (std::int64_t y = y0; y < y0 + h; ++y)
-      for (std::int64_t x = x0; x < x0 + w; ++x) {
-        if (!kept.empty() && kept[static_cast<std::size_t>(x + fw * y)] == 0) continue;
-        if (mask) {
-          const std::int64_t mi = mask_whole ? x + raw.width * y : (x - x0) + w * (y - y0);
-          if (mi >= static_cast<std::int64_t>(mask->u8.size()) || mask->u8[static_cast<std::size_t>(mi)] == 0) continue;
-        }
-        const auto k = static_cast<std::size_t>(x + raw.width * y);
-        sum_i += raw.bits == 8 ? raw.u8[k] : raw.u16[k];
-        sum_g += g2.data[k];
-        ++n;
-      }
-    if (n == 0) return {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
-    return {sum_i / static_cast<double>(n), sum_g / static_cast<double>(n)};
+    out.push_back(m.mean_brightness);
+    out.push_back(m.mean_g2);
+    out.insert(out.end(), m.slab_brightness.begin(), m.slab_brightness.end());
+    out.insert(out.end(), m.slab_g2.begin(), m.slab_g2.end());
   }
 
   // Representatives of points `pts` of `canon` (the canonical order of mf's diagram),
@@ -1814,9 +1780,7 @@ class Runner {
     w.t.persistence += cpu_since(t);
     if (d_.image_measures) {  // image work: timed with the preprocessing
       t = thread_cpu_seconds();
-      const auto [brightness, g2] = image_measures(raw, path, p_.frames[static_cast<std::size_t>(j)]);
-      w.measures.push_back(brightness);
-      w.measures.push_back(g2);
+      image_measures(raw, path, p_.frames[static_cast<std::size_t>(j)], w.measures);
       w.t.preprocess += cpu_since(t);
     }
     if (j == preview_) {

@@ -228,6 +228,7 @@ std::vector<std::string> classical_series(const RunDescription& d) {
 
 std::vector<std::string> slab_series(const RunDescription& d) {
   std::vector<std::string> out;
+  if (!d.dem) return out;  // frames: the image measures' slabs (produced_series)
   for (int k = 0; k < d.slabs; ++k) {
     const std::string s = "slab" + std::to_string(k) + "_";
     for (const char* m : {"n_particles", "n_contacts", "mean_fn", "coordination"}) out.push_back(s + m);
@@ -255,6 +256,9 @@ std::vector<std::string> produced_series(const RunDescription& d) {
   if (d.image_measures) {  // the photoelastic field's own force proxies
     out.push_back("mean_brightness");
     out.push_back("mean_g2");
+    // per slab (compute.slabs), as `series images --image-measures --slabs N` names them
+    for (const char* m : {"mean_brightness_s", "mean_g2_s"})
+      for (int k = 0; k < d.slabs; ++k) out.push_back(m + std::to_string(k));
   }
   for (int dim : d.w2_dims) out.push_back("w2_" + std::to_string(dim));
   for (const auto& sig : d.signals) out.push_back(sig.name);
@@ -561,16 +565,21 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     r.fail(d.line_of("compute.dynamic"), "compute.dynamic needs a [dem] input");
   {
     // measures --slabs N --slab-axis x|y|z --slab-tp
+    // and, for frames, series images --image-measures --slabs N --slab-axis x|y
     r.small_int("compute", "slabs", d.slabs, 1, 10000);
-    if (d.slabs > 0 && !d.dem) r.fail(d.line_of("compute.slabs"), "compute.slabs needs a [dem] input");
+    r.boolean("compute", "image_measures", d.image_measures);
+    if (d.slabs > 0 && !d.dem && !d.image_measures)
+      r.fail(d.line_of("compute.slabs"), "compute.slabs needs a [dem] input, or compute.image_measures = true for frames");
     std::string axis;
     if (r.str("compute", "slab_axis", axis)) {
       if (axis != "x" && axis != "y" && axis != "z") r.fail(d.line_of("compute.slab_axis"), "compute.slab_axis must be x, y or z");
+      if (axis == "z" && !d.dem) r.fail(d.line_of("compute.slab_axis"), "compute.slab_axis of frames must be x or y");
       if (d.slabs == 0) r.fail(d.line_of("compute.slab_axis"), "compute.slab_axis needs compute.slabs = N");
       d.slab_axis = axis == "x" ? 0 : axis == "y" ? 1 : 2;
     }
     r.boolean("compute", "slab_tp", d.slab_tp);
     if (d.slab_tp && d.slabs == 0) r.fail(d.line_of("compute.slab_tp"), "compute.slab_tp needs compute.slabs = N");
+    if (d.slab_tp && !d.dem) r.fail(d.line_of("compute.slab_tp"), "compute.slab_tp needs a [dem] input");
     // Without detection, dem.kn and dem.density are for the classical measures only.
     if (d.dem && !d.dem->detect_contacts && !d.classical)
       for (const char* k : {"dem.kn", "dem.density"})
@@ -585,8 +594,7 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
     r.num("compute", "floor", d.floor);
     if (!std::isfinite(d.floor)) r.fail(d.line_of("compute.floor"), "compute.floor must be a finite number");
   }
-  r.boolean("compute", "image_measures", d.image_measures);
-  if (d.image_measures && !d.frames)
+  if (d.image_measures && !d.frames)  // read with compute.slabs above
     r.fail(d.line_of("compute.image_measures"), "compute.image_measures needs a [frames] input");
   r.dims("compute", "w2", d.w2_dims);
   r.small_int("compute", "w2_stride", d.w2_stride, 1, 1 << 20);

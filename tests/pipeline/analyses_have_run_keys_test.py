@@ -87,7 +87,9 @@ RUN_KEYS = {
                       "--timings": NA("prints the stages' CPU times"),
                       "--previews": NA("preview images for a look at the frames (the report shows frames)"),
                       "--preview-dir": NA("where the previews go"),
-                      "--skip-bad": "frames.skip_bad", "--timestamps": "frames.timestamps"},
+                      "--skip-bad": "frames.skip_bad", "--timestamps": "frames.timestamps",
+                      "--image-measures": "compute.image_measures",
+                      "--slabs": "compute.slabs", "--slab-axis": "compute.slab_axis"},
     "preprocess": dict(IMAGE_PREP),
     "distance": {"--dim": "compute.w2", "--q": "compute.q", "--rel-error": "compute.rel_error",
                  "--bounds": NA("prints the lower/upper bounds of an approximate distance"),
@@ -161,7 +163,7 @@ VALUES = {"dem.detect_contacts": "false", "dem.exclude_walls": "false", "dem.wal
           "events.bootstrap": "0", "events.min_samples": "1", "events.merge_fraction": "0.5",
           "events.min_size_fraction": "0.1", "events.raw": "false", "events.min_drop": "0", "events.merge_gap": "0",
           "compute.q": "2", "compute.rel_error": "0", "dem.mu": "0", "dem.kn": "1", "dem.gamma_n": "0",
-          "dem.density": "1", "dem.cutoff": "0", "preprocess.common_crop": "true",
+          "dem.density": "1", "dem.cutoff": "0", "preprocess.common_crop": "true", "compute.image_measures": "true",
           "preprocess.mask_circle": '"5,5,3"', "preprocess.mask_polygon": '"0,0,9,0,0,9"'}
 
 

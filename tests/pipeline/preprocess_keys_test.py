@@ -126,6 +126,38 @@ for name, src, keys, flags, size in shape_cases:
     for i, k in enumerate(("tp0", "tp1", "n0", "n1")):
         stored = [float(v) for v in lines[1 + i].split()]
         check(stored == [float(row[k]) for row in rows], "%s: %s: the store differs from series images" % (name, k))
+# Image measures per slab (issue 16.1): compute.image_measures with compute.slabs and
+# slab_axis store what `series images --image-measures --slabs --slab-axis` writes, frame by
+# frame and bit for bit, under a circle mask.
+desc = "%s/run_slabs.toml" % work
+with open(desc, "w") as f:
+    f.write('[run]\nstore = "s_slabs.h5"\nchunk = 4\n[frames]\nsource = "d/frames/"\nrate = 30.0\n'
+            '[preprocess]\nthreshold = 40\nrescale = "none"\nclose_radius = 1\nmask_circle = "50,44,30"\n'
+            '[compute]\ndims = [0, 1]\nmeasures = ["tp", "count"]\nimage_measures = true\nslabs = 3\n'
+            'slab_axis = "x"\n')
+r = subprocess.run([exe, "run", desc, "--quiet"], capture_output=True, text=True)
+check(r.returncode == 0, "run slabs: %s" % r.stderr)
+out = "%s/series_slabs.csv" % work
+r2 = subprocess.run([exe, "series", "images", work + "/d/frames/", "--threshold", "40", "--rescale", "none",
+                     "--close-radius", "1", "--mask-circle", "50,44,30", "--image-measures", "--slabs", "3",
+                     "--slab-axis", "x", "--out", out], capture_output=True, text=True)
+check(r2.returncode == 0, "series images --image-measures --slabs: %s" % r2.stderr)
+if r.returncode == 0 and r2.returncode == 0:
+    names = ["mean_brightness", "mean_g2"] + ["%s_s%d" % (m, k) for m in ("mean_brightness", "mean_g2") for k in range(3)]
+    dump = subprocess.run(["/usr/bin/python3", "-c", """
+import h5py, sys
+with h5py.File(sys.argv[1], "r") as f:
+    for k in sys.argv[2:]:
+        print(" ".join(repr(float(v)) for v in f["series/" + k][:]))
+""", "%s/s_slabs.h5" % work] + names, capture_output=True, text=True)
+    check(dump.returncode == 0, "h5py slabs: " + dump.stderr)
+    rows = list(csv.DictReader(open(out)))
+    for name, line in zip(names, dump.stdout.split("\n")):
+        stored = [float(v) for v in line.split()]
+        cli = [float(row[name]) if row[name] != "" else float("nan") for row in rows]
+        check(len(stored) == len(cli) > 0 and all(a == b or (a != a and b != b) for a, b in zip(stored, cli)),
+              "slabs: %s: the store differs from series images (%r vs %r)" % (name, stored[:3], cli[:3]))
+
 # Without the crop, the smaller frame stops the run in one line that names it and the key.
 desc = work + "/nocrop.toml"
 with open(desc, "w") as f:
