@@ -180,6 +180,30 @@ TEST(CliSeries, ImageMeasuresColumnsAreTheLibrarysAtAnyThreadCount) {
   }
 }
 
+// The image measures are of the frame as read: after --channel (here green of a colour
+// frame), before threshold, rescale and closing (which change the tp columns only).
+TEST(CliSeries, ImageMeasuresOfTheChannelAsRead) {
+  auto dir = folder("imchannel", 3);  // colour frames
+  std::string log;
+  for (const char* chain : {" --threshold none --rescale none --close-radius 0", " --threshold p80 --close-radius 3"}) {
+    ASSERT_EQ(run_shell(kExe + " series images " + q(dir) + " --out " + q(dir / "g.csv") + " --previews 0" + chain +
+                            " --channel green --image-measures --slabs 2 --slab-axis y", &log), 0) << log;
+    std::istringstream in(read_text(dir / "g.csv"));
+    std::string line;
+    std::getline(in, line);
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_TRUE(std::getline(in, line));
+      const auto m = image_measures(read_grey_image((dir / ("img_" + std::to_string(k) + ".png")).string(), Channel::green),
+                                    PreprocessOptions{}, 2, 'y');
+      std::string cells;
+      for (double x : {m.mean_brightness, m.mean_g2, m.slab_brightness[0], m.slab_brightness[1], m.slab_g2[0], m.slab_g2[1]})
+        (cells += ',') += forcescape::io::format_or_empty(x);
+      ASSERT_GE(line.size(), cells.size());
+      EXPECT_EQ(line.substr(line.size() - cells.size()), cells) << chain << " frame " << k;
+    }
+  }
+}
+
 TEST(CliSeries, BadInput) {
   auto dir = folder("seriesbad", 6);
   std::string log;
@@ -375,7 +399,7 @@ TEST(CliChatter, LibraryLinesFoldedIntoOneLine) {
     EXPECT_EQ(err.find("libpng warning", err.find("libpng warning") + 1), std::string::npos) << err;
   }
   huge_tiff(dir / "huge.tif");
-  for (const std::string cmd : {" diagram image " + q(dir / "huge.tif") + " --out " + q(dir / "d.csv"),
+  for (const std::string& cmd : {" diagram image " + q(dir / "huge.tif") + " --out " + q(dir / "d.csv"),
                                 " preprocess " + q(dir / "huge.tif") + " " + q(dir / "o.png")}) {
     EXPECT_EQ(run_stderr(kExe + cmd, &err), 1) << err;
     EXPECT_EQ(lines_of(err), 1) << err;
