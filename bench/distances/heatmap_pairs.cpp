@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
 
   struct Group {
     std::size_t pairs = 0, rounds_x = 0, rounds_a = 0, searches_x = 0, searches_a = 0, points = 0;
-    std::size_t bracketed = 0;
+    std::size_t bracketed = 0, settled_x = 0;
     double cpu_x = 0, cpu_a = 0, cpu_bracketed = 0;
   };
   std::map<std::pair<std::size_t, std::size_t>, Group> groups;
@@ -131,6 +131,7 @@ int main(int argc, char** argv) {
       g->rounds_a += a.st.rounds;
       g->searches_x += x.st.searches;
       g->searches_a += a.st.searches;
+      g->settled_x += x.st.settled;
       g->points += x.st.points_a + x.st.points_b;
       if (a.bracketed) {
         ++g->bracketed;
@@ -140,16 +141,17 @@ int main(int argc, char** argv) {
   }
   std::printf("%zu frames, dim %d, q = %g, rel_error %g, rows every %zu: %zu pairs, one thread, thread CPU time\n",
               n, dim, q, eps, rows_every, all.pairs);
-  std::printf("| blocks | pairs | points a pair | exact ms/pair | %g ms/pair | exact/%g | rounds exact / %g | searches exact / %g | bracketed (ms each) |\n",
+  std::printf("| blocks | pairs | points a pair | exact ms/pair | %g ms/pair | exact/%g | rounds exact / %g | searches exact / %g | settled a search (exact) | bracketed (ms each) |\n",
               eps, eps, eps, eps);
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   auto row = [&](const char* name, const Group& g) {
     const double p = static_cast<double>(std::max<std::size_t>(1, g.pairs));
-    std::printf("| %s | %zu | %.0f | %.3f | %.3f | %.2fx | %.2f / %.2f | %.0f / %.0f | %zu (%.3f) |\n", name, g.pairs,
+    std::printf("| %s | %zu | %.0f | %.3f | %.3f | %.2fx | %.2f / %.2f | %.0f / %.0f | %.0f | %zu (%.3f) |\n", name, g.pairs,
                 static_cast<double>(g.points) / p, 1e3 * g.cpu_x / p, 1e3 * g.cpu_a / p,
                 g.cpu_a > 0 ? g.cpu_x / g.cpu_a : 0.0, static_cast<double>(g.rounds_x) / p,
                 static_cast<double>(g.rounds_a) / p, static_cast<double>(g.searches_x) / p,
-                static_cast<double>(g.searches_a) / p, g.bracketed,
+                static_cast<double>(g.searches_a) / p,
+                g.searches_x ? static_cast<double>(g.settled_x) / static_cast<double>(g.searches_x) : 0.0, g.bracketed,
                 g.bracketed ? 1e3 * g.cpu_bracketed / static_cast<double>(g.bracketed) : 0.0);
   };
   for (const auto& [b, g] : groups) {

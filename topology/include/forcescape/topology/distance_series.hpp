@@ -58,6 +58,10 @@ struct DistanceMatrix {
 };
 
 // threads = 0: std::thread::hardware_concurrency(). Same bytes at any thread count.
+// rel_error > 0 (q <= 8, not essentials_separately): a pair whose certified bracket from
+// its row's previous pair (that pair's plan composed with the consecutive frames' plan,
+// that pair's potentials c-transformed) is within the error is not solved; every value
+// still satisfies lower <= W <= upper <= (1 + rel_error) lower (docs/distances.md).
 // pairs_done(k), if given, is called after each row with the row's k pairs (one call at
 // a time, from whichever worker finished it): for a progress line.
 DistanceMatrix distance_matrix(std::span<const Diagram> frames, int dim,
