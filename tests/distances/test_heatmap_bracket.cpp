@@ -242,3 +242,15 @@ TEST(HeatMapBracket, RealDemDiagrams) {
   std::printf("A_mu0p1: %zu pairs bracketed\n", bracketed);
   EXPECT_GT(bracketed, 5u);  // the pairs across the two frames' blocks
 }
+
+// Far from 1 the brackets' sums of (d / scale)^q must neither overflow nor underflow: the
+// scale is the previous solve's (a power of two near W); a non-finite bound means a solve.
+TEST(HeatMapBracket, ExtremeMagnitudesCertified) {
+  for (double mag : {1e-150, 1e150}) {
+    std::mt19937_64 rng(13);
+    auto frames = blocks_of_frames(rng, 5, 40);
+    for (auto& f : frames) f = fstest::scaled(f, mag);
+    const auto bracketed = check_heat_map(frames, 0, 2.0, "magnitude " + std::to_string(mag));
+    EXPECT_GT(bracketed, 3u) << "magnitude " << mag;
+  }
+}
