@@ -75,6 +75,30 @@ std::string frames_section(const Store& s) {
   return out + "</div>\n";
 }
 
+// frames.skip_bad: the skipped frames, with their files and why (the first 50 listed).
+std::string skipped_section(const Store& s) {
+  if (!s.exists("/skipped/frame")) return "";
+  const auto at = s.read<std::int64_t>("/skipped/frame");
+  if (at.empty()) return "";
+  const auto why = s.read_strings("/skipped/reason");
+  const auto files = s.read_strings("/frames/file");
+  std::string out = "<h2>Skipped frames</h2>\n<p>" + std::to_string(at.size()) + " of " +
+                    std::to_string(s.attr_int("/frames", "frames_total")) +
+                    " frames were skipped (<code>[frames] skip_bad</code>): their rows hold NaN, they have no "
+                    "points, and no distance goes to or from them.</p>\n<table><tr><th>frame</th><th class='l'>file</th>"
+                    "<th class='l'>why</th></tr>\n";
+  const std::size_t shown = std::min<std::size_t>(at.size(), 50);
+  for (std::size_t k = 0; k < shown; ++k) {
+    const auto j = static_cast<std::size_t>(at[k]);
+    const std::string file = j < files.size() ? std::filesystem::path(files[j]).filename().string() : "";
+    out += "<tr><td>" + std::to_string(at[k]) + "</td><td class='l'>" + xml_escape(file) + "</td><td class='l'>" +
+           xml_escape(k < why.size() ? why[k] : "") + "</td></tr>\n";
+  }
+  out += "</table>\n";
+  if (shown < at.size()) out += "<p>and " + std::to_string(at.size() - shown) + " more (the store's /skipped).</p>\n";
+  return out;
+}
+
 std::vector<std::int64_t> chosen_frames(const Store& s, const RunDescription* d) {
   const std::int64_t n = frames_done(s);
   std::vector<std::int64_t> out;
@@ -94,6 +118,16 @@ std::vector<std::int64_t> chosen_frames(const Store& s, const RunDescription* d)
         if (best >= 0) out.push_back(best);
         break;
       }
+  }
+  // Skipped frames (frames.skip_bad) have no points: the default choices move to the next
+  // computed frame.
+  if (s.exists("/frames/skipped") && (!d || d->report_diagram_frames.empty())) {
+    const auto skipped = s.read<std::uint8_t>("/frames/skipped");
+    for (auto& f : out) {
+      std::int64_t g = f;
+      while (g < n && static_cast<std::size_t>(g) < skipped.size() && skipped[static_cast<std::size_t>(g)] != 0) ++g;
+      if (g < n) f = g;
+    }
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
@@ -556,7 +590,7 @@ std::string render_report(const Store& s) {
     << frames_done(s) << " of " << s.attr_int("/frames", "frames_total") << " frames · store "
     << xml_escape(std::filesystem::path(s.path()).filename().string())
     << (s.attr_int("/", "complete") == 1 ? "" : " · <b>incomplete run</b>") << "</div>\n";
-  h << frames_section(s) << series_section(s) << correlation_section(s) << diagrams_section(s, d.get())
+  h << frames_section(s) << skipped_section(s) << series_section(s) << correlation_section(s) << diagrams_section(s, d.get())
     << where_section(s, chosen_frames(s, d.get())) << cycles_section(s, d.get()) << heatmap_section(s) << events_section(s) << provenance_section(s);
   h << "</body></html>\n";
   return h.str();

@@ -202,7 +202,10 @@ cmp = subprocess.run([sys.executable, os.path.join(here, "compare_stores.py"), o
                       os.path.join(work, "skip.h5"), "--ignore-attr", "seconds", "--ignore-attr", "created"],
                      capture_output=True, text=True)
 check(cmp.returncode == 0, "second look = a fresh run of the edited description: %s" % cmp.stdout.strip()[-600:])
-check(os.path.getsize(os.path.join(work, "skip.html")) > 1000, "the report is written (preview frame 6 skipped)")
+html = open(os.path.join(work, "skip.html")).read()
+check(len(html) > 1000, "the report is written (preview frame 6 skipped)")
+check("<h2>Skipped frames</h2>" in html and "3 of 12 frames were skipped" in html and
+      all("f%03d.png" % i in html for i in BAD), "the report lists the 3 skipped frames with their files")
 r = run(["export", "skip.h5", "--out", "export"])
 check(r.returncode == 0 and os.path.exists(os.path.join(work, "export", "series.csv")), "export: exit 0 (%s)" % r.stderr.strip())
 
