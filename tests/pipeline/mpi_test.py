@@ -5,7 +5,8 @@ differs), for N = 1, 2, 3 (oversubscribed) on an image run and a DEM run; a job 
 any moment (any rank, SIGKILL) resumes, by the same command, to that store; a rank that
 meets a bad frame stops the job with one line naming the frame and keeps every frame
 computed so far; a resume with another number of ranks (up to 8) gives the same store, a
-serial resume of an MPI run is refused with one line.
+serial resume of an MPI run is refused with one line; with frames.skip_bad, the skipped
+frames (one of them an edge frame a block looks back to) give the serial store too.
 
 usage: mpi_test.py --exe BUILD/cli/forcescape --work DIR --shared ../shared/data [--kills K]
 """
@@ -280,6 +281,45 @@ def other_rank_count(case, ref):
              (r.returncode, "still there" if os.path.exists(stale) else "removed", ours(r.stderr)))
 
 
+def skip_bad(case):
+    """frames.skip_bad under MPI: frames 7 (the edge frame block 1 looks back to), 40 and 61
+    truncated; the serial store and the stores of 2 and 3 ranks are the same (the skipped
+    frames, their reasons, the NaN rows), and so is a 2-rank job killed at a crash point
+    and resumed with 3."""
+    d = os.path.join(args.work, "skipbad")
+    shutil.rmtree(d, ignore_errors=True)
+    os.makedirs(d)
+    shutil.copytree(os.path.join(case["dir"], "frames"), os.path.join(d, "frames"))
+    shutil.copy(os.path.join(case["dir"], "slider.csv"), os.path.join(d, "slider.csv"))
+    names = sorted(os.listdir(os.path.join(d, "frames")))
+    for k in (7, 40, 61):
+        path = os.path.join(d, "frames", names[k])
+        data = open(path, "rb").read()
+        open(path, "wb").write(data[: len(data) // 3])
+    text = open(os.path.join(case["dir"], "case.toml")).read()
+    if "[frames]\n" not in text:
+        fail("skip_bad: the image case has no [frames] table")
+        return
+    with open(os.path.join(d, "case.toml"), "w") as f:
+        f.write(text.replace("[frames]\n", "[frames]\nskip_bad = true\n", 1))
+    sb = {"name": "skip_bad", "dir": d, "inputs": ["frames", "slider.csv"]}
+    ref = equal_stores(sb)
+    if not ref:
+        return
+    import h5py
+    with h5py.File(ref, "r") as h:
+        got = list(h["/skipped/frame"][:]) if "/skipped/frame" in h else None
+    if got != [7, 40, 61]:
+        fail("skip_bad: the serial store skipped %r, want [7, 40, 61]" % got)
+    desc = layout(sb, "ranks")
+    run(2, desc, {"FORCESCAPE_CRASH_POINT": "15"})
+    r = run(3, desc)
+    if r.returncode != 0:
+        fail("skip_bad: a 3-rank resume of a killed 2-rank job failed: %s" % "; ".join(ours(r.stderr)))
+    elif same(ref, os.path.join(os.path.dirname(desc), "case.h5"), "skip_bad: 2 ranks killed, resumed with 3"):
+        print("skip_bad: 2 ranks killed at crash point 15, resumed with 3: the same store")
+
+
 if MPIRUN is None:
     msg = "mpirun not found (openmpi-bin)"
     if os.environ.get("FORCESCAPE_REQUIRE_ORACLES") == "1":
@@ -295,6 +335,7 @@ if ref:
     crash_points(img, ref)
     bad_frame(img, ref)
     other_rank_count(img, ref)
+    skip_bad(img)
 dem = dem_case()
 if dem:
     ref = equal_stores(dem)
