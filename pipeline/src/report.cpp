@@ -410,6 +410,18 @@ std::string event_stats_table(const Store& s) {
          "deviation (n - 1); – where undefined.</p>\n";
 }
 
+// A plot of an event-aligned series: its x axis is the time from the slip start.
+Plot aligned_plot(const std::string& id, const std::string& title, const std::string& name) {
+  Plot p;
+  p.id = id;
+  p.width = 420;
+  p.height = 260;
+  p.title = title;
+  p.xlabel = "time from slip start (s)";
+  p.ylabel = name;
+  return p;
+}
+
 // events.size_groups / size_edges: per series, the event-aligned average of each slip-size
 // group (/events/aligned/NAME/groupK, K = 1..N) against the average over all slips.
 std::string size_groups_section(const Store& s) {
@@ -425,13 +437,7 @@ std::string size_groups_section(const Store& s) {
     std::vector<std::string> groups;
     for (int k = 1; s.exists(g + "/group" + std::to_string(k)); ++k) groups.push_back(g + "/group" + std::to_string(k));
     if (groups.empty()) continue;
-    Plot p;
-    p.id = "evg-" + name;
-    p.width = 420;
-    p.height = 260;
-    p.title = name + " around slip starts, by slip size";
-    p.xlabel = "time from slip start (s)";
-    p.ylabel = name;
+    Plot p = aligned_plot("evg-" + name, name + " around slip starts, by slip size", name);
     PlotLine all;
     all.x = s.read<double>(g + "/offset_seconds");
     all.y = s.read<double>(g + "/mean");
@@ -493,13 +499,7 @@ std::string events_section(const Store& s) {
   int k = 0;
   for (const auto& name : s.list("/events/aligned")) {
     const std::string g = "/events/aligned/" + name;
-    Plot p;
-    p.id = "ev-" + name;
-    p.width = 420;
-    p.height = 260;
-    p.title = name + " around slip starts";
-    p.xlabel = "time from slip start (s)";
-    p.ylabel = name;
+    Plot p = aligned_plot("ev-" + name, name + " around slip starts", name);
     PlotLine l;
     l.x = s.read<double>(g + "/offset_seconds");
     l.y = s.read<double>(g + "/mean");

@@ -18,10 +18,8 @@ usage: analyses_have_run_keys_test.py FORCESCAPE WORK_DIR"""
 import os
 import re
 import shutil
-import struct
 import subprocess
 import sys
-import zlib
 
 exe, work = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
 shutil.rmtree(work, ignore_errors=True)
@@ -123,12 +121,8 @@ RUN_KEYS = {
 GLOBAL = {"--help", "--memory-budget"}  # every command's; not an analysis
 
 
-def png(path, w, h, pixel):  # an 8-bit grey PNG, no dependencies
-    raw = b"".join(b"\0" + bytes(pixel(x, y) for x in range(w)) for y in range(h))
-    chunk = lambda t, d: struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d))
-    with open(path, "wb") as f:
-        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 0, 0, 0, 0)) +
-                chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from tiny_png import png  # noqa: E402  (an 8-bit grey PNG, no dependencies)
 
 
 # Two valid descriptions (images, DEM) with a signal, a correlation and events, so that a

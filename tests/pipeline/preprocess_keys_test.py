@@ -25,12 +25,8 @@ def check(ok, msg):
         print("FAIL: " + msg)
 
 
-def png(path, w, h, pixel):  # an 8-bit grey PNG, no dependencies
-    raw = b"".join(b"\0" + bytes(pixel(x, y) for x in range(w)) for y in range(h))
-    chunk = lambda t, d: struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d))
-    with open(path, "wb") as f:
-        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 0, 0, 0, 0)) +
-                chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from tiny_png import png  # noqa: E402  (an 8-bit grey PNG, no dependencies)
 
 
 r = subprocess.run([exe, "demo", "--out", work + "/d", "--frames", "60", "--size", "96", "--quiet"],

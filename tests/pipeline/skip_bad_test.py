@@ -19,10 +19,8 @@ import os
 import random
 import shutil
 import signal
-import struct
 import subprocess
 import sys
-import zlib
 
 import h5py
 import numpy as np
@@ -47,12 +45,8 @@ def run(args, env=None):
     return subprocess.run([exe] + args, capture_output=True, text=True, cwd=work, env=e)
 
 
-def png(path, w, h, pixel):  # an 8-bit grey PNG, no dependencies
-    raw = b"".join(b"\0" + bytes(pixel(x, y) for x in range(w)) for y in range(h))
-    chunk = lambda t, d: struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d))
-    with open(path, "wb") as f:
-        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 0, 0, 0, 0)) +
-                chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from tiny_png import png  # noqa: E402  (an 8-bit grey PNG, no dependencies)
 
 
 rng = random.Random(16)
