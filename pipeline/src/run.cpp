@@ -52,6 +52,7 @@
 #include "forcescape/version.hpp"
 #include "journal.hpp"
 #include "run_internal.hpp"
+#include "run_compute.hpp"
 #include "run_store.hpp"
 #include "store_guard.hpp"
 
@@ -66,28 +67,8 @@ double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-// Per-stage times are the worker thread's CPU time, so they stay meaningful on a busy
-// machine (wall time per stage would count the time the thread waited for a core).
-double thread_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-double cpu_since(double t0) { return thread_cpu_seconds() - t0; }
 
-std::vector<std::uint8_t> read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw io::InputError::at(path, "cannot open");
-  in.seekg(0, std::ios::end);
-  const auto size = static_cast<std::size_t>(in.tellg());
-  in.seekg(0);
-  std::vector<std::uint8_t> out(size);
-  if (size > 0 && !in.read(reinterpret_cast<char*>(out.data()), static_cast<std::streamsize>(size)))
-    throw io::InputError::at(path, "read failed");
-  return out;
-}
 
-std::uint32_t crc_of(const std::vector<std::uint8_t>& b) { return journal::crc32_of(b.data(), b.size()); }
 
 // Every parallel loop of the run: a task's exception reaches the caller (the lowest
 // index's), never std::terminate.
@@ -106,36 +87,16 @@ std::vector<std::string> frame_measure_names(const RunDescription& d) {
   return out;
 }
 
-std::vector<double> frame_measures(const RunDescription& d, const topology::Diagram& whole) {
-  // [compute] min_lifespan / essentials: the measures see only the points kept (a copy,
-  // made only when asked for).
-  std::optional<topology::Diagram> kept;
-  if (d.min_lifespan > 0 || !d.measure_essentials) {
-    kept = whole;
-    std::erase_if(kept->points, [&](const topology::PersistencePoint& p) {
-      return (!d.measure_essentials && p.essential) || !(p.birth - p.death > d.min_lifespan);
-    });
-  }
-  const topology::Diagram& dg = kept ? *kept : whole;
-  std::vector<double> out;
-  for (int dim : d.dims) {
-    if (d.tp) out.push_back(topology::total_persistence(dg, dim));
-    if (d.counts) out.push_back(static_cast<double>(topology::generator_count(dg, dim)));
-    if (d.mean_lifespan) out.push_back(topology::mean_lifespan(dg, dim));
-    if (!d.bands.empty()) {
-      auto b = topology::by_birth_band(dg, dim, d.bands, d.band_ref);
-      for (std::size_t i = 0; i < d.bands.size(); ++i) {
-        out.push_back(b.tp[i]);
-        out.push_back(static_cast<double>(b.count[i]));
-      }
-    }
-  }
-  return out;
-}
 
 using run_detail::change_group;
+using run_detail::cpu_since;
+using run_detail::crc_of;
+using run_detail::read_bytes;
+using run_detail::thread_cpu_seconds;
 using run_detail::cycle_columns;
 using run_detail::cycle_group;
+using run_detail::FrameComputer;
+using run_detail::frame_measures;
 using run_detail::FrameWork;
 using run_detail::kSkippedReasonBytes;
 using run_detail::Signal;
@@ -144,60 +105,10 @@ using run_detail::track_group;
 using run_detail::version_text;
 
 
-journal::Preview preview_of(const imaging::GreyImage& g) {
-  journal::Preview p;
-  p.width = g.width;
-  p.height = g.height;
-  p.pixels = g.bits == 8 ? g.u8 : imaging::to_8bit(g).u8;
-  return p;
-}
 
 
 std::string journal_path(const std::string& store) { return store + ".journal"; }
 
-// [compute] cycles (docs/representatives.md): the k most persistent classes of each stored
-// dim 0 and 1, indices into the canonical diagram, ascending (so by dim, then point).
-std::vector<std::size_t> cycle_selection(const topology::Diagram& d, const std::vector<int>& stored, int k) {
-  std::vector<std::size_t> out;
-  for (int dim : {0, 1})
-    if (std::find(stored.begin(), stored.end(), dim) != stored.end())
-      for (std::size_t i : topology::most_persistent(d, dim, static_cast<std::size_t>(k))) out.push_back(i);
-  std::sort(out.begin(), out.end());
-  return out;
-}
-std::int64_t index_in_dim(const topology::Diagram& d, std::size_t i) {
-  std::int64_t n = 0;
-  for (std::size_t j = 0; j < i; ++j) n += d.points[j].dim == d.points[i].dim;
-  return n;
-}
-journal::Cycle image_cycle(const topology::Diagram& d, const topology::ImageRepresentative& r) {
-  journal::Cycle c;
-  c.dim = d.points[r.point].dim;
-  c.point = index_in_dim(d, r.point);
-  const std::int64_t nx = d.shape[0];
-  if (c.dim == 0)  // the cluster as runs along x: (x, y, length), a blob costs its height, not its area
-    for (std::size_t k = 0; k < r.pixels.size();) {
-      std::size_t e = k + 1;
-      while (e < r.pixels.size() && r.pixels[e] == r.pixels[e - 1] + 1 && r.pixels[e] % nx != 0) ++e;
-      c.cells.insert(c.cells.end(), {r.pixels[k] % nx, r.pixels[k] / nx, static_cast<std::int64_t>(e - k)});
-      k = e;
-    }
-  for (const auto& e : r.edges) c.cells.insert(c.cells.end(), {e.x, e.y, std::int64_t{e.axis}});
-  return c;
-}
-journal::Cycle graph_cycle(const topology::WeightedGraph& g, const topology::Diagram& d,
-                           const topology::GraphRepresentative& r) {
-  journal::Cycle c;
-  c.dim = d.points[r.point].dim;
-  c.point = index_in_dim(d, r.point);
-  std::vector<std::pair<std::int64_t, std::int64_t>> pairs;
-  for (std::size_t e : r.contacts)
-    pairs.emplace_back(std::min(g.edges[e].u, g.edges[e].v), std::max(g.edges[e].u, g.edges[e].v));
-  std::sort(pairs.begin(), pairs.end());
-  for (const auto& [u, v] : pairs) c.cells.insert(c.cells.end(), {u, v});
-  for (std::int64_t u : r.particles) c.cells.insert(c.cells.end(), {u, std::int64_t{-1}});
-  return c;
-}
 std::string partial_path(const std::string& store) { return store + ".partial"; }
 
 // The part of a run description that the per-frame results depend on: the text without
@@ -280,16 +191,11 @@ class Runner {
  public:
   Runner(const RunDescription& d, const Plan& p, const RunOptions& o)
       : d_(d), p_(p), o_(o), measure_names_(frame_measure_names(d)),
+        threads_(o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))),
         writer_(d, p, measure_names_, [this](std::int64_t j) { return file_of(j); },
-                [this](std::int64_t j) { return block_of(j); }) {
-    threads_ = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    wopt_.q = d.q;
-    wopt_.rel_error = d.rel_error;
-    wopt_.essentials_separately = d.essentials_separately;  // compute.essentials_separately
-    preview_ = std::min<std::int64_t>(d.report_frame.value_or(p.work_frames() / 2), p.work_frames() - 1);
+                [this](std::int64_t j) { return block_of(j); }),
+        computer_(d, p, threads_, [this](std::int64_t j) { return file_of(j); }) {
     if (d.dem) {
-      flag_.dims = p.engine_dims;
-      flag_.floor = d.floor;  // compute.floor
       reader_.emplace(dem_source_spec(*d.dem));
       gv_ = dem::weight_from_string(d.dem->weight);
       gv_.exclude_walls = d.dem->exclude_walls;
@@ -297,36 +203,7 @@ class Runner {
       classical_.emplace(d);  // classical_series(): measure options, columns, slabs (dem_source.hpp)
       return;
     }
-    const auto& f = *d.frames;
-    skip_bad_ = f.skip_bad;
-    mix_ = imaging::ChannelMix::parse(f.channel);
-    if (f.threshold < 0) {
-      pre_.threshold.kind = imaging::Threshold::Kind::none;
-    } else {
-      pre_.threshold.kind = f.threshold_mode == "percentile" ? imaging::Threshold::Kind::percentile
-                                                             : imaging::Threshold::Kind::absolute;
-      pre_.threshold.value = f.threshold;
-    }
-    pre_.rescale = imaging::parse_rescale(f.rescale);
-    pre_.close_radius = f.close_radius;
-    if (!f.roi.empty()) pre_.roi = imaging::Roi::parse(f.roi);
-    pre_.downscale = f.downscale;
-    if (!f.mask.empty()) pre_.mask = imaging::read_mask(f.mask);  // read once
-    if (!f.mask_circle.empty()) pre_.mask_circle = imaging::MaskCircle::parse(f.mask_circle);
-    if (!f.mask_polygon.empty()) pre_.mask_polygon = imaging::MaskPolygon::parse(f.mask_polygon);
-    if (f.common_crop) {
-      // The smallest width and height of the frame files (PNG: from the header), by the one
-      // pass `series images --common-crop` makes (imaging::common_crop, issue 15). Strict: an
-      // unreadable frame is refused here, before anything is written; with frames.skip_bad
-      // it is left out (skipped when it is computed, and said then).
-      auto files = imaging::open_file_list(p.files, mix_, "frames");
-      const auto crop = imaging::common_crop(*files, -1, threads_, /*strict=*/!skip_bad_);
-      pre_.crop_width = crop.width, pre_.crop_height = crop.height;
-    }
-    cub_.dims = p.engine_dims;
-    cub_.floor = d.floor;  // compute.floor
-    cub_.connectivity = f.connectivity == 8 ? topology::Connectivity::top_cells
-                                            : topology::Connectivity::vertices;
+    skip_bad_ = d.frames->skip_bad;
   }
 
   RunSummary run() {
@@ -800,9 +677,9 @@ class Runner {
       if (work[i].error) return;
       try {
         if (d_.dem)
-          compute_network(work[i]);
+          computer_.network(work[i]);
         else
-          compute_frame(a + static_cast<std::int64_t>(i), work[i]);
+          computer_.image(a + static_cast<std::int64_t>(i), work[i]);
       } catch (...) {
         work[i].error = std::current_exception();
       }
@@ -904,7 +781,7 @@ class Runner {
 
   // rescale = "global": the range the journal's header fixed for every frame.
   void set_global_range(const journal::Header& h) {
-    if (h.global_range) pre_.global_range = imaging::Range{h.global_range->first, h.global_range->second, true};
+    if (h.global_range) computer_.preprocess().global_range = imaging::Range{h.global_range->first, h.global_range->second, true};
   }
 
   journal::Header fresh_header() {
@@ -1092,8 +969,8 @@ class Runner {
     std::vector<std::exception_ptr> errors(p_.frames.size());
     parallel_for(p_.frames.size(), threads_, [&](std::size_t j) {
       try {
-        auto img = imaging::read_grey_image(file_of(static_cast<std::int64_t>(j)), mix_);
-        ranges[j] = imaging::thresholded_range(img, pre_);
+        auto img = imaging::read_grey_image(file_of(static_cast<std::int64_t>(j)), computer_.mix());
+        ranges[j] = imaging::thresholded_range(img, computer_.preprocess());
       } catch (...) {
         errors[j] = std::current_exception();
       }
@@ -1277,53 +1154,6 @@ class Runner {
     return false;
   }
 
-  // The measures photoelastic labs already trust, beside the topology: mean brightness and
-  // mean G^2 of the frame as read, over the ROI and the mask, and per slab
-  // (imaging/image_measures.hpp, as `series images --image-measures`: Sobel/8 stencil).
-  // Appended to the frame's measures as produced_series() names them: mean_brightness,
-  // mean_g2, then mean_brightness_s<k> for k < compute.slabs, then mean_g2_s<k>.
-  void image_measures(const imaging::GreyImage& raw, const std::string& path, std::int64_t frame,
-                      std::vector<double>& out) const {
-    imaging::ImageMeasures m;
-    try {
-      m = imaging::image_measures(raw, pre_, d_.slabs, d_.slab_axis == 0 ? 'x' : 'y');
-    } catch (const std::invalid_argument& e) {
-      throw io::InputError::at(path, "frame " + std::to_string(frame) + ": " + e.what());
-    }
-    out.push_back(m.mean_brightness);
-    out.push_back(m.mean_g2);
-    out.insert(out.end(), m.slab_brightness.begin(), m.slab_brightness.end());
-    out.insert(out.end(), m.slab_g2.begin(), m.slab_g2.end());
-  }
-
-  // Representatives of points `pts` of `canon` (the canonical order of mf's diagram),
-  // through mf's own point order and back; a point is known by its dim and cells.
-  static std::vector<topology::ImageRepresentative> masked_representatives(const imaging::MaskedFiltration& mf,
-                                                                           const topology::Diagram& canon,
-                                                                           const std::vector<std::size_t>& pts) {
-    std::map<std::tuple<int, std::int64_t, std::int64_t>, std::size_t> at;
-    const auto& own = mf.diagram().points;
-    for (std::size_t k = 0; k < own.size(); ++k) at[{own[k].dim, own[k].birth_cell, own[k].death_cell}] = k;
-    std::vector<std::size_t> mine;
-    std::map<std::size_t, std::size_t> back;
-    for (std::size_t i : pts) {
-      const auto& q = canon.points[i];
-      const auto it = at.find({q.dim, q.birth_cell, q.death_cell});
-      if (it == at.end()) throw std::logic_error("masked representatives: a point of the diagram is not the engine's");
-      mine.push_back(it->second);
-      back[it->second] = i;
-    }
-    auto reps = mf.representatives(mine);
-    for (auto& r : reps) r.point = back.at(r.point);
-    return reps;
-  }
-
-  // Out of memory anywhere in a frame's work is one line naming the frame (issue 14): what
-  // was being built when the engine says so (common::OutOfMemory), else just that.
-  [[noreturn]] static void rethrow_naming(const std::string& where, const std::bad_alloc& e) {
-    const bool said = dynamic_cast<const common::OutOfMemory*>(&e) != nullptr;
-    throw common::OutOfMemory(where + ": " + (said ? std::string(e.what()) : std::string("out of memory")));
-  }
   // frames.skip_bad (series images --skip-bad): a bad frame is a frame the input cannot
   // give (unreadable, undecodable, a preprocessing the frame cannot take, another size);
   // the memory budget, running out of memory and a stop are not, and still end the run.
@@ -1375,110 +1205,6 @@ class Runner {
     }
   }
 
-  void compute_frame(std::int64_t j, FrameWork& w) {
-    try {
-      compute_frame_unnamed(j, w);
-    } catch (const io::BudgetError&) {
-      throw;
-    } catch (const io::InputError& e) {  // a decoder's "FILE: what" gets the frame: "FILE: frame K: what"
-      const std::string prefix = file_of(j) + ": ", m = e.what();
-      if (m.rfind(prefix, 0) != 0 || m.compare(prefix.size(), 6, "frame ") == 0) throw;
-      throw io::InputError(prefix + "frame " + std::to_string(p_.frames[static_cast<std::size_t>(j)]) + ": " +
-                           m.substr(prefix.size()));
-    } catch (const std::bad_alloc& e) {
-      rethrow_naming(file_of(j) + ": frame " + std::to_string(p_.frames[static_cast<std::size_t>(j)]), e);
-    }
-  }
-  void compute_network(FrameWork& w) {
-    try {
-      compute_network_unnamed(w);
-    } catch (const std::bad_alloc& e) {
-      rethrow_naming((d_.dem->contacts.empty() ? d_.dem->atoms : d_.dem->contacts) + ": timestep " +
-                         std::to_string(w.timestep),
-                     e);
-    }
-  }
-  void compute_frame_unnamed(std::int64_t j, FrameWork& w) {
-    const std::string path = file_of(j);
-    double t = thread_cpu_seconds();
-    auto bytes = read_bytes(path);
-    w.crc = crc_of(bytes);
-    w.bytes = static_cast<std::int64_t>(bytes.size());
-    w.t.read += cpu_since(t);
-    t = thread_cpu_seconds();
-    auto single = mix_.single();
-    imaging::GreyImage raw = single ? imaging::decode_grey_image(bytes, path, *single)
-                                    : imaging::read_grey_image(path, mix_);
-    w.t.decode += cpu_since(t);
-    t = thread_cpu_seconds();
-    imaging::GreyImage proc;
-    imaging::PreprocessInfo info;  // the kept pixels, when masked
-    const bool masked = pre_.masked();
-    try {
-      proc = imaging::preprocess(raw, pre_, masked ? &info : nullptr);
-    } catch (const std::invalid_argument& e) {
-      throw io::InputError::at(path, std::string("frame ") + std::to_string(p_.frames[static_cast<std::size_t>(j)]) + ": " + e.what());
-    }
-    // preprocess.gradient (series images --gradient): the filtration is G^2 of the processed frame
-    imaging::FloatImage g2;
-    if (d_.frames->gradient) g2 = imaging::gradient_squared(proc);
-    w.t.preprocess += cpu_since(t);
-    w.width = proc.width;
-    w.height = proc.height;
-    // Every worker may hold a complex at once: the budget is for all of them.
-    io::check_memory_budget(path, "the cubical complexes of " + std::to_string(proc.width) + "x" +
-                                      std::to_string(proc.height) + " pixels on " + std::to_string(threads_) +
-                                      " threads",
-                            io::estimate_cubical_bytes(static_cast<std::uint64_t>(proc.width * proc.height),
-                                                       p_.engine_dims.has(1)) *
-                                threads_);
-    t = thread_cpu_seconds();
-    const topology::GridView<float> g2_grid{g2.data.data(), g2.width, g2.height, 1};
-    // Masked pixels are outside the complex (imaging/apparatus.hpp), as in `series images`.
-    std::optional<imaging::MaskedFiltration> mf;
-    try {
-      if (masked && d_.frames->gradient)
-        mf.emplace(g2, info.kept, cub_);
-      else if (masked)
-        mf.emplace(proc, info.kept, cub_);
-    } catch (const std::invalid_argument& e) {
-      throw io::InputError::at(path, std::string("frame ") + std::to_string(p_.frames[static_cast<std::size_t>(j)]) + ": " + e.what());
-    }
-    if (mf)
-      w.diagram = mf->diagram();
-    else if (d_.frames->gradient)
-      w.diagram = topology::cubical_persistence(g2_grid, cub_);
-    else if (proc.bits == 8)
-      w.diagram = topology::cubical_persistence(
-          topology::GridView<std::uint8_t>{proc.u8.data(), proc.width, proc.height, 1}, cub_);
-    else
-      w.diagram = topology::cubical_persistence(
-          topology::GridView<std::uint16_t>{proc.u16.data(), proc.width, proc.height, 1}, cub_);
-    w.diagram.canonicalize();
-    w.measures = frame_measures(d_, w.diagram);
-    if (d_.cycles > 0) {
-      const auto pts = cycle_selection(w.diagram, p_.cycle_dims, d_.cycles);
-      const auto reps =
-          mf ? masked_representatives(*mf, w.diagram, pts)
-          : d_.frames->gradient ? topology::image_representatives(g2_grid, w.diagram, cub_, pts)
-          : proc.bits == 8
-              ? topology::image_representatives(topology::GridView<std::uint8_t>{proc.u8.data(), proc.width, proc.height, 1},
-                                                w.diagram, cub_, pts)
-              : topology::image_representatives(
-                    topology::GridView<std::uint16_t>{proc.u16.data(), proc.width, proc.height, 1}, w.diagram, cub_, pts);
-      for (const auto& r : reps) w.cycles.push_back(image_cycle(w.diagram, r));
-    }
-    w.t.persistence += cpu_since(t);
-    if (d_.image_measures) {  // image work: timed with the preprocessing
-      t = thread_cpu_seconds();
-      image_measures(raw, path, p_.frames[static_cast<std::size_t>(j)], w.measures);
-      w.t.preprocess += cpu_since(t);
-    }
-    if (j == preview_) {
-      w.raw = preview_of(raw);
-      w.processed = preview_of(proc);
-    }
-  }
 
   // dem input: the dump pair is a stream, read in order on this thread; frames outside
   // the selection (or already stored, on resume) are read past, never computed.
@@ -1536,23 +1262,6 @@ class Runner {
     }
   }
 
-  void compute_network_unnamed(FrameWork& w) {
-    io::check_flag_budget((d_.dem->contacts.empty() ? d_.dem->atoms : d_.dem->contacts) + ": timestep " +
-                              std::to_string(w.timestep),
-                          w.graph, p_.engine_dims.has(2) ? 2 : p_.engine_dims.has(1) ? 1 : 0);
-    double t = thread_cpu_seconds();
-    w.diagram = topology::flag_persistence(w.graph, flag_);
-    w.diagram.canonicalize();
-    w.measures = frame_measures(d_, w.diagram);
-    w.measures.insert(w.measures.end(), w.classical.begin(), w.classical.end());
-    if (d_.cycles > 0) {
-      const auto reps = topology::graph_representatives(w.graph, w.diagram, flag_,
-                                                        cycle_selection(w.diagram, p_.cycle_dims, d_.cycles));
-      for (const auto& r : reps) w.cycles.push_back(graph_cycle(w.graph, w.diagram, r));
-    }
-    if (!d_.change_maps) w.graph = {};  // a change map names the contacts of this frame and the next
-    w.t.persistence += cpu_since(t);
-  }
 
   // s: the HDF5 file the frames go to, or null (an MPI rank's compute phase: the journal only).
   std::int64_t process_chunk(Store* s, journal::Writer& jw, std::int64_t j0, std::int64_t n,
@@ -1567,9 +1276,9 @@ class Runner {
       }
       try {
         if (d_.dem)
-          compute_network(work[i]);
+          computer_.network(work[i]);
         else
-          compute_frame(j0 + static_cast<std::int64_t>(i), work[i]);
+          computer_.image(j0 + static_cast<std::int64_t>(i), work[i]);
       } catch (...) {
         work[i].error = std::current_exception();
       }
@@ -1651,10 +1360,7 @@ class Runner {
             ga = &prev_graph_;
           }
         }
-        if (d_.change_maps || d_.tracks)
-          matched(b, w, k, ga);
-        else
-          w.w2[k] = topology::wasserstein(b, w.diagram, p_.w2_dims[k], wopt_).value;
+        computer_.distance(b, w, k, ga);
         w.t.distance += cpu_since(start);
       });
     }
@@ -1693,64 +1399,6 @@ class Runner {
     return good;
   }
 
-  // W_q and where it lies: the optimal matching's costs on the pixels where its points are
-  // born and die (topology/change_map.hpp), in full and by blocks. The distance is the same
-  // number as without the map (the same solve), and the map's mass is checked against it.
-  // Tracks: each point's matched point in the frame before (topology/tracks.hpp).
-  void matched(const topology::Diagram& before, FrameWork& w, std::size_t k, const topology::WeightedGraph* ga) {
-    const int dim = p_.w2_dims[k];
-    const auto m = topology::wasserstein_matching(before, w.diagram, dim, wopt_);
-    w.w2[k] = m.distance.value;
-    if (d_.tracks) w.previous[k] = topology::matched_predecessors(m, w.diagram.count(dim));
-    if (!d_.change_maps) return;
-    if (d_.dem) {
-      dem_change_map(before, w, k, m, *ga);
-      return;
-    }
-    const auto map = topology::image_change_map(before, w.diagram, dim, m);
-    if (!(std::abs(map.mass() - m.total_cost) <= 1e-9 * std::max(1.0, std::abs(m.total_cost))))
-      throw std::logic_error("change map of dim " + std::to_string(dim) + ": its mass " +
-                             io::format_double(map.mass()) + " is not the matching's cost " +
-                             io::format_double(m.total_cost));
-    const auto ras = topology::coarse_raster(map, d_.change_block);
-    auto& c = w.changes[k];
-    c.x.clear();
-    c.y.clear();
-    c.cost.clear();
-    for (const auto& px : map.pixels) {
-      c.x.push_back(px.x);
-      c.y.push_back(px.y);
-      c.cost.push_back(px.cost);
-    }
-    c.nx = ras.nx;
-    c.ny = ras.ny;
-    c.raster = ras.cost;
-  }
-
-
-  // DEM: the matching's cost on the contacts where its points are born and die, summed by
-  // particle pair over the two frames, and split between each contact's two particles
-  // (topology/change_map.hpp). ga: the earlier frame's force network, w.graph this one's.
-  void dem_change_map(const topology::Diagram& before, FrameWork& w, std::size_t k,
-                      const topology::WassersteinMatching& m, const topology::WeightedGraph& ga) {
-    const int dim = p_.w2_dims[k];
-    const auto map = topology::graph_change_map(before, w.diagram, dim, m);
-    if (!(std::abs(map.mass() - m.total_cost) <= 1e-9 * std::max(1.0, std::abs(m.total_cost))))
-      throw std::logic_error("change map of dim " + std::to_string(dim) + ": its mass " +
-                             io::format_double(map.mass()) + " is not the matching's cost " +
-                             io::format_double(m.total_cost));
-    auto& c = w.changes[k];
-    c = {};
-    for (const auto& pc : topology::contact_pair_costs(map, ga, w.graph)) {
-      c.x.push_back(pc.u);
-      c.y.push_back(pc.v);
-      c.cost.push_back(pc.cost);
-    }
-    for (const auto& [id, cost] : topology::particle_costs(map, ga, w.graph)) {
-      c.particle.push_back(id);
-      c.particle_cost.push_back(cost);
-    }
-  }
 
 
 
@@ -1758,13 +1406,9 @@ class Runner {
   const Plan& p_;
   const RunOptions& o_;
   std::vector<std::string> measure_names_;
-  StoreWriter writer_;  // the HDF5 store's rows, in frame order (run_store.hpp)
   int threads_ = 1;
-  imaging::ChannelMix mix_;
-  imaging::PreprocessOptions pre_;
-  topology::CubicalOptions cub_;
-  topology::WassersteinOptions wopt_;
-  std::int64_t preview_ = 0;
+  StoreWriter writer_;      // the HDF5 store's rows, in frame order (run_store.hpp)
+  FrameComputer computer_;  // one frame's persistence, measures and distances (run_compute.hpp)
   std::int64_t done_ = 0;
   std::int64_t frame_w_ = -1, frame_h_ = -1;
   std::map<std::int64_t, topology::Diagram> history_;
@@ -1785,7 +1429,6 @@ class Runner {
   dem::ContactNetwork net_;
   dem::GraphViewOptions gv_;
   std::optional<ClassicalMeasures> classical_;  // dem input: classical_series(), set up once
-  topology::FlagOptions flag_;
 };
 
 }  // namespace

@@ -4,6 +4,7 @@
 // the store's per-dim groups (docs/store.md). Private to pipeline/src.
 #pragma once
 #include <cstdint>
+#include <ctime>
 #include <exception>
 #include <string>
 #include <vector>
@@ -31,6 +32,20 @@ struct Signal {  // [signals.NAME], on the frame times
   std::uint32_t crc = 0;
   std::int64_t bytes = 0;
 };
+
+// Per-stage times are the worker thread's CPU time, so they stay meaningful on a busy
+// machine (wall time per stage would count the time the thread waited for a core).
+inline double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+inline double cpu_since(double t0) { return thread_cpu_seconds() - t0; }
+
+// A file's bytes (io::InputError "FILE: cannot open" / "read failed"), and their CRC-32
+// (zlib's): a frame file as the journal and the store record it (run_compute.cpp).
+std::vector<std::uint8_t> read_bytes(const std::string& path);
+std::uint32_t crc_of(const std::vector<std::uint8_t>& b);
 
 // frames.skip_bad: the width of /skipped/reason (a longer reason is cut, with "...").
 inline constexpr std::size_t kSkippedReasonBytes = 512;
