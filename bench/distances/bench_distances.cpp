@@ -33,6 +33,7 @@
 #include "forcescape/topology/wasserstein.hpp"
 #include "heatmap_frames.hpp"
 #include "hera_oracle.hpp"
+#include "../common/measure.hpp"
 
 namespace ft = forcescape::topology;
 using fstest::Diagram;
@@ -57,18 +58,9 @@ std::pair<Diagram, Diagram> make_pair_of(const std::string& kind, std::size_t n,
 }
 
 // CPU time of this process: the machine the table was made on is shared, wall time is
-// not reproducible there (all solvers here are single-threaded).
-double now() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-long peak_kb() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return u.ru_maxrss;
-}
+// not reproducible there (all solvers here are single-threaded). bench/common/measure.hpp.
+double now() { return forcescape::bench::process_cpu_seconds(); }
+long peak_kb() { return forcescape::bench::rusage_of(RUSAGE_SELF).ru_maxrss; }
 
 fstest::HeraPoints hera_pts(const Diagram& d) {
   fstest::HeraPoints v;
@@ -205,11 +197,7 @@ std::vector<Diagram> heatmap_frames(const std::string& data, int nframes, int di
   return out;
 }
 
-double wall_now() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+double wall_now() { return forcescape::bench::wall_seconds(); }
 
 struct HeatRun {
   bool ok = false;

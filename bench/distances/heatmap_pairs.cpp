@@ -22,16 +22,13 @@
 #include "forcescape/topology/distance_series.hpp"
 #include "heatmap_frames.hpp"
 #include "wasserstein_detail.hpp"
+#include "../common/measure.hpp"
 
 namespace ft = forcescape::topology;
 namespace fd = forcescape::topology::detail;
 
 namespace {
-double thread_cpu() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+double thread_cpu() { return forcescape::bench::thread_cpu_seconds(); }  // bench/common/measure.hpp
 
 struct PairRun {
   double cpu = 0;

@@ -17,16 +17,12 @@
 
 #include "forcescape/topology/distance_series.hpp"
 #include "heatmap_frames.hpp"
+#include "../common/measure.hpp"
 
 namespace ft = forcescape::topology;
 
 namespace {
-double cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
+double cpu_seconds() { return forcescape::bench::cpu_seconds(forcescape::bench::rusage_of(RUSAGE_SELF)); }  // measure.hpp
 }  // namespace
 
 int main(int argc, char** argv) {
