@@ -61,22 +61,13 @@ the class is born / dies (empty for an essential class's death).
 }  // namespace
 
 int cmd_diagram_dem(const Argv& argv) {
-  OptionTable opts{{"frame", "out"}, {"summary"}};
-  opts.add(source_options(dem::SourceKind::dump)).add(source_options(dem::SourceKind::h5md)).add(graph_options());
-  Args a(argv, opts.valued, opts.flags);
-  if (a.help()) {
-    std::fputs(kHelp, stdout);
-    return 0;
-  }
-  if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
-  if (!a.has("atoms") && !a.has("h5md")) throw UsageError("--atoms is required (or --h5md FILE)");
+  const auto parsed = dem_graph_args(argv, OptionTable{{"frame", "out"}, {"summary"}}, kHelp);
+  if (!parsed) return 0;  // --help
+  const Args& a = *parsed;
   if (!a.has("frame")) throw UsageError("--frame is required");
-  dem::SourceSpec spec = parse_source_spec(a, dump_or_h5md(a));
-  const bool detect = spec.detect.has_value();
-  refuse_without_detect(a, detect, {"force-model", "kn", "gamma-n", "density"});
+  auto [spec, go] = dem_graph_input(a);
   const long long frame = a.get_int("frame", 0);
   if (frame < 0) throw UsageError("--frame must be >= 0");
-  const GraphOptions go = parse_graph_options(a, spec);
   const dem::GraphViewOptions& gv = go.view;
   const topology::FlagOptions& fo = go.flag;
 

@@ -59,19 +59,11 @@ options: --weight, --dims, --wall-types, --wall-ids, --exclude-walls, --cutoff, 
 }  // namespace
 
 int cmd_series_dem(const Argv& argv) {
-  OptionTable opts{{"out"}, {"w2"}};
-  opts.add(source_options(dem::SourceKind::dump)).add(source_options(dem::SourceKind::h5md)).add(graph_options());
-  Args a(argv, opts.valued, opts.flags);
-  if (a.help()) {
-    std::fputs(kHelp, stdout);
-    return 0;
-  }
-  if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
-  if (!a.has("atoms") && !a.has("h5md")) throw UsageError("--atoms is required (or --h5md FILE)");
+  const auto parsed = dem_graph_args(argv, OptionTable{{"out"}, {"w2"}}, kHelp);
+  if (!parsed) return 0;  // --help
+  const Args& a = *parsed;
   if (!a.has("out")) throw UsageError("--out is required");
-  dem::SourceSpec spec = parse_source_spec(a, dump_or_h5md(a));
-  refuse_without_detect(a, spec.detect.has_value(), {"force-model", "kn", "gamma-n", "density"});
-  const GraphOptions go = parse_graph_options(a, spec);
+  auto [spec, go] = dem_graph_input(a);
   const dem::GraphViewOptions& gv = go.view;
   const topology::FlagOptions& fo = go.flag;
   const std::vector<int>& dims = go.dims;

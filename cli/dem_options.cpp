@@ -1,5 +1,6 @@
 #include "dem_options.hpp"
 
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -38,6 +39,26 @@ dem::SourceKind dump_or_h5md(const Args& a) {
     if (a.has(o))
       throw UsageError(std::string("--h5md FILE holds the particles and the contacts: drop --") + o);
   return dem::SourceKind::h5md;
+}
+
+std::optional<Args> dem_graph_args(const std::vector<std::string>& argv, OptionTable own, const char* help) {
+  own.add(source_options(dem::SourceKind::dump)).add(source_options(dem::SourceKind::h5md)).add(graph_options());
+  Args a(argv, own.valued, own.flags);
+  if (a.help()) {
+    std::fputs(help, stdout);
+    return std::nullopt;
+  }
+  if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
+  if (!a.has("atoms") && !a.has("h5md")) throw UsageError("--atoms is required (or --h5md FILE)");
+  return a;
+}
+
+DemGraphInput dem_graph_input(const Args& a) {
+  DemGraphInput in;
+  in.spec = parse_source_spec(a, dump_or_h5md(a));
+  refuse_without_detect(a, in.spec.detect.has_value(), {"force-model", "kn", "gamma-n", "density"});
+  in.graph = parse_graph_options(a, in.spec);
+  return in;
 }
 
 OptionTable source_options(dem::SourceKind kind) {

@@ -1,6 +1,7 @@
 // Options shared by the DEM subcommands (diagram dem, series dem, measures dem).
 #pragma once
 #include <initializer_list>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -57,5 +58,17 @@ dem::SourceSpec parse_source_spec(const Args& a, dem::SourceKind kind);
 // series dem / diagram dem: an H5MD file (--h5md) or a dump pair (--atoms); UsageError on
 // options of the other kind.
 dem::SourceKind dump_or_h5md(const Args& a);
+
+// The start `diagram dem` and `series dem` share: their own options `own` beside those of
+// a dump pair or an H5MD file and of the force graph, parsed; --help prints `help` (then
+// the result is empty); no positional argument; --atoms or --h5md given.
+std::optional<Args> dem_graph_args(const std::vector<std::string>& argv, OptionTable own, const char* help);
+struct DemGraphInput {
+  dem::SourceSpec spec;
+  GraphOptions graph;
+};
+// Then the source (dump_or_h5md, parse_source_spec; the force model's options only with
+// --detect-contacts) and the graph options.
+DemGraphInput dem_graph_input(const Args& a);
 
 }  // namespace forcescape::cli
