@@ -428,21 +428,28 @@ void Runner::worker() {
     std::optional<GreyImage> img;
     std::string err;
     std::exception_ptr fatal;
+    // One step of the frame's work: an error is the frame's (its line in err); a stop or a
+    // budget refusal is also fatal, rethrown even with --skip-bad.
+    const auto step = [&](auto&& work) {
+      try {
+        work();
+      } catch (const common::Cancelled& e) {
+        err = e.what();
+        fatal = std::current_exception();
+      } catch (const io::BudgetError& e) {
+        err = e.what();
+        fatal = std::current_exception();
+      } catch (const io::InputError& e) {
+        err = e.what();
+      } catch (const std::exception& e) {
+        err = frame_error(src_, i, error_text(e));
+      }
+    };
     const double t0 = thread_cpu_seconds();
-    try {
+    step([&] {
       common::poll_cancel();  // once a frame (the engine polls within it)
       img = src_.read(i);
-    } catch (const common::Cancelled& e) {
-      err = e.what();
-      fatal = std::current_exception();
-    } catch (const io::BudgetError& e) {
-      err = e.what();
-      fatal = std::current_exception();
-    } catch (const io::InputError& e) {
-      err = e.what();
-    } catch (const std::exception& e) {
-      err = frame_error(src_, i, error_text(e));
-    }
+    });
     const double t_decode = thread_cpu_seconds() - t0;
     if (sequential) {
       lk.lock();
@@ -460,21 +467,7 @@ void Runner::worker() {
       continue;
     }
     FrameWork w;
-    if (err.empty()) {
-      try {
-        w = process(i, *img);
-      } catch (const common::Cancelled& e) {
-        err = e.what();
-        fatal = std::current_exception();
-      } catch (const io::BudgetError& e) {
-        err = e.what();
-        fatal = std::current_exception();
-      } catch (const io::InputError& e) {
-        err = e.what();
-      } catch (const std::exception& e) {
-        err = frame_error(src_, i, error_text(e));
-      }
-    }
+    if (err.empty()) step([&] { w = process(i, *img); });
     img.reset();
     lk.lock();
     stage_.decode += t_decode;

@@ -84,6 +84,12 @@ int unique_column(const std::vector<std::string_view>& header, std::string_view 
 
 namespace {
 
+// Closes a file descriptor when it goes out of scope (every return and throw).
+struct FdCloser {
+  int fd;
+  ~FdCloser() { ::close(fd); }
+};
+
 // Reads all of `path` into buf (data()/size()/grow(bytes, keep) as BigBuffer; size()
 // starts at 0), returns the length. One read of the size fstat gives for a regular file
 // (no growing, no stdio buffer), then one more read to see the end (the file may have
@@ -95,10 +101,7 @@ std::size_t read_all(const std::string& path, Buf& buf) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw InputError::at(path, cannot_open_reason(path, "cannot open file"));
   note_input(path);
-  struct Closer {
-    int fd;
-    ~Closer() { ::close(fd); }
-  } closer{fd};
+  const FdCloser closer{fd};
   struct stat st {};
   if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
     check_memory_budget(path, "reading the whole file (" + format_bytes(static_cast<double>(st.st_size)) + ")",
@@ -167,10 +170,7 @@ FileText read_file_text(const std::string& path) {
   struct stat path_st {};
   const int fd = ::stat(path.c_str(), &path_st) == 0 && S_ISREG(path_st.st_mode) ? ::open(path.c_str(), O_RDONLY | O_CLOEXEC) : -1;
   if (fd >= 0) {
-    struct Closer {
-      int fd;
-      ~Closer() { ::close(fd); }
-    } closer{fd};
+    const FdCloser closer{fd};
     struct stat st {};
     if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
       const auto size = static_cast<std::size_t>(st.st_size);
