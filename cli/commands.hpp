@@ -22,10 +22,10 @@ int cmd_distance(const Argv& args);       // distance A B --dim D             (c
 int cmd_series(const Argv& args);         // series [--help]: help / unknown  (cmd_series.cpp)
 int cmd_series_dem(const Argv& args);     // series dem --atoms A ...         (cmd_series_dem.cpp)
 int cmd_measures(const Argv& args);       // measures dem                     (cmd_measures.cpp)
-int cmd_xcorr(const Argv& args);          // xcorr X Y --max-lag K            (cmd_correlate.cpp)
-int cmd_movcorr(const Argv& args);        // movcorr: moving-window correlation (cmd_correlate.cpp)
-int cmd_events(const Argv& args);         // events: slip events              (cmd_correlate.cpp)
-int cmd_epoch(const Argv& args);          // epoch: event-aligned averages    (cmd_correlate.cpp)
+int cmd_xcorr(const Argv& args);          // xcorr X Y --max-lag K            (cmd_xcorr.cpp)
+int cmd_movcorr(const Argv& args);        // movcorr: moving-window correlation (cmd_movcorr.cpp)
+int cmd_events(const Argv& args);         // events: slip events              (cmd_events.cpp)
+int cmd_epoch(const Argv& args);          // epoch: event-aligned averages    (cmd_epoch.cpp)
 
 // [full]: imaging (OpenCV) or pipeline (HDF5, and imaging through it): forcescape-cv only.
 int cmd_diagram_image(const Argv& args);  // diagram image FILE               (cmd_diagram_image.cpp)

@@ -167,7 +167,7 @@ std::string frame_fingerprint(const std::string& text) {
   // A heat map over a dim that compute.dims and w2 do not store makes the run store it.
   if (!heatmap_value.empty()) {
     const auto ints = [](const std::string& v) {
-      std::set<long> out;
+      std::set<long> found;
       for (std::size_t i = 0; i < v.size();) {
         if (!std::isdigit(static_cast<unsigned char>(v[i]))) {
           ++i;
@@ -175,10 +175,10 @@ std::string frame_fingerprint(const std::string& text) {
         }
         std::size_t e = i;
         while (e < v.size() && std::isdigit(static_cast<unsigned char>(v[e]))) ++e;
-        out.insert(std::stol(v.substr(i, e - i)));
+        found.insert(std::stol(v.substr(i, e - i)));
         i = e;
       }
-      return out;
+      return found;
     };
     const auto hd = ints(heatmap_dim_value);
     const long dim = hd.empty() ? 0 : *hd.begin();

@@ -1155,7 +1155,7 @@ TEST(RunKeys, EventKeysAreEventsAndEpochsOptions) {
       const std::string gk = "/events/aligned/tp0/group" + std::to_string(k + 1);
       EXPECT_EQ(s.attr_int(gk, "events"), static_cast<std::int64_t>(sel.size()));
       EXPECT_EQ(s.attr_double(gk, "size_low"), edges[static_cast<std::size_t>(k)]);
-      if (!sel.empty()) EXPECT_EQ(s.read<double>(gk + "/mean"), fc::epoch_average(dtp0, spans, eo, sel).mean);
+      if (!sel.empty()) { EXPECT_EQ(s.read<double>(gk + "/mean"), fc::epoch_average(dtp0, spans, eo, sel).mean); }
     }
     // epoch --auc-horizon 6 --bootstrap 20 --block 8 --seed 5 --level 0.9 on the derivative
     fc::PredictionOptions po;
@@ -1184,7 +1184,7 @@ TEST(RunKeys, EventKeysAreEventsAndEpochsOptions) {
     if (group[i] == 1) sel.push_back(i);
   EXPECT_EQ(s.attr_int("/events/aligned/tp0/group2", "events"), static_cast<std::int64_t>(sel.size()));
   EXPECT_EQ(s.attr_double("/events/aligned/tp0/group2", "size_high"), 1e9);
-  if (!sel.empty()) EXPECT_EQ(s.read<double>("/events/aligned/tp0/group2/mean"), fc::epoch_average(dtp0, spans, eo, sel).mean);
+  if (!sel.empty()) { EXPECT_EQ(s.read<double>("/events/aligned/tp0/group2/mean"), fc::epoch_average(dtp0, spans, eo, sel).mean); }
 }
 
 TEST(RunKeys, MistakesInTheNewKeysNameTheirLine) {
