@@ -195,7 +195,9 @@ downscale = 2
 dims = [0, 1]
 w2 = [1]
 """)
-with fs.run(desc, progress=False) as store:
+# restart=True: the tour computes afresh each time (a store left by another build of
+# forcescape in --out would otherwise be refused, rightly, as not this build's).
+with fs.run(desc, progress=False, restart=True) as store:
     print(f"  {store.n} frames in {store.path}: tp1 = {np.round(store.series['tp1'], 1).tolist()}")
     check(np.array_equal(store.diagram(0).birth, dgs[0].birth), "the store's frame 0 is cubical_persistence's")
 again = fs.open_store(out / "tour.h5")
