@@ -140,6 +140,44 @@ std::uint64_t le_value(const unsigned char* p, std::size_t n) {
 
 using MessageVisitor = std::function<void(unsigned type, std::uint64_t data, std::uint64_t size)>;
 
+// Finding H10 (docs/fuzzing.md): a v1 group's B-tree node whose child is the undefined
+// address: libhdf5 1.10.8 loaded the symbol node from it (H5G__node_sumup under
+// H5Gget_info) and copied to address 0. Every node of the group's B-tree ("TREE", type 0:
+// keys are heap offsets of the lengths' width) and every symbol node ("SNOD") it points to
+// must be one, inside the file.
+void check_group_btree(std::ifstream& in, const std::string& path, std::uint64_t root) {
+  const std::size_t sa = g_raw.sizeof_addr, ss = g_raw.sizeof_size;
+  const auto damaged = [&](const char* what, std::uint64_t at) {
+    fail(path + ": damaged object header (its group's " + what + " at byte " + std::to_string(at) + " is damaged)");
+  };
+  std::vector<std::pair<std::uint64_t, int>> todo{{root, -1}};
+  std::size_t nodes = 0;
+  unsigned char h[16];
+  while (!todo.empty()) {
+    const auto [at, want_level] = todo.back();
+    todo.pop_back();
+    if (++nodes > 4096) return;  // a large group: libhdf5 checks the rest itself
+    if (!raw_read(in, at, h, 8) || std::memcmp(h, "TREE", 4) != 0 || h[4] != 0 ||
+        (want_level >= 0 && h[5] != want_level))
+      damaged("B-tree node", at);
+    const unsigned level = h[5], entries = static_cast<unsigned>(le_value(h + 6, 2));
+    const std::uint64_t bytes = 8 + 2 * sa + entries * (ss + sa) + ss;
+    if (at > g_raw.eof || bytes > g_raw.eof - at) damaged("B-tree node", at);
+    for (unsigned k = 0; k < entries; ++k) {
+      unsigned char c[8];
+      if (!raw_read(in, at + 8 + 2 * sa + ss + k * (ss + sa), c, sa)) damaged("B-tree node", at);
+      const std::uint64_t child = le_value(c, sa);
+      if (level > 0) {
+        todo.emplace_back(child, static_cast<int>(level) - 1);
+        continue;
+      }
+      if (!raw_read(in, child, h, 8) || std::memcmp(h, "SNOD", 4) != 0) damaged("symbol node", child);
+      const std::uint64_t syms = le_value(h + 6, 2), node = 8 + syms * (2 * sa + 24);
+      if (child > g_raw.eof || node > g_raw.eof - child) damaged("symbol node", child);
+    }
+  }
+}
+
 void check_header_at(const std::string& path, std::uint64_t addr, const MessageVisitor* visit = nullptr) {
   std::ifstream in(g_raw.path, std::ios::binary);
   unsigned char h[32];
@@ -235,6 +273,7 @@ void check_header_at(const std::string& path, std::uint64_t addr, const MessageV
             const std::uint64_t dsize = le_value(hp + 8, ss), daddr = le_value(hp + 8 + 2 * ss, sa);
             if (daddr > g_raw.eof || dsize > g_raw.eof - daddr) past_the_end(path, "its group's local heap", daddr, dsize);
           }
+          check_group_btree(in, path, tree);
         }
       }
       if (visit) (*visit)(type, pos + full, size);

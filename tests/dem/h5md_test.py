@@ -329,7 +329,7 @@ bad_case("H1_hdf5_object_header_huge_malloc", open(h1, "rb").read(),
           "274877907144 bytes, past the end of the file's 21336)"])
 
 
-# Regressions H2-H9 (docs/fuzzing.md): a damaged number type (bit fields outside its
+# Regressions H2-H10 (docs/fuzzing.md): a damaged number type (bit fields outside its
 # bytes) made libhdf5's conversion to double read past its buffer (SIGBUS), in an
 # attribute and in a dataset; a step of 1.8e20 was cast to an integer (undefined).
 for name, must in [("H3-hdf5-conversion-damaged-attribute-number-type",
@@ -342,6 +342,10 @@ for name, must in [("H3-hdf5-conversion-damaged-attribute-number-type",
                    # H5: an attribute message whose name/type/space run past it (libhdf5 read past its buffer)
                    ("H5-hdf5-attribute-message-sizes-overflow",
                     "/h5md: damaged object header (an attribute message of 64 bytes declares a name, type and space of 1301)"),
+                   # H10: a group's B-tree node whose child is the undefined address
+                   # (libhdf5 loaded the symbol node from it, under H5Gget_info)
+                   ("H10-hdf5-group-btree-undefined-child-segv",
+                    "/particles: damaged object header (its group's symbol node at byte 18446744073709551615 is damaged)"),
                    # H9: a group's symbol table pointing past the file (the undefined
                    # address): libhdf5 loaded its heap from there and copied to address 0
                    ("H9-hdf5-symbol-table-undefined-heap-segv",
@@ -356,8 +360,9 @@ for name, must in [("H3-hdf5-conversion-damaged-attribute-number-type",
                    ("H6-hdf5-local-heap-huge-malloc", "/particles/all/position: damaged object header (its group's local heap"),
                    # H2: libhdf5 trusted the global heap under the vlen 'boundary' strings
                    # (an out-of-bounds copy; a hang on a zero-size heap object)
+                   # (its box group's symbol node is damaged too, and refused first since H10)
                    ("H2-hdf5-global-heap-vlen-string-memcpy-overlap",
-                    "/particles/all/box: attribute 'boundary': a global heap object runs past its collection"),
+                    "/particles/all/box: damaged object header (its group's symbol node at byte 9264 is damaged)"),
                    ("H2-hdf5-global-heap-vlen-string-timeout",
                     "/particles/all/box: attribute 'boundary': a global heap object runs past its collection"),
                    # H7: a contiguous dataset storing less than its dataspace declares
