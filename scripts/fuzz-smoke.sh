@@ -71,11 +71,28 @@ for f in "${FUZZERS[@]}"; do
   [[ "${FUZZ_KEEP_WORK:-0}" == 1 ]] || rm -rf "$work"
   mkdir -p "$work" "$art"
   dirs=("$work" "$ROOT/fuzz/corpus/$f")
+  shm=""
+  if [[ "${FUZZ_KEEP_WORK:-0}" != 1 ]]; then
+    # The committed seeds and regressions copied, in name order, into one fresh folder on
+    # tmpfs (whose listing order is the order of creation), the only folder libFuzzer reads:
+    # libFuzzer orders its first inputs by size alone, and many seeds have one size, so
+    # the order a folder lists them in (ext4: a hash with a per-filesystem seed) would
+    # make another sequence on another machine (CI's run at 52b5101 met finding H10 that
+    # the same command here had not).
+    shm=$( { [[ -d /dev/shm && -w /dev/shm ]] && mktemp -d /dev/shm/forcescape-fuzz-XXXXXX; } || echo "")
+    if [[ -n "$shm" ]]; then rm -rf "$work"; ln -s "$shm" "$work"; fi
+    k=0
+    while IFS= read -r src; do
+      k=$((k + 1))
+      cp "$src" "$work/$(printf 'seed-%04d' "$k")"
+    done < <(find "$ROOT/fuzz/corpus/$f" "$ROOT/fuzz/regressions/$f" -type f 2>/dev/null | LC_ALL=C sort)
+    dirs=("$work")
+  fi
   log="$ROOT/$BUILD/fuzz-$f.log"
   # Every past finding first, each input run once on its own: a finding that came back
   # fails here with its file name, whatever the fuzzing below does.
   if [[ -d "$ROOT/fuzz/regressions/$f" ]]; then
-    dirs+=("$ROOT/fuzz/regressions/$f")
+    [[ "${FUZZ_KEEP_WORK:-0}" == 1 ]] && dirs+=("$ROOT/fuzz/regressions/$f")
     mapfile -t regs < <(find "$ROOT/fuzz/regressions/$f" -type f | sort)
     if ((${#regs[@]})); then
       rc=0
@@ -106,7 +123,9 @@ for f in "${FUZZERS[@]}"; do
     [[ -n "$n" ]] || { echo "fuzz-smoke: $f has no line in fuzz/smoke-runs.txt" >&2; exit 2; }
     runs=(-runs="$n")
   fi
-  nice -n "${FUZZ_NICE:-0}" "$exe" "${dirs[@]}" "${fork[@]}" "${runs[@]}" -seed="${FUZZ_SEED:-1}" -max_total_time="$SECONDS_PER" \
+  # -reload=0: libFuzzer would otherwise read its folder again every second, at moments
+  # that depend on the machine's speed.
+  nice -n "${FUZZ_NICE:-0}" "$exe" "${dirs[@]}" "${fork[@]}" "${runs[@]}" -reload=0 -seed="${FUZZ_SEED:-1}" -max_total_time="$SECONDS_PER" \
     -timeout="$TIMEOUT" -rss_limit_mb="$RSS_MB" -malloc_limit_mb="$MALLOC_MB" \
     -artifact_prefix="$art" -print_final_stats=1 >"$log" 2>&1 || rc=$?
   if [[ $rc == 0 && -z "$(ls -A "$art")" ]]; then
@@ -120,6 +139,7 @@ for f in "${FUZZERS[@]}"; do
     ls "$art"
     failed+=("$f")
   fi
+  if [[ -n "${shm:-}" ]]; then rm -rf "$shm" "$work"; shm=""; fi  # the tmpfs copy (reproducers are in $art)
 done
 if ((${#failed[@]})); then
   echo "fuzz-smoke: findings in: ${failed[*]}" >&2
