@@ -684,13 +684,7 @@ class Runner {
         work[i].error = std::current_exception();
       }
     });
-    if (skip_bad_) {  // as the block that journals them skips them (warned there, not here)
-      for (std::size_t i = 0; i < work.size(); ++i)
-        if (work[i].error && is_bad_frame(work[i].error)) {
-          work[i] = FrameWork{};
-          work[i].bad_reason = "skipped";
-        }
-    }
+    if (skip_bad_) skip_bad_frames(a, work, /*warn=*/false);  // the block that journals them says so
     for (auto& w : work) {
       if (w.error) std::rethrow_exception(w.error);
       drop_unstored_dims(w.diagram);
@@ -701,17 +695,11 @@ class Runner {
       prev_graph_ = std::move(work.back().graph);
       prev_graph_frame_ = first - 1;
     }
-    for (auto it = work.rbegin(); !d_.dem && frame_w_ < 0 && it != work.rend(); ++it)
-      if (it->bad_reason.empty()) {
-        frame_w_ = it->width;
-        frame_h_ = it->height;
-      }
-    if (skip_bad_ && frame_w_ >= 0)  // another size is skipped too, as in process_chunk
-      for (auto& w : work)
-        if (w.bad_reason.empty() && (w.width != frame_w_ || w.height != frame_h_)) {
-          w = FrameWork{};
-          w.bad_reason = "skipped";
-        }
+    if (!d_.dem) {  // the size rule of process_chunk
+      const auto n = static_cast<std::int64_t>(work.size());
+      if (const auto kept = check_frame_sizes(a, work, n, /*warn=*/false); kept < n)
+        std::rethrow_exception(work[static_cast<std::size_t>(kept)].error);
+    }
     keep_history(a, work);
   }
 
@@ -1024,9 +1012,10 @@ class Runner {
       fs::remove(ppath);
       std::optional<Store> store;
       store.emplace(writer_.create(ppath, h, signals_));
+      const auto skipped = writer_.skipped_frames(old);
       for (std::int64_t j0 = 0; j0 < p_.work_frames(); j0 += d_.chunk) {
         const std::int64_t n = std::min<std::int64_t>(d_.chunk, p_.work_frames() - j0);
-        writer_.to_store(*store, writer_.load_chunk(old, j0, n));
+        writer_.to_store(*store, writer_.load_chunk(old, j0, n, skipped));
       }
       writer_.flush(*store, true);
       sum.frames_skipped = writer_.frames_skipped();
@@ -1179,10 +1168,12 @@ class Runner {
   }
   // The frame keeps its row: no points, NaN measures, no distances (the W2 pass leaves them
   // NaN), and the reason, said now and stored in /skipped.
-  void skip_frame(std::int64_t j, FrameWork& w, std::string why) {
+  // warn: false for an MPI edge frame (the block that journals it says so).
+  void skip_frame(std::int64_t j, FrameWork& w, std::string why, bool warn = true) {
     if (why.size() > kSkippedReasonBytes) why = why.substr(0, kSkippedReasonBytes - 3) + "...";
-    io::log_warn(why + " (frame " + std::to_string(p_.frames[static_cast<std::size_t>(j)]) +
-                 " skipped: frames.skip_bad)");
+    if (warn)
+      io::log_warn(why + " (frame " + std::to_string(p_.frames[static_cast<std::size_t>(j)]) +
+                   " skipped: frames.skip_bad)");
     const std::uint32_t crc = w.crc;
     const std::int64_t bytes = w.bytes;
     w = FrameWork{};
@@ -1190,9 +1181,37 @@ class Runner {
     w.measures.assign(measure_names_.size(), std::numeric_limits<double>::quiet_NaN());
     w.bad_reason = std::move(why);
   }
-  void skip_bad_frames(std::int64_t j0, std::vector<FrameWork>& work) {
+  void skip_bad_frames(std::int64_t j0, std::vector<FrameWork>& work, bool warn = true) {
     for (std::size_t i = 0; i < work.size(); ++i)
-      if (work[i].error && is_bad_frame(work[i].error)) skip_frame(j0 + static_cast<std::int64_t>(i), work[i], error_line(work[i].error));
+      if (work[i].error && is_bad_frame(work[i].error))
+        skip_frame(j0 + static_cast<std::int64_t>(i), work[i], error_line(work[i].error), warn);
+  }
+  // Frames 0..n-1 of `work` (frames j0..) against the run's frame size, the first computed
+  // frame's: one of another size is skipped with frames.skip_bad, else it gets the error
+  // and is the first frame not kept. Returns how many frames are kept.
+  std::int64_t check_frame_sizes(std::int64_t j0, std::vector<FrameWork>& work, std::int64_t n, bool warn = true) {
+    for (std::int64_t i = 0; i < n; ++i) {
+      auto& w = work[static_cast<std::size_t>(i)];
+      if (!w.bad_reason.empty()) continue;
+      if (frame_w_ < 0) {
+        frame_w_ = w.width;
+        frame_h_ = w.height;
+      }
+      if (w.width == frame_w_ && w.height == frame_h_) continue;
+      const auto j = static_cast<std::size_t>(j0 + i);
+      const io::InputError e = io::InputError::at(
+          file_of(j0 + i), "frame " + std::to_string(p_.frames[j]) + " is " + std::to_string(w.width) +
+                               "x" + std::to_string(w.height) + ", earlier frames are " +
+                               std::to_string(frame_w_) + "x" + std::to_string(frame_h_) +
+                               "; preprocess.common_crop = true crops every frame to the smallest width and height");
+      if (skip_bad_) {
+        skip_frame(j0 + i, w, e.what(), warn);
+        continue;
+      }
+      w.error = std::make_exception_ptr(e);
+      return i;
+    }
+    return n;
   }
   // A frame file's CRC-32 as the journal has it: a skipped frame that could not be read at
   // all has 0 (so it matches while it stays unreadable).
@@ -1293,28 +1312,7 @@ class Runner {
         break;
       }
     }
-    for (std::int64_t i = 0; i < good; ++i) {
-      auto& w = work[static_cast<std::size_t>(i)];
-      if (!w.bad_reason.empty()) continue;
-      if (frame_w_ < 0) {
-        frame_w_ = w.width;
-        frame_h_ = w.height;
-      }
-      if (w.width == frame_w_ && w.height == frame_h_) continue;
-      const auto j = static_cast<std::size_t>(j0 + i);
-      const io::InputError e = io::InputError::at(
-          file_of(j0 + i), "frame " + std::to_string(p_.frames[j]) + " is " + std::to_string(w.width) +
-                               "x" + std::to_string(w.height) + ", earlier frames are " +
-                               std::to_string(frame_w_) + "x" + std::to_string(frame_h_) +
-                               "; preprocess.common_crop = true crops every frame to the smallest width and height");
-      if (skip_bad_) {
-        skip_frame(j0 + i, w, e.what());
-        continue;
-      }
-      w.error = std::make_exception_ptr(e);
-      good = i;
-      break;
-    }
+    if (!d_.dem) good = check_frame_sizes(j0, work, good);
 
     // Distances to earlier frames (this chunk's or the history's).
     if (!p_.w2_dims.empty()) {

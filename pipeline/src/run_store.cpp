@@ -206,8 +206,19 @@ void StoreWriter::finish_tracks(Store& store) {
   }
 }
 
+std::map<std::int64_t, std::string> StoreWriter::skipped_frames(const Store& old) const {
+  std::map<std::int64_t, std::string> skipped;
+  if (!old.exists("/skipped/frame")) return skipped;
+  const auto at = old.read<std::int64_t>("/skipped/frame");
+  const auto why = old.read_strings("/skipped/reason");
+  for (std::size_t k = 0; k < at.size() && k < why.size(); ++k) skipped[at[k]] = why[k];
+  if (!skipped.empty() && !skip_bad_) refuse("the store has skipped frames, and frames.skip_bad is not set");
+  return skipped;
+}
+
 // Stored frames j0..j0+n-1 of a complete store, as the run computed them.
-std::vector<FrameWork> StoreWriter::load_chunk(const Store& old, std::int64_t j0, std::int64_t n) const {
+std::vector<FrameWork> StoreWriter::load_chunk(const Store& old, std::int64_t j0, std::int64_t n,
+                                               const std::map<std::int64_t, std::string>& skipped) const {
   std::vector<FrameWork> work(static_cast<std::size_t>(n));
   const auto first = static_cast<std::uint64_t>(j0), count = static_cast<std::uint64_t>(n);
   std::vector<std::uint32_t> crc;
@@ -218,14 +229,6 @@ std::vector<FrameWork> StoreWriter::load_chunk(const Store& old, std::int64_t j0
     crc = old.read_range<std::uint32_t>("/frames/crc32", first, count);
     bytes = old.read_range<std::int64_t>("/frames/bytes", first, count);
   }
-  std::map<std::int64_t, std::string> skipped;  // frames.skip_bad: this chunk's skipped frames
-  if (old.exists("/skipped/frame")) {
-    const auto at = old.read<std::int64_t>("/skipped/frame");
-    const auto why = old.read_strings("/skipped/reason");
-    for (std::size_t k = 0; k < at.size() && k < why.size(); ++k)
-      if (at[k] >= j0 && at[k] < j0 + n) skipped[at[k]] = why[k];
-  }
-  if (!skipped.empty() && !skip_bad_) refuse("the store has skipped frames, and frames.skip_bad is not set");
   std::vector<std::vector<double>> measures, w2;
   for (const auto& m : measure_names_) measures.push_back(old.read_range<double>("/series/" + m, first, count));
   for (int dim : p_.w2_dims)

@@ -36,8 +36,13 @@ class StoreWriter {
   void flush(Store& s, bool all);
   // Every frame is stored: the tracks alive at the end end, and their summaries go out.
   void finish_tracks(Store& s);
-  // Frames j0..j0+n-1 of a complete store, as the run computed them.
-  std::vector<FrameWork> load_chunk(const Store& old, std::int64_t j0, std::int64_t n) const;
+  // frames.skip_bad: a complete store's skipped frames and why (read once per store, not
+  // per chunk: the reasons are up to 512 bytes each).
+  std::map<std::int64_t, std::string> skipped_frames(const Store& old) const;
+  // Frames j0..j0+n-1 of a complete store, as the run computed them (skipped:
+  // skipped_frames(old)).
+  std::vector<FrameWork> load_chunk(const Store& old, std::int64_t j0, std::int64_t n,
+                                    const std::map<std::int64_t, std::string>& skipped) const;
   // frames.skip_bad: skipped frames in the file so far.
   std::int64_t frames_skipped() const { return frames_skipped_; }
 

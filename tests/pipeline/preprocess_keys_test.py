@@ -75,14 +75,14 @@ with h5py.File(sys.argv[1], "r") as f:
         check(stored == cli, "%s with %s: the store differs from series images" % (k, mask))
 
 
-def stored_series(store):
+def stored_series(store, names=("tp0", "tp1", "n0", "n1")):  # the frame size, then one line per series
     dump = subprocess.run(["/usr/bin/python3", "-c", """
 import h5py, sys
 with h5py.File(sys.argv[1], "r") as f:
     print(f["frames"].attrs["width"], f["frames"].attrs["height"])
-    for k in ("tp0", "tp1", "n0", "n1"):
+    for k in sys.argv[2:]:
         print(" ".join(repr(float(v)) for v in f["series/" + k][:]))
-""", store], capture_output=True, text=True)
+""", store] + list(names), capture_output=True, text=True)
     if dump.returncode != 0:
         check(False, "h5py: " + dump.stderr)
         return None
@@ -140,15 +140,10 @@ r2 = subprocess.run([exe, "series", "images", work + "/d/frames/", "--threshold"
 check(r2.returncode == 0, "series images --image-measures --slabs: %s" % r2.stderr)
 if r.returncode == 0 and r2.returncode == 0:
     names = ["mean_brightness", "mean_g2"] + ["%s_s%d" % (m, k) for m in ("mean_brightness", "mean_g2") for k in range(3)]
-    dump = subprocess.run(["/usr/bin/python3", "-c", """
-import h5py, sys
-with h5py.File(sys.argv[1], "r") as f:
-    for k in sys.argv[2:]:
-        print(" ".join(repr(float(v)) for v in f["series/" + k][:]))
-""", "%s/s_slabs.h5" % work] + names, capture_output=True, text=True)
-    check(dump.returncode == 0, "h5py slabs: " + dump.stderr)
+    lines = stored_series("%s/s_slabs.h5" % work, names) or []
     rows = list(csv.DictReader(open(out)))
-    for name, line in zip(names, dump.stdout.split("\n")):
+    check(len(lines) > len(names), "slabs: the store's series were read")
+    for name, line in zip(names, lines[1:]):
         stored = [float(v) for v in line.split()]
         cli = [float(row[name]) if row[name] != "" else float("nan") for row in rows]
         check(len(stored) == len(cli) > 0 and all(a == b or (a != a and b != b) for a, b in zip(stored, cli)),
