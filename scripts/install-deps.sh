@@ -13,6 +13,8 @@ PKGS=(
   # tests and oracles
   libgtest-dev libgudhi-dev libhera-dev python3-gudhi python3-pot python3-numpy python3-scipy
   python3-opencv python3-h5py r-base-core liggghts lammps
+  # function lengths of the tree (tests/docs/function_length_test.py)
+  universal-ctags
   # peak memory of a command (GNU time -f %M: tests/imaging/cli_test CliBudget)
   time
   # timing anchor of bench/topology/bench_dense (the Debian binary, never built here)
