@@ -28,6 +28,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -116,11 +117,16 @@ struct RawFile {
   std::uint64_t eof = 0;   // bytes after the base address (HDF5 addresses are relative to it)
   std::uint64_t base = 0;  // the user block's size
   std::size_t sizeof_addr = 8, sizeof_size = 8;
+  std::ifstream in;  // the file, read raw
+  // Headers walked and passed (with a group's heap and B-tree): each object's once per
+  // open, however many paths below it are asked for (exists() walks every prefix).
+  std::unordered_set<std::uint64_t> checked;
 };
-RawFile g_raw;  // the file being opened (opens and reads are serial)
+RawFile g_raw;  // the file being opened (opens and reads are serial); reset when open ends
 
-bool raw_read(std::ifstream& in, std::uint64_t addr, unsigned char* buf, std::size_t n) {
+bool raw_read(std::uint64_t addr, unsigned char* buf, std::size_t n) {
   if (addr > g_raw.eof || n > g_raw.eof - addr) return false;
+  std::ifstream& in = g_raw.in;
   in.clear();
   in.seekg(static_cast<std::streamoff>(g_raw.base + addr));
   in.read(reinterpret_cast<char*>(buf), static_cast<std::streamsize>(n));
@@ -138,14 +144,88 @@ std::uint64_t le_value(const unsigned char* p, std::size_t n) {
        std::to_string(len) + " bytes, past the end of the file's " + std::to_string(g_raw.eof) + ")");
 }
 
-using MessageVisitor = std::function<void(unsigned type, std::uint64_t data, std::uint64_t size)>;
+// An attribute message (type 0x0C) as libhdf5 1.10.8 decodes it (H5O_attr_decode):
+// version 1-3, flags (versions 2, 3: bit 0 a shared type, bit 1 a shared space), the
+// sizes of the name, the type and the space, (version 3) the name's encoding; then the
+// name, the type and the space, each padded to 8 bytes in version 1; then the values.
+// libhdf5 finds the type and the space where the declared sizes put them but decodes each
+// to its own end, whatever its declared size, and then copies elements x value size bytes
+// from the values' offset (finding H8): the count and the value size are read that way
+// here. The one parser of the header walk's checks (H5, H8) and the string check (H2).
+struct AttributeMessage {
+  std::vector<unsigned char> bytes;  // the whole message
+  unsigned version = 0;              // 1-3; 0: another version (left to libhdf5)
+  std::uint64_t name_size = 0, type_size = 0, space_size = 0;  // as declared
+  std::uint64_t type_at = 0, space_at = 0, values_at = 0;       // offsets in `bytes`
+  bool fits = false;                 // the (padded) name, type and space lie inside the message
+  std::string name;                  // (fits) without its terminating NUL
+  // (fits; the type and the space stored here, not shared, and inside the message; the
+  // space of version 1 or 2 with rank <= 32, as libhdf5 requires)
+  bool counted = false;
+  unsigned type_class = 0;       // the type's class (9: variable-length)
+  std::uint64_t value_size = 0;  // bytes a value takes here (variable-length: a global heap ID)
+  std::uint64_t count = 0;       // values the space declares (a null space: 0; absurd: 2^41)
+  std::uint64_t room() const { return bytes.size() - values_at; }  // (fits) bytes for values
+};
+
+AttributeMessage parse_attribute(std::vector<unsigned char> message) {
+  AttributeMessage a;
+  a.bytes = std::move(message);
+  const std::vector<unsigned char>& m = a.bytes;
+  if (m.size() < 8 || m[0] < 1 || m[0] > 3) return a;
+  a.version = m[0];
+  a.name_size = le_value(&m[2], 2), a.type_size = le_value(&m[4], 2), a.space_size = le_value(&m[6], 2);
+  const auto pad = [&](std::uint64_t x) { return a.version == 1 ? (x + 7) / 8 * 8 : x; };
+  const std::uint64_t name_at = a.version == 3 ? 9 : 8;
+  a.type_at = name_at + pad(a.name_size);
+  a.space_at = a.type_at + pad(a.type_size);
+  a.values_at = a.space_at + pad(a.space_size);
+  if (!(a.fits = a.values_at <= m.size())) return a;
+  a.name.assign(reinterpret_cast<const char*>(&m[name_at]), a.name_size > 0 ? a.name_size - 1 : 0);
+  const bool shared = a.version >= 2 && (m[1] & 3) != 0;
+  if (shared || a.type_at + 8 > m.size() || a.space_at + 4 > m.size()) return a;
+  const unsigned cls = m[a.type_at] & 0x0F, sv = m[a.space_at], rank = m[a.space_at + 1];
+  const std::size_t ss = g_raw.sizeof_size, dims_at = a.space_at + (sv == 1 ? 8 : 4);
+  if ((sv != 1 && sv != 2) || rank > 32 || dims_at + rank * ss > m.size()) return a;
+  a.type_class = cls;
+  a.value_size = cls == 9 ? 4 + g_raw.sizeof_addr + 4 : le_value(&m[a.type_at + 4], 4);
+  a.count = (sv == 2 && m[a.space_at + 3] == 2) ? 0 : 1;  // a null space holds nothing
+  for (unsigned k = 0; a.count != 0 && k < rank; ++k) {
+    const std::uint64_t dim = le_value(&m[dims_at + k * ss], ss);
+    if (dim != 0 && a.count > (std::uint64_t{1} << 40) / dim) a.count = std::uint64_t{1} << 41;  // absurd
+    else a.count *= dim;
+  }
+  a.counted = true;
+  return a;
+}
+
+using AttributeVisitor = std::function<void(const AttributeMessage&)>;
+
+// Findings H5 and H8: an attribute message whose name, type and space run past it, or
+// whose values (as many as its space declares, of its type's size) it cannot hold, made
+// libhdf5 read past the message's buffer. Shared types or spaces are messages elsewhere:
+// left to libhdf5. A message that passes goes to `visit`.
+void check_attribute(const std::string& path, std::uint64_t pos, std::uint64_t data, std::uint64_t size,
+                     const AttributeVisitor* visit) {
+  std::vector<unsigned char> m(static_cast<std::size_t>(size));
+  if (size < 8 || !raw_read(data, m.data(), m.size())) past_the_end(path, "an attribute message", pos, size);
+  const AttributeMessage a = parse_attribute(std::move(m));
+  if (a.version == 0) return;
+  if (!a.fits)
+    fail(path + ": damaged object header (an attribute message of " + std::to_string(size) +
+         " bytes declares a name, type and space of " + std::to_string(a.name_size + a.type_size + a.space_size) + ")");
+  if (a.counted && a.value_size != 0 && a.count > a.room() / a.value_size)
+    fail(path + ": damaged object header (an attribute message of " + std::to_string(size) + " bytes declares " +
+         std::to_string(a.count) + " values of " + std::to_string(a.value_size) + " bytes, which it cannot hold)");
+  if (visit) (*visit)(a);
+}
 
 // Finding H10 (docs/fuzzing.md): a v1 group's B-tree node whose child is the undefined
 // address: libhdf5 1.10.8 loaded the symbol node from it (H5G__node_sumup under
 // H5Gget_info) and copied to address 0. Every node of the group's B-tree ("TREE", type 0:
 // keys are heap offsets of the lengths' width) and every symbol node ("SNOD") it points to
 // must be one, inside the file.
-void check_group_btree(std::ifstream& in, const std::string& path, std::uint64_t root) {
+void check_group_btree(const std::string& path, std::uint64_t root) {
   const std::size_t sa = g_raw.sizeof_addr, ss = g_raw.sizeof_size;
   const auto damaged = [&](const char* what, std::uint64_t at) {
     fail(path + ": damaged object header (its group's " + what + " at byte " + std::to_string(at) + " is damaged)");
@@ -157,7 +237,7 @@ void check_group_btree(std::ifstream& in, const std::string& path, std::uint64_t
     const auto [at, want_level] = todo.back();
     todo.pop_back();
     if (++nodes > 4096) return;  // a large group: libhdf5 checks the rest itself
-    if (!raw_read(in, at, h, 8) || std::memcmp(h, "TREE", 4) != 0 || h[4] != 0 ||
+    if (!raw_read(at, h, 8) || std::memcmp(h, "TREE", 4) != 0 || h[4] != 0 ||
         (want_level >= 0 && h[5] != want_level))
       damaged("B-tree node", at);
     const unsigned level = h[5], entries = static_cast<unsigned>(le_value(h + 6, 2));
@@ -165,131 +245,122 @@ void check_group_btree(std::ifstream& in, const std::string& path, std::uint64_t
     if (at > g_raw.eof || bytes > g_raw.eof - at) damaged("B-tree node", at);
     for (unsigned k = 0; k < entries; ++k) {
       unsigned char c[8];
-      if (!raw_read(in, at + 8 + 2 * sa + ss + k * (ss + sa), c, sa)) damaged("B-tree node", at);
+      if (!raw_read(at + 8 + 2 * sa + ss + k * (ss + sa), c, sa)) damaged("B-tree node", at);
       const std::uint64_t child = le_value(c, sa);
       if (level > 0) {
         todo.emplace_back(child, static_cast<int>(level) - 1);
         continue;
       }
-      if (!raw_read(in, child, h, 8) || std::memcmp(h, "SNOD", 4) != 0) damaged("symbol node", child);
+      if (!raw_read(child, h, 8) || std::memcmp(h, "SNOD", 4) != 0) damaged("symbol node", child);
       const std::uint64_t syms = le_value(h + 6, 2), node = 8 + syms * (2 * sa + 24);
       if (child > g_raw.eof || node > g_raw.eof - child) damaged("symbol node", child);
     }
   }
 }
 
-void check_header_at(const std::string& path, std::uint64_t addr, const MessageVisitor* visit = nullptr) {
-  std::ifstream in(g_raw.path, std::ios::binary);
-  unsigned char h[32];
-  if (!in || !raw_read(in, addr, h, 16)) return;  // libhdf5 says what is wrong
-  const bool v2 = std::memcmp(h, "OHDR", 4) == 0;
-  if (!v2 && h[0] != 1) return;
-  struct Chunk {
-    std::uint64_t begin, end;  // its messages
-  };
-  std::vector<Chunk> todo;
+// A v1 group's symbol table message (its B-tree's and local heap's addresses): finding H6
+// (a local heap declaring 1 TB, allocated by libhdf5 before it read it), H9 (a B-tree or
+// heap address outside the file, here the undefined address, all ones: libhdf5 1.10.8
+// loaded the heap from it and copied to address 0, SIGSEGV in the release binary too) and
+// H10 (the B-tree's nodes).
+void check_symbol_table(const std::string& path, std::uint64_t data) {
+  const std::size_t sa = g_raw.sizeof_addr, ss = g_raw.sizeof_size;
+  unsigned char t[16], hp[40];
+  if (!raw_read(data, t, 2 * sa)) return;
+  const std::uint64_t tree = le_value(t, sa), heap = le_value(t + sa, sa);
+  const std::uint64_t heap_head = 8 + 2 * ss + sa;
+  if (tree > g_raw.eof || tree + 8 > g_raw.eof || heap > g_raw.eof || heap_head > g_raw.eof - heap)
+    fail(path + ": damaged object header (its group's symbol table points to byte " +
+         std::to_string(tree > g_raw.eof || tree + 8 > g_raw.eof ? tree : heap) + ", past the end of the file's " +
+         std::to_string(g_raw.eof) + ")");
+  if (raw_read(heap, hp, 8 + 2 * ss + sa) && std::memcmp(hp, "HEAP", 4) == 0) {
+    const std::uint64_t dsize = le_value(hp + 8, ss), daddr = le_value(hp + 8 + 2 * ss, sa);
+    if (daddr > g_raw.eof || dsize > g_raw.eof - daddr) past_the_end(path, "its group's local heap", daddr, dsize);
+  }
+  check_group_btree(path, tree);
+}
+
+struct Chunk {
+  std::uint64_t begin, end;  // its messages
+};
+
+// A continuation message: the chunk it names, which must lie inside the file, joins
+// `todo`. False when the message is too short to name one (the rest of its chunk is then
+// left to libhdf5).
+bool follow_continuation(const std::string& path, std::uint64_t data, std::uint64_t size, bool v2,
+                         std::vector<Chunk>& todo) {
+  unsigned char d[16];
+  const std::size_t n = g_raw.sizeof_addr + g_raw.sizeof_size;
+  if (n > sizeof d || size < n || !raw_read(data, d, n)) return false;
+  const std::uint64_t at = le_value(d, g_raw.sizeof_addr), len = le_value(d + g_raw.sizeof_addr, g_raw.sizeof_size);
+  if (at > g_raw.eof || len > g_raw.eof - at) past_the_end(path, "a continuation chunk", at, len);
   if (v2) {
-    if (h[4] != 2) return;
+    if (len >= 8) todo.push_back({at + 4, at + len - 4});  // "OCHK" ... checksum
+  } else {
+    todo.push_back({at, at + len});
+  }
+  return true;
+}
+
+// Chunk 0 of the header at `addr` (version 1: a 16-byte prefix; version 2: "OHDR"), which
+// must lie inside the file. False when the header is neither (libhdf5 says what is wrong).
+bool first_chunk(const std::string& path, std::uint64_t addr, bool& v2, Chunk& chunk) {
+  unsigned char h[32];
+  if (!g_raw.in.is_open() || !raw_read(addr, h, 16)) return false;
+  v2 = std::memcmp(h, "OHDR", 4) == 0;
+  if (!v2 && h[0] != 1) return false;
+  if (v2) {
+    if (h[4] != 2) return false;
     const unsigned flags = h[5];
     std::size_t off = 6 + ((flags & 0x20) ? 16 : 0) + ((flags & 0x10) ? 4 : 0);
     const std::size_t width = std::size_t{1} << (flags & 3);
-    if (!raw_read(in, addr + off, h, width)) return;
+    if (!raw_read(addr + off, h, width)) return false;
     const std::uint64_t size = le_value(h, width);
     if (addr + off + width > g_raw.eof || size + 4 > g_raw.eof - (addr + off + width))
       past_the_end(path, "its first chunk", addr, size);
-    todo.push_back({addr + off + width, addr + off + width + size});
+    chunk = {addr + off + width, addr + off + width + size};
   } else {
     const std::uint64_t size = le_value(h + 8, 4);
     if (size > g_raw.eof - std::min(g_raw.eof, addr + 16)) past_the_end(path, "its first chunk", addr, size);
-    todo.push_back({addr + 16, addr + 16 + size});
+    chunk = {addr + 16, addr + 16 + size};
   }
+  return true;
+}
+
+// The messages of one chunk: attributes, a group's symbol table and continuations are
+// checked; a message that runs past the chunk ends it (left to libhdf5).
+void walk_chunk(const std::string& path, const Chunk& c, bool v2, std::vector<Chunk>& todo, std::size_t& messages,
+                const AttributeVisitor* visit) {
   const unsigned msg_flags_order = 0x04;  // v2: a creation order field follows the flags
-  std::size_t chunks = 0, messages = 0;
-  while (!todo.empty() && chunks < 1024 && messages < 65536) {
-    const Chunk c = todo.back();
-    todo.pop_back();
-    ++chunks;
-    std::uint64_t pos = c.begin;
-    for (;;) {
-      const std::size_t head = v2 ? 4 : 8;
-      if (pos + head > c.end || !raw_read(in, pos, h, head)) break;
-      const unsigned type = v2 ? h[0] : static_cast<unsigned>(le_value(h, 2));
-      const std::uint64_t size = v2 ? le_value(h + 1, 2) : le_value(h + 2, 2);
-      const std::size_t full = head + ((v2 && (h[3] & msg_flags_order)) ? 2 : 0);
-      if (pos + full + size > c.end || ++messages >= 65536) break;
-      if (type == 0x0C) {  // an attribute: its name, type and space inside the message (H5)
-        unsigned char a[9];
-        if (size < 8 || !raw_read(in, pos + full, a, 8)) past_the_end(path, "an attribute message", pos, size);
-        const std::uint64_t v = a[0], n = le_value(a + 2, 2), t = le_value(a + 4, 2), d = le_value(a + 6, 2);
-        auto pad = [&](std::uint64_t x) { return v == 1 ? (x + 7) / 8 * 8 : x; };
-        const std::uint64_t head_a = v == 3 ? 9 : 8;
-        if (v >= 1 && v <= 3 && head_a + pad(n) + pad(t) + pad(d) > size)
-          fail(path + ": damaged object header (an attribute message of " + std::to_string(size) +
-               " bytes declares a name, type and space of " + std::to_string(n + t + d) + ")");
-        // Finding H8: the values follow the space, and libhdf5 copies as many bytes as the
-        // dataspace and the type declare (elements x element size) out of the message,
-        // unchecked: a dimension 2 -> 8 read 24 bytes past the message's buffer. Shared
-        // types or spaces (flags bits 0, 1 of versions 2, 3) are messages elsewhere: left
-        // to libhdf5.
-        if (v >= 1 && v <= 3 && (v == 1 || (a[1] & 3) == 0) && t >= 8 && d >= 4) {
-          const std::uint64_t at_type = pos + full + head_a + pad(n), at_space = at_type + pad(t);
-          unsigned char ty[8], sp[8 + 32 * 8];
-          if (raw_read(in, at_type, ty, 8) && raw_read(in, at_space, sp, 4)) {
-            const unsigned cls = ty[0] & 0x0F;
-            std::uint64_t elem = le_value(ty + 4, 4);
-            if (cls == 9) elem = 4 + g_raw.sizeof_addr + 4;  // variable-length: a global heap ID on disk
-            const unsigned sv = sp[0], rank = sp[1];
-            const std::size_t ss = g_raw.sizeof_size, dims_at = sv == 1 ? 8 : 4;
-            bool known = (sv == 1 || sv == 2) && rank <= 32 && dims_at + rank * ss <= d &&
-                         raw_read(in, at_space, sp, dims_at + rank * ss);
-            std::uint64_t count = (sv == 2 && sp[3] == 2) ? 0 : 1;  // a null space holds nothing
-            for (unsigned k = 0; known && count != 0 && k < rank; ++k) {
-              const std::uint64_t dim = le_value(sp + dims_at + k * ss, ss);
-              if (dim != 0 && count > (std::uint64_t{1} << 40) / dim) count = std::uint64_t{1} << 41;  // absurd
-              else count *= dim;
-            }
-            const std::uint64_t room = size - (head_a + pad(n) + pad(t) + pad(d));
-            if (known && elem != 0 && count > room / elem)
-              fail(path + ": damaged object header (an attribute message of " + std::to_string(size) +
-                   " bytes declares " + std::to_string(count) + " values of " + std::to_string(elem) +
-                   " bytes, which it cannot hold)");
-          }
-        }
-      }
-      if (type == 0x11 && size >= 2 * g_raw.sizeof_addr) {  // a symbol table: the group's local heap (H6)
-        const std::size_t sa = g_raw.sizeof_addr, ss = g_raw.sizeof_size;
-        unsigned char t[16], hp[40];
-        if (raw_read(in, pos + full, t, 2 * sa)) {
-          const std::uint64_t tree = le_value(t, sa), heap = le_value(t + sa, sa);
-          // Finding H9: a B-tree or heap address outside the file (here the undefined
-          // address, all ones): libhdf5 1.10.8 loaded the heap from it and copied to
-          // address 0 (SIGSEGV, in the release binary too).
-          const std::uint64_t heap_head = 8 + 2 * ss + sa;
-          if (tree > g_raw.eof || tree + 8 > g_raw.eof || heap > g_raw.eof || heap_head > g_raw.eof - heap)
-            fail(path + ": damaged object header (its group's symbol table points to byte " +
-                 std::to_string(tree > g_raw.eof || tree + 8 > g_raw.eof ? tree : heap) +
-                 ", past the end of the file's " + std::to_string(g_raw.eof) + ")");
-          if (raw_read(in, heap, hp, 8 + 2 * ss + sa) && std::memcmp(hp, "HEAP", 4) == 0) {
-            const std::uint64_t dsize = le_value(hp + 8, ss), daddr = le_value(hp + 8 + 2 * ss, sa);
-            if (daddr > g_raw.eof || dsize > g_raw.eof - daddr) past_the_end(path, "its group's local heap", daddr, dsize);
-          }
-          check_group_btree(in, path, tree);
-        }
-      }
-      if (visit) (*visit)(type, pos + full, size);
-      if (type == 0x10) {  // continuation: the next chunk's address and length
-        unsigned char d[16];
-        const std::size_t n = g_raw.sizeof_addr + g_raw.sizeof_size;
-        if (n > sizeof d || size < n || !raw_read(in, pos + full, d, n)) break;
-        const std::uint64_t at = le_value(d, g_raw.sizeof_addr), len = le_value(d + g_raw.sizeof_addr, g_raw.sizeof_size);
-        if (at > g_raw.eof || len > g_raw.eof - at) past_the_end(path, "a continuation chunk", at, len);
-        if (v2) {
-          if (len >= 8) todo.push_back({at + 4, at + len - 4});  // "OCHK" ... checksum
-        } else {
-          todo.push_back({at, at + len});
-        }
-      }
-      pos += full + size;
+  const std::size_t head = v2 ? 4 : 8;
+  unsigned char h[8];
+  for (std::uint64_t pos = c.begin;;) {
+    if (pos + head > c.end || !raw_read(pos, h, head)) return;
+    const unsigned type = v2 ? h[0] : static_cast<unsigned>(le_value(h, 2));
+    const std::uint64_t size = v2 ? le_value(h + 1, 2) : le_value(h + 2, 2);
+    const std::size_t full = head + ((v2 && (h[3] & msg_flags_order)) ? 2 : 0);
+    if (pos + full + size > c.end || ++messages >= 65536) return;
+    if (type == 0x0C) check_attribute(path, pos, pos + full, size, visit);
+    if (type == 0x11 && size >= 2 * g_raw.sizeof_addr) check_symbol_table(path, pos + full);
+    if (type == 0x10 && !follow_continuation(path, pos + full, size, v2, todo)) return;
+    pos += full + size;
+  }
+}
+
+// The header at `addr`, reached by `path` (named in a refusal), walked chunk by chunk;
+// its attribute messages go to `visit` too. Without a visitor, a header already walked in
+// this open is not walked again.
+void check_header_at(const std::string& path, std::uint64_t addr, const AttributeVisitor* visit = nullptr) {
+  bool v2 = false;
+  Chunk first{};
+  if (first_chunk(path, addr, v2, first)) {
+    std::vector<Chunk> todo{first};
+    std::size_t chunks = 0, messages = 0;
+    while (!todo.empty() && chunks < 1024 && messages < 65536) {
+      const Chunk c = todo.back();
+      todo.pop_back();
+      ++chunks;
+      walk_chunk(path, c, v2, todo, messages, visit);
     }
   }
 }
@@ -311,81 +382,65 @@ void check_header(hid_t loc, const std::string& path) {
   check_header_at(path, static_cast<std::uint64_t>(addr));
 }
 
+[[noreturn]] void bad_string(const std::string& path, const std::string& name, const char* what) {
+  fail(path + ": attribute '" + name + "': " + what + " (damaged file?)");
+}
+
+// One variable-length string of attribute `name` (its global heap ID: length, collection
+// address, object index): the collection walked as libhdf5 walks it (finding H2).
+void check_heap_string(const std::string& path, const std::string& name, const unsigned char* id) {
+  const std::size_t sa = g_raw.sizeof_addr, ss = g_raw.sizeof_size;
+  const std::uint64_t len = le_value(id, 4), coll = le_value(id + 4, sa), idx = le_value(id + 4 + sa, 4);
+  if (len == 0 && coll == 0) return;  // an empty (null) string
+  unsigned char h[24];
+  if (!raw_read(coll, h, 8 + ss) || std::memcmp(h, "GCOL", 4) != 0)
+    bad_string(path, name, "a string points to no global heap");
+  const std::uint64_t csize = le_value(h + 8, ss);
+  if (csize < 8 + ss || csize > g_raw.eof - coll)
+    bad_string(path, name, "a global heap collection runs past the end of the file");
+  const std::uint64_t end = coll + csize, objhdr = 8 + ss;
+  bool found = false;
+  std::uint64_t p = coll + 8 + ss;
+  for (int guard = 0; p < end && guard < 100000; ++guard) {
+    if (p + objhdr > end) break;  // the last bit is free space
+    if (!raw_read(p, h, static_cast<std::size_t>(objhdr))) bad_string(path, name, "a global heap collection cannot be read");
+    const std::uint64_t oidx = le_value(h, 2), osize = le_value(h + 8, ss);
+    const std::uint64_t need = oidx > 0 ? objhdr + (osize + 7) / 8 * 8 : osize;
+    if (need == 0 || osize > end - p || need > end - p) bad_string(path, name, "a global heap object runs past its collection");
+    if (oidx == idx && oidx > 0) found = osize >= len;
+    p += need;
+  }
+  if (!found) bad_string(path, name, "a string's global heap object is missing or too short");
+}
+
+// The address of an open object's header (HADDR_UNDEF: not known).
+haddr_t header_address(hid_t obj) {
+#if H5_VERSION_GE(1, 12, 0)
+  (void)obj;
+  return HADDR_UNDEF;  // (1.12's H5Oget_info3 gives a token; not built here)
+#else
+  H5O_info_t oi{};
+  return H5Oget_info2(obj, &oi, H5O_INFO_BASIC) < 0 ? HADDR_UNDEF : oi.addr;
+#endif
+}
+
 // Finding H2 (docs/fuzzing.md): libhdf5 1.10.8 reads a variable-length string from a
 // global heap collection ("GCOL") trusting its object sizes: a damaged size is copied as
 // is (out of bounds), and an object of size 0 loops its parser forever. Before a
 // variable-length string attribute is read, its attribute message is found in the
-// object's header (raw, as check_header reads it), and every collection its strings
-// point to is walked as libhdf5 will walk it: each object inside the collection, none of
-// size 0, the string's object present and as long as the string.
+// object's header (raw, as check_header reads it; the walk has checked that it holds its
+// values), and every collection its strings point to is walked as libhdf5 will walk it:
+// each object inside the collection, none of size 0, the string's object present and as
+// long as the string.
 void check_vlen_attribute(hid_t obj, const std::string& path, const std::string& name) {
   if (g_raw.path.empty()) return;
-#if H5_VERSION_GE(1, 12, 0)
-  return;  // (1.12's H5Oget_info3 gives a token; not built here)
-#else
-  H5O_info_t oi{};
-  if (H5Oget_info2(obj, &oi, H5O_INFO_BASIC) < 0 || oi.addr == HADDR_UNDEF) return;
-  std::ifstream in(g_raw.path, std::ios::binary);
-  if (!in) return;
-  const std::size_t sa = g_raw.sizeof_addr, ss = g_raw.sizeof_size;
-  auto damaged = [&](const std::string& what) { fail(path + ": attribute '" + name + "': " + what + " (damaged file?)"); };
-  std::vector<std::uint64_t> checked;
-  const MessageVisitor visit = [&](unsigned type, std::uint64_t data, std::uint64_t size) {
-    if (type != 0x0C || size < 8 || size > 65536) return;
-    std::vector<unsigned char> m(static_cast<std::size_t>(size));
-    if (!raw_read(in, data, m.data(), m.size())) return;
-    const unsigned version = m[0];
-    if (version < 1 || version > 3) return;
-    const std::size_t nsize = le_value(&m[2], 2), tsize = le_value(&m[4], 2), dsize = le_value(&m[6], 2);
-    auto pad = [&](std::size_t n) { return version == 1 ? (n + 7) / 8 * 8 : n; };
-    std::size_t at = version == 3 ? 9 : 8;
-    if (at + nsize > m.size()) return;
-    const std::string aname(reinterpret_cast<const char*>(&m[at]), nsize > 0 ? nsize - 1 : 0);
-    if (aname != name) return;
-    at += pad(nsize);
-    if (at + 8 > m.size()) return;
-    if ((m[at] & 0x0F) != 9) return;  // not variable-length
-    const std::size_t dt = at;
-    at += pad(tsize);
-    (void)dt;
-    if (at + 8 > m.size()) return;
-    const unsigned dsv = m[at], rank = m[at + 1];
-    const std::size_t dims_at = at + (dsv == 1 ? 8 : 4);
-    if (dsv == 2 && m[at + 3] == 2) return;  // a null dataspace holds nothing
-    std::uint64_t n = 1;
-    for (unsigned r = 0; r < rank; ++r) {
-      if (dims_at + (r + 1) * ss > m.size()) return;
-      n *= le_value(&m[dims_at + r * ss], ss);
-      if (n > 65536) damaged("declares more strings than its message holds");
-    }
-    at += pad(dsize);
-    const std::size_t elem = 4 + sa + 4;
-    if (at + n * elem > m.size()) damaged("declares more strings than its message holds");
-    for (std::uint64_t k = 0; k < n; ++k) {
-      const unsigned char* e = &m[at + k * elem];
-      const std::uint64_t len = le_value(e, 4), coll = le_value(e + 4, sa), idx = le_value(e + 4 + sa, 4);
-      if (len == 0 && coll == 0) continue;  // an empty (null) string
-      unsigned char h[24];
-      if (!raw_read(in, coll, h, 8 + ss) || std::memcmp(h, "GCOL", 4) != 0) damaged("a string points to no global heap");
-      const std::uint64_t csize = le_value(h + 8, ss);
-      if (csize < 8 + ss || csize > g_raw.eof - coll) damaged("a global heap collection runs past the end of the file");
-      const std::uint64_t end = coll + csize, objhdr = 8 + ss;
-      bool found = false;
-      std::uint64_t p = coll + 8 + ss;
-      for (int guard = 0; p < end && guard < 100000; ++guard) {
-        if (p + objhdr > end) break;  // the last bit is free space
-        if (!raw_read(in, p, h, static_cast<std::size_t>(objhdr))) damaged("a global heap collection cannot be read");
-        const std::uint64_t oidx = le_value(h, 2), osize = le_value(h + 8, ss);
-        const std::uint64_t need = oidx > 0 ? objhdr + (osize + 7) / 8 * 8 : osize;
-        if (need == 0 || osize > end - p || need > end - p) damaged("a global heap object runs past its collection");
-        if (oidx == idx && oidx > 0) found = osize >= len;
-        p += need;
-      }
-      if (!found) damaged("a string's global heap object is missing or too short");
-    }
+  const haddr_t addr = header_address(obj);
+  if (addr == HADDR_UNDEF) return;
+  const AttributeVisitor visit = [&](const AttributeMessage& a) {
+    if (a.name != name || !a.counted || a.type_class != 9) return;  // not it, or not variable-length
+    for (std::uint64_t k = 0; k < a.count; ++k) check_heap_string(path, name, &a.bytes[a.values_at + k * a.value_size]);
   };
-  check_header_at(path, static_cast<std::uint64_t>(oi.addr), &visit);
-#endif
+  check_header_at(path, static_cast<std::uint64_t>(addr), &visit);
 }
 
 // Does the object at absolute `path` exist (every link on the way, none dangling)? Each
@@ -676,6 +731,9 @@ struct File {
 
 void* open(const std::string& path, const H5mdRequest& req, H5mdLayout& out) {
   static const Silence silence;
+  struct RawScope {  // the raw reads' file, open while this open() runs
+    ~RawScope() { g_raw = RawFile{}; }
+  } raw_scope;
   g_max_bytes = req.max_bytes;
   auto f = std::make_unique<File>();
 #if H5_VERSION_GE(1, 12, 0)
@@ -702,7 +760,8 @@ void* open(const std::string& path, const H5mdRequest& req, H5mdLayout& out) {
       haddr_t eoa = 0;
       std::uint64_t eof = size - userblock;
       if (H5Fget_eoa(h, &eoa) >= 0 && eoa != HADDR_UNDEF && eoa < eof) eof = eoa;
-      g_raw = RawFile{path, eof, userblock, sa, ss};
+      g_raw.path = path, g_raw.eof = eof, g_raw.base = userblock, g_raw.sizeof_addr = sa, g_raw.sizeof_size = ss;
+      g_raw.in.open(path, std::ios::binary);
     }
   }
   if (!exists(h, "/h5md") || kind_of(h, "/h5md") != H5I_GROUP)
