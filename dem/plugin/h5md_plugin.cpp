@@ -351,6 +351,7 @@ void walk_chunk(const std::string& path, const Chunk& c, bool v2, std::vector<Ch
 // its attribute messages go to `visit` too. Without a visitor, a header already walked in
 // this open is not walked again.
 void check_header_at(const std::string& path, std::uint64_t addr, const AttributeVisitor* visit = nullptr) {
+  if (!visit && g_raw.checked.count(addr) != 0) return;
   bool v2 = false;
   Chunk first{};
   if (first_chunk(path, addr, v2, first)) {
@@ -363,6 +364,7 @@ void check_header_at(const std::string& path, std::uint64_t addr, const Attribut
       walk_chunk(path, c, v2, todo, messages, visit);
     }
   }
+  g_raw.checked.insert(addr);
 }
 
 // The header of the object a hard link `path` names, checked before libhdf5 loads it.
