@@ -731,77 +731,84 @@ struct File {
   std::vector<double> buf, idbuf, pairbuf;
 };
 
-void* open(const std::string& path, const H5mdRequest& req, H5mdLayout& out) {
-  static const Silence silence;
-  struct RawScope {  // the raw reads' file, open while this open() runs
-    ~RawScope() { g_raw = RawFile{}; }
-  } raw_scope;
-  g_max_bytes = req.max_bytes;
-  auto f = std::make_unique<File>();
+// The file opened by libhdf5 (its superblock read), or the reason it cannot be.
+void open_hdf5(File& f, const std::string& path) {
 #if H5_VERSION_GE(1, 12, 0)
   const htri_t is_hdf5 = H5Fis_accessible(path.c_str(), H5P_DEFAULT);
 #else
   const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
 #endif
   if (is_hdf5 <= 0) fail("not an HDF5 file (or damaged: its superblock cannot be read)");
-  f->file = Hid(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!f->file.ok()) fail("cannot be opened as an HDF5 file (damaged or truncated?)");
-  const hid_t h = f->file.get();
+  f.file = Hid(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!f.file.ok()) fail("cannot be opened as an HDF5 file (damaged or truncated?)");
+}
+
+// What check_header needs: the file's size, base address and address/length widths (no
+// checks when libhdf5 cannot tell them).
+void start_header_checks(hid_t h, const std::string& path) {
   g_raw = RawFile{};
-  {  // what check_header needs: the file's size, base address and address/length widths
-    Hid fcpl(H5Fget_create_plist(h), H5Pclose);
-    hsize_t userblock = 0;
-    std::size_t sa = 0, ss = 0;
-    hsize_t size = 0;
-    if (fcpl.ok() && H5Pget_userblock(fcpl.get(), &userblock) >= 0 && H5Pget_sizes(fcpl.get(), &sa, &ss) >= 0 &&
-        H5Fget_filesize(h, &size) >= 0 && size >= userblock && sa >= 2 && sa <= 8 && ss >= 2 && ss <= 8)
-    {
-      // Nothing of a valid file lies past its end of allocation (the superblock's EOA;
-      // libhdf5 calls addresses above it temporary space): the smaller of the two bounds.
-      // (Both relative to the base address, after the user block: H5FD_get_eoa.)
-      haddr_t eoa = 0;
-      std::uint64_t eof = size - userblock;
-      if (H5Fget_eoa(h, &eoa) >= 0 && eoa != HADDR_UNDEF && eoa < eof) eof = eoa;
-      g_raw.path = path, g_raw.eof = eof, g_raw.base = userblock, g_raw.sizeof_addr = sa, g_raw.sizeof_size = ss;
-      g_raw.in.open(path, std::ios::binary);
-    }
-  }
+  Hid fcpl(H5Fget_create_plist(h), H5Pclose);
+  hsize_t userblock = 0;
+  std::size_t sa = 0, ss = 0;
+  hsize_t size = 0;
+  if (!(fcpl.ok() && H5Pget_userblock(fcpl.get(), &userblock) >= 0 && H5Pget_sizes(fcpl.get(), &sa, &ss) >= 0 &&
+        H5Fget_filesize(h, &size) >= 0 && size >= userblock && sa >= 2 && sa <= 8 && ss >= 2 && ss <= 8))
+    return;
+  // Nothing of a valid file lies past its end of allocation (the superblock's EOA;
+  // libhdf5 calls addresses above it temporary space): the smaller of the two bounds.
+  // (Both relative to the base address, after the user block: H5FD_get_eoa.)
+  haddr_t eoa = 0;
+  std::uint64_t eof = size - userblock;
+  if (H5Fget_eoa(h, &eoa) >= 0 && eoa != HADDR_UNDEF && eoa < eof) eof = eoa;
+  g_raw.path = path, g_raw.eof = eof, g_raw.base = userblock, g_raw.sizeof_addr = sa, g_raw.sizeof_size = ss;
+  g_raw.in.open(path, std::ios::binary);
+}
+
+void check_h5md_version(hid_t h) {
   if (!exists(h, "/h5md") || kind_of(h, "/h5md") != H5I_GROUP)
     fail("not an H5MD file: no /h5md group (H5MD 1.1 requires it, with a version attribute)");
-  {
-    Hid g(H5Gopen2(h, "/h5md", H5P_DEFAULT), H5Gclose);
-    const std::vector<double> v = g.ok() ? num_attr(g.get(), "version", "/h5md") : std::vector<double>{};
-    if (v.size() != 2) fail("/h5md: no version attribute Integer[2] (H5MD 1.1 requires it)");
-    if (v[0] != 1) fail("/h5md: version " + num_text(v[0]) + "." + num_text(v[1]) + " (this reader knows H5MD 1.x)");
-  }
-  if (!exists(h, "/particles") || kind_of(h, "/particles") != H5I_GROUP) fail("no /particles group");
-  std::string group = req.group;
-  if (group.empty()) {
-    Hid g(H5Gopen2(h, "/particles", H5P_DEFAULT), H5Gclose);
-    H5G_info_t info{};
-    if (!g.ok() || H5Gget_info(g.get(), &info) < 0) fail("/particles: cannot be read (damaged file?)");
-    std::vector<std::string> names;
-    for (hsize_t k = 0; k < info.nlinks; ++k) {
-      const ssize_t n = H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, k, nullptr, 0, H5P_DEFAULT);
-      if (n < 0) fail("/particles: cannot be read (damaged file?)");
-      std::string name(static_cast<std::size_t>(n), '\0');
-      H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, k, name.data(), static_cast<std::size_t>(n) + 1,
-                         H5P_DEFAULT);
-      names.push_back(name);
-    }
-    if (names.empty()) fail("/particles: no particles group");
-    if (names.size() > 1) {
-      std::string list;
-      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-      fail("/particles has " + std::to_string(names.size()) + " groups (" + list + "): say which (--h5md-group, dem.h5md_group)");
-    }
-    group = names[0];
-  }
-  f->group_path = "/particles/" + group;
-  const std::string& gp = f->group_path;
-  if (!exists(h, gp) || kind_of(h, gp) != H5I_GROUP) fail("no particles group " + gp);
+  Hid g(H5Gopen2(h, "/h5md", H5P_DEFAULT), H5Gclose);
+  const std::vector<double> v = g.ok() ? num_attr(g.get(), "version", "/h5md") : std::vector<double>{};
+  if (v.size() != 2) fail("/h5md: no version attribute Integer[2] (H5MD 1.1 requires it)");
+  if (v[0] != 1) fail("/h5md: version " + num_text(v[0]) + "." + num_text(v[1]) + " (this reader knows H5MD 1.x)");
+}
 
-  // The box (mandatory in H5MD 1.1).
+// Calls `each` with the name of every link of the open group `g` (at `path`), in name
+// order, one at a time (each may open what the name names before the next is read).
+void for_each_link(hid_t g, const std::string& path, const std::function<void(const std::string&)>& each) {
+  H5G_info_t info{};
+  if (H5Gget_info(g, &info) < 0) fail(path + ": cannot be read (damaged file?)");
+  for (hsize_t k = 0; k < info.nlinks; ++k) {
+    const ssize_t n = H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, k, nullptr, 0, H5P_DEFAULT);
+    if (n < 0) fail(path + ": cannot be read (damaged file?)");
+    std::string name(static_cast<std::size_t>(n), '\0');
+    H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, k, name.data(), static_cast<std::size_t>(n) + 1,
+                       H5P_DEFAULT);
+    each(name);
+  }
+}
+
+// The particles group to read: `wanted`, or the only group under /particles.
+std::string particles_group(hid_t h, const std::string& wanted) {
+  if (!exists(h, "/particles") || kind_of(h, "/particles") != H5I_GROUP) fail("no /particles group");
+  if (!wanted.empty()) return wanted;
+  Hid g(H5Gopen2(h, "/particles", H5P_DEFAULT), H5Gclose);
+  if (!g.ok()) fail("/particles: cannot be read (damaged file?)");
+  std::vector<std::string> names;
+  for_each_link(g.get(), "/particles", [&](const std::string& name) { names.push_back(name); });
+  if (names.empty()) fail("/particles: no particles group");
+  if (names.size() > 1) {
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+    fail("/particles has " + std::to_string(names.size()) + " groups (" + list + "): say which (--h5md-group, dem.h5md_group)");
+  }
+  return names[0];
+}
+
+// The box (mandatory in H5MD 1.1): its dimension and boundary attributes, its edges and
+// (optional) offset elements.
+void open_box(hid_t h, File& f) {
+  const std::string& gp = f.group_path;
   const std::string bp = gp + "/box";
   if (!exists(h, bp) || kind_of(h, bp) != H5I_GROUP) fail(gp + ": no box group (H5MD 1.1 requires one)");
   {
@@ -809,45 +816,48 @@ void* open(const std::string& path, const H5mdRequest& req, H5mdLayout& out) {
     if (!b.ok()) fail(bp + ": cannot be opened (damaged file?)");
     const std::vector<double> d = num_attr(b.get(), "dimension", bp);
     if (d.size() != 1 || (d[0] != 2 && d[0] != 3)) fail(bp + ": attribute 'dimension' must be 2 or 3");
-    f->dim = static_cast<int>(d[0]);
+    f.dim = static_cast<int>(d[0]);
     const std::vector<std::string> bd = str_attr(b.get(), "boundary", bp);
-    if (bd.size() != static_cast<std::size_t>(f->dim))
-      fail(bp + ": attribute 'boundary' must hold " + std::to_string(f->dim) + " strings (periodic or none)");
-    for (int k = 0; k < f->dim; ++k) {
-      if (bd[static_cast<std::size_t>(k)] == "periodic") f->box.periodic[static_cast<std::size_t>(k)] = true;
+    if (bd.size() != static_cast<std::size_t>(f.dim))
+      fail(bp + ": attribute 'boundary' must hold " + std::to_string(f.dim) + " strings (periodic or none)");
+    for (int k = 0; k < f.dim; ++k) {
+      if (bd[static_cast<std::size_t>(k)] == "periodic") f.box.periodic[static_cast<std::size_t>(k)] = true;
       else if (bd[static_cast<std::size_t>(k)] != "none")
         fail(bp + ": boundary '" + bd[static_cast<std::size_t>(k)] + "' (periodic or none)");
     }
   }
   if (!exists(h, bp + "/edges")) fail(bp + ": no edges (H5MD 1.1 requires them)");
-  f->edges = open_element(h, bp + "/edges");
-  {
-    const std::vector<hsize_t> ed = f->edges.sample_dims();
-    const hsize_t D = static_cast<hsize_t>(f->dim);
-    if (!(ed == std::vector<hsize_t>{D} || ed == std::vector<hsize_t>{D, D}))
-      fail(f->edges.path + ": " + shape_text(ed) + " per sample (expected [" + std::to_string(D) + "] or [" +
-           std::to_string(D) + "][" + std::to_string(D) + "])");
-  }
+  f.edges = open_element(h, bp + "/edges");
+  const std::vector<hsize_t> ed = f.edges.sample_dims();
+  const hsize_t D = static_cast<hsize_t>(f.dim);
+  if (!(ed == std::vector<hsize_t>{D} || ed == std::vector<hsize_t>{D, D}))
+    fail(f.edges.path + ": " + shape_text(ed) + " per sample (expected [" + std::to_string(D) + "] or [" +
+         std::to_string(D) + "][" + std::to_string(D) + "])");
   if (exists(h, bp + "/offset")) {
-    f->has_offset = true;
-    f->offset = open_element(h, bp + "/offset");
-    if (f->offset.sample_dims() != std::vector<hsize_t>{static_cast<hsize_t>(f->dim)})
-      fail(f->offset.path + ": " + shape_text(f->offset.sample_dims()) + " per sample (expected [" +
-           std::to_string(f->dim) + "])");
+    f.has_offset = true;
+    f.offset = open_element(h, bp + "/offset");
+    if (f.offset.sample_dims() != std::vector<hsize_t>{static_cast<hsize_t>(f.dim)})
+      fail(f.offset.path + ": " + shape_text(f.offset.sample_dims()) + " per sample (expected [" +
+           std::to_string(f.dim) + "])");
   }
+}
 
-  // Positions: the frames.
+// Positions: the frames. Returns N, the particle rows of a sample.
+hsize_t open_position(hid_t h, File& f, H5mdLayout& out) {
+  const std::string& gp = f.group_path;
   if (!exists(h, gp + "/position")) fail(gp + ": no position element");
-  f->position = open_element(h, gp + "/position");
-  const std::vector<hsize_t> pd = f->position.sample_dims();
-  if (pd.size() != 2 || pd[1] != static_cast<hsize_t>(f->dim))
-    fail(f->position.path + (f->position.timed ? "/value: " : ": ") + shape_text(f->position.dims) +
-         " (expected " + (f->position.timed ? "[T]" : "") + "[N][" + std::to_string(f->dim) +
-         "], D = the box's dimension " + std::to_string(f->dim) + ")");
-  const hsize_t N = pd[0];
-  out.steps = f->position.timed ? f->position.steps : std::vector<std::int64_t>{0};
+  f.position = open_element(h, gp + "/position");
+  const std::vector<hsize_t> pd = f.position.sample_dims();
+  if (pd.size() != 2 || pd[1] != static_cast<hsize_t>(f.dim))
+    fail(f.position.path + (f.position.timed ? "/value: " : ": ") + shape_text(f.position.dims) +
+         " (expected " + (f.position.timed ? "[T]" : "") + "[N][" + std::to_string(f.dim) +
+         "], D = the box's dimension " + std::to_string(f.dim) + ")");
+  out.steps = f.position.timed ? f.position.steps : std::vector<std::int64_t>{0};
+  return pd[0];
+}
 
-  // Other per-particle elements: [N] scalars or [N][D] vectors.
+// Other per-particle elements: [N] scalars or [N][D] vectors.
+void open_per_particle(hid_t h, File& f, hsize_t N) {
   struct Wanted {
     const char* name;
     const char* column;  // base column name: a vector gets x, y, z appended
@@ -857,59 +867,79 @@ void* open(const std::string& path, const H5mdRequest& req, H5mdLayout& out) {
                            {"velocity", "v", true},        {"mass", "mass", false},
                            {"radius", "radius", false},    {"diameter", "diameter", false}};
   for (const Wanted& w : wanted) {
-    const std::string p = gp + "/" + w.name;
+    const std::string p = f.group_path + "/" + w.name;
     if (!exists(h, p)) continue;
     Element e = open_element(h, p);
     const std::vector<hsize_t> sd = e.sample_dims();
-    const bool good = w.vector ? sd == std::vector<hsize_t>{N, static_cast<hsize_t>(f->dim)}
+    const bool good = w.vector ? sd == std::vector<hsize_t>{N, static_cast<hsize_t>(f.dim)}
                                : (sd == std::vector<hsize_t>{N} || sd == std::vector<hsize_t>{N, 1});
     if (!good)
       fail(p + (e.timed ? "/value: " : ": ") + shape_text(e.dims) + " (expected " + (e.timed ? "[T]" : "") + "[" +
-           std::to_string(N) + "]" + (w.vector ? "[" + std::to_string(f->dim) + "]" : "") + ", N from position)");
-    f->per_particle.emplace_back(w.column, std::move(e));
+           std::to_string(N) + "]" + (w.vector ? "[" + std::to_string(f.dim) + "]" : "") + ", N from position)");
+    f.per_particle.emplace_back(w.column, std::move(e));
   }
+}
 
-  // Contacts.
+// The contact pairs, /connectivity/<name>: [M][2] integer particle rows per sample.
+// Returns M.
+hsize_t open_pairs(hid_t h, File& f, const std::string& name) {
+  const std::string cp = "/connectivity/" + name;
+  if (!exists(h, cp))
+    fail("no " + cp + " (the contact pairs, H5MD 1.1 connectivity; name another with --h5md-contacts / "
+         "dem.h5md_contacts, or detect the contacts from geometry)");
+  f.has_pairs = true;
+  f.pairs = open_element(h, cp);
+  const std::vector<hsize_t> sd = f.pairs.sample_dims();
+  if (sd.size() != 2 || sd[1] != 2)
+    fail(cp + (f.pairs.timed ? "/value: " : ": ") + shape_text(f.pairs.dims) + " (expected " +
+         (f.pairs.timed ? "[T]" : "") + "[M][2]: pairs of particle rows)");
+  Hid v(H5Dget_type(f.pairs.value.get()), H5Tclose);
+  if (!v.ok() || H5Tget_class(v.get()) != H5T_INTEGER)
+    fail(cp + (f.pairs.timed ? "/value" : "") + ": not an integer dataset (pairs of particle rows)");
+  return sd[0];
+}
+
+// The per-contact quantities, /observables/<name>/<q>: [M] or [M][D] per sample, row m
+// for pair m (the group is optional).
+void open_contact_quantities(hid_t h, File& f, const std::string& name, hsize_t M) {
+  const std::string op = "/observables/" + name;
+  if (!exists(h, op)) return;
+  if (kind_of(h, op) != H5I_GROUP) fail(op + ": not a group (one element per contact quantity)");
+  Hid g(H5Gopen2(h, op.c_str(), H5P_DEFAULT), H5Gclose);
+  if (!g.ok()) fail(op + ": cannot be read (damaged file?)");
+  for_each_link(g.get(), op, [&](const std::string& q) {
+    Element e = open_element(h, op + "/" + q);
+    const std::vector<hsize_t> qd = e.sample_dims();
+    if (qd.empty() || qd[0] != M || qd.size() > 2 || (qd.size() == 2 && (qd[1] < 1 || qd[1] > 3)))
+      fail(e.path + (e.timed ? "/value: " : ": ") + shape_text(e.dims) + " (expected " + (e.timed ? "[T]" : "") +
+           "[" + std::to_string(M) + "] or " + (e.timed ? "[T]" : "") + "[" + std::to_string(M) +
+           "][D], M from /connectivity/" + name + ")");
+    f.per_contact.emplace_back(q, std::move(e));
+  });
+}
+
+void* open(const std::string& path, const H5mdRequest& req, H5mdLayout& out) {
+  static const Silence silence;
+  struct RawScope {  // the raw reads' file, open while this open() runs
+    ~RawScope() { g_raw = RawFile{}; }
+  } raw_scope;
+  g_max_bytes = req.max_bytes;
+  auto f = std::make_unique<File>();
+  open_hdf5(*f, path);
+  const hid_t h = f->file.get();
+  start_header_checks(h, path);
+  check_h5md_version(h);
+  const std::string group = particles_group(h, req.group);
+  f->group_path = "/particles/" + group;
+  if (!exists(h, f->group_path) || kind_of(h, f->group_path) != H5I_GROUP) fail("no particles group " + f->group_path);
+  open_box(h, *f);
+  const hsize_t N = open_position(h, *f, out);
+  open_per_particle(h, *f, N);
   out.contacts.clear();
   if (req.need_contacts) {
-    std::string name = req.contacts.empty() ? "contacts" : req.contacts;
-    const std::string cp = "/connectivity/" + name;
-    if (!exists(h, cp))
-      fail("no " + cp + " (the contact pairs, H5MD 1.1 connectivity; name another with --h5md-contacts / "
-           "dem.h5md_contacts, or detect the contacts from geometry)");
-    f->has_pairs = true;
-    f->pairs = open_element(h, cp);
-    const std::vector<hsize_t> sd = f->pairs.sample_dims();
-    if (sd.size() != 2 || sd[1] != 2)
-      fail(cp + (f->pairs.timed ? "/value: " : ": ") + shape_text(f->pairs.dims) + " (expected " +
-           (f->pairs.timed ? "[T]" : "") + "[M][2]: pairs of particle rows)");
-    {
-      Hid v(H5Dget_type(f->pairs.value.get()), H5Tclose);
-      if (!v.ok() || H5Tget_class(v.get()) != H5T_INTEGER)
-        fail(cp + (f->pairs.timed ? "/value" : "") + ": not an integer dataset (pairs of particle rows)");
-    }
-    const hsize_t M = sd[0];
-    const std::string op = "/observables/" + name;
-    if (exists(h, op)) {
-      if (kind_of(h, op) != H5I_GROUP) fail(op + ": not a group (one element per contact quantity)");
-      Hid g(H5Gopen2(h, op.c_str(), H5P_DEFAULT), H5Gclose);
-      H5G_info_t info{};
-      if (!g.ok() || H5Gget_info(g.get(), &info) < 0) fail(op + ": cannot be read (damaged file?)");
-      for (hsize_t k = 0; k < info.nlinks; ++k) {
-        const ssize_t n = H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, k, nullptr, 0, H5P_DEFAULT);
-        if (n < 0) fail(op + ": cannot be read (damaged file?)");
-        std::string q(static_cast<std::size_t>(n), '\0');
-        H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, k, q.data(), static_cast<std::size_t>(n) + 1,
-                           H5P_DEFAULT);
-        Element e = open_element(h, op + "/" + q);
-        const std::vector<hsize_t> qd = e.sample_dims();
-        if (qd.empty() || qd[0] != M || qd.size() > 2 || (qd.size() == 2 && (qd[1] < 1 || qd[1] > 3)))
-          fail(e.path + (e.timed ? "/value: " : ": ") + shape_text(e.dims) + " (expected " + (e.timed ? "[T]" : "") +
-               "[" + std::to_string(M) + "] or " + (e.timed ? "[T]" : "") + "[" + std::to_string(M) +
-               "][D], M from " + cp + ")");
-        f->per_contact.emplace_back(q, std::move(e));
-      }
-    }
+    const std::string name = req.contacts.empty() ? "contacts" : req.contacts;
+    const hsize_t M = open_pairs(h, *f, name);
+    open_contact_quantities(h, *f, name, M);
     out.contacts = name;
   }
   out.group = group;
@@ -928,15 +958,13 @@ std::string sample_at(const Element& e, std::int64_t step, std::vector<double>& 
   return "";
 }
 
-std::string read(void* handle, std::size_t k, DumpFrame& fa, DumpFrame& fc) {
-  File& f = *static_cast<File*>(handle);
-  const std::int64_t step = f.position.timed ? f.position.steps[k] : 0;
+// The box at `step` (orthogonal: edges [D] or a diagonal [D][D], lower corner the offset
+// or 0); "" or the reason a sample is missing.
+std::string read_box(File& f, std::int64_t step, Box& box) {
   const std::string at = "step " + std::to_string(step) + ": ";
   std::string why;
-
-  // Box.
   if (!(why = sample_at(f.edges, step, f.buf)).empty()) return why;
-  Box box = f.box;
+  box = f.box;
   std::vector<double> lo(3, 0.0);
   if (f.has_offset) {
     std::vector<double> o;
@@ -955,18 +983,30 @@ std::string read(void* handle, std::size_t k, DumpFrame& fa, DumpFrame& fc) {
     box.lo[d] = lo[static_cast<std::size_t>(d)];
     box.hi[d] = box.lo[d] + edge;
   }
+  return "";
+}
 
-  // Particles: columns id, x, y, (z), then the other elements.
+const char* const kAxes[3] = {"x", "y", "z"};
+
+// What the contacts need of a frame's particle rows.
+struct Rows {
+  std::size_t n = 0;                         // rows in the sample (the id -1 ones too)
+  const std::vector<double>* ids = nullptr;  // each row's id (none: no id element, a row's id is its index)
+};
+
+// The particle rows of frame `k`: id, x, y, (z), then the other elements; rows whose id
+// is -1 (H5MD's fill value) left out.
+std::string read_particles(File& f, std::size_t k, std::int64_t step, const Box& box, DumpFrame& fa, Rows& rows) {
   fa.kind = DumpKind::atoms;
   fa.timestep = step;
   fa.box = box;
   fa.columns.clear();
   fa.columns.push_back("id");
-  const char* axes[3] = {"x", "y", "z"};
-  for (int d = 0; d < f.dim; ++d) fa.columns.push_back(axes[d]);
+  for (int d = 0; d < f.dim; ++d) fa.columns.push_back(kAxes[d]);
   std::vector<std::vector<double>> data(f.per_particle.size());
   const Element* id_el = nullptr;
   std::size_t id_k = 0;
+  std::string why;
   for (std::size_t e = 0; e < f.per_particle.size(); ++e) {
     const auto& [name, el] = f.per_particle[e];
     if (!(why = sample_at(el, step, data[e])).empty()) return why;
@@ -975,7 +1015,7 @@ std::string read(void* handle, std::size_t k, DumpFrame& fa, DumpFrame& fc) {
       continue;
     }
     if (name == "v") {
-      for (int d = 0; d < f.dim; ++d) fa.columns.push_back(std::string("v") + axes[d]);
+      for (int d = 0; d < f.dim; ++d) fa.columns.push_back(std::string("v") + kAxes[d]);
     } else {
       fa.columns.push_back(name);
     }
@@ -983,11 +1023,10 @@ std::string read(void* handle, std::size_t k, DumpFrame& fa, DumpFrame& fc) {
   std::vector<double> pos;
   f.position.sample(f.position.timed ? static_cast<long long>(k) : 0, pos);
   const std::size_t N = pos.size() / static_cast<std::size_t>(f.dim);
-  const std::vector<double>* ids = id_el ? &data[id_k] : nullptr;
   fa.values.clear();
   fa.rows = 0;
   for (std::size_t r = 0; r < N; ++r) {
-    const double id = ids ? (*ids)[r] : static_cast<double>(r);
+    const double id = id_el ? data[id_k][r] : static_cast<double>(r);
     if (id == -1) continue;  // H5MD's fill value: no particle in this row
     fa.values.push_back(id);
     for (int d = 0; d < f.dim; ++d) fa.values.push_back(pos[r * static_cast<std::size_t>(f.dim) + static_cast<std::size_t>(d)]);
@@ -999,8 +1038,17 @@ std::string read(void* handle, std::size_t k, DumpFrame& fa, DumpFrame& fc) {
     }
     ++fa.rows;
   }
+  rows.n = N;
+  if (id_el) {
+    f.idbuf = std::move(data[id_k]);
+    rows.ids = &f.idbuf;
+  }
+  return "";
+}
 
-  // Contacts: id1, id2 (particle rows turned into ids), then the observables.
+// The contacts of `step`: id1, id2 (particle rows turned into ids), then the observables.
+// Left with no columns and no rows when the file's contacts are not read.
+std::string read_contacts(File& f, std::int64_t step, const Box& box, const Rows& rows, DumpFrame& fc) {
   fc.kind = DumpKind::local;
   fc.timestep = step;
   fc.box = box;
@@ -1009,6 +1057,7 @@ std::string read(void* handle, std::size_t k, DumpFrame& fa, DumpFrame& fc) {
   fc.rows = 0;
   if (!f.has_pairs) return "";
   fc.columns = {"id1", "id2"};
+  std::string why;
   if (!(why = sample_at(f.pairs, step, f.pairbuf)).empty()) return why;
   std::vector<std::vector<double>> q(f.per_contact.size());
   for (std::size_t e = 0; e < f.per_contact.size(); ++e) {
@@ -1017,10 +1066,13 @@ std::string read(void* handle, std::size_t k, DumpFrame& fa, DumpFrame& fc) {
     const std::vector<hsize_t> qd = el.sample_dims();
     if (qd.size() == 1) fc.columns.push_back(name);
     else
-      for (hsize_t d = 0; d < qd[1]; ++d) fc.columns.push_back(name + axes[d]);
+      for (hsize_t d = 0; d < qd[1]; ++d) fc.columns.push_back(name + kAxes[d]);
   }
+  const std::string at = "step " + std::to_string(step) + ": ";
   const std::size_t M = f.pairbuf.size() / 2;
   const std::string pairs_path = f.pairs.path + (f.pairs.timed ? "/value" : "");
+  const std::size_t N = rows.n;
+  const std::vector<double>* ids = rows.ids;
   for (std::size_t m = 0; m < M; ++m) {
     const double a = f.pairbuf[2 * m], b = f.pairbuf[2 * m + 1];
     if (a == -1 || b == -1) continue;  // unused row (H5MD's fill value)
@@ -1041,6 +1093,17 @@ std::string read(void* handle, std::size_t k, DumpFrame& fa, DumpFrame& fc) {
     ++fc.rows;
   }
   return "";
+}
+
+std::string read(void* handle, std::size_t k, DumpFrame& fa, DumpFrame& fc) {
+  File& f = *static_cast<File*>(handle);
+  const std::int64_t step = f.position.timed ? f.position.steps[k] : 0;
+  Box box;
+  Rows rows;
+  std::string why;
+  if (!(why = read_box(f, step, box)).empty()) return why;
+  if (!(why = read_particles(f, k, step, box, fa, rows)).empty()) return why;
+  return read_contacts(f, step, box, rows, fc);
 }
 
 const H5mdV1 kTable = {forcescape::dem::detail::kH5mdAbi, sizeof(H5mdV1), open, close, read};
