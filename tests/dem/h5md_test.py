@@ -373,6 +373,45 @@ for name, must in [("H3-hdf5-conversion-damaged-attribute-number-type",
     bad_case(name.replace("-", "_").replace(".", "_"), open(reg, "rb").read(), [must])
 
 
+# The attribute parser (dem/plugin/h5md_plugin.cpp, parse_attribute) reads a message as
+# libhdf5 1.10.8 decodes it: a dataspace's dims where its rank puts them, whatever size the
+# message declares for the space. /h5md's version attribute (a version 1 message, as h5py
+# writes it) with its space's declared size cut to 8 bytes, so that the values' offset
+# moves onto the dims, and its one dimension 2 -> 16: libhdf5 would copy 64 bytes of values
+# from a place in the message that holds fewer. (H8's first check skipped such a space:
+# its dims did not lie inside its declared size; the reader then failed later, on the
+# values libhdf5 had copied.)
+def space_dims_past_declared_size(data):
+    le = lambda at, n: int.from_bytes(data[at:at + n], "little")
+    pad = lambda n: (n + 7) // 8 * 8
+    at = data.find(b"version\x00")
+    while at >= 0:
+        m = at - 8  # a version 1 message: 8 bytes of header, then the name
+        type_at = m + 8 + pad(8)
+        if data[m] == 1 and le(m + 2, 2) == 8 and data[type_at] & 0x0F == 0:  # the integer one: /h5md's
+            break
+        at = data.find(b"version\x00", at + 1)
+    check(at >= 0, "space_dims_past_declared_size: /h5md's version attribute found as a version 1 message")
+    if at < 0:
+        return None, ""
+    size = le(m - 8 + 2, 2)  # the message's size, in its (version 1) object header
+    space_at = type_at + pad(le(m + 4, 2))
+    check(data[space_at] == 1 and data[space_at + 1] == 1, "space_dims_past_declared_size: a version 1 space of rank 1")
+    out = bytearray(data)
+    out[m + 6:m + 8] = (8).to_bytes(2, "little")                   # the space's size: 8 bytes, no dims
+    out[space_at + 8:space_at + 16] = (16).to_bytes(8, "little")   # 2 -> 16 values
+    values_at = space_at + 8 - m
+    elem = le(type_at + 4, 4)
+    check(16 * elem > size - values_at, "space_dims_past_declared_size: the message cannot hold 16 values")
+    return bytes(out), ("/h5md: damaged object header (an attribute message of %d bytes declares 16 values of %d "
+                        "bytes, which it cannot hold)" % (size, elem))
+
+
+shrunk, must = space_dims_past_declared_size(good_bytes)
+if shrunk:
+    bad_case("H8_space_dims_past_declared_size", shrunk, [must])
+
+
 def step_missing(h):  # the contacts lack the last frame's step
     del h["observables/contacts/ft/step"]
     h["observables/contacts/ft/step"] = np.array([100, 150, 210], np.int64)
