@@ -206,6 +206,12 @@ class Runner {
     skip_bad_ = d.frames->skip_bad;
   }
 
+  // What a store already on disk is to this run (existing_store).
+  enum class Existing { none, same, reanalyse };
+
+  // A serial run: the journal and store found beside it decide what is left to do (a
+  // complete store: only the report; a journal: resume after its last frame), then the
+  // frames are computed chunk by chunk and the analysis ends the run.
   RunSummary run() {
     if (mpi::world().active) return run_mpi();
     const auto start = Clock::now();
@@ -218,36 +224,8 @@ class Runner {
     StoreLock lock(d_.store);
     const std::string jpath = journal_path(d_.store), ppath = partial_path(d_.store);
     blocks_ = block_starts();
-    const auto mpi_journals = foreign_journals();  // of an MPI run of this store
-    if (o_.restart) {
-      for (const auto& f : mpi_journals) fs::remove(f);
-      fs::remove(jpath);
-      fs::remove(ppath);
-    }
-    std::optional<journal::Header> header;
-    if (fs::exists(jpath)) {
-      header = journal::read_header(jpath);
-      if (!header) {
-        // The header is synced before it gets its name, so this is a header damaged on disk:
-        // nothing in the file can be trusted, every frame is computed again.
-        std::error_code ec;
-        const auto bytes = fs::file_size(jpath, ec);
-        io::log_warn(jpath + ": its header is damaged (" + std::to_string(ec ? 0 : bytes) +
-                     " bytes not trusted); the run starts afresh");
-        fs::remove(jpath);
-      }
-    }
-    // A complete store of this very run: nothing to compute, the report is redone. (A
-    // journal beside it was left by a stop between the store's rename and its removal.)
-    const Existing existing =
-        !o_.restart && fs::exists(d_.store) ? existing_store(header.has_value()) : Existing::none;
-    // Block journals beside a complete store were left by a stop between its rename and
-    // their removal; without one, they are an MPI run to resume under mpirun.
-    if (existing != Existing::none)
-      for (const auto& f : mpi_journals) fs::remove(f);
-    else if (!o_.restart && !mpi_journals.empty())
-      refuse(mpi_journals.front() + " is an unfinished MPI run of this store; resume it with mpirun -n 2 to " +
-             std::to_string(kBlockRanks));
+    std::optional<journal::Header> header = open_serial_journal(jpath, ppath);
+    const Existing existing = settle_existing_store(header.has_value());
     if (existing == Existing::reanalyse) return reanalyse(start);
     if (existing == Existing::same) {
       if (header) fs::remove(jpath);
@@ -268,60 +246,10 @@ class Runner {
     set_global_range(*header);
 
     std::optional<journal::Writer> jw;
-    if (!resume) jw.emplace(journal::Writer::create(jpath, *header));
-    // The HDF5 store is derived from the journal: written afresh, by replaying it.
-    fs::remove(ppath);
     std::optional<Store> store;
-    store.emplace(writer_.create(ppath, *header, signals_));
-    if (resume) {
-      const auto rep = journal::replay(jpath, [&](std::int64_t j0, std::vector<journal::FrameResult>& frames) {
-        replay_chunk(&*store, j0, frames);
-      });
-      done_ = rep.frames;
-      if (!rep.damage.empty())
-        io::log_warn(jpath + ": " + rep.damage + " at byte " + std::to_string(rep.valid_bytes) + "; frames " +
-                     std::to_string(done_) + ".." + std::to_string(p_.work_frames() - 1) +
-                     " are computed again");
-      jw.emplace(journal::Writer::reopen(jpath, rep.valid_bytes));
-      io::log_info("resuming " + d_.store + ": " + std::to_string(done_) + " of " +
-                   std::to_string(p_.work_frames()) + " frames already stored");
-    }
+    open_serial_store(jpath, ppath, *header, resume, jw, store);
     sum.frames_resumed = done_;
-    try {
-      if (done_ < p_.work_frames()) {
-        std::optional<io::Progress> progress;
-        if (o_.progress) progress.emplace("frames", p_.work_frames() - done_);
-        while (done_ < p_.work_frames()) {
-          if (stopping() || (o_.stop_after_frames >= 0 && done_ >= o_.stop_after_frames)) {
-            sum.interrupted = true;
-            break;
-          }
-          // Chunks start at multiples of `chunk`, also after a stop inside one.
-          const std::int64_t n = std::min<std::int64_t>(d_.chunk - done_ % d_.chunk, p_.work_frames() - done_);
-          const auto got = process_chunk(&*store, *jw, done_, n, progress, sum.stage);
-          sum.frames_computed += got;
-          if (got < n) {  // stopped inside the chunk
-            sum.interrupted = true;
-            break;
-          }
-        }
-        if (progress) progress->finish();
-        if (!d_.dem) imaging::report_preprocess_warnings(d_.frames->source);  // once per run (issue 14.3)
-      }
-    } catch (...) {
-      if (done_ == 0) {  // failed before its first frame: no store, no journal
-        store.reset();
-        jw.reset();
-        fs::remove(ppath);
-        fs::remove(jpath);
-      } else {
-        try {  // the live view shows every frame the journal holds; the first error is the one said
-          writer_.flush(*store, true);
-        } catch (...) {
-        }
-      }
-      throw;
-    }
+    compute_serial_frames(store, jw, jpath, ppath, sum);
     if (sum.interrupted) {
       writer_.flush(*store, true);
       store->flush();
@@ -346,6 +274,108 @@ class Runner {
     sum.stage.analysis = seconds_since(t);
     sum.complete = true;
     return with_report(sum, start);
+  }
+
+  // The serial journal's header, if one is there and readable (a restart removes it, and
+  // the MPI block journals and the partial store with it; a damaged header is removed with
+  // a warning: every frame is computed again).
+  std::optional<journal::Header> open_serial_journal(const std::string& jpath, const std::string& ppath) {
+    if (o_.restart) {
+      for (const auto& f : foreign_journals()) fs::remove(f);
+      fs::remove(jpath);
+      fs::remove(ppath);
+    }
+    std::optional<journal::Header> header;
+    if (fs::exists(jpath)) {
+      header = journal::read_header(jpath);
+      if (!header) {
+        // The header is synced before it gets its name, so this is a header damaged on disk:
+        // nothing in the file can be trusted, every frame is computed again.
+        std::error_code ec;
+        const auto bytes = fs::file_size(jpath, ec);
+        io::log_warn(jpath + ": its header is damaged (" + std::to_string(ec ? 0 : bytes) +
+                     " bytes not trusted); the run starts afresh");
+        fs::remove(jpath);
+      }
+    }
+    return header;
+  }
+
+  // What the store already on disk holds for this run. A complete store of this very run
+  // needs nothing computed (the report is redone; a journal beside it was left by a stop
+  // between the store's rename and its removal). Block journals beside a complete store
+  // were left the same way and are removed; without one, they are an MPI run to resume
+  // under mpirun, which a serial run refuses.
+  Existing settle_existing_store(bool have_journal) {
+    const auto mpi_journals = foreign_journals();  // of an MPI run of this store
+    const Existing existing = !o_.restart && fs::exists(d_.store) ? existing_store(have_journal) : Existing::none;
+    if (existing != Existing::none)
+      for (const auto& f : mpi_journals) fs::remove(f);
+    else if (!o_.restart && !mpi_journals.empty())
+      refuse(mpi_journals.front() + " is an unfinished MPI run of this store; resume it with mpirun -n 2 to " +
+             std::to_string(kBlockRanks));
+    return existing;
+  }
+
+  // The journal (created, or reopened after its last whole record) and the partial HDF5
+  // store, which is derived from the journal: written afresh, by replaying it.
+  void open_serial_store(const std::string& jpath, const std::string& ppath, const journal::Header& header,
+                         bool resume, std::optional<journal::Writer>& jw, std::optional<Store>& store) {
+    if (!resume) jw.emplace(journal::Writer::create(jpath, header));
+    fs::remove(ppath);
+    store.emplace(writer_.create(ppath, header, signals_));
+    if (!resume) return;
+    const auto rep = journal::replay(jpath, [&](std::int64_t j0, std::vector<journal::FrameResult>& frames) {
+      replay_chunk(&*store, j0, frames);
+    });
+    done_ = rep.frames;
+    if (!rep.damage.empty())
+      io::log_warn(jpath + ": " + rep.damage + " at byte " + std::to_string(rep.valid_bytes) + "; frames " +
+                   std::to_string(done_) + ".." + std::to_string(p_.work_frames() - 1) + " are computed again");
+    jw.emplace(journal::Writer::reopen(jpath, rep.valid_bytes));
+    io::log_info("resuming " + d_.store + ": " + std::to_string(done_) + " of " + std::to_string(p_.work_frames()) +
+                 " frames already stored");
+  }
+
+  // The frames left, chunk by chunk, until the last or a stop (sum.interrupted). A failure
+  // before the first frame leaves no store and no journal; a later one leaves the store
+  // showing every journaled frame. Either way the first error is the one rethrown.
+  void compute_serial_frames(std::optional<Store>& store, std::optional<journal::Writer>& jw,
+                             const std::string& jpath, const std::string& ppath, RunSummary& sum) {
+    try {
+      if (done_ >= p_.work_frames()) return;
+      std::optional<io::Progress> progress;
+      if (o_.progress) progress.emplace("frames", p_.work_frames() - done_);
+      while (done_ < p_.work_frames()) {
+        if (stopping() || (o_.stop_after_frames >= 0 && done_ >= o_.stop_after_frames)) {
+          sum.interrupted = true;
+          break;
+        }
+        // Chunks start at multiples of `chunk`, also after a stop inside one.
+        const std::int64_t n = std::min<std::int64_t>(d_.chunk - done_ % d_.chunk, p_.work_frames() - done_);
+        const auto got = process_chunk(&*store, *jw, done_, n, progress, sum.stage);
+        sum.frames_computed += got;
+        if (got < n) {  // stopped inside the chunk
+          sum.interrupted = true;
+          break;
+        }
+      }
+      if (progress) progress->finish();
+      if (!d_.dem) imaging::report_preprocess_warnings(d_.frames->source);  // once per run (issue 14.3)
+    } catch (...) {
+      if (done_ == 0) {  // failed before its first frame: no store, no journal
+        store.reset();
+        jw.reset();
+        fs::remove(ppath);
+        fs::remove(jpath);
+      } else {
+        try {  // the live view shows every frame the journal holds; the first error is the one said
+          writer_.flush(*store, true);
+        } catch (...) {
+        }
+      }
+      throw;
+    }
   }
 
   // ---- MPI (docs/scaling.md) -------------------------------------------------------
@@ -501,13 +531,66 @@ class Runner {
 
     // 1. Rank 0 alone: the lock, --restart, what an existing store is to this run.
     std::optional<StoreLock> lock;
+    const std::string decision = mpi_settle_existing(lock, ppath);
+    if (decision != "none") {  // nothing to compute: rank 0 finishes as a serial run would
+      if (!root) {
+        sum.complete = true;
+        return sum;
+      }
+      if (decision == "reanalyse") return reanalyse(start);
+      remove_block_journals();
+      sum.frames_resumed = p_.work_frames();
+      sum.analysis_resumed = true;
+      sum.complete = true;
+      return with_report(sum, start);
+    }
+    // 2. Every rank: the signals, then its blocks.
+    if (!mpi_compute_blocks(sum)) {
+      sum.interrupted = true;
+      sum.seconds = seconds_since(start);
+      return sum;
+    }
+    if (root && sum.frames_resumed > 0)
+      io::log_info("resuming " + d_.store + ": " + std::to_string(sum.frames_resumed) + " of " +
+                   std::to_string(p_.work_frames()) + " frames already stored (" + std::to_string(world.size) +
+                   " ranks)");
+    if (!d_.dem) imaging::report_preprocess_warnings(d_.frames->source);
+    // 3. Every rank: the one parallel-HDF5 file.
+    mpi_write_store(ppath, sum);
+    // 4. Rank 0: the analysis, the complete store, the report.
+    if (!root) {
+      sum.complete = true;
+      sum.seconds = seconds_since(start);
+      return sum;
+    }
+    const auto t = Clock::now();
+    {
+      std::optional<Store> store;
+      store.emplace(ppath, Store::Mode::write);
+      AnalysisWatch watch(o_.stop, d_.store, p_.work_frames(),
+                          block_count() == 1 ? block_journal(0) : journal_path(d_.store) + ".block-*");
+      sum.frames_skipped = writer_.frames_skipped();
+      analyse_and_swap_in(store, true);
+    }
+    remove_block_journals();
+    journal::crash_point("journal: removed");
+    sum.stage.analysis = seconds_since(t);
+    sum.complete = true;
+    return with_report(sum, start);
+  }
+
+  // Step 1 of an MPI run: rank 0 takes the lock, applies --restart, refuses the journals
+  // of a run of another number of ranks and decides what an existing store is to this run
+  // ("none", "same", "reanalyse"); every rank gets the decision, or rank 0's error.
+  std::string mpi_settle_existing(std::optional<StoreLock>& lock, const std::string& ppath) {
+    const auto& world = mpi::world();
     std::exception_ptr err;
     std::string decision = "none";
     try {
       check_paths();
       fs::path sp(d_.store);
       if (sp.has_parent_path()) fs::create_directories(sp.parent_path());
-      if (root) {
+      if (world.rank == 0) {
         lock.emplace(d_.store);
         if (o_.restart) {
           for (const auto& f : foreign_journals()) fs::remove(f);
@@ -536,21 +619,15 @@ class Runner {
     }
     agree(err);
     mpi::broadcast(decision, 0);
-    if (decision != "none") {  // nothing to compute: rank 0 finishes as a serial run would
-      if (!root) {
-        sum.complete = true;
-        return sum;
-      }
-      if (decision == "reanalyse") return reanalyse(start);
-      remove_block_journals();
-      sum.frames_resumed = p_.work_frames();
-      sum.analysis_resumed = true;
-      sum.complete = true;
-      return with_report(sum, start);
-    }
+    return decision;
+  }
 
-    // 2. Every rank: the signals; then blocks from the shared counter until none is left.
-    // A failing rank stops the others between chunks.
+  // Step 2: the signals on every rank, then blocks from the shared counter until none is
+  // left. A failing rank stops the others between chunks. Fills the summary's counts and
+  // compute times (summed and reduced over the ranks); false when any rank was stopped.
+  bool mpi_compute_blocks(RunSummary& sum) {
+    const auto& world = mpi::world();
+    std::exception_ptr err;
     try {
       signals_ = compute_signals();
       if (d_.frames) imaging::check_one_bit_depth(p_.files, p_.frames);  // from the headers
@@ -565,7 +642,7 @@ class Runner {
       mpi::SharedCounter counter;  // collective: made and freed by every rank
       try {
         std::optional<io::Progress> progress;
-        if (o_.progress && root)
+        if (o_.progress && world.rank == 0)
           progress.emplace("frames, rank 0's share (" + std::to_string(world.size) + " ranks)",
                            (p_.work_frames() + world.size - 1) / world.size);
         for (;;) {
@@ -590,21 +667,15 @@ class Runner {
     sum.compute_wall_max = static_cast<double>(mpi::allreduce_max(compute_us)) * 1e-6;
     sum.frames_computed = mpi::allreduce_sum(sum.frames_computed);
     sum.frames_resumed = mpi::allreduce_sum(sum.frames_resumed);
-    if (mpi::allreduce_max(interrupted ? 1 : 0) != 0) {
-      sum.interrupted = true;
-      sum.seconds = seconds_since(start);
-      return sum;
-    }
-    if (root && sum.frames_resumed > 0)
-      io::log_info("resuming " + d_.store + ": " + std::to_string(sum.frames_resumed) + " of " +
-                   std::to_string(p_.work_frames()) + " frames already stored (" + std::to_string(world.size) +
-                   " ranks)");
-    if (!d_.dem) imaging::report_preprocess_warnings(d_.frames->source);
+    return mpi::allreduce_max(interrupted ? 1 : 0) == 0;
+  }
 
-    // 3. Every rank: the one parallel-HDF5 file, from every journal in frame order. A
-    // failure inside collective writes cannot be agreed on: the job ends at once (the
-    // journals hold every frame; the same command again writes the file again).
-    auto t = Clock::now();
+  // Step 3: every rank writes the one parallel-HDF5 file from every journal in frame
+  // order. A failure inside collective writes cannot be agreed on: the job ends at once
+  // (the journals hold every frame; the same command again writes the file again).
+  void mpi_write_store(const std::string& ppath, RunSummary& sum) {
+    const auto& world = mpi::world();
+    const auto t = Clock::now();
     try {
       history_.clear();
       std::optional<Store> store;
@@ -636,27 +707,6 @@ class Runner {
     sum.stage.store += seconds_since(t);
     mpi::barrier();
     sum.store_wall = static_cast<double>(mpi::allreduce_max(static_cast<std::int64_t>(seconds_since(t) * 1e6))) * 1e-6;
-
-    // 4. Rank 0: the analysis, the complete store, the report.
-    if (!root) {
-      sum.complete = true;
-      sum.seconds = seconds_since(start);
-      return sum;
-    }
-    t = Clock::now();
-    {
-      std::optional<Store> store;
-      store.emplace(ppath, Store::Mode::write);
-      AnalysisWatch watch(o_.stop, d_.store, p_.work_frames(),
-                          block_count() == 1 ? block_journal(0) : journal_path(d_.store) + ".block-*");
-      sum.frames_skipped = writer_.frames_skipped();
-      analyse_and_swap_in(store, true);
-    }
-    remove_block_journals();
-    journal::crash_point("journal: removed");
-    sum.stage.analysis = seconds_since(t);
-    sum.complete = true;
-    return with_report(sum, start);
   }
 
   // Only the stored dims are kept, journaled and looked back to (the engine may compute
@@ -976,7 +1026,6 @@ class Runner {
   // nothing (the journal's run replaces it when it completes). Without one: the same run,
   // the same frames under another analysis (reanalyse: no frame is recomputed), or
   // another run (refused unless --restart).
-  enum class Existing { none, same, reanalyse };
   Existing existing_store(bool have_journal) {
     Store old(d_.store, Store::Mode::read);
     const bool complete = old.has_attr("/", "complete") && old.attr_int("/", "complete") == 1;
@@ -1282,87 +1331,17 @@ class Runner {
   }
 
 
-  // s: the HDF5 file the frames go to, or null (an MPI rank's compute phase: the journal only).
+  // One chunk of frames [j0, j0 + n): computed on the threads, their distances to earlier
+  // frames, then journaled and handed to the store. s: the HDF5 file the frames go to, or
+  // null (an MPI rank's compute phase: the journal only). Returns how many frames were
+  // kept: all, or those before the first that failed (its error is rethrown after the
+  // others are journaled) or that a stop left uncomputed.
   std::int64_t process_chunk(Store* s, journal::Writer& jw, std::int64_t j0, std::int64_t n,
                              std::optional<io::Progress>& progress, StageSeconds& stage) {
     std::vector<FrameWork> work(static_cast<std::size_t>(n));
-    if (d_.dem) read_networks(j0, work);
-    parallel_for(work.size(), threads_, [&](std::size_t i) {
-      if (work[i].error || work[i].skipped) return;
-      if (stopping()) {  // a stop is honoured frame by frame, not chunk by chunk
-        work[i].skipped = true;
-        return;
-      }
-      try {
-        if (d_.dem)
-          computer_.network(work[i]);
-        else
-          computer_.image(j0 + static_cast<std::int64_t>(i), work[i]);
-      } catch (...) {
-        work[i].error = std::current_exception();
-      }
-    });
-    if (skip_bad_) skip_bad_frames(j0, work);
-    // Frames before the first bad (or skipped) one are kept (stored), then the error is raised.
-    std::int64_t good = n;
-    for (std::int64_t i = 0; i < n; ++i) {
-      const auto& w = work[static_cast<std::size_t>(i)];
-      if (w.error || w.skipped) {
-        good = i;
-        break;
-      }
-    }
-    if (!d_.dem) good = check_frame_sizes(j0, work, good);
-
-    // Distances to earlier frames (this chunk's or the history's).
-    if (!p_.w2_dims.empty()) {
-      const std::size_t nd = p_.w2_dims.size();
-      std::vector<std::pair<std::int64_t, std::size_t>> tasks;
-      for (std::int64_t i = 0; i < good; ++i) {
-        auto& w = work[static_cast<std::size_t>(i)];
-        w.w2.assign(nd, std::numeric_limits<double>::quiet_NaN());
-        if (d_.tracks) {  // no earlier frame: every point starts a track
-          w.previous.clear();
-          for (int dim : p_.w2_dims) w.previous.emplace_back(w.diagram.count(dim), -1);
-        }
-        if (d_.change_maps) {  // no earlier frame: an empty map, a raster of NaN
-          const std::int64_t nx = (w.width + d_.change_block - 1) / d_.change_block;
-          const std::int64_t ny = (w.height + d_.change_block - 1) / d_.change_block;
-          w.changes.assign(nd, {});
-          for (auto& c : w.changes) {
-            c.nx = nx;
-            c.ny = ny;
-            c.raster.assign(static_cast<std::size_t>(nx * ny), std::numeric_limits<double>::quiet_NaN());
-          }
-        }
-        // No distance to or from a skipped frame (frames.skip_bad): the frame after one
-        // starts afresh, as frame 0 does.
-        const std::int64_t prev = j0 + i - d_.w2_stride;
-        const bool prev_skipped = prev >= j0 ? !work[static_cast<std::size_t>(prev - j0)].bad_reason.empty()
-                                             : skipped_hist_.contains(prev);
-        if (prev >= 0 && w.bad_reason.empty() && !prev_skipped)
-          for (std::size_t k = 0; k < nd; ++k) tasks.emplace_back(i, k);
-      }
-      parallel_for(tasks.size(), threads_, [&](std::size_t t) {
-        const auto [i, k] = tasks[t];
-        const std::int64_t prev = j0 + i - d_.w2_stride;
-        const topology::Diagram& b = prev >= j0 ? work[static_cast<std::size_t>(prev - j0)].diagram : history_.at(prev);
-        auto start = thread_cpu_seconds();
-        auto& w = work[static_cast<std::size_t>(i)];
-        const topology::WeightedGraph* ga = nullptr;
-        if (d_.dem && d_.change_maps) {
-          if (prev >= j0) {
-            ga = &work[static_cast<std::size_t>(prev - j0)].graph;
-          } else {
-            if (prev_graph_frame_ != prev) throw std::logic_error("change map: the earlier frame's contacts are not at hand");
-            ga = &prev_graph_;
-          }
-        }
-        computer_.distance(b, w, k, ga);
-        w.t.distance += cpu_since(start);
-      });
-    }
-
+    compute_frames(j0, work);
+    const std::int64_t good = good_prefix(j0, work);
+    if (!p_.w2_dims.empty()) compute_distances(j0, work, good);
     if (d_.dem && d_.change_maps) {  // the last good frame's contacts for the next chunk's first map
       if (good > 0) {
         prev_graph_ = std::move(work[static_cast<std::size_t>(good - 1)].graph);
@@ -1397,8 +1376,95 @@ class Runner {
     return good;
   }
 
+  // Each frame of the chunk on the threads (a DEM chunk's contacts are read first, in
+  // order); a frame's error is kept in its work item, and a stop leaves the frames not yet
+  // started uncomputed (honoured frame by frame, not chunk by chunk).
+  void compute_frames(std::int64_t j0, std::vector<FrameWork>& work) {
+    if (d_.dem) read_networks(j0, work);
+    parallel_for(work.size(), threads_, [&](std::size_t i) {
+      if (work[i].error || work[i].skipped) return;
+      if (stopping()) {
+        work[i].skipped = true;
+        return;
+      }
+      try {
+        if (d_.dem)
+          computer_.network(work[i]);
+        else
+          computer_.image(j0 + static_cast<std::int64_t>(i), work[i]);
+      } catch (...) {
+        work[i].error = std::current_exception();
+      }
+    });
+  }
 
+  // The frames kept: under frames.skip_bad a bad frame becomes a skipped row first; then
+  // every frame before the first failed (or uncomputed) one, and before the first whose
+  // size differs from the run's.
+  std::int64_t good_prefix(std::int64_t j0, std::vector<FrameWork>& work) {
+    if (skip_bad_) skip_bad_frames(j0, work);
+    const auto n = static_cast<std::int64_t>(work.size());
+    std::int64_t good = n;
+    for (std::int64_t i = 0; i < n; ++i) {
+      const auto& w = work[static_cast<std::size_t>(i)];
+      if (w.error || w.skipped) {
+        good = i;
+        break;
+      }
+    }
+    if (!d_.dem) good = check_frame_sizes(j0, work, good);
+    return good;
+  }
 
+  // Distances of the kept frames to earlier ones (this chunk's or the history's), with
+  // their tracks and change maps; a frame without an earlier one gets NaN, every point a
+  // new track and an empty map. No distance to or from a skipped frame (frames.skip_bad):
+  // the frame after one starts afresh, as frame 0 does.
+  void compute_distances(std::int64_t j0, std::vector<FrameWork>& work, std::int64_t good) {
+    const std::size_t nd = p_.w2_dims.size();
+    std::vector<std::pair<std::int64_t, std::size_t>> tasks;
+    for (std::int64_t i = 0; i < good; ++i) {
+      auto& w = work[static_cast<std::size_t>(i)];
+      w.w2.assign(nd, std::numeric_limits<double>::quiet_NaN());
+      if (d_.tracks) {  // no earlier frame: every point starts a track
+        w.previous.clear();
+        for (int dim : p_.w2_dims) w.previous.emplace_back(w.diagram.count(dim), -1);
+      }
+      if (d_.change_maps) {  // no earlier frame: an empty map, a raster of NaN
+        const std::int64_t nx = (w.width + d_.change_block - 1) / d_.change_block;
+        const std::int64_t ny = (w.height + d_.change_block - 1) / d_.change_block;
+        w.changes.assign(nd, {});
+        for (auto& c : w.changes) {
+          c.nx = nx;
+          c.ny = ny;
+          c.raster.assign(static_cast<std::size_t>(nx * ny), std::numeric_limits<double>::quiet_NaN());
+        }
+      }
+      const std::int64_t prev = j0 + i - d_.w2_stride;
+      const bool prev_skipped = prev >= j0 ? !work[static_cast<std::size_t>(prev - j0)].bad_reason.empty()
+                                           : skipped_hist_.contains(prev);
+      if (prev >= 0 && w.bad_reason.empty() && !prev_skipped)
+        for (std::size_t k = 0; k < nd; ++k) tasks.emplace_back(i, k);
+    }
+    parallel_for(tasks.size(), threads_, [&](std::size_t t) {
+      const auto [i, k] = tasks[t];
+      const std::int64_t prev = j0 + i - d_.w2_stride;
+      const topology::Diagram& b = prev >= j0 ? work[static_cast<std::size_t>(prev - j0)].diagram : history_.at(prev);
+      auto start = thread_cpu_seconds();
+      auto& w = work[static_cast<std::size_t>(i)];
+      const topology::WeightedGraph* ga = nullptr;
+      if (d_.dem && d_.change_maps) {
+        if (prev >= j0) {
+          ga = &work[static_cast<std::size_t>(prev - j0)].graph;
+        } else {
+          if (prev_graph_frame_ != prev) throw std::logic_error("change map: the earlier frame's contacts are not at hand");
+          ga = &prev_graph_;
+        }
+      }
+      computer_.distance(b, w, k, ga);
+      w.t.distance += cpu_since(start);
+    });
+  }
 
   const RunDescription& d_;
   const Plan& p_;
