@@ -42,66 +42,80 @@ std::size_t count_rattlers(const ContactNetwork& net, int k) {
   return static_cast<std::size_t>(std::count_if(deg.begin(), deg.end(), [k](int d) { return d < k; }));
 }
 
-StaticMeasures static_measures(const ContactNetwork& net, const MeasureOptions& opt) {
-  StaticMeasures m;
-  const int dim = net.dimension;
-  m.n_particles = net.particles.size();
-  m.n_contacts = net.contacts.size();
+namespace {
+
+// What one pass over the contacts sums (static_measures' first step).
+struct ContactSums {
   topology::CompensatedSum sfn, sft, sratio;
-  std::vector<double> ratios;
-  ratios.reserve(net.contacts.size());
+  std::vector<double> ratios;  // ft/fn of the contacts with fn != 0
   std::size_t n_slide = 0, n_gg = 0, n_gw = 0;
-  Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();  // sum of f (x) l, not yet / V
   topology::CompensatedSum pe_el;
   bool have_overlap = false;
+};
+
+// The contact sums; counts the tensile and wall contacts into m on the way.
+ContactSums sum_contacts(const ContactNetwork& net, const MeasureOptions& opt, StaticMeasures& m) {
+  ContactSums s;
+  s.ratios.reserve(net.contacts.size());
   for (const auto& c : net.contacts) {
-    sfn.add(c.fn_mag);
-    sft.add(c.ft_mag);
+    s.sfn.add(c.fn_mag);
+    s.sft.add(c.ft_mag);
     if (c.fn_mag != 0) {
       const double q = c.ft_mag / c.fn_mag;
-      sratio.add(q);
-      ratios.push_back(q);
+      s.sratio.add(q);
+      s.ratios.push_back(q);
     }
     if (c.fn_signed < 0) ++m.n_tensile;
-    if (c.ft_mag >= opt.mu * c.fn_mag * (1 - opt.sliding_tolerance)) ++n_slide;
+    if (c.ft_mag >= opt.mu * c.fn_mag * (1 - opt.sliding_tolerance)) ++s.n_slide;
     if (c.wall) ++m.n_wall_contacts;
     const bool wi = c.i >= 0 && net.particles[static_cast<std::size_t>(c.i)].wall;
     const bool wj = c.j < 0 || net.particles[static_cast<std::size_t>(c.j)].wall;
-    if (!wi && !wj) ++n_gg;
-    else if (wi != wj) ++n_gw;
+    if (!wi && !wj) ++s.n_gg;
+    else if (wi != wj) ++s.n_gw;
     if (c.j >= 0) {
       const Vec3 f = c.fn + c.ft;
       const Eigen::Vector3d fe(f.x, f.y, f.z), le(c.branch.x, c.branch.y, c.branch.z);
-      sigma.noalias() += fe * le.transpose();
+      s.sigma.noalias() += fe * le.transpose();
     }
     if (opt.kn > 0 && std::isfinite(c.overlap) && c.overlap > 0 && c.j >= 0) {
-      have_overlap = true;
+      s.have_overlap = true;
       const double x = c.overlap;
       if (opt.hertz) {
         const double di = 2 * net.particles[static_cast<std::size_t>(c.i)].radius;
         const double dj = 2 * net.particles[static_cast<std::size_t>(c.j)].radius;
-        pe_el.add(0.4 * opt.kn * std::sqrt(di * dj / (di + dj)) * std::pow(x, 2.5));
+        s.pe_el.add(0.4 * opt.kn * std::sqrt(di * dj / (di + dj)) * std::pow(x, 2.5));
       } else {
-        pe_el.add(0.5 * opt.kn * x * x);
+        s.pe_el.add(0.5 * opt.kn * x * x);
       }
     }
   }
-  const std::size_t M = m.n_contacts, N = m.n_particles;
-  m.mean_fn = mean_of(sfn, M);
-  m.mean_ft = mean_of(sft, M);
-  m.mean_ft_over_fn = mean_of(sratio, ratios.size());
-  if (!ratios.empty()) {
-    const std::size_t h = ratios.size() / 2;
-    std::nth_element(ratios.begin(), ratios.begin() + static_cast<std::ptrdiff_t>(h), ratios.end());
-    double med = ratios[h];
-    if (ratios.size() % 2 == 0) {
-      med = 0.5 * (med + *std::max_element(ratios.begin(), ratios.begin() + static_cast<std::ptrdiff_t>(h)));
-    }
-    m.median_ft_over_fn = med;
+  return s;
+}
+
+// The median of a non-empty list (reordered): the mean of the two middle values for an
+// even count.
+double median_in_place(std::vector<double>& v) {
+  const std::size_t h = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h), v.end());
+  double med = v[h];
+  if (v.size() % 2 == 0) {
+    med = 0.5 * (med + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h)));
   }
+  return med;
+}
+
+// The force, friction, coordination and elastic-energy measures of the contact sums.
+void contact_measures(const ContactNetwork& net, const MeasureOptions& opt, ContactSums& s,
+                      StaticMeasures& m) {
+  const std::size_t M = m.n_contacts, N = m.n_particles;
+  m.mean_fn = mean_of(s.sfn, M);
+  m.mean_ft = mean_of(s.sft, M);
+  m.mean_ft_over_fn = mean_of(s.sratio, s.ratios.size());
+  if (!s.ratios.empty()) m.median_ft_over_fn = median_in_place(s.ratios);
   if (opt.mu > 0 && M > 0) {
-    m.sliding_fraction = static_cast<double>(n_slide) / static_cast<double>(M);
-    if (n_slide < M) m.mobile_ratio = static_cast<double>(n_slide) / static_cast<double>(M - n_slide);
+    m.sliding_fraction = static_cast<double>(s.n_slide) / static_cast<double>(M);
+    if (s.n_slide < M) m.mobile_ratio = static_cast<double>(s.n_slide) / static_cast<double>(M - s.n_slide);
   }
   if (N > 0) {
     m.coordination = 2.0 * static_cast<double>(M) / static_cast<double>(N);
@@ -115,34 +129,50 @@ StaticMeasures static_measures(const ContactNetwork& net, const MeasureOptions& 
       else ++n_grains;
     }
     if (any_wall && n_grains > 0)
-      m.z_grains = static_cast<double>(2 * n_gg + n_gw) / static_cast<double>(n_grains);
+      m.z_grains = static_cast<double>(2 * s.n_gg + s.n_gw) / static_cast<double>(n_grains);
   }
-  if (have_overlap) m.pe_elastic = pe_el.value();
+  if (s.have_overlap) m.pe_elastic = s.pe_el.value();
+}
 
-  // Energies, kinetic stress, speeds, volume fraction.
+// What one pass over the particles sums: energies, kinetic stress, speeds, volume.
+struct ParticleSums {
   topology::CompensatedSum ke_t, ke_r, pe_g, speed, speed2, vol;
   Eigen::Matrix3d kin = Eigen::Matrix3d::Zero();
-  bool radii = true;
+  bool radii = true;  // every radius finite (else no volume fraction)
+};
+
+ParticleSums sum_particles(const ContactNetwork& net, const MeasureOptions& opt) {
+  ParticleSums s;
+  const int dim = net.dimension;
   MeasureOptions as_area = opt;  // volume fraction: disks count their area in 2D
   as_area.mass_2d_as_sphere = false;
   for (const auto& p : net.particles) {
     const double mass = particle_mass(p, dim, opt);
     const double v2 = dot(p.v, p.v);
-    ke_t.add(0.5 * mass * v2);
+    s.ke_t.add(0.5 * mass * v2);
     const double inertia = (dim == 2 && !opt.mass_2d_as_sphere ? 0.5 : 0.4) * mass * p.radius * p.radius;
-    ke_r.add(0.5 * inertia * dot(p.omega, p.omega));
-    pe_g.add(-mass * dot(opt.gravity, p.x));
+    s.ke_r.add(0.5 * inertia * dot(p.omega, p.omega));
+    s.pe_g.add(-mass * dot(opt.gravity, p.x));
     const Eigen::Vector3d ve(p.v.x, p.v.y, p.v.z);
-    kin.noalias() += mass * ve * ve.transpose();
-    const double s = std::sqrt(v2);
-    speed.add(s);
-    speed2.add(s * s);
-    if (!std::isfinite(p.radius)) radii = false;
-    else vol.add(particle_volume(p, dim, as_area));
+    s.kin.noalias() += mass * ve * ve.transpose();
+    const double sp = std::sqrt(v2);
+    s.speed.add(sp);
+    s.speed2.add(sp * sp);
+    if (!std::isfinite(p.radius)) s.radii = false;
+    else s.vol.add(particle_volume(p, dim, as_area));
   }
-  m.ke_trans = ke_t.value();
-  m.ke_rot = ke_r.value();
-  m.pe_grav = pe_g.value();
+  return s;
+}
+
+// Energies; the stress, pressures and volume fraction per box volume; the speeds.
+void particle_measures(const ContactNetwork& net, const ParticleSums& s, Eigen::Matrix3d sigma,
+                       StaticMeasures& m) {
+  const int dim = net.dimension;
+  const std::size_t N = m.n_particles;
+  Eigen::Matrix3d kin = s.kin;
+  m.ke_trans = s.ke_t.value();
+  m.ke_rot = s.ke_r.value();
+  m.pe_grav = s.pe_g.value();
   const double V = net.box.volume(dim);
   if (V > 0) {
     sigma /= V;
@@ -151,13 +181,25 @@ StaticMeasures static_measures(const ContactNetwork& net, const MeasureOptions& 
                 0.5 * (sigma(0, 2) + sigma(2, 0)), 0.5 * (sigma(1, 2) + sigma(2, 1))};
     m.pressure = sigma.trace() / dim;
     m.pressure_kinetic = kin.trace() / dim;
-    if (radii) m.volume_fraction = vol.value() / V;
+    if (s.radii) m.volume_fraction = s.vol.value() / V;
   }
   if (N > 0) {
-    m.speed_mean = speed.value() / static_cast<double>(N);
-    const double var = speed2.value() / static_cast<double>(N) - m.speed_mean * m.speed_mean;
+    m.speed_mean = s.speed.value() / static_cast<double>(N);
+    const double var = s.speed2.value() / static_cast<double>(N) - m.speed_mean * m.speed_mean;
     m.speed_std = std::sqrt(std::max(0.0, var));
   }
+}
+
+}  // namespace
+
+// The contacts' sums and measures, then the particles' (docs/dem.md, "Measures").
+StaticMeasures static_measures(const ContactNetwork& net, const MeasureOptions& opt) {
+  StaticMeasures m;
+  m.n_particles = net.particles.size();
+  m.n_contacts = net.contacts.size();
+  ContactSums contacts = sum_contacts(net, opt, m);
+  contact_measures(net, opt, contacts, m);
+  particle_measures(net, sum_particles(net, opt), contacts.sigma, m);
   return m;
 }
 
