@@ -60,10 +60,18 @@ std::int64_t as_int(double x, const std::string& path, std::int64_t line) {
   return static_cast<std::int64_t>(x);
 }
 
-}  // namespace
+using Frames = std::map<std::int64_t, ContactNetwork>;
 
-std::vector<ContactNetwork> read_pegs2(const std::string& positions, const std::string& adjacency) {
-  std::map<std::int64_t, ContactNetwork> frames;
+// The summed rows of one contact (a pair listed several times is averaged).
+struct Acc {
+  double fn = 0, ft = 0, ft_signed = 0;
+  int n = 0;
+};
+using PairSums = std::map<std::pair<std::int64_t, std::int64_t>, Acc>;
+
+// The positions file: frame, id, x, y, radius, (unused): the particles of each frame.
+Frames read_positions(const std::string& positions) {
+  Frames frames;
   for_rows(positions, 6, [&](const std::vector<double>& v, std::int64_t line) {
     const std::int64_t f = as_int(v[0], positions, line);
     ContactNetwork& net = frames[f];
@@ -76,11 +84,13 @@ std::vector<ContactNetwork> read_pegs2(const std::string& positions, const std::
                                                     ": radius must be > 0");
     net.particles.push_back(p);
   });
-  struct Acc {
-    double fn = 0, ft = 0, ft_signed = 0;
-    int n = 0;
-  };
-  std::map<std::int64_t, std::map<std::pair<std::int64_t, std::int64_t>, Acc>> acc;
+  return frames;
+}
+
+// The adjacency file: frame, id a, id b (-1: wall), ft, fn: per frame, the rows of each
+// pair (a < b) summed, between known particles.
+std::map<std::int64_t, PairSums> read_adjacency(const std::string& adjacency, const Frames& frames) {
+  std::map<std::int64_t, PairSums> acc;
   for_rows(adjacency, 5, [&](const std::vector<double>& v, std::int64_t line) {
     const std::int64_t f = as_int(v[0], adjacency, line);
     std::int64_t a = as_int(v[1], adjacency, line), b = as_int(v[2], adjacency, line);
@@ -104,53 +114,73 @@ std::vector<ContactNetwork> read_pegs2(const std::string& positions, const std::
     s.ft_signed += swap ? -v[3] : v[3];
     ++s.n;
   });
-  std::vector<ContactNetwork> out;
-  for (auto& entry : frames) {
-    // Not a structured binding: lambdas below capture `net`, which clang < 16 refuses for
-    // structured bindings (C++20 P1091; finding F6).
-    const auto f = entry.first;
-    auto& net = entry.second;
-    net.timestep = f;
-    net.dimension = 2;
-    std::sort(net.particles.begin(), net.particles.end(),
-              [](const Particle& x, const Particle& y) { return x.id < y.id; });
-    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
-    for (const auto& p : net.particles)
-      for (int k = 0; k < 2; ++k) lo[k] = std::min(lo[k], p.x[k] - p.radius), hi[k] = std::max(hi[k], p.x[k] + p.radius);
-    net.box.lo = {lo[0], lo[1], 0};
-    net.box.hi = {hi[0], hi[1], 0};
-    auto index = [&](std::int64_t id) {
-      auto it = std::lower_bound(net.particles.begin(), net.particles.end(), id,
-                                 [](const Particle& p, std::int64_t x) { return p.id < x; });
-      return static_cast<std::int32_t>(it - net.particles.begin());
-    };
-    for (const auto& [key, s] : acc[f]) {
-      Contact c;
-      c.id1 = key.first;
-      c.id2 = key.second;
-      c.i = index(c.id1);
-      c.wall = c.id2 == -1;
-      c.fn_signed = s.fn / s.n;
-      c.fn_mag = std::fabs(c.fn_signed);
-      c.ft_mag = s.ft / s.n;
-      if (!c.wall) {
-        c.j = index(c.id2);
-        const auto& pi = net.particles[static_cast<std::size_t>(c.i)];
-        const auto& pj = net.particles[static_cast<std::size_t>(c.j)];
-        c.branch = pi.x - pj.x;
-        const double l = norm(c.branch);
-        if (l > 0) {
-          const Vec3 n = (1 / l) * c.branch, t{-n.y, n.x, 0};
-          c.fn = c.fn_signed * n;
-          c.ft = (s.ft_signed / s.n) * t;
-        }
-        c.overlap = pi.radius + pj.radius - l;
-      }
-      if (s.n > 1) net.duplicate_rows += static_cast<std::size_t>(s.n - 1);
-      net.contacts.push_back(c);
+  return acc;
+}
+
+// The particles' bounding box (2D).
+void set_bounding_box(ContactNetwork& net) {
+  double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+  for (const auto& p : net.particles)
+    for (int k = 0; k < 2; ++k) lo[k] = std::min(lo[k], p.x[k] - p.radius), hi[k] = std::max(hi[k], p.x[k] + p.radius);
+  net.box.lo = {lo[0], lo[1], 0};
+  net.box.hi = {hi[0], hi[1], 0};
+}
+
+// One contact of a frame whose particles are sorted by id: the mean of its rows, its
+// normal along the branch vector and its tangent at +90 degrees.
+Contact make_contact(const ContactNetwork& net, const std::pair<std::int64_t, std::int64_t>& key, const Acc& s) {
+  auto index = [&](std::int64_t id) {
+    auto it = std::lower_bound(net.particles.begin(), net.particles.end(), id,
+                               [](const Particle& p, std::int64_t x) { return p.id < x; });
+    return static_cast<std::int32_t>(it - net.particles.begin());
+  };
+  Contact c;
+  c.id1 = key.first;
+  c.id2 = key.second;
+  c.i = index(c.id1);
+  c.wall = c.id2 == -1;
+  c.fn_signed = s.fn / s.n;
+  c.fn_mag = std::fabs(c.fn_signed);
+  c.ft_mag = s.ft / s.n;
+  if (!c.wall) {
+    c.j = index(c.id2);
+    const auto& pi = net.particles[static_cast<std::size_t>(c.i)];
+    const auto& pj = net.particles[static_cast<std::size_t>(c.j)];
+    c.branch = pi.x - pj.x;
+    const double l = norm(c.branch);
+    if (l > 0) {
+      const Vec3 n = (1 / l) * c.branch, t{-n.y, n.x, 0};
+      c.fn = c.fn_signed * n;
+      c.ft = (s.ft_signed / s.n) * t;
     }
-    // Canonical (id1, id2) order; a wall contact (id1, -1) comes first among id1's.
-    std::sort(net.contacts.begin(), net.contacts.end(), pair_less);
+    c.overlap = pi.radius + pj.radius - l;
+  }
+  return c;
+}
+
+// Frame f's network: particles sorted by id, the box, the contacts in canonical order.
+void finish_frame(std::int64_t f, const PairSums& pairs, ContactNetwork& net) {
+  net.timestep = f;
+  net.dimension = 2;
+  std::sort(net.particles.begin(), net.particles.end(),
+            [](const Particle& x, const Particle& y) { return x.id < y.id; });
+  set_bounding_box(net);
+  for (const auto& [key, s] : pairs) {
+    net.contacts.push_back(make_contact(net, key, s));
+    if (s.n > 1) net.duplicate_rows += static_cast<std::size_t>(s.n - 1);
+  }
+  // Canonical (id1, id2) order; a wall contact (id1, -1) comes first among id1's.
+  std::sort(net.contacts.begin(), net.contacts.end(), pair_less);
+}
+
+}  // namespace
+
+std::vector<ContactNetwork> read_pegs2(const std::string& positions, const std::string& adjacency) {
+  Frames frames = read_positions(positions);
+  std::map<std::int64_t, PairSums> acc = read_adjacency(adjacency, frames);
+  std::vector<ContactNetwork> out;
+  for (auto& [f, net] : frames) {
+    finish_frame(f, acc[f], net);
     out.push_back(std::move(net));
   }
   return out;
