@@ -170,6 +170,78 @@ void read_particles(const DumpFrame& fa, const std::string& apath, const ImportO
   }
 }
 
+// The contact frame's columns: the column map's fields resolved, and --keep-columns.
+struct ContactCols {
+  int id1, id2, fn, ft;
+  int nx, ny, nz, tx, ty, tz, gx, gy, gz, overlap, area;
+  bool has_fn, has_fnv, has_tot, has_ft, has_ftv;
+  std::vector<int> extra;
+};
+
+ContactCols contact_columns(const DumpFrame* fc, const std::string& cpath, const std::string& cts,
+                            const ColumnMap& map, const ImportOptions& opt) {
+  std::array<int, kMapFieldCount> col;
+  try {
+    col = map.resolve(fc->columns);
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError::at(cpath, cts + ": " + e.what());
+  }
+  ContactCols k;
+  for (const auto& name : opt.keep_columns) {
+    int c = resolve_column(name, fc->columns);
+    if (c < 0) throw io::InputError::at(cpath, cts + ": no contact column '" + name + "'");
+    k.extra.push_back(c);
+  }
+  auto F = [&](MapField f) { return col[static_cast<int>(f)]; };
+  k.id1 = F(MapField::id1), k.id2 = F(MapField::id2), k.fn = F(MapField::fn), k.ft = F(MapField::ft);
+  k.has_fn = F(MapField::fn) >= 0, k.has_fnv = F(MapField::fnx) >= 0;
+  k.has_tot = F(MapField::fx) >= 0;
+  k.has_ft = F(MapField::ft) >= 0, k.has_ftv = F(MapField::ftx) >= 0;
+  k.nx = F(MapField::fnx), k.ny = F(MapField::fny), k.nz = F(MapField::fnz);
+  k.tx = F(MapField::ftx), k.ty = F(MapField::fty), k.tz = F(MapField::ftz);
+  k.gx = F(MapField::fx), k.gy = F(MapField::fy), k.gz = F(MapField::fz);
+  k.overlap = F(MapField::overlap), k.area = F(MapField::area);
+  return k;
+}
+
+// One row's force split along the branch vector l (|l| = lnorm): normal and tangential
+// vectors, the signed normal magnitude and the two magnitudes.
+struct SplitForce {
+  Vec3 fn{}, ft{};
+  double fs = 0, fmag = 0, tmag = 0;
+};
+
+// A total force is split by projection (coincident centres: `fail`'s error); else the
+// normal and tangential columns are taken as given, the missing vectors along l.
+template <class Fail>
+SplitForce split_force(const double* row, const ContactCols& k, const Vec3& l, double lnorm, Fail&& fail) {
+  auto vec_at = [](const double* rw, int x, int y, int z) { return Vec3{rw[x], rw[y], z >= 0 ? rw[z] : 0.0}; };
+  SplitForce f;
+  if (k.has_tot) {
+    const Vec3 tot = vec_at(row, k.gx, k.gy, k.gz);
+    if (!(lnorm > 0)) throw fail("coincident centres: cannot split the total force");
+    const Vec3 n = (1.0 / lnorm) * l;
+    f.fs = dot(tot, n);
+    f.fn = f.fs * n;
+    f.ft = tot - f.fn;
+    f.fmag = std::fabs(f.fs);
+    f.tmag = norm(f.ft);
+  } else {
+    if (k.has_fnv) f.fn = vec_at(row, k.nx, k.ny, k.nz);
+    if (k.has_fn) {
+      f.fs = row[k.fn];
+      f.fmag = std::fabs(f.fs);
+      if (!k.has_fnv && lnorm > 0) f.fn = (f.fs / lnorm) * l;
+    } else {
+      f.fmag = norm(f.fn);
+      f.fs = dot(f.fn, l) >= 0 ? f.fmag : -f.fmag;
+    }
+    if (k.has_ftv) f.ft = vec_at(row, k.tx, k.ty, k.tz);
+    f.tmag = k.has_ft ? std::fabs(row[k.ft]) : norm(f.ft);
+  }
+  return f;
+}
+
 // Contact rows in file order: ids resolved, forces split, vectors on id1 < id2.
 void read_contacts(const DumpFrame& fa, const std::string& apath, const DumpFrame* fc,
                    const std::string& cpath, const ColumnMap& map, const ImportOptions& opt,
@@ -179,39 +251,15 @@ void read_contacts(const DumpFrame& fa, const std::string& apath, const DumpFram
     return io::InputError::at(cpath, fc->first_row_line + static_cast<std::int64_t>(row),
                               cts + ": " + what);
   };
-  std::array<int, kMapFieldCount> col;
-  try {
-    col = map.resolve(fc->columns);
-  } catch (const std::invalid_argument& e) {
-    throw io::InputError::at(cpath, cts + ": " + e.what());
-  }
-  std::vector<int> extra_cols;
-  for (const auto& name : opt.keep_columns) {
-    int c = resolve_column(name, fc->columns);
-    if (c < 0) throw io::InputError::at(cpath, cts + ": no contact column '" + name + "'");
-    extra_cols.push_back(c);
-  }
-  auto F = [&](MapField f) { return col[static_cast<int>(f)]; };
-  const bool has_fn = F(MapField::fn) >= 0, has_fnv = F(MapField::fnx) >= 0;
-  const bool has_tot = F(MapField::fx) >= 0;
-  const bool has_ft = F(MapField::ft) >= 0, has_ftv = F(MapField::ftx) >= 0;
-  const int nx = F(MapField::fnx), ny = F(MapField::fny), nz = F(MapField::fnz);
-  const int tx = F(MapField::ftx), ty = F(MapField::fty), tz = F(MapField::ftz);
-  const int gx = F(MapField::fx), gy = F(MapField::fy), gz = F(MapField::fz);
-  const int c_ov = F(MapField::overlap), c_area = F(MapField::area);
-
+  const ContactCols k = contact_columns(fc, cpath, cts, map, opt);
   net.contacts.resize(fc->rows);
-  const std::size_t ne = extra_cols.size();
+  const std::size_t ne = k.extra.size();
   net.extra_values.resize(fc->rows * ne);
-  auto vec_at = [](const double* row, int x, int y, int z) {
-    return Vec3{row[x], row[y], z >= 0 ? row[z] : 0.0};
-  };
   for (std::size_t r = 0; r < fc->rows; ++r) {
     const double* row = fc->values.data() + r * fc->ncols();
     Contact& c = net.contacts[r];
     std::int64_t id1 = 0, id2 = 0;
-    if (!as_id(row[F(MapField::id1)], id1) || !as_id(row[F(MapField::id2)], id2))
-      throw cfail(r, "contact ids are not integers");
+    if (!as_id(row[k.id1], id1) || !as_id(row[k.id2], id2)) throw cfail(r, "contact ids are not integers");
     const std::int32_t i = s.index.find(id1), j = s.index.find(id2);
     if (i < 0 || j < 0)
       throw cfail(r, "unknown atom id " + std::to_string(i < 0 ? id1 : id2) +
@@ -222,47 +270,24 @@ void read_contacts(const DumpFrame& fa, const std::string& apath, const DumpFram
     const Particle& pj = net.particles[static_cast<std::size_t>(j)];
     const Vec3 l = net.box.minimum_image(pi.x - pj.x);
     const double lnorm = norm(l);
-    Vec3 fn{}, ft{};
-    double fs = 0, fmag = 0, tmag = 0;
-    if (has_tot) {
-      const Vec3 tot = vec_at(row, gx, gy, gz);
-      if (!(lnorm > 0)) throw cfail(r, "coincident centres: cannot split the total force");
-      const Vec3 n = (1.0 / lnorm) * l;
-      fs = dot(tot, n);
-      fn = fs * n;
-      ft = tot - fn;
-      fmag = std::fabs(fs);
-      tmag = norm(ft);
-    } else {
-      if (has_fnv) fn = vec_at(row, nx, ny, nz);
-      if (has_fn) {
-        fs = row[F(MapField::fn)];
-        fmag = std::fabs(fs);
-        if (!has_fnv && lnorm > 0) fn = (fs / lnorm) * l;
-      } else {
-        fmag = norm(fn);
-        fs = dot(fn, l) >= 0 ? fmag : -fmag;
-      }
-      if (has_ftv) ft = vec_at(row, tx, ty, tz);
-      tmag = has_ft ? std::fabs(row[F(MapField::ft)]) : norm(ft);
-    }
-    if (!std::isfinite(fmag) || !std::isfinite(tmag) || !is_finite(fn) || !is_finite(ft))
+    const SplitForce f = split_force(row, k, l, lnorm, [&](const char* what) { return cfail(r, what); });
+    if (!std::isfinite(f.fmag) || !std::isfinite(f.tmag) || !is_finite(f.fn) || !is_finite(f.ft))
       throw cfail(r, "non-finite force");
     const bool swap = id1 > id2;
     c.id1 = swap ? id2 : id1;
     c.id2 = swap ? id1 : id2;
     c.i = swap ? j : i;
     c.j = swap ? i : j;
-    c.fn = swap ? -fn : fn;
-    c.ft = swap ? -ft : ft;
+    c.fn = swap ? -f.fn : f.fn;
+    c.ft = swap ? -f.ft : f.ft;
     c.branch = swap ? -l : l;
-    c.fn_signed = fs;
-    c.fn_mag = fmag;
-    c.ft_mag = tmag;
-    c.overlap = c_ov >= 0 ? row[c_ov] : pi.radius + pj.radius - lnorm;
-    c.area = c_area >= 0 ? row[c_area] : kNaN;
+    c.fn_signed = f.fs;
+    c.fn_mag = f.fmag;
+    c.ft_mag = f.tmag;
+    c.overlap = k.overlap >= 0 ? row[k.overlap] : pi.radius + pj.radius - lnorm;
+    c.area = k.area >= 0 ? row[k.area] : kNaN;
     c.wall = pi.wall || pj.wall;
-    for (std::size_t k = 0; k < ne; ++k) net.extra_values[r * ne + k] = row[extra_cols[k]];
+    for (std::size_t e = 0; e < ne; ++e) net.extra_values[r * ne + e] = row[k.extra[e]];
   }
 }
 
