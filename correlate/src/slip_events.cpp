@@ -4,15 +4,17 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "forcescape/common/number_format.hpp"
 #include "forcescape/io/error.hpp"
 
 namespace forcescape::correlate {
 
-SlipDetection detect_slip_events(std::span<const double> v, const SlipEventOptions& o,
-                                 std::span<const double> time, double rate,
-                                 std::span<const double> position) {
+namespace {
+
+void check_slip_inputs(std::span<const double> v, std::span<const double> time, double rate,
+                       std::span<const double> position) {
   const std::size_t n = v.size();
   if (n < 3) throw io::InputError("velocity series too short for slip detection");
   if (!time.empty() && time.size() != n) throw io::InputError("time and velocity lengths differ");
@@ -22,8 +24,12 @@ SlipDetection detect_slip_events(std::span<const double> v, const SlipEventOptio
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(v[i]))
       throw io::InputError("velocity at sample " + std::to_string(i) + " is missing or not finite");
+}
 
-  SlipDetection d;
+// 1. The coarse threshold (given, or the mean velocity) and the stick samples below it:
+// their mean and standard deviation, and the start threshold mean + std.
+void stick_statistics(std::span<const double> v, const SlipEventOptions& o, SlipDetection& d) {
+  const std::size_t n = v.size();
   if (o.coarse_threshold) {
     d.coarse_threshold = *o.coarse_threshold;
   } else {
@@ -45,21 +51,34 @@ SlipDetection detect_slip_events(std::span<const double> v, const SlipEventOptio
     if (x <= d.coarse_threshold) ss += static_cast<long double>(x - d.stick_mean) * (x - d.stick_mean);
   d.stick_std = std::sqrt(static_cast<double>(ss / static_cast<long double>(d.stick_samples - 1)));
   d.start_threshold = d.stick_mean + d.stick_std;
+}
 
-  auto t_of = [&](std::size_t i) { return time.empty() ? static_cast<double>(i) / rate : time[i]; };
+// The sample times and the wall's travel, and an event's duration, size and excess.
+struct SlipClock {
+  std::span<const double> v, time, position;
+  double rate;
+  double coarse_threshold;
+  double t_of(std::size_t i) const { return time.empty() ? static_cast<double>(i) / rate : time[i]; }
   // Travel of the wall from sample a to b: the position column, or the trapezoidal
   // integral of v dt.
-  auto travel = [&](std::size_t a, std::size_t b) {
+  double travel(std::size_t a, std::size_t b) const {
     if (!position.empty()) return position[b] - position[a];
     double s = 0;
     for (std::size_t k = a; k < b; ++k) s += 0.5 * (v[k] + v[k + 1]) * (t_of(k + 1) - t_of(k));
     return s;
-  };
-  auto finish = [&](SlipEvent& e) {
+  }
+  void finish(SlipEvent& e) const {
     e.duration = t_of(e.end) - t_of(e.start);
     e.size = travel(e.start, e.end);
-    e.excess = e.size - d.coarse_threshold * e.duration;
-  };
+    e.excess = e.size - coarse_threshold * e.duration;
+  }
+};
+
+// 2. Candidates: runs above the start threshold that cross the coarse one and last at
+// least min_samples.
+std::vector<SlipEvent> find_candidates(std::span<const double> v, const SlipEventOptions& o,
+                                       const SlipDetection& d, const SlipClock& clock) {
+  const std::size_t n = v.size();
   std::vector<SlipEvent> cand;
   std::size_t i = 0;
   while (i < n) {
@@ -80,33 +99,38 @@ SlipDetection detect_slip_events(std::span<const double> v, const SlipEventOptio
     e.end = i == n ? n - 1 : i;
     e.peak_velocity = v[e.peak];
     if (!coarse || e.end - e.start < o.min_samples) continue;
-    finish(e);
+    clock.finish(e);
     cand.push_back(e);
   }
-  d.candidates = cand.size();
-  if (o.raw) {
-    d.events = std::move(cand);
-    return d;
-  }
-  // 3. Merge a candidate into its predecessor when the drive regains little in the gap.
+  return cand;
+}
+
+// 3. Merge a candidate into its predecessor when the drive regains little in the gap.
+std::vector<SlipEvent> merge_candidates(const std::vector<SlipEvent>& cand, const SlipEventOptions& o,
+                                        const SlipClock& clock, SlipDetection& d) {
   std::vector<SlipEvent> merged;
   for (const SlipEvent& e : cand) {
     if (!merged.empty() && o.merge_fraction > 0) {
       SlipEvent& p = merged.back();
       const double smaller = std::min(p.excess, e.excess);
-      const double regained = d.coarse_threshold * (t_of(e.start) - t_of(p.end)) - travel(p.end, e.start);
+      const double regained =
+          d.coarse_threshold * (clock.t_of(e.start) - clock.t_of(p.end)) - clock.travel(p.end, e.start);
       if (smaller > 0 && regained < o.merge_fraction * smaller) {
         p.end = e.end;
         p.truncated = p.truncated || e.truncated;
         if (e.peak_velocity > p.peak_velocity) p.peak = e.peak, p.peak_velocity = e.peak_velocity;
-        finish(p);
+        clock.finish(p);
         ++d.merged;
         continue;
       }
     }
     merged.push_back(e);
   }
-  // 4. and 5.: a slip unloads the drive, by at least a fraction of the largest slip.
+  return merged;
+}
+
+// 4. and 5.: a slip unloads the drive, by at least a fraction of the largest slip.
+void keep_unloading_slips(const std::vector<SlipEvent>& merged, const SlipEventOptions& o, SlipDetection& d) {
   double largest = 0;
   for (const SlipEvent& e : merged) largest = std::max(largest, e.excess);
   for (const SlipEvent& e : merged) {
@@ -118,6 +142,24 @@ SlipDetection detect_slip_events(std::span<const double> v, const SlipEventOptio
       d.events.push_back(e);
     }
   }
+}
+
+}  // namespace
+
+SlipDetection detect_slip_events(std::span<const double> v, const SlipEventOptions& o,
+                                 std::span<const double> time, double rate,
+                                 std::span<const double> position) {
+  check_slip_inputs(v, time, rate, position);
+  SlipDetection d;
+  stick_statistics(v, o, d);
+  const SlipClock clock{v, time, position, rate, d.coarse_threshold};
+  std::vector<SlipEvent> cand = find_candidates(v, o, d, clock);
+  d.candidates = cand.size();
+  if (o.raw) {
+    d.events = std::move(cand);
+    return d;
+  }
+  keep_unloading_slips(merge_candidates(cand, o, clock, d), o, d);
   return d;
 }
 
