@@ -5,12 +5,15 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <vector>
 
 #include "rng.hpp"
 
 namespace forcescape::synthetic {
 
-SliderRecord slider_stick_slip(const SliderOptions& o) {
+namespace {
+
+void check_slider_options(const SliderOptions& o) {
   if (o.samples < 1 || !(o.rate > 0) || !(o.stiffness > 0) || !(o.drive_speed > 0) ||
       !(o.static_force > 0) || o.slip_samples < 1)
     throw std::invalid_argument("slider_stick_slip: sizes, rates, speeds and forces must be > 0");
@@ -18,18 +21,13 @@ SliderRecord slider_stick_slip(const SliderOptions& o) {
     throw std::invalid_argument("slider_stick_slip: need 0 < drop_min <= drop_max < 1");
   if (o.lead < 0 || !(o.activity_width > 0))
     throw std::invalid_argument("slider_stick_slip: lead >= 0 and activity_width > 0 needed");
+}
 
+// The noiseless dynamics: time, force, velocity, position and the slips' starts and ends
+// into r; returns each slip's force drop.
+std::vector<double> simulate_slider(const SliderOptions& o, Rng& rng, SliderRecord& r) {
   const auto n = static_cast<std::size_t>(o.samples);
   const double dt = 1.0 / o.rate;
-  Rng rng(o.seed);
-  SliderRecord r;
-  r.rate = o.rate;
-  r.time.resize(n);
-  r.force.resize(n);
-  r.velocity.assign(n, 0.0);
-  r.position.resize(n);
-  r.activity.assign(n, o.activity_baseline);
-
   // Start part-way up a stick phase so the record does not open with a long ramp.
   double driver = 0.6 * o.static_force / o.stiffness, x = 0;
   double threshold = o.static_force * (1 + o.static_spread * (rng.uniform() - 0.5));
@@ -68,8 +66,11 @@ SliderRecord slider_stick_slip(const SliderOptions& o) {
     r.slip_ends.push_back(static_cast<std::int64_t>(std::min(k, n) - 1));
     threshold = o.static_force * (1 + o.static_spread * (rng.uniform() - 0.5));
   }
+  return drops;
+}
 
-  // The planted precursor: activity bumps exactly `lead` samples before each start.
+// The planted precursor: activity bumps exactly `lead` samples before each start.
+void plant_precursor(const SliderOptions& o, const std::vector<double>& drops, SliderRecord& r) {
   double mean_drop = 0;
   for (double d : drops) mean_drop += d;
   mean_drop = drops.empty() ? 1 : mean_drop / static_cast<double>(drops.size());
@@ -84,8 +85,12 @@ SliderRecord slider_stick_slip(const SliderOptions& o) {
       r.activity[static_cast<std::size_t>(t)] += amp * std::exp(-0.5 * u * u);
     }
   }
+}
 
-  // Sensor noise, drawn after the dynamics so the event sequence does not depend on it.
+// Sensor noise, drawn after the dynamics so the event sequence does not depend on it.
+void add_sensor_noise(const SliderOptions& o, const std::vector<double>& drops, Rng& rng, SliderRecord& r) {
+  const auto n = static_cast<std::size_t>(o.samples);
+  const double dt = 1.0 / o.rate;
   double peak = 0;
   for (double d : drops) peak += d / o.stiffness;
   peak = drops.empty() ? o.drive_speed
@@ -95,6 +100,24 @@ SliderRecord slider_stick_slip(const SliderOptions& o) {
     r.force[t] *= 1 + o.force_noise * rng.normal();
     r.velocity[t] += o.velocity_noise * peak * rng.normal();
   }
+}
+
+}  // namespace
+
+SliderRecord slider_stick_slip(const SliderOptions& o) {
+  check_slider_options(o);
+  const auto n = static_cast<std::size_t>(o.samples);
+  Rng rng(o.seed);
+  SliderRecord r;
+  r.rate = o.rate;
+  r.time.resize(n);
+  r.force.resize(n);
+  r.velocity.assign(n, 0.0);
+  r.position.resize(n);
+  r.activity.assign(n, o.activity_baseline);
+  const std::vector<double> drops = simulate_slider(o, rng, r);
+  plant_precursor(o, drops, r);
+  add_sensor_noise(o, drops, rng, r);
   return r;
 }
 
