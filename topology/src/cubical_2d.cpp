@@ -854,16 +854,123 @@ TypedScratch<T>& typed_scratch() {
 }
 
 
-}  // namespace
-
+// The primal pass's union-find over its sorted records (elder rule: roots are numbered in
+// elder order), into its items: finite pairs above the floor and the essential class.
 template <class T>
-bool cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top_cells, bool want0, bool want1,
-                     double floor, unsigned threads, std::vector<PersistencePoint>& out) {
+void primal_union_find(const T* values, double floor, Scratch& sc, TypedScratch<T>& ts) {
+  auto& recs = ts.recs;
+  auto& recv = ts.recv;
+  auto& root_pixel = ts.root_pixel;
+  elder_order(values, false, 0, root_pixel[0], ts.perm[0], ts.uf[0]);
+  sort_records(values, false, sc.strips[0], ts.perm[0].data(), recs[0], recv[0]);
+  const std::vector<std::uint32_t>& rp = root_pixel[0];
+  const std::vector<SaddleRecord>& rec = recs[0];
+  const std::vector<T>& val = recv[0];
+  const std::size_t R = rp.size();
+  std::vector<std::uint32_t>& uf = ts.uf[0];
+  std::vector<T>& birth = ts.value_of_root[0];
+  std::vector<std::uint32_t>& death_at = ts.death_at;  // record index of the death
+  resize_for_overwrite(uf, R);
+  resize_for_overwrite(birth, R);
+  resize_for_overwrite(death_at, R);
+  for (std::uint32_t i = 0; i < R; ++i) {
+    uf[i] = i;
+    birth[i] = values[rp[i]];
+    death_at[i] = kNoLabel;
+  }
+  // Elder rule: roots are numbered in elder order.
+  for (std::size_t ri = 0; ri < rec.size(); ++ri) {
+    if ((ri & 0xFFFF) == 0) common::poll_cancel();
+    if (static_cast<double>(val[ri]) + 0.0 < floor) break;  // sorted by value: the rest never enter
+    std::uint32_t roots[4];
+    const int k = current_roots(uf.data(), rec[ri], roots);
+    if (k < 2) continue;
+    std::uint32_t oldest = roots[0];
+    for (int j = 1; j < k; ++j) oldest = std::min(oldest, roots[j]);
+    for (int j = 0; j < k; ++j) {
+      const std::uint32_t young = roots[j];
+      if (young == oldest) continue;
+      death_at[young] = static_cast<std::uint32_t>(ri);
+      uf[young] = oldest;
+    }
+  }
+  // Points in root order: birth desc, then birth cell.
+  std::vector<Item<T>>& items = ts.items[0];
+  items.clear();
+  reserve_huge(items, R);
+  for (std::uint32_t i = 0; i < R; ++i) {
+    const double b = static_cast<double>(birth[i]) + 0.0;
+    if (death_at[i] != kNoLabel) {
+      const T d = val[death_at[i]];
+      if (b > static_cast<double>(d) + 0.0) items.push_back({birth[i], d, rp[i], rec[death_at[i]].p});
+    } else if (b > floor) {
+      items.push_back({birth[i], T{}, rp[i], kNoLabel});
+    }
+  }
+}
+
+// The dual pass's union-find over its sorted records (the complement order), into its
+// items in (birth desc, birth cell, death cell) order.
+template <class T>
+void dual_union_find(const T* values, double floor, Scratch& sc, TypedScratch<T>& ts) {
+  auto& recs = ts.recs;
+  auto& recv = ts.recv;
+  auto& root_pixel = ts.root_pixel;
+  elder_order(values, true, 1, root_pixel[1], ts.perm[1], ts.uf[1]);
+  sort_records(values, true, sc.strips[1], ts.perm[1].data(), recs[1], recv[1]);
+  const std::vector<std::uint32_t>& rp = root_pixel[1];
+  const std::vector<SaddleRecord>& rec = recs[1];
+  const std::vector<T>& val = recv[1];
+  const std::size_t R = rp.size();
+  // Parent and death value side by side: a root's value comes with its find.
+  std::vector<Node<T>>& node = ts.node;
+  resize_for_overwrite(node, R);
+  for (std::uint32_t i = 0; i < R; ++i) node[i] = {i, i == 0 ? T{} : values[rp[i]]};
+  // Complement order: the reverse of the primal one; the exterior (id 0) is oldest;
+  // ids are in elder order.
+  std::vector<Item<T>>& items = ts.items[1];
+  items.clear();
+  reserve_huge(items, R);
+  for (std::size_t ri = 0; ri < rec.size(); ++ri) {
+    if ((ri & 0xFFFF) == 0) common::poll_cancel();
+    std::uint32_t roots[4];
+    const int k = current_roots(node.data(), rec[ri], roots);
+    if (k < 2) continue;
+    std::uint32_t oldest = roots[0];
+    for (int j = 1; j < k; ++j) oldest = std::min(oldest, roots[j]);
+    const T bv = val[ri];
+    const double b = static_cast<double>(bv) + 0.0;
+    for (int j = 0; j < k; ++j) {
+      const std::uint32_t young = roots[j];
+      if (young == oldest) continue;
+      const T dv = node[young].value;
+      const double d = static_cast<double>(dv) + 0.0;
+      if (b > d && b >= floor) {
+        if (d >= floor)
+          items.push_back({bv, dv, rec[ri].p, rp[young]});
+        else if (b > floor)
+          items.push_back({bv, T{}, rec[ri].p, kNoLabel});
+      }
+      node[young].parent = oldest;
+    }
+  }
+  // Record order reversed = (birth desc, birth cell asc); deaths of one record by cell.
+  std::reverse(items.begin(), items.end());
+  for (std::size_t i = 0; i < items.size();) {
+    std::size_t j = i + 1;
+    while (j < items.size() && items[j].birth_cell == items[i].birth_cell) ++j;
+    if (j - i > 1)
+      std::sort(items.begin() + static_cast<std::ptrdiff_t>(i), items.begin() + static_cast<std::ptrdiff_t>(j),
+                [](const Item<T>& a, const Item<T>& b) { return a.death_cell < b.death_cell; });
+    i = j;
+  }
+}
+
+// Masks, then each wanted pass's scan, root ids and records, strip by strip on S threads.
+template <class T>
+void scan_passes(const T* values, std::int64_t nx, std::int64_t ny, bool top_cells, bool want0, bool want1,
+                 unsigned S, Scratch& sc, TypedScratch<T>& ts) {
   const auto n = static_cast<std::size_t>(nx * ny);
-  if (n >= kTag) throw std::invalid_argument("grid too large for the 2D path (2^31 pixels or more)");
-  if (n == 0 || (!want0 && !want1)) return true;
-  const unsigned S = static_cast<unsigned>(std::min<std::int64_t>(std::max(1u, threads), ny));
-  Scratch& sc = scratch();
   std::uint8_t* masks = sc.masks.ensure(n);
   std::uint32_t* labels = sc.labels.ensure(n);
   auto strip_rows = [&](unsigned s) { return ny * static_cast<std::int64_t>(s) / static_cast<std::int64_t>(S); };
@@ -871,8 +978,6 @@ bool cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
     compute_masks(values, nx, ny, strip_rows(static_cast<unsigned>(s)), strip_rows(static_cast<unsigned>(s + 1)),
                   masks);
   });
-
-  TypedScratch<T>& ts = typed_scratch<T>();
   auto& recs = ts.recs;
   auto& recv = ts.recv;
   auto& root_pixel = ts.root_pixel;
@@ -908,114 +1013,33 @@ bool cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
     }
     common::parallel_for(S, S, [&](std::size_t s) { ps.records(strips, s); });
   }
+}
 
+}  // namespace
+
+template <class T>
+bool cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top_cells, bool want0, bool want1,
+                     double floor, unsigned threads, std::vector<PersistencePoint>& out) {
+  const auto n = static_cast<std::size_t>(nx * ny);
+  if (n >= kTag) throw std::invalid_argument("grid too large for the 2D path (2^31 pixels or more)");
+  if (n == 0 || (!want0 && !want1)) return true;
+  const unsigned S = static_cast<unsigned>(std::min<std::int64_t>(std::max(1u, threads), ny));
+  Scratch& sc = scratch();
+  TypedScratch<T>& ts = typed_scratch<T>();
+  scan_passes(values, nx, ny, top_cells, want0, want1, S, sc, ts);
   // Each pass sorts its records and runs its union-find; the two passes side by side.
   auto primal = [&] {
-    if (!want0) return;
-    elder_order(values, false, 0, root_pixel[0], ts.perm[0], ts.uf[0]);
-    sort_records(values, false, sc.strips[0], ts.perm[0].data(), recs[0], recv[0]);
-    const std::vector<std::uint32_t>& rp = root_pixel[0];
-    const std::vector<SaddleRecord>& rec = recs[0];
-    const std::vector<T>& val = recv[0];
-    const std::size_t R = rp.size();
-    std::vector<std::uint32_t>& uf = ts.uf[0];
-    std::vector<T>& birth = ts.value_of_root[0];
-    std::vector<std::uint32_t>& death_at = ts.death_at;  // record index of the death
-    resize_for_overwrite(uf, R);
-    resize_for_overwrite(birth, R);
-    resize_for_overwrite(death_at, R);
-    for (std::uint32_t i = 0; i < R; ++i) {
-      uf[i] = i;
-      birth[i] = values[rp[i]];
-      death_at[i] = kNoLabel;
-    }
-    // Elder rule: roots are numbered in elder order.
-    for (std::size_t ri = 0; ri < rec.size(); ++ri) {
-      if ((ri & 0xFFFF) == 0) common::poll_cancel();
-      if (static_cast<double>(val[ri]) + 0.0 < floor) break;  // sorted by value: the rest never enter
-      std::uint32_t roots[4];
-      const int k = current_roots(uf.data(), rec[ri], roots);
-      if (k < 2) continue;
-      std::uint32_t oldest = roots[0];
-      for (int j = 1; j < k; ++j) oldest = std::min(oldest, roots[j]);
-      for (int j = 0; j < k; ++j) {
-        const std::uint32_t young = roots[j];
-        if (young == oldest) continue;
-        death_at[young] = static_cast<std::uint32_t>(ri);
-        uf[young] = oldest;
-      }
-    }
-    // Points in root order: birth desc, then birth cell.
-    std::vector<Item<T>>& items = ts.items[0];
-    items.clear();
-    reserve_huge(items, R);
-    for (std::uint32_t i = 0; i < R; ++i) {
-      const double b = static_cast<double>(birth[i]) + 0.0;
-      if (death_at[i] != kNoLabel) {
-        const T d = val[death_at[i]];
-        if (b > static_cast<double>(d) + 0.0) items.push_back({birth[i], d, rp[i], rec[death_at[i]].p});
-      } else if (b > floor) {
-        items.push_back({birth[i], T{}, rp[i], kNoLabel});
-      }
-    }
+    if (want0) primal_union_find(values, floor, sc, ts);
   };
   auto dual = [&] {
-    if (!want1) return;
-    elder_order(values, true, 1, root_pixel[1], ts.perm[1], ts.uf[1]);
-    sort_records(values, true, sc.strips[1], ts.perm[1].data(), recs[1], recv[1]);
-    const std::vector<std::uint32_t>& rp = root_pixel[1];
-    const std::vector<SaddleRecord>& rec = recs[1];
-    const std::vector<T>& val = recv[1];
-    const std::size_t R = rp.size();
-    // Parent and death value side by side: a root's value comes with its find.
-    std::vector<Node<T>>& node = ts.node;
-    resize_for_overwrite(node, R);
-    for (std::uint32_t i = 0; i < R; ++i) node[i] = {i, i == 0 ? T{} : values[rp[i]]};
-    // Complement order: the reverse of the primal one; the exterior (id 0) is oldest;
-    // ids are in elder order.
-    std::vector<Item<T>>& items = ts.items[1];
-    items.clear();
-    reserve_huge(items, R);
-    for (std::size_t ri = 0; ri < rec.size(); ++ri) {
-      if ((ri & 0xFFFF) == 0) common::poll_cancel();
-      std::uint32_t roots[4];
-      const int k = current_roots(node.data(), rec[ri], roots);
-      if (k < 2) continue;
-      std::uint32_t oldest = roots[0];
-      for (int j = 1; j < k; ++j) oldest = std::min(oldest, roots[j]);
-      const T bv = val[ri];
-      const double b = static_cast<double>(bv) + 0.0;
-      for (int j = 0; j < k; ++j) {
-        const std::uint32_t young = roots[j];
-        if (young == oldest) continue;
-        const T dv = node[young].value;
-        const double d = static_cast<double>(dv) + 0.0;
-        if (b > d && b >= floor) {
-          if (d >= floor)
-            items.push_back({bv, dv, rec[ri].p, rp[young]});
-          else if (b > floor)
-            items.push_back({bv, T{}, rec[ri].p, kNoLabel});
-        }
-        node[young].parent = oldest;
-      }
-    }
-    // Record order reversed = (birth desc, birth cell asc); deaths of one record by cell.
-    std::reverse(items.begin(), items.end());
-    for (std::size_t i = 0; i < items.size();) {
-      std::size_t j = i + 1;
-      while (j < items.size() && items[j].birth_cell == items[i].birth_cell) ++j;
-      if (j - i > 1)
-        std::sort(items.begin() + static_cast<std::ptrdiff_t>(i), items.begin() + static_cast<std::ptrdiff_t>(j),
-                  [](const Item<T>& a, const Item<T>& b) { return a.death_cell < b.death_cell; });
-      i = j;
-    }
+    if (want1) dual_union_find(values, floor, sc, ts);
   };
   // Two tasks, one per pass. The primal one (the shorter) also sizes the diagram, to an
   // upper bound of its dim-1 part (a dual root dies at most once), and the dual one
   // writes its points once that is done; the bound is cut back at the end.
   const unsigned pass_threads = want0 && want1 && S > 1 ? 2u : 1u;
   const std::size_t at = out.size();
-  const std::size_t bound1 = root_pixel[1].size();
+  const std::size_t bound1 = ts.root_pixel[1].size();
   std::atomic<int> out_ready{0};  // 1: sized; -1: the primal task failed (its error reaches the caller)
   auto task0 = [&] {
     try {
