@@ -352,6 +352,9 @@ struct Pass {
   }
 
   // Scan + flatten of one strip. Root ids are local: primal from 0, dual from 1.
+  // Long function: one hot loop in named lambdas (visit_checked, fast_scan, row, flatten,
+  // after_row) that share the strip's eleven cursors and buffers (nr, nc, np, nl, done,
+  // mark, L, cand, pend, roots, left); the branch-free interior keeps them in registers.
   void scan(StripWork& w) const {
     const std::int64_t y0 = w.y0, y1 = w.y1;
     const std::size_t sn = static_cast<std::size_t>((y1 - y0) * nx);
@@ -556,6 +559,8 @@ struct Pass {
 
   // The records of strip `s` in this pass's order, with global ids: its saddle
   // candidates, and on the rows by a cut, the cross records.
+  // Long function: named lambdas (push, add, local_record, cross_record, row_by_cut) over
+  // one output cursor, histogram and row cache (nr, hist, cur_y, row_lo, row_hi, k).
   void records(std::vector<StripWork>& strips, std::size_t s) const {
     StripWork& w = strips[s];
     const std::int64_t y0 = w.y0, y1 = w.y1;
