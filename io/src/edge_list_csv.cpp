@@ -170,42 +170,36 @@ std::int64_t line_of_row(std::string_view text, std::size_t row) {
   return found;
 }
 
-}  // namespace
-
-topology::WeightedGraph read_edge_list_csv(const std::string& path) {
-  const detail::FileText file = detail::read_file_text(path);
-  const std::string_view text = file.view();
-  topology::WeightedGraph g;
-  // An upper bound on the edges: at most one row per 6 bytes ("0,1,0\n"), capped at 4M
-  // so that a huge hostile file does not reserve gigabytes before its first line is read
-  // (past that the vector grows as usual). Only reserved (address space): pages are
-  // touched as rows come. (Counting the lines for a tighter bound, a memchr a line, was
-  // 0.5 ms of the 7 ms this reader takes on a 90,000-edge packing.)
-  constexpr std::size_t kMaxReserve = std::size_t{1} << 22;
-  detail::reserve_huge(g.edges, std::min(text.size() / 6 + 2, kMaxReserve));
+// The general code for one line: the header (the columns u, v, weight), or a row that
+// fast_row leaves to it (split_csv_line, parse_int64, parse_double, every message).
+struct GeneralRows {
+  const std::string& path;
+  topology::WeightedGraph& g;
   std::vector<std::string_view> f;
   int cu = -1, cv = -1, cw = -1;
   std::size_t n_cols = 0;
   bool have_header = false;
-  std::optional<InputError> bad_row;
-  // A file with a NUL byte anywhere goes through the general code, which names the line.
-  const bool fast = text.empty() || std::memchr(text.data(), '\0', text.size()) == nullptr;
-  // The general code for one line (the header, and any row fast_row leaves to it).
-  const auto general = [&](std::int64_t line_no, std::string_view line) {
-    if (std::memchr(line.data(), '\0', line.size()) != nullptr)
+
+  void line(std::int64_t line_no, std::string_view text) {
+    if (std::memchr(text.data(), '\0', text.size()) != nullptr)
       throw InputError::at(path, line_no, "binary data (not a CSV text file)");
-    split_csv_line(line, f);
-    if (!have_header) {
-      cu = unique_column(f, "u", path, line_no);
-      cv = unique_column(f, "v", path, line_no);
-      cw = unique_column(f, "weight", path, line_no);
-      if (cu < 0 || cv < 0 || cw < 0)
-        throw InputError::at(path, line_no, "header must name the columns u,v,weight (found " +
-                                                quote(line) + ")");
-      n_cols = f.size();
-      have_header = true;
-      return;
-    }
+    split_csv_line(text, f);
+    if (!have_header) header(line_no, text);
+    else row(line_no);
+  }
+
+  void header(std::int64_t line_no, std::string_view text) {
+    cu = unique_column(f, "u", path, line_no);
+    cv = unique_column(f, "v", path, line_no);
+    cw = unique_column(f, "weight", path, line_no);
+    if (cu < 0 || cv < 0 || cw < 0)
+      throw InputError::at(path, line_no, "header must name the columns u,v,weight (found " +
+                                              quote(text) + ")");
+    n_cols = f.size();
+    have_header = true;
+  }
+
+  void row(std::int64_t line_no) {
     if (f.size() != n_cols)
       throw InputError::at(path, line_no, "expected " + std::to_string(n_cols) +
                                               " fields, found " + std::to_string(f.size()));
@@ -222,32 +216,60 @@ topology::WeightedGraph read_edge_list_csv(const std::string& path) {
     if (*u == *v)
       throw InputError::at(path, line_no, "self-loop on vertex " + std::to_string(*u));
     g.edges.push_back({*u, *v, *w});
-  };
-  try {
-    // for_each_line (csv.hpp) by hand: the same lines, numbers and blank lines skipped.
-    std::size_t pos = text.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;
-    std::int64_t line_no = 0;
-    const char* const base = text.data();
-    const char* const text_end = base + text.size();
-    while (pos < text.size()) {
-      if (fast && have_header) {
-        topology::WeightedEdge edge;
-        if (const char* next = fast_row(base + pos, text_end, static_cast<int>(n_cols), cu, cv, cw, edge)) {
-          g.edges.push_back(edge);
-          ++line_no;
-          pos = static_cast<std::size_t>(next - base);
-          continue;
-        }
+  }
+};
+
+// Every line of the text into rows.g: fast_row first when `fast` and past the header,
+// the general code otherwise. for_each_line (csv.hpp) by hand: the same lines, numbers
+// and blank lines skipped.
+void read_lines(std::string_view text, bool fast, GeneralRows& rows) {
+  std::size_t pos = text.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;
+  std::int64_t line_no = 0;
+  const char* const base = text.data();
+  const char* const text_end = base + text.size();
+  while (pos < text.size()) {
+    if (fast && rows.have_header) {
+      topology::WeightedEdge edge;
+      if (const char* next = fast_row(base + pos, text_end, static_cast<int>(rows.n_cols), rows.cu, rows.cv,
+                                      rows.cw, edge)) {
+        rows.g.edges.push_back(edge);
+        ++line_no;
+        pos = static_cast<std::size_t>(next - base);
+        continue;
       }
-      const void* nlp = std::memchr(base + pos, '\n', text.size() - pos);
-      const std::size_t nl = nlp ? static_cast<std::size_t>(static_cast<const char*>(nlp) - base) : text.size();
-      const char* b = base + pos;
-      const char* e = base + nl;
-      pos = nl + 1;
-      ++line_no;
-      if (b == e || (e - b == 1 && *b == '\r')) continue;
-      general(line_no, std::string_view(b, static_cast<std::size_t>(e - b)));
     }
+    const void* nlp = std::memchr(base + pos, '\n', text.size() - pos);
+    const std::size_t nl = nlp ? static_cast<std::size_t>(static_cast<const char*>(nlp) - base) : text.size();
+    const char* b = base + pos;
+    const char* e = base + nl;
+    pos = nl + 1;
+    ++line_no;
+    if (b == e || (e - b == 1 && *b == '\r')) continue;
+    rows.line(line_no, std::string_view(b, static_cast<std::size_t>(e - b)));
+  }
+}
+
+}  // namespace
+
+// The rows up to the first bad one; then, in this order: the first duplicate edge among
+// them, the bad row, an empty file.
+topology::WeightedGraph read_edge_list_csv(const std::string& path) {
+  const detail::FileText file = detail::read_file_text(path);
+  const std::string_view text = file.view();
+  topology::WeightedGraph g;
+  // An upper bound on the edges: at most one row per 6 bytes ("0,1,0\n"), capped at 4M
+  // so that a huge hostile file does not reserve gigabytes before its first line is read
+  // (past that the vector grows as usual). Only reserved (address space): pages are
+  // touched as rows come. (Counting the lines for a tighter bound, a memchr a line, was
+  // 0.5 ms of the 7 ms this reader takes on a 90,000-edge packing.)
+  constexpr std::size_t kMaxReserve = std::size_t{1} << 22;
+  detail::reserve_huge(g.edges, std::min(text.size() / 6 + 2, kMaxReserve));
+  GeneralRows rows{path, g, {}};
+  std::optional<InputError> bad_row;
+  // A file with a NUL byte anywhere goes through the general code, which names the line.
+  const bool fast = text.empty() || std::memchr(text.data(), '\0', text.size()) == nullptr;
+  try {
+    read_lines(text, fast, rows);
   } catch (const InputError& e) {
     bad_row = e;
   }
@@ -258,7 +280,7 @@ topology::WeightedGraph read_edge_list_csv(const std::string& path) {
                              std::to_string(std::max(e.u, e.v)));
   }
   if (bad_row) throw *bad_row;
-  if (!have_header) throw InputError::at(path, "empty file (expected a header u,v,weight)");
+  if (!rows.have_header) throw InputError::at(path, "empty file (expected a header u,v,weight)");
   return g;
 }
 
