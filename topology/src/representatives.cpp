@@ -331,159 +331,159 @@ std::vector<ImageRepresentative> image_representatives(GridView<double> grid, co
 
 // ---------------------------------------------------------------------------- graphs
 
-std::vector<GraphRepresentative> graph_representatives(const WeightedGraph& g, const Diagram& d,
-                                                       const FlagOptions& opt,
-                                                       const std::vector<std::size_t>& points) {
-  std::vector<GraphRepresentative> out;
-  for (std::size_t i : points)
-    if (i >= d.points.size())
-      bad("point " + std::to_string(i) + " is not in the diagram (" + std::to_string(d.points.size()) + " points)");
-  if (points.empty()) return out;
-  if (d.cell_kind != CellKind::graph_edge) bad("the diagram is not the diagram of a graph");
-  if (auto defect = find_defect(g)) bad("edge " + std::to_string(defect->edge) + ": " + defect->what);
-  const std::size_t m = g.edges.size();
+namespace {
 
-  // the filtration order of the engine: weight desc, then (min id, max id); edges
-  // lighter than the floor never enter (rank -1)
-  std::vector<std::size_t> order;
+// The graph as the engine filters it: the entered edges in the engine's order, each
+// edge's rank, the compact vertices and their adjacency by neighbour.
+struct GraphFiltration {
+  struct Nbr {
+    std::size_t v, e;
+  };
+  const WeightedGraph& g;
+  std::vector<std::size_t> order;  // entered edges: weight desc, then (min id, max id)
+  std::vector<std::int64_t> rank;  // per edge; -1: lighter than the floor, never enters
+  std::vector<std::int64_t> ids;   // vertices of entered edges, ascending id
+  std::vector<std::vector<Nbr>> adj;
+
+  std::size_t vid(std::int64_t id) const {
+    return static_cast<std::size_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
+  }
+};
+
+// the filtration order of the engine: weight desc, then (min id, max id); edges
+// lighter than the floor never enter (rank -1)
+void order_edges(const FlagOptions& opt, GraphFiltration& f) {
+  const WeightedGraph& g = f.g;
+  const std::size_t m = g.edges.size();
   for (std::size_t e = 0; e < m; ++e)
-    if (g.edges[e].weight >= opt.floor) order.push_back(e);
+    if (g.edges[e].weight >= opt.floor) f.order.push_back(e);
   auto lo = [&](std::size_t e) { return std::min(g.edges[e].u, g.edges[e].v); };
   auto hi = [&](std::size_t e) { return std::max(g.edges[e].u, g.edges[e].v); };
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+  std::sort(f.order.begin(), f.order.end(), [&](std::size_t a, std::size_t b) {
     if (g.edges[a].weight != g.edges[b].weight) return g.edges[a].weight > g.edges[b].weight;
     if (lo(a) != lo(b)) return lo(a) < lo(b);
     return hi(a) < hi(b);
   });
-  std::vector<std::int64_t> rank(m, -1);
-  for (std::size_t r = 0; r < order.size(); ++r) rank[order[r]] = static_cast<std::int64_t>(r);
+  f.rank.assign(m, -1);
+  for (std::size_t r = 0; r < f.order.size(); ++r) f.rank[f.order[r]] = static_cast<std::int64_t>(r);
+}
 
-  // compact vertices (ascending id) and adjacency by neighbour, entered edges only
-  std::vector<std::int64_t> ids;
-  for (std::size_t e : order) {
-    ids.push_back(g.edges[e].u);
-    ids.push_back(g.edges[e].v);
+// compact vertices (ascending id) and adjacency by neighbour, entered edges only
+void build_adjacency(GraphFiltration& f) {
+  const WeightedGraph& g = f.g;
+  for (std::size_t e : f.order) {
+    f.ids.push_back(g.edges[e].u);
+    f.ids.push_back(g.edges[e].v);
   }
-  std::sort(ids.begin(), ids.end());
-  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-  auto vid = [&](std::int64_t id) {
-    return static_cast<std::size_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
-  };
-  struct Nbr {
-    std::size_t v, e;
-  };
-  std::vector<std::vector<Nbr>> adj(ids.size());
-  for (std::size_t e : order) {
-    const std::size_t a = vid(g.edges[e].u), b = vid(g.edges[e].v);
-    adj[a].push_back({b, e});
-    adj[b].push_back({a, e});
+  std::sort(f.ids.begin(), f.ids.end());
+  f.ids.erase(std::unique(f.ids.begin(), f.ids.end()), f.ids.end());
+  f.adj.resize(f.ids.size());
+  for (std::size_t e : f.order) {
+    const std::size_t a = f.vid(g.edges[e].u), b = f.vid(g.edges[e].v);
+    f.adj[a].push_back({b, e});
+    f.adj[b].push_back({a, e});
   }
-  for (auto& l : adj) std::sort(l.begin(), l.end(), [](const Nbr& x, const Nbr& y) { return x.v < y.v; });
+  using Nbr = GraphFiltration::Nbr;
+  for (auto& l : f.adj) std::sort(l.begin(), l.end(), [](const Nbr& x, const Nbr& y) { return x.v < y.v; });
+}
 
-  auto check_cells = [&](std::size_t i, const PersistencePoint& p) {
-    auto ok = [&](std::int64_t c, double value) {
-      return c >= 0 && static_cast<std::size_t>(c) < m && rank[static_cast<std::size_t>(c)] >= 0 &&
-             g.edges[static_cast<std::size_t>(c)].weight == value;
-    };
-    if (!ok(p.birth_cell, p.birth) || (!p.essential && !ok(p.death_cell, p.death)))
-      bad(point_name(i, p) + ": its cells are not contacts of this graph with its birth and death weights");
-    if (!p.essential && rank[static_cast<std::size_t>(p.birth_cell)] >= rank[static_cast<std::size_t>(p.death_cell)])
-      bad(point_name(i, p) + ": its birth contact does not come before its death contact");
+void check_point_cells(const GraphFiltration& f, std::size_t i, const PersistencePoint& p) {
+  const std::size_t m = f.g.edges.size();
+  auto ok = [&](std::int64_t c, double value) {
+    return c >= 0 && static_cast<std::size_t>(c) < m && f.rank[static_cast<std::size_t>(c)] >= 0 &&
+           f.g.edges[static_cast<std::size_t>(c)].weight == value;
   };
+  if (!ok(p.birth_cell, p.birth) || (!p.essential && !ok(p.death_cell, p.death)))
+    bad(point_name(i, p) + ": its cells are not contacts of this graph with its birth and death weights");
+  if (!p.essential && f.rank[static_cast<std::size_t>(p.birth_cell)] >= f.rank[static_cast<std::size_t>(p.death_cell)])
+    bad(point_name(i, p) + ": its birth contact does not come before its death contact");
+}
 
-  auto finish = [&](GraphRepresentative& r) {
-    std::sort(r.contacts.begin(), r.contacts.end());
-    r.contacts.erase(std::unique(r.contacts.begin(), r.contacts.end()), r.contacts.end());
-    for (std::size_t e : r.contacts) {
-      r.particles.push_back(g.edges[e].u);
-      r.particles.push_back(g.edges[e].v);
-    }
-    std::sort(r.particles.begin(), r.particles.end());
-    r.particles.erase(std::unique(r.particles.begin(), r.particles.end()), r.particles.end());
-  };
+// The contacts sorted and unique, and their particles.
+void finish_representative(const WeightedGraph& g, GraphRepresentative& r) {
+  std::sort(r.contacts.begin(), r.contacts.end());
+  r.contacts.erase(std::unique(r.contacts.begin(), r.contacts.end()), r.contacts.end());
+  for (std::size_t e : r.contacts) {
+    r.particles.push_back(g.edges[e].u);
+    r.particles.push_back(g.edges[e].v);
+  }
+  std::sort(r.particles.begin(), r.particles.end());
+  r.particles.erase(std::unique(r.particles.begin(), r.particles.end()), r.particles.end());
+}
 
-  out.resize(points.size());
-  // dim 1 with a death: the reduced boundary column of the death triangle; births asked
-  // for, by edge rank -> the requests
-  std::unordered_map<std::int64_t, std::vector<std::size_t>> want;
-  std::int64_t last_block = -1;
-  std::vector<std::uint8_t> visited(ids.size(), 0);
-  std::vector<std::size_t> parent_edge(ids.size());
-
-  for (std::size_t k = 0; k < points.size(); ++k) {
-    const std::size_t i = points[k];
-    const PersistencePoint& p = d.points[i];
-    check_cells(i, p);
-    GraphRepresentative& r = out[k];
-    r.point = i;
-    r.dim = p.dim;
-    const std::size_t bc = static_cast<std::size_t>(p.birth_cell);
-    const std::int64_t limit = p.essential ? static_cast<std::int64_t>(order.size())
-                                           : rank[static_cast<std::size_t>(p.death_cell)];
-    if (p.dim == 0) {
-      // the component of the birth contact among the contacts before the death contact
-      std::vector<std::size_t> seen{vid(g.edges[bc].u)};
-      visited[seen[0]] = 1;
-      for (std::size_t q = 0; q < seen.size(); ++q)
-        for (const Nbr& nb : adj[seen[q]]) {
-          if (rank[nb.e] >= limit) continue;
-          r.contacts.push_back(nb.e);
-          if (!visited[nb.v]) {
-            visited[nb.v] = 1;
-            seen.push_back(nb.v);
-          }
-        }
-      for (std::size_t v : seen) visited[v] = 0;
-      finish(r);
-      for (std::size_t e : r.contacts)
-        if (rank[e] < rank[bc])
-          bad(point_name(i, p) + ": the component of its birth contact is older than it: the diagram is not this graph's");
-      if (!std::binary_search(r.contacts.begin(), r.contacts.end(), bc))
-        bad(point_name(i, p) + ": its birth contact is not in its component: the diagram is not this graph's");
-    } else if (p.dim == 1 && p.essential) {
-      // the birth contact closed by a shortest path of earlier contacts (breadth first)
-      const std::size_t a = vid(g.edges[bc].u), z = vid(g.edges[bc].v);
-      std::vector<std::size_t> seen{a};
-      visited[a] = 1;
-      for (std::size_t q = 0; q < seen.size() && !visited[z]; ++q)
-        for (const Nbr& nb : adj[seen[q]]) {
-          if (rank[nb.e] >= rank[bc] || visited[nb.v]) continue;
-          visited[nb.v] = 1;
-          parent_edge[nb.v] = nb.e;
-          seen.push_back(nb.v);
-        }
-      const bool closed = visited[z];
-      for (std::size_t v : seen) visited[v] = 0;
-      if (!closed) bad(point_name(i, p) + ": its birth contact closes no loop: the diagram is not this graph's");
-      r.contacts.push_back(bc);
-      for (std::size_t v = z; v != a;) {
-        const std::size_t e = parent_edge[v];
-        r.contacts.push_back(e);
-        const std::size_t x = vid(g.edges[e].u), y = vid(g.edges[e].v);
-        v = (x == v) ? y : x;
+// dim 0: the component of the birth contact among the contacts before the death contact
+// (rank < limit). `visited` is all 0 before and after.
+void component_representative(const GraphFiltration& f, std::size_t i, const PersistencePoint& p, std::int64_t limit,
+                              std::vector<std::uint8_t>& visited, GraphRepresentative& r) {
+  const std::size_t bc = static_cast<std::size_t>(p.birth_cell);
+  std::vector<std::size_t> seen{f.vid(f.g.edges[bc].u)};
+  visited[seen[0]] = 1;
+  for (std::size_t q = 0; q < seen.size(); ++q)
+    for (const auto& nb : f.adj[seen[q]]) {
+      if (f.rank[nb.e] >= limit) continue;
+      r.contacts.push_back(nb.e);
+      if (!visited[nb.v]) {
+        visited[nb.v] = 1;
+        seen.push_back(nb.v);
       }
-      finish(r);
-    } else if (p.dim == 1) {
-      want[rank[bc]].push_back(k);
-      last_block = std::max(last_block, limit);
-    } else {
-      bad(point_name(i, p) + ": representatives of graphs are for dims 0 and 1");
     }
-  }
-  if (want.empty()) return out;
+  for (std::size_t v : seen) visited[v] = 0;
+  finish_representative(f.g, r);
+  for (std::size_t e : r.contacts)
+    if (f.rank[e] < f.rank[bc])
+      bad(point_name(i, p) + ": the component of its birth contact is older than it: the diagram is not this graph's");
+  if (!std::binary_search(r.contacts.begin(), r.contacts.end(), bc))
+    bad(point_name(i, p) + ": its birth contact is not in its component: the diagram is not this graph's");
+}
 
-  // Triangles in the engine's order (last edge rank, apex), reduced left to right up to
-  // the last death block asked for; columns are edge ranks, descending, uncompressed.
+// essential dim 1: the birth contact closed by a shortest path of earlier contacts
+// (breadth first). `visited` is all 0 before and after.
+void essential_loop_representative(const GraphFiltration& f, std::size_t i, const PersistencePoint& p,
+                                   std::vector<std::uint8_t>& visited, std::vector<std::size_t>& parent_edge,
+                                   GraphRepresentative& r) {
+  const std::size_t bc = static_cast<std::size_t>(p.birth_cell);
+  const std::size_t a = f.vid(f.g.edges[bc].u), z = f.vid(f.g.edges[bc].v);
+  std::vector<std::size_t> seen{a};
+  visited[a] = 1;
+  for (std::size_t q = 0; q < seen.size() && !visited[z]; ++q)
+    for (const auto& nb : f.adj[seen[q]]) {
+      if (f.rank[nb.e] >= f.rank[bc] || visited[nb.v]) continue;
+      visited[nb.v] = 1;
+      parent_edge[nb.v] = nb.e;
+      seen.push_back(nb.v);
+    }
+  const bool closed = visited[z];
+  for (std::size_t v : seen) visited[v] = 0;
+  if (!closed) bad(point_name(i, p) + ": its birth contact closes no loop: the diagram is not this graph's");
+  r.contacts.push_back(bc);
+  for (std::size_t v = z; v != a;) {
+    const std::size_t e = parent_edge[v];
+    r.contacts.push_back(e);
+    const std::size_t x = f.vid(f.g.edges[e].u), y = f.vid(f.g.edges[e].v);
+    v = (x == v) ? y : x;
+  }
+  finish_representative(f.g, r);
+}
+
+// The finite dim-1 points asked for: per birth-edge rank, the indices k into points.
+using LoopRequests = std::unordered_map<std::int64_t, std::vector<std::size_t>>;
+
+// Triangles in the engine's order (last edge rank, apex), reduced left to right up to
+// the last death block asked for; columns are edge ranks, descending, uncompressed. A
+// column whose low is a requested birth is that loop's representative (its death must
+// be this triangle's block).
+void reduce_triangles(const GraphFiltration& f, const Diagram& d, const std::vector<std::size_t>& points,
+                      LoopRequests& want, std::int64_t last_block, std::vector<GraphRepresentative>& out) {
+  const WeightedGraph& g = f.g;
   std::unordered_map<std::int64_t, std::vector<std::int64_t>> by_low;
   std::size_t found = 0, total = 0;
   for (const auto& [b, ks] : want) total += ks.size();
   std::vector<std::int64_t> col, tmp;
-  std::vector<std::pair<std::size_t, std::int64_t>> apexes;  // (apex vertex, rank of the third edge pair)
   for (std::int64_t r = 0; r <= last_block && found < total; ++r) {
     if ((r & 1023) == 0) common::poll_cancel();
-    const std::size_t e = order[static_cast<std::size_t>(r)];
-    const auto& la = adj[vid(g.edges[e].u)];
-    const auto& lb = adj[vid(g.edges[e].v)];
+    const std::size_t e = f.order[static_cast<std::size_t>(r)];
+    const auto& la = f.adj[f.vid(g.edges[e].u)];
+    const auto& lb = f.adj[f.vid(g.edges[e].v)];
     std::size_t x = 0, y = 0;
     while (x < la.size() && y < lb.size()) {
       if (la[x].v < lb[y].v) {
@@ -491,7 +491,7 @@ std::vector<GraphRepresentative> graph_representatives(const WeightedGraph& g, c
       } else if (lb[y].v < la[x].v) {
         ++y;
       } else {
-        const std::int64_t ra = rank[la[x].e], rb = rank[lb[y].e];
+        const std::int64_t ra = f.rank[la[x].e], rb = f.rank[lb[y].e];
         if (ra < r && rb < r) {
           col = {r, std::max(ra, rb), std::min(ra, rb)};
           while (!col.empty()) {
@@ -508,11 +508,11 @@ std::vector<GraphRepresentative> graph_representatives(const WeightedGraph& g, c
             if (w != want.end()) {
               for (std::size_t k : w->second) {
                 const PersistencePoint& p = d.points[points[k]];
-                if (rank[static_cast<std::size_t>(p.death_cell)] != r)
+                if (f.rank[static_cast<std::size_t>(p.death_cell)] != r)
                   bad(point_name(points[k], p) +
                       ": its loop is not killed at its death contact: the diagram is not this graph's");
-                for (std::int64_t c : col) out[k].contacts.push_back(order[static_cast<std::size_t>(c)]);
-                finish(out[k]);
+                for (std::int64_t c : col) out[k].contacts.push_back(f.order[static_cast<std::size_t>(c)]);
+                finish_representative(g, out[k]);
                 ++found;
               }
               want.erase(w);
@@ -531,6 +531,53 @@ std::vector<GraphRepresentative> graph_representatives(const WeightedGraph& g, c
     bad(point_name(points[k], d.points[points[k]]) +
         ": its loop is not killed at its death contact: the diagram is not this graph's");
   }
+}
+
+}  // namespace
+
+// The request checked, the graph in the engine's filtration order; dim 0 and essential
+// dim 1 points each by a search, the finite dim 1 points by one triangle reduction.
+std::vector<GraphRepresentative> graph_representatives(const WeightedGraph& g, const Diagram& d,
+                                                       const FlagOptions& opt,
+                                                       const std::vector<std::size_t>& points) {
+  std::vector<GraphRepresentative> out;
+  for (std::size_t i : points)
+    if (i >= d.points.size())
+      bad("point " + std::to_string(i) + " is not in the diagram (" + std::to_string(d.points.size()) + " points)");
+  if (points.empty()) return out;
+  if (d.cell_kind != CellKind::graph_edge) bad("the diagram is not the diagram of a graph");
+  if (auto defect = find_defect(g)) bad("edge " + std::to_string(defect->edge) + ": " + defect->what);
+  GraphFiltration f{g, {}, {}, {}, {}};
+  order_edges(opt, f);
+  build_adjacency(f);
+
+  out.resize(points.size());
+  LoopRequests want;
+  std::int64_t last_block = -1;
+  std::vector<std::uint8_t> visited(f.ids.size(), 0);
+  std::vector<std::size_t> parent_edge(f.ids.size());
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const std::size_t i = points[k];
+    const PersistencePoint& p = d.points[i];
+    check_point_cells(f, i, p);
+    GraphRepresentative& r = out[k];
+    r.point = i;
+    r.dim = p.dim;
+    const std::int64_t limit = p.essential ? static_cast<std::int64_t>(f.order.size())
+                                           : f.rank[static_cast<std::size_t>(p.death_cell)];
+    if (p.dim == 0) {
+      component_representative(f, i, p, limit, visited, r);
+    } else if (p.dim == 1 && p.essential) {
+      essential_loop_representative(f, i, p, visited, parent_edge, r);
+    } else if (p.dim == 1) {
+      want[f.rank[static_cast<std::size_t>(p.birth_cell)]].push_back(k);
+      last_block = std::max(last_block, limit);
+    } else {
+      bad(point_name(i, p) + ": representatives of graphs are for dims 0 and 1");
+    }
+  }
+  if (want.empty()) return out;
+  reduce_triangles(f, d, points, want, last_block, out);
   return out;
 }
 
