@@ -176,8 +176,33 @@ class Runner {
   void global_range_pass();
   void common_crop_pass();
   std::int64_t crop_cut_ = 0;  // frames the common crop made smaller
+  // The outline of run(), in order.
+  void check_options() const;
+  void plan_frames(SeriesSummary& sum);
+  void first_passes(SeriesSummary& sum);
+  void start_preview_writer();
+  void start_workers(unsigned threads);
+  void emit_frames(SeriesSummary& sum, std::optional<io::Progress>& progress);
+  void finish_run(SeriesSummary& sum, std::optional<io::Progress>& progress);
+  // The main loop's steps, under mu_: finished frames resolved in order (the size check,
+  // the W2 pair to the previous good frame), resolved frames emitted in order.
+  struct ResolveState {
+    std::shared_ptr<const topology::Diagram> prev_good;
+    std::int64_t first_w = -1, first_h = -1, first_fw = -1, first_fh = -1;
+    std::int64_t first_good = -1;
+  };
+  void resolve_finished(ResolveState& rs);
+  void check_frame_size(Slot& s, ResolveState& rs);
+  void emit_resolved(std::unique_lock<std::mutex>& lk, SeriesSummary& sum, std::optional<io::Progress>& progress);
+  // A worker: waits for work, computes a W2 pair or fetches and computes the next frame.
   void worker();
+  void run_pair(std::unique_lock<std::mutex>& lk);
+  void fetch_frame(std::unique_lock<std::mutex>& lk);
   FrameWork process(std::int64_t i, const GreyImage& img);
+  void queue_frame_previews(std::int64_t i, const GreyImage& img, const GreyImage& processed, const FloatImage& g2);
+  void check_frame_budget(std::int64_t i, const GreyImage& processed, const FloatImage& g2) const;
+  topology::Diagram frame_diagram(const GreyImage& processed, const FloatImage& g2, const PreprocessInfo& info,
+                                  FrameRow& row) const;
   void stop_workers();
   void stop_and_join();
   void queue_preview(std::vector<std::string> paths, GreyImage img);
@@ -290,6 +315,8 @@ void Runner::stop_and_join() {
   workers_.join();
 }
 
+// Preprocessing (and the image measures of the frame as read), previews, the budget, the
+// diagram and its per-dim numbers.
 FrameWork Runner::process(std::int64_t i, const GreyImage& img) {
   FrameWork w;
   w.row.frame = i;
@@ -307,60 +334,13 @@ FrameWork Runner::process(std::int64_t i, const GreyImage& img) {
 
   if (previews_.count(i)) {  // copies for the writer thread (the frame goes on here)
     const double tp = thread_cpu_seconds();
-    namespace fs = std::filesystem;
-    char stem[32];
-    std::snprintf(stem, sizeof stem, "frame_%06lld", static_cast<long long>(i));
-    std::string raw_path = (fs::path(opt_.preview_dir) / (std::string(stem) + "_raw.png")).string();
-    std::string pro_path = (fs::path(opt_.preview_dir) / (std::string(stem) + "_processed.png")).string();
-    if (!opt_.gradient_squared && processed.bits == img.bits && processed.width == img.width &&
-        processed.height == img.height && processed.u8 == img.u8 && processed.u16 == img.u16) {
-      queue_preview({std::move(raw_path), std::move(pro_path)}, img);  // one encoding
-    } else {
-      queue_preview({std::move(raw_path)}, img);
-      queue_preview({std::move(pro_path)}, opt_.gradient_squared ? to_8bit_preview(g2) : processed);
-    }
+    queue_frame_previews(i, img, processed, g2);
     w.t.previews = thread_cpu_seconds() - tp;
   }
-
-  // The memory budget, before the complex is built (as `diagram image` checks it).
-  {
-    const std::int64_t fw = opt_.gradient_squared ? g2.width : processed.width;
-    const std::int64_t fh = opt_.gradient_squared ? g2.height : processed.height;
-    const bool dim1 = opt_.cubical.dims.has(1);
-    const double need = io::estimate_cubical_bytes(
-        static_cast<std::uint64_t>(fw) * static_cast<std::uint64_t>(fh), dim1);
-    if (need > static_cast<double>(budget_))
-      io::check_memory_budget(src_.path(i) + ": frame " + std::to_string(i),
-                              "the cubical complex of " + std::to_string(fw) + " x " + std::to_string(fh) +
-                                  " pixels" + (dim1 ? " with dim 1" : ""),
-                              need);
-  }
+  check_frame_budget(i, processed, g2);
 
   t0 = thread_cpu_seconds();
-  topology::Diagram d;
-  if (masked) {  // masked pixels outside the complex (apparatus.hpp)
-    d = opt_.gradient_squared ? MaskedFiltration(g2, info.kept, opt_.cubical).diagram()
-                              : MaskedFiltration(processed, info.kept, opt_.cubical).diagram();
-    w.row.width = opt_.gradient_squared ? g2.width : processed.width;
-    w.row.height = opt_.gradient_squared ? g2.height : processed.height;
-  } else if (opt_.gradient_squared) {
-    d = topology::cubical_persistence(
-        topology::GridView<float>{g2.data.data(), g2.width, g2.height, 1}, opt_.cubical);
-    w.row.width = g2.width;
-    w.row.height = g2.height;
-  } else {
-    if (processed.bits == 8)
-      d = topology::cubical_persistence(
-          topology::GridView<std::uint8_t>{processed.u8.data(), processed.width, processed.height, 1},
-          opt_.cubical);
-    else
-      d = topology::cubical_persistence(
-          topology::GridView<std::uint16_t>{processed.u16.data(), processed.width,
-                                            processed.height, 1},
-          opt_.cubical);
-    w.row.width = processed.width;
-    w.row.height = processed.height;
-  }
+  topology::Diagram d = frame_diagram(processed, g2, info, w.row);
   for (int dim = 0; dim < 2; ++dim) {
     if (!opt_.cubical.dims.has(dim)) continue;
     w.row.has_dim[dim] = true;
@@ -374,6 +354,69 @@ FrameWork Runner::process(std::int64_t i, const GreyImage& img) {
   return w;
 }
 
+// The raw and processed previews of frame i (one encoding when they are the same image).
+void Runner::queue_frame_previews(std::int64_t i, const GreyImage& img, const GreyImage& processed,
+                                  const FloatImage& g2) {
+  namespace fs = std::filesystem;
+  char stem[32];
+  std::snprintf(stem, sizeof stem, "frame_%06lld", static_cast<long long>(i));
+  std::string raw_path = (fs::path(opt_.preview_dir) / (std::string(stem) + "_raw.png")).string();
+  std::string pro_path = (fs::path(opt_.preview_dir) / (std::string(stem) + "_processed.png")).string();
+  if (!opt_.gradient_squared && processed.bits == img.bits && processed.width == img.width &&
+      processed.height == img.height && processed.u8 == img.u8 && processed.u16 == img.u16) {
+    queue_preview({std::move(raw_path), std::move(pro_path)}, img);  // one encoding
+  } else {
+    queue_preview({std::move(raw_path)}, img);
+    queue_preview({std::move(pro_path)}, opt_.gradient_squared ? to_8bit_preview(g2) : processed);
+  }
+}
+
+// The memory budget, before the complex is built (as `diagram image` checks it).
+void Runner::check_frame_budget(std::int64_t i, const GreyImage& processed, const FloatImage& g2) const {
+  const std::int64_t fw = opt_.gradient_squared ? g2.width : processed.width;
+  const std::int64_t fh = opt_.gradient_squared ? g2.height : processed.height;
+  const bool dim1 = opt_.cubical.dims.has(1);
+  const double need =
+      io::estimate_cubical_bytes(static_cast<std::uint64_t>(fw) * static_cast<std::uint64_t>(fh), dim1);
+  if (need > static_cast<double>(budget_))
+    io::check_memory_budget(src_.path(i) + ": frame " + std::to_string(i),
+                            "the cubical complex of " + std::to_string(fw) + " x " + std::to_string(fh) +
+                                " pixels" + (dim1 ? " with dim 1" : ""),
+                            need);
+}
+
+// The diagram of the processed frame (or of its squared gradient), masked pixels outside
+// the complex (apparatus.hpp); the grid's size into row.
+topology::Diagram Runner::frame_diagram(const GreyImage& processed, const FloatImage& g2, const PreprocessInfo& info,
+                                        FrameRow& row) const {
+  topology::Diagram d;
+  if (opt_.pre.masked()) {
+    d = opt_.gradient_squared ? MaskedFiltration(g2, info.kept, opt_.cubical).diagram()
+                              : MaskedFiltration(processed, info.kept, opt_.cubical).diagram();
+    row.width = opt_.gradient_squared ? g2.width : processed.width;
+    row.height = opt_.gradient_squared ? g2.height : processed.height;
+  } else if (opt_.gradient_squared) {
+    d = topology::cubical_persistence(
+        topology::GridView<float>{g2.data.data(), g2.width, g2.height, 1}, opt_.cubical);
+    row.width = g2.width;
+    row.height = g2.height;
+  } else {
+    if (processed.bits == 8)
+      d = topology::cubical_persistence(
+          topology::GridView<std::uint8_t>{processed.u8.data(), processed.width, processed.height, 1},
+          opt_.cubical);
+    else
+      d = topology::cubical_persistence(
+          topology::GridView<std::uint16_t>{processed.u16.data(), processed.width,
+                                            processed.height, 1},
+          opt_.cubical);
+    row.width = processed.width;
+    row.height = processed.height;
+  }
+  return d;
+}
+
+// Waits (under mu_) for a stop, a W2 pair or a frame to fetch; pairs first.
 void Runner::worker() {
   std::unique_lock<std::mutex> lk(mu_);
   for (;;) {
@@ -383,111 +426,119 @@ void Runner::worker() {
       stage_.idle += seconds_since(t_wait);
     }
     if (stop_) return;
-    if (!pairs_.empty()) {
-      PairJob job = std::move(pairs_.back());
-      pairs_.pop_back();
-      lk.unlock();
-      const double t0 = thread_cpu_seconds();
-      std::array<double, 2> v{0, 0};
-      std::string err;
-      std::exception_ptr fatal;
-      try {
-        topology::WassersteinOptions wo;
-        wo.q = 2;
-        for (int dim = 0; dim < 2; ++dim)
-          if (opt_.cubical.dims.has(dim)) v[dim] = topology::wasserstein(*job.a, *job.b, dim, wo).value;
-      } catch (const common::Cancelled& e) {
-        err = e.what();
-        fatal = std::current_exception();
-      } catch (const std::exception& e) {
-        err = error_text(e);
-      }
-      const double dt = thread_cpu_seconds() - t0;
-      lk.lock();
-      stage_.distance += dt;
-      Slot& s = slots_[job.target];
-      for (int dim = 0; dim < 2; ++dim)
-        if (opt_.cubical.dims.has(dim)) s.row.w2[dim] = v[dim];
-      if (!err.empty()) {
-        s.state = Slot::State::bad;
-        s.error = frame_error(src_, job.target, "W2: " + err);
-        s.fatal = fatal;
-      }
-      s.w2_pending = false;
-      ++events_;
-      main_cv_.notify_one();
-      continue;
-    }
-    // Fetch the next frame.
-    const std::int64_t i = next_fetch_++;
-    slots_[i];
-    const bool sequential = !src_.random_access();
-    if (sequential) reader_busy_ = true;
-    lk.unlock();
+    if (!pairs_.empty()) run_pair(lk);
+    else fetch_frame(lk);
+  }
+}
 
-    std::optional<GreyImage> img;
-    std::string err;
-    std::exception_ptr fatal;
-    // One step of the frame's work: an error is the frame's (its line in err); a stop or a
-    // budget refusal is also fatal, rethrown even with --skip-bad.
-    const auto step = [&](auto&& work) {
-      try {
-        work();
-      } catch (const common::Cancelled& e) {
-        err = e.what();
-        fatal = std::current_exception();
-      } catch (const io::BudgetError& e) {
-        err = e.what();
-        fatal = std::current_exception();
-      } catch (const io::InputError& e) {
-        err = e.what();
-      } catch (const std::exception& e) {
-        err = frame_error(src_, i, error_text(e));
-      }
-    };
-    const double t0 = thread_cpu_seconds();
-    step([&] {
-      common::poll_cancel();  // once a frame (the engine polls within it)
-      img = src_.read(i);
-    });
-    const double t_decode = thread_cpu_seconds() - t0;
-    if (sequential) {
-      lk.lock();
-      reader_busy_ = false;
-      lk.unlock();
-      work_cv_.notify_all();
+// The last queued W2 pair, computed outside the lock, its values (or error) into the
+// target's slot.
+void Runner::run_pair(std::unique_lock<std::mutex>& lk) {
+  PairJob job = std::move(pairs_.back());
+  pairs_.pop_back();
+  lk.unlock();
+  const double t0 = thread_cpu_seconds();
+  std::array<double, 2> v{0, 0};
+  std::string err;
+  std::exception_ptr fatal;
+  try {
+    topology::WassersteinOptions wo;
+    wo.q = 2;
+    for (int dim = 0; dim < 2; ++dim)
+      if (opt_.cubical.dims.has(dim)) v[dim] = topology::wasserstein(*job.a, *job.b, dim, wo).value;
+  } catch (const common::Cancelled& e) {
+    err = e.what();
+    fatal = std::current_exception();
+  } catch (const std::exception& e) {
+    err = error_text(e);
+  }
+  const double dt = thread_cpu_seconds() - t0;
+  lk.lock();
+  stage_.distance += dt;
+  Slot& s = slots_[job.target];
+  for (int dim = 0; dim < 2; ++dim)
+    if (opt_.cubical.dims.has(dim)) s.row.w2[dim] = v[dim];
+  if (!err.empty()) {
+    s.state = Slot::State::bad;
+    s.error = frame_error(src_, job.target, "W2: " + err);
+    s.fatal = fatal;
+  }
+  s.w2_pending = false;
+  ++events_;
+  main_cv_.notify_one();
+}
+
+// The next frame read (a sequential source under reader_busy_) and processed outside the
+// lock; its row (or error) into its slot, or the end of the source noted.
+void Runner::fetch_frame(std::unique_lock<std::mutex>& lk) {
+  const std::int64_t i = next_fetch_++;
+  slots_[i];
+  const bool sequential = !src_.random_access();
+  if (sequential) reader_busy_ = true;
+  lk.unlock();
+
+  std::optional<GreyImage> img;
+  std::string err;
+  std::exception_ptr fatal;
+  // One step of the frame's work: an error is the frame's (its line in err); a stop or a
+  // budget refusal is also fatal, rethrown even with --skip-bad.
+  const auto step = [&](auto&& work) {
+    try {
+      work();
+    } catch (const common::Cancelled& e) {
+      err = e.what();
+      fatal = std::current_exception();
+    } catch (const io::BudgetError& e) {
+      err = e.what();
+      fatal = std::current_exception();
+    } catch (const io::InputError& e) {
+      err = e.what();
+    } catch (const std::exception& e) {
+      err = frame_error(src_, i, error_text(e));
     }
-    if (err.empty() && !img) {  // past the end
-      lk.lock();
-      end_ = std::min(end_, i);
-      slots_.erase(i);
-      ++events_;
-      main_cv_.notify_one();
-      work_cv_.notify_all();
-      continue;
-    }
-    FrameWork w;
-    if (err.empty()) step([&] { w = process(i, *img); });
-    img.reset();
+  };
+  const double t0 = thread_cpu_seconds();
+  step([&] {
+    common::poll_cancel();  // once a frame (the engine polls within it)
+    img = src_.read(i);
+  });
+  const double t_decode = thread_cpu_seconds() - t0;
+  if (sequential) {
     lk.lock();
-    stage_.decode += t_decode;
-    stage_.preprocess += w.t.preprocess;
-    stage_.persistence += w.t.persistence;
-    stage_.previews += w.t.previews;
-    Slot& s = slots_[i];
-    if (err.empty()) {
-      s.state = Slot::State::done;
-      s.row = std::move(w.row);
-      s.frame_w = w.frame_w, s.frame_h = w.frame_h;
-      s.diagram = std::move(w.diagram);
-    } else {
-      s.state = Slot::State::bad;
-      s.error = err;
-      s.fatal = fatal;
-    }
+    reader_busy_ = false;
+    lk.unlock();
+    work_cv_.notify_all();
+  }
+  if (err.empty() && !img) {  // past the end
+    lk.lock();
+    end_ = std::min(end_, i);
+    slots_.erase(i);
     ++events_;
     main_cv_.notify_one();
+    work_cv_.notify_all();
+    return;
   }
+  FrameWork w;
+  if (err.empty()) step([&] { w = process(i, *img); });
+  img.reset();
+  lk.lock();
+  stage_.decode += t_decode;
+  stage_.preprocess += w.t.preprocess;
+  stage_.persistence += w.t.persistence;
+  stage_.previews += w.t.previews;
+  Slot& s = slots_[i];
+  if (err.empty()) {
+    s.state = Slot::State::done;
+    s.row = std::move(w.row);
+    s.frame_w = w.frame_w, s.frame_h = w.frame_h;
+    s.diagram = std::move(w.diagram);
+  } else {
+    s.state = Slot::State::bad;
+    s.error = err;
+    s.fatal = fatal;
+  }
+  ++events_;
+  main_cv_.notify_one();
 }
 
 // The common crop (issue 16.4): apparatus.hpp's one pass (the run makes the same), before
@@ -563,7 +614,51 @@ void Runner::global_range_pass() {
   src_.rewind();
 }
 
+// The options checked, the frames planned, the first passes (common crop, global range),
+// the preview writer and the workers started, the frames emitted in order, the end.
 SeriesSummary Runner::run() {
+  check_options();
+  const auto t_start = Clock::now();
+  const double cpu_start = process_cpu_seconds();
+  budget_ = io::memory_budget();
+  OpenCvThreadsGuard cv_threads;
+  SeriesSummary sum;
+  plan_frames(sum);
+  first_passes(sum);
+
+  std::optional<io::Progress> progress;
+  if (opt_.progress) progress.emplace("series", end_ == kNoEnd ? -1 : end_);
+  // Destroyed after JoinGuard (declared before it): the workers, who queue previews, are
+  // joined first, then what they queued is written.
+  struct PreviewGuard {
+    Runner* r;
+    ~PreviewGuard() {
+      try {
+        r->finish_previews();
+      } catch (...) {
+      }
+    }
+  } preview_guard{this};
+  start_preview_writer();
+  struct JoinGuard {  // on any exit: stop and join (a worker's error is then not news)
+    Runner* r;
+    ~JoinGuard() {
+      r->stop_workers();
+      try {
+        r->workers_.join();
+      } catch (...) {
+      }
+    }
+  } guard{this};
+  start_workers(static_cast<unsigned>(sum.threads));
+  emit_frames(sum, progress);
+  finish_run(sum, progress);
+  sum.wall_seconds = seconds_since(t_start);
+  sum.cpu_seconds = process_cpu_seconds() - cpu_start;
+  return sum;
+}
+
+void Runner::check_options() const {
   for (int dim = 0; dim < 32; ++dim)
     if (opt_.cubical.dims.has(dim) && dim > 1)
       throw std::invalid_argument("images are 2D: dims must be 0 and/or 1");
@@ -571,11 +666,10 @@ SeriesSummary Runner::run() {
   if (opt_.slabs < 0 || (opt_.slabs > 0 && !opt_.image_measures))
     throw std::invalid_argument("image measure slabs need the image measures (and a count >= 0)");
   if (opt_.slab_axis != 'x' && opt_.slab_axis != 'y') throw std::invalid_argument("the slab axis must be x or y");
-  const auto t_start = Clock::now();
-  const double cpu_start = process_cpu_seconds();
-  budget_ = io::memory_budget();
-  OpenCvThreadsGuard cv_threads;
-  SeriesSummary sum;
+}
+
+// Threads, the fetch window, the last frame, the preview frames.
+void Runner::plan_frames(SeriesSummary& sum) {
   sum.threads = resolve_threads(opt_.threads);
   // Frames are the unit of parallelism here: the engine runs one thread per grid, so
   // --threads N uses N cores (and its own CPU time is the worker's, as measured).
@@ -587,6 +681,10 @@ SeriesSummary Runner::run() {
     std::filesystem::create_directories(opt_.preview_dir);
     previews_ = preview_indices(end_ == kNoEnd ? -1 : end_, opt_.previews);
   }
+}
+
+// The passes over every frame before the series: the common crop, the global range.
+void Runner::first_passes(SeriesSummary& sum) {
   if (opt_.common_crop) {
     auto t0 = Clock::now();
     common_crop_pass();
@@ -605,38 +703,19 @@ SeriesSummary Runner::run() {
                  io::format_double(seconds_since(t0)) + " s)");
   }
   sum.global_range = opt_.pre.global_range.value_or(Range{});
+}
 
-  std::optional<io::Progress> progress;
-  if (opt_.progress) progress.emplace("series", end_ == kNoEnd ? -1 : end_);
-  // Destroyed after JoinGuard (declared before it): the workers, who queue previews, are
-  // joined first, then what they queued is written.
-  struct PreviewGuard {
-    Runner* r;
-    ~PreviewGuard() {
-      try {
-        r->finish_previews();
-      } catch (...) {
-      }
-    }
-  } preview_guard{this};
-  if (!previews_.empty()) {
-    try {
-      preview_thread_ = preview_group_.start(1, [this](unsigned) { preview_writer(); }) == 1;
-    } catch (const std::system_error&) {
-      preview_thread_ = false;  // written by the workers themselves
-    }
+void Runner::start_preview_writer() {
+  if (previews_.empty()) return;
+  try {
+    preview_thread_ = preview_group_.start(1, [this](unsigned) { preview_writer(); }) == 1;
+  } catch (const std::system_error&) {
+    preview_thread_ = false;  // written by the workers themselves
   }
-  struct JoinGuard {  // on any exit: stop and join (a worker's error is then not news)
-    Runner* r;
-    ~JoinGuard() {
-      r->stop_workers();
-      try {
-        r->workers_.join();
-      } catch (...) {
-      }
-    }
-  } guard{this};
-  workers_.start(static_cast<unsigned>(sum.threads), [this](unsigned) {
+}
+
+void Runner::start_workers(unsigned threads) {
+  workers_.start(threads, [this](unsigned) {
     try {
       worker();
     } catch (...) {
@@ -651,10 +730,12 @@ SeriesSummary Runner::run() {
       throw;  // kept by workers_, rethrown by its join()
     }
   });
+}
 
-  std::shared_ptr<const topology::Diagram> prev_good;
-  std::int64_t first_w = -1, first_h = -1, first_fw = -1, first_fh = -1;
-  std::int64_t first_good = -1;
+// The main loop: after every worker event, the finished frames resolved and the resolved
+// ones emitted, in order, until the last; a failed worker's exception rethrown.
+void Runner::emit_frames(SeriesSummary& sum, std::optional<io::Progress>& progress) {
+  ResolveState rs;
   std::unique_lock<std::mutex> lk(mu_);
   for (;;) {
     common::poll_cancel();  // between frames (the workers poll too)
@@ -665,72 +746,88 @@ SeriesSummary Runner::run() {
       throw std::logic_error("series: a worker failed without an exception");
     }
     const std::uint64_t seen = events_;
-    // Resolve finished frames in order.
-    for (auto it = slots_.find(next_resolve_);
-         it != slots_.end() && it->second.state != Slot::State::pending;
-         it = slots_.find(next_resolve_)) {
-      Slot& s = it->second;
-      if (s.state == Slot::State::done) {
-        if (first_w < 0) {
-          first_w = s.row.width, first_h = s.row.height, first_good = next_resolve_;
-          first_fw = s.frame_w, first_fh = s.frame_h;
-        } else if (s.row.width != first_w || s.row.height != first_h) {
-          // Hand-cropped shots (issue 16.4): which frame, by how much, and the way out.
-          s.state = Slot::State::bad;
-          s.error = frame_error(src_, next_resolve_,
-                                s.frame_w != first_fw || s.frame_h != first_fh
-                                    ? size_mismatch(s.frame_w, s.frame_h, first_good, first_fw, first_fh)
-                                    : "size " + std::to_string(s.row.width) + "x" + std::to_string(s.row.height) +
-                                          " differs from frame " + std::to_string(first_good) + "'s " +
-                                          std::to_string(first_w) + "x" + std::to_string(first_h));
-        }
-      }
-      if (s.state == Slot::State::done && opt_.w2) {
-        if (prev_good) {
-          pairs_.push_back({next_resolve_, prev_good, s.diagram});
-          s.w2_pending = true;
-          work_cv_.notify_one();
-        }
-        prev_good = std::move(s.diagram);
-      }
-      s.diagram.reset();
-      ++next_resolve_;
-    }
-    // Emit resolved frames in order.
-    while (next_emit_ < next_resolve_) {
-      auto it = slots_.find(next_emit_);
-      Slot& s = it->second;
-      if (s.w2_pending) break;
-      if (s.state == Slot::State::bad) {
-        if (!opt_.skip_bad || s.fatal) {
-          std::string msg = s.error;
-          const std::exception_ptr fatal = s.fatal;
-          lk.unlock();
-          if (progress) progress->finish();
-          if (fatal) std::rethrow_exception(fatal);
-          throw io::InputError(msg);
-        }
-        io::log_warn(s.error + " (skipped)");
-        ++sum.skipped;
-      } else {
-        FrameRow row = std::move(s.row);
-        lk.unlock();
-        const double tw = thread_cpu_seconds();
-        sink_(row);
-        if (progress) progress->tick();
-        const double dw = thread_cpu_seconds() - tw;
-        lk.lock();
-        stage_.write += dw;
-        ++sum.frames;
-      }
-      slots_.erase(next_emit_);
-      ++next_emit_;
-      work_cv_.notify_all();
-    }
+    resolve_finished(rs);
+    emit_resolved(lk, sum, progress);
     if (next_emit_ >= end_) break;
     main_cv_.wait(lk, [&] { return events_ != seen; });
   }
-  lk.unlock();
+}
+
+// Resolve finished frames in order.
+void Runner::resolve_finished(ResolveState& rs) {
+  for (auto it = slots_.find(next_resolve_); it != slots_.end() && it->second.state != Slot::State::pending;
+       it = slots_.find(next_resolve_)) {
+    Slot& s = it->second;
+    if (s.state == Slot::State::done) check_frame_size(s, rs);
+    if (s.state == Slot::State::done && opt_.w2) {
+      if (rs.prev_good) {
+        pairs_.push_back({next_resolve_, rs.prev_good, s.diagram});
+        s.w2_pending = true;
+        work_cv_.notify_one();
+      }
+      rs.prev_good = std::move(s.diagram);
+    }
+    s.diagram.reset();
+    ++next_resolve_;
+  }
+}
+
+// The first good frame sets the size; a later one of another size is bad.
+void Runner::check_frame_size(Slot& s, ResolveState& rs) {
+  if (rs.first_w < 0) {
+    rs.first_w = s.row.width, rs.first_h = s.row.height, rs.first_good = next_resolve_;
+    rs.first_fw = s.frame_w, rs.first_fh = s.frame_h;
+  } else if (s.row.width != rs.first_w || s.row.height != rs.first_h) {
+    // Hand-cropped shots (issue 16.4): which frame, by how much, and the way out.
+    s.state = Slot::State::bad;
+    s.error = frame_error(src_, next_resolve_,
+                          s.frame_w != rs.first_fw || s.frame_h != rs.first_fh
+                              ? size_mismatch(s.frame_w, s.frame_h, rs.first_good, rs.first_fw, rs.first_fh)
+                              : "size " + std::to_string(s.row.width) + "x" + std::to_string(s.row.height) +
+                                    " differs from frame " + std::to_string(rs.first_good) + "'s " +
+                                    std::to_string(rs.first_w) + "x" + std::to_string(rs.first_h));
+  }
+}
+
+// Emit resolved frames in order (a row to the sink outside the lock; a bad frame skipped
+// with a warning or thrown).
+void Runner::emit_resolved(std::unique_lock<std::mutex>& lk, SeriesSummary& sum,
+                           std::optional<io::Progress>& progress) {
+  while (next_emit_ < next_resolve_) {
+    auto it = slots_.find(next_emit_);
+    Slot& s = it->second;
+    if (s.w2_pending) break;
+    if (s.state == Slot::State::bad) {
+      if (!opt_.skip_bad || s.fatal) {
+        std::string msg = s.error;
+        const std::exception_ptr fatal = s.fatal;
+        lk.unlock();
+        if (progress) progress->finish();
+        if (fatal) std::rethrow_exception(fatal);
+        throw io::InputError(msg);
+      }
+      io::log_warn(s.error + " (skipped)");
+      ++sum.skipped;
+    } else {
+      FrameRow row = std::move(s.row);
+      lk.unlock();
+      const double tw = thread_cpu_seconds();
+      sink_(row);
+      if (progress) progress->tick();
+      const double dw = thread_cpu_seconds() - tw;
+      lk.lock();
+      stage_.write += dw;
+      ++sum.frames;
+    }
+    slots_.erase(next_emit_);
+    ++next_emit_;
+    work_cv_.notify_all();
+  }
+}
+
+// The workers joined, the previews written, the stage times; no readable frame at all
+// is an error.
+void Runner::finish_run(SeriesSummary& sum, std::optional<io::Progress>& progress) {
   stop_and_join();
   finish_previews();
   sum.stage = stage_;
@@ -739,9 +836,6 @@ SeriesSummary Runner::run() {
   if (sum.frames == 0 && sum.skipped > 0)
     throw io::InputError(src_.description() + ": no readable frames (" +
                          std::to_string(sum.skipped) + " skipped)");
-  sum.wall_seconds = seconds_since(t_start);
-  sum.cpu_seconds = process_cpu_seconds() - cpu_start;
-  return sum;
 }
 
 void put_cell(std::ostream& out, double x) {
