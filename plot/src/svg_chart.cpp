@@ -106,18 +106,20 @@ void marker(std::ostringstream& s, char m, double x, double y, const std::string
   }
 }
 
-}  // namespace
+// The plot area and its two axes.
+struct ChartArea {
+  double left = 74, top = 34, w = 0, h = 0;
+  Axis ax, ay;
+  double px(double x) const { return left + ax.frac(x) * w; }
+  double py(double y) const { return top + h - ay.frac(y) * h; }
+};
 
-const char* palette(std::size_t i) {
-  static const char* k[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e",
-                            "#8c564b", "#e377c2", "#17becf", "#7f7f7f", "#bcbd22"};
-  return k[i % (sizeof k / sizeof k[0])];
-}
-
-std::string render_svg(const Chart& c, double* floor_used) {
-  const double left = 74, top = 34, bottom = 52, legend_w = 250;
-  const double w = c.width - left - legend_w - 14, h = c.height - top - bottom;
-  // Data ranges; zero floor for log y.
+// Data ranges (finite points; a log x takes x > 0; vertical lines), and for a log y with
+// zeros the floor they are drawn at (0 when there is none): the axes of the plot area.
+ChartArea fit_area(const Chart& c, double& floor) {
+  const double legend_w = 250, bottom = 52;
+  ChartArea a;
+  a.w = c.width - a.left - legend_w - 14, a.h = c.height - a.top - bottom;
   double xlo = kInf, xhi = -kInf, ylo = kInf, yhi = -kInf;
   bool zeros = false;
   for (const auto& s : c.series)
@@ -133,34 +135,32 @@ std::string render_svg(const Chart& c, double* floor_used) {
     }
   for (const auto& v : c.vlines)
     if (std::isfinite(v.x) && (!c.logx || v.x > 0)) xlo = std::min(xlo, v.x), xhi = std::max(xhi, v.x);
-  double floor = 0;
+  floor = 0;
   if (c.logy && zeros) {
     floor = c.zero_floor > 0 ? c.zero_floor
                              : (std::isfinite(ylo) ? std::pow(10.0, std::floor(std::log10(ylo)) - 1) : 1e-6);
     ylo = std::min(ylo, floor);
     yhi = std::max(yhi, floor);
   }
-  if (floor_used) *floor_used = floor;
-  const Axis ax = make_axis(c.logx, xlo, xhi), ay = make_axis(c.logy, ylo, yhi);
-  auto px = [&](double x) { return left + ax.frac(x) * w; };
-  auto py = [&](double y) { return top + h - ay.frac(y) * h; };
+  a.ax = make_axis(c.logx, xlo, xhi), a.ay = make_axis(c.logy, ylo, yhi);
+  return a;
+}
 
-  std::ostringstream s;
-  s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << c.width << "' height='" << c.height
-    << "' viewBox='0 0 " << c.width << ' ' << c.height << "' font-family='sans-serif' font-size='11'>\n";
-  s << "<rect width='100%' height='100%' fill='white'/>\n";
+// The title, the frame, the grid and tick labels, the axis labels.
+void draw_chart_axes(std::ostringstream& s, const Chart& c, const ChartArea& a) {
+  const double left = a.left, top = a.top, w = a.w, h = a.h;
   s << "<text x='" << f2(left + w / 2) << "' y='20' font-size='13' font-weight='bold' text-anchor='middle'>"
     << xml_escape(c.title) << "</text>\n";
   s << "<rect x='" << f2(left) << "' y='" << f2(top) << "' width='" << f2(w) << "' height='" << f2(h)
     << "' fill='white' stroke='#444'/>\n";
-  for (const auto& [v, lab] : ticks(ax)) {
-    const double x = px(v);
+  for (const auto& [v, lab] : ticks(a.ax)) {
+    const double x = a.px(v);
     s << "<line x1='" << f2(x) << "' y1='" << f2(top) << "' x2='" << f2(x) << "' y2='" << f2(top + h)
       << "' stroke='#e6e6e6'/><text x='" << f2(x) << "' y='" << f2(top + h + 15)
       << "' text-anchor='middle'>" << lab << "</text>\n";
   }
-  for (const auto& [v, lab] : ticks(ay)) {
-    const double y = py(v);
+  for (const auto& [v, lab] : ticks(a.ay)) {
+    const double y = a.py(v);
     s << "<line x1='" << f2(left) << "' y1='" << f2(y) << "' x2='" << f2(left + w) << "' y2='" << f2(y)
       << "' stroke='#e6e6e6'/><text x='" << f2(left - 6) << "' y='" << f2(y + 4)
       << "' text-anchor='end'>" << lab << "</text>\n";
@@ -169,17 +169,23 @@ std::string render_svg(const Chart& c, double* floor_used) {
     << xml_escape(c.xlabel) << (c.logx ? " (log scale)" : "") << "</text>\n";
   s << "<text x='16' y='" << f2(top + h / 2) << "' font-size='12' text-anchor='middle' transform='rotate(-90 16 "
     << f2(top + h / 2) << ")'>" << xml_escape(c.ylabel) << (c.logy ? " (log scale)" : "") << "</text>\n";
+}
+
+// Inside the clip: the zero floor's line, the vertical lines, each series (a polyline,
+// then its markers; zeros of a log y hollow at the floor).
+void draw_chart_data(std::ostringstream& s, const Chart& c, const ChartArea& a, double floor) {
+  const double left = a.left, top = a.top, w = a.w, h = a.h;
   s << "<clipPath id='plotarea'><rect x='" << f2(left - 6) << "' y='" << f2(top - 6) << "' width='"
     << f2(w + 12) << "' height='" << f2(h + 12) << "'/></clipPath>\n<g clip-path='url(#plotarea)'>\n";
   if (floor > 0) {
-    const double y = py(floor);
+    const double y = a.py(floor);
     s << "<line x1='" << f2(left) << "' y1='" << f2(y) << "' x2='" << f2(left + w) << "' y2='" << f2(y)
       << "' stroke='#999' stroke-dasharray='2,3'/><text x='" << f2(left + 4) << "' y='" << f2(y - 4)
       << "' fill='#666' font-size='10'>error 0 (drawn hollow at " << tick_label(floor) << ")</text>\n";
   }
   for (const auto& v : c.vlines) {
     if (!std::isfinite(v.x) || (c.logx && v.x <= 0)) continue;
-    const double x = px(v.x);
+    const double x = a.px(v.x);
     s << "<line x1='" << f2(x) << "' y1='" << f2(top) << "' x2='" << f2(x) << "' y2='" << f2(top + h)
       << "' stroke='" << v.color << "' stroke-dasharray='6,4' stroke-width='1.3'/>\n";
   }
@@ -191,7 +197,7 @@ std::string render_svg(const Chart& c, double* floor_used) {
       if (!std::isfinite(x) || !std::isfinite(y) || (c.logx && x <= 0)) continue;
       const bool z = c.logy && y <= 0;
       if (z) y = floor;
-      pts.emplace_back(px(x), py(y));
+      pts.emplace_back(a.px(x), a.py(y));
       hollow.push_back(z);
     }
     if (se.line && pts.size() > 1) {
@@ -204,40 +210,62 @@ std::string render_svg(const Chart& c, double* floor_used) {
     s << '\n';
   }
   s << "</g>\n";
-  // Legend (right of the plot).
-  double ly = top + 8;
-  const double lx = left + w + 16;
-  auto legend_text = [&](const std::string& t) {
-    // wrap long labels at ~34 characters
-    std::string rest = t;
-    bool first = true;
-    while (!rest.empty()) {
-      std::size_t cut = rest.size();
-      if (cut > 34) {
-        cut = rest.rfind(' ', 34);
-        if (cut == std::string::npos || cut == 0) cut = 34;
-      }
-      s << "<text x='" << f2(lx + 28) << "' y='" << f2(ly + 4) << "'>" << xml_escape(rest.substr(0, cut)) << "</text>\n";
-      rest = rest.substr(std::min(rest.size(), cut + (cut < rest.size() && rest[cut] == ' ' ? 1 : 0)));
-      ly += 14;
-      first = false;
+}
+
+// A legend label at (lx + 28, ly), wrapped at ~34 characters; ly moves past it.
+void legend_text(std::ostringstream& s, double lx, double& ly, const std::string& t) {
+  std::string rest = t;
+  while (!rest.empty()) {
+    std::size_t cut = rest.size();
+    if (cut > 34) {
+      cut = rest.rfind(' ', 34);
+      if (cut == std::string::npos || cut == 0) cut = 34;
     }
-    (void)first;
-    ly += 3;
-  };
+    s << "<text x='" << f2(lx + 28) << "' y='" << f2(ly + 4) << "'>" << xml_escape(rest.substr(0, cut)) << "</text>\n";
+    rest = rest.substr(std::min(rest.size(), cut + (cut < rest.size() && rest[cut] == ' ' ? 1 : 0)));
+    ly += 14;
+  }
+  ly += 3;
+}
+
+// Legend (right of the plot): each series, then each vertical line.
+void draw_chart_legend(std::ostringstream& s, const Chart& c, const ChartArea& a) {
+  double ly = a.top + 8;
+  const double lx = a.left + a.w + 16;
   for (const auto& se : c.series) {
     if (se.line)
       s << "<line x1='" << f2(lx) << "' y1='" << f2(ly) << "' x2='" << f2(lx + 22) << "' y2='" << f2(ly)
         << "' stroke='" << se.color << "' stroke-width='1.4'" << (se.dashed ? " stroke-dasharray='5,3'" : "")
         << "/>";
     marker(s, se.marker, lx + 11, ly, se.color, false);
-    legend_text(se.label);
+    legend_text(s, lx, ly, se.label);
   }
   for (const auto& v : c.vlines) {
     s << "<line x1='" << f2(lx) << "' y1='" << f2(ly) << "' x2='" << f2(lx + 22) << "' y2='" << f2(ly)
       << "' stroke='" << v.color << "' stroke-dasharray='6,4' stroke-width='1.3'/>";
-    legend_text(v.label);
+    legend_text(s, lx, ly, v.label);
   }
+}
+
+}  // namespace
+
+const char* palette(std::size_t i) {
+  static const char* k[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e",
+                            "#8c564b", "#e377c2", "#17becf", "#7f7f7f", "#bcbd22"};
+  return k[i % (sizeof k / sizeof k[0])];
+}
+
+std::string render_svg(const Chart& c, double* floor_used) {
+  double floor = 0;
+  const ChartArea a = fit_area(c, floor);
+  if (floor_used) *floor_used = floor;
+  std::ostringstream s;
+  s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << c.width << "' height='" << c.height
+    << "' viewBox='0 0 " << c.width << ' ' << c.height << "' font-family='sans-serif' font-size='11'>\n";
+  s << "<rect width='100%' height='100%' fill='white'/>\n";
+  draw_chart_axes(s, c, a);
+  draw_chart_data(s, c, a, floor);
+  draw_chart_legend(s, c, a);
   s << "</svg>\n";
   return s.str();
 }

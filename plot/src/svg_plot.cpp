@@ -113,9 +113,9 @@ void axes(std::ostringstream& s, const Frame& f, const std::string& title, const
     << "</text>\n";
 }
 
-}  // namespace
-
-std::string render_svg(const Plot& p) {
+// The data's ranges (finite values; stems reach 0; bands; reference lines), made
+// non-empty, equal for equal axes, with a 5% margin in y; the explicit limits win.
+Frame fit_frame(const Plot& p) {
   Frame f;
   f.w = p.width - f.left - f.right;
   f.h = p.height - f.top - f.bottom;
@@ -154,7 +154,110 @@ std::string render_svg(const Plot& p) {
     f.x0 = f.y0;
     f.x1 = f.y1;
   }
+  return f;
+}
 
+void draw_bands(std::ostringstream& s, const Frame& f, const std::vector<PlotBand>& bands) {
+  for (const auto& b : bands) {
+    s << "<polygon fill='" << b.color << "' fill-opacity='" << b.opacity << "' stroke='none' points='";
+    for (std::size_t i = 0; i < b.x.size(); ++i) s << num(f.px(b.x[i])) << ',' << num(f.py(b.hi[i])) << ' ';
+    for (std::size_t i = b.x.size(); i-- > 0;) s << num(f.px(b.x[i])) << ',' << num(f.py(b.lo[i])) << ' ';
+    s << "'/>\n";
+  }
+}
+
+void draw_refs(std::ostringstream& s, const Frame& f, const std::vector<RefLine>& refs) {
+  for (const auto& r : refs) {
+    const std::string dash = r.dashed ? " stroke-dasharray='5,4'" : "";
+    if (r.vertical)
+      s << "<line x1='" << num(f.px(r.at)) << "' y1='" << num(f.top) << "' x2='" << num(f.px(r.at))
+        << "' y2='" << num(f.top + f.h) << "' stroke='" << r.color << "'" << dash << "/>\n";
+    else
+      s << "<line x1='" << num(f.left) << "' y1='" << num(f.py(r.at)) << "' x2='"
+        << num(f.left + f.w) << "' y2='" << num(f.py(r.at)) << "' stroke='" << r.color << "'"
+        << dash << "/>\n";
+  }
+}
+
+// One line: markers, stems, or a path broken at non-finite points.
+void draw_line(std::ostringstream& s, const Frame& f, const PlotLine& l) {
+  const std::size_t n = std::min(l.x.size(), l.y.size());
+  if (l.markers) {
+    for (std::size_t i = 0; i < n; ++i)
+      if (std::isfinite(l.y[i]) && std::isfinite(l.x[i]))
+        s << "<circle cx='" << num(f.px(l.x[i])) << "' cy='" << num(f.py(l.y[i]))
+          << "' r='2.6' fill='" << l.color << "' fill-opacity='0.75'/>";
+    s << '\n';
+    return;
+  }
+  if (l.stems) {
+    for (std::size_t i = 0; i < n; ++i)
+      if (std::isfinite(l.y[i]))
+        s << "<line x1='" << num(f.px(l.x[i])) << "' y1='" << num(f.py(0)) << "' x2='"
+          << num(f.px(l.x[i])) << "' y2='" << num(f.py(l.y[i])) << "' stroke='" << l.color
+          << "' stroke-width='" << l.width << "'/>";
+    s << '\n';
+    return;
+  }
+  std::string d;
+  bool pen = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(l.y[i]) || !std::isfinite(l.x[i])) {
+      pen = false;
+      continue;
+    }
+    d += pen ? 'L' : 'M';
+    d += num(f.px(l.x[i]));
+    d += ',';
+    d += num(f.py(l.y[i]));
+    pen = true;
+  }
+  s << "<path d='" << d << "' fill='none' stroke='" << l.color << "' stroke-width='" << l.width
+    << "'" << (l.dashed ? " stroke-dasharray='6,4'" : "") << "/>\n";
+}
+
+// The labelled lines, bands and reference lines, top right (bottom right for equal axes).
+void draw_legend(std::ostringstream& s, const Frame& f, const Plot& p) {
+  double y = f.top + 14;
+  if (p.equal_axes) {  // persistence diagrams: the corner below the diagonal is empty
+    int entries = 0;
+    for (const auto& l : p.lines) entries += !l.label.empty();
+    for (const auto& b : p.bands) entries += !b.label.empty();
+    for (const auto& r : p.refs) entries += !r.label.empty();
+    y = f.top + f.h - 15.0 * entries + 6;
+  }
+  const double x = f.left + f.w - 8;
+  for (const auto& l : p.lines) {
+    if (l.label.empty()) continue;
+    s << "<rect x='" << num(x - 12) << "' y='" << num(y - 8) << "' width='10' height='10' fill='"
+      << l.color << "'/><text x='" << num(x - 16) << "' y='" << num(y + 1)
+      << "' font-size='11' text-anchor='end'>" << xml_escape(l.label) << "</text>\n";
+    y += 15;
+  }
+  for (const auto& b : p.bands) {
+    if (b.label.empty()) continue;
+    s << "<rect x='" << num(x - 12) << "' y='" << num(y - 8) << "' width='10' height='10' fill='"
+      << b.color << "' fill-opacity='" << std::max(b.opacity, 0.3) << "'/><text x='"
+      << num(x - 16) << "' y='" << num(y + 1) << "' font-size='11' text-anchor='end'>"
+      << xml_escape(b.label) << "</text>\n";
+    y += 15;
+  }
+  for (const auto& r : p.refs) {
+    if (r.label.empty()) continue;
+    s << "<line x1='" << num(x - 12) << "' y1='" << num(y - 3) << "' x2='" << num(x - 2)
+      << "' y2='" << num(y - 3) << "' stroke='" << r.color << "' stroke-dasharray='3,2'/><text x='"
+      << num(x - 16) << "' y='" << num(y + 1) << "' font-size='11' text-anchor='end'>"
+      << xml_escape(r.label) << "</text>\n";
+    y += 15;
+  }
+}
+
+}  // namespace
+
+// The frame fitted to the data, the axes, then inside the clip: the diagonal (equal
+// axes), bands, reference lines, lines; the legend.
+std::string render_svg(const Plot& p) {
+  const Frame f = fit_frame(p);
   std::ostringstream s;
   s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << p.width << "' height='" << p.height
     << "' viewBox='0 0 " << p.width << ' ' << p.height << "' font-family='sans-serif'>\n";
@@ -166,92 +269,11 @@ std::string render_svg(const Plot& p) {
   if (p.equal_axes)
     s << "<line x1='" << num(f.px(f.x0)) << "' y1='" << num(f.py(f.x0)) << "' x2='"
       << num(f.px(f.x1)) << "' y2='" << num(f.py(f.x1)) << "' stroke='#999'/>\n";
-  for (const auto& b : p.bands) {
-    s << "<polygon fill='" << b.color << "' fill-opacity='" << b.opacity << "' stroke='none' points='";
-    for (std::size_t i = 0; i < b.x.size(); ++i) s << num(f.px(b.x[i])) << ',' << num(f.py(b.hi[i])) << ' ';
-    for (std::size_t i = b.x.size(); i-- > 0;) s << num(f.px(b.x[i])) << ',' << num(f.py(b.lo[i])) << ' ';
-    s << "'/>\n";
-  }
-  for (const auto& r : p.refs) {
-    const std::string dash = r.dashed ? " stroke-dasharray='5,4'" : "";
-    if (r.vertical)
-      s << "<line x1='" << num(f.px(r.at)) << "' y1='" << num(f.top) << "' x2='" << num(f.px(r.at))
-        << "' y2='" << num(f.top + f.h) << "' stroke='" << r.color << "'" << dash << "/>\n";
-    else
-      s << "<line x1='" << num(f.left) << "' y1='" << num(f.py(r.at)) << "' x2='"
-        << num(f.left + f.w) << "' y2='" << num(f.py(r.at)) << "' stroke='" << r.color << "'"
-        << dash << "/>\n";
-  }
-  for (const auto& l : p.lines) {
-    const std::size_t n = std::min(l.x.size(), l.y.size());
-    if (l.markers) {
-      for (std::size_t i = 0; i < n; ++i)
-        if (std::isfinite(l.y[i]) && std::isfinite(l.x[i]))
-          s << "<circle cx='" << num(f.px(l.x[i])) << "' cy='" << num(f.py(l.y[i]))
-            << "' r='2.6' fill='" << l.color << "' fill-opacity='0.75'/>";
-      s << '\n';
-      continue;
-    }
-    if (l.stems) {
-      for (std::size_t i = 0; i < n; ++i)
-        if (std::isfinite(l.y[i]))
-          s << "<line x1='" << num(f.px(l.x[i])) << "' y1='" << num(f.py(0)) << "' x2='"
-            << num(f.px(l.x[i])) << "' y2='" << num(f.py(l.y[i])) << "' stroke='" << l.color
-            << "' stroke-width='" << l.width << "'/>";
-      s << '\n';
-      continue;
-    }
-    std::string d;
-    bool pen = false;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!std::isfinite(l.y[i]) || !std::isfinite(l.x[i])) {
-        pen = false;
-        continue;
-      }
-      d += pen ? 'L' : 'M';
-      d += num(f.px(l.x[i]));
-      d += ',';
-      d += num(f.py(l.y[i]));
-      pen = true;
-    }
-    s << "<path d='" << d << "' fill='none' stroke='" << l.color << "' stroke-width='" << l.width
-      << "'" << (l.dashed ? " stroke-dasharray='6,4'" : "") << "/>\n";
-  }
+  draw_bands(s, f, p.bands);
+  draw_refs(s, f, p.refs);
+  for (const auto& l : p.lines) draw_line(s, f, l);
   s << "</g>\n";
-  if (p.legend) {
-    double y = f.top + 14;
-    if (p.equal_axes) {  // persistence diagrams: the corner below the diagonal is empty
-      int entries = 0;
-      for (const auto& l : p.lines) entries += !l.label.empty();
-      for (const auto& b : p.bands) entries += !b.label.empty();
-      for (const auto& r : p.refs) entries += !r.label.empty();
-      y = f.top + f.h - 15.0 * entries + 6;
-    }
-    const double x = f.left + f.w - 8;
-    for (const auto& l : p.lines) {
-      if (l.label.empty()) continue;
-      s << "<rect x='" << num(x - 12) << "' y='" << num(y - 8) << "' width='10' height='10' fill='"
-        << l.color << "'/><text x='" << num(x - 16) << "' y='" << num(y + 1)
-        << "' font-size='11' text-anchor='end'>" << xml_escape(l.label) << "</text>\n";
-      y += 15;
-    }
-    for (const auto& b : p.bands) {
-      if (b.label.empty()) continue;
-      s << "<rect x='" << num(x - 12) << "' y='" << num(y - 8) << "' width='10' height='10' fill='"
-        << b.color << "' fill-opacity='" << std::max(b.opacity, 0.3) << "'/><text x='"
-        << num(x - 16) << "' y='" << num(y + 1) << "' font-size='11' text-anchor='end'>"
-        << xml_escape(b.label) << "</text>\n";
-      y += 15;
-    }
-    for (const auto& r : p.refs) {
-      if (r.label.empty()) continue;
-      s << "<line x1='" << num(x - 12) << "' y1='" << num(y - 3) << "' x2='" << num(x - 2)
-        << "' y2='" << num(y - 3) << "' stroke='" << r.color << "' stroke-dasharray='3,2'/><text x='"
-        << num(x - 16) << "' y='" << num(y + 1) << "' font-size='11' text-anchor='end'>"
-        << xml_escape(r.label) << "</text>\n";
-      y += 15;
-    }
-  }
+  if (p.legend) draw_legend(s, f, p);
   s << "</svg>\n";
   return s.str();
 }
