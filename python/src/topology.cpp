@@ -144,10 +144,12 @@ Diagram run_cubical(const Layout& L, const topology::CubicalOptions& opt) {
 
 std::string dtype_name(const py::array& a) { return py::str(a.dtype()).cast<std::string>(); }
 
-// Returns (columns dict, copied: bool, compute seconds of the engine call alone).
-py::tuple cubical(py::array a, std::vector<int> dims, bool superlevel, int connectivity,
-                  py::object floor_obj, py::object threads_obj, bool allow_copy,
-                  bool reference_algorithm) {
+enum PixelType { U8, U16, F32, F64 };
+
+// The dims, connectivity, threads and algorithm of a 2D image or 3D volume (its shape
+// checked first).
+topology::CubicalOptions cubical_options(const py::array& a, const std::vector<int>& dims, int connectivity,
+                                         const py::object& threads_obj, bool reference_algorithm) {
   const int nd = static_cast<int>(a.ndim());
   if (nd != 2 && nd != 3)
     throw py::value_error("cubical_persistence takes a 2D image or a 3D volume; got a " +
@@ -172,8 +174,13 @@ py::tuple cubical(py::array a, std::vector<int> dims, bool superlevel, int conne
     opt.threads = static_cast<unsigned>(t);
   }
   opt.reference_algorithm = reference_algorithm;
+  return opt;
+}
 
-  bool swapped = false;
+// The engine's pixel type of a (made native-endian first, `swapped`; bool viewed as
+// uint8).
+PixelType pixel_type(py::array& a, bool& swapped) {
+  swapped = false;
   if (a.itemsize() > 1 && !a.dtype().attr("isnative").cast<bool>()) {
     // Big-endian data (e.g. from a FITS or HDF5 file): the engine reads native values.
     a = a.attr("astype")(a.dtype().attr("newbyteorder")("="));
@@ -181,20 +188,24 @@ py::tuple cubical(py::array a, std::vector<int> dims, bool superlevel, int conne
   }
   const char kind = a.dtype().kind();
   const auto item = a.itemsize();
-  enum { U8, U16, F32, F64 } type;
-  if (kind == 'u' && item == 1) type = U8;
-  else if (kind == 'u' && item == 2) type = U16;
-  else if (kind == 'f' && item == 4) type = F32;
-  else if (kind == 'f' && item == 8) type = F64;
-  else if (kind == 'b') {
+  if (kind == 'u' && item == 1) return U8;
+  if (kind == 'u' && item == 2) return U16;
+  if (kind == 'f' && item == 4) return F32;
+  if (kind == 'f' && item == 8) return F64;
+  if (kind == 'b') {
     a = a.attr("view")("uint8");  // same bytes: False = 0, True = 1
-    type = U8;
-  } else
-    throw py::value_error("cubical_persistence takes uint8, uint16, float32 or float64 arrays (or bool); got " +
-                          dtype_name(a) + ": convert it with .astype(np.float64) (or uint16 for integer counts)");
+    return U8;
+  }
+  throw py::value_error("cubical_persistence takes uint8, uint16, float32 or float64 arrays (or bool); got " +
+                        dtype_name(a) + ": convert it with .astype(np.float64) (or uint16 for integer counts)");
+}
 
-  // Sublevel persistence = superlevel persistence of the reflected values, read back.
-  double top = 0;  // value v enters as top - v (unsigned) or -v (float)
+// Sublevel persistence = superlevel persistence of the reflected values, read back: a
+// becomes top - v (unsigned) or -v (float). Returns the engine's floor (lowest(): the
+// data's minimum, found once the layout is known).
+double reflect_for_sublevel(py::array& a, PixelType type, bool superlevel, const py::object& floor_obj,
+                            double& top) {
+  top = 0;  // value v enters as top - v (unsigned) or -v (float)
   double floor = 0;
   if (!superlevel) {
     if (type == U8) { a = complement<std::uint8_t>(a); top = 255; }
@@ -212,8 +223,13 @@ py::tuple cubical(py::array a, std::vector<int> dims, bool superlevel, int conne
   }
   if (std::isnan(floor)) throw py::value_error("floor is NaN");
   if (std::isinf(floor)) throw py::value_error("floor must be finite (values below it never enter; use the data's minimum for the full filtration)");
+  return floor;
+}
 
-  bool copied = !superlevel || swapped;
+// The layout the engine reads a in place, or a C-ordered copy (allow_copy); copy=False
+// refuses any copy, the reflection's and the byte swap's too.
+Layout engine_layout(py::array& a, bool allow_copy, bool superlevel, bool swapped, bool& copied) {
+  copied = !superlevel || swapped;
   Layout L;
   if (!zero_copy_layout(a, L)) {
     if (!allow_copy)
@@ -228,23 +244,27 @@ py::tuple cubical(py::array a, std::vector<int> dims, bool superlevel, int conne
     throw py::value_error(swapped ? "copy=False: the array is not in native byte order (a copy converts it)"
                                   : "copy=False: superlevel=False needs a reflected copy of the array");
   }
+  return L;
+}
 
-  if (!superlevel && floor == std::numeric_limits<double>::lowest()) {
-    // lowest() is finite but a ceiling at the data's max is what the user means: compute it.
-    double mn = std::numeric_limits<double>::infinity();
-    auto scan = [&](auto* p) {
-      for (py::ssize_t i = 0, n = a.size(); i < n; ++i) mn = std::min(mn, static_cast<double>(p[i]));
-    };
-    if (type == U8) scan(reinterpret_cast<const std::uint8_t*>(L.base));
-    else if (type == U16) scan(reinterpret_cast<const std::uint16_t*>(L.base));
-    else if (type == F32) scan(reinterpret_cast<const float*>(L.base));
-    else scan(reinterpret_cast<const double*>(L.base));
-    floor = std::isfinite(mn) ? mn : 0.0;  // NaN/inf: the engine names the cell
-  }
-  opt.floor = floor;
+// The smallest value (0 if it is not finite: the engine names the cell).
+double data_minimum(const Layout& L, py::ssize_t n, PixelType type) {
+  double mn = std::numeric_limits<double>::infinity();
+  auto scan = [&](auto* p) {
+    for (py::ssize_t i = 0; i < n; ++i) mn = std::min(mn, static_cast<double>(p[i]));
+  };
+  if (type == U8) scan(reinterpret_cast<const std::uint8_t*>(L.base));
+  else if (type == U16) scan(reinterpret_cast<const std::uint16_t*>(L.base));
+  else if (type == F32) scan(reinterpret_cast<const float*>(L.base));
+  else scan(reinterpret_cast<const double*>(L.base));
+  return std::isfinite(mn) ? mn : 0.0;  // NaN/inf: the engine names the cell
+}
 
-  // The task owns copies of everything it reads (it may outlive this call after Ctrl-C);
-  // `a` (the array L points into) is kept alive by run_interruptible.
+// The engine's call, interruptible. The task owns copies of everything it reads (it may
+// outlive this call after Ctrl-C); `a` (the array L points into) is kept alive by
+// run_interruptible.
+std::shared_ptr<Result> run_engine(const Layout& L, const topology::CubicalOptions& opt, PixelType type,
+                                   const py::array& a) {
   auto res = std::make_shared<Result>();
   run_interruptible(
       [L, opt, type, res] {
@@ -258,8 +278,12 @@ py::tuple cubical(py::array a, std::vector<int> dims, bool superlevel, int conne
         res->t1 = now_seconds();
       },
       a);
-  Diagram dg = std::move(res->dg);
-  const double t0 = res->t0, t1 = res->t1;
+  return res;
+}
+
+// The diagram in the caller's terms: cells as C-order indices of the caller's array,
+// values reflected back (sublevel).
+void to_caller_terms(Diagram& dg, const Layout& L, bool superlevel, double top) {
   if (!L.c_order)
     for (auto& p : dg.points) {
       p.birth_cell = caller_index(L, p.birth_cell);
@@ -272,6 +296,28 @@ py::tuple cubical(py::array a, std::vector<int> dims, bool superlevel, int conne
       if (p.birth == 0) p.birth = 0;  // -0 -> +0
       if (p.death == 0) p.death = 0;
     }
+}
+
+// Returns (columns dict, copied: bool, compute seconds of the engine call alone).
+py::tuple cubical(py::array a, std::vector<int> dims, bool superlevel, int connectivity,
+                  py::object floor_obj, py::object threads_obj, bool allow_copy,
+                  bool reference_algorithm) {
+  topology::CubicalOptions opt = cubical_options(a, dims, connectivity, threads_obj, reference_algorithm);
+  bool swapped = false;
+  const PixelType type = pixel_type(a, swapped);
+  double top = 0;
+  double floor = reflect_for_sublevel(a, type, superlevel, floor_obj, top);
+  bool copied = false;
+  const Layout L = engine_layout(a, allow_copy, superlevel, swapped, copied);
+  if (!superlevel && floor == std::numeric_limits<double>::lowest()) {
+    // lowest() is finite but a ceiling at the data's max is what the user means: compute it.
+    floor = data_minimum(L, a.size(), type);
+  }
+  opt.floor = floor;
+  const auto res = run_engine(L, opt, type, a);
+  Diagram dg = std::move(res->dg);
+  const double t0 = res->t0, t1 = res->t1;
+  to_caller_terms(dg, L, superlevel, top);
   py::dict out = diagram_to_dict(dg);
   out["floor"] = superlevel ? dg.floor : top - dg.floor;
   out["shape"] = a.attr("shape");
