@@ -859,18 +859,23 @@ TypedScratch<T>& typed_scratch() {
 }
 
 
+// A pass's roots renumbered in elder order and its records sorted into filtration order
+// (the dual, pass 1, in the complement order).
+template <class T>
+void sort_pass(int pass, const T* values, Scratch& sc, TypedScratch<T>& ts) {
+  const bool dual = pass == 1;
+  elder_order(values, dual, pass, ts.root_pixel[pass], ts.perm[pass], ts.uf[pass]);
+  sort_records(values, dual, sc.strips[pass], ts.perm[pass].data(), ts.recs[pass], ts.recv[pass]);
+}
+
 // The primal pass's union-find over its sorted records (elder rule: roots are numbered in
 // elder order), into its items: finite pairs above the floor and the essential class.
 template <class T>
 void primal_union_find(const T* values, double floor, Scratch& sc, TypedScratch<T>& ts) {
-  auto& recs = ts.recs;
-  auto& recv = ts.recv;
-  auto& root_pixel = ts.root_pixel;
-  elder_order(values, false, 0, root_pixel[0], ts.perm[0], ts.uf[0]);
-  sort_records(values, false, sc.strips[0], ts.perm[0].data(), recs[0], recv[0]);
-  const std::vector<std::uint32_t>& rp = root_pixel[0];
-  const std::vector<SaddleRecord>& rec = recs[0];
-  const std::vector<T>& val = recv[0];
+  sort_pass(0, values, sc, ts);
+  const std::vector<std::uint32_t>& rp = ts.root_pixel[0];
+  const std::vector<SaddleRecord>& rec = ts.recs[0];
+  const std::vector<T>& val = ts.recv[0];
   const std::size_t R = rp.size();
   std::vector<std::uint32_t>& uf = ts.uf[0];
   std::vector<T>& birth = ts.value_of_root[0];
@@ -918,14 +923,10 @@ void primal_union_find(const T* values, double floor, Scratch& sc, TypedScratch<
 // items in (birth desc, birth cell, death cell) order.
 template <class T>
 void dual_union_find(const T* values, double floor, Scratch& sc, TypedScratch<T>& ts) {
-  auto& recs = ts.recs;
-  auto& recv = ts.recv;
-  auto& root_pixel = ts.root_pixel;
-  elder_order(values, true, 1, root_pixel[1], ts.perm[1], ts.uf[1]);
-  sort_records(values, true, sc.strips[1], ts.perm[1].data(), recs[1], recv[1]);
-  const std::vector<std::uint32_t>& rp = root_pixel[1];
-  const std::vector<SaddleRecord>& rec = recs[1];
-  const std::vector<T>& val = recv[1];
+  sort_pass(1, values, sc, ts);
+  const std::vector<std::uint32_t>& rp = ts.root_pixel[1];
+  const std::vector<SaddleRecord>& rec = ts.recs[1];
+  const std::vector<T>& val = ts.recv[1];
   const std::size_t R = rp.size();
   // Parent and death value side by side: a root's value comes with its find.
   std::vector<Node<T>>& node = ts.node;
