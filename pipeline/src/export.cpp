@@ -44,65 +44,73 @@ std::string safe(const std::string& s) {  // file-name safe
   return o;
 }
 
-}  // namespace
+// What every exported file reads: the store, the folder, the files written so far and
+// the number of stored frames.
+struct Export {
+  Store& s;
+  const fs::path& dir;
+  std::vector<std::string>& written;
+  std::int64_t n;
+  std::uint64_t un;
+};
 
-std::vector<std::string> export_store_csv(const std::string& store_path, const std::string& out_dir) {
-  Store s(store_path, Store::Mode::read);
-  check_store_format(s);
-  fs::create_directories(out_dir);
-  const fs::path dir(out_dir);
-  std::vector<std::string> written;
-  const std::int64_t n = frames_done(s);
-  const auto un = static_cast<std::uint64_t>(n);
-
-  {  // series.csv
-    CsvFile f(dir, "series.csv", written);
-    auto index = s.read_range<std::int64_t>("/frames/index", 0, un);
-    auto time = s.read_range<double>("/frames/time", 0, un);
-    const bool images = s.exists("/frames/file");
-    std::vector<std::string> files;
-    std::vector<std::int64_t> steps;
-    if (images) files = s.read_strings("/frames/file");
-    else steps = s.read_range<std::int64_t>("/frames/timestep", 0, un);
-    std::vector<std::string> names = series_names(s);
-    for (const auto& g : signal_names(s)) names.push_back(g);
-    std::vector<std::vector<double>> cols;
-    for (const auto& name : names) cols.push_back(read_series(s, name));
-    auto& o = f.out();
-    o << "frame,index,time," << (images ? "file" : "timestep");
-    for (const auto& name : names) o << ',' << name;
+// series.csv: one row per frame, every series and signal.
+void export_series(const Export& ex) {
+  auto& [s, dir, written, n, un] = ex;
+  CsvFile f(dir, "series.csv", written);
+  auto index = s.read_range<std::int64_t>("/frames/index", 0, un);
+  auto time = s.read_range<double>("/frames/time", 0, un);
+  const bool images = s.exists("/frames/file");
+  std::vector<std::string> files;
+  std::vector<std::int64_t> steps;
+  if (images) files = s.read_strings("/frames/file");
+  else steps = s.read_range<std::int64_t>("/frames/timestep", 0, un);
+  std::vector<std::string> names = series_names(s);
+  for (const auto& g : signal_names(s)) names.push_back(g);
+  std::vector<std::vector<double>> cols;
+  for (const auto& name : names) cols.push_back(read_series(s, name));
+  auto& o = f.out();
+  o << "frame,index,time," << (images ? "file" : "timestep");
+  for (const auto& name : names) o << ',' << name;
+  o << '\n';
+  for (std::int64_t k = 0; k < n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    o << k << ',' << index[i] << ',' << io::format_or_empty(time[i]) << ',';
+    if (images) o << fs::path(files[i]).filename().string();
+    else o << steps[i];
+    for (const auto& c : cols) o << ',' << (i < c.size() ? io::format_or_empty(c[i]) : "");
     o << '\n';
-    for (std::int64_t k = 0; k < n; ++k) {
-      const auto i = static_cast<std::size_t>(k);
-      o << k << ',' << index[i] << ',' << io::format_or_empty(time[i]) << ',';
-      if (images) o << fs::path(files[i]).filename().string();
-      else o << steps[i];
-      for (const auto& c : cols) o << ',' << (i < c.size() ? io::format_or_empty(c[i]) : "");
-      o << '\n';
-    }
-    f.close();
   }
-  if (!stored_diagram_dims(s).empty()) {  // diagrams.csv
-    CsvFile f(dir, "diagrams.csv", written);
-    auto& o = f.out();
-    o << "dim,birth,death,essential,frame,birth_cell,death_cell\n";
-    for (int dim : stored_diagram_dims(s)) {
-      const std::string g = diagram_group(dim);
-      auto off = s.read_range<std::int64_t>(g + "/offsets", 0, un + 1);
-      const auto total = static_cast<std::uint64_t>(off.back());
-      auto b = s.read_range<double>(g + "/birth", 0, total);
-      auto d = s.read_range<double>(g + "/death", 0, total);
-      auto e = s.read_range<std::uint8_t>(g + "/essential", 0, total);
-      auto bc = s.read_range<std::int64_t>(g + "/birth_cell", 0, total);
-      auto dc = s.read_range<std::int64_t>(g + "/death_cell", 0, total);
-      for (std::int64_t k = 0; k < n; ++k)
-        for (auto i = static_cast<std::size_t>(off[static_cast<std::size_t>(k)]);
-             i < static_cast<std::size_t>(off[static_cast<std::size_t>(k) + 1]); ++i)
-          o << dim << ',' << io::format_or_empty(b[i]) << ',' << io::format_or_empty(d[i]) << ',' << int{e[i]} << ',' << k << ','
-            << bc[i] << ',' << dc[i] << '\n';
-    }
-    f.close();
+  f.close();
+}
+
+// diagrams.csv: every stored point of every frame.
+void export_diagrams(const Export& ex) {
+  auto& [s, dir, written, n, un] = ex;
+  CsvFile f(dir, "diagrams.csv", written);
+  auto& o = f.out();
+  o << "dim,birth,death,essential,frame,birth_cell,death_cell\n";
+  for (int dim : stored_diagram_dims(s)) {
+    const std::string g = diagram_group(dim);
+    auto off = s.read_range<std::int64_t>(g + "/offsets", 0, un + 1);
+    const auto total = static_cast<std::uint64_t>(off.back());
+    auto b = s.read_range<double>(g + "/birth", 0, total);
+    auto d = s.read_range<double>(g + "/death", 0, total);
+    auto e = s.read_range<std::uint8_t>(g + "/essential", 0, total);
+    auto bc = s.read_range<std::int64_t>(g + "/birth_cell", 0, total);
+    auto dc = s.read_range<std::int64_t>(g + "/death_cell", 0, total);
+    for (std::int64_t k = 0; k < n; ++k)
+      for (auto i = static_cast<std::size_t>(off[static_cast<std::size_t>(k)]);
+           i < static_cast<std::size_t>(off[static_cast<std::size_t>(k) + 1]); ++i)
+        o << dim << ',' << io::format_or_empty(b[i]) << ',' << io::format_or_empty(d[i]) << ',' << int{e[i]} << ',' << k << ','
+          << bc[i] << ',' << dc[i] << '\n';
   }
+  f.close();
+}
+
+// tracks (docs/tracks.md): the summaries, and each point's track
+void export_tracks(const Export& ex) {
+  auto& [s, dir, written, n, un] = ex;
   for (int dim = 0; dim <= 2; ++dim) {  // tracks (docs/tracks.md): the summaries, and each point's track
     const std::string g = "/tracks/dim" + std::to_string(dim);
     if (!s.exists(g + "/id")) continue;
@@ -133,6 +141,11 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
           << pv[static_cast<std::size_t>(i)] << '\n';
     f.close();
   }
+}
+
+// heat maps
+void export_heatmaps(const Export& ex) {
+  auto& [s, dir, written, n, un] = ex;
   for (int dim = 0; dim <= 2; ++dim) {  // heat maps
     const std::string ds = "/distances/heatmap_dim" + std::to_string(dim);
     if (!s.exists(ds)) continue;
@@ -151,103 +164,117 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
     }
     f.close();
   }
-  if (!s.list("/correlation").empty()) {  // correlations
-    CsvFile summary(dir, "correlations.csv", written);
-    summary.out() << "x,y,n,peak_lag,peak_lag_seconds,peak_r,white_band,surrogate_band,surrogate_p,error\n";
-    for (const auto& name : s.list("/correlation")) {
-      const std::string g = "/correlation/" + name;
-      if (s.has_attr(g, "error")) {  // not computed: the reason, quoted, in the last column
-        std::string why = s.attr_string(g, "error");
-        for (std::size_t k = 0; (k = why.find('"', k)) != std::string::npos; k += 2) why.insert(k, 1, '"');
-        summary.out() << s.attr_string(g, "x") << ',' << s.attr_string(g, "y") << ",,,,,,,,\"" << why << "\"\n";
-        continue;
-      }
-      auto lag = s.read<std::int64_t>(g + "/lag");
-      auto sec = s.read<double>(g + "/lag_seconds");
-      auto r = s.read<double>(g + "/r");
-      CsvFile f(dir, "correlation_" + safe(name) + ".csv", written);
-      f.out() << "lag,lag_seconds,r\n";
-      for (std::size_t i = 0; i < lag.size(); ++i) f.out() << lag[i] << ',' << io::format_or_empty(sec[i]) << ',' << io::format_or_empty(r[i]) << '\n';
-      const bool sur = s.has_attr(g, "surrogate_band");
-      summary.out() << s.attr_string(g, "x") << ',' << s.attr_string(g, "y") << ',' << s.attr_int(g, "n") << ','
-                    << s.attr_int(g, "peak_lag") << ',' << io::format_or_empty(s.attr_double(g, "peak_lag_seconds")) << ','
-                    << io::format_or_empty(s.attr_double(g, "peak_r")) << ',' << io::format_or_empty(s.attr_double(g, "white_band")) << ','
-                    << (sur ? io::format_or_empty(s.attr_double(g, "surrogate_band")) : "") << ','
-                    << (sur ? io::format_or_empty(s.attr_double(g, "surrogate_p")) : "") << ",\n";
-      f.close();
+}
+
+// correlations: correlations.csv, one row per pair, and each pair's r(lag).
+void export_correlations(const Export& ex) {
+  auto& [s, dir, written, n, un] = ex;
+  CsvFile summary(dir, "correlations.csv", written);
+  summary.out() << "x,y,n,peak_lag,peak_lag_seconds,peak_r,white_band,surrogate_band,surrogate_p,error\n";
+  for (const auto& name : s.list("/correlation")) {
+    const std::string g = "/correlation/" + name;
+    if (s.has_attr(g, "error")) {  // not computed: the reason, quoted, in the last column
+      std::string why = s.attr_string(g, "error");
+      for (std::size_t k = 0; (k = why.find('"', k)) != std::string::npos; k += 2) why.insert(k, 1, '"');
+      summary.out() << s.attr_string(g, "x") << ',' << s.attr_string(g, "y") << ",,,,,,,,\"" << why << "\"\n";
+      continue;
     }
-    summary.close();
-  }
-  if (s.exists("/events/start")) {  // events
-    CsvFile f(dir, "events.csv", written);
-    auto& o = f.out();
-    auto st = s.read<std::int64_t>("/events/start"), en = s.read<std::int64_t>("/events/end"),
-         pk = s.read<std::int64_t>("/events/peak");
-    auto t = s.read<double>("/events/start_time"), te = s.read<double>("/events/end_time"),
-         du = s.read<double>("/events/duration"), sz = s.read<double>("/events/size"),
-         pv = s.read<double>("/events/peak_velocity");
-    auto tr = s.read<std::uint8_t>("/events/truncated");
-    o << correlate::slip_event_header() << '\n';
-    std::string row;
-    for (std::size_t i = 0; i < st.size(); ++i) {
-      correlate::SlipEvent e;
-      e.start = static_cast<std::size_t>(st[i]);
-      e.end = static_cast<std::size_t>(en[i]);
-      e.peak = static_cast<std::size_t>(pk[i]);
-      e.duration = du[i];
-      e.size = sz[i];
-      e.peak_velocity = pv[i];
-      e.truncated = tr[i] != 0;
-      row.clear();
-      correlate::append_slip_event_row(row, i, e, t[i], te[i]);
-      o << row;
-    }
-    for (const auto& name : s.list("/events/aligned")) {
-      const std::string g = "/events/aligned/" + name;
-      CsvFile a(dir, "aligned_" + safe(name) + ".csv", written);
-      auto off = s.read<std::int64_t>(g + "/offset");
-      auto os = s.read<double>(g + "/offset_seconds"), mean = s.read<double>(g + "/mean"),
-           sd = s.read<double>(g + "/std"), sem = s.read<double>(g + "/sem");
-      a.out() << "offset,offset_seconds,mean,std,sem\n";
-      for (std::size_t i = 0; i < off.size(); ++i)
-        a.out() << off[i] << ',' << io::format_or_empty(os[i]) << ',' << io::format_or_empty(mean[i]) << ',' << io::format_or_empty(sd[i]) << ','
-                << io::format_or_empty(sem[i]) << '\n';
-      a.close();
-    }
+    auto lag = s.read<std::int64_t>(g + "/lag");
+    auto sec = s.read<double>(g + "/lag_seconds");
+    auto r = s.read<double>(g + "/r");
+    CsvFile f(dir, "correlation_" + safe(name) + ".csv", written);
+    f.out() << "lag,lag_seconds,r\n";
+    for (std::size_t i = 0; i < lag.size(); ++i) f.out() << lag[i] << ',' << io::format_or_empty(sec[i]) << ',' << io::format_or_empty(r[i]) << '\n';
+    const bool sur = s.has_attr(g, "surrogate_band");
+    summary.out() << s.attr_string(g, "x") << ',' << s.attr_string(g, "y") << ',' << s.attr_int(g, "n") << ','
+                  << s.attr_int(g, "peak_lag") << ',' << io::format_or_empty(s.attr_double(g, "peak_lag_seconds")) << ','
+                  << io::format_or_empty(s.attr_double(g, "peak_r")) << ',' << io::format_or_empty(s.attr_double(g, "white_band")) << ','
+                  << (sur ? io::format_or_empty(s.attr_double(g, "surrogate_band")) : "") << ','
+                  << (sur ? io::format_or_empty(s.attr_double(g, "surrogate_p")) : "") << ",\n";
     f.close();
   }
-  {  // inputs.csv
-    CsvFile f(dir, "inputs.csv", written);
-    auto& o = f.out();
-    o << "kind,name,file,crc32,bytes\n";
-    const bool images = s.exists("/frames/file");
-    std::vector<std::string> files;
-    std::vector<std::uint32_t> crc;
-    std::vector<std::int64_t> bytes;
-    if (images) {
-      files = s.read_strings("/frames/file");
-      crc = s.read_range<std::uint32_t>("/frames/crc32", 0, un);
-      bytes = s.read_range<std::int64_t>("/frames/bytes", 0, un);
-    }
-    char hex[16];
-    for (const char* key : {"atoms", "contacts"}) {
-      const std::string g = std::string("/inputs/dem/") + key;
-      if (!s.exists(g)) continue;
-      std::snprintf(hex, sizeof hex, "%08llx", static_cast<unsigned long long>(s.attr_int(g, "crc32")));
-      o << "dem," << key << ',' << s.attr_string(g, "file") << ',' << hex << ',' << s.attr_int(g, "bytes") << '\n';
-    }
-    for (std::int64_t k = 0; images && k < n; ++k) {
-      const auto i = static_cast<std::size_t>(k);
-      std::snprintf(hex, sizeof hex, "%08x", crc[i]);
-      o << "frame," << k << ',' << files[i] << ',' << hex << ',' << bytes[i] << '\n';
-    }
-    for (const auto& sig : s.list("/inputs/signals")) {
-      const std::string g = "/inputs/signals/" + sig;
-      std::snprintf(hex, sizeof hex, "%08llx", static_cast<unsigned long long>(s.attr_int(g, "crc32")));
-      o << "signal," << sig << ',' << s.attr_string(g, "file") << ',' << hex << ',' << s.attr_int(g, "bytes") << '\n';
-    }
-    f.close();
+  summary.close();
+}
+
+// events.csv and the event-aligned averages.
+void export_events(const Export& ex) {
+  auto& [s, dir, written, n, un] = ex;
+  CsvFile f(dir, "events.csv", written);
+  auto& o = f.out();
+  auto st = s.read<std::int64_t>("/events/start"), en = s.read<std::int64_t>("/events/end"),
+       pk = s.read<std::int64_t>("/events/peak");
+  auto t = s.read<double>("/events/start_time"), te = s.read<double>("/events/end_time"),
+       du = s.read<double>("/events/duration"), sz = s.read<double>("/events/size"),
+       pv = s.read<double>("/events/peak_velocity");
+  auto tr = s.read<std::uint8_t>("/events/truncated");
+  o << correlate::slip_event_header() << '\n';
+  std::string row;
+  for (std::size_t i = 0; i < st.size(); ++i) {
+    correlate::SlipEvent e;
+    e.start = static_cast<std::size_t>(st[i]);
+    e.end = static_cast<std::size_t>(en[i]);
+    e.peak = static_cast<std::size_t>(pk[i]);
+    e.duration = du[i];
+    e.size = sz[i];
+    e.peak_velocity = pv[i];
+    e.truncated = tr[i] != 0;
+    row.clear();
+    correlate::append_slip_event_row(row, i, e, t[i], te[i]);
+    o << row;
   }
+  for (const auto& name : s.list("/events/aligned")) {
+    const std::string g = "/events/aligned/" + name;
+    CsvFile a(dir, "aligned_" + safe(name) + ".csv", written);
+    auto off = s.read<std::int64_t>(g + "/offset");
+    auto os = s.read<double>(g + "/offset_seconds"), mean = s.read<double>(g + "/mean"),
+         sd = s.read<double>(g + "/std"), sem = s.read<double>(g + "/sem");
+    a.out() << "offset,offset_seconds,mean,std,sem\n";
+    for (std::size_t i = 0; i < off.size(); ++i)
+      a.out() << off[i] << ',' << io::format_or_empty(os[i]) << ',' << io::format_or_empty(mean[i]) << ',' << io::format_or_empty(sd[i]) << ','
+              << io::format_or_empty(sem[i]) << '\n';
+    a.close();
+  }
+  f.close();
+}
+
+// inputs.csv: every input file with its CRC-32 and size.
+void export_inputs(const Export& ex) {
+  auto& [s, dir, written, n, un] = ex;
+  CsvFile f(dir, "inputs.csv", written);
+  auto& o = f.out();
+  o << "kind,name,file,crc32,bytes\n";
+  const bool images = s.exists("/frames/file");
+  std::vector<std::string> files;
+  std::vector<std::uint32_t> crc;
+  std::vector<std::int64_t> bytes;
+  if (images) {
+    files = s.read_strings("/frames/file");
+    crc = s.read_range<std::uint32_t>("/frames/crc32", 0, un);
+    bytes = s.read_range<std::int64_t>("/frames/bytes", 0, un);
+  }
+  char hex[16];
+  for (const char* key : {"atoms", "contacts"}) {
+    const std::string g = std::string("/inputs/dem/") + key;
+    if (!s.exists(g)) continue;
+    std::snprintf(hex, sizeof hex, "%08llx", static_cast<unsigned long long>(s.attr_int(g, "crc32")));
+    o << "dem," << key << ',' << s.attr_string(g, "file") << ',' << hex << ',' << s.attr_int(g, "bytes") << '\n';
+  }
+  for (std::int64_t k = 0; images && k < n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    std::snprintf(hex, sizeof hex, "%08x", crc[i]);
+    o << "frame," << k << ',' << files[i] << ',' << hex << ',' << bytes[i] << '\n';
+  }
+  for (const auto& sig : s.list("/inputs/signals")) {
+    const std::string g = "/inputs/signals/" + sig;
+    std::snprintf(hex, sizeof hex, "%08llx", static_cast<unsigned long long>(s.attr_int(g, "crc32")));
+    o << "signal," << sig << ',' << s.attr_string(g, "file") << ',' << hex << ',' << s.attr_int(g, "bytes") << '\n';
+  }
+  f.close();
+}
+
+// run.toml and plan.txt: the description and the plan as the run stored them.
+void export_description(const Export& ex) {
+  auto& [s, dir, written, n, un] = ex;
   {
     CsvFile f(dir, "run.toml", written);
     f.out() << s.read_string("/run/description");
@@ -258,6 +285,26 @@ std::vector<std::string> export_store_csv(const std::string& store_path, const s
     f.out() << s.read_string("/run/plan");
     f.close();
   }
+}
+
+}  // namespace
+
+std::vector<std::string> export_store_csv(const std::string& store_path, const std::string& out_dir) {
+  Store s(store_path, Store::Mode::read);
+  check_store_format(s);
+  fs::create_directories(out_dir);
+  const fs::path dir(out_dir);
+  std::vector<std::string> written;
+  const std::int64_t n = frames_done(s);
+  const Export ex{s, dir, written, n, static_cast<std::uint64_t>(n)};
+  export_series(ex);
+  if (!stored_diagram_dims(s).empty()) export_diagrams(ex);
+  export_tracks(ex);
+  export_heatmaps(ex);
+  if (!s.list("/correlation").empty()) export_correlations(ex);
+  if (s.exists("/events/start")) export_events(ex);
+  export_inputs(ex);
+  export_description(ex);
   std::sort(written.begin(), written.end());
   return written;
 }
