@@ -56,6 +56,125 @@ void heatmap(Store& s, const RunDescription& d, const Plan& p, int threads, bool
   if (d.essentials_separately) s.set_attr(ds, "essentials_separately", std::int64_t{1});
 }
 
+// A pair's two series as correlated: leading undefined values (W2 of the first frames)
+// trimmed from both, then differenced correlate.difference times.
+struct CorrelatedPair {
+  std::vector<double> xs, ys;
+  std::size_t start = 0;  // the first frame kept
+  bool gaps = false;      // an undefined value left in either series
+};
+
+CorrelatedPair correlated_pair(Store& s, const RunDescription& d, const CorrelationRequest& c) {
+  CorrelatedPair out;
+  auto x = read_series(s, c.x), y = read_series(s, c.y);
+  // Leading undefined values (W2 of the first frames) are trimmed from both.
+  std::size_t start = 0;
+  while (start < x.size() && (!std::isfinite(x[start]) || !std::isfinite(y[start]))) ++start;
+  std::vector<double> xs(x.begin() + static_cast<std::ptrdiff_t>(start), x.end());
+  std::vector<double> ys(y.begin() + static_cast<std::ptrdiff_t>(start), y.end());
+  // Differences (the thesis' d2P against d2TP1): x'[k] = x[k+1] - x[k], once or twice;
+  // value k of the result belongs to frame start + k + difference.
+  for (int k = 0; k < d.difference; ++k) {
+    for (auto* v : {&xs, &ys}) {
+      for (std::size_t i = 0; i + 1 < v->size(); ++i) (*v)[i] = (*v)[i + 1] - (*v)[i];
+      if (!v->empty()) v->pop_back();
+    }
+  }
+  bool gaps = false;
+  for (std::size_t i = 0; i < xs.size(); ++i) gaps |= !std::isfinite(xs[i]) || !std::isfinite(ys[i]);
+  out.xs = std::move(xs);
+  out.ys = std::move(ys);
+  out.start = start;
+  out.gaps = gaps;
+  return out;
+}
+
+// One failed pair (a constant series) is said and stored; the rest of the analysis and
+// the report still come.
+void store_failed_pair(Store& s, const RunDescription& d, const CorrelationRequest& c, const std::string& g,
+                       const io::InputError& e) {
+  const std::string why = "correlate " + c.x + ":" + c.y + ": " + e.what();
+  io::log_warn((d.file.empty() ? "" : d.file + ":" + std::to_string(c.line) + ": ") + why +
+               "; the other analyses go on");
+  s.create_group(g);
+  s.set_attr(g, "x", c.x);
+  s.set_attr(g, "y", c.y);
+  s.set_attr(g, "error", std::string(e.what()));
+}
+
+// r(lag), its peak and the white-noise bands.
+void store_lag_correlation(Store& s, const RunDescription& d, const Plan& p, const CorrelationRequest& c,
+                           const std::string& g, const correlate::LagCorrelation& r, std::size_t start) {
+  const auto peak = correlate::correlation_peak(r);
+  std::vector<std::int64_t> lags;
+  std::vector<double> secs;
+  for (std::size_t i = 0; i < r.r.size(); ++i) {
+    lags.push_back(r.lag(i));
+    secs.push_back(static_cast<double>(r.lag(i)) * p.frame_spacing);
+  }
+  s.write<std::int64_t>(g + "/lag", lags);
+  s.write<double>(g + "/lag_seconds", secs);
+  s.write<double>(g + "/r", r.r);
+  s.set_attr(g, "x", c.x);
+  s.set_attr(g, "y", c.y);
+  s.set_attr(g, "n", static_cast<std::int64_t>(r.n));
+  s.set_attr(g, "first_frame", static_cast<std::int64_t>(start) + d.difference);
+  s.set_attr(g, "difference", std::int64_t{d.difference});
+  s.set_attr(g, "peak_lag", static_cast<std::int64_t>(peak.lag));
+  s.set_attr(g, "peak_lag_seconds", static_cast<double>(peak.lag) * p.frame_spacing);
+  s.set_attr(g, "peak_r", peak.r);
+  s.set_attr(g, "white_band", correlate::white_noise_band(r.n, d.level));
+  s.set_attr(g, "white_band_all_lags", correlate::white_noise_band_all_lags(r.n, r.max_lag, d.level));
+  s.set_attr(g, "level", d.level);
+  s.set_attr(g, "nan", d.nan.empty() ? std::string("skip") : d.nan);
+}
+
+// The thesis' moving-window correlation, on the same (differenced) series.
+void store_moving_window(Store& s, const RunDescription& d, const Plan& p, const std::string& g,
+                         const CorrelatedPair& pair) {
+  const auto& [xs, ys, start, gaps] = pair;
+  correlate::MovingWindowOptions mo;
+  mo.window = static_cast<std::size_t>(d.window);
+  mo.step = static_cast<std::size_t>(d.window_step);
+  mo.lag = d.window_lag;
+  // correlate.window_first is a selected-frame index (movcorr --first); the windows run
+  // over the series from frame start + difference on.
+  const std::int64_t offset = static_cast<std::int64_t>(start) + d.difference;
+  mo.first_center = static_cast<std::size_t>(std::max<std::int64_t>(0, d.window_first - offset));
+  std::vector<std::int64_t> centre;
+  std::vector<double> centre_s, wr;
+  for (const auto& w : correlate::moving_correlation(xs, ys, mo)) {
+    const auto frame = static_cast<std::int64_t>(w.center + start) + d.difference;
+    centre.push_back(frame);
+    centre_s.push_back(p.times[static_cast<std::size_t>(frame)]);
+    wr.push_back(w.r);
+  }
+  s.write<std::int64_t>(g + "/window/centre", centre);
+  s.write<double>(g + "/window/centre_time", centre_s);
+  s.write<double>(g + "/window/r", wr);
+  s.set_attr(g + "/window", "window", std::int64_t{d.window});
+  s.set_attr(g + "/window", "step", std::int64_t{d.window_step});
+  s.set_attr(g + "/window", "lag", std::int64_t{d.window_lag});
+  s.set_attr(g + "/window", "first", std::int64_t{d.window_first});
+}
+
+// The surrogate test's band and p-value (correlate.surrogates).
+void store_surrogates(Store& s, const RunDescription& d, const std::string& g, const CorrelatedPair& pair,
+                      const correlate::LagCorrelationOptions& lo) {
+  correlate::SurrogateOptions so;
+  so.count = static_cast<std::size_t>(d.surrogates);
+  so.seed = d.seed;
+  so.kind = d.surrogate == "block" ? correlate::SurrogateKind::block : correlate::SurrogateKind::phase;
+  so.block = static_cast<std::size_t>(d.surrogate_block);
+  so.level = d.level;
+  auto t = correlate::surrogate_test(pair.xs, pair.ys, lo, so);
+  s.set_attr(g, "surrogate_kind", d.surrogate);
+  if (d.surrogate == "block") s.set_attr(g, "surrogate_block", std::int64_t{d.surrogate_block});  // 0: ~sqrt(n)
+  s.set_attr(g, "surrogate_band", t.band);
+  s.set_attr(g, "surrogate_p", t.p_value);
+  s.set_attr(g, "surrogates", static_cast<std::int64_t>(t.count));
+}
+
 void correlations(Store& s, const RunDescription& d, const Plan& p, bool progress) {
   std::optional<io::Progress> bar;
   if (progress && !d.correlations.empty()) bar.emplace("correlations", static_cast<std::int64_t>(d.correlations.size()), "pairs");
@@ -67,22 +186,8 @@ void correlations(Store& s, const RunDescription& d, const Plan& p, bool progres
   };
   for (const auto& c : d.correlations) {
     Tick tick{bar};
-    auto x = read_series(s, c.x), y = read_series(s, c.y);
-    // Leading undefined values (W2 of the first frames) are trimmed from both.
-    std::size_t start = 0;
-    while (start < x.size() && (!std::isfinite(x[start]) || !std::isfinite(y[start]))) ++start;
-    std::vector<double> xs(x.begin() + static_cast<std::ptrdiff_t>(start), x.end());
-    std::vector<double> ys(y.begin() + static_cast<std::ptrdiff_t>(start), y.end());
-    // Differences (the thesis' d2P against d2TP1): x'[k] = x[k+1] - x[k], once or twice;
-    // value k of the result belongs to frame start + k + difference.
-    for (int k = 0; k < d.difference; ++k) {
-      for (auto* v : {&xs, &ys}) {
-        for (std::size_t i = 0; i + 1 < v->size(); ++i) (*v)[i] = (*v)[i + 1] - (*v)[i];
-        if (!v->empty()) v->pop_back();
-      }
-    }
-    bool gaps = false;
-    for (std::size_t i = 0; i < xs.size(); ++i) gaps |= !std::isfinite(xs[i]) || !std::isfinite(ys[i]);
+    const CorrelatedPair pair = correlated_pair(s, d, c);
+    const bool gaps = pair.gaps;
     correlate::LagCorrelationOptions lo;
     lo.max_lag = d.max_lag;
     // correlate.nan (xcorr --nan): "refuse" makes a gap a failed pair (said and stored,
@@ -93,80 +198,14 @@ void correlations(Store& s, const RunDescription& d, const Plan& p, bool progres
     try {
       if (gaps && d.nan == "refuse")
         throw io::InputError("a missing value in the correlated frames (correlate.nan = \"refuse\"; \"skip\" skips gaps)");
-      r = correlate::lag_correlation(xs, ys, lo);
+      r = correlate::lag_correlation(pair.xs, pair.ys, lo);
     } catch (const io::InputError& e) {
-      // One failed pair (a constant series) is said and stored; the rest of the analysis
-      // and the report still come.
-      const std::string why = "correlate " + c.x + ":" + c.y + ": " + e.what();
-      io::log_warn((d.file.empty() ? "" : d.file + ":" + std::to_string(c.line) + ": ") + why +
-                   "; the other analyses go on");
-      s.create_group(g);
-      s.set_attr(g, "x", c.x);
-      s.set_attr(g, "y", c.y);
-      s.set_attr(g, "error", std::string(e.what()));
+      store_failed_pair(s, d, c, g, e);
       continue;
     }
-    const auto peak = correlate::correlation_peak(r);
-    std::vector<std::int64_t> lags;
-    std::vector<double> secs;
-    for (std::size_t i = 0; i < r.r.size(); ++i) {
-      lags.push_back(r.lag(i));
-      secs.push_back(static_cast<double>(r.lag(i)) * p.frame_spacing);
-    }
-    s.write<std::int64_t>(g + "/lag", lags);
-    s.write<double>(g + "/lag_seconds", secs);
-    s.write<double>(g + "/r", r.r);
-    s.set_attr(g, "x", c.x);
-    s.set_attr(g, "y", c.y);
-    s.set_attr(g, "n", static_cast<std::int64_t>(r.n));
-    s.set_attr(g, "first_frame", static_cast<std::int64_t>(start) + d.difference);
-    s.set_attr(g, "difference", std::int64_t{d.difference});
-    s.set_attr(g, "peak_lag", static_cast<std::int64_t>(peak.lag));
-    s.set_attr(g, "peak_lag_seconds", static_cast<double>(peak.lag) * p.frame_spacing);
-    s.set_attr(g, "peak_r", peak.r);
-    s.set_attr(g, "white_band", correlate::white_noise_band(r.n, d.level));
-    s.set_attr(g, "white_band_all_lags", correlate::white_noise_band_all_lags(r.n, r.max_lag, d.level));
-    s.set_attr(g, "level", d.level);
-    s.set_attr(g, "nan", d.nan.empty() ? std::string("skip") : d.nan);
-    if (d.window > 0) {  // the thesis' moving-window correlation, on the same (differenced) series
-      correlate::MovingWindowOptions mo;
-      mo.window = static_cast<std::size_t>(d.window);
-      mo.step = static_cast<std::size_t>(d.window_step);
-      mo.lag = d.window_lag;
-      // correlate.window_first is a selected-frame index (movcorr --first); the windows run
-      // over the series from frame start + difference on.
-      const std::int64_t offset = static_cast<std::int64_t>(start) + d.difference;
-      mo.first_center = static_cast<std::size_t>(std::max<std::int64_t>(0, d.window_first - offset));
-      std::vector<std::int64_t> centre;
-      std::vector<double> centre_s, wr;
-      for (const auto& w : correlate::moving_correlation(xs, ys, mo)) {
-        const auto frame = static_cast<std::int64_t>(w.center + start) + d.difference;
-        centre.push_back(frame);
-        centre_s.push_back(p.times[static_cast<std::size_t>(frame)]);
-        wr.push_back(w.r);
-      }
-      s.write<std::int64_t>(g + "/window/centre", centre);
-      s.write<double>(g + "/window/centre_time", centre_s);
-      s.write<double>(g + "/window/r", wr);
-      s.set_attr(g + "/window", "window", std::int64_t{d.window});
-      s.set_attr(g + "/window", "step", std::int64_t{d.window_step});
-      s.set_attr(g + "/window", "lag", std::int64_t{d.window_lag});
-      s.set_attr(g + "/window", "first", std::int64_t{d.window_first});
-    }
-    if (d.surrogates > 0 && !gaps) {
-      correlate::SurrogateOptions so;
-      so.count = static_cast<std::size_t>(d.surrogates);
-      so.seed = d.seed;
-      so.kind = d.surrogate == "block" ? correlate::SurrogateKind::block : correlate::SurrogateKind::phase;
-      so.block = static_cast<std::size_t>(d.surrogate_block);
-      so.level = d.level;
-      auto t = correlate::surrogate_test(xs, ys, lo, so);
-      s.set_attr(g, "surrogate_kind", d.surrogate);
-      if (d.surrogate == "block") s.set_attr(g, "surrogate_block", std::int64_t{d.surrogate_block});  // 0: ~sqrt(n)
-      s.set_attr(g, "surrogate_band", t.band);
-      s.set_attr(g, "surrogate_p", t.p_value);
-      s.set_attr(g, "surrogates", static_cast<std::int64_t>(t.count));
-    }
+    store_lag_correlation(s, d, p, c, g, r, pair.start);
+    if (d.window > 0) store_moving_window(s, d, p, g, pair);
+    if (d.surrogates > 0 && !gaps) store_surrogates(s, d, g, pair, lo);
   }
 }
 
@@ -195,18 +234,10 @@ void stats_attrs(Store& s, const std::string& at, std::vector<double> v) {
   s.set_attr(at, "max", v.empty() ? nan : v.back());
 }
 
-void events(Store& s, const RunDescription& d, const Plan& p) {
-  auto v = read_series(s, d.events_velocity);
-  auto t = s.read<double>("/frames/time");
-  correlate::SlipEventOptions eo;
-  eo.coarse_threshold = d.events_coarse;
-  eo.merge_fraction = d.events_merge_fraction;
-  eo.min_size_fraction = d.events_min_size_fraction;
-  eo.raw = d.events_raw;
-  eo.min_samples = static_cast<std::size_t>(d.events_min_samples);
-  std::vector<double> position;  // events.position: the slip size is this signal's travel
-  if (!d.events_position.empty()) position = read_series(s, d.events_position);
-  auto det = correlate::detect_slip_events(v, eo, t, 1.0, position);
+// The detected slips: /events/* and, with events.stats, their statistics. Returns each
+// slip's span for the averages and the prediction.
+std::vector<correlate::EventSpan> store_slips(Store& s, const RunDescription& d, const correlate::SlipDetection& det,
+                                              const std::vector<double>& t) {
   std::vector<std::int64_t> start, end, peak;
   std::vector<double> start_time, end_time, duration, size, peak_v;
   std::vector<std::uint8_t> trunc;
@@ -250,17 +281,28 @@ void events(Store& s, const RunDescription& d, const Plan& p) {
     stats_attrs(s, "/events/stats/size", sizes);
     stats_attrs(s, "/events/stats/duration", durations);
   }
-  // The series as averaged and predicted: the time derivative with events.derivative
-  // (epoch --derivative: central differences over the frame spacing).
-  auto analysed = [&](const std::string& name) {
-    auto series = read_series(s, name);
-    if (d.events_derivative) series = correlate::derivative(series, p.frame_spacing);
-    return series;
-  };
-  // Slip-size groups (epoch --size-groups / --size-edges): their edges, once.
-  std::vector<double> sizes_all, edges;
-  std::vector<int> group;
-  std::string group_error;
+  return spans;
+}
+
+// The series as averaged and predicted: the time derivative with events.derivative
+// (epoch --derivative: central differences over the frame spacing).
+std::vector<double> analysed_series(Store& s, const RunDescription& d, const Plan& p, const std::string& name) {
+  auto series = read_series(s, name);
+  if (d.events_derivative) series = correlate::derivative(series, p.frame_spacing);
+  return series;
+}
+
+// Slip-size groups (epoch --size-groups / --size-edges): their edges, once.
+struct SizeGroups {
+  std::vector<double> edges;
+  std::vector<int> group;  // per slip
+  std::string error;       // no groups, and why (e.g. no event to split)
+};
+
+SizeGroups size_groups(const RunDescription& d, const correlate::SlipDetection& det) {
+  SizeGroups out;
+  auto& [edges, group, group_error] = out;
+  std::vector<double> sizes_all;
   for (const auto& e : det.events) sizes_all.push_back(e.size);
   if (d.events_size_groups > 0 || !d.events_size_edges.empty()) {
     try {
@@ -274,92 +316,122 @@ void events(Store& s, const RunDescription& d, const Plan& p) {
       io::log_warn((d.file.empty() ? "" : d.file + ": ") + "events size groups: " + group_error);
     }
   }
-  for (const auto& name : d.events_series) {
-    const auto series = analysed(name);
-    correlate::EpochOptions po;
-    po.before = static_cast<std::size_t>(d.events_before);
-    po.after = static_cast<std::size_t>(d.events_after);
-    po.exclude_into_previous = !d.events_keep_into_previous;
-    po.exclude_into_next = d.events_exclude_into_next;
-    const std::string g = "/events/aligned/" + name;
-    auto write_average = [&](const std::string& at, const correlate::EpochAverage& avg) {
-      std::vector<std::int64_t> off;
-      std::vector<double> off_s;
-      for (std::size_t i = 0; i < avg.mean.size(); ++i) {
-        off.push_back(avg.first_offset + static_cast<std::int64_t>(i));
-        off_s.push_back(static_cast<double>(off.back()) * p.frame_spacing);
-      }
-      s.write<std::int64_t>(at + "/offset", off);
-      s.write<double>(at + "/offset_seconds", off_s);
-      s.write<double>(at + "/mean", avg.mean);
-      s.write<double>(at + "/std", avg.std);
-      s.write<double>(at + "/sem", avg.sem);
-      s.set_attr(at, "used", static_cast<std::int64_t>(avg.events_used));
-      s.set_attr(at, "excluded", static_cast<std::int64_t>(avg.excluded.size()));
-    };
-    write_average(g, correlate::epoch_average(series, spans, po));
-    s.set_attr(g, "derivative", std::int64_t{d.events_derivative});
-    s.set_attr(g, "keep_into_previous", std::int64_t{d.events_keep_into_previous});
-    s.set_attr(g, "exclude_into_next", std::int64_t{d.events_exclude_into_next});
-    if (!group_error.empty()) s.set_attr(g, "size_groups_error", group_error);
-    // Group k (1-based, as epoch's group column): sizes in [edge k-1, edge k), the last
-    // edge inclusive; an empty group is written with used = 0 and no rows.
-    for (std::size_t k = 0; k + 1 < edges.size(); ++k) {
-      std::vector<std::size_t> sel;
-      for (std::size_t i = 0; i < group.size(); ++i)
-        if (group[i] == static_cast<int>(k)) sel.push_back(i);
-      const std::string gk = g + "/group" + std::to_string(k + 1);
-      if (sel.empty()) {
-        s.create_group(gk);
-        s.set_attr(gk, "used", std::int64_t{0});
-      } else {
-        write_average(gk, correlate::epoch_average(series, spans, po, sel));
-      }
-      s.set_attr(gk, "size_low", edges[k]);
-      s.set_attr(gk, "size_high", edges[k + 1]);
-      s.set_attr(gk, "events", static_cast<std::int64_t>(sel.size()));
-    }
+  return out;
+}
+
+// One event-aligned average at `at`: offsets, mean, std and sem.
+void write_average(Store& s, const Plan& p, const std::string& at, const correlate::EpochAverage& avg) {
+  std::vector<std::int64_t> off;
+  std::vector<double> off_s;
+  for (std::size_t i = 0; i < avg.mean.size(); ++i) {
+    off.push_back(avg.first_offset + static_cast<std::int64_t>(i));
+    off_s.push_back(static_cast<double>(off.back()) * p.frame_spacing);
   }
-  // Predictive power: how well each measure announces the slip to come (ROC AUC over the
-  // stick frames, label = a slip starts within the horizon; DeLong's interval, and the
-  // block bootstrap's when asked, which is the honest one for autocorrelated series).
-  for (const auto& name : d.predict_series) {
-    const auto series = analysed(name);
-    correlate::PredictionOptions po;
-    po.horizon = static_cast<std::size_t>(d.predict_horizon);
-    po.bootstrap = static_cast<std::size_t>(d.predict_bootstrap);
-    po.seed = d.events_seed.value_or(d.seed);
-    po.block = static_cast<std::size_t>(d.events_block);
-    po.level = d.events_level;
-    const std::string g = "/events/predict/" + name;
-    s.create_group(g);
-    try {
-      const auto r = correlate::slip_predictive_power(series, spans, po);
-      s.set_attr(g, "auc", r.roc.auc);
-      s.set_attr(g, "std_error", r.roc.std_error);
-      s.set_attr(g, "ci_low", r.roc.ci_low);
-      s.set_attr(g, "ci_high", r.roc.ci_high);
-      s.set_attr(g, "positives", static_cast<std::int64_t>(r.roc.positives));
-      s.set_attr(g, "negatives", static_cast<std::int64_t>(r.roc.negatives));
-      s.set_attr(g, "samples", static_cast<std::int64_t>(r.samples));
-      if (d.predict_bootstrap > 0) {
-        s.set_attr(g, "boot_low", r.boot_low);
-        s.set_attr(g, "boot_high", r.boot_high);
-      }
-    } catch (const io::InputError& e) {  // e.g. no slip, or no stick frame: said, kept, not fatal
-      io::log_warn((d.file.empty() ? "" : d.file + ": ") + "events.predict " + name + ": " + e.what());
-      s.set_attr(g, "error", std::string(e.what()));
+  s.write<std::int64_t>(at + "/offset", off);
+  s.write<double>(at + "/offset_seconds", off_s);
+  s.write<double>(at + "/mean", avg.mean);
+  s.write<double>(at + "/std", avg.std);
+  s.write<double>(at + "/sem", avg.sem);
+  s.set_attr(at, "used", static_cast<std::int64_t>(avg.events_used));
+  s.set_attr(at, "excluded", static_cast<std::int64_t>(avg.excluded.size()));
+}
+
+// events.series: one series averaged over all slips, then over each size group.
+void store_aligned(Store& s, const RunDescription& d, const Plan& p, const std::string& name,
+                   const std::vector<correlate::EventSpan>& spans, const SizeGroups& groups) {
+  const auto& [edges, group, group_error] = groups;
+  const auto series = analysed_series(s, d, p, name);
+  correlate::EpochOptions po;
+  po.before = static_cast<std::size_t>(d.events_before);
+  po.after = static_cast<std::size_t>(d.events_after);
+  po.exclude_into_previous = !d.events_keep_into_previous;
+  po.exclude_into_next = d.events_exclude_into_next;
+  const std::string g = "/events/aligned/" + name;
+  write_average(s, p, g, correlate::epoch_average(series, spans, po));
+  s.set_attr(g, "derivative", std::int64_t{d.events_derivative});
+  s.set_attr(g, "keep_into_previous", std::int64_t{d.events_keep_into_previous});
+  s.set_attr(g, "exclude_into_next", std::int64_t{d.events_exclude_into_next});
+  if (!group_error.empty()) s.set_attr(g, "size_groups_error", group_error);
+  // Group k (1-based, as epoch's group column): sizes in [edge k-1, edge k), the last
+  // edge inclusive; an empty group is written with used = 0 and no rows.
+  for (std::size_t k = 0; k + 1 < edges.size(); ++k) {
+    std::vector<std::size_t> sel;
+    for (std::size_t i = 0; i < group.size(); ++i)
+      if (group[i] == static_cast<int>(k)) sel.push_back(i);
+    const std::string gk = g + "/group" + std::to_string(k + 1);
+    if (sel.empty()) {
+      s.create_group(gk);
+      s.set_attr(gk, "used", std::int64_t{0});
+    } else {
+      write_average(s, p, gk, correlate::epoch_average(series, spans, po, sel));
     }
-    s.set_attr(g, "horizon", std::int64_t{d.predict_horizon});
-    s.set_attr(g, "level", d.events_level);
-    s.set_attr(g, "derivative", std::int64_t{d.events_derivative});
-    if (d.predict_bootstrap > 0) {
-      s.set_attr(g, "bootstrap", std::int64_t{d.predict_bootstrap});
-      s.set_attr(g, "block", std::int64_t{d.events_block});  // 0: 10 horizon
-      s.set_attr(g, "seed", static_cast<std::int64_t>(po.seed));
-    }
+    s.set_attr(gk, "size_low", edges[k]);
+    s.set_attr(gk, "size_high", edges[k + 1]);
+    s.set_attr(gk, "events", static_cast<std::int64_t>(sel.size()));
   }
 }
+
+// Predictive power: how well each measure announces the slip to come (ROC AUC over the
+// stick frames, label = a slip starts within the horizon; DeLong's interval, and the
+// block bootstrap's when asked, which is the honest one for autocorrelated series).
+void store_prediction(Store& s, const RunDescription& d, const Plan& p, const std::string& name,
+                      const std::vector<correlate::EventSpan>& spans) {
+  const auto series = analysed_series(s, d, p, name);
+  correlate::PredictionOptions po;
+  po.horizon = static_cast<std::size_t>(d.predict_horizon);
+  po.bootstrap = static_cast<std::size_t>(d.predict_bootstrap);
+  po.seed = d.events_seed.value_or(d.seed);
+  po.block = static_cast<std::size_t>(d.events_block);
+  po.level = d.events_level;
+  const std::string g = "/events/predict/" + name;
+  s.create_group(g);
+  try {
+    const auto r = correlate::slip_predictive_power(series, spans, po);
+    s.set_attr(g, "auc", r.roc.auc);
+    s.set_attr(g, "std_error", r.roc.std_error);
+    s.set_attr(g, "ci_low", r.roc.ci_low);
+    s.set_attr(g, "ci_high", r.roc.ci_high);
+    s.set_attr(g, "positives", static_cast<std::int64_t>(r.roc.positives));
+    s.set_attr(g, "negatives", static_cast<std::int64_t>(r.roc.negatives));
+    s.set_attr(g, "samples", static_cast<std::int64_t>(r.samples));
+    if (d.predict_bootstrap > 0) {
+      s.set_attr(g, "boot_low", r.boot_low);
+      s.set_attr(g, "boot_high", r.boot_high);
+    }
+  } catch (const io::InputError& e) {  // e.g. no slip, or no stick frame: said, kept, not fatal
+    io::log_warn((d.file.empty() ? "" : d.file + ": ") + "events.predict " + name + ": " + e.what());
+    s.set_attr(g, "error", std::string(e.what()));
+  }
+  s.set_attr(g, "horizon", std::int64_t{d.predict_horizon});
+  s.set_attr(g, "level", d.events_level);
+  s.set_attr(g, "derivative", std::int64_t{d.events_derivative});
+  if (d.predict_bootstrap > 0) {
+    s.set_attr(g, "bootstrap", std::int64_t{d.predict_bootstrap});
+    s.set_attr(g, "block", std::int64_t{d.events_block});  // 0: 10 horizon
+    s.set_attr(g, "seed", static_cast<std::int64_t>(po.seed));
+  }
+}
+
+// Slips detected on the velocity signal, the series averaged around them, and how well
+// each series predicts them.
+void events(Store& s, const RunDescription& d, const Plan& p) {
+  auto v = read_series(s, d.events_velocity);
+  auto t = s.read<double>("/frames/time");
+  correlate::SlipEventOptions eo;
+  eo.coarse_threshold = d.events_coarse;
+  eo.merge_fraction = d.events_merge_fraction;
+  eo.min_size_fraction = d.events_min_size_fraction;
+  eo.raw = d.events_raw;
+  eo.min_samples = static_cast<std::size_t>(d.events_min_samples);
+  std::vector<double> position;  // events.position: the slip size is this signal's travel
+  if (!d.events_position.empty()) position = read_series(s, d.events_position);
+  auto det = correlate::detect_slip_events(v, eo, t, 1.0, position);
+  const auto spans = store_slips(s, d, det, t);
+  const SizeGroups groups = size_groups(d, det);
+  for (const auto& name : d.events_series) store_aligned(s, d, p, name, spans, groups);
+  for (const auto& name : d.predict_series) store_prediction(s, d, p, name, spans);
+}
+
 
 }  // namespace
 
