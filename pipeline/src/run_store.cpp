@@ -21,15 +21,8 @@ void StoreWriter::refuse(const std::string& why) const {
   throw io::InputError::at(d_.store, why + "; run with --restart to discard it, or choose another store path");
 }
 
-Store StoreWriter::create(const std::string& path, const journal::Header& h, const std::vector<Signal>& signals,
-                        Store::Mode mode) {
-  Store s(path, mode);
-  last_offset_.clear();
-  h5_done_ = 0;
-  pending_.clear();
-  size_stored_ = false;
-  raster_cells_ = 0;
-  frames_skipped_ = 0;
+// A new store's provenance: the format, the version, the description and the plan.
+void StoreWriter::write_provenance(Store& s) const {
   s.set_attr("/", "format", kStoreFormat);
   s.set_attr("/", "format_version", kStoreFormatVersion);
   s.set_attr("/", "forcescape_version", version_text());
@@ -47,8 +40,10 @@ Store StoreWriter::create(const std::string& path, const journal::Header& h, con
   for (int dim = 0; dim <= 2; ++dim)
     if (p_.engine_dims.has(dim)) eng.push_back(dim);
   s.write<std::int64_t>("/run/engine_dims", eng);
+}
 
-  const auto chunk = static_cast<std::uint64_t>(std::max(d_.chunk, 64));
+// The per-frame rows of /frames (and a DEM run's inputs, frames.skip_bad's lists).
+void StoreWriter::create_frame_rows(Store& s, const journal::Header& h, std::uint64_t chunk) const {
   s.create_extendable<std::int64_t>("/frames/index", chunk);
   s.create_extendable<double>("/frames/time", chunk);
   if (d_.dem) {
@@ -80,6 +75,10 @@ Store StoreWriter::create(const std::string& path, const journal::Header& h, con
   }
   s.set_attr("/frames", "frames_done", std::int64_t{0});
   s.set_attr("/frames", "frames_total", p_.work_frames());
+}
+
+// Each stored dim's diagram points with their offsets, each measure's and W2's series.
+void StoreWriter::create_diagrams_and_series(Store& s, std::uint64_t chunk) const {
   for (int dim : p_.stored_dims) {
     const std::string g = diagram_group(dim);
     s.create_extendable<double>(g + "/birth");
@@ -97,26 +96,33 @@ Store StoreWriter::create(const std::string& path, const journal::Header& h, con
     s.set_attr("/series/w2_" + std::to_string(dim), "stride", std::int64_t{d_.w2_stride});
     s.set_attr("/series/w2_" + std::to_string(dim), "q", d_.q);
   }
-  if (d_.change_maps)
-    for (int dim : p_.w2_dims) {
-      const std::string g = change_group(dim);
-      s.create_extendable<std::int64_t>(g + map_x());
-      s.create_extendable<std::int64_t>(g + map_y());
-      s.create_extendable<double>(g + "/cost");
-      s.create_extendable<std::int64_t>(g + "/offsets", chunk);
-      const std::int64_t zero = 0;
-      s.append<std::int64_t>(g + "/offsets", std::span(&zero, 1));
-      if (d_.dem) {  // by particle too
-        s.create_extendable<std::int64_t>(g + "/particle");
-        s.create_extendable<double>(g + "/particle_cost");
-        s.create_extendable<std::int64_t>(g + "/particle_offsets", chunk);
-        s.append<std::int64_t>(g + "/particle_offsets", std::span(&zero, 1));
-      } else {
-        s.create_extendable<double>(g + "/raster");
-        s.set_attr(g, "block", std::int64_t{d_.change_block});
-      }
-      s.set_attr(g, "q", d_.q);
+}
+
+// [compute] change_maps: per w2 dim, the matching's pixels (or contacts) and costs.
+void StoreWriter::create_change_maps(Store& s, std::uint64_t chunk) const {
+  for (int dim : p_.w2_dims) {
+    const std::string g = change_group(dim);
+    s.create_extendable<std::int64_t>(g + map_x());
+    s.create_extendable<std::int64_t>(g + map_y());
+    s.create_extendable<double>(g + "/cost");
+    s.create_extendable<std::int64_t>(g + "/offsets", chunk);
+    const std::int64_t zero = 0;
+    s.append<std::int64_t>(g + "/offsets", std::span(&zero, 1));
+    if (d_.dem) {  // by particle too
+      s.create_extendable<std::int64_t>(g + "/particle");
+      s.create_extendable<double>(g + "/particle_cost");
+      s.create_extendable<std::int64_t>(g + "/particle_offsets", chunk);
+      s.append<std::int64_t>(g + "/particle_offsets", std::span(&zero, 1));
+    } else {
+      s.create_extendable<double>(g + "/raster");
+      s.set_attr(g, "block", std::int64_t{d_.change_block});
     }
+    s.set_attr(g, "q", d_.q);
+  }
+}
+
+// [compute] tracks: per w2 dim, each point's track and the track summaries.
+void StoreWriter::create_tracks(Store& s) {
   chains_.clear();
   ended_.clear();
   if (d_.tracks)
@@ -131,15 +137,22 @@ Store StoreWriter::create(const std::string& path, const journal::Header& h, con
       chains_.emplace_back(dim);
       ended_.emplace_back();
     }
-  if (d_.cycles > 0)
-    for (int dim : p_.cycle_dims) {
-      const std::string g = cycle_group(dim);
-      for (const auto& c : cycle_columns(d_.dem.has_value(), dim)) s.create_extendable<std::int64_t>(g + "/" + c);
-      s.create_extendable<std::int64_t>(g + "/offsets", chunk);
-      const std::int64_t zero = 0;
-      s.append<std::int64_t>(g + "/offsets", std::span(&zero, 1));
-      s.set_attr(g, "classes", std::int64_t{d_.cycles});
-    }
+}
+
+// [compute] cycles: per cycle dim, the cells of each frame's classes.
+void StoreWriter::create_cycles(Store& s, std::uint64_t chunk) const {
+  for (int dim : p_.cycle_dims) {
+    const std::string g = cycle_group(dim);
+    for (const auto& c : cycle_columns(d_.dem.has_value(), dim)) s.create_extendable<std::int64_t>(g + "/" + c);
+    s.create_extendable<std::int64_t>(g + "/offsets", chunk);
+    const std::int64_t zero = 0;
+    s.append<std::int64_t>(g + "/offsets", std::span(&zero, 1));
+    s.set_attr(g, "classes", std::int64_t{d_.cycles});
+  }
+}
+
+// The signals as resampled on the frames' times, and their input files.
+void StoreWriter::write_signals(Store& s, const std::vector<Signal>& signals) const {
   for (const auto& sig : signals) {
     s.write<double>("/signals/" + sig.name, sig.values);
     s.set_attr("/signals/" + sig.name, "column", sig.column);
@@ -151,6 +164,26 @@ Store StoreWriter::create(const std::string& path, const journal::Header& h, con
     s.set_attr(in, "crc32", static_cast<std::int64_t>(sig.crc));
     s.set_attr(in, "bytes", sig.bytes);
   }
+}
+
+Store StoreWriter::create(const std::string& path, const journal::Header& h, const std::vector<Signal>& signals,
+                        Store::Mode mode) {
+  Store s(path, mode);
+  last_offset_.clear();
+  h5_done_ = 0;
+  pending_.clear();
+  size_stored_ = false;
+  raster_cells_ = 0;
+  frames_skipped_ = 0;
+  write_provenance(s);
+
+  const auto chunk = static_cast<std::uint64_t>(std::max(d_.chunk, 64));
+  create_frame_rows(s, h, chunk);
+  create_diagrams_and_series(s, chunk);
+  if (d_.change_maps) create_change_maps(s, chunk);
+  create_tracks(s);
+  if (d_.cycles > 0) create_cycles(s, chunk);
+  write_signals(s, signals);
   if (h.global_range) {
     s.set_attr("/run", "global_lo", h.global_range->first);
     s.set_attr("/run", "global_hi", h.global_range->second);
@@ -216,6 +249,65 @@ std::map<std::int64_t, std::string> StoreWriter::skipped_frames(const Store& old
   return skipped;
 }
 
+// Stored frame j's change maps (one per w2 dim), into w.
+void StoreWriter::load_change_maps(const Store& old, std::int64_t j, FrameWork& w) const {
+  for (int dim : p_.w2_dims) {
+    const std::string g = change_group(dim);
+    journal::ChangeMap c;
+    const auto off = old.read_range<std::int64_t>(g + "/offsets", static_cast<std::uint64_t>(j), 2);
+    const auto a = static_cast<std::uint64_t>(off[0]), cnt = static_cast<std::uint64_t>(off[1] - off[0]);
+    c.x = old.read_range<std::int64_t>(g + map_x(), a, cnt);
+    c.y = old.read_range<std::int64_t>(g + map_y(), a, cnt);
+    c.cost = old.read_range<double>(g + "/cost", a, cnt);
+    if (d_.dem) {
+      const auto po = old.read_range<std::int64_t>(g + "/particle_offsets", static_cast<std::uint64_t>(j), 2);
+      const auto pa = static_cast<std::uint64_t>(po[0]), pn = static_cast<std::uint64_t>(po[1] - po[0]);
+      c.particle = old.read_range<std::int64_t>(g + "/particle", pa, pn);
+      c.particle_cost = old.read_range<double>(g + "/particle_cost", pa, pn);
+      w.changes.push_back(std::move(c));
+      continue;
+    }
+    if (!w.bad_reason.empty()) {  // skipped: an empty map (append() writes its NaN raster)
+      w.changes.push_back(std::move(c));
+      continue;
+    }
+    c.nx = old.attr_int(g, "nx");
+    c.ny = old.attr_int(g, "ny");
+    const auto cells = static_cast<std::uint64_t>(c.nx * c.ny);
+    c.raster = old.read_range<double>(g + "/raster", static_cast<std::uint64_t>(j) * cells, cells);
+    w.changes.push_back(std::move(c));
+  }
+}
+
+// Stored frame j's representative cycles, into w.
+void StoreWriter::load_cycles(const Store& old, std::int64_t j, FrameWork& w) const {
+  for (int dim : p_.cycle_dims) {
+    const std::string g = cycle_group(dim);
+    const auto names = cycle_columns(d_.dem.has_value(), dim);
+    const auto off = old.read_range<std::int64_t>(g + "/offsets", static_cast<std::uint64_t>(j), 2);
+    const auto a = static_cast<std::uint64_t>(off[0]), cnt = static_cast<std::uint64_t>(off[1] - off[0]);
+    std::vector<std::vector<std::int64_t>> cols;
+    for (const auto& c : names) cols.push_back(old.read_range<std::int64_t>(g + "/" + c, a, cnt));
+    for (std::size_t r = 0; r < cnt; ++r) {
+      if (r == 0 || cols[0][r] != cols[0][r - 1]) w.cycles.push_back(journal::Cycle{dim, cols[0][r], {}});
+      for (std::size_t m = 1; m < names.size(); ++m) w.cycles.back().cells.push_back(cols[m][r]);
+    }
+  }
+}
+
+// The store's preview frame (raw and processed), into w.
+void StoreWriter::load_preview(const Store& old, FrameWork& w) const {
+  for (auto [name, img] : {std::pair{"raw", &w.raw}, std::pair{"processed", &w.processed}}) {
+    const std::string ds = std::string("/previews/") + name;
+    const auto shape = old.shape(ds);
+    journal::Preview g;
+    g.height = static_cast<std::int64_t>(shape[0]);
+    g.width = static_cast<std::int64_t>(shape[1]);
+    g.pixels = old.read<std::uint8_t>(ds);
+    *img = std::move(g);
+  }
+}
+
 // Stored frames j0..j0+n-1 of a complete store, as the run computed them.
 std::vector<FrameWork> StoreWriter::load_chunk(const Store& old, std::int64_t j0, std::int64_t n,
                                                const std::map<std::int64_t, std::string>& skipped) const {
@@ -263,61 +355,13 @@ std::vector<FrameWork> StoreWriter::load_chunk(const Store& old, std::int64_t j0
     w.diagram = read_frame_diagram(old, j0 + i, p_.stored_dims);
     for (const auto& m : measures) w.measures.push_back(m[k]);
     for (const auto& v : w2) w.w2.push_back(v[k]);
-    if (d_.change_maps)
-      for (int dim : p_.w2_dims) {
-        const std::string g = change_group(dim);
-        journal::ChangeMap c;
-        const auto off = old.read_range<std::int64_t>(g + "/offsets", static_cast<std::uint64_t>(j0 + i), 2);
-        const auto a = static_cast<std::uint64_t>(off[0]), cnt = static_cast<std::uint64_t>(off[1] - off[0]);
-        c.x = old.read_range<std::int64_t>(g + map_x(), a, cnt);
-        c.y = old.read_range<std::int64_t>(g + map_y(), a, cnt);
-        c.cost = old.read_range<double>(g + "/cost", a, cnt);
-        if (d_.dem) {
-          const auto po = old.read_range<std::int64_t>(g + "/particle_offsets", static_cast<std::uint64_t>(j0 + i), 2);
-          const auto pa = static_cast<std::uint64_t>(po[0]), pn = static_cast<std::uint64_t>(po[1] - po[0]);
-          c.particle = old.read_range<std::int64_t>(g + "/particle", pa, pn);
-          c.particle_cost = old.read_range<double>(g + "/particle_cost", pa, pn);
-          w.changes.push_back(std::move(c));
-          continue;
-        }
-        if (!w.bad_reason.empty()) {  // skipped: an empty map (append() writes its NaN raster)
-          w.changes.push_back(std::move(c));
-          continue;
-        }
-        c.nx = old.attr_int(g, "nx");
-        c.ny = old.attr_int(g, "ny");
-        const auto cells = static_cast<std::uint64_t>(c.nx * c.ny);
-        c.raster = old.read_range<double>(g + "/raster", static_cast<std::uint64_t>(j0 + i) * cells, cells);
-        w.changes.push_back(std::move(c));
-      }
-    if (d_.cycles > 0)
-      for (int dim : p_.cycle_dims) {
-        const std::string g = cycle_group(dim);
-        const auto names = cycle_columns(d_.dem.has_value(), dim);
-        const auto off = old.read_range<std::int64_t>(g + "/offsets", static_cast<std::uint64_t>(j0 + i), 2);
-        const auto a = static_cast<std::uint64_t>(off[0]), cnt = static_cast<std::uint64_t>(off[1] - off[0]);
-        std::vector<std::vector<std::int64_t>> cols;
-        for (const auto& c : names) cols.push_back(old.read_range<std::int64_t>(g + "/" + c, a, cnt));
-        for (std::size_t r = 0; r < cnt; ++r) {
-          if (r == 0 || cols[0][r] != cols[0][r - 1]) w.cycles.push_back(journal::Cycle{dim, cols[0][r], {}});
-          for (std::size_t m = 1; m < names.size(); ++m) w.cycles.back().cells.push_back(cols[m][r]);
-        }
-      }
+    if (d_.change_maps) load_change_maps(old, j0 + i, w);
+    if (d_.cycles > 0) load_cycles(old, j0 + i, w);
     for (std::size_t d = 0; d < prev_off.size(); ++d) {  // tracks: this frame's rows of the chunk's read
       const auto a = prev_off[d][k] - prev_off[d][0], b = prev_off[d][k + 1] - prev_off[d][0];
       w.previous.emplace_back(prev_rows[d].begin() + a, prev_rows[d].begin() + b);
     }
-    if (j0 + i == preview) {
-      for (auto [name, img] : {std::pair{"raw", &w.raw}, std::pair{"processed", &w.processed}}) {
-        const std::string ds = std::string("/previews/") + name;
-        const auto shape = old.shape(ds);
-        journal::Preview g;
-        g.height = static_cast<std::int64_t>(shape[0]);
-        g.width = static_cast<std::int64_t>(shape[1]);
-        g.pixels = old.read<std::uint8_t>(ds);
-        *img = std::move(g);
-      }
-    }
+    if (j0 + i == preview) load_preview(old, w);
   }
   return work;
 }
@@ -347,8 +391,8 @@ void StoreWriter::append_tracks(Store& s, int dim, const std::vector<topology::T
   s.append<std::int64_t>(g + "/peak_death_cell", pdc);
 }
 
-void StoreWriter::append(Store& s, std::int64_t j0, std::int64_t n, std::vector<FrameWork>& work) {
-  if (n == 0) return;
+// /frames' rows: index, time and the timestep (DEM) or the file, CRC and size (images).
+void StoreWriter::append_frame_rows(Store& s, std::int64_t j0, std::int64_t n, const std::vector<FrameWork>& work) {
   std::vector<std::int64_t> index, bytes;
   std::vector<double> time;
   std::vector<std::string> files;
@@ -371,27 +415,33 @@ void StoreWriter::append(Store& s, std::int64_t j0, std::int64_t n, std::vector<
     s.append_strings("/frames/file", files);
     s.append<std::uint32_t>("/frames/crc32", crc);
     s.append<std::int64_t>("/frames/bytes", bytes);
-    if (skip_bad_) {
-      std::vector<std::uint8_t> flag;
-      std::vector<std::int64_t> at;
-      std::vector<std::string> why;
-      for (std::int64_t i = 0; i < n; ++i) {
-        const auto& r = work[static_cast<std::size_t>(i)].bad_reason;
-        flag.push_back(r.empty() ? 0 : 1);
-        if (r.empty()) continue;
-        at.push_back(j0 + i);
-        why.push_back(r);
-      }
-      s.append<std::uint8_t>("/frames/skipped", flag);
-      if (!at.empty()) {
-        s.append<std::int64_t>("/skipped/frame", at);
-        s.append_strings("/skipped/reason", why);
-        frames_skipped_ += static_cast<std::int64_t>(at.size());
-        s.set_attr("/skipped", "count", frames_skipped_);
-      }
-    }
+    if (skip_bad_) append_skipped(s, j0, n, work);
   }
+}
 
+// frames.skip_bad: the skipped flags, and the skipped frames with why.
+void StoreWriter::append_skipped(Store& s, std::int64_t j0, std::int64_t n, const std::vector<FrameWork>& work) {
+  std::vector<std::uint8_t> flag;
+  std::vector<std::int64_t> at;
+  std::vector<std::string> why;
+  for (std::int64_t i = 0; i < n; ++i) {
+    const auto& r = work[static_cast<std::size_t>(i)].bad_reason;
+    flag.push_back(r.empty() ? 0 : 1);
+    if (r.empty()) continue;
+    at.push_back(j0 + i);
+    why.push_back(r);
+  }
+  s.append<std::uint8_t>("/frames/skipped", flag);
+  if (!at.empty()) {
+    s.append<std::int64_t>("/skipped/frame", at);
+    s.append_strings("/skipped/reason", why);
+    frames_skipped_ += static_cast<std::int64_t>(at.size());
+    s.set_attr("/skipped", "count", frames_skipped_);
+  }
+}
+
+// Each stored dim's points and offsets.
+void StoreWriter::append_diagrams(Store& s, std::int64_t n, const std::vector<FrameWork>& work) {
   for (int dim : p_.stored_dims) {
     const std::string g = diagram_group(dim);
     auto& last = last_offset_[g + "/offsets"];
@@ -417,6 +467,10 @@ void StoreWriter::append(Store& s, std::int64_t j0, std::int64_t n, std::vector<
     s.append<std::int64_t>(g + "/offsets", off);
     last += static_cast<std::int64_t>(birth.size());
   }
+}
+
+// One value per frame of every measure and W2 series.
+void StoreWriter::append_series(Store& s, std::int64_t j0, std::int64_t n, const std::vector<FrameWork>& work) const {
   for (std::int64_t i = 0; i < n; ++i)  // one value per measure name, in its order
     if (work[static_cast<std::size_t>(i)].measures.size() != measure_names_.size())
       throw std::logic_error("frame " + std::to_string(j0 + i) + ": " +
@@ -432,63 +486,73 @@ void StoreWriter::append(Store& s, std::int64_t j0, std::int64_t n, std::vector<
     for (std::int64_t i = 0; i < n; ++i) v.push_back(work[static_cast<std::size_t>(i)].w2[k]);
     s.append<double>("/series/w2_" + std::to_string(p_.w2_dims[k]), v);
   }
-  if (d_.cycles > 0)  // one row per cell: the class's point, then the cell's columns
-    for (int dim : p_.cycle_dims) {
-      const std::string g = cycle_group(dim);
-      const auto names = cycle_columns(d_.dem.has_value(), dim);
-      const std::size_t stride = names.size() - 1;
-      std::vector<std::vector<std::int64_t>> cols(names.size());
-      std::vector<std::int64_t> off;
-      auto& last = last_offset_[g + "/offsets"];
-      for (std::int64_t i = 0; i < n; ++i) {
-        for (const auto& c : work[static_cast<std::size_t>(i)].cycles) {
-          if (c.dim != dim) continue;
-          for (std::size_t k = 0; k + stride <= c.cells.size(); k += stride) {
-            cols[0].push_back(c.point);
-            for (std::size_t m = 0; m < stride; ++m) cols[m + 1].push_back(c.cells[k + m]);
-          }
+}
+
+// One row per cell: the class's point, then the cell's columns.
+void StoreWriter::append_cycles(Store& s, std::int64_t n, const std::vector<FrameWork>& work) {
+  for (int dim : p_.cycle_dims) {
+    const std::string g = cycle_group(dim);
+    const auto names = cycle_columns(d_.dem.has_value(), dim);
+    const std::size_t stride = names.size() - 1;
+    std::vector<std::vector<std::int64_t>> cols(names.size());
+    std::vector<std::int64_t> off;
+    auto& last = last_offset_[g + "/offsets"];
+    for (std::int64_t i = 0; i < n; ++i) {
+      for (const auto& c : work[static_cast<std::size_t>(i)].cycles) {
+        if (c.dim != dim) continue;
+        for (std::size_t k = 0; k + stride <= c.cells.size(); k += stride) {
+          cols[0].push_back(c.point);
+          for (std::size_t m = 0; m < stride; ++m) cols[m + 1].push_back(c.cells[k + m]);
         }
-        off.push_back(last + static_cast<std::int64_t>(cols[0].size()));
       }
-      for (std::size_t m = 0; m < names.size(); ++m) s.append<std::int64_t>(g + "/" + names[m], cols[m]);
-      s.append<std::int64_t>(g + "/offsets", off);
-      last += static_cast<std::int64_t>(cols[0].size());
+      off.push_back(last + static_cast<std::int64_t>(cols[0].size()));
     }
-  if (d_.change_maps)
-    for (std::size_t k = 0; k < p_.w2_dims.size(); ++k) {
-      const std::string g = change_group(p_.w2_dims[k]);
-      std::vector<std::int64_t> x, y, off, part, poff;
-      std::vector<double> cost, raster, pcost;
-      auto& last = last_offset_[g + "/offsets"];
-      auto& plast = last_offset_[g + "/particle_offsets"];
-      for (std::int64_t i = 0; i < n; ++i) {
-        const auto& c = work[static_cast<std::size_t>(i)].changes[k];
-        x.insert(x.end(), c.x.begin(), c.x.end());
-        y.insert(y.end(), c.y.begin(), c.y.end());
-        cost.insert(cost.end(), c.cost.begin(), c.cost.end());
-        if (!work[static_cast<std::size_t>(i)].bad_reason.empty() && !d_.dem)  // skipped: NaN over the frame's blocks
-          raster.insert(raster.end(), static_cast<std::size_t>(raster_cells_), std::numeric_limits<double>::quiet_NaN());
-        else
-          raster.insert(raster.end(), c.raster.begin(), c.raster.end());
-        off.push_back(last + static_cast<std::int64_t>(cost.size()));
-        part.insert(part.end(), c.particle.begin(), c.particle.end());
-        pcost.insert(pcost.end(), c.particle_cost.begin(), c.particle_cost.end());
-        poff.push_back(plast + static_cast<std::int64_t>(pcost.size()));
-      }
-      s.append<std::int64_t>(g + map_x(), x);
-      s.append<std::int64_t>(g + map_y(), y);
-      s.append<double>(g + "/cost", cost);
-      s.append<std::int64_t>(g + "/offsets", off);
-      last += static_cast<std::int64_t>(cost.size());
-      plast += static_cast<std::int64_t>(pcost.size());
-      if (d_.dem) {
-        s.append<std::int64_t>(g + "/particle", part);
-        s.append<double>(g + "/particle_cost", pcost);
-        s.append<std::int64_t>(g + "/particle_offsets", poff);
-      } else {
-        s.append<double>(g + "/raster", raster);
-      }
+    for (std::size_t m = 0; m < names.size(); ++m) s.append<std::int64_t>(g + "/" + names[m], cols[m]);
+    s.append<std::int64_t>(g + "/offsets", off);
+    last += static_cast<std::int64_t>(cols[0].size());
+  }
+}
+
+// Each w2 dim's change maps: the matching's pixels (contacts and particles) and costs.
+void StoreWriter::append_change_maps(Store& s, std::int64_t n, const std::vector<FrameWork>& work) {
+  for (std::size_t k = 0; k < p_.w2_dims.size(); ++k) {
+    const std::string g = change_group(p_.w2_dims[k]);
+    std::vector<std::int64_t> x, y, off, part, poff;
+    std::vector<double> cost, raster, pcost;
+    auto& last = last_offset_[g + "/offsets"];
+    auto& plast = last_offset_[g + "/particle_offsets"];
+    for (std::int64_t i = 0; i < n; ++i) {
+      const auto& c = work[static_cast<std::size_t>(i)].changes[k];
+      x.insert(x.end(), c.x.begin(), c.x.end());
+      y.insert(y.end(), c.y.begin(), c.y.end());
+      cost.insert(cost.end(), c.cost.begin(), c.cost.end());
+      if (!work[static_cast<std::size_t>(i)].bad_reason.empty() && !d_.dem)  // skipped: NaN over the frame's blocks
+        raster.insert(raster.end(), static_cast<std::size_t>(raster_cells_), std::numeric_limits<double>::quiet_NaN());
+      else
+        raster.insert(raster.end(), c.raster.begin(), c.raster.end());
+      off.push_back(last + static_cast<std::int64_t>(cost.size()));
+      part.insert(part.end(), c.particle.begin(), c.particle.end());
+      pcost.insert(pcost.end(), c.particle_cost.begin(), c.particle_cost.end());
+      poff.push_back(plast + static_cast<std::int64_t>(pcost.size()));
     }
+    s.append<std::int64_t>(g + map_x(), x);
+    s.append<std::int64_t>(g + map_y(), y);
+    s.append<double>(g + "/cost", cost);
+    s.append<std::int64_t>(g + "/offsets", off);
+    last += static_cast<std::int64_t>(cost.size());
+    plast += static_cast<std::int64_t>(pcost.size());
+    if (d_.dem) {
+      s.append<std::int64_t>(g + "/particle", part);
+      s.append<double>(g + "/particle_cost", pcost);
+      s.append<std::int64_t>(g + "/particle_offsets", poff);
+    } else {
+      s.append<double>(g + "/raster", raster);
+    }
+  }
+}
+
+// Each point's track and previous point, fed to the chains in frame order.
+void StoreWriter::append_track_rows(Store& s, std::int64_t j0, std::int64_t n, const std::vector<FrameWork>& work) {
   for (std::size_t k = 0; k < chains_.size(); ++k) {  // in frame order: ids are a sequential scan
     const int dim = p_.w2_dims[k];
     std::vector<std::int64_t> prev, ids;
@@ -510,6 +574,10 @@ void StoreWriter::append(Store& s, std::int64_t j0, std::int64_t n, std::vector<
       ended.clear();
     }
   }
+}
+
+// The preview frame's raw and processed images, when this chunk has it.
+void StoreWriter::append_preview(Store& s, std::int64_t j0, std::int64_t n, const std::vector<FrameWork>& work) {
   for (std::int64_t i = 0; i < n; ++i) {
     auto& w = work[static_cast<std::size_t>(i)];
     if (!w.raw) continue;
@@ -521,5 +589,18 @@ void StoreWriter::append(Store& s, std::int64_t j0, std::int64_t n, std::vector<
     s.set_attr("/previews", "frame", j0 + i);
     s.set_attr("/previews", "file", file_of(j0 + i));
   }
+}
+
+// One chunk of frames, dataset group by dataset group (the same calls in the same order
+// for the same frames: the same bytes).
+void StoreWriter::append(Store& s, std::int64_t j0, std::int64_t n, std::vector<FrameWork>& work) {
+  if (n == 0) return;
+  append_frame_rows(s, j0, n, work);
+  append_diagrams(s, n, work);
+  append_series(s, j0, n, work);
+  if (d_.cycles > 0) append_cycles(s, n, work);
+  if (d_.change_maps) append_change_maps(s, n, work);
+  append_track_rows(s, j0, n, work);
+  append_preview(s, j0, n, work);
 }
 }  // namespace forcescape::pipeline::run_detail

@@ -47,7 +47,28 @@ class StoreWriter {
   std::int64_t frames_skipped() const { return frames_skipped_; }
 
  private:
+  // create()'s steps, in the order they write.
+  void write_provenance(Store& s) const;
+  void create_frame_rows(Store& s, const journal::Header& h, std::uint64_t chunk) const;
+  void create_diagrams_and_series(Store& s, std::uint64_t chunk) const;
+  void create_change_maps(Store& s, std::uint64_t chunk) const;
+  void create_tracks(Store& s);
+  void create_cycles(Store& s, std::uint64_t chunk) const;
+  void write_signals(Store& s, const std::vector<Signal>& signals) const;
+  // load_chunk()'s per-frame parts.
+  void load_change_maps(const Store& old, std::int64_t j, FrameWork& w) const;
+  void load_cycles(const Store& old, std::int64_t j, FrameWork& w) const;
+  void load_preview(const Store& old, FrameWork& w) const;
+  // append() writes a chunk of frames through these, one group of datasets each.
   void append(Store& s, std::int64_t j0, std::int64_t n, std::vector<FrameWork>& work);
+  void append_frame_rows(Store& s, std::int64_t j0, std::int64_t n, const std::vector<FrameWork>& work);
+  void append_skipped(Store& s, std::int64_t j0, std::int64_t n, const std::vector<FrameWork>& work);
+  void append_diagrams(Store& s, std::int64_t n, const std::vector<FrameWork>& work);
+  void append_series(Store& s, std::int64_t j0, std::int64_t n, const std::vector<FrameWork>& work) const;
+  void append_cycles(Store& s, std::int64_t n, const std::vector<FrameWork>& work);
+  void append_change_maps(Store& s, std::int64_t n, const std::vector<FrameWork>& work);
+  void append_track_rows(Store& s, std::int64_t j0, std::int64_t n, const std::vector<FrameWork>& work);
+  void append_preview(Store& s, std::int64_t j0, std::int64_t n, const std::vector<FrameWork>& work);
   void append_tracks(Store& s, int dim, const std::vector<topology::TrackSummary>& ts);
   std::string file_of(std::int64_t j) const { return file_of_(j); }
   int block_of(std::int64_t j) const { return block_of_(j); }
