@@ -245,60 +245,63 @@ void estimate_dump_frames(const std::string& path, Plan& p) {
     for (std::int64_t k = 0; k < frames; ++k) p.timesteps[static_cast<std::size_t>(k)] = first + k * step;
 }
 
-}  // namespace
+// The frames of an image sequence: the folder's numbered files or the glob's matches.
+void list_image_frames(const RunDescription& d, Plan& p) {
+  p.input = "frames";
+  p.source = d.frames->source;
+  p.files = imaging::is_glob(d.frames->source) ? imaging::expand_glob(d.frames->source)
+                                               : imaging::list_frame_folder(d.frames->source);
+  p.sequence_frames = static_cast<std::int64_t>(p.files.size());
+  for (int dim : d.dims)
+    if (dim > 1)
+      throw io::InputError::at(d.file, d.line_of("compute.dims"),
+                               "compute.dims: image frames have dims 0 and 1 only");
+}
 
-Plan make_plan(const RunDescription& d, const PlanOptions& o) {
-  Plan p;
-  if (d.frames) {
-    p.input = "frames";
-    p.source = d.frames->source;
-    p.files = imaging::is_glob(d.frames->source) ? imaging::expand_glob(d.frames->source)
-                                                 : imaging::list_frame_folder(d.frames->source);
-    p.sequence_frames = static_cast<std::int64_t>(p.files.size());
-    for (int dim : d.dims)
-      if (dim > 1)
-        throw io::InputError::at(d.file, d.line_of("compute.dims"),
-                                 "compute.dims: image frames have dims 0 and 1 only");
-  } else {
-    p.input = "dem";
-    // An H5MD file and PeGS2 solutions carry their contacts; a dump or CSV pair names its
-    // contact file, or has its contacts detected from geometry.
-    const bool contacts_inside = d.dem->format == "h5md" || d.dem->format == "pegs2";
-    p.source = d.dem->atoms + (!d.dem->contacts.empty()                    ? " + " + d.dem->contacts
-                               : contacts_inside && !d.dem->detect_contacts ? std::string(" (contacts in the file)")
-                                                                            : std::string(" (contacts detected)"));
-    if (d.dem->format == "dump" && o.dry_run) {
-      estimate_dump_frames(d.dem->atoms, p);
-      if (d.dem->skip_unmatched)
-        p.notes.push_back("dem.skip_unmatched: the frame count is the atom file's; frames whose timestep the "
-                          "contact file lacks are skipped by the run");
-    } else if (d.dem->format == "dump" && !d.dem->skip_unmatched) {
-      // One pass over the atom file that parses no column: the frame count and timesteps.
-      dem::DumpReader r(d.dem->atoms);
-      r.set_selector([](const std::vector<std::string>& cols) { return std::vector<bool>(cols.size(), false); });
-      dem::DumpFrame f;
-      while (r.next(f)) p.timesteps.push_back(f.timestep);
-    } else {  // CSV tables and PeGS2 files, and a dump pair whose unmatched timesteps are
-              // skipped (only reading both files says which frames remain): read through once
-      dem::FrameSource src(dem_source_spec(*d.dem));
-      dem::ContactNetwork net;
-      while (src.skip(net)) p.timesteps.push_back(net.timestep);
-    }
-    p.sequence_frames = static_cast<std::int64_t>(p.timesteps.size());
-    if (p.sequence_frames == 0) throw io::InputError::at(d.dem->atoms, "no frames");
+// The frames of a DEM source and their timesteps (a dry run's dump: estimated).
+void list_dem_frames(const RunDescription& d, const PlanOptions& o, Plan& p) {
+  p.input = "dem";
+  // An H5MD file and PeGS2 solutions carry their contacts; a dump or CSV pair names its
+  // contact file, or has its contacts detected from geometry.
+  const bool contacts_inside = d.dem->format == "h5md" || d.dem->format == "pegs2";
+  p.source = d.dem->atoms + (!d.dem->contacts.empty()                    ? " + " + d.dem->contacts
+                             : contacts_inside && !d.dem->detect_contacts ? std::string(" (contacts in the file)")
+                                                                          : std::string(" (contacts detected)"));
+  if (d.dem->format == "dump" && o.dry_run) {
+    estimate_dump_frames(d.dem->atoms, p);
+    if (d.dem->skip_unmatched)
+      p.notes.push_back("dem.skip_unmatched: the frame count is the atom file's; frames whose timestep the "
+                        "contact file lacks are skipped by the run");
+  } else if (d.dem->format == "dump" && !d.dem->skip_unmatched) {
+    // One pass over the atom file that parses no column: the frame count and timesteps.
+    dem::DumpReader r(d.dem->atoms);
+    r.set_selector([](const std::vector<std::string>& cols) { return std::vector<bool>(cols.size(), false); });
+    dem::DumpFrame f;
+    while (r.next(f)) p.timesteps.push_back(f.timestep);
+  } else {  // CSV tables and PeGS2 files, and a dump pair whose unmatched timesteps are
+            // skipped (only reading both files says which frames remain): read through once
+    dem::FrameSource src(dem_source_spec(*d.dem));
+    dem::ContactNetwork net;
+    while (src.skip(net)) p.timesteps.push_back(net.timestep);
   }
+  p.sequence_frames = static_cast<std::int64_t>(p.timesteps.size());
+  if (p.sequence_frames == 0) throw io::InputError::at(d.dem->atoms, "no frames");
+}
 
-  if (p.frames_estimated) {
-    // An estimate may be short of what the description selects: the run checks it.
-    const std::int64_t need = std::max(d.first, d.last) + 1;
-    if (need > p.sequence_frames) {
-      p.notes.push_back("[select] reaches frame " + std::to_string(need - 1) + ", past the ~" +
-                        std::to_string(p.sequence_frames) + " estimated: the run checks it against the real count");
-      const std::int64_t step = p.timesteps.size() >= 2 ? p.timesteps[1] - p.timesteps[0] : 1;
-      while (static_cast<std::int64_t>(p.timesteps.size()) < need) p.timesteps.push_back(p.timesteps.back() + step);
-      p.sequence_frames = need;
-    }
+// An estimate may be short of what the description selects: the run checks it.
+void extend_estimate(const RunDescription& d, Plan& p) {
+  const std::int64_t need = std::max(d.first, d.last) + 1;
+  if (need > p.sequence_frames) {
+    p.notes.push_back("[select] reaches frame " + std::to_string(need - 1) + ", past the ~" +
+                      std::to_string(p.sequence_frames) + " estimated: the run checks it against the real count");
+    const std::int64_t step = p.timesteps.size() >= 2 ? p.timesteps[1] - p.timesteps[0] : 1;
+    while (static_cast<std::int64_t>(p.timesteps.size()) < need) p.timesteps.push_back(p.timesteps.back() + step);
+    p.sequence_frames = need;
   }
+}
+
+// The selected frames and their times; returns the last frame of the selection.
+std::int64_t select_frames(const RunDescription& d, Plan& p) {
   const std::int64_t last = d.last < 0 ? p.sequence_frames - 1 : d.last;
   if (d.first >= p.sequence_frames)
     throw io::InputError::at(d.file, d.line_of("select.first"),
@@ -332,9 +335,12 @@ Plan make_plan(const RunDescription& d, const PlanOptions& o) {
   if (p.frames.size() < 2 && (!d.w2_dims.empty() || !d.correlations.empty()))
     throw io::InputError::at(d.file, "the selection holds " + std::to_string(p.frames.size()) +
                                          " frame(s): distances and correlations need >= 2");
+  return last;
+}
 
-  // Report frames are selected-frame indices: out of range is an error, not clamped
-  // (report.frame) or dropped (report.diagram_frames).
+// Report frames are selected-frame indices: out of range is an error, not clamped
+// (report.frame) or dropped (report.diagram_frames).
+void check_report_frames(const RunDescription& d, const Plan& p) {
   const auto n_sel = static_cast<std::int64_t>(p.frames.size());
   if (d.report_frame && *d.report_frame >= n_sel)
     throw io::InputError::at(d.file, d.line_of("report.frame"),
@@ -345,7 +351,11 @@ Plan make_plan(const RunDescription& d, const PlanOptions& o) {
       throw io::InputError::at(d.file, d.line_of("report.diagram_frames"),
                                "report.diagram_frames: frame " + std::to_string(f) + " but the selection holds " +
                                    std::to_string(n_sel) + " frames (valid: 0.." + std::to_string(n_sel - 1) + ")");
+}
 
+// The dims stored, and computed by the engine (the heat map's and W2's dims are kept:
+// they are read back).
+void plan_dims(const RunDescription& d, Plan& p) {
   p.stored_dims = d.dims;
   p.w2_dims = d.w2_dims;
   std::vector<int> engine = d.dims;
@@ -376,7 +386,10 @@ Plan make_plan(const RunDescription& d, const PlanOptions& o) {
       p.stored_dims.push_back(dim);
   std::sort(p.stored_dims.begin(), p.stored_dims.end());
   for (int dim : engine) p.engine_dims.add(dim);
+}
 
+// What the run leaves out, and the classes whose cycles it stores.
+void plan_notes_and_cycles(const RunDescription& d, Plan& p, std::int64_t last) {
   if (!p.engine_dims.has(1))
     p.notes.push_back(d.dem ? "dim 1 not computed: no beta1 output asked for (no triangles)"
                             : "dim 1 not computed: no beta1 output asked for (no dual pass)");
@@ -398,6 +411,21 @@ Plan make_plan(const RunDescription& d, const PlanOptions& o) {
     p.notes.push_back(std::to_string(p.sequence_frames - static_cast<std::int64_t>(p.frames.size())) +
                       " of " + std::to_string(p.sequence_frames) +
                       " frames outside the selection are never read");
+}
+
+}  // namespace
+
+Plan make_plan(const RunDescription& d, const PlanOptions& o) {
+  Plan p;
+  if (d.frames)
+    list_image_frames(d, p);
+  else
+    list_dem_frames(d, o, p);
+  if (p.frames_estimated) extend_estimate(d, p);
+  const std::int64_t last = select_frames(d, p);
+  check_report_frames(d, p);
+  plan_dims(d, p);
+  plan_notes_and_cycles(d, p, last);
   p.classical = d.classical;
   p.series = produced_series(d);
   return p;
