@@ -176,9 +176,9 @@ std::vector<double> event_times(const Store& s) {
   return s.read<double>("/events/start_time");
 }
 
-std::string series_section(const Store& s) {
-  auto times = s.read<double>("/frames/time");
-  times.resize(static_cast<std::size_t>(frames_done(s)));
+// The series drawn: the signals, the TP and W2 series, a few classical measures, and
+// every series the analysis correlated or averaged around slips.
+std::vector<std::string> series_panels(const Store& s) {
   std::vector<std::string> panels;
   for (const auto& sig : signal_names(s)) panels.push_back(sig);
   for (const auto& n : series_names(s))
@@ -202,68 +202,91 @@ std::string series_section(const Store& s) {
     }
   if (s.exists("/events/aligned"))
     for (const auto& name : s.list("/events/aligned")) add(name);
-  if (panels.empty()) return "";
-  auto ev = event_times(s);
-  // The first signal, drawn faintly (rescaled to each panel's range) behind every
-  // measure's panel, so each measure is seen against the macroscopic signal directly.
-  const auto signals = signal_names(s);
+  return panels;
+}
+
+// Whether v has finite values with hi > lo, their range in lo, hi.
+bool finite_range(const std::vector<double>& v, double& lo, double& hi) {
+  lo = std::numeric_limits<double>::infinity();
+  hi = -lo;
+  for (double x : v)
+    if (std::isfinite(x)) {
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+  return std::isfinite(lo) && hi > lo;
+}
+
+// The first signal, drawn faintly (rescaled to each panel's range) behind every
+// measure's panel, so each measure is seen against the macroscopic signal directly.
+struct Reference {
+  std::vector<std::string> signals;
   std::vector<double> ref;
   std::string ref_name;
+};
+
+// One series' panel (colour k of the palette), with the reference signal behind it and
+// the slip starts ev.
+std::string series_panel(const Store& s, const std::string& name, const std::vector<double>& times, int k,
+                         const Reference& reference, const std::vector<double>& ev) {
+  const auto& [signals, ref, ref_name] = reference;
+  Plot p;
+  p.id = "series-" + name;
+  p.width = 1300;
+  p.height = 170;
+  if (!times.empty()) {
+    p.xmin = times.front();
+    p.xmax = times.back();
+  }
+  p.title = name;
+  p.xlabel = "time (s)";
+  p.ylabel = name;
+  if (s.exists("/signals/" + name) && s.has_attr("/signals/" + name, "units"))  // the export's units row
+    p.ylabel += " " + s.attr_string("/signals/" + name, "units");
+  p.legend = false;
+  PlotLine l;
+  l.x = times;
+  l.y = read_series(s, name);
+  l.y.resize(l.x.size(), std::numeric_limits<double>::quiet_NaN());
+  l.color = kColors[k % 8];
+  l.width = 1.3;
+  double lo = 0, hi = 0, rlo = 0, rhi = 0;
+  const bool is_signal = std::find(signals.begin(), signals.end(), name) != signals.end();
+  if (!ref.empty() && !is_signal && finite_range(l.y, lo, hi) && finite_range(ref, rlo, rhi)) {
+    PlotLine r;
+    r.x = times;
+    for (std::size_t i = 0; i < times.size() && i < ref.size(); ++i)
+      r.y.push_back(lo + (ref[i] - rlo) / (rhi - rlo) * (hi - lo));
+    r.color = "#999";
+    r.width = 1;
+    r.dashed = true;
+    r.label = ref_name + " (rescaled)";
+    p.lines.push_back(std::move(r));
+    p.legend = true;
+  }
+  p.lines.push_back(std::move(l));
+  for (double t : ev) p.refs.push_back({t, true, "#bbb", true, ""});
+  return card(render_svg(p));
+}
+
+std::string series_section(const Store& s) {
+  auto times = s.read<double>("/frames/time");
+  times.resize(static_cast<std::size_t>(frames_done(s)));
+  const std::vector<std::string> panels = series_panels(s);
+  if (panels.empty()) return "";
+  auto ev = event_times(s);
+  Reference reference;
+  auto& [signals, ref, ref_name] = reference;
+  signals = signal_names(s);
   if (!signals.empty()) {
     ref_name = signals.front();
     ref = read_series(s, ref_name);
   }
-  auto finite_range = [](const std::vector<double>& v, double& lo, double& hi) {
-    lo = std::numeric_limits<double>::infinity();
-    hi = -lo;
-    for (double x : v)
-      if (std::isfinite(x)) {
-        lo = std::min(lo, x);
-        hi = std::max(hi, x);
-      }
-    return std::isfinite(lo) && hi > lo;
-  };
   std::string out = std::string("<h2>") + (signal_names(s).empty() ? "Per-frame series" : "Series against the macroscopic signal") +
                     "</h2>\n<div class='row'>\n";
   int k = 0;
   for (const auto& name : panels) {
-    Plot p;
-    p.id = "series-" + name;
-    p.width = 1300;
-    p.height = 170;
-    if (!times.empty()) {
-      p.xmin = times.front();
-      p.xmax = times.back();
-    }
-    p.title = name;
-    p.xlabel = "time (s)";
-    p.ylabel = name;
-    if (s.exists("/signals/" + name) && s.has_attr("/signals/" + name, "units"))  // the export's units row
-      p.ylabel += " " + s.attr_string("/signals/" + name, "units");
-    p.legend = false;
-    PlotLine l;
-    l.x = times;
-    l.y = read_series(s, name);
-    l.y.resize(l.x.size(), std::numeric_limits<double>::quiet_NaN());
-    l.color = kColors[k++ % 8];
-    l.width = 1.3;
-    double lo = 0, hi = 0, rlo = 0, rhi = 0;
-    const bool is_signal = std::find(signals.begin(), signals.end(), name) != signals.end();
-    if (!ref.empty() && !is_signal && finite_range(l.y, lo, hi) && finite_range(ref, rlo, rhi)) {
-      PlotLine r;
-      r.x = times;
-      for (std::size_t i = 0; i < times.size() && i < ref.size(); ++i)
-        r.y.push_back(lo + (ref[i] - rlo) / (rhi - rlo) * (hi - lo));
-      r.color = "#999";
-      r.width = 1;
-      r.dashed = true;
-      r.label = ref_name + " (rescaled)";
-      p.lines.push_back(std::move(r));
-      p.legend = true;
-    }
-    p.lines.push_back(std::move(l));
-    for (double t : ev) p.refs.push_back({t, true, "#bbb", true, ""});
-    out += card(render_svg(p));
+    out += series_panel(s, name, times, k++, reference, ev);
   }
   std::string caption = ev.empty() ? "" : "Dashed grey lines: slip starts (" + std::to_string(ev.size()) + " events).";
   return out + "</div>\n" + (caption.empty() ? "" : "<p class='sub'>" + caption + "</p>\n");
@@ -304,6 +327,65 @@ std::string heatmap_section(const Store& s) {
   return out.empty() ? "" : "<h2>Distance heat map</h2>\n<div class='row'>\n" + out + "</div>\n";
 }
 
+// One pair's r(lag) plot with its bands and peak, and the moving-window correlation.
+std::string correlation_plots(const Store& s, const std::string& g, const std::string& name) {
+  const double band = s.attr_double(g, "white_band");
+  const bool sur = s.has_attr(g, "surrogate_band");
+  std::string plots;
+  Plot p;
+  p.id = "xc-" + name;
+  p.width = 600;
+  p.height = 280;
+  const std::int64_t diff = s.has_attr(g, "difference") ? s.attr_int(g, "difference") : 0;
+  const std::string dop = diff == 0 ? "" : diff == 1 ? "Δ" : "Δ²";
+  p.title = "r(" + dop + s.attr_string(g, "x") + ", " + dop + s.attr_string(g, "y") + ")";
+  p.xlabel = "lag (s); > 0: " + s.attr_string(g, "y") + " leads";
+  p.ylabel = "r";
+  PlotLine l;
+  l.x = s.read<double>(g + "/lag_seconds");
+  l.y = s.read<double>(g + "/r");
+  l.stems = true;
+  l.color = "#1f77b4";
+  l.width = 1.2;
+  l.label = "";
+  p.lines.push_back(l);
+  PlotBand b;
+  b.x = {l.x.front(), l.x.back()};
+  b.lo = {-band, -band};
+  b.hi = {band, band};
+  b.color = "#888";
+  b.label = "95% white noise";
+  p.bands.push_back(b);
+  if (sur) {
+    const double sb = s.attr_double(g, "surrogate_band");
+    p.refs.push_back({sb, false, "#d62728", true, "95% surrogates"});
+    p.refs.push_back({-sb, false, "#d62728", true, ""});
+  }
+  p.refs.push_back({s.attr_double(g, "peak_lag_seconds"), true, "#2ca02c", true, "peak"});
+  p.refs.push_back({0, false, "#444", false, ""});
+  plots += card(render_svg(p));
+  if (s.exists(g + "/window/r")) {  // the moving-window correlation over the record
+    Plot w;
+    w.id = "mw-" + name;
+    w.width = 600;
+    w.height = 220;
+    w.title = "moving r(" + dop + s.attr_string(g, "x") + ", " + dop + s.attr_string(g, "y") + "), window " +
+              std::to_string(s.attr_int(g + "/window", "window")) + " frames, lag " +
+              std::to_string(s.attr_int(g + "/window", "lag"));
+    w.xlabel = "window centre (s)";
+    w.ylabel = "r";
+    PlotLine m;
+    m.x = s.read<double>(g + "/window/centre_time");
+    m.y = s.read<double>(g + "/window/r");
+    m.color = "#9467bd";
+    m.width = 1.3;
+    w.lines.push_back(m);
+    w.refs.push_back({0, false, "#444", false, ""});
+    plots += card(render_svg(w));
+  }
+  return plots;
+}
+
 std::string correlation_section(const Store& s) {
   auto groups = s.list("/correlation");
   if (groups.empty()) return "";
@@ -327,57 +409,7 @@ std::string correlation_section(const Store& s) {
              fmt(s.attr_double(g, "peak_r")) + "</td><td>±" + fmt(band, 3) + "</td><td>" +
              (sur ? "±" + fmt(s.attr_double(g, "surrogate_band"), 3) : "–") + "</td><td>" +
              (sur ? fmt(s.attr_double(g, "surrogate_p"), 3) : "–") + "</td></tr>\n";
-    Plot p;
-    p.id = "xc-" + name;
-    p.width = 600;
-    p.height = 280;
-    const std::int64_t diff = s.has_attr(g, "difference") ? s.attr_int(g, "difference") : 0;
-    const std::string dop = diff == 0 ? "" : diff == 1 ? "Δ" : "Δ²";
-    p.title = "r(" + dop + s.attr_string(g, "x") + ", " + dop + s.attr_string(g, "y") + ")";
-    p.xlabel = "lag (s); > 0: " + s.attr_string(g, "y") + " leads";
-    p.ylabel = "r";
-    PlotLine l;
-    l.x = s.read<double>(g + "/lag_seconds");
-    l.y = s.read<double>(g + "/r");
-    l.stems = true;
-    l.color = "#1f77b4";
-    l.width = 1.2;
-    l.label = "";
-    p.lines.push_back(l);
-    PlotBand b;
-    b.x = {l.x.front(), l.x.back()};
-    b.lo = {-band, -band};
-    b.hi = {band, band};
-    b.color = "#888";
-    b.label = "95% white noise";
-    p.bands.push_back(b);
-    if (sur) {
-      const double sb = s.attr_double(g, "surrogate_band");
-      p.refs.push_back({sb, false, "#d62728", true, "95% surrogates"});
-      p.refs.push_back({-sb, false, "#d62728", true, ""});
-    }
-    p.refs.push_back({s.attr_double(g, "peak_lag_seconds"), true, "#2ca02c", true, "peak"});
-    p.refs.push_back({0, false, "#444", false, ""});
-    plots += card(render_svg(p));
-    if (s.exists(g + "/window/r")) {  // the moving-window correlation over the record
-      Plot w;
-      w.id = "mw-" + name;
-      w.width = 600;
-      w.height = 220;
-      w.title = "moving r(" + dop + s.attr_string(g, "x") + ", " + dop + s.attr_string(g, "y") + "), window " +
-                std::to_string(s.attr_int(g + "/window", "window")) + " frames, lag " +
-                std::to_string(s.attr_int(g + "/window", "lag"));
-      w.xlabel = "window centre (s)";
-      w.ylabel = "r";
-      PlotLine m;
-      m.x = s.read<double>(g + "/window/centre_time");
-      m.y = s.read<double>(g + "/window/r");
-      m.color = "#9467bd";
-      m.width = 1.3;
-      w.lines.push_back(m);
-      w.refs.push_back({0, false, "#444", false, ""});
-      plots += card(render_svg(w));
-    }
+    plots += correlation_plots(s, g, name);
   }
   table += "</table>\n";
   return "<h2>Cross-correlation against lag</h2>\n" + table + "<div class='row'>\n" + plots +
