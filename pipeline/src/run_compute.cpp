@@ -191,6 +191,9 @@ void FrameComputer::network(FrameWork& w) const {
                    e);
   }
 }
+
+// Frame j's read, decode and preprocessing, then its persistence (image_persistence),
+// its image measures and, for the preview frame, the preview.
 void FrameComputer::image_unnamed(std::int64_t j, FrameWork& w) const {
   const std::string path = file_of(j);
   double t = thread_cpu_seconds();
@@ -225,7 +228,24 @@ void FrameComputer::image_unnamed(std::int64_t j, FrameWork& w) const {
                           io::estimate_cubical_bytes(static_cast<std::uint64_t>(proc.width * proc.height),
                                                      p_.engine_dims.has(1)) *
                               threads_);
-  t = thread_cpu_seconds();
+  image_persistence(j, path, proc, g2, info, masked, w);
+  if (d_.image_measures) {  // image work: timed with the preprocessing
+    t = thread_cpu_seconds();
+    image_measures(raw, path, p_.frames[static_cast<std::size_t>(j)], w.measures);
+    w.t.preprocess += cpu_since(t);
+  }
+  if (j == preview_) {
+    w.raw = preview_of(raw);
+    w.processed = preview_of(proc);
+  }
+}
+
+// The processed frame's cubical persistence (of G^2 with preprocess.gradient; masked
+// pixels outside the complex) and its representative cycles, timed as persistence.
+void FrameComputer::image_persistence(std::int64_t j, const std::string& path, const imaging::GreyImage& proc,
+                                      const imaging::FloatImage& g2, const imaging::PreprocessInfo& info, bool masked,
+                                      FrameWork& w) const {
+  double t = thread_cpu_seconds();
   const topology::GridView<float> g2_grid{g2.data.data(), g2.width, g2.height, 1};
   // Masked pixels are outside the complex (imaging/apparatus.hpp), as in `series images`.
   std::optional<imaging::MaskedFiltration> mf;
@@ -262,15 +282,6 @@ void FrameComputer::image_unnamed(std::int64_t j, FrameWork& w) const {
     for (const auto& r : reps) w.cycles.push_back(image_cycle(w.diagram, r));
   }
   w.t.persistence += cpu_since(t);
-  if (d_.image_measures) {  // image work: timed with the preprocessing
-    t = thread_cpu_seconds();
-    image_measures(raw, path, p_.frames[static_cast<std::size_t>(j)], w.measures);
-    w.t.preprocess += cpu_since(t);
-  }
-  if (j == preview_) {
-    w.raw = preview_of(raw);
-    w.processed = preview_of(proc);
-  }
 }
 
 void FrameComputer::network_unnamed(FrameWork& w) const {

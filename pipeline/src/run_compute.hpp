@@ -52,6 +52,9 @@ class FrameComputer {
 
  private:
   void image_unnamed(std::int64_t j, FrameWork& w) const;
+  void image_persistence(std::int64_t j, const std::string& path, const imaging::GreyImage& proc,
+                         const imaging::FloatImage& g2, const imaging::PreprocessInfo& info, bool masked,
+                         FrameWork& w) const;
   void network_unnamed(FrameWork& w) const;
   void image_measures(const imaging::GreyImage& raw, const std::string& path, std::int64_t frame,
                       std::vector<double>& out) const;
