@@ -60,122 +60,163 @@ std::vector<std::vector<std::int64_t>> members_of(const std::vector<PersistenceP
 //     diagonal last); the same on B's side over ascending A points; entry k then pairs its
 //     A copies with its B copies in order.
 // Without cells (-1, e.g. diagram CSVs) only step 2 applies: ties by index.
-void expand(const std::vector<detail::PlanEntry>& plan,
-            const std::vector<std::vector<std::int64_t>>& ma,
-            const std::vector<std::vector<std::int64_t>>& mb,
-            const std::vector<PersistencePoint>& pa, const std::vector<PersistencePoint>& pb,
-            std::vector<MatchedPair>& out) {
-  const auto n = plan.size();
-  std::vector<std::int64_t> left(n);
-  for (std::size_t k = 0; k < n; ++k) left[k] = plan[k].amount;
-  std::vector<char> used_a(pa.size(), 0), used_b(pb.size(), 0);
-  // 1. by location
-  {
-    std::vector<std::pair<std::pair<std::int32_t, std::int32_t>, std::size_t>> entries;
-    for (std::size_t k = 0; k < n; ++k)
+using Members = std::vector<std::vector<std::int64_t>>;
+// (key, distinct point, index) of an unused copy with a key
+using Copy = std::tuple<std::pair<std::int64_t, std::int64_t>, std::int32_t, std::int64_t>;
+
+// The plan's entries between two points (not the diagonal), by (a, b): find(a, b) is the
+// entry's index in the plan, or -1.
+struct EntryIndex {
+  std::vector<std::pair<std::pair<std::int32_t, std::int32_t>, std::size_t>> entries;
+  explicit EntryIndex(const std::vector<detail::PlanEntry>& plan) {
+    for (std::size_t k = 0; k < plan.size(); ++k)
       if (plan[k].a >= 0 && plan[k].b >= 0) entries.push_back({{plan[k].a, plan[k].b}, k});
     std::sort(entries.begin(), entries.end());
-    auto find_entry = [&](std::int32_t a, std::int32_t b) -> std::ptrdiff_t {
-      auto it = std::lower_bound(entries.begin(), entries.end(),
-                                 std::pair{std::pair{a, b}, std::size_t{0}});
-      return it != entries.end() && it->first == std::pair{a, b} ? static_cast<std::ptrdiff_t>(it->second) : -1;
-    };
-    bool any_cells = false;
-    for (const auto* v : {&pa, &pb})
-      for (const auto& p : *v) any_cells = any_cells || p.birth_cell >= 0 || p.death_cell >= 0;
-    // (key, distinct point, index) of the unused copies with a key
-    using Copy = std::tuple<std::pair<std::int64_t, std::int64_t>, std::int32_t, std::int64_t>;
-    std::vector<Copy> ca, cb;
-    for (int phase = 0; any_cells && !entries.empty() && phase < 3; ++phase) {
-      auto key = [&](const PersistencePoint& p) {
-        return phase == 0 ? std::pair{p.birth_cell, p.death_cell}
-                          : phase == 1 ? std::pair{p.birth_cell, std::int64_t{0}}
-                                       : std::pair{p.death_cell, std::int64_t{0}};
-      };
-      auto keyed = [&](const PersistencePoint& p) {
-        return phase == 0 ? (p.birth_cell >= 0 || p.death_cell >= 0)
-                          : phase == 1 ? p.birth_cell >= 0 : p.death_cell >= 0;
-      };
-      auto collect = [&](const std::vector<std::vector<std::int64_t>>& mem,
-                         const std::vector<PersistencePoint>& pts, const std::vector<char>& used,
-                         std::vector<Copy>& c) {
-        c.clear();
-        for (std::size_t d = 0; d < mem.size(); ++d)
-          for (auto idx : mem[d])
-            if (!used[idx] && keyed(pts[idx])) c.emplace_back(key(pts[idx]), static_cast<std::int32_t>(d), idx);
-        std::sort(c.begin(), c.end());
-      };
-      collect(ma, pa, used_a, ca);
-      collect(mb, pb, used_b, cb);
-      std::size_t i = 0, j = 0;
-      while (i < ca.size() && j < cb.size()) {
-        const auto& ki = std::get<0>(ca[i]);
-        const auto& kj = std::get<0>(cb[j]);
-        if (ki < kj) { ++i; continue; }
-        if (kj < ki) { ++j; continue; }
-        std::size_t i1 = i, j1 = j;
-        while (i1 < ca.size() && std::get<0>(ca[i1]) == ki) ++i1;
-        while (j1 < cb.size() && std::get<0>(cb[j1]) == ki) ++j1;
-        for (std::size_t x = i; x < i1; ++x)
-          for (std::size_t y = j; y < j1; ++y) {
-            const auto ia = std::get<2>(ca[x]), ib = std::get<2>(cb[y]);
-            if (used_a[ia] || used_b[ib]) continue;
-            const auto k = find_entry(std::get<1>(ca[x]), std::get<1>(cb[y]));
-            if (k < 0 || left[k] == 0) continue;
-            --left[k];
-            used_a[ia] = used_b[ib] = 1;
-            out.push_back({ia, ib, 0});
-            break;
-          }
-        i = i1;
-        j = j1;
-      }
-    }
   }
-  // 2. by index
+  std::ptrdiff_t find(std::int32_t a, std::int32_t b) const {
+    auto it = std::lower_bound(entries.begin(), entries.end(), std::pair{std::pair{a, b}, std::size_t{0}});
+    return it != entries.end() && it->first == std::pair{a, b} ? static_cast<std::ptrdiff_t>(it->second) : -1;
+  }
+};
+
+// The location key of a copy in phase 0 (both cells), 1 (birth cell), 2 (death cell),
+// and whether it has one.
+std::pair<std::int64_t, std::int64_t> location_key(const PersistencePoint& p, int phase) {
+  return phase == 0 ? std::pair{p.birth_cell, p.death_cell}
+                    : phase == 1 ? std::pair{p.birth_cell, std::int64_t{0}}
+                                 : std::pair{p.death_cell, std::int64_t{0}};
+}
+bool has_location_key(const PersistencePoint& p, int phase) {
+  return phase == 0 ? (p.birth_cell >= 0 || p.death_cell >= 0) : phase == 1 ? p.birth_cell >= 0 : p.death_cell >= 0;
+}
+
+// The unused copies of one side with a key in this phase, sorted.
+void collect_copies(const Members& mem, const std::vector<PersistencePoint>& pts, const std::vector<char>& used,
+                    int phase, std::vector<Copy>& c) {
+  c.clear();
+  for (std::size_t d = 0; d < mem.size(); ++d)
+    for (auto idx : mem[d])
+      if (!used[idx] && has_location_key(pts[idx], phase))
+        c.emplace_back(location_key(pts[idx], phase), static_cast<std::int32_t>(d), idx);
+  std::sort(c.begin(), c.end());
+}
+
+// Copies of A and B with the same key paired (the first free pair of each group with an
+// entry that has units left, in key order).
+void pair_same_keys(const std::vector<Copy>& ca, const std::vector<Copy>& cb, const EntryIndex& index,
+                    std::vector<std::int64_t>& left, std::vector<char>& used_a, std::vector<char>& used_b,
+                    std::vector<MatchedPair>& out) {
+  std::size_t i = 0, j = 0;
+  while (i < ca.size() && j < cb.size()) {
+    const auto& ki = std::get<0>(ca[i]);
+    const auto& kj = std::get<0>(cb[j]);
+    if (ki < kj) { ++i; continue; }
+    if (kj < ki) { ++j; continue; }
+    std::size_t i1 = i, j1 = j;
+    while (i1 < ca.size() && std::get<0>(ca[i1]) == ki) ++i1;
+    while (j1 < cb.size() && std::get<0>(cb[j1]) == ki) ++j1;
+    for (std::size_t x = i; x < i1; ++x)
+      for (std::size_t y = j; y < j1; ++y) {
+        const auto ia = std::get<2>(ca[x]), ib = std::get<2>(cb[y]);
+        if (used_a[ia] || used_b[ib]) continue;
+        const auto k = index.find(std::get<1>(ca[x]), std::get<1>(cb[y]));
+        if (k < 0 || left[k] == 0) continue;
+        --left[k];
+        used_a[ia] = used_b[ib] = 1;
+        out.push_back({ia, ib, 0});
+        break;
+      }
+    i = i1;
+    j = j1;
+  }
+}
+
+// 1. by location: the same (birth_cell, death_cell), then the birth cell, then the death
+// cell (when any point has cells and the plan has entries between points).
+void pair_by_location(const std::vector<detail::PlanEntry>& plan, const Members& ma, const Members& mb,
+                      const std::vector<PersistencePoint>& pa, const std::vector<PersistencePoint>& pb,
+                      std::vector<std::int64_t>& left, std::vector<char>& used_a, std::vector<char>& used_b,
+                      std::vector<MatchedPair>& out) {
+  const EntryIndex index(plan);
+  bool any_cells = false;
+  for (const auto* v : {&pa, &pb})
+    for (const auto& p : *v) any_cells = any_cells || p.birth_cell >= 0 || p.death_cell >= 0;
+  std::vector<Copy> ca, cb;
+  for (int phase = 0; any_cells && !index.entries.empty() && phase < 3; ++phase) {
+    collect_copies(ma, pa, used_a, phase, ca);
+    collect_copies(mb, pb, used_b, phase, cb);
+    pair_same_keys(ca, cb, index, left, used_a, used_b, out);
+  }
+}
+
+// Side `first` of the plan (A: e.a, B: e.b): over its entries in ascending order of the
+// point, then of the other side's point (the diagonal, -1, last), the first copy each
+// entry takes among the point's remaining copies (start[k]); the units must cover them.
+template <class First, class Second>
+void hand_out(const std::vector<detail::PlanEntry>& plan, const std::vector<std::int64_t>& left, First first,
+              Second second, const Members& members, std::vector<std::size_t>& ord, std::vector<std::int64_t>& start) {
+  auto last = [](std::int32_t i) { return i < 0 ? std::numeric_limits<std::int64_t>::max() : i; };
+  std::iota(ord.begin(), ord.end(), std::size_t{0});
+  std::sort(ord.begin(), ord.end(), [&](std::size_t l, std::size_t r) {
+    const auto fl = last(first(plan[l])), fr = last(first(plan[r]));
+    if (fl != fr) return fl < fr;
+    return last(second(plan[l])) < last(second(plan[r]));
+  });
+  std::int32_t cur = -1;
+  std::int64_t used = 0;
+  for (auto k : ord) {
+    const auto i = first(plan[k]);
+    if (i < 0) continue;
+    if (i != cur) {
+      if (cur >= 0 && used != static_cast<std::int64_t>(members[cur].size()))
+        throw std::logic_error("wasserstein_matching: plan does not cover a point");
+      cur = i;
+      used = 0;
+    }
+    start[k] = used;
+    used += left[k];
+  }
+  if (cur >= 0 && used != static_cast<std::int64_t>(members[cur].size()))
+    throw std::logic_error("wasserstein_matching: plan does not cover a point");
+}
+
+// The copies not used by step 1, per distinct point, ascending.
+Members remaining(const Members& m, const std::vector<char>& used) {
+  Members r(m.size());
+  for (std::size_t d = 0; d < m.size(); ++d)
+    for (auto idx : m[d])
+      if (!used[idx]) r[d].push_back(idx);
+  return r;
+}
+
+// 2. by index: the remaining copies handed out on each side, then entry k pairs its A
+// copies with its B copies in order.
+void pair_by_index(const std::vector<detail::PlanEntry>& plan, const Members& ma, const Members& mb,
+                   const std::vector<std::int64_t>& left, const std::vector<char>& used_a,
+                   const std::vector<char>& used_b, std::vector<MatchedPair>& out) {
+  const auto n = plan.size();
   std::vector<std::size_t> ord(n);
   std::vector<std::int64_t> start_a(n, 0), start_b(n, 0);
-  std::vector<std::vector<std::int64_t>> ra(ma.size()), rb(mb.size());
-  for (std::size_t d = 0; d < ma.size(); ++d)
-    for (auto idx : ma[d])
-      if (!used_a[idx]) ra[d].push_back(idx);
-  for (std::size_t d = 0; d < mb.size(); ++d)
-    for (auto idx : mb[d])
-      if (!used_b[idx]) rb[d].push_back(idx);
-  auto last = [](std::int32_t i) { return i < 0 ? std::numeric_limits<std::int64_t>::max() : i; };
-  auto hand_out = [&](auto first, auto second, const auto& members, std::vector<std::int64_t>& start) {
-    std::iota(ord.begin(), ord.end(), std::size_t{0});
-    std::sort(ord.begin(), ord.end(), [&](std::size_t l, std::size_t r) {
-      const auto fl = last(first(plan[l])), fr = last(first(plan[r]));
-      if (fl != fr) return fl < fr;
-      return last(second(plan[l])) < last(second(plan[r]));
-    });
-    std::int32_t cur = -1;
-    std::int64_t used = 0;
-    for (auto k : ord) {
-      const auto i = first(plan[k]);
-      if (i < 0) continue;
-      if (i != cur) {
-        if (cur >= 0 && used != static_cast<std::int64_t>(members[cur].size()))
-          throw std::logic_error("wasserstein_matching: plan does not cover a point");
-        cur = i;
-        used = 0;
-      }
-      start[k] = used;
-      used += left[k];
-    }
-    if (cur >= 0 && used != static_cast<std::int64_t>(members[cur].size()))
-      throw std::logic_error("wasserstein_matching: plan does not cover a point");
-  };
-  hand_out([](const detail::PlanEntry& e) { return e.a; }, [](const detail::PlanEntry& e) { return e.b; },
-           ra, start_a);
-  hand_out([](const detail::PlanEntry& e) { return e.b; }, [](const detail::PlanEntry& e) { return e.a; },
-           rb, start_b);
+  const Members ra = remaining(ma, used_a), rb = remaining(mb, used_b);
+  hand_out(plan, left, [](const detail::PlanEntry& e) { return e.a; }, [](const detail::PlanEntry& e) { return e.b; },
+           ra, ord, start_a);
+  hand_out(plan, left, [](const detail::PlanEntry& e) { return e.b; }, [](const detail::PlanEntry& e) { return e.a; },
+           rb, ord, start_b);
   for (std::size_t k = 0; k < n; ++k) {
     const auto& e = plan[k];
     for (std::int64_t u = 0; u < left[k]; ++u)
       out.push_back({e.a < 0 ? -1 : ra[e.a][start_a[k] + u], e.b < 0 ? -1 : rb[e.b][start_b[k] + u], 0});
   }
+}
+
+void expand(const std::vector<detail::PlanEntry>& plan, const Members& ma, const Members& mb,
+            const std::vector<PersistencePoint>& pa, const std::vector<PersistencePoint>& pb,
+            std::vector<MatchedPair>& out) {
+  std::vector<std::int64_t> left(plan.size());
+  for (std::size_t k = 0; k < plan.size(); ++k) left[k] = plan[k].amount;
+  std::vector<char> used_a(pa.size(), 0), used_b(pb.size(), 0);
+  pair_by_location(plan, ma, mb, pa, pb, left, used_a, used_b, out);
+  pair_by_index(plan, ma, mb, left, used_a, used_b, out);
 }
 
 WassersteinMatching matching(std::span<const PersistencePoint> a, std::span<const PersistencePoint> b,

@@ -386,38 +386,63 @@ class Transport {
     }
   };
 
-  // One shortest augmenting path from the unsaturated node r on side s.
+  using Heap = std::priority_queue<HeapItem, std::vector<HeapItem>, std::greater<>>;
+  // Where a shortest path ends: its length, and node term on side term_side (s: term goes
+  // to the diagonal; t: term absorbs).
+  struct PathEnd {
+    double best = kInf;
+    int term_side = -1;
+    std::int32_t term = -1;
+  };
+
+  // One shortest augmenting path from the unsaturated node r on side s: Dijkstra on the
+  // reduced costs, the duals of the settled nodes updated, the path's bottleneck amount
+  // pushed along it, the touched labels reset.
   void search(int s, std::int32_t r) {
     ++g_stats.searches;
-    const int t = 1 - s;
-    std::priority_queue<HeapItem, std::vector<HeapItem>, std::greater<>> heap;
     touched_.clear();
     settled_.clear();
-    auto reach = [&](int side, std::int32_t i, double d, std::int32_t e) {
-      if (d < dist_[side][i]) {
-        if (dist_[side][i] == kInf) touched_.emplace_back(side, i);
-        dist_[side][i] = d;
-        pred_[side][i] = e;
-        heap.push({d, side, i});
-      }
-    };
-    reach(s, r, 0.0, -1);
-    double best = kInf;
-    int term_side = -1;  // s: node term goes to the diagonal; t: node term absorbs
-    std::int32_t term = -1;
+    const PathEnd pe = shortest_path(s, r);
+    g_stats.settled += settled_.size();
+    update_settled_duals(s, pe.best);
+    push_along_path(s, r, pe, path_amount(s, r, pe));
+    for (auto [side, i] : touched_) {
+      dist_[side][i] = kInf;
+      pred_[side][i] = -1;
+      done_[side][i] = 0;
+    }
+  }
+
+  void reach(Heap& heap, int side, std::int32_t i, double d, std::int32_t e) {
+    if (d < dist_[side][i]) {
+      if (dist_[side][i] == kInf) touched_.emplace_back(side, i);
+      dist_[side][i] = d;
+      pred_[side][i] = e;
+      heap.push({d, side, i});
+    }
+  }
+
+  // Dijkstra from r (side s) over the edges (s -> t: any edge, by its reduced cost; t -> s:
+  // edges with flow, at no cost) up to the nearest end: a node of s to the diagonal, or a
+  // node of t with room (resid_ or diagonal flow).
+  PathEnd shortest_path(int s, std::int32_t r) {
+    const int t = 1 - s;
+    Heap heap;
+    reach(heap, s, r, 0.0, -1);
+    PathEnd pe;
     while (!heap.empty()) {
       const HeapItem h = heap.top();
       heap.pop();
-      if (h.d >= best) break;
+      if (h.d >= pe.best) break;
       if (h.d > dist_[h.side][h.i] || done_[h.side][h.i]) continue;
       done_[h.side][h.i] = 1;
       settled_.emplace_back(h.side, h.i);
       if (h.side == s) {
         const double td = h.d + std::max(0.0, c_[s][h.i] - pot_[s][h.i]);
-        if (td < best) {
-          best = td;
-          term_side = s;
-          term = h.i;
+        if (td < pe.best) {
+          pe.best = td;
+          pe.term_side = s;
+          pe.term = h.i;
         }
         for (auto k = off_[s][h.i]; k < off_[s][h.i + 1]; ++k) {
           const auto e = adj_[s][k];
@@ -425,42 +450,53 @@ class Transport {
           if (done_[t][j]) continue;
           const double nd = h.d + std::max(0.0, cost_[e] - pot_[s][h.i] - pot_[t][j]);
           if (nd < dist_[t][j]) {
-            reach(t, j, nd, e);
-            if ((resid_[t][j] > 0 || diag_[t][j] > 0) && nd < best) {
-              best = nd;
-              term_side = t;
-              term = j;
+            reach(heap, t, j, nd, e);
+            if ((resid_[t][j] > 0 || diag_[t][j] > 0) && nd < pe.best) {
+              pe.best = nd;
+              pe.term_side = t;
+              pe.term = j;
             }
           }
         }
       } else {
         for (const auto e : fl_[t][h.i]) {
           const auto j = end(s, e);
-          if (!done_[s][j]) reach(s, j, h.d, e);
+          if (!done_[s][j]) reach(heap, s, j, h.d, e);
         }
       }
     }
-    g_stats.settled += settled_.size();
-    // Dual update on settled nodes: keeps feasibility, makes the path tight.
+    return pe;
+  }
+
+  // Dual update on settled nodes: keeps feasibility, makes the path tight.
+  void update_settled_duals(int s, double best) {
     for (auto [side, i] : settled_) {
       const double d = dist_[side][i];
       if (d < best) pot_[side][i] += (side == s ? 1.0 : -1.0) * (best - d);
     }
-    // Bottleneck amount along the path.
+  }
+
+  // Bottleneck amount along the path.
+  std::int64_t path_amount(int s, std::int32_t r, const PathEnd& pe) const {
+    const int t = 1 - s;
     std::int64_t delta = resid_[s][r];
-    if (term_side == t) delta = std::min(delta, resid_[t][term] > 0 ? resid_[t][term] : diag_[t][term]);
-    {
-      int side = term_side;
-      std::int32_t i = term;
-      while (!(side == s && i == r)) {
-        const auto e = pred_[side][i];
-        if (side == s) delta = std::min(delta, flow_[e]);
-        i = end(1 - side, e);
-        side = 1 - side;
-      }
+    if (pe.term_side == t) delta = std::min(delta, resid_[t][pe.term] > 0 ? resid_[t][pe.term] : diag_[t][pe.term]);
+    int side = pe.term_side;
+    std::int32_t i = pe.term;
+    while (!(side == s && i == r)) {
+      const auto e = pred_[side][i];
+      if (side == s) delta = std::min(delta, flow_[e]);
+      i = end(1 - side, e);
+      side = 1 - side;
     }
-    // Apply.
-    if (term_side == s) {
+    return delta;
+  }
+
+  // Apply: delta units from r along the path to its end.
+  void push_along_path(int s, std::int32_t r, const PathEnd& pe, std::int64_t delta) {
+    const int t = 1 - s;
+    const std::int32_t term = pe.term;
+    if (pe.term_side == s) {
       diag_[s][term] += delta;
       pot_[s][term] = c_[s][term];  // exact tightness of the diagonal (rounding)
     } else if (resid_[t][term] > 0) {
@@ -468,22 +504,15 @@ class Transport {
     } else {
       diag_[t][term] -= delta;
     }
-    {
-      int side = term_side;
-      std::int32_t i = term;
-      while (!(side == s && i == r)) {
-        const auto e = pred_[side][i];
-        set_flow(e, flow_[e] + (side == t ? delta : -delta));
-        i = end(1 - side, e);
-        side = 1 - side;
-      }
+    int side = pe.term_side;
+    std::int32_t i = term;
+    while (!(side == s && i == r)) {
+      const auto e = pred_[side][i];
+      set_flow(e, flow_[e] + (side == t ? delta : -delta));
+      i = end(1 - side, e);
+      side = 1 - side;
     }
     resid_[s][r] -= delta;
-    for (auto [side, i] : touched_) {
-      dist_[side][i] = kInf;
-      pred_[side][i] = -1;
-      done_[side][i] = 0;
-    }
   }
 
   double primal() const {
