@@ -894,7 +894,7 @@ std::vector<std::string> produced_series(const RunDescription& d) {
     std::string s = std::to_string(dim);
     if (d.tp) out.push_back("tp" + s);
     if (d.counts) out.push_back("n" + s);
-    if (d.mean_lifespan) out.push_back("life" + s);
+    if (d.mean_lifespan) out.push_back("mean_lifespan" + s);  // series images' column name too
     for (std::size_t b = 0; b < d.bands.size(); ++b) {
       out.push_back("tp" + s + "_band" + std::to_string(b));
       out.push_back("n" + s + "_band" + std::to_string(b));

@@ -197,7 +197,7 @@ TEST(CliExport, WritesCsvThatReadsBack) {
                         "correlation_force__tp0.csv", "events.csv", "aligned_tp0.csv", "inputs.csv", "run.toml"})
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   const auto series = read_text(dir / "series.csv");
-  EXPECT_EQ(series.rfind("frame,index,time,file,life0,life1,n0,n1,tp0,tp1,w2_0,w2_1,force,velocity\n", 0), 0u)
+  EXPECT_EQ(series.rfind("frame,index,time,file,mean_lifespan0,mean_lifespan1,n0,n1,tp0,tp1,w2_0,w2_1,force,velocity\n", 0), 0u)
       << series.substr(0, 200);
   EXPECT_EQ(std::count(series.begin(), series.end(), '\n'), 121);
   // The diagram CSV is the contract's format: `forcescape distance` reads it.
@@ -297,7 +297,7 @@ int compare_run_with_measures(const fs::path& dir, const std::string& dem, const
   int compared = 0;
   for (const auto& [name, values] : stored) {
     if (name == "frame" || name == "index" || name == "time" || name == "file" || name == "timestep" ||
-        name.rfind("n0", 0) == 0 || name.rfind("tp0", 0) == 0 || name.rfind("life0", 0) == 0)
+        name.rfind("n0", 0) == 0 || name.rfind("tp0", 0) == 0 || name.rfind("mean_lifespan0", 0) == 0)
       continue;
     auto it = cli.find(name);
     if (it == cli.end()) {

@@ -183,7 +183,7 @@ RunDescription parse_run_description(std::string_view text, const std::string& f
 RunDescription load_run_description(const std::string& path);
 
 // The names of the per-frame series a description produces, in store order
-// (tp0, n0, life0, tp0_band0.., the classical DEM measures, w2_0.., then the signals).
+// (tp0, n0, mean_lifespan0, tp0_band0.., the classical DEM measures, w2_0.., then the signals).
 std::vector<std::string> produced_series(const RunDescription& d);
 // The classical DEM measures stored per frame: the static ones when compute.classical =
 // true, the dynamic ones (against the previous frame of the selection) when
