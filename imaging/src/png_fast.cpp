@@ -117,16 +117,19 @@ void check_palette_indices(const std::vector<std::uint8_t>& z, std::uint32_t w, 
   }
 }
 
-}  // namespace
-
-bool decode_png_fast(const std::vector<std::uint8_t>& b, const std::string& name, cv::Mat& out) {
-  static const std::uint8_t kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (b.size() < 8 || std::memcmp(b.data(), kSig, 8) != 0) return false;
+// What the chunks say: the IHDR fields, PLTE/tRNS seen, the IDAT data joined.
+struct PngChunks {
   std::uint32_t w = 0, h = 0;
   int depth = 0, colour = -1;
   bool interlaced = false, palette = false, trns = false;
-  std::size_t entries = 0;
+  std::size_t entries = 0;  // PLTE entries
   std::vector<std::uint8_t> z;
+};
+
+// The chunks after the signature, up to IEND; false for anything OpenCV should decode or
+// report (a chunk past the end, an IHDR of another size or unknown methods, no IEND, a
+// zero or > 2^20 side). A bad IDAT CRC throws.
+bool read_chunks(const std::vector<std::uint8_t>& b, const std::string& name, PngChunks& c) {
   std::size_t pos = 8;
   bool end = false;
   while (pos + 12 <= b.size() && !end) {
@@ -137,73 +140,102 @@ bool decode_png_fast(const std::vector<std::uint8_t>& b, const std::string& name
     const std::uint32_t crc = be32(data + len);
     if (std::memcmp(type, "IHDR", 4) == 0) {
       if (len != 13) return false;
-      w = be32(data);
-      h = be32(data + 4);
-      depth = data[8];
-      colour = data[9];
+      c.w = be32(data);
+      c.h = be32(data + 4);
+      c.depth = data[8];
+      c.colour = data[9];
       if (data[10] != 0 || data[11] != 0 || data[12] > 1) return false;  // unknown methods
-      interlaced = data[12] == 1;
+      c.interlaced = data[12] == 1;
     } else if (std::memcmp(type, "IDAT", 4) == 0) {
       if (libdeflate_crc32(libdeflate_crc32(0, type, 4), data, len) != crc)
         throw io::InputError::at(name, "corrupt PNG (bad CRC in an IDAT chunk)");
-      z.insert(z.end(), data, data + len);
+      c.z.insert(c.z.end(), data, data + len);
     } else if (std::memcmp(type, "IEND", 4) == 0) {
       end = true;
     } else if (std::memcmp(type, "PLTE", 4) == 0) {
-      palette = true;
-      entries = len / 3;
+      c.palette = true;
+      c.entries = len / 3;
     } else if (std::memcmp(type, "tRNS", 4) == 0) {
-      trns = true;
+      c.trns = true;
     }
     pos += 12 + std::size_t(len);
   }
-  if (!end || w == 0 || h == 0 || w > 1u << 20 || h > 1u << 20) return false;
-  if (colour == 3) {
-    if (palette && std::uint64_t(w) * h <= kMaxDecodedPixels)
-      check_palette_indices(z, w, h, depth, interlaced, entries, name);
-    return false;  // OpenCV expands the palette
-  }
-  if (interlaced || palette || trns) return false;
-  if (depth != 8 && depth != 16) return false;
-  const int channels = colour == 0 ? 1 : colour == 2 ? 3 : colour == 6 ? 4 : 0;
-  if (channels == 0) return false;  // palette or grey+alpha: OpenCV
-  const std::size_t bpp = static_cast<std::size_t>(channels) * (depth / 8);
-  const std::size_t rowbytes = std::size_t(w) * bpp;
-  // The IHDR alone must not size the buffer (fuzz finding F9: a 69-byte PNG declaring
-  // 65536 x 65536 RGBA16 allocated 32 GiB here): the same cap as OpenCV decoding, and
-  // no more than deflate can expand the compressed data to (at most ~1032:1).
-  const std::string dims = std::to_string(w) + " x " + std::to_string(h) + " pixels";
-  if (std::uint64_t(w) * h > kMaxDecodedPixels || std::uint64_t(w) * h * bpp > kMaxDecodedBytes)
+  return end && c.w != 0 && c.h != 0 && c.w <= 1u << 20 && c.h <= 1u << 20;
+}
+
+// The IHDR alone must not size the buffer (fuzz finding F9: a 69-byte PNG declaring
+// 65536 x 65536 RGBA16 allocated 32 GiB here): the same cap as OpenCV decoding, and
+// no more than deflate can expand the compressed data to (at most ~1032:1).
+void check_declared_size(const PngChunks& c, std::size_t bpp, std::size_t rowbytes, const std::string& name) {
+  const std::string dims = std::to_string(c.w) + " x " + std::to_string(c.h) + " pixels";
+  if (std::uint64_t(c.w) * c.h > kMaxDecodedPixels || std::uint64_t(c.w) * c.h * bpp > kMaxDecodedBytes)
     throw io::InputError::at(name, "image too large: declares " + dims +
                                        "; the limit is 2^26 pixels and 512 MiB per image");
-  if (std::uint64_t(h) * (rowbytes + 1) > 1032 * std::uint64_t(z.size()) + 1024)
+  if (std::uint64_t(c.h) * (rowbytes + 1) > 1032 * std::uint64_t(c.z.size()) + 1024)
     throw io::InputError::at(name, "corrupt PNG (declares " + dims + ", more than its " +
-                                       std::to_string(z.size()) + " bytes of image data can hold)");
-  std::vector<std::uint8_t> raw(std::size_t(h) * (rowbytes + 1));
+                                       std::to_string(c.z.size()) + " bytes of image data can hold)");
+}
+
+// The filtered rows (a filter byte, then rowbytes) inflated, exactly h of them.
+std::vector<std::uint8_t> inflate_rows(const PngChunks& c, std::size_t rowbytes, const std::string& name) {
+  std::vector<std::uint8_t> raw(std::size_t(c.h) * (rowbytes + 1));
   static thread_local Decompressor dec;
   std::size_t got = 0;
-  if (libdeflate_zlib_decompress(dec.d, z.data(), z.size(), raw.data(), raw.size(), &got) !=
+  if (libdeflate_zlib_decompress(dec.d, c.z.data(), c.z.size(), raw.data(), raw.size(), &got) !=
           LIBDEFLATE_SUCCESS ||
       got != raw.size())
     throw io::InputError::at(name, "corrupt PNG (bad compressed image data)");
-  out.create(static_cast<int>(h), static_cast<int>(w),
-             CV_MAKETYPE(depth == 8 ? CV_8U : CV_16U, channels));
+  return raw;
+}
+
+// The rows unfiltered into out (h x w, depth and channels as declared), each against the
+// row above it in out; 16-bit samples to host order (PNG is big-endian), RGB(A) to
+// OpenCV's BGR(A).
+void unfilter_image(const std::vector<std::uint8_t>& raw, const PngChunks& c, int channels, std::size_t bpp,
+                    const std::string& name, cv::Mat& out) {
+  const std::size_t rowbytes = std::size_t(c.w) * bpp;
+  out.create(static_cast<int>(c.h), static_cast<int>(c.w), CV_MAKETYPE(c.depth == 8 ? CV_8U : CV_16U, channels));
   std::vector<std::uint8_t> zero(rowbytes, 0);
-  for (std::uint32_t y = 0; y < h; ++y) {
+  for (std::uint32_t y = 0; y < c.h; ++y) {
     const std::uint8_t* src = &raw[std::size_t(y) * (rowbytes + 1)];
     std::uint8_t* cur = out.ptr<std::uint8_t>(static_cast<int>(y));
     const std::uint8_t* prev = y ? out.ptr<std::uint8_t>(static_cast<int>(y) - 1) : zero.data();
     unfilter_row(src[0], src + 1, prev, cur, rowbytes, bpp, name);
   }
-  if (depth == 16) {  // PNG is big-endian
+  if (c.depth == 16) {  // PNG is big-endian
     for (int y = 0; y < out.rows; ++y) {
       std::uint16_t* p = out.ptr<std::uint16_t>(y);
-      for (std::size_t i = 0; i < std::size_t(w) * std::size_t(channels); ++i)
+      for (std::size_t i = 0; i < std::size_t(c.w) * std::size_t(channels); ++i)
         p[i] = static_cast<std::uint16_t>((p[i] >> 8) | (p[i] << 8));
     }
   }
   if (channels == 3) cv::cvtColor(out, out, cv::COLOR_RGB2BGR);
   if (channels == 4) cv::cvtColor(out, out, cv::COLOR_RGBA2BGRA);
+}
+
+}  // namespace
+
+// The signature, the chunks, the kinds this path takes (others: false, to OpenCV; a
+// palette's indices are checked first), the declared size against the data, inflate,
+// unfilter.
+bool decode_png_fast(const std::vector<std::uint8_t>& b, const std::string& name, cv::Mat& out) {
+  static const std::uint8_t kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (b.size() < 8 || std::memcmp(b.data(), kSig, 8) != 0) return false;
+  PngChunks c;
+  if (!read_chunks(b, name, c)) return false;
+  if (c.colour == 3) {
+    if (c.palette && std::uint64_t(c.w) * c.h <= kMaxDecodedPixels)
+      check_palette_indices(c.z, c.w, c.h, c.depth, c.interlaced, c.entries, name);
+    return false;  // OpenCV expands the palette
+  }
+  if (c.interlaced || c.palette || c.trns) return false;
+  if (c.depth != 8 && c.depth != 16) return false;
+  const int channels = c.colour == 0 ? 1 : c.colour == 2 ? 3 : c.colour == 6 ? 4 : 0;
+  if (channels == 0) return false;  // palette or grey+alpha: OpenCV
+  const std::size_t bpp = static_cast<std::size_t>(channels) * (c.depth / 8);
+  check_declared_size(c, bpp, std::size_t(c.w) * bpp, name);
+  const std::vector<std::uint8_t> raw = inflate_rows(c, std::size_t(c.w) * bpp, name);
+  unfilter_image(raw, c, channels, bpp, name, out);
   return true;
 }
 
