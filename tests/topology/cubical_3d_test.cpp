@@ -81,11 +81,11 @@ TEST(Cubical3DTop, EqualsReferenceWithCellsOnRandomGrids) {
   EXPECT_GT(dim1, 2500u);
 }
 
-// A smooth field with long-lived classes: the general path of the dim-1 reduction
-// (records, emergent pairs, long columns) rather than apparent pairs only.
-TEST(Cubical3DTop, EqualsReferenceOnSmoothField) {
-  ti::Rand r(77);
-  const std::int64_t n = 24;
+namespace {
+
+// Uniform noise in [0, 1) box-blurred twice along each axis (radius 1): n^3 values.
+std::vector<double> blurred_field(std::uint64_t seed, std::int64_t n) {
+  ti::Rand r(seed);
   std::vector<double> f(static_cast<std::size_t>(n * n * n));
   for (double& x : f) x = r.uniform();
   for (int pass = 0; pass < 2; ++pass)  // box blur of radius 1 along each axis
@@ -101,6 +101,16 @@ TEST(Cubical3DTop, EqualsReferenceOnSmoothField) {
       }
       f.swap(g);
     }
+  return f;
+}
+
+}  // namespace
+
+// A smooth field with long-lived classes: the general path of the dim-1 reduction
+// (records, emergent pairs, long columns) rather than apparent pairs only.
+TEST(Cubical3DTop, EqualsReferenceOnSmoothField) {
+  const std::int64_t n = 24;
+  const auto f = blurred_field(77, n);
   for (int type : {2, 3}) {
     ft::CubicalOptions opt;
     opt.dims = {0, 1, 2};
@@ -111,4 +121,20 @@ TEST(Cubical3DTop, EqualsReferenceOnSmoothField) {
     ASSERT_EQ(fast.points, ref.points) << "type " << type;
     EXPECT_GT(fast.count(1), 50u);
   }
+}
+
+// A field whose forward sweep meets more edges than one block of the bit run holds
+// (32 KB, 262,144 edges: 48^3 voxels meet ~330,000): the backward sweep reads the bits
+// back across a block it returns.
+TEST(Cubical3DTop, EqualsReferenceAcrossBitRunBlocks) {
+  const std::int64_t n = 48;
+  const auto f = blurred_field(78, n);
+  ft::CubicalOptions opt;
+  opt.dims = {0, 1, 2};
+  opt.floor = -1;
+  const auto fast = run(2, f, n, n, n, opt);
+  opt.reference_algorithm = true;
+  const auto ref = run(2, f, n, n, n, opt);
+  ASSERT_EQ(fast.points, ref.points);
+  EXPECT_GT(fast.count(1), 1000u);
 }

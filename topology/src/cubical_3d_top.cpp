@@ -1,5 +1,5 @@
-// 3D grids, voxels as top cells (the T-construction): dims 0, 1 and 2 in two sweeps over
-// the voxels, with nothing per cell of the cubical complex but a few bits.
+// 3D grids, voxels as top cells (the T-construction): dims 0, 1 and 2 in three sweeps
+// over the voxels, with nothing per cell of the cubical complex but a few bits.
 //
 // Cells are named by padded voxel indices (the layout of cubical_internal.hpp, strides
 // s = {1, W, WH}): vertex (i,j,k) is the voxel key P = pad(i,j,k) (i up to nx: a pad
@@ -13,31 +13,39 @@
 //   2. forward sweep, Kruskal over vertices and edges: the union-find roots carry their
 //      birth rank (the top bit tags a root), so the merges are the dim-0 pairs (elder
 //      rule) and the merging edges are marked negative (cleared from dim 1).
-//   3. backward sweep, per voxel: (a) union-find over voxels plus the exterior with the
-//      squares entering there, latest first (Alexander duality): merges are the dim-2
-//      pairs and the merging squares are marked positive (compressed out of dim 1);
-//      (b) persistent cohomology of the edges entering there, latest first, non-negative
-//      only (the forward sweep's bits, read back in reverse), over the non-positive
-//      squares. The pivot of a column is its earliest square. An edge whose earlier
-//      square in the voxel's cube is non-positive and has no later face entering with the
-//      voxel is an apparent pair of zero length: bit operations on the cube (94% of the
-//      edges of a smooth field). Every square gets a 2-bit state as it is decided (free,
-//      positive, pivot of an apparent pair, pivot of a record), so the owner of a pivot
-//      is the latest face of an apparent pivot, a record in a small hash table (probed
-//      only for record pivots), or none; reduced columns are kept in a pool of fixed
-//      blocks, their entries 32-bit keys (entry rank * 8 + the square's code among the
-//      voxel's six, decoded through the order array; 64-bit from 2^29 voxels).
-// Both sweeps prefetch the neighbourhood of the voxel a few ranks ahead: the filtration
+//   3. backward sweep (a): union-find over voxels plus the exterior with the squares
+//      entering at each voxel, latest first (Alexander duality): merges are the dim-2
+//      pairs and the merging squares are marked positive (compressed out of dim 1).
+//   4. backward sweep (b): persistent cohomology of the edges entering at each voxel,
+//      latest first, non-negative only (the forward sweep's bits, read back in reverse),
+//      over the non-positive squares. The pivot of a column is its earliest square. An
+//      edge whose earlier square in the voxel's cube is non-positive and has no later
+//      face entering with the voxel is an apparent pair of zero length: bit operations on
+//      the cube (94% of the edges of a smooth field). Every square gets a 2-bit state as
+//      it is decided (free, positive, pivot of an apparent pair, pivot of a record), so
+//      the owner of a pivot is the latest face of an apparent pivot, a record in a small
+//      hash table (probed only for record pivots), or none; reduced columns are kept in a
+//      pool of fixed blocks, their entries 32-bit keys (entry rank * 8 + the square's
+//      code among the voxel's six, decoded through the order array; 64-bit from 2^29
+//      voxels).
+// (a) and (b) were one sweep until 2026-12-18: apart, (a)'s union-find array is freed
+// before (b) builds its pool (peak at 256^3: 373 -> 287 MiB smooth, 422 -> 335 MiB
+// noisy, for 0-19% more time: docs/benchmarks-3d.md, "Memory").
+// The sweeps prefetch the neighbourhood of the voxel a few ranks ahead: the filtration
 // order is scattered in space and the sweeps are bound by memory latency; every
 // per-voxel array is on transparent huge pages (13-27% of the 256^3 time was page walks).
-// Memory: order + rank + one union-find array (12 bytes per padded voxel) + 6 bits per
-// padded voxel of square states + 3 bits per voxel of the forward sweep's bit run + the
-// pool (4 bytes an entry) and table (8 bytes a slot) of the non-apparent pairs.
+// Memory, at most: order + rank + one union-find array (12 bytes per padded voxel) + 6
+// bits per padded voxel of square states (from (a) on) + 3 bits per voxel of the forward
+// sweep's bit run (returned as (b) reads it); in (b), without the union-find, the pool
+// (4 bytes an entry, 8 a record's header) and table (4 bytes a slot) of the pairs that
+// are not apparent.
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
+#include <new>
 #include <stdexcept>
 #include <type_traits>
 #include <vector>
@@ -51,7 +59,7 @@
 namespace forcescape::topology::detail {
 namespace {
 
-constexpr std::uint32_t kRoot = 0x80000000u;   // forward sweep: tags a root (low bits: birth rank)
+constexpr std::uint32_t kRoot = 0x80000000u;   // tags a root (low bits: its rank)
 constexpr std::uint32_t kFresh = 0xFFFFFFFFu;  // forward sweep: vertex not entered yet
 constexpr std::uint32_t kExterior = 0;         // backward sweep: padded cell 0 is a sentinel
 constexpr std::uint32_t kPollMask = 4095;      // poll the cancel flag every 4096 voxels
@@ -77,97 +85,149 @@ class Bits {
 
 // One bit per edge in the order the forward sweep meets them (negative or not), read
 // back in reverse by the backward sweep: sequential where the bitset is random access.
+// In blocks of 32 KB mapped each on its own, so that the backward sweep returns a block
+// as soon as it has read it (the pool grows meanwhile; 190 blocks at 256^3).
 class BitRun {
  public:
-  void reserve(std::size_t bits) { reserve_huge(w_, (bits + 63) / 64); }
+  BitRun() = default;
+  BitRun(const BitRun&) = delete;
+  BitRun& operator=(const BitRun&) = delete;
+  ~BitRun() {
+    while (!blocks_.empty()) drop_block();
+  }
   void push(bool b) {
-    if ((n_ & 63) == 0) w_.push_back(0);
-    w_.back() |= std::uint64_t(b) << (n_ & 63);
+    if ((n_ & (kBits - 1)) == 0) {
+      blocks_.reserve(blocks_.size() + 1);  // before the block: nothing to leak if it throws
+      void* w = common::map_pages(kBytes, false);  // zero pages
+      const bool mapped = w != nullptr;
+      if (!mapped && (w = std::calloc(kBytes, 1)) == nullptr) throw std::bad_alloc();
+      blocks_.push_back({static_cast<std::uint64_t*>(w), mapped});
+    }
+    std::uint64_t& w = blocks_.back().w[(n_ & (kBits - 1)) >> 6];
+    w |= std::uint64_t(b) << (n_ & 63);
     ++n_;
   }
   bool pop() {
     --n_;
-    return (w_[n_ >> 6] >> (n_ & 63)) & 1;
+    const bool b = (blocks_.back().w[(n_ & (kBits - 1)) >> 6] >> (n_ & 63)) & 1;
+    if ((n_ & (kBits - 1)) == 0) drop_block();
+    return b;
   }
 
  private:
-  std::vector<std::uint64_t> w_;
+  static constexpr std::size_t kBytes = std::size_t(32) << 10, kBits = 8 * kBytes;
+  void drop_block() noexcept {
+    if (blocks_.back().mapped) common::unmap_pages(blocks_.back().w, kBytes);
+    else std::free(blocks_.back().w);
+    blocks_.pop_back();
+  }
+  struct Block {
+    std::uint64_t* w;
+    bool mapped;  // from map_pages, else from calloc
+  };
+  std::vector<Block> blocks_;
   std::size_t n_ = 0;
 };
 
-// The columns of the pairs that are not apparent, each as its edge, its length and its
-// keys (length kCoboundary: the edge's coboundary as it is, an emergent pair), in blocks
-// of 2^20 words that never move (a growing vector would hold twice its size while it
-// copies). A reference is block << 20 | offset.
+// The columns of the pairs that are not apparent, each as its pivot square, its length
+// and its keys, or (length kCoboundary: the edge's coboundary as it is, an emergent pair)
+// its pivot square, kCoboundary and its edge, in blocks of 2^20 words that never move (a
+// growing vector would hold twice its size while it copies). A reference is
+// block << 20 | offset.
 template <class Key>
 class ColumnPool {
  public:
   static constexpr Key kCoboundary = ~Key(0);
-  std::uint32_t add(std::uint32_t edge, const std::vector<Key>* col) {
-    const std::size_t len = col ? col->size() : 0, need = len + 2;
+  std::uint32_t add(std::uint32_t pivot, std::uint32_t edge, const std::vector<Key>* col) {
+    const std::size_t len = col ? col->size() : 1, need = len + 2;
     if (blocks_.empty() || used_ + need > kBlock) {
       if (blocks_.size() >= (std::size_t(1) << 12))
         throw std::length_error("dim-1 reduction: more stored columns than 2^32 words");
+      fill_.reserve(blocks_.size() + 1);
       blocks_.emplace_back(std::max(need, kBlock));
+      fill_.push_back(0);
       used_ = 0;
     }
     Key* w = blocks_.back().data() + used_;
-    w[0] = edge;
+    w[0] = pivot;
     w[1] = col ? static_cast<Key>(len) : kCoboundary;
     if (col) std::copy(col->begin(), col->end(), w + 2);
+    else w[2] = edge;
     const auto ref = static_cast<std::uint32_t>(((blocks_.size() - 1) << 20) | used_);
     used_ += need;
+    fill_.back() = used_;
     if (used_ > kBlock) used_ = kBlock;  // an outsized column has a block of its own
     words_ += need;
     return ref;
   }
+  // f(ref, pivot) for every record, in the order they were added: a sequential read.
+  template <class F>
+  void for_each_record(F&& f) const {
+    for (std::size_t b = 0; b < blocks_.size(); ++b) {
+      const Key* w = blocks_[b].data();
+      for (std::size_t i = 0; i < fill_[b];) {
+        f(static_cast<std::uint32_t>((b << 20) | i), static_cast<std::uint32_t>(w[i]));
+        i += 2 + (w[i + 1] == kCoboundary ? 1 : static_cast<std::size_t>(w[i + 1]));
+      }
+    }
+  }
   const Key* at(std::uint32_t ref) const { return blocks_[ref >> 20].data() + (ref & (kBlock - 1)); }
+  std::uint32_t pivot(std::uint32_t ref) const { return static_cast<std::uint32_t>(at(ref)[0]); }
   std::size_t words() const { return words_; }
 
  private:
   static constexpr std::size_t kBlock = std::size_t(1) << 20;
   std::vector<std::vector<Key>> blocks_;
+  std::vector<std::size_t> fill_;  // words used in each block
   std::size_t used_ = 0, words_ = 0;
 };
 
-// uint32 -> uint32, open addressing: square id -> edge id for the pivots that are not
-// apparent pairs; edge id -> stored column.
+// Pivot square id -> the pool record of the column with that pivot, open addressing
+// over 4-byte slots holding the record alone: its key, the pivot, is the record's first
+// word (a probe that passes another key reads that record: rare, as only squares whose
+// state says "record" are looked up, 3% of the owner look-ups). Every record of the pool
+// is in the table, so a larger table is filled from the pool, read in sequence (from
+// the old slots, each key would cost a scattered read of its record: 1 s at 256^3).
+template <class Key>
 class PivotTable {
  public:
-  PivotTable() : slots_(1024, kEmpty) {}
+  explicit PivotTable(const ColumnPool<Key>& pool) : pool_(pool), slots_(1024, kEmpty) {}
   bool find(std::uint32_t key, std::uint32_t& value) const {
     for (std::size_t i = slot(key);; i = (i + 1) & (slots_.size() - 1)) {
-      const std::uint64_t s = slots_[i];
+      const std::uint32_t s = slots_[i];
       if (s == kEmpty) return false;
-      if (static_cast<std::uint32_t>(s >> 32) == key) {
-        value = static_cast<std::uint32_t>(s);
+      if (pool_.pivot(s) == key) {
+        value = s;
         return true;
       }
     }
   }
-  void insert(std::uint32_t key, std::uint32_t value) {
-    if (10 * (used_ + 1) > 7 * slots_.size()) grow();  // load <= 0.7
-    place(key, value);
+  // The pool's newest record, ref, with pivot key.
+  void insert(std::uint32_t key, std::uint32_t ref) {
     ++used_;
+    if (10 * used_ > 7 * slots_.size()) grow();  // load <= 0.7; the new record included
+    else place(key, ref);
   }
 
  private:
-  static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
+  static constexpr std::uint32_t kEmpty = ~std::uint32_t(0);  // no record starts at the last word
   std::size_t slot(std::uint32_t key) const {
     return static_cast<std::size_t>((std::uint64_t(key) * 0x9E3779B97F4A7C15ull) >> 32) & (slots_.size() - 1);
   }
-  void place(std::uint32_t key, std::uint32_t value) {
+  void place(std::uint32_t key, std::uint32_t ref) {
     std::size_t i = slot(key);
     while (slots_[i] != kEmpty) i = (i + 1) & (slots_.size() - 1);
-    slots_[i] = (std::uint64_t(key) << 32) | value;
+    slots_[i] = ref;
   }
   void grow() {
-    std::vector<std::uint64_t> old(slots_.size() * 2, kEmpty);
-    old.swap(slots_);
-    for (std::uint64_t s : old)
-      if (s != kEmpty) place(static_cast<std::uint32_t>(s >> 32), static_cast<std::uint32_t>(s));
+    const std::size_t size = slots_.size() * 2;
+    std::vector<std::uint32_t>().swap(slots_);  // the old slots are not read
+    reserve_huge(slots_, size);                 // a scattered write per insert: no page walks
+    slots_.assign(size, kEmpty);
+    pool_.for_each_record([this](std::uint32_t ref, std::uint32_t key) { place(key, ref); });
   }
-  std::vector<std::uint64_t> slots_;
+  const ColumnPool<Key>& pool_;
+  std::vector<std::uint32_t> slots_;
   std::size_t used_ = 0;
 };
 
@@ -262,13 +322,11 @@ class TopEngine {
     n_ = static_cast<std::uint32_t>(order_.size());
     reserve_huge(parent_, static_cast<std::size_t>(L_.size));
     parent_.assign(static_cast<std::size_t>(L_.size), kFresh);
-    const std::size_t ids = 3 * static_cast<std::size_t>(L_.size);
-    if (want1) {
-      squares_ = Bits(2 * ids);
-      negative_run_.reserve(3 * static_cast<std::size_t>(n_) + 64);  // <= 3 edges per voxel
-    }
     if (want0 || want1) forward(want0, want1, p0);
-    if (want1 || want2) backward(want1, want2, p1, p2);
+    if (want1) squares_ = Bits(6 * static_cast<std::size_t>(L_.size));  // 2 bits a square
+    if (want1 || want2) backward_dim2(want1, want2, p2);
+    std::vector<std::uint32_t>().swap(parent_);  // (b) needs no union-find
+    if (want1) backward_dim1(p1);
   }
 
  private:
@@ -358,7 +416,12 @@ class TopEngine {
     }
   }
 
-  std::uint32_t find_bwd(std::uint32_t x) { return common::find_root(parent_.data(), x); }
+  std::uint32_t find_bwd(std::uint32_t x) {
+    std::uint32_t* par = parent_.data();
+    return common::find_root_marked(
+        x, [par](std::uint32_t y) -> std::uint32_t& { return par[y]; },
+        [](std::uint32_t link) { return (link & kRoot) != 0; });
+  }
 
   std::uint32_t edge_entry(std::uint32_t P, unsigned a) const {
     const std::uint32_t sb = s_[a == 0 ? 1 : 0], sc = s_[a == 2 ? 1 : 2];
@@ -462,7 +525,7 @@ class TopEngine {
     Src src = owner(first, v);
     if (src == Src::none) {  // emergent: the pivot is free, the column stays as it is
       set_state(S0, kRecord);
-      pivots_.insert(S0, pool_.add(E, nullptr));
+      pivots_.insert(S0, pool_.add(S0, E, nullptr));
       emit(r, entry_of(first), 1, p1);
       return;
     }
@@ -474,7 +537,7 @@ class TopEngine {
         ob = rec + 2;
         oe = ob + rec[1];
       } else {
-        coboundary(rec ? static_cast<std::uint32_t>(rec[0]) : v, other_);
+        coboundary(rec ? static_cast<std::uint32_t>(rec[2]) : v, other_);
         ob = other_.data();
         oe = ob + other_.size();
       }
@@ -493,29 +556,26 @@ class TopEngine {
     const Key low = col_.back();
     const std::uint32_t S = square_of(low);
     set_state(S, kRecord);
-    pivots_.insert(S, pool_.add(E, &col_));
+    pivots_.insert(S, pool_.add(S, E, &col_));
     emit(r, entry_of(low), 1, p1);
   }
 
-  void backward(bool want1, bool want2, std::vector<PersistencePoint>& p1, std::vector<PersistencePoint>& p2) {
-    std::fill(parent_.begin(), parent_.end(), kExterior);
+  // The backward sweep, (a): union-find over voxels plus the exterior with the squares
+  // entering at each voxel, latest first (Alexander duality): the merges are the dim-2
+  // pairs and the merging squares are marked positive (when mark: dim 1 needs them). A
+  // sweep of its own, so that its union-find array is freed before (b) builds its pool.
+  // A root's link holds kRoot | its rank (the exterior: n, older than every voxel), so
+  // the elder rule reads no rank at the roots, which are scattered.
+  void backward_dim2(bool mark, bool want2, std::vector<PersistencePoint>& p2) {
     std::uint32_t* par = parent_.data();
+    par[kExterior] = kRoot | n_;
     for (std::uint32_t r = n_; r-- > 0;) {
       if ((r & kPollMask) == 0) common::poll_cancel();
-      if (r >= kAhead) {
-        const std::uint32_t f = order_[r - kAhead];
-        prefetch_block(rk_, f, -1, 1);
-        for (const std::uint32_t d : {0u, s_[1], s_[2]}) {  // the voxel and its 6 face neighbours
-          __builtin_prefetch(par + f + d);
-          __builtin_prefetch(par + f - d);
-        }
-        if (want1) prefetch_squares(squares_, f, -1, 1);
-      }
+      if (r >= kAhead) prefetch_faces(order_[r - kAhead], mark);
       const std::uint32_t p = order_[r];
-      par[p] = p;
-      std::uint32_t root = p;
-      // (a) the squares entering with p, latest (largest id) first: +z, +y, +x, -z, -y, -x.
-      unsigned pos6 = 0;  // bit k: square faces_[k] entered here and is positive
+      par[p] = kRoot | r;
+      std::uint32_t root = p, root_rank = r;
+      // The squares entering with p, latest (largest id) first: +z, +y, +x, -z, -y, -x.
       for (unsigned k = 0; k < 6; ++k) {
         const Face& f = faces_[k];
         const std::uint32_t q = p + f.off;
@@ -523,13 +583,12 @@ class TopEngine {
         if (rq < r) continue;  // q enters later in this sweep: the square enters with q
         const std::uint32_t R = rq == kSentinel ? kExterior : find_bwd(q);
         if (R == root) continue;
-        if (want1) {
-          set_state(3 * (p + f.key) + f.axis, kPositive);
-          pos6 |= 1u << k;
-        }
+        if (mark) set_state(3 * (p + f.key) + f.axis, kPositive);
         // Elder rule in the complement: the exterior is oldest, then the later voxel.
-        const bool r_older = R == kExterior || (root != kExterior && rk_[R] > rk_[root]);
+        const std::uint32_t R_rank = par[R] & ~kRoot;
+        const bool r_older = R_rank > root_rank;
         const std::uint32_t young = r_older ? root : R, old = r_older ? R : root;
+        root_rank = std::max(root_rank, R_rank);
         if (want2 && young != p) {  // p itself is the youngest: its own merge is zero-length
           const double b = value(p), d = value(young);
           if (b > d && b >= floor_) {
@@ -542,13 +601,43 @@ class TopEngine {
         par[young] = old;
         root = old;
       }
-      if (!want1) continue;
-      // (b) the edges entering with p, latest first.
+    }
+  }
+  // Prefetch what (a) reads around voxel f: the ranks and links of f and its 6 face
+  // neighbours and the states of the 6 squares of its cube.
+  void prefetch_faces(std::uint32_t f, bool mark) const {
+    const std::uint32_t* par = parent_.data();
+    for (const std::uint32_t d : {0u, s_[1], s_[2]}) {  // the +-1 neighbours share f's lines
+      __builtin_prefetch(rk_ + f + d);
+      __builtin_prefetch(rk_ + f - d);
+      __builtin_prefetch(par + f + d);
+      __builtin_prefetch(par + f - d);
+    }
+    if (mark)
+      for (const std::uint32_t d : {0u, s_[1], s_[2]})
+        squares_.prefetch(6 * (static_cast<std::int64_t>(f) + d));
+  }
+
+  // The backward sweep, (b): persistent cohomology of the edges entering at each voxel,
+  // latest first, non-negative only (the forward sweep's bits, read back in reverse),
+  // over the non-positive squares ((a)'s states).
+  void backward_dim1(std::vector<PersistencePoint>& p1) {
+    for (std::uint32_t r = n_; r-- > 0;) {
+      if ((r & kPollMask) == 0) common::poll_cancel();
+      if (r >= kAhead) {
+        const std::uint32_t f = order_[r - kAhead];
+        prefetch_block(rk_, f, -1, 1);
+        prefetch_squares(squares_, f, -1, 1);
+      }
+      const std::uint32_t p = order_[r];
       // An edge entering here has its two squares of this cube entering here too: the
       // earlier (smaller id, larger k) non-positive one is its pivot, and the pair is
       // apparent (zero-length, nothing to store) when the edge is that square's latest
       // face, i.e. no edge of the square entering here has a larger id. Bit operations on
       // the cube alone; the rest take the general path.
+      unsigned pos6 = 0;  // bit k: square faces_[k] is positive (read only where it enters here)
+      for (unsigned k = 0; k < 6; ++k)
+        if (positive(3 * (p + faces_[k].key) + faces_[k].axis)) pos6 |= 1u << k;
       const std::uint32_t mask = earlier_mask(p, r);
       unsigned here = 0;  // bit i: edges_[i] enters with p
       for (unsigned i = 0; i < 12; ++i)
@@ -654,8 +743,8 @@ class TopEngine {
   std::uint32_t n_ = 0;
   Bits squares_{0};
   BitRun negative_run_;
-  PivotTable pivots_;  // square id -> pool record of the column with that pivot
   ColumnPool<Key> pool_;
+  PivotTable<Key> pivots_{pool_};  // square id -> pool record of the column with that pivot
   std::vector<Key> col_, other_, tmp_;
   std::array<Neighbour, 18> nb18_{};
   std::vector<Cell> edges_;
