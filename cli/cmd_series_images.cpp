@@ -76,22 +76,9 @@ options:
   --timings            print the time spent per stage on stderr
 )";
 
-}  // namespace
-
-int cmd_series_images(const Argv& argv) {
-  Args a(argv,
-         {"out", "channel", "threshold", "rescale", "rescale-range", "close-radius", "roi", "mask",
-          "mask-circle", "mask-polygon", "downscale", "dims", "connectivity", "threads", "previews", "preview-dir", "rate",
-          "timestamps", "max-frames", "slabs", "slab-axis"},
-         {"w2", "skip-bad", "gradient", "timings", "common-crop", "image-measures"});
-  if (a.help()) {
-    std::fputs(kImagesHelp, stdout);
-    return 0;
-  }
-  if (a.positional().empty()) throw UsageError("expected FRAMES (see --help)");
-  const auto out_path = a.get("out");
-  if (!out_path) throw UsageError("--out F is required");
-
+// The options of the series (preprocessing, engine, threads, slabs, previews, times),
+// checked in the order they are listed; out_path: --out, beside which previews go.
+imaging::ImageSeriesOptions parse_series_options(const Args& a, const std::string& out_path) {
   imaging::ImageSeriesOptions o;
   o.pre = parse_preprocess_options(a);
   o.gradient_squared = a.flag("gradient");
@@ -119,13 +106,12 @@ int cmd_series_images(const Argv& argv) {
   if (axis != "x" && axis != "y") throw UsageError("--slab-axis must be x or y");
   if (a.has("slab-axis") && !a.has("slabs")) throw UsageError("--slab-axis needs --slabs N");
   o.slab_axis = axis[0];
-  const int image_slabs = o.image_measures ? o.slabs : -1;  // the CSV's image-measure columns
   const long long previews = a.get_int("previews", 3);
   if (previews < 0 || previews > 100000) throw UsageError("--previews must be >= 0");
   o.previews = static_cast<int>(previews);
   if (o.previews == 0 && a.has("preview-dir")) throw UsageError("--preview-dir with --previews 0: no previews");
   if (o.previews > 0) {
-    std::filesystem::path p(*out_path);
+    std::filesystem::path p(out_path);
     o.preview_dir = a.get_or("preview-dir",
                              (p.parent_path() / (p.stem().string() + "_previews")).string());
   }
@@ -139,8 +125,12 @@ int cmd_series_images(const Argv& argv) {
   if (auto ts = a.get("timestamps")) o.times = imaging::FrameTimes::from_file(*ts);
   o.max_frames = a.get_int("max-frames", -1);
   if (a.has("max-frames") && o.max_frames < 0) throw UsageError("--max-frames must be >= 0");
+  return o;
+}
 
-  // Several positionals: a glob the shell expanded (unquoted); ordered by number as well.
+// FRAMES: one folder, glob, TIFF or video; several positionals: a glob the shell
+// expanded (unquoted), ordered by number as well.
+std::unique_ptr<imaging::FrameSource> open_series_input(const Args& a) {
   std::unique_ptr<imaging::FrameSource> src;
   if (a.positional().size() == 1) {
     src = imaging::open_frames(a.positional()[0], parse_channel_option(a));
@@ -151,6 +141,65 @@ int cmd_series_images(const Argv& argv) {
     });
     src = imaging::open_file_list(std::move(files), parse_channel_option(a), "file list");
   }
+  return src;
+}
+
+// What the run did, and with --timings where the time went.
+void log_summary(const imaging::SeriesSummary& s, bool timings) {
+  const double fps = s.wall_seconds > 0 ? static_cast<double>(s.frames) / s.wall_seconds : 0;
+  char line[256];
+  std::snprintf(line, sizeof line, "%lld frames (%lld skipped) in %.2f s, %.1f frames/s, %d threads",
+                static_cast<long long>(s.frames), static_cast<long long>(s.skipped),
+                s.wall_seconds, fps, s.threads);
+  io::log_info(line);
+  if (timings) {
+    // Where the time went: each stage's CPU time per frame (the thread's own), what of
+    // the process's CPU during the run is outside them (the calling thread's
+    // bookkeeping, locks, the allocator), the workers' waiting, and the whole command's
+    // CPU (start-up and the output's fsync included).
+    const double n = s.frames > 0 ? static_cast<double>(s.frames) : 1;
+    const auto& t = s.stage;
+    const double staged = t.decode + t.preprocess + t.persistence + t.distance + t.previews + t.write;
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    const double process_cpu = static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+                               1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+    std::snprintf(line, sizeof line,
+                  "CPU time per frame: decode %.2f ms, preprocess %.2f ms, persistence %.2f ms, "
+                  "W2 %.2f ms, previews %.2f ms, write %.3f ms, other %.2f ms; total %.2f ms",
+                  1e3 * t.decode / n, 1e3 * t.preprocess / n, 1e3 * t.persistence / n,
+                  1e3 * t.distance / n, 1e3 * t.previews / n, 1e3 * t.write / n,
+                  1e3 * std::max(0.0, s.cpu_seconds - staged) / n, 1e3 * s.cpu_seconds / n);
+    io::log_info(line);
+    const double worker_wall = s.wall_seconds * static_cast<double>(s.threads);
+    std::snprintf(line, sizeof line,
+                  "waiting: workers idle %.0f ms of %.0f ms (%.1f%%); the run used %.2f cores; "
+                  "the whole command %.0f ms CPU",
+                  1e3 * t.idle, 1e3 * worker_wall, worker_wall > 0 ? 100 * t.idle / worker_wall : 0.0,
+                  s.wall_seconds > 0 ? s.cpu_seconds / s.wall_seconds : 0.0, 1e3 * process_cpu);
+    io::log_info(line);
+  }
+}
+
+}  // namespace
+
+int cmd_series_images(const Argv& argv) {
+  Args a(argv,
+         {"out", "channel", "threshold", "rescale", "rescale-range", "close-radius", "roi", "mask",
+          "mask-circle", "mask-polygon", "downscale", "dims", "connectivity", "threads", "previews", "preview-dir", "rate",
+          "timestamps", "max-frames", "slabs", "slab-axis"},
+         {"w2", "skip-bad", "gradient", "timings", "common-crop", "image-measures"});
+  if (a.help()) {
+    std::fputs(kImagesHelp, stdout);
+    return 0;
+  }
+  if (a.positional().empty()) throw UsageError("expected FRAMES (see --help)");
+  const auto out_path = a.get("out");
+  if (!out_path) throw UsageError("--out F is required");
+
+  const imaging::ImageSeriesOptions o = parse_series_options(a, *out_path);
+  const int image_slabs = o.image_measures ? o.slabs : -1;  // the CSV's image-measure columns
+  std::unique_ptr<imaging::FrameSource> src = open_series_input(a);
   io::OutputFile out(*out_path);
   const bool with_time = o.times.has_value();
   imaging::write_series_header(out.stream(), o.w2, with_time, image_slabs);
@@ -178,39 +227,7 @@ int cmd_series_images(const Argv& argv) {
   }
   out.commit();
   imaging::report_preprocess_warnings(src->description());  // once per run (issue 14.3)
-  const double fps = s.wall_seconds > 0 ? static_cast<double>(s.frames) / s.wall_seconds : 0;
-  char line[256];
-  std::snprintf(line, sizeof line, "%lld frames (%lld skipped) in %.2f s, %.1f frames/s, %d threads",
-                static_cast<long long>(s.frames), static_cast<long long>(s.skipped),
-                s.wall_seconds, fps, s.threads);
-  io::log_info(line);
-  if (a.flag("timings")) {
-    // Where the time went: each stage's CPU time per frame (the thread's own), what of
-    // the process's CPU during the run is outside them (the calling thread's
-    // bookkeeping, locks, the allocator), the workers' waiting, and the whole command's
-    // CPU (start-up and the output's fsync included).
-    const double n = s.frames > 0 ? static_cast<double>(s.frames) : 1;
-    const auto& t = s.stage;
-    const double staged = t.decode + t.preprocess + t.persistence + t.distance + t.previews + t.write;
-    rusage u{};
-    getrusage(RUSAGE_SELF, &u);
-    const double process_cpu = static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-                               1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-    std::snprintf(line, sizeof line,
-                  "CPU time per frame: decode %.2f ms, preprocess %.2f ms, persistence %.2f ms, "
-                  "W2 %.2f ms, previews %.2f ms, write %.3f ms, other %.2f ms; total %.2f ms",
-                  1e3 * t.decode / n, 1e3 * t.preprocess / n, 1e3 * t.persistence / n,
-                  1e3 * t.distance / n, 1e3 * t.previews / n, 1e3 * t.write / n,
-                  1e3 * std::max(0.0, s.cpu_seconds - staged) / n, 1e3 * s.cpu_seconds / n);
-    io::log_info(line);
-    const double worker_wall = s.wall_seconds * static_cast<double>(s.threads);
-    std::snprintf(line, sizeof line,
-                  "waiting: workers idle %.0f ms of %.0f ms (%.1f%%); the run used %.2f cores; "
-                  "the whole command %.0f ms CPU",
-                  1e3 * t.idle, 1e3 * worker_wall, worker_wall > 0 ? 100 * t.idle / worker_wall : 0.0,
-                  s.wall_seconds > 0 ? s.cpu_seconds / s.wall_seconds : 0.0, 1e3 * process_cpu);
-    io::log_info(line);
-  }
+  log_summary(s, a.flag("timings"));
   if (o.previews > 0) io::log_info("previews in " + o.preview_dir);
   return 0;
 }
