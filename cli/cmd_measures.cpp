@@ -97,43 +97,24 @@ pegs2: PeGS2 force solutions; each disk-disk contact (listed from both sides) is
   (mean normal, mean |tangential|); wall contacts (id2 = -1) count as wall contacts.
 )";
 
-
-}  // namespace
-
-int cmd_measures(const Argv& argv) {
-  if (argv.empty() || argv[0] == "--help" || argv[0] == "-h") {
-    std::fputs(kHelp, argv.empty() ? stderr : stdout);
-    return argv.empty() ? 2 : 0;
-  }
-  const std::string kind = argv[0];
+// The input kind: the first word (dem = a dump pair).
+dem::SourceKind parse_kind(const std::string& kind) {
   if (kind != "dem" && kind != "csv" && kind != "pegs2" && kind != "h5md")
     throw UsageError("unknown input kind '" + kind + "' (dem, csv, pegs2 or h5md)");
-  const dem::SourceKind source_kind =
-      kind == "dem" ? dem::SourceKind::dump
-      : kind == "csv" ? dem::SourceKind::csv
-      : kind == "h5md" ? dem::SourceKind::h5md : dem::SourceKind::pegs2;
-  // The source's options, the measures' own, and (but for PeGS2, which has no radii or
-  // stiffness to use them) the mass, gravity and elastic-energy options.
-  OptionTable opts{{"mu", "out", "rattler-contacts", "slabs", "slab-axis"}, {"slab-tp"}};
-  opts.add(source_options(source_kind));
-  if (source_kind != dem::SourceKind::pegs2) opts.add({{"density", "gravity", "kn"}, {"hertz"}});
-  const std::set<std::string>& valued = opts.valued;
-  const std::set<std::string>& flags = opts.flags;
-  Args a(Argv(argv.begin() + 1, argv.end()), valued, flags);
-  if (a.help()) {
-    std::fputs(kHelp, stdout);
-    return 0;
-  }
-  if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
-  const bool detect = a.flag("detect-contacts");
-  dem::SourceSpec spec = parse_source_spec(a, source_kind);
-  // --kn and --density mean something without detection too (elastic energy, mass).
-  refuse_without_detect(a, detect, {"force-model", "gamma-n"});
-  if (detect)
-    io::log_warn("measures dem: contacts detected from geometry; normal forces from overlaps "
-                 "(tangential forces need the contact history and are 0)");
-  dem::MeasureOptions mo;
+  return kind == "dem" ? dem::SourceKind::dump
+         : kind == "csv" ? dem::SourceKind::csv
+         : kind == "h5md" ? dem::SourceKind::h5md : dem::SourceKind::pegs2;
+}
+
+// The measures' own options (the mass, gravity, elastic energy, slabs), checked in the
+// order they are listed.
+struct SlabChoice {
   int slabs = 0, axis = 1;
+};
+
+dem::MeasureOptions parse_measure_options(const Args& a, const dem::SourceSpec& spec, SlabChoice& sc) {
+  auto& [slabs, axis] = sc;
+  dem::MeasureOptions mo;
   try {
     if (auto g = a.get("gravity")) mo.gravity = dem::parse_vec3(*g, "gravity");
   } catch (const std::invalid_argument& e) {
@@ -157,13 +138,11 @@ int cmd_measures(const Argv& argv) {
   if (a.has("slab-axis") && slabs == 0) throw UsageError("--slab-axis needs --slabs N");
   if (a.flag("hertz") && !a.has("kn")) throw UsageError("--hertz needs --kn K (elastic energy)");
   if (mo.rattler_contacts < 1) throw UsageError("--rattler-contacts must be >= 1");
+  return mo;
+}
 
-  // The frames, one network at a time, whatever the input kind.
-  dem::FrameSource source(std::move(spec));
-  io::OutputFile out(a.get_or("out", "-"));
-  const bool slab_tp = a.flag("slab-tp");
-  if (slab_tp && slabs == 0) throw UsageError("--slab-tp needs --slabs N");
-  topology::WeightedGraph slab_graph;
+// The CSV header: timestep, the measure table's columns, the slabs' columns.
+std::string measures_header(int slabs, bool slab_tp) {
   std::string head = "timestep";
   for (const auto& c : dem::measure_columns()) {
     head += ',';
@@ -174,7 +153,90 @@ int cmd_measures(const Argv& argv) {
     head += s + "n_particles" + s + "n_contacts" + s + "mean_fn" + s + "coordination";
     if (slab_tp) head += s + "tp0" + s + "tp1";
   }
-  out.write(head + "\n");
+  return head + "\n";
+}
+
+// One frame's row (nxt: the next frame, for the measures against it; null at the end).
+void append_measures_row(std::string& row, const dem::ContactNetwork& frame, const dem::ContactNetwork* nxt,
+                         const dem::MeasureOptions& mo, const SlabChoice& sc, bool slab_tp,
+                         topology::WeightedGraph& slab_graph) {
+  const auto& [slabs, axis] = sc;
+  const dem::ContactNetwork* cur = &frame;
+  const bool more = nxt != nullptr;
+  const dem::StaticMeasures m = dem::static_measures(*cur, mo);
+  dem::DynamicMeasures d;
+  if (more) d = dem::dynamic_measures(*cur, *nxt);
+  row.clear();
+  auto add = [&row](const std::string& s) {
+    row += ',';
+    row += s;
+  };
+  row += std::to_string(cur->timestep);
+  for (const auto& c : dem::measure_columns()) {
+    row += ',';
+    dem::append_measure_field(row, c, c.value(m, d));
+  }
+  if (slabs > 0) {
+    const dem::SlabMeasures s = dem::slab_measures(*cur, axis, slabs);
+    for (int k = 0; k < slabs; ++k) {
+      const auto b = static_cast<std::size_t>(k);
+      add(std::to_string(s.n_particles[b]));
+      add(std::to_string(s.n_contacts[b]));
+      add(io::format_finite_or_empty(s.mean_fn[b]));
+      add(io::format_finite_or_empty(s.coordination[b]));
+      if (slab_tp) {
+        dem::graph_view(*cur, {}, s.contacts[b], slab_graph);
+        const topology::Diagram dg = topology::flag_persistence(slab_graph);
+        const double np = static_cast<double>(s.n_particles[b]);
+        add(io::format_finite_or_empty(s.n_particles[b] ? topology::total_persistence(dg, 0) / np : dem::kNaN));
+        add(io::format_finite_or_empty(s.n_particles[b] ? topology::total_persistence(dg, 1) / np : dem::kNaN));
+      }
+    }
+  }
+  row += '\n';
+}
+
+
+}  // namespace
+
+int cmd_measures(const Argv& argv) {
+  if (argv.empty() || argv[0] == "--help" || argv[0] == "-h") {
+    std::fputs(kHelp, argv.empty() ? stderr : stdout);
+    return argv.empty() ? 2 : 0;
+  }
+  const std::string kind = argv[0];
+  const dem::SourceKind source_kind = parse_kind(kind);
+  // The source's options, the measures' own, and (but for PeGS2, which has no radii or
+  // stiffness to use them) the mass, gravity and elastic-energy options.
+  OptionTable opts{{"mu", "out", "rattler-contacts", "slabs", "slab-axis"}, {"slab-tp"}};
+  opts.add(source_options(source_kind));
+  if (source_kind != dem::SourceKind::pegs2) opts.add({{"density", "gravity", "kn"}, {"hertz"}});
+  const std::set<std::string>& valued = opts.valued;
+  const std::set<std::string>& flags = opts.flags;
+  Args a(Argv(argv.begin() + 1, argv.end()), valued, flags);
+  if (a.help()) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
+  const bool detect = a.flag("detect-contacts");
+  dem::SourceSpec spec = parse_source_spec(a, source_kind);
+  // --kn and --density mean something without detection too (elastic energy, mass).
+  refuse_without_detect(a, detect, {"force-model", "gamma-n"});
+  if (detect)
+    io::log_warn("measures dem: contacts detected from geometry; normal forces from overlaps "
+                 "(tangential forces need the contact history and are 0)");
+  SlabChoice sc;
+  const dem::MeasureOptions mo = parse_measure_options(a, spec, sc);
+  const int slabs = sc.slabs;
+
+  // The frames, one network at a time, whatever the input kind.
+  dem::FrameSource source(std::move(spec));
+  io::OutputFile out(a.get_or("out", "-"));
+  const bool slab_tp = a.flag("slab-tp");
+  if (slab_tp && slabs == 0) throw UsageError("--slab-tp needs --slabs N");
+  topology::WeightedGraph slab_graph;
+  out.write(measures_header(slabs, slab_tp));
 
   auto cur = std::make_unique<dem::ContactNetwork>();
   auto nxt = std::make_unique<dem::ContactNetwork>();
@@ -187,37 +249,7 @@ int cmd_measures(const Argv& argv) {
     bool have = next(*cur);
     while (have && !*stop) {
       const bool more = next(*nxt);
-      const dem::StaticMeasures m = dem::static_measures(*cur, mo);
-      dem::DynamicMeasures d;
-      if (more) d = dem::dynamic_measures(*cur, *nxt);
-      row.clear();
-      auto add = [&row](const std::string& s) {
-        row += ',';
-        row += s;
-      };
-      row += std::to_string(cur->timestep);
-      for (const auto& c : dem::measure_columns()) {
-        row += ',';
-        dem::append_measure_field(row, c, c.value(m, d));
-      }
-      if (slabs > 0) {
-        const dem::SlabMeasures s = dem::slab_measures(*cur, axis, slabs);
-        for (int k = 0; k < slabs; ++k) {
-          const auto b = static_cast<std::size_t>(k);
-          add(std::to_string(s.n_particles[b]));
-          add(std::to_string(s.n_contacts[b]));
-          add(io::format_finite_or_empty(s.mean_fn[b]));
-          add(io::format_finite_or_empty(s.coordination[b]));
-          if (slab_tp) {
-            dem::graph_view(*cur, {}, s.contacts[b], slab_graph);
-            const topology::Diagram dg = topology::flag_persistence(slab_graph);
-            const double np = static_cast<double>(s.n_particles[b]);
-            add(io::format_finite_or_empty(s.n_particles[b] ? topology::total_persistence(dg, 0) / np : dem::kNaN));
-            add(io::format_finite_or_empty(s.n_particles[b] ? topology::total_persistence(dg, 1) / np : dem::kNaN));
-          }
-        }
-      }
-      row += '\n';
+      append_measures_row(row, *cur, more ? nxt.get() : nullptr, mo, sc, slab_tp, slab_graph);
       out.write(row);
       ++rows;
       progress.tick();
