@@ -89,6 +89,71 @@ void append_epoch(std::string& out, const std::string& group, const fc::EpochAve
            "\n";
   }
 }
+
+// EVENTS.csv's start and end columns as sample indices of the series (samples long).
+std::vector<fc::EventSpan> read_events(const fc::SeriesTable& et, const std::string& ef, const std::string& sf,
+                                       const std::vector<double>& x) {
+  const auto starts = et.column("start"), ends = et.column("end");
+  std::vector<fc::EventSpan> ev;
+  for (std::size_t i = 0; i < et.rows(); ++i) {
+    const double s = starts[i], e = ends[i];
+    if (!(s >= 0 && e >= s && s == std::floor(s) && e == std::floor(e)))
+      throw InputError(ef + ":" + std::to_string(et.line[i]) + ": start/end must be sample indices, start <= end");
+    if (s >= static_cast<double>(x.size()))
+      throw InputError(ef + ":" + std::to_string(et.line[i]) + ": event start " + format_double(s) +
+                       " is beyond the series (" + std::to_string(x.size()) + " samples in " + sf + ")");
+    if (!ev.empty() && static_cast<std::size_t>(s) < ev.back().start)
+      throw InputError(ef + ":" + std::to_string(et.line[i]) + ": events not sorted by start");
+    ev.push_back({static_cast<std::size_t>(s), static_cast<std::size_t>(e)});
+  }
+  return ev;
+}
+
+// --size-groups / --size-edges: the averages of each slip-size group, as groups 1..K.
+void append_size_groups(std::string& out, const Args& a, const fc::SeriesTable& et, const std::string& ef,
+                        const std::vector<double>& x, const std::vector<fc::EventSpan>& ev, const fc::EpochOptions& o,
+                        double rate) {
+  const auto sizes = et.column("size");
+  const std::vector<double> edges =
+      a.has("size-edges") ? parse_double_list(*a.get("size-edges"), "size-edges")
+                          : naming(ef, [&] { return fc::quantile_edges(sizes, count_option(a, "size-groups", 2, 1)); });
+  const std::vector<int> g = naming(ef, [&] { return fc::bin_by_edges(sizes, edges); });
+  std::string edge_text;
+  for (std::size_t k = 0; k + 1 < edges.size(); ++k) {
+    std::vector<std::size_t> sel;
+    for (std::size_t i = 0; i < g.size(); ++i)
+      if (g[i] == static_cast<int>(k)) sel.push_back(i);
+    const std::string name = std::to_string(k + 1);
+    edge_text += " group " + name + " [" + format_double(edges[k]) + ", " + format_double(edges[k + 1]) +
+                 (k + 2 == edges.size() ? "]" : ")") + ": " + std::to_string(sel.size()) + " events;";
+    if (sel.empty()) continue;
+    append_epoch(out, name, fc::epoch_average(x, ev, o, sel), rate);
+  }
+  io::log_info("epoch: size groups:" + edge_text);
+}
+
+// --auc-horizon: the slip predictive power's rows, one per horizon.
+std::string auc_rows(const Args& a, const std::string& horizons, double level, double rate, const std::string& sf,
+                     const std::string& ef, const std::vector<double>& x, const std::vector<fc::EventSpan>& ev) {
+  std::string auc;
+  auc = "horizon,horizon_seconds,auc,std_error,ci_low,ci_high,boot_low,boot_high,positives,negatives,samples\n";
+  for (double h : parse_double_list(horizons, "auc-horizon")) {
+    if (!(h >= 1) || h != std::floor(h)) throw UsageError("--auc-horizon: horizons are whole samples >= 1");
+    fc::PredictionOptions po;
+    po.horizon = static_cast<std::size_t>(h);
+    po.level = level;
+    po.bootstrap = count_option(a, "bootstrap", 0, 0);
+    po.block = count_option(a, "block", 0, 0);
+    po.seed = static_cast<std::uint64_t>(a.get_int("seed", 1));
+    const auto p = naming(sf + ", " + ef, [&] { return fc::slip_predictive_power(x, ev, po); });
+    auc += std::to_string(po.horizon) + "," + format_double(h / rate) + "," + format_double(p.roc.auc) + "," +
+           format_double(p.roc.std_error) + "," + format_double(p.roc.ci_low) + "," +
+           format_double(p.roc.ci_high) + "," + io::format_or_empty(p.boot_low) + "," + io::format_or_empty(p.boot_high) + "," +
+           std::to_string(p.roc.positives) + "," + std::to_string(p.roc.negatives) + "," +
+           std::to_string(p.samples) + "\n";
+  }
+  return auc;
+}
 }  // namespace
 
 int cmd_epoch(const Argv& argv) {
@@ -120,19 +185,7 @@ int cmd_epoch(const Argv& argv) {
   if (a.flag("derivative")) x = naming(sf, [&] { return fc::derivative(x, 1.0 / rate); });
 
   const fc::SeriesTable et = fc::read_series_table(ef);
-  const auto starts = et.column("start"), ends = et.column("end");
-  std::vector<fc::EventSpan> ev;
-  for (std::size_t i = 0; i < et.rows(); ++i) {
-    const double s = starts[i], e = ends[i];
-    if (!(s >= 0 && e >= s && s == std::floor(s) && e == std::floor(e)))
-      throw InputError(ef + ":" + std::to_string(et.line[i]) + ": start/end must be sample indices, start <= end");
-    if (s >= static_cast<double>(x.size()))
-      throw InputError(ef + ":" + std::to_string(et.line[i]) + ": event start " + format_double(s) +
-                       " is beyond the series (" + std::to_string(x.size()) + " samples in " + sf + ")");
-    if (!ev.empty() && static_cast<std::size_t>(s) < ev.back().start)
-      throw InputError(ef + ":" + std::to_string(et.line[i]) + ": events not sorted by start");
-    ev.push_back({static_cast<std::size_t>(s), static_cast<std::size_t>(e)});
-  }
+  const std::vector<fc::EventSpan> ev = read_events(et, ef, sf, x);
 
   const auto all = naming(sf + ", " + ef, [&] { return fc::epoch_average(x, ev, o); });
   std::string out = "group,offset,offset_seconds,n,mean,std,sem\n";
@@ -143,45 +196,10 @@ int cmd_epoch(const Argv& argv) {
     excluded += std::to_string(e.event) + "," + std::to_string(ev[e.event].start) + "," + fc::to_string(e.reason) + "\n";
     ++reasons[fc::to_string(e.reason)];
   }
-  if (a.has("size-groups") || a.has("size-edges")) {
-    const auto sizes = et.column("size");
-    const std::vector<double> edges =
-        a.has("size-edges") ? parse_double_list(*a.get("size-edges"), "size-edges")
-                            : naming(ef, [&] { return fc::quantile_edges(sizes, count_option(a, "size-groups", 2, 1)); });
-    const std::vector<int> g = naming(ef, [&] { return fc::bin_by_edges(sizes, edges); });
-    std::string edge_text;
-    for (std::size_t k = 0; k + 1 < edges.size(); ++k) {
-      std::vector<std::size_t> sel;
-      for (std::size_t i = 0; i < g.size(); ++i)
-        if (g[i] == static_cast<int>(k)) sel.push_back(i);
-      const std::string name = std::to_string(k + 1);
-      edge_text += " group " + name + " [" + format_double(edges[k]) + ", " + format_double(edges[k + 1]) +
-                   (k + 2 == edges.size() ? "]" : ")") + ": " + std::to_string(sel.size()) + " events;";
-      if (sel.empty()) continue;
-      append_epoch(out, name, fc::epoch_average(x, ev, o, sel), rate);
-    }
-    io::log_info("epoch: size groups:" + edge_text);
-  }
+  if (a.has("size-groups") || a.has("size-edges")) append_size_groups(out, a, et, ef, x, ev, o, rate);
 
   std::string auc;
-  if (auto hs = a.get("auc-horizon")) {
-    auc = "horizon,horizon_seconds,auc,std_error,ci_low,ci_high,boot_low,boot_high,positives,negatives,samples\n";
-    for (double h : parse_double_list(*hs, "auc-horizon")) {
-      if (!(h >= 1) || h != std::floor(h)) throw UsageError("--auc-horizon: horizons are whole samples >= 1");
-      fc::PredictionOptions po;
-      po.horizon = static_cast<std::size_t>(h);
-      po.level = level;
-      po.bootstrap = count_option(a, "bootstrap", 0, 0);
-      po.block = count_option(a, "block", 0, 0);
-      po.seed = static_cast<std::uint64_t>(a.get_int("seed", 1));
-      const auto p = naming(sf + ", " + ef, [&] { return fc::slip_predictive_power(x, ev, po); });
-      auc += std::to_string(po.horizon) + "," + format_double(h / rate) + "," + format_double(p.roc.auc) + "," +
-             format_double(p.roc.std_error) + "," + format_double(p.roc.ci_low) + "," +
-             format_double(p.roc.ci_high) + "," + io::format_or_empty(p.boot_low) + "," + io::format_or_empty(p.boot_high) + "," +
-             std::to_string(p.roc.positives) + "," + std::to_string(p.roc.negatives) + "," +
-             std::to_string(p.samples) + "\n";
-    }
-  }
+  if (auto hs = a.get("auc-horizon")) auc = auc_rows(a, *hs, level, rate, sf, ef, x, ev);
 
   if (auto f = a.get("excluded")) write_file(*f, excluded);
   if (!auc.empty()) {

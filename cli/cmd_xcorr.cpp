@@ -64,24 +64,9 @@ options:
   --seed S             seed of the surrogates (default 1; same seed, same result)
 )";
 
-}  // namespace
-
-int cmd_xcorr(const Argv& argv) {
-  const Args a(argv,
-               {"max-lag", "rate", "out", "x-column", "y-column", "method", "nan", "x-time", "y-time",
-                "peak", "level", "surrogates", "surrogate", "block", "seed"},
-               {});
-  if (a.help()) {
-    std::fputs(kXcorrHelp, stdout);
-    return 0;
-  }
-  if (a.positional().size() != 2) throw UsageError("expected two series files X.csv Y.csv");
-  if (!a.has("max-lag")) throw UsageError("--max-lag K is required");
-  const long long K = a.get_int("max-lag", 0);
-  if (K < 0) throw UsageError("--max-lag must be >= 0");
-  const double rate = positive_option(a, "rate", 1.0);
-  const double level = a.get_double("level", 0.95);
-  if (!(level > 0 && level < 1)) throw UsageError("--level must be in (0, 1)");
+// --max-lag, --nan and --method as the correlation's options; the time-column options
+// pairing checked too.
+fc::LagCorrelationOptions parse_correlation_options(const Args& a, long long K) {
   fc::LagCorrelationOptions opt;
   opt.max_lag = static_cast<std::ptrdiff_t>(K);
   opt.nan = nan_policy(a);
@@ -92,7 +77,13 @@ int cmd_xcorr(const Argv& argv) {
   else throw UsageError("--method: expected auto, direct or fft");
   if (a.has("x-time") != a.has("y-time")) throw UsageError("--x-time and --y-time go together");
   if (a.has("x-time") && !a.has("rate")) throw UsageError("--x-time/--y-time need --rate");
+  return opt;
+}
 
+// The two series as correlated: X's and Y's columns, on a common grid at --rate with
+// --x-time/--y-time, else of equal length.
+std::pair<std::vector<double>, std::vector<double>> read_pair(const Args& a, const fc::LagCorrelationOptions& opt,
+                                                              double rate) {
   const std::string& xf = a.positional()[0];
   const std::string& yf = a.positional()[1];
   const fc::SeriesTable tx = fc::read_series_table(xf), ty = fc::read_series_table(yf);
@@ -119,6 +110,54 @@ int cmd_xcorr(const Argv& argv) {
     throw InputError(xf + ", " + yf + ": unequal lengths (" + std::to_string(x.size()) + " and " +
                      std::to_string(y.size()) + " samples)");
   }
+  return {std::move(x), std::move(y)};
+}
+
+// --surrogates: the peak against surrogates of Y, into the summary and the peak row.
+void surrogate_part(const Args& a, const std::vector<double>& x, const std::vector<double>& y,
+                    const fc::LagCorrelationOptions& opt, double level, const std::string& yf, std::string& summary,
+                    std::string& peak_row) {
+  fc::SurrogateOptions so;
+  so.count = count_option(a, "surrogates", 199, 1);
+  const std::string kind = a.get_or("surrogate", "phase");
+  if (kind == "phase") so.kind = fc::SurrogateKind::phase;
+  else if (kind == "block") so.kind = fc::SurrogateKind::block;
+  else throw UsageError("--surrogate: expected phase or block");
+  so.block = count_option(a, "block", 0, 0);
+  so.seed = static_cast<std::uint64_t>(a.get_int("seed", 1));
+  so.level = level;
+  const auto t = naming(yf, [&] { return fc::surrogate_test(x, y, opt, so); });
+  summary += "; " + kind + " surrogates (" + std::to_string(so.count) + "): p = " +
+             format_double(t.p_value) + ", band " + format_double(t.band);
+  peak_row += "," + kind + "," + std::to_string(so.count) + "," + format_double(t.band) + "," +
+              format_double(t.p_value);
+}
+
+}  // namespace
+
+int cmd_xcorr(const Argv& argv) {
+  const Args a(argv,
+               {"max-lag", "rate", "out", "x-column", "y-column", "method", "nan", "x-time", "y-time",
+                "peak", "level", "surrogates", "surrogate", "block", "seed"},
+               {});
+  if (a.help()) {
+    std::fputs(kXcorrHelp, stdout);
+    return 0;
+  }
+  if (a.positional().size() != 2) throw UsageError("expected two series files X.csv Y.csv");
+  if (!a.has("max-lag")) throw UsageError("--max-lag K is required");
+  const long long K = a.get_int("max-lag", 0);
+  if (K < 0) throw UsageError("--max-lag must be >= 0");
+  const double rate = positive_option(a, "rate", 1.0);
+  const double level = a.get_double("level", 0.95);
+  if (!(level > 0 && level < 1)) throw UsageError("--level must be in (0, 1)");
+  const fc::LagCorrelationOptions opt = parse_correlation_options(a, K);
+
+  const std::string& xf = a.positional()[0];
+  const std::string& yf = a.positional()[1];
+  const auto series = read_pair(a, opt, rate);
+  const std::vector<double>& x = series.first;
+  const std::vector<double>& y = series.second;
   require_variation(xf, x);
   require_variation(yf, y);
   const fc::LagCorrelation c = naming(xf + ", " + yf, [&] { return fc::lag_correlation(x, y, opt); });
@@ -141,24 +180,10 @@ int cmd_xcorr(const Argv& argv) {
                          format_double(static_cast<double>(peak.lag) / rate) + "," +
                          format_double(peak.r) + "," + std::to_string(c.n) + "," +
                          format_double(level) + "," + format_double(band) + "," + format_double(band_all);
-  if (a.has("surrogates")) {
-    fc::SurrogateOptions so;
-    so.count = count_option(a, "surrogates", 199, 1);
-    const std::string kind = a.get_or("surrogate", "phase");
-    if (kind == "phase") so.kind = fc::SurrogateKind::phase;
-    else if (kind == "block") so.kind = fc::SurrogateKind::block;
-    else throw UsageError("--surrogate: expected phase or block");
-    so.block = count_option(a, "block", 0, 0);
-    so.seed = static_cast<std::uint64_t>(a.get_int("seed", 1));
-    so.level = level;
-    const auto t = naming(yf, [&] { return fc::surrogate_test(x, y, opt, so); });
-    summary += "; " + kind + " surrogates (" + std::to_string(so.count) + "): p = " +
-               format_double(t.p_value) + ", band " + format_double(t.band);
-    peak_row += "," + kind + "," + std::to_string(so.count) + "," + format_double(t.band) + "," +
-                format_double(t.p_value);
-  } else {
+  if (a.has("surrogates"))
+    surrogate_part(a, x, y, opt, level, yf, summary, peak_row);
+  else
     peak_row += ",,,,";
-  }
   if (auto f = a.get("peak"))
     write_file(*f, "peak_lag,peak_lag_seconds,peak_r,n,level,white_noise_band,white_noise_band_all_lags,"
                    "surrogate,surrogates,surrogate_band,surrogate_p\n" + peak_row + "\n");
