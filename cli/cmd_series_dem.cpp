@@ -55,6 +55,60 @@ options: --weight, --dims, --wall-types, --wall-ids, --exclude-walls, --cutoff, 
   --skip-unmatched, --detect-contacts as in `forcescape diagram dem`; --out F (required; - for stdout).
 )";
 
+// The CSV header: timestep, tp<d>, n<d>[, w2_<d>].
+std::string series_dem_header(const std::vector<int>& dims, bool w2) {
+  std::string line = "timestep";
+  for (const char* name : {",tp", ",n", ",w2_"}) {
+    if (name[1] == 'w' && !w2) continue;
+    for (int d : dims) {
+      line += name;
+      line += std::to_string(d);
+    }
+  }
+  line += '\n';
+  return line;
+}
+
+// What every frame's row is computed with.
+struct RowSetup {
+  const dem::GraphViewOptions& gv;
+  const topology::FlagOptions& fo;
+  const std::vector<int>& dims;
+  bool w2;
+  const std::string& contacts;  // the file named in a frame's errors
+};
+
+// One frame's row: the graph, its budget, its diagram, the distance to the previous one
+// (has_prev: there is one).
+void frame_row(const RowSetup& rs, const dem::ContactNetwork& net, bool has_prev, topology::WeightedGraph& g,
+               const topology::Diagram& prev, topology::Diagram& cur, std::string& line) {
+  const auto& [gv, fo, dims, w2, contacts] = rs;
+  try {
+    dem::graph_view(net, gv, g);
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError::at(contacts, "timestep " + std::to_string(net.timestep) + ": " + e.what());
+  }
+  // Every frame's complex against the memory budget, naming the frame (issue 14.2,
+  // 14.5: the series built it unchecked, where `diagram dem` refused it).
+  io::check_flag_budget(contacts + ": timestep " + std::to_string(net.timestep), g, fo.dims.max_dim());
+  cur = topology::flag_persistence(g, fo);
+  line = std::to_string(net.timestep);
+  for (int d : dims) {
+    line += ',';
+    line += io::format_finite_or_empty(topology::total_persistence(cur, d));
+  }
+  for (int d : dims) {
+    line += ',';
+    line += std::to_string(topology::generator_count(cur, d));
+  }
+  if (w2)
+    for (int d : dims) {
+      line += ',';
+      if (has_prev) line += io::format_finite_or_empty(topology::wasserstein(prev, cur, d, {}).value);
+    }
+  line += '\n';
+}
+
 
 }  // namespace
 
@@ -71,16 +125,9 @@ int cmd_series_dem(const Argv& argv) {
   const std::string outp = *a.get("out");
   dem::FrameSource reader(std::move(spec));
   const std::string& contacts = reader.network_file();
+  const RowSetup rs{gv, fo, dims, w2, contacts};
   io::OutputFile out(outp);
-  std::string line = "timestep";
-  for (const char* name : {",tp", ",n", ",w2_"}) {
-    if (name[1] == 'w' && !w2) continue;
-    for (int d : dims) {
-      line += name;
-      line += std::to_string(d);
-    }
-  }
-  line += '\n';
+  std::string line = series_dem_header(dims, w2);
   out.write(line);
 
   dem::ContactNetwork net;
@@ -89,34 +136,6 @@ int cmd_series_dem(const Argv& argv) {
   io::Progress progress("series dem", -1);
   const std::atomic<bool>* stop = io::install_interrupt_handler();
   std::int64_t rows = 0;
-  // One frame's row: the graph, its budget, its diagram, the distance to the previous one.
-  auto frame_row = [&] {
-    try {
-      dem::graph_view(net, gv, g);
-    } catch (const std::invalid_argument& e) {
-      throw io::InputError::at(contacts, "timestep " + std::to_string(net.timestep) + ": " + e.what());
-    }
-    // Every frame's complex against the memory budget, naming the frame (issue 14.2,
-    // 14.5: the series built it unchecked, where `diagram dem` refused it).
-    io::check_flag_budget(contacts + ": timestep " + std::to_string(net.timestep), g, fo.dims.max_dim());
-    cur = topology::flag_persistence(g, fo);
-    line = std::to_string(net.timestep);
-    for (int d : dims) {
-      line += ',';
-      line += io::format_finite_or_empty(topology::total_persistence(cur, d));
-    }
-    for (int d : dims) {
-      line += ',';
-      line += std::to_string(topology::generator_count(cur, d));
-    }
-    if (w2)
-      for (int d : dims) {
-        line += ',';
-        if (reader.frames() > 1) line += io::format_finite_or_empty(topology::wasserstein(prev, cur, d, {}).value);
-      }
-    line += '\n';
-    out.write(line);
-  };
   keep_rows_on_error(out, [&] {
     std::int64_t last_step = 0;  // net may be half-filled by a failed read
     while (!*stop) {
@@ -128,7 +147,8 @@ int cmd_series_dem(const Argv& argv) {
       }
       last_step = net.timestep;
       try {
-        frame_row();
+        frame_row(rs, net, reader.frames() > 1, g, prev, cur, line);
+        out.write(line);
       } catch (const std::bad_alloc& e) {
         rethrow_in_frame(e, contacts + ": timestep " + std::to_string(net.timestep));
       }
