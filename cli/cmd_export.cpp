@@ -12,7 +12,9 @@ constexpr const char* kHelp = R"(usage: forcescape export STORE --out DIR
 
 Writes the contents of a run's store as CSV files in DIR (created): series.csv (one row
 per frame: every per-frame series and signal), diagrams.csv (every frame's points, diagram
-CSV with a frame column), heatmap_dimD.csv, correlation_X__Y.csv and correlations.csv,
+CSV with a frame column; an image's locations as `diagram image` gives them, birth_x,
+birth_y, death_x, death_y; a DEM point's as the index of its contact in the frame's
+network, birth_cell, death_cell), heatmap_dimD.csv, correlation_X__Y.csv and correlations.csv,
 events.csv, aligned_NAME.csv, inputs.csv (checksums), run.toml and plan.txt. Lists the
 files written on stdout.
 )";

@@ -84,12 +84,20 @@ void export_series(const Export& ex) {
   f.close();
 }
 
-// diagrams.csv: every stored point of every frame.
+// diagrams.csv: every stored point of every frame, as `diagram` writes a diagram plus the
+// frame column: an image's cells as pixel columns birth_x,birth_y,death_x,death_y (those
+// of `diagram image`, io::grid_location_columns); a DEM frame's as the contact's index in
+// the frame's network (birth_cell, death_cell: the store keeps no particle ids).
 void export_diagrams(const Export& ex) {
   auto& [s, dir, written, n, un] = ex;
   CsvFile f(dir, "diagrams.csv", written);
   auto& o = f.out();
-  o << "dim,birth,death,essential,frame,birth_cell,death_cell\n";
+  const std::int64_t width = s.exists("/frames/file") && s.has_attr("/frames", "width") ? s.attr_int("/frames", "width") : 0;
+  o << "dim,birth,death,essential,frame," << (width > 0 ? "birth_x,birth_y,death_x,death_y" : "birth_cell,death_cell") << '\n';
+  auto pixel = [&](std::int64_t cell) {  // "x,y", or "," for none
+    if (cell < 0) return std::string(",");
+    return std::to_string(cell % width) + ',' + std::to_string(cell / width);
+  };
   for (int dim : stored_diagram_dims(s)) {
     const std::string g = diagram_group(dim);
     auto off = s.read_range<std::int64_t>(g + "/offsets", 0, un + 1);
@@ -102,8 +110,12 @@ void export_diagrams(const Export& ex) {
     for (std::int64_t k = 0; k < n; ++k)
       for (auto i = static_cast<std::size_t>(off[static_cast<std::size_t>(k)]);
            i < static_cast<std::size_t>(off[static_cast<std::size_t>(k) + 1]); ++i)
-        o << dim << ',' << io::format_or_empty(b[i]) << ',' << io::format_or_empty(d[i]) << ',' << int{e[i]} << ',' << k << ','
-          << bc[i] << ',' << dc[i] << '\n';
+        if (width > 0)
+          o << dim << ',' << io::format_or_empty(b[i]) << ',' << io::format_or_empty(d[i]) << ',' << int{e[i]} << ','
+            << k << ',' << pixel(bc[i]) << ',' << pixel(dc[i]) << '\n';
+        else
+          o << dim << ',' << io::format_or_empty(b[i]) << ',' << io::format_or_empty(d[i]) << ',' << int{e[i]} << ','
+            << k << ',' << bc[i] << ',' << dc[i] << '\n';
   }
   f.close();
 }
