@@ -144,7 +144,7 @@ std::string auc_rows(const Args& a, const std::string& horizons, double level, d
     po.level = level;
     po.bootstrap = count_option(a, "bootstrap", 0, 0);
     po.block = count_option(a, "block", 0, 0);
-    po.seed = static_cast<std::uint64_t>(a.get_int("seed", 1));
+    po.seed = count_option(a, "seed", 1, 0);
     const auto p = naming(sf + ", " + ef, [&] { return fc::slip_predictive_power(x, ev, po); });
     auc += std::to_string(po.horizon) + "," + format_double(h / rate) + "," + format_double(p.roc.auc) + "," +
            format_double(p.roc.std_error) + "," + format_double(p.roc.ci_low) + "," +

@@ -124,7 +124,7 @@ void surrogate_part(const Args& a, const std::vector<double>& x, const std::vect
   else if (kind == "block") so.kind = fc::SurrogateKind::block;
   else throw UsageError("--surrogate: expected phase or block");
   so.block = count_option(a, "block", 0, 0);
-  so.seed = static_cast<std::uint64_t>(a.get_int("seed", 1));
+  so.seed = count_option(a, "seed", 1, 0);
   so.level = level;
   const auto t = naming(yf, [&] { return fc::surrogate_test(x, y, opt, so); });
   summary += "; " + kind + " surrogates (" + std::to_string(so.count) + "): p = " +

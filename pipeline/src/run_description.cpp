@@ -388,11 +388,10 @@ void parse_dem_source(const Context& ctx, DemInput& m) {
 void parse_dem_force_model(const Context& c, DemInput& m) {
   auto& r = c.r;
   auto& d = c.d;
-  // Without detection kn and density are the classical measures' (measures --kn, --density:
-  // elastic energy, mass), checked with [compute] below.
-  for (const char* k : {"force_model", "kn", "gamma_n", "density"})
-    if (!m.detect_contacts && r.has_key("dem", k) &&
-        std::string(k) != "kn" && std::string(k) != "density")
+  // Only these two belong to detection alone: without it kn and density are the classical
+  // measures' (measures --kn, --density: elastic energy, mass), checked with [compute] below.
+  for (const char* k : {"force_model", "gamma_n"})
+    if (!m.detect_contacts && r.has_key("dem", k))
       r.fail(d.line_of(std::string("dem.") + k), std::string("dem.") + k +
                                                   " sets the force model of detect_contacts = true, which is not given");
   r.str("dem", "force_model", m.force_model);
@@ -726,7 +725,10 @@ void parse_correlate(const Context& c, const std::vector<std::string>& series) {
   r.small_int("correlate", "surrogates", d.surrogates, 0, 100000);
   r.small_int("correlate", "difference", d.difference, 0, 2);
   std::int64_t seed = 1;
-  if (r.integer("correlate", "seed", seed)) d.seed = static_cast<std::uint64_t>(seed);
+  if (r.integer("correlate", "seed", seed)) {
+    if (seed < 0) r.fail(d.line_of("correlate.seed"), "correlate.seed must be >= 0");
+    d.seed = static_cast<std::uint64_t>(seed);
+  }
   r.small_int("correlate", "window", d.window, 2, 1 << 24);
   r.small_int("correlate", "window_step", d.window_step, 1, 1 << 24);
   r.small_int("correlate", "window_lag", d.window_lag, -(1 << 24), 1 << 24);
@@ -806,6 +808,7 @@ void parse_event_averages(const Context& c, const std::vector<std::string>& seri
   if (r.integer("events", "seed", events_seed)) {
     if (d.predict_bootstrap == 0)
       r.fail(d.line_of("events.seed"), "events.seed seeds the bootstrap: needs events.bootstrap = N");
+    if (events_seed < 0) r.fail(d.line_of("events.seed"), "events.seed must be >= 0");
     d.events_seed = static_cast<std::uint64_t>(events_seed);
   }
   r.num("events", "level", d.events_level);
