@@ -1,6 +1,8 @@
 // A small, strict command-line parser for the subcommands: positionals, "--key value",
 // "--key=value" and boolean "--flag". Unknown options are errors (a typo must not be
-// silently ignored in a long run).
+// silently ignored in a long run). Kept by hand (issue 15), not CLI11 (libcli11-dev): its
+// help and error texts are its own, and every command's help text and usage error lines
+// are fixed by the command contract (docs/cli.md); this parser is ~90 lines.
 #pragma once
 #include <map>
 #include <optional>
