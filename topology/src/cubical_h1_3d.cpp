@@ -219,78 +219,78 @@ class SquareIndex {
   std::int64_t total_ = 0;
 };
 
-}  // namespace
-
-void cubical_h1_3d(const std::vector<std::uint32_t>& order, const std::vector<std::uint32_t>& rank,
-                   const PaddedLayout& L, const std::function<double(std::uint32_t)>& value,
-                   bool top_cells, double floor, std::vector<PersistencePoint>& out) {
-  const Complex C(order, rank, L, top_cells);
-  if (C.empty()) return;
-  if (C.size() >= static_cast<std::int64_t>(kNoCell))
-    throw std::invalid_argument("3D grid too large for dimension 1 (more than 2^32 cells)");
+// 1. Kruskal over the vertices, edges in filtration order: edges that merge are negative
+//    (paired in dim 0).
+CellBits negative_edges(const Complex& C) {
   const std::uint32_t n_vox = C.voxel_count();
   std::vector<std::uint32_t> cells;
-
-  // 1. Kruskal over the vertices, edges in filtration order: edges that merge are
-  //    negative (paired in dim 0).
   CellBits negative_edge(C.size());
-  {
-    std::vector<std::uint32_t> parent(static_cast<std::size_t>(C.pattern_count(0, 0, 0)));
-    for (std::size_t v = 0; v < parent.size(); ++v) parent[v] = static_cast<std::uint32_t>(v);
-    std::int64_t q[3];
-    for (std::uint32_t r = 0; r < n_vox; ++r) {
-      if ((r & 4095) == 0) common::poll_cancel();
-      C.entering(r, 1, cells);
-      for (std::uint32_t e : cells) {
-        C.coords(e, q);
-        const std::int64_t step = (q[0] & 1) ? C.step(0) : (q[1] & 1) ? C.step(1) : C.step(2);
-        const std::uint32_t a = common::find_root(parent.data(), static_cast<std::uint32_t>(C.dense_in_pattern(e - step)));
-        const std::uint32_t b = common::find_root(parent.data(), static_cast<std::uint32_t>(C.dense_in_pattern(e + step)));
-        if (a == b) continue;
-        negative_edge.set(e);
-        parent[std::max(a, b)] = std::min(a, b);
-      }
+  std::vector<std::uint32_t> parent(static_cast<std::size_t>(C.pattern_count(0, 0, 0)));
+  for (std::size_t v = 0; v < parent.size(); ++v) parent[v] = static_cast<std::uint32_t>(v);
+  std::int64_t q[3];
+  for (std::uint32_t r = 0; r < n_vox; ++r) {
+    if ((r & 4095) == 0) common::poll_cancel();
+    C.entering(r, 1, cells);
+    for (std::uint32_t e : cells) {
+      C.coords(e, q);
+      const std::int64_t step = (q[0] & 1) ? C.step(0) : (q[1] & 1) ? C.step(1) : C.step(2);
+      const std::uint32_t a = common::find_root(parent.data(), static_cast<std::uint32_t>(C.dense_in_pattern(e - step)));
+      const std::uint32_t b = common::find_root(parent.data(), static_cast<std::uint32_t>(C.dense_in_pattern(e + step)));
+      if (a == b) continue;
+      negative_edge.set(e);
+      parent[std::max(a, b)] = std::min(a, b);
     }
   }
+  return negative_edge;
+}
 
-  // 2. Union-find over the cubes plus the exterior, squares in reverse filtration order
-  //    (the reduction of the coboundary): squares that merge are positive (paired with
-  //    cubes in dim 2) and are cleared from the columns below.
+// 2. Union-find over the cubes plus the exterior, squares in reverse filtration order
+//    (the reduction of the coboundary): squares that merge are positive (paired with
+//    cubes in dim 2) and are cleared from the columns below.
+CellBits positive_squares(const Complex& C) {
+  const std::uint32_t n_vox = C.voxel_count();
+  std::vector<std::uint32_t> cells;
   CellBits positive_square(C.size());
-  {
-    const auto exterior = static_cast<std::uint32_t>(C.pattern_count(1, 1, 1));
-    std::vector<std::uint32_t> parent(static_cast<std::size_t>(exterior) + 1);
-    for (std::size_t c = 0; c < parent.size(); ++c) parent[c] = static_cast<std::uint32_t>(c);
-    std::int64_t q[3];
-    for (std::uint32_t r = n_vox; r-- > 0;) {
-      if ((r & 4095) == 0) common::poll_cancel();
-      C.entering(r, 2, cells);
-      for (std::size_t t = cells.size(); t-- > 0;) {
-        const std::uint32_t s = cells[t];
-        C.coords(s, q);
-        const int ax = !(q[0] & 1) ? 0 : !(q[1] & 1) ? 1 : 2;  // the axis across the square
-        const std::int64_t step = C.step(ax);
-        std::uint32_t a = q[ax] - 1 >= 0
-                              ? common::find_root(parent.data(), static_cast<std::uint32_t>(C.dense_in_pattern(s - step)))
-                              : common::find_root(parent.data(), exterior);
-        std::uint32_t b = q[ax] + 1 < C.extent(ax)
-                              ? common::find_root(parent.data(), static_cast<std::uint32_t>(C.dense_in_pattern(s + step)))
-                              : common::find_root(parent.data(), exterior);
-        if (a == b) continue;
-        positive_square.set(s);
-        // Which root survives does not change which squares merge.
-        if (b == exterior || (a != exterior && a > b)) std::swap(a, b);
-        parent[a] = b;
-      }
+  const auto exterior = static_cast<std::uint32_t>(C.pattern_count(1, 1, 1));
+  std::vector<std::uint32_t> parent(static_cast<std::size_t>(exterior) + 1);
+  for (std::size_t c = 0; c < parent.size(); ++c) parent[c] = static_cast<std::uint32_t>(c);
+  std::int64_t q[3];
+  for (std::uint32_t r = n_vox; r-- > 0;) {
+    if ((r & 4095) == 0) common::poll_cancel();
+    C.entering(r, 2, cells);
+    for (std::size_t t = cells.size(); t-- > 0;) {
+      const std::uint32_t s = cells[t];
+      C.coords(s, q);
+      const int ax = !(q[0] & 1) ? 0 : !(q[1] & 1) ? 1 : 2;  // the axis across the square
+      const std::int64_t step = C.step(ax);
+      std::uint32_t a = q[ax] - 1 >= 0
+                            ? common::find_root(parent.data(), static_cast<std::uint32_t>(C.dense_in_pattern(s - step)))
+                            : common::find_root(parent.data(), exterior);
+      std::uint32_t b = q[ax] + 1 < C.extent(ax)
+                            ? common::find_root(parent.data(), static_cast<std::uint32_t>(C.dense_in_pattern(s + step)))
+                            : common::find_root(parent.data(), exterior);
+      if (a == b) continue;
+      positive_square.set(s);
+      // Which root survives does not change which squares merge.
+      if (b == exterior || (a != exterior && a > b)) std::swap(a, b);
+      parent[a] = b;
     }
   }
+  return positive_square;
+}
 
-  // 3. Cohomology: reduce the coboundaries of the positive edges, latest edge first,
-  //    over the negative squares. A column holds keys (entry rank << 32 | square), so
-  //    its pivot, the earliest square, is the smallest key. Pairs equal those of the
-  //    boundary reduction; the coboundary columns stay short where the boundary ones
-  //    grow (measured: 1.1M additions and 13k-entry columns on a smoothed 128^3 grid
-  //    with homology, far fewer with cohomology). Columns are stored only when modified.
+// 3. Cohomology: reduce the coboundaries of the positive edges, latest edge first,
+//    over the negative squares. A column holds keys (entry rank << 32 | square), so
+//    its pivot, the earliest square, is the smallest key. Pairs equal those of the
+//    boundary reduction; the coboundary columns stay short where the boundary ones
+//    grow (measured: 1.1M additions and 13k-entry columns on a smoothed 128^3 grid
+//    with homology, far fewer with cohomology). Columns are stored only when modified.
+void reduce_positive_edges(const Complex& C, const CellBits& negative_edge, const CellBits& positive_square,
+                           const std::vector<std::uint32_t>& order, const PaddedLayout& L,
+                           const std::function<double(std::uint32_t)>& value, double floor,
+                           std::vector<PersistencePoint>& out) {
+  const std::uint32_t n_vox = C.voxel_count();
+  std::vector<std::uint32_t> cells;
   const SquareIndex square_index(C);
   std::vector<std::uint32_t> pivot_owner(static_cast<std::size_t>(square_index.total()), kNoCell);
   std::unordered_map<std::uint32_t, std::vector<std::uint64_t>> stored;
@@ -358,6 +358,20 @@ void cubical_h1_3d(const std::vector<std::uint32_t>& order, const std::vector<st
       emit(r, static_cast<std::uint32_t>(low >> 32));
     }
   }
+}
+
+}  // namespace
+
+void cubical_h1_3d(const std::vector<std::uint32_t>& order, const std::vector<std::uint32_t>& rank,
+                   const PaddedLayout& L, const std::function<double(std::uint32_t)>& value,
+                   bool top_cells, double floor, std::vector<PersistencePoint>& out) {
+  const Complex C(order, rank, L, top_cells);
+  if (C.empty()) return;
+  if (C.size() >= static_cast<std::int64_t>(kNoCell))
+    throw std::invalid_argument("3D grid too large for dimension 1 (more than 2^32 cells)");
+  const CellBits negative_edge = negative_edges(C);
+  const CellBits positive_square = positive_squares(C);
+  reduce_positive_edges(C, negative_edge, positive_square, order, L, value, floor, out);
 }
 
 }  // namespace forcescape::topology::detail
