@@ -447,22 +447,17 @@ int check_cr(const std::string& kind, std::int64_t n, const std::string& file) {
               npy ? "exact values" : "compared at CubicalRipser's 6 printed digits");
   return same ? 0 : 1;
 }
-#endif
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  if (argc >= 6 && std::string(argv[1]) == "--child")
-    return child(argv[2], argv[3], std::atoll(argv[4]), std::max(1, std::atoi(argv[5])));
-#ifdef BENCH_GRID3D_BASELINE
-  std::fprintf(stderr, "bench_grid3d_baseline: only --child ENGINE KIND SIDE REPS\n");
-  return 2;
-#else
+struct Options {
   std::vector<std::string> sides{"128", "256"}, kinds{"smooth", "noisy", "packing"};
   int reps = 3;
   std::int64_t gudhi_max = 128;
   bool baseline = true;
   std::string npy_dir, cr_exe, cr_dir = "/tmp";
+};
+
+// The options into o; returns -1 to go on, else main's exit code (--check-cr runs here).
+int parse_options(int argc, char** argv, Options& o) {
   for (int i = 1; i < argc; ++i) {
     const std::string s = argv[i];
     auto next = [&]() -> std::string {
@@ -472,14 +467,14 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (s == "--sides") sides = split(next());
-    else if (s == "--kinds") kinds = split(next());
-    else if (s == "--reps") reps = std::max(1, std::atoi(next().c_str()));
-    else if (s == "--gudhi-max") gudhi_max = std::atoll(next().c_str());
-    else if (s == "--no-baseline") baseline = false;
-    else if (s == "--write-npy") npy_dir = next();
-    else if (s == "--cr") cr_exe = next();
-    else if (s == "--cr-fields") cr_dir = next();
+    if (s == "--sides") o.sides = split(next());
+    else if (s == "--kinds") o.kinds = split(next());
+    else if (s == "--reps") o.reps = std::max(1, std::atoi(next().c_str()));
+    else if (s == "--gudhi-max") o.gudhi_max = std::atoll(next().c_str());
+    else if (s == "--no-baseline") o.baseline = false;
+    else if (s == "--write-npy") o.npy_dir = next();
+    else if (s == "--cr") o.cr_exe = next();
+    else if (s == "--cr-fields") o.cr_dir = next();
     else if (s == "--check-cr" && i + 3 < argc) {
       const std::string kind = argv[i + 1];
       return check_cr(kind, std::atoll(argv[i + 2]), argv[i + 3]);
@@ -492,19 +487,67 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (!npy_dir.empty()) {
-    for (const auto& side : sides)
-      for (const auto& kind : kinds) {
-        const auto path = npy_dir + "/" + kind + "_" + side + ".npy";
-        write_npy(path, make_field(kind, std::atoll(side.c_str())));
-        std::printf("%s\n", path.c_str());
-      }
-    return 0;
+  return -1;
+}
+
+// --write-npy: every field as .npy for CubicalRipser.
+int write_fields(const Options& o) {
+  for (const auto& side : o.sides)
+    for (const auto& kind : o.kinds) {
+      const auto path = o.npy_dir + "/" + kind + "_" + side + ".npy";
+      write_npy(path, make_field(kind, std::atoll(side.c_str())));
+      std::printf("%s\n", path.c_str());
+    }
+  return 0;
+}
+
+// One row of the table: every engine on one field, each in its own process. Returns
+// whether their diagrams agree.
+bool table_row(const Options& o, const std::string& self, const std::string& base_exe,
+               const std::string& side, const std::string& kind, const char* tmp) {
+  const bool cr = !o.cr_exe.empty();
+  const std::int64_t n = std::atoll(side.c_str());
+  const Result ours = spawn_child(self, "forcescape", kind, n, o.reps, tmp);
+  Result base, gudhi;
+  if (o.baseline) base = spawn_child(base_exe, "baseline", kind, n, kind == "packing" ? 1 : o.reps, tmp);
+  if (n <= o.gudhi_max) gudhi = spawn_child(self, "gudhi", kind, n, 1, tmp);
+  Result crr;
+  if (cr) {
+    const std::string field = o.cr_dir + "/" + kind + "_" + side + ".npy";
+    if (access(field.c_str(), R_OK) != 0) write_npy(field, make_field(kind, n));
+    crr = spawn_cr(o.cr_exe, field, tmp);
   }
-  const std::string self = argv[0];
+  bool agree = ours.ok && (!cr || crr.ok);
+  if (base.ok) agree = agree && base.hash == ours.hash;
+  if (gudhi.ok) agree = agree && gudhi.hash == ours.hash;
+  if (crr.ok) agree = agree && crr.hash == ours.hash;
+  auto cell = [](const Result& r) {
+    char b[64];
+    if (!r.ok) return std::string("| - | - ");
+    std::snprintf(b, sizeof b, "| %.2f | %.0f ", r.seconds, r.peak_mb);
+    return std::string(b);
+  };
+  auto ratio = [&](const Result& r) {
+    char b[32];
+    if (!r.ok || !ours.ok) return std::string("| - ");
+    std::snprintf(b, sizeof b, "| %.2fx ", r.seconds / ours.seconds);
+    return std::string(b);
+  };
+  char head[160];
+  std::snprintf(head, sizeof head, "| %s %s^3 | %.2f | %.0f (%.0f) ", kind.c_str(), side.c_str(),
+                ours.seconds, ours.peak_mb, ours.input_mb);
+  const std::string crcols = cr ? cell(crr) + ratio(crr) : std::string();
+  std::printf("%s%s%s%s%s%s| %zu | %s |\n", head, cell(base).c_str(), ratio(base).c_str(), cell(gudhi).c_str(),
+              ratio(gudhi).c_str(), crcols.c_str(), ours.points, agree ? "yes" : "NO");
+  std::fflush(stdout);
+  return agree;
+}
+
+// The table: a row per (side, kind), the engines run side by side.
+int run_table(const Options& o, const std::string& self) {
   const std::string dir = self.substr(0, self.find_last_of('/') + 1);
   const std::string base_exe = dir + "bench_grid3d_baseline";
-  if (baseline && access(base_exe.c_str(), X_OK) != 0) {
+  if (o.baseline && access(base_exe.c_str(), X_OK) != 0) {
     std::fprintf(stderr, "%s not built (configure with FORCESCAPE_BASELINE_DIR), or --no-baseline\n",
                  base_exe.c_str());
     return 2;
@@ -514,53 +557,34 @@ int main(int argc, char** argv) {
   if (!tmp) return 2;
   std::printf("one thread, compute only, CPU s (user+sys), best of %d; peak = max RSS of the process, "
               "field included (input column); load average at start %.2f\n\n",
-              reps, fb::load_average());
-  const bool cr = !cr_exe.empty();
+              o.reps, fb::load_average());
+  const bool cr = !o.cr_exe.empty();
   std::printf("| field | forcescape s | MB (input) | a4f1e1a s | MB | speed-up | GUDHI 3.7.1 s | MB | ratio | %s"
               "points | agree |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|%s---:|---|\n",
               cr ? "CubicalRipser s | MB | ratio | " : "", cr ? "---:|---:|---:|" : "");
   int bad = 0;
-  for (const auto& side : sides)
-    for (const auto& kind : kinds) {
-      const std::int64_t n = std::atoll(side.c_str());
-      const Result ours = spawn_child(self, "forcescape", kind, n, reps, tmp);
-      Result base, gudhi;
-      if (baseline) base = spawn_child(base_exe, "baseline", kind, n, kind == "packing" ? 1 : reps, tmp);
-      if (n <= gudhi_max) gudhi = spawn_child(self, "gudhi", kind, n, 1, tmp);
-      Result crr;
-      if (cr) {
-        const std::string field = cr_dir + "/" + kind + "_" + side + ".npy";
-        if (access(field.c_str(), R_OK) != 0) write_npy(field, make_field(kind, n));
-        crr = spawn_cr(cr_exe, field, tmp);
-      }
-      bool agree = ours.ok && (!cr || crr.ok);
-      if (base.ok) agree = agree && base.hash == ours.hash;
-      if (gudhi.ok) agree = agree && gudhi.hash == ours.hash;
-      if (crr.ok) agree = agree && crr.hash == ours.hash;
-      if (!agree) ++bad;
-      auto cell = [](const Result& r) {
-        char b[64];
-        if (!r.ok) return std::string("| - | - ");
-        std::snprintf(b, sizeof b, "| %.2f | %.0f ", r.seconds, r.peak_mb);
-        return std::string(b);
-      };
-      auto ratio = [&](const Result& r) {
-        char b[32];
-        if (!r.ok || !ours.ok) return std::string("| - ");
-        std::snprintf(b, sizeof b, "| %.2fx ", r.seconds / ours.seconds);
-        return std::string(b);
-      };
-      char head[160];
-      std::snprintf(head, sizeof head, "| %s %s^3 | %.2f | %.0f (%.0f) ", kind.c_str(), side.c_str(),
-                    ours.seconds, ours.peak_mb, ours.input_mb);
-      const std::string crcols = cr ? cell(crr) + ratio(crr) : std::string();
-      std::printf("%s%s%s%s%s%s| %zu | %s |\n", head, cell(base).c_str(), ratio(base).c_str(), cell(gudhi).c_str(),
-                  ratio(gudhi).c_str(), crcols.c_str(), ours.points, agree ? "yes" : "NO");
-      std::fflush(stdout);
-    }
+  for (const auto& side : o.sides)
+    for (const auto& kind : o.kinds)
+      if (!table_row(o, self, base_exe, side, kind, tmp)) ++bad;
   std::printf("\nload average at end %.2f\n", fb::load_average());
   std::string cmd = std::string("rm -rf ") + tmp;
   if (std::system(cmd.c_str()) != 0) return 2;
   return bad == 0 ? 0 : 1;
+}
+#endif
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc >= 6 && std::string(argv[1]) == "--child")
+    return child(argv[2], argv[3], std::atoll(argv[4]), std::max(1, std::atoi(argv[5])));
+#ifdef BENCH_GRID3D_BASELINE
+  std::fprintf(stderr, "bench_grid3d_baseline: only --child ENGINE KIND SIDE REPS\n");
+  return 2;
+#else
+  Options o;
+  if (const int code = parse_options(argc, argv, o); code >= 0) return code;
+  if (!o.npy_dir.empty()) return write_fields(o);
+  return run_table(o, argv[0]);
 #endif
 }
