@@ -58,12 +58,9 @@ options: --weight, --dims, --wall-types, --wall-ids, --exclude-walls, --cutoff, 
 // The CSV header: timestep, tp<d>, n<d>[, w2_<d>].
 std::string series_dem_header(const std::vector<int>& dims, bool w2) {
   std::string line = "timestep";
-  for (const char* name : {",tp", ",n", ",w2_"}) {
-    if (name[1] == 'w' && !w2) continue;
-    for (int d : dims) {
-      line += name;
-      line += std::to_string(d);
-    }
+  for (auto name : {topology::tp_series, topology::count_series, topology::w2_series}) {
+    if (name == topology::w2_series && !w2) continue;
+    for (int d : dims) line += ',' + name(d);
   }
   line += '\n';
   return line;

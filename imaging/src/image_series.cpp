@@ -865,9 +865,11 @@ SeriesSummary run_image_series(FrameSource& src, const ImageSeriesOptions& opt,
 }
 
 void write_series_header(std::ostream& out, bool w2, bool time, int image_slabs) {
-  out << "frame,file,tp0,tp1,n0,n1";
-  if (w2) out << ",w2_0,w2_1";
-  out << ",mean_lifespan0,mean_lifespan1,width,height";
+  // frame,file,tp0,tp1,n0,n1 (the command contract, docs/cli.md), names of measures.hpp
+  out << "frame,file";
+  for (auto name : {topology::tp_series, topology::count_series}) out << ',' << name(0) << ',' << name(1);
+  if (w2) out << ',' << topology::w2_series(0) << ',' << topology::w2_series(1);
+  out << ',' << topology::mean_lifespan_series(0) << ',' << topology::mean_lifespan_series(1) << ",width,height";
   if (time) out << ",time";
   if (image_slabs >= 0) {
     out << ",mean_brightness,mean_g2";

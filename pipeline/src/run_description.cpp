@@ -1,6 +1,7 @@
 // Run description: from the TOML subset to a checked RunDescription. Every key is
 // consumed exactly once; whatever is left over is an unknown key and an error, so a typo
 // never silently falls back to a default in a long run.
+#include "forcescape/topology/measures.hpp"
 #include "forcescape/pipeline/run_description.hpp"
 
 #include "dem_source.hpp"
@@ -894,13 +895,13 @@ std::vector<std::string> slab_series(const RunDescription& d) {
 std::vector<std::string> produced_series(const RunDescription& d) {
   std::vector<std::string> out;
   for (int dim : d.dims) {
-    std::string s = std::to_string(dim);
-    if (d.tp) out.push_back("tp" + s);
-    if (d.counts) out.push_back("n" + s);
-    if (d.mean_lifespan) out.push_back("mean_lifespan" + s);  // series images' column name too
+    if (d.tp) out.push_back(topology::tp_series(dim));
+    if (d.counts) out.push_back(topology::count_series(dim));
+    if (d.mean_lifespan) out.push_back(topology::mean_lifespan_series(dim));
     for (std::size_t b = 0; b < d.bands.size(); ++b) {
-      out.push_back("tp" + s + "_band" + std::to_string(b));
-      out.push_back("n" + s + "_band" + std::to_string(b));
+      const std::string band = "_band" + std::to_string(b);
+      out.push_back(topology::tp_series(dim).append(band));
+      out.push_back(topology::count_series(dim).append(band));
     }
   }
   for (const auto& c : classical_series(d)) out.push_back(c);
@@ -911,7 +912,7 @@ std::vector<std::string> produced_series(const RunDescription& d) {
     for (const char* m : {"mean_brightness_s", "mean_g2_s"})
       for (int k = 0; k < d.slabs; ++k) out.push_back(m + std::to_string(k));
   }
-  for (int dim : d.w2_dims) out.push_back("w2_" + std::to_string(dim));
+  for (int dim : d.w2_dims) out.push_back(topology::w2_series(dim));
   for (const auto& sig : d.signals) out.push_back(sig.name);
   return out;
 }

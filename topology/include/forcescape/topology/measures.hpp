@@ -5,11 +5,25 @@
 #pragma once
 #include <cstddef>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "forcescape/topology/diagram.hpp"
 
 namespace forcescape::topology {
+
+// The names of a diagram's per-frame series, declared once for every table that carries
+// them: `series images`, `series dem`, a run's store and its export (and the report, which
+// reads the store). tests/pipeline/tables_test.py checks that the tables agree.
+inline std::string series_name(const char* measure, int dim) {
+  std::string s = measure;  // (not "x" + to_string(): GCC 12 -O3 warns falsely on it, -Wrestrict)
+  s += std::to_string(dim);
+  return s;
+}
+inline std::string tp_series(int dim) { return series_name("tp", dim); }
+inline std::string count_series(int dim) { return series_name("n", dim); }
+inline std::string mean_lifespan_series(int dim) { return series_name("mean_lifespan", dim); }
+inline std::string w2_series(int dim) { return series_name("w2_", dim); }
 
 // Sum of lifespans (birth - death) of the dim-d points, essential points included.
 double total_persistence(const Diagram& d, int dim);
