@@ -92,11 +92,25 @@ void export_diagrams(const Export& ex) {
   auto& [s, dir, written, n, un] = ex;
   CsvFile f(dir, "diagrams.csv", written);
   auto& o = f.out();
-  const std::int64_t width = s.exists("/frames/file") && s.has_attr("/frames", "width") ? s.attr_int("/frames", "width") : 0;
-  o << "dim,birth,death,essential,frame," << (width > 0 ? "birth_x,birth_y,death_x,death_y" : "birth_cell,death_cell") << '\n';
-  auto pixel = [&](std::int64_t cell) {  // "x,y", or "," for none
-    if (cell < 0) return std::string(",");
-    return std::to_string(cell % width) + ',' + std::to_string(cell / width);
+  const bool pixels = s.exists("/frames/file") && s.has_attr("/frames", "width");
+  topology::Diagram shape;  // the frames' grid: the locations' columns are io's
+  if (pixels) shape.shape = {s.attr_int("/frames", "width"), s.attr_int("/frames", "height"), 1};
+  const io::LocationColumns loc = io::grid_location_columns(shape);
+  o << "dim,birth,death,essential,frame";
+  for (const auto& c : pixels ? loc.header : std::vector<std::string>{"birth_cell", "death_cell"}) o << ',' << c;
+  o << '\n';
+  std::int64_t xy[io::LocationColumns::kMaxInts];
+  auto pixel_columns = [&](std::int64_t birth_cell, std::int64_t death_cell) {
+    topology::PersistencePoint p;
+    p.birth_cell = birth_cell;
+    p.death_cell = death_cell;
+    loc.ints(p, xy);
+    std::string t;
+    for (std::size_t j = 0; j < loc.header.size(); ++j) {
+      t += ',';
+      if (xy[j] != io::LocationColumns::kEmptyCell) t += std::to_string(xy[j]);
+    }
+    return t;
   };
   for (int dim : stored_diagram_dims(s)) {
     const std::string g = diagram_group(dim);
@@ -110,9 +124,9 @@ void export_diagrams(const Export& ex) {
     for (std::int64_t k = 0; k < n; ++k)
       for (auto i = static_cast<std::size_t>(off[static_cast<std::size_t>(k)]);
            i < static_cast<std::size_t>(off[static_cast<std::size_t>(k) + 1]); ++i)
-        if (width > 0)
+        if (pixels)
           o << dim << ',' << io::format_or_empty(b[i]) << ',' << io::format_or_empty(d[i]) << ',' << int{e[i]} << ','
-            << k << ',' << pixel(bc[i]) << ',' << pixel(dc[i]) << '\n';
+            << k << pixel_columns(bc[i], dc[i]) << '\n';
         else
           o << dim << ',' << io::format_or_empty(b[i]) << ',' << io::format_or_empty(d[i]) << ',' << int{e[i]} << ','
             << k << ',' << bc[i] << ',' << dc[i] << '\n';
