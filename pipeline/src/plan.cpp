@@ -80,15 +80,22 @@ std::string cost_lines(const Plan& p, const RunDescription& d) {
   }
   s << "  cost        frames: " << p.frames.size() << " (" << what << "), " << seconds_text(frame_s) << "\n";
   const double pair_s = points > 0 ? 0.003 * (points / 550) * (points / 550) : 0;
-  auto pairs_line = [&](const char* label, double pairs) {
+  auto pairs_line = [&](const char* label, double pairs, double factor = 1.0, const char* why = "") {
     s << "  cost        " << label << ": " << static_cast<std::int64_t>(pairs) << " pairs";
-    if (pair_s > 0) s << " of ~" << static_cast<std::int64_t>(points) << " points, " << seconds_text(pairs * pair_s) << " CPU";
+    if (pair_s > 0)
+      s << " of ~" << static_cast<std::int64_t>(points) << " points, " << seconds_text(pairs * pair_s * factor) << " CPU"
+        << why;
     s << "\n";
   };
   if (!p.w2_dims.empty())
     pairs_line("distances", std::max(0.0, frames - d.w2_stride) * static_cast<double>(p.w2_dims.size()));
+  // An approximate heat map brackets most pairs of a row from their neighbour instead of
+  // solving them (topology/src/wasserstein_bracket.cpp): at rel_error = 0.01 the A_mu0p1
+  // map took 9.4 s against 13.9 s exact (bench_distances heatmap, docs/distances.md).
+  const bool bracketed = d.rel_error > 0 && d.q <= 8 && !d.essentials_separately;  // as DistanceSeries brackets
   if (p.heatmap)
-    pairs_line("heat map", static_cast<double>(p.heatmap_count * (p.heatmap_count - 1) / 2));
+    pairs_line("heat map", static_cast<double>(p.heatmap_count * (p.heatmap_count - 1) / 2), bracketed ? 0.68 : 1.0,
+               bracketed ? " (rel_error > 0: the pairs bracketed from their neighbours are not solved)" : "");
   if (!d.correlations.empty()) {
     const double ops = static_cast<double>(d.correlations.size()) * (2.0 * d.max_lag + 1) * frames *
                        (1.0 + d.surrogates);
