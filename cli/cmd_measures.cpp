@@ -229,12 +229,12 @@ int cmd_measures(const Argv& argv) {
   SlabChoice sc;
   const dem::MeasureOptions mo = parse_measure_options(a, spec, sc);
   const int slabs = sc.slabs;
+  const bool slab_tp = a.flag("slab-tp");
+  if (slab_tp && slabs == 0) throw UsageError("--slab-tp needs --slabs N");  // before any file is opened
 
   // The frames, one network at a time, whatever the input kind.
   dem::FrameSource source(std::move(spec));
   io::OutputFile out(a.get_or("out", "-"));
-  const bool slab_tp = a.flag("slab-tp");
-  if (slab_tp && slabs == 0) throw UsageError("--slab-tp needs --slabs N");
   topology::WeightedGraph slab_graph;
   out.write(measures_header(slabs, slab_tp));
 
