@@ -762,6 +762,11 @@ void start_header_checks(hid_t h, const std::string& path) {
   if (H5Fget_eoa(h, &eoa) >= 0 && eoa != HADDR_UNDEF && eoa < eof) eof = eoa;
   g_raw.path = path, g_raw.eof = eof, g_raw.base = userblock, g_raw.sizeof_addr = sa, g_raw.sizeof_size = ss;
   g_raw.in.open(path, std::ios::binary);
+  // The root group's own header (finding H11): libhdf5 reads its symbol table's local
+  // heap at the first link lookup (H5Lexists of /h5md), before exists() has checked any
+  // header; a heap declaring 8.5e18 bytes was then allocated as declared.
+  const haddr_t root = header_address(h);
+  if (root != HADDR_UNDEF) check_header_at("/", static_cast<std::uint64_t>(root));
 }
 
 void check_h5md_version(hid_t h) {

@@ -329,7 +329,7 @@ bad_case("H1_hdf5_object_header_huge_malloc", open(h1, "rb").read(),
           "274877907144 bytes, past the end of the file's 21336)"])
 
 
-# Regressions H2-H10 (docs/fuzzing.md): a damaged number type (bit fields outside its
+# Regressions H2-H11 (docs/fuzzing.md): a damaged number type (bit fields outside its
 # bytes) made libhdf5's conversion to double read past its buffer (SIGBUS), in an
 # attribute and in a dataset; a step of 1.8e20 was cast to an integer (undefined).
 for name, must in [("H3-hdf5-conversion-damaged-attribute-number-type",
@@ -342,6 +342,11 @@ for name, must in [("H3-hdf5-conversion-damaged-attribute-number-type",
                    # H5: an attribute message whose name/type/space run past it (libhdf5 read past its buffer)
                    ("H5-hdf5-attribute-message-sizes-overflow",
                     "/h5md: damaged object header (an attribute message of 64 bytes declares a name, type and space of 1301)"),
+                   # H11: the root group's local heap declaring 8.5e18 bytes (libhdf5
+                   # allocated it at the first link lookup, before any header was checked)
+                   ("H11-hdf5-root-local-heap-huge-malloc",
+                    "/: damaged object header (its group's local heap at byte 46661632 declares "
+                    "8502796096475496536 bytes, past the end of the file's 20048)"),
                    # H10: a group's B-tree node whose child is the undefined address
                    # (libhdf5 loaded the symbol node from it, under H5Gget_info)
                    ("H10-hdf5-group-btree-undefined-child-segv",
