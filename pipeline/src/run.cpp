@@ -722,18 +722,7 @@ class Runner {
   // read again by read_networks on its way to `first`).
   void compute_edge_frames(std::int64_t a, std::int64_t first) {
     std::vector<FrameWork> work(static_cast<std::size_t>(first - a));
-    if (d_.dem) read_networks(a, work);
-    parallel_for(work.size(), threads_, [&](std::size_t i) {
-      if (work[i].error) return;
-      try {
-        if (d_.dem)
-          computer_.network(work[i]);
-        else
-          computer_.image(a + static_cast<std::int64_t>(i), work[i]);
-      } catch (...) {
-        work[i].error = std::current_exception();
-      }
-    });
+    compute_frames(a, work, /*honour_stop=*/false);  // a block's start: computed whole
     if (skip_bad_) skip_bad_frames(a, work, /*warn=*/false);  // the block that journals them says so
     for (auto& w : work) {
       if (w.error) std::rethrow_exception(w.error);
@@ -1376,14 +1365,15 @@ class Runner {
     return good;
   }
 
-  // Each frame of the chunk on the threads (a DEM chunk's contacts are read first, in
-  // order); a frame's error is kept in its work item, and a stop leaves the frames not yet
-  // started uncomputed (honoured frame by frame, not chunk by chunk).
-  void compute_frames(std::int64_t j0, std::vector<FrameWork>& work) {
+  // Each frame of `work` (frames j0, ...) on the threads (DEM contacts are read first, in
+  // order); a frame's error is kept in its work item. With honour_stop, a stop leaves the
+  // frames not yet started uncomputed (honoured frame by frame, not chunk by chunk); the
+  // reader's own stop leaves the frames it did not read uncomputed either way.
+  void compute_frames(std::int64_t j0, std::vector<FrameWork>& work, bool honour_stop = true) {
     if (d_.dem) read_networks(j0, work);
     parallel_for(work.size(), threads_, [&](std::size_t i) {
       if (work[i].error || work[i].skipped) return;
-      if (stopping()) {
+      if (honour_stop && stopping()) {
         work[i].skipped = true;
         return;
       }
