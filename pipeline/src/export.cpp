@@ -99,18 +99,20 @@ void export_diagrams(const Export& ex) {
   o << "dim,birth,death,essential,frame";
   for (const auto& c : pixels ? loc.header : std::vector<std::string>{"birth_cell", "death_cell"}) o << ',' << c;
   o << '\n';
+  topology::PersistencePoint pt;  // a row's two cells, as io's columns take them
   std::int64_t xy[io::LocationColumns::kMaxInts];
-  auto pixel_columns = [&](std::int64_t birth_cell, std::int64_t death_cell) {
-    topology::PersistencePoint p;
-    p.birth_cell = birth_cell;
-    p.death_cell = death_cell;
-    loc.ints(p, xy);
-    std::string t;
-    for (std::size_t j = 0; j < loc.header.size(); ++j) {
-      t += ',';
-      if (xy[j] != io::LocationColumns::kEmptyCell) t += std::to_string(xy[j]);
+  auto put_cells = [&](std::int64_t birth_cell, std::int64_t death_cell) {
+    if (!pixels) {
+      o << ',' << birth_cell << ',' << death_cell;
+      return;
     }
-    return t;
+    pt.birth_cell = birth_cell;
+    pt.death_cell = death_cell;
+    loc.ints(pt, xy);
+    for (std::size_t j = 0; j < loc.header.size(); ++j) {
+      o << ',';
+      if (xy[j] != io::LocationColumns::kEmptyCell) o << xy[j];
+    }
   };
   for (int dim : stored_diagram_dims(s)) {
     const std::string g = diagram_group(dim);
@@ -123,13 +125,12 @@ void export_diagrams(const Export& ex) {
     auto dc = s.read_range<std::int64_t>(g + "/death_cell", 0, total);
     for (std::int64_t k = 0; k < n; ++k)
       for (auto i = static_cast<std::size_t>(off[static_cast<std::size_t>(k)]);
-           i < static_cast<std::size_t>(off[static_cast<std::size_t>(k) + 1]); ++i)
-        if (pixels)
-          o << dim << ',' << io::format_or_empty(b[i]) << ',' << io::format_or_empty(d[i]) << ',' << int{e[i]} << ','
-            << k << pixel_columns(bc[i], dc[i]) << '\n';
-        else
-          o << dim << ',' << io::format_or_empty(b[i]) << ',' << io::format_or_empty(d[i]) << ',' << int{e[i]} << ','
-            << k << ',' << bc[i] << ',' << dc[i] << '\n';
+           i < static_cast<std::size_t>(off[static_cast<std::size_t>(k) + 1]); ++i) {
+        o << dim << ',' << io::format_or_empty(b[i]) << ',' << io::format_or_empty(d[i]) << ',' << int{e[i]} << ','
+          << k;
+        put_cells(bc[i], dc[i]);
+        o << '\n';
+      }
   }
   f.close();
 }
