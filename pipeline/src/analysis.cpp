@@ -32,10 +32,7 @@ void heatmap(Store& s, const RunDescription& d, const Plan& p, int threads, bool
   const int dims[1] = {d.heatmap_dim};
   for (std::int64_t j = p.heatmap_first; j < p.heatmap_first + p.heatmap_count; ++j)
     frames.push_back(read_frame_diagram(s, j, dims));
-  topology::WassersteinOptions w;
-  w.q = d.q;
-  w.rel_error = d.rel_error;
-  w.essentials_separately = d.essentials_separately;
+  const topology::WassersteinOptions w = wasserstein_options(d);
   std::optional<io::Progress> bar;
   const auto n = static_cast<std::int64_t>(frames.size());
   if (progress) bar.emplace("heat map", n * (n - 1) / 2, "pairs");

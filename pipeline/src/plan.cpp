@@ -18,6 +18,7 @@
 #include "forcescape/imaging/frame_source.hpp"
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/error.hpp"
+#include "forcescape/topology/distance_series.hpp"
 #include "forcescape/io/inputs.hpp"
 
 namespace forcescape::pipeline {
@@ -92,7 +93,7 @@ std::string cost_lines(const Plan& p, const RunDescription& d) {
   // An approximate heat map brackets most pairs of a row from their neighbour instead of
   // solving them (topology/src/wasserstein_bracket.cpp): at rel_error = 0.01 the A_mu0p1
   // map took 9.4 s against 13.9 s exact (bench_distances heatmap, docs/distances.md).
-  const bool bracketed = d.rel_error > 0 && d.q <= 8 && !d.essentials_separately;  // as DistanceSeries brackets
+  const bool bracketed = topology::matrix_brackets_pairs(wasserstein_options(d));
   if (p.heatmap)
     pairs_line("heat map", static_cast<double>(p.heatmap_count * (p.heatmap_count - 1) / 2), bracketed ? 0.68 : 1.0,
                bracketed ? " (rel_error > 0: the pairs bracketed from their neighbours are not solved)" : "");

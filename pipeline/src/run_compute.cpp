@@ -119,10 +119,7 @@ journal::Cycle graph_cycle(const topology::WeightedGraph& g, const topology::Dia
 
 FrameComputer::FrameComputer(const RunDescription& d, const Plan& p, int threads,
                              std::function<std::string(std::int64_t)> file_of)
-    : d_(d), p_(p), threads_(threads), file_of_(std::move(file_of)) {
-  wopt_.q = d.q;
-  wopt_.rel_error = d.rel_error;
-  wopt_.essentials_separately = d.essentials_separately;  // compute.essentials_separately
+    : d_(d), p_(p), threads_(threads), file_of_(std::move(file_of)), wopt_(wasserstein_options(d)) {
   preview_ = std::min<std::int64_t>(d.report_frame.value_or(p.work_frames() / 2), p.work_frames() - 1);
   if (d.dem) {
     flag_.dims = p.engine_dims;

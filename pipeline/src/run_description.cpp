@@ -892,6 +892,14 @@ std::vector<std::string> slab_series(const RunDescription& d) {
   return out;
 }
 
+topology::WassersteinOptions wasserstein_options(const RunDescription& d) {
+  topology::WassersteinOptions w;
+  w.q = d.q;
+  w.rel_error = d.rel_error;
+  w.essentials_separately = d.essentials_separately;
+  return w;
+}
+
 std::vector<std::string> produced_series(const RunDescription& d) {
   std::vector<std::string> out;
   for (int dim : d.dims) {

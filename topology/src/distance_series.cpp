@@ -97,7 +97,7 @@ MatrixPlan plan_matrix(std::span<const Diagram> frames, int dim, const Wasserste
     p.prep[i] = prepare_frame(frames[i].points, dim, opt.essentials_separately);
   p.warm = !opt.essentials_separately && !std::isinf(opt.q);
   p.next.resize(n);
-  p.bracket = p.warm && opt.rel_error > 0 && opt.q <= kBracketMaxQ && n > 2;
+  p.bracket = matrix_brackets_pairs(opt) && n > 2;
   if (p.bracket) {
     // The consecutive pairs (each row's first pair, solved cold as before), with plans.
     p.step.resize(n - 1);
@@ -192,6 +192,10 @@ void solve_row(const MatrixPlan& p, std::size_t i, const WassersteinOptions& opt
 BracketStats bracket_stats() { return g_bracket; }
 
 }  // namespace detail
+
+bool matrix_brackets_pairs(const WassersteinOptions& opt) {
+  return opt.rel_error > 0 && opt.q <= detail::kBracketMaxQ && !opt.essentials_separately;
+}
 
 DistanceMatrix distance_matrix(std::span<const Diagram> frames, int dim,
                                const WassersteinOptions& opt, std::span<const double> particles,

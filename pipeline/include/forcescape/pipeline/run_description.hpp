@@ -11,6 +11,8 @@
 #include <string_view>
 #include <vector>
 
+#include "forcescape/topology/wasserstein.hpp"
+
 namespace forcescape::pipeline {
 
 struct FramesInput {         // [frames]: an image sequence
@@ -193,5 +195,8 @@ std::vector<std::string> classical_series(const RunDescription& d);
 // _tp1 with slab_tp) for k = 0..slabs-1, as `measures --slabs` names its columns; the
 // last of classical_series().
 std::vector<std::string> slab_series(const RunDescription& d);
+// [compute]'s distance options (q, rel_error, essentials_separately), for every W_q a run
+// computes: to the earlier frame, the heat map, and the plan's cost estimate of both.
+topology::WassersteinOptions wasserstein_options(const RunDescription& d);
 
 }  // namespace forcescape::pipeline

@@ -57,6 +57,10 @@ struct DistanceMatrix {
   const DistanceResult& at(std::size_t i, std::size_t j) const { return values[i * n + j]; }
 };
 
+// Whether distance_matrix brackets pairs under these options (below), rather than solving
+// each one: rel_error > 0, q <= 8, the essential points matched with the rest.
+bool matrix_brackets_pairs(const WassersteinOptions& opt);
+
 // threads = 0: std::thread::hardware_concurrency(). Same bytes at any thread count.
 // rel_error > 0 (q <= 8, not essentials_separately): a pair whose certified bracket from
 // its row's previous pair (that pair's plan composed with the consecutive frames' plan,
