@@ -20,10 +20,12 @@ namespace fuzz {
 
 // A per-process file in /dev/shm (RAM), rewritten for every input. `tag` keeps several
 // files of one harness apart; `suffix` lets readers that look at the extension see one.
+// FORCESCAPE_FUZZ_TMP names a folder that this run alone uses (scripts/fuzz-smoke.sh makes
+// one per harness); the names in it carry no process id, so a run's error messages, and
+// with them its allocations and its sequence of inputs, are the same on every machine.
 inline std::string temp_path(const std::string& tag, const std::string& suffix = "") {
-  const char* dir = std::getenv("FORCESCAPE_FUZZ_TMP");
-  std::string d = dir ? dir : "/dev/shm";
-  return d + "/forcescape-fuzz-" + std::to_string(::getpid()) + "-" + tag + suffix;
+  if (const char* dir = std::getenv("FORCESCAPE_FUZZ_TMP")) return std::string(dir) + "/in-" + tag + suffix;
+  return "/dev/shm/forcescape-fuzz-" + std::to_string(::getpid()) + "-" + tag + suffix;
 }
 
 // The temp files of this process, removed at a normal exit (fork mode starts a process per

@@ -56,6 +56,13 @@ for v in 16 15 18 17 14; do
 done
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:allocator_may_return_null=0}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
+# Address randomisation off for the fuzzing runs (below), when this machine lets a process
+# ask for it; said once if not, since the sequence may then differ from CI's.
+no_aslr=(setarch "$(uname -m)" -R)
+if ! "${no_aslr[@]}" true 2>/dev/null; then
+  echo "fuzz-smoke: setarch -R is refused here; the runs keep address randomisation" >&2
+  no_aslr=()
+fi
 failed=()
 for f in "${FUZZERS[@]}"; do
   # The HDF5 harnesses (store, h5md): libhdf5's own leak on a damaged object header is
@@ -125,9 +132,29 @@ for f in "${FUZZERS[@]}"; do
   fi
   # -reload=0: libFuzzer would otherwise read its folder again every second, at moments
   # that depend on the machine's speed.
-  nice -n "${FUZZ_NICE:-0}" "$exe" "${dirs[@]}" "${fork[@]}" "${runs[@]}" -reload=0 -seed="${FUZZ_SEED:-1}" -max_total_time="$SECONDS_PER" \
+  # The same sequence on every machine also needs the same addresses and the same bytes
+  # around the program (CI's clean clone met finding F10 that the same command at the same
+  # commit here had not): libFuzzer mutates with the operands of the comparisons it traced,
+  # pointers among them, so the run has address randomisation off (setarch -R), an
+  # environment of the variables below alone (env -i: the stack starts at the same place),
+  # and a temp folder of a fixed name (fuzz/fuzz_util.hpp: no process id in the messages).
+  tmpd="/dev/shm/forcescape-fuzz-tmp-$f"
+  [[ -d /dev/shm && -w /dev/shm ]] || tmpd="/tmp/forcescape-fuzz-tmp-$f"
+  rm -rf "$tmpd" && mkdir -p "$tmpd"
+  fixed_env=(env -i PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin HOME=/root LANG=C.UTF-8
+             "ASAN_OPTIONS=$ASAN_OPTIONS" "UBSAN_OPTIONS=$UBSAN_OPTIONS" "FORCESCAPE_FUZZ_TMP=$tmpd")
+  [[ -n "${ASAN_SYMBOLIZER_PATH:-}" ]] && fixed_env+=("ASAN_SYMBOLIZER_PATH=$ASAN_SYMBOLIZER_PATH")
+  [[ -n "${LSAN_OPTIONS:-}" ]] && fixed_env+=("LSAN_OPTIONS=$LSAN_OPTIONS")
+  if ((${#no_aslr[@]})); then fixed_env=("${no_aslr[@]}" "${fixed_env[@]}"); fi
+  # Paths relative to the build folder: the arguments, and so the stack, are the same
+  # bytes wherever the clone lives.
+  rel=()
+  for d in "${dirs[@]}"; do rel+=("$(realpath -s --relative-to="$ROOT/$BUILD" "$d")"); done
+  (cd "$ROOT/$BUILD" && nice -n "${FUZZ_NICE:-0}" "${fixed_env[@]}" "./forcescape_fuzz_$f" "${rel[@]}" "${fork[@]}" "${runs[@]}" \
+    -reload=0 -seed="${FUZZ_SEED:-1}" -max_total_time="$SECONDS_PER" \
     -timeout="$TIMEOUT" -rss_limit_mb="$RSS_MB" -malloc_limit_mb="$MALLOC_MB" \
-    -artifact_prefix="$art" -print_final_stats=1 >"$log" 2>&1 || rc=$?
+    -artifact_prefix="artifacts/$f/" -print_final_stats=1) >"$log" 2>&1 || rc=$?
+  rm -rf "$tmpd"
   if [[ $rc == 0 && -z "$(ls -A "$art")" ]]; then
     # (fork mode prints no stat:: lines; its last "#N: cov:" line is the summary)
     { grep -E "^stat::number_of_executed_units|^stat::peak_rss_mb|^#[0-9]+ *DONE" "$log" || true; } | tr '\n' ' '

@@ -75,7 +75,15 @@ Aligned align(std::span<const double> at, std::span<const double> av, std::span<
     std::vector<double> grid;
     const double dt = 1.0 / o.rate;
     // i * dt from lo (not repeated addition) keeps the grid exact to the rounding level.
-    const auto count = static_cast<std::size_t>(std::floor((hi - lo) * o.rate * (1 + 1e-12))) + 1;
+    // A grid past 10^9 points (times in the wrong unit, or one stray time) is refused before
+    // the cast: a double past the size_t range is undefined behaviour, and the grid would
+    // not fit in memory anyway.
+    const double points = std::floor((hi - lo) * o.rate * (1 + 1e-12)) + 1;
+    if (!(points <= 1e9))
+      throw io::InputError("resampling at " + io::format_number(o.rate) + " Hz over the overlap [" +
+                           io::format_number(lo) + ", " + io::format_number(hi) + "] gives " +
+                           io::format_number(points) + " points, more than 10^9 (are the times in seconds?)");
+    const auto count = static_cast<std::size_t>(points);
     for (std::size_t i = 0; i < count; ++i) grid.push_back(std::min(hi, lo + static_cast<double>(i) * dt));
     Resampled ra = resample(at, av, grid, o.how), rb = resample(bts, bv, grid, o.how);
     out.t = std::move(ra.t);

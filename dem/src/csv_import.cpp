@@ -67,6 +67,8 @@ class CsvFrameReader {
   std::int64_t frame_of(const std::vector<double>& r) const {
     const double v = r[static_cast<std::size_t>(frame_col_)];
     if (v != std::floor(v)) throw io::InputError::at(path_, pending_line_, "frame value is not an integer");
+    // Casting a double outside the int64 range is undefined behaviour (as F4, F10).
+    if (!(std::fabs(v) < 9.0e18)) throw io::InputError::at(path_, pending_line_, "frame value out of range");
     return static_cast<std::int64_t>(v);
   }
   // "frame 5: " when the row's frame column reads as an integer (issue 14.5: a bad row

@@ -102,6 +102,14 @@ bool as_id(double v, std::int64_t& out) {
   return true;
 }
 
+// An atom type: LAMMPS/LIGGGHTS types are positive integers; anything else (1.5, 1e127,
+// which no int holds: fuzz finding F10) is refused rather than cast.
+bool as_type(double v, int& out) {
+  if (!std::isfinite(v) || v != std::floor(v) || !(std::fabs(v) <= 2147483647.0)) return false;
+  out = static_cast<int>(v);
+  return true;
+}
+
 struct Scratch {
   IdIndex index;
   std::vector<std::uint32_t> order;
@@ -132,7 +140,10 @@ void read_particles(const DumpFrame& fa, const std::string& apath, const ImportO
     if (p.id < 0)
       throw afail("atom row " + std::to_string(r + 1) + ": atom id " + std::to_string(p.id) +
                   " is negative (LAMMPS/LIGGGHTS ids are positive integers)");
-    p.type = a.type >= 0 ? static_cast<int>(row[a.type]) : 1;
+    p.type = 1;
+    if (a.type >= 0 && !as_type(row[a.type], p.type))
+      throw afail("atom id " + std::to_string(p.id) + ": atom type " + io::format_number(row[a.type]) +
+                  " is not an integer (LAMMPS/LIGGGHTS types are integers)");
     for (int k = 0; k < 3; ++k) {
       double x = a.x[k] >= 0 ? row[a.x[k]] : 0.0;
       if (a.scaled[k]) x = fa.box.lo[k] + x * fa.box.length(k);

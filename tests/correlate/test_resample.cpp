@@ -68,6 +68,19 @@ TEST(Align, CameraOntoGaugeWithOffsetReportsOverlap) {
   EXPECT_NEAR(u.t[1] - u.t[0], 0.05, 1e-12);
 }
 
+TEST(Align, AGridPastABillionPointsIsRefusedNotCast) {
+  // Times in nanoseconds read as seconds: 1e300 s at 120 Hz is no grid (and no size_t).
+  const std::vector<double> t{0, 1e300}, v{1, 2};
+  AlignOptions o;
+  o.rate = 120;
+  try {
+    align(t, v, t, v, o);
+    FAIL() << "no error";
+  } catch (const forcescape::io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than 10^9"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Align, RealForceRecordOntoUniformGrid) {
   const std::string file =
       fc_test::shared_data("photoelastic/force_timeseries_adaptive_force_chains/random1_1.csv");

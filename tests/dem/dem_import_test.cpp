@@ -430,6 +430,16 @@ TEST(DemHostile, NegativeAtomIdIsRefused) {
   EXPECT_NE(m.find("atom id -4 is negative"), std::string::npos) << m;
 }
 
+TEST(DemHostile, AtomTypeThatIsNoIntIsRefused) {
+  // Fuzz finding F10: a type of 1e127 was cast to int (undefined behaviour).
+  for (const char* type : {"1e127", "1.5", "-3e10"}) {
+    const std::string m = error_of(atoms_frame(2, std::string("1 ") + type + " 0.5 5 5 0.6 \n2 1 1.5 5 5 0.6 \n", 2),
+                                   local_frame(2, "", 0));
+    EXPECT_NE(m.find("a.dump: timestep 2: atom id 1: atom type"), std::string::npos) << m;
+    EXPECT_NE(m.find("is not an integer"), std::string::npos) << m;
+  }
+}
+
 TEST(DemHostile, RepeatedTimestepInAFileIsRefused) {
   const std::string a = atoms_frame(2, kAtoms, 3) + atoms_frame(2, kAtoms, 3);
   const std::string c = local_frame(2, "", 0) + local_frame(2, "", 0);
