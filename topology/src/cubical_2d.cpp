@@ -669,59 +669,12 @@ struct Pass {
 
 // ---- sorting records, union-find, points ----------------------------------------------
 
-// Renumbers the roots [first, R) in elder order -- value desc (dual: asc), then the
-// current id, which is the filtration's tie order -- so that the union-find's elder rule
-// is a comparison of ids. rp is permuted accordingly; perm[old id] = new id.
-template <class T>
-void elder_order(const T* v, bool ascending, std::uint32_t first, std::vector<std::uint32_t>& rp,
-                 std::vector<std::uint32_t>& perm, std::vector<std::uint32_t>& tmp) {
-  const std::size_t R = rp.size();
-  resize_for_overwrite(perm, R);
-  resize_for_overwrite(tmp, R);
-  for (std::uint32_t i = 0; i < first; ++i) {
-    perm[i] = i;
-    tmp[i] = rp[i];
-  }
-  if constexpr (std::is_integral_v<T>) {
-    constexpr std::size_t K = std::size_t(1) << (8 * sizeof(T));
-    std::vector<std::uint32_t> start(K + 1, 0);
-    auto bucket = [&](std::uint32_t pixel) {
-      return ascending ? std::size_t(v[pixel]) : K - 1 - std::size_t(v[pixel]);
-    };
-    for (std::size_t i = first; i < R; ++i) ++start[bucket(rp[i]) + 1];
-    start[0] = first;
-    for (std::size_t k = 1; k <= K; ++k) start[k] += start[k - 1];
-    for (std::size_t i = first; i < R; ++i) {
-      const std::uint32_t at = start[bucket(rp[i])]++;
-      perm[i] = at;
-      tmp[at] = rp[i];
-    }
-  } else {
-    std::vector<std::uint32_t> idx(R - first);
-    for (std::size_t i = first; i < R; ++i) idx[i - first] = static_cast<std::uint32_t>(i);
-    std::stable_sort(idx.begin(), idx.end(), [&](std::uint32_t a, std::uint32_t b) {
-      return ascending ? v[rp[a]] < v[rp[b]] : v[rp[a]] > v[rp[b]];
-    });
-    for (std::size_t k = 0; k < idx.size(); ++k) {
-      perm[idx[k]] = static_cast<std::uint32_t>(first + k);
-      tmp[first + k] = rp[idx[k]];
-    }
-  }
-  rp.swap(tmp);
-}
-
 // All strips' records in filtration order (value desc, index asc; dual: the reverse),
 // and their values. Records are collected in index order (dual: reverse index order), so
 // a stable bucket sort by value suffices for 8/16-bit input.
 template <class T>
-void sort_records(const T* v, bool ascending, const std::vector<StripWork>& strips, const std::uint32_t* perm,
-                  std::vector<SaddleRecord>& out, std::vector<T>& values) {
-  auto renamed = [perm](SaddleRecord r) {
-    r.lab[0] = perm[r.lab[0]];
-    r.lab[1] = perm[r.lab[1]];
-    if (r.lab[2] != kNoLabel) r.lab[2] = perm[r.lab[2]];
-    return r;
-  };
+void sort_records(const T* v, bool ascending, const std::vector<StripWork>& strips, std::vector<SaddleRecord>& out,
+                  std::vector<T>& values) {
   std::size_t total = 0;
   for (const StripWork& w : strips) total += w.n_records;
   resize_for_overwrite(out, total);
@@ -752,13 +705,13 @@ void sort_records(const T* v, bool ascending, const std::vector<StripWork>& stri
     for_each([&](const SaddleRecord& r) {
       const T x = v[r.p];
       const std::uint32_t at = start[static_cast<std::size_t>(x)]++;
-      o[at] = renamed(r);
+      o[at] = r;
       ov[at] = x;
     });
   } else {
     std::vector<SaddleRecord> in;
     in.reserve(total);
-    for_each([&](const SaddleRecord& r) { in.push_back(renamed(r)); });
+    for_each([&](const SaddleRecord& r) { in.push_back(r); });
     std::vector<std::pair<T, std::uint32_t>> key(total);
     for (std::size_t i = 0; i < total; ++i) key[i] = {v[in[i].p], static_cast<std::uint32_t>(i)};
     std::stable_sort(key.begin(), key.end(), [ascending](const auto& a, const auto& b) {
@@ -846,9 +799,8 @@ struct TypedScratch {
   std::vector<SaddleRecord> recs[2];
   std::vector<T> recv[2];
   std::vector<std::uint32_t> root_pixel[2];
-  std::vector<std::uint32_t> uf[2], death_at, perm[2];
-  std::vector<Node<T>> node;
-  std::vector<T> value_of_root[2];
+  std::vector<std::uint32_t> death_at;
+  std::vector<Node<T>> node[2];
   std::vector<Item<T>> items[2], tmp[2];
   void release() { *this = TypedScratch(); }
 };
@@ -859,17 +811,29 @@ TypedScratch<T>& typed_scratch() {
 }
 
 
-// A pass's roots renumbered in elder order and its records sorted into filtration order
-// (the dual, pass 1, in the complement order).
+// A pass's records sorted into filtration order (the dual, pass 1, in the complement order).
 template <class T>
 void sort_pass(int pass, const T* values, Scratch& sc, TypedScratch<T>& ts) {
-  const bool dual = pass == 1;
-  elder_order(values, dual, pass, ts.root_pixel[pass], ts.perm[pass], ts.uf[pass]);
-  sort_records(values, dual, sc.strips[pass], ts.perm[pass].data(), ts.recs[pass], ts.recv[pass]);
+  sort_records(values, pass == 1, sc.strips[pass], ts.recs[pass], ts.recv[pass]);
 }
 
-// The primal pass's union-find over its sorted records (elder rule: roots are numbered in
-// elder order), into its items: finite pairs above the floor and the essential class.
+// The elder rule on root ids, which are numbered in scan order (the filtration's tie order
+// among equal values): primal, the higher birth value is older, then the smaller id;
+// dual (complement order), the exterior (id 0) before every root, then the lower value,
+// then the smaller id. Comparing (value, id) here costs less than renumbering the roots
+// in elder order first (a sort of the roots and a renaming of every record's ids).
+template <class T>
+inline bool older_primal(const Node<T>* n, std::uint32_t a, std::uint32_t b) {
+  return n[a].value > n[b].value || (n[a].value == n[b].value && a < b);
+}
+template <class T>
+inline bool older_dual(const Node<T>* n, std::uint32_t a, std::uint32_t b) {
+  if (a == 0 || b == 0) return a == 0;
+  return n[a].value < n[b].value || (n[a].value == n[b].value && a < b);
+}
+
+// The primal pass's union-find over its sorted records (elder rule: older_primal), into
+// its items: finite pairs above the floor and the essential class.
 template <class T>
 void primal_union_find(const T* values, double floor, Scratch& sc, TypedScratch<T>& ts) {
   sort_pass(0, values, sc, ts);
@@ -877,44 +841,45 @@ void primal_union_find(const T* values, double floor, Scratch& sc, TypedScratch<
   const std::vector<SaddleRecord>& rec = ts.recs[0];
   const std::vector<T>& val = ts.recv[0];
   const std::size_t R = rp.size();
-  std::vector<std::uint32_t>& uf = ts.uf[0];
-  std::vector<T>& birth = ts.value_of_root[0];
+  // Parent and birth value side by side: a root's value comes with its find.
+  std::vector<Node<T>>& node = ts.node[0];
   std::vector<std::uint32_t>& death_at = ts.death_at;  // record index of the death
-  resize_for_overwrite(uf, R);
-  resize_for_overwrite(birth, R);
+  resize_for_overwrite(node, R);
   resize_for_overwrite(death_at, R);
   for (std::uint32_t i = 0; i < R; ++i) {
-    uf[i] = i;
-    birth[i] = values[rp[i]];
+    node[i] = {i, values[rp[i]]};
     death_at[i] = kNoLabel;
   }
-  // Elder rule: roots are numbered in elder order.
+  Node<T>* const nd = node.data();
   for (std::size_t ri = 0; ri < rec.size(); ++ri) {
     if ((ri & 0xFFFF) == 0) common::poll_cancel();
     if (static_cast<double>(val[ri]) + 0.0 < floor) break;  // sorted by value: the rest never enter
     std::uint32_t roots[4];
-    const int k = current_roots(uf.data(), rec[ri], roots);
+    const int k = current_roots(nd, rec[ri], roots);
     if (k < 2) continue;
     std::uint32_t oldest = roots[0];
-    for (int j = 1; j < k; ++j) oldest = std::min(oldest, roots[j]);
+    for (int j = 1; j < k; ++j)
+      if (older_primal(nd, roots[j], oldest)) oldest = roots[j];
     for (int j = 0; j < k; ++j) {
       const std::uint32_t young = roots[j];
       if (young == oldest) continue;
       death_at[young] = static_cast<std::uint32_t>(ri);
-      uf[young] = oldest;
+      nd[young].parent = oldest;
     }
   }
-  // Points in root order: birth desc, then birth cell.
+  // Points in root order, which is scan order: birth cell ascending; emit_canonical's
+  // stable sorts put them in canonical order (the caller's, for float input).
   std::vector<Item<T>>& items = ts.items[0];
   items.clear();
   reserve_huge(items, R);
   for (std::uint32_t i = 0; i < R; ++i) {
-    const double b = static_cast<double>(birth[i]) + 0.0;
+    const T birth = nd[i].value;
+    const double b = static_cast<double>(birth) + 0.0;
     if (death_at[i] != kNoLabel) {
       const T d = val[death_at[i]];
-      if (b > static_cast<double>(d) + 0.0) items.push_back({birth[i], d, rp[i], rec[death_at[i]].p});
+      if (b > static_cast<double>(d) + 0.0) items.push_back({birth, d, rp[i], rec[death_at[i]].p});
     } else if (b > floor) {
-      items.push_back({birth[i], T{}, rp[i], kNoLabel});
+      items.push_back({birth, T{}, rp[i], kNoLabel});
     }
   }
 }
@@ -929,11 +894,11 @@ void dual_union_find(const T* values, double floor, Scratch& sc, TypedScratch<T>
   const std::vector<T>& val = ts.recv[1];
   const std::size_t R = rp.size();
   // Parent and death value side by side: a root's value comes with its find.
-  std::vector<Node<T>>& node = ts.node;
+  std::vector<Node<T>>& node = ts.node[1];
   resize_for_overwrite(node, R);
   for (std::uint32_t i = 0; i < R; ++i) node[i] = {i, i == 0 ? T{} : values[rp[i]]};
-  // Complement order: the reverse of the primal one; the exterior (id 0) is oldest;
-  // ids are in elder order.
+  // Complement order: the reverse of the primal one; the exterior (id 0) is oldest
+  // (older_dual).
   std::vector<Item<T>>& items = ts.items[1];
   items.clear();
   reserve_huge(items, R);
@@ -943,7 +908,8 @@ void dual_union_find(const T* values, double floor, Scratch& sc, TypedScratch<T>
     const int k = current_roots(node.data(), rec[ri], roots);
     if (k < 2) continue;
     std::uint32_t oldest = roots[0];
-    for (int j = 1; j < k; ++j) oldest = std::min(oldest, roots[j]);
+    for (int j = 1; j < k; ++j)
+      if (older_dual(node.data(), roots[j], oldest)) oldest = roots[j];
     const T bv = val[ri];
     const double b = static_cast<double>(bv) + 0.0;
     for (int j = 0; j < k; ++j) {
