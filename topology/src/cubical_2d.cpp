@@ -595,7 +595,7 @@ struct Pass {
     // The row of a candidate: one division per row, not per candidate.
     std::int64_t cur_y = 0;
     std::uint32_t row_lo = 1, row_hi = 0;
-    auto local_record = [&](std::uint32_t p) {
+    auto local_record = [&](std::uint32_t p) __attribute__((always_inline)) {
       if (p < row_lo || p >= row_hi) {
         cur_y = p / nx;
         row_lo = static_cast<std::uint32_t>(cur_y * nx);
@@ -607,6 +607,19 @@ struct Pass {
       const std::uint8_t m = interior ? static_cast<std::uint8_t>(masks[p] ^ (dual ? 0xFF : 0))
                                       : strip_mask(x, y, y0, y1, outside);
       const RingClass& rc = tb[m];
+      if (interior && rc.count == 2) {
+        // The common case (most candidates of a noisy frame): two local components, one
+        // comparison of their labels (ids are one-to-one with labels within a strip).
+        const std::uint32_t a = L[p + off[rc.rep[0]]], b = L[p + off[rc.rep[1]]];
+        if (a == b) return;
+        SaddleRecord& r = out[nr++];
+        r.p = p;
+        r.lab[0] = global_id(dual, a, w.id_base);
+        r.lab[1] = global_id(dual, b, w.id_base);
+        r.lab[2] = kNoLabel;
+        if constexpr (std::is_integral_v<T>) ++hist[static_cast<std::size_t>(v[p])];
+        return;
+      }
       std::uint32_t lab[8];
       int k = 0;
       for (int i = 0; i < rc.count; ++i) {
