@@ -6,6 +6,8 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <unordered_set>
+#include <vector>
 
 #include "forcescape/common/cancel.hpp"
 #include "forcescape/io/csv.hpp"
@@ -70,13 +72,19 @@ struct Acc {
 using PairSums = std::map<std::pair<std::int64_t, std::int64_t>, Acc>;
 
 // The positions file: frame, id, x, y, radius, (unused): the particles of each frame.
+// Two particles of one frame with one id are refused: a contact could not say which of
+// them it touches.
 Frames read_positions(const std::string& positions) {
   Frames frames;
+  std::map<std::int64_t, std::unordered_set<std::int64_t>> seen;
   for_rows(positions, 6, [&](const std::vector<double>& v, std::int64_t line) {
     const std::int64_t f = as_int(v[0], positions, line);
     ContactNetwork& net = frames[f];
     Particle p;
     p.id = as_int(v[1], positions, line);
+    if (!seen[f].insert(p.id).second)
+      throw io::InputError::at(positions, line, "frame " + std::to_string(f) + ": particle id " + std::to_string(p.id) +
+                                                    " again (ids must be unique within a frame)");
     p.x = {v[2], v[3], 0};
     p.radius = v[4];
     if (!(p.radius > 0))
@@ -89,16 +97,15 @@ Frames read_positions(const std::string& positions) {
 
 // The adjacency file: frame, id a, id b (-1: wall), ft, fn: per frame, the rows of each
 // pair (a < b) summed, between known particles.
-std::map<std::int64_t, PairSums> read_adjacency(const std::string& adjacency, const Frames& frames) {
+std::map<std::int64_t, PairSums> read_adjacency(const std::string& adjacency,
+                                                const std::map<std::int64_t, std::vector<std::int64_t>>& ids) {
   std::map<std::int64_t, PairSums> acc;
   for_rows(adjacency, 5, [&](const std::vector<double>& v, std::int64_t line) {
     const std::int64_t f = as_int(v[0], adjacency, line);
     std::int64_t a = as_int(v[1], adjacency, line), b = as_int(v[2], adjacency, line);
-    auto it = frames.find(f);
+    auto it = ids.find(f);
     auto known = [&](std::int64_t id) {
-      if (it == frames.end()) return false;
-      const auto& ps = it->second.particles;
-      return std::any_of(ps.begin(), ps.end(), [id](const Particle& p) { return p.id == id; });
+      return it != ids.end() && std::binary_search(it->second.begin(), it->second.end(), id);
     };
     if (!known(a) || (b != -1 && !known(b)))
       throw io::InputError::at(adjacency, line, "frame " + std::to_string(f) + ": unknown particle id " +
@@ -175,9 +182,23 @@ void finish_frame(std::int64_t f, const PairSums& pairs, ContactNetwork& net) {
 
 }  // namespace
 
+// Each frame's particle ids, sorted: the adjacency rows are checked against them by binary
+// search (a scan of the frame per row was quadratic: 10^12 steps for a frame of 10^6
+// disks).
+std::map<std::int64_t, std::vector<std::int64_t>> sorted_ids(const Frames& frames) {
+  std::map<std::int64_t, std::vector<std::int64_t>> ids;
+  for (const auto& [f, net] : frames) {
+    std::vector<std::int64_t>& v = ids[f];
+    v.reserve(net.particles.size());
+    for (const Particle& p : net.particles) v.push_back(p.id);
+    std::sort(v.begin(), v.end());
+  }
+  return ids;
+}
+
 std::vector<ContactNetwork> read_pegs2(const std::string& positions, const std::string& adjacency) {
   Frames frames = read_positions(positions);
-  std::map<std::int64_t, PairSums> acc = read_adjacency(adjacency, frames);
+  std::map<std::int64_t, PairSums> acc = read_adjacency(adjacency, sorted_ids(frames));
   std::vector<ContactNetwork> out;
   for (auto& [f, net] : frames) {
     finish_frame(f, acc[f], net);

@@ -56,6 +56,20 @@ TEST(Pegs2, UnknownParticleIsAnError) {
   }
 }
 
+// Two disks of one frame with one id: a contact could not say which one it touches (the
+// lookup took the first, silently). Refused at the second one's line; the same id in
+// another frame is fine.
+TEST(Pegs2, DuplicateParticleIdInAFrameIsAnError) {
+  const std::string pos = test::write_text("pos.txt", "1,1,0,0,5,0\n1,2,9,0,5,0\n2,1,0,0,5,0\n1,1,20,0,5,0\n");
+  const std::string adj = test::write_text("adj.txt", "1,1,2,0.1,1.0\n");
+  try {
+    read_pegs2(pos, adj);
+    FAIL() << "no error";
+  } catch (const io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("pos.txt:4: frame 1: particle id 1 again"), std::string::npos) << e.what();
+  }
+}
+
 // Issue 14.5: a non-positive radius and a self-contact named their line, not the frame.
 TEST(Pegs2, BadRowsNameTheFrame) {
   const auto error = [](const std::string& pos, const std::string& adj) {
