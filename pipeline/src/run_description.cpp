@@ -267,6 +267,8 @@ void parse_preprocess(const Context& c, FramesInput& f) {
   r.boolean("preprocess", "gradient", f.gradient);  // series images --gradient
   r.small_int("preprocess", "close_radius", f.close_radius, 0, 100);
   r.small_int("preprocess", "connectivity", f.connectivity, 4, 8);
+  if (f.connectivity != 4 && f.connectivity != 8)
+    r.fail(d.line_of("preprocess.connectivity"), "preprocess.connectivity must be 4 or 8");
   // The apparatus options of `series images`: the region, the mask, the downscale.
   if (r.str("preprocess", "roi", f.roi)) {
     try {
@@ -293,8 +295,6 @@ void parse_preprocess(const Context& c, FramesInput& f) {
   }
   r.boolean("preprocess", "common_crop", f.common_crop);
   r.small_int("preprocess", "downscale", f.downscale, 1, 64);
-  if (f.connectivity != 4 && f.connectivity != 8)
-    r.fail(d.line_of("preprocess.connectivity"), "preprocess.connectivity must be 4 or 8");
 }
 
 // [frames] and its [preprocess].

@@ -213,6 +213,9 @@ TEST(RunDescription, MistakesNameFileAndLine) {
       {kMinimal + "[correlate]\npairs = [\"tp0\"]\n", "run.toml:7: correlate.pairs entries are \"x:y\""},
       {kMinimal + "[events]\nvelocity = \"v\"\n", "run.toml:7: events.velocity must name a signal"},
       {kMinimal + "[preprocess]\nrescale = \"per-frame\"\n", "run.toml:7: preprocess.rescale must be"},
+      // Refused at its own line, before the region and mask options below it are read.
+      {kMinimal + "[preprocess]\nconnectivity = 5\nroi = \"nonsense\"\n",
+       "run.toml:7: preprocess.connectivity must be 4 or 8"},
       {kMinimal + "[frames]\n", "run.toml:6:1: Error while parsing table header: cannot redefine existing table 'frames'"},
       {"[run]\nstore = \"x.h5\"\n", "run.toml: no input"},
       {kMinimal + "[compute]\nheatmap = [0, 1]\n", "run.toml:7: compute.heatmap is [first, count]"},
