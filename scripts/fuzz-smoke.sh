@@ -107,7 +107,7 @@ for f in "${FUZZERS[@]}"; do
         -artifact_prefix="$art" "${regs[@]}" >"$ROOT/$BUILD/replay-$f.log" 2>&1 || rc=$?
       if [[ $rc != 0 ]]; then
         echo "FAIL: $f: a regression input fails again (log $ROOT/$BUILD/replay-$f.log):"
-        grep -E "Running:|ERROR:|SUMMARY:|runtime error" "$ROOT/$BUILD/replay-$f.log" | tail -6
+        { grep -E "Running:|ERROR:|SUMMARY:|ALARM:|runtime error" "$ROOT/$BUILD/replay-$f.log" || tail -3 "$ROOT/$BUILD/replay-$f.log"; } | tail -6
         failed+=("$f")
         continue
       fi
@@ -162,7 +162,9 @@ for f in "${FUZZERS[@]}"; do
     echo
   else
     echo "FAIL: $f (log $log, reproducers in $art):"
-    grep -E "ERROR:|FINDING:|SUMMARY:|Test unit written|==[0-9]+== *(WARNING|ERROR)|runtime error" "$log" | head -12
+    # (|| true: a finding whose log has none of these lines, a timeout in fork mode, must
+    # not end the script here under set -e -o pipefail, before the summary line)
+    { grep -E "ERROR:|FINDING:|SUMMARY:|ALARM:|Test unit written|==[0-9]+== *(WARNING|ERROR)|runtime error" "$log" || tail -3 "$log"; } | head -12
     ls "$art"
     failed+=("$f")
   fi
