@@ -93,18 +93,21 @@ struct Grid {
 // A photoelastic-like frame of a packing with about one disk per 500 pixels; `noise`
 // is the std of the sensor noise in grey levels (2.5, about 1% of full scale, by
 // default; 0: the smooth frame).
-Grid frame(std::int64_t size, double noise = 2.5) {
+Grid frame_wh(std::int64_t width, std::int64_t height, double noise = 2.5) {
   fs::PackingOptions po;
-  po.n_particles = size * size / 500;
-  po.seed = static_cast<std::uint64_t>(size);
+  po.n_particles = width * height / 500;
+  po.seed = static_cast<std::uint64_t>(width);
+  po.aspect = static_cast<double>(width) / static_cast<double>(height);
   const auto p = fs::disk_packing_2d(po);
   fs::PhotoelasticOptions ro;
-  ro.width = ro.height = size;
-  ro.seed = static_cast<std::uint64_t>(size);
+  ro.width = width;
+  ro.height = height;
+  ro.seed = static_cast<std::uint64_t>(width);
   ro.noise = noise;
   auto f = fs::render_photoelastic(p, ro);
-  return {std::move(f.pixels), {size, size, 1}};
+  return {std::move(f.pixels), {width, height, 1}};
 }
+Grid frame(std::int64_t size, double noise = 2.5) { return frame_wh(size, size, noise); }
 
 // A real frame: one channel of an image file, 8-bit.
 Grid real_frame(const std::string& path) {
@@ -549,6 +552,13 @@ int main(int argc, char** argv) {
   cases.push_back({"frame 4096^2, dims 0,1 (forcescape only)", true,
                    [](const std::string& e, int reps, unsigned th) {
                      const Grid g = frame(4096);
+                     return in_child([&] { return e == "gudhi" ? Measure{} : engine_grid(g, {0, 1}, reps, th); });
+                   }});
+  // A whole camera frame (21 MP, 5616 x 3744, a full-frame sensor): issue 13's "one huge
+  // frame uses the machine".
+  cases.push_back({"frame 5616x3744 (21 MP), dims 0,1 (forcescape only)", true,
+                   [](const std::string& e, int reps, unsigned th) {
+                     const Grid g = frame_wh(5616, 3744);
                      return in_child([&] { return e == "gudhi" ? Measure{} : engine_grid(g, {0, 1}, reps, th); });
                    }});
   cases.push_back({"grid 256^3, dims 0,1,2 (forcescape only)", true,

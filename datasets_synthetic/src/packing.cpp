@@ -29,6 +29,7 @@ void check_options(const PackingOptions& o) {
   if (o.relax_sweeps < 0) bad("relax_sweeps must be >= 0");
   if (!(o.tolerance >= 0.0 && o.tolerance < 0.5)) bad("tolerance must be in [0,0.5)");
   if (o.force_levels < 0) bad("force_levels must be >= 0");
+  if (!(o.aspect >= 1e-3 && o.aspect <= 1e3)) bad("aspect must be in [0.001, 1000]");
 }
 
 // Keeps n of the sites, chosen uniformly, in their original (layer) order.
@@ -229,9 +230,10 @@ Packing disk_packing_2d(const PackingOptions& o) {
   Rng rng(o.seed);
   const std::int64_t m = site_count(o);
   const double row = std::sqrt(3.0) / 2.0;
-  // A square-ish box of m sites: ny rows of nx, rows offset by half a spacing.
+  // A box of m sites, width / height about o.aspect: ny rows of nx, rows offset by half a
+  // spacing.
   const auto ny = std::max<std::int64_t>(
-      1, static_cast<std::int64_t>(std::llround(std::sqrt(static_cast<double>(m) / row))));
+      1, static_cast<std::int64_t>(std::llround(std::sqrt(static_cast<double>(m) / (row * o.aspect)))));
   const std::int64_t nx = (m + ny - 1) / ny;
   std::vector<Vec3> sites;
   for (std::int64_t j = 0; j < ny && static_cast<std::int64_t>(sites.size()) < m; ++j)

@@ -51,6 +51,7 @@ struct PackingOptions {
   double tolerance = 0.02;        // contact if gap < tolerance * mean diameter
   ForceModel force_model = ForceModel::overlap;
   int force_levels = 0;           // > 0: forces quantised to this many levels (heavy ties)
+  double aspect = 1.0;            // 2D: the box's width / height (a camera frame: 1.5)
   std::uint64_t seed = 1;
 };
 
