@@ -422,14 +422,14 @@ struct Pass {
     auto fast_scan = [&](std::uint32_t from, std::uint32_t to, auto back) {
       constexpr bool kBack = decltype(back)::value;
       std::uint32_t* __restrict lab_out = L;
-      std::uint32_t* __restrict roots_out = roots;
-      std::uint32_t* __restrict cand_out = cand;
-      std::uint32_t* __restrict pend_out = pend;
+      // Output cursors, not base + index: three registers fewer in the loop, which then
+      // keeps them all out of the stack.
+      std::uint32_t* __restrict roots_at = roots + nr;
+      std::uint32_t* __restrict cand_at = cand + nc;
+      std::uint32_t* __restrict pend_at = pend + np;
       const std::uint8_t* __restrict mk = masks;
       const Fast* __restrict fe = ft.data();
-      std::uint32_t r = nr;
-      std::size_t c = nc, q = np;
-      const std::uint32_t tag_first = kTag | first_id;
+      std::uint32_t next_root = kTag | (first_id + nr);  // the label of the next root
       for (std::uint32_t p = from; kBack ? p-- > to : p < to; p += kBack ? 0 : 1) {
         const Fast e = fe[mk[p]];
         std::uint32_t copied = lab_out[static_cast<std::int64_t>(p) + e.read_off];
@@ -440,18 +440,19 @@ struct Pass {
         copied = jump ? further : copied;
         const std::uint32_t pointed = static_cast<std::uint32_t>(static_cast<std::int64_t>(p) + e.ptr_off);
         std::uint32_t lab = e.pointer ? pointed : copied;
-        lab = e.root ? (tag_first + r) : lab;
+        lab = e.root ? next_root : lab;
         lab_out[p] = lab;
-        roots_out[r] = p;
-        r += e.root;
-        cand_out[c] = p;
-        c += e.candidate;
-        pend_out[q] = p;
-        q += !(lab & kTag);
+        *roots_at = p;
+        roots_at += e.root;
+        next_root += e.root;
+        *cand_at = p;
+        cand_at += e.candidate;
+        *pend_at = p;
+        pend_at += !(lab & kTag);
       }
-      nr = r;
-      nc = c;
-      np = q;
+      nr = static_cast<std::uint32_t>(roots_at - roots);
+      nc = static_cast<std::size_t>(cand_at - cand);
+      np = static_cast<std::size_t>(pend_at - pend);
     };
     auto fast_run = [&](std::uint32_t from, std::uint32_t to) {
       if (!dual) fast_scan(from, to, std::false_type{});
