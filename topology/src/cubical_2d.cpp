@@ -776,18 +776,13 @@ struct Item {
 };
 
 // Items, already in (birth cell, death cell) order among equal births, into canonical
-// order (birth desc, death desc, essential last, then that order): two stable counting
-// passes, death then birth, the second writing the points.
+// order (birth desc, death desc, essential last, then that order), in place: two stable
+// counting passes, death then birth (8/16-bit values; float items are left for the
+// caller's sort).
 template <class T>
-void emit_canonical(const std::vector<Item<T>>& items, std::vector<Item<T>>& tmp, double floor, int dim,
-                    PersistencePoint* out) {
-  const std::size_t n = items.size();
-  auto point = [&](const Item<T>& it) {
-    const bool ess = it.death_cell == kNoLabel;
-    return PersistencePoint{static_cast<double>(it.birth) + 0.0, ess ? floor : static_cast<double>(it.death) + 0.0,
-                            it.birth_cell, ess ? -1 : static_cast<std::int64_t>(it.death_cell), dim, ess};
-  };
+void canonical_order(std::vector<Item<T>>& items, std::vector<Item<T>>& tmp) {
   if constexpr (std::is_integral_v<T>) {
+    const std::size_t n = items.size();
     constexpr std::size_t K = std::size_t(1) << (8 * sizeof(T));
     resize_for_overwrite(tmp, n);
     std::vector<std::uint32_t> count(K + 2, 0);
@@ -801,9 +796,23 @@ void emit_canonical(const std::vector<Item<T>>& items, std::vector<Item<T>>& tmp
     auto bkey = [](const Item<T>& it) { return K - 1 - std::size_t(it.birth); };
     for (const Item<T>& it : tmp) ++count[bkey(it) + 1];
     for (std::size_t k = 1; k <= K; ++k) count[k] += count[k - 1];
-    for (const Item<T>& it : tmp) out[count[bkey(it)]++] = point(it);
+    for (const Item<T>& it : tmp) items[count[bkey(it)]++] = it;
   } else {
-    for (std::size_t i = 0; i < n; ++i) out[i] = point(items[i]);  // the caller sorts
+    (void)items;
+    (void)tmp;
+  }
+}
+
+// The items as points, appended in order: one sequential write of each point into the
+// diagram's reserved storage (a resize first would write every point twice).
+template <class T>
+void append_points(const std::vector<Item<T>>& items, double floor, int dim, std::vector<PersistencePoint>& out) {
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if ((i & 0xFFFF) == 0) common::poll_cancel();
+    const Item<T>& it = items[i];
+    const bool ess = it.death_cell == kNoLabel;
+    out.push_back({static_cast<double>(it.birth) + 0.0, ess ? floor : static_cast<double>(it.death) + 0.0,
+                   it.birth_cell, ess ? -1 : static_cast<std::int64_t>(it.death_cell), dim, ess});
   }
 }
 
@@ -881,7 +890,7 @@ void primal_union_find(const T* values, double floor, Scratch& sc, TypedScratch<
       nd[young].parent = oldest;
     }
   }
-  // Points in root order, which is scan order: birth cell ascending; emit_canonical's
+  // Points in root order, which is scan order: birth cell ascending; canonical_order's
   // stable sorts put them in canonical order (the caller's, for float input).
   std::vector<Item<T>>& items = ts.items[0];
   items.clear();
@@ -1020,18 +1029,20 @@ bool cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
   auto dual = [&] {
     if (want1) dual_union_find(values, floor, sc, ts);
   };
-  // Two tasks, one per pass. The primal one (the shorter) also sizes the diagram, to an
-  // upper bound of its dim-1 part (a dual root dies at most once), and the dual one
-  // writes its points once that is done; the bound is cut back at the end.
+  // Two tasks, one per pass, each putting its items in canonical order. The primal one
+  // (the shorter) reserves the diagram, with an upper bound of its dim-1 part (a dual
+  // root dies at most once), and appends its points; the dual one appends its own once
+  // that is done.
   const unsigned pass_threads = want0 && want1 && S > 1 ? 2u : 1u;
   const std::size_t at = out.size();
   const std::size_t bound1 = ts.root_pixel[1].size();
-  std::atomic<int> out_ready{0};  // 1: sized; -1: the primal task failed (its error reaches the caller)
+  std::atomic<int> out_ready{0};  // 1: dim 0 appended; -1: the primal task failed (its error reaches the caller)
   auto task0 = [&] {
     try {
       primal();
       reserve_huge(out, at + ts.items[0].size() + bound1);
-      out.resize(at + ts.items[0].size() + bound1);
+      canonical_order(ts.items[0], ts.tmp[0]);
+      append_points(ts.items[0], floor, 0, out);
     } catch (...) {
       out_ready.store(-1);
       out_ready.notify_all();
@@ -1039,16 +1050,15 @@ bool cubical_2d_fast(const T* values, std::int64_t nx, std::int64_t ny, bool top
     }
     out_ready.store(1);
     out_ready.notify_all();
-    emit_canonical(ts.items[0], ts.tmp[0], floor, 0, out.data() + at);
   };
   auto task1 = [&] {
     dual();
-    out_ready.wait(0);
+    canonical_order(ts.items[1], ts.tmp[1]);
+    out_ready.wait(0);  // the dim-0 points first
     if (out_ready.load() < 0) return;
-    emit_canonical(ts.items[1], ts.tmp[1], floor, 1, out.data() + at + ts.items[0].size());
+    append_points(ts.items[1], floor, 1, out);
   };
   common::parallel_invoke(pass_threads, task0, task1);
-  out.resize(at + ts.items[0].size() + ts.items[1].size());
   if (n > kKeepScratchPixels) {
     sc.release();
     ts.release();
