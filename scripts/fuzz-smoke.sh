@@ -138,6 +138,9 @@ for f in "${FUZZERS[@]}"; do
   # pointers among them, so the run has address randomisation off (setarch -R), an
   # environment of the variables below alone (env -i: the stack starts at the same place),
   # and a temp folder of a fixed name (fuzz/fuzz_util.hpp: no process id in the messages).
+  # (Fixed, not unique: the harnesses check that their messages name the file, and
+  # libFuzzer feeds the bytes of such comparisons back into its inputs. So two runs of one
+  # harness at once on one machine would share it: run them one after the other.)
   tmpd="/dev/shm/forcescape-fuzz-tmp-$f"
   [[ -d /dev/shm && -w /dev/shm ]] || tmpd="/tmp/forcescape-fuzz-tmp-$f"
   rm -rf "$tmpd" && mkdir -p "$tmpd"
