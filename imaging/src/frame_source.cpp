@@ -23,6 +23,7 @@
 #include "forcescape/io/inputs.hpp"
 #include "forcescape/io/stderr_capture.hpp"
 #include "mat_convert.hpp"
+#include "tiff_ifd.hpp"
 
 namespace forcescape::imaging {
 
@@ -447,6 +448,7 @@ class TiffStackSource final : public FrameSource {
     }
     if (pages_ <= 0) throw io::InputError::at(path_, detail::with_chatter("not a readable TIFF (no pages)", chatter));
     detail::warn_chatter(path_, chatter);
+    page_problems_ = detail::tiff_file_buffer_problems(path_, pages_);  // F11, read once
   }
   std::int64_t size() const override { return pages_; }
   bool random_access() const override { return true; }
@@ -463,6 +465,8 @@ class TiffStackSource final : public FrameSource {
 
  private:
   GreyImage decode(std::int64_t i) const {
+    if (static_cast<std::size_t>(i) < page_problems_.size() && page_problems_[static_cast<std::size_t>(i)])
+      throw io::InputError(frame_error(path_, i, *page_problems_[static_cast<std::size_t>(i)]));
     std::vector<cv::Mat> mats;
     bool ok = false;
     std::string chatter;
@@ -493,6 +497,7 @@ class TiffStackSource final : public FrameSource {
   std::string path_;
   ChannelMix mix_;
   std::int64_t pages_ = 0;
+  std::vector<std::optional<std::string>> page_problems_;  // a page's strip buffer too large (F11)
   DepthCheck depth_;
 };
 

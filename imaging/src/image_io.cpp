@@ -19,6 +19,7 @@
 #include "forcescape/io/output_file.hpp"
 #include "forcescape/io/stderr_capture.hpp"
 #include "mat_convert.hpp"
+#include "tiff_ifd.hpp"
 #include "png_fast.hpp"
 
 namespace forcescape::imaging {
@@ -255,6 +256,7 @@ cv::Mat decode_mat(const std::vector<std::uint8_t>& bytes, const std::string& na
   if (bytes.empty()) throw io::InputError::at(name, "empty file");
   check_png_structure(bytes, name);
   check_jpeg_end(bytes, name);
+  if (auto problem = tiff_buffer_problem(bytes)) throw io::InputError::at(name, *problem);  // F11
   cv::Mat m;
   if (decode_png_fast(bytes, name, m)) return m;
   const CodecsV1& codec = codecs(name);

@@ -3,6 +3,8 @@
 // a short MJPEG video, frame times, and bad input.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <opencv2/videoio.hpp>
 
 #include "forcescape/imaging/frame_source.hpp"
@@ -477,6 +479,55 @@ TEST(BadInput, HugeDeclaredImagesAreRefusedWithoutAllocating) {
               std::string::npos)
         << e;
   }
+}
+
+// Fuzz finding F11: OpenCV's TIFF decoder sizes its strip buffer from RowsPerStrip as
+// written, even past the image's height (a 213-byte file asked for 772 MB). A real TIFF
+// whose RowsPerStrip is rewritten to 20,000 rows for its 6: refused with one line by
+// both readers, before OpenCV allocates; the file as written decodes as before.
+namespace {
+// The first directory's RowsPerStrip (tag 278) set to `rows`; false if it has none.
+bool set_rows_per_strip(std::vector<std::uint8_t>& t, std::uint32_t rows) {
+  const bool le = t[0] == 'I';
+  auto u16 = [&](std::size_t at) { return le ? t[at] | t[at + 1] << 8 : t[at] << 8 | t[at + 1]; };
+  std::uint32_t ifd = 0;
+  for (int k = 0; k < 4; ++k) ifd |= std::uint32_t(t[4 + (le ? k : 3 - k)]) << (8 * k);
+  const int n = u16(ifd);
+  for (int e = 0; e < n; ++e) {
+    const std::size_t at = ifd + 2 + 12 * static_cast<std::size_t>(e);
+    if (u16(at) != 278) continue;
+    if (u16(at + 2) == 3) {  // SHORT
+      t[at + 8] = static_cast<std::uint8_t>(le ? rows : rows >> 8);
+      t[at + 9] = static_cast<std::uint8_t>(le ? rows >> 8 : rows);
+    } else {
+      put32(t, at + 8, rows, !le);
+    }
+    return true;
+  }
+  return false;
+}
+}  // namespace
+
+TEST(BadInput, TiffStripsTallerThanTheImageAreRefusedBeforeOpenCvAllocates) {
+  const cv::Mat page = synthetic_frame(8199, 6, 3);
+  std::vector<uchar> buf;
+  ASSERT_TRUE(cv::imencode(".tif", page, buf));
+  std::vector<std::uint8_t> good(buf.begin(), buf.end()), bad = good;
+  ASSERT_TRUE(set_rows_per_strip(bad, 20000));
+  EXPECT_EQ(max_abs_diff(as_mat(decode_grey_image(good, "good.tif")), page), 0);
+  const std::string e = error_of([&] { decode_grey_image(bad, "tall.tif"); });
+  EXPECT_EQ(e, "tall.tif: damaged TIFF: declares 8199 x 6 pixels in strips of 20000 rows (OpenCV would allocate "
+               "8199 x 20000 x 4 bytes to decode them; the limit is 512 MiB)");
+  auto dir = scratch_dir("tiff_tall");
+  const std::string f = (dir / "tall.tif").string();
+  {
+    std::ofstream o(f, std::ios::binary);
+    o.write(reinterpret_cast<const char*>(bad.data()), static_cast<std::streamsize>(bad.size()));
+  }
+  auto src = open_frames(f, ChannelMix{});
+  const std::string es = error_of([&] { src->read(0); });
+  EXPECT_NE(es.find(f + ": frame 0: damaged TIFF: declares 8199 x 6 pixels in strips of 20000 rows"), std::string::npos)
+      << es;
 }
 
 // Issue 14.1: an 8-bit frame in a 16-bit series (folder, glob, multi-page TIFF) was read

@@ -1,0 +1,34 @@
+// A TIFF page's strip or tile buffer, read from its directory (IFD) before OpenCV sees
+// the file (fuzz finding F11). OpenCV's TIFF decoder allocates one buffer of
+// width x RowsPerStrip (or TileWidth x TileLength) x 4 bytes for the 8-bit path, taking
+// RowsPerStrip as written even when it exceeds the image's height: a 213-byte TIFF
+// declaring 8199 x 6 pixels in strips of 23,536 rows made it ask for 772 MB. The cap on
+// decoded images (mat_convert.hpp, F1) does not see that buffer, which is not a cv::Mat.
+// Classic TIFF only (BigTIFF directories are not read: OpenCV bounds those at 1 GB).
+#pragma once
+#include <cstdint>
+#include <fstream>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace forcescape::imaging::detail {
+
+// What is wrong with the strip or tile buffer the page's directory declares, or nothing:
+// "damaged TIFF: declares 8199 x 6 pixels in strips of 23536 rows (OpenCV would allocate
+// 8199 x 23536 x 4 bytes to decode them; the limit is 512 MiB)". Files that are not
+// classic TIFF, or whose directory cannot be read, are left to the decoder (nothing).
+// A file whose strips are no taller than its image (every writer's) is never refused:
+// such a buffer is at most the decoded image, which F1's cap bounds at 2^26 pixels.
+using TiffRead = std::function<bool(std::uint64_t offset, std::size_t n, std::uint8_t* out)>;
+std::optional<std::string> tiff_page_buffer_problem(const TiffRead& read, std::uint64_t file_size, int page);
+
+// The same for the first page of an image held in memory.
+std::optional<std::string> tiff_buffer_problem(const std::vector<std::uint8_t>& bytes);
+
+// For every page of a multi-page TIFF file, its problem (the directory chain followed
+// from the header, at most `pages` pages).
+std::vector<std::optional<std::string>> tiff_file_buffer_problems(const std::string& path, std::int64_t pages);
+
+}  // namespace forcescape::imaging::detail
