@@ -432,6 +432,13 @@ class TiffStackSource final : public FrameSource {
   TiffStackSource(std::string path, ChannelMix mix) : path_(std::move(path)), mix_(mix) {
     std::error_code ec;
     if (!fs::exists(path_, ec)) throw io::InputError::at(path_, io::cannot_open_reason(path_, "no such file"));
+    {
+      std::uint8_t head[132] = {};
+      std::ifstream f(path_, std::ios::binary);
+      f.read(reinterpret_cast<char*>(head), sizeof head);
+      if (auto problem = detail::dicom_problem(head, static_cast<std::size_t>(f.gcount())))  // F12
+        throw io::InputError::at(path_, *problem);
+    }
     const detail::CodecsV1& codec = detail::codecs(path_);
     std::string chatter;
     try {

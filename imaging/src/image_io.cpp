@@ -257,6 +257,7 @@ cv::Mat decode_mat(const std::vector<std::uint8_t>& bytes, const std::string& na
   check_png_structure(bytes, name);
   check_jpeg_end(bytes, name);
   if (auto problem = tiff_buffer_problem(bytes)) throw io::InputError::at(name, *problem);  // F11
+  if (auto problem = dicom_problem(bytes.data(), bytes.size())) throw io::InputError::at(name, *problem);  // F12
   cv::Mat m;
   if (decode_png_fast(bytes, name, m)) return m;
   const CodecsV1& codec = codecs(name);

@@ -1,4 +1,5 @@
-// Reading TIFF directories for the strip and tile sizes (see tiff_ifd.hpp).
+// Reading TIFF directories for the strip and tile sizes, and spotting DICOM files, before
+// OpenCV sees a file (see tiff_ifd.hpp).
 #include "tiff_ifd.hpp"
 
 #include <algorithm>
@@ -124,6 +125,12 @@ std::vector<std::optional<std::string>> tiff_file_buffer_problems(const std::str
     if (at == 0) break;
   }
   return out;
+}
+
+std::optional<std::string> dicom_problem(const std::uint8_t* data, std::size_t size) {
+  if (size < 132 || std::memcmp(data + 128, "DICM", 4) != 0) return std::nullopt;
+  return std::string("a DICOM file: not read (OpenCV's DICOM decoder aborts the process on a damaged one); "
+                     "convert it to PNG or TIFF");
 }
 
 }  // namespace forcescape::imaging::detail

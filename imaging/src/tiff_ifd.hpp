@@ -31,4 +31,11 @@ std::optional<std::string> tiff_buffer_problem(const std::vector<std::uint8_t>& 
 // from the header, at most `pages` pages).
 std::vector<std::optional<std::string>> tiff_file_buffer_problems(const std::string& path, std::int64_t pages);
 
+// A DICOM file ("DICM" after its 128-byte preamble) is not handed to OpenCV: its DICOM
+// decoder (GDCM) aborts the whole process on a damaged one (an assertion in
+// gdcm::Reader, fuzz finding F12: a 135-byte file killed `forcescape diagram image`
+// with SIGABRT). No camera of a photoelastic set-up writes DICOM. The message, or
+// nothing when the bytes are not DICOM.
+std::optional<std::string> dicom_problem(const std::uint8_t* data, std::size_t size);
+
 }  // namespace forcescape::imaging::detail

@@ -530,6 +530,24 @@ TEST(BadInput, TiffStripsTallerThanTheImageAreRefusedBeforeOpenCvAllocates) {
       << es;
 }
 
+// Fuzz finding F12: a damaged DICOM file made OpenCV's DICOM decoder (GDCM) fail an
+// assertion, which aborted the whole process. A file with the DICOM signature ("DICM"
+// after the 128-byte preamble) is refused with one line, in memory and as a stack.
+TEST(BadInput, DicomFilesAreRefusedNotHandedToGdcm) {
+  std::vector<std::uint8_t> d(140, 'v');
+  std::memcpy(d.data() + 128, "DICMB", 5);
+  const std::string e = error_of([&] { decode_grey_image(d, "scan.dcm"); });
+  EXPECT_EQ(e.rfind("scan.dcm: a DICOM file: not read", 0), 0u) << e;
+  auto dir = scratch_dir("dicom");
+  const std::string f = (dir / "scan.tif").string();
+  {
+    std::ofstream o(f, std::ios::binary);
+    o.write(reinterpret_cast<const char*>(d.data()), static_cast<std::streamsize>(d.size()));
+  }
+  const std::string es = error_of([&] { open_frames(f, ChannelMix{}); });
+  EXPECT_EQ(es.rfind(f + ": a DICOM file: not read", 0), 0u) << es;
+}
+
 // Issue 14.1: an 8-bit frame in a 16-bit series (folder, glob, multi-page TIFF) was read
 // as is, so a threshold and the diagrams meant different things frame to frame. Refused,
 // naming the first frame whose depth differs and both depths, whatever the read order.
