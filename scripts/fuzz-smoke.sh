@@ -103,10 +103,16 @@ for f in "${FUZZERS[@]}"; do
     mapfile -t regs < <(find "$ROOT/fuzz/regressions/$f" -type f | sort)
     if ((${#regs[@]})); then
       rc=0
+      rlog="$ROOT/$BUILD/sanitizer-logs/replay-$f"  # (reports to files: see the fuzzing run below)
+      mkdir -p "$ROOT/$BUILD/sanitizer-logs" && rm -f "$rlog".*
+      ASAN_OPTIONS="$ASAN_OPTIONS:log_path=$rlog" UBSAN_OPTIONS="$UBSAN_OPTIONS:log_path=$rlog" \
       "$exe" -timeout="$TIMEOUT" -rss_limit_mb="$RSS_MB" -malloc_limit_mb="$MALLOC_MB" \
         -artifact_prefix="$art" "${regs[@]}" >"$ROOT/$BUILD/replay-$f.log" 2>&1 || rc=$?
       if [[ $rc != 0 ]]; then
         echo "FAIL: $f: a regression input fails again (log $ROOT/$BUILD/replay-$f.log):"
+        for r in "$rlog".*; do
+          [[ -e "$r" ]] && { echo "  sanitizer report $r:"; grep -E "ERROR|SUMMARY|runtime error|#[0-9] " "$r" | head -12; }
+        done
         { grep -E "Running:|ERROR:|SUMMARY:|ALARM:|runtime error" "$ROOT/$BUILD/replay-$f.log" || tail -3 "$ROOT/$BUILD/replay-$f.log"; } | tail -6
         failed+=("$f")
         continue
@@ -144,8 +150,14 @@ for f in "${FUZZERS[@]}"; do
   tmpd="/dev/shm/forcescape-fuzz-tmp-$f"
   [[ -d /dev/shm && -w /dev/shm ]] || tmpd="/tmp/forcescape-fuzz-tmp-$f"
   rm -rf "$tmpd" && mkdir -p "$tmpd"
+  # The sanitizers' reports go to files (log_path, relative to the build folder, so the
+  # environment is the same bytes everywhere): while OpenCV decodes, the readers send fd 2
+  # to a capture file (io::StderrCapture), and a report written there was lost (F11, F12).
+  slog="sanitizer-logs/$f"
+  rm -rf "$ROOT/$BUILD/sanitizer-logs/$f"* && mkdir -p "$ROOT/$BUILD/sanitizer-logs"
   fixed_env=(env -i PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin HOME=/root LANG=C.UTF-8
-             "ASAN_OPTIONS=$ASAN_OPTIONS" "UBSAN_OPTIONS=$UBSAN_OPTIONS" "FORCESCAPE_FUZZ_TMP=$tmpd")
+             "ASAN_OPTIONS=$ASAN_OPTIONS:log_path=$slog" "UBSAN_OPTIONS=$UBSAN_OPTIONS:log_path=$slog"
+             "FORCESCAPE_FUZZ_TMP=$tmpd")
   [[ -n "${ASAN_SYMBOLIZER_PATH:-}" ]] && fixed_env+=("ASAN_SYMBOLIZER_PATH=$ASAN_SYMBOLIZER_PATH")
   [[ -n "${LSAN_OPTIONS:-}" ]] && fixed_env+=("LSAN_OPTIONS=$LSAN_OPTIONS")
   if ((${#no_aslr[@]})); then fixed_env=("${no_aslr[@]}" "${fixed_env[@]}"); fi
@@ -168,6 +180,9 @@ for f in "${FUZZERS[@]}"; do
     # (|| true: a finding whose log has none of these lines, a timeout in fork mode, must
     # not end the script here under set -e -o pipefail, before the summary line)
     { grep -E "ERROR:|FINDING:|SUMMARY:|ALARM:|Test unit written|==[0-9]+== *(WARNING|ERROR)|runtime error" "$log" || tail -3 "$log"; } | head -12
+    for r in "$ROOT/$BUILD/$slog".*; do
+      [[ -e "$r" ]] && { echo "  sanitizer report $r:"; grep -E "ERROR|SUMMARY|runtime error|#[0-9] " "$r" | head -12; }
+    done
     ls "$art"
     failed+=("$f")
   fi
