@@ -276,19 +276,9 @@ std::vector<std::string> expand_glob(const std::string& pattern) {
 
 namespace {
 
-std::uint32_t tiff_u16(const unsigned char* p, bool le) {
-  return le ? (p[0] | (std::uint32_t{p[1]} << 8)) : ((std::uint32_t{p[0]} << 8) | p[1]);
-}
-std::uint32_t tiff_u32(const unsigned char* p, bool le) {
-  return le ? (tiff_u16(p, true) | (tiff_u16(p + 2, true) << 16)) : ((tiff_u16(p, false) << 16) | tiff_u16(p + 2, false));
-}
-
-bool read_at(std::ifstream& in, std::uint64_t off, unsigned char* buf, std::size_t n) {
-  in.clear();
-  in.seekg(static_cast<std::streamoff>(off));
-  in.read(reinterpret_cast<char*>(buf), static_cast<std::streamsize>(n));
-  return in.gcount() == static_cast<std::streamsize>(n);
-}
+using detail::read_at;  // the TIFF byte readers: tiff_ifd.hpp
+using detail::tiff_u16;
+using detail::tiff_u32;
 
 // First IFD's BitsPerSample (tag 258; 1 when absent, as TIFF 6.0 says) and SampleFormat
 // (339): 8 for 1..8-bit unsigned, 16 for 16-bit unsigned, 0 otherwise (OpenCV's reader

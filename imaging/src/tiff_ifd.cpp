@@ -18,25 +18,20 @@ struct Ifd {
 };
 
 // One directory at `at` (byte order `le`); false when it cannot be read.
-bool read_ifd(const TiffRead& read, std::uint64_t size, bool le, std::uint64_t at, Ifd& d) {
-  auto u16 = [le](const std::uint8_t* p) {
-    return static_cast<std::uint32_t>(le ? p[0] | p[1] << 8 : p[0] << 8 | p[1]);
-  };
-  auto u32 = [le](const std::uint8_t* p) {
-    return le ? std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 | std::uint32_t(p[3]) << 24
-              : std::uint32_t(p[3]) | std::uint32_t(p[2]) << 8 | std::uint32_t(p[1]) << 16 | std::uint32_t(p[0]) << 24;
-  };
-  std::uint8_t head[2];
+// read(offset, n, out) -> false past the end of the file.
+template <class Read>
+bool read_ifd(Read& read, std::uint64_t size, bool le, std::uint64_t at, Ifd& d) {
+  unsigned char head[2];
   if (at < 8 || at + 2 > size || !read(at, 2, head)) return false;
-  const std::uint32_t n = u16(head);
+  const std::uint32_t n = tiff_u16(head, le);
   if (at + 2 + 12 * std::uint64_t(n) + 4 > size) return false;
-  std::vector<std::uint8_t> e(12 * std::size_t(n) + 4);
+  std::vector<unsigned char> e(12 * std::size_t(n) + 4);
   if (!read(at + 2, e.size(), e.data())) return false;
   for (std::uint32_t k = 0; k < n; ++k) {
-    const std::uint8_t* p = e.data() + 12 * std::size_t(k);
-    const std::uint32_t tag = u16(p), type = u16(p + 2), count = u32(p + 4);
+    const unsigned char* p = e.data() + 12 * std::size_t(k);
+    const std::uint32_t tag = tiff_u16(p, le), type = tiff_u16(p + 2, le), count = tiff_u32(p + 4, le);
     if (count != 1 || (type != 3 && type != 4)) continue;  // SHORT or LONG, one value
-    const std::uint64_t v = type == 3 ? u16(p + 8) : u32(p + 8);
+    const std::uint64_t v = type == 3 ? tiff_u16(p + 8, le) : tiff_u32(p + 8, le);
     switch (tag) {
       case 256: d.width = v; break;
       case 257: d.height = v; break;
@@ -46,7 +41,7 @@ bool read_ifd(const TiffRead& read, std::uint64_t size, bool le, std::uint64_t a
       default: break;
     }
   }
-  d.next = u32(e.data() + 12 * std::size_t(n));
+  d.next = tiff_u32(e.data() + 12 * std::size_t(n), le);
   return true;
 }
 
@@ -67,63 +62,46 @@ std::optional<std::string> problem_of(const Ifd& d) {
          " x 4 bytes to decode them; the limit is 512 MiB)";
 }
 
-bool header(const TiffRead& read, std::uint64_t size, bool& le, std::uint64_t& first) {
-  std::uint8_t h[8];
-  if (size < 8 || !read(0, 8, h)) return false;
+// The problems of the first `pages` directories (fewer when the chain ends or breaks).
+template <class Read>
+std::vector<std::optional<std::string>> walk(Read&& read, std::uint64_t size, std::size_t pages) {
+  std::vector<std::optional<std::string>> out;
+  unsigned char h[8];
+  if (size < 8 || !read(0, 8, h)) return out;
+  bool le = true;
   if (h[0] == 'I' && h[1] == 'I' && h[2] == 42 && h[3] == 0) le = true;
   else if (h[0] == 'M' && h[1] == 'M' && h[2] == 0 && h[3] == 42) le = false;
-  else return false;  // not classic TIFF (BigTIFF: 43)
-  first = le ? std::uint64_t(h[4]) | std::uint64_t(h[5]) << 8 | std::uint64_t(h[6]) << 16 | std::uint64_t(h[7]) << 24
-             : std::uint64_t(h[7]) | std::uint64_t(h[6]) << 8 | std::uint64_t(h[5]) << 16 | std::uint64_t(h[4]) << 24;
-  return true;
+  else return out;  // not classic TIFF (BigTIFF: 43)
+  for (std::uint64_t at = tiff_u32(h + 4, le); out.size() < pages;) {
+    Ifd d;
+    if (!read_ifd(read, size, le, at, d)) break;
+    out.push_back(problem_of(d));
+    if ((at = d.next) == 0) break;
+  }
+  return out;
 }
 
 }  // namespace
 
-std::optional<std::string> tiff_page_buffer_problem(const TiffRead& read, std::uint64_t file_size, int page) {
-  bool le = true;
-  std::uint64_t at = 0;
-  if (!header(read, file_size, le, at)) return std::nullopt;
-  for (int k = 0; k <= page; ++k) {
-    Ifd d;
-    if (!read_ifd(read, file_size, le, at, d)) return std::nullopt;
-    if (k == page) return problem_of(d);
-    at = d.next;
-  }
-  return std::nullopt;
-}
-
 std::optional<std::string> tiff_buffer_problem(const std::vector<std::uint8_t>& bytes) {
-  const TiffRead read = [&bytes](std::uint64_t off, std::size_t n, std::uint8_t* out) {
+  auto read = [&bytes](std::uint64_t off, std::size_t n, unsigned char* out) {
     if (off > bytes.size() || n > bytes.size() - off) return false;
     std::memcpy(out, bytes.data() + off, n);
     return true;
   };
-  return tiff_page_buffer_problem(read, bytes.size(), 0);
+  auto problems = walk(read, bytes.size(), 1);
+  return problems.empty() ? std::nullopt : problems.front();
 }
 
 std::vector<std::optional<std::string>> tiff_file_buffer_problems(const std::string& path, std::int64_t pages) {
-  std::vector<std::optional<std::string>> out(static_cast<std::size_t>(std::max<std::int64_t>(pages, 0)));
+  const auto n = static_cast<std::size_t>(std::max<std::int64_t>(pages, 0));
   std::ifstream f(path, std::ios::binary);
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
-  if (!f || ec) return out;
-  const TiffRead read = [&f](std::uint64_t off, std::size_t n, std::uint8_t* buf) {
-    f.clear();
-    f.seekg(static_cast<std::streamoff>(off));
-    f.read(reinterpret_cast<char*>(buf), static_cast<std::streamsize>(n));
-    return static_cast<std::size_t>(f.gcount()) == n;
-  };
-  bool le = true;
-  std::uint64_t at = 0;
-  if (!header(read, size, le, at)) return out;
-  for (std::size_t k = 0; k < out.size(); ++k) {
-    Ifd d;
-    if (!read_ifd(read, size, le, at, d)) break;
-    out[k] = problem_of(d);
-    at = d.next;
-    if (at == 0) break;
-  }
+  std::vector<std::optional<std::string>> out;
+  if (f && !ec)
+    out = walk([&f](std::uint64_t off, std::size_t k, unsigned char* buf) { return read_at(f, off, buf, k); }, size, n);
+  out.resize(n);
   return out;
 }
 
