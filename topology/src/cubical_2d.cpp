@@ -738,21 +738,16 @@ void sort_records(const T* v, bool ascending, const std::vector<StripWork>& stri
   }
 }
 
-// Union-find over root ids (common::find_root: path halving); over plain parents or over nodes that
-// carry a value beside the parent.
+// Union-find over root ids (common::find_root: path halving), over nodes that carry the
+// root's value beside the parent (both passes: the elder rule compares them).
 template <class T>
 struct Node {
   std::uint32_t parent;
   T value;
 };
-inline std::uint32_t& parent_of(std::uint32_t* uf, std::uint32_t x) { return uf[x]; }
 template <class T>
-inline std::uint32_t& parent_of(Node<T>* uf, std::uint32_t x) {
-  return uf[x].parent;
-}
-template <class U>
-inline std::uint32_t find_id(U* uf, std::uint32_t x) {
-  return common::find_root(x, [uf](std::uint32_t y) -> std::uint32_t& { return parent_of(uf, y); });
+inline std::uint32_t find_id(Node<T>* uf, std::uint32_t x) {
+  return common::find_root(x, [uf](std::uint32_t y) -> std::uint32_t& { return uf[y].parent; });
 }
 
 // The distinct current roots of a record's ids; returns how many.
