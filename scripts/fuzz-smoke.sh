@@ -63,6 +63,15 @@ if ! "${no_aslr[@]}" true 2>/dev/null; then
   echo "fuzz-smoke: setarch -R is refused here; the runs keep address randomisation" >&2
   no_aslr=()
 fi
+# The sanitizer reports written to PREFIX.<pid> (log_path, below), their key lines.
+print_reports() {
+  local r
+  for r in "$1".*; do
+    [[ -e "$r" ]] || continue
+    echo "  sanitizer report $r:"
+    { grep -E "ERROR|SUMMARY|runtime error|#[0-9] " "$r" || true; } | head -12
+  done
+}
 failed=()
 for f in "${FUZZERS[@]}"; do
   # The HDF5 harnesses (store, h5md): libhdf5's own leak on a damaged object header is
@@ -110,9 +119,7 @@ for f in "${FUZZERS[@]}"; do
         -artifact_prefix="$art" "${regs[@]}" >"$ROOT/$BUILD/replay-$f.log" 2>&1 || rc=$?
       if [[ $rc != 0 ]]; then
         echo "FAIL: $f: a regression input fails again (log $ROOT/$BUILD/replay-$f.log):"
-        for r in "$rlog".*; do
-          [[ -e "$r" ]] && { echo "  sanitizer report $r:"; grep -E "ERROR|SUMMARY|runtime error|#[0-9] " "$r" | head -12; }
-        done
+        print_reports "$rlog"
         { grep -E "Running:|ERROR:|SUMMARY:|ALARM:|runtime error" "$ROOT/$BUILD/replay-$f.log" || tail -3 "$ROOT/$BUILD/replay-$f.log"; } | tail -6
         failed+=("$f")
         continue
@@ -180,9 +187,7 @@ for f in "${FUZZERS[@]}"; do
     # (|| true: a finding whose log has none of these lines, a timeout in fork mode, must
     # not end the script here under set -e -o pipefail, before the summary line)
     { grep -E "ERROR:|FINDING:|SUMMARY:|ALARM:|Test unit written|==[0-9]+== *(WARNING|ERROR)|runtime error" "$log" || tail -3 "$log"; } | head -12
-    for r in "$ROOT/$BUILD/$slog".*; do
-      [[ -e "$r" ]] && { echo "  sanitizer report $r:"; grep -E "ERROR|SUMMARY|runtime error|#[0-9] " "$r" | head -12; }
-    done
+    print_reports "$ROOT/$BUILD/$slog"
     ls "$art"
     failed+=("$f")
   fi
