@@ -96,19 +96,18 @@ struct IdIndex {
   }
 };
 
-bool as_id(double v, std::int64_t& out) {
-  if (!std::isfinite(v) || v != std::floor(v) || std::fabs(v) > 9.0e15) return false;
-  out = static_cast<std::int64_t>(v);
+// v as an integer when it is one and |v| <= bound (bound within I's range); false
+// otherwise, never a cast of a double I cannot hold (undefined behaviour: fuzz finding
+// F10, an atom type of 1e127). Ids: up to 9e15, where doubles still hold every integer;
+// atom types (LAMMPS/LIGGGHTS: positive integers): what an int holds.
+template <class I>
+bool as_integer(double v, double bound, I& out) {
+  if (!std::isfinite(v) || v != std::floor(v) || !(std::fabs(v) <= bound)) return false;
+  out = static_cast<I>(v);
   return true;
 }
-
-// An atom type: LAMMPS/LIGGGHTS types are positive integers; anything else (1.5, 1e127,
-// which no int holds: fuzz finding F10) is refused rather than cast.
-bool as_type(double v, int& out) {
-  if (!std::isfinite(v) || v != std::floor(v) || !(std::fabs(v) <= 2147483647.0)) return false;
-  out = static_cast<int>(v);
-  return true;
-}
+bool as_id(double v, std::int64_t& out) { return as_integer(v, 9.0e15, out); }
+bool as_type(double v, int& out) { return as_integer(v, 2147483647.0, out); }
 
 struct Scratch {
   IdIndex index;
