@@ -44,42 +44,33 @@ TEST(Pegs2, FramesPairsAndWalls) {
   EXPECT_DOUBLE_EQ(c.ft_mag, 0.5 * (0.00927027388045629 + 0.0015810538775947));
 }
 
-TEST(Pegs2, UnknownParticleIsAnError) {
-  const std::string pos = test::write_text("pos.txt", "1,1,0,0,5,0\n1,2,9,0,5,0\n");
-  const std::string adj = test::write_text("adj.txt", "1,1,2,0.1,1.0\n1,1,3,0.1,1.0\n");
+// The error of reading these two files' texts (written as pos.txt and adj.txt), or
+// "<no error>".
+std::string pegs2_error(const std::string& pos, const std::string& adj) {
   try {
-    read_pegs2(pos, adj);
-    FAIL() << "no error";
+    read_pegs2(test::write_text("pos.txt", pos), test::write_text("adj.txt", adj));
   } catch (const io::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("adj.txt:2: frame 1: unknown particle id 3"), std::string::npos)
-        << e.what();
+    return e.what();
   }
+  return "<no error>";
+}
+
+TEST(Pegs2, UnknownParticleIsAnError) {
+  const std::string e = pegs2_error("1,1,0,0,5,0\n1,2,9,0,5,0\n", "1,1,2,0.1,1.0\n1,1,3,0.1,1.0\n");
+  EXPECT_NE(e.find("adj.txt:2: frame 1: unknown particle id 3"), std::string::npos) << e;
 }
 
 // Two disks of one frame with one id: a contact could not say which one it touches (the
 // lookup took the first, silently). Refused at the second one's line; the same id in
 // another frame is fine.
 TEST(Pegs2, DuplicateParticleIdInAFrameIsAnError) {
-  const std::string pos = test::write_text("pos.txt", "1,1,0,0,5,0\n1,2,9,0,5,0\n2,1,0,0,5,0\n1,1,20,0,5,0\n");
-  const std::string adj = test::write_text("adj.txt", "1,1,2,0.1,1.0\n");
-  try {
-    read_pegs2(pos, adj);
-    FAIL() << "no error";
-  } catch (const io::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("pos.txt:4: frame 1: particle id 1 again"), std::string::npos) << e.what();
-  }
+  const std::string e = pegs2_error("1,1,0,0,5,0\n1,2,9,0,5,0\n2,1,0,0,5,0\n1,1,20,0,5,0\n", "1,1,2,0.1,1.0\n");
+  EXPECT_NE(e.find("pos.txt:4: frame 1: particle id 1 again"), std::string::npos) << e;
 }
 
 // Issue 14.5: a non-positive radius and a self-contact named their line, not the frame.
 TEST(Pegs2, BadRowsNameTheFrame) {
-  const auto error = [](const std::string& pos, const std::string& adj) {
-    try {
-      read_pegs2(test::write_text("pos.txt", pos), test::write_text("adj.txt", adj));
-    } catch (const io::InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("<no error>");
-  };
+  const auto error = pegs2_error;
   EXPECT_NE(error("1,1,0,0,5,0\n3,2,9,0,0,0\n", "1,1,2,0.1,1.0\n").find("pos.txt:2: frame 3: particle id 2: radius must be > 0"),
             std::string::npos) << error("1,1,0,0,5,0\n3,2,9,0,0,0\n", "1,1,2,0.1,1.0\n");
   EXPECT_NE(error("4,1,0,0,5,0\n4,2,9,0,5,0\n", "4,1,2,0.1,1.0\n4,2,2,0.1,1.0\n").find("adj.txt:2: frame 4: self-contact of particle id 2"),
