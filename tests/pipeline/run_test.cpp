@@ -1,6 +1,7 @@
 // The run end to end on small synthetic slider inputs: thread-count independence, the
 // planner's savings, interruption and resume (identical content, nothing recomputed),
 // the refusal to resume a different run, bad frames, and the store's layout.
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -409,21 +410,28 @@ TEST(RunSafety, AFailedStartLeavesNoStoreAndBlocksNothing) {
 TEST(RunSafety, StopInsideAChunkKeepsEveryFrameAndResumesIdentically) {
   const auto dir = scratch_dir();
   auto whole = parse(description((dir / "w.h5").string(), kFull));
-  run(whole);
+  RunOptions one;
+  one.threads = 1;
+  const auto plain = run(whole, one);
   fs::rename(dir / "w.h5", dir / "w0.h5");
   // A stop flag raised while frames compute: the run stops frame by frame, not at the end
-  // of its chunk, and keeps every frame it finished.
+  // of its chunk, and keeps every frame it finished. Raised a quarter into the frames'
+  // time of the run above (at most 40 ms): a fixed 40 ms had become longer than the
+  // frames take, and a stop in the analysis ends the process (exit 130) by design.
+  const double frames_s = plain.seconds - plain.stage.analysis - plain.stage.report;
+  const auto delay = std::chrono::microseconds(
+      std::clamp<std::int64_t>(static_cast<std::int64_t>(0.25e6 * frames_s), 1000, 40000));
   std::atomic<bool> stop{false};
   RunOptions o;
   o.stop = &stop;
   o.threads = 1;
   std::thread raiser([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(40));
+    std::this_thread::sleep_for(delay);
     stop = true;
   });
   auto first = run(whole, o);
   raiser.join();
-  ASSERT_TRUE(first.interrupted) << "the run finished in 40 ms";
+  ASSERT_TRUE(first.interrupted) << "the run finished in " << delay.count() << " us";
   std::printf("stopped after %lld frames (chunk 16)\n", static_cast<long long>(first.frames_computed));
   auto rest = run(whole);
   EXPECT_TRUE(rest.complete);
