@@ -164,6 +164,8 @@ struct AttributeMessage {
   bool counted = false;
   unsigned type_class = 0;       // the type's class (9: variable-length)
   std::uint64_t value_size = 0;  // bytes a value takes here (variable-length: a global heap ID)
+  // (class 9) the base type's element size, as libhdf5 decodes it (~0: not in the message)
+  std::uint64_t vlen_base_size = ~std::uint64_t{0};
   std::uint64_t count = 0;       // values the space declares (a null space: 0; absurd: 2^41)
   std::uint64_t room() const { return bytes.size() - values_at; }  // (fits) bytes for values
 };
@@ -189,6 +191,7 @@ AttributeMessage parse_attribute(std::vector<unsigned char> message) {
   if ((sv != 1 && sv != 2) || rank > 32 || dims_at + rank * ss > m.size()) return a;
   a.type_class = cls;
   a.value_size = cls == 9 ? 4 + g_raw.sizeof_addr + 4 : le_value(&m[a.type_at + 4], 4);
+  if (cls == 9 && a.type_at + 16 <= m.size()) a.vlen_base_size = le_value(&m[a.type_at + 12], 4);
   a.count = (sv == 2 && m[a.space_at + 3] == 2) ? 0 : 1;  // a null space holds nothing
   for (unsigned k = 0; a.count != 0 && k < rank; ++k) {
     const std::uint64_t dim = le_value(&m[dims_at + k * ss], ss);
@@ -440,6 +443,10 @@ void check_vlen_attribute(hid_t obj, const std::string& path, const std::string&
   if (addr == HADDR_UNDEF) return;
   const AttributeVisitor visit = [&](const AttributeMessage& a) {
     if (a.name != name || !a.counted || a.type_class != 9) return;  // not it, or not variable-length
+    // Finding H12: the conversion buffer is the string's length times the base type's
+    // size as the file gives it (0xE3000201 in one damaged file: a 30 GB malloc).
+    if (a.vlen_base_size != 1)
+      bad_string(path, name, "a variable-length string whose characters are not 1 byte each");
     for (std::uint64_t k = 0; k < a.count; ++k) check_heap_string(path, name, &a.bytes[a.values_at + k * a.value_size]);
   };
   check_header_at(path, static_cast<std::uint64_t>(addr), &visit);

@@ -370,6 +370,10 @@ for name, must in [("H3-hdf5-conversion-damaged-attribute-number-type",
                     "/particles/all/box: damaged object header (its group's symbol node at byte 9264 is damaged)"),
                    ("H2-hdf5-global-heap-vlen-string-timeout",
                     "/particles/all/box: attribute 'boundary': a global heap object runs past its collection"),
+                   # H12: the vlen 'boundary' strings' base type declaring characters of
+                   # 0xE3000201 bytes (libhdf5's conversion asked malloc for 30.5 GB)
+                   ("H12-hdf5-vlen-string-base-size-huge-malloc",
+                    "/particles/all/box: attribute 'boundary': a variable-length string whose characters are not 1 byte each"),
                    # H7: a contiguous dataset storing less than its dataspace declares
                    # (libhdf5's contiguous read went to address 0)
                    ("H7-hdf5-contiguous-read-segv",
