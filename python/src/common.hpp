@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -20,6 +21,21 @@ py::array_t<T> to_numpy(std::vector<T>&& v) {
   auto* heap = new std::vector<T>(std::move(v));
   py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<T>*>(p); });
   return py::array_t<T>({static_cast<py::ssize_t>(heap->size())}, {sizeof(T)}, heap->data(), owner);
+}
+
+// One field of every item of a sequence as a 1-D numpy array of T:
+// column<double>(d.points, &Point::birth), or with a callable.
+template <class T, class Seq, class F>
+py::array_t<T> column(const Seq& items, F&& field) {
+  std::vector<T> v;
+  v.reserve(items.size());
+  for (const auto& x : items) v.push_back(static_cast<T>(std::invoke(field, x)));
+  return to_numpy(std::move(v));
+}
+// A bool field as a numpy bool array (through uint8: vector<bool> has no data()).
+template <class Seq, class F>
+py::object flag_column(const Seq& items, F&& field) {
+  return column<std::uint8_t>(items, std::forward<F>(field)).attr("view")("bool");
 }
 
 // A 1-D contiguous double view of any numeric sequence (copies only when needed).

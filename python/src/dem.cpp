@@ -67,51 +67,37 @@ py::dict frame_dict(const dem::ContactNetwork& net) {
   py::dict out;
   out["timestep"] = net.timestep;
   out["dimension"] = net.dimension;
-  const std::size_t n = net.particles.size(), c = net.contacts.size();
-  std::vector<std::int64_t> id(n);
-  std::vector<std::int32_t> type(n);
-  std::vector<double> radius(n), mass(n);
-  std::vector<std::uint8_t> wall(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto& p = net.particles[i];
-    id[i] = p.id;
-    type[i] = p.type;
-    radius[i] = p.radius;
-    mass[i] = p.mass;
-    wall[i] = p.wall;
-  }
-  out["id"] = to_numpy(std::move(id));
-  out["type"] = to_numpy(std::move(type));
-  out["x"] = vec3s(net.particles, &dem::Particle::x);
-  out["v"] = vec3s(net.particles, &dem::Particle::v);
-  out["omega"] = vec3s(net.particles, &dem::Particle::omega);
-  out["radius"] = to_numpy(std::move(radius));
-  out["mass"] = to_numpy(std::move(mass));
-  out["wall"] = to_numpy(std::move(wall)).attr("view")("bool");
-  std::vector<std::int64_t> id1(c), id2(c);
-  std::vector<double> fn(c), ft(c), fns(c), ov(c);
-  std::vector<std::uint8_t> cw(c);
-  for (std::size_t k = 0; k < c; ++k) {
-    const auto& x = net.contacts[k];
-    id1[k] = x.id1;
-    id2[k] = x.id2;
-    fn[k] = x.fn_mag;
-    ft[k] = x.ft_mag;
-    fns[k] = x.fn_signed;
-    ov[k] = x.overlap;
-    cw[k] = x.wall;
-  }
-  out["id1"] = to_numpy(std::move(id1));
-  out["id2"] = to_numpy(std::move(id2));
-  out["fn"] = to_numpy(std::move(fn));
-  out["ft"] = to_numpy(std::move(ft));
-  out["fn_signed"] = to_numpy(std::move(fns));
-  out["overlap"] = to_numpy(std::move(ov));
-  out["contact_wall"] = to_numpy(std::move(cw)).attr("view")("bool");
-  // The engine's weighted graph (default: |normal force|, wall contacts kept): u, v, w
-  // and the contact each edge comes from.
+  using P = dem::Particle;
+  using C = dem::Contact;
+  const auto& ps = net.particles;
+  const auto& cs = net.contacts;
+  out["id"] = column<std::int64_t>(ps, &P::id);
+  out["type"] = column<std::int32_t>(ps, &P::type);
+  out["x"] = vec3s(ps, &P::x);
+  out["v"] = vec3s(ps, &P::v);
+  out["omega"] = vec3s(ps, &P::omega);
+  out["radius"] = column<double>(ps, &P::radius);
+  out["mass"] = column<double>(ps, &P::mass);
+  out["wall"] = flag_column(ps, &P::wall);
+  out["id1"] = column<std::int64_t>(cs, &C::id1);
+  out["id2"] = column<std::int64_t>(cs, &C::id2);
+  out["fn"] = column<double>(cs, &C::fn_mag);
+  out["ft"] = column<double>(cs, &C::ft_mag);
+  out["fn_signed"] = column<double>(cs, &C::fn_signed);
+  out["overlap"] = column<double>(cs, &C::overlap);
+  out["contact_wall"] = flag_column(cs, &C::wall);
   return out;
 }
+
+// A weighted graph's edges as the numpy columns u, v, w.
+py::tuple edge_columns(const topology::WeightedGraph& g) {
+  using Edge = std::decay_t<decltype(g.edges[0])>;
+  return py::make_tuple(column<std::int64_t>(g.edges, &Edge::u), column<std::int64_t>(g.edges, &Edge::v),
+                        column<double>(g.edges, &Edge::weight));
+}
+
+// The engine's weighted graph (default: |normal force|, wall contacts kept): u, v, w
+// and the contact each edge comes from.
 
 py::tuple graph(const dem::ContactNetwork& net, const std::string& weight, bool exclude_walls, double cutoff) {
   auto o = dem::weight_from_string(weight);
@@ -120,15 +106,8 @@ py::tuple graph(const dem::ContactNetwork& net, const std::string& weight, bool 
   topology::WeightedGraph g;
   std::vector<std::uint32_t> ec;
   dem::graph_view(net, o, g, &ec);
-  std::vector<std::int64_t> u(g.edges.size()), v(g.edges.size()), idx(ec.begin(), ec.end());
-  std::vector<double> w(g.edges.size());
-  for (std::size_t i = 0; i < g.edges.size(); ++i) {
-    u[i] = g.edges[i].u;
-    v[i] = g.edges[i].v;
-    w[i] = g.edges[i].weight;
-  }
-  return py::make_tuple(to_numpy(std::move(u)), to_numpy(std::move(v)), to_numpy(std::move(w)),
-                        to_numpy(std::move(idx)));
+  const py::tuple e = edge_columns(g);
+  return py::make_tuple(e[0], e[1], e[2], column<std::int64_t>(ec, std::identity{}));
 }
 
 py::dict measures(const dem::ContactNetwork& net, double mu, int rattler_contacts, double density, double kn,
@@ -230,14 +209,7 @@ py::tuple subgraph(const dem::ContactNetwork& net, py::array rows_in, const std:
   } catch (const std::invalid_argument& e) {
     throw py::value_error(e.what());
   }
-  std::vector<std::int64_t> u(g.edges.size()), v(g.edges.size());
-  std::vector<double> w(g.edges.size());
-  for (std::size_t i = 0; i < g.edges.size(); ++i) {
-    u[i] = g.edges[i].u;
-    v[i] = g.edges[i].v;
-    w[i] = g.edges[i].weight;
-  }
-  return py::make_tuple(to_numpy(std::move(u)), to_numpy(std::move(v)), to_numpy(std::move(w)));
+  return edge_columns(g);
 }
 
 py::object reader_next(py::object self) {

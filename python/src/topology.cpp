@@ -460,28 +460,14 @@ double exact_lifespan_sum(py::array b_in, py::array d_in) {
 }  // namespace
 
 py::dict diagram_to_dict(const Diagram& d) {
-  const std::size_t n = d.points.size();
-  std::vector<std::int32_t> dim(n);
-  std::vector<double> birth(n), death(n);
-  std::vector<bool> ess_tmp;  // (vector<bool> cannot be moved into numpy)
-  std::vector<std::uint8_t> ess(n);
-  std::vector<std::int64_t> bc(n), dc(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto& p = d.points[i];
-    dim[i] = p.dim;
-    birth[i] = p.birth;
-    death[i] = p.death;
-    ess[i] = p.essential;
-    bc[i] = p.birth_cell;
-    dc[i] = p.death_cell;
-  }
+  using P = topology::PersistencePoint;
   py::dict out;
-  out["dim"] = to_numpy(std::move(dim));
-  out["birth"] = to_numpy(std::move(birth));
-  out["death"] = to_numpy(std::move(death));
-  out["essential"] = to_numpy(std::move(ess)).attr("view")("bool");
-  out["birth_cell"] = to_numpy(std::move(bc));
-  out["death_cell"] = to_numpy(std::move(dc));
+  out["dim"] = column<std::int32_t>(d.points, &P::dim);
+  out["birth"] = column<double>(d.points, &P::birth);
+  out["death"] = column<double>(d.points, &P::death);
+  out["essential"] = flag_column(d.points, &P::essential);
+  out["birth_cell"] = column<std::int64_t>(d.points, &P::birth_cell);
+  out["death_cell"] = column<std::int64_t>(d.points, &P::death_cell);
   out["cell_kind"] = d.cell_kind == topology::CellKind::grid ? "grid"
                      : d.cell_kind == topology::CellKind::graph_edge ? "graph_edge" : "none";
   return out;
