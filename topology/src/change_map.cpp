@@ -58,6 +58,20 @@ std::vector<const PersistencePoint*> of_dim(const Diagram& d, int dim) {
   return out;
 }
 
+// The (key, cost) parts summed per key in key order, each positive sum handed to
+// emit(key, sum). Stable: equal keys are summed in the matching's order (fixed bits).
+template <class Key, class Emit>
+void sum_by_key(std::vector<std::pair<Key, double>>& parts, Emit emit) {
+  std::stable_sort(parts.begin(), parts.end(), [](const auto& l, const auto& r) { return l.first < r.first; });
+  for (std::size_t i = 0; i < parts.size();) {
+    double s = 0;
+    std::size_t j = i;
+    for (; j < parts.size() && parts[j].first == parts[i].first; ++j) s += parts[j].second;
+    if (s > 0) emit(parts[i].first, s);
+    i = j;
+  }
+}
+
 }  // namespace
 
 double ImageChangeMap::mass() const {
@@ -94,16 +108,7 @@ ImageChangeMap image_change_map(const Diagram& a, const Diagram& b, int dim,
                                   std::to_string(out.height) + " image");
     parts.emplace_back(cell, c);
   });
-  // stable: equal cells summed in the matching's order (deterministic bits)
-  std::stable_sort(parts.begin(), parts.end(),
-                   [](const auto& l, const auto& r) { return l.first < r.first; });
-  for (std::size_t i = 0; i < parts.size();) {
-    double s = 0;
-    std::size_t j = i;
-    for (; j < parts.size() && parts[j].first == parts[i].first; ++j) s += parts[j].second;
-    if (s > 0) out.pixels.push_back({parts[i].first % out.width, parts[i].first / out.width, s});
-    i = j;
-  }
+  sum_by_key(parts, [&](std::int64_t cell, double s) { out.pixels.push_back({cell % out.width, cell / out.width, s}); });
   out.total = m.total_cost;
   return out;
 }
@@ -130,15 +135,7 @@ GraphChangeMap graph_change_map(const Diagram& a, const Diagram& b, int dim,
   out.unlocated = attribute(of_dim(a, dim), of_dim(b, dim), m, [&](int f, std::int64_t cell, double c) {
     parts.push_back({{f, cell}, c});
   });
-  std::stable_sort(parts.begin(), parts.end(),
-                   [](const auto& l, const auto& r) { return l.first < r.first; });
-  for (std::size_t i = 0; i < parts.size();) {
-    double s = 0;
-    std::size_t j = i;
-    for (; j < parts.size() && parts[j].first == parts[i].first; ++j) s += parts[j].second;
-    if (s > 0) out.contacts.push_back({parts[i].first.first, parts[i].first.second, s});
-    i = j;
-  }
+  sum_by_key(parts, [&](const std::pair<int, std::int64_t>& fc, double s) { out.contacts.push_back({fc.first, fc.second, s}); });
   out.total = m.total_cost;
   return out;
 }
