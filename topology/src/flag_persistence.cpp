@@ -222,6 +222,24 @@ struct Nbr {
   Rank r;           // rank of the edge to it
 };
 
+// The first common neighbour c of two id-sorted lists [p, pe) and [q, qe) whose edges
+// both rank below `bound` (the apex of a triangle whose last edge is `bound`): true with
+// p and q on c, false at an end. The apparent pairs and the coboundary's phase 0 both
+// walk this merge.
+inline bool first_common_below(const Nbr*& p, const Nbr* pe, const Nbr*& q, const Nbr* qe, Rank bound) {
+  while (p != pe && q != qe) {
+    if (p->v < q->v) {
+      ++p;
+    } else if (q->v < p->v) {
+      ++q;
+    } else {
+      if (p->r < bound && q->r < bound) return true;
+      ++p, ++q;
+    }
+  }
+  return false;
+}
+
 // A walk along one edge's coboundary in key order (dim1_by_cohomology).
 struct Cursor {
   std::uint64_t key;  // current entry
@@ -595,19 +613,7 @@ class CohomologyPass {
       if (!negative_[r]) {
         const Nbr *p = adj_ + st_[ra_[r]], *pe = adj_ + st_[ra_[r] + 1];
         const Nbr *q = adj_ + st_[rb_[r]], *qe = adj_ + st_[rb_[r] + 1];
-        while (p != pe && q != qe) {
-          if (p->v < q->v) {
-            ++p;
-          } else if (q->v < p->v) {
-            ++q;
-          } else {
-            if (p->r < r && q->r < r) {
-              found = p->v;
-              break;
-            }
-            ++p, ++q;
-          }
-        }
+        if (first_common_below(p, pe, q, qe, r)) found = p->v;
         n_cols_ += found == kNone;
       }
       min_apex[r] = found;
@@ -663,20 +669,11 @@ class CohomologyPass {
     }
     const Nbr *p = adj_ + k.i, *pe = adj_ + st_[ra_[k.f] + 1];
     const Nbr *q = adj_ + k.j, *qe = adj_ + st_[rb_[k.f] + 1];
-    while (p != pe && q != qe) {
-      if (p->v < q->v) {
-        ++p;
-      } else if (q->v < p->v) {
-        ++q;
-      } else {
-        if (p->r < k.f && q->r < k.f) {
-          k.i = static_cast<std::uint32_t>(p - adj_);
-          k.j = static_cast<std::uint32_t>(q - adj_);
-          k.key = k.f * n_ + p->v;
-          return;
-        }
-        ++p, ++q;
-      }
+    if (first_common_below(p, pe, q, qe, k.f)) {
+      k.i = static_cast<std::uint32_t>(p - adj_);
+      k.j = static_cast<std::uint32_t>(q - adj_);
+      k.key = k.f * n_ + p->v;
+      return;
     }
     start_phase1(k);
   }
