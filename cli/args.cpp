@@ -1,6 +1,7 @@
 #include "args.hpp"
 
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 
 #include "forcescape/common/split.hpp"
@@ -82,6 +83,12 @@ std::vector<int> parse_int_list(const std::string& s, const std::string& option)
     out.push_back(x);
   }
   return out;
+}
+
+std::optional<int> group_help(const std::vector<std::string>& argv, const char* help) {
+  if (!argv.empty() && argv[0] != "--help" && argv[0] != "-h") return std::nullopt;
+  std::fputs(help, argv.empty() ? stderr : stdout);
+  return argv.empty() ? 2 : 0;
 }
 
 }  // namespace forcescape::cli

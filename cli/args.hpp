@@ -40,6 +40,10 @@ class Args {
   bool help_ = false;
 };
 
+// A command group's first word (`diagram`, `series`, `measures`): none prints the group's
+// help on stderr (exit 2), --help or -h on stdout (exit 0); a kind gives nullopt.
+std::optional<int> group_help(const std::vector<std::string>& argv, const char* help);
+
 // "0,1" -> {0,1}; throws UsageError on anything else.
 std::vector<int> parse_int_list(const std::string& s, const std::string& option);
 

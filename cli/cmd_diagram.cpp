@@ -219,10 +219,7 @@ int cmd_diagram_graph(const Argv& argv) {
 
 // `diagram` alone, `diagram --help`, or an input kind main.cpp does not know.
 int cmd_diagram(const Argv& argv) {
-  if (argv.empty() || argv[0] == "--help" || argv[0] == "-h") {
-    std::fputs(kDiagramHelp, argv.empty() ? stderr : stdout);
-    return argv.empty() ? 2 : 0;
-  }
+  if (const auto rc = group_help(argv, kDiagramHelp)) return *rc;
   throw UsageError("unknown input kind '" + argv[0] + "' (image, graph or dem)");
 }
 

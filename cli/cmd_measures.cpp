@@ -200,10 +200,7 @@ void append_measures_row(std::string& row, const dem::ContactNetwork& frame, con
 }  // namespace
 
 int cmd_measures(const Argv& argv) {
-  if (argv.empty() || argv[0] == "--help" || argv[0] == "-h") {
-    std::fputs(kHelp, argv.empty() ? stderr : stdout);
-    return argv.empty() ? 2 : 0;
-  }
+  if (const auto rc = group_help(argv, kHelp)) return *rc;
   const std::string kind = argv[0];
   const dem::SourceKind source_kind = parse_kind(kind);
   // The source's options, the measures' own, and (but for PeGS2, which has no radii or

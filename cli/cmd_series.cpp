@@ -19,10 +19,7 @@ constexpr const char* kSeriesHelp = R"(usage: forcescape series images FRAMES --
 }  // namespace
 
 int cmd_series(const Argv& argv) {
-  if (argv.empty() || argv[0] == "--help" || argv[0] == "-h") {
-    std::fputs(kSeriesHelp, argv.empty() ? stderr : stdout);
-    return argv.empty() ? 2 : 0;
-  }
+  if (const auto rc = group_help(argv, kSeriesHelp)) return *rc;
   throw UsageError("unknown series kind '" + argv[0] + "' (expected images or dem)");
 }
 
