@@ -1,8 +1,11 @@
 // forcescape series dem: per-frame total persistence and point counts (and the W2
 // distance to the previous frame) for every frame of a LAMMPS/LIGGGHTS dump pair
 // (docs/cli.md, "The command contract"): timestep,tp0,tp1,n0,n1[,w2_0,w2_1]. Streams: two diagrams in memory.
+#include <cstdint>
 #include <cstdio>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "args.hpp"
 #include "forcescape/common/out_of_memory.hpp"
@@ -55,13 +58,20 @@ options: --weight, --dims, --wall-types, --wall-ids, --exclude-walls, --cutoff, 
   --skip-unmatched, --detect-contacts as in `forcescape diagram dem`; --out F (required; - for stdout).
 )";
 
+// The columns of topology::series_columns() this command writes, in its order: tp<d>,
+// n<d>, and with --w2 w2_<d> (no mean lifespan: the command contract, docs/cli.md).
+std::vector<const topology::SeriesColumn*> series_dem_columns(bool w2) {
+  std::vector<const topology::SeriesColumn*> out;
+  for (const auto& c : topology::series_columns())
+    if (c.measure != topology::SeriesMeasure::mean_lifespan && (w2 || !c.pairwise())) out.push_back(&c);
+  return out;
+}
+
 // The CSV header: timestep, tp<d>, n<d>[, w2_<d>].
 std::string series_dem_header(const std::vector<int>& dims, bool w2) {
   std::string line = "timestep";
-  for (auto name : {topology::tp_series, topology::count_series, topology::w2_series}) {
-    if (name == topology::w2_series && !w2) continue;
-    for (int d : dims) line += ',' + name(d);
-  }
+  for (const auto* c : series_dem_columns(w2))
+    for (int d : dims) line += ',' + c->name(d);
   line += '\n';
   return line;
 }
@@ -90,18 +100,12 @@ void frame_row(const RowSetup& rs, const dem::ContactNetwork& net, bool has_prev
   io::check_flag_budget(contacts + ": timestep " + std::to_string(net.timestep), g, fo.dims.max_dim());
   cur = topology::flag_persistence(g, fo);
   line = std::to_string(net.timestep);
-  for (int d : dims) {
-    line += ',';
-    line += io::format_finite_or_empty(topology::total_persistence(cur, d));
-  }
-  for (int d : dims) {
-    line += ',';
-    line += std::to_string(topology::generator_count(cur, d));
-  }
-  if (w2)
+  for (const auto* c : series_dem_columns(w2))
     for (int d : dims) {
       line += ',';
-      if (has_prev) line += io::format_finite_or_empty(topology::wasserstein(prev, cur, d, {}).value);
+      if (c->pairwise() && !has_prev) continue;  // no W2 on the first row
+      const double v = c->pairwise() ? c->of_pair(prev, cur, d, {}) : c->of_frame(cur, d);
+      line += c->integer ? std::to_string(static_cast<std::int64_t>(v)) : io::format_finite_or_empty(v);
     }
   line += '\n';
 }

@@ -341,12 +341,13 @@ FrameWork Runner::process(std::int64_t i, const GreyImage& img) {
 
   t0 = thread_cpu_seconds();
   topology::Diagram d = frame_diagram(processed, g2, info, w.row);
+  using topology::SeriesMeasure, topology::series_column;
   for (int dim = 0; dim < 2; ++dim) {
     if (!opt_.cubical.dims.has(dim)) continue;
     w.row.has_dim[dim] = true;
-    w.row.tp[dim] = topology::total_persistence(d, dim);
-    w.row.n[dim] = static_cast<std::int64_t>(topology::generator_count(d, dim));
-    w.row.mean_lifespan[dim] = topology::mean_lifespan(d, dim);
+    w.row.tp[dim] = series_column(SeriesMeasure::tp).of_frame(d, dim);
+    w.row.n[dim] = static_cast<std::int64_t>(series_column(SeriesMeasure::count).of_frame(d, dim));
+    w.row.mean_lifespan[dim] = series_column(SeriesMeasure::mean_lifespan).of_frame(d, dim);
   }
   w.t.persistence = thread_cpu_seconds() - t0;
   if (opt_.times) w.row.time = opt_.times->at(i);
@@ -444,8 +445,9 @@ void Runner::run_pair(std::unique_lock<std::mutex>& lk) {
   try {
     topology::WassersteinOptions wo;
     wo.q = 2;
+    const auto& w2 = topology::series_column(topology::SeriesMeasure::w2);
     for (int dim = 0; dim < 2; ++dim)
-      if (opt_.cubical.dims.has(dim)) v[dim] = topology::wasserstein(*job.a, *job.b, dim, wo).value;
+      if (opt_.cubical.dims.has(dim)) v[dim] = w2.of_pair(*job.a, *job.b, dim, wo);
   } catch (const common::Cancelled& e) {
     err = e.what();
     fatal = std::current_exception();
@@ -843,6 +845,29 @@ void put_cell(std::ostream& out, double x) {
   out << io::format_or_empty(x);
 }
 
+// The row's value of a per-frame series column (topology::series_columns()); NaN when
+// the row has none (a dimension not computed, W2 on the first row).
+double series_value(const FrameRow& r, topology::SeriesMeasure m, int d) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto i = static_cast<std::size_t>(d);
+  switch (m) {
+    case topology::SeriesMeasure::tp: return r.has_dim[i] ? r.tp[i] : nan;
+    case topology::SeriesMeasure::count: return r.has_dim[i] ? static_cast<double>(r.n[i]) : nan;
+    case topology::SeriesMeasure::w2: return r.w2[i] ? *r.w2[i] : nan;
+    case topology::SeriesMeasure::mean_lifespan: return r.has_dim[i] ? r.mean_lifespan[i] : nan;
+  }
+  return nan;
+}
+
+// A series cell: a count as an integer, NaN as an empty cell.
+void put_series_cell(std::ostream& out, const topology::SeriesColumn& c, double x) {
+  if (!c.integer || std::isnan(x)) {
+    put_cell(out, x);
+    return;
+  }
+  out << ',' << static_cast<std::int64_t>(x);
+}
+
 void put_text(std::ostream& out, const std::string& s) {
   if (s.find_first_of(",\"\n\r") == std::string::npos) {
     out << s;
@@ -865,11 +890,12 @@ SeriesSummary run_image_series(FrameSource& src, const ImageSeriesOptions& opt,
 }
 
 void write_series_header(std::ostream& out, bool w2, bool time, int image_slabs) {
-  // frame,file,tp0,tp1,n0,n1 (the command contract, docs/cli.md), names of measures.hpp
+  // frame,file,tp0,tp1,n0,n1[,w2_0,w2_1],mean_lifespan0,mean_lifespan1 (the command
+  // contract, docs/cli.md): topology::series_columns(), in its order
   out << "frame,file";
-  for (auto name : {topology::tp_series, topology::count_series}) out << ',' << name(0) << ',' << name(1);
-  if (w2) out << ',' << topology::w2_series(0) << ',' << topology::w2_series(1);
-  out << ',' << topology::mean_lifespan_series(0) << ',' << topology::mean_lifespan_series(1) << ",width,height";
+  for (const auto& c : topology::series_columns())
+    if (w2 || !c.pairwise()) out << ',' << c.name(0) << ',' << c.name(1);
+  out << ",width,height";
   if (time) out << ",time";
   if (image_slabs >= 0) {
     out << ",mean_brightness,mean_g2";
@@ -883,14 +909,9 @@ void write_series_row(std::ostream& out, const FrameRow& r, bool w2, bool time, 
   const double nan = std::numeric_limits<double>::quiet_NaN();
   out << r.frame << ',';
   put_text(out, r.file);
-  for (int d = 0; d < 2; ++d) put_cell(out, r.has_dim[d] ? r.tp[d] : nan);
-  for (int d = 0; d < 2; ++d) {
-    out << ',';
-    if (r.has_dim[d]) out << r.n[d];
-  }
-  if (w2)
-    for (int d = 0; d < 2; ++d) put_cell(out, r.w2[d] ? *r.w2[d] : nan);
-  for (int d = 0; d < 2; ++d) put_cell(out, r.has_dim[d] ? r.mean_lifespan[d] : nan);
+  for (const auto& c : topology::series_columns())
+    if (w2 || !c.pairwise())
+      for (int d = 0; d < 2; ++d) put_series_cell(out, c, series_value(r, c.measure, d));
   out << ',' << r.width << ',' << r.height;
   if (time) put_cell(out, r.time ? *r.time : nan);
   if (image_slabs >= 0) {

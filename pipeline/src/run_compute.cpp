@@ -47,10 +47,9 @@ std::vector<double> frame_measures(const RunDescription& d, const topology::Diag
   }
   const topology::Diagram& dg = kept ? *kept : whole;
   std::vector<double> out;
+  const auto columns = frame_series_columns(d);  // as produced_series() names them
   for (int dim : d.dims) {
-    if (d.tp) out.push_back(topology::total_persistence(dg, dim));
-    if (d.counts) out.push_back(static_cast<double>(topology::generator_count(dg, dim)));
-    if (d.mean_lifespan) out.push_back(topology::mean_lifespan(dg, dim));
+    for (const auto* c : columns) out.push_back(c->of_frame(dg, dim));
     if (!d.bands.empty()) {
       auto b = topology::by_birth_band(dg, dim, d.bands, d.band_ref);
       for (std::size_t i = 0; i < d.bands.size(); ++i) {
@@ -162,7 +161,7 @@ void FrameComputer::distance(const topology::Diagram& before, FrameWork& w, std:
   if (d_.change_maps || d_.tracks)
     matched(before, w, k, ga);
   else
-    w.w2[k] = topology::wasserstein(before, w.diagram, p_.w2_dims[k], wopt_).value;
+    w.w2[k] = topology::series_column(topology::SeriesMeasure::w2).of_pair(before, w.diagram, p_.w2_dims[k], wopt_);
 }
 
 void FrameComputer::image(std::int64_t j, FrameWork& w) const {

@@ -900,16 +900,25 @@ topology::WassersteinOptions wasserstein_options(const RunDescription& d) {
   return w;
 }
 
+std::vector<const topology::SeriesColumn*> frame_series_columns(const RunDescription& d) {
+  using topology::SeriesMeasure, topology::series_column;
+  std::vector<const topology::SeriesColumn*> out;
+  if (d.tp) out.push_back(&series_column(SeriesMeasure::tp));
+  if (d.counts) out.push_back(&series_column(SeriesMeasure::count));
+  if (d.mean_lifespan) out.push_back(&series_column(SeriesMeasure::mean_lifespan));
+  return out;
+}
+
 std::vector<std::string> produced_series(const RunDescription& d) {
+  using topology::SeriesMeasure, topology::series_column;
   std::vector<std::string> out;
+  const auto columns = frame_series_columns(d);
   for (int dim : d.dims) {
-    if (d.tp) out.push_back(topology::tp_series(dim));
-    if (d.counts) out.push_back(topology::count_series(dim));
-    if (d.mean_lifespan) out.push_back(topology::mean_lifespan_series(dim));
-    for (std::size_t b = 0; b < d.bands.size(); ++b) {
+    for (const auto* c : columns) out.push_back(c->name(dim));
+    for (std::size_t b = 0; b < d.bands.size(); ++b) {  // by birth band: tp<d>_band<b>, n<d>_band<b>
       const std::string band = "_band" + std::to_string(b);
-      out.push_back(topology::tp_series(dim).append(band));
-      out.push_back(topology::count_series(dim).append(band));
+      out.push_back(series_column(SeriesMeasure::tp).name(dim).append(band));
+      out.push_back(series_column(SeriesMeasure::count).name(dim).append(band));
     }
   }
   for (const auto& c : classical_series(d)) out.push_back(c);
@@ -920,7 +929,7 @@ std::vector<std::string> produced_series(const RunDescription& d) {
     for (const char* m : {"mean_brightness_s", "mean_g2_s"})
       for (int k = 0; k < d.slabs; ++k) out.push_back(m + std::to_string(k));
   }
-  for (int dim : d.w2_dims) out.push_back(topology::w2_series(dim));
+  for (int dim : d.w2_dims) out.push_back(series_column(SeriesMeasure::w2).name(dim));
   for (const auto& sig : d.signals) out.push_back(sig.name);
   return out;
 }

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "forcescape/common/cancel.hpp"
+#include "forcescape/topology/wasserstein.hpp"
 
 namespace forcescape::topology {
 
@@ -67,6 +68,31 @@ double mean_lifespan(const Diagram& d, int dim) {
   std::size_t n = d.count(dim);
   if (n == 0) return std::numeric_limits<double>::quiet_NaN();
   return total_persistence(d, dim) / static_cast<double>(n);
+}
+
+namespace {
+
+double count_of_frame(const Diagram& d, int dim) { return static_cast<double>(generator_count(d, dim)); }
+double w2_of_pair(const Diagram& before, const Diagram& after, int dim, const WassersteinOptions& o) {
+  return wasserstein(before, after, dim, o).value;
+}
+
+// One row per column, in the commands' order (series_columns()).
+constexpr SeriesColumn kSeriesColumns[] = {
+    {SeriesMeasure::tp, "tp", false, total_persistence, nullptr},
+    {SeriesMeasure::count, "n", true, count_of_frame, nullptr},
+    {SeriesMeasure::w2, "w2_", false, nullptr, w2_of_pair},
+    {SeriesMeasure::mean_lifespan, "mean_lifespan", false, mean_lifespan, nullptr},
+};
+
+}  // namespace
+
+std::span<const SeriesColumn> series_columns() noexcept { return kSeriesColumns; }
+
+const SeriesColumn& series_column(SeriesMeasure m) noexcept {
+  for (const auto& c : kSeriesColumns)
+    if (c.measure == m) return c;
+  return kSeriesColumns[0];  // (every measure has its row)
 }
 
 BandStats by_birth_band(const Diagram& d, int dim, std::span<const double> edges, double ref) {

@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "forcescape/topology/measures.hpp"
 #include "forcescape/topology/wasserstein.hpp"
 
 namespace forcescape::pipeline {
@@ -187,6 +188,11 @@ RunDescription load_run_description(const std::string& path);
 // The names of the per-frame series a description produces, in store order
 // (tp0, n0, mean_lifespan0, tp0_band0.., the classical DEM measures, w2_0.., then the signals).
 std::vector<std::string> produced_series(const RunDescription& d);
+// The per-frame series of a frame's own diagram that a description asks for
+// (compute.measures "tp", "count", "mean_lifespan"), in the order the run stores them
+// for each dimension; their names and values are topology::series_columns()'. (w2_ is
+// apart: it needs the frame before, compute.w2.)
+std::vector<const topology::SeriesColumn*> frame_series_columns(const RunDescription& d);
 // The classical DEM measures stored per frame: the static ones when compute.classical =
 // true, the dynamic ones (against the previous frame of the selection) when
 // compute.dynamic = true. Names of dem::measure_columns().

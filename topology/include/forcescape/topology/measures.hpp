@@ -12,18 +12,39 @@
 
 namespace forcescape::topology {
 
-// The names of a diagram's per-frame series, declared once for every table that carries
-// them: `series images`, `series dem`, a run's store and its export (and the report, which
-// reads the store). tests/pipeline/tables_test.py checks that the tables agree.
-inline std::string series_name(const char* measure, int dim) {
-  std::string s = measure;  // (not "x" + to_string(): GCC 12 -O3 warns falsely on it, -Wrestrict)
-  s += std::to_string(dim);
-  return s;
-}
-inline std::string tp_series(int dim) { return series_name("tp", dim); }
-inline std::string count_series(int dim) { return series_name("n", dim); }
-inline std::string mean_lifespan_series(int dim) { return series_name("mean_lifespan", dim); }
-inline std::string w2_series(int dim) { return series_name("w2_", dim); }
+struct WassersteinOptions;  // wasserstein.hpp
+
+// The per-frame series of a diagram, declared once (issue 15: one owner per output
+// table) for every table that carries them: `series images`, `series dem`, a run's store
+// (/series/<name>) and its export (and the report, which reads the store). A column is
+// named prefix + dimension (tp0, n1, w2_0, mean_lifespan1) and its value comes from the
+// frame's diagram or, for w2_, from the previous frame's and this one's: W_q between
+// them (q = 2 in the commands, [compute] q in a run). The commands write the columns
+// they carry in this order, each for every dimension (tp0,tp1,n0,n1,w2_0,w2_1,...: the
+// contract of docs/cli.md); a run stores them by name. tests/pipeline/tables_test.py
+// writes them through every path and compares names and values.
+enum class SeriesMeasure { tp, count, w2, mean_lifespan };
+
+struct SeriesColumn {
+  SeriesMeasure measure;
+  const char* prefix;
+  bool integer;  // a count: written as an integer
+  // From the frame's diagram (null for w2_) ...
+  double (*of_frame)(const Diagram& d, int dim);
+  // ... or from the previous frame's and this one's (w2_ only).
+  double (*of_pair)(const Diagram& before, const Diagram& after, int dim, const WassersteinOptions& o);
+
+  bool pairwise() const noexcept { return of_pair != nullptr; }
+  std::string name(int dim) const {
+    std::string s = prefix;  // (not "x" + to_string(): GCC 12 -O3 warns falsely on it, -Wrestrict)
+    s += std::to_string(dim);
+    return s;
+  }
+};
+
+// Every column, in the commands' order: tp, n, w2_, mean_lifespan.
+std::span<const SeriesColumn> series_columns() noexcept;
+const SeriesColumn& series_column(SeriesMeasure m) noexcept;
 
 // Sum of lifespans (birth - death) of the dim-d points, essential points included.
 double total_persistence(const Diagram& d, int dim);
