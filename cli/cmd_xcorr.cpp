@@ -11,6 +11,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "forcescape/correlate/correlation_table.hpp"
 #include "forcescape/correlate/epoch_average.hpp"
 #include "forcescape/correlate/lag_correlation.hpp"
 #include "forcescape/correlate/moving_correlation.hpp"
@@ -113,10 +114,10 @@ std::pair<std::vector<double>, std::vector<double>> read_pair(const Args& a, con
   return {std::move(x), std::move(y)};
 }
 
-// --surrogates: the peak against surrogates of Y, into the summary and the peak row.
+// --surrogates: the peak against surrogates of Y, into the summary and its stderr line.
 void surrogate_part(const Args& a, const std::vector<double>& x, const std::vector<double>& y,
-                    const fc::LagCorrelationOptions& opt, double level, const std::string& yf, std::string& summary,
-                    std::string& peak_row) {
+                    const fc::LagCorrelationOptions& opt, double level, const std::string& yf,
+                    fc::CorrelationSummary& summary, std::string& said) {
   fc::SurrogateOptions so;
   so.count = count_option(a, "surrogates", 199, 1);
   const std::string kind = a.get_or("surrogate", "phase");
@@ -127,10 +128,9 @@ void surrogate_part(const Args& a, const std::vector<double>& x, const std::vect
   so.seed = count_option(a, "seed", 1, 0);
   so.level = level;
   const auto t = naming(yf, [&] { return fc::surrogate_test(x, y, opt, so); });
-  summary += "; " + kind + " surrogates (" + std::to_string(so.count) + "): p = " +
-             format_double(t.p_value) + ", band " + format_double(t.band);
-  peak_row += "," + kind + "," + std::to_string(so.count) + "," + format_double(t.band) + "," +
-              format_double(t.p_value);
+  fc::add_surrogate_test(summary, kind, t);
+  said += "; " + kind + " surrogates (" + std::to_string(so.count) + "): p = " +
+          format_double(t.p_value) + ", band " + format_double(t.band);
 }
 
 }  // namespace
@@ -162,33 +162,25 @@ int cmd_xcorr(const Argv& argv) {
   require_variation(yf, y);
   const fc::LagCorrelation c = naming(xf + ", " + yf, [&] { return fc::lag_correlation(x, y, opt); });
 
-  std::string out = "lag,lag_seconds,r\n";
-  for (std::size_t i = 0; i < c.r.size(); ++i) {
-    const auto k = c.lag(i);
-    out += std::to_string(k) + "," + format_double(static_cast<double>(k) / rate) + "," + io::format_or_empty(c.r[i]) + "\n";
-  }
+  // The per-lag table and the --peak row: correlate/correlation_table.hpp.
+  const auto lag_seconds = [rate](std::ptrdiff_t k) { return static_cast<double>(k) / rate; };
+  std::string out = fc::lag_table_header() + "\n";
+  for (std::size_t i = 0; i < c.r.size(); ++i) fc::append_lag_row(out, c.lag(i), lag_seconds(c.lag(i)), c.r[i]);
 
-  const fc::CorrelationPeak peak = naming(xf + ", " + yf, [&] { return fc::correlation_peak(c); });
-  const double band = fc::white_noise_band(c.n, level);
-  const double band_all = fc::white_noise_band_all_lags(c.n, c.max_lag, level);
-  std::string summary = "xcorr: peak r = " + format_double(peak.r) + " at lag " +
-                        std::to_string(peak.lag) + " (" +
-                        format_double(static_cast<double>(peak.lag) / rate) +
-                        " s); white-noise band +-" + format_double(band) + " (all lags: +-" +
-                        format_double(band_all) + ")";
-  std::string peak_row = std::to_string(peak.lag) + "," +
-                         format_double(static_cast<double>(peak.lag) / rate) + "," +
-                         format_double(peak.r) + "," + std::to_string(c.n) + "," +
-                         format_double(level) + "," + format_double(band) + "," + format_double(band_all);
-  if (a.has("surrogates"))
-    surrogate_part(a, x, y, opt, level, yf, summary, peak_row);
-  else
-    peak_row += ",,,,";
-  if (auto f = a.get("peak"))
-    write_file(*f, "peak_lag,peak_lag_seconds,peak_r,n,level,white_noise_band,white_noise_band_all_lags,"
-                   "surrogate,surrogates,surrogate_band,surrogate_p\n" + peak_row + "\n");
+  fc::CorrelationSummary summary =
+      naming(xf + ", " + yf, [&] { return fc::correlation_summary(c, level, lag_seconds); });
+  std::string said = "xcorr: peak r = " + format_double(summary.peak_r) + " at lag " +
+                     std::to_string(summary.peak_lag) + " (" + format_double(summary.peak_lag_seconds) +
+                     " s); white-noise band +-" + format_double(summary.white_noise_band) + " (all lags: +-" +
+                     format_double(summary.white_noise_band_all_lags) + ")";
+  if (a.has("surrogates")) surrogate_part(a, x, y, opt, level, yf, summary, said);
+  if (auto f = a.get("peak")) {
+    std::string row = fc::correlation_summary_header() + "\n";
+    fc::append_correlation_summary_row(row, summary);
+    write_file(*f, row + "\n");
+  }
   write_output(a, out);
-  io::log_info(summary);
+  io::log_info(said);
   return 0;
 }
 

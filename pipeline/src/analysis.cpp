@@ -6,6 +6,7 @@
 #include <limits>
 #include <optional>
 
+#include "forcescape/correlate/correlation_table.hpp"
 #include "forcescape/correlate/epoch_average.hpp"
 #include "forcescape/correlate/lag_correlation.hpp"
 #include "forcescape/correlate/moving_correlation.hpp"
@@ -23,6 +24,27 @@ namespace forcescape::pipeline {
 
 std::string correlation_group(const std::string& x, const std::string& y) {
   return "/correlation/" + x + "__" + y;
+}
+
+void write_correlation_summary(Store& s, const std::string& g, const correlate::CorrelationSummary& c) {
+  for (const auto& f : correlate::correlation_summary_fields()) {
+    if (f.surrogate_test && !c.has_surrogate_test) continue;
+    if (f.integer) s.set_attr(g, f.name, c.*f.integer);
+    else if (f.real) s.set_attr(g, f.name, c.*f.real);
+    else s.set_attr(g, f.name, c.*f.text);
+  }
+}
+
+correlate::CorrelationSummary read_correlation_summary(const Store& s, const std::string& g) {
+  correlate::CorrelationSummary c;
+  for (const auto& f : correlate::correlation_summary_fields()) {
+    if (f.surrogate_test && !s.has_attr(g, f.name)) continue;
+    c.has_surrogate_test |= f.surrogate_test;
+    if (f.integer) c.*f.integer = s.attr_int(g, f.name);
+    else if (f.real) c.*f.real = s.attr_double(g, f.name);
+    else c.*f.text = s.attr_string(g, f.name);
+  }
+  return c;
 }
 
 namespace {
@@ -99,30 +121,23 @@ void store_failed_pair(Store& s, const RunDescription& d, const CorrelationReque
   s.set_attr(g, "error", std::string(e.what()));
 }
 
-// r(lag), its peak and the white-noise bands.
+// r(lag) (the per-lag table of correlate/correlation_table.hpp, one dataset per column)
+// and the pair's context; its summary is written by write_correlation_summary.
 void store_lag_correlation(Store& s, const RunDescription& d, const Plan& p, const CorrelationRequest& c,
                            const std::string& g, const correlate::LagCorrelation& r, std::size_t start) {
-  const auto peak = correlate::correlation_peak(r);
   std::vector<std::int64_t> lags;
   std::vector<double> secs;
   for (std::size_t i = 0; i < r.r.size(); ++i) {
     lags.push_back(r.lag(i));
     secs.push_back(static_cast<double>(r.lag(i)) * p.frame_spacing);
   }
-  s.write<std::int64_t>(g + "/lag", lags);
-  s.write<double>(g + "/lag_seconds", secs);
-  s.write<double>(g + "/r", r.r);
+  s.write<std::int64_t>(g + "/" + correlate::kLagColumn, lags);
+  s.write<double>(g + "/" + correlate::kLagSecondsColumn, secs);
+  s.write<double>(g + "/" + correlate::kRColumn, r.r);
   s.set_attr(g, "x", c.x);
   s.set_attr(g, "y", c.y);
-  s.set_attr(g, "n", static_cast<std::int64_t>(r.n));
   s.set_attr(g, "first_frame", static_cast<std::int64_t>(start) + d.difference);
   s.set_attr(g, "difference", std::int64_t{d.difference});
-  s.set_attr(g, "peak_lag", static_cast<std::int64_t>(peak.lag));
-  s.set_attr(g, "peak_lag_seconds", static_cast<double>(peak.lag) * p.frame_spacing);
-  s.set_attr(g, "peak_r", peak.r);
-  s.set_attr(g, "white_band", correlate::white_noise_band(r.n, d.level));
-  s.set_attr(g, "white_band_all_lags", correlate::white_noise_band_all_lags(r.n, r.max_lag, d.level));
-  s.set_attr(g, "level", d.level);
   s.set_attr(g, "nan", d.nan.empty() ? std::string("skip") : d.nan);
 }
 
@@ -155,21 +170,17 @@ void store_moving_window(Store& s, const RunDescription& d, const Plan& p, const
   s.set_attr(g + "/window", "first", std::int64_t{d.window_first});
 }
 
-// The surrogate test's band and p-value (correlate.surrogates).
-void store_surrogates(Store& s, const RunDescription& d, const std::string& g, const CorrelatedPair& pair,
-                      const correlate::LagCorrelationOptions& lo) {
+// The surrogate test's band and p-value (correlate.surrogates), into the summary.
+void test_surrogates(Store& s, const RunDescription& d, const std::string& g, const CorrelatedPair& pair,
+                    const correlate::LagCorrelationOptions& lo, correlate::CorrelationSummary& summary) {
   correlate::SurrogateOptions so;
   so.count = static_cast<std::size_t>(d.surrogates);
   so.seed = d.seed;
   so.kind = d.surrogate == "block" ? correlate::SurrogateKind::block : correlate::SurrogateKind::phase;
   so.block = static_cast<std::size_t>(d.surrogate_block);
   so.level = d.level;
-  auto t = correlate::surrogate_test(pair.xs, pair.ys, lo, so);
-  s.set_attr(g, "surrogate_kind", d.surrogate);
+  correlate::add_surrogate_test(summary, d.surrogate, correlate::surrogate_test(pair.xs, pair.ys, lo, so));
   if (d.surrogate == "block") s.set_attr(g, "surrogate_block", std::int64_t{d.surrogate_block});  // 0: ~sqrt(n)
-  s.set_attr(g, "surrogate_band", t.band);
-  s.set_attr(g, "surrogate_p", t.p_value);
-  s.set_attr(g, "surrogates", static_cast<std::int64_t>(t.count));
 }
 
 void correlations(Store& s, const RunDescription& d, const Plan& p, bool progress) {
@@ -201,8 +212,11 @@ void correlations(Store& s, const RunDescription& d, const Plan& p, bool progres
       continue;
     }
     store_lag_correlation(s, d, p, c, g, r, pair.start);
+    auto summary = correlate::correlation_summary(
+        r, d.level, [&p](std::ptrdiff_t k) { return static_cast<double>(k) * p.frame_spacing; });
     if (d.window > 0) store_moving_window(s, d, p, g, pair);
-    if (d.surrogates > 0 && !gaps) store_surrogates(s, d, g, pair, lo);
+    if (d.surrogates > 0 && !gaps) test_surrogates(s, d, g, pair, lo, summary);
+    write_correlation_summary(s, g, summary);
   }
 }
 

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "analysis.hpp"
+#include "forcescape/correlate/correlation_table.hpp"
 #include "forcescape/correlate/slip_events.hpp"
 #include "forcescape/io/diagram_csv.hpp"
 #include "forcescape/io/error.hpp"
@@ -193,31 +195,32 @@ void export_heatmaps(const Export& ex) {
   }
 }
 
-// correlations: correlations.csv, one row per pair, and each pair's r(lag).
+// correlations: correlations.csv, one row per pair (x, y, the summary's fields, error),
+// and each pair's r(lag): the tables of correlate/correlation_table.hpp.
 void export_correlations(const Export& ex) {
   auto& [s, dir, written, n, un] = ex;
   CsvFile summary(dir, "correlations.csv", written);
-  summary.out() << "x,y,n,peak_lag,peak_lag_seconds,peak_r,white_band,surrogate_band,surrogate_p,error\n";
+  summary.out() << "x,y," << correlate::correlation_summary_header() << ",error\n";
+  std::string row;
   for (const auto& name : s.list("/correlation")) {
     const std::string g = "/correlation/" + name;
+    summary.out() << s.attr_string(g, "x") << ',' << s.attr_string(g, "y") << ',';
     if (s.has_attr(g, "error")) {  // not computed: the reason, quoted, in the last column
       std::string why = s.attr_string(g, "error");
       for (std::size_t k = 0; (k = why.find('"', k)) != std::string::npos; k += 2) why.insert(k, 1, '"');
-      summary.out() << s.attr_string(g, "x") << ',' << s.attr_string(g, "y") << ",,,,,,,,\"" << why << "\"\n";
+      summary.out() << std::string(correlate::correlation_summary_fields().size(), ',') << '"' << why << "\"\n";
       continue;
     }
-    auto lag = s.read<std::int64_t>(g + "/lag");
-    auto sec = s.read<double>(g + "/lag_seconds");
-    auto r = s.read<double>(g + "/r");
+    row.clear();
+    correlate::append_correlation_summary_row(row, read_correlation_summary(s, g));
+    summary.out() << row << ",\n";
+    auto lag = s.read<std::int64_t>(g + "/" + correlate::kLagColumn);
+    auto sec = s.read<double>(g + "/" + correlate::kLagSecondsColumn);
+    auto r = s.read<double>(g + "/" + correlate::kRColumn);
     CsvFile f(dir, "correlation_" + safe(name) + ".csv", written);
-    f.out() << "lag,lag_seconds,r\n";
-    for (std::size_t i = 0; i < lag.size(); ++i) f.out() << lag[i] << ',' << io::format_or_empty(sec[i]) << ',' << io::format_or_empty(r[i]) << '\n';
-    const bool sur = s.has_attr(g, "surrogate_band");
-    summary.out() << s.attr_string(g, "x") << ',' << s.attr_string(g, "y") << ',' << s.attr_int(g, "n") << ','
-                  << s.attr_int(g, "peak_lag") << ',' << io::format_or_empty(s.attr_double(g, "peak_lag_seconds")) << ','
-                  << io::format_or_empty(s.attr_double(g, "peak_r")) << ',' << io::format_or_empty(s.attr_double(g, "white_band")) << ','
-                  << (sur ? io::format_or_empty(s.attr_double(g, "surrogate_band")) : "") << ','
-                  << (sur ? io::format_or_empty(s.attr_double(g, "surrogate_p")) : "") << ",\n";
+    row = correlate::lag_table_header() + "\n";
+    for (std::size_t i = 0; i < lag.size(); ++i) correlate::append_lag_row(row, lag[i], sec[i], r[i]);
+    f.out() << row;
     f.close();
   }
   summary.close();

@@ -14,6 +14,7 @@
 #include "forcescape/pipeline/run_description.hpp"
 #include "forcescape/pipeline/store_layout.hpp"
 #include "forcescape/plot/svg_plot.hpp"
+#include "analysis.hpp"
 #include "report_cycles.hpp"
 #include "report_where.hpp"
 
@@ -329,8 +330,9 @@ std::string heatmap_section(const Store& s) {
 
 // One pair's r(lag) plot with its bands and peak, and the moving-window correlation.
 std::string correlation_plots(const Store& s, const std::string& g, const std::string& name) {
-  const double band = s.attr_double(g, "white_band");
-  const bool sur = s.has_attr(g, "surrogate_band");
+  const correlate::CorrelationSummary c = read_correlation_summary(s, g);
+  const double band = c.white_noise_band;
+  const bool sur = c.has_surrogate_test;
   std::string plots;
   Plot p;
   p.id = "xc-" + name;
@@ -342,8 +344,8 @@ std::string correlation_plots(const Store& s, const std::string& g, const std::s
   p.xlabel = "lag (s); > 0: " + s.attr_string(g, "y") + " leads";
   p.ylabel = "r";
   PlotLine l;
-  l.x = s.read<double>(g + "/lag_seconds");
-  l.y = s.read<double>(g + "/r");
+  l.x = s.read<double>(g + "/" + correlate::kLagSecondsColumn);
+  l.y = s.read<double>(g + "/" + correlate::kRColumn);
   l.stems = true;
   l.color = "#1f77b4";
   l.width = 1.2;
@@ -357,11 +359,10 @@ std::string correlation_plots(const Store& s, const std::string& g, const std::s
   b.label = "95% white noise";
   p.bands.push_back(b);
   if (sur) {
-    const double sb = s.attr_double(g, "surrogate_band");
-    p.refs.push_back({sb, false, "#d62728", true, "95% surrogates"});
-    p.refs.push_back({-sb, false, "#d62728", true, ""});
+    p.refs.push_back({c.surrogate_band, false, "#d62728", true, "95% surrogates"});
+    p.refs.push_back({-c.surrogate_band, false, "#d62728", true, ""});
   }
-  p.refs.push_back({s.attr_double(g, "peak_lag_seconds"), true, "#2ca02c", true, "peak"});
+  p.refs.push_back({c.peak_lag_seconds, true, "#2ca02c", true, "peak"});
   p.refs.push_back({0, false, "#444", false, ""});
   plots += card(render_svg(p));
   if (s.exists(g + "/window/r")) {  // the moving-window correlation over the record
@@ -401,14 +402,13 @@ std::string correlation_section(const Store& s) {
                xml_escape(s.attr_string(g, "error")) + "</td></tr>\n";
       continue;
     }
-    const double band = s.attr_double(g, "white_band");
-    const bool sur = s.has_attr(g, "surrogate_band");
+    const correlate::CorrelationSummary c = read_correlation_summary(s, g);
+    const bool sur = c.has_surrogate_test;
     table += "<tr><td class='l'>" + xml_escape(s.attr_string(g, "x")) + "</td><td class='l'>" +
-             xml_escape(s.attr_string(g, "y")) + "</td><td>" + std::to_string(s.attr_int(g, "peak_lag")) +
-             "</td><td>" + fmt(s.attr_double(g, "peak_lag_seconds")) + "</td><td>" +
-             fmt(s.attr_double(g, "peak_r")) + "</td><td>±" + fmt(band, 3) + "</td><td>" +
-             (sur ? "±" + fmt(s.attr_double(g, "surrogate_band"), 3) : "–") + "</td><td>" +
-             (sur ? fmt(s.attr_double(g, "surrogate_p"), 3) : "–") + "</td></tr>\n";
+             xml_escape(s.attr_string(g, "y")) + "</td><td>" + std::to_string(c.peak_lag) + "</td><td>" +
+             fmt(c.peak_lag_seconds) + "</td><td>" + fmt(c.peak_r) + "</td><td>±" + fmt(c.white_noise_band, 3) +
+             "</td><td>" + (sur ? "±" + fmt(c.surrogate_band, 3) : "–") + "</td><td>" +
+             (sur ? fmt(c.surrogate_p, 3) : "–") + "</td></tr>\n";
     plots += correlation_plots(s, g, name);
   }
   table += "</table>\n";

@@ -153,7 +153,7 @@ for x, y, bound in ex["bounds"]:
           "r(%s, %s) peaks at lag %d (|lag| <= %d)" % (x, y, k, ex["peak_lag"]))
     if "surrogate_p" in g.attrs:
         print("   r(%s, %s): surrogate band +-%.3f, p = %.3f (white-noise band +-%.3f)" % (
-            x, y, g.attrs["surrogate_band"], g.attrs["surrogate_p"], g.attrs["white_band"]))
+            x, y, g.attrs["surrogate_band"], g.attrs["surrogate_p"], g.attrs["white_noise_band"]))
     if ex.get("significant"):
         check("surrogate_p" in g.attrs and g.attrs["surrogate_p"] < 0.05,
               "r(%s, %s) beats its phase-randomised surrogates (p = %s)" % (x, y, g.attrs.get("surrogate_p")))

@@ -574,7 +574,7 @@ TEST(RunReanalyse, AConstantSeriesFailsItsCorrelationOnly) {
   const auto html = read_text(dir / "c.html");
   EXPECT_NE(html.find("not computed: "), std::string::npos);
   auto ex = export_contents(dir / "c.h5", dir / "ex");
-  EXPECT_NE(ex["correlations.csv"].find("flat,tp0,,,,,,,,\""), std::string::npos) << ex["correlations.csv"];
+  EXPECT_NE(ex["correlations.csv"].find("flat,tp0,,,,,,,,,,,,\""), std::string::npos) << ex["correlations.csv"];
 }
 
 // Issue 14, item 2: the run checks each frame's complex against the memory budget.
@@ -1029,9 +1029,9 @@ TEST(RunKeys, CorrelateNanLevelSurrogateBlockAndWindowFirstAreXcorrsAndMovcorrs)
     const auto r = fc::lag_correlation(x, y, lo);
     const std::string g = "/correlation/force__tp0";
     EXPECT_EQ(s.attr_double(g, "level"), 0.9);
-    EXPECT_EQ(s.attr_double(g, "white_band"), fc::white_noise_band(r.n, 0.9));
-    EXPECT_NE(s.attr_double(g, "white_band"), fc::white_noise_band(r.n, 0.95));
-    EXPECT_EQ(s.attr_double(g, "white_band_all_lags"), fc::white_noise_band_all_lags(r.n, r.max_lag, 0.9));
+    EXPECT_EQ(s.attr_double(g, "white_noise_band"), fc::white_noise_band(r.n, 0.9));
+    EXPECT_NE(s.attr_double(g, "white_noise_band"), fc::white_noise_band(r.n, 0.95));
+    EXPECT_EQ(s.attr_double(g, "white_noise_band_all_lags"), fc::white_noise_band_all_lags(r.n, r.max_lag, 0.9));
     fc::SurrogateOptions so;
     so.count = 9;
     so.kind = fc::SurrogateKind::block;
@@ -1040,7 +1040,7 @@ TEST(RunKeys, CorrelateNanLevelSurrogateBlockAndWindowFirstAreXcorrsAndMovcorrs)
     const auto block = fc::surrogate_test(x, y, lo, so);
     so.kind = fc::SurrogateKind::phase;
     const auto phase = fc::surrogate_test(x, y, lo, so);
-    EXPECT_EQ(s.attr_string(g, "surrogate_kind"), "block");
+    EXPECT_EQ(s.attr_string(g, "surrogate"), "block");
     EXPECT_EQ(s.attr_int(g, "surrogate_block"), 5);
     EXPECT_EQ(s.attr_double(g, "surrogate_band"), block.band);
     EXPECT_EQ(s.attr_double(g, "surrogate_p"), block.p_value);
