@@ -54,6 +54,7 @@
 #include "desc_key.hpp"
 #include "huge_pages.hpp"
 #include "forcescape/common/cancel.hpp"
+#include "forcescape/common/radix_sort.hpp"
 #include "forcescape/common/union_find.hpp"
 
 namespace forcescape::topology::detail {
@@ -266,26 +267,21 @@ void sort_voxels(const T* data, const PaddedLayout& L, std::vector<std::uint32_t
   } else {
     // LSD radix sort of unpadded indices by 16-bit digits of the keys; stable, so equal
     // values keep ascending index order. Scratch: the rank array.
-    constexpr int passes = sizeof(T) / 2;
     std::uint32_t* src = order.data();
     std::uint32_t* dst = rank.data();
     for (std::size_t i = 0; i < n; ++i) src[i] = static_cast<std::uint32_t>(i);
-    std::vector<std::uint32_t> count(65537);
-    for (int pass = 0; pass < passes; ++pass) {
-      common::poll_cancel();
-      const int shift = 16 * pass;
-      auto digit = [&](std::uint32_t u) { return static_cast<std::size_t>((desc_key(data[u]) >> shift) & 0xFFFF); };
-      std::fill(count.begin(), count.end(), 0);
-      for (std::size_t i = 0; i < n; ++i) ++count[digit(static_cast<std::uint32_t>(i)) + 1];
-      if (count[digit(0) + 1] == n) continue;  // this digit is the same everywhere
-      for (std::size_t k = 1; k <= 65536; ++k) count[k] += count[k - 1];
-      for (std::size_t i = 0; i < n; ++i) {
-        if (i + 16 < n) __builtin_prefetch(data + src[i + 16]);
-        const std::uint32_t u = src[i];
-        dst[count[digit(u)]++] = u;
-      }
-      std::swap(src, dst);
-    }
+    std::vector<std::uint32_t> hist;
+    common::poll_cancel();
+    common::lsd_radix_sort<16, sizeof(T) / 2>(
+        n, hist, [&](std::size_t i, int d) { return static_cast<std::size_t>((desc_key(data[src[i]]) >> (16 * d)) & 0xFFFF); },
+        [&](std::size_t i, std::size_t j) {
+          if (i + 16 < n) __builtin_prefetch(data + src[i + 16]);
+          dst[j] = src[i];
+        },
+        [&] {
+          std::swap(src, dst);
+          common::poll_cancel();
+        });
     if (src != order.data()) std::memcpy(order.data(), src, n * sizeof(std::uint32_t));
     const std::size_t nx = static_cast<std::size_t>(L.nx), nxy = nx * static_cast<std::size_t>(L.ny);
     for (std::size_t i = 0; i < n; ++i) {

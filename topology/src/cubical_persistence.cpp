@@ -35,6 +35,7 @@
 #include "huge_pages.hpp"
 #include "forcescape/common/out_of_memory.hpp"
 #include "forcescape/common/parallel.hpp"
+#include "forcescape/common/radix_sort.hpp"
 #include "forcescape/common/union_find.hpp"
 #include "forcescape/topology/cubical_persistence.hpp"
 
@@ -100,22 +101,17 @@ void radix_order(const GridView<T>& g, const PaddedLayout& L, std::vector<std::u
     keys[static_cast<std::size_t>(u)] = desc_key(g.data[u]);
     idx[static_cast<std::size_t>(u)] = static_cast<std::uint32_t>(p);
   });
-  constexpr int passes = sizeof(Key) / 2;
-  std::vector<std::uint32_t> count(65537);
-  for (int pass = 0; pass < passes; ++pass) {
-    const int shift = 16 * pass;
-    std::fill(count.begin(), count.end(), 0);
-    for (std::size_t i = 0; i < n; ++i) ++count[((keys[i] >> shift) & 0xFFFF) + 1];
-    if (count[1 + ((keys[0] >> shift) & 0xFFFF)] == n) continue;  // digit constant: skip
-    for (std::size_t k = 1; k <= 65536; ++k) count[k] += count[k - 1];
-    for (std::size_t i = 0; i < n; ++i) {
-      std::uint32_t dst = count[(keys[i] >> shift) & 0xFFFF]++;
-      keys2[dst] = keys[i];
-      idx2[dst] = idx[i];
-    }
-    keys.swap(keys2);
-    idx.swap(idx2);
-  }
+  std::vector<std::uint32_t> hist;
+  common::lsd_radix_sort<16, sizeof(Key) / 2>(
+      n, hist, [&](std::size_t i, int d) { return static_cast<std::size_t>((keys[i] >> (16 * d)) & 0xFFFF); },
+      [&](std::size_t i, std::size_t j) {
+        keys2[j] = keys[i];
+        idx2[j] = idx[i];
+      },
+      [&] {
+        keys.swap(keys2);
+        idx.swap(idx2);
+      });
   order.swap(idx);
 }
 

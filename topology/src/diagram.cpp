@@ -1,6 +1,7 @@
 #include "forcescape/topology/diagram.hpp"
 
 #include "desc_key.hpp"
+#include "forcescape/common/radix_sort.hpp"
 #include "huge_pages.hpp"
 
 #include <algorithm>
@@ -60,23 +61,10 @@ void Diagram::canonicalize() {
     if (j < 16) return static_cast<unsigned>(k.birth >> (8 * (j - 8))) & 0xFFu;
     return (k.dim >> (8 * (j - 16))) & 0xFFu;
   };
-  constexpr int kBytes = 20;
-  std::vector<std::array<std::uint32_t, 256>> hist(kBytes);
-  for (auto& h : hist) h.fill(0);
-  for (const Key& k : a)
-    for (int j = 0; j < kBytes; ++j) ++hist[static_cast<std::size_t>(j)][byte_of(k, j)];
-  for (int j = 0; j < kBytes; ++j) {
-    auto& h = hist[static_cast<std::size_t>(j)];
-    if (h[byte_of(a[0], j)] == n) continue;  // every point has this byte: nothing to do
-    std::uint32_t sum = 0;
-    for (auto& c : h) {
-      const std::uint32_t c0 = c;
-      c = sum;
-      sum += c0;
-    }
-    for (const Key& k : a) tmp[h[byte_of(k, j)]++] = k;
-    a.swap(tmp);
-  }
+  std::vector<std::uint32_t> hist;
+  common::lsd_radix_sort<8, 20>(
+      n, hist, [&](std::size_t i, int j) { return static_cast<std::size_t>(byte_of(a[i], j)); },
+      [&](std::size_t i, std::size_t j) { tmp[j] = a[i]; }, [&] { a.swap(tmp); });
   std::vector<PersistencePoint> out;
   detail::reserve_huge(out, n);
   for (std::size_t i = 0; i < n; ++i) out.push_back(points[a[i].index]);

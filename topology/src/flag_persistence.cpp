@@ -49,6 +49,7 @@
 #include "forcescape/common/cancel.hpp"
 #include "forcescape/common/huge_pages.hpp"
 #include "forcescape/common/out_of_memory.hpp"
+#include "forcescape/common/radix_sort.hpp"
 #include "forcescape/common/union_find.hpp"
 #include "forcescape/topology/flag_persistence.hpp"
 
@@ -345,33 +346,22 @@ inline double weight_of(std::uint64_t key) {
 template <int kBits, int kPasses, class SortKey>
 void lsd_passes(Buf<std::uint64_t>& key, Buf<std::uint32_t>& val, Buf<std::uint64_t>& key2, Buf<std::uint32_t>& val2,
                 std::vector<std::uint32_t>& hist, std::size_t n, SortKey sort_key) {
-  constexpr std::size_t kBuckets = std::size_t{1} << kBits;
-  constexpr std::uint64_t kMask = kBuckets - 1;
-  hist.assign(kPasses * kBuckets, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint64_t k = sort_key(key[i]);
-    for (int d = 0; d < kPasses; ++d) ++hist[static_cast<std::size_t>(d) * kBuckets + ((k >> (kBits * d)) & kMask)];
-  }
+  constexpr std::uint64_t kMask = (std::uint64_t{1} << kBits) - 1;
   fit(key2, n);
   fit(val2, n);
-  for (int d = 0; d < kPasses; ++d) {
-    std::uint32_t* h = hist.data() + static_cast<std::size_t>(d) * kBuckets;
-    if (h[(sort_key(key[0]) >> (kBits * d)) & kMask] == n) continue;
-    std::uint32_t sum = 0;
-    for (std::size_t b = 0; b < kBuckets; ++b) {
-      const std::uint32_t c = h[b];
-      h[b] = sum;
-      sum += c;
-    }
-    const std::uint64_t* k = key.data();
-    const std::uint32_t* v = val.data();
-    std::uint64_t* k2 = key2.data();
-    std::uint32_t* v2 = val2.data();
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::uint32_t at = h[(sort_key(k[i]) >> (kBits * d)) & kMask]++;
-      k2[at] = k[i];
-      v2[at] = v[i];
-    }
+  std::uint64_t *k = key.data(), *k2 = key2.data();
+  std::uint32_t *v = val.data(), *v2 = val2.data();
+  common::lsd_radix_sort<kBits, kPasses>(
+      n, hist, [&](std::size_t i, int d) { return static_cast<std::size_t>((sort_key(k[i]) >> (kBits * d)) & kMask); },
+      [&](std::size_t i, std::size_t j) {
+        k2[j] = k[i];
+        v2[j] = v[i];
+      },
+      [&] {
+        std::swap(k, k2);
+        std::swap(v, v2);
+      });
+  if (k != key.data()) {  // the result is in key2/val2
     key.swap(key2);
     val.swap(val2);
   }
