@@ -160,7 +160,7 @@ n = 4000
 drive = np.cumsum(rng.standard_normal(n))
 measure = np.roll(drive, 25) + 0.5 * rng.standard_normal(n)               # the measure lags by 25
 xc = fs.xcorr(np.diff(drive), np.diff(measure), max_lag=60)
-print(f"  xcorr peak at lag {xc.peak_lag} (r = {xc.peak_r:.2f}); white-noise band {xc.white_band:.3f}")
+print(f"  xcorr peak at lag {xc.peak_lag} (r = {xc.peak_r:.2f}); white-noise band {xc.white_noise_band:.3f}")
 check(xc.peak_lag == -25, "the planted delay is found (R's ccf convention: cor(x[t+k], y[t]) peaks at k = -25)")
 mc = fs.moving_correlation(np.diff(drive), np.diff(measure), window=400, step=200)
 print(f"  moving correlation: {len(mc.r)} windows")

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <string_view>
 
 #include "forcescape/correlate/correlation_table.hpp"
 #include "forcescape/correlate/epoch_average.hpp"
@@ -12,6 +13,7 @@
 #include "forcescape/correlate/moving_correlation.hpp"
 #include "forcescape/correlate/predictive_power.hpp"
 #include <optional>
+#include <string_view>
 
 #include "forcescape/correlate/slip_events.hpp"
 #include "forcescape/correlate/surrogates.hpp"
@@ -35,14 +37,28 @@ void write_correlation_summary(Store& s, const std::string& g, const correlate::
   }
 }
 
+namespace {
+// Stores written before 93d2f8e (the correlation table declared once) name three of its
+// attributes otherwise; they are read under their old names, so that no store written
+// by an earlier version becomes one that export and the report refuse.
+const char* former_attribute_name(std::string_view name) {
+  if (name == "white_noise_band") return "white_band";
+  if (name == "white_noise_band_all_lags") return "white_band_all_lags";
+  if (name == "surrogate") return "surrogate_kind";
+  return nullptr;
+}
+}  // namespace
+
 correlate::CorrelationSummary read_correlation_summary(const Store& s, const std::string& g) {
   correlate::CorrelationSummary c;
   for (const auto& f : correlate::correlation_summary_fields()) {
-    if (f.surrogate_test && !s.has_attr(g, f.name)) continue;
+    const char* former = former_attribute_name(f.name);
+    const char* name = !s.has_attr(g, f.name) && former && s.has_attr(g, former) ? former : f.name;
+    if (f.surrogate_test && !s.has_attr(g, name)) continue;
     c.has_surrogate_test |= f.surrogate_test;
-    if (f.integer) c.*f.integer = s.attr_int(g, f.name);
-    else if (f.real) c.*f.real = s.attr_double(g, f.name);
-    else c.*f.text = s.attr_string(g, f.name);
+    if (f.integer) c.*f.integer = s.attr_int(g, name);
+    else if (f.real) c.*f.real = s.attr_double(g, name);
+    else c.*f.text = s.attr_string(g, name);
   }
   return c;
 }

@@ -23,8 +23,9 @@ def xcorr(x, y, max_lag, method="auto", nan="refuse", level=0.95, rate=None, sur
     a peak at k > 0 means y leads x by k samples. nan="skip" skips missing values as R's
     na.action = na.pass. rate (Hz) adds lag_seconds.
 
-    Returns a namespace with lag, r (arrays), n, peak_lag, peak_r, white_band (the
-    white-noise band at `level`), white_band_all_lags (Bonferroni over all lags), method.
+    Returns a namespace with lag, r (arrays), n, peak_lag, peak_r, white_noise_band (the
+    white-noise band at `level`), white_noise_band_all_lags (Bonferroni over all lags),
+    method: the names of correlate/correlation_table.hpp, as xcorr --peak and a run's store.
 
     surrogates=M > 0 adds the honest test for autocorrelated signals (slider force, TP):
     surrogate_p (M surrogates of y, "phase" randomised or "block" shuffled with blocks of

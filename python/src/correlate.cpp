@@ -60,8 +60,8 @@ py::dict xcorr(py::object x, py::object y, std::ptrdiff_t max_lag, const std::st
   out["max_lag"] = c.max_lag;
   out["peak_lag"] = peak.lag;
   out["peak_r"] = peak.r;
-  out["white_band"] = cr::white_noise_band(c.n, level);
-  out["white_band_all_lags"] = cr::white_noise_band_all_lags(c.n, c.max_lag, level);
+  out["white_noise_band"] = cr::white_noise_band(c.n, level);
+  out["white_noise_band_all_lags"] = cr::white_noise_band_all_lags(c.n, c.max_lag, level);
   out["method"] = c.method_used == cr::CorrelationMethod::fft ? "fft" : "direct";
   out["lag"] = to_numpy(std::move(lags));
   out["r"] = to_numpy(std::move(c.r));

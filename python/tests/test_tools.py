@@ -117,7 +117,7 @@ def test_xcorr_is_rs_ccf_and_finds_the_delay():
         assert c.r[c.lag == k][0] == pytest.approx(ccf(x, y, k), abs=1e-12)
     for m in ("direct", "fft"):
         np.testing.assert_allclose(fs.xcorr(x, y, 60, method=m).r, c.r, atol=1e-13)
-    assert c.white_band == pytest.approx(1.959963984540054 / np.sqrt(len(x)))
+    assert c.white_noise_band == pytest.approx(1.959963984540054 / np.sqrt(len(x)))
     with pytest.raises(ValueError, match="method"):
         fs.xcorr(x, y, 5, method="magic")
     s = fs.xcorr(x, y, 60, surrogates=19, surrogate="block", block=50)

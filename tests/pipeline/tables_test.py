@@ -257,6 +257,22 @@ compare_store_series("images series", os.path.join(work, "series.csv"), os.path.
 for x, y in (("tp0", "tp1"), ("n1", "w2_0")):
     compare_correlation(x, y, os.path.join(work, "series.csv"), os.path.join(work, "images.h5"),
                         os.path.join(work, "images_export"), 12, 19, 30)
+# A store written before the correlation table was declared once (93d2f8e) names three
+# summary attributes otherwise: export (and the report, through the same reader) must
+# still read it, to the same table.
+if h5py is not None:
+    shutil.copy(os.path.join(work, "images.h5"), os.path.join(work, "former.h5"))
+    with h5py.File(os.path.join(work, "former.h5"), "r+") as f:
+        for g in f["correlation"].values():
+            for new, old in (("white_noise_band", "white_band"), ("white_noise_band_all_lags", "white_band_all_lags"),
+                             ("surrogate", "surrogate_kind")):
+                if new in g.attrs:  # the same value, stored as the same HDF5 type
+                    g.attrs.create(old, g.attrs[new], dtype=g.attrs.get_id(new).dtype)
+                    del g.attrs[new]
+    run([exe, "export", "former.h5", "--out", "former_export"])
+    for name in ("correlations.csv", "correlation_tp0__tp1.csv"):
+        if table(os.path.join(work, "former_export", name)) != table(os.path.join(work, "images_export", name)):
+            failures.append("a store with the former attribute names exports another %s" % name)
 names = sorted(n for n in os.listdir(frames) if n.endswith(".png"))
 for k in (0, 7, 59):
     out = "diagram_%d.csv" % k

@@ -12,7 +12,7 @@
 //   /series/NAME           one value per frame (tp0, n0, w2_0, ...; NaN where undefined)
 //   /signals/NAME          macroscopic signals resampled onto the frame times
 //   /distances/heatmap_dimD  pairwise W_q matrix over a window (attrs first, count, q)
-//   /correlation/X__Y      lag, lag_seconds, r; attrs peak_lag, peak_r, white_band, ...
+//   /correlation/X__Y      lag, lag_seconds, r; attrs peak_lag, peak_r, white_noise_band, ... (correlate/correlation_table.hpp)
 //   /events                start, end, peak, start_time, duration, size, truncated
 //   /events/aligned/NAME   offset, mean, std, sem; attrs used, excluded
 //   /previews              raw, processed (uint8 [height, width]); attrs frame, file
