@@ -32,6 +32,7 @@
 #include <utility>
 #include <vector>
 
+#include "forcescape/common/number_format.hpp"
 #include "h5md_plugin.hpp"
 
 namespace {
@@ -84,9 +85,7 @@ class Hid {
 // cast of 1e20 to an integer type is undefined: finding H4, docs/fuzzing.md).
 std::string num_text(double v) {
   if (std::fabs(v) < 9e18 && v == std::floor(v)) return std::to_string(static_cast<long long>(v));
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
+  return forcescape::common::format_significant(v, 6);
 }
 
 std::string shape_text(const std::vector<hsize_t>& d) {

@@ -35,12 +35,6 @@ std::string quote(std::string_view text, std::size_t max) {
   return out;
 }
 
-std::string format_number(double x, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, x);
-  return buf;
-}
-
 // Built with append rather than operator+ chains: GCC 12 warns (-Wrestrict, a known false
 // positive) on "literal" + std::string temporaries.
 InputError InputError::at(const std::string& file, const std::string& what) {

@@ -2,11 +2,13 @@
 // (diagram CSV, series, measures, export, logs). A double is written as the shortest
 // text that reads back to the same double (std::to_chars; equal in value to "%.17g"),
 // "inf"/"-inf"/"nan" for the non-finite ones. The *_or_empty forms give an empty CSV
-// field for a value that is undefined (NaN), or for any non-finite value.
+// field for a value that is undefined (NaN), or for any non-finite value. Messages
+// (errors, plans, budgets) use format_significant: a few significant digits.
 #pragma once
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 
 namespace forcescape::common {
@@ -29,6 +31,14 @@ inline std::string format_double(double x) {
   std::string s;
   append_double(s, x);
   return s;
+}
+
+// A number at the precision a message needs: `digits` significant digits, no float
+// noise (4.319999999999999 -> "4.32"), as "%.*g".
+inline std::string format_significant(double x, int digits = 6) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, x);
+  return buf;
 }
 
 // NaN (undefined) -> empty field; +-inf are written.

@@ -7,6 +7,8 @@
 #include <string>
 #include <string_view>
 
+#include "forcescape/common/number_format.hpp"
+
 namespace forcescape::io {
 
 namespace detail {
@@ -36,9 +38,9 @@ inline std::string one_line(const std::string& s) {
 // An input's bytes as a message quotes them: '...' on one line (one_line), cut at
 // `max` bytes with "... (N bytes)" after the cut, so a 100 MB field is not echoed whole.
 std::string quote(std::string_view text, std::size_t max = 80);
-// A number at the precision a message needs: `digits` significant digits, no float noise
-// (4.319999999999999 -> "4.32").
-std::string format_number(double x, int digits = 6);
+// A number at the precision a message needs (common::format_significant, the one
+// formatter's message form): `digits` significant digits, no float noise.
+inline std::string format_number(double x, int digits = 6) { return common::format_significant(x, digits); }
 
 class InputError : public std::runtime_error {
  public:
