@@ -5,12 +5,13 @@
 #include <map>
 #include <optional>
 #include <span>
-#include <sstream>
+#include <string_view>
 #include <string>
 #include <vector>
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "forcescape/common/split.hpp"
 #include "forcescape/correlate/epoch_average.hpp"
 #include "forcescape/correlate/lag_correlation.hpp"
 #include "forcescape/correlate/moving_correlation.hpp"
@@ -69,9 +70,10 @@ options:
 
 std::vector<double> parse_double_list(const std::string& s, const std::string& option) {
   std::vector<double> out;
-  std::stringstream ss(s);
-  std::string tok;
-  while (std::getline(ss, tok, ',')) {
+  std::vector<std::string_view> fields = common::split_fields(s, ',');
+  if (fields.back().empty()) fields.pop_back();  // "1,2," is 1, 2 (and "" is no number)
+  for (const std::string_view f : fields) {
+    const std::string tok(f);
     char* end = nullptr;
     const double v = std::strtod(tok.c_str(), &end);
     if (tok.empty() || *end != '\0' || !std::isfinite(v))

@@ -3,6 +3,10 @@
 
 #include <charconv>
 #include <stdexcept>
+#include <string_view>
+#include <vector>
+
+#include "forcescape/common/split.hpp"
 
 namespace forcescape::dem {
 
@@ -22,14 +26,11 @@ const char* map_field_name(MapField f) { return kNames[static_cast<int>(f)]; }
 ColumnMap ColumnMap::parse(const std::string& text) {
   ColumnMap m;
   m.text_ = text;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    std::size_t comma = text.find(',', start);
-    if (comma == std::string::npos) comma = text.size();
-    const std::string item = trim(text.substr(start, comma - start));
-    start = comma + 1;
+  const std::vector<std::string_view> items = common::split_fields(text, ',');
+  for (std::size_t k_item = 0; k_item < items.size(); ++k_item) {
+    const std::string item = trim(std::string(items[k_item]));
     if (item.empty()) {
-      if (comma == text.size()) break;
+      if (k_item + 1 == items.size()) break;  // a trailing comma
       throw std::invalid_argument("column map: empty entry in '" + text + "'");
     }
     const auto eq = item.find('=');
