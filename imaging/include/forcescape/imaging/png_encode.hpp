@@ -5,7 +5,9 @@
 // frames 30% smaller and about twice as fast as no filter (docs/imaging.md). Written
 // here rather than through OpenCV's imencode: that loads the codecs plugin (~180 shared
 // libraries, 0.17-0.21 s and 54 MB for a series' three previews, measured) for a file
-// format this short.
+// format this short. Kept by hand, not libpng (issue 15): against libpng 1.6.39 set up
+// alike it is 1.4x (8-bit) to 2.4x (16-bit) faster with 6% smaller files
+// (bench/imaging/bench_png_encode, docs/imaging.md).
 #pragma once
 #include <cstdint>
 #include <span>
