@@ -6,7 +6,7 @@ PKGS=(
   # build
   g++ cmake make ccache pkg-config
   # module dependencies
-  libopencv-dev libeigen3-dev libhdf5-dev libcgal-dev libboost-dev zlib1g-dev libdeflate-dev
+  libopencv-dev libeigen3-dev libhdf5-dev libcgal-dev libboost-dev zlib1g-dev libdeflate-dev libfftw3-dev
   libtomlplusplus-dev
   # the Python package (python/) and its tests and docs example
   pybind11-dev python3-dev python3-pytest python3-matplotlib

@@ -1,5 +1,5 @@
 // The hand-written radix-2 FFT and Bluestein DFT that correlate/ used before it called
-// FFTW3 (correlate/src/fft.cpp up to this commit), kept verbatim as bench_fft's anchor so the
+// FFTW3 (correlate/src/fft.cpp at d1c2811), kept verbatim as bench_fft's anchor so the
 // measurement that decided the switch can be re-run. Not used by any library.
 #pragma once
 #include <complex>

@@ -1,11 +1,18 @@
-// Radix-2 FFT and Bluestein's algorithm (see fft.hpp). Kept by hand (issue 15): Debian 12's
-// kissfft (libkissfft-dev 131.1.0) is built for float only (libkissfft-float.so, ~1e-7),
-// and the correlations are held to 1e-12 of R's ccf. FFTW3 (double) is not measured yet.
+// Discrete Fourier transforms through FFTW3 (see fft.hpp). FFTW replaced the hand-written
+// radix-2/Bluestein code (issue 15): bench/correlate/bench_fft measured it 2.2-4.7x faster on
+// 2^10..2^20 and 3.7-81x on other lengths (29x at 30,000, 81x at 300,000), errors within 1.5x
+// (docs/correlate.md, "FFT: FFTW3 against the hand-written code").
 #include "forcescape/correlate/fft.hpp"
 
-#include <cmath>
-#include <numbers>
+#include <fftw3.h>
+
+#include <climits>
+#include <cstring>
+#include <list>
+#include <mutex>
+#include <new>
 #include <stdexcept>
+#include <string>
 
 #include "forcescape/common/cancel.hpp"
 
@@ -17,117 +24,129 @@ std::size_t next_power_of_two(std::size_t n) {
   return p;
 }
 
+// One FFTW plan: in place, FFTW_ESTIMATE (a fixed algorithm for the length; FFTW_MEASURE
+// may pick another one every run, and the bytes would change with it).
+struct Fft::Plan {
+  fftw_plan plan = nullptr;
+  std::size_t n = 0;
+};
+
 namespace {
 
-// exp(-2 pi i k / n), with the angle reduced to one octant on the integers and
-// reflected, so every twiddle carries the accuracy of sin/cos on [0, pi/4].
-Complex unit_root(std::size_t k, std::size_t n) {
-  k %= n;
-  const std::size_t oct = (8 * k) / n;
-  const double frac = static_cast<double>(8 * k - oct * n) / static_cast<double>(n);
-  const double q = std::numbers::pi / 4, a = frac * q, b = q - a;
-  const double ca = std::cos(a), sa = std::sin(a), cb = std::cos(b), sb = std::sin(b);
-  static constexpr int kSign[8][2] = {{1, 1}, {1, 1}, {-1, 1}, {-1, 1},
-                                      {-1, -1}, {-1, -1}, {1, -1}, {1, -1}};
-  // Even octants use (cos a, sin a) swapped as needed; odd ones the complement b.
-  double c = 0, s = 0;
-  switch (oct) {
-    case 0: case 4: c = ca; s = sa; break;
-    case 1: case 5: c = sb; s = cb; break;
-    case 2: case 6: c = sa; s = ca; break;
-    default: c = cb; s = sb; break;
+// FFTW's planner (making and destroying plans) is not thread-safe; executing a plan is.
+std::mutex& planner_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+void destroy_plan(const Fft::Plan* p) {
+  {
+    const std::lock_guard lock(planner_mutex());
+    fftw_destroy_plan(p->plan);
   }
-  c *= kSign[oct][0];
-  s *= kSign[oct][1];
-  return {c, -s};
+  delete p;
+}
+
+// n complex values with FFTW's SIMD alignment (fftw_malloc).
+class AlignedBuffer {
+ public:
+  explicit AlignedBuffer(std::size_t n)
+      : p_(static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * n))) {
+    if (p_ == nullptr) throw std::bad_alloc();
+  }
+  ~AlignedBuffer() { fftw_free(p_); }
+  AlignedBuffer(const AlignedBuffer&) = delete;
+  AlignedBuffer& operator=(const AlignedBuffer&) = delete;
+  fftw_complex* get() const { return p_; }
+
+ private:
+  fftw_complex* p_;
+};
+
+// The caller holds planner_mutex().
+std::shared_ptr<const Fft::Plan> make_plan(std::size_t n, int sign) {
+  if (n > static_cast<std::size_t>(INT_MAX))
+    throw std::length_error("FFT length " + std::to_string(n) + " is over FFTW's int range");
+  auto plan = std::make_unique<Fft::Plan>();
+  plan->n = n;
+  const AlignedBuffer buf(n);  // FFTW_ESTIMATE reads only its alignment and never writes it
+  plan->plan = fftw_plan_dft_1d(static_cast<int>(n), buf.get(), buf.get(), sign, FFTW_ESTIMATE);
+  if (plan->plan == nullptr)
+    throw std::runtime_error("FFTW could not plan a transform of length " + std::to_string(n));
+  return std::shared_ptr<const Fft::Plan>(plan.release(), destroy_plan);
+}
+
+// The shared plans, most recently used first. At most kMaxPlans are kept (a plan holds O(n)
+// twiddles, some MB at 2^20); one in use elsewhere lives on through its shared_ptr.
+std::shared_ptr<const Fft::Plan> plan_for(std::size_t n, int sign) {
+  struct Entry {
+    std::size_t n;
+    int sign;
+    std::shared_ptr<const Fft::Plan> plan;
+  };
+  static constexpr std::size_t kMaxPlans = 16;
+  // Never destroyed: a thread may still transform while static objects are destroyed.
+  static auto* const cache = new std::list<Entry>;
+  std::shared_ptr<const Fft::Plan> evicted;  // released after the lock (destroy_plan locks)
+  const std::lock_guard lock(planner_mutex());
+  for (auto it = cache->begin(); it != cache->end(); ++it)
+    if (it->n == n && it->sign == sign) {
+      cache->splice(cache->begin(), *cache, it);
+      return cache->front().plan;
+    }
+  cache->push_front({n, sign, make_plan(n, sign)});
+  if (cache->size() > kMaxPlans) {
+    evicted = std::move(cache->back().plan);
+    cache->pop_back();
+  }
+  return cache->front().plan;
+}
+
+// One uninterruptible FFTW call (about 10 ms at 2^20): a poll before each.
+void execute(const Fft::Plan& p, Complex* a) {
+  common::poll_cancel();
+  auto* d = reinterpret_cast<fftw_complex*>(a);  // std::complex<double> is double[2]
+  if (fftw_alignment_of(reinterpret_cast<double*>(a)) == 0) {
+    fftw_execute_dft(p.plan, d, d);
+    return;
+  }
+  // Off FFTW's alignment (never for std::vector storage on glibc): through an aligned copy,
+  // so the one plan of the length, and so the same bytes, serve it too.
+  const AlignedBuffer tmp(p.n);
+  std::memcpy(tmp.get(), d, sizeof(fftw_complex) * p.n);
+  fftw_execute_dft(p.plan, tmp.get(), tmp.get());
+  std::memcpy(d, tmp.get(), sizeof(fftw_complex) * p.n);
+}
+
+void scale(std::span<Complex> a, std::size_t n) {
+  const double s = 1.0 / static_cast<double>(n);
+  for (Complex& z : a) z *= s;
 }
 
 }  // namespace
 
 Fft::Fft(std::size_t n) : n_(n) {
   if (n == 0 || (n & (n - 1)) != 0) throw std::invalid_argument("Fft: size must be a power of two");
-  twiddle_.resize(n / 2 > 0 ? n / 2 : 1);
-  for (std::size_t k = 0; k < n / 2; ++k) {
-    if ((k & 4095) == 4095) common::poll_cancel();  // 4096 roots (sin, cos) between polls
-    twiddle_[k] = unit_root(k, n);
-  }
-  bitrev_.resize(n);
-  std::size_t bits = 0;
-  while ((std::size_t{1} << bits) < n) ++bits;
-  for (std::size_t i = 0; i < n; ++i) {
-    std::size_t r = 0;
-    for (std::size_t b = 0; b < bits; ++b) r |= ((i >> b) & 1u) << (bits - 1 - b);
-    bitrev_[i] = r;
-  }
+  forward_ = plan_for(n, FFTW_FORWARD);
+  inverse_ = plan_for(n, FFTW_BACKWARD);
 }
 
-void Fft::forward(std::span<Complex> a) const { transform(a, false); }
+void Fft::forward(std::span<Complex> a) const {
+  if (a.size() != n_) throw std::invalid_argument("Fft: wrong input length");
+  execute(*forward_, a.data());
+}
 
 void Fft::inverse(std::span<Complex> a) const {
-  transform(a, true);
-  const double scale = 1.0 / static_cast<double>(n_);
-  for (Complex& z : a) z *= scale;
-}
-
-void Fft::transform(std::span<Complex> a, bool inv) const {
   if (a.size() != n_) throw std::invalid_argument("Fft: wrong input length");
-  for (std::size_t i = 0; i < n_; ++i)
-    if (i < bitrev_[i]) std::swap(a[i], a[bitrev_[i]]);
-  // Work on raw doubles: std::complex multiplication carries NaN/inf checks.
-  double* d = reinterpret_cast<double*>(a.data());
-  const double* w = reinterpret_cast<const double*>(twiddle_.data());
-  const double sign = inv ? -1.0 : 1.0;
-  for (std::size_t len = 2; len <= n_; len <<= 1) {
-    if (n_ >= 4096) common::poll_cancel();  // one butterfly stage (n / 2 of them) between polls
-    const std::size_t half = len / 2, stride = n_ / len;
-    for (std::size_t start = 0; start < n_; start += len) {
-      for (std::size_t j = 0; j < half; ++j) {
-        const double wr = w[2 * j * stride], wi = sign * w[2 * j * stride + 1];
-        double* u = d + 2 * (start + j);
-        double* v = d + 2 * (start + j + half);
-        const double tr = v[0] * wr - v[1] * wi;
-        const double ti = v[0] * wi + v[1] * wr;
-        v[0] = u[0] - tr;
-        v[1] = u[1] - ti;
-        u[0] += tr;
-        u[1] += ti;
-      }
-    }
-  }
+  execute(*inverse_, a.data());
+  scale(a, n_);
 }
 
 std::vector<Complex> dft(std::span<const Complex> a, bool inverse) {
-  const std::size_t n = a.size();
   std::vector<Complex> out(a.begin(), a.end());
-  if (n <= 1) return out;
-  if ((n & (n - 1)) == 0) {
-    Fft f(n);
-    inverse ? f.inverse(out) : f.forward(out);
-    return out;
-  }
-  // Bluestein: k t = (k^2 + t^2 - (k - t)^2) / 2 turns the DFT into a convolution with
-  // the chirp exp(-i pi j^2 / n); j^2 is reduced mod 2n on integers for accuracy.
-  const std::size_t m = next_power_of_two(2 * n - 1);
-  std::vector<Complex> chirp(n);
-  for (std::size_t j = 0; j < n; ++j) {
-    const std::size_t j2 = (j * j) % (2 * n);  // j < n <= 2^31 keeps j*j in range
-    const Complex r = unit_root(j2, 2 * n);     // exp(-i pi j2 / n)
-    chirp[j] = inverse ? std::conj(r) : r;
-  }
-  Fft f(m);
-  std::vector<Complex> p(m), q(m);
-  for (std::size_t j = 0; j < n; ++j) p[j] = a[j] * chirp[j];
-  q[0] = std::conj(chirp[0]);
-  for (std::size_t j = 1; j < n; ++j) q[j] = q[m - j] = std::conj(chirp[j]);
-  f.forward(p);
-  f.forward(q);
-  for (std::size_t k = 0; k < m; ++k) p[k] *= q[k];
-  f.inverse(p);
-  for (std::size_t k = 0; k < n; ++k) out[k] = p[k] * chirp[k];
-  if (inverse) {
-    const double s = 1.0 / static_cast<double>(n);
-    for (Complex& z : out) z *= s;
-  }
+  if (out.size() <= 1) return out;
+  execute(*plan_for(out.size(), inverse ? FFTW_BACKWARD : FFTW_FORWARD), out.data());
+  if (inverse) scale(out, out.size());
   return out;
 }
 
