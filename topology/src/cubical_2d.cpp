@@ -46,8 +46,10 @@
 #include <vector>
 
 #include "cubical_internal.hpp"
+#include "desc_key.hpp"
 #include "forcescape/common/cancel.hpp"
 #include "forcescape/common/parallel.hpp"
+#include "forcescape/common/radix_sort.hpp"
 #include "forcescape/common/union_find.hpp"
 #include "huge_pages.hpp"
 
@@ -723,17 +725,34 @@ void sort_records(const T* v, bool ascending, const std::vector<StripWork>& stri
       ov[at] = x;
     });
   } else {
+    // A stable radix sort of order-preserving keys (desc_key: ascending key = descending
+    // value, -0 = +0; inverted for the dual's ascending order), so equal values keep the
+    // records' order, as a stable comparison sort would (float frames: G^2 fields).
     std::vector<SaddleRecord> in;
     in.reserve(total);
     for_each([&](const SaddleRecord& r) { in.push_back(r); });
-    std::vector<std::pair<T, std::uint32_t>> key(total);
-    for (std::size_t i = 0; i < total; ++i) key[i] = {v[in[i].p], static_cast<std::uint32_t>(i)};
-    std::stable_sort(key.begin(), key.end(), [ascending](const auto& a, const auto& b) {
-      return ascending ? a.first < b.first : a.first > b.first;
-    });
+    using Key = std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>;
+    std::vector<Key> key(total), key2(total);
+    std::vector<std::uint32_t> idx(total), idx2(total);
     for (std::size_t i = 0; i < total; ++i) {
-      out[i] = in[key[i].second];
-      values[i] = key[i].first;
+      const Key k = desc_key(v[in[i].p]);
+      key[i] = ascending ? static_cast<Key>(~k) : k;
+      idx[i] = static_cast<std::uint32_t>(i);
+    }
+    std::vector<std::uint32_t> hist;
+    common::lsd_radix_sort<16, sizeof(Key) / 2>(
+        total, hist, [&](std::size_t i, int d) { return static_cast<std::size_t>((key[i] >> (16 * d)) & 0xFFFF); },
+        [&](std::size_t i, std::size_t j) {
+          key2[j] = key[i];
+          idx2[j] = idx[i];
+        },
+        [&] {
+          key.swap(key2);
+          idx.swap(idx2);
+        });
+    for (std::size_t i = 0; i < total; ++i) {
+      out[i] = in[idx[i]];
+      values[i] = v[out[i].p];
     }
   }
 }
