@@ -139,7 +139,9 @@ struct FftwPair {
   }
   FftwPair(const FftwPair&) = delete;
   FftwPair& operator=(const FftwPair&) = delete;
-  void forward(Complex* a) const { fftw_execute_dft(fwd, reinterpret_cast<fftw_complex*>(a), reinterpret_cast<fftw_complex*>(a)); }
+  void forward(Complex* a) const {
+    fftw_execute_dft(fwd, reinterpret_cast<fftw_complex*>(a), reinterpret_cast<fftw_complex*>(a));
+  }
   void inverse(Complex* a) const {
     fftw_execute_dft(bwd, reinterpret_cast<fftw_complex*>(a), reinterpret_cast<fftw_complex*>(a));
     const double s = 1.0 / static_cast<double>(n);
@@ -167,24 +169,36 @@ struct Row {
   double plan = 0, fwd_err = 0, rt_err = 0;
 };
 
-void print_rows(std::size_t n, const char* kind, const char* ref_name, const std::vector<Row>& rows) {
+void print_rows(std::size_t n, const char* kind, const char* ref_name,
+                const std::vector<Row>& rows) {
   std::printf("n = %zu (%s), error reference: %s\n", n, kind, ref_name);
   const double anchor = rows.front().t.lo;
   for (const Row& r : rows)
-    std::printf("  %-16s %11.1f-%-11.1f us  plan %9.1f us  hand/this %6.2f  fwd err %8.2e  round trip %8.2e\n",
-                r.name, 1e6 * r.t.lo, 1e6 * r.t.hi, 1e6 * r.plan, anchor / r.t.lo, r.fwd_err, r.rt_err);
+    std::printf(
+        "  %-16s %11.1f-%-11.1f us  plan %9.1f us  hand/this %6.2f  fwd err %8.2e  round trip "
+        "%8.2e\n",
+        r.name, 1e6 * r.t.lo, 1e6 * r.t.hi, 1e6 * r.plan, anchor / r.t.lo, r.fwd_err, r.rt_err);
 }
 
 const char* length_kind(std::size_t n) {
   if ((n & (n - 1)) == 0) return "power of two";
   switch (n) {
-    case 30000: return "30,000 frames at 120 fps";
-    case 300000: return "300,000 DEM frames";
-    case 30011: case 300007: case 4093: return "prime";
-    case 30030: return "2*3*5*7*11*13";
-    case 510510: return "2*3*5*7*11*13*17";
-    case 4095: return "3^2*5*7*13";
-    default: return "other";
+    case 30000:
+      return "30,000 frames at 120 fps";
+    case 300000:
+      return "300,000 DEM frames";
+    case 30011:
+    case 300007:
+    case 4093:
+      return "prime";
+    case 30030:
+      return "2*3*5*7*11*13";
+    case 510510:
+      return "2*3*5*7*11*13*17";
+    case 4095:
+      return "3^2*5*7*13";
+    default:
+      return "other";
   }
 }
 
@@ -210,7 +224,10 @@ void bench_transform(std::size_t n, const Options& opt) {
       const double c0 = fb::thread_cpu_seconds();
       const hf::Fft f(n);
       r.plan = fb::thread_cpu_seconds() - c0;
-      r.t = time_per_call(opt.reps, iters, [&] { f.forward(w); f.inverse(w); });
+      r.t = time_per_call(opt.reps, iters, [&] {
+        f.forward(w);
+        f.inverse(w);
+      });
       w = a;
       f.forward(w);
       r.fwd_err = rel_err(w, ref);
@@ -239,7 +256,10 @@ void bench_transform(std::size_t n, const Options& opt) {
     const FftwPair f(n, flags);
     r.plan = f.plan_seconds;
     Aligned w(a);
-    r.t = time_per_call(opt.reps, iters, [&] { f.forward(w.p); f.inverse(w.p); });
+    r.t = time_per_call(opt.reps, iters, [&] {
+      f.forward(w.p);
+      f.inverse(w.p);
+    });
     Aligned v(a);
     f.forward(v.p);
     r.fwd_err = rel_err(v.vec(), ref);
@@ -274,8 +294,9 @@ std::vector<double> centred(const std::vector<double>& x) {
 // r(k), k = -K..K, from centred a, b through transforms of size N (fwd, inv act in place
 // on N complex values, inv with 1/N): lag_correlation.cpp's fft_lagged_dots and scaling.
 template <class Fwd, class Inv>
-std::vector<double> lag_r(const std::vector<double>& a, const std::vector<double>& b, std::ptrdiff_t K,
-                          std::size_t N, Complex* z, Complex* p, Fwd&& fwd, Inv&& inv) {
+std::vector<double> lag_r(const std::vector<double>& a, const std::vector<double>& b,
+                          std::ptrdiff_t K, std::size_t N, Complex* z, Complex* p, Fwd&& fwd,
+                          Inv&& inv) {
   const std::size_t n = a.size();
   for (std::size_t i = 0; i < N; ++i) z[i] = i < n ? Complex(a[i], b[i]) : Complex(0, 0);
   fwd(z);
@@ -286,11 +307,13 @@ std::vector<double> lag_r(const std::vector<double>& a, const std::vector<double
   inv(p);
   double saa = 0, sbb = 0;
   for (std::size_t i = 0; i < n; ++i) saa += a[i] * a[i], sbb += b[i] * b[i];
-  const double scale = std::sqrt(saa / static_cast<double>(n)) * std::sqrt(sbb / static_cast<double>(n));
+  const double scale =
+      std::sqrt(saa / static_cast<double>(n)) * std::sqrt(sbb / static_cast<double>(n));
   std::vector<double> r(static_cast<std::size_t>(2 * K + 1));
   for (std::ptrdiff_t k = -K; k <= K; ++k) {
     const std::size_t idx = k >= 0 ? static_cast<std::size_t>(k) : N - static_cast<std::size_t>(-k);
-    r[static_cast<std::size_t>(k + K)] = std::clamp(p[idx].real() / static_cast<double>(n) / scale, -1.0, 1.0);
+    r[static_cast<std::size_t>(k + K)] =
+        std::clamp(p[idx].real() / static_cast<double>(n) / scale, -1.0, 1.0);
   }
   return r;
 }
@@ -322,9 +345,11 @@ void bench_lag(const LagCase& c, const Options& opt) {
   for (std::size_t t = 100; t < c.n; ++t) y[t] += 0.5 * (x[t - 100] - 10);
   const std::size_t N2 = fc::next_power_of_two(c.n + static_cast<std::size_t>(c.K));
   const std::size_t Ns = smooth_size(c.n + static_cast<std::size_t>(c.K));
-  std::printf("lag correlation: n = %zu, lags -%td..%td (%s); N = %zu (power of two), %zu (2^a3^b5^c7^d)\n",
-              c.n, c.K, c.K, c.what, N2, Ns);
-  const auto direct = fc::lag_correlation(x, y, {c.K, fc::CorrelationMethod::direct, fc::NanPolicy::refuse}).r;
+  std::printf(
+      "lag correlation: n = %zu, lags -%td..%td (%s); N = %zu (power of two), %zu (2^a3^b5^c7^d)\n",
+      c.n, c.K, c.K, c.what, N2, Ns);
+  const auto direct =
+      fc::lag_correlation(x, y, {c.K, fc::CorrelationMethod::direct, fc::NanPolicy::refuse}).r;
   const std::size_t iters = std::max<std::size_t>(1, (std::size_t{1} << 20) / N2);
   std::vector<Row> rows;
   {
@@ -336,8 +361,14 @@ void bench_lag(const LagCase& c, const Options& opt) {
     std::vector<double> res;
     r.t = time_per_call(opt.reps, iters, [&] {
       const hf::Fft g(N2);
-      res = lag_r(centred(x), centred(y), c.K, N2, z.data(), p.data(),
-                  [&](Complex* v) { g.forward({v, N2}); }, [&](Complex* v) { g.inverse({v, N2}); });
+      res = lag_r(
+          centred(x), centred(y), c.K, N2, z.data(), p.data(),
+          [&](Complex* v) {
+            g.forward({v, N2});
+          },
+          [&](Complex* v) {
+            g.inverse({v, N2});
+          });
     });
     r.fwd_err = max_diff(res, direct);
     rows.push_back(r);
@@ -359,8 +390,9 @@ void bench_lag(const LagCase& c, const Options& opt) {
     auto* p = reinterpret_cast<Complex*>(fftw_malloc(sizeof(Complex) * N));
     std::vector<double> res;
     r.t = time_per_call(opt.reps, iters, [&] {
-      res = lag_r(centred(x), centred(y), c.K, N, z, p, [&](Complex* v) { f.forward(v); },
-                  [&](Complex* v) { f.inverse(v); });
+      res = lag_r(
+          centred(x), centred(y), c.K, N, z, p, [&](Complex* v) { f.forward(v); },
+          [&](Complex* v) { f.inverse(v); });
     });
     r.fwd_err = max_diff(res, direct);
     fftw_free(z);
@@ -369,8 +401,9 @@ void bench_lag(const LagCase& c, const Options& opt) {
   }
   const double anchor = rows.front().t.lo;
   for (const Row& r : rows)
-    std::printf("  %-20s %9.3f-%-9.3f ms  plan %8.3f ms  hand/this %5.2f  max |r - r_direct| %8.2e\n", r.name,
-                1e3 * r.t.lo, 1e3 * r.t.hi, 1e3 * r.plan, anchor / r.t.lo, r.fwd_err);
+    std::printf(
+        "  %-20s %9.3f-%-9.3f ms  plan %8.3f ms  hand/this %5.2f  max |r - r_direct| %8.2e\n",
+        r.name, 1e3 * r.t.lo, 1e3 * r.t.hi, 1e3 * r.plan, anchor / r.t.lo, r.fwd_err);
 }
 
 }  // namespace
@@ -379,17 +412,24 @@ int main(int argc, char** argv) {
   Options opt;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--reps" && i + 1 < argc) opt.reps = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--no-measure") opt.measure = false;
-    else if (a == "--max-n" && i + 1 < argc) opt.max_n = std::strtoull(argv[++i], nullptr, 10);
+    if (a == "--reps" && i + 1 < argc)
+      opt.reps = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--no-measure")
+      opt.measure = false;
+    else if (a == "--max-n" && i + 1 < argc)
+      opt.max_n = std::strtoull(argv[++i], nullptr, 10);
     else {
       std::fprintf(stderr, "usage: bench_fft [--reps R] [--no-measure] [--max-n N]\n");
       return 2;
     }
   }
-  std::printf("bench_fft: FFTW %s, %d repetitions, CPU time of this thread (user + sys), min-max; load average %.2f\n",
-              fftw_version, opt.reps, fb::load_average());
-  std::printf("times: one forward + one inverse transform; hand/this = the hand-written code's time / this row's (min)\n");
+  std::printf(
+      "bench_fft: FFTW %s, %d repetitions, CPU time of this thread (user + sys), min-max; load "
+      "average %.2f\n",
+      fftw_version, opt.reps, fb::load_average());
+  std::printf(
+      "times: one forward + one inverse transform; hand/this = the hand-written code's time / this "
+      "row's (min)\n");
   std::vector<std::size_t> lengths = {1000, 4093, 4095};
   for (std::size_t k = 10; k <= 20; ++k) lengths.push_back(std::size_t{1} << k);
   for (std::size_t n : {30000u, 30011u, 30030u, 300000u, 300007u, 510510u}) lengths.push_back(n);

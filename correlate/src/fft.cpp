@@ -102,7 +102,7 @@ std::shared_ptr<const Fft::Plan> plan_for(std::size_t n, int sign) {
   return cache->front().plan;
 }
 
-// One uninterruptible FFTW call (about 10 ms at 2^20): a poll before each.
+// One uninterruptible FFTW call (20-30 ms of CPU at 2^20, 0.2 ms at 30,000): a poll before each.
 void execute(const Fft::Plan& p, Complex* a) {
   common::poll_cancel();
   auto* d = reinterpret_cast<fftw_complex*>(a);  // std::complex<double> is double[2]
