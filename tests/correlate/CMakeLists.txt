@@ -15,7 +15,7 @@ target_link_libraries(test_correlate PRIVATE forcescape_correlate GTest::gtest_m
 target_compile_definitions(test_correlate PRIVATE
   FORCESCAPE_RSCRIPT="${FORCESCAPE_RSCRIPT_EXE}"
   FORCESCAPE_SHARED_DATA="${FORCESCAPE_SHARED_DATA}")
-gtest_discover_tests(test_correlate TEST_PREFIX "correlate." DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_correlate TEST_PREFIX "correlate." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS correlate)
 
 if(TARGET forcescape)
   add_executable(test_correlate_cli test_cli.cpp)
@@ -25,5 +25,5 @@ if(TARGET forcescape)
     FORCESCAPE_SHARED_DATA="${FORCESCAPE_SHARED_DATA}"
     FORCESCAPE_CLI="$<TARGET_FILE:forcescape>")
   add_dependencies(test_correlate_cli forcescape)
-  gtest_discover_tests(test_correlate_cli TEST_PREFIX "correlate." DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(test_correlate_cli TEST_PREFIX "correlate." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS correlate)
 endif()

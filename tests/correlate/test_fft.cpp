@@ -1,10 +1,14 @@
-// FFT and Bluestein DFT against the O(n^2) definition, and round trips.
+// The FFT (FFTW3) and the any-length DFT against the O(n^2) definition, round trips,
+// and the same bytes from many threads.
 #include "forcescape/correlate/fft.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <numbers>
+#include <thread>
+#include <vector>
 
 #include "test_util.hpp"
 
@@ -64,4 +68,41 @@ TEST(Fft, InverseRoundTrip) {
 TEST(Fft, RejectsNonPowerOfTwoPlan) {
   EXPECT_THROW(forcescape::correlate::Fft(12), std::invalid_argument);
   EXPECT_THROW(forcescape::correlate::Fft(0), std::invalid_argument);
+}
+
+// The same bytes from any thread and however the plan cache (16 plans) has turned over:
+// 24 lengths (powers of two through Fft, others through dft), computed once on this thread,
+// then by 4 threads at once, each walking the lengths in its own order, three times over.
+TEST(Fft, SameBytesFromManyThreadsAndPastThePlanCache) {
+  std::vector<std::size_t> lengths;
+  for (std::size_t n = 16; n <= (std::size_t{1} << 15); n <<= 1) lengths.push_back(n);  // 12
+  for (std::size_t n : {1000u, 1009u, 3000u, 4093u, 4095u, 7919u, 9000u, 12345u, 30000u, 30011u, 2310u, 6561u})
+    lengths.push_back(n);
+  auto transform = [](std::size_t n) {
+    auto a = random_signal(n, 1000 + n);
+    if ((n & (n - 1)) == 0) {
+      forcescape::correlate::Fft f(n);
+      f.forward(a);
+      f.inverse(a);  // the round trip: both plans of the length
+      f.forward(a);
+      return a;
+    }
+    return forcescape::correlate::dft(forcescape::correlate::dft(a), true);
+  };
+  std::vector<std::vector<Complex>> want;
+  for (std::size_t n : lengths) want.push_back(transform(n));
+  std::vector<int> bad(4, 0);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (int round = 0; round < 3; ++round)
+        for (std::size_t k = 0; k < lengths.size(); ++k) {
+          const std::size_t i = (k * (2 * t + 1) + static_cast<std::size_t>(round * 7)) % lengths.size();
+          const auto got = transform(lengths[i]);
+          bad[static_cast<std::size_t>(t)] +=
+              std::memcmp(got.data(), want[i].data(), got.size() * sizeof(Complex)) != 0;
+        }
+    });
+  for (auto& th : threads) th.join();
+  for (int t = 0; t < 4; ++t) EXPECT_EQ(bad[static_cast<std::size_t>(t)], 0) << "thread " << t;
 }
