@@ -732,24 +732,14 @@ void sort_records(const T* v, bool ascending, const std::vector<StripWork>& stri
     in.reserve(total);
     for_each([&](const SaddleRecord& r) { in.push_back(r); });
     using Key = std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>;
-    std::vector<Key> key(total), key2(total);
-    std::vector<std::uint32_t> idx(total), idx2(total);
+    std::vector<Key> key(total);
+    std::vector<std::uint32_t> idx(total);
     for (std::size_t i = 0; i < total; ++i) {
       const Key k = desc_key(v[in[i].p]);
       key[i] = ascending ? static_cast<Key>(~k) : k;
       idx[i] = static_cast<std::uint32_t>(i);
     }
-    std::vector<std::uint32_t> hist;
-    common::lsd_radix_sort<16, sizeof(Key) / 2>(
-        total, hist, [&](std::size_t i, int d) { return static_cast<std::size_t>((key[i] >> (16 * d)) & 0xFFFF); },
-        [&](std::size_t i, std::size_t j) {
-          key2[j] = key[i];
-          idx2[j] = idx[i];
-        },
-        [&] {
-          key.swap(key2);
-          idx.swap(idx2);
-        });
+    common::sort_keys_with_index(key, idx);
     for (std::size_t i = 0; i < total; ++i) {
       out[i] = in[idx[i]];
       values[i] = v[out[i].p];

@@ -95,23 +95,13 @@ template <class T>
 void radix_order(const GridView<T>& g, const PaddedLayout& L, std::vector<std::uint32_t>& order) {
   using Key = std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>;
   const std::size_t n = static_cast<std::size_t>(g.size());
-  std::vector<Key> keys(n), keys2(n);
-  std::vector<std::uint32_t> idx(n), idx2(n);
+  std::vector<Key> keys(n);
+  std::vector<std::uint32_t> idx(n);
   for_each_cell<T>(L, [&](std::int64_t u, std::int64_t p) {
     keys[static_cast<std::size_t>(u)] = desc_key(g.data[u]);
     idx[static_cast<std::size_t>(u)] = static_cast<std::uint32_t>(p);
   });
-  std::vector<std::uint32_t> hist;
-  common::lsd_radix_sort<16, sizeof(Key) / 2>(
-      n, hist, [&](std::size_t i, int d) { return static_cast<std::size_t>((keys[i] >> (16 * d)) & 0xFFFF); },
-      [&](std::size_t i, std::size_t j) {
-        keys2[j] = keys[i];
-        idx2[j] = idx[i];
-      },
-      [&] {
-        keys.swap(keys2);
-        idx.swap(idx2);
-      });
+  common::sort_keys_with_index(keys, idx);
   order.swap(idx);
 }
 

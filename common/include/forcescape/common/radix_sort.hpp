@@ -39,4 +39,24 @@ void lsd_radix_sort(std::size_t n, std::vector<std::uint32_t>& hist, Digit&& dig
   }
 }
 
+// The common case: unsigned keys (32 or 64 bits) with a 32-bit payload each (an index),
+// in two parallel arrays, sorted by 16-bit digits; both arrays hold the result.
+template <class Key>
+void sort_keys_with_index(std::vector<Key>& key, std::vector<std::uint32_t>& index) {
+  static_assert(sizeof(Key) == 4 || sizeof(Key) == 8, "32- or 64-bit keys");
+  const std::size_t n = key.size();
+  std::vector<Key> key2(n);
+  std::vector<std::uint32_t> index2(n), hist;
+  lsd_radix_sort<16, sizeof(Key) / 2>(
+      n, hist, [&](std::size_t i, int d) { return static_cast<std::size_t>((key[i] >> (16 * d)) & 0xFFFF); },
+      [&](std::size_t i, std::size_t j) {
+        key2[j] = key[i];
+        index2[j] = index[i];
+      },
+      [&] {
+        key.swap(key2);
+        index.swap(index2);
+      });
+}
+
 }  // namespace forcescape::common
