@@ -17,8 +17,10 @@ PKGS=(
   universal-ctags
   # peak memory of a command (GNU time -f %M: tests/imaging/cli_test CliBudget)
   time
-  # timing anchor of bench/topology/bench_dense (the Debian binary, never built here)
-  ripser
+  # timing anchors: bench/topology/bench_dense runs the Debian ripser binary (never built
+  # here); bench/imaging/bench_png_encode links libpng; bench/correlate/bench_fft FFTW's
+  # long-double transform (libfftw3-dev) for its reference
+  ripser libpng-dev
   # the MPI build (-DFORCESCAPE_MPI=ON, docs/scaling.md): OpenMPI and parallel HDF5, beside
   # the serial libhdf5-dev (the default build keeps the serial one)
   libopenmpi-dev openmpi-bin libhdf5-openmpi-dev procps
