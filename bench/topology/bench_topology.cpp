@@ -88,7 +88,23 @@ std::uint64_t hash_points(const fo::Points& p) {
 struct Grid {
   std::vector<std::uint8_t> v;
   std::array<std::int64_t, 3> n{0, 0, 1};
+  std::vector<float> f;  // when set, the values (a float field), v only its 8-bit image
 };
+
+// The 8-bit frame as a float field: each pixel plus a fixed jitter in [0, 1) (a hash of
+// its index), so values are continuous and nearly tie-free, as in a G^2 or a rescaled
+// field: the engines' float paths (their sorts by value) on a frame like the others.
+Grid with_float_jitter(Grid g) {
+  g.f.resize(g.v.size());
+  for (std::size_t i = 0; i < g.v.size(); ++i) {
+    std::uint64_t h = (i + 1) * 0x9E3779B97F4A7C15ull;
+    h ^= h >> 31;
+    h *= 0xBF58476D1CE4E5B9ull;
+    h ^= h >> 29;
+    g.f[i] = static_cast<float>(g.v[i]) + static_cast<float>(h >> 40) * 0x1p-24f;
+  }
+  return g;
+}
 
 // A photoelastic-like frame of a packing with about one disk per 500 pixels; `noise`
 // is the std of the sensor noise in grey levels (2.5, about 1% of full scale, by
@@ -105,7 +121,7 @@ Grid frame_wh(std::int64_t width, std::int64_t height, double noise = 2.5) {
   ro.seed = static_cast<std::uint64_t>(width);
   ro.noise = noise;
   auto f = fs::render_photoelastic(p, ro);
-  return {std::move(f.pixels), {width, height, 1}};
+  return {std::move(f.pixels), {width, height, 1}, {}};
 }
 Grid frame(std::int64_t size, double noise = 2.5) { return frame_wh(size, size, noise); }
 
@@ -113,7 +129,7 @@ Grid frame(std::int64_t size, double noise = 2.5) { return frame_wh(size, size, 
 Grid real_frame(const std::string& path) {
   const auto img = forcescape::imaging::read_grey_image(path, forcescape::imaging::Channel::green);
   if (img.u8.empty()) throw std::runtime_error(path + ": not an 8-bit image");
-  return {img.u8, {img.width, img.height, 1}};
+  return {img.u8, {img.width, img.height, 1}, {}};
 }
 
 // A 3D analogue: voxelised sphere packing, brightness rising near loaded contacts (the
@@ -194,7 +210,7 @@ Measure gudhi_grid(const Grid& g, ft::DimSet dims) {
   m.input_mb = fb::current_rss_mb();
   const auto t0 = fb::process_cpu_seconds();
   std::vector<double> neg(g.v.size());
-  for (std::size_t i = 0; i < g.v.size(); ++i) neg[i] = -static_cast<double>(g.v[i]);
+  for (std::size_t i = 0; i < g.v.size(); ++i) neg[i] = -(g.f.empty() ? static_cast<double>(g.v[i]) : g.f[i]);
   std::vector<unsigned> shape{static_cast<unsigned>(g.n[0]), static_cast<unsigned>(g.n[1])};
   if (g.n[2] > 1) shape.push_back(static_cast<unsigned>(g.n[2]));
   fo::Bitmap b(shape, neg);
@@ -256,7 +272,8 @@ Measure engine_grid(const Grid& g, ft::DimSet dims, int reps, unsigned threads, 
   for (int r = 0; r < reps; ++r) {
     const auto t0 = fb::process_cpu_seconds();
     const double w0 = fb::wall_seconds();
-    d = ft::cubical_persistence(ft::GridView<std::uint8_t>{g.v.data(), g.n[0], g.n[1], g.n[2]}, opt);
+    d = g.f.empty() ? ft::cubical_persistence(ft::GridView<std::uint8_t>{g.v.data(), g.n[0], g.n[1], g.n[2]}, opt)
+                    : ft::cubical_persistence(ft::GridView<float>{g.f.data(), g.n[0], g.n[1], g.n[2]}, opt);
     m.total = std::min(m.total, seconds_since(t0));
     m.wall = std::min(m.wall, fb::wall_seconds() - w0);
   }
@@ -547,6 +564,14 @@ int main(int argc, char** argv) {
                        }});
     else
       std::fprintf(stderr, "no %s: the real-frame case is left out (--data DIR)\n", path.c_str());
+  }
+  // Float fields (G^2, rescaled frames): the noisy frame plus a jitter below one grey level.
+  for (std::int64_t size : {1024, 2048}) {
+    cases.push_back({"float frame " + std::to_string(size) + "^2 (8-bit + jitter), dims 0,1", size >= 2048,
+                     [size](const std::string& e, int reps, unsigned th) {
+                       const Grid g = with_float_jitter(frame(size));
+                       return in_child([&] { return e == "gudhi" ? gudhi_grid(g, {0, 1}) : engine_grid(g, {0, 1}, reps, th); });
+                     }});
   }
   // Memory targets of the issue (forcescape only: GUDHI would need several GB).
   cases.push_back({"frame 4096^2, dims 0,1 (forcescape only)", true,
