@@ -32,6 +32,7 @@
 #include <utility>
 #include <vector>
 
+#include "forcescape/common/hdf5_number_type.hpp"
 #include "forcescape/common/number_format.hpp"
 #include "h5md_plugin.hpp"
 
@@ -488,21 +489,7 @@ std::vector<hsize_t> dims_of(hid_t dset, const std::string& path) {
 // stored type's precision, offset and float fields when it converts values: a damaged
 // one made its conversion to double read past its buffer (SIGBUS in H5T__bit_copy from
 // H5T__conv_i_f, finding H3 of fuzz_h5md, docs/fuzzing.md).
-bool sane_numeric(hid_t t) {
-  const H5T_class_t c = H5Tget_class(t);
-  if (c != H5T_INTEGER && c != H5T_FLOAT) return false;
-  const std::size_t size = H5Tget_size(t);
-  if (size != 1 && size != 2 && size != 4 && size != 8) return false;
-  const std::size_t bits = 8 * size, precision = H5Tget_precision(t);
-  const int offset = H5Tget_offset(t);
-  if (precision == 0 || offset < 0 || static_cast<std::size_t>(offset) + precision > bits) return false;
-  if (c == H5T_FLOAT) {
-    std::size_t spos = 0, epos = 0, esize = 0, mpos = 0, msize = 0;
-    if (H5Tget_fields(t, &spos, &epos, &esize, &mpos, &msize) < 0) return false;
-    if (spos >= bits || esize == 0 || esize > 32 || epos + esize > bits || msize == 0 || mpos + msize > bits) return false;
-  }
-  return true;
-}
+bool sane_numeric(hid_t t) { return forcescape::common::sane_hdf5_number_type(t); }
 
 bool is_numeric(hid_t dset) {
   Hid t(H5Dget_type(dset), H5Tclose);

@@ -11,11 +11,13 @@
 #include <algorithm>
 #include <cerrno>
 #include <map>
+#include <set>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
 #include <utility>
 
+#include "forcescape/common/hdf5_number_type.hpp"
 #include "forcescape/io/error.hpp"
 #include "journal.hpp"
 
@@ -218,6 +220,37 @@ struct Store::Impl {
     Handle d(H5Dopen2(file.get(), ds.c_str(), H5P_DEFAULT), H5Dclose);
     if (!d) fail(ds, "cannot open dataset");
     return d;
+  }
+  // Checked before libhdf5 reads a numeric dataset (finding S4, docs/fuzzing.md): its
+  // stored type (common/hdf5_number_type.hpp: a damaged one sizes libhdf5's conversion
+  // buffer), and once per dataset and open its chunks. libhdf5 1.10.8 allocates a
+  // filtered chunk at the size the chunk index records, before reading it and without
+  // comparing it with the file: one damaged entry, 0xFFFFFFFF bytes, was a 4 GB malloc on
+  // a 30 KB store. A chunk must lie inside the file. (Serial stores only: a parallel
+  // store is being written by this run.)
+  mutable std::set<std::string> chunks_checked;
+  void check_number_dataset(hid_t d, const std::string& ds) const {
+    Handle ft(H5Dget_type(d), H5Tclose);
+    if (!ft || !common::sane_hdf5_number_type(ft.get())) fail(ds, "a damaged number type (damaged store?)");
+    if (parallel || chunks_checked.count(ds)) return;
+    Handle dcpl(H5Dget_create_plist(d), H5Pclose);
+    if (dcpl && H5Pget_layout(dcpl.get()) == H5D_CHUNKED) {
+      Handle sp(H5Dget_space(d), H5Sclose);
+      hsize_t chunks = 0, eof = 0;
+      if (!sp || H5Dget_num_chunks(d, sp.get(), &chunks) < 0 || H5Fget_filesize(file.get(), &eof) < 0)
+        fail(ds, "cannot read its chunk index (damaged store?)");
+      for (hsize_t k = 0; k < chunks; ++k) {
+        hsize_t offset[H5S_MAX_RANK] = {}, size = 0;
+        haddr_t addr = HADDR_UNDEF;
+        unsigned mask = 0;
+        if (H5Dget_chunk_info(d, sp.get(), k, offset, &mask, &addr, &size) < 0)
+          fail(ds, "cannot read its chunk index (damaged store?)");
+        if (addr == HADDR_UNDEF || size > eof || addr > eof - size)
+          fail(ds, "a chunk of " + std::to_string(size) + " bytes at byte " + std::to_string(addr) +
+                       ", past the end of the store's " + std::to_string(eof) + " (damaged store?)");
+      }
+    }
+    chunks_checked.insert(ds);
   }
   Handle open_object(const std::string& obj) const {
     if (!exists(obj)) fail(obj, "no such object");
@@ -520,6 +553,7 @@ std::vector<T> Store::read(const std::string& ds) const {
   for (auto s : dims) total *= s;
   std::vector<T> out(total);
   Handle d = impl_->open_dataset(ds);
+  impl_->check_number_dataset(d.get(), ds);
   if (total > 0)
     impl_->check(H5Dread(d.get(), TypeOf<T>::mem(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), ds,
                  "read failed");
@@ -660,6 +694,7 @@ std::vector<T> Store::read_range(const std::string& ds, std::uint64_t first,
   if (count == 0) return out;
   if (first + count > length(ds)) impl_->fail(ds, "read past the end");
   Handle d = impl_->open_dataset(ds);
+  impl_->check_number_dataset(d.get(), ds);
   Handle fs(H5Dget_space(d.get()), H5Sclose);
   hsize_t start = first, n = count;
   H5Sselect_hyperslab(fs.get(), H5S_SELECT_SET, &start, nullptr, &n, nullptr);
