@@ -226,8 +226,11 @@ struct Store::Impl {
   // buffer), and once per dataset and open its chunks. libhdf5 1.10.8 allocates a
   // filtered chunk at the size the chunk index records, before reading it and without
   // comparing it with the file: one damaged entry, 0xFFFFFFFF bytes, was a 4 GB malloc on
-  // a 30 KB store. A chunk must lie inside the file. (Serial stores only: a parallel
-  // store is being written by this run.)
+  // a 121 KB store. No chunk may be larger than the file. The sizes are looked up by
+  // chunk position (H5Dget_chunk_storage_size: an index lookup, ~2 us); H5Dget_chunk_info
+  // and ..._by_coord walk the index from its start in 1.10.8, which made the check
+  // quadratic (20,000 chunks: seconds). (Serial stores only: a parallel store is being
+  // written by this run.)
   mutable std::set<std::string> chunks_checked;
   void check_number_dataset(hid_t d, const std::string& ds) const {
     Handle ft(H5Dget_type(d), H5Tclose);
@@ -236,18 +239,27 @@ struct Store::Impl {
     Handle dcpl(H5Dget_create_plist(d), H5Pclose);
     if (dcpl && H5Pget_layout(dcpl.get()) == H5D_CHUNKED) {
       Handle sp(H5Dget_space(d), H5Sclose);
-      hsize_t chunks = 0, eof = 0;
-      if (!sp || H5Dget_num_chunks(d, sp.get(), &chunks) < 0 || H5Fget_filesize(file.get(), &eof) < 0)
-        fail(ds, "cannot read its chunk index (damaged store?)");
-      for (hsize_t k = 0; k < chunks; ++k) {
-        hsize_t offset[H5S_MAX_RANK] = {}, size = 0;
-        haddr_t addr = HADDR_UNDEF;
-        unsigned mask = 0;
-        if (H5Dget_chunk_info(d, sp.get(), k, offset, &mask, &addr, &size) < 0)
-          fail(ds, "cannot read its chunk index (damaged store?)");
-        if (addr == HADDR_UNDEF || size > eof || addr > eof - size)
-          fail(ds, "a chunk of " + std::to_string(size) + " bytes at byte " + std::to_string(addr) +
-                       ", past the end of the store's " + std::to_string(eof) + " (damaged store?)");
+      hsize_t dims[H5S_MAX_RANK] = {}, chunk[H5S_MAX_RANK] = {}, at[H5S_MAX_RANK] = {}, eof = 0;
+      const int rank = sp ? H5Sget_simple_extent_dims(sp.get(), dims, nullptr) : -1;
+      if (rank < 0 || H5Pget_chunk(dcpl.get(), rank, chunk) != rank || H5Fget_filesize(file.get(), &eof) < 0)
+        fail(ds, "cannot read its chunk layout (damaged store?)");
+      for (int k = 0; k < rank; ++k)
+        if (chunk[k] == 0) fail(ds, "cannot read its chunk layout (damaged store?)");
+      bool empty = false;
+      for (int k = 0; k < rank; ++k) empty |= dims[k] == 0;
+      // Every chunk position, the last dimension fastest.
+      while (!empty) {
+        hsize_t size = 0;
+        if (H5Dget_chunk_storage_size(d, at, &size) >= 0 && size > eof)
+          fail(ds, "a chunk of " + std::to_string(size) + " bytes, more than the whole store's " +
+                       std::to_string(eof) + " (damaged store?)");
+        int k = rank - 1;
+        for (; k >= 0; --k) {
+          at[k] += chunk[k];
+          if (at[k] < dims[k]) break;
+          at[k] = 0;
+        }
+        if (k < 0) break;
       }
     }
     chunks_checked.insert(ds);
