@@ -12,9 +12,6 @@
 #include "forcescape/correlate/lag_correlation.hpp"
 #include "forcescape/correlate/moving_correlation.hpp"
 #include "forcescape/correlate/predictive_power.hpp"
-#include <optional>
-#include <string_view>
-
 #include "forcescape/correlate/slip_events.hpp"
 #include "forcescape/correlate/surrogates.hpp"
 #include "forcescape/io/error.hpp"

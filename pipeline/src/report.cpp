@@ -328,9 +328,10 @@ std::string heatmap_section(const Store& s) {
   return out.empty() ? "" : "<h2>Distance heat map</h2>\n<div class='row'>\n" + out + "</div>\n";
 }
 
-// One pair's r(lag) plot with its bands and peak, and the moving-window correlation.
-std::string correlation_plots(const Store& s, const std::string& g, const std::string& name) {
-  const correlate::CorrelationSummary c = read_correlation_summary(s, g);
+// One pair's r(lag) plot with its bands and peak (its summary c, as the table row read
+// it), and the moving-window correlation.
+std::string correlation_plots(const Store& s, const std::string& g, const std::string& name,
+                              const correlate::CorrelationSummary& c) {
   const double band = c.white_noise_band;
   const bool sur = c.has_surrogate_test;
   std::string plots;
@@ -409,7 +410,7 @@ std::string correlation_section(const Store& s) {
              fmt(c.peak_lag_seconds) + "</td><td>" + fmt(c.peak_r) + "</td><td>±" + fmt(c.white_noise_band, 3) +
              "</td><td>" + (sur ? "±" + fmt(c.surrogate_band, 3) : "–") + "</td><td>" +
              (sur ? fmt(c.surrogate_p, 3) : "–") + "</td></tr>\n";
-    plots += correlation_plots(s, g, name);
+    plots += correlation_plots(s, g, name, c);
   }
   table += "</table>\n";
   return "<h2>Cross-correlation against lag</h2>\n" + table + "<div class='row'>\n" + plots +
