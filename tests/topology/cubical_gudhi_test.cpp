@@ -349,6 +349,36 @@ TEST(CubicalFastPath, EqualsReferenceWithCells) {
   }
 }
 
+// Frames large enough that both passes have more roots than the union-finds' prefetch
+// threshold (2^17: cubical_2d.cpp's kPrefetchNodes), so the prefetching loops run: a
+// noisy 1800 x 1400 frame (150k-210k points in each dimension), every value
+// type, both connectivities, 1 and 2 threads, against the reference path with cells.
+TEST(CubicalFastPath, LargeNoisyFramesEqualReferenceWithCells) {
+  ti::Rand r(20261219);
+  const Type types[] = {Type::u8, Type::u16, Type::f32, Type::f64};
+  const std::int64_t nx = 1800, ny = 1400;
+  for (int trial = 0; trial < 4; ++trial) {
+    const Type t = types[trial];
+    const auto levels = levels_for(r, t, 256);
+    const auto f = ti::random_grid(r, nx, ny, 1, levels);
+    ft::CubicalOptions opt;
+    opt.connectivity = trial % 2 == 0 ? Connectivity::top_cells : Connectivity::vertices;
+    opt.dims = DimSet{0, 1};
+    opt.floor = levels.front() - 1;
+    opt.threads = 1;
+    const auto fast = run(t, f, {nx, ny, 1}, opt);
+    opt.threads = 2;
+    const auto two = run(t, f, {nx, ny, 1}, opt);
+    opt.threads = 1;
+    opt.reference_algorithm = true;
+    const auto ref = run(t, f, {nx, ny, 1}, opt);
+    EXPECT_GT(fast.count(0), std::size_t(1) << 17) << type_name(t);
+    EXPECT_GT(fast.count(1), std::size_t(1) << 17) << type_name(t);
+    ASSERT_EQ(fast.points, ref.points) << type_name(t);
+    ASSERT_EQ(two.points, ref.points) << type_name(t) << ", 2 threads";
+  }
+}
+
 // The 2D path on strips (threads = strips, min(threads, rows)): each strip builds its
 // own forest and the cuts are merged by cross records. Inputs made to stress the cuts:
 // plateaus that cross them (few levels, vertical bands, constant rows), strips of one

@@ -293,7 +293,9 @@ struct StripWork {
 
 // Per calling thread, kept between calls: a sequence of frames reuses the same memory
 // instead of faulting in fresh pages per frame (which cost as much as the computation).
-// Released after frames above 2^24 pixels, so that one huge frame does not pin them.
+// Released after frames above 2^25 pixels (33.5 MP), so that one huge frame does not pin
+// them; kept up to that size, which holds the 21 MP frames of real cameras: their scratch
+// (~700 MB a thread) faulted in afresh cost 8-10% of each frame (AMD EPYC, THP madvise).
 struct Scratch {
   RawBuffer<std::uint8_t> masks;
   RawBuffer<std::uint32_t> labels;
@@ -310,7 +312,7 @@ Scratch& scratch() {
   thread_local Scratch s;
   return s;
 }
-constexpr std::size_t kKeepScratchPixels = std::size_t(1) << 24;
+constexpr std::size_t kKeepScratchPixels = std::size_t(1) << 25;
 
 // ---- one pass over the strips --------------------------------------------------------
 
@@ -754,6 +756,20 @@ struct Node {
   std::uint32_t parent;
   T value;
 };
+// The loops over the sorted records prefetch the nodes of the record kNodeAhead ahead
+// once the nodes outgrow the L2 cache: a 21 MP noisy frame's dual pass has 2.3M roots
+// (18 MB of nodes), and the whole frame took 18-20% less time with it (AMD EPYC, 1 MB
+// L2; 2048^2 noisy: 2-4%). Below kPrefetchNodes roots they stay cached and the prefetch
+// would be pure cost (2048^2 smooth: 3% slower).
+constexpr std::size_t kNodeAhead = 24;
+constexpr std::size_t kPrefetchNodes = std::size_t(1) << 17;
+template <class T>
+inline void prefetch_nodes(const Node<T>* uf, const std::vector<SaddleRecord>& rec, std::size_t ri) {
+  if (ri + kNodeAhead >= rec.size()) return;
+  const SaddleRecord& r = rec[ri + kNodeAhead];
+  __builtin_prefetch(uf + r.lab[0]);
+  __builtin_prefetch(uf + r.lab[1]);
+}
 template <class T>
 inline std::uint32_t find_id(Node<T>* uf, std::uint32_t x) {
   return common::find_root(x, [uf](std::uint32_t y) -> std::uint32_t& { return uf[y].parent; });
@@ -878,9 +894,11 @@ void primal_union_find(const T* values, double floor, Scratch& sc, TypedScratch<
     death_at[i] = kNoLabel;
   }
   Node<T>* const nd = node.data();
+  const bool ahead = R > kPrefetchNodes;
   for (std::size_t ri = 0; ri < rec.size(); ++ri) {
     if ((ri & 0xFFFF) == 0) common::poll_cancel();
     if (static_cast<double>(val[ri]) + 0.0 < floor) break;  // sorted by value: the rest never enter
+    if (ahead) prefetch_nodes(nd, rec, ri);
     std::uint32_t roots[4];
     const int k = current_roots(nd, rec[ri], roots);
     if (k < 2) continue;
@@ -929,8 +947,10 @@ void dual_union_find(const T* values, double floor, Scratch& sc, TypedScratch<T>
   std::vector<Item<T>>& items = ts.items[1];
   items.clear();
   reserve_huge(items, R);
+  const bool ahead = R > kPrefetchNodes;
   for (std::size_t ri = 0; ri < rec.size(); ++ri) {
     if ((ri & 0xFFFF) == 0) common::poll_cancel();
+    if (ahead) prefetch_nodes(node.data(), rec, ri);
     std::uint32_t roots[4];
     const int k = current_roots(node.data(), rec[ri], roots);
     if (k < 2) continue;
