@@ -758,8 +758,8 @@ struct Node {
 };
 // The loops over the sorted records prefetch the nodes of the record kNodeAhead ahead
 // once the nodes outgrow the L2 cache: a 21 MP noisy frame's dual pass has 2.3M roots
-// (18 MB of nodes), and the whole frame took 18-20% less time with it (AMD EPYC, 1 MB
-// L2; 2048^2 noisy: 2-4%). Below kPrefetchNodes roots they stay cached and the prefetch
+// (18 MB of nodes), and the whole frame took 12% less time with it (AMD EPYC, Zen 5;
+// 2048^2 noisy: 2-4%). Below kPrefetchNodes roots they stay cached and the prefetch
 // would be pure cost (2048^2 smooth: 3% slower).
 constexpr std::size_t kNodeAhead = 24;
 constexpr std::size_t kPrefetchNodes = std::size_t(1) << 17;
